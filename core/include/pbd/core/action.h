@@ -1,0 +1,79 @@
+// pbd/core/action.h -- arm states, steps and actions, exactly as the paper's Sec. II-A.
+//
+// An arm state is (theta_f, f, g): the end-effector pose theta_f expressed in the
+// reference frame f (a landmark of the action, or the base), and the gripper state g.
+// A step holds one arm state per arm, so both arms always have the same number of
+// steps. An action is a sequence of steps plus the landmarks L_d recorded for it.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pbd/core/landmark.h"
+#include "pbd/core/se3.h"
+#include "pbd/core/status.h"
+
+namespace pbd {
+
+enum class Arm { kRight = 0, kLeft = 1 };
+inline constexpr std::array<Arm, 2> kArms = {Arm::kRight, Arm::kLeft};
+// "right", "left".
+const char* toString(Arm arm);
+std::optional<Arm> armFromString(std::string_view text);
+
+enum class GripperState { kOpen, kClosed };
+// "open", "closed".
+const char* toString(GripperState state);
+std::optional<GripperState> gripperStateFromString(std::string_view text);
+
+struct ArmState {
+  // theta_f: end-effector pose in the frame named by `frame`.
+  Pose pose = Pose::Identity();
+  // f: the name of a landmark of the action, or kBaseLandmarkName (absolute).
+  std::string frame = std::string(kBaseLandmarkName);
+  GripperState gripper = GripperState::kOpen;
+  // The arm's joint positions when the pose was demonstrated (radians; empty when
+  // unknown). Not part of the paper's triple: kept to seed IK at execution.
+  std::vector<double> joints;
+};
+
+struct Step {
+  std::array<ArmState, 2> arms;
+
+  ArmState& arm(Arm a) { return arms[static_cast<std::size_t>(a)]; }
+  const ArmState& arm(Arm a) const { return arms[static_cast<std::size_t>(a)]; }
+};
+
+struct Action {
+  // Library id (0 until stored).
+  std::int64_t id = 0;
+  std::string name;
+  std::vector<Step> steps;
+  // L_d: the landmarks recorded for this action (never the base, which is implied).
+  std::vector<Landmark> landmarks;
+};
+
+// The landmark called `name`: the base for kBaseLandmarkName, else one of
+// action.landmarks; nullptr when there is none.
+const Landmark* findLandmark(const Action& action, std::string_view name);
+
+// T(phi_f) * T(theta_f): the arm state's pose in the base frame; nullopt when its
+// frame names no landmark of the action.
+std::optional<Pose> absolutePose(const Action& action, const ArmState& state);
+
+// L_a: the names of the landmarks some step uses (excluding the base), in the order
+// of action.landmarks.
+std::vector<std::string> usedLandmarks(const Action& action);
+
+// Checks every invariant: landmark names unique and valid (isValidLandmark), no
+// stored landmark named "base", every arm state's frame resolves, every pose rigid
+// and finite, joints finite. The message names the first offending element, e.g.
+// "step 3, right arm: frame 'cup 2' is not a landmark of the action".
+Status validateAction(const Action& action);
+
+}  // namespace pbd

@@ -1,0 +1,97 @@
+// pbd/core/action_library.h -- the action library: actions stored in an SQLite file.
+//
+// Contract:
+// - One SQLite database file per library, opened in WAL mode with synchronous=FULL
+//   so that a committed write survives a crash of the process (and of the machine).
+// - Every mutating call is one transaction: a process killed in the middle of a call
+//   loses at most that call; every call that returned is durable.
+// - The file carries a schema version (table `schema_version`). Opening a file with an
+//   older version migrates it in one transaction; a newer version, a file that is not
+//   an SQLite database, or one that fails `PRAGMA integrity_check` or lacks pbd's
+//   tables is refused with LibraryError and left byte-for-byte untouched.
+// - Action names are unique within a library (case-sensitive) and not empty.
+// - Errors a user can cause are LibraryError with a message naming the file and the
+//   reason; SQLite types never appear in this header.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "pbd/core/action.h"
+
+namespace pbd {
+
+class LibraryError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LibraryEntry {
+  std::int64_t id = 0;
+  std::string name;
+  std::size_t num_steps = 0;
+  std::size_t num_landmarks = 0;
+  std::string created_utc;   // ISO 8601, e.g. "2026-12-14T01:44:29Z"
+  std::string modified_utc;
+};
+
+class ActionLibrary {
+ public:
+  // The schema version this build writes.
+  static constexpr int kSchemaVersion = 1;
+
+  struct OpenOptions {
+    // Create the file (and its parent directories) when it does not exist. When
+    // false, a missing file is a LibraryError.
+    bool create_if_missing = true;
+    // Refuse all writes (also skips migration: an older file is then refused).
+    bool read_only = false;
+  };
+
+  // Opens (or creates) the library at `path`. Throws LibraryError.
+  static ActionLibrary open(const std::string& path, const OpenOptions& options);
+  static ActionLibrary open(const std::string& path) { return open(path, OpenOptions{}); }
+
+  ActionLibrary(ActionLibrary&&) noexcept;
+  ActionLibrary& operator=(ActionLibrary&&) noexcept;
+  ~ActionLibrary();
+
+  const std::string& path() const;
+  // The version the file had when opened (before any migration).
+  int openedSchemaVersion() const;
+
+  // All actions, ordered by id (creation order).
+  std::vector<LibraryEntry> list() const;
+  std::optional<Action> load(std::int64_t id) const;
+  std::optional<Action> findByName(const std::string& name) const;
+  // All actions, ordered by id.
+  std::vector<Action> loadAll() const;
+
+  // Stores a new action (its id is ignored) and returns its id. The action must pass
+  // validateAction and its name must be new; else LibraryError, nothing stored.
+  std::int64_t insert(const Action& action);
+  // Stores several new actions in one transaction: all or nothing. Returns the ids.
+  std::vector<std::int64_t> insertAll(const std::vector<Action>& actions);
+  // Replaces the stored action with the same id, in one transaction.
+  void save(const Action& action);
+  // False when there is no action with that id.
+  bool remove(std::int64_t id);
+  void rename(std::int64_t id, const std::string& new_name);
+  // Copies an action under a new name; returns the new id.
+  std::int64_t duplicate(std::int64_t id, const std::string& new_name);
+
+ private:
+  struct Impl;
+  explicit ActionLibrary(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The default library path: $PBD_LIBRARY if set, else $XDG_DATA_HOME/pbd/actions.db,
+// else ~/.local/share/pbd/actions.db.
+std::string defaultLibraryPath();
+
+}  // namespace pbd

@@ -1,0 +1,83 @@
+// pbd/core/edits.h -- the edits a person makes to a learned action (paper Sec. II-C).
+//
+// Every edit either succeeds and leaves a valid action, or fails with a Status that
+// names the input and the reason and leaves the action exactly as it was.
+// Steps are numbered from 0 in this API; messages shown to people number them
+// from 1 ("step 1" is steps[0]), as the GUI labels them.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "pbd/core/action.h"
+#include "pbd/core/frame_assignment.h"
+#include "pbd/core/se3.h"
+#include "pbd/core/status.h"
+
+namespace pbd {
+
+// Re-expresses the arm state in `frame` (a landmark of the action or the base): the
+// absolute pose stays where it is, theta_new = T(phi_new)^-1 * T(phi_old) * theta_old.
+Status changeReferenceFrame(Action& action, std::size_t step, Arm arm, const std::string& frame);
+
+// Sets theta_f (the pose relative to the arm state's current frame), e.g. after the
+// person dragged the gripper's 6-DoF handle. `pose` must be rigid and finite.
+Status setRelativePose(Action& action, std::size_t step, Arm arm, const Pose& pose);
+
+// Sets the arm state to an absolute end-effector pose (base frame), re-expressed in
+// the arm state's current frame; `joints` (may be empty) replaces the stored joints.
+// This is "Move to current arm configuration" with the robot's current pose.
+Status setAbsolutePose(Action& action, std::size_t step, Arm arm, const Pose& absolute,
+                       std::vector<double> joints);
+
+// Sets the gripper state of one arm state.
+Status setGripper(Action& action, std::size_t step, Arm arm, GripperState gripper);
+
+// Deletes a step (both arms).
+Status deleteStep(Action& action, std::size_t step);
+
+// Deletes a landmark (never the base). The arm states that used it keep their
+// absolute pose and are re-expressed in the nearest remaining landmark within
+// d_max, else in the base.
+Status deleteLandmark(Action& action, const std::string& name, const FrameAssignmentOptions& options);
+
+// Appends a step; its arm states must reference landmarks of the action.
+Status appendStep(Action& action, Step step);
+
+// Adds landmarks recorded during the demonstration to L_d. A landmark whose name is
+// new is added. One whose name exists replaces the stored one only when no step uses
+// the stored one; otherwise the stored one is kept so that no demonstrated pose moves
+// (phi is the pose the steps were recorded against). Invalid landmarks are refused.
+Status mergeLandmarks(Action& action, const std::vector<Landmark>& recorded);
+
+// One edit as data: what the GUI and the HTTP API send. `applyEdit` dispatches to
+// the functions above.
+struct EditRequest {
+  enum class Kind {
+    kChangeReferenceFrame,  // step, arm, frame
+    kSetRelativePose,       // step, arm, pose
+    kSetAbsolutePose,       // step, arm, pose (base frame), joints
+    kSetGripper,            // step, arm, gripper
+    kDeleteStep,            // step
+    kDeleteLandmark,        // landmark
+  };
+  Kind kind = Kind::kDeleteStep;
+  std::size_t step = 0;
+  Arm arm = Arm::kRight;
+  std::string frame;
+  Pose pose = Pose::Identity();
+  std::vector<double> joints;
+  GripperState gripper = GripperState::kOpen;
+  std::string landmark;
+};
+
+// "change reference frame", "set relative pose", ...
+const char* toString(EditRequest::Kind kind);
+
+Status applyEdit(Action& action, const EditRequest& edit, const FrameAssignmentOptions& options);
+
+// A short sentence for people: "Changed the reference frame of step 2, right arm, to cup 1."
+std::string describeEdit(const EditRequest& edit);
+
+}  // namespace pbd

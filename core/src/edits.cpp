@@ -1,0 +1,164 @@
+#include "pbd/core/edits.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace pbd {
+namespace {
+
+std::string stepLabel(std::size_t step) { return "step " + std::to_string(step + 1); }
+
+std::string armStateLabel(std::size_t step, Arm arm) { return stepLabel(step) + ", " + toString(arm) + " arm"; }
+
+Status checkStep(const Action& action, std::size_t step) {
+  if (step >= action.steps.size())
+    return Status::Error(stepLabel(step) + " does not exist: the action '" + action.name + "' has " +
+                         std::to_string(action.steps.size()) + " step(s)");
+  return Status::Ok();
+}
+
+// Absolute pose of an arm state of a valid action (its frame always resolves).
+Pose absoluteOf(const Action& action, const ArmState& state) { return *absolutePose(action, state); }
+
+}  // namespace
+
+Status changeReferenceFrame(Action& action, std::size_t step, Arm arm, const std::string& frame) {
+  if (Status s = checkStep(action, step); !s) return s;
+  const Landmark* target = findLandmark(action, frame);
+  if (!target)
+    return Status::Error("reference frame '" + frame + "' is not a landmark of the action '" + action.name + "'");
+  ArmState& state = action.steps[step].arm(arm);
+  const Pose absolute = absoluteOf(action, state);
+  state.pose = expressInFrame(absolute, target->pose);
+  state.frame = target->name;
+  return Status::Ok();
+}
+
+Status setRelativePose(Action& action, std::size_t step, Arm arm, const Pose& pose) {
+  if (Status s = checkStep(action, step); !s) return s;
+  std::string why;
+  if (!isRigidTransform(pose, 1e-6, &why)) return Status::Error(armStateLabel(step, arm) + ": new pose refused: " + why);
+  action.steps[step].arm(arm).pose = pose;
+  return Status::Ok();
+}
+
+Status setAbsolutePose(Action& action, std::size_t step, Arm arm, const Pose& absolute, std::vector<double> joints) {
+  if (Status s = checkStep(action, step); !s) return s;
+  std::string why;
+  if (!isRigidTransform(absolute, 1e-6, &why))
+    return Status::Error(armStateLabel(step, arm) + ": new pose refused: " + why);
+  for (double q : joints)
+    if (!std::isfinite(q)) return Status::Error(armStateLabel(step, arm) + ": a joint position is NaN or infinite");
+  ArmState& state = action.steps[step].arm(arm);
+  state.pose = expressInFrame(absolute, findLandmark(action, state.frame)->pose);
+  state.joints = std::move(joints);
+  return Status::Ok();
+}
+
+Status setGripper(Action& action, std::size_t step, Arm arm, GripperState gripper) {
+  if (Status s = checkStep(action, step); !s) return s;
+  action.steps[step].arm(arm).gripper = gripper;
+  return Status::Ok();
+}
+
+Status deleteStep(Action& action, std::size_t step) {
+  if (Status s = checkStep(action, step); !s) return s;
+  action.steps.erase(action.steps.begin() + static_cast<std::ptrdiff_t>(step));
+  return Status::Ok();
+}
+
+Status deleteLandmark(Action& action, const std::string& name, const FrameAssignmentOptions& options) {
+  if (name == kBaseLandmarkName) return Status::Error("the robot base landmark 'base' can never be deleted");
+  std::string why;
+  if (!options.IsValid(&why)) return Status::Error(why);
+  auto it = std::find_if(action.landmarks.begin(), action.landmarks.end(),
+                         [&](const Landmark& l) { return l.name == name; });
+  if (it == action.landmarks.end())
+    return Status::Error("landmark '" + name + "' is not a landmark of the action '" + action.name + "'");
+  const Pose removed_pose = it->pose;
+  action.landmarks.erase(it);
+  for (auto& step : action.steps) {
+    for (auto& state : step.arms) {
+      if (state.frame != name) continue;
+      const Pose absolute = removed_pose * state.pose;
+      state = makeArmState(absolute, state.gripper, action.landmarks, options, std::move(state.joints));
+    }
+  }
+  return Status::Ok();
+}
+
+Status appendStep(Action& action, Step step) {
+  for (Arm arm : kArms) {
+    const ArmState& s = step.arm(arm);
+    const std::string where = "new step, " + std::string(toString(arm)) + " arm: ";
+    if (!findLandmark(action, s.frame))
+      return Status::Error(where + "frame '" + s.frame + "' is not a landmark of the action");
+    std::string why;
+    if (!isRigidTransform(s.pose, 1e-6, &why)) return Status::Error(where + why);
+  }
+  action.steps.push_back(std::move(step));
+  return Status::Ok();
+}
+
+Status mergeLandmarks(Action& action, const std::vector<Landmark>& recorded) {
+  for (const auto& l : recorded) {
+    std::string why;
+    if (l.type == LandmarkType::kBase) continue;  // the base is implied, never stored
+    if (!isValidLandmark(l, &why)) return Status::Error("recorded " + why);
+  }
+  const std::vector<std::string> used = usedLandmarks(action);
+  for (const auto& l : recorded) {
+    if (l.type == LandmarkType::kBase) continue;
+    auto it = std::find_if(action.landmarks.begin(), action.landmarks.end(),
+                           [&](const Landmark& x) { return x.name == l.name; });
+    if (it == action.landmarks.end()) {
+      action.landmarks.push_back(l);
+    } else if (std::find(used.begin(), used.end(), l.name) == used.end()) {
+      *it = l;
+    }
+  }
+  return Status::Ok();
+}
+
+const char* toString(EditRequest::Kind kind) {
+  switch (kind) {
+    case EditRequest::Kind::kChangeReferenceFrame: return "change reference frame";
+    case EditRequest::Kind::kSetRelativePose: return "set relative pose";
+    case EditRequest::Kind::kSetAbsolutePose: return "set absolute pose";
+    case EditRequest::Kind::kSetGripper: return "set gripper";
+    case EditRequest::Kind::kDeleteStep: return "delete step";
+    case EditRequest::Kind::kDeleteLandmark: return "delete landmark";
+  }
+  return "unknown edit";
+}
+
+Status applyEdit(Action& action, const EditRequest& edit, const FrameAssignmentOptions& options) {
+  switch (edit.kind) {
+    case EditRequest::Kind::kChangeReferenceFrame: return changeReferenceFrame(action, edit.step, edit.arm, edit.frame);
+    case EditRequest::Kind::kSetRelativePose: return setRelativePose(action, edit.step, edit.arm, edit.pose);
+    case EditRequest::Kind::kSetAbsolutePose:
+      return setAbsolutePose(action, edit.step, edit.arm, edit.pose, edit.joints);
+    case EditRequest::Kind::kSetGripper: return setGripper(action, edit.step, edit.arm, edit.gripper);
+    case EditRequest::Kind::kDeleteStep: return deleteStep(action, edit.step);
+    case EditRequest::Kind::kDeleteLandmark: return deleteLandmark(action, edit.landmark, options);
+  }
+  return Status::Error("unknown edit kind");
+}
+
+std::string describeEdit(const EditRequest& edit) {
+  const std::string state = armStateLabel(edit.step, edit.arm);
+  switch (edit.kind) {
+    case EditRequest::Kind::kChangeReferenceFrame:
+      return "Changed the reference frame of " + state + ", to " + edit.frame + ".";
+    case EditRequest::Kind::kSetRelativePose: return "Moved the pose of " + state + ".";
+    case EditRequest::Kind::kSetAbsolutePose: return "Set the pose of " + state + " to the arm's configuration.";
+    case EditRequest::Kind::kSetGripper:
+      return "Set the gripper of " + state + " to " + toString(edit.gripper) + ".";
+    case EditRequest::Kind::kDeleteStep: return "Deleted " + stepLabel(edit.step) + ".";
+    case EditRequest::Kind::kDeleteLandmark: return "Deleted landmark " + edit.landmark + ".";
+  }
+  return "Edited the action.";
+}
+
+}  // namespace pbd

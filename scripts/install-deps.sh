@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs every system dependency pbd needs from Debian 12's packages.
+# Cheap to run every time: packages already installed are skipped, and apt-get
+# is not called at all when nothing is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  # core
+  libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
+  # apps
+  libcli11-dev libspdlog-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # perception
+  libpcl-dev libopencv-dev libapriltag-dev libceres-dev
+  # planning
+  libnlopt-cxx-dev libfcl-dev liboctomap-dev liburdfdom-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
