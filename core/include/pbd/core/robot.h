@@ -1,0 +1,97 @@
+// pbd/core/robot.h -- what the session engine needs of the outside world.
+//
+// The interfaces are declared here, in core, and implemented below it: the simulated
+// PR2 in sim/, a ROS bridge in ros/, perception in perception/, the executor in
+// execution/. apps/ wires one of each into a Session. Tests drive the session with
+// small fakes of these interfaces.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pbd/core/action.h"
+#include "pbd/core/landmark.h"
+#include "pbd/core/se3.h"
+#include "pbd/core/status.h"
+
+namespace pbd {
+
+// Head gestures that accompany the robot's answers (paper Sec. III-B: the robot
+// nods when a command succeeds, shakes its head when it cannot, glances at the arm a
+// command concerns and looks at the table when it perceives objects).
+enum class GazeGesture {
+  kNone,
+  kNod,
+  kShake,
+  kGlanceRightHand,
+  kGlanceLeftHand,
+  kLookAtTable,
+  kLookForward,
+};
+const char* toString(GazeGesture gesture);
+
+class Robot {
+ public:
+  virtual ~Robot() = default;
+
+  // The end-effector pose of `arm` in the base frame (base_link), now.
+  virtual Pose endEffectorPose(Arm arm) const = 0;
+  // The arm's joint positions, radians, in the robot's joint order for that arm.
+  virtual std::vector<double> armJointPositions(Arm arm) const = 0;
+
+  // Stiff: the arm holds its pose under position control. Released: gravity
+  // compensated, a person can move it (kinesthetic demonstration).
+  virtual bool isArmStiff(Arm arm) const = 0;
+  virtual Status setArmStiff(Arm arm, bool stiff) = 0;
+
+  virtual GripperState gripperState(Arm arm) const = 0;
+  // Starts opening or closing; returns once the command is accepted (not when done).
+  virtual Status setGripper(Arm arm, GripperState target) = 0;
+
+  // Performs a head gesture; returns at once.
+  virtual void gesture(GazeGesture gesture) = 0;
+};
+
+// Speech output of the robot's answers.
+class Voice {
+ public:
+  virtual ~Voice() = default;
+  virtual void say(const std::string& sentence) = 0;
+};
+
+// Perceives the landmarks seen now (L_e): objects on the table, fiducial markers.
+class LandmarkSource {
+ public:
+  virtual ~LandmarkSource() = default;
+  // Fills `landmarks` (possibly empty: nothing on the table is not an error). An
+  // error Status when perception itself failed (no camera frame, no table found),
+  // saying why.
+  virtual Status perceive(std::vector<Landmark>* landmarks) = 0;
+};
+
+struct ExecutionReport {
+  enum class Outcome { kCompleted, kStopped, kFailed };
+  Outcome outcome = Outcome::kCompleted;
+  // Empty for kCompleted; what happened otherwise ("step 3, left arm: gripper did not close").
+  std::string message;
+};
+
+// Runs an action (DESIGN.md "Execution"): registration, refinement, IK, motion.
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  using FinishedCallback = std::function<void(const ExecutionReport&)>;
+
+  // Checks that `action` can run against the landmarks seen now and, when it can,
+  // starts moving and returns OK. When it cannot (an unmatched landmark, a step with
+  // no IK solution), returns the reason, naming the landmark or the step and arm,
+  // and nothing moves. After an OK start, `on_finished` is called exactly once, from
+  // any thread (possibly before start() returns).
+  virtual Status start(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished) = 0;
+  // Requests preemption; returns at once and never waits for on_finished (which
+  // then follows with kStopped). No effect when nothing runs.
+  virtual void stop() = 0;
+};
+
+}  // namespace pbd

@@ -1,0 +1,483 @@
+#include "pbd/core/session.h"
+
+#include <cctype>
+#include <stdexcept>
+#include <utility>
+
+namespace pbd {
+namespace {
+
+const char* armWord(Arm arm) { return arm == Arm::kRight ? "Right" : "Left"; }
+
+GazeGesture glanceAt(Arm arm) { return arm == Arm::kRight ? GazeGesture::kGlanceRightHand : GazeGesture::kGlanceLeftHand; }
+
+std::string lowerFirst(std::string s) {
+  if (!s.empty()) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+std::string withoutFinalPeriod(std::string s) {
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return s;
+}
+
+constexpr const char* kBusySentence = "I am executing an action. Say stop execution first.";
+
+}  // namespace
+
+const char* toString(GazeGesture gesture) {
+  switch (gesture) {
+    case GazeGesture::kNone: return "none";
+    case GazeGesture::kNod: return "nod";
+    case GazeGesture::kShake: return "shake";
+    case GazeGesture::kGlanceRightHand: return "glance_right_hand";
+    case GazeGesture::kGlanceLeftHand: return "glance_left_hand";
+    case GazeGesture::kLookAtTable: return "look_at_table";
+    case GazeGesture::kLookForward: return "look_forward";
+  }
+  return "none";
+}
+
+const char* toString(Response::Outcome outcome) {
+  switch (outcome) {
+    case Response::Outcome::kDone: return "done";
+    case Response::Outcome::kNoChange: return "no_change";
+    case Response::Outcome::kRefused: return "refused";
+  }
+  return "refused";
+}
+
+bool SessionOptions::IsValid(std::string* error) const {
+  if (!frames.IsValid(error)) return false;
+  if (undo_depth == 0) {
+    if (error) *error = "undo_depth must be at least 1";
+    return false;
+  }
+  return true;
+}
+
+Session::Session(Robot& robot, LandmarkSource& landmarks, Executor& executor, Voice* voice, ActionLibrary& library,
+                 SessionOptions options)
+    : robot_(robot), landmarks_(landmarks), executor_(executor), voice_(voice), library_(library),
+      options_(std::move(options)) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("session options: " + error);
+  for (const auto& entry : library_.list()) action_ids_.push_back(entry.id);
+  if (!action_ids_.empty()) {
+    current_index_ = 0;
+    if (!loadCurrent(&error)) throw LibraryError(error);
+  }
+}
+
+Session::~Session() {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  if (executing_) executor_.stop();
+}
+
+Response Session::respond(Command command, Response::Outcome outcome, std::string sentence, GazeGesture gaze) {
+  Response r;
+  r.command = command;
+  r.outcome = outcome;
+  r.sentence = std::move(sentence);
+  r.gaze = gaze;
+  return r;
+}
+
+void Session::emit(const SessionEvent& event) {
+  for (const auto& listener : listeners_) listener(event);
+}
+
+void Session::addListener(std::function<void(const SessionEvent&)> listener) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  listeners_.push_back(std::move(listener));
+}
+
+Response Session::handle(std::string_view text) {
+  if (auto command = parseCommand(text)) return handle(*command);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  Response r;
+  r.outcome = Response::Outcome::kRefused;
+  r.sentence = "I do not know the command '" + std::string(text) + "'.";
+  r.gaze = GazeGesture::kShake;
+  robot_.gesture(r.gaze);
+  if (voice_) voice_->say(r.sentence);
+  emit({SessionEvent::Kind::kResponse, r});
+  return r;
+}
+
+Response Session::handle(Command command) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  Response r = (executing_ && command != Command::kStopExecution)
+                   ? respond(command, Response::Outcome::kRefused, kBusySentence, GazeGesture::kShake)
+                   : dispatch(command);
+  robot_.gesture(r.gaze);
+  if (voice_) voice_->say(r.sentence);
+  emit({SessionEvent::Kind::kResponse, r});
+  return r;
+}
+
+Response Session::dispatch(Command command) {
+  switch (command) {
+    case Command::kTestMicrophone:
+      return respond(command, Response::Outcome::kDone, "Microphone working.", GazeGesture::kNod);
+    case Command::kReleaseRightArm: return releaseOrHold(command, Arm::kRight, false);
+    case Command::kReleaseLeftArm: return releaseOrHold(command, Arm::kLeft, false);
+    case Command::kHoldRightArm: return releaseOrHold(command, Arm::kRight, true);
+    case Command::kHoldLeftArm: return releaseOrHold(command, Arm::kLeft, true);
+    case Command::kOpenRightHand: return openOrClose(command, Arm::kRight, GripperState::kOpen);
+    case Command::kOpenLeftHand: return openOrClose(command, Arm::kLeft, GripperState::kOpen);
+    case Command::kCloseRightHand: return openOrClose(command, Arm::kRight, GripperState::kClosed);
+    case Command::kCloseLeftHand: return openOrClose(command, Arm::kLeft, GripperState::kClosed);
+    case Command::kCreateNewAction: return createNewAction();
+    case Command::kRecordObjectPoses: return recordObjectPoses();
+    case Command::kSavePose: return savePose(command);
+    case Command::kExecuteAction: return executeAction();
+    case Command::kStopExecution: return stopExecution();
+    case Command::kDeleteLastPose: return deleteLastPose();
+    case Command::kDeleteAllPoses: return deleteAllPoses();
+    case Command::kNextAction: return switchAction(command, +1);
+    case Command::kPreviousAction: return switchAction(command, -1);
+    case Command::kUndo: return undo();
+  }
+  return respond(command, Response::Outcome::kRefused, "Unknown command.", GazeGesture::kShake);
+}
+
+Response Session::releaseOrHold(Command command, Arm arm, bool stiff) {
+  const std::string who = armWord(arm);
+  if (robot_.isArmStiff(arm) == stiff)
+    return respond(command, Response::Outcome::kNoChange,
+                   who + (stiff ? " arm is already holding." : " arm is already released."), glanceAt(arm));
+  if (Status s = robot_.setArmStiff(arm, stiff); !s)
+    return respond(command, Response::Outcome::kRefused,
+                   "Cannot " + std::string(stiff ? "hold " : "release ") + lowerFirst(who) + " arm: " + s.message(),
+                   GazeGesture::kShake);
+  return respond(command, Response::Outcome::kDone, who + (stiff ? " arm holding." : " arm released."), glanceAt(arm));
+}
+
+Response Session::openOrClose(Command command, Arm arm, GripperState target) {
+  const std::string who = armWord(arm);
+  const bool open = target == GripperState::kOpen;
+  if (robot_.gripperState(arm) == target)
+    return respond(command, Response::Outcome::kNoChange,
+                   who + (open ? " hand is already open." : " hand is already closed."), glanceAt(arm));
+  if (Status s = robot_.setGripper(arm, target); !s)
+    return respond(command, Response::Outcome::kRefused,
+                   "Cannot " + std::string(open ? "open " : "close ") + lowerFirst(who) + " hand: " + s.message(),
+                   GazeGesture::kShake);
+  std::string sentence = who + (open ? " hand opening." : " hand closing.");
+  if (options_.save_step_on_gripper_change && current_) {
+    // Record the grasp (or release) where it happened: the new step carries the
+    // commanded gripper state, since the gripper is still moving.
+    Step step = currentStep();
+    step.arm(arm).gripper = target;
+    const std::size_t number = current_->steps.size() + 1;
+    Status saved = changeCurrent("Saved pose " + std::to_string(number) + ".", [&](Action& a) {
+      if (Status m = mergeLandmarks(a, world_); !m) return m;
+      return appendStep(a, step);
+    });
+    if (!saved) sentence += " The pose was not saved: " + saved.message();
+  }
+  return respond(command, Response::Outcome::kDone, sentence, glanceAt(arm));
+}
+
+Response Session::createNewAction() {
+  // "Action N" with N the new action's number; skip names already taken (an action
+  // renamed or imported under that name).
+  std::size_t number = action_ids_.size() + 1;
+  std::string name;
+  for (std::size_t n = number;; ++n) {
+    name = "Action " + std::to_string(n);
+    if (!library_.findByName(name)) break;
+  }
+  Action action;
+  action.name = name;
+  std::int64_t id = 0;
+  try {
+    id = library_.insert(action);
+  } catch (const LibraryError& e) {
+    return respond(Command::kCreateNewAction, Response::Outcome::kRefused,
+                   std::string("Cannot create an action: ") + e.what(), GazeGesture::kShake);
+  }
+  action.id = id;
+  action_ids_.push_back(id);
+  current_index_ = action_ids_.size() - 1;
+  current_ = std::move(action);
+  return respond(Command::kCreateNewAction, Response::Outcome::kDone, "Created action " + std::to_string(number) + ".",
+                 GazeGesture::kNod);
+}
+
+Response Session::recordObjectPoses() {
+  std::vector<Landmark> seen;
+  if (Status s = landmarks_.perceive(&seen); !s)
+    return respond(Command::kRecordObjectPoses, Response::Outcome::kRefused,
+                   "Cannot record object poses: " + s.message(), GazeGesture::kShake);
+  world_ = std::move(seen);
+  if (world_.empty())
+    return respond(Command::kRecordObjectPoses, Response::Outcome::kDone, "No objects detected.", GazeGesture::kShake);
+  return respond(Command::kRecordObjectPoses, Response::Outcome::kDone, "Object poses recorded.",
+                 GazeGesture::kLookAtTable);
+}
+
+Step Session::currentStep() const {
+  // Frames are assigned among the action's landmarks after the world's landmarks
+  // are merged in (the caller merges inside the same change), so the relative pose
+  // is taken against the very landmark pose the action stores.
+  Action merged = *current_;
+  (void)mergeLandmarks(merged, world_);
+  Step step;
+  for (Arm arm : kArms)
+    step.arm(arm) = makeArmState(robot_.endEffectorPose(arm), robot_.gripperState(arm), merged.landmarks,
+                                 options_.frames, robot_.armJointPositions(arm));
+  return step;
+}
+
+Response Session::savePose(Command command) {
+  if (!current_)
+    return respond(command, Response::Outcome::kRefused,
+                   "There is no action to save the pose to. Say create new action first.", GazeGesture::kShake);
+  const Step step = currentStep();
+  const std::size_t number = current_->steps.size() + 1;
+  if (Status s = changeCurrent("Saved pose " + std::to_string(number) + ".",
+                               [&](Action& a) {
+                                 if (Status m = mergeLandmarks(a, world_); !m) return m;
+                                 return appendStep(a, step);
+                               });
+      !s)
+    return respond(command, Response::Outcome::kRefused, "Cannot save the pose: " + s.message(), GazeGesture::kShake);
+  return respond(command, Response::Outcome::kDone, "Saved pose " + std::to_string(number) + ".", GazeGesture::kNod);
+}
+
+Response Session::executeAction() {
+  const Command c = Command::kExecuteAction;
+  if (!current_)
+    return respond(c, Response::Outcome::kRefused, "There is no action to execute. Say create new action first.",
+                   GazeGesture::kShake);
+  if (current_->steps.empty())
+    return respond(c, Response::Outcome::kRefused,
+                   "Cannot execute action. " + current_->name + " has no poses to execute.", GazeGesture::kShake);
+  // DESIGN.md Execution step 1: perceive the landmarks now, when the action needs any.
+  if (!usedLandmarks(*current_).empty()) {
+    std::vector<Landmark> seen;
+    if (Status s = landmarks_.perceive(&seen); !s)
+      return respond(c, Response::Outcome::kRefused, "Cannot execute action. " + s.message(), GazeGesture::kShake);
+    world_ = std::move(seen);
+  }
+  executing_ = true;  // before start(): the executor may finish before start() returns
+  stop_requested_ = false;
+  Status started = executor_.start(*current_, world_, [this](const ExecutionReport& report) { onExecutionFinished(report); });
+  if (!started) {
+    executing_ = false;
+    return respond(c, Response::Outcome::kRefused, "Cannot execute action. " + started.message(), GazeGesture::kShake);
+  }
+  return respond(c, Response::Outcome::kDone, "Starting execution.", GazeGesture::kLookForward);
+}
+
+void Session::onExecutionFinished(const ExecutionReport& report) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  if (!executing_) return;  // a second call would break the executor's contract; ignore it
+  executing_ = false;
+  Response r;
+  r.command = Command::kExecuteAction;
+  r.outcome = Response::Outcome::kDone;
+  switch (report.outcome) {
+    case ExecutionReport::Outcome::kCompleted:
+      r.sentence = "Execution ended.";
+      r.gaze = GazeGesture::kNod;
+      break;
+    case ExecutionReport::Outcome::kStopped:
+      r.sentence = "Execution stopped.";
+      r.gaze = GazeGesture::kNod;
+      break;
+    case ExecutionReport::Outcome::kFailed:
+      r.outcome = Response::Outcome::kRefused;
+      r.sentence = "Execution failed. " + report.message;
+      r.gaze = GazeGesture::kShake;
+      break;
+  }
+  robot_.gesture(r.gaze);
+  if (voice_) voice_->say(r.sentence);
+  emit({SessionEvent::Kind::kExecutionFinished, r});
+}
+
+Response Session::stopExecution() {
+  if (!executing_)
+    return respond(Command::kStopExecution, Response::Outcome::kNoChange, "There is no execution to stop.",
+                   GazeGesture::kShake);
+  if (!stop_requested_) {
+    stop_requested_ = true;
+    executor_.stop();
+  }
+  return respond(Command::kStopExecution, Response::Outcome::kDone, "Stopping execution.", GazeGesture::kNod);
+}
+
+Response Session::deleteLastPose() {
+  const Command c = Command::kDeleteLastPose;
+  if (!current_) return respond(c, Response::Outcome::kRefused, "There is no action to delete poses from.", GazeGesture::kShake);
+  if (current_->steps.empty()) return respond(c, Response::Outcome::kRefused, "No poses to delete.", GazeGesture::kShake);
+  const std::size_t last = current_->steps.size() - 1;
+  if (Status s = changeCurrent("Deleted pose " + std::to_string(last + 1) + ".",
+                               [last](Action& a) { return deleteStep(a, last); });
+      !s)
+    return respond(c, Response::Outcome::kRefused, "Cannot delete the last pose: " + s.message(), GazeGesture::kShake);
+  return respond(c, Response::Outcome::kDone, "Last pose deleted.", GazeGesture::kNod);
+}
+
+Response Session::deleteAllPoses() {
+  const Command c = Command::kDeleteAllPoses;
+  if (!current_) return respond(c, Response::Outcome::kRefused, "There is no action to delete poses from.", GazeGesture::kShake);
+  if (current_->steps.empty()) return respond(c, Response::Outcome::kRefused, "No poses to delete.", GazeGesture::kShake);
+  if (Status s = changeCurrent("Deleted all poses.",
+                               [](Action& a) {
+                                 a.steps.clear();
+                                 return Status::Ok();
+                               });
+      !s)
+    return respond(c, Response::Outcome::kRefused, "Cannot delete the poses: " + s.message(), GazeGesture::kShake);
+  return respond(c, Response::Outcome::kDone, "All poses deleted.", GazeGesture::kNod);
+}
+
+Response Session::switchAction(Command command, int direction) {
+  if (!current_index_)
+    return respond(command, Response::Outcome::kRefused, "There are no actions yet. Say create new action first.",
+                   GazeGesture::kShake);
+  const std::size_t index = *current_index_;
+  if (direction > 0 && index + 1 >= action_ids_.size())
+    return respond(command, Response::Outcome::kRefused,
+                   "Action " + std::to_string(index + 1) + " is the last action.", GazeGesture::kShake);
+  if (direction < 0 && index == 0)
+    return respond(command, Response::Outcome::kRefused, "Action 1 is the first action.", GazeGesture::kShake);
+  current_index_ = direction > 0 ? index + 1 : index - 1;
+  std::string error;
+  if (!loadCurrent(&error)) {
+    current_index_ = index;
+    std::string ignored;
+    loadCurrent(&ignored);
+    return respond(command, Response::Outcome::kRefused, "Cannot switch action: " + error, GazeGesture::kShake);
+  }
+  return respond(command, Response::Outcome::kDone, "Switched to action " + std::to_string(*current_index_ + 1) + ".",
+                 GazeGesture::kNod);
+}
+
+bool Session::loadCurrent(std::string* error) {
+  const std::int64_t id = action_ids_.at(*current_index_);
+  try {
+    std::optional<Action> a = library_.load(id);
+    if (!a) {
+      *error = "action id " + std::to_string(id) + " is no longer in the library " + library_.path();
+      return false;
+    }
+    current_ = std::move(a);
+  } catch (const LibraryError& e) {
+    *error = e.what();
+    return false;
+  }
+  return true;
+}
+
+EditHistory& Session::historyOfCurrent() {
+  auto it = histories_.find(current_->id);
+  if (it == histories_.end()) it = histories_.emplace(current_->id, EditHistory(options_.undo_depth)).first;
+  return it->second;
+}
+
+Status Session::changeCurrent(const std::string& description, const std::function<Status(Action&)>& change) {
+  return historyOfCurrent().apply(*current_, description, [&](Action& a) {
+    if (Status s = change(a); !s) return s;
+    if (Status s = validateAction(a); !s) return s;
+    try {
+      library_.save(a);
+    } catch (const LibraryError& e) {
+      return Status::Error(std::string("the library could not store it: ") + e.what());
+    }
+    return Status::Ok();
+  });
+}
+
+Response Session::applyHistory(bool is_undo, Command command) {
+  const char* verb = is_undo ? "undo" : "redo";
+  if (!current_)
+    return respond(command, Response::Outcome::kRefused, std::string("There is no action to ") + verb + ".",
+                   GazeGesture::kShake);
+  EditHistory& history = historyOfCurrent();
+  std::optional<std::string> what = is_undo ? history.undo(*current_) : history.redo(*current_);
+  if (!what)
+    return respond(command, Response::Outcome::kRefused, std::string("Nothing to ") + verb + ".", GazeGesture::kShake);
+  try {
+    library_.save(*current_);
+  } catch (const LibraryError& e) {
+    // Put memory back in line with the library.
+    if (is_undo) history.redo(*current_); else history.undo(*current_);
+    return respond(command, Response::Outcome::kRefused,
+                   std::string("Cannot ") + verb + ": the library could not store it: " + e.what(), GazeGesture::kShake);
+  }
+  return respond(command, Response::Outcome::kDone,
+                 std::string(is_undo ? "Undid: " : "Redid: ") + lowerFirst(withoutFinalPeriod(*what)) + ".",
+                 GazeGesture::kNod);
+}
+
+Response Session::undo() { return applyHistory(true, Command::kUndo); }
+
+Response Session::redo() {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  Response r = executing_ ? respond(Command::kUndo, Response::Outcome::kRefused, kBusySentence, GazeGesture::kShake)
+                          : applyHistory(false, Command::kUndo);
+  emit({SessionEvent::Kind::kResponse, r});
+  return r;
+}
+
+Response Session::edit(const EditRequest& request) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  Response r;
+  if (executing_) {
+    r = respond(Command::kUndo, Response::Outcome::kRefused, kBusySentence, GazeGesture::kNone);
+  } else if (!current_) {
+    r = respond(Command::kUndo, Response::Outcome::kRefused, "There is no action to edit.", GazeGesture::kNone);
+  } else {
+    const std::string description = describeEdit(request);
+    Status s = changeCurrent(description, [&](Action& a) { return applyEdit(a, request, options_.frames); });
+    r = s ? respond(Command::kUndo, Response::Outcome::kDone, description, GazeGesture::kNone)
+          : respond(Command::kUndo, Response::Outcome::kRefused, "Cannot " + std::string(toString(request.kind)) + ": " + s.message(),
+                    GazeGesture::kNone);
+  }
+  emit({SessionEvent::Kind::kResponse, r});
+  return r;
+}
+
+Response Session::setPoseToCurrentArm(std::size_t step, Arm arm) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  EditRequest request;
+  request.kind = EditRequest::Kind::kSetAbsolutePose;
+  request.step = step;
+  request.arm = arm;
+  request.pose = robot_.endEffectorPose(arm);
+  request.joints = robot_.armJointPositions(arm);
+  return edit(request);
+}
+
+SessionSnapshot Session::snapshot() const {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  SessionSnapshot s;
+  for (const auto& entry : library_.list()) {
+    for (std::int64_t id : action_ids_)
+      if (id == entry.id) s.actions.push_back({entry.id, entry.name, entry.num_steps});
+  }
+  s.current_index = current_index_;
+  s.current_action = current_;
+  s.world_landmarks = world_;
+  s.executing = executing_;
+  if (current_) {
+    auto it = histories_.find(current_->id);
+    if (it != histories_.end()) {
+      s.can_undo = it->second.canUndo();
+      s.can_redo = it->second.canRedo();
+    }
+  }
+  return s;
+}
+
+bool Session::executing() const {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  return executing_;
+}
+
+}  // namespace pbd
