@@ -27,3 +27,8 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
 )
+
+pbd_add_test(execution_tests SOURCES
+  execution/trajectory_test.cpp
+  LIBS pbd::execution
+)
