@@ -32,7 +32,17 @@ class FakeRobot : public Robot {
     gripper[idx(arm)] = target;
     return Status::Ok();
   }
+  bool gripperIdle(Arm) const override { return true; }
+  Status followTrajectory(const TwoArmTrajectory& t) override {
+    trajectories.push_back(t);
+    return Status::Ok();
+  }
+  void stopMotion() override { ++stop_calls; }
+  bool isMoving() const override { return false; }
   void gesture(GazeGesture g) override { gestures.push_back(g); }
+
+  std::vector<TwoArmTrajectory> trajectories;
+  int stop_calls = 0;
 
  private:
   static std::size_t idx(Arm arm) { return static_cast<std::size_t>(arm); }

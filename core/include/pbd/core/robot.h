@@ -6,6 +6,8 @@
 // small fakes of these interfaces.
 #pragma once
 
+#include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -31,6 +33,16 @@ enum class GazeGesture {
 };
 const char* toString(GazeGesture gesture);
 
+// A timed joint-space path for both arms, sampled at the executor's control period:
+// the joint positions (and velocities) of each arm at increasing times from the
+// start. Both arms share the time stamps, so they reach every keyframe together.
+struct TwoArmTrajectory {
+  std::vector<double> times;  // seconds from the start; strictly increasing, times[0] = 0
+  // positions[arm][i], velocities[arm][i]: the arm's joints at times[i] (arm 0 = right).
+  std::array<std::vector<Eigen::VectorXd>, 2> positions;
+  std::array<std::vector<Eigen::VectorXd>, 2> velocities;
+};
+
 class Robot {
  public:
   virtual ~Robot() = default;
@@ -48,6 +60,18 @@ class Robot {
   virtual GripperState gripperState(Arm arm) const = 0;
   // Starts opening or closing; returns once the command is accepted (not when done).
   virtual Status setGripper(Arm arm, GripperState target) = 0;
+
+  // True once the last setGripper command has finished (reached or stalled on an object).
+  virtual bool gripperIdle(Arm arm) const = 0;
+
+  // Starts following `trajectory` with both arms; returns at once (an error when the
+  // robot refuses it: wrong joint count, arms released, ...). A new call replaces a
+  // running trajectory.
+  virtual Status followTrajectory(const TwoArmTrajectory& trajectory) = 0;
+  // Stops both arms where they are now and holds them there (preemption).
+  virtual void stopMotion() = 0;
+  // True while a trajectory is being followed.
+  virtual bool isMoving() const = 0;
 
   // Performs a head gesture; returns at once.
   virtual void gesture(GazeGesture gesture) = 0;
