@@ -16,6 +16,8 @@ PACKAGES=(
   libpcl-dev libopencv-dev libapriltag-dev libceres-dev
   # planning
   libnlopt-cxx-dev libfcl-dev liboctomap-dev liburdfdom-dev
+  # bench: KDL, the ROS default IK, for the side-by-side IK benchmark
+  liborocos-kdl-dev
 )
 
 missing=()

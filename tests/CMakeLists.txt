@@ -27,3 +27,9 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
 )
+
+pbd_add_test(planning_tests SOURCES
+  planning/robot_model_test.cpp
+  planning/kinematics_test.cpp
+  LIBS pbd::planning
+)
