@@ -32,3 +32,9 @@ pbd_add_test(execution_tests SOURCES
   execution/trajectory_test.cpp
   LIBS pbd::execution
 )
+
+pbd_add_test(planning_tests SOURCES
+  planning/robot_model_test.cpp
+  planning/kinematics_test.cpp
+  LIBS pbd::planning
+)
