@@ -11,6 +11,8 @@ add_library(pbd_core
   src/frame_assignment.cpp
   src/edits.cpp
   src/history.cpp
+  src/action_library.cpp
+  src/json_exchange.cpp
 )
 add_library(pbd::core ALIAS pbd_core)
 target_include_directories(pbd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -27,3 +27,24 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
 )
+
+# The action library, JSON exchange and their crash test.
+find_package(SQLite3 REQUIRED)
+add_library(pbd_library_test_support STATIC core/library_test_support.cpp)
+target_include_directories(pbd_library_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_library_test_support PUBLIC pbd::core PRIVATE pbd_warnings)
+
+# The writer child process the crash test kills (a plain program: no GoogleTest).
+add_executable(pbd_library_writer core/library_writer_main.cpp)
+target_link_libraries(pbd_library_writer PRIVATE pbd_library_test_support pbd_warnings)
+
+pbd_add_test(library_tests
+  SOURCES core/action_library_test.cpp core/json_exchange_test.cpp core/library_crash_test.cpp
+  LIBS pbd_library_test_support SQLite::SQLite3)
+target_compile_definitions(library_tests PRIVATE PBD_LIBRARY_WRITER_PATH="$<TARGET_FILE:pbd_library_writer>")
+add_dependencies(library_tests pbd_library_writer)
+
+# The real `pbd` binary, run as a user would.
+pbd_add_test(cli_tests SOURCES apps/cli_test.cpp LIBS pbd_library_test_support)
+target_compile_definitions(cli_tests PRIVATE PBD_CLI_PATH="$<TARGET_FILE:pbd>")
+add_dependencies(cli_tests pbd)

@@ -9,9 +9,19 @@
 //   older version migrates it in one transaction; a newer version, a file that is not
 //   an SQLite database, or one that fails `PRAGMA integrity_check` or lacks pbd's
 //   tables is refused with LibraryError and left byte-for-byte untouched.
+// - A missing file is created atomically (built beside it under a temporary name,
+//   then linked into place), so a crash while creating never leaves a half-made
+//   library. An existing empty (0-byte) file is not a library and is refused.
 // - Action names are unique within a library (case-sensitive) and not empty.
+// - Every action written passes validateAction; every action read is validated too
+//   (a file edited by other tools cannot hand out an invalid action).
 // - Errors a user can cause are LibraryError with a message naming the file and the
 //   reason; SQLite types never appear in this header.
+//
+// Schema history (the layouts are spelled out in src/action_library.cpp):
+//   1: actions(id, name, created_utc), landmarks, arm_states with joints as text.
+//   2: adds actions.modified_utc and a `steps` table (arm states reference their
+//      step), stores joints as a float64 BLOB. Migration 1 -> 2 runs at open.
 #pragma once
 
 #include <cstdint>
@@ -42,13 +52,14 @@ struct LibraryEntry {
 class ActionLibrary {
  public:
   // The schema version this build writes.
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
 
   struct OpenOptions {
     // Create the file (and its parent directories) when it does not exist. When
     // false, a missing file is a LibraryError.
     bool create_if_missing = true;
     // Refuse all writes (also skips migration: an older file is then refused).
+    // The file is opened with SQLite's read-only flag and is never modified.
     bool read_only = false;
   };
 
@@ -76,12 +87,15 @@ class ActionLibrary {
   std::int64_t insert(const Action& action);
   // Stores several new actions in one transaction: all or nothing. Returns the ids.
   std::vector<std::int64_t> insertAll(const std::vector<Action>& actions);
-  // Replaces the stored action with the same id, in one transaction.
+  // Replaces the stored action with the same id (name, landmarks, steps), in one
+  // transaction; updates its modified time. LibraryError when there is no such id,
+  // the action is invalid or its name belongs to another action.
   void save(const Action& action);
   // False when there is no action with that id.
   bool remove(std::int64_t id);
+  // LibraryError when there is no such id or the name is empty or taken.
   void rename(std::int64_t id, const std::string& new_name);
-  // Copies an action under a new name; returns the new id.
+  // Copies an action under a new name; returns the new id. LibraryError as rename.
   std::int64_t duplicate(std::int64_t id, const std::string& new_name);
 
  private:
