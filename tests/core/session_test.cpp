@@ -19,7 +19,7 @@ using test::FakeVoice;
 using Outcome = Response::Outcome;
 
 class SessionTest : public ::testing::Test {
- protected:
+ public:  // the table rows reach into the fixture
   void SetUp() override { library = std::make_unique<ActionLibrary>(ActionLibrary::open(dir.file("actions.db"))); }
 
   Session& session() {
@@ -413,9 +413,10 @@ TEST_F(SessionTest, CreatedNamesSkipTakenOnes) {
 }
 
 TEST_F(SessionTest, ListenersHearEveryResponse) {
+  twoSteps(*this);
   std::vector<std::string> heard;
   session().addListener([&](const SessionEvent& e) { heard.push_back(e.response.sentence); });
-  executing(*this);
+  session().handle(Command::kExecuteAction);
   executor.finish(ExecutionReport::Outcome::kCompleted);
   EXPECT_THAT(heard, ::testing::ElementsAre("Starting execution.", "Execution ended."));
 }
