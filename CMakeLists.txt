@@ -29,6 +29,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
 add_subdirectory(planning)
+add_subdirectory(sim)
 add_subdirectory(execution)
 add_subdirectory(apps)
 

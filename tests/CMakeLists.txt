@@ -60,3 +60,8 @@ add_dependencies(library_tests pbd_library_writer)
 pbd_add_test(cli_tests SOURCES apps/cli_test.cpp LIBS pbd_library_test_support)
 target_compile_definitions(cli_tests PRIVATE PBD_CLI_PATH="$<TARGET_FILE:pbd>")
 add_dependencies(cli_tests pbd)
+
+pbd_add_test(sim_tests SOURCES
+  sim/sim_robot_test.cpp
+  LIBS pbd::sim pbd::planning
+)
