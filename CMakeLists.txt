@@ -29,6 +29,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
 add_subdirectory(planning)
+if(PBD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(apps)
 
 if(PBD_BUILD_TESTS)

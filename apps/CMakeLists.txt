@@ -6,3 +6,10 @@ add_executable(pbd
 )
 target_link_libraries(pbd PRIVATE pbd::core CLI11::CLI11 pbd_warnings)
 target_compile_definitions(pbd PRIVATE PBD_VERSION="${PROJECT_VERSION}")
+
+# `pbd bench ik` (bench/ik_bench): only when the benchmarks are built.
+if(TARGET pbd_bench_ik)
+  target_sources(pbd PRIVATE cmd_bench_ik.cpp)
+  target_link_libraries(pbd PRIVATE pbd_bench_ik)
+  target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_IK PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots")
+endif()

@@ -15,4 +15,7 @@ inline constexpr int kExitFailure = 1;  // the command ran and failed (bad input
 // `pbd version`.
 void registerVersionCommand(CLI::App& app);
 
+// `pbd bench ik` (on the shared `bench` subcommand).
+void registerBenchIkCommand(CLI::App& bench);
+
 }  // namespace pbd::cli

@@ -5,6 +5,7 @@ find_package(NLopt REQUIRED)
 add_library(pbd_planning
   src/robot_model.cpp
   src/kinematics.cpp
+  src/ik.cpp
 )
 add_library(pbd::planning ALIAS pbd_planning)
 target_include_directories(pbd_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

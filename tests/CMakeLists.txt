@@ -31,5 +31,6 @@ pbd_add_test(core_tests SOURCES
 pbd_add_test(planning_tests SOURCES
   planning/robot_model_test.cpp
   planning/kinematics_test.cpp
+  planning/ik_test.cpp
   LIBS pbd::planning
 )

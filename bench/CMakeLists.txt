@@ -1,0 +1,11 @@
+# Benchmarks (not timed tests): run with `pbd bench <name>`.
+
+# pbd_bench_ik: `pbd bench ik`, pbd's IK beside KDL (Debian's liborocos-kdl, the ROS default).
+# KDL is used here only, never by the library.
+find_package(orocos_kdl REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+add_library(pbd_bench_ik STATIC ik_bench.cpp)
+target_include_directories(pbd_bench_ik PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(pbd_bench_ik
+  PUBLIC pbd::core
+  PRIVATE pbd::planning ${orocos_kdl_LIBRARIES} nlohmann_json::nlohmann_json pbd_warnings)
