@@ -5,4 +5,10 @@ add_executable(pbd
   main.cpp
 )
 target_link_libraries(pbd PRIVATE pbd::core CLI11::CLI11 pbd_warnings)
+# Benchmarks only when bench/ is built (PBD_BUILD_BENCH).
+if(TARGET pbd::bench_registration)
+  target_sources(pbd PRIVATE cmd_bench_registration.cpp)
+  target_link_libraries(pbd PRIVATE pbd::bench_registration)
+  target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_REGISTRATION=1)
+endif()
 target_compile_definitions(pbd PRIVATE PBD_VERSION="${PROJECT_VERSION}")

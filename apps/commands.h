@@ -15,4 +15,7 @@ inline constexpr int kExitFailure = 1;  // the command ran and failed (bad input
 // `pbd version`.
 void registerVersionCommand(CLI::App& app);
 
+// `pbd bench registration`, on the shared `bench` subcommand (cmd_bench_registration.cpp).
+void registerBenchRegistrationCommand(CLI::App& bench);
+
 }  // namespace pbd::cli

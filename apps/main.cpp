@@ -21,7 +21,9 @@ int main(int argc, char** argv) {
   // `pbd bench <name>`: the benchmarks register their own subcommands on this one.
   CLI::App* bench = app.add_subcommand("bench", "Run a benchmark (prints a table, or JSON with --json)");
   bench->require_subcommand(1);
-  (void)bench;
+#ifdef PBD_HAVE_BENCH_REGISTRATION
+  pbd::cli::registerBenchRegistrationCommand(*bench);
+#endif
 
   pbd::cli::registerVersionCommand(app);
 

@@ -1,0 +1,53 @@
+// `pbd bench registration [--seed S] [--json] [--scenes N]`: the three landmark
+// matchers side by side (issue 5; DESIGN.md, Execution step 2).
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "commands.h"
+#include "registration_bench.h"
+
+namespace pbd::cli {
+
+void registerBenchRegistrationCommand(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("registration",
+                                   "Landmark registration: greedy vs Hungarian vs geometry-aware on seeded scenes");
+  struct Args {
+    std::uint64_t seed = 1;
+    int scenes = 2000;
+    int robot_moved_scenes = 300;
+    bool json = false;
+    bool quiet = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--seed", args->seed, "Seed of the generated scenes")->capture_default_str();
+  cmd->add_option("--scenes", args->scenes, "Number of correctness scenes")->capture_default_str();
+  cmd->add_option("--robot-moved-scenes", args->robot_moved_scenes,
+                  "Number of stress scenes where the robot stands elsewhere (0: skip)")
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "Print JSON instead of a table");
+  cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
+  cmd->callback([args] {
+    if (args->scenes < 1 || args->robot_moved_scenes < 0) {
+      // main() prints "pbd: error: ..." and exits 1.
+      throw std::runtime_error("--scenes must be >= 1 and --robot-moved-scenes >= 0");
+    }
+    bench::RegistrationBenchOptions options;
+    options.seed = args->seed;
+    options.scenes = args->scenes;
+    options.robot_moved_scenes = args->robot_moved_scenes;
+    if (!args->quiet) options.progress = [](const std::string& line) { std::cerr << "pbd bench registration: " << line << "\n"; };
+    std::string error;
+    if (!options.matcher_options.IsValid(&error)) {
+      throw std::runtime_error(error);
+    }
+    const bench::RegistrationBenchReport report = bench::runRegistrationBench(options);
+    std::cout << (args->json ? bench::formatRegistrationBenchJson(report) + "\n"
+                             : bench::formatRegistrationBenchTable(report));
+  });
+}
+
+}  // namespace pbd::cli

@@ -1,0 +1,289 @@
+#include "registration_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+
+namespace pbd::bench {
+
+using registration::generateScene;
+using registration::MatcherOptions;
+using registration::RegistrationResult;
+using registration::Scene;
+using registration::SceneOptions;
+
+namespace {
+
+// splitmix64: independent, reproducible seeds per scene from one user seed.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// The mixed correctness scenes: the distribution is fixed here, not tuned per matcher.
+SceneOptions sceneOptionsFor(std::uint64_t scene_seed) {
+  std::mt19937_64 rng(scene_seed);
+  auto randint = [&](int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); };
+  SceneOptions o;
+  o.action_landmarks = randint(1, 12);
+  o.distractors = randint(0, 20);
+  o.lookalikes = randint(0, 1) == 1;
+  o.markers = (o.action_landmarks >= 3 && randint(0, 3) == 0) ? randint(1, 2) : 0;
+  return o;
+}
+
+// The median: robust to the odd preemption on a shared machine.
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t k = v.size() / 2;
+  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
+}
+
+double rate(int good, int all) { return all > 0 ? static_cast<double>(good) / all : 0.0; }
+
+}  // namespace
+
+void checkInvariants(const Scene& scene, const RegistrationResult& result, int* one_to_one_violations,
+                     int* type_mixing_violations) {
+  std::set<std::size_t> used;
+  for (const auto& p : result.pairs) {
+    if (p.seen_index == RegistrationResult::kImpliedBase) continue;
+    if (!used.insert(p.seen_index).second) ++*one_to_one_violations;
+    const auto& a = scene.action[p.action_index];
+    const auto& s = scene.seen[p.seen_index];
+    if (a.type != s.type || !p.similarity.compatible) ++*type_mixing_violations;
+  }
+}
+
+RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& options) {
+  RegistrationBenchReport report;
+  report.seed = options.seed;
+  report.timing_sizes = options.timing_sizes;
+  const std::vector<std::string> names = registration::matcherNames();
+  for (const auto& name : names) {
+    MatcherBenchResult m;
+    m.matcher = name;
+    report.matchers.push_back(m);
+  }
+  auto say = [&](const std::string& line) {
+    if (options.progress) options.progress(line);
+  };
+
+  std::vector<int> landmarks_correct(names.size(), 0);
+  int landmarks_total = 0;
+  for (int k = 0; k < options.scenes; ++k) {
+    if (k % 500 == 0) say("correctness: scene " + std::to_string(k) + " / " + std::to_string(options.scenes));
+    const std::uint64_t scene_seed = mix(options.seed * 1000003ULL + static_cast<std::uint64_t>(k));
+    const Scene scene = generateScene(sceneOptionsFor(scene_seed), mix(scene_seed));
+    ++report.scenes;
+    report.lookalike_scenes += scene.has_lookalikes;
+    report.moved_far_scenes += scene.has_moved_far;
+    report.ambiguous_scenes += scene.ambiguous;
+    landmarks_total += static_cast<int>(scene.action.size());
+    for (std::size_t q = 0; q < names.size(); ++q) {
+      MatcherOptions mo = options.matcher_options;
+      mo.matcher = names[q];
+      const RegistrationResult r = registration::registerLandmarks(scene.action, scene.seen, mo);
+      MatcherBenchResult& m = report.matchers[q];
+      checkInvariants(scene, r, &m.one_to_one_violations, &m.type_mixing_violations);
+      const auto score = registration::scoreAssignment(scene, r);
+      landmarks_correct[q] += score.correct;
+      const bool ok = score.all_correct();
+      ++m.scenes;
+      m.correct_scenes += ok;
+      m.incomplete_scenes += !r.complete();
+      if (scene.has_lookalikes) ++m.lookalike_scenes, m.lookalike_correct += ok;
+      if (scene.has_moved_far) ++m.moved_far_scenes, m.moved_far_correct += ok;
+      if (!scene.ambiguous) {
+        ++m.unambiguous_scenes, m.unambiguous_correct += ok;
+        if (scene.has_lookalikes) ++m.lookalike_unambiguous_scenes, m.lookalike_unambiguous_correct += ok;
+      }
+    }
+  }
+  for (std::size_t q = 0; q < names.size(); ++q) {
+    MatcherBenchResult& m = report.matchers[q];
+    m.correct_rate = rate(m.correct_scenes, m.scenes);
+    m.correct_rate_lookalike = rate(m.lookalike_correct, m.lookalike_scenes);
+    m.correct_rate_moved_far = rate(m.moved_far_correct, m.moved_far_scenes);
+    m.landmark_correct_rate = rate(landmarks_correct[q], landmarks_total);
+    m.correct_rate_unambiguous = rate(m.unambiguous_correct, m.unambiguous_scenes);
+    m.correct_rate_lookalike_unambiguous = rate(m.lookalike_unambiguous_correct, m.lookalike_unambiguous_scenes);
+  }
+
+  // Stress: the robot stands elsewhere (whole scene turned and shifted).
+  std::vector<int> moved_correct(names.size(), 0);
+  for (int k = 0; k < options.robot_moved_scenes; ++k) {
+    const std::uint64_t scene_seed = mix(options.seed * 7000003ULL + 0x5eedULL + static_cast<std::uint64_t>(k));
+    SceneOptions so = sceneOptionsFor(scene_seed);
+    so.robot_moved = true;
+    const Scene scene = generateScene(so, mix(scene_seed));
+    ++report.robot_moved_scenes;
+    for (std::size_t q = 0; q < names.size(); ++q) {
+      MatcherOptions mo = options.matcher_options;
+      mo.matcher = names[q];
+      const RegistrationResult r = registration::registerLandmarks(scene.action, scene.seen, mo);
+      checkInvariants(scene, r, &report.matchers[q].one_to_one_violations, &report.matchers[q].type_mixing_violations);
+      moved_correct[q] += registration::scoreAssignment(scene, r).all_correct();
+    }
+  }
+  for (std::size_t q = 0; q < names.size(); ++q)
+    report.matchers[q].correct_rate_robot_moved = rate(moved_correct[q], report.robot_moved_scenes);
+
+  // Timing: one scene per size, the same for every matcher; mean over repeats.
+  for (std::size_t t = 0; t < options.timing_sizes.size(); ++t) {
+    const int n = options.timing_sizes[t];
+    say("timing: n = " + std::to_string(n));
+    SceneOptions so;
+    so.action_landmarks = n;
+    so.distractors = n / 5;
+    so.lookalikes = true;
+    const Scene scene = generateScene(so, mix(options.seed + 0x7177ULL + static_cast<std::uint64_t>(n)));
+    report.timing_seen.push_back(static_cast<int>(scene.seen.size()));
+    const int repeats = std::max(5, 2000 / std::max(1, n));
+    for (std::size_t q = 0; q < names.size(); ++q) {
+      MatcherOptions mo = options.matcher_options;
+      mo.matcher = names[q];
+      std::vector<double> cpu, wall;
+      for (int rep = 0; rep < repeats; ++rep) {
+        const std::clock_t cpu_start = std::clock();
+        const auto start = std::chrono::steady_clock::now();
+        const RegistrationResult r = registration::registerLandmarks(scene.action, scene.seen, mo);
+        wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        cpu.push_back(1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+        checkInvariants(scene, r, &report.matchers[q].one_to_one_violations,
+                        &report.matchers[q].type_mixing_violations);
+      }
+      report.matchers[q].ms_per_call.push_back(median(cpu));
+      report.matchers[q].wall_ms_per_call.push_back(median(wall));
+    }
+  }
+
+  // Targets (issue 5).
+  const MatcherBenchResult* greedy = nullptr;
+  const MatcherBenchResult* hungarian = nullptr;
+  const MatcherBenchResult* geometric = nullptr;
+  for (const auto& m : report.matchers) {
+    if (m.matcher == "greedy") greedy = &m;
+    if (m.matcher == "hungarian") hungarian = &m;
+    if (m.matcher == "geometric") geometric = &m;
+  }
+  // On every scene set where greedy is below 90%, geometric must reach 99%; and there
+  // must be at least one such set (else the benchmark did not test the claim).
+  auto geometricTarget = [](const std::vector<std::pair<double, double>>& sets) {
+    bool any = false, all_met = true;
+    for (const auto& [g, geo] : sets)
+      if (g < 0.90) {
+        any = true;
+        all_met = all_met && geo >= 0.99;
+      }
+    return any && all_met;
+  };
+  if (greedy && geometric) {
+    report.target_geometric = geometricTarget({{greedy->correct_rate, geometric->correct_rate},
+                                               {greedy->correct_rate_lookalike, geometric->correct_rate_lookalike}});
+    report.target_geometric_unambiguous =
+        geometricTarget({{greedy->correct_rate_unambiguous, geometric->correct_rate_unambiguous},
+                         {greedy->correct_rate_lookalike_unambiguous, geometric->correct_rate_lookalike_unambiguous}});
+  }
+  const auto at1000 = std::find(report.timing_sizes.begin(), report.timing_sizes.end(), 1000);
+  if (hungarian && at1000 != report.timing_sizes.end()) {
+    const auto idx = static_cast<std::size_t>(at1000 - report.timing_sizes.begin());
+    report.target_hungarian_time = hungarian->ms_per_call[idx] < 100.0;
+  }
+  const MatcherBenchResult* best = nullptr;
+  for (const auto& m : report.matchers)
+    if (!best || m.correct_rate > best->correct_rate ||
+        (m.correct_rate == best->correct_rate && !m.ms_per_call.empty() && m.ms_per_call.back() < best->ms_per_call.back()))
+      best = &m;
+  if (best) report.best_matcher = best->matcher;
+  return report;
+}
+
+std::string formatRegistrationBenchTable(const RegistrationBenchReport& r) {
+  std::ostringstream out;
+  char line[256];
+  out << "registration benchmark, seed " << r.seed << ": " << r.scenes << " scenes (" << r.lookalike_scenes
+      << " with look-alikes, " << r.moved_far_scenes << " with an object moved far, " << r.ambiguous_scenes
+      << " of them ambiguous: a distractor twin of the moved object), " << r.robot_moved_scenes
+      << " robot-moved stress scenes\n\n";
+  std::snprintf(line, sizeof line, "%-10s %9s %10s %10s %10s %10s %12s %10s %6s\n", "matcher", "correct", "lookalike",
+                "moved-far", "unambig.", "landmarks", "robot-moved", "incomplete", "viol.");
+  out << line;
+  for (const auto& m : r.matchers) {
+    std::snprintf(line, sizeof line, "%-10s %8.2f%% %9.2f%% %9.2f%% %9.2f%% %9.2f%% %11.2f%% %10d %6d\n",
+                  m.matcher.c_str(), 100 * m.correct_rate, 100 * m.correct_rate_lookalike,
+                  100 * m.correct_rate_moved_far, 100 * m.correct_rate_unambiguous, 100 * m.landmark_correct_rate,
+                  100 * m.correct_rate_robot_moved, m.incomplete_scenes,
+                  m.one_to_one_violations + m.type_mixing_violations);
+    out << line;
+  }
+  out << "\ntime per call (ms, median; CPU time of the calling thread, wall time in brackets)\n";
+  std::snprintf(line, sizeof line, "%-10s", "matcher");
+  out << line;
+  for (std::size_t t = 0; t < r.timing_sizes.size(); ++t) {
+    std::snprintf(line, sizeof line, " %21s", ("n=" + std::to_string(r.timing_sizes[t])).c_str());
+    out << line;
+  }
+  out << "\n";
+  for (const auto& m : r.matchers) {
+    std::snprintf(line, sizeof line, "%-10s", m.matcher.c_str());
+    out << line;
+    for (std::size_t t = 0; t < m.ms_per_call.size(); ++t) {
+      std::snprintf(line, sizeof line, " %9.3f [%9.3f]", m.ms_per_call[t],
+                    t < m.wall_ms_per_call.size() ? m.wall_ms_per_call[t] : 0.0);
+      out << line;
+    }
+    out << "\n";
+  }
+  out << "\ntargets: geometric >= 99% where greedy < 90%: " << (r.target_geometric ? "PASS" : "FAIL")
+      << " (on unambiguous scenes: " << (r.target_geometric_unambiguous ? "pass" : "fail") << ")"
+      << "; hungarian n=1000 < 100 ms: " << (r.target_hungarian_time ? "PASS" : "FAIL") << "\n";
+  out << "best matcher: " << r.best_matcher << "\n";
+  return out.str();
+}
+
+std::string formatRegistrationBenchJson(const RegistrationBenchReport& r) {
+  nlohmann::json j;
+  j["seed"] = r.seed;
+  j["scenes"] = r.scenes;
+  j["lookalike_scenes"] = r.lookalike_scenes;
+  j["moved_far_scenes"] = r.moved_far_scenes;
+  j["ambiguous_scenes"] = r.ambiguous_scenes;
+  j["robot_moved_scenes"] = r.robot_moved_scenes;
+  j["timing_n"] = r.timing_sizes;
+  j["timing_seen"] = r.timing_seen;
+  for (const auto& m : r.matchers) {
+    nlohmann::json e;
+    e["correct_rate"] = m.correct_rate;
+    e["correct_rate_lookalike"] = m.correct_rate_lookalike;
+    e["correct_rate_moved_far"] = m.correct_rate_moved_far;
+    e["landmark_correct_rate"] = m.landmark_correct_rate;
+    e["correct_rate_unambiguous"] = m.correct_rate_unambiguous;
+    e["correct_rate_lookalike_unambiguous"] = m.correct_rate_lookalike_unambiguous;
+    e["correct_rate_robot_moved"] = m.correct_rate_robot_moved;
+    e["incomplete_scenes"] = m.incomplete_scenes;
+    e["one_to_one_violations"] = m.one_to_one_violations;
+    e["type_mixing_violations"] = m.type_mixing_violations;
+    for (std::size_t t = 0; t < r.timing_sizes.size() && t < m.ms_per_call.size(); ++t)
+      e["ms_n" + std::to_string(r.timing_sizes[t])] = m.ms_per_call[t];
+    for (std::size_t t = 0; t < r.timing_sizes.size() && t < m.wall_ms_per_call.size(); ++t)
+      e["wall_ms_n" + std::to_string(r.timing_sizes[t])] = m.wall_ms_per_call[t];
+    j[m.matcher] = e;
+  }
+  j["targets"] = {{"geometric_ge_99_where_greedy_below_90", r.target_geometric},
+                  {"geometric_ge_99_where_greedy_below_90_unambiguous", r.target_geometric_unambiguous},
+                  {"hungarian_n1000_under_100ms", r.target_hungarian_time}};
+  j["best_matcher"] = r.best_matcher;
+  j["default_matcher"] = std::string(registration::kDefaultMatcher);
+  return j.dump(2);
+}
+
+}  // namespace pbd::bench

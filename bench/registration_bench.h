@@ -1,0 +1,94 @@
+// The registration benchmark behind `pbd bench registration`: the three matchers side
+// by side on the same seeded scenes (correct-assignment rates) and timed per call at
+// several scene sizes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pbd/registration/registration.h"
+#include "pbd/registration/scene_generator.h"
+
+namespace pbd::bench {
+
+struct RegistrationBenchOptions {
+  std::uint64_t seed = 1;
+  // Correctness scenes: n uniform in [1, 12] action landmarks, distractors uniform in
+  // [0, 20], look-alikes in half of them, 1-2 markers in a quarter, one object moved
+  // far in 30% (SceneOptions defaults for the noise).
+  int scenes = 2000;
+  // Extra stress scenes where the robot base stands elsewhere (SceneOptions::robot_moved);
+  // reported apart, not part of correct_rate. 0 to skip.
+  int robot_moved_scenes = 300;
+  // Timing: action landmark counts; each scene has n/5 distractors and look-alikes, on
+  // a table scaled to keep the density (SceneOptions::area_per_object).
+  std::vector<int> timing_sizes = {10, 100, 1000};
+  // Registration settings shared by all matchers (the matcher name is overridden).
+  registration::MatcherOptions matcher_options;
+  // Called with a short progress line (for stderr); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+struct MatcherBenchResult {
+  std::string matcher;
+  int scenes = 0;
+  int correct_scenes = 0;  // every action landmark paired with its true partner
+  double correct_rate = 0.0;
+  int lookalike_scenes = 0;
+  int lookalike_correct = 0;
+  double correct_rate_lookalike = 0.0;
+  int moved_far_scenes = 0;
+  int moved_far_correct = 0;
+  double correct_rate_moved_far = 0.0;
+  double landmark_correct_rate = 0.0;  // over all action landmarks of all scenes
+  // The same rates without the scenes no matcher can decide (Scene::ambiguous).
+  int unambiguous_scenes = 0;
+  int unambiguous_correct = 0;
+  double correct_rate_unambiguous = 0.0;
+  int lookalike_unambiguous_scenes = 0;
+  int lookalike_unambiguous_correct = 0;
+  double correct_rate_lookalike_unambiguous = 0.0;
+  double correct_rate_robot_moved = 0.0;
+  int incomplete_scenes = 0;  // some landmark left unmatched (the truth is always seen)
+  // Checks that must be 0: a seen landmark shared by two action landmarks, a pair of
+  // different types, a pair of incompatible landmarks.
+  int one_to_one_violations = 0;
+  int type_mixing_violations = 0;
+  // Time of one registerLandmarks() call per timing size, milliseconds, the median over
+  // repeats: CPU time of the calling thread (the calls are single-threaded, so this is
+  // the wall time on an idle machine, without the time other processes took the core),
+  // and the wall time as measured.
+  std::vector<double> ms_per_call;
+  std::vector<double> wall_ms_per_call;
+};
+
+struct RegistrationBenchReport {
+  std::uint64_t seed = 0;
+  int scenes = 0;
+  int lookalike_scenes = 0;
+  int moved_far_scenes = 0;
+  int ambiguous_scenes = 0;
+  int robot_moved_scenes = 0;
+  std::vector<int> timing_sizes;
+  std::vector<int> timing_seen;  // seen landmarks per timing scene
+  std::vector<MatcherBenchResult> matchers;  // greedy, hungarian, geometric
+  // Targets of issue 5.
+  bool target_geometric = false;  // geometric >= 99% where greedy < 90% (all, look-alike)
+  // The same, on the scenes that are not ambiguous (informative; not the target).
+  bool target_geometric_unambiguous = false;
+  bool target_hungarian_time = false;  // hungarian at n = 1000 under 100 ms
+  std::string best_matcher;  // highest correct_rate (ties: fastest at the largest n)
+};
+
+// Checks the one-to-one and same-type invariants of a result; counts violations.
+void checkInvariants(const registration::Scene& scene, const registration::RegistrationResult& result,
+                     int* one_to_one_violations, int* type_mixing_violations);
+
+RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& options);
+
+std::string formatRegistrationBenchTable(const RegistrationBenchReport& report);
+std::string formatRegistrationBenchJson(const RegistrationBenchReport& report);
+
+}  // namespace pbd::bench

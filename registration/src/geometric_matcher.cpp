@@ -1,0 +1,323 @@
+// The geometry-aware matcher.
+//
+// Why: the paper's greedy registration (Sec. II-D) looks only at descriptors, so three
+// identical cups (or a distractor of nearly the same size) are paired at random, and
+// every pose relative to the wrong cup lands on the wrong object -- the landmark offsets
+// behind all 17 of the paper's failed executions. What tells identical objects apart is
+// where they are relative to each other (and to markers and the robot) at
+// demonstration time.
+//
+// What: among the descriptor-compatible one-to-one assignments (same type, within the
+// similarity threshold), prefer the one whose landmarks keep the demonstration's
+// relative placement. "Placement is preserved" is made concrete as: there is one rigid
+// motion of the scene, T = (yaw about the gravity axis z, translation), under which the
+// landmark sits within `inlier_tolerance` of where its partner is seen. Preserving all
+// pairwise distances and their handedness (no mirror images) is the same thing as such
+// a T existing; restricting T to yaw keeps the table horizontal, as it is for a robot
+// standing on the floor. A landmark that moved far is simply an outlier of T, so one
+// moved landmark cannot break the solution (consensus, MSAC-style scoring).
+//
+// How (hypothesize, score, assign):
+//  1. Hypotheses for T:
+//     - identity: the scene stands where it stood relative to the robot base l0 (the
+//       base is a landmark too; option use_base_relation);
+//     - one per marker correspondence (same id): the marker's full pose change, projected
+//       to yaw + translation ("the relation to markers");
+//     - one per pair of anchor correspondences (a->ja, b->jb) whose pairwise distance
+//       agrees, |d(a,b) - d(ja,jb)| <= 2 * inlier_tolerance: the T aligning the two.
+//  2. Score each T by sum over action landmarks of rho(r), r = distance from T(p_a) to
+//     the nearest compatible seen landmark, rho(r) = 1 - (r/tol)^2 inside tol, else 0;
+//     plus rho(r_base) for the base l0, r_base = RMS of |T(p_a) - p_a| (how far T moves
+//     the scene relative to the robot).
+//  3. The best few T are refined (least squares on their inliers) and each gets a full
+//     one-to-one Kuhn-Munkres assignment on cost = min(1, (r/tol)^2) +
+//     min(1, (d/descriptor_tolerance)^2), r the residual under T, d the descriptor
+//     distance. Truncating at tol matters: for a landmark that moved, a look-alike that
+//     happens to stand 10 cm from the old spot is no more plausible than its twin 40 cm
+//     away, so the descriptor decides. The assignment pairing the most landmarks, then
+//     with the most placement-consistent landmarks (base included), then keeping the
+//     base relation, then with the lowest cost, wins.
+//
+// How the search is bounded (n action landmarks, m seen, k = max_candidates_per_anchor,
+// A = max_anchors, P = prescore_landmarks, R = rescored_hypotheses,
+// H = assigned_hypotheses):
+//  - pair hypotheses come only from the A anchors with the fewest candidates, and for
+//    each anchor only from its k most similar candidates: at most A(A-1)/2 * k^2
+//    hypotheses (28 * 576 = 16128 with the defaults), plus 1 + (marker correspondences);
+//    the pairwise-distance test discards most of them before a T is even computed;
+//  - each hypothesis is scored on at most P landmarks (spread evenly over L_a), each a
+//    constant-time lookup in a uniform grid of the seen landmarks (cell = tolerance),
+//    so scoring is O(#hypotheses * P) whatever n is;
+//  - only the R best are rescored on all n landmarks (O(R * n)) and refined, and only
+//    the H best of those get the O(n^2 m) assignment.
+// Exact for small scenes (with n <= A and every candidate list <= k, every pair of
+// anchors and candidates is tried); a heuristic with a fixed budget beyond that. When no
+// hypothesis exists (one landmark, no markers, use_base_relation off) geometry says
+// nothing and the result is the Hungarian assignment on descriptors.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <tuple>
+#include <unordered_map>
+
+#include <Eigen/Geometry>
+
+#include "internal.h"
+#include "pbd/registration/assignment.h"
+#include "pbd/registration/registration.h"
+
+namespace pbd::registration {
+namespace {
+
+using internal::Candidate;
+
+// p -> R_z(yaw) p + t.
+struct PlanarMotion {
+  double yaw = 0.0;
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Eigen::Vector3d apply(const Eigen::Vector3d& p) const {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    return {c * p.x() - s * p.y() + t.x(), s * p.x() + c * p.y() + t.y(), p.z() + t.z()};
+  }
+};
+
+// Least-squares yaw + translation mapping points a onto points b (2-D Procrustes in xy,
+// mean offset in z). With one point it is a pure translation.
+PlanarMotion fitPlanarMotion(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  PlanarMotion m;
+  if (a.empty()) return m;
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < a.size(); ++k) ca += a[k], cb += b[k];
+  ca /= static_cast<double>(a.size());
+  cb /= static_cast<double>(b.size());
+  double sxx = 0.0, sxy = 0.0;  // sum of dot and cross products of the centred xy vectors
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const Eigen::Vector2d u = (a[k] - ca).head<2>(), v = (b[k] - cb).head<2>();
+    sxx += u.dot(v);
+    sxy += u.x() * v.y() - u.y() * v.x();
+  }
+  m.yaw = (a.size() >= 2 && (std::abs(sxx) + std::abs(sxy)) > 1e-12) ? std::atan2(sxy, sxx) : 0.0;
+  m.t = Eigen::Vector3d::Zero();
+  m.t = cb - m.apply(ca);
+  return m;
+}
+
+// Uniform xy grid over the seen landmarks: the ones within `radius` of a point in
+// constant time for a scene of constant density.
+class SeenGrid {
+ public:
+  SeenGrid(const std::vector<Eigen::Vector3d>& points, double cell) : points_(points), cell_(cell) {
+    for (std::size_t j = 0; j < points.size(); ++j) cells_[key(cellOf(points[j].x()), cellOf(points[j].y()))].push_back(static_cast<int>(j));
+  }
+  template <typename F>
+  void forEachNear(const Eigen::Vector3d& p, F&& f) const {
+    const long cx = cellOf(p.x()), cy = cellOf(p.y());
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy) {
+        const auto it = cells_.find(key(cx + dx, cy + dy));
+        if (it == cells_.end()) continue;
+        for (int j : it->second) f(j, (points_[static_cast<std::size_t>(j)] - p).norm());
+      }
+  }
+
+ private:
+  long cellOf(double x) const { return static_cast<long>(std::floor(x / cell_)); }
+  static long long key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (static_cast<long long>(y) & 0xffffffffLL); }
+  const std::vector<Eigen::Vector3d>& points_;
+  double cell_;
+  std::unordered_map<long long, std::vector<int>> cells_;
+};
+
+struct Scored {
+  PlanarMotion motion;
+  double score = 0.0;
+};
+
+class GeometricMatcher final : public Matcher {
+ public:
+  const char* name() const override { return "geometric"; }
+
+  RegistrationResult match(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
+                           const MatcherOptions& options) const override {
+    const GeometricOptions& g = options.geometric;
+    const std::size_t n = action.size(), m = seen.size();
+    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity);
+    std::vector<Eigen::Vector3d> pa(n), pe(m);
+    for (std::size_t i = 0; i < n; ++i) pa[i] = action[i].pose.translation();
+    for (std::size_t j = 0; j < m; ++j) pe[j] = seen[j].pose.translation();
+    // compatible[i * m + j]: constant-time descriptor check inside the grid lookups.
+    std::vector<char> compatible(n * m, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (const Candidate& c : candidates[i]) compatible[i * m + static_cast<std::size_t>(c.seen)] = 1;
+
+    // 1. Hypotheses.
+    std::vector<PlanarMotion> hypotheses;
+    if (g.use_base_relation) hypotheses.push_back(PlanarMotion{});
+    for (std::size_t i = 0; i < n; ++i) {
+      if (action[i].type != LandmarkType::kMarker) continue;
+      for (const Candidate& c : candidates[i]) {
+        // phi_e * phi_a^-1 moves the demonstrated marker onto the seen one.
+        const Pose delta = seen[static_cast<std::size_t>(c.seen)].pose * action[i].pose.inverse();
+        const Eigen::Matrix3d r = delta.linear();
+        PlanarMotion h;
+        h.yaw = std::atan2(r(1, 0), r(0, 0));
+        h.t = pe[static_cast<std::size_t>(c.seen)] - PlanarMotion{h.yaw, Eigen::Vector3d::Zero()}.apply(pa[i]);
+        hypotheses.push_back(h);
+      }
+    }
+    std::vector<std::size_t> anchors;
+    for (std::size_t i = 0; i < n; ++i)
+      if (action[i].type != LandmarkType::kBase && !candidates[i].empty()) anchors.push_back(i);
+    std::stable_sort(anchors.begin(), anchors.end(),
+                     [&](std::size_t a, std::size_t b) { return candidates[a].size() < candidates[b].size(); });
+    if (anchors.size() > static_cast<std::size_t>(g.max_anchors)) anchors.resize(static_cast<std::size_t>(g.max_anchors));
+    const std::size_t k_max = static_cast<std::size_t>(g.max_candidates_per_anchor);
+    for (std::size_t x = 0; x < anchors.size(); ++x)
+      for (std::size_t y = x + 1; y < anchors.size(); ++y) {
+        const std::size_t a = anchors[x], b = anchors[y];
+        const double dab = (pa[a] - pa[b]).norm();
+        if ((pa[a] - pa[b]).head<2>().norm() < g.min_anchor_baseline) continue;
+        const std::size_t ka = std::min(k_max, candidates[a].size()), kb = std::min(k_max, candidates[b].size());
+        for (std::size_t u = 0; u < ka; ++u)
+          for (std::size_t v = 0; v < kb; ++v) {
+            const auto ja = static_cast<std::size_t>(candidates[a][u].seen);
+            const auto jb = static_cast<std::size_t>(candidates[b][v].seen);
+            if (ja == jb) continue;  // one-to-one already in the hypotheses
+            if (std::abs((pe[ja] - pe[jb]).norm() - dab) > 2.0 * g.inlier_tolerance) continue;
+            hypotheses.push_back(fitPlanarMotion({pa[a], pa[b]}, {pe[ja], pe[jb]}));
+          }
+      }
+
+    std::vector<int> seen_of_action(n, -1);
+    RegistrationResult result;
+    if (hypotheses.empty() || m == 0) {
+      // Geometry says nothing: descriptors alone, optimally.
+      result = makeHungarianMatcher()->match(action, seen, options);
+      result.matcher = name();
+      return result;
+    }
+
+    // 2. Score: prescore on an even spread of at most P landmarks, rescore the best R.
+    const SeenGrid grid(pe, g.inlier_tolerance);
+    const double tol = g.inlier_tolerance;
+    std::vector<Eigen::Vector3d> scene_points;
+    for (std::size_t i = 0; i < n; ++i)
+      if (action[i].type != LandmarkType::kBase) scene_points.push_back(pa[i]);
+    // The base's own residual under T: how far T moves the scene relative to l0.
+    auto baseResidual = [&](const PlanarMotion& h) {
+      double sum = 0.0;
+      for (const auto& p : scene_points) sum += (h.apply(p) - p).squaredNorm();
+      return scene_points.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(scene_points.size()));
+    };
+    const bool base_counts = g.use_base_relation && !scene_points.empty();
+    auto score = [&](const PlanarMotion& h, const std::vector<std::size_t>& subset) {
+      double total = 0.0;
+      if (base_counts) {
+        const double rb = baseResidual(h);
+        if (rb < tol) total += 1.0 - (rb / tol) * (rb / tol);
+      }
+      for (std::size_t i : subset) {
+        if (action[i].type == LandmarkType::kBase) continue;
+        double best = tol;
+        grid.forEachNear(h.apply(pa[i]), [&](int j, double r) {
+          if (r < best && compatible[i * m + static_cast<std::size_t>(j)]) best = r;
+        });
+        if (best < tol) total += 1.0 - (best / tol) * (best / tol);
+      }
+      return total;
+    };
+    std::vector<std::size_t> all(n);
+    std::iota(all.begin(), all.end(), 0);
+    std::vector<std::size_t> subset;
+    const std::size_t p = std::min(n, static_cast<std::size_t>(g.prescore_landmarks));
+    for (std::size_t s = 0; s < p; ++s) subset.push_back(s * n / p);
+
+    std::vector<Scored> scored(hypotheses.size());
+    for (std::size_t h = 0; h < hypotheses.size(); ++h) scored[h] = {hypotheses[h], score(hypotheses[h], subset)};
+    const std::size_t r_keep = std::min(scored.size(), static_cast<std::size_t>(g.rescored_hypotheses));
+    // Stable: among equal scores the earlier hypothesis (identity, then markers) stays first.
+    std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    scored.resize(r_keep);
+
+    // Refinement: re-fit T on the landmarks it explains (nearest compatible within tol).
+    auto refine = [&](PlanarMotion h) {
+      for (int iteration = 0; iteration < 3; ++iteration) {
+        std::vector<Eigen::Vector3d> from, to;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (action[i].type == LandmarkType::kBase) continue;
+          double best = tol;
+          int best_j = -1;
+          grid.forEachNear(h.apply(pa[i]), [&](int j, double r) {
+            if (r < best && compatible[i * m + static_cast<std::size_t>(j)]) best = r, best_j = j;
+          });
+          if (best_j >= 0) from.push_back(pa[i]), to.push_back(pe[static_cast<std::size_t>(best_j)]);
+        }
+        if (from.size() < 2) break;  // too few to pin a rotation down: keep the hypothesis
+        h = fitPlanarMotion(from, to);
+      }
+      return h;
+    };
+    for (Scored& s : scored) {
+      s.motion = refine(s.motion);
+      s.score = score(s.motion, all);
+    }
+    std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    const std::size_t h_keep = std::min(scored.size(), static_cast<std::size_t>(g.assigned_hypotheses));
+
+    // 3. One-to-one assignment per kept hypothesis. Allowed costs are <= 1 + w; a
+    // forbidden entry costs more than n of them, so the most landmarks are paired first.
+    const double cap = tol;
+    const double forbidden = static_cast<double>(n) * (1.0 + g.descriptor_weight) + 1.0;
+    const std::size_t cols = std::max(m, n);
+    struct Outcome {
+      std::vector<int> seen_of_action;
+      int matched = -1, inliers = -1;
+      bool base_kept = false;
+      double cost = 0.0;
+    } best;
+    for (std::size_t h = 0; h < h_keep; ++h) {
+      const PlanarMotion& motion = scored[h].motion;
+      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
+      Eigen::MatrixXd residual = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), cap);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d q = action[i].type == LandmarkType::kBase ? pa[i] : motion.apply(pa[i]);
+        for (const Candidate& c : candidates[i]) {
+          const double r = action[i].type == LandmarkType::kBase ? 0.0 : std::min(cap, (q - pe[static_cast<std::size_t>(c.seen)]).norm());
+          residual(static_cast<Eigen::Index>(i), c.seen) = r;
+          const double d = std::min(1.0, c.similarity.distance / g.descriptor_tolerance);
+          cost(static_cast<Eigen::Index>(i), c.seen) = (r / cap) * (r / cap) + g.descriptor_weight * d * d;
+        }
+      }
+      const std::vector<int> col = solveAssignment(cost);
+      Outcome o;
+      o.seen_of_action.assign(n, -1);
+      o.matched = 0;
+      o.base_kept = base_counts && baseResidual(motion) < tol;
+      o.inliers = o.base_kept ? 1 : 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto ii = static_cast<Eigen::Index>(i);
+        if (col[i] < 0 || static_cast<std::size_t>(col[i]) >= m || cost(ii, col[i]) >= forbidden) continue;
+        o.seen_of_action[i] = col[i];
+        ++o.matched;
+        if (action[i].type != LandmarkType::kBase && residual(ii, col[i]) < tol) ++o.inliers;
+        o.cost += cost(ii, col[i]);
+      }
+      // Lexicographic: pairs, placement-consistent landmarks, then -- when the evidence
+      // ties (two landmarks, one moved: "the scene moved and both kept their relation"
+      // explains as much as "one moved") -- the scene staying where it was relative to the
+      // robot, as it normally does; then the cost.
+      const auto key = [](const Outcome& x) { return std::make_tuple(x.matched, x.inliers, x.base_kept ? 1 : 0); };
+      if (key(o) > key(best) || (key(o) == key(best) && o.cost < best.cost - 1e-12)) best = std::move(o);
+    }
+    result = internal::assembleResult(name(), action, seen, best.seen_of_action, options);
+    result.geometric_inliers = best.inliers;
+    result.hypotheses_scored = static_cast<int>(hypotheses.size());
+    return result;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Matcher> makeGeometricMatcher() { return std::make_unique<GeometricMatcher>(); }
+
+}  // namespace pbd::registration
