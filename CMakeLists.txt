@@ -29,6 +29,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
 add_subdirectory(planning)
+add_subdirectory(registration)
 add_subdirectory(sim)
 add_subdirectory(execution)
 if(PBD_BUILD_BENCH)

@@ -17,5 +17,7 @@ void registerVersionCommand(CLI::App& app);
 
 // `pbd bench ik` (on the shared `bench` subcommand).
 void registerBenchIkCommand(CLI::App& bench);
+// `pbd bench registration`, on the shared `bench` subcommand (cmd_bench_registration.cpp).
+void registerBenchRegistrationCommand(CLI::App& bench);
 
 }  // namespace pbd::cli

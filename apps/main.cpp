@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
 #ifdef PBD_HAVE_BENCH_IK
   pbd::cli::registerBenchIkCommand(*bench);
 #endif
+#ifdef PBD_HAVE_BENCH_REGISTRATION
+  pbd::cli::registerBenchRegistrationCommand(*bench);
+#endif
 
   pbd::cli::registerVersionCommand(app);
 

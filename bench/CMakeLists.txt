@@ -9,3 +9,13 @@ target_include_directories(pbd_bench_ik PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVA
 target_link_libraries(pbd_bench_ik
   PUBLIC pbd::core
   PRIVATE pbd::planning ${orocos_kdl_LIBRARIES} nlohmann_json::nlohmann_json pbd_warnings)
+
+# Benchmarks and side-by-side comparisons; each is a library the `pbd bench <name>`
+# subcommand (apps/) and the tests call.
+
+add_library(pbd_bench_registration
+  registration_bench.cpp
+)
+add_library(pbd::bench_registration ALIAS pbd_bench_registration)
+target_include_directories(pbd_bench_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_bench_registration PUBLIC pbd::registration PRIVATE nlohmann_json::nlohmann_json pbd_warnings)
