@@ -15,4 +15,8 @@ inline constexpr int kExitFailure = 1;  // the command ran and failed (bad input
 // `pbd version`.
 void registerVersionCommand(CLI::App& app);
 
+// `pbd action list|show|export|import|rename|delete|duplicate` (cmd_action.cpp).
+// Failures throw; main() prints them as "pbd: error: ..." and exits kExitFailure.
+void registerActionCommands(CLI::App& app);
+
 }  // namespace pbd::cli

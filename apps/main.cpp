@@ -24,11 +24,16 @@ int main(int argc, char** argv) {
   (void)bench;
 
   pbd::cli::registerVersionCommand(app);
+  pbd::cli::registerActionCommands(app);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and friends are "errors" with exit code 0: let CLI11 print them.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    // Usage errors look like every other error: one prefix, one exit code.
+    std::cerr << "pbd: error: " << e.what() << "\nRun with --help for more information.\n";
+    return pbd::cli::kExitFailure;
   } catch (const std::exception& e) {
     // Subcommands report expected failures themselves; this is the last line of defence.
     std::cerr << "pbd: error: " << e.what() << "\n";

@@ -30,6 +30,7 @@ pbd_add_test(core_tests SOURCES
 
 # The action library, JSON exchange and their crash test.
 find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 add_library(pbd_library_test_support STATIC core/library_test_support.cpp)
 target_include_directories(pbd_library_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_library_test_support PUBLIC pbd::core PRIVATE pbd_warnings)
@@ -45,6 +46,6 @@ target_compile_definitions(library_tests PRIVATE PBD_LIBRARY_WRITER_PATH="$<TARG
 add_dependencies(library_tests pbd_library_writer)
 
 # The real `pbd` binary, run as a user would.
-pbd_add_test(cli_tests SOURCES apps/cli_test.cpp LIBS pbd_library_test_support)
+pbd_add_test(cli_tests SOURCES apps/cli_test.cpp LIBS pbd_library_test_support nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE PBD_CLI_PATH="$<TARGET_FILE:pbd>")
 add_dependencies(cli_tests pbd)

@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <string_view>
 #include <utility>
 
 namespace pbd {
@@ -317,6 +318,56 @@ class DuplicateKeyCheck {
   std::vector<Frame> frames_;
 };
 
+// Puts arrays that hold only scalars on one line ("position": [0.5, 0.1, 0.8]):
+// nlohmann-json's indented output gives every number its own line, which makes a
+// pose five lines and a point cloud unreadable.
+std::string collapseScalarArrays(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      out += c;
+      if (c == '\\' && i + 1 < text.size()) {
+        out += text[++i];
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') in_string = true;
+    if (c != '[') {
+      out += c;
+      continue;
+    }
+    std::size_t j = i + 1;
+    while (j < text.size() && std::string_view("[]{}\"").find(text[j]) == std::string_view::npos) ++j;
+    if (j >= text.size() || text[j] != ']') {
+      out += c;
+      continue;
+    }
+    out += '[';
+    bool first = true;
+    std::string token;
+    auto flush = [&] {
+      if (token.empty()) return;
+      out += first ? "" : ", ";
+      out += token;
+      token.clear();
+      first = false;
+    };
+    for (std::size_t k = i + 1; k < j; ++k) {
+      if (text[k] == ',') flush();
+      else if (text[k] != ' ' && text[k] != '\n') token += text[k];
+    }
+    flush();
+    out += ']';
+    i = j;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string exportActionsJson(const std::vector<Action>& actions, int indent) {
@@ -337,7 +388,7 @@ std::string exportActionsJson(const std::vector<Action>& actions, int indent) {
     list.push_back(std::move(j));
   }
   doc["actions"] = std::move(list);
-  std::string out = doc.dump(indent < 0 ? -1 : indent);
+  std::string out = indent < 0 ? doc.dump() : collapseScalarArrays(doc.dump(indent));
   out += '\n';
   return out;
 }

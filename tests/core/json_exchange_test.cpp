@@ -48,6 +48,11 @@ void expectImportError(const Json& doc, const std::string& path, const std::stri
 TEST(JsonExchange, RoundTripsExactly) {
   std::mt19937 rng(42);
   std::vector<Action> actions = {cupAction()};
+  // Names with the characters the pretty-printer must not mistake for structure.
+  actions[0].name = "pour [1, 2] \"quoted\" \\ {x}\n";
+  actions[0].landmarks[0].name = "cup [a]";
+  for (auto& s : actions[0].steps)
+    if (s.arm(Arm::kRight).frame == "cup") s.arm(Arm::kRight).frame = "cup [a]";
   for (int i = 0; i < 20; ++i) actions.push_back(test::randomAction(rng, "random " + std::to_string(i), 50));
   for (int indent : {2, -1}) {
     const std::string text = exportActionsJson(actions, indent);
@@ -73,6 +78,8 @@ TEST(JsonExchange, EnvelopeAndFieldsAsDocumented) {
   EXPECT_EQ(right["gripper"], "closed");
   EXPECT_GE(right["pose"]["orientation"]["w"].get<double>(), 0.0);
   EXPECT_EQ(exportActionsJson({}, -1), "{\"format\":\"pbd-actions\",\"version\":1,\"actions\":[]}\n");
+  // Indented output keeps a vector on one line.
+  EXPECT_THAT(exportActionsJson({cupAction()}), HasSubstr("\"dimensions\": [0.08, 0.08, 0.1]"));
 }
 
 TEST(JsonExchange, OptionalFieldsTakeDefaults) {
