@@ -269,3 +269,23 @@ TEST(JsonExchange, ExampleActionsImport) {
 
 }  // namespace
 }  // namespace pbd
+
+namespace pbd {
+namespace {
+
+// The example in docs/json-format.md is a valid document (the docs cannot drift).
+TEST(JsonExchange, DocumentedExampleImports) {
+  const std::string doc = test::readFile(std::string(PBD_SOURCE_DIR) + "/docs/json-format.md");
+  const std::size_t section = doc.find("## Example");
+  ASSERT_NE(section, std::string::npos);
+  const std::size_t begin = doc.find("```json\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t end = doc.find("```", begin + 8);
+  const auto actions = importActionsJson(doc.substr(begin + 8, end - begin - 8), "docs/json-format.md");
+  ASSERT_EQ(actions.size(), 1u);
+  EXPECT_EQ(actions[0].steps.size(), 2u);
+  EXPECT_EQ(usedLandmarks(actions[0]), std::vector<std::string>{"sponge"});
+}
+
+}  // namespace
+}  // namespace pbd
