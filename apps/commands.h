@@ -19,5 +19,8 @@ void registerVersionCommand(CLI::App& app);
 void registerBenchIkCommand(CLI::App& bench);
 // `pbd bench registration`, on the shared `bench` subcommand (cmd_bench_registration.cpp).
 void registerBenchRegistrationCommand(CLI::App& bench);
+// `pbd action list|show|export|import|rename|delete|duplicate` (cmd_action.cpp).
+// Failures throw; main() prints them as "pbd: error: ..." and exits kExitFailure.
+void registerActionCommands(CLI::App& app);
 
 }  // namespace pbd::cli
