@@ -12,6 +12,7 @@ add_library(pbd_core
   src/edits.cpp
   src/history.cpp
   src/commands.cpp
+  src/robot.cpp
   src/session.cpp
   src/action_library.cpp
   src/json_exchange.cpp

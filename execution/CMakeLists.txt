@@ -1,8 +1,11 @@
 # pbd::execution -- the keyframe executor: registration, refinement, IK per step,
 # synchronized two-arm trajectory timing, gripper changes, preemption.
+find_package(Threads REQUIRED)
+
 add_library(pbd_execution
   src/trajectory.cpp
+  src/keyframe_executor.cpp
 )
 add_library(pbd::execution ALIAS pbd_execution)
 target_include_directories(pbd_execution PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pbd_execution PUBLIC pbd::core PRIVATE pbd_warnings)
+target_link_libraries(pbd_execution PUBLIC pbd::core pbd::planning pbd::registration PRIVATE Threads::Threads pbd_warnings)

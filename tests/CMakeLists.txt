@@ -31,7 +31,8 @@ pbd_add_test(core_tests SOURCES
 
 pbd_add_test(execution_tests SOURCES
   execution/trajectory_test.cpp
-  LIBS pbd::execution
+  execution/keyframe_executor_test.cpp
+  LIBS pbd::execution pbd::sim pbd::planning
 )
 
 pbd_add_test(planning_tests SOURCES

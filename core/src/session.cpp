@@ -25,19 +25,6 @@ constexpr const char* kBusySentence = "I am executing an action. Say stop execut
 
 }  // namespace
 
-const char* toString(GazeGesture gesture) {
-  switch (gesture) {
-    case GazeGesture::kNone: return "none";
-    case GazeGesture::kNod: return "nod";
-    case GazeGesture::kShake: return "shake";
-    case GazeGesture::kGlanceRightHand: return "glance_right_hand";
-    case GazeGesture::kGlanceLeftHand: return "glance_left_hand";
-    case GazeGesture::kLookAtTable: return "look_at_table";
-    case GazeGesture::kLookForward: return "look_forward";
-  }
-  return "none";
-}
-
 const char* toString(Response::Outcome outcome) {
   switch (outcome) {
     case Response::Outcome::kDone: return "done";

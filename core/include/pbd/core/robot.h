@@ -100,6 +100,8 @@ struct ExecutionReport {
   // Empty for kCompleted; what happened otherwise ("step 3, left arm: gripper did not close").
   std::string message;
 };
+// "completed", "stopped", "failed".
+const char* toString(ExecutionReport::Outcome outcome);
 
 // Runs an action (DESIGN.md "Execution"): registration, refinement, IK, motion.
 class Executor {

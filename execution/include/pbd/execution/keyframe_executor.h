@@ -1,0 +1,145 @@
+// pbd/execution/keyframe_executor.h -- runs a learned action (DESIGN.md "Execution").
+//
+// 1. The landmarks seen now (L_e) are given by the caller (the session perceived them).
+// 2. Register the action's landmarks L_a to L_e (registration/, the matcher a setting).
+// 3. Refine each matched object landmark (an ObjectRefiner, e.g. ICP of the
+//    demonstration-time points onto the points seen now).
+// 4. Absolute targets T(phi_e) * T(theta_f), IK for each step and arm, seeded by the
+//    previous step's solution (the first step by the arm's current configuration).
+// 5. Time rest-to-rest segments through the keyframes so both arms reach step k
+//    together (trajectory.h); after reaching step k change each gripper to g_k if it
+//    differs and wait for it. STOP preempts within one control period.
+//
+// Steps 2-4 are planExecution(), a pure function: it moves nothing, and when the
+// action cannot run its Status names the unmatched landmark or the step and arm with
+// no IK solution and why.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pbd/core/action.h"
+#include "pbd/core/robot.h"
+#include "pbd/execution/trajectory.h"
+#include "pbd/planning/ik.h"
+#include "pbd/registration/registration.h"
+
+namespace pbd {
+
+// Aligns a landmark recorded at demonstration to its match seen now, so the landmark
+// origin sits on the same place of the object (DESIGN.md Execution step 3).
+class ObjectRefiner {
+ public:
+  virtual ~ObjectRefiner() = default;
+  // Returns the refined pose of `seen` (base frame), or an error saying why no
+  // refinement was possible; the executor then keeps the seen pose.
+  virtual Status refine(const Landmark& demonstrated, const Landmark& seen, Pose* refined) = 0;
+};
+
+// The kinematics of one arm as the executor needs them.
+struct ArmKinematics {
+  // Chain from its base (e.g. torso_lift_link) to the end-effector frame arm states
+  // are recorded in (e.g. r_wrist_roll_link). Must outlive the executor.
+  const planning::ChainModel* chain = nullptr;
+  // T_base_link_chainbase: where the chain's base is in the landmarks' base frame.
+  Pose chain_base = Pose::Identity();
+};
+
+struct ExecutorOptions {
+  registration::MatcherOptions matching;
+  // Refine matched object landmarks when a refiner is given. Default true.
+  bool refine_objects = true;
+  // IK per step. Defaults: the planning defaults with a 50 ms budget: execution is
+  // not a benchmark, and a step that needs a few restarts must not fail for time.
+  planning::IkOptions ik = [] {
+    planning::IkOptions o;
+    o.time_budget = 0.05;
+    return o;
+  }();
+  TimingOptions timing;
+  // Joint acceleration limit, rad/s^2, for every joint (the URDF gives none). Default 3.
+  double max_joint_acceleration = 3.0;
+  // Sample period of the trajectories sent to the robot and of the stop check, s. Default 0.01.
+  double control_period = 0.01;
+  // Longest wait for a gripper to finish, s. Default 5.
+  double gripper_timeout = 5.0;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct ExecutionPlan {
+  registration::RegistrationResult registration;
+  // The action's landmarks as found now (pose = refined where refined), by L_a order.
+  std::vector<Landmark> located;
+  // Per located landmark: whether refinement changed its pose, and why not otherwise.
+  std::vector<std::string> refinement_notes;
+  // Per step: absolute end-effector targets and joint configurations (arm 0 = right).
+  std::vector<std::array<Pose, 2>> targets;
+  std::vector<std::array<Eigen::VectorXd, 2>> configurations;
+  std::vector<std::array<planning::IkResult, 2>> ik;
+  // Start (current configuration) then one keyframe per step.
+  SynchronizedTrajectory trajectory;
+};
+
+// Steps 2-4 (and the timing of step 5). `start` holds each arm's current joints.
+// Not OK when the action cannot run: the message names the landmark or step and arm.
+Status planExecution(const Action& action, const std::vector<Landmark>& seen,
+                     const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
+                     ObjectRefiner* refiner, const ExecutorOptions& options, ExecutionPlan* plan);
+
+struct ExecutionProgress {
+  enum class Phase { kMoving, kGripper, kFinished };
+  int step = 0;       // 1-based step being reached (or whose gripper changes)
+  int num_steps = 0;
+  Phase phase = Phase::kMoving;
+  std::string detail;  // "right gripper closing", ...
+};
+const char* toString(ExecutionProgress::Phase phase);
+
+class KeyframeExecutor : public Executor {
+ public:
+  // `robot` and `refiner` (may be null) must outlive the executor.
+  KeyframeExecutor(Robot& robot, std::array<ArmKinematics, 2> arms, ObjectRefiner* refiner, ExecutorOptions options);
+  ~KeyframeExecutor() override;
+
+  Status start(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished) override;
+  void stop() override;
+
+  // Called from the execution thread at every phase change.
+  void setProgressListener(std::function<void(const ExecutionProgress&)> listener);
+  // Blocks until the running execution (if any) has ended; returns its report.
+  ExecutionReport wait();
+  bool running() const;
+  // The plan of the last started execution.
+  std::optional<ExecutionPlan> lastPlan() const;
+
+ private:
+  void run(ExecutionPlan plan, Action action, FinishedCallback on_finished);
+  // Waits up to `seconds` or until stop; true when stopped.
+  bool sleepOrStop(std::unique_lock<std::mutex>& lock, double seconds);
+  void progress(const ExecutionProgress& p);
+
+  Robot& robot_;
+  std::array<ArmKinematics, 2> arms_;
+  ObjectRefiner* refiner_;
+  ExecutorOptions options_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool running_ = false;
+  bool stop_requested_ = false;
+  ExecutionReport last_report_;
+  std::optional<ExecutionPlan> last_plan_;
+  std::function<void(const ExecutionProgress&)> listener_;
+  std::thread thread_;
+};
+
+}  // namespace pbd

@@ -1,0 +1,273 @@
+// The executor with real parts: the kinematic simulated PR2, NLopt IK on pbd's PR2
+// URDF, the registration matchers, and the session engine on a real SQLite library.
+#include "pbd/execution/keyframe_executor.h"
+
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "pbd/core/action_library.h"
+#include "pbd/core/frame_assignment.h"
+#include "pbd/core/session.h"
+#include "pbd/planning/kinematics.h"
+#include "pbd/sim/sim_robot.h"
+#include "util/fakes.h"
+#include "util/test_util.h"
+
+namespace pbd {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Forwards to the simulated robot and keeps every trajectory it was sent.
+class RecordingRobot : public Robot {
+ public:
+  explicit RecordingRobot(sim::SimRobot& r) : robot(r) {}
+  Pose endEffectorPose(Arm a) const override { return robot.endEffectorPose(a); }
+  std::vector<double> armJointPositions(Arm a) const override { return robot.armJointPositions(a); }
+  bool isArmStiff(Arm a) const override { return robot.isArmStiff(a); }
+  Status setArmStiff(Arm a, bool s) override { return robot.setArmStiff(a, s); }
+  GripperState gripperState(Arm a) const override { return robot.gripperState(a); }
+  Status setGripper(Arm a, GripperState g) override { return robot.setGripper(a, g); }
+  bool gripperIdle(Arm a) const override { return robot.gripperIdle(a); }
+  Status followTrajectory(const TwoArmTrajectory& t) override {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      sent.push_back(t);
+    }
+    return robot.followTrajectory(t);
+  }
+  void stopMotion() override { robot.stopMotion(); }
+  bool isMoving() const override { return robot.isMoving(); }
+  void gesture(GazeGesture g) override { robot.gesture(g); }
+
+  sim::SimRobot& robot;
+  std::mutex mutex;
+  std::vector<TwoArmTrajectory> sent;
+};
+
+Eigen::VectorXd joints(const Robot& robot, Arm arm) {
+  const auto q = robot.armJointPositions(arm);
+  return Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+}
+
+class ExecutorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sim::SimRobotOptions o;
+    o.real_time_factor = 0.0;  // as fast as possible
+    o.gripper_motion_time = 0.0;
+    ASSERT_TRUE(sim::SimRobot::create(o, &sim).ok());
+    robot = std::make_unique<RecordingRobot>(*sim);
+    for (Arm arm : kArms) kinematics[static_cast<std::size_t>(arm)] = {&sim->armChain(arm), sim->torsoPose()};
+  }
+
+  // The end-effector pose (base frame) of the right arm at configuration q.
+  Pose rightPoseAt(const Eigen::VectorXd& q) const {
+    planning::ChainData data(sim->armChain(Arm::kRight));
+    planning::forwardKinematics(sim->armChain(Arm::kRight), data, q);
+    return sim->torsoPose() * data.tip;
+  }
+
+  // A pick demonstrated relative to a sponge on the table: approach, grasp (close),
+  // lift. The left arm stays where it is (absolute).
+  Action pickAction() {
+    Action a;
+    a.name = "pick sponge";
+    Landmark sponge = makeObjectLandmark("sponge", makePose(0.6, -0.25, 0.72, 0, 0, 0.3), {0.09, 0.14, 0.045},
+                                         {Eigen::Vector3f(0.01f, 0.02f, 0.02f)});
+    a.landmarks = {sponge};
+    Eigen::VectorXd q(7);
+    const Pose left = sim->endEffectorPose(Arm::kLeft);
+    const std::vector<Eigen::VectorXd> demo = {
+        (Eigen::VectorXd(7) << -0.4, 0.3, -0.6, -1.3, 0.2, -0.9, 0.1).finished(),
+        (Eigen::VectorXd(7) << -0.35, 0.4, -0.6, -1.2, 0.2, -1.0, 0.1).finished(),
+        (Eigen::VectorXd(7) << -0.35, 0.2, -0.6, -1.4, 0.2, -0.8, 0.1).finished()};
+    const GripperState grips[] = {GripperState::kOpen, GripperState::kClosed, GripperState::kClosed};
+    for (std::size_t k = 0; k < demo.size(); ++k) {
+      Step s;
+      s.arm(Arm::kRight).frame = "sponge";
+      s.arm(Arm::kRight).pose = expressInFrame(rightPoseAt(demo[k]), sponge.pose);
+      s.arm(Arm::kRight).gripper = grips[k];
+      s.arm(Arm::kLeft).pose = left;
+      a.steps.push_back(s);
+    }
+    return a;
+  }
+
+  std::unique_ptr<sim::SimRobot> sim;
+  std::unique_ptr<RecordingRobot> robot;
+  std::array<ArmKinematics, 2> kinematics;
+};
+
+TEST_F(ExecutorTest, RunsAnActionRelativeToAMovedLandmark) {
+  const Action action = pickAction();
+  // The sponge moved 6 cm and turned 20 degrees since the demonstration.
+  Landmark now = action.landmarks[0];
+  now.name = "object 1";
+  now.pose = makePose(0.62, -0.20, 0.72, 0, 0, 0.3 + 20.0 * M_PI / 180.0);
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  std::vector<ExecutionProgress> seen_progress;
+  std::vector<std::array<Pose, 2>> at_keyframes;
+  executor.setProgressListener([&](const ExecutionProgress& p) {
+    seen_progress.push_back(p);
+    // When the gripper phase or the next move starts, both arms are at the keyframe.
+    if (p.phase != ExecutionProgress::Phase::kMoving || p.step > 1)
+      at_keyframes.push_back({robot->endEffectorPose(Arm::kRight), robot->endEffectorPose(Arm::kLeft)});
+  });
+  ASSERT_THAT(executor.start(action, {now}, nullptr), IsOk());
+  const ExecutionReport report = executor.wait();
+  EXPECT_EQ(report.outcome, ExecutionReport::Outcome::kCompleted) << report.message;
+  // Final pose: T(phi_e) * theta_f of the last step, to IK tolerance.
+  const Pose expected = now.pose * action.steps.back().arm(Arm::kRight).pose;
+  EXPECT_POSE_NEAR(expected, robot->endEffectorPose(Arm::kRight), 2e-5, 2e-4);
+  EXPECT_POSE_NEAR(action.steps.back().arm(Arm::kLeft).pose, robot->endEffectorPose(Arm::kLeft), 2e-5, 2e-4);
+  EXPECT_EQ(robot->gripperState(Arm::kRight), GripperState::kClosed);
+  // Every keyframe reached by both arms before anything else happens.
+  ASSERT_GE(at_keyframes.size(), action.steps.size());
+  const auto plan = executor.lastPlan();
+  ASSERT_TRUE(plan.has_value());
+  EXPECT_EQ(plan->registration.pairs.size(), 1u);
+  EXPECT_POSE_NEAR(plan->targets[0][0], at_keyframes[0][0], 2e-5, 2e-4);
+  EXPECT_POSE_NEAR(plan->targets[0][1], at_keyframes[0][1], 2e-5, 2e-4);
+  EXPECT_EQ(seen_progress.back().phase, ExecutionProgress::Phase::kFinished);
+}
+
+TEST_F(ExecutorTest, CommandedMotionRespectsVelocityAndAccelerationLimits) {
+  const Action action = pickAction();
+  ExecutorOptions options;
+  KeyframeExecutor executor(*robot, kinematics, nullptr, options);
+  ASSERT_THAT(executor.start(action, {action.landmarks[0]}, nullptr), IsOk());
+  ASSERT_EQ(executor.wait().outcome, ExecutionReport::Outcome::kCompleted);
+  ASSERT_EQ(robot->sent.size(), action.steps.size());
+  for (const auto& t : robot->sent) {
+    for (int arm = 0; arm < 2; ++arm) {
+      const auto& chain = sim->armChain(static_cast<Arm>(arm));
+      const Eigen::VectorXd vmax = options.timing.velocity_scale * chain.velocityLimits();
+      const double amax = options.timing.acceleration_scale * options.max_joint_acceleration;
+      for (std::size_t i = 0; i < t.times.size(); ++i) {
+        ASSERT_TRUE((t.velocities[arm][i].cwiseAbs().array() <= vmax.array() + 1e-9).all()) << "sample " << i;
+        if (i + 1 < t.times.size()) {
+          const double dt = t.times[i + 1] - t.times[i];
+          const Eigen::VectorXd a = (t.velocities[arm][i + 1] - t.velocities[arm][i]) / dt;
+          ASSERT_LE(a.cwiseAbs().maxCoeff(), amax + 1e-6) << "sample " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST_F(ExecutorTest, UnmatchedLandmarkIsNamedAndNothingMoves) {
+  const Action action = pickAction();
+  const Eigen::VectorXd before = joints(*robot, Arm::kRight);
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  Landmark marker = makeMarkerLandmark("marker 3", makePose(0.7, 0, 0.72), 3);
+  EXPECT_THAT(executor.start(action, {marker}, nullptr), IsErrorWith(HasSubstr("sponge")));
+  EXPECT_TRUE(robot->sent.empty());
+  EXPECT_TRUE(joints(*robot, Arm::kRight).isApprox(before, 0.0));
+}
+
+TEST_F(ExecutorTest, UnreachableStepIsNamedAndNothingMoves) {
+  const Action action = pickAction();
+  Landmark far = action.landmarks[0];
+  far.pose = makePose(2.5, -0.25, 0.72, 0, 0, 0.3);
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  EXPECT_THAT(executor.start(action, {far}, nullptr), IsErrorWith(HasSubstr("step 1, right arm: no IK solution")));
+  EXPECT_TRUE(robot->sent.empty());
+}
+
+TEST_F(ExecutorTest, StopPreemptsAndTheArmsStayStill) {
+  sim::SimRobotOptions o;
+  o.real_time_factor = 1.0;
+  std::unique_ptr<sim::SimRobot> slow;
+  ASSERT_TRUE(sim::SimRobot::create(o, &slow).ok());
+  robot = std::make_unique<RecordingRobot>(*slow);
+  sim = std::move(slow);
+  for (Arm arm : kArms) kinematics[static_cast<std::size_t>(arm)] = {&sim->armChain(arm), sim->torsoPose()};
+  const Action action = pickAction();
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  ExecutionReport finished;
+  bool called = false;
+  ASSERT_THAT(executor.start(action, {action.landmarks[0]},
+                             [&](const ExecutionReport& r) {
+                               finished = r;
+                               called = true;
+                             }),
+              IsOk());
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  const auto t0 = std::chrono::steady_clock::now();
+  executor.stop();
+  const ExecutionReport report = executor.wait();
+  const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(report.outcome, ExecutionReport::Outcome::kStopped);
+  EXPECT_FALSE(robot->isMoving());
+  const Eigen::VectorXd held = joints(*robot, Arm::kRight);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(joints(*robot, Arm::kRight).isApprox(held, 0.0));
+  EXPECT_LT(latency, 0.5);  // generous: a loaded CI machine; the design bound is one control period
+  for (int i = 0; i < 100 && !called; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_TRUE(called);
+  EXPECT_EQ(finished.outcome, ExecutionReport::Outcome::kStopped);
+}
+
+TEST_F(ExecutorTest, OptionsAreChecked) {
+  ExecutorOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.control_period = 0.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("control_period"));
+  o = ExecutorOptions{};
+  o.matching.matcher = "telepathy";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("telepathy"));
+}
+
+// The whole dialog: demonstrate once by moving the released arm and speaking, then
+// execute after the sponge moved; the session speaks the outcome.
+TEST_F(ExecutorTest, SessionDemonstratesThenExecutesInANewSituation) {
+  test::TempDir dir;
+  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
+  test::FakeLandmarkSource source;
+  test::FakeVoice voice;
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  Session session(*robot, source, executor, &voice, library);
+  const Action reference = pickAction();
+  source.landmarks = {reference.landmarks[0]};
+
+  EXPECT_EQ(session.handle(Command::kCreateNewAction).sentence, "Created action 1.");
+  EXPECT_EQ(session.handle(Command::kRecordObjectPoses).sentence, "Object poses recorded.");
+  EXPECT_EQ(session.handle(Command::kReleaseRightArm).sentence, "Right arm released.");
+  const std::vector<Eigen::VectorXd> demo = {
+      (Eigen::VectorXd(7) << -0.4, 0.3, -0.6, -1.3, 0.2, -0.9, 0.1).finished(),
+      (Eigen::VectorXd(7) << -0.35, 0.4, -0.6, -1.2, 0.2, -1.0, 0.1).finished()};
+  ASSERT_THAT(sim->moveArmByHand(Arm::kRight, demo[0]), IsOk());
+  EXPECT_EQ(session.handle(Command::kSavePose).sentence, "Saved pose 1.");
+  ASSERT_THAT(sim->moveArmByHand(Arm::kRight, demo[1]), IsOk());
+  EXPECT_EQ(session.handle(Command::kCloseRightHand).sentence, "Right hand closing.");  // saves pose 2
+  const Action demonstrated = *session.snapshot().current_action;
+  ASSERT_EQ(demonstrated.steps.size(), 2u);
+  EXPECT_EQ(demonstrated.steps[0].arm(Arm::kRight).frame, "sponge");
+
+  // New situation: the sponge moved and turned; the right hand is open again.
+  sim->setGripper(Arm::kRight, GripperState::kOpen);
+  source.landmarks[0].pose = makePose(0.58, -0.30, 0.72, 0, 0, 0.1);
+  EXPECT_EQ(session.handle(Command::kExecuteAction).sentence, "Starting execution.");
+  executor.wait();
+  for (int i = 0; i < 200 && session.executing(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_FALSE(session.executing());
+  EXPECT_EQ(voice.said.back(), "Execution ended.");
+  const Pose expected = source.landmarks[0].pose * demonstrated.steps[1].arm(Arm::kRight).pose;
+  EXPECT_POSE_NEAR(expected, robot->endEffectorPose(Arm::kRight), 2e-5, 2e-4);
+  EXPECT_EQ(robot->gripperState(Arm::kRight), GripperState::kClosed);
+
+  // The sponge is gone: the session says why it cannot execute.
+  source.landmarks.clear();
+  const Response r = session.handle(Command::kExecuteAction);
+  EXPECT_EQ(r.outcome, Response::Outcome::kRefused);
+  EXPECT_THAT(r.sentence, HasSubstr("Cannot execute action."));
+  EXPECT_THAT(r.sentence, HasSubstr("sponge"));
+}
+
+}  // namespace
+}  // namespace pbd
