@@ -339,6 +339,19 @@ void openConnection(Connection& c, const std::string& path, int flags) {
   sqlite3_busy_timeout(c.db, 5000);
 }
 
+// A rollback journal left by a process that died inside a transaction (an older
+// pbd, or a crash during a migration, which runs before the switch to WAL). A
+// read-only connection cannot roll it back.
+struct HotJournal {};
+
+// Rolls back an interrupted transaction, as any SQLite client opening the file
+// read-write would: this restores the file's last committed state.
+void rollBackHotJournal(const std::string& path) {
+  Connection c;
+  openConnection(c, path, SQLITE_OPEN_READWRITE);
+  exec(c.db, path, "SELECT count(*) FROM sqlite_master");
+}
+
 // Phase 1: inspects an existing file through a read-only connection and returns its
 // schema version; refuses (LibraryError) anything that is not a sound pbd library.
 int inspect(const std::string& path) {
@@ -366,6 +379,7 @@ int inspect(const std::string& path) {
     Stmt check(c.db, path, "PRAGMA integrity_check(20)");
     while (check.step()) problems.push_back(check.text(0));
   } catch (const LibraryError&) {
+    if (sqlite3_extended_errcode(c.db) == SQLITE_READONLY_ROLLBACK) throw HotJournal{};
     const int code = sqlite3_errcode(c.db) & 0xFF;
     if (code == SQLITE_NOTADB) fail(path, "not an SQLite database (" + std::string(sqlite3_errmsg(c.db)) + ")");
     if (code == SQLITE_CORRUPT) fail(path, "the file is corrupt (" + std::string(sqlite3_errmsg(c.db)) + ")");
@@ -703,7 +717,19 @@ ActionLibrary ActionLibrary::open(const std::string& path, const OpenOptions& op
     if (!options.create_if_missing || options.read_only) fail(path, "the library does not exist");
     createLibraryFile(path);
   }
-  const int version = inspect(path);
+  int version = 0;
+  try {
+    version = inspect(path);
+  } catch (const HotJournal&) {
+    if (options.read_only)
+      fail(path, "an interrupted transaction must be rolled back first, which a read-only open does not do");
+    rollBackHotJournal(path);
+    try {
+      version = inspect(path);
+    } catch (const HotJournal&) {
+      fail(path, "cannot roll back the interrupted transaction in " + path + "-journal");
+    }
+  }
   if (options.read_only && version < kSchemaVersion)
     fail(path, "schema version " + std::to_string(version) + " needs migrating to " + std::to_string(kSchemaVersion) +
                    ", which a read-only open does not do");

@@ -3,7 +3,10 @@
 #include "pbd/core/action_library.h"
 
 #include <sqlite3.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -337,6 +340,44 @@ TEST(ActionLibrary, RefusesToMigrateReadOnlyOrBrokenVersion1Files) {
   EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(dangling), LibraryError,
                             AllOf(HasSubstr("stored action 1"), HasSubstr("step 2, left arm"), HasSubstr("'cup'")));
   EXPECT_EQ(test::readFile(dangling), dangling_before);
+}
+
+// A process that dies inside a transaction on a version-1 file (rollback journal,
+// not WAL) leaves a hot journal; a crash during our own migration does the same.
+TEST(ActionLibrary, MigratesAfterACrashLeftAHotJournal) {
+  TempDir dir;
+  const std::string path = dir.file("old.db");
+  rawSql(path, kSchemaV1);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    sqlite3* db = nullptr;
+    sqlite3_open(path.c_str(), &db);
+    // A tiny cache makes SQLite spill changed pages into the database file before
+    // the commit, so the file itself is mid-transaction when the process dies.
+    sqlite3_exec(db,
+                 "PRAGMA journal_mode = DELETE; PRAGMA cache_size = 1; BEGIN;"
+                 "UPDATE actions SET name = 'half-written ' || id;"
+                 "DELETE FROM arm_states WHERE action_id = 1;"
+                 "INSERT INTO landmarks SELECT action_id, idx + 10, name || ' copy', type, px, py, pz, qx, qy, qz, qw,"
+                 "  width, length, height, marker_id, zeroblob(200000) FROM landmarks;",
+                 nullptr, nullptr, nullptr);
+    ::raise(SIGKILL);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_TRUE(std::filesystem::exists(path + "-journal")) << "the child did not leave a journal";
+
+  ActionLibrary::OpenOptions ro;
+  ro.read_only = true;
+  EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(path, ro), LibraryError, HasSubstr("interrupted transaction"));
+  auto lib = ActionLibrary::open(path);
+  EXPECT_EQ(lib.openedSchemaVersion(), 1);
+  ASSERT_EQ(lib.list().size(), 2u);
+  EXPECT_EQ(lib.load(1)->name, "pick sponge");
+  EXPECT_EQ(lib.load(1)->steps.size(), 2u);
+  EXPECT_EQ(lib.load(1)->landmarks.size(), 1u);
 }
 
 // ---- Refusal of files that are not sound pbd libraries --------------------------------

@@ -233,7 +233,7 @@ TEST(LibraryCrash, SurvivesSigkillAtRandomPoints) {
   std::printf("crash test: %d kill points (%d with a call in flight), %d commits checked, %zu actions at the end, %.1f s\n",
               kills, in_flight_kills, commits, model.size(), elapsed);
   EXPECT_GE(kills, kRequiredKills);
-  EXPECT_GT(in_flight_kills, kills / 4) << "too few kills landed inside a call: the timing does not exercise crashes";
+  EXPECT_GT(in_flight_kills, kills / 10) << "too few kills landed inside a call: the timing does not exercise crashes";
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 // - The file carries a schema version (table `schema_version`). Opening a file with an
 //   older version migrates it in one transaction; a newer version, a file that is not
 //   an SQLite database, or one that fails `PRAGMA integrity_check` or lacks pbd's
-//   tables is refused with LibraryError and left byte-for-byte untouched.
+//   tables is refused with LibraryError and left byte-for-byte untouched. (One
+//   exception: a rollback journal left by a process killed inside a transaction is
+//   rolled back first, as SQLite itself requires, restoring the last commit.)
 // - A missing file is created atomically (built beside it under a temporary name,
 //   then linked into place), so a crash while creating never leaves a half-made
 //   library. An existing empty (0-byte) file is not a library and is refused.

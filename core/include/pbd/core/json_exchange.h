@@ -25,11 +25,17 @@ class JsonImportError : public std::runtime_error {
 
 inline constexpr int kJsonFormatVersion = 1;
 
-// The document for `actions` (ids are not exported: they belong to a library).
-// `indent` < 0 gives one line.
+// The document for `actions` (ids are not exported: they belong to a library),
+// ending with a newline. `indent` < 0 gives one line; otherwise nested objects are
+// indented by `indent` spaces and arrays of numbers stay on one line. Poses are
+// written as the canonical quaternion (w >= 0) with round-trip precision, model
+// points as the shortest decimal of their float. The actions are not validated: an
+// invalid one (NaN pose) gives a document that importActionsJson refuses.
 std::string exportActionsJson(const std::vector<Action>& actions, int indent = 2);
 
-// Parses a document; `source` (a file name) prefixes every error message.
+// Parses a document; `source` (a file name) prefixes every error message. Every
+// returned action passes validateAction and has a non-empty name unique in the
+// document; ids are 0. Throws JsonImportError.
 std::vector<Action> importActionsJson(const std::string& text, const std::string& source);
 
 }  // namespace pbd
