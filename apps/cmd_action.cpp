@@ -297,6 +297,8 @@ void runDuplicate(const Options& o) {
 
 CLI::App* addCommand(CLI::App* parent, const std::string& name, const std::string& description, Options& o) {
   CLI::App* cmd = parent->add_subcommand(name, description);
+  if (name != "list" && name != "import")
+    cmd->footer("ACTION is an action's id (as `pbd action list` prints it) or its name.");
   cmd->add_option("--db", o.db,
                   "Action library file. Default: $PBD_LIBRARY, else $XDG_DATA_HOME/pbd/actions.db, "
                   "else ~/.local/share/pbd/actions.db (here: " +
@@ -311,7 +313,6 @@ void registerActionCommands(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* action = app.add_subcommand("action", "Manage the action library (list, show, export, import, ...)");
   action->require_subcommand(1);
-  action->footer("ACTION is an action's id (as `pbd action list` prints it) or its name.");
 
   CLI::App* list = addCommand(action, "list", "List the actions in the library", *o);
   list->add_flag("--json", o->json, "Print a JSON array of {id, name, steps, landmarks, created_utc, modified_utc}");
