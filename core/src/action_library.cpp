@@ -28,7 +28,10 @@
 //
 // Opening is done in two phases so that a file we refuse is never written: first a
 // read-only connection inspects it (header, integrity_check, tables, version);
-// only a file that passed is reopened read-write, switched to WAL and migrated.
+// only a file that passed is reopened read-write, migrated (in the journal mode it
+// has, so that a failed migration leaves an old rollback-journal file as it was)
+// and then switched to WAL. A hot rollback journal (a process died inside a
+// transaction on such a file) is rolled back before the inspection.
 #include "pbd/core/action_library.h"
 
 #include <fcntl.h>
@@ -43,7 +46,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -247,8 +249,6 @@ CREATE TABLE steps (
   action_id INTEGER NOT NULL REFERENCES actions(id) ON DELETE CASCADE,
   idx INTEGER NOT NULL,
   PRIMARY KEY (action_id, idx));
-)sql"
-                                      R"sql(
 CREATE TABLE arm_states (
   action_id INTEGER NOT NULL,
   step INTEGER NOT NULL,
@@ -504,7 +504,8 @@ struct ActionLibrary::Impl {
     if (read_only) fail(path, "the library was opened read-only");
   }
 
-  void migrate(int from) {
+  // Brings a file of an older schema to kSchemaVersion in one transaction.
+  void migrate() {
     Transaction tx(db(), path);
     // Re-read inside the write lock: another process may have migrated meanwhile.
     int version = 0;
@@ -512,7 +513,6 @@ struct ActionLibrary::Impl {
       Stmt q(db(), path, "SELECT version FROM schema_version");
       if (q.step()) version = static_cast<int>(q.i64(0));
     }
-    (void)from;
     if (version == 1) {
       if (sqlite3_create_function(db(), "pbd_joints_blob", 1, SQLITE_UTF8 | SQLITE_DETERMINISTIC, nullptr,
                                   &jointsTextToBlob, nullptr, nullptr) != SQLITE_OK)
@@ -746,7 +746,7 @@ ActionLibrary ActionLibrary::open(const std::string& path, const OpenOptions& op
     exec(impl->db(), path, "PRAGMA synchronous = FULL");
     // Migrate before switching to WAL: an old file may still use a rollback journal,
     // and a migration that fails then leaves it exactly as it was.
-    if (version < kSchemaVersion) impl->migrate(version);
+    if (version < kSchemaVersion) impl->migrate();
     Stmt q(impl->db(), path, "PRAGMA journal_mode = WAL");
     if (!q.step() || q.text(0) != "wal") fail(path, "cannot switch the library to WAL mode");
   }
