@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,7 +40,9 @@ struct RunResult {
   std::string exit_description;
 };
 
-RunResult runAndKill(const std::string& library, unsigned seed, int after_done, std::chrono::microseconds delay) {
+RunResult runAndKill(const std::string& library, unsigned seed, int after_done, std::chrono::microseconds delay,
+                     double* seconds_to_first_line = nullptr) {
+  const auto started = std::chrono::steady_clock::now();
   int fds[2];
   if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
   const pid_t pid = ::fork();
@@ -75,13 +78,16 @@ RunResult runAndKill(const std::string& library, unsigned seed, int after_done, 
     }
   };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (done < after_done && std::chrono::steady_clock::now() < deadline) {
+  while ((done < after_done || (seconds_to_first_line && r.lines.empty())) &&
+         std::chrono::steady_clock::now() < deadline) {
     pollfd p{fds[0], POLLIN, 0};
     if (::poll(&p, 1, 10) > 0) {
       consume(false);
       if (p.revents & POLLHUP) break;  // the writer exited on its own
     }
   }
+  if (seconds_to_first_line)
+    *seconds_to_first_line = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (delay.count() > 0) std::this_thread::sleep_for(delay);
   ::kill(pid, SIGKILL);
   int status = 0;
@@ -234,6 +240,61 @@ TEST(LibraryCrash, SurvivesSigkillAtRandomPoints) {
               kills, in_flight_kills, commits, model.size(), elapsed);
   EXPECT_GE(kills, kRequiredKills);
   EXPECT_GT(in_flight_kills, kills / 10) << "too few kills landed inside a call: the timing does not exercise crashes";
+}
+
+// The same, on a version-1 file: the writer's open migrates it (in one transaction,
+// before the switch to WAL), so early kills land inside the migration. After every
+// kill the two version-1 actions must be intact, migrated or not.
+TEST(LibraryCrash, SurvivesSigkillDuringMigration) {
+  constexpr int kRuns = 40;
+  test::TempDir dir;
+  std::map<std::int64_t, Action> v1_actions;
+  {
+    const std::string reference = dir.file("reference.db");
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(reference.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, test::kSchemaV1, nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+    for (auto& a : ActionLibrary::open(reference).loadAll()) v1_actions[a.id] = std::move(a);
+    ASSERT_EQ(v1_actions.size(), 2u);
+  }
+  auto makeV1 = [&](const std::string& path) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    // One transaction: the fixture is not what is being timed (one fsync, not 20).
+    const std::string sql = std::string("BEGIN;") + test::kSchemaV1 + "COMMIT;";
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  };
+  // How long start + open + migration take here and now (a loaded machine is many
+  // times slower): the kills are spread over 1.5 times that.
+  double open_seconds = 0.0;
+  {
+    const std::string path = dir.file("calibration.db");
+    makeV1(path);
+    runAndKill(path, 499u, 0, std::chrono::microseconds(0), &open_seconds);
+  }
+  const int window_us = static_cast<int>(1.5e6 * open_seconds) + 1000;
+  std::mt19937 rng(77);
+  int before_open = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    const std::string path = dir.file("v1-" + std::to_string(run) + ".db");
+    makeV1(path);
+    const auto delay = std::chrono::microseconds(std::uniform_int_distribution<int>(0, window_us)(rng));
+    const RunResult r = runAndKill(path, 500u + static_cast<unsigned>(run), 0, delay);
+    ASSERT_TRUE(r.killed) << "run " << run << ": the writer " << r.exit_description;
+    if (r.lines.empty() || r.lines.front() != "OPENED") ++before_open;
+    std::map<std::int64_t, Action> model = v1_actions;
+    std::optional<Op> pending;
+    ASSERT_NO_THROW(pending = applyLines(r.lines, model));
+    const std::string problem = checkLibrary(path, model, pending);
+    ASSERT_EQ(problem, "") << "run " << run << " (killed after " << delay.count() << " us)";
+  }
+  std::printf("migration crash test: %d kill points over %d us, %d before the open (and migration) returned\n",
+              kRuns, window_us, before_open);
+  // Both sides of the migration's commit were hit (with a 60 ms window on any
+  // plausible machine).
+  EXPECT_GT(before_open, 0) << "no kill landed inside open/migration";
 }
 
 }  // namespace

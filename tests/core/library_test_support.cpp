@@ -48,6 +48,40 @@ std::string freshLandmarkName(const Action& action, std::mt19937& rng) {
 
 }  // namespace
 
+const char* const kSchemaV1 = R"sql(
+CREATE TABLE schema_version (version INTEGER NOT NULL);
+INSERT INTO schema_version VALUES (1);
+CREATE TABLE actions (id INTEGER PRIMARY KEY AUTOINCREMENT, name TEXT NOT NULL UNIQUE, created_utc TEXT NOT NULL);
+CREATE TABLE landmarks (
+  action_id INTEGER NOT NULL REFERENCES actions(id) ON DELETE CASCADE, idx INTEGER NOT NULL,
+  name TEXT NOT NULL, type TEXT NOT NULL,
+  px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
+  qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL, qw REAL NOT NULL,
+  width REAL NOT NULL, length REAL NOT NULL, height REAL NOT NULL,
+  marker_id INTEGER NOT NULL, points BLOB NOT NULL,
+  PRIMARY KEY (action_id, idx), UNIQUE (action_id, name));
+CREATE TABLE arm_states (
+  action_id INTEGER NOT NULL, step INTEGER NOT NULL, arm TEXT NOT NULL, frame TEXT NOT NULL,
+  px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
+  qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL, qw REAL NOT NULL,
+  gripper TEXT NOT NULL, joints TEXT NOT NULL,
+  PRIMARY KEY (action_id, step, arm));
+-- Action 1: a sponge landmark with two model points (float32 LE: 0.5 = 0000003F, 0.25 = 0000803E,
+-- 1.0 = 0000803F, -0.5 = 000000BF), two steps.
+INSERT INTO actions VALUES (1, 'pick sponge', '2026-01-02T03:04:05Z');
+INSERT INTO landmarks VALUES (1, 0, 'sponge', 'object', 0.6, -0.1, 0.7, 0, 0, 0.6, 0.8, 0.09, 0.14, 0.04, -1,
+  X'0000003F0000803E0000803F000000BF0000803E0000003F');
+INSERT INTO arm_states VALUES (1, 0, 'right', 'sponge', 0, 0, 0.15, 0, 0.6, 0, 0.8, 'open', '0.1 -0.2 1.5 0 0 0 0.25');
+INSERT INTO arm_states VALUES (1, 0, 'left', 'base', 0.1, 0.6, 0.9, 0, 0, 0, 1, 'open', '');
+INSERT INTO arm_states VALUES (1, 1, 'right', 'sponge', 0, 0, 0.05, 0, 0.6, 0, 0.8, 'closed', '0.1 -0.2 1.4 0 0 0 0.25');
+INSERT INTO arm_states VALUES (1, 1, 'left', 'base', 0.1, 0.6, 0.9, 0, 0, 0, 1, 'open', '');
+-- Action 3 (id 2 was deleted in that library): marker landmark, one step.
+INSERT INTO actions VALUES (3, 'tap tag', '2026-01-03T00:00:00Z');
+INSERT INTO landmarks VALUES (3, 0, 'tag 4', 'marker', 1, 0, 0.8, 0, 0, 0, 1, 0, 0, 0, 4, X'');
+INSERT INTO arm_states VALUES (3, 0, 'right', 'tag 4', -0.1, 0, 0, 0, 0, 0, 1, 'closed', '1e-3');
+INSERT INTO arm_states VALUES (3, 0, 'left', 'base', 0.2, 0.5, 1.0, 0, 0, 0, 1, 'closed', '');
+)sql";
+
 Action randomAction(std::mt19937& rng, const std::string& name, int max_points) {
   Action a;
   a.name = name;

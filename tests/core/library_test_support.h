@@ -9,6 +9,11 @@
 
 namespace pbd::test {
 
+// SQL that creates a schema-version-1 library (the layout documented in
+// core/src/action_library.cpp) holding two actions: id 1 "pick sponge" (an object
+// landmark with 2 model points, 2 steps, joints) and id 3 "tap tag" (a marker).
+extern const char* const kSchemaV1;
+
 // A valid action with 0-3 landmarks (objects with up to `max_points` model points,
 // markers), 1-6 steps whose frames are random landmarks or the base, random rigid
 // poses, random grippers and 0 or 7 joint values per arm state.
