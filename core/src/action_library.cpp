@@ -359,16 +359,38 @@ int inspect(const std::string& path) {
   if (::stat(path.c_str(), &st) != 0) fail(path, std::string("cannot stat: ") + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) fail(path, "not a regular file, not a pbd action library");
   if (st.st_size == 0) fail(path, "the file is empty (0 bytes), not a pbd action library");
+  unsigned char header[100] = {};
   {
     std::ifstream in(path, std::ios::binary);
     if (!in) fail(path, "cannot read the file");
-    char header[16] = {};
-    in.read(header, sizeof header);
-    if (in.gcount() < static_cast<std::streamsize>(sizeof header) ||
-        std::memcmp(header, "SQLite format 3\0", 16) != 0)
+    in.read(reinterpret_cast<char*>(header), sizeof header);
+    if (in.gcount() < 16 || std::memcmp(header, "SQLite format 3\0", 16) != 0)
       fail(path, "not an SQLite database (bad file header), not a pbd action library");
   }
   if (st.st_size < 512) fail(path, "the file is truncated (" + std::to_string(st.st_size) + " bytes)");
+  // The header's page count is trustworthy when its "version-valid-for" matches the
+  // change counter. Checked only without a WAL: while one holds frames, the main
+  // file may legitimately be shorter (a checkpoint interrupted after writing page 1).
+  {
+    auto be32 = [&](int at) {
+      return (std::uint32_t{header[at]} << 24) | (std::uint32_t{header[at + 1]} << 16) |
+             (std::uint32_t{header[at + 2]} << 8) | std::uint32_t{header[at + 3]};
+    };
+    std::uint64_t page_size = (std::uint32_t{header[16]} << 8) | header[17];
+    if (page_size == 1) page_size = 65536;
+    const std::uint64_t pages = be32(28);
+    // Nor with a rollback journal: a process that died inside a transaction may
+    // have written the new page 1 first; SQLite rolls that back below.
+    auto nonEmpty = [](const std::string& p) {
+      std::error_code ec;
+      const auto size = std::filesystem::file_size(p, ec);
+      return !ec && size > 0;
+    };
+    const bool has_side_file = nonEmpty(path + "-wal") || nonEmpty(path + "-journal");
+    if (!has_side_file && pages > 0 && be32(24) == be32(92) && page_size * pages > static_cast<std::uint64_t>(st.st_size))
+      fail(path, "the file is truncated: its header says " + std::to_string(page_size * pages) + " bytes, it has " +
+                     std::to_string(st.st_size));
+  }
 
   Connection c;
   openConnection(c, path, SQLITE_OPEN_READONLY);

@@ -418,7 +418,7 @@ TEST(ActionLibrary, RefusesTruncatedFileUntouched) {
   ASSERT_GT(full.size(), 64u * 1024) << "fixture too small to truncate meaningfully";
   for (std::size_t keep : {full.size() / 2, full.size() - 4096, std::size_t{300}}) {
     test::writeFile(path, full.substr(0, keep));
-    expectRefusedUntouched(path, "");
+    expectRefusedUntouched(path, "truncated");
   }
 }
 
