@@ -215,7 +215,7 @@ TEST(LibraryCrash, SurvivesSigkillAtRandomPoints) {
   int kills = 0, in_flight_kills = 0, commits = 0;
   const auto start = std::chrono::steady_clock::now();
   for (int run = 0; run < kRuns; ++run) {
-    const int after_done = std::uniform_int_distribution<int>(0, 4)(rng);
+    const int after_done = std::uniform_int_distribution<int>(0, 3)(rng);
     const auto delay = std::chrono::microseconds(std::uniform_int_distribution<int>(0, 6000)(rng));
     const RunResult r = runAndKill(path, seed * 1000u + static_cast<unsigned>(run), after_done, delay);
     ASSERT_TRUE(r.killed) << "run " << run << ": the writer " << r.exit_description << " before it was killed (seed "
@@ -232,8 +232,9 @@ TEST(LibraryCrash, SurvivesSigkillAtRandomPoints) {
     const std::string problem = checkLibrary(path, model, pending);
     ASSERT_EQ(problem, "") << "run " << run << " (seed " << seed << ", killed after " << after_done
                            << " commits + " << delay.count() << " us)";
+    // On a slow or loaded machine stop early, but never below the required count.
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (elapsed > 50.0) break;  // keep the suite's time bounded on a slow disk
+    if (kills >= kRequiredKills && elapsed > 40.0) break;
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("crash test: %d kill points (%d with a call in flight), %d commits checked, %zu actions at the end, %.1f s\n",

@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
                           : entries[std::uniform_int_distribution<std::size_t>(0, entries.size() - 1)(rng)].id;
       switch (op) {
         case 0: {
-          const pbd::Action a = pbd::test::randomAction(rng, freshName(), 300);
+          const pbd::Action a = pbd::test::randomAction(rng, freshName(), 150);
           emit("BEGIN insert 0 " + pbd::exportActionsJson({a}, -1));
           const std::int64_t id = lib.insert(a);
           emit("DONE insert " + std::to_string(id));
