@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
     std::cerr << "pbd: error: " << e.what() << "\nRun with --help for more information.\n";
     return pbd::cli::kExitFailure;
   } catch (const std::exception& e) {
-    // Subcommands report expected failures themselves; this is the last line of defence.
+    // Subcommands throw for the failures a user can cause (a bad file, an unknown
+    // action, a damaged library): they are all reported here, the same way.
     std::cerr << "pbd: error: " << e.what() << "\n";
     return pbd::cli::kExitFailure;
   }
