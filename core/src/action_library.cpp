@@ -28,7 +28,10 @@
 //
 // Opening is done in two phases so that a file we refuse is never written: first a
 // read-only connection inspects it (header, integrity_check, tables, version);
-// only a file that passed is reopened read-write, switched to WAL and migrated.
+// only a file that passed is reopened read-write, migrated (in the journal mode it
+// has, so that a failed migration leaves an old rollback-journal file as it was)
+// and then switched to WAL. A hot rollback journal (a process died inside a
+// transaction on such a file) is rolled back before the inspection.
 #include "pbd/core/action_library.h"
 
 #include <fcntl.h>
@@ -43,7 +46,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -247,8 +249,6 @@ CREATE TABLE steps (
   action_id INTEGER NOT NULL REFERENCES actions(id) ON DELETE CASCADE,
   idx INTEGER NOT NULL,
   PRIMARY KEY (action_id, idx));
-)sql"
-                                      R"sql(
 CREATE TABLE arm_states (
   action_id INTEGER NOT NULL,
   step INTEGER NOT NULL,
@@ -339,6 +339,19 @@ void openConnection(Connection& c, const std::string& path, int flags) {
   sqlite3_busy_timeout(c.db, 5000);
 }
 
+// A rollback journal left by a process that died inside a transaction (an older
+// pbd, or a crash during a migration, which runs before the switch to WAL). A
+// read-only connection cannot roll it back.
+struct HotJournal {};
+
+// Rolls back an interrupted transaction, as any SQLite client opening the file
+// read-write would: this restores the file's last committed state.
+void rollBackHotJournal(const std::string& path) {
+  Connection c;
+  openConnection(c, path, SQLITE_OPEN_READWRITE);
+  exec(c.db, path, "SELECT count(*) FROM sqlite_master");
+}
+
 // Phase 1: inspects an existing file through a read-only connection and returns its
 // schema version; refuses (LibraryError) anything that is not a sound pbd library.
 int inspect(const std::string& path) {
@@ -346,16 +359,38 @@ int inspect(const std::string& path) {
   if (::stat(path.c_str(), &st) != 0) fail(path, std::string("cannot stat: ") + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) fail(path, "not a regular file, not a pbd action library");
   if (st.st_size == 0) fail(path, "the file is empty (0 bytes), not a pbd action library");
+  unsigned char header[100] = {};
   {
     std::ifstream in(path, std::ios::binary);
     if (!in) fail(path, "cannot read the file");
-    char header[16] = {};
-    in.read(header, sizeof header);
-    if (in.gcount() < static_cast<std::streamsize>(sizeof header) ||
-        std::memcmp(header, "SQLite format 3\0", 16) != 0)
+    in.read(reinterpret_cast<char*>(header), sizeof header);
+    if (in.gcount() < 16 || std::memcmp(header, "SQLite format 3\0", 16) != 0)
       fail(path, "not an SQLite database (bad file header), not a pbd action library");
   }
   if (st.st_size < 512) fail(path, "the file is truncated (" + std::to_string(st.st_size) + " bytes)");
+  // The header's page count is trustworthy when its "version-valid-for" matches the
+  // change counter. Checked only without a WAL: while one holds frames, the main
+  // file may legitimately be shorter (a checkpoint interrupted after writing page 1).
+  {
+    auto be32 = [&](int at) {
+      return (std::uint32_t{header[at]} << 24) | (std::uint32_t{header[at + 1]} << 16) |
+             (std::uint32_t{header[at + 2]} << 8) | std::uint32_t{header[at + 3]};
+    };
+    std::uint64_t page_size = (std::uint32_t{header[16]} << 8) | header[17];
+    if (page_size == 1) page_size = 65536;
+    const std::uint64_t pages = be32(28);
+    // Nor with a rollback journal: a process that died inside a transaction may
+    // have written the new page 1 first; SQLite rolls that back below.
+    auto nonEmpty = [](const std::string& p) {
+      std::error_code ec;
+      const auto size = std::filesystem::file_size(p, ec);
+      return !ec && size > 0;
+    };
+    const bool has_side_file = nonEmpty(path + "-wal") || nonEmpty(path + "-journal");
+    if (!has_side_file && pages > 0 && be32(24) == be32(92) && page_size * pages > static_cast<std::uint64_t>(st.st_size))
+      fail(path, "the file is truncated: its header says " + std::to_string(page_size * pages) + " bytes, it has " +
+                     std::to_string(st.st_size));
+  }
 
   Connection c;
   openConnection(c, path, SQLITE_OPEN_READONLY);
@@ -366,6 +401,7 @@ int inspect(const std::string& path) {
     Stmt check(c.db, path, "PRAGMA integrity_check(20)");
     while (check.step()) problems.push_back(check.text(0));
   } catch (const LibraryError&) {
+    if (sqlite3_extended_errcode(c.db) == SQLITE_READONLY_ROLLBACK) throw HotJournal{};
     const int code = sqlite3_errcode(c.db) & 0xFF;
     if (code == SQLITE_NOTADB) fail(path, "not an SQLite database (" + std::string(sqlite3_errmsg(c.db)) + ")");
     if (code == SQLITE_CORRUPT) fail(path, "the file is corrupt (" + std::string(sqlite3_errmsg(c.db)) + ")");
@@ -490,7 +526,8 @@ struct ActionLibrary::Impl {
     if (read_only) fail(path, "the library was opened read-only");
   }
 
-  void migrate(int from) {
+  // Brings a file of an older schema to kSchemaVersion in one transaction.
+  void migrate() {
     Transaction tx(db(), path);
     // Re-read inside the write lock: another process may have migrated meanwhile.
     int version = 0;
@@ -498,7 +535,6 @@ struct ActionLibrary::Impl {
       Stmt q(db(), path, "SELECT version FROM schema_version");
       if (q.step()) version = static_cast<int>(q.i64(0));
     }
-    (void)from;
     if (version == 1) {
       if (sqlite3_create_function(db(), "pbd_joints_blob", 1, SQLITE_UTF8 | SQLITE_DETERMINISTIC, nullptr,
                                   &jointsTextToBlob, nullptr, nullptr) != SQLITE_OK)
@@ -703,7 +739,19 @@ ActionLibrary ActionLibrary::open(const std::string& path, const OpenOptions& op
     if (!options.create_if_missing || options.read_only) fail(path, "the library does not exist");
     createLibraryFile(path);
   }
-  const int version = inspect(path);
+  int version = 0;
+  try {
+    version = inspect(path);
+  } catch (const HotJournal&) {
+    if (options.read_only)
+      fail(path, "an interrupted transaction must be rolled back first, which a read-only open does not do");
+    rollBackHotJournal(path);
+    try {
+      version = inspect(path);
+    } catch (const HotJournal&) {
+      fail(path, "cannot roll back the interrupted transaction in " + path + "-journal");
+    }
+  }
   if (options.read_only && version < kSchemaVersion)
     fail(path, "schema version " + std::to_string(version) + " needs migrating to " + std::to_string(kSchemaVersion) +
                    ", which a read-only open does not do");
@@ -720,7 +768,7 @@ ActionLibrary ActionLibrary::open(const std::string& path, const OpenOptions& op
     exec(impl->db(), path, "PRAGMA synchronous = FULL");
     // Migrate before switching to WAL: an old file may still use a rollback journal,
     // and a migration that fails then leaves it exactly as it was.
-    if (version < kSchemaVersion) impl->migrate(version);
+    if (version < kSchemaVersion) impl->migrate();
     Stmt q(impl->db(), path, "PRAGMA journal_mode = WAL");
     if (!q.step() || q.text(0) != "wal") fail(path, "cannot switch the library to WAL mode");
   }
