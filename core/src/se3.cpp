@@ -77,8 +77,13 @@ std::string formatPose(const Pose& pose) {
     return std::abs(d) < 0.05 ? 0.0 : d;
   };
   const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-  const double yaw = std::atan2(r(1, 0), r(0, 0));
-  const double roll = std::atan2(r(2, 1), r(2, 2));
+  double yaw = std::atan2(r(1, 0), r(0, 0));
+  double roll = std::atan2(r(2, 1), r(2, 2));
+  if (std::abs(r(2, 0)) > 1.0 - 1e-9) {
+    // Gimbal lock at pitch +-90 deg: roll and yaw turn about the same axis; put it all in yaw.
+    roll = 0.0;
+    yaw = std::atan2(-r(0, 1), r(1, 1));
+  }
   char buf[160];
   std::snprintf(buf, sizeof buf, "xyz=(%.3f, %.3f, %.3f) rpy=(%.1f, %.1f, %.1f) deg", t.x(), t.y(), t.z(), deg(roll),
                 deg(pitch), deg(yaw));

@@ -78,6 +78,11 @@ TEST(Se3, QuaternionValidity) {
   EXPECT_FALSE(isValidQuaternion(Eigen::Quaterniond(std::nan(""), 0, 0, 0)));
 }
 
+TEST(Se3, FormatPoseAtGimbalLockPutsTheTurnInYaw) {
+  // A gripper pointing straight down, turned 30 deg about the vertical.
+  EXPECT_EQ(formatPose(makePose(0, 0, 0, 0, M_PI / 2, M_PI / 6)), "xyz=(0.000, 0.000, 0.000) rpy=(0.0, 90.0, 30.0) deg");
+}
+
 TEST(Se3, FormatPoseIsReadable) {
   EXPECT_EQ(formatPose(makePose(0.5, -0.1, 0.8, 0.2, -0.3, -M_PI / 2)),
             "xyz=(0.500, -0.100, 0.800) rpy=(11.5, -17.2, -90.0) deg");
