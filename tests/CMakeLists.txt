@@ -27,3 +27,17 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
 )
+
+pbd_add_test(registration_tests SOURCES
+  registration/similarity_test.cpp
+  registration/assignment_test.cpp
+  registration/matcher_test.cpp
+  LIBS pbd::registration
+)
+if(TARGET pbd::bench_registration)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  pbd_add_test(registration_bench_tests SOURCES
+    registration/bench_test.cpp
+    LIBS pbd::bench_registration nlohmann_json::nlohmann_json
+  )
+endif()

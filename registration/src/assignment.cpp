@@ -11,7 +11,7 @@ namespace pbd::registration {
 // adding one row at a time and augmenting along a shortest path in reduced costs
 // (Dijkstra without a heap: dense matrices, O(cols) per scan). Each row costs at most
 // O(rows * cols), hence O(rows^2 * cols) overall; in practice paths are short.
-std::vector<int> solveAssignment(const Eigen::MatrixXd& cost) {
+std::vector<int> solveAssignment(const CostMatrix& cost) {
   const int n = static_cast<int>(cost.rows());
   const int m = static_cast<int>(cost.cols());
   assert(n <= m);
@@ -21,8 +21,7 @@ std::vector<int> solveAssignment(const Eigen::MatrixXd& cost) {
   std::vector<double> u(n + 1, 0.0), v(m + 1, 0.0), min_to(m + 1);
   std::vector<int> row_of_col(m + 1, 0), prev_col(m + 1, 0);
   std::vector<char> used(m + 1);
-  // Column-major Eigen: read rows through a row-major copy for cache-friendly scans.
-  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c = cost;
+  const CostMatrix& c = cost;
   for (int i = 1; i <= n; ++i) {
     row_of_col[0] = i;
     int col0 = 0;

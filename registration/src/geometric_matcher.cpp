@@ -277,8 +277,8 @@ class GeometricMatcher final : public Matcher {
     } best;
     for (std::size_t h = 0; h < h_keep; ++h) {
       const PlanarMotion& motion = scored[h].motion;
-      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
-      Eigen::MatrixXd residual = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), cap);
+      CostMatrix cost = CostMatrix::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
+      CostMatrix residual = CostMatrix::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), cap);
       for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3d q = action[i].type == LandmarkType::kBase ? pa[i] : motion.apply(pa[i]);
         for (const Candidate& c : candidates[i]) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <queue>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -143,16 +144,20 @@ std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landm
   std::transform(action.begin(), action.end(), a.begin(), descriptorOnly);
   std::transform(seen.begin(), seen.end(), e.begin(), descriptorOnly);
   std::vector<std::vector<Candidate>> out(action.size());
+  std::vector<Candidate> row;
   for (std::size_t i = 0; i < a.size(); ++i) {
     const SimilarityFunction f = similarityFunctionFor(a[i].type);
+    row.clear();  // scratch row: one allocation for all rows, then an exact-size copy
     for (std::size_t j = 0; j < e.size(); ++j) {
       if (e[j].type != a[i].type) continue;  // types never mix
       const Similarity s = f(a[i], e[j], presorted);
-      if (s.compatible) out[i].push_back({static_cast<int>(j), s});
+      if (s.compatible) row.push_back({static_cast<int>(j), s});
     }
-    std::stable_sort(out[i].begin(), out[i].end(), [](const Candidate& x, const Candidate& y) {
-      return x.similarity.distance < y.similarity.distance;
+    std::sort(row.begin(), row.end(), [](const Candidate& x, const Candidate& y) {
+      return x.similarity.distance < y.similarity.distance ||
+             (x.similarity.distance == y.similarity.distance && x.seen < y.seen);
     });
+    out[i].assign(row.begin(), row.end());
   }
   return out;
 }
@@ -241,31 +246,44 @@ RegistrationResult assembleResult(const char* matcher, const std::vector<Landmar
 namespace {
 
 // The paper's algorithm (Sec. II-D): repeatedly take the most similar remaining pair of
-// the same type. Sorting all compatible pairs once by decreasing similarity and taking
-// each pair whose two landmarks are still free is exactly that loop, in O(P log P).
+// the same type. Each action landmark's candidates are already sorted by similarity, so
+// "the most similar remaining pair" is the best of the rows' current heads: a heap of
+// one head per unpaired row; when the popped head's seen landmark is already taken, the
+// row advances to its next candidate. Exactly that loop, in O((n + P) log n) for P
+// compatible pairs. Ties: lower descriptor distance, then lower action index, then
+// lower seen index.
 class GreedyMatcher final : public Matcher {
  public:
   const char* name() const override { return "greedy"; }
   RegistrationResult match(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
                            const MatcherOptions& options) const override {
     const auto candidates = internal::compatibleCandidates(action, seen, options.similarity);
-    struct Pair {
+    struct Head {
       double score, distance;
       int i, j;
+      std::size_t k;  // position in row i's candidate list
     };
-    std::vector<Pair> all;
-    for (std::size_t i = 0; i < action.size(); ++i)
-      for (const auto& c : candidates[i])
-        all.push_back({c.similarity.score, c.similarity.distance, static_cast<int>(i), c.seen});
-    std::sort(all.begin(), all.end(), [](const Pair& a, const Pair& b) {
-      return std::tie(b.score, a.distance, a.i, a.j) < std::tie(a.score, b.distance, b.i, b.j);
-    });
+    // std::priority_queue pops the largest: "larger" = more similar, then earlier.
+    const auto less_similar = [](const Head& a, const Head& b) {
+      return std::tie(a.score, b.distance, b.i, b.j) < std::tie(b.score, a.distance, a.i, a.j);
+    };
+    std::priority_queue<Head, std::vector<Head>, decltype(less_similar)> heads(less_similar);
+    auto push = [&](int i, std::size_t k) {
+      const auto& row = candidates[static_cast<std::size_t>(i)];
+      if (k < row.size()) heads.push({row[k].similarity.score, row[k].similarity.distance, i, row[k].seen, k});
+    };
+    for (std::size_t i = 0; i < action.size(); ++i) push(static_cast<int>(i), 0);
     std::vector<int> seen_of_action(action.size(), -1);
     std::vector<char> taken(seen.size(), 0);
-    for (const Pair& p : all) {
-      if (seen_of_action[static_cast<std::size_t>(p.i)] >= 0 || taken[static_cast<std::size_t>(p.j)]) continue;
-      seen_of_action[static_cast<std::size_t>(p.i)] = p.j;
-      taken[static_cast<std::size_t>(p.j)] = 1;
+    while (!heads.empty()) {
+      const Head h = heads.top();
+      heads.pop();
+      if (taken[static_cast<std::size_t>(h.j)]) {
+        push(h.i, h.k + 1);
+        continue;
+      }
+      seen_of_action[static_cast<std::size_t>(h.i)] = h.j;
+      taken[static_cast<std::size_t>(h.j)] = 1;
     }
     return internal::assembleResult(name(), action, seen, seen_of_action, options);
   }
@@ -288,7 +306,7 @@ class HungarianMatcher final : public Matcher {
       // possible first and only then minimizes the distance.
       const double forbidden = static_cast<double>(n) + 1.0;
       const std::size_t cols = std::max(seen.size(), n);
-      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
+      CostMatrix cost = CostMatrix::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
       for (std::size_t i = 0; i < n; ++i)
         for (const auto& c : candidates[i])
           cost(static_cast<Eigen::Index>(i), c.seen) = internal::descriptorCost(c.similarity, options.similarity);

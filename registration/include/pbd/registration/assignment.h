@@ -13,7 +13,8 @@ namespace pbd::registration {
 // matrix with rows <= cols (callers pad with "unmatched" columns when there are more
 // rows). Returns the column of each row. Shortest augmenting paths with potentials
 // (Kuhn-Munkres in the Jonker-Volgenant form): O(rows^2 * cols) in the worst case.
-// Costs must be finite.
-std::vector<int> solveAssignment(const Eigen::MatrixXd& cost);
+// Costs must be finite. Row-major, because the solver scans rows.
+using CostMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+std::vector<int> solveAssignment(const CostMatrix& cost);
 
 }  // namespace pbd::registration
