@@ -49,7 +49,8 @@
 //    constant-time lookup in a uniform grid of the seen landmarks (cell = tolerance),
 //    so scoring is O(#hypotheses * P) whatever n is;
 //  - only the R best are rescored on all n landmarks (O(R * n)) and refined, and only
-//    the H best of those get the O(n^2 m) assignment.
+//    the H best of those get the sparse Kuhn-Munkres assignment over the compatible
+//    pairs (solveSparseAssignment).
 // Exact for small scenes (with n <= A and every candidate list <= k, every pair of
 // anchors and candidates is tried); a heuristic with a fixed budget beyond that. When no
 // hypothesis exists (one landmark, no markers, use_base_relation off) geometry says
@@ -141,7 +142,7 @@ class GeometricMatcher final : public Matcher {
                            const MatcherOptions& options) const override {
     const GeometricOptions& g = options.geometric;
     const std::size_t n = action.size(), m = seen.size();
-    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity);
+    auto candidates = internal::compatibleCandidates(action, seen, options.similarity, false);
     std::vector<Eigen::Vector3d> pa(n), pe(m);
     for (std::size_t i = 0; i < n; ++i) pa[i] = action[i].pose.translation();
     for (std::size_t j = 0; j < m; ++j) pe[j] = seen[j].pose.translation();
@@ -172,6 +173,12 @@ class GeometricMatcher final : public Matcher {
                      [&](std::size_t a, std::size_t b) { return candidates[a].size() < candidates[b].size(); });
     if (anchors.size() > static_cast<std::size_t>(g.max_anchors)) anchors.resize(static_cast<std::size_t>(g.max_anchors));
     const std::size_t k_max = static_cast<std::size_t>(g.max_candidates_per_anchor);
+    // Only the anchors need their candidates by similarity, and only the k_max best.
+    for (std::size_t a : anchors) {
+      auto& row = candidates[a];
+      const auto mid = row.begin() + static_cast<std::ptrdiff_t>(std::min(k_max, row.size()));
+      std::partial_sort(row.begin(), mid, row.end(), internal::moreSimilar);
+    }
     for (std::size_t x = 0; x < anchors.size(); ++x)
       for (std::size_t y = x + 1; y < anchors.size(); ++y) {
         const std::size_t a = anchors[x], b = anchors[y];
@@ -264,43 +271,49 @@ class GeometricMatcher final : public Matcher {
     std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
     const std::size_t h_keep = std::min(scored.size(), static_cast<std::size_t>(g.assigned_hypotheses));
 
-    // 3. One-to-one assignment per kept hypothesis. Allowed costs are <= 1 + w; a
-    // forbidden entry costs more than n of them, so the most landmarks are paired first.
+    // 3. One-to-one assignment per kept hypothesis, on the compatible pairs only. Allowed
+    // costs are <= 1 + w; leaving a landmark unmatched costs more than n of them, so the
+    // most landmarks are paired first.
     const double cap = tol;
-    const double forbidden = static_cast<double>(n) * (1.0 + g.descriptor_weight) + 1.0;
-    const std::size_t cols = std::max(m, n);
+    const double unmatched = static_cast<double>(n) * (1.0 + g.descriptor_weight) + 1.0;
     struct Outcome {
       std::vector<int> seen_of_action;
       int matched = -1, inliers = -1;
       bool base_kept = false;
       double cost = 0.0;
     } best;
+    std::vector<std::vector<AssignmentEdge>> rows(n);
+    std::vector<std::vector<double>> residuals(n);
     for (std::size_t h = 0; h < h_keep; ++h) {
       const PlanarMotion& motion = scored[h].motion;
-      CostMatrix cost = CostMatrix::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
-      CostMatrix residual = CostMatrix::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), cap);
       for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector3d q = action[i].type == LandmarkType::kBase ? pa[i] : motion.apply(pa[i]);
+        rows[i].clear();
+        residuals[i].clear();
+        const bool is_base = action[i].type == LandmarkType::kBase;
+        const Eigen::Vector3d q = is_base ? pa[i] : motion.apply(pa[i]);
         for (const Candidate& c : candidates[i]) {
-          const double r = action[i].type == LandmarkType::kBase ? 0.0 : std::min(cap, (q - pe[static_cast<std::size_t>(c.seen)]).norm());
-          residual(static_cast<Eigen::Index>(i), c.seen) = r;
+          const double r = is_base ? 0.0 : std::min(cap, (q - pe[static_cast<std::size_t>(c.seen)]).norm());
           const double d = std::min(1.0, c.similarity.distance / g.descriptor_tolerance);
-          cost(static_cast<Eigen::Index>(i), c.seen) = (r / cap) * (r / cap) + g.descriptor_weight * d * d;
+          rows[i].push_back({c.seen, (r / cap) * (r / cap) + g.descriptor_weight * d * d});
+          residuals[i].push_back(r);
         }
       }
-      const std::vector<int> col = solveAssignment(cost);
+      const std::vector<int> col = solveSparseAssignment(rows, static_cast<int>(m), unmatched);
       Outcome o;
-      o.seen_of_action.assign(n, -1);
+      o.seen_of_action = col;
       o.matched = 0;
       o.base_kept = base_counts && baseResidual(motion) < tol;
       o.inliers = o.base_kept ? 1 : 0;
       for (std::size_t i = 0; i < n; ++i) {
-        const auto ii = static_cast<Eigen::Index>(i);
-        if (col[i] < 0 || static_cast<std::size_t>(col[i]) >= m || cost(ii, col[i]) >= forbidden) continue;
-        o.seen_of_action[i] = col[i];
+        if (col[i] < 0) continue;
         ++o.matched;
-        if (action[i].type != LandmarkType::kBase && residual(ii, col[i]) < tol) ++o.inliers;
-        o.cost += cost(ii, col[i]);
+        // The chosen edge of row i (rows list each column once).
+        for (std::size_t k = 0; k < rows[i].size(); ++k)
+          if (rows[i][k].col == col[i]) {
+            if (action[i].type != LandmarkType::kBase && residuals[i][k] < tol) ++o.inliers;
+            o.cost += rows[i][k].cost;
+            break;
+          }
       }
       // Lexicographic: pairs, placement-consistent landmarks, then -- when the evidence
       // ties (two landmarks, one moved: "the scene moved and both kept their relation"

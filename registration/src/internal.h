@@ -14,11 +14,18 @@ struct Candidate {
   Similarity similarity;
 };
 
-// Per action landmark, its descriptor-compatible seen landmarks, most similar first
-// (ties: lower seen index first, so every matcher is deterministic).
+// Per action landmark, its descriptor-compatible seen landmarks, in seen order, or most
+// similar first when `sorted` (ties: lower seen index first, so every matcher is
+// deterministic). Sorting is a third of the time at n = 1000: only greedy needs it.
 std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landmark>& action,
                                                          const std::vector<Landmark>& seen,
-                                                         const SimilarityOptions& options);
+                                                         const SimilarityOptions& options, bool sorted);
+
+// The order `sorted` gives.
+inline bool moreSimilar(const Candidate& x, const Candidate& y) {
+  return x.similarity.distance < y.similarity.distance ||
+         (x.similarity.distance == y.similarity.distance && x.seen < y.seen);
+}
 
 // Turns a matcher's choice (seen index per action landmark, -1 = none) into the result:
 // pairs, total score, and for each unmatched landmark the reason and a sentence. A

@@ -125,7 +125,7 @@ namespace internal {
 
 std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landmark>& action,
                                                          const std::vector<Landmark>& seen,
-                                                         const SimilarityOptions& options) {
+                                                         const SimilarityOptions& options, bool sorted) {
   // Similarity functions look only at the descriptor (type, dimensions, id), so they are
   // called on descriptor-only copies with the dimensions sorted once per landmark instead
   // of once per pair: n*m calls dominate at n = 1000. Same result as similarity() on the
@@ -153,10 +153,7 @@ std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landm
       const Similarity s = f(a[i], e[j], presorted);
       if (s.compatible) row.push_back({static_cast<int>(j), s});
     }
-    std::sort(row.begin(), row.end(), [](const Candidate& x, const Candidate& y) {
-      return x.similarity.distance < y.similarity.distance ||
-             (x.similarity.distance == y.similarity.distance && x.seen < y.seen);
-    });
+    if (sorted) std::sort(row.begin(), row.end(), moreSimilar);
     out[i].assign(row.begin(), row.end());
   }
   return out;
@@ -257,7 +254,7 @@ class GreedyMatcher final : public Matcher {
   const char* name() const override { return "greedy"; }
   RegistrationResult match(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
                            const MatcherOptions& options) const override {
-    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity);
+    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity, true);
     struct Head {
       double score, distance;
       int i, j;
@@ -297,25 +294,19 @@ class HungarianMatcher final : public Matcher {
   const char* name() const override { return "hungarian"; }
   RegistrationResult match(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
                            const MatcherOptions& options) const override {
-    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity);
+    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity, false);
     const std::size_t n = action.size();
-    std::vector<int> seen_of_action(n, -1);
-    if (n > 0 && !seen.empty()) {
-      // Allowed costs are in [0, 1]; a forbidden (or "unmatched" padding) entry costs
-      // more than any n allowed ones together, so the solver pairs as many landmarks as
-      // possible first and only then minimizes the distance.
-      const double forbidden = static_cast<double>(n) + 1.0;
-      const std::size_t cols = std::max(seen.size(), n);
-      CostMatrix cost = CostMatrix::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
-      for (std::size_t i = 0; i < n; ++i)
-        for (const auto& c : candidates[i])
-          cost(static_cast<Eigen::Index>(i), c.seen) = internal::descriptorCost(c.similarity, options.similarity);
-      const std::vector<int> col = solveAssignment(cost);
-      for (std::size_t i = 0; i < n; ++i)
-        if (col[i] >= 0 && static_cast<std::size_t>(col[i]) < seen.size() &&
-            cost(static_cast<Eigen::Index>(i), col[i]) < forbidden)
-          seen_of_action[i] = col[i];
+    // Allowed costs are in [0, 1]; leaving a landmark unmatched costs more than any n
+    // allowed pairs together, so the solver pairs as many landmarks as possible first and
+    // only then minimizes the distance.
+    std::vector<std::vector<AssignmentEdge>> rows(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      rows[i].reserve(candidates[i].size());
+      for (const auto& c : candidates[i])
+        rows[i].push_back({c.seen, internal::descriptorCost(c.similarity, options.similarity)});
     }
+    const std::vector<int> seen_of_action =
+        solveSparseAssignment(rows, static_cast<int>(seen.size()), static_cast<double>(n) + 1.0);
     return internal::assembleResult(name(), action, seen, seen_of_action, options);
   }
 };

@@ -17,4 +17,22 @@ namespace pbd::registration {
 using CostMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 std::vector<int> solveAssignment(const CostMatrix& cost);
 
+// One allowed pairing of a row with a column and its cost (>= 0).
+struct AssignmentEdge {
+  int col = 0;
+  double cost = 0.0;
+};
+
+// The same problem on a sparse graph: rows[i] lists the columns row i may take (each at
+// most once per row), columns are 0..cols-1, and any row may instead stay unmatched at
+// `unmatched_cost` (a private "unmatched" column). Minimizes the total cost; returns the
+// column of each row, -1 when it stays unmatched. With unmatched_cost larger than the
+// sum of any rows.size() allowed costs, the most rows are matched first.
+// Successive shortest augmenting paths (Dijkstra on reduced costs with a binary heap,
+// row and column potentials): O(n * E log E) in the worst case, E = number of edges,
+// and it touches only the columns a path explores -- no dense matrix, which at
+// n = 1000 costs more to allocate and fill than the search itself.
+std::vector<int> solveSparseAssignment(const std::vector<std::vector<AssignmentEdge>>& rows, int cols,
+                                       double unmatched_cost);
+
 }  // namespace pbd::registration
