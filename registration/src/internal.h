@@ -14,9 +14,10 @@ struct Candidate {
   Similarity similarity;
 };
 
-// Per action landmark, its descriptor-compatible seen landmarks, in seen order, or most
-// similar first when `sorted` (ties: lower seen index first, so every matcher is
-// deterministic). Sorting is a third of the time at n = 1000: only greedy needs it.
+// Per action landmark, its descriptor-compatible seen landmarks, in an unspecified but
+// deterministic order, or most similar first when `sorted` (ties: lower seen index
+// first). Sorting every row is a third of the time at n = 1000, so matchers that need
+// an order build only what they need.
 std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landmark>& action,
                                                          const std::vector<Landmark>& seen,
                                                          const SimilarityOptions& options, bool sorted);

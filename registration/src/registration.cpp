@@ -143,15 +143,37 @@ std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landm
   std::vector<Landmark> a(action.size()), e(seen.size());
   std::transform(action.begin(), action.end(), a.begin(), descriptorOnly);
   std::transform(seen.begin(), seen.end(), e.begin(), descriptorOnly);
+  // Objects: |difference of one coordinate| <= L-inf <= L2 <= L1 distance, so a seen
+  // object whose largest extent (z when unsorted) differs by more than the threshold
+  // can never match: only a window of seen objects sorted by that extent is tried.
+  // Exact, not a heuristic; at n = 1000 it skips about half of the pairs.
+  std::vector<std::pair<double, int>> objects_by_key;
+  std::vector<int> others;  // seen landmarks of the other types (few: markers, base)
+  for (std::size_t j = 0; j < e.size(); ++j) {
+    if (e[j].type == LandmarkType::kObject)
+      objects_by_key.emplace_back(e[j].dimensions.z(), static_cast<int>(j));
+    else
+      others.push_back(static_cast<int>(j));
+  }
+  std::sort(objects_by_key.begin(), objects_by_key.end());
   std::vector<std::vector<Candidate>> out(action.size());
   std::vector<Candidate> row;
   for (std::size_t i = 0; i < a.size(); ++i) {
     const SimilarityFunction f = similarityFunctionFor(a[i].type);
     row.clear();  // scratch row: one allocation for all rows, then an exact-size copy
-    for (std::size_t j = 0; j < e.size(); ++j) {
-      if (e[j].type != a[i].type) continue;  // types never mix
-      const Similarity s = f(a[i], e[j], presorted);
-      if (s.compatible) row.push_back({static_cast<int>(j), s});
+    auto consider = [&](int j) {
+      const Similarity s = f(a[i], e[static_cast<std::size_t>(j)], presorted);
+      if (s.compatible) row.push_back({j, s});
+    };
+    if (a[i].type == LandmarkType::kObject) {
+      // Widened by a hair so rounding never drops a pair at exactly the threshold; the
+      // similarity function still decides.
+      const double key = a[i].dimensions.z(), half = options.object_threshold * (1.0 + 1e-9) + 1e-12;
+      auto it = std::lower_bound(objects_by_key.begin(), objects_by_key.end(), std::make_pair(key - half, -1));
+      for (; it != objects_by_key.end() && it->first <= key + half; ++it) consider(it->second);
+    } else {
+      for (int j : others)
+        if (e[static_cast<std::size_t>(j)].type == a[i].type) consider(j);  // types never mix
     }
     if (sorted) std::sort(row.begin(), row.end(), moreSimilar);
     out[i].assign(row.begin(), row.end());
@@ -242,41 +264,55 @@ RegistrationResult assembleResult(const char* matcher, const std::vector<Landmar
 
 namespace {
 
+using internal::Candidate;
+
 // The paper's algorithm (Sec. II-D): repeatedly take the most similar remaining pair of
-// the same type. Each action landmark's candidates are already sorted by similarity, so
-// "the most similar remaining pair" is the best of the rows' current heads: a heap of
-// one head per unpaired row; when the popped head's seen landmark is already taken, the
-// row advances to its next candidate. Exactly that loop, in O((n + P) log n) for P
-// compatible pairs. Ties: lower descriptor distance, then lower action index, then
-// lower seen index.
+// the same type. "The most similar remaining pair" is the best of the rows' heads (each
+// row's most similar candidate not yet tried): a heap of one head per unpaired row;
+// when the popped head's seen landmark is already taken, that row offers its next
+// candidate. Exactly that loop, in O(P + (n + skips) log P) for P compatible pairs.
+// Ties: lower descriptor distance, then lower action index, then lower seen index.
 class GreedyMatcher final : public Matcher {
  public:
   const char* name() const override { return "greedy"; }
   RegistrationResult match(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
                            const MatcherOptions& options) const override {
-    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity, true);
+    // Each row is a max-heap by similarity (O(k) to build, O(log k) per advance): a row
+    // rarely advances far, so sorting every row in full would be wasted work.
+    auto candidates = internal::compatibleCandidates(action, seen, options.similarity, false);
+    const auto row_order = [](const Candidate& x, const Candidate& y) { return internal::moreSimilar(y, x); };
+    std::vector<std::size_t> row_size(action.size());
+    for (std::size_t i = 0; i < action.size(); ++i) {
+      std::make_heap(candidates[i].begin(), candidates[i].end(), row_order);
+      row_size[i] = candidates[i].size();
+    }
     struct Head {
       double score, distance;
       int i, j;
-      std::size_t k;  // position in row i's candidate list
     };
     // std::priority_queue pops the largest: "larger" = more similar, then earlier.
     const auto less_similar = [](const Head& a, const Head& b) {
       return std::tie(a.score, b.distance, b.i, b.j) < std::tie(b.score, a.distance, a.i, a.j);
     };
     std::priority_queue<Head, std::vector<Head>, decltype(less_similar)> heads(less_similar);
-    auto push = [&](int i, std::size_t k) {
-      const auto& row = candidates[static_cast<std::size_t>(i)];
-      if (k < row.size()) heads.push({row[k].similarity.score, row[k].similarity.distance, i, row[k].seen, k});
+    // Pushes row i's most similar candidate not yet offered.
+    auto pushNext = [&](int i) {
+      auto& row = candidates[static_cast<std::size_t>(i)];
+      std::size_t& size = row_size[static_cast<std::size_t>(i)];
+      if (size == 0) return;
+      std::pop_heap(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(size), row_order);
+      --size;
+      const Candidate& c = row[size];
+      heads.push({c.similarity.score, c.similarity.distance, i, c.seen});
     };
-    for (std::size_t i = 0; i < action.size(); ++i) push(static_cast<int>(i), 0);
+    for (std::size_t i = 0; i < action.size(); ++i) pushNext(static_cast<int>(i));
     std::vector<int> seen_of_action(action.size(), -1);
     std::vector<char> taken(seen.size(), 0);
     while (!heads.empty()) {
       const Head h = heads.top();
       heads.pop();
       if (taken[static_cast<std::size_t>(h.j)]) {
-        push(h.i, h.k + 1);
+        pushNext(h.i);
         continue;
       }
       seen_of_action[static_cast<std::size_t>(h.i)] = h.j;
