@@ -195,7 +195,6 @@ class GeometricMatcher final : public Matcher {
           }
       }
 
-    std::vector<int> seen_of_action(n, -1);
     RegistrationResult result;
     if (hypotheses.empty() || m == 0) {
       // Geometry says nothing: descriptors alone, optimally.

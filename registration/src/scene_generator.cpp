@@ -184,8 +184,6 @@ Scene generateScene(const SceneOptions& o, std::uint64_t seed) {
   return scene;
 }
 
-
-
 SceneScore scoreAssignment(const Scene& scene, const RegistrationResult& result) {
   SceneScore score;
   score.total = static_cast<int>(scene.truth.size());
