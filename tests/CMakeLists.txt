@@ -32,6 +32,7 @@ pbd_add_test(registration_tests SOURCES
   registration/similarity_test.cpp
   registration/assignment_test.cpp
   registration/matcher_test.cpp
+  registration/scene_generator_test.cpp
   LIBS pbd::registration
 )
 if(TARGET pbd::bench_registration)
