@@ -160,6 +160,10 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
         cpu.push_back(1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
         checkInvariants(scene, r, &report.matchers[q].one_to_one_violations,
                         &report.matchers[q].type_mixing_violations);
+        if (rep == 0) {
+          const auto score = registration::scoreAssignment(scene, r);
+          report.matchers[q].timing_landmark_correct_rate.push_back(rate(score.correct, score.total));
+        }
       }
       report.matchers[q].ms_per_call.push_back(median(cpu));
       report.matchers[q].wall_ms_per_call.push_back(median(wall));
@@ -243,6 +247,16 @@ std::string formatRegistrationBenchTable(const RegistrationBenchReport& r) {
     }
     out << "\n";
   }
+  out << "\nlandmarks paired right in the timing scenes\n";
+  for (const auto& m : r.matchers) {
+    std::snprintf(line, sizeof line, "%-10s", m.matcher.c_str());
+    out << line;
+    for (double c : m.timing_landmark_correct_rate) {
+      std::snprintf(line, sizeof line, " %20.2f%%", 100 * c);
+      out << line;
+    }
+    out << "\n";
+  }
   out << "\ntargets: geometric >= 99% where greedy < 90%: " << (r.target_geometric ? "PASS" : "FAIL")
       << " (on unambiguous scenes: " << (r.target_geometric_unambiguous ? "pass" : "fail") << ")"
       << "; hungarian n=1000 < 100 ms: " << (r.target_hungarian_time ? "PASS" : "FAIL") << "\n";
@@ -276,6 +290,8 @@ std::string formatRegistrationBenchJson(const RegistrationBenchReport& r) {
       e["ms_n" + std::to_string(r.timing_sizes[t])] = m.ms_per_call[t];
     for (std::size_t t = 0; t < r.timing_sizes.size() && t < m.wall_ms_per_call.size(); ++t)
       e["wall_ms_n" + std::to_string(r.timing_sizes[t])] = m.wall_ms_per_call[t];
+    for (std::size_t t = 0; t < r.timing_sizes.size() && t < m.timing_landmark_correct_rate.size(); ++t)
+      e["landmark_correct_rate_n" + std::to_string(r.timing_sizes[t])] = m.timing_landmark_correct_rate[t];
     j[m.matcher] = e;
   }
   j["targets"] = {{"geometric_ge_99_where_greedy_below_90", r.target_geometric},

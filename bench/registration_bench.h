@@ -62,6 +62,9 @@ struct MatcherBenchResult {
   // and the wall time as measured.
   std::vector<double> ms_per_call;
   std::vector<double> wall_ms_per_call;
+  // Fraction of action landmarks paired with their true partner in each timing scene
+  // (does the bounded search still find the right answer at that size?).
+  std::vector<double> timing_landmark_correct_rate;
 };
 
 struct RegistrationBenchReport {

@@ -92,6 +92,23 @@ std::vector<int> solveSparseAssignment(const std::vector<std::vector<AssignmentE
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
 
   for (int r = 0; r < n; ++r) {
+    // Fast path: when the row's cheapest column (in reduced cost) is free, that single
+    // edge is the shortest augmenting path (every other path costs at least as much, all
+    // reduced costs being >= 0). Most rows end here, without touching the heap.
+    {
+      int best_col = cols + r;
+      double best = unmatched_cost - v[static_cast<std::size_t>(cols + r)];
+      for (const AssignmentEdge& e : rows[static_cast<std::size_t>(r)]) {
+        const double d = e.cost - v[static_cast<std::size_t>(e.col)];
+        if (d < best) best = d, best_col = e.col;
+      }
+      if (row_of_col[static_cast<std::size_t>(best_col)] < 0) {
+        u[static_cast<std::size_t>(r)] = best;
+        row_of_col[static_cast<std::size_t>(best_col)] = r;
+        col_of_row[static_cast<std::size_t>(r)] = best_col;
+        continue;
+      }
+    }
     auto relax = [&](int i, double base) {
       const auto ui = u[static_cast<std::size_t>(i)];
       auto visit = [&](int j, double c) {

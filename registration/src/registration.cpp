@@ -36,12 +36,17 @@ std::string describe(const Landmark& l) {
   return "unknown";
 }
 
+// "'a'", "'a' and 'b'", "'a', 'b', 'c', 'd' and 7 more": a message stays readable
+// (and cheap) when a landmark had hundreds of candidates.
 std::string quotedList(const std::vector<std::string>& names) {
+  constexpr std::size_t kShown = 4;
   std::string out;
-  for (std::size_t k = 0; k < names.size(); ++k) {
+  const std::size_t shown = names.size() > kShown + 1 ? kShown : names.size();
+  for (std::size_t k = 0; k < shown; ++k) {
     if (k > 0) out += (k + 1 == names.size()) ? " and " : ", ";
     out += "'" + names[k] + "'";
   }
+  if (shown < names.size()) out += " and " + std::to_string(names.size() - shown) + " more";
   return out;
 }
 

@@ -26,21 +26,31 @@ bool SimilarityOptions::IsValid(std::string* error) const {
   return true;
 }
 
-double dimensionDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const SimilarityOptions& options) {
-  Eigen::Vector3d x = a, y = b;
+namespace {
+
+// Inlined into objectSimilarity: it runs for every candidate pair (n*m at n = 1000).
+inline double distanceOf(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const SimilarityOptions& options) {
+  double x[3] = {a.x(), a.y(), a.z()}, y[3] = {b.x(), b.y(), b.z()};
   if (options.sort_dimensions) {
     // A box turned by 90 degrees about z reports (length, width, height): comparing the
     // sorted extents makes the descriptor independent of which side is called width.
-    std::sort(x.data(), x.data() + 3);
-    std::sort(y.data(), y.data() + 3);
+    std::sort(x, x + 3);
+    std::sort(y, y + 3);
   }
-  const Eigen::Vector3d d = x - y;
-  return options.norm == DimensionNorm::kL1 ? d.lpNorm<1>() : d.norm();
+  const double d0 = x[0] - y[0], d1 = x[1] - y[1], d2 = x[2] - y[2];
+  return options.norm == DimensionNorm::kL1 ? std::abs(d0) + std::abs(d1) + std::abs(d2)
+                                            : std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+}  // namespace
+
+double dimensionDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const SimilarityOptions& options) {
+  return distanceOf(a, b, options);
 }
 
 Similarity objectSimilarity(const Landmark& demo, const Landmark& seen, const SimilarityOptions& options) {
   Similarity s;
-  const double d = dimensionDistance(demo.dimensions, seen.dimensions, options);
+  const double d = distanceOf(demo.dimensions, seen.dimensions, options);
   // Sec. II-D: object similarity is the distance of the bounding boxes, with a rejection
   // threshold beyond which two objects are never the same.
   if (!(d <= options.object_threshold)) return s;

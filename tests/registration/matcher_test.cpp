@@ -295,3 +295,23 @@ TEST(RegisterAction, RegistersOnlyTheLandmarksStepsUse) {
 
 }  // namespace
 }  // namespace pbd::registration
+
+namespace pbd::registration {
+namespace {
+
+TEST(Matchers, LongCandidateListsAreShortenedInMessages) {
+  // Seven identical cups, six seen: one cup is left, its six candidates all taken.
+  std::vector<Landmark> action, seen;
+  for (int k = 0; k < 7; ++k)
+    action.push_back(makeObjectLandmark("cup " + std::to_string(k), makePose(0.5 + 0.12 * k, 0, 0.8), {0.08, 0.08, 0.1}));
+  for (int k = 0; k < 6; ++k)
+    seen.push_back(makeObjectLandmark("s" + std::to_string(k), makePose(0.5 + 0.12 * k, 0, 0.8), {0.08, 0.08, 0.1}));
+  MatcherOptions o;
+  o.matcher = "hungarian";
+  const RegistrationResult r = registerLandmarks(action, seen, o);
+  ASSERT_EQ(r.unmatched.size(), 1u);
+  EXPECT_THAT(r.unmatched[0].text, ::testing::HasSubstr("and 2 more were paired with"));
+}
+
+}  // namespace
+}  // namespace pbd::registration
