@@ -37,16 +37,17 @@ std::string describe(const Landmark& l) {
 }
 
 // "'a'", "'a' and 'b'", "'a', 'b', 'c', 'd' and 7 more": a message stays readable
-// (and cheap) when a landmark had hundreds of candidates.
-std::string quotedList(const std::vector<std::string>& names) {
-  constexpr std::size_t kShown = 4;
+// (and cheap) when a landmark had hundreds of candidates. `names` holds the first few
+// (at least min(total, kListed)) of `total`.
+constexpr std::size_t kListed = 5;
+std::string quotedList(const std::vector<std::string>& names, std::size_t total) {
+  const std::size_t shown = total > kListed ? kListed - 1 : total;
   std::string out;
-  const std::size_t shown = names.size() > kShown + 1 ? kShown : names.size();
   for (std::size_t k = 0; k < shown; ++k) {
-    if (k > 0) out += (k + 1 == names.size()) ? " and " : ", ";
+    if (k > 0) out += (k + 1 == total) ? " and " : ", ";
     out += "'" + names[k] + "'";
   }
-  if (shown < names.size()) out += " and " + std::to_string(names.size() - shown) + " more";
+  if (shown < total) out += " and " + std::to_string(total - shown) + " more";
   return out;
 }
 
@@ -175,7 +176,13 @@ std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landm
       // similarity function still decides.
       const double key = a[i].dimensions.z(), half = options.object_threshold * (1.0 + 1e-9) + 1e-12;
       auto it = std::lower_bound(objects_by_key.begin(), objects_by_key.end(), std::make_pair(key - half, -1));
-      for (; it != objects_by_key.end() && it->first <= key + half; ++it) consider(it->second);
+      const Eigen::Vector3d& da = a[i].dimensions;
+      for (; it != objects_by_key.end() && it->first <= key + half; ++it) {
+        // The same bound on the other two coordinates, before the function call.
+        const Eigen::Vector3d& de = e[static_cast<std::size_t>(it->second)].dimensions;
+        if (std::abs(da.x() - de.x()) > half || std::abs(da.y() - de.y()) > half) continue;
+        consider(it->second);
+      }
     } else {
       for (int j : others)
         if (e[static_cast<std::size_t>(j)].type == a[i].type) consider(j);  // types never mix
@@ -252,13 +259,17 @@ RegistrationResult assembleResult(const char* matcher, const std::vector<Landmar
     } else {
       u.reason = UnmatchedReason::kTakenByBetterPair;
       std::vector<std::string> candidates, takers;
+      std::size_t taker_count = 0;
       for (std::size_t k : compatible) {
-        candidates.push_back(seen[k].name);
+        if (candidates.size() < kListed) candidates.push_back(seen[k].name);
         const int taker = action_of_seen[k];
-        if (taker >= 0) takers.push_back(action[static_cast<std::size_t>(taker)].name);
+        if (taker < 0) continue;
+        if (takers.size() < kListed) takers.push_back(action[static_cast<std::size_t>(taker)].name);
+        ++taker_count;
       }
-      u.text = who + "its candidate" + (candidates.size() > 1 ? "s " : " ") + quotedList(candidates) +
-               (candidates.size() > 1 ? " were" : " was") + " paired with " + quotedList(takers) + " instead";
+      const std::size_t n_candidates = compatible.size();
+      u.text = who + "its candidate" + (n_candidates > 1 ? "s " : " ") + quotedList(candidates, n_candidates) +
+               (n_candidates > 1 ? " were" : " was") + " paired with " + quotedList(takers, taker_count) + " instead";
     }
     r.unmatched.push_back(std::move(u));
   }
