@@ -292,7 +292,7 @@ class GeometricMatcher final : public Matcher {
         const Eigen::Vector3d q = is_base ? pa[i] : motion.apply(pa[i]);
         for (const Candidate& c : candidates[i]) {
           const double r = is_base ? 0.0 : std::min(cap, (q - pe[static_cast<std::size_t>(c.seen)]).norm());
-          const double d = std::min(1.0, c.similarity.distance / g.descriptor_tolerance);
+          const double d = std::min(1.0, static_cast<double>(c.distance) / g.descriptor_tolerance);
           rows[i].push_back({c.seen, (r / cap) * (r / cap) + g.descriptor_weight * d * d});
           residuals[i].push_back(r);
         }

@@ -9,9 +9,13 @@
 
 namespace pbd::registration::internal {
 
+// A compatible pair, compact (12 bytes): at n = 1000 there are ~300k of them, and in a
+// VM the page faults of touching fresh memory cost more than the matching. Floats are
+// ample for descriptor distances in metres; results recompute the exact Similarity.
 struct Candidate {
-  int seen = 0;  // index into the seen landmarks
-  Similarity similarity;
+  int seen = 0;          // index into the seen landmarks
+  float distance = 0.f;  // Similarity::distance
+  float score = 0.f;     // Similarity::score (+inf for exact matches)
 };
 
 // Per action landmark, its descriptor-compatible seen landmarks, in an unspecified but
@@ -24,8 +28,7 @@ std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landm
 
 // The order `sorted` gives.
 inline bool moreSimilar(const Candidate& x, const Candidate& y) {
-  return x.similarity.distance < y.similarity.distance ||
-         (x.similarity.distance == y.similarity.distance && x.seen < y.seen);
+  return x.distance < y.distance || (x.distance == y.distance && x.seen < y.seen);
 }
 
 // Turns a matcher's choice (seen index per action landmark, -1 = none) into the result:
@@ -38,8 +41,8 @@ RegistrationResult assembleResult(const char* matcher, const std::vector<Landmar
 
 // Cost of a compatible pair for the assignment solvers, in [0, 1]: the descriptor
 // distance over the threshold (0 for an exact marker or base match).
-inline double descriptorCost(const Similarity& s, const SimilarityOptions& options) {
-  return s.distance / options.object_threshold;
+inline double descriptorCost(const Candidate& c, const SimilarityOptions& options) {
+  return static_cast<double>(c.distance) / options.object_threshold;
 }
 
 }  // namespace pbd::registration::internal

@@ -169,7 +169,7 @@ std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landm
     row.clear();  // scratch row: one allocation for all rows, then an exact-size copy
     auto consider = [&](int j) {
       const Similarity s = f(a[i], e[static_cast<std::size_t>(j)], presorted);
-      if (s.compatible) row.push_back({j, s});
+      if (s.compatible) row.push_back({j, static_cast<float>(s.distance), static_cast<float>(s.score)});
     };
     if (a[i].type == LandmarkType::kObject) {
       // Widened by a hair so rounding never drops a pair at exactly the threshold; the
@@ -319,7 +319,7 @@ class GreedyMatcher final : public Matcher {
       std::pop_heap(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(size), row_order);
       --size;
       const Candidate& c = row[size];
-      heads.push({c.similarity.score, c.similarity.distance, i, c.seen});
+      heads.push({c.score, c.distance, i, c.seen});
     };
     for (std::size_t i = 0; i < action.size(); ++i) pushNext(static_cast<int>(i));
     std::vector<int> seen_of_action(action.size(), -1);
@@ -355,7 +355,7 @@ class HungarianMatcher final : public Matcher {
     for (std::size_t i = 0; i < n; ++i) {
       rows[i].reserve(candidates[i].size());
       for (const auto& c : candidates[i])
-        rows[i].push_back({c.seen, internal::descriptorCost(c.similarity, options.similarity)});
+        rows[i].push_back({c.seen, internal::descriptorCost(c, options.similarity)});
     }
     const std::vector<int> seen_of_action =
         solveSparseAssignment(rows, static_cast<int>(seen.size()), static_cast<double>(n) + 1.0);
