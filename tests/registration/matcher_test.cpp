@@ -2,6 +2,7 @@
 #include <set>
 
 #include "pbd/registration/registration.h"
+#include "pbd/registration/scene_generator.h"
 #include "util/test_util.h"
 
 namespace pbd::registration {
@@ -311,6 +312,43 @@ TEST(Matchers, LongCandidateListsAreShortenedInMessages) {
   const RegistrationResult r = registerLandmarks(action, seen, o);
   ASSERT_EQ(r.unmatched.size(), 1u);
   EXPECT_THAT(r.unmatched[0].text, ::testing::HasSubstr("and 2 more were paired with"));
+}
+
+}  // namespace
+}  // namespace pbd::registration
+
+namespace pbd::registration {
+namespace {
+
+TEST(GeometricMatcher, HypothesisCountStaysWithinTheDocumentedBound) {
+  SceneOptions so;
+  so.action_landmarks = 300;
+  so.distractors = 60;
+  so.lookalikes = true;
+  const Scene scene = generateScene(so, 9);
+  MatcherOptions o;
+  const RegistrationResult r = registerLandmarks(scene.action, scene.seen, o);
+  ASSERT_TRUE(r.complete()) << r.toStatus().message();
+  const int a = o.geometric.max_anchors, k = o.geometric.max_candidates_per_anchor;
+  EXPECT_LE(r.hypotheses_scored, 1 + a * (a - 1) / 2 * k * k);
+  EXPECT_EQ(scoreAssignment(scene, r).correct, 300);
+}
+
+TEST(GeometricMatcher, WithoutTheBaseRelationStillFollowsTheScene) {
+  auto action = threeCupsAndAPlate();
+  std::vector<Landmark> seen;
+  const Pose motion = makePose(-0.05, 0.2, 0, 0, 0, -0.3);
+  for (const auto& a : action) {
+    Landmark l = a;
+    l.name = "seen " + a.name;
+    l.pose = motion * a.pose;
+    seen.insert(seen.begin(), l);
+  }
+  MatcherOptions o;
+  o.geometric.use_base_relation = false;
+  const RegistrationResult r = registerLandmarks(action, seen, o);
+  ASSERT_TRUE(r.complete());
+  for (const auto& a : action) EXPECT_EQ(seenOf(r, a.name), "seen " + a.name);
 }
 
 }  // namespace
