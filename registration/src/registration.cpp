@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <queue>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -35,12 +36,18 @@ std::string describe(const Landmark& l) {
   return "unknown";
 }
 
-std::string quotedList(const std::vector<std::string>& names) {
+// "'a'", "'a' and 'b'", "'a', 'b', 'c', 'd' and 7 more": a message stays readable
+// (and cheap) when a landmark had hundreds of candidates. `names` holds the first few
+// (at least min(total, kListed)) of `total`.
+constexpr std::size_t kListed = 5;
+std::string quotedList(const std::vector<std::string>& names, std::size_t total) {
+  const std::size_t shown = total > kListed ? kListed - 1 : total;
   std::string out;
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (k > 0) out += (k + 1 == names.size()) ? " and " : ", ";
+  for (std::size_t k = 0; k < shown; ++k) {
+    if (k > 0) out += (k + 1 == total) ? " and " : ", ";
     out += "'" + names[k] + "'";
   }
+  if (shown < total) out += " and " + std::to_string(total - shown) + " more";
   return out;
 }
 
@@ -124,7 +131,7 @@ namespace internal {
 
 std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landmark>& action,
                                                          const std::vector<Landmark>& seen,
-                                                         const SimilarityOptions& options) {
+                                                         const SimilarityOptions& options, bool sorted) {
   // Similarity functions look only at the descriptor (type, dimensions, id), so they are
   // called on descriptor-only copies with the dimensions sorted once per landmark instead
   // of once per pair: n*m calls dominate at n = 1000. Same result as similarity() on the
@@ -142,17 +149,46 @@ std::vector<std::vector<Candidate>> compatibleCandidates(const std::vector<Landm
   std::vector<Landmark> a(action.size()), e(seen.size());
   std::transform(action.begin(), action.end(), a.begin(), descriptorOnly);
   std::transform(seen.begin(), seen.end(), e.begin(), descriptorOnly);
+  // Objects: |difference of one coordinate| <= L-inf <= L2 <= L1 distance, so a seen
+  // object whose largest extent (z when unsorted) differs by more than the threshold
+  // can never match: only a window of seen objects sorted by that extent is tried.
+  // Exact, not a heuristic; at n = 1000 it skips about half of the pairs.
+  std::vector<std::pair<double, int>> objects_by_key;
+  std::vector<int> others;  // seen landmarks of the other types (few: markers, base)
+  for (std::size_t j = 0; j < e.size(); ++j) {
+    if (e[j].type == LandmarkType::kObject)
+      objects_by_key.emplace_back(e[j].dimensions.z(), static_cast<int>(j));
+    else
+      others.push_back(static_cast<int>(j));
+  }
+  std::sort(objects_by_key.begin(), objects_by_key.end());
   std::vector<std::vector<Candidate>> out(action.size());
+  std::vector<Candidate> row;
   for (std::size_t i = 0; i < a.size(); ++i) {
     const SimilarityFunction f = similarityFunctionFor(a[i].type);
-    for (std::size_t j = 0; j < e.size(); ++j) {
-      if (e[j].type != a[i].type) continue;  // types never mix
-      const Similarity s = f(a[i], e[j], presorted);
-      if (s.compatible) out[i].push_back({static_cast<int>(j), s});
+    row.clear();  // scratch row: one allocation for all rows, then an exact-size copy
+    auto consider = [&](int j) {
+      const Similarity s = f(a[i], e[static_cast<std::size_t>(j)], presorted);
+      if (s.compatible) row.push_back({j, static_cast<float>(s.distance), static_cast<float>(s.score)});
+    };
+    if (a[i].type == LandmarkType::kObject) {
+      // Widened by a hair so rounding never drops a pair at exactly the threshold; the
+      // similarity function still decides.
+      const double key = a[i].dimensions.z(), half = options.object_threshold * (1.0 + 1e-9) + 1e-12;
+      auto it = std::lower_bound(objects_by_key.begin(), objects_by_key.end(), std::make_pair(key - half, -1));
+      const Eigen::Vector3d& da = a[i].dimensions;
+      for (; it != objects_by_key.end() && it->first <= key + half; ++it) {
+        // The same bound on the other two coordinates, before the function call.
+        const Eigen::Vector3d& de = e[static_cast<std::size_t>(it->second)].dimensions;
+        if (std::abs(da.x() - de.x()) > half || std::abs(da.y() - de.y()) > half) continue;
+        consider(it->second);
+      }
+    } else {
+      for (int j : others)
+        if (e[static_cast<std::size_t>(j)].type == a[i].type) consider(j);  // types never mix
     }
-    std::stable_sort(out[i].begin(), out[i].end(), [](const Candidate& x, const Candidate& y) {
-      return x.similarity.distance < y.similarity.distance;
-    });
+    if (sorted) std::sort(row.begin(), row.end(), moreSimilar);
+    out[i].assign(row.begin(), row.end());
   }
   return out;
 }
@@ -223,13 +259,17 @@ RegistrationResult assembleResult(const char* matcher, const std::vector<Landmar
     } else {
       u.reason = UnmatchedReason::kTakenByBetterPair;
       std::vector<std::string> candidates, takers;
+      std::size_t taker_count = 0;
       for (std::size_t k : compatible) {
-        candidates.push_back(seen[k].name);
+        if (candidates.size() < kListed) candidates.push_back(seen[k].name);
         const int taker = action_of_seen[k];
-        if (taker >= 0) takers.push_back(action[static_cast<std::size_t>(taker)].name);
+        if (taker < 0) continue;
+        if (takers.size() < kListed) takers.push_back(action[static_cast<std::size_t>(taker)].name);
+        ++taker_count;
       }
-      u.text = who + "its candidate" + (candidates.size() > 1 ? "s " : " ") + quotedList(candidates) +
-               (candidates.size() > 1 ? " were" : " was") + " paired with " + quotedList(takers) + " instead";
+      const std::size_t n_candidates = compatible.size();
+      u.text = who + "its candidate" + (n_candidates > 1 ? "s " : " ") + quotedList(candidates, n_candidates) +
+               (n_candidates > 1 ? " were" : " was") + " paired with " + quotedList(takers, taker_count) + " instead";
     }
     r.unmatched.push_back(std::move(u));
   }
@@ -240,32 +280,59 @@ RegistrationResult assembleResult(const char* matcher, const std::vector<Landmar
 
 namespace {
 
+using internal::Candidate;
+
 // The paper's algorithm (Sec. II-D): repeatedly take the most similar remaining pair of
-// the same type. Sorting all compatible pairs once by decreasing similarity and taking
-// each pair whose two landmarks are still free is exactly that loop, in O(P log P).
+// the same type. "The most similar remaining pair" is the best of the rows' heads (each
+// row's most similar candidate not yet tried): a heap of one head per unpaired row;
+// when the popped head's seen landmark is already taken, that row offers its next
+// candidate. Exactly that loop, in O(P + (n + skips) log P) for P compatible pairs.
+// Ties: lower descriptor distance, then lower action index, then lower seen index.
 class GreedyMatcher final : public Matcher {
  public:
   const char* name() const override { return "greedy"; }
   RegistrationResult match(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
                            const MatcherOptions& options) const override {
-    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity);
-    struct Pair {
+    // Each row is a max-heap by similarity (O(k) to build, O(log k) per advance): a row
+    // rarely advances far, so sorting every row in full would be wasted work.
+    auto candidates = internal::compatibleCandidates(action, seen, options.similarity, false);
+    const auto row_order = [](const Candidate& x, const Candidate& y) { return internal::moreSimilar(y, x); };
+    std::vector<std::size_t> row_size(action.size());
+    for (std::size_t i = 0; i < action.size(); ++i) {
+      std::make_heap(candidates[i].begin(), candidates[i].end(), row_order);
+      row_size[i] = candidates[i].size();
+    }
+    struct Head {
       double score, distance;
       int i, j;
     };
-    std::vector<Pair> all;
-    for (std::size_t i = 0; i < action.size(); ++i)
-      for (const auto& c : candidates[i])
-        all.push_back({c.similarity.score, c.similarity.distance, static_cast<int>(i), c.seen});
-    std::sort(all.begin(), all.end(), [](const Pair& a, const Pair& b) {
-      return std::tie(b.score, a.distance, a.i, a.j) < std::tie(a.score, b.distance, b.i, b.j);
-    });
+    // std::priority_queue pops the largest: "larger" = more similar, then earlier.
+    const auto less_similar = [](const Head& a, const Head& b) {
+      return std::tie(a.score, b.distance, b.i, b.j) < std::tie(b.score, a.distance, a.i, a.j);
+    };
+    std::priority_queue<Head, std::vector<Head>, decltype(less_similar)> heads(less_similar);
+    // Pushes row i's most similar candidate not yet offered.
+    auto pushNext = [&](int i) {
+      auto& row = candidates[static_cast<std::size_t>(i)];
+      std::size_t& size = row_size[static_cast<std::size_t>(i)];
+      if (size == 0) return;
+      std::pop_heap(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(size), row_order);
+      --size;
+      const Candidate& c = row[size];
+      heads.push({c.score, c.distance, i, c.seen});
+    };
+    for (std::size_t i = 0; i < action.size(); ++i) pushNext(static_cast<int>(i));
     std::vector<int> seen_of_action(action.size(), -1);
     std::vector<char> taken(seen.size(), 0);
-    for (const Pair& p : all) {
-      if (seen_of_action[static_cast<std::size_t>(p.i)] >= 0 || taken[static_cast<std::size_t>(p.j)]) continue;
-      seen_of_action[static_cast<std::size_t>(p.i)] = p.j;
-      taken[static_cast<std::size_t>(p.j)] = 1;
+    while (!heads.empty()) {
+      const Head h = heads.top();
+      heads.pop();
+      if (taken[static_cast<std::size_t>(h.j)]) {
+        pushNext(h.i);
+        continue;
+      }
+      seen_of_action[static_cast<std::size_t>(h.i)] = h.j;
+      taken[static_cast<std::size_t>(h.j)] = 1;
     }
     return internal::assembleResult(name(), action, seen, seen_of_action, options);
   }
@@ -279,25 +346,19 @@ class HungarianMatcher final : public Matcher {
   const char* name() const override { return "hungarian"; }
   RegistrationResult match(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
                            const MatcherOptions& options) const override {
-    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity);
+    const auto candidates = internal::compatibleCandidates(action, seen, options.similarity, false);
     const std::size_t n = action.size();
-    std::vector<int> seen_of_action(n, -1);
-    if (n > 0 && !seen.empty()) {
-      // Allowed costs are in [0, 1]; a forbidden (or "unmatched" padding) entry costs
-      // more than any n allowed ones together, so the solver pairs as many landmarks as
-      // possible first and only then minimizes the distance.
-      const double forbidden = static_cast<double>(n) + 1.0;
-      const std::size_t cols = std::max(seen.size(), n);
-      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols), forbidden);
-      for (std::size_t i = 0; i < n; ++i)
-        for (const auto& c : candidates[i])
-          cost(static_cast<Eigen::Index>(i), c.seen) = internal::descriptorCost(c.similarity, options.similarity);
-      const std::vector<int> col = solveAssignment(cost);
-      for (std::size_t i = 0; i < n; ++i)
-        if (col[i] >= 0 && static_cast<std::size_t>(col[i]) < seen.size() &&
-            cost(static_cast<Eigen::Index>(i), col[i]) < forbidden)
-          seen_of_action[i] = col[i];
+    // Allowed costs are in [0, 1]; leaving a landmark unmatched costs more than any n
+    // allowed pairs together, so the solver pairs as many landmarks as possible first and
+    // only then minimizes the distance.
+    std::vector<std::vector<AssignmentEdge>> rows(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      rows[i].reserve(candidates[i].size());
+      for (const auto& c : candidates[i])
+        rows[i].push_back({c.seen, internal::descriptorCost(c, options.similarity)});
     }
+    const std::vector<int> seen_of_action =
+        solveSparseAssignment(rows, static_cast<int>(seen.size()), static_cast<double>(n) + 1.0);
     return internal::assembleResult(name(), action, seen, seen_of_action, options);
   }
 };
