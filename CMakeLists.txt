@@ -29,6 +29,11 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
 add_subdirectory(execution)
+add_subdirectory(perception)
+add_subdirectory(sim)
+if(PBD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(apps)
 
 if(PBD_BUILD_TESTS)

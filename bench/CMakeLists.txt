@@ -1,0 +1,1 @@
+# Benchmarks: one small library per benchmark, registered on `pbd bench` by apps/.

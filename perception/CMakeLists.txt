@@ -1,0 +1,25 @@
+# pbd::perception -- perception: AprilTag marker landmarks (this file lists the
+# marker sources; point-cloud sources are added beside them).
+# May use: core, OpenCV, AprilTag (private; public headers are Eigen/std only).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(Threads REQUIRED)
+# apriltag's config makes apriltag::apriltag global but not apriltag::apriltag-utils, so a
+# second find_package in another directory fails ("Some (but not all) targets in this
+# export set were already defined"): find it once.
+if(NOT TARGET apriltag::apriltag)
+  find_package(apriltag REQUIRED)
+endif()
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_library(pbd_perception
+  src/image_io.cpp
+  src/camera_model.cpp
+  src/apriltag_detector.cpp
+  src/marker_dataset.cpp
+)
+add_library(pbd::perception ALIAS pbd_perception)
+target_include_directories(pbd_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(pbd_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(pbd_perception
+  PUBLIC pbd::core
+  PRIVATE ${OpenCV_LIBS} apriltag::apriltag nlohmann_json::nlohmann_json pbd_warnings)

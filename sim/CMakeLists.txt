@@ -1,0 +1,19 @@
+# pbd::sim -- the simulated world and camera. This file lists the tag renderer (RGB-D
+# frames of AprilTag fiducials with ground truth); other simulation sources are added beside.
+# May use: core, planning; AprilTag's code tables (private) for the tag patterns.
+find_package(Threads REQUIRED)
+# apriltag's config makes apriltag::apriltag global but not apriltag::apriltag-utils, so a
+# second find_package in another directory fails ("Some (but not all) targets in this
+# export set were already defined"): find it once.
+if(NOT TARGET apriltag::apriltag)
+  find_package(apriltag REQUIRED)
+endif()
+
+add_library(pbd_sim
+  src/tag_pattern.cpp
+  src/tag_renderer.cpp
+  src/marker_views.cpp
+)
+add_library(pbd::sim ALIAS pbd_sim)
+target_include_directories(pbd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(pbd_sim PUBLIC pbd::core PRIVATE apriltag::apriltag pbd_warnings)
