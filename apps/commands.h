@@ -15,4 +15,8 @@ inline constexpr int kExitFailure = 1;  // the command ran and failed (bad input
 // `pbd version`.
 void registerVersionCommand(CLI::App& app);
 
+// `pbd perceive-markers`, `pbd dataset markers`, `pbd eval-markers`, `pbd bench markers`
+// (cmd_markers.cpp). Call after the `bench` group exists; creates `dataset` if absent.
+void registerMarkerCommands(CLI::App& app);
+
 }  // namespace pbd::cli

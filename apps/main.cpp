@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   (void)bench;
 
   pbd::cli::registerVersionCommand(app);
+  pbd::cli::registerMarkerCommands(app);
 
   try {
     app.parse(argc, argv);

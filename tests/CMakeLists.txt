@@ -32,3 +32,38 @@ pbd_add_test(execution_tests SOURCES
   execution/trajectory_test.cpp
   LIBS pbd::execution
 )
+
+# Marker landmarks (AprilTag) and the simulated tag camera.
+pbd_add_test(markers_tests SOURCES
+  perception/markers_test.cpp
+  LIBS pbd::perception pbd::sim
+)
+# The marker commands end to end on a small generated set; bad input gives a message
+# naming the input and the reason.
+set(PBD_MARKERS_SET ${CMAKE_CURRENT_BINARY_DIR}/markers_cli_set)
+set(PBD_MARKERS_FIX ${CMAKE_CURRENT_SOURCE_DIR}/perception/fixtures)
+add_test(NAME cli.dataset_markers COMMAND pbd dataset markers --seed 3 --views 2 ${PBD_MARKERS_SET})
+set_tests_properties(cli.dataset_markers PROPERTIES FIXTURES_SETUP markers_cli_set)
+function(pbd_markers_cli_test name regex)
+  add_test(NAME cli.${name} COMMAND pbd ${ARGN})
+  set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED markers_cli_set PASS_REGULAR_EXPRESSION "${regex}")
+endfunction()
+pbd_markers_cli_test(perceive_markers.ok "1 marker landmark"
+  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --depth ${PBD_MARKERS_SET}/frame_0000_depth.png
+  --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+pbd_markers_cli_test(perceive_markers.json "\"landmarks\""
+  perceive-markers --json --camera-pose 0,0,1,0,0,0,1 --image ${PBD_MARKERS_SET}/frame_0001_grey.png
+  --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+pbd_markers_cli_test(perceive_markers.unreadable_image "error: image '.*no_such.png': no such file"
+  perceive-markers --image ${PBD_MARKERS_SET}/no_such.png --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+pbd_markers_cli_test(perceive_markers.image_not_an_image "error: image '.*truth.json': cannot be decoded"
+  perceive-markers --image ${PBD_MARKERS_SET}/truth.json --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+pbd_markers_cli_test(perceive_markers.wrong_intrinsics_file "error: intrinsics file '.*truth.json': missing"
+  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --intrinsics ${PBD_MARKERS_SET}/truth.json)
+pbd_markers_cli_test(perceive_markers.intrinsics_size "is 640x480 but intrinsics '.*' are for 320x240"
+  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --intrinsics ${PBD_MARKERS_FIX}/intrinsics_320x240.json)
+pbd_markers_cli_test(perceive_markers.depth_size "is 640x480 but depth '.*depth_4x3_1m.png' is 4x3"
+  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --depth ${PBD_MARKERS_FIX}/depth_4x3_1m.png
+  --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+pbd_markers_cli_test(eval_markers.json "\"detection_rate\": 1.0"
+  eval-markers --json ${PBD_MARKERS_SET})

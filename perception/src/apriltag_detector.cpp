@@ -230,6 +230,8 @@ bool MarkerDetectorOptions::IsValid(std::string* why) const {
   }
   if (!std::isfinite(quad_decimate) || quad_decimate < 1.0) return fail("quad_decimate must be >= 1");
   if (!std::isfinite(quad_sigma) || quad_sigma < 0.0) return fail("quad_sigma must be >= 0");
+  if (!std::isfinite(apriltag_pixel_offset_px) || std::abs(apriltag_pixel_offset_px) > 1.0)
+    return fail("apriltag_pixel_offset_px must be in [-1, 1]");
   if (!std::isfinite(decode_sharpening) || decode_sharpening < 0.0) return fail("decode_sharpening must be >= 0");
   if (max_bits_corrected < 0 || max_bits_corrected > 3) return fail("max_bits_corrected must be in [0, 3]");
   if (threads < 1) return fail("threads must be >= 1");
@@ -434,18 +436,29 @@ void MarkerDetector::Impl::estimatePose(MarkerDetection* d, const CameraIntrinsi
       X[i] = r * (plane.offset / (den == 0.0 ? 1e-6 : den));
       if (X[i].z() <= 0.0) ok = false;
     }
-    if (!ok) {
+    const Eigen::Vector3d centre_ray = d->camera_T_tag_corners.translation().normalized();
+    const double den_c = plane.normal.dot(centre_ray);
+    if (!ok || std::abs(den_c) < 1e-6 || plane.offset / den_c <= 0.0) {
       d->depth_note = "depth plane is edge-on to a corner ray";
     } else {
-      const Pose refined = fitRigid(tagCorners(s), X);
+      Pose refined = Pose::Identity();
+      if (options.rotation_from_depth) {
+        refined = fitRigid(tagCorners(s), X);
+      } else {
+        // Keep the corners' rotation; slide the tag along its viewing ray until its
+        // centre lies on the depth plane: depth fixes the distance (the corners' weak
+        // direction), the corners keep what they measure well.
+        refined.linear() = d->camera_T_tag_corners.linear();
+        refined.translation() = centre_ray * (plane.offset / den_c);
+      }
       const double shift = (refined.translation() - d->camera_T_tag_corners.translation()).norm();
-      const double turn =
-          angleBetween(refined.linear().col(2), d->camera_T_tag_corners.linear().col(2)) * 180.0 / M_PI;
+      const double turn = angleBetween(plane.normal, d->camera_T_tag_corners.linear().col(2)) * 180.0 / M_PI;
+      d->depth_normal_angle_deg = turn;
       if (shift > options.max_depth_correction_m) {
         d->depth_note = "depth would move the tag by " + fmt(shift * 1000.0, 1) + " mm (limit " +
                         fmt(options.max_depth_correction_m * 1000.0, 1) + " mm): depth not registered or tag not flat";
       } else if (turn > options.max_depth_normal_change_deg) {
-        d->depth_note = "depth plane turns the tag normal by " + fmt(turn, 1) + " deg (limit " +
+        d->depth_note = "the depth plane's normal is " + fmt(turn, 1) + " deg from the corners' (limit " +
                         fmt(options.max_depth_normal_change_deg, 1) + " deg)";
       } else {
         d->camera_T_tag = refined;
@@ -496,8 +509,12 @@ Status MarkerDetector::detect(const Image& image, const CameraIntrinsics& intrin
     d.id = det->id;
     d.hamming = det->hamming;
     d.decision_margin = det->decision_margin;
-    for (int c = 0; c < 4; ++c) d.corners[c] = {det->p[c][0], det->p[c][1]};
-    d.center = {det->c[0], det->c[1]};
+    // apriltag puts pixel centres at +0.5 (AprilRobotics/apriltag#121); pbd and its
+    // intrinsics use OpenCV's convention (centres at integers). Measured on the
+    // simulated camera with refine_edges: +0.50 px in x and y (see markers_test.cpp).
+    const double off = impl_->options.apriltag_pixel_offset_px;
+    for (int c = 0; c < 4; ++c) d.corners[c] = {det->p[c][0] - off, det->p[c][1] - off};
+    d.center = {det->c[0] - off, det->c[1] - off};
     d.tag_size_m = impl_->options.tagSize(d.id);
     out.detections.push_back(std::move(d));
   }

@@ -12,9 +12,11 @@
 //      two poses a planar square is ambiguous between; the one with the lower
 //      reprojection error is taken, both errors are kept;
 //   3. where a registered depth image is given, a plane is fitted to the depth pixels
-//      inside the tag and the corner rays are intersected with it: distance and tilt
-//      then come from depth (far less noisy along the optical axis than a
-//      50-pixel-wide square's apparent size), the in-plane rotation from the corners;
+//      inside the tag; the tag is moved along its viewing ray onto that plane: the
+//      distance then comes from depth (far less noisy along the optical axis than a
+//      50-pixel-wide square's apparent size). The depth normal picks between the two
+//      IPPE solutions and guards against a tag that is not on the surface it seems
+//      to be; optionally (rotation_from_depth) the rotation comes from depth too;
 //   4. quality checks drop tags (each dropped detection says why);
 //   5. kept tags become `marker` landmarks in the base frame.
 //
@@ -74,6 +76,11 @@ struct MarkerDetectorOptions {
   int max_bits_corrected = 2;
   // Worker threads of apriltag; 1 = one core (the benchmark's setting).
   int threads = 1;
+  // apriltag reports pixel coordinates with pixel centres at (x + 0.5, y + 0.5)
+  // (AprilRobotics/apriltag issue #121); the intrinsics (and OpenCV) put them at
+  // integers. This is subtracted from apriltag's corners. Measured on the simulated
+  // camera with refine_edges on: 0.50 px (0.34-0.46 px with refine_edges off).
+  double apriltag_pixel_offset_px = 0.5;
 
   // --- quality: tags below these are dropped (kept in the result with the reason) ---
   // apriltag's decision margin (mean distance of the data bits from the decision
@@ -97,8 +104,14 @@ struct MarkerDetectorOptions {
   // The refinement is refused (corner-only pose kept, with a note) when it would move
   // the tag centre more than this (depth not registered, tag at an object's edge)...
   double max_depth_correction_m = 0.05;
-  // ... or turn its normal by more than this many degrees.
+  // ... or when the depth plane's normal is further than this many degrees from the
+  // corners' (a tag not flat on its surface, or the wrong IPPE solution both ways).
   double max_depth_normal_change_deg = 30.0;
+  // false (default): depth sets the distance along the tag's viewing ray, the
+  // rotation stays the corners'. true: the rotation also comes from the depth plane
+  // (corner rays intersected with it). On the simulated Kinect v1 frames the corners'
+  // rotation is the more accurate one (`pbd eval-markers` measures both).
+  bool rotation_from_depth = false;
 
   // T_base_camera: the camera's pose in the robot base frame (base_link). Identity
   // reports poses in the camera frame.
@@ -137,6 +150,7 @@ struct MarkerDetection {
   bool depth_refined = false;
   int depth_pixels = 0;            // inliers of the plane fit
   double depth_plane_rms_m = 0.0;  // residual of the plane fit
+  double depth_normal_angle_deg = 0.0;  // between the depth plane's normal and the corners'
   std::string depth_note;          // why the depth refinement was not applied (empty if it was)
 
   bool kept = false;
