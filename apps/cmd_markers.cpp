@@ -86,6 +86,7 @@ struct DetectorFlags {
   double min_margin = perception::MarkerDetectorOptions{}.min_decision_margin;
   double max_reprojection = perception::MarkerDetectorOptions{}.max_reprojection_error_px;
   bool no_depth_refinement = false;
+  bool rotation_from_depth = false;
 
   void add(CLI::App* app) {
     app->add_option("--family", families, "Tag family (repeatable; default tag36h11)");
@@ -96,6 +97,8 @@ struct DetectorFlags {
     app->add_option("--max-reprojection", max_reprojection, "Drop tags with a larger RMS reprojection error (px)")
         ->capture_default_str();
     app->add_flag("--no-depth-refinement", no_depth_refinement, "Pose from the corners only");
+    app->add_flag("--rotation-from-depth", rotation_from_depth,
+                  "Take the tag's rotation from the depth plane too (default: distance only)");
   }
   Status options(perception::MarkerDetectorOptions* o) const {
     if (!families.empty()) o->families = families;
@@ -106,6 +109,7 @@ struct DetectorFlags {
     o->min_decision_margin = min_margin;
     o->max_reprojection_error_px = max_reprojection;
     o->refine_with_depth = !no_depth_refinement;
+    o->rotation_from_depth = rotation_from_depth;
     return Status::Ok();
   }
 };

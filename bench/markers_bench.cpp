@@ -90,7 +90,7 @@ Status runMarkersBench(const MarkersBenchOptions& o, MarkersBenchResult* out,
   auto dopt1 = dopt;
   dopt1.quad_decimate = 1.0;
   if (Status s = perception::MarkerDetector::Create(dopt1, &det1); !s) return s;
-  std::vector<double> detect_ms, total_ms, d1_ms;
+  std::vector<double> detect_ms, total_ms, d1_ms, cpu_ms, d1_cpu_ms;
   if (progress) progress("timing detection");
   for (const auto& f : frames) {
     perception::MarkerDetectionResult res;
@@ -98,11 +98,13 @@ Status runMarkersBench(const MarkersBenchOptions& o, MarkersBenchResult* out,
     if (Status s = det->detect(f.image, K, &f.depth, &res); !s) return s;
     total_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     detect_ms.push_back(res.detect_ms);
+    cpu_ms.push_back(res.detect_cpu_ms);
     ++r.timing_tags;
     for (const auto* d : res.kept()) r.timing_detected += d->id == f.view.tag.id;
     perception::MarkerDetectionResult res1;
     if (Status s = det1->detect(f.image, K, nullptr, &res1); !s) return s;
     d1_ms.push_back(res1.detect_ms);
+    d1_cpu_ms.push_back(res1.detect_cpu_ms);
   }
   r.timing_frames = o.timing_frames;
   r.detect_ms_median = quantile(detect_ms, 0.5);
@@ -112,6 +114,9 @@ Status runMarkersBench(const MarkersBenchOptions& o, MarkersBenchResult* out,
   r.detect_ms_mean = sum / detect_ms.size();
   r.total_ms_median = quantile(total_ms, 0.5);
   r.decimate1_ms_median = quantile(d1_ms, 0.5);
+  r.detect_cpu_ms_median = quantile(cpu_ms, 0.5);
+  r.detect_cpu_ms_p95 = quantile(cpu_ms, 0.95);
+  r.decimate1_cpu_ms_median = quantile(d1_cpu_ms, 0.5);
 
   // --- accuracy at a fixed distance ---
   ranges.min_distance_m = ranges.max_distance_m = o.pose_distance_m;
@@ -164,6 +169,10 @@ std::string markersBenchJson(const MarkersBenchOptions& o, const MarkersBenchRes
         {"detect_ms_p95", r.detect_ms_p95},
         {"detect_plus_pose_and_depth_ms_median", r.total_ms_median},
         {"quad_decimate_1_detect_ms_median", r.decimate1_ms_median},
+        {"detect_cpu_ms_median", r.detect_cpu_ms_median},
+        {"detect_cpu_ms_p95", r.detect_cpu_ms_p95},
+        {"quad_decimate_1_detect_cpu_ms_median", r.decimate1_cpu_ms_median},
+        {"note", "*_ms: wall clock (includes waiting on a shared machine); *_cpu_ms: CPU time of the detecting thread"},
         {"target_ms", 20.0},
         {"tags", r.timing_tags},
         {"detected", r.timing_detected}}},
@@ -192,6 +201,8 @@ std::string markersBenchTable(const MarkersBenchOptions& o, const MarkersBenchRe
     << r.detect_ms_mean << ", p95 " << r.detect_ms_p95 << " (target <= 20 ms); with pose+depth " << r.total_ms_median
     << " ms; quad_decimate 1: " << r.decimate1_ms_median << " ms; detected " << r.timing_detected << "/"
     << r.timing_tags << "\n";
+  s << "  CPU time of the detecting thread: median " << r.detect_cpu_ms_median << " ms, p95 " << r.detect_cpu_ms_p95
+    << "; quad_decimate 1: " << r.decimate1_cpu_ms_median << " ms\n";
   s << "pose at " << o.pose_distance_m << " m (tilt 0-" << o.max_tilt_deg << " deg), " << r.pose_detected << "/"
     << r.pose_frames << " detected, " << r.pose_depth_refined << " depth-refined:\n";
   s << "  with depth:   median " << r.with_depth_median_position_mm << " mm (p90 " << r.with_depth_p90_position_mm

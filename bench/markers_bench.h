@@ -30,6 +30,8 @@ struct MarkersBenchResult {
   double detect_ms_median = 0.0, detect_ms_mean = 0.0, detect_ms_p95 = 0.0;
   double total_ms_median = 0.0;   // detect + pose + depth refinement
   double decimate1_ms_median = 0.0;  // for reference: quad_decimate 1 on the same frames
+  // CPU time of the detecting thread (robust to other jobs on the machine).
+  double detect_cpu_ms_median = 0.0, detect_cpu_ms_p95 = 0.0, decimate1_cpu_ms_median = 0.0;
   double quad_decimate = 0.0;
   int timing_detected = 0, timing_tags = 0;
   // Accuracy at pose_distance_m.

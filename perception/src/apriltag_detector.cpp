@@ -2,6 +2,7 @@
 // The only translation unit of pbd that includes both apriltag and OpenCV's calib3d.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <functional>
 #include <numeric>
@@ -59,6 +60,12 @@ std::string knownFamilies() {
   std::string s;
   for (const auto& f : kFamilies) s += (s.empty() ? "" : ", ") + std::string(f.name);
   return s;
+}
+
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 double toMs(std::chrono::steady_clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
@@ -497,9 +504,11 @@ Status MarkerDetector::detect(const Image& image, const CameraIntrinsics& intrin
   image_u8_t im{grey.width, grey.height, grey.width, const_cast<std::uint8_t*>(grey.data.data())};
 
   MarkerDetectionResult out;
+  const double c0 = threadCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
   zarray_t* dets = apriltag_detector_detect(impl_->td, &im);
   const auto t1 = std::chrono::steady_clock::now();
+  out.detect_cpu_ms = threadCpuMs() - c0;
   out.detect_ms = toMs(t1 - t0);
   for (int i = 0; i < zarray_size(dets); ++i) {
     apriltag_detection_t* det = nullptr;

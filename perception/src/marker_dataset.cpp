@@ -186,6 +186,7 @@ MarkerEvaluator::MarkerEvaluator(std::vector<double> distance_edges_m, std::vect
 void MarkerEvaluator::addFrame(const std::vector<MarkerTruthTag>& truth, const MarkerDetectionResult& result) {
   ++frames_;
   detect_ms_ += result.detect_ms;
+  detect_cpu_ms_ += result.detect_cpu_ms;
   pose_ms_ += result.pose_ms;
   std::set<std::pair<std::string, int>> truth_ids;
   for (const auto& t : truth) {
@@ -234,6 +235,7 @@ MarkerEvalReport MarkerEvaluator::report() const {
   r.corners_median_position_error_m = median(cpe);
   r.corners_median_rotation_error_deg = median(cre);
   r.mean_detect_ms = frames_ ? detect_ms_ / frames_ : 0.0;
+  r.mean_detect_cpu_ms = frames_ ? detect_cpu_ms_ / frames_ : 0.0;
   r.mean_pose_ms = frames_ ? pose_ms_ / frames_ : 0.0;
   r.by_distance = binBy(samples_, distance_edges_, &MarkerEvalSample::distance_m);
   r.by_tilt = binBy(samples_, tilt_edges_, &MarkerEvalSample::tilt_deg);
@@ -281,6 +283,7 @@ std::string markerEvalReportJson(const MarkerEvalReport& r, int indent) {
                   {"corners_only_median_position_error_m", r.corners_median_position_error_m},
                   {"corners_only_median_rotation_error_deg", r.corners_median_rotation_error_deg},
                   {"mean_detect_ms", r.mean_detect_ms},
+                  {"mean_detect_cpu_ms", r.mean_detect_cpu_ms},
                   {"mean_pose_ms", r.mean_pose_ms},
                   {"by_distance_m", bd},
                   {"by_tilt_deg", bt}};
@@ -298,7 +301,7 @@ std::string markerEvalReportTable(const MarkerEvalReport& r) {
     << r.p90_rotation_error_deg << ")\n";
   o << "corners only (same detections): median position " << 1000.0 * r.corners_median_position_error_m
     << " mm, rotation " << r.corners_median_rotation_error_deg << " deg\n";
-  o << "apriltag " << r.mean_detect_ms << " ms/frame, pose+depth " << r.mean_pose_ms << " ms/frame\n";
+  o << "apriltag " << r.mean_detect_ms << " ms/frame wall (" << r.mean_detect_cpu_ms << " ms CPU), pose+depth " << r.mean_pose_ms << " ms/frame\n";
   auto table = [&](const char* title, const std::vector<MarkerEvalBin>& bins, const char* unit, int prec) {
     o << "\n" << title << "        tags  det%   pos mm  rot deg  | corners only: pos mm  rot deg\n";
     for (const auto& b : bins)

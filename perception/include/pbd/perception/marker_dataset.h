@@ -87,7 +87,8 @@ struct MarkerEvalReport {
   double p90_rotation_error_deg = 0.0;
   double corners_median_position_error_m = 0.0;  // same detections, pose from corners only
   double corners_median_rotation_error_deg = 0.0;
-  double mean_detect_ms = 0.0;  // apriltag per frame
+  double mean_detect_ms = 0.0;      // apriltag per frame, wall clock
+  double mean_detect_cpu_ms = 0.0;  // apriltag per frame, CPU time of the detecting thread
   double mean_pose_ms = 0.0;    // pose + depth refinement per frame
   std::vector<MarkerEvalBin> by_distance;
   std::vector<MarkerEvalBin> by_tilt;
@@ -106,7 +107,7 @@ class MarkerEvaluator {
   std::vector<double> distance_edges_, tilt_edges_;
   std::vector<MarkerEvalSample> samples_;
   int frames_ = 0, false_positives_ = 0;
-  double detect_ms_ = 0.0, pose_ms_ = 0.0;
+  double detect_ms_ = 0.0, detect_cpu_ms_ = 0.0, pose_ms_ = 0.0;
 };
 
 // Runs `detector` on every frame of the set (with its depth when use_depth).

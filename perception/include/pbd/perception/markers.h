@@ -159,7 +159,10 @@ struct MarkerDetection {
 
 struct MarkerDetectionResult {
   std::vector<MarkerDetection> detections;  // kept and dropped, in apriltag's order
-  double detect_ms = 0.0;  // apriltag alone (grey conversion excluded)
+  double detect_ms = 0.0;      // apriltag alone (grey conversion excluded), wall clock
+  double detect_cpu_ms = 0.0;  // the same span in CPU time of the calling thread: with
+                               // threads = 1 apriltag runs there, so this is the one-core
+                               // cost even on a machine shared with other jobs
   double pose_ms = 0.0;    // pose estimation, depth refinement and checks
 
   std::vector<const MarkerDetection*> kept() const;
