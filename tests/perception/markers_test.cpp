@@ -274,6 +274,45 @@ TEST(MarkerDetectorOptions, IsValidNamesTheField) {
   EXPECT_DOUBLE_EQ(o.tagSize(8), 0.10);
 }
 
+TEST(MarkerDetector, OtherFamiliesAndColourImages) {
+  sim::SimTag tag = facingTag(12, uprightFacing(0.0, 0.0, 0.7));
+  tag.family = "tag25h9";
+  const SimFrame f = render({tag});
+  Image rgb{f.image.width, f.image.height, 3, {}};
+  for (std::uint8_t v : f.image.data) rgb.data.insert(rgb.data.end(), {v, v, v});
+  MarkerDetectorOptions o;
+  o.families = {"tag36h11", "tag25h9"};
+  MarkerDetectionResult res;
+  ASSERT_THAT(makeDetector(o)->detect(rgb, kinectV1Intrinsics(), nullptr, &res), IsOk());
+  ASSERT_EQ(res.kept().size(), 1u);
+  EXPECT_EQ(res.kept()[0]->family, "tag25h9");
+  EXPECT_EQ(res.kept()[0]->id, 12);
+  // The default (tag36h11 only) does not report it.
+  ASSERT_THAT(makeDetector()->detect(rgb, kinectV1Intrinsics(), nullptr, &res), IsOk());
+  EXPECT_TRUE(res.kept().empty());
+}
+
+TEST(MarkerDetector, DistortionCoefficientsGoThroughOpenCvsModel) {
+  const Pose truth = uprightFacing(0.1, 0.05, 0.9);
+  const SimFrame f = render({facingTag(8, truth)});
+  CameraIntrinsics k = kinectV1Intrinsics();
+  MarkerDetectionResult plain, distorted;
+  ASSERT_THAT(makeDetector()->detect(f.image, k, &f.depth, &plain), IsOk());
+  // Negligible but non-zero distortion: the undistortion path runs and agrees.
+  k.distortion = {1e-9, 0.0, 0.0, 0.0, 0.0};
+  ASSERT_TRUE(k.hasDistortion());
+  ASSERT_THAT(makeDetector()->detect(f.image, k, &f.depth, &distorted), IsOk());
+  ASSERT_EQ(plain.kept().size(), 1u);
+  ASSERT_EQ(distorted.kept().size(), 1u);
+  EXPECT_TRUE(distorted.kept()[0]->depth_refined);
+  EXPECT_POSE_NEAR(plain.kept()[0]->camera_T_tag, distorted.kept()[0]->camera_T_tag, 1e-5, 1e-5);
+  // Strong barrel distortion the image does not have: the pose moves, the tag is still found.
+  k.distortion = {-0.3, 0.1, 0.0, 0.0, 0.0};
+  ASSERT_THAT(makeDetector()->detect(f.image, k, nullptr, &distorted), IsOk());
+  ASSERT_EQ(distorted.detections.size(), 1u);
+  EXPECT_GT(poseDistance(truth, distorted.detections[0].camera_T_tag).translation, 0.001);
+}
+
 // ---------------------------------------------------------------------------------------
 TEST(Intrinsics, JsonRoundTripAndErrors) {
   test::TempDir dir;
