@@ -5,6 +5,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_executable(pbd
   main.cpp
   cmd_action.cpp
+  cmd_markers.cpp
 )
 target_link_libraries(pbd PRIVATE pbd::core CLI11::CLI11 nlohmann_json::nlohmann_json pbd_warnings)
 # Benchmarks only when bench/ is built (PBD_BUILD_BENCH).
@@ -20,4 +21,11 @@ if(TARGET pbd_bench_ik)
   target_sources(pbd PRIVATE cmd_bench_ik.cpp)
   target_link_libraries(pbd PRIVATE pbd_bench_ik)
   target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_IK PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots")
+endif()
+# Marker landmarks (cmd_markers.cpp).
+find_package(nlohmann_json 3.10 REQUIRED)
+target_link_libraries(pbd PRIVATE pbd::perception pbd::sim nlohmann_json::nlohmann_json)
+if(TARGET pbd_bench_markers)
+  target_link_libraries(pbd PRIVATE pbd_bench_markers)
+  target_compile_definitions(pbd PRIVATE PBD_WITH_BENCH_MARKERS)
 endif()

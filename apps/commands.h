@@ -22,5 +22,8 @@ void registerBenchRegistrationCommand(CLI::App& bench);
 // `pbd action list|show|export|import|rename|delete|duplicate` (cmd_action.cpp).
 // Failures throw; main() prints them as "pbd: error: ..." and exits kExitFailure.
 void registerActionCommands(CLI::App& app);
+// `pbd perceive-markers`, `pbd dataset markers`, `pbd eval-markers`, `pbd bench markers`
+// (cmd_markers.cpp). Call after the `bench` group exists; creates `dataset` if absent.
+void registerMarkerCommands(CLI::App& app);
 
 }  // namespace pbd::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
 
   pbd::cli::registerVersionCommand(app);
   pbd::cli::registerActionCommands(app);
+  pbd::cli::registerMarkerCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -19,3 +19,9 @@ add_library(pbd_bench_registration
 add_library(pbd::bench_registration ALIAS pbd_bench_registration)
 target_include_directories(pbd_bench_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_bench_registration PUBLIC pbd::registration PRIVATE nlohmann_json::nlohmann_json pbd_warnings)
+
+
+# `pbd bench markers`: AprilTag detection time and pose error on simulated RGB-D frames.
+add_library(pbd_bench_markers STATIC markers_bench.cpp)
+target_include_directories(pbd_bench_markers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_bench_markers PUBLIC pbd::core PRIVATE pbd::perception pbd::sim nlohmann_json::nlohmann_json pbd_warnings)
