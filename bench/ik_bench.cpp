@@ -22,7 +22,11 @@
 #include <sstream>
 #include <vector>
 
+#include "pbd/planning/config.h"
 #include "pbd/planning/ik.h"
+#if PBD_WITH_COLLISION
+#include "pbd/planning/collision.h"
+#endif
 #include "pbd/planning/kinematics.h"
 #include "pbd/planning/robot_model.h"
 
@@ -107,6 +111,156 @@ bool withinTolerance(const Pose& a, const Pose& b, double pos_tol, double rot_to
   const PoseDistance d = poseDistance(a, b);
   return d.translation <= pos_tol && d.rotation <= rot_tol;
 }
+
+#if PBD_WITH_COLLISION
+
+// ---- generated cluttered tabletop scenes
+
+struct SceneBox {
+  Pose pose;
+  Eigen::Vector3d size;
+};
+
+// Ray / oriented box intersection (slabs): distance along the unit ray, or +inf.
+double rayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const SceneBox& b) {
+  const Pose inv = b.pose.inverse();
+  const Eigen::Vector3d lo = inv * o, ld = inv.linear() * d, h = 0.5 * b.size;
+  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(ld[i]) < 1e-12) {
+      if (std::abs(lo[i]) > h[i]) return std::numeric_limits<double>::infinity();
+      continue;
+    }
+    double a = (-h[i] - lo[i]) / ld[i], c = (h[i] - lo[i]) / ld[i];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, c);
+    if (t0 > t1) return std::numeric_limits<double>::infinity();
+  }
+  return t0;
+}
+
+// A simulated 640x480 depth camera (Kinect-like intrinsics: f = 525 px) at `camera`
+// (optical frame: z forward, x right, y down) seeing the boxes and the floor (z = 0).
+std::vector<Eigen::Vector3f> renderCloud(const Pose& camera, const std::vector<SceneBox>& boxes) {
+  std::vector<Eigen::Vector3f> cloud;
+  cloud.reserve(640 * 480);
+  const Eigen::Vector3d o = camera.translation();
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      const Eigen::Vector3d d = (camera.linear() * Eigen::Vector3d((u - 319.5) / 525.0, (v - 239.5) / 525.0, 1.0)).normalized();
+      double best = 4.0;  // max range (m)
+      for (const auto& b : boxes) best = std::min(best, rayBox(o, d, b));
+      if (d.z() < -1e-9) best = std::min(best, -o.z() / d.z());
+      if (best < 4.0) cloud.push_back((o + best * d).cast<float>());
+    }
+  }
+  return cloud;
+}
+
+Status runCollisionPart(const IkBenchOptions& options, const RobotModel& robot, const ChainModel& chain,
+                        const Eigen::VectorXd& seed, IkBenchReport* report, std::ostream* progress) {
+  planning::CollisionOptions copts;
+  planning::CollisionWorld world(robot, copts);
+  // Torso up 0.15 m, head looking down at the table, left arm raised out to its side.
+  Status st = world.setJointPositions({{"torso_lift_joint", 0.15},
+                                       {"head_tilt_joint", 0.75},
+                                       {"l_shoulder_pan_joint", 1.4},
+                                       {"l_shoulder_lift_joint", -0.3},
+                                       {"l_upper_arm_roll_joint", 1.5},
+                                       {"l_elbow_flex_joint", -1.8},
+                                       {"l_wrist_flex_joint", -1.0}});
+  if (!st.ok()) return st;
+  planning::ArmCollisionChecker checker(world, chain);
+  planning::IkOptions o;
+  o.time_budget = options.timeout_s;
+  if (options.cpu_budget) o.budget_clock = planning::IkOptions::BudgetClock::kThreadCpuTime;
+  planning::IkSolver solver(chain, o);
+  ChainData data(chain);
+  const Pose root_base = world.linkPose(chain.baseLink());
+  const Pose camera = world.linkPose("head_mount_kinect_rgb_optical_frame");
+
+  std::mt19937_64 rng(options.seed + 1);
+  auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  const int per_scene = 20;
+  const int scenes = std::max(1, (options.collision_queries + per_scene - 1) / per_scene);
+  std::vector<double> times, cpu, build_ms, build_cpu_ms;
+  int ok = 0, colliding = 0, unverified = 0, produced = 0;
+  const double table_top = 0.72;
+  for (int sc = 0; sc < scenes && produced < options.collision_queries; ++sc) {
+    world.clearObjects();
+    std::vector<SceneBox> boxes;
+    // Table: top at 0.72 m, front edge 0.5 m in front of the base centre.
+    const SceneBox table{makePose(0.85, 0.0, table_top - 0.02), Eigen::Vector3d(0.7, 1.3, 0.04)};
+    boxes.push_back(table);
+    st = world.addBox("table", table.pose, table.size);
+    if (!st.ok()) return st;
+    // Known objects (recognized: primitives) and unknown clutter (only in the cloud).
+    const int known = 3 + static_cast<int>(rng() % 4), unknown = 2 + static_cast<int>(rng() % 3);
+    for (int i = 0; i < known + unknown; ++i) {
+      const Eigen::Vector3d size(uni(0.04, 0.12), uni(0.04, 0.12), uni(0.05, 0.25));
+      const SceneBox b{makePose(uni(0.55, 1.15), uni(-0.55, 0.55), table_top + 0.5 * size.z(), 0, 0, uni(-M_PI, M_PI)),
+                       size};
+      boxes.push_back(b);
+      if (i < known) {
+        st = world.addBox("object " + std::to_string(i), b.pose, b.size);
+        if (!st.ok()) return st;
+      }
+    }
+    const std::vector<Eigen::Vector3f> cloud = renderCloud(camera, boxes);
+    const double c0 = threadCpuMs();
+    const auto t0 = Clock::now();
+    world.setPointCloud(cloud);
+    build_ms.push_back(msSince(t0));
+    build_cpu_ms.push_back(threadCpuMs() - c0);
+    if (sc == 0) report->octomap_points = static_cast<int>(cloud.size());
+
+    // Reachable, collision-free targets over the table: random arm configurations whose
+    // wrist is above the table and which are clear of everything by the margin.
+    for (int k = 0; k < per_scene && produced < options.collision_queries; ++k) {
+      Eigen::VectorXd q(chain.numJoints());
+      bool found = false;
+      for (int tries = 0; tries < 20000 && !found; ++tries) {
+        for (int i = 0; i < chain.numJoints(); ++i)
+          q[i] = chain.isContinuous(i) ? uni(-M_PI, M_PI) : uni(chain.lowerLimits()[i], chain.upperLimits()[i]);
+        planning::forwardKinematics(chain, data, q);
+        const Eigen::Vector3d w = root_base * data.tip.translation();
+        if (w.x() < 0.5 || w.x() > 1.2 || std::abs(w.y()) > 0.65 || w.z() < table_top + 0.03 || w.z() > table_top + 0.35)
+          continue;
+        found = !checker.inCollision(q, /*with_margin=*/true);
+      }
+      if (!found) return Status::Error("bench ik: could not generate a collision-free target in scene " + std::to_string(sc));
+      ++produced;
+      const Pose target = data.tip;
+      const double cc0 = threadCpuMs();
+      const auto tt0 = Clock::now();
+      planning::IkResult r = planning::solveCollisionFree(solver, checker, target, seed);
+      times.push_back(msSince(tt0));
+      cpu.push_back(threadCpuMs() - cc0);
+      if (r.success) {
+        ++ok;
+        if (checker.inCollision(r.q, /*with_margin=*/false)) ++colliding;
+        planning::forwardKinematics(chain, data, r.q);
+        if (!withinTolerance(data.tip, target, 1.0001 * o.position_tolerance, 1.0001 * o.orientation_tolerance)) ++unverified;
+      } else {
+        ++report->collision.failures[planning::toString(r.reason)];
+      }
+    }
+    if (progress && (sc + 1) % 10 == 0) *progress << "collision: scene " << sc + 1 << "/" << scenes << "\n";
+  }
+  auto failures = report->collision.failures;
+  report->collision = summarize(times, cpu, ok, unverified);
+  report->collision.failures = failures;
+  report->colliding_solutions = colliding;
+  report->scenes = scenes;
+  report->octomap_build_ms = mean(build_ms);
+  report->octomap_build_cpu_ms = mean(build_cpu_ms);
+  report->octomap_resolution = copts.octomap_resolution;
+  report->has_collision = true;
+  return Status::Ok();
+}
+
+#endif  // PBD_WITH_COLLISION
 
 }  // namespace
 
@@ -218,6 +372,12 @@ Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ost
   }
 
   report->has_collision = false;
+#if PBD_WITH_COLLISION
+  if (options.run_collision) {
+    st = runCollisionPart(options, robot, chain, seed, report, progress);
+    if (!st.ok()) return st;
+  }
+#endif
   std::ifstream loadavg("/proc/loadavg");
   loadavg >> report->load_average;
   report->cpus = static_cast<int>(std::thread::hardware_concurrency());
@@ -258,10 +418,12 @@ std::string formatTable(const IkBenchOptions& options, const IkBenchReport& r) {
     os << "\ncollision-aware IK: " << r.collision.queries << " reachable collision-free targets in " << r.scenes
        << " cluttered tabletop scenes\n";
     row("pbd collision-aware", r.collision);
+    for (const auto& [reason, count] : r.collision.failures) os << "collision-aware failures, " << reason << ": " << count << "\n";
     os << "colliding solutions: " << r.colliding_solutions << " (must be 0)\n";
     os << "targets: success >= 99% with median <= 3 ms, no colliding solution\n";
-    os << "OctoMap of one 640x480 cloud (" << r.octomap_points << " points, " << r.octomap_resolution * 100
-       << " cm): " << fixed(r.octomap_build_ms, 2) << " ms (target <= 50 ms)\n";
+    os << "OctoMap of one 640x480 cloud, mean over the scenes (" << r.octomap_points << " points, " << r.octomap_resolution * 100
+       << " cm): " << fixed(r.octomap_build_ms, 2) << " ms wall, " << fixed(r.octomap_build_cpu_ms, 2)
+       << " ms CPU (target <= 50 ms)\n";
   }
   return os.str();
 }
@@ -290,7 +452,9 @@ std::string formatJson(const IkBenchOptions& options, const IkBenchReport& r) {
     j["collision"] = stats(r.collision);
     j["collision"]["colliding_solutions"] = r.colliding_solutions;
     j["collision"]["scenes"] = r.scenes;
+    j["collision"]["failures"] = r.collision.failures;
     j["octomap"] = {{"build_ms", r.octomap_build_ms},
+                    {"build_cpu_ms", r.octomap_build_cpu_ms},
                     {"points", r.octomap_points},
                     {"resolution_m", r.octomap_resolution}};
   }

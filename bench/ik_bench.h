@@ -59,7 +59,8 @@ struct IkBenchReport {
   SolverStats collision;
   int colliding_solutions = 0;   // returned solutions that collide (must be 0)
   int scenes = 0;
-  double octomap_build_ms = 0.0;  // one 640x480 cloud
+  double octomap_build_ms = 0.0;      // one 640x480 cloud, wall clock, mean over scenes
+  double octomap_build_cpu_ms = 0.0;  // the same, thread CPU time
   int octomap_points = 0;
   double octomap_resolution = 0.0;
   // 1-minute load average when the run ended (/proc/loadavg), to read the times by.

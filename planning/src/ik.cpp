@@ -57,6 +57,14 @@ const char* toString(IkFailure reason) {
   return "?";
 }
 
+bool IkConstraint::feasible(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q) {
+  std::vector<double> values(static_cast<std::size_t>(size()));
+  evaluate(chain, data, q, values.data(), nullptr);
+  for (double v : values)
+    if (v > 0.0) return false;
+  return true;
+}
+
 bool IkOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* what) {
     if (error) *error = what;
@@ -139,11 +147,7 @@ struct IkSolver::Impl {
     }
     if (pos_err <= tol_p && rot_err <= tol_r) {
       pose_reached = true;
-      bool feasible = true;
-      if (constraint) {
-        constraint->evaluate(chain, data, q, cvalues.data(), nullptr);
-        for (double v : cvalues) feasible = feasible && v <= 0.0;
-      }
+      const bool feasible = !constraint || constraint->feasible(chain, data, q);
       if (feasible) {
         found = true;
         found_q = q;

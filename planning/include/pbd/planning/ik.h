@@ -92,6 +92,9 @@ class IkConstraint {
   // at gradient[k * n + j]), n = chain.numJoints().
   virtual void evaluate(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q, double* values,
                         double* gradient) = 0;
+  // Whether q (at a pose within tolerance) is acceptable. Default: every value <= 0. An
+  // implementation may answer with a cheaper exact test (e.g. a collision check).
+  virtual bool feasible(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q);
 };
 
 // Holds the optimizer state for one chain: create once, solve many times. Not thread-safe

@@ -1,0 +1,128 @@
+// pbd/planning/collision.h -- the collision world and collision-aware IK (FCL + OctoMap).
+//
+// The world, in the robot's root frame (base_footprint for the PR2): the scene cloud as an
+// OctoMap (occupied voxels only) wrapped as an FCL octree, known objects (the table,
+// recognized objects) as primitives, and the robot's own links placed by its joint state.
+// An ArmCollisionChecker checks one arm chain's moving links against all of that (the
+// other arm and the body included) with a clearance margin, and is also the IkConstraint
+// "signed distance >= margin" that collision-aware IK keeps inside the optimization.
+// FCL and OctoMap types stay in collision.cpp.
+#pragma once
+
+#include "pbd/planning/config.h"
+
+#if !PBD_WITH_COLLISION
+#error "pbd was configured with PBD_WITH_COLLISION=OFF: the collision world is not built"
+#endif
+
+#include <Eigen/Core>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pbd/core/se3.h"
+#include "pbd/core/status.h"
+#include "pbd/planning/ik.h"
+#include "pbd/planning/robot_model.h"
+
+namespace pbd::planning {
+
+struct CollisionOptions {
+  // Edge of an OctoMap voxel (m). 1.5 cm: small enough for tabletop objects, large enough
+  // to build one 640x480 cloud well within 50 ms.
+  double octomap_resolution = 0.015;
+  // Required clearance (m) between the arm and everything else.
+  double margin = 0.01;
+  // Shapes farther than margin + activation_distance from everything make inactive
+  // constraints (their exact distance is not computed: it would not change the step).
+  double activation_distance = 0.05;
+
+  bool IsValid(std::string* error = nullptr) const;
+};
+
+class CollisionWorld {
+ public:
+  // Precondition: options.IsValid(). The robot must outlive the world.
+  explicit CollisionWorld(const RobotModel& robot, CollisionOptions options = {});
+  ~CollisionWorld();
+  CollisionWorld(const CollisionWorld&) = delete;
+  CollisionWorld& operator=(const CollisionWorld&) = delete;
+
+  const RobotModel& robot() const { return robot_; }
+  const CollisionOptions& options() const { return options_; }
+
+  // Robot joint positions by name (mimic joints follow their driver); joints not named
+  // keep their value (initially 0, clamped into limits). Unknown names are an error.
+  Status setJointPositions(const std::map<std::string, double>& positions);
+  double jointPosition(const std::string& joint) const;
+  // T_root_link for the current joint positions; identity for an unknown link.
+  Pose linkPose(const std::string& link) const;
+
+  // Known objects, in the root frame. Names are unique (an existing name is replaced).
+  Status addBox(const std::string& name, const Pose& pose, const Eigen::Vector3d& size);
+  Status addCylinder(const std::string& name, const Pose& pose, double radius, double length);
+  bool removeObject(const std::string& name);
+  void clearObjects();
+  std::vector<std::string> objectNames() const;
+
+  // The scene cloud (root frame) becomes the OctoMap: every point marks its voxel occupied
+  // (no free-space ray casting: one snapshot, only obstacles matter). Points inside a known
+  // object (grown by one voxel) are dropped: the primitive stands for them, and the
+  // object being grasped can then be ignored as a whole. Non-finite points are skipped.
+  // Returns the number of occupied voxels. Known objects must be added first.
+  int setPointCloud(const std::vector<Eigen::Vector3f>& points);
+  void clearPointCloud();
+  int occupiedVoxels() const;
+
+  // Changes whenever the world changes (checkers rebuild their view lazily).
+  unsigned long version() const { return version_; }
+
+ private:
+  friend class ArmCollisionChecker;
+  struct Impl;
+  const RobotModel& robot_;
+  CollisionOptions options_;
+  unsigned long version_ = 1;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One arm chain of the world's robot against the world.
+class ArmCollisionChecker : public IkConstraint {
+ public:
+  // The chain must be extracted from world.robot(); both must outlive the checker. The
+  // arm's links (those moving with the chain) are checked against the world's objects,
+  // its cloud and the robot's other links, except that the two links next to the chain
+  // base (shoulder pan and lift on the PR2) are not checked against the body they are
+  // mounted on.
+  ArmCollisionChecker(const CollisionWorld& world, const ChainModel& chain);
+  ~ArmCollisionChecker() override;
+
+  // The object being grasped or held: ignored (a step closing on it may touch it).
+  // Empty: none.
+  void setIgnoredObject(const std::string& name);
+
+  // IkConstraint: one value per arm shape, margin - signed distance (<= 0 is clear).
+  int size() const override;
+  void evaluate(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q, double* values,
+                double* gradient) override;
+  bool feasible(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q) override;
+
+  // True when the arm at q is closer than the margin to something (with_margin) or
+  // actually intersects something (!with_margin). `what` (optional) names the pair.
+  bool inCollision(const Eigen::VectorXd& q, bool with_margin, std::string* what = nullptr);
+  // Smallest signed distance (m; negative: penetration depth) of the arm at q to the world.
+  double minimumDistance(const Eigen::VectorXd& q, std::string* what = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Collision-aware IK: first the plain solve (cheap); if its answer is not clear by the
+// margin, the solve again with the clearance constraint inside the optimization, within
+// what is left of the budget. A result's success means within tolerance and clear.
+IkResult solveCollisionFree(IkSolver& solver, ArmCollisionChecker& checker, const Pose& target,
+                            const Eigen::VectorXd& seed);
+
+}  // namespace pbd::planning

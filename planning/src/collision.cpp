@@ -1,0 +1,510 @@
+// The collision world (FCL + OctoMap) and collision-aware IK.
+//
+// The only translation unit that includes FCL and OctoMap (their templates are slow to
+// compile; see ../shared/NOTES.md).
+#include "pbd/planning/collision.h"
+
+#include <fcl/geometry/octree/octree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unordered_set>
+
+#include "pbd/planning/kinematics.h"
+
+namespace pbd::planning {
+
+bool CollisionOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(octomap_resolution > 0) || !std::isfinite(octomap_resolution))
+    return fail("octomap_resolution must be positive and finite");
+  if (!(margin >= 0) || !std::isfinite(margin)) return fail("margin must be >= 0 and finite");
+  if (!(activation_distance > 0) || !std::isfinite(activation_distance))
+    return fail("activation_distance must be positive and finite");
+  return true;
+}
+
+namespace {
+
+using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
+
+// FCL geometry of a primitive grown by `grow` on every side (a box grown this way holds
+// the rounded box, so clearance tests on it are conservative). Meshes: null (pbd collides
+// primitives only).
+GeometryPtr makeGeometry(const CollisionShape& s, double grow) {
+  switch (s.type) {
+    case ShapeType::kBox:
+      return std::make_shared<fcl::Boxd>(s.box_size.x() + 2 * grow, s.box_size.y() + 2 * grow, s.box_size.z() + 2 * grow);
+    case ShapeType::kSphere: return std::make_shared<fcl::Sphered>(s.radius + grow);
+    case ShapeType::kCylinder: return std::make_shared<fcl::Cylinderd>(s.radius + grow, s.length + 2 * grow);
+    case ShapeType::kCapsule: return std::make_shared<fcl::Capsuled>(s.radius + grow, s.length);
+    case ShapeType::kMesh: return nullptr;
+  }
+  return nullptr;
+}
+
+enum class ItemKind { kObject, kOctree, kBody };
+
+// One thing the arm may hit.
+struct Item {
+  ItemKind kind;
+  std::string name;  // object name, "octomap", or the robot link
+  std::unique_ptr<fcl::CollisionObjectd> object;
+};
+
+// Distance between two AABBs (0 when they overlap).
+double aabbDistance(const fcl::AABBd& a, const fcl::AABBd& b) {
+  Eigen::Vector3d gap = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) gap[i] = std::max({0.0, a.min_[i] - b.max_[i], b.min_[i] - a.max_[i]});
+  return gap.norm();
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  struct Object {
+    std::string name;
+    CollisionShape shape;  // kBox or kCylinder, origin = pose in the root frame
+  };
+  std::vector<double> joint_values;  // per robot.joints() index
+  std::map<std::string, Pose> link_poses;
+  std::vector<Object> objects;
+  std::shared_ptr<octomap::OcTree> octree;
+  int occupied = 0;
+
+  void updateLinkPoses(const RobotModel& robot) {
+    link_poses.clear();
+    std::map<std::string, std::size_t> joint_index;
+    for (std::size_t i = 0; i < robot.joints().size(); ++i) joint_index[robot.joints()[i].name] = i;
+    std::vector<std::string> stack{robot.rootLink()};
+    link_poses[robot.rootLink()] = Pose::Identity();
+    while (!stack.empty()) {
+      const std::string name = stack.back();
+      stack.pop_back();
+      const Link* link = robot.findLink(name);
+      const Pose parent = link_poses[name];
+      for (const auto& jn : link->child_joints) {
+        const std::size_t ji = joint_index[jn];
+        const Joint& j = robot.joints()[ji];
+        double q = joint_values[ji];
+        if (j.mimic) q = j.mimic->multiplier * joint_values[joint_index[j.mimic->joint]] + j.mimic->offset;
+        link_poses[j.child_link] = parent * j.origin * RobotModel::jointMotion(j, q);
+        stack.push_back(j.child_link);
+      }
+    }
+  }
+};
+
+CollisionWorld::CollisionWorld(const RobotModel& robot, CollisionOptions options)
+    : robot_(robot), options_(options), impl_(std::make_unique<Impl>()) {
+  for (const auto& j : robot.joints())
+    impl_->joint_values.push_back(j.movable() ? std::clamp(0.0, j.limits.lower, j.limits.upper) : 0.0);
+  impl_->updateLinkPoses(robot_);
+}
+
+CollisionWorld::~CollisionWorld() = default;
+
+Status CollisionWorld::setJointPositions(const std::map<std::string, double>& positions) {
+  for (const auto& [name, value] : positions) {
+    const Joint* j = robot_.findJoint(name);
+    if (!j) return Status::Error("collision world: '" + name + "' is not a joint of robot '" + robot_.name() + "'");
+    if (!std::isfinite(value)) return Status::Error("collision world: joint '" + name + "' position is not finite");
+  }
+  for (std::size_t i = 0; i < robot_.joints().size(); ++i) {
+    auto it = positions.find(robot_.joints()[i].name);
+    if (it != positions.end()) impl_->joint_values[i] = it->second;
+  }
+  impl_->updateLinkPoses(robot_);
+  ++version_;
+  return Status::Ok();
+}
+
+double CollisionWorld::jointPosition(const std::string& joint) const {
+  for (std::size_t i = 0; i < robot_.joints().size(); ++i)
+    if (robot_.joints()[i].name == joint) return impl_->joint_values[i];
+  return 0.0;
+}
+
+Pose CollisionWorld::linkPose(const std::string& link) const {
+  auto it = impl_->link_poses.find(link);
+  return it == impl_->link_poses.end() ? Pose::Identity() : it->second;
+}
+
+Status CollisionWorld::addBox(const std::string& name, const Pose& pose, const Eigen::Vector3d& size) {
+  if (name.empty()) return Status::Error("collision world: an object needs a name");
+  if (!(size.minCoeff() > 0) || !size.allFinite())
+    return Status::Error("collision world: box '" + name + "' needs a positive finite size");
+  if (!isRigidTransform(pose)) return Status::Error("collision world: box '" + name + "' pose is not rigid");
+  removeObject(name);
+  CollisionShape s;
+  s.type = ShapeType::kBox;
+  s.box_size = size;
+  s.origin = pose;
+  impl_->objects.push_back({name, s});
+  ++version_;
+  return Status::Ok();
+}
+
+Status CollisionWorld::addCylinder(const std::string& name, const Pose& pose, double radius, double length) {
+  if (name.empty()) return Status::Error("collision world: an object needs a name");
+  if (!(radius > 0 && length > 0) || !std::isfinite(radius) || !std::isfinite(length))
+    return Status::Error("collision world: cylinder '" + name + "' needs a positive finite radius and length");
+  if (!isRigidTransform(pose)) return Status::Error("collision world: cylinder '" + name + "' pose is not rigid");
+  removeObject(name);
+  CollisionShape s;
+  s.type = ShapeType::kCylinder;
+  s.radius = radius;
+  s.length = length;
+  s.origin = pose;
+  impl_->objects.push_back({name, s});
+  ++version_;
+  return Status::Ok();
+}
+
+bool CollisionWorld::removeObject(const std::string& name) {
+  auto& v = impl_->objects;
+  auto it = std::remove_if(v.begin(), v.end(), [&](const Impl::Object& o) { return o.name == name; });
+  const bool found = it != v.end();
+  v.erase(it, v.end());
+  if (found) ++version_;
+  return found;
+}
+
+void CollisionWorld::clearObjects() {
+  impl_->objects.clear();
+  ++version_;
+}
+
+std::vector<std::string> CollisionWorld::objectNames() const {
+  std::vector<std::string> out;
+  for (const auto& o : impl_->objects) out.push_back(o.name);
+  return out;
+}
+
+int CollisionWorld::setPointCloud(const std::vector<Eigen::Vector3f>& points) {
+  const double res = options_.octomap_resolution;
+  auto tree = std::make_shared<octomap::OcTree>(res);
+  // Voxelize first: one hash insert per point, then the (fewer) voxel centres are tested
+  // against the known objects and written into the tree once each.
+  std::unordered_set<octomap::OcTreeKey, octomap::OcTreeKey::KeyHash> keys;
+  keys.reserve(points.size() / 4 + 16);
+  octomap::OcTreeKey key;
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    if (tree->coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) keys.insert(key);
+  }
+  // Objects as (inverse pose, half extents grown by a voxel) for the inside test.
+  struct Inside {
+    Pose inv;
+    CollisionShape shape;
+  };
+  std::vector<Inside> known;
+  for (const auto& o : impl_->objects) known.push_back({o.shape.origin.inverse(), o.shape});
+  const float max_log = tree->getClampingThresMaxLog();
+  int occupied = 0;
+  for (const auto& k : keys) {
+    const octomap::point3d c = tree->keyToCoord(k);
+    const Eigen::Vector3d centre(c.x(), c.y(), c.z());
+    bool covered = false;
+    for (const auto& kn : known) {
+      const Eigen::Vector3d l = kn.inv * centre;
+      if (kn.shape.type == ShapeType::kBox) {
+        covered = (l.cwiseAbs() - (0.5 * kn.shape.box_size + Eigen::Vector3d::Constant(res))).maxCoeff() <= 0;
+      } else {
+        covered = std::hypot(l.x(), l.y()) <= kn.shape.radius + res && std::abs(l.z()) <= 0.5 * kn.shape.length + res;
+      }
+      if (covered) break;
+    }
+    if (covered) continue;
+    tree->setNodeValue(k, max_log, /*lazy_eval=*/true);
+    ++occupied;
+  }
+  tree->updateInnerOccupancy();
+  impl_->octree = occupied > 0 ? tree : nullptr;
+  impl_->occupied = occupied;
+  ++version_;
+  return occupied;
+}
+
+void CollisionWorld::clearPointCloud() {
+  impl_->octree.reset();
+  impl_->occupied = 0;
+  ++version_;
+}
+
+int CollisionWorld::occupiedVoxels() const { return impl_->occupied; }
+
+// ---------------------------------------------------------------------------------------
+
+struct ArmCollisionChecker::Impl {
+  Impl(const CollisionWorld& w, const ChainModel& c) : world(w), chain(c), data(c), jac(3, c.numJoints()) {}
+
+  struct ArmShape {
+    int frame;
+    Pose offset;
+    std::string link;
+    bool skip_body;  // mounted on the body: not checked against it
+    std::unique_ptr<fcl::CollisionObjectd> real, with_margin, activation;
+  };
+
+  const CollisionWorld& world;
+  const ChainModel& chain;
+  ChainData data;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> jac;
+  std::vector<ArmShape> shapes;
+  std::vector<Item> items;
+  unsigned long built_version = 0;
+  std::string ignored;
+  Pose root_base = Pose::Identity();
+
+  void build() {
+    if (built_version == world.version()) return;
+    built_version = world.version();
+    root_base = world.linkPose(chain.baseLink());
+    items.clear();
+    std::vector<std::string> arm_links;
+    for (const auto& s : chain.attachedShapes()) arm_links.push_back(s.link);
+    for (const auto& link : world.robot().links()) {
+      if (std::find(arm_links.begin(), arm_links.end(), link.name) != arm_links.end()) continue;
+      const Pose T = world.linkPose(link.name);
+      for (const auto& shape : link.collisions) {
+        GeometryPtr g = makeGeometry(shape, 0.0);
+        if (!g) continue;
+        auto obj = std::make_unique<fcl::CollisionObjectd>(g, T * shape.origin);
+        obj->computeAABB();
+        items.push_back({ItemKind::kBody, link.name, std::move(obj)});
+      }
+    }
+    for (const auto& o : world.impl_->objects) {
+      if (o.name == ignored) continue;
+      auto obj = std::make_unique<fcl::CollisionObjectd>(makeGeometry(o.shape, 0.0), o.shape.origin);
+      obj->computeAABB();
+      items.push_back({ItemKind::kObject, o.name, std::move(obj)});
+    }
+    if (world.impl_->octree) {
+      auto g = std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(world.impl_->octree));
+      auto obj = std::make_unique<fcl::CollisionObjectd>(g, Pose::Identity());
+      obj->computeAABB();
+      items.push_back({ItemKind::kOctree, "octomap", std::move(obj)});
+    }
+  }
+
+  void place(const ArmShape& s, fcl::CollisionObjectd& obj) const {
+    obj.setTransform(root_base * data.frames[static_cast<std::size_t>(s.frame)] * s.offset);
+    obj.computeAABB();
+  }
+
+  bool relevant(const ArmShape& s, const Item& item) const { return !(s.skip_body && item.kind == ItemKind::kBody); }
+
+  // Does shape geometry `obj` (placed) touch anything?
+  bool touches(const ArmShape& s, fcl::CollisionObjectd& obj, std::string* what) const {
+    fcl::CollisionRequestd req;
+    for (const auto& item : items) {
+      if (!relevant(s, item)) continue;
+      if (!obj.getAABB().overlap(item.object->getAABB())) continue;
+      fcl::CollisionResultd res;
+      if (fcl::collide(&obj, item.object.get(), req, res) > 0) {
+        if (what) *what = s.link + " and " + item.name;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // Signed distance of arm shape s (placed) to the world within `horizon`, with the
+  // witness point on the arm and the direction in which the distance grows (root frame).
+  double signedDistance(const ArmShape& s, double horizon, Eigen::Vector3d* point, Eigen::Vector3d* normal,
+                        std::string* what) const {
+    fcl::CollisionObjectd& obj = *s.real;
+    double best = horizon;
+    bool penetrating = false;
+    fcl::DistanceRequestd dreq(true);  // nearest points
+    dreq.enable_signed_distance = true;
+    for (const auto& item : items) {
+      if (!relevant(s, item)) continue;
+      if (aabbDistance(obj.getAABB(), item.object->getAABB()) >= best) continue;
+      fcl::DistanceResultd dres;
+      const double d = fcl::distance(&obj, item.object.get(), dreq, dres);
+      if (d <= 0.0) {
+        penetrating = true;
+        break;
+      }
+      if (d < best) {
+        best = d;
+        *point = dres.nearest_points[0];
+        Eigen::Vector3d n = dres.nearest_points[0] - dres.nearest_points[1];
+        *normal = n.norm() > 1e-12 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
+        if (what) *what = s.link + " and " + item.name;
+      }
+    }
+    if (!penetrating) return best;
+    // Intersecting: the deepest contact gives depth and direction (FCL's normal points
+    // from the arm into the other object; the arm gets clear by moving against it).
+    fcl::CollisionRequestd creq(64, true);
+    double depth = 0.0;
+    for (const auto& item : items) {
+      if (!relevant(s, item)) continue;
+      if (!obj.getAABB().overlap(item.object->getAABB())) continue;
+      fcl::CollisionResultd cres;
+      fcl::collide(&obj, item.object.get(), creq, cres);
+      for (std::size_t i = 0; i < cres.numContacts(); ++i) {
+        const auto& c = cres.getContact(i);
+        if (c.penetration_depth > depth) {
+          depth = c.penetration_depth;
+          *point = c.pos;
+          *normal = -c.normal.normalized();
+          if (what) *what = s.link + " and " + item.name;
+        }
+      }
+    }
+    return -depth;
+  }
+};
+
+ArmCollisionChecker::ArmCollisionChecker(const CollisionWorld& world, const ChainModel& chain)
+    : impl_(std::make_unique<Impl>(world, chain)) {
+  const double m = world.options().margin;
+  const double a = m + world.options().activation_distance;
+  for (const auto& s : chain.attachedShapes()) {
+    GeometryPtr g = makeGeometry(s.shape, 0.0);
+    if (!g) continue;
+    Impl::ArmShape shape;
+    shape.frame = s.frame;
+    shape.offset = s.offset;
+    shape.link = s.link;
+    // The two links nearest the base (on the PR2: shoulder pan and lift) sit on the body.
+    shape.skip_body = s.frame <= 1;
+    shape.real = std::make_unique<fcl::CollisionObjectd>(g);
+    shape.with_margin = std::make_unique<fcl::CollisionObjectd>(makeGeometry(s.shape, m));
+    shape.activation = std::make_unique<fcl::CollisionObjectd>(makeGeometry(s.shape, a));
+    impl_->shapes.push_back(std::move(shape));
+  }
+}
+
+ArmCollisionChecker::~ArmCollisionChecker() = default;
+
+void ArmCollisionChecker::setIgnoredObject(const std::string& name) {
+  impl_->ignored = name;
+  impl_->built_version = 0;
+}
+
+int ArmCollisionChecker::size() const { return static_cast<int>(impl_->shapes.size()); }
+
+void ArmCollisionChecker::evaluate(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& /*q*/,
+                                   double* values, double* gradient) {
+  Impl& s = *impl_;
+  s.build();
+  s.data.frames = data.frames;
+  s.data.tip = data.tip;
+  const double margin = s.world.options().margin;
+  const double horizon = margin + s.world.options().activation_distance;
+  const int n = chain.numJoints();
+  const Eigen::Matrix3d R_base_root = s.root_base.linear().transpose();
+  for (std::size_t k = 0; k < s.shapes.size(); ++k) {
+    auto& shape = s.shapes[k];
+    double* g = gradient ? gradient + k * static_cast<std::size_t>(n) : nullptr;
+    if (g) std::fill(g, g + n, 0.0);
+    s.place(shape, *shape.activation);
+    if (!s.touches(shape, *shape.activation, nullptr)) {
+      values[k] = margin - horizon;  // inactive
+      continue;
+    }
+    s.place(shape, *shape.real);
+    Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::UnitZ();
+    const double d = s.signedDistance(shape, horizon, &point, &normal, nullptr);
+    values[k] = margin - d;
+    if (g && d < horizon) {
+      // d(distance)/dq = normal . J(point); the Jacobian in the chain base frame.
+      const Eigen::Vector3d p_base = s.root_base.inverse() * point;
+      const Eigen::Vector3d n_base = R_base_root * normal;
+      pointJacobian(chain, s.data, shape.frame, p_base, s.jac);
+      for (int j = 0; j < n; ++j) g[j] = -n_base.dot(s.jac.col(j));
+    }
+  }
+}
+
+bool ArmCollisionChecker::feasible(const ChainModel& /*chain*/, const ChainData& data, const Eigen::VectorXd& /*q*/) {
+  Impl& s = *impl_;
+  s.build();
+  s.data.frames = data.frames;
+  for (auto& shape : s.shapes) {
+    s.place(shape, *shape.with_margin);
+    if (s.touches(shape, *shape.with_margin, nullptr)) return false;
+  }
+  return true;
+}
+
+bool ArmCollisionChecker::inCollision(const Eigen::VectorXd& q, bool with_margin, std::string* what) {
+  Impl& s = *impl_;
+  s.build();
+  forwardKinematics(s.chain, s.data, q);
+  for (auto& shape : s.shapes) {
+    fcl::CollisionObjectd& obj = with_margin ? *shape.with_margin : *shape.real;
+    s.place(shape, obj);
+    if (s.touches(shape, obj, what)) return true;
+  }
+  return false;
+}
+
+double ArmCollisionChecker::minimumDistance(const Eigen::VectorXd& q, std::string* what) {
+  Impl& s = *impl_;
+  s.build();
+  forwardKinematics(s.chain, s.data, q);
+  double best = std::numeric_limits<double>::infinity();
+  for (auto& shape : s.shapes) {
+    s.place(shape, *shape.real);
+    Eigen::Vector3d p, n;
+    std::string w;
+    const double d = s.signedDistance(shape, best, &p, &n, &w);
+    if (d < best) {
+      best = d;
+      if (what) *what = w;
+    }
+  }
+  return best;
+}
+
+IkResult solveCollisionFree(IkSolver& solver, ArmCollisionChecker& checker, const Pose& target,
+                            const Eigen::VectorXd& seed) {
+  const IkOptions original = solver.options();
+  IkResult plain = solver.solve(target, seed);
+  if (!plain.success) return plain;  // unreachable without obstacles: no clearance can help
+  std::string what;
+  if (!checker.inCollision(plain.q, /*with_margin=*/true, &what)) return plain;
+
+  // Again with the clearance kept inside the optimization, from the pose-reaching answer
+  // (SLSQP then moves along the arm's redundancy to get clear), within what is left.
+  IkOptions o = original;
+  o.time_budget = std::max(original.time_budget - plain.time_seconds, 1e-6);
+  solver.setOptions(o);
+  IkResult r = solver.solve(target, plain.q, &checker);
+  solver.setOptions(original);
+  r.time_seconds += plain.time_seconds;
+  r.iterations += plain.iterations;
+  r.restarts += plain.restarts + 1;
+  if (r.success) {
+    // Report closeness to the caller's seed, not to the intermediate start.
+    return r;
+  }
+  if (r.reason != IkFailure::kInvalidInput) {
+    r.reason = IkFailure::kCollision;
+    r.message = "every configuration found for the pose is closer than the margin to something (first: " + what +
+                "); " + r.message;
+  }
+  return r;
+}
+
+}  // namespace pbd::planning
