@@ -34,6 +34,7 @@ bool CollisionOptions::IsValid(std::string* error) const {
   if (!(margin >= 0) || !std::isfinite(margin)) return fail("margin must be >= 0 and finite");
   if (!(activation_distance > 0) || !std::isfinite(activation_distance))
     return fail("activation_distance must be positive and finite");
+  if (!(push >= 0) || !std::isfinite(push)) return fail("push must be >= 0 and finite");
   return true;
 }
 
@@ -70,6 +71,67 @@ double aabbDistance(const fcl::AABBd& a, const fcl::AABBd& b) {
   Eigen::Vector3d gap = Eigen::Vector3d::Zero();
   for (int i = 0; i < 3; ++i) gap[i] = std::max({0.0, a.min_[i] - b.max_[i], b.min_[i] - a.max_[i]});
   return gap.norm();
+}
+
+// Signed distance from point c (world frame) to primitive s placed at T (world frame),
+// and its gradient with respect to c (unit length; for a box inside, the nearest face's
+// normal). Used for the voxels of the cloud: a voxel is the sphere around its centre
+// that holds it, so the caller subtracts that radius.
+double pointSignedDistance(const CollisionShape& s, const Pose& T, const Eigen::Vector3d& c, Eigen::Vector3d* grad) {
+  const Eigen::Vector3d l = T.inverse() * c;
+  Eigen::Vector3d g_local = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+  switch (s.type) {
+    case ShapeType::kSphere: {
+      const double r = l.norm();
+      d = r - s.radius;
+      if (r > 1e-12) g_local = l / r;
+      break;
+    }
+    case ShapeType::kCapsule: {
+      const double h = 0.5 * s.length;
+      const Eigen::Vector3d a(0, 0, std::clamp(l.z(), -h, h));
+      const Eigen::Vector3d v = l - a;
+      const double r = v.norm();
+      d = r - s.radius;
+      if (r > 1e-12) g_local = v / r;
+      break;
+    }
+    case ShapeType::kCylinder: {
+      const double rho = std::hypot(l.x(), l.y());
+      const double dr = rho - s.radius, dz = std::abs(l.z()) - 0.5 * s.length;
+      const Eigen::Vector3d radial = rho > 1e-12 ? Eigen::Vector3d(l.x() / rho, l.y() / rho, 0) : Eigen::Vector3d::UnitX();
+      const Eigen::Vector3d axial(0, 0, l.z() >= 0 ? 1.0 : -1.0);
+      if (dr <= 0 && dz <= 0) {
+        d = std::max(dr, dz);
+        g_local = dr > dz ? radial : axial;
+      } else {
+        const double er = std::max(dr, 0.0), ez = std::max(dz, 0.0);
+        d = std::hypot(er, ez);
+        g_local = (er * radial + ez * axial) / d;
+      }
+      break;
+    }
+    case ShapeType::kBox:
+    case ShapeType::kMesh: {
+      const Eigen::Vector3d h = 0.5 * s.box_size;
+      const Eigen::Vector3d q = l.cwiseAbs() - h;
+      const Eigen::Vector3d sign(l.x() >= 0 ? 1 : -1, l.y() >= 0 ? 1 : -1, l.z() >= 0 ? 1 : -1);
+      if (q.maxCoeff() <= 0) {
+        Eigen::Index axis = 0;
+        d = q.maxCoeff(&axis);
+        g_local = Eigen::Vector3d::Zero();
+        g_local[axis] = sign[axis];
+      } else {
+        const Eigen::Vector3d e = q.cwiseMax(0.0);
+        d = e.norm();
+        g_local = sign.cwiseProduct(e) / d;
+      }
+      break;
+    }
+  }
+  *grad = T.linear() * g_local;
+  return d;
 }
 
 }  // namespace
@@ -257,7 +319,8 @@ struct ArmCollisionChecker::Impl {
     Pose offset;
     std::string link;
     bool skip_body;  // mounted on the body: not checked against it
-    std::unique_ptr<fcl::CollisionObjectd> real, with_margin, activation;
+    CollisionShape shape;
+    std::unique_ptr<fcl::CollisionObjectd> real, with_margin;
   };
 
   const CollisionWorld& world;
@@ -302,12 +365,52 @@ struct ArmCollisionChecker::Impl {
     }
   }
 
+  // The voxels of the cloud near a placed shape, as spheres: FCL's shape-octree distance
+  // visits every voxel the query's bounds allow and cost ~1 ms per shape here, while the
+  // voxels within reach of the shape's grown box are few; each is a closed-form test.
+  double voxelDistance(const ArmShape& s, const Pose& T, double horizon, Eigen::Vector3d* point,
+                       Eigen::Vector3d* normal) const {
+    const auto& tree = world.impl_->octree;
+    if (!tree) return horizon;
+    const double res = tree->getResolution();
+    const double cell_radius = 0.5 * std::sqrt(3.0) * res;
+    const fcl::AABBd& box = s.real->getAABB();
+    const double grow = horizon + cell_radius;
+    const octomap::point3d lo(static_cast<float>(box.min_.x() - grow), static_cast<float>(box.min_.y() - grow),
+                              static_cast<float>(box.min_.z() - grow));
+    const octomap::point3d hi(static_cast<float>(box.max_.x() + grow), static_cast<float>(box.max_.y() + grow),
+                              static_cast<float>(box.max_.z() + grow));
+    double best = horizon;
+    for (auto it = tree->begin_leafs_bbx(lo, hi), end = tree->end_leafs_bbx(); it != end; ++it) {
+      if (!tree->isNodeOccupied(*it)) continue;
+      const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+      // A leaf may be a merged block of voxels: its own half-diagonal.
+      const double r = 0.5 * std::sqrt(3.0) * it.getSize();
+      Eigen::Vector3d g;
+      const double d = pointSignedDistance(s.shape, T, c, &g) - r;
+      if (d < best) {
+        best = d;
+        *normal = -g;  // the shape moving along -g gets farther from the voxel
+        *point = c - (d + r) * g;
+      }
+    }
+    return best;
+  }
+
   void place(const ArmShape& s, fcl::CollisionObjectd& obj) const {
     obj.setTransform(root_base * data.frames[static_cast<std::size_t>(s.frame)] * s.offset);
     obj.computeAABB();
   }
 
   bool relevant(const ArmShape& s, const Item& item) const { return !(s.skip_body && item.kind == ItemKind::kBody); }
+
+  // Whether anything's bounding box comes within `horizon` of the placed shape's: only
+  // then is the exact distance worth computing (a cheap, conservative activation test).
+  bool near(const ArmShape& s, double horizon) const {
+    for (const auto& item : items)
+      if (relevant(s, item) && aabbDistance(s.real->getAABB(), item.object->getAABB()) < horizon) return true;
+    return false;
+  }
 
   // Does shape geometry `obj` (placed) touch anything?
   bool touches(const ArmShape& s, fcl::CollisionObjectd& obj, std::string* what) const {
@@ -333,8 +436,16 @@ struct ArmCollisionChecker::Impl {
     bool penetrating = false;
     fcl::DistanceRequestd dreq(true);  // nearest points
     dreq.enable_signed_distance = true;
+    Eigen::Vector3d vp, vn;
+    const double dv = voxelDistance(s, obj.getTransform(), horizon, &vp, &vn);
+    if (dv < best) {
+      best = dv;
+      *point = vp;
+      *normal = vn;
+      if (what) *what = s.link + " and octomap";
+    }
     for (const auto& item : items) {
-      if (!relevant(s, item)) continue;
+      if (!relevant(s, item) || item.kind == ItemKind::kOctree) continue;
       if (aabbDistance(obj.getAABB(), item.object->getAABB()) >= best) continue;
       fcl::DistanceResultd dres;
       const double d = fcl::distance(&obj, item.object.get(), dreq, dres);
@@ -350,13 +461,13 @@ struct ArmCollisionChecker::Impl {
         if (what) *what = s.link + " and " + item.name;
       }
     }
-    if (!penetrating) return best;
+    if (!penetrating || best < 0.0) return best;
     // Intersecting: the deepest contact gives depth and direction (FCL's normal points
     // from the arm into the other object; the arm gets clear by moving against it).
-    fcl::CollisionRequestd creq(64, true);
+    fcl::CollisionRequestd creq(8, true);
     double depth = 0.0;
     for (const auto& item : items) {
-      if (!relevant(s, item)) continue;
+      if (!relevant(s, item) || item.kind == ItemKind::kOctree) continue;
       if (!obj.getAABB().overlap(item.object->getAABB())) continue;
       fcl::CollisionResultd cres;
       fcl::collide(&obj, item.object.get(), creq, cres);
@@ -377,7 +488,6 @@ struct ArmCollisionChecker::Impl {
 ArmCollisionChecker::ArmCollisionChecker(const CollisionWorld& world, const ChainModel& chain)
     : impl_(std::make_unique<Impl>(world, chain)) {
   const double m = world.options().margin;
-  const double a = m + world.options().activation_distance;
   for (const auto& s : chain.attachedShapes()) {
     GeometryPtr g = makeGeometry(s.shape, 0.0);
     if (!g) continue;
@@ -387,9 +497,9 @@ ArmCollisionChecker::ArmCollisionChecker(const CollisionWorld& world, const Chai
     shape.link = s.link;
     // The two links nearest the base (on the PR2: shoulder pan and lift) sit on the body.
     shape.skip_body = s.frame <= 1;
+    shape.shape = s.shape;
     shape.real = std::make_unique<fcl::CollisionObjectd>(g);
     shape.with_margin = std::make_unique<fcl::CollisionObjectd>(makeGeometry(s.shape, m));
-    shape.activation = std::make_unique<fcl::CollisionObjectd>(makeGeometry(s.shape, a));
     impl_->shapes.push_back(std::move(shape));
   }
 }
@@ -409,7 +519,7 @@ void ArmCollisionChecker::evaluate(const ChainModel& chain, const ChainData& dat
   s.build();
   s.data.frames = data.frames;
   s.data.tip = data.tip;
-  const double margin = s.world.options().margin;
+  const double margin = s.world.options().margin + s.world.options().push;
   const double horizon = margin + s.world.options().activation_distance;
   const int n = chain.numJoints();
   const Eigen::Matrix3d R_base_root = s.root_base.linear().transpose();
@@ -417,12 +527,11 @@ void ArmCollisionChecker::evaluate(const ChainModel& chain, const ChainData& dat
     auto& shape = s.shapes[k];
     double* g = gradient ? gradient + k * static_cast<std::size_t>(n) : nullptr;
     if (g) std::fill(g, g + n, 0.0);
-    s.place(shape, *shape.activation);
-    if (!s.touches(shape, *shape.activation, nullptr)) {
+    s.place(shape, *shape.real);
+    if (!s.near(shape, horizon)) {
       values[k] = margin - horizon;  // inactive
       continue;
     }
-    s.place(shape, *shape.real);
     Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::UnitZ();
     const double d = s.signedDistance(shape, horizon, &point, &normal, nullptr);
     values[k] = margin - d;
@@ -468,7 +577,8 @@ double ArmCollisionChecker::minimumDistance(const Eigen::VectorXd& q, std::strin
     s.place(shape, *shape.real);
     Eigen::Vector3d p, n;
     std::string w;
-    const double d = s.signedDistance(shape, best, &p, &n, &w);
+    // Distances beyond 1 m are reported as 1 m (the voxel search is bounded by it).
+    const double d = s.signedDistance(shape, std::min(best, 1.0), &p, &n, &w);
     if (d < best) {
       best = d;
       if (what) *what = w;
@@ -477,17 +587,30 @@ double ArmCollisionChecker::minimumDistance(const Eigen::VectorXd& q, std::strin
   return best;
 }
 
+// Share of the budget for phase 1 of solveCollisionFree.
+constexpr double kAcceptancePhaseShare = 0.2;
+
 IkResult solveCollisionFree(IkSolver& solver, ArmCollisionChecker& checker, const Pose& target,
                             const Eigen::VectorXd& seed) {
   const IkOptions original = solver.options();
-  IkResult plain = solver.solve(target, seed);
-  if (!plain.success) return plain;  // unreachable without obstacles: no clearance can help
-  std::string what;
-  if (!checker.inCollision(plain.q, /*with_margin=*/true, &what)) return plain;
-
-  // Again with the clearance kept inside the optimization, from the pose-reaching answer
-  // (SLSQP then moves along the arm's redundancy to get clear), within what is left.
+  // Phase 1 (a fifth of the budget): the plain solve from the seed and random restarts,
+  // each answer accepted only when clear (cheap: one collision test per answer).
   IkOptions o = original;
+  o.time_budget = kAcceptancePhaseShare * original.time_budget;
+  solver.setOptions(o);
+  IkResult plain = solver.solve(target, seed, &checker, IkSolver::ConstraintUse::kAcceptanceOnly);
+  solver.setOptions(original);
+  if (plain.success) return plain;
+  if (plain.reason != IkFailure::kCollision) {
+    // Not reachable even ignoring obstacles (out of reach, limits): no clearance can help.
+    return plain;
+  }
+  std::string what;
+  checker.inCollision(plain.q, /*with_margin=*/true, &what);
+
+  // Phase 2: the clearance kept inside the optimization (SLSQP), from the pose-reaching
+  // configuration phase 1 found (the optimizer then moves along the arm's redundancy to
+  // get clear), then from random restarts, within what is left of the budget.
   o.time_budget = std::max(original.time_budget - plain.time_seconds, 1e-6);
   solver.setOptions(o);
   IkResult r = solver.solve(target, plain.q, &checker);

@@ -206,7 +206,8 @@ IkSolver::IkSolver(const ChainModel& chain, IkOptions options)
 
 IkSolver::~IkSolver() = default;
 
-IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkConstraint* constraint) {
+IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkConstraint* constraint,
+                         ConstraintUse use) {
   const double start = now(options_.budget_clock);
   Impl& s = *impl_;
   IkResult result;
@@ -275,7 +276,8 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkC
     s.lower[k] = chain_.isContinuous(i) ? -HUGE_VAL : chain_.lowerLimits()[i];
     s.upper[k] = chain_.isContinuous(i) ? HUGE_VAL : chain_.upperLimits()[i];
   }
-  nlopt_opt opt = constraint ? s.copt : s.opt;
+  const bool in_optimization = constraint && use == ConstraintUse::kInOptimization;
+  nlopt_opt opt = in_optimization ? s.copt : s.opt;
   s.active = opt;
   nlopt_set_lower_bounds(opt, s.lower.data());
   nlopt_set_upper_bounds(opt, s.upper.data());
@@ -284,7 +286,7 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkC
   // NLopt's own convergence tests only end attempts that are stuck; success is ours.
   nlopt_set_ftol_abs(opt, 1e-16);
   nlopt_set_xtol_rel(opt, 1e-12);
-  if (constraint) {
+  if (in_optimization) {
     nlopt_remove_inequality_constraints(opt);
     const int m = constraint->size();
     s.cvalues.assign(static_cast<std::size_t>(m), 0.0);

@@ -37,6 +37,12 @@ struct CollisionOptions {
   // Shapes farther than margin + activation_distance from everything make inactive
   // constraints (their exact distance is not computed: it would not change the step).
   double activation_distance = 0.05;
+  // Inside the optimization the constraint asks for margin + push. The acceptance test
+  // grows each arm primitive by the margin (exact for spheres and capsules; a grown box
+  // exceeds the rounded one by up to 0.73 margin at its corners), so an optimizer that
+  // stopped exactly at the margin would often be refused: the push keeps its iterates
+  // clear of that band.
+  double push = 0.01;
 
   bool IsValid(std::string* error = nullptr) const;
 };

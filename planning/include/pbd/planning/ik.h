@@ -110,10 +110,15 @@ class IkSolver {
   // Precondition: options.IsValid().
   void setOptions(const IkOptions& options) { options_ = options; }
 
+  // How a constraint is used: inside the optimization (NLopt SLSQP with the constraint's
+  // values and gradients), or only to accept or refuse the poses the unconstrained
+  // optimizer reaches (cheap when the constraint's test is cheap; restarts then explore).
+  enum class ConstraintUse { kInOptimization, kAcceptanceOnly };
+
   // target: T_base_tip in the chain base frame. seed: numJoints() values (clamped into
-  // limits). constraint: optional, kept during the optimization (success requires all
-  // values <= 0).
-  IkResult solve(const Pose& target, const Eigen::VectorXd& seed, IkConstraint* constraint = nullptr);
+  // limits). constraint: optional; success requires constraint->feasible().
+  IkResult solve(const Pose& target, const Eigen::VectorXd& seed, IkConstraint* constraint = nullptr,
+                 ConstraintUse use = ConstraintUse::kInOptimization);
 
   const ChainModel& chain() const { return chain_; }
 
