@@ -28,9 +28,12 @@ pbd_add_test(core_tests SOURCES
   core/history_test.cpp
 )
 
-pbd_add_test(planning_tests SOURCES
+set(PBD_PLANNING_TEST_SOURCES
   planning/robot_model_test.cpp
   planning/kinematics_test.cpp
   planning/ik_test.cpp
-  LIBS pbd::planning
 )
+if(PBD_WITH_COLLISION)
+  list(APPEND PBD_PLANNING_TEST_SOURCES planning/collision_test.cpp)
+endif()
+pbd_add_test(planning_tests SOURCES ${PBD_PLANNING_TEST_SOURCES} LIBS pbd::planning)
