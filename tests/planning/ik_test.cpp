@@ -157,6 +157,8 @@ TEST_F(IkTest, UnreachableInsideTheReachSphereSpendsTheBudget) {
   // Behind the shoulder, within the reach bound: no configuration gets there.
   IkOptions o = options();
   o.time_budget = 0.01;
+  // CPU time: on a loaded machine one preempted attempt could outlast a wall-clock budget.
+  o.budget_clock = IkOptions::BudgetClock::kThreadCpuTime;
   IkSolver solver(chain_, o);
   IkResult r = solver.solve(makePose(-0.25, -0.188, 0.0), midway());
   EXPECT_FALSE(r.success);
