@@ -436,7 +436,7 @@ struct ArmCollisionChecker::Impl {
     bool penetrating = false;
     fcl::DistanceRequestd dreq(true);  // nearest points
     dreq.enable_signed_distance = true;
-    Eigen::Vector3d vp, vn;
+    Eigen::Vector3d vp = Eigen::Vector3d::Zero(), vn = Eigen::Vector3d::UnitZ();
     const double dv = voxelDistance(s, obj.getTransform(), horizon, &vp, &vn);
     if (dv < best) {
       best = dv;
@@ -601,12 +601,10 @@ IkResult solveCollisionFree(IkSolver& solver, ArmCollisionChecker& checker, cons
   IkResult plain = solver.solve(target, seed, &checker, IkSolver::ConstraintUse::kAcceptanceOnly);
   solver.setOptions(original);
   if (plain.success) return plain;
-  if (plain.reason != IkFailure::kCollision) {
-    // Not reachable even ignoring obstacles (out of reach, limits): no clearance can help.
-    return plain;
-  }
+  if (plain.reason == IkFailure::kOutOfReach || plain.reason == IkFailure::kInvalidInput) return plain;
+  // Otherwise phase 1 either reached the pose only in collision, or ran out of its share.
   std::string what;
-  checker.inCollision(plain.q, /*with_margin=*/true, &what);
+  if (plain.reason == IkFailure::kCollision) checker.inCollision(plain.q, /*with_margin=*/true, &what);
 
   // Phase 2: the clearance kept inside the optimization (SLSQP), from the pose-reaching
   // configuration phase 1 found (the optimizer then moves along the arm's redundancy to
@@ -622,10 +620,11 @@ IkResult solveCollisionFree(IkSolver& solver, ArmCollisionChecker& checker, cons
     // Report closeness to the caller's seed, not to the intermediate start.
     return r;
   }
-  if (r.reason != IkFailure::kInvalidInput) {
+  if (r.reason == IkFailure::kCollision || plain.reason == IkFailure::kCollision) {
     r.reason = IkFailure::kCollision;
-    r.message = "every configuration found for the pose is closer than the margin to something (first: " + what +
-                "); " + r.message;
+    if (what.empty()) checker.inCollision(r.q, /*with_margin=*/true, &what);
+    r.message = "every configuration found for the pose is closer than the margin to something (first: " +
+                (what.empty() ? std::string("?") : what) + "); " + r.message;
   }
   return r;
 }

@@ -15,7 +15,8 @@
 //   NLOPT_LD_LBFGS                    100.00 %, 36 evaluations/query, 0.073 ms CPU mean  <- unconstrained
 //   NLOPT_LD_SLSQP                    100.00 %, 39 evaluations/query, 0.137 ms CPU mean  <- with constraints
 //   NLOPT_LD_TNEWTON_PRECOND_RESTART   99.83 %, 118 evaluations/query, 0.162 ms CPU mean
-//   NLOPT_LD_MMA (2,000 targets)       70.35 %, 1581 evaluations/query, 1.1 ms CPU mean
+//   NLOPT_LD_MMA                       70.35 %, 1581 evaluations/query, 1.1 ms CPU mean
+//     (an earlier, rougher run: 2,000 targets, wall-clock budget, weight 0.05, 150 evaluations)
 // L-BFGS needs about as many evaluations as SLSQP but each iteration is cheaper (SLSQP
 // solves a dense QP per step). SLSQP is kept where it is needed: it is the gradient-based
 // NLopt algorithm that takes nonlinear inequality constraints with a quasi-Newton model
