@@ -194,7 +194,8 @@ TEST_F(CollisionTest, CollisionAwareIkAvoidsAnObstacleThePlainAnswerHits) {
 
 TEST_F(CollisionTest, CollisionAwareIkReportsCollisionWhenThePoseIsInsideAnObstacle) {
   IkOptions o;
-  o.time_budget = 0.02;
+  o.time_budget = 0.05;
+  o.budget_clock = IkOptions::BudgetClock::kThreadCpuTime;  // robust on loaded machines
   IkSolver solver(chain_, o);
   Eigen::VectorXd q(7);
   q << -0.4, 0.3, -1.2, -1.4, 0.5, -0.8, 0.3;

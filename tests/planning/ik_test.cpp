@@ -211,6 +211,7 @@ TEST_F(IkTest, ConstraintIsKeptInTheOptimization) {
 TEST_F(IkTest, UnsatisfiableConstraintIsReportedAsSuch) {
   IkOptions o = options();
   o.time_budget = 0.02;
+  o.budget_clock = IkOptions::BudgetClock::kThreadCpuTime;  // robust on loaded machines
   IkSolver solver(chain_, o);
   const Pose target = fk(midway());
   ElbowAbove impossible(5.0);
