@@ -1,9 +1,24 @@
 // FK and the geometric Jacobian, against finite differences.
 #include "pbd/planning/kinematics.h"
 
+#include <atomic>
+#include <cstdlib>
+#include <new>
 #include <random>
 
 #include "util/test_util.h"
+
+// Counts heap allocations in this test binary, to check that FK and the Jacobian make none.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace pbd::planning {
 namespace {
@@ -84,6 +99,24 @@ TEST(KinematicsTest, PointJacobianMatchesFiniteDifferences) {
     Eigen::Vector3d fd = (moved.frames[frame] * local - p) / 1e-6;
     EXPECT_LT((fd - J.col(i)).norm(), 1e-5) << i;
   }
+}
+
+TEST(KinematicsTest, ForwardKinematicsAndJacobianDoNotAllocate) {
+  Pr2Arm arm("base_footprint", "r_gripper_tool_frame");
+  ChainData data(arm.chain);
+  std::mt19937 rng(2);
+  std::vector<Eigen::VectorXd> qs;
+  for (int k = 0; k < 100; ++k) qs.push_back(randomWithinLimits(arm.chain, rng));
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, arm.chain.numJoints());
+  const long before = g_allocations.load();
+  double sink = 0;
+  for (const auto& q : qs) {
+    computeJacobian(arm.chain, data, q);
+    pointJacobian(arm.chain, data, 3, data.tip.translation(), J);
+    sink += data.jacobian(0, 0) + J(0, 0);
+  }
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_TRUE(std::isfinite(sink));
 }
 
 TEST(KinematicsTest, ZeroConfigurationOfTheArm) {
