@@ -414,6 +414,7 @@ std::string formatTable(const IkBenchOptions& options, const IkBenchReport& r) {
   if (r.pbd.unverified || r.kdl.unverified)
     os << "WARNING: successes not within tolerance by pbd's FK: pbd " << r.pbd.unverified << ", kdl " << r.kdl.unverified
        << "\n";
+  if (!PBD_WITH_COLLISION) os << "\ncollision-aware part: not built (configured with PBD_WITH_COLLISION=OFF)\n";
   if (r.has_collision) {
     os << "\ncollision-aware IK: " << r.collision.queries << " reachable collision-free targets in " << r.scenes
        << " cluttered tabletop scenes\n";
@@ -448,6 +449,7 @@ std::string formatJson(const IkBenchOptions& options, const IkBenchReport& r) {
   j["pbd"]["mean_evaluations"] = r.pbd.mean_evaluations;
   j["machine"] = {{"load_average_1min", r.load_average}, {"cpus", r.cpus}};
   if (options.run_kdl) j["kdl"] = stats(r.kdl);
+  j["collision_built"] = static_cast<bool>(PBD_WITH_COLLISION);
   if (r.has_collision) {
     j["collision"] = stats(r.collision);
     j["collision"]["colliding_solutions"] = r.colliding_solutions;
