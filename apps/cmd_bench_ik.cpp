@@ -28,6 +28,8 @@ void registerBenchIkCommand(CLI::App& bench) {
   cmd->add_option("--seed", args->options.seed, "Random seed of the targets");
   cmd->add_flag("--cpu-budget", args->options.cpu_budget,
                 "Measure the 5 ms timeout on thread CPU time (for loaded machines; both solvers)");
+  cmd->add_flag("--hard-limits", args->options.hard_limits,
+                "Use the hard joint limits instead of the safety controllers' soft limits (TRAC-IK's protocol)");
   cmd->add_flag("--no-kdl", args->no_kdl, "Skip KDL");
   cmd->add_flag("--no-collision", args->no_collision, "Skip the collision-aware part");
   cmd->callback([args] {

@@ -270,7 +270,8 @@ Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ost
   Status st = RobotModel::fromUrdfFile(options.urdf_path, &robot);
   if (!st.ok()) return st;
   ChainModel chain;
-  st = ChainModel::extract(robot, options.base_link, options.tip_link, &chain);
+  st = ChainModel::extract(robot, options.base_link, options.tip_link, &chain,
+                           options.hard_limits ? ChainModel::Limits::kHard : ChainModel::Limits::kSoft);
   if (!st.ok()) return st;
   const int n = chain.numJoints();
 
@@ -396,7 +397,8 @@ std::string formatTable(const IkBenchOptions& options, const IkBenchReport& r) {
   std::ostringstream os;
   os << "IK benchmark: " << options.base_link << " -> " << options.tip_link << ", " << r.pbd.queries
      << " random targets, seed midway, tolerance " << options.tolerance << ", timeout " << options.timeout_s * 1e3
-     << " ms (" << (options.cpu_budget ? "thread CPU time" : "wall clock") << ")\n";
+     << " ms (" << (options.cpu_budget ? "thread CPU time" : "wall clock") << "), "
+     << (options.hard_limits ? "hard" : "soft") << " joint limits\n";
   os << std::left << std::setw(22) << "solver" << std::right << std::setw(10) << "success" << std::setw(11)
      << "mean ms" << std::setw(11) << "median ms" << std::setw(10) << "p99 ms" << std::setw(14) << "cpu mean ms" << "\n";
   auto row = [&](const std::string& name, const SolverStats& s) {
@@ -441,6 +443,7 @@ std::string formatJson(const IkBenchOptions& options, const IkBenchReport& r) {
                    {"queries", r.pbd.queries},
                    {"tolerance", options.tolerance},
                    {"timeout_ms", options.timeout_s * 1e3},
+                   {"joint_limits", options.hard_limits ? "hard" : "soft (safety controller), as TRAC-IK"},
                    {"timeout_clock", options.cpu_budget ? "thread cpu time" : "wall clock"},
                    {"seed", "midway between joint limits"},
                    {"success_rate_unit", "percent"}};

@@ -3,7 +3,9 @@
 //
 // Protocol (as TRAC-IK's benchmark, so the numbers compare with its published table):
 // chain torso_lift_link -> r_wrist_roll_link of the PR2; N joint configurations sampled
-// uniformly within limits (continuous joints in [-pi, pi]) with a fixed seed; FK gives the
+// uniformly within the joint limits TRAC-IK uses (the safety controllers' soft limits where
+// a joint has them; --hard-limits for the hard ones), continuous joints in [-pi, pi], with a
+// fixed seed; both solvers are bounded by the same limits; FK gives the
 // target; the seed is midway between the joint limits (0 for continuous joints); full 6-D
 // pose to 1e-5; 5 ms timeout per query. Times are wall-clock per query, over all queries
 // (failures count with the time they took).
@@ -30,6 +32,10 @@ struct IkBenchOptions {
   // Measure the timeout on each query's thread CPU time instead of the wall clock (for
   // loaded machines: both solvers get the same work budget, preemption does not count).
   bool cpu_budget = false;
+  // Joint limits of the chain (for sampling and for both solvers): the soft limits of the
+  // safety controllers, as TRAC-IK's benchmark uses them (its solver takes the URDF's soft
+  // limits where a joint has them), or the hard limits.
+  bool hard_limits = false;
   bool run_kdl = true;
   bool run_collision = true;
 };

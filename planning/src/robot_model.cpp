@@ -169,6 +169,11 @@ Status RobotModel::fromUrdfString(const std::string& xml, RobotModel* out) {
       j.limits.velocity = joint->limits->velocity;
       j.limits.effort = joint->limits->effort;
     }
+    if (joint->safety && (j.type == JointType::kRevolute || j.type == JointType::kPrismatic)) {
+      j.limits.has_soft_limits = true;
+      j.limits.soft_lower = joint->safety->soft_lower_limit;
+      j.limits.soft_upper = joint->safety->soft_upper_limit;
+    }
     if (j.type == JointType::kContinuous) {
       j.limits.lower = -std::numeric_limits<double>::infinity();
       j.limits.upper = std::numeric_limits<double>::infinity();
@@ -222,7 +227,7 @@ Pose RobotModel::jointMotion(const Joint& joint, double q) {
 }
 
 Status ChainModel::extract(const RobotModel& robot, const std::string& base_link, const std::string& tip_link,
-                           ChainModel* out) {
+                           ChainModel* out, Limits limits) {
   if (!robot.findLink(base_link))
     return Status::Error("chain: base link '" + base_link + "' is not a link of robot '" + robot.name() + "'");
   if (!robot.findLink(tip_link))
@@ -261,8 +266,15 @@ Status ChainModel::extract(const RobotModel& robot, const std::string& base_link
       c.segments_.push_back(s);
       c.joint_names_.push_back(j->name);
       c.segment_links_.push_back(j->child_link);
-      lo.push_back(j->limits.lower);
-      hi.push_back(j->limits.upper);
+      double l = j->limits.lower, h = j->limits.upper;
+      if (limits == Limits::kSoft && j->limits.has_soft_limits) {
+        l = std::max(l, j->limits.soft_lower);
+        h = std::min(h, j->limits.soft_upper);
+        if (!(l <= h))
+          return Status::Error("chain: joint '" + j->name + "': soft limits do not overlap its hard limits");
+      }
+      lo.push_back(l);
+      hi.push_back(h);
       vel.push_back(j->limits.velocity);
       acc = Pose::Identity();
     }

@@ -18,6 +18,9 @@
   pbd as a capsule (the cylinder's length is the capsule's segment; its ends are hemispheres of
   the same radius): URDF has no capsule element, and other URDF tools see the cylinder.
 
+  <safety_controller> soft limits are the official ones too (the controllers keep the joints
+  inside them; TRAC-IK's benchmark, and MoveIt, use them as the joints' limits).
+
   Units: metres, radians, kilograms; joint effort N or Nm, velocity m/s or rad/s.
 -->
 <robot name="pr2">
@@ -49,6 +52,7 @@
     <origin xyz="-0.05 0 0.739675" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="0.0" upper="0.33" effort="10000" velocity="0.013"/>
+    <safety_controller k_position="100" k_velocity="2000000" soft_lower_limit="0.0115" soft_upper_limit="0.325"/>
   </joint>
   <link name="torso_lift_link">
     <!-- torso_lift_L.stl: the column x -0.288 .. -0.017, y +-0.21, z -0.506 .. 0.314 and the
@@ -71,6 +75,7 @@
     <origin xyz="0.09893 0 0.227" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.7854" upper="1.48353" effort="0.65" velocity="10.0"/>
+    <safety_controller k_position="100" k_velocity="0.05" soft_lower_limit="-0.7354" soft_upper_limit="1.43353"/>
   </joint>
   <link name="laser_tilt_mount_link">
     <!-- tilting_hokuyo_L.stl: x -0.064 .. 0.058, y +-0.081, z -0.058 .. 0.066. -->
@@ -87,6 +92,7 @@
     <origin xyz="-0.01707 0 0.38145" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.007" upper="3.007" effort="2.645" velocity="6"/>
+    <safety_controller k_position="100" k_velocity="1.5" soft_lower_limit="-2.857" soft_upper_limit="2.857"/>
   </joint>
   <link name="head_pan_link">
     <!-- head_pan_L.stl: x -0.113 .. 0.145, y -0.160 .. 0.161, z -0.066 .. 0.079. -->
@@ -102,6 +108,7 @@
     <origin xyz="0.068 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.471238" upper="1.39626" effort="18" velocity="5"/>
+    <safety_controller k_position="100" k_velocity="3.0" soft_lower_limit="-0.3712" soft_upper_limit="1.29626"/>
   </joint>
   <link name="head_tilt_link">
     <!-- head_tilt_L.stl: x -0.183 .. 0.081, y +-0.147, z 0.046 .. 0.155. -->
@@ -160,6 +167,7 @@
     <origin xyz="0 -0.188 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.2853981633974483" upper="0.7146018366025517" effort="30" velocity="2.088"/>
+    <safety_controller k_position="100" k_velocity="10" soft_lower_limit="-2.1353981633974484" soft_upper_limit="0.5646018366025517"/>
   </joint>
   <link name="r_shoulder_pan_link">
     <!-- shoulder_pan.stl: r 0.127 about the pan axis, z -0.491 .. 0.142 (column), plus the lift-motor housing in front (x to 0.229). -->
@@ -179,6 +187,7 @@
     <origin xyz="0.1 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.5236" upper="1.3963" effort="30" velocity="2.082"/>
+    <safety_controller k_position="100" k_velocity="10" soft_lower_limit="-0.3536" soft_upper_limit="1.2963"/>
   </joint>
   <link name="r_shoulder_lift_link">
     <!-- shoulder_lift.stl: x -0.127 .. 0.122, y +-0.077, z +-0.127: a drum about the lift axis (y). -->
@@ -194,6 +203,7 @@
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-3.9" upper="0.8" effort="30" velocity="3.27"/>
+    <safety_controller k_position="100" k_velocity="2" soft_lower_limit="-3.75" soft_upper_limit="0.65"/>
   </joint>
   <link name="r_upper_arm_roll_link">
     <!-- upper_arm_roll_L.stl: a disc r 0.072 at x 0.119 .. 0.140. -->
@@ -224,6 +234,7 @@
     <origin xyz="0.4 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.3213" upper="0.0" effort="30" velocity="3.3"/>
+    <safety_controller k_position="100" k_velocity="3" soft_lower_limit="-2.1213" soft_upper_limit="-0.15"/>
   </joint>
   <link name="r_elbow_flex_link">
     <!-- elbow_flex.stl: x -0.080 .. 0.093, y -0.047 .. 0.046, z +-0.080. -->
@@ -269,6 +280,7 @@
     <origin xyz="0.321 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.18" upper="0.0" effort="10" velocity="3.078"/>
+    <safety_controller k_position="20" k_velocity="4" soft_lower_limit="-2.0" soft_upper_limit="-0.1"/>
   </joint>
   <link name="r_wrist_flex_link">
     <!-- wrist_flex.stl: x -0.037 .. 0.028, y +-0.021, z -0.041 .. 0.037. -->
@@ -387,6 +399,7 @@
     <origin xyz="0 0.188 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.7146018366025517" upper="2.2853981633974483" effort="30" velocity="2.088"/>
+    <safety_controller k_position="100" k_velocity="10" soft_lower_limit="-0.5646018366025517" soft_upper_limit="2.1353981633974484"/>
   </joint>
   <link name="l_shoulder_pan_link">
     <!-- shoulder_pan.stl: r 0.127 about the pan axis, z -0.491 .. 0.142 (column), plus the lift-motor housing in front (x to 0.229). -->
@@ -406,6 +419,7 @@
     <origin xyz="0.1 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.5236" upper="1.3963" effort="30" velocity="2.082"/>
+    <safety_controller k_position="100" k_velocity="10" soft_lower_limit="-0.3536" soft_upper_limit="1.2963"/>
   </joint>
   <link name="l_shoulder_lift_link">
     <!-- shoulder_lift.stl: x -0.127 .. 0.122, y +-0.077, z +-0.127: a drum about the lift axis (y). -->
@@ -421,6 +435,7 @@
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-0.8" upper="3.9" effort="30" velocity="3.27"/>
+    <safety_controller k_position="100" k_velocity="2" soft_lower_limit="-0.65" soft_upper_limit="3.75"/>
   </joint>
   <link name="l_upper_arm_roll_link">
     <!-- upper_arm_roll_L.stl: a disc r 0.072 at x 0.119 .. 0.140. -->
@@ -451,6 +466,7 @@
     <origin xyz="0.4 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.3213" upper="0.0" effort="30" velocity="3.3"/>
+    <safety_controller k_position="100" k_velocity="3" soft_lower_limit="-2.1213" soft_upper_limit="-0.15"/>
   </joint>
   <link name="l_elbow_flex_link">
     <!-- elbow_flex.stl: x -0.080 .. 0.093, y -0.047 .. 0.046, z +-0.080. -->
@@ -496,6 +512,7 @@
     <origin xyz="0.321 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.18" upper="0.0" effort="10" velocity="3.078"/>
+    <safety_controller k_position="20" k_velocity="4" soft_lower_limit="-2.0" soft_upper_limit="-0.1"/>
   </joint>
   <link name="l_wrist_flex_link">
     <!-- wrist_flex.stl: x -0.037 .. 0.028, y +-0.021, z -0.041 .. 0.037. -->

@@ -61,6 +61,18 @@ TEST(RobotModelTest, ArmChainHasSevenJointsAndContinuousRolls) {
   EXPECT_GE(gripper_shapes, 5);
 }
 
+TEST(RobotModelTest, SoftLimitsNarrowTheChain) {
+  RobotModel m = loadPbd();
+  ChainModel hard, soft;
+  ASSERT_THAT(ChainModel::extract(m, "torso_lift_link", "r_wrist_roll_link", &hard), IsOk());
+  ASSERT_THAT(ChainModel::extract(m, "torso_lift_link", "r_wrist_roll_link", &soft, ChainModel::Limits::kSoft), IsOk());
+  // r_elbow_flex_joint: hard -2.3213 .. 0, soft -2.1213 .. -0.15 (official safety controller).
+  EXPECT_DOUBLE_EQ(hard.upperLimits()[3], 0.0);
+  EXPECT_DOUBLE_EQ(soft.lowerLimits()[3], -2.1213);
+  EXPECT_DOUBLE_EQ(soft.upperLimits()[3], -0.15);
+  EXPECT_TRUE(std::isinf(soft.upperLimits()[4]));  // continuous forearm roll
+}
+
 TEST(RobotModelTest, ChainErrorsNameTheLinks) {
   RobotModel m = loadPbd();
   ChainModel c;
@@ -139,6 +151,11 @@ TEST(RobotModelTest, JointLimitsMatchOfficialDescription) {
     EXPECT_NEAR(j.limits.velocity, o->limits.velocity, 1e-9) << j.name;
     EXPECT_NEAR(j.limits.effort, o->limits.effort, 1e-9) << j.name;
     EXPECT_EQ(j.mimic.has_value(), o->mimic.has_value()) << j.name;
+    EXPECT_EQ(j.limits.has_soft_limits, o->limits.has_soft_limits) << j.name;
+    if (j.limits.has_soft_limits) {
+      EXPECT_NEAR(j.limits.soft_lower, o->limits.soft_lower, 1e-9) << j.name;
+      EXPECT_NEAR(j.limits.soft_upper, o->limits.soft_upper, 1e-9) << j.name;
+    }
   }
 }
 

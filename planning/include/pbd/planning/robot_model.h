@@ -27,6 +27,11 @@ struct JointLimits {
   double upper = 0.0;
   double velocity = 0.0;  // rad/s or m/s (0 when the URDF gives none)
   double effort = 0.0;    // Nm or N
+  // The <safety_controller> soft limits, when the URDF gives them (revolute and prismatic
+  // joints): the band the controllers keep the joint in.
+  bool has_soft_limits = false;
+  double soft_lower = 0.0;
+  double soft_upper = 0.0;
 };
 
 struct JointMimic {
@@ -119,10 +124,14 @@ class ChainModel {
     CollisionShape shape;
   };
 
+  // Which position limits the chain's joints get: the hard <limit>s, or where a joint has a
+  // <safety_controller>, its soft limits intersected with them (what TRAC-IK and MoveIt use).
+  enum class Limits { kHard, kSoft };
+
   // Errors name the missing link, or say why the two links do not form a chain (tip not a
   // descendant of base, a mimic joint inside the chain).
   static Status extract(const RobotModel& robot, const std::string& base_link, const std::string& tip_link,
-                        ChainModel* out);
+                        ChainModel* out, Limits limits = Limits::kHard);
 
   const std::string& baseLink() const { return base_link_; }
   const std::string& tipLink() const { return tip_link_; }
