@@ -8,8 +8,9 @@
 // orientation error are within tolerance (and the constraint, if any, holds).
 //
 // Algorithm, chosen by measurement with `pbd bench ik --no-kdl --no-collision --cpu-budget`
-// (TRAC-IK protocol: PR2 torso_lift_link -> r_wrist_roll_link, 10,000 random targets, seed
-// midway, 1e-5, 5 ms of thread CPU time; measured 2026-12-14 on a shared 2-core machine at
+// (TRAC-IK protocol but within the hard joint limits, which is harder than its soft ones:
+// PR2 torso_lift_link -> r_wrist_roll_link, 10,000 random targets, seed midway, 1e-5,
+// 5 ms of thread CPU time; measured 2026-12-14 on a shared 2-core machine at
 // load ~10, so only the CPU-time means are comparable; orientation weight 0.2, 60
 // evaluations per attempt):
 //   NLOPT_LD_LBFGS                    100.00 %, 36 evaluations/query, 0.073 ms CPU mean  <- unconstrained
