@@ -35,12 +35,15 @@ pbd_add_test(execution_tests SOURCES
   LIBS pbd::execution pbd::sim pbd::planning
 )
 
-pbd_add_test(planning_tests SOURCES
+set(PBD_PLANNING_TEST_SOURCES
   planning/robot_model_test.cpp
   planning/kinematics_test.cpp
   planning/ik_test.cpp
-  LIBS pbd::planning
 )
+if(PBD_WITH_COLLISION)
+  list(APPEND PBD_PLANNING_TEST_SOURCES planning/collision_test.cpp)
+endif()
+pbd_add_test(planning_tests SOURCES ${PBD_PLANNING_TEST_SOURCES} LIBS pbd::planning)
 
 # The action library, JSON exchange and their crash test.
 find_package(SQLite3 REQUIRED)

@@ -8,14 +8,16 @@
 // orientation error are within tolerance (and the constraint, if any, holds).
 //
 // Algorithm, chosen by measurement with `pbd bench ik --no-kdl --no-collision --cpu-budget`
-// (TRAC-IK protocol: PR2 torso_lift_link -> r_wrist_roll_link, 10,000 random targets, seed
-// midway, 1e-5, 5 ms of thread CPU time; measured 2026-12-14 on a shared 2-core machine at
+// (TRAC-IK protocol but within the hard joint limits, which is harder than its soft ones:
+// PR2 torso_lift_link -> r_wrist_roll_link, 10,000 random targets, seed midway, 1e-5,
+// 5 ms of thread CPU time; measured 2026-12-14 on a shared 2-core machine at
 // load ~10, so only the CPU-time means are comparable; orientation weight 0.2, 60
 // evaluations per attempt):
 //   NLOPT_LD_LBFGS                    100.00 %, 36 evaluations/query, 0.073 ms CPU mean  <- unconstrained
 //   NLOPT_LD_SLSQP                    100.00 %, 39 evaluations/query, 0.137 ms CPU mean  <- with constraints
 //   NLOPT_LD_TNEWTON_PRECOND_RESTART   99.83 %, 118 evaluations/query, 0.162 ms CPU mean
-//   NLOPT_LD_MMA (2,000 targets)       70.35 %, 1581 evaluations/query, 1.1 ms CPU mean
+//   NLOPT_LD_MMA                       70.35 %, 1581 evaluations/query, 1.1 ms CPU mean
+//     (an earlier, rougher run: 2,000 targets, wall-clock budget, weight 0.05, 150 evaluations)
 // L-BFGS needs about as many evaluations as SLSQP but each iteration is cheaper (SLSQP
 // solves a dense QP per step). SLSQP is kept where it is needed: it is the gradient-based
 // NLopt algorithm that takes nonlinear inequality constraints with a quasi-Newton model
@@ -55,6 +57,14 @@ const char* toString(IkFailure reason) {
     case IkFailure::kBudgetExhausted: return "budget exhausted";
   }
   return "?";
+}
+
+bool IkConstraint::feasible(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q) {
+  std::vector<double> values(static_cast<std::size_t>(size()));
+  evaluate(chain, data, q, values.data(), nullptr);
+  for (double v : values)
+    if (v > 0.0) return false;
+  return true;
 }
 
 bool IkOptions::IsValid(std::string* error) const {
@@ -139,11 +149,7 @@ struct IkSolver::Impl {
     }
     if (pos_err <= tol_p && rot_err <= tol_r) {
       pose_reached = true;
-      bool feasible = true;
-      if (constraint) {
-        constraint->evaluate(chain, data, q, cvalues.data(), nullptr);
-        for (double v : cvalues) feasible = feasible && v <= 0.0;
-      }
+      const bool feasible = !constraint || constraint->feasible(chain, data, q);
       if (feasible) {
         found = true;
         found_q = q;
@@ -202,7 +208,8 @@ IkSolver::IkSolver(const ChainModel& chain, IkOptions options)
 
 IkSolver::~IkSolver() = default;
 
-IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkConstraint* constraint) {
+IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkConstraint* constraint,
+                         ConstraintUse use) {
   const double start = now(options_.budget_clock);
   Impl& s = *impl_;
   IkResult result;
@@ -271,7 +278,8 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkC
     s.lower[k] = chain_.isContinuous(i) ? -HUGE_VAL : chain_.lowerLimits()[i];
     s.upper[k] = chain_.isContinuous(i) ? HUGE_VAL : chain_.upperLimits()[i];
   }
-  nlopt_opt opt = constraint ? s.copt : s.opt;
+  const bool in_optimization = constraint && use == ConstraintUse::kInOptimization;
+  nlopt_opt opt = in_optimization ? s.copt : s.opt;
   s.active = opt;
   nlopt_set_lower_bounds(opt, s.lower.data());
   nlopt_set_upper_bounds(opt, s.upper.data());
@@ -280,7 +288,7 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed_in, IkC
   // NLopt's own convergence tests only end attempts that are stuck; success is ours.
   nlopt_set_ftol_abs(opt, 1e-16);
   nlopt_set_xtol_rel(opt, 1e-12);
-  if (constraint) {
+  if (in_optimization) {
     nlopt_remove_inequality_constraints(opt);
     const int m = constraint->size();
     s.cvalues.assign(static_cast<std::size_t>(m), 0.0);

@@ -92,6 +92,9 @@ class IkConstraint {
   // at gradient[k * n + j]), n = chain.numJoints().
   virtual void evaluate(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q, double* values,
                         double* gradient) = 0;
+  // Whether q (at a pose within tolerance) is acceptable. Default: every value <= 0. An
+  // implementation may answer with a cheaper exact test (e.g. a collision check).
+  virtual bool feasible(const ChainModel& chain, const ChainData& data, const Eigen::VectorXd& q);
 };
 
 // Holds the optimizer state for one chain: create once, solve many times. Not thread-safe
@@ -107,10 +110,15 @@ class IkSolver {
   // Precondition: options.IsValid().
   void setOptions(const IkOptions& options) { options_ = options; }
 
+  // How a constraint is used: inside the optimization (NLopt SLSQP with the constraint's
+  // values and gradients), or only to accept or refuse the poses the unconstrained
+  // optimizer reaches (cheap when the constraint's test is cheap; restarts then explore).
+  enum class ConstraintUse { kInOptimization, kAcceptanceOnly };
+
   // target: T_base_tip in the chain base frame. seed: numJoints() values (clamped into
-  // limits). constraint: optional, kept during the optimization (success requires all
-  // values <= 0).
-  IkResult solve(const Pose& target, const Eigen::VectorXd& seed, IkConstraint* constraint = nullptr);
+  // limits). constraint: optional; success requires constraint->feasible().
+  IkResult solve(const Pose& target, const Eigen::VectorXd& seed, IkConstraint* constraint = nullptr,
+                 ConstraintUse use = ConstraintUse::kInOptimization);
 
   const ChainModel& chain() const { return chain_; }
 
