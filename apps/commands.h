@@ -14,5 +14,9 @@ inline constexpr int kExitFailure = 1;  // the command ran and failed (bad input
 
 // `pbd version`.
 void registerVersionCommand(CLI::App& app);
+// `pbd listen`, `pbd say` (apps/cmd_speech.cpp).
+void registerSpeechCommands(CLI::App& app);
+// `pbd bench speech` (apps/cmd_speech.cpp), registered on the `bench` subcommand.
+void registerSpeechBench(CLI::App& bench);
 
 }  // namespace pbd::cli

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   (void)bench;
 
   pbd::cli::registerVersionCommand(app);
+  pbd::cli::registerSpeechCommands(app);
+  pbd::cli::registerSpeechBench(*bench);
 
   try {
     app.parse(argc, argv);

@@ -27,3 +27,16 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
 )
+
+# Speech: recognition (Pocketsphinx), synthesis (eSpeak NG), WAV input, the listener,
+# and `pbd listen` / `pbd say` through the binary.
+pbd_add_test(speech_tests SOURCES
+  speech/audio_test.cpp
+  speech/grammar_test.cpp
+  speech/recognizer_test.cpp
+  speech/listener_test.cpp
+  speech/synthesizer_test.cpp
+  speech/cli_speech_test.cpp
+  LIBS pbd::speech
+)
+add_dependencies(speech_tests pbd)

@@ -1,0 +1,203 @@
+#include "speech_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "pbd/speech/audio.h"
+#include "pbd/speech/synthesizer.h"
+
+namespace pbd::bench {
+namespace {
+
+using speech::AudioBuffer;
+
+constexpr std::size_t kChunk = speech::kRecognizerSampleRate / 100;  // 10 ms, as a sound card period
+constexpr double kLeadSeconds = 0.5;
+constexpr double kTailSeconds = 0.8;
+constexpr double kNoiseFloorDbfs = -66.0;  // ~16 LSB RMS: a quiet microphone's floor
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * (v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+std::uint32_t seedOf(const std::string& text, const std::string& voice, int rate, double snr) {
+  // FNV-1a: a deterministic noise realization per trial.
+  std::uint32_t h = 2166136261u;
+  auto mix = [&](const std::string& s) {
+    for (unsigned char c : s) h = (h ^ c) * 16777619u;
+  };
+  mix(text);
+  mix(voice);
+  mix(std::to_string(rate));
+  mix(std::to_string(static_cast<int>(snr)));
+  return h;
+}
+
+}  // namespace
+
+const std::vector<std::string>& outOfGrammarSentences() {
+  // Everyday sentences a person might say near the robot, half of them sharing words
+  // with the commands ("open", "save", "delete", "right", "stop", "next", ...).
+  static const std::vector<std::string> kSentences = {
+      "what time is it",
+      "the weather is nice today",
+      "hello robot how are you",
+      "please pick up the red cup",
+      "I think we are done here",
+      "can you hear me",
+      "thank you very much",
+      "let me show you how",
+      "that looks good to me",
+      "where did I put my keys",
+      "open the door",
+      "close the window please",
+      "save the file",
+      "delete my email",
+      "that is the right answer",
+      "hold on a second",
+      "record a video",
+      "see you next time",
+      "stop doing that",
+      "turn left at the corner",
+      "what happened last night",
+      "all of them are here",
+      "execute the plan",
+      "test the robot again",
+      "go to the previous page",
+      "create a new folder",
+      "release the brake",
+      "move the arm a little",
+      "strike a pose",
+      "my hand is cold",
+  };
+  return kSentences;
+}
+
+Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report) {
+  std::unique_ptr<speech::Recognizer> recognizer;
+  Status status = speech::Recognizer::create(options.recognizer, &recognizer);
+  if (!status.ok()) return status;
+  *report = SpeechBenchReport{};
+  double audio_seconds = 0, busy_seconds = 0;
+
+  auto runTrial = [&](const std::string& text, std::optional<Command> expected, const std::string& voice, int rate,
+                      double snr) -> Status {
+    speech::SynthesizerOptions synth;
+    synth.voice = voice;
+    synth.rate_wpm = rate;
+    AudioBuffer spoken;
+    Status s = speech::synthesize(text, synth, &spoken);
+    if (!s.ok()) return s;
+    spoken = speech::resample(spoken, speech::kRecognizerSampleRate);
+
+    AudioBuffer stream;
+    const std::size_t lead = static_cast<std::size_t>(kLeadSeconds * speech::kRecognizerSampleRate);
+    stream.samples.assign(lead, 0);
+    stream.samples.insert(stream.samples.end(), spoken.samples.begin(), spoken.samples.end());
+    stream.samples.resize(stream.samples.size() + static_cast<std::size_t>(kTailSeconds * speech::kRecognizerSampleRate), 0);
+    const double speech_end = (lead + speech::speechEndSample(spoken)) / static_cast<double>(speech::kRecognizerSampleRate);
+    const std::uint32_t seed = seedOf(text, voice, rate, snr);
+    if (snr >= 0) speech::addNoiseAtSnr(&stream, snr, seed);
+    speech::addNoiseFloor(&stream, kNoiseFloorDbfs, seed + 1);
+
+    SpeechTrial trial;
+    trial.text = text;
+    trial.expected = expected;
+    trial.voice = voice;
+    trial.rate_wpm = rate;
+    trial.snr_db = snr;
+    std::vector<std::size_t> decided_in_chunk;
+    std::size_t chunk = 0;
+    speech::SpeechListener listener(*recognizer, options.listener, [&](const speech::Utterance& u) {
+      trial.utterances.push_back(u);
+      decided_in_chunk.push_back(chunk);
+    });
+    // Simulated real-time clock (see the header).
+    std::vector<double> done_at;
+    double clock = 0;
+    for (std::size_t i = 0; i < stream.samples.size(); i += kChunk, ++chunk) {
+      const std::size_t n = std::min(kChunk, stream.samples.size() - i);
+      const double arrives = static_cast<double>(i + n) / speech::kRecognizerSampleRate;
+      const auto t0 = std::chrono::steady_clock::now();
+      listener.feed(stream.samples.data() + i, n);
+      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      busy_seconds += took;
+      clock = std::max(clock, arrives) + took;
+      done_at.push_back(clock);
+    }
+    {
+      const auto t0 = std::chrono::steady_clock::now();
+      listener.finish();
+      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      busy_seconds += took;
+      done_at.push_back(clock + took);
+    }
+    audio_seconds += stream.durationSeconds();
+
+    for (std::size_t k = 0; k < trial.utterances.size(); ++k) {
+      const auto& u = trial.utterances[k];
+      if (!u.recognition.accepted()) continue;
+      ++trial.accepted_count;
+      if (!trial.accepted) {
+        trial.accepted = u.recognition.command;
+        const std::size_t c = std::min(decided_in_chunk[k], done_at.size() - 1);
+        trial.latency_ms = 1000.0 * (done_at[c] - speech_end);
+        const double arrived = std::min(static_cast<double>((c + 1) * kChunk), static_cast<double>(stream.samples.size())) /
+                               speech::kRecognizerSampleRate;
+        trial.decide_ms = 1000.0 * (done_at[c] - arrived);
+      }
+    }
+    if (expected) {
+      trial.correct = trial.accepted_count == 1 && trial.accepted == expected;
+      ++report->command_trials;
+      if (trial.correct) ++report->correct;
+    } else {
+      trial.correct = trial.accepted_count == 0;
+      ++report->oog_trials;
+      if (!trial.correct) ++report->false_accepts;
+    }
+    if (options.on_trial) options.on_trial(trial);
+    report->trials.push_back(std::move(trial));
+    return Status::Ok();
+  };
+
+  for (const std::string& voice : options.voices)
+    for (int rate : options.rates_wpm)
+      for (double snr : options.snrs_db)
+        for (const CommandInfo& info : allCommands()) {
+          // Say the phrase as written in the command list, in lower case.
+          std::string text(info.phrase);
+          std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+          status = runTrial(text, info.command, voice, rate, snr);
+          if (!status.ok()) return status;
+        }
+  for (const std::string& voice : options.oog_voices)
+    for (int rate : options.oog_rates_wpm)
+      for (double snr : options.snrs_db)
+        for (const std::string& sentence : outOfGrammarSentences()) {
+          status = runTrial(sentence, std::nullopt, voice, rate, snr);
+          if (!status.ok()) return status;
+        }
+
+  std::vector<double> latencies, decides;
+  for (const SpeechTrial& t : report->trials)
+    if (t.expected && t.accepted) {
+      latencies.push_back(t.latency_ms);
+      decides.push_back(t.decide_ms);
+    }
+  report->accuracy = report->command_trials ? static_cast<double>(report->correct) / report->command_trials : 0;
+  report->median_latency_ms = percentile(latencies, 0.5);
+  report->p90_latency_ms = percentile(latencies, 0.9);
+  report->max_latency_ms = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
+  report->median_decide_ms = percentile(decides, 0.5);
+  report->real_time_factor = audio_seconds > 0 ? busy_seconds / audio_seconds : 0;
+  return Status::Ok();
+}
+
+}  // namespace pbd::bench

@@ -1,0 +1,77 @@
+// bench/speech_bench.h -- `pbd bench speech`: spoken command accuracy and latency.
+//
+// Every command phrase of core's command list is synthesized with eSpeak NG at several
+// voices and rates, clean and with white noise at 20 dB SNR, placed in a stream with
+// silence around it (with a small noise floor: eSpeak's silence is digital zero), and
+// fed 10 ms at a time through a SpeechListener, as a microphone would deliver it.
+// Non-command sentences (some sharing words with the commands) measure false accepts.
+//
+// Latency is measured against a simulated real-time clock: chunk i of the stream
+// "arrives" at (i + 1) * 10 ms, its processing starts when it has arrived and the
+// previous chunk is done, and takes the wall time it really took. The latency of a
+// command is the time its decision is done minus the time the last speech sample
+// arrived (the end of the synthesized speech): it includes the endpointer's hangover
+// (the silence it waits for) and any processing backlog, not just the final decode.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pbd/core/commands.h"
+#include "pbd/core/status.h"
+#include "pbd/speech/listener.h"
+#include "pbd/speech/recognizer.h"
+
+namespace pbd::bench {
+
+struct SpeechTrial {
+  std::string text;
+  std::optional<Command> expected;  // nullopt: an out-of-grammar sentence
+  std::string voice;
+  int rate_wpm = 0;
+  double snr_db = -1;
+  std::vector<speech::Utterance> utterances;
+  std::optional<Command> accepted;  // the first command accepted, if any
+  int accepted_count = 0;
+  bool correct = false;             // commands: exactly the expected one accepted; OOG: none accepted
+  double latency_ms = -1;           // of the accepted command (commands only)
+  double decide_ms = -1;            // processing lag at the decision
+};
+
+struct SpeechBenchOptions {
+  std::vector<std::string> voices = {"en-us", "en-us+f3", "en-gb", "en-us+m3"};
+  std::vector<int> rates_wpm = {140, 175, 210};
+  // Noise conditions: SNR in dB; a negative value means clean (noise floor only).
+  std::vector<double> snrs_db = {-1.0, 20.0};
+  // Voices and rates for the out-of-grammar sentences.
+  std::vector<std::string> oog_voices = {"en-us", "en-gb", "en-us+f3"};
+  std::vector<int> oog_rates_wpm = {175};
+  speech::RecognizerOptions recognizer;
+  speech::ListenerOptions listener;
+  // Called after each trial (progress, --verbose).
+  std::function<void(const SpeechTrial&)> on_trial;
+};
+
+
+struct SpeechBenchReport {
+  int command_trials = 0;
+  int correct = 0;
+  int oog_trials = 0;
+  int false_accepts = 0;
+  double accuracy = 0;
+  double median_latency_ms = 0;
+  double p90_latency_ms = 0;
+  double max_latency_ms = 0;
+  double median_decide_ms = 0;
+  double real_time_factor = 0;  // processing wall time / audio time
+  std::vector<SpeechTrial> trials;
+};
+
+// The non-command sentences of the false-accept measurement.
+const std::vector<std::string>& outOfGrammarSentences();
+
+Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report);
+
+}  // namespace pbd::bench

@@ -1,0 +1,114 @@
+// pbd/speech/recognizer.h -- spoken command recognition restricted to the command set.
+//
+// Two Pocketsphinx decoders hear every utterance:
+// - the grammar decoder, restricted by a JSGF grammar built from core's command list
+//   (grammar.h), gives the best command and its acoustic score;
+// - a phone-loop decoder (Pocketsphinx's "allphone" search with the model's phone
+//   bigram) gives the best unconstrained phone sequence: a reference score for "any
+//   speech at all".
+// A grammar alone forces every utterance onto some command (see ../shared/NOTES.md).
+// The log-likelihood ratio between the two paths per frame is the confidence measure
+// used for utterance verification since Rose & Paul (ICASSP 1990, "A hidden Markov
+// model based keyword recognition system") and Young ("Detecting misrecognitions and
+// out-of-vocabulary words", ICASSP 1994): in-grammar speech scores close to the phone
+// loop, speech the grammar cannot explain scores far below it. Utterances outside the
+// grammar or below threshold are rejected, never guessed.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pbd/core/commands.h"
+#include "pbd/core/status.h"
+#include "pbd/speech/audio.h"
+
+namespace pbd::speech {
+
+// Where Debian's pocketsphinx-en-us package puts the US English model.
+inline constexpr const char* kDefaultModelDir = "/usr/share/pocketsphinx/model/en-us";
+
+struct RecognizerOptions {
+  // The US English acoustic model directory (feat.params, mdef, means, ...).
+  // Default: kDefaultModelDir + "/en-us" (package pocketsphinx-en-us).
+  std::string acoustic_model = std::string(kDefaultModelDir) + "/en-us";
+  // The pronunciation dictionary. Only the grammar's words are loaded from it.
+  // Default: kDefaultModelDir + "/cmudict-en-us.dict" (package pocketsphinx-en-us).
+  std::string dictionary = std::string(kDefaultModelDir) + "/cmudict-en-us.dict";
+  // The phone bigram for the phone-loop reference decoder.
+  // Default: kDefaultModelDir + "/en-us-phone.lm.bin" (package pocketsphinx-en-us).
+  std::string phone_lm = std::string(kDefaultModelDir) + "/en-us-phone.lm.bin";
+
+  // Rejection thresholds on the per-frame log-likelihood ratio (natural log) between
+  // the grammar's best path and the phone loop (0 = as good as the phone loop; more
+  // negative = worse). Calibrated on eSpeak NG speech (bench/speech_bench.cpp).
+  // The whole utterance: below this it is out of grammar. Default -0.9.
+  double min_utterance_llr = -0.9;
+  // Each word of the best command, against the phone loop over the same frames:
+  // below this the utterance is low confidence (one word of it was not said).
+  // Default -1.6.
+  double min_word_llr = -1.6;
+  // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
+  double min_speech_seconds = 0.2;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct Recognition {
+  enum class Outcome {
+    kCommand,        // `command` is set
+    kOutOfGrammar,   // the grammar cannot explain the utterance
+    kLowConfidence,  // it nearly can, but some word of the best command fits badly
+    kNoSpeech,       // nothing (or too little) was heard
+  };
+  Outcome outcome = Outcome::kNoSpeech;
+  std::optional<Command> command;  // only for kCommand
+  // The grammar decoder's best phrase ("save pose"), also when rejected; may be empty.
+  std::string hypothesis;
+  // The phone loop's best phone sequence (diagnostics).
+  std::string phones;
+  // Acoustic log-likelihood per frame (natural log) of the grammar's best path and of
+  // the phone loop, and their difference (the utterance's LLR).
+  double grammar_score = 0;
+  double reference_score = 0;
+  double utterance_llr = 0;
+  // The lowest per-word LLR of the hypothesis and the word it belongs to.
+  double worst_word_llr = 0;
+  std::string worst_word;
+  // The lowest per-segment LLR of the silences and fillers of the grammar's path (0
+  // when there are none).
+  double silence_llr = 0;
+  int frames = 0;  // 10 ms frames decoded
+
+  bool accepted() const { return outcome == Outcome::kCommand; }
+};
+const char* toString(Recognition::Outcome outcome);
+
+class Recognizer {
+ public:
+  // Loads the model; an error names the missing file and the package that installs it.
+  static Status create(const RecognizerOptions& options, std::unique_ptr<Recognizer>* out);
+  ~Recognizer();
+  Recognizer(const Recognizer&) = delete;
+  Recognizer& operator=(const Recognizer&) = delete;
+
+  // Streaming: begin(), any number of feed() calls with 16 kHz mono samples (decoding
+  // runs as they arrive), then end() for the decision. Not thread-safe.
+  void begin();
+  void feed(const std::int16_t* samples, std::size_t count);
+  Recognition end();
+
+  // One whole utterance (resampled to 16 kHz when needed).
+  Recognition recognize(const AudioBuffer& audio);
+
+  const RecognizerOptions& options() const;
+
+ private:
+  struct Impl;
+  explicit Recognizer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pbd::speech

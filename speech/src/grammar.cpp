@@ -1,0 +1,41 @@
+#include "pbd/speech/grammar.h"
+
+#include <cctype>
+#include <sstream>
+
+#include "pbd/core/commands.h"
+
+namespace pbd::speech {
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+}  // namespace
+
+std::string commandGrammarJsgf() {
+  std::ostringstream g;
+  g << "#JSGF V1.0;\n\ngrammar pbd_commands;\n\npublic <command> =";
+  bool first = true;
+  for (const CommandInfo& info : allCommands()) {
+    g << (first ? " " : "\n    | ") << lower(info.phrase);
+    first = false;
+  }
+  g << ";\n";
+  return g.str();
+}
+
+std::set<std::string> commandWords() {
+  std::set<std::string> words;
+  for (const CommandInfo& info : allCommands()) {
+    std::istringstream in{std::string(info.phrase)};
+    std::string w;
+    while (in >> w) words.insert(lower(w));
+  }
+  return words;
+}
+
+}  // namespace pbd::speech

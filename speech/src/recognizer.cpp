@@ -1,0 +1,316 @@
+#include "pbd/speech/recognizer.h"
+
+#include <pocketsphinx.h>
+#include <sphinxbase/err.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "pbd/speech/grammar.h"
+
+namespace pbd::speech {
+namespace {
+
+constexpr const char* kModelPackage = "pocketsphinx-en-us";
+
+// A time-aligned segment of a decoder's best path.
+struct Segment {
+  std::string label;
+  int start = 0, end = 0;  // frames, inclusive
+  double ascr = 0;         // natural log
+};
+
+bool isFiller(const std::string& w) {
+  return w.empty() || w[0] == '<' || w[0] == '[' || w[0] == '+';
+}
+
+std::string stripAlternate(const std::string& w) {
+  const auto paren = w.find('(');
+  return paren == std::string::npos ? w : w.substr(0, paren);
+}
+
+std::vector<Segment> bestPath(ps_decoder_t* ps) {
+  std::vector<Segment> segs;
+  logmath_t* lmath = ps_get_logmath(ps);
+  for (ps_seg_t* it = ps_seg_iter(ps); it; it = ps_seg_next(it)) {
+    Segment s;
+    const char* w = ps_seg_word(it);
+    s.label = w ? w : "";
+    ps_seg_frames(it, &s.start, &s.end);
+    int32 ascr = 0, lscr = 0, lback = 0;
+    ps_seg_prob(it, &ascr, &lscr, &lback);
+    // Pocketsphinx keeps senone scores right-shifted by SENSCR_SHIFT = 10 bits (its
+    // hmm.h); scaling back makes the values (approximately) natural-log likelihoods.
+    s.ascr = logmath_log_to_ln(lmath, ascr) * 1024.0;
+    segs.push_back(s);
+  }
+  return segs;
+}
+
+// The reference path's acoustic score over frames [start, end], pro-rating segments
+// that straddle the boundaries by their overlap.
+double scoreOver(const std::vector<Segment>& path, int start, int end) {
+  double sum = 0;
+  for (const Segment& s : path) {
+    const int lo = std::max(start, s.start), hi = std::min(end, s.end);
+    if (hi < lo) continue;
+    sum += s.ascr * (hi - lo + 1) / static_cast<double>(s.end - s.start + 1);
+  }
+  return sum;
+}
+
+std::string missingFileMessage(const std::string& what, const std::string& path, const char* option) {
+  std::string m = "speech recognizer: " + what + " '" + path + "' not found";
+  if (path.rfind(kDefaultModelDir, 0) == 0)
+    m += std::string("; it is installed by the Debian package ") + kModelPackage + " (apt-get install " + kModelPackage +
+         ")";
+  else
+    m += std::string(" (RecognizerOptions::") + option + "; the default model is in package " + kModelPackage + ")";
+  return m;
+}
+
+// Pocketsphinx needs a dictionary file; loading all of cmudict (134k words) costs
+// ~0.5 s per decoder, so only the grammar's words (with their alternate
+// pronunciations, "record(2)") are copied into a temporary one.
+Status writeGrammarDictionary(const std::string& dictionary, const std::string& out_path) {
+  std::ifstream in(dictionary);
+  if (!in) return Status::Error("speech recognizer: cannot read dictionary '" + dictionary + "'");
+  const std::set<std::string> words = commandWords();
+  std::set<std::string> found;
+  std::ofstream out(out_path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto space = line.find_first_of(" \t");
+    if (space == std::string::npos) continue;
+    const std::string word = stripAlternate(line.substr(0, space));
+    if (words.count(word)) {
+      out << line << "\n";
+      found.insert(word);
+    }
+  }
+  for (const std::string& w : words)
+    if (!found.count(w))
+      return Status::Error("speech recognizer: the command word '" + w + "' is not in the dictionary '" + dictionary +
+                           "'");
+  out.close();
+  if (!out) return Status::Error("speech recognizer: cannot write a temporary dictionary '" + out_path + "'");
+  return Status::Ok();
+}
+
+ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, bool phone_loop) {
+  // -remove_silence no: the listener does its own endpointing and hands over exactly
+  //   the utterance; both decoders must see the same frames for the ratio to mean anything.
+  // -compallsen yes: Pocketsphinx normalizes senone scores per frame by the best
+  //   *computed* one; computing all senones in both decoders gives them the same
+  //   normalization, so their acoustic scores are comparable.
+  // -dither yes (fixed seed): eSpeak and some capture paths produce exact digital
+  //   zeros, whose log spectrum is -inf; half-bit noise keeps the features finite.
+  // The phone loop uses context-independent phones (-allphone_ci): with triphones
+  //   Pocketsphinx's allphone search runs ~10x slower than real time; CI it runs at
+  //   ~0.1x. Its language weight is lowered from the default 6.5 to 2 so that the
+  //   phone bigram does not force long phone runs onto the audio: the reference should
+  //   follow the acoustics.
+  cmd_ln_t* config =
+      phone_loop
+          ? cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict", dict.c_str(),
+                        "-remove_silence", "no", "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn",
+                        "/dev/null", "-allphone_ci", "yes", "-lw", "2.0", nullptr)
+          : cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict", dict.c_str(),
+                        "-remove_silence", "no", "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn",
+                        "/dev/null", nullptr);
+  if (!config) return nullptr;
+  ps_decoder_t* ps = ps_init(config);
+  cmd_ln_free_r(config);
+  if (!ps) return nullptr;
+  int rc;
+  if (phone_loop) {
+    rc = ps_set_allphone_file(ps, "phones", o.phone_lm.c_str());
+    if (rc == 0) rc = ps_set_search(ps, "phones");
+  } else {
+    rc = ps_set_jsgf_string(ps, "commands", commandGrammarJsgf().c_str());
+    if (rc == 0) rc = ps_set_search(ps, "commands");
+  }
+  if (rc != 0) {
+    ps_free(ps);
+    return nullptr;
+  }
+  return ps;
+}
+
+}  // namespace
+
+const char* toString(Recognition::Outcome outcome) {
+  switch (outcome) {
+    case Recognition::Outcome::kCommand: return "command";
+    case Recognition::Outcome::kOutOfGrammar: return "out_of_grammar";
+    case Recognition::Outcome::kLowConfidence: return "low_confidence";
+    case Recognition::Outcome::kNoSpeech: return "no_speech";
+  }
+  return "unknown";
+}
+
+bool RecognizerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (acoustic_model.empty()) return fail("RecognizerOptions::acoustic_model is empty");
+  if (dictionary.empty()) return fail("RecognizerOptions::dictionary is empty");
+  if (phone_lm.empty()) return fail("RecognizerOptions::phone_lm is empty");
+  if (!(min_utterance_llr <= 0)) return fail("RecognizerOptions::min_utterance_llr must be <= 0");
+  if (!(min_word_llr <= 0)) return fail("RecognizerOptions::min_word_llr must be <= 0");
+  if (!(min_speech_seconds >= 0 && min_speech_seconds < 10))
+    return fail("RecognizerOptions::min_speech_seconds must be in [0, 10)");
+  return true;
+}
+
+struct Recognizer::Impl {
+  RecognizerOptions options;
+  ps_decoder_t* grammar = nullptr;
+  ps_decoder_t* phones = nullptr;
+  bool in_utterance = false;
+  ~Impl() {
+    if (grammar) ps_free(grammar);
+    if (phones) ps_free(phones);
+  }
+};
+
+Status Recognizer::create(const RecognizerOptions& options, std::unique_ptr<Recognizer>* out) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(options.acoustic_model))
+    return Status::Error(missingFileMessage("acoustic model directory", options.acoustic_model, "acoustic_model"));
+  if (!fs::exists(fs::path(options.acoustic_model) / "mdef"))
+    return Status::Error("speech recognizer: '" + options.acoustic_model +
+                         "' is not a Pocketsphinx acoustic model (no 'mdef' file)");
+  if (!fs::is_regular_file(options.dictionary))
+    return Status::Error(missingFileMessage("dictionary", options.dictionary, "dictionary"));
+  if (!fs::is_regular_file(options.phone_lm))
+    return Status::Error(missingFileMessage("phone language model", options.phone_lm, "phone_lm"));
+
+  // Pocketsphinx logs to stderr before -logfn is applied; keep it quiet.
+  err_set_logfp(nullptr);
+  char tmpl[] = "/tmp/pbd-speech-dict-XXXXXX";
+  const int fd = mkstemp(tmpl);
+  if (fd < 0) return Status::Error("speech recognizer: cannot create a temporary dictionary file in /tmp");
+  close(fd);
+  const std::string dict_path = tmpl;
+  Status status = writeGrammarDictionary(options.dictionary, dict_path);
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  if (status.ok()) {
+    impl->grammar = makeDecoder(options, dict_path, false);
+    impl->phones = impl->grammar ? makeDecoder(options, dict_path, true) : nullptr;
+    if (!impl->grammar || !impl->phones)
+      status = Status::Error("speech recognizer: Pocketsphinx could not load the model '" + options.acoustic_model +
+                             "' with phone model '" + options.phone_lm +
+                             "' (damaged files? reinstall package " + kModelPackage + ")");
+  }
+  std::remove(dict_path.c_str());
+  if (!status.ok()) return status;
+  out->reset(new Recognizer(std::move(impl)));
+  return Status::Ok();
+}
+
+Recognizer::Recognizer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Recognizer::~Recognizer() = default;
+
+const RecognizerOptions& Recognizer::options() const { return impl_->options; }
+
+void Recognizer::begin() {
+  if (impl_->in_utterance) {
+    ps_end_utt(impl_->grammar);
+    ps_end_utt(impl_->phones);
+  }
+  ps_start_utt(impl_->grammar);
+  ps_start_utt(impl_->phones);
+  impl_->in_utterance = true;
+}
+
+void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
+  if (!impl_->in_utterance) begin();
+  ps_process_raw(impl_->grammar, samples, count, FALSE, FALSE);
+  ps_process_raw(impl_->phones, samples, count, FALSE, FALSE);
+}
+
+Recognition Recognizer::end() {
+  Recognition r;
+  if (!impl_->in_utterance) return r;
+  impl_->in_utterance = false;
+  ps_end_utt(impl_->grammar);
+  ps_end_utt(impl_->phones);
+  r.frames = ps_get_n_frames(impl_->grammar);
+  if (r.frames < std::max(1, static_cast<int>(impl_->options.min_speech_seconds * 100))) return r;
+
+  int32 score = 0;
+  const char* hyp = ps_get_hyp(impl_->grammar, &score);
+  r.hypothesis = hyp ? hyp : "";
+  const std::vector<Segment> words = bestPath(impl_->grammar);
+  const std::vector<Segment> phones = bestPath(impl_->phones);
+  for (const Segment& p : phones) {
+    if (!r.phones.empty()) r.phones += ' ';
+    r.phones += p.label;
+  }
+  if (std::getenv("PBD_SPEECH_DEBUG")) {
+    for (const Segment& s : words) std::fprintf(stderr, "G %s %d-%d %.1f\n", s.label.c_str(), s.start, s.end, s.ascr);
+    for (const Segment& s : phones) std::fprintf(stderr, "P %s %d-%d %.1f\n", s.label.c_str(), s.start, s.end, s.ascr);
+    std::fprintf(stderr, "hyp score %d frames %d\n", score, r.frames);
+  }
+  double g = 0, ref = 0;
+  for (const Segment& s : words) g += s.ascr;
+  for (const Segment& s : phones) ref += s.ascr;
+  r.grammar_score = g / r.frames;
+  r.reference_score = ref / r.frames;
+  r.utterance_llr = r.grammar_score - r.reference_score;
+
+  // Per word: the grammar path's score of that word against the phone loop over the
+  // same frames. Catches "save the file" decoded as SAVE POSE, whose average over
+  // the utterance a well-fitting word can hide.
+  r.worst_word_llr = 0;
+  bool have_word = false;
+  r.silence_llr = 0;
+  for (const Segment& s : words) {
+    const double llr = (s.ascr - scoreOver(phones, s.start, s.end)) / (s.end - s.start + 1);
+    if (isFiller(s.label)) {
+      // Silence the grammar path uses to skip speech it cannot explain ("the weather
+      // is nice today" heard as <sil> UNDO): the phone loop explains it far better.
+      r.silence_llr = std::min(r.silence_llr, llr);
+      continue;
+    }
+    if (!have_word || llr < r.worst_word_llr) {
+      r.worst_word_llr = llr;
+      r.worst_word = stripAlternate(s.label);
+    }
+    have_word = true;
+  }
+
+  const std::optional<Command> command = parseCommand(r.hypothesis);
+  if (!command || !have_word) {
+    // The grammar decoder reached no final state: nothing in the grammar fits.
+    r.outcome = Recognition::Outcome::kOutOfGrammar;
+  } else if (r.utterance_llr < impl_->options.min_utterance_llr) {
+    r.outcome = Recognition::Outcome::kOutOfGrammar;
+  } else if (r.worst_word_llr < impl_->options.min_word_llr) {
+    r.outcome = Recognition::Outcome::kLowConfidence;
+  } else {
+    r.outcome = Recognition::Outcome::kCommand;
+    r.command = command;
+  }
+  return r;
+}
+
+Recognition Recognizer::recognize(const AudioBuffer& audio) {
+  const AudioBuffer pcm = resample(audio, kRecognizerSampleRate);
+  begin();
+  feed(pcm.samples.data(), pcm.samples.size());
+  return end();
+}
+
+}  // namespace pbd::speech

@@ -1,0 +1,75 @@
+// `pbd say` and `pbd listen` end to end, through the built binary.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <sys/wait.h>
+
+#include "util/test_util.h"
+
+namespace pbd {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+struct Run {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = std::string(PBD_BINARY_DIR) + "/bin/pbd " + args + " 2>&1";
+  Run r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(PbdListen, PrintsTheCommandSpokenInAWavFile) {
+  test::TempDir dir;
+  const std::string wav = dir.file("cmd.wav");
+  Run say = run("say 'record object poses' -o " + wav);
+  ASSERT_EQ(say.exit_code, 0) << say.out;
+  Run listen = run("listen " + wav);
+  EXPECT_EQ(listen.exit_code, 0) << listen.out;
+  EXPECT_EQ(listen.out, "RECORD OBJECT POSES\n");
+
+  Run json = run("listen --json " + wav);
+  EXPECT_EQ(json.exit_code, 0) << json.out;
+  EXPECT_THAT(json.out, HasSubstr("\"commands\": [\"record_object_poses\"]"));
+  EXPECT_THAT(json.out, HasSubstr("\"outcome\": \"command\""));
+}
+
+TEST(PbdListen, IgnoresASentenceThatIsNotACommand) {
+  test::TempDir dir;
+  const std::string wav = dir.file("chat.wav");
+  ASSERT_EQ(run("say 'what time is it' -o " + wav).exit_code, 0);
+  Run listen = run("listen --json " + wav);
+  EXPECT_EQ(listen.exit_code, 0) << listen.out;
+  EXPECT_THAT(listen.out, HasSubstr("\"commands\": []"));
+}
+
+TEST(PbdListen, BadInputAndMissingModelAreClearErrors) {
+  test::TempDir dir;
+  test::writeFile(dir.file("notes.wav"), "these are my notes, not audio");
+  Run bad = run("listen " + dir.file("notes.wav"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.out, HasSubstr("not a RIFF/WAVE file"));
+
+  Run missing = run("listen --model /nonexistent/model " + dir.file("notes.wav"));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.out, HasSubstr("pocketsphinx-en-us"));
+
+  Run voice = run("say hello --voice xx-nope -o " + dir.file("x.wav"));
+  EXPECT_EQ(voice.exit_code, 1);
+  EXPECT_THAT(voice.out, HasSubstr("xx-nope"));
+}
+
+}  // namespace
+}  // namespace pbd

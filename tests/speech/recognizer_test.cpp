@@ -1,0 +1,127 @@
+// Recognition of every command phrase (eSpeak NG voices and rates, clean and at 20 dB
+// SNR), rejection of non-command sentences, model errors. The full sweep over all
+// voices x rates is `pbd bench speech`; this is a representative subset.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "pbd/core/commands.h"
+#include "pbd/speech/recognizer.h"
+#include "speech/speech_test_util.h"
+#include "util/test_util.h"
+
+namespace pbd::speech {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+class RecognizerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Status status = Recognizer::create(RecognizerOptions{}, &recognizer_);
+    ASSERT_TRUE(status.ok()) << status.message();
+  }
+  static void TearDownTestSuite() { recognizer_.reset(); }
+  static std::unique_ptr<Recognizer> recognizer_;
+};
+std::unique_ptr<Recognizer> RecognizerTest::recognizer_;
+
+// Every phrase, with the voice and rate rotating over the commands.
+void expectEveryCommand(Recognizer& recognizer, double snr_db, std::size_t rotation) {
+  const std::vector<std::string> voices = {"en-us", "en-gb", "en-us+f3"};
+  const std::vector<int> rates = {150, 175, 200};
+  for (std::size_t i = 0; i < allCommands().size(); ++i) {
+    const CommandInfo& info = allCommands()[i];
+    const std::string& voice = voices[(i + rotation) % voices.size()];
+    const int rate = rates[(i / voices.size() + rotation) % rates.size()];
+    const AudioBuffer audio =
+        fixture::spokenAudio(lower(info.phrase), voice, rate, snr_db, 0.3, 0.3, static_cast<std::uint32_t>(i));
+    const Recognition r = recognizer.recognize(audio);
+    EXPECT_EQ(r.outcome, Recognition::Outcome::kCommand)
+        << "\"" << info.phrase << "\" (" << voice << ", " << rate << " wpm, SNR " << snr_db << "): "
+        << toString(r.outcome) << ", heard \"" << r.hypothesis << "\", llr " << r.utterance_llr << ", worst word "
+        << r.worst_word << " " << r.worst_word_llr << ", silence " << r.silence_llr;
+    if (r.command)
+      EXPECT_EQ(commandInfo(*r.command).phrase, info.phrase) << voice << ", " << rate << " wpm, SNR " << snr_db;
+  }
+}
+
+TEST_F(RecognizerTest, RecognizesEveryCommandPhrase) { expectEveryCommand(*recognizer_, -1, 0); }
+
+TEST_F(RecognizerTest, RecognizesEveryCommandPhraseAt20dBSnr) { expectEveryCommand(*recognizer_, 20.0, 1); }
+
+TEST_F(RecognizerTest, IgnoresSentencesThatAreNotCommands) {
+  // A subset of the benchmark's sentences, several sharing words with commands.
+  const std::vector<std::string> sentences = {"the weather is nice today", "save the file", "open the door",
+                                              "thank you very much",       "execute the plan", "strike a pose",
+                                              "see you next time",         "release the brake"};
+  for (std::size_t i = 0; i < sentences.size(); ++i) {
+    for (double snr : {-1.0, 20.0}) {
+      const Recognition r = recognizer_->recognize(
+          fixture::spokenAudio(sentences[i], i % 2 ? "en-gb" : "en-us", 175, snr, 0.3, 0.3, static_cast<std::uint32_t>(i)));
+      EXPECT_FALSE(r.accepted()) << "\"" << sentences[i] << "\" (SNR " << snr << ") accepted as \"" << r.hypothesis
+                                 << "\", llr " << r.utterance_llr << ", worst word " << r.worst_word_llr
+                                 << ", silence " << r.silence_llr;
+      EXPECT_FALSE(r.command.has_value());
+    }
+  }
+}
+
+TEST_F(RecognizerTest, NoiseAloneIsNotACommand) {
+  AudioBuffer noise;
+  noise.samples.assign(16000, 0);
+  addNoiseFloor(&noise, -50.0, 3);
+  const Recognition r = recognizer_->recognize(noise);
+  EXPECT_FALSE(r.accepted()) << "heard \"" << r.hypothesis << "\"";
+  // Too short to be speech at all.
+  AudioBuffer click;
+  click.samples.assign(800, 0);
+  EXPECT_EQ(recognizer_->recognize(click).outcome, Recognition::Outcome::kNoSpeech);
+}
+
+TEST_F(RecognizerTest, ResamplesInputAtAnotherRate) {
+  const AudioBuffer at16k = fixture::spokenAudio("stop execution");
+  const Recognition r = recognizer_->recognize(resample(at16k, 44100));
+  ASSERT_TRUE(r.command.has_value()) << toString(r.outcome) << " \"" << r.hypothesis << "\"";
+  EXPECT_EQ(*r.command, Command::kStopExecution);
+}
+
+TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
+  std::unique_ptr<Recognizer> recognizer;
+  RecognizerOptions options;
+  options.acoustic_model = "/nonexistent/pocketsphinx/en-us";
+  EXPECT_THAT(Recognizer::create(options, &recognizer),
+              IsErrorWith(AllOf(HasSubstr("/nonexistent/pocketsphinx/en-us"), HasSubstr("pocketsphinx-en-us"))));
+  EXPECT_EQ(recognizer, nullptr);
+
+  options = RecognizerOptions{};
+  options.dictionary = std::string(kDefaultModelDir) + "/no-such.dict";
+  EXPECT_THAT(Recognizer::create(options, &recognizer),
+              IsErrorWith(AllOf(HasSubstr("no-such.dict"), HasSubstr("apt-get install pocketsphinx-en-us"))));
+
+  test::TempDir dir;
+  options = RecognizerOptions{};
+  options.acoustic_model = dir.path().string();
+  EXPECT_THAT(Recognizer::create(options, &recognizer), IsErrorWith(HasSubstr("not a Pocketsphinx acoustic model")));
+}
+
+TEST(RecognizerCreate, RefusesInvalidOptions) {
+  RecognizerOptions options;
+  std::string error;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+  options.min_word_llr = 0.5;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("min_word_llr"));
+  std::unique_ptr<Recognizer> recognizer;
+  EXPECT_THAT(Recognizer::create(options, &recognizer), IsErrorWith(HasSubstr("min_word_llr")));
+}
+
+}  // namespace
+}  // namespace pbd::speech
