@@ -30,6 +30,8 @@ bool ListenerOptions::IsValid(std::string* error) const {
   if (!(offset_db > 0 && offset_db <= onset_db)) return fail("ListenerOptions::offset_db must be in (0, onset_db]");
   if (onset_frames < 1) return fail("ListenerOptions::onset_frames must be >= 1");
   if (!(hangover_seconds >= 0.01)) return fail("ListenerOptions::hangover_seconds must be >= 0.01");
+  if (!(incomplete_hangover_seconds >= hangover_seconds))
+    return fail("ListenerOptions::incomplete_hangover_seconds must be >= hangover_seconds");
   if (!(preroll_seconds >= 0)) return fail("ListenerOptions::preroll_seconds must be >= 0");
   if (!(max_utterance_seconds > hangover_seconds)) return fail("ListenerOptions::max_utterance_seconds is too small");
   return true;
@@ -94,9 +96,17 @@ void SpeechListener::processFrame(const std::int16_t* frame) {
     ++quiet_run_;
   }
   const double length = (index + 1 - utterance_start_frame_) / 100.0;
-  if (quiet_run_ >= static_cast<int>(std::lround(options_.hangover_seconds * 100)) ||
-      length >= options_.max_utterance_seconds)
-    endUtterance((index + 1) / 100.0);
+  const int short_hangover = static_cast<int>(std::lround(options_.hangover_seconds * 100));
+  const int long_hangover = static_cast<int>(std::lround(options_.incomplete_hangover_seconds * 100));
+  // Grammar-aware endpointing: after a short pause, end only if what was heard so far
+  // already is a whole command; otherwise wait longer for the rest of it.
+  bool end = length >= options_.max_utterance_seconds || quiet_run_ >= long_hangover;
+  if (!end && quiet_run_ >= short_hangover && !complete_checked_) {
+    complete_checked_ = true;
+    end = recognizer_.partialCommand().has_value();
+  }
+  if (quiet_run_ == 0) complete_checked_ = false;
+  if (end) endUtterance((index + 1) / 100.0);
 }
 
 void SpeechListener::endUtterance(double end_seconds) {
@@ -108,6 +118,7 @@ void SpeechListener::endUtterance(double end_seconds) {
   u.speech_end_seconds = (last_speech_frame_ + 1) / 100.0;
   u.end_seconds = end_seconds;
   in_speech_ = false;
+  complete_checked_ = false;
   loud_run_ = 0;
   quiet_run_ = 0;
   if (callback_) callback_(u);

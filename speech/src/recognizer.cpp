@@ -240,6 +240,13 @@ void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
   ps_process_raw(impl_->phones, samples, count, FALSE, FALSE);
 }
 
+std::optional<Command> Recognizer::partialCommand() {
+  if (!impl_->in_utterance) return std::nullopt;
+  int32 score = 0;
+  const char* hyp = ps_get_hyp(impl_->grammar, &score);
+  return hyp ? parseCommand(hyp) : std::nullopt;
+}
+
 Recognition Recognizer::end() {
   Recognition r;
   if (!impl_->in_utterance) return r;

@@ -13,14 +13,14 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string out;  // stdout and stderr
 };
 
-Run run(const std::string& args) {
+CliRun run(const std::string& args) {
   const std::string cmd = std::string(PBD_BINARY_DIR) + "/bin/pbd " + args + " 2>&1";
-  Run r;
+  CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   char buf[4096];
@@ -34,13 +34,13 @@ Run run(const std::string& args) {
 TEST(PbdListen, PrintsTheCommandSpokenInAWavFile) {
   test::TempDir dir;
   const std::string wav = dir.file("cmd.wav");
-  Run say = run("say 'record object poses' -o " + wav);
+  CliRun say = run("say 'record object poses' -o " + wav);
   ASSERT_EQ(say.exit_code, 0) << say.out;
-  Run listen = run("listen " + wav);
+  CliRun listen = run("listen " + wav);
   EXPECT_EQ(listen.exit_code, 0) << listen.out;
   EXPECT_EQ(listen.out, "RECORD OBJECT POSES\n");
 
-  Run json = run("listen --json " + wav);
+  CliRun json = run("listen --json " + wav);
   EXPECT_EQ(json.exit_code, 0) << json.out;
   EXPECT_THAT(json.out, HasSubstr("\"commands\": [\"record_object_poses\"]"));
   EXPECT_THAT(json.out, HasSubstr("\"outcome\": \"command\""));
@@ -50,7 +50,7 @@ TEST(PbdListen, IgnoresASentenceThatIsNotACommand) {
   test::TempDir dir;
   const std::string wav = dir.file("chat.wav");
   ASSERT_EQ(run("say 'what time is it' -o " + wav).exit_code, 0);
-  Run listen = run("listen --json " + wav);
+  CliRun listen = run("listen --json " + wav);
   EXPECT_EQ(listen.exit_code, 0) << listen.out;
   EXPECT_THAT(listen.out, HasSubstr("\"commands\": []"));
 }
@@ -58,15 +58,15 @@ TEST(PbdListen, IgnoresASentenceThatIsNotACommand) {
 TEST(PbdListen, BadInputAndMissingModelAreClearErrors) {
   test::TempDir dir;
   test::writeFile(dir.file("notes.wav"), "these are my notes, not audio");
-  Run bad = run("listen " + dir.file("notes.wav"));
+  CliRun bad = run("listen " + dir.file("notes.wav"));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_THAT(bad.out, HasSubstr("not a RIFF/WAVE file"));
 
-  Run missing = run("listen --model /nonexistent/model " + dir.file("notes.wav"));
+  CliRun missing = run("listen --model /nonexistent/model " + dir.file("notes.wav"));
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_THAT(missing.out, HasSubstr("pocketsphinx-en-us"));
 
-  Run voice = run("say hello --voice xx-nope -o " + dir.file("x.wav"));
+  CliRun voice = run("say hello --voice xx-nope -o " + dir.file("x.wav"));
   EXPECT_EQ(voice.exit_code, 1);
   EXPECT_THAT(voice.out, HasSubstr("xx-nope"));
 }

@@ -60,8 +60,11 @@ TEST_F(ListenerTest, CutsAStreamIntoUtterancesAndDecidesEach) {
     EXPECT_GE(u.start_seconds, previous_end);
     EXPECT_LT(u.start_seconds, u.speech_end_seconds);
     EXPECT_LE(u.speech_end_seconds, u.end_seconds);
-    // The endpointer waits the hangover after the last speech frame, and no longer.
-    EXPECT_NEAR(u.end_seconds - u.speech_end_seconds, ListenerOptions{}.hangover_seconds, 0.015);
+    // The endpointer waits the short hangover after a whole command, the long one
+    // after anything else, and no longer.
+    const ListenerOptions defaults;
+    EXPECT_NEAR(u.end_seconds - u.speech_end_seconds,
+                u.recognition.accepted() ? defaults.hangover_seconds : defaults.incomplete_hangover_seconds, 0.015);
     previous_end = u.end_seconds;
   }
   EXPECT_NEAR(listener.streamSeconds(), stream.durationSeconds(), 1e-9);

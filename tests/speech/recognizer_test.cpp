@@ -48,8 +48,9 @@ void expectEveryCommand(Recognizer& recognizer, double snr_db, std::size_t rotat
         << "\"" << info.phrase << "\" (" << voice << ", " << rate << " wpm, SNR " << snr_db << "): "
         << toString(r.outcome) << ", heard \"" << r.hypothesis << "\", llr " << r.utterance_llr << ", worst word "
         << r.worst_word << " " << r.worst_word_llr << ", silence " << r.silence_llr;
-    if (r.command)
+    if (r.command) {
       EXPECT_EQ(commandInfo(*r.command).phrase, info.phrase) << voice << ", " << rate << " wpm, SNR " << snr_db;
+    }
   }
 }
 

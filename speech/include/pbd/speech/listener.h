@@ -22,15 +22,19 @@ namespace pbd::speech {
 struct ListenerOptions {
   // Endpointer on 10 ms frames: speech starts when `onset_frames` consecutive frames
   // are `onset_db` above the tracked noise floor, and continues while frames stay
-  // `offset_db` above it (hysteresis: weak consonants inside a word do not end it).
-  // Defaults 12 dB, 3 frames, 6 dB.
+  // `offset_db` above it (hysteresis: weak consonants inside a word do not end it;
+  // 3 dB is still ~6 standard deviations above the frame energy of white noise).
+  // Defaults 12 dB, 3 frames, 3 dB.
   double onset_db = 12.0;
   int onset_frames = 3;
-  double offset_db = 6.0;
-  // Silence that ends an utterance, seconds. It bounds the latency from the end of
-  // speech to the command from below; a pause inside a command shorter than this
-  // does not split it. Default 0.18 s.
-  double hangover_seconds = 0.18;
+  double offset_db = 3.0;
+  // Silence that ends an utterance whose best decoding so far is a whole command,
+  // seconds. It bounds the latency from the end of speech to the command from below.
+  // Default 0.2 s.
+  double hangover_seconds = 0.2;
+  // Silence that ends any other utterance (a pause inside a command: "release left
+  // ... arm", or speech that is no command). Default 0.6 s.
+  double incomplete_hangover_seconds = 0.6;
   // Audio before the onset handed to the recognizer too (the onset is detected on
   // the first loud frames, after a word's quieter start). Default 0.25 s.
   double preroll_seconds = 0.25;
@@ -44,7 +48,7 @@ struct Utterance {
   Recognition recognition;
   // Stream times (seconds from the first sample fed): the first sample handed to the
   // recognizer, the end of the last frame judged speech, and the point at which the
-  // endpointer ended the utterance (speech_end + hangover, or the end of the stream).
+  // endpointer ended the utterance (speech_end + a hangover, or the end of the stream).
   double start_seconds = 0;
   double speech_end_seconds = 0;
   double end_seconds = 0;
@@ -91,6 +95,7 @@ class SpeechListener {
   bool in_speech_ = false;
   int loud_run_ = 0;
   int quiet_run_ = 0;
+  bool complete_checked_ = false;  // the short hangover's check was done for this pause
   std::size_t utterance_start_frame_ = 0;
   std::size_t last_speech_frame_ = 0;
 };

@@ -99,6 +99,10 @@ class Recognizer {
   void begin();
   void feed(const std::int16_t* samples, std::size_t count);
   Recognition end();
+  // During an utterance: the command the grammar decoder's best path so far spells
+  // out completely, if any (a prefix such as "release left" is none). Lets the
+  // endpointer end an utterance early only when it is already a whole command.
+  std::optional<Command> partialCommand();
 
   // One whole utterance (resampled to 16 kHz when needed).
   Recognition recognize(const AudioBuffer& audio);
