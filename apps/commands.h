@@ -19,4 +19,9 @@ void registerSpeechCommands(CLI::App& app);
 // `pbd bench speech` (apps/cmd_speech.cpp), registered on the `bench` subcommand.
 void registerSpeechBench(CLI::App& bench);
 
+// `pbd bench ik` (on the shared `bench` subcommand).
+void registerBenchIkCommand(CLI::App& bench);
+// `pbd bench registration`, on the shared `bench` subcommand (cmd_bench_registration.cpp).
+void registerBenchRegistrationCommand(CLI::App& bench);
+
 }  // namespace pbd::cli

@@ -1,4 +1,24 @@
-# Benchmarks: libraries the `pbd bench <name>` subcommands call.
+# Benchmarks (not timed tests): run with `pbd bench <name>`.
+
+# pbd_bench_ik: `pbd bench ik`, pbd's IK beside KDL (Debian's liborocos-kdl, the ROS default).
+# KDL is used here only, never by the library.
+find_package(orocos_kdl REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+add_library(pbd_bench_ik STATIC ik_bench.cpp)
+target_include_directories(pbd_bench_ik PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(pbd_bench_ik
+  PUBLIC pbd::core
+  PRIVATE pbd::planning ${orocos_kdl_LIBRARIES} nlohmann_json::nlohmann_json pbd_warnings)
+
+# Benchmarks and side-by-side comparisons; each is a library the `pbd bench <name>`
+# subcommand (apps/) and the tests call.
+
+add_library(pbd_bench_registration
+  registration_bench.cpp
+)
+add_library(pbd::bench_registration ALIAS pbd_bench_registration)
+target_include_directories(pbd_bench_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_bench_registration PUBLIC pbd::registration PRIVATE nlohmann_json::nlohmann_json pbd_warnings)
 
 # `pbd bench speech`: spoken command accuracy, false accepts, latency.
 add_library(pbd_bench_speech speech_bench.cpp)
