@@ -169,6 +169,7 @@ struct BenchArgs {
   bool json = false;
   bool quick = false;
   bool verbose = false;
+  bool oog_only = false;
   bench::SpeechBenchOptions options;
 };
 
@@ -193,6 +194,7 @@ int runBench(BenchArgs args) {
     args.options.rates_wpm = {175};
     args.options.oog_voices = {"en-us"};
   }
+  if (args.oog_only) args.options.voices.clear();
   if (args.verbose)
     args.options.on_trial = [](const bench::SpeechTrial& t) {
       std::cerr << (t.correct ? "ok   " : "FAIL ") << trialJson(t) << "\n";
@@ -214,7 +216,9 @@ int runBench(BenchArgs args) {
       << num(rep.p90_latency_ms, 1) << ",\n  \"max_latency_ms\": " << num(rep.max_latency_ms, 1)
       << ",\n  \"median_decide_ms\": " << num(rep.median_decide_ms, 1) << ",\n  \"real_time_factor\": "
       << num(rep.real_time_factor, 3) << ",\n  \"command_trials\": " << rep.command_trials << ",\n  \"correct\": "
-      << rep.correct << ",\n  \"out_of_grammar_trials\": " << rep.oog_trials << ",\n  \"voices\": [";
+      << rep.correct << ",\n  \"out_of_grammar_trials\": " << rep.oog_trials << ",\n  \"held_out_trials\": "
+      << rep.held_out_trials << ",\n  \"held_out_false_accepts\": " << rep.held_out_false_accepts
+      << ",\n  \"voices\": [";
     for (std::size_t i = 0; i < args.options.voices.size(); ++i)
       j << (i ? ", " : "") << jsonString(args.options.voices[i]);
     j << "],\n  \"rates_wpm\": [";
@@ -232,7 +236,8 @@ int runBench(BenchArgs args) {
               << "  command accuracy     " << rep.correct << " / " << rep.command_trials << " = "
               << num(100 * rep.accuracy, 2) << " %   (target >= 98 %)\n"
               << "  false accepts        " << rep.false_accepts << " / " << rep.oog_trials
-              << " non-command sentences   (target 0)\n"
+              << " non-command sentences   (target 0); of them held out: " << rep.held_out_false_accepts << " / "
+              << rep.held_out_trials << "\n"
               << "  latency, end of speech to command: median " << num(rep.median_latency_ms, 1) << " ms, p90 "
               << num(rep.p90_latency_ms, 1) << " ms, max " << num(rep.max_latency_ms, 1)
               << " ms   (target median <= 300 ms)\n"
@@ -286,6 +291,16 @@ void registerSpeechBench(CLI::App& bench) {
   cmd->add_flag("--json", args->json, "Print JSON (accuracy, false_accepts, median_latency_ms, ...)");
   cmd->add_flag("--quick", args->quick, "One voice and rate only");
   cmd->add_flag("--verbose", args->verbose, "Print every trial to stderr");
+  cmd->add_option("--voices", args->options.voices, "eSpeak NG voices of the command trials")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--rates", args->options.rates_wpm, "Speaking rates (words per minute) of the command trials")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--oog-voices", args->options.oog_voices, "eSpeak NG voices of the non-command sentences")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_flag("--oog-only", args->oog_only, "Only the non-command sentences");
   addRecognizerOptions(cmd, &args->options.recognizer);
   cmd->add_option("--hangover", args->options.listener.hangover_seconds, "Silence (s) that ends an utterance")
       ->capture_default_str();

@@ -79,6 +79,29 @@ const std::vector<std::string>& outOfGrammarSentences() {
   return kSentences;
 }
 
+const std::vector<std::string>& heldOutSentences() {
+  // Written after the thresholds were chosen on the list above and never used to
+  // tune anything: the false accepts on these are an unbiased check.
+  static const std::vector<std::string> kSentences = {
+      "could you pass me the salt",
+      "I left my phone in the car",
+      "we need more boxes over there",
+      "the meeting starts at noon",
+      "put it back where it was",
+      "is this the right table",
+      "open a new window",
+      "let us try that one more time",
+      "hold it right there",
+      "that was the last one",
+      "he closed the door behind him",
+      "the robot moved its arm",
+      "stop the music",
+      "next please",
+      "save me a seat",
+  };
+  return kSentences;
+}
+
 Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report) {
   std::unique_ptr<speech::Recognizer> recognizer;
   Status status = speech::Recognizer::create(options.recognizer, &recognizer);
@@ -159,8 +182,13 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
       if (trial.correct) ++report->correct;
     } else {
       trial.correct = trial.accepted_count == 0;
+      trial.held_out = std::find(heldOutSentences().begin(), heldOutSentences().end(), text) != heldOutSentences().end();
       ++report->oog_trials;
-      if (!trial.correct) ++report->false_accepts;
+      if (trial.held_out) ++report->held_out_trials;
+      if (!trial.correct) {
+        ++report->false_accepts;
+        if (trial.held_out) ++report->held_out_false_accepts;
+      }
     }
     if (options.on_trial) options.on_trial(trial);
     report->trials.push_back(std::move(trial));
@@ -180,10 +208,11 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
   for (const std::string& voice : options.oog_voices)
     for (int rate : options.oog_rates_wpm)
       for (double snr : options.snrs_db)
-        for (const std::string& sentence : outOfGrammarSentences()) {
-          status = runTrial(sentence, std::nullopt, voice, rate, snr);
-          if (!status.ok()) return status;
-        }
+        for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences()})
+          for (const std::string& sentence : *list) {
+            status = runTrial(sentence, std::nullopt, voice, rate, snr);
+            if (!status.ok()) return status;
+          }
 
   std::vector<double> latencies, decides;
   for (const SpeechTrial& t : report->trials)

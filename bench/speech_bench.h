@@ -36,6 +36,7 @@ struct SpeechTrial {
   std::optional<Command> accepted;  // the first command accepted, if any
   int accepted_count = 0;
   bool correct = false;             // commands: exactly the expected one accepted; OOG: none accepted
+  bool held_out = false;            // an out-of-grammar sentence of the held-out list
   double latency_ms = -1;           // of the accepted command (commands only)
   double decide_ms = -1;            // processing lag at the decision
 };
@@ -60,6 +61,8 @@ struct SpeechBenchReport {
   int correct = 0;
   int oog_trials = 0;
   int false_accepts = 0;
+  int held_out_trials = 0;  // of oog_trials
+  int held_out_false_accepts = 0;  // of false_accepts
   double accuracy = 0;
   double median_latency_ms = 0;
   double p90_latency_ms = 0;
@@ -69,8 +72,11 @@ struct SpeechBenchReport {
   std::vector<SpeechTrial> trials;
 };
 
-// The non-command sentences of the false-accept measurement.
+// The non-command sentences of the false-accept measurement: the ones the rejection
+// thresholds were calibrated on, and a held-out list that was not looked at while
+// calibrating.
 const std::vector<std::string>& outOfGrammarSentences();
+const std::vector<std::string>& heldOutSentences();
 
 Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report);
 

@@ -76,6 +76,7 @@ pbd_add_test(speech_tests SOURCES
   speech/listener_test.cpp
   speech/synthesizer_test.cpp
   speech/cli_speech_test.cpp
+  speech/session_voice_test.cpp
   LIBS pbd::speech
 )
 add_dependencies(speech_tests pbd)

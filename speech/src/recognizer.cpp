@@ -265,38 +265,41 @@ Recognition Recognizer::end() {
     if (!r.phones.empty()) r.phones += ' ';
     r.phones += p.label;
   }
-  if (std::getenv("PBD_SPEECH_DEBUG")) {
-    for (const Segment& s : words) std::fprintf(stderr, "G %s %d-%d %.1f\n", s.label.c_str(), s.start, s.end, s.ascr);
-    for (const Segment& s : phones) std::fprintf(stderr, "P %s %d-%d %.1f\n", s.label.c_str(), s.start, s.end, s.ascr);
-    std::fprintf(stderr, "hyp score %d frames %d\n", score, r.frames);
-  }
   double g = 0, ref = 0;
   for (const Segment& s : words) g += s.ascr;
   for (const Segment& s : phones) ref += s.ascr;
   r.grammar_score = g / r.frames;
   r.reference_score = ref / r.frames;
-  r.utterance_llr = r.grammar_score - r.reference_score;
 
+  // The LLRs are taken over the frames of the hypothesis' words only: silence around
+  // an utterance (the endpointer's pre-roll and hangover, which differ between
+  // utterances) would otherwise pull every utterance toward 0.
   // Per word: the grammar path's score of that word against the phone loop over the
   // same frames. Catches "save the file" decoded as SAVE POSE, whose average over
   // the utterance a well-fitting word can hide.
   r.worst_word_llr = 0;
-  bool have_word = false;
   r.silence_llr = 0;
+  bool have_word = false;
+  double word_llr_sum = 0;
+  int word_frames = 0;
   for (const Segment& s : words) {
-    const double llr = (s.ascr - scoreOver(phones, s.start, s.end)) / (s.end - s.start + 1);
+    const int n = s.end - s.start + 1;
+    const double llr_sum = s.ascr - scoreOver(phones, s.start, s.end);
     if (isFiller(s.label)) {
       // Silence the grammar path uses to skip speech it cannot explain ("the weather
       // is nice today" heard as <sil> UNDO): the phone loop explains it far better.
-      r.silence_llr = std::min(r.silence_llr, llr);
+      r.silence_llr = std::min(r.silence_llr, llr_sum / n);
       continue;
     }
-    if (!have_word || llr < r.worst_word_llr) {
-      r.worst_word_llr = llr;
+    word_llr_sum += llr_sum;
+    word_frames += n;
+    if (!have_word || llr_sum / n < r.worst_word_llr) {
+      r.worst_word_llr = llr_sum / n;
       r.worst_word = stripAlternate(s.label);
     }
     have_word = true;
   }
+  r.utterance_llr = word_frames > 0 ? word_llr_sum / word_frames : 0;
 
   const std::optional<Command> command = parseCommand(r.hypothesis);
   if (!command || !have_word) {

@@ -70,9 +70,11 @@ struct Recognition {
   // The phone loop's best phone sequence (diagnostics).
   std::string phones;
   // Acoustic log-likelihood per frame (natural log) of the grammar's best path and of
-  // the phone loop, and their difference (the utterance's LLR).
+  // the phone loop over the whole utterance.
   double grammar_score = 0;
   double reference_score = 0;
+  // The LLR (grammar path minus phone loop, per frame) over the frames of the
+  // hypothesis' words, leaving out the silence around them.
   double utterance_llr = 0;
   // The lowest per-word LLR of the hypothesis and the word it belongs to.
   double worst_word_llr = 0;
