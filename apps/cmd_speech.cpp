@@ -162,6 +162,8 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--phone-lm", r->phone_lm, "Phone language model of the reference decoder")->capture_default_str();
   cmd->add_option("--min-utterance-llr", r->min_utterance_llr, "Reject below this per-frame LLR")->capture_default_str();
   cmd->add_option("--min-word-llr", r->min_word_llr, "Reject when a word is below this LLR")->capture_default_str();
+  cmd->add_option("--min-silence-llr", r->min_silence_llr, "Reject when a silence is below this LLR")
+      ->capture_default_str();
 }
 
 #ifdef PBD_HAVE_SPEECH_BENCH
@@ -226,7 +228,11 @@ int runBench(BenchArgs args) {
     j << "],\n  \"snr_db\": [";
     for (std::size_t i = 0; i < args.options.snrs_db.size(); ++i)
       j << (i ? ", " : "") << (args.options.snrs_db[i] < 0 ? std::string("null") : num(args.options.snrs_db[i], 0));
-    j << "],\n  \"targets\": {\"accuracy\": 0.98, \"false_accepts\": 0, \"median_latency_ms\": 300},\n  \"meets_targets\": "
+    j << "],\n  \"thresholds\": {\"min_utterance_llr\": " << num(args.options.recognizer.min_utterance_llr, 2)
+      << ", \"min_word_llr\": " << num(args.options.recognizer.min_word_llr, 2)
+      << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2)
+      << "},\n  \"hangover_s\": " << num(args.options.listener.hangover_seconds, 2);
+    j << ",\n  \"targets\": {\"accuracy\": 0.98, \"false_accepts\": 0, \"median_latency_ms\": 300},\n  \"meets_targets\": "
       << (meets ? "true" : "false") << ",\n  \"failures\": [";
     for (std::size_t i = 0; i < failures.size(); ++i) j << (i ? "," : "") << "\n    " << trialJson(*failures[i]);
     j << (failures.empty() ? "" : "\n  ") << "]\n}\n";

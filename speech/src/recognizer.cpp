@@ -165,6 +165,7 @@ bool RecognizerOptions::IsValid(std::string* error) const {
   if (phone_lm.empty()) return fail("RecognizerOptions::phone_lm is empty");
   if (!(min_utterance_llr <= 0)) return fail("RecognizerOptions::min_utterance_llr must be <= 0");
   if (!(min_word_llr <= 0)) return fail("RecognizerOptions::min_word_llr must be <= 0");
+  if (!(min_silence_llr <= 0)) return fail("RecognizerOptions::min_silence_llr must be <= 0");
   if (!(min_speech_seconds >= 0 && min_speech_seconds < 10))
     return fail("RecognizerOptions::min_speech_seconds must be in [0, 10)");
   return true;
@@ -305,7 +306,7 @@ Recognition Recognizer::end() {
   if (!command || !have_word) {
     // The grammar decoder reached no final state: nothing in the grammar fits.
     r.outcome = Recognition::Outcome::kOutOfGrammar;
-  } else if (r.utterance_llr < impl_->options.min_utterance_llr) {
+  } else if (r.utterance_llr < impl_->options.min_utterance_llr || r.silence_llr < impl_->options.min_silence_llr) {
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.worst_word_llr < impl_->options.min_word_llr) {
     r.outcome = Recognition::Outcome::kLowConfidence;

@@ -41,15 +41,18 @@ struct RecognizerOptions {
   // Default: kDefaultModelDir + "/en-us-phone.lm.bin" (package pocketsphinx-en-us).
   std::string phone_lm = std::string(kDefaultModelDir) + "/en-us-phone.lm.bin";
 
-  // Rejection thresholds on the per-frame log-likelihood ratio (natural log) between
-  // the grammar's best path and the phone loop (0 = as good as the phone loop; more
-  // negative = worse). Calibrated on eSpeak NG speech (bench/speech_bench.cpp).
-  // The whole utterance: below this it is out of grammar. Default -0.9.
-  double min_utterance_llr = -0.9;
-  // Each word of the best command, against the phone loop over the same frames:
-  // below this the utterance is low confidence (one word of it was not said).
-  // Default -1.6.
-  double min_word_llr = -1.6;
+  // Rejection thresholds on per-frame log-likelihood ratios (natural log) between the
+  // grammar's best path and the phone loop over the same frames (0 = as good as the
+  // phone loop; more negative = worse; see Recognition). Calibrated with
+  // `pbd bench speech --verbose` on eSpeak NG speech (speech/README.md).
+  // Over the words of the best command: below this it is out of grammar. Default -2.6.
+  double min_utterance_llr = -2.6;
+  // Each word of the best command: below this the utterance is low confidence (one
+  // word of it was not said). Default -4.6.
+  double min_word_llr = -4.6;
+  // Each silence of the best path: below this the grammar path has explained speech
+  // as silence (out of grammar). Default -3.5.
+  double min_silence_llr = -3.5;
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
 
