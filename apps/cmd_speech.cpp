@@ -161,6 +161,8 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--dict", r->dictionary, "Pronunciation dictionary")->capture_default_str();
   cmd->add_option("--phone-lm", r->phone_lm, "Phone language model of the reference decoder")->capture_default_str();
   cmd->add_option("--min-utterance-llr", r->min_utterance_llr, "Reject below this per-frame LLR")->capture_default_str();
+  cmd->add_option("--min-single-word-llr", r->min_single_word_llr, "The same for a one-word command")
+      ->capture_default_str();
   cmd->add_option("--min-word-llr", r->min_word_llr, "Reject when a word is below this LLR")->capture_default_str();
   cmd->add_option("--min-silence-llr", r->min_silence_llr, "Reject when a silence is below this LLR")
       ->capture_default_str();
@@ -229,6 +231,7 @@ int runBench(BenchArgs args) {
     for (std::size_t i = 0; i < args.options.snrs_db.size(); ++i)
       j << (i ? ", " : "") << (args.options.snrs_db[i] < 0 ? std::string("null") : num(args.options.snrs_db[i], 0));
     j << "],\n  \"thresholds\": {\"min_utterance_llr\": " << num(args.options.recognizer.min_utterance_llr, 2)
+      << ", \"min_single_word_llr\": " << num(args.options.recognizer.min_single_word_llr, 2)
       << ", \"min_word_llr\": " << num(args.options.recognizer.min_word_llr, 2)
       << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2)
       << "},\n  \"hangover_s\": " << num(args.options.listener.hangover_seconds, 2);

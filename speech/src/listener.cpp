@@ -44,10 +44,11 @@ SpeechListener::SpeechListener(Recognizer& recognizer, ListenerOptions options, 
 }
 
 double SpeechListener::streamSeconds() const {
-  return (frames_seen_ * kFrame + pending_.size()) / static_cast<double>(kRecognizerSampleRate);
+  return static_cast<double>(samples_fed_) / kRecognizerSampleRate;
 }
 
 void SpeechListener::feed(const std::int16_t* samples, std::size_t count) {
+  samples_fed_ += count;
   std::size_t i = 0;
   if (!pending_.empty()) {
     while (i < count && pending_.size() < kFrame) pending_.push_back(samples[i++]);

@@ -165,6 +165,7 @@ bool RecognizerOptions::IsValid(std::string* error) const {
   if (phone_lm.empty()) return fail("RecognizerOptions::phone_lm is empty");
   if (!(min_utterance_llr <= 0)) return fail("RecognizerOptions::min_utterance_llr must be <= 0");
   if (!(min_word_llr <= 0)) return fail("RecognizerOptions::min_word_llr must be <= 0");
+  if (!(min_single_word_llr <= 0)) return fail("RecognizerOptions::min_single_word_llr must be <= 0");
   if (!(min_silence_llr <= 0)) return fail("RecognizerOptions::min_silence_llr must be <= 0");
   if (!(min_speech_seconds >= 0 && min_speech_seconds < 10))
     return fail("RecognizerOptions::min_speech_seconds must be in [0, 10)");
@@ -283,6 +284,7 @@ Recognition Recognizer::end() {
   bool have_word = false;
   double word_llr_sum = 0;
   int word_frames = 0;
+  int word_count = 0;
   for (const Segment& s : words) {
     const int n = s.end - s.start + 1;
     const double llr_sum = s.ascr - scoreOver(phones, s.start, s.end);
@@ -294,6 +296,7 @@ Recognition Recognizer::end() {
     }
     word_llr_sum += llr_sum;
     word_frames += n;
+    ++word_count;
     if (!have_word || llr_sum / n < r.worst_word_llr) {
       r.worst_word_llr = llr_sum / n;
       r.worst_word = stripAlternate(s.label);
@@ -306,7 +309,8 @@ Recognition Recognizer::end() {
   if (!command || !have_word) {
     // The grammar decoder reached no final state: nothing in the grammar fits.
     r.outcome = Recognition::Outcome::kOutOfGrammar;
-  } else if (r.utterance_llr < impl_->options.min_utterance_llr || r.silence_llr < impl_->options.min_silence_llr) {
+  } else if (r.utterance_llr < (word_count == 1 ? impl_->options.min_single_word_llr : impl_->options.min_utterance_llr) ||
+             r.silence_llr < impl_->options.min_silence_llr) {
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.worst_word_llr < impl_->options.min_word_llr) {
     r.outcome = Recognition::Outcome::kLowConfidence;

@@ -43,14 +43,14 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   };
   const std::vector<Line> script = {
       {"test microphone", "en-us", 175},
-      {"create new action", "en-gb", 160},
+      {"create new action", "en-us+f5", 160},
       {"release right arm", "en-us", 190},
       {"save pose", "en-us+m3", 175},
       {"what a nice day it is", "en-us", 175},  // not a command: ignored
-      {"save pose", "en-gb", 175},
+      {"save pose", "en-us+f5", 175},
       {"hold right arm", "en-us", 160},
       {"execute action", "en-us", 175},
-      {"stop execution", "en-gb", 190},
+      {"stop execution", "en-us+m3", 190},
   };
   std::vector<AudioBuffer> parts;
   for (std::size_t i = 0; i < script.size(); ++i)

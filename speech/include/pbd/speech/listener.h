@@ -90,6 +90,7 @@ class SpeechListener {
   std::vector<std::int16_t> pending_;         // samples of an incomplete frame
   std::deque<std::vector<std::int16_t>> preroll_;  // recent non-speech frames
   std::size_t frames_seen_ = 0;
+  std::size_t samples_fed_ = 0;
   double noise_db_ = 0;
   bool noise_initialized_ = false;
   bool in_speech_ = false;

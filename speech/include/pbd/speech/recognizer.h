@@ -45,14 +45,17 @@ struct RecognizerOptions {
   // grammar's best path and the phone loop over the same frames (0 = as good as the
   // phone loop; more negative = worse; see Recognition). Calibrated with
   // `pbd bench speech --verbose` on eSpeak NG speech (speech/README.md).
-  // Over the words of the best command: below this it is out of grammar. Default -2.6.
-  double min_utterance_llr = -2.6;
+  // Over the words of the best command: below this it is out of grammar. Default -3.4.
+  double min_utterance_llr = -3.4;
+  // The same for a one-word command (UNDO): a single short word is the easiest for
+  // other speech to match, so it must fit better. Default -1.8.
+  double min_single_word_llr = -1.8;
   // Each word of the best command: below this the utterance is low confidence (one
-  // word of it was not said). Default -4.6.
-  double min_word_llr = -4.6;
+  // word of it was not said). Default -5.2.
+  double min_word_llr = -5.2;
   // Each silence of the best path: below this the grammar path has explained speech
-  // as silence (out of grammar). Default -3.5.
-  double min_silence_llr = -3.5;
+  // as silence (out of grammar). Default -3.2.
+  double min_silence_llr = -3.2;
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
 
