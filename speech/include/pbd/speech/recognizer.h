@@ -54,8 +54,8 @@ struct RecognizerOptions {
   // word of it was not said). Default -5.2.
   double min_word_llr = -5.2;
   // Each silence of the best path: below this the grammar path has explained speech
-  // as silence (out of grammar). Default -3.2.
-  double min_silence_llr = -3.2;
+  // as silence (out of grammar). Default -3.6.
+  double min_silence_llr = -3.6;
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
 
