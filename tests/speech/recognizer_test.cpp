@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "pbd/core/commands.h"
+#include "pbd/speech/listener.h"
 #include "pbd/speech/recognizer.h"
 #include "speech/speech_test_util.h"
 #include "util/test_util.h"
@@ -33,6 +34,19 @@ class RecognizerTest : public ::testing::Test {
 };
 std::unique_ptr<Recognizer> RecognizerTest::recognizer_;
 
+// What the recognizer decides for `audio` heard as a stream, the way `pbd listen` and
+// a microphone hear it: through the listener's endpointer. The decision of the one
+// utterance (a default, kNoSpeech, Recognition when nothing or more than one was heard).
+Recognition hear(Recognizer& recognizer, const AudioBuffer& audio) {
+  std::vector<Recognition> decided;
+  SpeechListener listener(recognizer, ListenerOptions{},
+                          [&](const Utterance& u) { decided.push_back(u.recognition); });
+  listener.feed(audio.samples.data(), audio.samples.size());
+  listener.finish();
+  EXPECT_EQ(decided.size(), 1u) << "utterances heard";
+  return decided.size() == 1 ? decided[0] : Recognition{};
+}
+
 // Every phrase, with the voice and rate rotating over the commands.
 void expectEveryCommand(Recognizer& recognizer, double snr_db, std::size_t rotation) {
   // The voices the en-us model hears best; en-gb (more confusions) is in the benchmark.
@@ -43,8 +57,8 @@ void expectEveryCommand(Recognizer& recognizer, double snr_db, std::size_t rotat
     const std::string& voice = voices[(i + rotation) % voices.size()];
     const int rate = rates[(i / voices.size() + rotation) % rates.size()];
     const AudioBuffer audio =
-        fixture::spokenAudio(lower(info.phrase), voice, rate, snr_db, 0.3, 0.3, static_cast<std::uint32_t>(i));
-    const Recognition r = recognizer.recognize(audio);
+        fixture::spokenAudio(lower(info.phrase), voice, rate, snr_db, 0.5, 0.8, static_cast<std::uint32_t>(i));
+    const Recognition r = hear(recognizer, audio);
     EXPECT_EQ(r.outcome, Recognition::Outcome::kCommand)
         << "\"" << info.phrase << "\" (" << voice << ", " << rate << " wpm, SNR " << snr_db << "): "
         << toString(r.outcome) << ", heard \"" << r.hypothesis << "\", llr " << r.utterance_llr << ", worst word "
@@ -68,8 +82,8 @@ TEST_F(RecognizerTest, IgnoresSentencesThatAreNotCommands) {
                                               "see you next time",         "release the brake"};
   for (std::size_t i = 0; i < sentences.size(); ++i) {
     for (double snr : {-1.0, 20.0}) {
-      const Recognition r = recognizer_->recognize(
-          fixture::spokenAudio(sentences[i], i % 2 ? "en-us+m3" : "en-us", 175, snr, 0.3, 0.3, static_cast<std::uint32_t>(i)));
+      const Recognition r = hear(*recognizer_, fixture::spokenAudio(sentences[i], i % 2 ? "en-us+m3" : "en-us", 175, snr,
+                                                                    0.5, 0.8, static_cast<std::uint32_t>(i)));
       EXPECT_FALSE(r.accepted()) << "\"" << sentences[i] << "\" (SNR " << snr << ") accepted as \"" << r.hypothesis
                                  << "\", llr " << r.utterance_llr << ", worst word " << r.worst_word_llr
                                  << ", silence " << r.silence_llr;
