@@ -46,7 +46,8 @@ std::vector<Segment> bestPath(ps_decoder_t* ps) {
     int32 ascr = 0, lscr = 0, lback = 0;
     ps_seg_prob(it, &ascr, &lscr, &lback);
     // Pocketsphinx keeps senone scores right-shifted by SENSCR_SHIFT = 10 bits (its
-    // hmm.h); scaling back makes the values (approximately) natural-log likelihoods.
+    // internal hmm.h); scaling back by 2^10 puts the ratios in roughly natural-log
+    // units. Only relative values matter: the thresholds were calibrated in these units.
     s.ascr = logmath_log_to_ln(lmath, ascr) * 1024.0;
     segs.push_back(s);
   }
