@@ -6,6 +6,7 @@ add_executable(pbd
   main.cpp
   cmd_action.cpp
   cmd_markers.cpp
+  cmd_speech.cpp
 )
 target_link_libraries(pbd PRIVATE pbd::core CLI11::CLI11 nlohmann_json::nlohmann_json pbd_warnings)
 # Benchmarks only when bench/ is built (PBD_BUILD_BENCH).
@@ -28,4 +29,11 @@ target_link_libraries(pbd PRIVATE pbd::perception pbd::sim nlohmann_json::nlohma
 if(TARGET pbd_bench_markers)
   target_link_libraries(pbd PRIVATE pbd_bench_markers)
   target_compile_definitions(pbd PRIVATE PBD_WITH_BENCH_MARKERS)
+endif()
+
+# Speech: `pbd listen`, `pbd say`, and `pbd bench speech` when the benchmarks are built.
+target_link_libraries(pbd PRIVATE pbd::speech)
+if(TARGET pbd_bench_speech)
+  target_link_libraries(pbd PRIVATE pbd_bench_speech)
+  target_compile_definitions(pbd PRIVATE PBD_HAVE_SPEECH_BENCH=1)
 endif()

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   pbd::cli::registerVersionCommand(app);
   pbd::cli::registerActionCommands(app);
   pbd::cli::registerMarkerCommands(app);
+  pbd::cli::registerSpeechCommands(app);
+  pbd::cli::registerSpeechBench(*bench);
 
   try {
     app.parse(argc, argv);

@@ -121,3 +121,17 @@ pbd_markers_cli_test(perceive_markers.depth_size "is 640x480 but depth '.*depth_
   --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
 pbd_markers_cli_test(eval_markers.json "\"detection_rate\": 1.0"
   eval-markers --json ${PBD_MARKERS_SET})
+
+# Speech: recognition (Pocketsphinx), synthesis (eSpeak NG), WAV input, the listener,
+# and `pbd listen` / `pbd say` through the binary.
+pbd_add_test(speech_tests SOURCES
+  speech/audio_test.cpp
+  speech/grammar_test.cpp
+  speech/recognizer_test.cpp
+  speech/listener_test.cpp
+  speech/synthesizer_test.cpp
+  speech/cli_speech_test.cpp
+  speech/session_voice_test.cpp
+  LIBS pbd::speech
+)
+add_dependencies(speech_tests pbd)
