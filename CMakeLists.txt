@@ -28,6 +28,8 @@ target_compile_options(pbd_warnings INTERFACE -Wall -Wextra -Wpedantic)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(perception)
 add_subdirectory(apps)
 
 if(PBD_BUILD_TESTS)

@@ -15,4 +15,8 @@ inline constexpr int kExitFailure = 1;  // the command ran and failed (bad input
 // `pbd version`.
 void registerVersionCommand(CLI::App& app);
 
+// Perception (issue 3): `pbd perceive`, `pbd dataset objects`, `pbd eval-localization`,
+// `pbd eval-segmentation`.
+void registerPerceiveCommand(CLI::App& app);
+
 }  // namespace pbd::cli

@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
 
   pbd::cli::registerVersionCommand(app);
 
+  pbd::cli::registerPerceiveCommand(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,93 @@
+#include "perception_cli.h"
+
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "pbd/sim/pr2_camera.h"
+
+namespace pbd::cli {
+namespace {
+std::vector<double> parseNumbers(const std::string& text, const std::string& flag) {
+  std::string s = text;
+  for (char& c : s)
+    if (c == ',') c = ' ';
+  std::istringstream in(s);
+  std::vector<double> v;
+  double x;
+  while (in >> x) v.push_back(x);
+  if (!in.eof()) throw std::invalid_argument(flag + ": '" + text + "' is not a list of numbers");
+  return v;
+}
+}  // namespace
+
+void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* f) {
+  cmd->add_option("--frame", f->frame,
+                  "Frame of the input cloud: 'camera' (no robot: the dominant plane's normal is up) or 'base' "
+                  "(already in base_link)")
+      ->check(CLI::IsMember({"camera", "base"}));
+  cmd->add_option("--camera-pose", f->camera_pose,
+                  "Camera-to-base extrinsics 'x y z roll pitch yaw' (m, rad): the cloud's frame in base_link");
+  cmd->add_option("--pr2-head", f->pr2_head,
+                  "Use the PR2 head Kinect extrinsics for 'torso,pan,tilt' (m, rad, rad), e.g. 0.2,0,0.8");
+  cmd->add_option("--intrinsics", f->intrinsics,
+                  "Depth PNG intrinsics 'fx,fy,cx,cy[,units_per_metre]' (default Kinect v1: 525,525,319.5,239.5,1000)");
+  cmd->add_option("--voxel", f->voxel, "Voxel size of object points, m (default 0.004)");
+  cmd->add_option("--cluster-tolerance", f->tolerance, "Euclidean cluster tolerance, m (default 0.012)");
+  cmd->add_option("--plane-distance", f->plane_distance, "Table plane inlier distance, m (default 0.015)");
+  cmd->add_option("--min-height", f->min_height, "Min object point height above the table, m (default 0.01)");
+}
+
+std::optional<Pose> extrinsicsFromFlags(const CloudFrameFlags& f) {
+  const int given = (f.frame == "base") + !f.camera_pose.empty() + !f.pr2_head.empty();
+  if (given > 1) throw std::invalid_argument("give at most one of --frame base, --camera-pose, --pr2-head");
+  if (f.frame == "base") return Pose::Identity();
+  if (!f.camera_pose.empty()) {
+    const auto v = parseNumbers(f.camera_pose, "--camera-pose");
+    if (v.size() != 6) throw std::invalid_argument("--camera-pose needs 6 numbers: x y z roll pitch yaw");
+    return makePose(v[0], v[1], v[2], v[3], v[4], v[5]);
+  }
+  if (!f.pr2_head.empty()) {
+    const auto v = parseNumbers(f.pr2_head, "--pr2-head");
+    if (v.size() != 3) throw std::invalid_argument("--pr2-head needs 3 numbers: torso,pan,tilt");
+    return sim::pr2HeadKinectPose({v[0], v[1], v[2]});
+  }
+  return std::nullopt;
+}
+
+std::optional<perception::CameraIntrinsics> intrinsicsFromFlags(const CloudFrameFlags& f) {
+  if (f.intrinsics.empty()) return std::nullopt;
+  const auto v = parseNumbers(f.intrinsics, "--intrinsics");
+  if (v.size() != 4 && v.size() != 5) throw std::invalid_argument("--intrinsics needs fx,fy,cx,cy[,units_per_metre]");
+  perception::CameraIntrinsics k;
+  k.fx = v[0], k.fy = v[1], k.cx = v[2], k.cy = v[3];
+  if (v.size() == 5) k.depth_scale = v[4];
+  // Image size from the principal point of a centred camera (640x480 for Kinect v1).
+  k.width = static_cast<int>(std::lround(2 * k.cx + 1));
+  k.height = static_cast<int>(std::lround(2 * k.cy + 1));
+  std::string why;
+  if (!k.isValid(&why)) throw std::invalid_argument("--intrinsics: " + why);
+  return k;
+}
+
+perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFlags& f) {
+  perception::SegmentationOptions o;
+  if (f.voxel > 0) o.voxel_size = f.voxel;
+  if (f.tolerance > 0) o.cluster_tolerance = f.tolerance;
+  if (f.plane_distance > 0) o.plane_distance = f.plane_distance;
+  if (f.min_height >= 0) o.min_object_height = f.min_height;
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  return o;
+}
+
+nlohmann::json vecJson(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+nlohmann::json poseJson(const Pose& pose) {
+  const PositionQuaternion pq = toPositionQuaternion(pose);
+  return {{"position", vecJson(pq.position)},
+          {"orientation",
+           {{"x", pq.orientation.x()}, {"y", pq.orientation.y()}, {"z", pq.orientation.z()}, {"w", pq.orientation.w()}}}};
+}
+
+}  // namespace pbd::cli

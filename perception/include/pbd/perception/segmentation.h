@@ -1,0 +1,131 @@
+// pbd/perception/segmentation.h -- tabletop segmentation into object landmarks.
+//
+// The paper's pipeline (Alexandrova et al. 2014, Sec. II-A, after the PR2 tabletop
+// segmentation it used): crop to the workspace, RANSAC the dominant plane (the
+// table), keep the points above it, cluster them (Euclidean), one object landmark
+// per cluster. pbd's landmark for a cluster:
+//   - frame: z along the table normal (up), x along the longer side of the minimum-
+//     area rectangle of the cluster's footprint on the table, origin at the centre of
+//     the box that rectangle spans between the cluster's lowest and highest point;
+//   - descriptor (dimensions): extents along the landmark's x, y, z (so x >= y);
+//   - model: the cluster's voxel-filtered points, in the landmark frame.
+// Output order is deterministic: by the footprint centre, left to right as seen from
+// the sensor (descending y of the working frame), ties by x.
+//
+// Frames. With `T_base_cloud` (camera-to-base extrinsics, or identity for a cloud
+// already in base_link) everything is in base_link and "up" is base +z (the plane
+// must be within `max_plane_tilt_deg` of horizontal). Without it (a recorded cloud,
+// no robot) results stay in the cloud's frame and "up" is the dominant plane's normal
+// oriented toward the sensor; the working frame then sits on the plane below the
+// sensor, x pointing away from it.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pbd/core/landmark.h"
+#include "pbd/core/se3.h"
+#include "pbd/core/status.h"
+#include "pbd/perception/cloud.h"
+
+namespace pbd::perception {
+
+struct SegmentationOptions {
+  // Workspace crop, in base_link (only with extrinsics): an axis-aligned box in front
+  // of the PR2 that holds a table of ordinary height (0.4-1.2 m) within arm's reach.
+  Eigen::Vector3d workspace_min{0.2, -1.2, 0.3};
+  Eigen::Vector3d workspace_max{1.6, 1.2, 1.6};
+  // Points farther than this from the sensor are dropped (Kinect v1 depth noise grows
+  // ~quadratically; beyond ~3.5 m it is several cm, Nguyen et al. 2012).
+  double max_range = 3.5;
+  // Plane search: RANSAC hypotheses, inlier distance (m). 1.5 cm covers Kinect axial
+  // noise at ~2 m (sigma ~6 mm) plus slight table warp.
+  int ransac_iterations = 300;
+  double plane_distance = 0.015;
+  // Max points the plane search looks at (a deterministic stride subsample; the plane
+  // is then refined and applied to every point).
+  int plane_sample_points = 20000;
+  // With extrinsics: the table's normal must be within this angle of base +z.
+  double max_plane_tilt_deg = 20.0;
+  // A table needs at least this many inlier points (fewer: "no table plane").
+  int min_table_points = 2000;
+  // Object points: height above the plane in (min_object_height, max_object_height].
+  // 1 cm separates the object from table noise (3 sigma at ~1.3 m range).
+  double min_object_height = 0.01;
+  double max_object_height = 0.6;
+  // Object points must project within the table's polygon grown by this margin.
+  double table_margin = 0.02;
+  // Voxel filter of the object points (m); the voxel centroids are the clusters' points.
+  double voxel_size = 0.004;
+  // Euclidean clustering: voxels closer than this are one object.
+  double cluster_tolerance = 0.012;
+  // Clusters with fewer voxels are noise (flying pixels at depth edges).
+  int min_cluster_voxels = 30;
+  int max_cluster_voxels = 200000;
+  // Seed of the RANSAC sampler (same input + same seed = same output).
+  unsigned seed = 1;
+
+  // False (with a reason) when a value is out of its meaningful range.
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+struct TablePlane {
+  // n . p + offset = 0 in the output frame; n points up (away from the table top).
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+  // The working frame in the output frame: z = normal, origin on the plane.
+  Pose frame = Pose::Identity();
+  // Convex hull of the plane's inliers, counter-clockwise seen from above, on the plane.
+  std::vector<Eigen::Vector3d> polygon;
+  std::size_t inliers = 0;
+};
+
+struct ObjectCluster {
+  // Object landmark; pose in the output frame, points in the landmark frame.
+  Landmark landmark;
+  // The same (voxel-filtered) points in the output frame.
+  std::vector<Eigen::Vector3f> points;
+  // Footprint: minimum-area rectangle corners (output frame, on the table plane).
+  std::vector<Eigen::Vector3d> footprint;
+  // Number of input points that fell in this cluster's voxels.
+  std::size_t source_points = 0;
+};
+
+struct SegmentationTimings {
+  double crop_ms = 0, plane_ms = 0, voxel_ms = 0, cluster_ms = 0, boxes_ms = 0, total_ms = 0;
+};
+
+struct SegmentationResult {
+  // Not OK: the message names the input and the reason (all-NaN, empty workspace,
+  // no table plane, bad options); the rest is then empty.
+  Status status = Status::Ok();
+  // "base_link" with extrinsics, else the cloud's frame (or "camera").
+  std::string frame;
+  TablePlane table;
+  std::vector<ObjectCluster> objects;
+  // Per input point: cluster index >= 0, kTablePoint, or kOtherPoint.
+  static constexpr int kTablePoint = -2;
+  static constexpr int kOtherPoint = -1;
+  std::vector<int> point_class;
+  std::size_t input_points = 0, finite_points = 0, workspace_points = 0, object_points = 0;
+  SegmentationTimings timings;
+};
+
+// `name` is used in messages (usually the file name).
+SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<Pose>& T_base_cloud,
+                                   const SegmentationOptions& options = {}, const std::string& name = "cloud");
+
+// Minimum-area enclosing rectangle of 2D points (rotating the convex hull's edges):
+// centre, yaw of the longer side in (-pi/2, pi/2], extents (longer, shorter).
+struct Rectangle2d {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double yaw = 0.0;
+  Eigen::Vector2d extents = Eigen::Vector2d::Zero();
+};
+Rectangle2d minAreaRectangle(const std::vector<Eigen::Vector2d>& points);
+// Convex hull (Andrew's monotone chain), counter-clockwise, no collinear points.
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> points);
+
+}  // namespace pbd::perception

@@ -1,0 +1,14 @@
+// pbd/perception/svg.h -- a top view of a segmentation, for people (pbd perceive --svg).
+#pragma once
+
+#include <string>
+
+#include "pbd/perception/segmentation.h"
+
+namespace pbd::perception {
+
+// SVG document: the table polygon, each cluster's points, its box footprint and x axis,
+// and its name, seen from above the table (the working frame's x up the page).
+std::string topViewSvg(const SegmentationResult& result, const std::string& title = "");
+
+}  // namespace pbd::perception

@@ -1,0 +1,581 @@
+// Cloud readers and writers: PCD (ascii / binary / binary_compressed) and PLY, written
+// from the format descriptions (PCD v0.7: pointclouds.org "The PCD file format"; PLY:
+// Greg Turk's format description), with every length checked before it is used so a
+// truncated or corrupt file is an error message, never a crash.
+#include "pbd/perception/cloud.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace pbd::perception {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+Status fileError(const std::string& path, const std::string& reason) {
+  return Status::Error("cannot read point cloud '" + path + "': " + reason);
+}
+
+bool readWholeFile(const std::string& path, std::string* bytes, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *why = "file not found or not readable";
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) {
+    *why = "read error";
+    return false;
+  }
+  *bytes = ss.str();
+  return true;
+}
+
+std::vector<std::string> splitWords(const std::string& line) {
+  std::vector<std::string> words;
+  std::istringstream ss(line);
+  std::string w;
+  while (ss >> w) words.push_back(w);
+  return words;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+// Reads one scalar of PCD type ('F', 'U', 'I') and size (1, 2, 4, 8), little-endian.
+double readScalar(const std::uint8_t* p, char type, int size) {
+  switch (type) {
+    case 'F':
+      if (size == 4) {
+        float f;
+        std::memcpy(&f, p, 4);
+        return f;
+      } else {
+        double d;
+        std::memcpy(&d, p, 8);
+        return d;
+      }
+    case 'U':
+      switch (size) {
+        case 1: return *p;
+        case 2: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+        case 4: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+        default: { std::uint64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v); }
+      }
+    default:
+      switch (size) {
+        case 1: return static_cast<std::int8_t>(*p);
+        case 2: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+        case 4: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+        default: { std::int64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v); }
+      }
+  }
+}
+
+std::uint32_t readBits32(const std::uint8_t* p) {
+  std::uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+
+struct PcdField {
+  std::string name;
+  int size = 4;
+  char type = 'F';
+  int count = 1;
+};
+
+}  // namespace
+
+std::size_t PointCloud::countFinite() const {
+  return static_cast<std::size_t>(std::count_if(points.begin(), points.end(), [](const Eigen::Vector3f& p) {
+    return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+  }));
+}
+
+bool CameraIntrinsics::isValid(std::string* why) const {
+  auto fail = [&](const std::string& r) {
+    if (why) *why = r;
+    return false;
+  };
+  if (width <= 0 || height <= 0) return fail("image size must be positive");
+  if (!(fx > 0 && fy > 0 && std::isfinite(fx) && std::isfinite(fy))) return fail("focal lengths must be positive");
+  if (!std::isfinite(cx) || !std::isfinite(cy)) return fail("principal point must be finite");
+  if (!(depth_scale > 0 && std::isfinite(depth_scale))) return fail("depth scale must be positive");
+  return true;
+}
+
+// ---------------------------------------------------------------------------- LZF
+// LZF stream (Marc Lehmann's liblzf format, used by PCD binary_compressed): a control
+// byte c < 32 starts a literal run of c + 1 bytes; otherwise the top 3 bits are a
+// length (7 means "plus the next byte") and the low 5 bits with the next byte an
+// offset back into the output; the match copies length + 2 bytes.
+bool lzfDecompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* out, std::size_t out_size) {
+  std::size_t ip = 0, op = 0;
+  while (ip < in_size) {
+    const unsigned ctrl = in[ip++];
+    if (ctrl < 32) {
+      const std::size_t len = ctrl + 1;
+      if (ip + len > in_size || op + len > out_size) return false;
+      std::memcpy(out + op, in + ip, len);
+      ip += len;
+      op += len;
+    } else {
+      std::size_t len = ctrl >> 5;
+      if (len == 7) {
+        if (ip >= in_size) return false;
+        len += in[ip++];
+      }
+      if (ip >= in_size) return false;
+      const std::size_t back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
+      len += 2;
+      if (back > op || op + len > out_size) return false;
+      // Byte by byte: the source may overlap the destination (runs).
+      for (std::size_t k = 0; k < len; ++k, ++op) out[op] = out[op - back];
+    }
+  }
+  return op == out_size;
+}
+
+std::vector<std::uint8_t> lzfCompress(const std::uint8_t* in, std::size_t n) {
+  std::vector<std::uint8_t> out;
+  out.reserve(n / 2 + 64);
+  constexpr int kHashBits = 14;
+  std::vector<std::int64_t> table(std::size_t{1} << kHashBits, -1);
+  constexpr std::size_t kMaxOffset = 8192, kMaxLen = 264;  // 2 + 7 + 255
+  std::size_t lit_start = 0;
+  auto flushLiterals = [&](std::size_t end) {
+    while (lit_start < end) {
+      const std::size_t len = std::min<std::size_t>(32, end - lit_start);
+      out.push_back(static_cast<std::uint8_t>(len - 1));
+      out.insert(out.end(), in + lit_start, in + lit_start + len);
+      lit_start += len;
+    }
+  };
+  std::size_t i = 0;
+  while (i + 2 < n) {
+    const std::uint32_t key = (std::uint32_t{in[i]} << 16) | (std::uint32_t{in[i + 1]} << 8) | in[i + 2];
+    const std::size_t h = ((key * 2654435761u) >> (32 - kHashBits)) & ((1u << kHashBits) - 1);
+    const std::int64_t cand = table[h];
+    table[h] = static_cast<std::int64_t>(i);
+    if (cand >= 0 && i - static_cast<std::size_t>(cand) <= kMaxOffset &&
+        std::memcmp(in + cand, in + i, 3) == 0) {
+      const std::size_t c = static_cast<std::size_t>(cand);
+      std::size_t len = 3;
+      while (i + len < n && len < kMaxLen && in[c + len] == in[i + len]) ++len;
+      flushLiterals(i);
+      const std::size_t off = i - c - 1;
+      const std::size_t l = len - 2;
+      if (l < 7) {
+        out.push_back(static_cast<std::uint8_t>((l << 5) | (off >> 8)));
+      } else {
+        out.push_back(static_cast<std::uint8_t>((7 << 5) | (off >> 8)));
+        out.push_back(static_cast<std::uint8_t>(l - 7));
+      }
+      out.push_back(static_cast<std::uint8_t>(off & 0xff));
+      i += len;
+      lit_start = i;
+    } else {
+      ++i;
+    }
+  }
+  flushLiterals(n);
+  return out;
+}
+
+// ---------------------------------------------------------------------------- PCD
+Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* cloud) {
+  *cloud = PointCloud();
+  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
+  std::vector<PcdField> fields;
+  long long width = -1, height = 1, points = -1;
+  std::string data;
+  std::size_t pos = 0;
+  bool have_sizes = false, have_types = false;
+  while (pos < bytes.size()) {
+    std::size_t eol = bytes.find('\n', pos);
+    if (eol == std::string::npos) eol = bytes.size();
+    std::string line = bytes.substr(pos, eol - pos);
+    pos = eol + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto words = splitWords(line);
+    if (words.empty() || words[0][0] == '#') continue;
+    const std::string key = lower(words[0]);
+    try {
+      if (key == "version") {
+      } else if (key == "fields") {
+        fields.clear();
+        for (std::size_t k = 1; k < words.size(); ++k) fields.push_back({words[k], 4, 'F', 1});
+      } else if (key == "size" || key == "type" || key == "count") {
+        if (words.size() != fields.size() + 1) return fail("header line " + words[0] + " does not have one entry per field");
+        for (std::size_t k = 0; k < fields.size(); ++k) {
+          if (key == "size") {
+            fields[k].size = std::stoi(words[k + 1]);
+            if (fields[k].size != 1 && fields[k].size != 2 && fields[k].size != 4 && fields[k].size != 8)
+              return fail("field '" + fields[k].name + "' has unsupported SIZE " + words[k + 1]);
+            have_sizes = true;
+          } else if (key == "type") {
+            const char t = static_cast<char>(std::toupper(static_cast<unsigned char>(words[k + 1][0])));
+            if (words[k + 1].size() != 1 || (t != 'F' && t != 'U' && t != 'I'))
+              return fail("field '" + fields[k].name + "' has unknown TYPE " + words[k + 1]);
+            fields[k].type = t;
+            have_types = true;
+          } else {
+            fields[k].count = std::stoi(words[k + 1]);
+            if (fields[k].count < 1 || fields[k].count > 4096)
+              return fail("field '" + fields[k].name + "' has bad COUNT " + words[k + 1]);
+          }
+        }
+      } else if (key == "width") {
+        width = std::stoll(words.at(1));
+      } else if (key == "height") {
+        height = std::stoll(words.at(1));
+      } else if (key == "viewpoint") {
+      } else if (key == "points") {
+        points = std::stoll(words.at(1));
+      } else if (key == "data") {
+        data = lower(words.at(1));
+        break;
+      } else {
+        return fail("not a PCD file (unexpected header line '" + line.substr(0, 40) + "')");
+      }
+    } catch (const std::exception&) {
+      return fail("malformed header line '" + line.substr(0, 60) + "'");
+    }
+  }
+  if (data.empty()) return fail("not a PCD file or truncated header (no DATA line)");
+  if (fields.empty()) return fail("header has no FIELDS");
+  if (!have_sizes || !have_types) return fail("header lacks SIZE or TYPE");
+  for (const auto& f : fields)
+    if (f.type == 'F' && f.size != 4 && f.size != 8) return fail("float field '" + f.name + "' must have SIZE 4 or 8");
+  if (width < 0 || height < 1) return fail("bad WIDTH/HEIGHT");
+  if (points < 0) points = width * height;
+  if (points != width * height) return fail("POINTS (" + std::to_string(points) + ") != WIDTH*HEIGHT");
+  if (points > 200'000'000) return fail("implausible point count " + std::to_string(points));
+  const std::size_t n = static_cast<std::size_t>(points);
+
+  int ix = -1, iy = -1, iz = -1, irgb = -1, ilabel = -1;
+  std::vector<std::size_t> offset(fields.size());
+  std::size_t step = 0;
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    offset[k] = step;
+    step += static_cast<std::size_t>(fields[k].size) * fields[k].count;
+    const std::string fname = lower(fields[k].name);
+    const int ki = static_cast<int>(k);
+    if (fname == "x") ix = ki;
+    if (fname == "y") iy = ki;
+    if (fname == "z") iz = ki;
+    if ((fname == "rgb" || fname == "rgba") && fields[k].size == 4) irgb = ki;
+    if (fname == "label") ilabel = ki;
+  }
+  if (ix < 0 || iy < 0 || iz < 0) return fail("cloud has no x y z fields");
+  for (int k : {ix, iy, iz})
+    if (fields[k].type != 'F') return fail("x/y/z must be float fields");
+
+  cloud->width = static_cast<int>(width);
+  cloud->height = static_cast<int>(height);
+  cloud->points.assign(n, Eigen::Vector3f(kNaN, kNaN, kNaN));
+  if (irgb >= 0) cloud->rgb.assign(n, 0);
+  if (ilabel >= 0) cloud->labels.assign(n, 0);
+
+  // Field accessors over one of the two binary layouts.
+  auto extract = [&](auto&& address) {
+    for (std::size_t i = 0; i < n; ++i) {
+      cloud->points[i] = Eigen::Vector3f(static_cast<float>(readScalar(address(i, ix), 'F', fields[ix].size)),
+                                         static_cast<float>(readScalar(address(i, iy), 'F', fields[iy].size)),
+                                         static_cast<float>(readScalar(address(i, iz), 'F', fields[iz].size)));
+      if (irgb >= 0) cloud->rgb[i] = readBits32(address(i, irgb)) & 0x00ffffffu;
+      if (ilabel >= 0)
+        cloud->labels[i] = static_cast<std::uint32_t>(readScalar(address(i, ilabel), fields[ilabel].type, fields[ilabel].size));
+    }
+  };
+
+  if (data == "ascii") {
+    const char* p = bytes.data() + std::min(pos, bytes.size());
+    const char* end = bytes.data() + bytes.size();
+    std::size_t values_per_point = 0;
+    for (const auto& f : fields) values_per_point += f.count;
+    std::vector<double> values(values_per_point);
+    std::vector<std::size_t> first(fields.size());
+    {
+      std::size_t v = 0;
+      for (std::size_t k = 0; k < fields.size(); ++k) { first[k] = v; v += fields[k].count; }
+    }
+    std::string token;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t v = 0; v < values_per_point; ++v) {
+        while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+        if (p >= end)
+          return fail("truncated ascii data: point " + std::to_string(i) + " of " + std::to_string(n) + " is missing");
+        const char* s = p;
+        while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
+        token.assign(s, p);
+        char* stop = nullptr;
+        const double d = std::strtod(token.c_str(), &stop);
+        if (stop == token.c_str() || *stop != '\0')
+          return fail("corrupt ascii data: '" + token.substr(0, 20) + "' at point " + std::to_string(i) + " is not a number");
+        values[v] = d;
+      }
+      cloud->points[i] = Eigen::Vector3f(static_cast<float>(values[first[ix]]), static_cast<float>(values[first[iy]]),
+                                         static_cast<float>(values[first[iz]]));
+      if (irgb >= 0) {
+        const double v = values[first[irgb]];
+        std::uint32_t bits;
+        if (fields[irgb].type == 'F') {
+          const float f = static_cast<float>(v);
+          std::memcpy(&bits, &f, 4);
+        } else {
+          bits = static_cast<std::uint32_t>(v);
+        }
+        cloud->rgb[i] = bits & 0x00ffffffu;
+      }
+      if (ilabel >= 0) cloud->labels[i] = static_cast<std::uint32_t>(values[first[ilabel]]);
+    }
+  } else if (data == "binary") {
+    const std::size_t need = n * step;
+    if (bytes.size() < pos || bytes.size() - pos < need)
+      return fail("truncated binary data: " + std::to_string(bytes.size() - std::min(pos, bytes.size())) +
+                  " bytes after the header, " + std::to_string(need) + " needed");
+    const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos;
+    extract([&](std::size_t i, int k) { return base + i * step + offset[k]; });
+  } else if (data == "binary_compressed") {
+    if (bytes.size() < pos || bytes.size() - pos < 8) return fail("truncated binary_compressed data (no size words)");
+    const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos;
+    const std::uint32_t csize = readBits32(base), usize = readBits32(base + 4);
+    if (usize != n * step)
+      return fail("corrupt binary_compressed data: uncompressed size " + std::to_string(usize) + " != " +
+                  std::to_string(n * step) + " expected from the header");
+    if (bytes.size() - pos - 8 < csize)
+      return fail("truncated binary_compressed data: " + std::to_string(bytes.size() - pos - 8) + " of " +
+                  std::to_string(csize) + " compressed bytes present");
+    std::vector<std::uint8_t> raw(usize);
+    if (n > 0 && !lzfDecompress(base + 8, csize, raw.data(), raw.size()))
+      return fail("corrupt binary_compressed data (LZF stream does not decode)");
+    // Field-major: all values of field 0, then field 1, ...
+    std::vector<std::size_t> field_start(fields.size());
+    for (std::size_t k = 0; k < fields.size(); ++k) field_start[k] = offset[k] * n;
+    extract([&](std::size_t i, int k) {
+      return raw.data() + field_start[k] + i * static_cast<std::size_t>(fields[k].size) * fields[k].count;
+    });
+  } else {
+    return fail("unsupported DATA encoding '" + data + "'");
+  }
+  return Status::Ok();
+}
+
+Status loadPcd(const std::string& path, PointCloud* cloud) {
+  *cloud = PointCloud();
+  std::string bytes, why;
+  if (!readWholeFile(path, &bytes, &why)) return fileError(path, why);
+  if (bytes.empty()) return fileError(path, "file is empty");
+  PointCloud tmp;
+  Status s = parsePcd(bytes, path, &tmp);
+  if (!s.ok()) return s;
+  *cloud = std::move(tmp);
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------- PLY
+Status loadPly(const std::string& path, PointCloud* cloud) {
+  *cloud = PointCloud();
+  std::string bytes, why;
+  if (!readWholeFile(path, &bytes, &why)) return fileError(path, why);
+  auto fail = [&](const std::string& reason) { return fileError(path, reason); };
+  if (bytes.compare(0, 3, "ply") != 0) return fail("not a PLY file (no 'ply' magic)");
+  struct Prop {
+    std::string name, type;
+    bool list = false;
+  };
+  std::string format;
+  long long nvertex = -1;
+  bool in_vertex = false, vertex_first = true, seen_element = false;
+  std::vector<Prop> props;
+  std::size_t pos = 0;
+  bool header_done = false;
+  while (pos < bytes.size()) {
+    std::size_t eol = bytes.find('\n', pos);
+    if (eol == std::string::npos) break;
+    std::string line = bytes.substr(pos, eol - pos);
+    pos = eol + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto w = splitWords(line);
+    if (w.empty()) continue;
+    if (w[0] == "format" && w.size() >= 2) format = w[1];
+    else if (w[0] == "element" && w.size() >= 3) {
+      in_vertex = w[1] == "vertex";
+      if (in_vertex) {
+        if (seen_element) vertex_first = false;
+        try { nvertex = std::stoll(w[2]); } catch (const std::exception&) { return fail("bad vertex count"); }
+      }
+      seen_element = true;
+    } else if (w[0] == "property" && in_vertex) {
+      if (w.size() >= 5 && w[1] == "list") props.push_back({w[4], w[3], true});
+      else if (w.size() >= 3) props.push_back({w[2], w[1], false});
+    } else if (w[0] == "end_header") {
+      header_done = true;
+      break;
+    }
+  }
+  if (!header_done) return fail("truncated PLY header (no end_header)");
+  if (nvertex < 0) return fail("PLY has no vertex element");
+  if (!vertex_first) return fail("unsupported PLY layout: the vertex element must come first");
+  if (nvertex > 200'000'000) return fail("implausible vertex count");
+  auto typeSize = [](const std::string& t) -> int {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+  };
+  int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1;
+  std::vector<std::size_t> off(props.size());
+  std::size_t step = 0;
+  for (std::size_t k = 0; k < props.size(); ++k) {
+    if (props[k].list) return fail("unsupported PLY: list property in the vertex element");
+    const int sz = typeSize(props[k].type);
+    if (sz == 0) return fail("unknown PLY property type '" + props[k].type + "'");
+    off[k] = step;
+    step += sz;
+    const int ki = static_cast<int>(k);
+    const std::string& nm = props[k].name;
+    if (nm == "x") ix = ki;
+    if (nm == "y") iy = ki;
+    if (nm == "z") iz = ki;
+    if (nm == "red" || nm == "r") ir = ki;
+    if (nm == "green" || nm == "g") ig = ki;
+    if (nm == "blue" || nm == "b") ib = ki;
+  }
+  if (ix < 0 || iy < 0 || iz < 0) return fail("PLY vertices have no x y z");
+  const bool color = ir >= 0 && ig >= 0 && ib >= 0;
+  const std::size_t n = static_cast<std::size_t>(nvertex);
+  PointCloud out;
+  out.width = static_cast<int>(n);
+  out.points.resize(n);
+  if (color) out.rgb.resize(n);
+  auto scalarOf = [&](const std::string& t) -> char {
+    if (t == "float" || t == "double" || t == "float32" || t == "float64") return 'F';
+    if (t[0] == 'u') return 'U';
+    return 'I';
+  };
+  std::vector<double> v(props.size());
+  if (format == "ascii") {
+    std::istringstream ss(bytes.substr(pos));
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < props.size(); ++k)
+        if (!(ss >> v[k])) return fail("truncated or corrupt ascii vertex data at vertex " + std::to_string(i));
+      out.points[i] = Eigen::Vector3f(float(v[ix]), float(v[iy]), float(v[iz]));
+      if (color) out.rgb[i] = (std::uint32_t(v[ir]) << 16) | (std::uint32_t(v[ig]) << 8) | std::uint32_t(v[ib]);
+    }
+  } else if (format == "binary_little_endian" || format == "binary_big_endian") {
+    const bool swap = format == "binary_big_endian";
+    if (bytes.size() - pos < n * step)
+      return fail("truncated binary vertex data (" + std::to_string(bytes.size() - pos) + " of " +
+                  std::to_string(n * step) + " bytes)");
+    const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos;
+    std::uint8_t tmp[8];
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < props.size(); ++k) {
+        const int sz = typeSize(props[k].type);
+        const std::uint8_t* p = base + i * step + off[k];
+        if (swap) {
+          for (int b = 0; b < sz; ++b) tmp[b] = p[sz - 1 - b];
+          p = tmp;
+        }
+        v[k] = readScalar(p, scalarOf(props[k].type), sz);
+      }
+      out.points[i] = Eigen::Vector3f(float(v[ix]), float(v[iy]), float(v[iz]));
+      if (color) out.rgb[i] = (std::uint32_t(v[ir]) << 16) | (std::uint32_t(v[ig]) << 8) | std::uint32_t(v[ib]);
+    }
+  } else {
+    return fail("unsupported PLY format '" + format + "'");
+  }
+  *cloud = std::move(out);
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------- writers
+Status writePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
+  const std::size_t n = cloud.points.size();
+  if (static_cast<std::size_t>(cloud.width) * static_cast<std::size_t>(cloud.height) != n)
+    return Status::Error("cannot write '" + path + "': width*height != number of points");
+  const bool rgb = cloud.rgb.size() == n && n > 0;
+  const bool label = cloud.labels.size() == n && n > 0;
+  std::ostringstream h;
+  h << "# .PCD v0.7 - Point Cloud Data file format (written by pbd)\nVERSION 0.7\nFIELDS x y z" << (rgb ? " rgb" : "")
+    << (label ? " label" : "") << "\nSIZE 4 4 4" << (rgb ? " 4" : "") << (label ? " 4" : "") << "\nTYPE F F F"
+    << (rgb ? " U" : "") << (label ? " U" : "") << "\nCOUNT 1 1 1" << (rgb ? " 1" : "") << (label ? " 1" : "")
+    << "\nWIDTH " << cloud.width << "\nHEIGHT " << cloud.height << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n
+    << "\nDATA "
+    << (encoding == PcdEncoding::kAscii ? "ascii" : encoding == PcdEncoding::kBinary ? "binary" : "binary_compressed")
+    << "\n";
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return Status::Error("cannot write '" + path + "': cannot open for writing");
+  out << h.str();
+  const std::size_t nf = 3 + (rgb ? 1 : 0) + (label ? 1 : 0);
+  if (encoding == PcdEncoding::kAscii) {
+    out.precision(9);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& p = cloud.points[i];
+      auto put = [&](float f) {
+        if (std::isfinite(f)) out << f; else out << "nan";
+      };
+      put(p.x()); out << ' '; put(p.y()); out << ' '; put(p.z());
+      if (rgb) out << ' ' << cloud.rgb[i];
+      if (label) out << ' ' << cloud.labels[i];
+      out << '\n';
+    }
+  } else {
+    std::vector<std::uint8_t> buf(n * nf * 4);
+    auto put = [&](std::size_t i, std::size_t f, const void* v) {
+      const std::size_t at = encoding == PcdEncoding::kBinary ? (i * nf + f) * 4 : (f * n + i) * 4;
+      std::memcpy(buf.data() + at, v, 4);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& p = cloud.points[i];
+      for (int k = 0; k < 3; ++k) put(i, k, &p[k]);
+      std::size_t f = 3;
+      if (rgb) put(i, f++, &cloud.rgb[i]);
+      if (label) put(i, f++, &cloud.labels[i]);
+    }
+    if (encoding == PcdEncoding::kBinary) {
+      out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+    } else {
+      const auto c = lzfCompress(buf.data(), buf.size());
+      const std::uint32_t sizes[2] = {static_cast<std::uint32_t>(c.size()), static_cast<std::uint32_t>(buf.size())};
+      out.write(reinterpret_cast<const char*>(sizes), 8);
+      out.write(reinterpret_cast<const char*>(c.data()), static_cast<std::streamsize>(c.size()));
+    }
+  }
+  if (!out) return Status::Error("cannot write '" + path + "': write failed");
+  return Status::Ok();
+}
+
+PointCloud transformCloud(const PointCloud& cloud, const Pose& transform, const std::string& new_frame) {
+  PointCloud out = cloud;
+  const Eigen::Matrix3f r = transform.linear().cast<float>();
+  const Eigen::Vector3f t = transform.translation().cast<float>();
+  for (auto& p : out.points)
+    if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z())) p = r * p + t;
+  out.frame = new_frame;
+  return out;
+}
+
+Status loadCloud(const std::string& path, PointCloud* cloud, const std::optional<CameraIntrinsics>& intrinsics) {
+  std::string ext;
+  const auto dot = path.find_last_of('.');
+  if (dot != std::string::npos) ext = lower(path.substr(dot + 1));
+  if (ext == "pcd") return loadPcd(path, cloud);
+  if (ext == "ply") return loadPly(path, cloud);
+  if (ext == "png") return loadDepthImage(path, intrinsics.value_or(CameraIntrinsics{}), cloud);
+  *cloud = PointCloud();
+  return fileError(path, "unknown file type '." + ext + "' (expected .pcd, .ply or a 16-bit depth .png)");
+}
+
+}  // namespace pbd::perception

@@ -1,0 +1,447 @@
+// Tabletop segmentation (see segmentation.h for the pipeline and its conventions).
+#include "pbd/perception/segmentation.h"
+
+#include <algorithm>
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <unordered_map>
+
+namespace pbd::perception {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+bool finite3(const Eigen::Vector3f& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+
+// Packs three signed 21-bit cell coordinates into one key.
+std::uint64_t cellKey(int x, int y, int z) {
+  constexpr std::uint64_t m = (1u << 21) - 1;
+  return ((static_cast<std::uint64_t>(x) & m) << 42) | ((static_cast<std::uint64_t>(y) & m) << 21) |
+         (static_cast<std::uint64_t>(z) & m);
+}
+
+// Least-squares plane through points (PCA): unit normal and offset.
+bool fitPlane(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* n, double* d) {
+  if (pts.size() < 3) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  *n = es.eigenvectors().col(0).normalized();
+  *d = -n->dot(c);
+  return true;
+}
+
+double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+bool insideConvex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p, double margin) {
+  if (hull.size() < 3) return false;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
+    const Eigen::Vector2d e = b - a;
+    const double len = e.norm();
+    if (len < 1e-12) continue;
+    // Signed distance to the left of edge a->b (inside for a CCW hull).
+    if (cross2(a, b, p) / len < -margin) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool SegmentationOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& r) {
+    if (why) *why = "segmentation options: " + r;
+    return false;
+  };
+  if (!(workspace_min.array() < workspace_max.array()).all()) return fail("workspace_min must be < workspace_max");
+  if (!(max_range > 0)) return fail("max_range must be > 0");
+  if (ransac_iterations < 1) return fail("ransac_iterations must be >= 1");
+  if (!(plane_distance > 0 && plane_distance < 0.2)) return fail("plane_distance must be in (0, 0.2) m");
+  if (plane_sample_points < 100) return fail("plane_sample_points must be >= 100");
+  if (!(max_plane_tilt_deg > 0 && max_plane_tilt_deg <= 90)) return fail("max_plane_tilt_deg must be in (0, 90]");
+  if (min_table_points < 3) return fail("min_table_points must be >= 3");
+  if (!(min_object_height >= 0 && min_object_height < max_object_height))
+    return fail("need 0 <= min_object_height < max_object_height");
+  if (!(table_margin >= 0)) return fail("table_margin must be >= 0");
+  if (!(voxel_size > 0.0005 && voxel_size < 0.1)) return fail("voxel_size must be in (0.0005, 0.1) m");
+  if (!(cluster_tolerance > 0 && cluster_tolerance >= voxel_size))
+    return fail("cluster_tolerance must be > 0 and >= voxel_size");
+  if (min_cluster_voxels < 1 || max_cluster_voxels < min_cluster_voxels)
+    return fail("need 1 <= min_cluster_voxels <= max_cluster_voxels");
+  return true;
+}
+
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+Rectangle2d minAreaRectangle(const std::vector<Eigen::Vector2d>& points) {
+  Rectangle2d best;
+  if (points.empty()) return best;
+  const auto hull = convexHull(points);
+  if (hull.size() < 3) {
+    // Degenerate (a point or a segment): the rectangle of the segment.
+    Eigen::Vector2d a = hull.front(), b = hull.back();
+    best.center = 0.5 * (a + b);
+    best.extents = Eigen::Vector2d((b - a).norm(), 0.0);
+    best.yaw = (b - a).norm() > 0 ? std::atan2((b - a).y(), (b - a).x()) : 0.0;
+  } else {
+    double best_area = std::numeric_limits<double>::infinity();
+    // The minimum-area rectangle has a side collinear with a hull edge (Freeman &
+    // Shapira 1975), so trying every edge direction is exact.
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Eigen::Vector2d e = (hull[(i + 1) % hull.size()] - hull[i]).normalized();
+      const Eigen::Vector2d f(-e.y(), e.x());
+      double lo_e = 1e300, hi_e = -1e300, lo_f = 1e300, hi_f = -1e300;
+      for (const auto& q : hull) {
+        const double a = q.dot(e), b = q.dot(f);
+        lo_e = std::min(lo_e, a), hi_e = std::max(hi_e, a), lo_f = std::min(lo_f, b), hi_f = std::max(hi_f, b);
+      }
+      const double area = (hi_e - lo_e) * (hi_f - lo_f);
+      if (area < best_area - 1e-15) {
+        best_area = area;
+        best.center = 0.5 * (lo_e + hi_e) * e + 0.5 * (lo_f + hi_f) * f;
+        best.extents = Eigen::Vector2d(hi_e - lo_e, hi_f - lo_f);
+        best.yaw = std::atan2(e.y(), e.x());
+      }
+    }
+  }
+  if (best.extents.x() < best.extents.y()) {
+    std::swap(best.extents.x(), best.extents.y());
+    best.yaw += M_PI / 2;
+  }
+  // A rectangle is symmetric under a half turn: keep yaw in (-pi/2, pi/2].
+  while (best.yaw > M_PI / 2) best.yaw -= M_PI;
+  while (best.yaw <= -M_PI / 2) best.yaw += M_PI;
+  return best;
+}
+
+SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<Pose>& T_base_cloud,
+                                   const SegmentationOptions& opt, const std::string& name) {
+  const auto t_start = Clock::now();
+  SegmentationResult r;
+  r.frame = T_base_cloud ? "base_link" : (cloud.frame.empty() ? "camera" : cloud.frame);
+  r.input_points = cloud.size();
+  auto fail = [&](const std::string& reason) {
+    SegmentationResult e;
+    e.frame = r.frame;
+    e.input_points = r.input_points;
+    e.finite_points = r.finite_points;
+    e.workspace_points = r.workspace_points;
+    e.status = Status::Error("cannot segment '" + name + "': " + reason);
+    return e;
+  };
+  std::string why;
+  if (!opt.IsValid(&why)) return fail(why);
+  if (T_base_cloud && !isRigidTransform(*T_base_cloud, 1e-4, &why)) return fail("camera-to-base transform: " + why);
+  if (cloud.empty()) return fail("the cloud has no points");
+
+  // 1. Finite points within range, mapped to the output frame, cropped to the workspace.
+  auto t0 = Clock::now();
+  const Pose T = T_base_cloud.value_or(Pose::Identity());
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
+  const float range2 = static_cast<float>(opt.max_range * opt.max_range);
+  // The sensor origin in the output frame (the cloud frame's origin).
+  const Eigen::Vector3d sensor = T.translation();
+  std::vector<std::uint32_t> idx;
+  idx.reserve(cloud.size());
+  std::vector<Eigen::Vector3f> pts(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    if (!finite3(p)) continue;
+    ++r.finite_points;
+    if (p.squaredNorm() > range2) continue;
+    const Eigen::Vector3f q = R * p + t;
+    if (T_base_cloud) {
+      if ((q.cast<double>().array() < opt.workspace_min.array()).any() ||
+          (q.cast<double>().array() > opt.workspace_max.array()).any())
+        continue;
+    }
+    pts[i] = q;
+    idx.push_back(static_cast<std::uint32_t>(i));
+  }
+  r.workspace_points = idx.size();
+  if (r.finite_points == 0) return fail("the cloud has no finite points (all NaN)");
+  if (idx.size() < 3)
+    return fail(T_base_cloud ? "no points inside the workspace (check the camera-to-base transform)"
+                             : "no points within range");
+  r.timings.crop_ms = msSince(t0);
+
+  // 2. Dominant plane by RANSAC on a deterministic stride subsample.
+  t0 = Clock::now();
+  const std::size_t stride = std::max<std::size_t>(1, idx.size() / static_cast<std::size_t>(opt.plane_sample_points));
+  std::vector<Eigen::Vector3d> sample;
+  for (std::size_t k = 0; k < idx.size(); k += stride) sample.push_back(pts[idx[k]].cast<double>());
+  const std::size_t eval_stride = std::max<std::size_t>(1, sample.size() / 4000);
+  std::mt19937 rng(opt.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, sample.size() - 1);
+  const double cos_tilt = std::cos(opt.max_plane_tilt_deg * M_PI / 180.0);
+  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+  double best_d = 0;
+  std::size_t best_count = 0;
+  for (int it = 0; it < opt.ransac_iterations; ++it) {
+    const Eigen::Vector3d& a = sample[pick(rng)];
+    const Eigen::Vector3d& b = sample[pick(rng)];
+    const Eigen::Vector3d& c = sample[pick(rng)];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    if (T_base_cloud && std::abs(n.z()) < cos_tilt) continue;
+    const double d = -n.dot(a);
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < sample.size(); k += eval_stride)
+      if (std::abs(n.dot(sample[k]) + d) < opt.plane_distance) ++count;
+    if (count > best_count) best_count = count, best_n = n, best_d = d;
+  }
+  if (best_count < 3) return fail("no table plane found (no plane hypothesis had inliers)");
+  // Refine with least squares on the inliers (twice, the second time with the better model).
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<Eigen::Vector3d> in;
+    for (const auto& p : sample)
+      if (std::abs(best_n.dot(p) + best_d) < opt.plane_distance) in.push_back(p);
+    Eigen::Vector3d n;
+    double d;
+    if (!fitPlane(in, &n, &d)) break;
+    if (n.dot(best_n) < 0) n = -n, d = -d;
+    best_n = n, best_d = d;
+  }
+  // Orient "up": base +z with extrinsics, toward the sensor otherwise.
+  if (T_base_cloud ? best_n.z() < 0 : best_n.dot(sensor) + best_d < 0) best_n = -best_n, best_d = -best_d;
+  if (T_base_cloud && best_n.z() < cos_tilt)
+    return fail("no table plane: the dominant plane is tilted more than " + std::to_string(opt.max_plane_tilt_deg) +
+                " deg from horizontal");
+
+  // Working frame W: z = up, origin = the sensor projected on the plane, x = the
+  // sensor's viewing direction (or base x) projected on the plane.
+  Pose W = Pose::Identity();
+  {
+    const Eigen::Vector3d z = best_n;
+    Eigen::Vector3d fwd = T_base_cloud ? Eigen::Vector3d::UnitX() : Eigen::Vector3d(T.linear().col(2));
+    Eigen::Vector3d x = fwd - fwd.dot(z) * z;
+    if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX() - z.x() * z;
+    x.normalize();
+    const Eigen::Vector3d y = z.cross(x);
+    W.linear().col(0) = x, W.linear().col(1) = y, W.linear().col(2) = z;
+    const Eigen::Vector3d origin = T_base_cloud ? Eigen::Vector3d(0, 0, -best_d / z.z())
+                                                : Eigen::Vector3d(sensor - (z.dot(sensor) + best_d) * z);
+    W.translation() = origin;
+  }
+  const Pose Winv = W.inverse();
+  const Eigen::Matrix3f Rw = Winv.linear().cast<float>();
+  const Eigen::Vector3f tw = Winv.translation().cast<float>();
+
+  // Classify every workspace point: table inlier, above (candidate object), other.
+  r.point_class.assign(cloud.size(), SegmentationResult::kOtherPoint);
+  std::vector<Eigen::Vector2d> table2d;
+  std::vector<std::uint32_t> above;
+  std::size_t table_count = 0;
+  const float pd = static_cast<float>(opt.plane_distance);
+  const float hmin = static_cast<float>(opt.min_object_height), hmax = static_cast<float>(opt.max_object_height);
+  // Points in W (z = height above the plane).
+  for (std::uint32_t i : idx) {
+    const Eigen::Vector3f w = Rw * pts[i] + tw;
+    pts[i] = w;
+    if (std::abs(w.z()) < pd) {
+      r.point_class[i] = SegmentationResult::kTablePoint;
+      ++table_count;
+    }
+    if (w.z() > hmin && w.z() <= hmax) above.push_back(i);
+  }
+  if (table_count < static_cast<std::size_t>(opt.min_table_points))
+    return fail("no table plane: the dominant plane has only " + std::to_string(table_count) + " points (need " +
+                std::to_string(opt.min_table_points) + ")");
+  {
+    // Hull from a bounded subsample of the inliers (the hull of a dense sample is the
+    // hull of the set to within the sampling gap).
+    const std::size_t s = std::max<std::size_t>(1, table_count / 30000);
+    std::size_t k = 0;
+    for (std::uint32_t i : idx)
+      if (r.point_class[i] == SegmentationResult::kTablePoint && (k++ % s) == 0)
+        table2d.emplace_back(pts[i].x(), pts[i].y());
+  }
+  const auto hull = convexHull(table2d);
+  r.table.normal = best_n;
+  r.table.offset = best_d;
+  r.table.frame = W;
+  r.table.inliers = table_count;
+  for (const auto& h : hull) r.table.polygon.push_back(W * Eigen::Vector3d(h.x(), h.y(), 0.0));
+  r.timings.plane_ms = msSince(t0);
+
+  // 3. Voxel filter of the object points that lie over the table.
+  t0 = Clock::now();
+  const double inv_voxel = 1.0 / opt.voxel_size;
+  std::unordered_map<std::uint64_t, int> voxel_of;
+  voxel_of.reserve(above.size() / 2 + 16);
+  struct Voxel {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int count = 0;
+    std::uint64_t key = 0;
+  };
+  std::vector<Voxel> voxels;
+  std::vector<int> point_voxel;
+  std::vector<std::uint32_t> kept;
+  point_voxel.reserve(above.size());
+  for (std::uint32_t i : above) {
+    const Eigen::Vector3f& w = pts[i];
+    if (!insideConvex(hull, Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) continue;
+    const std::uint64_t key = cellKey(static_cast<int>(std::floor(w.x() * inv_voxel)),
+                                      static_cast<int>(std::floor(w.y() * inv_voxel)),
+                                      static_cast<int>(std::floor(w.z() * inv_voxel)));
+    auto [it, inserted] = voxel_of.try_emplace(key, static_cast<int>(voxels.size()));
+    if (inserted) voxels.push_back(Voxel{Eigen::Vector3d::Zero(), 0, key});
+    Voxel& v = voxels[it->second];
+    v.sum += w.cast<double>();
+    ++v.count;
+    point_voxel.push_back(it->second);
+    kept.push_back(i);
+  }
+  r.object_points = kept.size();
+  // Deterministic voxel order (by key), whatever the hash map did.
+  std::vector<int> order(voxels.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return voxels[a].key < voxels[b].key; });
+  std::vector<int> rank(voxels.size());
+  for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<int>(k);
+  std::vector<Eigen::Vector3d> centroid(voxels.size());
+  for (std::size_t k = 0; k < order.size(); ++k) centroid[k] = voxels[order[k]].sum / voxels[order[k]].count;
+  r.timings.voxel_ms = msSince(t0);
+
+  // 4. Euclidean clustering of the voxel centroids (grid of cluster_tolerance cells,
+  // 27-neighbourhood, breadth first).
+  t0 = Clock::now();
+  const double tol = opt.cluster_tolerance, tol2 = tol * tol;
+  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  grid.reserve(centroid.size());
+  auto cellOf = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tol)), static_cast<int>(std::floor(p.y() / tol)),
+                           static_cast<int>(std::floor(p.z() / tol)));
+  };
+  for (std::size_t k = 0; k < centroid.size(); ++k) {
+    const Eigen::Vector3i c = cellOf(centroid[k]);
+    grid[cellKey(c.x(), c.y(), c.z())].push_back(static_cast<int>(k));
+  }
+  std::vector<int> cluster_of(centroid.size(), -1);
+  std::vector<std::vector<int>> clusters;
+  for (std::size_t seed = 0; seed < centroid.size(); ++seed) {
+    if (cluster_of[seed] >= 0) continue;
+    const int cid = static_cast<int>(clusters.size());
+    clusters.emplace_back();
+    std::vector<int>& members = clusters.back();
+    members.push_back(static_cast<int>(seed));
+    cluster_of[seed] = cid;
+    for (std::size_t head = 0; head < members.size(); ++head) {
+      const Eigen::Vector3d& p = centroid[members[head]];
+      const Eigen::Vector3i c = cellOf(p);
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto it = grid.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
+            if (it == grid.end()) continue;
+            for (int q : it->second)
+              if (cluster_of[q] < 0 && (centroid[q] - p).squaredNorm() <= tol2) {
+                cluster_of[q] = cid;
+                members.push_back(q);
+              }
+          }
+    }
+  }
+  r.timings.cluster_ms = msSince(t0);
+
+  // 5. One landmark per large-enough cluster.
+  t0 = Clock::now();
+  struct Candidate {
+    ObjectCluster object;
+    int cluster = -1;
+    Eigen::Vector2d center;
+  };
+  std::vector<Candidate> candidates;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    const auto& m = clusters[c];
+    if (static_cast<int>(m.size()) < opt.min_cluster_voxels || static_cast<int>(m.size()) > opt.max_cluster_voxels)
+      continue;
+    std::vector<Eigen::Vector2d> foot;
+    foot.reserve(m.size());
+    double zlo = 1e300, zhi = -1e300;
+    for (int k : m) {
+      foot.emplace_back(centroid[k].x(), centroid[k].y());
+      zlo = std::min(zlo, centroid[k].z());
+      zhi = std::max(zhi, centroid[k].z());
+    }
+    const Rectangle2d rect = minAreaRectangle(foot);
+    // The box spans the voxel centroids; widen by one voxel so a box of a flat face is not 0 thick.
+    const Eigen::Vector3d dims(std::max(rect.extents.x(), opt.voxel_size), std::max(rect.extents.y(), opt.voxel_size),
+                               std::max(zhi - zlo, opt.voxel_size));
+    const Pose box_w = makePose(rect.center.x(), rect.center.y(), 0.5 * (zlo + zhi), 0, 0, rect.yaw);
+    const Pose box = W * box_w;
+    const Pose box_inv_w = box_w.inverse();
+    Candidate cand;
+    cand.cluster = static_cast<int>(c);
+    cand.center = rect.center;
+    std::vector<Eigen::Vector3f> local;
+    local.reserve(m.size());
+    cand.object.points.reserve(m.size());
+    for (int k : m) {
+      local.push_back((box_inv_w * centroid[k]).cast<float>());
+      cand.object.points.push_back((W * centroid[k]).cast<float>());
+    }
+    for (int sx : {-1, 1})
+      for (int sy : {-1, 1}) {
+        const int ex = sx, ey = sx * sy;  // corners in order around the rectangle
+        cand.object.footprint.push_back(
+            W * (box_w * Eigen::Vector3d(0.5 * ex * dims.x(), 0.5 * ey * dims.y(), -0.5 * dims.z())));
+      }
+    cand.object.landmark = makeObjectLandmark("", box, dims, std::move(local));
+    candidates.push_back(std::move(cand));
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.center.y() != b.center.y()) return a.center.y() > b.center.y();
+    return a.center.x() < b.center.x();
+  });
+  std::vector<int> object_of_cluster(clusters.size(), -1);
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    candidates[k].object.landmark.name = "object" + std::to_string(k + 1);
+    object_of_cluster[candidates[k].cluster] = static_cast<int>(k);
+  }
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    const int obj = object_of_cluster[cluster_of[rank[point_voxel[k]]]];
+    if (obj >= 0) {
+      r.point_class[kept[k]] = obj;
+      ++candidates[obj].object.source_points;
+    }
+  }
+  for (auto& c : candidates) r.objects.push_back(std::move(c.object));
+  r.timings.boxes_ms = msSince(t0);
+  r.timings.total_ms = msSince(t_start);
+  return r;
+}
+
+}  // namespace pbd::perception
