@@ -30,6 +30,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(perception)
+add_subdirectory(datasets)
 add_subdirectory(apps)
 
 if(PBD_BUILD_TESTS)

@@ -18,5 +18,7 @@ void registerVersionCommand(CLI::App& app);
 // Perception (issue 3): `pbd perceive`, `pbd dataset objects`, `pbd eval-localization`,
 // `pbd eval-segmentation`.
 void registerPerceiveCommand(CLI::App& app);
+void registerDatasetObjectsCommand(CLI::App& app);
+void registerEvalLocalizationCommand(CLI::App& app);
 
 }  // namespace pbd::cli

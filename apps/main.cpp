@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   pbd::cli::registerVersionCommand(app);
 
   pbd::cli::registerPerceiveCommand(app);
+  pbd::cli::registerDatasetObjectsCommand(app);
+  pbd::cli::registerEvalLocalizationCommand(app);
 
   try {
     app.parse(argc, argv);

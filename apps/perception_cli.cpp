@@ -91,3 +91,21 @@ nlohmann::json poseJson(const Pose& pose) {
 }
 
 }  // namespace pbd::cli
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace pbd::cli {
+void printProgress(const char* command, int done, int total, const std::string& what) {
+  static const bool tty = isatty(fileno(stderr));
+  if (tty) {
+    std::fprintf(stderr, "\r%s: [%d/%d] %-40s", command, done, total, what.c_str());
+    if (done >= total) std::fprintf(stderr, "\n");
+  } else {
+    const int step = std::max(1, total / 20);
+    if (done % step == 0 || done >= total) std::fprintf(stderr, "%s: [%d/%d] %s\n", command, done, total, what.c_str());
+  }
+  std::fflush(stderr);
+}
+}  // namespace pbd::cli

@@ -31,3 +31,8 @@ nlohmann::json poseJson(const Pose& pose);
 nlohmann::json vecJson(const Eigen::Vector3d& v);
 
 }  // namespace pbd::cli
+
+namespace pbd::cli {
+// Progress on stderr for long runs: "\r[k/N] what" on a terminal, one line every ~5% otherwise.
+void printProgress(const char* command, int done, int total, const std::string& what);
+}  // namespace pbd::cli

@@ -3,6 +3,8 @@
 # written by perception's writer in apps/).
 add_library(pbd_sim
   src/pr2_camera.cpp
+  src/depth_camera.cpp
+  src/object_scenes.cpp
 )
 add_library(pbd::sim ALIAS pbd_sim)
 target_include_directories(pbd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <Eigen/Eigenvalues>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -12,10 +12,17 @@
 namespace pbd::perception {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+// Timings are CPU time of the calling thread: "ms on one core", meaningful even when
+// other processes share the machine.
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+  }
+};
+double msSince(double t0) { return Clock::now() - t0; }
 
 bool finite3(const Eigen::Vector3f& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
 

@@ -94,6 +94,7 @@ struct ObjectCluster {
 };
 
 struct SegmentationTimings {
+  // CPU milliseconds of the calling thread (one core).
   double crop_ms = 0, plane_ms = 0, voxel_ms = 0, cluster_ms = 0, boxes_ms = 0, total_ms = 0;
 };
 

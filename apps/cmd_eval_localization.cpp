@@ -1,0 +1,98 @@
+// `pbd eval-localization DIR [--json]`: landmark localization, box centre (the paper) vs ICP.
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "perception_cli.h"
+#include "pbd/datasets/localization_eval.h"
+
+namespace pbd::cli {
+namespace {
+
+nlohmann::json statsJson(const datasets::ErrorStats& s, double detection_rate) {
+  return {{"count", s.count},
+          {"yaw_count", s.yaw_count},
+          {"median_position_error_m", s.median_position},
+          {"p90_position_error_m", s.p90_position},
+          {"max_position_error_m", s.max_position},
+          {"median_yaw_error_deg", s.median_yaw_deg},
+          {"p90_yaw_error_deg", s.p90_yaw_deg},
+          {"max_yaw_error_deg", s.max_yaw_deg},
+          {"detection_rate", detection_rate}};
+}
+
+}  // namespace
+
+void registerEvalLocalizationCommand(CLI::App& app) {
+  struct Flags {
+    std::string dir;
+    bool json = false, full = false, records = false;
+  };
+  auto f = std::make_shared<Flags>();
+  auto* cmd = app.add_subcommand("eval-localization",
+                                 "Landmark position/yaw error on a generated set: box centre (paper) vs ICP-refined");
+  cmd->add_option("DIR", f->dir, "Directory written by `pbd dataset objects`")->required();
+  cmd->add_flag("--json", f->json, "Print JSON");
+  cmd->add_flag("--full-6dof", f->full, "ICP over all 6 degrees of freedom instead of table-constrained x, y, yaw");
+  cmd->add_flag("--records", f->records, "Include every object view's errors in the JSON");
+  cmd->callback([f] {
+    datasets::LocalizationEvalOptions opt;
+    opt.refinement.planar = !f->full;
+    datasets::LocalizationReport r;
+    const Status s = datasets::evaluateLocalization(f->dir, opt, &r, [](int d, int t, const std::string& w) {
+      printProgress("pbd eval-localization", d, t, w);
+    });
+    if (!s.ok()) {
+      std::cerr << "pbd eval-localization: error: " << s.message() << "\n";
+      throw CLI::RuntimeError(kExitFailure);
+    }
+    if (f->json) {
+      nlohmann::json j;
+      j["directory"] = f->dir;
+      j["views"] = r.views;
+      j["groups"] = r.groups;
+      j["object_views_scored"] = r.icp.count;
+      j["objects_present"] = r.objects_present;
+      j["objects_found"] = r.objects_found;
+      j["false_landmarks"] = r.false_landmarks;
+      j["tall_objects_present"] = r.tall_present;
+      j["tall_objects_found"] = r.tall_found;
+      j["tall_detection_rate"] = r.tallDetectionRate();
+      j["box_center"] = statsJson(r.box_center, r.detectionRate());
+      j["icp"] = statsJson(r.icp, r.detectionRate());
+      j["icp"]["refinements"] = r.refinements;
+      j["icp"]["rejected"] = r.refinements_rejected;
+      j["icp"]["mode"] = f->full ? "6dof" : "planar";
+      j["median_icp_ms"] = r.median_icp_ms;
+      j["median_segmentation_ms"] = r.median_segmentation_ms;
+      if (f->records) {
+        nlohmann::json recs = nlohmann::json::array();
+        for (const auto& x : r.records)
+          recs.push_back({{"view", x.view}, {"object", x.object}, {"kind", x.kind},
+                          {"box_position_error_m", x.box_position_error}, {"icp_position_error_m", x.icp_position_error},
+                          {"box_yaw_error_deg", x.box_yaw_error_deg}, {"icp_yaw_error_deg", x.icp_yaw_error_deg},
+                          {"refined", x.refined}, {"fitness", x.fitness}, {"initial_fitness", x.initial_fitness},
+                          {"icp_ms", x.icp_ms}});
+        j["records"] = recs;
+      }
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::printf("%s: %d views in %d groups; %d object views scored (demonstration -> later views)\n", f->dir.c_str(),
+                r.views, r.groups, r.icp.count);
+    std::printf("detection: %d / %d objects found (%.1f%%), objects >= 4 cm tall %d / %d (%.1f%%), %d false landmarks\n",
+                r.objects_found, r.objects_present, 100 * r.detectionRate(), r.tall_found, r.tall_present,
+                100 * r.tallDetectionRate(), r.false_landmarks);
+    std::printf("%-22s %12s %12s\n", "", "box centre", f->full ? "ICP (6-DoF)" : "ICP (planar)");
+    std::printf("%-22s %12.2f %12.2f\n", "median position (mm)", 1000 * r.box_center.median_position, 1000 * r.icp.median_position);
+    std::printf("%-22s %12.2f %12.2f\n", "p90 position (mm)", 1000 * r.box_center.p90_position, 1000 * r.icp.p90_position);
+    std::printf("%-22s %12.2f %12.2f\n", "max position (mm)", 1000 * r.box_center.max_position, 1000 * r.icp.max_position);
+    std::printf("%-22s %12.2f %12.2f\n", "median yaw (deg)", r.box_center.median_yaw_deg, r.icp.median_yaw_deg);
+    std::printf("%-22s %12.2f %12.2f\n", "p90 yaw (deg)", r.box_center.p90_yaw_deg, r.icp.p90_yaw_deg);
+    std::printf("%-22s %12.2f %12.2f\n", "max yaw (deg)", r.box_center.max_yaw_deg, r.icp.max_yaw_deg);
+    std::printf("ICP: %d refinements, %d rejected (fitness would drop); median %.1f ms per object; segmentation median %.1f ms per frame\n",
+                r.refinements, r.refinements_rejected, r.median_icp_ms, r.median_segmentation_ms);
+  });
+}
+
+}  // namespace pbd::cli

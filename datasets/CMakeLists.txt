@@ -1,0 +1,12 @@
+# pbd::datasets -- generated evaluation sets with ground truth (object views rendered by
+# sim/, written with perception's PCD writer) and the localization evaluation on them.
+find_package(nlohmann_json 3.10 REQUIRED)
+add_library(pbd_datasets
+  src/object_views.cpp
+  src/localization_eval.cpp
+)
+add_library(pbd::datasets ALIAS pbd_datasets)
+target_include_directories(pbd_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(pbd_datasets
+  PUBLIC pbd::core pbd::perception pbd::sim
+  PRIVATE nlohmann_json::nlohmann_json pbd_warnings)

@@ -1,0 +1,74 @@
+// pbd/datasets/localization_eval.h -- how well object landmarks are localized
+// (pbd eval-localization), on a generated set with ground truth (object_views.h).
+//
+// Landmark identity. At the demonstration (view 0 of a group) each object's landmark
+// L_d is the box the segmentation found, and it is fixed to the object from then on:
+// X = O_d^-1 L_d (O_d: the object's true pose). In a later view where the object's
+// true pose is O_e, the landmark should be at L* = O_e X: the same object-fixed place.
+//   - box centre (the paper): the box found in this view, recomputed from what is
+//     seen now;
+//   - ICP: the demonstration model aligned to the cluster seen now (refinement.h).
+// Errors: position |t(L) - t(L*)|, yaw = the angle about the table normal between L
+// and L*. Symmetric objects cannot be told apart from their turned copies, so L* is
+// taken as the nearest of O_e S_k X over the object's symmetries S_k (half turns of
+// rectangles, quarter turns of square boxes); for round objects (cylinders, cups,
+// bowls) only the distance to the axis and the height count, and yaw is not scored.
+//
+// Detection: an object is present in a view when at least `min_visible_pixels` of
+// the image see it; a landmark belongs to the object whose footprint (grown by
+// `association_margin`) holds its centre (the nearest such); a landmark that belongs to
+// no object, or to an object that already has one, is a false landmark.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pbd/datasets/object_views.h"
+#include "pbd/perception/refinement.h"
+#include "pbd/perception/segmentation.h"
+
+namespace pbd::datasets {
+
+struct LocalizationEvalOptions {
+  perception::SegmentationOptions segmentation;
+  perception::RefinementOptions refinement;
+  int min_visible_pixels = 200;
+  double association_margin = 0.02;
+  // Detection rate is also reported for objects at least this tall (the target).
+  double tall_height = 0.04;
+};
+
+struct ErrorStats {
+  int count = 0, yaw_count = 0;
+  double median_position = 0, p90_position = 0, max_position = 0;
+  double median_yaw_deg = 0, p90_yaw_deg = 0, max_yaw_deg = 0;
+};
+
+struct ObjectViewRecord {
+  std::string view, object, kind;
+  double box_position_error = 0, icp_position_error = 0;
+  double box_yaw_error_deg = -1, icp_yaw_error_deg = -1;  // -1: not scored (round)
+  bool refined = false;
+  double fitness = 0, initial_fitness = 0;
+  double icp_ms = 0;
+};
+
+struct LocalizationReport {
+  int views = 0, groups = 0;
+  int objects_present = 0, objects_found = 0, false_landmarks = 0;
+  int tall_present = 0, tall_found = 0;
+  ErrorStats box_center, icp;
+  int refinements = 0, refinements_rejected = 0;
+  double median_icp_ms = 0, median_segmentation_ms = 0;
+  std::vector<ObjectViewRecord> records;
+  double detectionRate() const { return objects_present ? double(objects_found) / objects_present : 0.0; }
+  double tallDetectionRate() const { return tall_present ? double(tall_found) / tall_present : 0.0; }
+};
+
+Status evaluateLocalization(const std::string& dir, const LocalizationEvalOptions& options, LocalizationReport* report,
+                            const Progress& progress = {});
+
+// Nearest-rank percentile (q in [0, 1]) of `values` (copied, sorted); 0 if empty.
+double percentile(std::vector<double> values, double q);
+
+}  // namespace pbd::datasets

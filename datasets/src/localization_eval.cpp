@@ -1,0 +1,194 @@
+#include "pbd/datasets/localization_eval.h"
+
+#include <algorithm>
+#include <ctime>
+#include <cmath>
+#include <map>
+
+namespace pbd::datasets {
+namespace {
+
+using perception::ObjectCluster;
+using perception::PointCloud;
+using perception::SegmentationResult;
+
+double yawAbout(const Pose& a, const Pose& b, const Eigen::Vector3d& up) {
+  // Angle about `up` taking a's x axis to b's (both projected on the plane).
+  auto proj = [&](const Eigen::Vector3d& v) { return (v - v.dot(up) * up).normalized(); };
+  const Eigen::Vector3d xa = proj(a.linear().col(0)), xb = proj(b.linear().col(0));
+  return std::atan2(up.dot(xa.cross(xb)), xa.dot(xb));
+}
+
+bool inFootprint(const GtObject& o, const Eigen::Vector3d& p, double margin, double* dist) {
+  const Eigen::Vector3d l = o.pose.inverse() * p;
+  *dist = std::hypot(l.x(), l.y());
+  if (o.yaw_symmetry == 0) return *dist <= 0.5 * o.size.x() + margin;
+  return std::abs(l.x()) <= 0.5 * o.size.x() + margin && std::abs(l.y()) <= 0.5 * o.size.y() + margin;
+}
+
+// Landmark index per GT object (-1 none), and the number of false landmarks.
+std::vector<int> associate(const GtView& v, const SegmentationResult& r, double margin, int* false_landmarks) {
+  std::vector<int> of_object(v.objects.size(), -1);
+  std::vector<double> best(v.objects.size(), 1e9);
+  int unassigned = 0;
+  for (std::size_t l = 0; l < r.objects.size(); ++l) {
+    const Eigen::Vector3d c = r.objects[l].landmark.pose.translation();
+    int obj = -1;
+    double od = 1e9;
+    for (std::size_t k = 0; k < v.objects.size(); ++k) {
+      double d;
+      if (inFootprint(v.objects[k], c, margin, &d) && d < od) od = d, obj = static_cast<int>(k);
+    }
+    if (obj < 0) {
+      ++unassigned;
+      continue;
+    }
+    if (of_object[obj] >= 0) {
+      ++unassigned;  // a second landmark on one object (over-segmentation)
+      if (od < best[obj]) of_object[obj] = static_cast<int>(l), best[obj] = od;
+      continue;
+    }
+    of_object[obj] = static_cast<int>(l), best[obj] = od;
+  }
+  *false_landmarks = unassigned;
+  return of_object;
+}
+
+struct Errors {
+  double position = 0, yaw_deg = -1;
+};
+
+// Error of landmark estimate `L` against the object-fixed truth O_e X (see header).
+Errors landmarkError(const Pose& L, const GtObject& o, const Pose& X) {
+  Errors e;
+  const Eigen::Vector3d up = o.pose.linear().col(2);
+  if (o.yaw_symmetry == 0) {
+    const Eigen::Vector3d p = o.pose.inverse() * L.translation();
+    const Eigen::Vector3d q = X.translation();
+    e.position = std::hypot(std::hypot(p.x(), p.y()) - std::hypot(q.x(), q.y()), p.z() - q.z());
+    return e;
+  }
+  double pos = 1e9, yaw = 1e9;
+  for (int k = 0; k < o.yaw_symmetry; ++k) {
+    const Pose truth = o.pose * makePose(0, 0, 0, 0, 0, 2 * M_PI * k / o.yaw_symmetry) * X;
+    pos = std::min(pos, (L.translation() - truth.translation()).norm());
+    yaw = std::min(yaw, std::abs(yawAbout(truth, L, up)));
+  }
+  e.position = pos;
+  e.yaw_deg = yaw * 180 / M_PI;
+  return e;
+}
+
+ErrorStats stats(const std::vector<double>& pos, const std::vector<double>& yaw) {
+  ErrorStats s;
+  s.count = static_cast<int>(pos.size());
+  s.yaw_count = static_cast<int>(yaw.size());
+  s.median_position = percentile(pos, 0.5), s.p90_position = percentile(pos, 0.9), s.max_position = percentile(pos, 1.0);
+  s.median_yaw_deg = percentile(yaw, 0.5), s.p90_yaw_deg = percentile(yaw, 0.9), s.max_yaw_deg = percentile(yaw, 1.0);
+  return s;
+}
+
+}  // namespace
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * v.size()));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+Status evaluateLocalization(const std::string& dir, const LocalizationEvalOptions& opt, LocalizationReport* rep,
+                            const Progress& progress) {
+  *rep = LocalizationReport();
+  std::vector<GtView> views;
+  Status s = readGtViews(dir, &views);
+  if (!s.ok()) return s;
+  // Demonstration state per group: landmark per object id, its object-fixed offset X,
+  // and its height above the table.
+  struct Demo {
+    perception::ObjectCluster cluster;
+    Pose X;
+    double height;
+  };
+  std::map<std::string, std::map<std::string, Demo>> demo_of_group;  // demonstration view name -> object id -> demo
+  // Demonstration views first, so every later view finds its demo.
+  std::stable_sort(views.begin(), views.end(), [](const GtView& a, const GtView& b) {
+    return (a.name == a.demonstration_view) > (b.name == b.demonstration_view);
+  });
+  std::vector<double> box_pos, box_yaw, icp_pos, icp_yaw, icp_ms, seg_ms;
+  std::map<std::string, bool> groups;
+  for (std::size_t vi = 0; vi < views.size(); ++vi) {
+    const GtView& v = views[vi];
+    if (progress) progress(static_cast<int>(vi), static_cast<int>(views.size()), v.name);
+    groups[v.demonstration_view] = true;
+    PointCloud cloud;
+    s = perception::loadPcd(v.cloud_path, &cloud);
+    if (!s.ok()) return s;
+    const SegmentationResult r = perception::segmentTabletop(cloud, v.T_base_camera, opt.segmentation, v.cloud_path);
+    ++rep->views;
+    if (!r.status.ok()) {
+      // A view without a table: every present object is missed.
+      for (const auto& o : v.objects)
+        if (o.visible_pixels >= opt.min_visible_pixels) {
+          ++rep->objects_present;
+          if (o.size.z() >= opt.tall_height) ++rep->tall_present;
+        }
+      continue;
+    }
+    seg_ms.push_back(r.timings.total_ms);
+    int false_lm = 0;
+    const auto of_object = associate(v, r, opt.association_margin, &false_lm);
+    rep->false_landmarks += false_lm;
+    const bool is_demo = v.name == v.demonstration_view;
+    for (std::size_t k = 0; k < v.objects.size(); ++k) {
+      const GtObject& o = v.objects[k];
+      if (o.visible_pixels < opt.min_visible_pixels) continue;
+      ++rep->objects_present;
+      const bool tall = o.size.z() >= opt.tall_height;
+      if (tall) ++rep->tall_present;
+      if (of_object[k] < 0) continue;
+      ++rep->objects_found;
+      if (tall) ++rep->tall_found;
+      const ObjectCluster& c = r.objects[of_object[k]];
+      const double height = r.table.normal.dot(c.landmark.pose.translation()) + r.table.offset;
+      if (is_demo) {
+        demo_of_group[v.name][o.id] = Demo{c, o.pose.inverse() * c.landmark.pose, height};
+        continue;
+      }
+      auto g = demo_of_group.find(v.demonstration_view);
+      if (g == demo_of_group.end()) continue;
+      auto d = g->second.find(o.id);
+      if (d == g->second.end()) continue;  // not found at demonstration
+      timespec ts0, ts1;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts0);
+      const perception::RefinementResult ref =
+          perception::refineLandmark(d->second.cluster.landmark, c.landmark.pose, c.landmark.dimensions, c.points,
+                                     r.table.normal, r.table.offset, d->second.height, opt.refinement);
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts1);
+      const double ms = (ts1.tv_sec - ts0.tv_sec) * 1e3 + (ts1.tv_nsec - ts0.tv_nsec) * 1e-6;  // CPU ms, one core
+      ++rep->refinements;
+      if (!ref.refined) ++rep->refinements_rejected;
+      ObjectViewRecord rec;
+      rec.view = v.name, rec.object = o.id, rec.kind = o.kind;
+      const Errors eb = landmarkError(c.landmark.pose, o, d->second.X);
+      const Errors ei = landmarkError(ref.pose, o, d->second.X);
+      rec.box_position_error = eb.position, rec.icp_position_error = ei.position;
+      rec.box_yaw_error_deg = eb.yaw_deg, rec.icp_yaw_error_deg = ei.yaw_deg;
+      rec.refined = ref.refined, rec.fitness = ref.fitness, rec.initial_fitness = ref.initial_fitness;
+      rec.icp_ms = ms;
+      box_pos.push_back(eb.position), icp_pos.push_back(ei.position), icp_ms.push_back(ms);
+      if (eb.yaw_deg >= 0) box_yaw.push_back(eb.yaw_deg);
+      if (ei.yaw_deg >= 0) icp_yaw.push_back(ei.yaw_deg);
+      rep->records.push_back(rec);
+    }
+  }
+  if (progress) progress(static_cast<int>(views.size()), static_cast<int>(views.size()), "done");
+  rep->groups = static_cast<int>(groups.size());
+  rep->box_center = stats(box_pos, box_yaw);
+  rep->icp = stats(icp_pos, icp_yaw);
+  rep->median_icp_ms = percentile(icp_ms, 0.5);
+  rep->median_segmentation_ms = percentile(seg_ms, 0.5);
+  return Status::Ok();
+}
+
+}  // namespace pbd::datasets

@@ -1,0 +1,80 @@
+// pbd/perception/refinement.h -- ICP refinement of an object landmark (beyond the paper).
+//
+// The paper re-detects a landmark as the bounding box of what the sensor sees now; the
+// box centre of a partial view moves with the viewpoint and the object's pose, and all
+// 17 of its failed executions were such offsets. pbd instead aligns the landmark's
+// model (its points recorded at demonstration, in the landmark frame) to the cluster
+// seen now. The refined pose places the demonstration's landmark frame on the object
+// as it is now, so the landmark origin is at the same object-fixed place as at the
+// demonstration, whatever the viewpoint.
+//
+// Method: point-to-plane ICP (Chen & Medioni 1992) whose every step is a robust
+// non-linear least-squares problem solved with Ceres (Huber loss; correspondences by
+// nearest neighbour within a distance that shrinks over the iterations). Planar mode
+// (default): the object rests on the table, so only x, y and yaw change and the
+// landmark keeps the height above the table it had at demonstration. Initial guesses:
+// the box found now, turned by every yaw the footprint cannot tell apart (a half turn
+// for a rectangle, quarter turns when near square); the best fit wins. The fitness is
+// the mean of two inlier fractions (model points within `inlier_distance` of the
+// current cluster, and cluster points within it of the placed model); a refinement
+// that ends with a lower fitness than its best starting guess is rejected.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "pbd/core/landmark.h"
+#include "pbd/core/se3.h"
+
+namespace pbd::perception {
+
+struct RefinementOptions {
+  // x, y, yaw only (true) or all 6 degrees of freedom.
+  bool planar = true;
+  int max_iterations = 20;
+  // Correspondence distance: from `initial` down to `final` over the iterations. The
+  // initial value covers the box-centre offsets of partial views (a few cm).
+  double initial_correspondence_distance = 0.03;
+  double final_correspondence_distance = 0.008;
+  // Huber loss scale (m): residuals beyond ~3 sigma of Kinect noise at 1 m count linearly.
+  double loss_scale = 0.004;
+  // Target normals: PCA of the current cluster's points within this radius.
+  double normal_radius = 0.012;
+  // Fitness: model points within this distance of the current cluster.
+  double inlier_distance = 0.006;
+  // Model points used (a deterministic stride subsample above this).
+  int max_model_points = 800;
+  // A refinement is rejected when its fitness ends below the initial guess's by more
+  // than this (noise moves the inlier fractions by ~0.1%).
+  double reject_tolerance = 0.002;
+  // Try the yaws the box cannot tell apart.
+  bool yaw_hypotheses = true;
+  // Footprints whose sides differ by less than this fraction count as square.
+  double square_tolerance = 0.25;
+  // Stop when an iteration moves less than this (m, rad).
+  double convergence_translation = 1e-5;
+  double convergence_rotation = 1e-5;
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+struct RefinementResult {
+  // The landmark's pose now (output frame of the current segmentation).
+  Pose pose = Pose::Identity();
+  // True when the ICP result was kept; false: `pose` is the best initial guess.
+  bool refined = false;
+  double initial_fitness = 0, fitness = 0;  // in [0, 1], see above
+  double initial_rmse = 0, rmse = 0;        // of the inliers, m
+  int hypotheses = 0, best_hypothesis = 0, iterations = 0;
+  std::string message;
+};
+
+// `demo`: the landmark as recorded (model points in its frame). `current_box`: the
+// matching landmark's box pose now. `target`: the current cluster's points (same frame
+// as current_box). `up`, `table_offset`: the current table plane (up . p + offset = 0).
+// `demo_height`: the demo landmark origin's height above its table at demonstration.
+RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, const Eigen::Vector3d& current_dims,
+                                const std::vector<Eigen::Vector3f>& target, const Eigen::Vector3d& up,
+                                double table_offset, double demo_height, const RefinementOptions& options = {});
+
+}  // namespace pbd::perception

@@ -1,0 +1,314 @@
+// Point-to-plane ICP with Ceres (see refinement.h).
+#include "pbd/perception/refinement.h"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace pbd::perception {
+namespace {
+
+// A static 3-d tree (median splits over an index array) for nearest-neighbour and
+// radius queries on a few thousand points.
+class GridIndex {
+ public:
+  GridIndex(const std::vector<Eigen::Vector3d>& pts, double /*unused*/ = 0) : pts_(pts), idx_(pts.size()) {
+    for (std::size_t i = 0; i < idx_.size(); ++i) idx_[i] = static_cast<int>(i);
+    build(0, static_cast<int>(idx_.size()), 0);
+  }
+  // Index of the nearest point within `radius`, or -1.
+  int nearest(const Eigen::Vector3d& q, double radius, double* dist2) const {
+    int best = -1;
+    double bd = radius * radius;
+    search(0, static_cast<int>(idx_.size()), q, &best, &bd);
+    if (dist2) *dist2 = bd;
+    return best;
+  }
+  template <class F>
+  void within(const Eigen::Vector3d& q, double radius, F f) const {
+    range(0, static_cast<int>(idx_.size()), q, radius * radius, f);
+  }
+
+ private:
+  // Node = the median element of [lo, hi); its split axis is stored per index.
+  void build(int lo, int hi, int depth) {
+    if (hi - lo <= 1) {
+      if (hi - lo == 1) axis_[idx_[lo]] = 0;
+      return;
+    }
+    // Split on the axis of largest spread.
+    Eigen::Vector3d mn = pts_[idx_[lo]], mx = mn;
+    for (int i = lo; i < hi; ++i) mn = mn.cwiseMin(pts_[idx_[i]]), mx = mx.cwiseMax(pts_[idx_[i]]);
+    int axis;
+    (mx - mn).maxCoeff(&axis);
+    const int mid = (lo + hi) / 2;
+    std::nth_element(idx_.begin() + lo, idx_.begin() + mid, idx_.begin() + hi,
+                     [&](int a, int b) { return pts_[a][axis] < pts_[b][axis]; });
+    axis_[idx_[mid]] = static_cast<std::int8_t>(axis);
+    build(lo, mid, depth + 1);
+    build(mid + 1, hi, depth + 1);
+  }
+  void search(int lo, int hi, const Eigen::Vector3d& q, int* best, double* bd) const {
+    if (lo >= hi) return;
+    const int mid = (lo + hi) / 2;
+    const int i = idx_[mid];
+    const double d = (pts_[i] - q).squaredNorm();
+    if (d < *bd) *bd = d, *best = i;
+    if (hi - lo == 1) return;
+    const int a = axis_[i];
+    const double diff = q[a] - pts_[i][a];
+    if (diff < 0) {
+      search(lo, mid, q, best, bd);
+      if (diff * diff < *bd) search(mid + 1, hi, q, best, bd);
+    } else {
+      search(mid + 1, hi, q, best, bd);
+      if (diff * diff < *bd) search(lo, mid, q, best, bd);
+    }
+  }
+  template <class F>
+  void range(int lo, int hi, const Eigen::Vector3d& q, double r2, F& f) const {
+    if (lo >= hi) return;
+    const int mid = (lo + hi) / 2;
+    const int i = idx_[mid];
+    if ((pts_[i] - q).squaredNorm() <= r2) f(i);
+    if (hi - lo == 1) return;
+    const int a = axis_[i];
+    const double diff = q[a] - pts_[i][a];
+    if (diff < 0 || diff * diff <= r2) range(lo, mid, q, r2, f);
+    if (diff >= 0 || diff * diff <= r2) range(mid + 1, hi, q, r2, f);
+  }
+  const std::vector<Eigen::Vector3d>& pts_;
+  std::vector<int> idx_;
+  std::vector<std::int8_t> axis_ = std::vector<std::int8_t>(pts_.size(), 0);
+};
+
+// n . (R(yaw) p + t - q), all in the hypothesis frame (z = up).
+struct PlanarResidual {
+  PlanarResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n) : p_(p), q_(q), n_(n) {}
+  template <class T>
+  bool operator()(const T* x, T* r) const {
+    const T c = cos(x[2]), s = sin(x[2]);
+    const T px = c * p_.x() - s * p_.y() + x[0] - q_.x();
+    const T py = s * p_.x() + c * p_.y() + x[1] - q_.y();
+    const T pz = T(p_.z() - q_.z());
+    r[0] = n_.x() * px + n_.y() * py + n_.z() * pz;
+    return true;
+  }
+  Eigen::Vector3d p_, q_, n_;
+};
+
+// Same with a full rotation (angle-axis x[0..2]) and translation x[3..5].
+struct FullResidual {
+  FullResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n) : p_(p), q_(q), n_(n) {}
+  template <class T>
+  bool operator()(const T* x, T* r) const {
+    const T p[3] = {T(p_.x()), T(p_.y()), T(p_.z())};
+    T rp[3];
+    ceres::AngleAxisRotatePoint(x, p, rp);
+    r[0] = n_.x() * (rp[0] + x[3] - q_.x()) + n_.y() * (rp[1] + x[4] - q_.y()) + n_.z() * (rp[2] + x[5] - q_.z());
+    return true;
+  }
+  Eigen::Vector3d p_, q_, n_;
+};
+
+struct Fit {
+  double fitness = 0, rmse = 0;
+};
+
+// Fitness of model pose P: the mean of the two inlier fractions, model points near
+// the cluster and cluster points near the model, so that a pose that covers only part
+// of what is seen, or overhangs it, scores lower. The RMSE is of the model's inliers.
+Fit evaluate(const std::vector<Eigen::Vector3d>& model, const Pose& P, const GridIndex& index,
+             const std::vector<Eigen::Vector3d>& target_sample, double inlier) {
+  Fit f;
+  if (model.empty() || target_sample.empty()) return f;
+  int n = 0;
+  double sum = 0;
+  std::vector<Eigen::Vector3d> moved;
+  moved.reserve(model.size());
+  for (const auto& p : model) {
+    moved.push_back(P * p);
+    double d2;
+    if (index.nearest(moved.back(), inlier, &d2) >= 0) ++n, sum += d2;
+  }
+  const GridIndex model_index(moved, inlier);
+  int m = 0;
+  for (const auto& q : target_sample)
+    if (model_index.nearest(q, inlier, nullptr) >= 0) ++m;
+  f.fitness = 0.5 * (static_cast<double>(n) / static_cast<double>(model.size()) +
+                     static_cast<double>(m) / static_cast<double>(target_sample.size()));
+  f.rmse = n ? std::sqrt(sum / n) : 0.0;
+  return f;
+}
+
+bool better(const Fit& a, const Fit& b) {
+  // Higher fitness first; equal fitness (to 0.1%) is decided by the residual.
+  if (std::abs(a.fitness - b.fitness) > 1e-3) return a.fitness > b.fitness;
+  return a.rmse < b.rmse;
+}
+
+}  // namespace
+
+bool RefinementOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& r) {
+    if (why) *why = "refinement options: " + r;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(final_correspondence_distance > 0 && initial_correspondence_distance >= final_correspondence_distance))
+    return fail("need 0 < final_correspondence_distance <= initial_correspondence_distance");
+  if (!(loss_scale > 0)) return fail("loss_scale must be > 0");
+  if (!(normal_radius > 0) || !(inlier_distance > 0)) return fail("normal_radius and inlier_distance must be > 0");
+  if (max_model_points < 10) return fail("max_model_points must be >= 10");
+  return true;
+}
+
+RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, const Eigen::Vector3d& current_dims,
+                                const std::vector<Eigen::Vector3f>& target_f, const Eigen::Vector3d& up_in,
+                                double table_offset, double demo_height, const RefinementOptions& opt) {
+  RefinementResult res;
+  res.pose = current_box;
+  std::string why;
+  if (!opt.IsValid(&why)) {
+    res.message = why;
+    return res;
+  }
+  if (demo.points.size() < 10 || target_f.size() < 10) {
+    res.message = "too few points to refine landmark '" + demo.name + "' (model " +
+                  std::to_string(demo.points.size()) + ", cluster " + std::to_string(target_f.size()) + ")";
+    return res;
+  }
+  const Eigen::Vector3d up = up_in.normalized();
+  // Model subsample (deterministic stride).
+  std::vector<Eigen::Vector3d> model;
+  const std::size_t stride = std::max<std::size_t>(1, demo.points.size() / static_cast<std::size_t>(opt.max_model_points));
+  for (std::size_t i = 0; i < demo.points.size(); i += stride) model.push_back(demo.points[i].cast<double>());
+  std::vector<Eigen::Vector3d> target;
+  target.reserve(target_f.size());
+  for (const auto& q : target_f) target.push_back(q.cast<double>());
+  std::vector<Eigen::Vector3d> target_sample;
+  const std::size_t tstride = std::max<std::size_t>(1, target.size() / static_cast<std::size_t>(opt.max_model_points));
+  for (std::size_t i = 0; i < target.size(); i += tstride) target_sample.push_back(target[i]);
+  const double cell = std::max({opt.initial_correspondence_distance, opt.normal_radius, opt.inlier_distance});
+  const GridIndex index(target, cell);
+  // Target normals (PCA of the neighbourhood); isolated points get the table normal.
+  std::vector<Eigen::Vector3d> normals(target.size(), up);
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+    int n = 0;
+    index.within(target[i], opt.normal_radius, [&](int j) {
+      c += target[j];
+      s += target[j] * target[j].transpose();
+      ++n;
+    });
+    if (n < 5) continue;
+    c /= n;
+    const Eigen::Matrix3d cov = s / n - c * c.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    normals[i] = es.eigenvectors().col(0);
+  }
+
+  // Hypotheses: the current box, at the demonstration's height above the table in
+  // planar mode, turned by the yaws the footprint cannot tell apart.
+  Pose base = current_box;
+  if (opt.planar) {
+    const Eigen::Vector3d p = current_box.translation();
+    const double h = up.dot(p) + table_offset;
+    base.translation() = p + (demo_height - h) * up;
+  }
+  const auto nearSquare = [&](const Eigen::Vector3d& d) {
+    return std::abs(d.x() - d.y()) < opt.square_tolerance * std::max(d.x(), d.y());
+  };
+  const int nyaw = !opt.yaw_hypotheses ? 1 : (nearSquare(demo.dimensions) || nearSquare(current_dims)) ? 4 : 2;
+  res.hypotheses = nyaw;
+
+  bool have = false;
+  Fit best_fit, best_initial_fit;
+  Pose best_pose = base, best_initial = base;
+  for (int h = 0; h < nyaw; ++h) {
+    const Pose P0 = base * makePose(0, 0, 0, 0, 0, h * 2 * M_PI / nyaw);
+    const Fit f0 = evaluate(model, P0, index, target_sample, opt.inlier_distance);
+    if (h == 0 || better(f0, best_initial_fit)) best_initial_fit = f0, best_initial = P0;
+    Pose P = P0;
+    int it = 0;
+    for (; it < opt.max_iterations; ++it) {
+      const double frac = opt.max_iterations > 1 ? std::min(1.0, it / (0.6 * (opt.max_iterations - 1))) : 1.0;
+      const double maxd = opt.initial_correspondence_distance +
+                          frac * (opt.final_correspondence_distance - opt.initial_correspondence_distance);
+      // Work in P's frame: the solved increment is applied on the right.
+      const Pose Pinv = P.inverse();
+      ceres::Problem problem;
+      double x[6] = {0, 0, 0, 0, 0, 0};
+      int used = 0;
+      for (const auto& p : model) {
+        double d2;
+        const int j = index.nearest(P * p, maxd, &d2);
+        if (j < 0) continue;
+        const Eigen::Vector3d q = Pinv * target[j];
+        const Eigen::Vector3d n = Pinv.linear() * normals[j];
+        ceres::LossFunction* loss = new ceres::HuberLoss(opt.loss_scale);
+        if (opt.planar)
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlanarResidual, 1, 3>(new PlanarResidual(p, q, n)),
+                                   loss, x);
+        else
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FullResidual, 1, 6>(new FullResidual(p, q, n)),
+                                   loss, x);
+        ++used;
+      }
+      if (used < 10) break;
+      ceres::Solver::Options so;
+      so.linear_solver_type = ceres::DENSE_QR;
+      so.max_num_iterations = 4;
+      so.num_threads = 1;
+      so.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      Pose D = Pose::Identity();
+      double dt, dr;
+      if (opt.planar) {
+        D = makePose(x[0], x[1], 0, 0, 0, x[2]);
+        dt = std::hypot(x[0], x[1]);
+        dr = std::abs(x[2]);
+      } else {
+        const Eigen::Vector3d aa(x[0], x[1], x[2]);
+        if (aa.norm() > 0) D.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
+        D.translation() = Eigen::Vector3d(x[3], x[4], x[5]);
+        dt = D.translation().norm();
+        dr = aa.norm();
+      }
+      P = P * D;
+      if (frac >= 1.0 && dt < opt.convergence_translation && dr < opt.convergence_rotation) {
+        ++it;
+        break;
+      }
+    }
+    const Fit f = evaluate(model, P, index, target_sample, opt.inlier_distance);
+    if (!have || better(f, best_fit)) {
+      have = true;
+      best_fit = f, best_pose = P;
+      res.best_hypothesis = h;
+      res.iterations = it;
+    }
+  }
+  res.initial_fitness = best_initial_fit.fitness;
+  res.initial_rmse = best_initial_fit.rmse;
+  res.fitness = best_fit.fitness;
+  res.rmse = best_fit.rmse;
+  if (best_fit.fitness < best_initial_fit.fitness - opt.reject_tolerance) {
+    res.pose = best_initial;
+    res.refined = false;
+    res.message = "refinement rejected: fitness " + std::to_string(best_fit.fitness) + " < initial " +
+                  std::to_string(best_initial_fit.fitness);
+  } else {
+    res.pose = best_pose;
+    res.refined = true;
+  }
+  return res;
+}
+
+}  // namespace pbd::perception

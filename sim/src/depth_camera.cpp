@@ -1,0 +1,265 @@
+// Analytic ray casting of the primitive scene + the Kinect v1 noise model (depth_camera.h).
+#include "pbd/sim/depth_camera.h"
+
+#include <cmath>
+#include <limits>
+
+namespace pbd::sim {
+namespace {
+
+constexpr double kEps = 1e-9;
+
+struct Hit {
+  double t = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // local-frame surface normal (any orientation)
+  bool valid() const { return std::isfinite(t); }
+  void offer(double tt, const Eigen::Vector3d& nn) {
+    if (tt > kEps && tt < t) t = tt, n = nn;
+  }
+};
+
+// Plane z = h, accepted where `inside(x, y)`.
+template <class F>
+void hitZPlane(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double h, F inside, Hit* hit) {
+  if (std::abs(d.z()) < kEps) return;
+  const double t = (h - o.z()) / d.z();
+  if (t <= kEps || t >= hit->t) return;
+  const Eigen::Vector3d p = o + t * d;
+  if (inside(p.x(), p.y())) hit->offer(t, Eigen::Vector3d::UnitZ());
+}
+
+void hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& half, Hit* hit) {
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  int axis0 = 0, axis1 = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < kEps) {
+      if (o[a] < -half[a] || o[a] > half[a]) return;
+      continue;
+    }
+    double ta = (-half[a] - o[a]) / d[a], tb = (half[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    if (ta > t0) t0 = ta, axis0 = a;
+    if (tb < t1) t1 = tb, axis1 = a;
+  }
+  if (t0 > t1) return;
+  if (t0 > kEps) hit->offer(t0, Eigen::Vector3d::Unit(axis0));
+  else if (t1 > kEps) hit->offer(t1, Eigen::Vector3d::Unit(axis1));
+}
+
+// Infinite cylinder x^2 + y^2 = r^2, hits with z in [zlo, zhi].
+void hitCylinderSide(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r, double zlo, double zhi, Hit* hit) {
+  const double a = d.x() * d.x() + d.y() * d.y();
+  if (a < kEps) return;
+  const double b = 2 * (o.x() * d.x() + o.y() * d.y());
+  const double c = o.x() * o.x() + o.y() * o.y() - r * r;
+  const double disc = b * b - 4 * a * c;
+  if (disc < 0) return;
+  const double s = std::sqrt(disc);
+  for (double t : {(-b - s) / (2 * a), (-b + s) / (2 * a)}) {
+    const double z = o.z() + t * d.z();
+    if (t > kEps && z >= zlo && z <= zhi) {
+      const Eigen::Vector3d p = o + t * d;
+      hit->offer(t, Eigen::Vector3d(p.x(), p.y(), 0).normalized());
+    }
+  }
+}
+
+// Sphere of radius r centred at (0, 0, cz), hits with z in [zlo, zhi].
+void hitSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r, double cz, double zlo, double zhi,
+               Hit* hit) {
+  const Eigen::Vector3d oc = o - Eigen::Vector3d(0, 0, cz);
+  const double a = d.squaredNorm(), b = 2 * oc.dot(d), c = oc.squaredNorm() - r * r;
+  const double disc = b * b - 4 * a * c;
+  if (disc < 0) return;
+  const double s = std::sqrt(disc);
+  for (double t : {(-b - s) / (2 * a), (-b + s) / (2 * a)}) {
+    const Eigen::Vector3d p = o + t * d;
+    if (t > kEps && p.z() >= zlo && p.z() <= zhi) hit->offer(t, (p - Eigen::Vector3d(0, 0, cz)).normalized());
+  }
+}
+
+Hit castObject(const SceneObject& obj, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  Hit hit;
+  const double hz = 0.5 * obj.size.z();
+  const double r = 0.5 * obj.size.x();
+  switch (obj.shape) {
+    case Shape::kBox: hitBox(o, d, 0.5 * obj.size, &hit); break;
+    case Shape::kCylinder:
+      hitCylinderSide(o, d, r, -hz, hz, &hit);
+      for (double z : {-hz, hz}) hitZPlane(o, d, z, [&](double x, double y) { return x * x + y * y <= r * r; }, &hit);
+      break;
+    case Shape::kCup: {
+      const double ri = r - obj.wall, zb = -hz + obj.wall;
+      hitCylinderSide(o, d, r, -hz, hz, &hit);
+      hitCylinderSide(o, d, ri, zb, hz, &hit);
+      hitZPlane(o, d, hz, [&](double x, double y) { const double q = x * x + y * y; return q <= r * r && q >= ri * ri; }, &hit);
+      hitZPlane(o, d, zb, [&](double x, double y) { return x * x + y * y <= ri * ri; }, &hit);
+      hitZPlane(o, d, -hz, [&](double x, double y) { return x * x + y * y <= r * r; }, &hit);
+      break;
+    }
+    case Shape::kBowl: {
+      // A spherical cap: the sphere through the bottom point and the rim circle.
+      const double h = obj.size.z();
+      const double R = (r * r + h * h) / (2 * h);
+      const double cz = -hz + R;
+      const double Ri = R - obj.wall;
+      hitSphere(o, d, R, cz, -hz, hz, &hit);
+      hitSphere(o, d, Ri, cz, -hz + obj.wall, hz, &hit);
+      const double rim_in2 = Ri * Ri - (hz - cz) * (hz - cz);
+      hitZPlane(o, d, hz, [&](double x, double y) { const double q = x * x + y * y; return q <= r * r && q >= rim_in2; }, &hit);
+      break;
+    }
+  }
+  return hit;
+}
+
+struct Prepared {
+  Pose T_obj_cam;  // camera -> object
+  Eigen::Vector3d center_cam;
+  double radius = 0;
+};
+
+}  // namespace
+
+const char* toString(Shape s) {
+  switch (s) {
+    case Shape::kBox: return "box";
+    case Shape::kCylinder: return "cylinder";
+    case Shape::kCup: return "cup";
+    case Shape::kBowl: return "bowl";
+  }
+  return "unknown";
+}
+
+int SceneObject::yawSymmetry() const {
+  if (shape != Shape::kBox) return 0;
+  return std::abs(size.x() - size.y()) < 1e-3 ? 4 : 2;
+}
+
+std::uint64_t Rng::next() {
+  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * ((next() >> 11) * 0x1.0p-53); }
+double Rng::normal(double mean, double sigma) {
+  if (have_spare_) {
+    have_spare_ = false;
+    return mean + sigma * spare_;
+  }
+  // Box-Muller.
+  double u1 = uniform();
+  while (u1 <= 1e-300) u1 = uniform();
+  const double u2 = uniform();
+  const double m = std::sqrt(-2.0 * std::log(u1));
+  spare_ = m * std::sin(2 * M_PI * u2);
+  have_spare_ = true;
+  return mean + sigma * m * std::cos(2 * M_PI * u2);
+}
+int Rng::integer(int lo, int hi) { return lo + static_cast<int>(next() % static_cast<std::uint64_t>(hi - lo + 1)); }
+
+DepthFrame renderDepth(const Scene& scene, const Pose& T_base_camera, const SimCamera& cam, const KinectNoise& noise,
+                       std::uint64_t seed) {
+  DepthFrame f;
+  f.width = cam.width, f.height = cam.height;
+  const std::size_t n = static_cast<std::size_t>(cam.width) * cam.height;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  f.points.assign(n, Eigen::Vector3f(nan, nan, nan));
+  f.hit.assign(n, -3);
+  f.visible_pixels.assign(scene.objects.size(), 0);
+  const Pose T_cam_base = T_base_camera.inverse();
+  std::vector<Prepared> prep;
+  for (const auto& o : scene.objects) {
+    Prepared p;
+    p.T_obj_cam = o.pose.inverse() * T_base_camera;
+    p.center_cam = T_cam_base * o.pose.translation();
+    p.radius = 0.5 * o.size.norm() + 1e-3;
+    prep.push_back(p);
+  }
+  const Pose T_table_cam = scene.table.pose.inverse() * T_base_camera;
+  const Eigen::Vector3d table_half(0.5 * scene.table.size.x(), 0.5 * scene.table.size.y(), 0.5 * scene.table.thickness);
+  const Pose T_tablebox_cam = makePose(0, 0, -0.5 * scene.table.thickness).inverse() * T_table_cam;
+  // Floor in camera frame: n . p = c.
+  const Eigen::Vector3d floor_n = T_cam_base.linear() * Eigen::Vector3d::UnitZ();
+  const double floor_c = floor_n.dot(T_cam_base * Eigen::Vector3d(0, 0, scene.floor_z));
+
+  // Casts a camera ray through pixel (u, v); returns depth z (= t, the ray has z = 1),
+  // the incidence angle and what it hit.
+  auto cast = [&](double u, double v, double* theta, int* what) {
+    const Eigen::Vector3d d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+    double best = std::numeric_limits<double>::infinity();
+    double cosang = 1.0;
+    *what = -3;
+    for (std::size_t k = 0; k < prep.size(); ++k) {
+      // Bounding-sphere rejection.
+      const Eigen::Vector3d& c = prep[k].center_cam;
+      const double tc = c.dot(d) / d.squaredNorm();
+      if ((c - tc * d).squaredNorm() > prep[k].radius * prep[k].radius) continue;
+      const Eigen::Vector3d o = prep[k].T_obj_cam.translation();
+      const Eigen::Vector3d dl = prep[k].T_obj_cam.linear() * d;
+      const Hit h = castObject(scene.objects[k], o, dl);
+      if (h.valid() && h.t < best) {
+        best = h.t, *what = static_cast<int>(k);
+        cosang = std::abs(h.n.dot(dl)) / dl.norm();
+      }
+    }
+    {
+      Hit h;
+      hitBox(T_tablebox_cam.translation(), T_tablebox_cam.linear() * d, table_half, &h);
+      if (h.valid() && h.t < best) {
+        best = h.t, *what = -1;
+        cosang = std::abs(h.n.dot(T_tablebox_cam.linear() * d)) / d.norm();
+      }
+    }
+    if (scene.floor) {
+      const double dn = floor_n.dot(d);
+      if (std::abs(dn) > kEps) {
+        const double t = floor_c / dn;
+        if (t > kEps && t < best) best = t, *what = -2, cosang = std::abs(dn) / d.norm();
+      }
+    }
+    *theta = std::acos(std::min(1.0, cosang));
+    return best;
+  };
+
+  Rng rng(seed);
+  const double max_inc = noise.max_incidence_deg * M_PI / 180, drop0 = noise.dropout_start_deg * M_PI / 180;
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
+      double theta;
+      int what;
+      double z = cast(u, v, &theta, &what);
+      f.hit[i] = what;
+      if (what >= 0) ++f.visible_pixels[what];
+      if (!std::isfinite(z)) continue;
+      if (noise.enabled) {
+        const double th = std::min(theta, 89.0 * M_PI / 180);
+        const double sl = noise.lateral_px + noise.lateral_theta * th / (M_PI / 2 - th);
+        const double du = rng.normal(0, sl), dv = rng.normal(0, sl);
+        int what2;
+        z = cast(u + du, v + dv, &theta, &what2);
+        if (!std::isfinite(z)) continue;
+        if (theta > max_inc) continue;
+        const double pdrop = theta > drop0 ? (theta - drop0) / (max_inc - drop0) : 0.0;
+        if (rng.uniform() < pdrop) continue;
+        const double t2 = std::min(theta, 89.0 * M_PI / 180);
+        const double sz = noise.axial_a + noise.axial_b * (z - noise.axial_z0) * (z - noise.axial_z0) +
+                          0.0001 / std::sqrt(z) * t2 * t2 / ((M_PI / 2 - t2) * (M_PI / 2 - t2));
+        z += rng.normal(0, sz);
+        if (z <= 0) continue;
+        const double fb = noise.ir_focal_px * noise.baseline_m;
+        const double disparity = std::round(fb / z / noise.disparity_step_px) * noise.disparity_step_px;
+        if (disparity <= 0) continue;
+        z = fb / disparity;
+        if (z < noise.min_range || z > noise.max_range) continue;
+      }
+      f.points[i] = Eigen::Vector3f(static_cast<float>((u - cam.cx) / cam.fx * z),
+                                    static_cast<float>((v - cam.cy) / cam.fy * z), static_cast<float>(z));
+    }
+  }
+  return f;
+}
+
+}  // namespace pbd::sim
