@@ -14,7 +14,7 @@ namespace {
 struct PerceiveFlags {
   std::vector<std::string> clouds;
   bool json = false;
-  std::string svg;
+  std::string svg, png;
   CloudFrameFlags frame;
 };
 
@@ -61,6 +61,18 @@ int runPerceive(const PerceiveFlags& f) {
       svg << topViewSvg(r, path);
       if (!svg) {
         std::cerr << "pbd perceive: error: cannot write SVG '" << out << "'\n";
+        ++failures;
+      }
+    }
+    if (!f.png.empty()) {
+      std::string out = f.png;
+      if (f.clouds.size() > 1) {
+        const auto dot = out.rfind('.');
+        out = out.substr(0, dot) + "_" + std::to_string(c + 1) + (dot == std::string::npos ? "" : out.substr(dot));
+      }
+      const Status ws = writeSegmentationImage(out, cloud, r);
+      if (!ws.ok()) {
+        std::cerr << "pbd perceive: error: " << ws.message() << "\n";
         ++failures;
       }
     }
@@ -119,6 +131,7 @@ void registerPerceiveCommand(CLI::App& app) {
   cmd->add_option("CLOUD", flags->clouds, "Cloud file(s): .pcd, .ply, or a 16-bit depth .png (mm)")->required();
   cmd->add_flag("--json", flags->json, "Print JSON");
   cmd->add_option("--svg", flags->svg, "Write a top view of the table, clusters and boxes to this SVG file");
+  cmd->add_option("--png", flags->png, "Organized clouds: write the image with table and object points painted");
   addCloudFrameFlags(cmd, &flags->frame);
   cmd->callback([flags] {
     const int rc = runPerceive(*flags);

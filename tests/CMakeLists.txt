@@ -27,3 +27,10 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
 )
+
+# Perception (issue 3): cloud IO, segmentation, ICP refinement, real recorded clouds.
+pbd_add_test(perception_tests SOURCES
+  perception/cloud_io_test.cpp
+  perception/segmentation_test.cpp
+  LIBS pbd::perception
+)

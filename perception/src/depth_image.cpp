@@ -68,3 +68,41 @@ Status writeDepthImage(const std::string& path, const PointCloud& cloud, const C
 }
 
 }  // namespace pbd::perception
+
+#include "pbd/perception/svg.h"
+
+namespace pbd::perception {
+
+Status writeSegmentationImage(const std::string& path, const PointCloud& cloud, const SegmentationResult& r) {
+  if (!cloud.organized()) return Status::Error("cannot write '" + path + "': the cloud is not organized");
+  if (r.point_class.size() != cloud.size()) return Status::Error("cannot write '" + path + "': no segmentation");
+  static const int kColors[10][3] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},  {148, 103, 189},
+                                     {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
+  cv::Mat img(cloud.height, cloud.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int v = 0; v < cloud.height; ++v)
+    for (int u = 0; u < cloud.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * cloud.width + u;
+      int rr = 0, gg = 0, bb = 0;
+      if (!cloud.rgb.empty()) {
+        rr = (cloud.rgb[i] >> 16) & 255, gg = (cloud.rgb[i] >> 8) & 255, bb = cloud.rgb[i] & 255;
+      } else if (std::isfinite(cloud.points[i].z())) {
+        rr = gg = bb = 160;
+      }
+      const int c = r.point_class[i];
+      if (c == SegmentationResult::kTablePoint) {
+        rr = (rr + 222) / 2, gg = (gg + 184) / 2, bb = bb / 2;
+      } else if (c >= 0) {
+        rr = kColors[c % 10][0], gg = kColors[c % 10][1], bb = kColors[c % 10][2];
+      }
+      img.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<unsigned char>(bb), static_cast<unsigned char>(gg),
+                                          static_cast<unsigned char>(rr));
+    }
+  try {
+    if (!cv::imwrite(path, img)) return Status::Error("cannot write '" + path + "'");
+  } catch (const cv::Exception& e) {
+    return Status::Error("cannot write '" + path + "': " + e.what());
+  }
+  return Status::Ok();
+}
+
+}  // namespace pbd::perception

@@ -12,3 +12,10 @@ namespace pbd::perception {
 std::string topViewSvg(const SegmentationResult& result, const std::string& title = "");
 
 }  // namespace pbd::perception
+
+namespace pbd::perception {
+// For organized clouds: a PNG of the cloud's colours (grey where it has none) with table
+// points tinted and each object's points painted in its SVG colour. False (with a
+// reason) for unorganized clouds or a failed write.
+Status writeSegmentationImage(const std::string& path, const PointCloud& cloud, const SegmentationResult& result);
+}  // namespace pbd::perception
