@@ -20,5 +20,6 @@ void registerVersionCommand(CLI::App& app);
 void registerPerceiveCommand(CLI::App& app);
 void registerDatasetObjectsCommand(CLI::App& app);
 void registerEvalLocalizationCommand(CLI::App& app);
+void registerEvalSegmentationCommand(CLI::App& app);
 
 }  // namespace pbd::cli

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   pbd::cli::registerPerceiveCommand(app);
   pbd::cli::registerDatasetObjectsCommand(app);
   pbd::cli::registerEvalLocalizationCommand(app);
+  pbd::cli::registerEvalSegmentationCommand(app);
 
   try {
     app.parse(argc, argv);

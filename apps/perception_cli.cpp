@@ -35,6 +35,9 @@ void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* f) {
   cmd->add_option("--voxel", f->voxel, "Voxel size of object points, m (default 0.004)");
   cmd->add_option("--cluster-tolerance", f->tolerance, "Euclidean cluster tolerance, m (default 0.012)");
   cmd->add_option("--plane-distance", f->plane_distance, "Table plane inlier distance, m (default 0.015)");
+  cmd->add_option("--concave-angle", f->concave_angle,
+                  "Split clusters at concave edges sharper than this, deg (default 25)");
+  cmd->add_flag("--no-concave-split", f->no_concave_split, "Euclidean clusters only (the paper's segmentation)");
   cmd->add_option("--min-height", f->min_height, "Min object point height above the table, m (default 0.01)");
 }
 
@@ -76,6 +79,8 @@ perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFla
   if (f.tolerance > 0) o.cluster_tolerance = f.tolerance;
   if (f.plane_distance > 0) o.plane_distance = f.plane_distance;
   if (f.min_height >= 0) o.min_object_height = f.min_height;
+  if (f.concave_angle > 0) o.concave_angle_deg = f.concave_angle;
+  if (f.no_concave_split) o.split_concave = false;
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   return o;

@@ -12,6 +12,7 @@ add_library(pbd_perception
   src/segmentation.cpp
   src/svg.cpp
   src/refinement.cpp
+  src/segmentation_eval.cpp
 )
 add_library(pbd::perception ALIAS pbd_perception)
 target_include_directories(pbd_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -32,5 +32,14 @@ pbd_add_test(core_tests SOURCES
 pbd_add_test(perception_tests SOURCES
   perception/cloud_io_test.cpp
   perception/segmentation_test.cpp
-  LIBS pbd::perception
+  perception/refinement_test.cpp
+  perception/real_clouds_test.cpp
+  perception/localization_eval_test.cpp
+  LIBS pbd::perception pbd::datasets
+)
+
+# The simulated depth camera and scene plans.
+pbd_add_test(sim_tests SOURCES
+  sim/depth_camera_test.cpp
+  LIBS pbd::sim
 )

@@ -356,6 +356,48 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     const Eigen::Vector3i c = cellOf(centroid[k]);
     grid[cellKey(c.x(), c.y(), c.z())].push_back(static_cast<int>(k));
   }
+  // Voxel normals (PCA of the neighbours within the tolerance), oriented to the sensor,
+  // for the convexity test below.
+  const Eigen::Vector3d sensor_w = Winv * sensor;
+  std::vector<std::vector<int>> neighbours(centroid.size());
+  std::vector<Eigen::Vector3d> normal(centroid.size(), Eigen::Vector3d::UnitZ());
+  for (std::size_t k = 0; k < centroid.size(); ++k) {
+    const Eigen::Vector3d& p = centroid[k];
+    const Eigen::Vector3i c = cellOf(p);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (it == grid.end()) continue;
+          for (int q : it->second)
+            if ((centroid[q] - p).squaredNorm() <= tol2) {
+              if (q != static_cast<int>(k)) neighbours[k].push_back(q);
+              sum += centroid[q];
+              sq += centroid[q] * centroid[q].transpose();
+            }
+        }
+    const double n = static_cast<double>(neighbours[k].size() + 1);
+    if (n >= 4) {
+      const Eigen::Vector3d mean = sum / n;
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sq / n - mean * mean.transpose());
+      Eigen::Vector3d nk = es.eigenvectors().col(0);
+      if (nk.dot(sensor_w - p) < 0) nk = -nk;
+      normal[k] = nk;
+    }
+  }
+  // Two neighbouring voxels belong together unless (split_concave) they meet at a sharp
+  // concave edge: the locally convex connectivity of LCCP (Stein et al., CVPR 2014):
+  // convex when (n_i - n_j) . (x_i - x_j) > 0, and concave joins are kept when the
+  // normals differ by less than concave_angle_deg (smoothly curved surfaces).
+  const double cos_concave = std::cos(opt.concave_angle_deg * M_PI / 180.0);
+  auto joined = [&](int i, int j) {
+    if (!opt.split_concave) return true;
+    const Eigen::Vector3d d = centroid[i] - centroid[j];
+    if ((normal[i] - normal[j]).dot(d) > -1e-4 * d.norm()) return true;  // convex (or flat)
+    return normal[i].dot(normal[j]) >= cos_concave;
+  };
   std::vector<int> cluster_of(centroid.size(), -1);
   std::vector<std::vector<int>> clusters;
   for (std::size_t seed = 0; seed < centroid.size(); ++seed) {
@@ -366,19 +408,31 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     members.push_back(static_cast<int>(seed));
     cluster_of[seed] = cid;
     for (std::size_t head = 0; head < members.size(); ++head) {
-      const Eigen::Vector3d& p = centroid[members[head]];
-      const Eigen::Vector3i c = cellOf(p);
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            auto it = grid.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
-            if (it == grid.end()) continue;
-            for (int q : it->second)
-              if (cluster_of[q] < 0 && (centroid[q] - p).squaredNorm() <= tol2) {
-                cluster_of[q] = cid;
-                members.push_back(q);
-              }
-          }
+      const int p = members[head];
+      for (int q : neighbours[p])
+        if (cluster_of[q] < 0 && joined(p, q)) {
+          cluster_of[q] = cid;
+          members.push_back(q);
+        }
+    }
+  }
+  if (opt.split_concave) {
+    // Fragments too small to be objects (split off by noisy normals) rejoin the
+    // neighbouring segment they touch most; isolated ones stay noise.
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      if (clusters[c].empty() || static_cast<int>(clusters[c].size()) >= opt.min_cluster_voxels) continue;
+      std::unordered_map<int, int> touch;
+      for (int p : clusters[c])
+        for (int q : neighbours[p])
+          if (cluster_of[q] != static_cast<int>(c)) ++touch[cluster_of[q]];
+      int best = -1, best_n = 0;
+      for (const auto& [other, n] : touch)
+        if (n > best_n || (n == best_n && other < best)) best = other, best_n = n;
+      if (best < 0) continue;
+      for (int p : clusters[c]) cluster_of[p] = best;
+      auto& dst = clusters[best];
+      dst.insert(dst.end(), clusters[c].begin(), clusters[c].end());
+      clusters[c].clear();
     }
   }
   r.timings.cluster_ms = msSince(t0);

@@ -61,6 +61,12 @@ struct SegmentationOptions {
   double voxel_size = 0.004;
   // Euclidean clustering: voxels closer than this are one object.
   double cluster_tolerance = 0.012;
+  // Split clusters where surfaces meet at a sharp concave edge (objects touching or
+  // stacked), after LCCP's locally-convex connectivity (Stein et al., CVPR 2014); beyond
+  // the paper, which used Euclidean clusters only. Concave joins whose normals differ by
+  // less than concave_angle_deg are kept (curved surfaces, noise).
+  bool split_concave = true;
+  double concave_angle_deg = 25.0;
   // Clusters with fewer voxels are noise (flying pixels at depth edges).
   int min_cluster_voxels = 30;
   int max_cluster_voxels = 200000;

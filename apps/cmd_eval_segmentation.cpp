@@ -1,0 +1,122 @@
+// `pbd eval-segmentation DIR [--json]`: tabletop segmentation scored against the mOSD labels.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "commands.h"
+#include "perception_cli.h"
+#include "pbd/perception/segmentation_eval.h"
+
+namespace pbd::cli {
+
+void registerEvalSegmentationCommand(CLI::App& app) {
+  struct Flags {
+    std::string dir;
+    bool json = false;
+    CloudFrameFlags frame;
+  };
+  auto f = std::make_shared<Flags>();
+  auto* cmd = app.add_subcommand("eval-segmentation",
+                                 "Score segmentation on labelled clouds (mOSD): objects found, over/under-segmentation, "
+                                 "point precision/recall");
+  cmd->add_option("DIR", f->dir, "Directory of labelled .pcd files (searched recursively), or one file")->required();
+  cmd->add_flag("--json", f->json, "Print JSON");
+  addCloudFrameFlags(cmd, &f->frame);
+  cmd->callback([f] {
+    using namespace perception;
+    namespace fs = std::filesystem;
+    std::vector<std::string> files;
+    std::error_code ec;
+    if (fs::is_regular_file(f->dir, ec)) {
+      files.push_back(f->dir);
+    } else if (fs::is_directory(f->dir, ec)) {
+      for (const auto& e : fs::recursive_directory_iterator(f->dir, ec))
+        if (e.path().extension() == ".pcd") files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty()) {
+      std::cerr << "pbd eval-segmentation: error: no .pcd files in '" << f->dir << "'\n";
+      throw CLI::RuntimeError(kExitFailure);
+    }
+    SegmentationOptions opt;
+    std::optional<Pose> T;
+    try {
+      opt = segmentationOptionsFromFlags(f->frame);
+      T = extrinsicsFromFlags(f->frame);
+    } catch (const std::exception& e) {
+      std::cerr << "pbd eval-segmentation: error: " << e.what() << "\n";
+      throw CLI::RuntimeError(kExitFailure);
+    }
+    SceneScore total;
+    std::vector<SceneScore> scenes;
+    std::vector<double> ms;
+    int failures = 0;
+    for (std::size_t k = 0; k < files.size(); ++k) {
+      printProgress("pbd eval-segmentation", static_cast<int>(k), static_cast<int>(files.size()), files[k]);
+      PointCloud cloud;
+      Status s = loadCloud(files[k], &cloud);
+      SceneScore sc;
+      if (s.ok()) {
+        const SegmentationResult r = segmentTabletop(cloud, T, opt, files[k]);
+        s = scoreSegmentation(cloud, r, fs::path(files[k]).stem().string(), {}, &sc);
+      }
+      if (!s.ok()) {
+        std::cerr << "pbd eval-segmentation: error: " << s.message() << "\n";
+        ++failures;
+        continue;
+      }
+      ms.push_back(sc.segmentation_ms);
+      total.objects_present += sc.objects_present, total.objects_found += sc.objects_found;
+      total.over_segmented += sc.over_segmented, total.under_segmented += sc.under_segmented;
+      total.clusters += sc.clusters, total.false_clusters += sc.false_clusters;
+      total.true_positive_points += sc.true_positive_points, total.cluster_points += sc.cluster_points;
+      total.object_points += sc.object_points;
+      scenes.push_back(sc);
+    }
+    printProgress("pbd eval-segmentation", static_cast<int>(files.size()), static_cast<int>(files.size()), "done");
+    total.point_precision = total.cluster_points ? double(total.true_positive_points) / total.cluster_points : 0.0;
+    total.point_recall = total.object_points ? double(total.true_positive_points) / total.object_points : 0.0;
+    std::sort(ms.begin(), ms.end());
+    const double median_ms = ms.empty() ? 0 : ms[ms.size() / 2];
+    if (f->json) {
+      nlohmann::json j;
+      auto sceneJson = [](const SceneScore& s) {
+        return nlohmann::json{{"objects_present", s.objects_present}, {"objects_found", s.objects_found},
+                              {"over_segmented", s.over_segmented},   {"under_segmented", s.under_segmented},
+                              {"clusters", s.clusters},               {"false_clusters", s.false_clusters},
+                              {"point_precision", s.point_precision}, {"point_recall", s.point_recall}};
+      };
+      j["overall"] = sceneJson(total);
+      j["overall"]["scenes"] = scenes.size();
+      j["overall"]["median_segmentation_ms"] = median_ms;
+      j["scenes"] = nlohmann::json::array();
+      for (const auto& s : scenes) {
+        auto js = sceneJson(s);
+        js["name"] = s.name;
+        js["segmentation_ms"] = s.segmentation_ms;
+        js["objects"] = nlohmann::json::array();
+        for (const auto& o : s.objects)
+          js["objects"].push_back({{"label", o.label}, {"points", o.points}, {"height_m", o.height},
+                                   {"scored", o.eligible}, {"found", o.found}, {"over_segmented", o.over_segmented},
+                                   {"precision", o.precision}, {"recall", o.recall}});
+        j["scenes"].push_back(js);
+      }
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("%-10s %8s %6s %5s %6s %6s %9s %7s %8s\n", "scene", "objects", "found", "over", "under", "false",
+                  "precision", "recall", "ms");
+      for (const auto& s : scenes)
+        std::printf("%-10s %8d %6d %5d %6d %6d %8.1f%% %6.1f%% %8.1f\n", s.name.c_str(), s.objects_present,
+                    s.objects_found, s.over_segmented, s.under_segmented, s.false_clusters, 100 * s.point_precision,
+                    100 * s.point_recall, s.segmentation_ms);
+      std::printf("%-10s %8d %6d %5d %6d %6d %8.1f%% %6.1f%% %8.1f (median)\n", "overall", total.objects_present,
+                  total.objects_found, total.over_segmented, total.under_segmented, total.false_clusters,
+                  100 * total.point_precision, 100 * total.point_recall, median_ms);
+      std::printf("(objects >= 3 cm tall above the table; 'false' = clusters with none of their points)\n");
+    }
+    if (failures) throw CLI::RuntimeError(kExitFailure);
+  });
+}
+
+}  // namespace pbd::cli

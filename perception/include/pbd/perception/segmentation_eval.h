@@ -1,0 +1,52 @@
+// pbd/perception/segmentation_eval.h -- scoring a segmentation against per-point labels
+// (pbd eval-segmentation on the mOSD scenes).
+//
+// Ground truth (mOSD README): label 0 invalid, 1-9 table, >= 20 objects; mOSD gives
+// disjoint parts of one object different labels because a model-free method cannot
+// join them, so every label >= 20 is one ground-truth object here.
+// Scoring, after the Object Segmentation Database's (Richtsfeld et al., IROS 2012):
+// every cluster is matched to the object holding most of its points; an object is
+// found when exactly one cluster covers at least half of it; over-segmented when two or
+// more clusters each hold at least `part_fraction` of it; a cluster is under-segmented
+// when it holds at least `part_fraction` of two or more objects. Point precision and
+// recall of an object are those of its best cluster (largest overlap); overall values
+// pool the points of the eligible objects (at least `min_height` tall above the table).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pbd/perception/cloud.h"
+#include "pbd/perception/segmentation.h"
+
+namespace pbd::perception {
+
+struct SegmentationScoreOptions {
+  double min_height = 0.03;     // objects shorter than this are reported but not scored
+  double part_fraction = 0.10;  // of an object's points, for over/under-segmentation
+};
+
+struct ObjectScore {
+  std::uint32_t label = 0;
+  std::size_t points = 0;
+  double height = 0;  // 98th percentile of point heights above the table plane
+  bool eligible = false, found = false, over_segmented = false;
+  int clusters_covering = 0;
+  double precision = 0, recall = 0;
+};
+
+struct SceneScore {
+  std::string name;
+  int objects_present = 0, objects_found = 0, over_segmented = 0, under_segmented = 0;
+  int clusters = 0, false_clusters = 0;  // clusters with no eligible object's points
+  std::size_t true_positive_points = 0, cluster_points = 0, object_points = 0;
+  double point_precision = 0, point_recall = 0;
+  std::vector<ObjectScore> objects;
+  double segmentation_ms = 0;
+};
+
+// `cloud` must carry labels. The message names the scene when it does not.
+Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& result, const std::string& name,
+                         const SegmentationScoreOptions& options, SceneScore* score);
+
+}  // namespace pbd::perception

@@ -1,0 +1,40 @@
+// End to end on a tiny generated set: render, write, read back, segment, refine, score.
+#include <filesystem>
+
+#include "pbd/datasets/localization_eval.h"
+#include "pbd/datasets/object_views.h"
+#include "util/test_util.h"
+
+namespace pbd::datasets {
+namespace {
+
+TEST(ObjectViews, SameSeedSameFilesAndTheEvaluationRuns) {
+  test::TempDir a, b;
+  ASSERT_THAT(writeObjectViews(21, 3, a.path().string()), IsOk());
+  ASSERT_THAT(writeObjectViews(21, 3, b.path().string()), IsOk());
+  for (const char* f : {"view_0000.pcd", "view_0002.json"})
+    EXPECT_EQ(test::readFile(a.file(f)), test::readFile(b.file(f))) << f;
+  std::vector<GtView> views;
+  ASSERT_THAT(readGtViews(a.path().string(), &views), IsOk());
+  ASSERT_EQ(views.size(), 3u);
+  EXPECT_EQ(views[2].demonstration_view, "view_0000");
+  LocalizationReport r;
+  ASSERT_THAT(evaluateLocalization(a.path().string(), {}, &r), IsOk());
+  EXPECT_EQ(r.views, 3);
+  EXPECT_GT(r.objects_present, 6);
+  EXPECT_GE(r.detectionRate(), 0.75);
+  EXPECT_GT(r.icp.count, 4);
+  // Loose sanity bounds (the real numbers come from `pbd eval-localization` on 200+ views).
+  EXPECT_LT(r.icp.median_position, 0.01);
+  EXPECT_LT(r.box_center.median_position, 0.02);
+}
+
+TEST(ObjectViews, BadDirectoryIsAClearError) {
+  LocalizationReport r;
+  EXPECT_THAT(evaluateLocalization("/nonexistent/dir", {}, &r), IsErrorWith(::testing::HasSubstr("/nonexistent/dir")));
+  test::TempDir d;
+  EXPECT_THAT(evaluateLocalization(d.path().string(), {}, &r), IsErrorWith(::testing::HasSubstr("no ground-truth")));
+}
+
+}  // namespace
+}  // namespace pbd::datasets

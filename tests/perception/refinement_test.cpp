@@ -1,0 +1,111 @@
+// ICP refinement: recovers a known motion of an asymmetric object from offset and
+// half-turned starting guesses; reports fitness; never returns something worse.
+#include <cmath>
+#include <random>
+
+#include "pbd/perception/refinement.h"
+#include "util/test_util.h"
+
+namespace pbd::perception {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Surface samples (all faces but the bottom) of a 0.20 x 0.10 x 0.08 box with a 5 cm
+// cube on one end of its +y side: no symmetry about z. Frame: box centre, z up.
+std::vector<Eigen::Vector3f> lShape(double step, double offset) {
+  std::vector<Eigen::Vector3f> pts;
+  auto box = [&](const Eigen::Vector3d& c, const Eigen::Vector3d& s) {
+    const Eigen::Vector3d h = s / 2;
+    auto face = [&](int a, int b, int n, double sign) {
+      for (double u = -h[a] + offset; u <= h[a]; u += step)
+        for (double v = -h[b] + offset; v <= h[b]; v += step) {
+          Eigen::Vector3d p;
+          p[a] = u, p[b] = v, p[n] = sign * h[n];
+          pts.push_back((c + p).cast<float>());
+        }
+    };
+    face(0, 1, 2, 1);
+    face(0, 2, 1, 1), face(0, 2, 1, -1);
+    face(1, 2, 0, 1), face(1, 2, 0, -1);
+  };
+  box(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.20, 0.10, 0.08));
+  box(Eigen::Vector3d(0.075, 0.075, -0.015), Eigen::Vector3d(0.05, 0.05, 0.05));
+  return pts;
+}
+
+struct Case {
+  double dx, dy, dyaw;  // error of the starting guess
+};
+
+class RefineFrom : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RefineFrom, RecoversTheObjectFixedLandmark) {
+  const Case c = GetParam();
+  // Demonstration: landmark at the box centre, 0.04 m above a table at z = 0.75.
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
+  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
+  // Now: the object moved on the table.
+  const Pose motion = makePose(0.08, -0.05, 0, 0, 0, 0.7);
+  const Pose truth = makePose(0, 0, 0) * motion * demo_pose;  // motion about base z through the origin
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.f, 0.0015f);
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : lShape(0.004, 0.002)) {
+    Eigen::Vector3f q = (truth * p.cast<double>()).cast<float>();
+    target.push_back(q + Eigen::Vector3f(n(rng), n(rng), n(rng)));
+  }
+  const Pose guess = truth * makePose(c.dx, c.dy, 0, 0, 0, c.dyaw);
+  const RefinementResult r =
+      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04);
+  EXPECT_TRUE(r.refined) << r.message;
+  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_GT(r.fitness, 0.8);
+  EXPECT_GE(r.fitness, r.initial_fitness);
+  EXPECT_EQ(r.hypotheses, 2);
+}
+INSTANTIATE_TEST_SUITE_P(Guesses, RefineFrom,
+                         ::testing::Values(Case{0, 0, 0}, Case{0.015, -0.01, 0.08}, Case{-0.02, 0.01, -0.1},
+                                           Case{0.01, 0.01, M_PI + 0.05}));
+
+TEST(Refine, SixDofModeAlsoConverges) {
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79);
+  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
+  const Pose truth = makePose(0.75, 0.05, 0.79, 0, 0, 0.3);
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : lShape(0.004, 0.002)) target.push_back((truth * p.cast<double>()).cast<float>());
+  RefinementOptions o;
+  o.planar = false;
+  const RefinementResult r = refineLandmark(demo, truth * makePose(0.01, 0.005, 0.005, 0.02, -0.02, 0.05),
+                                            demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  EXPECT_TRUE(r.refined) << r.message;
+  EXPECT_POSE_NEAR(truth, r.pose, 0.002, 1.0 * M_PI / 180);
+}
+
+TEST(Refine, NeverReturnsAWorseFitThanItsStart) {
+  // The model does not match the target (a flat plate): whatever ICP does, the answer
+  // is no worse than the best starting guess.
+  Landmark demo = makeObjectLandmark("obj", makePose(0.7, 0, 0.79), Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.005, 0));
+  std::vector<Eigen::Vector3f> plate;
+  for (double x = -0.1; x <= 0.1; x += 0.005)
+    for (double y = -0.12; y <= 0.12; y += 0.005) plate.emplace_back(float(0.7 + x), float(y), 0.77f);
+  const RefinementResult r =
+      refineLandmark(demo, makePose(0.7, 0, 0.79), demo.dimensions, plate, Eigen::Vector3d::UnitZ(), -0.75, 0.04);
+  RefinementOptions o;
+  EXPECT_GE(r.fitness, r.initial_fitness - o.reject_tolerance - 1e-12);
+  if (!r.refined) {
+    EXPECT_THAT(r.message, HasSubstr("rejected"));
+  }
+}
+
+TEST(Refine, TooFewPointsIsReported) {
+  Landmark demo = makeObjectLandmark("cup", makePose(0.7, 0, 0.8), Eigen::Vector3d(0.1, 0.1, 0.1), {});
+  const RefinementResult r = refineLandmark(demo, makePose(0.7, 0, 0.8), demo.dimensions, {}, Eigen::Vector3d::UnitZ(),
+                                            -0.75, 0.05);
+  EXPECT_FALSE(r.refined);
+  EXPECT_THAT(r.message, HasSubstr("cup"));
+  EXPECT_POSE_NEAR(makePose(0.7, 0, 0.8), r.pose);
+}
+
+}  // namespace
+}  // namespace pbd::perception
