@@ -90,6 +90,12 @@ ErrorStats stats(const std::vector<double>& pos, const std::vector<double>& yaw)
 
 }  // namespace
 
+void landmarkError(const Pose& L, const GtObject& o, const Pose& X, double* position, double* yaw_deg) {
+  const Errors e = landmarkError(L, o, X);
+  *position = e.position;
+  *yaw_deg = e.yaw_deg;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());

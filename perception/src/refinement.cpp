@@ -86,19 +86,28 @@ class GridIndex {
   std::vector<std::int8_t> axis_ = std::vector<std::int8_t>(pts_.size(), 0);
 };
 
-// n . (R(yaw) p + t - q), all in the hypothesis frame (z = up).
+// Residual of one correspondence, in the hypothesis frame (z = up): the point-to-plane
+// distance n . e, plus (weight w) the in-plane part of e = R(yaw) p + t - q, which
+// lets the edges of flat faces (a box's top) pull as well: in planar mode the top
+// face alone says nothing about x, y, yaw through its normal.
 struct PlanarResidual {
-  PlanarResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n) : p_(p), q_(q), n_(n) {}
+  PlanarResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, double w)
+      : p_(p), q_(q), n_(n), w_(w) {}
   template <class T>
   bool operator()(const T* x, T* r) const {
     const T c = cos(x[2]), s = sin(x[2]);
-    const T px = c * p_.x() - s * p_.y() + x[0] - q_.x();
-    const T py = s * p_.x() + c * p_.y() + x[1] - q_.y();
-    const T pz = T(p_.z() - q_.z());
-    r[0] = n_.x() * px + n_.y() * py + n_.z() * pz;
+    const T ex = c * p_.x() - s * p_.y() + x[0] - q_.x();
+    const T ey = s * p_.x() + c * p_.y() + x[1] - q_.y();
+    const T ez = T(p_.z() - q_.z());
+    const T en = n_.x() * ex + n_.y() * ey + n_.z() * ez;
+    r[0] = en;
+    r[1] = w_ * (ex - en * n_.x());
+    r[2] = w_ * (ey - en * n_.y());
+    r[3] = w_ * (ez - en * n_.z());
     return true;
   }
   Eigen::Vector3d p_, q_, n_;
+  double w_;
 };
 
 // Same with a full rotation (angle-axis x[0..2]) and translation x[3..5].
@@ -253,7 +262,8 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
         const Eigen::Vector3d n = Pinv.linear() * normals[j];
         ceres::LossFunction* loss = new ceres::HuberLoss(opt.loss_scale);
         if (opt.planar)
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlanarResidual, 1, 3>(new PlanarResidual(p, q, n)),
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlanarResidual, 4, 3>(
+                                       new PlanarResidual(p, q, n, opt.point_to_point_weight)),
                                    loss, x);
         else
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FullResidual, 1, 6>(new FullResidual(p, q, n)),

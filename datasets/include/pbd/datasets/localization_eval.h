@@ -68,6 +68,10 @@ struct LocalizationReport {
 Status evaluateLocalization(const std::string& dir, const LocalizationEvalOptions& options, LocalizationReport* report,
                             const Progress& progress = {});
 
+// Error of landmark estimate L for object `o` whose object-fixed landmark is X
+// (see above): position (m) and yaw (deg; -1 for round objects).
+void landmarkError(const Pose& L, const GtObject& o, const Pose& X, double* position, double* yaw_deg);
+
 // Nearest-rank percentile (q in [0, 1]) of `values` (copied, sorted); 0 if empty.
 double percentile(std::vector<double> values, double q);
 

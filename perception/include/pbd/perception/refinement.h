@@ -39,6 +39,9 @@ struct RefinementOptions {
   double final_correspondence_distance = 0.008;
   // Huber loss scale (m): residuals beyond ~3 sigma of Kinect noise at 1 m count linearly.
   double loss_scale = 0.004;
+  // Planar mode: weight of the in-plane (point-to-point) part of each residual next to
+  // the point-to-plane part (1). 0 = pure point-to-plane.
+  double point_to_point_weight = 0.3;
   // Target normals: PCA of the current cluster's points within this radius.
   double normal_radius = 0.012;
   // Fitness: model points within this distance of the current cluster.
