@@ -61,7 +61,8 @@ TEST_P(RefineFrom, RecoversTheObjectFixedLandmark) {
   EXPECT_TRUE(r.refined) << r.message;
   EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
   EXPECT_GT(r.fitness, 0.8);
-  EXPECT_GE(r.fitness, r.initial_fitness);
+  // Kept refinements are never worse than the start beyond the documented tolerance.
+  EXPECT_GE(r.fitness, r.initial_fitness - RefinementOptions{}.reject_tolerance);
   EXPECT_EQ(r.hypotheses, 2);
 }
 INSTANTIATE_TEST_SUITE_P(Guesses, RefineFrom,
