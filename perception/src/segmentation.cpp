@@ -181,7 +181,9 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   const Eigen::Vector3d sensor = T.translation();
   std::vector<std::uint32_t> idx;
   idx.reserve(cloud.size());
-  std::vector<Eigen::Vector3f> pts(cloud.size());
+  // Workspace points, compact (pts[k] is cloud point idx[k]).
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!finite3(p)) continue;
@@ -193,7 +195,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
           (q.cast<double>().array() > opt.workspace_max.array()).any())
         continue;
     }
-    pts[i] = q;
+    pts.push_back(q);
     idx.push_back(static_cast<std::uint32_t>(i));
   }
   r.workspace_points = idx.size();
@@ -207,7 +209,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   t0 = Clock::now();
   const std::size_t stride = std::max<std::size_t>(1, idx.size() / static_cast<std::size_t>(opt.plane_sample_points));
   std::vector<Eigen::Vector3d> sample;
-  for (std::size_t k = 0; k < idx.size(); k += stride) sample.push_back(pts[idx[k]].cast<double>());
+  for (std::size_t k = 0; k < idx.size(); k += stride) sample.push_back(pts[k].cast<double>());
   const std::size_t eval_stride = std::max<std::size_t>(1, sample.size() / 4000);
   std::mt19937 rng(opt.seed);
   std::uniform_int_distribution<std::size_t> pick(0, sample.size() - 1);
@@ -274,14 +276,14 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   const float pd = static_cast<float>(opt.plane_distance);
   const float hmin = static_cast<float>(opt.min_object_height), hmax = static_cast<float>(opt.max_object_height);
   // Points in W (z = height above the plane).
-  for (std::uint32_t i : idx) {
-    const Eigen::Vector3f w = Rw * pts[i] + tw;
-    pts[i] = w;
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const Eigen::Vector3f w = Rw * pts[k] + tw;
+    pts[k] = w;
     if (std::abs(w.z()) < pd) {
-      r.point_class[i] = SegmentationResult::kTablePoint;
+      r.point_class[idx[k]] = SegmentationResult::kTablePoint;
       ++table_count;
     }
-    if (w.z() > hmin && w.z() <= hmax) above.push_back(i);
+    if (w.z() > hmin && w.z() <= hmax) above.push_back(static_cast<std::uint32_t>(k));
   }
   if (table_count < static_cast<std::size_t>(opt.min_table_points))
     return fail("no table plane: the dominant plane has only " + std::to_string(table_count) + " points (need " +
@@ -289,11 +291,11 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   {
     // Hull from a bounded subsample of the inliers (the hull of a dense sample is the
     // hull of the set to within the sampling gap).
-    const std::size_t s = std::max<std::size_t>(1, table_count / 30000);
-    std::size_t k = 0;
-    for (std::uint32_t i : idx)
-      if (r.point_class[i] == SegmentationResult::kTablePoint && (k++ % s) == 0)
-        table2d.emplace_back(pts[i].x(), pts[i].y());
+    const std::size_t s = std::max<std::size_t>(1, table_count / 8000);
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      if (r.point_class[idx[k]] == SegmentationResult::kTablePoint && (n++ % s) == 0)
+        table2d.emplace_back(pts[k].x(), pts[k].y());
   }
   const auto hull = convexHull(table2d);
   r.table.normal = best_n;
@@ -317,8 +319,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   std::vector<int> point_voxel;
   std::vector<std::uint32_t> kept;
   point_voxel.reserve(above.size());
-  for (std::uint32_t i : above) {
-    const Eigen::Vector3f& w = pts[i];
+  for (std::uint32_t k : above) {
+    const Eigen::Vector3f& w = pts[k];
     if (!insideConvex(hull, Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) continue;
     const std::uint64_t key = cellKey(static_cast<int>(std::floor(w.x() * inv_voxel)),
                                       static_cast<int>(std::floor(w.y() * inv_voxel)),
@@ -329,7 +331,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     v.sum += w.cast<double>();
     ++v.count;
     point_voxel.push_back(it->second);
-    kept.push_back(i);
+    kept.push_back(idx[k]);  // the cloud index
   }
   r.object_points = kept.size();
   // Deterministic voxel order (by key), whatever the hash map did.
