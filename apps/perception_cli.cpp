@@ -37,6 +37,8 @@ void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* f) {
   cmd->add_option("--plane-distance", f->plane_distance, "Table plane inlier distance, m (default 0.015)");
   cmd->add_option("--concave-angle", f->concave_angle,
                   "Split clusters at concave edges sharper than this, deg (default 25)");
+  cmd->add_option("--color-threshold", f->color_threshold,
+                  "Do not join neighbouring voxels whose mean RGB differ by more than this (0-255; default off)");
   cmd->add_flag("--no-concave-split", f->no_concave_split, "Euclidean clusters only (the paper's segmentation)");
   cmd->add_option("--min-height", f->min_height, "Min object point height above the table, m (default 0.01)");
 }
@@ -81,6 +83,7 @@ perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFla
   if (f.min_height >= 0) o.min_object_height = f.min_height;
   if (f.concave_angle > 0) o.concave_angle_deg = f.concave_angle;
   if (f.no_concave_split) o.split_concave = false;
+  if (f.color_threshold > 0) o.color_threshold = f.color_threshold;
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   return o;

@@ -18,7 +18,7 @@ struct CloudFrameFlags {
   std::string camera_pose;       // "x y z roll pitch yaw"
   std::string pr2_head;          // "torso,pan,tilt"
   std::string intrinsics;        // "fx,fy,cx,cy[,depth_scale]"
-  double voxel = -1, tolerance = -1, plane_distance = -1, min_height = -1, concave_angle = -1;
+  double voxel = -1, tolerance = -1, plane_distance = -1, min_height = -1, concave_angle = -1, color_threshold = -1;
   bool no_concave_split = false;
 };
 void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* flags);

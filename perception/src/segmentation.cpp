@@ -314,7 +314,9 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int count = 0;
     std::uint64_t key = 0;
+    Eigen::Vector3d rgb = Eigen::Vector3d::Zero();
   };
+  const bool use_color = opt.color_threshold > 0 && cloud.rgb.size() == cloud.size();
   std::vector<Voxel> voxels;
   std::vector<int> point_voxel;
   std::vector<std::uint32_t> kept;
@@ -326,9 +328,13 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
                                       static_cast<int>(std::floor(w.y() * inv_voxel)),
                                       static_cast<int>(std::floor(w.z() * inv_voxel)));
     auto [it, inserted] = voxel_of.try_emplace(key, static_cast<int>(voxels.size()));
-    if (inserted) voxels.push_back(Voxel{Eigen::Vector3d::Zero(), 0, key});
+    if (inserted) voxels.push_back(Voxel{Eigen::Vector3d::Zero(), 0, key, Eigen::Vector3d::Zero()});
     Voxel& v = voxels[it->second];
     v.sum += w.cast<double>();
+    if (use_color) {
+      const std::uint32_t c = cloud.rgb[idx[k]];
+      v.rgb += Eigen::Vector3d((c >> 16) & 255, (c >> 8) & 255, c & 255);
+    }
     ++v.count;
     point_voxel.push_back(it->second);
     kept.push_back(idx[k]);  // the cloud index
@@ -341,7 +347,11 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   std::vector<int> rank(voxels.size());
   for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<int>(k);
   std::vector<Eigen::Vector3d> centroid(voxels.size());
-  for (std::size_t k = 0; k < order.size(); ++k) centroid[k] = voxels[order[k]].sum / voxels[order[k]].count;
+  std::vector<Eigen::Vector3d> color(use_color ? voxels.size() : 0);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    centroid[k] = voxels[order[k]].sum / voxels[order[k]].count;
+    if (use_color) color[k] = voxels[order[k]].rgb / voxels[order[k]].count;
+  }
   r.timings.voxel_ms = msSince(t0);
 
   // 4. Euclidean clustering of the voxel centroids (grid of cluster_tolerance cells,
@@ -395,6 +405,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // normals differ by less than concave_angle_deg (smoothly curved surfaces).
   const double cos_concave = std::cos(opt.concave_angle_deg * M_PI / 180.0);
   auto joined = [&](int i, int j) {
+    if (use_color && (color[i] - color[j]).norm() > opt.color_threshold) return false;
     if (!opt.split_concave) return true;
     const Eigen::Vector3d d = centroid[i] - centroid[j];
     if ((normal[i] - normal[j]).dot(d) > -1e-4 * d.norm()) return true;  // convex (or flat)

@@ -67,6 +67,10 @@ struct SegmentationOptions {
   // less than concave_angle_deg are kept (curved surfaces, noise).
   bool split_concave = true;
   double concave_angle_deg = 25.0;
+  // When > 0 and the cloud has colours: neighbouring voxels whose mean RGB differ by
+  // more than this (Euclidean, 0-255 units) are not joined (colour region growing, as in
+  // PCL's RegionGrowingRGB). Off by default: printed packaging splits.
+  double color_threshold = 0.0;
   // Clusters with fewer voxels are noise (flying pixels at depth edges).
   int min_cluster_voxels = 30;
   int max_cluster_voxels = 200000;
