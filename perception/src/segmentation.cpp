@@ -371,34 +371,39 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // Voxel normals (PCA of the neighbours within the tolerance), oriented to the sensor,
   // for the convexity test below.
   const Eigen::Vector3d sensor_w = Winv * sensor;
-  std::vector<std::vector<int>> neighbours(centroid.size());
-  std::vector<Eigen::Vector3d> normal(centroid.size(), Eigen::Vector3d::UnitZ());
+  // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
+  std::vector<int> nbr, start(centroid.size() + 1, 0);
+  nbr.reserve(centroid.size() * 16);
+  std::vector<Eigen::Vector3d> normal(opt.split_concave ? centroid.size() : 0, Eigen::Vector3d::UnitZ());
   for (std::size_t k = 0; k < centroid.size(); ++k) {
+    start[k] = static_cast<int>(nbr.size());
     const Eigen::Vector3d& p = centroid[k];
     const Eigen::Vector3i c = cellOf(p);
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           auto it = grid.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
           if (it == grid.end()) continue;
           for (int q : it->second)
-            if ((centroid[q] - p).squaredNorm() <= tol2) {
-              if (q != static_cast<int>(k)) neighbours[k].push_back(q);
-              sum += centroid[q];
-              sq += centroid[q] * centroid[q].transpose();
-            }
+            if (q != static_cast<int>(k) && (centroid[q] - p).squaredNorm() <= tol2) nbr.push_back(q);
         }
-    const double n = static_cast<double>(neighbours[k].size() + 1);
-    if (n >= 4) {
-      const Eigen::Vector3d mean = sum / n;
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sq / n - mean * mean.transpose());
-      Eigen::Vector3d nk = es.eigenvectors().col(0);
-      if (nk.dot(sensor_w - p) < 0) nk = -nk;
-      normal[k] = nk;
+    if (!opt.split_concave) continue;
+    const int n = static_cast<int>(nbr.size()) - start[k] + 1;
+    if (n < 4) continue;
+    Eigen::Vector3d sum = p;
+    Eigen::Matrix3d sq = p * p.transpose();
+    for (int e = start[k]; e < static_cast<int>(nbr.size()); ++e) {
+      const Eigen::Vector3d& q = centroid[nbr[e]];
+      sum += q;
+      sq += q * q.transpose();
     }
+    const Eigen::Vector3d mean = sum / n;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sq / n - mean * mean.transpose());
+    Eigen::Vector3d nk = es.eigenvectors().col(0);
+    if (nk.dot(sensor_w - p) < 0) nk = -nk;
+    normal[k] = nk;
   }
+  start[centroid.size()] = static_cast<int>(nbr.size());
   // Two neighbouring voxels belong together unless (split_concave) they meet at a sharp
   // concave edge: the locally convex connectivity of LCCP (Stein et al., CVPR 2014):
   // convex when (n_i - n_j) . (x_i - x_j) > 0, and concave joins are kept when the
@@ -422,8 +427,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     cluster_of[seed] = cid;
     for (std::size_t head = 0; head < members.size(); ++head) {
       const int p = members[head];
-      for (int q : neighbours[p])
-        if (cluster_of[q] < 0 && joined(p, q)) {
+      for (int e = start[p]; e < start[p + 1]; ++e)
+        if (const int q = nbr[e]; cluster_of[q] < 0 && joined(p, q)) {
           cluster_of[q] = cid;
           members.push_back(q);
         }
@@ -436,8 +441,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
       if (clusters[c].empty() || static_cast<int>(clusters[c].size()) >= opt.min_cluster_voxels) continue;
       std::unordered_map<int, int> touch;
       for (int p : clusters[c])
-        for (int q : neighbours[p])
-          if (cluster_of[q] != static_cast<int>(c)) ++touch[cluster_of[q]];
+        for (int e = start[p]; e < start[p + 1]; ++e)
+          if (cluster_of[nbr[e]] != static_cast<int>(c)) ++touch[cluster_of[nbr[e]]];
       int best = -1, best_n = 0;
       for (const auto& [other, n] : touch)
         if (n > best_n || (n == best_n && other < best)) best = other, best_n = n;
