@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <climits>
+#include <cstdint>
 #include <unordered_map>
 
 namespace pbd::perception {
@@ -358,16 +360,40 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // 27-neighbourhood, breadth first).
   t0 = Clock::now();
   const double tol = opt.cluster_tolerance, tol2 = tol * tol;
-  std::unordered_map<std::uint64_t, std::vector<int>> grid;
-  grid.reserve(centroid.size());
   auto cellOf = [&](const Eigen::Vector3d& p) {
     return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tol)), static_cast<int>(std::floor(p.y() / tol)),
                            static_cast<int>(std::floor(p.z() / tol)));
   };
+  // Grid: voxel indices sorted by cell, and each occupied cell's range in that order.
+  std::vector<std::pair<std::uint64_t, int>> by_cell(centroid.size());
   for (std::size_t k = 0; k < centroid.size(); ++k) {
     const Eigen::Vector3i c = cellOf(centroid[k]);
-    grid[cellKey(c.x(), c.y(), c.z())].push_back(static_cast<int>(k));
+    by_cell[k] = {cellKey(c.x(), c.y(), c.z()), static_cast<int>(k)};
   }
+  std::sort(by_cell.begin(), by_cell.end());
+  std::unordered_map<std::uint64_t, std::pair<int, int>> cell_range;
+  cell_range.reserve(by_cell.size());
+  for (std::size_t a = 0; a < by_cell.size();) {
+    std::size_t b = a;
+    while (b < by_cell.size() && by_cell[b].first == by_cell[a].first) ++b;
+    cell_range[by_cell[a].first] = {static_cast<int>(a), static_cast<int>(b)};
+    a = b;
+  }
+  // Candidates of the 27 cells around a cell, cached: consecutive voxels often share a cell.
+  std::vector<int> near_cells;
+  Eigen::Vector3i cached_cell(INT32_MIN, INT32_MIN, INT32_MIN);
+  auto gather = [&](const Eigen::Vector3i& c) {
+    if (c == cached_cell) return;
+    cached_cell = c;
+    near_cells.clear();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cell_range.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (it == cell_range.end()) continue;
+          for (int e = it->second.first; e < it->second.second; ++e) near_cells.push_back(by_cell[e].second);
+        }
+  };
   // Voxel normals (PCA of the neighbours within the tolerance), oriented to the sensor,
   // for the convexity test below.
   const Eigen::Vector3d sensor_w = Winv * sensor;
@@ -378,15 +404,9 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   for (std::size_t k = 0; k < centroid.size(); ++k) {
     start[k] = static_cast<int>(nbr.size());
     const Eigen::Vector3d& p = centroid[k];
-    const Eigen::Vector3i c = cellOf(p);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
-          if (it == grid.end()) continue;
-          for (int q : it->second)
-            if (q != static_cast<int>(k) && (centroid[q] - p).squaredNorm() <= tol2) nbr.push_back(q);
-        }
+    gather(cellOf(p));
+    for (int q : near_cells)
+      if (q != static_cast<int>(k) && (centroid[q] - p).squaredNorm() <= tol2) nbr.push_back(q);
     if (!opt.split_concave) continue;
     const int n = static_cast<int>(nbr.size()) - start[k] + 1;
     if (n < 4) continue;
