@@ -233,7 +233,11 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
       if (std::abs(n.dot(sample[k]) + d) < opt.plane_distance) ++count;
     if (count > best_count) best_count = count, best_n = n, best_d = d;
   }
-  if (best_count < 3) return fail("no table plane found (no plane hypothesis had inliers)");
+  if (best_count < 3)
+    return fail(T_base_cloud ? "no table plane: no plane within " + std::to_string(opt.max_plane_tilt_deg) +
+                                   " deg of horizontal among the " + std::to_string(idx.size()) +
+                                   " workspace points (check the camera-to-base transform)"
+                             : std::string("no table plane found (no plane hypothesis had inliers)"));
   // Refine with least squares on the inliers (twice, the second time with the better model).
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<Eigen::Vector3d> in;
