@@ -15,6 +15,11 @@ if(TARGET pbd::bench_registration)
   target_link_libraries(pbd PRIVATE pbd::bench_registration)
   target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_REGISTRATION=1)
 endif()
+
+# Perception subcommands (issue 3).
+target_sources(pbd PRIVATE perception_cli.cpp cmd_perceive.cpp cmd_dataset_objects.cpp cmd_eval_localization.cpp
+  cmd_eval_segmentation.cpp)
+target_link_libraries(pbd PRIVATE pbd::perception pbd::sim pbd::datasets nlohmann_json::nlohmann_json)
 target_compile_definitions(pbd PRIVATE PBD_VERSION="${PROJECT_VERSION}")
 
 # `pbd bench ik` (bench/ik_bench): only when the benchmarks are built.

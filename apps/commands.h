@@ -30,4 +30,11 @@ void registerActionCommands(CLI::App& app);
 // (cmd_markers.cpp). Call after the `bench` group exists; creates `dataset` if absent.
 void registerMarkerCommands(CLI::App& app);
 
+// Perception (issue 3): `pbd perceive`, `pbd dataset objects`, `pbd eval-localization`,
+// `pbd eval-segmentation`.
+void registerPerceiveCommand(CLI::App& app);
+void registerDatasetObjectsCommand(CLI::App& app);
+void registerEvalLocalizationCommand(CLI::App& app);
+void registerEvalSegmentationCommand(CLI::App& app);
+
 }  // namespace pbd::cli

@@ -34,6 +34,11 @@ int main(int argc, char** argv) {
   pbd::cli::registerSpeechCommands(app);
   pbd::cli::registerSpeechBench(*bench);
 
+  pbd::cli::registerPerceiveCommand(app);
+  pbd::cli::registerDatasetObjectsCommand(app);
+  pbd::cli::registerEvalLocalizationCommand(app);
+  pbd::cli::registerEvalSegmentationCommand(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,7 +1,10 @@
-# pbd::perception -- perception: AprilTag marker landmarks (this file lists the
-# marker sources; point-cloud sources are added beside them).
-# May use: core, OpenCV, AprilTag (private; public headers are Eigen/std only).
+# pbd::perception -- clouds in (PCD/PLY/depth PNG), tabletop segmentation, object
+# landmarks, ICP refinement (Ceres); AprilTag marker landmarks. Public headers: Eigen + std only.
+# May use: core (public); OpenCV, Ceres, AprilTag privately. PCL is used only by the
+# benchmark that compares against PCL's ICP (bench/), which keeps this library's
+# translation units fast to build.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(Ceres REQUIRED)
 find_package(Threads REQUIRED)
 # apriltag's config makes apriltag::apriltag global but not apriltag::apriltag-utils, so a
 # second find_package in another directory fails ("Some (but not all) targets in this
@@ -12,6 +15,12 @@ endif()
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_library(pbd_perception
+  src/cloud.cpp
+  src/depth_image.cpp
+  src/segmentation.cpp
+  src/svg.cpp
+  src/refinement.cpp
+  src/segmentation_eval.cpp
   src/image_io.cpp
   src/camera_model.cpp
   src/apriltag_detector.cpp
@@ -22,4 +31,4 @@ target_include_directories(pbd_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_include_directories(pbd_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(pbd_perception
   PUBLIC pbd::core
-  PRIVATE ${OpenCV_LIBS} apriltag::apriltag nlohmann_json::nlohmann_json pbd_warnings)
+  PRIVATE ${OpenCV_LIBS} Ceres::ceres apriltag::apriltag nlohmann_json::nlohmann_json pbd_warnings)

@@ -13,6 +13,9 @@ add_library(pbd_sim
   src/tag_pattern.cpp
   src/tag_renderer.cpp
   src/marker_views.cpp
+  src/pr2_camera.cpp
+  src/depth_camera.cpp
+  src/object_scenes.cpp
 )
 add_library(pbd::sim ALIAS pbd_sim)
 target_include_directories(pbd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -69,6 +69,7 @@ add_dependencies(cli_tests pbd)
 
 pbd_add_test(sim_tests SOURCES
   sim/sim_robot_test.cpp
+  sim/depth_camera_test.cpp
   LIBS pbd::sim pbd::planning
 )
 
@@ -135,3 +136,14 @@ pbd_add_test(speech_tests SOURCES
   LIBS pbd::speech
 )
 add_dependencies(speech_tests pbd)
+
+# Perception (issue 3): cloud IO, segmentation, ICP refinement, real recorded clouds.
+pbd_add_test(perception_tests SOURCES
+  perception/cloud_io_test.cpp
+  perception/segmentation_test.cpp
+  perception/refinement_test.cpp
+  perception/real_clouds_test.cpp
+  perception/localization_eval_test.cpp
+  LIBS pbd::perception pbd::datasets
+)
+
