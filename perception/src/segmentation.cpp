@@ -234,7 +234,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     if (count > best_count) best_count = count, best_n = n, best_d = d;
   }
   if (best_count < 3)
-    return fail(T_base_cloud ? "no table plane: no plane within " + std::to_string(opt.max_plane_tilt_deg) +
+    return fail(T_base_cloud ? "no table plane: no plane within " + std::to_string(static_cast<int>(std::lround(opt.max_plane_tilt_deg))) +
                                    " deg of horizontal among the " + std::to_string(idx.size()) +
                                    " workspace points (check the camera-to-base transform)"
                              : std::string("no table plane found (no plane hypothesis had inliers)"));
@@ -252,7 +252,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // Orient "up": base +z with extrinsics, toward the sensor otherwise.
   if (T_base_cloud ? best_n.z() < 0 : best_n.dot(sensor) + best_d < 0) best_n = -best_n, best_d = -best_d;
   if (T_base_cloud && best_n.z() < cos_tilt)
-    return fail("no table plane: the dominant plane is tilted more than " + std::to_string(opt.max_plane_tilt_deg) +
+    return fail("no table plane: the dominant plane is tilted more than " + std::to_string(static_cast<int>(std::lround(opt.max_plane_tilt_deg))) +
                 " deg from horizontal");
 
   // Working frame W: z = up, origin = the sensor projected on the plane, x = the
