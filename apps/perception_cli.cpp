@@ -71,7 +71,7 @@ std::optional<perception::CameraIntrinsics> intrinsicsFromFlags(const CloudFrame
   k.width = static_cast<int>(std::lround(2 * k.cx + 1));
   k.height = static_cast<int>(std::lround(2 * k.cy + 1));
   std::string why;
-  if (!k.isValid(&why)) throw std::invalid_argument("--intrinsics: " + why);
+  if (!k.IsValid(&why)) throw std::invalid_argument("--intrinsics: " + why);
   return k;
 }
 

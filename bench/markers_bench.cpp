@@ -33,17 +33,6 @@ void toPerception(const sim::RenderedFrame& f, perception::Image* image, percept
   depth->depth_m = f.depth_m;
 }
 
-perception::CameraIntrinsics intrinsicsOf(const sim::PinholeCamera& c) {
-  perception::CameraIntrinsics k;
-  k.width = c.width;
-  k.height = c.height;
-  k.fx = c.fx;
-  k.fy = c.fy;
-  k.cx = c.cx;
-  k.cy = c.cy;
-  return k;
-}
-
 struct Frame {
   perception::Image image;
   perception::DepthImage depth;
@@ -70,7 +59,7 @@ Status runMarkersBench(const MarkersBenchOptions& o, MarkersBenchResult* out,
                        const std::function<void(const std::string&)>& progress) {
   if (o.timing_frames < 1 || o.pose_frames < 1) return Status::Error("bench markers: frame counts must be >= 1");
   const sim::PinholeCamera cam;
-  const perception::CameraIntrinsics K = intrinsicsOf(cam);
+  const perception::CameraIntrinsics K = cam;
   MarkersBenchResult r;
 
   // --- timing: tags anywhere in the evaluation ranges ---

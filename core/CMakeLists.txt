@@ -6,6 +6,7 @@ find_package(Threads REQUIRED)
 
 add_library(pbd_core
   src/se3.cpp
+  src/camera.cpp
   src/landmark.cpp
   src/action.cpp
   src/frame_assignment.cpp

@@ -11,8 +11,6 @@
 namespace pbd::perception {
 namespace {
 
-bool validDistortionCount(std::size_t n) { return n == 0 || n == 4 || n == 5 || n == 8 || n == 12 || n == 14; }
-
 std::string lowerExtension(const std::string& path) {
   const auto dot = path.find_last_of('.');
   if (dot == std::string::npos) return "";
@@ -148,30 +146,6 @@ Status parseRosYaml(const std::string& path, const std::string& text, CameraIntr
 }
 
 }  // namespace
-
-bool CameraIntrinsics::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (width <= 0 || height <= 0)
-    return fail("image size " + std::to_string(width) + "x" + std::to_string(height) + " must be positive");
-  if (!std::isfinite(fx) || !std::isfinite(fy) || fx <= 0.0 || fy <= 0.0)
-    return fail("focal lengths fx, fy must be positive and finite");
-  if (!std::isfinite(cx) || !std::isfinite(cy)) return fail("principal point cx, cy must be finite");
-  if (!validDistortionCount(distortion.size()))
-    return fail("distortion must have 0, 4, 5, 8, 12 or 14 coefficients (OpenCV order), got " +
-                std::to_string(distortion.size()));
-  for (double d : distortion)
-    if (!std::isfinite(d)) return fail("distortion coefficients must be finite");
-  return true;
-}
-
-bool CameraIntrinsics::hasDistortion() const {
-  for (double d : distortion)
-    if (d != 0.0) return true;
-  return false;
-}
 
 CameraIntrinsics kinectV1Intrinsics() {
   CameraIntrinsics k;

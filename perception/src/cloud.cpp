@@ -100,18 +100,6 @@ std::size_t PointCloud::countFinite() const {
   }));
 }
 
-bool CameraIntrinsics::isValid(std::string* why) const {
-  auto fail = [&](const std::string& r) {
-    if (why) *why = r;
-    return false;
-  };
-  if (width <= 0 || height <= 0) return fail("image size must be positive");
-  if (!(fx > 0 && fy > 0 && std::isfinite(fx) && std::isfinite(fy))) return fail("focal lengths must be positive");
-  if (!std::isfinite(cx) || !std::isfinite(cy)) return fail("principal point must be finite");
-  if (!(depth_scale > 0 && std::isfinite(depth_scale))) return fail("depth scale must be positive");
-  return true;
-}
-
 // ---------------------------------------------------------------------------- LZF
 // LZF stream (Marc Lehmann's liblzf format, used by PCD binary_compressed): a control
 // byte c < 32 starts a literal run of c + 1 bytes; otherwise the top 3 bits are a

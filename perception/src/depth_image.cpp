@@ -11,7 +11,7 @@ namespace pbd::perception {
 Status loadDepthImage(const std::string& path, const CameraIntrinsics& k, PointCloud* cloud) {
   *cloud = PointCloud();
   std::string why;
-  if (!k.isValid(&why)) return Status::Error("cannot read depth image '" + path + "': bad intrinsics: " + why);
+  if (!k.IsValid(&why)) return Status::Error("cannot read depth image '" + path + "': bad intrinsics: " + why);
   if (!std::filesystem::exists(path)) return Status::Error("cannot read depth image '" + path + "': file not found");
   cv::Mat img;
   try {

@@ -6,17 +6,14 @@
 
 #include "pbd/core/commands.h"
 #include "pbd/speech/grammar.h"
+#include "speech/speech_test_util.h"
 
 namespace pbd::speech {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
+using fixture::lower;
 
 TEST(Grammar, HasEveryCommandPhraseAsAnAlternative) {
   const std::string g = commandGrammarJsgf();

@@ -17,11 +17,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
+using fixture::lower;
 
 class RecognizerTest : public ::testing::Test {
  protected:

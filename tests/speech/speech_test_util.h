@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pbd/speech/audio.h"
@@ -14,6 +16,13 @@ namespace pbd::speech::fixture {
 
 // eSpeak's silence is exact digital zero: every test signal gets a microphone-like
 // noise floor (-66 dBFS RMS, ~16 LSB) as real input would have (../shared/NOTES.md).
+// Lower-case text: command phrases are upper case, eSpeak and the grammar want words.
+inline std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
 inline constexpr double kNoiseFloorDbfs = -66.0;
 
 // `text` spoken with `voice` at `rate_wpm`, resampled to 16 kHz, `lead`/`tail` seconds

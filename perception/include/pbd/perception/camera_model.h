@@ -17,25 +17,13 @@
 #include <string>
 #include <vector>
 
+#include "pbd/core/camera.h"
 #include "pbd/core/status.h"
 
 namespace pbd::perception {
 
-struct CameraIntrinsics {
-  int width = 0;
-  int height = 0;
-  double fx = 0.0;
-  double fy = 0.0;
-  double cx = 0.0;
-  double cy = 0.0;
-  // OpenCV order (k1, k2, p1, p2[, k3[, k4, k5, k6[, s1..s4[, tx, ty]]]]); empty = none.
-  std::vector<double> distortion;
-
-  // Positive size, positive finite focal lengths, finite centre, a valid count of
-  // finite distortion coefficients. `why` names the problem.
-  bool IsValid(std::string* why) const;
-  bool hasDistortion() const;
-};
+// The one intrinsics type of pbd (core/camera.h).
+using CameraIntrinsics = ::pbd::CameraIntrinsics;
 
 // Kinect v1 (and the PR2's head Kinect) RGB at 640x480, the values the simulated
 // camera uses: fx = fy = 525, cx = 319.5, cy = 239.5, no distortion (the widely used

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "pbd/core/camera.h"
 #include "pbd/core/se3.h"
 #include "pbd/core/status.h"
 
@@ -44,20 +45,8 @@ struct PointCloud {
   std::size_t countFinite() const;
 };
 
-// Pinhole intrinsics of a depth camera (pixels). Defaults: the Kinect v1 depth/RGB
-// camera as registered by OpenNI (f = 525 px, centre (319.5, 239.5) at 640x480), the
-// values ROS' openni driver publishes by default.
-struct CameraIntrinsics {
-  int width = 640;
-  int height = 480;
-  double fx = 525.0;
-  double fy = 525.0;
-  double cx = 319.5;
-  double cy = 239.5;
-  // Depth units per metre in the image: 1000 for millimetre PNGs.
-  double depth_scale = 1000.0;
-  bool isValid(std::string* why = nullptr) const;
-};
+// The one intrinsics type of pbd (core/camera.h); defaults: Kinect v1 at 640x480.
+using CameraIntrinsics = ::pbd::CameraIntrinsics;
 
 // Reads one cloud; the format is chosen by extension (.pcd, .ply, .png). A .png needs
 // `intrinsics` (a depth image alone is not a cloud); without it the Kinect v1 defaults

@@ -19,20 +19,14 @@
 #include <string>
 #include <vector>
 
+#include "pbd/core/camera.h"
 #include "pbd/core/se3.h"
 #include "pbd/core/status.h"
 
 namespace pbd::sim {
 
-// Pinhole camera without distortion; the defaults are the Kinect v1 RGB at 640x480.
-struct PinholeCamera {
-  int width = 640;
-  int height = 480;
-  double fx = 525.0;
-  double fy = 525.0;
-  double cx = 319.5;
-  double cy = 239.5;
-};
+// The camera the renderer images through (core/camera.h; distortion is not rendered).
+using PinholeCamera = ::pbd::CameraIntrinsics;
 
 // The cells of one tag: total_width x total_width, row-major from the top-left of the
 // upright tag, 1 = white. The black-bordered square spans border_width cells centred
