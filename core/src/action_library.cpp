@@ -262,7 +262,9 @@ CREATE TABLE arm_states (
   FOREIGN KEY (action_id, step) REFERENCES steps(action_id, idx) ON DELETE CASCADE);
 )sql";
 
-// Version 1 -> 2, run inside the migration transaction. pbd_joints_blob() is a
+// Version 1 -> 2, run inside the migration transaction. It spells out the v2 tables
+// again on purpose rather than reusing the current schema text: a migration must keep
+// producing exactly v2 when the current schema moves on to v3 (then v2 -> v3 follows). pbd_joints_blob() is a
 // function this file registers on the connection (text radians -> float64 BLOB).
 constexpr const char* kMigrateV1ToV2 = R"sql(
 ALTER TABLE actions ADD COLUMN modified_utc TEXT NOT NULL DEFAULT '';
