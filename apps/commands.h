@@ -37,4 +37,7 @@ void registerDatasetObjectsCommand(CLI::App& app);
 void registerEvalLocalizationCommand(CLI::App& app);
 void registerEvalSegmentationCommand(CLI::App& app);
 
+// `pbd serve` (cmd_serve.cpp): the browser GUI and its JSON API over one session.
+void registerServeCommand(CLI::App& app);
+
 }  // namespace pbd::cli

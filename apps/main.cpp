@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   pbd::cli::registerSpeechCommands(app);
   pbd::cli::registerSpeechBench(*bench);
 
+  pbd::cli::registerServeCommand(app);
   pbd::cli::registerPerceiveCommand(app);
   pbd::cli::registerDatasetObjectsCommand(app);
   pbd::cli::registerEvalLocalizationCommand(app);

@@ -8,8 +8,10 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   # core
   libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
-  # apps
-  libcli11-dev libspdlog-dev
+  # apps (pbd serve: cpp-httplib)
+  libcli11-dev libspdlog-dev libcpp-httplib-dev
+  # gui: Node.js + npm build the GUI's vendored three.js; browser tests drive Debian's Chromium
+  nodejs chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # perception
@@ -23,6 +25,8 @@ PACKAGES=(
 )
 
 missing=()
+# npm: Debian packages it apart from nodejs; a Node.js that ships its own npm needs none.
+if ! command -v npm >/dev/null 2>&1; then PACKAGES+=(npm); fi
 for p in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")

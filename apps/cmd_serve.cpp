@@ -1,0 +1,75 @@
+// `pbd serve`: the interactive action visualization (paper Sec. III-D) in a browser.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <stdexcept>
+#include <thread>
+
+#include "commands.h"
+#include "pbd/core/action_library.h"
+#include "serve_http.h"
+#include "serve_stack.h"
+
+namespace pbd::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void onSignal(int) { g_stop = true; }
+
+struct ServeOptions {
+  std::string db;
+  std::string scene = "tabletop";
+  int port = 8080;
+  std::string bind = "127.0.0.1";
+  std::string token;
+  std::string gui_dir = PBD_GUI_DIR;
+};
+
+void runServe(const ServeOptions& o) {
+  serve::ServeStackOptions so;
+  so.library_path = o.db.empty() ? defaultLibraryPath() : o.db;
+  so.scene = o.scene;
+  std::unique_ptr<serve::ServeStack> stack;
+  if (Status s = serve::ServeStack::create(so, &stack); !s) throw std::runtime_error(s.message());
+  serve::HttpServerOptions ho;
+  ho.bind = o.bind;
+  ho.port = o.port;
+  ho.token = o.token;
+  ho.gui_dir = o.gui_dir;
+  serve::HttpServer server(stack->api(), ho);
+  if (Status s = server.start(); !s) throw std::runtime_error(s.message());
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  const std::string host = o.bind.find(':') != std::string::npos ? "[" + o.bind + "]" : o.bind;
+  std::cout << "pbd serve: listening on http://" << host << ":" << server.port() << "/"
+            << (o.token.empty() ? "" : "?token=<token>") << "\n"
+            << "  library " << so.library_path << ", scene " << so.scene << ", GUI " << o.gui_dir << "\n"
+            << "  Ctrl-C stops." << std::endl;
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::cout << "pbd serve: stopping" << std::endl;
+  server.stop();
+}
+
+}  // namespace
+
+void registerServeCommand(CLI::App& app) {
+  auto o = std::make_shared<ServeOptions>();
+  auto* cmd = app.add_subcommand("serve",
+                                 "Serve the browser GUI and the JSON API: program the simulated PR2 by demonstration "
+                                 "and edit the learned actions (open the printed address)");
+  cmd->add_option("--db", o->db,
+                  "Action library file (created when missing). Default: $PBD_LIBRARY, else "
+                  "$XDG_DATA_HOME/pbd/actions.db, else ~/.local/share/pbd/actions.db");
+  cmd->add_option("--scene", o->scene, "World to simulate: 'tabletop' (a table with two boxes)")->capture_default_str();
+  cmd->add_option("--port", o->port, "TCP port (0 picks a free one)")->capture_default_str()->check(CLI::Range(0, 65535));
+  cmd->add_option("--bind", o->bind, "Address to listen on; anything but loopback needs --token")->capture_default_str();
+  cmd->add_option("--token", o->token, "Secret every API request must carry (Bearer header or ?token=)");
+  cmd->add_option("--gui-dir", o->gui_dir, "Folder of the GUI's files")->capture_default_str();
+  cmd->callback([o] { runServe(*o); });
+}
+
+}  // namespace pbd::cli

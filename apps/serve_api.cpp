@@ -1,0 +1,588 @@
+// The JSON API of `pbd serve` (serve_api.h).
+#include "serve_api.h"
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "pbd/execution/keyframe_executor.h"
+#include "pbd/planning/ik.h"
+#include "pbd/planning/robot_model.h"
+#include "pbd/sim/sim_robot.h"
+#include "serve_json.h"
+
+namespace pbd::serve {
+
+using nlohmann::json;
+
+bool ServeApiOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(robot_period > 0.0) || !std::isfinite(robot_period)) return fail("robot_period must be positive and finite");
+  if (event_buffer < 1) return fail("event_buffer must be at least 1");
+  return true;
+}
+
+namespace {
+
+// A reply with an error message; every failure of the API goes through here.
+ApiReply error(int status, const std::string& message) { return {status, json{{"error", message}}.dump()}; }
+ApiReply ok(json body = json::object()) { return {200, body.dump()}; }
+
+// Thrown inside request parsing only; turned into a 4xx reply at the boundary.
+struct RequestError : std::runtime_error {
+  RequestError(int s, const std::string& m) : std::runtime_error(m), status(s) {}
+  int status;
+};
+
+json parseBody(const std::string& body) {
+  json j;
+  try {
+    j = json::parse(body.empty() ? std::string("{}") : body);
+  } catch (const json::parse_error& e) {
+    throw RequestError(400, std::string("request body is not JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw RequestError(400, "request body must be a JSON object");
+  return j;
+}
+
+// Refuses fields the endpoint does not know (a typo must not be silently ignored).
+void onlyFields(const json& j, const std::set<std::string>& allowed, const std::string& what) {
+  for (const auto& item : j.items()) {
+    if (!allowed.count(item.key())) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw RequestError(400, what + ": unknown field '" + item.key() + "' (expected: " + list + ")");
+    }
+  }
+}
+
+const json& field(const json& j, const std::string& name, const std::string& what) {
+  if (!j.contains(name)) throw RequestError(400, what + ": missing field '" + name + "'");
+  return j[name];
+}
+
+std::string stringField(const json& j, const std::string& name, const std::string& what) {
+  const json& v = field(j, name, what);
+  if (!v.is_string()) throw RequestError(400, what + ": field '" + name + "' must be a string");
+  return v.get<std::string>();
+}
+
+std::int64_t integerField(const json& j, const std::string& name, const std::string& what) {
+  const json& v = field(j, name, what);
+  if (!v.is_number_integer()) throw RequestError(400, what + ": field '" + name + "' must be an integer");
+  return v.get<std::int64_t>();
+}
+
+Arm armField(const json& j, const std::string& what) {
+  const std::string text = stringField(j, "arm", what);
+  auto arm = armFromString(text);
+  if (!arm) throw RequestError(400, what + ": arm '" + text + "' is not 'right' or 'left'");
+  return *arm;
+}
+
+Pose poseField(const json& j, const std::string& what) {
+  Pose pose;
+  std::string why;
+  if (!poseFromJson(field(j, "pose", what), what + ".pose", &pose, &why)) throw RequestError(400, why);
+  return pose;
+}
+
+std::vector<double> jointsField(const json& j, const std::string& what, std::size_t expected) {
+  const json& v = field(j, "joints", what);
+  if (!v.is_array()) throw RequestError(400, what + ": field 'joints' must be an array of numbers");
+  if (expected && v.size() != expected)
+    throw RequestError(400, what + ": 'joints' has " + std::to_string(v.size()) + " values, the arm has " +
+                                std::to_string(expected) + " joints");
+  std::vector<double> q;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+      throw RequestError(400, what + ": joints[" + std::to_string(i) + "] is not a finite number");
+    q.push_back(v[i].get<double>());
+  }
+  return q;
+}
+
+json responseJson(const Response& r) {
+  return {{"outcome", toString(r.outcome)},
+          {"sentence", r.sentence},
+          {"gaze", toString(r.gaze)},
+          {"command", commandInfo(r.command).id}};
+}
+
+json armStateJson(const Action& action, const ArmState& s) {
+  json j = {{"frame", s.frame}, {"pose", poseToJson(s.pose)}, {"gripper", toString(s.gripper)}, {"joints", s.joints}};
+  auto absolute = absolutePose(action, s);
+  j["absolute"] = absolute ? poseToJson(*absolute) : json(nullptr);
+  return j;
+}
+
+json actionJson(const Action& a) {
+  json j = {{"id", a.id}, {"name", a.name}};
+  j["landmarks"] = json::array();
+  for (const Landmark& l : a.landmarks) j["landmarks"].push_back(landmarkToJson(l));
+  j["steps"] = json::array();
+  for (std::size_t k = 0; k < a.steps.size(); ++k)
+    j["steps"].push_back({{"index", k},
+                          {"right", armStateJson(a, a.steps[k].arm(Arm::kRight))},
+                          {"left", armStateJson(a, a.steps[k].arm(Arm::kLeft))}});
+  return j;
+}
+
+json shapeJson(const planning::CollisionShape& s, const Pose& origin) {
+  json j = {{"origin", poseToJson(origin)}};
+  switch (s.type) {
+    case planning::ShapeType::kBox:
+      j["type"] = "box";
+      j["size"] = vectorToJson(s.box_size);
+      break;
+    case planning::ShapeType::kSphere:
+      j["type"] = "sphere";
+      j["radius"] = s.radius;
+      break;
+    case planning::ShapeType::kCylinder:
+    case planning::ShapeType::kCapsule:
+      j["type"] = s.type == planning::ShapeType::kCylinder ? "cylinder" : "capsule";
+      j["radius"] = s.radius;
+      j["length"] = s.length;
+      break;
+    case planning::ShapeType::kMesh:
+      return nullptr;  // pbd's PR2 description has primitives only; a mesh is not drawn
+  }
+  return j;
+}
+
+}  // namespace
+
+struct ServeApi::Impl {
+  std::mutex request_mutex;  // one API request at a time: a check and its change are atomic
+  KeyframeExecutor& executor;
+  std::array<std::unique_ptr<planning::IkSolver>, 2> ik;
+
+  explicit Impl(KeyframeExecutor& e) : executor(e) {}
+};
+
+ServeApi::ServeApi(Session& session, sim::SimRobot& robot, KeyframeExecutor& executor, WorldProvider& world,
+                   const planning::RobotModel& model, ServeApiOptions options)
+    : session_(session), robot_(robot), world_(world), model_(model), options_(options),
+      impl_(std::make_unique<Impl>(executor)) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument("ServeApiOptions: " + why);
+  for (Arm arm : kArms) {
+    planning::IkOptions ik;
+    ik.time_budget = 0.05;  // an interactive drag: a few restarts are fine, 50 ms is not felt
+    impl_->ik[static_cast<std::size_t>(arm)] = std::make_unique<planning::IkSolver>(robot_.armChain(arm), ik);
+  }
+  session_.addListener([this](const SessionEvent& e) {
+    publish("response", responseJson(e.response).dump());
+    publish("state", stateJson());
+  });
+  executor.setProgressListener([this](const ExecutionProgress& p) {
+    publish("progress",
+            json{{"step", p.step}, {"num_steps", p.num_steps}, {"phase", toString(p.phase)}, {"detail", p.detail}}.dump());
+  });
+  watcher_ = std::thread([this] { watchRobot(); });
+}
+
+ServeApi::~ServeApi() {
+  close();
+  if (watcher_.joinable()) watcher_.join();
+  impl_->executor.setProgressListener(nullptr);
+}
+
+void ServeApi::close() {
+  {
+    std::lock_guard<std::mutex> lock(events_mutex_);
+    closed_ = true;
+  }
+  events_cv_.notify_all();
+}
+
+void ServeApi::publish(const std::string& type, std::string data) {
+  {
+    std::lock_guard<std::mutex> lock(events_mutex_);
+    events_.push_back({++seq_, type, std::move(data)});
+    while (events_.size() > options_.event_buffer) events_.pop_front();
+  }
+  events_cv_.notify_all();
+}
+
+std::uint64_t ServeApi::lastSeq() const {
+  std::lock_guard<std::mutex> lock(events_mutex_);
+  return seq_;
+}
+
+std::vector<ServeEvent> ServeApi::nextEvents(std::uint64_t after, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(events_mutex_);
+  events_cv_.wait_for(lock, timeout, [&] { return closed_ || seq_ > after; });
+  std::vector<ServeEvent> out;
+  if (closed_ || seq_ <= after) return out;
+  const bool missed = events_.empty() || events_.front().seq > after + 1;
+  if (missed) {
+    const std::uint64_t now = seq_;
+    lock.unlock();
+    // Too far behind: a fresh picture replaces what was dropped.
+    out.push_back({now, "state", stateJson()});
+    return out;
+  }
+  for (const ServeEvent& e : events_)
+    if (e.seq > after) out.push_back(e);
+  return out;
+}
+
+void ServeApi::watchRobot() {
+  // Publishes the robot whenever its joints or grippers changed since the last look:
+  // the execution plays live in every browser (paper Sec. III-D: the visualization
+  // shows the robot's current state).
+  std::string last;
+  const auto period = std::chrono::duration<double>(options_.robot_period);
+  while (true) {
+    {
+      std::unique_lock<std::mutex> lock(events_mutex_);
+      if (events_cv_.wait_for(lock, period, [&] { return closed_.load(); })) return;
+    }
+    std::string now = robotJson();
+    if (now != last) {
+      publish("robot", now);
+      last = std::move(now);
+    }
+  }
+}
+
+std::string ServeApi::robotJson() const {
+  json j;
+  std::map<std::string, double> q;
+  q["torso_lift_joint"] = robot_.options().torso_height;
+  for (Arm arm : kArms) {
+    const std::string a = toString(arm);
+    const auto joints = robot_.armJointPositions(arm);
+    const auto& names = robot_.armChain(arm).jointNames();
+    for (std::size_t i = 0; i < names.size() && i < joints.size(); ++i) q[names[i]] = joints[i];
+    j["joints"][a] = joints;
+    j["joint_names"][a] = names;
+    j["stiff"][a] = robot_.isArmStiff(arm);
+    j["grippers"][a] = toString(robot_.gripperState(arm));
+    j["end_effectors"][a] = poseToJson(robot_.endEffectorPose(arm));
+    // Fingers drawn at the commanded state: 0.548 rad is fully open (robots/pr2/pr2.urdf).
+    q[std::string(arm == Arm::kRight ? "r" : "l") + "_gripper_l_finger_joint"] =
+        robot_.gripperState(arm) == GripperState::kOpen ? 0.548 : 0.0;
+  }
+  j["moving"] = robot_.isMoving();
+  // Forward kinematics of the whole tree from the root (base_link = the base frame).
+  std::function<double(const planning::Joint&)> value = [&](const planning::Joint& joint) -> double {
+    if (joint.mimic) {
+      const planning::Joint* driver = model_.findJoint(joint.mimic->joint);
+      return joint.mimic->multiplier * (driver ? value(*driver) : 0.0) + joint.mimic->offset;
+    }
+    auto it = q.find(joint.name);
+    return it == q.end() ? 0.0 : it->second;
+  };
+  json links = json::object();
+  std::vector<std::pair<std::string, Pose>> stack = {{model_.rootLink(), Pose::Identity()}};
+  while (!stack.empty()) {
+    auto [name, pose] = stack.back();
+    stack.pop_back();
+    const planning::Link* link = model_.findLink(name);
+    if (!link) continue;
+    if (!link->collisions.empty()) links[name] = poseToJson(pose);
+    for (const std::string& jn : link->child_joints) {
+      const planning::Joint* joint = model_.findJoint(jn);
+      if (!joint) continue;
+      stack.push_back({joint->child_link, pose * joint->origin * planning::RobotModel::jointMotion(*joint, value(*joint))});
+    }
+  }
+  j["links"] = std::move(links);
+  return j.dump();
+}
+
+std::string ServeApi::robotModelJson() const {
+  json j;
+  j["root"] = model_.rootLink();
+  j["links"] = json::array();
+  for (const planning::Link& link : model_.links()) {
+    if (link.collisions.empty()) continue;
+    json shapes = json::array();
+    for (const auto& s : link.collisions)
+      if (json sj = shapeJson(s, s.origin); !sj.is_null()) shapes.push_back(sj);
+    j["links"].push_back({{"name", link.name}, {"shapes", shapes}});
+  }
+  // The gripper model the GUI draws at each step: every shape below the wrist
+  // (the end-effector frame arm states are recorded in), open and closed.
+  for (Arm arm : kArms) {
+    const std::string prefix = arm == Arm::kRight ? "r" : "l";
+    const std::string tip = robot_.armChain(arm).tipLink();
+    for (const auto& [state, angle] : {std::pair<const char*, double>{"open", 0.548}, {"closed", 0.0}}) {
+      json shapes = json::array();
+      std::vector<std::pair<std::string, Pose>> stack = {{tip, Pose::Identity()}};
+      while (!stack.empty()) {
+        auto [name, pose] = stack.back();
+        stack.pop_back();
+        const planning::Link* link = model_.findLink(name);
+        if (!link) continue;
+        for (const auto& s : link->collisions)
+          if (json sj = shapeJson(s, pose * s.origin); !sj.is_null()) shapes.push_back(sj);
+        for (const std::string& jn : link->child_joints) {
+          const planning::Joint* joint = model_.findJoint(jn);
+          if (!joint) continue;
+          const bool finger = joint->name == prefix + "_gripper_l_finger_joint" ||
+                              (joint->mimic && joint->mimic->joint == prefix + "_gripper_l_finger_joint");
+          const double qv = finger ? (joint->mimic ? joint->mimic->multiplier * angle + joint->mimic->offset : angle) : 0.0;
+          stack.push_back({joint->child_link, pose * joint->origin * planning::RobotModel::jointMotion(*joint, qv)});
+        }
+      }
+      j["grippers"][toString(arm)][state] = shapes;
+    }
+    j["end_effector_frames"][toString(arm)] = tip;
+  }
+  return j.dump();
+}
+
+std::string ServeApi::stateJson() const {
+  const SessionSnapshot s = session_.snapshot();
+  json j;
+  j["actions"] = json::array();
+  for (const auto& a : s.actions) j["actions"].push_back({{"id", a.id}, {"name", a.name}, {"num_steps", a.num_steps}});
+  j["current_index"] = s.current_index ? json(*s.current_index) : json(nullptr);
+  j["current_action"] = s.current_action ? actionJson(*s.current_action) : json(nullptr);
+  j["world_landmarks"] = json::array();
+  for (const Landmark& l : s.world_landmarks) j["world_landmarks"].push_back(landmarkToJson(l));
+  j["executing"] = s.executing;
+  j["can_undo"] = s.can_undo;
+  j["can_redo"] = s.can_redo;
+  j["robot"] = json::parse(robotJson());
+  j["world"] = json::parse(world_.snapshotJson());
+  return j.dump();
+}
+
+ApiReply ServeApi::handle(const ApiRequest& request) {
+  const std::string& path = request.path;
+  try {
+    if (request.method == "GET") {
+      if (path == "/api/state") return {200, stateJson()};
+      if (path == "/api/robot/model") return {200, robotModelJson()};
+      if (path == "/api/commands") {
+        json list = json::array();
+        for (const auto& c : allCommands()) list.push_back({{"id", c.id}, {"phrase", c.phrase}});
+        return ok(list);
+      }
+    }
+    static const std::set<std::string> kPosts = {"/api/command", "/api/edit", "/api/redo", "/api/select_action",
+                                                 "/api/arm/joints", "/api/arm/pose", "/api/world/move",
+                                                 "/api/world/shuffle"};
+    const bool known_get = path == "/api/state" || path == "/api/robot/model" || path == "/api/commands";
+    if (request.method != "POST" || !kPosts.count(path)) {
+      if (known_get || kPosts.count(path))
+        return error(405, request.method + " " + path + ": method not allowed (use " + (known_get ? "GET" : "POST") + ")");
+      return error(404, "no API endpoint " + path);
+    }
+    const json body = parseBody(request.body);
+    std::lock_guard<std::mutex> lock(impl_->request_mutex);
+
+    auto fromResponse = [](const Response& r) {
+      json j = responseJson(r);
+      return r.accepted() ? ok(j) : ApiReply{409, json{{"error", r.sentence}, {"outcome", "refused"}, {"sentence", r.sentence}}.dump()};
+    };
+
+    if (path == "/api/command") {
+      onlyFields(body, {"command"}, "command");
+      const std::string text = stringField(body, "command", "command");
+      auto command = parseCommand(text);
+      if (!command) throw RequestError(404, "command: '" + text + "' is not a command (see GET /api/commands)");
+      return fromResponse(session_.handle(*command));
+    }
+
+    if (path == "/api/redo") {
+      onlyFields(body, {}, "redo");
+      return fromResponse(session_.redo());
+    }
+
+    if (path == "/api/select_action") {
+      onlyFields(body, {"id"}, "select_action");
+      const std::int64_t id = integerField(body, "id", "select_action");
+      SessionSnapshot s = session_.snapshot();
+      std::optional<std::size_t> target;
+      for (std::size_t i = 0; i < s.actions.size(); ++i)
+        if (s.actions[i].id == id) target = i;
+      if (!target) throw RequestError(404, "select_action: no action with id " + std::to_string(id));
+      if (s.executing) throw RequestError(409, "select_action: an action is executing; say stop execution first");
+      Response last;
+      last.outcome = Response::Outcome::kNoChange;
+      last.sentence = "Action " + std::to_string(id) + " is already the current action.";
+      // The dialog only has NEXT and PREVIOUS ACTION (paper Table I): step through.
+      while (s.current_index && *s.current_index != *target) {
+        last = session_.handle(*s.current_index < *target ? Command::kNextAction : Command::kPreviousAction);
+        if (!last.accepted()) return fromResponse(last);
+        s = session_.snapshot();
+      }
+      return fromResponse(last);
+    }
+
+    if (path == "/api/edit") {
+      const std::string kind = stringField(body, "kind", "edit");
+      const std::string what = "edit " + kind;
+      const SessionSnapshot s = session_.snapshot();
+      if (s.executing) throw RequestError(409, what + ": an action is executing; say stop execution first");
+      if (!s.current_action) throw RequestError(409, what + ": there is no action to edit; create one first");
+      const Action& action = *s.current_action;
+      auto stepOf = [&]() -> std::size_t {
+        const std::int64_t k = integerField(body, "step", what);
+        if (k < 0 || static_cast<std::size_t>(k) >= action.steps.size())
+          throw RequestError(404, what + ": step " + std::to_string(k) + " does not exist (action '" + action.name +
+                                      "' has " + std::to_string(action.steps.size()) + " steps, numbered from 0)");
+        return static_cast<std::size_t>(k);
+      };
+      EditRequest e;
+      if (kind == "move_to_current_arm") {
+        onlyFields(body, {"kind", "step", "arm"}, what);
+        const std::size_t step = stepOf();
+        return fromResponse(session_.setPoseToCurrentArm(step, armField(body, what)));
+      } else if (kind == "change_reference_frame") {
+        onlyFields(body, {"kind", "step", "arm", "frame"}, what);
+        e.kind = EditRequest::Kind::kChangeReferenceFrame;
+        e.step = stepOf();
+        e.arm = armField(body, what);
+        e.frame = stringField(body, "frame", what);
+        if (!findLandmark(action, e.frame)) {
+          std::string names = std::string(kBaseLandmarkName);
+          for (const Landmark& l : action.landmarks) names += ", " + l.name;
+          throw RequestError(404, what + ": frame '" + e.frame + "' is not a landmark of action '" + action.name +
+                                      "' (landmarks: " + names + ")");
+        }
+      } else if (kind == "set_relative_pose" || kind == "set_absolute_pose") {
+        const bool absolute = kind == "set_absolute_pose";
+        if (absolute)
+          onlyFields(body, {"kind", "step", "arm", "pose", "joints"}, what);
+        else
+          onlyFields(body, {"kind", "step", "arm", "pose"}, what);
+        e.kind = absolute ? EditRequest::Kind::kSetAbsolutePose : EditRequest::Kind::kSetRelativePose;
+        e.step = stepOf();
+        e.arm = armField(body, what);
+        e.pose = poseField(body, what);
+        if (absolute && body.contains("joints")) e.joints = jointsField(body, what, 0);
+      } else if (kind == "set_gripper") {
+        onlyFields(body, {"kind", "step", "arm", "gripper"}, what);
+        e.kind = EditRequest::Kind::kSetGripper;
+        e.step = stepOf();
+        e.arm = armField(body, what);
+        const std::string g = stringField(body, "gripper", what);
+        auto gs = gripperStateFromString(g);
+        if (!gs) throw RequestError(400, what + ": gripper '" + g + "' is not 'open' or 'closed'");
+        e.gripper = *gs;
+      } else if (kind == "delete_step") {
+        onlyFields(body, {"kind", "step"}, what);
+        e.kind = EditRequest::Kind::kDeleteStep;
+        e.step = stepOf();
+      } else if (kind == "delete_landmark") {
+        onlyFields(body, {"kind", "landmark"}, what);
+        e.kind = EditRequest::Kind::kDeleteLandmark;
+        e.landmark = stringField(body, "landmark", what);
+        if (e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
+          throw RequestError(404, what + ": '" + e.landmark + "' is not a landmark of action '" + action.name + "'");
+      } else {
+        throw RequestError(400, "edit: unknown kind '" + kind +
+                                    "' (expected change_reference_frame, set_relative_pose, set_absolute_pose, "
+                                    "set_gripper, move_to_current_arm, delete_step, delete_landmark)");
+      }
+      return fromResponse(session_.edit(e));
+    }
+
+    if (path == "/api/arm/joints" || path == "/api/arm/pose") {
+      const bool by_pose = path == "/api/arm/pose";
+      const std::string what = by_pose ? "arm pose" : "arm joints";
+      onlyFields(body, {"arm", by_pose ? "pose" : "joints"}, what);
+      const Arm arm = armField(body, what);
+      const auto& chain = robot_.armChain(arm);
+      if (session_.executing()) throw RequestError(409, what + ": an action is executing");
+      if (robot_.isArmStiff(arm))
+        throw RequestError(409, what + ": the " + std::string(toString(arm)) + " arm is stiff; say release " +
+                                    toString(arm) + " arm first");
+      Eigen::VectorXd q;
+      if (by_pose) {
+        const Pose target = poseField(body, what);
+        const auto now = robot_.armJointPositions(arm);
+        const Eigen::VectorXd seed = Eigen::Map<const Eigen::VectorXd>(now.data(), static_cast<Eigen::Index>(now.size()));
+        const planning::IkResult r =
+            impl_->ik[static_cast<std::size_t>(arm)]->solve(robot_.torsoPose().inverse() * target, seed);
+        if (!r.success)
+          throw RequestError(409, what + ": the " + std::string(toString(arm)) + " wrist cannot reach " +
+                                      formatPose(target) + ": " + toString(r.reason) +
+                                      (r.message.empty() ? "" : " (" + r.message + ")"));
+        q = r.q;
+      } else {
+        const auto v = jointsField(body, what, static_cast<std::size_t>(chain.numJoints()));
+        q = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+      }
+      if (Status st = robot_.moveArmByHand(arm, q); !st) throw RequestError(409, what + ": " + st.message());
+      const std::string robot = robotJson();
+      publish("robot", robot);
+      return ok({{"arm", toString(arm)}, {"joints", std::vector<double>(q.data(), q.data() + q.size())}});
+    }
+
+    if (path == "/api/world/move") {
+      onlyFields(body, {"name", "pose"}, "world move");
+      const std::string name = stringField(body, "name", "world move");
+      const Pose pose = poseField(body, "world move");
+      bool known = false;
+      for (const auto& o : json::parse(world_.snapshotJson())["objects"]) known = known || o["name"] == name;
+      if (!known) throw RequestError(404, "world move: no object called '" + name + "'");
+      if (session_.executing()) throw RequestError(409, "world move: an action is executing");
+      if (Status st = world_.moveObject(name, pose); !st) throw RequestError(409, "world move: " + st.message());
+      publish("state", stateJson());
+      return ok();
+    }
+
+    if (path == "/api/world/shuffle") {
+      onlyFields(body, {"seed"}, "world shuffle");
+      const std::int64_t seed = body.contains("seed") ? integerField(body, "seed", "world shuffle") : 1;
+      if (session_.executing()) throw RequestError(409, "world shuffle: an action is executing");
+      const json world = json::parse(world_.snapshotJson());
+      // A new situation near the old one, as between the paper's demonstrations and
+      // test executions (Sec. V): each object moves up to 6 cm and turns up to 25
+      // degrees, keeping 12 cm between object centres.
+      std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+      std::uniform_real_distribution<double> shift(-0.06, 0.06), turn(-25.0 * M_PI / 180.0, 25.0 * M_PI / 180.0);
+      std::vector<std::pair<std::string, Pose>> old_poses, new_poses;
+      for (const auto& o : world["objects"]) {
+        Pose p;
+        std::string why;
+        if (!poseFromJson(o["pose"], "world", &p, &why)) return error(500, "world snapshot: " + why);
+        old_poses.push_back({o["name"].get<std::string>(), p});
+      }
+      for (const auto& [name, p] : old_poses) {
+        Pose candidate = p;
+        for (int attempt = 0; attempt < 50; ++attempt) {
+          candidate = p;
+          candidate.translation() += Eigen::Vector3d(shift(rng), shift(rng), 0.0);
+          candidate.linear() = Eigen::AngleAxisd(turn(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() * p.linear();
+          bool clear = true;
+          for (const auto& placed : new_poses)
+            clear = clear && (placed.second.translation() - candidate.translation()).head<2>().norm() >= 0.12;
+          if (clear) break;
+        }
+        new_poses.push_back({name, candidate});
+      }
+      for (std::size_t i = 0; i < new_poses.size(); ++i) {
+        if (Status st = world_.moveObject(new_poses[i].first, new_poses[i].second); !st) {
+          for (std::size_t k = 0; k < i; ++k) (void)world_.moveObject(old_poses[k].first, old_poses[k].second);
+          throw RequestError(409, "world shuffle: " + st.message());
+        }
+      }
+      publish("state", stateJson());
+      return ok(json::parse(world_.snapshotJson()));
+    }
+    return error(404, "no API endpoint " + path);
+  } catch (const RequestError& e) {
+    return error(e.status, e.what());
+  } catch (const json::exception& e) {
+    return error(400, std::string("request: ") + e.what());
+  }
+}
+
+}  // namespace pbd::serve

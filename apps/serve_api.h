@@ -1,0 +1,141 @@
+// apps/serve_api.h -- the JSON HTTP API of `pbd serve`, independent of the HTTP library.
+//
+// One ServeApi wraps one Session (the dialog engine every front end shares), the
+// simulated PR2 it drives, the world provider and the executor's progress. It answers
+// requests given as (method, path, body) so tests can call it without sockets, and it
+// publishes every state change as an event for the server-sent-event stream.
+//
+// Endpoints (bodies and answers are JSON; errors are {"error": "<message>"}):
+//   GET  /api/state           everything the GUI draws (see stateJson())
+//   GET  /api/robot/model     the robot's links and their primitive shapes (URDF collisions)
+//   GET  /api/commands        [{"id", "phrase"}] in the order of core/commands.h
+//   POST /api/command         {"command": "<id or phrase>"}
+//   POST /api/edit            {"kind": "<kind>", ...} on the current action; kinds and fields:
+//                               change_reference_frame: step, arm, frame
+//                               set_relative_pose:      step, arm, pose
+//                               set_absolute_pose:      step, arm, pose[, joints]
+//                               set_gripper:            step, arm, gripper ("open" | "closed")
+//                               move_to_current_arm:    step, arm
+//                               delete_step:            step
+//                               delete_landmark:        landmark
+//                             steps are numbered from 0 (the GUI labels them from 1)
+//   POST /api/redo            {}
+//   POST /api/select_action   {"id": <library id>}: NEXT/PREVIOUS ACTION until it is current
+//   POST /api/arm/joints      {"arm", "joints": [7]}: moves a released simulated arm (demonstration)
+//   POST /api/arm/pose        {"arm", "pose"}: IK to that wrist pose (base_link), then as above
+//   POST /api/world/move      {"name", "pose"}: moves an object of the world
+//   POST /api/world/shuffle   {"seed": n (optional, default 1)}: moves every object to a
+//                             new place on the table (a new situation before EXECUTE ACTION)
+// Status codes: 200 done; 400 malformed body (not JSON, missing or unknown field, wrong
+// type); 404 unknown path, action, step, arm, landmark or object; 405 wrong method; 409
+// refused by the session or the robot (wrong time: executing, arm stiff, no action;
+// no IK solution); the message says why. A request that fails changes nothing.
+//
+// Events (nextEvents()): "state" (the full stateJson() after every session answer, world
+// change and arm move), "response" ({"outcome", "sentence", "gaze", "command"}: what the
+// robot said), "robot" (robotJson(), at most every robot_period while the joints change,
+// e.g. live during execution), "progress" (executor phases: {"step", "num_steps",
+// "phase", "detail"}).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pbd/core/session.h"
+#include "serve_world.h"
+
+namespace pbd {
+class KeyframeExecutor;
+namespace sim {
+class SimRobot;
+}
+namespace planning {
+class RobotModel;
+}
+}  // namespace pbd
+
+namespace pbd::serve {
+
+struct ApiRequest {
+  std::string method;  // "GET", "POST"
+  std::string path;    // "/api/state" (no query string)
+  std::string body;
+};
+
+struct ApiReply {
+  int status = 200;
+  std::string body;  // JSON
+};
+
+struct ServeEvent {
+  std::uint64_t seq = 0;  // 1, 2, ... in publication order
+  std::string type;       // "state", "response", "robot", "progress"
+  std::string data;       // one line of JSON
+};
+
+struct ServeApiOptions {
+  // Period of the robot watcher that publishes "robot" events while joints change, s. Default 0.05.
+  double robot_period = 0.05;
+  // Events kept for slow subscribers; one that falls further behind gets a fresh "state". Default 512.
+  std::size_t event_buffer = 512;
+  bool IsValid(std::string* error) const;
+};
+
+class ServeApi {
+ public:
+  // All references must outlive the ServeApi. `model` is the URDF `robot` was made
+  // from (for the link poses the GUI draws). Installs a session listener and the
+  // executor's progress listener, and starts the robot watcher thread.
+  ServeApi(Session& session, sim::SimRobot& robot, KeyframeExecutor& executor, WorldProvider& world,
+           const planning::RobotModel& model, ServeApiOptions options = {});
+  ~ServeApi();
+  ServeApi(const ServeApi&) = delete;
+  ServeApi& operator=(const ServeApi&) = delete;
+
+  ApiReply handle(const ApiRequest& request);
+
+  // JSON documents (one line).
+  std::string stateJson() const;
+  std::string robotJson() const;
+  std::string robotModelJson() const;
+
+  // Events with seq > after, waiting up to `timeout` for one; empty on timeout or after
+  // close(). When `after` is older than the buffer, the first returned event is a fresh
+  // "state" (so a subscriber is never left with a stale picture).
+  std::vector<ServeEvent> nextEvents(std::uint64_t after, std::chrono::milliseconds timeout);
+  // The seq of the latest event (0 before any).
+  std::uint64_t lastSeq() const;
+  // Wakes every waiting subscriber; nextEvents returns at once from then on.
+  void close();
+  bool closed() const { return closed_; }
+
+ private:
+  struct Impl;
+  void publish(const std::string& type, std::string data);
+  void watchRobot();
+
+  Session& session_;
+  sim::SimRobot& robot_;
+  WorldProvider& world_;
+  const planning::RobotModel& model_;
+  ServeApiOptions options_;
+  std::unique_ptr<Impl> impl_;
+
+  mutable std::mutex events_mutex_;
+  std::condition_variable events_cv_;
+  std::deque<ServeEvent> events_;
+  std::uint64_t seq_ = 0;
+  std::atomic<bool> closed_{false};
+  std::thread watcher_;
+};
+
+}  // namespace pbd::serve
