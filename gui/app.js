@@ -1,0 +1,487 @@
+// The interactive action visualization of pbd serve (paper Sec. III-D, Fig. 2).
+//
+// What it draws, from GET /api/state and the event stream /api/events:
+// - the table (not interactive) and the world's objects (grey boxes; draggable in simulation),
+// - the landmarks as green transparent boxes (markers flat),
+// - the robot's links (URDF primitives) at the current configuration, live during execution,
+// - each step of the current action: an orange gripper per arm (open or closed as
+//   demonstrated; darker along the action's progression, as the paper's users asked
+//   in its Sec. VI-B5), a yellow arrow to its landmark when the pose is relative, thin
+//   grey lines between consecutive poses of an arm, and the step number.
+// Interaction: hover highlights; right-click a pose: "Reference frame" (landmarks, current
+// one marked), "Move to current arm configuration", "Delete"; right-click a landmark:
+// "Delete"; click a pose or object: a 6-DoF gizmo (TransformControls) to drag and rotate.
+// Every change goes to the server; the picture is redrawn from the state it sends back,
+// so several browsers always show the same session.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/controls/OrbitControls.js';
+import { TransformControls } from 'three/controls/TransformControls.js';
+
+THREE.Object3D.DEFAULT_UP.set(0, 0, 1);  // the robot's frames are z-up (REP 103)
+
+const token = new URLSearchParams(location.search).get('token');
+const withToken = (url) => (token ? url + (url.includes('?') ? '&' : '?') + 'token=' + encodeURIComponent(token) : url);
+
+// ---- three.js set-up --------------------------------------------------------------------
+const view = document.getElementById('view');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(window.devicePixelRatio);
+view.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xdde3ea);
+const camera = new THREE.PerspectiveCamera(50, 1, 0.02, 50);
+camera.position.set(-0.9, -1.3, 1.9);
+const orbit = new OrbitControls(camera, renderer.domElement);
+orbit.target.set(0.55, 0, 0.75);
+orbit.update();
+scene.add(new THREE.HemisphereLight(0xffffff, 0x808080, 2.2));
+const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+sun.position.set(1, -1, 3);
+scene.add(sun);
+const floor = new THREE.GridHelper(4, 20, 0x999999, 0xbbbbbb);
+floor.rotation.x = Math.PI / 2;
+scene.add(floor);
+
+const robotGroup = new THREE.Group();   // links, updated in place
+const worldGroup = new THREE.Group();   // table and objects
+const actionGroup = new THREE.Group();  // landmarks and steps of the current action
+scene.add(robotGroup, worldGroup, actionGroup);
+
+const gizmo = new TransformControls(camera, renderer.domElement);
+gizmo.setSize(0.7);
+scene.add(gizmo.getHelper());
+const gizmoTarget = new THREE.Object3D();  // what the gizmo moves; its owner is in gizmoOwner
+scene.add(gizmoTarget);
+let gizmoOwner = null;  // {kind: 'step'|'object'|'hand', ...}
+gizmo.attach(gizmoTarget);
+gizmo.enabled = false;
+gizmo.getHelper().visible = false;
+
+function resize() {
+  const w = view.clientWidth, h = view.clientHeight;
+  renderer.setSize(w, h);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+}
+window.addEventListener('resize', resize);
+resize();
+renderer.setAnimationLoop(() => renderer.render(scene, camera));
+
+// ---- helpers ------------------------------------------------------------------------------
+function poseMatrix(p) {
+  const m = new THREE.Matrix4();
+  m.compose(new THREE.Vector3(...p.position),
+            new THREE.Quaternion(p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w),
+            new THREE.Vector3(1, 1, 1));
+  return m;
+}
+function setPose(obj, p) {
+  poseMatrix(p).decompose(obj.position, obj.quaternion, obj.scale);
+}
+function poseOf(obj) {
+  obj.updateMatrixWorld();
+  const pos = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
+  obj.matrixWorld.decompose(pos, q, s);
+  return { position: [pos.x, pos.y, pos.z], orientation: { x: q.x, y: q.y, z: q.z, w: q.w } };
+}
+function shapeMesh(shape, material) {
+  let geometry;
+  if (shape.type === 'box') geometry = new THREE.BoxGeometry(...shape.size);
+  else if (shape.type === 'sphere') geometry = new THREE.SphereGeometry(shape.radius, 16, 12);
+  else {
+    // URDF cylinders run along z; three's along y.
+    geometry = new THREE.CylinderGeometry(shape.radius, shape.radius, shape.length, 20);
+    geometry.rotateX(Math.PI / 2);
+  }
+  const mesh = new THREE.Mesh(geometry, material);
+  setPose(mesh, shape.origin);
+  return mesh;
+}
+function label(text, color = '#000') {
+  const canvas = document.createElement('canvas');
+  canvas.width = 64; canvas.height = 64;
+  const g = canvas.getContext('2d');
+  g.fillStyle = 'rgba(255,255,255,0.85)';
+  g.beginPath(); g.arc(32, 32, 28, 0, 2 * Math.PI); g.fill();
+  g.fillStyle = color; g.font = 'bold 36px sans-serif'; g.textAlign = 'center'; g.textBaseline = 'middle';
+  g.fillText(text, 32, 34);
+  const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas), depthTest: false }));
+  sprite.scale.set(0.035, 0.035, 1);
+  sprite.renderOrder = 5;
+  return sprite;
+}
+function disposeChildren(group) {
+  for (const c of [...group.children]) {
+    c.traverse((o) => { if (o.geometry) o.geometry.dispose(); });
+    group.remove(c);
+  }
+}
+
+async function api(method, path, body) {
+  const res = await fetch(withToken(path), {
+    method, headers: { 'Content-Type': 'application/json' }, body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  const data = await res.json().catch(() => ({ error: 'reply of ' + path + ' is not JSON' }));
+  const err = document.getElementById('error');
+  if (!res.ok) {
+    err.textContent = data.error || ('HTTP ' + res.status);
+    if (!data.sentence) sayLine(data.error || ('HTTP ' + res.status), true);
+  } else err.textContent = '';
+  return { ok: res.ok, status: res.status, data };
+}
+
+// ---- state ----------------------------------------------------------------------------------
+let model = null;        // GET /api/robot/model
+let state = null;        // latest "state"
+const linkObjects = new Map();
+const interactive = [];  // meshes the pointer can hit: {userData.pick = {...}}
+const counts = { landmarks: 0, objects: 0, grippers: 0, arrows: 0, lines: 0, numbers: 0, robotLinks: 0 };
+
+function buildRobot() {
+  const material = new THREE.MeshStandardMaterial({ color: 0x9aa3ad, roughness: 0.7 });
+  for (const link of model.links) {
+    const g = new THREE.Group();
+    g.name = link.name;
+    for (const s of link.shapes) {
+      const m = shapeMesh(s, material);
+      if (link.name.includes('gripper') || link.name.includes('wrist')) {
+        // The robot's own hands: click to drag them (demonstration in simulation).
+        m.userData.pick = { kind: 'hand', arm: link.name.startsWith('r_') ? 'right' : 'left' };
+        interactive.push(m);
+      }
+      g.add(m);
+    }
+    robotGroup.add(g);
+    linkObjects.set(link.name, g);
+  }
+  counts.robotLinks = linkObjects.size;
+}
+
+function updateRobot(robot) {
+  for (const [name, pose] of Object.entries(robot.links)) {
+    const g = linkObjects.get(name);
+    if (g) setPose(g, pose);
+  }
+}
+
+function gripperModel(arm, gripper, color) {
+  const g = new THREE.Group();
+  const material = new THREE.MeshStandardMaterial({ color, roughness: 0.5, emissive: 0x000000 });
+  for (const s of model.grippers[arm][gripper]) g.add(shapeMesh(s, material));
+  return g;
+}
+
+function drawWorld(world) {
+  for (let i = interactive.length - 1; i >= 0; --i)
+    if (interactive[i].userData.pick.kind === 'object') interactive.splice(i, 1);
+  disposeChildren(worldGroup);
+  const t = world.table;
+  const table = new THREE.Mesh(new THREE.BoxGeometry(...t.size),
+                               new THREE.MeshStandardMaterial({ color: 0xb08a5a, roughness: 0.9 }));
+  setPose(table, t.pose);
+  table.position.z -= t.size[2] / 2;  // the pose is the top surface's centre
+  table.name = 'table';
+  worldGroup.add(table);
+  counts.objects = 0;
+  for (const o of world.objects) {
+    const m = new THREE.Mesh(new THREE.BoxGeometry(...o.size.map((v) => v * 0.98)),
+                             new THREE.MeshStandardMaterial({ color: 0x5c6f86, emissive: 0x000000 }));
+    setPose(m, o.pose);
+    m.userData.pick = { kind: 'object', name: o.name };
+    interactive.push(m);
+    worldGroup.add(m);
+    ++counts.objects;
+  }
+}
+
+function drawAction(s) {
+  for (let i = interactive.length - 1; i >= 0; --i)
+    if (['step', 'landmark'].includes(interactive[i].userData.pick.kind)) interactive.splice(i, 1);
+  disposeChildren(actionGroup);
+  counts.landmarks = counts.grippers = counts.arrows = counts.lines = counts.numbers = 0;
+  const action = s.current_action;
+  // The action's landmarks L_d; before its first saved pose, the ones just perceived.
+  const landmarks = action && action.landmarks.length ? action.landmarks : s.world_landmarks;
+  const landmarkPose = {};
+  for (const l of landmarks) {
+    landmarkPose[l.name] = l.pose;
+    const flat = l.type === 'marker';
+    const size = flat ? [0.08, 0.08, 0.005] : l.dimensions;
+    const m = new THREE.Mesh(new THREE.BoxGeometry(...size),
+                             new THREE.MeshStandardMaterial({ color: 0x22cc44, transparent: true, opacity: 0.45,
+                                                              emissive: 0x000000, depthWrite: false }));
+    setPose(m, l.pose);
+    m.userData.pick = { kind: 'landmark', name: l.name, deletable: !!(action && action.landmarks.length) };
+    interactive.push(m);
+    actionGroup.add(m);
+    ++counts.landmarks;
+  }
+  const list = document.getElementById('steps');
+  list.innerHTML = '';
+  if (!action) return;
+  const n = action.steps.length;
+  const previous = { right: null, left: null };
+  action.steps.forEach((step, k) => {
+    const li = document.createElement('li');
+    li.textContent = `right: ${step.right.frame}, ${step.right.gripper}; left: ${step.left.frame}, ${step.left.gripper}`;
+    li.dataset.step = k;
+    li.onclick = () => selectStep(k, 'right');
+    if (gizmoOwner && gizmoOwner.kind === 'step' && gizmoOwner.step === k) li.className = 'selected';
+    list.appendChild(li);
+    for (const arm of ['right', 'left']) {
+      const a = step[arm];
+      if (!a.absolute) continue;
+      // Orange, darker along the progression of the action.
+      const color = new THREE.Color().setHSL(0.08, 1.0, 0.62 - 0.25 * (n > 1 ? k / (n - 1) : 0));
+      const g = gripperModel(arm, a.gripper, color);
+      setPose(g, a.absolute);
+      g.userData.step = k;
+      g.userData.arm = arm;
+      g.traverse((o) => { if (o.isMesh) { o.userData.pick = { kind: 'step', step: k, arm, frame: a.frame }; interactive.push(o); } });
+      actionGroup.add(g);
+      ++counts.grippers;
+      const here = new THREE.Vector3(...a.absolute.position);
+      const num = label(String(k + 1));
+      num.position.copy(here).add(new THREE.Vector3(0, 0, 0.06));
+      num.userData.stepNumber = k + 1;
+      actionGroup.add(num);
+      ++counts.numbers;
+      if (a.frame !== 'base' && landmarkPose[a.frame]) {
+        const to = new THREE.Vector3(...landmarkPose[a.frame].position);
+        const d = to.clone().sub(here);
+        const arrow = new THREE.ArrowHelper(d.clone().normalize(), here, d.length(), 0xffd400, 0.025, 0.012);
+        arrow.userData.arrow = true;
+        actionGroup.add(arrow);
+        ++counts.arrows;
+      }
+      if (previous[arm]) {
+        const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints([previous[arm], here]),
+                                    new THREE.LineBasicMaterial({ color: 0x777777 }));
+        actionGroup.add(line);
+        ++counts.lines;
+      }
+      previous[arm] = here;
+    }
+  });
+}
+
+function drawPanel(s) {
+  const ul = document.getElementById('actions');
+  ul.innerHTML = '';
+  s.actions.forEach((a, i) => {
+    const li = document.createElement('li');
+    li.textContent = `${a.name} (${a.num_steps} steps)`;
+    li.dataset.id = a.id;
+    if (i === s.current_index) li.className = 'current';
+    li.onclick = () => api('POST', '/api/select_action', { id: a.id });
+    ul.appendChild(li);
+  });
+  document.getElementById('redo').disabled = !s.can_redo;
+}
+
+function applyState(s) {
+  state = s;
+  drawWorld(s.world);
+  drawAction(s);
+  drawPanel(s);
+  updateRobot(s.robot);
+  if (gizmoOwner && !gizmo.dragging) placeGizmo();
+}
+
+function sayLine(text, refused) {
+  const div = document.createElement('div');
+  div.textContent = text;
+  if (refused) div.className = 'refused';
+  const said = document.getElementById('said');
+  said.appendChild(div);
+  said.scrollTop = said.scrollHeight;
+}
+
+// ---- gizmo ----------------------------------------------------------------------------------
+function ownerPose() {
+  if (!gizmoOwner || !state) return null;
+  if (gizmoOwner.kind === 'step') {
+    const step = state.current_action && state.current_action.steps[gizmoOwner.step];
+    return step ? step[gizmoOwner.arm].absolute : null;
+  }
+  if (gizmoOwner.kind === 'object') {
+    const o = state.world.objects.find((x) => x.name === gizmoOwner.name);
+    return o ? o.pose : null;
+  }
+  if (gizmoOwner.kind === 'hand') return state.robot.end_effectors[gizmoOwner.arm];
+  return null;
+}
+function placeGizmo() {
+  const p = ownerPose();
+  if (!p) { detachGizmo(); return; }
+  setPose(gizmoTarget, p);
+  gizmo.enabled = true;
+  gizmo.getHelper().visible = true;
+}
+function attachGizmo(owner) {
+  gizmoOwner = owner;
+  placeGizmo();
+  if (state) drawAction(state);
+}
+function detachGizmo() {
+  gizmoOwner = null;
+  gizmo.enabled = false;
+  gizmo.getHelper().visible = false;
+}
+function selectStep(step, arm) { attachGizmo({ kind: 'step', step, arm }); }
+
+gizmo.addEventListener('dragging-changed', async (e) => {
+  orbit.enabled = !e.value;
+  if (e.value || !gizmoOwner) return;
+  const pose = poseOf(gizmoTarget);
+  if (gizmoOwner.kind === 'step')
+    await api('POST', '/api/edit', { kind: 'set_absolute_pose', step: gizmoOwner.step, arm: gizmoOwner.arm, pose });
+  else if (gizmoOwner.kind === 'object') await api('POST', '/api/world/move', { name: gizmoOwner.name, pose });
+  else if (gizmoOwner.kind === 'hand') await api('POST', '/api/arm/pose', { arm: gizmoOwner.arm, pose });
+  placeGizmo();  // back to where the server says it is (a refused move snaps back)
+});
+document.getElementById('gizmo-mode').onclick = (e) => {
+  const next = gizmo.getMode() === 'translate' ? 'rotate' : 'translate';
+  gizmo.setMode(next);
+  e.target.textContent = 'Gizmo: ' + next;
+};
+document.getElementById('drag-right').onclick = () => attachGizmo({ kind: 'hand', arm: 'right' });
+document.getElementById('drag-left').onclick = () => attachGizmo({ kind: 'hand', arm: 'left' });
+// Each press a new situation: seeds 1, 2, ... (the same sequence in every page, so a
+// scripted session can be replayed).
+let shuffles = 0;
+document.getElementById('shuffle').onclick = () => api('POST', '/api/world/shuffle', { seed: ++shuffles });
+document.getElementById('redo').onclick = () => api('POST', '/api/redo', {});
+
+// ---- picking, hover and menus -----------------------------------------------------------------
+const raycaster = new THREE.Raycaster();
+function pick(event) {
+  const r = renderer.domElement.getBoundingClientRect();
+  const ndc = new THREE.Vector2(((event.clientX - r.left) / r.width) * 2 - 1, -((event.clientY - r.top) / r.height) * 2 + 1);
+  raycaster.setFromCamera(ndc, camera);
+  const hits = raycaster.intersectObjects(interactive, false);
+  return hits.length ? hits[0].object : null;
+}
+let hovered = null;
+function highlight(mesh, on) {
+  const group = mesh.userData.pick.kind === 'step' ? mesh.parent : null;
+  const meshes = group ? group.children : [mesh];
+  for (const m of meshes) if (m.material && m.material.emissive) m.material.emissive.setHex(on ? 0x444444 : 0x000000);
+}
+renderer.domElement.addEventListener('pointermove', (e) => {
+  if (gizmo.dragging) return;
+  const hit = pick(e);
+  if (hit === hovered) return;
+  if (hovered) highlight(hovered, false);
+  hovered = hit;
+  if (hovered) highlight(hovered, true);
+  renderer.domElement.style.cursor = hovered ? 'pointer' : '';
+});
+let downAt = null;
+renderer.domElement.addEventListener('pointerdown', (e) => { downAt = [e.clientX, e.clientY]; });
+renderer.domElement.addEventListener('click', (e) => {
+  if (!downAt || Math.hypot(e.clientX - downAt[0], e.clientY - downAt[1]) > 4) return;  // an orbit drag
+  if (gizmo.dragging || gizmo.axis) return;
+  const hit = pick(e);
+  hideMenu();
+  if (!hit) { detachGizmo(); if (state) drawAction(state); return; }
+  const p = hit.userData.pick;
+  if (p.kind === 'step') selectStep(p.step, p.arm);
+  else if (p.kind === 'object') attachGizmo({ kind: 'object', name: p.name });
+  else if (p.kind === 'hand') attachGizmo({ kind: 'hand', arm: p.arm });
+});
+const menu = document.getElementById('menu');
+function hideMenu() { menu.hidden = true; menu.innerHTML = ''; }
+function menuItem(text, onClick, cls = 'item') {
+  const d = document.createElement('div');
+  d.className = cls;
+  d.textContent = text;
+  if (onClick) d.onclick = () => { hideMenu(); onClick(); };
+  menu.appendChild(d);
+  return d;
+}
+renderer.domElement.addEventListener('contextmenu', (e) => {
+  e.preventDefault();
+  hideMenu();
+  const hit = pick(e);
+  if (!hit) return;
+  const p = hit.userData.pick;
+  if (p.kind === 'step') {
+    menuItem(`Step ${p.step + 1}, ${p.arm} arm`, null, 'title');
+    menuItem('Reference frame', null, 'title');
+    const names = ['base', ...(state.current_action ? state.current_action.landmarks.map((l) => l.name) : [])];
+    for (const name of names) {
+      menuItem((name === p.frame ? '✓ ' : '   ') + name,
+               () => api('POST', '/api/edit', { kind: 'change_reference_frame', step: p.step, arm: p.arm, frame: name }),
+               'item sub').dataset.frame = name;
+    }
+    menuItem('Move to current arm configuration',
+             () => api('POST', '/api/edit', { kind: 'move_to_current_arm', step: p.step, arm: p.arm }));
+    menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_step', step: p.step }));
+  } else if (p.kind === 'landmark') {
+    menuItem(`Landmark ${p.name}`, null, 'title');
+    if (p.deletable) menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_landmark', landmark: p.name }));
+    else menuItem('(perceived; not yet part of the action)', null, 'title');
+  } else return;
+  menu.style.left = e.clientX + 'px';
+  menu.style.top = e.clientY + 'px';
+  menu.hidden = false;
+});
+window.addEventListener('keydown', (e) => { if (e.key === 'Escape') { hideMenu(); detachGizmo(); } });
+
+// ---- start ------------------------------------------------------------------------------------
+async function start() {
+  model = (await api('GET', '/api/robot/model')).data;
+  buildRobot();
+  const commands = (await api('GET', '/api/commands')).data;
+  const box = document.getElementById('commands');
+  for (const c of commands) {
+    const b = document.createElement('button');
+    b.textContent = c.phrase;
+    b.dataset.command = c.id;
+    b.onclick = () => api('POST', '/api/command', { command: c.id });
+    box.appendChild(b);
+  }
+  applyState((await api('GET', '/api/state')).data);
+  const events = new EventSource(withToken('/api/events'));
+  events.addEventListener('state', (e) => applyState(JSON.parse(e.data)));
+  events.addEventListener('robot', (e) => {
+    const r = JSON.parse(e.data);
+    if (state) state.robot = r;
+    updateRobot(r);
+    if (gizmoOwner && gizmoOwner.kind === 'hand' && !gizmo.dragging) placeGizmo();
+  });
+  events.addEventListener('response', (e) => {
+    const r = JSON.parse(e.data);
+    sayLine(r.sentence, r.outcome === 'refused');
+  });
+  events.addEventListener('progress', (e) => {
+    const p = JSON.parse(e.data);
+    document.getElementById('progress').textContent =
+      p.phase === 'finished' ? '' : `step ${p.step} of ${p.num_steps}: ${p.phase}${p.detail ? ' (' + p.detail + ')' : ''}`;
+  });
+  window.pbdScene.ready = true;
+}
+
+// Test hook (browser tests): what the scene holds, and where things are on screen.
+window.pbdScene = {
+  ready: false,
+  counts: () => ({ ...counts }),
+  state: () => state,
+  said: () => [...document.querySelectorAll('#said div')].map((d) => d.textContent),
+  // Page coordinates of the centre of step `step`'s gripper of `arm` (or a landmark / object by name).
+  screenPosition(kind, key, arm = 'right') {
+    let target = null;
+    if (kind === 'step') target = actionGroup.children.find((g) => g.userData.step === key && g.userData.arm === arm);
+    else if (kind === 'landmark')
+      target = actionGroup.children.find((m) => m.userData.pick && m.userData.pick.kind === 'landmark' && m.userData.pick.name === key);
+    else if (kind === 'object') target = worldGroup.children.find((m) => m.userData.pick && m.userData.pick.name === key);
+    if (!target) return null;
+    const box = new THREE.Box3().setFromObject(target);
+    const c = box.getCenter(new THREE.Vector3()).project(camera);
+    const r = renderer.domElement.getBoundingClientRect();
+    return { x: r.left + ((c.x + 1) / 2) * r.width, y: r.top + ((1 - c.y) / 2) * r.height };
+  },
+  camera,
+};
+start().catch((e) => { document.getElementById('error').textContent = 'GUI failed to start: ' + e; });

@@ -1,0 +1,196 @@
+// Browser test of pbd serve's GUI: headless Debian Chromium driven by playwright-core.
+//
+// Programs a pick-and-place from the page alone, as a new user would: create an action,
+// record object poses, release the arm, move it (the page's own /api/arm/pose call, the
+// one its hand gizmo makes) and save poses with the buttons; then checks what the scene
+// holds, changes a pose's reference frame and deletes a step through the right-click
+// menu, shuffles the objects and executes until the robot says "Execution ended.".
+// A screenshot is kept in $PBD_ARTIFACT_DIR (build/test-artifacts/).
+//
+// Environment: PBD_CLI (the pbd binary), PBD_GUI_DIR (gui/ with node_modules and vendor),
+// PBD_ARTIFACT_DIR. Exit 77 (ctest: skipped) when /usr/bin/chromium is absent.
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+
+const CHROMIUM = '/usr/bin/chromium';
+const cli = process.env.PBD_CLI;
+const guiDir = process.env.PBD_GUI_DIR;
+const artifacts = process.env.PBD_ARTIFACT_DIR || tmpdir();
+
+if (!existsSync(CHROMIUM)) {
+  console.log(`SKIPPED: ${CHROMIUM} is not installed (apt-get install chromium; scripts/install-deps.sh does)`);
+  process.exit(77);
+}
+if (!cli || !guiDir) {
+  console.error('PBD_CLI and PBD_GUI_DIR must be set (ctest sets them)');
+  process.exit(1);
+}
+if (!existsSync(path.join(guiDir, 'node_modules', 'playwright-core')) || !existsSync(path.join(guiDir, 'vendor', 'three'))) {
+  console.error(`${guiDir}: node_modules or vendor/three missing: run scripts/build-gui.sh`);
+  process.exit(1);
+}
+const { chromium } = createRequire(path.join(guiDir, 'package.json'))('playwright-core');
+
+let passed = 0;
+let failed = 0;
+function check(ok, what) {
+  if (ok) {
+    ++passed;
+    console.log(`ok: ${what}`);
+  } else {
+    ++failed;
+    console.log(`FAILED: ${what}`);
+  }
+}
+
+// Starts `pbd serve` on a free port with a fresh library; resolves with its base URL.
+function startServer(db) {
+  return new Promise((resolve, reject) => {
+    const child = spawn(cli, ['serve', '--db', db, '--port', '0', '--gui-dir', guiDir], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    const timer = setTimeout(() => reject(new Error('pbd serve did not start within 20 s: ' + out)), 20000);
+    child.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/listening on (http:\/\/[^\s]+?)\/?\s/);
+      if (m) {
+        clearTimeout(timer);
+        resolve({ child, url: m[1] });
+      }
+    });
+    child.stderr.on('data', (d) => { out += d; });
+    child.on('exit', (code) => reject(new Error(`pbd serve exited (${code}): ${out}`)));
+  });
+}
+
+const work = mkdtempSync(path.join(tmpdir(), 'pbd-gui-test-'));
+mkdirSync(artifacts, { recursive: true });
+const { child, url } = await startServer(path.join(work, 'actions.db'));
+const browser = await chromium.launch({
+  executablePath: CHROMIUM,
+  headless: true,
+  // No sandbox as root; no background traffic (this machine's network is closed).
+  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+         '--disable-component-update', '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+});
+try {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  const pageErrors = [];
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+  await page.goto(url + '/');
+  await page.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 20000 });
+
+  const counts = () => page.evaluate(() => window.pbdScene.counts());
+  const state = () => page.evaluate(() => window.pbdScene.state());
+  const said = () => page.evaluate(() => window.pbdScene.said());
+  const waitSaid = (sentence, timeout = 10000) =>
+    page.waitForFunction((s) => window.pbdScene.said().includes(s), sentence, { timeout }).then(() => true, () => false);
+  const press = (id) => page.click(`#commands button[data-command="${id}"]`);
+  // The wrist pointing down (pitch 90 degrees), as for a top grasp.
+  const down = { x: 0, y: Math.SQRT1_2, z: 0, w: Math.SQRT1_2 };
+  const moveRightHand = (position) =>
+    page.evaluate(async (pose) => {
+      const r = await fetch('/api/arm/pose', { method: 'POST', headers: { 'Content-Type': 'application/json' },
+                                               body: JSON.stringify({ arm: 'right', pose }) });
+      return r.status;
+    }, { position, orientation: down });
+
+  let c = await counts();
+  check(c.objects === 2 && c.landmarks === 0 && c.grippers === 0, `start: 2 objects, no landmarks, no grippers (${JSON.stringify(c)})`);
+  check(c.robotLinks > 10, `robot drawn from the URDF primitives (${c.robotLinks} links)`);
+
+  await press('create_new_action');
+  check(await waitSaid('Created action 1.'), 'CREATE NEW ACTION -> "Created action 1."');
+  await press('record_object_poses');
+  check(await waitSaid('Object poses recorded.'), 'RECORD OBJECT POSES -> "Object poses recorded."');
+  check((await counts()).landmarks === 2, 'two green landmark boxes after recording');
+  await press('release_right_arm');
+  check(await waitSaid('Right arm released.'), 'RELEASE RIGHT ARM');
+
+  // Pick box 1 (centre 0.62, -0.22, 0.78) from above and place it to the left.
+  const demo = [
+    { at: [0.55, -0.30, 1.02], then: 'save_pose' },     // approach
+    { at: [0.62, -0.22, 0.97], then: 'close_right_hand' },  // grasp (saves the pose)
+    { at: [0.62, -0.22, 1.10], then: 'save_pose' },     // lift
+    { at: [0.62, 0.02, 1.00], then: 'open_right_hand' },  // place and release (saves the pose)
+  ];
+  let saved = 0;
+  for (const d of demo) {
+    const status = await moveRightHand(d.at);
+    check(status === 200, `arm moved to ${d.at} (HTTP ${status})`);
+    await press(d.then);
+    ++saved;
+    await page.waitForFunction((n) => {
+      const s = window.pbdScene.state();
+      return s && s.current_action && s.current_action.steps.length === n;
+    }, saved, { timeout: 10000 }).catch(() => {});
+  }
+  let s = await state();
+  const steps = s.current_action.steps.length;
+  check(steps === demo.length, `${demo.length} steps saved by the buttons (${steps})`);
+  const relative = s.current_action.steps.flatMap((st) => [st.right, st.left]).filter((a) => a.frame !== 'base').length;
+  c = await counts();
+  check(c.grippers === 2 * steps, `one gripper per arm and step (${c.grippers})`);
+  check(c.numbers === c.grippers, `a step number on each gripper (${c.numbers})`);
+  check(c.arrows === relative && relative > 0, `a yellow arrow per relative pose (${c.arrows} of ${relative})`);
+  check(c.lines === 2 * (steps - 1), `grey lines between consecutive poses (${c.lines})`);
+  check(c.landmarks === s.current_action.landmarks.length, `landmark boxes = the action's landmarks (${c.landmarks})`);
+  check(s.current_action.steps[0].right.frame === 'box 1', `step 1 is relative to box 1 (${s.current_action.steps[0].right.frame})`);
+
+  // Right-click step 1's right gripper: its menu; make it absolute (frame "base").
+  const rightClickStep = async (k) => {
+    const p = await page.evaluate((k) => window.pbdScene.screenPosition('step', k, 'right'), k);
+    await page.mouse.click(p.x, p.y, { button: 'right' });
+    return page.locator('#menu').isVisible();
+  };
+  check(await rightClickStep(0), 'right-click on step 1 opens the pose menu');
+  const title = await page.locator('#menu .title').first().textContent();
+  check(title === 'Step 1, right arm', `menu is step 1's (${title})`);
+  const marked = await page.locator('#menu [data-frame="box 1"]').textContent();
+  check(marked.startsWith('✓'), `current reference frame marked (${marked.trim()})`);
+  await page.click('#menu [data-frame="base"]');
+  await page.waitForFunction(() => window.pbdScene.state().current_action.steps[0].right.frame === 'base', null,
+                             { timeout: 10000 }).catch(() => {});
+  s = await state();
+  check(s.current_action.steps[0].right.frame === 'base', 'reference frame changed through the menu');
+  check((await counts()).arrows === relative - 1, 'one arrow fewer');
+
+  // Delete step 1 through the menu.
+  check(await rightClickStep(0), 'right-click on step 1 again');
+  await page.click('#menu .item:has-text("Delete")');
+  await page.waitForFunction((n) => window.pbdScene.state().current_action.steps.length === n, steps - 1,
+                             { timeout: 10000 }).catch(() => {});
+  check((await state()).current_action.steps.length === steps - 1, 'step deleted through the menu');
+  check((await counts()).grippers === 2 * (steps - 1), 'two grippers fewer');
+
+  // A new situation, then execute: the run plays live and ends with "Execution ended.".
+  const before = JSON.stringify((await state()).world.objects);
+  await page.click('#shuffle');
+  await page.waitForFunction((b) => JSON.stringify(window.pbdScene.state().world.objects) !== b, before,
+                             { timeout: 10000 }).catch(() => {});
+  check(JSON.stringify((await state()).world.objects) !== before, 'objects shuffled');
+  await press('hold_right_arm');
+  await press('record_object_poses');
+  const joints0 = JSON.stringify((await state()).robot.joints.right);
+  await press('execute_action');
+  check(await waitSaid('Starting execution.'), 'EXECUTE ACTION -> "Starting execution."');
+  await page.waitForTimeout(1500);
+  await page.screenshot({ path: path.join(artifacts, 'serve_gui_executing.png') });
+  check(JSON.stringify((await state()).robot.joints.right) !== joints0, 'the arm moves live during execution');
+  check(await waitSaid('Execution ended.', 60000), `execution ended ("${(await said()).slice(-1)[0]}")`);
+  await page.screenshot({ path: path.join(artifacts, 'serve_gui.png') });
+  check(pageErrors.length === 0, `no errors in the page (${pageErrors.join(' | ')})`);
+  console.log(`screenshots: ${path.join(artifacts, 'serve_gui.png')}, serve_gui_executing.png`);
+} catch (e) {
+  ++failed;
+  console.log('FAILED: ' + (e.stack || e));
+} finally {
+  await browser.close();
+  child.kill('SIGTERM');
+  rmSync(work, { recursive: true, force: true });
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
