@@ -284,20 +284,27 @@ std::string ServeApi::robotJson() const {
     auto it = q.find(joint.name);
     return it == q.end() ? 0.0 : it->second;
   };
-  json links = json::object();
+  // The URDF's root may sit below base_link (base_footprint): poses are re-expressed in
+  // base_link, the frame of landmarks and arm states.
+  std::vector<std::pair<std::string, Pose>> poses;
   std::vector<std::pair<std::string, Pose>> stack = {{model_.rootLink(), Pose::Identity()}};
+  Pose base = Pose::Identity();
   while (!stack.empty()) {
     auto [name, pose] = stack.back();
     stack.pop_back();
     const planning::Link* link = model_.findLink(name);
     if (!link) continue;
-    if (!link->collisions.empty()) links[name] = poseToJson(pose);
+    if (name == "base_link") base = pose;
+    if (!link->collisions.empty()) poses.push_back({name, pose});
     for (const std::string& jn : link->child_joints) {
       const planning::Joint* joint = model_.findJoint(jn);
       if (!joint) continue;
       stack.push_back({joint->child_link, pose * joint->origin * planning::RobotModel::jointMotion(*joint, value(*joint))});
     }
   }
+  json links = json::object();
+  const Pose base_inverse = base.inverse();
+  for (const auto& [name, pose] : poses) links[name] = poseToJson(base_inverse * pose);
   j["links"] = std::move(links);
   return j.dump();
 }
@@ -530,7 +537,8 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
       const std::string name = stringField(body, "name", "world move");
       const Pose pose = poseField(body, "world move");
       bool known = false;
-      for (const auto& o : json::parse(world_.snapshotJson())["objects"]) known = known || o["name"] == name;
+      const json world = json::parse(world_.snapshotJson());
+      for (const auto& o : world["objects"]) known = known || o["name"] == name;
       if (!known) throw RequestError(404, "world move: no object called '" + name + "'");
       if (session_.executing()) throw RequestError(409, "world move: an action is executing");
       if (Status st = world_.moveObject(name, pose); !st) throw RequestError(409, "world move: " + st.message());

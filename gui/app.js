@@ -30,9 +30,10 @@ view.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0xdde3ea);
 const camera = new THREE.PerspectiveCamera(50, 1, 0.02, 50);
-camera.position.set(-0.9, -1.3, 1.9);
+// Across the table from the robot, a little to its right: the view of the paper's Fig. 2.
+camera.position.set(1.85, -1.25, 1.75);
 const orbit = new OrbitControls(camera, renderer.domElement);
-orbit.target.set(0.55, 0, 0.75);
+orbit.target.set(0.45, 0, 0.8);
 orbit.update();
 scene.add(new THREE.HemisphereLight(0xffffff, 0x808080, 2.2));
 const sun = new THREE.DirectionalLight(0xffffff, 1.5);
@@ -176,10 +177,18 @@ function drawWorld(world) {
     if (interactive[i].userData.pick.kind === 'object') interactive.splice(i, 1);
   disposeChildren(worldGroup);
   const t = world.table;
-  const table = new THREE.Mesh(new THREE.BoxGeometry(...t.size),
-                               new THREE.MeshStandardMaterial({ color: 0xb08a5a, roughness: 0.9 }));
+  // The table plane: a thin top at the surface (the pose is its centre) on four legs.
+  const wood = new THREE.MeshStandardMaterial({ color: 0xb08a5a, roughness: 0.9 });
+  const table = new THREE.Group();
+  const top = new THREE.Mesh(new THREE.BoxGeometry(t.size[0], t.size[1], 0.03), wood);
+  top.position.z = -0.015;
+  table.add(top);
+  for (const sx of [-1, 1]) for (const sy of [-1, 1]) {
+    const leg = new THREE.Mesh(new THREE.BoxGeometry(0.04, 0.04, t.size[2]), wood);
+    leg.position.set(sx * (t.size[0] / 2 - 0.04), sy * (t.size[1] / 2 - 0.04), -t.size[2] / 2);
+    table.add(leg);
+  }
   setPose(table, t.pose);
-  table.position.z -= t.size[2] / 2;  // the pose is the top surface's centre
   table.name = 'table';
   worldGroup.add(table);
   counts.objects = 0;

@@ -147,3 +147,21 @@ pbd_add_test(perception_tests SOURCES
   LIBS pbd::perception pbd::datasets
 )
 
+
+# `pbd serve`: the JSON API on the real stack, and its HTTP layer on a socket.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pbd_add_test(serve_tests SOURCES apps/serve_api_test.cpp
+  LIBS pbd_serve nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
+
+# The browser GUI in headless Chromium (playwright-core from gui/node_modules, installed by
+# scripts/build-gui.sh). Skipped (exit 77) when /usr/bin/chromium is absent.
+find_program(PBD_NODE node)
+if(PBD_NODE)
+  add_test(NAME gui_browser_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/serve_gui_test.mjs)
+  set_tests_properties(gui_browser_test PROPERTIES
+    ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
+    SKIP_RETURN_CODE 77 TIMEOUT 300)
+else()
+  message(WARNING "node not found: the browser test of the GUI (tests/gui) is not registered; run scripts/install-deps.sh")
+endif()

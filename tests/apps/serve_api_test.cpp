@@ -1,0 +1,487 @@
+// The JSON API of `pbd serve` (apps/serve_api.h) on the real stack: the simulated PR2,
+// the keyframe executor, a SQLite library and the temporary tabletop world; and its
+// HTTP layer (apps/serve_http.h) on a real socket.
+#include <Eigen/Core>  // before httplib: see apps/serve_http.cpp
+
+#include "serve_api.h"
+#include "serve_http.h"
+#include "serve_stack.h"
+#include "serve_world.h"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "pbd/core/commands.h"
+#include "util/test_util.h"
+
+namespace pbd::serve {
+namespace {
+
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+struct Reply {
+  int status = 0;
+  json body;
+};
+
+class ServeApiTest : public ::testing::Test {
+ protected:
+  void SetUp() override { start(0.0); }
+
+  void start(double real_time_factor) {
+    stack.reset();
+    ServeStackOptions o;
+    o.library_path = dir.file("actions-" + std::to_string(++libraries) + ".db");
+    o.real_time_factor = real_time_factor;
+    o.gripper_motion_time = 0.0;
+    ASSERT_THAT(ServeStack::create(o, &stack), IsOk());
+  }
+
+  Reply call(const std::string& method, const std::string& path, const std::string& body = "") {
+    const ApiReply r = stack->api().handle({method, path, body});
+    Reply out;
+    out.status = r.status;
+    out.body = json::parse(r.body);
+    return out;
+  }
+  Reply post(const std::string& path, const json& body) { return call("POST", path, body.dump()); }
+  Reply command(const std::string& id) { return post("/api/command", {{"command", id}}); }
+  json state() { return call("GET", "/api/state").body; }
+
+  static json pose(double x, double y, double z, double qx = 0, double qy = M_SQRT1_2, double qz = 0,
+                   double qw = M_SQRT1_2) {
+    return {{"position", {x, y, z}}, {"orientation", {{"x", qx}, {"y", qy}, {"z", qz}, {"w", qw}}}};
+  }
+  static Pose toPose(const json& j) {
+    return poseFromPositionQuaternion(
+        Eigen::Vector3d(j["position"][0], j["position"][1], j["position"][2]),
+        Eigen::Quaterniond(j["orientation"]["w"], j["orientation"]["x"], j["orientation"]["y"], j["orientation"]["z"]));
+  }
+
+  // Create, record, release the right arm and save `n` poses above box 1 (moved by IK).
+  void demonstrate(int n) {
+    ASSERT_EQ(command("create_new_action").status, 200);
+    ASSERT_EQ(command("record_object_poses").body["sentence"], "Object poses recorded.");
+    ASSERT_EQ(command("release_right_arm").status, 200);
+    for (int k = 0; k < n; ++k) {
+      Reply r = post("/api/arm/pose", {{"arm", "right"}, {"pose", pose(0.60, -0.22 + 0.03 * k, 1.0)}});
+      ASSERT_EQ(r.status, 200) << r.body.dump();
+      ASSERT_EQ(command("save_pose").status, 200);
+    }
+    ASSERT_EQ(command("hold_right_arm").status, 200);
+  }
+
+  // The parts of the state a refused request must not change.
+  json stored() {
+    json s = state();
+    return {s["actions"], s["current_action"], s["world"], s["robot"]["joints"], s["current_index"]};
+  }
+
+  test::TempDir dir;
+  int libraries = 0;
+  std::unique_ptr<ServeStack> stack;
+};
+
+TEST_F(ServeApiTest, StateHasTheWorldTheRobotAndNoActionAtFirst) {
+  const json s = state();
+  EXPECT_TRUE(s["actions"].empty());
+  EXPECT_TRUE(s["current_action"].is_null());
+  EXPECT_EQ(s["world"]["objects"].size(), 2u);
+  EXPECT_EQ(s["world"]["frame"], "base_link");
+  EXPECT_EQ(s["robot"]["joints"]["right"].size(), 7u);
+  EXPECT_EQ(s["robot"]["grippers"]["left"], "open");
+  EXPECT_TRUE(s["robot"]["links"].contains("base_link"));
+  EXPECT_TRUE(s["robot"]["links"].contains("r_wrist_roll_link"));
+  // The wrist link pose agrees with the robot's own end-effector pose.
+  EXPECT_POSE_NEAR(toPose(s["robot"]["end_effectors"]["right"]), toPose(s["robot"]["links"]["r_wrist_roll_link"]),
+                   1e-9, 1e-9);
+}
+
+TEST_F(ServeApiTest, CommandsAndRobotModel) {
+  const Reply c = call("GET", "/api/commands");
+  ASSERT_EQ(c.status, 200);
+  ASSERT_EQ(c.body.size(), allCommands().size());
+  EXPECT_EQ(c.body[0]["id"], std::string(allCommands()[0].id));
+  const Reply m = call("GET", "/api/robot/model");
+  ASSERT_EQ(m.status, 200);
+  EXPECT_GT(m.body["links"].size(), 10u);
+  for (const char* arm : {"right", "left"}) {
+    const json& open = m.body["grippers"][arm]["open"];
+    const json& closed = m.body["grippers"][arm]["closed"];
+    ASSERT_FALSE(open.empty());
+    ASSERT_EQ(open.size(), closed.size());
+    EXPECT_NE(open.dump(), closed.dump()) << "fingers must differ between open and closed";
+  }
+}
+
+TEST_F(ServeApiTest, UnknownPathsAndMethods) {
+  EXPECT_EQ(call("GET", "/api/nothing").status, 404);
+  EXPECT_EQ(call("POST", "/api/state", "{}").status, 405);
+  EXPECT_EQ(call("GET", "/api/command").status, 405);
+}
+
+TEST_F(ServeApiTest, CommandsSayWhatHappened) {
+  Reply r = command("create_new_action");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["sentence"], "Created action 1.");
+  EXPECT_EQ(r.body["outcome"], "done");
+  r = post("/api/command", {{"command", "Release Right Arm"}});  // a phrase works too
+  EXPECT_EQ(r.body["sentence"], "Right arm released.");
+  EXPECT_EQ(state()["actions"].size(), 1u);
+}
+
+TEST_F(ServeApiTest, BadCommandRequestsChangeNothing) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  const json before = stored();
+  Reply r = command("make coffee");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("'make coffee' is not a command"));
+  r = call("POST", "/api/command", "{\"command\": ");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("not JSON"));
+  EXPECT_EQ(call("POST", "/api/command", "[1]").status, 400);
+  EXPECT_EQ(post("/api/command", {{"command", 3}}).status, 400);
+  r = post("/api/command", {{"command", "save_pose"}, {"extra", 1}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("unknown field 'extra'"));
+  EXPECT_EQ(post("/api/command", json::object()).status, 400);
+  EXPECT_EQ(stored(), before);
+}
+
+TEST_F(ServeApiTest, CommandAtTheWrongTimeIsRefusedWithTheSentence) {
+  const Reply r = command("save_pose");
+  EXPECT_EQ(r.status, 409);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("Say create new action first"));
+  EXPECT_TRUE(state()["actions"].empty());
+}
+
+TEST_F(ServeApiTest, ArmMovesByJointsAndByIk) {
+  // Stiff arm: refused.
+  Reply r = post("/api/arm/joints", {{"arm", "right"}, {"joints", {-0.4, 0.3, -0.6, -1.3, 0.2, -0.9, 0.1}}});
+  EXPECT_EQ(r.status, 409);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("stiff"));
+  ASSERT_EQ(command("release_right_arm").status, 200);
+  r = post("/api/arm/joints", {{"arm", "right"}, {"joints", {-0.4, 0.3, -0.6, -1.3, 0.2, -0.9, 0.1}}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_NEAR(state()["robot"]["joints"]["right"][0].get<double>(), -0.4, 1e-12);
+  const json before = stored();
+  EXPECT_EQ(post("/api/arm/joints", {{"arm", "right"}, {"joints", {0.1, 0.2}}}).status, 400);
+  EXPECT_EQ(post("/api/arm/joints", {{"arm", "middle"}, {"joints", {0, 0, 0, 0, 0, 0, 0}}}).status, 400);
+  r = post("/api/arm/joints", {{"arm", "right"}, {"joints", {9.0, 0, 0, 0, 0, 0, 0}}});  // beyond the limits
+  EXPECT_EQ(r.status, 409);
+  r = post("/api/arm/pose", {{"arm", "right"}, {"pose", pose(3.0, 0.0, 1.0)}});  // 3 m away
+  EXPECT_EQ(r.status, 409);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("cannot reach"));
+  EXPECT_EQ(post("/api/arm/pose", {{"arm", "right"}, {"pose", pose(0.6, 0, 1, 0, 0, 0, 2)}}).status, 400);
+  EXPECT_EQ(stored(), before);
+  // IK to a reachable wrist pose: the arm goes there.
+  const json target = pose(0.62, -0.2, 0.95);
+  r = post("/api/arm/pose", {{"arm", "right"}, {"pose", target}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_POSE_NEAR(toPose(target), toPose(state()["robot"]["end_effectors"]["right"]), 1e-4, 1e-3);
+}
+
+TEST_F(ServeApiTest, EditsApplyAndBadEditsChangeNothing) {
+  demonstrate(3);
+  json s = state();
+  const json& a = s["current_action"];
+  ASSERT_EQ(a["steps"].size(), 3u);
+  ASSERT_EQ(a["steps"][0]["right"]["frame"], "box 1");
+  const Pose absolute = toPose(a["steps"][0]["right"]["absolute"]);
+
+  const json before = stored();
+  auto expectRefused = [&](const json& body, int status, const std::string& words) {
+    const Reply r = post("/api/edit", body);
+    EXPECT_EQ(r.status, status) << body.dump() << " -> " << r.body.dump();
+    EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr(words)) << body.dump();
+  };
+  expectRefused({{"kind", "change_reference_frame"}, {"step", 0}, {"arm", "right"}, {"frame", "cup"}}, 404,
+                "frame 'cup' is not a landmark");
+  expectRefused({{"kind", "change_reference_frame"}, {"step", 7}, {"arm", "right"}, {"frame", "base"}}, 404,
+                "step 7 does not exist");
+  expectRefused({{"kind", "delete_step"}, {"step", -1}}, 404, "step -1");
+  expectRefused({{"kind", "delete_step"}, {"step", "one"}}, 400, "must be an integer");
+  expectRefused({{"kind", "change_reference_frame"}, {"step", 0}, {"arm", "up"}, {"frame", "base"}}, 400, "arm 'up'");
+  expectRefused({{"kind", "fold"}}, 400, "unknown kind 'fold'");
+  expectRefused({{"kind", "delete_step"}, {"step", 0}, {"arm", "right"}}, 400, "unknown field 'arm'");
+  expectRefused({{"kind", "set_relative_pose"}, {"step", 0}, {"arm", "right"}, {"pose", pose(0, 0, 0, 0, 0, 0, 3)}},
+                400, "not a unit quaternion");
+  expectRefused({{"kind", "set_relative_pose"}, {"step", 0}, {"arm", "right"}}, 400, "missing field 'pose'");
+  expectRefused({{"kind", "set_gripper"}, {"step", 0}, {"arm", "right"}, {"gripper", "half"}}, 400, "gripper 'half'");
+  expectRefused({{"kind", "delete_landmark"}, {"landmark", "cup"}}, 404, "'cup' is not a landmark");
+  expectRefused({{"kind", "delete_landmark"}, {"landmark", "base"}}, 409, "base");
+  EXPECT_EQ(stored(), before);
+
+  // Change the reference frame: the absolute pose stays where it is (paper Sec. II-C).
+  Reply r = post("/api/edit", {{"kind", "change_reference_frame"}, {"step", 0}, {"arm", "right"}, {"frame", "base"}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  s = state();
+  EXPECT_EQ(s["current_action"]["steps"][0]["right"]["frame"], "base");
+  EXPECT_POSE_NEAR(absolute, toPose(s["current_action"]["steps"][0]["right"]["absolute"]), 1e-9, 1e-9);
+
+  // Relative pose, absolute pose, gripper, current arm configuration.
+  r = post("/api/edit", {{"kind", "set_relative_pose"}, {"step", 1}, {"arm", "right"}, {"pose", pose(0.0, 0.0, 0.2)}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_POSE_NEAR(toPose(pose(0.0, 0.0, 0.2)), toPose(state()["current_action"]["steps"][1]["right"]["pose"]));
+  r = post("/api/edit",
+           {{"kind", "set_absolute_pose"}, {"step", 1}, {"arm", "right"}, {"pose", pose(0.6, -0.1, 1.05)}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_POSE_NEAR(toPose(pose(0.6, -0.1, 1.05)), toPose(state()["current_action"]["steps"][1]["right"]["absolute"]),
+                   1e-9, 1e-9);
+  r = post("/api/edit", {{"kind", "set_gripper"}, {"step", 2}, {"arm", "left"}, {"gripper", "closed"}});
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(state()["current_action"]["steps"][2]["left"]["gripper"], "closed");
+  r = post("/api/edit", {{"kind", "move_to_current_arm"}, {"step", 2}, {"arm", "right"}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  s = state();
+  EXPECT_POSE_NEAR(toPose(s["robot"]["end_effectors"]["right"]),
+                   toPose(s["current_action"]["steps"][2]["right"]["absolute"]), 1e-9, 1e-9);
+
+  // Delete a landmark: the steps that used it keep their absolute poses.
+  const json box1_users = s["current_action"]["steps"][2]["right"];
+  ASSERT_EQ(box1_users["frame"], "box 1");
+  r = post("/api/edit", {{"kind", "delete_landmark"}, {"landmark", "box 1"}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  s = state();
+  EXPECT_NE(s["current_action"]["steps"][2]["right"]["frame"], "box 1");
+  EXPECT_POSE_NEAR(toPose(box1_users["absolute"]), toPose(s["current_action"]["steps"][2]["right"]["absolute"]), 1e-9,
+                   1e-9);
+
+  // Delete a step; undo brings it back, redo removes it again.
+  ASSERT_EQ(post("/api/edit", {{"kind", "delete_step"}, {"step", 0}}).status, 200);
+  EXPECT_EQ(state()["current_action"]["steps"].size(), 2u);
+  ASSERT_EQ(command("undo").status, 200);
+  EXPECT_EQ(state()["current_action"]["steps"].size(), 3u);
+  ASSERT_EQ(post("/api/redo", json::object()).status, 200);
+  EXPECT_EQ(state()["current_action"]["steps"].size(), 2u);
+  EXPECT_EQ(post("/api/redo", json::object()).status, 409);  // nothing left to redo
+}
+
+TEST_F(ServeApiTest, EditWithoutAnActionIsRefused) {
+  const Reply r = post("/api/edit", {{"kind", "delete_step"}, {"step", 0}});
+  EXPECT_EQ(r.status, 409);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("no action"));
+}
+
+TEST_F(ServeApiTest, SelectActionByLibraryId) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  ASSERT_EQ(command("create_new_action").status, 200);
+  json s = state();
+  ASSERT_EQ(s["actions"].size(), 2u);
+  ASSERT_EQ(s["current_index"], 1);
+  const std::int64_t first = s["actions"][0]["id"];
+  Reply r = post("/api/select_action", {{"id", first}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(state()["current_index"], 0);
+  EXPECT_EQ(state()["current_action"]["id"], first);
+  r = post("/api/select_action", {{"id", first}});
+  EXPECT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["outcome"], "no_change");
+  EXPECT_EQ(post("/api/select_action", {{"id", 999}}).status, 404);
+  EXPECT_EQ(post("/api/select_action", {{"id", "1"}}).status, 400);
+  EXPECT_EQ(state()["current_index"], 0);
+}
+
+TEST_F(ServeApiTest, WorldMoveAndShuffle) {
+  const json objects = state()["world"]["objects"];
+  const std::string name = objects[0]["name"];
+  Pose p = toPose(objects[0]["pose"]);
+  p.translation().x() += 0.05;
+  const Eigen::Vector3d t = p.translation();
+  const Eigen::Quaterniond q(p.linear());
+  Reply r = post("/api/world/move",
+           {{"name", name}, {"pose", {{"position", {t.x(), t.y(), t.z()}}, {"orientation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}}}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_POSE_NEAR(p, toPose(state()["world"]["objects"][0]["pose"]), 1e-9, 1e-9);
+  // RECORD OBJECT POSES sees it there.
+  ASSERT_EQ(command("record_object_poses").status, 200);
+  EXPECT_POSE_NEAR(p, toPose(state()["world_landmarks"][0]["pose"]), 1e-9, 1e-9);
+
+  const json before = stored();
+  r = post("/api/world/move", {{"name", "piano"}, {"pose", pose(0.6, 0, 0.8)}});
+  EXPECT_EQ(r.status, 404);
+  r = post("/api/world/move", {{"name", name}, {"pose", pose(3.0, 0, 0.8)}});
+  EXPECT_EQ(r.status, 409);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("not above the table"));
+  EXPECT_EQ(post("/api/world/move", {{"name", name}}).status, 400);
+  EXPECT_EQ(post("/api/world/shuffle", {{"seed", "x"}}).status, 400);
+  EXPECT_EQ(stored(), before);
+
+  r = post("/api/world/shuffle", {{"seed", 4}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  const json after = state()["world"]["objects"];
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    const PoseDistance d = poseDistance(toPose(before[2]["objects"][i]["pose"]), toPose(after[i]["pose"]));
+    EXPECT_GT(d.translation + d.rotation, 1e-6) << "object " << i << " did not move";
+    EXPECT_LE(d.translation, 0.06 * std::sqrt(2.0) + 1e-9);
+  }
+}
+
+TEST_F(ServeApiTest, EventsCarrySentencesAndState) {
+  const std::uint64_t after = stack->api().lastSeq();
+  ASSERT_EQ(command("create_new_action").status, 200);
+  std::vector<ServeEvent> events;
+  for (int i = 0; i < 20 && events.size() < 2; ++i) {
+    auto more = stack->api().nextEvents(events.empty() ? after : events.back().seq, std::chrono::milliseconds(100));
+    events.insert(events.end(), more.begin(), more.end());
+  }
+  bool said = false, got_state = false;
+  for (const auto& e : events) {
+    EXPECT_GT(e.seq, after);
+    if (e.type == "response") said = said || json::parse(e.data)["sentence"] == "Created action 1.";
+    if (e.type == "state") got_state = got_state || json::parse(e.data)["actions"].size() == 1u;
+  }
+  EXPECT_TRUE(said);
+  EXPECT_TRUE(got_state);
+}
+
+TEST_F(ServeApiTest, ExecutionEndsAndIsReportedWithProgress) {
+  demonstrate(2);
+  const std::uint64_t after = stack->api().lastSeq();
+  Reply r = command("execute_action");
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["sentence"], "Starting execution.");
+  bool ended = false, progress = false;
+  std::uint64_t seq = after;
+  for (int i = 0; i < 100 && !ended; ++i) {
+    for (const auto& e : stack->api().nextEvents(seq, std::chrono::milliseconds(100))) {
+      seq = e.seq;
+      if (e.type == "progress") progress = true;
+      if (e.type == "response" && json::parse(e.data)["sentence"] == "Execution ended.") ended = true;
+    }
+  }
+  EXPECT_TRUE(ended);
+  EXPECT_TRUE(progress);
+}
+
+TEST_F(ServeApiTest, NothingButStopDuringExecution) {
+  start(1.0);  // real time: the motion takes seconds
+  demonstrate(2);
+  // Start far from the first step so the motion lasts.
+  ASSERT_EQ(command("release_right_arm").status, 200);
+  ASSERT_EQ(post("/api/arm/joints", {{"arm", "right"}, {"joints", {-1.0, 0.4, -1.2, -1.6, 0.0, -0.8, 0.0}}}).status, 200);
+  ASSERT_EQ(command("hold_right_arm").status, 200);
+  ASSERT_EQ(command("execute_action").status, 200);
+  const json before = state()["current_action"];
+  EXPECT_EQ(post("/api/edit", {{"kind", "delete_step"}, {"step", 0}}).status, 409);
+  EXPECT_EQ(command("save_pose").status, 409);
+  EXPECT_EQ(post("/api/world/shuffle", json::object()).status, 409);
+  EXPECT_EQ(state()["current_action"], before);
+  EXPECT_EQ(command("stop_execution").status, 200);
+  for (int i = 0; i < 200 && state()["executing"].get<bool>(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_FALSE(state()["executing"].get<bool>());
+}
+
+TEST_F(ServeApiTest, SeveralClientsEditsApplyInOrder) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  constexpr int kClients = 4, kEach = 5;
+  std::vector<std::thread> clients;
+  std::vector<std::vector<std::string>> sentences(kClients);
+  for (int c = 0; c < kClients; ++c)
+    clients.emplace_back([&, c] {
+      for (int i = 0; i < kEach; ++i) sentences[c].push_back(command("save_pose").body["sentence"]);
+    });
+  for (auto& t : clients) t.join();
+  std::set<std::string> all;
+  for (const auto& list : sentences) all.insert(list.begin(), list.end());
+  EXPECT_EQ(all.size(), static_cast<std::size_t>(kClients * kEach)) << "every save got its own number";
+  for (int n = 1; n <= kClients * kEach; ++n) EXPECT_TRUE(all.count("Saved pose " + std::to_string(n) + "."));
+  EXPECT_EQ(state()["current_action"]["steps"].size(), static_cast<std::size_t>(kClients * kEach));
+}
+
+// ---- HTTP layer ------------------------------------------------------------------------------
+
+TEST(ServeHttp, GuiPathsStayInsideTheFolder) {
+  test::TempDir dir;
+  const auto gui = dir.path() / "gui";
+  std::filesystem::create_directories(gui / "js");
+  std::ofstream(gui / "index.html") << "<html></html>";
+  std::ofstream(gui / "js" / "app.js") << "1";
+  std::ofstream(dir.path() / "secret.txt") << "no";
+  std::filesystem::create_symlink(dir.path() / "secret.txt", gui / "link.txt");
+  std::string file;
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/", &file), IsOk());
+  EXPECT_EQ(std::filesystem::path(file).filename(), "index.html");
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/js/app.js", &file), IsOk());
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/../secret.txt", &file), IsErrorWith(HasSubstr("'..' segment")));
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/js/../../secret.txt", &file), IsErrorWith(HasSubstr("'..'")));
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/js//app.js", &file), IsErrorWith(HasSubstr("segment")));
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/link.txt", &file), IsErrorWith(HasSubstr("outside the GUI folder")));
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/js\\..\\x", &file), IsErrorWith(HasSubstr("backslash")));
+  EXPECT_THAT(resolveGuiPath(gui.string(), "/missing.js", &file), IsErrorWith(HasSubstr("no such file")));
+  EXPECT_THAT(resolveGuiPath(gui.string(), "js/app.js", &file), IsErrorWith(HasSubstr("not absolute")));
+}
+
+TEST(ServeHttp, NonLoopbackBindNeedsAToken) {
+  EXPECT_TRUE(isLoopbackAddress("127.0.0.1"));
+  EXPECT_TRUE(isLoopbackAddress("::1"));
+  EXPECT_FALSE(isLoopbackAddress("0.0.0.0"));
+  test::TempDir dir;
+  HttpServerOptions o;
+  o.gui_dir = dir.path().string();
+  o.bind = "0.0.0.0";
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("--token"));
+  o.token = "s3cret";
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.gui_dir = dir.file("nope");
+  EXPECT_FALSE(o.IsValid(&why));
+}
+
+class ServeHttpTest : public ServeApiTest {};
+
+TEST_F(ServeHttpTest, ServesFilesApiTokenAndEvents) {
+  const auto gui = dir.path() / "gui";
+  std::filesystem::create_directories(gui);
+  std::ofstream(gui / "index.html") << "<html>pbd</html>";
+  std::ofstream(dir.path() / "outside.txt") << "secret";
+  HttpServerOptions o;
+  o.port = 0;
+  o.gui_dir = gui.string();
+  o.token = "s3cret";
+  HttpServer server(stack->api(), o);
+  ASSERT_THAT(server.start(), IsOk());
+  httplib::Client client("127.0.0.1", server.port());
+  auto res = client.Get("/");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_EQ(res->body, "<html>pbd</html>");
+  res = client.Get("/../outside.txt");
+  ASSERT_TRUE(res);
+  EXPECT_NE(res->status, 200);
+  EXPECT_EQ(res->body.find("secret"), std::string::npos);
+  res = client.Get("/api/state");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 401);
+  res = client.Get("/api/state?token=wrong");
+  EXPECT_EQ(res->status, 401);
+  res = client.Get("/api/state?token=s3cret");
+  EXPECT_EQ(res->status, 200);
+  res = client.Post("/api/command", {{"Authorization", "Bearer s3cret"}}, R"({"command":"create_new_action"})",
+                    "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_THAT(res->body, HasSubstr("Created action 1."));
+  res = client.Post("/api/command", {{"Authorization", "Bearer s3cret"}}, "{", "application/json");
+  EXPECT_EQ(res->status, 400);
+  // The event stream starts with the state as it is.
+  std::string stream;
+  client.Get("/api/events?token=s3cret", [&](const char* data, std::size_t n) {
+    stream.append(data, n);
+    return stream.find("\n\n") == std::string::npos;  // stop after the first event
+  });
+  EXPECT_EQ(stream.rfind("event: state\ndata: {", 0), 0u) << stream.substr(0, 80);
+  EXPECT_THAT(stream, HasSubstr("\"Action 1\""));
+  server.stop();
+}
+
+}  // namespace
+}  // namespace pbd::serve
