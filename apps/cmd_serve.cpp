@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 #include <thread>
@@ -30,16 +31,23 @@ struct ServeOptions {
 };
 
 void runServe(const ServeOptions& o) {
-  serve::ServeStackOptions so;
-  so.library_path = o.db.empty() ? defaultLibraryPath() : o.db;
-  so.scene = o.scene;
-  std::unique_ptr<serve::ServeStack> stack;
-  if (Status s = serve::ServeStack::create(so, &stack); !s) throw std::runtime_error(s.message());
   serve::HttpServerOptions ho;
   ho.bind = o.bind;
   ho.port = o.port;
   ho.token = o.token;
   ho.gui_dir = o.gui_dir;
+  // Checked before anything opens the library: a refused start leaves no file behind.
+  std::string why;
+  if (!ho.IsValid(&why)) throw std::runtime_error(why);
+  const std::string three = o.gui_dir + "/vendor/three/three.module.js";
+  if (!std::filesystem::exists(three))
+    throw std::runtime_error("the GUI in " + o.gui_dir + " is not built (" + three +
+                             " is missing): run scripts/build-gui.sh");
+  serve::ServeStackOptions so;
+  so.library_path = o.db.empty() ? defaultLibraryPath() : o.db;
+  so.scene = o.scene;
+  std::unique_ptr<serve::ServeStack> stack;
+  if (Status s = serve::ServeStack::create(so, &stack); !s) throw std::runtime_error(s.message());
   serve::HttpServer server(stack->api(), ho);
   if (Status s = server.start(); !s) throw std::runtime_error(s.message());
   std::signal(SIGINT, onSignal);
