@@ -58,7 +58,7 @@ add_library(pbd_serve STATIC
 )
 target_include_directories(pbd_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_serve PUBLIC pbd::core Eigen3::Eigen
-  PRIVATE pbd::execution pbd::sim pbd::planning nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB Threads::Threads pbd_warnings)
+  PRIVATE pbd::execution pbd::registration pbd::sim pbd::planning nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB Threads::Threads pbd_warnings)
 target_sources(pbd PRIVATE cmd_serve.cpp)
 target_link_libraries(pbd PRIVATE pbd_serve)
 target_compile_definitions(pbd PRIVATE PBD_GUI_DIR="${CMAKE_SOURCE_DIR}/gui")

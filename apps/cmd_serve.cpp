@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
 
@@ -28,6 +29,7 @@ struct ServeOptions {
   std::string bind = "127.0.0.1";
   std::string token;
   std::string gui_dir = PBD_GUI_DIR;
+  bool json = false;
 };
 
 void runServe(const ServeOptions& o) {
@@ -53,12 +55,19 @@ void runServe(const ServeOptions& o) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   const std::string host = o.bind.find(':') != std::string::npos ? "[" + o.bind + "]" : o.bind;
-  std::cout << "pbd serve: listening on http://" << host << ":" << server.port() << "/"
-            << (o.token.empty() ? "" : "?token=<token>") << "\n"
-            << "  library " << so.library_path << ", scene " << so.scene << ", GUI " << o.gui_dir << "\n"
-            << "  Ctrl-C stops." << std::endl;
+  const std::string url = "http://" + host + ":" + std::to_string(server.port()) + "/";
+  if (o.json) {
+    // One line for scripts that start the server and need its address.
+    nlohmann::json line = {{"url", url}, {"port", server.port()}, {"library", so.library_path}, {"scene", so.scene},
+                           {"gui_dir", o.gui_dir}};
+    std::cout << line.dump() << std::endl;
+  } else {
+    std::cout << "pbd serve: listening on " << url << (o.token.empty() ? "" : "?token=<token>") << "\n"
+              << "  library " << so.library_path << ", scene " << so.scene << ", GUI " << o.gui_dir << "\n"
+              << "  Ctrl-C stops." << std::endl;
+  }
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  std::cout << "pbd serve: stopping" << std::endl;
+  if (!o.json) std::cout << "pbd serve: stopping" << std::endl;
   server.stop();
 }
 
@@ -77,6 +86,7 @@ void registerServeCommand(CLI::App& app) {
   cmd->add_option("--bind", o->bind, "Address to listen on; anything but loopback needs --token")->capture_default_str();
   cmd->add_option("--token", o->token, "Secret every API request must carry (Bearer header or ?token=)");
   cmd->add_option("--gui-dir", o->gui_dir, "Folder of the GUI's files")->capture_default_str();
+  cmd->add_flag("--json", o->json, "Print the address as one JSON line ({\"url\", \"port\", ...}) instead of text");
   cmd->callback([o] { runServe(*o); });
 }
 

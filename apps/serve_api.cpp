@@ -13,6 +13,7 @@
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/planning/ik.h"
 #include "pbd/planning/robot_model.h"
+#include "pbd/registration/registration.h"
 #include "pbd/sim/sim_robot.h"
 #include "serve_json.h"
 
@@ -180,7 +181,11 @@ ServeApi::ServeApi(Session& session, sim::SimRobot& robot, KeyframeExecutor& exe
     ik.time_budget = 0.05;  // an interactive drag: a few restarts are fine, 50 ms is not felt
     impl_->ik[static_cast<std::size_t>(arm)] = std::make_unique<planning::IkSolver>(robot_.armChain(arm), ik);
   }
-  session_.addListener([this](const SessionEvent& e) {
+  // The session cannot remove listeners and may outlive this API: the listener checks
+  // that the API is still there.
+  auto alive = alive_;
+  session_.addListener([this, alive](const SessionEvent& e) {
+    if (!*alive) return;
     publish("response", responseJson(e.response).dump());
     publish("state", stateJson());
   });
@@ -192,6 +197,7 @@ ServeApi::ServeApi(Session& session, sim::SimRobot& robot, KeyframeExecutor& exe
 }
 
 ServeApi::~ServeApi() {
+  *alive_ = false;
   close();
   if (watcher_.joinable()) watcher_.join();
   impl_->executor.setProgressListener(nullptr);
@@ -351,6 +357,53 @@ std::string ServeApi::robotModelJson() const {
   return j.dump();
 }
 
+std::string ServeApi::reachabilityJson() {
+  // What later PbD systems added (issue 8): each step coloured by whether it is
+  // reachable now. The action's landmarks are registered to what is perceived now and
+  // IK is solved per step, seeded by the previous step (DESIGN.md Execution 2 and 4).
+  const SessionSnapshot s = session_.snapshot();
+  if (!s.current_action) throw RequestError(409, "reachability: there is no current action");
+  const Action& action = *s.current_action;
+  std::vector<Landmark> seen;
+  if (Status st = world_.landmarkSource().perceive(&seen); !st)
+    throw RequestError(409, "reachability: perception failed: " + st.message());
+  const registration::RegistrationResult reg = registration::registerAction(action, seen);
+  std::map<std::string, Pose> located;
+  for (const auto& pair : reg.pairs)
+    if (pair.seen_index < seen.size()) located[pair.action_name] = seen[pair.seen_index].pose;
+  json steps = json::array();
+  for (std::size_t k = 0; k < action.steps.size(); ++k) steps.push_back(json::object());
+  for (Arm arm : kArms) {
+    const auto now = robot_.armJointPositions(arm);
+    Eigen::VectorXd seed = Eigen::Map<const Eigen::VectorXd>(now.data(), static_cast<Eigen::Index>(now.size()));
+    planning::IkSolver& ik = *impl_->ik[static_cast<std::size_t>(arm)];
+    for (std::size_t k = 0; k < action.steps.size(); ++k) {
+      const ArmState& a = action.steps[k].arm(arm);
+      json r = {{"reachable", false}};
+      Pose phi = Pose::Identity();
+      if (a.frame != kBaseLandmarkName) {
+        auto it = located.find(a.frame);
+        if (it == located.end()) {
+          r["reason"] = "landmark '" + a.frame + "' is not seen now";
+          steps[k][toString(arm)] = r;
+          continue;
+        }
+        phi = it->second;
+      }
+      const Pose target = phi * a.pose;
+      const planning::IkResult result = ik.solve(robot_.torsoPose().inverse() * target, seed);
+      r["reachable"] = result.success;
+      r["target"] = poseToJson(target);
+      if (result.success)
+        seed = result.q;
+      else
+        r["reason"] = std::string(toString(result.reason)) + (result.message.empty() ? "" : ": " + result.message);
+      steps[k][toString(arm)] = r;
+    }
+  }
+  return json{{"registration", reg.briefReport()}, {"steps", steps}}.dump();
+}
+
 std::string ServeApi::stateJson() const {
   const SessionSnapshot s = session_.snapshot();
   json j;
@@ -374,6 +427,10 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
     if (request.method == "GET") {
       if (path == "/api/state") return {200, stateJson()};
       if (path == "/api/robot/model") return {200, robotModelJson()};
+      if (path == "/api/reachability") {
+        std::lock_guard<std::mutex> lock(impl_->request_mutex);  // the IK solvers are shared
+        return {200, reachabilityJson()};
+      }
       if (path == "/api/commands") {
         json list = json::array();
         for (const auto& c : allCommands()) list.push_back({{"id", c.id}, {"phrase", c.phrase}});
@@ -383,7 +440,8 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
     static const std::set<std::string> kPosts = {"/api/command", "/api/edit", "/api/redo", "/api/select_action",
                                                  "/api/arm/joints", "/api/arm/pose", "/api/world/move",
                                                  "/api/world/shuffle"};
-    const bool known_get = path == "/api/state" || path == "/api/robot/model" || path == "/api/commands";
+    const bool known_get =
+        path == "/api/state" || path == "/api/robot/model" || path == "/api/commands" || path == "/api/reachability";
     if (request.method != "POST" || !kPosts.count(path)) {
       if (known_get || kPosts.count(path))
         return error(405, request.method + " " + path + ": method not allowed (use " + (known_get ? "GET" : "POST") + ")");

@@ -9,6 +9,8 @@
 //   GET  /api/state           everything the GUI draws (see stateJson())
 //   GET  /api/robot/model     the robot's links and their primitive shapes (URDF collisions)
 //   GET  /api/commands        [{"id", "phrase"}] in the order of core/commands.h
+//   GET  /api/reachability    per step and arm of the current action: {"reachable", "reason",
+//                             "target"} against the landmarks perceived now (registration + IK)
 //   POST /api/command         {"command": "<id or phrase>"}
 //   POST /api/edit            {"kind": "<kind>", ...} on the current action; kinds and fields:
 //                               change_reference_frame: step, arm, frame
@@ -120,6 +122,8 @@ class ServeApi {
 
  private:
   struct Impl;
+  // GET /api/reachability; throws the request error handle() turns into a 409.
+  std::string reachabilityJson();
   void publish(const std::string& type, std::string data);
   void watchRobot();
 
@@ -135,6 +139,7 @@ class ServeApi {
   std::deque<ServeEvent> events_;
   std::uint64_t seq_ = 0;
   std::atomic<bool> closed_{false};
+  std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
   std::thread watcher_;
 };
 

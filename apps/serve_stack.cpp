@@ -51,11 +51,13 @@ ServeStack::ServeStack(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 ServeStack::~ServeStack() {
   if (!impl_) return;
-  impl_->api.reset();
+  // A running execution ends first: its end is reported through the session to the
+  // API's listener, which must still be there.
   if (impl_->executor) {
     impl_->executor->stop();
     impl_->executor->wait();
   }
+  impl_->api.reset();
 }
 
 ServeApi& ServeStack::api() { return *impl_->api; }

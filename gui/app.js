@@ -11,6 +11,8 @@
 // Interaction: hover highlights; right-click a pose: "Reference frame" (landmarks, current
 // one marked), "Move to current arm configuration", "Delete"; right-click a landmark:
 // "Delete"; click a pose or object: a 6-DoF gizmo (TransformControls) to drag and rotate.
+// Extras: grippers red when their step is not reachable now (GET /api/reachability),
+// "Move arm here" on a pose, the step list in the side panel selects a step's gripper.
 // Every change goes to the server; the picture is redrawn from the state it sends back,
 // so several browsers always show the same session.
 import * as THREE from 'three';
@@ -136,7 +138,7 @@ let model = null;        // GET /api/robot/model
 let state = null;        // latest "state"
 const linkObjects = new Map();
 const interactive = [];  // meshes the pointer can hit: {userData.pick = {...}}
-const counts = { landmarks: 0, objects: 0, grippers: 0, arrows: 0, lines: 0, numbers: 0, robotLinks: 0 };
+const counts = { landmarks: 0, objects: 0, grippers: 0, arrows: 0, lines: 0, numbers: 0, robotLinks: 0, unreachable: 0 };
 
 function buildRobot() {
   const material = new THREE.MeshStandardMaterial({ color: 0x9aa3ad, roughness: 0.7 });
@@ -295,6 +297,40 @@ function applyState(s) {
   drawPanel(s);
   updateRobot(s.robot);
   if (gizmoOwner && !gizmo.dragging) placeGizmo();
+  refreshReachability();
+}
+
+// Each gripper coloured by whether its step is reachable now (IK against the landmarks
+// perceived now): red when not, with the reason in the step list. Asked for after the
+// paper by later PbD systems (issue 8); skipped while executing.
+let reach = null;
+let reachRequest = 0;
+async function refreshReachability() {
+  const mine = ++reachRequest;
+  if (!state || !state.current_action || !state.current_action.steps.length || state.executing) {
+    reach = null;
+    colourReachability();
+    return;
+  }
+  const res = await fetch(withToken('/api/reachability'));
+  if (mine !== reachRequest) return;  // a newer state asked again
+  reach = res.ok ? await res.json() : null;
+  colourReachability();
+}
+function colourReachability() {
+  counts.unreachable = 0;
+  const items = document.querySelectorAll('#steps li');
+  items.forEach((li) => { li.title = ''; li.style.color = ''; });
+  if (!reach || !state || !state.current_action || reach.steps.length !== state.current_action.steps.length) return;
+  for (const g of actionGroup.children) {
+    if (g.userData.step === undefined) continue;
+    const r = reach.steps[g.userData.step][g.userData.arm];
+    if (!r || r.reachable) continue;
+    ++counts.unreachable;
+    g.traverse((o) => { if (o.isMesh) o.material.color.setHex(0xd62020); });
+    const li = items[g.userData.step];
+    if (li) { li.style.color = '#b00'; li.title += `${g.userData.arm} arm unreachable now: ${r.reason}\n`; }
+  }
 }
 
 function sayLine(text, refused) {
@@ -427,6 +463,12 @@ renderer.domElement.addEventListener('contextmenu', (e) => {
     menuItem('Move to current arm configuration',
              () => api('POST', '/api/edit', { kind: 'move_to_current_arm', step: p.step, arm: p.arm }));
     menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_step', step: p.step }));
+    // Simulation: put the (released) arm where this pose is now.
+    menuItem('Move arm here', () => {
+      const a = state.current_action.steps[p.step][p.arm];
+      const r = reach && reach.steps[p.step] && reach.steps[p.step][p.arm];
+      api('POST', '/api/arm/pose', { arm: p.arm, pose: (r && r.target) || a.absolute });
+    });
   } else if (p.kind === 'landmark') {
     menuItem(`Landmark ${p.name}`, null, 'title');
     if (p.deletable) menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_landmark', landmark: p.name }));

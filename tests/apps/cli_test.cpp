@@ -380,3 +380,24 @@ TEST(Cli, DamagedLibraryIsRefusedUntouched) {
 
 }  // namespace
 }  // namespace pbd
+
+namespace pbd {
+namespace {
+
+// `pbd serve` refuses a start it cannot make safe, before anything opens the library.
+TEST(CliServe, RefusedStartsSayWhyAndCreateNoLibrary) {
+  test::TempDir dir;
+  const std::string db = dir.file("lib.db");
+  expectError(runPbd({"serve", "--db", db, "--bind", "0.0.0.0"}), "give a --token");
+  expectError(runPbd({"serve", "--db", db, "--gui-dir", dir.file("nogui")}), "does not exist");
+  expectError(runPbd({"serve", "--db", db, "--gui-dir", dir.path().string()}), "run scripts/build-gui.sh");
+  expectError(runPbd({"serve", "--db", db, "--port", "70000"}), "70000");
+  expectError(runPbd({"serve", "--db", db, "--scene", "moon"}), "scene 'moon'");
+  EXPECT_FALSE(fs::exists(db));
+  const CliResult help = runPbd({"serve", "--help"});
+  EXPECT_EQ(help.exit_code, 0) << help;
+  EXPECT_THAT(help.out, AllOf(HasSubstr("--db"), HasSubstr("--port"), HasSubstr("--bind"), HasSubstr("--token")));
+}
+
+}  // namespace
+}  // namespace pbd

@@ -264,6 +264,24 @@ TEST_F(ServeApiTest, EditsApplyAndBadEditsChangeNothing) {
   EXPECT_EQ(post("/api/redo", json::object()).status, 409);  // nothing left to redo
 }
 
+TEST_F(ServeApiTest, ReachabilityPerStepAgainstTheLandmarksSeenNow) {
+  EXPECT_EQ(call("GET", "/api/reachability").status, 409);  // no action yet
+  demonstrate(2);
+  Reply r = call("GET", "/api/reachability");
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  ASSERT_EQ(r.body["steps"].size(), 2u);
+  for (const auto& step : r.body["steps"]) EXPECT_TRUE(step["right"]["reachable"].get<bool>()) << step.dump();
+  // Box 1 to the far corner of the table: the right-arm poses relative to it are out of reach.
+  ASSERT_EQ(state()["current_action"]["steps"][0]["right"]["frame"], "box 1");
+  Reply m = post("/api/world/move", {{"name", "box 1"}, {"pose", pose(1.08, -0.58, 0.78, 0, 0, 0, 1)}});
+  ASSERT_EQ(m.status, 200) << m.body.dump();
+  r = call("GET", "/api/reachability");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_FALSE(r.body["steps"][0]["right"]["reachable"].get<bool>());
+  EXPECT_FALSE(r.body["steps"][0]["right"]["reason"].get<std::string>().empty());
+  EXPECT_EQ(call("POST", "/api/reachability", "{}").status, 405);
+}
+
 TEST_F(ServeApiTest, EditWithoutAnActionIsRefused) {
   const Reply r = post("/api/edit", {{"kind", "delete_step"}, {"step", 0}});
   EXPECT_EQ(r.status, 409);

@@ -174,6 +174,9 @@ try {
   check(JSON.stringify((await state()).world.objects) !== before, 'objects shuffled');
   await press('hold_right_arm');
   await press('record_object_poses');
+  await page.waitForTimeout(500);  // the reachability request after the last state
+  c = await counts();
+  check(c.unreachable === 0, `every step reachable in the shuffled scene (${c.unreachable} red grippers)`);
   const joints0 = JSON.stringify((await state()).robot.joints.right);
   await press('execute_action');
   check(await waitSaid('Starting execution.'), 'EXECUTE ACTION -> "Starting execution."');
