@@ -518,6 +518,7 @@ async function start() {
 window.pbdScene = {
   ready: false,
   counts: () => ({ ...counts }),
+  reachability: () => reach,
   state: () => state,
   said: () => [...document.querySelectorAll('#said div')].map((d) => d.textContent),
   // Page coordinates of the centre of step `step`'s gripper of `arm` (or a landmark / object by name).

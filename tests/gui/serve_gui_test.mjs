@@ -166,6 +166,20 @@ try {
   check((await state()).current_action.steps.length === steps - 1, 'step deleted through the menu');
   check((await counts()).grippers === 2 * (steps - 1), 'two grippers fewer');
 
+  // Reachability colouring: box 1 moved to the far corner of the table turns the right
+  // gripper poses relative to it red; moved back, they are orange again.
+  const box1 = (await state()).world.objects.find((o) => o.name === 'box 1');
+  const moveBox = (pose) => page.evaluate(async (pose) => (await fetch('/api/world/move', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ name: 'box 1', pose }) })).status, pose);
+  check(await moveBox({ position: [1.08, -0.58, box1.pose.position[2]], orientation: box1.pose.orientation }) === 200,
+        'box 1 moved to the far corner');
+  const redAtLeast = (n) => page.waitForFunction((n) => window.pbdScene.counts().unreachable >= n, n, { timeout: 15000 })
+    .then(() => true, () => false);
+  check(await redAtLeast(1), `steps relative to box 1 shown unreachable (${(await counts()).unreachable} red)`);
+  check(await moveBox(box1.pose) === 200, 'box 1 moved back');
+  check(await page.waitForFunction(() => window.pbdScene.counts().unreachable === 0, null, { timeout: 15000 })
+    .then(() => true, () => false), 'all reachable again');
+
   // A new situation, then execute: the run plays live and ends with "Execution ended.".
   const before = JSON.stringify((await state()).world.objects);
   await page.click('#shuffle');
@@ -176,7 +190,9 @@ try {
   await press('record_object_poses');
   await page.waitForTimeout(500);  // the reachability request after the last state
   c = await counts();
-  check(c.unreachable === 0, `every step reachable in the shuffled scene (${c.unreachable} red grippers)`);
+  const reach = await page.evaluate(() => window.pbdScene.reachability());
+  check(reach && reach.steps.length === steps - 1 && c.unreachable === 0,
+        `every step reachable in the shuffled scene (${c.unreachable} red grippers)`);
   const joints0 = JSON.stringify((await state()).robot.joints.right);
   await press('execute_action');
   check(await waitSaid('Starting execution.'), 'EXECUTE ACTION -> "Starting execution."');
