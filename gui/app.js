@@ -528,6 +528,11 @@ window.pbdScene = {
     else if (kind === 'landmark')
       target = actionGroup.children.find((m) => m.userData.pick && m.userData.pick.kind === 'landmark' && m.userData.pick.name === key);
     else if (kind === 'object') target = worldGroup.children.find((m) => m.userData.pick && m.userData.pick.name === key);
+    else if (kind === 'gizmo' && gizmo.enabled) {
+      const c = gizmoTarget.getWorldPosition(new THREE.Vector3()).project(camera);
+      const r = renderer.domElement.getBoundingClientRect();
+      return { x: r.left + ((c.x + 1) / 2) * r.width, y: r.top + ((1 - c.y) / 2) * r.height };
+    }
     if (!target) return null;
     const box = new THREE.Box3().setFromObject(target);
     const c = box.getCenter(new THREE.Vector3()).project(camera);

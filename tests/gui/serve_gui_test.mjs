@@ -110,6 +110,25 @@ try {
   await press('release_right_arm');
   check(await waitSaid('Right arm released.'), 'RELEASE RIGHT ARM');
 
+  // Drag the released hand with the gizmo (its centre handle moves in the view plane):
+  // the page asks for IK and the simulated arm follows.
+  const handBefore = (await state()).robot.end_effectors.right.position;
+  await page.click('#drag-right');
+  const g = await page.evaluate(() => window.pbdScene.screenPosition('gizmo'));
+  check(g !== null, 'hand gizmo shown');
+  if (g) {
+    await page.mouse.move(g.x, g.y);
+    await page.mouse.down();
+    for (let i = 1; i <= 10; ++i) await page.mouse.move(g.x + 3 * i, g.y + 2 * i);
+    await page.mouse.up();
+    const moved = await page.waitForFunction((p0) => {
+      const p = window.pbdScene.state().robot.end_effectors.right.position;
+      return Math.hypot(p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]) > 0.005;
+    }, handBefore, { timeout: 10000 }).then(() => true, () => false);
+    check(moved, 'dragging the hand gizmo moves the released arm (IK)');
+  }
+  await page.keyboard.press('Escape');
+
   // Pick box 1 (centre 0.62, -0.22, 0.78) from above and place it to the left.
   const demo = [
     { at: [0.55, -0.30, 1.02], then: 'save_pose' },     // approach
@@ -199,7 +218,9 @@ try {
   await page.waitForTimeout(1500);
   await page.screenshot({ path: path.join(artifacts, 'serve_gui_executing.png') });
   check(JSON.stringify((await state()).robot.joints.right) !== joints0, 'the arm moves live during execution');
-  check(await waitSaid('Execution ended.', 60000), `execution ended ("${(await said()).slice(-1)[0]}")`);
+  const t0 = Date.now();
+  check(await waitSaid('Execution ended.', 120000), `execution ended ("${(await said()).slice(-1)[0]}")`);
+  console.log(`execution took ${((Date.now() - t0) / 1000 + 1.5).toFixed(1)} s after "Starting execution." (real time)`);
   await page.screenshot({ path: path.join(artifacts, 'serve_gui.png') });
   check(pageErrors.length === 0, `no errors in the page (${pageErrors.join(' | ')})`);
   console.log(`screenshots: ${path.join(artifacts, 'serve_gui.png')}, serve_gui_executing.png`);
