@@ -26,6 +26,10 @@ const withToken = (url) => (token ? url + (url.includes('?') ? '&' : '?') + 'tok
 
 // ---- three.js set-up --------------------------------------------------------------------
 const view = document.getElementById('view');
+// Render on demand: only after something changed (a state, the robot, the camera, a
+// hover). A software-rendered or battery-powered browser then idles between changes.
+let needsRender = true;
+const requestRender = () => { needsRender = true; };
 const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
 renderer.setPixelRatio(window.devicePixelRatio);
 view.appendChild(renderer.domElement);
@@ -65,10 +69,17 @@ function resize() {
   renderer.setSize(w, h);
   camera.aspect = w / h;
   camera.updateProjectionMatrix();
+  needsRender = true;
 }
 window.addEventListener('resize', resize);
 resize();
-renderer.setAnimationLoop(() => renderer.render(scene, camera));
+renderer.setAnimationLoop(() => {
+  if (!needsRender) return;
+  needsRender = false;
+  renderer.render(scene, camera);
+});
+orbit.addEventListener('change', requestRender);
+gizmo.addEventListener('change', requestRender);
 
 // ---- helpers ------------------------------------------------------------------------------
 function poseMatrix(p) {
@@ -161,6 +172,7 @@ function buildRobot() {
 }
 
 function updateRobot(robot) {
+  requestRender();
   for (const [name, pose] of Object.entries(robot.links)) {
     const g = linkObjects.get(name);
     if (g) setPose(g, pose);
@@ -292,6 +304,7 @@ function drawPanel(s) {
 
 function applyState(s) {
   state = s;
+  requestRender();
   drawWorld(s.world);
   drawAction(s);
   drawPanel(s);
@@ -318,6 +331,7 @@ async function refreshReachability() {
   colourReachability();
 }
 function colourReachability() {
+  requestRender();
   counts.unreachable = 0;
   const items = document.querySelectorAll('#steps li');
   items.forEach((li) => { li.title = ''; li.style.color = ''; });
@@ -357,6 +371,7 @@ function ownerPose() {
   return null;
 }
 function placeGizmo() {
+  requestRender();
   const p = ownerPose();
   if (!p) { detachGizmo(); return; }
   setPose(gizmoTarget, p);
@@ -369,6 +384,7 @@ function attachGizmo(owner) {
   if (state) drawAction(state);
 }
 function detachGizmo() {
+  requestRender();
   gizmoOwner = null;
   gizmo.enabled = false;
   gizmo.getHelper().visible = false;
@@ -412,6 +428,7 @@ function highlight(mesh, on) {
   const group = mesh.userData.pick.kind === 'step' ? mesh.parent : null;
   const meshes = group ? group.children : [mesh];
   for (const m of meshes) if (m.material && m.material.emissive) m.material.emissive.setHex(on ? 0x444444 : 0x000000);
+  requestRender();
 }
 renderer.domElement.addEventListener('pointermove', (e) => {
   if (gizmo.dragging) return;

@@ -36,7 +36,9 @@ const { chromium } = createRequire(path.join(guiDir, 'package.json'))('playwrigh
 
 let passed = 0;
 let failed = 0;
+const started = Date.now();
 function check(ok, what) {
+  what = `[${((Date.now() - started) / 1000).toFixed(1)} s] ${what}`;
   if (ok) {
     ++passed;
     console.log(`ok: ${what}`);
@@ -68,6 +70,7 @@ function startServer(db) {
 const work = mkdtempSync(path.join(tmpdir(), 'pbd-gui-test-'));
 mkdirSync(artifacts, { recursive: true });
 const { child, url } = await startServer(path.join(work, 'actions.db'));
+console.log(`pbd serve up after ${((Date.now() - started) / 1000).toFixed(1)} s`);
 const browser = await chromium.launch({
   executablePath: CHROMIUM,
   headless: true,
@@ -75,13 +78,16 @@ const browser = await chromium.launch({
   args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
          '--disable-component-update', '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
 });
+console.log(`chromium up after ${((Date.now() - started) / 1000).toFixed(1)} s`);
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const pageErrors = [];
   page.on('pageerror', (e) => pageErrors.push(String(e)));
   page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
   await page.goto(url + '/');
-  await page.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 20000 });
+  console.log(`page loaded after ${((Date.now() - started) / 1000).toFixed(1)} s`);
+  await page.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 30000 });
+  console.log(`page ready after ${((Date.now() - started) / 1000).toFixed(1)} s`);
 
   const counts = () => page.evaluate(() => window.pbdScene.counts());
   const state = () => page.evaluate(() => window.pbdScene.state());
