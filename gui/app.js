@@ -416,11 +416,14 @@ document.getElementById('redo').onclick = () => api('POST', '/api/redo', {});
 
 // ---- picking, hover and menus -----------------------------------------------------------------
 const raycaster = new THREE.Raycaster();
-function pick(event) {
+// The nearest interactive mesh under the pointer whose kind is in `kinds` (all when
+// omitted): a click goes through a landmark's transparent box to the object inside it.
+function pick(event, kinds) {
   const r = renderer.domElement.getBoundingClientRect();
   const ndc = new THREE.Vector2(((event.clientX - r.left) / r.width) * 2 - 1, -((event.clientY - r.top) / r.height) * 2 + 1);
   raycaster.setFromCamera(ndc, camera);
-  const hits = raycaster.intersectObjects(interactive, false);
+  const hits = raycaster.intersectObjects(interactive, false)
+    .filter((h) => !kinds || kinds.includes(h.object.userData.pick.kind));
   return hits.length ? hits[0].object : null;
 }
 let hovered = null;
@@ -444,7 +447,7 @@ renderer.domElement.addEventListener('pointerdown', (e) => { downAt = [e.clientX
 renderer.domElement.addEventListener('click', (e) => {
   if (!downAt || Math.hypot(e.clientX - downAt[0], e.clientY - downAt[1]) > 4) return;  // an orbit drag
   if (gizmo.dragging || gizmo.axis) return;
-  const hit = pick(e);
+  const hit = pick(e, ['step', 'object', 'hand']);
   hideMenu();
   if (!hit) { detachGizmo(); if (state) drawAction(state); return; }
   const p = hit.userData.pick;
@@ -465,7 +468,7 @@ function menuItem(text, onClick, cls = 'item') {
 renderer.domElement.addEventListener('contextmenu', (e) => {
   e.preventDefault();
   hideMenu();
-  const hit = pick(e);
+  const hit = pick(e, ['step', 'landmark']);
   if (!hit) return;
   const p = hit.userData.pick;
   if (p.kind === 'step') {

@@ -89,6 +89,12 @@ try {
   await page.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 30000 });
   console.log(`page ready after ${((Date.now() - started) / 1000).toFixed(1)} s`);
 
+  // A second browser on the same session: it must see everything the first one does.
+  const watcher = await browser.newPage({ viewport: { width: 800, height: 600 } });
+  watcher.on('pageerror', (e) => pageErrors.push('watcher: ' + String(e)));
+  await watcher.goto(url + '/');
+  await watcher.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 30000 });
+
   const counts = () => page.evaluate(() => window.pbdScene.counts());
   const state = () => page.evaluate(() => window.pbdScene.state());
   const said = () => page.evaluate(() => window.pbdScene.said());
@@ -205,6 +211,24 @@ try {
   check(await page.waitForFunction(() => window.pbdScene.counts().unreachable === 0, null, { timeout: 15000 })
     .then(() => true, () => false), 'all reachable again');
 
+  // Click an object for its gizmo and drag it on the table.
+  const box2Before = (await state()).world.objects.find((o) => o.name === 'box 2').pose.position;
+  const o = await page.evaluate(() => window.pbdScene.screenPosition('object', 'box 2'));
+  await page.mouse.click(o.x, o.y);
+  const og = await page.evaluate(() => window.pbdScene.screenPosition('gizmo'));
+  check(og !== null, 'clicking an object shows its gizmo');
+  if (og) {
+    await page.mouse.move(og.x, og.y);
+    await page.mouse.down();
+    for (let i = 1; i <= 8; ++i) await page.mouse.move(og.x - 2 * i, og.y + i);
+    await page.mouse.up();
+    check(await page.waitForFunction((p0) => {
+      const p = window.pbdScene.state().world.objects.find((x) => x.name === 'box 2').pose.position;
+      return Math.hypot(p[0] - p0[0], p[1] - p0[1]) > 0.002;
+    }, box2Before, { timeout: 10000 }).then(() => true, () => false), 'dragging the gizmo moves the object');
+  }
+  await page.keyboard.press('Escape');
+
   // A new situation, then execute: the run plays live and ends with "Execution ended.".
   const before = JSON.stringify((await state()).world.objects);
   await page.click('#shuffle');
@@ -228,6 +252,11 @@ try {
   check(await waitSaid('Execution ended.', 120000), `execution ended ("${(await said()).slice(-1)[0]}")`);
   console.log(`execution took ${((Date.now() - t0) / 1000 + 1.5).toFixed(1)} s after "Starting execution." (real time)`);
   await page.screenshot({ path: path.join(artifacts, 'serve_gui.png') });
+  const seenByWatcher = await watcher.evaluate(() => ({ said: window.pbdScene.said(), counts: window.pbdScene.counts() }));
+  check(seenByWatcher.said.includes('Execution ended.'), 'the second browser heard "Execution ended." too');
+  check(seenByWatcher.counts.grippers === (await counts()).grippers &&
+        seenByWatcher.counts.landmarks === (await counts()).landmarks,
+        `the second browser shows the same action (${JSON.stringify(seenByWatcher.counts)})`);
   check(pageErrors.length === 0, `no errors in the page (${pageErrors.join(' | ')})`);
   console.log(`screenshots: ${path.join(artifacts, 'serve_gui.png')}, serve_gui_executing.png`);
 } catch (e) {
