@@ -81,19 +81,22 @@ const browser = await chromium.launch({
 console.log(`chromium up after ${((Date.now() - started) / 1000).toFixed(1)} s`);
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  // Generous: the first page load under software WebGL takes ~15 s here, more on a loaded CI machine.
+  page.setDefaultTimeout(90000);
   const pageErrors = [];
   page.on('pageerror', (e) => pageErrors.push(String(e)));
   page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
-  await page.goto(url + '/');
+  await page.goto(url + '/', { timeout: 90000 });
   console.log(`page loaded after ${((Date.now() - started) / 1000).toFixed(1)} s`);
-  await page.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 30000 });
+  await page.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 90000 });
   console.log(`page ready after ${((Date.now() - started) / 1000).toFixed(1)} s`);
 
   // A second browser on the same session: it must see everything the first one does.
   const watcher = await browser.newPage({ viewport: { width: 800, height: 600 } });
   watcher.on('pageerror', (e) => pageErrors.push('watcher: ' + String(e)));
-  await watcher.goto(url + '/');
-  await watcher.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 30000 });
+  watcher.setDefaultTimeout(90000);
+  await watcher.goto(url + '/', { timeout: 90000 });
+  await watcher.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 90000 });
 
   const counts = () => page.evaluate(() => window.pbdScene.counts());
   const state = () => page.evaluate(() => window.pbdScene.state());
