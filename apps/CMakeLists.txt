@@ -42,3 +42,9 @@ if(TARGET pbd_bench_speech)
   target_link_libraries(pbd PRIVATE pbd_bench_speech)
   target_compile_definitions(pbd PRIVATE PBD_HAVE_SPEECH_BENCH=1)
 endif()
+
+# The simulated PR2 + world + real perception, wired (issue 7): `pbd demo-script`,
+# `pbd execute`, `pbd trial`, and their tests.
+add_library(pbd_app_sim STATIC sim_pipeline.cpp)
+target_include_directories(pbd_app_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_app_sim PUBLIC pbd::core pbd::sim pbd::perception pbd::execution PRIVATE pbd::planning pbd_warnings)

@@ -25,6 +25,7 @@ add_library(pbd_perception
   src/camera_model.cpp
   src/apriltag_detector.cpp
   src/marker_dataset.cpp
+  src/frame_landmark_source.cpp
 )
 add_library(pbd::perception ALIAS pbd_perception)
 target_include_directories(pbd_perception PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -55,6 +55,8 @@ struct SimRobot::Impl {
   std::array<GripperState, 2> gripper = {GripperState::kOpen, GripperState::kOpen};
   std::array<Clock::time_point, 2> gripper_started;
   std::vector<GazeGesture> gestures;
+  MotionListener on_motion;
+  GripperListener on_gripper;
 
   // Trajectory follower state.
   TwoArmTrajectory trajectory;
@@ -104,6 +106,7 @@ void SimRobot::Impl::follow() {
         if (shutdown || generation != my_generation) break;
       }
       applySample(t);
+      if (on_motion) on_motion(q);
       sim_time += options.control_period;
       if (t >= trajectory.times.back()) active = false;
     }
@@ -194,8 +197,10 @@ GripperState SimRobot::gripperState(Arm arm) const {
 
 Status SimRobot::setGripper(Arm arm, GripperState target) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  if (impl_->gripper[idx(arm)] != target) impl_->gripper_started[idx(arm)] = Clock::now();
+  const bool changed = impl_->gripper[idx(arm)] != target;
+  if (changed) impl_->gripper_started[idx(arm)] = Clock::now();
   impl_->gripper[idx(arm)] = target;
+  if (changed && impl_->on_gripper) impl_->on_gripper(arm, target, impl_->q);
   return Status::Ok();
 }
 
@@ -265,7 +270,18 @@ Status SimRobot::moveArmByHand(Arm arm, const Eigen::VectorXd& q) {
     return Status::Error(std::string("the ") + armName(arm) +
                          " arm configuration needs 7 finite joint positions within the joint limits");
   impl_->q[idx(arm)] = q;
+  if (impl_->on_motion) impl_->on_motion(impl_->q);
   return Status::Ok();
+}
+
+void SimRobot::setMotionListener(MotionListener listener) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->on_motion = std::move(listener);
+}
+
+void SimRobot::setGripperListener(GripperListener listener) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->on_gripper = std::move(listener);
 }
 
 const planning::ChainModel& SimRobot::armChain(Arm arm) const { return impl_->chains[idx(arm)]; }

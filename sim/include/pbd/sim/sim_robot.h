@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,18 @@ class SimRobot : public Robot {
   // Moves a released arm as a person would (instantly). Refused when the arm is
   // stiff, moving, or q is not within the joint limits.
   Status moveArmByHand(Arm arm, const Eigen::VectorXd& q);
+
+  // Hooks for the world simulation (sim/sim_world.h). Both are called with the robot's
+  // lock held, so they must not call back into this SimRobot; they get what they need
+  // as arguments. One listener of each kind (a new one replaces the old; empty = none).
+  // Motion: after every change of the arm joints (each integration step of a
+  // trajectory, each moveArmByHand), with both arms' joints (arm 0 = right).
+  using MotionListener = std::function<void(const std::array<Eigen::VectorXd, 2>& q)>;
+  void setMotionListener(MotionListener listener);
+  // Gripper: when a gripper command changes the target state (not on a repeat), with
+  // the arm, the new state and both arms' joints. The grasp is decided at the command.
+  using GripperListener = std::function<void(Arm arm, GripperState state, const std::array<Eigen::VectorXd, 2>& q)>;
+  void setGripperListener(GripperListener listener);
 
   const planning::ChainModel& armChain(Arm arm) const;
   // T_base_torso: the arm chains' base (torso_lift_link) in base_link.

@@ -1,0 +1,316 @@
+#include "sim_pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "pbd/core/commands.h"
+#include "pbd/planning/ik.h"
+#include "pbd/sim/depth_camera.h"
+#include "pbd/sim/object_scenes.h"
+#include "pbd/sim/pr2_camera.h"
+
+namespace pbd::apps {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::VectorXd jointsOf(const Robot& robot, Arm arm) {
+  const auto q = robot.armJointPositions(arm);
+  return Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+bool parseNumber(const std::string& word, double* value) {
+  try {
+    std::size_t used = 0;
+    *value = std::stod(word, &used);
+    return used == word.size() && std::isfinite(*value);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+bool SimRigOptions::IsValid(std::string* error) const {
+  std::string why;
+  if (!robot.IsValid(&why)) {
+    if (error) *error = "robot: " + why;
+    return false;
+  }
+  if (!world.IsValid(&why)) {
+    if (error) *error = "world: " + why;
+    return false;
+  }
+  if (!executor.IsValid(&why)) {
+    if (error) *error = "executor: " + why;
+    return false;
+  }
+  if (!segmentation.IsValid(&why)) {
+    if (error) *error = "segmentation: " + why;
+    return false;
+  }
+  return true;
+}
+
+bool DemoScriptOptions::IsValid(std::string* error) const {
+  if (!(max_joint_step > 0.0 && max_joint_step <= 1.0)) {
+    if (error) *error = "max_joint_step must be in (0, 1] rad";
+    return false;
+  }
+  if (!(ik_time_budget > 0.0)) {
+    if (error) *error = "ik_time_budget must be positive";
+    return false;
+  }
+  return true;
+}
+
+perception::FrameProvider simHeadKinect(const sim::SimWorld& world, const sim::SimRobot& robot, bool noise,
+                                        std::uint64_t first_seed) {
+  auto next_seed = std::make_shared<std::uint64_t>(first_seed);
+  return [&world, &robot, noise, next_seed](perception::PointCloud* cloud, Pose* T_base_camera) {
+    const sim::World w = world.world();
+    const sim::HeadState head = sim::aimHead(w.table.pose.translation(), robot.options().torso_height);
+    *T_base_camera = sim::pr2HeadKinectPose(head);
+    sim::KinectNoise kinect;
+    kinect.enabled = noise;
+    const sim::DepthFrame frame = sim::renderDepth(w.scene(), *T_base_camera, sim::SimCamera{}, kinect, (*next_seed)++);
+    cloud->width = frame.width;
+    cloud->height = frame.height;
+    cloud->points = frame.points;
+    cloud->rgb.clear();
+    cloud->labels.clear();
+    cloud->frame = "head_mount_kinect_rgb_optical_frame";
+    return Status::Ok();
+  };
+}
+
+SimRig::~SimRig() {
+  // The executor first (it drives the robot), then the world (it hooks the robot).
+  executor_.reset();
+  landmarks_.reset();
+  world_.reset();
+  robot_.reset();
+}
+
+Status SimRig::create(const sim::World& world, const SimRigOptions& options, std::unique_ptr<SimRig>* out) {
+  std::string why;
+  if (!options.IsValid(&why)) return Status::Error("simulation options: " + why);
+  std::unique_ptr<SimRig> rig(new SimRig());
+  rig->options_ = options;
+  if (Status s = sim::SimRobot::create(options.robot, &rig->robot_); !s) return s;
+  rig->world_ = std::make_unique<sim::SimWorld>(*rig->robot_, world, options.world);
+  perception::FrameLandmarkSourceOptions lo;
+  lo.segmentation = options.segmentation;
+  lo.camera_name = "head kinect";
+  rig->landmarks_ = std::make_unique<perception::FrameLandmarkSource>(
+      simHeadKinect(*rig->world_, *rig->robot_, options.camera_noise, options.camera_seed), lo);
+  std::array<ArmKinematics, 2> arms;
+  for (Arm arm : kArms) arms[static_cast<std::size_t>(arm)] = {&rig->robot_->armChain(arm), rig->robot_->torsoPose()};
+  // No ICP refiner here yet: the executor keeps the boxes perception finds now.
+  rig->executor_ = std::make_unique<KeyframeExecutor>(*rig->robot_, arms, nullptr, options.executor);
+  *out = std::move(rig);
+  return Status::Ok();
+}
+
+Status runDemoScript(const std::string& text, const std::string& name, Session& session, SimRig& rig,
+                     const DemoScriptOptions& options, const std::function<void(const DemoScriptLine&)>& on_line) {
+  std::string why;
+  if (!options.IsValid(&why)) return Status::Error("demo script options: " + why);
+  std::istringstream in(text);
+  std::string raw;
+  int number = 0;
+  sim::SimRobot& robot = rig.robot();
+  while (std::getline(in, raw)) {
+    ++number;
+    const std::string line = raw.substr(0, raw.find('#'));
+    const std::vector<std::string> words = split(line);
+    if (words.empty()) continue;
+    const std::string where = name + ":" + std::to_string(number) + ": ";
+    std::string joined;
+    for (const auto& w : words) joined += (joined.empty() ? "" : " ") + w;
+    DemoScriptLine report{number, joined, ""};
+    if (words[0] == "move") {
+      if (words.size() < 3) return Status::Error(where + "'move' needs an arm (right, left) and 'gripper' or 'joints'");
+      const std::optional<Arm> arm = armFromString(words[1]);
+      if (!arm) return Status::Error(where + "'" + words[1] + "' is not an arm (right, left)");
+      Eigen::VectorXd target;
+      const Eigen::VectorXd current = jointsOf(robot, *arm);
+      if (words[2] == "joints") {
+        if (words.size() != 10) return Status::Error(where + "'move " + words[1] + " joints' needs 7 joint values (rad)");
+        target.resize(7);
+        for (int j = 0; j < 7; ++j)
+          if (!parseNumber(words[3 + j], &target[j]))
+            return Status::Error(where + "joint " + std::to_string(j + 1) + ": '" + words[3 + j] + "' is not a number");
+        if (!robot.armChain(*arm).withinLimits(target))
+          return Status::Error(where + "the joint values are outside the " + words[1] + " arm's joint limits");
+      } else if (words[2] == "gripper") {
+        if (words.size() < 9)
+          return Status::Error(where + "'move " + words[1] + " gripper' needs X Y Z (m) ROLL PITCH YAW (deg) [FRAME]");
+        double v[6];
+        static const char* kNames[] = {"X", "Y", "Z", "ROLL", "PITCH", "YAW"};
+        for (int j = 0; j < 6; ++j)
+          if (!parseNumber(words[3 + j], &v[j]))
+            return Status::Error(where + kNames[j] + ": '" + words[3 + j] + "' is not a number");
+        std::string frame = "base";
+        if (words.size() > 9) {
+          frame.clear();
+          for (std::size_t k = 9; k < words.size(); ++k) frame += (frame.empty() ? "" : " ") + words[k];
+        }
+        Pose T_base_frame = Pose::Identity();
+        if (frame != "base") {
+          bool found = false;
+          for (const Landmark& l : session.snapshot().world_landmarks)
+            if (l.name == frame) {
+              T_base_frame = l.pose;
+              found = true;
+            }
+          if (!found) {
+            const sim::World w = rig.world().world();
+            if (const sim::WorldObject* o = w.find(frame)) {
+              T_base_frame = o->body.pose;
+              found = true;
+            }
+          }
+          if (!found)
+            return Status::Error(where + "frame '" + frame +
+                                 "' is neither 'base', a recorded landmark nor an object of the scene");
+        }
+        const Pose tool = T_base_frame * makePose(v[0], v[1], v[2], v[3] * kDeg, v[4] * kDeg, v[5] * kDeg);
+        const Pose wrist = tool * Eigen::Translation3d(-rig.options().world.tool_offset, 0, 0);
+        planning::IkOptions ik;
+        ik.time_budget = options.ik_time_budget;
+        planning::IkSolver solver(robot.armChain(*arm), ik);
+        const planning::IkResult r = solver.solve(robot.torsoPose().inverse() * wrist, current);
+        if (!r.success)
+          return Status::Error(where + "no IK solution for the " + words[1] + " gripper at " + formatPose(tool) + " (" +
+                               planning::toString(r.reason) + (r.message.empty() ? "" : ": " + r.message) + ")");
+        target = r.q;
+      } else {
+        return Status::Error(where + "'move " + words[1] + " " + words[2] + "': expected 'gripper' or 'joints'");
+      }
+      // Interpolated, as a hand moves the arm through space.
+      const double span = (target - current).cwiseAbs().maxCoeff();
+      const int steps = std::max(1, static_cast<int>(std::ceil(span / options.max_joint_step)));
+      for (int s = 1; s <= steps; ++s) {
+        const Eigen::VectorXd q = current + (target - current) * (static_cast<double>(s) / steps);
+        if (Status st = robot.moveArmByHand(*arm, q); !st) return Status::Error(where + st.message());
+      }
+      std::ostringstream answer;
+      answer << "moved the " << words[1] << " arm (" << steps << " sub-steps); gripper at "
+             << formatPose(rig.world().toolPose(*arm, target));
+      report.answer = answer.str();
+    } else {
+      if (!parseCommand(joined)) return Status::Error(where + "'" + joined + "' is neither a dialog command nor a move");
+      const Response r = session.handle(joined);
+      if (!r.accepted()) return Status::Error(where + "'" + joined + "' was refused: " + r.sentence);
+      report.answer = r.sentence;
+    }
+    if (on_line) on_line(report);
+  }
+  return Status::Ok();
+}
+
+const char* toString(FailureReason reason) {
+  switch (reason) {
+    case FailureReason::kNone: return "";
+    case FailureReason::kPerception: return "perception";
+    case FailureReason::kRegistration: return "registration";
+    case FailureReason::kIk: return "IK";
+    case FailureReason::kExecution: return "execution";
+    case FailureReason::kGraspMissed: return "grasp missed";
+    case FailureReason::kPlacedOffTarget: return "placed off target";
+  }
+  return "unknown";
+}
+
+SimExecution executeInSim(const Action& action, const sim::World& world, const SimRigOptions& options,
+                          const sim::SuccessCriterion* criterion) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SimExecution out;
+  std::unique_ptr<SimRig> rig;
+  auto finish = [&]() {
+    if (rig) {
+      out.final_world = rig->world().world();
+      out.events = rig->world().events();
+      out.sim_seconds = rig->robot().simTime();
+    } else {
+      out.final_world = world;
+    }
+    out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  };
+  if (Status s = SimRig::create(world, options, &rig); !s) {
+    out.reason = FailureReason::kExecution;
+    out.message = s.message();
+    return finish();
+  }
+  const std::array<Eigen::VectorXd, 2> before = {jointsOf(rig->robot(), Arm::kRight),
+                                                 jointsOf(rig->robot(), Arm::kLeft)};
+  if (Status s = rig->landmarks().perceive(&out.seen); !s) {
+    out.reason = FailureReason::kPerception;
+    out.message = s.message();
+    return finish();
+  }
+  if (Status s = rig->executor().start(action, out.seen, nullptr); !s) {
+    out.reason = s.message().find("no IK solution") != std::string::npos ? FailureReason::kIk
+                 : s.message().find("register") != std::string::npos    ? FailureReason::kRegistration
+                                                                         : FailureReason::kExecution;
+    out.message = s.message();
+    return finish();
+  }
+  out.report = rig->executor().wait();
+  out.plan = rig->executor().lastPlan();
+  for (Arm arm : kArms)
+    if (!jointsOf(rig->robot(), arm).isApprox(before[static_cast<std::size_t>(arm)], 0.0)) out.robot_moved = true;
+  if (out.report.outcome != ExecutionReport::Outcome::kCompleted) {
+    out.reason = FailureReason::kExecution;
+    out.message = std::string(toString(out.report.outcome)) + ": " + out.report.message;
+    return finish();
+  }
+  finish();
+  if (criterion) {
+    if (Status s = sim::judgeSuccess(out.final_world, *criterion); !s) {
+      bool grasped = false;
+      for (const auto& e : out.events)
+        if (e.kind == sim::WorldEvent::Kind::kGrasped && e.object == criterion->object) grasped = true;
+      out.reason = grasped ? FailureReason::kPlacedOffTarget : FailureReason::kGraspMissed;
+      out.message = s.message();
+    }
+  }
+  return out;
+}
+
+Status runTrials(const Action& action, const sim::World& nominal, int variations, std::uint64_t seed,
+                 const SimRigOptions& options, const std::function<void(const TrialOutcome&)>& on_trial,
+                 TrialSummary* summary) {
+  if (!nominal.success)
+    return Status::Error("scene '" + nominal.name + "' has no success criterion (\"success\" in the scene file)");
+  if (variations < 1) return Status::Error("variations must be at least 1");
+  TrialSummary result;
+  for (int i = 0; i < variations; ++i) {
+    TrialOutcome t;
+    t.index = i;
+    t.seed = seed + static_cast<std::uint64_t>(i);
+    sim::World varied;
+    if (Status s = sim::varyWorld(nominal, t.seed, &varied); !s) return s;
+    SimRigOptions o = options;
+    o.camera_seed = t.seed * 7919u + 1u;
+    t.execution = executeInSim(action, varied, o, &*nominal.success);
+    ++result.trials;
+    if (t.execution.reason == FailureReason::kNone) ++result.successes;
+    if (on_trial) on_trial(t);
+    result.outcomes.push_back(std::move(t));
+  }
+  *summary = std::move(result);
+  return Status::Ok();
+}
+
+}  // namespace pbd::apps

@@ -1,0 +1,151 @@
+// apps/sim_pipeline.h -- the simulated PR2, its world and the real perception wired
+// together (apps/ may use every module; sim/ may not use perception/, so the head
+// Kinect of the simulation meets the segmentation here).
+//
+// Used by `pbd demo-script`, `pbd execute`, `pbd trial` and their tests:
+//   - SimRig: SimRobot + SimWorld + a FrameLandmarkSource that renders the world with
+//     the head Kinect (sim/depth_camera.h, Kinect noise model) + a KeyframeExecutor.
+//   - runDemoScript: a demonstration as a text file of dialog commands and arm moves.
+//   - executeInSim / runTrials: execute an action in a scene and judge the result.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pbd/core/action.h"
+#include "pbd/core/session.h"
+#include "pbd/execution/keyframe_executor.h"
+#include "pbd/perception/frame_landmark_source.h"
+#include "pbd/sim/sim_robot.h"
+#include "pbd/sim/sim_world.h"
+#include "pbd/sim/world.h"
+
+namespace pbd::apps {
+
+struct SimRigOptions {
+  // Defaults: as fast as possible (real_time_factor 0), grippers instantaneous.
+  sim::SimRobotOptions robot = [] {
+    sim::SimRobotOptions o;
+    o.real_time_factor = 0.0;
+    o.gripper_motion_time = 0.0;
+    return o;
+  }();
+  sim::SimWorldOptions world;
+  ExecutorOptions executor;
+  perception::SegmentationOptions segmentation;
+  // Kinect noise on (default) and the seed of the first rendered frame; each later
+  // frame uses the next seed, so two perceptions are two different noisy frames.
+  bool camera_noise = true;
+  std::uint64_t camera_seed = 1;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Renders `world` as the PR2's head Kinect sees it, the head aimed at the table centre
+// (sim::aimHead) at the robot's torso height. Each call renders with the next seed.
+perception::FrameProvider simHeadKinect(const sim::SimWorld& world, const sim::SimRobot& robot, bool noise,
+                                        std::uint64_t first_seed);
+
+class SimRig {
+ public:
+  static Status create(const sim::World& world, const SimRigOptions& options, std::unique_ptr<SimRig>* out);
+  ~SimRig();
+
+  sim::SimRobot& robot() { return *robot_; }
+  sim::SimWorld& world() { return *world_; }
+  perception::FrameLandmarkSource& landmarks() { return *landmarks_; }
+  KeyframeExecutor& executor() { return *executor_; }
+  const SimRigOptions& options() const { return options_; }
+
+ private:
+  SimRig() = default;
+  SimRigOptions options_;
+  std::unique_ptr<sim::SimRobot> robot_;
+  std::unique_ptr<sim::SimWorld> world_;
+  std::unique_ptr<perception::FrameLandmarkSource> landmarks_;
+  std::unique_ptr<KeyframeExecutor> executor_;
+};
+
+// A demonstration script, one instruction per line; '#' starts a comment, blank lines
+// are skipped. An instruction is either
+//   - a dialog command (core/commands.h: a phrase such as "release right arm" or an id
+//     such as "save_pose"), handed to the session; a refused command stops the script;
+//   - "move right|left gripper X Y Z ROLL PITCH YAW [FRAME]": puts the tool point
+//     (fingertip centre, 0.18 m ahead of the wrist) at X Y Z (m) with orientation
+//     R = Rz(YAW) Ry(PITCH) Rx(ROLL) (degrees) in FRAME, solved by IK from the arm's
+//     current joints. FRAME: "base" (default), a landmark of the last RECORD OBJECT
+//     POSES ("object1"), or an object of the scene by name (its pose as a person
+//     looking at the table sees it). The arm must be released (RELEASE ... ARM first),
+//     as a person moves it;
+//   - "move right|left joints Q1 .. Q7" (radians).
+// Moves are interpolated in joint space (at most `max_joint_step` rad per sub-step) so
+// the hand sweeps through the world like a hand moved by a person (and pushes what it
+// meets). Errors name the script and the line: "demo.txt:12: ...".
+struct DemoScriptOptions {
+  double max_joint_step = 0.02;  // rad per sub-step of a move. Default 0.02.
+  // IK for the moves: position and orientation tolerances as the planning defaults,
+  // with a longer time budget (a script is not a benchmark). Default 0.5 s.
+  double ik_time_budget = 0.5;
+  bool IsValid(std::string* error) const;
+};
+
+struct DemoScriptLine {
+  int line = 0;
+  std::string instruction;
+  std::string answer;  // the robot's sentence, or what the move did
+};
+
+// Runs `text` (named `name` in messages) against `session`, which must drive `rig`'s
+// robot and landmarks. `on_line` (optional) hears every instruction's answer.
+Status runDemoScript(const std::string& text, const std::string& name, Session& session, SimRig& rig,
+                     const DemoScriptOptions& options = {},
+                     const std::function<void(const DemoScriptLine&)>& on_line = nullptr);
+
+// Why an execution or trial did not reach its goal.
+enum class FailureReason { kNone, kPerception, kRegistration, kIk, kExecution, kGraspMissed, kPlacedOffTarget };
+// "", "perception", "registration", "IK", "execution", "grasp missed", "placed off target".
+const char* toString(FailureReason reason);
+
+struct SimExecution {
+  // kNone when the action ran to the end (and, for trials, met the criterion).
+  FailureReason reason = FailureReason::kNone;
+  std::string message;
+  std::vector<Landmark> seen;  // L_e, as perceived
+  std::optional<ExecutionPlan> plan;
+  ExecutionReport report;
+  sim::World final_world;
+  std::vector<sim::WorldEvent> events;
+  double sim_seconds = 0.0;   // simulated time of the motion
+  double wall_seconds = 0.0;  // perception + planning + motion
+  // Nothing moved (refused before any motion): the arms' joints are as before.
+  bool robot_moved = false;
+};
+
+// Perceives `world` with the head Kinect, registers, plans, runs the action in the
+// simulator and reports. When `criterion` is given the final world is judged too
+// (kGraspMissed when its object was never grasped, kPlacedOffTarget otherwise).
+SimExecution executeInSim(const Action& action, const sim::World& world, const SimRigOptions& options,
+                          const sim::SuccessCriterion* criterion = nullptr);
+
+struct TrialOutcome {
+  int index = 0;            // 0-based
+  std::uint64_t seed = 0;   // of the varied scene
+  SimExecution execution;
+};
+struct TrialSummary {
+  int trials = 0;
+  int successes = 0;
+  std::vector<TrialOutcome> outcomes;
+};
+
+// The paper's protocol: `variations` scenes drawn from the world's ranges (seeds
+// seed, seed+1, ...), the action executed in each, judged by the world's criterion.
+// An error when the world has no success criterion or no arrangement can be drawn.
+Status runTrials(const Action& action, const sim::World& nominal, int variations, std::uint64_t seed,
+                 const SimRigOptions& options, const std::function<void(const TrialOutcome&)>& on_trial,
+                 TrialSummary* summary);
+
+}  // namespace pbd::apps

@@ -1,0 +1,124 @@
+// pbd/sim/sim_world.h -- the simulated PR2 acting on the world: grasping, releasing,
+// pushing (the paper's tasks, Alexandrova et al. 2014 Sec. IV: pick and place, and
+// Task 3's pushing).
+//
+// A kinematic world with simple, documented rules, not a physics engine:
+//   - Gripper geometry (robots/pr2/pr2.urdf, gripper_v0): the tool point (fingertip
+//     centre, {r,l}_gripper_tool_frame) is 0.18 m along the wrist roll link's x; the
+//     fingers close along the tool frame's y; the PR2 gripper opens to `max_opening`.
+//   - Grasp: when a gripper is commanded closed, the nearest object whose bounding box
+//     (grown by `grasp_margin`) contains the tool point and whose width across the
+//     fingers is at most `max_opening` is grasped. The squeeze centres it between the
+//     fingers and, for a box whose face is within `max_align_deg` of the fingers, turns
+//     it flush with them (what parallel fingers do to a box). From then on it moves
+//     rigidly with the tool frame.
+//   - Release: when the gripper opens, the object is let go and settles at once: the
+//     object axis nearest the vertical becomes vertical (so an object let go less than
+//     45 deg from upright lands upright, one tilted more falls onto its side); it then
+//     rests on the highest surface below its centre among: the inside bottom of a cup or
+//     bowl whose inner radius holds its footprint, the top of another object whose
+//     footprint holds its centre, the table (centre within the table top), the floor.
+//     A surface counts when it is at most `settle_reach` above the object's bottom at
+//     release (an object pressed slightly into a plate still lands on it).
+//   - Push: every integration step, the palm and fingers (spheres; the open fingers at
+//     +-max_opening/2 across the tool frame, closed ones at the tool point) push any
+//     free object whose bounding box they penetrate out of the way, horizontally, along
+//     the line from the sphere centre to the nearest point of the box (along the hand's
+//     motion when the centre is inside). Pushes translate; they do not turn objects and
+//     do not chain (a pushed object does not push another).
+// Collision geometry of every object is its bounding box.
+//
+// Thread-safety: the world is updated from the robot's integration thread through
+// SimRobot's hooks; world() returns a consistent copy at any time.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pbd/core/action.h"
+#include "pbd/core/se3.h"
+#include "pbd/sim/sim_robot.h"
+#include "pbd/sim/world.h"
+
+namespace pbd::sim {
+
+struct SimWorldOptions {
+  // Tool point along the wrist roll link's x, m (r_gripper_tool_frame). Default 0.18.
+  double tool_offset = 0.18;
+  // Widest object the fingers can span, m (PR2 gripper: 90 mm). Default 0.09.
+  double max_opening = 0.09;
+  // The tool point may be this far outside an object's box and still grasp it, m. Default 0.01.
+  double grasp_margin = 0.01;
+  // A box face turns flush with the fingers when within this angle, deg. Default 20.
+  double max_align_deg = 20.0;
+  // Release: surfaces up to this far above the object's bottom still catch it, m. Default 0.03.
+  double settle_reach = 0.03;
+  // Push spheres: finger radius and palm radius (m), palm centre along the wrist's x (m).
+  // Defaults 0.012, 0.035, 0.09 (the PR2 palm is ~8 cm wide, fingers ~2 cm thick).
+  double finger_radius = 0.012;
+  double palm_radius = 0.035;
+  double palm_offset = 0.09;
+  // Turn pushing off (e.g. to demonstrate through objects). Default true.
+  bool pushing = true;
+
+  bool IsValid(std::string* error) const;
+};
+
+// One grasp or release, in order, for reports and for judging a trial ("grasp missed").
+struct WorldEvent {
+  enum class Kind { kGrasped, kReleased, kGraspMissed, kPushed };
+  Kind kind = Kind::kGrasped;
+  Arm arm = Arm::kRight;
+  std::string object;  // empty for kGraspMissed
+  // kReleased: where it came to rest ("table", "floor", "plate", "inside bowl", ...).
+  std::string detail;
+};
+const char* toString(WorldEvent::Kind kind);
+
+class SimWorld {
+ public:
+  // Hooks into `robot` (which must outlive this; the hooks are removed on destruction).
+  // An object already in a closed gripper is not grasped: grasps happen on closing.
+  SimWorld(SimRobot& robot, World world, SimWorldOptions options = {});
+  ~SimWorld();
+  SimWorld(const SimWorld&) = delete;
+  SimWorld& operator=(const SimWorld&) = delete;
+
+  // A consistent copy of the world now (objects in hand where the hand is).
+  World world() const;
+  // The object held by `arm`, if any.
+  std::optional<std::string> held(Arm arm) const;
+  std::vector<WorldEvent> events() const;
+
+  // The tool frame (fingertip centre) of `arm` for joints `q`, in base_link.
+  Pose toolPose(Arm arm, const Eigen::VectorXd& q) const;
+
+  // Resets the objects (drops anything held) without touching the robot.
+  void setWorld(World world);
+
+ private:
+  void onMotion(const std::array<Eigen::VectorXd, 2>& q);
+  void onGripper(Arm arm, GripperState state, const std::array<Eigen::VectorXd, 2>& q);
+  void grasp(Arm arm, const Pose& tool);
+  void release(Arm arm);
+  void push(const Pose& wrist, const Pose& tool, GripperState gripper, std::size_t arm_index);
+
+  SimRobot& robot_;
+  SimWorldOptions options_;
+  mutable std::mutex mutex_;
+  World world_;
+  struct Held {
+    std::string object;
+    Pose tool_T_object = Pose::Identity();
+  };
+  std::array<std::optional<Held>, 2> held_;
+  std::array<GripperState, 2> gripper_ = {GripperState::kOpen, GripperState::kOpen};
+  std::array<std::optional<Eigen::Vector3d>, 2> last_tool_;
+  std::vector<WorldEvent> events_;
+};
+
+}  // namespace pbd::sim

@@ -1,0 +1,378 @@
+#include "pbd/sim/world.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace pbd::sim {
+namespace {
+
+using nlohmann::json;
+constexpr double kDeg = M_PI / 180.0;
+
+// Parse errors carry the field path; parseWorld prefixes the file name. Exceptions
+// stay inside this file (the parse boundary).
+struct FieldError {
+  std::string message;
+};
+
+[[noreturn]] void fail(const std::string& field, const std::string& why) { throw FieldError{field + ": " + why}; }
+
+double number(const json& j, const std::string& field) {
+  if (!j.is_number()) fail(field, "must be a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) fail(field, "must be finite");
+  return v;
+}
+
+double optionalNumber(const json& obj, const char* key, const std::string& prefix, double fallback) {
+  if (!obj.contains(key)) return fallback;
+  return number(obj.at(key), prefix + "." + key);
+}
+
+std::vector<double> numbers(const json& j, const std::string& field, std::size_t min_count, std::size_t max_count) {
+  const std::string want = min_count == max_count ? std::to_string(min_count)
+                                                  : std::to_string(min_count) + " or " + std::to_string(max_count);
+  if (!j.is_array() || j.size() < min_count || j.size() > max_count) fail(field, "needs " + want + " numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < j.size(); ++i) out.push_back(number(j[i], field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+const json& required(const json& obj, const char* key, const std::string& prefix) {
+  if (!obj.is_object()) fail(prefix.empty() ? "scene" : prefix, "must be a JSON object");
+  if (!obj.contains(key)) fail(prefix.empty() ? key : prefix + "." + key, "is missing");
+  return obj.at(key);
+}
+
+std::string text(const json& j, const std::string& field) {
+  if (!j.is_string() || j.get<std::string>().empty()) fail(field, "must be a non-empty string");
+  return j.get<std::string>();
+}
+
+Eigen::Vector2d range(const json& j, const std::string& field, double scale) {
+  const auto v = numbers(j, field, 2, 2);
+  if (v[0] > v[1]) fail(field, "lower bound above upper bound");
+  return Eigen::Vector2d(v[0], v[1]) * scale;
+}
+
+double tableTop(const Table& t) { return t.pose.translation().z(); }
+
+// A 2- or 3-vector position; with 2 values the object rests on the table top.
+Eigen::Vector3d position(const json& j, const std::string& field, const Table& table, double half_height) {
+  const auto v = numbers(j, field, 2, 3);
+  return Eigen::Vector3d(v[0], v[1], v.size() == 3 ? v[2] : tableTop(table) + half_height);
+}
+
+void checkNoUnknownKeys(const json& obj, const std::set<std::string>& known, const std::string& prefix) {
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (!known.count(it.key())) fail(prefix.empty() ? it.key() : prefix + "." + it.key(), "is not a known field");
+}
+
+WorldObject parseObject(const json& j, const std::string& p, const Table& table) {
+  checkNoUnknownKeys(j, {"name", "shape", "size", "wall", "position", "yaw_deg", "markers", "vary"}, p);
+  WorldObject o;
+  o.body.id = text(required(j, "name", p), p + ".name");
+  if (o.body.id == "base") fail(p + ".name", "'base' is the robot base landmark's name");
+  const std::string shape = text(required(j, "shape", p), p + ".shape");
+  o.body.kind = shape;
+  if (shape == "box") o.body.shape = Shape::kBox;
+  else if (shape == "cylinder") o.body.shape = Shape::kCylinder;
+  else if (shape == "cup") o.body.shape = Shape::kCup;
+  else if (shape == "bowl" || shape == "plate") o.body.shape = Shape::kBowl;
+  else fail(p + ".shape", "'" + shape + "' is not one of box, cylinder, cup, bowl, plate");
+  const auto size = numbers(required(j, "size", p), p + ".size", 3, 3);
+  for (double s : size)
+    if (!(s > 0.0)) fail(p + ".size", "needs 3 positive numbers");
+  o.body.size = Eigen::Vector3d(size[0], size[1], size[2]);
+  if (o.body.shape != Shape::kBox && std::abs(size[0] - size[1]) > 1e-9)
+    fail(p + ".size", "a " + shape + " is round: its first two sizes (the diameter) must be equal");
+  o.body.wall = optionalNumber(j, "wall", p, 0.004);
+  if (o.body.shape == Shape::kCup || o.body.shape == Shape::kBowl) {
+    if (!(o.body.wall > 0.0) || o.body.wall >= 0.5 * std::min(size[0], size[2]))
+      fail(p + ".wall", "must be positive and thinner than half the diameter and the height");
+  }
+  const double yaw = optionalNumber(j, "yaw_deg", p, 0.0) * kDeg;
+  const Eigen::Vector3d xyz = position(required(j, "position", p), p + ".position", table, 0.5 * size[2]);
+  o.body.pose = makePose(xyz.x(), xyz.y(), xyz.z(), 0, 0, yaw);
+  if (j.contains("markers")) {
+    const json& ms = j.at("markers");
+    if (!ms.is_array()) fail(p + ".markers", "must be a list");
+    for (std::size_t i = 0; i < ms.size(); ++i) {
+      const std::string mp = p + ".markers[" + std::to_string(i) + "]";
+      checkNoUnknownKeys(ms[i], {"id", "face", "size"}, mp);
+      WorldMarker m;
+      const json& id = required(ms[i], "id", mp);
+      if (!id.is_number_integer() || id.get<int>() < 0) fail(mp + ".id", "must be an integer >= 0");
+      m.id = id.get<int>();
+      if (ms[i].contains("face")) m.face = text(ms[i].at("face"), mp + ".face");
+      if (m.face != "+x" && m.face != "-x" && m.face != "+y" && m.face != "-y" && m.face != "+z")
+        fail(mp + ".face", "'" + m.face + "' is not one of +x -x +y -y +z");
+      m.size = optionalNumber(ms[i], "size", mp, 0.04);
+      if (!(m.size > 0.0)) fail(mp + ".size", "must be positive");
+      o.markers.push_back(m);
+    }
+  }
+  if (j.contains("vary")) {
+    const json& v = j.at("vary");
+    const std::string vp = p + ".vary";
+    if (!v.is_object()) fail(vp, "must be a JSON object");
+    checkNoUnknownKeys(v, {"x", "y", "yaw_deg"}, vp);
+    if (v.contains("x")) o.vary.x = range(v.at("x"), vp + ".x", 1.0);
+    if (v.contains("y")) o.vary.y = range(v.at("y"), vp + ".y", 1.0);
+    if (v.contains("yaw_deg")) o.vary.yaw = range(v.at("yaw_deg"), vp + ".yaw_deg", kDeg);
+  }
+  return o;
+}
+
+SuccessCriterion parseSuccess(const json& j, const World& w) {
+  const std::string p = "success";
+  checkNoUnknownKeys(j, {"object", "target", "position_tolerance", "yaw_tolerance_deg", "relation", "other"}, p);
+  SuccessCriterion c;
+  c.object = text(required(j, "object", p), p + ".object");
+  const WorldObject* obj = w.find(c.object);
+  if (!obj) fail(p + ".object", "'" + c.object + "' is not an object of the scene");
+  const bool has_target = j.contains("target"), has_relation = j.contains("relation");
+  if (has_target == has_relation) fail(p, "needs exactly one of 'target' and 'relation'");
+  if (has_target) {
+    const json& t = j.at("target");
+    const std::string tp = p + ".target";
+    checkNoUnknownKeys(t, {"position", "yaw_deg", "relative_to"}, tp);
+    c.kind = SuccessCriterion::Kind::kPose;
+    if (t.contains("relative_to")) {
+      c.other = text(t.at("relative_to"), tp + ".relative_to");
+      if (c.other == "base") c.other.clear();
+      else if (!w.find(c.other)) fail(tp + ".relative_to", "'" + c.other + "' is not an object of the scene");
+    }
+    const auto v = numbers(required(t, "position", tp), tp + ".position", 2, 3);
+    if (v.size() == 2 && !c.other.empty())
+      fail(tp + ".position", "a target relative to an object needs [x, y, z]");
+    const double z = v.size() == 3 ? v[2] : tableTop(w.table) + halfHeight(obj->body);
+    c.target = makePose(v[0], v[1], z, 0, 0, optionalNumber(t, "yaw_deg", tp, 0.0) * kDeg);
+    c.position_tolerance = optionalNumber(j, "position_tolerance", p, 0.01);
+    c.yaw_tolerance = optionalNumber(j, "yaw_tolerance_deg", p, 5.0) * kDeg;
+    if (!(c.position_tolerance > 0.0)) fail(p + ".position_tolerance", "must be positive");
+    if (!(c.yaw_tolerance > 0.0)) fail(p + ".yaw_tolerance_deg", "must be positive");
+  } else {
+    const std::string rel = text(j.at("relation"), p + ".relation");
+    if (rel == "on_top_of") c.kind = SuccessCriterion::Kind::kOnTopOf;
+    else if (rel == "inside") c.kind = SuccessCriterion::Kind::kInside;
+    else fail(p + ".relation", "'" + rel + "' is not one of on_top_of, inside");
+    c.other = text(required(j, "other", p), p + ".other");
+    const WorldObject* other = w.find(c.other);
+    if (!other) fail(p + ".other", "'" + c.other + "' is not an object of the scene");
+    if (c.other == c.object) fail(p + ".other", "must differ from success.object");
+    if (c.kind == SuccessCriterion::Kind::kInside && other->body.shape != Shape::kCup &&
+        other->body.shape != Shape::kBowl)
+      fail(p + ".other", "'" + c.other + "' is a " + other->body.kind + ": only cups, bowls and plates hold things");
+  }
+  return c;
+}
+
+double footprintRadius(const SceneObject& o) { return 0.5 * std::hypot(o.size.x(), o.size.y()); }
+
+// Whether a base-frame point's xy lies within the object's footprint (its box, or its
+// circle for round shapes), shrunk by `margin`.
+bool overFootprint(const SceneObject& o, const Eigen::Vector3d& p, double margin) {
+  const Eigen::Vector3d local = o.pose.inverse() * p;
+  if (o.shape == Shape::kBox)
+    return std::abs(local.x()) <= 0.5 * o.size.x() - margin && std::abs(local.y()) <= 0.5 * o.size.y() - margin;
+  return std::hypot(local.x(), local.y()) <= 0.5 * o.size.x() - margin;
+}
+
+double tilt(const Pose& p) { return std::acos(std::clamp(p.linear().col(2).z(), -1.0, 1.0)); }
+
+}  // namespace
+
+const WorldObject* World::find(const std::string& n) const {
+  for (const auto& o : objects)
+    if (o.name() == n) return &o;
+  return nullptr;
+}
+WorldObject* World::find(const std::string& n) {
+  for (auto& o : objects)
+    if (o.name() == n) return &o;
+  return nullptr;
+}
+
+Scene World::scene() const {
+  Scene s;
+  s.table = table;
+  for (const auto& o : objects) s.objects.push_back(o.body);
+  return s;
+}
+
+double halfHeight(const SceneObject& o) {
+  const Eigen::Matrix3d& R = o.pose.linear();
+  // Extent of the oriented box along base z: sum of |R_zi| * half size_i.
+  return 0.5 * (std::abs(R(2, 0)) * o.size.x() + std::abs(R(2, 1)) * o.size.y() + std::abs(R(2, 2)) * o.size.z());
+}
+
+Status parseWorld(const std::string& input, const std::string& name, World* world) {
+  json j;
+  try {
+    j = json::parse(input);
+  } catch (const json::parse_error& e) {
+    return Status::Error(name + ": not valid JSON (" + e.what() + ")");
+  }
+  try {
+    World w;
+    checkNoUnknownKeys(j, {"name", "table", "objects", "success"}, "");
+    w.name = j.contains("name") ? text(j.at("name"), "name") : name;
+    const json& t = required(j, "table", "");
+    checkNoUnknownKeys(t, {"center", "size", "yaw_deg", "thickness"}, "table");
+    const auto c = numbers(required(t, "center", "table"), "table.center", 3, 3);
+    w.table.pose = makePose(c[0], c[1], c[2], 0, 0, optionalNumber(t, "yaw_deg", "table", 0.0) * kDeg);
+    if (t.contains("size")) {
+      const auto s = numbers(t.at("size"), "table.size", 2, 2);
+      if (!(s[0] > 0 && s[1] > 0)) fail("table.size", "needs 2 positive numbers");
+      w.table.size = Eigen::Vector2d(s[0], s[1]);
+    }
+    w.table.thickness = optionalNumber(t, "thickness", "table", 0.03);
+    if (!(w.table.thickness > 0.0)) fail("table.thickness", "must be positive");
+    const json& objs = required(j, "objects", "");
+    if (!objs.is_array() || objs.empty()) fail("objects", "needs a list of at least one object");
+    for (std::size_t i = 0; i < objs.size(); ++i) {
+      const std::string p = "objects[" + std::to_string(i) + "]";
+      WorldObject o = parseObject(objs[i], p, w.table);
+      if (w.find(o.name())) fail(p + ".name", "'" + o.name() + "' is used by an earlier object");
+      w.objects.push_back(std::move(o));
+    }
+    if (j.contains("success")) w.success = parseSuccess(j.at("success"), w);
+    *world = std::move(w);
+  } catch (const FieldError& e) {
+    return Status::Error(name + ": " + e.message);
+  } catch (const json::exception& e) {
+    return Status::Error(name + ": " + e.what());
+  }
+  return Status::Ok();
+}
+
+Status loadWorld(const std::string& path, World* world) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error("scene file '" + path + "': cannot be opened (missing or unreadable)");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) return Status::Error("scene file '" + path + "': read error");
+  std::string stem = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  Status s = parseWorld(bytes.str(), "scene file '" + path + "'", world);
+  if (s.ok() && world->name == "scene file '" + path + "'") world->name = stem.substr(0, stem.rfind('.'));
+  return s;
+}
+
+std::string datasetsDir() {
+  if (const char* dir = std::getenv("PBD_DATASETS_DIR"); dir && *dir) return dir;
+  return PBD_DATASETS_DIR;
+}
+
+std::string defaultScenePath() { return datasetsDir() + "/scenes/tabletop.json"; }
+
+Status varyWorld(const World& nominal, std::uint64_t seed, World* varied) {
+  Rng rng(seed ^ 0x5eed5eedull);
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    World w = nominal;
+    for (auto& o : w.objects) {
+      if (o.vary.none()) continue;
+      const Pose offset_pose = makePose(rng.uniform(o.vary.x[0], o.vary.x[1]), rng.uniform(o.vary.y[0], o.vary.y[1]),
+                                        0, 0, 0, 0);
+      const double yaw = rng.uniform(o.vary.yaw[0], o.vary.yaw[1]);
+      Pose p = offset_pose * o.body.pose;
+      p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * p.linear();
+      o.body.pose = p;
+    }
+    bool ok = true;
+    const Pose table_inv = w.table.pose.inverse();
+    for (std::size_t a = 0; a < w.objects.size() && ok; ++a) {
+      const SceneObject& A = w.objects[a].body;
+      const Eigen::Vector3d local = table_inv * A.pose.translation();
+      const double r = footprintRadius(A);
+      if (std::abs(local.x()) + r > 0.5 * w.table.size.x() || std::abs(local.y()) + r > 0.5 * w.table.size.y())
+        ok = false;
+      for (std::size_t b = a + 1; b < w.objects.size() && ok; ++b) {
+        const SceneObject& B = w.objects[b].body;
+        // Only objects that move may be pushed apart by resampling; nominal overlaps
+        // (an object placed on another in the file) are kept as the file says.
+        if (w.objects[a].vary.none() && w.objects[b].vary.none()) continue;
+        const Eigen::Vector2d d = (A.pose.translation() - B.pose.translation()).head<2>();
+        if (d.norm() < r + footprintRadius(B) + 0.01) ok = false;
+      }
+    }
+    if (ok) {
+      *varied = std::move(w);
+      return Status::Ok();
+    }
+  }
+  return Status::Error("scene '" + nominal.name +
+                       "': no arrangement within the variation ranges keeps the objects apart and on the table (200 draws)");
+}
+
+double yawDifference(const SceneObject& object, const Pose& a, const Pose& b) {
+  const Eigen::Vector3d xa = a.linear().col(0), xb = b.linear().col(0);
+  double d = std::atan2(xb.y(), xb.x()) - std::atan2(xa.y(), xa.x());
+  const int sym = object.yawSymmetry();
+  if (sym == 0) return 0.0;
+  const double period = 2.0 * M_PI / sym;
+  d = std::fmod(d, period);
+  if (d < 0) d += period;
+  return std::min(d, period - d);
+}
+
+Status judgeSuccess(const World& w, const SuccessCriterion& c) {
+  const WorldObject* obj = w.find(c.object);
+  if (!obj) return Status::Error("object '" + c.object + "' is not in the world");
+  const SceneObject& body = obj->body;
+  const double tilt_deg = tilt(body.pose) / kDeg;
+  std::ostringstream why;
+  why.setf(std::ios::fixed);
+  if (tilt_deg > 10.0) {
+    why.precision(0);
+    why << c.object << " is not upright (tilted " << tilt_deg << " deg)";
+    return Status::Error(why.str());
+  }
+  if (c.kind == SuccessCriterion::Kind::kPose) {
+    Pose target = c.target;
+    if (!c.other.empty()) {
+      const WorldObject* other = w.find(c.other);
+      if (!other) return Status::Error("object '" + c.other + "' is not in the world");
+      target = other->body.pose * c.target;
+    }
+    const double dist = (body.pose.translation() - target.translation()).norm();
+    const double dyaw = yawDifference(body, body.pose, target);
+    if (dist <= c.position_tolerance && dyaw <= c.yaw_tolerance) return Status::Ok();
+    why.precision(3);
+    why << c.object << " is " << dist << " m and ";
+    why.precision(1);
+    why << dyaw / kDeg << " deg from its target (tolerances ";
+    why.precision(3);
+    why << c.position_tolerance << " m, ";
+    why.precision(1);
+    why << c.yaw_tolerance / kDeg << " deg)";
+    return Status::Error(why.str());
+  }
+  const WorldObject* other = w.find(c.other);
+  if (!other) return Status::Error("object '" + c.other + "' is not in the world");
+  const SceneObject& o = other->body;
+  const Eigen::Vector3d p = body.pose.translation();
+  const double bottom = p.z() - halfHeight(body);
+  const double other_top = o.pose.translation().z() + halfHeight(o);
+  const double other_bottom = o.pose.translation().z() - halfHeight(o);
+  if (c.kind == SuccessCriterion::Kind::kOnTopOf) {
+    // Resting on it: centre over its footprint and bottom at (or, for a plate or bowl,
+    // below) its rim.
+    if (!overFootprint(o, p, 0.0)) return Status::Error(c.object + " is not over " + c.other);
+    if (bottom > other_top + 0.01 || bottom < other_bottom - 0.01)
+      return Status::Error(c.object + " is over " + c.other + " but not resting on it");
+    return Status::Ok();
+  }
+  // Inside: centre within the inner radius and bottom below the rim.
+  if (!overFootprint(o, p, o.wall)) return Status::Error(c.object + " is not inside " + c.other);
+  if (bottom > other_top - 0.005) return Status::Error(c.object + " is above " + c.other + "'s rim, not inside it");
+  return Status::Ok();
+}
+
+}  // namespace pbd::sim
