@@ -147,3 +147,10 @@ pbd_add_test(perception_tests SOURCES
   LIBS pbd::perception pbd::datasets
 )
 
+
+# The simulated world, grasping and pushing, the head Kinect landmark source and the
+# pick-and-place example end to end (issue 7).
+pbd_add_test(world_tests SOURCES
+  apps/pick_place_test.cpp
+  LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning
+)
