@@ -37,4 +37,7 @@ void registerDatasetObjectsCommand(CLI::App& app);
 void registerEvalLocalizationCommand(CLI::App& app);
 void registerEvalSegmentationCommand(CLI::App& app);
 
+// Simulated world (issue 7): `pbd demo-script`, `pbd execute`, `pbd trial` (cmd_world.cpp).
+void registerWorldCommands(CLI::App& app);
+
 }  // namespace pbd::cli

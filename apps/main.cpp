@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   pbd::cli::registerDatasetObjectsCommand(app);
   pbd::cli::registerEvalLocalizationCommand(app);
   pbd::cli::registerEvalSegmentationCommand(app);
+  pbd::cli::registerWorldCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 #include "pbd/core/commands.h"
 #include "pbd/planning/ik.h"
@@ -212,6 +213,9 @@ Status runDemoScript(const std::string& text, const std::string& name, Session& 
       const Response r = session.handle(joined);
       if (!r.accepted()) return Status::Error(where + "'" + joined + "' was refused: " + r.sentence);
       report.answer = r.sentence;
+      // EXECUTE ACTION runs asynchronously; the next line waits for it to end (the
+      // session refuses everything else while it runs).
+      while (session.executing()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     if (on_line) on_line(report);
   }

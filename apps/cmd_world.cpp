@@ -1,0 +1,297 @@
+// `pbd demo-script`, `pbd execute`, `pbd trial`: demonstrate, execute and test actions
+// in the simulated world (issue 7). The simulation runs as fast as possible unless
+// --real-time-factor says otherwise.
+//
+// Failures a user can cause (a bad scene or script, an unknown action) are exceptions
+// caught by main(), printed as "pbd: error: ..." with exit code 1. An execution that is
+// refused or fails is a result: `pbd execute` prints why and exits 1; `pbd trial`
+// counts it and exits 0 (the trial ran).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "commands.h"
+#include "pbd/core/action_library.h"
+#include "pbd/core/session.h"
+#include "sim_pipeline.h"
+
+namespace pbd::cli {
+namespace {
+
+using nlohmann::json;
+
+struct WorldFlags {
+  std::string db;
+  std::string scene;
+  std::string script;
+  std::string action;
+  std::string name;
+  int variations = 10;
+  std::uint64_t seed = 1;
+  double real_time_factor = 0.0;
+  bool no_noise = false;
+  bool json = false;
+  bool quiet = false;
+};
+
+std::string libraryPath(const WorldFlags& f) { return f.db.empty() ? defaultLibraryPath() : f.db; }
+
+sim::World loadScene(const WorldFlags& f) {
+  const std::string path = f.scene.empty() ? sim::defaultScenePath() : f.scene;
+  sim::World w;
+  if (Status s = sim::loadWorld(path, &w); !s) throw std::runtime_error(s.message());
+  return w;
+}
+
+apps::SimRigOptions rigOptions(const WorldFlags& f) {
+  apps::SimRigOptions o;
+  o.robot.real_time_factor = f.real_time_factor;
+  if (f.real_time_factor > 0.0) o.robot.gripper_motion_time = 0.5;
+  o.camera_noise = !f.no_noise;
+  o.camera_seed = f.seed;
+  std::string why;
+  if (!o.IsValid(&why)) throw std::runtime_error("--real-time-factor: " + why);
+  return o;
+}
+
+bool allDigits(const std::string& s) {
+  return !s.empty() && s.size() < 19 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+Action loadAction(const WorldFlags& f) {
+  const std::string path = libraryPath(f);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw std::runtime_error("library " + path + " does not exist (record one with `pbd demo-script FILE --db " + path +
+                             "`)");
+  ActionLibrary::OpenOptions oo;
+  oo.create_if_missing = false;
+  oo.read_only = true;
+  ActionLibrary lib = ActionLibrary::open(path, oo);
+  if (allDigits(f.action))
+    if (auto a = lib.load(std::stoll(f.action))) return *a;
+  if (auto a = lib.findByName(f.action)) return *a;
+  throw std::runtime_error("no action '" + f.action + "' in " + path + " (give an id or a name; see `pbd action list`)");
+}
+
+double yawDeg(const Pose& p) { return std::atan2(p.linear()(1, 0), p.linear()(0, 0)) * 180.0 / M_PI; }
+
+json objectsJson(const sim::World& w) {
+  json out = json::array();
+  for (const auto& o : w.objects) {
+    const Eigen::Vector3d t = o.body.pose.translation();
+    out.push_back({{"name", o.name()},
+                   {"position", {t.x(), t.y(), t.z()}},
+                   {"yaw_deg", yawDeg(o.body.pose)},
+                   {"upright", o.body.pose.linear()(2, 2) > std::cos(10.0 * M_PI / 180.0)}});
+  }
+  return out;
+}
+
+json executionJson(const apps::SimExecution& e) {
+  json j;
+  j["outcome"] = e.reason == apps::FailureReason::kNone ? "completed" : "failed";
+  j["reason"] = apps::toString(e.reason);
+  j["message"] = e.message;
+  j["landmarks_seen"] = json::array();
+  for (const auto& l : e.seen)
+    j["landmarks_seen"].push_back({{"name", l.name},
+                                   {"position", {l.pose.translation().x(), l.pose.translation().y(),
+                                                 l.pose.translation().z()}},
+                                   {"dimensions", {l.dimensions.x(), l.dimensions.y(), l.dimensions.z()}}});
+  j["registration"] = json::array();
+  if (e.plan)
+    for (const auto& p : e.plan->registration.pairs)
+      j["registration"].push_back({{"landmark", p.action_name}, {"seen", e.seen.at(p.seen_index).name}});
+  j["events"] = json::array();
+  for (const auto& ev : e.events)
+    j["events"].push_back(
+        {{"kind", sim::toString(ev.kind)}, {"arm", toString(ev.arm)}, {"object", ev.object}, {"detail", ev.detail}});
+  j["objects"] = objectsJson(e.final_world);
+  j["robot_moved"] = e.robot_moved;
+  j["sim_seconds"] = e.sim_seconds;
+  j["wall_seconds"] = e.wall_seconds;
+  return j;
+}
+
+void printExecution(std::ostream& out, const apps::SimExecution& e) {
+  out << "perceived " << e.seen.size() << " object landmark" << (e.seen.size() == 1 ? "" : "s") << "\n";
+  if (e.plan) {
+    for (const auto& p : e.plan->registration.pairs)
+      out << "  " << p.action_name << " -> " << e.seen.at(p.seen_index).name << " at "
+          << formatPose(e.seen.at(p.seen_index).pose) << "\n";
+    out << "planned " << e.plan->configurations.size() << " steps\n";
+  }
+  for (const auto& ev : e.events)
+    out << "  " << toString(ev.arm) << " hand: " << sim::toString(ev.kind) << (ev.object.empty() ? "" : " " + ev.object)
+        << (ev.detail.empty() ? "" : " (on " + ev.detail + ")") << "\n";
+  char buf[160];
+  if (e.reason == apps::FailureReason::kNone) {
+    std::snprintf(buf, sizeof buf, "completed in %.2f s simulated (%.2f s wall)\n", e.sim_seconds, e.wall_seconds);
+    out << buf;
+  } else {
+    out << "FAILED (" << apps::toString(e.reason) << "): " << e.message << "\n";
+    out << (e.robot_moved ? "the robot moved before failing\n" : "nothing moved\n");
+  }
+  out << "final object poses (base_link):\n";
+  for (const auto& o : e.final_world.objects) {
+    const Eigen::Vector3d t = o.body.pose.translation();
+    std::snprintf(buf, sizeof buf, "  %-16s x %.3f  y %.3f  z %.3f  yaw %6.1f deg\n", o.name().c_str(), t.x(), t.y(),
+                  t.z(), yawDeg(o.body.pose));
+    out << buf;
+  }
+}
+
+int runDemoScriptCommand(const WorldFlags& f) {
+  std::ifstream in(f.script);
+  if (!in) throw std::runtime_error("demo script '" + f.script + "': cannot be opened (missing or unreadable)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const sim::World world = loadScene(f);
+  std::unique_ptr<apps::SimRig> rig;
+  if (Status s = apps::SimRig::create(world, rigOptions(f), &rig); !s) throw std::runtime_error(s.message());
+  ActionLibrary lib = ActionLibrary::open(libraryPath(f));
+  const std::size_t before = lib.list().size();
+  Session session(rig->robot(), rig->landmarks(), rig->executor(), nullptr, lib);
+  json lines = json::array();
+  const std::string name = std::filesystem::path(f.script).filename().string();
+  const Status s = apps::runDemoScript(text.str(), name, session, *rig, {}, [&](const apps::DemoScriptLine& l) {
+    if (f.json) lines.push_back({{"line", l.line}, {"instruction", l.instruction}, {"answer", l.answer}});
+    else if (!f.quiet) std::cout << name << ":" << l.line << ": " << l.instruction << "\n    " << l.answer << "\n";
+  });
+  if (!s) throw std::runtime_error(s.message() + " (actions saved before this line stay in " + lib.path() + ")");
+  const auto snap = session.snapshot();
+  if (!snap.current_action) throw std::runtime_error(name + ": the script recorded no action (no CREATE NEW ACTION)");
+  Action action = *snap.current_action;
+  if (!f.name.empty() && f.name != action.name) {
+    lib.rename(action.id, f.name);
+    action.name = f.name;
+  }
+  if (f.json) {
+    json j = {{"action_id", action.id},         {"name", action.name},
+              {"steps", action.steps.size()},   {"landmarks", action.landmarks.size()},
+              {"library", lib.path()},          {"actions_created", lib.list().size() - before},
+              {"lines", lines}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << "recorded action " << action.id << " '" << action.name << "' (" << action.steps.size() << " steps, "
+              << action.landmarks.size() << " landmarks) in " << lib.path() << "\n";
+  }
+  return kExitOk;
+}
+
+int runExecuteCommand(const WorldFlags& f) {
+  const sim::World world = loadScene(f);
+  const Action action = loadAction(f);
+  const sim::SuccessCriterion* goal = world.success ? &*world.success : nullptr;
+  const apps::SimExecution e = apps::executeInSim(action, world, rigOptions(f), goal);
+  if (f.json) {
+    json j = executionJson(e);
+    j["action"] = action.name;
+    j["scene"] = world.name;
+    j["success_criterion_met"] = goal ? json(e.reason == apps::FailureReason::kNone) : json(nullptr);
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << "action '" << action.name << "' in scene '" << world.name << "'\n";
+    printExecution(std::cout, e);
+    if (goal && e.reason == apps::FailureReason::kNone) std::cout << "success criterion met\n";
+  }
+  return e.reason == apps::FailureReason::kNone ? kExitOk : kExitFailure;
+}
+
+int runTrialCommand(const WorldFlags& f) {
+  const sim::World world = loadScene(f);
+  const Action action = loadAction(f);
+  apps::TrialSummary summary;
+  const Status s = apps::runTrials(action, world, f.variations, f.seed, rigOptions(f), [&](const apps::TrialOutcome& t) {
+    if (f.quiet) return;
+    std::cerr << "[" << t.index + 1 << "/" << f.variations << "] seed " << t.seed << ": "
+              << (t.execution.reason == apps::FailureReason::kNone ? "success"
+                                                                    : std::string("failed (") +
+                                                                          apps::toString(t.execution.reason) + ")")
+              << "\n";
+  }, &summary);
+  if (!s) throw std::runtime_error(s.message());
+  if (f.json) {
+    json failures = json::array();
+    for (const auto& t : summary.outcomes)
+      if (t.execution.reason != apps::FailureReason::kNone)
+        failures.push_back({{"trial", t.index + 1},
+                            {"seed", t.seed},
+                            {"reason", apps::toString(t.execution.reason)},
+                            {"message", t.execution.message}});
+    json j = {{"action", action.name}, {"scene", world.name},        {"seed", f.seed},
+              {"successes", summary.successes}, {"trials", summary.trials}, {"failures", failures}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << summary.successes << "/" << summary.trials << " trials succeeded (action '" << action.name
+              << "', scene '" << world.name << "', seeds " << f.seed << ".." << f.seed + summary.trials - 1 << ")\n";
+    for (const auto& t : summary.outcomes)
+      if (t.execution.reason != apps::FailureReason::kNone)
+        std::cout << "  trial " << t.index + 1 << " (seed " << t.seed << "): " << apps::toString(t.execution.reason)
+                  << ": " << t.execution.message << "\n";
+  }
+  return kExitOk;
+}
+
+void addCommon(CLI::App* c, WorldFlags& f) {
+  c->add_option("--db", f.db, "Action library (default: " + defaultLibraryPath() + ")");
+  c->add_option("--scene", f.scene, "Scene file (default: " + sim::defaultScenePath() + ")");
+  c->add_option("--real-time-factor", f.real_time_factor,
+                "Simulated seconds per wall-clock second; 0 = as fast as possible (default 0)");
+  c->add_flag("--no-noise", f.no_noise, "Render the Kinect without its noise model");
+}
+
+}  // namespace
+
+void registerWorldCommands(CLI::App& app) {
+  auto flags = std::make_shared<WorldFlags>();
+  auto* demo = app.add_subcommand("demo-script",
+                                  "Demonstrate an action in the simulated world from a script of dialog commands and "
+                                  "arm moves (see datasets/examples/pick_place/demo.txt)");
+  demo->add_option("FILE", flags->script, "The script: one dialog command or 'move ...' per line, # comments")
+      ->required();
+  addCommon(demo, *flags);
+  demo->add_option("--name", flags->name, "Name of the recorded action (default: the session's 'Action N')");
+  demo->add_option("--seed", flags->seed, "Seed of the simulated Kinect's noise (default 1)");
+  demo->add_flag("--json", flags->json, "Print the result as JSON");
+  demo->add_flag("--quiet", flags->quiet, "Do not print each line's answer");
+  demo->callback([flags] { runDemoScriptCommand(*flags); });
+
+  auto* exec = app.add_subcommand("execute",
+                                  "Perceive the scene with the simulated head Kinect, register, plan and run an action "
+                                  "in the simulator; print the report and the final object poses");
+  addCommon(exec, *flags);
+  exec->add_option("--action", flags->action, "Action name or id")->required();
+  exec->add_option("--seed", flags->seed, "Seed of the simulated Kinect's noise (default 1)");
+  exec->add_flag("--json", flags->json, "Print the report as JSON");
+  exec->callback([flags] {
+    // A refused or failed execution is reported above; exit 1 without a second message.
+    if (runExecuteCommand(*flags) != kExitOk) {
+      std::cout.flush();
+      std::exit(kExitFailure);
+    }
+  });
+
+  auto* trial = app.add_subcommand("trial",
+                                   "The paper's test protocol: execute an action in N seeded variations of the scene "
+                                   "(its variation ranges) and judge each by its success criterion");
+  addCommon(trial, *flags);
+  trial->add_option("--action", flags->action, "Action name or id")->required();
+  trial->add_option("--variations", flags->variations, "Number of varied scenes (default 10)")
+      ->check(CLI::Range(1, 100000));
+  trial->add_option("--seed", flags->seed, "Seed of the first variation; trial i uses seed + i (default 1)");
+  trial->add_flag("--json", flags->json, "Print successes, trials and failures (with reasons) as JSON");
+  trial->add_flag("--quiet", flags->quiet, "No per-trial progress on stderr");
+  trial->callback([flags] { runTrialCommand(*flags); });
+}
+
+}  // namespace pbd::cli
