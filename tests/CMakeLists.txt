@@ -70,6 +70,8 @@ add_dependencies(cli_tests pbd)
 pbd_add_test(sim_tests SOURCES
   sim/sim_robot_test.cpp
   sim/depth_camera_test.cpp
+  sim/world_test.cpp
+  sim/sim_world_test.cpp
   LIBS pbd::sim pbd::planning
 )
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "pbd/planning/kinematics.h"
 
@@ -71,6 +72,8 @@ const char* toString(WorldEvent::Kind kind) {
 
 SimWorld::SimWorld(SimRobot& robot, World world, SimWorldOptions options)
     : robot_(robot), options_(options), world_(std::move(world)) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument("SimWorld options: " + why);
   for (Arm arm : kArms) gripper_[static_cast<std::size_t>(arm)] = robot_.gripperState(arm);
   robot_.setMotionListener([this](const std::array<Eigen::VectorXd, 2>& q) { onMotion(q); });
   robot_.setGripperListener(

@@ -83,6 +83,7 @@ class SimWorld {
  public:
   // Hooks into `robot` (which must outlive this; the hooks are removed on destruction).
   // An object already in a closed gripper is not grasped: grasps happen on closing.
+  // Throws std::invalid_argument when the options are invalid.
   SimWorld(SimRobot& robot, World world, SimWorldOptions options = {});
   ~SimWorld();
   SimWorld(const SimWorld&) = delete;

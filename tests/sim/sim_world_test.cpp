@@ -1,0 +1,202 @@
+// Grasping, releasing (settling) and pushing in the simulated world.
+#include "pbd/sim/sim_world.h"
+
+#include <cmath>
+
+#include "pbd/planning/ik.h"
+#include "pbd/planning/kinematics.h"
+#include "util/test_util.h"
+
+namespace pbd::sim {
+namespace {
+
+using ::testing::HasSubstr;
+constexpr double kDeg = M_PI / 180.0;
+
+World tableWith(std::vector<WorldObject> objects) {
+  World w;
+  w.name = "test";
+  w.table.pose = makePose(0.8, 0.0, 0.7);
+  w.table.size = Eigen::Vector2d(0.7, 1.2);
+  w.objects = std::move(objects);
+  return w;
+}
+
+WorldObject object(const std::string& name, Shape shape, const Eigen::Vector3d& size, double x, double y,
+                   double yaw = 0.0) {
+  WorldObject o;
+  o.body.id = name;
+  o.body.kind = toString(shape);
+  o.body.shape = shape;
+  o.body.size = size;
+  o.body.pose = makePose(x, y, 0.7 + 0.5 * size.z(), 0, 0, yaw);
+  return o;
+}
+
+class SimWorldTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SimRobotOptions o;
+    o.real_time_factor = 0.0;
+    o.gripper_motion_time = 0.0;
+    ASSERT_THAT(SimRobot::create(o, &robot), IsOk());
+    ASSERT_THAT(robot->setArmStiff(Arm::kRight, false), IsOk());
+  }
+
+  // Moves the released right arm so its tool point is at `tool` (IK), in small steps
+  // like a hand would.
+  void moveTool(const Pose& tool) {
+    const Pose wrist = tool * Eigen::Translation3d(-0.18, 0, 0);
+    planning::IkOptions ik;
+    ik.time_budget = 0.5;
+    planning::IkSolver solver(robot->armChain(Arm::kRight), ik);
+    const auto now = robot->armJointPositions(Arm::kRight);
+    const Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(now.data(), 7);
+    const planning::IkResult r = solver.solve(robot->torsoPose().inverse() * wrist, q0);
+    ASSERT_TRUE(r.success) << r.message;
+    const int n = 100;
+    for (int i = 1; i <= n; ++i) ASSERT_THAT(robot->moveArmByHand(Arm::kRight, q0 + (r.q - q0) * (double(i) / n)), IsOk());
+  }
+
+  // Tool pointing down, fingers across base y, at (x, y, z).
+  static Pose down(double x, double y, double z) { return makePose(x, y, z, 0, 90 * kDeg, 0); }
+
+  std::unique_ptr<SimRobot> robot;
+};
+
+TEST_F(SimWorldTest, ClosingAroundAnObjectGraspsItAndItFollowsTheHand) {
+  SimWorld sw(*robot, tableWith({object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.2)}));
+  moveTool(down(0.62, -0.2, 0.90));
+  moveTool(down(0.625, -0.195, 0.755));  // 5 mm off centre across the fingers
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  ASSERT_EQ(sw.held(Arm::kRight).value_or(""), "box");
+  moveTool(down(0.6, 0.1, 0.9));
+  const World w = sw.world();
+  const Pose box = w.find("box")->body.pose;
+  // Centred between the fingers (y), held 1.5 cm above the tool point's height below
+  // it as grasped (the fingers reached 1.5 cm above the box centre).
+  EXPECT_NEAR(box.translation().x(), 0.6 - 0.005, 2e-3);  // offset along the fingers is kept
+  EXPECT_NEAR(box.translation().y(), 0.1, 2e-3);
+  EXPECT_NEAR(box.translation().z(), 0.9 - 0.015, 2e-3);
+  ASSERT_EQ(sw.events().size(), 1u);
+  EXPECT_EQ(sw.events()[0].kind, WorldEvent::Kind::kGrasped);
+}
+
+TEST_F(SimWorldTest, ReleasedObjectsSettleOnTheSurfaceBelow) {
+  SimWorld sw(*robot, tableWith({object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.2),
+                                 object("plate", Shape::kBowl, {0.22, 0.22, 0.025}, 0.65, 0.15)}));
+  moveTool(down(0.62, -0.2, 0.755));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  moveTool(down(0.65, 0.15, 0.80));  // above the plate, box bottom at 0.745
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kOpen), IsOk());
+  EXPECT_FALSE(sw.held(Arm::kRight).has_value());
+  const World w = sw.world();
+  const SceneObject& box = w.find("box")->body;
+  // A plate is a shallow bowl: the box rests on its inner bottom (wall 4 mm).
+  EXPECT_NEAR(box.pose.translation().z() - 0.04, 0.704, 1e-9);
+  EXPECT_GT(box.pose.linear()(2, 2), 1.0 - 1e-9);  // upright
+  EXPECT_EQ(sw.events().back().detail, "inside plate");
+  SuccessCriterion on;
+  on.kind = SuccessCriterion::Kind::kOnTopOf;
+  on.object = "box";
+  on.other = "plate";
+  EXPECT_THAT(judgeSuccess(w, on), IsOk());
+}
+
+TEST_F(SimWorldTest, ObjectsLetGoOverABowlFallInside) {
+  SimWorld sw(*robot, tableWith({object("block", Shape::kBox, {0.04, 0.04, 0.04}, 0.60, -0.2),
+                                 object("bowl", Shape::kBowl, {0.16, 0.16, 0.07}, 0.65, 0.1)}));
+  moveTool(down(0.60, -0.2, 0.72));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  moveTool(down(0.65, 0.1, 0.85));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kOpen), IsOk());
+  const World w = sw.world();
+  EXPECT_EQ(sw.events().back().detail, "inside bowl");
+  EXPECT_NEAR(w.find("block")->body.pose.translation().z(), 0.7 + 0.004 + 0.02, 1e-9);  // on the inner bottom
+  SuccessCriterion in;
+  in.kind = SuccessCriterion::Kind::kInside;
+  in.object = "block";
+  in.other = "bowl";
+  EXPECT_THAT(judgeSuccess(w, in), IsOk());
+}
+
+TEST_F(SimWorldTest, ATiltedReleaseFallsOntoTheSideNearestTheTable) {
+  SimWorld sw(*robot, tableWith({object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.2)}));
+  moveTool(down(0.62, -0.2, 0.755));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  // The tool pitched up to 30 deg below horizontal: the box's z axis is 60 deg from
+  // vertical, its long x axis 30 deg: it lands standing on its end.
+  moveTool(makePose(0.62, -0.3, 0.88, 0, 30 * kDeg, 0));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kOpen), IsOk());
+  const World w = sw.world();
+  EXPECT_EQ(sw.events().back().detail, "table");
+  const SceneObject& box = w.find("box")->body;
+  EXPECT_NEAR(std::abs(box.pose.linear()(2, 0)), 1.0, 1e-9);  // x vertical
+  EXPECT_NEAR(box.pose.translation().z(), 0.7 + 0.05, 1e-9);
+}
+
+TEST_F(SimWorldTest, LetGoBeyondTheTableEdgeItFallsToTheFloor) {
+  World small = tableWith({object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.1)});
+  small.table.size = Eigen::Vector2d(0.7, 0.5);  // ends at y = -0.25
+  SimWorld sw(*robot, small);
+  moveTool(down(0.62, -0.1, 0.755));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  moveTool(down(0.62, -0.30, 0.85));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kOpen), IsOk());
+  EXPECT_EQ(sw.events().back().detail, "floor");
+  EXPECT_NEAR(sw.world().find("box")->body.pose.translation().z(), 0.04, 1e-9);
+}
+
+TEST_F(SimWorldTest, ClosingOnNothingIsAMissedGrasp) {
+  SimWorld sw(*robot, tableWith({object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.2)}));
+  moveTool(down(0.62, -0.05, 0.755));  // 15 cm beside it
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  EXPECT_FALSE(sw.held(Arm::kRight).has_value());
+  ASSERT_FALSE(sw.events().empty());
+  EXPECT_EQ(sw.events().back().kind, WorldEvent::Kind::kGraspMissed);
+}
+
+TEST_F(SimWorldTest, TooWideForTheFingersIsNotGrasped) {
+  // 12 cm across the fingers: wider than the PR2 gripper opens.
+  SimWorld sw(*robot, tableWith({object("tray", Shape::kBox, {0.20, 0.12, 0.05}, 0.62, -0.2)}));
+  moveTool(down(0.62, -0.2, 0.74));
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  EXPECT_FALSE(sw.held(Arm::kRight).has_value());
+}
+
+TEST_F(SimWorldTest, ASweepingHandPushesAnObject) {
+  // Paper Task 3: the closed gripper, low over the table, sweeps along +y through a box.
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  SimWorld sw(*robot, tableWith({object("box", Shape::kBox, {0.10, 0.06, 0.08}, 0.62, -0.15)}));
+  moveTool(down(0.62, -0.30, 0.95));
+  moveTool(down(0.62, -0.30, 0.73));
+  EXPECT_TRUE(sw.events().empty());  // not touched on the way
+  moveTool(down(0.62, -0.05, 0.73));
+  const Pose box = sw.world().find("box")->body.pose;
+  // Pushed ahead of the fingers (radius 1.2 cm) to beyond the hand's final position.
+  EXPECT_GT(box.translation().y(), -0.05 + 0.03 + 0.012 - 2e-3);
+  EXPECT_NEAR(box.translation().x(), 0.62, 0.01);
+  EXPECT_NEAR(box.translation().z(), 0.74, 1e-12);
+  EXPECT_FALSE(sw.events().empty());
+  EXPECT_EQ(sw.events().back().kind, WorldEvent::Kind::kPushed);
+}
+
+TEST_F(SimWorldTest, OpenFingersStraddleANarrowObjectWithoutPushingIt) {
+  const WorldObject box = object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.2);
+  SimWorld sw(*robot, tableWith({box}));
+  moveTool(down(0.62, -0.2, 0.90));
+  moveTool(down(0.62, -0.2, 0.75));
+  EXPECT_TRUE(sw.world().find("box")->body.pose.isApprox(box.body.pose, 1e-12));
+}
+
+TEST(SimWorldOptionsTest, AreChecked) {
+  SimWorldOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.max_opening = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("max_opening"));
+}
+
+}  // namespace
+}  // namespace pbd::sim
