@@ -35,8 +35,7 @@ class PickPlaceTest : public ::testing::Test {
     ActionLibrary library = ActionLibrary::open(dir_->file("actions.db"));
     test::FakeVoice voice;
     Session session(rig->robot(), rig->landmarks(), rig->executor(), &voice, library);
-    const Status s = runDemoScript(readFile(kExample + "/demo.txt"), "demo.txt", session, *rig, {},
-                                   [](const DemoScriptLine& l) { std::cerr << l.line << ": " << l.instruction << " -> " << l.answer << "\n"; });
+    const Status s = runDemoScript(readFile(kExample + "/demo.txt"), "demo.txt", session, *rig);
     ASSERT_THAT(s, IsOk());
     action_ = *session.snapshot().current_action;
   }
@@ -55,7 +54,7 @@ test::TempDir* PickPlaceTest::dir_ = nullptr;
 
 TEST_F(PickPlaceTest, DemonstrationRecordsGraspRelativeToTheBoxAndPlaceAbsolute) {
   ASSERT_EQ(action_.steps.size(), 6u);
-  ASSERT_EQ(action_.landmarks.size(), 2u);  // the snack box and the cup were seen
+  ASSERT_EQ(action_.landmarks.size(), 2u);  // the snack box and the bowl were seen
   EXPECT_NE(action_.steps[0].arm(Arm::kRight).frame, "base");
   EXPECT_EQ(action_.steps[1].arm(Arm::kRight).gripper, GripperState::kClosed);
   EXPECT_EQ(action_.steps[3].arm(Arm::kRight).frame, "base");
@@ -77,8 +76,63 @@ TEST_F(PickPlaceTest, SucceedsInFiveMovedAndTurnedScenes) {
     const double dyaw = sim::yawDifference(box->body, box->body.pose, goal.target);
     EXPECT_LE(dist, 0.01) << "seed " << seed;
     EXPECT_LE(dyaw, 5.0 * M_PI / 180.0) << "seed " << seed;
-    std::cerr << "seed " << seed << ": " << dist * 1000 << " mm, " << dyaw * 180 / M_PI << " deg, wall " << e.wall_seconds << " s\n";
+    // The scene did change: the box started away from where it ends.
+    EXPECT_GT((varied.find("snack box")->body.pose.translation() - goal.target.translation()).norm(), 0.3);
   }
+}
+
+TEST_F(PickPlaceTest, MissingLandmarkIsRefusedAsRegistrationAndNothingMoves) {
+  sim::World no_box = scene_;
+  // The snack box is gone; the bowl stays (its box differs by more than the
+  // registration's 7.5 cm threshold, so it is not taken for the snack box).
+  no_box.objects.erase(no_box.objects.begin());
+  ASSERT_EQ(no_box.find("snack box"), nullptr);
+  const SimExecution e = executeInSim(action_, no_box, SimRigOptions{}, &*scene_.success);
+  EXPECT_EQ(e.reason, FailureReason::kRegistration) << e.message;
+  EXPECT_THAT(e.message, HasSubstr(action_.steps[0].arm(Arm::kRight).frame));  // names the landmark
+  EXPECT_FALSE(e.robot_moved);
+  EXPECT_EQ(e.sim_seconds, 0.0);
+  EXPECT_TRUE(e.events.empty());
+}
+
+TEST_F(PickPlaceTest, UnreachableTargetIsRefusedAsIkAndNothingMoves) {
+  sim::World far = scene_;
+  // At the far edge of the table, ~1.15 m from the right shoulder (reach ~0.8 m).
+  far.find("snack box")->body.pose.translation().x() = 1.10;
+  const SimExecution e = executeInSim(action_, far, SimRigOptions{}, &*scene_.success);
+  EXPECT_EQ(e.reason, FailureReason::kIk) << e.message;
+  EXPECT_THAT(e.message, HasSubstr("step 1, right arm: no IK solution"));
+  EXPECT_FALSE(e.robot_moved);
+  EXPECT_EQ(e.sim_seconds, 0.0);
+  const sim::WorldObject* box = e.final_world.find("snack box");
+  ASSERT_NE(box, nullptr);
+  EXPECT_TRUE(box->body.pose.isApprox(far.find("snack box")->body.pose, 0.0));
+}
+
+TEST_F(PickPlaceTest, TrialsCountSuccessesAndNameFailureReasons) {
+  TrialSummary summary;
+  std::vector<int> heard;
+  ASSERT_THAT(runTrials(action_, scene_, 3, 40, SimRigOptions{}, [&](const TrialOutcome& t) { heard.push_back(t.index); },
+                        &summary),
+              IsOk());
+  EXPECT_EQ(summary.trials, 3);
+  EXPECT_EQ(heard, (std::vector<int>{0, 1, 2}));
+  int counted = 0;
+  for (const auto& t : summary.outcomes) counted += t.execution.reason == FailureReason::kNone;
+  EXPECT_EQ(summary.successes, counted);
+  // A scene whose target cannot be met: every trial fails as "placed off target".
+  sim::World moved_target = scene_;
+  moved_target.success->target.translation().y() += 0.05;
+  ASSERT_THAT(runTrials(action_, moved_target, 2, 40, SimRigOptions{}, nullptr, &summary), IsOk());
+  EXPECT_EQ(summary.successes, 0);
+  for (const auto& t : summary.outcomes) {
+    EXPECT_EQ(t.execution.reason, FailureReason::kPlacedOffTarget);
+    EXPECT_THAT(t.execution.message, HasSubstr("from its target"));
+  }
+  sim::World no_goal = scene_;
+  no_goal.success.reset();
+  EXPECT_THAT(runTrials(action_, no_goal, 2, 1, SimRigOptions{}, nullptr, &summary),
+              IsErrorWith(HasSubstr("no success criterion")));
 }
 
 }  // namespace
