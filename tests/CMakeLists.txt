@@ -157,3 +157,31 @@ pbd_add_test(world_tests SOURCES
   apps/sim_session_test.cpp
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning
 )
+
+# `pbd demo-script`, `pbd execute`, `pbd trial` on the shipped example, as a user runs them.
+set(PBD_WORLD_DB ${CMAKE_CURRENT_BINARY_DIR}/world_cli.db)
+set(PBD_PICK_PLACE ${CMAKE_SOURCE_DIR}/datasets/examples/pick_place)
+add_test(NAME cli.world_clean COMMAND ${CMAKE_COMMAND} -E rm -f ${PBD_WORLD_DB})
+set_tests_properties(cli.world_clean PROPERTIES FIXTURES_SETUP world_clean)
+add_test(NAME cli.demo_script COMMAND pbd demo-script ${PBD_PICK_PLACE}/demo.txt --scene ${PBD_PICK_PLACE}/scene.json
+  --db ${PBD_WORLD_DB} --name "pick place" --quiet)
+set_tests_properties(cli.demo_script PROPERTIES FIXTURES_REQUIRED world_clean FIXTURES_SETUP world_lib
+  PASS_REGULAR_EXPRESSION "recorded action [0-9]+ 'pick place' \\(6 steps, 2 landmarks\\)")
+function(pbd_world_cli_test name regex)
+  add_test(NAME cli.${name} COMMAND pbd ${ARGN})
+  set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED world_lib PASS_REGULAR_EXPRESSION "${regex}")
+endfunction()
+pbd_world_cli_test(execute.ok "right hand: grasped snack box.*success criterion met"
+  execute --db ${PBD_WORLD_DB} --action "pick place" --scene ${PBD_PICK_PLACE}/scene.json)
+pbd_world_cli_test(execute.json "\"success_criterion_met\": true"
+  execute --json --db ${PBD_WORLD_DB} --action 1 --scene ${PBD_PICK_PLACE}/scene.json)
+pbd_world_cli_test(execute.unknown_action "error: no action 'nope' in"
+  execute --db ${PBD_WORLD_DB} --action nope --scene ${PBD_PICK_PLACE}/scene.json)
+pbd_world_cli_test(trial.json "\"successes\": 3,.*\"trials\": 3"
+  trial --json --quiet --db ${PBD_WORLD_DB} --action "pick place" --scene ${PBD_PICK_PLACE}/scene.json --variations 3 --seed 11)
+pbd_world_cli_test(trial.no_criterion "error: scene file '.*tabletop_no_goal.json': success: needs exactly one"
+  trial --db ${PBD_WORLD_DB} --action "pick place" --scene ${CMAKE_CURRENT_SOURCE_DIR}/sim/fixtures/tabletop_no_goal.json)
+pbd_world_cli_test(demo_script.missing_scene "error: scene file '.*no_such.json': cannot be opened"
+  demo-script ${PBD_PICK_PLACE}/demo.txt --scene ${PBD_PICK_PLACE}/no_such.json --db ${PBD_WORLD_DB})
+pbd_world_cli_test(demo_script.missing_script "error: demo script '.*no_such.txt': cannot be opened"
+  demo-script ${PBD_PICK_PLACE}/no_such.txt --db ${PBD_WORLD_DB})
