@@ -132,7 +132,7 @@ void printExecution(std::ostream& out, const apps::SimExecution& e) {
   }
   for (const auto& ev : e.events)
     out << "  " << toString(ev.arm) << " hand: " << sim::toString(ev.kind) << (ev.object.empty() ? "" : " " + ev.object)
-        << (ev.detail.empty() ? "" : " (on " + ev.detail + ")") << "\n";
+        << (ev.detail.empty() ? "" : ", comes to rest: " + ev.detail) << "\n";
   char buf[160];
   if (e.reason == apps::FailureReason::kNone) {
     std::snprintf(buf, sizeof buf, "completed in %.2f s simulated (%.2f s wall)\n", e.sim_seconds, e.wall_seconds);
