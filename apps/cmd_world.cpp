@@ -40,6 +40,8 @@ struct WorldFlags {
   bool no_noise = false;
   bool json = false;
   bool quiet = false;
+  double grasp_align_deg = 20.0;
+  bool no_grasp_centering = false;
 };
 
 std::string libraryPath(const WorldFlags& f) { return f.db.empty() ? defaultLibraryPath() : f.db; }
@@ -56,9 +58,11 @@ apps::SimRigOptions rigOptions(const WorldFlags& f) {
   o.robot.real_time_factor = f.real_time_factor;
   if (f.real_time_factor > 0.0) o.robot.gripper_motion_time = 0.5;
   o.camera_noise = !f.no_noise;
+  o.world.max_align_deg = f.grasp_align_deg;
+  o.world.center_on_grasp = !f.no_grasp_centering;
   o.camera_seed = f.seed;
   std::string why;
-  if (!o.IsValid(&why)) throw std::runtime_error("--real-time-factor: " + why);
+  if (!o.IsValid(&why)) throw std::runtime_error("simulation flags: " + why);
   return o;
 }
 
@@ -228,8 +232,24 @@ int runTrialCommand(const WorldFlags& f) {
                             {"seed", t.seed},
                             {"reason", apps::toString(t.execution.reason)},
                             {"message", t.execution.message}});
-    json j = {{"action", action.name}, {"scene", world.name},        {"seed", f.seed},
-              {"successes", summary.successes}, {"trials", summary.trials}, {"failures", failures}};
+    // Per trial: how far the criterion's object ended from a pose target.
+    json per_trial = json::array();
+    for (const auto& t : summary.outcomes) {
+      json one = {{"trial", t.index + 1}, {"seed", t.seed}, {"success", t.execution.reason == apps::FailureReason::kNone}};
+      const sim::SuccessCriterion& c = *world.success;
+      const sim::WorldObject* o = t.execution.final_world.find(c.object);
+      if (c.kind == sim::SuccessCriterion::Kind::kPose && o) {
+        Pose target = c.target;
+        if (!c.other.empty())
+          if (const sim::WorldObject* other = t.execution.final_world.find(c.other)) target = other->body.pose * c.target;
+        one["position_error"] = (o->body.pose.translation() - target.translation()).norm();
+        one["yaw_error_deg"] = sim::yawDifference(o->body, o->body.pose, target) * 180.0 / M_PI;
+      }
+      per_trial.push_back(one);
+    }
+    json j = {{"action", action.name},          {"scene", world.name},       {"seed", f.seed},
+              {"successes", summary.successes}, {"trials", summary.trials},  {"failures", failures},
+              {"outcomes", per_trial}};
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << summary.successes << "/" << summary.trials << " trials succeeded (action '" << action.name
@@ -248,6 +268,11 @@ void addCommon(CLI::App* c, WorldFlags& f) {
   c->add_option("--real-time-factor", f.real_time_factor,
                 "Simulated seconds per wall-clock second; 0 = as fast as possible (default 0)");
   c->add_flag("--no-noise", f.no_noise, "Render the Kinect without its noise model");
+  c->add_option("--grasp-align-deg", f.grasp_align_deg,
+                "Simulated squeeze: a grasped box within this angle turns flush with the fingers; 0 = never "
+                "(default 20)");
+  c->add_flag("--no-grasp-centering", f.no_grasp_centering,
+              "Simulated squeeze: do not centre a grasped object between the fingers");
 }
 
 }  // namespace

@@ -162,12 +162,14 @@ void SimWorld::grasp(Arm arm, const Pose& tool) {
         axis = i;
       }
     const Eigen::Vector3d a = best_dot >= 0 ? Eigen::Vector3d(R.col(axis)) : Eigen::Vector3d(-R.col(axis));
-    if (std::acos(std::clamp(a.dot(across), -1.0, 1.0)) <= options_.max_align_deg * kDeg)
+    if (options_.max_align_deg > 0.0 && std::acos(std::clamp(a.dot(across), -1.0, 1.0)) <= options_.max_align_deg * kDeg)
       pose.linear() = rotationBetween(a, across) * R;
   }
   // ... and centres it between the fingers.
-  const double offset = (pose.translation() - p).dot(across);
-  pose.translation() -= offset * across;
+  if (options_.center_on_grasp) {
+    const double offset = (pose.translation() - p).dot(across);
+    pose.translation() -= offset * across;
+  }
   slot = Held{best->name(), tool.inverse() * pose};
   events_.push_back({WorldEvent::Kind::kGrasped, arm, best->name(), ""});
 }

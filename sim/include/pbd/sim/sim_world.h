@@ -53,8 +53,11 @@ struct SimWorldOptions {
   double max_opening = 0.09;
   // The tool point may be this far outside an object's box and still grasp it, m. Default 0.01.
   double grasp_margin = 0.01;
-  // A box face turns flush with the fingers when within this angle, deg. Default 20.
+  // A box face turns flush with the fingers when within this angle, deg; 0 = never.
+  // Default 20.
   double max_align_deg = 20.0;
+  // The squeeze centres a grasped object between the fingers. Default true.
+  bool center_on_grasp = true;
   // Release: surfaces up to this far above the object's bottom still catch it, m. Default 0.03.
   double settle_reach = 0.03;
   // Push spheres: finger radius and palm radius (m), palm centre along the wrist's x (m).
