@@ -146,6 +146,7 @@ pbd_add_test(perception_tests SOURCES
   perception/refinement_test.cpp
   perception/real_clouds_test.cpp
   perception/localization_eval_test.cpp
+  perception/frame_landmark_source_test.cpp
   LIBS pbd::perception pbd::datasets
 )
 

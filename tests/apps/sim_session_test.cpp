@@ -109,6 +109,27 @@ TEST_F(SimSessionTest, ScriptMovesTheHandAndRecordsSteps) {
   EXPECT_LT((tool - (box.translation() + Eigen::Vector3d(0, 0, 0.15))).norm(), 1e-4);
   const auto q = rig->robot().armJointPositions(Arm::kRight);
   EXPECT_NEAR(q[0], -0.4, 1e-12);
+
+  // EXECUTE ACTION in a script runs the action to its end before the next line.
+  lines.clear();
+  ASSERT_THAT(runDemoScript("hold right arm\nexecute action\nopen right hand\n", "s.txt", *session, *rig, {},
+                            [&](const DemoScriptLine& l) { lines.push_back(l); }),
+              IsOk());
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1].answer, "Starting execution.");
+  EXPECT_FALSE(session->executing());
+  EXPECT_EQ(voice.said.back(), "Right hand is already open.");
+  const Pose reached = rig->robot().endEffectorPose(Arm::kRight);
+  // The last step (the joints given above) relative to the re-perceived box: where it
+  // was demonstrated (the box did not move), up to the segmentation's noise, or turned
+  // half a turn about the box: this box stands at 90 deg, where the landmark's yaw
+  // (x along the longer side, yaw in (-90, 90] deg) flips with the noise, and a box
+  // looks the same turned by half a turn.
+  const Pose demonstrated = *absolutePose(a, a.steps[1].arm(Arm::kRight));
+  const Pose mirrored = box * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * box.inverse() * demonstrated;
+  const PoseDistance d1 = poseDistance(demonstrated, reached), d2 = poseDistance(mirrored, reached);
+  EXPECT_TRUE((d1.translation < 0.02 && d1.rotation < 0.05) || (d2.translation < 0.02 && d2.rotation < 0.05))
+      << "reached " << formatPose(reached) << ", demonstrated " << formatPose(demonstrated);
 }
 
 }  // namespace
