@@ -3,10 +3,10 @@
 // What it simulates: both 7-DoF arms (joint positions integrated along commanded
 // trajectories, clamped to the URDF's position limits), the torso at a fixed height,
 // the grippers (open/close taking a set time), arm stiffness, head gestures. What it
-// does not: dynamics, contacts, objects (the scene and physics belong to other parts
-// of sim/). Kinesthetic teaching has no arms to push here: a script or the GUI moves
-// a released arm with moveArmByHand(), which the session then reads like an arm a
-// person moved.
+// does not: dynamics, contacts, objects (sim_world.h couples a world of objects to it
+// through the motion and gripper hooks below). Kinesthetic teaching has no arms to
+// push here: a script or the GUI moves a released arm with moveArmByHand(), which the
+// session then reads like an arm a person moved.
 //
 // End-effector frame: {r,l}_wrist_roll_link in base_link, the frame pr2_pbd stored
 // its arm states in and the tip of the TRAC-IK benchmark chain.
