@@ -40,4 +40,7 @@ void registerEvalSegmentationCommand(CLI::App& app);
 // `pbd serve` (cmd_serve.cpp): the browser GUI and its JSON API over one session.
 void registerServeCommand(CLI::App& app);
 
+// Simulated world (issue 7): `pbd demo-script`, `pbd execute`, `pbd trial` (cmd_world.cpp).
+void registerWorldCommands(CLI::App& app);
+
 }  // namespace pbd::cli

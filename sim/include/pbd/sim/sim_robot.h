@@ -3,10 +3,10 @@
 // What it simulates: both 7-DoF arms (joint positions integrated along commanded
 // trajectories, clamped to the URDF's position limits), the torso at a fixed height,
 // the grippers (open/close taking a set time), arm stiffness, head gestures. What it
-// does not: dynamics, contacts, objects (the scene and physics belong to other parts
-// of sim/). Kinesthetic teaching has no arms to push here: a script or the GUI moves
-// a released arm with moveArmByHand(), which the session then reads like an arm a
-// person moved.
+// does not: dynamics, contacts, objects (sim_world.h couples a world of objects to it
+// through the motion and gripper hooks below). Kinesthetic teaching has no arms to
+// push here: a script or the GUI moves a released arm with moveArmByHand(), which the
+// session then reads like an arm a person moved.
 //
 // End-effector frame: {r,l}_wrist_roll_link in base_link, the frame pr2_pbd stored
 // its arm states in and the tip of the TRAC-IK benchmark chain.
@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,18 @@ class SimRobot : public Robot {
   // Moves a released arm as a person would (instantly). Refused when the arm is
   // stiff, moving, or q is not within the joint limits.
   Status moveArmByHand(Arm arm, const Eigen::VectorXd& q);
+
+  // Hooks for the world simulation (sim/sim_world.h). Both are called with the robot's
+  // lock held, so they must not call back into this SimRobot; they get what they need
+  // as arguments. One listener of each kind (a new one replaces the old; empty = none).
+  // Motion: after every change of the arm joints (each integration step of a
+  // trajectory, each moveArmByHand), with both arms' joints (arm 0 = right).
+  using MotionListener = std::function<void(const std::array<Eigen::VectorXd, 2>& q)>;
+  void setMotionListener(MotionListener listener);
+  // Gripper: when a gripper command changes the target state (not on a repeat), with
+  // the arm, the new state and both arms' joints. The grasp is decided at the command.
+  using GripperListener = std::function<void(Arm arm, GripperState state, const std::array<Eigen::VectorXd, 2>& q)>;
+  void setGripperListener(GripperListener listener);
 
   const planning::ChainModel& armChain(Arm arm) const;
   // T_base_torso: the arm chains' base (torso_lift_link) in base_link.
