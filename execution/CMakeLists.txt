@@ -5,7 +5,9 @@ find_package(Threads REQUIRED)
 add_library(pbd_execution
   src/trajectory.cpp
   src/keyframe_executor.cpp
+  src/icp_refiner.cpp
+  src/ik_cache.cpp
 )
 add_library(pbd::execution ALIAS pbd_execution)
 target_include_directories(pbd_execution PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pbd_execution PUBLIC pbd::core pbd::planning pbd::registration PRIVATE Threads::Threads pbd_warnings)
+target_link_libraries(pbd_execution PUBLIC pbd::core pbd::planning pbd::registration pbd::perception PRIVATE Threads::Threads pbd_warnings)

@@ -32,7 +32,8 @@ pbd_add_test(core_tests SOURCES
 pbd_add_test(execution_tests SOURCES
   execution/trajectory_test.cpp
   execution/keyframe_executor_test.cpp
-  LIBS pbd::execution pbd::sim pbd::planning
+  execution/icp_refiner_test.cpp
+  LIBS pbd::execution pbd::sim pbd::planning pbd::perception
 )
 
 set(PBD_PLANNING_TEST_SOURCES

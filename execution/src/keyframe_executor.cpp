@@ -2,7 +2,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <utility>
+
+#include "pbd/planning/config.h"
+#if PBD_WITH_COLLISION
+#include "pbd/planning/collision.h"
+#endif
 
 namespace pbd {
 namespace {
@@ -15,6 +21,50 @@ std::string where(std::size_t step, Arm arm) {
 
 Eigen::VectorXd toVector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+void appendPose(const Pose& p, std::vector<double>* out) {
+  const Eigen::Matrix4d m = p.matrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) out->push_back(m(r, c));
+}
+
+// The seen object an arm holds at each step (see the header): "" when its gripper is
+// open at both ends of the motion to the step. `matched` maps an action landmark name
+// to the seen landmark registered to it.
+std::vector<std::string> heldObjects(const Action& action, Arm arm, const std::vector<Landmark>& seen,
+                                     const std::map<std::string, std::string>& matched,
+                                     const std::vector<std::array<Pose, 2>>& targets, GripperState initial) {
+  std::vector<std::string> held(action.steps.size());
+  auto nearestSeen = [&](const Eigen::Vector3d& p) {
+    std::string best;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (const auto& l : seen) {
+      if (l.type != LandmarkType::kObject) continue;
+      // Distance from p to the box (0 inside), in the box frame.
+      const Eigen::Vector3d local = l.pose.inverse(Eigen::Isometry) * p;
+      const Eigen::Vector3d out = (local.cwiseAbs() - 0.5 * l.dimensions).cwiseMax(0.0);
+      const double d = out.norm();
+      // Within 5 cm of the box: the wrist frame sits a finger length from the grasp.
+      if (d < best_d && d <= 0.05) best_d = d, best = l.name;
+    }
+    return best;
+  };
+  GripperState before = initial;
+  std::string holding;
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    const ArmState& state = action.steps[k].arm(arm);
+    if (before == GripperState::kOpen && state.gripper == GripperState::kClosed) {
+      auto m = matched.find(state.frame);
+      holding = m != matched.end() ? m->second : nearestSeen(targets[k][idx(arm)].translation());
+    } else if (before == GripperState::kClosed && holding.empty()) {
+      holding = nearestSeen(targets[k][idx(arm)].translation());  // closed from the start
+    }
+    if (before == GripperState::kClosed || state.gripper == GripperState::kClosed) held[k] = holding;
+    if (state.gripper == GripperState::kOpen) holding.clear();
+    before = state.gripper;
+  }
+  return held;
 }
 
 }  // namespace
@@ -41,16 +91,28 @@ bool ExecutorOptions::IsValid(std::string* error) const {
     return fail("max_joint_acceleration must be positive and finite");
   if (!(control_period > 0.0 && control_period <= 0.1)) return fail("control_period must be in (0, 0.1] s");
   if (!(gripper_timeout > 0.0)) return fail("gripper_timeout must be positive");
+  if (!(collision_margin >= 0.0 && collision_margin < 0.2)) return fail("collision_margin must be in [0, 0.2) m");
+#if !PBD_WITH_COLLISION
+  if (collision_aware) return fail("collision_aware: pbd was built without the collision world (PBD_WITH_COLLISION=OFF)");
+#endif
   return true;
 }
 
 Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
                      const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
                      ExecutionPlan* plan) {
+  return planExecution(action, seen, start, arms, refiner, options, PlanningContext{}, plan);
+}
+
+Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
+                     const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
+                     const PlanningContext& context, ExecutionPlan* plan) {
   std::string why;
   if (!options.IsValid(&why)) return Status::Error("executor options: " + why);
   if (Status s = validateAction(action); !s) return Status::Error("action '" + action.name + "': " + s.message());
   if (action.steps.empty()) return Status::Error("action '" + action.name + "' has no steps");
+  if (options.collision_aware && (!context.world || !context.world->robot))
+    return Status::Error("collision-aware IK needs the robot model and the scene (ExecutionWorld); none was given");
   for (Arm arm : kArms) {
     const ArmKinematics& k = arms[idx(arm)];
     if (!k.chain) return Status::Error(std::string("no kinematic chain for the ") + toString(arm) + " arm");
@@ -99,34 +161,121 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
     return Pose::Identity();  // the base (validateAction guarantees the frame exists)
   };
 
-  // Step 4: absolute targets and IK, seeded by the previous step's solution.
+  // Step 4: absolute targets, then IK seeded by the previous step's solution.
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    std::array<Pose, 2> targets;
+    for (Arm arm : kArms) {
+      const ArmState& state = action.steps[k].arm(arm);
+      targets[idx(arm)] = framePose(state.frame) * state.pose;
+    }
+    out.targets.push_back(targets);
+  }
+  std::map<std::string, std::string> matched;  // action landmark -> seen landmark
+  for (const auto& p : out.registration.pairs) matched[p.action_name] = p.seen_name;
+
+#if PBD_WITH_COLLISION
+  // The collision scene: the world's obstacles and every seen object as its box.
+  std::unique_ptr<planning::CollisionWorld> world;
+  std::array<std::unique_ptr<planning::ArmCollisionChecker>, 2> checkers;
+  std::array<std::vector<std::string>, 2> held;
+  std::vector<double> scene_values;
+  if (options.collision_aware) {
+    const ExecutionWorld& w = *context.world;
+    planning::CollisionOptions co;
+    co.margin = options.collision_margin;
+    world = std::make_unique<planning::CollisionWorld>(*w.robot, co);
+    if (Status s = world->setJointPositions(w.joint_positions); !s) return Status::Error("collision scene: " + s.message());
+    if (!w.robot->findLink(w.base_frame))
+      return Status::Error("collision scene: the robot model has no link '" + w.base_frame + "'");
+    const Pose root_base = world->linkPose(w.base_frame);
+    for (const auto& [joint, q] : w.joint_positions) scene_values.push_back(q);
+    for (const auto& o : w.obstacles) {
+      if (Status s = world->addBox("obstacle " + o.name, root_base * o.pose, o.size); !s)
+        return Status::Error("collision scene: obstacle '" + o.name + "': " + s.message());
+      appendPose(o.pose, &scene_values);
+      for (int i = 0; i < 3; ++i) scene_values.push_back(o.size[i]);
+    }
+    for (const auto& l : seen) {
+      if (l.type != LandmarkType::kObject) continue;
+      if (Status s = world->addBox(l.name, root_base * l.pose, l.dimensions); !s)
+        return Status::Error("collision scene: landmark '" + l.name + "': " + s.message());
+      appendPose(l.pose, &scene_values);
+      for (int i = 0; i < 3; ++i) scene_values.push_back(l.dimensions[i]);
+    }
+    scene_values.push_back(options.collision_margin);
+    for (Arm arm : kArms) {
+      checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*world, *arms[idx(arm)].chain);
+      // The gripper is taken to start open unless the first step's arm state says it
+      // already holds something (closed before and at step 1).
+      held[idx(arm)] = heldObjects(action, arm, seen, matched, out.targets, action.steps.front().arm(arm).gripper);
+    }
+  }
+  // Places an arm's joints in the collision world (the other arm is an obstacle).
+  auto placeArm = [&](Arm arm, const Eigen::VectorXd& q) -> Status {
+    std::map<std::string, double> joints;
+    const auto& names = arms[idx(arm)].chain->jointNames();
+    for (std::size_t j = 0; j < names.size(); ++j) joints[names[j]] = q[static_cast<Eigen::Index>(j)];
+    return world->setJointPositions(joints);
+  };
+#endif
+
   std::array<std::unique_ptr<planning::IkSolver>, 2> solvers;
   for (Arm arm : kArms) solvers[idx(arm)] = std::make_unique<planning::IkSolver>(*arms[idx(arm)].chain, options.ik);
   std::array<Eigen::VectorXd, 2> seed = start;
   for (std::size_t k = 0; k < action.steps.size(); ++k) {
-    std::array<Pose, 2> targets;
     std::array<Eigen::VectorXd, 2> configuration;
     std::array<planning::IkResult, 2> results;
+    std::array<bool, 2> from_cache = {false, false};
+    std::array<std::string, 2> held_now;
     for (Arm arm : kArms) {
       const ArmState& state = action.steps[k].arm(arm);
-      targets[idx(arm)] = framePose(state.frame) * state.pose;
-      const Pose in_chain = arms[idx(arm)].chain_base.inverse(Eigen::Isometry) * targets[idx(arm)];
-      planning::IkResult r = solvers[idx(arm)]->solve(in_chain, seed[idx(arm)]);
-      if (!r.success && state.joints.size() == static_cast<std::size_t>(seed[idx(arm)].size())) {
-        // The joints recorded at demonstration are a second seed worth one more try.
-        planning::IkResult again = solvers[idx(arm)]->solve(in_chain, toVector(state.joints));
-        if (again.success) r = std::move(again);
+      const Pose in_chain = arms[idx(arm)].chain_base.inverse(Eigen::Isometry) * out.targets[k][idx(arm)];
+      std::uint64_t signature = 0;
+      std::function<planning::IkResult(const Eigen::VectorXd&)> solve = [&](const Eigen::VectorXd& s) {
+        return solvers[idx(arm)]->solve(in_chain, s);
+      };
+#if PBD_WITH_COLLISION
+      if (options.collision_aware) {
+        const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
+        // The other arm where it is during this step: the right arm is solved first, so
+        // it sees the left one at its previous keyframe; the left sees the right at k.
+        if (Status s = placeArm(other, seed[idx(other)]); !s) return Status::Error("collision scene: " + s.message());
+        held_now[idx(arm)] = held[idx(arm)][k];
+        checkers[idx(arm)]->setIgnoredObject(held_now[idx(arm)]);
+        std::vector<double> v = scene_values;
+        for (int j = 0; j < seed[idx(other)].size(); ++j) v.push_back(seed[idx(other)][j]);
+        signature = roundedSignature(v) ^ std::hash<std::string>{}(held_now[idx(arm)]);
+        solve = [&](const Eigen::VectorXd& s) {
+          return planning::solveCollisionFree(*solvers[idx(arm)], *checkers[idx(arm)], in_chain, s);
+        };
       }
-      if (!r.success)
-        return Status::Error(where(k, arm) + ": no IK solution (" + planning::toString(r.reason) +
-                             (r.message.empty() ? "" : ": " + r.message) + ")");
+#endif
+      const IkCacheKey key{action.name, k, arm, in_chain, signature};
+      planning::IkResult r;
+      std::optional<planning::IkResult> cached = context.cache ? context.cache->find(key) : std::nullopt;
+      if (cached) {
+        r = std::move(*cached);
+        from_cache[idx(arm)] = true;
+      } else {
+        r = solve(seed[idx(arm)]);
+        if (!r.success && state.joints.size() == static_cast<std::size_t>(seed[idx(arm)].size())) {
+          // The joints recorded at demonstration are a second seed worth one more try.
+          planning::IkResult again = solve(toVector(state.joints));
+          if (again.success) r = std::move(again);
+        }
+        if (!r.success)
+          return Status::Error(where(k, arm) + ": no IK solution (" + planning::toString(r.reason) +
+                               (r.message.empty() ? "" : ": " + r.message) + ")");
+        if (context.cache) context.cache->store(key, r);
+      }
       configuration[idx(arm)] = r.q;
       seed[idx(arm)] = r.q;
       results[idx(arm)] = std::move(r);
     }
-    out.targets.push_back(targets);
     out.configurations.push_back(configuration);
     out.ik.push_back(std::move(results));
+    out.ik_from_cache.push_back(from_cache);
+    out.held_objects.push_back(held_now);
   }
 
   // Step 5 timing.
@@ -177,10 +326,8 @@ Status KeyframeExecutor::start(const Action& action, const std::vector<Landmark>
   }
   if (thread_.joinable()) thread_.join();  // the previous run has ended
 
-  std::array<Eigen::VectorXd, 2> start;
-  for (Arm arm : kArms) start[idx(arm)] = toVector(robot_.armJointPositions(arm));
   ExecutionPlan plan;
-  if (Status s = planExecution(action, seen, start, arms_, refiner_, options_, &plan); !s) return s;
+  if (Status s = planFromHere(action, seen, &plan); !s) return s;
   // The arms must be stiff to follow a trajectory (the person may have left one released).
   for (Arm arm : kArms)
     if (!robot_.isArmStiff(arm))
@@ -195,6 +342,35 @@ Status KeyframeExecutor::start(const Action& action, const std::vector<Landmark>
   thread_ = std::thread([this, plan = std::move(plan), action, cb = std::move(on_finished)]() mutable {
     run(std::move(plan), std::move(action), std::move(cb));
   });
+  return Status::Ok();
+}
+
+Status KeyframeExecutor::planFromHere(const Action& action, const std::vector<Landmark>& seen, ExecutionPlan* plan) {
+  std::array<Eigen::VectorXd, 2> start;
+  for (Arm arm : kArms) start[idx(arm)] = toVector(robot_.armJointPositions(arm));
+  PlanningContext context;
+  context.cache = &cache_;
+  std::optional<ExecutionWorld> world;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    world = world_;
+  }
+  if (world) context.world = &*world;
+  return planExecution(action, seen, start, arms_, refiner_, options_, context, plan);
+}
+
+Status KeyframeExecutor::plan(const Action& action, const std::vector<Landmark>& seen, ExecutionPlan* plan) {
+  ExecutionPlan p;
+  if (Status s = planFromHere(action, seen, &p); !s) return s;
+  *plan = std::move(p);
+  return Status::Ok();
+}
+
+Status KeyframeExecutor::setWorld(ExecutionWorld world) {
+  if (!world.robot) return Status::Error("the collision scene needs the robot model");
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (running_) return Status::Error("cannot change the collision scene while an action is executing");
+  world_ = std::move(world);
   return Status::Ok();
 }
 

@@ -9,6 +9,7 @@
 #include "pbd/core/action_library.h"
 #include "pbd/core/frame_assignment.h"
 #include "pbd/core/session.h"
+#include "pbd/planning/collision.h"
 #include "pbd/planning/kinematics.h"
 #include "pbd/sim/sim_robot.h"
 #include "util/fakes.h"
@@ -17,6 +18,7 @@
 namespace pbd {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 // Forwards to the simulated robot and keeps every trajectory it was sent.
@@ -52,7 +54,7 @@ Eigen::VectorXd joints(const Robot& robot, Arm arm) {
 }
 
 class ExecutorTest : public ::testing::Test {
- protected:
+ public:
   void SetUp() override {
     sim::SimRobotOptions o;
     o.real_time_factor = 0.0;  // as fast as possible
@@ -69,6 +71,20 @@ class ExecutorTest : public ::testing::Test {
     return sim->torsoPose() * data.tip;
   }
 
+  Pose leftPoseAt(const Eigen::VectorXd& q) const {
+    planning::ChainData data(sim->armChain(Arm::kLeft));
+    planning::forwardKinematics(sim->armChain(Arm::kLeft), data, q);
+    return sim->torsoPose() * data.tip;
+  }
+
+  // The sponge as seen now (another name, where it was demonstrated).
+  static Landmark now(const Action& a) {
+    Landmark l = a.landmarks[0];
+    l.name = "object 1";
+    return l;
+  }
+
+ public:
   // A pick demonstrated relative to a sponge on the table: approach, grasp (close),
   // lift. The left arm stays where it is (absolute).
   Action pickAction() {
@@ -99,6 +115,7 @@ class ExecutorTest : public ::testing::Test {
   std::unique_ptr<RecordingRobot> robot;
   std::array<ArmKinematics, 2> kinematics;
 };
+
 
 TEST_F(ExecutorTest, RunsAnActionRelativeToAMovedLandmark) {
   const Action action = pickAction();
@@ -221,6 +238,191 @@ TEST_F(ExecutorTest, OptionsAreChecked) {
   o.matching.matcher = "telepathy";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_THAT(error, HasSubstr("telepathy"));
+}
+
+// The right arm of pickAction() and a left arm that moves as well (the PR2's arms
+// mirror each other: pan, upper-arm roll, forearm roll and wrist roll change sign).
+Action twoArmAction(ExecutorTest& t) {
+  Action a = t.pickAction();
+  const std::vector<Eigen::VectorXd> left = {
+      (Eigen::VectorXd(7) << 0.5, 0.2, 0.7, -1.5, -0.3, -0.7, 0.2).finished(),
+      (Eigen::VectorXd(7) << 0.3, 0.3, 0.5, -1.1, -0.1, -0.9, -0.4).finished(),
+      (Eigen::VectorXd(7) << 0.6, 0.1, 0.9, -1.7, -0.4, -0.5, 0.6).finished()};
+  for (std::size_t k = 0; k < a.steps.size(); ++k) a.steps[k].arm(Arm::kLeft).pose = t.leftPoseAt(left[k]);
+  return a;
+}
+
+TEST_F(ExecutorTest, BothArmsReachEveryKeyframeWithinOneControlPeriod) {
+  const Action action = twoArmAction(*this);
+  ExecutorOptions options;
+  KeyframeExecutor executor(*robot, kinematics, nullptr, options);
+  ASSERT_THAT(executor.start(action, {action.landmarks[0]}, nullptr), IsOk());
+  ASSERT_EQ(executor.wait().outcome, ExecutionReport::Outcome::kCompleted);
+  ASSERT_EQ(robot->sent.size(), action.steps.size());
+  int moving_segments = 0;
+  for (const auto& t : robot->sent) {
+    // When each arm arrives: the first sample from which it stays at the segment's end
+    // (1e-9 rad). An arm that does not move in a segment arrives at its start.
+    std::array<double, 2> arrival{};
+    std::array<bool, 2> moved{};
+    for (int arm = 0; arm < 2; ++arm) {
+      const auto& q = t.positions[arm];
+      const Eigen::VectorXd end = q.back();
+      std::size_t i = q.size() - 1;
+      while (i > 0 && (q[i - 1] - end).cwiseAbs().maxCoeff() <= 1e-9) --i;
+      arrival[arm] = t.times[i];
+      moved[arm] = (q.front() - end).cwiseAbs().maxCoeff() > 1e-6;
+    }
+    if (moved[0] && moved[1]) {
+      ++moving_segments;
+      EXPECT_LE(std::abs(arrival[0] - arrival[1]), options.control_period + 1e-9);
+    }
+  }
+  EXPECT_GE(moving_segments, 2);  // the test has both arms moving to most keyframes
+  // And the robot is where the plan says, both arms.
+  const auto plan = executor.lastPlan();
+  ASSERT_TRUE(plan.has_value());
+  EXPECT_POSE_NEAR(plan->targets.back()[0], robot->endEffectorPose(Arm::kRight), 2e-5, 2e-4);
+  EXPECT_POSE_NEAR(plan->targets.back()[1], robot->endEffectorPose(Arm::kLeft), 2e-5, 2e-4);
+}
+
+TEST_F(ExecutorTest, ContinuousJointsNeverTurnMoreThanHalfARevolutionPerSegment) {
+  // The right wrist starts near +pi; step 1's wrist roll is just past -pi. The short
+  // way round is a small turn through pi, not almost a full turn back.
+  Action action = pickAction();
+  Eigen::VectorXd start = joints(*robot, Arm::kRight);
+  start[6] = 3.0;
+  sim->setArmStiff(Arm::kRight, false);
+  ASSERT_THAT(sim->moveArmByHand(Arm::kRight, start), IsOk());
+  Eigen::VectorXd q1 = (Eigen::VectorXd(7) << -0.4, 0.3, -0.6, -1.3, 0.2, -0.9, -3.0).finished();
+  action.steps.resize(1);
+  action.steps[0].arm(Arm::kRight).frame = "sponge";
+  action.steps[0].arm(Arm::kRight).pose = expressInFrame(rightPoseAt(q1), action.landmarks[0].pose);
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  ASSERT_THAT(executor.start(action, {action.landmarks[0]}, nullptr), IsOk());
+  ASSERT_EQ(executor.wait().outcome, ExecutionReport::Outcome::kCompleted);
+  const auto& chain = sim->armChain(Arm::kRight);
+  int continuous = 0;
+  for (const auto& t : robot->sent)
+    for (int j = 0; j < chain.numJoints(); ++j) {
+      if (!chain.isContinuous(j)) continue;
+      ++continuous;
+      double travel = 0;
+      const auto& q = t.positions[0];
+      for (std::size_t i = 1; i < q.size(); ++i) travel += std::abs(q[i][j] - q[i - 1][j]);
+      EXPECT_LE(travel, M_PI + 1e-9) << chain.jointNames()[static_cast<std::size_t>(j)];
+    }
+  EXPECT_GE(continuous, 2);  // forearm and wrist roll
+  EXPECT_POSE_NEAR(now(action).pose * action.steps[0].arm(Arm::kRight).pose, robot->endEffectorPose(Arm::kRight), 2e-5,
+                   2e-4);
+}
+
+TEST_F(ExecutorTest, ShowingThenRunningSolvesIkOnceAndMovedLandmarksSolveAgain) {
+  const Action action = twoArmAction(*this);
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  const std::size_t solves = 2 * action.steps.size();
+  ExecutionPlan shown;
+  ASSERT_THAT(executor.plan(action, {action.landmarks[0]}, &shown), IsOk());
+  EXPECT_EQ(executor.ikCacheStats().misses, solves);
+  EXPECT_EQ(executor.ikCacheStats().hits, 0u);
+  EXPECT_TRUE(robot->sent.empty());  // showing moves nothing
+  ASSERT_THAT(executor.start(action, {action.landmarks[0]}, nullptr), IsOk());
+  ASSERT_EQ(executor.wait().outcome, ExecutionReport::Outcome::kCompleted);
+  EXPECT_EQ(executor.ikCacheStats().hits, solves);
+  const auto ran = executor.lastPlan();
+  ASSERT_TRUE(ran.has_value());
+  for (std::size_t k = 0; k < action.steps.size(); ++k)
+    for (int arm = 0; arm < 2; ++arm) {
+      EXPECT_TRUE(ran->ik_from_cache[k][static_cast<std::size_t>(arm)]);
+      EXPECT_TRUE(ran->configurations[k][static_cast<std::size_t>(arm)].isApprox(
+          shown.configurations[k][static_cast<std::size_t>(arm)], 0.0));
+    }
+  // The sponge moved 2 cm: the right arm's steps (relative to it) are solved again, the
+  // left arm's absolute steps are still valid.
+  Landmark moved = action.landmarks[0];
+  moved.pose = makePose(0.02, 0, 0) * moved.pose;
+  ExecutionPlan again;
+  ASSERT_THAT(executor.plan(action, {moved}, &again), IsOk());
+  EXPECT_EQ(executor.ikCacheStats().misses, solves + action.steps.size());
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    EXPECT_FALSE(again.ik_from_cache[k][0]);
+    EXPECT_TRUE(again.ik_from_cache[k][1]);
+  }
+  EXPECT_POSE_NEAR(moved.pose * action.steps[0].arm(Arm::kRight).pose, again.targets[0][0]);
+}
+
+class CollisionAwareExecutorTest : public ExecutorTest {
+ protected:
+  void SetUp() override {
+    ExecutorTest::SetUp();
+    ASSERT_THAT(planning::RobotModel::fromUrdfFile(sim->options().urdf_path, &model), IsOk());
+    world.robot = &model;
+    world.joint_positions = {{"torso_lift_joint", sim->options().torso_height}};
+    // A table whose top is 2 cm below the sponge's bottom (0.72 - 0.0225 - 0.02 m).
+    world.obstacles = {{"table", makePose(0.75, 0, 0.6775 - 0.015), Eigen::Vector3d(0.6, 1.2, 0.03)}};
+    options.collision_aware = true;
+  }
+  planning::RobotModel model;
+  ExecutionWorld world;
+  ExecutorOptions options;
+};
+
+TEST_F(CollisionAwareExecutorTest, SolutionsKeepTheMarginExceptFromTheHeldObject) {
+  const Action action = pickAction();
+  const std::vector<Landmark> seen = {now(action)};
+  ExecutionPlan plan;
+  ASSERT_THAT(planExecution(action, seen, {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)}, kinematics,
+                            nullptr, options, PlanningContext{nullptr, &world}, &plan),
+              IsOk());
+  // Step 1 approaches with the hand open: nothing held. Steps 2 and 3 close on the sponge.
+  EXPECT_EQ(plan.held_objects[0][0], "");
+  EXPECT_EQ(plan.held_objects[1][0], seen[0].name);
+  EXPECT_EQ(plan.held_objects[2][0], seen[0].name);
+  // An independent check of every solution in the same scene.
+  planning::CollisionWorld cw(model);
+  ASSERT_THAT(cw.setJointPositions(world.joint_positions), IsOk());
+  const Pose root_base = cw.linkPose("base_link");
+  ASSERT_THAT(cw.addBox("table", root_base * world.obstacles[0].pose, world.obstacles[0].size), IsOk());
+  ASSERT_THAT(cw.addBox(seen[0].name, root_base * seen[0].pose, seen[0].dimensions), IsOk());
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    std::map<std::string, double> left;
+    const auto& names = sim->armChain(Arm::kLeft).jointNames();
+    for (std::size_t j = 0; j < names.size(); ++j) left[names[j]] = plan.configurations[k][1][static_cast<Eigen::Index>(j)];
+    ASSERT_THAT(cw.setJointPositions(left), IsOk());
+    planning::ArmCollisionChecker checker(cw, sim->armChain(Arm::kRight));
+    checker.setIgnoredObject(plan.held_objects[k][0]);
+    std::string what;
+    EXPECT_FALSE(checker.inCollision(plan.configurations[k][0], /*with_margin=*/false, &what))
+        << "step " << k + 1 << ": " << what;
+  }
+}
+
+TEST_F(CollisionAwareExecutorTest, AStepInsideAnObstacleIsRefusedNamingStepArmAndCollision) {
+  const Action action = pickAction();
+  // A box over the whole approach region of step 1 (not held: the hand is open there).
+  const Pose approach = now(action).pose * action.steps[0].arm(Arm::kRight).pose;
+  world.obstacles.push_back({"crate", approach, Eigen::Vector3d(0.3, 0.3, 0.3)});
+  ExecutionPlan refused;
+  ASSERT_THAT(
+      planExecution(action, {now(action)}, {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)}, kinematics,
+                    nullptr, options, PlanningContext{nullptr, &world}, &refused),
+      IsErrorWith(AllOf(HasSubstr("step 1, right arm"), HasSubstr("collision"))));
+  // Without collision awareness the same step is reachable.
+  options.collision_aware = false;
+  ExecutionPlan plan;
+  EXPECT_THAT(planExecution(action, {now(action)}, {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)},
+                            kinematics, nullptr, options, PlanningContext{nullptr, &world}, &plan),
+              IsOk());
+}
+
+TEST_F(CollisionAwareExecutorTest, WithoutAWorldItIsRefusedWithAReason) {
+  const Action action = pickAction();
+  KeyframeExecutor executor(*robot, kinematics, nullptr, options);
+  EXPECT_THAT(executor.start(action, {now(action)}, nullptr), IsErrorWith(HasSubstr("ExecutionWorld")));
+  EXPECT_TRUE(robot->sent.empty());
+  ASSERT_THAT(executor.setWorld(world), IsOk());
+  ASSERT_THAT(executor.start(action, {now(action)}, nullptr), IsOk());
+  EXPECT_EQ(executor.wait().outcome, ExecutionReport::Outcome::kCompleted);
 }
 
 // The whole dialog: demonstrate once by moving the released arm and speaking, then

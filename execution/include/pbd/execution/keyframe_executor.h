@@ -13,12 +13,24 @@
 // Steps 2-4 are planExecution(), a pure function: it moves nothing, and when the
 // action cannot run its Status names the unmatched landmark or the step and arm with
 // no IK solution and why.
+//
+// Collision-aware IK (ExecutorOptions::collision_aware, off by default): each step's
+// IK must keep the arm `collision_margin` clear of the rest of the robot (the other
+// arm at its configuration for that step), the fixed obstacles of the ExecutionWorld
+// (the table) and every object landmark seen now as its box, except the object the
+// arm holds: from the step whose gripper closes on it (that step's reference frame
+// when it is an object, else the seen box nearest the target) until the step that
+// opens the gripper, both included.
+//
+// IK cache (ik_cache.h): given one, a step whose key is stored is not solved again,
+// so showing an action (KeyframeExecutor::plan) and running it solve once.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
 #include <condition_variable>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -28,6 +40,7 @@
 
 #include "pbd/core/action.h"
 #include "pbd/core/robot.h"
+#include "pbd/execution/ik_cache.h"
 #include "pbd/execution/trajectory.h"
 #include "pbd/planning/ik.h"
 #include "pbd/registration/registration.h"
@@ -53,7 +66,30 @@ struct ArmKinematics {
   Pose chain_base = Pose::Identity();
 };
 
+// A box obstacle of the collision scene, in the landmarks' base frame.
+struct ObstacleBox {
+  std::string name;
+  Pose pose = Pose::Identity();  // the box centre
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+};
+
+// What collision-aware IK checks the arms against besides the seen landmarks.
+struct ExecutionWorld {
+  // The full robot (body, both arms) the arm chains come from: the checker finds the
+  // chains' links in it by name. Must outlive the executor.
+  const planning::RobotModel* robot = nullptr;
+  // Positions of the joints outside the arms (e.g. "torso_lift_joint"); the arms are
+  // placed per step. Unnamed joints stay at 0 (clamped into limits).
+  std::map<std::string, double> joint_positions;
+  // The robot model's link the landmarks' base frame is. Default "base_link".
+  std::string base_frame = "base_link";
+  // Obstacles that are not landmarks, e.g. the table, in the base frame.
+  std::vector<ObstacleBox> obstacles;
+};
+
 struct ExecutorOptions {
+  // Registration of the action's landmarks to the seen ones. Default matcher:
+  // registration::kDefaultMatcher, the best of `pbd bench registration`.
   registration::MatcherOptions matching;
   // Refine matched object landmarks when a refiner is given. Default true.
   bool refine_objects = true;
@@ -71,6 +107,10 @@ struct ExecutorOptions {
   double control_period = 0.01;
   // Longest wait for a gripper to finish, s. Default 5.
   double gripper_timeout = 5.0;
+  // Collision-aware IK per step (see above); needs an ExecutionWorld. Default false.
+  bool collision_aware = false;
+  // Clearance the arms keep from everything else, m. Default 0.01.
+  double collision_margin = 0.01;
 
   bool IsValid(std::string* error) const;
 };
@@ -85,6 +125,10 @@ struct ExecutionPlan {
   std::vector<std::array<Pose, 2>> targets;
   std::vector<std::array<Eigen::VectorXd, 2>> configurations;
   std::vector<std::array<planning::IkResult, 2>> ik;
+  // Per step and arm: whether the solution came from the IK cache.
+  std::vector<std::array<bool, 2>> ik_from_cache;
+  // Collision-aware only: per step and arm, the seen object ignored as held ("" none).
+  std::vector<std::array<std::string, 2>> held_objects;
   // Start (current configuration) then one keyframe per step.
   SynchronizedTrajectory trajectory;
 };
@@ -94,6 +138,17 @@ struct ExecutionPlan {
 Status planExecution(const Action& action, const std::vector<Landmark>& seen,
                      const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
                      ObjectRefiner* refiner, const ExecutorOptions& options, ExecutionPlan* plan);
+
+// Optional parts of planning. Both may be null (no cache; no collision scene, which
+// options.collision_aware then refuses).
+struct PlanningContext {
+  IkCache* cache = nullptr;
+  const ExecutionWorld* world = nullptr;
+};
+Status planExecution(const Action& action, const std::vector<Landmark>& seen,
+                     const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
+                     ObjectRefiner* refiner, const ExecutorOptions& options, const PlanningContext& context,
+                     ExecutionPlan* plan);
 
 struct ExecutionProgress {
   enum class Phase { kMoving, kGripper, kFinished };
@@ -113,6 +168,16 @@ class KeyframeExecutor : public Executor {
   Status start(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished) override;
   void stop() override;
 
+  // Plans from the robot's current configuration without moving (to show the action):
+  // the solutions go to the executor's IK cache, so start() right after does not
+  // solve again.
+  Status plan(const Action& action, const std::vector<Landmark>& seen, ExecutionPlan* plan);
+  // The collision scene for options.collision_aware (copied; its robot must outlive
+  // the executor). Not while executing.
+  Status setWorld(ExecutionWorld world);
+  IkCache::Stats ikCacheStats() const { return cache_.stats(); }
+  void clearIkCache() { cache_.clear(); }
+
   // Called from the execution thread at every phase change.
   void setProgressListener(std::function<void(const ExecutionProgress&)> listener);
   // Blocks until the running execution (if any) has ended; returns its report.
@@ -123,6 +188,7 @@ class KeyframeExecutor : public Executor {
 
  private:
   void run(ExecutionPlan plan, Action action, FinishedCallback on_finished);
+  Status planFromHere(const Action& action, const std::vector<Landmark>& seen, ExecutionPlan* plan);
   // Waits up to `seconds` or until stop; true when stopped.
   bool sleepOrStop(std::unique_lock<std::mutex>& lock, double seconds);
   void progress(const ExecutionProgress& p);
@@ -131,6 +197,8 @@ class KeyframeExecutor : public Executor {
   std::array<ArmKinematics, 2> arms_;
   ObjectRefiner* refiner_;
   ExecutorOptions options_;
+  IkCache cache_;
+  std::optional<ExecutionWorld> world_;
 
   mutable std::mutex mutex_;
   std::condition_variable cv_;
