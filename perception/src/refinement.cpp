@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <unordered_map>
 
 namespace pbd::perception {
@@ -126,15 +127,61 @@ struct FullResidual {
 
 struct Fit {
   double fitness = 0, rmse = 0;
+  double agreement = 0;  // top-view height agreement, see TopView
+  int common_cells = 0;
+};
+
+// The object seen from above: per cell of a grid on the table plane, the highest point.
+// The head camera looks down on the table, so at the demonstration and now it sees the
+// object's top surfaces, while which sides it sees depends on the viewpoint. Comparing
+// the top views only where both have points scores what both views know and ignores
+// what one of them could not see. Overlap fractions (the fitness) do not: they reward
+// the pose that puts the faces seen at the demonstration where faces are seen now,
+// and for an object turned by about half a turn that is the half-turned hypothesis,
+// whose sides land where the camera sees sides now (a knob on the top then lands on
+// the wrong end and shows as a height conflict here).
+class TopView {
+ public:
+  TopView(const Pose& table_from, double cell) : from_(table_from), inv_cell_(1.0 / cell) {}
+  void add(const Eigen::Vector3d& p) {
+    const Eigen::Vector3d l = from_ * p;
+    const std::int64_t key = (static_cast<std::int64_t>(std::floor(l.x() * inv_cell_)) << 32) ^
+                             static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(l.y() * inv_cell_)));
+    auto [it, inserted] = top_.emplace(key, l.z());
+    if (!inserted) it->second = std::max(it->second, l.z());
+  }
+  // Cells both views have, and the fraction of them whose heights agree within `tol`.
+  static void compare(const TopView& a, const TopView& b, double tol, int* common, double* agreement) {
+    int n = 0, agree = 0;
+    for (const auto& [key, z] : a.top_) {
+      auto it = b.top_.find(key);
+      if (it == b.top_.end()) continue;
+      ++n;
+      if (std::abs(it->second - z) <= tol) ++agree;
+    }
+    *common = n;
+    *agreement = n ? static_cast<double>(agree) / n : 0.0;
+  }
+
+ private:
+  Pose from_;
+  double inv_cell_;
+  std::unordered_map<std::int64_t, double> top_;
 };
 
 // Fitness of model pose P: the mean of the two inlier fractions, model points near
 // the cluster and cluster points near the model, so that a pose that covers only part
 // of what is seen, or overhangs it, scores lower. The RMSE is of the model's inliers.
-Fit evaluate(const std::vector<Eigen::Vector3d>& model, const Pose& P, const GridIndex& index,
-             const std::vector<Eigen::Vector3d>& target_sample, double inlier) {
+Fit evaluate(const std::vector<Eigen::Vector3d>& model, const std::vector<Eigen::Vector3d>& full_model, const Pose& P,
+             const GridIndex& index, const std::vector<Eigen::Vector3d>& target_sample, double inlier,
+             const TopView& target_top, const Pose& table_from, const RefinementOptions& opt) {
   Fit f;
   if (model.empty() || target_sample.empty()) return f;
+  // The top view from every model point: a subsample's highest point per cell is not
+  // the surface's.
+  TopView model_top(table_from, opt.top_view_cell);
+  for (const auto& p : full_model) model_top.add(P * p);
+  TopView::compare(model_top, target_top, opt.top_view_tolerance, &f.common_cells, &f.agreement);
   int n = 0;
   double sum = 0;
   std::vector<Eigen::Vector3d> moved;
@@ -154,8 +201,10 @@ Fit evaluate(const std::vector<Eigen::Vector3d>& model, const Pose& P, const Gri
   return f;
 }
 
-bool better(const Fit& a, const Fit& b) {
-  // Higher fitness first; equal fitness (to 0.1%) is decided by the residual.
+// Top-view agreement first (what both views saw must agree); equal agreement (within
+// `tol`) is decided by the fitness, then by the residual.
+bool better(const Fit& a, const Fit& b, double tol) {
+  if (std::abs(a.agreement - b.agreement) > tol) return a.agreement > b.agreement;
   if (std::abs(a.fitness - b.fitness) > 1e-3) return a.fitness > b.fitness;
   return a.rmse < b.rmse;
 }
@@ -168,6 +217,9 @@ bool RefinementOptions::IsValid(std::string* why) const {
     return false;
   };
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 90)) return fail("max_normal_angle_deg must be in (0, 90]");
+  if (!(top_view_cell > 0) || !(top_view_tolerance > 0)) return fail("top_view_cell and top_view_tolerance must be > 0");
+  if (!(agreement_tolerance >= 0 && agreement_tolerance < 1)) return fail("agreement_tolerance must be in [0, 1)");
   if (!(final_correspondence_distance > 0 && initial_correspondence_distance >= final_correspondence_distance))
     return fail("need 0 < final_correspondence_distance <= initial_correspondence_distance");
   if (!(loss_scale > 0)) return fail("loss_scale must be > 0");
@@ -204,23 +256,58 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   for (std::size_t i = 0; i < target.size(); i += tstride) target_sample.push_back(target[i]);
   const double cell = std::max({opt.initial_correspondence_distance, opt.normal_radius, opt.inlier_distance});
   const GridIndex index(target, cell);
-  // Target normals (PCA of the neighbourhood); isolated points get the table normal.
-  std::vector<Eigen::Vector3d> normals(target.size(), up);
-  for (std::size_t i = 0; i < target.size(); ++i) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
-    int n = 0;
-    index.within(target[i], opt.normal_radius, [&](int j) {
-      c += target[j];
-      s += target[j] * target[j].transpose();
-      ++n;
-    });
-    if (n < 5) continue;
-    c /= n;
-    const Eigen::Matrix3d cov = s / n - c * c.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    normals[i] = es.eigenvectors().col(0);
+  // Normals by PCA of each point's neighbourhood (smallest-eigenvalue direction; the
+  // sign is unknown and not needed: correspondences compare |n_model . n_target|).
+  // Isolated points get the table normal.
+  const auto pcaNormals = [&](const std::vector<Eigen::Vector3d>& pts, const GridIndex& idx) {
+    std::vector<Eigen::Vector3d> out(pts.size(), up);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+      int n = 0;
+      idx.within(pts[i], opt.normal_radius, [&](int j) {
+        c += pts[j];
+        s += pts[j] * pts[j].transpose();
+        ++n;
+      });
+      if (n < 5) continue;
+      c /= n;
+      const Eigen::Matrix3d cov = s / n - c * c.transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      out[i] = es.eigenvectors().col(0);
+    }
+    return out;
+  };
+  const std::vector<Eigen::Vector3d> normals = pcaNormals(target, index);
+  // Model normals from the full demonstration cloud (the subsample is too sparse).
+  std::vector<Eigen::Vector3d> full_model;
+  full_model.reserve(demo.points.size());
+  for (const auto& p : demo.points) full_model.push_back(p.cast<double>());
+  const GridIndex full_model_index(full_model);
+  std::vector<Eigen::Vector3d> model_normals(model.size(), Eigen::Vector3d::UnitZ());
+  {
+    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index);
+    for (std::size_t i = 0; i < model.size(); ++i) model_normals[i] = all[i * stride];
   }
+  const double min_normal_dot = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
+
+  // The table frame of the top views: z = up, origin at the current box.
+  Pose table_frame = Pose::Identity();
+  {
+    Eigen::Vector3d x = current_box.linear().col(0) - current_box.linear().col(0).dot(up) * up;
+    if (x.norm() < 1e-6) x = up.unitOrthogonal();
+    x.normalize();
+    table_frame.linear().col(0) = x;
+    table_frame.linear().col(1) = up.cross(x);
+    table_frame.linear().col(2) = up;
+    table_frame.translation() = current_box.translation();
+  }
+  const Pose table_from = table_frame.inverse();
+  TopView target_top(table_from, opt.top_view_cell);
+  for (const auto& q : target) target_top.add(q);
+  const auto score = [&](const Pose& P) {
+    return evaluate(model, full_model, P, index, target_sample, opt.inlier_distance, target_top, table_from, opt);
+  };
 
   // Hypotheses: the current box, at the demonstration's height above the table in
   // planar mode, turned by the yaws the footprint cannot tell apart.
@@ -241,23 +328,30 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   Pose best_pose = base, best_initial = base;
   for (int h = 0; h < nyaw; ++h) {
     const Pose P0 = base * makePose(0, 0, 0, 0, 0, h * 2 * M_PI / nyaw);
-    const Fit f0 = evaluate(model, P0, index, target_sample, opt.inlier_distance);
-    if (h == 0 || better(f0, best_initial_fit)) best_initial_fit = f0, best_initial = P0;
+    const Fit f0 = score(P0);
+    if (h == 0 || better(f0, best_initial_fit, opt.agreement_tolerance)) best_initial_fit = f0, best_initial = P0;
     Pose P = P0;
     int it = 0;
+    // Coarse to fine: the correspondence distance halves (down to the final one) only
+    // once ICP has converged at the current distance. A fixed schedule that shrinks with
+    // the iteration count cuts off the correspondences a hypothesis still far off in a
+    // weakly constrained direction needs, and leaves it stalled a few mm off (which is
+    // how a correct hypothesis once lost to a half-turned one on an asymmetric object).
+    double maxd = opt.initial_correspondence_distance;
     for (; it < opt.max_iterations; ++it) {
-      const double frac = opt.max_iterations > 1 ? std::min(1.0, it / (0.6 * (opt.max_iterations - 1))) : 1.0;
-      const double maxd = opt.initial_correspondence_distance +
-                          frac * (opt.final_correspondence_distance - opt.initial_correspondence_distance);
       // Work in P's frame: the solved increment is applied on the right.
       const Pose Pinv = P.inverse();
       ceres::Problem problem;
       double x[6] = {0, 0, 0, 0, 0, 0};
       int used = 0;
-      for (const auto& p : model) {
+      for (std::size_t i = 0; i < model.size(); ++i) {
+        const Eigen::Vector3d& p = model[i];
         double d2;
         const int j = index.nearest(P * p, maxd, &d2);
         if (j < 0) continue;
+        // A model point on a face the camera does not see now is matched to the
+        // nearest point of another face (a side to the top's edge): its normal tells.
+        if (std::abs((P.linear() * model_normals[i]).dot(normals[j])) < min_normal_dot) continue;
         const Eigen::Vector3d q = Pinv * target[j];
         const Eigen::Vector3d n = Pinv.linear() * normals[j];
         ceres::LossFunction* loss = new ceres::HuberLoss(opt.loss_scale);
@@ -292,13 +386,16 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
         dr = aa.norm();
       }
       P = P * D;
-      if (frac >= 1.0 && dt < opt.convergence_translation && dr < opt.convergence_rotation) {
-        ++it;
-        break;
+      if (dt < opt.convergence_translation && dr < opt.convergence_rotation) {
+        if (maxd <= opt.final_correspondence_distance) {
+          ++it;
+          break;
+        }
+        maxd = std::max(opt.final_correspondence_distance, 0.5 * maxd);
       }
     }
-    const Fit f = evaluate(model, P, index, target_sample, opt.inlier_distance);
-    if (!have || better(f, best_fit)) {
+    const Fit f = score(P);
+    if (!have || better(f, best_fit, opt.agreement_tolerance)) {
       have = true;
       best_fit = f, best_pose = P;
       res.best_hypothesis = h;
@@ -309,11 +406,19 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   res.initial_rmse = best_initial_fit.rmse;
   res.fitness = best_fit.fitness;
   res.rmse = best_fit.rmse;
-  if (best_fit.fitness < best_initial_fit.fitness - opt.reject_tolerance) {
+  res.initial_agreement = best_initial_fit.agreement;
+  res.agreement = best_fit.agreement;
+  // Worse: less top-view agreement (beyond its tolerance), or no gain in agreement and
+  // a lower fitness.
+  const bool less_agreement = best_fit.agreement < best_initial_fit.agreement - opt.agreement_tolerance;
+  const bool no_gain = best_fit.agreement <= best_initial_fit.agreement;
+  if (less_agreement || (no_gain && best_fit.fitness < best_initial_fit.fitness - opt.reject_tolerance)) {
     res.pose = best_initial;
     res.refined = false;
-    res.message = "refinement rejected: fitness " + std::to_string(best_fit.fitness) + " < initial " +
-                  std::to_string(best_initial_fit.fitness);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "refinement rejected: top-view agreement %.3f, fitness %.3f < initial %.3f, %.3f",
+                  best_fit.agreement, best_fit.fitness, best_initial_fit.agreement, best_initial_fit.fitness);
+    res.message = "landmark '" + demo.name + "': " + buf;
   } else {
     res.pose = best_pose;
     res.refined = true;

@@ -34,6 +34,14 @@ std::vector<Eigen::Vector3f> lShape(double step, double offset) {
   return pts;
 }
 
+// The refinement's own "not worse" (refinement.h): top-view agreement not lower, and
+// without a gain in agreement a fitness not lower, beyond the documented tolerances.
+bool notWorse(const RefinementResult& r, const RefinementOptions& o = {}) {
+  if (r.agreement < r.initial_agreement - o.agreement_tolerance) return false;
+  if (r.agreement <= r.initial_agreement) return r.fitness >= r.initial_fitness - o.reject_tolerance;
+  return true;
+}
+
 struct Case {
   double dx, dy, dyaw;  // error of the starting guess
 };
@@ -62,7 +70,8 @@ TEST_P(RefineFrom, RecoversTheObjectFixedLandmark) {
   EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
   EXPECT_GT(r.fitness, 0.8);
   // Kept refinements are never worse than the start beyond the documented tolerance.
-  EXPECT_GE(r.fitness, r.initial_fitness - RefinementOptions{}.reject_tolerance);
+  EXPECT_TRUE(notWorse(r)) << "agreement " << r.initial_agreement << " -> " << r.agreement << ", fitness "
+                           << r.initial_fitness << " -> " << r.fitness;
   EXPECT_EQ(r.hypotheses, 2);
 }
 INSTANTIATE_TEST_SUITE_P(Guesses, RefineFrom,
@@ -93,7 +102,8 @@ TEST(Refine, NeverReturnsAWorseFitThanItsStart) {
   const RefinementResult r =
       refineLandmark(demo, makePose(0.7, 0, 0.79), demo.dimensions, plate, Eigen::Vector3d::UnitZ(), -0.75, 0.04);
   RefinementOptions o;
-  EXPECT_GE(r.fitness, r.initial_fitness - o.reject_tolerance - 1e-12);
+  EXPECT_TRUE(notWorse(r, o)) << "agreement " << r.initial_agreement << " -> " << r.agreement << ", fitness "
+                              << r.initial_fitness << " -> " << r.fitness;
   if (!r.refined) {
     EXPECT_THAT(r.message, HasSubstr("rejected"));
   }

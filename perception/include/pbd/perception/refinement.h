@@ -10,14 +10,25 @@
 //
 // Method: point-to-plane ICP (Chen & Medioni 1992) whose every step is a robust
 // non-linear least-squares problem solved with Ceres (Huber loss; correspondences by
-// nearest neighbour within a distance that shrinks over the iterations). Planar mode
+// nearest neighbour within a distance that halves each time ICP has converged at it,
+// and whose model and target normals agree). Planar mode
 // (default): the object rests on the table, so only x, y and yaw change and the
 // landmark keeps the height above the table it had at demonstration. Initial guesses:
 // the box found now, turned by every yaw the footprint cannot tell apart (a half turn
 // for a rectangle, quarter turns when near square); the best fit wins. The fitness is
 // the mean of two inlier fractions (model points within `inlier_distance` of the
-// current cluster, and cluster points within it of the placed model); a refinement
-// that ends with a lower fitness than its best starting guess is rejected.
+// current cluster, and cluster points within it of the placed model).
+//
+// Choosing among hypotheses, and rejecting: the fitness alone is biased by what each
+// view could see (a half-turned box puts the demonstration's visible sides where sides
+// are visible now, and wins over the right pose, whose sides are hidden now). So each
+// pose is first scored by top-view agreement: seen from above (the head camera looks
+// down on the table), per grid cell the highest point of the placed model and of the
+// current cluster, compared only where both have one; the fraction of such cells whose
+// heights agree. Agreement decides; within agreement_tolerance the fitness, then the
+// residual. A refinement is rejected (the best starting guess kept) when its final
+// score is worse than that guess's: agreement lower by more than agreement_tolerance,
+// or no higher and a fitness lower by more than reject_tolerance.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,9 +43,11 @@ namespace pbd::perception {
 struct RefinementOptions {
   // x, y, yaw only (true) or all 6 degrees of freedom.
   bool planar = true;
-  int max_iterations = 20;
-  // Correspondence distance: from `initial` down to `final` over the iterations. The
-  // initial value covers the box-centre offsets of partial views (a few cm).
+  // ICP iterations (correspondences found anew each time) per hypothesis. Default 60.
+  int max_iterations = 60;
+  // Correspondence distance: starts at `initial` and halves, down to `final`, each time
+  // ICP has converged at the current one (coarse to fine). The initial value covers
+  // the box-centre offsets of partial views (a few cm). Defaults 0.03, 0.008 m.
   double initial_correspondence_distance = 0.03;
   double final_correspondence_distance = 0.008;
   // Huber loss scale (m): residuals beyond ~3 sigma of Kinect noise at 1 m count linearly.
@@ -42,20 +55,33 @@ struct RefinementOptions {
   // Planar mode: weight of the in-plane (point-to-point) part of each residual next to
   // the point-to-plane part (1). 0 = pure point-to-plane.
   double point_to_point_weight = 0.3;
-  // Target normals: PCA of the current cluster's points within this radius.
+  // Normals (model and target): PCA of the points within this radius. Default 0.012 m.
   double normal_radius = 0.012;
+  // A correspondence whose model and target normals differ by more than this is not
+  // used: it pairs a face seen at the demonstration but hidden now with another face.
+  // Default 45 deg (faces of boxes are 90 deg apart; PCA normals of Kinect noise
+  // scatter by far less).
+  double max_normal_angle_deg = 45.0;
   // Fitness: model points within this distance of the current cluster.
   double inlier_distance = 0.006;
   // Model points used (a deterministic stride subsample above this).
   int max_model_points = 800;
   // A refinement is rejected when its fitness ends below the initial guess's by more
-  // than this (noise moves the inlier fractions by ~0.1%).
+  // than this (noise moves the inlier fractions by ~0.1%) without a gain in top-view
+  // agreement. Default 0.002.
   double reject_tolerance = 0.002;
+  // Top views (see the file comment): grid cell on the table plane and the height
+  // difference up to which two views agree in a cell. Defaults 0.005 m (about one
+  // voxel of segmentation plus noise), 0.006 m (3 sigma of Kinect depth noise at 1 m).
+  double top_view_cell = 0.005;
+  double top_view_tolerance = 0.006;
+  // Agreements closer than this count as equal (then the fitness decides). Default 0.02.
+  double agreement_tolerance = 0.02;
   // Try the yaws the box cannot tell apart.
   bool yaw_hypotheses = true;
   // Footprints whose sides differ by less than this fraction count as square.
   double square_tolerance = 0.25;
-  // Stop when an iteration moves less than this (m, rad).
+  // Converged at a correspondence distance when an iteration moves less than this (m, rad).
   double convergence_translation = 1e-5;
   double convergence_rotation = 1e-5;
   bool IsValid(std::string* why = nullptr) const;
@@ -67,6 +93,7 @@ struct RefinementResult {
   // True when the ICP result was kept; false: `pose` is the best initial guess.
   bool refined = false;
   double initial_fitness = 0, fitness = 0;  // in [0, 1], see above
+  double initial_agreement = 0, agreement = 0;  // top-view agreement in [0, 1], see above
   double initial_rmse = 0, rmse = 0;        // of the inliers, m
   int hypotheses = 0, best_hypothesis = 0, iterations = 0;
   std::string message;
