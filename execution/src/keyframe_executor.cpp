@@ -23,6 +23,7 @@ Eigen::VectorXd toVector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+#if PBD_WITH_COLLISION
 void appendPose(const Pose& p, std::vector<double>* out) {
   const Eigen::Matrix4d m = p.matrix();
   for (int r = 0; r < 3; ++r)
@@ -66,6 +67,7 @@ std::vector<std::string> heldObjects(const Action& action, Arm arm, const std::v
   }
   return held;
 }
+#endif
 
 }  // namespace
 

@@ -2,6 +2,8 @@
 // URDF, the registration matchers, and the session engine on a real SQLite library.
 #include "pbd/execution/keyframe_executor.h"
 
+#include "pbd/execution/icp_refiner.h"
+
 #include <chrono>
 #include <mutex>
 #include <thread>
@@ -225,6 +227,25 @@ TEST_F(ExecutorTest, StopPreemptsAndTheArmsStayStill) {
   for (int i = 0; i < 100 && !called; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_TRUE(called);
   EXPECT_EQ(finished.outcome, ExecutionReport::Outcome::kStopped);
+}
+
+TEST_F(ExecutorTest, ARefinementThatCannotBeTrustedKeepsTheSeenPoseAndSaysWhy) {
+  // The demonstration kept one point of the sponge: ICP has nothing to align, so the
+  // executor goes on with the box seen now, and the plan says why.
+  const Action action = pickAction();
+  Landmark seen = now(action);
+  seen.pose = makePose(0.02, 0.01, 0) * seen.pose;
+  seen.points = {Eigen::Vector3f(0.01f, 0.0f, 0.02f), Eigen::Vector3f(-0.01f, 0.0f, 0.02f)};
+  IcpObjectRefiner refiner;
+  ExecutionPlan plan;
+  ASSERT_THAT(planExecution(action, {seen}, {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)}, kinematics,
+                            &refiner, ExecutorOptions{}, &plan),
+              IsOk());
+  ASSERT_EQ(plan.located.size(), 1u);
+  EXPECT_POSE_NEAR(seen.pose, plan.located[0].pose);
+  EXPECT_THAT(plan.refinement_notes[0], HasSubstr("not refined"));
+  EXPECT_THAT(plan.refinement_notes[0], HasSubstr("sponge"));
+  EXPECT_POSE_NEAR(seen.pose * action.steps[0].arm(Arm::kRight).pose, plan.targets[0][0]);
 }
 
 TEST_F(ExecutorTest, OptionsAreChecked) {
