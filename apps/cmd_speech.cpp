@@ -123,8 +123,8 @@ int runListen(const ListenArgs& args) {
         << (r.command ? jsonString(std::string(commandInfo(*r.command).id)) : "null")
         << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
         << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"worst_word\": " << jsonString(r.worst_word)
-        << ", \"silence_llr\": " << num(r.silence_llr)
-        << ", \"frames\": " << r.frames << "}";
+        << ", \"silence_llr\": " << num(r.silence_llr) << ", \"word_reference_llr\": " << num(r.word_reference_llr)
+        << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis) << ", \"frames\": " << r.frames << "}";
     }
     j << (utterances.empty() ? "" : "\n  ") << "]\n}\n";
     std::cout << j.str();
@@ -166,6 +166,12 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--min-word-llr", r->min_word_llr, "Reject when a word is below this LLR")->capture_default_str();
   cmd->add_option("--min-silence-llr", r->min_silence_llr, "Reject when a silence is below this LLR")
       ->capture_default_str();
+  cmd->add_option("--word-lm", r->word_lm, "Language model of the word reference decoder")->capture_default_str();
+  cmd->add_option("--min-word-reference-llr", r->min_word_reference_llr,
+                  "Reject below this per-frame LLR against the word reference decoder")
+      ->capture_default_str();
+  cmd->add_flag_function("--no-word-reference", [r](std::int64_t) { r->use_word_reference = false; },
+                "Phone-loop reference only (no word decoder)");
 }
 
 #ifdef PBD_HAVE_SPEECH_BENCH
@@ -186,7 +192,9 @@ std::string trialJson(const bench::SpeechTrial& t) {
     const auto& r = t.utterances[i].recognition;
     j << (i ? ", " : "") << "{\"outcome\": " << jsonString(speech::toString(r.outcome))
       << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
-      << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"silence_llr\": " << num(r.silence_llr) << "}";
+      << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"silence_llr\": " << num(r.silence_llr)
+      << ", \"word_reference_llr\": " << num(r.word_reference_llr) << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis)
+      << "}";
   }
   j << "]}";
   return j.str();
@@ -234,6 +242,9 @@ int runBench(BenchArgs args) {
       << ", \"min_single_word_llr\": " << num(args.options.recognizer.min_single_word_llr, 2)
       << ", \"min_word_llr\": " << num(args.options.recognizer.min_word_llr, 2)
       << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2)
+      << ", \"min_word_reference_llr\": "
+      << (args.options.recognizer.use_word_reference ? num(args.options.recognizer.min_word_reference_llr, 2)
+                                                     : std::string("null"))
       << "},\n  \"hangover_s\": " << num(args.options.listener.hangover_seconds, 2);
     j << ",\n  \"targets\": {\"accuracy\": 0.98, \"false_accepts\": 0, \"median_latency_ms\": 300},\n  \"meets_targets\": "
       << (meets ? "true" : "false") << ",\n  \"failures\": [";

@@ -1,5 +1,6 @@
 #include "perception_cli.h"
 
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -31,7 +32,8 @@ void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* f) {
   cmd->add_option("--pr2-head", f->pr2_head,
                   "Use the PR2 head Kinect extrinsics for 'torso,pan,tilt' (m, rad, rad), e.g. 0.2,0,0.8");
   cmd->add_option("--intrinsics", f->intrinsics,
-                  "Depth PNG intrinsics 'fx,fy,cx,cy[,units_per_metre]' (default Kinect v1: 525,525,319.5,239.5,1000)");
+                  "Camera intrinsics: a file (pbd JSON or ROS camera_info YAML) or 'fx,fy,cx,cy[,units_per_metre]' "
+                  "(default Kinect v1: 525,525,319.5,239.5,1000)");
   cmd->add_option("--voxel", f->voxel, "Voxel size of object points, m (default 0.004)");
   cmd->add_option("--cluster-tolerance", f->tolerance, "Euclidean cluster tolerance, m (default 0.012)");
   cmd->add_option("--plane-distance", f->plane_distance, "Table plane inlier distance, m (default 0.015)");
@@ -62,6 +64,14 @@ std::optional<Pose> extrinsicsFromFlags(const CloudFrameFlags& f) {
 
 std::optional<perception::CameraIntrinsics> intrinsicsFromFlags(const CloudFrameFlags& f) {
   if (f.intrinsics.empty()) return std::nullopt;
+  const std::filesystem::path path(f.intrinsics);
+  const std::string ext = path.extension().string();
+  std::error_code ec;
+  if (ext == ".json" || ext == ".yaml" || ext == ".yml" || std::filesystem::is_regular_file(path, ec)) {
+    perception::CameraIntrinsics k;
+    if (Status s = perception::loadIntrinsics(f.intrinsics, &k); !s) throw std::invalid_argument(s.message());
+    return k;
+  }
   const auto v = parseNumbers(f.intrinsics, "--intrinsics");
   if (v.size() != 4 && v.size() != 5) throw std::invalid_argument("--intrinsics needs fx,fy,cx,cy[,units_per_metre]");
   perception::CameraIntrinsics k;
@@ -87,6 +97,46 @@ perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFla
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   return o;
+}
+
+void addMarkerFlags(CLI::App* app, MarkerFlags* f) {
+  app->add_option("--family", f->families, "Tag family (repeatable; default tag36h11)");
+  app->add_option("--tag-size", f->tag_size, "Edge of the black border square, metres, for every id")->capture_default_str();
+  app->add_option("--tag-sizes", f->tag_sizes, "Per-id sizes: ID=METRES,ID=METRES,...");
+  app->add_option("--decimate", f->decimate, "apriltag quad_decimate (1 finds smaller tags, slower)")->capture_default_str();
+  app->add_option("--min-margin", f->min_margin, "Drop tags with a lower decision margin")->capture_default_str();
+  app->add_option("--max-reprojection", f->max_reprojection, "Drop tags with a larger RMS reprojection error (px)")
+      ->capture_default_str();
+  app->add_flag("--no-depth-refinement", f->no_depth_refinement, "Marker pose from the corners only");
+  app->add_flag("--rotation-from-depth", f->rotation_from_depth,
+                "Take the tag's rotation from the depth plane too (default: distance only)");
+}
+
+Status markerOptionsFromFlags(const MarkerFlags& f, perception::MarkerDetectorOptions* o) {
+  if (!f.families.empty()) o->families = f.families;
+  o->default_tag_size_m = f.tag_size;
+  std::stringstream ss(f.tag_sizes);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto eq = item.find('=');
+    try {
+      if (eq == std::string::npos) throw std::invalid_argument(item);
+      std::size_t used_id = 0, used_size = 0;
+      const std::string id_text = item.substr(0, eq), size_text = item.substr(eq + 1);
+      const int id = std::stoi(id_text, &used_id);
+      const double size = std::stod(size_text, &used_size);
+      if (used_id != id_text.size() || used_size != size_text.size()) throw std::invalid_argument(item);
+      o->tag_sizes_m[id] = size;
+    } catch (const std::exception&) {
+      return Status::Error("--tag-sizes: '" + item + "' is not ID=METRES");
+    }
+  }
+  o->quad_decimate = f.decimate;
+  o->min_decision_margin = f.min_margin;
+  o->max_reprojection_error_px = f.max_reprojection;
+  o->refine_with_depth = !f.no_depth_refinement;
+  o->rotation_from_depth = f.rotation_from_depth;
+  return Status::Ok();
 }
 
 nlohmann::json vecJson(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }

@@ -6,9 +6,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pbd/core/se3.h"
 #include "pbd/perception/cloud.h"
+#include "pbd/perception/markers.h"
 #include "pbd/perception/segmentation.h"
 
 namespace pbd::cli {
@@ -17,7 +19,7 @@ struct CloudFrameFlags {
   std::string frame = "camera";  // camera | base
   std::string camera_pose;       // "x y z roll pitch yaw"
   std::string pr2_head;          // "torso,pan,tilt"
-  std::string intrinsics;        // "fx,fy,cx,cy[,depth_scale]"
+  std::string intrinsics;        // a .json / .yaml file (camera_model.h) or "fx,fy,cx,cy[,depth_scale]"
   double voxel = -1, tolerance = -1, plane_distance = -1, min_height = -1, concave_angle = -1, color_threshold = -1;
   bool no_concave_split = false;
 };
@@ -25,8 +27,25 @@ void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* flags);
 // Resolves the flags: T_base_cloud (nullopt: camera frame, no robot), intrinsics.
 // Throws std::invalid_argument with a message on a malformed flag.
 std::optional<Pose> extrinsicsFromFlags(const CloudFrameFlags& flags);
+// --intrinsics naming a file (ending .json, .yaml or .yml, or an existing file) is
+// loaded with perception::loadIntrinsics; otherwise it is a list of numbers.
 std::optional<perception::CameraIntrinsics> intrinsicsFromFlags(const CloudFrameFlags& flags);
 perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFlags& flags);
+
+// AprilTag detector settings of the marker commands (perceive --image, eval-markers).
+struct MarkerFlags {
+  std::vector<std::string> families;
+  double tag_size = perception::MarkerDetectorOptions{}.default_tag_size_m;
+  std::string tag_sizes;  // "ID=METRES,ID=METRES"
+  double decimate = perception::MarkerDetectorOptions{}.quad_decimate;
+  double min_margin = perception::MarkerDetectorOptions{}.min_decision_margin;
+  double max_reprojection = perception::MarkerDetectorOptions{}.max_reprojection_error_px;
+  bool no_depth_refinement = false;
+  bool rotation_from_depth = false;
+};
+void addMarkerFlags(CLI::App* cmd, MarkerFlags* flags);
+// Fills the detector options from the flags; errors name the flag.
+Status markerOptionsFromFlags(const MarkerFlags& flags, perception::MarkerDetectorOptions* options);
 
 nlohmann::json poseJson(const Pose& pose);
 nlohmann::json vecJson(const Eigen::Vector3d& v);

@@ -46,7 +46,7 @@ Status makeFrames(int n, const sim::MarkerViewRanges& ranges, std::uint64_t seed
     Frame f;
     f.view = sim::sampleMarkerView(cam, ranges, rng);
     sim::RenderedFrame r;
-    if (Status s = sim::renderTags(cam, {f.view.tag}, sim::TagRenderOptions{}, rng(), &r); !s) return s;
+    if (Status s = sim::renderScene(cam, sim::markerViewScene(f.view), sim::TagRenderOptions{}, rng(), &r); !s) return s;
     toPerception(r, &f.image, &f.depth);
     frames->push_back(std::move(f));
   }

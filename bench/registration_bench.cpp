@@ -66,6 +66,7 @@ void checkInvariants(const Scene& scene, const RegistrationResult& result, int* 
 RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& options) {
   RegistrationBenchReport report;
   report.seed = options.seed;
+  report.unique_answer = options.unique_answer;
   report.timing_sizes = options.timing_sizes;
   const std::vector<std::string> names = registration::matcherNames();
   for (const auto& name : names) {
@@ -82,8 +83,11 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
   for (int k = 0; k < options.scenes; ++k) {
     if (k % 500 == 0) say("correctness: scene " + std::to_string(k) + " / " + std::to_string(options.scenes));
     const std::uint64_t scene_seed = mix(options.seed * 1000003ULL + static_cast<std::uint64_t>(k));
-    const Scene scene = generateScene(sceneOptionsFor(scene_seed), mix(scene_seed));
+    SceneOptions so = sceneOptionsFor(scene_seed);
+    so.unique_answer = options.unique_answer;
+    const Scene scene = generateScene(so, mix(scene_seed));
     ++report.scenes;
+    report.rejected_draws += scene.rejected_draws;
     report.lookalike_scenes += scene.has_lookalikes;
     report.moved_far_scenes += scene.has_moved_far;
     report.ambiguous_scenes += scene.ambiguous;
@@ -100,6 +104,20 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
       ++m.scenes;
       m.correct_scenes += ok;
       m.incomplete_scenes += !r.complete();
+      if (!ok && m.failures.size() < 12) {
+        std::ostringstream d;
+        d << "scene " << k << ": " << scene.action.size() << " action landmarks (" << so.markers << " markers), "
+          << scene.seen.size() << " seen" << (scene.has_lookalikes ? ", look-alikes" : "")
+          << (scene.has_moved_far ? ", one moved far" : "") << "; " << score.correct << "/" << score.total
+          << " right";
+        for (const auto& p : r.pairs)
+          if (p.action_index < scene.truth.size() && p.seen_index != RegistrationResult::kImpliedBase &&
+              static_cast<int>(p.seen_index) != scene.truth[p.action_index])
+            d << "; '" << scene.action[p.action_index].name << "' -> '" << scene.seen[p.seen_index].name << "' (truth '"
+              << scene.seen[static_cast<std::size_t>(scene.truth[p.action_index])].name << "')";
+        if (!r.complete()) d << "; incomplete";
+        m.failures.push_back(d.str());
+      }
       if (scene.has_lookalikes) ++m.lookalike_scenes, m.lookalike_correct += ok;
       if (scene.has_moved_far) ++m.moved_far_scenes, m.moved_far_correct += ok;
       if (!scene.ambiguous) {
@@ -124,6 +142,7 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
     const std::uint64_t scene_seed = mix(options.seed * 7000003ULL + 0x5eedULL + static_cast<std::uint64_t>(k));
     SceneOptions so = sceneOptionsFor(scene_seed);
     so.robot_moved = true;
+    so.unique_answer = options.unique_answer;
     const Scene scene = generateScene(so, mix(scene_seed));
     ++report.robot_moved_scenes;
     for (std::size_t q = 0; q < names.size(); ++q) {
@@ -217,7 +236,12 @@ std::string formatRegistrationBenchTable(const RegistrationBenchReport& r) {
   out << "registration benchmark, seed " << r.seed << ": " << r.scenes << " scenes (" << r.lookalike_scenes
       << " with look-alikes, " << r.moved_far_scenes << " with an object moved far, " << r.ambiguous_scenes
       << " of them ambiguous: a distractor twin of the moved object), " << r.robot_moved_scenes
-      << " robot-moved stress scenes\n\n";
+      << " robot-moved stress scenes\n";
+  if (r.unique_answer)
+    out << "every scene has one right answer: " << r.rejected_draws
+        << " ill-posed draws rejected and drawn again (SceneOptions::unique_answer)\n\n";
+  else
+    out << "ill-posed draws kept (--keep-ill-posed)\n\n";
   std::snprintf(line, sizeof line, "%-10s %9s %10s %10s %10s %10s %12s %10s %6s\n", "matcher", "correct", "lookalike",
                 "moved-far", "unambig.", "landmarks", "robot-moved", "incomplete", "viol.");
   out << line;
@@ -271,6 +295,8 @@ std::string formatRegistrationBenchJson(const RegistrationBenchReport& r) {
   j["lookalike_scenes"] = r.lookalike_scenes;
   j["moved_far_scenes"] = r.moved_far_scenes;
   j["ambiguous_scenes"] = r.ambiguous_scenes;
+  j["unique_answer"] = r.unique_answer;
+  j["rejected_draws"] = r.rejected_draws;
   j["robot_moved_scenes"] = r.robot_moved_scenes;
   j["timing_n"] = r.timing_sizes;
   j["timing_seen"] = r.timing_seen;
@@ -286,6 +312,7 @@ std::string formatRegistrationBenchJson(const RegistrationBenchReport& r) {
     e["incomplete_scenes"] = m.incomplete_scenes;
     e["one_to_one_violations"] = m.one_to_one_violations;
     e["type_mixing_violations"] = m.type_mixing_violations;
+    e["failures"] = m.failures;
     for (std::size_t t = 0; t < r.timing_sizes.size() && t < m.ms_per_call.size(); ++t)
       e["ms_n" + std::to_string(r.timing_sizes[t])] = m.ms_per_call[t];
     for (std::size_t t = 0; t < r.timing_sizes.size() && t < m.wall_ms_per_call.size(); ++t)

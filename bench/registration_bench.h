@@ -22,6 +22,10 @@ struct RegistrationBenchOptions {
   // Extra stress scenes where the robot base stands elsewhere (SceneOptions::robot_moved);
   // reported apart, not part of correct_rate. 0 to skip.
   int robot_moved_scenes = 300;
+  // SceneOptions::unique_answer for the correctness and stress scenes: true (default)
+  // rejects the draws no method could decide and counts them (rejected_draws); false
+  // keeps them, marked ambiguous (the distribution before the rule).
+  bool unique_answer = true;
   // Timing: action landmark counts; each scene has n/5 distractors and look-alikes, on
   // a table scaled to keep the density (SceneOptions::area_per_object).
   std::vector<int> timing_sizes = {10, 100, 1000};
@@ -51,6 +55,9 @@ struct MatcherBenchResult {
   int lookalike_unambiguous_correct = 0;
   double correct_rate_lookalike_unambiguous = 0.0;
   double correct_rate_robot_moved = 0.0;
+  // The first few failed correctness scenes, described (index, size, what went wrong):
+  // for studying failures, not part of the rates.
+  std::vector<std::string> failures;
   int incomplete_scenes = 0;  // some landmark left unmatched (the truth is always seen)
   // Checks that must be 0: a seen landmark shared by two action landmarks, a pair of
   // different types, a pair of incompatible landmarks.
@@ -73,6 +80,8 @@ struct RegistrationBenchReport {
   int lookalike_scenes = 0;
   int moved_far_scenes = 0;
   int ambiguous_scenes = 0;
+  bool unique_answer = true;
+  int rejected_draws = 0;  // ill-posed draws rejected by the generator for the correctness scenes
   int robot_moved_scenes = 0;
   std::vector<int> timing_sizes;
   std::vector<int> timing_seen;  // seen landmarks per timing scene

@@ -22,6 +22,7 @@ add_library(pbd_speech
   src/recognizer.cpp
   src/listener.cpp
   src/synthesizer.cpp
+  src/session_voice.cpp
 )
 add_library(pbd::speech ALIAS pbd_speech)
 target_include_directories(pbd_speech PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -104,22 +104,36 @@ function(pbd_markers_cli_test name regex)
   set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED markers_cli_set PASS_REGULAR_EXPRESSION "${regex}")
 endfunction()
 pbd_markers_cli_test(perceive_markers.ok "1 marker landmark"
-  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --depth ${PBD_MARKERS_SET}/frame_0000_depth.png
+  perceive --image ${PBD_MARKERS_SET}/frame_0000_grey.png --depth ${PBD_MARKERS_SET}/frame_0000_depth.png
   --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
-pbd_markers_cli_test(perceive_markers.json "\"landmarks\""
-  perceive-markers --json --camera-pose 0,0,1,0,0,0,1 --image ${PBD_MARKERS_SET}/frame_0001_grey.png
+pbd_markers_cli_test(perceive_markers.json "\"type\": \"marker\""
+  perceive --json --camera-pose 0,0,1,0,0,0 --image ${PBD_MARKERS_SET}/frame_0001_grey.png
   --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
 pbd_markers_cli_test(perceive_markers.unreadable_image "error: image '.*no_such.png': no such file"
-  perceive-markers --image ${PBD_MARKERS_SET}/no_such.png --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+  perceive --image ${PBD_MARKERS_SET}/no_such.png --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
 pbd_markers_cli_test(perceive_markers.image_not_an_image "error: image '.*truth.json': cannot be decoded"
-  perceive-markers --image ${PBD_MARKERS_SET}/truth.json --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+  perceive --image ${PBD_MARKERS_SET}/truth.json --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
 pbd_markers_cli_test(perceive_markers.wrong_intrinsics_file "error: intrinsics file '.*truth.json': missing"
-  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --intrinsics ${PBD_MARKERS_SET}/truth.json)
+  perceive --image ${PBD_MARKERS_SET}/frame_0000_grey.png --intrinsics ${PBD_MARKERS_SET}/truth.json)
+pbd_markers_cli_test(perceive_markers.missing_intrinsics_file "error: .*no_such_intrinsics.json"
+  perceive --image ${PBD_MARKERS_SET}/frame_0000_grey.png --intrinsics ${PBD_MARKERS_SET}/no_such_intrinsics.json)
+pbd_markers_cli_test(perceive_markers.needs_intrinsics "error: --image needs --intrinsics FILE"
+  perceive --image ${PBD_MARKERS_SET}/frame_0000_grey.png)
 pbd_markers_cli_test(perceive_markers.intrinsics_size "is 640x480 but intrinsics '.*' are for 320x240"
-  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --intrinsics ${PBD_MARKERS_FIX}/intrinsics_320x240.json)
+  perceive --image ${PBD_MARKERS_SET}/frame_0000_grey.png --intrinsics ${PBD_MARKERS_FIX}/intrinsics_320x240.json)
 pbd_markers_cli_test(perceive_markers.depth_size "is 640x480 but depth '.*depth_4x3_1m.png' is 4x3"
-  perceive-markers --image ${PBD_MARKERS_SET}/frame_0000_grey.png --depth ${PBD_MARKERS_FIX}/depth_4x3_1m.png
+  perceive --image ${PBD_MARKERS_SET}/frame_0000_grey.png --depth ${PBD_MARKERS_FIX}/depth_4x3_1m.png
   --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
+# Tags on boxes standing on a table: the same frame gives object and marker landmarks.
+set(PBD_MARKERS_OBJECT_SET ${CMAKE_CURRENT_BINARY_DIR}/markers_cli_object_set)
+add_test(NAME cli.dataset_markers_object
+  COMMAND pbd dataset markers --seed 4 --views 1 --placement object --max-distance 1.0 ${PBD_MARKERS_OBJECT_SET})
+set_tests_properties(cli.dataset_markers_object PROPERTIES FIXTURES_SETUP markers_cli_object_set)
+add_test(NAME cli.perceive_markers.objects_and_markers
+  COMMAND pbd perceive --image ${PBD_MARKERS_OBJECT_SET}/frame_0000_grey.png
+  --depth ${PBD_MARKERS_OBJECT_SET}/frame_0000_depth.png --intrinsics ${PBD_MARKERS_OBJECT_SET}/intrinsics.json)
+set_tests_properties(cli.perceive_markers.objects_and_markers PROPERTIES FIXTURES_REQUIRED markers_cli_object_set
+  PASS_REGULAR_EXPRESSION "table: normal.*\n  [1-9][0-9]* object landmark.*\n.*object1.*\n(.*\n)*  1 marker landmark.*\n    marker_")
 pbd_markers_cli_test(eval_markers.json "\"detection_rate\": 1.0"
   eval-markers --json ${PBD_MARKERS_SET})
 

@@ -115,6 +115,7 @@ Status writeMarkerDatasetIndex(const MarkerDataset& d) {
                       {"size_m", t.size_m},
                       {"distance_m", t.distance_m},
                       {"tilt_deg", t.tilt_deg},
+                      {"placement", t.placement},
                       {"camera_T_tag", poseJson(t.camera_T_tag)}});
     frames.push_back({{"image", f.image}, {"depth", f.depth}, {"tags", tags}});
   }
@@ -167,6 +168,7 @@ Status loadMarkerDataset(const std::string& directory, MarkerDataset* dataset) {
         tag.size_m = t.at("size_m").get<double>();
         tag.distance_m = t.at("distance_m").get<double>();
         tag.tilt_deg = t.at("tilt_deg").get<double>();
+        if (t.contains("placement")) tag.placement = t.at("placement").get<std::string>();
       } catch (const json::exception& e) {
         return bad(where + ": tag: " + e.what());
       }
@@ -194,6 +196,7 @@ void MarkerEvaluator::addFrame(const std::vector<MarkerTruthTag>& truth, const M
     MarkerEvalSample s;
     s.distance_m = t.distance_m;
     s.tilt_deg = t.tilt_deg;
+    s.placement = t.placement;
     for (const auto* d : result.kept()) {
       if (d->id != t.id || d->family != t.family) continue;
       s.detected = true;
@@ -239,6 +242,9 @@ MarkerEvalReport MarkerEvaluator::report() const {
   r.mean_pose_ms = frames_ ? pose_ms_ / frames_ : 0.0;
   r.by_distance = binBy(samples_, distance_edges_, &MarkerEvalSample::distance_m);
   r.by_tilt = binBy(samples_, tilt_edges_, &MarkerEvalSample::tilt_deg);
+  std::map<std::string, std::vector<const MarkerEvalSample*>> groups;
+  for (const auto& s : samples_) groups[s.placement].push_back(&s);
+  for (const auto& [placement, in] : groups) r.by_placement[placement] = makeBin(0.0, 0.0, in);
   r.samples = samples_;
   return r;
 }
@@ -270,6 +276,11 @@ std::string markerEvalReportJson(const MarkerEvalReport& r, int indent) {
   json bd = json::array(), bt = json::array();
   for (const auto& b : r.by_distance) bd.push_back(binJson(b));
   for (const auto& b : r.by_tilt) bt.push_back(binJson(b));
+  json bp = json::object();
+  for (const auto& [placement, b] : r.by_placement) {
+    bp[placement] = binJson(b);
+    bp[placement].erase("range");
+  }
   const json j = {{"frames", r.frames},
                   {"tags", r.tags},
                   {"detected", r.detected},
@@ -286,7 +297,8 @@ std::string markerEvalReportJson(const MarkerEvalReport& r, int indent) {
                   {"mean_detect_cpu_ms", r.mean_detect_cpu_ms},
                   {"mean_pose_ms", r.mean_pose_ms},
                   {"by_distance_m", bd},
-                  {"by_tilt_deg", bt}};
+                  {"by_tilt_deg", bt},
+                  {"by_placement", bp}};
   return j.dump(indent);
 }
 
@@ -313,6 +325,12 @@ std::string markerEvalReportTable(const MarkerEvalReport& r) {
   };
   table("distance (m)", r.by_distance, " m  ", 2);
   table("tilt (deg)  ", r.by_tilt, " deg", 0);
+  o << "\nplacement          tags  det%   pos mm  rot deg  | corners only: pos mm  rot deg\n";
+  for (const auto& [placement, b] : r.by_placement)
+    o << std::left << std::setw(17) << placement << std::right << std::setw(5) << b.tags << std::setprecision(1)
+      << std::setw(6) << 100.0 * b.detection_rate << std::setprecision(2) << std::setw(9)
+      << 1000.0 * b.median_position_error_m << std::setw(9) << b.median_rotation_error_deg << "  |" << std::setw(20)
+      << 1000.0 * b.corners_median_position_error_m << std::setw(9) << b.corners_median_rotation_error_deg << "\n";
   return o.str();
 }
 

@@ -13,6 +13,8 @@ namespace {
 
 constexpr double kTableHeight = 0.75;
 constexpr double kPi = 3.14159265358979323846;
+// Boxes closer than this on every edge are twins even without measurement noise.
+constexpr double kMinDistinctSize = 0.001;
 
 struct Table {
   double x0, x1, y0, y1;
@@ -20,8 +22,16 @@ struct Table {
 
 }  // namespace
 
-Scene generateScene(const SceneOptions& o, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
+namespace {
+
+// Edge lengths in increasing order: a box turned by 90 degrees is the same box.
+Eigen::Vector3d sortedSize(Eigen::Vector3d v) {
+  std::sort(v.data(), v.data() + 3);
+  return v;
+}
+
+// One draw of a scene from `rng` (generateScene rejects ill-posed draws).
+Scene drawScene(const SceneOptions& o, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   auto uniform = [&](double a, double b) { return a + (b - a) * unit(rng); };
@@ -145,9 +155,15 @@ Scene generateScene(const SceneOptions& o, std::uint64_t seed) {
       const int copied = randint(0, n_objects - 1);
       s = size[static_cast<std::size_t>(copied)];
       distractor_twin = true;
-      if (moved >= 0 && size[static_cast<std::size_t>(copied)] == size[static_cast<std::size_t>(moved)])
-        scene.ambiguous = true;
     }
+    // The object that moved far is explained by no geometry: only its size can tell its
+    // true partner from a distractor. A distractor whose every (sorted) edge is within
+    // the size margin of the moved object's true edges is one nothing seen can tell apart
+    // from it (an exact twin, or a box that differs by less than the measurement noise).
+    if (moved >= 0 &&
+        (sortedSize(s) - sortedSize(size[static_cast<std::size_t>(moved)])).cwiseAbs().maxCoeff() <
+            std::max(kMinDistinctSize, o.distinct_size_margin_sigmas * std::sqrt(2.0) * o.size_noise))
+      scene.ambiguous = true;
     const Eigen::Vector2d xy = freeSpot(occupied_now, nullptr, 0.0);
     occupied_now.push_back(xy);
     Placed p;
@@ -181,6 +197,23 @@ Scene generateScene(const SceneOptions& o, std::uint64_t seed) {
   }
   for (const auto& p : placed)
     if (p.is_action) scene.action.push_back(p.demo);
+  return scene;
+}
+
+}  // namespace
+
+Scene generateScene(const SceneOptions& o, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Scene scene = drawScene(o, rng);
+  int rejected = 0;
+  // Bounded: with the defaults a draw is ill-posed with probability well under 1/2, so
+  // 1000 draws all failing means the options leave no well-posed scene (e.g. every
+  // distractor forced to copy the one action object); the last draw is returned marked.
+  while (o.unique_answer && scene.ambiguous && rejected < 1000) {
+    ++rejected;
+    scene = drawScene(o, rng);
+  }
+  scene.rejected_draws = rejected;
   return scene;
 }
 

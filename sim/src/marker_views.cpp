@@ -1,4 +1,5 @@
 // Random tag views for the generated marker evaluation set.
+#include <array>
 #include <cmath>
 
 #include "pbd/sim/marker_views.h"
@@ -12,6 +13,8 @@ Status checkRanges(const MarkerViewRanges& r) {
     return Status::Error("marker views: tilts must satisfy 0 <= min <= max < 85 deg");
   if (!(r.tag_size_m > 0.0)) return Status::Error("marker views: tag size must be positive");
   if (tagFamilySize(r.family) == 0) return Status::Error("marker views: family '" + r.family + "' cannot be rendered");
+  if (r.placement != "board" && r.placement != "table" && r.placement != "object" && r.placement != "mixed")
+    return Status::Error("marker views: placement '" + r.placement + "' is not one of board, table, object, mixed");
   return Status::Ok();
 }
 
@@ -56,8 +59,78 @@ MarkerView sampleMarkerView(const PinholeCamera& cam, const MarkerViewRanges& r,
     view.tag.camera_T_tag = T;
     view.distance_m = dist;
     view.tilt_deg = tilt * 180.0 / M_PI;
+    std::string placement = r.placement;
+    if (placement == "mixed") placement = std::array<const char*, 3>{"board", "table", "object"}[static_cast<int>(U(rng) * 3) % 3];
+    if (placement == "board") return view;
+    // The quiet zone's half diagonal: the tag, turned any way in its plane, stays
+    // inside a face whose centre is at least this far from every edge.
+    const double reach = half * std::sqrt(2.0) + 0.005;
+    const auto uniform = [&](double lo, double hi) { return lo + U(rng) * (hi - lo); };
+    // A table top through `point` with normal `up` (1.2 x 0.8 m, wood-like grain).
+    const auto table = [&](const Eigen::Vector3d& point, const Eigen::Vector3d& up) {
+      SimSurface t;
+      Eigen::Matrix3d R;
+      R.col(2) = up;
+      R.col(0) = Eigen::AngleAxisd(2.0 * M_PI * U(rng), up) * up.unitOrthogonal();
+      R.col(1) = up.cross(R.col(0));
+      t.camera_T_surface.linear() = R;
+      t.camera_T_surface.translation() = point + R.col(0) * uniform(-0.2, 0.2) + R.col(1) * uniform(-0.15, 0.15);
+      t.half_x = 0.6;
+      t.half_y = 0.4;
+      t.level = 120.0;
+      t.texture = 12.0;
+      return t;
+    };
+    const Eigen::Vector3d c = T.translation();
+    if (placement == "table") {
+      view.placement = "table";
+      view.surfaces.push_back(table(c, z));
+      return view;
+    }
+    Eigen::Matrix3d B;  // box axes in the camera frame
+    Eigen::Vector3d size, box_centre, table_point, up;
+    if (U(rng) < 0.5) {
+      // On the top face: the box's up is the tag's normal, the table under the box.
+      view.placement = "object_top";
+      up = z;
+      B.col(2) = z;
+      B.col(0) = Eigen::AngleAxisd(2.0 * M_PI * U(rng), z) * z.unitOrthogonal();
+      B.col(1) = z.cross(B.col(0));
+      size = {uniform(0.20, 0.32), uniform(0.20, 0.32), uniform(0.05, 0.25)};
+      box_centre = c + B.col(0) * uniform(-1.0, 1.0) * (0.5 * size.x() - reach) +
+                   B.col(1) * uniform(-1.0, 1.0) * (0.5 * size.y() - reach) - 0.5 * size.z() * z;
+    } else {
+      // On a side face: the box's up is the image's up (-y of the optical frame) made
+      // perpendicular to the tag's normal, flipped if the camera would be under the table.
+      view.placement = "object_side";
+      up = Eigen::Vector3d(0.0, -1.0, 0.0) - z * (-z.y());
+      up = up.norm() > 1e-6 ? up.normalized() : T.linear().col(1);
+      size = {uniform(0.10, 0.30), uniform(0.20, 0.32), uniform(0.20, 0.32)};
+      const double dy = uniform(-1.0, 1.0) * (0.5 * size.y() - reach), dz = uniform(-1.0, 1.0) * (0.5 * size.z() - reach);
+      for (int flip = 0; flip < 2; ++flip) {
+        B.col(0) = z;  // the face with the tag is the box's +x face
+        B.col(2) = up;
+        B.col(1) = up.cross(z);
+        box_centre = c + B.col(1) * dy + B.col(2) * dz - 0.5 * size.x() * z;
+        if (-(box_centre - 0.5 * size.z() * up).dot(up) > 0.0) break;
+        up = -up;
+      }
+    }
+    view.camera_T_box.linear() = B;
+    view.camera_T_box.translation() = box_centre;
+    view.box_size = size;
+    view.surfaces = boxSurfaces(view.camera_T_box, size, 175.0);
+    view.surfaces.push_back(table(box_centre - 0.5 * size.z() * up, up));  // under the box
     return view;
   }
+}
+
+SimScene markerViewScene(const MarkerView& view) {
+  SimScene scene;
+  scene.tags.push_back(view.tag);
+  if (view.placement != "board") scene.tags.back().board_margin_m = 0.0;  // printed on the surface
+  scene.surfaces = view.surfaces;
+  return scene;
 }
 
 }  // namespace pbd::sim

@@ -49,8 +49,43 @@ struct PreparedTag {
 
 double kinectAxialSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
 
+std::vector<SimSurface> boxSurfaces(const Pose& camera_T_box, const Eigen::Vector3d& size, double level) {
+  std::vector<SimSurface> faces;
+  const Eigen::Vector3d half = 0.5 * size;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double sign : {-1.0, 1.0}) {
+      // Face frame: z along +-axis, x and y along the other two box axes.
+      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+      Eigen::Matrix3d R;
+      R.col(2) = sign * Eigen::Vector3d::Unit(axis);
+      R.col(0) = Eigen::Vector3d::Unit(a1);
+      R.col(1) = R.col(2).cross(R.col(0));
+      Pose local = Pose::Identity();
+      local.linear() = R;
+      local.translation() = sign * half[axis] * Eigen::Vector3d::Unit(axis);
+      SimSurface f;
+      f.camera_T_surface = camera_T_box * local;
+      f.half_x = half[a1];
+      f.half_y = half[a2];
+      f.level = level;
+      faces.push_back(f);
+    }
+  return faces;
+}
+
 Status renderTags(const PinholeCamera& cam, const std::vector<SimTag>& tags, const TagRenderOptions& o,
                   std::uint64_t seed, RenderedFrame* frame) {
+  SimScene scene;
+  scene.tags = tags;
+  return renderScene(cam, scene, o, seed, frame);
+}
+
+Status renderScene(const PinholeCamera& cam, const SimScene& scene, const TagRenderOptions& o, std::uint64_t seed,
+                   RenderedFrame* frame) {
+  const std::vector<SimTag>& tags = scene.tags;
+  for (const auto& s : scene.surfaces)
+    if (!(s.half_x > 0) || !(s.half_y > 0) || !isRigidTransform(s.camera_T_surface))
+      return Status::Error("simulated surface: extents must be positive and its pose rigid");
   if (cam.width <= 0 || cam.height <= 0 || !(cam.fx > 0) || !(cam.fy > 0))
     return Status::Error("simulated camera: size and focal lengths must be positive");
   if (o.supersampling < 1 || o.supersampling > 16) return Status::Error("simulated camera: supersampling must be in [1, 16]");
@@ -79,11 +114,28 @@ Status renderTags(const PinholeCamera& cam, const std::vector<SimTag>& tags, con
   auto shade = [&](const Eigen::Vector3d& d, double* z_hit) {
     double best_t = std::numeric_limits<double>::infinity();
     double value = 0.0;
+    for (const auto& s : scene.surfaces) {
+      const Eigen::Vector3d n = s.camera_T_surface.linear().col(2), c = s.camera_T_surface.translation();
+      const double den = n.dot(d);
+      if (std::abs(den) < 1e-12) continue;
+      const double t = n.dot(c) / den;
+      if (t <= 0.0 || t >= best_t) continue;
+      const Eigen::Vector3d local = s.camera_T_surface.linear().transpose() * (d * t - c);
+      if (std::abs(local.x()) > s.half_x || std::abs(local.y()) > s.half_y) continue;
+      best_t = t;
+      const double grain = s.texture * (0.6 * std::sin(40.0 * local.x() + 3.0 * std::sin(9.0 * local.y())) +
+                                        0.4 * std::sin(17.0 * local.y() + 5.0 * local.x()));
+      value = (s.level + grain) * (1.0 - o.shading + o.shading * std::abs(den) / d.norm());
+    }
+    // A tag printed on a surface lies in the surface's plane: it wins ties up to 0.1 mm
+    // of depth along the ray (about the thickness of the paper it is printed on).
+    const double surface_t = best_t;
     for (const auto& p : prepared) {
       const double den = p.n.dot(d);
       if (std::abs(den) < 1e-12) continue;
       const double t = p.n.dot(p.t) / den;
-      if (t <= 0.0 || t >= best_t) continue;
+      const double limit = (best_t == surface_t) ? best_t + 1e-4 / d.norm() : best_t;
+      if (t <= 0.0 || t >= limit) continue;
       const Eigen::Vector3d local = p.R.transpose() * (d * t - p.t);
       if (std::abs(local.x()) > p.half_board || std::abs(local.y()) > p.half_board) continue;
       best_t = t;

@@ -104,6 +104,21 @@ Status writeGrammarDictionary(const std::string& dictionary, const std::string& 
   return Status::Ok();
 }
 
+// The word reference decoder: general trigram, whole dictionary. Its first pass
+// (fwdtree) alone: the second passes (fwdflat, bestpath) would re-search the whole
+// utterance after its end, which is latency; the reference only needs a good path,
+// not the best transcript.
+ps_decoder_t* makeWordDecoder(const RecognizerOptions& o) {
+  cmd_ln_t* config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict",
+                                 o.dictionary.c_str(), "-lm", o.word_lm.c_str(), "-remove_silence", "no",
+                                 "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn", "/dev/null",
+                                 "-fwdflat", "no", "-bestpath", "no", nullptr);
+  if (!config) return nullptr;
+  ps_decoder_t* ps = ps_init(config);
+  cmd_ln_free_r(config);
+  return ps;
+}
+
 ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, bool phone_loop) {
   // -remove_silence no: the listener does its own endpointing and hands over exactly
   //   the utterance; both decoders must see the same frames for the ratio to mean anything.
@@ -164,6 +179,8 @@ bool RecognizerOptions::IsValid(std::string* error) const {
   if (acoustic_model.empty()) return fail("RecognizerOptions::acoustic_model is empty");
   if (dictionary.empty()) return fail("RecognizerOptions::dictionary is empty");
   if (phone_lm.empty()) return fail("RecognizerOptions::phone_lm is empty");
+  if (use_word_reference && word_lm.empty()) return fail("RecognizerOptions::word_lm is empty");
+  if (!(min_word_reference_llr <= 0)) return fail("RecognizerOptions::min_word_reference_llr must be <= 0");
   if (!(min_utterance_llr <= 0)) return fail("RecognizerOptions::min_utterance_llr must be <= 0");
   if (!(min_word_llr <= 0)) return fail("RecognizerOptions::min_word_llr must be <= 0");
   if (!(min_single_word_llr <= 0)) return fail("RecognizerOptions::min_single_word_llr must be <= 0");
@@ -177,10 +194,12 @@ struct Recognizer::Impl {
   RecognizerOptions options;
   ps_decoder_t* grammar = nullptr;
   ps_decoder_t* phones = nullptr;
+  ps_decoder_t* words = nullptr;  // null when use_word_reference is off
   bool in_utterance = false;
   ~Impl() {
     if (grammar) ps_free(grammar);
     if (phones) ps_free(phones);
+    if (words) ps_free(words);
   }
 };
 
@@ -197,6 +216,8 @@ Status Recognizer::create(const RecognizerOptions& options, std::unique_ptr<Reco
     return Status::Error(missingFileMessage("dictionary", options.dictionary, "dictionary"));
   if (!fs::is_regular_file(options.phone_lm))
     return Status::Error(missingFileMessage("phone language model", options.phone_lm, "phone_lm"));
+  if (options.use_word_reference && !fs::is_regular_file(options.word_lm))
+    return Status::Error(missingFileMessage("word language model", options.word_lm, "word_lm"));
 
   // Pocketsphinx logs to stderr before -logfn is applied; keep it quiet.
   err_set_logfp(nullptr);
@@ -217,6 +238,13 @@ Status Recognizer::create(const RecognizerOptions& options, std::unique_ptr<Reco
                              "' (damaged files? reinstall package " + kModelPackage + ")");
   }
   std::remove(dict_path.c_str());
+  if (status.ok() && options.use_word_reference) {
+    impl->words = makeWordDecoder(options);
+    if (!impl->words)
+      status = Status::Error("speech recognizer: Pocketsphinx could not load the word language model '" +
+                             options.word_lm + "' with dictionary '" + options.dictionary +
+                             "' (damaged files? reinstall package " + kModelPackage + ")");
+  }
   if (!status.ok()) return status;
   out->reset(new Recognizer(std::move(impl)));
   return Status::Ok();
@@ -231,9 +259,11 @@ void Recognizer::begin() {
   if (impl_->in_utterance) {
     ps_end_utt(impl_->grammar);
     ps_end_utt(impl_->phones);
+    if (impl_->words) ps_end_utt(impl_->words);
   }
   ps_start_utt(impl_->grammar);
   ps_start_utt(impl_->phones);
+  if (impl_->words) ps_start_utt(impl_->words);
   impl_->in_utterance = true;
 }
 
@@ -241,6 +271,7 @@ void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
   if (!impl_->in_utterance) begin();
   ps_process_raw(impl_->grammar, samples, count, FALSE, FALSE);
   ps_process_raw(impl_->phones, samples, count, FALSE, FALSE);
+  if (impl_->words) ps_process_raw(impl_->words, samples, count, FALSE, FALSE);
 }
 
 std::optional<Command> Recognizer::partialCommand() {
@@ -256,6 +287,7 @@ Recognition Recognizer::end() {
   impl_->in_utterance = false;
   ps_end_utt(impl_->grammar);
   ps_end_utt(impl_->phones);
+  if (impl_->words) ps_end_utt(impl_->words);
   r.frames = ps_get_n_frames(impl_->grammar);
   if (r.frames < std::max(1, static_cast<int>(impl_->options.min_speech_seconds * 100))) return r;
 
@@ -306,12 +338,25 @@ Recognition Recognizer::end() {
   }
   r.utterance_llr = word_frames > 0 ? word_llr_sum / word_frames : 0;
 
+  // The same over the hypothesis' words against the word reference's path.
+  if (impl_->words) {
+    int32 word_score = 0;
+    const char* word_hyp = ps_get_hyp(impl_->words, &word_score);
+    r.word_hypothesis = word_hyp ? word_hyp : "";
+    const std::vector<Segment> reference = bestPath(impl_->words);
+    double sum = 0;
+    for (const Segment& s : words)
+      if (!isFiller(s.label)) sum += s.ascr - scoreOver(reference, s.start, s.end);
+    r.word_reference_llr = word_frames > 0 ? sum / word_frames : 0;
+  }
+
   const std::optional<Command> command = parseCommand(r.hypothesis);
   if (!command || !have_word) {
     // The grammar decoder reached no final state: nothing in the grammar fits.
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.utterance_llr < (word_count == 1 ? impl_->options.min_single_word_llr : impl_->options.min_utterance_llr) ||
-             r.silence_llr < impl_->options.min_silence_llr) {
+             r.silence_llr < impl_->options.min_silence_llr ||
+             (impl_->words && r.word_reference_llr < impl_->options.min_word_reference_llr)) {
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.worst_word_llr < impl_->options.min_word_llr) {
     r.outcome = Recognition::Outcome::kLowConfidence;

@@ -2,6 +2,7 @@
 // refinement, quality checks, file formats and bad input.
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -164,6 +165,81 @@ TEST(MarkerDetector, TiltedTagsAtRandomPosesWithDepthRefinement) {
     EXPECT_POSE_NEAR(v.tag.camera_T_tag, kept[0]->camera_T_tag, 0.01, 3.0 * M_PI / 180.0);
     EXPECT_POSE_NEAR(v.tag.camera_T_tag, kept[0]->camera_T_tag_corners, 0.02, 3.0 * M_PI / 180.0);
   }
+}
+
+// Tags printed on a table top and on the faces of a box standing on a table: the
+// surfaces are where the view says (noise-free depth of a surface point outside the
+// tag), the tag is found and its depth-refined pose matches the truth.
+TEST(MarkerDetector, TagsOnTablesAndObjectsAtKnownPoses) {
+  const sim::PinholeCamera cam;
+  auto det = makeDetector();
+  std::map<std::string, int> seen;
+  for (const std::string placement : {"table", "object"}) {
+    sim::MarkerViewRanges ranges;
+    ranges.placement = placement;
+    std::mt19937_64 rng(placement == "table" ? 21 : 22);
+    for (int i = 0; i < 4; ++i) {
+      const sim::MarkerView v = sim::sampleMarkerView(cam, ranges, rng);
+      ++seen[v.placement];
+      ASSERT_FALSE(v.surfaces.empty());
+      if (placement == "table") {
+        EXPECT_EQ(v.placement, "table");
+      } else {
+        EXPECT_TRUE(v.placement == "object_top" || v.placement == "object_side") << v.placement;
+        EXPECT_EQ(v.surfaces.size(), 7u);  // six box faces and the table
+        // The tag's centre is on the box's surface: inside the box's slab along each axis.
+        const Eigen::Vector3d c = v.camera_T_box.inverse() * v.tag.camera_T_tag.translation();
+        EXPECT_NEAR((c.cwiseAbs() - 0.5 * v.box_size).maxCoeff(), 0.0, 1e-9);
+      }
+      sim::TagRenderOptions o;
+      o.supersampling = 2;
+      sim::RenderedFrame f;
+      ASSERT_THAT(sim::renderScene(cam, sim::markerViewScene(v), o, rng(), &f), IsOk());
+      // A point of the tag's plane just outside its quiet zone, inside the face: the
+      // rendered (noise-free) depth there is that point's z, so the surface is rendered
+      // around the tag. The face holds the tag's quiet zone turned any way (+5 mm).
+      {
+        sim::TagPattern pat;
+        ASSERT_THAT(sim::makeTagPattern(v.tag.family, v.tag.id, &pat), IsOk());
+        const double half = 0.5 * v.tag.size_m * pat.total_width / pat.border_width;
+        const Eigen::Vector3d p = v.tag.camera_T_tag * Eigen::Vector3d(half + 0.003, 0.0, 0.0);
+        const Eigen::Vector2d uv = projectPinhole(cam, p);
+        const int u = static_cast<int>(std::lround(uv.x())), w = static_cast<int>(std::lround(uv.y()));
+        if (u >= 0 && w >= 0 && u < f.width && w < f.height) {
+          const Eigen::Vector3d ray = backprojectPinhole(cam, u, w, 1.0);
+          const Eigen::Vector3d n = v.tag.camera_T_tag.linear().col(2);
+          const double z_plane = n.dot(v.tag.camera_T_tag.translation()) / n.dot(ray);
+          EXPECT_NEAR(f.true_depth_m[static_cast<std::size_t>(w) * f.width + u], z_plane, 2e-4) << v.placement;
+        }
+      }
+      const Image image{f.width, f.height, 1, f.grey};
+      const DepthImage depth{f.width, f.height, f.depth_m};
+      MarkerDetectionResult res;
+      ASSERT_THAT(det->detect(image, kinectV1Intrinsics(), &depth, &res), IsOk());
+      const auto kept = res.kept();
+      ASSERT_EQ(kept.size(), 1u) << v.placement << " view " << i << " at " << v.distance_m << " m, " << v.tilt_deg
+                                 << " deg";
+      EXPECT_EQ(kept[0]->id, v.tag.id);
+      EXPECT_TRUE(kept[0]->depth_refined) << v.placement << ": " << kept[0]->depth_note;
+      EXPECT_POSE_NEAR(v.tag.camera_T_tag, kept[0]->camera_T_tag, 0.01, 3.0 * M_PI / 180.0);
+    }
+  }
+  EXPECT_EQ(seen["table"], 4);
+  EXPECT_EQ(seen["object_top"] + seen["object_side"], 4);
+}
+
+TEST(MarkerViews, PlacementIsCheckedAndMixedUsesAllThree) {
+  sim::MarkerViewRanges r;
+  r.placement = "wall";
+  EXPECT_THAT(sim::checkRanges(r), IsErrorWith(HasSubstr("placement 'wall'")));
+  r.placement = "mixed";
+  EXPECT_THAT(sim::checkRanges(r), IsOk());
+  std::mt19937_64 rng(5);
+  std::map<std::string, int> n;
+  for (int i = 0; i < 60; ++i) ++n[sim::sampleMarkerView(sim::PinholeCamera{}, r, rng).placement];
+  EXPECT_GT(n["board"], 5);
+  EXPECT_GT(n["table"], 5);
+  EXPECT_GT(n["object_top"] + n["object_side"], 5);
 }
 
 TEST(MarkerDetector, ReportsPosesInTheBaseFrame) {
@@ -490,6 +566,7 @@ TEST(MarkerDataset, WriteLoadEvaluate) {
     ASSERT_THAT(writeImage(dir.file(tf.image), f.image), IsOk());
     ASSERT_THAT(writeDepthPng(dir.file(tf.depth), f.depth), IsOk());
     tf.tags.push_back({v.tag.family, v.tag.id, v.tag.size_m, v.tag.camera_T_tag, v.distance_m, v.tilt_deg});
+    if (i == 1) tf.tags.back().placement = "object_side";
     set.frames.push_back(tf);
   }
   ASSERT_THAT(writeMarkerDatasetIndex(set), IsOk());
@@ -497,6 +574,8 @@ TEST(MarkerDataset, WriteLoadEvaluate) {
   ASSERT_THAT(loadMarkerDataset(set.directory, &back), IsOk());
   ASSERT_EQ(back.frames.size(), 3u);
   EXPECT_EQ(back.frames[1].tags[0].id, set.frames[1].tags[0].id);
+  EXPECT_EQ(back.frames[1].tags[0].placement, "object_side");
+  EXPECT_EQ(back.frames[0].tags[0].placement, "board");
   EXPECT_POSE_NEAR(set.frames[2].tags[0].camera_T_tag, back.frames[2].tags[0].camera_T_tag, 1e-9, 1e-9);
   int calls = 0;
   MarkerEvalReport report;
@@ -504,6 +583,9 @@ TEST(MarkerDataset, WriteLoadEvaluate) {
   ASSERT_THAT(evaluateMarkerDataset(back, det.get(), true, &report, [&](int, int) { ++calls; }), IsOk());
   EXPECT_EQ(calls, 3);
   EXPECT_EQ(report.tags, 3);
+  ASSERT_EQ(report.by_placement.size(), 2u);
+  EXPECT_EQ(report.by_placement.at("object_side").tags, 1);
+  EXPECT_EQ(report.by_placement.at("board").tags, 2);
   EXPECT_EQ(report.detected, 3);
   EXPECT_EQ(report.false_positives, 0);
   EXPECT_DOUBLE_EQ(report.detection_rate, 1.0);

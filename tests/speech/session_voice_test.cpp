@@ -1,6 +1,6 @@
 // A session driven by voice: a WAV of spoken commands (eSpeak NG, several voices, at
-// 20 dB SNR, with a non-command sentence among them) is played into a SpeechListener
-// wired to Session::handle, as `pbd serve --speech` will wire it; the session answers
+// 20 dB SNR, with a non-command sentence among them) is played into the
+// VoiceSessionDriver (speech/session_voice.h), the hook `pbd serve --speech` wires; the session answers
 // through a SpeakerVoice writing a WAV file. Fakes for the robot, perception and the
 // executor; a real action library in a temporary directory.
 #include <gmock/gmock.h>
@@ -10,7 +10,7 @@
 
 #include "pbd/core/action_library.h"
 #include "pbd/core/session.h"
-#include "pbd/speech/listener.h"
+#include "pbd/speech/session_voice.h"
 #include "pbd/speech/synthesizer.h"
 #include "speech/speech_test_util.h"
 #include "util/fakes.h"
@@ -70,16 +70,24 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
   std::vector<Response> responses;
   int ignored = 0;
-  SpeechListener listener(*recognizer, ListenerOptions{}, [&](const Utterance& u) {
-    if (!u.recognition.accepted()) {
+  // The hook `pbd serve --speech` uses: audio in, Session::handle for every accepted command.
+  VoiceSessionDriver driver(session, *recognizer, ListenerOptions{}, [&](const VoiceEvent& e) {
+    if (!e.response) {
       ++ignored;
       return;
     }
-    responses.push_back(session.handle(*u.recognition.command));
+    responses.push_back(*e.response);
     // The fake executor reports a stop as soon as it is asked for one.
-    if (*u.recognition.command == Command::kStopExecution) executor.finish(ExecutionReport::Outcome::kStopped);
+    if (e.response->command == Command::kStopExecution) executor.finish(ExecutionReport::Outcome::kStopped);
   });
-  ASSERT_THAT(listener.listenWav(commands_wav), IsOk());
+  ASSERT_THAT(driver.listenWav(commands_wav), IsOk());
+  EXPECT_EQ(driver.commands(), 8);
+  EXPECT_EQ(driver.rejected(), ignored);
+  // A file that is no WAV: an error naming it, and the session is untouched.
+  test::writeFile(dir.file("not_audio.wav"), "hello");
+  const int before = driver.utterances();
+  EXPECT_THAT(driver.listenWav(dir.file("not_audio.wav")), IsErrorWith(::testing::HasSubstr("not_audio.wav")));
+  EXPECT_EQ(driver.utterances(), before);
 
   std::vector<Command> heard;
   for (const Response& r : responses) heard.push_back(r.command);

@@ -5,7 +5,7 @@
 //   intrinsics.json            the camera (camera_model.h's JSON format)
 //   truth.json                 {"format": "pbd-markers-1", "generator": {...},
 //                               "frames": [{"image": "...", "depth": "...",
-//                                 "tags": [{"family", "id", "size_m", "distance_m", "tilt_deg",
+//                                 "tags": [{"family", "id", "size_m", "distance_m", "tilt_deg", "placement",
 //                                           "camera_T_tag": {"position": [x, y, z],
 //                                                            "orientation_xyzw": [qx, qy, qz, qw]}}]}]}
 //   frame_NNNN_grey.png        8-bit image
@@ -14,6 +14,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct MarkerTruthTag {
   Pose camera_T_tag = Pose::Identity();
   double distance_m = 0.0;
   double tilt_deg = 0.0;
+  // What the tag lies on: "board", "table", "object_top", "object_side"
+  // (sim/marker_views.h). Optional in truth.json (default "board", sets made before it).
+  std::string placement = "board";
 };
 
 struct MarkerTruthFrame {
@@ -55,6 +59,7 @@ Status loadMarkerDataset(const std::string& directory, MarkerDataset* dataset);
 struct MarkerEvalSample {
   double distance_m = 0.0;
   double tilt_deg = 0.0;
+  std::string placement = "board";
   bool detected = false;
   bool depth_refined = false;
   double position_error_m = 0.0;  // final pose (depth-refined where that happened)
@@ -92,6 +97,7 @@ struct MarkerEvalReport {
   double mean_pose_ms = 0.0;    // pose + depth refinement per frame
   std::vector<MarkerEvalBin> by_distance;
   std::vector<MarkerEvalBin> by_tilt;
+  std::map<std::string, MarkerEvalBin> by_placement;  // placement -> its tags (lo = hi = 0)
   std::vector<MarkerEvalSample> samples;
 };
 

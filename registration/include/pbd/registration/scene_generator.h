@@ -52,6 +52,18 @@ struct SceneOptions {
   // Table area per object (m^2), so large scenes keep the density of small ones.
   // Default 0.045 (32 objects on about 1.2 x 1.2 m).
   double area_per_object = 0.045;
+  // Every scene has one right answer in principle (default true): a draw where no
+  // method could know the answer is rejected and drawn again (Scene::rejected_draws
+  // counts them). The rule: the object that moved far is where no geometry predicts it,
+  // so only its size identifies it; a draw is ill-posed when a distractor's true box is
+  // within the size margin of the moved object's true box on every sorted edge. The
+  // margin is distinct_size_margin_sigmas standard deviations of the difference of two
+  // size measurements of one box (sqrt(2) * size_noise per edge), at least 1 mm (twins
+  // without noise). Default 3 (21 mm with the default noise): inside it, the measured sizes would rank the two boxes wrongly
+  // in a sizeable fraction of draws, whatever the matcher. With unique_answer false the
+  // draw is kept and marked Scene::ambiguous.
+  bool unique_answer = true;
+  double distinct_size_margin_sigmas = 3.0;
 };
 
 struct Scene {
@@ -61,11 +73,13 @@ struct Scene {
   std::vector<int> truth;
   bool has_lookalikes = false;   // some action object has a same-size twin (action or distractor)
   bool has_moved_far = false;
-  // The object that moved far has a distractor of exactly its true size on the table:
-  // nothing seen can tell which of the two is the action's (when the distractor stands
-  // near the old spot, it is even the more plausible one). Such scenes are counted and
-  // reported apart, never dropped.
+  // The object that moved far has a distractor of its true size (within the size margin,
+  // SceneOptions::unique_answer) on the table: nothing seen can tell which of the two is
+  // the action's (when the distractor stands near the old spot, it is even the more
+  // plausible one). Only when unique_answer is off; otherwise such draws are rejected.
   bool ambiguous = false;
+  // Ill-posed draws rejected before this one (SceneOptions::unique_answer).
+  int rejected_draws = 0;
 };
 
 Scene generateScene(const SceneOptions& options, std::uint64_t seed);

@@ -2,7 +2,8 @@
 //
 // Tags are rendered from their family's code table as libapriltag ships it (the bit
 // patterns are generated here, never read from image files), on a flat board at a
-// known pose in front of a textured background. The grey image is rendered by
+// known pose in front of a textured background, or printed on the flat surfaces of a
+// scene (a table top, the faces of boxes standing on it: SimScene). The grey image is rendered by
 // inverse mapping (one ray per sub-sample, `supersampling`^2 per pixel, box-filtered:
 // anti-aliasing), then blurred (optics) and given additive Gaussian noise (sensor).
 // The depth image follows Kinect v1: axial noise sigma(z) = 0.0012 + 0.0019 (z - 0.4)^2 m
@@ -58,6 +59,28 @@ struct SimTag {
   double board_margin_m = 0.05;
 };
 
+// A flat rectangle of the scene (a table top, one face of a box) that tags can be
+// stuck on: origin at its centre, z its outward normal, extent +-half_x, +-half_y.
+struct SimSurface {
+  Pose camera_T_surface = Pose::Identity();
+  double half_x = 0.5;
+  double half_y = 0.5;
+  double level = 150.0;   // grey level seen head-on
+  double texture = 0.0;   // amplitude (grey levels) of a smooth grain, so a table is not a flat field
+};
+
+// The six faces of a box (outward normals), `camera_T_box` at the box's centre, box
+// axes along its edges, `size` = edge lengths along x, y, z.
+std::vector<SimSurface> boxSurfaces(const Pose& camera_T_box, const Eigen::Vector3d& size, double level);
+
+// Tags and the surfaces they (may) lie on. A tag with board_margin_m = 0 has no board of
+// its own: it is printed on whatever surface it lies on (a surface at the same depth
+// within 0.1 mm behind the tag never hides it).
+struct SimScene {
+  std::vector<SimTag> tags;
+  std::vector<SimSurface> surfaces;
+};
+
 struct TagRenderOptions {
   int supersampling = 4;           // sub-samples per pixel and axis
   double black_level = 35.0;       // grey level of a black cell seen head-on
@@ -90,6 +113,10 @@ struct RenderedFrame {
 // all noise: the same inputs give the same frame.
 Status renderTags(const PinholeCamera& camera, const std::vector<SimTag>& tags, const TagRenderOptions& options,
                   std::uint64_t seed, RenderedFrame* frame);
+
+// The same for a scene with surfaces (tags on a table or on objects).
+Status renderScene(const PinholeCamera& camera, const SimScene& scene, const TagRenderOptions& options,
+                   std::uint64_t seed, RenderedFrame* frame);
 
 // The Kinect v1 axial noise standard deviation at depth z (Nguyen et al. 2012), metres.
 double kinectAxialSigma(double z);

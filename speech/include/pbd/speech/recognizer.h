@@ -59,6 +59,20 @@ struct RecognizerOptions {
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
 
+  // The word reference: a third decoder with the model's general English trigram and
+  // the whole dictionary ("any English sentence"), decoding the same audio. It is the
+  // stronger garbage model: where the phone loop (context-independent phones) scores
+  // a near-miss sentence ("strike a pose") close to a command it was decoded as
+  // (TEST MICROPHONE), real words with triphones explain it far better.
+  // Default true; false: phone loop only.
+  bool use_word_reference = true;
+  // Its language model. Default kDefaultModelDir + "/en-us.lm.bin" (pocketsphinx-en-us).
+  std::string word_lm = std::string(kDefaultModelDir) + "/en-us.lm.bin";
+  // Over the words of the best command: the grammar path's per-frame log-likelihood
+  // minus the word decoder's over the same frames; below this the utterance is out of
+  // grammar. Calibrated like the others (speech/README.md). Default -1.0.
+  double min_word_reference_llr = -1.0;
+
   bool IsValid(std::string* error) const;
 };
 
@@ -89,6 +103,10 @@ struct Recognition {
   // when there are none).
   double silence_llr = 0;
   int frames = 0;  // 10 ms frames decoded
+  // The word reference decoder's best sentence and the LLR of the grammar path against
+  // it over the hypothesis' words (0 when use_word_reference is off).
+  std::string word_hypothesis;
+  double word_reference_llr = 0;
 
   bool accepted() const { return outcome == Outcome::kCommand; }
 };
