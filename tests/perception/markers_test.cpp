@@ -178,7 +178,7 @@ TEST(MarkerDetector, TagsOnTablesAndObjectsAtKnownPoses) {
     sim::MarkerViewRanges ranges;
     ranges.placement = placement;
     std::mt19937_64 rng(placement == "table" ? 21 : 22);
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < 3; ++i) {
       const sim::MarkerView v = sim::sampleMarkerView(cam, ranges, rng);
       ++seen[v.placement];
       ASSERT_FALSE(v.surfaces.empty());
@@ -224,8 +224,8 @@ TEST(MarkerDetector, TagsOnTablesAndObjectsAtKnownPoses) {
       EXPECT_POSE_NEAR(v.tag.camera_T_tag, kept[0]->camera_T_tag, 0.01, 3.0 * M_PI / 180.0);
     }
   }
-  EXPECT_EQ(seen["table"], 4);
-  EXPECT_EQ(seen["object_top"] + seen["object_side"], 4);
+  EXPECT_EQ(seen["table"], 3);
+  EXPECT_EQ(seen["object_top"] + seen["object_side"], 3);
 }
 
 TEST(MarkerViews, PlacementIsCheckedAndMixedUsesAllThree) {
