@@ -31,7 +31,7 @@
 //     the scene relative to the robot).
 //  3. The best few T are refined (least squares on their inliers) and each gets a full
 //     one-to-one Kuhn-Munkres assignment on cost = min(1, (r/tol)^2) +
-//     min(1, (d/descriptor_tolerance)^2), r the residual under T, d the descriptor
+//     (d/descriptor_tolerance)^2, r the residual under T, d the descriptor
 //     distance. Truncating at tol matters: for a landmark that moved, a look-alike that
 //     happens to stand 10 cm from the old spot is no more plausible than its twin 40 cm
 //     away, so the descriptor decides. The assignment pairing the most landmarks, then
@@ -270,11 +270,25 @@ class GeometricMatcher final : public Matcher {
     std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
     const std::size_t h_keep = std::min(scored.size(), static_cast<std::size_t>(g.assigned_hypotheses));
 
-    // 3. One-to-one assignment per kept hypothesis, on the compatible pairs only. Allowed
-    // costs are <= 1 + w; leaving a landmark unmatched costs more than n of them, so the
-    // most landmarks are paired first.
+    // 3. One-to-one assignment per kept hypothesis, on the compatible pairs only. The
+    // geometric term is truncated at 1 (beyond the tolerance a landmark has moved, and
+    // every place is as unlikely as any other); the descriptor term is not: a box whose
+    // size is off by four times the expected disagreement is four times less plausible
+    // as the same object (squared: sixteen), not "as implausible as any other". A cap
+    // there let a box of the wrong size standing near the old spot of a landmark that
+    // moved win against the right-size box elsewhere (bench registration: every
+    // geometric failure on well-posed scenes was such a moved landmark). The
+    // compatibility threshold already bounds d, so the largest pair cost is finite;
+    // leaving a landmark unmatched costs more than n of the largest, so the most
+    // landmarks are paired first.
     const double cap = tol;
-    const double unmatched = static_cast<double>(n) * (1.0 + g.descriptor_weight) + 1.0;
+    double max_descriptor_term = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (const Candidate& c : candidates[i]) {
+        const double d = static_cast<double>(c.distance) / g.descriptor_tolerance;
+        if (std::isfinite(d)) max_descriptor_term = std::max(max_descriptor_term, d * d);
+      }
+    const double unmatched = static_cast<double>(n) * (1.0 + g.descriptor_weight * max_descriptor_term) + 1.0;
     struct Outcome {
       std::vector<int> seen_of_action;
       int matched = -1, inliers = -1;
@@ -292,7 +306,8 @@ class GeometricMatcher final : public Matcher {
         const Eigen::Vector3d q = is_base ? pa[i] : motion.apply(pa[i]);
         for (const Candidate& c : candidates[i]) {
           const double r = is_base ? 0.0 : std::min(cap, (q - pe[static_cast<std::size_t>(c.seen)]).norm());
-          const double d = std::min(1.0, static_cast<double>(c.distance) / g.descriptor_tolerance);
+          double d = static_cast<double>(c.distance) / g.descriptor_tolerance;
+          if (!std::isfinite(d)) d = 0.0;  // markers and the base: same id is all there is
           rows[i].push_back({c.seen, (r / cap) * (r / cap) + g.descriptor_weight * d * d});
           residuals[i].push_back(r);
         }

@@ -351,5 +351,25 @@ TEST(GeometricMatcher, WithoutTheBaseRelationStillFollowsTheScene) {
   for (const auto& a : action) EXPECT_EQ(seenOf(r, a.name), "seen " + a.name);
 }
 
+// The sponge moved far. Where it stood there is now a box 4 cm longer (beyond what two
+// measurements of one box disagree by: a different object); the right-size box stands
+// elsewhere. The two cups that stayed fix the scene, the size decides the sponge.
+TEST(GeometricMatcher, AMovedLandmarkIsTheRightSizeBoxNotTheWrongSizeBoxAtItsOldSpot) {
+  const Eigen::Vector3d sponge(0.10, 0.07, 0.04);
+  const std::vector<Landmark> action = {object("cup a", 0.60, -0.20, cube(0.08)), object("cup b", 0.60, 0.20, cube(0.08)),
+                                        object("sponge", 0.80, 0.00, sponge)};
+  const std::vector<Landmark> seen = {object("cup a now", 0.61, -0.19, cube(0.08)),
+                                      object("cup b now", 0.59, 0.21, cube(0.08)),
+                                      object("longer box at the old spot", 0.80, 0.01, Eigen::Vector3d(0.14, 0.07, 0.04)),
+                                      // measured again: a few mm off, as perception's sizes are
+                                      object("sponge now", 0.95, -0.35, Eigen::Vector3d(0.107, 0.065, 0.044))};
+  const RegistrationResult r = run("geometric", action, seen);
+  ASSERT_TRUE(r.complete()) << r.status.message();
+  expectOneToOneSameType(r, action, seen);
+  EXPECT_EQ(seenOf(r, "cup a"), "cup a now");
+  EXPECT_EQ(seenOf(r, "cup b"), "cup b now");
+  EXPECT_EQ(seenOf(r, "sponge"), "sponge now");
+}
+
 }  // namespace
 }  // namespace pbd::registration

@@ -38,12 +38,13 @@ struct GeometricOptions {
   // few centimetres objects move when a person puts them back. Default 0.06.
   double inlier_tolerance = 0.06;
   // The final assignment's cost of a pair is min(1, (r / inlier_tolerance)^2) +
-  // descriptor_weight * min(1, (d / descriptor_tolerance)^2), r the geometric residual,
-  // d the descriptor distance: each residual normalized by the disagreement expected for
-  // the same landmark, as squared errors of a Gaussian model, and truncated so that one
-  // outlier costs the same however far off it is. Geometry decides between look-alikes
-  // (their descriptor terms are equal); for a landmark that moved (beyond the tolerance
-  // every place is as unlikely as any other) the descriptor decides.
+  // descriptor_weight * (d / descriptor_tolerance)^2, r the geometric residual, d the
+  // descriptor distance: each residual normalized by the disagreement expected for the
+  // same landmark, as squared errors of a Gaussian model. The geometric term is
+  // truncated so that a landmark that moved costs the same however far it went; the
+  // descriptor term is bounded only by the similarity threshold (a size far off is less
+  // plausible the further off it is). Geometry decides between look-alikes (their
+  // descriptor terms are equal); for a landmark that moved the descriptor decides.
   // descriptor_tolerance: the size disagreement expected for one object measured twice
   // by perception (metres, in the similarity norm; a few times its per-side noise) --
   // much tighter than the rejection threshold, which only says what can never match.
