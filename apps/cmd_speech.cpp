@@ -170,8 +170,9 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--min-word-reference-llr", r->min_word_reference_llr,
                   "Reject below this per-frame LLR against the word reference decoder")
       ->capture_default_str();
-  cmd->add_flag_function("--no-word-reference", [r](std::int64_t) { r->use_word_reference = false; },
-                "Phone-loop reference only (no word decoder)");
+  cmd->add_flag("--word-reference", r->use_word_reference,
+                "Also decode with the general English language model and reject below --min-word-reference-llr "
+                "(opt-in: see speech/README.md)");
 }
 
 #ifdef PBD_HAVE_SPEECH_BENCH

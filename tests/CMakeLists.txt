@@ -133,7 +133,7 @@ add_test(NAME cli.perceive_markers.objects_and_markers
   COMMAND pbd perceive --image ${PBD_MARKERS_OBJECT_SET}/frame_0000_grey.png
   --depth ${PBD_MARKERS_OBJECT_SET}/frame_0000_depth.png --intrinsics ${PBD_MARKERS_OBJECT_SET}/intrinsics.json)
 set_tests_properties(cli.perceive_markers.objects_and_markers PROPERTIES FIXTURES_REQUIRED markers_cli_object_set
-  PASS_REGULAR_EXPRESSION "table: normal.*\n  [1-9][0-9]* object landmark.*\n.*object1.*\n(.*\n)*  1 marker landmark.*\n    marker_")
+  PASS_REGULAR_EXPRESSION "table: normal[^\n]*\n  1 object landmark\\(s\\):\n    object1 [^\n]*\n  1 marker landmark[^\n]*\n    marker_")
 pbd_markers_cli_test(eval_markers.json "\"detection_rate\": 1.0"
   eval-markers --json ${PBD_MARKERS_SET})
 

@@ -66,7 +66,9 @@ MarkerView sampleMarkerView(const PinholeCamera& cam, const MarkerViewRanges& r,
     // inside a face whose centre is at least this far from every edge.
     const double reach = half * std::sqrt(2.0) + 0.005;
     const auto uniform = [&](double lo, double hi) { return lo + U(rng) * (hi - lo); };
-    // A table top through `point` with normal `up` (1.2 x 0.8 m, wood-like grain).
+    // A table top through `point` with normal `up` (2.0 x 1.6 m, wood-like grain: large
+    // enough to fill the view at these distances, so the table, not the wall behind it,
+    // is the dominant plane perception sees).
     const auto table = [&](const Eigen::Vector3d& point, const Eigen::Vector3d& up) {
       SimSurface t;
       Eigen::Matrix3d R;
@@ -75,8 +77,8 @@ MarkerView sampleMarkerView(const PinholeCamera& cam, const MarkerViewRanges& r,
       R.col(1) = up.cross(R.col(0));
       t.camera_T_surface.linear() = R;
       t.camera_T_surface.translation() = point + R.col(0) * uniform(-0.2, 0.2) + R.col(1) * uniform(-0.15, 0.15);
-      t.half_x = 0.6;
-      t.half_y = 0.4;
+      t.half_x = 1.0;
+      t.half_y = 0.8;
       t.level = 120.0;
       t.texture = 12.0;
       return t;
@@ -128,7 +130,13 @@ MarkerView sampleMarkerView(const PinholeCamera& cam, const MarkerViewRanges& r,
 SimScene markerViewScene(const MarkerView& view) {
   SimScene scene;
   scene.tags.push_back(view.tag);
-  if (view.placement != "board") scene.tags.back().board_margin_m = 0.0;  // printed on the surface
+  if (view.placement != "board") {
+    scene.tags.back().board_margin_m = 0.0;  // printed on the surface
+    // The room behind a table lies beyond the Kinect v1's 4 m range: the image sees the
+    // wall's texture, the depth image has no return there (as for a real far wall),
+    // so the table is the only large plane in the depth.
+    scene.background_distance_m = 5.0;
+  }
   scene.surfaces = view.surfaces;
   return scene;
 }

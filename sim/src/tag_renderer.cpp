@@ -104,6 +104,7 @@ Status renderScene(const PinholeCamera& cam, const SimScene& scene, const TagRen
     prepared.push_back(std::move(p));
   }
   const int W = cam.width, H = cam.height, S = o.supersampling;
+  const double background = scene.background_distance_m > 0.0 ? scene.background_distance_m : o.background_distance_m;
   RenderedFrame out;
   out.width = W;
   out.height = H;
@@ -154,7 +155,7 @@ Status renderScene(const PinholeCamera& cam, const SimScene& scene, const TagRen
     if (!std::isfinite(best_t)) {
       // Background wall: a smooth low-contrast texture, so the detector sees more
       // than a uniform field (and no tag-like edges).
-      best_t = o.background_distance_m / d.z();
+      best_t = background / d.z();
       const Eigen::Vector3d P = d * best_t;
       value = 105.0 + 20.0 * std::sin(7.0 * P.x()) * std::cos(5.0 * P.y()) + 10.0 * std::sin(23.0 * P.x() + 11.0 * P.y());
     }

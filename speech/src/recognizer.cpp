@@ -109,10 +109,13 @@ Status writeGrammarDictionary(const std::string& dictionary, const std::string& 
 // utterance after its end, which is latency; the reference only needs a good path,
 // not the best transcript.
 ps_decoder_t* makeWordDecoder(const RecognizerOptions& o) {
-  cmd_ln_t* config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict",
-                                 o.dictionary.c_str(), "-lm", o.word_lm.c_str(), "-remove_silence", "no",
-                                 "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn", "/dev/null",
-                                 "-fwdflat", "no", "-bestpath", "no", nullptr);
+  std::vector<std::string> args = {"-hmm",     o.acoustic_model, "-dict",    o.dictionary, "-lm",      o.word_lm,
+                                   "-remove_silence", "no",      "-compallsen", "yes",     "-dither",  "yes",
+                                   "-seed",    "7",              "-logfn",  "/dev/null",   "-fwdflat", "no",
+                                   "-bestpath", "no"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  cmd_ln_t* config = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), TRUE);
   if (!config) return nullptr;
   ps_decoder_t* ps = ps_init(config);
   cmd_ln_free_r(config);

@@ -46,6 +46,7 @@ struct MarkerView {
 // Precondition: ranges valid (checkRanges) and the tag fits in the image at min distance.
 MarkerView sampleMarkerView(const PinholeCamera& camera, const MarkerViewRanges& ranges, std::mt19937_64& rng);
 // The scene to render for a view: its tag (with its own board only for "board") and surfaces.
+// Surface placements put the wall beyond the depth range (no depth return behind the table).
 SimScene markerViewScene(const MarkerView& view);
 Status checkRanges(const MarkerViewRanges& ranges);
 

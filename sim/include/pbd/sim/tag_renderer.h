@@ -79,6 +79,8 @@ std::vector<SimSurface> boxSurfaces(const Pose& camera_T_box, const Eigen::Vecto
 struct SimScene {
   std::vector<SimTag> tags;
   std::vector<SimSurface> surfaces;
+  // Distance of the textured wall behind everything; <= 0: TagRenderOptions'.
+  double background_distance_m = -1.0;
 };
 
 struct TagRenderOptions {

@@ -59,19 +59,23 @@ struct RecognizerOptions {
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
 
-  // The word reference: a third decoder with the model's general English trigram and
-  // the whole dictionary ("any English sentence"), decoding the same audio. It is the
-  // stronger garbage model: where the phone loop (context-independent phones) scores
-  // a near-miss sentence ("strike a pose") close to a command it was decoded as
-  // (TEST MICROPHONE), real words with triphones explain it far better.
-  // Default true; false: phone loop only.
-  bool use_word_reference = true;
+  // The word reference (opt-in, measured not to help enough to be the default): a third
+  // decoder with the model's general English trigram and the whole dictionary ("any
+  // English sentence") on the same audio, a stronger garbage model than the phone loop
+  // (context-independent phones). It does decode a near-miss like "strike a pose"
+  // correctly where the grammar hears TEST MICROPHONE, but on a 20-utterance probe
+  // (speech/README.md) its ratio for real commands (down to -1.9) overlapped that of the
+  // near-misses (-1.7 to -2.5), and it costs about one real-time factor of CPU (the
+  // 134k-word search), which breaks the latency target on a shared 2-core machine.
+  // Default false.
+  bool use_word_reference = false;
   // Its language model. Default kDefaultModelDir + "/en-us.lm.bin" (pocketsphinx-en-us).
   std::string word_lm = std::string(kDefaultModelDir) + "/en-us.lm.bin";
   // Over the words of the best command: the grammar path's per-frame log-likelihood
   // minus the word decoder's over the same frames; below this the utterance is out of
-  // grammar. Calibrated like the others (speech/README.md). Default -1.0.
-  double min_word_reference_llr = -1.0;
+  // grammar. Default -2.0: below every accepted command of the probe above; not
+  // calibrated on the benchmark (which was not run with the word reference).
+  double min_word_reference_llr = -2.0;
 
   bool IsValid(std::string* error) const;
 };
