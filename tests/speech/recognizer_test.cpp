@@ -120,6 +120,16 @@ TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
   EXPECT_THAT(Recognizer::create(options, &recognizer),
               IsErrorWith(AllOf(HasSubstr("no-such.dict"), HasSubstr("apt-get install pocketsphinx-en-us"))));
 
+  // The opt-in word reference's language model: named with its package too.
+  options = RecognizerOptions{};
+  options.use_word_reference = true;
+  options.word_lm = std::string(kDefaultModelDir) + "/no-such.lm.bin";
+  EXPECT_THAT(Recognizer::create(options, &recognizer),
+              IsErrorWith(AllOf(HasSubstr("word language model"), HasSubstr("no-such.lm.bin"),
+                                HasSubstr("apt-get install pocketsphinx-en-us"))));
+  options.use_word_reference = false;  // off: the file is not needed
+  EXPECT_THAT(Recognizer::create(options, &recognizer), IsOk());
+
   test::TempDir dir;
   options = RecognizerOptions{};
   options.acoustic_model = dir.path().string();
@@ -133,6 +143,12 @@ TEST(RecognizerCreate, RefusesInvalidOptions) {
   options.min_word_llr = 0.5;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_THAT(error, HasSubstr("min_word_llr"));
+  options = RecognizerOptions{};
+  options.min_word_reference_llr = 0.1;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_THAT(error, HasSubstr("min_word_reference_llr"));
+  options = RecognizerOptions{};
+  options.min_word_llr = 0.5;
   std::unique_ptr<Recognizer> recognizer;
   EXPECT_THAT(Recognizer::create(options, &recognizer), IsErrorWith(HasSubstr("min_word_llr")));
 }
