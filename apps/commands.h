@@ -26,11 +26,12 @@ void registerBenchRegistrationCommand(CLI::App& bench);
 // `pbd action list|show|export|import|rename|delete|duplicate` (cmd_action.cpp).
 // Failures throw; main() prints them as "pbd: error: ..." and exits kExitFailure.
 void registerActionCommands(CLI::App& app);
-// `pbd perceive-markers`, `pbd dataset markers`, `pbd eval-markers`, `pbd bench markers`
+// `pbd dataset markers`, `pbd eval-markers`, `pbd bench markers`
 // (cmd_markers.cpp). Call after the `bench` group exists; creates `dataset` if absent.
 void registerMarkerCommands(CLI::App& app);
 
-// Perception (issue 3): `pbd perceive`, `pbd dataset objects`, `pbd eval-localization`,
+// Perception (issues 3, 4): `pbd perceive` (clouds; or one RGB-D frame with --image:
+// object and marker landmarks), `pbd dataset objects`, `pbd eval-localization`,
 // `pbd eval-segmentation`.
 void registerPerceiveCommand(CLI::App& app);
 void registerDatasetObjectsCommand(CLI::App& app);

@@ -134,6 +134,17 @@ add_test(NAME cli.perceive_markers.objects_and_markers
   --depth ${PBD_MARKERS_OBJECT_SET}/frame_0000_depth.png --intrinsics ${PBD_MARKERS_OBJECT_SET}/intrinsics.json)
 set_tests_properties(cli.perceive_markers.objects_and_markers PROPERTIES FIXTURES_REQUIRED markers_cli_object_set
   PASS_REGULAR_EXPRESSION "table: normal[^\n]*\n  1 object landmark\\(s\\):\n    object1 [^\n]*\n  1 marker landmark[^\n]*\n    marker_")
+# The same depth image as a CLOUD (the pre-marker path), intrinsics from the set's file.
+add_test(NAME cli.perceive_markers.depth_as_cloud
+  COMMAND pbd perceive ${PBD_MARKERS_OBJECT_SET}/frame_0000_depth.png --intrinsics ${PBD_MARKERS_OBJECT_SET}/intrinsics.json)
+set_tests_properties(cli.perceive_markers.depth_as_cloud PROPERTIES FIXTURES_REQUIRED markers_cli_object_set
+  PASS_REGULAR_EXPRESSION "table: normal[^\n]*\n  1 object landmark\\(s\\):\n    object1 ")
+pbd_markers_cli_test(perceive_markers.no_input "error: give CLOUD file\\(s\\) or --image IMG" perceive)
+pbd_markers_cli_test(perceive_markers.depth_without_image "error: --depth is the depth of --image IMG"
+  perceive --depth ${PBD_MARKERS_SET}/frame_0000_depth.png)
+pbd_markers_cli_test(perceive_markers.cloud_and_image "error: give either CLOUD file\\(s\\) or --image"
+  perceive ${PBD_MARKERS_SET}/frame_0000_depth.png --image ${PBD_MARKERS_SET}/frame_0000_grey.png
+  --intrinsics ${PBD_MARKERS_SET}/intrinsics.json)
 pbd_markers_cli_test(eval_markers.json "\"detection_rate\": 1.0"
   eval-markers --json ${PBD_MARKERS_SET})
 
