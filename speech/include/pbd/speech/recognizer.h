@@ -59,6 +59,24 @@ struct RecognizerOptions {
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
 
+  // The word reference (opt-in, measured not to help enough to be the default): a third
+  // decoder with the model's general English trigram and the whole dictionary ("any
+  // English sentence") on the same audio, a stronger garbage model than the phone loop
+  // (context-independent phones). It does decode a near-miss like "strike a pose"
+  // correctly where the grammar hears TEST MICROPHONE, but on a 20-utterance probe
+  // (speech/README.md) its ratio for real commands (down to -1.9) overlapped that of the
+  // near-misses (-1.7 to -2.5), and it costs about one real-time factor of CPU (the
+  // 134k-word search), which breaks the latency target on a shared 2-core machine.
+  // Default false.
+  bool use_word_reference = false;
+  // Its language model. Default kDefaultModelDir + "/en-us.lm.bin" (pocketsphinx-en-us).
+  std::string word_lm = std::string(kDefaultModelDir) + "/en-us.lm.bin";
+  // Over the words of the best command: the grammar path's per-frame log-likelihood
+  // minus the word decoder's over the same frames; below this the utterance is out of
+  // grammar. Default -2.0: below every accepted command of the probe above; not
+  // calibrated on the benchmark (which was not run with the word reference).
+  double min_word_reference_llr = -2.0;
+
   bool IsValid(std::string* error) const;
 };
 
@@ -89,6 +107,10 @@ struct Recognition {
   // when there are none).
   double silence_llr = 0;
   int frames = 0;  // 10 ms frames decoded
+  // The word reference decoder's best sentence and the LLR of the grammar path against
+  // it over the hypothesis' words (0 when use_word_reference is off).
+  std::string word_hypothesis;
+  double word_reference_llr = 0;
 
   bool accepted() const { return outcome == Outcome::kCommand; }
 };
