@@ -10,6 +10,23 @@
 
 namespace pbd::cli {
 
+namespace {
+
+void accumulate(const perception::SceneScore& sc, perception::SceneScore* total) {
+  total->objects_present += sc.objects_present, total->objects_found += sc.objects_found;
+  total->over_segmented += sc.over_segmented, total->under_segmented += sc.under_segmented;
+  total->clusters += sc.clusters, total->false_clusters += sc.false_clusters;
+  total->true_positive_points += sc.true_positive_points, total->cluster_points += sc.cluster_points;
+  total->object_points += sc.object_points;
+}
+
+void finish(perception::SceneScore* t) {
+  t->point_precision = t->cluster_points ? double(t->true_positive_points) / double(t->cluster_points) : 0.0;
+  t->point_recall = t->object_points ? double(t->true_positive_points) / double(t->object_points) : 0.0;
+}
+
+}  // namespace
+
 void registerEvalSegmentationCommand(CLI::App& app) {
   struct Flags {
     std::string dir;
@@ -48,18 +65,24 @@ void registerEvalSegmentationCommand(CLI::App& app) {
       std::cerr << "pbd eval-segmentation: error: " << e.what() << "\n";
       throw CLI::RuntimeError(kExitFailure);
     }
-    SceneScore total;
-    std::vector<SceneScore> scenes;
+    // Both ground-truth levels (segmentation_eval.h): whole objects, the unit a
+    // landmark stands for, and mOSD's parts as stored.
+    SceneScore total, total_parts;
+    std::vector<SceneScore> scenes, scenes_parts;
     std::vector<double> ms;
     int failures = 0;
     for (std::size_t k = 0; k < files.size(); ++k) {
       printProgress("pbd eval-segmentation", static_cast<int>(k), static_cast<int>(files.size()), files[k]);
       PointCloud cloud;
       Status s = loadCloud(files[k], &cloud);
-      SceneScore sc;
+      SceneScore sc, sc_parts;
       if (s.ok()) {
         const SegmentationResult r = segmentTabletop(cloud, T, opt, files[k]);
-        s = scoreSegmentation(cloud, r, fs::path(files[k]).stem().string(), {}, &sc);
+        const std::string scene = fs::path(files[k]).stem().string();
+        SegmentationScoreOptions objects_level;
+        objects_level.merge_object_parts = true;
+        s = scoreSegmentation(cloud, r, scene, objects_level, &sc);
+        if (s.ok()) s = scoreSegmentation(cloud, r, scene, {}, &sc_parts);
       }
       if (!s.ok()) {
         std::cerr << "pbd eval-segmentation: error: " << s.message() << "\n";
@@ -67,16 +90,14 @@ void registerEvalSegmentationCommand(CLI::App& app) {
         continue;
       }
       ms.push_back(sc.segmentation_ms);
-      total.objects_present += sc.objects_present, total.objects_found += sc.objects_found;
-      total.over_segmented += sc.over_segmented, total.under_segmented += sc.under_segmented;
-      total.clusters += sc.clusters, total.false_clusters += sc.false_clusters;
-      total.true_positive_points += sc.true_positive_points, total.cluster_points += sc.cluster_points;
-      total.object_points += sc.object_points;
+      accumulate(sc, &total);
+      accumulate(sc_parts, &total_parts);
       scenes.push_back(sc);
+      scenes_parts.push_back(sc_parts);
     }
     printProgress("pbd eval-segmentation", static_cast<int>(files.size()), static_cast<int>(files.size()), "done");
-    total.point_precision = total.cluster_points ? double(total.true_positive_points) / total.cluster_points : 0.0;
-    total.point_recall = total.object_points ? double(total.true_positive_points) / total.object_points : 0.0;
+    finish(&total);
+    finish(&total_parts);
     std::sort(ms.begin(), ms.end());
     const double median_ms = ms.empty() ? 0 : ms[ms.size() / 2];
     if (f->json) {
@@ -88,8 +109,11 @@ void registerEvalSegmentationCommand(CLI::App& app) {
                               {"point_precision", s.point_precision}, {"point_recall", s.point_recall}};
       };
       j["overall"] = sceneJson(total);
+      j["overall"]["ground_truth"] = "objects (mOSD labels merged by label / 10)";
       j["overall"]["scenes"] = scenes.size();
       j["overall"]["median_segmentation_ms"] = median_ms;
+      j["overall_parts"] = sceneJson(total_parts);
+      j["overall_parts"]["ground_truth"] = "parts (mOSD labels as stored)";
       j["scenes"] = nlohmann::json::array();
       for (const auto& s : scenes) {
         auto js = sceneJson(s);
@@ -113,7 +137,12 @@ void registerEvalSegmentationCommand(CLI::App& app) {
       std::printf("%-10s %8d %6d %5d %6d %6d %8.1f%% %6.1f%% %8.1f (median)\n", "overall", total.objects_present,
                   total.objects_found, total.over_segmented, total.under_segmented, total.false_clusters,
                   100 * total.point_precision, 100 * total.point_recall, median_ms);
-      std::printf("(objects >= 3 cm tall above the table; 'false' = clusters with none of their points)\n");
+      std::printf("%-10s %8d %6d %5d %6d %6d %8.1f%% %6.1f%%\n", "parts", total_parts.objects_present,
+                  total_parts.objects_found, total_parts.over_segmented, total_parts.under_segmented,
+                  total_parts.false_clusters, 100 * total_parts.point_precision, 100 * total_parts.point_recall);
+      std::printf("(objects >= 3 cm tall above the table, mOSD labels merged by label / 10; 'parts': the same\n"
+                  " segmentation scored against mOSD's part labels as stored; 'false' = clusters with none of\n"
+                  " their points)\n");
     }
     if (failures) throw CLI::RuntimeError(kExitFailure);
   });

@@ -14,10 +14,12 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
   if (!r.status.ok()) return r.status;
   if (r.point_class.size() != cloud.size()) return Status::Error("'" + name + "': segmentation does not match the cloud");
   out->segmentation_ms = r.timings.total_ms;
+  // The ground-truth unit of a point's label (0 invalid, 1-9 table kept as they are).
+  auto unit = [&](std::uint32_t l) { return opt.merge_object_parts && l >= 20 ? l / 10 * 10 : l; };
   // Objects by label, their heights above the plane found.
   std::map<std::uint32_t, std::vector<double>> heights;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const std::uint32_t l = cloud.labels[i];
+    const std::uint32_t l = unit(cloud.labels[i]);
     if (l < 20 || !std::isfinite(cloud.points[i].z())) continue;
     heights[l].push_back(r.table.normal.dot(cloud.points[i].cast<double>()) + r.table.offset);
   }
@@ -33,7 +35,7 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (!std::isfinite(cloud.points[i].z()) || cloud.labels[i] == 0) continue;
     const int c = r.point_class[i];
-    const std::uint32_t l = cloud.labels[i];
+    const std::uint32_t l = unit(cloud.labels[i]);
     const int o = l >= 20 ? index_of[l] : -1;
     if (o >= 0) ++osize[o];
     if (c >= 0) {

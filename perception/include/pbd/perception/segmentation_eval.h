@@ -1,9 +1,14 @@
 // pbd/perception/segmentation_eval.h -- scoring a segmentation against per-point labels
 // (pbd eval-segmentation on the mOSD scenes).
 //
-// Ground truth (mOSD README): label 0 invalid, 1-9 table, >= 20 objects; mOSD gives
-// disjoint parts of one object different labels because a model-free method cannot
-// join them, so every label >= 20 is one ground-truth object here.
+// Ground truth (mOSD README): label 0 invalid, 1-9 table, >= 20 objects; label / 10 is
+// the object, label % 10 its part. mOSD gives disjoint parts of one object different
+// labels because a model-free method cannot join them (an occluded object seen in two
+// pieces), but its annotators also split some connected objects (a cup's inside from
+// its outside, learn33). Two levels of ground truth, both from the README:
+//   - parts: every label >= 20 is one ground-truth segment (the model-free unit);
+//   - objects: labels merged by label / 10 (its merge_object_parts scheme), the unit a
+//     landmark stands for (one landmark per cup, not two).
 // Scoring, after the Object Segmentation Database's (Richtsfeld et al., IROS 2012):
 // every cluster is matched to the object holding most of its points; an object is
 // found when exactly one cluster covers at least half of it; over-segmented when two or
@@ -24,6 +29,9 @@ namespace pbd::perception {
 struct SegmentationScoreOptions {
   double min_height = 0.03;     // objects shorter than this are reported but not scored
   double part_fraction = 0.10;  // of an object's points, for over/under-segmentation
+  // Score against whole objects (labels merged by label / 10) instead of mOSD's parts.
+  // Default false (parts, mOSD's own labels as stored).
+  bool merge_object_parts = false;
 };
 
 struct ObjectScore {
