@@ -16,6 +16,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(PBD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PBD_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(PBD_WITH_ROS "Build the ROS 1 bridge (ros/) when Debian's ROS 1 packages are installed" ON)
 
 # Real recorded data from other projects, beside the checkout (never copied in).
 set(PBD_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
@@ -35,6 +36,40 @@ add_subdirectory(execution)
 add_subdirectory(perception)
 add_subdirectory(datasets)
 add_subdirectory(speech)
+
+# ROS 1 as Debian ships it (no catkin): the libraries through pkg-config, the message
+# generators (genmsg, gencpp, actionlib_msgs' genaction) as Python scripts. Optional: when
+# any part is missing the bridge is left out whole (PBD_HAVE_ROS 0 in pbd/ros/config.h).
+set(PBD_HAVE_ROS 0)
+if(PBD_WITH_ROS)
+  find_package(PkgConfig)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(PBD_ROS QUIET IMPORTED_TARGET roscpp actionlib tf2_ros rosconsole)
+  endif()
+  # Debian's genmsg lives in the system Python (a pyenv or venv python3 does not see it).
+  find_program(PBD_ROS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  set(PBD_ROS_GENERATORS_OK FALSE)
+  if(PBD_ROS_PYTHON AND EXISTS /usr/lib/gencpp/gen_cpp.py AND EXISTS /usr/lib/actionlib_msgs/genaction.py)
+    execute_process(COMMAND ${PBD_ROS_PYTHON} -c "import genmsg, gencpp" RESULT_VARIABLE _pbd_genmsg_rc
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(_pbd_genmsg_rc EQUAL 0)
+      set(PBD_ROS_GENERATORS_OK TRUE)
+    endif()
+  endif()
+  if(PBD_ROS_FOUND AND PBD_ROS_GENERATORS_OK)
+    set(PBD_HAVE_ROS 1)
+    message(STATUS "ROS 1 bridge: on (roscpp ${PBD_ROS_roscpp_VERSION})")
+  else()
+    message(STATUS "ROS 1 bridge: off (roscpp/actionlib/tf2_ros via pkg-config or genmsg/gencpp missing; "
+                   "scripts/install-deps.sh installs them)")
+  endif()
+endif()
+configure_file(ros/config.h.in ${CMAKE_BINARY_DIR}/generated/ros/pbd/ros/config.h @ONLY)
+add_library(pbd_ros_config INTERFACE)
+target_include_directories(pbd_ros_config INTERFACE ${CMAKE_BINARY_DIR}/generated/ros)
+if(PBD_HAVE_ROS)
+  add_subdirectory(ros)
+endif()
 if(PBD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -22,6 +22,12 @@ PACKAGES=(
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us libespeak-ng-dev espeak-ng-data libasound2-dev
   # bench: KDL, the ROS default IK, for the side-by-side IK benchmark
   liborocos-kdl-dev
+  # ros (the ROS 1 bridge, pbd::ros): client libraries, message headers and definitions (the
+  # generators read the .msg files of the packages our PR2 messages use), genmsg/gencpp, the master
+  libroscpp-dev libactionlib-dev libtf2-ros-dev librosbag-dev
+  libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libtrajectory-msgs-dev libvisualization-msgs-dev libactionlib-msgs-dev
+  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs
+  python3-genmsg python3-gencpp ros-core
 )
 
 missing=()
