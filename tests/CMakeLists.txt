@@ -165,3 +165,15 @@ if(PBD_NODE)
 else()
   message(WARNING "node not found: the browser test of the GUI (tests/gui) is not registered; run scripts/install-deps.sh")
 endif()
+
+# The ROS 1 bridge end to end (label ros): each test starts a real roscore on a free loopback
+# port and the fake PR2 (pbd's SimRobot behind the PR2's topics, actions and services).
+if(PBD_HAVE_ROS)
+  add_executable(pbd_fake_pr2 ros/fake_pr2_main.cpp)
+  target_link_libraries(pbd_fake_pr2 PRIVATE pbd::sim pbd::planning pbd_ros_msgs pbd_warnings)
+  add_executable(ros_tests ros/ros_robot_test.cpp)
+  target_link_libraries(ros_tests PRIVATE pbd_test_util GTest::gtest_main pbd::ros pbd_ros_msgs pbd_warnings)
+  target_compile_definitions(ros_tests PRIVATE PBD_FAKE_PR2_PATH="$<TARGET_FILE:pbd_fake_pr2>")
+  add_dependencies(ros_tests pbd_fake_pr2)
+  gtest_discover_tests(ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS ros)
+endif()

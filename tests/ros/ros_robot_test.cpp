@@ -1,0 +1,273 @@
+// End-to-end tests of the ROS bridge: a real roscore on a free loopback port, the fake PR2
+// (pbd's SimRobot behind the PR2's topics, actions and services), and RosRobot driving it.
+// ctest runs every test in its own process, which suits roscpp's one node per process.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <ros/ros.h>
+#include <sound_play/SoundRequest.h>
+#include <pr2_controllers_msgs/PointHeadActionGoal.h>
+
+#include "pbd/ros/ros_robot.h"
+#include "util/test_util.h"
+
+namespace {
+
+using pbd::Arm;
+using pbd::GripperState;
+using pbd::ros::RosRobot;
+using pbd::ros::RosRobotOptions;
+
+// A TCP port nobody listens on now (the kernel's pick for port 0).
+int freePort() {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  socklen_t len = sizeof(addr);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// A child process in its own process group, ended (SIGINT, then SIGKILL) when destroyed.
+class Child {
+ public:
+  explicit Child(const std::vector<std::string>& argv) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::setpgid(0, 0);
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      ::execvp(args[0], args.data());
+      ::_exit(127);
+    }
+    ::setpgid(pid_, pid_);
+  }
+  ~Child() {
+    if (pid_ <= 0) return;
+    ::kill(-pid_, SIGINT);
+    for (int i = 0; i < 100; ++i) {  // up to 5 s for roslaunch to end its master and rosout
+      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) {
+        ::kill(-pid_, SIGKILL);  // anything of the group still left
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ::kill(-pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+class RosBridgeTest : public ::testing::Test {
+ protected:
+  // Starts roscore and the fake PR2 (with `fake_args`), then connects the bridge.
+  void start(const std::vector<std::string>& fake_args = {}) {
+    port_ = freePort();
+    master_ = "http://127.0.0.1:" + std::to_string(port_);
+    ::setenv("ROS_MASTER_URI", master_.c_str(), 1);
+    ::setenv("ROS_IP", "127.0.0.1", 1);
+    ::unsetenv("ROS_HOSTNAME");
+    ::setenv("ROS_HOME", tmp_.path().string().c_str(), 1);
+    ::setenv("ROS_LOG_DIR", tmp_.path().string().c_str(), 1);
+    core_ = std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(port_)});
+    std::vector<std::string> fake = {PBD_FAKE_PR2_PATH};
+    fake.insert(fake.end(), fake_args.begin(), fake_args.end());
+    fake_ = std::make_unique<Child>(fake);
+    RosRobotOptions options;
+    options.master_uri = master_;
+    // roscore and the fake take a few seconds to come up on a loaded 2-core machine.
+    options.connect_timeout = 30.0;
+    options.answer_timeout = 1.0;
+    pbd::Status s = RosRobot::connect(options, &robot_);
+    ASSERT_TRUE(s.ok()) << s.message();
+  }
+  void TearDown() override {
+    robot_.reset();
+    fake_.reset();
+    core_.reset();
+  }
+  // Waits (bounded) for the robot to stop moving.
+  bool waitStill(double timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    while (robot_->isMoving()) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return true;
+  }
+  // Both arms from where they are to `target_right` / hold left, linearly over `duration` s.
+  pbd::TwoArmTrajectory moveRight(const std::vector<double>& target_right, double duration) {
+    pbd::TwoArmTrajectory t;
+    const auto r0 = robot_->armJointPositions(Arm::kRight);
+    const auto l0 = robot_->armJointPositions(Arm::kLeft);
+    Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(r0.data(), 7);
+    Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(target_right.data(), 7);
+    Eigen::VectorXd l = Eigen::Map<const Eigen::VectorXd>(l0.data(), 7);
+    const int n = 20;
+    for (int i = 0; i <= n; ++i) {
+      const double u = static_cast<double>(i) / n;
+      t.times.push_back(u * duration);
+      t.positions[0].push_back(a + u * (b - a));
+      t.positions[1].push_back(l);
+    }
+    return t;
+  }
+
+  pbd::test::TempDir tmp_;
+  int port_ = 0;
+  std::string master_;
+  std::unique_ptr<Child> core_;
+  std::unique_ptr<Child> fake_;
+  std::unique_ptr<RosRobot> robot_;
+};
+
+TEST(RosBridgeNoMaster, ConnectFailsNamingTheMaster) {
+  const std::string master = "http://127.0.0.1:" + std::to_string(freePort());
+  RosRobotOptions options;
+  options.master_uri = master;
+  options.connect_timeout = 0.5;
+  std::unique_ptr<RosRobot> robot;
+  pbd::Status s = RosRobot::connect(options, &robot);
+  EXPECT_THAT(s, pbd::IsErrorWith(::testing::HasSubstr("no ROS master at " + master)));
+  EXPECT_THAT(s, pbd::IsErrorWith(::testing::HasSubstr("roscore")));
+  EXPECT_EQ(robot, nullptr);
+}
+
+TEST(RosBridgeOptions, InvalidOptionsAreRefused) {
+  RosRobotOptions options;
+  options.answer_timeout = 0.0;
+  std::unique_ptr<RosRobot> robot;
+  EXPECT_THAT(RosRobot::connect(options, &robot), pbd::IsErrorWith(::testing::HasSubstr("answer_timeout")));
+}
+
+TEST_F(RosBridgeTest, JointStatesTrajectoryGripperStiffnessSpeechAndHead) {
+  ASSERT_NO_FATAL_FAILURE(start());
+  // The fake's SimRobot starts at its default configuration: the bridge sees it.
+  const auto r0 = robot_->armJointPositions(Arm::kRight);
+  ASSERT_EQ(r0.size(), 7u);
+  EXPECT_NEAR(r0[0], -1.0, 1e-9);
+  EXPECT_NEAR(r0[3], -1.6, 1e-9);
+  EXPECT_LT(robot_->jointStateAge(), 1.0);
+
+  // Trajectory execution through the arm controllers' action.
+  std::vector<double> target = r0;
+  target[0] += 0.3;
+  target[3] += 0.2;
+  const pbd::Pose before = robot_->endEffectorPose(Arm::kRight);
+  ASSERT_TRUE(robot_->followTrajectory(moveRight(target, 0.8)).ok());
+  EXPECT_TRUE(robot_->isMoving());
+  ASSERT_TRUE(waitStill(10.0));
+  EXPECT_EQ(robot_->lastError(), "");
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // one more joint state
+  const auto r1 = robot_->armJointPositions(Arm::kRight);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(r1[static_cast<std::size_t>(j)], target[static_cast<std::size_t>(j)], 1e-3) << j;
+  EXPECT_GT((robot_->endEffectorPose(Arm::kRight).translation() - before.translation()).norm(), 0.05);
+
+  // Gripper: close, wait until the action finished, /joint_states shows it closed.
+  ASSERT_TRUE(robot_->setGripper(Arm::kRight, GripperState::kClosed).ok());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!robot_->gripperIdle(Arm::kRight) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(robot_->gripperIdle(Arm::kRight));
+  EXPECT_EQ(robot_->gripperState(Arm::kRight), GripperState::kClosed);
+  EXPECT_EQ(robot_->lastError(), "");
+
+  // Stiffness: release the right arm (loose controller), motion is refused, hold it again.
+  ASSERT_TRUE(robot_->setArmStiff(Arm::kRight, false).ok());
+  EXPECT_FALSE(robot_->isArmStiff(Arm::kRight));
+  EXPECT_THAT(robot_->followTrajectory(moveRight(target, 0.5)), pbd::IsErrorWith(::testing::HasSubstr("released")));
+  ASSERT_TRUE(robot_->setArmStiff(Arm::kRight, true).ok());
+  EXPECT_TRUE(robot_->isArmStiff(Arm::kRight));
+
+  // Speech on /robotsound and a head gesture on the point-head action's goal topic.
+  ros::NodeHandle nh;
+  std::string said;
+  int head_goals = 0;
+  std::mutex m;
+  auto sound_sub = nh.subscribe<sound_play::SoundRequest>("/robotsound", 10, [&](const sound_play::SoundRequest::ConstPtr& r) {
+    std::lock_guard<std::mutex> lock(m);
+    if (r->sound == sound_play::SoundRequest::SAY) said = r->arg;
+  });
+  auto head_sub = nh.subscribe<pr2_controllers_msgs::PointHeadActionGoal>(
+      "/head_traj_controller/point_head_action/goal", 10, [&](const pr2_controllers_msgs::PointHeadActionGoal::ConstPtr&) {
+        std::lock_guard<std::mutex> lock(m);
+        ++head_goals;
+      });
+  // Subscriptions connect asynchronously: repeat until heard (bounded).
+  const auto heard_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  bool heard = false;
+  while (!heard && std::chrono::steady_clock::now() < heard_deadline) {
+    robot_->say("Created action 1");
+    robot_->gesture(pbd::GazeGesture::kNod);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::lock_guard<std::mutex> lock(m);
+    heard = said == "Created action 1" && head_goals >= 2;
+  }
+  EXPECT_TRUE(heard) << "said '" << said << "', head goals " << head_goals;
+}
+
+TEST_F(RosBridgeTest, StopCancelsTheGoalsAndTheArmStaysPut) {
+  ASSERT_NO_FATAL_FAILURE(start());
+  const auto r0 = robot_->armJointPositions(Arm::kRight);
+  std::vector<double> target = r0;
+  target[0] += 0.6;
+  ASSERT_TRUE(robot_->followTrajectory(moveRight(target, 4.0)).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  robot_->stopMotion();
+  EXPECT_FALSE(robot_->isMoving());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const double stopped_at = robot_->armJointPositions(Arm::kRight)[0];
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const double later = robot_->armJointPositions(Arm::kRight)[0];
+  EXPECT_GT(stopped_at, r0[0] + 0.01);          // it had started moving
+  EXPECT_LT(stopped_at, target[0] - 0.1);       // and did not reach the end
+  EXPECT_NEAR(later, stopped_at, 1e-3);         // the cancelled goal no longer drives it
+}
+
+TEST_F(RosBridgeTest, SilentArmControllerTimesOutWithAMessage) {
+  ASSERT_NO_FATAL_FAILURE(start({"--silent-arm", "l"}));
+  const auto r0 = robot_->armJointPositions(Arm::kRight);
+  std::vector<double> target = r0;
+  target[0] += 0.6;
+  // Long enough that the right arm (accepted at once) is far from its end when the wait for
+  // the left arm's controller gives up.
+  pbd::Status s = robot_->followTrajectory(moveRight(target, 6.0));
+  EXPECT_THAT(s, pbd::IsErrorWith(::testing::HasSubstr("/l_arm_controller/joint_trajectory_action")));
+  EXPECT_THAT(s, pbd::IsErrorWith(::testing::HasSubstr("did not accept the trajectory within 1.00 s")));
+  EXPECT_FALSE(robot_->isMoving());
+  // The right arm's goal was cancelled with it: the right arm does not go on alone.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const double stopped_at = robot_->armJointPositions(Arm::kRight)[0];
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_LT(stopped_at, r0[0] + 0.3);
+  EXPECT_NEAR(robot_->armJointPositions(Arm::kRight)[0], stopped_at, 1e-3);
+}
+
+TEST_F(RosBridgeTest, SilentControllerManagerTimesOutWithAMessage) {
+  ASSERT_NO_FATAL_FAILURE(start({"--silent-switch"}));
+  pbd::Status s = robot_->setArmStiff(Arm::kLeft, false);
+  EXPECT_THAT(s, pbd::IsErrorWith(::testing::HasSubstr("/pr2_controller_manager/switch_controller")));
+  EXPECT_THAT(s, pbd::IsErrorWith(::testing::HasSubstr("did not answer within")));
+  EXPECT_TRUE(robot_->isArmStiff(Arm::kLeft));  // nothing changed
+}
+
+}  // namespace
