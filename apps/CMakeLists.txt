@@ -21,6 +21,11 @@ target_sources(pbd PRIVATE perception_cli.cpp cmd_perceive.cpp cmd_dataset_objec
   cmd_eval_segmentation.cpp)
 target_link_libraries(pbd PRIVATE pbd::perception pbd::sim pbd::datasets nlohmann_json::nlohmann_json)
 target_compile_definitions(pbd PRIVATE PBD_VERSION="${PROJECT_VERSION}")
+# The ROS bridge (issue 10) when built: rosbag input of `pbd perceive --bag`.
+target_link_libraries(pbd PRIVATE pbd_ros_config)
+if(TARGET pbd::ros)
+  target_link_libraries(pbd PRIVATE pbd::ros)
+endif()
 
 # `pbd bench ik` (bench/ik_bench): only when the benchmarks are built.
 if(TARGET pbd_bench_ik)

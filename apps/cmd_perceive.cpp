@@ -7,16 +7,32 @@
 #include "commands.h"
 #include "perception_cli.h"
 #include "pbd/perception/svg.h"
+#include "pbd/ros/config.h"
+#if PBD_HAVE_ROS
+#include "pbd/ros/bag.h"
+#endif
 
 namespace pbd::cli {
 namespace {
 
 struct PerceiveFlags {
   std::vector<std::string> clouds;
+  std::string bag, topic;  // --bag FILE [--topic T]: a PointCloud2 from a rosbag instead
   bool json = false;
   std::string svg, png;
   CloudFrameFlags frame;
 };
+
+Status loadBag(const PerceiveFlags& f, perception::PointCloud* cloud) {
+#if PBD_HAVE_ROS
+  ros::BagCloudOptions options;
+  options.topic = f.topic;
+  return ros::readBagCloud(f.bag, options, cloud);
+#else
+  (void)cloud;
+  return Status::Error(f.bag + ": this pbd was built without ROS (PBD_WITH_ROS), so it cannot read rosbags");
+#endif
+}
 
 int runPerceive(const PerceiveFlags& f) {
   using namespace perception;
@@ -31,14 +47,24 @@ int runPerceive(const PerceiveFlags& f) {
     std::cerr << "pbd perceive: error: " << e.what() << "\n";
     return kExitFailure;
   }
+  if (f.bag.empty() == f.clouds.empty()) {
+    std::cerr << "pbd perceive: error: give cloud file(s) or --bag FILE, not " << (f.bag.empty() ? "neither" : "both")
+              << "\n";
+    return kExitFailure;
+  }
+  if (!f.topic.empty() && f.bag.empty()) {
+    std::cerr << "pbd perceive: error: --topic " << f.topic << " needs --bag FILE\n";
+    return kExitFailure;
+  }
+  const std::vector<std::string> inputs = f.bag.empty() ? f.clouds : std::vector<std::string>{f.bag};
   nlohmann::json all = nlohmann::json::array();
   int failures = 0;
-  for (std::size_t c = 0; c < f.clouds.size(); ++c) {
-    const std::string& path = f.clouds[c];
-    if (f.clouds.size() > 1) std::cerr << "[" << c + 1 << "/" << f.clouds.size() << "] " << path << "\n";
+  for (std::size_t c = 0; c < inputs.size(); ++c) {
+    const std::string& path = inputs[c];
+    if (inputs.size() > 1) std::cerr << "[" << c + 1 << "/" << inputs.size() << "] " << path << "\n";
     const auto t0 = std::chrono::steady_clock::now();
     PointCloud cloud;
-    Status s = loadCloud(path, &cloud, K);
+    Status s = f.bag.empty() ? loadCloud(path, &cloud, K) : loadBag(f, &cloud);
     const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!s.ok()) {
       std::cerr << "pbd perceive: error: " << s.message() << "\n";
@@ -53,7 +79,7 @@ int runPerceive(const PerceiveFlags& f) {
     }
     if (!f.svg.empty()) {
       std::string out = f.svg;
-      if (f.clouds.size() > 1) {
+      if (inputs.size() > 1) {
         const auto dot = out.rfind('.');
         out = out.substr(0, dot) + "_" + std::to_string(c + 1) + (dot == std::string::npos ? "" : out.substr(dot));
       }
@@ -66,7 +92,7 @@ int runPerceive(const PerceiveFlags& f) {
     }
     if (!f.png.empty()) {
       std::string out = f.png;
-      if (f.clouds.size() > 1) {
+      if (inputs.size() > 1) {
         const auto dot = out.rfind('.');
         out = out.substr(0, dot) + "_" + std::to_string(c + 1) + (dot == std::string::npos ? "" : out.substr(dot));
       }
@@ -128,7 +154,9 @@ int runPerceive(const PerceiveFlags& f) {
 void registerPerceiveCommand(CLI::App& app) {
   auto flags = std::make_shared<PerceiveFlags>();
   auto* cmd = app.add_subcommand("perceive", "Segment a cloud: the table plane and one object landmark per cluster");
-  cmd->add_option("CLOUD", flags->clouds, "Cloud file(s): .pcd, .ply, or a 16-bit depth .png (mm)")->required();
+  cmd->add_option("CLOUD", flags->clouds, "Cloud file(s): .pcd, .ply, or a 16-bit depth .png (mm)");
+  cmd->add_option("--bag", flags->bag, "Read the cloud from this rosbag (sensor_msgs/PointCloud2) instead");
+  cmd->add_option("--topic", flags->topic, "With --bag: the PointCloud2 topic (default: the bag's only one)");
   cmd->add_flag("--json", flags->json, "Print JSON");
   cmd->add_option("--svg", flags->svg, "Write a top view of the table, clusters and boxes to this SVG file");
   cmd->add_option("--png", flags->png, "Organized clouds: write the image with table and object points painted");

@@ -87,10 +87,25 @@ target_include_directories(pbd_ros_msgs SYSTEM INTERFACE ${PBD_ROS_GEN_DIR}/incl
 target_link_libraries(pbd_ros_msgs INTERFACE PkgConfig::PBD_ROS)
 
 # --- The bridge library ---------------------------------------------------------------------
+# rosbag: Debian 12 builds librosbag_storage against the ROS 2 pluginlib/class_loader, whose
+# headers bag.h includes; rosbag_storage.pc names a "pluginlib" .pc that does not exist, so
+# the storage library and those header folders are given here by hand.
+find_library(PBD_ROSBAG_STORAGE rosbag_storage REQUIRED)
+find_library(PBD_ROS_CLASS_LOADER class_loader REQUIRED)
+find_library(PBD_AMENT_INDEX ament_index_cpp REQUIRED)
+find_library(PBD_ROSLZ4 roslz4 REQUIRED)
+find_library(PBD_CONSOLE_BRIDGE console_bridge REQUIRED)
+add_library(pbd_rosbag INTERFACE)
+target_include_directories(pbd_rosbag SYSTEM INTERFACE /usr/include/pluginlib /usr/include/class_loader
+                           /usr/include/rcpputils /usr/include/rcutils /usr/include/ament_index_cpp)
+target_link_libraries(pbd_rosbag INTERFACE ${PBD_ROSBAG_STORAGE} ${PBD_ROS_CLASS_LOADER} ${PBD_AMENT_INDEX}
+                      ${PBD_ROSLZ4} ${PBD_CONSOLE_BRIDGE} PkgConfig::PBD_ROS)
+
 add_library(pbd_ros
   src/ros_robot.cpp
+  src/bag.cpp
 )
 add_library(pbd::ros ALIAS pbd_ros)
 target_include_directories(pbd_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pbd_ros PUBLIC pbd::core PRIVATE pbd::planning pbd_ros_msgs pbd_warnings)
+target_link_libraries(pbd_ros PUBLIC pbd::core PRIVATE pbd::planning pbd::perception pbd_ros_msgs pbd_rosbag pbd_warnings)
 target_compile_definitions(pbd_ros PRIVATE PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots")

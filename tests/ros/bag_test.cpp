@@ -1,0 +1,121 @@
+// Recorded data through rosbag: a cloud from the simulated head Kinect written as a
+// PointCloud2 bag reads back point for point, and `pbd perceive --bag` finds the same
+// landmarks as `pbd perceive` on the PCD of the same cloud.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pbd/perception/cloud.h"
+#include "pbd/ros/bag.h"
+#include "pbd/sim/depth_camera.h"
+#include "pbd/sim/pr2_camera.h"
+#include "util/test_util.h"
+
+namespace {
+
+using pbd::perception::PointCloud;
+
+const char* kTopic = "/head_mount_kinect/depth_registered/points";
+
+// Two boxes on a table in front of the PR2, seen by the head Kinect (with sensor noise).
+PointCloud simulatedCloud() {
+  pbd::sim::Scene scene;
+  scene.table.pose = pbd::makePose(0.75, 0, 0.72);
+  pbd::sim::SceneObject a;
+  a.id = "a";
+  a.size = Eigen::Vector3d(0.12, 0.08, 0.10);
+  a.pose = pbd::makePose(0.65, 0.15, 0.77, 0, 0, 0.3);
+  pbd::sim::SceneObject b = a;
+  b.id = "b";
+  b.size = Eigen::Vector3d(0.10, 0.10, 0.06);
+  b.pose = pbd::makePose(0.7, -0.2, 0.75, 0, 0, -0.5);
+  scene.objects = {a, b};
+  pbd::sim::SimCamera camera;
+  camera.width = 320, camera.height = 240, camera.fx = camera.fy = 262.5, camera.cx = 159.5, camera.cy = 119.5;
+  const pbd::sim::DepthFrame f = pbd::sim::renderDepth(scene, pbd::sim::pr2HeadKinectPose(), camera, {}, 3);
+  PointCloud cloud;
+  cloud.width = f.width;
+  cloud.height = f.height;
+  cloud.points = f.points;
+  cloud.frame = "head_mount_kinect_rgb_optical_frame";
+  return cloud;
+}
+
+std::string run(const std::string& args) {
+  std::string out;
+  FILE* p = ::popen((std::string(PBD_CLI_PATH) + " " + args + " 2>&1").c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  ::pclose(p);
+  return out;
+}
+
+TEST(RosBag, CloudRoundTripsPointForPoint) {
+  pbd::test::TempDir tmp;
+  const PointCloud cloud = simulatedCloud();
+  const std::string bag = (tmp.path() / "scene.bag").string();
+  ASSERT_TRUE(pbd::ros::writeBagCloud(bag, kTopic, cloud).ok());
+  PointCloud back;
+  pbd::Status s = pbd::ros::readBagCloud(bag, {}, &back);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(back.width, cloud.width);
+  EXPECT_EQ(back.height, cloud.height);
+  EXPECT_EQ(back.frame, cloud.frame);
+  ASSERT_EQ(back.size(), cloud.size());
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const bool nan_a = !cloud.points[i].allFinite(), nan_b = !back.points[i].allFinite();
+    if (nan_a ? nan_b : cloud.points[i] == back.points[i]) ++same;
+  }
+  EXPECT_EQ(same, cloud.size());
+  EXPECT_GT(cloud.countFinite(), cloud.size() / 2);  // the camera saw the table
+}
+
+TEST(RosBag, WrongTopicAndNotABagAreClearErrors) {
+  pbd::test::TempDir tmp;
+  const std::string bag = (tmp.path() / "scene.bag").string();
+  ASSERT_TRUE(pbd::ros::writeBagCloud(bag, kTopic, simulatedCloud()).ok());
+  PointCloud back;
+  pbd::ros::BagCloudOptions options;
+  options.topic = "/camera/points";
+  EXPECT_THAT(pbd::ros::readBagCloud(bag, options, &back),
+              pbd::IsErrorWith(::testing::AllOf(::testing::HasSubstr("no PointCloud2 messages on /camera/points"),
+                                                ::testing::HasSubstr(kTopic))));
+  options.topic.clear();
+  options.index = 3;
+  EXPECT_THAT(pbd::ros::readBagCloud(bag, options, &back), pbd::IsErrorWith(::testing::HasSubstr("1 message(s); index 3")));
+  const std::string text = (tmp.path() / "notes.bag").string();
+  std::ofstream(text) << "not a bag\n";
+  EXPECT_THAT(pbd::ros::readBagCloud(text, {}, &back), pbd::IsErrorWith(::testing::HasSubstr("not a readable rosbag")));
+  EXPECT_TRUE(back.empty());
+}
+
+TEST(RosBag, PerceiveFromTheBagFindsTheSameLandmarksAsFromThePcd) {
+  pbd::test::TempDir tmp;
+  const PointCloud cloud = simulatedCloud();
+  const std::string bag = (tmp.path() / "scene.bag").string();
+  const std::string pcd = (tmp.path() / "scene.pcd").string();
+  ASSERT_TRUE(pbd::ros::writeBagCloud(bag, kTopic, cloud).ok());
+  ASSERT_TRUE(pbd::perception::writePcd(pcd, cloud).ok());
+  const std::string head = " --pr2-head 0.2,0,0.8 --json";
+  const std::string from_pcd = run("perceive " + pcd + head);
+  const std::string from_bag = run("perceive --bag " + bag + " --topic " + kTopic + head);
+  nlohmann::json a, b;
+  ASSERT_NO_THROW(a = nlohmann::json::parse(from_pcd)) << from_pcd;
+  ASSERT_NO_THROW(b = nlohmann::json::parse(from_bag)) << from_bag;
+  ASSERT_TRUE(a.contains("landmarks")) << from_pcd;
+  EXPECT_EQ(a["landmarks"].size(), 2u) << from_pcd;
+  EXPECT_EQ(a["landmarks"], b["landmarks"]);
+  EXPECT_EQ(a["table"], b["table"]);
+  EXPECT_EQ(a["finite_points"], b["finite_points"]);
+
+  // --bag and a cloud file together are refused, naming both.
+  EXPECT_NE(run("perceive " + pcd + " --bag " + bag).find("not both"), std::string::npos);
+}
+
+}  // namespace
