@@ -104,6 +104,7 @@ target_link_libraries(pbd_rosbag INTERFACE ${PBD_ROSBAG_STORAGE} ${PBD_ROS_CLASS
 add_library(pbd_ros
   src/ros_robot.cpp
   src/bag.cpp
+  src/ros_cloud_source.cpp
 )
 add_library(pbd::ros ALIAS pbd_ros)
 target_include_directories(pbd_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -11,8 +11,7 @@
 
 #include "pbd/perception/cloud.h"
 #include "pbd/ros/bag.h"
-#include "pbd/sim/depth_camera.h"
-#include "pbd/sim/pr2_camera.h"
+#include "ros/fake_scene.h"
 #include "util/test_util.h"
 
 namespace {
@@ -21,29 +20,7 @@ using pbd::perception::PointCloud;
 
 const char* kTopic = "/head_mount_kinect/depth_registered/points";
 
-// Two boxes on a table in front of the PR2, seen by the head Kinect (with sensor noise).
-PointCloud simulatedCloud() {
-  pbd::sim::Scene scene;
-  scene.table.pose = pbd::makePose(0.75, 0, 0.72);
-  pbd::sim::SceneObject a;
-  a.id = "a";
-  a.size = Eigen::Vector3d(0.12, 0.08, 0.10);
-  a.pose = pbd::makePose(0.65, 0.15, 0.77, 0, 0, 0.3);
-  pbd::sim::SceneObject b = a;
-  b.id = "b";
-  b.size = Eigen::Vector3d(0.10, 0.10, 0.06);
-  b.pose = pbd::makePose(0.7, -0.2, 0.75, 0, 0, -0.5);
-  scene.objects = {a, b};
-  pbd::sim::SimCamera camera;
-  camera.width = 320, camera.height = 240, camera.fx = camera.fy = 262.5, camera.cx = 159.5, camera.cy = 119.5;
-  const pbd::sim::DepthFrame f = pbd::sim::renderDepth(scene, pbd::sim::pr2HeadKinectPose(), camera, {}, 3);
-  PointCloud cloud;
-  cloud.width = f.width;
-  cloud.height = f.height;
-  cloud.points = f.points;
-  cloud.frame = "head_mount_kinect_rgb_optical_frame";
-  return cloud;
-}
+PointCloud simulatedCloud() { return pbd::rostest::fakeKinectCloud(); }
 
 std::string run(const std::string& args) {
   std::string out;

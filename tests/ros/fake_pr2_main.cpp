@@ -3,7 +3,9 @@
 // Serves what RosRobot talks to, with the real robot's names and types:
 //   /joint_states (50 Hz), /{r,l}_arm_controller/joint_trajectory_action,
 //   /{r,l}_gripper_controller/gripper_action, /head_traj_controller/point_head_action,
-//   /pr2_controller_manager/switch_controller.
+//   /pr2_controller_manager/switch_controller, and the head Kinect's cloud of a fixed tabletop
+//   (tests/ros/fake_scene.h) on /head_mount_kinect/depth_registered/points at 2 Hz with its
+//   frame on tf (static, the head's default pose).
 // Fault injection for the timeout tests:
 //   --silent-arm r|l    that arm's trajectory action never accepts a goal (stays PENDING)
 //   --silent-switch     the switch service never answers
@@ -15,6 +17,7 @@
 #include <pr2_mechanism_msgs/SwitchController.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 
 #include <array>
 #include <cstdio>
@@ -28,6 +31,8 @@
 
 #include "pbd/planning/robot_model.h"
 #include "pbd/sim/sim_robot.h"
+#include "pointcloud2.h"
+#include "ros/fake_scene.h"
 
 namespace {
 
@@ -81,6 +86,22 @@ class FakePr2 {
         },
         [](HeadServer::GoalHandle g) { g.setCanceled(); }, false);
     switch_ = nh_.advertiseService("/pr2_controller_manager/switch_controller", &FakePr2::onSwitch, this);
+    cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("/head_mount_kinect/depth_registered/points", 1);
+    cloud_ = pbd::rostest::fakeKinectCloud();
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = ros::Time::now();
+    t.header.frame_id = "base_link";
+    t.child_frame_id = cloud_.frame;
+    const pbd::Pose T = pbd::sim::pr2HeadKinectPose();
+    const Eigen::Quaterniond r(T.linear());
+    t.transform.translation.x = T.translation().x();
+    t.transform.translation.y = T.translation().y();
+    t.transform.translation.z = T.translation().z();
+    t.transform.rotation.w = r.w();
+    t.transform.rotation.x = r.x();
+    t.transform.rotation.y = r.y();
+    t.transform.rotation.z = r.z();
+    tf_static_.sendTransform(t);
     for (auto& s : arm_servers_) s->start();
     for (auto& s : gripper_servers_) s->start();
     head_server_->start();
@@ -89,8 +110,9 @@ class FakePr2 {
   // Publishes joint states and finishes goals whose time is up, until ROS shuts down.
   void run() {
     ros::Rate rate(50.0);
-    while (ros::ok()) {
+    for (int tick = 0; ros::ok(); ++tick) {
       publishJointState();
+      if (tick % 25 == 0) cloud_pub_.publish(pbd::ros::messageFromPointCloud(cloud_, ros::Time::now()));
       finishGoals();
       rate.sleep();
     }
@@ -267,6 +289,9 @@ class FakePr2 {
   bool silent_switch_;
   ros::Publisher joint_pub_;
   ros::ServiceServer switch_;
+  ros::Publisher cloud_pub_;
+  pbd::perception::PointCloud cloud_;
+  tf2_ros::StaticTransformBroadcaster tf_static_;
   std::array<std::unique_ptr<TrajectoryServer>, 2> arm_servers_;
   std::array<std::unique_ptr<GripperServer>, 2> gripper_servers_;
   std::unique_ptr<HeadServer> head_server_;

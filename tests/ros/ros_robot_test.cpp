@@ -20,7 +20,9 @@
 #include <sound_play/SoundRequest.h>
 #include <pr2_controllers_msgs/PointHeadActionGoal.h>
 
+#include "pbd/ros/ros_cloud_source.h"
 #include "pbd/ros/ros_robot.h"
+#include "ros/fake_scene.h"
 #include "util/test_util.h"
 
 namespace {
@@ -223,6 +225,32 @@ TEST_F(RosBridgeTest, JointStatesTrajectoryGripperStiffnessSpeechAndHead) {
     heard = said == "Created action 1" && head_goals >= 2;
   }
   EXPECT_TRUE(heard) << "said '" << said << "', head goals " << head_goals;
+}
+
+TEST_F(RosBridgeTest, LandmarksFromTheHeadKinectCloudInBaseLink) {
+  ASSERT_NO_FATAL_FAILURE(start());
+  std::unique_ptr<pbd::ros::RosCloudSource> source;
+  pbd::ros::RosCloudSourceOptions options;
+  options.cloud_timeout = 10.0;
+  ASSERT_TRUE(pbd::ros::RosCloudSource::create(options, &source).ok());
+  std::vector<pbd::Landmark> seen;
+  pbd::Status s = source->perceive(&seen);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const pbd::sim::Scene scene = pbd::rostest::fakeScene();
+  ASSERT_EQ(seen.size(), scene.objects.size());
+  // Each simulated box has one landmark within 2 cm of its centre (x, y in base_link: the
+  // cloud went through the tf transform of the head camera).
+  for (const auto& object : scene.objects) {
+    double best = 1e9;
+    for (const auto& l : seen)
+      best = std::min(best, (l.pose.translation() - object.pose.translation()).head<2>().norm());
+    EXPECT_LT(best, 0.02) << object.id;
+  }
+  // A topic nobody publishes: a clear timeout naming it.
+  options.topic = "/no/such/points";
+  options.cloud_timeout = 0.5;
+  ASSERT_TRUE(pbd::ros::RosCloudSource::create(options, &source).ok());
+  EXPECT_THAT(source->perceive(&seen), pbd::IsErrorWith(::testing::HasSubstr("no point cloud on /no/such/points")));
 }
 
 TEST_F(RosBridgeTest, StopCancelsTheGoalsAndTheArmStaysPut) {
