@@ -11,6 +11,10 @@
 #include "commands.h"
 #include "perception_cli.h"
 #include "pbd/perception/svg.h"
+#include "pbd/ros/config.h"
+#if PBD_HAVE_ROS
+#include "pbd/ros/bag.h"
+#endif
 
 namespace pbd::cli {
 namespace {
@@ -18,6 +22,7 @@ namespace {
 struct PerceiveFlags {
   std::vector<std::string> clouds;
   std::string image, depth;
+  std::string bag, topic;  // --bag FILE [--topic T]: a PointCloud2 from a rosbag instead
   bool json = false;
   std::string svg, png;
   CloudFrameFlags frame;
@@ -209,16 +214,40 @@ int runPerceiveFrame(const PerceiveFlags& f) {
   return kExitOk;
 }
 
+Status loadBag(const PerceiveFlags& f, perception::PointCloud* cloud) {
+#if PBD_HAVE_ROS
+  ros::BagCloudOptions options;
+  options.topic = f.topic;
+  return ros::readBagCloud(f.bag, options, cloud);
+#else
+  (void)cloud;
+  return Status::Error(f.bag + ": this pbd was built without ROS (PBD_WITH_ROS), so it cannot read rosbags");
+#endif
+}
+
 int runPerceive(const PerceiveFlags& f) {
+  if (!f.image.empty() && !f.bag.empty()) {
+    std::cerr << "pbd perceive: error: give --image IMG or --bag FILE, not both\n";
+    return kExitFailure;
+  }
   if (!f.image.empty()) return runPerceiveFrame(f);
   if (!f.depth.empty()) {
     std::cerr << "pbd perceive: error: --depth is the depth of --image IMG; a depth PNG alone is a CLOUD argument\n";
     return kExitFailure;
   }
-  if (f.clouds.empty()) {
-    std::cerr << "pbd perceive: error: give CLOUD file(s) or --image IMG [--depth DEPTH] --intrinsics FILE\n";
+  if (f.clouds.empty() && f.bag.empty()) {
+    std::cerr << "pbd perceive: error: give CLOUD file(s), --bag FILE or --image IMG [--depth DEPTH] --intrinsics FILE\n";
     return kExitFailure;
   }
+  if (!f.clouds.empty() && !f.bag.empty()) {
+    std::cerr << "pbd perceive: error: give cloud file(s) or --bag FILE, not both\n";
+    return kExitFailure;
+  }
+  if (!f.topic.empty() && f.bag.empty()) {
+    std::cerr << "pbd perceive: error: --topic " << f.topic << " needs --bag FILE\n";
+    return kExitFailure;
+  }
+  const std::vector<std::string> inputs = f.bag.empty() ? f.clouds : std::vector<std::string>{f.bag};
   using namespace perception;
   std::optional<Pose> T;
   std::optional<CameraIntrinsics> K;
@@ -233,12 +262,12 @@ int runPerceive(const PerceiveFlags& f) {
   }
   nlohmann::json all = nlohmann::json::array();
   int failures = 0;
-  for (std::size_t c = 0; c < f.clouds.size(); ++c) {
-    const std::string& path = f.clouds[c];
-    if (f.clouds.size() > 1) std::cerr << "[" << c + 1 << "/" << f.clouds.size() << "] " << path << "\n";
+  for (std::size_t c = 0; c < inputs.size(); ++c) {
+    const std::string& path = inputs[c];
+    if (inputs.size() > 1) std::cerr << "[" << c + 1 << "/" << inputs.size() << "] " << path << "\n";
     const auto t0 = std::chrono::steady_clock::now();
     PointCloud cloud;
-    Status s = loadCloud(path, &cloud, K);
+    Status s = f.bag.empty() ? loadCloud(path, &cloud, K) : loadBag(f, &cloud);
     const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!s.ok()) {
       std::cerr << "pbd perceive: error: " << s.message() << "\n";
@@ -253,7 +282,7 @@ int runPerceive(const PerceiveFlags& f) {
     }
     if (!f.svg.empty()) {
       std::string out = f.svg;
-      if (f.clouds.size() > 1) {
+      if (inputs.size() > 1) {
         const auto dot = out.rfind('.');
         out = out.substr(0, dot) + "_" + std::to_string(c + 1) + (dot == std::string::npos ? "" : out.substr(dot));
       }
@@ -266,7 +295,7 @@ int runPerceive(const PerceiveFlags& f) {
     }
     if (!f.png.empty()) {
       std::string out = f.png;
-      if (f.clouds.size() > 1) {
+      if (inputs.size() > 1) {
         const auto dot = out.rfind('.');
         out = out.substr(0, dot) + "_" + std::to_string(c + 1) + (dot == std::string::npos ? "" : out.substr(dot));
       }
@@ -294,6 +323,8 @@ void registerPerceiveCommand(CLI::App& app) {
       "Landmarks seen now: the table plane and one object landmark per cluster of a cloud; with --image, the marker "
       "(AprilTag) landmarks beside the object landmarks of the same RGB-D frame");
   cmd->add_option("CLOUD", flags->clouds, "Cloud file(s): .pcd, .ply, or a 16-bit depth .png (mm)");
+  cmd->add_option("--bag", flags->bag, "Read the cloud from this rosbag (sensor_msgs/PointCloud2) instead");
+  cmd->add_option("--topic", flags->topic, "With --bag: the PointCloud2 topic (default: the bag's only one)");
   cmd->add_option("--image", flags->image, "Colour or grey image of an RGB-D frame (PNG, JPG): marker landmarks");
   cmd->add_option("--depth", flags->depth,
                   "Depth registered to --image (16-bit PNG, mm): object landmarks and marker depth refinement");

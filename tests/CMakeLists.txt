@@ -230,3 +230,20 @@ pbd_world_cli_test(demo_script.missing_scene "error: scene file '.*no_such.json'
   demo-script ${PBD_PICK_PLACE}/demo.txt --scene ${PBD_PICK_PLACE}/no_such.json --db ${PBD_WORLD_DB})
 pbd_world_cli_test(demo_script.missing_script "error: demo script '.*no_such.txt': cannot be opened"
   demo-script ${PBD_PICK_PLACE}/no_such.txt --db ${PBD_WORLD_DB})
+
+# The ROS 1 bridge end to end (label ros): each test starts a real roscore on a free loopback
+# port and the fake PR2 (pbd's SimRobot behind the PR2's topics, actions and services).
+if(PBD_HAVE_ROS)
+  add_executable(pbd_fake_pr2 ros/fake_pr2_main.cpp)
+  target_link_libraries(pbd_fake_pr2 PRIVATE pbd::sim pbd::planning pbd::perception pbd_ros_msgs pbd_warnings)
+  # The PointCloud2 conversion private to pbd::ros (ros/src/pointcloud2.h), and tests/ros/fake_scene.h.
+  target_include_directories(pbd_fake_pr2 PRIVATE ${CMAKE_SOURCE_DIR}/ros/src ${CMAKE_CURRENT_SOURCE_DIR})
+  add_executable(ros_tests ros/ros_robot_test.cpp ros/bag_test.cpp)
+  target_include_directories(ros_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(ros_tests PRIVATE pbd_test_util GTest::gtest_main pbd::ros pbd_ros_msgs pbd::perception
+                        pbd::sim nlohmann_json::nlohmann_json pbd_warnings)
+  target_compile_definitions(ros_tests PRIVATE PBD_FAKE_PR2_PATH="$<TARGET_FILE:pbd_fake_pr2>"
+                             PBD_CLI_PATH="$<TARGET_FILE:pbd>")
+  add_dependencies(ros_tests pbd_fake_pr2 pbd)
+  gtest_discover_tests(ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS ros)
+endif()
