@@ -51,14 +51,14 @@ pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Threads REQUIRED)
 add_library(pbd_serve STATIC
   serve_json.cpp
-  serve_temporary_world.cpp
+  serve_sim_world.cpp
   serve_api.cpp
   serve_http.cpp
   serve_stack.cpp
 )
 target_include_directories(pbd_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_serve PUBLIC pbd::core Eigen3::Eigen
-  PRIVATE pbd::execution pbd::registration pbd::sim pbd::planning nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB Threads::Threads pbd_warnings)
+  PRIVATE pbd_app_sim pbd::execution pbd::registration pbd::sim pbd::planning nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB Threads::Threads pbd_warnings)
 target_sources(pbd PRIVATE cmd_serve.cpp)
 target_link_libraries(pbd PRIVATE pbd_serve)
 target_compile_definitions(pbd PRIVATE PBD_GUI_DIR="${CMAKE_SOURCE_DIR}/gui")

@@ -58,12 +58,14 @@ void runServe(const ServeOptions& o) {
   const std::string url = "http://" + host + ":" + std::to_string(server.port()) + "/";
   if (o.json) {
     // One line for scripts that start the server and need its address.
-    nlohmann::json line = {{"url", url}, {"port", server.port()}, {"library", so.library_path}, {"scene", so.scene},
+    nlohmann::json line = {{"url", url}, {"port", server.port()}, {"library", so.library_path}, {"scene", stack->sceneName()},
+                           {"scene_file", stack->scenePath()},
                            {"gui_dir", o.gui_dir}};
     std::cout << line.dump() << std::endl;
   } else {
     std::cout << "pbd serve: listening on " << url << (o.token.empty() ? "" : "?token=<token>") << "\n"
-              << "  library " << so.library_path << ", scene " << so.scene << ", GUI " << o.gui_dir << "\n"
+              << "  library " << so.library_path << ", scene '" << stack->sceneName() << "' ("
+              << stack->scenePath() << "), GUI " << o.gui_dir << "\n"
               << "  Ctrl-C stops." << std::endl;
   }
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -81,7 +83,9 @@ void registerServeCommand(CLI::App& app) {
   cmd->add_option("--db", o->db,
                   "Action library file (created when missing). Default: $PBD_LIBRARY, else "
                   "$XDG_DATA_HOME/pbd/actions.db, else ~/.local/share/pbd/actions.db");
-  cmd->add_option("--scene", o->scene, "World to simulate: 'tabletop' (a table with two boxes)")->capture_default_str();
+  cmd->add_option("--scene", o->scene,
+                  "World to simulate: a scene file (datasets/scenes/*.json schema) or 'tabletop' (the shipped "
+                  "datasets/scenes/tabletop.json: snack box, cup, plate)")->capture_default_str();
   cmd->add_option("--port", o->port, "TCP port (0 picks a free one)")->capture_default_str()->check(CLI::Range(0, 65535));
   cmd->add_option("--bind", o->bind, "Address to listen on; anything but loopback needs --token")->capture_default_str();
   cmd->add_option("--token", o->token, "Secret every API request must carry (Bearer header or ?token=)");

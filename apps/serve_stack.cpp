@@ -5,11 +5,11 @@
 
 #include "pbd/core/action_library.h"
 #include "pbd/core/session.h"
-#include "pbd/execution/keyframe_executor.h"
 #include "pbd/planning/robot_model.h"
-#include "pbd/sim/sim_robot.h"
+#include "pbd/sim/world.h"
 #include "serve_api.h"
-#include "serve_temporary_world.h"
+#include "serve_sim_world.h"
+#include "sim_pipeline.h"
 
 namespace pbd::serve {
 
@@ -25,24 +25,17 @@ bool ServeStackOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Status makeServeWorld(const std::string& scene, std::unique_ptr<WorldProvider>* out) {
-  // TEMPORARY: until sim/world.h lands, the only world is the built-in tabletop.
-  if (scene == "tabletop" || scene.empty()) {
-    *out = std::make_unique<TemporaryTabletopWorld>();
-    return Status::Ok();
-  }
-  return Status::Error("scene '" + scene +
-                       "': this build has only the built-in scene 'tabletop' (scene files come with the simulated "
-                       "world, sim/world.h)");
+std::string serveScenePath(const std::string& scene) {
+  return scene.empty() || scene == "tabletop" ? sim::defaultScenePath() : scene;
 }
 
 struct ServeStack::Impl {
   // Declaration order is destruction order reversed: the API goes first, the robot last.
-  std::unique_ptr<sim::SimRobot> robot;
+  std::unique_ptr<apps::SimRig> rig;
   planning::RobotModel model;
+  std::string scene_name, scene_path;
   std::unique_ptr<WorldProvider> world;
   std::unique_ptr<ActionLibrary> library;
-  std::unique_ptr<KeyframeExecutor> executor;
   std::unique_ptr<Session> session;
   std::unique_ptr<ServeApi> api;
 };
@@ -53,38 +46,45 @@ ServeStack::~ServeStack() {
   if (!impl_) return;
   // A running execution ends first: its end is reported through the session to the
   // API's listener, which must still be there.
-  if (impl_->executor) {
-    impl_->executor->stop();
-    impl_->executor->wait();
+  if (impl_->rig) {
+    impl_->rig->executor().stop();
+    impl_->rig->executor().wait();
   }
   impl_->api.reset();
+  impl_->session.reset();
 }
 
 ServeApi& ServeStack::api() { return *impl_->api; }
 WorldProvider& ServeStack::world() { return *impl_->world; }
+const std::string& ServeStack::sceneName() const { return impl_->scene_name; }
+const std::string& ServeStack::scenePath() const { return impl_->scene_path; }
 
 Status ServeStack::create(const ServeStackOptions& options, std::unique_ptr<ServeStack>* out) {
   std::string why;
   if (!options.IsValid(&why)) return Status::Error(why);
   auto impl = std::make_unique<Impl>();
-  if (Status s = makeServeWorld(options.scene, &impl->world); !s) return s;
-  sim::SimRobotOptions ro;
-  ro.real_time_factor = options.real_time_factor;
-  ro.gripper_motion_time = options.gripper_motion_time;
-  if (Status s = sim::SimRobot::create(ro, &impl->robot); !s) return Status::Error("simulated PR2: " + s.message());
-  if (Status s = planning::RobotModel::fromUrdfFile(ro.urdf_path, &impl->model); !s)
-    return Status::Error("robot description " + ro.urdf_path + ": " + s.message());
+  impl->scene_path = serveScenePath(options.scene);
+  sim::World world;
+  // loadWorld's messages name the file and the field.
+  if (Status s = sim::loadWorld(impl->scene_path, &world); !s) return Status::Error("scene: " + s.message());
+  impl->scene_name = world.name;
+  apps::SimRigOptions ro;
+  ro.robot.real_time_factor = options.real_time_factor;
+  ro.robot.gripper_motion_time = options.gripper_motion_time;
+  ro.camera_noise = options.camera_noise;
+  if (Status s = apps::SimRig::create(world, ro, &impl->rig); !s) return Status::Error("simulated PR2: " + s.message());
+  if (Status s = planning::RobotModel::fromUrdfFile(ro.robot.urdf_path, &impl->model); !s)
+    return Status::Error("robot description " + ro.robot.urdf_path + ": " + s.message());
+  impl->world = std::make_unique<SimServeWorld>(*impl->rig);
   try {
     impl->library = std::make_unique<ActionLibrary>(ActionLibrary::open(options.library_path));
   } catch (const std::exception& e) {
     return Status::Error("action library " + options.library_path + ": " + e.what());
   }
-  std::array<ArmKinematics, 2> arms;
-  for (Arm arm : kArms) arms[static_cast<std::size_t>(arm)] = {&impl->robot->armChain(arm), impl->robot->torsoPose()};
-  impl->executor = std::make_unique<KeyframeExecutor>(*impl->robot, arms, nullptr, ExecutorOptions{});
-  impl->session = std::make_unique<Session>(*impl->robot, impl->world->landmarkSource(), *impl->executor, nullptr,
-                                            *impl->library);
-  impl->api = std::make_unique<ServeApi>(*impl->session, *impl->robot, *impl->executor, *impl->world, impl->model);
+  impl->session = std::make_unique<Session>(impl->rig->robot(), impl->world->landmarkSource(), impl->rig->executor(),
+                                            nullptr, *impl->library);
+  impl->api = std::make_unique<ServeApi>(*impl->session, impl->rig->robot(), impl->rig->executor(), *impl->world,
+                                         impl->model);
   out->reset(new ServeStack(std::move(impl)));
   return Status::Ok();
 }

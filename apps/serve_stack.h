@@ -1,7 +1,9 @@
 // apps/serve_stack.h -- everything `pbd serve` runs, wired once (the command and the tests share it).
 //
-// One Session with the simulated PR2 (sim::SimRobot), the KeyframeExecutor, the
-// action library and the world provider, plus the ServeApi over them.
+// One Session over the simulated PR2 and its world as apps/sim_pipeline.h wires them
+// (apps::SimRig: SimRobot, SimWorld with grasping, the head-Kinect perception, the
+// KeyframeExecutor: the same set-up as `pbd demo-script/execute/trial`), the action
+// library, the world provider over the rig (serve_sim_world.h) and the ServeApi.
 #pragma once
 
 #include <memory>
@@ -17,9 +19,11 @@ class WorldProvider;
 struct ServeStackOptions {
   // The action library file (created when missing). Required.
   std::string library_path;
-  // The world: "tabletop" (default) is the built-in table with two boxes (TEMPORARY,
-  // see serve_temporary_world.h); scene files come with sim/world.h.
+  // The world: a scene file (sim/world.h schema), or "tabletop" (default) for the
+  // shipped datasets/scenes/tabletop.json (sim::defaultScenePath()).
   std::string scene = "tabletop";
+  // Kinect noise in the simulated head camera. Default true (as `pbd execute`).
+  bool camera_noise = true;
   // Simulated seconds per wall-clock second; 1 (default) plays motions at real speed,
   // 0 as fast as possible (tests).
   double real_time_factor = 1.0;
@@ -28,8 +32,8 @@ struct ServeStackOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Builds the world named by `scene`: the one place where the world provider is chosen.
-Status makeServeWorld(const std::string& scene, std::unique_ptr<WorldProvider>* out);
+// The scene file `scene` names: "tabletop" or "" -> the shipped default, else the path itself.
+std::string serveScenePath(const std::string& scene);
 
 class ServeStack {
  public:
@@ -41,6 +45,9 @@ class ServeStack {
 
   ServeApi& api();
   WorldProvider& world();
+  // The scene's name and file as loaded.
+  const std::string& sceneName() const;
+  const std::string& scenePath() const;
 
  private:
   struct Impl;

@@ -110,6 +110,20 @@ void SimWorld::setWorld(World world) {
   events_.clear();
 }
 
+Status SimWorld::moveObject(const std::string& name, const Pose& pose) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  WorldObject* object = world_.find(name);
+  if (!object) return Status::Error("no object called '" + name + "' in scene '" + world_.name + "'");
+  for (Arm arm : kArms) {
+    const auto& h = held_[static_cast<std::size_t>(arm)];
+    if (h && h->object == name)
+      return Status::Error("object '" + name + "' is held by the " + std::string(toString(arm)) +
+                           " gripper: open it first");
+  }
+  object->body.pose = pose;
+  return Status::Ok();
+}
+
 Pose SimWorld::toolPose(Arm arm, const Eigen::VectorXd& q) const {
   const planning::ChainModel& chain = robot_.armChain(arm);
   planning::ChainData data(chain);

@@ -41,6 +41,7 @@
 
 #include "pbd/core/action.h"
 #include "pbd/core/se3.h"
+#include "pbd/core/status.h"
 #include "pbd/sim/sim_robot.h"
 #include "pbd/sim/world.h"
 
@@ -103,6 +104,11 @@ class SimWorld {
 
   // Resets the objects (drops anything held) without touching the robot.
   void setWorld(World world);
+  // Puts the object called `name` at `pose` (base_link), as a person rearranging the
+  // table between demonstration and execution; what the grippers hold stays held.
+  // An error naming the object when there is none of that name or a gripper holds it;
+  // nothing moves then. The caller checks the pose is sensible (rigid, on the table).
+  Status moveObject(const std::string& name, const Pose& pose);
 
  private:
   void onMotion(const std::array<Eigen::VectorXd, 2>& q);
