@@ -189,6 +189,7 @@ Status KeyframeExecutor::start(const Action& action, const std::vector<Landmark>
   {
     std::lock_guard<std::mutex> lock(mutex_);
     running_ = true;
+    callback_pending_ = true;
     stop_requested_ = false;
     last_plan_ = plan;
   }
@@ -214,7 +215,7 @@ bool KeyframeExecutor::running() const {
 
 ExecutionReport KeyframeExecutor::wait() {
   std::unique_lock<std::mutex> lock(mutex_);
-  cv_.wait(lock, [&] { return !running_; });
+  cv_.wait(lock, [&] { return !running_ && !callback_pending_; });
   return last_report_;
 }
 
@@ -309,6 +310,11 @@ void KeyframeExecutor::run(ExecutionPlan plan, Action action, FinishedCallback o
   cv_.notify_all();
   // Outside the lock: the callback may call back into the executor (stop(), running()).
   if (on_finished) on_finished(report);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    callback_pending_ = false;
+  }
+  cv_.notify_all();
 }
 
 }  // namespace pbd

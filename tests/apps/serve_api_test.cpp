@@ -1,5 +1,6 @@
 // The JSON API of `pbd serve` (apps/serve_api.h) on the real stack: the simulated PR2,
-// the keyframe executor, a SQLite library and the temporary tabletop world; and its
+// the keyframe executor, a SQLite library and the simulated tabletop world (the shipped
+// datasets/scenes/tabletop.json: snack box, cup, plate; perceived by the head Kinect); and its
 // HTTP layer (apps/serve_http.h) on a real socket.
 #include <Eigen/Core>  // before httplib: see apps/serve_http.cpp
 
@@ -65,7 +66,7 @@ class ServeApiTest : public ::testing::Test {
         Eigen::Quaterniond(j["orientation"]["w"], j["orientation"]["x"], j["orientation"]["y"], j["orientation"]["z"]));
   }
 
-  // Create, record, release the right arm and save `n` poses above box 1 (moved by IK).
+  // Create, record, release the right arm and save `n` poses above the snack box (moved by IK).
   void demonstrate(int n) {
     ASSERT_EQ(command("create_new_action").status, 200);
     ASSERT_EQ(command("record_object_poses").body["sentence"], "Object poses recorded.");
@@ -76,6 +77,22 @@ class ServeApiTest : public ::testing::Test {
       ASSERT_EQ(command("save_pose").status, 200);
     }
     ASSERT_EQ(command("hold_right_arm").status, 200);
+  }
+
+  // The landmark the perception made of the object called `object` in the last RECORD
+  // OBJECT POSES: the one nearest its true centre (perception names landmarks itself).
+  std::string landmarkOf(const std::string& object) {
+    const json s = state();
+    Eigen::Vector3d centre = Eigen::Vector3d::Constant(1e9);
+    for (const auto& o : s["world"]["objects"])
+      if (o["name"] == object) centre = toPose(o["pose"]).translation();
+    std::string best;
+    double best_d = 0.05;  // within 5 cm, else none
+    for (const auto& l : s["world_landmarks"]) {
+      const double d = (toPose(l["pose"]).translation() - centre).head<2>().norm();
+      if (d < best_d) best_d = d, best = l["name"].get<std::string>();
+    }
+    return best;
   }
 
   // The parts of the state a refused request must not change.
@@ -93,7 +110,7 @@ TEST_F(ServeApiTest, StateHasTheWorldTheRobotAndNoActionAtFirst) {
   const json s = state();
   EXPECT_TRUE(s["actions"].empty());
   EXPECT_TRUE(s["current_action"].is_null());
-  EXPECT_EQ(s["world"]["objects"].size(), 2u);
+  EXPECT_EQ(s["world"]["objects"].size(), 3u);  // snack box, cup, plate
   EXPECT_EQ(s["world"]["frame"], "base_link");
   EXPECT_EQ(s["robot"]["joints"]["right"].size(), 7u);
   EXPECT_EQ(s["robot"]["grippers"]["left"], "open");
@@ -193,7 +210,9 @@ TEST_F(ServeApiTest, EditsApplyAndBadEditsChangeNothing) {
   json s = state();
   const json& a = s["current_action"];
   ASSERT_EQ(a["steps"].size(), 3u);
-  ASSERT_EQ(a["steps"][0]["right"]["frame"], "box 1");
+  const std::string box = landmarkOf("snack box");
+  ASSERT_FALSE(box.empty()) << "the snack box was not perceived";
+  ASSERT_EQ(a["steps"][0]["right"]["frame"], box);
   const Pose absolute = toPose(a["steps"][0]["right"]["absolute"]);
 
   const json before = stored();
@@ -246,11 +265,11 @@ TEST_F(ServeApiTest, EditsApplyAndBadEditsChangeNothing) {
 
   // Delete a landmark: the steps that used it keep their absolute poses.
   const json box1_users = s["current_action"]["steps"][2]["right"];
-  ASSERT_EQ(box1_users["frame"], "box 1");
-  r = post("/api/edit", {{"kind", "delete_landmark"}, {"landmark", "box 1"}});
+  ASSERT_EQ(box1_users["frame"], box);
+  r = post("/api/edit", {{"kind", "delete_landmark"}, {"landmark", box}});
   ASSERT_EQ(r.status, 200) << r.body.dump();
   s = state();
-  EXPECT_NE(s["current_action"]["steps"][2]["right"]["frame"], "box 1");
+  EXPECT_NE(s["current_action"]["steps"][2]["right"]["frame"], box);
   EXPECT_POSE_NEAR(toPose(box1_users["absolute"]), toPose(s["current_action"]["steps"][2]["right"]["absolute"]), 1e-9,
                    1e-9);
 
@@ -271,9 +290,9 @@ TEST_F(ServeApiTest, ReachabilityPerStepAgainstTheLandmarksSeenNow) {
   ASSERT_EQ(r.status, 200) << r.body.dump();
   ASSERT_EQ(r.body["steps"].size(), 2u);
   for (const auto& step : r.body["steps"]) EXPECT_TRUE(step["right"]["reachable"].get<bool>()) << step.dump();
-  // Box 1 to the far corner of the table: the right-arm poses relative to it are out of reach.
-  ASSERT_EQ(state()["current_action"]["steps"][0]["right"]["frame"], "box 1");
-  Reply m = post("/api/world/move", {{"name", "box 1"}, {"pose", pose(1.08, -0.58, 0.78, 0, 0, 0, 1)}});
+  // The snack box to the far corner of the table: the right-arm poses relative to it are out of reach.
+  ASSERT_EQ(state()["current_action"]["steps"][0]["right"]["frame"], landmarkOf("snack box"));
+  Reply m = post("/api/world/move", {{"name", "snack box"}, {"pose", pose(1.12, -0.56, 0.74, 0, 0, 0, 1)}});
   ASSERT_EQ(m.status, 200) << m.body.dump();
   r = call("GET", "/api/reachability");
   ASSERT_EQ(r.status, 200);
@@ -320,7 +339,15 @@ TEST_F(ServeApiTest, WorldMoveAndShuffle) {
   EXPECT_POSE_NEAR(p, toPose(state()["world"]["objects"][0]["pose"]), 1e-9, 1e-9);
   // RECORD OBJECT POSES sees it there.
   ASSERT_EQ(command("record_object_poses").status, 200);
-  EXPECT_POSE_NEAR(p, toPose(state()["world_landmarks"][0]["pose"]), 1e-9, 1e-9);
+  // The real perception on a noisy Kinect frame: the landmark is where the object now is
+  // (its centre within 2 cm across the table; the landmark's height depends on what is seen).
+  const std::string seen = landmarkOf(name);
+  ASSERT_FALSE(seen.empty()) << "no landmark within 5 cm of '" << name << "'";
+  for (const auto& l : state()["world_landmarks"]) {
+    if (l["name"] == seen) {
+      EXPECT_LT((toPose(l["pose"]).translation() - t).head<2>().norm(), 0.02);
+    }
+  }
 
   const json before = stored();
   r = post("/api/world/move", {{"name", "piano"}, {"pose", pose(0.6, 0, 0.8)}});

@@ -115,7 +115,8 @@ class KeyframeExecutor : public Executor {
 
   // Called from the execution thread at every phase change.
   void setProgressListener(std::function<void(const ExecutionProgress&)> listener);
-  // Blocks until the running execution (if any) has ended; returns its report.
+  // Blocks until the running execution (if any) has ended and its finished callback has
+  // returned (so never call it from that callback); returns its report.
   ExecutionReport wait();
   bool running() const;
   // The plan of the last started execution.
@@ -135,6 +136,9 @@ class KeyframeExecutor : public Executor {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   bool running_ = false;
+  // The finished callback of the last run has not returned yet (wait() waits for it, so
+  // whoever the callback talks to may be destroyed once wait() returns).
+  bool callback_pending_ = false;
   bool stop_requested_ = false;
   ExecutionReport last_report_;
   std::optional<ExecutionPlan> last_plan_;
