@@ -106,22 +106,26 @@ try {
   const press = (id) => page.click(`#commands button[data-command="${id}"]`);
   // The wrist pointing down (pitch 90 degrees), as for a top grasp.
   const down = { x: 0, y: Math.SQRT1_2, z: 0, w: Math.SQRT1_2 };
-  const moveRightHand = (position) =>
+  // Down and turned 90 degrees about base z: the fingers close along base x, across the
+  // snack box's 4.5 cm side (the scene turns it 90 degrees; its 10 cm side is wider than
+  // the 9 cm the gripper opens).
+  const downAcross = { x: -0.5, y: 0.5, z: 0.5, w: 0.5 };
+  const moveRightHand = (position, orientation = down) =>
     page.evaluate(async (pose) => {
       const r = await fetch('/api/arm/pose', { method: 'POST', headers: { 'Content-Type': 'application/json' },
                                                body: JSON.stringify({ arm: 'right', pose }) });
       return r.status;
-    }, { position, orientation: down });
+    }, { position, orientation });
 
   let c = await counts();
-  check(c.objects === 2 && c.landmarks === 0 && c.grippers === 0, `start: 2 objects, no landmarks, no grippers (${JSON.stringify(c)})`);
+  check(c.objects === 3 && c.landmarks === 0 && c.grippers === 0, `start: 3 objects, no landmarks, no grippers (${JSON.stringify(c)})`);
   check(c.robotLinks > 10, `robot drawn from the URDF primitives (${c.robotLinks} links)`);
 
   await press('create_new_action');
   check(await waitSaid('Created action 1.'), 'CREATE NEW ACTION -> "Created action 1."');
   await press('record_object_poses');
   check(await waitSaid('Object poses recorded.'), 'RECORD OBJECT POSES -> "Object poses recorded."');
-  check((await counts()).landmarks === 2, 'two green landmark boxes after recording');
+  check((await counts()).landmarks === 3, 'three green landmark boxes after recording (the Kinect perception)');
   await press('release_right_arm');
   check(await waitSaid('Right arm released.'), 'RELEASE RIGHT ARM');
 
@@ -144,16 +148,20 @@ try {
   }
   await page.keyboard.press('Escape');
 
-  // Pick box 1 (centre 0.62, -0.22, 0.78) from above and place it to the left.
+  // Pick the snack box (centre 0.62, -0.20, 0.74 in datasets/scenes/tabletop.json) from
+  // above and put it on the plate (0.68, 0, top 0.7125). Wrist positions: the fingertip
+  // centre is 0.18 m below the wrist (sim_world.h tool_offset).
+  const snackStart = (await state()).world.objects.find((o) => o.name === 'snack box').pose;
   const demo = [
-    { at: [0.55, -0.30, 1.02], then: 'save_pose' },     // approach
-    { at: [0.62, -0.22, 0.97], then: 'close_right_hand' },  // grasp (saves the pose)
-    { at: [0.62, -0.22, 1.10], then: 'save_pose' },     // lift
-    { at: [0.62, 0.02, 1.00], then: 'open_right_hand' },  // place and release (saves the pose)
+    { at: [0.62, -0.20, 1.04], then: 'save_pose' },         // approach: fingertips 12 cm above
+    { at: [0.62, -0.20, 0.935], then: 'close_right_hand' },  // grasp 1.5 cm above the centre
+    { at: [0.62, -0.20, 1.07], then: 'save_pose' },          // lift
+    { at: [0.68, 0.0, 1.0325], then: 'save_pose' },          // over the plate
+    { at: [0.68, 0.0, 0.9425], then: 'open_right_hand' },    // place and release
   ];
   let saved = 0;
   for (const d of demo) {
-    const status = await moveRightHand(d.at);
+    const status = await moveRightHand(d.at, downAcross);
     check(status === 200, `arm moved to ${d.at} (HTTP ${status})`);
     await press(d.then);
     ++saved;
@@ -162,7 +170,16 @@ try {
       return s && s.current_action && s.current_action.steps.length === n;
     }, saved, { timeout: 10000 }).catch(() => {});
   }
+  // The demonstration really put the box on the plate (simulated grasp and release):
+  // a person sets the table again before the robot tries.
   let s = await state();
+  const placed = s.world.objects.find((o) => o.name === 'snack box');
+  check(placed.held_by === null && Math.hypot(placed.pose.position[0] - 0.68, placed.pose.position[1]) < 0.05,
+        `the demonstration moved the snack box onto the plate (${placed.pose.position.map((v) => v.toFixed(3))})`);
+  check(await page.evaluate(async (pose) => (await fetch('/api/world/move', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ name: 'snack box', pose }) })).status,
+  snackStart) === 200, 'snack box put back where it started');
+  s = await state();
   const steps = s.current_action.steps.length;
   check(steps === demo.length, `${demo.length} steps saved by the buttons (${steps})`);
   const relative = s.current_action.steps.flatMap((st) => [st.right, st.left]).filter((a) => a.frame !== 'base').length;
@@ -172,7 +189,8 @@ try {
   check(c.arrows === relative && relative > 0, `a yellow arrow per relative pose (${c.arrows} of ${relative})`);
   check(c.lines === 2 * (steps - 1), `grey lines between consecutive poses (${c.lines})`);
   check(c.landmarks === s.current_action.landmarks.length, `landmark boxes = the action's landmarks (${c.landmarks})`);
-  check(s.current_action.steps[0].right.frame === 'box 1', `step 1 is relative to box 1 (${s.current_action.steps[0].right.frame})`);
+  const box = s.current_action.steps[0].right.frame;  // the landmark perception made of the snack box
+  check(box !== 'base', `step 1 is relative to a landmark (${box})`);
 
   // Right-click step 1's right gripper: its menu; make it absolute (frame "base").
   const rightClickStep = async (k) => {
@@ -183,7 +201,7 @@ try {
   check(await rightClickStep(0), 'right-click on step 1 opens the pose menu');
   const title = await page.locator('#menu .title').first().textContent();
   check(title === 'Step 1, right arm', `menu is step 1's (${title})`);
-  const marked = await page.locator('#menu [data-frame="box 1"]').textContent();
+  const marked = await page.locator(`#menu [data-frame="${box}"]`).textContent();
   check(marked.startsWith('✓'), `current reference frame marked (${marked.trim()})`);
   await page.click('#menu [data-frame="base"]');
   await page.waitForFunction(() => window.pbdScene.state().current_action.steps[0].right.frame === 'base', null,
@@ -200,23 +218,23 @@ try {
   check((await state()).current_action.steps.length === steps - 1, 'step deleted through the menu');
   check((await counts()).grippers === 2 * (steps - 1), 'two grippers fewer');
 
-  // Reachability colouring: box 1 moved to the far corner of the table turns the right
+  // Reachability colouring: the snack box moved to the far corner of the table turns the right
   // gripper poses relative to it red; moved back, they are orange again.
-  const box1 = (await state()).world.objects.find((o) => o.name === 'box 1');
+  const box1 = (await state()).world.objects.find((o) => o.name === 'snack box');
   const moveBox = (pose) => page.evaluate(async (pose) => (await fetch('/api/world/move', {
-    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ name: 'box 1', pose }) })).status, pose);
-  check(await moveBox({ position: [1.08, -0.58, box1.pose.position[2]], orientation: box1.pose.orientation }) === 200,
-        'box 1 moved to the far corner');
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ name: 'snack box', pose }) })).status, pose);
+  check(await moveBox({ position: [1.12, -0.56, box1.pose.position[2]], orientation: box1.pose.orientation }) === 200,
+        'snack box moved to the far corner');
   const redAtLeast = (n) => page.waitForFunction((n) => window.pbdScene.counts().unreachable >= n, n, { timeout: 15000 })
     .then(() => true, () => false);
-  check(await redAtLeast(1), `steps relative to box 1 shown unreachable (${(await counts()).unreachable} red)`);
-  check(await moveBox(box1.pose) === 200, 'box 1 moved back');
+  check(await redAtLeast(1), `steps relative to the snack box shown unreachable (${(await counts()).unreachable} red)`);
+  check(await moveBox(box1.pose) === 200, 'snack box moved back');
   check(await page.waitForFunction(() => window.pbdScene.counts().unreachable === 0, null, { timeout: 15000 })
     .then(() => true, () => false), 'all reachable again');
 
   // Click an object for its gizmo and drag it on the table.
-  const box2Before = (await state()).world.objects.find((o) => o.name === 'box 2').pose.position;
-  const o = await page.evaluate(() => window.pbdScene.screenPosition('object', 'box 2'));
+  const box2Before = (await state()).world.objects.find((o) => o.name === 'cup').pose.position;
+  const o = await page.evaluate(() => window.pbdScene.screenPosition('object', 'cup'));
   await page.mouse.click(o.x, o.y);
   const og = await page.evaluate(() => window.pbdScene.screenPosition('gizmo'));
   check(og !== null, 'clicking an object shows its gizmo');
@@ -226,12 +244,18 @@ try {
     for (let i = 1; i <= 8; ++i) await page.mouse.move(og.x - 2 * i, og.y + i);
     await page.mouse.up();
     check(await page.waitForFunction((p0) => {
-      const p = window.pbdScene.state().world.objects.find((x) => x.name === 'box 2').pose.position;
+      const p = window.pbdScene.state().world.objects.find((x) => x.name === 'cup').pose.position;
       return Math.hypot(p[0] - p0[0], p[1] - p0[1]) > 0.002;
     }, box2Before, { timeout: 10000 }).then(() => true, () => false), 'dragging the gizmo moves the object');
   }
   await page.keyboard.press('Escape');
 
+  // The cup (dragged above) goes back to the table's left end, clear of the plate: a cup
+  // touching the plate is segmented as one object and neither registers.
+  const cupNow = (await state()).world.objects.find((x) => x.name === 'cup').pose;
+  check(await page.evaluate(async (pose) => (await fetch('/api/world/move', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ name: 'cup', pose }) })).status,
+  { position: [0.70, 0.40, cupNow.position[2]], orientation: cupNow.orientation }) === 200, 'cup moved clear of the plate');
   // A new situation, then execute: the run plays live and ends with "Execution ended.".
   const before = JSON.stringify((await state()).world.objects);
   await page.click('#shuffle');
@@ -255,6 +279,12 @@ try {
   check(await waitSaid('Execution ended.', 120000), `execution ended ("${(await said()).slice(-1)[0]}")`);
   console.log(`execution took ${((Date.now() - t0) / 1000 + 1.5).toFixed(1)} s after "Starting execution." (real time)`);
   await page.screenshot({ path: path.join(artifacts, 'serve_gui.png') });
+  // The pick-and-place worked in the simulated world: the snack box is on the plate.
+  const end = (await state()).world.objects;
+  const snack = end.find((x) => x.name === 'snack box').pose.position, plate = end.find((x) => x.name === 'plate').pose.position;
+  const off = Math.hypot(snack[0] - plate[0], snack[1] - plate[1]);
+  console.log(`snack box ends ${(100 * off).toFixed(1)} cm from the plate centre, ${(100 * (snack[2] - plate[2])).toFixed(1)} cm above it`);
+  check(off < 0.05 && snack[2] > plate[2], 'the snack box ended on the plate');
   const seenByWatcher = await watcher.evaluate(() => ({ said: window.pbdScene.said(), counts: window.pbdScene.counts() }));
   check(seenByWatcher.said.includes('Execution ended.'), 'the second browser heard "Execution ended." too');
   check(seenByWatcher.counts.grippers === (await counts()).grippers &&
