@@ -392,7 +392,7 @@ TEST(CliServe, RefusedStartsSayWhyAndCreateNoLibrary) {
   expectError(runPbd({"serve", "--db", db, "--gui-dir", dir.file("nogui")}), "does not exist");
   expectError(runPbd({"serve", "--db", db, "--gui-dir", dir.path().string()}), "run scripts/build-gui.sh");
   expectError(runPbd({"serve", "--db", db, "--port", "70000"}), "70000");
-  expectError(runPbd({"serve", "--db", db, "--scene", "moon"}), "scene 'moon'");
+  expectError(runPbd({"serve", "--db", db, "--scene", "moon"}), "scene file 'moon': cannot be opened");
   EXPECT_FALSE(fs::exists(db));
   const CliResult help = runPbd({"serve", "--help"});
   EXPECT_EQ(help.exit_code, 0) << help;
