@@ -42,6 +42,7 @@ struct WorldFlags {
   bool quiet = false;
   double grasp_align_deg = 20.0;
   bool no_grasp_centering = false;
+  bool refine = false;
 };
 
 std::string libraryPath(const WorldFlags& f) { return f.db.empty() ? defaultLibraryPath() : f.db; }
@@ -60,6 +61,7 @@ apps::SimRigOptions rigOptions(const WorldFlags& f) {
   o.camera_noise = !f.no_noise;
   o.world.max_align_deg = f.grasp_align_deg;
   o.world.center_on_grasp = !f.no_grasp_centering;
+  o.refine_objects = f.refine;
   o.camera_seed = f.seed;
   std::string why;
   if (!o.IsValid(&why)) throw std::runtime_error("simulation flags: " + why);
@@ -273,6 +275,8 @@ void addCommon(CLI::App* c, WorldFlags& f) {
                 "(default 20)");
   c->add_flag("--no-grasp-centering", f.no_grasp_centering,
               "Simulated squeeze: do not centre a grasped object between the fingers");
+  c->add_flag("--refine", f.refine,
+              "Refine the matched object landmarks with ICP (default off: the boxes seen now, the paper's behaviour)");
 }
 
 }  // namespace

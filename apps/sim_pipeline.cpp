@@ -54,6 +54,10 @@ bool SimRigOptions::IsValid(std::string* error) const {
     if (error) *error = "executor: " + why;
     return false;
   }
+  if (!refiner.IsValid(&why)) {
+    if (error) *error = "refiner: " + why;
+    return false;
+  }
   if (!segmentation.IsValid(&why)) {
     if (error) *error = "segmentation: " + why;
     return false;
@@ -96,6 +100,7 @@ perception::FrameProvider simHeadKinect(const sim::SimWorld& world, const sim::S
 SimRig::~SimRig() {
   // The executor first (it drives the robot), then the world (it hooks the robot).
   executor_.reset();
+  refiner_.reset();
   landmarks_.reset();
   world_.reset();
   robot_.reset();
@@ -115,8 +120,8 @@ Status SimRig::create(const sim::World& world, const SimRigOptions& options, std
       simHeadKinect(*rig->world_, *rig->robot_, options.camera_noise, options.camera_seed), lo);
   std::array<ArmKinematics, 2> arms;
   for (Arm arm : kArms) arms[static_cast<std::size_t>(arm)] = {&rig->robot_->armChain(arm), rig->robot_->torsoPose()};
-  // No ICP refiner here yet: the executor keeps the boxes perception finds now.
-  rig->executor_ = std::make_unique<KeyframeExecutor>(*rig->robot_, arms, nullptr, options.executor);
+  if (options.refine_objects) rig->refiner_ = std::make_unique<IcpObjectRefiner>(options.refiner);
+  rig->executor_ = std::make_unique<KeyframeExecutor>(*rig->robot_, arms, rig->refiner_.get(), options.executor);
   *out = std::move(rig);
   return Status::Ok();
 }

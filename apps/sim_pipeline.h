@@ -18,6 +18,7 @@
 
 #include "pbd/core/action.h"
 #include "pbd/core/session.h"
+#include "pbd/execution/icp_refiner.h"
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/perception/frame_landmark_source.h"
 #include "pbd/sim/sim_robot.h"
@@ -36,6 +37,15 @@ struct SimRigOptions {
   }();
   sim::SimWorldOptions world;
   ExecutorOptions executor;
+  // Refine matched object landmarks with ICP (execution/icp_refiner.h, DESIGN.md
+  // Execution step 3). Default false, the boxes perception finds now (the paper's
+  // behaviour), because that is what measured better here: `pbd trial` of
+  // datasets/examples/pick_place, 10 variations each for seeds 1, 7, 100, 1000: 40/40
+  // without ICP, 35/40 with it (boxes placed 1.8-3 cm off, one grasp missed). The
+  // refiner's yaw on near-symmetric objects (the round plate, a box's half turn) is the
+  // suspect; until that is fixed, ICP is opt-in (`--refine`).
+  bool refine_objects = false;
+  IcpRefinerOptions refiner;
   perception::SegmentationOptions segmentation;
   // Kinect noise on (default) and the seed of the first rendered frame; each later
   // frame uses the next seed, so two perceptions are two different noisy frames.
@@ -67,6 +77,7 @@ class SimRig {
   std::unique_ptr<sim::SimRobot> robot_;
   std::unique_ptr<sim::SimWorld> world_;
   std::unique_ptr<perception::FrameLandmarkSource> landmarks_;
+  std::unique_ptr<IcpObjectRefiner> refiner_;
   std::unique_ptr<KeyframeExecutor> executor_;
 };
 
