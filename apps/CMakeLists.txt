@@ -31,7 +31,7 @@ endif()
 if(TARGET pbd_bench_ik)
   target_sources(pbd PRIVATE cmd_bench_ik.cpp)
   target_link_libraries(pbd PRIVATE pbd_bench_ik)
-  target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_IK PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots")
+  target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_IK)
 endif()
 # Marker landmarks (cmd_markers.cpp).
 find_package(nlohmann_json 3.10 REQUIRED)

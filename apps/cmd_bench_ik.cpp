@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "ik_bench.h"
+#include "pbd/planning/robot_model.h"
 
 namespace pbd::cli {
 
@@ -17,7 +18,7 @@ void registerBenchIkCommand(CLI::App& bench) {
     bool no_collision = false;
   };
   auto args = std::make_shared<Args>();
-  args->options.urdf_path = PBD_ROBOTS_DIR "/pr2/pr2.urdf";
+  args->options.urdf_path = planning::defaultPr2UrdfPath();
   cmd->add_flag("--json", args->json, "Print JSON instead of a table");
   cmd->add_option("--queries", args->options.queries, "Random targets for the pbd/KDL part (default 10000)")
       ->check(CLI::PositiveNumber);

@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    // A subcommand that has already said what went wrong ends with this: only its exit code is left to give.
+    return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
     // --help and friends are "errors" with exit code 0: let CLI11 print them.
     if (e.get_exit_code() == 0) return app.exit(e);

@@ -10,6 +10,7 @@ add_library(pbd_planning
   src/ik.cpp
 )
 add_library(pbd::planning ALIAS pbd_planning)
+target_compile_definitions(pbd_planning PRIVATE PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots")
 
 # The generated config header tells users (and collision.h) what was built, so nothing
 # is ever half-compiled: with the option OFF, collision.h refuses to be included.

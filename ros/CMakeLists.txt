@@ -109,4 +109,3 @@ add_library(pbd_ros
 add_library(pbd::ros ALIAS pbd_ros)
 target_include_directories(pbd_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pbd_ros PUBLIC pbd::core PRIVATE pbd::planning pbd::perception pbd_ros_msgs pbd_rosbag pbd_warnings)
-target_compile_definitions(pbd_ros PRIVATE PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots")

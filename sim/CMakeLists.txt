@@ -23,5 +23,4 @@ add_library(pbd_sim
 add_library(pbd::sim ALIAS pbd_sim)
 target_include_directories(pbd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pbd_sim PUBLIC pbd::core pbd::planning PRIVATE apriltag::apriltag Threads::Threads nlohmann_json::nlohmann_json pbd_warnings)
-target_compile_definitions(pbd_sim PRIVATE PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots"
-  PBD_DATASETS_DIR="${CMAKE_SOURCE_DIR}/datasets")
+target_compile_definitions(pbd_sim PRIVATE PBD_DATASETS_DIR="${CMAKE_SOURCE_DIR}/datasets")

@@ -142,7 +142,7 @@ add_test(NAME cli.perceive_markers.depth_as_cloud
   COMMAND pbd perceive ${PBD_MARKERS_OBJECT_SET}/frame_0000_depth.png --intrinsics ${PBD_MARKERS_OBJECT_SET}/intrinsics.json)
 set_tests_properties(cli.perceive_markers.depth_as_cloud PROPERTIES FIXTURES_REQUIRED markers_cli_object_set
   PASS_REGULAR_EXPRESSION "table: normal[^\n]*\n  1 object landmark\\(s\\):\n    object1 ")
-pbd_markers_cli_test(perceive_markers.no_input "error: give CLOUD file\\(s\\) or --image IMG" perceive)
+pbd_markers_cli_test(perceive_markers.no_input "error: give CLOUD file\\(s\\), --bag FILE or --image IMG" perceive)
 pbd_markers_cli_test(perceive_markers.depth_without_image "error: --depth is the depth of --image IMG"
   perceive --depth ${PBD_MARKERS_SET}/frame_0000_depth.png)
 pbd_markers_cli_test(perceive_markers.cloud_and_image "error: give either CLOUD file\\(s\\) or --image"

@@ -5,6 +5,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -14,6 +15,12 @@
 #include <sstream>
 
 namespace pbd::planning {
+
+std::string defaultPr2UrdfPath() {
+  if (const char* dir = std::getenv("PBD_ROBOTS_DIR"); dir && *dir) return std::string(dir) + "/pr2/pr2.urdf";
+  return std::string(PBD_ROBOTS_DIR) + "/pr2/pr2.urdf";
+}
+
 
 const char* toString(JointType type) {
   switch (type) {

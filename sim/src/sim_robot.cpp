@@ -22,11 +22,6 @@ const char* armName(Arm arm) { return arm == Arm::kRight ? "right" : "left"; }
 
 }  // namespace
 
-std::string defaultPr2UrdfPath() {
-  if (const char* dir = std::getenv("PBD_ROBOTS_DIR"); dir && *dir) return std::string(dir) + "/pr2/pr2.urdf";
-  return std::string(PBD_ROBOTS_DIR) + "/pr2/pr2.urdf";
-}
-
 bool SimRobotOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& m) {
     if (error) *error = m;

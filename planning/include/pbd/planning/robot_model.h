@@ -17,6 +17,10 @@
 
 namespace pbd::planning {
 
+// The PR2 description this checkout ships: robots/pr2/pr2.urdf, or
+// $PBD_ROBOTS_DIR/pr2/pr2.urdf when that is set (an installed or relocated tree).
+std::string defaultPr2UrdfPath();
+
 enum class JointType { kFixed, kRevolute, kContinuous, kPrismatic };
 // "fixed", "revolute", "continuous", "prismatic".
 const char* toString(JointType type);

@@ -29,10 +29,14 @@
 #include "pbd/core/robot.h"
 #include "pbd/core/status.h"
 
+namespace pbd::planning {
+// planning/robot_model.h: robots/pr2/pr2.urdf of this checkout ($PBD_ROBOTS_DIR/pr2/pr2.urdf when set).
+std::string defaultPr2UrdfPath();
+}  // namespace pbd::planning
+
 namespace pbd::ros {
 
-// robots/pr2/pr2.urdf of this checkout ($PBD_ROBOTS_DIR/pr2/pr2.urdf when set).
-std::string defaultPr2UrdfPath();
+using planning::defaultPr2UrdfPath;
 
 struct RosRobotOptions {
   // Robot description for the arms' forward kinematics (end-effector poses in base_link).

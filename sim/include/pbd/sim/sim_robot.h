@@ -24,12 +24,13 @@
 
 namespace pbd::planning {
 class ChainModel;
-}
+// planning/robot_model.h: robots/pr2/pr2.urdf of this checkout ($PBD_ROBOTS_DIR/pr2/pr2.urdf when set).
+std::string defaultPr2UrdfPath();
+}  // namespace pbd::planning
 
 namespace pbd::sim {
 
-// robots/pr2/pr2.urdf of this checkout ($PBD_ROBOTS_DIR/pr2/pr2.urdf when set).
-std::string defaultPr2UrdfPath();
+using planning::defaultPr2UrdfPath;
 
 struct SimRobotOptions {
   // The robot description. Default: defaultPr2UrdfPath().
