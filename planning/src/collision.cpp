@@ -205,19 +205,25 @@ Pose CollisionWorld::linkPose(const std::string& link) const {
   return it == impl_->link_poses.end() ? Pose::Identity() : it->second;
 }
 
+// Both add calls end here once their shape is checked: an object of the same name is
+// replaced, and the version moves so cached collision results are redone.
+Status CollisionWorld::addObject(const std::string& name, const CollisionShape& shape) {
+  removeObject(name);
+  impl_->objects.push_back({name, shape});
+  ++version_;
+  return Status::Ok();
+}
+
 Status CollisionWorld::addBox(const std::string& name, const Pose& pose, const Eigen::Vector3d& size) {
   if (name.empty()) return Status::Error("collision world: an object needs a name");
   if (!(size.minCoeff() > 0) || !size.allFinite())
     return Status::Error("collision world: box '" + name + "' needs a positive finite size");
   if (!isRigidTransform(pose)) return Status::Error("collision world: box '" + name + "' pose is not rigid");
-  removeObject(name);
   CollisionShape s;
   s.type = ShapeType::kBox;
   s.box_size = size;
   s.origin = pose;
-  impl_->objects.push_back({name, s});
-  ++version_;
-  return Status::Ok();
+  return addObject(name, s);
 }
 
 Status CollisionWorld::addCylinder(const std::string& name, const Pose& pose, double radius, double length) {
@@ -225,15 +231,12 @@ Status CollisionWorld::addCylinder(const std::string& name, const Pose& pose, do
   if (!(radius > 0 && length > 0) || !std::isfinite(radius) || !std::isfinite(length))
     return Status::Error("collision world: cylinder '" + name + "' needs a positive finite radius and length");
   if (!isRigidTransform(pose)) return Status::Error("collision world: cylinder '" + name + "' pose is not rigid");
-  removeObject(name);
   CollisionShape s;
   s.type = ShapeType::kCylinder;
   s.radius = radius;
   s.length = length;
   s.origin = pose;
-  impl_->objects.push_back({name, s});
-  ++version_;
-  return Status::Ok();
+  return addObject(name, s);
 }
 
 bool CollisionWorld::removeObject(const std::string& name) {

@@ -116,12 +116,8 @@ TEST(IcpRefiner, KeepsTheSeenPoseWhenThereIsNothingToAlign) {
 }
 
 TEST(IcpRefiner, OptionsAreChecked) {
-  IcpRefinerOptions o;
-  std::string error;
-  EXPECT_TRUE(o.IsValid(&error)) << error;
-  o.min_fitness = 1.5;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_THAT(error, HasSubstr("min_fitness"));
+  pbd::test::expectOptionChecked(IcpRefinerOptions{}, [](IcpRefinerOptions& o) { o.min_fitness = 1.5; },
+                                 "min_fitness");
 }
 
 }  // namespace

@@ -249,16 +249,10 @@ TEST_F(ExecutorTest, ARefinementThatCannotBeTrustedKeepsTheSeenPoseAndSaysWhy) {
 }
 
 TEST_F(ExecutorTest, OptionsAreChecked) {
-  ExecutorOptions o;
-  std::string error;
-  EXPECT_TRUE(o.IsValid(&error)) << error;
-  o.control_period = 0.0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_THAT(error, HasSubstr("control_period"));
-  o = ExecutorOptions{};
-  o.matching.matcher = "telepathy";
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_THAT(error, HasSubstr("telepathy"));
+  pbd::test::expectOptionChecked(ExecutorOptions{}, [](ExecutorOptions& o) { o.control_period = 0.0; },
+                                 "control_period");
+  pbd::test::expectOptionChecked(ExecutorOptions{}, [](ExecutorOptions& o) { o.matching.matcher = "telepathy"; },
+                                 "telepathy");
 }
 
 // The right arm of pickAction() and a left arm that moves as well (the PR2's arms

@@ -190,12 +190,7 @@ TEST_F(SimWorldTest, OpenFingersStraddleANarrowObjectWithoutPushingIt) {
 }
 
 TEST(SimWorldOptionsTest, AreChecked) {
-  SimWorldOptions o;
-  std::string why;
-  EXPECT_TRUE(o.IsValid(&why)) << why;
-  o.max_opening = 0.0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_THAT(why, HasSubstr("max_opening"));
+  pbd::test::expectOptionChecked(SimWorldOptions{}, [](SimWorldOptions& o) { o.max_opening = 0.0; }, "max_opening");
 }
 
 }  // namespace

@@ -137,17 +137,11 @@ TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
 }
 
 TEST(RecognizerCreate, RefusesInvalidOptions) {
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_word_llr = 0.5; },
+                                 "min_word_llr");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_word_reference_llr = 0.1; },
+                                 "min_word_reference_llr");
   RecognizerOptions options;
-  std::string error;
-  EXPECT_TRUE(options.IsValid(&error)) << error;
-  options.min_word_llr = 0.5;
-  EXPECT_FALSE(options.IsValid(&error));
-  EXPECT_THAT(error, HasSubstr("min_word_llr"));
-  options = RecognizerOptions{};
-  options.min_word_reference_llr = 0.1;
-  EXPECT_FALSE(options.IsValid(&error));
-  EXPECT_THAT(error, HasSubstr("min_word_reference_llr"));
-  options = RecognizerOptions{};
   options.min_word_llr = 0.5;
   std::unique_ptr<Recognizer> recognizer;
   EXPECT_THAT(Recognizer::create(options, &recognizer), IsErrorWith(HasSubstr("min_word_llr")));

@@ -73,6 +73,18 @@ std::string sharedDataDir();
                    << "; skipping (see ../shared/data/README.md)";                            \
   } while (0)
 
+// The contract every Options struct keeps (Ceres style): its defaults pass IsValid, and
+// after `spoil` changes one field IsValid fails with a message naming `field`.
+template <class Options, class Spoil>
+void expectOptionChecked(Options options, Spoil spoil, const std::string& field) {
+  std::string error;
+  EXPECT_TRUE(options.IsValid(&error)) << "defaults: " << error;
+  spoil(options);
+  error.clear();
+  EXPECT_FALSE(options.IsValid(&error)) << "after changing " << field;
+  EXPECT_THAT(error, ::testing::HasSubstr(field));
+}
+
 std::string readFile(const std::string& path);
 void writeFile(const std::string& path, const std::string& contents);
 

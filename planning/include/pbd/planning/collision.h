@@ -87,6 +87,8 @@ class CollisionWorld {
  private:
   friend class ArmCollisionChecker;
   struct Impl;
+  // The common end of addBox/addCylinder (shape already checked).
+  Status addObject(const std::string& name, const CollisionShape& shape);
   const RobotModel& robot_;
   CollisionOptions options_;
   unsigned long version_ = 1;
