@@ -184,5 +184,31 @@ TEST(BenchmarkTasksTest, SmallRunGivesPlausibleJson) {
   EXPECT_EQ(one["tasks"][0]["name"], "04_lift_tray_two_arms");
 }
 
+#if PBD_WITH_MUJOCO
+// Tasks 3 and 4 in the contact world, ICP landmarks, the first two situations of seed 1:
+// the push with the open finger's side ends with the sponge on the spot, and the two
+// grasps across the tray's rim lift it (both measured 5/5 on seeds 1 and 2, README). The
+// outcome comes from the contacts, so a demonstration that stops working fails here.
+TEST(BenchmarkTasksTest, PushAndTwoArmTrayLiftSucceedWithContactPhysics) {
+  TaskBenchmarkOptions o;
+  o.rig.physics = Physics::kMujoco;
+  o.modes = {LandmarkMode::kIcp};
+  o.tasks = {"3", "4"};
+  o.situations = 2;
+  o.seed = 1;
+  TaskBenchmarkResult r;
+  ASSERT_THAT(runTaskBenchmark(o, nullptr, &r), IsOk());
+  ASSERT_EQ(r.modes.size(), 1u);
+  ASSERT_EQ(r.modes[0].tasks.size(), 2u);
+  for (const auto& t : r.modes[0].tasks) {
+    SCOPED_TRACE(t.name);
+    EXPECT_TRUE(t.runnable) << t.not_runnable;
+    std::string why;
+    for (const auto& f : t.failures) why += "situation " + std::to_string(f.situation) + ": " + f.message + "\n";
+    EXPECT_EQ(t.successes, 2) << why;
+  }
+}
+#endif
+
 }  // namespace
 }  // namespace pbd::apps
