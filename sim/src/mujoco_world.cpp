@@ -288,9 +288,14 @@ struct MujocoWorld::Impl {
       h << "  <body name=\"" << f << "\">\n";
       h << "    <inertial pos=\"" << num(fx_centre) << " " << num(sign * kPadHalfY) << " 0\" mass=\"" << num(finger_mass)
         << "\" diaginertia=\"0.00005 0.00005 0.00005\"/>\n";
+      // The closed stop is as stiff as the contacts (solreflimit 0.005, see the default
+      // below): with MuJoCo's default 0.02 the 30 N squeeze on nothing drove each finger
+      // 6.3 mm past it (the pads overlapping 12.7 mm; a push with the closed fingers ended
+      // 7 mm short); with 0.005, 1 mm (1.9 mm overlap; measured, tests/sim/
+      // mujoco_world_test.cpp). The PR2's fingers stop when their pads meet.
       h << "    <joint name=\"" << f << "\" type=\"slide\" axis=\"0 " << num(sign) << " 0\" limited=\"true\" range=\"0 "
-        << num(0.5 * options.max_opening) << "\" damping=\"" << num(2.0 * std::sqrt(options.finger_gain * finger_mass))
-        << "\" ref=\"0\"/>\n";
+        << num(0.5 * options.max_opening) << "\" solreflimit=\"0.005 1\" damping=\""
+        << num(2.0 * std::sqrt(options.finger_gain * finger_mass)) << "\" ref=\"0\"/>\n";
       // The pad's inner face is at the joint position (y = +-q).
       h << "    <geom name=\"" << f << "\" type=\"box\" size=\"" << num(fx_half) << " " << num(kPadHalfY) << " "
         << num(kFingerHalfZ) << "\" pos=\"" << num(fx_centre) << " " << num(sign * kPadHalfY) << " 0\""

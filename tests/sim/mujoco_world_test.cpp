@@ -127,6 +127,9 @@ TEST_F(MujocoWorldTest, ClosingOnNothingIsAMissedGrasp) {
   ASSERT_FALSE(mw->events().empty());
   EXPECT_EQ(mw->events().back().kind, WorldEvent::Kind::kGraspMissed);
   EXPECT_LT(mw->fingerOpening(Arm::kRight), 0.002);
+  // Closed on nothing, the pads meet and stop: the squeeze does not drive them through
+  // each other (12.7 mm with MuJoCo's default limit softness, 1.9 mm with the stiff stop).
+  EXPECT_GT(mw->fingerOpening(Arm::kRight), -0.003);
 }
 
 // A 30 cm bar (4 x 4 cm section) held with a light squeeze: by its middle it stays
