@@ -484,6 +484,18 @@ bool restsOn(const SceneObject& body, const SceneObject& o) {
   return overFootprint(o, p, 0.0) && bottom <= top + 0.01 && bottom >= low - 0.01;
 }
 
+// For a stack: `body` rests on (or in) `o` and is the upper of the two. Two nested cups
+// each stand within the other's footprint and height span, so restsOn() holds both ways
+// round; the one inside sits on the other's floor, its bottom higher by the floor's
+// thickness (at least the 2 mm the MuJoCo world gives any wall, mujoco_world.cpp), so
+// half of that tells which is on top. Without it two nested cups counted as a stack on
+// nothing while a third cup stood beside them (issue 11, task 6, MuJoCo seed 1).
+bool stacksOn(const SceneObject& body, const SceneObject& o) {
+  const double bottom = body.pose.translation().z() - halfHeight(body);
+  const double other_bottom = o.pose.translation().z() - halfHeight(o);
+  return restsOn(body, o) && bottom > other_bottom + 0.001;
+}
+
 Status notUpright(const std::string& name, const SceneObject& body) {
   const double tilt_deg = tilt(body.pose) / kDeg;
   if (tilt_deg <= 10.0) return Status::Ok();
@@ -527,7 +539,7 @@ Status judgeSuccess(const World& w, const SuccessCriterion& c) {
     for (const WorldObject* o : judged) {
       bool on_other = false;
       for (const WorldObject* under : judged)
-        if (under != o && restsOn(o->body, under->body)) on_other = true;
+        if (under != o && stacksOn(o->body, under->body)) on_other = true;
       if (on_other) continue;
       const double bottom = o->body.pose.translation().z() - halfHeight(o->body);
       if (std::abs(bottom - table_top) > 0.01)

@@ -260,6 +260,25 @@ TEST(WorldTest, JudgesSeveralInsideStacksAndLifts) {
   w.find("block 2")->body.pose = makePose(0.61, -0.29, 0.80);  // floating above it
   EXPECT_THAT(judgeSuccess(w, stack), IsErrorWith(HasSubstr("block 2 rests neither on the stack nor on the table")));
 
+  // Two nested cups and a third beside them: not one stack. The nested pair lie within
+  // each other's footprint and height span both ways round; only the inner one is on top.
+  World cups;
+  ASSERT_THAT(parse(R"({"name": "cups", "table": {"center": [0.8, 0.0, 0.7], "size": [0.7, 1.2]},
+    "objects": [
+      {"name": "big", "shape": "cup", "size": [0.085, 0.085, 0.1], "position": [0.66, -0.26]},
+      {"name": "middle", "shape": "cup", "size": [0.075, 0.075, 0.095], "position": [0.74, -0.04]},
+      {"name": "small", "shape": "cup", "size": [0.065, 0.065, 0.09], "position": [0.66, 0.16]}],
+    "success": {"objects": ["big", "middle", "small"], "relation": "stacked"}})",
+                    &cups),
+              IsOk());
+  const double floor = 0.004;  // the cups' default wall
+  cups.find("small")->body.pose = makePose(0.661, -0.259, 0.7 + floor + 0.045);  // in the big cup
+  EXPECT_THAT(judgeSuccess(cups, *cups.success), IsErrorWith(HasSubstr("2 of the 3 objects stand on the table")));
+  // The middle cup in the big one and the small one in the middle one: one stack.
+  cups.find("middle")->body.pose = makePose(0.66, -0.26, 0.7 + floor + 0.0475);
+  cups.find("small")->body.pose = makePose(0.66, -0.26, 0.7 + 2 * floor + 0.045);
+  EXPECT_THAT(judgeSuccess(cups, *cups.success), IsOk());
+
   SuccessCriterion lifted;
   lifted.kind = SuccessCriterion::Kind::kLifted;
   lifted.objects = {"block 1"};
