@@ -33,6 +33,7 @@ pbd_add_test(execution_tests SOURCES
   execution/trajectory_test.cpp
   execution/keyframe_executor_test.cpp
   execution/icp_refiner_test.cpp
+  execution/landmark_symmetry_test.cpp
   LIBS pbd::execution pbd::sim pbd::planning pbd::perception
 )
 

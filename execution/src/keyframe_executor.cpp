@@ -96,6 +96,7 @@ bool ExecutorOptions::IsValid(std::string* error) const {
   if (!(gripper_timeout > 0.0)) return fail("gripper_timeout must be positive");
   if (!(collision_margin >= 0.0 && collision_margin < 0.2)) return fail("collision_margin must be in [0, 0.2) m");
   if (collision_solutions_to_compare < 1) return fail("collision_solutions_to_compare must be at least 1");
+  if (!symmetry.IsValid(&why)) return fail("symmetry: " + why);
 #if !PBD_WITH_COLLISION
   if (collision_aware) return fail("collision_aware: pbd was built without the collision world (PBD_WITH_COLLISION=OFF)");
 #endif
@@ -142,7 +143,15 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
     const registration::LandmarkPair* pair = out.registration.pairFor(used[i].name);
     if (!pair) continue;  // unmatched (a partial plan only)
     Landmark located = used[i];
-    const Landmark& now = seen.at(pair->seen_index);
+    // The seen frame turned to the symmetry-equivalent yaw nearest the demonstration's
+    // (landmark_symmetry.h), once, for execution and preview alike, before refinement:
+    // the refiner starts from it, and it is what stays when refinement is not kept.
+    YawResolution yaw;
+    const Landmark now = options.resolve_symmetric_yaw
+                             ? resolveSymmetricYaw(used[i], seen.at(pair->seen_index),
+                                                   pairSymmetry(used[i], seen.at(pair->seen_index), options.symmetry),
+                                                   &yaw)
+                             : seen.at(pair->seen_index);
     located.pose = now.pose;
     std::string note = "not refined (" + std::string(toString(used[i].type)) + " landmark)";
     if (used[i].type == LandmarkType::kObject) {
@@ -156,6 +165,14 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
         if (r.ok()) {
           located.pose = refined;
           note = "refined";
+          // A round object's refined yaw is as arbitrary as its footprint's (ICP's
+          // hypotheses and its fit cannot tell turns of a round object apart): keep the
+          // demonstration's yaw and the refined position.
+          if (yaw.symmetry == YawSymmetry::kContinuous) {
+            const double again = yawBetween(refined, used[i].pose);
+            located.pose = turnLandmark(located, again).pose;
+            yaw.turn += again;
+          }
         } else {
           note = "not refined: " + r.message();
         }
@@ -163,6 +180,7 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
     }
     out.located.push_back(std::move(located));
     out.refinement_notes.push_back(std::move(note));
+    out.yaw_resolutions.push_back(yaw);
   }
   auto framePose = [&](const std::string& frame) -> Pose {
     for (const auto& l : out.located)

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <mutex>
+#include <random>
 #include <thread>
 
 #include "pbd/core/action_library.h"
@@ -413,6 +414,108 @@ TEST_F(ExecutorTest, PreviewPlansEveryStepAndSaysWhyAStepCannotRun) {
   }
   EXPECT_TRUE(preview.located.empty());
   EXPECT_TRUE(robot->sent.empty());  // previews move nothing
+}
+
+// A plate (round: its points fill a disc) and the pick action's steps demonstrated
+// relative to it, a few cm off its centre.
+Action plateAction(const Action& pick, Landmark* plate_out) {
+  std::vector<Eigen::Vector3f> disc;
+  for (double x = -0.11; x <= 0.11; x += 0.004)
+    for (double y = -0.11; y <= 0.11; y += 0.004)
+      if (std::hypot(x, y) <= 0.11) disc.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.01f);
+  const Landmark plate = makeObjectLandmark("plate", makePose(0.62, -0.22, 0.71, 0, 0, 0.4), {0.22, 0.22, 0.025}, disc);
+  Action a = pick;
+  a.name = "place over plate";
+  a.landmarks = {plate};
+  const Pose sponge = pick.landmarks[0].pose;
+  for (auto& s : a.steps) {
+    s.arm(Arm::kRight).frame = "plate";
+    s.arm(Arm::kRight).pose = expressInFrame(sponge * s.arm(Arm::kRight).pose, plate.pose);
+  }
+  *plate_out = plate;
+  return a;
+}
+
+TEST_F(ExecutorTest, AStepRelativeToARoundPlateStaysPutWhateverYawThePlateIsSeenAt) {
+  Landmark plate;
+  const Action action = plateAction(pickAction(), &plate);
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> yaw(-M_PI, M_PI);
+  double worst_unresolved = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    // Seen 1 cm away, its footprint's frame at a random yaw (the points of a disc look the same).
+    Landmark seen = plate;
+    seen.name = "object 1";
+    seen.pose = makePose(0.63, -0.22, 0.71, 0, 0, yaw(rng));
+    // Where the demonstration put the steps: the demonstration's yaw at the seen position.
+    Pose expected_frame = plate.pose;
+    expected_frame.translation() = seen.pose.translation();
+    ExecutionPlan preview, planned;
+    ASSERT_THAT(executor.preview(action, {seen}, &preview), IsOk());
+    ASSERT_THAT(executor.plan(action, {seen}, &planned), IsOk()) << "yaw " << seen.pose.linear()(0, 0);
+    ASSERT_EQ(planned.yaw_resolutions.size(), 1u);
+    EXPECT_EQ(planned.yaw_resolutions[0].symmetry, YawSymmetry::kContinuous);
+    for (std::size_t k = 0; k < action.steps.size(); ++k) {
+      const Pose expected = expected_frame * action.steps[k].arm(Arm::kRight).pose;
+      EXPECT_POSE_NEAR(expected, planned.targets[k][0], 1e-9, 1e-9);
+      EXPECT_POSE_NEAR(expected, preview.targets[k][0], 1e-9, 1e-9);
+    }
+    // Without the resolution the same steps turn with the seen frame.
+    ExecutorOptions off;
+    off.resolve_symmetric_yaw = false;
+    PlanningContext partial;
+    partial.partial = true;
+    ExecutionPlan unresolved;
+    ASSERT_THAT(planExecution(action, {seen}, {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)}, kinematics,
+                              nullptr, off, partial, &unresolved),
+                IsOk());
+    EXPECT_POSE_NEAR(seen.pose * action.steps[0].arm(Arm::kRight).pose, unresolved.targets[0][0], 1e-9, 1e-9);
+    worst_unresolved = std::max(worst_unresolved, (unresolved.targets[0][0].translation() -
+                                                   (expected_frame * action.steps[0].arm(Arm::kRight).pose).translation())
+                                                      .norm());
+  }
+  EXPECT_GT(worst_unresolved, 0.02) << "the test's yaws must move an unresolved target";
+}
+
+TEST_F(ExecutorTest, ARoundPlateRefinedByIcpKeepsTheDemonstrationYaw) {
+  Landmark plate;
+  const Action action = plateAction(pickAction(), &plate);
+  IcpObjectRefiner refiner;
+  KeyframeExecutor executor(*robot, kinematics, &refiner, ExecutorOptions{});
+  for (double yaw : {-2.5, 1.2}) {
+    Landmark seen = plate;
+    seen.name = "object 1";
+    seen.pose = makePose(0.625, -0.215, 0.71, 0, 0, yaw);
+    ExecutionPlan planned;
+    ASSERT_THAT(executor.plan(action, {seen}, &planned), IsOk());
+    ASSERT_EQ(planned.located.size(), 1u);
+    EXPECT_EQ(planned.refinement_notes[0], "refined");
+    // Yaw: the demonstration's, whatever ICP's hypotheses chose; position: the seen one
+    // (the same disc of points, so ICP has nothing to move).
+    EXPECT_TRUE(planned.located[0].pose.linear().isApprox(plate.pose.linear(), 1e-9));
+    EXPECT_LT((planned.located[0].pose.translation() - seen.pose.translation()).norm(), 1e-3);
+  }
+}
+
+TEST_F(ExecutorTest, ABoxSeenHalfTurnedKeepsItsStepsAndOneTurned60DegreesTurnsThem) {
+  const Action action = pickAction();  // the sponge: 9 x 14 cm, a half-turn symmetry
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  const Pose demo = action.landmarks[0].pose;
+  Landmark seen = now(action);
+  seen.pose = demo * makePose(0, 0, 0, 0, 0, M_PI);
+  ExecutionPlan planned;
+  ASSERT_THAT(executor.plan(action, {seen}, &planned), IsOk());
+  EXPECT_EQ(planned.yaw_resolutions[0].symmetry, YawSymmetry::kHalfTurn);
+  for (std::size_t k = 0; k < action.steps.size(); ++k)
+    EXPECT_POSE_NEAR(demo * action.steps[k].arm(Arm::kRight).pose, planned.targets[k][0], 1e-9, 1e-9);
+  // A real turn of 60 deg: the steps turn with the box (previewed: whether the arm
+  // reaches them is not the point).
+  seen.pose = makePose(0.01, 0, 0) * demo * makePose(0, 0, 0, 0, 0, 60 * M_PI / 180);
+  ASSERT_THAT(executor.preview(action, {seen}, &planned), IsOk());
+  EXPECT_EQ(planned.yaw_resolutions[0].turn, 0.0);
+  for (std::size_t k = 0; k < action.steps.size(); ++k)
+    EXPECT_POSE_NEAR(seen.pose * action.steps[k].arm(Arm::kRight).pose, planned.targets[k][0], 1e-9, 1e-9);
 }
 
 class CollisionAwareExecutorTest : public ExecutorTest {

@@ -2,8 +2,11 @@
 //
 // 1. The landmarks seen now (L_e) are given by the caller (the session perceived them).
 // 2. Register the action's landmarks L_a to L_e (registration/, the matcher a setting).
-// 3. Refine each matched object landmark (an ObjectRefiner, e.g. ICP of the
-//    demonstration-time points onto the points seen now).
+// 3. Resolve each matched object landmark's yaw to the symmetry-equivalent nearest its
+//    demonstration yaw (landmark_symmetry.h: a box's half turn, a square's quarter
+//    turns, a round object keeps the demonstration's yaw), then refine it (an
+//    ObjectRefiner, e.g. ICP of the demonstration-time points onto the points seen
+//    now, starting from the resolved frame).
 // 4. Absolute targets T(phi_e) * T(theta_f), IK for each step and arm, seeded by the
 //    previous step's solution (the first step by the arm's current configuration).
 // 5. Time rest-to-rest segments through the keyframes so both arms reach step k
@@ -41,6 +44,7 @@
 #include "pbd/core/action.h"
 #include "pbd/core/robot.h"
 #include "pbd/execution/ik_cache.h"
+#include "pbd/execution/landmark_symmetry.h"
 #include "pbd/execution/trajectory.h"
 #include "pbd/planning/ik.h"
 #include "pbd/registration/registration.h"
@@ -120,6 +124,15 @@ struct ExecutorOptions {
   // 40/40 with collision-aware IK off). Default 8.
   int collision_solutions_to_compare = 8;
 
+  // Resolve each matched object landmark's yaw to the symmetry-equivalent nearest its
+  // demonstration yaw before refinement (landmark_symmetry.h). Default true: without it
+  // a step relative to a round or symmetric object turns with the arbitrary frame
+  // perception gives it (the default scene's snack box ended 3.5 cm from the plate's
+  // centre; see execution/README.md for the measurements).
+  bool resolve_symmetric_yaw = true;
+  // How symmetry is judged (its defaults).
+  SymmetryOptions symmetry;
+
   bool IsValid(std::string* error) const;
 };
 
@@ -130,6 +143,10 @@ struct ExecutionPlan {
   std::vector<Landmark> located;
   // Per located landmark: whether refinement changed its pose, and why not otherwise.
   std::vector<std::string> refinement_notes;
+  // Per located landmark: its symmetry and the turn applied to the seen frame
+  // (ExecutorOptions::resolve_symmetric_yaw), before and, for a round one, after
+  // refinement.
+  std::vector<YawResolution> yaw_resolutions;
   // Per step: absolute end-effector targets and joint configurations (arm 0 = right).
   std::vector<std::array<Pose, 2>> targets;
   std::vector<std::array<Eigen::VectorXd, 2>> configurations;
