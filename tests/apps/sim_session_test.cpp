@@ -121,14 +121,14 @@ TEST_F(SimSessionTest, ScriptMovesTheHandAndRecordsSteps) {
   EXPECT_EQ(voice.said.back(), "Right hand is already open.");
   const Pose reached = rig->robot().endEffectorPose(Arm::kRight);
   // The last step (the joints given above) relative to the re-perceived box: where it
-  // was demonstrated (the box did not move), up to the segmentation's noise, or turned
-  // half a turn about the box: this box stands at 90 deg, where the landmark's yaw
-  // (x along the longer side, yaw in (-90, 90] deg) flips with the noise, and a box
-  // looks the same turned by half a turn.
+  // was demonstrated (the box did not move), up to the segmentation's noise. This box
+  // stands at 90 deg, where the landmark's yaw (x along the longer side, yaw in (-90,
+  // 90] deg) flips with the noise; before the executor resolved a box's half turn to
+  // the demonstration's yaw (execution/landmark_symmetry.h) the step could come out
+  // turned half a turn about the box.
   const Pose demonstrated = *absolutePose(a, a.steps[1].arm(Arm::kRight));
-  const Pose mirrored = box * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * box.inverse() * demonstrated;
-  const PoseDistance d1 = poseDistance(demonstrated, reached), d2 = poseDistance(mirrored, reached);
-  EXPECT_TRUE((d1.translation < 0.02 && d1.rotation < 0.05) || (d2.translation < 0.02 && d2.rotation < 0.05))
+  const PoseDistance d = poseDistance(demonstrated, reached);
+  EXPECT_TRUE(d.translation < 0.02 && d.rotation < 0.05)
       << "reached " << formatPose(reached) << ", demonstrated " << formatPose(demonstrated);
 }
 

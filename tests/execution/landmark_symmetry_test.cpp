@@ -25,9 +25,11 @@ constexpr double kDeg = M_PI / 180.0;
 // diameter `d` (round) or a w x l rectangle, on a 4 mm grid (segmentation's voxel).
 std::vector<Eigen::Vector3f> topPoints(double w, double l, bool round) {
   std::vector<Eigen::Vector3f> out;
-  for (double x = -w / 2; x <= w / 2 + 1e-9; x += 0.004)
-    for (double y = -l / 2; y <= l / 2 + 1e-9; y += 0.004) {
-      if (round && std::hypot(x / (w / 2), y / (l / 2)) > 1.0) continue;
+  const int nx = static_cast<int>(std::round(w / 0.004)), ny = static_cast<int>(std::round(l / 0.004));
+  for (int i = 0; i <= nx; ++i)
+    for (int j = 0; j <= ny; ++j) {
+      const double x = -w / 2 + i * w / nx, y = -l / 2 + j * l / ny;
+      if (round && std::hypot(x / (w / 2), y / (l / 2)) > 1.0 + 1e-9) continue;
       out.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.01f);
     }
   return out;
@@ -155,10 +157,11 @@ TEST(LandmarkSymmetry, OptionsAreChecked) {
 // table, moved and turned, several viewpoints; sim/object_scenes.h), segmented as at
 // execution. Every landmark matched to its object must get the object's symmetry
 // (SceneObject::yawSymmetry, the scene's truth). Also prints the measured width-length
-// gaps and fills the defaults of SymmetryOptions were chosen against.
+// gaps and fills the defaults of SymmetryOptions were chosen against (there from 96
+// views; 48 here to keep the test short).
 TEST(LandmarkSymmetry, TheHeadKinectsViewsOfTheCatalogueGetTheirObjectsSymmetry) {
-  const std::vector<sim::PlannedView> views = sim::planObjectViews(7, 24);
-  ASSERT_EQ(views.size(), 24u);
+  const std::vector<sim::PlannedView> views = sim::planObjectViews(7, 48);
+  ASSERT_EQ(views.size(), 48u);
   const SymmetryOptions options;
   std::map<std::string, std::pair<int, int>> per_kind;  // kind -> (right, total)
   std::map<std::string, std::array<double, 4>> ranges;  // kind -> gap min/max, fill min/max
@@ -200,7 +203,7 @@ TEST(LandmarkSymmetry, TheHeadKinectsViewsOfTheCatalogueGetTheirObjectsSymmetry)
                 k.second, r[0], r[1], r[2], r[3]);
   }
   RecordProperty("right", std::to_string(right) + "/" + std::to_string(total));
-  EXPECT_GE(total, 60) << "too few objects found to say anything";
+  EXPECT_GE(total, 150) << "too few objects found to say anything";
 }
 
 }  // namespace

@@ -57,18 +57,19 @@ enum class YawSymmetry {
 const char* toString(YawSymmetry symmetry);
 
 struct SymmetryOptions {
-  // Width and length closer than this (m) make a square footprint. Default 0.01 m:
+  // Width and length closer than this (m) make a square footprint. Default 0.02 m:
   // segmentation measures each extent between voxel centroids (voxel 4 mm,
-  // SegmentationOptions::voxel_size), so each extent is short by 0 to 1 voxel and the
-  // two differ by up to 2 voxels (8 mm) from quantization alone; Kinect noise at the
-  // edges adds a little. The closest sides of a rectangular box in the object catalogue
-  // (sim/object_scenes.cpp) differ by 4.5 cm. Measured on the head Kinect's views, see
-  // tests/execution/landmark_symmetry_test.cpp.
-  double square_tolerance = 0.01;
+  // SegmentationOptions::voxel_size), so each extent is short by 0 to 1 voxel, and the
+  // edges of a partial view add Kinect noise. Measured on 96 generated views of the
+  // catalogue (sim/object_scenes.h; tests/execution/landmark_symmetry_test.cpp with 96
+  // views, 433 objects): round and square objects up to 1.4 cm (a cup), rectangular
+  // boxes 4.2 cm and more (the sponge, 14 x 9 cm).
+  double square_tolerance = 0.02;
   // A square footprint whose points fill less than this of its rectangle is round.
-  // Default 0.89, between a disc (pi/4 = 0.785) and a box (1 less the voxels at its
-  // corners); measured in the same test.
-  double round_max_fill = 0.89;
+  // Default 0.85: a disc fills pi/4 = 0.785 of its square; measured on the same views
+  // 0.779-0.836 for the cups, bowls, plates, bottles and jars, 0.871-0.973 for the 5 cm
+  // block (the square box whose corner voxels cost the most).
+  double round_max_fill = 0.85;
   // Fewer points than this cannot tell round from square: such a landmark counts as a
   // box. Default 30 (segmentation's min_cluster_voxels).
   int min_shape_points = 30;
