@@ -127,8 +127,7 @@ struct ExecutorOptions {
   // Resolve each matched object landmark's yaw to the symmetry-equivalent nearest its
   // demonstration yaw before refinement (landmark_symmetry.h). Default true: without it
   // a step relative to a round or symmetric object turns with the arbitrary frame
-  // perception gives it (the default scene's snack box ended 3.5 cm from the plate's
-  // centre; see execution/README.md for the measurements).
+  // perception gives it (execution/README.md has the measurements).
   bool resolve_symmetric_yaw = true;
   // How symmetry is judged (its defaults).
   SymmetryOptions symmetry;

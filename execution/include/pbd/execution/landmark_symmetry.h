@@ -10,9 +10,8 @@
 // square footprint under quarter turns; the rectangle of a round object's footprint
 // turns with the sensor noise (the default scene's cup and plate anywhere from -88 to
 // +54 deg). A step demonstrated relative to such a landmark turned with its arbitrary
-// frame: the snack box placed relative to the plate ended 3.5 cm from the plate's
-// centre, and task 2's failing side approach to a round bottle was put down to it (it
-// still fails with the resolution: README.md, the 12-task benchmark).
+// frame (task 2's failing side approach to a round bottle was put down to it; it still
+// fails with the resolution: README.md, the 12-task benchmark).
 //
 // Symmetry of a landmark (yawSymmetry):
 //   - kNone: the base, markers (a fiducial's id fixes its frame), anything not an object.
