@@ -123,8 +123,11 @@ int runListen(const ListenArgs& args) {
         << (r.command ? jsonString(std::string(commandInfo(*r.command).id)) : "null")
         << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
         << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"worst_word\": " << jsonString(r.worst_word)
-        << ", \"silence_llr\": " << num(r.silence_llr) << ", \"word_reference_llr\": " << num(r.word_reference_llr)
-        << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis) << ", \"frames\": " << r.frames << "}";
+        << ", \"silence_llr\": " << num(r.silence_llr) << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis)
+        << ", \"phone_error\": " << num(r.phone_error) << ", \"worst_word_phone_error\": "
+        << num(r.worst_word_phone_error) << ", \"worst_phone_word\": " << jsonString(r.worst_phone_word)
+        << ", \"nbest_margin\": " << num(r.nbest_margin) << ", \"runner_up\": " << jsonString(r.runner_up)
+        << ", \"frames\": " << r.frames << "}";
     }
     j << (utterances.empty() ? "" : "\n  ") << "]\n}\n";
     std::cout << j.str();
@@ -167,12 +170,15 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--min-silence-llr", r->min_silence_llr, "Reject when a silence is below this LLR")
       ->capture_default_str();
   cmd->add_option("--word-lm", r->word_lm, "Language model of the word reference decoder")->capture_default_str();
-  cmd->add_option("--min-word-reference-llr", r->min_word_reference_llr,
-                  "Reject below this per-frame LLR against the word reference decoder")
+  cmd->add_option("--min-nbest-margin", r->min_nbest_margin,
+                  "Reject when another command's best path is within this per-frame score of the best")
       ->capture_default_str();
-  cmd->add_flag("--word-reference", r->use_word_reference,
-                "Also decode with the general English language model and reject below --min-word-reference-llr "
-                "(opt-in: see speech/README.md)");
+  cmd->add_option("--max-word-phone-error", r->max_word_phone_error,
+                  "Reject when the word decoder's phones disagree with more than this fraction of a command word's")
+      ->capture_default_str();
+  cmd->add_flag("--word-reference,!--no-word-reference", r->use_word_reference,
+                "Check the command against the words the general English language model heard (default on; "
+                "see speech/README.md)");
 }
 
 #ifdef PBD_HAVE_SPEECH_BENCH
@@ -186,7 +192,9 @@ struct BenchArgs {
 
 std::string trialJson(const bench::SpeechTrial& t) {
   std::ostringstream j;
-  j << "{\"text\": " << jsonString(t.text) << ", \"voice\": " << jsonString(t.voice) << ", \"rate_wpm\": " << t.rate_wpm
+  j << "{\"text\": " << jsonString(t.text) << ", \"expected\": "
+    << (t.expected ? jsonString(std::string(commandInfo(*t.expected).id)) : "null")
+    << ", \"held_out\": " << (t.held_out ? "true" : "false") << ", \"voice\": " << jsonString(t.voice) << ", \"rate_wpm\": " << t.rate_wpm
     << ", \"snr_db\": " << (t.snr_db < 0 ? std::string("null") : num(t.snr_db, 0)) << ", \"accepted\": "
     << (t.accepted ? jsonString(std::string(commandInfo(*t.accepted).id)) : "null") << ", \"utterances\": [";
   for (std::size_t i = 0; i < t.utterances.size(); ++i) {
@@ -194,8 +202,9 @@ std::string trialJson(const bench::SpeechTrial& t) {
     j << (i ? ", " : "") << "{\"outcome\": " << jsonString(speech::toString(r.outcome))
       << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
       << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"silence_llr\": " << num(r.silence_llr)
-      << ", \"word_reference_llr\": " << num(r.word_reference_llr) << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis)
-      << "}";
+      << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis) << ", \"phone_error\": " << num(r.phone_error)
+      << ", \"worst_word_phone_error\": " << num(r.worst_word_phone_error) << ", \"nbest_margin\": "
+      << num(r.nbest_margin) << ", \"runner_up\": " << jsonString(r.runner_up) << "}";
   }
   j << "]}";
   return j.str();
@@ -237,7 +246,9 @@ int runBench(BenchArgs args) {
       << ",\n  \"median_latency_ms\": " << num(rep.median_latency_ms, 1) << ",\n  \"p90_latency_ms\": "
       << num(rep.p90_latency_ms, 1) << ",\n  \"max_latency_ms\": " << num(rep.max_latency_ms, 1)
       << ",\n  \"median_decide_ms\": " << num(rep.median_decide_ms, 1) << ",\n  \"real_time_factor\": "
-      << num(rep.real_time_factor, 3) << ",\n  \"command_trials\": " << rep.command_trials << ",\n  \"correct\": "
+      << num(rep.real_time_factor, 3) << ",\n  \"cpu_real_time_factor\": " << num(rep.cpu_real_time_factor, 3)
+      << ",\n  \"word_decoder_cpu_real_time_factor\": " << num(rep.word_decoder_cpu_real_time_factor, 3)
+      << ",\n  \"command_trials\": " << rep.command_trials << ",\n  \"correct\": "
       << rep.correct << ",\n  \"out_of_grammar_trials\": " << rep.oog_trials << ",\n  \"held_out_trials\": "
       << rep.held_out_trials << ",\n  \"held_out_false_accepts\": " << rep.held_out_false_accepts
       << ",\n  \"tuning\": " << splitJson(rep.tuning) << ",\n  \"held_out\": " << splitJson(rep.held_out)
@@ -259,8 +270,8 @@ int runBench(BenchArgs args) {
       << ", \"min_single_word_llr\": " << num(args.options.recognizer.min_single_word_llr, 2)
       << ", \"min_word_llr\": " << num(args.options.recognizer.min_word_llr, 2)
       << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2)
-      << ", \"min_word_reference_llr\": "
-      << (args.options.recognizer.use_word_reference ? num(args.options.recognizer.min_word_reference_llr, 2)
+      << ", \"max_word_phone_error\": "
+      << (args.options.recognizer.use_word_reference ? num(args.options.recognizer.max_word_phone_error, 2)
                                                      : std::string("null"))
       << "},\n  \"hangover_s\": " << num(args.options.listener.hangover_seconds, 2);
     j << ",\n  \"targets\": {\"accuracy\": 0.98, \"false_accepts\": 0, \"median_latency_ms\": 300},\n  \"meets_targets\": "
@@ -285,7 +296,9 @@ int runBench(BenchArgs args) {
               << num(rep.p90_latency_ms, 1) << " ms, max " << num(rep.max_latency_ms, 1)
               << " ms   (target median <= 300 ms)\n"
               << "  of which processing after the endpoint: median " << num(rep.median_decide_ms, 1) << " ms\n"
-              << "  real-time factor     " << num(rep.real_time_factor, 3) << "\n"
+              << "  real-time factor     " << num(rep.real_time_factor, 3) << " wall, " << num(rep.cpu_real_time_factor, 3)
+              << " CPU of the listening thread, " << num(rep.word_decoder_cpu_real_time_factor, 3)
+              << " CPU of the word decoder's thread\n"
               << "  targets " << (meets ? "met" : "NOT met") << "\n";
     for (const auto* t : failures) std::cout << "  failed: " << trialJson(*t) << "\n";
   }
@@ -344,6 +357,8 @@ void registerSpeechBench(CLI::App& bench) {
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_flag("--oog-only", args->oog_only, "Only the non-command sentences");
+  cmd->add_flag("--tuning-only", args->options.tuning_only,
+                "Only the tuning split (tuning voices, calibration sentences): for calibrating blind to the held-out one");
   cmd->add_option("--tuning-voices", args->options.tuning_voices,
                   "Voices whose trials (with the calibration sentences) the thresholds were tuned on; the rest is "
                   "reported as held out")

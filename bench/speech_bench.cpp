@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "pbd/speech/audio.h"
 #include "pbd/speech/synthesizer.h"
@@ -16,6 +17,12 @@ constexpr std::size_t kChunk = speech::kRecognizerSampleRate / 100;  // 10 ms, a
 constexpr double kLeadSeconds = 0.5;
 constexpr double kTailSeconds = 0.8;
 constexpr double kNoiseFloorDbfs = -66.0;  // ~16 LSB RMS: a quiet microphone's floor
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
@@ -130,7 +137,7 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
   Status status = speech::Recognizer::create(options.recognizer, &recognizer);
   if (!status.ok()) return status;
   *report = SpeechBenchReport{};
-  double audio_seconds = 0, busy_seconds = 0;
+  double audio_seconds = 0, busy_seconds = 0, cpu_seconds = 0, word_cpu_seconds = 0;
 
   auto runTrial = [&](const std::string& text, std::optional<Command> expected, const std::string& voice, int rate,
                       double snr) -> Status {
@@ -167,6 +174,7 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     // Simulated real-time clock (see the header).
     std::vector<double> done_at;
     double clock = 0;
+    const double cpu0 = threadCpuSeconds();
     for (std::size_t i = 0; i < stream.samples.size(); i += kChunk, ++chunk) {
       const std::size_t n = std::min(kChunk, stream.samples.size() - i);
       const double arrives = static_cast<double>(i + n) / speech::kRecognizerSampleRate;
@@ -185,6 +193,8 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
       done_at.push_back(clock + took);
     }
     audio_seconds += stream.durationSeconds();
+    cpu_seconds += threadCpuSeconds() - cpu0;
+    for (const auto& u : trial.utterances) word_cpu_seconds += u.recognition.word_decoder_cpu_seconds;
 
     for (std::size_t k = 0; k < trial.utterances.size(); ++k) {
       const auto& u = trial.utterances[k];
@@ -228,7 +238,11 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     return Status::Ok();
   };
 
+  auto isTuningVoice = [&](const std::string& voice) {
+    return std::find(options.tuning_voices.begin(), options.tuning_voices.end(), voice) != options.tuning_voices.end();
+  };
   for (const std::string& voice : options.voices)
+    if (!options.tuning_only || isTuningVoice(voice))
     for (int rate : options.rates_wpm)
       for (double snr : options.snrs_db)
         for (const CommandInfo& info : allCommands()) {
@@ -239,9 +253,11 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
           if (!status.ok()) return status;
         }
   for (const std::string& voice : options.oog_voices)
+    if (!options.tuning_only || isTuningVoice(voice))
     for (int rate : options.oog_rates_wpm)
       for (double snr : options.snrs_db)
         for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences()})
+          if (!options.tuning_only || list == &outOfGrammarSentences())
           for (const std::string& sentence : *list) {
             status = runTrial(sentence, std::nullopt, voice, rate, snr);
             if (!status.ok()) return status;
@@ -261,6 +277,8 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
   report->max_latency_ms = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
   report->median_decide_ms = percentile(decides, 0.5);
   report->real_time_factor = audio_seconds > 0 ? busy_seconds / audio_seconds : 0;
+  report->cpu_real_time_factor = audio_seconds > 0 ? cpu_seconds / audio_seconds : 0;
+  report->word_decoder_cpu_real_time_factor = audio_seconds > 0 ? word_cpu_seconds / audio_seconds : 0;
   return Status::Ok();
 }
 

@@ -57,6 +57,9 @@ struct SpeechBenchOptions {
   // were tuned on; every other trial is held out, reported apart (SpeechSplit).
   std::vector<std::string> tuning_voices = {"en-us", "en-gb"};
   std::vector<int> oog_rates_wpm = {175};
+  // Run the tuning split only (tuning voices, calibration sentences): for calibrating
+  // without running, let alone seeing, the held-out trials. Default false.
+  bool tuning_only = false;
   speech::RecognizerOptions recognizer;
   speech::ListenerOptions listener;
   // Called after each trial (progress, --verbose).
@@ -87,7 +90,11 @@ struct SpeechBenchReport {
   double p90_latency_ms = 0;
   double max_latency_ms = 0;
   double median_decide_ms = 0;
-  double real_time_factor = 0;  // processing wall time / audio time
+  double real_time_factor = 0;  // processing wall time (the listening thread) / audio time
+  // CPU time / audio time: of the listening thread (grammar and phone-loop decoders,
+  // endpointer), and of the recognizer's word decoder thread (0 when it is off).
+  double cpu_real_time_factor = 0;
+  double word_decoder_cpu_real_time_factor = 0;
   std::vector<SpeechTrial> trials;
 };
 

@@ -3,8 +3,14 @@
 #include <pocketsphinx.h>
 #include <sphinxbase/err.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,12 +24,17 @@ namespace pbd::speech {
 namespace {
 
 constexpr const char* kModelPackage = "pocketsphinx-en-us";
+// The N-best margin when the lattice holds no other command, and how many N-best
+// entries (the same command with other silences) are looked through for one.
+constexpr double kNoRunnerUp = 10.0;
+constexpr int kMaxNbest = 50;
 
 // A time-aligned segment of a decoder's best path.
 struct Segment {
   std::string label;
   int start = 0, end = 0;  // frames, inclusive
   double ascr = 0;         // natural log
+  std::vector<std::string> phones;  // its pronunciation (words only; filled where needed)
 };
 
 bool isFiller(const std::string& w) {
@@ -104,15 +115,15 @@ Status writeGrammarDictionary(const std::string& dictionary, const std::string& 
   return Status::Ok();
 }
 
-// The word reference decoder: general trigram, whole dictionary. Its first pass
-// (fwdtree) alone: the second passes (fwdflat, bestpath) would re-search the whole
-// utterance after its end, which is latency; the reference only needs a good path,
-// not the best transcript.
+// The word decoder: general trigram, whole dictionary. Its first pass (fwdtree) alone:
+// the second passes (fwdflat, bestpath) would re-search the whole utterance after its
+// end, which is latency; the check needs the words, and fwdtree's are good enough on
+// the probe (speech/README.md). Only its hypothesis is used, not its score, so it
+// does not need -compallsen (computing all senones would double its cost).
 ps_decoder_t* makeWordDecoder(const RecognizerOptions& o) {
   std::vector<std::string> args = {"-hmm",     o.acoustic_model, "-dict",    o.dictionary, "-lm",      o.word_lm,
-                                   "-remove_silence", "no",      "-compallsen", "yes",     "-dither",  "yes",
-                                   "-seed",    "7",              "-logfn",  "/dev/null",   "-fwdflat", "no",
-                                   "-bestpath", "no"};
+                                   "-remove_silence", "no",      "-dither",  "yes",        "-seed",    "7",
+                                   "-logfn",   "/dev/null",      "-fwdflat", "no",         "-bestpath", "no"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   cmd_ln_t* config = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), TRUE);
@@ -120,6 +131,180 @@ ps_decoder_t* makeWordDecoder(const RecognizerOptions& o) {
   ps_decoder_t* ps = ps_init(config);
   cmd_ln_free_r(config);
   return ps;
+}
+
+std::vector<std::string> lookupPhones(ps_decoder_t* ps, const std::string& word) {
+  std::vector<std::string> phones;
+  char* p = ps_lookup_word(ps, word.c_str());
+  if (!p) return phones;
+  std::istringstream in(p);
+  std::free(p);
+  for (std::string ph; in >> ph;) phones.push_back(ph);
+  return phones;
+}
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The word decoder on its own thread, fed in order through a queue: the grammar and
+// phone-loop decoders keep pace with the audio on the caller's thread while this one
+// (the 134k-word search, several times their cost) runs on another core, so after the
+// end of speech only its backlog and its final step are left.
+class WordDecoderThread {
+ public:
+  struct Result {
+    std::string hypothesis;
+    std::vector<Segment> path;  // with phones
+    double cpu_seconds = 0;
+  };
+
+  explicit WordDecoderThread(ps_decoder_t* ps) : ps_(ps), thread_([this] { run(); }) {}
+  ~WordDecoderThread() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+    ps_free(ps_);
+  }
+
+  void start() { push(Job{Job::kStart, {}}); }
+  void feed(const std::int16_t* samples, std::size_t count) {
+    push(Job{Job::kAudio, std::vector<std::int16_t>(samples, samples + count)});
+  }
+  // Ends the utterance without waiting for it.
+  void abandon() {
+    push(Job{Job::kEnd, {}});
+    ++ends_requested_;
+  }
+  // Ends the utterance and waits for its result.
+  Result finish() {
+    push(Job{Job::kEnd, {}});
+    const long target = ++ends_requested_;
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [&] { return ends_done_ >= target; });
+    return last_;
+  }
+
+ private:
+  struct Job {
+    enum Kind { kStart, kAudio, kEnd } kind;
+    std::vector<std::int16_t> samples;
+  };
+
+  void push(Job job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    cv_.notify_all();
+  }
+
+  void run() {
+    double cpu = 0;
+    for (;;) {
+      Job job;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return quit_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;  // quit, nothing left
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      const double t0 = threadCpuSeconds();
+      if (job.kind == Job::kStart) {
+        cpu = 0;
+        ps_start_utt(ps_);
+      } else if (job.kind == Job::kAudio) {
+        ps_process_raw(ps_, job.samples.data(), job.samples.size(), FALSE, FALSE);
+      } else {
+        ps_end_utt(ps_);
+        Result r;
+        int32 score = 0;
+        const char* hyp = ps_get_hyp(ps_, &score);
+        r.hypothesis = hyp ? hyp : "";
+        r.path = bestPath(ps_);
+        for (Segment& seg : r.path)
+          if (!isFiller(seg.label)) seg.phones = lookupPhones(ps_, seg.label);
+        r.cpu_seconds = cpu + (threadCpuSeconds() - t0);
+        std::lock_guard<std::mutex> lock(mutex_);
+        last_ = std::move(r);
+        ++ends_done_;
+        cv_.notify_all();
+        continue;
+      }
+      cpu += threadCpuSeconds() - t0;
+    }
+  }
+
+  ps_decoder_t* ps_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Job> jobs_;
+  bool quit_ = false;
+  long ends_requested_ = 0;  // caller's thread only
+  long ends_done_ = 0;
+  Result last_;
+  std::thread thread_;  // last: starts after the members it uses
+};
+
+// How well the word decoder's phones agree with the command's pronunciation.
+struct PhoneAgreement {
+  double error = 0;        // edit cost / the command's phone count
+  double worst_word = 0;   // the largest cost / phone count of one command word
+  std::string worst;       // that word
+};
+
+// Levenshtein alignment (unit costs) of the command's phones to the heard ones; each
+// edit is charged to a command word: a substitution or deletion to the word of that
+// command phone, an insertion to the word of the command phone before it (the first
+// word at the very start). A word whose phones were heard differently ("hold it right
+// there" for HOLD RIGHT ARM: "arm" against "there") is charged most of its length.
+PhoneAgreement agreement(const std::vector<Segment>& command_words, const std::vector<std::string>& heard) {
+  std::vector<std::string> ref;
+  std::vector<std::size_t> word_of;
+  for (std::size_t w = 0; w < command_words.size(); ++w)
+    for (const std::string& ph : command_words[w].phones) {
+      ref.push_back(ph);
+      word_of.push_back(w);
+    }
+  PhoneAgreement a;
+  if (ref.empty()) return a;
+  const std::size_t n = ref.size(), m = heard.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j)
+      d[i][j] = std::min({d[i - 1][j - 1] + (ref[i - 1] == heard[j - 1] ? 0 : 1), d[i - 1][j] + 1, d[i][j - 1] + 1});
+  std::vector<double> cost(command_words.size(), 0.0);
+  std::size_t i = n, j = m;
+  while (i > 0 || j > 0) {
+    if (i > 0 && j > 0 && d[i][j] == d[i - 1][j - 1] + (ref[i - 1] == heard[j - 1] ? 0 : 1)) {
+      cost[word_of[i - 1]] += ref[i - 1] == heard[j - 1] ? 0 : 1;
+      --i;
+      --j;
+    } else if (i > 0 && d[i][j] == d[i - 1][j] + 1) {
+      cost[word_of[i - 1]] += 1;
+      --i;
+    } else {
+      cost[i > 0 ? word_of[i - 1] : 0] += 1;
+      --j;
+    }
+  }
+  a.error = static_cast<double>(d[n][m]) / static_cast<double>(n);
+  for (std::size_t w = 0; w < command_words.size(); ++w) {
+    const double e = cost[w] / static_cast<double>(std::max<std::size_t>(1, command_words[w].phones.size()));
+    if (w == 0 || e > a.worst_word) {
+      a.worst_word = e;
+      a.worst = stripAlternate(command_words[w].label);
+    }
+  }
+  return a;
 }
 
 ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, bool phone_loop) {
@@ -183,7 +368,9 @@ bool RecognizerOptions::IsValid(std::string* error) const {
   if (dictionary.empty()) return fail("RecognizerOptions::dictionary is empty");
   if (phone_lm.empty()) return fail("RecognizerOptions::phone_lm is empty");
   if (use_word_reference && word_lm.empty()) return fail("RecognizerOptions::word_lm is empty");
-  if (!(min_word_reference_llr <= 0)) return fail("RecognizerOptions::min_word_reference_llr must be <= 0");
+  if (!(min_nbest_margin >= 0)) return fail("RecognizerOptions::min_nbest_margin must be >= 0");
+  if (!(max_word_phone_error >= 0 && max_word_phone_error <= 1))
+    return fail("RecognizerOptions::max_word_phone_error must be in [0, 1]");
   if (!(min_utterance_llr <= 0)) return fail("RecognizerOptions::min_utterance_llr must be <= 0");
   if (!(min_word_llr <= 0)) return fail("RecognizerOptions::min_word_llr must be <= 0");
   if (!(min_single_word_llr <= 0)) return fail("RecognizerOptions::min_single_word_llr must be <= 0");
@@ -197,12 +384,16 @@ struct Recognizer::Impl {
   RecognizerOptions options;
   ps_decoder_t* grammar = nullptr;
   ps_decoder_t* phones = nullptr;
-  ps_decoder_t* words = nullptr;  // null when use_word_reference is off
+  std::unique_ptr<WordDecoderThread> words;  // null when use_word_reference is off
   bool in_utterance = false;
+  // Until the first utterance with speech ended: its samples, to decode it again with
+  // the cepstral mean it set (Recognizer::end()).
+  bool cmn_warm = false;
+  std::vector<std::int16_t> first_audio;
   ~Impl() {
+    words.reset();
     if (grammar) ps_free(grammar);
     if (phones) ps_free(phones);
-    if (words) ps_free(words);
   }
 };
 
@@ -242,7 +433,7 @@ Status Recognizer::create(const RecognizerOptions& options, std::unique_ptr<Reco
   }
   std::remove(dict_path.c_str());
   if (status.ok() && options.use_word_reference) {
-    impl->words = makeWordDecoder(options);
+    if (ps_decoder_t* ps = makeWordDecoder(options)) impl->words = std::make_unique<WordDecoderThread>(ps);
     if (!impl->words)
       status = Status::Error("speech recognizer: Pocketsphinx could not load the word language model '" +
                              options.word_lm + "' with dictionary '" + options.dictionary +
@@ -262,19 +453,21 @@ void Recognizer::begin() {
   if (impl_->in_utterance) {
     ps_end_utt(impl_->grammar);
     ps_end_utt(impl_->phones);
-    if (impl_->words) ps_end_utt(impl_->words);
+    if (impl_->words) impl_->words->abandon();
   }
   ps_start_utt(impl_->grammar);
   ps_start_utt(impl_->phones);
-  if (impl_->words) ps_start_utt(impl_->words);
+  if (impl_->words) impl_->words->start();
   impl_->in_utterance = true;
+  impl_->first_audio.clear();
 }
 
 void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
   if (!impl_->in_utterance) begin();
+  if (!impl_->cmn_warm) impl_->first_audio.insert(impl_->first_audio.end(), samples, samples + count);
   ps_process_raw(impl_->grammar, samples, count, FALSE, FALSE);
   ps_process_raw(impl_->phones, samples, count, FALSE, FALSE);
-  if (impl_->words) ps_process_raw(impl_->words, samples, count, FALSE, FALSE);
+  if (impl_->words) impl_->words->feed(samples, count);
 }
 
 std::optional<Command> Recognizer::partialCommand() {
@@ -285,12 +478,40 @@ std::optional<Command> Recognizer::partialCommand() {
 }
 
 Recognition Recognizer::end() {
+  Recognition r = decide();
+  // Pocketsphinx's live cepstral mean normalization starts from the model's -cmninit
+  // (feat.params) and is updated from each utterance's own frames when it ends
+  // (sphinxbase feat/cmn_live.c): the first utterance on a new channel is decoded with
+  // another channel's mean, every later one with its own. So the first utterance
+  // with speech is decoded again, now with the mean it just set. Measured on the
+  // end-to-end test's "create new action" (en-us, 175 wpm, the first utterance of
+  // `pbd serve --speech`): rejected cold (a silence LLR below its threshold), accepted
+  // once warm, utterance LLR -2.84 -> -2.38 (speech/README.md). Costs one re-decode of
+  // one utterance per recognizer.
+  if (!impl_->cmn_warm && r.outcome != Recognition::Outcome::kNoSpeech) {
+    impl_->cmn_warm = true;
+    const std::vector<std::int16_t> audio = std::move(impl_->first_audio);
+    begin();
+    feed(audio.data(), audio.size());
+    r = decide();
+  }
+  return r;
+}
+
+Recognition Recognizer::decide() {
   Recognition r;
   if (!impl_->in_utterance) return r;
   impl_->in_utterance = false;
   ps_end_utt(impl_->grammar);
   ps_end_utt(impl_->phones);
-  if (impl_->words) ps_end_utt(impl_->words);
+  // Always collected (also for a too-short utterance): the thread's queue must be
+  // drained in order.
+  WordDecoderThread::Result heard;
+  if (impl_->words) {
+    heard = impl_->words->finish();
+    r.word_hypothesis = heard.hypothesis;
+    r.word_decoder_cpu_seconds = heard.cpu_seconds;
+  }
   r.frames = ps_get_n_frames(impl_->grammar);
   if (r.frames < std::max(1, static_cast<int>(impl_->options.min_speech_seconds * 100))) return r;
 
@@ -341,25 +562,68 @@ Recognition Recognizer::end() {
   }
   r.utterance_llr = word_frames > 0 ? word_llr_sum / word_frames : 0;
 
-  // The same over the hypothesis' words against the word reference's path.
-  if (impl_->words) {
-    int32 word_score = 0;
-    const char* word_hyp = ps_get_hyp(impl_->words, &word_score);
-    r.word_hypothesis = word_hyp ? word_hyp : "";
-    const std::vector<Segment> reference = bestPath(impl_->words);
-    double sum = 0;
+  // The word check: the words the word decoder heard over the span of the command's
+  // words (a word counts when at least half of its frames lie inside), as phones,
+  // against the command's pronunciation (the alternate the grammar path chose).
+  bool words_agree = true;
+  if (impl_->words && have_word) {
+    std::vector<Segment> command_words;
     for (const Segment& s : words)
-      if (!isFiller(s.label)) sum += s.ascr - scoreOver(reference, s.start, s.end);
-    r.word_reference_llr = word_frames > 0 ? sum / word_frames : 0;
+      if (!isFiller(s.label)) {
+        command_words.push_back(s);
+        command_words.back().phones = lookupPhones(impl_->grammar, s.label);
+      }
+    const int span_start = command_words.front().start, span_end = command_words.back().end;
+    std::vector<std::string> heard_phones;
+    for (const Segment& s : heard.path) {
+      if (isFiller(s.label) || s.phones.empty()) continue;
+      const int overlap = std::min(span_end, s.end) - std::max(span_start, s.start) + 1;
+      if (2 * overlap < s.end - s.start + 1) continue;
+      heard_phones.insert(heard_phones.end(), s.phones.begin(), s.phones.end());
+    }
+    const PhoneAgreement a = agreement(command_words, heard_phones);
+    r.phone_error = a.error;
+    r.worst_word_phone_error = a.worst_word;
+    r.worst_phone_word = a.worst;
+    words_agree = a.worst_word <= impl_->options.max_word_phone_error;
   }
 
   const std::optional<Command> command = parseCommand(r.hypothesis);
+
+  // The N-best margin: the best path of another command in the grammar decoder's
+  // lattice, per frame below the best one (the paths differ by whole commands, so
+  // their difference is acoustic). Capped at kNoRunnerUp when the beam kept none.
+  r.nbest_margin = kNoRunnerUp;
+  if (command) {
+    int best = 0;
+    bool have_best = false;
+    int n = 0;
+    for (ps_nbest_t* it = ps_nbest(impl_->grammar); it; it = ps_nbest_next(it)) {
+      int32 path_score = 0;
+      const char* h = ps_nbest_hyp(it, &path_score);
+      if (!have_best) {
+        best = path_score;
+        have_best = true;
+      }
+      const std::optional<Command> other = h ? parseCommand(h) : std::nullopt;
+      if ((other && *other != *command) || ++n >= kMaxNbest) {
+        if (other && *other != *command) {
+          r.nbest_margin = std::min(kNoRunnerUp, logmath_log_to_ln(ps_get_logmath(impl_->grammar), best - path_score) *
+                                                     1024.0 / r.frames);
+          r.runner_up = h;
+        }
+        ps_nbest_free(it);
+        break;
+      }
+    }
+  }
+
   if (!command || !have_word) {
     // The grammar decoder reached no final state: nothing in the grammar fits.
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.utterance_llr < (word_count == 1 ? impl_->options.min_single_word_llr : impl_->options.min_utterance_llr) ||
-             r.silence_llr < impl_->options.min_silence_llr ||
-             (impl_->words && r.word_reference_llr < impl_->options.min_word_reference_llr)) {
+             r.silence_llr < impl_->options.min_silence_llr || !words_agree ||
+             r.nbest_margin < impl_->options.min_nbest_margin) {
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.worst_word_llr < impl_->options.min_word_llr) {
     r.outcome = Recognition::Outcome::kLowConfidence;

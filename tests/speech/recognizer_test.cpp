@@ -120,7 +120,7 @@ TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
   EXPECT_THAT(Recognizer::create(options, &recognizer),
               IsErrorWith(AllOf(HasSubstr("no-such.dict"), HasSubstr("apt-get install pocketsphinx-en-us"))));
 
-  // The opt-in word reference's language model: named with its package too.
+  // The word check's language model: named with its package too.
   options = RecognizerOptions{};
   options.use_word_reference = true;
   options.word_lm = std::string(kDefaultModelDir) + "/no-such.lm.bin";
@@ -139,8 +139,8 @@ TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
 TEST(RecognizerCreate, RefusesInvalidOptions) {
   pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_word_llr = 0.5; },
                                  "min_word_llr");
-  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_word_reference_llr = 0.1; },
-                                 "min_word_reference_llr");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.max_word_phone_error = 1.5; },
+                                 "max_word_phone_error");
   RecognizerOptions options;
   options.min_word_llr = 0.5;
   std::unique_ptr<Recognizer> recognizer;

@@ -136,12 +136,11 @@ std::string fakeGuiDir(const test::TempDir& dir) {
   return dir.file("gui");
 }
 
-// DISABLED (issue 9 open): the recognizer rejects this rendering of "create new action"
-// (en-us, 175 wpm, no noise) as out of grammar, every run: the rejection rule has too
-// little margin (bench/results/speech.json lists the same phrase rejected for en-gb).
-// The wiring it checks works by hand with `pbd say` audio; the fix is a rejection rule with
-// margin, not test audio chosen until it passes.
-TEST(ServeSpeech, DISABLED_SpokenCommandsFromAWavDriveTheServedSessionAndTheAnswersAreSpoken) {
+// The first command is the first utterance the server's recognizer hears: it was
+// rejected (silence LLR -3.601 against -3.6) while Pocketsphinx's cepstral mean was
+// still the model's initial one; the recognizer now decodes its first utterance again
+// with the mean that utterance set (Recognizer::end()), and accepts it.
+TEST(ServeSpeech, SpokenCommandsFromAWavDriveTheServedSessionAndTheAnswersAreSpoken) {
   test::TempDir dir;
   const std::string input = dir.file("commands.wav");
   const std::string output = dir.file("answers.wav");

@@ -5,7 +5,10 @@
 //   (grammar.h), gives the best command and its acoustic score;
 // - a phone-loop decoder (Pocketsphinx's "allphone" search with the model's phone
 //   bigram) gives the best unconstrained phone sequence: a reference score for "any
-//   speech at all".
+//   speech at all";
+// - a word decoder with the general English language model (on its own thread) gives
+//   the words an unconstrained listener would have heard; the command is kept only if
+//   they sound like it (RecognizerOptions::use_word_reference).
 // A grammar alone forces every utterance onto some command (see ../shared/NOTES.md).
 // The log-likelihood ratio between the two paths per frame is the confidence measure
 // used for utterance verification since Rose & Paul (ICASSP 1990, "A hidden Markov
@@ -59,23 +62,27 @@ struct RecognizerOptions {
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
 
-  // The word reference (opt-in, measured not to help enough to be the default): a third
-  // decoder with the model's general English trigram and the whole dictionary ("any
-  // English sentence") on the same audio, a stronger garbage model than the phone loop
-  // (context-independent phones). It does decode a near-miss like "strike a pose"
-  // correctly where the grammar hears TEST MICROPHONE, but on a 20-utterance probe
-  // (speech/README.md) its ratio for real commands (down to -1.9) overlapped that of the
-  // near-misses (-1.7 to -2.5), and it costs about one real-time factor of CPU (the
-  // 134k-word search), which breaks the latency target on a shared 2-core machine.
-  // Default false.
+  // The word check: a third decoder, the model's general English trigram with the
+  // whole dictionary ("any English sentence"), hears the same audio on its own thread
+  // while it is spoken. A command is accepted only if the words it heard are
+  // pronounced like the command's words: its phones, aligned to the command's
+  // pronunciation by edit distance, may disagree with at most `max_word_phone_error`
+  // of each command word's phones. "strike a pose", which the grammar can only hear as
+  // TEST MICROPHONE, is decoded by it as "strike a pose": every command word disagrees.
+  // Its score is not used: a ratio against it did not separate near-misses from
+  // commands (speech/README.md), its hypothesis text does. Default true.
   bool use_word_reference = false;
   // Its language model. Default kDefaultModelDir + "/en-us.lm.bin" (pocketsphinx-en-us).
   std::string word_lm = std::string(kDefaultModelDir) + "/en-us.lm.bin";
-  // Over the words of the best command: the grammar path's per-frame log-likelihood
-  // minus the word decoder's over the same frames; below this the utterance is out of
-  // grammar. Default -2.0: below every accepted command of the probe above; not
-  // calibrated on the benchmark (which was not run with the word reference).
-  double min_word_reference_llr = -2.0;
+  // The largest fraction of one command word's phones (substituted, deleted, or with
+  // phones inserted after them) the word decoder's phones may disagree with, in [0, 1].
+  // Calibrated on the tuning split of `pbd bench speech` (speech/README.md). Default 0.5.
+  double max_word_phone_error = 0.5;
+
+  // The N-best margin: per frame, how much better the grammar decoder's best path is
+  // than its best path through another command (Recognition::nbest_margin); below
+  // this the utterance is out of grammar. Default 0 (off).
+  double min_nbest_margin = 0.0;
 
   bool IsValid(std::string* error) const;
 };
@@ -107,10 +114,20 @@ struct Recognition {
   // when there are none).
   double silence_llr = 0;
   int frames = 0;  // 10 ms frames decoded
-  // The word reference decoder's best sentence and the LLR of the grammar path against
-  // it over the hypothesis' words (0 when use_word_reference is off).
+  // The word check (use_word_reference): the word decoder's best sentence, the
+  // fraction of the command's phones its phones disagree with, the largest such
+  // fraction of one command word and that word (0 / empty when the check is off or
+  // there is no command hypothesis).
   std::string word_hypothesis;
-  double word_reference_llr = 0;
+  double phone_error = 0;
+  double worst_word_phone_error = 0;
+  std::string worst_phone_word;
+  // Per frame (natural log), the best path minus the best path of another command in
+  // the grammar decoder's lattice (10 when there is none), and that command's phrase.
+  double nbest_margin = 0;
+  std::string runner_up;
+  // CPU seconds the word decoder's thread spent on this utterance (0 when off).
+  double word_decoder_cpu_seconds = 0;
 
   bool accepted() const { return outcome == Outcome::kCommand; }
 };
@@ -125,7 +142,8 @@ class Recognizer {
   Recognizer& operator=(const Recognizer&) = delete;
 
   // Streaming: begin(), any number of feed() calls with 16 kHz mono samples (decoding
-  // runs as they arrive), then end() for the decision. Not thread-safe.
+  // runs as they arrive), then end() for the decision. Not thread-safe. The first
+  // utterance with speech is decoded twice (its end() takes longer): see end().
   void begin();
   void feed(const std::int16_t* samples, std::size_t count);
   Recognition end();
@@ -142,6 +160,7 @@ class Recognizer {
  private:
   struct Impl;
   explicit Recognizer(std::unique_ptr<Impl> impl);
+  Recognition decide();  // end() of one decoding pass
   std::unique_ptr<Impl> impl_;
 };
 
