@@ -241,8 +241,8 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
   auto isTuningVoice = [&](const std::string& voice) {
     return std::find(options.tuning_voices.begin(), options.tuning_voices.end(), voice) != options.tuning_voices.end();
   };
-  for (const std::string& voice : options.voices)
-    if (!options.tuning_only || isTuningVoice(voice))
+  for (const std::string& voice : options.voices) {
+    if (options.tuning_only && !isTuningVoice(voice)) continue;
     for (int rate : options.rates_wpm)
       for (double snr : options.snrs_db)
         for (const CommandInfo& info : allCommands()) {
@@ -252,16 +252,19 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
           status = runTrial(text, info.command, voice, rate, snr);
           if (!status.ok()) return status;
         }
-  for (const std::string& voice : options.oog_voices)
-    if (!options.tuning_only || isTuningVoice(voice))
+  }
+  for (const std::string& voice : options.oog_voices) {
+    if (options.tuning_only && !isTuningVoice(voice)) continue;
     for (int rate : options.oog_rates_wpm)
       for (double snr : options.snrs_db)
-        for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences()})
-          if (!options.tuning_only || list == &outOfGrammarSentences())
+        for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences()}) {
+          if (options.tuning_only && list != &outOfGrammarSentences()) continue;
           for (const std::string& sentence : *list) {
             status = runTrial(sentence, std::nullopt, voice, rate, snr);
             if (!status.ok()) return status;
           }
+        }
+  }
 
   std::vector<double> latencies, decides;
   for (const SpeechTrial& t : report->trials)
