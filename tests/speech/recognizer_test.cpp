@@ -107,6 +107,34 @@ TEST_F(RecognizerTest, ResamplesInputAtAnotherRate) {
   EXPECT_EQ(*r.command, Command::kStopExecution);
 }
 
+// The opt-in word check (speech/README.md): the general-English decoder runs on its own
+// thread over the same audio and its words are aligned to the command. With the
+// threshold at its loosest (1) this checks the plumbing: the thread heard words and spent
+// CPU on them, and the phone errors were computed (accepted: the worst word's is <= 1).
+TEST(RecognizerWordCheck, DecodesTheSameAudioOnItsOwnThreadAndAlignsItsWords) {
+  RecognizerOptions options;
+  options.use_word_reference = true;
+  options.max_word_phone_error = 1.0;
+  std::unique_ptr<Recognizer> recognizer;
+  ASSERT_THAT(Recognizer::create(options, &recognizer), IsOk());
+  const Recognition r = hear(*recognizer, fixture::spokenAudio("stop execution"));
+  ASSERT_TRUE(r.command.has_value()) << toString(r.outcome) << " \"" << r.hypothesis << "\"";
+  EXPECT_EQ(*r.command, Command::kStopExecution);
+  EXPECT_FALSE(r.word_hypothesis.empty());
+  EXPECT_GT(r.word_decoder_cpu_seconds, 0.0);
+  EXPECT_GE(r.phone_error, 0.0);
+  EXPECT_GE(r.worst_word_phone_error, 0.0);
+  EXPECT_LE(r.worst_word_phone_error, 1.0);
+  EXPECT_LE(r.phone_error, r.worst_word_phone_error + 1e-9);
+  EXPECT_FALSE(r.worst_phone_word.empty());
+  // Off (the default): no word decoder, nothing reported.
+  std::unique_ptr<Recognizer> plain;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &plain), IsOk());
+  const Recognition off = hear(*plain, fixture::spokenAudio("stop execution"));
+  EXPECT_TRUE(off.word_hypothesis.empty());
+  EXPECT_EQ(off.word_decoder_cpu_seconds, 0.0);
+}
+
 TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
   std::unique_ptr<Recognizer> recognizer;
   RecognizerOptions options;
