@@ -8,7 +8,7 @@
 //   speech at all";
 // - a word decoder with the general English language model (on its own thread) gives
 //   the words an unconstrained listener would have heard; the command is kept only if
-//   they sound like it (RecognizerOptions::use_word_reference).
+//   they sound like it (opt-in: RecognizerOptions::use_word_reference).
 // A grammar alone forces every utterance onto some command (see ../shared/NOTES.md).
 // The log-likelihood ratio between the two paths per frame is the confidence measure
 // used for utterance verification since Rose & Paul (ICASSP 1990, "A hidden Markov
@@ -69,14 +69,18 @@ struct RecognizerOptions {
   // pronunciation by edit distance, may disagree with at most `max_word_phone_error`
   // of each command word's phones. "strike a pose", which the grammar can only hear as
   // TEST MICROPHONE, is decoded by it as "strike a pose": every command word disagrees.
-  // Its score is not used: a ratio against it did not separate near-misses from
-  // commands (speech/README.md), its hypothesis text does. Default true.
+  // Its score is not used (a ratio against it did not separate near-misses from
+  // commands). Measured on the tuning split (speech/README.md), the check does not work
+  // on eSpeak NG speech either: the decoder transcribes the commands themselves badly
+  // ("test microphone" as "dude like could own a"), so rejecting the 3 false accepts
+  // kept 16 of 76 commands. Opt-in for voices it transcribes well. Default false.
   bool use_word_reference = false;
   // Its language model. Default kDefaultModelDir + "/en-us.lm.bin" (pocketsphinx-en-us).
   std::string word_lm = std::string(kDefaultModelDir) + "/en-us.lm.bin";
   // The largest fraction of one command word's phones (substituted, deleted, or with
   // phones inserted after them) the word decoder's phones may disagree with, in [0, 1].
-  // Calibrated on the tuning split of `pbd bench speech` (speech/README.md). Default 0.5.
+  // Not calibrated (the check is off by default); the tuning split's false accepts had
+  // 0.50-0.80, its commands a median of 0.75 (speech/README.md). Default 0.5.
   double max_word_phone_error = 0.5;
 
   // The N-best margin: per frame, how much better the grammar decoder's best path is
