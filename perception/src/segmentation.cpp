@@ -71,6 +71,10 @@ bool insideConvex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2
   return true;
 }
 
+// Kinect v1 axial (depth) noise sigma at depth z, m: 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
+// Izadi, Lovell 2012, fitted over 0.4-3 m).
+double kinectAxialSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
+
 }  // namespace
 
 bool SegmentationOptions::IsValid(std::string* why) const {
@@ -88,6 +92,7 @@ bool SegmentationOptions::IsValid(std::string* why) const {
   if (!(min_object_height >= 0 && min_object_height < max_object_height))
     return fail("need 0 <= min_object_height < max_object_height");
   if (!(table_margin >= 0)) return fail("table_margin must be >= 0");
+  if (!(near_table_radius >= 0 && near_table_radius < 0.05)) return fail("near_table_radius must be in [0, 0.05) m");
   if (!(voxel_size > 0.0005 && voxel_size < 0.1)) return fail("voxel_size must be in (0.0005, 0.1) m");
   if (!(cluster_tolerance > 0 && cluster_tolerance >= voxel_size))
     return fail("cluster_tolerance must be > 0 and >= voxel_size");
@@ -660,9 +665,13 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   r.point_class.assign(cloud.size(), SegmentationResult::kOtherPoint);
   std::vector<Eigen::Vector2d> table2d;
   std::vector<std::uint32_t> above;
+  // Candidates of the near-table recovery (step 5): heights in [2 sigma, min_object_height].
+  std::vector<std::uint32_t> low;
   std::size_t table_count = 0;
   const float pd = static_cast<float>(opt.plane_distance);
   const float hmin = static_cast<float>(opt.min_object_height), hmax = static_cast<float>(opt.max_object_height);
+  // 2 sigma at the nearest depth Nguyen et al. fitted (0.4 m) is below every band's floor.
+  const float low_floor = static_cast<float>(2 * kinectAxialSigma(0.4));
   // Points in W (z = height above the plane).
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const Eigen::Vector3f w = Rw * pts[k] + tw;
@@ -671,7 +680,13 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
       r.point_class[idx[k]] = SegmentationResult::kTablePoint;
       ++table_count;
     }
-    if (w.z() > hmin && w.z() <= hmax) above.push_back(static_cast<std::uint32_t>(k));
+    if (w.z() > hmin && w.z() <= hmax) {
+      above.push_back(static_cast<std::uint32_t>(k));
+    } else if (opt.recover_near_table && w.z() <= hmin && w.z() >= low_floor) {
+      // The range stands in for the depth (it is >= the depth: a slightly wider band).
+      const double range = (cloud.points[idx[k]].cast<double>()).norm();
+      if (w.z() >= 2 * kinectAxialSigma(range)) low.push_back(static_cast<std::uint32_t>(k));
+    }
   }
   if (table_count < static_cast<std::size_t>(opt.min_table_points))
     return fail("no table plane: the dominant plane has only " + std::to_string(table_count) + " points (need " +
@@ -695,6 +710,21 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
 
   // 3. Voxel filter of the object points that lie over the table.
   t0 = Clock::now();
+  // Over the table: the point's foot straight down is inside the polygon (grown by the
+  // margin), or the sensor's ray through the point meets the plane inside it. The visible
+  // table ends where the image's lower border cuts it off, but the upper parts of an object
+  // standing there are seen nearer the sensor than that cut, so their feet fall outside the
+  // polygon (mOSD test55 and test58: the tops of the front objects). A ray can only meet the
+  // plane beyond the point when the sensor is above it.
+  const Eigen::Vector3d sensor_w = Winv * sensor;
+  const bool sensor_above = sensor_w.z() > 0;
+  auto overTable = [&](const Eigen::Vector3f& w) {
+    if (insideConvex(hull, Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) return true;
+    if (!sensor_above || w.z() >= sensor_w.z()) return false;
+    const double t = sensor_w.z() / (sensor_w.z() - w.z());
+    const Eigen::Vector2d hit = sensor_w.head<2>() + t * (w.cast<double>().head<2>() - sensor_w.head<2>());
+    return insideConvex(hull, hit, opt.table_margin);
+  };
   const double inv_voxel = 1.0 / opt.voxel_size;
   std::unordered_map<std::uint64_t, int> voxel_of;
   voxel_of.reserve(above.size() / 2 + 16);
@@ -711,7 +741,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   point_voxel.reserve(above.size());
   for (std::uint32_t k : above) {
     const Eigen::Vector3f& w = pts[k];
-    if (!insideConvex(hull, Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) continue;
+    if (!overTable(w)) continue;
     const std::uint64_t key = cellKey(static_cast<int>(std::floor(w.x() * inv_voxel)),
                                       static_cast<int>(std::floor(w.y() * inv_voxel)),
                                       static_cast<int>(std::floor(w.z() * inv_voxel)));
@@ -782,7 +812,6 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   };
   // Voxel normals (PCA of the neighbours within the tolerance), oriented to the sensor,
   // for the convexity test below.
-  const Eigen::Vector3d sensor_w = Winv * sensor;
   // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
   std::vector<int> nbr, start(centroid.size() + 1, 0);
   nbr.reserve(centroid.size() * 16);
@@ -937,6 +966,43 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     if (obj >= 0) {
       r.point_class[kept[k]] = obj;
       ++candidates[obj].object.source_points;
+    }
+  }
+  // Near-table recovery (SegmentationOptions::recover_near_table): a low point goes to the
+  // object whose lowest voxel's foot is nearest its own, within near_table_radius. Objects
+  // that do not reach down to the cut (stacked on another) have no lowest voxels here.
+  if (opt.recover_near_table && opt.near_table_radius > 0 && !low.empty() && !candidates.empty()) {
+    const double rad = opt.near_table_radius, rad2 = rad * rad;
+    const double foot_top = opt.min_object_height + opt.cluster_tolerance;
+    auto cell2 = [&](double x, double y) {
+      return cellKey(static_cast<int>(std::floor(x / rad)), static_cast<int>(std::floor(y / rad)), 0);
+    };
+    std::vector<std::pair<std::uint64_t, int>> feet;  // (cell, voxel), voxel of an object
+    for (const auto& cand : candidates)
+      for (int k : clusters[cand.cluster])
+        if (centroid[k].z() <= foot_top) feet.emplace_back(cell2(centroid[k].x(), centroid[k].y()), k);
+    std::sort(feet.begin(), feet.end());
+    auto first = [&](std::uint64_t key) {
+      return std::lower_bound(feet.begin(), feet.end(), std::make_pair(key, INT_MIN));
+    };
+    for (std::uint32_t k : low) {
+      const Eigen::Vector3f& w = pts[k];
+      const int cx = static_cast<int>(std::floor(w.x() / rad)), cy = static_cast<int>(std::floor(w.y() / rad));
+      double best = rad2;
+      int best_obj = -1;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy) {
+          const std::uint64_t key = cellKey(cx + dx, cy + dy, 0);
+          for (auto it = first(key); it != feet.end() && it->first == key; ++it) {
+            const Eigen::Vector3d& c = centroid[it->second];
+            const double d2 = (c.x() - w.x()) * (c.x() - w.x()) + (c.y() - w.y()) * (c.y() - w.y());
+            if (d2 <= best) best = d2, best_obj = object_of_cluster[cluster_of[it->second]];
+          }
+        }
+      if (best_obj < 0) continue;
+      r.point_class[idx[k]] = best_obj;
+      ++candidates[best_obj].object.source_points;
+      ++r.near_table_points;
     }
   }
   for (auto& c : candidates) r.objects.push_back(std::move(c.object));

@@ -55,8 +55,21 @@ struct SegmentationOptions {
   // 1 cm separates the object from table noise (3 sigma at ~1.3 m range).
   double min_object_height = 0.01;
   double max_object_height = 0.6;
-  // Object points must project within the table's polygon grown by this margin.
+  // Object points must project within the table's polygon grown by this margin: straight
+  // down, or along the sensor's ray (a point seen in front of the table top is over it even
+  // where the image's lower border cuts off the table under it; see segmentation.cpp).
   double table_margin = 0.02;
+  // Near-table recovery (beyond the paper): an object's bottom, below min_object_height, is
+  // cut away with the table. A point in that band, at least 2 sensor-noise sigmas above the
+  // plane (sigma of Nguyen et al. 2012 at the point's range; table noise exceeds it for 2.3%
+  // of the table's points), whose top-view foot lies
+  // within near_table_radius of the foot of one of an object's lowest voxels (the bottom
+  // cluster_tolerance above the cut) is that object's: labelled in point_class and counted
+  // in source_points. The landmark's box and model (the voxels) are left as they were.
+  // 4 mm = one voxel: the lowest voxels' centroids sit up to half a voxel inside the
+  // surface, plus ~1.5 mm lateral Kinect noise at 1 m.
+  bool recover_near_table = true;
+  double near_table_radius = 0.004;
   // Voxel filter of the object points (m); the voxel centroids are the clusters' points.
   double voxel_size = 0.004;
   // Euclidean clustering: voxels closer than this are one object.
@@ -150,6 +163,8 @@ struct SegmentationResult {
   static constexpr int kOtherPoint = -1;
   std::vector<int> point_class;
   std::size_t input_points = 0, finite_points = 0, workspace_points = 0, object_points = 0;
+  // Points given to objects by the near-table recovery (also counted in their source_points).
+  std::size_t near_table_points = 0;
   SegmentationTimings timings;
 };
 
