@@ -57,19 +57,31 @@ double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::V
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-bool insideConvex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p, double margin) {
-  if (hull.size() < 3) return false;
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d& a = hull[i];
-    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
-    const Eigen::Vector2d e = b - a;
-    const double len = e.norm();
-    if (len < 1e-12) continue;
-    // Signed distance to the left of edge a->b (inside for a CCW hull).
-    if (cross2(a, b, p) / len < -margin) return false;
+// A convex polygon as half-planes (unit inward normal n, offset c: n . p + c >= 0 inside),
+// so a point test is two multiply-adds per edge (no square root or division per edge).
+class ConvexRegion {
+ public:
+  explicit ConvexRegion(const std::vector<Eigen::Vector2d>& hull) {
+    if (hull.size() < 3) return;
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Eigen::Vector2d& a = hull[i];
+      const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - a;
+      const double len = e.norm();
+      if (len < 1e-12) continue;
+      const Eigen::Vector2d n(-e.y() / len, e.x() / len);  // left of a CCW edge = inside
+      lines_.emplace_back(n.x(), n.y(), -n.dot(a));
+    }
   }
-  return true;
-}
+  bool contains(const Eigen::Vector2d& p, double margin) const {
+    if (lines_.empty()) return false;
+    for (const auto& l : lines_)
+      if (l.x() * p.x() + l.y() * p.y() + l.z() < -margin) return false;
+    return true;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> lines_;
+};
 
 // Kinect v1 axial (depth) noise sigma at depth z, m: 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
 // Izadi, Lovell 2012, fitted over 0.4-3 m).
@@ -438,7 +450,10 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
     });
     if (m < 5) return P;
     P.c = sum / m;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sq / m - P.c * P.c.transpose());
+    // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
+    // than the iterative solver, and exact enough for a normal of a patch of ~30 voxels.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(sq / m - P.c * P.c.transpose());
     P.n = es.eigenvectors().col(0);
     if (P.n.dot(outward(k, P.c)) < 0) P.n = -P.n;
     P.ok = true;
@@ -507,17 +522,17 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
     foot[r].emplace_back(g.centroid[k].x(), g.centroid[k].y());
     top[r] = std::max(top[r], g.centroid[k].z());
   }
-  std::map<int, std::vector<Eigen::Vector2d>> hulls;
-  auto hullOf = [&](int r) -> const std::vector<Eigen::Vector2d>& {
+  std::map<int, ConvexRegion> hulls;
+  auto hullOf = [&](int r) -> const ConvexRegion& {
     auto it = hulls.find(r);
-    if (it == hulls.end()) it = hulls.emplace(r, convexHull(foot[r])).first;
+    if (it == hulls.end()) it = hulls.emplace(r, ConvexRegion(convexHull(foot[r]))).first;
     return it->second;
   };
   auto inside = [&](int inner, int outer) {
     if (top[inner] > top[outer] + opt.voxel_size) return false;
     const auto& h = hullOf(outer);
     std::size_t in = 0;
-    for (const auto& p : foot[inner]) in += insideConvex(h, p, opt.voxel_size);
+    for (const auto& p : foot[inner]) in += h.contains(p, opt.voxel_size);
     return in >= 0.9 * foot[inner].size();
   };
   std::vector<std::pair<int, int>> enclosed;
@@ -718,12 +733,13 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // plane beyond the point when the sensor is above it.
   const Eigen::Vector3d sensor_w = Winv * sensor;
   const bool sensor_above = sensor_w.z() > 0;
+  const ConvexRegion table_region(hull);
   auto overTable = [&](const Eigen::Vector3f& w) {
-    if (insideConvex(hull, Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) return true;
+    if (table_region.contains(Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) return true;
     if (!sensor_above || w.z() >= sensor_w.z()) return false;
     const double t = sensor_w.z() / (sensor_w.z() - w.z());
     const Eigen::Vector2d hit = sensor_w.head<2>() + t * (w.cast<double>().head<2>() - sensor_w.head<2>());
-    return insideConvex(hull, hit, opt.table_margin);
+    return table_region.contains(hit, opt.table_margin);
   };
   const double inv_voxel = 1.0 / opt.voxel_size;
   std::unordered_map<std::uint64_t, int> voxel_of;
@@ -795,54 +811,82 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     cell_range[by_cell[a].first] = {static_cast<int>(a), static_cast<int>(b)};
     a = b;
   }
-  // Candidates of the 27 cells around a cell, cached: consecutive voxels often share a cell.
-  std::vector<int> near_cells;
-  Eigen::Vector3i cached_cell(INT32_MIN, INT32_MIN, INT32_MIN);
+  // Candidates of the 27 cells around a cell, their indices and positions copied next to
+  // each other so the distance tests read memory in order.
+  std::vector<int> near_idx;
+  std::vector<Eigen::Vector3d> near_pos;
   auto gather = [&](const Eigen::Vector3i& c) {
-    if (c == cached_cell) return;
-    cached_cell = c;
-    near_cells.clear();
+    near_idx.clear();
+    near_pos.clear();
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           auto it = cell_range.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
           if (it == cell_range.end()) continue;
-          for (int e = it->second.first; e < it->second.second; ++e) near_cells.push_back(by_cell[e].second);
+          for (int e = it->second.first; e < it->second.second; ++e) {
+            near_idx.push_back(by_cell[e].second);
+            near_pos.push_back(centroid[by_cell[e].second]);
+          }
         }
   };
+  // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
+  // The voxels are visited cell by cell (the 27 cells gathered once for all the voxels of a
+  // cell), each voxel's list in the order of the gathered candidates; then laid out by voxel.
+  std::vector<int> nbr, start(centroid.size() + 1, 0);
+  {
+    std::vector<int> by_voxel;
+    by_voxel.reserve(centroid.size() * 16);
+    std::vector<int> first(centroid.size(), 0), count(centroid.size(), 0);
+    for (std::size_t a = 0; a < by_cell.size();) {
+      std::size_t b = a;
+      while (b < by_cell.size() && by_cell[b].first == by_cell[a].first) ++b;
+      gather(cellOf(centroid[by_cell[a].second]));
+      for (std::size_t e = a; e < b; ++e) {
+        const int k = by_cell[e].second;
+        const Eigen::Vector3d p = centroid[k];
+        first[k] = static_cast<int>(by_voxel.size());
+        for (std::size_t q = 0; q < near_idx.size(); ++q)
+          if (near_idx[q] != k && (near_pos[q] - p).squaredNorm() <= tol2) by_voxel.push_back(near_idx[q]);
+        count[k] = static_cast<int>(by_voxel.size()) - first[k];
+      }
+      a = b;
+    }
+    nbr.resize(by_voxel.size());
+    for (std::size_t k = 0; k < centroid.size(); ++k) {
+      start[k + 1] = start[k] + count[k];
+      std::copy_n(by_voxel.begin() + first[k], count[k], nbr.begin() + start[k]);
+    }
+  }
   // Voxel normals (PCA of the neighbours within the tolerance), oriented to the sensor,
   // for the convexity test below.
-  // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
-  std::vector<int> nbr, start(centroid.size() + 1, 0);
-  nbr.reserve(centroid.size() * 16);
   std::vector<Eigen::Vector3d> normal(opt.split_concave ? centroid.size() : 0, Eigen::Vector3d::UnitZ());
   // Surface variation lambda0 / (l0 + l1 + l2) (Pauly et al. 2002); 1 = unknown (too few neighbours).
   std::vector<double> curvature(opt.split_concave ? centroid.size() : 0, 1.0);
-  for (std::size_t k = 0; k < centroid.size(); ++k) {
-    start[k] = static_cast<int>(nbr.size());
+  for (std::size_t k = 0; k < centroid.size() && opt.split_concave; ++k) {
     const Eigen::Vector3d& p = centroid[k];
-    gather(cellOf(p));
-    for (int q : near_cells)
-      if (q != static_cast<int>(k) && (centroid[q] - p).squaredNorm() <= tol2) nbr.push_back(q);
-    if (!opt.split_concave) continue;
-    const int n = static_cast<int>(nbr.size()) - start[k] + 1;
+    const int n = start[k + 1] - start[k] + 1;
     if (n < 4) continue;
+    // Sums of the coordinates and of their products (the 6 distinct ones of q q^T).
     Eigen::Vector3d sum = p;
-    Eigen::Matrix3d sq = p * p.transpose();
-    for (int e = start[k]; e < static_cast<int>(nbr.size()); ++e) {
+    double xx = p.x() * p.x(), xy = p.x() * p.y(), xz = p.x() * p.z(), yy = p.y() * p.y(), yz = p.y() * p.z(),
+           zz = p.z() * p.z();
+    for (int e = start[k]; e < start[k + 1]; ++e) {
       const Eigen::Vector3d& q = centroid[nbr[e]];
       sum += q;
-      sq += q * q.transpose();
+      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
+      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
     }
+    Eigen::Matrix3d sq;
+    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     const Eigen::Vector3d mean = sum / n;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sq / n - mean * mean.transpose());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;  // closed form, as in patchOf
+    es.computeDirect(sq / n - mean * mean.transpose());
     Eigen::Vector3d nk = es.eigenvectors().col(0);
     if (nk.dot(sensor_w - p) < 0) nk = -nk;
     normal[k] = nk;
     const double total = es.eigenvalues().sum();
     curvature[k] = total > 0 ? std::max(0.0, es.eigenvalues()(0)) / total : 1.0;
   }
-  start[centroid.size()] = static_cast<int>(nbr.size());
   // Two neighbouring voxels belong together unless (split_concave) they meet at a sharp
   // concave edge: the locally convex connectivity of LCCP (Stein et al., CVPR 2014):
   // convex when (n_i - n_j) . (x_i - x_j) > 0, and concave joins are kept when the
