@@ -406,12 +406,14 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   frontier.reserve(n);
   for (int k = 0; k < n; ++k)
     if (face[k] >= 0) frontier.push_back(k);
+  // Seeds are searched from a cursor: a voxel once given a face keeps it, so the first
+  // voxel without one never lies before the last seed (a rescan from 0 was quadratic).
+  int seed_cursor = 0;
   for (std::size_t head = 0;; ++head) {
     if (head == frontier.size()) {
-      int seed = -1;
-      for (int k = 0; k < n && seed < 0; ++k)
-        if (face[k] < 0) seed = k;
-      if (seed < 0) break;
+      while (seed_cursor < n && face[seed_cursor] >= 0) ++seed_cursor;
+      if (seed_cursor == n) break;
+      const int seed = seed_cursor;
       face[seed] = faces++;
       frontier.push_back(seed);
     }
@@ -1029,8 +1031,18 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     auto first = [&](std::uint64_t key) {
       return std::lower_bound(feet.begin(), feet.end(), std::make_pair(key, INT_MIN));
     };
+    // The feet's top-view bounding box, grown by the radius: most low points (table noise
+    // far from any object) are rejected by it before any cell is looked up.
+    Eigen::Vector2f box_lo(std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
+    Eigen::Vector2f box_hi = -box_lo;
+    for (const auto& f : feet) {
+      const Eigen::Vector2f c = centroid[f.second].head<2>().cast<float>();
+      box_lo = box_lo.cwiseMin(c), box_hi = box_hi.cwiseMax(c);
+    }
+    box_lo.array() -= static_cast<float>(rad), box_hi.array() += static_cast<float>(rad);
     for (std::uint32_t k : low) {
       const Eigen::Vector3f& w = pts[k];
+      if (w.x() < box_lo.x() || w.y() < box_lo.y() || w.x() > box_hi.x() || w.y() > box_hi.y()) continue;
       const int cx = static_cast<int>(std::floor(w.x() / rad)), cy = static_cast<int>(std::floor(w.y() / rad));
       double best = rad2;
       int best_obj = -1;
