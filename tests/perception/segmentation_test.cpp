@@ -269,6 +269,49 @@ TEST(Segmentation, SplitMethodOptionsAreChecked) {
                       "convex_patch_radius");
   expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.convex_fraction = 1.5; }, "convex_fraction");
   expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.concave_angle_deg = -1; }, "concave_angle_deg");
+  expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.near_table_radius = -0.001; },
+                      "near_table_radius");
+}
+
+// The bottom centimetre of an object (below min_object_height) is cut with the table; the
+// near-table recovery gives the points of that band that are clearly above the table's
+// noise back to the object, and no table point, without changing the landmark.
+TEST(Segmentation, NearTableRecoveryGivesTheObjectItsBottomBand) {
+  const double h = 0.75;
+  const BoxSpec box{0.9, 0.05, 0.3, 0.10, 0.08, 0.10};
+  const PointCloud cloud = tableScene({box}, h);
+  // tableScene writes the table's points first, then the box's.
+  std::size_t table_points = 0;
+  for (double x = 0.4; x <= 1.4; x += 0.005)
+    for (double y = -0.6; y <= 0.6; y += 0.005) ++table_points;
+  SegmentationOptions off;
+  off.recover_near_table = false;
+  const SegmentationResult without = segmentTabletop(cloud, Pose::Identity(), off);
+  const SegmentationResult with = segmentTabletop(cloud, Pose::Identity());
+  ASSERT_THAT(without.status, IsOk());
+  ASSERT_THAT(with.status, IsOk());
+  ASSERT_EQ(without.objects.size(), 1u);
+  ASSERT_EQ(with.objects.size(), 1u);
+  // The box's points 6-9.5 mm above the table: above 2 sigma of the noise model at this
+  // range (~5 mm) and below the 1 cm cut.
+  int band = 0, band_without = 0, band_with = 0;
+  for (std::size_t i = table_points; i < cloud.size(); ++i) {
+    const double z = cloud.points[i].z() - h;
+    if (z < 0.006 || z > 0.0095) continue;
+    ++band;
+    band_without += without.point_class[i] == 0;
+    band_with += with.point_class[i] == 0;
+  }
+  ASSERT_GT(band, 50);
+  EXPECT_EQ(band_without, 0);
+  EXPECT_GE(band_with, 0.9 * band);
+  EXPECT_GE(with.near_table_points, static_cast<std::size_t>(band_with));
+  EXPECT_EQ(with.objects[0].source_points, without.objects[0].source_points + with.near_table_points);
+  // No table point joins the object.
+  for (std::size_t i = 0; i < table_points; ++i) ASSERT_LT(with.point_class[i], 0) << "table point " << i;
+  // The landmark (box and model) is the same.
+  EXPECT_POSE_NEAR(with.objects[0].landmark.pose, without.objects[0].landmark.pose, 1e-12, 1e-12);
+  EXPECT_TRUE(with.objects[0].landmark.dimensions.isApprox(without.objects[0].landmark.dimensions));
 }
 
 }  // namespace
