@@ -57,19 +57,35 @@ double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::V
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-bool insideConvex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p, double margin) {
-  if (hull.size() < 3) return false;
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d& a = hull[i];
-    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
-    const Eigen::Vector2d e = b - a;
-    const double len = e.norm();
-    if (len < 1e-12) continue;
-    // Signed distance to the left of edge a->b (inside for a CCW hull).
-    if (cross2(a, b, p) / len < -margin) return false;
+// A convex polygon as half-planes (unit inward normal n, offset c: n . p + c >= 0 inside),
+// so a point test is two multiply-adds per edge (no square root or division per edge).
+class ConvexRegion {
+ public:
+  explicit ConvexRegion(const std::vector<Eigen::Vector2d>& hull) {
+    if (hull.size() < 3) return;
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Eigen::Vector2d& a = hull[i];
+      const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - a;
+      const double len = e.norm();
+      if (len < 1e-12) continue;
+      const Eigen::Vector2d n(-e.y() / len, e.x() / len);  // left of a CCW edge = inside
+      lines_.emplace_back(n.x(), n.y(), -n.dot(a));
+    }
   }
-  return true;
-}
+  bool contains(const Eigen::Vector2d& p, double margin) const {
+    if (lines_.empty()) return false;
+    for (const auto& l : lines_)
+      if (l.x() * p.x() + l.y() * p.y() + l.z() < -margin) return false;
+    return true;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> lines_;
+};
+
+// Kinect v1 axial (depth) noise sigma at depth z, m: 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
+// Izadi, Lovell 2012, fitted over 0.4-3 m).
+double kinectAxialSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
 
 }  // namespace
 
@@ -88,6 +104,7 @@ bool SegmentationOptions::IsValid(std::string* why) const {
   if (!(min_object_height >= 0 && min_object_height < max_object_height))
     return fail("need 0 <= min_object_height < max_object_height");
   if (!(table_margin >= 0)) return fail("table_margin must be >= 0");
+  if (!(near_table_radius >= 0 && near_table_radius < 0.05)) return fail("near_table_radius must be in [0, 0.05) m");
   if (!(voxel_size > 0.0005 && voxel_size < 0.1)) return fail("voxel_size must be in (0.0005, 0.1) m");
   if (!(cluster_tolerance > 0 && cluster_tolerance >= voxel_size))
     return fail("cluster_tolerance must be > 0 and >= voxel_size");
@@ -389,12 +406,14 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   frontier.reserve(n);
   for (int k = 0; k < n; ++k)
     if (face[k] >= 0) frontier.push_back(k);
+  // Seeds are searched from a cursor: a voxel once given a face keeps it, so the first
+  // voxel without one never lies before the last seed (a rescan from 0 was quadratic).
+  int seed_cursor = 0;
   for (std::size_t head = 0;; ++head) {
     if (head == frontier.size()) {
-      int seed = -1;
-      for (int k = 0; k < n && seed < 0; ++k)
-        if (face[k] < 0) seed = k;
-      if (seed < 0) break;
+      while (seed_cursor < n && face[seed_cursor] >= 0) ++seed_cursor;
+      if (seed_cursor == n) break;
+      const int seed = seed_cursor;
       face[seed] = faces++;
       frontier.push_back(seed);
     }
@@ -433,7 +452,10 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
     });
     if (m < 5) return P;
     P.c = sum / m;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sq / m - P.c * P.c.transpose());
+    // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
+    // than the iterative solver, and exact enough for a normal of a patch of ~30 voxels.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(sq / m - P.c * P.c.transpose());
     P.n = es.eigenvectors().col(0);
     if (P.n.dot(outward(k, P.c)) < 0) P.n = -P.n;
     P.ok = true;
@@ -502,17 +524,17 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
     foot[r].emplace_back(g.centroid[k].x(), g.centroid[k].y());
     top[r] = std::max(top[r], g.centroid[k].z());
   }
-  std::map<int, std::vector<Eigen::Vector2d>> hulls;
-  auto hullOf = [&](int r) -> const std::vector<Eigen::Vector2d>& {
+  std::map<int, ConvexRegion> hulls;
+  auto hullOf = [&](int r) -> const ConvexRegion& {
     auto it = hulls.find(r);
-    if (it == hulls.end()) it = hulls.emplace(r, convexHull(foot[r])).first;
+    if (it == hulls.end()) it = hulls.emplace(r, ConvexRegion(convexHull(foot[r]))).first;
     return it->second;
   };
   auto inside = [&](int inner, int outer) {
     if (top[inner] > top[outer] + opt.voxel_size) return false;
     const auto& h = hullOf(outer);
     std::size_t in = 0;
-    for (const auto& p : foot[inner]) in += insideConvex(h, p, opt.voxel_size);
+    for (const auto& p : foot[inner]) in += h.contains(p, opt.voxel_size);
     return in >= 0.9 * foot[inner].size();
   };
   std::vector<std::pair<int, int>> enclosed;
@@ -660,9 +682,13 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   r.point_class.assign(cloud.size(), SegmentationResult::kOtherPoint);
   std::vector<Eigen::Vector2d> table2d;
   std::vector<std::uint32_t> above;
+  // Candidates of the near-table recovery (step 5): heights in [2 sigma, min_object_height].
+  std::vector<std::uint32_t> low;
   std::size_t table_count = 0;
   const float pd = static_cast<float>(opt.plane_distance);
   const float hmin = static_cast<float>(opt.min_object_height), hmax = static_cast<float>(opt.max_object_height);
+  // 2 sigma at the nearest depth Nguyen et al. fitted (0.4 m) is below every band's floor.
+  const float low_floor = static_cast<float>(2 * kinectAxialSigma(0.4));
   // Points in W (z = height above the plane).
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const Eigen::Vector3f w = Rw * pts[k] + tw;
@@ -671,7 +697,13 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
       r.point_class[idx[k]] = SegmentationResult::kTablePoint;
       ++table_count;
     }
-    if (w.z() > hmin && w.z() <= hmax) above.push_back(static_cast<std::uint32_t>(k));
+    if (w.z() > hmin && w.z() <= hmax) {
+      above.push_back(static_cast<std::uint32_t>(k));
+    } else if (opt.recover_near_table && w.z() <= hmin && w.z() >= low_floor) {
+      // The range stands in for the depth (it is >= the depth: a slightly wider band).
+      const double range = (cloud.points[idx[k]].cast<double>()).norm();
+      if (w.z() >= 2 * kinectAxialSigma(range)) low.push_back(static_cast<std::uint32_t>(k));
+    }
   }
   if (table_count < static_cast<std::size_t>(opt.min_table_points))
     return fail("no table plane: the dominant plane has only " + std::to_string(table_count) + " points (need " +
@@ -695,6 +727,22 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
 
   // 3. Voxel filter of the object points that lie over the table.
   t0 = Clock::now();
+  // Over the table: the point's foot straight down is inside the polygon (grown by the
+  // margin), or the sensor's ray through the point meets the plane inside it. The visible
+  // table ends where the image's lower border cuts it off, but the upper parts of an object
+  // standing there are seen nearer the sensor than that cut, so their feet fall outside the
+  // polygon (mOSD test55 and test58: the tops of the front objects). A ray can only meet the
+  // plane beyond the point when the sensor is above it.
+  const Eigen::Vector3d sensor_w = Winv * sensor;
+  const bool sensor_above = sensor_w.z() > 0;
+  const ConvexRegion table_region(hull);
+  auto overTable = [&](const Eigen::Vector3f& w) {
+    if (table_region.contains(Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) return true;
+    if (!sensor_above || w.z() >= sensor_w.z()) return false;
+    const double t = sensor_w.z() / (sensor_w.z() - w.z());
+    const Eigen::Vector2d hit = sensor_w.head<2>() + t * (w.cast<double>().head<2>() - sensor_w.head<2>());
+    return table_region.contains(hit, opt.table_margin);
+  };
   const double inv_voxel = 1.0 / opt.voxel_size;
   std::unordered_map<std::uint64_t, int> voxel_of;
   voxel_of.reserve(above.size() / 2 + 16);
@@ -711,7 +759,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   point_voxel.reserve(above.size());
   for (std::uint32_t k : above) {
     const Eigen::Vector3f& w = pts[k];
-    if (!insideConvex(hull, Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) continue;
+    if (!overTable(w)) continue;
     const std::uint64_t key = cellKey(static_cast<int>(std::floor(w.x() * inv_voxel)),
                                       static_cast<int>(std::floor(w.y() * inv_voxel)),
                                       static_cast<int>(std::floor(w.z() * inv_voxel)));
@@ -765,55 +813,82 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     cell_range[by_cell[a].first] = {static_cast<int>(a), static_cast<int>(b)};
     a = b;
   }
-  // Candidates of the 27 cells around a cell, cached: consecutive voxels often share a cell.
-  std::vector<int> near_cells;
-  Eigen::Vector3i cached_cell(INT32_MIN, INT32_MIN, INT32_MIN);
+  // Candidates of the 27 cells around a cell, their indices and positions copied next to
+  // each other so the distance tests read memory in order.
+  std::vector<int> near_idx;
+  std::vector<Eigen::Vector3d> near_pos;
   auto gather = [&](const Eigen::Vector3i& c) {
-    if (c == cached_cell) return;
-    cached_cell = c;
-    near_cells.clear();
+    near_idx.clear();
+    near_pos.clear();
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           auto it = cell_range.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
           if (it == cell_range.end()) continue;
-          for (int e = it->second.first; e < it->second.second; ++e) near_cells.push_back(by_cell[e].second);
+          for (int e = it->second.first; e < it->second.second; ++e) {
+            near_idx.push_back(by_cell[e].second);
+            near_pos.push_back(centroid[by_cell[e].second]);
+          }
         }
   };
+  // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
+  // The voxels are visited cell by cell (the 27 cells gathered once for all the voxels of a
+  // cell), each voxel's list in the order of the gathered candidates; then laid out by voxel.
+  std::vector<int> nbr, start(centroid.size() + 1, 0);
+  {
+    std::vector<int> by_voxel;
+    by_voxel.reserve(centroid.size() * 16);
+    std::vector<int> first(centroid.size(), 0), count(centroid.size(), 0);
+    for (std::size_t a = 0; a < by_cell.size();) {
+      std::size_t b = a;
+      while (b < by_cell.size() && by_cell[b].first == by_cell[a].first) ++b;
+      gather(cellOf(centroid[by_cell[a].second]));
+      for (std::size_t e = a; e < b; ++e) {
+        const int k = by_cell[e].second;
+        const Eigen::Vector3d p = centroid[k];
+        first[k] = static_cast<int>(by_voxel.size());
+        for (std::size_t q = 0; q < near_idx.size(); ++q)
+          if (near_idx[q] != k && (near_pos[q] - p).squaredNorm() <= tol2) by_voxel.push_back(near_idx[q]);
+        count[k] = static_cast<int>(by_voxel.size()) - first[k];
+      }
+      a = b;
+    }
+    nbr.resize(by_voxel.size());
+    for (std::size_t k = 0; k < centroid.size(); ++k) {
+      start[k + 1] = start[k] + count[k];
+      std::copy_n(by_voxel.begin() + first[k], count[k], nbr.begin() + start[k]);
+    }
+  }
   // Voxel normals (PCA of the neighbours within the tolerance), oriented to the sensor,
   // for the convexity test below.
-  const Eigen::Vector3d sensor_w = Winv * sensor;
-  // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
-  std::vector<int> nbr, start(centroid.size() + 1, 0);
-  nbr.reserve(centroid.size() * 16);
   std::vector<Eigen::Vector3d> normal(opt.split_concave ? centroid.size() : 0, Eigen::Vector3d::UnitZ());
   // Surface variation lambda0 / (l0 + l1 + l2) (Pauly et al. 2002); 1 = unknown (too few neighbours).
   std::vector<double> curvature(opt.split_concave ? centroid.size() : 0, 1.0);
-  for (std::size_t k = 0; k < centroid.size(); ++k) {
-    start[k] = static_cast<int>(nbr.size());
+  for (std::size_t k = 0; k < centroid.size() && opt.split_concave; ++k) {
     const Eigen::Vector3d& p = centroid[k];
-    gather(cellOf(p));
-    for (int q : near_cells)
-      if (q != static_cast<int>(k) && (centroid[q] - p).squaredNorm() <= tol2) nbr.push_back(q);
-    if (!opt.split_concave) continue;
-    const int n = static_cast<int>(nbr.size()) - start[k] + 1;
+    const int n = start[k + 1] - start[k] + 1;
     if (n < 4) continue;
+    // Sums of the coordinates and of their products (the 6 distinct ones of q q^T).
     Eigen::Vector3d sum = p;
-    Eigen::Matrix3d sq = p * p.transpose();
-    for (int e = start[k]; e < static_cast<int>(nbr.size()); ++e) {
+    double xx = p.x() * p.x(), xy = p.x() * p.y(), xz = p.x() * p.z(), yy = p.y() * p.y(), yz = p.y() * p.z(),
+           zz = p.z() * p.z();
+    for (int e = start[k]; e < start[k + 1]; ++e) {
       const Eigen::Vector3d& q = centroid[nbr[e]];
       sum += q;
-      sq += q * q.transpose();
+      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
+      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
     }
+    Eigen::Matrix3d sq;
+    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     const Eigen::Vector3d mean = sum / n;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sq / n - mean * mean.transpose());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;  // closed form, as in patchOf
+    es.computeDirect(sq / n - mean * mean.transpose());
     Eigen::Vector3d nk = es.eigenvectors().col(0);
     if (nk.dot(sensor_w - p) < 0) nk = -nk;
     normal[k] = nk;
     const double total = es.eigenvalues().sum();
     curvature[k] = total > 0 ? std::max(0.0, es.eigenvalues()(0)) / total : 1.0;
   }
-  start[centroid.size()] = static_cast<int>(nbr.size());
   // Two neighbouring voxels belong together unless (split_concave) they meet at a sharp
   // concave edge: the locally convex connectivity of LCCP (Stein et al., CVPR 2014):
   // convex when (n_i - n_j) . (x_i - x_j) > 0, and concave joins are kept when the
@@ -937,6 +1012,53 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     if (obj >= 0) {
       r.point_class[kept[k]] = obj;
       ++candidates[obj].object.source_points;
+    }
+  }
+  // Near-table recovery (SegmentationOptions::recover_near_table): a low point goes to the
+  // object whose lowest voxel's foot is nearest its own, within near_table_radius. Objects
+  // that do not reach down to the cut (stacked on another) have no lowest voxels here.
+  if (opt.recover_near_table && opt.near_table_radius > 0 && !low.empty() && !candidates.empty()) {
+    const double rad = opt.near_table_radius, rad2 = rad * rad;
+    const double foot_top = opt.min_object_height + opt.cluster_tolerance;
+    auto cell2 = [&](double x, double y) {
+      return cellKey(static_cast<int>(std::floor(x / rad)), static_cast<int>(std::floor(y / rad)), 0);
+    };
+    std::vector<std::pair<std::uint64_t, int>> feet;  // (cell, voxel), voxel of an object
+    for (const auto& cand : candidates)
+      for (int k : clusters[cand.cluster])
+        if (centroid[k].z() <= foot_top) feet.emplace_back(cell2(centroid[k].x(), centroid[k].y()), k);
+    std::sort(feet.begin(), feet.end());
+    auto first = [&](std::uint64_t key) {
+      return std::lower_bound(feet.begin(), feet.end(), std::make_pair(key, INT_MIN));
+    };
+    // The feet's top-view bounding box, grown by the radius: most low points (table noise
+    // far from any object) are rejected by it before any cell is looked up.
+    Eigen::Vector2f box_lo(std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
+    Eigen::Vector2f box_hi = -box_lo;
+    for (const auto& f : feet) {
+      const Eigen::Vector2f c = centroid[f.second].head<2>().cast<float>();
+      box_lo = box_lo.cwiseMin(c), box_hi = box_hi.cwiseMax(c);
+    }
+    box_lo.array() -= static_cast<float>(rad), box_hi.array() += static_cast<float>(rad);
+    for (std::uint32_t k : low) {
+      const Eigen::Vector3f& w = pts[k];
+      if (w.x() < box_lo.x() || w.y() < box_lo.y() || w.x() > box_hi.x() || w.y() > box_hi.y()) continue;
+      const int cx = static_cast<int>(std::floor(w.x() / rad)), cy = static_cast<int>(std::floor(w.y() / rad));
+      double best = rad2;
+      int best_obj = -1;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy) {
+          const std::uint64_t key = cellKey(cx + dx, cy + dy, 0);
+          for (auto it = first(key); it != feet.end() && it->first == key; ++it) {
+            const Eigen::Vector3d& c = centroid[it->second];
+            const double d2 = (c.x() - w.x()) * (c.x() - w.x()) + (c.y() - w.y()) * (c.y() - w.y());
+            if (d2 <= best) best = d2, best_obj = object_of_cluster[cluster_of[it->second]];
+          }
+        }
+      if (best_obj < 0) continue;
+      r.point_class[idx[k]] = best_obj;
+      ++candidates[best_obj].object.source_points;
+      ++r.near_table_points;
     }
   }
   for (auto& c : candidates) r.objects.push_back(std::move(c.object));
