@@ -101,7 +101,10 @@ void registerEvalLocalizationCommand(CLI::App& app) {
                           {"box_position_error_m", x.box_position_error}, {"icp_position_error_m", x.icp_position_error},
                           {"box_yaw_error_deg", x.box_yaw_error_deg}, {"icp_yaw_error_deg", x.icp_yaw_error_deg},
                           {"refined", x.refined}, {"fitness", x.fitness}, {"initial_fitness", x.initial_fitness},
-                          {"icp_ms", x.icp_ms}});
+                          {"icp_ms", x.icp_ms}, {"yaw_symmetry", x.yaw_symmetry},
+                          {"viewpoint_change_deg", x.viewpoint_change_deg}, {"object_turn_deg", x.object_turn_deg},
+                          {"iterations", x.iterations}, {"hypotheses", x.hypotheses},
+                          {"best_hypothesis", x.best_hypothesis}, {"correspondences", x.correspondences}});
         j["records"] = recs;
       }
       std::cout << j.dump(2) << "\n";

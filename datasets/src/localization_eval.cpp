@@ -115,6 +115,8 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
     perception::ObjectCluster cluster;
     Pose X;
     double height;
+    Pose object;    // true object pose at demonstration
+    Pose camera;    // T_base_camera at demonstration
   };
   std::map<std::string, std::map<std::string, Demo>> demo_of_group;  // demonstration view name -> object id -> demo
   // Demonstration views first, so every later view finds its demo.
@@ -158,7 +160,7 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
       const ObjectCluster& c = r.objects[of_object[k]];
       const double height = r.table.normal.dot(c.landmark.pose.translation()) + r.table.offset;
       if (is_demo) {
-        demo_of_group[v.name][o.id] = Demo{c, o.pose.inverse() * c.landmark.pose, height};
+        demo_of_group[v.name][o.id] = Demo{c, o.pose.inverse() * c.landmark.pose, height, o.pose, v.T_base_camera};
         continue;
       }
       if (!opt.refine) continue;
@@ -183,6 +185,19 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
       rec.box_yaw_error_deg = eb.yaw_deg, rec.icp_yaw_error_deg = ei.yaw_deg;
       rec.refined = ref.refined, rec.fitness = ref.fitness, rec.initial_fitness = ref.initial_fitness;
       rec.icp_ms = ms;
+      rec.yaw_symmetry = o.yaw_symmetry;
+      {
+        // Camera direction (camera to object centre) in the object's frame, demo vs now.
+        const auto dirInObject = [](const Pose& obj, const Pose& cam) {
+          return (obj.linear().transpose() * (obj.translation() - cam.translation())).normalized();
+        };
+        const Eigen::Vector3d a = dirInObject(d->second.object, d->second.camera), b = dirInObject(o.pose, v.T_base_camera);
+        rec.viewpoint_change_deg = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI;
+        rec.object_turn_deg =
+            std::abs(yawAbout(d->second.object, o.pose, o.pose.linear().col(2))) * 180 / M_PI;
+      }
+      rec.iterations = ref.iterations, rec.hypotheses = ref.hypotheses, rec.best_hypothesis = ref.best_hypothesis;
+      rec.correspondences = ref.correspondences;
       box_pos.push_back(eb.position), icp_pos.push_back(ei.position), icp_ms.push_back(ms);
       if (eb.yaw_deg >= 0) box_yaw.push_back(eb.yaw_deg);
       if (ei.yaw_deg >= 0) icp_yaw.push_back(ei.yaw_deg);

@@ -90,24 +90,69 @@ class GridIndex {
 // Residual of one correspondence, in the hypothesis frame (z = up): the point-to-plane
 // distance n . e, plus (weight w) the in-plane part of e = R(yaw) p + t - q, which
 // lets the edges of flat faces (a box's top) pull as well: in planar mode the top
-// face alone says nothing about x, y, yaw through its normal.
-struct PlanarResidual {
+// face alone says nothing about x, y, yaw through its normal. Analytic Jacobian (3
+// parameters, 4 residuals): autodiff's jets cost about as much as the rest of an ICP
+// iteration here (profiled with perf on eval-localization, see perception/README.md).
+class PlanarResidual : public ceres::SizedCostFunction<4, 3> {
+ public:
   PlanarResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, double w)
       : p_(p), q_(q), n_(n), w_(w) {}
-  template <class T>
-  bool operator()(const T* x, T* r) const {
-    const T c = cos(x[2]), s = sin(x[2]);
-    const T ex = c * p_.x() - s * p_.y() + x[0] - q_.x();
-    const T ey = s * p_.x() + c * p_.y() + x[1] - q_.y();
-    const T ez = T(p_.z() - q_.z());
-    const T en = n_.x() * ex + n_.y() * ey + n_.z() * ez;
+  bool Evaluate(double const* const* params, double* r, double** jac) const override {
+    const double* x = params[0];
+    const double c = std::cos(x[2]), s = std::sin(x[2]);
+    const Eigen::Vector3d e(c * p_.x() - s * p_.y() + x[0] - q_.x(), s * p_.x() + c * p_.y() + x[1] - q_.y(),
+                            p_.z() - q_.z());
+    const double en = n_.dot(e);
     r[0] = en;
-    r[1] = w_ * (ex - en * n_.x());
-    r[2] = w_ * (ey - en * n_.y());
-    r[3] = w_ * (ez - en * n_.z());
+    const Eigen::Vector3d t = w_ * (e - en * n_);
+    r[1] = t.x(), r[2] = t.y(), r[3] = t.z();
+    if (jac && jac[0]) {
+      // de/dx: columns (1,0,0), (0,1,0), (-s px - c py, c px - s py, 0).
+      Eigen::Matrix3d de;
+      de << 1, 0, -s * p_.x() - c * p_.y(), 0, 1, c * p_.x() - s * p_.y(), 0, 0, 0;
+      const Eigen::RowVector3d dn = n_.transpose() * de;
+      const Eigen::Matrix3d dt = w_ * (de - n_ * dn);
+      double* J = jac[0];  // row-major 4 x 3
+      for (int k = 0; k < 3; ++k) J[k] = dn[k];
+      for (int row = 0; row < 3; ++row)
+        for (int k = 0; k < 3; ++k) J[3 * (row + 1) + k] = dt(row, k);
+    }
     return true;
   }
+
+ private:
   Eigen::Vector3d p_, q_, n_;
+  double w_;
+};
+
+// Planar, with the in-plane part taken across the target's face border only: w m . e,
+// m = the target point's edge direction (zero inside a face). Point-to-point in-plane
+// pulls every point of a face to its nearest sample, so the two voxel lattices (the
+// demonstration's and today's, turned against each other by the object's motion)
+// lock onto each other; across borders only the outline pulls.
+class EdgeResidual : public ceres::SizedCostFunction<2, 3> {
+ public:
+  EdgeResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, const Eigen::Vector3d& m,
+               double w)
+      : p_(p), q_(q), n_(n), m_(m), w_(w) {}
+  bool Evaluate(double const* const* params, double* r, double** jac) const override {
+    const double* x = params[0];
+    const double c = std::cos(x[2]), s = std::sin(x[2]);
+    const Eigen::Vector3d e(c * p_.x() - s * p_.y() + x[0] - q_.x(), s * p_.x() + c * p_.y() + x[1] - q_.y(),
+                            p_.z() - q_.z());
+    r[0] = n_.dot(e);
+    r[1] = w_ * m_.dot(e);
+    if (jac && jac[0]) {
+      const Eigen::Vector3d dyaw(-s * p_.x() - c * p_.y(), c * p_.x() - s * p_.y(), 0);
+      double* J = jac[0];  // row-major 2 x 3
+      J[0] = n_.x(), J[1] = n_.y(), J[2] = n_.dot(dyaw);
+      J[3] = w_ * m_.x(), J[4] = w_ * m_.y(), J[5] = w_ * m_.dot(dyaw);
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d p_, q_, n_, m_;
   double w_;
 };
 
@@ -225,6 +270,8 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (!(loss_scale > 0)) return fail("loss_scale must be > 0");
   if (!(normal_radius > 0) || !(inlier_distance > 0)) return fail("normal_radius and inlier_distance must be > 0");
   if (max_model_points < 10) return fail("max_model_points must be >= 10");
+  if (!(edge_threshold > 0 && edge_threshold < 1)) return fail("edge_threshold must be in (0, 1)");
+  if (!(convergence_displacement >= 0)) return fail("convergence_displacement must be >= 0");
   return true;
 }
 
@@ -259,8 +306,10 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   // Normals by PCA of each point's neighbourhood (smallest-eigenvalue direction; the
   // sign is unknown and not needed: correspondences compare |n_model . n_target|).
   // Isolated points get the table normal.
-  const auto pcaNormals = [&](const std::vector<Eigen::Vector3d>& pts, const GridIndex& idx) {
+  const auto pcaNormals = [&](const std::vector<Eigen::Vector3d>& pts, const GridIndex& idx,
+                              std::vector<Eigen::Vector3d>* edges) {
     std::vector<Eigen::Vector3d> out(pts.size(), up);
+    if (edges) edges->assign(pts.size(), Eigen::Vector3d::Zero());
     for (std::size_t i = 0; i < pts.size(); ++i) {
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
@@ -275,10 +324,20 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
       const Eigen::Matrix3d cov = s / n - c * c.transpose();
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
       out[i] = es.eigenvectors().col(0);
+      if (edges) {
+        // Edge direction: the point's offset from its neighbourhood's centroid, in the
+        // surface's tangent plane. Inside a face it is ~0 (noise); on a face's border
+        // the neighbourhood is a half disc whose centroid lies 4r/(3 pi) ~ 0.42 r
+        // inside, so the offset points outward, across the border.
+        Eigen::Vector3d off = pts[i] - c;
+        off -= off.dot(out[i]) * out[i];
+        if (off.norm() > opt.edge_threshold * opt.normal_radius) (*edges)[i] = off.normalized();
+      }
     }
     return out;
   };
-  const std::vector<Eigen::Vector3d> normals = pcaNormals(target, index);
+  std::vector<Eigen::Vector3d> edges;
+  const std::vector<Eigen::Vector3d> normals = pcaNormals(target, index, opt.edge_in_plane ? &edges : nullptr);
   // Model normals from the full demonstration cloud (the subsample is too sparse).
   std::vector<Eigen::Vector3d> full_model;
   full_model.reserve(demo.points.size());
@@ -286,7 +345,7 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   const GridIndex full_model_index(full_model);
   std::vector<Eigen::Vector3d> model_normals(model.size(), Eigen::Vector3d::UnitZ());
   {
-    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index);
+    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index, nullptr);
     for (std::size_t i = 0; i < model.size(); ++i) model_normals[i] = all[i * stride];
   }
   const double min_normal_dot = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
@@ -323,6 +382,10 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   const int nyaw = !opt.yaw_hypotheses ? 1 : (nearSquare(demo.dimensions) || nearSquare(current_dims)) ? 4 : 2;
   res.hypotheses = nyaw;
 
+  ceres::HuberLoss huber(opt.loss_scale);
+  // The model's reach from its origin: a turn dr moves its farthest point by dr * this.
+  double model_radius = 0;
+  for (const auto& p : model) model_radius = std::max(model_radius, p.norm());
   bool have = false;
   Fit best_fit, best_initial_fit;
   Pose best_pose = base, best_initial = base;
@@ -331,7 +394,7 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     const Fit f0 = score(P0);
     if (h == 0 || better(f0, best_initial_fit, opt.agreement_tolerance)) best_initial_fit = f0, best_initial = P0;
     Pose P = P0;
-    int it = 0;
+    int it = 0, last_used = 0;
     // Coarse to fine: the correspondence distance halves (down to the final one) only
     // once ICP has converged at the current distance. A fixed schedule that shrinks with
     // the iteration count cuts off the correspondences a hypothesis still far off in a
@@ -341,7 +404,11 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     for (; it < opt.max_iterations; ++it) {
       // Work in P's frame: the solved increment is applied on the right.
       const Pose Pinv = P.inverse();
-      ceres::Problem problem;
+      // One loss object for every residual of every iteration (owned here, not by the
+      // problem): allocating one per correspondence showed in the profile.
+      ceres::Problem::Options po;
+      po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      ceres::Problem problem(po);
       double x[6] = {0, 0, 0, 0, 0, 0};
       int used = 0;
       for (std::size_t i = 0; i < model.size(); ++i) {
@@ -354,10 +421,11 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
         if (std::abs((P.linear() * model_normals[i]).dot(normals[j])) < min_normal_dot) continue;
         const Eigen::Vector3d q = Pinv * target[j];
         const Eigen::Vector3d n = Pinv.linear() * normals[j];
-        ceres::LossFunction* loss = new ceres::HuberLoss(opt.loss_scale);
+        ceres::LossFunction* loss = &huber;
         if (opt.planar)
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlanarResidual, 4, 3>(
-                                       new PlanarResidual(p, q, n, opt.point_to_point_weight)),
+          problem.AddResidualBlock(opt.edge_in_plane ? static_cast<ceres::CostFunction*>(new EdgeResidual(
+                                                          p, q, n, Pinv.linear() * edges[j], opt.point_to_point_weight))
+                                                    : new PlanarResidual(p, q, n, opt.point_to_point_weight),
                                    loss, x);
         else
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FullResidual, 1, 6>(new FullResidual(p, q, n)),
@@ -365,6 +433,7 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
         ++used;
       }
       if (used < 10) break;
+      last_used = used;
       ceres::Solver::Options so;
       so.linear_solver_type = ceres::DENSE_QR;
       so.max_num_iterations = 4;
@@ -386,7 +455,10 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
         dr = aa.norm();
       }
       P = P * D;
-      if (dt < opt.convergence_translation && dr < opt.convergence_rotation) {
+      const bool converged = opt.convergence_displacement > 0
+                                 ? dt + dr * model_radius < opt.convergence_displacement
+                                 : dt < opt.convergence_translation && dr < opt.convergence_rotation;
+      if (converged) {
         if (maxd <= opt.final_correspondence_distance) {
           ++it;
           break;
@@ -400,6 +472,7 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
       best_fit = f, best_pose = P;
       res.best_hypothesis = h;
       res.iterations = it;
+      res.correspondences = last_used;
     }
   }
   res.initial_fitness = best_initial_fit.fitness;

@@ -109,6 +109,53 @@ TEST(Refine, NeverReturnsAWorseFitThanItsStart) {
   }
 }
 
+// A round object (an upright cylinder's side and top, as a head camera sees them) leaves
+// the turn about its axis free: the point-displacement convergence test must still end
+// ICP before the iteration cap (the turn-only test crept on for all 60 iterations on
+// every round object of the generated sets) and find the axis.
+TEST(Refine, RoundObjectConvergesBeforeTheIterationCap) {
+  const double radius = 0.04, height = 0.12;
+  auto cylinder = [&](const Pose& pose, double phase, std::mt19937* rng) {
+    std::normal_distribution<float> n(0.f, rng ? 0.001f : 0.f);
+    std::vector<Eigen::Vector3f> pts;
+    // The half facing the camera (-x) and the top disc.
+    for (double a = M_PI / 2 + phase; a < 1.5 * M_PI; a += 0.004 / radius)
+      for (double z = -height / 2; z <= height / 2; z += 0.004)
+        pts.push_back((pose * Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), z)).cast<float>());
+    for (double x = -radius; x <= radius; x += 0.004)
+      for (double y = -radius; y <= radius; y += 0.004)
+        if (x * x + y * y <= radius * radius)
+          pts.push_back((pose * Eigen::Vector3d(x, y, height / 2)).cast<float>());
+    if (rng)
+      for (auto& p : pts) p += Eigen::Vector3f(n(*rng), n(*rng), n(*rng));
+    return pts;
+  };
+  // Model in the landmark frame (landmark at the axis, mid height).
+  const Pose demo_pose = makePose(0.7, 0.0, 0.81);
+  Landmark demo = makeObjectLandmark("jar", demo_pose, Eigen::Vector3d(2 * radius, 2 * radius, height),
+                                     cylinder(Pose::Identity(), 0, nullptr));
+  const Pose truth = makePose(0.75, 0.06, 0.81, 0, 0, 0.4);
+  std::mt19937 rng(3);
+  // Seen now from a direction turned by 0.4 rad with the object: the same half.
+  const auto target = cylinder(truth, 0.0, &rng);
+  RefinementOptions o;
+  o.convergence_displacement = 1e-4;
+  const RefinementResult r = refineLandmark(demo, truth * makePose(0.008, -0.006, 0, 0, 0, 0.1),
+                                            demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.06, o);
+  EXPECT_TRUE(r.refined) << r.message;
+  EXPECT_LT(r.iterations, o.max_iterations);
+  const Eigen::Vector3d axis_error = r.pose.translation() - truth.translation();
+  EXPECT_LT(std::hypot(axis_error.x(), axis_error.y()), 0.0015);
+  EXPECT_NEAR(r.pose.translation().z(), truth.translation().z(), 1e-6);  // planar: the demo height
+}
+
+TEST(Refine, NewOptionsAreChecked) {
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.edge_threshold = 1.5; },
+                            "edge_threshold");
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.convergence_displacement = -1; },
+                            "convergence_displacement");
+}
+
 TEST(Refine, TooFewPointsIsReported) {
   Landmark demo = makeObjectLandmark("cup", makePose(0.7, 0, 0.8), Eigen::Vector3d(0.1, 0.1, 0.1), {});
   const RefinementResult r = refineLandmark(demo, makePose(0.7, 0, 0.8), demo.dimensions, {}, Eigen::Vector3d::UnitZ(),

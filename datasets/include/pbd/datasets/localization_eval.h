@@ -59,6 +59,13 @@ struct ObjectViewRecord {
   bool refined = false;
   double fitness = 0, initial_fitness = 0;
   double icp_ms = 0;
+  // Diagnostics (perception/README.md, "Where the ICP error comes from"): the object's
+  // symmetry (0 round, 2, 4), the change of viewpoint between the demonstration and
+  // this view seen from the object (angle between the two camera directions in the
+  // object's frame, deg), the object's own turn (deg), and the refinement's counts.
+  int yaw_symmetry = 0;
+  double viewpoint_change_deg = 0, object_turn_deg = 0;
+  int iterations = 0, hypotheses = 0, best_hypothesis = 0, correspondences = 0;
 };
 
 struct LocalizationReport {

@@ -11,7 +11,8 @@
 // Method: point-to-plane ICP (Chen & Medioni 1992) whose every step is a robust
 // non-linear least-squares problem solved with Ceres (Huber loss; correspondences by
 // nearest neighbour within a distance that halves each time ICP has converged at it,
-// and whose model and target normals agree). Planar mode
+// and whose model and target normals agree; in the plane, only across face borders,
+// see edge_in_plane). Planar mode
 // (default): the object rests on the table, so only x, y and yaw change and the
 // landmark keeps the height above the table it had at demonstration. Initial guesses:
 // the box found now, turned by every yaw the footprint cannot tell apart (a half turn
@@ -56,6 +57,15 @@ struct RefinementOptions {
   // Planar mode: weight of the in-plane (point-to-point) part of each residual next to
   // the point-to-plane part (1). 0 = pure point-to-plane.
   double point_to_point_weight = 0.3;
+  // Planar mode: the in-plane part only across face borders (the target point's edge
+  // direction, see refinement.cpp EdgeResidual) instead of point-to-point (false: the
+  // earlier point-to-point in-plane part). A point is on a border when its offset from
+  // its normal_radius neighbourhood's centroid exceeds edge_threshold * normal_radius
+  // (a half disc's centroid: 0.42 r; inside a face noise gives ~0.05 r). Default true,
+  // 0.2: on the tuning set (seed 11, 60 views) median position error 0.25 -> 0.21 mm,
+  // yaw 0.36 -> 0.34 deg (perception/README.md).
+  bool edge_in_plane = true;
+  double edge_threshold = 0.2;
   // Normals (model and target): PCA of the points within this radius. Default 0.012 m.
   double normal_radius = 0.012;
   // A correspondence whose model and target normals differ by more than this is not
@@ -91,6 +101,12 @@ struct RefinementOptions {
   // Converged at a correspondence distance when an iteration moves less than this (m, rad).
   double convergence_translation = 1e-5;
   double convergence_rotation = 1e-5;
+  // When > 0, instead: converged when the increment moves no model point by more than
+  // this (m; translation + turn x the model's radius). Default 1e-4 m, 1/10 of the
+  // Kinect's depth noise at 1 m: the turn-only test never fired on round objects (the
+  // turn about their axis is free and creeps), which ran all max_iterations on each of
+  // 4 hypotheses. 0: the translation/rotation test above.
+  double convergence_displacement = 1e-4;
   bool IsValid(std::string* why = nullptr) const;
 };
 
@@ -103,6 +119,8 @@ struct RefinementResult {
   double initial_agreement = 0, agreement = 0;  // top-view agreement in [0, 1], see above
   double initial_rmse = 0, rmse = 0;        // of the inliers, m
   int hypotheses = 0, best_hypothesis = 0, iterations = 0;
+  // Correspondences used in the best hypothesis's last ICP iteration.
+  int correspondences = 0;
   std::string message;
 };
 
