@@ -337,7 +337,8 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     return out;
   };
   std::vector<Eigen::Vector3d> edges;
-  const std::vector<Eigen::Vector3d> normals = pcaNormals(target, index, opt.edge_in_plane ? &edges : nullptr);
+  const std::vector<Eigen::Vector3d> normals =
+      pcaNormals(target, index, opt.planar && opt.edge_in_plane ? &edges : nullptr);
   // Model normals from the full demonstration cloud (the subsample is too sparse).
   std::vector<Eigen::Vector3d> full_model;
   full_model.reserve(demo.points.size());
