@@ -11,8 +11,7 @@
 // Method: point-to-plane ICP (Chen & Medioni 1992) whose every step is a robust
 // non-linear least-squares problem solved with Ceres (Huber loss; correspondences by
 // nearest neighbour within a distance that halves each time ICP has converged at it,
-// and whose model and target normals agree; in the plane, only across face borders,
-// see edge_in_plane). Planar mode
+// and whose model and target normals agree). Planar mode
 // (default): the object rests on the table, so only x, y and yaw change and the
 // landmark keeps the height above the table it had at demonstration. Initial guesses:
 // the box found now, turned by every yaw the footprint cannot tell apart (a half turn
@@ -61,10 +60,10 @@ struct RefinementOptions {
   // direction, see refinement.cpp EdgeResidual) instead of point-to-point (false: the
   // earlier point-to-point in-plane part). A point is on a border when its offset from
   // its normal_radius neighbourhood's centroid exceeds edge_threshold * normal_radius
-  // (a half disc's centroid: 0.42 r; inside a face noise gives ~0.05 r). Default true,
-  // 0.2: on the tuning set (seed 11, 60 views) median position error 0.25 -> 0.21 mm,
-  // yaw 0.36 -> 0.34 deg (perception/README.md).
-  bool edge_in_plane = true;
+  // (a half disc's centroid: 0.42 r). Default false: on the tuning set (seed 11) it
+  // helped (0.25 -> 0.21 mm), on seed 7 and seed 2026 it was equal in the medians and
+  // worse in the tails (p90, one 248 mm outlier) than point-to-point (perception/README.md).
+  bool edge_in_plane = false;
   double edge_threshold = 0.2;
   // Normals (model and target): PCA of the points within this radius. Default 0.012 m.
   double normal_radius = 0.012;
