@@ -149,6 +149,25 @@ TEST(Refine, RoundObjectConvergesBeforeTheIterationCap) {
   EXPECT_NEAR(r.pose.translation().z(), truth.translation().z(), 1e-6);  // planar: the demo height
 }
 
+// The optional border-only in-plane residual (edge_in_plane) recovers the same motion
+// from an offset, turned start.
+TEST(Refine, EdgeInPlaneAlsoRecoversTheObjectFixedLandmark) {
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
+  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
+  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.f, 0.0015f);
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : lShape(0.004, 0.002))
+    target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
+  RefinementOptions o;
+  o.edge_in_plane = true;
+  const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
+                                            target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  EXPECT_TRUE(r.refined) << r.message;
+  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+}
+
 TEST(Refine, NewOptionsAreChecked) {
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.edge_threshold = 1.5; },
                             "edge_threshold");
