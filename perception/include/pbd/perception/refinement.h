@@ -56,6 +56,15 @@ struct RefinementOptions {
   // Planar mode: weight of the in-plane (point-to-point) part of each residual next to
   // the point-to-plane part (1). 0 = pure point-to-plane.
   double point_to_point_weight = 0.3;
+  // Planar mode: the in-plane part only across face borders (the target point's edge
+  // direction, see refinement.cpp EdgeResidual) instead of point-to-point (false: the
+  // earlier point-to-point in-plane part). A point is on a border when its offset from
+  // its normal_radius neighbourhood's centroid exceeds edge_threshold * normal_radius
+  // (a half disc's centroid: 0.42 r). Default false: on the tuning set (seed 11) it
+  // helped (0.25 -> 0.21 mm), on seed 7 and seed 2026 it was equal in the medians and
+  // worse in the tails (p90, one 248 mm outlier) than point-to-point (perception/README.md).
+  bool edge_in_plane = false;
+  double edge_threshold = 0.2;
   // Normals (model and target): PCA of the points within this radius. Default 0.012 m.
   double normal_radius = 0.012;
   // A correspondence whose model and target normals differ by more than this is not
@@ -91,6 +100,12 @@ struct RefinementOptions {
   // Converged at a correspondence distance when an iteration moves less than this (m, rad).
   double convergence_translation = 1e-5;
   double convergence_rotation = 1e-5;
+  // When > 0, instead: converged when the increment moves no model point by more than
+  // this (m; translation + turn x the model's radius). Default 1e-4 m, 1/10 of the
+  // Kinect's depth noise at 1 m: the turn-only test never fired on round objects (the
+  // turn about their axis is free and creeps), which ran all max_iterations on each of
+  // 4 hypotheses. 0: the translation/rotation test above.
+  double convergence_displacement = 1e-4;
   bool IsValid(std::string* why = nullptr) const;
 };
 
@@ -103,6 +118,8 @@ struct RefinementResult {
   double initial_agreement = 0, agreement = 0;  // top-view agreement in [0, 1], see above
   double initial_rmse = 0, rmse = 0;        // of the inliers, m
   int hypotheses = 0, best_hypothesis = 0, iterations = 0;
+  // Correspondences used in the best hypothesis's last ICP iteration.
+  int correspondences = 0;
   std::string message;
 };
 
