@@ -67,6 +67,27 @@ constexpr double kFingerTipX = 0.199 - 0.18;           // tip box ends 0.199 m a
 constexpr double kFingerHalfZ = 0.0112;                // l_finger_tip_link box: 22.4 mm high
 constexpr double kPadHalfY = 0.0075;                   // 15 mm thick (y), our choice
 
+// A lid that unscrewed this far past its thread's start (rad, ~6 deg: 0.06 mm of travel
+// at a 4 mm pitch) is off the thread; the gap to catching it again (angle >= lo) keeps
+// the two from alternating while the hand holds the lid at the start.
+constexpr double kThreadRelease = 0.1;
+// A free lid catches its thread only upright (its axis within this of the thread's).
+constexpr double kThreadMaxTilt = 10.0 * M_PI / 180.0;
+
+// MuJoCo's dry joint friction (frictionloss) is a soft constraint: under a steady load
+// below the friction it still creeps, at a speed set by its impedance (MuJoCo docs,
+// Computation: soft constraints, regularisation (1 - d) / d). Measured on a 7 cm lid on
+// its thread, its weight driving it: 1.4 deg/s with the default d = 0.9 .. 0.95, 0.01
+// deg/s with d = 0.9999.
+const char* const kHardFriction = "solimpfriction=\"0.9999 0.9999 0.001\"";
+
+Pose rotationAbout(const Eigen::Vector3d& point, const Eigen::Vector3d& axis, double angle) {
+  Pose r = Pose::Identity();
+  r.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+  r.translation() = point - r.linear() * point;
+  return r;
+}
+
 }  // namespace
 
 bool MujocoWorldOptions::IsValid(std::string* error) const {
@@ -89,6 +110,9 @@ bool MujocoWorldOptions::IsValid(std::string* error) const {
   if (!(drop_time >= 0.0)) return bad("drop_time must be >= 0 s");
   if (!(finger_speed > 0.0)) return bad("finger_speed must be positive (m/s)");
   if (!(initial_settle >= 0.0 && initial_settle <= 10.0)) return bad("initial_settle must be in [0, 10] s");
+  if (!(joint_damping >= 0.0)) return bad("joint_damping must be >= 0 (N m s/rad)");
+  if (!(hinge_friction >= 0.0 && thread_friction >= 0.0)) return bad("hinge_friction and thread_friction must be >= 0 (N m)");
+  if (!(thread_capture > 0.0 && thread_capture < 0.05)) return bad("thread_capture must be in (0, 0.05) m");
   return true;
 }
 
@@ -106,8 +130,17 @@ struct MujocoWorld::Impl {
   // Ids in the current model.
   struct ObjectIds {
     int body = -1;
+    // The free joint's addresses; -1 for a hinged object (a body inside its parent's).
     int qpos = -1, dof = -1;
     std::vector<int> bottom_geoms;  // cups and bowls: the bottom disc ("inside" when resting on it)
+    // Hinge: the hinge's addresses. Screw: the nut's turn (hinge) joint.
+    int joint_qpos = -1, joint_dof = -1;
+    // Screws: the nut's slide, the nut-lid weld, the parent's index, where the thread's
+    // start is in the parent's frame (z along the axis, pointing out of the parent).
+    int slide_qpos = -1, slide_dof = -1, weld = -1;
+    std::size_t parent = 0;
+    Pose thread_start = Pose::Identity();
+    double last_turn = 0.0, turned = 0.0;
   };
   std::vector<ObjectIds> objects;  // parallel to world.objects
   std::map<int, std::size_t> object_of_body;
@@ -301,6 +334,59 @@ struct MujocoWorld::Impl {
     return h.str();
   }
 
+  // The file pose of a hinged object at angle 0, in its parent's frame.
+  static Pose hingeZero(const WorldObject& parent, const WorldObject& child) {
+    const ObjectJoint& j = *child.joint;
+    return rotationAbout(j.anchor, j.axis, -j.at) * parent.body.pose.inverse() * child.body.pose;
+  }
+
+  // A hinged object (a lunchbox lid): a body inside its parent's on a hinge joint, its
+  // reference (angle 0) the file pose turned back by the file's angle. MuJoCo does not
+  // collide a body with its parent (filterparent): the hinge's limits keep it out.
+  std::string hingedBody(const World& w, std::size_t c, const WorldObject& parent) const {
+    const WorldObject& child = w.objects[c];
+    const ObjectJoint& j = *child.joint;
+    const Pose zero = hingeZero(parent, child);
+    const std::string name = "o" + std::to_string(c);
+    std::ostringstream b;
+    b << "<body name=\"" << name << "\" " << frameAttrs(zero) << ">\n";
+    // Joint position and axis in the child's frame.
+    b << "<joint name=\"" << name << "\" type=\"hinge\" pos=\"" << vec(zero.inverse() * j.anchor) << "\" axis=\""
+      << vec(zero.linear().transpose() * j.axis) << "\" limited=\"true\" range=\"" << num(j.range[0]) << " "
+      << num(j.range[1]) << "\" damping=\"" << num(options.joint_damping) << "\" frictionloss=\""
+      << num(options.hinge_friction) << "\" " << kHardFriction << "/>\n";
+    b << objectGeoms(child, name);
+    b << "</body>\n";
+    return b.str();
+  }
+
+  // Where a screw's thread starts (the lid's origin at angle 0), in the parent's frame,
+  // z along the axis.
+  static Pose threadStart(const ObjectJoint& j) {
+    Pose p = Pose::Identity();
+    p.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), j.axis).toRotationMatrix();
+    p.translation() = j.anchor + j.axis * j.pitch * j.range[1] / (2.0 * M_PI);
+    return p;
+  }
+
+  // MuJoCo 2.2 has no helical joint: a thread is a massless-ish "nut" body in the parent
+  // on a hinge (turn) and a slide (advance) along the axis, coupled by a joint equality
+  // (slide = pitch/2pi x turn). Both point into the parent (-z of the thread's frame):
+  // turning clockwise looking down the axis (a right-hand thread) tightens, moving the
+  // nut in. The lid stays a free body, welded to the nut while it is on the thread.
+  std::string nutBody(std::size_t c, const ObjectJoint& j) const {
+    const std::string n = "o" + std::to_string(c);
+    std::ostringstream b;
+    b << "<body name=\"" << n << ":nut\" " << frameAttrs(threadStart(j)) << ">\n";
+    b << "<inertial pos=\"0 0 0\" mass=\"0.005\" diaginertia=\"1e-6 1e-6 1e-6\"/>\n";
+    b << "<joint name=\"" << n << ":turn\" type=\"hinge\" axis=\"0 0 -1\" limited=\"true\" range=\""
+      << num(j.range[0] - 5.0 * kThreadRelease) << " " << num(j.range[1]) << "\" damping=\"" << num(options.joint_damping)
+      << "\" frictionloss=\"" << num(options.thread_friction) << "\" " << kHardFriction << "/>\n";
+    b << "<joint name=\"" << n << ":advance\" type=\"slide\" axis=\"0 0 -1\"/>\n";
+    b << "</body>\n";
+    return b.str();
+  }
+
   std::string buildXml(const World& w) const {
     std::ostringstream x;
     x << "<mujoco model=\"pbd\">\n";
@@ -328,10 +414,17 @@ struct MujocoWorld::Impl {
       << " " << num(0.5 * w.table.thickness) << "\" " << frameAttrs(table_centre) << " friction=\""
       << num(options.table_friction) << " 0.005 0.0001\"/>\n";
     for (std::size_t i = 0; i < w.objects.size(); ++i) {
+      const WorldObject& o = w.objects[i];
+      if (o.joint && o.joint->type == ObjectJoint::Type::kHinge) continue;  // inside its parent's body
       const std::string name = "o" + std::to_string(i);
-      x << "<body name=\"" << name << "\" " << frameAttrs(w.objects[i].body.pose) << ">\n";
+      x << "<body name=\"" << name << "\" " << frameAttrs(o.body.pose) << ">\n";
       x << "<freejoint name=\"" << name << "\"/>\n";
-      x << objectGeoms(w.objects[i], name);
+      x << objectGeoms(o, name);
+      for (std::size_t c = 0; c < w.objects.size(); ++c) {
+        const WorldObject& child = w.objects[c];
+        if (!child.joint || child.joint->parent != o.name()) continue;
+        x << (child.joint->type == ObjectJoint::Type::kHinge ? hingedBody(w, c, o) : nutBody(c, *child.joint));
+      }
       x << "</body>\n";
     }
     for (std::size_t a = 0; a < 2; ++a) x << handXml(a);
@@ -341,6 +434,21 @@ struct MujocoWorld::Impl {
       x << "<exclude body1=\"lf_" << t << "\" body2=\"rf_" << t << "\"/>\n";
     x << "</contact>\n";
     x << "<equality>\n";
+    for (std::size_t i = 0; i < w.objects.size(); ++i) {
+      const WorldObject& o = w.objects[i];
+      if (!o.joint || o.joint->type != ObjectJoint::Type::kScrew) continue;
+      const std::string n = "o" + std::to_string(i);
+      // The thread: the nut advances pitch per turn, written turn = 2pi / pitch x slide:
+      // the other way round (slide = pitch/2pi x turn, the residual in m) MuJoCo's soft
+      // constraint lets the slide run mm ahead of the turn (measured: a falling probe
+      // body's slide off by 70x), in radians it holds.
+      x << "<joint name=\"" << n << ":thread\" joint1=\"" << n << ":turn\" joint2=\"" << n << ":advance\" polycoef=\"0 "
+        << num(2.0 * M_PI / o.joint->pitch) << " 0 0 0\" solref=\"0.005 1\"/>\n";
+      // The lid on the nut while it is on the thread (switched in updateThreads; the
+      // relative pose set when it catches). As stiff as the contacts.
+      x << "<weld name=\"" << n << ":on\" body1=\"" << n << ":nut\" body2=\"" << n
+        << "\" active=\"false\" solref=\"0.005 1\"/>\n";
+    }
     for (const char* t : kArmTag)
       x << "<weld body1=\"mocap_" << t << "\" body2=\"hand_" << t << "\" solref=\""
         << num(options.weld_time_constant) << " 1\"/>\n";
@@ -359,14 +467,17 @@ struct MujocoWorld::Impl {
 
   // Compiles `w`; on success replaces the model (hands where `target` says).
   Status load(const World& w) {
-    // Hinges and threads (issue 11's lunchbox lid, jar and bottle lids) are not modelled
-    // yet: refused by name rather than simulated as loose objects, which would judge
-    // those tasks by the wrong physics.
-    for (const WorldObject& o : w.objects)
-      if (o.joint)
-        return Status::Error("scene '" + w.name + "': object '" + o.name() + "': its " +
-                             (o.joint->type == ObjectJoint::Type::kHinge ? "hinge" : "screw") + " joint to '" +
-                             o.joint->parent + "' is not modelled by the MuJoCo world yet");
+    // One level of joints: a jointed object's parent is a free object.
+    for (const WorldObject& o : w.objects) {
+      if (!o.joint) continue;
+      const WorldObject* parent = w.find(o.joint->parent);
+      if (!parent)
+        return Status::Error("scene '" + w.name + "': object '" + o.name() + "': its joint's parent '" +
+                             o.joint->parent + "' is not an object of the scene");
+      if (parent->joint)
+        return Status::Error("scene '" + w.name + "': object '" + o.name() + "': its joint's parent '" +
+                             o.joint->parent + "' has a joint itself (the MuJoCo world models one level)");
+    }
     const std::string text = buildXml(w);
     auto vfs = std::make_unique<mjVFS>();
     mj_defaultVFS(vfs.get());
@@ -391,8 +502,24 @@ struct MujocoWorld::Impl {
       ObjectIds& ids = objects[i];
       ids.body = mj_name2id(m, mjOBJ_BODY, name.c_str());
       const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
-      ids.qpos = m->jnt_qposadr[j];
-      ids.dof = m->jnt_dofadr[j];
+      if (m->jnt_type[j] == mjJNT_FREE) {
+        ids.qpos = m->jnt_qposadr[j];
+        ids.dof = m->jnt_dofadr[j];
+      } else {
+        ids.joint_qpos = m->jnt_qposadr[j];
+        ids.joint_dof = m->jnt_dofadr[j];
+      }
+      if (const auto& joint = w.objects[i].joint; joint && joint->type == ObjectJoint::Type::kScrew) {
+        const int turn = mj_name2id(m, mjOBJ_JOINT, (name + ":turn").c_str());
+        const int slide = mj_name2id(m, mjOBJ_JOINT, (name + ":advance").c_str());
+        ids.joint_qpos = m->jnt_qposadr[turn];
+        ids.joint_dof = m->jnt_dofadr[turn];
+        ids.slide_qpos = m->jnt_qposadr[slide];
+        ids.slide_dof = m->jnt_dofadr[slide];
+        ids.weld = mj_name2id(m, mjOBJ_EQUALITY, (name + ":on").c_str());
+        ids.thread_start = threadStart(*joint);
+        ids.parent = static_cast<std::size_t>(w.find(joint->parent) - w.objects.data());
+      }
       for (int k = 0; k < 6; ++k) {
         const std::string g = name + ":bottom" + (k == 0 ? "" : "#" + std::to_string(k));
         const int id = mj_name2id(m, mjOBJ_GEOM, g.c_str());
@@ -423,6 +550,13 @@ struct MujocoWorld::Impl {
       }
       setMocap(a, target[a]);
     }
+    for (std::size_t i = 0; i < w.objects.size(); ++i) {
+      const auto& joint = w.objects[i].joint;
+      if (joint && joint->type == ObjectJoint::Type::kHinge) d->qpos[objects[i].joint_qpos] = joint->at;
+    }
+    // A lid given on its thread starts on it (at the angle its height says).
+    for (std::size_t i = 0; i < w.objects.size(); ++i)
+      if (objects[i].weld >= 0) catchThread(i);
     mj_forward(m, d);
     held = {};
     events.clear();
@@ -457,6 +591,64 @@ struct MujocoWorld::Impl {
     q[5] = r.y();
     q[6] = r.z();
     for (int i = 0; i < 6; ++i) d->qvel[dof + i] = 0.0;
+  }
+
+  // ---- threads ------------------------------------------------------------------------
+
+  const ObjectJoint& jointOf(std::size_t i) const { return *world.objects[i].joint; }
+
+  // Where the thread's start is now, in base_link.
+  Pose threadStartNow(std::size_t i) const { return freePose(objects[objects[i].parent].qpos) * objects[i].thread_start; }
+
+  // A free lid catches its thread when it is on the axis (within thread_capture),
+  // upright on it, and at or past the thread's start (a lid comes down onto a neck until
+  // its thread meets the neck's; the lid's chamfer centres it). It catches at the angle
+  // its height says, its own turn about the axis kept (the weld's relative pose).
+  void catchThread(std::size_t i) {
+    ObjectIds& ids = objects[i];
+    const ObjectJoint& j = jointOf(i);
+    const Pose local = threadStartNow(i).inverse() * freePose(ids.qpos);
+    const double tilt = std::acos(std::clamp(local.linear()(2, 2), -1.0, 1.0));
+    const double angle = 2.0 * M_PI * -local.translation().z() / j.pitch;
+    if (local.translation().head<2>().norm() > options.thread_capture || tilt > kThreadMaxTilt ||
+        angle < j.range[0] || angle > j.range[1] + 2.0 * M_PI * options.thread_capture / j.pitch)
+      return;
+    const double a = std::min(angle, j.range[1]);
+    d->qpos[ids.joint_qpos] = a;
+    d->qpos[ids.slide_qpos] = j.pitch * a / (2.0 * M_PI);
+    d->qvel[ids.joint_dof] = 0.0;
+    d->qvel[ids.slide_dof] = 0.0;
+    // The nut's frame at `a` is the start moved in by the advance and turned by -a about z:
+    // the lid's pose relative to it keeps only its turn about the axis.
+    const Eigen::Vector3d x = local.linear().col(0);
+    const double yaw = std::atan2(x.y(), x.x()) + a;
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+    mjtNum* e = m->eq_data + ids.weld * mjNEQDATA;
+    for (int k = 0; k < 3; ++k) e[k] = 0.0;      // anchor
+    for (int k = 3; k < 6; ++k) e[k] = 0.0;      // relpose: on the axis
+    e[6] = q.w();
+    e[7] = q.x();
+    e[8] = q.y();
+    e[9] = q.z();
+    m->eq_active[ids.weld] = 1;
+    ids.last_turn = a;
+  }
+
+  // After each physics step: the thread's turn, the lid coming off past the start, a
+  // free lid catching it.
+  void updateThreads() {
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      ObjectIds& ids = objects[i];
+      if (ids.weld < 0) continue;
+      if (m->eq_active[ids.weld]) {
+        const double a = d->qpos[ids.joint_qpos];
+        ids.turned += a - ids.last_turn;
+        ids.last_turn = a;
+        if (a < jointOf(i).range[0] - kThreadRelease) m->eq_active[ids.weld] = 0;
+      } else {
+        catchThread(i);
+      }
+    }
   }
 
   // ---- contacts -----------------------------------------------------------------------
@@ -498,12 +690,18 @@ struct MujocoWorld::Impl {
     return false;
   }
 
+  // Body velocity in base_link: angular (0..2), linear (3..5). Free or hinged alike.
+  std::array<mjtNum, 6> velocity(std::size_t object) const {
+    std::array<mjtNum, 6> v;
+    mj_objectVelocity(m, d, mjOBJ_BODY, objects[object].body, v.data(), 0);
+    return v;
+  }
   double speed(std::size_t object) const {
-    const mjtNum* v = d->qvel + objects[object].dof;
-    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const auto v = velocity(object);
+    return std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]);
   }
   double angularSpeed(std::size_t object) const {
-    const mjtNum* v = d->qvel + objects[object].dof + 3;
+    const auto v = velocity(object);
     return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   }
 
@@ -533,8 +731,8 @@ struct MujocoWorld::Impl {
         what = container && on_bottom ? "inside " + ob.id : ob.id;
         if (container && !on_bottom) {
           // On a wall: inside when its centre is within the rim.
-          const Pose op = freePose(objects[*o].qpos);
-          const Eigen::Vector3d local = op.inverse() * freePose(objects[object].qpos).translation();
+          const Pose op = bodyPose(*o);
+          const Eigen::Vector3d local = op.inverse() * bodyPose(object).translation();
           const bool within = ob.shape == Shape::kBin
                                   ? std::abs(local.x()) < 0.5 * ob.size.x() && std::abs(local.y()) < 0.5 * ob.size.y()
                                   : std::hypot(local.x(), local.y()) < 0.5 * ob.size.x();
@@ -573,6 +771,7 @@ struct MujocoWorld::Impl {
       }
       mj_step(m, d);
       ++steps;
+      updateThreads();
     }
     track(n * options.timestep);
   }
@@ -647,8 +846,31 @@ struct MujocoWorld::Impl {
     });
   }
 
+  // From the body's frame (d->xpos, xquat: mj_kinematics after the last step).
+  Pose bodyPose(std::size_t i) const {
+    const int b = objects[i].body;
+    Pose p = Pose::Identity();
+    p.translation() = Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
+    p.linear() = Eigen::Quaterniond(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2], d->xquat[4 * b + 3])
+                     .normalized()
+                     .toRotationMatrix();
+    return p;
+  }
+
   void syncPoses() {
-    for (std::size_t i = 0; i < objects.size(); ++i) world.objects[i].body.pose = freePose(objects[i].qpos);
+    mj_kinematics(m, d);
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      WorldObject& o = world.objects[i];
+      o.body.pose = bodyPose(i);
+      if (!o.joint) continue;
+      JointState js;
+      js.position = d->qpos[objects[i].joint_qpos];
+      if (objects[i].weld >= 0) {
+        js.engaged = m->eq_active[objects[i].weld] != 0;
+        js.turned = objects[i].turned;
+      }
+      o.joint_state = js;
+    }
   }
 
   // Steps one control period with the hands moving from their last targets to the tool
@@ -773,8 +995,22 @@ Status MujocoWorld::moveObject(const std::string& name, const Pose& pose) {
       return Status::Error("object '" + name + "' is held by the " + std::string(toString(arm)) +
                            " gripper: open it first");
   }
+  if (o->joint && o->joint->type == ObjectJoint::Type::kHinge)
+    return Status::Error("object '" + name + "' is on a hinge of '" + o->joint->parent + "': move '" +
+                         o->joint->parent + "' instead");
   const std::size_t i = static_cast<std::size_t>(o - impl_->world.objects.data());
+  mj_kinematics(impl_->m, impl_->d);
+  const Pose change = pose * impl_->freePose(impl_->objects[i].qpos).inverse();
   impl_->setFreePose(impl_->objects[i].qpos, impl_->objects[i].dof, pose);
+  // A lid moved by itself leaves its thread (it may catch it again where it lands); a
+  // lid on the thread of a moved object goes along.
+  for (std::size_t c = 0; c < impl_->objects.size(); ++c) {
+    Impl::ObjectIds& ids = impl_->objects[c];
+    if (ids.weld < 0) continue;
+    if (c == i) impl_->m->eq_active[ids.weld] = 0;
+    else if (ids.parent == i && impl_->m->eq_active[ids.weld])
+      impl_->setFreePose(ids.qpos, ids.dof, change * impl_->freePose(ids.qpos));
+  }
   mj_forward(impl_->m, impl_->d);
   impl_->settleObjects(impl_->options.initial_settle);
   impl_->syncPoses();

@@ -157,7 +157,7 @@ WorldObject parseObject(const json& j, const std::string& p, const Table& table)
   if (j.contains("joint")) {
     const json& jj = j.at("joint");
     const std::string jp = p + ".joint";
-    checkNoUnknownKeys(jj, {"type", "parent", "anchor", "axis", "range_deg", "pitch"}, jp);
+    checkNoUnknownKeys(jj, {"type", "parent", "anchor", "axis", "range_deg", "pitch", "at_deg"}, jp);
     ObjectJoint joint;
     const std::string type = text(required(jj, "type", jp), jp + ".type");
     if (type == "hinge") joint.type = ObjectJoint::Type::kHinge;
@@ -180,6 +180,13 @@ WorldObject parseObject(const json& j, const std::string& p, const Table& table)
       if (joint.type != ObjectJoint::Type::kScrew) fail(jp + ".pitch", "only a screw joint has a pitch");
       joint.pitch = number(jj.at("pitch"), jp + ".pitch");
       if (!(joint.pitch > 0.0)) fail(jp + ".pitch", "must be positive");
+    }
+    joint.at = joint.range[0];
+    if (jj.contains("at_deg")) {
+      if (joint.type != ObjectJoint::Type::kHinge) fail(jp + ".at_deg", "only a hinge has an angle in the file");
+      joint.at = number(jj.at("at_deg"), jp + ".at_deg") * kDeg;
+      if (joint.at < joint.range[0] - 1e-9 || joint.at > joint.range[1] + 1e-9)
+        fail(jp + ".at_deg", "must be within range_deg");
     }
     o.joint = joint;
   }
@@ -504,11 +511,20 @@ Status judgeSuccess(const World& w, const SuccessCriterion& c) {
     if (Status s = notUpright(n, o->body); !s) return s;
     judged.push_back(o);
   }
-  if (c.min_turn > 0.0)
-    return Status::Error("'" + c.object + "' must turn on its thread: the kinematic world cannot tell a round lid's " +
-                         "turn (needs physics)");
   std::ostringstream why;
   why.setf(std::ios::fixed);
+  if (c.min_turn > 0.0) {
+    const std::optional<JointState>& js = judged.front()->joint_state;
+    if (!js || !judged.front()->joint || judged.front()->joint->type != ObjectJoint::Type::kScrew)
+      return Status::Error("'" + c.object + "' must turn on its thread: the kinematic world cannot tell a round lid's " +
+                           "turn (needs physics)");
+    if (!js->engaged) return Status::Error(c.object + " is not on its thread");
+    if (js->turned < c.min_turn - 1e-9) {
+      why.precision(0);
+      why << c.object << " turned " << js->turned / kDeg << " deg onto its thread, not " << c.min_turn / kDeg;
+      return Status::Error(why.str());
+    }
+  }
   const double table_top = tableTop(w.table);
   if (c.kind == SuccessCriterion::Kind::kLifted) {
     for (const WorldObject* o : judged) {

@@ -258,6 +258,193 @@ TEST_F(MujocoWorldTest, BadOptionsAreNamed) {
   EXPECT_EQ(mw, nullptr);
 }
 
+// ---- joints: a hinged lunchbox lid, a lid on a thread ------------------------------------
+
+// A lunchbox (17 x 24 x 6 cm) and its lid standing open at 90 deg on a hinge along the
+// box's back top edge (+x), range 0 (closed) .. 110 deg: task 12's.
+World lunchbox() {
+  WorldObject box = object("lunchbox", Shape::kBox, {0.17, 0.24, 0.06}, 0.6, -0.1);
+  WorldObject lid = object("lunchbox lid", Shape::kBox, {0.17, 0.24, 0.015}, 0.6, -0.1);
+  // Closed on the box, then opened 90 deg about the back edge.
+  const Pose closed = makePose(0.6, -0.1, kTableZ + 0.06 + 0.0075);
+  const Eigen::Vector3d edge(0.685, -0.1, kTableZ + 0.06);
+  Pose open = Pose::Identity();
+  open.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  open.translation() = edge - open.linear() * edge;
+  lid.body.pose = open * closed;
+  ObjectJoint hinge;
+  hinge.type = ObjectJoint::Type::kHinge;
+  hinge.parent = "lunchbox";
+  hinge.anchor = Eigen::Vector3d(0.085, 0.0, 0.03);
+  hinge.axis = Eigen::Vector3d::UnitY();
+  hinge.range = Eigen::Vector2d(0.0, 110.0 * kDeg);
+  hinge.at = 90.0 * kDeg;
+  lid.joint = hinge;
+  return tableWith({box, lid});
+}
+
+// A jar (9 cm across, 13 cm high) with a 7 cm lid on a right-hand thread (4 mm per
+// turn, 1.5 turns long), the lid turned `angle` onto it.
+constexpr double kJarTop = kTableZ + 0.13;
+World jarWithLid(double angle) {
+  WorldObject jar = object("jar", Shape::kCylinder, {0.09, 0.09, 0.13}, 0.64, -0.12);
+  ObjectJoint thread;
+  thread.type = ObjectJoint::Type::kScrew;
+  thread.parent = "jar";
+  thread.anchor = Eigen::Vector3d(0, 0, 0.065 + 0.01);  // the lid's centre when seated
+  thread.axis = Eigen::Vector3d::UnitZ();
+  thread.range = Eigen::Vector2d(0.0, 3.0 * M_PI);
+  thread.pitch = 0.004;
+  const double out = thread.pitch * (thread.range[1] - angle) / (2.0 * M_PI);
+  WorldObject lid = object("lid", Shape::kCylinder, {0.07, 0.07, 0.02}, 0.64, -0.12, 0.13 + out);
+  lid.joint = thread;
+  return tableWith({jar, lid});
+}
+
+const JointState& jointOf(const World& w, const std::string& name) {
+  static const JointState none;
+  const WorldObject* o = w.find(name);
+  if (!o || !o->joint_state) {
+    ADD_FAILURE() << name << " has no joint state";
+    return none;
+  }
+  return *o->joint_state;
+}
+
+TEST_F(MujocoWorldTest, AnOpenHingedLidStaysOpenAndIsReportedAtItsAngle) {
+  make(lunchbox());
+  mw->step(1.0);
+  const World w = mw->world();
+  EXPECT_NEAR(jointOf(w, "lunchbox lid").position, 90.0 * kDeg, 2.0 * kDeg);
+  // The lid stands up: its z axis horizontal.
+  EXPECT_NEAR(w.find("lunchbox lid")->body.pose.linear()(2, 2), 0.0, 0.05);
+}
+
+TEST_F(MujocoWorldTest, AHingedLidPushedByTheGripperSwingsClosed) {
+  make(lunchbox());
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  // Behind the open lid's top, then forward and down over the box (task 12's demo).
+  moveTool(down(0.725, -0.1, 0.93));
+  moveTool(down(0.715, -0.1, 0.88));
+  moveTool(down(0.62, -0.1, 0.87), 150);
+  moveTool(down(0.54, -0.1, 0.80), 150);
+  moveTool(down(0.58, -0.1, 0.78));
+  moveTool(down(0.58, -0.1, 0.90));
+  mw->step(1.0);
+  const World w = mw->world();
+  EXPECT_LT(jointOf(w, "lunchbox lid").position, 3.0 * kDeg);
+  // Closed: lying on the box, as the task's criterion asks (1 cm, 5 deg).
+  SuccessCriterion closed;
+  closed.kind = SuccessCriterion::Kind::kPose;
+  closed.object = "lunchbox lid";
+  closed.objects = {"lunchbox lid"};
+  closed.other = "lunchbox";
+  closed.target = makePose(0, 0, 0.0375);
+  EXPECT_THAT(judgeSuccess(w, closed), IsOk());
+}
+
+TEST_F(MujocoWorldTest, ALidOnItsThreadLeftAloneStays) {
+  make(jarWithLid(M_PI));
+  const World before = mw->world();
+  EXPECT_TRUE(jointOf(before, "lid").engaged);
+  EXPECT_NEAR(jointOf(before, "lid").position, M_PI, 0.05);
+  mw->step(2.0);
+  const World after = mw->world();
+  EXPECT_TRUE(jointOf(after, "lid").engaged);
+  EXPECT_NEAR(jointOf(after, "lid").position, jointOf(before, "lid").position, 1.0 * kDeg);
+  EXPECT_NEAR(after.find("lid")->body.pose.translation().z(), before.find("lid")->body.pose.translation().z(), 2e-4);
+}
+
+class MujocoThreadTest : public MujocoWorldTest {
+ protected:
+  void graspLid(double x, double y, double z_tool) {
+    moveTool(down(x, y, z_tool + 0.1));
+    moveTool(down(x, y, z_tool));
+    ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+    ASSERT_EQ(mw->held(Arm::kRight), "lid");
+  }
+  // Turns the hand about the vertical by `turn` (> 0: counter-clockwise seen from above)
+  // in 30 deg keyframes, its height changing by `rise` on the way.
+  void turnHand(double x, double y, double z_tool, double turn, double rise, double from_yaw = 0.0) {
+    const int n = static_cast<int>(std::ceil(std::abs(turn) / (30.0 * kDeg)));
+    for (int k = 1; k <= n; ++k)
+      moveTool(makePose(x, y, z_tool + rise * k / n, 0, M_PI / 2, from_yaw + turn * k / n), 50);
+  }
+};
+
+TEST_F(MujocoThreadTest, AGrippedLidTurnedByTheHandTurnsOnTheThreadAndAdvances) {
+  make(jarWithLid(M_PI));
+  const double z_tool = kJarTop + 0.004 * 1.0 + 0.02;  // 1 turn out; fingertips 1 mm above its bottom
+  graspLid(0.64, -0.12, z_tool);
+  const World start = mw->world();
+  // Clockwise seen from above (tightening a right-hand thread) by 120 deg: 1.33 mm in.
+  turnHand(0.64, -0.12, z_tool, -120.0 * kDeg, -0.004 / 3.0);
+  const World tight = mw->world();
+  const double turned = jointOf(tight, "lid").position - jointOf(start, "lid").position;
+  EXPECT_NEAR(turned, 120.0 * kDeg, 10.0 * kDeg);
+  EXPECT_NEAR(jointOf(tight, "lid").turned - jointOf(start, "lid").turned, turned, 1e-6);
+  // It advanced along the axis by the pitch: 4 mm per turn.
+  const double dz = tight.find("lid")->body.pose.translation().z() - start.find("lid")->body.pose.translation().z();
+  EXPECT_NEAR(dz, -0.004 * turned / (2.0 * M_PI), 2e-4);
+  // The jar did not turn.
+  EXPECT_LT(std::abs(std::atan2(tight.find("jar")->body.pose.linear()(1, 0), tight.find("jar")->body.pose.linear()(0, 0)) -
+                     std::atan2(start.find("jar")->body.pose.linear()(1, 0), start.find("jar")->body.pose.linear()(0, 0))),
+            3.0 * kDeg);
+  // Back the other way: it loosens.
+  turnHand(0.64, -0.12, z_tool - 0.004 / 3.0, 120.0 * kDeg, 0.004 / 3.0, -120.0 * kDeg);
+  EXPECT_NEAR(jointOf(mw->world(), "lid").position, jointOf(start, "lid").position, 10.0 * kDeg);
+}
+
+TEST_F(MujocoThreadTest, UnscrewedPastTheThreadTheLidLiftsOff) {
+  // A quarter turn from the thread's start.
+  make(jarWithLid(0.5 * M_PI));
+  const double z_tool = kJarTop + 0.004 * 1.25 + 0.02;
+  graspLid(0.64, -0.12, z_tool);
+  // Unscrew 120 deg (counter-clockwise seen from above): past the start.
+  turnHand(0.64, -0.12, z_tool, 120.0 * kDeg, 0.002);
+  EXPECT_FALSE(jointOf(mw->world(), "lid").engaged);
+  moveTool(makePose(0.64, -0.12, z_tool + 0.06, 0, M_PI / 2, 120.0 * kDeg));
+  const World w = mw->world();
+  EXPECT_EQ(mw->held(Arm::kRight), "lid");
+  EXPECT_GT(w.find("lid")->body.pose.translation().z(), kJarTop + 0.05);
+  // The jar stayed on the table.
+  EXPECT_NEAR(w.find("jar")->body.pose.translation().z(), kTableZ + 0.065, 2e-3);
+}
+
+TEST_F(MujocoThreadTest, ALidStillOnTheThreadDoesNotLiftOff) {
+  // The counter-check: turned only 60 deg back from a full turn on, the lift pulls on
+  // the thread: the lid stays on it (the grasp slips or the jar comes along).
+  make(jarWithLid(2.0 * M_PI));
+  const double z_tool = kJarTop + 0.004 * 0.5 + 0.02;
+  graspLid(0.64, -0.12, z_tool);
+  turnHand(0.64, -0.12, z_tool, 60.0 * kDeg, 0.0007);
+  moveTool(makePose(0.64, -0.12, z_tool + 0.06, 0, M_PI / 2, 60.0 * kDeg));
+  const World w = mw->world();
+  EXPECT_TRUE(jointOf(w, "lid").engaged);
+  const Pose lid_on_jar = w.find("jar")->body.pose.inverse() * w.find("lid")->body.pose;
+  EXPECT_LT(lid_on_jar.translation().z(), 0.065 + 0.01 + 0.004 * 1.5 + 1e-3);
+}
+
+TEST_F(MujocoThreadTest, AFreeLidBroughtDownOntoTheThreadCatchesIt) {
+  World w = jarWithLid(0.0);
+  // The lid starts on the table beside the jar (to the right: the right arm comes from
+  // there and does not sweep over the jar; the arm's links pass through objects, its
+  // hand does not).
+  w.find("lid")->body.pose = makePose(0.62, -0.34, kTableZ + 0.01);
+  make(w);
+  EXPECT_FALSE(jointOf(mw->world(), "lid").engaged);
+  graspLid(0.62, -0.34, kTableZ + 0.02);
+  moveTool(down(0.62, -0.34, kTableZ + 0.25));
+  moveTool(down(0.64, -0.12, kTableZ + 0.25));
+  // Down until the lid is at the thread's start and a little past it (the lid hangs a
+  // mm or two low in the grasp).
+  const double start_tool = kJarTop + 0.004 * 1.5 + 0.02;
+  moveTool(down(0.64, -0.12, start_tool - 0.003));
+  EXPECT_TRUE(jointOf(mw->world(), "lid").engaged);
+  turnHand(0.64, -0.12, start_tool - 0.003, -90.0 * kDeg, -0.001);
+  EXPECT_NEAR(jointOf(mw->world(), "lid").turned, 90.0 * kDeg, 10.0 * kDeg);
+}
+
 TEST(MujocoWorldOptionsTest, AreChecked) {
   using pbd::test::expectOptionChecked;
   expectOptionChecked(MujocoWorldOptions{}, [](MujocoWorldOptions& o) { o.grip_force = -1.0; }, "grip_force");

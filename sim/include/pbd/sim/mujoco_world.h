@@ -38,6 +38,15 @@
 // (no finger touched a held object for `drop_time`), pushed (a hand touched a free
 // object that moved).
 //
+// Joints (the scene's "joint", world.h): a hinged object (a lunchbox lid) is a body
+// inside its parent's on a hinge joint (its range, joint_damping, hinge_friction); a
+// threaded one (a lid on a jar or bottle) stays a free body, welded while it is on the
+// thread to a "nut" that turns and advances in the parent (a hinge plus a slide coupled
+// by a joint equality, turn = 2pi/pitch x slide: MuJoCo 2.2 has no helical joint). A
+// lid comes onto the thread when it is brought down onto the thread's start on its axis
+// and comes off when unscrewed past the start; only the fingers' contact friction turns
+// it. world() reports each joint's state (JointState: angle, on the thread, net turn).
+//
 // Round solids are 12-sided prisms of boxes and container bottoms hexagons (MuJoCo 2.2
 // gives a cylinder one contact point on a box, so cans topple); box-box contacts deeper
 // than 2 cm are dropped as MuJoCo's known phantom contacts (see mujoco_world.cpp).
@@ -107,6 +116,25 @@ struct MujocoWorldOptions {
   // At creation, setWorld and moveObject the objects settle this long at most, s
   // (an object given in the air falls). Default 1.0.
   double initial_settle = 1.0;
+  // Joints (scene "joint": a lunchbox lid's hinge, a lid's thread). Viscous damping of
+  // every hinge and thread, N m s/rad. Default 0.01: light; a 0.3 kg lid swinging at
+  // 1 rad/s loses 0.01 N m, a twentieth of its weight's torque.
+  double joint_damping = 0.01;
+  // Dry friction of a hinge, N m (MuJoCo frictionloss). Default 0.03, our choice for a
+  // plastic box's pin hinge: an open lid standing past upright stays where it is left
+  // (its weight's torque there is ~0.02 N m), while a lid tipped towards closing falls
+  // shut.
+  double hinge_friction = 0.03;
+  // Dry friction of a thread while the lid runs on it, N m. Default 0.02, our choice: a
+  // cap running loose on its thread before seating turns with a few hundredths of a N m
+  // (far below the ~1.5 N m a 30 N grip on a 5 cm cap transmits, and below the ~0.06 N m
+  // a 0.4 kg jar's table friction resists with: more and the jar turns with its lid,
+  // measured), and it keeps a lid from screwing itself down under its weight (a thread
+  // is self-locking).
+  double thread_friction = 0.02;
+  // A free lid catches its thread within this distance of the thread's axis, m. Default
+  // 0.004: a cap's chamfer and the neck's lead-in centre it by a few mm.
+  double thread_capture = 0.004;
 
   bool IsValid(std::string* error) const;
 };

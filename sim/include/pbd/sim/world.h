@@ -34,8 +34,19 @@
 //                 "anchor": [x, y, z],             kinematic world keeps objects free). anchor:
 //                 "axis": [x, y, z],               a point of the axis, axis: its direction,
 //                 "range_deg": [lo, hi],           both in the parent's frame; range: the
-//                 "pitch": 0.004},                 joint's travel (default [0, 360]); pitch:
-//                                                  screws only, m per turn (default 0.004)
+//                 "pitch": 0.004,                  joint's travel (default [0, 360]); pitch:
+//                 "at_deg": 0},                    screws only, m per turn (default 0.004);
+//                                                  at_deg: hinges only, the hinge's angle in
+//                                                  the file's pose (default: range lo).
+//                                                  A hinge's angle turns the object about
+//                                                  the axis (right hand). A screw is a
+//                                                  right-hand thread: its angle is how far
+//                                                  the object has turned onto it (clockwise
+//                                                  looking down the axis at the parent);
+//                                                  anchor: where the object's origin is when
+//                                                  seated (angle hi), its z along the axis;
+//                                                  at angle a the origin is pitch (hi-a)/2pi
+//                                                  out along the axis; below lo it is free
 //       "handle": {"size": [sx, sy, sz], "offset": [x, y, z]},
 //                                                  optional knob or handle outside the body
 //                                                  (a pan lid's knob), a box; offset in the
@@ -110,6 +121,18 @@ struct ObjectJoint {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit, in the parent's frame
   Eigen::Vector2d range = Eigen::Vector2d(0.0, 2.0 * 3.14159265358979323846);  // rad
   double pitch = 0.004;  // screws: m of travel per turn
+  double at = 0.0;       // hinges: the angle in the file's pose, rad (within range)
+};
+
+// A joint's state as a physics world simulates it (MujocoWorld::world()); the kinematic
+// world reports none.
+struct JointState {
+  // Hinge: its angle; screw: how far the object has turned onto the thread (rad).
+  double position = 0.0;
+  // Screw: whether the object is on the thread (false: it came off or never went on).
+  bool engaged = true;
+  // Screw: the net turn onto the thread since the world was set, rad (tightening > 0).
+  double turned = 0.0;
 };
 
 struct WorldObject {
@@ -120,6 +143,8 @@ struct WorldObject {
   // Not empty: the object rides along with that one in a variation ("vary": {"with": ...}).
   std::string vary_with;
   std::optional<ObjectJoint> joint;
+  // Set by a physics world for an object with a joint (see JointState).
+  std::optional<JointState> joint_state;
   const std::string& name() const { return body.id; }
 };
 
@@ -134,7 +159,8 @@ struct SuccessCriterion {
   double height = 0.0;
   // kOnTopOf: the turn about its z the object must have made since the start, rad
   // (0 = none asked). Only a physics world tracks a round lid's turn: judgeSuccess
-  // refuses to judge it (see needsPhysics()).
+  // judges it from the object's JointState (a screw's net turn onto its thread, the lid
+  // still on it) and refuses without one.
   double min_turn = 0.0;
   // kPose: the target pose of `object` (z up), in base_link or relative to `other`'s final
   // pose when `other` is not empty.
@@ -182,7 +208,8 @@ double yawDifference(const SceneObject& object, const Pose& a, const Pose& b);
 
 // Judges the final world by the criterion. OK when met; otherwise the message says by
 // how much it was missed ("box is 0.034 m and 2.1 deg from its target"). A criterion
-// with min_turn cannot be judged from poses alone: an error saying so.
+// with min_turn cannot be judged from poses alone: it needs the object's joint_state
+// (a physics world's), else an error saying so.
 Status judgeSuccess(const World& final_world, const SuccessCriterion& criterion);
 
 // The height of the object's lowest point above its origin, along base z: half the
