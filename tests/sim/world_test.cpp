@@ -277,6 +277,30 @@ TEST(WorldTest, JudgesSeveralInsideStacksAndLifts) {
   turned.other = "pan";
   turned.min_turn = M_PI;
   EXPECT_THAT(judgeSuccess(w, turned), IsErrorWith(HasSubstr("needs physics")));
+  // With a physics world's joint state it is judged: on the thread and turned enough.
+  JointState js;
+  js.engaged = true;
+  js.turned = 0.9 * M_PI;
+  w.find("lid")->joint_state = js;
+  EXPECT_THAT(judgeSuccess(w, turned), IsErrorWith(HasSubstr("lid turned 162 deg onto its thread, not 180")));
+  w.find("lid")->joint_state->engaged = false;
+  w.find("lid")->joint_state->turned = 1.2 * M_PI;
+  EXPECT_THAT(judgeSuccess(w, turned), IsErrorWith(HasSubstr("lid is not on its thread")));
+  w.find("lid")->joint_state->engaged = true;
+  EXPECT_THAT(judgeSuccess(w, turned), IsOk());
+}
+
+TEST(WorldTest, AHingeMayGiveItsAngleInTheFile) {
+  World w;
+  const std::string hinged = replaced(kTasks, "\"pitch_deg\": -90, \"position\": [0.7, 0.45]}",
+                                      "\"pitch_deg\": -90, \"position\": [0.7, 0.45], \"joint\": {\"type\": \"hinge\", "
+                                      "\"parent\": \"bin\", \"range_deg\": [0, 110], \"at_deg\": 90}}");
+  ASSERT_THAT(parse(hinged, &w), IsOk());
+  EXPECT_NEAR(w.find("flap")->joint->at, M_PI / 2, 1e-12);
+  EXPECT_THAT(parse(replaced(hinged, "\"at_deg\": 90", "\"at_deg\": 120"), &w),
+              IsErrorWith(HasSubstr("objects[5].joint.at_deg: must be within range_deg")));
+  EXPECT_THAT(parse(replaced(kTasks, "\"pitch\": 0.004}", "\"pitch\": 0.004, \"at_deg\": 10}"), &w),
+              IsErrorWith(HasSubstr("objects[4].joint.at_deg: only a hinge has an angle in the file")));
 }
 
 TEST(WorldTest, ShippedTasksLoad) {
