@@ -432,6 +432,16 @@ struct MujocoWorld::Impl {
     x << "<contact>\n";
     for (const char* t : kArmTag)
       x << "<exclude body1=\"lf_" << t << "\" body2=\"rf_" << t << "\"/>\n";
+    // A threaded lid and its parent do not touch: the thread holds the lid (seated at its
+    // limit), as a cap's skirt around the neck does; our solid stand-ins would otherwise
+    // press their faces together (two 12-sided prisms of 6 boxes: 36 box pairs, more
+    // contacts than the buffer holds, measured: MuJoCo's "contact buffer is full").
+    for (std::size_t i = 0; i < w.objects.size(); ++i) {
+      const auto& j = w.objects[i].joint;
+      if (!j || j->type != ObjectJoint::Type::kScrew) continue;
+      const std::size_t p = static_cast<std::size_t>(w.find(j->parent) - w.objects.data());
+      x << "<exclude body1=\"o" << p << "\" body2=\"o" << i << "\"/>\n";
+    }
     x << "</contact>\n";
     x << "<equality>\n";
     for (std::size_t i = 0; i < w.objects.size(); ++i) {
