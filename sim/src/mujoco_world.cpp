@@ -371,7 +371,7 @@ struct MujocoWorld::Impl {
 
   // MuJoCo 2.2 has no helical joint: a thread is a massless-ish "nut" body in the parent
   // on a hinge (turn) and a slide (advance) along the axis, coupled by a joint equality
-  // (slide = pitch/2pi x turn). Both point into the parent (-z of the thread's frame):
+  // (advancing pitch per turn). Both point into the parent (-z of the thread's frame):
   // turning clockwise looking down the axis (a right-hand thread) tightens, moving the
   // nut in. The lid stays a free body, welded to the nut while it is on the thread.
   std::string nutBody(std::size_t c, const ObjectJoint& j) const {
@@ -436,6 +436,8 @@ struct MujocoWorld::Impl {
     // limit), as a cap's skirt around the neck does; our solid stand-ins would otherwise
     // press their faces together (two 12-sided prisms of 6 boxes: 36 box pairs, more
     // contacts than the buffer holds, measured: MuJoCo's "contact buffer is full").
+    // The cost: a lid set down on its parent off the thread's axis (beyond thread_capture)
+    // sinks into it instead of resting on it; not modelled.
     for (std::size_t i = 0; i < w.objects.size(); ++i) {
       const auto& j = w.objects[i].joint;
       if (!j || j->type != ObjectJoint::Type::kScrew) continue;
