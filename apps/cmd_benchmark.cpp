@@ -19,7 +19,7 @@ struct BenchmarkFlags {
   std::string landmarks = "both";
   std::string tasks;
   std::string tasks_dir;
-  std::string physics = "kinematic";
+  std::string physics = apps::toString(apps::contactPhysicsIfBuilt());
   std::string svg;
   int situations = 5;
   bool json = false;
@@ -88,7 +88,7 @@ void registerBenchmarkCommands(CLI::App& app) {
   tasks->add_option("--tasks", flags->tasks, "Comma-separated task numbers or names (default: all)");
   tasks->add_option("--situations", flags->situations, "Changed situations per task (default 5, as the paper)")
       ->check(CLI::Range(1, 1000));
-  tasks->add_option("--physics", flags->physics, "World backend: kinematic (default) or mujoco");
+  tasks->add_option("--physics", flags->physics, "World backend: mujoco (the default when built with MuJoCo) or kinematic (rules, no contacts)");
   tasks->add_option("--tasks-dir", flags->tasks_dir, "Task directories (default: datasets/tasks of this checkout)");
   tasks->add_option("--svg", flags->svg, "Also write a bar plot (successes per task and landmark mode) to FILE");
   tasks->add_flag("--json", flags->json, "Print total_successes, total_trials and tasks (per landmark mode) as JSON");

@@ -58,6 +58,14 @@ Status parsePhysics(const std::string& word, Physics* physics) {
   return Status::Ok();
 }
 
+Physics contactPhysicsIfBuilt() {
+#if PBD_WITH_MUJOCO
+  return Physics::kMujoco;
+#else
+  return Physics::kKinematic;
+#endif
+}
+
 bool SimRigOptions::IsValid(std::string* error) const {
   std::string why;
 #if PBD_WITH_MUJOCO

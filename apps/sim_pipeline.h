@@ -46,6 +46,9 @@ enum class Physics {
 const char* toString(Physics physics);
 // Parses "kinematic" / "mujoco"; an error naming the word otherwise.
 Status parsePhysics(const std::string& word, Physics* physics);
+// kMujoco when this pbd was built with MuJoCo (PBD_WITH_MUJOCO), else kKinematic: the
+// default world of `pbd benchmark tasks`, whose tasks need contacts (issue 11).
+Physics contactPhysicsIfBuilt();
 
 struct SimRigOptions {
   // Defaults: as fast as possible (real_time_factor 0), grippers instantaneous.
