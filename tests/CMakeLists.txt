@@ -230,9 +230,17 @@ set_tests_properties(cli.benchmark.bad_physics PROPERTIES
   PASS_REGULAR_EXPRESSION "pbd: error: --physics: physics 'bullet': expected 'kinematic' or 'mujoco'")
 add_test(NAME cli.benchmark.bad_svg COMMAND pbd benchmark tasks --tasks 4 --svg /no/such/dir/plot.svg)
 set_tests_properties(cli.benchmark.bad_svg PROPERTIES PASS_REGULAR_EXPRESSION "pbd: error: --svg '/no/such/dir/plot.svg': cannot be written")
-add_test(NAME cli.benchmark.physics_task_json COMMAND pbd benchmark tasks --tasks 4 --situations 2 --landmarks box --json --quiet)
+add_test(NAME cli.benchmark.physics_task_json COMMAND pbd benchmark tasks --tasks 4 --situations 2 --landmarks box --json --quiet
+  --physics kinematic)
 set_tests_properties(cli.benchmark.physics_task_json PROPERTIES
   PASS_REGULAR_EXPRESSION "\"reason\": \"needs physics\".*\"total_successes\": 0,.*\"total_trials\": 2")
+if(PBD_WITH_MUJOCO)
+  # Without --physics the benchmark runs in the MuJoCo world, where the two-arm tray lift works.
+  add_test(NAME cli.benchmark.mujoco_default_json COMMAND pbd benchmark tasks --tasks 4 --situations 1 --landmarks box
+    --json --quiet)
+  set_tests_properties(cli.benchmark.mujoco_default_json PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"total_successes\": 1,.*\"total_trials\": 1.*\"physics\": \"mujoco\"")
+endif()
 
 # `pbd demo-script`, `pbd execute`, `pbd trial` on the shipped example, as a user runs them.
 set(PBD_WORLD_DB ${CMAKE_CURRENT_BINARY_DIR}/world_cli.db)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -13,6 +14,11 @@
 
 namespace pbd::sim {
 namespace {
+
+// MuJoCo's default warning handler prints to stdout and appends to MUJOCO_LOG.TXT in the working
+// directory; on stdout it corrupted `pbd benchmark tasks --json` (an unstable step's "Nan, Inf or
+// huge value in QACC" in the middle of the JSON). Warnings go to stderr, beside the progress.
+void warnOnStderr(const char* message) { std::fprintf(stderr, "MuJoCo warning: %s\n", message); }
 
 constexpr std::size_t kLeftFinger = 0, kRightFinger = 1;
 
@@ -504,6 +510,7 @@ struct MujocoWorld::Impl {
     const int idx = mj_findFileVFS(vfs.get(), file);
     std::memcpy(vfs->filedata[idx], text.data(), text.size());
     char error[1000] = "";
+    mju_user_warning = warnOnStderr;
     mjModel* model = mj_loadXML(file, vfs.get(), error, sizeof(error));
     mj_deleteVFS(vfs.get());
     if (!model) return Status::Error("scene '" + w.name + "': MuJoCo rejected the model: " + error);
