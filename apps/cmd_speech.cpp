@@ -121,7 +121,9 @@ int runListen(const ListenArgs& args) {
       j << (i ? "," : "") << "\n    {\"start_s\": " << num(u.start_seconds, 2) << ", \"end_s\": " << num(u.end_seconds, 2)
         << ", \"outcome\": " << jsonString(speech::toString(r.outcome)) << ", \"command\": "
         << (r.command ? jsonString(std::string(commandInfo(*r.command).id)) : "null")
-        << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
+        << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"filler_path\": " << (r.filler_path ? "true" : "false")
+      << ", \"filler_llr\": " << num(r.filler_llr) << ", \"filler_count\": " << r.filler_count
+      << ", \"utterance_llr\": " << num(r.utterance_llr)
         << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"worst_word\": " << jsonString(r.worst_word)
         << ", \"silence_llr\": " << num(r.silence_llr) << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis)
         << ", \"phone_error\": " << num(r.phone_error) << ", \"worst_word_phone_error\": "
@@ -176,6 +178,19 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--max-word-phone-error", r->max_word_phone_error,
                   "Reject when the word decoder's phones disagree with more than this fraction of a command word's")
       ->capture_default_str();
+  cmd->add_option("--filler-words", r->filler_words,
+                  "Garbage branch: this many of the general English model's most probable words compete with the "
+                  "commands in the grammar (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--filler-weight", r->filler_weight, "JSGF weight of the garbage branch, in (0, 1]")
+      ->capture_default_str();
+  cmd->add_flag("--filler-in-grammar,!--filler-reference", r->filler_in_grammar,
+                "The garbage branch inside the grammar (default), or as a separate reference decoder")
+      ->capture_default_str();
+  cmd->add_option("--min-filler-llr", r->min_filler_llr, "With --filler-reference: reject below this per-frame LLR")
+      ->capture_default_str();
+  cmd->add_flag("--cd-phones", r->context_dependent_phones,
+                "Context-dependent phones in the phone-loop reference (Pocketsphinx -allphone_ci no)");
   cmd->add_flag("--word-reference,!--no-word-reference", r->use_word_reference,
                 "Check the command against the words the general English language model heard (default on; "
                 "see speech/README.md)");
@@ -194,13 +209,16 @@ std::string trialJson(const bench::SpeechTrial& t) {
   std::ostringstream j;
   j << "{\"text\": " << jsonString(t.text) << ", \"expected\": "
     << (t.expected ? jsonString(std::string(commandInfo(*t.expected).id)) : "null")
-    << ", \"held_out\": " << (t.held_out ? "true" : "false") << ", \"voice\": " << jsonString(t.voice) << ", \"rate_wpm\": " << t.rate_wpm
+    << ", \"held_out\": " << (t.held_out ? "true" : "false") << ", \"third_list\": " << (t.third_list ? "true" : "false")
+    << ", \"voice\": " << jsonString(t.voice) << ", \"rate_wpm\": " << t.rate_wpm
     << ", \"snr_db\": " << (t.snr_db < 0 ? std::string("null") : num(t.snr_db, 0)) << ", \"accepted\": "
     << (t.accepted ? jsonString(std::string(commandInfo(*t.accepted).id)) : "null") << ", \"utterances\": [";
   for (std::size_t i = 0; i < t.utterances.size(); ++i) {
     const auto& r = t.utterances[i].recognition;
     j << (i ? ", " : "") << "{\"outcome\": " << jsonString(speech::toString(r.outcome))
-      << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
+      << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"filler_path\": " << (r.filler_path ? "true" : "false")
+      << ", \"filler_llr\": " << num(r.filler_llr) << ", \"filler_count\": " << r.filler_count
+      << ", \"utterance_llr\": " << num(r.utterance_llr)
       << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"silence_llr\": " << num(r.silence_llr)
       << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis) << ", \"phone_error\": " << num(r.phone_error)
       << ", \"worst_word_phone_error\": " << num(r.worst_word_phone_error) << ", \"nbest_margin\": "
@@ -210,7 +228,7 @@ std::string trialJson(const bench::SpeechTrial& t) {
   return j.str();
 }
 
-// One split of the trials (the one the thresholds were tuned on, or the held-out rest) as JSON.
+// One split of the trials (SpeechSplit) as JSON.
 std::string splitJson(const bench::SpeechSplit& s) {
   std::ostringstream j;
   j << "{\"command_trials\": " << s.command_trials << ", \"correct\": " << s.correct << ", \"accuracy\": "
@@ -236,22 +254,26 @@ int runBench(BenchArgs args) {
     std::cerr << "pbd bench speech: " << status.message() << "\n";
     return kExitFailure;
   }
-  const bool meets = rep.accuracy >= 0.98 && rep.false_accepts == 0 && rep.median_latency_ms <= 300;
+  const bench::SpeechSplit& all = rep.total;
+  // Non-command trials outside the tuning split: the held-out and the third split's.
+  const int held_out_trials = all.oog_trials - rep.tuning.oog_trials;
+  const int held_out_false_accepts = all.false_accepts - rep.tuning.false_accepts;
+  const bool meets = all.accuracy >= 0.98 && all.false_accepts == 0 && rep.median_latency_ms <= 300;
   std::vector<const bench::SpeechTrial*> failures;
   for (const auto& t : rep.trials)
     if (!t.correct) failures.push_back(&t);
   if (args.json) {
     std::ostringstream j;
-    j << "{\n  \"accuracy\": " << num(rep.accuracy, 4) << ",\n  \"false_accepts\": " << rep.false_accepts
+    j << "{\n  \"accuracy\": " << num(all.accuracy, 4) << ",\n  \"false_accepts\": " << all.false_accepts
       << ",\n  \"median_latency_ms\": " << num(rep.median_latency_ms, 1) << ",\n  \"p90_latency_ms\": "
       << num(rep.p90_latency_ms, 1) << ",\n  \"max_latency_ms\": " << num(rep.max_latency_ms, 1)
       << ",\n  \"median_decide_ms\": " << num(rep.median_decide_ms, 1) << ",\n  \"real_time_factor\": "
       << num(rep.real_time_factor, 3) << ",\n  \"cpu_real_time_factor\": " << num(rep.cpu_real_time_factor, 3)
       << ",\n  \"word_decoder_cpu_real_time_factor\": " << num(rep.word_decoder_cpu_real_time_factor, 3)
-      << ",\n  \"command_trials\": " << rep.command_trials << ",\n  \"correct\": "
-      << rep.correct << ",\n  \"out_of_grammar_trials\": " << rep.oog_trials << ",\n  \"held_out_trials\": "
-      << rep.held_out_trials << ",\n  \"held_out_false_accepts\": " << rep.held_out_false_accepts
-      << ",\n  \"tuning\": " << splitJson(rep.tuning) << ",\n  \"held_out\": " << splitJson(rep.held_out)
+      << ",\n  \"command_trials\": " << all.command_trials << ",\n  \"correct\": " << all.correct
+      << ",\n  \"out_of_grammar_trials\": " << all.oog_trials << ",\n  \"held_out_trials\": " << held_out_trials
+      << ",\n  \"held_out_false_accepts\": " << held_out_false_accepts << ",\n  \"tuning\": " << splitJson(rep.tuning)
+      << ",\n  \"held_out\": " << splitJson(rep.held_out) << ",\n  \"third\": " << splitJson(rep.third)
       << ",\n  \"tuning_voices\": [";
     for (std::size_t i = 0; i < args.options.tuning_voices.size(); ++i)
       j << (i ? ", " : "") << jsonString(args.options.tuning_voices[i]);
@@ -270,6 +292,8 @@ int runBench(BenchArgs args) {
       << ", \"min_single_word_llr\": " << num(args.options.recognizer.min_single_word_llr, 2)
       << ", \"min_word_llr\": " << num(args.options.recognizer.min_word_llr, 2)
       << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2)
+      << ", \"filler_words\": " << args.options.recognizer.filler_words << ", \"filler_weight\": "
+      << (args.options.recognizer.filler_words > 0 ? num(args.options.recognizer.filler_weight, 6) : std::string("null"))
       << ", \"max_word_phone_error\": "
       << (args.options.recognizer.use_word_reference ? num(args.options.recognizer.max_word_phone_error, 2)
                                                      : std::string("null"))
@@ -281,17 +305,19 @@ int runBench(BenchArgs args) {
     std::cout << j.str();
   } else {
     std::cout << "speech benchmark (eSpeak NG voices x rates x {clean, 20 dB SNR}, fed in 10 ms chunks)\n"
-              << "  command accuracy     " << rep.correct << " / " << rep.command_trials << " = "
-              << num(100 * rep.accuracy, 2) << " %   (target >= 98 %)\n"
-              << "  false accepts        " << rep.false_accepts << " / " << rep.oog_trials
-              << " non-command sentences   (target 0); of them held out: " << rep.held_out_false_accepts << " / "
-              << rep.held_out_trials << "\n"
+              << "  command accuracy     " << all.correct << " / " << all.command_trials << " = "
+              << num(100 * all.accuracy, 2) << " %   (target >= 98 %)\n"
+              << "  false accepts        " << all.false_accepts << " / " << all.oog_trials
+              << " non-command sentences   (target 0); of them held out: " << held_out_false_accepts << " / "
+              << held_out_trials << "\n"
               << "  tuned on (--tuning-voices, calibration sentences): accuracy " << rep.tuning.correct << " / "
               << rep.tuning.command_trials << ", false accepts " << rep.tuning.false_accepts << " / "
               << rep.tuning.oog_trials << "\n"
-              << "  held out (other voices, held-out sentences):        accuracy " << rep.held_out.correct << " / "
+              << "  held out (other voices, second sentence list):     accuracy " << rep.held_out.correct << " / "
               << rep.held_out.command_trials << ", false accepts " << rep.held_out.false_accepts << " / "
               << rep.held_out.oog_trials << "\n"
+              << "  third sentence list (written blind, all voices):   false accepts " << rep.third.false_accepts
+              << " / " << rep.third.oog_trials << "\n"
               << "  latency, end of speech to command: median " << num(rep.median_latency_ms, 1) << " ms, p90 "
               << num(rep.p90_latency_ms, 1) << " ms, max " << num(rep.max_latency_ms, 1)
               << " ms   (target median <= 300 ms)\n"

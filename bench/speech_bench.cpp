@@ -132,12 +132,84 @@ const std::vector<std::string>& heldOutSentences() {
   return kSentences;
 }
 
+const std::vector<std::string>& thirdSentences() {
+  // Written on 2026-12-18 (speech3) before any recognizer change was measured on them
+  // and before they were run at all: everyday sentences and near-misses of the
+  // commands, in the style of the two lists above. The second list's results were
+  // seen while rules were tried, so this one is the blind check.
+  static const std::vector<std::string> kSentences = {
+      "pass the butter please",
+      "my back hurts a little",
+      "the kids are asleep",
+      "we ran out of milk",
+      "turn the music down",
+      "did you feed the cat",
+      "it is getting late",
+      "I will call you tomorrow",
+      "how much does it cost",
+      "the train was late again",
+      "put the kettle on",
+      "where is the bathroom",
+      "nice to meet you",
+      "I do not know yet",
+      "the door is locked",
+      "can I borrow your pen",
+      "it smells like rain",
+      "the coffee is cold",
+      "leave it on the table",
+      "grab the other one",
+      "test the speakers",
+      "a microwave oven",
+      "release the pressure",
+      "release the kraken",
+      "hold the door",
+      "hold your horses",
+      "open the right drawer",
+      "close your hand",
+      "left hand drive",
+      "the right hand side",
+      "create a new account for me",
+      "record the show tonight",
+      "object to that",
+      "save the best for last",
+      "a safe pose",
+      "execute the command",
+      "stop the execution of the prisoner",
+      "delete the last photo",
+      "delete all of them",
+      "the next one please",
+      "the previous day",
+      "undo the last change",
+      "unplug the toaster",
+      "an open hand",
+      "the last action hero",
+  };
+  return kSentences;
+}
+
+void SpeechSplit::add(const SpeechTrial& trial) {
+  if (trial.expected) {
+    ++command_trials;
+    if (trial.correct) ++correct;
+  } else {
+    ++oog_trials;
+    if (!trial.correct) ++false_accepts;
+  }
+}
+
+void SpeechSplit::finish() {
+  accuracy = command_trials ? static_cast<double>(correct) / command_trials : 0;
+}
+
 Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report) {
   std::unique_ptr<speech::Recognizer> recognizer;
   Status status = speech::Recognizer::create(options.recognizer, &recognizer);
   if (!status.ok()) return status;
   *report = SpeechBenchReport{};
   double audio_seconds = 0, busy_seconds = 0, cpu_seconds = 0, word_cpu_seconds = 0;
+  auto isTuningVoice = [&](const std::string& voice) {
+    return std::find(options.tuning_voices.begin(), options.tuning_voices.end(), voice) != options.tuning_voices.end();
+  };
 
   auto runTrial = [&](const std::string& text, std::optional<Command> expected, const std::string& voice, int rate,
                       double snr) -> Status {
@@ -209,38 +281,25 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
         trial.decide_ms = 1000.0 * (done_at[c] - arrived);
       }
     }
-    const bool tuning_voice =
-        std::find(options.tuning_voices.begin(), options.tuning_voices.end(), voice) != options.tuning_voices.end();
+    const bool tuning_voice = isTuningVoice(voice);
+    auto inList = [&](const std::vector<std::string>& list) {
+      return std::find(list.begin(), list.end(), text) != list.end();
+    };
     if (expected) {
       trial.correct = trial.accepted_count == 1 && trial.accepted == expected;
       trial.held_out = !tuning_voice;
-      ++report->command_trials;
-      if (trial.correct) ++report->correct;
-      SpeechSplit& split = trial.held_out ? report->held_out : report->tuning;
-      ++split.command_trials;
-      if (trial.correct) ++split.correct;
     } else {
       trial.correct = trial.accepted_count == 0;
-      trial.held_out = !tuning_voice ||
-                       std::find(heldOutSentences().begin(), heldOutSentences().end(), text) != heldOutSentences().end();
-      ++report->oog_trials;
-      if (trial.held_out) ++report->held_out_trials;
-      if (!trial.correct) {
-        ++report->false_accepts;
-        if (trial.held_out) ++report->held_out_false_accepts;
-      }
-      SpeechSplit& split = trial.held_out ? report->held_out : report->tuning;
-      ++split.oog_trials;
-      if (!trial.correct) ++split.false_accepts;
+      trial.third_list = inList(thirdSentences());
+      trial.held_out = !tuning_voice || trial.third_list || inList(heldOutSentences());
     }
+    report->total.add(trial);
+    (trial.third_list ? report->third : trial.held_out ? report->held_out : report->tuning).add(trial);
     if (options.on_trial) options.on_trial(trial);
     report->trials.push_back(std::move(trial));
     return Status::Ok();
   };
 
-  auto isTuningVoice = [&](const std::string& voice) {
-    return std::find(options.tuning_voices.begin(), options.tuning_voices.end(), voice) != options.tuning_voices.end();
-  };
   for (const std::string& voice : options.voices) {
     if (options.tuning_only && !isTuningVoice(voice)) continue;
     for (int rate : options.rates_wpm)
@@ -257,7 +316,7 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     if (options.tuning_only && !isTuningVoice(voice)) continue;
     for (int rate : options.oog_rates_wpm)
       for (double snr : options.snrs_db)
-        for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences()}) {
+        for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences(), &thirdSentences()}) {
           if (options.tuning_only && list != &outOfGrammarSentences()) continue;
           for (const std::string& sentence : *list) {
             status = runTrial(sentence, std::nullopt, voice, rate, snr);
@@ -272,9 +331,7 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
       latencies.push_back(t.latency_ms);
       decides.push_back(t.decide_ms);
     }
-  report->accuracy = report->command_trials ? static_cast<double>(report->correct) / report->command_trials : 0;
-  for (SpeechSplit* split : {&report->tuning, &report->held_out})
-    split->accuracy = split->command_trials ? static_cast<double>(split->correct) / split->command_trials : 0;
+  for (SpeechSplit* split : {&report->total, &report->tuning, &report->held_out, &report->third}) split->finish();
   report->median_latency_ms = percentile(latencies, 0.5);
   report->p90_latency_ms = percentile(latencies, 0.9);
   report->max_latency_ms = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());

@@ -37,8 +37,10 @@ struct SpeechTrial {
   int accepted_count = 0;
   bool correct = false;             // commands: exactly the expected one accepted; OOG: none accepted
   // Not in the tuning split: a command spoken by a voice outside `tuning_voices`, or a
-  // non-command sentence of the held-out list or spoken by such a voice.
+  // non-command sentence of a held-out list or spoken by such a voice.
   bool held_out = false;
+  // A sentence of the third list (thirdSentences(), by any voice): its own split.
+  bool third_list = false;
   double latency_ms = -1;           // of the accepted command (commands only)
   double decide_ms = -1;            // processing lag at the decision
 };
@@ -67,25 +69,24 @@ struct SpeechBenchOptions {
 };
 
 
-// The counts of one split of the trials: the one the thresholds were tuned on, or the
-// held-out rest.
+// The counts of a set of trials: all of them, or one split (the one the thresholds were
+// tuned on, the held-out rest, the third list).
 struct SpeechSplit {
   int command_trials = 0;
   int correct = 0;
-  double accuracy = 0;
+  double accuracy = 0;  // correct / command_trials (0 without command trials)
   int oog_trials = 0;
   int false_accepts = 0;
+
+  void add(const SpeechTrial& trial);  // counts one finished trial
+  void finish();                       // sets accuracy
 };
 
 struct SpeechBenchReport {
-  int command_trials = 0;
-  int correct = 0;
-  int oog_trials = 0;
-  int false_accepts = 0;
-  int held_out_trials = 0;  // of oog_trials
-  int held_out_false_accepts = 0;  // of false_accepts
-  SpeechSplit tuning, held_out;
-  double accuracy = 0;
+  SpeechSplit total;  // every trial
+  // Disjoint: tuning voices with the calibration sentences; the other voices' commands,
+  // and the second list (and the calibration sentences by other voices); the third list.
+  SpeechSplit tuning, held_out, third;
   double median_latency_ms = 0;
   double p90_latency_ms = 0;
   double max_latency_ms = 0;
@@ -99,10 +100,11 @@ struct SpeechBenchReport {
 };
 
 // The non-command sentences of the false-accept measurement: the ones the rejection
-// thresholds were calibrated on, and a held-out list that was not looked at while
-// calibrating.
+// thresholds were calibrated on, a held-out list (whose results were seen while rules
+// were tried), and a third list written blind (speech3) as the unbiased check.
 const std::vector<std::string>& outOfGrammarSentences();
 const std::vector<std::string>& heldOutSentences();
+const std::vector<std::string>& thirdSentences();
 
 Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report);
 

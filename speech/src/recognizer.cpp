@@ -2,6 +2,7 @@
 
 #include <pocketsphinx.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/ngram_model.h>
 
 #include <time.h>
 
@@ -15,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <unistd.h>
 
@@ -89,8 +91,10 @@ std::string missingFileMessage(const std::string& what, const std::string& path,
 
 // Pocketsphinx needs a dictionary file; loading all of cmudict (134k words) costs
 // ~0.5 s per decoder, so only the grammar's words (with their alternate
-// pronunciations, "record(2)") are copied into a temporary one.
-Status writeGrammarDictionary(const std::string& dictionary, const std::string& out_path) {
+// pronunciations, "record(2)") are copied into a temporary one; filler words are
+// copied under their grammar spelling (kFillerPrefix + the word).
+Status writeGrammarDictionary(const std::string& dictionary, const std::set<std::string>& fillers,
+                              const std::string& out_path) {
   std::ifstream in(dictionary);
   if (!in) return Status::Error("speech recognizer: cannot read dictionary '" + dictionary + "'");
   const std::set<std::string> words = commandWords();
@@ -105,6 +109,7 @@ Status writeGrammarDictionary(const std::string& dictionary, const std::string& 
       out << line << "\n";
       found.insert(word);
     }
+    if (fillers.count(word)) out << kFillerPrefix << line << "\n";
   }
   for (const std::string& w : words)
     if (!found.count(w))
@@ -112,6 +117,46 @@ Status writeGrammarDictionary(const std::string& dictionary, const std::string& 
                            "'");
   out.close();
   if (!out) return Status::Error("speech recognizer: cannot write a temporary dictionary '" + out_path + "'");
+  return Status::Ok();
+}
+
+// The words of a dictionary (without alternates).
+std::set<std::string> dictionaryWords(const std::string& dictionary) {
+  std::set<std::string> words;
+  std::ifstream in(dictionary);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto space = line.find_first_of(" \t");
+    if (space != std::string::npos) words.insert(stripAlternate(line.substr(0, space)));
+  }
+  return words;
+}
+
+// The `count` most probable words of an n-gram model by unigram probability (ties by
+// spelling), plain lower-case words of `in_dictionary` only (no sentence markers, no
+// "don't": JSGF tokens). Debian's sphinxbase 0.8 exports no n-gram iterator, so every
+// word id is scored as a unigram (ngram_probv: without language weight or penalty).
+Status topUnigrams(const std::string& lm_path, int count, const std::set<std::string>& in_dictionary,
+                   std::vector<std::string>* out) {
+  ngram_model_t* lm = ngram_model_read(nullptr, lm_path.c_str(), NGRAM_AUTO, logmath_init(1.0001, 0, 0));
+  if (!lm)
+    return Status::Error("speech recognizer: cannot read the word language model '" + lm_path +
+                         "' (damaged file? reinstall package " + kModelPackage + ")");
+  std::vector<std::pair<int32, std::string>> scored;
+  const int32 n = static_cast<int32>(ngram_model_get_counts(lm)[0]);
+  for (int32 wid = 0; wid < n; ++wid) {
+    const char* w = ngram_word(lm, wid);
+    if (!w) continue;
+    const std::string word = w;
+    if (word.empty() || !std::all_of(word.begin(), word.end(), [](char c) { return c >= 'a' && c <= 'z'; }) ||
+        !in_dictionary.count(word))
+      continue;
+    scored.emplace_back(-ngram_probv(lm, w, nullptr), word);
+  }
+  ngram_model_free(lm);
+  std::sort(scored.begin(), scored.end());
+  out->clear();
+  for (std::size_t i = 0; i < scored.size() && static_cast<int>(i) < count; ++i) out->push_back(scored[i].second);
   return Status::Ok();
 }
 
@@ -307,7 +352,8 @@ PhoneAgreement agreement(const std::vector<Segment>& command_words, const std::v
   return a;
 }
 
-ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, bool phone_loop) {
+ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, bool phone_loop,
+                          const std::string& grammar_jsgf) {
   // -remove_silence no: the listener does its own endpointing and hands over exactly
   //   the utterance; both decoders must see the same frames for the ratio to mean anything.
   // -compallsen yes: Pocketsphinx normalizes senone scores per frame by the best
@@ -324,7 +370,7 @@ ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, b
       phone_loop
           ? cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict", dict.c_str(),
                         "-remove_silence", "no", "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn",
-                        "/dev/null", "-allphone_ci", "yes", "-lw", "2.0", nullptr)
+                        "/dev/null", "-allphone_ci", o.context_dependent_phones ? "no" : "yes", "-lw", "2.0", nullptr)
           : cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict", dict.c_str(),
                         "-remove_silence", "no", "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn",
                         "/dev/null", nullptr);
@@ -337,7 +383,7 @@ ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, b
     rc = ps_set_allphone_file(ps, "phones", o.phone_lm.c_str());
     if (rc == 0) rc = ps_set_search(ps, "phones");
   } else {
-    rc = ps_set_jsgf_string(ps, "commands", commandGrammarJsgf().c_str());
+    rc = ps_set_jsgf_string(ps, "commands", grammar_jsgf.c_str());
     if (rc == 0) rc = ps_set_search(ps, "commands");
   }
   if (rc != 0) {
@@ -367,7 +413,10 @@ bool RecognizerOptions::IsValid(std::string* error) const {
   if (acoustic_model.empty()) return fail("RecognizerOptions::acoustic_model is empty");
   if (dictionary.empty()) return fail("RecognizerOptions::dictionary is empty");
   if (phone_lm.empty()) return fail("RecognizerOptions::phone_lm is empty");
-  if (use_word_reference && word_lm.empty()) return fail("RecognizerOptions::word_lm is empty");
+  if ((use_word_reference || filler_words > 0) && word_lm.empty()) return fail("RecognizerOptions::word_lm is empty");
+  if (filler_words < 0) return fail("RecognizerOptions::filler_words must be >= 0");
+  if (!(filler_weight > 0 && filler_weight <= 1)) return fail("RecognizerOptions::filler_weight must be in (0, 1]");
+  if (!(min_filler_llr <= 0)) return fail("RecognizerOptions::min_filler_llr must be <= 0");
   if (!(min_nbest_margin >= 0)) return fail("RecognizerOptions::min_nbest_margin must be >= 0");
   if (!(max_word_phone_error >= 0 && max_word_phone_error <= 1))
     return fail("RecognizerOptions::max_word_phone_error must be in [0, 1]");
@@ -384,6 +433,7 @@ struct Recognizer::Impl {
   RecognizerOptions options;
   ps_decoder_t* grammar = nullptr;
   ps_decoder_t* phones = nullptr;
+  ps_decoder_t* fillers = nullptr;  // the separate filler loop (filler_in_grammar false)
   std::unique_ptr<WordDecoderThread> words;  // null when use_word_reference is off
   bool in_utterance = false;
   // Until the first utterance with speech ended: its samples, to decode it again with
@@ -394,6 +444,7 @@ struct Recognizer::Impl {
     words.reset();
     if (grammar) ps_free(grammar);
     if (phones) ps_free(phones);
+    if (fillers) ps_free(fillers);
   }
 };
 
@@ -410,7 +461,7 @@ Status Recognizer::create(const RecognizerOptions& options, std::unique_ptr<Reco
     return Status::Error(missingFileMessage("dictionary", options.dictionary, "dictionary"));
   if (!fs::is_regular_file(options.phone_lm))
     return Status::Error(missingFileMessage("phone language model", options.phone_lm, "phone_lm"));
-  if (options.use_word_reference && !fs::is_regular_file(options.word_lm))
+  if ((options.use_word_reference || options.filler_words > 0) && !fs::is_regular_file(options.word_lm))
     return Status::Error(missingFileMessage("word language model", options.word_lm, "word_lm"));
 
   // Pocketsphinx logs to stderr before -logfn is applied; keep it quiet.
@@ -420,13 +471,23 @@ Status Recognizer::create(const RecognizerOptions& options, std::unique_ptr<Reco
   if (fd < 0) return Status::Error("speech recognizer: cannot create a temporary dictionary file in /tmp");
   close(fd);
   const std::string dict_path = tmpl;
-  Status status = writeGrammarDictionary(options.dictionary, dict_path);
+  std::vector<std::string> fillers;
+  Status status = options.filler_words > 0
+                      ? topUnigrams(options.word_lm, options.filler_words, dictionaryWords(options.dictionary), &fillers)
+                      : Status::Ok();
+  if (status.ok())
+    status = writeGrammarDictionary(options.dictionary, std::set<std::string>(fillers.begin(), fillers.end()), dict_path);
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   if (status.ok()) {
-    impl->grammar = makeDecoder(options, dict_path, false);
-    impl->phones = impl->grammar ? makeDecoder(options, dict_path, true) : nullptr;
-    if (!impl->grammar || !impl->phones)
+    const bool separate = !fillers.empty() && !options.filler_in_grammar;
+    const std::string jsgf =
+        separate ? commandGrammarJsgf() : commandGrammarWithFillerJsgf(fillers, options.filler_weight);
+    impl->grammar = makeDecoder(options, dict_path, false, jsgf);
+    impl->phones = impl->grammar ? makeDecoder(options, dict_path, true, jsgf) : nullptr;
+    if (separate && impl->phones)
+      impl->fillers = makeDecoder(options, dict_path, false, fillerLoopJsgf(fillers, options.filler_weight));
+    if (!impl->grammar || !impl->phones || (separate && !impl->fillers))
       status = Status::Error("speech recognizer: Pocketsphinx could not load the model '" + options.acoustic_model +
                              "' with phone model '" + options.phone_lm +
                              "' (damaged files? reinstall package " + kModelPackage + ")");
@@ -453,10 +514,12 @@ void Recognizer::begin() {
   if (impl_->in_utterance) {
     ps_end_utt(impl_->grammar);
     ps_end_utt(impl_->phones);
+    if (impl_->fillers) ps_end_utt(impl_->fillers);
     if (impl_->words) impl_->words->abandon();
   }
   ps_start_utt(impl_->grammar);
   ps_start_utt(impl_->phones);
+  if (impl_->fillers) ps_start_utt(impl_->fillers);
   if (impl_->words) impl_->words->start();
   impl_->in_utterance = true;
   impl_->first_audio.clear();
@@ -467,6 +530,7 @@ void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
   if (!impl_->cmn_warm) impl_->first_audio.insert(impl_->first_audio.end(), samples, samples + count);
   ps_process_raw(impl_->grammar, samples, count, FALSE, FALSE);
   ps_process_raw(impl_->phones, samples, count, FALSE, FALSE);
+  if (impl_->fillers) ps_process_raw(impl_->fillers, samples, count, FALSE, FALSE);
   if (impl_->words) impl_->words->feed(samples, count);
 }
 
@@ -504,6 +568,7 @@ Recognition Recognizer::decide() {
   impl_->in_utterance = false;
   ps_end_utt(impl_->grammar);
   ps_end_utt(impl_->phones);
+  if (impl_->fillers) ps_end_utt(impl_->fillers);
   // Always collected (also for a too-short utterance): the thread's queue must be
   // drained in order.
   WordDecoderThread::Result heard;
@@ -519,6 +584,8 @@ Recognition Recognizer::decide() {
   const char* hyp = ps_get_hyp(impl_->grammar, &score);
   r.hypothesis = hyp ? hyp : "";
   const std::vector<Segment> words = bestPath(impl_->grammar);
+  for (const Segment& s : words)
+    if (s.label.rfind(kFillerPrefix, 0) == 0) r.filler_path = true;
   const std::vector<Segment> phones = bestPath(impl_->phones);
   for (const Segment& p : phones) {
     if (!r.phones.empty()) r.phones += ' ';
@@ -561,6 +628,26 @@ Recognition Recognizer::decide() {
     have_word = true;
   }
   r.utterance_llr = word_frames > 0 ? word_llr_sum / word_frames : 0;
+
+  // The separate filler loop over the frames of the command's words: both paths are
+  // word sequences of the same acoustic model, so (unlike the CI phone loop) the ratio
+  // compares the command with other real words.
+  if (impl_->fillers && have_word) {
+    const std::vector<Segment> garbage = bestPath(impl_->fillers);
+    double cmd = 0, ref_fill = 0;
+    int lo = -1, hi = -1;
+    for (const Segment& s : words)
+      if (!isFiller(s.label)) {
+        cmd += s.ascr;
+        if (lo < 0) lo = s.start;
+        hi = s.end;
+      }
+    for (const Segment& s : words)
+      if (!isFiller(s.label)) ref_fill += scoreOver(garbage, s.start, s.end);
+    for (const Segment& s : garbage)
+      if (!isFiller(s.label) && s.end >= lo && s.start <= hi) ++r.filler_count;
+    r.filler_llr = word_frames > 0 ? (cmd - ref_fill) / word_frames : 0;
+  }
 
   // The word check: the words the word decoder heard over the span of the command's
   // words (a word counts when at least half of its frames lie inside), as phones,
@@ -619,10 +706,12 @@ Recognition Recognizer::decide() {
   }
 
   if (!command || !have_word) {
-    // The grammar decoder reached no final state: nothing in the grammar fits.
+    // The grammar decoder reached no final state (nothing in the grammar fits), or its
+    // best path is the filler branch (other English words fit better).
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.utterance_llr < (word_count == 1 ? impl_->options.min_single_word_llr : impl_->options.min_utterance_llr) ||
              r.silence_llr < impl_->options.min_silence_llr || !words_agree ||
+             (impl_->fillers && r.filler_llr < impl_->options.min_filler_llr) ||
              r.nbest_margin < impl_->options.min_nbest_margin) {
     r.outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r.worst_word_llr < impl_->options.min_word_llr) {

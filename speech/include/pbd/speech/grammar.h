@@ -6,6 +6,7 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 namespace pbd::speech {
 
@@ -18,5 +19,24 @@ std::string commandGrammarJsgf();
 
 // Every word the grammar uses, lower case.
 std::set<std::string> commandWords();
+
+// The spelling of a filler (garbage) word in the grammar and the recognizer's
+// dictionary: the word with this prefix ("_hand"), so that a filler path never spells
+// a command ("release left arm" as three fillers is not RELEASE LEFT ARM).
+inline constexpr const char* kFillerPrefix = "_";
+
+// The command grammar with a garbage branch: the public rule is
+//   public <utterance> = /1/ <command> | /filler_weight/ <filler>+ ;
+//   <filler> = _the | _to | ... ;   (filler_words, each with kFillerPrefix)
+// A decoded filler path means "some other English words": out of grammar. The
+// weight (in (0, 1]) is the filler branch's prior against a command's: Pocketsphinx
+// takes JSGF weights as transition probabilities (scaled by its language weight),
+// so a smaller weight makes a command keep its path when it fits about as well.
+// With no filler words this is commandGrammarJsgf().
+std::string commandGrammarWithFillerJsgf(const std::vector<std::string>& filler_words, double filler_weight);
+
+// The filler loop alone (public <garbage> = <filler> <filler>*;), for a separate
+// reference decoder.
+std::string fillerLoopJsgf(const std::vector<std::string>& filler_words, double filler_weight);
 
 }  // namespace pbd::speech

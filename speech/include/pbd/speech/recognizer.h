@@ -83,6 +83,27 @@ struct RecognizerOptions {
   // 0.50-0.80, its commands a median of 0.75 (speech/README.md). Default 0.5.
   double max_word_phone_error = 0.5;
 
+  // The garbage branch: the grammar decoder's grammar becomes
+  // `<command> | <filler>+` (commandGrammarWithFillerJsgf), <filler> being the
+  // `filler_words` most probable unigrams of `word_lm` (the general English model).
+  // A command then competes in the same search against real words ("release the
+  // hounds", "hold my hand"), not only against the phone loop; a filler path is out of
+  // grammar. 0 = off. Default 0.
+  int filler_words = 0;
+  // The filler branch's JSGF weight against the command branch's 1, in (0, 1]: smaller
+  // keeps a command's path when both fit about as well. Default 1e-3.
+  double filler_weight = 1e-3;
+  // Where the filler loop competes: inside the grammar (true: a filler path is out of
+  // grammar), or in a decoder of its own (false: Recognition::filler_llr, the command
+  // words' score against it, must reach min_filler_llr). Default true.
+  bool filler_in_grammar = true;
+  // The threshold on filler_llr (per frame, natural log) when filler_in_grammar is
+  // false. Default -1.0.
+  double min_filler_llr = -1.0;
+  // The phone loop with context-dependent phones (Pocketsphinx's -allphone_ci no):
+  // a stronger "any speech" reference, several times slower. Default false.
+  bool context_dependent_phones = false;
+
   // The N-best margin: per frame, how much better the grammar decoder's best path is
   // than its best path through another command (Recognition::nbest_margin); below
   // this the utterance is out of grammar. Default 0 (off).
@@ -126,6 +147,12 @@ struct Recognition {
   double phone_error = 0;
   double worst_word_phone_error = 0;
   std::string worst_phone_word;
+  // Whether the grammar decoder's best path went through the filler branch.
+  bool filler_path = false;
+  // With a separate filler decoder: the command words' score minus its score over the
+  // same frames, per frame (0 otherwise), and how many filler words it decoded there.
+  double filler_llr = 0;
+  int filler_count = 0;
   // Per frame (natural log), the best path minus the best path of another command in
   // the grammar decoder's lattice (10 when there is none), and that command's phrase.
   double nbest_margin = 0;
