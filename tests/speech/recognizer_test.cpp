@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "pbd/core/commands.h"
+#include "pbd/speech/grammar.h"
 #include "pbd/speech/listener.h"
 #include "pbd/speech/recognizer.h"
 #include "speech/speech_test_util.h"
@@ -169,10 +170,59 @@ TEST(RecognizerCreate, RefusesInvalidOptions) {
                                  "min_word_llr");
   pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.max_word_phone_error = 1.5; },
                                  "max_word_phone_error");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.filler_words = -1; },
+                                 "filler_words");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.filler_weight = 0; },
+                                 "filler_weight");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.filler_weight = 2; },
+                                 "filler_weight");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_filler_llr = 0.5; },
+                                 "min_filler_llr");
   RecognizerOptions options;
   options.min_word_llr = 0.5;
   std::unique_ptr<Recognizer> recognizer;
   EXPECT_THAT(Recognizer::create(options, &recognizer), IsErrorWith(HasSubstr("min_word_llr")));
+}
+
+// The garbage branch (opt-in, speech/README.md): the most probable words of the
+// general English model, as fillers in the grammar or as a decoder of their own.
+TEST(RecognizerFillers, AFillerPathIsOutOfGrammarAndTheReferenceScoresTheCommand) {
+  RecognizerOptions options;
+  options.filler_words = 400;
+  options.filler_weight = 1e-30;
+  std::unique_ptr<Recognizer> in_grammar;
+  ASSERT_THAT(Recognizer::create(options, &in_grammar), IsOk());
+  // A sentence of everyday words: the filler loop explains it better than any command.
+  const Recognition sentence = hear(*in_grammar, fixture::spokenAudio("what happened last night"));
+  EXPECT_TRUE(sentence.filler_path) << "heard \"" << sentence.hypothesis << "\"";
+  EXPECT_EQ(sentence.hypothesis.rfind(kFillerPrefix, 0), 0u) << sentence.hypothesis;
+  EXPECT_EQ(sentence.outcome, Recognition::Outcome::kOutOfGrammar);
+  EXPECT_FALSE(sentence.command.has_value());
+
+  // As a reference: the grammar has only commands again; the command's score against
+  // the filler loop is reported, and a threshold far below it keeps the command.
+  options.filler_in_grammar = false;
+  options.min_filler_llr = -100;
+  std::unique_ptr<Recognizer> reference;
+  ASSERT_THAT(Recognizer::create(options, &reference), IsOk());
+  const Recognition command = hear(*reference, fixture::spokenAudio("stop execution"));
+  ASSERT_TRUE(command.command.has_value()) << toString(command.outcome) << " \"" << command.hypothesis << "\"";
+  EXPECT_EQ(*command.command, Command::kStopExecution);
+  EXPECT_FALSE(command.filler_path);
+  EXPECT_GT(command.filler_count, 0);
+  EXPECT_NE(command.filler_llr, 0.0);
+  // At the strictest threshold (0) a sentence the grammar forces onto a command needs
+  // that command to fit better than everyday words, which it does not.
+  options.min_filler_llr = 0;
+  std::unique_ptr<Recognizer> strict;
+  ASSERT_THAT(Recognizer::create(options, &strict), IsOk());
+  const Recognition rejected = hear(*strict, fixture::spokenAudio("what happened last night"));
+  EXPECT_FALSE(rejected.accepted()) << "heard \"" << rejected.hypothesis << "\", filler_llr " << rejected.filler_llr;
+
+  // Its word list comes from the word language model: a missing one is named.
+  options.word_lm = std::string(kDefaultModelDir) + "/no-such.lm.bin";
+  EXPECT_THAT(Recognizer::create(options, &reference),
+              IsErrorWith(AllOf(HasSubstr("no-such.lm.bin"), HasSubstr("pocketsphinx-en-us"))));
 }
 
 }  // namespace
