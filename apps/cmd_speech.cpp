@@ -182,7 +182,7 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
                   "Garbage branch: this many of the general English model's most probable words compete with the "
                   "commands in the grammar (0 = off)")
       ->capture_default_str();
-  cmd->add_option("--filler-weight", r->filler_weight, "JSGF weight of the garbage branch, in (0, 1]")
+  cmd->add_option("--filler-weight", r->filler_weight, "JSGF weight of every filler word (a per-word penalty), in (0, 1]")
       ->capture_default_str();
   cmd->add_flag("--filler-in-grammar,!--filler-reference", r->filler_in_grammar,
                 "The garbage branch inside the grammar (default), or as a separate reference decoder")

@@ -26,12 +26,12 @@ std::set<std::string> commandWords();
 inline constexpr const char* kFillerPrefix = "_";
 
 // The command grammar with a garbage branch: the public rule is
-//   public <utterance> = /1/ <command> | /filler_weight/ <filler>+ ;
-//   <filler> = _the | _to | ... ;   (filler_words, each with kFillerPrefix)
-// A decoded filler path means "some other English words": out of grammar. The
-// weight (in (0, 1]) is the filler branch's prior against a command's: Pocketsphinx
-// takes JSGF weights as transition probabilities (scaled by its language weight),
-// so a smaller weight makes a command keep its path when it fits about as well.
+//   public <utterance> = <command> | <filler> <filler>* ;
+//   <filler> = /w/ _the | /w/ _to | ... ;   (filler_words, each with kFillerPrefix)
+// A decoded filler path means "some other English words": out of grammar. The weight w
+// (in (0, 1]) is on every filler word, so a filler path of k words pays it k times (a
+// per-word penalty, in Pocketsphinx a transition log probability times the language
+// weight); smaller keeps a command's path when both fit about as well.
 // With no filler words this is commandGrammarJsgf().
 std::string commandGrammarWithFillerJsgf(const std::vector<std::string>& filler_words, double filler_weight);
 

@@ -6,6 +6,9 @@
 // - a phone-loop decoder (Pocketsphinx's "allphone" search with the model's phone
 //   bigram) gives the best unconstrained phone sequence: a reference score for "any
 //   speech at all";
+// - opt-in, measured and off by default (speech/README.md): a loop of frequent English
+//   words, inside the grammar as a garbage branch or as a reference decoder, and a
+//   phone loop with context-dependent phones;
 // - a word decoder with the general English language model (on its own thread) gives
 //   the words an unconstrained listener would have heard; the command is kept only if
 //   they sound like it (opt-in: RecognizerOptions::use_word_reference).
@@ -90,18 +93,23 @@ struct RecognizerOptions {
   // hounds", "hold my hand"), not only against the phone loop; a filler path is out of
   // grammar. 0 = off. Default 0.
   int filler_words = 0;
-  // The filler branch's JSGF weight against the command branch's 1, in (0, 1]: smaller
-  // keeps a command's path when both fit about as well. Default 1e-3.
-  double filler_weight = 1e-3;
+  // The JSGF weight of every filler word (a per-word penalty of the filler loop), in
+  // (0, 1]: smaller keeps a command's path when both fit about as well. Measured on the
+  // tuning split with 400 words (speech/README.md): 1e-30 kept 64/76 commands, 1e-20
+  // 61/76, 1e-8 lost 7 of the first 27. Default 1e-30 (about the smallest a JSGF
+  // weight, a float, holds).
+  double filler_weight = 1e-30;
   // Where the filler loop competes: inside the grammar (true: a filler path is out of
   // grammar), or in a decoder of its own (false: Recognition::filler_llr, the command
   // words' score against it, must reach min_filler_llr). Default true.
   bool filler_in_grammar = true;
   // The threshold on filler_llr (per frame, natural log) when filler_in_grammar is
-  // false. Default -1.0.
+  // false. Not calibrated: no value separates the near-misses from the commands on
+  // eSpeak speech (speech/README.md). Default -1.0.
   double min_filler_llr = -1.0;
-  // The phone loop with context-dependent phones (Pocketsphinx's -allphone_ci no):
-  // a stronger "any speech" reference, several times slower. Default false.
+  // The phone loop with context-dependent phones (Pocketsphinx's -allphone_ci no): a
+  // stronger "any speech" reference, but measured at about 8 CPU seconds per second of
+  // audio, far slower than real time (speech/README.md). Default false.
   bool context_dependent_phones = false;
 
   // The N-best margin: per frame, how much better the grammar decoder's best path is
