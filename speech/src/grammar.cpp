@@ -15,21 +15,16 @@ std::string lower(std::string_view s) {
   return out;
 }
 
-}  // namespace
-
-std::string commandGrammarJsgf() {
-  std::ostringstream g;
-  g << "#JSGF V1.0;\n\ngrammar pbd_commands;\n\npublic <command> =";
+// "<command> = test microphone | release right arm | ... ;", public or not.
+void writeCommandRule(std::ostringstream& g, bool is_public) {
+  g << (is_public ? "public " : "") << "<command> =";
   bool first = true;
   for (const CommandInfo& info : allCommands()) {
     g << (first ? " " : "\n    | ") << lower(info.phrase);
     first = false;
   }
   g << ";\n";
-  return g.str();
 }
-
-namespace {
 
 // "<filler> = /w/ _the | /w/ _to | ...;"
 // The weight is on every filler word, not on the branch: Pocketsphinx 0.8 (sphinxbase
@@ -48,16 +43,19 @@ void writeFillerRule(std::ostringstream& g, const std::vector<std::string>& fill
 
 }  // namespace
 
+std::string commandGrammarJsgf() {
+  std::ostringstream g;
+  g << "#JSGF V1.0;\n\ngrammar pbd_commands;\n\n";
+  writeCommandRule(g, true);
+  return g.str();
+}
+
 std::string commandGrammarWithFillerJsgf(const std::vector<std::string>& filler_words, double filler_weight) {
   if (filler_words.empty()) return commandGrammarJsgf();
   std::ostringstream g;
-  g << "#JSGF V1.0;\n\ngrammar pbd_commands;\n\n<command> =";
-  bool first = true;
-  for (const CommandInfo& info : allCommands()) {
-    g << (first ? " " : "\n    | ") << lower(info.phrase);
-    first = false;
-  }
-  g << ";\n\n";
+  g << "#JSGF V1.0;\n\ngrammar pbd_commands;\n\n";
+  writeCommandRule(g, false);
+  g << "\n";
   writeFillerRule(g, filler_words, filler_weight);
   // "<filler> <filler>*", not "<filler>+": sphinxbase expands "+" as a right recursion
   // back to the entry state of the rule that holds it, here the public rule's, which
