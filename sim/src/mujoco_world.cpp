@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -132,6 +133,9 @@ struct MujocoWorld::Impl {
   mjModel* m = nullptr;
   mjData* d = nullptr;
   long steps = 0;
+  // Debug trace of the threads (PBD_MUJOCO_TRACE=<period s>, see traceThreads); 0 = off.
+  double trace_period = 0.0;
+  double next_trace = 0.0;
 
   // Ids in the current model.
   struct ObjectIds {
@@ -519,6 +523,7 @@ struct MujocoWorld::Impl {
     d = mj_makeData(m);
     xml = text;
     world = w;
+    next_trace = 0.0;
     objects.assign(w.objects.size(), {});
     object_of_body.clear();
     for (std::size_t i = 0; i < w.objects.size(); ++i) {
@@ -675,6 +680,70 @@ struct MujocoWorld::Impl {
     }
   }
 
+  // A debugging aid (off unless PBD_MUJOCO_TRACE is set): one line on stderr per threaded
+  // lid every trace_period of physics: the thread's state, the lid and the right hand
+  // (its mocap target and the hand body) in the parent's frame at the thread's start
+  // (mm, deg; yaw about the axis, tilt from it), the finger opening. It shows whether
+  // a hand turning a lid follows it up the thread, slips on it or pulls it sideways.
+  void traceThreads() const {
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      const ObjectIds& ids = objects[i];
+      if (ids.weld < 0) continue;
+      const Pose start = threadStartNow(i);
+      auto describe = [&](const Pose& p) {
+        const Pose l = start.inverse() * p;
+        const Eigen::Vector3d x = l.linear().col(0), z = l.linear().col(2);
+        const double tilt = std::acos(std::clamp(z.z(), -1.0, 1.0)) * 180.0 / M_PI;
+        char b[160];
+        std::snprintf(b, sizeof(b), "(%.1f %.1f %.1f) yaw %.1f tilt %.1f", 1e3 * l.translation().x(),
+                      1e3 * l.translation().y(), 1e3 * l.translation().z(), std::atan2(x.y(), x.x()) * 180.0 / M_PI,
+                      tilt);
+        return std::string(b);
+      };
+      Pose mocap = Pose::Identity();
+      const int k = hands[0].mocap;
+      mocap.translation() = Eigen::Vector3d(d->mocap_pos[3 * k], d->mocap_pos[3 * k + 1], d->mocap_pos[3 * k + 2]);
+      mocap.linear() = Eigen::Quaterniond(d->mocap_quat[4 * k], d->mocap_quat[4 * k + 1], d->mocap_quat[4 * k + 2],
+                                          d->mocap_quat[4 * k + 3])
+                           .toRotationMatrix();
+      // The tool's x points down the axis when turning a lid from above; its y (the
+      // fingers' closing direction) gives the hand's yaw.
+      auto handYaw = [&](const Pose& p) {
+        const Eigen::Vector3d y = (start.inverse() * p).linear().col(1);
+        return std::atan2(y.y(), y.x()) * 180.0 / M_PI;
+      };
+      const Pose hand = freePose(hands[0].qpos);
+      const Pose parent = freePose(objects[ids.parent].qpos);
+      const Eigen::Vector3d px = parent.linear().col(0);
+      std::fprintf(stderr, "thread trace t %.2f %s: parent at (%.1f %.1f %.1f) mm yaw %.1f tilt %.1f\n", d->time,
+                   world.objects[ids.parent].name().c_str(), 1e3 * parent.translation().x(),
+                   1e3 * parent.translation().y(), 1e3 * parent.translation().z(),
+                   std::atan2(px.y(), px.x()) * 180.0 / M_PI,
+                   std::acos(std::clamp(parent.linear()(2, 2), -1.0, 1.0)) * 180.0 / M_PI);
+      // The parent's contacts other than the table's: a finger touching the jar.
+      for (int c = 0; c < d->ncon; ++c) {
+        const mjContact& con = d->contact[c];
+        const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+        const int pb = objects[ids.parent].body;
+        if (b1 != pb && b2 != pb) continue;
+        const int other = b1 == pb ? b2 : b1;
+        mjtNum f[6];
+        mj_contactForce(m, d, c, f);
+        std::fprintf(stderr, "thread trace   %s contact with body %s (geom %s) depth %.2f mm normal %.2f N\n",
+                     world.objects[ids.parent].name().c_str(), mj_id2name(m, mjOBJ_BODY, other),
+                     mj_id2name(m, mjOBJ_GEOM, b1 == pb ? con.geom2 : con.geom1), -1e3 * con.dist, f[0]);
+      }
+      std::fprintf(stderr,
+                   "thread trace t %.2f %s: %s turn %.1f deg turned %.1f | lid %s | r target %s hyaw %.1f | r hand %s "
+                   "hyaw %.1f | opening %.1f mm\n",
+                   d->time, world.objects[i].name().c_str(), m->eq_active[ids.weld] ? "on" : "off",
+                   d->qpos[ids.joint_qpos] * 180.0 / M_PI, ids.turned * 180.0 / M_PI,
+                   describe(freePose(ids.qpos)).c_str(), describe(mocap).c_str(), handYaw(mocap),
+                   describe(hand).c_str(), handYaw(hand),
+                   1e3 * (d->qpos[hands[0].finger_qpos[0]] + d->qpos[hands[0].finger_qpos[1]]));
+    }
+  }
+
   // ---- contacts -----------------------------------------------------------------------
 
   // Which hand part a body is: {arm, part} with part 0 = palm, 1 = l finger, 2 = r finger.
@@ -796,6 +865,10 @@ struct MujocoWorld::Impl {
       mj_step(m, d);
       ++steps;
       updateThreads();
+      if (trace_period > 0.0 && d->time >= next_trace) {
+        traceThreads();
+        next_trace = d->time + trace_period;
+      }
     }
     track(n * options.timestep);
   }
@@ -959,6 +1032,7 @@ Status MujocoWorld::create(SimRobot& robot, World world, const MujocoWorldOption
   auto impl = std::make_unique<Impl>(robot);
   impl->options = options;
   impl->control_period = robot.options().control_period;
+  if (const char* trace = std::getenv("PBD_MUJOCO_TRACE")) impl->trace_period = std::max(0.0, std::atof(trace));
   for (Arm arm : kArms) {
     const std::size_t a = static_cast<std::size_t>(arm);
     const std::vector<double> q = robot.armJointPositions(arm);
