@@ -428,6 +428,43 @@ TEST_F(MujocoThreadTest, ALidStillOnTheThreadDoesNotLiftOff) {
   EXPECT_LT(lid_on_jar.translation().z(), 0.065 + 0.01 + 0.004 * 1.5 + 1e-3);
 }
 
+// The thread holds: a lid lifted and carried off while still on its thread takes the jar
+// along (0.33 kg, well within a 30 N grip's friction), the lid staying where the thread
+// has it on the jar, engaged all the way. (Task 10's "lid carried 30 cm off by a soft
+// weld" was this: the jar came along, hanging from its lid, and fell over at the
+// put-down. Measured here: 0.75 mm off with the nut-lid weld's default impedance; a
+// harder weld, solimp 0.99 or 0.9999, held it within 0.12 / 0.005 mm but then the jar
+// turned with the lid instead of the lid on its thread, UnscrewedPastTheThreadTheLidLiftsOff.)
+TEST_F(MujocoThreadTest, ALidStillOnItsThreadCarriedAwayTakesTheJarAlong) {
+  make(jarWithLid(2.0 * M_PI));
+  const double z_tool = kJarTop + 0.004 * 0.5 + 0.02;
+  graspLid(0.64, -0.12, z_tool);
+  const World start = mw->world();
+  const Pose on_jar_before = start.find("jar")->body.pose.inverse() * start.find("lid")->body.pose;
+  double worst = 0.0;
+  auto check = [&] {
+    const World w = mw->world();
+    const Pose on_jar = w.find("jar")->body.pose.inverse() * w.find("lid")->body.pose;
+    worst = std::max(worst, (on_jar.translation() - on_jar_before.translation()).norm());
+    EXPECT_TRUE(jointOf(w, "lid").engaged);
+  };
+  // Up 10 cm, across 17 cm, down again, each in 1 s.
+  moveTool(down(0.64, -0.12, z_tool + 0.10));
+  check();
+  moveTool(down(0.64, 0.05, z_tool + 0.10));
+  check();
+  moveTool(down(0.64, 0.05, z_tool + 0.005));
+  check();
+  const World end = mw->world();
+  EXPECT_EQ(mw->held(Arm::kRight), "lid");
+  // The jar came along, upright.
+  EXPECT_NEAR(end.find("jar")->body.pose.translation().y(), 0.05, 0.01);
+  EXPECT_LT(tilt(end.find("jar")->body.pose), 3.0 * kDeg);
+  // The lid stayed on its thread: within 1 mm of where it was on the jar.
+  EXPECT_LT(worst, 1e-3);
+  RecordProperty("lid_off_its_thread_mm", std::to_string(1e3 * worst));
+}
+
 TEST_F(MujocoThreadTest, AFreeLidBroughtDownOntoTheThreadCatchesIt) {
   World w = jarWithLid(0.0);
   // The lid starts on the table beside the jar (to the right: the right arm comes from
