@@ -52,6 +52,10 @@
 // than 2 cm are dropped as MuJoCo's known phantom contacts (see mujoco_world.cpp).
 // Capacity: 40 contacts per body; beyond that MuJoCo drops contacts (its own warning).
 //
+// Debugging threads: with the environment variable PBD_MUJOCO_TRACE=<period s> set, every
+// threaded lid's state (on the thread or not, its angle, its pose and the right hand's in
+// the parent's frame, the parent's pose and contacts) goes to stderr every period of physics.
+//
 // MuJoCo's headers stay in mujoco_world.cpp. Built only with PBD_WITH_MUJOCO.
 #pragma once
 
