@@ -680,11 +680,12 @@ struct MujocoWorld::Impl {
     }
   }
 
-  // A debugging aid (off unless PBD_MUJOCO_TRACE is set): one line on stderr per threaded
-  // lid every trace_period of physics: the thread's state, the lid and the right hand
-  // (its mocap target and the hand body) in the parent's frame at the thread's start
-  // (mm, deg; yaw about the axis, tilt from it), the finger opening. It shows whether
-  // a hand turning a lid follows it up the thread, slips on it or pulls it sideways.
+  // A debugging aid (off unless PBD_MUJOCO_TRACE is set): on stderr per threaded lid every
+  // trace_period of physics: the parent's pose and contacts (the table's, a finger's), the
+  // thread's state, the lid and the right hand (its mocap target and the hand body) in the
+  // parent's frame at the thread's start (mm, deg; yaw about the axis, tilt from it), the
+  // finger opening. It shows whether a hand turning a lid follows it up the thread, slips
+  // on it, pulls it sideways or turns the parent with it (task 10's failure).
   void traceThreads() const {
     for (std::size_t i = 0; i < objects.size(); ++i) {
       const ObjectIds& ids = objects[i];
@@ -720,7 +721,10 @@ struct MujocoWorld::Impl {
                    1e3 * parent.translation().y(), 1e3 * parent.translation().z(),
                    std::atan2(px.y(), px.x()) * 180.0 / M_PI,
                    std::acos(std::clamp(parent.linear()(2, 2), -1.0, 1.0)) * 180.0 / M_PI);
-      // The parent's contacts other than the table's: a finger touching the jar.
+      auto name = [&](mjtObj type, int id) {
+        const char* n = mj_id2name(m, type, id);
+        return n ? n : "unnamed";
+      };
       for (int c = 0; c < d->ncon; ++c) {
         const mjContact& con = d->contact[c];
         const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
@@ -730,8 +734,8 @@ struct MujocoWorld::Impl {
         mjtNum f[6];
         mj_contactForce(m, d, c, f);
         std::fprintf(stderr, "thread trace   %s contact with body %s (geom %s) depth %.2f mm normal %.2f N\n",
-                     world.objects[ids.parent].name().c_str(), mj_id2name(m, mjOBJ_BODY, other),
-                     mj_id2name(m, mjOBJ_GEOM, b1 == pb ? con.geom2 : con.geom1), -1e3 * con.dist, f[0]);
+                     world.objects[ids.parent].name().c_str(), name(mjOBJ_BODY, other),
+                     name(mjOBJ_GEOM, b1 == pb ? con.geom2 : con.geom1), -1e3 * con.dist, f[0]);
       }
       std::fprintf(stderr,
                    "thread trace t %.2f %s: %s turn %.1f deg turned %.1f | lid %s | r target %s hyaw %.1f | r hand %s "
