@@ -87,6 +87,20 @@ class ConvexRegion {
 // Izadi, Lovell 2012, fitted over 0.4-3 m).
 double kinectAxialSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
 
+// Buffers of segmentTabletop kept from one call to the next on the same thread (cleared,
+// not freed). A 640x480 frame's buffers are megabytes, and fresh ones are page-faulted in
+// 4 KiB at a time on first touch: in a profile of generated frames (perf record), page
+// faults and zero-filling were ~20% of the segmentation's CPU time.
+struct Scratch {
+  std::vector<std::uint32_t> idx, above, kept;
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<int> point_voxel, by_voxel;
+};
+Scratch& threadScratch() {
+  thread_local Scratch s;
+  return s;
+}
+
 }  // namespace
 
 bool SegmentationOptions::IsValid(std::string* why) const {
@@ -182,27 +196,40 @@ Rectangle2d minAreaRectangle(const std::vector<Eigen::Vector2d>& points) {
 
 namespace {
 
-// A uniform grid over some of `pts` for radius queries; with cell >= radius the 27
-// cells around a point's own cell hold every point within the radius.
+// A uniform grid over `pts` for radius queries among the points of one group (a face);
+// with cell >= radius the 27 cells around a point's own cell hold every point within the
+// radius. Items are sorted by (cell, group, index), so a query reads only its group's run
+// of each cell (found by binary search) and visits the points in the same order as a scan
+// of the whole cell that skipped the other groups would.
 class PointGrid {
  public:
-  PointGrid(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& items, double cell)
-      : pts_(pts), cell_(cell) {
-    std::vector<std::pair<std::uint64_t, int>> by;
-    by.reserve(items.size());
-    for (int k : items) by.emplace_back(key(cellOf(pts[k])), k);
+  PointGrid(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& group, double cell)
+      : cell_(cell) {
+    struct Item {
+      std::uint64_t key;
+      int group, index;
+      bool operator<(const Item& o) const {
+        return key != o.key ? key < o.key : group != o.group ? group < o.group : index < o.index;
+      }
+    };
+    std::vector<Item> by(pts.size());
+    for (std::size_t k = 0; k < pts.size(); ++k) by[k] = {key(cellOf(pts[k])), group[k], static_cast<int>(k)};
     std::sort(by.begin(), by.end());
     items_.resize(by.size());
-    range_.reserve(by.size());
+    group_.resize(by.size());
+    pos_.resize(by.size());
+    range_.reserve(by.size() / 8 + 16);
     for (std::size_t a = 0; a < by.size();) {
       std::size_t b = a;
-      for (; b < by.size() && by[b].first == by[a].first; ++b) items_[b] = by[b].second;
-      range_[by[a].first] = {static_cast<int>(a), static_cast<int>(b)};
+      for (; b < by.size() && by[b].key == by[a].key; ++b) {
+        items_[b] = by[b].index, group_[b] = by[b].group, pos_[b] = pts[by[b].index];
+      }
+      range_[by[a].key] = {static_cast<int>(a), static_cast<int>(b)};
       a = b;
     }
   }
   template <class F>
-  void forEachNear(const Eigen::Vector3d& p, double radius, F&& f) const {
+  void forEachNear(const Eigen::Vector3d& p, double radius, int group, F&& f) const {
     const double r2 = radius * radius;
     const Eigen::Vector3i c = cellOf(p);
     for (int dx = -1; dx <= 1; ++dx)
@@ -210,8 +237,10 @@ class PointGrid {
         for (int dz = -1; dz <= 1; ++dz) {
           const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
           if (it == range_.end()) continue;
-          for (int e = it->second.first; e < it->second.second; ++e)
-            if ((pts_[items_[e]] - p).squaredNorm() <= r2) f(items_[e]);
+          const int* g0 = group_.data();
+          int e = static_cast<int>(std::lower_bound(g0 + it->second.first, g0 + it->second.second, group) - g0);
+          for (; e < it->second.second && group_[e] == group; ++e)
+            if ((pos_[e] - p).squaredNorm() <= r2) f(items_[e]);
         }
   }
 
@@ -221,9 +250,9 @@ class PointGrid {
                            static_cast<int>(std::floor(p.z() / cell_)));
   }
   static std::uint64_t key(const Eigen::Vector3i& c) { return cellKey(c.x(), c.y(), c.z()); }
-  const std::vector<Eigen::Vector3d>& pts_;
   double cell_;
-  std::vector<int> items_;
+  std::vector<int> items_, group_;
+  std::vector<Eigen::Vector3d> pos_;
   std::unordered_map<std::uint64_t, std::pair<int, int>> range_;
 };
 
@@ -429,9 +458,7 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   // its nearest voxel there: the LCCP convexity of the two sides' patches, each patch
   // the voxels of its own face within convex_patch_radius (centroid + PCA normal).
   const double R = opt.convex_patch_radius;
-  std::vector<int> all_items(n);
-  std::iota(all_items.begin(), all_items.end(), 0);
-  const PointGrid grid(g.centroid, all_items, R);
+  const PointGrid grid(g.centroid, face, R);
   struct Patch {
     Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::UnitZ();
     bool done = false, ok = false;
@@ -444,8 +471,7 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
     int m = 0;
-    grid.forEachNear(g.centroid[k], R, [&](int q) {
-      if (face[q] != face[k]) return;
+    grid.forEachNear(g.centroid[k], R, face[k], [&](int q) {
       sum += g.centroid[q];
       sq += g.centroid[q] * g.centroid[q].transpose();
       ++m;
@@ -585,10 +611,13 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   const float range2 = static_cast<float>(opt.max_range * opt.max_range);
   // The sensor origin in the output frame (the cloud frame's origin).
   const Eigen::Vector3d sensor = T.translation();
-  std::vector<std::uint32_t> idx;
+  Scratch& scratch = threadScratch();
+  std::vector<std::uint32_t>& idx = scratch.idx;
+  idx.clear();
   idx.reserve(cloud.size());
   // Workspace points, compact (pts[k] is cloud point idx[k]).
-  std::vector<Eigen::Vector3f> pts;
+  std::vector<Eigen::Vector3f>& pts = scratch.pts;
+  pts.clear();
   pts.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
@@ -659,6 +688,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     return fail("no table plane: the dominant plane is tilted more than " + std::to_string(static_cast<int>(std::lround(opt.max_plane_tilt_deg))) +
                 " deg from horizontal");
 
+  r.timings.ransac_ms = msSince(t0);
+  const auto t_classify = Clock::now();
   // Working frame W: z = up, origin = the sensor projected on the plane, x = the
   // sensor's viewing direction (or base x) projected on the plane.
   Pose W = Pose::Identity();
@@ -681,7 +712,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // Classify every workspace point: table inlier, above (candidate object), other.
   r.point_class.assign(cloud.size(), SegmentationResult::kOtherPoint);
   std::vector<Eigen::Vector2d> table2d;
-  std::vector<std::uint32_t> above;
+  std::vector<std::uint32_t>& above = scratch.above;
+  above.clear();
   // Candidates of the near-table recovery (step 5): heights in [2 sigma, min_object_height].
   std::vector<std::uint32_t> low;
   std::size_t table_count = 0;
@@ -723,6 +755,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   r.table.frame = W;
   r.table.inliers = table_count;
   for (const auto& h : hull) r.table.polygon.push_back(W * Eigen::Vector3d(h.x(), h.y(), 0.0));
+  r.timings.classify_ms = msSince(t_classify);
   r.timings.plane_ms = msSince(t0);
 
   // 3. Voxel filter of the object points that lie over the table.
@@ -754,8 +787,10 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   };
   const bool use_color = opt.color_threshold > 0 && cloud.rgb.size() == cloud.size();
   std::vector<Voxel> voxels;
-  std::vector<int> point_voxel;
-  std::vector<std::uint32_t> kept;
+  std::vector<int>& point_voxel = scratch.point_voxel;
+  std::vector<std::uint32_t>& kept = scratch.kept;
+  point_voxel.clear();
+  kept.clear();
   point_voxel.reserve(above.size());
   for (std::uint32_t k : above) {
     const Eigen::Vector3f& w = pts[k];
@@ -798,67 +833,97 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tol)), static_cast<int>(std::floor(p.y() / tol)),
                            static_cast<int>(std::floor(p.z() / tol)));
   };
-  // Grid: voxel indices sorted by cell, and each occupied cell's range in that order.
-  std::vector<std::pair<std::uint64_t, int>> by_cell(centroid.size());
-  for (std::size_t k = 0; k < centroid.size(); ++k) {
+  // Grid: voxel indices sorted by cell (then by index), each occupied cell's range in that
+  // order and the bounding box of its voxels' centroids; the centroids are copied in that
+  // order coordinate by coordinate, so the distance tests read memory in order.
+  const std::size_t nvox = centroid.size();
+  std::vector<std::pair<std::uint64_t, int>> by_cell(nvox);
+  for (std::size_t k = 0; k < nvox; ++k) {
     const Eigen::Vector3i c = cellOf(centroid[k]);
     by_cell[k] = {cellKey(c.x(), c.y(), c.z()), static_cast<int>(k)};
   }
   std::sort(by_cell.begin(), by_cell.end());
-  std::unordered_map<std::uint64_t, std::pair<int, int>> cell_range;
-  cell_range.reserve(by_cell.size());
-  for (std::size_t a = 0; a < by_cell.size();) {
+  std::vector<double> gx(nvox), gy(nvox), gz(nvox);
+  std::vector<int> gid(nvox);
+  for (std::size_t e = 0; e < nvox; ++e) {
+    const Eigen::Vector3d& p = centroid[by_cell[e].second];
+    gx[e] = p.x(), gy[e] = p.y(), gz[e] = p.z(), gid[e] = by_cell[e].second;
+  }
+  struct Cell {
+    int begin = 0, end = 0;
+    Eigen::Vector3d lo, hi;
+  };
+  std::vector<Cell> cells;
+  std::unordered_map<std::uint64_t, int> cell_index;
+  cell_index.reserve(nvox / 4 + 16);
+  for (std::size_t a = 0; a < nvox;) {
     std::size_t b = a;
-    while (b < by_cell.size() && by_cell[b].first == by_cell[a].first) ++b;
-    cell_range[by_cell[a].first] = {static_cast<int>(a), static_cast<int>(b)};
+    Cell c;
+    c.lo = c.hi = centroid[by_cell[a].second];
+    while (b < nvox && by_cell[b].first == by_cell[a].first) {
+      c.lo = c.lo.cwiseMin(centroid[by_cell[b].second]), c.hi = c.hi.cwiseMax(centroid[by_cell[b].second]);
+      ++b;
+    }
+    c.begin = static_cast<int>(a), c.end = static_cast<int>(b);
+    cell_index.emplace(by_cell[a].first, static_cast<int>(cells.size()));
+    cells.push_back(c);
     a = b;
   }
-  // Candidates of the 27 cells around a cell, their indices and positions copied next to
-  // each other so the distance tests read memory in order.
-  std::vector<int> near_idx;
-  std::vector<Eigen::Vector3d> near_pos;
-  auto gather = [&](const Eigen::Vector3i& c) {
-    near_idx.clear();
-    near_pos.clear();
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = cell_range.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
-          if (it == cell_range.end()) continue;
-          for (int e = it->second.first; e < it->second.second; ++e) {
-            near_idx.push_back(by_cell[e].second);
-            near_pos.push_back(centroid[by_cell[e].second]);
+  // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
+  // The voxels are visited cell by cell (the 27 cells around it looked up once per cell).
+  // A voxel's list is in the order of the 27 cells (dx, dy, dz ascending) and, within a
+  // cell, of the voxel index. A cell whose centroids' bounding box is farther than the
+  // tolerance from the voxel is skipped whole (the box distance is a lower bound of
+  // every distance to its voxels, so nothing within the tolerance is lost); the test of
+  // the others is branch-free (about a third of the candidates are neighbours, a branch
+  // on it is mispredicted often).
+  std::vector<int> nbr, start(nvox + 1, 0);
+  {
+    std::vector<int>& by_voxel = scratch.by_voxel;
+    if (by_voxel.size() < nvox * 48 + 64) by_voxel.resize(nvox * 48 + 64);
+    std::size_t used = 0;
+    std::vector<int> first(nvox, 0), count(nvox, 0);
+    std::array<int, 27> around{};
+    for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+      const Cell& A = cells[ci];
+      const Eigen::Vector3i c = cellOf(centroid[by_cell[A.begin].second]);
+      int m = 0;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = cell_index.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
+            if (it != cell_index.end()) around[m++] = it->second;
+          }
+      for (int e = A.begin; e < A.end; ++e) {
+        const double px = gx[e], py = gy[e], pz = gz[e];
+        const int k = gid[e];
+        first[k] = static_cast<int>(used);
+        for (int j = 0; j < m; ++j) {
+          const Cell& B = cells[around[j]];
+          const double bx = std::max({0.0, B.lo.x() - px, px - B.hi.x()});
+          const double by = std::max({0.0, B.lo.y() - py, py - B.hi.y()});
+          const double bz = std::max({0.0, B.lo.z() - pz, pz - B.hi.z()});
+          if (bx * bx + by * by + bz * bz > tol2) continue;
+          if (by_voxel.size() < used + static_cast<std::size_t>(B.end - B.begin))
+            by_voxel.resize(2 * by_voxel.size() + static_cast<std::size_t>(B.end - B.begin));
+          int* out = by_voxel.data();
+          for (int f = B.begin; f < B.end; ++f) {
+            const double ex = gx[f] - px, ey = gy[f] - py, ez = gz[f] - pz;
+            out[used] = gid[f];
+            used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez <= tol2) & (f != e));
           }
         }
-  };
-  // Neighbour lists in one flat array (CSR): neighbours of k are nbr[start[k] .. start[k+1]).
-  // The voxels are visited cell by cell (the 27 cells gathered once for all the voxels of a
-  // cell), each voxel's list in the order of the gathered candidates; then laid out by voxel.
-  std::vector<int> nbr, start(centroid.size() + 1, 0);
-  {
-    std::vector<int> by_voxel;
-    by_voxel.reserve(centroid.size() * 16);
-    std::vector<int> first(centroid.size(), 0), count(centroid.size(), 0);
-    for (std::size_t a = 0; a < by_cell.size();) {
-      std::size_t b = a;
-      while (b < by_cell.size() && by_cell[b].first == by_cell[a].first) ++b;
-      gather(cellOf(centroid[by_cell[a].second]));
-      for (std::size_t e = a; e < b; ++e) {
-        const int k = by_cell[e].second;
-        const Eigen::Vector3d p = centroid[k];
-        first[k] = static_cast<int>(by_voxel.size());
-        for (std::size_t q = 0; q < near_idx.size(); ++q)
-          if (near_idx[q] != k && (near_pos[q] - p).squaredNorm() <= tol2) by_voxel.push_back(near_idx[q]);
-        count[k] = static_cast<int>(by_voxel.size()) - first[k];
+        count[k] = static_cast<int>(used) - first[k];
       }
-      a = b;
     }
-    nbr.resize(by_voxel.size());
-    for (std::size_t k = 0; k < centroid.size(); ++k) {
+    nbr.resize(used);
+    for (std::size_t k = 0; k < nvox; ++k) {
       start[k + 1] = start[k] + count[k];
       std::copy_n(by_voxel.begin() + first[k], count[k], nbr.begin() + start[k]);
     }
   }
+  r.timings.neighbours_ms = msSince(t0);
+  const auto t_normals = Clock::now();
   // Voxel normals (PCA of the neighbours within the tolerance), oriented to the sensor,
   // for the convexity test below.
   std::vector<Eigen::Vector3d> normal(opt.split_concave ? centroid.size() : 0, Eigen::Vector3d::UnitZ());
@@ -889,6 +954,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     const double total = es.eigenvalues().sum();
     curvature[k] = total > 0 ? std::max(0.0, es.eigenvalues()(0)) / total : 1.0;
   }
+  r.timings.normals_ms = msSince(t_normals);
+  const auto t_split = Clock::now();
   // Two neighbouring voxels belong together unless (split_concave) they meet at a sharp
   // concave edge: the locally convex connectivity of LCCP (Stein et al., CVPR 2014):
   // convex when (n_i - n_j) . (x_i - x_j) > 0, and concave joins are kept when the
@@ -950,6 +1017,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
       clusters[c].clear();
     }
   }
+  r.timings.split_ms = msSince(t_split);
   r.timings.cluster_ms = msSince(t0);
 
   // 5. One landmark per large-enough cluster.
@@ -1017,6 +1085,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // Near-table recovery (SegmentationOptions::recover_near_table): a low point goes to the
   // object whose lowest voxel's foot is nearest its own, within near_table_radius. Objects
   // that do not reach down to the cut (stacked on another) have no lowest voxels here.
+  const auto t_near = Clock::now();
   if (opt.recover_near_table && opt.near_table_radius > 0 && !low.empty() && !candidates.empty()) {
     const double rad = opt.near_table_radius, rad2 = rad * rad;
     const double foot_top = opt.min_object_height + opt.cluster_tolerance;
@@ -1061,6 +1130,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
       ++r.near_table_points;
     }
   }
+  r.timings.near_table_ms = msSince(t_near);
   for (auto& c : candidates) r.objects.push_back(std::move(c.object));
   r.timings.boxes_ms = msSince(t0);
   r.timings.total_ms = msSince(t_start);

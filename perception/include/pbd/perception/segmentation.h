@@ -148,6 +148,13 @@ struct ObjectCluster {
 struct SegmentationTimings {
   // CPU milliseconds of the calling thread (one core).
   double crop_ms = 0, plane_ms = 0, voxel_ms = 0, cluster_ms = 0, boxes_ms = 0, total_ms = 0;
+  // Parts of the stages above (already included in them), for profiling:
+  //  plane_ms = ransac_ms (sample, hypotheses, refit) + classify_ms (every point's height,
+  //             table / above / near-table band, the table's hull);
+  //  cluster_ms = neighbours_ms (neighbour lists) + normals_ms (voxel PCA) + split_ms
+  //             (faces, votes, merges, fragments);
+  //  boxes_ms includes near_table_ms (the recovery).
+  double ransac_ms = 0, classify_ms = 0, neighbours_ms = 0, normals_ms = 0, split_ms = 0, near_table_ms = 0;
 };
 
 struct SegmentationResult {
