@@ -200,7 +200,7 @@ namespace {
 // with cell >= radius the 27 cells around a point's own cell hold every point within the
 // radius. Items are sorted by (cell, group, index), so a query reads only its group's run
 // of each cell (found by binary search) and visits the points in the same order as a scan
-// of the whole cell that skipped the other groups would.
+// of the whole cell that skipped the other groups would. Not thread-safe (one query buffer).
 class PointGrid {
  public:
   PointGrid(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& group, double cell)
@@ -216,32 +216,57 @@ class PointGrid {
     for (std::size_t k = 0; k < pts.size(); ++k) by[k] = {key(cellOf(pts[k])), group[k], static_cast<int>(k)};
     std::sort(by.begin(), by.end());
     items_.resize(by.size());
-    group_.resize(by.size());
     pos_.resize(by.size());
     range_.reserve(by.size() / 8 + 16);
+    for (std::size_t k = 0; k < by.size(); ++k) items_[k] = by[k].index, pos_[k] = pts[by[k].index];
+    // Runs of one (cell, group), each with the bounding box of its points.
     for (std::size_t a = 0; a < by.size();) {
+      const int first_run = static_cast<int>(runs_.size());
       std::size_t b = a;
-      for (; b < by.size() && by[b].key == by[a].key; ++b) {
-        items_[b] = by[b].index, group_[b] = by[b].group, pos_[b] = pts[by[b].index];
+      while (b < by.size() && by[b].key == by[a].key) {
+        Run run;
+        run.group = by[b].group, run.begin = static_cast<int>(b);
+        run.lo = run.hi = pos_[b];
+        for (; b < by.size() && by[b].key == by[a].key && by[b].group == run.group; ++b)
+          run.lo = run.lo.cwiseMin(pos_[b]), run.hi = run.hi.cwiseMax(pos_[b]);
+        run.end = static_cast<int>(b);
+        runs_.push_back(run);
       }
-      range_[by[a].key] = {static_cast<int>(a), static_cast<int>(b)};
+      range_[by[a].key] = {first_run, static_cast<int>(runs_.size())};
       a = b;
     }
   }
+  // Calls f(index) for every point of `group` within `radius` of p, in (cell, index) order.
+  // A run whose bounding box is farther than the radius is skipped (its box distance is a
+  // lower bound of its points' distances); the test of the others is branch-free (under
+  // half of the candidates are hits: a branch on it is mispredicted often).
   template <class F>
   void forEachNear(const Eigen::Vector3d& p, double radius, int group, F&& f) const {
     const double r2 = radius * radius;
     const Eigen::Vector3i c = cellOf(p);
+    hits_.clear();
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
           if (it == range_.end()) continue;
-          const int* g0 = group_.data();
-          int e = static_cast<int>(std::lower_bound(g0 + it->second.first, g0 + it->second.second, group) - g0);
-          for (; e < it->second.second && group_[e] == group; ++e)
-            if ((pos_[e] - p).squaredNorm() <= r2) f(items_[e]);
+          const auto run = std::lower_bound(runs_.begin() + it->second.first, runs_.begin() + it->second.second, group,
+                                            [](const Run& r, int g) { return r.group < g; });
+          if (run == runs_.begin() + it->second.second || run->group != group) continue;
+          const double bx = std::max({0.0, run->lo.x() - p.x(), p.x() - run->hi.x()});
+          const double by = std::max({0.0, run->lo.y() - p.y(), p.y() - run->hi.y()});
+          const double bz = std::max({0.0, run->lo.z() - p.z(), p.z() - run->hi.z()});
+          if (bx * bx + by * by + bz * bz > r2) continue;
+          const std::size_t used = hits_.size();
+          hits_.resize(used + static_cast<std::size_t>(run->end - run->begin));
+          std::size_t n = used;
+          for (int e = run->begin; e < run->end; ++e) {
+            hits_[n] = items_[e];
+            n += static_cast<std::size_t>((pos_[e] - p).squaredNorm() <= r2);
+          }
+          hits_.resize(n);
         }
+    for (int q : hits_) f(q);
   }
 
  private:
@@ -250,10 +275,16 @@ class PointGrid {
                            static_cast<int>(std::floor(p.z() / cell_)));
   }
   static std::uint64_t key(const Eigen::Vector3i& c) { return cellKey(c.x(), c.y(), c.z()); }
+  struct Run {
+    int group = 0, begin = 0, end = 0;
+    Eigen::Vector3d lo, hi;
+  };
   double cell_;
-  std::vector<int> items_, group_;
+  std::vector<int> items_;
   std::vector<Eigen::Vector3d> pos_;
-  std::unordered_map<std::uint64_t, std::pair<int, int>> range_;
+  std::vector<Run> runs_;
+  std::unordered_map<std::uint64_t, std::pair<int, int>> range_;  // cell -> its runs
+  mutable std::vector<int> hits_;
 };
 
 struct UnionFind {
