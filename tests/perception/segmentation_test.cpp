@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <thread>
 
 #include "pbd/perception/segmentation.h"
 #include "pbd/perception/svg.h"
@@ -98,6 +99,38 @@ TEST(Segmentation, BoxesOnATableBecomeLandmarksInADeterministicOrder) {
   EXPECT_POSE_NEAR(a.pose, again.objects[0].landmark.pose, 0, 0);
   EXPECT_EQ(again.point_class, r.point_class);
   EXPECT_THAT(topViewSvg(r), HasSubstr("object2"));
+}
+
+// segmentTabletop keeps its large buffers from one call to the next on a thread: a call
+// after another of a different cloud (more points, other objects) must give exactly what
+// the first call on that cloud gave, and so must a call on a fresh thread.
+TEST(Segmentation, ReusedBuffersDoNotLeakIntoTheNextCall) {
+  const PointCloud small = tableScene({{0.7, -0.3, 0.3, 0.20, 0.10, 0.08}});
+  const PointCloud big = tableScene({{0.6, 0.3, 0.0, 0.12, 0.12, 0.20},
+                                     {0.9, -0.2, 0.8, 0.30, 0.15, 0.06},
+                                     {1.2, 0.1, -0.4, 0.08, 0.05, 0.10}},
+                                    0.70, 5);
+  ASSERT_GT(big.size(), small.size());
+  const SegmentationResult first = segmentTabletop(small, Pose::Identity());
+  ASSERT_THAT(first.status, IsOk());
+  const SegmentationResult other = segmentTabletop(big, Pose::Identity());
+  ASSERT_THAT(other.status, IsOk());
+  EXPECT_EQ(other.objects.size(), 3u);
+  SegmentationResult on_thread;
+  std::thread([&] { on_thread = segmentTabletop(small, Pose::Identity()); }).join();
+  const SegmentationResult again = segmentTabletop(small, Pose::Identity());
+  for (const SegmentationResult* r : {&again, static_cast<const SegmentationResult*>(&on_thread)}) {
+    ASSERT_THAT(r->status, IsOk());
+    EXPECT_EQ(r->point_class, first.point_class);
+    EXPECT_EQ(r->object_points, first.object_points);
+    EXPECT_EQ(r->near_table_points, first.near_table_points);
+    ASSERT_EQ(r->objects.size(), first.objects.size());
+    for (std::size_t k = 0; k < first.objects.size(); ++k) {
+      EXPECT_TRUE(r->objects[k].landmark.pose.isApprox(first.objects[k].landmark.pose, 0.0));
+      EXPECT_EQ(r->objects[k].points, first.objects[k].points);
+      EXPECT_EQ(r->objects[k].source_points, first.objects[k].source_points);
+    }
+  }
 }
 
 TEST(Segmentation, CameraFrameCloudUsesThePlaneNormalAsUp) {
