@@ -205,36 +205,43 @@ class PointGrid {
  public:
   PointGrid(const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& group, double cell)
       : cell_(cell) {
-    struct Item {
-      std::uint64_t key;
-      int group, index;
-      bool operator<(const Item& o) const {
-        return key != o.key ? key < o.key : group != o.group ? group < o.group : index < o.index;
-      }
-    };
-    std::vector<Item> by(pts.size());
-    for (std::size_t k = 0; k < pts.size(); ++k) by[k] = {key(cellOf(pts[k])), group[k], static_cast<int>(k)};
-    std::sort(by.begin(), by.end());
-    items_.resize(by.size());
-    pos_.resize(by.size());
-    range_.reserve(by.size() / 8 + 16);
-    for (std::size_t k = 0; k < by.size(); ++k) items_[k] = by[k].index, pos_[k] = pts[by[k].index];
-    // Runs of one (cell, group), each with the bounding box of its points.
-    for (std::size_t a = 0; a < by.size();) {
-      const int first_run = static_cast<int>(runs_.size());
-      std::size_t b = a;
-      while (b < by.size() && by[b].key == by[a].key) {
+    // Bucketed by cell in index order (a counting sort: no comparison sort of all the
+    // points), then each cell's points stably sorted by group: (cell, group, index).
+    const std::size_t n = pts.size();
+    range_.reserve(n / 8 + 16);
+    std::vector<int> cell_of(n), offset;
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto [it, inserted] = range_.try_emplace(key(cellOf(pts[k])), static_cast<int>(offset.size()), 0);
+      if (inserted) offset.push_back(0);
+      cell_of[k] = it->second.first;
+      ++offset[cell_of[k]];
+    }
+    std::vector<int> cell_start(offset.size() + 1, 0);
+    for (std::size_t c = 0; c < offset.size(); ++c) cell_start[c + 1] = cell_start[c] + offset[c];
+    std::copy(cell_start.begin(), cell_start.end() - 1, offset.begin());
+    items_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) items_[offset[cell_of[k]]++] = static_cast<int>(k);
+    pos_.resize(n);
+    std::vector<int> cell_runs(offset.size() + 1, 0);
+    for (std::size_t c = 0; c < offset.size(); ++c) {
+      const auto first = items_.begin() + cell_start[c], last = items_.begin() + cell_start[c + 1];
+      std::stable_sort(first, last, [&](int x, int y) { return group[x] < group[y]; });
+      cell_runs[c] = static_cast<int>(runs_.size());
+      // Runs of one (cell, group), each with the bounding box of its points.
+      for (int e = cell_start[c]; e < cell_start[c + 1];) {
         Run run;
-        run.group = by[b].group, run.begin = static_cast<int>(b);
-        run.lo = run.hi = pos_[b];
-        for (; b < by.size() && by[b].key == by[a].key && by[b].group == run.group; ++b)
-          run.lo = run.lo.cwiseMin(pos_[b]), run.hi = run.hi.cwiseMax(pos_[b]);
-        run.end = static_cast<int>(b);
+        run.group = group[items_[e]], run.begin = e;
+        run.lo = run.hi = pts[items_[e]];
+        for (; e < cell_start[c + 1] && group[items_[e]] == run.group; ++e) {
+          pos_[e] = pts[items_[e]];
+          run.lo = run.lo.cwiseMin(pos_[e]), run.hi = run.hi.cwiseMax(pos_[e]);
+        }
+        run.end = e;
         runs_.push_back(run);
       }
-      range_[by[a].key] = {first_run, static_cast<int>(runs_.size())};
-      a = b;
     }
+    cell_runs[offset.size()] = static_cast<int>(runs_.size());
+    for (auto& [k, r] : range_) r = {cell_runs[r.first], cell_runs[r.first + 1]};
   }
   // Calls f(index) for every point of `group` within `radius` of p, in (cell, index) order.
   // A run whose bounding box is farther than the radius is skipped (its box distance is a
@@ -417,9 +424,15 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
 
   // 1. Smooth faces: region growing over flat voxels, flattest seeds first (PCL's
   // RegionGrowing order), a neighbour joining when its normal is within smooth_angle_deg.
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return g.curvature[a] < g.curvature[b]; });
+  // Only flat voxels seed faces, so only they are ordered: by curvature, ties by index
+  // (the order a stable sort of all the voxels gives them).
+  std::vector<std::pair<double, int>> by_curvature;
+  by_curvature.reserve(n);
+  for (int k = 0; k < n; ++k)
+    if (flat[k]) by_curvature.emplace_back(g.curvature[k], k);
+  std::sort(by_curvature.begin(), by_curvature.end());
+  std::vector<int> order(by_curvature.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = by_curvature[k].second;
   const double cos_smooth = std::cos(opt.smooth_angle_deg * M_PI / 180.0);
   std::vector<int> face(n, -1);
   int faces = 0;
