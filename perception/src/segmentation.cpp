@@ -94,7 +94,7 @@ double kinectAxialSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.
 struct Scratch {
   std::vector<std::uint32_t> idx, above, kept;
   std::vector<Eigen::Vector3f> pts;
-  std::vector<int> point_voxel, by_voxel;
+  std::vector<int> point_voxel, by_voxel, nbr;
 };
 Scratch& threadScratch() {
   thread_local Scratch s;
@@ -921,7 +921,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // every distance to its voxels, so nothing within the tolerance is lost); the test of
   // the others is branch-free (about a third of the candidates are neighbours, a branch
   // on it is mispredicted often).
-  std::vector<int> nbr, start(nvox + 1, 0);
+  std::vector<int>& nbr = scratch.nbr;
+  std::vector<int> start(nvox + 1, 0);
   {
     std::vector<int>& by_voxel = scratch.by_voxel;
     if (by_voxel.size() < nvox * 48 + 64) by_voxel.resize(nvox * 48 + 64);
