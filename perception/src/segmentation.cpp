@@ -836,29 +836,39 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   point_voxel.clear();
   kept.clear();
   point_voxel.reserve(above.size());
+  // Points come in the cloud's order: in an organized cloud the next pixel is often in the
+  // voxel of the one before (pixels ~1.7 mm apart at 1 m, voxels 4 mm), so the last
+  // voxel is checked before the hash map.
+  std::uint64_t last_key = 0;
+  int last_voxel = -1;
   for (std::uint32_t k : above) {
     const Eigen::Vector3f& w = pts[k];
     if (!overTable(w)) continue;
     const std::uint64_t key = cellKey(static_cast<int>(std::floor(w.x() * inv_voxel)),
                                       static_cast<int>(std::floor(w.y() * inv_voxel)),
                                       static_cast<int>(std::floor(w.z() * inv_voxel)));
-    auto [it, inserted] = voxel_of.try_emplace(key, static_cast<int>(voxels.size()));
-    if (inserted) voxels.push_back(Voxel{Eigen::Vector3d::Zero(), 0, key, Eigen::Vector3d::Zero()});
-    Voxel& v = voxels[it->second];
+    if (last_voxel < 0 || key != last_key) {
+      auto [it, inserted] = voxel_of.try_emplace(key, static_cast<int>(voxels.size()));
+      if (inserted) voxels.push_back(Voxel{Eigen::Vector3d::Zero(), 0, key, Eigen::Vector3d::Zero()});
+      last_key = key, last_voxel = it->second;
+    }
+    Voxel& v = voxels[last_voxel];
     v.sum += w.cast<double>();
     if (use_color) {
       const std::uint32_t c = cloud.rgb[idx[k]];
       v.rgb += Eigen::Vector3d((c >> 16) & 255, (c >> 8) & 255, c & 255);
     }
     ++v.count;
-    point_voxel.push_back(it->second);
+    point_voxel.push_back(last_voxel);
     kept.push_back(idx[k]);  // the cloud index
   }
   r.object_points = kept.size();
   // Deterministic voxel order (by key), whatever the hash map did.
+  std::vector<std::pair<std::uint64_t, int>> by_key(voxels.size());
+  for (std::size_t k = 0; k < voxels.size(); ++k) by_key[k] = {voxels[k].key, static_cast<int>(k)};
+  std::sort(by_key.begin(), by_key.end());  // keys are unique: the same order as by key alone
   std::vector<int> order(voxels.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return voxels[a].key < voxels[b].key; });
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = by_key[k].second;
   std::vector<int> rank(voxels.size());
   for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<int>(k);
   std::vector<Eigen::Vector3d> centroid(voxels.size());
