@@ -167,6 +167,7 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
     case FailureReason::kRegistration: f.reason = "registration"; return f;
     case FailureReason::kIk: f.reason = "IK"; return f;
     case FailureReason::kExecution: f.reason = "execution"; return f;
+    case FailureReason::kPhysicsUnstable: f.reason = "physics unstable"; return f;
     case FailureReason::kGraspMissed:
     case FailureReason::kPlacedOffTarget: break;
   }
@@ -443,9 +444,13 @@ std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
                        {"landmark_offsets_m", offsets},
                        {"wall_seconds", o.wall_seconds}});
     }
+    json by_reason = json::object();
+    for (const auto& o : m.tasks)
+      for (const auto& f : o.failures) by_reason[f.reason] = by_reason.value(f.reason, 0) + 1;
     return json{{"landmarks", toString(m.mode)},
                 {"total_successes", m.total_successes},
                 {"total_trials", m.total_trials},
+                {"failures_by_reason", by_reason},
                 {"tasks", tasks}};
   };
   json j;

@@ -18,6 +18,10 @@
 //                        executions were landmark offsets);
 //   "grasp missed"       the demonstration grasped the goal's object, this run did not;
 //   "placed off target"  the object was grasped (or pushed) but ended off its goal;
+//   "physics unstable"   the physics world met a NaN/Inf and reset itself (MuJoCo's
+//                        "Nan, Inf or huge value in QACC"), during the execution: the
+//                        outcome says nothing about the task (during the demonstration:
+//                        "demonstration", its message saying so);
 //   "execution"          anything else that stopped the motion.
 #pragma once
 
@@ -124,7 +128,7 @@ inline constexpr int kPaperTotalTrials = 60;
 // Table III as text: per task k/n per mode, the paper's column, failure reasons.
 std::string formatTaskTable(const TaskBenchmarkResult& result);
 // JSON: {seed, situations, physics, wall_seconds, paper: {...}, modes: [{landmarks,
-// total_successes, total_trials, tasks: [{name, successes, trials, runnable, failures:
+// total_successes, total_trials, failures_by_reason: {reason: count}, tasks: [{name, successes, trials, runnable, failures:
 // [{situation, seed, reason, message, landmark_offset_m}]}]}]}; with a single mode its
 // fields are also at the top level.
 std::string taskBenchmarkJson(const TaskBenchmarkResult& result);

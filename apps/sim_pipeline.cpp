@@ -329,6 +329,11 @@ Status runDemoScript(const std::string& text, const std::string& name, Session& 
       // session refuses everything else while it runs).
       while (session.executing()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    // After an unstable step the physics world has reset itself: the rest of the script
+    // would demonstrate on a scrambled scene.
+    if (const auto why = sim::firstInstability(rig.world().events()))
+      return Status::Error(where + "'" + joined + "': the physics went unstable (" + *why +
+                           "); the demonstration stops here");
     if (on_line) on_line(report);
   }
   return Status::Ok();
@@ -343,6 +348,7 @@ const char* toString(FailureReason reason) {
     case FailureReason::kExecution: return "execution";
     case FailureReason::kGraspMissed: return "grasp missed";
     case FailureReason::kPlacedOffTarget: return "placed off target";
+    case FailureReason::kPhysicsUnstable: return "physics unstable";
   }
   return "unknown";
 }
@@ -357,6 +363,10 @@ SimExecution executeInSim(const Action& action, const sim::World& world, const S
       out.final_world = rig->world().world();
       out.events = rig->world().events();
       out.sim_seconds = rig->robot().simTime();
+      if (const auto why = sim::firstInstability(out.events)) {
+        out.message = "the physics went unstable: " + *why + (out.message.empty() ? "" : "; then: " + out.message);
+        out.reason = FailureReason::kPhysicsUnstable;
+      }
     } else {
       out.final_world = world;
     }
@@ -392,7 +402,7 @@ SimExecution executeInSim(const Action& action, const sim::World& world, const S
     return finish();
   }
   finish();
-  if (criterion) {
+  if (criterion && out.reason == FailureReason::kNone) {
     if (Status s = sim::judgeSuccess(out.final_world, *criterion); !s) {
       // Grasped: placed off target. Never grasped: a grasp that closed on nothing
       // missed; a push (a pushing task never closes the hand) left it off target.

@@ -166,8 +166,20 @@ Status runDemoScript(const std::string& text, const std::string& name, Session& 
                      const std::function<void(const DemoScriptLine&)>& on_line = nullptr);
 
 // Why an execution or trial did not reach its goal.
-enum class FailureReason { kNone, kPerception, kRegistration, kIk, kExecution, kGraspMissed, kPlacedOffTarget };
-// "", "perception", "registration", "IK", "execution", "grasp missed", "placed off target".
+// kPhysicsUnstable: the physics world met a NaN/Inf and reset itself (a kPhysicsUnstable
+// event); it overrides every other reason, the run saying nothing about the action then.
+enum class FailureReason {
+  kNone,
+  kPerception,
+  kRegistration,
+  kIk,
+  kExecution,
+  kGraspMissed,
+  kPlacedOffTarget,
+  kPhysicsUnstable
+};
+// "", "perception", "registration", "IK", "execution", "grasp missed", "placed off target",
+// "physics unstable".
 const char* toString(FailureReason reason);
 
 struct SimExecution {

@@ -794,10 +794,35 @@ struct MujocoWorld::Impl {
           d->ctrl[act] += std::clamp(finger_goal[a] - d->ctrl[act], -max_change, max_change);
       }
       mj_step(m, d);
+      checkStable();
       ++steps;
       updateThreads();
     }
     track(n * options.timestep);
+  }
+
+  // MuJoCo checks qpos, qvel and qacc in every step (mj_checkPos, mj_checkVel, mj_checkAcc,
+  // engine_forward.c): on a NaN, an Inf or a value beyond mjMAXVAL it warns, resets mjData to
+  // the model's initial state (objects back where the model put them, d->time 0) and counts
+  // the warning in d->warning. Unnoticed, the reset arrangement would be judged as a placement
+  // ("placed off target"); it becomes an event, once per run of unstable steps, and what the
+  // hands held is let go (the reset parted them).
+  void checkStable() {
+    static const std::pair<int, const char*> kChecks[] = {
+        {mjWARN_BADQPOS, "QPOS"}, {mjWARN_BADQVEL, "QVEL"}, {mjWARN_BADQACC, "QACC"}};
+    for (const auto& [warning, what] : kChecks) {
+      mjWarningStat& w = d->warning[warning];
+      if (w.number == 0) continue;
+      const int dof = w.lastinfo;
+      const char* body = dof >= 0 && dof < m->nv ? mj_id2name(m, mjOBJ_BODY, m->dof_bodyid[dof]) : nullptr;
+      w.number = 0;
+      held = {};
+      if (!events.empty() && events.back().kind == WorldEvent::Kind::kPhysicsUnstable) continue;
+      events.push_back({WorldEvent::Kind::kPhysicsUnstable, Arm::kRight, "",
+                        std::string("NaN, Inf or huge value in ") + what + " at DOF " + std::to_string(dof) +
+                            (body ? std::string(" (body '") + body + "')" : std::string()) + " in physics step " +
+                            std::to_string(steps + 1) + "; MuJoCo reset the simulation"});
+    }
   }
 
   // After stepping `dt`: drops and pushes from the contacts.

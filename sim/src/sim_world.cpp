@@ -88,8 +88,15 @@ const char* toString(WorldEvent::Kind kind) {
     case WorldEvent::Kind::kGraspMissed: return "grasp missed";
     case WorldEvent::Kind::kPushed: return "pushed";
     case WorldEvent::Kind::kDropped: return "dropped";
+    case WorldEvent::Kind::kPhysicsUnstable: return "physics unstable";
   }
   return "unknown";
+}
+
+std::optional<std::string> firstInstability(const std::vector<WorldEvent>& events) {
+  for (const WorldEvent& e : events)
+    if (e.kind == WorldEvent::Kind::kPhysicsUnstable) return e.detail;
+  return std::nullopt;
 }
 
 SimWorld::SimWorld(SimRobot& robot, World world, SimWorldOptions options)

@@ -100,6 +100,39 @@ TEST_F(MujocoWorldTest, ABowlAndAPlateStandOnTheTable) {
   EXPECT_LT(tilt(poseOf("plate")), 1.0 * kDeg);
 }
 
+// MuJoCo resets its state after a step with a NaN, Inf or huge value; the world names
+// that instead of going on with the reset arrangement as if the hands had made it.
+// Provoked by an absurd finger gain: 1e12 N/m (limit 1e12 N) on a 50 g finger, so
+// kp dt^2 / m = 8e7 and the first steps diverge (the fingers are driven from creation on);
+// the same scene and close with the default gain is stable.
+TEST_F(MujocoWorldTest, AnUnstableStepIsReportedAsAnEvent) {
+  const World w = tableWith({object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.2)});
+  auto closeInTheAir = [&](const MujocoWorldOptions& o) {
+    make(w, o);
+    moveTool(down(0.62, 0.1, 0.90), 20);
+    ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kClosed), IsOk());
+  };
+  closeInTheAir({});
+  EXPECT_EQ(firstInstability(mw->events()), std::nullopt);
+
+  MujocoWorldOptions absurd;
+  absurd.finger_gain = 1e12;
+  absurd.grip_force = 1e12;
+  ASSERT_THAT(robot->setGripper(Arm::kRight, GripperState::kOpen), IsOk());
+  mw.reset();
+  closeInTheAir(absurd);
+  const std::optional<std::string> why = firstInstability(mw->events());
+  ASSERT_TRUE(why.has_value());
+  EXPECT_THAT(*why, HasSubstr("MuJoCo reset the simulation"));
+  EXPECT_THAT(*why, ::testing::ContainsRegex("value in Q(POS|VEL|ACC) at DOF [0-9]+ \\(body '[a-z_0-9]+'\\)"));
+  const auto& ev = mw->events();
+  const auto it = std::find_if(ev.begin(), ev.end(),
+                               [](const WorldEvent& e) { return e.kind == WorldEvent::Kind::kPhysicsUnstable; });
+  EXPECT_STREQ(toString(it->kind), "physics unstable");
+  // Nothing is held after the reset.
+  EXPECT_EQ(mw->held(Arm::kRight), std::nullopt);
+}
+
 TEST_F(MujocoWorldTest, ACentredGraspLiftsABoxAndItStaysInHandWhileMoving) {
   make(tableWith({object("box", Shape::kBox, {0.10, 0.045, 0.08}, 0.62, -0.2)}));
   graspFromAbove(0.62, -0.2, 0.755);

@@ -34,7 +34,10 @@ inline constexpr double kPr2MaxOpening = 0.09;
 struct WorldEvent {
   // kDropped: a held object slipped out of the fingers while the gripper stayed closed
   // (physics only; the kinematic world never drops).
-  enum class Kind { kGrasped, kReleased, kGraspMissed, kPushed, kDropped };
+  // kPhysicsUnstable: the physics engine met a NaN, Inf or huge value and reset its state
+  // (physics only): what follows says nothing about the task. `arm` is meaningless, detail
+  // says what went wrong where.
+  enum class Kind { kGrasped, kReleased, kGraspMissed, kPushed, kDropped, kPhysicsUnstable };
   Kind kind = Kind::kGrasped;
   Arm arm = Arm::kRight;
   std::string object;  // empty for kGraspMissed
@@ -42,6 +45,8 @@ struct WorldEvent {
   std::string detail;
 };
 const char* toString(WorldEvent::Kind kind);
+// The detail of the first kPhysicsUnstable event of `events`, if there is one.
+std::optional<std::string> firstInstability(const std::vector<WorldEvent>& events);
 
 class WorldSimulation {
  public:
