@@ -309,7 +309,9 @@ Status runTaskBenchmark(const TaskBenchmarkOptions& options, const std::function
           TaskFailure f;
           f.situation = i + 1;
           f.seed = options.seed + static_cast<std::uint64_t>(i);
-          f.reason = physics ? "needs physics" : "demonstration";
+          f.reason = physics                                ? "needs physics"
+                     : sim::firstInstability(demo.events) ? "physics unstable"
+                                                          : "demonstration";
           f.message = not_runnable;
           to.failures.push_back(f);
         }

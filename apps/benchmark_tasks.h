@@ -19,9 +19,8 @@
 //   "grasp missed"       the demonstration grasped the goal's object, this run did not;
 //   "placed off target"  the object was grasped (or pushed) but ended off its goal;
 //   "physics unstable"   the physics world met a NaN/Inf and reset itself (MuJoCo's
-//                        "Nan, Inf or huge value in QACC"), during the execution: the
-//                        outcome says nothing about the task (during the demonstration:
-//                        "demonstration", its message saying so);
+//                        "Nan, Inf or huge value in QACC") during the demonstration or
+//                        the execution: the outcome says nothing about the task;
 //   "execution"          anything else that stopped the motion.
 #pragma once
 

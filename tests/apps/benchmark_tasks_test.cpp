@@ -143,7 +143,8 @@ TEST(BenchmarkTasksTest, SmallRunGivesPlausibleJson) {
   ASSERT_TRUE(j.contains("modes"));
   ASSERT_EQ(j["modes"].size(), 2u);
   const std::set<std::string> reasons = {"needs physics",    "demonstration", "perception",        "registration", "IK",
-                                         "perception offset", "grasp missed",  "placed off target", "execution"};
+                                         "perception offset", "grasp missed",  "placed off target", "execution",
+                                         "physics unstable"};
   for (const auto& m : j["modes"]) {
     EXPECT_TRUE(m["landmarks"] == "box" || m["landmarks"] == "icp");
     EXPECT_EQ(m["total_trials"], 4);
@@ -185,6 +186,57 @@ TEST(BenchmarkTasksTest, SmallRunGivesPlausibleJson) {
 }
 
 #if PBD_WITH_MUJOCO
+// An unstable physics world (an absurd finger gain, 1e12 N/m: see mujoco_world_test.cpp)
+// is named, not judged: an execution fails as "physics unstable" (not "placed off
+// target"), a demonstration stops with the reason, the benchmark counts it so.
+TEST(BenchmarkTasksTest, AnUnstablePhysicsWorldIsNamedNotJudged) {
+  std::vector<BenchmarkTask> tasks;
+  ASSERT_THAT(loadBenchmarkTasks(kTasks, {"1"}, &tasks), IsOk());
+  const BenchmarkTask& task = tasks[0];
+  SimRigOptions stable;
+  stable.physics = Physics::kMujoco;
+  SimRigOptions absurd = stable;
+  absurd.mujoco.finger_gain = 1e12;
+  absurd.mujoco.grip_force = 1e12;
+  test::TempDir dir;
+  Action action;
+  {
+    std::unique_ptr<SimRig> rig;
+    ASSERT_THAT(SimRig::create(task.world, stable, &rig), IsOk());
+    ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
+    Session session(rig->robot(), rig->landmarks(), rig->executor(), nullptr, library);
+    ASSERT_THAT(runDemoScript(task.demo, "demo.txt", session, *rig), IsOk());
+    action = *session.snapshot().current_action;
+  }
+  const SimExecution e = executeInSim(action, task.world, absurd, &*task.world.success);
+  EXPECT_EQ(e.reason, FailureReason::kPhysicsUnstable) << toString(e.reason) << ": " << e.message;
+  EXPECT_THAT(e.message, HasSubstr("the physics went unstable"));
+  EXPECT_THAT(e.message, HasSubstr("MuJoCo reset the simulation"));
+  EXPECT_STREQ(toString(e.reason), "physics unstable");
+
+  {
+    std::unique_ptr<SimRig> rig;
+    ASSERT_THAT(SimRig::create(task.world, absurd, &rig), IsOk());
+    ActionLibrary library = ActionLibrary::open(dir.file("unstable.db"));
+    Session session(rig->robot(), rig->landmarks(), rig->executor(), nullptr, library);
+    EXPECT_THAT(runDemoScript(task.demo, "demo.txt", session, *rig),
+                IsErrorWith(HasSubstr("the physics went unstable")));
+  }
+
+  TaskBenchmarkOptions o;
+  o.rig = absurd;
+  o.tasks = {"1"};
+  o.modes = {LandmarkMode::kBox};
+  o.situations = 1;
+  TaskBenchmarkResult r;
+  ASSERT_THAT(runTaskBenchmark(o, nullptr, &r), IsOk());
+  ASSERT_EQ(r.modes.at(0).tasks.at(0).failures.size(), 1u);
+  EXPECT_EQ(r.modes[0].tasks[0].failures[0].reason, "physics unstable");
+  const json j = json::parse(taskBenchmarkJson(r));
+  EXPECT_EQ(j["failures_by_reason"]["physics unstable"], 1);
+  EXPECT_THAT(formatTaskTable(r), HasSubstr("physics unstable 1;"));
+}
+
 // Tasks 3 and 4 in the contact world, ICP landmarks, the first two situations of seed 1:
 // the push with the open finger's side ends with the sponge on the spot, and the two
 // grasps across the tray's rim lift it (both measured 5/5 on seeds 1 and 2, README). The
