@@ -128,8 +128,8 @@ inline constexpr int kPaperTotalTrials = 60;
 std::string formatTaskTable(const TaskBenchmarkResult& result);
 // JSON: {seed, situations, physics, wall_seconds, paper: {...}, modes: [{landmarks,
 // total_successes, total_trials, failures_by_reason: {reason: count}, tasks: [{name, successes, trials, runnable, failures:
-// [{situation, seed, reason, message, landmark_offset_m}]}]}]}; with a single mode its
-// fields are also at the top level.
+// [{situation, seed, reason, message, landmark_offset_m}]}]}]}; the fields of the refined
+// (icp) mode, or of the only mode run, are also at the top level.
 std::string taskBenchmarkJson(const TaskBenchmarkResult& result);
 // A bar plot: successes per task, one bar per mode.
 std::string taskBenchmarkSvg(const TaskBenchmarkResult& result);

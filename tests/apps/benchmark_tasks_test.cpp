@@ -168,6 +168,12 @@ TEST(BenchmarkTasksTest, SmallRunGivesPlausibleJson) {
     EXPECT_EQ(tray["failures"][0]["reason"], "needs physics");
   }
   EXPECT_EQ(j["paper"]["total_successes"], 50);
+  // Both modes: the top level carries the refined (ICP) mode's totals and tasks.
+  ASSERT_EQ(j["modes"][1]["landmarks"], "icp");
+  EXPECT_EQ(j["landmarks"], "icp");
+  EXPECT_EQ(j["total_successes"], j["modes"][1]["total_successes"]);
+  EXPECT_EQ(j["total_trials"], j["modes"][1]["total_trials"]);
+  EXPECT_EQ(j["tasks"], j["modes"][1]["tasks"]);
   const std::string table = formatTaskTable(r);
   EXPECT_THAT(table, HasSubstr("01_pick_sponge_top"));
   EXPECT_THAT(table, HasSubstr("50/60"));
