@@ -91,6 +91,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
       j["icp"] = statsJson(r.icp, r.detectionRate());
       j["icp"]["refinements"] = r.refinements;
       j["icp"]["rejected"] = r.refinements_rejected;
+      j["icp"]["rejected_far"] = r.refinements_rejected_far;
       j["icp"]["mode"] = f->full ? "6dof" : "planar";
       j["median_icp_ms"] = r.median_icp_ms;
       j["median_segmentation_ms"] = r.median_segmentation_ms;
@@ -100,11 +101,14 @@ void registerEvalLocalizationCommand(CLI::App& app) {
           recs.push_back({{"view", x.view}, {"object", x.object}, {"kind", x.kind},
                           {"box_position_error_m", x.box_position_error}, {"icp_position_error_m", x.icp_position_error},
                           {"box_yaw_error_deg", x.box_yaw_error_deg}, {"icp_yaw_error_deg", x.icp_yaw_error_deg},
+                          {"box_yaw_signed_deg", x.box_yaw_signed_deg}, {"icp_yaw_signed_deg", x.icp_yaw_signed_deg},
                           {"refined", x.refined}, {"fitness", x.fitness}, {"initial_fitness", x.initial_fitness},
                           {"icp_ms", x.icp_ms}, {"yaw_symmetry", x.yaw_symmetry},
                           {"viewpoint_change_deg", x.viewpoint_change_deg}, {"object_turn_deg", x.object_turn_deg},
                           {"iterations", x.iterations}, {"hypotheses", x.hypotheses},
-                          {"best_hypothesis", x.best_hypothesis}, {"correspondences", x.correspondences}});
+                          {"best_hypothesis", x.best_hypothesis}, {"correspondences", x.correspondences},
+                          {"icp_offset_m", x.icp_offset}, {"far_hypotheses", x.far_hypotheses},
+                          {"rejected_far", x.rejected_far}});
         j["records"] = recs;
       }
       std::cout << j.dump(2) << "\n";
@@ -126,8 +130,8 @@ void registerEvalLocalizationCommand(CLI::App& app) {
     std::printf("%-22s %12.2f %12.2f\n", "median yaw (deg)", r.box_center.median_yaw_deg, r.icp.median_yaw_deg);
     std::printf("%-22s %12.2f %12.2f\n", "p90 yaw (deg)", r.box_center.p90_yaw_deg, r.icp.p90_yaw_deg);
     std::printf("%-22s %12.2f %12.2f\n", "max yaw (deg)", r.box_center.max_yaw_deg, r.icp.max_yaw_deg);
-    std::printf("ICP: %d refinements, %d rejected (fitness would drop); median %.1f ms per object; segmentation median %.1f ms per frame\n",
-                r.refinements, r.refinements_rejected, r.median_icp_ms, r.median_segmentation_ms);
+    std::printf("ICP: %d refinements, %d rejected (%d of them moved beyond max_offset); median %.1f ms per object; segmentation median %.1f ms per frame\n",
+                r.refinements, r.refinements_rejected, r.refinements_rejected_far, r.median_icp_ms, r.median_segmentation_ms);
   });
 }
 

@@ -55,7 +55,7 @@ std::vector<int> associate(const GtView& v, const SegmentationResult& r, double 
 }
 
 struct Errors {
-  double position = 0, yaw_deg = -1;
+  double position = 0, yaw_deg = -1, yaw_signed_deg = 0;
 };
 
 // Error of landmark estimate `L` against the object-fixed truth O_e X (see header).
@@ -68,14 +68,16 @@ Errors landmarkError(const Pose& L, const GtObject& o, const Pose& X) {
     e.position = std::hypot(std::hypot(p.x(), p.y()) - std::hypot(q.x(), q.y()), p.z() - q.z());
     return e;
   }
-  double pos = 1e9, yaw = 1e9;
+  double pos = 1e9, yaw = 1e9, signed_yaw = 0;
   for (int k = 0; k < o.yaw_symmetry; ++k) {
     const Pose truth = o.pose * makePose(0, 0, 0, 0, 0, 2 * M_PI * k / o.yaw_symmetry) * X;
     pos = std::min(pos, (L.translation() - truth.translation()).norm());
-    yaw = std::min(yaw, std::abs(yawAbout(truth, L, up)));
+    const double y = yawAbout(truth, L, up);
+    if (std::abs(y) < yaw) yaw = std::abs(y), signed_yaw = y;
   }
   e.position = pos;
   e.yaw_deg = yaw * 180 / M_PI;
+  e.yaw_signed_deg = signed_yaw * 180 / M_PI;
   return e;
 }
 
@@ -177,12 +179,14 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
       const double ms = (ts1.tv_sec - ts0.tv_sec) * 1e3 + (ts1.tv_nsec - ts0.tv_nsec) * 1e-6;  // CPU ms, one core
       ++rep->refinements;
       if (!ref.refined) ++rep->refinements_rejected;
+      if (ref.rejected_far) ++rep->refinements_rejected_far;
       ObjectViewRecord rec;
       rec.view = v.name, rec.object = o.id, rec.kind = o.kind;
       const Errors eb = landmarkError(c.landmark.pose, o, d->second.X);
       const Errors ei = landmarkError(ref.pose, o, d->second.X);
       rec.box_position_error = eb.position, rec.icp_position_error = ei.position;
       rec.box_yaw_error_deg = eb.yaw_deg, rec.icp_yaw_error_deg = ei.yaw_deg;
+      rec.box_yaw_signed_deg = eb.yaw_signed_deg, rec.icp_yaw_signed_deg = ei.yaw_signed_deg;
       rec.refined = ref.refined, rec.fitness = ref.fitness, rec.initial_fitness = ref.initial_fitness;
       rec.icp_ms = ms;
       rec.yaw_symmetry = o.yaw_symmetry;
@@ -198,6 +202,7 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
       }
       rec.iterations = ref.iterations, rec.hypotheses = ref.hypotheses, rec.best_hypothesis = ref.best_hypothesis;
       rec.correspondences = ref.correspondences;
+      rec.icp_offset = ref.offset, rec.far_hypotheses = ref.far_hypotheses, rec.rejected_far = ref.rejected_far;
       box_pos.push_back(eb.position), icp_pos.push_back(ei.position), icp_ms.push_back(ms);
       if (eb.yaw_deg >= 0) box_yaw.push_back(eb.yaw_deg);
       if (ei.yaw_deg >= 0) icp_yaw.push_back(ei.yaw_deg);

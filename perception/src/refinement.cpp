@@ -272,6 +272,8 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (max_model_points < 10) return fail("max_model_points must be >= 10");
   if (!(edge_threshold > 0 && edge_threshold < 1)) return fail("edge_threshold must be in (0, 1)");
   if (!(convergence_displacement >= 0)) return fail("convergence_displacement must be >= 0");
+  if (!(max_offset >= 0)) return fail("max_offset must be >= 0 (0: no guard)");
+  if (!(point_to_point_weight >= 0)) return fail("point_to_point_weight must be >= 0");
   return true;
 }
 
@@ -421,12 +423,20 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
         // nearest point of another face (a side to the top's edge): its normal tells.
         if (std::abs((P.linear() * model_normals[i]).dot(normals[j])) < min_normal_dot) continue;
         const Eigen::Vector3d q = Pinv * target[j];
-        const Eigen::Vector3d n = Pinv.linear() * normals[j];
+        Eigen::Vector3d n = Pinv.linear() * normals[j];
+        if (opt.symmetric_normals) {
+          // Model normal in P's frame is model_normals[i] (the increment acts on the right).
+          const Eigen::Vector3d nm = n.dot(model_normals[i]) < 0 ? Eigen::Vector3d(-model_normals[i]) : model_normals[i];
+          n = (n + nm).normalized();
+        }
+        const double w = opt.final_point_to_point_weight >= 0 && maxd <= opt.final_correspondence_distance
+                             ? opt.final_point_to_point_weight
+                             : opt.point_to_point_weight;
         ceres::LossFunction* loss = &huber;
         if (opt.planar)
           problem.AddResidualBlock(opt.edge_in_plane ? static_cast<ceres::CostFunction*>(new EdgeResidual(
-                                                          p, q, n, Pinv.linear() * edges[j], opt.point_to_point_weight))
-                                                    : new PlanarResidual(p, q, n, opt.point_to_point_weight),
+                                                          p, q, n, Pinv.linear() * edges[j], w))
+                                                    : new PlanarResidual(p, q, n, w),
                                    loss, x);
         else
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FullResidual, 1, 6>(new FullResidual(p, q, n)),
@@ -468,8 +478,15 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
       }
     }
     const Fit f = score(P);
+    const Eigen::Vector3d moved = P.translation() - current_box.translation();
+    const double offset = (moved - moved.dot(up) * up).norm();
+    if (opt.max_offset > 0 && offset > opt.max_offset) {
+      ++res.far_hypotheses;
+      continue;
+    }
     if (!have || better(f, best_fit, opt.agreement_tolerance)) {
       have = true;
+      res.offset = offset;
       best_fit = f, best_pose = P;
       res.best_hypothesis = h;
       res.iterations = it;
@@ -484,11 +501,24 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   res.agreement = best_fit.agreement;
   // Worse: less top-view agreement (beyond its tolerance), or no gain in agreement and
   // a lower fitness.
+  if (!have) {
+    res.pose = best_initial;
+    res.refined = false;
+    res.rejected_far = true;
+    res.initial_fitness = best_initial_fit.fitness, res.initial_rmse = best_initial_fit.rmse;
+    res.initial_agreement = best_initial_fit.agreement;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "refinement rejected: every hypothesis moved more than max_offset %.1f mm",
+                  1000 * opt.max_offset);
+    res.message = "landmark '" + demo.name + "': " + buf;
+    return res;
+  }
   const bool less_agreement = best_fit.agreement < best_initial_fit.agreement - opt.agreement_tolerance;
   const bool no_gain = best_fit.agreement <= best_initial_fit.agreement;
   if (less_agreement || (no_gain && best_fit.fitness < best_initial_fit.fitness - opt.reject_tolerance)) {
     res.pose = best_initial;
     res.refined = false;
+    res.offset = 0;
     char buf[160];
     std::snprintf(buf, sizeof buf, "refinement rejected: top-view agreement %.3f, fitness %.3f < initial %.3f, %.3f",
                   best_fit.agreement, best_fit.fitness, best_initial_fit.agreement, best_initial_fit.fitness);

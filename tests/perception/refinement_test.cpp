@@ -168,7 +168,60 @@ TEST(Refine, EdgeInPlaneAlsoRecoversTheObjectFixedLandmark) {
   EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
 }
 
+// The symmetric objective (normals of both views summed) and an in-plane-free fine pass
+// recover the same motion from an offset, turned start.
+TEST(Refine, SymmetricNormalsAndFinePassAlsoRecoverTheObjectFixedLandmark) {
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
+  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
+  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.f, 0.0015f);
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : lShape(0.004, 0.002))
+    target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
+  for (const double fine_weight : {-1.0, 0.0}) {
+    RefinementOptions o;
+    o.symmetric_normals = true;
+    o.final_point_to_point_weight = fine_weight;
+    const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
+                                              target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+    EXPECT_TRUE(r.refined) << r.message;
+    EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+  }
+}
+
+// max_offset: a refinement that has to move the landmark farther from the box found now
+// than the guard allows is not kept (the box is), and says why; a looser guard keeps it.
+TEST(Refine, MaxOffsetRejectsARefinementThatMovesTooFar) {
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
+  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
+  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : lShape(0.004, 0.002)) target.push_back((truth * p.cast<double>()).cast<float>());
+  const Pose guess = truth * makePose(0.02, -0.01, 0, 0, 0, 0.03);  // 22 mm off
+  RefinementOptions tight;
+  tight.max_offset = 0.01;
+  const RefinementResult r =
+      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, tight);
+  EXPECT_FALSE(r.refined);
+  EXPECT_TRUE(r.rejected_far);
+  EXPECT_EQ(r.far_hypotheses, r.hypotheses);
+  EXPECT_THAT(r.message, HasSubstr("max_offset"));
+  EXPECT_LT((r.pose.translation() - guess.translation()).norm(), 1e-6);
+  RefinementOptions loose;
+  loose.max_offset = 0.04;
+  const RefinementResult k =
+      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, loose);
+  EXPECT_TRUE(k.refined) << k.message;
+  EXPECT_FALSE(k.rejected_far);
+  EXPECT_POSE_NEAR(truth, k.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_NEAR(k.offset, std::hypot(0.02, 0.01), 0.002);
+}
+
 TEST(Refine, NewOptionsAreChecked) {
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.max_offset = -0.01; }, "max_offset");
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.point_to_point_weight = -1; },
+                            "point_to_point_weight");
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.edge_threshold = 1.5; },
                             "edge_threshold");
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.convergence_displacement = -1; },

@@ -56,6 +56,10 @@ struct ObjectViewRecord {
   std::string view, object, kind;
   double box_position_error = 0, icp_position_error = 0;
   double box_yaw_error_deg = -1, icp_yaw_error_deg = -1;  // -1: not scored (round)
+  // The same yaw errors with their sign (estimate minus truth about the table normal,
+  // deg; the nearest symmetric truth), 0 where yaw is not scored: a bias shows as a
+  // sign that follows something (the box centre's error, the object's turn).
+  double box_yaw_signed_deg = 0, icp_yaw_signed_deg = 0;
   bool refined = false;
   double fitness = 0, initial_fitness = 0;
   double icp_ms = 0;
@@ -66,6 +70,11 @@ struct ObjectViewRecord {
   int yaw_symmetry = 0;
   double viewpoint_change_deg = 0, object_turn_deg = 0;
   int iterations = 0, hypotheses = 0, best_hypothesis = 0, correspondences = 0;
+  // The refinement's move from the box found now (m), hypotheses dropped by its
+  // max_offset guard, and whether that guard rejected the refinement.
+  double icp_offset = 0;
+  int far_hypotheses = 0;
+  bool rejected_far = false;
 };
 
 struct LocalizationReport {
@@ -74,6 +83,8 @@ struct LocalizationReport {
   int tall_present = 0, tall_found = 0;
   ErrorStats box_center, icp;
   int refinements = 0, refinements_rejected = 0;
+  // Of the rejected, those the max_offset guard rejected (every hypothesis moved too far).
+  int refinements_rejected_far = 0;
   double median_icp_ms = 0, median_segmentation_ms = 0;
   std::vector<ObjectViewRecord> records;
   double detectionRate() const { return objects_present ? double(objects_found) / objects_present : 0.0; }

@@ -106,6 +106,20 @@ struct RefinementOptions {
   // turn about their axis is free and creeps), which ran all max_iterations on each of
   // 4 hypotheses. 0: the translation/rotation test above.
   double convergence_displacement = 1e-4;
+  // Symmetric point-to-plane (Rusinkiewicz 2019, "A symmetric objective function for
+  // ICP", SIGGRAPH): each residual is measured along the sum of the model's and the
+  // target's normals (signs made to agree) instead of the target's alone, so both
+  // views' surface estimates count and a noisy or tilted target normal is averaged out.
+  bool symmetric_normals = false;
+  // Planar mode: the in-plane weight once the correspondence distance has reached its
+  // final value (the fine pass); < 0: point_to_point_weight throughout.
+  double final_point_to_point_weight = -1;
+  // A hypothesis whose refined origin ends farther than this from where it started
+  // (the box found now), in the table plane, is not eligible: box-centre offsets of
+  // partial views are a few mm to ~2 cm, and a larger move is ICP sliding off to a
+  // wrong fit (a quarter-turned near-square box, a cluster that overlaps nothing of the
+  // model). When no hypothesis is eligible the refinement is rejected. 0: no guard.
+  double max_offset = 0;
   bool IsValid(std::string* why = nullptr) const;
 };
 
@@ -120,6 +134,11 @@ struct RefinementResult {
   int hypotheses = 0, best_hypothesis = 0, iterations = 0;
   // Correspondences used in the best hypothesis's last ICP iteration.
   int correspondences = 0;
+  // The kept pose's distance from the box found now, in the table plane (m).
+  double offset = 0;
+  // Hypotheses dropped by max_offset; true when that left none (refined = false).
+  int far_hypotheses = 0;
+  bool rejected_far = false;
   std::string message;
 };
 
