@@ -347,9 +347,26 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   for (const auto& p : demo.points) full_model.push_back(p.cast<double>());
   const GridIndex full_model_index(full_model);
   std::vector<Eigen::Vector3d> model_normals(model.size(), Eigen::Vector3d::UnitZ());
+  // ICP's own model points: the fitness subsample, or (planar, keep_constraining_points)
+  // that subsample plus every point on a side face or a face border of the full model.
+  std::vector<Eigen::Vector3d> icp_model, icp_normals;
   {
-    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index, nullptr);
+    const bool keep = opt.planar && opt.keep_constraining_points && stride > 1;
+    std::vector<Eigen::Vector3d> model_edges;
+    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index, keep ? &model_edges : nullptr);
     for (std::size_t i = 0; i < model.size(); ++i) model_normals[i] = all[i * stride];
+    if (keep) {
+      // The model is in the landmark frame (z = the table normal). In planar mode the
+      // top face's interior constrains neither x, y nor yaw (its point-to-plane part is
+      // blind to them, its in-plane part only locks the two voxel lattices); side faces
+      // (normal within 45 deg of the table plane) and borders carry the yaw.
+      const double side = std::cos(M_PI / 4);
+      for (std::size_t i = 0; i < full_model.size(); ++i)
+        if (i % stride == 0 || std::abs(all[i].z()) < side || model_edges[i].squaredNorm() > 0)
+          icp_model.push_back(full_model[i]), icp_normals.push_back(all[i]);
+    } else {
+      icp_model = model, icp_normals = model_normals;
+    }
   }
   const double min_normal_dot = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
 
@@ -389,6 +406,11 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   // The model's reach from its origin: a turn dr moves its farthest point by dr * this.
   double model_radius = 0;
   for (const auto& p : model) model_radius = std::max(model_radius, p.norm());
+  // The box centre moves from the object-fixed place by up to half of what the view
+  // hides, so a move that large is plausible: half the change of the footprint's extent
+  // (demonstration box against the box now, per side), plus max_offset for noise.
+  const double max_move = opt.max_offset + 0.5 * std::hypot(demo.dimensions.x() - current_dims.x(),
+                                                             demo.dimensions.y() - current_dims.y());
   bool have = false;
   Fit best_fit, best_initial_fit;
   Pose best_pose = base, best_initial = base;
@@ -414,19 +436,19 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
       ceres::Problem problem(po);
       double x[6] = {0, 0, 0, 0, 0, 0};
       int used = 0;
-      for (std::size_t i = 0; i < model.size(); ++i) {
-        const Eigen::Vector3d& p = model[i];
+      for (std::size_t i = 0; i < icp_model.size(); ++i) {
+        const Eigen::Vector3d& p = icp_model[i];
         double d2;
         const int j = index.nearest(P * p, maxd, &d2);
         if (j < 0) continue;
         // A model point on a face the camera does not see now is matched to the
         // nearest point of another face (a side to the top's edge): its normal tells.
-        if (std::abs((P.linear() * model_normals[i]).dot(normals[j])) < min_normal_dot) continue;
+        if (std::abs((P.linear() * icp_normals[i]).dot(normals[j])) < min_normal_dot) continue;
         const Eigen::Vector3d q = Pinv * target[j];
         Eigen::Vector3d n = Pinv.linear() * normals[j];
         if (opt.symmetric_normals) {
-          // Model normal in P's frame is model_normals[i] (the increment acts on the right).
-          const Eigen::Vector3d nm = n.dot(model_normals[i]) < 0 ? Eigen::Vector3d(-model_normals[i]) : model_normals[i];
+          // Model normal in P's frame is icp_normals[i] (the increment acts on the right).
+          const Eigen::Vector3d nm = n.dot(icp_normals[i]) < 0 ? Eigen::Vector3d(-icp_normals[i]) : icp_normals[i];
           n = (n + nm).normalized();
         }
         const double w = opt.final_point_to_point_weight >= 0 && maxd <= opt.final_correspondence_distance
@@ -480,7 +502,7 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     const Fit f = score(P);
     const Eigen::Vector3d moved = P.translation() - current_box.translation();
     const double offset = (moved - moved.dot(up) * up).norm();
-    if (opt.max_offset > 0 && offset > opt.max_offset) {
+    if (opt.max_offset > 0 && offset > max_move) {
       ++res.far_hypotheses;
       continue;
     }
@@ -508,8 +530,10 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     res.initial_fitness = best_initial_fit.fitness, res.initial_rmse = best_initial_fit.rmse;
     res.initial_agreement = best_initial_fit.agreement;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "refinement rejected: every hypothesis moved more than max_offset %.1f mm",
-                  1000 * opt.max_offset);
+    std::snprintf(buf, sizeof buf,
+                  "refinement rejected: every hypothesis moved the landmark more than %.1f mm from the box found now "
+                  "(max_offset %.1f mm + half the change of the box's extent)",
+                  1000 * max_move, 1000 * opt.max_offset);
     res.message = "landmark '" + demo.name + "': " + buf;
     return res;
   }

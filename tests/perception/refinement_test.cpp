@@ -218,6 +218,46 @@ TEST(Refine, MaxOffsetRejectsARefinementThatMovesTooFar) {
   EXPECT_NEAR(k.offset, std::hypot(0.02, 0.01), 0.002);
 }
 
+// keep_constraining_points: with a model subsample (max_model_points below the model's
+// size) ICP also uses every side-face and border point; it still recovers the motion.
+TEST(Refine, KeepConstrainingPointsRecoversFromASubsampledModel) {
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
+  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
+  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.f, 0.0015f);
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : lShape(0.004, 0.002))
+    target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
+  RefinementOptions o;
+  o.max_model_points = 300;
+  ASSERT_GT(demo.points.size(), 2u * 300u);  // so the subsample is a stride > 1
+  o.keep_constraining_points = true;
+  const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
+                                            target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  EXPECT_TRUE(r.refined) << r.message;
+  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_GT(r.correspondences, 300);  // more than the subsample alone
+}
+
+// The guard allows half the change of the box's extent on top of max_offset: a box seen
+// now 50 mm shorter than at demonstration may move 25 mm more.
+TEST(Refine, MaxOffsetAllowsHalfTheChangeOfTheBoxExtent) {
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
+  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
+  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
+  std::vector<Eigen::Vector3f> target;
+  for (const auto& p : lShape(0.004, 0.002)) target.push_back((truth * p.cast<double>()).cast<float>());
+  const Pose guess = truth * makePose(0.02, -0.01, 0, 0, 0, 0.03);  // 22 mm off
+  RefinementOptions o;
+  o.max_offset = 0.01;
+  const Eigen::Vector3d shorter = demo.dimensions - Eigen::Vector3d(0.05, 0, 0);
+  const RefinementResult r = refineLandmark(demo, guess, shorter, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  EXPECT_TRUE(r.refined) << r.message;
+  EXPECT_FALSE(r.rejected_far);
+  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+}
+
 TEST(Refine, NewOptionsAreChecked) {
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.max_offset = -0.01; }, "max_offset");
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.point_to_point_weight = -1; },

@@ -114,11 +114,19 @@ struct RefinementOptions {
   // Planar mode: the in-plane weight once the correspondence distance has reached its
   // final value (the fine pass); < 0: point_to_point_weight throughout.
   double final_point_to_point_weight = -1;
-  // A hypothesis whose refined origin ends farther than this from where it started
-  // (the box found now), in the table plane, is not eligible: box-centre offsets of
-  // partial views are a few mm to ~2 cm, and a larger move is ICP sliding off to a
-  // wrong fit (a quarter-turned near-square box, a cluster that overlaps nothing of the
-  // model). When no hypothesis is eligible the refinement is rejected. 0: no guard.
+  // Planar mode: ICP also uses every model point on a side face (normal within 45 deg
+  // of the table plane) or on a face border (edge_threshold), not only the stride
+  // subsample of max_model_points: on large flat objects (a tray's top is ~6000 voxels)
+  // the subsample keeps 1 in 7 of the points that constrain yaw. The fitness keeps the
+  // subsample.
+  bool keep_constraining_points = false;
+  // A hypothesis whose refined origin ends farther from where it started (the box found
+  // now), in the table plane, than max_offset plus half the change of the footprint's
+  // extent (demonstration box against the box now, per side; the box centre of a view
+  // that hides part of the object is off by up to half the hidden part) is not eligible:
+  // a larger move is ICP sliding to a wrong fit (a quarter-turned near-square box, a
+  // cluster that overlaps little of the model). When no hypothesis is eligible the
+  // refinement is rejected (the box kept, rejected_far). 0: no guard.
   double max_offset = 0;
   bool IsValid(std::string* why = nullptr) const;
 };
