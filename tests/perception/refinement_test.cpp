@@ -64,8 +64,13 @@ TEST_P(RefineFrom, RecoversTheObjectFixedLandmark) {
     target.push_back(q + Eigen::Vector3f(n(rng), n(rng), n(rng)));
   }
   const Pose guess = truth * makePose(c.dx, c.dy, 0, 0, 0, c.dyaw);
+  // The guesses are up to 22 mm off with the box's extent unchanged, which the default
+  // max_offset guard treats as implausible for a real view (tested on its own below);
+  // here ICP's convergence from them is tested.
+  RefinementOptions o;
+  o.max_offset = 0;
   const RefinementResult r =
-      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04);
+      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
   EXPECT_TRUE(r.refined) << r.message;
   EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
   EXPECT_GT(r.fitness, 0.8);
@@ -85,6 +90,7 @@ TEST(Refine, SixDofModeAlsoConverges) {
   std::vector<Eigen::Vector3f> target;
   for (const auto& p : lShape(0.004, 0.002)) target.push_back((truth * p.cast<double>()).cast<float>());
   RefinementOptions o;
+  o.max_offset = 0;  // the guess is 11 mm off (see RefineFrom)
   o.planar = false;
   const RefinementResult r = refineLandmark(demo, truth * makePose(0.01, 0.005, 0.005, 0.02, -0.02, 0.05),
                                             demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
@@ -139,6 +145,7 @@ TEST(Refine, RoundObjectConvergesBeforeTheIterationCap) {
   // Seen now from a direction turned by 0.4 rad with the object: the same half.
   const auto target = cylinder(truth, 0.0, &rng);
   RefinementOptions o;
+  o.max_offset = 0;  // the guess is 10 mm off (see RefineFrom)
   o.convergence_displacement = 1e-4;
   const RefinementResult r = refineLandmark(demo, truth * makePose(0.008, -0.006, 0, 0, 0, 0.1),
                                             demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.06, o);
@@ -161,6 +168,7 @@ TEST(Refine, EdgeInPlaneAlsoRecoversTheObjectFixedLandmark) {
   for (const auto& p : lShape(0.004, 0.002))
     target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
   RefinementOptions o;
+  o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
   o.edge_in_plane = true;
   const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
                                             target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
@@ -181,6 +189,7 @@ TEST(Refine, SymmetricNormalsAndFinePassAlsoRecoverTheObjectFixedLandmark) {
     target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
   for (const double fine_weight : {-1.0, 0.0}) {
     RefinementOptions o;
+    o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
     o.symmetric_normals = true;
     o.final_point_to_point_weight = fine_weight;
     const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
@@ -230,6 +239,7 @@ TEST(Refine, KeepConstrainingPointsRecoversFromASubsampledModel) {
   for (const auto& p : lShape(0.004, 0.002))
     target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
   RefinementOptions o;
+  o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
   o.max_model_points = 300;
   ASSERT_GT(demo.points.size(), 2u * 300u);  // so the subsample is a stride > 1
   o.keep_constraining_points = true;

@@ -51,8 +51,11 @@ struct RefinementOptions {
   // the box-centre offsets of partial views (a few cm). Defaults 0.03, 0.008 m.
   double initial_correspondence_distance = 0.03;
   double final_correspondence_distance = 0.008;
-  // Huber loss scale (m): residuals beyond ~3 sigma of Kinect noise at 1 m count linearly.
-  double loss_scale = 0.004;
+  // Huber loss scale (m): residuals beyond this count linearly. Default 0.002 m (about
+  // 1.5 sigma of Kinect depth noise at 1 m, Nguyen et al. 2012; a voxel centroid
+  // averages several returns): on seed 7 (tuning) it gave median yaw 0.198 -> 0.180 deg
+  // and position 0.274 -> 0.266 mm against the earlier 0.004 m (perception/README.md).
+  double loss_scale = 0.002;
   // Planar mode: weight of the in-plane (point-to-point) part of each residual next to
   // the point-to-plane part (1). 0 = pure point-to-plane.
   double point_to_point_weight = 0.3;
@@ -118,16 +121,20 @@ struct RefinementOptions {
   // of the table plane) or on a face border (edge_threshold), not only the stride
   // subsample of max_model_points: on large flat objects (a tray's top is ~6000 voxels)
   // the subsample keeps 1 in 7 of the points that constrain yaw. The fitness keeps the
-  // subsample.
-  bool keep_constraining_points = false;
+  // subsample. Default true: on seed 7 (the tuning set, perception/README.md
+  // 2026-12-18 icpyaw) median yaw of boxes, lunchboxes and trays 0.11-0.18 -> 0.08-0.11 deg.
+  bool keep_constraining_points = true;
   // A hypothesis whose refined origin ends farther from where it started (the box found
   // now), in the table plane, than max_offset plus half the change of the footprint's
   // extent (demonstration box against the box now, per side; the box centre of a view
   // that hides part of the object is off by up to half the hidden part) is not eligible:
   // a larger move is ICP sliding to a wrong fit (a quarter-turned near-square box, a
   // cluster that overlaps little of the model). When no hypothesis is eligible the
-  // refinement is rejected (the box kept, rejected_far). 0: no guard.
-  double max_offset = 0;
+  // refinement is rejected (the box kept, rejected_far). 0: no guard. Default 0.008 m:
+  // about 3x the box centre's p90 error (2.6 mm on seed 7); on seed 7 the refinements
+  // that moved farther than that without a change of extent were all wrong (quarter
+  // turns 30-36 mm, a tray 15 mm, a sponge 10.5 mm; perception/README.md).
+  double max_offset = 0.008;
   bool IsValid(std::string* why = nullptr) const;
 };
 
