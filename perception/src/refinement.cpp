@@ -272,6 +272,8 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (max_model_points < 10) return fail("max_model_points must be >= 10");
   if (!(edge_threshold > 0 && edge_threshold < 1)) return fail("edge_threshold must be in (0, 1)");
   if (!(convergence_displacement >= 0)) return fail("convergence_displacement must be >= 0");
+  if (!(max_offset >= 0)) return fail("max_offset must be >= 0 (0: no guard)");
+  if (!(point_to_point_weight >= 0)) return fail("point_to_point_weight must be >= 0");
   return true;
 }
 
@@ -345,9 +347,26 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   for (const auto& p : demo.points) full_model.push_back(p.cast<double>());
   const GridIndex full_model_index(full_model);
   std::vector<Eigen::Vector3d> model_normals(model.size(), Eigen::Vector3d::UnitZ());
+  // ICP's own model points: the fitness subsample, or (planar, keep_constraining_points)
+  // that subsample plus every point on a side face or a face border of the full model.
+  std::vector<Eigen::Vector3d> icp_model, icp_normals;
   {
-    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index, nullptr);
+    const bool keep = opt.planar && opt.keep_constraining_points && stride > 1;
+    std::vector<Eigen::Vector3d> model_edges;
+    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index, keep ? &model_edges : nullptr);
     for (std::size_t i = 0; i < model.size(); ++i) model_normals[i] = all[i * stride];
+    if (keep) {
+      // The model is in the landmark frame (z = the table normal). In planar mode the
+      // top face's interior constrains neither x, y nor yaw (its point-to-plane part is
+      // blind to them, its in-plane part only locks the two voxel lattices); side faces
+      // (normal within 45 deg of the table plane) and borders carry the yaw.
+      const double side = std::cos(M_PI / 4);
+      for (std::size_t i = 0; i < full_model.size(); ++i)
+        if (i % stride == 0 || std::abs(all[i].z()) < side || model_edges[i].squaredNorm() > 0)
+          icp_model.push_back(full_model[i]), icp_normals.push_back(all[i]);
+    } else {
+      icp_model = model, icp_normals = model_normals;
+    }
   }
   const double min_normal_dot = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
 
@@ -387,6 +406,11 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   // The model's reach from its origin: a turn dr moves its farthest point by dr * this.
   double model_radius = 0;
   for (const auto& p : model) model_radius = std::max(model_radius, p.norm());
+  // The box centre moves from the object-fixed place by up to half of what the view
+  // hides, so a move that large is plausible: half the change of the footprint's extent
+  // (demonstration box against the box now, per side), plus max_offset for noise.
+  const double max_move = opt.max_offset + 0.5 * std::hypot(demo.dimensions.x() - current_dims.x(),
+                                                             demo.dimensions.y() - current_dims.y());
   bool have = false;
   Fit best_fit, best_initial_fit;
   Pose best_pose = base, best_initial = base;
@@ -412,21 +436,29 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
       ceres::Problem problem(po);
       double x[6] = {0, 0, 0, 0, 0, 0};
       int used = 0;
-      for (std::size_t i = 0; i < model.size(); ++i) {
-        const Eigen::Vector3d& p = model[i];
+      for (std::size_t i = 0; i < icp_model.size(); ++i) {
+        const Eigen::Vector3d& p = icp_model[i];
         double d2;
         const int j = index.nearest(P * p, maxd, &d2);
         if (j < 0) continue;
         // A model point on a face the camera does not see now is matched to the
         // nearest point of another face (a side to the top's edge): its normal tells.
-        if (std::abs((P.linear() * model_normals[i]).dot(normals[j])) < min_normal_dot) continue;
+        if (std::abs((P.linear() * icp_normals[i]).dot(normals[j])) < min_normal_dot) continue;
         const Eigen::Vector3d q = Pinv * target[j];
-        const Eigen::Vector3d n = Pinv.linear() * normals[j];
+        Eigen::Vector3d n = Pinv.linear() * normals[j];
+        if (opt.symmetric_normals) {
+          // Model normal in P's frame is icp_normals[i] (the increment acts on the right).
+          const Eigen::Vector3d nm = n.dot(icp_normals[i]) < 0 ? Eigen::Vector3d(-icp_normals[i]) : icp_normals[i];
+          n = (n + nm).normalized();
+        }
+        const double w = opt.final_point_to_point_weight >= 0 && maxd <= opt.final_correspondence_distance
+                             ? opt.final_point_to_point_weight
+                             : opt.point_to_point_weight;
         ceres::LossFunction* loss = &huber;
         if (opt.planar)
           problem.AddResidualBlock(opt.edge_in_plane ? static_cast<ceres::CostFunction*>(new EdgeResidual(
-                                                          p, q, n, Pinv.linear() * edges[j], opt.point_to_point_weight))
-                                                    : new PlanarResidual(p, q, n, opt.point_to_point_weight),
+                                                          p, q, n, Pinv.linear() * edges[j], w))
+                                                    : new PlanarResidual(p, q, n, w),
                                    loss, x);
         else
           problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FullResidual, 1, 6>(new FullResidual(p, q, n)),
@@ -468,8 +500,15 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
       }
     }
     const Fit f = score(P);
+    const Eigen::Vector3d moved = P.translation() - current_box.translation();
+    const double offset = (moved - moved.dot(up) * up).norm();
+    if (opt.max_offset > 0 && offset > max_move) {
+      ++res.far_hypotheses;
+      continue;
+    }
     if (!have || better(f, best_fit, opt.agreement_tolerance)) {
       have = true;
+      res.offset = offset;
       best_fit = f, best_pose = P;
       res.best_hypothesis = h;
       res.iterations = it;
@@ -484,11 +523,26 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   res.agreement = best_fit.agreement;
   // Worse: less top-view agreement (beyond its tolerance), or no gain in agreement and
   // a lower fitness.
+  if (!have) {
+    res.pose = best_initial;
+    res.refined = false;
+    res.rejected_far = true;
+    res.initial_fitness = best_initial_fit.fitness, res.initial_rmse = best_initial_fit.rmse;
+    res.initial_agreement = best_initial_fit.agreement;
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "refinement rejected: every hypothesis moved the landmark more than %.1f mm from the box found now "
+                  "(max_offset %.1f mm + half the change of the box's extent)",
+                  1000 * max_move, 1000 * opt.max_offset);
+    res.message = "landmark '" + demo.name + "': " + buf;
+    return res;
+  }
   const bool less_agreement = best_fit.agreement < best_initial_fit.agreement - opt.agreement_tolerance;
   const bool no_gain = best_fit.agreement <= best_initial_fit.agreement;
   if (less_agreement || (no_gain && best_fit.fitness < best_initial_fit.fitness - opt.reject_tolerance)) {
     res.pose = best_initial;
     res.refined = false;
+    res.offset = 0;
     char buf[160];
     std::snprintf(buf, sizeof buf, "refinement rejected: top-view agreement %.3f, fitness %.3f < initial %.3f, %.3f",
                   best_fit.agreement, best_fit.fitness, best_initial_fit.agreement, best_initial_fit.fitness);
