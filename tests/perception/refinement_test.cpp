@@ -46,33 +46,51 @@ struct Case {
   double dx, dy, dyaw;  // error of the starting guess
 };
 
+// The scene most tests share. Demonstration: the L-shape's landmark at its box centre,
+// 0.04 m above a table at z = 0.75. Now: the object moved on the table (8 cm, -5 cm, 0.7
+// rad about base z), seen as samples offset from the model's, with Kinect-like noise of
+// `noise_sigma` (m, per axis; 0 = none).
+struct MovedLShape {
+  Landmark demo;
+  Pose truth;
+  std::vector<Eigen::Vector3f> target;
+};
+
+MovedLShape movedLShape(float noise_sigma) {
+  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
+  MovedLShape m{makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0)),
+                makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose,
+                {}};
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.f, noise_sigma > 0 ? noise_sigma : 1.f);
+  for (const auto& p : lShape(0.004, 0.002)) {
+    Eigen::Vector3f q = (m.truth * p.cast<double>()).cast<float>();
+    if (noise_sigma > 0) q += Eigen::Vector3f(n(rng), n(rng), n(rng));
+    m.target.push_back(q);
+  }
+  return m;
+}
+
+// Refines the moved L-shape from the truth moved by `guess_error` (in the object's frame).
+RefinementResult refineMoved(const MovedLShape& m, const Pose& guess_error, const RefinementOptions& o,
+                             const Eigen::Vector3d* dimensions_now = nullptr) {
+  return refineLandmark(m.demo, m.truth * guess_error, dimensions_now ? *dimensions_now : m.demo.dimensions,
+                        m.target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+}
+
 class RefineFrom : public ::testing::TestWithParam<Case> {};
 
 TEST_P(RefineFrom, RecoversTheObjectFixedLandmark) {
   const Case c = GetParam();
-  // Demonstration: landmark at the box centre, 0.04 m above a table at z = 0.75.
-  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
-  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
-  // Now: the object moved on the table.
-  const Pose motion = makePose(0.08, -0.05, 0, 0, 0, 0.7);
-  const Pose truth = makePose(0, 0, 0) * motion * demo_pose;  // motion about base z through the origin
-  std::mt19937 rng(5);
-  std::normal_distribution<float> n(0.f, 0.0015f);
-  std::vector<Eigen::Vector3f> target;
-  for (const auto& p : lShape(0.004, 0.002)) {
-    Eigen::Vector3f q = (truth * p.cast<double>()).cast<float>();
-    target.push_back(q + Eigen::Vector3f(n(rng), n(rng), n(rng)));
-  }
-  const Pose guess = truth * makePose(c.dx, c.dy, 0, 0, 0, c.dyaw);
+  const MovedLShape m = movedLShape(0.0015f);
   // The guesses are up to 22 mm off with the box's extent unchanged, which the default
   // max_offset guard treats as implausible for a real view (tested on its own below);
   // here ICP's convergence from them is tested.
   RefinementOptions o;
   o.max_offset = 0;
-  const RefinementResult r =
-      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  const RefinementResult r = refineMoved(m, makePose(c.dx, c.dy, 0, 0, 0, c.dyaw), o);
   EXPECT_TRUE(r.refined) << r.message;
-  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
   EXPECT_GT(r.fitness, 0.8);
   // Kept refinements are never worse than the start beyond the documented tolerance.
   EXPECT_TRUE(notWorse(r)) << "agreement " << r.initial_agreement << " -> " << r.agreement << ", fitness "
@@ -159,59 +177,39 @@ TEST(Refine, RoundObjectConvergesBeforeTheIterationCap) {
 // The optional border-only in-plane residual (edge_in_plane) recovers the same motion
 // from an offset, turned start.
 TEST(Refine, EdgeInPlaneAlsoRecoversTheObjectFixedLandmark) {
-  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
-  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
-  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
-  std::mt19937 rng(5);
-  std::normal_distribution<float> n(0.f, 0.0015f);
-  std::vector<Eigen::Vector3f> target;
-  for (const auto& p : lShape(0.004, 0.002))
-    target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
+  const MovedLShape m = movedLShape(0.0015f);
   RefinementOptions o;
   o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
   o.edge_in_plane = true;
-  const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
-                                            target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  const RefinementResult r = refineMoved(m, makePose(0.015, -0.01, 0, 0, 0, 0.08), o);
   EXPECT_TRUE(r.refined) << r.message;
-  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
 }
 
 // The symmetric objective (normals of both views summed) and an in-plane-free fine pass
 // recover the same motion from an offset, turned start.
 TEST(Refine, SymmetricNormalsAndFinePassAlsoRecoverTheObjectFixedLandmark) {
-  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
-  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
-  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
-  std::mt19937 rng(5);
-  std::normal_distribution<float> n(0.f, 0.0015f);
-  std::vector<Eigen::Vector3f> target;
-  for (const auto& p : lShape(0.004, 0.002))
-    target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
+  const MovedLShape m = movedLShape(0.0015f);
   for (const double fine_weight : {-1.0, 0.0}) {
     RefinementOptions o;
     o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
     o.symmetric_normals = true;
     o.final_point_to_point_weight = fine_weight;
-    const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
-                                              target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+    const RefinementResult r = refineMoved(m, makePose(0.015, -0.01, 0, 0, 0, 0.08), o);
     EXPECT_TRUE(r.refined) << r.message;
-    EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+    EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
   }
 }
 
 // max_offset: a refinement that has to move the landmark farther from the box found now
 // than the guard allows is not kept (the box is), and says why; a looser guard keeps it.
 TEST(Refine, MaxOffsetRejectsARefinementThatMovesTooFar) {
-  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
-  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
-  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
-  std::vector<Eigen::Vector3f> target;
-  for (const auto& p : lShape(0.004, 0.002)) target.push_back((truth * p.cast<double>()).cast<float>());
-  const Pose guess = truth * makePose(0.02, -0.01, 0, 0, 0, 0.03);  // 22 mm off
+  const MovedLShape m = movedLShape(0);
+  const Pose guess_error = makePose(0.02, -0.01, 0, 0, 0, 0.03);  // 22 mm off
+  const Pose guess = m.truth * guess_error;
   RefinementOptions tight;
   tight.max_offset = 0.01;
-  const RefinementResult r =
-      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, tight);
+  const RefinementResult r = refineMoved(m, guess_error, tight);
   EXPECT_FALSE(r.refined);
   EXPECT_TRUE(r.rejected_far);
   EXPECT_EQ(r.far_hypotheses, r.hypotheses);
@@ -219,53 +217,40 @@ TEST(Refine, MaxOffsetRejectsARefinementThatMovesTooFar) {
   EXPECT_LT((r.pose.translation() - guess.translation()).norm(), 1e-6);
   RefinementOptions loose;
   loose.max_offset = 0.04;
-  const RefinementResult k =
-      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, loose);
+  const RefinementResult k = refineMoved(m, guess_error, loose);
   EXPECT_TRUE(k.refined) << k.message;
   EXPECT_FALSE(k.rejected_far);
-  EXPECT_POSE_NEAR(truth, k.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_POSE_NEAR(m.truth, k.pose, 0.0015, 0.5 * M_PI / 180);
   EXPECT_NEAR(k.offset, std::hypot(0.02, 0.01), 0.002);
 }
 
 // keep_constraining_points: with a model subsample (max_model_points below the model's
 // size) ICP also uses every side-face and border point; it still recovers the motion.
 TEST(Refine, KeepConstrainingPointsRecoversFromASubsampledModel) {
-  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
-  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
-  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
-  std::mt19937 rng(5);
-  std::normal_distribution<float> n(0.f, 0.0015f);
-  std::vector<Eigen::Vector3f> target;
-  for (const auto& p : lShape(0.004, 0.002))
-    target.push_back((truth * p.cast<double>()).cast<float>() + Eigen::Vector3f(n(rng), n(rng), n(rng)));
+  const MovedLShape m = movedLShape(0.0015f);
   RefinementOptions o;
   o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
   o.max_model_points = 300;
-  ASSERT_GT(demo.points.size(), 2u * 300u);  // so the subsample is a stride > 1
+  ASSERT_GT(m.demo.points.size(), 2u * 300u);  // so the subsample is a stride > 1
   o.keep_constraining_points = true;
-  const RefinementResult r = refineLandmark(demo, truth * makePose(0.015, -0.01, 0, 0, 0, 0.08), demo.dimensions,
-                                            target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  const RefinementResult r = refineMoved(m, makePose(0.015, -0.01, 0, 0, 0, 0.08), o);
   EXPECT_TRUE(r.refined) << r.message;
-  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
   EXPECT_GT(r.correspondences, 300);  // more than the subsample alone
 }
 
 // The guard allows half the change of the box's extent on top of max_offset: a box seen
 // now 50 mm shorter than at demonstration may move 25 mm more.
 TEST(Refine, MaxOffsetAllowsHalfTheChangeOfTheBoxExtent) {
-  const Pose demo_pose = makePose(0.7, 0.1, 0.79, 0, 0, 0.2);
-  Landmark demo = makeObjectLandmark("obj", demo_pose, Eigen::Vector3d(0.2, 0.15, 0.08), lShape(0.004, 0));
-  const Pose truth = makePose(0.08, -0.05, 0, 0, 0, 0.7) * demo_pose;
-  std::vector<Eigen::Vector3f> target;
-  for (const auto& p : lShape(0.004, 0.002)) target.push_back((truth * p.cast<double>()).cast<float>());
-  const Pose guess = truth * makePose(0.02, -0.01, 0, 0, 0, 0.03);  // 22 mm off
+  const MovedLShape m = movedLShape(0);
+  const Pose guess_error = makePose(0.02, -0.01, 0, 0, 0, 0.03);  // 22 mm off
   RefinementOptions o;
   o.max_offset = 0.01;
-  const Eigen::Vector3d shorter = demo.dimensions - Eigen::Vector3d(0.05, 0, 0);
-  const RefinementResult r = refineLandmark(demo, guess, shorter, target, Eigen::Vector3d::UnitZ(), -0.75, 0.04, o);
+  const Eigen::Vector3d shorter = m.demo.dimensions - Eigen::Vector3d(0.05, 0, 0);
+  const RefinementResult r = refineMoved(m, guess_error, o, &shorter);
   EXPECT_TRUE(r.refined) << r.message;
   EXPECT_FALSE(r.rejected_far);
-  EXPECT_POSE_NEAR(truth, r.pose, 0.0015, 0.5 * M_PI / 180);
+  EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
 }
 
 TEST(Refine, NewOptionsAreChecked) {
