@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "pbd/core/action_library.h"
+#include "pbd/core/option_check.h"
 #include "pbd/core/session.h"
 
 namespace pbd::apps {
@@ -196,15 +197,11 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
 const char* toString(LandmarkMode mode) { return mode == LandmarkMode::kBox ? "box" : "icp"; }
 
 bool TaskBenchmarkOptions::IsValid(std::string* error) const {
-  auto bad = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (situations < 1 || situations > 1000) return bad("situations must be in [1, 1000]");
-  if (modes.empty()) return bad("at least one landmark mode is needed");
-  if (!(offset_tolerance > 0.0)) return bad("offset_tolerance must be positive");
+  if (situations < 1 || situations > 1000) return optionInvalid(error, "situations must be in [1, 1000]");
+  if (modes.empty()) return optionInvalid(error, "at least one landmark mode is needed");
+  if (!(offset_tolerance > 0.0)) return optionInvalid(error, "offset_tolerance must be positive");
   std::string why;
-  if (!rig.IsValid(&why)) return bad("rig: " + why);
+  if (!rig.IsValid(&why)) return optionInvalid(error, "rig: " + why);
   return true;
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <utility>
 
+#include "pbd/core/option_check.h"
 #include "pbd/planning/config.h"
 #if PBD_WITH_COLLISION
 #include "pbd/planning/collision.h"
@@ -82,23 +83,23 @@ const char* toString(ExecutionProgress::Phase phase) {
 }
 
 bool ExecutorOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   std::string why;
-  if (!matching.IsValid(&why)) return fail("matching: " + why);
-  if (!ik.IsValid(&why)) return fail("ik: " + why);
-  if (!timing.IsValid(&why)) return fail("timing: " + why);
+  if (!matching.IsValid(&why)) return optionInvalid(error, "matching: " + why);
+  if (!ik.IsValid(&why)) return optionInvalid(error, "ik: " + why);
+  if (!timing.IsValid(&why)) return optionInvalid(error, "timing: " + why);
   if (!(max_joint_acceleration > 0.0) || !std::isfinite(max_joint_acceleration))
-    return fail("max_joint_acceleration must be positive and finite");
-  if (!(control_period > 0.0 && control_period <= 0.1)) return fail("control_period must be in (0, 0.1] s");
-  if (!(gripper_timeout > 0.0)) return fail("gripper_timeout must be positive");
-  if (!(collision_margin >= 0.0 && collision_margin < 0.2)) return fail("collision_margin must be in [0, 0.2) m");
-  if (collision_solutions_to_compare < 1) return fail("collision_solutions_to_compare must be at least 1");
-  if (!symmetry.IsValid(&why)) return fail("symmetry: " + why);
+    return optionInvalid(error, "max_joint_acceleration must be positive and finite");
+  if (!(control_period > 0.0 && control_period <= 0.1))
+    return optionInvalid(error, "control_period must be in (0, 0.1] s");
+  if (!(gripper_timeout > 0.0)) return optionInvalid(error, "gripper_timeout must be positive");
+  if (!(collision_margin >= 0.0 && collision_margin < 0.2))
+    return optionInvalid(error, "collision_margin must be in [0, 0.2) m");
+  if (collision_solutions_to_compare < 1)
+    return optionInvalid(error, "collision_solutions_to_compare must be at least 1");
+  if (!symmetry.IsValid(&why)) return optionInvalid(error, "symmetry: " + why);
 #if !PBD_WITH_COLLISION
-  if (collision_aware) return fail("collision_aware: pbd was built without the collision world (PBD_WITH_COLLISION=OFF)");
+  if (collision_aware)
+    return optionInvalid(error, "collision_aware: pbd was built without the collision world (PBD_WITH_COLLISION=OFF)");
 #endif
   return true;
 }

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "pbd/core/option_check.h"
 #include "pbd/perception/segmentation.h"
 
 namespace pbd {
@@ -33,13 +34,10 @@ const char* toString(YawSymmetry symmetry) {
 }
 
 bool SymmetryOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(square_tolerance >= 0.0 && square_tolerance < 0.1)) return fail("square_tolerance must be in [0, 0.1) m");
-  if (!(round_max_fill > 0.0 && round_max_fill <= 1.0)) return fail("round_max_fill must be in (0, 1]");
-  if (min_shape_points < 3) return fail("min_shape_points must be at least 3 (a hull needs 3 points)");
+  if (!(square_tolerance >= 0.0 && square_tolerance < 0.1))
+    return optionInvalid(error, "square_tolerance must be in [0, 0.1) m");
+  if (!(round_max_fill > 0.0 && round_max_fill <= 1.0)) return optionInvalid(error, "round_max_fill must be in (0, 1]");
+  if (min_shape_points < 3) return optionInvalid(error, "min_shape_points must be at least 3 (a hull needs 3 points)");
   return true;
 }
 

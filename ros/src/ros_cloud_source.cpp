@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <mutex>
 
+#include "pbd/core/option_check.h"
 #include "pbd/perception/segmentation.h"
 #include "pbd/ros/bag.h"
 #include "pointcloud2.h"
@@ -17,14 +18,11 @@
 namespace pbd::ros {
 
 bool RosCloudSourceOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (topic.empty()) return fail("topic is empty");
-  if (base_frame.empty()) return fail("base_frame is empty");
-  if (!(cloud_timeout > 0 && std::isfinite(cloud_timeout))) return fail("cloud_timeout must be > 0 s");
-  if (!(transform_timeout > 0 && std::isfinite(transform_timeout))) return fail("transform_timeout must be > 0 s");
+  if (topic.empty()) return optionInvalid(error, "topic is empty");
+  if (base_frame.empty()) return optionInvalid(error, "base_frame is empty");
+  if (!(cloud_timeout > 0 && std::isfinite(cloud_timeout))) return optionInvalid(error, "cloud_timeout must be > 0 s");
+  if (!(transform_timeout > 0 && std::isfinite(transform_timeout)))
+    return optionInvalid(error, "transform_timeout must be > 0 s");
   return true;
 }
 

@@ -22,6 +22,7 @@
 #include <sstream>
 #include <thread>
 
+#include "pbd/core/option_check.h"
 #include "pbd/planning/kinematics.h"
 #include "pbd/planning/robot_model.h"
 
@@ -63,25 +64,22 @@ bool waitFor(double timeout, F done) {
 }  // namespace
 
 bool RosRobotOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (urdf_path.empty()) return fail("urdf_path is empty");
-  if (node_name.empty()) return fail("node_name is empty");
+  if (urdf_path.empty()) return optionInvalid(error, "urdf_path is empty");
+  if (node_name.empty()) return optionInvalid(error, "node_name is empty");
   if (!(default_torso_height >= 0.0 && default_torso_height <= 0.33))
-    return fail("default_torso_height must be within [0, 0.33] m");
+    return optionInvalid(error, "default_torso_height must be within [0, 0.33] m");
   for (auto [name, v] : {std::pair<const char*, double>{"connect_timeout", connect_timeout},
                          {"answer_timeout", answer_timeout},
                          {"finish_slack", finish_slack},
                          {"joint_state_timeout", joint_state_timeout}})
-    if (!(v > 0.0 && std::isfinite(v))) return fail(std::string(name) + " must be > 0 s");
-  if (!(start_delay >= 0.0 && std::isfinite(start_delay))) return fail("start_delay must be >= 0 s");
+    if (!(v > 0.0 && std::isfinite(v))) return optionInvalid(error, std::string(name) + " must be > 0 s");
+  if (!(start_delay >= 0.0 && std::isfinite(start_delay))) return optionInvalid(error, "start_delay must be >= 0 s");
   if (joint_states_topic.empty() || controller_manager.empty() || head_action.empty() || sound_topic.empty())
-    return fail("topic, action and service names must not be empty");
-  if (!(gripper_open_position > gripper_closed_position)) return fail("gripper_open_position must exceed gripper_closed_position");
+    return optionInvalid(error, "topic, action and service names must not be empty");
+  if (!(gripper_open_position > gripper_closed_position))
+    return optionInvalid(error, "gripper_open_position must exceed gripper_closed_position");
   if (!(gripper_open_threshold > gripper_closed_position && gripper_open_threshold < gripper_open_position))
-    return fail("gripper_open_threshold must lie between the closed and the open position");
+    return optionInvalid(error, "gripper_open_threshold must lie between the closed and the open position");
   return true;
 }
 

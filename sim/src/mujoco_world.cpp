@@ -11,6 +11,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "pbd/core/option_check.h"
 #include "pbd/planning/kinematics.h"
 
 namespace pbd::sim {
@@ -98,28 +99,28 @@ Pose rotationAbout(const Eigen::Vector3d& point, const Eigen::Vector3d& axis, do
 }  // namespace
 
 bool MujocoWorldOptions::IsValid(std::string* error) const {
-  auto bad = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(tool_offset >= 0.0 && tool_offset < 0.5)) return bad("tool_offset must be in [0, 0.5) m");
-  if (!(timestep > 0.0 && timestep <= 0.01)) return bad("timestep must be in (0, 0.01] s");
-  if (!(density > 0.0 && density < 1e5)) return bad("density must be in (0, 1e5) kg/m^3");
+  if (!(tool_offset >= 0.0 && tool_offset < 0.5)) return optionInvalid(error, "tool_offset must be in [0, 0.5) m");
+  if (!(timestep > 0.0 && timestep <= 0.01)) return optionInvalid(error, "timestep must be in (0, 0.01] s");
+  if (!(density > 0.0 && density < 1e5)) return optionInvalid(error, "density must be in (0, 1e5) kg/m^3");
   if (!(object_friction > 0.0 && table_friction > 0.0 && finger_friction > 0.0))
-    return bad("object_friction, table_friction and finger_friction must be positive");
-  if (!(grip_force > 0.0)) return bad("grip_force must be positive (N)");
-  if (!(finger_gain > 0.0)) return bad("finger_gain must be positive (N/m)");
-  if (!(max_opening > 0.0 && max_opening < 0.5)) return bad("max_opening must be in (0, 0.5) m");
-  if (!(hand_mass > 0.0)) return bad("hand_mass must be positive (kg)");
-  if (!(weld_time_constant >= 2.0 * timestep)) return bad("weld_time_constant must be at least 2 timesteps");
-  if (!(wall_segments >= 6 && wall_segments <= 64)) return bad("wall_segments must be in [6, 64]");
-  if (!(settle_time > 0.0 && settle_time <= 10.0)) return bad("settle_time must be in (0, 10] s");
-  if (!(drop_time >= 0.0)) return bad("drop_time must be >= 0 s");
-  if (!(finger_speed > 0.0)) return bad("finger_speed must be positive (m/s)");
-  if (!(initial_settle >= 0.0 && initial_settle <= 10.0)) return bad("initial_settle must be in [0, 10] s");
-  if (!(joint_damping >= 0.0)) return bad("joint_damping must be >= 0 (N m s/rad)");
-  if (!(hinge_friction >= 0.0 && thread_friction >= 0.0)) return bad("hinge_friction and thread_friction must be >= 0 (N m)");
-  if (!(thread_capture > 0.0 && thread_capture < 0.05)) return bad("thread_capture must be in (0, 0.05) m");
+    return optionInvalid(error, "object_friction, table_friction and finger_friction must be positive");
+  if (!(grip_force > 0.0)) return optionInvalid(error, "grip_force must be positive (N)");
+  if (!(finger_gain > 0.0)) return optionInvalid(error, "finger_gain must be positive (N/m)");
+  if (!(max_opening > 0.0 && max_opening < 0.5)) return optionInvalid(error, "max_opening must be in (0, 0.5) m");
+  if (!(hand_mass > 0.0)) return optionInvalid(error, "hand_mass must be positive (kg)");
+  if (!(weld_time_constant >= 2.0 * timestep))
+    return optionInvalid(error, "weld_time_constant must be at least 2 timesteps");
+  if (!(wall_segments >= 6 && wall_segments <= 64)) return optionInvalid(error, "wall_segments must be in [6, 64]");
+  if (!(settle_time > 0.0 && settle_time <= 10.0)) return optionInvalid(error, "settle_time must be in (0, 10] s");
+  if (!(drop_time >= 0.0)) return optionInvalid(error, "drop_time must be >= 0 s");
+  if (!(finger_speed > 0.0)) return optionInvalid(error, "finger_speed must be positive (m/s)");
+  if (!(initial_settle >= 0.0 && initial_settle <= 10.0))
+    return optionInvalid(error, "initial_settle must be in [0, 10] s");
+  if (!(joint_damping >= 0.0)) return optionInvalid(error, "joint_damping must be >= 0 (N m s/rad)");
+  if (!(hinge_friction >= 0.0 && thread_friction >= 0.0))
+    return optionInvalid(error, "hinge_friction and thread_friction must be >= 0 (N m)");
+  if (!(thread_capture > 0.0 && thread_capture < 0.05))
+    return optionInvalid(error, "thread_capture must be in (0, 0.05) m");
   return true;
 }
 

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "pbd/core/option_check.h"
 #include "pbd/planning/kinematics.h"
 #include "pbd/planning/robot_model.h"
 
@@ -23,17 +24,18 @@ const char* armName(Arm arm) { return arm == Arm::kRight ? "right" : "left"; }
 }  // namespace
 
 bool SimRobotOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (urdf_path.empty()) return fail("urdf_path is empty");
-  if (!(torso_height >= 0.0 && torso_height <= 0.33)) return fail("torso_height must be within [0, 0.33] m");
-  if (right_start.size() != 7 || left_start.size() != 7) return fail("start configurations need 7 joints per arm");
-  if (!right_start.allFinite() || !left_start.allFinite()) return fail("start configurations must be finite");
-  if (!(real_time_factor >= 0.0) || !std::isfinite(real_time_factor)) return fail("real_time_factor must be >= 0");
-  if (!(control_period > 0.0 && control_period <= 0.1)) return fail("control_period must be in (0, 0.1] s");
-  if (!(gripper_motion_time >= 0.0)) return fail("gripper_motion_time must be >= 0 s");
+  if (urdf_path.empty()) return optionInvalid(error, "urdf_path is empty");
+  if (!(torso_height >= 0.0 && torso_height <= 0.33))
+    return optionInvalid(error, "torso_height must be within [0, 0.33] m");
+  if (right_start.size() != 7 || left_start.size() != 7)
+    return optionInvalid(error, "start configurations need 7 joints per arm");
+  if (!right_start.allFinite() || !left_start.allFinite())
+    return optionInvalid(error, "start configurations must be finite");
+  if (!(real_time_factor >= 0.0) || !std::isfinite(real_time_factor))
+    return optionInvalid(error, "real_time_factor must be >= 0");
+  if (!(control_period > 0.0 && control_period <= 0.1))
+    return optionInvalid(error, "control_period must be in (0, 0.1] s");
+  if (!(gripper_motion_time >= 0.0)) return optionInvalid(error, "gripper_motion_time must be >= 0 s");
   return true;
 }
 

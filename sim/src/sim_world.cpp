@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "pbd/core/option_check.h"
 #include "pbd/planning/kinematics.h"
 
 namespace pbd::sim {
@@ -67,17 +68,13 @@ bool holdsInside(const SceneObject& o, const SceneObject& body, const Eigen::Vec
 }  // namespace
 
 bool SimWorldOptions::IsValid(std::string* error) const {
-  auto bad = [error](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(tool_offset >= 0.0 && tool_offset < 0.5)) return bad("tool_offset must be in [0, 0.5) m");
-  if (!(max_opening > 0.0 && max_opening < 0.5)) return bad("max_opening must be in (0, 0.5) m");
-  if (!(grasp_margin >= 0.0)) return bad("grasp_margin must be >= 0");
-  if (!(max_align_deg >= 0.0 && max_align_deg <= 45.0)) return bad("max_align_deg must be in [0, 45]");
-  if (!(settle_reach >= 0.0)) return bad("settle_reach must be >= 0");
+  if (!(tool_offset >= 0.0 && tool_offset < 0.5)) return optionInvalid(error, "tool_offset must be in [0, 0.5) m");
+  if (!(max_opening > 0.0 && max_opening < 0.5)) return optionInvalid(error, "max_opening must be in (0, 0.5) m");
+  if (!(grasp_margin >= 0.0)) return optionInvalid(error, "grasp_margin must be >= 0");
+  if (!(max_align_deg >= 0.0 && max_align_deg <= 45.0)) return optionInvalid(error, "max_align_deg must be in [0, 45]");
+  if (!(settle_reach >= 0.0)) return optionInvalid(error, "settle_reach must be >= 0");
   if (!(finger_radius > 0.0 && palm_radius > 0.0 && palm_offset >= 0.0))
-    return bad("finger_radius and palm_radius must be positive, palm_offset >= 0");
+    return optionInvalid(error, "finger_radius and palm_radius must be positive, palm_offset >= 0");
   return true;
 }
 

@@ -174,27 +174,27 @@ TEST(Refine, RoundObjectConvergesBeforeTheIterationCap) {
   EXPECT_NEAR(r.pose.translation().z(), truth.translation().z(), 1e-6);  // planar: the demo height
 }
 
-// The optional border-only in-plane residual (edge_in_plane) recovers the same motion
-// from an offset, turned start.
-TEST(Refine, EdgeInPlaneAlsoRecoversTheObjectFixedLandmark) {
+// The optional objectives recover the same motion from an offset, turned start: the
+// border-only in-plane residual (edge_in_plane), and the symmetric objective (normals of
+// both views summed) with and without an in-plane-free fine pass.
+TEST(Refine, OptionalObjectivesAlsoRecoverTheObjectFixedLandmark) {
   const MovedLShape m = movedLShape(0.0015f);
-  RefinementOptions o;
-  o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
-  o.edge_in_plane = true;
-  const RefinementResult r = refineMoved(m, makePose(0.015, -0.01, 0, 0, 0, 0.08), o);
-  EXPECT_TRUE(r.refined) << r.message;
-  EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
-}
-
-// The symmetric objective (normals of both views summed) and an in-plane-free fine pass
-// recover the same motion from an offset, turned start.
-TEST(Refine, SymmetricNormalsAndFinePassAlsoRecoverTheObjectFixedLandmark) {
-  const MovedLShape m = movedLShape(0.0015f);
-  for (const double fine_weight : {-1.0, 0.0}) {
+  struct Variant {
+    const char* name;
+    void (*set)(RefinementOptions&);
+  };
+  const Variant variants[] = {
+      {"edge_in_plane", [](RefinementOptions& o) { o.edge_in_plane = true; }},
+      {"symmetric_normals, fine pass -1",
+       [](RefinementOptions& o) { o.symmetric_normals = true, o.final_point_to_point_weight = -1.0; }},
+      {"symmetric_normals, fine pass 0",
+       [](RefinementOptions& o) { o.symmetric_normals = true, o.final_point_to_point_weight = 0.0; }},
+  };
+  for (const Variant& v : variants) {
+    SCOPED_TRACE(v.name);
     RefinementOptions o;
     o.max_offset = 0;  // the guess is 18 mm off (see RefineFrom)
-    o.symmetric_normals = true;
-    o.final_point_to_point_weight = fine_weight;
+    v.set(o);
     const RefinementResult r = refineMoved(m, makePose(0.015, -0.01, 0, 0, 0, 0.08), o);
     EXPECT_TRUE(r.refined) << r.message;
     EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
