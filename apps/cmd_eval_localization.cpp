@@ -37,6 +37,8 @@ void registerEvalLocalizationCommand(CLI::App& app) {
     bool json = false, full = false, records = false, no_icp = false;
     std::string topic;
     std::string split_method;
+    double fine_model_grid = -1;
+    perception::RefinementOptions icp;
   };
   auto f = std::make_shared<Flags>();
   auto* cmd = app.add_subcommand("eval-localization",
@@ -48,11 +50,24 @@ void registerEvalLocalizationCommand(CLI::App& app) {
   cmd->add_flag("--full-6dof", f->full, "ICP over all 6 degrees of freedom instead of table-constrained x, y, yaw");
   cmd->add_flag("--records", f->records, "Include every object view's errors in the JSON");
   addSplitMethodFlag(cmd, &f->split_method);
+  addFineModelFlag(cmd, &f->fine_model_grid);
+  cmd->add_option("--icp-normal-radius", f->icp.normal_radius, "ICP: PCA radius of model and target normals, m")
+      ->capture_default_str();
+  cmd->add_option("--icp-max-model-points", f->icp.max_model_points,
+                  "ICP: model points used (a stride subsample above this; side-face and border points are kept too)")
+      ->capture_default_str();
+  cmd->add_option("--icp-max-constraining-points", f->icp.max_constraining_points,
+                  "ICP: at most this many of the kept side-face and border points (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--icp-final-distance", f->icp.final_correspondence_distance,
+                  "ICP: the last (smallest) correspondence distance, m")
+      ->capture_default_str();
   cmd->add_flag("--no-icp", f->no_icp, "Segmentation and detection only (no ICP, no error statistics)");
   cmd->add_option("--topic", f->topic,
                   "PointCloud2 topic of views whose cloud is a rosbag (.bag); default: the bag's only one");
   cmd->callback([f] {
     datasets::LocalizationEvalOptions opt;
+    opt.refinement = f->icp;
     opt.refinement.planar = !f->full;
     opt.load_cloud = [f](const std::string& path, perception::PointCloud* cloud) -> Status {
       if (std::filesystem::path(path).extension() != ".bag") return perception::loadPcd(path, cloud);
@@ -66,6 +81,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
 #endif
     };
     applySplitMethod(f->split_method, &opt.segmentation);
+    applyFineModel(f->fine_model_grid, &opt.segmentation);
     opt.refine = !f->no_icp;
     datasets::LocalizationReport r;
     const Status s = datasets::evaluateLocalization(f->dir, opt, &r, [](int d, int t, const std::string& w) {

@@ -43,6 +43,7 @@ void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* f) {
                   "Do not join neighbouring voxels whose mean RGB differ by more than this (0-255; default off)");
   cmd->add_flag("--no-concave-split", f->no_concave_split, "Euclidean clusters only (the paper's segmentation)");
   addSplitMethodFlag(cmd, &f->split_method);
+  addFineModelFlag(cmd, &f->fine_model_grid);
   cmd->add_option("--min-height", f->min_height, "Min object point height above the table, m (default 0.01)");
 }
 
@@ -96,6 +97,7 @@ perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFla
   if (f.no_concave_split) o.split_concave = false;
   if (f.color_threshold > 0) o.color_threshold = f.color_threshold;
   applySplitMethod(f.split_method, &o);
+  applyFineModel(f.fine_model_grid, &o);
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   return o;
@@ -111,6 +113,16 @@ void addSplitMethodFlag(CLI::App* cmd, std::string* method) {
 void applySplitMethod(const std::string& method, perception::SegmentationOptions* o) {
   if (method == "voxels") o->split_method = perception::SegmentationOptions::SplitMethod::kVoxelEdges;
   if (method == "faces") o->split_method = perception::SegmentationOptions::SplitMethod::kConvexFaces;
+}
+
+void addFineModelFlag(CLI::App* cmd, double* grid) {
+  cmd->add_option("--fine-model-grid", *grid,
+                  "Model points (what ICP aligns) of objects up to 15 cm long: their input points averaged on this "
+                  "grid, m (default 0.001); 0: the 4 mm voxel centroids, as for longer objects");
+}
+
+void applyFineModel(double grid, perception::SegmentationOptions* o) {
+  if (grid >= 0) o->fine_model_grid = grid;
 }
 
 void addMarkerFlags(CLI::App* app, MarkerFlags* f) {

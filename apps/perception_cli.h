@@ -23,6 +23,7 @@ struct CloudFrameFlags {
   double voxel = -1, tolerance = -1, plane_distance = -1, min_height = -1, concave_angle = -1, color_threshold = -1;
   bool no_concave_split = false;
   std::string split_method;  // "" (default) | faces | voxels
+  double fine_model_grid = -1;  // < 0: the default
 };
 void addCloudFrameFlags(CLI::App* cmd, CloudFrameFlags* flags);
 // Resolves the flags: T_base_cloud (nullopt: camera frame, no robot), intrinsics.
@@ -35,6 +36,9 @@ perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFla
 // --split-method: adds the flag to `cmd` and maps its value ("faces" | "voxels").
 void addSplitMethodFlag(CLI::App* cmd, std::string* method);
 void applySplitMethod(const std::string& method, perception::SegmentationOptions* options);
+// --fine-model-grid: adds the flag to `cmd`; a value < 0 (not given) keeps the default.
+void addFineModelFlag(CLI::App* cmd, double* grid);
+void applyFineModel(double grid, perception::SegmentationOptions* options);
 
 // AprilTag detector settings of the marker commands (perceive --image, eval-markers).
 struct MarkerFlags {

@@ -45,7 +45,8 @@ if(PCL_FOUND)
   target_compile_definitions(pbd_perception_bench PRIVATE ${PCL_DEFINITIONS})
   # GCC 12 reports a false -Warray-bounds inside Eigen::umeyama as PCL instantiates it.
   target_compile_options(pbd_perception_bench PRIVATE -Wno-array-bounds)
-  target_link_libraries(pbd_perception_bench PRIVATE pbd::datasets pbd::perception ${PCL_LIBRARIES} pbd_warnings)
+  target_link_libraries(pbd_perception_bench PRIVATE pbd::datasets pbd::perception ${PCL_LIBRARIES} nlohmann_json::nlohmann_json
+                        pbd_warnings)
 else()
   message(STATUS "PCL not found: pbd_perception_bench is not built")
 endif()

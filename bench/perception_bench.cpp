@@ -1,7 +1,9 @@
 // pbd_perception_bench: segmentation per 640x480 frame, ICP per object (pbd's Ceres
 // point-to-plane vs PCL's ICP and GICP), end to end per frame. CPU ms of one thread
 // (one core), on a generated set (sim/, Kinect v1 noise). Not a test: it reports.
-//   pbd_perception_bench [--views N] [--seed S] [--reps R]
+//   pbd_perception_bench [--views N] [--seed S] [--reps R] [--fine-model-grid G] [--json]
+// --fine-model-grid G: SegmentationOptions::fine_model_grid (0: voxel models for every
+// object, as before fine models); --json: the table as JSON on stdout.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
@@ -12,7 +14,9 @@
 #include <ctime>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <unistd.h>
 
 #include "pbd/datasets/localization_eval.h"
 #include "pbd/datasets/object_views.h"
@@ -34,6 +38,16 @@ struct Series {
     using pbd::datasets::percentile;
     std::printf("%-26s %5zu %9.2f %9.2f %10.2f %10.2f %9.2f\n", name, ms.size(), percentile(ms, 0.5), percentile(ms, 0.9),
                 1000 * percentile(pos, 0.5), 1000 * percentile(pos, 0.9), percentile(yaw, 0.5));
+  }
+  nlohmann::json json() const {
+    using pbd::datasets::percentile;
+    nlohmann::json j = {{"count", ms.size()}, {"median_ms", percentile(ms, 0.5)}, {"p90_ms", percentile(ms, 0.9)}};
+    if (!pos.empty()) {
+      j["median_position_error_m"] = percentile(pos, 0.5);
+      j["p90_position_error_m"] = percentile(pos, 0.9);
+    }
+    if (!yaw.empty()) j["median_yaw_error_deg"] = percentile(yaw, 0.5);
+    return j;
   }
 };
 
@@ -60,13 +74,42 @@ pbd::Pose alignPcl(pcl::Registration<pcl::PointXYZ, pcl::PointXYZ>& reg, const s
 }  // namespace
 
 int main(int argc, char** argv) {
+  const char* usage =
+      "usage: pbd_perception_bench [--views N>=2] [--seed S] [--reps R>=1] [--fine-model-grid G] [--json]\n";
   int views = 24, reps = 5;
   std::uint64_t seed = 99;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  double fine_grid = -1;  // < 0: SegmentationOptions' default
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--views") views = std::atoi(argv[i + 1]);
-    else if (a == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (a == "--reps") reps = std::atoi(argv[i + 1]);
+    if (a == "--help" || a == "-h") {
+      std::fputs(usage, stdout);
+      return 0;
+    }
+    if (a == "--json") {
+      json = true;
+      continue;
+    }
+    if ((a == "--views" || a == "--seed" || a == "--reps" || a == "--fine-model-grid") && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (a == "--views") views = std::atoi(v.c_str());
+      else if (a == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
+      else if (a == "--reps") reps = std::atoi(v.c_str());
+      else fine_grid = std::atof(v.c_str());
+      continue;
+    }
+    std::fprintf(stderr, "pbd_perception_bench: unknown or incomplete option '%s'\n%s", a.c_str(), usage);
+    return 2;
+  }
+  if (views < 2 || reps < 1) {
+    std::fputs(usage, stderr);
+    return 2;
+  }
+  pbd::datasets::LocalizationEvalOptions opt;
+  if (fine_grid >= 0) opt.segmentation.fine_model_grid = fine_grid;
+  if (std::string why; !opt.segmentation.IsValid(&why)) {
+    std::fprintf(stderr, "pbd_perception_bench: %s\n", why.c_str());
+    return 2;
   }
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("pbd-perception-bench-" + std::to_string(seed) + "-" + std::to_string(views));
@@ -79,7 +122,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pbd_perception_bench: %s\n", s.message().c_str());
     return 1;
   }
-  pbd::datasets::LocalizationEvalOptions opt;
   struct Demo {
     pbd::perception::ObjectCluster c;
     pbd::Pose X;
@@ -87,8 +129,12 @@ int main(int argc, char** argv) {
   };
   std::map<std::string, std::map<std::string, Demo>> demos;
   Series seg, load, box, ours, icp, gicp, e2e;
+  const bool tty = isatty(fileno(stderr));
   for (const auto& v : gt) {
-    std::fprintf(stderr, "\r%s", v.name.c_str());
+    // Progress: a rewritten line on a terminal, otherwise a line every 10 views.
+    const std::size_t done = static_cast<std::size_t>(&v - gt.data());
+    if (tty) std::fprintf(stderr, "\r[%zu/%zu] %s", done + 1, gt.size(), v.name.c_str());
+    else if (done % 10 == 0) std::fprintf(stderr, "pbd_perception_bench: [%zu/%zu] %s\n", done + 1, gt.size(), v.name.c_str());
     double t0 = cpuMs();
     pbd::perception::PointCloud cloud;
     if (!pbd::perception::loadPcd(v.cloud_path, &cloud).ok()) return 1;
@@ -161,17 +207,26 @@ int main(int argc, char** argv) {
     }
     e2e.ms.push_back(frame_ms);
   }
-  std::fprintf(stderr, "\n");
+  if (tty) std::fprintf(stderr, "\n");
   fs::remove_all(dir, ec);
+  const std::pair<const char*, const Series*> rows[] = {
+      {"load PCD (compressed)", &load}, {"segmentation / frame", &seg},     {"box centre (paper)", &box},
+      {"pbd ICP (Ceres, planar)", &ours}, {"PCL ICP (point-to-point)", &icp}, {"PCL GICP", &gicp},
+      {"end to end / frame", &e2e}};
+  const char* keys[] = {"load", "segmentation", "box_center", "pbd_icp", "pcl_icp", "pcl_gicp", "end_to_end"};
+  if (json) {
+    nlohmann::json j = {{"views", gt.size()},
+                        {"seed", seed},
+                        {"reps", reps},
+                        {"fine_model_grid_m", opt.segmentation.fine_model_grid},
+                        {"unit", "CPU ms of one thread"}};
+    for (std::size_t k = 0; k < std::size(rows); ++k) j[keys[k]] = rows[k].second->json();
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
   std::printf("pbd perception benchmark: %zu generated 640x480 views (seed %llu), CPU ms on one core\n", gt.size(),
               static_cast<unsigned long long>(seed));
   std::printf("%-26s %5s %9s %9s %10s %10s %9s\n", "", "n", "median ms", "p90 ms", "med pos mm", "p90 pos mm", "med yaw");
-  load.print("load PCD (compressed)");
-  seg.print("segmentation / frame");
-  box.print("box centre (paper)");
-  ours.print("pbd ICP (Ceres, planar)");
-  icp.print("PCL ICP (point-to-point)");
-  gicp.print("PCL GICP");
-  e2e.print("end to end / frame");
+  for (const auto& [name, series] : rows) series->print(name);
   return 0;
 }

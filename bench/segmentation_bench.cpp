@@ -1,6 +1,6 @@
 // pbd_segmentation_bench: CPU ms per stage of segmentTabletop on recorded or generated
 // 640x480 frames (issue 3: segmentation <= 30 ms per frame). Not a test: it reports.
-//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] PATH...
+//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G] PATH...
 // PATH: a directory written by `pbd dataset objects` (each view segmented in base_link
 // with its camera-to-base transform, as eval-localization does), or a directory / file of
 // .pcd clouds (segmented in the camera frame, as eval-segmentation does).
@@ -9,7 +9,9 @@
 // machine inflate it little); the report gives the median and p90 over frames.
 // --dump writes one line per frame with a fingerprint of the output (landmark count,
 // poses, dimensions, a hash of the per-point classes), to compare two builds' outputs;
-// --times one line per frame: its object voxels and each stage's ms (in the table's order).
+// --times one line per frame: its object voxels and each stage's ms (in the table's order);
+// --fine-model-grid G sets SegmentationOptions::fine_model_grid (0: voxel models only, the
+// segmentation before fine models).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -87,26 +89,36 @@ constexpr int kNumStages = sizeof(kStages) / sizeof(kStages[0]);
 }  // namespace
 
 int main(int argc, char** argv) {
+  const char* usage =
+      "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G] "
+      "PATH...\n";
   int reps = 5, limit = 0;
+  double fine_grid = -1;  // < 0: SegmentationOptions' default
   std::string dump, times_path;
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times") && i + 1 < argc) {
+    if (a == "--help" || a == "-h") {
+      std::fputs(usage, stdout);
+      return 0;
+    }
+    if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times" || a == "--fine-model-grid") &&
+        i + 1 < argc) {
       const std::string v = argv[++i];
       if (a == "--reps") reps = std::atoi(v.c_str());
       else if (a == "--limit") limit = std::atoi(v.c_str());
       else if (a == "--dump") dump = v;
+      else if (a == "--fine-model-grid") fine_grid = std::atof(v.c_str());
       else times_path = v;
     } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] PATH...\n");
+      std::fprintf(stderr, "pbd_segmentation_bench: unknown or incomplete option '%s'\n%s", a.c_str(), usage);
       return 2;
     } else {
       paths.push_back(a);
     }
   }
   if (paths.empty() || reps < 1) {
-    std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] PATH...\n");
+    std::fputs(usage, stderr);
     return 2;
   }
   std::vector<Frame> frames;
@@ -143,7 +155,12 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  const pbd::perception::SegmentationOptions opt;
+  pbd::perception::SegmentationOptions opt;
+  if (fine_grid >= 0) opt.fine_model_grid = fine_grid;
+  if (std::string why; !opt.IsValid(&why)) {
+    std::fprintf(stderr, "pbd_segmentation_bench: %s\n", why.c_str());
+    return 2;
+  }
   std::vector<std::vector<double>> per_stage(kNumStages);
   std::vector<double> voxels;
   for (std::size_t f = 0; f < frames.size(); ++f) {

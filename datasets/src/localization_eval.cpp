@@ -108,6 +108,9 @@ double percentile(std::vector<double> v, double q) {
 Status evaluateLocalization(const std::string& dir, const LocalizationEvalOptions& opt, LocalizationReport* rep,
                             const Progress& progress) {
   *rep = LocalizationReport();
+  // Bad options are the caller's error, not every view's missed objects.
+  if (std::string why; !opt.segmentation.IsValid(&why) || !opt.refinement.IsValid(&why))
+    return Status::Error("localization evaluation: " + why);
   std::vector<GtView> views;
   Status s = readGtViews(dir, &views);
   if (!s.ok()) return s;

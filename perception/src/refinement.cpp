@@ -270,6 +270,7 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (!(loss_scale > 0)) return fail("loss_scale must be > 0");
   if (!(normal_radius > 0) || !(inlier_distance > 0)) return fail("normal_radius and inlier_distance must be > 0");
   if (max_model_points < 10) return fail("max_model_points must be >= 10");
+  if (max_constraining_points < 0) return fail("max_constraining_points must be >= 0 (0: no limit)");
   if (!(edge_threshold > 0 && edge_threshold < 1)) return fail("edge_threshold must be in (0, 1)");
   if (!(convergence_displacement >= 0)) return fail("convergence_displacement must be >= 0");
   if (!(max_offset >= 0)) return fail("max_offset must be >= 0 (0: no guard)");
@@ -361,8 +362,19 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
       // blind to them, its in-plane part only locks the two voxel lattices); side faces
       // (normal within 45 deg of the table plane) and borders carry the yaw.
       const double side = std::cos(M_PI / 4);
-      for (std::size_t i = 0; i < full_model.size(); ++i)
-        if (i % stride == 0 || std::abs(all[i].z()) < side || model_edges[i].squaredNorm() > 0)
+      const auto constraining = [&](std::size_t i) {
+        return i % stride != 0 && (std::abs(all[i].z()) < side || model_edges[i].squaredNorm() > 0);
+      };
+      // Beyond max_constraining_points, a deterministic stride over them.
+      std::size_t n_constraining = 0;
+      for (std::size_t i = 0; i < full_model.size(); ++i) n_constraining += constraining(i);
+      const std::size_t cstride =
+          opt.max_constraining_points > 0
+              ? std::max<std::size_t>(1, (n_constraining + opt.max_constraining_points - 1) /
+                                             static_cast<std::size_t>(opt.max_constraining_points))
+              : 1;
+      for (std::size_t i = 0, c = 0; i < full_model.size(); ++i)
+        if (i % stride == 0 || (constraining(i) && c++ % cstride == 0))
           icp_model.push_back(full_model[i]), icp_normals.push_back(all[i]);
     } else {
       icp_model = model, icp_normals = model_normals;

@@ -39,6 +39,16 @@ std::uint64_t cellKey(int x, int y, int z) {
          (static_cast<std::uint64_t>(z) & m);
 }
 
+// A fine-model cell of object `obj` (< kMaxFineObjects): the object in the top 10 bits,
+// then three signed 18-bit cell coordinates (+-131 000 cells: 13 m at the smallest grid
+// IsValid allows), so one 64-bit compare orders the cells object by object.
+constexpr std::size_t kMaxFineObjects = 1024;
+std::uint64_t fineKey(std::size_t obj, int x, int y, int z) {
+  constexpr std::uint64_t m = (1u << 18) - 1;
+  return (static_cast<std::uint64_t>(obj) << 54) | ((static_cast<std::uint64_t>(x) & m) << 36) |
+         ((static_cast<std::uint64_t>(y) & m) << 18) | (static_cast<std::uint64_t>(z) & m);
+}
+
 // Least-squares plane through points (PCA): unit normal and offset.
 bool fitPlane(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* n, double* d) {
   if (pts.size() < 3) return false;
@@ -92,8 +102,10 @@ double kinectAxialSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.
 // 4 KiB at a time on first touch: in a profile of generated frames (perf record), page
 // faults and zero-filling were ~20% of the segmentation's CPU time.
 struct Scratch {
-  std::vector<std::uint32_t> idx, above, kept;
+  std::vector<std::uint32_t> idx, above, kept, kept_pts;
   std::vector<Eigen::Vector3f> pts;
+  // (fineKey, point in W) of the points of objects with a fine model.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> fine_cells;
   std::vector<int> point_voxel, by_voxel, nbr;
 };
 Scratch& threadScratch() {
@@ -130,6 +142,9 @@ bool SegmentationOptions::IsValid(std::string* why) const {
   if (!(convex_fraction >= 0 && convex_fraction <= 1)) return fail("convex_fraction must be in [0, 1]");
   if (min_cluster_voxels < 1 || max_cluster_voxels < min_cluster_voxels)
     return fail("need 1 <= min_cluster_voxels <= max_cluster_voxels");
+  if (!(fine_model_grid == 0 || (fine_model_grid >= 0.0001 && fine_model_grid <= voxel_size)))
+    return fail("fine_model_grid must be 0 (the voxel centroids for every object) or in [0.0001, voxel_size] m");
+  if (!(fine_model_max_length >= 0)) return fail("fine_model_max_length must be >= 0 m");
   return true;
 }
 
@@ -833,8 +848,10 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   std::vector<Voxel> voxels;
   std::vector<int>& point_voxel = scratch.point_voxel;
   std::vector<std::uint32_t>& kept = scratch.kept;
+  std::vector<std::uint32_t>& kept_pts = scratch.kept_pts;
   point_voxel.clear();
   kept.clear();
+  kept_pts.clear();
   point_voxel.reserve(above.size());
   // Points come in the cloud's order: in an organized cloud the next pixel is often in the
   // voxel of the one before (pixels ~1.7 mm apart at 1 m, voxels 4 mm), so the last
@@ -861,6 +878,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     ++v.count;
     point_voxel.push_back(last_voxel);
     kept.push_back(idx[k]);  // the cloud index
+    kept_pts.push_back(k);   // its point in W
   }
   r.object_points = kept.size();
   // Deterministic voxel order (by key), whatever the hash map did.
@@ -1130,11 +1148,54 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     candidates[k].object.landmark.name = "object" + std::to_string(k + 1);
     object_of_cluster[candidates[k].cluster] = static_cast<int>(k);
   }
+  // Fine models (SegmentationOptions::fine_model_grid): which objects get one (the first
+  // kMaxFineObjects only: a key holds 10 bits of object index), and their points' cells,
+  // collected in the labelling pass below.
+  std::vector<char> fine(candidates.size(), 0);
+  bool any_fine = false;
+  if (opt.fine_model_grid > 0)
+    for (std::size_t k = 0; k < candidates.size() && k < kMaxFineObjects; ++k)
+      if (candidates[k].object.landmark.dimensions.x() <= opt.fine_model_max_length) fine[k] = 1, any_fine = true;
+  auto& fine_cells = scratch.fine_cells;
+  fine_cells.clear();
+  const double inv_fine = any_fine ? 1.0 / opt.fine_model_grid : 0.0;
   for (std::size_t k = 0; k < kept.size(); ++k) {
     const int obj = object_of_cluster[cluster_of[rank[point_voxel[k]]]];
     if (obj >= 0) {
       r.point_class[kept[k]] = obj;
       ++candidates[obj].object.source_points;
+      if (fine[obj]) {
+        const Eigen::Vector3f& w = pts[kept_pts[k]];
+        fine_cells.emplace_back(fineKey(obj, static_cast<int>(std::floor(w.x() * inv_fine)),
+                                        static_cast<int>(std::floor(w.y() * inv_fine)),
+                                        static_cast<int>(std::floor(w.z() * inv_fine))),
+                                kept_pts[k]);
+      }
+    }
+  }
+  // The fine models replace the voxel centroids as the objects' points: each cell's mean,
+  // cells in key order; sorting by point index too makes each mean's sum order, and so its
+  // rounding, the same whatever the sort did.
+  if (!fine_cells.empty()) {
+    std::sort(fine_cells.begin(), fine_cells.end());
+    for (std::size_t a = 0; a < fine_cells.size();) {
+      const std::uint64_t obj = fine_cells[a].first >> 54;
+      std::size_t end = a;
+      while (end < fine_cells.size() && (fine_cells[end].first >> 54) == obj) ++end;
+      ObjectCluster& o = candidates[obj].object;
+      const Pose box_inv = o.landmark.pose.inverse();
+      o.points.clear();
+      o.landmark.points.clear();
+      for (std::size_t b = a; b < end;) {
+        const std::uint64_t cell = fine_cells[b].first;
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        int n = 0;
+        for (; b < end && fine_cells[b].first == cell; ++b, ++n) sum += pts[fine_cells[b].second].cast<double>();
+        const Eigen::Vector3d p = W * (sum / n);
+        o.points.push_back(p.cast<float>());
+        o.landmark.points.push_back((box_inv * p).cast<float>());
+      }
+      a = end;
     }
   }
   // Near-table recovery (SegmentationOptions::recover_near_table): a low point goes to the

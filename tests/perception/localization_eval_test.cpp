@@ -34,6 +34,13 @@ TEST(ObjectViews, BadDirectoryIsAClearError) {
   EXPECT_THAT(evaluateLocalization("/nonexistent/dir", {}, &r), IsErrorWith(::testing::HasSubstr("/nonexistent/dir")));
   test::TempDir d;
   EXPECT_THAT(evaluateLocalization(d.path().string(), {}, &r), IsErrorWith(::testing::HasSubstr("no ground-truth")));
+  // Bad options are one clear error before any view is read, not every object missed.
+  LocalizationEvalOptions bad;
+  bad.segmentation.fine_model_grid = -1;
+  EXPECT_THAT(evaluateLocalization(d.path().string(), bad, &r), IsErrorWith(::testing::HasSubstr("fine_model_grid")));
+  bad = {};
+  bad.refinement.max_iterations = 0;
+  EXPECT_THAT(evaluateLocalization(d.path().string(), bad, &r), IsErrorWith(::testing::HasSubstr("max_iterations")));
 }
 
 }  // namespace

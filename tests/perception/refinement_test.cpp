@@ -237,6 +237,14 @@ TEST(Refine, KeepConstrainingPointsRecoversFromASubsampledModel) {
   EXPECT_TRUE(r.refined) << r.message;
   EXPECT_POSE_NEAR(m.truth, r.pose, 0.0015, 0.5 * M_PI / 180);
   EXPECT_GT(r.correspondences, 300);  // more than the subsample alone
+  // max_constraining_points: a stride over the kept points; fewer used, still recovered.
+  o.max_constraining_points = 100;
+  const RefinementResult c = refineMoved(m, makePose(0.015, -0.01, 0, 0, 0, 0.08), o);
+  EXPECT_TRUE(c.refined) << c.message;
+  EXPECT_POSE_NEAR(m.truth, c.pose, 0.0015, 0.5 * M_PI / 180);
+  const std::size_t n = m.demo.points.size(), stride = n / 300, subsample = (n + stride - 1) / stride;
+  EXPECT_LE(c.correspondences, static_cast<int>(subsample + 100));  // the stride subsample and the limit
+  EXPECT_LT(c.correspondences, r.correspondences);
 }
 
 // The guard allows half the change of the box's extent on top of max_offset: a box seen
@@ -261,6 +269,8 @@ TEST(Refine, NewOptionsAreChecked) {
                             "edge_threshold");
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.convergence_displacement = -1; },
                             "convergence_displacement");
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.max_constraining_points = -1; },
+                            "max_constraining_points");
 }
 
 TEST(Refine, TooFewPointsIsReported) {

@@ -349,3 +349,70 @@ TEST(Segmentation, NearTableRecoveryGivesTheObjectItsBottomBand) {
 
 }  // namespace
 }  // namespace pbd::perception
+
+namespace pbd::perception {
+namespace {
+
+// Objects up to fine_model_max_length long keep their own input points (on the fine grid)
+// as the model ICP aligns; longer ones, and every object with fine_model_grid 0, keep the
+// voxel centroids. The landmark's box is the voxels' either way.
+TEST(Segmentation, ShortObjectsKeepAFineModel) {
+  const double h = 0.75;
+  const BoxSpec small{0.8, 0.25, 0.3, 0.10, 0.06, 0.08}, large{1.0, -0.2, -0.2, 0.30, 0.20, 0.05};
+  const PointCloud cloud = tableScene({small, large}, h);
+  SegmentationOptions voxels_only;
+  voxels_only.fine_model_grid = 0;
+  const SegmentationResult fine = segmentTabletop(cloud, Pose::Identity());
+  const SegmentationResult coarse = segmentTabletop(cloud, Pose::Identity(), voxels_only);
+  ASSERT_THAT(fine.status, IsOk());
+  ASSERT_THAT(coarse.status, IsOk());
+  ASSERT_EQ(fine.objects.size(), 2u);
+  ASSERT_EQ(coarse.objects.size(), 2u);
+  // Objects are ordered by descending y: the small box first.
+  const ObjectCluster &s = fine.objects[0], &l = fine.objects[1];
+  ASSERT_LE(s.landmark.dimensions.x(), SegmentationOptions().fine_model_max_length);
+  ASSERT_GT(l.landmark.dimensions.x(), SegmentationOptions().fine_model_max_length);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_POSE_NEAR(fine.objects[k].landmark.pose, coarse.objects[k].landmark.pose, 1e-12, 1e-12);
+    EXPECT_TRUE(fine.objects[k].landmark.dimensions.isApprox(coarse.objects[k].landmark.dimensions));
+    ASSERT_EQ(fine.objects[k].points.size(), fine.objects[k].landmark.points.size());
+    for (std::size_t i = 0; i < fine.objects[k].points.size(); ++i)
+      ASSERT_LT((fine.objects[k].landmark.pose * fine.objects[k].landmark.points[i].cast<double>() -
+                 fine.objects[k].points[i].cast<double>())
+                    .norm(),
+                1e-5);
+  }
+  // The small box: its points are 4 mm apart with 1 mm noise, so nearly every one of those
+  // above the table cut (the near-table recovery's are left out) is a 1 mm cell of its
+  // own; each is within the box (up to ~3 sigma of noise outside it) and above the cut.
+  std::size_t own = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    own += fine.point_class[i] == 0 && cloud.points[i].z() - h >= SegmentationOptions().min_object_height;
+  EXPECT_LE(s.points.size(), own);
+  EXPECT_GE(s.points.size(), 0.95 * own);
+  EXPECT_GT(s.points.size(), coarse.objects[0].points.size());
+  const Eigen::Vector3d half = 0.5 * s.landmark.dimensions + Eigen::Vector3d::Constant(0.005);
+  for (const auto& p : s.landmark.points) ASSERT_TRUE((p.cast<double>().cwiseAbs().array() <= half.array()).all());
+  for (const auto& p : s.points) ASSERT_GE(p.z() - h, SegmentationOptions().min_object_height - 1e-6);
+  // The large box keeps the voxel centroids, as does everything without fine models.
+  ASSERT_EQ(l.points.size(), coarse.objects[1].points.size());
+  for (std::size_t i = 0; i < l.points.size(); ++i) ASSERT_EQ(l.points[i], coarse.objects[1].points[i]);
+  // Same input, same model, point for point.
+  const SegmentationResult again = segmentTabletop(cloud, Pose::Identity());
+  ASSERT_EQ(again.objects[0].landmark.points, s.landmark.points);
+}
+
+TEST(Segmentation, FineModelOptionsAreChecked) {
+  using test::expectOptionChecked;
+  expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.fine_model_grid = -0.001; },
+                      "fine_model_grid");
+  expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.fine_model_grid = 0.005; },
+                      "fine_model_grid");
+  expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.fine_model_grid = 0.00005; },
+                      "fine_model_grid");
+  expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.fine_model_max_length = -1; },
+                      "fine_model_max_length");
+}
+
+}  // namespace
+}  // namespace pbd::perception

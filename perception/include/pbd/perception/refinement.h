@@ -124,6 +124,10 @@ struct RefinementOptions {
   // subsample. Default true: on seed 7 (the tuning set, perception/README.md
   // 2026-12-18 icpyaw) median yaw of boxes, lunchboxes and trays 0.11-0.18 -> 0.08-0.11 deg.
   bool keep_constraining_points = true;
+  // At most this many of those kept points (a deterministic stride over them above it);
+  // 0: no limit. Fine models (segmentation.h, fine_model_grid) of round objects are
+  // nearly all side points: thousands of them.
+  int max_constraining_points = 0;
   // A hypothesis whose refined origin ends farther from where it started (the box found
   // now), in the table plane, than max_offset plus half the change of the footprint's
   // extent (demonstration box against the box now, per side; the box centre of a view

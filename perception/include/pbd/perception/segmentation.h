@@ -8,7 +8,8 @@
 //     area rectangle of the cluster's footprint on the table, origin at the centre of
 //     the box that rectangle spans between the cluster's lowest and highest point;
 //   - descriptor (dimensions): extents along the landmark's x, y, z (so x >= y);
-//   - model: the cluster's voxel-filtered points, in the landmark frame.
+//   - model: the cluster's voxel-filtered points, in the landmark frame (for objects up
+//     to 15 cm long its points on a 1 mm grid: SegmentationOptions::fine_model_grid).
 // Output order is deterministic: by the footprint centre, left to right as seen from
 // the sensor (descending y of the working frame), ties by x.
 //
@@ -65,13 +66,28 @@ struct SegmentationOptions {
   // of the table's points), whose top-view foot lies
   // within near_table_radius of the foot of one of an object's lowest voxels (the bottom
   // cluster_tolerance above the cut) is that object's: labelled in point_class and counted
-  // in source_points. The landmark's box and model (the voxels) are left as they were.
+  // in source_points. The landmark's box and model are left as they were.
   // 4 mm = one voxel: the lowest voxels' centroids sit up to half a voxel inside the
   // surface, plus ~1.5 mm lateral Kinect noise at 1 m.
   bool recover_near_table = true;
   double near_table_radius = 0.004;
-  // Voxel filter of the object points (m); the voxel centroids are the clusters' points.
+  // Voxel filter of the object points (m); the voxel centroids are what is clustered and
+  // what the landmark's box spans, and the model points of objects without a fine model.
   double voxel_size = 0.004;
+  // Fine models (beyond the paper): an object whose box is at most fine_model_max_length
+  // long (its footprint's longer side) keeps as its points, the model ICP aligns at
+  // execution (refinement.h), the cluster's input points averaged on a grid of
+  // fine_model_grid (m) instead of the voxel centroids. The near-table recovery's points
+  // are left out, as they are of the voxels. For such objects the 4 mm voxel centroids
+  // are too few and too coarse to fix a yaw: ICP's median yaw error on the generated sets
+  // went 0.180 -> 0.175 deg (seed 7, the tuning set; 2 mm gave 0.182) and 0.171 -> 0.160 deg
+  // (seed 2026), blocks 0.67 -> 0.61 and 0.78 -> 0.72 deg (perception/README.md, 2026-12-18
+  // finepts); boxes, lunchboxes and trays (15-40 cm) measure 0.08-0.14 deg on voxels.
+  // Defaults 0.001 m (finer than the Kinect's ~1.7 mm pixel spacing at 1 m: about every
+  // point) and 0.15 m; fine_model_grid 0: voxel centroids for every object, else in
+  // [0.0001, voxel_size].
+  double fine_model_grid = 0.001;
+  double fine_model_max_length = 0.15;
   // Euclidean clustering: voxels closer than this are one object.
   double cluster_tolerance = 0.012;
   // Split clusters where surfaces meet at a sharp concave edge (objects touching or
@@ -137,7 +153,8 @@ struct TablePlane {
 struct ObjectCluster {
   // Object landmark; pose in the output frame, points in the landmark frame.
   Landmark landmark;
-  // The same (voxel-filtered) points in the output frame.
+  // The same points as the landmark's model (voxel centroids, or the fine model) in the
+  // output frame.
   std::vector<Eigen::Vector3f> points;
   // Footprint: minimum-area rectangle corners (output frame, on the table plane).
   std::vector<Eigen::Vector3d> footprint;
