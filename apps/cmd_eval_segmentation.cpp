@@ -120,10 +120,26 @@ void registerEvalSegmentationCommand(CLI::App& app) {
         js["name"] = s.name;
         js["segmentation_ms"] = s.segmentation_ms;
         js["objects"] = nlohmann::json::array();
-        for (const auto& o : s.objects)
-          js["objects"].push_back({{"label", o.label}, {"points", o.points}, {"height_m", o.height},
-                                   {"scored", o.eligible}, {"found", o.found}, {"over_segmented", o.over_segmented},
-                                   {"precision", o.precision}, {"recall", o.recall}});
+        for (const auto& o : s.objects) {
+          auto jo = nlohmann::json{{"label", o.label},         {"points", o.points},
+                                   {"height_m", o.height},     {"scored", o.eligible},
+                                   {"found", o.found},         {"over_segmented", o.over_segmented},
+                                   {"precision", o.precision}, {"recall", o.recall}};
+          jo["clusters"] = nlohmann::json::array();
+          for (const auto& share : o.clusters)
+            jo["clusters"].push_back({{"landmark", "object" + std::to_string(share.cluster + 1)},
+                                      {"points", share.points}});
+          js["objects"].push_back(jo);
+        }
+        js["clusters"] = nlohmann::json::array();
+        for (const auto& c : s.cluster_scores)
+          js["clusters"].push_back({{"landmark", "object" + std::to_string(c.cluster + 1)},
+                                    {"points", c.points},
+                                    {"label", c.label},
+                                    {"label_points", c.label_points},
+                                    {"table_points", c.table_points},
+                                    {"objects_covered", c.objects_covered},
+                                    {"false", c.false_cluster}});
         j["scenes"].push_back(js);
       }
       std::cout << j.dump(2) << "\n";

@@ -327,6 +327,9 @@ constexpr int kMinFaceVoxels = 25;
 // kRimTops of the higher top (m): a cup's lip plus Kinect noise.
 constexpr double kRimTops = 0.015;
 constexpr double kNoisyFlatFactor = 1.25;
+// Rim voxels that must occlude a concave inside for it to join (see convexFaceSegments,
+// step 5): as many as a face needs, more than a noisy corner gives.
+constexpr int kRimOcclusionVoxels = kMinFaceVoxels;
 
 // SplitMethod::kConvexFaces (segmentation.h): a segment label per voxel.
 std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptions& opt) {
@@ -619,6 +622,89 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
     }
   }
   for (const auto& [a, b] : enclosed) uf.unite(a, b);
+
+  // 5. The inside of a container seen over its near rim (mOSD learn33, test43, test55: a
+  // bowl seen obliquely). The sensor looks over the front rim onto the far inner wall;
+  // the inner bottom and near inner wall between them are hidden, so the outer front wall
+  // and the inside do not touch (a gap of several cm) and are separate clusters. Seen
+  // from the sensor, though, the inside lies right behind the rim (an occlusion edge),
+  // both reach the rim's height, and the inside is concave (its normals point toward its
+  // own centroid's side: mean n . (x - c) < 0; 0 for a flat face, > 0 for the outside
+  // of a convex object). A concave segment B joins the segment A whose rim (its top
+  // kRimTops) occludes it along at least kRimOcclusionVoxels of A's rim voxels (a voxel
+  // of B within the cluster tolerance of the ray through the rim voxel, farther than it)
+  // when their tops are within kRimTops. Objects standing behind others show their
+  // outsides (flat or convex), not a concave inside. Needs the sensor (from_sensor).
+  if (from_sensor && n > 0) {
+    std::vector<double> seg_top(faces, -std::numeric_limits<double>::infinity());
+    std::vector<Eigen::Vector3d> seg_sum(faces, Eigen::Vector3d::Zero());
+    std::vector<int> seg_count(faces, 0);
+    for (int k = 0; k < n; ++k) {
+      const int r = uf.find(face[k]);
+      seg_top[r] = std::max(seg_top[r], g.centroid[k].z());
+      seg_sum[r] += g.centroid[k];
+      ++seg_count[r];
+    }
+    std::vector<double> concavity(faces, 0.0);  // mean n . (x - c), m
+    for (int k = 0; k < n; ++k) {
+      const int r = uf.find(face[k]);
+      concavity[r] += normal[k].dot(g.centroid[k] - seg_sum[r] / seg_count[r]) / seg_count[r];
+    }
+    // Directions from the sensor on a plane at unit distance along the mean view axis.
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : g.centroid) mean += p;
+    const Eigen::Vector3d axis = (mean / n - g.sensor).normalized();
+    const Eigen::Vector3d bu = axis.unitOrthogonal(), bv = axis.cross(bu);
+    std::vector<Eigen::Vector3d> uvr(n);  // (u, v, range)
+    double min_depth = std::numeric_limits<double>::infinity();
+    bool in_front = true;
+    for (int k = 0; k < n && in_front; ++k) {
+      const Eigen::Vector3d d = g.centroid[k] - g.sensor;
+      const double z = d.dot(axis);
+      in_front = z > 0.05;
+      uvr[k] = Eigen::Vector3d(d.dot(bu) / z, d.dot(bv) / z, d.norm());
+      min_depth = std::min(min_depth, z);
+    }
+    if (in_front) {
+      const double tol = opt.cluster_tolerance;
+      // Cells of the largest angular tolerance (at the nearest depth).
+      const double cell = tol / min_depth;
+      auto key = [&](int cu, int cv) { return cellKey(cu, cv, 0); };
+      std::vector<std::pair<std::uint64_t, int>> by_dir;
+      for (int k = 0; k < n; ++k)
+        if (concavity[uf.find(face[k])] < -opt.voxel_size)
+          by_dir.emplace_back(key(static_cast<int>(std::floor(uvr[k].x() / cell)),
+                                  static_cast<int>(std::floor(uvr[k].y() / cell))),
+                              k);
+      std::sort(by_dir.begin(), by_dir.end());
+      std::map<std::pair<int, int>, int> occluding;  // (rim segment, inside segment) -> rim voxels
+      std::vector<int> behind;
+      for (int a = 0; a < n && !by_dir.empty(); ++a) {
+        const int ra = uf.find(face[a]);
+        if (g.centroid[a].z() < seg_top[ra] - kRimTops) continue;
+        const double ang = tol / uvr[a].z(), ang2 = ang * ang;
+        const int cu = static_cast<int>(std::floor(uvr[a].x() / cell)), cv = static_cast<int>(std::floor(uvr[a].y() / cell));
+        behind.clear();
+        for (int du = -1; du <= 1; ++du)
+          for (int dv = -1; dv <= 1; ++dv) {
+            const std::uint64_t kk = key(cu + du, cv + dv);
+            for (auto it = std::lower_bound(by_dir.begin(), by_dir.end(), std::make_pair(kk, INT_MIN));
+                 it != by_dir.end() && it->first == kk; ++it) {
+              const int b = it->second;
+              const int rb = uf.find(face[b]);
+              if (rb == ra || uvr[b].z() <= uvr[a].z() + tol) continue;
+              if ((uvr[b].head<2>() - uvr[a].head<2>()).squaredNorm() > ang2) continue;
+              if (std::abs(seg_top[ra] - seg_top[rb]) > kRimTops) continue;
+              if (std::find(behind.begin(), behind.end(), rb) == behind.end()) behind.push_back(rb);
+            }
+          }
+        for (int rb : behind) ++occluding[{ra, rb}];
+      }
+      for (const auto& [ab, count] : occluding) {
+        if (count >= kRimOcclusionVoxels) uf.unite(ab.first, ab.second);
+      }
+    }
+  }
 
   std::vector<int> label(n);
   for (int k = 0; k < n; ++k) label[k] = uf.find(face[k]);

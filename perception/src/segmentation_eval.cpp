@@ -31,7 +31,7 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
   for (int k = 0; k < no; ++k) index_of[labels[k]] = k;
   // overlap[c][o]; cluster sizes (valid points only).
   std::vector<std::vector<std::size_t>> overlap(nc, std::vector<std::size_t>(no, 0));
-  std::vector<std::size_t> csize(nc, 0), osize(no, 0);
+  std::vector<std::size_t> csize(nc, 0), osize(no, 0), ctable(nc, 0);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (!std::isfinite(cloud.points[i].z()) || cloud.labels[i] == 0) continue;
     const int c = r.point_class[i];
@@ -41,6 +41,7 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
     if (c >= 0) {
       ++csize[c];
       if (o >= 0) ++overlap[c][o];
+      if (cloud.labels[i] < 20) ++ctable[c];
     }
   }
   out->objects.resize(no);
@@ -70,6 +71,14 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
     }
     if (parts >= 2) ++out->under_segmented;
     if (!eligible_points) ++out->false_clusters;
+    ClusterScore cs;
+    cs.cluster = c;
+    cs.points = csize[c];
+    cs.table_points = ctable[c];
+    if (major[c] >= 0) cs.label = labels[major[c]], cs.label_points = overlap[c][major[c]];
+    cs.objects_covered = parts;
+    cs.false_cluster = !eligible_points;
+    out->cluster_scores.push_back(cs);
   }
   for (int o = 0; o < no; ++o) {
     ObjectScore& s = out->objects[o];
@@ -79,7 +88,10 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
       if (overlap[c][o] * 2 >= osize[o] && major[c] == o) ++covering_half;
       if (overlap[c][o] >= opt.part_fraction * osize[o] && overlap[c][o] > 0) ++parts;
       if (overlap[c][o] > best) best = overlap[c][o], best_c = c;
+      if (overlap[c][o] > 0) s.clusters.push_back({c, overlap[c][o]});
     }
+    std::stable_sort(s.clusters.begin(), s.clusters.end(),
+                     [](const ClusterShare& a, const ClusterShare& b) { return a.points > b.points; });
     s.clusters_covering = parts;
     s.found = covering_half == 1;
     s.over_segmented = parts >= 2;

@@ -34,13 +34,33 @@ struct SegmentationScoreOptions {
   bool merge_object_parts = false;
 };
 
+// Points of one ground-truth object that fell in one cluster.
+struct ClusterShare {
+  int cluster = -1;  // index into SegmentationResult::objects (landmark "object<cluster + 1>")
+  std::size_t points = 0;
+};
+
 struct ObjectScore {
   std::uint32_t label = 0;
   std::size_t points = 0;
   double height = 0;  // 98th percentile of point heights above the table plane
   bool eligible = false, found = false, over_segmented = false;
-  int clusters_covering = 0;
+  int clusters_covering = 0;  // clusters holding at least part_fraction of it
   double precision = 0, recall = 0;
+  // Every cluster holding some of its points, most points first (ties by cluster index):
+  // where an over-segmented object's pieces went.
+  std::vector<ClusterShare> clusters;
+};
+
+// One cluster of the segmentation, against the ground truth.
+struct ClusterScore {
+  int cluster = -1;           // index into SegmentationResult::objects
+  std::size_t points = 0;     // its labelled points (label != 0)
+  std::uint32_t label = 0;    // the object holding most of its points (0: none, only table/background)
+  std::size_t label_points = 0;
+  std::size_t table_points = 0;  // points labelled table (1-9)
+  int objects_covered = 0;    // objects of which it holds at least part_fraction (>= 2: under-segmented)
+  bool false_cluster = false;  // none of its points belong to an eligible object
 };
 
 struct SceneScore {
@@ -50,6 +70,7 @@ struct SceneScore {
   std::size_t true_positive_points = 0, cluster_points = 0, object_points = 0;
   double point_precision = 0, point_recall = 0;
   std::vector<ObjectScore> objects;
+  std::vector<ClusterScore> cluster_scores;  // one per cluster, in cluster order
   double segmentation_ms = 0;
 };
 
