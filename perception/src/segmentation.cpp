@@ -635,7 +635,7 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   // of B within the cluster tolerance of the ray through the rim voxel, farther than it)
   // when their tops are within kRimTops. Objects standing behind others show their
   // outsides (flat or convex), not a concave inside. Needs the sensor (from_sensor).
-  if (from_sensor && n > 0) {
+  if (opt.join_occluded_insides && from_sensor && n > 0) {
     std::vector<double> seg_top(faces, -std::numeric_limits<double>::infinity());
     std::vector<Eigen::Vector3d> seg_sum(faces, Eigen::Vector3d::Zero());
     std::vector<int> seg_count(faces, 0);

@@ -294,6 +294,119 @@ TEST(Segmentation, ConvexFacesKeepSingleObjectsWhole) {
     }
 }
 
+// What a low, oblique sensor at `sensor` sees of a table top (z = 0.75) with an open
+// cylindrical container (radius r, height h, thin walls, at (x, 0)) and boxes: the
+// outer front wall, and the inside only where the ray passes over the near rim. Like a
+// Kinect, no depth where the surface is seen at grazing incidence (cos < 0.35), so the
+// rim's left and right ends, where the outer and inner walls meet, are missing (mOSD
+// learn33's bowl). Points are in a frame at the sensor (T_base_cloud = translation).
+PointCloud obliqueContainerScene(const Eigen::Vector3d& sensor, double x, double r, double h,
+                                 const std::vector<BoxSpec>& boxes = {}) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  const double table = 0.75;
+  const Eigen::Vector3d c(x, 0, table);
+  PointCloud cloud;
+  auto seen = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    const Eigen::Vector3d v = (sensor - p).normalized();
+    return n.dot(v) > 0.35;
+  };
+  // The ray from the sensor to an inner point enters the cylinder above the rim.
+  auto overRim = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d s2 = (sensor - c).head<2>(), d2 = (p - sensor).head<2>();
+    const double A = d2.squaredNorm(), B = 2 * s2.dot(d2), C = s2.squaredNorm() - r * r;
+    const double disc = B * B - 4 * A * C;
+    if (disc < 0) return true;
+    const double t = (-B - std::sqrt(disc)) / (2 * A);
+    return t <= 0 || sensor.z() + t * (p.z() - sensor.z()) >= table + h - 1e-6;
+  };
+  auto add = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = p - sensor;
+    cloud.points.emplace_back(float(q.x()) + noise(rng), float(q.y()) + noise(rng), float(q.z()) + noise(rng));
+  };
+  auto hidden = [&](const Eigen::Vector3d& p) {  // behind a box (its top and sides, coarse)
+    for (const auto& b : boxes) {
+      const Eigen::Vector3d lo(b.x - b.sx / 2, b.y - b.sy / 2, table), hi(b.x + b.sx / 2, b.y + b.sy / 2, table + b.sz);
+      // Slab test of the segment sensor -> p against the box.
+      double t0 = 0, t1 = 0.999;
+      const Eigen::Vector3d d = p - sensor;
+      bool hit = true;
+      for (int k = 0; k < 3 && hit; ++k) {
+        if (std::abs(d[k]) < 1e-12) { hit = sensor[k] >= lo[k] && sensor[k] <= hi[k]; continue; }
+        double ta = (lo[k] - sensor[k]) / d[k], tb = (hi[k] - sensor[k]) / d[k];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+        hit = t0 <= t1;
+      }
+      if (hit) return true;
+    }
+    return false;
+  };
+  for (double px = 0.3; px <= 1.3; px += 0.004)
+    for (double py = -0.5; py <= 0.5; py += 0.004) {
+      const Eigen::Vector3d p(px, py, table);
+      if ((p - c).head<2>().norm() <= r) {
+        if (overRim(p)) add(p);  // the inner bottom, where seen
+      } else if ((p - c).head<2>().norm() > r + 0.002 && overRim(p) && !hidden(p)) {
+        add(p);  // the table, where the container does not hide it (coarsely: its shadow)
+      }
+    }
+  for (double a = 0; a < 2 * M_PI; a += 0.002 / r)
+    for (double z = table + 0.002; z <= table + h; z += 0.002) {
+      const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
+      const Eigen::Vector3d p = c + r * n + Eigen::Vector3d(0, 0, z - table);
+      if (seen(p, n)) add(p);                          // outer wall
+      else if (seen(p, -n) && overRim(p)) add(p);      // inner wall, over the near rim
+    }
+  for (const auto& b : boxes) {
+    auto face = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                    const Eigen::Vector3d& n) {
+      for (double s = 0; s <= u.norm(); s += 0.002)
+        for (double t = 0; t <= v.norm(); t += 0.002) {
+          const Eigen::Vector3d p = o + s * u.normalized() + t * v.normalized();
+          if (seen(p, n)) add(p);
+        }
+    };
+    const Eigen::Vector3d lo(b.x - b.sx / 2, b.y - b.sy / 2, table);
+    face(lo + Eigen::Vector3d(0, 0, b.sz), {b.sx, 0, 0}, {0, b.sy, 0}, Eigen::Vector3d::UnitZ());
+    face(lo, {0, b.sy, 0}, {0, 0, b.sz}, -Eigen::Vector3d::UnitX());
+    face(lo, {b.sx, 0, 0}, {0, 0, b.sz}, -Eigen::Vector3d::UnitY());
+    face(lo + Eigen::Vector3d(0, b.sy, 0), {b.sx, 0, 0}, {0, 0, b.sz}, Eigen::Vector3d::UnitY());
+  }
+  cloud.width = static_cast<int>(cloud.points.size());
+  return cloud;
+}
+
+// A bowl seen obliquely over its rim (mOSD learn33, test43, test55): the outer front wall
+// and the far inner wall do not touch; the inside is concave and lies right behind the
+// rim as seen, at the rim's height, so it joins the outer wall (join_occluded_insides).
+TEST(Segmentation, ConcaveInsideSeenOverTheRimJoinsTheOuterWall) {
+  const Eigen::Vector3d sensor(0.2, 0.0, 1.10);
+  const Pose T = makePose(sensor.x(), sensor.y(), sensor.z(), 0, 0, 0);
+  SegmentationOptions off;
+  off.join_occluded_insides = false;
+  for (double x : {0.75, 0.85}) {
+    SCOPED_TRACE("bowl at x = " + std::to_string(x));
+    const PointCloud cloud = obliqueContainerScene(sensor, x, 0.08, 0.09);
+    const SegmentationResult without = segmentTabletop(cloud, T, off);
+    const SegmentationResult with = segmentTabletop(cloud, T);
+    ASSERT_THAT(without.status, IsOk());
+    ASSERT_THAT(with.status, IsOk());
+    // Without the rule the outer wall and the inside are two landmarks.
+    EXPECT_EQ(without.objects.size(), 2u) << ::testing::PrintToString(heights(without));
+    ASSERT_EQ(with.objects.size(), 1u) << ::testing::PrintToString(heights(with));
+    EXPECT_NEAR(with.objects[0].landmark.dimensions.x(), 0.16, 0.015);
+    EXPECT_NEAR(with.objects[0].landmark.dimensions.y(), 0.16, 0.015);
+  }
+  // Two boxes of one height, one behind the other: the far one is seen behind the near
+  // one's top edge, at its height, but its faces are flat, not a concave inside.
+  const PointCloud boxes = obliqueContainerScene(sensor, 2.0, 0.01, 0.01,
+                                                 {{0.70, 0.0, 0, 0.08, 0.16, 0.09}, {0.85, 0.0, 0, 0.08, 0.16, 0.09}});
+  const SegmentationResult two = segmentTabletop(boxes, T);
+  ASSERT_THAT(two.status, IsOk());
+  EXPECT_EQ(two.objects.size(), 2u) << ::testing::PrintToString(heights(two));
+}
+
 TEST(Segmentation, SplitMethodOptionsAreChecked) {
   using test::expectOptionChecked;
   expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.smooth_angle_deg = 0; }, "smooth_angle_deg");

@@ -93,6 +93,11 @@ struct SegmentationOptions {
   //    meet at their tops (a cup's rim: outside and inside) merge, and so does a face
   //    whose top-view footprint lies inside a touching segment's and that is not higher
   //    (a cup's inner bottom).
+  //    With a sensor above the table, a concave segment (the inside of a bowl or cup,
+  //    mean n . (x - centroid) below -voxel_size) also joins a segment of the same top
+  //    (within 1.5 cm) whose top band occludes it along at least 25 voxels
+  //    (join_occluded_insides): seen obliquely over its near rim, a container's inner
+  //    bottom is hidden and its outer front wall and far inner wall do not touch.
   //  - kVoxelEdges: the previous method: the flood fill of the Euclidean clustering
   //    refuses joins of single voxels at concave edges (voxel normals blend across a
   //    crease, so touching objects often stay merged).
@@ -109,6 +114,8 @@ struct SegmentationOptions {
   double flat_curvature = 0.04;
   double convex_patch_radius = 0.02;
   double convex_fraction = 0.7;
+  // kConvexFaces: join a container's inside to the rim that occludes it (see above).
+  bool join_occluded_insides = true;
   // When > 0 and the cloud has colours: neighbouring voxels whose mean RGB differ by
   // more than this (Euclidean, 0-255 units) are not joined (colour region growing, as in
   // PCL's RegionGrowingRGB). Off by default: printed packaging splits.
