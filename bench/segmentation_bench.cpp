@@ -1,6 +1,6 @@
 // pbd_segmentation_bench: CPU ms per stage of segmentTabletop on recorded or generated
 // 640x480 frames (issue 3: segmentation <= 30 ms per frame). Not a test: it reports.
-//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] PATH...
+//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-table-corners] PATH...
 // PATH: a directory written by `pbd dataset objects` (each view segmented in base_link
 // with its camera-to-base transform, as eval-localization does), or a directory / file of
 // .pcd clouds (segmented in the camera frame, as eval-segmentation does).
@@ -10,6 +10,8 @@
 // --dump writes one line per frame with a fingerprint of the output (landmark count,
 // poses, dimensions, a hash of the per-point classes), to compare two builds' outputs;
 // --times one line per frame: its object voxels and each stage's ms (in the table's order).
+// --no-occluded-insides, --no-table-corners: SegmentationOptions::join_occluded_insides,
+// table_under_corners off (their cost and effect, measured in one build).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -90,23 +92,28 @@ int main(int argc, char** argv) {
   int reps = 5, limit = 0;
   std::string dump, times_path;
   std::vector<std::string> paths;
+  pbd::perception::SegmentationOptions opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times") && i + 1 < argc) {
+    if (a == "--no-occluded-insides") {
+      opt.join_occluded_insides = false;
+    } else if (a == "--no-table-corners") {
+      opt.table_under_corners = false;
+    } else if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times") && i + 1 < argc) {
       const std::string v = argv[++i];
       if (a == "--reps") reps = std::atoi(v.c_str());
       else if (a == "--limit") limit = std::atoi(v.c_str());
       else if (a == "--dump") dump = v;
       else times_path = v;
     } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] PATH...\n");
+      std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-table-corners] PATH...\n");
       return 2;
     } else {
       paths.push_back(a);
     }
   }
   if (paths.empty() || reps < 1) {
-    std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] PATH...\n");
+    std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-table-corners] PATH...\n");
     return 2;
   }
   std::vector<Frame> frames;
@@ -143,7 +150,6 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  const pbd::perception::SegmentationOptions opt;
   std::vector<std::vector<double>> per_stage(kNumStages);
   std::vector<double> voxels;
   for (std::size_t f = 0; f < frames.size(); ++f) {

@@ -842,6 +842,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // Classify every workspace point: table inlier, above (candidate object), other.
   r.point_class.assign(cloud.size(), SegmentationResult::kOtherPoint);
   std::vector<Eigen::Vector2d> table2d;
+  std::vector<std::uint32_t> table_cloud;  // the cloud indices of table2d's points
   std::vector<std::uint32_t>& above = scratch.above;
   above.clear();
   // Candidates of the near-table recovery (step 5): heights in [2 sigma, min_object_height].
@@ -876,8 +877,10 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     const std::size_t s = std::max<std::size_t>(1, table_count / 8000);
     std::size_t n = 0;
     for (std::size_t k = 0; k < idx.size(); ++k)
-      if (r.point_class[idx[k]] == SegmentationResult::kTablePoint && (n++ % s) == 0)
+      if (r.point_class[idx[k]] == SegmentationResult::kTablePoint && (n++ % s) == 0) {
         table2d.emplace_back(pts[k].x(), pts[k].y());
+        table_cloud.push_back(idx[k]);
+      }
   }
   const auto hull = convexHull(table2d);
   r.table.normal = best_n;
@@ -898,7 +901,51 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // plane beyond the point when the sensor is above it.
   const Eigen::Vector3d sensor_w = Winv * sensor;
   const bool sensor_above = sensor_w.z() > 0;
-  const ConvexRegion table_region(hull);
+  // The table under the image's corners (beyond the paper). Where the visible table
+  // reaches both image borders that meet at a corner, the table's edges are out of view on
+  // both sides, so the table (a convex top) goes on under that corner even where objects
+  // hide it there: their feet and rays fall in the corner between the visible table's hull
+  // and the two borders (mOSD test58: the boxes in the lower right corner, cut off by both
+  // borders). The corner's ray, where it meets the plane, joins the hull of the region
+  // objects must stand over. Image directions are the cloud frame's x / z, y / z (a
+  // camera frame, z forward); the borders are the extreme directions of the workspace
+  // points (strided, as the plane sample), "reaching" one is coming within
+  // kBorderFraction of the image's extent of it.
+  std::vector<Eigen::Vector2d> region = hull;
+  if (opt.table_under_corners && sensor_above && !table_cloud.empty()) {
+    constexpr double kBorderFraction = 0.02;
+    const std::size_t step = std::max<std::size_t>(1, idx.size() / 20000);
+    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300), tlo = lo, thi = hi;
+    bool camera_frame = true;
+    auto dir = [&](std::uint32_t i, Eigen::Vector2d* d) {
+      const Eigen::Vector3f& p = cloud.points[i];
+      if (!(p.z() > 0.05f)) return false;
+      *d = Eigen::Vector2d(p.x() / p.z(), p.y() / p.z());
+      return true;
+    };
+    Eigen::Vector2d d;
+    for (std::size_t k = 0; k < idx.size() && camera_frame; k += step) {
+      camera_frame = dir(idx[k], &d);
+      lo = lo.cwiseMin(d), hi = hi.cwiseMax(d);
+    }
+    for (std::uint32_t i : table_cloud)
+      if (camera_frame && dir(i, &d)) tlo = tlo.cwiseMin(d), thi = thi.cwiseMax(d);
+    if (camera_frame) {
+      const Eigen::Vector2d margin = kBorderFraction * (hi - lo);
+      const bool reach_lo_u = tlo.x() <= lo.x() + margin.x(), reach_hi_u = thi.x() >= hi.x() - margin.x();
+      const bool reach_lo_v = tlo.y() <= lo.y() + margin.y(), reach_hi_v = thi.y() >= hi.y() - margin.y();
+      const Eigen::Matrix3d R_w_cloud = Winv.linear() * T.linear();
+      for (int cu = 0; cu < 2; ++cu)
+        for (int cv = 0; cv < 2; ++cv) {
+          if (!(cu ? reach_hi_u : reach_lo_u) || !(cv ? reach_hi_v : reach_lo_v)) continue;
+          const Eigen::Vector3d ray = R_w_cloud * Eigen::Vector3d(cu ? hi.x() : lo.x(), cv ? hi.y() : lo.y(), 1.0);
+          if (ray.z() >= -1e-9) continue;  // the corner's ray does not meet the plane
+          const double t = -sensor_w.z() / ray.z();
+          region.push_back(sensor_w.head<2>() + t * ray.head<2>());
+        }
+    }
+  }
+  const ConvexRegion table_region(region.size() > hull.size() ? convexHull(region) : hull);
   auto overTable = [&](const Eigen::Vector3f& w) {
     if (table_region.contains(Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) return true;
     if (!sensor_above || w.z() >= sensor_w.z()) return false;

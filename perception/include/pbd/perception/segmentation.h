@@ -59,6 +59,12 @@ struct SegmentationOptions {
   // down, or along the sensor's ray (a point seen in front of the table top is over it even
   // where the image's lower border cuts off the table under it; see segmentation.cpp).
   double table_margin = 0.02;
+  // Beyond the paper: where the visible table reaches both image borders that meet at a
+  // corner (its edges are out of view on both sides), the table goes on under that corner
+  // (the corner ray's meeting with the plane joins the polygon objects must stand over):
+  // objects there, hiding the table, cut off by both borders, are kept (mOSD test58).
+  // Needs a cloud in a camera frame (z forward) seen from above the plane.
+  bool table_under_corners = true;
   // Near-table recovery (beyond the paper): an object's bottom, below min_object_height, is
   // cut away with the table. A point in that band, at least 2 sensor-noise sigmas above the
   // plane (sigma of Nguyen et al. 2012 at the point's range; table noise exceeds it for 2.3%
