@@ -909,8 +909,9 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // borders). The corner's ray, where it meets the plane, joins the hull of the region
   // objects must stand over. Image directions are the cloud frame's x / z, y / z (a
   // camera frame, z forward); the borders are the extreme directions of the workspace
-  // points (strided, as the plane sample), "reaching" one is coming within
-  // kBorderFraction of the image's extent of it.
+  // points (strided, as the plane sample): the image's, or the workspace crop's, beyond
+  // which the table is not looked at either. "Reaching" one is coming within
+  // kBorderFraction of the extent of what is seen (~12 px of a 640 px image).
   std::vector<Eigen::Vector2d> region = hull;
   if (opt.table_under_corners && sensor_above && !table_cloud.empty()) {
     constexpr double kBorderFraction = 0.02;

@@ -407,6 +407,58 @@ TEST(Segmentation, ConcaveInsideSeenOverTheRimJoinsTheOuterWall) {
   EXPECT_EQ(two.objects.size(), 2u) << ::testing::PrintToString(heights(two));
 }
 
+// A camera optical frame (z forward, x right, y down) at `eye` looking at `target`.
+Pose lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Pose P = Pose::Identity();
+  P.linear().col(0) = x, P.linear().col(1) = y, P.linear().col(2) = z;
+  P.translation() = eye;
+  return P;
+}
+
+// A large box in the image's lower right corner, cut off by both borders, on a table
+// seen along the whole lower and right borders (mOSD test58): its near part stands where
+// the visible table's hull does not reach, and the rays through it meet the plane under
+// itself. With table_under_corners the table goes on under the corner and the box is
+// kept whole; without, its corner part is dropped.
+TEST(Segmentation, TableGoesOnUnderAnImageCornerItReachesOnBothSides) {
+  const Pose T_base_camera = lookAt({0.0, 0.0, 1.35}, {1.0, 0.0, 0.75});
+  const sim::SimCamera camera;
+  // Where the lower right corner's ray meets the table top.
+  const Eigen::Vector3d ray =
+      T_base_camera.linear() * Eigen::Vector3d((camera.width - 1 - camera.cx) / camera.fx,
+                                               (camera.height - 1 - camera.cy) / camera.fy, 1.0);
+  const Eigen::Vector3d corner = T_base_camera.translation() + (0.75 - T_base_camera.translation().z()) / ray.z() * ray;
+  sim::Scene scene;
+  scene.table.pose = makePose(1.0, 0, 0.75);
+  scene.table.size = Eigen::Vector2d(2.0, 3.0);
+  scene.objects = {object("box", sim::Shape::kBox, {0.30, 0.30, 0.10}, corner.x(), corner.y(), 0.3)};
+  const sim::DepthFrame f = sim::renderDepth(scene, T_base_camera, camera, sim::KinectNoise{}, 4);
+  PointCloud cloud;
+  cloud.width = f.width, cloud.height = f.height, cloud.points = f.points;
+  SegmentationOptions off;
+  off.table_under_corners = false;
+  const SegmentationResult with = segmentTabletop(cloud, T_base_camera);
+  const SegmentationResult without = segmentTabletop(cloud, T_base_camera, off);
+  ASSERT_THAT(with.status, IsOk());
+  ASSERT_THAT(without.status, IsOk());
+  // The box's pixels at least 1.5 cm above the table (below, some are table inliers).
+  int box = 0, kept_with = 0, kept_without = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (f.hit[i] != 0 || !std::isfinite(cloud.points[i].z())) continue;
+    if ((T_base_camera * cloud.points[i].cast<double>()).z() < 0.75 + 0.015) continue;
+    ++box;
+    kept_with += with.point_class[i] >= 0;
+    kept_without += without.point_class[i] >= 0;
+  }
+  ASSERT_GT(box, 2000);
+  EXPECT_LT(kept_without, 0.9 * box);
+  EXPECT_GE(kept_with, 0.98 * box);
+  EXPECT_EQ(with.objects.size(), 1u);
+}
+
 TEST(Segmentation, SplitMethodOptionsAreChecked) {
   using test::expectOptionChecked;
   expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.smooth_angle_deg = 0; }, "smooth_angle_deg");
