@@ -14,8 +14,10 @@ namespace {
 
 void accumulate(const perception::SceneScore& sc, perception::SceneScore* total) {
   total->objects_present += sc.objects_present, total->objects_found += sc.objects_found;
+  total->objects_found_once += sc.objects_found_once;
   total->over_segmented += sc.over_segmented, total->under_segmented += sc.under_segmented;
   total->clusters += sc.clusters, total->false_clusters += sc.false_clusters;
+  total->short_object_clusters += sc.short_object_clusters;
   total->true_positive_points += sc.true_positive_points, total->cluster_points += sc.cluster_points;
   total->object_points += sc.object_points;
 }
@@ -104,8 +106,10 @@ void registerEvalSegmentationCommand(CLI::App& app) {
       nlohmann::json j;
       auto sceneJson = [](const SceneScore& s) {
         return nlohmann::json{{"objects_present", s.objects_present}, {"objects_found", s.objects_found},
+                              {"objects_found_once", s.objects_found_once},
                               {"over_segmented", s.over_segmented},   {"under_segmented", s.under_segmented},
                               {"clusters", s.clusters},               {"false_clusters", s.false_clusters},
+                              {"short_object_clusters", s.short_object_clusters},
                               {"point_precision", s.point_precision}, {"point_recall", s.point_recall}};
       };
       j["overall"] = sceneJson(total);
@@ -139,26 +143,44 @@ void registerEvalSegmentationCommand(CLI::App& app) {
                                     {"label_points", c.label_points},
                                     {"table_points", c.table_points},
                                     {"objects_covered", c.objects_covered},
-                                    {"false", c.false_cluster}});
+                                    {"false", c.false_cluster},
+                                    {"short_object", c.short_object}});
         j["scenes"].push_back(js);
       }
       std::cout << j.dump(2) << "\n";
     } else {
-      std::printf("%-10s %8s %6s %5s %6s %6s %9s %7s %8s\n", "scene", "objects", "found", "over", "under", "false",
-                  "precision", "recall", "ms");
+      std::printf("%-10s %8s %6s %5s %5s %6s %6s %6s %9s %7s %8s\n", "scene", "objects", "found", "once", "over",
+                  "under", "false", "short", "precision", "recall", "ms");
       for (const auto& s : scenes)
-        std::printf("%-10s %8d %6d %5d %6d %6d %8.1f%% %6.1f%% %8.1f\n", s.name.c_str(), s.objects_present,
-                    s.objects_found, s.over_segmented, s.under_segmented, s.false_clusters, 100 * s.point_precision,
-                    100 * s.point_recall, s.segmentation_ms);
-      std::printf("%-10s %8d %6d %5d %6d %6d %8.1f%% %6.1f%% %8.1f (median)\n", "overall", total.objects_present,
-                  total.objects_found, total.over_segmented, total.under_segmented, total.false_clusters,
-                  100 * total.point_precision, 100 * total.point_recall, median_ms);
-      std::printf("%-10s %8d %6d %5d %6d %6d %8.1f%% %6.1f%%\n", "parts", total_parts.objects_present,
-                  total_parts.objects_found, total_parts.over_segmented, total_parts.under_segmented,
-                  total_parts.false_clusters, 100 * total_parts.point_precision, 100 * total_parts.point_recall);
+        std::printf("%-10s %8d %6d %5d %5d %6d %6d %6d %8.1f%% %6.1f%% %8.1f\n", s.name.c_str(), s.objects_present,
+                    s.objects_found, s.objects_found_once, s.over_segmented, s.under_segmented, s.false_clusters, s.short_object_clusters,
+                    100 * s.point_precision, 100 * s.point_recall, s.segmentation_ms);
+      std::printf("%-10s %8d %6d %5d %5d %6d %6d %6d %8.1f%% %6.1f%% %8.1f (median)\n", "overall",
+                  total.objects_present, total.objects_found, total.objects_found_once, total.over_segmented, total.under_segmented, total.false_clusters,
+                  total.short_object_clusters, 100 * total.point_precision, 100 * total.point_recall, median_ms);
+      std::printf("%-10s %8d %6d %5d %5d %6d %6d %6d %8.1f%% %6.1f%%\n", "parts", total_parts.objects_present,
+                  total_parts.objects_found, total_parts.objects_found_once, total_parts.over_segmented, total_parts.under_segmented,
+                  total_parts.false_clusters, total_parts.short_object_clusters, 100 * total_parts.point_precision,
+                  100 * total_parts.point_recall);
       std::printf("(objects >= 3 cm tall above the table, mOSD labels merged by label / 10; 'parts': the same\n"
-                  " segmentation scored against mOSD's part labels as stored; 'false' = clusters with none of\n"
-                  " their points)\n");
+                  " segmentation scored against mOSD's part labels as stored; 'false' = clusters mostly of no\n"
+                  " object's points; 'short' = clusters of objects under 3 cm, not scored; 'once' = found and\n"
+                  " not over-segmented)\n");
+      // Where each failure is (objects level): the landmarks an object's points went to.
+      for (const auto& s : scenes) {
+        for (const auto& o : s.objects) {
+          if (!o.eligible || (o.found && !o.over_segmented)) continue;
+          std::printf("%s: label %u (%zu points, %.3f m tall) %s:", s.name.c_str(), o.label, o.points, o.height,
+                      o.over_segmented ? "over-segmented" : "not found");
+          for (std::size_t k = 0; k < o.clusters.size() && k < 4; ++k)
+            std::printf(" object%d %zu", o.clusters[k].cluster + 1, o.clusters[k].points);
+          std::printf("%s\n", o.clusters.empty() ? " in no cluster" : "");
+        }
+        for (const auto& c : s.cluster_scores)
+          if (c.objects_covered >= 2)
+            std::printf("%s: object%d (%zu points) holds >= 10%% of %d objects (most: label %u, %zu points)\n",
+                        s.name.c_str(), c.cluster + 1, c.points, c.objects_covered, c.label, c.label_points);
+      }
     }
     if (failures) throw CLI::RuntimeError(kExitFailure);
   });

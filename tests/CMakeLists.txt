@@ -173,6 +173,7 @@ add_dependencies(speech_tests pbd)
 pbd_add_test(perception_tests SOURCES
   perception/cloud_io_test.cpp
   perception/segmentation_test.cpp
+  perception/segmentation_eval_test.cpp
   perception/refinement_test.cpp
   perception/real_clouds_test.cpp
   perception/localization_eval_test.cpp

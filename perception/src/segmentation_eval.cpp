@@ -64,20 +64,22 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
   out->clusters = nc;
   for (int c = 0; c < nc; ++c) {
     int parts = 0;
-    bool eligible_points = false;
-    for (int o = 0; o < no; ++o) {
-      if (overlap[c][o] > 0 && out->objects[o].eligible) eligible_points = true;
+    for (int o = 0; o < no; ++o)
       if (osize[o] && overlap[c][o] >= opt.part_fraction * osize[o]) ++parts;
-    }
     if (parts >= 2) ++out->under_segmented;
-    if (!eligible_points) ++out->false_clusters;
+    // False: most of its labelled points are no object's (table, background).
+    const bool false_cluster = major[c] < 0 || 2 * overlap[c][major[c]] < csize[c];
+    const bool short_object = !false_cluster && !out->objects[major[c]].eligible;
+    if (false_cluster) ++out->false_clusters;
+    if (short_object) ++out->short_object_clusters;
     ClusterScore cs;
     cs.cluster = c;
     cs.points = csize[c];
     cs.table_points = ctable[c];
     if (major[c] >= 0) cs.label = labels[major[c]], cs.label_points = overlap[c][major[c]];
     cs.objects_covered = parts;
-    cs.false_cluster = !eligible_points;
+    cs.false_cluster = false_cluster;
+    cs.short_object = short_object;
     out->cluster_scores.push_back(cs);
   }
   for (int o = 0; o < no; ++o) {
@@ -103,6 +105,7 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
     ++out->objects_present;
     if (s.found) ++out->objects_found;
     if (s.over_segmented) ++out->over_segmented;
+    if (s.found && !s.over_segmented) ++out->objects_found_once;
     out->object_points += osize[o];
     if (best_c >= 0) {
       out->true_positive_points += best;

@@ -16,6 +16,8 @@
 // when it holds at least `part_fraction` of two or more objects. Point precision and
 // recall of an object are those of its best cluster (largest overlap); overall values
 // pool the points of the eligible objects (at least `min_height` tall above the table).
+// A cluster is false when most of its labelled points are no object's (table or
+// background); one whose majority object is too short to be scored is counted apart.
 #pragma once
 
 #include <string>
@@ -60,13 +62,18 @@ struct ClusterScore {
   std::size_t label_points = 0;
   std::size_t table_points = 0;  // points labelled table (1-9)
   int objects_covered = 0;    // objects of which it holds at least part_fraction (>= 2: under-segmented)
-  bool false_cluster = false;  // none of its points belong to an eligible object
+  bool false_cluster = false;  // mostly no object's points (table, background, none)
+  bool short_object = false;   // its majority object is shorter than min_height (not scored)
 };
 
 struct SceneScore {
   std::string name;
   int objects_present = 0, objects_found = 0, over_segmented = 0, under_segmented = 0;
-  int clusters = 0, false_clusters = 0;  // clusters with no eligible object's points
+  int objects_found_once = 0;  // found and not over-segmented (issue 3: "found once")
+  // false: clusters whose points are mostly no object's (table, background);
+  // short_object_clusters: clusters whose majority object is shorter than min_height (a
+  // real object, found, but not scored: neither a false cluster nor a found object).
+  int clusters = 0, false_clusters = 0, short_object_clusters = 0;
   std::size_t true_positive_points = 0, cluster_points = 0, object_points = 0;
   double point_precision = 0, point_recall = 0;
   std::vector<ObjectScore> objects;
