@@ -636,73 +636,107 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   // when their tops are within kRimTops. Objects standing behind others show their
   // outsides (flat or convex), not a concave inside. Needs the sensor (from_sensor).
   if (opt.join_occluded_insides && from_sensor && n > 0) {
+    std::vector<int> seg(n);
     std::vector<double> seg_top(faces, -std::numeric_limits<double>::infinity());
     std::vector<Eigen::Vector3d> seg_sum(faces, Eigen::Vector3d::Zero());
     std::vector<int> seg_count(faces, 0);
     for (int k = 0; k < n; ++k) {
-      const int r = uf.find(face[k]);
+      const int r = seg[k] = uf.find(face[k]);
       seg_top[r] = std::max(seg_top[r], g.centroid[k].z());
       seg_sum[r] += g.centroid[k];
       ++seg_count[r];
     }
     std::vector<double> concavity(faces, 0.0);  // mean n . (x - c), m
     for (int k = 0; k < n; ++k) {
-      const int r = uf.find(face[k]);
+      const int r = seg[k];
       concavity[r] += normal[k].dot(g.centroid[k] - seg_sum[r] / seg_count[r]) / seg_count[r];
     }
-    // Directions from the sensor on a plane at unit distance along the mean view axis.
+    std::vector<char> concave(faces, 0);
+    std::vector<double> concave_tops;
+    for (int f = 0; f < faces; ++f)
+      if (seg_count[f] >= kMinFaceVoxels && concavity[f] < -opt.voxel_size) concave[f] = 1, concave_tops.push_back(seg_top[f]);
+    // Rim voxels (the top kRimTops of a segment that is not concave itself and whose top
+    // is a concave segment's, within kRimTops) and the concave segments' voxels: the
+    // only ones the test looks at.
+    auto rimCandidate = [&](int k) {
+      const int r = seg[k];
+      if (concave[r] || g.centroid[k].z() < seg_top[r] - kRimTops) return false;
+      for (double t : concave_tops)
+        if (std::abs(t - seg_top[r]) <= kRimTops) return true;
+      return false;
+    };
+    std::vector<int> rim, inside;
+    if (!concave_tops.empty())
+      for (int k = 0; k < n; ++k) {
+        if (concave[seg[k]]) inside.push_back(k);
+        if (rimCandidate(k)) rim.push_back(k);
+      }
+    // Directions from the sensor on a plane at unit distance along the view axis (the
+    // insides' mean direction), and ranges.
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& p : g.centroid) mean += p;
-    const Eigen::Vector3d axis = (mean / n - g.sensor).normalized();
+    for (int k : inside) mean += g.centroid[k];
+    const Eigen::Vector3d axis = inside.empty() ? Eigen::Vector3d::UnitX() : Eigen::Vector3d((mean / inside.size() - g.sensor).normalized());
     const Eigen::Vector3d bu = axis.unitOrthogonal(), bv = axis.cross(bu);
-    std::vector<Eigen::Vector3d> uvr(n);  // (u, v, range)
+    std::vector<Eigen::Vector3d> uvr(n);  // (u, v, range), of the rim and inside voxels
     double min_depth = std::numeric_limits<double>::infinity();
-    bool in_front = true;
-    for (int k = 0; k < n && in_front; ++k) {
-      const Eigen::Vector3d d = g.centroid[k] - g.sensor;
-      const double z = d.dot(axis);
-      in_front = z > 0.05;
-      uvr[k] = Eigen::Vector3d(d.dot(bu) / z, d.dot(bv) / z, d.norm());
-      min_depth = std::min(min_depth, z);
-    }
+    bool in_front = !inside.empty() && !rim.empty();
+    for (const auto* list : {&inside, &rim})
+      for (std::size_t e = 0; e < list->size() && in_front; ++e) {
+        const int k = (*list)[e];
+        const Eigen::Vector3d d = g.centroid[k] - g.sensor;
+        const double z = d.dot(axis);
+        in_front = z > 0.05;
+        uvr[k] = Eigen::Vector3d(d.dot(bu) / z, d.dot(bv) / z, d.norm());
+        if (list == &rim) min_depth = std::min(min_depth, z);
+      }
     if (in_front) {
       const double tol = opt.cluster_tolerance;
-      // Cells of the largest angular tolerance (at the nearest depth).
+      // Cells of the largest angular tolerance a rim voxel asks for (at the nearest one).
       const double cell = tol / min_depth;
-      auto key = [&](int cu, int cv) { return cellKey(cu, cv, 0); };
-      std::vector<std::pair<std::uint64_t, int>> by_dir;
-      for (int k = 0; k < n; ++k)
-        if (concavity[uf.find(face[k])] < -opt.voxel_size)
-          by_dir.emplace_back(key(static_cast<int>(std::floor(uvr[k].x() / cell)),
-                                  static_cast<int>(std::floor(uvr[k].y() / cell))),
-                              k);
-      std::sort(by_dir.begin(), by_dir.end());
+      // A dense grid of cells over the rim voxels' directions (grown by a cell), holding
+      // the inside voxels that fall in it (a counting sort: two passes, no comparison sort).
+      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+      for (int k : rim) lo = lo.cwiseMin(uvr[k].head<2>()), hi = hi.cwiseMax(uvr[k].head<2>());
+      lo.array() -= cell, hi.array() += cell;
+      const int gw = static_cast<int>((hi.x() - lo.x()) / cell) + 1, gh = static_cast<int>((hi.y() - lo.y()) / cell) + 1;
+      auto cellIndex = [&](const Eigen::Vector3d& q) -> int {
+        const int cu = static_cast<int>((q.x() - lo.x()) / cell), cv = static_cast<int>((q.y() - lo.y()) / cell);
+        return q.x() < lo.x() || q.y() < lo.y() || cu >= gw || cv >= gh ? -1 : cv * gw + cu;
+      };
+      std::vector<int> cell_start(static_cast<std::size_t>(gw) * gh + 1, 0), in_cell;
+      for (int k : inside)
+        if (const int c = cellIndex(uvr[k]); c >= 0) ++cell_start[c + 1];
+      for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+      in_cell.resize(cell_start.back());
+      {
+        std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+        for (int k : inside)
+          if (const int c = cellIndex(uvr[k]); c >= 0) in_cell[fill[c]++] = k;
+      }
       std::map<std::pair<int, int>, int> occluding;  // (rim segment, inside segment) -> rim voxels
       std::vector<int> behind;
-      for (int a = 0; a < n && !by_dir.empty(); ++a) {
-        const int ra = uf.find(face[a]);
-        if (g.centroid[a].z() < seg_top[ra] - kRimTops) continue;
+      for (int a : rim) {
+        const int ra = seg[a];
         const double ang = tol / uvr[a].z(), ang2 = ang * ang;
-        const int cu = static_cast<int>(std::floor(uvr[a].x() / cell)), cv = static_cast<int>(std::floor(uvr[a].y() / cell));
+        const int cu = static_cast<int>((uvr[a].x() - lo.x()) / cell), cv = static_cast<int>((uvr[a].y() - lo.y()) / cell);
         behind.clear();
-        for (int du = -1; du <= 1; ++du)
-          for (int dv = -1; dv <= 1; ++dv) {
-            const std::uint64_t kk = key(cu + du, cv + dv);
-            for (auto it = std::lower_bound(by_dir.begin(), by_dir.end(), std::make_pair(kk, INT_MIN));
-                 it != by_dir.end() && it->first == kk; ++it) {
-              const int b = it->second;
-              const int rb = uf.find(face[b]);
-              if (rb == ra || uvr[b].z() <= uvr[a].z() + tol) continue;
-              if ((uvr[b].head<2>() - uvr[a].head<2>()).squaredNorm() > ang2) continue;
-              if (std::abs(seg_top[ra] - seg_top[rb]) > kRimTops) continue;
+        // Done once every concave segment is found behind this voxel (usually one).
+        auto done = [&] { return behind.size() == concave_tops.size(); };
+        for (int v = std::max(0, cv - 1); v <= std::min(gh - 1, cv + 1) && !done(); ++v)
+          for (int u = std::max(0, cu - 1); u <= std::min(gw - 1, cu + 1) && !done(); ++u) {
+            const int c = v * gw + u;
+            for (int e = cell_start[c]; e < cell_start[c + 1]; ++e) {
+              const int b = in_cell[e];
+              if (uvr[b].z() <= uvr[a].z() + tol || (uvr[b].head<2>() - uvr[a].head<2>()).squaredNorm() > ang2) continue;
+              const int rb = seg[b];
+              if (rb == ra || std::abs(seg_top[ra] - seg_top[rb]) > kRimTops) continue;
               if (std::find(behind.begin(), behind.end(), rb) == behind.end()) behind.push_back(rb);
             }
           }
         for (int rb : behind) ++occluding[{ra, rb}];
       }
-      for (const auto& [ab, count] : occluding) {
+      for (const auto& [ab, count] : occluding)
         if (count >= kRimOcclusionVoxels) uf.unite(ab.first, ab.second);
-      }
     }
   }
 
