@@ -346,7 +346,7 @@ PointCloud obliqueContainerScene(const Eigen::Vector3d& sensor, double x, double
     for (double py = -0.5; py <= 0.5; py += 0.004) {
       const Eigen::Vector3d p(px, py, table);
       if ((p - c).head<2>().norm() <= r) {
-        if (overRim(p)) add(p);  // the inner bottom, where seen
+        if (overRim(p) && !hidden(p)) add(p);  // the inner bottom, where seen
       } else if ((p - c).head<2>().norm() > r + 0.002 && overRim(p) && !hidden(p)) {
         add(p);  // the table, where the container does not hide it (coarsely: its shadow)
       }
@@ -355,6 +355,7 @@ PointCloud obliqueContainerScene(const Eigen::Vector3d& sensor, double x, double
     for (double z = table + 0.002; z <= table + h; z += 0.002) {
       const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
       const Eigen::Vector3d p = c + r * n + Eigen::Vector3d(0, 0, z - table);
+      if (hidden(p)) continue;
       if (seen(p, n)) add(p);                          // outer wall
       else if (seen(p, -n) && overRim(p)) add(p);      // inner wall, over the near rim
     }
@@ -405,6 +406,12 @@ TEST(Segmentation, ConcaveInsideSeenOverTheRimJoinsTheOuterWall) {
   const SegmentationResult two = segmentTabletop(boxes, T);
   ASSERT_THAT(two.status, IsOk());
   EXPECT_EQ(two.objects.size(), 2u) << ::testing::PrintToString(heights(two));
+  // A lower box in front of the bowl hides its outer wall's lower part; the box's top is
+  // 4 cm below the rim, so the inside seen behind the box is not the box's.
+  const PointCloud front = obliqueContainerScene(sensor, 0.85, 0.08, 0.09, {{0.70, 0.0, 0, 0.08, 0.20, 0.05}});
+  const SegmentationResult box_and_bowl = segmentTabletop(front, T);
+  ASSERT_THAT(box_and_bowl.status, IsOk());
+  EXPECT_EQ(box_and_bowl.objects.size(), 2u) << ::testing::PrintToString(heights(box_and_bowl));
 }
 
 // A camera optical frame (z forward, x right, y down) at `eye` looking at `target`.
