@@ -1,6 +1,6 @@
 // pbd_segmentation_bench: CPU ms per stage of segmentTabletop on recorded or generated
 // 640x480 frames (issue 3: segmentation <= 30 ms per frame). Not a test: it reports.
-//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-table-corners] PATH...
+//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-occluded-pieces] [--no-table-corners] PATH...
 // PATH: a directory written by `pbd dataset objects` (each view segmented in base_link
 // with its camera-to-base transform, as eval-localization does), or a directory / file of
 // .pcd clouds (segmented in the camera frame, as eval-segmentation does).
@@ -10,8 +10,8 @@
 // --dump writes one line per frame with a fingerprint of the output (landmark count,
 // poses, dimensions, a hash of the per-point classes), to compare two builds' outputs;
 // --times one line per frame: its object voxels and each stage's ms (in the table's order).
-// --no-occluded-insides, --no-table-corners: SegmentationOptions::join_occluded_insides,
-// table_under_corners off (their cost and effect, measured in one build).
+// --no-occluded-insides, --no-occluded-pieces, --no-table-corners: SegmentationOptions::
+// join_occluded_insides, join_occluded_pieces, table_under_corners off (their cost and effect, measured in one build).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -97,6 +97,8 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--no-occluded-insides") {
       opt.join_occluded_insides = false;
+    } else if (a == "--no-occluded-pieces") {
+      opt.join_occluded_pieces = false;
     } else if (a == "--no-table-corners") {
       opt.table_under_corners = false;
     } else if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times") && i + 1 < argc) {
@@ -106,14 +108,14 @@ int main(int argc, char** argv) {
       else if (a == "--dump") dump = v;
       else times_path = v;
     } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-table-corners] PATH...\n");
+      std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-occluded-pieces] [--no-table-corners] PATH...\n");
       return 2;
     } else {
       paths.push_back(a);
     }
   }
   if (paths.empty() || reps < 1) {
-    std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-table-corners] PATH...\n");
+    std::fprintf(stderr, "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] [--times FILE] [--no-occluded-insides] [--no-occluded-pieces] [--no-table-corners] PATH...\n");
     return 2;
   }
   std::vector<Frame> frames;

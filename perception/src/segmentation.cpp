@@ -330,6 +330,9 @@ constexpr double kNoisyFlatFactor = 1.25;
 // Rim voxels that must occlude a concave inside for it to join (see convexFaceSegments,
 // step 5): as many as a face needs, more than a noisy corner gives.
 constexpr int kRimOcclusionVoxels = kMinFaceVoxels;
+// Pieces of one top (convexFaceSegments, step 6): how much of the narrower piece's width
+// across the gap the other's must overlap, and the narrower over the wider at least.
+constexpr double kPieceOverlap = 0.8;
 
 // SplitMethod::kConvexFaces (segmentation.h): a segment label per voxel.
 std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptions& opt) {
@@ -737,6 +740,136 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
       }
       for (const auto& [ab, count] : occluding)
         if (count >= kRimOcclusionVoxels) uf.unite(ab.first, ab.second);
+    }
+  }
+
+  // 6. Two pieces of one top face seen on both sides of an occluder (mOSD test24: a box
+  // lying under another that crosses it; its top is seen in front of and behind the upper
+  // box). Segments A and B whose top bands (their top kRimTops) are at one height (within
+  // kRimTops), as wide as each other across the line joining them and side by side
+  // across it (each's width overlaps the other's by kPieceOverlap of the narrower), and
+  // whose gap along that line is hidden from the sensor all along (every point of it at
+  // their top's height is behind a nearer voxel as seen: were it not, the sensor would
+  // see the table or something else there) are one object. Two equal boxes in a row whose
+  // gap something hides are joined too: nothing seen tells them apart.
+  if (opt.join_occluded_pieces && from_sensor && n > 0) {
+    std::vector<int> seg(n);
+    std::vector<double> seg_top(faces, -std::numeric_limits<double>::infinity());
+    for (int k = 0; k < n; ++k) {
+      seg[k] = uf.find(face[k]);
+      seg_top[seg[k]] = std::max(seg_top[seg[k]], g.centroid[k].z());
+    }
+    std::vector<std::vector<Eigen::Vector2d>> band(faces);
+    for (int k = 0; k < n; ++k)
+      if (g.centroid[k].z() >= seg_top[seg[k]] - kRimTops) band[seg[k]].emplace_back(g.centroid[k].x(), g.centroid[k].y());
+    std::vector<int> tops;
+    std::vector<Eigen::Vector2d> band_mean(faces, Eigen::Vector2d::Zero());
+    for (int f = 0; f < faces; ++f)
+      if (static_cast<int>(band[f].size()) >= kMinFaceVoxels) {
+        tops.push_back(f);
+        for (const auto& q : band[f]) band_mean[f] += q;
+        band_mean[f] /= static_cast<double>(band[f].size());
+      }
+    struct Piece {
+      int a, b;
+      Eigen::Vector2d d;  // unit, a -> b
+      double from, to;    // the gap along d (a's far edge, b's near edge)
+      double lo, hi;      // the overlap across d
+      double height;
+    };
+    std::vector<Piece> pieces;
+    for (std::size_t i = 0; i < tops.size(); ++i)
+      for (std::size_t j = i + 1; j < tops.size(); ++j) {
+        const int a = tops[i], b = tops[j];
+        if (std::abs(seg_top[a] - seg_top[b]) > kRimTops) continue;
+        Eigen::Vector2d d = band_mean[b] - band_mean[a];
+        if (d.norm() < 1e-6) continue;
+        d.normalize();
+        const Eigen::Vector2d e(-d.y(), d.x());
+        double a_hi = -1e300, b_lo = 1e300, a_elo = 1e300, a_ehi = -1e300, b_elo = 1e300, b_ehi = -1e300;
+        for (const auto& q : band[a]) a_hi = std::max(a_hi, q.dot(d)), a_elo = std::min(a_elo, q.dot(e)), a_ehi = std::max(a_ehi, q.dot(e));
+        for (const auto& q : band[b]) b_lo = std::min(b_lo, q.dot(d)), b_elo = std::min(b_elo, q.dot(e)), b_ehi = std::max(b_ehi, q.dot(e));
+        const double lo = std::max(a_elo, b_elo), hi = std::min(a_ehi, b_ehi);
+        const double narrower = std::min(a_ehi - a_elo, b_ehi - b_elo);
+        if (hi - lo < kPieceOverlap * narrower || std::max(a_ehi - a_elo, b_ehi - b_elo) > narrower / kPieceOverlap) continue;
+        if (b_lo - a_hi <= opt.cluster_tolerance) continue;  // touching: the steps above decide
+        pieces.push_back({a, b, d, a_hi, b_lo, lo, hi, std::min(seg_top[a], seg_top[b])});
+      }
+    if (!pieces.empty()) {
+      // Every voxel's direction from the sensor (unit-depth plane along the pieces' mean
+      // direction) on a grid, to ask whether something nearer hides a point.
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& p : g.centroid) mean += p;
+      const Eigen::Vector3d axis = (mean / n - g.sensor).normalized();
+      const Eigen::Vector3d bu = axis.unitOrthogonal(), bv = axis.cross(bu);
+      std::vector<Eigen::Vector3d> uvr(n);
+      double min_depth = std::numeric_limits<double>::infinity();
+      bool in_front = true;
+      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+      for (int k = 0; k < n && in_front; ++k) {
+        const Eigen::Vector3d d = g.centroid[k] - g.sensor;
+        const double z = d.dot(axis);
+        in_front = z > 0.05;
+        uvr[k] = Eigen::Vector3d(d.dot(bu) / z, d.dot(bv) / z, d.norm());
+        min_depth = std::min(min_depth, z);
+        lo = lo.cwiseMin(uvr[k].head<2>()), hi = hi.cwiseMax(uvr[k].head<2>());
+      }
+      const double cell = opt.cluster_tolerance / std::max(min_depth, 0.05);
+      const double cols = (hi.x() - lo.x()) / cell + 1, rows = (hi.y() - lo.y()) / cell + 1;
+      if (in_front && cols * rows < 4e6) {
+        const int gw = static_cast<int>(cols), gh = static_cast<int>(rows);
+        std::vector<int> cell_start(static_cast<std::size_t>(gw) * gh + 1, 0), in_cell(n);
+        auto cellOf = [&](const Eigen::Vector2d& q, int* cu, int* cv) {
+          *cu = static_cast<int>(std::floor((q.x() - lo.x()) / cell)), *cv = static_cast<int>(std::floor((q.y() - lo.y()) / cell));
+        };
+        for (int k = 0; k < n; ++k) {
+          int cu, cv;
+          cellOf(uvr[k].head<2>(), &cu, &cv);
+          ++cell_start[cv * gw + cu + 1];
+        }
+        for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+        {
+          std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+          for (int k = 0; k < n; ++k) {
+            int cu, cv;
+            cellOf(uvr[k].head<2>(), &cu, &cv);
+            in_cell[fill[cv * gw + cu]++] = k;
+          }
+        }
+        // Hidden: a voxel within the cluster tolerance of the ray to q (as an angle at the
+        // voxel's range) and nearer than q by more than it.
+        auto hidden = [&](const Eigen::Vector3d& q) {
+          const Eigen::Vector3d d = q - g.sensor;
+          const double z = d.dot(axis);
+          if (z <= 0.05) return false;
+          const Eigen::Vector2d uv(d.dot(bu) / z, d.dot(bv) / z);
+          const double range = d.norm();
+          int cu, cv;
+          cellOf(uv, &cu, &cv);
+          for (int v = std::max(0, cv - 1); v <= std::min(gh - 1, cv + 1); ++v)
+            for (int u = std::max(0, cu - 1); u <= std::min(gw - 1, cu + 1); ++u)
+              for (int e = cell_start[v * gw + u]; e < cell_start[v * gw + u + 1]; ++e) {
+                const int k = in_cell[e];
+                if (uvr[k].z() >= range - opt.cluster_tolerance) continue;
+                const double ang = opt.cluster_tolerance / uvr[k].z();
+                if ((uvr[k].head<2>() - uv).squaredNorm() <= ang * ang) return true;
+              }
+          return false;
+        };
+        for (const Piece& pc : pieces) {
+          const Eigen::Vector2d e(-pc.d.y(), pc.d.x());
+          bool all_hidden = true;
+          for (double t = pc.from + opt.voxel_size; t < pc.to && all_hidden; t += opt.voxel_size)
+            for (double w : {0.25, 0.5, 0.75}) {
+              const Eigen::Vector2d xy = t * pc.d + (pc.lo + w * (pc.hi - pc.lo)) * e;
+              if (!hidden(Eigen::Vector3d(xy.x(), xy.y(), pc.height))) {
+                all_hidden = false;
+                break;
+              }
+            }
+          if (all_hidden) uf.unite(pc.a, pc.b);
+        }
+      }
     }
   }
 

@@ -68,7 +68,9 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
       if (osize[o] && overlap[c][o] >= opt.part_fraction * osize[o]) ++parts;
     if (parts >= 2) ++out->under_segmented;
     // False: most of its labelled points are no object's (table, background).
-    const bool false_cluster = major[c] < 0 || 2 * overlap[c][major[c]] < csize[c];
+    std::size_t object_points = 0;
+    for (int o = 0; o < no; ++o) object_points += overlap[c][o];
+    const bool false_cluster = major[c] < 0 || 2 * object_points < csize[c];
     const bool short_object = !false_cluster && !out->objects[major[c]].eligible;
     if (false_cluster) ++out->false_clusters;
     if (short_object) ++out->short_object_clusters;

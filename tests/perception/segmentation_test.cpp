@@ -466,6 +466,46 @@ TEST(Segmentation, TableGoesOnUnderAnImageCornerItReachesOnBothSides) {
   EXPECT_EQ(with.objects.size(), 1u);
 }
 
+// A long low box with another lying across it (mOSD test24), seen from in front and above:
+// the lower box's top shows in front of and behind the upper box, two pieces at one
+// height with the gap between them hidden, which join (join_occluded_pieces).
+TEST(Segmentation, PiecesOfOneTopSeenAroundAnOccluderJoin) {
+  const Pose T_base_camera = lookAt({0.25, 0.0, 1.45}, {0.85, 0.0, 0.75});
+  sim::Scene scene;
+  scene.table.pose = makePose(0.9, 0, 0.75);
+  scene.table.size = Eigen::Vector2d(1.2, 1.4);
+  scene.objects = {object("long", sim::Shape::kBox, {0.30, 0.12, 0.06}, 0.85, 0.0, 0.0),
+                   object("across", sim::Shape::kBox, {0.08, 0.26, 0.05}, 0.85, 0.0, 0.0, 0.81)};
+  SegmentationOptions off;
+  off.join_occluded_pieces = false;
+  for (std::uint64_t seed : {4, 5}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const sim::DepthFrame f = sim::renderDepth(scene, T_base_camera, sim::SimCamera{}, sim::KinectNoise{}, seed);
+    PointCloud cloud;
+    cloud.width = f.width, cloud.height = f.height, cloud.points = f.points;
+    const SegmentationResult with = segmentTabletop(cloud, T_base_camera);
+    const SegmentationResult without = segmentTabletop(cloud, T_base_camera, off);
+    ASSERT_THAT(with.status, IsOk());
+    ASSERT_THAT(without.status, IsOk());
+    EXPECT_EQ(without.objects.size(), 3u) << ::testing::PrintToString(heights(without));
+    ASSERT_EQ(with.objects.size(), 2u) << ::testing::PrintToString(heights(with));
+    // The long box's landmark spans its whole length (the pieces' outer ends).
+    double longest = 0;
+    for (const auto& o : with.objects) longest = std::max(longest, o.landmark.dimensions.x());
+    EXPECT_NEAR(longest, 0.30, 0.02);
+  }
+  // Two boxes of one height in a row with a visible gap between them stay two.
+  sim::Scene row = scene;
+  row.objects = {object("near", sim::Shape::kBox, {0.10, 0.12, 0.06}, 0.75, 0.0, 0.0),
+                 object("far", sim::Shape::kBox, {0.10, 0.12, 0.06}, 0.95, 0.0, 0.0)};
+  const sim::DepthFrame g = sim::renderDepth(row, T_base_camera, sim::SimCamera{}, sim::KinectNoise{}, 4);
+  PointCloud apart;
+  apart.width = g.width, apart.height = g.height, apart.points = g.points;
+  const SegmentationResult two = segmentTabletop(apart, T_base_camera);
+  ASSERT_THAT(two.status, IsOk());
+  EXPECT_EQ(two.objects.size(), 2u) << ::testing::PrintToString(heights(two));
+}
+
 TEST(Segmentation, SplitMethodOptionsAreChecked) {
   using test::expectOptionChecked;
   expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.smooth_angle_deg = 0; }, "smooth_angle_deg");

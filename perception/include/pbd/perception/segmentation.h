@@ -122,6 +122,11 @@ struct SegmentationOptions {
   double convex_fraction = 0.7;
   // kConvexFaces: join a container's inside to the rim that occludes it (see above).
   bool join_occluded_insides = true;
+  // kConvexFaces: join two pieces of one top face seen on both sides of an occluder: at
+  // one height, as wide as each other across the line joining them, the gap between them
+  // hidden from the sensor all along (mOSD test24: a box seen in front of and behind
+  // another lying across it). Two equal boxes in a row whose gap is hidden are joined too.
+  bool join_occluded_pieces = true;
   // When > 0 and the cloud has colours: neighbouring voxels whose mean RGB differ by
   // more than this (Euclidean, 0-255 units) are not joined (colour region growing, as in
   // PCL's RegionGrowingRGB). Off by default: printed packaging splits.
