@@ -103,7 +103,8 @@ struct SegmentationOptions {
   //    mean n . (x - centroid) below -voxel_size) also joins a segment of the same top
   //    (within 1.5 cm) whose top band occludes it along at least 25 voxels
   //    (join_occluded_insides): seen obliquely over its near rim, a container's inner
-  //    bottom is hidden and its outer front wall and far inner wall do not touch.
+  //    bottom is hidden and its outer front wall and far inner wall do not touch. And two
+  //    pieces of one top on both sides of an occluder join (join_occluded_pieces).
   //  - kVoxelEdges: the previous method: the flood fill of the Euclidean clustering
   //    refuses joins of single voxels at concave edges (voxel normals blend across a
   //    crease, so touching objects often stay merged).
