@@ -1068,8 +1068,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // plane beyond the point when the sensor is above it.
   const Eigen::Vector3d sensor_w = Winv * sensor;
   const bool sensor_above = sensor_w.z() > 0;
-  // The table under the image's corners (beyond the paper). Where the visible table
-  // reaches both image borders that meet at a corner, the table's edges are out of view on
+  // The table under the image's near corners (beyond the paper). Where the visible table
+  // reaches both image borders that meet at a corner of the near border, the table's edges are out of view on
   // both sides, so the table (a convex top) goes on under that corner even where objects
   // hide it there: their feet and rays fall in the corner between the visible table's hull
   // and the two borders (mOSD test58: the boxes in the lower right corner, cut off by both
@@ -1103,14 +1103,33 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
       const bool reach_lo_u = tlo.x() <= lo.x() + margin.x(), reach_hi_u = thi.x() >= hi.x() - margin.x();
       const bool reach_lo_v = tlo.y() <= lo.y() + margin.y(), reach_hi_v = thi.y() >= hi.y() - margin.y();
       const Eigen::Matrix3d R_w_cloud = Winv.linear() * T.linear();
+      // Only the two corners of the near border (the ones whose rays meet the plane nearest
+      // the sensor's foot): there the hidden table lies between the visible table and the
+      // sensor, as at the lower border of the ray test. Toward the far border the table may
+      // end anywhere beyond what is seen (mOSD and the shared clouds have clutter there).
+      struct Corner {
+        double distance = std::numeric_limits<double>::infinity();
+        Eigen::Vector2d hit = Eigen::Vector2d::Zero();
+        bool reached = false;
+      };
+      std::array<Corner, 4> corners;
       for (int cu = 0; cu < 2; ++cu)
         for (int cv = 0; cv < 2; ++cv) {
-          if (!(cu ? reach_hi_u : reach_lo_u) || !(cv ? reach_hi_v : reach_lo_v)) continue;
+          Corner& c = corners[2 * cu + cv];
+          c.reached = (cu ? reach_hi_u : reach_lo_u) && (cv ? reach_hi_v : reach_lo_v);
           const Eigen::Vector3d ray = R_w_cloud * Eigen::Vector3d(cu ? hi.x() : lo.x(), cv ? hi.y() : lo.y(), 1.0);
           if (ray.z() >= -1e-9) continue;  // the corner's ray does not meet the plane
           const double t = -sensor_w.z() / ray.z();
-          region.push_back(sensor_w.head<2>() + t * ray.head<2>());
+          c.hit = sensor_w.head<2>() + t * ray.head<2>();
+          c.distance = (c.hit - sensor_w.head<2>()).norm();
         }
+      std::array<int, 4> by_distance{0, 1, 2, 3};
+      std::sort(by_distance.begin(), by_distance.end(),
+                [&](int a, int b) { return corners[a].distance < corners[b].distance; });
+      for (int e = 0; e < 2; ++e) {
+        const Corner& c = corners[by_distance[e]];
+        if (c.reached && std::isfinite(c.distance)) region.push_back(c.hit);
+      }
     }
   }
   const ConvexRegion table_region(region.size() > hull.size() ? convexHull(region) : hull);

@@ -60,7 +60,8 @@ struct SegmentationOptions {
   // where the image's lower border cuts off the table under it; see segmentation.cpp).
   double table_margin = 0.02;
   // Beyond the paper: where the visible table reaches both image borders that meet at a
-  // corner (its edges are out of view on both sides), the table goes on under that corner
+  // corner of the near border (the two corners whose rays meet the plane nearest the
+  // sensor; the table's edges are out of view on both sides), the table goes on under it
   // (the corner ray's meeting with the plane joins the polygon objects must stand over):
   // objects there, hiding the table, cut off by both borders, are kept (mOSD test58).
   // Needs a cloud in a camera frame (z forward) seen from above the plane.
