@@ -1,6 +1,7 @@
 // pbd_segmentation_bench: CPU ms per stage of segmentTabletop on recorded or generated
 // 640x480 frames (issue 3: segmentation <= 30 ms per frame). Not a test: it reports.
-//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G] PATH...
+//   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G]
+//                          [--no-occluded-insides] [--no-occluded-pieces] [--no-table-corners] PATH...
 // PATH: a directory written by `pbd dataset objects` (each view segmented in base_link
 // with its camera-to-base transform, as eval-localization does), or a directory / file of
 // .pcd clouds (segmented in the camera frame, as eval-segmentation does).
@@ -12,6 +13,8 @@
 // --times one line per frame: its object voxels and each stage's ms (in the table's order);
 // --fine-model-grid G sets SegmentationOptions::fine_model_grid (0: voxel models only, the
 // segmentation before fine models).
+// --no-occluded-insides, --no-occluded-pieces, --no-table-corners: SegmentationOptions::
+// join_occluded_insides, join_occluded_pieces, table_under_corners off (their cost and effect, measured in one build).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -90,20 +93,27 @@ constexpr int kNumStages = sizeof(kStages) / sizeof(kStages[0]);
 
 int main(int argc, char** argv) {
   const char* usage =
-      "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G] "
-      "PATH...\n";
+      "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G]\n"
+      "       [--no-occluded-insides] [--no-occluded-pieces] [--no-table-corners] PATH...\n";
   int reps = 5, limit = 0;
   double fine_grid = -1;  // < 0: SegmentationOptions' default
   std::string dump, times_path;
   std::vector<std::string> paths;
+  pbd::perception::SegmentationOptions opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::fputs(usage, stdout);
       return 0;
     }
-    if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times" || a == "--fine-model-grid") &&
-        i + 1 < argc) {
+    if (a == "--no-occluded-insides") {
+      opt.join_occluded_insides = false;
+    } else if (a == "--no-occluded-pieces") {
+      opt.join_occluded_pieces = false;
+    } else if (a == "--no-table-corners") {
+      opt.table_under_corners = false;
+    } else if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times" || a == "--fine-model-grid") &&
+               i + 1 < argc) {
       const std::string v = argv[++i];
       if (a == "--reps") reps = std::atoi(v.c_str());
       else if (a == "--limit") limit = std::atoi(v.c_str());
@@ -155,7 +165,6 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  pbd::perception::SegmentationOptions opt;
   if (fine_grid >= 0) opt.fine_model_grid = fine_grid;
   if (std::string why; !opt.IsValid(&why)) {
     std::fprintf(stderr, "pbd_segmentation_bench: %s\n", why.c_str());

@@ -342,6 +342,12 @@ constexpr int kMinFaceVoxels = 25;
 // kRimTops of the higher top (m): a cup's lip plus Kinect noise.
 constexpr double kRimTops = 0.015;
 constexpr double kNoisyFlatFactor = 1.25;
+// Rim voxels that must occlude a concave inside for it to join (see convexFaceSegments,
+// step 5): as many as a face needs, more than a noisy corner gives.
+constexpr int kRimOcclusionVoxels = kMinFaceVoxels;
+// Pieces of one top (convexFaceSegments, step 6): how much of the narrower piece's width
+// across the gap the other's must overlap, and the narrower over the wider at least.
+constexpr double kPieceOverlap = 0.8;
 
 // SplitMethod::kConvexFaces (segmentation.h): a segment label per voxel.
 std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptions& opt) {
@@ -635,6 +641,253 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   }
   for (const auto& [a, b] : enclosed) uf.unite(a, b);
 
+  // 5. The inside of a container seen over its near rim (mOSD learn33, test43, test55: a
+  // bowl seen obliquely). The sensor looks over the front rim onto the far inner wall;
+  // the inner bottom and near inner wall between them are hidden, so the outer front wall
+  // and the inside do not touch (a gap of several cm) and are separate clusters. Seen
+  // from the sensor, though, the inside lies right behind the rim (an occlusion edge),
+  // both reach the rim's height, and the inside is concave (its normals point toward its
+  // own centroid's side: mean n . (x - c) < 0; 0 for a flat face, > 0 for the outside
+  // of a convex object). A concave segment B joins the segment A whose rim (its top
+  // kRimTops) occludes it along at least kRimOcclusionVoxels of A's rim voxels (a voxel
+  // of B within the cluster tolerance of the ray through the rim voxel, farther than it)
+  // when their tops are within kRimTops. Objects standing behind others show their
+  // outsides (flat or convex), not a concave inside. Needs the sensor (from_sensor).
+  if (opt.join_occluded_insides && from_sensor && n > 0) {
+    std::vector<int> seg(n);
+    std::vector<double> seg_top(faces, -std::numeric_limits<double>::infinity());
+    std::vector<Eigen::Vector3d> seg_sum(faces, Eigen::Vector3d::Zero());
+    std::vector<int> seg_count(faces, 0);
+    for (int k = 0; k < n; ++k) {
+      const int r = seg[k] = uf.find(face[k]);
+      seg_top[r] = std::max(seg_top[r], g.centroid[k].z());
+      seg_sum[r] += g.centroid[k];
+      ++seg_count[r];
+    }
+    std::vector<double> concavity(faces, 0.0);  // mean n . (x - c), m
+    for (int k = 0; k < n; ++k) {
+      const int r = seg[k];
+      concavity[r] += normal[k].dot(g.centroid[k] - seg_sum[r] / seg_count[r]) / seg_count[r];
+    }
+    std::vector<char> concave(faces, 0);
+    std::vector<double> concave_tops;
+    for (int f = 0; f < faces; ++f)
+      if (seg_count[f] >= kMinFaceVoxels && concavity[f] < -opt.voxel_size) concave[f] = 1, concave_tops.push_back(seg_top[f]);
+    // Rim voxels (the top kRimTops of a segment that is not concave itself and whose top
+    // is a concave segment's, within kRimTops) and the concave segments' voxels: the
+    // only ones the test looks at.
+    auto rimCandidate = [&](int k) {
+      const int r = seg[k];
+      if (concave[r] || g.centroid[k].z() < seg_top[r] - kRimTops) return false;
+      for (double t : concave_tops)
+        if (std::abs(t - seg_top[r]) <= kRimTops) return true;
+      return false;
+    };
+    std::vector<int> rim, inside;
+    if (!concave_tops.empty())
+      for (int k = 0; k < n; ++k) {
+        if (concave[seg[k]]) inside.push_back(k);
+        if (rimCandidate(k)) rim.push_back(k);
+      }
+    // Directions from the sensor on a plane at unit distance along the view axis (the
+    // insides' mean direction), and ranges.
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int k : inside) mean += g.centroid[k];
+    const Eigen::Vector3d axis = inside.empty() ? Eigen::Vector3d::UnitX() : Eigen::Vector3d((mean / inside.size() - g.sensor).normalized());
+    const Eigen::Vector3d bu = axis.unitOrthogonal(), bv = axis.cross(bu);
+    std::vector<Eigen::Vector3d> uvr(n);  // (u, v, range), of the rim and inside voxels
+    double min_depth = std::numeric_limits<double>::infinity();
+    bool in_front = !inside.empty() && !rim.empty();
+    for (const auto* list : {&inside, &rim})
+      for (std::size_t e = 0; e < list->size() && in_front; ++e) {
+        const int k = (*list)[e];
+        const Eigen::Vector3d d = g.centroid[k] - g.sensor;
+        const double z = d.dot(axis);
+        in_front = z > 0.05;
+        uvr[k] = Eigen::Vector3d(d.dot(bu) / z, d.dot(bv) / z, d.norm());
+        if (list == &rim) min_depth = std::min(min_depth, z);
+      }
+    if (in_front) {
+      const double tol = opt.cluster_tolerance;
+      // Cells of the largest angular tolerance a rim voxel asks for (at the nearest one).
+      const double cell = tol / min_depth;
+      // A dense grid of cells over the rim voxels' directions (grown by a cell), holding
+      // the inside voxels that fall in it (a counting sort: two passes, no comparison sort).
+      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+      for (int k : rim) lo = lo.cwiseMin(uvr[k].head<2>()), hi = hi.cwiseMax(uvr[k].head<2>());
+      lo.array() -= cell, hi.array() += cell;
+      const int gw = static_cast<int>((hi.x() - lo.x()) / cell) + 1, gh = static_cast<int>((hi.y() - lo.y()) / cell) + 1;
+      auto cellIndex = [&](const Eigen::Vector3d& q) -> int {
+        const int cu = static_cast<int>((q.x() - lo.x()) / cell), cv = static_cast<int>((q.y() - lo.y()) / cell);
+        return q.x() < lo.x() || q.y() < lo.y() || cu >= gw || cv >= gh ? -1 : cv * gw + cu;
+      };
+      std::vector<int> cell_start(static_cast<std::size_t>(gw) * gh + 1, 0), in_cell;
+      for (int k : inside)
+        if (const int c = cellIndex(uvr[k]); c >= 0) ++cell_start[c + 1];
+      for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+      in_cell.resize(cell_start.back());
+      {
+        std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+        for (int k : inside)
+          if (const int c = cellIndex(uvr[k]); c >= 0) in_cell[fill[c]++] = k;
+      }
+      std::map<std::pair<int, int>, int> occluding;  // (rim segment, inside segment) -> rim voxels
+      std::vector<int> behind;
+      for (int a : rim) {
+        const int ra = seg[a];
+        const double ang = tol / uvr[a].z(), ang2 = ang * ang;
+        const int cu = static_cast<int>((uvr[a].x() - lo.x()) / cell), cv = static_cast<int>((uvr[a].y() - lo.y()) / cell);
+        behind.clear();
+        // Done once every concave segment is found behind this voxel (usually one).
+        auto done = [&] { return behind.size() == concave_tops.size(); };
+        for (int v = std::max(0, cv - 1); v <= std::min(gh - 1, cv + 1) && !done(); ++v)
+          for (int u = std::max(0, cu - 1); u <= std::min(gw - 1, cu + 1) && !done(); ++u) {
+            const int c = v * gw + u;
+            for (int e = cell_start[c]; e < cell_start[c + 1]; ++e) {
+              const int b = in_cell[e];
+              if (uvr[b].z() <= uvr[a].z() + tol || (uvr[b].head<2>() - uvr[a].head<2>()).squaredNorm() > ang2) continue;
+              const int rb = seg[b];
+              if (rb == ra || std::abs(seg_top[ra] - seg_top[rb]) > kRimTops) continue;
+              if (std::find(behind.begin(), behind.end(), rb) == behind.end()) behind.push_back(rb);
+            }
+          }
+        for (int rb : behind) ++occluding[{ra, rb}];
+      }
+      for (const auto& [ab, count] : occluding)
+        if (count >= kRimOcclusionVoxels) uf.unite(ab.first, ab.second);
+    }
+  }
+
+  // 6. Two pieces of one top face seen on both sides of an occluder (mOSD test24: a box
+  // lying under another that crosses it; its top is seen in front of and behind the upper
+  // box). Segments A and B whose top bands (their top kRimTops) are at one height (within
+  // kRimTops), as wide as each other across the line joining them and side by side
+  // across it (each's width overlaps the other's by kPieceOverlap of the narrower), and
+  // whose gap along that line is hidden from the sensor all along (every point of it at
+  // their top's height is behind a nearer voxel as seen: were it not, the sensor would
+  // see the table or something else there) are one object. Two equal boxes in a row whose
+  // gap something hides are joined too: nothing seen tells them apart.
+  if (opt.join_occluded_pieces && from_sensor && n > 0) {
+    std::vector<int> seg(n);
+    std::vector<double> seg_top(faces, -std::numeric_limits<double>::infinity());
+    for (int k = 0; k < n; ++k) {
+      seg[k] = uf.find(face[k]);
+      seg_top[seg[k]] = std::max(seg_top[seg[k]], g.centroid[k].z());
+    }
+    std::vector<std::vector<Eigen::Vector2d>> band(faces);
+    for (int k = 0; k < n; ++k)
+      if (g.centroid[k].z() >= seg_top[seg[k]] - kRimTops) band[seg[k]].emplace_back(g.centroid[k].x(), g.centroid[k].y());
+    std::vector<int> tops;
+    std::vector<Eigen::Vector2d> band_mean(faces, Eigen::Vector2d::Zero());
+    for (int f = 0; f < faces; ++f)
+      if (static_cast<int>(band[f].size()) >= kMinFaceVoxels) {
+        tops.push_back(f);
+        for (const auto& q : band[f]) band_mean[f] += q;
+        band_mean[f] /= static_cast<double>(band[f].size());
+      }
+    struct Piece {
+      int a, b;
+      Eigen::Vector2d d;  // unit, a -> b
+      double from, to;    // the gap along d (a's far edge, b's near edge)
+      double lo, hi;      // the overlap across d
+      double height;
+    };
+    std::vector<Piece> pieces;
+    for (std::size_t i = 0; i < tops.size(); ++i)
+      for (std::size_t j = i + 1; j < tops.size(); ++j) {
+        const int a = tops[i], b = tops[j];
+        if (std::abs(seg_top[a] - seg_top[b]) > kRimTops) continue;
+        Eigen::Vector2d d = band_mean[b] - band_mean[a];
+        if (d.norm() < 1e-6) continue;
+        d.normalize();
+        const Eigen::Vector2d e(-d.y(), d.x());
+        double a_hi = -1e300, b_lo = 1e300, a_elo = 1e300, a_ehi = -1e300, b_elo = 1e300, b_ehi = -1e300;
+        for (const auto& q : band[a]) a_hi = std::max(a_hi, q.dot(d)), a_elo = std::min(a_elo, q.dot(e)), a_ehi = std::max(a_ehi, q.dot(e));
+        for (const auto& q : band[b]) b_lo = std::min(b_lo, q.dot(d)), b_elo = std::min(b_elo, q.dot(e)), b_ehi = std::max(b_ehi, q.dot(e));
+        const double lo = std::max(a_elo, b_elo), hi = std::min(a_ehi, b_ehi);
+        const double narrower = std::min(a_ehi - a_elo, b_ehi - b_elo);
+        if (hi - lo < kPieceOverlap * narrower || std::max(a_ehi - a_elo, b_ehi - b_elo) > narrower / kPieceOverlap) continue;
+        if (b_lo - a_hi <= opt.cluster_tolerance) continue;  // touching: the steps above decide
+        pieces.push_back({a, b, d, a_hi, b_lo, lo, hi, std::min(seg_top[a], seg_top[b])});
+      }
+    if (!pieces.empty()) {
+      // Every voxel's direction from the sensor (unit-depth plane along the pieces' mean
+      // direction) on a grid, to ask whether something nearer hides a point.
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& p : g.centroid) mean += p;
+      const Eigen::Vector3d axis = (mean / n - g.sensor).normalized();
+      const Eigen::Vector3d bu = axis.unitOrthogonal(), bv = axis.cross(bu);
+      std::vector<Eigen::Vector3d> uvr(n);
+      double min_depth = std::numeric_limits<double>::infinity();
+      bool in_front = true;
+      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+      for (int k = 0; k < n && in_front; ++k) {
+        const Eigen::Vector3d d = g.centroid[k] - g.sensor;
+        const double z = d.dot(axis);
+        in_front = z > 0.05;
+        uvr[k] = Eigen::Vector3d(d.dot(bu) / z, d.dot(bv) / z, d.norm());
+        min_depth = std::min(min_depth, z);
+        lo = lo.cwiseMin(uvr[k].head<2>()), hi = hi.cwiseMax(uvr[k].head<2>());
+      }
+      const double cell = opt.cluster_tolerance / std::max(min_depth, 0.05);
+      const double cols = (hi.x() - lo.x()) / cell + 1, rows = (hi.y() - lo.y()) / cell + 1;
+      if (in_front && cols * rows < 4e6) {
+        const int gw = static_cast<int>(cols), gh = static_cast<int>(rows);
+        std::vector<int> cell_start(static_cast<std::size_t>(gw) * gh + 1, 0), in_cell(n);
+        auto cellOf = [&](const Eigen::Vector2d& q, int* cu, int* cv) {
+          *cu = static_cast<int>(std::floor((q.x() - lo.x()) / cell)), *cv = static_cast<int>(std::floor((q.y() - lo.y()) / cell));
+        };
+        for (int k = 0; k < n; ++k) {
+          int cu, cv;
+          cellOf(uvr[k].head<2>(), &cu, &cv);
+          ++cell_start[cv * gw + cu + 1];
+        }
+        for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+        {
+          std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+          for (int k = 0; k < n; ++k) {
+            int cu, cv;
+            cellOf(uvr[k].head<2>(), &cu, &cv);
+            in_cell[fill[cv * gw + cu]++] = k;
+          }
+        }
+        // Hidden: a voxel within the cluster tolerance of the ray to q (as an angle at the
+        // voxel's range) and nearer than q by more than it.
+        auto hidden = [&](const Eigen::Vector3d& q) {
+          const Eigen::Vector3d d = q - g.sensor;
+          const double z = d.dot(axis);
+          if (z <= 0.05) return false;
+          const Eigen::Vector2d uv(d.dot(bu) / z, d.dot(bv) / z);
+          const double range = d.norm();
+          int cu, cv;
+          cellOf(uv, &cu, &cv);
+          for (int v = std::max(0, cv - 1); v <= std::min(gh - 1, cv + 1); ++v)
+            for (int u = std::max(0, cu - 1); u <= std::min(gw - 1, cu + 1); ++u)
+              for (int e = cell_start[v * gw + u]; e < cell_start[v * gw + u + 1]; ++e) {
+                const int k = in_cell[e];
+                if (uvr[k].z() >= range - opt.cluster_tolerance) continue;
+                const double ang = opt.cluster_tolerance / uvr[k].z();
+                if ((uvr[k].head<2>() - uv).squaredNorm() <= ang * ang) return true;
+              }
+          return false;
+        };
+        for (const Piece& pc : pieces) {
+          const Eigen::Vector2d e(-pc.d.y(), pc.d.x());
+          bool all_hidden = true;
+          for (double t = pc.from + opt.voxel_size; t < pc.to && all_hidden; t += opt.voxel_size)
+            for (double w : {0.25, 0.5, 0.75}) {
+              const Eigen::Vector2d xy = t * pc.d + (pc.lo + w * (pc.hi - pc.lo)) * e;
+              if (!hidden(Eigen::Vector3d(xy.x(), xy.y(), pc.height))) {
+                all_hidden = false;
+                break;
+              }
+            }
+          if (all_hidden) uf.unite(pc.a, pc.b);
+        }
+      }
+    }
+  }
+
   std::vector<int> label(n);
   for (int k = 0; k < n; ++k) label[k] = uf.find(face[k]);
   return label;
@@ -771,6 +1024,7 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // Classify every workspace point: table inlier, above (candidate object), other.
   r.point_class.assign(cloud.size(), SegmentationResult::kOtherPoint);
   std::vector<Eigen::Vector2d> table2d;
+  std::vector<std::uint32_t> table_cloud;  // the cloud indices of table2d's points
   std::vector<std::uint32_t>& above = scratch.above;
   above.clear();
   // Candidates of the near-table recovery (step 5): heights in [2 sigma, min_object_height].
@@ -805,8 +1059,10 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
     const std::size_t s = std::max<std::size_t>(1, table_count / 8000);
     std::size_t n = 0;
     for (std::size_t k = 0; k < idx.size(); ++k)
-      if (r.point_class[idx[k]] == SegmentationResult::kTablePoint && (n++ % s) == 0)
+      if (r.point_class[idx[k]] == SegmentationResult::kTablePoint && (n++ % s) == 0) {
         table2d.emplace_back(pts[k].x(), pts[k].y());
+        table_cloud.push_back(idx[k]);
+      }
   }
   const auto hull = convexHull(table2d);
   r.table.normal = best_n;
@@ -827,7 +1083,71 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   // plane beyond the point when the sensor is above it.
   const Eigen::Vector3d sensor_w = Winv * sensor;
   const bool sensor_above = sensor_w.z() > 0;
-  const ConvexRegion table_region(hull);
+  // The table under the image's near corners (beyond the paper). Where the visible table
+  // reaches both image borders that meet at a corner of the near border, the table's edges are out of view on
+  // both sides, so the table (a convex top) goes on under that corner even where objects
+  // hide it there: their feet and rays fall in the corner between the visible table's hull
+  // and the two borders (mOSD test58: the boxes in the lower right corner, cut off by both
+  // borders). The corner's ray, where it meets the plane, joins the hull of the region
+  // objects must stand over. Image directions are the cloud frame's x / z, y / z (a
+  // camera frame, z forward); the borders are the extreme directions of the workspace
+  // points (strided, as the plane sample): the image's, or the workspace crop's, beyond
+  // which the table is not looked at either. "Reaching" one is coming within
+  // kBorderFraction of the extent of what is seen (~12 px of a 640 px image).
+  std::vector<Eigen::Vector2d> region = hull;
+  if (opt.table_under_corners && sensor_above && !table_cloud.empty()) {
+    constexpr double kBorderFraction = 0.02;
+    const std::size_t step = std::max<std::size_t>(1, idx.size() / 20000);
+    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300), tlo = lo, thi = hi;
+    bool camera_frame = true;
+    auto dir = [&](std::uint32_t i, Eigen::Vector2d* d) {
+      const Eigen::Vector3f& p = cloud.points[i];
+      if (!(p.z() > 0.05f)) return false;
+      *d = Eigen::Vector2d(p.x() / p.z(), p.y() / p.z());
+      return true;
+    };
+    Eigen::Vector2d d;
+    for (std::size_t k = 0; k < idx.size() && camera_frame; k += step) {
+      camera_frame = dir(idx[k], &d);
+      lo = lo.cwiseMin(d), hi = hi.cwiseMax(d);
+    }
+    for (std::uint32_t i : table_cloud)
+      if (camera_frame && dir(i, &d)) tlo = tlo.cwiseMin(d), thi = thi.cwiseMax(d);
+    if (camera_frame) {
+      const Eigen::Vector2d margin = kBorderFraction * (hi - lo);
+      const bool reach_lo_u = tlo.x() <= lo.x() + margin.x(), reach_hi_u = thi.x() >= hi.x() - margin.x();
+      const bool reach_lo_v = tlo.y() <= lo.y() + margin.y(), reach_hi_v = thi.y() >= hi.y() - margin.y();
+      const Eigen::Matrix3d R_w_cloud = Winv.linear() * T.linear();
+      // Only the two corners of the near border (the ones whose rays meet the plane nearest
+      // the sensor's foot): there the hidden table lies between the visible table and the
+      // sensor, as at the lower border of the ray test. Toward the far border the table may
+      // end anywhere beyond what is seen (mOSD and the shared clouds have clutter there).
+      struct Corner {
+        double distance = std::numeric_limits<double>::infinity();
+        Eigen::Vector2d hit = Eigen::Vector2d::Zero();
+        bool reached = false;
+      };
+      std::array<Corner, 4> corners;
+      for (int cu = 0; cu < 2; ++cu)
+        for (int cv = 0; cv < 2; ++cv) {
+          Corner& c = corners[2 * cu + cv];
+          c.reached = (cu ? reach_hi_u : reach_lo_u) && (cv ? reach_hi_v : reach_lo_v);
+          const Eigen::Vector3d ray = R_w_cloud * Eigen::Vector3d(cu ? hi.x() : lo.x(), cv ? hi.y() : lo.y(), 1.0);
+          if (ray.z() >= -1e-9) continue;  // the corner's ray does not meet the plane
+          const double t = -sensor_w.z() / ray.z();
+          c.hit = sensor_w.head<2>() + t * ray.head<2>();
+          c.distance = (c.hit - sensor_w.head<2>()).norm();
+        }
+      std::array<int, 4> by_distance{0, 1, 2, 3};
+      std::sort(by_distance.begin(), by_distance.end(),
+                [&](int a, int b) { return corners[a].distance < corners[b].distance; });
+      for (int e = 0; e < 2; ++e) {
+        const Corner& c = corners[by_distance[e]];
+        if (c.reached && std::isfinite(c.distance)) region.push_back(c.hit);
+      }
+    }
+  }
+  const ConvexRegion table_region(region.size() > hull.size() ? convexHull(region) : hull);
   auto overTable = [&](const Eigen::Vector3f& w) {
     if (table_region.contains(Eigen::Vector2d(w.x(), w.y()), opt.table_margin)) return true;
     if (!sensor_above || w.z() >= sensor_w.z()) return false;

@@ -31,7 +31,7 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
   for (int k = 0; k < no; ++k) index_of[labels[k]] = k;
   // overlap[c][o]; cluster sizes (valid points only).
   std::vector<std::vector<std::size_t>> overlap(nc, std::vector<std::size_t>(no, 0));
-  std::vector<std::size_t> csize(nc, 0), osize(no, 0);
+  std::vector<std::size_t> csize(nc, 0), osize(no, 0), ctable(nc, 0);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (!std::isfinite(cloud.points[i].z()) || cloud.labels[i] == 0) continue;
     const int c = r.point_class[i];
@@ -41,6 +41,7 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
     if (c >= 0) {
       ++csize[c];
       if (o >= 0) ++overlap[c][o];
+      if (cloud.labels[i] < 20) ++ctable[c];
     }
   }
   out->objects.resize(no);
@@ -63,13 +64,25 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
   out->clusters = nc;
   for (int c = 0; c < nc; ++c) {
     int parts = 0;
-    bool eligible_points = false;
-    for (int o = 0; o < no; ++o) {
-      if (overlap[c][o] > 0 && out->objects[o].eligible) eligible_points = true;
+    for (int o = 0; o < no; ++o)
       if (osize[o] && overlap[c][o] >= opt.part_fraction * osize[o]) ++parts;
-    }
     if (parts >= 2) ++out->under_segmented;
-    if (!eligible_points) ++out->false_clusters;
+    // False: most of its labelled points are no object's (table, background).
+    std::size_t object_points = 0;
+    for (int o = 0; o < no; ++o) object_points += overlap[c][o];
+    const bool false_cluster = major[c] < 0 || 2 * object_points < csize[c];
+    const bool short_object = !false_cluster && !out->objects[major[c]].eligible;
+    if (false_cluster) ++out->false_clusters;
+    if (short_object) ++out->short_object_clusters;
+    ClusterScore cs;
+    cs.cluster = c;
+    cs.points = csize[c];
+    cs.table_points = ctable[c];
+    if (major[c] >= 0) cs.label = labels[major[c]], cs.label_points = overlap[c][major[c]];
+    cs.objects_covered = parts;
+    cs.false_cluster = false_cluster;
+    cs.short_object = short_object;
+    out->cluster_scores.push_back(cs);
   }
   for (int o = 0; o < no; ++o) {
     ObjectScore& s = out->objects[o];
@@ -79,7 +92,10 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
       if (overlap[c][o] * 2 >= osize[o] && major[c] == o) ++covering_half;
       if (overlap[c][o] >= opt.part_fraction * osize[o] && overlap[c][o] > 0) ++parts;
       if (overlap[c][o] > best) best = overlap[c][o], best_c = c;
+      if (overlap[c][o] > 0) s.clusters.push_back({c, overlap[c][o]});
     }
+    std::stable_sort(s.clusters.begin(), s.clusters.end(),
+                     [](const ClusterShare& a, const ClusterShare& b) { return a.points > b.points; });
     s.clusters_covering = parts;
     s.found = covering_half == 1;
     s.over_segmented = parts >= 2;
@@ -91,6 +107,7 @@ Status scoreSegmentation(const PointCloud& cloud, const SegmentationResult& r, c
     ++out->objects_present;
     if (s.found) ++out->objects_found;
     if (s.over_segmented) ++out->over_segmented;
+    if (s.found && !s.over_segmented) ++out->objects_found_once;
     out->object_points += osize[o];
     if (best_c >= 0) {
       out->true_positive_points += best;

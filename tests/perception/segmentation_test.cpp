@@ -294,6 +294,218 @@ TEST(Segmentation, ConvexFacesKeepSingleObjectsWhole) {
     }
 }
 
+// What a low, oblique sensor at `sensor` sees of a table top (z = 0.75) with an open
+// cylindrical container (radius r, height h, thin walls, at (x, 0)) and boxes: the
+// outer front wall, and the inside only where the ray passes over the near rim. Like a
+// Kinect, no depth where the surface is seen at grazing incidence (cos < 0.35), so the
+// rim's left and right ends, where the outer and inner walls meet, are missing (mOSD
+// learn33's bowl). Points are in a frame at the sensor (T_base_cloud = translation).
+PointCloud obliqueContainerScene(const Eigen::Vector3d& sensor, double x, double r, double h,
+                                 const std::vector<BoxSpec>& boxes = {}) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  const double table = 0.75;
+  const Eigen::Vector3d c(x, 0, table);
+  PointCloud cloud;
+  auto seen = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    const Eigen::Vector3d v = (sensor - p).normalized();
+    return n.dot(v) > 0.35;
+  };
+  // The ray from the sensor to an inner point enters the cylinder above the rim.
+  auto overRim = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d s2 = (sensor - c).head<2>(), d2 = (p - sensor).head<2>();
+    const double A = d2.squaredNorm(), B = 2 * s2.dot(d2), C = s2.squaredNorm() - r * r;
+    const double disc = B * B - 4 * A * C;
+    if (disc < 0) return true;
+    const double t = (-B - std::sqrt(disc)) / (2 * A);
+    return t <= 0 || sensor.z() + t * (p.z() - sensor.z()) >= table + h - 1e-6;
+  };
+  auto add = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = p - sensor;
+    cloud.points.emplace_back(float(q.x()) + noise(rng), float(q.y()) + noise(rng), float(q.z()) + noise(rng));
+  };
+  auto hidden = [&](const Eigen::Vector3d& p) {  // behind a box (its top and sides, coarse)
+    for (const auto& b : boxes) {
+      const Eigen::Vector3d lo(b.x - b.sx / 2, b.y - b.sy / 2, table), hi(b.x + b.sx / 2, b.y + b.sy / 2, table + b.sz);
+      // Slab test of the segment sensor -> p against the box.
+      double t0 = 0, t1 = 0.999;
+      const Eigen::Vector3d d = p - sensor;
+      bool hit = true;
+      for (int k = 0; k < 3 && hit; ++k) {
+        if (std::abs(d[k]) < 1e-12) { hit = sensor[k] >= lo[k] && sensor[k] <= hi[k]; continue; }
+        double ta = (lo[k] - sensor[k]) / d[k], tb = (hi[k] - sensor[k]) / d[k];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+        hit = t0 <= t1;
+      }
+      if (hit) return true;
+    }
+    return false;
+  };
+  for (double px = 0.3; px <= 1.3; px += 0.004)
+    for (double py = -0.5; py <= 0.5; py += 0.004) {
+      const Eigen::Vector3d p(px, py, table);
+      if ((p - c).head<2>().norm() <= r) {
+        if (overRim(p) && !hidden(p)) add(p);  // the inner bottom, where seen
+      } else if ((p - c).head<2>().norm() > r + 0.002 && overRim(p) && !hidden(p)) {
+        add(p);  // the table, where the container does not hide it (coarsely: its shadow)
+      }
+    }
+  for (double a = 0; a < 2 * M_PI; a += 0.002 / r)
+    for (double z = table + 0.002; z <= table + h; z += 0.002) {
+      const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
+      const Eigen::Vector3d p = c + r * n + Eigen::Vector3d(0, 0, z - table);
+      if (hidden(p)) continue;
+      if (seen(p, n)) add(p);                          // outer wall
+      else if (seen(p, -n) && overRim(p)) add(p);      // inner wall, over the near rim
+    }
+  for (const auto& b : boxes) {
+    auto face = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                    const Eigen::Vector3d& n) {
+      for (double s = 0; s <= u.norm(); s += 0.002)
+        for (double t = 0; t <= v.norm(); t += 0.002) {
+          const Eigen::Vector3d p = o + s * u.normalized() + t * v.normalized();
+          if (seen(p, n)) add(p);
+        }
+    };
+    const Eigen::Vector3d lo(b.x - b.sx / 2, b.y - b.sy / 2, table);
+    face(lo + Eigen::Vector3d(0, 0, b.sz), {b.sx, 0, 0}, {0, b.sy, 0}, Eigen::Vector3d::UnitZ());
+    face(lo, {0, b.sy, 0}, {0, 0, b.sz}, -Eigen::Vector3d::UnitX());
+    face(lo, {b.sx, 0, 0}, {0, 0, b.sz}, -Eigen::Vector3d::UnitY());
+    face(lo + Eigen::Vector3d(0, b.sy, 0), {b.sx, 0, 0}, {0, 0, b.sz}, Eigen::Vector3d::UnitY());
+  }
+  cloud.width = static_cast<int>(cloud.points.size());
+  return cloud;
+}
+
+// A bowl seen obliquely over its rim (mOSD learn33, test43, test55): the outer front wall
+// and the far inner wall do not touch; the inside is concave and lies right behind the
+// rim as seen, at the rim's height, so it joins the outer wall (join_occluded_insides).
+TEST(Segmentation, ConcaveInsideSeenOverTheRimJoinsTheOuterWall) {
+  const Eigen::Vector3d sensor(0.2, 0.0, 1.10);
+  const Pose T = makePose(sensor.x(), sensor.y(), sensor.z(), 0, 0, 0);
+  SegmentationOptions off;
+  off.join_occluded_insides = false;
+  for (double x : {0.75, 0.85}) {
+    SCOPED_TRACE("bowl at x = " + std::to_string(x));
+    const PointCloud cloud = obliqueContainerScene(sensor, x, 0.08, 0.09);
+    const SegmentationResult without = segmentTabletop(cloud, T, off);
+    const SegmentationResult with = segmentTabletop(cloud, T);
+    ASSERT_THAT(without.status, IsOk());
+    ASSERT_THAT(with.status, IsOk());
+    // Without the rule the outer wall and the inside are two landmarks.
+    EXPECT_EQ(without.objects.size(), 2u) << ::testing::PrintToString(heights(without));
+    ASSERT_EQ(with.objects.size(), 1u) << ::testing::PrintToString(heights(with));
+    EXPECT_NEAR(with.objects[0].landmark.dimensions.x(), 0.16, 0.015);
+    EXPECT_NEAR(with.objects[0].landmark.dimensions.y(), 0.16, 0.015);
+  }
+  // Two boxes of one height, one behind the other: the far one is seen behind the near
+  // one's top edge, at its height, but its faces are flat, not a concave inside.
+  const PointCloud boxes = obliqueContainerScene(sensor, 2.0, 0.01, 0.01,
+                                                 {{0.70, 0.0, 0, 0.08, 0.16, 0.09}, {0.85, 0.0, 0, 0.08, 0.16, 0.09}});
+  const SegmentationResult two = segmentTabletop(boxes, T);
+  ASSERT_THAT(two.status, IsOk());
+  EXPECT_EQ(two.objects.size(), 2u) << ::testing::PrintToString(heights(two));
+  // A lower box in front of the bowl hides its outer wall's lower part; the box's top is
+  // 4 cm below the rim, so the inside seen behind the box is not the box's.
+  const PointCloud front = obliqueContainerScene(sensor, 0.85, 0.08, 0.09, {{0.70, 0.0, 0, 0.08, 0.20, 0.05}});
+  const SegmentationResult box_and_bowl = segmentTabletop(front, T);
+  ASSERT_THAT(box_and_bowl.status, IsOk());
+  EXPECT_EQ(box_and_bowl.objects.size(), 2u) << ::testing::PrintToString(heights(box_and_bowl));
+}
+
+// A camera optical frame (z forward, x right, y down) at `eye` looking at `target`.
+Pose lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Pose P = Pose::Identity();
+  P.linear().col(0) = x, P.linear().col(1) = y, P.linear().col(2) = z;
+  P.translation() = eye;
+  return P;
+}
+
+// A large box in the image's lower right corner, cut off by both borders, on a table
+// seen along the whole lower and right borders (mOSD test58): its near part stands where
+// the visible table's hull does not reach, and the rays through it meet the plane under
+// itself. With table_under_corners the table goes on under the corner and the box is
+// kept whole; without, its corner part is dropped.
+TEST(Segmentation, TableGoesOnUnderAnImageCornerItReachesOnBothSides) {
+  const Pose T_base_camera = lookAt({0.0, 0.0, 1.35}, {1.0, 0.0, 0.75});
+  const sim::SimCamera camera;
+  // Where the lower right corner's ray meets the table top.
+  const Eigen::Vector3d ray =
+      T_base_camera.linear() * Eigen::Vector3d((camera.width - 1 - camera.cx) / camera.fx,
+                                               (camera.height - 1 - camera.cy) / camera.fy, 1.0);
+  const Eigen::Vector3d corner = T_base_camera.translation() + (0.75 - T_base_camera.translation().z()) / ray.z() * ray;
+  sim::Scene scene;
+  scene.table.pose = makePose(1.0, 0, 0.75);
+  scene.table.size = Eigen::Vector2d(2.0, 3.0);
+  scene.objects = {object("box", sim::Shape::kBox, {0.30, 0.30, 0.10}, corner.x(), corner.y(), 0.3)};
+  const sim::DepthFrame f = sim::renderDepth(scene, T_base_camera, camera, sim::KinectNoise{}, 4);
+  PointCloud cloud;
+  cloud.width = f.width, cloud.height = f.height, cloud.points = f.points;
+  SegmentationOptions off;
+  off.table_under_corners = false;
+  const SegmentationResult with = segmentTabletop(cloud, T_base_camera);
+  const SegmentationResult without = segmentTabletop(cloud, T_base_camera, off);
+  ASSERT_THAT(with.status, IsOk());
+  ASSERT_THAT(without.status, IsOk());
+  // The box's pixels at least 1.5 cm above the table (below, some are table inliers).
+  int box = 0, kept_with = 0, kept_without = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (f.hit[i] != 0 || !std::isfinite(cloud.points[i].z())) continue;
+    if ((T_base_camera * cloud.points[i].cast<double>()).z() < 0.75 + 0.015) continue;
+    ++box;
+    kept_with += with.point_class[i] >= 0;
+    kept_without += without.point_class[i] >= 0;
+  }
+  ASSERT_GT(box, 2000);
+  EXPECT_LT(kept_without, 0.9 * box);
+  EXPECT_GE(kept_with, 0.98 * box);
+  EXPECT_EQ(with.objects.size(), 1u);
+}
+
+// A long low box with another lying across it (mOSD test24), seen from in front and above:
+// the lower box's top shows in front of and behind the upper box, two pieces at one
+// height with the gap between them hidden, which join (join_occluded_pieces).
+TEST(Segmentation, PiecesOfOneTopSeenAroundAnOccluderJoin) {
+  const Pose T_base_camera = lookAt({0.25, 0.0, 1.45}, {0.85, 0.0, 0.75});
+  sim::Scene scene;
+  scene.table.pose = makePose(0.9, 0, 0.75);
+  scene.table.size = Eigen::Vector2d(1.2, 1.4);
+  scene.objects = {object("long", sim::Shape::kBox, {0.30, 0.12, 0.06}, 0.85, 0.0, 0.0),
+                   object("across", sim::Shape::kBox, {0.08, 0.26, 0.05}, 0.85, 0.0, 0.0, 0.81)};
+  SegmentationOptions off;
+  off.join_occluded_pieces = false;
+  for (std::uint64_t seed : {4, 5}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const sim::DepthFrame f = sim::renderDepth(scene, T_base_camera, sim::SimCamera{}, sim::KinectNoise{}, seed);
+    PointCloud cloud;
+    cloud.width = f.width, cloud.height = f.height, cloud.points = f.points;
+    const SegmentationResult with = segmentTabletop(cloud, T_base_camera);
+    const SegmentationResult without = segmentTabletop(cloud, T_base_camera, off);
+    ASSERT_THAT(with.status, IsOk());
+    ASSERT_THAT(without.status, IsOk());
+    EXPECT_EQ(without.objects.size(), 3u) << ::testing::PrintToString(heights(without));
+    ASSERT_EQ(with.objects.size(), 2u) << ::testing::PrintToString(heights(with));
+    // The long box's landmark spans its whole length (the pieces' outer ends).
+    double longest = 0;
+    for (const auto& o : with.objects) longest = std::max(longest, o.landmark.dimensions.x());
+    EXPECT_NEAR(longest, 0.30, 0.02);
+  }
+  // Two boxes of one height in a row with a visible gap between them stay two.
+  sim::Scene row = scene;
+  row.objects = {object("near", sim::Shape::kBox, {0.10, 0.12, 0.06}, 0.75, 0.0, 0.0),
+                 object("far", sim::Shape::kBox, {0.10, 0.12, 0.06}, 0.95, 0.0, 0.0)};
+  const sim::DepthFrame g = sim::renderDepth(row, T_base_camera, sim::SimCamera{}, sim::KinectNoise{}, 4);
+  PointCloud apart;
+  apart.width = g.width, apart.height = g.height, apart.points = g.points;
+  const SegmentationResult two = segmentTabletop(apart, T_base_camera);
+  ASSERT_THAT(two.status, IsOk());
+  EXPECT_EQ(two.objects.size(), 2u) << ::testing::PrintToString(heights(two));
+}
+
 TEST(Segmentation, SplitMethodOptionsAreChecked) {
   using test::expectOptionChecked;
   expectOptionChecked(SegmentationOptions{}, [](SegmentationOptions& o) { o.smooth_angle_deg = 0; }, "smooth_angle_deg");

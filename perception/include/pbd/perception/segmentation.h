@@ -60,6 +60,13 @@ struct SegmentationOptions {
   // down, or along the sensor's ray (a point seen in front of the table top is over it even
   // where the image's lower border cuts off the table under it; see segmentation.cpp).
   double table_margin = 0.02;
+  // Beyond the paper: where the visible table reaches both image borders that meet at a
+  // corner of the near border (the two corners whose rays meet the plane nearest the
+  // sensor; the table's edges are out of view on both sides), the table goes on under it
+  // (the corner ray's meeting with the plane joins the polygon objects must stand over):
+  // objects there, hiding the table, cut off by both borders, are kept (mOSD test58).
+  // Needs a cloud in a camera frame (z forward) seen from above the plane.
+  bool table_under_corners = true;
   // Near-table recovery (beyond the paper): an object's bottom, below min_object_height, is
   // cut away with the table. A point in that band, at least 2 sensor-noise sigmas above the
   // plane (sigma of Nguyen et al. 2012 at the point's range; table noise exceeds it for 2.3%
@@ -109,6 +116,12 @@ struct SegmentationOptions {
   //    meet at their tops (a cup's rim: outside and inside) merge, and so does a face
   //    whose top-view footprint lies inside a touching segment's and that is not higher
   //    (a cup's inner bottom).
+  //    With a sensor above the table, a concave segment (the inside of a bowl or cup,
+  //    mean n . (x - centroid) below -voxel_size) also joins a segment of the same top
+  //    (within 1.5 cm) whose top band occludes it along at least 25 voxels
+  //    (join_occluded_insides): seen obliquely over its near rim, a container's inner
+  //    bottom is hidden and its outer front wall and far inner wall do not touch. And two
+  //    pieces of one top on both sides of an occluder join (join_occluded_pieces).
   //  - kVoxelEdges: the previous method: the flood fill of the Euclidean clustering
   //    refuses joins of single voxels at concave edges (voxel normals blend across a
   //    crease, so touching objects often stay merged).
@@ -125,6 +138,13 @@ struct SegmentationOptions {
   double flat_curvature = 0.04;
   double convex_patch_radius = 0.02;
   double convex_fraction = 0.7;
+  // kConvexFaces: join a container's inside to the rim that occludes it (see above).
+  bool join_occluded_insides = true;
+  // kConvexFaces: join two pieces of one top face seen on both sides of an occluder: at
+  // one height, as wide as each other across the line joining them, the gap between them
+  // hidden from the sensor all along (mOSD test24: a box seen in front of and behind
+  // another lying across it). Two equal boxes in a row whose gap is hidden are joined too.
+  bool join_occluded_pieces = true;
   // When > 0 and the cloud has colours: neighbouring voxels whose mean RGB differ by
   // more than this (Euclidean, 0-255 units) are not joined (colour region growing, as in
   // PCL's RegionGrowingRGB). Off by default: printed packaging splits.
