@@ -1,5 +1,6 @@
 #include "perception_cli.h"
 
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -118,7 +119,15 @@ void applySplitMethod(const std::string& method, perception::SegmentationOptions
 void addFineModelFlag(CLI::App* cmd, double* grid) {
   cmd->add_option("--fine-model-grid", *grid,
                   "Model points (what ICP aligns) of objects up to 15 cm long: their input points averaged on this "
-                  "grid, m (default 0.001); 0: the 4 mm voxel centroids, as for longer objects");
+                  "grid, m (default 0.001); 0: the 4 mm voxel centroids, as for longer objects")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            if (end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
+            return v >= 0 ? std::string() : "must be >= 0 m (0: voxel models), got " + text;
+          },
+          "METRES>=0"));
 }
 
 void applyFineModel(double grid, perception::SegmentationOptions* o) {

@@ -36,7 +36,8 @@ perception::SegmentationOptions segmentationOptionsFromFlags(const CloudFrameFla
 // --split-method: adds the flag to `cmd` and maps its value ("faces" | "voxels").
 void addSplitMethodFlag(CLI::App* cmd, std::string* method);
 void applySplitMethod(const std::string& method, perception::SegmentationOptions* options);
-// --fine-model-grid: adds the flag to `cmd`; a value < 0 (not given) keeps the default.
+// --fine-model-grid: adds the flag to `cmd` (a negative value is a usage error); `grid` left
+// at a value < 0 (the flag not given) keeps the default.
 void addFineModelFlag(CLI::App* cmd, double* grid);
 void applyFineModel(double grid, perception::SegmentationOptions* options);
 

@@ -277,6 +277,14 @@ pbd_world_cli_test(demo_script.missing_scene "error: scene file '.*no_such.json'
 pbd_world_cli_test(demo_script.missing_script "error: demo script '.*no_such.txt': cannot be opened"
   demo-script ${PBD_PICK_PLACE}/no_such.txt --db ${PBD_WORLD_DB})
 
+# A bad --fine-model-grid is a usage error naming the flag (a negative value used to mean "not given").
+add_test(NAME cli.fine_model_grid.negative COMMAND pbd eval-localization ${CMAKE_CURRENT_BINARY_DIR} --fine-model-grid -1)
+set_tests_properties(cli.fine_model_grid.negative PROPERTIES PASS_REGULAR_EXPRESSION
+  "error: --fine-model-grid: must be >= 0 m \\(0: voxel models\\), got -1")
+add_test(NAME cli.fine_model_grid.not_a_number COMMAND pbd perceive no_such.pcd --fine-model-grid abc)
+set_tests_properties(cli.fine_model_grid.not_a_number PROPERTIES PASS_REGULAR_EXPRESSION
+  "error: --fine-model-grid: 'abc' is not a number")
+
 # The ROS 1 bridge end to end (label ros): each test starts a real roscore on a free loopback
 # port and the fake PR2 (pbd's SimRobot behind the PR2's topics, actions and services).
 if(PBD_HAVE_ROS)
