@@ -32,8 +32,9 @@ target_include_directories(pbd_bench_speech PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_bench_speech PUBLIC pbd::speech PRIVATE pbd_warnings)
 
 # Perception (issue 3): CPU ms per segmentation stage on generated views or recorded .pcd.
+find_package(CLI11 REQUIRED)
 add_executable(pbd_segmentation_bench segmentation_bench.cpp)
-target_link_libraries(pbd_segmentation_bench PRIVATE pbd::datasets pbd::perception pbd_warnings)
+target_link_libraries(pbd_segmentation_bench PRIVATE pbd::datasets pbd::perception CLI11::CLI11 pbd_warnings)
 
 # Perception (issue 3): pbd_perception_bench compares pbd's ICP with PCL's ICP/GICP.
 # PCL's VTK dependency needs MPI::MPI_C first (../shared/NOTES.md).
@@ -45,7 +46,7 @@ if(PCL_FOUND)
   target_compile_definitions(pbd_perception_bench PRIVATE ${PCL_DEFINITIONS})
   # GCC 12 reports a false -Warray-bounds inside Eigen::umeyama as PCL instantiates it.
   target_compile_options(pbd_perception_bench PRIVATE -Wno-array-bounds)
-  target_link_libraries(pbd_perception_bench PRIVATE pbd::datasets pbd::perception ${PCL_LIBRARIES} nlohmann_json::nlohmann_json
+  target_link_libraries(pbd_perception_bench PRIVATE pbd::datasets pbd::perception ${PCL_LIBRARIES} nlohmann_json::nlohmann_json CLI11::CLI11
                         pbd_warnings)
 else()
   message(STATUS "PCL not found: pbd_perception_bench is not built")

@@ -4,6 +4,7 @@
 //   pbd_perception_bench [--views N] [--seed S] [--reps R] [--fine-model-grid G] [--json]
 // --fine-model-grid G: SegmentationOptions::fine_model_grid (0: voxel models for every
 // object, as before fine models); --json: the table as JSON on stdout.
+#include <CLI/CLI.hpp>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
@@ -74,39 +75,22 @@ pbd::Pose alignPcl(pcl::Registration<pcl::PointXYZ, pcl::PointXYZ>& reg, const s
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* usage =
-      "usage: pbd_perception_bench [--views N>=2] [--seed S] [--reps R>=1] [--fine-model-grid G] [--json]\n";
   int views = 24, reps = 5;
   std::uint64_t seed = 99;
-  double fine_grid = -1;  // < 0: SegmentationOptions' default
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(usage, stdout);
-      return 0;
-    }
-    if (a == "--json") {
-      json = true;
-      continue;
-    }
-    if ((a == "--views" || a == "--seed" || a == "--reps" || a == "--fine-model-grid") && i + 1 < argc) {
-      const std::string v = argv[++i];
-      if (a == "--views") views = std::atoi(v.c_str());
-      else if (a == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
-      else if (a == "--reps") reps = std::atoi(v.c_str());
-      else fine_grid = std::atof(v.c_str());
-      continue;
-    }
-    std::fprintf(stderr, "pbd_perception_bench: unknown or incomplete option '%s'\n%s", a.c_str(), usage);
-    return 2;
-  }
-  if (views < 2 || reps < 1) {
-    std::fputs(usage, stderr);
-    return 2;
-  }
   pbd::datasets::LocalizationEvalOptions opt;
-  if (fine_grid >= 0) opt.segmentation.fine_model_grid = fine_grid;
+  CLI::App app{"Segmentation, pbd's ICP against PCL's ICP and GICP, end to end, on a generated set",
+               "pbd_perception_bench"};
+  app.add_option("--views", views, "Generated views")->check(CLI::Range(2, 100000))->capture_default_str();
+  app.add_option("--seed", seed, "Seed of the generated set")->capture_default_str();
+  app.add_option("--reps", reps, "Segmentations per view (its time is their median)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--fine-model-grid", opt.segmentation.fine_model_grid,
+                 "SegmentationOptions::fine_model_grid, m (0: voxel models)")
+      ->capture_default_str();
+  app.add_flag("--json", json, "The table as JSON on stdout");
+  CLI11_PARSE(app, argc, argv);
   if (std::string why; !opt.segmentation.IsValid(&why)) {
     std::fprintf(stderr, "pbd_perception_bench: %s\n", why.c_str());
     return 2;

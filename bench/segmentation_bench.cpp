@@ -15,6 +15,7 @@
 // segmentation before fine models).
 // --no-occluded-insides, --no-occluded-pieces, --no-table-corners: SegmentationOptions::
 // join_occluded_insides, join_occluded_pieces, table_under_corners off (their cost and effect, measured in one build).
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -92,43 +93,27 @@ constexpr int kNumStages = sizeof(kStages) / sizeof(kStages[0]);
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* usage =
-      "usage: pbd_segmentation_bench [--reps R>=1] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G]\n"
-      "       [--no-occluded-insides] [--no-occluded-pieces] [--no-table-corners] PATH...\n";
   int reps = 5, limit = 0;
-  double fine_grid = -1;  // < 0: SegmentationOptions' default
   std::string dump, times_path;
   std::vector<std::string> paths;
   pbd::perception::SegmentationOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(usage, stdout);
-      return 0;
-    }
-    if (a == "--no-occluded-insides") {
-      opt.join_occluded_insides = false;
-    } else if (a == "--no-occluded-pieces") {
-      opt.join_occluded_pieces = false;
-    } else if (a == "--no-table-corners") {
-      opt.table_under_corners = false;
-    } else if ((a == "--reps" || a == "--limit" || a == "--dump" || a == "--times" || a == "--fine-model-grid") &&
-               i + 1 < argc) {
-      const std::string v = argv[++i];
-      if (a == "--reps") reps = std::atoi(v.c_str());
-      else if (a == "--limit") limit = std::atoi(v.c_str());
-      else if (a == "--dump") dump = v;
-      else if (a == "--fine-model-grid") fine_grid = std::atof(v.c_str());
-      else times_path = v;
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "pbd_segmentation_bench: unknown or incomplete option '%s'\n%s", a.c_str(), usage);
-      return 2;
-    } else {
-      paths.push_back(a);
-    }
-  }
-  if (paths.empty() || reps < 1) {
-    std::fputs(usage, stderr);
+  CLI::App app{"CPU ms per stage of segmentTabletop on generated views or .pcd clouds", "pbd_segmentation_bench"};
+  app.add_option("PATH", paths, "Directories written by `pbd dataset objects`, or .pcd files / directories of them")
+      ->required();
+  app.add_option("--reps", reps, "Segmentations per frame (a frame's time is their median)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--limit", limit, "At most this many frames per PATH (0: all)")->check(CLI::Range(0, 1000000));
+  app.add_option("--dump", dump, "Write a fingerprint of each frame's output to this file");
+  app.add_option("--times", times_path, "Write each frame's object voxels and stage times to this file");
+  app.add_option("--fine-model-grid", opt.fine_model_grid, "SegmentationOptions::fine_model_grid, m (0: voxel models)")
+      ->capture_default_str();
+  app.add_flag("!--no-occluded-insides", opt.join_occluded_insides, "join_occluded_insides off");
+  app.add_flag("!--no-occluded-pieces", opt.join_occluded_pieces, "join_occluded_pieces off");
+  app.add_flag("!--no-table-corners", opt.table_under_corners, "table_under_corners off");
+  CLI11_PARSE(app, argc, argv);
+  if (std::string why; !opt.IsValid(&why)) {
+    std::fprintf(stderr, "pbd_segmentation_bench: %s\n", why.c_str());
     return 2;
   }
   std::vector<Frame> frames;
@@ -164,11 +149,6 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "pbd_segmentation_bench: cannot write '%s'\n", dump.c_str());
       return 1;
     }
-  }
-  if (fine_grid >= 0) opt.fine_model_grid = fine_grid;
-  if (std::string why; !opt.IsValid(&why)) {
-    std::fprintf(stderr, "pbd_segmentation_bench: %s\n", why.c_str());
-    return 2;
   }
   std::vector<std::vector<double>> per_stage(kNumStages);
   std::vector<double> voxels;
