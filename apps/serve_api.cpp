@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -477,233 +478,294 @@ std::string ServeApi::stateJson() const {
   return j.dump();
 }
 
+namespace {
+
+// A session's answer as a reply: 200 with the response when accepted, else 409 with the sentence.
+ApiReply replyOf(const Response& r) {
+  if (r.accepted()) return ok(responseJson(r));
+  return {409, json{{"error", r.sentence}, {"outcome", "refused"}, {"sentence", r.sentence}}.dump()};
+}
+
+// The "step" field of an edit: an index into `action`'s steps (404 when there is none).
+std::size_t stepField(const json& body, const std::string& what, const Action& action) {
+  const std::int64_t k = integerField(body, "step", what);
+  if (k < 0 || static_cast<std::size_t>(k) >= action.steps.size())
+    throw RequestError(404, what + ": step " + std::to_string(k) + " does not exist (action '" + action.name +
+                                "' has " + std::to_string(action.steps.size()) + " steps, numbered from 0)");
+  return static_cast<std::size_t>(k);
+}
+
+// The session's edit for an /api/edit body of a kind other than move_to_current_arm,
+// checked against the current action (unknown step, frame or landmark is a 404).
+EditRequest editRequestOf(const json& body, const std::string& kind, const Action& action) {
+  const std::string what = "edit " + kind;
+  auto stepOf = [&] { return stepField(body, what, action); };
+  EditRequest e;
+  if (kind == "change_reference_frame") {
+    onlyFields(body, {"kind", "step", "arm", "frame"}, what);
+    e.kind = EditRequest::Kind::kChangeReferenceFrame;
+    e.step = stepOf();
+    e.arm = armField(body, what);
+    e.frame = stringField(body, "frame", what);
+    if (!findLandmark(action, e.frame)) {
+      std::string names = std::string(kBaseLandmarkName);
+      for (const Landmark& l : action.landmarks) names += ", " + l.name;
+      throw RequestError(404, what + ": frame '" + e.frame + "' is not a landmark of action '" + action.name +
+                                  "' (landmarks: " + names + ")");
+    }
+  } else if (kind == "set_relative_pose" || kind == "set_absolute_pose") {
+    const bool absolute = kind == "set_absolute_pose";
+    if (absolute)
+      onlyFields(body, {"kind", "step", "arm", "pose", "joints"}, what);
+    else
+      onlyFields(body, {"kind", "step", "arm", "pose"}, what);
+    e.kind = absolute ? EditRequest::Kind::kSetAbsolutePose : EditRequest::Kind::kSetRelativePose;
+    e.step = stepOf();
+    e.arm = armField(body, what);
+    e.pose = poseField(body, what);
+    if (absolute && body.contains("joints")) e.joints = jointsField(body, what, 0);
+  } else if (kind == "set_gripper") {
+    onlyFields(body, {"kind", "step", "arm", "gripper"}, what);
+    e.kind = EditRequest::Kind::kSetGripper;
+    e.step = stepOf();
+    e.arm = armField(body, what);
+    const std::string g = stringField(body, "gripper", what);
+    auto gs = gripperStateFromString(g);
+    if (!gs) throw RequestError(400, what + ": gripper '" + g + "' is not 'open' or 'closed'");
+    e.gripper = *gs;
+  } else if (kind == "delete_step") {
+    onlyFields(body, {"kind", "step"}, what);
+    e.kind = EditRequest::Kind::kDeleteStep;
+    e.step = stepOf();
+  } else if (kind == "delete_landmark") {
+    onlyFields(body, {"kind", "landmark"}, what);
+    e.kind = EditRequest::Kind::kDeleteLandmark;
+    e.landmark = stringField(body, "landmark", what);
+    if (e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
+      throw RequestError(404, what + ": '" + e.landmark + "' is not a landmark of action '" + action.name + "'");
+  } else {
+    throw RequestError(400, "edit: unknown kind '" + kind +
+                                "' (expected change_reference_frame, set_relative_pose, set_absolute_pose, "
+                                "set_gripper, move_to_current_arm, delete_step, delete_landmark)");
+  }
+  return e;
+}
+
+using NamedPoses = std::vector<std::pair<std::string, Pose>>;
+
+// A new situation near the old one, as between the paper's demonstrations and test
+// executions (Sec. V): each object moves up to 6 cm and turns up to 25 degrees, keeping
+// 12 cm between object centres (50 draws per object, the last one kept).
+NamedPoses shuffledPoses(const NamedPoses& old_poses, std::int64_t seed) {
+  std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+  std::uniform_real_distribution<double> shift(-0.06, 0.06), turn(-25.0 * M_PI / 180.0, 25.0 * M_PI / 180.0);
+  NamedPoses new_poses;
+  for (const auto& [name, p] : old_poses) {
+    Pose candidate = p;
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      candidate = p;
+      candidate.translation() += Eigen::Vector3d(shift(rng), shift(rng), 0.0);
+      candidate.linear() = Eigen::AngleAxisd(turn(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() * p.linear();
+      bool clear = true;
+      for (const auto& placed : new_poses)
+        clear = clear && (placed.second.translation() - candidate.translation()).head<2>().norm() >= 0.12;
+      if (clear) break;
+    }
+    new_poses.push_back({name, candidate});
+  }
+  return new_poses;
+}
+
+}  // namespace
+
+// One handler per endpoint (the endpoint list is in serve_api.h). A handler gets the
+// request body (a JSON object for POST, {} for GET), throws RequestError for a request
+// it refuses, and changes nothing when it does.
+struct ServeApi::Routes {
+  using Handler = ApiReply (*)(ServeApi& api, const json& body);
+  struct Route {
+    const char* method;
+    const char* path;
+    // Holds the request mutex while running: one API request at a time, so a check and
+    // its change are atomic and the shared IK solvers are used by one caller.
+    bool serialized;
+    Handler run;
+  };
+  static const std::vector<Route>& table();
+
+  static ApiReply state(ServeApi& api, const json&) { return {200, api.stateJson()}; }
+  static ApiReply robotModel(ServeApi& api, const json&) { return {200, api.robotModelJson()}; }
+  static ApiReply reachability(ServeApi& api, const json&) { return {200, api.reachabilityJson()}; }
+  static ApiReply commands(ServeApi&, const json&) {
+    json list = json::array();
+    for (const auto& c : allCommands()) list.push_back({{"id", c.id}, {"phrase", c.phrase}});
+    return ok(list);
+  }
+  static ApiReply command(ServeApi& api, const json& body);
+  static ApiReply redo(ServeApi& api, const json& body);
+  static ApiReply selectAction(ServeApi& api, const json& body);
+  static ApiReply edit(ServeApi& api, const json& body);
+  static ApiReply armJoints(ServeApi& api, const json& body) { return moveArm(api, body, false); }
+  static ApiReply armPose(ServeApi& api, const json& body) { return moveArm(api, body, true); }
+  static ApiReply moveArm(ServeApi& api, const json& body, bool by_pose);
+  static ApiReply worldMove(ServeApi& api, const json& body);
+  static ApiReply worldShuffle(ServeApi& api, const json& body);
+};
+
+const std::vector<ServeApi::Routes::Route>& ServeApi::Routes::table() {
+  static const std::vector<Route> kTable = {
+      {"GET", "/api/state", false, &state},
+      {"GET", "/api/robot/model", false, &robotModel},
+      {"GET", "/api/commands", false, &commands},
+      {"GET", "/api/reachability", true, &reachability},
+      {"POST", "/api/command", true, &command},
+      {"POST", "/api/edit", true, &edit},
+      {"POST", "/api/redo", true, &redo},
+      {"POST", "/api/select_action", true, &selectAction},
+      {"POST", "/api/arm/joints", true, &armJoints},
+      {"POST", "/api/arm/pose", true, &armPose},
+      {"POST", "/api/world/move", true, &worldMove},
+      {"POST", "/api/world/shuffle", true, &worldShuffle},
+  };
+  return kTable;
+}
+
+ApiReply ServeApi::Routes::command(ServeApi& api, const json& body) {
+  onlyFields(body, {"command"}, "command");
+  const std::string text = stringField(body, "command", "command");
+  auto command = parseCommand(text);
+  if (!command) throw RequestError(404, "command: '" + text + "' is not a command (see GET /api/commands)");
+  return replyOf(api.session_.handle(*command));
+}
+
+ApiReply ServeApi::Routes::redo(ServeApi& api, const json& body) {
+  onlyFields(body, {}, "redo");
+  return replyOf(api.session_.redo());
+}
+
+ApiReply ServeApi::Routes::selectAction(ServeApi& api, const json& body) {
+  onlyFields(body, {"id"}, "select_action");
+  const std::int64_t id = integerField(body, "id", "select_action");
+  SessionSnapshot s = api.session_.snapshot();
+  std::optional<std::size_t> target;
+  for (std::size_t i = 0; i < s.actions.size(); ++i)
+    if (s.actions[i].id == id) target = i;
+  if (!target) throw RequestError(404, "select_action: no action with id " + std::to_string(id));
+  if (s.executing) throw RequestError(409, "select_action: an action is executing; say stop execution first");
+  Response last;
+  last.outcome = Response::Outcome::kNoChange;
+  last.sentence = "Action " + std::to_string(id) + " is already the current action.";
+  // The dialog only has NEXT and PREVIOUS ACTION (paper Table I): step through.
+  while (s.current_index && *s.current_index != *target) {
+    last = api.session_.handle(*s.current_index < *target ? Command::kNextAction : Command::kPreviousAction);
+    if (!last.accepted()) return replyOf(last);
+    s = api.session_.snapshot();
+  }
+  return replyOf(last);
+}
+
+ApiReply ServeApi::Routes::edit(ServeApi& api, const json& body) {
+  const std::string kind = stringField(body, "kind", "edit");
+  const std::string what = "edit " + kind;
+  const SessionSnapshot s = api.session_.snapshot();
+  if (s.executing) throw RequestError(409, what + ": an action is executing; say stop execution first");
+  if (!s.current_action) throw RequestError(409, what + ": there is no action to edit; create one first");
+  const Action& action = *s.current_action;
+  if (kind == "move_to_current_arm") {
+    onlyFields(body, {"kind", "step", "arm"}, what);
+    const std::size_t step = stepField(body, what, action);
+    return replyOf(api.session_.setPoseToCurrentArm(step, armField(body, what)));
+  }
+  return replyOf(api.session_.edit(editRequestOf(body, kind, action)));
+}
+
+ApiReply ServeApi::Routes::moveArm(ServeApi& api, const json& body, bool by_pose) {
+  const std::string what = by_pose ? "arm pose" : "arm joints";
+  onlyFields(body, {"arm", by_pose ? "pose" : "joints"}, what);
+  const Arm arm = armField(body, what);
+  const auto& chain = api.impl_->chains[static_cast<std::size_t>(arm)];
+  if (!api.serve_robot_.move_arm_by_hand) throw RequestError(409, what + ": " + api.serve_robot_.no_move_by_hand_reason);
+  if (api.session_.executing()) throw RequestError(409, what + ": an action is executing");
+  if (api.robot_.isArmStiff(arm))
+    throw RequestError(409, what + ": the " + std::string(toString(arm)) + " arm is stiff; say release " +
+                                toString(arm) + " arm first");
+  Eigen::VectorXd q;
+  if (by_pose) {
+    const Pose target = poseField(body, what);
+    const auto now = api.robot_.armJointPositions(arm);
+    const Eigen::VectorXd seed = Eigen::Map<const Eigen::VectorXd>(now.data(), static_cast<Eigen::Index>(now.size()));
+    const planning::IkResult r =
+        api.impl_->ik[static_cast<std::size_t>(arm)]->solve(api.torsoPose().inverse() * target, seed);
+    if (!r.success)
+      throw RequestError(409, what + ": the " + std::string(toString(arm)) + " wrist cannot reach " +
+                                  formatPose(target) + ": " + toString(r.reason) +
+                                  (r.message.empty() ? "" : " (" + r.message + ")"));
+    q = r.q;
+  } else {
+    const auto v = jointsField(body, what, static_cast<std::size_t>(chain.numJoints()));
+    q = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
+  if (Status st = api.serve_robot_.move_arm_by_hand(arm, q); !st) throw RequestError(409, what + ": " + st.message());
+  api.publish("robot", api.robotJson());
+  return ok({{"arm", toString(arm)}, {"joints", std::vector<double>(q.data(), q.data() + q.size())}});
+}
+
+ApiReply ServeApi::Routes::worldMove(ServeApi& api, const json& body) {
+  onlyFields(body, {"name", "pose"}, "world move");
+  const std::string name = stringField(body, "name", "world move");
+  const Pose pose = poseField(body, "world move");
+  if (const std::string why = api.world_.rearrangeRefusal(); !why.empty()) throw RequestError(409, "world move: " + why);
+  bool known = false;
+  const json world = json::parse(api.world_.snapshotJson());
+  for (const auto& o : world["objects"]) known = known || o["name"] == name;
+  if (!known) throw RequestError(404, "world move: no object called '" + name + "'");
+  if (api.session_.executing()) throw RequestError(409, "world move: an action is executing");
+  if (Status st = api.world_.moveObject(name, pose); !st) throw RequestError(409, "world move: " + st.message());
+  api.publish("state", api.stateJson());
+  return ok();
+}
+
+ApiReply ServeApi::Routes::worldShuffle(ServeApi& api, const json& body) {
+  onlyFields(body, {"seed"}, "world shuffle");
+  const std::int64_t seed = body.contains("seed") ? integerField(body, "seed", "world shuffle") : 1;
+  if (const std::string why = api.world_.rearrangeRefusal(); !why.empty())
+    throw RequestError(409, "world shuffle: " + why);
+  if (api.session_.executing()) throw RequestError(409, "world shuffle: an action is executing");
+  const json world = json::parse(api.world_.snapshotJson());
+  NamedPoses old_poses;
+  for (const auto& o : world["objects"]) {
+    Pose p;
+    std::string why;
+    if (!poseFromJson(o["pose"], "world", &p, &why)) return error(500, "world snapshot: " + why);
+    old_poses.push_back({o["name"].get<std::string>(), p});
+  }
+  const NamedPoses new_poses = shuffledPoses(old_poses, seed);
+  for (std::size_t i = 0; i < new_poses.size(); ++i) {
+    if (Status st = api.world_.moveObject(new_poses[i].first, new_poses[i].second); !st) {
+      // All or nothing: the objects already moved go back.
+      for (std::size_t k = 0; k < i; ++k) (void)api.world_.moveObject(old_poses[k].first, old_poses[k].second);
+      throw RequestError(409, "world shuffle: " + st.message());
+    }
+  }
+  api.publish("state", api.stateJson());
+  return ok(json::parse(api.world_.snapshotJson()));
+}
+
 ApiReply ServeApi::handle(const ApiRequest& request) {
-  const std::string& path = request.path;
+  const Routes::Route* route = nullptr;
+  std::string allowed;  // the methods `request.path` has, for a 405
+  for (const Routes::Route& r : Routes::table()) {
+    if (request.path != r.path) continue;
+    if (request.method == r.method) route = &r;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(r.method);
+  }
+  if (allowed.empty()) return error(404, "no API endpoint " + request.path);
+  if (!route) return error(405, request.method + " " + request.path + ": method not allowed (use " + allowed + ")");
   try {
-    if (request.method == "GET") {
-      if (path == "/api/state") return {200, stateJson()};
-      if (path == "/api/robot/model") return {200, robotModelJson()};
-      if (path == "/api/reachability") {
-        std::lock_guard<std::mutex> lock(impl_->request_mutex);  // the IK solvers are shared
-        return {200, reachabilityJson()};
-      }
-      if (path == "/api/commands") {
-        json list = json::array();
-        for (const auto& c : allCommands()) list.push_back({{"id", c.id}, {"phrase", c.phrase}});
-        return ok(list);
-      }
-    }
-    static const std::set<std::string> kPosts = {"/api/command", "/api/edit", "/api/redo", "/api/select_action",
-                                                 "/api/arm/joints", "/api/arm/pose", "/api/world/move",
-                                                 "/api/world/shuffle"};
-    const bool known_get =
-        path == "/api/state" || path == "/api/robot/model" || path == "/api/commands" || path == "/api/reachability";
-    if (request.method != "POST" || !kPosts.count(path)) {
-      if (known_get || kPosts.count(path))
-        return error(405, request.method + " " + path + ": method not allowed (use " + (known_get ? "GET" : "POST") + ")");
-      return error(404, "no API endpoint " + path);
-    }
-    const json body = parseBody(request.body);
-    std::lock_guard<std::mutex> lock(impl_->request_mutex);
-
-    auto fromResponse = [](const Response& r) {
-      json j = responseJson(r);
-      return r.accepted() ? ok(j) : ApiReply{409, json{{"error", r.sentence}, {"outcome", "refused"}, {"sentence", r.sentence}}.dump()};
-    };
-
-    if (path == "/api/command") {
-      onlyFields(body, {"command"}, "command");
-      const std::string text = stringField(body, "command", "command");
-      auto command = parseCommand(text);
-      if (!command) throw RequestError(404, "command: '" + text + "' is not a command (see GET /api/commands)");
-      return fromResponse(session_.handle(*command));
-    }
-
-    if (path == "/api/redo") {
-      onlyFields(body, {}, "redo");
-      return fromResponse(session_.redo());
-    }
-
-    if (path == "/api/select_action") {
-      onlyFields(body, {"id"}, "select_action");
-      const std::int64_t id = integerField(body, "id", "select_action");
-      SessionSnapshot s = session_.snapshot();
-      std::optional<std::size_t> target;
-      for (std::size_t i = 0; i < s.actions.size(); ++i)
-        if (s.actions[i].id == id) target = i;
-      if (!target) throw RequestError(404, "select_action: no action with id " + std::to_string(id));
-      if (s.executing) throw RequestError(409, "select_action: an action is executing; say stop execution first");
-      Response last;
-      last.outcome = Response::Outcome::kNoChange;
-      last.sentence = "Action " + std::to_string(id) + " is already the current action.";
-      // The dialog only has NEXT and PREVIOUS ACTION (paper Table I): step through.
-      while (s.current_index && *s.current_index != *target) {
-        last = session_.handle(*s.current_index < *target ? Command::kNextAction : Command::kPreviousAction);
-        if (!last.accepted()) return fromResponse(last);
-        s = session_.snapshot();
-      }
-      return fromResponse(last);
-    }
-
-    if (path == "/api/edit") {
-      const std::string kind = stringField(body, "kind", "edit");
-      const std::string what = "edit " + kind;
-      const SessionSnapshot s = session_.snapshot();
-      if (s.executing) throw RequestError(409, what + ": an action is executing; say stop execution first");
-      if (!s.current_action) throw RequestError(409, what + ": there is no action to edit; create one first");
-      const Action& action = *s.current_action;
-      auto stepOf = [&]() -> std::size_t {
-        const std::int64_t k = integerField(body, "step", what);
-        if (k < 0 || static_cast<std::size_t>(k) >= action.steps.size())
-          throw RequestError(404, what + ": step " + std::to_string(k) + " does not exist (action '" + action.name +
-                                      "' has " + std::to_string(action.steps.size()) + " steps, numbered from 0)");
-        return static_cast<std::size_t>(k);
-      };
-      EditRequest e;
-      if (kind == "move_to_current_arm") {
-        onlyFields(body, {"kind", "step", "arm"}, what);
-        const std::size_t step = stepOf();
-        return fromResponse(session_.setPoseToCurrentArm(step, armField(body, what)));
-      } else if (kind == "change_reference_frame") {
-        onlyFields(body, {"kind", "step", "arm", "frame"}, what);
-        e.kind = EditRequest::Kind::kChangeReferenceFrame;
-        e.step = stepOf();
-        e.arm = armField(body, what);
-        e.frame = stringField(body, "frame", what);
-        if (!findLandmark(action, e.frame)) {
-          std::string names = std::string(kBaseLandmarkName);
-          for (const Landmark& l : action.landmarks) names += ", " + l.name;
-          throw RequestError(404, what + ": frame '" + e.frame + "' is not a landmark of action '" + action.name +
-                                      "' (landmarks: " + names + ")");
-        }
-      } else if (kind == "set_relative_pose" || kind == "set_absolute_pose") {
-        const bool absolute = kind == "set_absolute_pose";
-        if (absolute)
-          onlyFields(body, {"kind", "step", "arm", "pose", "joints"}, what);
-        else
-          onlyFields(body, {"kind", "step", "arm", "pose"}, what);
-        e.kind = absolute ? EditRequest::Kind::kSetAbsolutePose : EditRequest::Kind::kSetRelativePose;
-        e.step = stepOf();
-        e.arm = armField(body, what);
-        e.pose = poseField(body, what);
-        if (absolute && body.contains("joints")) e.joints = jointsField(body, what, 0);
-      } else if (kind == "set_gripper") {
-        onlyFields(body, {"kind", "step", "arm", "gripper"}, what);
-        e.kind = EditRequest::Kind::kSetGripper;
-        e.step = stepOf();
-        e.arm = armField(body, what);
-        const std::string g = stringField(body, "gripper", what);
-        auto gs = gripperStateFromString(g);
-        if (!gs) throw RequestError(400, what + ": gripper '" + g + "' is not 'open' or 'closed'");
-        e.gripper = *gs;
-      } else if (kind == "delete_step") {
-        onlyFields(body, {"kind", "step"}, what);
-        e.kind = EditRequest::Kind::kDeleteStep;
-        e.step = stepOf();
-      } else if (kind == "delete_landmark") {
-        onlyFields(body, {"kind", "landmark"}, what);
-        e.kind = EditRequest::Kind::kDeleteLandmark;
-        e.landmark = stringField(body, "landmark", what);
-        if (e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
-          throw RequestError(404, what + ": '" + e.landmark + "' is not a landmark of action '" + action.name + "'");
-      } else {
-        throw RequestError(400, "edit: unknown kind '" + kind +
-                                    "' (expected change_reference_frame, set_relative_pose, set_absolute_pose, "
-                                    "set_gripper, move_to_current_arm, delete_step, delete_landmark)");
-      }
-      return fromResponse(session_.edit(e));
-    }
-
-    if (path == "/api/arm/joints" || path == "/api/arm/pose") {
-      const bool by_pose = path == "/api/arm/pose";
-      const std::string what = by_pose ? "arm pose" : "arm joints";
-      onlyFields(body, {"arm", by_pose ? "pose" : "joints"}, what);
-      const Arm arm = armField(body, what);
-      const auto& chain = impl_->chains[static_cast<std::size_t>(arm)];
-      if (!serve_robot_.move_arm_by_hand) throw RequestError(409, what + ": " + serve_robot_.no_move_by_hand_reason);
-      if (session_.executing()) throw RequestError(409, what + ": an action is executing");
-      if (robot_.isArmStiff(arm))
-        throw RequestError(409, what + ": the " + std::string(toString(arm)) + " arm is stiff; say release " +
-                                    toString(arm) + " arm first");
-      Eigen::VectorXd q;
-      if (by_pose) {
-        const Pose target = poseField(body, what);
-        const auto now = robot_.armJointPositions(arm);
-        const Eigen::VectorXd seed = Eigen::Map<const Eigen::VectorXd>(now.data(), static_cast<Eigen::Index>(now.size()));
-        const planning::IkResult r =
-            impl_->ik[static_cast<std::size_t>(arm)]->solve(torsoPose().inverse() * target, seed);
-        if (!r.success)
-          throw RequestError(409, what + ": the " + std::string(toString(arm)) + " wrist cannot reach " +
-                                      formatPose(target) + ": " + toString(r.reason) +
-                                      (r.message.empty() ? "" : " (" + r.message + ")"));
-        q = r.q;
-      } else {
-        const auto v = jointsField(body, what, static_cast<std::size_t>(chain.numJoints()));
-        q = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-      }
-      if (Status st = serve_robot_.move_arm_by_hand(arm, q); !st) throw RequestError(409, what + ": " + st.message());
-      const std::string robot = robotJson();
-      publish("robot", robot);
-      return ok({{"arm", toString(arm)}, {"joints", std::vector<double>(q.data(), q.data() + q.size())}});
-    }
-
-    if (path == "/api/world/move") {
-      onlyFields(body, {"name", "pose"}, "world move");
-      const std::string name = stringField(body, "name", "world move");
-      const Pose pose = poseField(body, "world move");
-      if (const std::string why = world_.rearrangeRefusal(); !why.empty()) throw RequestError(409, "world move: " + why);
-      bool known = false;
-      const json world = json::parse(world_.snapshotJson());
-      for (const auto& o : world["objects"]) known = known || o["name"] == name;
-      if (!known) throw RequestError(404, "world move: no object called '" + name + "'");
-      if (session_.executing()) throw RequestError(409, "world move: an action is executing");
-      if (Status st = world_.moveObject(name, pose); !st) throw RequestError(409, "world move: " + st.message());
-      publish("state", stateJson());
-      return ok();
-    }
-
-    if (path == "/api/world/shuffle") {
-      onlyFields(body, {"seed"}, "world shuffle");
-      const std::int64_t seed = body.contains("seed") ? integerField(body, "seed", "world shuffle") : 1;
-      if (const std::string why = world_.rearrangeRefusal(); !why.empty())
-        throw RequestError(409, "world shuffle: " + why);
-      if (session_.executing()) throw RequestError(409, "world shuffle: an action is executing");
-      const json world = json::parse(world_.snapshotJson());
-      // A new situation near the old one, as between the paper's demonstrations and
-      // test executions (Sec. V): each object moves up to 6 cm and turns up to 25
-      // degrees, keeping 12 cm between object centres.
-      std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
-      std::uniform_real_distribution<double> shift(-0.06, 0.06), turn(-25.0 * M_PI / 180.0, 25.0 * M_PI / 180.0);
-      std::vector<std::pair<std::string, Pose>> old_poses, new_poses;
-      for (const auto& o : world["objects"]) {
-        Pose p;
-        std::string why;
-        if (!poseFromJson(o["pose"], "world", &p, &why)) return error(500, "world snapshot: " + why);
-        old_poses.push_back({o["name"].get<std::string>(), p});
-      }
-      for (const auto& [name, p] : old_poses) {
-        Pose candidate = p;
-        for (int attempt = 0; attempt < 50; ++attempt) {
-          candidate = p;
-          candidate.translation() += Eigen::Vector3d(shift(rng), shift(rng), 0.0);
-          candidate.linear() = Eigen::AngleAxisd(turn(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() * p.linear();
-          bool clear = true;
-          for (const auto& placed : new_poses)
-            clear = clear && (placed.second.translation() - candidate.translation()).head<2>().norm() >= 0.12;
-          if (clear) break;
-        }
-        new_poses.push_back({name, candidate});
-      }
-      for (std::size_t i = 0; i < new_poses.size(); ++i) {
-        if (Status st = world_.moveObject(new_poses[i].first, new_poses[i].second); !st) {
-          for (std::size_t k = 0; k < i; ++k) (void)world_.moveObject(old_poses[k].first, old_poses[k].second);
-          throw RequestError(409, "world shuffle: " + st.message());
-        }
-      }
-      publish("state", stateJson());
-      return ok(json::parse(world_.snapshotJson()));
-    }
-    return error(404, "no API endpoint " + path);
+    const json body = request.method == "POST" ? parseBody(request.body) : json::object();
+    std::unique_lock<std::mutex> lock(impl_->request_mutex, std::defer_lock);
+    if (route->serialized) lock.lock();
+    return route->run(*this, body);
   } catch (const RequestError& e) {
     return error(e.status, e.what());
   } catch (const json::exception& e) {

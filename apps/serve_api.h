@@ -150,6 +150,8 @@ class ServeApi {
 
  private:
   struct Impl;
+  // The endpoints: a table of (method, path, handler) and one handler per endpoint (serve_api.cpp).
+  struct Routes;
   // GET /api/reachability; throws the request error handle() turns into a 409.
   std::string reachabilityJson();
   // The robot's joint values now by name (torso, arms, fingers at the commanded gripper
