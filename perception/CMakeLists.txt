@@ -18,6 +18,12 @@ add_library(pbd_perception
   src/cloud.cpp
   src/depth_image.cpp
   src/segmentation.cpp
+  src/segmentation/crop_plane.cpp
+  src/segmentation/object_points.cpp
+  src/segmentation/clusters.cpp
+  src/segmentation/faces.cpp
+  src/segmentation/merge_rules.cpp
+  src/segmentation/landmarks.cpp
   src/svg.cpp
   src/refinement.cpp
   src/segmentation_eval.cpp

@@ -1,0 +1,217 @@
+// Segmentation stage clusters (stages.h): the voxels' neighbour lists and normals, and
+// the clusters made of them.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+#include "stages.h"
+
+namespace pbd::perception::segmentation {
+
+void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Scratch* s, std::vector<int>* start_out) {
+  const double tol2 = tol * tol;
+  auto cellOf = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tol)), static_cast<int>(std::floor(p.y() / tol)),
+                           static_cast<int>(std::floor(p.z() / tol)));
+  };
+  // Grid: voxel indices sorted by cell (then by index), each occupied cell's range in that
+  // order and the bounding box of its voxels' centroids; the centroids are copied in that
+  // order coordinate by coordinate, so the distance tests read memory in order.
+  const std::size_t nvox = centroid.size();
+  std::vector<std::pair<std::uint64_t, int>> by_cell(nvox);
+  for (std::size_t k = 0; k < nvox; ++k) {
+    const Eigen::Vector3i c = cellOf(centroid[k]);
+    by_cell[k] = {cellKey(c.x(), c.y(), c.z()), static_cast<int>(k)};
+  }
+  std::sort(by_cell.begin(), by_cell.end());
+  std::vector<double> gx(nvox), gy(nvox), gz(nvox);
+  std::vector<int> gid(nvox);
+  for (std::size_t e = 0; e < nvox; ++e) {
+    const Eigen::Vector3d& p = centroid[by_cell[e].second];
+    gx[e] = p.x(), gy[e] = p.y(), gz[e] = p.z(), gid[e] = by_cell[e].second;
+  }
+  struct Cell {
+    int begin = 0, end = 0;
+    Eigen::Vector3d lo, hi;
+  };
+  std::vector<Cell> cells;
+  std::unordered_map<std::uint64_t, int> cell_index;
+  cell_index.reserve(nvox / 4 + 16);
+  for (std::size_t a = 0; a < nvox;) {
+    std::size_t b = a;
+    Cell c;
+    c.lo = c.hi = centroid[by_cell[a].second];
+    while (b < nvox && by_cell[b].first == by_cell[a].first) {
+      c.lo = c.lo.cwiseMin(centroid[by_cell[b].second]), c.hi = c.hi.cwiseMax(centroid[by_cell[b].second]);
+      ++b;
+    }
+    c.begin = static_cast<int>(a), c.end = static_cast<int>(b);
+    cell_index.emplace(by_cell[a].first, static_cast<int>(cells.size()));
+    cells.push_back(c);
+    a = b;
+  }
+  // Neighbour lists in one flat array (CSR). The voxels are visited cell by cell (the 27
+  // cells around it looked up once per cell). A cell whose centroids' bounding box is
+  // farther than the tolerance from the voxel is skipped whole (the box distance is a
+  // lower bound of every distance to its voxels, so nothing within the tolerance is
+  // lost); the test of the others is branch-free (about a third of the candidates are
+  // neighbours, a branch on it is mispredicted often).
+  std::vector<int>& nbr = s->nbr;
+  std::vector<int>& start = *start_out;
+  start.assign(nvox + 1, 0);
+  std::vector<int>& by_voxel = s->by_voxel;
+  if (by_voxel.size() < nvox * 48 + 64) by_voxel.resize(nvox * 48 + 64);
+  std::size_t used = 0;
+  std::vector<int> first(nvox, 0), count(nvox, 0);
+  std::array<int, 27> around{};
+  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+    const Cell& A = cells[ci];
+    const Eigen::Vector3i c = cellOf(centroid[by_cell[A.begin].second]);
+    int m = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cell_index.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (it != cell_index.end()) around[m++] = it->second;
+        }
+    for (int e = A.begin; e < A.end; ++e) {
+      const double px = gx[e], py = gy[e], pz = gz[e];
+      const int k = gid[e];
+      first[k] = static_cast<int>(used);
+      for (int j = 0; j < m; ++j) {
+        const Cell& B = cells[around[j]];
+        const double bx = std::max({0.0, B.lo.x() - px, px - B.hi.x()});
+        const double by = std::max({0.0, B.lo.y() - py, py - B.hi.y()});
+        const double bz = std::max({0.0, B.lo.z() - pz, pz - B.hi.z()});
+        if (bx * bx + by * by + bz * bz > tol2) continue;
+        if (by_voxel.size() < used + static_cast<std::size_t>(B.end - B.begin))
+          by_voxel.resize(2 * by_voxel.size() + static_cast<std::size_t>(B.end - B.begin));
+        int* out = by_voxel.data();
+        for (int f = B.begin; f < B.end; ++f) {
+          const double ex = gx[f] - px, ey = gy[f] - py, ez = gz[f] - pz;
+          out[used] = gid[f];
+          used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez <= tol2) & (f != e));
+        }
+      }
+      count[k] = static_cast<int>(used) - first[k];
+    }
+  }
+  nbr.resize(used);
+  for (std::size_t k = 0; k < nvox; ++k) {
+    start[k + 1] = start[k] + count[k];
+    std::copy_n(by_voxel.begin() + first[k], count[k], nbr.begin() + start[k]);
+  }
+}
+
+void voxelNormals(const std::vector<Eigen::Vector3d>& centroid, const std::vector<int>& nbr,
+                  const std::vector<int>& start, const Eigen::Vector3d& sensor_w, std::vector<Eigen::Vector3d>* normal,
+                  std::vector<double>* curvature) {
+  normal->assign(centroid.size(), Eigen::Vector3d::UnitZ());
+  curvature->assign(centroid.size(), 1.0);
+  for (std::size_t k = 0; k < centroid.size(); ++k) {
+    const Eigen::Vector3d& p = centroid[k];
+    const int n = start[k + 1] - start[k] + 1;
+    if (n < 4) continue;
+    // Sums of the coordinates and of their products (the 6 distinct ones of q q^T).
+    Eigen::Vector3d sum = p;
+    double xx = p.x() * p.x(), xy = p.x() * p.y(), xz = p.x() * p.z(), yy = p.y() * p.y(), yz = p.y() * p.z(),
+           zz = p.z() * p.z();
+    for (int e = start[k]; e < start[k + 1]; ++e) {
+      const Eigen::Vector3d& q = centroid[nbr[e]];
+      sum += q;
+      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
+      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
+    }
+    Eigen::Matrix3d sq;
+    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    const Eigen::Vector3d mean = sum / n;
+    // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
+    // than the iterative solver, and exact enough for a normal of a voxel neighbourhood.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(sq / n - mean * mean.transpose());
+    Eigen::Vector3d nk = es.eigenvectors().col(0);
+    if (nk.dot(sensor_w - p) < 0) nk = -nk;
+    (*normal)[k] = nk;
+    const double total = es.eigenvalues().sum();
+    (*curvature)[k] = total > 0 ? std::max(0.0, es.eigenvalues()(0)) / total : 1.0;
+  }
+}
+
+namespace {
+
+// Fragments too small to be objects (split off by noisy normals) rejoin the neighbouring
+// segment they touch most; isolated ones stay noise.
+void rejoinFragments(const VoxelGraph& g, const SegmentationOptions& opt, Clusters* cl) {
+  auto& clusters = cl->members;
+  auto& cluster_of = cl->cluster_of;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    if (clusters[c].empty() || static_cast<int>(clusters[c].size()) >= opt.min_cluster_voxels) continue;
+    std::unordered_map<int, int> touch;
+    for (int p : clusters[c])
+      for (int e = g.start[p]; e < g.start[p + 1]; ++e)
+        if (cluster_of[g.nbr[e]] != static_cast<int>(c)) ++touch[cluster_of[g.nbr[e]]];
+    int best = -1, best_n = 0;
+    for (const auto& [other, n] : touch)
+      if (n > best_n || (n == best_n && other < best)) best = other, best_n = n;
+    if (best < 0) continue;
+    for (int p : clusters[c]) cluster_of[p] = best;
+    auto& dst = clusters[best];
+    dst.insert(dst.end(), clusters[c].begin(), clusters[c].end());
+    clusters[c].clear();
+  }
+}
+
+}  // namespace
+
+Clusters clusterVoxels(const VoxelGraph& g, const SegmentationOptions& opt) {
+  const std::vector<Eigen::Vector3d>& centroid = g.centroid;
+  // Two neighbouring voxels belong together unless (split_concave) they meet at a sharp
+  // concave edge: the locally convex connectivity of LCCP (Stein et al., CVPR 2014):
+  // convex when (n_i - n_j) . (x_i - x_j) > 0, and concave joins are kept when the
+  // normals differ by less than concave_angle_deg (smoothly curved surfaces).
+  const double cos_concave = std::cos(opt.concave_angle_deg * M_PI / 180.0);
+  auto joined = [&](int i, int j) {
+    if (g.color && ((*g.color)[i] - (*g.color)[j]).norm() > opt.color_threshold) return false;
+    if (!opt.split_concave) return true;
+    const Eigen::Vector3d d = centroid[i] - centroid[j];
+    if ((g.normal[i] - g.normal[j]).dot(d) > -1e-4 * d.norm()) return true;  // convex (or flat)
+    return g.normal[i].dot(g.normal[j]) >= cos_concave;
+  };
+  Clusters cl;
+  std::vector<int>& cluster_of = cl.cluster_of;
+  std::vector<std::vector<int>>& clusters = cl.members;
+  cluster_of.assign(centroid.size(), -1);
+  if (opt.split_concave && opt.split_method == SegmentationOptions::SplitMethod::kConvexFaces) {
+    const std::vector<int> label = convexFaceSegments(g, opt);
+    // Clusters numbered in voxel order (deterministic).
+    std::vector<int> id(centroid.size(), -1);
+    for (std::size_t k = 0; k < centroid.size(); ++k) {
+      int& c = id[label[k]];
+      if (c < 0) c = static_cast<int>(clusters.size()), clusters.emplace_back();
+      cluster_of[k] = c;
+      clusters[c].push_back(static_cast<int>(k));
+    }
+  }
+  for (std::size_t seed = 0; seed < centroid.size(); ++seed) {
+    if (cluster_of[seed] >= 0) continue;
+    const int cid = static_cast<int>(clusters.size());
+    clusters.emplace_back();
+    std::vector<int>& members = clusters.back();
+    members.push_back(static_cast<int>(seed));
+    cluster_of[seed] = cid;
+    for (std::size_t head = 0; head < members.size(); ++head) {
+      const int p = members[head];
+      for (int e = g.start[p]; e < g.start[p + 1]; ++e)
+        if (const int q = g.nbr[e]; cluster_of[q] < 0 && joined(p, q)) {
+          cluster_of[q] = cid;
+          members.push_back(q);
+        }
+    }
+  }
+  if (opt.split_concave) rejoinFragments(g, opt, &cl);
+  return cl;
+}
+
+}  // namespace pbd::perception::segmentation
