@@ -121,15 +121,9 @@ int runListen(const ListenArgs& args) {
       j << (i ? "," : "") << "\n    {\"start_s\": " << num(u.start_seconds, 2) << ", \"end_s\": " << num(u.end_seconds, 2)
         << ", \"outcome\": " << jsonString(speech::toString(r.outcome)) << ", \"command\": "
         << (r.command ? jsonString(std::string(commandInfo(*r.command).id)) : "null")
-        << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"filler_path\": " << (r.filler_path ? "true" : "false")
-      << ", \"filler_llr\": " << num(r.filler_llr) << ", \"filler_count\": " << r.filler_count
-      << ", \"utterance_llr\": " << num(r.utterance_llr)
+        << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
         << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"worst_word\": " << jsonString(r.worst_word)
-        << ", \"silence_llr\": " << num(r.silence_llr) << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis)
-        << ", \"phone_error\": " << num(r.phone_error) << ", \"worst_word_phone_error\": "
-        << num(r.worst_word_phone_error) << ", \"worst_phone_word\": " << jsonString(r.worst_phone_word)
-        << ", \"nbest_margin\": " << num(r.nbest_margin) << ", \"runner_up\": " << jsonString(r.runner_up)
-        << ", \"frames\": " << r.frames << "}";
+        << ", \"silence_llr\": " << num(r.silence_llr) << ", \"frames\": " << r.frames << "}";
     }
     j << (utterances.empty() ? "" : "\n  ") << "]\n}\n";
     std::cout << j.str();
@@ -171,29 +165,6 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--min-word-llr", r->min_word_llr, "Reject when a word is below this LLR")->capture_default_str();
   cmd->add_option("--min-silence-llr", r->min_silence_llr, "Reject when a silence is below this LLR")
       ->capture_default_str();
-  cmd->add_option("--word-lm", r->word_lm, "Language model of the word reference decoder")->capture_default_str();
-  cmd->add_option("--min-nbest-margin", r->min_nbest_margin,
-                  "Reject when another command's best path is within this per-frame score of the best")
-      ->capture_default_str();
-  cmd->add_option("--max-word-phone-error", r->max_word_phone_error,
-                  "Reject when the word decoder's phones disagree with more than this fraction of a command word's")
-      ->capture_default_str();
-  cmd->add_option("--filler-words", r->filler_words,
-                  "Garbage branch: this many of the general English model's most probable words compete with the "
-                  "commands in the grammar (0 = off)")
-      ->capture_default_str();
-  cmd->add_option("--filler-weight", r->filler_weight, "JSGF weight of every filler word (a per-word penalty), in (0, 1]")
-      ->capture_default_str();
-  cmd->add_flag("--filler-in-grammar,!--filler-reference", r->filler_in_grammar,
-                "The garbage branch inside the grammar (default), or as a separate reference decoder")
-      ->capture_default_str();
-  cmd->add_option("--min-filler-llr", r->min_filler_llr, "With --filler-reference: reject below this per-frame LLR")
-      ->capture_default_str();
-  cmd->add_flag("--cd-phones", r->context_dependent_phones,
-                "Context-dependent phones in the phone-loop reference (Pocketsphinx -allphone_ci no)");
-  cmd->add_flag("--word-reference,!--no-word-reference", r->use_word_reference,
-                "Check the command against the words the general English language model heard (default on; "
-                "see speech/README.md)");
 }
 
 #ifdef PBD_HAVE_SPEECH_BENCH
@@ -216,13 +187,8 @@ std::string trialJson(const bench::SpeechTrial& t) {
   for (std::size_t i = 0; i < t.utterances.size(); ++i) {
     const auto& r = t.utterances[i].recognition;
     j << (i ? ", " : "") << "{\"outcome\": " << jsonString(speech::toString(r.outcome))
-      << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"filler_path\": " << (r.filler_path ? "true" : "false")
-      << ", \"filler_llr\": " << num(r.filler_llr) << ", \"filler_count\": " << r.filler_count
-      << ", \"utterance_llr\": " << num(r.utterance_llr)
-      << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"silence_llr\": " << num(r.silence_llr)
-      << ", \"word_hypothesis\": " << jsonString(r.word_hypothesis) << ", \"phone_error\": " << num(r.phone_error)
-      << ", \"worst_word_phone_error\": " << num(r.worst_word_phone_error) << ", \"nbest_margin\": "
-      << num(r.nbest_margin) << ", \"runner_up\": " << jsonString(r.runner_up) << "}";
+      << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
+      << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"silence_llr\": " << num(r.silence_llr) << "}";
   }
   j << "]}";
   return j.str();
@@ -269,7 +235,6 @@ int runBench(BenchArgs args) {
       << num(rep.p90_latency_ms, 1) << ",\n  \"max_latency_ms\": " << num(rep.max_latency_ms, 1)
       << ",\n  \"median_decide_ms\": " << num(rep.median_decide_ms, 1) << ",\n  \"real_time_factor\": "
       << num(rep.real_time_factor, 3) << ",\n  \"cpu_real_time_factor\": " << num(rep.cpu_real_time_factor, 3)
-      << ",\n  \"word_decoder_cpu_real_time_factor\": " << num(rep.word_decoder_cpu_real_time_factor, 3)
       << ",\n  \"command_trials\": " << all.command_trials << ",\n  \"correct\": " << all.correct
       << ",\n  \"out_of_grammar_trials\": " << all.oog_trials << ",\n  \"held_out_trials\": " << held_out_trials
       << ",\n  \"held_out_false_accepts\": " << held_out_false_accepts << ",\n  \"tuning\": " << splitJson(rep.tuning)
@@ -291,13 +256,7 @@ int runBench(BenchArgs args) {
     j << "],\n  \"thresholds\": {\"min_utterance_llr\": " << num(args.options.recognizer.min_utterance_llr, 2)
       << ", \"min_single_word_llr\": " << num(args.options.recognizer.min_single_word_llr, 2)
       << ", \"min_word_llr\": " << num(args.options.recognizer.min_word_llr, 2)
-      << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2)
-      << ", \"filler_words\": " << args.options.recognizer.filler_words << ", \"filler_weight\": "
-      << (args.options.recognizer.filler_words > 0 ? num(args.options.recognizer.filler_weight, 6) : std::string("null"))
-      << ", \"max_word_phone_error\": "
-      << (args.options.recognizer.use_word_reference ? num(args.options.recognizer.max_word_phone_error, 2)
-                                                     : std::string("null"))
-      << "},\n  \"hangover_s\": " << num(args.options.listener.hangover_seconds, 2);
+      << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2) << "},\n  \"hangover_s\": " << num(args.options.listener.hangover_seconds, 2);
     j << ",\n  \"targets\": {\"accuracy\": 0.98, \"false_accepts\": 0, \"median_latency_ms\": 300},\n  \"meets_targets\": "
       << (meets ? "true" : "false") << ",\n  \"failures\": [";
     for (std::size_t i = 0; i < failures.size(); ++i) j << (i ? "," : "") << "\n    " << trialJson(*failures[i]);
@@ -323,8 +282,7 @@ int runBench(BenchArgs args) {
               << " ms   (target median <= 300 ms)\n"
               << "  of which processing after the endpoint: median " << num(rep.median_decide_ms, 1) << " ms\n"
               << "  real-time factor     " << num(rep.real_time_factor, 3) << " wall, " << num(rep.cpu_real_time_factor, 3)
-              << " CPU of the listening thread, " << num(rep.word_decoder_cpu_real_time_factor, 3)
-              << " CPU of the word decoder's thread\n"
+              << " CPU of the listening thread\n"
               << "  targets " << (meets ? "met" : "NOT met") << "\n";
     for (const auto* t : failures) std::cout << "  failed: " << trialJson(*t) << "\n";
   }

@@ -206,7 +206,7 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
   Status status = speech::Recognizer::create(options.recognizer, &recognizer);
   if (!status.ok()) return status;
   *report = SpeechBenchReport{};
-  double audio_seconds = 0, busy_seconds = 0, cpu_seconds = 0, word_cpu_seconds = 0;
+  double audio_seconds = 0, busy_seconds = 0, cpu_seconds = 0;
   auto isTuningVoice = [&](const std::string& voice) {
     return std::find(options.tuning_voices.begin(), options.tuning_voices.end(), voice) != options.tuning_voices.end();
   };
@@ -266,7 +266,6 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     }
     audio_seconds += stream.durationSeconds();
     cpu_seconds += threadCpuSeconds() - cpu0;
-    for (const auto& u : trial.utterances) word_cpu_seconds += u.recognition.word_decoder_cpu_seconds;
 
     for (std::size_t k = 0; k < trial.utterances.size(); ++k) {
       const auto& u = trial.utterances[k];
@@ -338,7 +337,6 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
   report->median_decide_ms = percentile(decides, 0.5);
   report->real_time_factor = audio_seconds > 0 ? busy_seconds / audio_seconds : 0;
   report->cpu_real_time_factor = audio_seconds > 0 ? cpu_seconds / audio_seconds : 0;
-  report->word_decoder_cpu_real_time_factor = audio_seconds > 0 ? word_cpu_seconds / audio_seconds : 0;
   return Status::Ok();
 }
 

@@ -92,10 +92,9 @@ struct SpeechBenchReport {
   double max_latency_ms = 0;
   double median_decide_ms = 0;
   double real_time_factor = 0;  // processing wall time (the listening thread) / audio time
-  // CPU time / audio time: of the listening thread (grammar and phone-loop decoders,
-  // endpointer), and of the recognizer's word decoder thread (0 when it is off).
+  // CPU time / audio time of the listening thread (grammar and phone-loop decoders,
+  // endpointer).
   double cpu_real_time_factor = 0;
-  double word_decoder_cpu_real_time_factor = 0;
   std::vector<SpeechTrial> trials;
 };
 

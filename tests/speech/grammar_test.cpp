@@ -46,20 +46,5 @@ TEST(Grammar, WordsAreTheCommandsWords) {
   }
 }
 
-TEST(Grammar, FillerBranchHoldsEveryCommandAndEveryPrefixedFiller) {
-  EXPECT_EQ(commandGrammarWithFillerJsgf({}, 0.5), commandGrammarJsgf());
-  const std::vector<std::string> fillers = {"the", "Hand", "hounds"};
-  const std::string g = commandGrammarWithFillerJsgf(fillers, 1e-20);
-  EXPECT_THAT(g, HasSubstr("public <utterance> = <command> | <filler> <filler>*;"));
-  EXPECT_THAT(g, ::testing::Not(HasSubstr("public <command>")));
-  for (const CommandInfo& info : allCommands()) EXPECT_THAT(g, HasSubstr(lower(info.phrase)));
-  // Lower case, with the prefix, each with the weight (scientific: 1e-20 is not 0).
-  for (const char* w : {"_the", "_hand", "_hounds"}) EXPECT_THAT(g, HasSubstr(std::string("/1.000e-20/ ") + w));
-  const std::string loop = fillerLoopJsgf(fillers, 0.25);
-  EXPECT_THAT(loop, HasSubstr("public <garbage> = <filler> <filler>*;"));
-  EXPECT_THAT(loop, HasSubstr("/2.500e-01/ _hounds"));
-  EXPECT_THAT(loop, ::testing::Not(HasSubstr("test microphone")));
-}
-
 }  // namespace
 }  // namespace pbd::speech

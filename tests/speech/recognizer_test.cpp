@@ -108,34 +108,6 @@ TEST_F(RecognizerTest, ResamplesInputAtAnotherRate) {
   EXPECT_EQ(*r.command, Command::kStopExecution);
 }
 
-// The opt-in word check (speech/README.md): the general-English decoder runs on its own
-// thread over the same audio and its words are aligned to the command. With the
-// threshold at its loosest (1) this checks the plumbing: the thread heard words and spent
-// CPU on them, and the phone errors were computed (accepted: the worst word's is <= 1).
-TEST(RecognizerWordCheck, DecodesTheSameAudioOnItsOwnThreadAndAlignsItsWords) {
-  RecognizerOptions options;
-  options.use_word_reference = true;
-  options.max_word_phone_error = 1.0;
-  std::unique_ptr<Recognizer> recognizer;
-  ASSERT_THAT(Recognizer::create(options, &recognizer), IsOk());
-  const Recognition r = hear(*recognizer, fixture::spokenAudio("stop execution"));
-  ASSERT_TRUE(r.command.has_value()) << toString(r.outcome) << " \"" << r.hypothesis << "\"";
-  EXPECT_EQ(*r.command, Command::kStopExecution);
-  EXPECT_FALSE(r.word_hypothesis.empty());
-  EXPECT_GT(r.word_decoder_cpu_seconds, 0.0);
-  EXPECT_GE(r.phone_error, 0.0);
-  EXPECT_GE(r.worst_word_phone_error, 0.0);
-  EXPECT_LE(r.worst_word_phone_error, 1.0);
-  EXPECT_LE(r.phone_error, r.worst_word_phone_error + 1e-9);
-  EXPECT_FALSE(r.worst_phone_word.empty());
-  // Off (the default): no word decoder, nothing reported.
-  std::unique_ptr<Recognizer> plain;
-  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &plain), IsOk());
-  const Recognition off = hear(*plain, fixture::spokenAudio("stop execution"));
-  EXPECT_TRUE(off.word_hypothesis.empty());
-  EXPECT_EQ(off.word_decoder_cpu_seconds, 0.0);
-}
-
 TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
   std::unique_ptr<Recognizer> recognizer;
   RecognizerOptions options;
@@ -149,16 +121,6 @@ TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
   EXPECT_THAT(Recognizer::create(options, &recognizer),
               IsErrorWith(AllOf(HasSubstr("no-such.dict"), HasSubstr("apt-get install pocketsphinx-en-us"))));
 
-  // The word check's language model: named with its package too.
-  options = RecognizerOptions{};
-  options.use_word_reference = true;
-  options.word_lm = std::string(kDefaultModelDir) + "/no-such.lm.bin";
-  EXPECT_THAT(Recognizer::create(options, &recognizer),
-              IsErrorWith(AllOf(HasSubstr("word language model"), HasSubstr("no-such.lm.bin"),
-                                HasSubstr("apt-get install pocketsphinx-en-us"))));
-  options.use_word_reference = false;  // off: the file is not needed
-  EXPECT_THAT(Recognizer::create(options, &recognizer), IsOk());
-
   test::TempDir dir;
   options = RecognizerOptions{};
   options.acoustic_model = dir.path().string();
@@ -168,61 +130,12 @@ TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
 TEST(RecognizerCreate, RefusesInvalidOptions) {
   pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_word_llr = 0.5; },
                                  "min_word_llr");
-  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.max_word_phone_error = 1.5; },
-                                 "max_word_phone_error");
-  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.filler_words = -1; },
-                                 "filler_words");
-  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.filler_weight = 0; },
-                                 "filler_weight");
-  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.filler_weight = 2; },
-                                 "filler_weight");
-  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_filler_llr = 0.5; },
-                                 "min_filler_llr");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_silence_llr = 1; },
+                                 "min_silence_llr");
   RecognizerOptions options;
   options.min_word_llr = 0.5;
   std::unique_ptr<Recognizer> recognizer;
   EXPECT_THAT(Recognizer::create(options, &recognizer), IsErrorWith(HasSubstr("min_word_llr")));
-}
-
-// The garbage branch (opt-in, speech/README.md): the most probable words of the
-// general English model, as fillers in the grammar or as a decoder of their own.
-TEST(RecognizerFillers, AFillerPathIsOutOfGrammarAndTheReferenceScoresTheCommand) {
-  RecognizerOptions options;
-  options.filler_words = 400;
-  options.filler_weight = 1e-30;
-  std::unique_ptr<Recognizer> in_grammar;
-  ASSERT_THAT(Recognizer::create(options, &in_grammar), IsOk());
-  // A sentence of everyday words: the filler loop explains it better than any command.
-  const Recognition sentence = hear(*in_grammar, fixture::spokenAudio("what happened last night"));
-  EXPECT_TRUE(sentence.filler_path) << "heard \"" << sentence.hypothesis << "\"";
-  EXPECT_EQ(sentence.hypothesis.rfind(kFillerPrefix, 0), 0u) << sentence.hypothesis;
-  EXPECT_EQ(sentence.outcome, Recognition::Outcome::kOutOfGrammar);
-  EXPECT_FALSE(sentence.command.has_value());
-
-  // As a reference: the grammar has only commands again; the command's score against
-  // the filler loop is reported, and a threshold far below it keeps the command.
-  options.filler_in_grammar = false;
-  options.min_filler_llr = -100;
-  std::unique_ptr<Recognizer> reference;
-  ASSERT_THAT(Recognizer::create(options, &reference), IsOk());
-  const Recognition command = hear(*reference, fixture::spokenAudio("stop execution"));
-  ASSERT_TRUE(command.command.has_value()) << toString(command.outcome) << " \"" << command.hypothesis << "\"";
-  EXPECT_EQ(*command.command, Command::kStopExecution);
-  EXPECT_FALSE(command.filler_path);
-  EXPECT_GT(command.filler_count, 0);
-  EXPECT_NE(command.filler_llr, 0.0);
-  // At the strictest threshold (0) a sentence the grammar forces onto a command needs
-  // that command to fit better than everyday words, which it does not.
-  options.min_filler_llr = 0;
-  std::unique_ptr<Recognizer> strict;
-  ASSERT_THAT(Recognizer::create(options, &strict), IsOk());
-  const Recognition rejected = hear(*strict, fixture::spokenAudio("what happened last night"));
-  EXPECT_FALSE(rejected.accepted()) << "heard \"" << rejected.hypothesis << "\", filler_llr " << rejected.filler_llr;
-
-  // Its word list comes from the word language model: a missing one is named.
-  options.word_lm = std::string(kDefaultModelDir) + "/no-such.lm.bin";
-  EXPECT_THAT(Recognizer::create(options, &reference),
-              IsErrorWith(AllOf(HasSubstr("no-such.lm.bin"), HasSubstr("pocketsphinx-en-us"))));
 }
 
 }  // namespace

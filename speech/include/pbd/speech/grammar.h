@@ -6,7 +6,6 @@
 
 #include <set>
 #include <string>
-#include <vector>
 
 namespace pbd::speech {
 
@@ -19,24 +18,5 @@ std::string commandGrammarJsgf();
 
 // Every word the grammar uses, lower case.
 std::set<std::string> commandWords();
-
-// The spelling of a filler (garbage) word in the grammar and the recognizer's
-// dictionary: the word with this prefix ("_hand"), so that a filler path never spells
-// a command ("release left arm" as three fillers is not RELEASE LEFT ARM).
-inline constexpr const char* kFillerPrefix = "_";
-
-// The command grammar with a garbage branch: the public rule is
-//   public <utterance> = <command> | <filler> <filler>* ;
-//   <filler> = /w/ _the | /w/ _to | ... ;   (filler_words, each with kFillerPrefix)
-// A decoded filler path means "some other English words": out of grammar. The weight w
-// (in (0, 1]) is on every filler word, so a filler path of k words pays it k times (a
-// per-word penalty, in Pocketsphinx a transition log probability times the language
-// weight); smaller keeps a command's path when both fit about as well.
-// With no filler words this is commandGrammarJsgf().
-std::string commandGrammarWithFillerJsgf(const std::vector<std::string>& filler_words, double filler_weight);
-
-// The filler loop alone (public <garbage> = <filler> <filler>*;), for a separate
-// reference decoder.
-std::string fillerLoopJsgf(const std::vector<std::string>& filler_words, double filler_weight);
 
 }  // namespace pbd::speech
