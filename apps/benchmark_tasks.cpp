@@ -157,6 +157,7 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
   f.situation = situation;
   f.seed = seed;
   f.message = e.message;
+  f.execution_failure = e.execution_failure;
   LandmarkCheck check;
   // e.final_world: the situation's starting arrangement (the caller's copy).
   if (e.plan) check = checkLandmarks(demo.action, task.world, e.plan->located, e.final_world);
@@ -428,6 +429,7 @@ std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
         failures.push_back({{"situation", f.situation},
                             {"seed", f.seed},
                             {"reason", f.reason},
+                            {"execution_failure", toString(f.execution_failure)},
                             {"message", f.message},
                             {"landmark_offset_m", offset}});
       }

@@ -11,7 +11,7 @@
 //   "perception"         no landmarks could be perceived;
 //   "registration"       an action landmark was left unmatched, or matched to a
 //                        landmark that lies on another object than in the demonstration;
-//   "IK"                 a step had no IK solution;
+//   "IK"                 a step had no IK solution (execution_failure says why);
 //   "perception offset"  the action ran but missed its goal, and some landmark sat on its
 //                        object more than `offset_tolerance` away from where it sat during
 //                        the demonstration (the paper's failure: all 10 of its failed
@@ -80,6 +80,9 @@ struct TaskFailure {
   int situation = 0;  // 1-based
   std::uint64_t seed = 0;
   std::string reason;   // see the top of this file
+  // The executor's cause (SimExecution::execution_failure): what "registration", "IK"
+  // and "execution" are counted from; kNone for the reasons judged after the run.
+  ExecutionFailure execution_failure = ExecutionFailure::kNone;
   std::string message;  // what happened, in words
   // The largest landmark offset on its object (m); NaN when unknown (not executed).
   double landmark_offset = std::numeric_limits<double>::quiet_NaN();

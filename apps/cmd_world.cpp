@@ -111,6 +111,7 @@ json executionJson(const apps::SimExecution& e) {
   json j;
   j["outcome"] = e.reason == apps::FailureReason::kNone ? "completed" : "failed";
   j["reason"] = apps::toString(e.reason);
+  j["execution_failure"] = toString(e.execution_failure);
   j["message"] = e.message;
   j["landmarks_seen"] = json::array();
   for (const auto& l : e.seen)
@@ -238,6 +239,7 @@ int runTrialCommand(const WorldFlags& f) {
         failures.push_back({{"trial", t.index + 1},
                             {"seed", t.seed},
                             {"reason", apps::toString(t.execution.reason)},
+                            {"execution_failure", toString(t.execution.execution_failure)},
                             {"message", t.execution.message}});
     // Per trial: how far the criterion's object ended from a pose target.
     json per_trial = json::array();

@@ -353,6 +353,13 @@ const char* toString(FailureReason reason) {
   return "unknown";
 }
 
+FailureReason failureReasonOf(ExecutionFailure failure) {
+  if (failure == ExecutionFailure::kNone) return FailureReason::kNone;
+  if (failure == ExecutionFailure::kNotRegistered) return FailureReason::kRegistration;
+  if (isIkFailure(failure)) return FailureReason::kIk;
+  return FailureReason::kExecution;
+}
+
 SimExecution executeInSim(const Action& action, const sim::World& world, const SimRigOptions& options,
                           const sim::SuccessCriterion* criterion) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -385,14 +392,13 @@ SimExecution executeInSim(const Action& action, const sim::World& world, const S
     out.message = s.message();
     return finish();
   }
-  if (Status s = rig->executor().start(action, out.seen, nullptr); !s) {
-    out.reason = s.message().find("no IK solution") != std::string::npos ? FailureReason::kIk
-                 : s.message().find("register") != std::string::npos    ? FailureReason::kRegistration
-                                                                         : FailureReason::kExecution;
+  if (Status s = rig->executor().start(action, out.seen, nullptr, &out.execution_failure); !s) {
+    out.reason = failureReasonOf(out.execution_failure);
     out.message = s.message();
     return finish();
   }
   out.report = rig->executor().wait();
+  out.execution_failure = out.report.failure;
   out.plan = rig->executor().lastPlan();
   for (Arm arm : kArms)
     if (!jointsOf(rig->robot(), arm).isApprox(before[static_cast<std::size_t>(arm)], 0.0)) out.robot_moved = true;

@@ -181,6 +181,9 @@ enum class FailureReason {
 // "", "perception", "registration", "IK", "execution", "grasp missed", "placed off target",
 // "physics unstable".
 const char* toString(FailureReason reason);
+// The reason an executor's refusal or report is counted under: kNotRegistered is
+// registration, the kIk* failures are IK, everything else is execution.
+FailureReason failureReasonOf(ExecutionFailure failure);
 
 struct SimExecution {
   // kNone when the action ran to the end (and, for trials, met the criterion).
@@ -189,6 +192,9 @@ struct SimExecution {
   std::vector<Landmark> seen;  // L_e, as perceived
   std::optional<ExecutionPlan> plan;
   ExecutionReport report;
+  // The executor's cause when it refused the action or the run did not complete
+  // (kNone otherwise, also when perception failed before the executor ran).
+  ExecutionFailure execution_failure = ExecutionFailure::kNone;
   sim::World final_world;
   std::vector<sim::WorldEvent> events;
   double sim_seconds = 0.0;   // simulated time of the motion

@@ -5,6 +5,7 @@ find_package(Threads REQUIRED)
 add_library(pbd_execution
   src/trajectory.cpp
   src/keyframe_executor.cpp
+  src/plan_execution.cpp
   src/icp_refiner.cpp
   src/ik_cache.cpp
   src/landmark_symmetry.cpp

@@ -24,4 +24,30 @@ const char* toString(ExecutionReport::Outcome outcome) {
   return "failed";
 }
 
+const char* toString(ExecutionFailure failure) {
+  switch (failure) {
+    case ExecutionFailure::kNone: return "none";
+    case ExecutionFailure::kInvalidRequest: return "invalid_request";
+    case ExecutionFailure::kBusy: return "busy";
+    case ExecutionFailure::kNotRegistered: return "not_registered";
+    case ExecutionFailure::kIkOutOfReach: return "ik_out_of_reach";
+    case ExecutionFailure::kIkJointLimits: return "ik_joint_limits";
+    case ExecutionFailure::kIkCollision: return "ik_collision";
+    case ExecutionFailure::kIkBudgetExhausted: return "ik_budget_exhausted";
+    case ExecutionFailure::kCollisionScene: return "collision_scene";
+    case ExecutionFailure::kTiming: return "timing";
+    case ExecutionFailure::kArmNotHeld: return "arm_not_held";
+    case ExecutionFailure::kStopped: return "stopped";
+    case ExecutionFailure::kMotionRefused: return "motion_refused";
+    case ExecutionFailure::kGripperFailed: return "gripper_failed";
+    case ExecutionFailure::kGripperTimeout: return "gripper_timeout";
+  }
+  return "none";
+}
+
+bool isIkFailure(ExecutionFailure failure) {
+  return failure == ExecutionFailure::kIkOutOfReach || failure == ExecutionFailure::kIkJointLimits ||
+         failure == ExecutionFailure::kIkCollision || failure == ExecutionFailure::kIkBudgetExhausted;
+}
+
 }  // namespace pbd

@@ -6,72 +6,14 @@
 #include <limits>
 #include <utility>
 
+#include "arm_steps.h"
 #include "pbd/core/option_check.h"
 #include "pbd/planning/config.h"
-#if PBD_WITH_COLLISION
-#include "pbd/planning/collision.h"
-#endif
 
 namespace pbd {
-namespace {
-
-std::size_t idx(Arm arm) { return static_cast<std::size_t>(arm); }
-
-std::string where(std::size_t step, Arm arm) {
-  return "step " + std::to_string(step + 1) + ", " + toString(arm) + " arm";
-}
-
-Eigen::VectorXd toVector(const std::vector<double>& v) {
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
-
-#if PBD_WITH_COLLISION
-void appendPose(const Pose& p, std::vector<double>* out) {
-  const Eigen::Matrix4d m = p.matrix();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) out->push_back(m(r, c));
-}
-
-// The seen object an arm holds at each step (see the header): "" when its gripper is
-// open at both ends of the motion to the step. `matched` maps an action landmark name
-// to the seen landmark registered to it.
-std::vector<std::string> heldObjects(const Action& action, Arm arm, const std::vector<Landmark>& seen,
-                                     const std::map<std::string, std::string>& matched,
-                                     const std::vector<std::array<Pose, 2>>& targets, GripperState initial) {
-  std::vector<std::string> held(action.steps.size());
-  auto nearestSeen = [&](const Eigen::Vector3d& p) {
-    std::string best;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (const auto& l : seen) {
-      if (l.type != LandmarkType::kObject) continue;
-      // Distance from p to the box (0 inside), in the box frame.
-      const Eigen::Vector3d local = l.pose.inverse(Eigen::Isometry) * p;
-      const Eigen::Vector3d out = (local.cwiseAbs() - 0.5 * l.dimensions).cwiseMax(0.0);
-      const double d = out.norm();
-      // Within 5 cm of the box: the wrist frame sits a finger length from the grasp.
-      if (d < best_d && d <= 0.05) best_d = d, best = l.name;
-    }
-    return best;
-  };
-  GripperState before = initial;
-  std::string holding;
-  for (std::size_t k = 0; k < action.steps.size(); ++k) {
-    const ArmState& state = action.steps[k].arm(arm);
-    if (before == GripperState::kOpen && state.gripper == GripperState::kClosed) {
-      auto m = matched.find(state.frame);
-      holding = m != matched.end() ? m->second : nearestSeen(targets[k][idx(arm)].translation());
-    } else if (before == GripperState::kClosed && holding.empty()) {
-      holding = nearestSeen(targets[k][idx(arm)].translation());  // closed from the start
-    }
-    if (before == GripperState::kClosed || state.gripper == GripperState::kClosed) held[k] = holding;
-    if (state.gripper == GripperState::kOpen) holding.clear();
-    before = state.gripper;
-  }
-  return held;
-}
-#endif
-
-}  // namespace
+using execution_detail::idx;
+using execution_detail::toVector;
+using execution_detail::where;
 
 const char* toString(ExecutionProgress::Phase phase) {
   switch (phase) {
@@ -104,245 +46,6 @@ bool ExecutorOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
-                     const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
-                     ExecutionPlan* plan) {
-  return planExecution(action, seen, start, arms, refiner, options, PlanningContext{}, plan);
-}
-
-Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
-                     const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
-                     const PlanningContext& context, ExecutionPlan* plan) {
-  std::string why;
-  if (!options.IsValid(&why)) return Status::Error("executor options: " + why);
-  if (Status s = validateAction(action); !s) return Status::Error("action '" + action.name + "': " + s.message());
-  if (action.steps.empty()) return Status::Error("action '" + action.name + "' has no steps");
-  if (options.collision_aware && (!context.world || !context.world->robot))
-    return Status::Error("collision-aware IK needs the robot model and the scene (ExecutionWorld); none was given");
-  for (Arm arm : kArms) {
-    const ArmKinematics& k = arms[idx(arm)];
-    if (!k.chain) return Status::Error(std::string("no kinematic chain for the ") + toString(arm) + " arm");
-    if (start[idx(arm)].size() != k.chain->numJoints() || !start[idx(arm)].allFinite())
-      return Status::Error(std::string("the ") + toString(arm) + " arm's current configuration has " +
-                           std::to_string(start[idx(arm)].size()) + " values for " +
-                           std::to_string(k.chain->numJoints()) + " joints");
-  }
-
-  ExecutionPlan out;
-  // Step 2: register L_a (the landmarks some step uses) to L_e.
-  std::vector<Landmark> used;
-  for (const auto& name : usedLandmarks(action)) used.push_back(*findLandmark(action, name));
-  out.registration = registration::registerLandmarks(used, seen, options.matching);
-  if (!out.registration.complete() && !(context.partial && out.registration.status.ok()))
-    return out.registration.toStatus();
-  // A partial plan goes on without the unmatched landmarks: the steps relative to one are unreachable.
-  std::map<std::string, std::string> not_found;
-  for (const auto& u : out.registration.unmatched) not_found[u.name] = "cannot register " + u.text;
-
-  // Step 3: locate each used landmark now, refined where possible.
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    const registration::LandmarkPair* pair = out.registration.pairFor(used[i].name);
-    if (!pair) continue;  // unmatched (a partial plan only)
-    Landmark located = used[i];
-    // The seen frame turned to the symmetry-equivalent yaw nearest the demonstration's
-    // (landmark_symmetry.h), once, for execution and preview alike, before refinement:
-    // the refiner starts from it, and it is what stays when refinement is not kept.
-    YawResolution yaw;
-    const Landmark now = options.resolve_symmetric_yaw
-                             ? resolveSymmetricYaw(used[i], seen.at(pair->seen_index),
-                                                   pairSymmetry(used[i], seen.at(pair->seen_index), options.symmetry),
-                                                   &yaw)
-                             : seen.at(pair->seen_index);
-    located.pose = now.pose;
-    std::string note = "not refined (" + std::string(toString(used[i].type)) + " landmark)";
-    if (used[i].type == LandmarkType::kObject) {
-      if (!options.refine_objects || !refiner) {
-        note = "not refined (refinement off)";
-      } else if (used[i].points.empty()) {
-        note = "not refined (no demonstration points)";
-      } else {
-        Pose refined;
-        Status r = refiner->refine(used[i], now, &refined);
-        if (r.ok()) {
-          located.pose = refined;
-          note = "refined";
-          // A round object's refined yaw is as arbitrary as its footprint's (ICP's
-          // hypotheses and its fit cannot tell turns of a round object apart): keep the
-          // demonstration's yaw and the refined position.
-          if (yaw.symmetry == YawSymmetry::kContinuous) {
-            const double again = yawBetween(refined, used[i].pose);
-            located.pose = turnLandmark(located, again).pose;
-            yaw.turn += again;
-          }
-        } else {
-          note = "not refined: " + r.message();
-        }
-      }
-    }
-    out.located.push_back(std::move(located));
-    out.refinement_notes.push_back(std::move(note));
-    out.yaw_resolutions.push_back(yaw);
-  }
-  auto framePose = [&](const std::string& frame) -> Pose {
-    for (const auto& l : out.located)
-      if (l.name == frame) return l.pose;
-    return Pose::Identity();  // the base (validateAction guarantees the frame exists)
-  };
-
-  // Step 4: absolute targets, then IK seeded by the previous step's solution.
-  for (std::size_t k = 0; k < action.steps.size(); ++k) {
-    std::array<Pose, 2> targets;
-    for (Arm arm : kArms) {
-      const ArmState& state = action.steps[k].arm(arm);
-      targets[idx(arm)] = framePose(state.frame) * state.pose;
-    }
-    out.targets.push_back(targets);
-  }
-  std::map<std::string, std::string> matched;  // action landmark -> seen landmark
-  for (const auto& p : out.registration.pairs) matched[p.action_name] = p.seen_name;
-
-#if PBD_WITH_COLLISION
-  // The collision scene: the world's obstacles and every seen object as its box.
-  std::unique_ptr<planning::CollisionWorld> world;
-  std::array<std::unique_ptr<planning::ArmCollisionChecker>, 2> checkers;
-  std::array<std::vector<std::string>, 2> held;
-  std::vector<double> scene_values;
-  if (options.collision_aware) {
-    const ExecutionWorld& w = *context.world;
-    planning::CollisionOptions co;
-    co.margin = options.collision_margin;
-    world = std::make_unique<planning::CollisionWorld>(*w.robot, co);
-    if (Status s = world->setJointPositions(w.joint_positions); !s) return Status::Error("collision scene: " + s.message());
-    if (!w.robot->findLink(w.base_frame))
-      return Status::Error("collision scene: the robot model has no link '" + w.base_frame + "'");
-    const Pose root_base = world->linkPose(w.base_frame);
-    for (const auto& [joint, q] : w.joint_positions) scene_values.push_back(q);
-    for (const auto& o : w.obstacles) {
-      if (Status s = world->addBox("obstacle " + o.name, root_base * o.pose, o.size); !s)
-        return Status::Error("collision scene: obstacle '" + o.name + "': " + s.message());
-      appendPose(o.pose, &scene_values);
-      for (int i = 0; i < 3; ++i) scene_values.push_back(o.size[i]);
-    }
-    for (const auto& l : seen) {
-      if (l.type != LandmarkType::kObject) continue;
-      if (Status s = world->addBox(l.name, root_base * l.pose, l.dimensions); !s)
-        return Status::Error("collision scene: landmark '" + l.name + "': " + s.message());
-      appendPose(l.pose, &scene_values);
-      for (int i = 0; i < 3; ++i) scene_values.push_back(l.dimensions[i]);
-    }
-    scene_values.push_back(options.collision_margin);
-    for (Arm arm : kArms) {
-      checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*world, *arms[idx(arm)].chain);
-      // The gripper is taken to start open unless the first step's arm state says it
-      // already holds something (closed before and at step 1).
-      held[idx(arm)] = heldObjects(action, arm, seen, matched, out.targets, action.steps.front().arm(arm).gripper);
-    }
-  }
-  // Places an arm's joints in the collision world (the other arm is an obstacle).
-  auto placeArm = [&](Arm arm, const Eigen::VectorXd& q) -> Status {
-    std::map<std::string, double> joints;
-    const auto& names = arms[idx(arm)].chain->jointNames();
-    for (std::size_t j = 0; j < names.size(); ++j) joints[names[j]] = q[static_cast<Eigen::Index>(j)];
-    return world->setJointPositions(joints);
-  };
-#endif
-
-  std::array<std::unique_ptr<planning::IkSolver>, 2> solvers;
-  planning::IkOptions ik = options.ik;
-  if (options.collision_aware)
-    ik.solutions_to_compare = std::max(ik.solutions_to_compare, options.collision_solutions_to_compare);
-  for (Arm arm : kArms) solvers[idx(arm)] = std::make_unique<planning::IkSolver>(*arms[idx(arm)].chain, ik);
-  std::array<Eigen::VectorXd, 2> seed = start;
-  for (std::size_t k = 0; k < action.steps.size(); ++k) {
-    std::array<Eigen::VectorXd, 2> configuration;
-    std::array<planning::IkResult, 2> results;
-    std::array<bool, 2> from_cache = {false, false};
-    std::array<std::string, 2> held_now;
-    std::array<std::string, 2> unreachable;
-    for (Arm arm : kArms) {
-      const ArmState& state = action.steps[k].arm(arm);
-      if (auto missing = not_found.find(state.frame); missing != not_found.end()) {
-        unreachable[idx(arm)] = missing->second;  // no target: the configuration stays empty
-        continue;
-      }
-      const Pose in_chain = arms[idx(arm)].chain_base.inverse(Eigen::Isometry) * out.targets[k][idx(arm)];
-      std::uint64_t signature = 0;
-      std::function<planning::IkResult(const Eigen::VectorXd&)> solve = [&](const Eigen::VectorXd& s) {
-        return solvers[idx(arm)]->solve(in_chain, s);
-      };
-#if PBD_WITH_COLLISION
-      if (options.collision_aware) {
-        const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
-        // The other arm where it is during this step: the right arm is solved first, so
-        // it sees the left one at its previous keyframe; the left sees the right at k.
-        if (Status s = placeArm(other, seed[idx(other)]); !s) return Status::Error("collision scene: " + s.message());
-        held_now[idx(arm)] = held[idx(arm)][k];
-        checkers[idx(arm)]->setIgnoredObject(held_now[idx(arm)]);
-        std::vector<double> v = scene_values;
-        for (int j = 0; j < seed[idx(other)].size(); ++j) v.push_back(seed[idx(other)][j]);
-        signature = roundedSignature(v) ^ std::hash<std::string>{}(held_now[idx(arm)]);
-        solve = [&](const Eigen::VectorXd& s) {
-          return planning::solveCollisionFree(*solvers[idx(arm)], *checkers[idx(arm)], in_chain, s);
-        };
-      }
-#endif
-      const IkCacheKey key{action.name, k, arm, in_chain, signature};
-      planning::IkResult r;
-      std::optional<planning::IkResult> cached = context.cache ? context.cache->find(key) : std::nullopt;
-      if (cached) {
-        r = std::move(*cached);
-        from_cache[idx(arm)] = true;
-      } else {
-        r = solve(seed[idx(arm)]);
-        if (!r.success && state.joints.size() == static_cast<std::size_t>(seed[idx(arm)].size())) {
-          // The joints recorded at demonstration are a second seed worth one more try.
-          planning::IkResult again = solve(toVector(state.joints));
-          if (again.success) r = std::move(again);
-        }
-        if (!r.success) {
-          const std::string why =
-              "no IK solution (" + std::string(planning::toString(r.reason)) + (r.message.empty() ? "" : ": " + r.message) + ")";
-          if (!context.partial) return Status::Error(where(k, arm) + ": " + why);
-          unreachable[idx(arm)] = why;  // the seed stays the last solution
-          results[idx(arm)] = std::move(r);
-          continue;
-        }
-        if (context.cache) context.cache->store(key, r);
-      }
-      configuration[idx(arm)] = r.q;
-      seed[idx(arm)] = r.q;
-      results[idx(arm)] = std::move(r);
-    }
-    out.configurations.push_back(configuration);
-    out.ik.push_back(std::move(results));
-    out.ik_from_cache.push_back(from_cache);
-    out.held_objects.push_back(held_now);
-    out.unreachable.push_back(unreachable);
-  }
-  for (const auto& u : out.unreachable)
-    if (!u[0].empty() || !u[1].empty()) {  // a partial plan with nothing to time
-      *plan = std::move(out);
-      return Status::Ok();
-    }
-
-  // Step 5 timing.
-  std::array<std::vector<Eigen::VectorXd>, 2> keyframes;
-  std::array<ArmJointLimits, 2> limits;
-  for (Arm arm : kArms) {
-    const planning::ChainModel& chain = *arms[idx(arm)].chain;
-    keyframes[idx(arm)].push_back(start[idx(arm)]);
-    for (const auto& c : out.configurations) keyframes[idx(arm)].push_back(c[idx(arm)]);
-    ArmJointLimits& l = limits[idx(arm)];
-    l.max_velocity = chain.velocityLimits();
-    l.max_acceleration = Eigen::VectorXd::Constant(chain.numJoints(), options.max_joint_acceleration);
-    for (int j = 0; j < chain.numJoints(); ++j) l.continuous.push_back(chain.isContinuous(j));
-  }
-  if (!timeTrajectory(keyframes, limits, options.timing, &out.trajectory, &why))
-    return Status::Error("trajectory timing: " + why);
-  *plan = std::move(out);
-  return Status::Ok();
-}
-
 KeyframeExecutor::KeyframeExecutor(Robot& robot, std::array<ArmKinematics, 2> arms, ObjectRefiner* refiner,
                                    ExecutorOptions options)
     : robot_(robot), arms_(arms), refiner_(refiner), options_(std::move(options)) {}
@@ -367,19 +70,37 @@ void KeyframeExecutor::progress(const ExecutionProgress& p) {
 }
 
 Status KeyframeExecutor::start(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished) {
+  return start(action, seen, std::move(on_finished), nullptr);
+}
+
+Status KeyframeExecutor::start(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished,
+                               ExecutionFailure* refused) {
+  ExecutionFailure failure = ExecutionFailure::kNone;
+  Status s = startRun(action, seen, std::move(on_finished), &failure);
+  if (refused) *refused = failure;
+  return s;
+}
+
+Status KeyframeExecutor::startRun(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished,
+                                  ExecutionFailure* failure) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (running_) return Status::Error("an action is already executing");
+    if (running_) {
+      *failure = ExecutionFailure::kBusy;
+      return Status::Error("an action is already executing");
+    }
   }
   if (thread_.joinable()) thread_.join();  // the previous run has ended
 
   ExecutionPlan plan;
-  if (Status s = planFromHere(action, seen, false, &plan); !s) return s;
+  if (Status s = planFromHere(action, seen, false, &plan, failure); !s) return s;
   // The arms must be stiff to follow a trajectory (the person may have left one released).
   for (Arm arm : kArms)
     if (!robot_.isArmStiff(arm))
-      if (Status s = robot_.setArmStiff(arm, true); !s)
+      if (Status s = robot_.setArmStiff(arm, true); !s) {
+        *failure = ExecutionFailure::kArmNotHeld;
         return Status::Error(std::string("cannot hold the ") + toString(arm) + " arm: " + s.message());
+      }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     running_ = true;
@@ -394,7 +115,7 @@ Status KeyframeExecutor::start(const Action& action, const std::vector<Landmark>
 }
 
 Status KeyframeExecutor::planFromHere(const Action& action, const std::vector<Landmark>& seen, bool partial,
-                                      ExecutionPlan* plan) {
+                                      ExecutionPlan* plan, ExecutionFailure* failure) {
   std::array<Eigen::VectorXd, 2> start;
   for (Arm arm : kArms) start[idx(arm)] = toVector(robot_.armJointPositions(arm));
   PlanningContext context;
@@ -406,7 +127,7 @@ Status KeyframeExecutor::planFromHere(const Action& action, const std::vector<La
     world = world_;
   }
   if (world) context.world = &*world;
-  return planExecution(action, seen, start, arms_, refiner_, options_, context, plan);
+  return planExecution(action, seen, start, arms_, refiner_, options_, context, plan, failure);
 }
 
 Status KeyframeExecutor::plan(const Action& action, const std::vector<Landmark>& seen, ExecutionPlan* plan) {
@@ -463,7 +184,7 @@ void KeyframeExecutor::run(ExecutionPlan plan, Action action, FinishedCallback o
   const double dt = options_.control_period;
   auto stopped = [&] {
     robot_.stopMotion();
-    report = {ExecutionReport::Outcome::kStopped, ""};
+    report = {ExecutionReport::Outcome::kStopped, "", ExecutionFailure::kStopped};
   };
   bool done = false;
   for (int k = 1; k <= num_steps && !done; ++k) {
@@ -483,7 +204,8 @@ void KeyframeExecutor::run(ExecutionPlan plan, Action action, FinishedCallback o
       if (last) break;
     }
     if (Status s = robot_.followTrajectory(segment); !s) {
-      report = {ExecutionReport::Outcome::kFailed, "step " + std::to_string(k) + ": the robot refused the motion: " + s.message()};
+      report = {ExecutionReport::Outcome::kFailed, "step " + std::to_string(k) + ": the robot refused the motion: " + s.message(),
+                ExecutionFailure::kMotionRefused};
       break;
     }
     {
@@ -505,7 +227,8 @@ void KeyframeExecutor::run(ExecutionPlan plan, Action action, FinishedCallback o
       progress({k, num_steps, ExecutionProgress::Phase::kGripper,
                 std::string(toString(arm)) + " gripper " + (g == GripperState::kOpen ? "opening" : "closing")});
       if (Status s = robot_.setGripper(arm, g); !s) {
-        report = {ExecutionReport::Outcome::kFailed, where(static_cast<std::size_t>(k - 1), arm) + ": gripper: " + s.message()};
+        report = {ExecutionReport::Outcome::kFailed, where(static_cast<std::size_t>(k - 1), arm) + ": gripper: " + s.message(),
+                  ExecutionFailure::kGripperFailed};
         done = true;
         break;
       }
@@ -522,7 +245,8 @@ void KeyframeExecutor::run(ExecutionPlan plan, Action action, FinishedCallback o
         if (waited > options_.gripper_timeout) {
           report = {ExecutionReport::Outcome::kFailed,
                     where(static_cast<std::size_t>(k - 1), arm) + ": the gripper did not finish within " +
-                        std::to_string(options_.gripper_timeout) + " s"};
+                        std::to_string(options_.gripper_timeout) + " s",
+                    ExecutionFailure::kGripperTimeout};
           done = true;
           break;
         }

@@ -77,6 +77,7 @@ TEST_F(PickPlaceTest, MissingLandmarkIsRefusedAsRegistrationAndNothingMoves) {
   ASSERT_EQ(no_box.find("snack box"), nullptr);
   const SimExecution e = executeInSim(action_, no_box, SimRigOptions{}, &*scene_.success);
   EXPECT_EQ(e.reason, FailureReason::kRegistration) << e.message;
+  EXPECT_EQ(e.execution_failure, ExecutionFailure::kNotRegistered) << toString(e.execution_failure);
   EXPECT_THAT(e.message, HasSubstr(action_.steps[0].arm(Arm::kRight).frame));  // names the landmark
   EXPECT_FALSE(e.robot_moved);
   EXPECT_EQ(e.sim_seconds, 0.0);
@@ -89,6 +90,7 @@ TEST_F(PickPlaceTest, UnreachableTargetIsRefusedAsIkAndNothingMoves) {
   far.find("snack box")->body.pose.translation().x() = 1.10;
   const SimExecution e = executeInSim(action_, far, SimRigOptions{}, &*scene_.success);
   EXPECT_EQ(e.reason, FailureReason::kIk) << e.message;
+  EXPECT_EQ(e.execution_failure, ExecutionFailure::kIkOutOfReach) << toString(e.execution_failure);
   EXPECT_THAT(e.message, HasSubstr("step 1, right arm: no IK solution"));
   EXPECT_FALSE(e.robot_moved);
   EXPECT_EQ(e.sim_seconds, 0.0);

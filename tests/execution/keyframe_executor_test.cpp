@@ -182,7 +182,9 @@ TEST_F(ExecutorTest, UnmatchedLandmarkIsNamedAndNothingMoves) {
   const Eigen::VectorXd before = joints(*robot, Arm::kRight);
   KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
   Landmark marker = makeMarkerLandmark("marker 3", makePose(0.7, 0, 0.72), 3);
-  EXPECT_THAT(executor.start(action, {marker}, nullptr), IsErrorWith(HasSubstr("sponge")));
+  ExecutionFailure refused = ExecutionFailure::kNone;
+  EXPECT_THAT(executor.start(action, {marker}, nullptr, &refused), IsErrorWith(HasSubstr("sponge")));
+  EXPECT_EQ(refused, ExecutionFailure::kNotRegistered) << toString(refused);
   EXPECT_TRUE(robot->sent.empty());
   EXPECT_TRUE(joints(*robot, Arm::kRight).isApprox(before, 0.0));
 }
@@ -192,8 +194,17 @@ TEST_F(ExecutorTest, UnreachableStepIsNamedAndNothingMoves) {
   Landmark far = action.landmarks[0];
   far.pose = makePose(2.5, -0.25, 0.72, 0, 0, 0.3);
   KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
-  EXPECT_THAT(executor.start(action, {far}, nullptr), IsErrorWith(HasSubstr("step 1, right arm: no IK solution")));
+  ExecutionFailure refused = ExecutionFailure::kNone;
+  EXPECT_THAT(executor.start(action, {far}, nullptr, &refused),
+              IsErrorWith(HasSubstr("step 1, right arm: no IK solution")));
+  EXPECT_EQ(refused, ExecutionFailure::kIkOutOfReach) << toString(refused);
   EXPECT_TRUE(robot->sent.empty());
+  // Where it is reachable the same executor starts, and the cause is cleared.
+  EXPECT_THAT(executor.start(action, {action.landmarks[0]}, nullptr, &refused), IsOk());
+  EXPECT_EQ(refused, ExecutionFailure::kNone) << toString(refused);
+  const ExecutionReport report = executor.wait();
+  EXPECT_EQ(report.outcome, ExecutionReport::Outcome::kCompleted) << report.message;
+  EXPECT_EQ(report.failure, ExecutionFailure::kNone) << toString(report.failure);
 }
 
 TEST_F(ExecutorTest, StopPreemptsAndTheArmsStayStill) {
@@ -220,6 +231,7 @@ TEST_F(ExecutorTest, StopPreemptsAndTheArmsStayStill) {
   const ExecutionReport report = executor.wait();
   const double latency = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(report.outcome, ExecutionReport::Outcome::kStopped);
+  EXPECT_EQ(report.failure, ExecutionFailure::kStopped) << toString(report.failure);
   EXPECT_FALSE(robot->isMoving());
   const Eigen::VectorXd held = joints(*robot, Arm::kRight);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -570,10 +582,12 @@ TEST_F(CollisionAwareExecutorTest, AStepInsideAnObstacleIsRefusedNamingStepArmAn
   const Pose approach = now(action).pose * action.steps[0].arm(Arm::kRight).pose;
   world.obstacles.push_back({"crate", approach, Eigen::Vector3d(0.3, 0.3, 0.3)});
   ExecutionPlan refused;
+  ExecutionFailure failure = ExecutionFailure::kNone;
   ASSERT_THAT(
       planExecution(action, {now(action)}, {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)}, kinematics,
-                    nullptr, options, PlanningContext{nullptr, &world}, &refused),
+                    nullptr, options, PlanningContext{nullptr, &world}, &refused, &failure),
       IsErrorWith(AllOf(HasSubstr("step 1, right arm"), HasSubstr("collision"))));
+  EXPECT_EQ(failure, ExecutionFailure::kIkCollision) << toString(failure);
   // Without collision awareness the same step is reachable.
   options.collision_aware = false;
   ExecutionPlan plan;
@@ -633,7 +647,9 @@ TEST_F(CollisionAwareExecutorTest, AnApproachThroughTheTableIsRefusedAndOneAbove
 TEST_F(CollisionAwareExecutorTest, WithoutAWorldItIsRefusedWithAReason) {
   const Action action = pickAction();
   KeyframeExecutor executor(*robot, kinematics, nullptr, options);
-  EXPECT_THAT(executor.start(action, {now(action)}, nullptr), IsErrorWith(HasSubstr("ExecutionWorld")));
+  ExecutionFailure refused = ExecutionFailure::kNone;
+  EXPECT_THAT(executor.start(action, {now(action)}, nullptr, &refused), IsErrorWith(HasSubstr("ExecutionWorld")));
+  EXPECT_EQ(refused, ExecutionFailure::kInvalidRequest) << toString(refused);
   EXPECT_TRUE(robot->sent.empty());
   ASSERT_THAT(executor.setWorld(world), IsOk());
   ASSERT_THAT(executor.start(action, {now(action)}, nullptr), IsOk());

@@ -94,11 +94,40 @@ class LandmarkSource {
   virtual Status perceive(std::vector<Landmark>* landmarks) = 0;
 };
 
+// Why an action was refused before it moved (Executor::start) or did not complete
+// (ExecutionReport). Callers attribute failures from this, never from the message text,
+// which says the same in words and names the landmark, step and arm.
+enum class ExecutionFailure {
+  kNone,               // nothing failed
+  kInvalidRequest,     // invalid options, action, arm kinematics or start configuration
+  kBusy,               // another action is executing
+  kNotRegistered,      // an action landmark has no match among the landmarks seen now
+  kIkOutOfReach,       // a step's target is farther than the arm reaches
+  kIkJointLimits,      // a step's best IK attempt was held back by joint limits
+  kIkCollision,        // a step's target is reached only in collision (collision-aware IK)
+  kIkBudgetExhausted,  // no IK solution for a step within the time budget, none of the above
+  kCollisionScene,     // the collision scene could not be built
+  kTiming,             // the keyframes could not be timed within the joint limits
+  kArmNotHeld,         // an arm could not be made stiff to follow the motion
+  kStopped,            // STOP EXECUTION preempted the motion
+  kMotionRefused,      // the robot (its backend) refused a trajectory
+  kGripperFailed,      // the robot refused a gripper command
+  kGripperTimeout,     // a gripper did not finish within the executor's timeout
+};
+// "none", "invalid_request", "busy", "not_registered", "ik_out_of_reach", "ik_joint_limits",
+// "ik_collision", "ik_budget_exhausted", "collision_scene", "timing", "arm_not_held",
+// "stopped", "motion_refused", "gripper_failed", "gripper_timeout".
+const char* toString(ExecutionFailure failure);
+// True for the four kIk* values.
+bool isIkFailure(ExecutionFailure failure);
+
 struct ExecutionReport {
   enum class Outcome { kCompleted, kStopped, kFailed };
   Outcome outcome = Outcome::kCompleted;
   // Empty for kCompleted; what happened otherwise ("step 3, left arm: gripper did not close").
   std::string message;
+  // kNone for kCompleted, kStopped for kStopped, the cause for kFailed.
+  ExecutionFailure failure = ExecutionFailure::kNone;
 };
 // "completed", "stopped", "failed".
 const char* toString(ExecutionReport::Outcome outcome);

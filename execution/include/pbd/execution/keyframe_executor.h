@@ -15,7 +15,8 @@
 //
 // Steps 2-4 are planExecution(), a pure function: it moves nothing, and when the
 // action cannot run its Status names the unmatched landmark or the step and arm with
-// no IK solution and why.
+// no IK solution and why, and its ExecutionFailure (core/robot.h) says which of those
+// it was, for callers that count failures by cause.
 //
 // Collision-aware IK (ExecutorOptions::collision_aware, off by default): each step's
 // IK must keep the arm `collision_margin` clear of the rest of the robot (the other
@@ -182,10 +183,11 @@ struct PlanningContext {
   // invalid. Default false (what execution needs: every step or nothing).
   bool partial = false;
 };
+// `failure` (optional) is set to kNone when OK, else to the cause of the refusal.
 Status planExecution(const Action& action, const std::vector<Landmark>& seen,
                      const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
                      ObjectRefiner* refiner, const ExecutorOptions& options, const PlanningContext& context,
-                     ExecutionPlan* plan);
+                     ExecutionPlan* plan, ExecutionFailure* failure = nullptr);
 
 struct ExecutionProgress {
   enum class Phase { kMoving, kGripper, kFinished };
@@ -203,6 +205,9 @@ class KeyframeExecutor : public Executor {
   ~KeyframeExecutor() override;
 
   Status start(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished) override;
+  // The same; when refused, `refused` (if given) is set to the cause (kNone when started).
+  Status start(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished,
+               ExecutionFailure* refused);
   void stop() override;
 
   // Plans from the robot's current configuration without moving (to show the action):
@@ -230,7 +235,10 @@ class KeyframeExecutor : public Executor {
 
  private:
   void run(ExecutionPlan plan, Action action, FinishedCallback on_finished);
-  Status planFromHere(const Action& action, const std::vector<Landmark>& seen, bool partial, ExecutionPlan* plan);
+  Status startRun(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished,
+                  ExecutionFailure* failure);
+  Status planFromHere(const Action& action, const std::vector<Landmark>& seen, bool partial, ExecutionPlan* plan,
+                      ExecutionFailure* failure = nullptr);
   // Waits up to `seconds` or until stop; true when stopped.
   bool sleepOrStop(std::unique_lock<std::mutex>& lock, double seconds);
   void progress(const ExecutionProgress& p);

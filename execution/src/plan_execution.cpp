@@ -1,0 +1,423 @@
+// planExecution (keyframe_executor.h): the pure planning half of the executor, as the
+// named steps of DESIGN.md "Execution": check the input, register, locate each used
+// landmark (symmetry, refinement), absolute targets, the collision scene, IK per step
+// and arm, timing. Every refusal carries an ExecutionFailure with its message.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <utility>
+
+#include "arm_steps.h"
+#include "pbd/execution/keyframe_executor.h"
+#include "pbd/planning/config.h"
+#if PBD_WITH_COLLISION
+#include "pbd/planning/collision.h"
+#endif
+
+namespace pbd {
+namespace {
+
+using execution_detail::idx;
+using execution_detail::toVector;
+using execution_detail::where;
+
+Status refuse(ExecutionFailure why, std::string message, ExecutionFailure* failure) {
+  if (failure) *failure = why;
+  return Status::Error(std::move(message));
+}
+
+ExecutionFailure fromIk(planning::IkFailure reason) {
+  switch (reason) {
+    case planning::IkFailure::kOutOfReach: return ExecutionFailure::kIkOutOfReach;
+    case planning::IkFailure::kJointLimits: return ExecutionFailure::kIkJointLimits;
+    case planning::IkFailure::kCollision: return ExecutionFailure::kIkCollision;
+    case planning::IkFailure::kInvalidInput: return ExecutionFailure::kInvalidRequest;
+    case planning::IkFailure::kNone:
+    case planning::IkFailure::kBudgetExhausted: break;
+  }
+  return ExecutionFailure::kIkBudgetExhausted;
+}
+
+// The options, the action, the arms and their start configurations; the collision
+// scene when IK is collision-aware.
+Status checkInput(const Action& action, const std::array<Eigen::VectorXd, 2>& start,
+                  const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options,
+                  const PlanningContext& context, ExecutionFailure* failure) {
+  const ExecutionFailure invalid = ExecutionFailure::kInvalidRequest;
+  std::string why;
+  if (!options.IsValid(&why)) return refuse(invalid, "executor options: " + why, failure);
+  if (Status s = validateAction(action); !s) return refuse(invalid, "action '" + action.name + "': " + s.message(), failure);
+  if (action.steps.empty()) return refuse(invalid, "action '" + action.name + "' has no steps", failure);
+  if (options.collision_aware && (!context.world || !context.world->robot))
+    return refuse(invalid, "collision-aware IK needs the robot model and the scene (ExecutionWorld); none was given",
+                  failure);
+  for (Arm arm : kArms) {
+    const ArmKinematics& k = arms[idx(arm)];
+    if (!k.chain) return refuse(invalid, std::string("no kinematic chain for the ") + toString(arm) + " arm", failure);
+    if (start[idx(arm)].size() != k.chain->numJoints() || !start[idx(arm)].allFinite())
+      return refuse(invalid,
+                    std::string("the ") + toString(arm) + " arm's current configuration has " +
+                        std::to_string(start[idx(arm)].size()) + " values for " +
+                        std::to_string(k.chain->numJoints()) + " joints",
+                    failure);
+  }
+  return Status::Ok();
+}
+
+// Step 2: registers L_a (the landmarks some step uses, returned in `used`) to L_e. A
+// partial plan goes on without the unmatched landmarks: `not_found` maps each to why.
+Status registerUsedLandmarks(const Action& action, const std::vector<Landmark>& seen, const ExecutorOptions& options,
+                             bool partial, std::vector<Landmark>* used, ExecutionPlan* out,
+                             std::map<std::string, std::string>* not_found, ExecutionFailure* failure) {
+  for (const auto& name : usedLandmarks(action)) used->push_back(*findLandmark(action, name));
+  out->registration = registration::registerLandmarks(*used, seen, options.matching);
+  if (!out->registration.status.ok())
+    return refuse(ExecutionFailure::kInvalidRequest, out->registration.toStatus().message(), failure);
+  if (!out->registration.complete() && !partial)
+    return refuse(ExecutionFailure::kNotRegistered, out->registration.toStatus().message(), failure);
+  for (const auto& u : out->registration.unmatched) (*not_found)[u.name] = "cannot register " + u.text;
+  return Status::Ok();
+}
+
+// Step 3 for one matched landmark: the seen frame turned to the symmetry-equivalent yaw
+// nearest the demonstration's (landmark_symmetry.h), once, for execution and preview
+// alike, before refinement: the refiner starts from it, and it is what stays when
+// refinement is not kept.
+void locateLandmark(const Landmark& demonstrated, const Landmark& seen, ObjectRefiner* refiner,
+                    const ExecutorOptions& options, ExecutionPlan* out) {
+  Landmark located = demonstrated;
+  YawResolution yaw;
+  const Landmark now = options.resolve_symmetric_yaw
+                           ? resolveSymmetricYaw(demonstrated, seen, pairSymmetry(demonstrated, seen, options.symmetry),
+                                                 &yaw)
+                           : seen;
+  located.pose = now.pose;
+  std::string note = "not refined (" + std::string(toString(demonstrated.type)) + " landmark)";
+  if (demonstrated.type == LandmarkType::kObject) {
+    if (!options.refine_objects || !refiner) {
+      note = "not refined (refinement off)";
+    } else if (demonstrated.points.empty()) {
+      note = "not refined (no demonstration points)";
+    } else {
+      Pose refined;
+      Status r = refiner->refine(demonstrated, now, &refined);
+      if (r.ok()) {
+        located.pose = refined;
+        note = "refined";
+        // A round object's refined yaw is as arbitrary as its footprint's (ICP's
+        // hypotheses and its fit cannot tell turns of a round object apart): keep the
+        // demonstration's yaw and the refined position.
+        if (yaw.symmetry == YawSymmetry::kContinuous) {
+          const double again = yawBetween(refined, demonstrated.pose);
+          located.pose = turnLandmark(located, again).pose;
+          yaw.turn += again;
+        }
+      } else {
+        note = "not refined: " + r.message();
+      }
+    }
+  }
+  out->located.push_back(std::move(located));
+  out->refinement_notes.push_back(std::move(note));
+  out->yaw_resolutions.push_back(yaw);
+}
+
+// Step 3: every used landmark that was matched, located now (unmatched ones are left
+// out: a partial plan only).
+void locateLandmarks(const std::vector<Landmark>& used, const std::vector<Landmark>& seen, ObjectRefiner* refiner,
+                     const ExecutorOptions& options, ExecutionPlan* out) {
+  for (const auto& demonstrated : used)
+    if (const registration::LandmarkPair* pair = out->registration.pairFor(demonstrated.name))
+      locateLandmark(demonstrated, seen.at(pair->seen_index), refiner, options, out);
+}
+
+// Step 4, first half: absolute targets T(phi_e) * T(theta_f) per step and arm.
+void absoluteTargets(const Action& action, ExecutionPlan* out) {
+  auto framePose = [&](const std::string& frame) -> Pose {
+    for (const auto& l : out->located)
+      if (l.name == frame) return l.pose;
+    return Pose::Identity();  // the base, or an unmatched landmark of a partial plan
+  };
+  for (const auto& step : action.steps) {
+    std::array<Pose, 2> targets;
+    for (Arm arm : kArms) targets[idx(arm)] = framePose(step.arm(arm).frame) * step.arm(arm).pose;
+    out->targets.push_back(targets);
+  }
+}
+
+#if PBD_WITH_COLLISION
+void appendPose(const Pose& p, std::vector<double>* out) {
+  const Eigen::Matrix4d m = p.matrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) out->push_back(m(r, c));
+}
+
+// The seen object an arm holds at each step (see the header): "" when its gripper is
+// open at both ends of the motion to the step. `matched` maps an action landmark name
+// to the seen landmark registered to it.
+std::vector<std::string> heldObjects(const Action& action, Arm arm, const std::vector<Landmark>& seen,
+                                     const std::map<std::string, std::string>& matched,
+                                     const std::vector<std::array<Pose, 2>>& targets, GripperState initial) {
+  std::vector<std::string> held(action.steps.size());
+  auto nearestSeen = [&](const Eigen::Vector3d& p) {
+    std::string best;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (const auto& l : seen) {
+      if (l.type != LandmarkType::kObject) continue;
+      // Distance from p to the box (0 inside), in the box frame.
+      const Eigen::Vector3d local = l.pose.inverse(Eigen::Isometry) * p;
+      const Eigen::Vector3d out = (local.cwiseAbs() - 0.5 * l.dimensions).cwiseMax(0.0);
+      const double d = out.norm();
+      // Within 5 cm of the box: the wrist frame sits a finger length from the grasp.
+      if (d < best_d && d <= 0.05) best_d = d, best = l.name;
+    }
+    return best;
+  };
+  GripperState before = initial;
+  std::string holding;
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    const ArmState& state = action.steps[k].arm(arm);
+    if (before == GripperState::kOpen && state.gripper == GripperState::kClosed) {
+      auto m = matched.find(state.frame);
+      holding = m != matched.end() ? m->second : nearestSeen(targets[k][idx(arm)].translation());
+    } else if (before == GripperState::kClosed && holding.empty()) {
+      holding = nearestSeen(targets[k][idx(arm)].translation());  // closed from the start
+    }
+    if (before == GripperState::kClosed || state.gripper == GripperState::kClosed) held[k] = holding;
+    if (state.gripper == GripperState::kOpen) holding.clear();
+    before = state.gripper;
+  }
+  return held;
+}
+#endif
+
+// What collision-aware IK checks against: the world's obstacles and every seen object
+// as its box, one checker per arm, and the object each arm holds per step. Empty (and
+// unused) when IK is not collision-aware.
+struct CollisionScene {
+#if PBD_WITH_COLLISION
+  std::unique_ptr<planning::CollisionWorld> world;
+  std::array<std::unique_ptr<planning::ArmCollisionChecker>, 2> checkers;
+  std::array<std::vector<std::string>, 2> held;  // per arm, per step
+  // What a solution depends on besides its target (the IK cache key's signature).
+  std::vector<double> values;
+#endif
+};
+
+Status buildCollisionScene(const Action& action, const std::vector<Landmark>& seen,
+                           const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options,
+                           const PlanningContext& context, const ExecutionPlan& out, CollisionScene* scene,
+                           ExecutionFailure* failure) {
+#if PBD_WITH_COLLISION
+  if (!options.collision_aware) return Status::Ok();
+  const ExecutionFailure bad_scene = ExecutionFailure::kCollisionScene;
+  const ExecutionWorld& w = *context.world;
+  planning::CollisionOptions co;
+  co.margin = options.collision_margin;
+  scene->world = std::make_unique<planning::CollisionWorld>(*w.robot, co);
+  if (Status s = scene->world->setJointPositions(w.joint_positions); !s)
+    return refuse(bad_scene, "collision scene: " + s.message(), failure);
+  if (!w.robot->findLink(w.base_frame))
+    return refuse(bad_scene, "collision scene: the robot model has no link '" + w.base_frame + "'", failure);
+  const Pose root_base = scene->world->linkPose(w.base_frame);
+  for (const auto& [joint, q] : w.joint_positions) scene->values.push_back(q);
+  for (const auto& o : w.obstacles) {
+    if (Status s = scene->world->addBox("obstacle " + o.name, root_base * o.pose, o.size); !s)
+      return refuse(bad_scene, "collision scene: obstacle '" + o.name + "': " + s.message(), failure);
+    appendPose(o.pose, &scene->values);
+    for (int i = 0; i < 3; ++i) scene->values.push_back(o.size[i]);
+  }
+  for (const auto& l : seen) {
+    if (l.type != LandmarkType::kObject) continue;
+    if (Status s = scene->world->addBox(l.name, root_base * l.pose, l.dimensions); !s)
+      return refuse(bad_scene, "collision scene: landmark '" + l.name + "': " + s.message(), failure);
+    appendPose(l.pose, &scene->values);
+    for (int i = 0; i < 3; ++i) scene->values.push_back(l.dimensions[i]);
+  }
+  scene->values.push_back(options.collision_margin);
+  std::map<std::string, std::string> matched;  // action landmark -> seen landmark
+  for (const auto& p : out.registration.pairs) matched[p.action_name] = p.seen_name;
+  for (Arm arm : kArms) {
+    scene->checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*scene->world, *arms[idx(arm)].chain);
+    // The gripper is taken to start open unless the first step's arm state says it
+    // already holds something (closed before and at step 1).
+    scene->held[idx(arm)] = heldObjects(action, arm, seen, matched, out.targets, action.steps.front().arm(arm).gripper);
+  }
+#else
+  (void)action, (void)seen, (void)arms, (void)options, (void)context, (void)out, (void)scene, (void)failure;
+#endif
+  return Status::Ok();
+}
+
+// One step and arm of step 4: its target in the chain frame, the IK call (collision-free
+// when the scene is), and the cache key's scene signature.
+struct ArmQuery {
+  Pose in_chain = Pose::Identity();
+  std::uint64_t signature = 0;
+  std::string held;  // the seen object ignored as held ("" none)
+  std::function<planning::IkResult(const Eigen::VectorXd&)> solve;
+};
+
+// Prepares `arm`'s query for step k. With a collision scene, the other arm is placed
+// where it is during this step: the right arm is solved first, so it sees the left one
+// at its previous keyframe; the left sees the right at k.
+Status prepareQuery(std::size_t k, Arm arm, const std::array<Eigen::VectorXd, 2>& seed,
+                    const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options, const ExecutionPlan& out,
+                    planning::IkSolver& solver, CollisionScene& scene, ArmQuery* query, ExecutionFailure* failure) {
+  query->in_chain = arms[idx(arm)].chain_base.inverse(Eigen::Isometry) * out.targets[k][idx(arm)];
+  query->solve = [&solver, target = query->in_chain](const Eigen::VectorXd& s) { return solver.solve(target, s); };
+#if PBD_WITH_COLLISION
+  if (options.collision_aware) {
+    const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
+    std::map<std::string, double> joints;
+    const auto& names = arms[idx(other)].chain->jointNames();
+    for (std::size_t j = 0; j < names.size(); ++j) joints[names[j]] = seed[idx(other)][static_cast<Eigen::Index>(j)];
+    if (Status s = scene.world->setJointPositions(joints); !s)
+      return refuse(ExecutionFailure::kCollisionScene, "collision scene: " + s.message(), failure);
+    query->held = scene.held[idx(arm)][k];
+    planning::ArmCollisionChecker& checker = *scene.checkers[idx(arm)];
+    checker.setIgnoredObject(query->held);
+    std::vector<double> v = scene.values;
+    for (int j = 0; j < seed[idx(other)].size(); ++j) v.push_back(seed[idx(other)][j]);
+    query->signature = roundedSignature(v) ^ std::hash<std::string>{}(query->held);
+    query->solve = [&solver, &checker, target = query->in_chain](const Eigen::VectorXd& s) {
+      return planning::solveCollisionFree(solver, checker, target, s);
+    };
+  }
+#else
+  (void)seed, (void)options, (void)scene, (void)failure;
+#endif
+  return Status::Ok();
+}
+
+// Solves a query from the seed, then, when that fails, from the joints recorded at
+// demonstration (a second seed worth one more try).
+planning::IkResult solveFromSeeds(const ArmQuery& query, const Eigen::VectorXd& seed, const ArmState& state) {
+  planning::IkResult r = query.solve(seed);
+  if (!r.success && state.joints.size() == static_cast<std::size_t>(seed.size())) {
+    planning::IkResult again = query.solve(toVector(state.joints));
+    if (again.success) r = std::move(again);
+  }
+  return r;
+}
+
+// Step 4, second half: IK per step and arm, seeded by the arm's previous solution (the
+// first step by its start configuration), through the IK cache when one is given. A
+// partial plan notes an unreachable step and arm and goes on, seeding the arm's later
+// steps with its last solution.
+Status solveSteps(const Action& action, const std::array<Eigen::VectorXd, 2>& start,
+                  const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options,
+                  const PlanningContext& context, const std::map<std::string, std::string>& not_found,
+                  CollisionScene& scene, ExecutionPlan* out, ExecutionFailure* failure) {
+  std::array<std::unique_ptr<planning::IkSolver>, 2> solvers;
+  planning::IkOptions ik = options.ik;
+  if (options.collision_aware)
+    ik.solutions_to_compare = std::max(ik.solutions_to_compare, options.collision_solutions_to_compare);
+  for (Arm arm : kArms) solvers[idx(arm)] = std::make_unique<planning::IkSolver>(*arms[idx(arm)].chain, ik);
+  std::array<Eigen::VectorXd, 2> seed = start;
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    std::array<Eigen::VectorXd, 2> configuration;
+    std::array<planning::IkResult, 2> results;
+    std::array<bool, 2> from_cache = {false, false};
+    std::array<std::string, 2> held_now;
+    std::array<std::string, 2> unreachable;
+    for (Arm arm : kArms) {
+      const ArmState& state = action.steps[k].arm(arm);
+      if (auto missing = not_found.find(state.frame); missing != not_found.end()) {
+        unreachable[idx(arm)] = missing->second;  // no target: the configuration stays empty
+        continue;
+      }
+      ArmQuery query;
+      if (Status s = prepareQuery(k, arm, seed, arms, options, *out, *solvers[idx(arm)], scene, &query, failure); !s)
+        return s;
+      held_now[idx(arm)] = query.held;
+      const IkCacheKey key{action.name, k, arm, query.in_chain, query.signature};
+      planning::IkResult r;
+      std::optional<planning::IkResult> cached = context.cache ? context.cache->find(key) : std::nullopt;
+      if (cached) {
+        r = std::move(*cached);
+        from_cache[idx(arm)] = true;
+      } else {
+        r = solveFromSeeds(query, seed[idx(arm)], state);
+        if (!r.success) {
+          const std::string why = "no IK solution (" + std::string(planning::toString(r.reason)) +
+                                  (r.message.empty() ? "" : ": " + r.message) + ")";
+          if (!context.partial) return refuse(fromIk(r.reason), where(k, arm) + ": " + why, failure);
+          unreachable[idx(arm)] = why;  // the seed stays the last solution
+          results[idx(arm)] = std::move(r);
+          continue;
+        }
+        if (context.cache) context.cache->store(key, r);
+      }
+      configuration[idx(arm)] = r.q;
+      seed[idx(arm)] = r.q;
+      results[idx(arm)] = std::move(r);
+    }
+    out->configurations.push_back(configuration);
+    out->ik.push_back(std::move(results));
+    out->ik_from_cache.push_back(from_cache);
+    out->held_objects.push_back(held_now);
+    out->unreachable.push_back(unreachable);
+  }
+  return Status::Ok();
+}
+
+// Step 5's timing: rest-to-rest segments from the start through every keyframe, both
+// arms reaching each keyframe together, within the joint limits.
+Status timeKeyframes(const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
+                     const ExecutorOptions& options, ExecutionPlan* out, ExecutionFailure* failure) {
+  std::array<std::vector<Eigen::VectorXd>, 2> keyframes;
+  std::array<ArmJointLimits, 2> limits;
+  for (Arm arm : kArms) {
+    const planning::ChainModel& chain = *arms[idx(arm)].chain;
+    keyframes[idx(arm)].push_back(start[idx(arm)]);
+    for (const auto& c : out->configurations) keyframes[idx(arm)].push_back(c[idx(arm)]);
+    ArmJointLimits& l = limits[idx(arm)];
+    l.max_velocity = chain.velocityLimits();
+    l.max_acceleration = Eigen::VectorXd::Constant(chain.numJoints(), options.max_joint_acceleration);
+    for (int j = 0; j < chain.numJoints(); ++j) l.continuous.push_back(chain.isContinuous(j));
+  }
+  std::string why;
+  if (!timeTrajectory(keyframes, limits, options.timing, &out->trajectory, &why))
+    return refuse(ExecutionFailure::kTiming, "trajectory timing: " + why, failure);
+  return Status::Ok();
+}
+
+bool hasUnreachableStep(const ExecutionPlan& plan) {
+  for (const auto& u : plan.unreachable)
+    if (!u[0].empty() || !u[1].empty()) return true;
+  return false;
+}
+
+}  // namespace
+
+Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
+                     const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
+                     ExecutionPlan* plan) {
+  return planExecution(action, seen, start, arms, refiner, options, PlanningContext{}, plan);
+}
+
+Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
+                     const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
+                     const PlanningContext& context, ExecutionPlan* plan, ExecutionFailure* failure) {
+  if (failure) *failure = ExecutionFailure::kNone;
+  if (Status s = checkInput(action, start, arms, options, context, failure); !s) return s;
+  ExecutionPlan out;
+  std::vector<Landmark> used;
+  std::map<std::string, std::string> not_found;
+  if (Status s = registerUsedLandmarks(action, seen, options, context.partial, &used, &out, &not_found, failure); !s)
+    return s;
+  locateLandmarks(used, seen, refiner, options, &out);
+  absoluteTargets(action, &out);
+  CollisionScene scene;
+  if (Status s = buildCollisionScene(action, seen, arms, options, context, out, &scene, failure); !s) return s;
+  if (Status s = solveSteps(action, start, arms, options, context, not_found, scene, &out, failure); !s) return s;
+  // A partial plan with an unreachable step has nothing to time.
+  if (!hasUnreachableStep(out))
+    if (Status s = timeKeyframes(start, arms, options, &out, failure); !s) return s;
+  *plan = std::move(out);
+  return Status::Ok();
+}
+
+}  // namespace pbd
