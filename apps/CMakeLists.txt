@@ -59,6 +59,7 @@ add_library(pbd_serve STATIC
   serve_sim_world.cpp
   serve_api.cpp
   serve_http.cpp
+  serve_guard.cpp
   serve_stack.cpp
 )
 target_include_directories(pbd_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -42,6 +42,7 @@ struct ServeOptions {
   int port = 8080;
   std::string bind = "127.0.0.1";
   std::string token;
+  std::vector<std::string> allow_hosts;
   std::string gui_dir = PBD_GUI_DIR;
   bool json = false;
 
@@ -155,6 +156,7 @@ void runServe(const ServeOptions& o) {
   ho.bind = o.bind;
   ho.port = o.port;
   ho.token = o.token;
+  ho.allowed_hosts = o.allow_hosts;
   ho.gui_dir = o.gui_dir;
   // Checked before anything opens the library: a refused start leaves no file behind.
   std::string why;
@@ -251,6 +253,10 @@ void registerServeCommand(CLI::App& app) {
   cmd->add_option("--port", o->port, "TCP port (0 picks a free one)")->capture_default_str()->check(CLI::Range(0, 65535));
   cmd->add_option("--bind", o->bind, "Address to listen on; anything but loopback needs --token")->capture_default_str();
   cmd->add_option("--token", o->token, "Secret every API request must carry (Bearer header or ?token=)");
+  cmd->add_option("--allow-host", o->allow_hosts,
+                  "A name (or address) browsers may reach this server by, besides localhost, loopback and the "
+                  "--bind address (repeatable; e.g. the robot's DNS name). Requests naming any other Host are "
+                  "refused (DNS rebinding)");
   cmd->add_option("--gui-dir", o->gui_dir, "Folder of the GUI's files")->capture_default_str();
   cmd->add_flag("--json", o->json,
                 "Print the address as one JSON line ({\"url\", \"port\", ...}) instead of text (with --speech, "

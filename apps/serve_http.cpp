@@ -4,12 +4,15 @@
 // Eigen (through serve_api.h) before httplib: httplib pulls in <resolv.h>, whose
 // `_res` macro breaks Eigen's product kernels, which name a parameter _res.
 #include "serve_api.h"
+#include "serve_guard.h"
 
 #include <httplib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 namespace pbd::serve {
@@ -29,7 +32,11 @@ bool HttpServerOptions::IsValid(std::string* error) const {
   std::error_code ec;
   if (!fs::is_directory(gui_dir, ec)) return fail("GUI folder " + gui_dir + " does not exist");
   if (threads < 2) return fail("threads must be at least 2");
-  return true;
+  if (max_body_bytes < 1024) return fail("max_body_bytes must be at least 1024");
+  RequestGuardOptions guard;
+  guard.bind = bind;
+  guard.allowed_hosts = allowed_hosts;
+  return guard.IsValid(error);
 }
 
 bool isLoopbackAddress(const std::string& a) {
@@ -97,17 +104,65 @@ struct HttpServer::Impl {
   std::thread thread;
   int port = 0;
 
+  std::unique_ptr<RequestGuard> guard;
+
   Impl(ServeApi& a, HttpServerOptions o) : api(a), options(std::move(o)) {}
 
   bool authorized(const httplib::Request& req) const {
     if (options.token.empty()) return true;
-    if (req.get_header_value("Authorization") == "Bearer " + options.token) return true;
-    return req.has_param("token") && req.get_param_value("token") == options.token;
+    if (tokenMatches(req.get_header_value("Authorization"), "Bearer " + options.token)) return true;
+    return req.has_param("token") && tokenMatches(req.get_param_value("token"), options.token);
+  }
+
+  static std::optional<std::string> header(const httplib::Request& req, const char* name) {
+    if (!req.has_header(name)) return std::nullopt;
+    return req.get_header_value(name);
+  }
+
+  // The cross-site guard, before any route (and before a body is read): refused requests
+  // get 403 naming the reason and reach neither the API nor the files.
+  httplib::Server::HandlerResponse screen(const httplib::Request& req, httplib::Response& res) const {
+    const GuardDecision d = guard->check(
+        {req.method, req.path, header(req, "Host"), header(req, "Origin"), req.get_header_value("Content-Type")});
+    if (!d.allowed()) {
+      res.status = 403;
+      res.set_content(errorJson(d.message), "application/json");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    // A body announced larger than the limit is refused before it is read: httplib would
+    // read (and drop) all of it first, holding a worker thread for as long as the client
+    // keeps sending. The connection is closed, since the unread body follows on it.
+    if (req.has_header("Transfer-Encoding")) {
+      // A chunked body has no length to check before reading it; the API's clients (the
+      // page's fetch(), curl, scripts) send Content-Length.
+      res.status = 411;
+      res.set_header("Connection", "close");
+      res.set_content(errorJson("chunked request bodies are not accepted: send Content-Length"), "application/json");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const std::string length = req.get_header_value("Content-Length");
+    const bool digits = !length.empty() && length.size() <= 18 &&
+                        std::all_of(length.begin(), length.end(), [](unsigned char c) { return std::isdigit(c); });
+    if (!length.empty() && (!digits || std::stoull(length) > options.max_body_bytes)) {
+      res.status = 413;
+      res.set_header("Connection", "close");
+      res.set_content(errorJson("request body of " + length + " bytes is larger than the limit of " +
+                                std::to_string(options.max_body_bytes) + " bytes"),
+                      "application/json");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
   }
 
   void routes() {
     const int threads = options.threads;
     server.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+    RequestGuardOptions go;
+    go.bind = options.bind;
+    go.allowed_hosts = options.allowed_hosts;
+    guard = std::make_unique<RequestGuard>(go);
+    server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) { return screen(req, res); });
+    server.set_payload_max_length(options.max_body_bytes);
     server.Get("/api/events", [this](const httplib::Request& req, httplib::Response& res) {
       if (!authorized(req)) {
         res.status = 401;

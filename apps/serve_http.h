@@ -2,11 +2,14 @@
 //
 // Routes: /api/events (server-sent events: "state" first, then every ServeApi event
 // in order), /api/* (ServeApi::handle), everything else a file of the GUI folder
-// ("/" is index.html). The HTTP library (cpp-httplib) stays inside serve_http.cpp.
+// ("/" is index.html). Every request passes the cross-site guard first (serve_guard.h:
+// Host, Origin, Content-Type; 403 naming the reason), then the token. The HTTP library
+// (cpp-httplib) stays inside serve_http.cpp.
 #pragma once
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "pbd/core/status.h"
 
@@ -27,6 +30,12 @@ struct HttpServerOptions {
   std::string gui_dir;
   // Worker threads (each open event stream holds one). Default 32.
   int threads = 32;
+  // More names the Host header may give besides loopback and the bound address
+  // (RequestGuardOptions::allowed_hosts). Default none.
+  std::vector<std::string> allowed_hosts;
+  // Largest request body accepted, bytes; a larger one is refused with 413 and not
+  // kept in memory. The API's bodies are a few hundred bytes. Default 1 MiB.
+  std::size_t max_body_bytes = 1 << 20;
   bool IsValid(std::string* error) const;
 };
 

@@ -185,7 +185,7 @@ pbd_add_test(perception_tests SOURCES
 # `pbd serve`: the JSON API on the real stack, and its HTTP layer on a socket.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-pbd_add_test(serve_tests SOURCES apps/serve_api_test.cpp
+pbd_add_test(serve_tests SOURCES apps/serve_api_test.cpp apps/serve_guard_test.cpp
   LIBS pbd_serve pbd::planning nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
 # `pbd serve --speech` through the binary: a WAV of spoken commands in, the state over HTTP.
 pbd_add_test(serve_speech_tests SOURCES speech/serve_speech_test.cpp
@@ -199,6 +199,11 @@ if(PBD_NODE)
   add_test(NAME gui_browser_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/serve_gui_test.mjs)
   set_tests_properties(gui_browser_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
+    SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # A stranger's page (another origin, then a DNS-rebinding name) tries to drive the robot.
+  add_test(NAME gui_cross_site_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/serve_cross_site_test.mjs)
+  set_tests_properties(gui_cross_site_test PROPERTIES
+    ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui"
     SKIP_RETURN_CODE 77 TIMEOUT 300)
 else()
   message(WARNING "node not found: the browser test of the GUI (tests/gui) is not registered; run scripts/install-deps.sh")
