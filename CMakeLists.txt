@@ -1,6 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 # C is enabled on purpose: PCL's VTK dependency needs MPI::MPI_C (see ../shared/NOTES.md).
-project(pbd VERSION 0.1.0 LANGUAGES C CXX)
+# The version: here only (pbd --version, pbdConfigVersion.cmake and the .deb take it from here).
+project(pbd VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -27,6 +28,10 @@ add_library(pbd_warnings INTERFACE)
 target_compile_options(pbd_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# `cmake --install`, the CMake package (pbdConfig.cmake) and the .deb (docs/install.md).
+include(cmake/PbdInstall.cmake)
+include(cmake/PbdPackage.cmake)
 
 add_subdirectory(core)
 add_subdirectory(planning)

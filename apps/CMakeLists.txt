@@ -20,7 +20,18 @@ endif()
 target_sources(pbd PRIVATE perception_cli.cpp cmd_perceive.cpp cmd_dataset_objects.cpp cmd_eval_localization.cpp
   cmd_eval_segmentation.cpp)
 target_link_libraries(pbd PRIVATE pbd::perception pbd::sim pbd::datasets nlohmann_json::nlohmann_json)
-target_compile_definitions(pbd PRIVATE PBD_VERSION="${PROJECT_VERSION}")
+# `pbd --version`: the project's version and the git commit, regenerated at every build.
+find_package(Git QUIET)
+set(PBD_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+add_custom_target(pbd_version_source
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DPBD_VERSION=${PROJECT_VERSION} -DGIT=${GIT_EXECUTABLE}
+          -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/version.cpp.in -DOUTPUT=${PBD_VERSION_CPP}
+          -P ${CMAKE_SOURCE_DIR}/cmake/PbdGitCommit.cmake
+  BYPRODUCTS ${PBD_VERSION_CPP}
+  COMMENT "pbd version and git commit"
+  VERBATIM)
+target_sources(pbd PRIVATE ${PBD_VERSION_CPP})
+add_dependencies(pbd pbd_version_source)
 # The ROS bridge (issue 10) when built: rosbag input of `pbd perceive --bag`.
 target_link_libraries(pbd PRIVATE pbd_ros_config)
 if(TARGET pbd::ros)
@@ -71,7 +82,6 @@ if(TARGET pbd::ros)
 endif()
 target_sources(pbd PRIVATE cmd_serve.cpp)
 target_link_libraries(pbd PRIVATE pbd_serve)
-target_compile_definitions(pbd PRIVATE PBD_GUI_DIR="${CMAKE_SOURCE_DIR}/gui")
 
 # The simulated PR2 + world + real perception, wired (issue 7): `pbd demo-script`,
 # `pbd execute`, `pbd trial`, and their tests.

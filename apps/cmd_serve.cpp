@@ -16,6 +16,7 @@
 #include "commands.h"
 #include "pbd/core/action_library.h"
 #include "pbd/core/commands.h"
+#include "pbd/core/data_dir.h"
 #include "pbd/speech/audio.h"
 #include "pbd/speech/audio_device.h"
 #include "pbd/speech/recognizer.h"
@@ -42,7 +43,7 @@ struct ServeOptions {
   int port = 8080;
   std::string bind = "127.0.0.1";
   std::string token;
-  std::string gui_dir = PBD_GUI_DIR;
+  std::string gui_dir = dataDir(DataKind::kGui);
   bool json = false;
 
   // --speech: listen and speak.

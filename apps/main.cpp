@@ -3,19 +3,45 @@
 
 #include <exception>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "commands.h"
+#include "version.h"
 
 namespace pbd::cli {
 
+namespace {
+
+// "pbd 0.2.0 (git 0123456789ab)": one line for `pbd --version` and `pbd version`.
+std::string versionLine() { return std::string("pbd ") + version() + " (git " + gitCommit() + ")"; }
+
+// roslaunch appends `__name:=NAME __log:=FILE` to the command line of every node it starts (the
+// special keys of ROS 1 remapping arguments, wiki.ros.org/Remapping Arguments). pbd's node names
+// itself and logs to its stderr, so those two are dropped; any other `a:=b` stays and is
+// refused by the parser, naming it.
+std::vector<char*> withoutRoslaunchArguments(int argc, char** argv) {
+  std::vector<char*> kept;
+  for (int i = 0; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i > 0 && (arg.rfind("__name:=", 0) == 0 || arg.rfind("__log:=", 0) == 0)) continue;
+    kept.push_back(argv[i]);
+  }
+  return kept;
+}
+
+}  // namespace
+
 void registerVersionCommand(CLI::App& app) {
-  auto* version = app.add_subcommand("version", "Print the pbd version");
-  version->callback([] { std::cout << "pbd " << PBD_VERSION << "\n"; });
+  app.set_version_flag("--version", versionLine(), "Print the pbd version and the git commit it was built from");
+  auto* command = app.add_subcommand("version", "Print the pbd version and the git commit it was built from");
+  command->callback([] { std::cout << versionLine() << "\n"; });
 }
 
 }  // namespace pbd::cli
 
 int main(int argc, char** argv) {
+  std::vector<char*> args = pbd::cli::withoutRoslaunchArguments(argc, argv);
   CLI::App app{"pbd: robot programming by demonstration with interactive action visualizations"};
   app.require_subcommand(1);
   // `pbd bench <name>`: the benchmarks register their own subcommands on this one.
@@ -43,7 +69,7 @@ int main(int argc, char** argv) {
   pbd::cli::registerBenchmarkCommands(app);
 
   try {
-    app.parse(argc, argv);
+    app.parse(static_cast<int>(args.size()), args.data());
   } catch (const CLI::RuntimeError& e) {
     // A subcommand that has already said what went wrong ends with this: only its exit code is left to give.
     return e.get_exit_code();

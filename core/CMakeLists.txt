@@ -17,9 +17,15 @@ add_library(pbd_core
   src/session.cpp
   src/action_library.cpp
   src/json_exchange.cpp
+  src/data_dir.cpp
 )
 add_library(pbd::core ALIAS pbd_core)
+# The checkout's run-time files (robots/, datasets/, gui/) for a build tree: data_dir.cpp only.
+set_source_files_properties(src/data_dir.cpp PROPERTIES COMPILE_DEFINITIONS PBD_CHECKOUT_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(pbd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pbd_core
   PUBLIC Eigen3::Eigen
   PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads pbd_warnings)
+
+# Installed as pbd::core (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_core)

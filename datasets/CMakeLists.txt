@@ -10,3 +10,6 @@ target_include_directories(pbd_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(pbd_datasets
   PUBLIC pbd::core pbd::perception pbd::sim
   PRIVATE nlohmann_json::nlohmann_json pbd_warnings)
+
+# Installed as pbd::datasets (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_datasets)

@@ -12,3 +12,6 @@ add_library(pbd_execution
 add_library(pbd::execution ALIAS pbd_execution)
 target_include_directories(pbd_execution PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pbd_execution PUBLIC pbd::core pbd::planning pbd::registration pbd::perception PRIVATE Threads::Threads pbd_warnings)
+
+# Installed as pbd::execution (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_execution)

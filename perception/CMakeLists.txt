@@ -33,3 +33,6 @@ target_include_directories(pbd_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(pbd_perception
   PUBLIC pbd::core
   PRIVATE ${OpenCV_LIBS} Ceres::ceres apriltag::apriltag nlohmann_json::nlohmann_json pbd_warnings)
+
+# Installed as pbd::perception (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_perception)

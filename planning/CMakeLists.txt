@@ -10,7 +10,6 @@ add_library(pbd_planning
   src/ik.cpp
 )
 add_library(pbd::planning ALIAS pbd_planning)
-target_compile_definitions(pbd_planning PRIVATE PBD_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/robots")
 
 # The generated config header tells users (and collision.h) what was built, so nothing
 # is ever half-compiled: with the option OFF, collision.h refuses to be included.
@@ -30,3 +29,6 @@ target_include_directories(pbd_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(pbd_planning
   PUBLIC pbd::core Eigen3::Eigen
   PRIVATE urdfdom::urdfdom_model NLopt::nlopt pbd_warnings)
+
+# Installed as pbd::planning (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_planning)

@@ -12,3 +12,6 @@ add_library(pbd_registration
 add_library(pbd::registration ALIAS pbd_registration)
 target_include_directories(pbd_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pbd_registration PUBLIC pbd::core PRIVATE pbd_warnings)
+
+# Installed as pbd::registration (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_registration)

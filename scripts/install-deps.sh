@@ -30,6 +30,9 @@ PACKAGES=(
   libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libtrajectory-msgs-dev libvisualization-msgs-dev libactionlib-msgs-dev
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs
   python3-genmsg python3-gencpp ros-core
+  # install and packaging (tests/install): dpkg-shlibdeps for the .deb's dependencies, curl to
+  # ask the installed `pbd serve`, catkin_pkg to validate the ROS package.xml
+  dpkg-dev curl python3-catkin-pkg
   # rosbag.h includes the ROS 2 pluginlib Debian built rosbag_storage with; its headers need these
   libclass-loader-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
 )

@@ -24,7 +24,6 @@ add_library(pbd_sim
 add_library(pbd::sim ALIAS pbd_sim)
 target_include_directories(pbd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pbd_sim PUBLIC pbd::core pbd::planning PRIVATE apriltag::apriltag Threads::Threads nlohmann_json::nlohmann_json pbd_warnings)
-target_compile_definitions(pbd_sim PRIVATE PBD_DATASETS_DIR="${CMAKE_SOURCE_DIR}/datasets")
 
 # The contact-physics world (MuJoCo, Debian's libmujoco-dev): on by default when MuJoCo is
 # found. The generated config header tells users (and mujoco_world.h) what was built, so
@@ -44,3 +43,6 @@ endif()
 set(PBD_SIM_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 configure_file(config.h.in ${PBD_SIM_GENERATED_DIR}/pbd/sim/config.h @ONLY)
 target_include_directories(pbd_sim PUBLIC ${PBD_SIM_GENERATED_DIR})
+
+# Installed as pbd::sim (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_sim)

@@ -30,3 +30,6 @@ target_include_directories(pbd_speech SYSTEM PRIVATE ${PBD_SPHINX_INCLUDE_DIRS})
 target_link_libraries(pbd_speech
   PUBLIC pbd::core
   PRIVATE ${POCKETSPHINX_LINK_LIBRARIES} PkgConfig::ESPEAKNG PkgConfig::ALSA Threads::Threads pbd_warnings)
+
+# Installed as pbd::speech (cmake/PbdInstall.cmake).
+pbd_install_library(pbd_speech)

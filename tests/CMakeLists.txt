@@ -27,6 +27,7 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
   core/session_test.cpp
+  core/data_dir_test.cpp
 )
 
 pbd_add_test(execution_tests SOURCES
@@ -301,3 +302,6 @@ if(PBD_HAVE_ROS)
   add_dependencies(ros_tests pbd_fake_pr2 pbd)
   gtest_discover_tests(ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 LABELS ros)
 endif()
+
+# `cmake --install`, the .deb, the ROS package.
+add_subdirectory(install)

@@ -14,12 +14,11 @@
 #include <mutex>
 #include <sstream>
 
+#include "pbd/core/data_dir.h"
+
 namespace pbd::planning {
 
-std::string defaultPr2UrdfPath() {
-  if (const char* dir = std::getenv("PBD_ROBOTS_DIR"); dir && *dir) return std::string(dir) + "/pr2/pr2.urdf";
-  return std::string(PBD_ROBOTS_DIR) + "/pr2/pr2.urdf";
-}
+std::string defaultPr2UrdfPath() { return dataDir(DataKind::kRobots) + "/pr2/pr2.urdf"; }
 
 
 const char* toString(JointType type) {

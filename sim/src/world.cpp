@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "pbd/core/data_dir.h"
+
 namespace pbd::sim {
 namespace {
 
@@ -394,10 +396,7 @@ Status loadWorld(const std::string& path, World* world) {
   return s;
 }
 
-std::string datasetsDir() {
-  if (const char* dir = std::getenv("PBD_DATASETS_DIR"); dir && *dir) return dir;
-  return PBD_DATASETS_DIR;
-}
+std::string datasetsDir() { return dataDir(DataKind::kDatasets); }
 
 std::string defaultScenePath() { return datasetsDir() + "/scenes/tabletop.json"; }
 

@@ -17,8 +17,8 @@
 
 namespace pbd::planning {
 
-// The PR2 description this checkout ships: robots/pr2/pr2.urdf, or
-// $PBD_ROBOTS_DIR/pr2/pr2.urdf when that is set (an installed or relocated tree).
+// The PR2 description pbd ships: <robots>/pr2/pr2.urdf, with <robots> found by
+// pbd::dataDir(DataKind::kRobots) (core/data_dir.h: $PBD_ROBOTS_DIR, the install, the checkout).
 std::string defaultPr2UrdfPath();
 
 enum class JointType { kFixed, kRevolute, kContinuous, kPrismatic };

@@ -191,10 +191,10 @@ Status loadWorld(const std::string& path, World* world);
 // Parses scene JSON text; `name` (usually the file name) is used in messages.
 Status parseWorld(const std::string& text, const std::string& name, World* world);
 
-// datasets/scenes/tabletop.json of this checkout ($PBD_DATASETS_DIR/scenes/tabletop.json
-// when set): the default scene.
+// <datasets>/scenes/tabletop.json: the default scene.
 std::string defaultScenePath();
-// datasets/ of this checkout ($PBD_DATASETS_DIR when set).
+// pbd's datasets/ folder: pbd::dataDir(DataKind::kDatasets) (core/data_dir.h: $PBD_DATASETS_DIR,
+// the install's share/pbd/datasets, the checkout).
 std::string datasetsDir();
 
 // One trial's scene: every object's nominal pose moved by offsets drawn from its
