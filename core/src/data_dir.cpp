@@ -1,6 +1,7 @@
 // The run-time file lookup (data_dir.h).
 #include "pbd/core/data_dir.h"
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <system_error>
@@ -18,13 +19,10 @@ const char* toString(DataKind kind) {
   return "?";
 }
 
-const char* environmentVariable(DataKind kind) {
-  switch (kind) {
-    case DataKind::kRobots: return "PBD_ROBOTS_DIR";
-    case DataKind::kDatasets: return "PBD_DATASETS_DIR";
-    case DataKind::kGui: return "PBD_GUI_DIR";
-  }
-  return "PBD_DATA_DIR";
+std::string environmentVariable(DataKind kind) {
+  std::string name = toString(kind);
+  for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return "PBD_" + name + "_DIR";
 }
 
 namespace {
@@ -41,7 +39,7 @@ bool isDirectory(const fs::path& p) {
 std::string resolveDataDir(DataKind kind, const DataDirSources& sources) {
   const std::string name = toString(kind);
   if (sources.getenv) {
-    if (const char* dir = nonEmpty(sources.getenv(environmentVariable(kind)))) return dir;
+    if (const char* dir = nonEmpty(sources.getenv(environmentVariable(kind).c_str()))) return dir;
     if (const char* root = nonEmpty(sources.getenv("PBD_DATA_DIR"))) return (fs::path(root) / name).string();
   }
   // The install layout (cmake/PbdInstall.cmake): <prefix>/bin/pbd and <prefix>/share/pbd/<name>.

@@ -35,9 +35,9 @@ TEST(DataDir, FolderNamesAndVariables) {
   EXPECT_STREQ(toString(DataKind::kRobots), "robots");
   EXPECT_STREQ(toString(DataKind::kDatasets), "datasets");
   EXPECT_STREQ(toString(DataKind::kGui), "gui");
-  EXPECT_STREQ(environmentVariable(DataKind::kRobots), "PBD_ROBOTS_DIR");
-  EXPECT_STREQ(environmentVariable(DataKind::kDatasets), "PBD_DATASETS_DIR");
-  EXPECT_STREQ(environmentVariable(DataKind::kGui), "PBD_GUI_DIR");
+  EXPECT_EQ(environmentVariable(DataKind::kRobots), "PBD_ROBOTS_DIR");
+  EXPECT_EQ(environmentVariable(DataKind::kDatasets), "PBD_DATASETS_DIR");
+  EXPECT_EQ(environmentVariable(DataKind::kGui), "PBD_GUI_DIR");
 }
 
 TEST(DataDir, CheckoutWhenNothingIsInstalled) {

@@ -17,7 +17,7 @@ enum class DataKind { kRobots, kDatasets, kGui };
 const char* toString(DataKind kind);
 // The environment variable that names the folder of `kind` outright: "PBD_ROBOTS_DIR",
 // "PBD_DATASETS_DIR", "PBD_GUI_DIR".
-const char* environmentVariable(DataKind kind);
+std::string environmentVariable(DataKind kind);
 
 // Where the lookup may look. dataDir() fills it from the process; tests give their own.
 struct DataDirSources {

@@ -24,7 +24,7 @@
 
 namespace pbd::planning {
 class ChainModel;
-// planning/robot_model.h: robots/pr2/pr2.urdf of this checkout ($PBD_ROBOTS_DIR/pr2/pr2.urdf when set).
+// planning/robot_model.h: the shipped pr2/pr2.urdf, found by pbd::dataDir() (core/data_dir.h).
 std::string defaultPr2UrdfPath();
 }  // namespace pbd::planning
 
