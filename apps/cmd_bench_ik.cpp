@@ -29,6 +29,9 @@ void registerBenchIkCommand(CLI::App& bench) {
   cmd->add_option("--seed", args->options.seed, "Random seed of the targets");
   cmd->add_flag("--cpu-budget", args->options.cpu_budget,
                 "Measure the 5 ms timeout on thread CPU time (for loaded machines; both solvers)");
+  cmd->add_option("--pbd-orientation-tolerance", args->options.pbd_orientation_tolerance,
+                  "pbd's rotation-angle tolerance, rad (default 1e-5, the protocol's; 1e-4 is IkOptions' default)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--hard-limits", args->options.hard_limits,
                 "Use the hard joint limits instead of the safety controllers' soft limits (TRAC-IK's protocol)");
   cmd->add_flag("--no-kdl", args->no_kdl, "Skip KDL");

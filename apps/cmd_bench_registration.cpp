@@ -21,7 +21,7 @@ void registerBenchRegistrationCommand(CLI::App& bench) {
     int robot_moved_scenes = 300;
     bool json = false;
     bool quiet = false;
-    bool keep_ill_posed = false;
+    bool redraw_ill_posed = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--seed", args->seed, "Seed of the generated scenes")->capture_default_str();
@@ -31,9 +31,9 @@ void registerBenchRegistrationCommand(CLI::App& bench) {
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print JSON instead of a table");
   cmd->add_flag("--quiet", args->quiet, "No progress on stderr");
-  cmd->add_flag("--keep-ill-posed", args->keep_ill_posed,
-                "Keep the generated scenes no method could decide (a distractor the size of the object that moved "
-                "far), marked ambiguous, instead of drawing them again");
+  cmd->add_flag("--redraw-ill-posed", args->redraw_ill_posed,
+                "Draw again the generated scenes no method could decide (a distractor the size of the object that "
+                "moved far) instead of keeping them and reporting them apart (the default)");
   cmd->callback([args] {
     if (args->scenes < 1 || args->robot_moved_scenes < 0) {
       // main() prints "pbd: error: ..." and exits 1.
@@ -43,7 +43,7 @@ void registerBenchRegistrationCommand(CLI::App& bench) {
     options.seed = args->seed;
     options.scenes = args->scenes;
     options.robot_moved_scenes = args->robot_moved_scenes;
-    options.unique_answer = !args->keep_ill_posed;
+    options.unique_answer = args->redraw_ill_posed;
     if (!args->quiet) options.progress = [](const std::string& line) { std::cerr << "pbd bench registration: " << line << "\n"; };
     std::string error;
     if (!options.matcher_options.IsValid(&error)) {

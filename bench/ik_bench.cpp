@@ -112,6 +112,12 @@ bool withinTolerance(const Pose& a, const Pose& b, double pos_tol, double rot_to
   return d.translation <= pos_tol && d.rotation <= rot_tol;
 }
 
+// Re-check of a reported success: the solver's tolerance per twist component, with a
+// 0.01% margin for the rounding between the solver's FK and this one.
+bool verified(const Pose& reached, const Pose& target, double eps) {
+  return withinTwistTolerance(reached, target, 1.0001 * eps);
+}
+
 #if PBD_WITH_COLLISION
 
 // ---- generated cluttered tabletop scenes
@@ -264,6 +270,13 @@ Status runCollisionPart(const IkBenchOptions& options, const RobotModel& robot, 
 
 }  // namespace
 
+bool withinTwistTolerance(const Pose& reached, const Pose& target, double eps) {
+  const Eigen::Vector3d v = target.translation() - reached.translation();
+  const Eigen::AngleAxisd w(target.linear() * reached.linear().transpose());
+  const Eigen::Vector3d rotation = w.angle() * w.axis();
+  return v.cwiseAbs().maxCoeff() <= eps && rotation.cwiseAbs().maxCoeff() <= eps;
+}
+
 Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ostream* progress) {
   if (options.queries < 1) return Status::Error("bench ik: --queries must be >= 1");
   RobotModel robot;
@@ -299,6 +312,7 @@ Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ost
   {
     planning::IkOptions o;
     o.position_tolerance = options.tolerance;
+    o.orientation_tolerance = options.pbd_orientation_tolerance;
     o.time_budget = options.timeout_s;
     if (options.cpu_budget) o.budget_clock = planning::IkOptions::BudgetClock::kThreadCpuTime;
     planning::IkSolver solver(chain, o);
@@ -317,8 +331,7 @@ Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ost
       if (r.success) {
         ++ok;
         planning::forwardKinematics(chain, data, r.q);
-        if (!withinTolerance(data.tip, targets[k], o.position_tolerance * 1.0001, o.orientation_tolerance * 1.0001) ||
-            !chain.withinLimits(r.q, 1e-9))
+        if (!verified(data.tip, targets[k], options.tolerance) || !chain.withinLimits(r.q, 1e-9))
           ++unverified;
       }
       if (progress && (k + 1) % 2000 == 0) *progress << "pbd: " << k + 1 << "/" << targets.size() << "\n";
@@ -364,8 +377,7 @@ Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ost
         Eigen::VectorXd qe(n);
         for (int i = 0; i < n; ++i) qe[i] = result(static_cast<unsigned>(i));
         planning::forwardKinematics(chain, data, qe);
-        // KDL's own test is per twist component (|v_i|, |w_i| < eps): check at sqrt(3) eps.
-        if (!withinTolerance(data.tip, targets[k], 1.8 * options.tolerance, 1.8 * options.tolerance)) ++unverified;
+        if (!verified(data.tip, targets[k], options.tolerance)) ++unverified;
       }
       if (progress && (k + 1) % 2000 == 0) *progress << "kdl: " << k + 1 << "/" << targets.size() << "\n";
     }
@@ -396,9 +408,12 @@ std::string fixed(double v, int digits) {
 std::string formatTable(const IkBenchOptions& options, const IkBenchReport& r) {
   std::ostringstream os;
   os << "IK benchmark: " << options.base_link << " -> " << options.tip_link << ", " << r.pbd.queries
-     << " random targets, seed midway, tolerance " << options.tolerance << ", timeout " << options.timeout_s * 1e3
-     << " ms (" << (options.cpu_budget ? "thread CPU time" : "wall clock") << "), "
-     << (options.hard_limits ? "hard" : "soft") << " joint limits\n";
+     << " random targets, seed midway, timeout " << options.timeout_s * 1e3 << " ms ("
+     << (options.cpu_budget ? "thread CPU time" : "wall clock") << "), " << (options.hard_limits ? "hard" : "soft")
+     << " joint limits\n";
+  os << "tolerance: pbd |translation| <= " << options.tolerance << " m and rotation angle <= "
+     << options.pbd_orientation_tolerance << " rad; KDL every twist component <= " << options.tolerance
+     << "; every success re-checked per twist component <= " << options.tolerance << " (pbd's FK)\n";
   os << std::left << std::setw(22) << "solver" << std::right << std::setw(10) << "success" << std::setw(11)
      << "mean ms" << std::setw(11) << "median ms" << std::setw(10) << "p99 ms" << std::setw(14) << "cpu mean ms" << "\n";
   auto row = [&](const std::string& name, const SolverStats& s) {
@@ -442,6 +457,10 @@ std::string formatJson(const IkBenchOptions& options, const IkBenchReport& r) {
   j["protocol"] = {{"chain", options.base_link + " -> " + options.tip_link},
                    {"queries", r.pbd.queries},
                    {"tolerance", options.tolerance},
+                   {"pbd_check", "translation norm <= tolerance, rotation angle <= pbd_orientation_tolerance"},
+                   {"pbd_orientation_tolerance", options.pbd_orientation_tolerance},
+                   {"kdl_check", "every twist component <= tolerance"},
+                   {"verification", "every success re-checked with pbd's FK: every twist component <= tolerance"},
                    {"timeout_ms", options.timeout_s * 1e3},
                    {"joint_limits", options.hard_limits ? "hard" : "soft (safety controller), as TRAC-IK"},
                    {"timeout_clock", options.cpu_budget ? "thread cpu time" : "wall clock"},

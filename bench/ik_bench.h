@@ -6,9 +6,19 @@
 // uniformly within the joint limits TRAC-IK uses (the safety controllers' soft limits where
 // a joint has them; --hard-limits for the hard ones), continuous joints in [-pi, pi], with a
 // fixed seed; both solvers are bounded by the same limits; FK gives the
-// target; the seed is midway between the joint limits (0 for continuous joints); full 6-D
-// pose to 1e-5; 5 ms timeout per query. Times are wall-clock per query, over all queries
-// (failures count with the time they took).
+// target; the seed is midway between the joint limits (0 for continuous joints); 5 ms
+// timeout per query. Times are wall-clock per query, over all queries (failures count
+// with the time they took).
+//
+// Tolerance (1e-5 by default), as each solver checks it: KDL's NR_JL stops when every
+// component of the twist between the reached and the target pose (translation in m,
+// rotation vector in rad, both in the chain base frame) is within it; pbd's IK stops when
+// the translation's norm and the rotation angle are each within it (IkOptions'
+// position_tolerance and orientation_tolerance, both set to the tolerance here), which
+// implies every twist component is. Every success of either solver is then re-checked
+// with pbd's FK, per twist component as KDL checks (withinTwistTolerance); one that
+// fails counts as unverified. The collision-aware part has no peer and uses IkOptions'
+// defaults (1e-5 m, 1e-4 rad: what execution uses).
 #pragma once
 
 #include <cstdint>
@@ -16,6 +26,7 @@
 #include <map>
 #include <string>
 
+#include "pbd/core/se3.h"
 #include "pbd/core/status.h"
 
 namespace pbd::bench {
@@ -28,6 +39,9 @@ struct IkBenchOptions {
   int collision_queries = 1000;
   double timeout_s = 0.005;
   double tolerance = 1e-5;
+  // pbd's rotation-angle tolerance (rad). Default: the tolerance above, as the protocol
+  // holds both solvers to it; larger values measure what the strict one costs.
+  double pbd_orientation_tolerance = 1e-5;
   std::uint64_t seed = 42;
   // Measure the timeout on each query's thread CPU time instead of the wall clock (for
   // loaded machines: both solvers get the same work budget, preemption does not count).
@@ -54,7 +68,8 @@ struct SolverStats {
   // Failures by reason (pbd only): "budget exhausted", "joint limits", ...
   std::map<std::string, int> failures;
   double mean_evaluations = 0.0;
-  // Successes whose pose, recomputed with pbd's FK, is not within tolerance (should be 0).
+  // Successes whose pose, recomputed with pbd's FK, has a twist component to the target
+  // beyond the tolerance (should be 0).
   int unverified = 0;
 };
 
@@ -73,6 +88,11 @@ struct IkBenchReport {
   double load_average = 0.0;
   int cpus = 0;
 };
+
+// KDL's convergence test (KDL::Equal(KDL::diff(reached, target), Twist::Zero(), eps)):
+// every component of the translation target - reached (m) and of the rotation vector of
+// R_target R_reached^T (rad), both in the base frame, is within eps.
+bool withinTwistTolerance(const Pose& reached, const Pose& target, double eps);
 
 // Runs the benchmark; progress lines go to `progress` (may be null).
 Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ostream* progress);

@@ -91,6 +91,7 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
     report.lookalike_scenes += scene.has_lookalikes;
     report.moved_far_scenes += scene.has_moved_far;
     report.ambiguous_scenes += scene.ambiguous;
+    report.unambiguous_moved_far_scenes += scene.has_moved_far && !scene.ambiguous;
     landmarks_total += static_cast<int>(scene.action.size());
     for (std::size_t q = 0; q < names.size(); ++q) {
       MatcherOptions mo = options.matcher_options;
@@ -123,6 +124,8 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
       if (!scene.ambiguous) {
         ++m.unambiguous_scenes, m.unambiguous_correct += ok;
         if (scene.has_lookalikes) ++m.lookalike_unambiguous_scenes, m.lookalike_unambiguous_correct += ok;
+      } else {
+        m.ambiguous_correct += ok;
       }
     }
   }
@@ -134,6 +137,7 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
     m.landmark_correct_rate = rate(landmarks_correct[q], landmarks_total);
     m.correct_rate_unambiguous = rate(m.unambiguous_correct, m.unambiguous_scenes);
     m.correct_rate_lookalike_unambiguous = rate(m.lookalike_unambiguous_correct, m.lookalike_unambiguous_scenes);
+    m.correct_rate_ambiguous = rate(m.ambiguous_correct, report.ambiguous_scenes);
   }
 
   // Stress: the robot stands elsewhere (whole scene turned and shifted).
@@ -233,26 +237,41 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
 std::string formatRegistrationBenchTable(const RegistrationBenchReport& r) {
   std::ostringstream out;
   char line[256];
+  const int well_posed = r.scenes - r.ambiguous_scenes;
+  auto share = [](int part, int all) { return all > 0 ? 100.0 * part / all : 0.0; };
   out << "registration benchmark, seed " << r.seed << ": " << r.scenes << " scenes (" << r.lookalike_scenes
-      << " with look-alikes, " << r.moved_far_scenes << " with an object moved far, " << r.ambiguous_scenes
-      << " of them ambiguous: a distractor twin of the moved object), " << r.robot_moved_scenes
-      << " robot-moved stress scenes\n";
+      << " with look-alikes), " << r.robot_moved_scenes << " robot-moved stress scenes\n";
   if (r.unique_answer)
-    out << "every scene has one right answer: " << r.rejected_draws
-        << " ill-posed draws rejected and drawn again (SceneOptions::unique_answer)\n\n";
+    out << "ill-posed draws rejected and drawn again (--redraw-ill-posed): " << r.rejected_draws
+        << " of them; every scene below is well-posed\n";
   else
-    out << "ill-posed draws kept (--keep-ill-posed)\n\n";
-  std::snprintf(line, sizeof line, "%-10s %9s %10s %10s %10s %10s %12s %10s %6s\n", "matcher", "correct", "lookalike",
-                "moved-far", "unambig.", "landmarks", "robot-moved", "incomplete", "viol.");
+    out << "every draw kept; ill-posed: no method can decide it (a distractor the size of the object that moved "
+           "far)\n";
+  out << "\n";
+  std::snprintf(line, sizeof line, "%-10s %18s %18s %18s %10s %10s %10s %12s %10s %6s\n", "matcher", "all draws",
+                "well-posed", "ill-posed", "lookalike", "moved-far", "landmarks", "robot-moved", "incomplete",
+                "viol.");
+  out << line;
+  std::snprintf(line, sizeof line, "%-10s %18s %18s %18s\n", "scenes", std::to_string(r.scenes).c_str(),
+                std::to_string(well_posed).c_str(), std::to_string(r.ambiguous_scenes).c_str());
+  out << line;
+  char all_share[32], well_share[32];
+  std::snprintf(all_share, sizeof all_share, "%.1f%%", share(r.moved_far_scenes, r.scenes));
+  std::snprintf(well_share, sizeof well_share, "%.1f%%", share(r.unambiguous_moved_far_scenes, well_posed));
+  std::snprintf(line, sizeof line, "%-10s %18s %18s %18s\n", "moved far", all_share, well_share,
+                r.ambiguous_scenes > 0 ? "100.0%" : "-");
   out << line;
   for (const auto& m : r.matchers) {
-    std::snprintf(line, sizeof line, "%-10s %8.2f%% %9.2f%% %9.2f%% %9.2f%% %9.2f%% %11.2f%% %10d %6d\n",
-                  m.matcher.c_str(), 100 * m.correct_rate, 100 * m.correct_rate_lookalike,
-                  100 * m.correct_rate_moved_far, 100 * m.correct_rate_unambiguous, 100 * m.landmark_correct_rate,
+    char ill[32] = "-";
+    if (r.ambiguous_scenes > 0) std::snprintf(ill, sizeof ill, "%.2f%%", 100 * m.correct_rate_ambiguous);
+    std::snprintf(line, sizeof line, "%-10s %17.2f%% %17.2f%% %18s %9.2f%% %9.2f%% %9.2f%% %11.2f%% %10d %6d\n",
+                  m.matcher.c_str(), 100 * m.correct_rate, 100 * m.correct_rate_unambiguous, ill,
+                  100 * m.correct_rate_lookalike, 100 * m.correct_rate_moved_far, 100 * m.landmark_correct_rate,
                   100 * m.correct_rate_robot_moved, m.incomplete_scenes,
                   m.one_to_one_violations + m.type_mixing_violations);
     out << line;
   }
+  out << "(lookalike, moved-far, landmarks: over all draws; robot-moved: the stress scenes)\n";
   out << "\ntime per call (ms, median; CPU time of the calling thread, wall time in brackets)\n";
   std::snprintf(line, sizeof line, "%-10s", "matcher");
   out << line;
@@ -282,7 +301,7 @@ std::string formatRegistrationBenchTable(const RegistrationBenchReport& r) {
     out << "\n";
   }
   out << "\ntargets: geometric >= 99% where greedy < 90%: " << (r.target_geometric ? "PASS" : "FAIL")
-      << " (on unambiguous scenes: " << (r.target_geometric_unambiguous ? "pass" : "fail") << ")"
+      << " (on well-posed scenes: " << (r.target_geometric_unambiguous ? "pass" : "fail") << ")"
       << "; hungarian n=1000 < 100 ms: " << (r.target_hungarian_time ? "PASS" : "FAIL") << "\n";
   out << "best matcher: " << r.best_matcher << "\n";
   return out.str();
@@ -295,6 +314,7 @@ std::string formatRegistrationBenchJson(const RegistrationBenchReport& r) {
   j["lookalike_scenes"] = r.lookalike_scenes;
   j["moved_far_scenes"] = r.moved_far_scenes;
   j["ambiguous_scenes"] = r.ambiguous_scenes;
+  j["unambiguous_moved_far_scenes"] = r.unambiguous_moved_far_scenes;
   j["unique_answer"] = r.unique_answer;
   j["rejected_draws"] = r.rejected_draws;
   j["robot_moved_scenes"] = r.robot_moved_scenes;
@@ -308,6 +328,7 @@ std::string formatRegistrationBenchJson(const RegistrationBenchReport& r) {
     e["landmark_correct_rate"] = m.landmark_correct_rate;
     e["correct_rate_unambiguous"] = m.correct_rate_unambiguous;
     e["correct_rate_lookalike_unambiguous"] = m.correct_rate_lookalike_unambiguous;
+    e["correct_rate_ambiguous"] = m.correct_rate_ambiguous;
     e["correct_rate_robot_moved"] = m.correct_rate_robot_moved;
     e["incomplete_scenes"] = m.incomplete_scenes;
     e["one_to_one_violations"] = m.one_to_one_violations;

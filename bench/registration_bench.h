@@ -22,10 +22,13 @@ struct RegistrationBenchOptions {
   // Extra stress scenes where the robot base stands elsewhere (SceneOptions::robot_moved);
   // reported apart, not part of correct_rate. 0 to skip.
   int robot_moved_scenes = 300;
-  // SceneOptions::unique_answer for the correctness and stress scenes: true (default)
-  // rejects the draws no method could decide and counts them (rejected_draws); false
-  // keeps them, marked ambiguous (the distribution before the rule).
-  bool unique_answer = true;
+  // SceneOptions::unique_answer for the correctness and stress scenes. false (default):
+  // every draw is kept and the ill-posed ones (no method could decide them: a distractor
+  // the size of the object that moved far) are marked and reported apart, beside the
+  // rates on all draws and on the well-posed ones. true: ill-posed draws are rejected
+  // and drawn again (counted in rejected_draws), so every scene is well-posed; that
+  // removes nearly all of the geometric matcher's failures along with them.
+  bool unique_answer = false;
   // Timing: action landmark counts; each scene has n/5 distractors and look-alikes, on
   // a table scaled to keep the density (SceneOptions::area_per_object).
   std::vector<int> timing_sizes = {10, 100, 1000};
@@ -54,6 +57,9 @@ struct MatcherBenchResult {
   int lookalike_unambiguous_scenes = 0;
   int lookalike_unambiguous_correct = 0;
   double correct_rate_lookalike_unambiguous = 0.0;
+  // The ill-posed scenes alone (Scene::ambiguous; none when unique_answer is set).
+  int ambiguous_correct = 0;
+  double correct_rate_ambiguous = 0.0;
   double correct_rate_robot_moved = 0.0;
   // The first few failed correctness scenes, described (index, size, what went wrong):
   // for studying failures, not part of the rates.
@@ -79,7 +85,8 @@ struct RegistrationBenchReport {
   int scenes = 0;
   int lookalike_scenes = 0;
   int moved_far_scenes = 0;
-  int ambiguous_scenes = 0;
+  int ambiguous_scenes = 0;             // ill-posed (every one has an object moved far)
+  int unambiguous_moved_far_scenes = 0;  // well-posed scenes with an object moved far
   bool unique_answer = true;
   int rejected_draws = 0;  // ill-posed draws rejected by the generator for the correctness scenes
   int robot_moved_scenes = 0;

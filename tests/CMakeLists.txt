@@ -95,6 +95,11 @@ if(TARGET pbd::bench_registration)
   )
 endif()
 
+# `pbd bench ik`: the tolerance both solvers are held to.
+if(TARGET pbd_bench_ik)
+  pbd_add_test(ik_bench_tests SOURCES bench/ik_bench_test.cpp LIBS pbd_bench_ik pbd::planning nlohmann_json::nlohmann_json)
+endif()
+
 # Marker landmarks (AprilTag) and the simulated tag camera.
 pbd_add_test(markers_tests SOURCES
   perception/markers_test.cpp

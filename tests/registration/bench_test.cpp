@@ -20,16 +20,54 @@ TEST(RegistrationBench, FewScenesKeepTheInvariantsAndReportEveryField) {
     EXPECT_EQ(m.one_to_one_violations, 0) << m.matcher;
     EXPECT_EQ(m.type_mixing_violations, 0) << m.matcher;
     EXPECT_EQ(m.incomplete_scenes, 0) << m.matcher << ": every true partner is seen";
-    EXPECT_GE(m.correct_rate, 0.0);
-    EXPECT_LE(m.correct_rate, 1.0);
+    EXPECT_DOUBLE_EQ(m.correct_rate, static_cast<double>(m.correct_scenes) / r.scenes) << m.matcher;
     ASSERT_EQ(m.ms_per_call.size(), 1u);
   }
+  // What the benchmark exists to show, with a margin: on these scenes (measured with
+  // this seed: geometric 40/40, greedy and hungarian 24/40 each) the geometry-aware
+  // matcher gets at least 38 right and the size-only matchers at most 28.
+  EXPECT_GE(r.matchers[2].correct_scenes, 38) << r.matchers[2].matcher;
+  for (std::size_t q : {0u, 1u}) EXPECT_LE(r.matchers[q].correct_scenes, 28) << r.matchers[q].matcher;
   const auto j = nlohmann::json::parse(formatRegistrationBenchJson(r));
   for (const char* m : {"greedy", "hungarian", "geometric"})
     for (const char* field : {"correct_rate", "correct_rate_lookalike", "ms_n10"})
       EXPECT_TRUE(j.at(m).contains(field)) << m << "." << field;
   EXPECT_TRUE(j.contains("targets"));
   EXPECT_THAT(formatRegistrationBenchTable(r), ::testing::HasSubstr("geometric"));
+}
+
+// The default keeps every draw: the rates on all draws, on the well-posed ones and on
+// the ill-posed ones are reported together, with the moved-far share of each.
+TEST(RegistrationBench, AllDrawsAreReportedWithTheIllPosedOnesApart) {
+  RegistrationBenchOptions o;
+  o.seed = 3;
+  o.scenes = 300;
+  o.robot_moved_scenes = 0;
+  o.timing_sizes = {};
+  const RegistrationBenchReport r = runRegistrationBench(o);
+  EXPECT_FALSE(r.unique_answer);
+  EXPECT_EQ(r.rejected_draws, 0);
+  ASSERT_GT(r.ambiguous_scenes, 0) << "no ill-posed draw in 300: the default redraws them";
+  // Every ill-posed scene has an object moved far; the rest of the moved-far ones are well-posed.
+  EXPECT_EQ(r.moved_far_scenes, r.unambiguous_moved_far_scenes + r.ambiguous_scenes);
+  for (const auto& m : r.matchers) {
+    EXPECT_EQ(m.unambiguous_scenes, r.scenes - r.ambiguous_scenes) << m.matcher;
+    EXPECT_EQ(m.unambiguous_correct + m.ambiguous_correct, m.correct_scenes) << m.matcher;
+    EXPECT_DOUBLE_EQ(m.correct_rate, static_cast<double>(m.correct_scenes) / r.scenes) << m.matcher;
+  }
+  const std::string table = formatRegistrationBenchTable(r);
+  EXPECT_THAT(table, ::testing::HasSubstr("all draws"));
+  EXPECT_THAT(table, ::testing::HasSubstr("ill-posed"));
+  EXPECT_THAT(table, ::testing::HasSubstr("moved far"));
+  const auto j = nlohmann::json::parse(formatRegistrationBenchJson(r));
+  EXPECT_TRUE(j.at("geometric").contains("correct_rate_ambiguous"));
+  EXPECT_TRUE(j.contains("unambiguous_moved_far_scenes"));
+
+  // Redrawn, the same seed has no ill-posed scene left and counts the draws it rejected.
+  o.unique_answer = true;
+  const RegistrationBenchReport redrawn = runRegistrationBench(o);
+  EXPECT_EQ(redrawn.ambiguous_scenes, 0);
+  EXPECT_GT(redrawn.rejected_draws, 0);
 }
 
 TEST(RegistrationBench, SameSeedSameNumbers) {

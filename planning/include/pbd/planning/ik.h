@@ -20,8 +20,10 @@ namespace pbd::planning {
 
 struct IkOptions {
   // A solution is within both tolerances of the target: Euclidean distance of the tip
-  // origins (m) and the rotation angle between the tip orientations (rad). The defaults
-  // are the protocol of TRAC-IK's published benchmark (1e-5 on the full 6-D pose).
+  // origins (m) and the rotation angle between the tip orientations (rad). The position
+  // default is the 1e-5 of TRAC-IK's published benchmark; the rotation default is ten
+  // times looser than its 1e-5 per twist component (`pbd bench ik` holds pbd to 1e-5 on
+  // both and measures what that costs: bench/README.md).
   double position_tolerance = 1e-5;
   double orientation_tolerance = 1e-4;
   // Budget of one solve (s). 5 ms is the timeout of that benchmark.
