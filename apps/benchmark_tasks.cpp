@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "pbd/core/action_library.h"
+#include "pbd/core/format.h"
 #include "pbd/core/option_check.h"
 #include "pbd/core/session.h"
 
@@ -102,14 +103,6 @@ LandmarkCheck checkLandmarks(const Action& action, const sim::World& demo_world,
     if (!(out.max_offset >= offset)) out.max_offset = offset;
   }
   return out;
-}
-
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
 }
 
 struct Demonstration {

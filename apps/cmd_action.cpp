@@ -21,6 +21,7 @@
 
 #include "commands.h"
 #include "pbd/core/action_library.h"
+#include "pbd/core/format.h"
 #include "pbd/core/json_exchange.h"
 
 namespace pbd::cli {
@@ -94,12 +95,6 @@ void printTable(std::ostream& out, const std::vector<std::string>& header,
   };
   line(header);
   for (const auto& r : rows) line(r);
-}
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
 }
 
 std::string descriptor(const Landmark& l) {

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "perception_cli.h"
+#include "pbd/core/statistics.h"
 #include "pbd/perception/segmentation_eval.h"
 
 namespace pbd::cli {
@@ -100,8 +101,7 @@ void registerEvalSegmentationCommand(CLI::App& app) {
     printProgress("pbd eval-segmentation", static_cast<int>(files.size()), static_cast<int>(files.size()), "done");
     finish(&total);
     finish(&total_parts);
-    std::sort(ms.begin(), ms.end());
-    const double median_ms = ms.empty() ? 0 : ms[ms.size() / 2];
+    const double median_ms = median(ms);
     if (f->json) {
       nlohmann::json j;
       auto sceneJson = [](const SceneScore& s) {

@@ -15,6 +15,7 @@
 
 #include "commands.h"
 #include "perception_cli.h"
+#include "pbd/core/format.h"
 #include "pbd/perception/marker_dataset.h"
 #include "pbd/perception/markers.h"
 #include "pbd/sim/marker_views.h"
@@ -28,12 +29,6 @@ namespace {
 [[noreturn]] void fail(const std::string& command, const std::string& message) {
   std::cerr << "pbd " << command << ": error: " << message << "\n";
   throw CLI::RuntimeError(kExitFailure);
-}
-
-std::string fixed(double v, int precision) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(precision) << v;
-  return s.str();
 }
 
 CLI::App* subcommandOrAdd(CLI::App& parent, const std::string& name, const std::string& description) {

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "perception_cli.h"
+#include "pbd/core/format.h"
 #include "pbd/perception/svg.h"
 #include "pbd/ros/config.h"
 #if PBD_HAVE_ROS
@@ -30,12 +31,6 @@ struct PerceiveFlags {
 };
 
 std::string size(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
-
-std::string fixed(double v, int precision) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
-  return buf;
-}
 
 nlohmann::json objectLandmarksJson(const perception::SegmentationResult& r) {
   nlohmann::json lms = nlohmann::json::array();

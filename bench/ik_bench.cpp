@@ -22,6 +22,8 @@
 #include <sstream>
 #include <vector>
 
+#include "pbd/core/format.h"
+#include "pbd/core/statistics.h"
 #include "pbd/planning/config.h"
 #include "pbd/planning/ik.h"
 #if PBD_WITH_COLLISION
@@ -47,20 +49,7 @@ double threadCpuMs() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
-
-SolverStats summarize(std::vector<double> times_ms, const std::vector<double>& cpu_ms, int successes, int unverified) {
+SolverStats summarize(const std::vector<double>& times_ms, const std::vector<double>& cpu_ms, int successes, int unverified) {
   SolverStats s;
   s.cpu_mean_ms = mean(cpu_ms);
   s.cpu_median_ms = median(cpu_ms);
@@ -69,18 +58,9 @@ SolverStats summarize(std::vector<double> times_ms, const std::vector<double>& c
   s.unverified = unverified;
   if (times_ms.empty()) return s;
   s.success_rate = 100.0 * successes / static_cast<double>(s.queries);
-  double sum = 0;
-  for (double t : times_ms) sum += t;
-  s.mean_ms = sum / static_cast<double>(times_ms.size());
-  std::sort(times_ms.begin(), times_ms.end());
-  auto at = [&](double f) {
-    const auto i = static_cast<std::size_t>(std::min<double>(static_cast<double>(times_ms.size()) - 1,
-                                                              std::floor(f * static_cast<double>(times_ms.size()))));
-    return times_ms[i];
-  };
-  const std::size_t m = times_ms.size() / 2;
-  s.median_ms = times_ms.size() % 2 ? times_ms[m] : 0.5 * (times_ms[m - 1] + times_ms[m]);
-  s.p99_ms = at(0.99);
+  s.mean_ms = mean(times_ms);
+  s.median_ms = median(times_ms);
+  s.p99_ms = percentile(times_ms, 0.99);
   return s;
 }
 
@@ -396,14 +376,6 @@ Status runIkBench(const IkBenchOptions& options, IkBenchReport* report, std::ost
   report->cpus = static_cast<int>(std::thread::hardware_concurrency());
   return Status::Ok();
 }
-
-namespace {
-std::string fixed(double v, int digits) {
-  std::ostringstream os;
-  os << std::fixed << std::setprecision(digits) << v;
-  return os.str();
-}
-}  // namespace
 
 std::string formatTable(const IkBenchOptions& options, const IkBenchReport& r) {
   std::ostringstream os;

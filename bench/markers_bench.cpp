@@ -10,20 +10,12 @@
 #include <sstream>
 #include <vector>
 
+#include "pbd/core/statistics.h"
 #include "pbd/perception/markers.h"
 #include "pbd/sim/marker_views.h"
 
 namespace pbd::bench {
 namespace {
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const auto i = static_cast<std::size_t>(std::floor(pos));
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
 
 void toPerception(const sim::RenderedFrame& f, perception::Image* image, perception::DepthImage* depth) {
   image->width = depth->width = f.width;
@@ -96,16 +88,14 @@ Status runMarkersBench(const MarkersBenchOptions& o, MarkersBenchResult* out,
     d1_cpu_ms.push_back(res1.detect_cpu_ms);
   }
   r.timing_frames = o.timing_frames;
-  r.detect_ms_median = quantile(detect_ms, 0.5);
-  r.detect_ms_p95 = quantile(detect_ms, 0.95);
-  double sum = 0.0;
-  for (double v : detect_ms) sum += v;
-  r.detect_ms_mean = sum / detect_ms.size();
-  r.total_ms_median = quantile(total_ms, 0.5);
-  r.decimate1_ms_median = quantile(d1_ms, 0.5);
-  r.detect_cpu_ms_median = quantile(cpu_ms, 0.5);
-  r.detect_cpu_ms_p95 = quantile(cpu_ms, 0.95);
-  r.decimate1_cpu_ms_median = quantile(d1_cpu_ms, 0.5);
+  r.detect_ms_median = median(detect_ms);
+  r.detect_ms_p95 = percentile(detect_ms, 0.95);
+  r.detect_ms_mean = mean(detect_ms);
+  r.total_ms_median = median(total_ms);
+  r.decimate1_ms_median = median(d1_ms);
+  r.detect_cpu_ms_median = median(cpu_ms);
+  r.detect_cpu_ms_p95 = percentile(cpu_ms, 0.95);
+  r.decimate1_cpu_ms_median = median(d1_cpu_ms);
 
   // --- accuracy at a fixed distance ---
   ranges.min_distance_m = ranges.max_distance_m = o.pose_distance_m;
@@ -131,12 +121,12 @@ Status runMarkersBench(const MarkersBenchOptions& o, MarkersBenchResult* out,
     }
   }
   r.pose_frames = o.pose_frames;
-  r.with_depth_median_position_mm = quantile(pd, 0.5);
-  r.with_depth_p90_position_mm = quantile(pd, 0.9);
-  r.with_depth_median_rotation_deg = quantile(rd, 0.5);
-  r.corners_only_median_position_mm = quantile(pc, 0.5);
-  r.corners_only_p90_position_mm = quantile(pc, 0.9);
-  r.corners_only_median_rotation_deg = quantile(rc, 0.5);
+  r.with_depth_median_position_mm = median(pd);
+  r.with_depth_p90_position_mm = percentile(pd, 0.9);
+  r.with_depth_median_rotation_deg = median(rd);
+  r.corners_only_median_position_mm = median(pc);
+  r.corners_only_p90_position_mm = percentile(pc, 0.9);
+  r.corners_only_median_rotation_deg = median(rc);
   r.depth_gain_position =
       r.with_depth_median_position_mm > 0 ? r.corners_only_median_position_mm / r.with_depth_median_position_mm : 0.0;
   *out = r;

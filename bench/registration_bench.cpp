@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "pbd/core/statistics.h"
+
 namespace pbd::bench {
 
 using registration::generateScene;
@@ -37,14 +39,6 @@ SceneOptions sceneOptionsFor(std::uint64_t scene_seed) {
   o.lookalikes = randint(0, 1) == 1;
   o.markers = (o.action_landmarks >= 3 && randint(0, 3) == 0) ? randint(1, 2) : 0;
   return o;
-}
-
-// The median: robust to the odd preemption on a shared machine.
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size() / 2;
-  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
 }
 
 double rate(int good, int all) { return all > 0 ? static_cast<double>(good) / all : 0.0; }
@@ -188,6 +182,7 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
           report.matchers[q].timing_landmark_correct_rate.push_back(rate(score.correct, score.total));
         }
       }
+      // The median: robust to the odd preemption on a shared machine.
       report.matchers[q].ms_per_call.push_back(median(cpu));
       report.matchers[q].wall_ms_per_call.push_back(median(wall));
     }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 
+#include "pbd/core/statistics.h"
 #include "pbd/speech/audio.h"
 #include "pbd/speech/synthesizer.h"
 
@@ -22,15 +23,6 @@ double threadCpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = p * (v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
 }
 
 std::uint32_t seedOf(const std::string& text, const std::string& voice, int rate, double snr) {

@@ -17,6 +17,8 @@ add_library(pbd_core
   src/session.cpp
   src/action_library.cpp
   src/json_exchange.cpp
+  src/statistics.cpp
+  src/format.cpp
 )
 add_library(pbd::core ALIAS pbd_core)
 target_include_directories(pbd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -85,8 +85,8 @@ ErrorStats stats(const std::vector<double>& pos, const std::vector<double>& yaw)
   ErrorStats s;
   s.count = static_cast<int>(pos.size());
   s.yaw_count = static_cast<int>(yaw.size());
-  s.median_position = percentile(pos, 0.5), s.p90_position = percentile(pos, 0.9), s.max_position = percentile(pos, 1.0);
-  s.median_yaw_deg = percentile(yaw, 0.5), s.p90_yaw_deg = percentile(yaw, 0.9), s.max_yaw_deg = percentile(yaw, 1.0);
+  s.median_position = median(pos), s.p90_position = percentile(pos, 0.9), s.max_position = maxValue(pos);
+  s.median_yaw_deg = median(yaw), s.p90_yaw_deg = percentile(yaw, 0.9), s.max_yaw_deg = maxValue(yaw);
   return s;
 }
 
@@ -96,13 +96,6 @@ void landmarkError(const Pose& L, const GtObject& o, const Pose& X, double* posi
   const Errors e = landmarkError(L, o, X);
   *position = e.position;
   *yaw_deg = e.yaw_deg;
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * v.size()));
-  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
 Status evaluateLocalization(const std::string& dir, const LocalizationEvalOptions& opt, LocalizationReport* rep,
@@ -216,8 +209,8 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
   rep->groups = static_cast<int>(groups.size());
   rep->box_center = stats(box_pos, box_yaw);
   rep->icp = stats(icp_pos, icp_yaw);
-  rep->median_icp_ms = percentile(icp_ms, 0.5);
-  rep->median_segmentation_ms = percentile(seg_ms, 0.5);
+  rep->median_icp_ms = median(icp_ms);
+  rep->median_segmentation_ms = median(seg_ms);
   return Status::Ok();
 }
 

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "pbd/core/statistics.h"
 #include "pbd/perception/image.h"
 #include "pbd/perception/marker_dataset.h"
 
@@ -35,22 +36,6 @@ bool poseFromJson(const json& j, Pose* p) {
   if (!isValidQuaternion(quat)) return false;
   *p = poseFromPositionQuaternion({t[0].get<double>(), t[1].get<double>(), t[2].get<double>()}, quat);
   return true;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
 MarkerEvalBin makeBin(double lo, double hi, const std::vector<const MarkerEvalSample*>& s) {

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "pbd/core/statistics.h"
 #include "pbd/datasets/object_views.h"
 #include "pbd/perception/refinement.h"
 #include "pbd/perception/segmentation.h"
@@ -98,7 +99,8 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
 // (see above): position (m) and yaw (deg; -1 for round objects).
 void landmarkError(const Pose& L, const GtObject& o, const Pose& X, double* position, double* yaw_deg);
 
-// Nearest-rank percentile (q in [0, 1]) of `values` (copied, sorted); 0 if empty.
-double percentile(std::vector<double> values, double q);
+// The project's percentile (core/statistics.h: linear interpolation between the closest
+// ranks), which the benches reach through this namespace too.
+using ::pbd::percentile;
 
 }  // namespace pbd::datasets
