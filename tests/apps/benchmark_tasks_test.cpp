@@ -118,7 +118,9 @@ TEST(BenchmarkTasksTest, OptionsAreChecked) {
 #if PBD_WITH_MUJOCO
   // With contact physics the task runs: demonstrated and executed, judged by the contacts.
   EXPECT_TRUE(r.modes[0].tasks[0].runnable) << r.modes[0].tasks[0].not_runnable;
-  EXPECT_LE(r.modes[0].total_successes, 1);
+  // Task 1 succeeded in every MuJoCo situation measured (variation seeds 1-15, both
+  // landmark modes: docs/results.md), so this one situation must too.
+  for (const auto& m : r.modes) EXPECT_EQ(m.total_successes, 1) << toString(m.mode);
 #else
   // Without the backend the demonstration cannot run: reported, not faked.
   EXPECT_FALSE(r.modes[0].tasks[0].runnable);

@@ -21,12 +21,16 @@ TEST(ObjectViews, SameSeedSameFilesAndTheEvaluationRuns) {
   LocalizationReport r;
   ASSERT_THAT(evaluateLocalization(a.path().string(), {}, &r), IsOk());
   EXPECT_EQ(r.views, 3);
-  EXPECT_GT(r.objects_present, 6);
-  EXPECT_GE(r.detectionRate(), 0.75);
-  EXPECT_GT(r.icp.count, 4);
-  // Loose sanity bounds (the real numbers come from `pbd eval-localization` on 200+ views).
-  EXPECT_LT(r.icp.median_position, 0.01);
-  EXPECT_LT(r.box_center.median_position, 0.02);
+  // Measured on this set (`pbd dataset objects --seed 21 --views 3 DIR && pbd
+  // eval-localization DIR`): 12/12 objects found, 8 object views scored, median position
+  // error 0.29 mm with ICP and 1.16 mm for the box centre. The bounds allow one object
+  // missed and twice the measured medians; ICP must stay ahead of the box centre.
+  EXPECT_EQ(r.objects_present, 12);
+  EXPECT_GE(r.objects_found, 11);
+  EXPECT_GE(r.icp.count, 7);
+  EXPECT_LT(r.icp.median_position, 0.0006);
+  EXPECT_LT(r.box_center.median_position, 0.0024);
+  EXPECT_LT(r.icp.median_position, r.box_center.median_position);
 }
 
 TEST(ObjectViews, BadDirectoryIsAClearError) {
