@@ -18,6 +18,8 @@ add_library(pbd_core
   src/action_library.cpp
   src/json_exchange.cpp
   src/data_dir.cpp
+  src/statistics.cpp
+  src/format.cpp
 )
 add_library(pbd::core ALIAS pbd_core)
 # The checkout's run-time files (robots/, datasets/, gui/) for a build tree: data_dir.cpp only.

@@ -28,6 +28,7 @@ pbd_add_test(core_tests SOURCES
   core/history_test.cpp
   core/session_test.cpp
   core/data_dir_test.cpp
+  core/statistics_test.cpp
 )
 
 pbd_add_test(execution_tests SOURCES
@@ -94,6 +95,11 @@ if(TARGET pbd::bench_registration)
     registration/bench_test.cpp
     LIBS pbd::bench_registration nlohmann_json::nlohmann_json
   )
+endif()
+
+# `pbd bench ik`: the tolerance both solvers are held to.
+if(TARGET pbd_bench_ik)
+  pbd_add_test(ik_bench_tests SOURCES bench/ik_bench_test.cpp LIBS pbd_bench_ik pbd::planning nlohmann_json::nlohmann_json)
 endif()
 
 # Marker landmarks (AprilTag) and the simulated tag camera.
