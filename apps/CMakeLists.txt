@@ -18,7 +18,7 @@ endif()
 
 # Perception subcommands (issue 3).
 target_sources(pbd PRIVATE perception_cli.cpp cmd_perceive.cpp cmd_dataset_objects.cpp cmd_eval_localization.cpp
-  cmd_eval_segmentation.cpp)
+  cmd_eval_localization_bop.cpp cmd_eval_segmentation.cpp)
 target_link_libraries(pbd PRIVATE pbd::perception pbd::sim pbd::datasets nlohmann_json::nlohmann_json)
 target_compile_definitions(pbd PRIVATE PBD_VERSION="${PROJECT_VERSION}")
 # The ROS bridge (issue 10) when built: rosbag input of `pbd perceive --bag`.

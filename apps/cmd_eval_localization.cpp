@@ -1,10 +1,12 @@
 // `pbd eval-localization DIR [--json]`: landmark localization, box centre (the paper) vs ICP.
-// The views' clouds are the files the ground-truth JSONs name ("cloud"): PCD, or rosbag
+// With --bop DIR or --views FILE instead: recorded views with ground-truth poses
+// (cmd_eval_localization_bop.cpp). The generated views' clouds are the files the ground-truth JSONs name ("cloud"): PCD, or rosbag
 // (.bag, a recorded sensor_msgs/PointCloud2, read through the ROS bridge when built).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
+#include "cmd_eval_localization_bop.h"
 #include "commands.h"
 #include "perception_cli.h"
 #include "pbd/datasets/localization_eval.h"
@@ -39,13 +41,15 @@ void registerEvalLocalizationCommand(CLI::App& app) {
     std::string split_method;
     double fine_model_grid = -1;
     perception::RefinementOptions icp;
+    BopEvalFlags recorded;
   };
   auto f = std::make_shared<Flags>();
   auto* cmd = app.add_subcommand("eval-localization",
-                                 "Landmark position/yaw error on a generated set: box centre (paper) vs ICP-refined");
+                                 "Landmark position/yaw error on a generated set (DIR) or on recorded views with "
+                                 "ground-truth poses (--bop, --views): box centre (paper) vs ICP-refined");
   cmd->add_option("DIR", f->dir,
-                  "Directory written by `pbd dataset objects` (or of the same ground-truth JSONs naming .bag clouds)")
-      ->required();
+                  "Directory written by `pbd dataset objects` (or of the same ground-truth JSONs naming .bag clouds)");
+  addBopEvalFlags(cmd, &f->recorded);
   cmd->add_flag("--json", f->json, "Print JSON");
   cmd->add_flag("--full-6dof", f->full, "ICP over all 6 degrees of freedom instead of table-constrained x, y, yaw");
   cmd->add_flag("--records", f->records, "Include every object view's errors in the JSON");
@@ -66,6 +70,24 @@ void registerEvalLocalizationCommand(CLI::App& app) {
   cmd->add_option("--topic", f->topic,
                   "PointCloud2 topic of views whose cloud is a rosbag (.bag); default: the bag's only one");
   cmd->callback([f] {
+    if (bopEvalRequested(f->recorded)) {
+      if (!f->dir.empty()) {
+        std::cerr << "pbd eval-localization: error: give DIR (a generated set) or --bop/--views, not both\n";
+        throw CLI::RuntimeError(kExitFailure);
+      }
+      perception::SegmentationOptions seg;
+      applySplitMethod(f->split_method, &seg);
+      applyFineModel(f->fine_model_grid, &seg);
+      perception::RefinementOptions icp = f->icp;
+      icp.planar = !f->full;
+      f->recorded.records = f->records;
+      runBopEval(f->recorded, f->json, f->no_icp, icp, seg);
+      return;
+    }
+    if (f->dir.empty()) {
+      std::cerr << "pbd eval-localization: error: DIR (a generated set), --bop DIR or --views FILE is required\n";
+      throw CLI::RuntimeError(kExitFailure);
+    }
     datasets::LocalizationEvalOptions opt;
     opt.refinement = f->icp;
     opt.refinement.planar = !f->full;

@@ -181,6 +181,16 @@ pbd_add_test(perception_tests SOURCES
   LIBS pbd::perception pbd::datasets
 )
 
+# Recorded views with ground truth (BOP layout, own recordings) and their evaluation.
+pbd_add_test(datasets_tests SOURCES
+  datasets/synthetic_bop.cpp
+  datasets/bop_reader_test.cpp
+  datasets/ground_truth_box_test.cpp
+  datasets/pose_spread_test.cpp
+  datasets/bop_eval_test.cpp
+  LIBS pbd::datasets pbd::sim pbd::perception nlohmann_json::nlohmann_json
+)
+
 
 # `pbd serve`: the JSON API on the real stack, and its HTTP layer on a socket.
 find_package(PkgConfig REQUIRED)

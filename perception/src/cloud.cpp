@@ -3,6 +3,7 @@
 // Greg Turk's format description), with every length checked before it is used so a
 // truncated or corrupt file is an error message, never a crash.
 #include "pbd/perception/cloud.h"
+#include "pbd/perception/ply_mesh.h"
 
 #include <algorithm>
 #include <cmath>
@@ -371,8 +372,21 @@ Status loadPcd(const std::string& path, PointCloud* cloud) {
 }
 
 // ---------------------------------------------------------------------------- PLY
-Status loadPly(const std::string& path, PointCloud* cloud) {
+namespace {
+// The face element of a mesh PLY (the element right after the vertices): its count and
+// its one list property's count and index types.
+struct PlyFaces {
+  long long count = -1;
+  std::string count_type, index_type;
+  bool other_properties = false;
+};
+}  // namespace
+
+Status loadPly(const std::string& path, PointCloud* cloud) { return loadPlyMesh(path, cloud, nullptr); }
+
+Status loadPlyMesh(const std::string& path, PointCloud* cloud, std::vector<Eigen::Vector3i>* triangles) {
   *cloud = PointCloud();
+  if (triangles) triangles->clear();
   std::string bytes, why;
   if (!readWholeFile(path, &bytes, &why)) return fileError(path, why);
   auto fail = [&](const std::string& reason) { return fileError(path, reason); };
@@ -383,8 +397,10 @@ Status loadPly(const std::string& path, PointCloud* cloud) {
   };
   std::string format;
   long long nvertex = -1;
-  bool in_vertex = false, vertex_first = true, seen_element = false;
+  bool in_vertex = false, vertex_first = true, seen_element = false, in_face = false;
+  int elements = 0;
   std::vector<Prop> props;
+  PlyFaces faces;
   std::size_t pos = 0;
   bool header_done = false;
   while (pos < bytes.size()) {
@@ -398,6 +414,12 @@ Status loadPly(const std::string& path, PointCloud* cloud) {
     if (w[0] == "format" && w.size() >= 2) format = w[1];
     else if (w[0] == "element" && w.size() >= 3) {
       in_vertex = w[1] == "vertex";
+      // Only a face element right after the vertices is read (BOP models, meshlab's output).
+      in_face = w[1] == "face" && elements == 1;
+      ++elements;
+      if (in_face) {
+        try { faces.count = std::stoll(w[2]); } catch (const std::exception&) { return fail("bad face count"); }
+      }
       if (in_vertex) {
         if (seen_element) vertex_first = false;
         try { nvertex = std::stoll(w[2]); } catch (const std::exception&) { return fail("bad vertex count"); }
@@ -406,6 +428,9 @@ Status loadPly(const std::string& path, PointCloud* cloud) {
     } else if (w[0] == "property" && in_vertex) {
       if (w.size() >= 5 && w[1] == "list") props.push_back({w[4], w[3], true});
       else if (w.size() >= 3) props.push_back({w[2], w[1], false});
+    } else if (w[0] == "property" && in_face) {
+      if (w.size() >= 5 && w[1] == "list" && faces.index_type.empty()) faces.count_type = w[2], faces.index_type = w[3];
+      else faces.other_properties = true;
     } else if (w[0] == "end_header") {
       header_done = true;
       break;
@@ -453,6 +478,20 @@ Status loadPly(const std::string& path, PointCloud* cloud) {
     return 'I';
   };
   std::vector<double> v(props.size());
+  const bool read_faces = triangles && faces.count > 0;
+  if (read_faces && (faces.index_type.empty() || faces.other_properties))
+    return fail("unsupported PLY faces: expected one list property (vertex_indices) and nothing else");
+  if (read_faces && faces.count > 200'000'000) return fail("implausible face count");
+  // Face polygons as fans of triangles; every index must name a vertex.
+  auto addPolygon = [&](const std::vector<long long>& idx, long long f) -> Status {
+    for (long long i : idx)
+      if (i < 0 || i >= nvertex)
+        return fail("face " + std::to_string(f) + " names vertex " + std::to_string(i) + " of " + std::to_string(nvertex));
+    for (std::size_t k = 2; k < idx.size(); ++k)
+      triangles->emplace_back(static_cast<int>(idx[0]), static_cast<int>(idx[k - 1]), static_cast<int>(idx[k]));
+    return Status::Ok();
+  };
+  std::vector<long long> polygon;
   if (format == "ascii") {
     std::istringstream ss(bytes.substr(pos));
     for (std::size_t i = 0; i < n; ++i) {
@@ -460,6 +499,14 @@ Status loadPly(const std::string& path, PointCloud* cloud) {
         if (!(ss >> v[k])) return fail("truncated or corrupt ascii vertex data at vertex " + std::to_string(i));
       out.points[i] = Eigen::Vector3f(float(v[ix]), float(v[iy]), float(v[iz]));
       if (color) out.rgb[i] = (std::uint32_t(v[ir]) << 16) | (std::uint32_t(v[ig]) << 8) | std::uint32_t(v[ib]);
+    }
+    for (long long f = 0; read_faces && f < faces.count; ++f) {
+      long long m = 0;
+      if (!(ss >> m) || m < 0 || m > 64) return fail("truncated or corrupt ascii face data at face " + std::to_string(f));
+      polygon.resize(static_cast<std::size_t>(m));
+      for (auto& i : polygon)
+        if (!(ss >> i)) return fail("truncated or corrupt ascii face data at face " + std::to_string(f));
+      if (Status st = addPolygon(polygon, f); !st.ok()) return st;
     }
   } else if (format == "binary_little_endian" || format == "binary_big_endian") {
     const bool swap = format == "binary_big_endian";
@@ -480,6 +527,26 @@ Status loadPly(const std::string& path, PointCloud* cloud) {
       }
       out.points[i] = Eigen::Vector3f(float(v[ix]), float(v[iy]), float(v[iz]));
       if (color) out.rgb[i] = (std::uint32_t(v[ir]) << 16) | (std::uint32_t(v[ig]) << 8) | std::uint32_t(v[ib]);
+    }
+    const int csz = read_faces ? typeSize(faces.count_type) : 0, isz = read_faces ? typeSize(faces.index_type) : 0;
+    if (read_faces && (csz == 0 || isz == 0)) return fail("unknown PLY face property type");
+    std::size_t at = pos + n * step;
+    auto scalarAt = [&](std::size_t o, const std::string& t, int sz) {
+      const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(bytes.data()) + o;
+      if (swap) {
+        for (int b = 0; b < sz; ++b) tmp[b] = p[sz - 1 - b];
+        p = tmp;
+      }
+      return static_cast<long long>(readScalar(p, scalarOf(t), sz));
+    };
+    for (long long f = 0; read_faces && f < faces.count; ++f) {
+      if (bytes.size() < at + csz) return fail("truncated binary face data at face " + std::to_string(f));
+      const long long m = scalarAt(at, faces.count_type, csz);
+      at += csz;
+      if (m < 0 || m > 64 || bytes.size() < at + m * isz) return fail("truncated or corrupt binary face data at face " + std::to_string(f));
+      polygon.resize(static_cast<std::size_t>(m));
+      for (auto& i : polygon) i = scalarAt(at, faces.index_type, isz), at += isz;
+      if (Status st = addPolygon(polygon, f); !st.ok()) return st;
     }
   } else {
     return fail("unsupported PLY format '" + format + "'");

@@ -1,0 +1,105 @@
+// pbd/datasets/bop_eval.h -- object landmarks scored on recorded views with ground-truth
+// poses (BOP layout, bop.h; or pbd's own poses file, recorded_views.h): pbd
+// eval-localization --bop.
+//
+// Per view: the depth image as a cloud in the camera frame, segmented with no robot (the
+// table is the dominant plane, segmentation.h), and per ground-truth instance:
+//  - visibility: the fraction of the instance's silhouette (its model's surface points
+//    splatted into the image) that is inside the image and not hidden by another
+//    instance; it is present when that is at least min_visible_fraction;
+//  - detection: each instance goes to the landmark whose box holds the most of it (the
+//    intersection of the landmark's box and the instance's ground-truth box, both on the
+//    table, over the smaller of the two volumes, at least min_box_overlap). A landmark
+//    with one instance finds it alone, one with several found them merged (a tray with
+//    what stands in it), a landmark with none is false;
+//  - box-centre offset: the landmark's box against the ground-truth box of its instances
+//    (ground_truth_box.h: pbd's box of the posed models in the same table frame): the
+//    position error, split into along the camera's horizontal ray to the object, across
+//    it and vertical (a depth bias of the sensor or of the ground truth along the ray
+//    shows in the first), and the yaw error modulo a half turn where the ground-truth
+//    footprint's sides differ by more than square_tolerance (else yaw is not scored).
+// Multi-view consistency, per scene with camera poses and at least two views: the same
+// landmark (same instances) expressed in its first instance's true frame in every view
+// (pose_spread.h), once as the box found in each view and once as ICP
+// (refinement.h) aligning the landmark recorded in a demonstration view (as at a
+// demonstration) to the landmark found in every other view (as at execution). The
+// demonstration views are every demonstration_every-th view in image-id order of
+// the views where that landmark was found (the 1st, the (k+1)-th, ...); each is aligned
+// to all the others, and the spread is taken per demonstration view and pooled.
+// A real ground truth is imperfect (a constant offset of the object's pose, a sensor bias
+// along the ray); the spread does not depend on a constant offset, the absolute offsets
+// are reported beside it.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pbd/datasets/bop.h"
+#include "pbd/datasets/localization_eval.h"
+#include "pbd/datasets/pose_spread.h"
+#include "pbd/perception/refinement.h"
+#include "pbd/perception/segmentation.h"
+
+namespace pbd::datasets {
+
+struct BopEvalOptions {
+  perception::SegmentationOptions segmentation;
+  perception::RefinementOptions refinement;
+  double min_visible_fraction = 0.5;
+  double min_box_overlap = 0.5;
+  // Detection is also reported for instances whose ground-truth box is at least this tall.
+  double tall_height = 0.04;
+  double square_tolerance = 0.1;
+  int demonstration_every = 10;
+  // False: no ICP (box centres and detection only).
+  bool refine = true;
+  // Reads a view's cloud; default: loadBopDepth.
+  std::function<Status(const BopView&, perception::PointCloud*)> load_cloud;
+  bool IsValid(std::string* error) const;
+};
+
+enum class InstanceOutcome { kNotPresent, kFoundAlone, kFoundMerged, kMissed };
+const char* toString(InstanceOutcome outcome);
+
+struct BopInstanceRecord {
+  int scene_id = 0, im_id = 0, obj_id = 0, copy = 0;
+  double visible_fraction = 0;
+  double gt_height = 0;  // of the instance's own ground-truth box, m (0: none in the band)
+  InstanceOutcome outcome = InstanceOutcome::kMissed;
+  int landmark = -1;     // index in the view's segmentation, -1 none
+  std::string group;     // the landmark's instances, e.g. "2#0+1#0+1#1" (obj_id#copy)
+  // Box-centre offset against the landmark's ground-truth box (for every instance of a
+  // found landmark), m and deg; yaw_error_deg -1 where yaw is not scored.
+  double position_error = 0, along_ray = 0, across_ray = 0, vertical = 0, yaw_error_deg = -1;
+};
+
+struct BopGroupSummary {
+  int scene_id = 0;
+  std::string group;
+  int views_found = 0;
+  ErrorStats box_offset;  // absolute offsets against the ground-truth box
+  double median_along_ray = 0, median_across_ray = 0, median_vertical = 0;  // signed, m
+  bool yaw_scored = false;
+  // Consistency (0 counts when the scene has no camera poses or one view).
+  SpreadStats box_spread, icp_spread;
+  int demonstration_views = 0, icp_pairs = 0, icp_rejected = 0;
+};
+
+struct BopEvalReport {
+  int views = 0, views_without_table = 0;
+  int present = 0, found_alone = 0, found_merged = 0, false_landmarks = 0;
+  int tall_present = 0, tall_found = 0;
+  std::vector<BopInstanceRecord> records;  // every instance of every view
+  std::vector<BopGroupSummary> groups;     // per scene and landmark group seen
+  double median_segmentation_ms = 0, median_icp_ms = 0;  // CPU of the working thread
+  double cpu_seconds = 0;                                 // the whole evaluation's CPU time
+};
+
+Status evaluateBop(const BopDataset& dataset, const BopEvalOptions& options, BopEvalReport* report,
+                   const Progress& progress = {});
+
+// Visible fraction of each instance of `view` (see above), in instance order.
+std::vector<double> visibleFractions(const BopDataset& dataset, const BopView& view);
+
+}  // namespace pbd::datasets

@@ -1,0 +1,396 @@
+#include "pbd/datasets/bop_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <limits>
+#include <map>
+#include <set>
+#include <unordered_set>
+
+#include "pbd/core/option_check.h"
+#include "pbd/datasets/ground_truth_box.h"
+
+namespace pbd::datasets {
+namespace {
+
+using perception::ObjectCluster;
+using perception::SegmentationResult;
+
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+// ---------------------------------------------------------------- visibility
+// A model's surface as points about kSampleSpacing apart (a mesh: its vertices and points
+// spread over each triangle; a model of points: its points), for splatting.
+constexpr double kSampleSpacing = 0.002;
+
+struct SurfaceSamples {
+  std::vector<Eigen::Vector3d> points;
+  double spacing = kSampleSpacing;
+};
+
+SurfaceSamples surfaceSamples(const BopModel& m) {
+  SurfaceSamples s;
+  s.points = m.vertices;
+  if (m.triangles.empty()) {
+    // Points only: their spacing is the mean area per point of the bounding box's surface.
+    Eigen::Vector3d lo = m.vertices[0], hi = m.vertices[0];
+    for (const auto& p : m.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const Eigen::Vector3d e = hi - lo;
+    const double area = 2 * (e.x() * e.y() + e.y() * e.z() + e.x() * e.z());
+    s.spacing = std::max(kSampleSpacing, std::sqrt(area / static_cast<double>(m.vertices.size())));
+    return s;
+  }
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d a = m.vertices[t[0]], b = m.vertices[t[1]], c = m.vertices[t[2]];
+    const int n = static_cast<int>(std::ceil(std::max((b - a).norm(), (c - a).norm()) / kSampleSpacing));
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j)
+        if (n > 0) s.points.push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
+  }
+  return s;
+}
+
+using SampleCache = std::map<int, SurfaceSamples>;
+
+const SurfaceSamples& samplesOf(const BopDataset& d, int obj_id, SampleCache* cache) {
+  auto it = cache->find(obj_id);
+  if (it == cache->end()) it = cache->emplace(obj_id, surfaceSamples(d.models.at(obj_id))).first;
+  return it->second;
+}
+
+std::vector<double> visibleFractions(const BopDataset& d, const BopView& v, SampleCache* cache) {
+  const CameraIntrinsics& k = v.intrinsics;
+  const std::size_t npix = static_cast<std::size_t>(k.width) * k.height;
+  std::vector<float> zbuf(npix, std::numeric_limits<float>::infinity());
+  std::vector<int> owner(npix, -1);
+  std::vector<std::size_t> silhouette(v.instances.size(), 0);
+  for (std::size_t i = 0; i < v.instances.size(); ++i) {
+    const SurfaceSamples& s = samplesOf(d, v.instances[i].obj_id, cache);
+    std::unordered_set<long long> covered;  // pixels of the silhouette, inside the image or not
+    for (const auto& p0 : s.points) {
+      const Eigen::Vector3d p = v.instances[i].T_camera_model * p0;
+      if (p.z() <= 1e-3) continue;
+      const double u = k.fx * p.x() / p.z() + k.cx, w = k.fy * p.y() / p.z() + k.cy;
+      const int r = std::max(0, static_cast<int>(std::ceil(0.5 * s.spacing * k.fx / p.z())) - 1);
+      const int u0 = static_cast<int>(std::floor(u)), w0 = static_cast<int>(std::floor(w));
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          const long long x = u0 + dx, y = w0 + dy;
+          covered.insert(y * 1000003LL + x);
+          if (x < 0 || y < 0 || x >= k.width || y >= k.height) continue;
+          const std::size_t at = static_cast<std::size_t>(y) * k.width + x;
+          if (p.z() < zbuf[at]) zbuf[at] = static_cast<float>(p.z()), owner[at] = static_cast<int>(i);
+        }
+    }
+    silhouette[i] = covered.size();
+  }
+  std::vector<std::size_t> seen(v.instances.size(), 0);
+  for (int o : owner)
+    if (o >= 0) ++seen[o];
+  std::vector<double> f(v.instances.size(), 0.0);
+  for (std::size_t i = 0; i < f.size(); ++i) f[i] = silhouette[i] ? double(seen[i]) / silhouette[i] : 0.0;
+  return f;
+}
+
+// ---------------------------------------------------------------- detection
+struct BoxOnTable {
+  std::vector<Eigen::Vector2d> footprint;
+  double zlo = 0, zhi = 0;
+  double volume() const { return std::abs(polygonArea(footprint)) * (zhi - zlo); }
+};
+
+BoxOnTable onTable(const Pose& box, const Eigen::Vector3d& dims, const Pose& table_frame) {
+  BoxOnTable b;
+  b.footprint = boxFootprint(box, dims, table_frame);
+  const double z = (table_frame.inverse() * box.translation()).z();
+  b.zlo = z - 0.5 * dims.z(), b.zhi = z + 0.5 * dims.z();
+  return b;
+}
+
+// Intersection of the two boxes over the smaller one's volume.
+double boxOverlap(const BoxOnTable& a, const BoxOnTable& b) {
+  const double dz = std::min(a.zhi, b.zhi) - std::max(a.zlo, b.zlo);
+  const double small = std::min(a.volume(), b.volume());
+  if (dz <= 0 || small <= 0) return 0.0;
+  return convexOverlapArea(a.footprint, b.footprint) * dz / small;
+}
+
+// The landmark each instance goes to (-1 none): the one whose box holds most of it.
+std::vector<int> assignInstances(const std::vector<GroundTruthBox>& gt, const SegmentationResult& seg,
+                                 double min_overlap) {
+  std::vector<int> of(gt.size(), -1);
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    if (!gt[i].valid) continue;
+    const BoxOnTable g = onTable(gt[i].pose, gt[i].dimensions, seg.table.frame);
+    double best = min_overlap;
+    for (std::size_t l = 0; l < seg.objects.size(); ++l) {
+      const auto& lm = seg.objects[l].landmark;
+      const double o = boxOverlap(g, onTable(lm.pose, lm.dimensions, seg.table.frame));
+      if (o >= best) best = o, of[i] = static_cast<int>(l);
+    }
+  }
+  return of;
+}
+
+std::string instanceLabel(const BopInstance& i) { return std::to_string(i.obj_id) + "#" + std::to_string(i.copy); }
+
+// ---------------------------------------------------------------- box-centre offset
+struct Offset {
+  double position = 0, along = 0, across = 0, vertical = 0, yaw_deg = -1;
+};
+
+bool yawScored(const GroundTruthBox& g, double square_tolerance) {
+  return g.dimensions.x() > (1 + square_tolerance) * g.dimensions.y();
+}
+
+Offset boxOffset(const Pose& L, const GroundTruthBox& g, const Pose& table_frame, double square_tolerance) {
+  Offset o;
+  const Pose W_inv = table_frame.inverse();
+  const Eigen::Vector3d d = W_inv * L.translation() - W_inv * g.pose.translation();
+  o.position = d.norm();
+  // The camera is the origin of the frame the table is given in.
+  Eigen::Vector3d ray = W_inv * g.pose.translation() - W_inv.translation();
+  ray.z() = 0;
+  const Eigen::Vector2d r = ray.head<2>().norm() > 1e-9 ? Eigen::Vector2d(ray.head<2>().normalized()) : Eigen::Vector2d(1, 0);
+  o.along = d.head<2>().dot(r);
+  o.across = d.x() * -r.y() + d.y() * r.x();
+  o.vertical = d.z();
+  if (yawScored(g, square_tolerance)) {
+    const Eigen::Vector3d a = W_inv.linear() * L.linear().col(0), b = W_inv.linear() * g.pose.linear().col(0);
+    double y = std::atan2(a.y(), a.x()) - std::atan2(b.y(), b.x());
+    y = std::remainder(y, M_PI);  // the box's x is defined up to a half turn
+    o.yaw_deg = std::abs(y) * 180 / M_PI;
+  }
+  return o;
+}
+
+// ---------------------------------------------------------------- per view
+// What a view leaves for the consistency score: per landmark group found, the landmark,
+// its cluster and the pose of the group's first instance.
+struct GroupSighting {
+  int view = 0;  // index in dataset.views
+  ObjectCluster cluster;
+  Eigen::Vector3d normal;
+  double table_offset = 0;
+  Pose T_camera_object;
+  bool yaw_scored = false;
+};
+
+struct ViewOutcome {
+  std::vector<BopInstanceRecord> records;
+  std::map<std::string, GroupSighting> sightings;
+  int false_landmarks = 0;
+  bool table = true;
+};
+
+ViewOutcome scoreView(const BopDataset& d, std::size_t vi, const SegmentationResult& seg, const BopEvalOptions& opt,
+                      SampleCache* cache) {
+  const BopView& v = d.views[vi];
+  ViewOutcome out;
+  const std::vector<double> visible = visibleFractions(d, v, cache);
+  for (std::size_t i = 0; i < v.instances.size(); ++i) {
+    BopInstanceRecord r;
+    r.scene_id = v.scene_id, r.im_id = v.im_id, r.obj_id = v.instances[i].obj_id, r.copy = v.instances[i].copy;
+    r.visible_fraction = visible[i];
+    r.outcome = visible[i] >= opt.min_visible_fraction ? InstanceOutcome::kMissed : InstanceOutcome::kNotPresent;
+    out.records.push_back(r);
+  }
+  if (!seg.status.ok()) {
+    out.table = false;
+    return out;
+  }
+  const Pose& W = seg.table.frame;
+  std::vector<GroundTruthBox> gt;
+  for (std::size_t i = 0; i < v.instances.size(); ++i) {
+    const auto& inst = v.instances[i];
+    gt.push_back(groundTruthBox({{&d.models.at(inst.obj_id), inst.T_camera_model}}, W, opt.segmentation));
+    out.records[i].gt_height = gt.back().valid ? gt.back().dimensions.z() : 0.0;
+  }
+  const std::vector<int> of = assignInstances(gt, seg, opt.min_box_overlap);
+  for (std::size_t l = 0; l < seg.objects.size(); ++l) {
+    std::vector<std::size_t> members;
+    for (std::size_t i = 0; i < of.size(); ++i)
+      if (of[i] == static_cast<int>(l)) members.push_back(i);
+    if (members.empty()) {
+      ++out.false_landmarks;
+      continue;
+    }
+    std::vector<PosedModel> posed;
+    std::string group;
+    for (std::size_t i : members) {
+      posed.push_back({&d.models.at(v.instances[i].obj_id), v.instances[i].T_camera_model});
+      group += (group.empty() ? "" : "+") + instanceLabel(v.instances[i]);
+    }
+    const GroundTruthBox g = groundTruthBox(posed, W, opt.segmentation);
+    const ObjectCluster& c = seg.objects[l];
+    const Offset off = boxOffset(c.landmark.pose, g, W, opt.square_tolerance);
+    for (std::size_t i : members) {
+      BopInstanceRecord& r = out.records[i];
+      if (r.outcome != InstanceOutcome::kNotPresent)
+        r.outcome = members.size() == 1 ? InstanceOutcome::kFoundAlone : InstanceOutcome::kFoundMerged;
+      r.landmark = static_cast<int>(l), r.group = group;
+      r.position_error = off.position, r.along_ray = off.along, r.across_ray = off.across, r.vertical = off.vertical;
+      r.yaw_error_deg = off.yaw_deg;
+    }
+    out.sightings[group] = GroupSighting{static_cast<int>(vi), c, seg.table.normal, seg.table.offset,
+                                         v.instances[members[0]].T_camera_model, yawScored(g, opt.square_tolerance)};
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- consistency
+Eigen::Vector3d upInObject(const std::vector<GroupSighting>& s) {
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  for (const auto& g : s) up += g.T_camera_object.linear().transpose() * g.normal;
+  return up.normalized();
+}
+
+// Box centres: every sighting's landmark in the object's frame.
+SpreadStats boxSpread(const std::vector<GroupSighting>& s, double period) {
+  std::vector<Pose> poses;
+  for (const auto& g : s) poses.push_back(g.T_camera_object.inverse() * g.cluster.landmark.pose);
+  std::vector<double> pos, yaw;
+  appendSpread(poses, upInObject(s), period, &pos, &yaw);
+  return spreadStats(pos, yaw);
+}
+
+// ICP: each demonstration sighting's landmark aligned to every other sighting.
+SpreadStats icpSpread(const std::vector<GroupSighting>& s, double period, const BopEvalOptions& opt,
+                      BopGroupSummary* sum, std::vector<double>* icp_ms) {
+  std::vector<double> pos, yaw;
+  const Eigen::Vector3d up = upInObject(s);
+  for (std::size_t di = 0; di < s.size(); di += static_cast<std::size_t>(opt.demonstration_every)) {
+    const GroupSighting& demo = s[di];
+    const double demo_height = demo.normal.dot(demo.cluster.landmark.pose.translation()) + demo.table_offset;
+    std::vector<Pose> poses;
+    for (std::size_t e = 0; e < s.size(); ++e) {
+      if (e == di) continue;
+      const GroupSighting& now = s[e];
+      const double t0 = threadCpuMs();
+      const perception::RefinementResult ref =
+          perception::refineLandmark(demo.cluster.landmark, now.cluster.landmark.pose, now.cluster.landmark.dimensions,
+                                     now.cluster.points, now.normal, now.table_offset, demo_height, opt.refinement);
+      icp_ms->push_back(threadCpuMs() - t0);
+      ++sum->icp_pairs;
+      if (!ref.refined) ++sum->icp_rejected;
+      poses.push_back(now.T_camera_object.inverse() * ref.pose);
+    }
+    ++sum->demonstration_views;
+    appendSpread(poses, up, period, &pos, &yaw);
+  }
+  return spreadStats(pos, yaw);
+}
+
+void summarizeGroups(const BopDataset& d, const std::vector<BopInstanceRecord>& records,
+                     const std::map<std::pair<int, std::string>, std::vector<GroupSighting>>& sightings,
+                     const BopEvalOptions& opt, BopEvalReport* rep, std::vector<double>* icp_ms) {
+  for (const auto& [key, s] : sightings) {
+    BopGroupSummary g;
+    g.scene_id = key.first, g.group = key.second;
+    g.views_found = static_cast<int>(s.size());
+    std::vector<double> pos, yaw, along, across, vert;
+    for (const auto& r : records) {
+      if (r.scene_id != g.scene_id || r.group != g.group) continue;
+      if (r.group.rfind(std::to_string(r.obj_id) + "#" + std::to_string(r.copy), 0) != 0) continue;  // once per landmark
+      pos.push_back(r.position_error), along.push_back(r.along_ray), across.push_back(r.across_ray);
+      vert.push_back(r.vertical);
+      if (r.yaw_error_deg >= 0) yaw.push_back(r.yaw_error_deg);
+    }
+    g.box_offset.count = static_cast<int>(pos.size()), g.box_offset.yaw_count = static_cast<int>(yaw.size());
+    g.box_offset.median_position = percentile(pos, 0.5), g.box_offset.p90_position = percentile(pos, 0.9);
+    g.box_offset.max_position = percentile(pos, 1.0);
+    g.box_offset.median_yaw_deg = percentile(yaw, 0.5), g.box_offset.p90_yaw_deg = percentile(yaw, 0.9);
+    g.box_offset.max_yaw_deg = percentile(yaw, 1.0);
+    g.median_along_ray = percentile(along, 0.5), g.median_across_ray = percentile(across, 0.5);
+    g.median_vertical = percentile(vert, 0.5);
+    g.yaw_scored = std::count_if(s.begin(), s.end(), [](const GroupSighting& x) { return x.yaw_scored; }) * 2 >
+                   static_cast<long>(s.size());
+    const bool posed = std::all_of(s.begin(), s.end(), [&](const GroupSighting& x) {
+      return d.views[x.view].T_camera_world.has_value();
+    });
+    if (posed && s.size() >= 2) {
+      const double period = g.yaw_scored ? M_PI : 0.0;
+      g.box_spread = boxSpread(s, period);
+      if (opt.refine) g.icp_spread = icpSpread(s, period, opt, &g, icp_ms);
+    }
+    rep->groups.push_back(g);
+  }
+}
+
+}  // namespace
+
+const char* toString(InstanceOutcome o) {
+  switch (o) {
+    case InstanceOutcome::kNotPresent: return "not_present";
+    case InstanceOutcome::kFoundAlone: return "found_alone";
+    case InstanceOutcome::kFoundMerged: return "found_merged";
+    case InstanceOutcome::kMissed: return "missed";
+  }
+  return "?";
+}
+
+bool BopEvalOptions::IsValid(std::string* error) const {
+  if (!(min_visible_fraction >= 0 && min_visible_fraction <= 1))
+    return optionInvalid(error, "min_visible_fraction must be in [0, 1]");
+  if (!(min_box_overlap > 0 && min_box_overlap <= 1)) return optionInvalid(error, "min_box_overlap must be in (0, 1]");
+  if (!(tall_height >= 0)) return optionInvalid(error, "tall_height must be >= 0");
+  if (!(square_tolerance >= 0)) return optionInvalid(error, "square_tolerance must be >= 0");
+  if (demonstration_every < 1) return optionInvalid(error, "demonstration_every must be >= 1");
+  std::string why;
+  if (!segmentation.IsValid(&why)) return optionInvalid(error, "segmentation: " + why);
+  if (!refinement.IsValid(&why)) return optionInvalid(error, "refinement: " + why);
+  return true;
+}
+
+std::vector<double> visibleFractions(const BopDataset& dataset, const BopView& view) {
+  SampleCache cache;
+  return visibleFractions(dataset, view, &cache);
+}
+
+Status evaluateBop(const BopDataset& d, const BopEvalOptions& opt, BopEvalReport* rep, const Progress& progress) {
+  *rep = BopEvalReport();
+  if (std::string why; !opt.IsValid(&why)) return Status::Error("BOP localization evaluation: " + why);
+  const double cpu0 = threadCpuMs();
+  SampleCache cache;
+  std::vector<double> seg_ms, icp_ms;
+  std::map<std::pair<int, std::string>, std::vector<GroupSighting>> sightings;
+  for (std::size_t vi = 0; vi < d.views.size(); ++vi) {
+    const BopView& v = d.views[vi];
+    if (progress)
+      progress(static_cast<int>(vi), static_cast<int>(d.views.size()),
+               "scene " + std::to_string(v.scene_id) + " image " + std::to_string(v.im_id));
+    perception::PointCloud cloud;
+    if (Status s = opt.load_cloud ? opt.load_cloud(v, &cloud) : loadBopDepth(v, &cloud); !s.ok()) return s;
+    const SegmentationResult seg = perception::segmentTabletop(cloud, std::nullopt, opt.segmentation, v.depth_path);
+    if (seg.status.ok()) seg_ms.push_back(seg.timings.total_ms);
+    ViewOutcome out = scoreView(d, vi, seg, opt, &cache);
+    ++rep->views;
+    if (!out.table) ++rep->views_without_table;
+    rep->false_landmarks += out.false_landmarks;
+    for (auto& [group, s] : out.sightings) sightings[{v.scene_id, group}].push_back(std::move(s));
+    for (auto& r : out.records) {
+      if (r.outcome != InstanceOutcome::kNotPresent) {
+        ++rep->present;
+        rep->found_alone += r.outcome == InstanceOutcome::kFoundAlone;
+        rep->found_merged += r.outcome == InstanceOutcome::kFoundMerged;
+        const bool tall = r.gt_height >= opt.tall_height;
+        rep->tall_present += tall;
+        rep->tall_found += tall && r.outcome != InstanceOutcome::kMissed;
+      }
+      rep->records.push_back(std::move(r));
+    }
+  }
+  if (progress) progress(static_cast<int>(d.views.size()), static_cast<int>(d.views.size()), "consistency (ICP)");
+  summarizeGroups(d, rep->records, sightings, opt, rep, &icp_ms);
+  rep->median_segmentation_ms = percentile(seg_ms, 0.5);
+  rep->median_icp_ms = percentile(icp_ms, 0.5);
+  rep->cpu_seconds = (threadCpuMs() - cpu0) / 1000.0;
+  return Status::Ok();
+}
+
+}  // namespace pbd::datasets

@@ -1,0 +1,87 @@
+// The localization evaluation on recorded views (datasets/bop_eval.h), on a BOP scene pbd
+// writes itself (noise-free depth of one box on a table, known poses).
+#include "pbd/datasets/bop_eval.h"
+
+#include <gtest/gtest.h>
+
+#include "datasets/synthetic_bop.h"
+#include "pbd/datasets/bop_eval_svg.h"
+#include "util/test_util.h"
+
+namespace pbd::datasets {
+namespace {
+
+class BopEvalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    scene_.views = 4;
+    test::writeSyntheticBop(dir_.path().string(), &scene_);
+    ASSERT_THAT(readBopDataset(dir_.path().string(), {}, &data_), IsOk());
+  }
+  test::TempDir dir_;
+  test::SyntheticBopScene scene_;
+  BopDataset data_;
+};
+
+TEST_F(BopEvalTest, FindsTheBoxAndScoresItAgainstItsGroundTruthBox) {
+  BopEvalOptions opt;
+  opt.demonstration_every = 2;  // views 1 and 3 are demonstrations
+  BopEvalReport r;
+  ASSERT_THAT(evaluateBop(data_, opt, &r), IsOk());
+  EXPECT_EQ(r.views, 4);
+  EXPECT_EQ(r.views_without_table, 0);
+  EXPECT_EQ(r.present, 4);
+  EXPECT_EQ(r.found_alone, 4);
+  EXPECT_EQ(r.false_landmarks, 0);
+  ASSERT_EQ(r.records.size(), 4u);
+  for (const auto& x : r.records) {
+    EXPECT_EQ(x.outcome, InstanceOutcome::kFoundAlone);
+    EXPECT_GT(x.visible_fraction, 0.99);  // alone in the image, nothing hides it
+    // 4 cm above the cut; the table plane is the one found in 1 mm depth steps (off by < 0.1 mm).
+    EXPECT_NEAR(x.gt_height, 0.04, 1e-4);
+    // Noise-free depth, 1 mm depth steps and 4 mm voxels: the box found is within a few
+    // mm of the ground-truth box, and its yaw within a degree.
+    EXPECT_LT(x.position_error, 0.004) << "image " << x.im_id;
+    EXPECT_GE(x.yaw_error_deg, 0.0);
+    EXPECT_LT(x.yaw_error_deg, 1.0);
+  }
+  ASSERT_EQ(r.groups.size(), 1u);
+  const BopGroupSummary& g = r.groups[0];
+  EXPECT_EQ(g.group, "1#0");
+  EXPECT_EQ(g.views_found, 4);
+  EXPECT_TRUE(g.yaw_scored);
+  EXPECT_EQ(g.demonstration_views, 2);
+  EXPECT_EQ(g.icp_pairs, 2 * 3);  // each demonstration aligned to the 3 other views
+  EXPECT_EQ(g.box_spread.count, 4);
+  EXPECT_EQ(g.icp_spread.count, 6);
+  EXPECT_LT(g.box_spread.p90_position, 0.004);
+  EXPECT_LT(g.icp_spread.p90_position, 0.003);
+  const std::string svg = spreadSvg(r, "synthetic");
+  EXPECT_THAT(svg, ::testing::HasSubstr("scene 1: 1#0"));
+  EXPECT_THAT(svg, ::testing::HasSubstr("yaw spread"));
+}
+
+// A ground-truth pose moved off the object: the instance's box no longer overlaps the
+// landmark, so it is missed and the landmark is false.
+TEST_F(BopEvalTest, GroundTruthAwayFromTheObjectIsMissedAndTheLandmarkFalse) {
+  for (auto& v : data_.views) v.instances[0].T_camera_model = v.instances[0].T_camera_model * makePose(0.3, 0, 0);
+  BopEvalOptions opt;
+  opt.refine = false;
+  BopEvalReport r;
+  ASSERT_THAT(evaluateBop(data_, opt, &r), IsOk());
+  EXPECT_EQ(r.found_alone, 0);
+  EXPECT_EQ(r.false_landmarks, 4);
+}
+
+TEST_F(BopEvalTest, OptionsAreChecked) {
+  test::expectOptionChecked(BopEvalOptions{}, [](BopEvalOptions& o) { o.demonstration_every = 0; },
+                            "demonstration_every");
+  test::expectOptionChecked(BopEvalOptions{}, [](BopEvalOptions& o) { o.min_box_overlap = 0; }, "min_box_overlap");
+  BopEvalOptions bad;
+  bad.min_visible_fraction = 2;
+  BopEvalReport r;
+  EXPECT_THAT(evaluateBop(data_, bad, &r), IsErrorWith(::testing::HasSubstr("min_visible_fraction")));
+}
+
+}  // namespace
+}  // namespace pbd::datasets
