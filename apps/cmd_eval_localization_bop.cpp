@@ -93,7 +93,7 @@ void printTable(const BopEvalFlags& f, const datasets::BopEvalReport& r) {
     std::printf("%-6d %-16s %5d | %6.1f %6.1f %-13s |", g.scene_id, g.group.c_str(), g.views_found,
                 1000 * g.box_offset.median_position, 1000 * g.box_offset.p90_position, yaw);
     if (g.box_spread.count == 0) {
-      std::printf(" %-25s | %-25s |\n", "(no camera poses)", "");
+      std::printf(" %-25s | %-25s |\n", "(needs 2+ posed views)", "");
       continue;
     }
     auto spread = [&](const datasets::SpreadStats& s) {
@@ -121,7 +121,7 @@ void addBopEvalFlags(CLI::App* cmd, BopEvalFlags* f) {
   cmd->add_option("--split", f->split, "BOP split folder")->capture_default_str();
   cmd->add_option("--svg", f->svg, "Write a plot of the box-centre and ICP spread per landmark (SVG)");
   cmd->add_option("--demo-every", f->demo_every,
-                  "Multi-view consistency: every K-th view is a demonstration aligned to all others")
+                  "Multi-view consistency: every K-th view a landmark is found in is a demonstration; the other views are aligned to them in turn")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--min-visible", f->min_visible, "An instance counts when this fraction of it is visible")

@@ -1,12 +1,14 @@
 #include "pbd/datasets/bop_eval.h"
 
 #include <algorithm>
+#include <climits>
+#include <cstdint>
 #include <cmath>
 #include <ctime>
 #include <limits>
 #include <map>
 #include <set>
-#include <unordered_set>
+#include <unordered_map>
 
 #include "pbd/core/option_check.h"
 #include "pbd/datasets/ground_truth_box.h"
@@ -45,13 +47,37 @@ SurfaceSamples surfaceSamples(const BopModel& m) {
     s.spacing = std::max(kSampleSpacing, std::sqrt(area / static_cast<double>(m.vertices.size())));
     return s;
   }
+  // Each edge at the spacing, and ceil(area / spacing^2) points inside by the 2-D Halton
+  // sequence (bases 2, 3) mapped onto the triangle (sqrt warp: uniform by area).
+  auto halton = [](int i, int base) {
+    double f = 1, r = 0;
+    for (; i > 0; i /= base) f /= base, r += f * (i % base);
+    return r;
+  };
   for (const auto& t : m.triangles) {
     const Eigen::Vector3d a = m.vertices[t[0]], b = m.vertices[t[1]], c = m.vertices[t[2]];
-    const int n = static_cast<int>(std::ceil(std::max((b - a).norm(), (c - a).norm()) / kSampleSpacing));
-    for (int i = 0; i <= n; ++i)
-      for (int j = 0; i + j <= n; ++j)
-        if (n > 0) s.points.push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
+    for (const auto& [p, q] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+      const int n = static_cast<int>(std::ceil((q - p).norm() / kSampleSpacing));
+      for (int i = 1; i < n; ++i) s.points.push_back(p + (q - p) * (double(i) / n));
+    }
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const int inside = static_cast<int>(std::ceil(area / (kSampleSpacing * kSampleSpacing)));
+    for (int i = 1; i <= inside; ++i) {
+      const double r1 = std::sqrt(halton(i, 2)), r2 = halton(i, 3);
+      s.points.push_back((1 - r1) * a + r1 * (1 - r2) * b + r1 * r2 * c);
+    }
   }
+  // A fine mesh (100k triangles) gives far more points than the spacing needs: keep one per
+  // cell of the spacing.
+  std::unordered_map<std::uint64_t, Eigen::Vector3d> cells;
+  for (const auto& p : s.points) {
+    const Eigen::Array3d q = (p / kSampleSpacing).array().floor() + 1048576.0;
+    const auto key = (static_cast<std::uint64_t>(q.x()) << 42) | (static_cast<std::uint64_t>(q.y()) << 21) |
+                     static_cast<std::uint64_t>(q.z());
+    cells.emplace(key, p);
+  }
+  s.points.clear();
+  for (const auto& [key, p] : cells) s.points.push_back(p);
   return s;
 }
 
@@ -71,23 +97,44 @@ std::vector<double> visibleFractions(const BopDataset& d, const BopView& v, Samp
   std::vector<std::size_t> silhouette(v.instances.size(), 0);
   for (std::size_t i = 0; i < v.instances.size(); ++i) {
     const SurfaceSamples& s = samplesOf(d, v.instances[i].obj_id, cache);
-    std::unordered_set<long long> covered;  // pixels of the silhouette, inside the image or not
+    // Splats (pixel square of radius r around the point's pixel), in front of the camera.
+    struct Splat {
+      int u, v, r;
+      float z;
+    };
+    std::vector<Splat> splats;
+    splats.reserve(s.points.size());
+    int ulo = INT_MAX, vlo = INT_MAX, uhi = INT_MIN, vhi = INT_MIN;
     for (const auto& p0 : s.points) {
       const Eigen::Vector3d p = v.instances[i].T_camera_model * p0;
       if (p.z() <= 1e-3) continue;
       const double u = k.fx * p.x() / p.z() + k.cx, w = k.fy * p.y() / p.z() + k.cy;
-      const int r = std::max(0, static_cast<int>(std::ceil(0.5 * s.spacing * k.fx / p.z())) - 1);
-      const int u0 = static_cast<int>(std::floor(u)), w0 = static_cast<int>(std::floor(w));
-      for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx) {
-          const long long x = u0 + dx, y = w0 + dy;
-          covered.insert(y * 1000003LL + x);
+      if (std::abs(u) > 1e6 || std::abs(w) > 1e6) continue;
+      const Splat sp{static_cast<int>(std::floor(u)), static_cast<int>(std::floor(w)),
+                     std::max(0, static_cast<int>(std::ceil(0.5 * s.spacing * k.fx / p.z())) - 1),
+                     static_cast<float>(p.z())};
+      ulo = std::min(ulo, sp.u - sp.r), uhi = std::max(uhi, sp.u + sp.r);
+      vlo = std::min(vlo, sp.v - sp.r), vhi = std::max(vhi, sp.v + sp.r);
+      splats.push_back(sp);
+    }
+    if (splats.empty()) continue;
+    // The silhouette, inside the image or not, on a canvas over its own bounding box
+    // (clamped to 4x the image around it: farther is not on any sensor's image).
+    ulo = std::max(ulo, -2 * k.width), uhi = std::min(uhi, 3 * k.width);
+    vlo = std::max(vlo, -2 * k.height), vhi = std::min(vhi, 3 * k.height);
+    if (ulo > uhi || vlo > vhi) continue;
+    const int cw = uhi - ulo + 1, ch = vhi - vlo + 1;
+    std::vector<std::uint8_t> covered(static_cast<std::size_t>(cw) * ch, 0);
+    for (const Splat& sp : splats)
+      for (int y = std::max(vlo, sp.v - sp.r); y <= std::min(vhi, sp.v + sp.r); ++y)
+        for (int x = std::max(ulo, sp.u - sp.r); x <= std::min(uhi, sp.u + sp.r); ++x) {
+          std::uint8_t& c = covered[static_cast<std::size_t>(y - vlo) * cw + (x - ulo)];
+          silhouette[i] += c == 0;
+          c = 1;
           if (x < 0 || y < 0 || x >= k.width || y >= k.height) continue;
           const std::size_t at = static_cast<std::size_t>(y) * k.width + x;
-          if (p.z() < zbuf[at]) zbuf[at] = static_cast<float>(p.z()), owner[at] = static_cast<int>(i);
+          if (sp.z < zbuf[at]) zbuf[at] = sp.z, owner[at] = static_cast<int>(i);
         }
-    }
-    silhouette[i] = covered.size();
   }
   std::vector<std::size_t> seen(v.instances.size(), 0);
   for (int o : owner)
@@ -259,30 +306,36 @@ SpreadStats boxSpread(const std::vector<GroupSighting>& s, double period) {
   return spreadStats(pos, yaw);
 }
 
-// ICP: each demonstration sighting's landmark aligned to every other sighting.
+// ICP: every demonstration_every-th sighting is a demonstration; every other sighting is
+// aligned to one of them, taken in turn (the j-th other sighting to demonstration j mod M),
+// so each demonstration meets viewpoints from all over the scene and the cost is one
+// alignment per view. The spread is taken per demonstration and pooled.
 SpreadStats icpSpread(const std::vector<GroupSighting>& s, double period, const BopEvalOptions& opt,
                       BopGroupSummary* sum, std::vector<double>* icp_ms) {
+  const std::size_t every = static_cast<std::size_t>(opt.demonstration_every);
+  std::vector<std::size_t> demos;
+  for (std::size_t i = 0; i < s.size(); i += every) demos.push_back(i);
+  std::vector<std::vector<Pose>> poses(demos.size());
+  std::size_t j = 0;
+  for (std::size_t e = 0; e < s.size(); ++e) {
+    if (e % every == 0) continue;
+    const std::size_t di = (j++) % demos.size();
+    const GroupSighting& demo = s[demos[di]];
+    const GroupSighting& now = s[e];
+    const double demo_height = demo.normal.dot(demo.cluster.landmark.pose.translation()) + demo.table_offset;
+    const double t0 = threadCpuMs();
+    const perception::RefinementResult ref =
+        perception::refineLandmark(demo.cluster.landmark, now.cluster.landmark.pose, now.cluster.landmark.dimensions,
+                                   now.cluster.points, now.normal, now.table_offset, demo_height, opt.refinement);
+    icp_ms->push_back(threadCpuMs() - t0);
+    ++sum->icp_pairs;
+    if (!ref.refined) ++sum->icp_rejected;
+    poses[di].push_back(now.T_camera_object.inverse() * ref.pose);
+  }
+  sum->demonstration_views = static_cast<int>(demos.size());
   std::vector<double> pos, yaw;
   const Eigen::Vector3d up = upInObject(s);
-  for (std::size_t di = 0; di < s.size(); di += static_cast<std::size_t>(opt.demonstration_every)) {
-    const GroupSighting& demo = s[di];
-    const double demo_height = demo.normal.dot(demo.cluster.landmark.pose.translation()) + demo.table_offset;
-    std::vector<Pose> poses;
-    for (std::size_t e = 0; e < s.size(); ++e) {
-      if (e == di) continue;
-      const GroupSighting& now = s[e];
-      const double t0 = threadCpuMs();
-      const perception::RefinementResult ref =
-          perception::refineLandmark(demo.cluster.landmark, now.cluster.landmark.pose, now.cluster.landmark.dimensions,
-                                     now.cluster.points, now.normal, now.table_offset, demo_height, opt.refinement);
-      icp_ms->push_back(threadCpuMs() - t0);
-      ++sum->icp_pairs;
-      if (!ref.refined) ++sum->icp_rejected;
-      poses.push_back(now.T_camera_object.inverse() * ref.pose);
-    }
-    ++sum->demonstration_views;
-    appendSpread(poses, up, period, &pos, &yaw);
-  }
+  for (const auto& p : poses) appendSpread(p, up, period, &pos, &yaw);
   return spreadStats(pos, yaw);
 }
 

@@ -36,13 +36,48 @@ std::vector<Eigen::Vector3d> surfaceInBand(const std::vector<PosedModel>& models
       continue;
     }
     for (const auto& t : pm.model->triangles) {
-      std::vector<Eigen::Vector3d> poly{v[t[0]], v[t[1]], v[t[2]]};
+      const Eigen::Vector3d &a = v[t[0]], &b = v[t[1]], &c = v[t[2]];
+      const double zmin = std::min({a.z(), b.z(), c.z()}), zmax = std::max({a.z(), b.z(), c.z()});
+      if (zmax < lo || zmin > hi) continue;  // wholly outside the band
+      if (zmin >= lo && zmax <= hi) {        // wholly inside: its corners are its extremes
+        kept.insert(kept.end(), {a, b, c});
+        continue;
+      }
+      std::vector<Eigen::Vector3d> poly{a, b, c};
       poly = clipBy(poly, [lo](const Eigen::Vector3d& p) { return p.z() - lo; });
       poly = clipBy(poly, [hi](const Eigen::Vector3d& p) { return hi - p.z(); });
       kept.insert(kept.end(), poly.begin(), poly.end());
     }
   }
   return kept;
+}
+
+// Akl-Toussaint: drops the points strictly inside the octagon of the extreme points along
+// x, y and the two diagonals; they cannot be on the convex hull, so the minimum-area
+// rectangle is unchanged and its hull sort sees a few hundred points instead of ~1e5.
+std::vector<Eigen::Vector2d> hullCandidates(const std::vector<Eigen::Vector2d>& pts) {
+  const Eigen::Vector2d dirs[8] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+  Eigen::Vector2d ext[8];
+  double best[8];
+  for (int k = 0; k < 8; ++k) best[k] = -1e300;
+  for (const auto& p : pts)
+    for (int k = 0; k < 8; ++k)
+      if (const double d = dirs[k].dot(p); d > best[k]) best[k] = d, ext[k] = p;
+  std::vector<Eigen::Vector2d> octagon;
+  for (const auto& e : ext)
+    if (octagon.empty() || (e - octagon.back()).norm() > 0) octagon.push_back(e);
+  if (octagon.size() > 1 && (octagon.front() - octagon.back()).norm() == 0) octagon.pop_back();
+  if (octagon.size() < 3) return pts;
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& p : pts) {
+    bool inside = true;
+    for (std::size_t i = 0; i < octagon.size() && inside; ++i) {
+      const Eigen::Vector2d &e0 = octagon[i], &e1 = octagon[(i + 1) % octagon.size()];
+      inside = (e1.x() - e0.x()) * (p.y() - e0.y()) - (e1.y() - e0.y()) * (p.x() - e0.x()) > 0;
+    }
+    if (!inside) out.push_back(p);
+  }
+  return out;
 }
 
 }  // namespace
@@ -59,7 +94,7 @@ GroundTruthBox groundTruthBox(const std::vector<PosedModel>& models, const Pose&
     foot.emplace_back(p.x(), p.y());
     zlo = std::min(zlo, p.z()), zhi = std::max(zhi, p.z());
   }
-  const perception::Rectangle2d rect = perception::minAreaRectangle(foot);
+  const perception::Rectangle2d rect = perception::minAreaRectangle(hullCandidates(foot));
   box.valid = true;
   box.dimensions = Eigen::Vector3d(std::max(rect.extents.x(), options.voxel_size),
                                    std::max(rect.extents.y(), options.voxel_size), std::max(zhi - zlo, options.voxel_size));

@@ -14,7 +14,7 @@ namespace {
 class BopEvalTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    scene_.views = 4;
+    scene_.views = 6;
     test::writeSyntheticBop(dir_.path().string(), &scene_);
     ASSERT_THAT(readBopDataset(dir_.path().string(), {}, &data_), IsOk());
   }
@@ -25,15 +25,15 @@ class BopEvalTest : public ::testing::Test {
 
 TEST_F(BopEvalTest, FindsTheBoxAndScoresItAgainstItsGroundTruthBox) {
   BopEvalOptions opt;
-  opt.demonstration_every = 2;  // views 1 and 3 are demonstrations
+  opt.demonstration_every = 3;  // images 1 and 4 are demonstrations
   BopEvalReport r;
   ASSERT_THAT(evaluateBop(data_, opt, &r), IsOk());
-  EXPECT_EQ(r.views, 4);
+  EXPECT_EQ(r.views, 6);
   EXPECT_EQ(r.views_without_table, 0);
-  EXPECT_EQ(r.present, 4);
-  EXPECT_EQ(r.found_alone, 4);
+  EXPECT_EQ(r.present, 6);
+  EXPECT_EQ(r.found_alone, 6);
   EXPECT_EQ(r.false_landmarks, 0);
-  ASSERT_EQ(r.records.size(), 4u);
+  ASSERT_EQ(r.records.size(), 6u);
   for (const auto& x : r.records) {
     EXPECT_EQ(x.outcome, InstanceOutcome::kFoundAlone);
     EXPECT_GT(x.visible_fraction, 0.99);  // alone in the image, nothing hides it
@@ -48,12 +48,13 @@ TEST_F(BopEvalTest, FindsTheBoxAndScoresItAgainstItsGroundTruthBox) {
   ASSERT_EQ(r.groups.size(), 1u);
   const BopGroupSummary& g = r.groups[0];
   EXPECT_EQ(g.group, "1#0");
-  EXPECT_EQ(g.views_found, 4);
+  EXPECT_EQ(g.views_found, 6);
   EXPECT_TRUE(g.yaw_scored);
   EXPECT_EQ(g.demonstration_views, 2);
-  EXPECT_EQ(g.icp_pairs, 2 * 3);  // each demonstration aligned to the 3 other views
-  EXPECT_EQ(g.box_spread.count, 4);
-  EXPECT_EQ(g.icp_spread.count, 6);
+  // Images 2, 3, 5, 6 aligned to the demonstrations in turn: 2 and 5 to 1, 3 and 6 to 4.
+  EXPECT_EQ(g.icp_pairs, 4);
+  EXPECT_EQ(g.box_spread.count, 6);
+  EXPECT_EQ(g.icp_spread.count, 4);
   EXPECT_LT(g.box_spread.p90_position, 0.004);
   EXPECT_LT(g.icp_spread.p90_position, 0.003);
   const std::string svg = spreadSvg(r, "synthetic");
@@ -70,7 +71,7 @@ TEST_F(BopEvalTest, GroundTruthAwayFromTheObjectIsMissedAndTheLandmarkFalse) {
   BopEvalReport r;
   ASSERT_THAT(evaluateBop(data_, opt, &r), IsOk());
   EXPECT_EQ(r.found_alone, 0);
-  EXPECT_EQ(r.false_landmarks, 4);
+  EXPECT_EQ(r.false_landmarks, 6);
 }
 
 TEST_F(BopEvalTest, OptionsAreChecked) {

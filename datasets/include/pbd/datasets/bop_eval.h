@@ -24,8 +24,9 @@
 // (refinement.h) aligning the landmark recorded in a demonstration view (as at a
 // demonstration) to the landmark found in every other view (as at execution). The
 // demonstration views are every demonstration_every-th view in image-id order of
-// the views where that landmark was found (the 1st, the (k+1)-th, ...); each is aligned
-// to all the others, and the spread is taken per demonstration view and pooled.
+// the views where that landmark was found (the 1st, the (k+1)-th, ...); every other view
+// is aligned to one of them, in turn (the j-th other view to demonstration j mod M): one
+// alignment per view. The spread is taken per demonstration view and pooled.
 // A real ground truth is imperfect (a constant offset of the object's pose, a sensor bias
 // along the ray); the spread does not depend on a constant offset, the absolute offsets
 // are reported beside it.
