@@ -86,3 +86,42 @@ TEST_F(BopEvalTest, OptionsAreChecked) {
 
 }  // namespace
 }  // namespace pbd::datasets
+
+namespace pbd::datasets {
+namespace {
+
+// The real recorded sets of ../shared/data (their SOURCE.md): the detection targets.
+TEST(BopRealDataTest, YcbvEveryHalfVisibleObjectAtLeast4cmTallIsFound) {
+  PBD_REQUIRE_SHARED_DATA("bop_ycbv_sample");
+  BopDataset d;
+  ASSERT_THAT(readBopDataset(test::sharedDataDir() + "/bop_ycbv_sample", {}, &d), IsOk());
+  BopEvalOptions opt;
+  opt.refine = false;  // one view per scene: no consistency to score
+  BopEvalReport r;
+  ASSERT_THAT(evaluateBop(d, opt, &r), IsOk());
+  EXPECT_EQ(r.views, 2);
+  EXPECT_GT(r.tall_present, 0);
+  EXPECT_EQ(r.tall_found, r.tall_present);
+}
+
+TEST(BopRealDataTest, TabletopTrayIsFoundInAtLeast98PercentOfTheViewsThatSeeIt) {
+  PBD_REQUIRE_SHARED_DATA("bop_tabletop_d435");
+  BopDataset d;
+  ASSERT_THAT(readBopDataset(test::sharedDataDir() + "/bop_tabletop_d435", {}, &d), IsOk());
+  ASSERT_EQ(d.views.size(), 104u);
+  BopEvalOptions opt;
+  opt.refine = false;
+  BopEvalReport r;
+  ASSERT_THAT(evaluateBop(d, opt, &r), IsOk());
+  int present = 0, found = 0;
+  for (const auto& x : r.records) {
+    if (x.obj_id != 2 || x.outcome == InstanceOutcome::kNotPresent) continue;  // obj 2: the tray
+    ++present;
+    found += x.outcome != InstanceOutcome::kMissed;
+  }
+  EXPECT_GT(present, 50);
+  EXPECT_GE(found, 0.98 * present) << found << " of " << present;
+}
+
+}  // namespace
+}  // namespace pbd::datasets
