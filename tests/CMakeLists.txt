@@ -188,6 +188,7 @@ pbd_add_test(datasets_tests SOURCES
   datasets/ground_truth_box_test.cpp
   datasets/pose_spread_test.cpp
   datasets/bop_eval_test.cpp
+  datasets/recorded_views_test.cpp
   LIBS pbd::datasets pbd::sim pbd::perception nlohmann_json::nlohmann_json
 )
 

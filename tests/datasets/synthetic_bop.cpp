@@ -38,13 +38,13 @@ nlohmann::json translationMm(const Pose& p) {
 
 }  // namespace
 
-void writeBoxPly(const std::string& path, const Eigen::Vector3d& s) {
+void writeBoxPly(const std::string& path, const Eigen::Vector3d& s, double units_per_metre) {
   std::ofstream o(path);
   o << "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
        "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
   for (int i = 0; i < 8; ++i)
-    o << 500 * s.x() * ((i & 1) ? 1 : -1) << " " << 500 * s.y() * ((i & 2) ? 1 : -1) << " "
-      << 500 * s.z() * ((i & 4) ? 1 : -1) << "\n";
+    o << 0.5 * units_per_metre * s.x() * ((i & 1) ? 1 : -1) << " " << 0.5 * units_per_metre * s.y() * ((i & 2) ? 1 : -1)
+      << " " << 0.5 * units_per_metre * s.z() * ((i & 4) ? 1 : -1) << "\n";
   // Vertex i has bits (x, y, z); two triangles per face.
   const int f[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
                         {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};

@@ -28,7 +28,8 @@ struct SyntheticBopScene {
 // and DIR/test/000001/depth/NNNNNN.png (image ids 1..views).
 void writeSyntheticBop(const std::string& dir, SyntheticBopScene* scene);
 
-// Writes a box mesh (ASCII PLY, millimetres, centred at the origin).
-void writeBoxPly(const std::string& path, const Eigen::Vector3d& size_m);
+// Writes a box mesh (ASCII PLY centred at the origin) in millimetres (BOP's unit), or in
+// metres with units_per_metre = 1.
+void writeBoxPly(const std::string& path, const Eigen::Vector3d& size_m, double units_per_metre = 1000);
 
 }  // namespace pbd::test
