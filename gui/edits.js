@@ -1,0 +1,213 @@
+// What the person does in the view and the step list, and the requests it makes:
+// - click a pose, an object or the robot's hand: a 6-DoF gizmo (TransformControls) to
+//   drag and rotate it; its release sends the edit (or moves the object or the arm),
+// - right-click a pose: "Reference frame" (landmarks, current one marked), "Move to
+//   current arm configuration", "Delete", "Move arm here"; right-click a landmark: "Delete",
+// - hover or select a step (its gripper or its entry in the step list): the arm preview
+//   at that step's IK solution ("Preview arm" in the panel turns it off); an unreachable
+//   step shows none and the panel says why.
+// The picture is redrawn from the state the server sends back, never from the request,
+// so several browsers always show the same session.
+import { api, server } from './api.js';
+import * as panel from './panel.js';
+import * as scene from './scene.js';
+
+const { gizmo, gizmoTarget, orbit, renderer } = scene;
+
+let gizmoOwner = null;  // {kind: 'step', step, arm} | {kind: 'object', name} | {kind: 'hand', arm}
+let sceneHover = null, listHover = null;  // {step, arm}
+
+const selectedStep = () => (gizmoOwner && gizmoOwner.kind === 'step' ? gizmoOwner : null);
+
+// The action of the latest state and its step list (coloured once its reachability is in).
+export function redrawAction() {
+  const s = server.state;
+  if (!s) return;
+  scene.drawAction(s);
+  listHover = null;  // the list is new: no item is under the pointer until it moves
+  panel.drawSteps(s.current_action, selectedStep(), {
+    select: selectStep,
+    hover: (h) => { listHover = h; updatePreview(); },
+  });
+}
+// Redrawn with the selection marked, coloured by the reachability known.
+function showSelection() {
+  redrawAction();
+  colourReachability();
+}
+
+export function colourReachability() {
+  const s = server.state;
+  panel.markUnreachable(scene.colourGrippers(server.reach, s && s.current_action));
+  updatePreview();
+}
+
+// ---- arm preview ------------------------------------------------------------------------------
+// The arm of the step hovered (gripper or step list) or else selected, posed at that step's
+// IK solution now (GET /api/reachability).
+export function updatePreview() {
+  scene.hideGhost();
+  const s = server.state, reach = server.reach;
+  const action = s && s.current_action;
+  const target = sceneHover || listHover || selectedStep();
+  if (!action || !action.steps.length) { panel.setPreviewInfo(''); return; }
+  if (!target || target.step >= action.steps.length) {
+    panel.setPreviewInfo('Hover or click a step to preview the arm at its IK solution.');
+    return;
+  }
+  const what = `Step ${target.step + 1}, ${target.arm} arm: `;
+  if (s.executing) { panel.setPreviewInfo(what + 'executing (no preview)'); return; }
+  const r = reach && reach.steps.length === action.steps.length ? reach.steps[target.step][target.arm] : null;
+  if (!r) { panel.setPreviewInfo(what + 'reachability not known yet'); return; }
+  if (!r.reachable) { panel.setPreviewInfo(what + 'not reachable now: ' + r.reason, true); return; }
+  if (!panel.previewWanted()) { panel.setPreviewInfo(what + 'reachable (preview off)'); return; }
+  scene.showGhost(target.step, target.arm, r.links);
+  panel.setPreviewInfo(what + 'reachable; the blue arm is its IK solution now');
+}
+document.getElementById('preview-arm').onchange = () => updatePreview();
+
+// ---- gizmo ----------------------------------------------------------------------------------
+function ownerPose() {
+  const s = server.state;
+  if (!gizmoOwner || !s) return null;
+  if (gizmoOwner.kind === 'step') {
+    const step = s.current_action && s.current_action.steps[gizmoOwner.step];
+    return step ? step[gizmoOwner.arm].absolute : null;
+  }
+  if (gizmoOwner.kind === 'object') {
+    const o = s.world.objects.find((x) => x.name === gizmoOwner.name);
+    return o ? o.pose : null;
+  }
+  if (gizmoOwner.kind === 'hand') return s.robot.end_effectors[gizmoOwner.arm];
+  return null;
+}
+// Puts the gizmo where the server says its owner is now (after a state or a robot event);
+// a gizmo being dragged stays under the pointer.
+export function placeGizmo() {
+  if (!gizmoOwner || gizmo.dragging) return;
+  scene.requestRender();
+  const p = ownerPose();
+  if (!p) { detachGizmo(); return; }
+  scene.setPose(gizmoTarget, p);
+  gizmo.enabled = true;
+  gizmo.getHelper().visible = true;
+}
+export const handGizmoShown = () => gizmoOwner && gizmoOwner.kind === 'hand';
+function attachGizmo(owner) {
+  gizmoOwner = owner;
+  placeGizmo();
+  showSelection();
+}
+function detachGizmo() {
+  scene.requestRender();
+  gizmoOwner = null;
+  gizmo.enabled = false;
+  gizmo.getHelper().visible = false;
+  updatePreview();
+}
+function selectStep(step, arm) { attachGizmo({ kind: 'step', step, arm }); }
+
+gizmo.addEventListener('dragging-changed', async (e) => {
+  orbit.enabled = !e.value;
+  if (e.value || !gizmoOwner) return;
+  const pose = scene.poseOf(gizmoTarget);
+  if (gizmoOwner.kind === 'step')
+    await api('POST', '/api/edit', { kind: 'set_absolute_pose', step: gizmoOwner.step, arm: gizmoOwner.arm, pose });
+  else if (gizmoOwner.kind === 'object') await api('POST', '/api/world/move', { name: gizmoOwner.name, pose });
+  else if (gizmoOwner.kind === 'hand') await api('POST', '/api/arm/pose', { arm: gizmoOwner.arm, pose });
+  placeGizmo();  // back to where the server says it is (a refused move snaps back)
+});
+document.getElementById('gizmo-mode').onclick = (e) => {
+  const next = gizmo.getMode() === 'translate' ? 'rotate' : 'translate';
+  gizmo.setMode(next);
+  e.target.textContent = 'Gizmo: ' + next;
+};
+document.getElementById('drag-right').onclick = () => attachGizmo({ kind: 'hand', arm: 'right' });
+document.getElementById('drag-left').onclick = () => attachGizmo({ kind: 'hand', arm: 'left' });
+// Each press a new situation: seeds 1, 2, ... (the same sequence in every page, so a
+// scripted session can be replayed).
+let shuffles = 0;
+document.getElementById('shuffle').onclick = () => api('POST', '/api/world/shuffle', { seed: ++shuffles });
+document.getElementById('redo').onclick = () => api('POST', '/api/redo', {});
+
+// ---- picking, hover and menus -----------------------------------------------------------------
+let hovered = null;
+renderer.domElement.addEventListener('pointermove', (e) => {
+  if (gizmo.dragging) return;
+  const hit = scene.pick(e);
+  if (hit === hovered) return;
+  if (hovered) scene.highlight(hovered, false);
+  hovered = hit;
+  if (hovered) scene.highlight(hovered, true);
+  renderer.domElement.style.cursor = hovered ? 'pointer' : '';
+  const p = hovered && hovered.userData.pick;
+  sceneHover = p && p.kind === 'step' ? { step: p.step, arm: p.arm } : null;
+  updatePreview();
+});
+renderer.domElement.addEventListener('pointerleave', () => {
+  if (!sceneHover) return;
+  sceneHover = null;
+  updatePreview();
+});
+let downAt = null;
+renderer.domElement.addEventListener('pointerdown', (e) => { downAt = [e.clientX, e.clientY]; });
+renderer.domElement.addEventListener('click', (e) => {
+  if (!downAt || Math.hypot(e.clientX - downAt[0], e.clientY - downAt[1]) > 4) return;  // an orbit drag
+  // A press on the gizmo's handles is the gizmo's (its axis stays set after it is hidden: not then).
+  if (gizmo.dragging || (gizmo.enabled && gizmo.axis)) return;
+  const hit = scene.pick(e, ['step', 'object', 'hand']);
+  hideMenu();
+  if (!hit) { detachGizmo(); showSelection(); return; }
+  const p = hit.userData.pick;
+  if (p.kind === 'step') selectStep(p.step, p.arm);
+  else if (p.kind === 'object') attachGizmo({ kind: 'object', name: p.name });
+  else if (p.kind === 'hand') attachGizmo({ kind: 'hand', arm: p.arm });
+});
+const menu = document.getElementById('menu');
+function hideMenu() { menu.hidden = true; menu.innerHTML = ''; }
+function menuItem(text, onClick, cls = 'item') {
+  const d = document.createElement('div');
+  d.className = cls;
+  d.textContent = text;
+  if (onClick) d.onclick = () => { hideMenu(); onClick(); };
+  menu.appendChild(d);
+  return d;
+}
+function stepMenu(p) {
+  const s = server.state;
+  menuItem(`Step ${p.step + 1}, ${p.arm} arm`, null, 'title');
+  menuItem('Reference frame', null, 'title');
+  const names = ['base', ...(s.current_action ? s.current_action.landmarks.map((l) => l.name) : [])];
+  for (const name of names) {
+    menuItem((name === p.frame ? '✓ ' : '   ') + name,
+             () => api('POST', '/api/edit', { kind: 'change_reference_frame', step: p.step, arm: p.arm, frame: name }),
+             'item sub').dataset.frame = name;
+  }
+  menuItem('Move to current arm configuration',
+           () => api('POST', '/api/edit', { kind: 'move_to_current_arm', step: p.step, arm: p.arm }));
+  menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_step', step: p.step }));
+  // Simulation: put the (released) arm where this pose is now.
+  menuItem('Move arm here', () => {
+    const a = server.state.current_action.steps[p.step][p.arm];
+    const r = server.reach && server.reach.steps[p.step] && server.reach.steps[p.step][p.arm];
+    api('POST', '/api/arm/pose', { arm: p.arm, pose: (r && r.target) || a.absolute });
+  });
+}
+function landmarkMenu(p) {
+  menuItem(`Landmark ${p.name}`, null, 'title');
+  if (p.deletable) menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_landmark', landmark: p.name }));
+  else menuItem('(perceived; not yet part of the action)', null, 'title');
+}
+renderer.domElement.addEventListener('contextmenu', (e) => {
+  e.preventDefault();
+  hideMenu();
+  const hit = scene.pick(e, ['step', 'landmark']);
+  if (!hit) return;
+  const p = hit.userData.pick;
+  if (p.kind === 'step') stepMenu(p);
+  else landmarkMenu(p);
+  menu.style.left = e.clientX + 'px';
+  menu.style.top = e.clientY + 'px';
+  menu.hidden = false;
+});
+window.addEventListener('keydown', (e) => { if (e.key === 'Escape') { hideMenu(); detachGizmo(); } });
