@@ -179,6 +179,7 @@ void runServe(const ServeOptions& o) {
   so.ros_cloud_topic = o.cloud_topic;
   so.ros_connect_timeout = o.ros_timeout;
   so.voice = speech_parts.voice.get();
+  so.microphone = o.speech;
   std::unique_ptr<serve::ServeStack> stack;
   if (Status s = serve::ServeStack::create(so, &stack); !s) throw std::runtime_error(s.message());
   serve::HttpServer server(stack->api(), ho);

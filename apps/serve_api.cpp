@@ -125,16 +125,40 @@ json armStateJson(const Action& action, const ArmState& s) {
   return j;
 }
 
-json actionJson(const Action& a) {
+// The current action with the session's step and landmark ids (SessionSnapshot).
+json actionJson(const SessionSnapshot& s) {
+  const Action& a = *s.current_action;
   json j = {{"id", a.id}, {"name", a.name}};
   j["landmarks"] = json::array();
-  for (const Landmark& l : a.landmarks) j["landmarks"].push_back(landmarkToJson(l));
+  for (std::size_t i = 0; i < a.landmarks.size(); ++i) {
+    json l = landmarkToJson(a.landmarks[i]);
+    l["id"] = s.landmark_ids.at(i);
+    j["landmarks"].push_back(std::move(l));
+  }
   j["steps"] = json::array();
   for (std::size_t k = 0; k < a.steps.size(); ++k)
     j["steps"].push_back({{"index", k},
+                          {"id", s.step_ids.at(k)},
                           {"right", armStateJson(a, a.steps[k].arm(Arm::kRight))},
                           {"left", armStateJson(a, a.steps[k].arm(Arm::kLeft))}});
   return j;
+}
+
+std::uint64_t unsignedField(const json& j, const std::string& name, const std::string& what) {
+  const json& v = field(j, name, what);
+  if (!v.is_number_unsigned()) throw RequestError(400, what + ": field '" + name + "' must be an integer >= 0");
+  return v.get<std::uint64_t>();
+}
+
+// The optional "step_id", "landmark_id" and "version" of an edit (a page's view: ids of
+// GET /api/state and the state "version" it drew), taken out of `body`.
+EditAddress editAddress(json* body, const std::string& what) {
+  EditAddress a;
+  if (body->contains("step_id")) a.step_id = unsignedField(*body, "step_id", what);
+  if (body->contains("landmark_id")) a.landmark_id = unsignedField(*body, "landmark_id", what);
+  if (body->contains("version")) a.seen_version = unsignedField(*body, "version", what);
+  for (const char* f : {"step_id", "landmark_id", "version"}) body->erase(f);
+  return a;
 }
 
 json shapeJson(const planning::CollisionShape& s, const Pose& origin) {
@@ -333,8 +357,10 @@ std::vector<ServeEvent> ServeApi::nextEvents(std::uint64_t after, std::chrono::m
 void ServeApi::watchRobot() {
   // Publishes the robot whenever its joints or grippers changed since the last look:
   // the execution plays live in every browser (paper Sec. III-D: the visualization
-  // shows the robot's current state).
+  // shows the robot's current state). The world too: an object carried in a gripper
+  // (during execution, or a released arm moved from the page) is drawn where it is.
   std::string last;
+  std::string last_world = world_.snapshotJson();
   const auto period = std::chrono::duration<double>(options_.robot_period);
   while (true) {
     {
@@ -345,6 +371,11 @@ void ServeApi::watchRobot() {
     if (now != last) {
       publish("robot", now);
       last = std::move(now);
+    }
+    std::string world = world_.snapshotJson();
+    if (world != last_world) {
+      publish("world", world);
+      last_world = std::move(world);
     }
   }
 }
@@ -406,9 +437,16 @@ std::string ServeApi::robotModelJson() const {
         const bool finger = joint.name == fingerJoint(arm) || (joint.mimic && joint.mimic->joint == fingerJoint(arm));
         return finger ? (joint.mimic ? joint.mimic->multiplier * angle + joint.mimic->offset : angle) : 0.0;
       };
+      const std::string tool = std::string(arm == Arm::kRight ? "r" : "l") + "_gripper_tool_frame";
       walkLinks(model_, tip, Pose::Identity(), value, [&](const planning::Link& link, const Pose& pose) {
+        // The GUI shades the fingers apart from the palm, and puts the gizmo at the tool point.
+        const bool finger = link.name.find("finger") != std::string::npos;
         for (const auto& s : link.collisions)
-          if (json sj = shapeJson(s, pose * s.origin); !sj.is_null()) shapes.push_back(sj);
+          if (json sj = shapeJson(s, pose * s.origin); !sj.is_null()) {
+            sj["finger"] = finger;
+            shapes.push_back(sj);
+          }
+        if (link.name == tool) j["tool_frames"][toString(arm)] = poseToJson(pose);
       });
       j["grippers"][toString(arm)][state] = shapes;
     }
@@ -460,18 +498,36 @@ std::string ServeApi::reachabilityJson() {
   return json{{"registration", plan.registration.briefReport()}, {"steps", steps}}.dump();
 }
 
+Response ServeApi::libraryEdit(const std::string& path, const json& body) {
+  const std::string what = path == "/api/action/rename" ? "rename action" : "delete action";
+  const std::int64_t id = integerField(body, "id", what);
+  bool known = false;
+  for (const auto& a : session_.snapshot().actions) known = known || a.id == id;
+  if (!known) throw RequestError(404, what + ": no action with id " + std::to_string(id));
+  if (path == "/api/action/rename") {
+    onlyFields(body, {"id", "name"}, "rename action");
+    const std::string name = stringField(body, "name", "rename action");
+    if (name.find_first_not_of(" \t") == std::string::npos)
+      throw RequestError(400, "rename action: the name is empty");
+    return session_.renameAction(id, name);
+  }
+  onlyFields(body, {"id"}, "delete action");
+  return session_.deleteAction(id);
+}
+
 std::string ServeApi::stateJson() const {
   const SessionSnapshot s = session_.snapshot();
   json j;
   j["actions"] = json::array();
   for (const auto& a : s.actions) j["actions"].push_back({{"id", a.id}, {"name", a.name}, {"num_steps", a.num_steps}});
   j["current_index"] = s.current_index ? json(*s.current_index) : json(nullptr);
-  j["current_action"] = s.current_action ? actionJson(*s.current_action) : json(nullptr);
+  j["current_action"] = s.current_action ? actionJson(s) : json(nullptr);
   j["world_landmarks"] = json::array();
   for (const Landmark& l : s.world_landmarks) j["world_landmarks"].push_back(landmarkToJson(l));
   j["executing"] = s.executing;
   j["can_undo"] = s.can_undo;
   j["can_redo"] = s.can_redo;
+  j["version"] = s.version;
   j["robot"] = json::parse(robotJson());
   j["world"] = json::parse(world_.snapshotJson());
   return j.dump();
@@ -494,6 +550,7 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
       }
     }
     static const std::set<std::string> kPosts = {"/api/command", "/api/edit", "/api/redo", "/api/select_action",
+                                                 "/api/action/rename", "/api/action/delete",
                                                  "/api/arm/joints", "/api/arm/pose", "/api/world/move",
                                                  "/api/world/shuffle"};
     const bool known_get =
@@ -503,7 +560,7 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
         return error(405, request.method + " " + path + ": method not allowed (use " + (known_get ? "GET" : "POST") + ")");
       return error(404, "no API endpoint " + path);
     }
-    const json body = parseBody(request.body);
+    json body = parseBody(request.body);
     std::lock_guard<std::mutex> lock(impl_->request_mutex);
 
     auto fromResponse = [](const Response& r) {
@@ -518,6 +575,8 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
       if (!command) throw RequestError(404, "command: '" + text + "' is not a command (see GET /api/commands)");
       return fromResponse(session_.handle(*command));
     }
+
+    if (path == "/api/action/rename" || path == "/api/action/delete") return fromResponse(libraryEdit(path, body));
 
     if (path == "/api/redo") {
       onlyFields(body, {}, "redo");
@@ -548,11 +607,16 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
     if (path == "/api/edit") {
       const std::string kind = stringField(body, "kind", "edit");
       const std::string what = "edit " + kind;
+      const EditAddress address = editAddress(&body, what);
       const SessionSnapshot s = session_.snapshot();
       if (s.executing) throw RequestError(409, what + ": an action is executing; say stop execution first");
       if (!s.current_action) throw RequestError(409, what + ": there is no action to edit; create one first");
       const Action& action = *s.current_action;
       auto stepOf = [&]() -> std::size_t {
+        if (address.step_id) {  // the session finds it (or refuses a stale view)
+          if (body.contains("step")) throw RequestError(400, what + ": give 'step' or 'step_id', not both");
+          return 0;
+        }
         const std::int64_t k = integerField(body, "step", what);
         if (k < 0 || static_cast<std::size_t>(k) >= action.steps.size())
           throw RequestError(404, what + ": step " + std::to_string(k) + " does not exist (action '" + action.name +
@@ -563,7 +627,7 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
       if (kind == "move_to_current_arm") {
         onlyFields(body, {"kind", "step", "arm"}, what);
         const std::size_t step = stepOf();
-        return fromResponse(session_.setPoseToCurrentArm(step, armField(body, what)));
+        return fromResponse(session_.setPoseToCurrentArm(step, armField(body, what), address));
       } else if (kind == "change_reference_frame") {
         onlyFields(body, {"kind", "step", "arm", "frame"}, what);
         e.kind = EditRequest::Kind::kChangeReferenceFrame;
@@ -601,17 +665,17 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
         e.kind = EditRequest::Kind::kDeleteStep;
         e.step = stepOf();
       } else if (kind == "delete_landmark") {
-        onlyFields(body, {"kind", "landmark"}, what);
+        onlyFields(body, {"kind", address.landmark_id ? "kind" : "landmark"}, what);
         e.kind = EditRequest::Kind::kDeleteLandmark;
-        e.landmark = stringField(body, "landmark", what);
-        if (e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
+        if (!address.landmark_id) e.landmark = stringField(body, "landmark", what);
+        if (!address.landmark_id && e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
           throw RequestError(404, what + ": '" + e.landmark + "' is not a landmark of action '" + action.name + "'");
       } else {
         throw RequestError(400, "edit: unknown kind '" + kind +
                                     "' (expected change_reference_frame, set_relative_pose, set_absolute_pose, "
                                     "set_gripper, move_to_current_arm, delete_step, delete_landmark)");
       }
-      return fromResponse(session_.edit(e));
+      return fromResponse(session_.edit(e, address));
     }
 
     if (path == "/api/arm/joints" || path == "/api/arm/pose") {

@@ -9,6 +9,8 @@
 // Endpoints (bodies and answers are JSON; errors are {"error": "<message>"}):
 //   GET  /api/state           everything the GUI draws (see stateJson())
 //   GET  /api/robot/model     the robot's links and their primitive shapes (URDF collisions)
+//                             and per arm the gripper's shapes open and closed ("finger" marks
+//                             the fingers) and "tool_frames" (the tool point in the wrist frame)
 //   GET  /api/commands        [{"id", "phrase"}] in the order of core/commands.h
 //   GET  /api/reachability    {"registration": <report>, "steps": [{"right": R, "left": R}, ...]}
 //                             for the current action against the landmarks perceived now: the
@@ -28,9 +30,16 @@
 //                               move_to_current_arm:    step, arm
 //                               delete_step:            step
 //                               delete_landmark:        landmark
-//                             steps are numbered from 0 (the GUI labels them from 1)
+//                             steps are numbered from 0 (the GUI labels them from 1).
+//                             A page names what it showed instead: "step_id" for step and
+//                             "landmark_id" for landmark (the ids of GET /api/state), with
+//                             "version" (the state's "version" it drew); 409 when that step
+//                             or landmark is gone or changed after that version.
 //   POST /api/redo            {}
 //   POST /api/select_action   {"id": <library id>}: NEXT/PREVIOUS ACTION until it is current
+//   POST /api/action/rename   {"id", "name"}: renames an action of the library (names unique)
+//   POST /api/action/delete   {"id"}: deletes an action from the library (not undoable);
+//                             (404 no such id; 409 a taken name, executing)
 //   POST /api/arm/joints      {"arm", "joints": [7]}: moves a released simulated arm (demonstration);
 //                             409 on a robot without ServeRobot::move_arm_by_hand (a real PR2)
 //   POST /api/arm/pose        {"arm", "pose"}: IK to that wrist pose (base_link), then as above
@@ -47,7 +56,8 @@
 // Events (nextEvents()): "state" (the full stateJson() after every session answer, world
 // change and arm move), "response" ({"outcome", "sentence", "gaze", "command"}: what the
 // robot said), "robot" (robotJson(), at most every robot_period while the joints change,
-// e.g. live during execution), "progress" (executor phases: {"step", "num_steps",
+// e.g. live during execution), "world" (the world snapshot, whenever an object moved:
+// carried in a gripper), "progress" (executor phases: {"step", "num_steps",
 // "phase", "detail"}).
 #pragma once
 
@@ -66,6 +76,8 @@
 
 #include <Eigen/Core>
 #include <functional>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "pbd/core/session.h"
 #include "serve_world.h"
@@ -152,6 +164,8 @@ class ServeApi {
   struct Impl;
   // GET /api/reachability; throws the request error handle() turns into a 409.
   std::string reachabilityJson();
+  // POST /api/action/rename and /api/action/delete (body: the parsed request).
+  Response libraryEdit(const std::string& path, const nlohmann::json& body);
   // The robot's joint values now by name (torso, arms, fingers at the commanded gripper
   // state): what robotJson() and the arm previews are posed from.
   std::map<std::string, double> jointValues() const;

@@ -41,6 +41,12 @@ class PerceivedWorld : public WorldProvider {
   LandmarkSource& source_;
 };
 
+SessionOptions sessionOptions(const ServeStackOptions& options) {
+  SessionOptions o;
+  o.microphone = options.microphone;
+  return o;
+}
+
 }  // namespace
 
 bool ServeStackOptions::IsValid(std::string* error) const {
@@ -146,7 +152,7 @@ Status ServeStack::createRos(const ServeStackOptions& options, Impl* impl) {
     return Status::Error("action library " + options.library_path + ": " + e.what());
   }
   impl->session = std::make_unique<Session>(*impl->ros_robot, impl->world->landmarkSource(), *impl->executor,
-                                            impl->ros_voice.get(), *impl->library);
+                                            impl->ros_voice.get(), *impl->library, sessionOptions(options));
   // For RViz users: the action visualization as a MarkerArray and the landmarks on tf,
   // refreshed after every answer of the session (as the GUI's "state" event).
   if (Status s = ros::ActionMarkerPublisher::create({}, &impl->ros_markers); !s)
@@ -205,7 +211,7 @@ Status ServeStack::create(const ServeStackOptions& options, std::unique_ptr<Serv
     return Status::Error("action library " + options.library_path + ": " + e.what());
   }
   impl->session = std::make_unique<Session>(impl->rig->robot(), impl->world->landmarkSource(), impl->rig->executor(),
-                                            options.voice, *impl->library);
+                                            options.voice, *impl->library, sessionOptions(options));
   ServeRobot robot;
   sim::SimRobot* sim_robot = &impl->rig->robot();
   robot.robot = sim_robot;

@@ -51,6 +51,9 @@ struct ServeStackOptions {
   // commands alike) is said through it. Not owned; must outlive the stack. Default
   // null (silent), as `pbd serve` without --speech.
   Voice* voice = nullptr;
+  // Whether spoken commands reach the session (`pbd serve --speech`): TEST MICROPHONE says
+  // so. Default false.
+  bool microphone = false;
   bool IsValid(std::string* error) const;
 };
 

@@ -9,15 +9,23 @@ import * as panel from './panel.js';
 import * as scene from './scene.js';
 
 setErrorReporter(panel.showError);
+edits.setStaleHandler((s) => applyState(s));
 
 function applyState(s) {
+  const previous = server.state;
   server.state = s;
+  edits.closeStale(previous);
   scene.requestRender();
   scene.drawWorld(s.world);
   edits.redrawAction();
-  panel.drawActions(s, (id) => api('POST', '/api/select_action', { id }));
+  panel.drawActions(s, {
+    select: (id) => api('POST', '/api/select_action', { id }),
+    rename: (id, name) => api('POST', '/api/action/rename', { id, name }),
+    remove: (id) => api('POST', '/api/action/delete', { id }),
+  });
   scene.updateRobot(s.robot);
   edits.placeGizmo();
+  edits.followExecution();
   refreshReachability().then((current) => { if (current) edits.colourReachability(); });
 }
 
@@ -32,6 +40,13 @@ async function start() {
       if (server.state) server.state.robot = r;
       scene.updateRobot(r);
       if (edits.handGizmoShown()) edits.placeGizmo();
+    },
+    // An object carried in a gripper moves with it (the server publishes the world as it changes).
+    world: (w) => {
+      if (!server.state) return;
+      server.state.world = w;
+      scene.drawWorld(w);
+      edits.placeGizmo();
     },
     response: (r) => panel.sayLine(r.sentence, r.outcome === 'refused'),
     progress: panel.showProgress,
@@ -52,6 +67,8 @@ window.pbdScene = {
     return g ? { ...g, info } : { visible: false, info };
   },
   state: () => server.state,
+  // Where the page draws world object `name` (its centre in base_link), or null.
+  objectPosition: scene.objectPosition,
   said: panel.said,
   // Page coordinates of the centre of step `step`'s gripper of `arm` (or a landmark / object by name).
   screenPosition: scene.screenPosition,

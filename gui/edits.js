@@ -14,20 +14,51 @@ import * as scene from './scene.js';
 
 const { gizmo, gizmoTarget, orbit, renderer } = scene;
 
-let gizmoOwner = null;  // {kind: 'step', step, arm} | {kind: 'object', name} | {kind: 'hand', arm}
-let sceneHover = null, listHover = null;  // {step, arm}
+// What the gizmo moves: {kind: 'step', id, arm} (a step by its id: it stays on that step
+// while others are added or deleted) | {kind: 'object', name} | {kind: 'hand', arm}.
+let gizmoOwner = null;
+let sceneHover = null, listHover = null;  // {step (index), arm}
 
-const selectedStep = () => (gizmoOwner && gizmoOwner.kind === 'step' ? gizmoOwner : null);
+// The index of the step with id `id` in the latest state, or -1.
+const stepIndex = (id) => {
+  const a = server.state && server.state.current_action;
+  return a ? a.steps.findIndex((st) => st.id === id) : -1;
+};
+// The selected step as {step: index, arm}, or null.
+function selectedStep() {
+  if (!gizmoOwner || gizmoOwner.kind !== 'step') return null;
+  const k = stepIndex(gizmoOwner.id);
+  return k < 0 ? null : { step: k, arm: gizmoOwner.arm };
+}
+
+// An edit of the step or landmark shown, named by id with the state version drawn: the
+// server refuses it (409) when another view changed it meanwhile; the page then draws the
+// state as it is now and closes what was open on the old picture.
+async function edit(body) {
+  const r = await api('POST', '/api/edit', { ...body, version: server.state.version });
+  if (r.status === 409) {
+    hideMenu();
+    const now = await api('GET', '/api/state');
+    if (now.ok) onStale(now.data);
+  }
+  return r;
+}
+let onStale = () => {};
+export function setStaleHandler(handler) { onStale = handler; }
 
 // The action of the latest state and its step list (coloured once its reachability is in).
 export function redrawAction() {
   const s = server.state;
   if (!s) return;
-  scene.drawAction(s);
+  scene.drawAction(s, selectedStep());
   listHover = null;  // the list is new: no item is under the pointer until it moves
   panel.drawSteps(s.current_action, selectedStep(), {
     select: selectStep,
     hover: (h) => { listHover = h; updatePreview(); },
+    menu: (k, arm, e) => {
+      const st = s.current_action.steps[k];
+      openMenu({ kind: 'step', step: k, id: st.id, arm, frame: st[arm].frame }, e);
+    },
   });
 }
 // Redrawn with the selection marked, coloured by the reachability known.
@@ -71,8 +102,8 @@ function ownerPose() {
   const s = server.state;
   if (!gizmoOwner || !s) return null;
   if (gizmoOwner.kind === 'step') {
-    const step = s.current_action && s.current_action.steps[gizmoOwner.step];
-    return step ? step[gizmoOwner.arm].absolute : null;
+    const k = stepIndex(gizmoOwner.id);
+    return k < 0 ? null : s.current_action.steps[k][gizmoOwner.arm].absolute;
   }
   if (gizmoOwner.kind === 'object') {
     const o = s.world.objects.find((x) => x.name === gizmoOwner.name);
@@ -81,6 +112,12 @@ function ownerPose() {
   if (gizmoOwner.kind === 'hand') return s.robot.end_effectors[gizmoOwner.arm];
   return null;
 }
+// A gripper's gizmo sits at its tool point (between the fingertips, where it acts), not
+// at the wrist the poses are stored for: wrist * tool and back.
+const toolOf = (arm) => server.model.tool_frames && server.model.tool_frames[arm];
+const atTool = (wrist, arm) => (toolOf(arm) ? scene.composePoses(wrist, toolOf(arm)) : wrist);
+const wristOf = (tool, arm) => (toolOf(arm) ? scene.composePoses(tool, scene.inversePose(toolOf(arm))) : tool);
+
 // Puts the gizmo where the server says its owner is now (after a state or a robot event);
 // a gizmo being dragged stays under the pointer.
 export function placeGizmo() {
@@ -88,9 +125,10 @@ export function placeGizmo() {
   scene.requestRender();
   const p = ownerPose();
   if (!p) { detachGizmo(); return; }
-  scene.setPose(gizmoTarget, p);
+  scene.setPose(gizmoTarget, gizmoOwner.kind === 'object' ? p : atTool(p, gizmoOwner.arm));
   gizmo.enabled = true;
   gizmo.getHelper().visible = true;
+  followExecution();
 }
 export const handGizmoShown = () => gizmoOwner && gizmoOwner.kind === 'hand';
 function attachGizmo(owner) {
@@ -105,14 +143,15 @@ function detachGizmo() {
   gizmo.getHelper().visible = false;
   updatePreview();
 }
-function selectStep(step, arm) { attachGizmo({ kind: 'step', step, arm }); }
+function selectStep(step, arm) { attachGizmo({ kind: 'step', id: server.state.current_action.steps[step].id, arm }); }
 
 gizmo.addEventListener('dragging-changed', async (e) => {
   orbit.enabled = !e.value;
   if (e.value || !gizmoOwner) return;
-  const pose = scene.poseOf(gizmoTarget);
+  const dropped = scene.poseOf(gizmoTarget);
+  const pose = gizmoOwner.kind === 'object' ? dropped : wristOf(dropped, gizmoOwner.arm);
   if (gizmoOwner.kind === 'step')
-    await api('POST', '/api/edit', { kind: 'set_absolute_pose', step: gizmoOwner.step, arm: gizmoOwner.arm, pose });
+    await edit({ kind: 'set_absolute_pose', step_id: gizmoOwner.id, arm: gizmoOwner.arm, pose });
   else if (gizmoOwner.kind === 'object') await api('POST', '/api/world/move', { name: gizmoOwner.name, pose });
   else if (gizmoOwner.kind === 'hand') await api('POST', '/api/arm/pose', { arm: gizmoOwner.arm, pose });
   placeGizmo();  // back to where the server says it is (a refused move snaps back)
@@ -164,7 +203,21 @@ renderer.domElement.addEventListener('click', (e) => {
   else if (p.kind === 'hand') attachGizmo({ kind: 'hand', arm: p.arm });
 });
 const menu = document.getElementById('menu');
-function hideMenu() { menu.hidden = true; menu.innerHTML = ''; }
+let menuFor = null;  // the pick {kind, id, ...} the open menu is about
+function hideMenu() { menu.hidden = true; menu.innerHTML = ''; menuFor = null; }
+// After a new state: a menu about a step or landmark that is gone or changed closes (its
+// entries would act on the old picture).
+export function closeStale(previous) {
+  if (!menuFor) return;
+  const find = (s) => {
+    const a = s && s.current_action;
+    if (!a) return null;
+    const list = menuFor.kind === 'step' ? a.steps : a.landmarks;
+    return list.find((x) => x.id === menuFor.id) || null;
+  };
+  const before = find(previous), now = find(server.state);
+  if (!now || JSON.stringify(before) !== JSON.stringify(now)) hideMenu();
+}
 function menuItem(text, onClick, cls = 'item') {
   const d = document.createElement('div');
   d.className = cls;
@@ -180,12 +233,12 @@ function stepMenu(p) {
   const names = ['base', ...(s.current_action ? s.current_action.landmarks.map((l) => l.name) : [])];
   for (const name of names) {
     menuItem((name === p.frame ? '✓ ' : '   ') + name,
-             () => api('POST', '/api/edit', { kind: 'change_reference_frame', step: p.step, arm: p.arm, frame: name }),
+             () => edit({ kind: 'change_reference_frame', step_id: p.id, arm: p.arm, frame: name }),
              'item sub').dataset.frame = name;
   }
   menuItem('Move to current arm configuration',
-           () => api('POST', '/api/edit', { kind: 'move_to_current_arm', step: p.step, arm: p.arm }));
-  menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_step', step: p.step }));
+           () => edit({ kind: 'move_to_current_arm', step_id: p.id, arm: p.arm }));
+  menuItem('Delete', () => edit({ kind: 'delete_step', step_id: p.id }));
   // Simulation: put the (released) arm where this pose is now.
   menuItem('Move arm here', () => {
     const a = server.state.current_action.steps[p.step][p.arm];
@@ -195,19 +248,44 @@ function stepMenu(p) {
 }
 function landmarkMenu(p) {
   menuItem(`Landmark ${p.name}`, null, 'title');
-  if (p.deletable) menuItem('Delete', () => api('POST', '/api/edit', { kind: 'delete_landmark', landmark: p.name }));
+  if (p.deletable) menuItem('Delete', () => edit({ kind: 'delete_landmark', landmark_id: p.id }));
   else menuItem('(perceived; not yet part of the action)', null, 'title');
 }
-renderer.domElement.addEventListener('contextmenu', (e) => {
-  e.preventDefault();
+// The menu of pick `p` (a step or a landmark) at the pointer of event `e`; none while an
+// action executes (every edit would be refused).
+function openMenu(p, e) {
   hideMenu();
-  const hit = scene.pick(e, ['step', 'landmark']);
-  if (!hit) return;
-  const p = hit.userData.pick;
+  if (server.state && server.state.executing) return;
   if (p.kind === 'step') stepMenu(p);
   else landmarkMenu(p);
+  menuFor = p;
   menu.style.left = e.clientX + 'px';
   menu.style.top = e.clientY + 'px';
   menu.hidden = false;
+}
+renderer.domElement.addEventListener('contextmenu', (e) => {
+  e.preventDefault();
+  const hit = scene.pick(e, ['step', 'landmark']);
+  if (!hit) { hideMenu(); return; }
+  openMenu(hit.userData.pick, e);
 });
-window.addEventListener('keydown', (e) => { if (e.key === 'Escape') { hideMenu(); detachGizmo(); } });
+// Escape closes; Ctrl+Z undoes and Ctrl+Shift+Z (or Ctrl+Y) redoes the current action's last change.
+window.addEventListener('keydown', (e) => {
+  if (e.key === 'Escape') { hideMenu(); detachGizmo(); return; }
+  if (!(e.ctrlKey || e.metaKey) || e.target.closest('input, textarea')) return;
+  const key = e.key.toLowerCase();
+  if (key === 'z' && !e.shiftKey) { e.preventDefault(); api('POST', '/api/command', { command: 'undo' }); }
+  else if ((key === 'z' && e.shiftKey) || key === 'y') { e.preventDefault(); api('POST', '/api/redo', {}); }
+});
+
+// While an action executes the gizmo is off (a drag would be refused and snap back) and
+// menus are closed; after it, a selection comes back.
+export function followExecution() {
+  const busy = !!(server.state && server.state.executing);
+  if (busy) hideMenu();
+  if (gizmoOwner) {
+    gizmo.enabled = !busy;
+    gizmo.getHelper().visible = !busy;
+    scene.requestRender();
+  }
+}

@@ -19,34 +19,117 @@ export function showError(message, spoken) {
   if (message && !spoken) sayLine(message, true);
 }
 
-// One button per dialog command (GET /api/commands), in the order of core/commands.h.
+// The dialog's commands grouped by the stage of programming they belong to.
+const kGroups = [
+  ['Action', ['create_new_action', 'next_action', 'previous_action', 'save_pose', 'delete_last_pose', 'delete_all_poses']],
+  ['Arms and hands', ['release_right_arm', 'hold_right_arm', 'open_right_hand', 'close_right_hand',
+                      'release_left_arm', 'hold_left_arm', 'open_left_hand', 'close_left_hand']],
+  ['Perception', ['record_object_poses']],
+  ['Execution', ['execute_action', 'stop_execution']],
+  ['Undo', ['undo']],
+  ['Speech', ['test_microphone']],
+];
+// One button per dialog command (GET /api/commands), grouped by stage; a command not in
+// a group (a newer server) goes to the last one. onCommand(id) returns a promise: the
+// button stays disabled until it settles, so a double-click sends one request.
 export function drawCommands(commands, onCommand) {
   const box = $('commands');
+  const groups = new Map();
+  for (const [title, ids] of kGroups) {
+    const div = document.createElement('div');
+    div.className = 'group';
+    div.dataset.group = title;
+    const h = document.createElement('span');
+    h.className = 'group-title';
+    h.textContent = title;
+    div.appendChild(h);
+    box.appendChild(div);
+    for (const id of ids) groups.set(id, div);
+  }
   for (const c of commands) {
     const b = document.createElement('button');
     b.textContent = c.phrase;
     b.dataset.command = c.id;
-    b.onclick = () => onCommand(c.id);
-    box.appendChild(b);
+    b.onclick = async () => {
+      b.dataset.busy = '1';
+      b.disabled = true;
+      try { await onCommand(c.id); } finally { delete b.dataset.busy; updateButtons(lastState); }
+    };
+    (groups.get(c.id) || box.lastElementChild).appendChild(b);
   }
+  if (groups.has('undo')) groups.get('undo').appendChild($('redo'));
 }
 
-export function drawActions(s, onSelect) {
+// Greys the commands the session would refuse now (it still decides: this only saves a
+// click on something that cannot work).
+let lastState = null;
+export function updateButtons(s) {
+  lastState = s;
+  if (!s) return;
+  const action = s.current_action;
+  const busy = s.executing;
+  const allowed = {
+    save_pose: !!action, delete_last_pose: !!(action && action.steps.length),
+    delete_all_poses: !!(action && action.steps.length), execute_action: !!(action && action.steps.length),
+    stop_execution: busy, undo: s.can_undo,
+    next_action: s.current_index !== null && s.current_index + 1 < s.actions.length,
+    previous_action: s.current_index !== null && s.current_index > 0,
+  };
+  for (const b of document.querySelectorAll('#commands button[data-command]')) {
+    const id = b.dataset.command;
+    const ok = busy ? id === 'stop_execution' : (allowed[id] === undefined ? true : allowed[id]);
+    b.disabled = !!b.dataset.busy || !ok;
+  }
+  $('redo').disabled = busy || !s.can_redo;
+}
+
+// The library's actions; handlers: select(id), rename(id, name), remove(id). Click a name
+// to make it current; its pencil renames it in place (Enter keeps, Escape drops), its
+// cross deletes it after a confirmation (deleting is not undoable).
+export function drawActions(s, handlers) {
   const ul = $('actions');
+  if (ul.querySelector('input')) return;  // a rename being typed is not redrawn away
   ul.innerHTML = '';
   s.actions.forEach((a, i) => {
     const li = document.createElement('li');
-    li.textContent = `${a.name} (${a.num_steps} steps)`;
     li.dataset.id = a.id;
     if (i === s.current_index) li.className = 'current';
-    li.onclick = () => onSelect(a.id);
+    const name = document.createElement('span');
+    name.className = 'name';
+    name.textContent = `${a.name} (${a.num_steps} steps)`;
+    name.onclick = () => handlers.select(a.id);
+    const rename = document.createElement('button');
+    rename.className = 'rename';
+    rename.title = 'Rename';
+    rename.textContent = '✎';
+    rename.onclick = () => {
+      const input = document.createElement('input');
+      input.value = a.name;
+      input.onkeydown = (e) => {
+        if (e.key === 'Enter') { input.remove(); handlers.rename(a.id, input.value); }
+        else if (e.key === 'Escape') { input.remove(); drawActions(s, handlers); }
+        e.stopPropagation();
+      };
+      name.replaceWith(input);
+      input.focus();
+      input.select();
+    };
+    const remove = document.createElement('button');
+    remove.className = 'delete';
+    remove.title = 'Delete';
+    remove.textContent = '✕';
+    remove.onclick = () => {
+      if (confirm(`Delete "${a.name}" from the library? This cannot be undone.`)) handlers.remove(a.id);
+    };
+    li.append(name, ' ', rename, remove);
     ul.appendChild(li);
   });
-  $('redo').disabled = !s.can_redo;
+  updateButtons(s);
 }
 
 // The step list of `action`: one entry per step, one span per arm. selected: {step, arm}
-// or null; handlers: select(step, arm), hover({step, arm} or null).
+// or null; handlers: select(step, arm), hover({step, arm} or null), menu(step, arm, event)
+// (right-click: the same menu as the step's gripper, for markers that overlap in the view).
 export function drawSteps(action, selected, handlers) {
   const list = $('steps');
   list.innerHTML = '';
@@ -66,6 +149,7 @@ export function drawSteps(action, selected, handlers) {
       span.onclick = (e) => { e.stopPropagation(); handlers.select(k, arm); };
       span.onmouseenter = () => handlers.hover({ step: k, arm });
       span.onmouseleave = () => handlers.hover(null);
+      span.oncontextmenu = (e) => { e.preventDefault(); e.stopPropagation(); handlers.menu(k, arm, e); };
       li.append(span, arm === 'right' ? '; ' : '');
     }
     list.appendChild(li);

@@ -48,7 +48,7 @@ const ghostGroup = new THREE.Group();   // the arm preview of the selected or ho
 scene.add(robotGroup, worldGroup, actionGroup, ghostGroup);
 
 export const gizmo = new TransformControls(camera, renderer.domElement);
-gizmo.setSize(0.7);
+gizmo.setSize(1.0);  // screen-relative: the same size at any zoom
 scene.add(gizmo.getHelper());
 export const gizmoTarget = new THREE.Object3D();  // what the gizmo moves
 scene.add(gizmoTarget);
@@ -84,6 +84,19 @@ function poseMatrix(p) {
 export function setPose(obj, p) {
   poseMatrix(p).decompose(obj.position, obj.quaternion, obj.scale);
 }
+// a * b of two poses ({position, orientation}).
+export function composePoses(a, b) {
+  const m = poseMatrix(a).multiply(poseMatrix(b));
+  const pos = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
+  m.decompose(pos, q, s);
+  return { position: [pos.x, pos.y, pos.z], orientation: { x: q.x, y: q.y, z: q.z, w: q.w } };
+}
+export function inversePose(p) {
+  const m = poseMatrix(p).invert();
+  const pos = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
+  m.decompose(pos, q, s);
+  return { position: [pos.x, pos.y, pos.z], orientation: { x: q.x, y: q.y, z: q.z, w: q.w } };
+}
 export function poseOf(obj) {
   obj.updateMatrixWorld();
   const pos = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
@@ -114,6 +127,22 @@ function label(text, color = '#000') {
   const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas), depthTest: false }));
   sprite.scale.set(0.035, 0.035, 1);
   sprite.renderOrder = 5;
+  return sprite;
+}
+// A name tag (landmarks): dark text on a white rounded box, always in front.
+function nameLabel(text) {
+  const canvas = document.createElement('canvas');
+  canvas.width = 256; canvas.height = 48;
+  const g = canvas.getContext('2d');
+  g.font = 'bold 26px sans-serif';
+  const w = Math.min(250, g.measureText(text).width + 16);
+  g.fillStyle = 'rgba(255,255,255,0.85)';
+  g.beginPath(); g.roundRect((256 - w) / 2, 4, w, 40, 8); g.fill();
+  g.fillStyle = '#0a5a1e'; g.textAlign = 'center'; g.textBaseline = 'middle';
+  g.fillText(text, 128, 25, 240);
+  const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(canvas), depthTest: false }));
+  sprite.scale.set(0.16, 0.03, 1);
+  sprite.renderOrder = 6;
   return sprite;
 }
 function disposeChildren(group) {
@@ -168,10 +197,14 @@ export function updateRobot(robot) {
   }
 }
 
+// A step's gripper: the palm in the step's colour, the fingers darker, so which way the
+// gripper points reads from the model itself.
 function gripperModel(arm, gripper, color) {
   const g = new THREE.Group();
-  const material = new THREE.MeshStandardMaterial({ color, roughness: 0.5, emissive: 0x000000 });
-  for (const s of model.grippers[arm][gripper]) g.add(shapeMesh(s, material));
+  const palm = new THREE.MeshStandardMaterial({ color, roughness: 0.5, emissive: 0x000000 });
+  const fingers = new THREE.MeshStandardMaterial({ color: color.clone().multiplyScalar(0.55), roughness: 0.5,
+                                                   emissive: 0x000000 });
+  for (const s of model.grippers[arm][gripper]) g.add(shapeMesh(s, s.finger ? fingers : palm));
   return g;
 }
 
@@ -211,8 +244,11 @@ export function drawWorld(world) {
 }
 
 // The landmarks and steps of state `s` (the action's landmarks L_d; before its first
-// saved pose, the ones just perceived).
-export function drawAction(s) {
+// saved pose, the ones just perceived), each landmark labelled with its name. Once the
+// action has landmarks, the ones perceived by the last RECORD OBJECT POSES are drawn too,
+// as green outlines (where the objects are seen now). `selected` ({step, arm} or null):
+// that gripper gets an axis triad (x red, y green, z blue: its orientation at a glance).
+export function drawAction(s, selected = null) {
   forgetInteractive(['step', 'landmark']);
   disposeChildren(actionGroup);
   counts.landmarks = counts.grippers = counts.arrows = counts.lines = counts.numbers = 0;
@@ -227,10 +263,24 @@ export function drawAction(s) {
                              new THREE.MeshStandardMaterial({ color: 0x22cc44, transparent: true, opacity: 0.45,
                                                               emissive: 0x000000, depthWrite: false }));
     setPose(m, l.pose);
-    m.userData.pick = { kind: 'landmark', name: l.name, deletable: !!(action && action.landmarks.length) };
+    m.userData.pick = { kind: 'landmark', name: l.name, id: l.id, deletable: !!(action && action.landmarks.length) };
     interactive.push(m);
     actionGroup.add(m);
     ++counts.landmarks;
+    const tag = nameLabel(l.name);
+    tag.position.set(l.pose.position[0], l.pose.position[1], l.pose.position[2] + size[2] / 2 + 0.04);
+    tag.userData.landmarkLabel = l.name;
+    actionGroup.add(tag);
+  }
+  if (action && action.landmarks.length) {
+    for (const l of s.world_landmarks) {
+      const size = l.type === 'marker' ? [0.08, 0.08, 0.005] : l.dimensions;
+      const outline = new THREE.LineSegments(new THREE.EdgesGeometry(new THREE.BoxGeometry(...size)),
+                                             new THREE.LineBasicMaterial({ color: 0x0c8a2c }));
+      setPose(outline, l.pose);
+      outline.userData.perceived = l.name;
+      actionGroup.add(outline);
+    }
   }
   if (!action) return;
   const n = action.steps.length;
@@ -245,7 +295,8 @@ export function drawAction(s) {
       setPose(g, a.absolute);
       g.userData.step = k;
       g.userData.arm = arm;
-      g.traverse((o) => { if (o.isMesh) { o.userData.pick = { kind: 'step', step: k, arm, frame: a.frame }; interactive.push(o); } });
+      if (selected && selected.step === k && selected.arm === arm) g.add(new THREE.AxesHelper(0.1));
+      g.traverse((o) => { if (o.isMesh) { o.userData.pick = { kind: 'step', step: k, id: step.id, arm, frame: a.frame }; interactive.push(o); } });
       actionGroup.add(g);
       ++counts.grippers;
       const here = new THREE.Vector3(...a.absolute.position);
@@ -356,6 +407,11 @@ export function ghostInfo() {
   return { visible: g.group.visible, ...ghostShown, links: g.links.size, wrist: p && [p.x, p.y, p.z] };
 }
 
+export function objectPosition(name) {
+  const m = worldGroup.children.find((o) => o.userData.pick && o.userData.pick.name === name);
+  return m ? [m.position.x, m.position.y, m.position.z] : null;
+}
+
 // ---- the pointer --------------------------------------------------------------------------------
 const raycaster = new THREE.Raycaster();
 // The nearest interactive mesh under the pointer whose kind is in `kinds` (all when
@@ -366,7 +422,18 @@ export function pick(event, kinds) {
   raycaster.setFromCamera(ndc, camera);
   const hits = raycaster.intersectObjects(interactive, false)
     .filter((h) => !kinds || kinds.includes(h.object.userData.pick.kind));
-  return hits.length ? hits[0].object : null;
+  if (!hits.length) return null;
+  if (hits[0].object.userData.pick.kind !== 'step') return hits[0].object;
+  // Step grippers overlap (a grasp and its pre-grasp a few cm apart): of the ones under
+  // the pointer, the one whose centre is nearest it on screen, not merely the frontmost.
+  let best = null, bestDistance = Infinity;
+  for (const h of hits) {
+    if (h.object.userData.pick.kind !== 'step') continue;
+    const c = centreOnPage(h.object.parent);
+    const d = Math.hypot(c.x - event.clientX, c.y - event.clientY);
+    if (d < bestDistance) { best = h.object; bestDistance = d; }
+  }
+  return best;
 }
 export function highlight(mesh, on) {
   const group = mesh.userData.pick.kind === 'step' ? mesh.parent : null;
@@ -389,6 +456,13 @@ export function screenPosition(kind, key, arm = 'right') {
     target = actionGroup.children.find((m) => m.userData.pick && m.userData.pick.kind === 'landmark' && m.userData.pick.name === key);
   else if (kind === 'object') target = worldGroup.children.find((m) => m.userData.pick && m.userData.pick.name === key);
   else if (kind === 'gizmo' && gizmo.enabled) return toPage(gizmoTarget.getWorldPosition(new THREE.Vector3()));
-  if (!target) return null;
-  return toPage(new THREE.Box3().setFromObject(target).getCenter(new THREE.Vector3()));
+  return target ? centreOnPage(target) : null;
+}
+// Page coordinates of the centre of an object's meshes (a selected gripper's axis triad
+// does not move it).
+function centreOnPage(target) {
+  const box = new THREE.Box3();
+  target.updateMatrixWorld();
+  target.traverse((o) => { if (o.isMesh) box.expandByObject(o); });
+  return toPage(box.getCenter(new THREE.Vector3()));
 }

@@ -68,24 +68,40 @@ Status deleteStep(Action& action, std::size_t step) {
   return Status::Ok();
 }
 
-Status deleteLandmark(Action& action, const std::string& name, const FrameAssignmentOptions& options) {
+Status deleteLandmark(Action& action, const std::string& name, std::vector<ArmStateRef>* reassigned) {
   if (name == kBaseLandmarkName) return Status::Error("the robot base landmark 'base' can never be deleted");
-  std::string why;
-  if (!options.IsValid(&why)) return Status::Error(why);
   auto it = std::find_if(action.landmarks.begin(), action.landmarks.end(),
                          [&](const Landmark& l) { return l.name == name; });
   if (it == action.landmarks.end())
     return Status::Error("landmark '" + name + "' is not a landmark of the action '" + action.name + "'");
   const Pose removed_pose = it->pose;
   action.landmarks.erase(it);
-  for (auto& step : action.steps) {
-    for (auto& state : step.arms) {
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    for (Arm arm : kArms) {
+      ArmState& state = action.steps[k].arm(arm);
       if (state.frame != name) continue;
-      const Pose absolute = removed_pose * state.pose;
-      state = makeArmState(absolute, state.gripper, action.landmarks, options, std::move(state.joints));
+      state.pose = removed_pose * state.pose;
+      state.frame = std::string(kBaseLandmarkName);
+      if (reassigned) reassigned->push_back({k, arm});
     }
   }
   return Status::Ok();
+}
+
+std::string describeReassigned(const std::vector<ArmStateRef>& states, std::string_view frame) {
+  std::string text;
+  for (Arm arm : kArms) {
+    std::vector<std::size_t> steps;
+    for (const ArmStateRef& r : states)
+      if (r.arm == arm) steps.push_back(r.step + 1);
+    if (steps.empty()) continue;
+    std::string list;
+    for (std::size_t i = 0; i < steps.size(); ++i)
+      list += (i == 0 ? "" : i + 1 == steps.size() ? " and " : ", ") + std::to_string(steps[i]);
+    text += (text.empty() ? "" : " ") + std::string(steps.size() == 1 ? "Step " : "Steps ") + list + " (" +
+            toString(arm) + " arm) " + (steps.size() == 1 ? "is" : "are") + " now relative to " + std::string(frame) + ".";
+  }
+  return text;
 }
 
 Status appendStep(Action& action, Step step) {
@@ -133,7 +149,7 @@ const char* toString(EditRequest::Kind kind) {
   return "unknown edit";
 }
 
-Status applyEdit(Action& action, const EditRequest& edit, const FrameAssignmentOptions& options) {
+Status applyEdit(Action& action, const EditRequest& edit) {
   switch (edit.kind) {
     case EditRequest::Kind::kChangeReferenceFrame: return changeReferenceFrame(action, edit.step, edit.arm, edit.frame);
     case EditRequest::Kind::kSetRelativePose: return setRelativePose(action, edit.step, edit.arm, edit.pose);
@@ -141,7 +157,7 @@ Status applyEdit(Action& action, const EditRequest& edit, const FrameAssignmentO
       return setAbsolutePose(action, edit.step, edit.arm, edit.pose, edit.joints);
     case EditRequest::Kind::kSetGripper: return setGripper(action, edit.step, edit.arm, edit.gripper);
     case EditRequest::Kind::kDeleteStep: return deleteStep(action, edit.step);
-    case EditRequest::Kind::kDeleteLandmark: return deleteLandmark(action, edit.landmark, options);
+    case EditRequest::Kind::kDeleteLandmark: return deleteLandmark(action, edit.landmark);
   }
   return Status::Error("unknown edit kind");
 }

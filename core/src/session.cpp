@@ -1,5 +1,6 @@
 #include "pbd/core/session.h"
 
+#include <algorithm>
 #include <cctype>
 #include <stdexcept>
 #include <utility>
@@ -22,6 +23,23 @@ std::string withoutFinalPeriod(std::string s) {
 }
 
 constexpr const char* kBusySentence = "I am executing an action. Say stop execution first.";
+
+// The same arm states (frames, poses, grippers, joints): a step saved twice.
+bool sameArmStates(const Step& a, const Step& b) {
+  for (Arm arm : kArms) {
+    const ArmState& x = a.arm(arm);
+    const ArmState& y = b.arm(arm);
+    if (x.frame != y.frame || x.gripper != y.gripper || x.joints != y.joints || !x.pose.isApprox(y.pose, 1e-12))
+      return false;
+  }
+  return true;
+}
+
+// The same landmark as recorded (name, type, pose, descriptor, model points).
+bool sameLandmark(const Landmark& a, const Landmark& b) {
+  return a.name == b.name && a.type == b.type && a.pose.isApprox(b.pose, 1e-12) && a.dimensions == b.dimensions &&
+         a.marker_id == b.marker_id && a.points == b.points;
+}
 
 }  // namespace
 
@@ -106,6 +124,9 @@ Response Session::handle(Command command) {
 Response Session::dispatch(Command command) {
   switch (command) {
     case Command::kTestMicrophone:
+      if (!options_.microphone)
+        return respond(command, Response::Outcome::kRefused, "There is no microphone: speech is off.",
+                       GazeGesture::kShake);
       return respond(command, Response::Outcome::kDone, "Microphone working.", GazeGesture::kNod);
     case Command::kReleaseRightArm: return releaseOrHold(command, Arm::kRight, false);
     case Command::kReleaseLeftArm: return releaseOrHold(command, Arm::kLeft, false);
@@ -138,6 +159,7 @@ Response Session::releaseOrHold(Command command, Arm arm, bool stiff) {
     return respond(command, Response::Outcome::kRefused,
                    "Cannot " + std::string(stiff ? "hold " : "release ") + lowerFirst(who) + " arm: " + s.message(),
                    GazeGesture::kShake);
+  if (!stiff) released_since_step_[static_cast<std::size_t>(arm)] = true;
   return respond(command, Response::Outcome::kDone, who + (stiff ? " arm holding." : " arm released."), glanceAt(arm));
 }
 
@@ -163,11 +185,17 @@ Response Session::openOrClose(Command command, Arm arm, GripperState target) {
       return appendStep(a, step);
     });
     if (!saved) sentence += " The pose was not saved: " + saved.message();
+    else released_since_step_ = {false, false};
   }
   return respond(command, Response::Outcome::kDone, sentence, glanceAt(arm));
 }
 
 Response Session::createNewAction() {
+  // A second CREATE NEW ACTION right after the first (a double-click, a repeated word)
+  // would leave an empty action behind: the new, empty one is already current.
+  if (current_ && current_->steps.empty() && current_->landmarks.empty() && current_->id == created_action_)
+    return respond(Command::kCreateNewAction, Response::Outcome::kNoChange,
+                   current_->name + " is new and has no poses yet; it is the current action.", GazeGesture::kNod);
   // "Action N" with N the new action's number; skip names already taken (an action
   // renamed or imported under that name).
   std::size_t number = action_ids_.size() + 1;
@@ -187,8 +215,11 @@ Response Session::createNewAction() {
   }
   action.id = id;
   action_ids_.push_back(id);
+  index_before_creation_ = current_index_;
+  created_action_ = id;
   current_index_ = action_ids_.size() - 1;
   current_ = std::move(action);
+  noteChange(nullptr);
   return respond(Command::kCreateNewAction, Response::Outcome::kDone, "Created action " + std::to_string(number) + ".",
                  GazeGesture::kNod);
 }
@@ -199,6 +230,7 @@ Response Session::recordObjectPoses() {
     return respond(Command::kRecordObjectPoses, Response::Outcome::kRefused,
                    "Cannot record object poses: " + s.message(), GazeGesture::kShake);
   world_ = std::move(seen);
+  ++version_;
   if (world_.empty())
     return respond(Command::kRecordObjectPoses, Response::Outcome::kDone, "No objects detected.", GazeGesture::kShake);
   return respond(Command::kRecordObjectPoses, Response::Outcome::kDone, "Object poses recorded.",
@@ -212,9 +244,25 @@ Step Session::currentStep() const {
   Action merged = *current_;
   (void)mergeLandmarks(merged, world_);
   Step step;
-  for (Arm arm : kArms)
-    step.arm(arm) = makeArmState(robot_.endEffectorPose(arm), robot_.gripperState(arm), merged.landmarks,
-                                 options_.frames, robot_.armJointPositions(arm));
+  for (Arm arm : kArms) {
+    ArmState& state = step.arm(arm);
+    // An arm that stayed stiff since the previous step was not part of this part of the
+    // demonstration: it keeps its previous state (the base at the first step), not a
+    // frame of whatever object happens to be near it. Relative to a landmark it would
+    // swing with that object at execution.
+    if (robot_.isArmStiff(arm) && !released_since_step_[static_cast<std::size_t>(arm)]) {
+      if (!current_->steps.empty()) {
+        state = current_->steps.back().arm(arm);
+      } else {
+        state.pose = robot_.endEffectorPose(arm);
+        state.joints = robot_.armJointPositions(arm);
+      }
+      state.gripper = robot_.gripperState(arm);
+      continue;
+    }
+    state = makeArmState(robot_.endEffectorPose(arm), robot_.gripperState(arm), merged.landmarks, options_.frames,
+                         robot_.armJointPositions(arm));
+  }
   return step;
 }
 
@@ -223,6 +271,9 @@ Response Session::savePose(Command command) {
     return respond(command, Response::Outcome::kRefused,
                    "There is no action to save the pose to. Say create new action first.", GazeGesture::kShake);
   const Step step = currentStep();
+  if (!current_->steps.empty() && sameArmStates(current_->steps.back(), step))
+    return respond(command, Response::Outcome::kNoChange,
+                   "Pose " + std::to_string(current_->steps.size()) + " is this pose already.", GazeGesture::kNod);
   const std::size_t number = current_->steps.size() + 1;
   if (Status s = changeCurrent("Saved pose " + std::to_string(number) + ".",
                                [&](Action& a) {
@@ -231,6 +282,7 @@ Response Session::savePose(Command command) {
                                });
       !s)
     return respond(command, Response::Outcome::kRefused, "Cannot save the pose: " + s.message(), GazeGesture::kShake);
+  released_since_step_ = {false, false};
   return respond(command, Response::Outcome::kDone, "Saved pose " + std::to_string(number) + ".", GazeGesture::kNod);
 }
 
@@ -250,6 +302,7 @@ Response Session::executeAction() {
     world_ = std::move(seen);
   }
   executing_ = true;  // before start(): the executor may finish before start() returns
+  ++version_;
   stop_requested_ = false;
   Status started = executor_.start(*current_, world_, [this](const ExecutionReport& report) { onExecutionFinished(report); });
   if (!started) {
@@ -263,6 +316,7 @@ void Session::onExecutionFinished(const ExecutionReport& report) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (!executing_) return;  // a second call would break the executor's contract; ignore it
   executing_ = false;
+  ++version_;
   Response r;
   r.command = Command::kExecuteAction;
   r.outcome = Response::Outcome::kDone;
@@ -358,7 +412,89 @@ bool Session::loadCurrent(std::string* error) {
     *error = e.what();
     return false;
   }
+  noteChange(nullptr);
   return true;
+}
+
+void Session::noteChange(const Action* before) {
+  ++version_;
+  const std::vector<Step>& now = current_->steps;
+  // Which old step each step now is (or none): in place when the count is unchanged,
+  // else around the one step added or deleted; anything else starts afresh.
+  std::vector<std::optional<std::size_t>> from(now.size());
+  if (before) {
+    const std::vector<Step>& old = before->steps;
+    std::size_t k = 0;  // the first position where the two differ
+    while (k < now.size() && k < old.size() && sameArmStates(now[k], old[k])) ++k;
+    auto sameFrom = [&](std::size_t a, std::size_t b) {  // now[a..] == old[b..]
+      if (now.size() - a != old.size() - b) return false;
+      for (; a < now.size(); ++a, ++b)
+        if (!sameArmStates(now[a], old[b])) return false;
+      return true;
+    };
+    if (now.size() == old.size()) {
+      for (std::size_t i = 0; i < now.size(); ++i) from[i] = i;
+    } else if (now.size() == old.size() + 1 && sameFrom(k + 1, k)) {
+      for (std::size_t i = 0; i < now.size(); ++i)
+        if (i != k) from[i] = i < k ? i : i - 1;
+    } else if (now.size() + 1 == old.size() && sameFrom(k, k + 1)) {
+      for (std::size_t i = 0; i < now.size(); ++i) from[i] = i < k ? i : i + 1;
+    }
+  }
+  std::map<std::uint64_t, std::uint64_t> revision;
+  auto keep = [&](std::optional<std::uint64_t> id, bool same) {
+    const std::uint64_t kept = id ? *id : ++next_id_;
+    auto it = revision_.find(kept);
+    revision[kept] = same && it != revision_.end() ? it->second : version_;
+    return kept;
+  };
+  std::vector<std::uint64_t> step_ids(now.size());
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    const bool known = from[i] && *from[i] < step_ids_.size();
+    step_ids[i] = keep(known ? std::optional<std::uint64_t>(step_ids_[*from[i]]) : std::nullopt,
+                       known && sameArmStates(now[i], before->steps[*from[i]]));
+  }
+  std::vector<std::uint64_t> landmark_ids(current_->landmarks.size());
+  for (std::size_t i = 0; i < landmark_ids.size(); ++i) {
+    const Landmark& l = current_->landmarks[i];
+    std::optional<std::uint64_t> id;
+    bool same = false;
+    if (before)
+      for (std::size_t j = 0; j < before->landmarks.size() && j < landmark_ids_.size(); ++j)
+        if (before->landmarks[j].name == l.name) {
+          id = landmark_ids_[j];
+          same = sameLandmark(before->landmarks[j], l);
+        }
+    landmark_ids[i] = keep(id, same);
+  }
+  step_ids_ = std::move(step_ids);
+  landmark_ids_ = std::move(landmark_ids);
+  revision_ = std::move(revision);
+}
+
+std::string Session::resolve(const EditAddress& address, EditRequest* request) const {
+  const std::uint64_t seen = address.seen_version.value_or(version_);
+  auto changed = [&](std::uint64_t id) {
+    auto it = revision_.find(id);
+    return it == revision_.end() || it->second > seen;
+  };
+  if (address.step_id) {
+    auto it = std::find(step_ids_.begin(), step_ids_.end(), *address.step_id);
+    if (it == step_ids_.end())
+      return "That step is no longer in " + current_->name + "; look again and repeat the edit.";
+    request->step = static_cast<std::size_t>(it - step_ids_.begin());
+    if (changed(*it))
+      return "Step " + std::to_string(request->step + 1) + " changed since this view was drawn; look again and repeat the edit.";
+  }
+  if (address.landmark_id) {
+    auto it = std::find(landmark_ids_.begin(), landmark_ids_.end(), *address.landmark_id);
+    if (it == landmark_ids_.end())
+      return "That landmark is no longer in " + current_->name + "; look again and repeat the edit.";
+    request->landmark = current_->landmarks[static_cast<std::size_t>(it - landmark_ids_.begin())].name;
+    if (changed(*it))
+      return "Landmark " + request->landmark + " changed since this view was drawn; look again and repeat the edit.";
+  }
+  return {};
 }
 
 EditHistory& Session::historyOfCurrent() {
@@ -368,7 +504,8 @@ EditHistory& Session::historyOfCurrent() {
 }
 
 Status Session::changeCurrent(const std::string& description, const std::function<Status(Action&)>& change) {
-  return historyOfCurrent().apply(*current_, description, [&](Action& a) {
+  const Action before = *current_;
+  Status s = historyOfCurrent().apply(*current_, description, [&](Action& a) {
     if (Status s = change(a); !s) return s;
     if (Status s = validateAction(a); !s) return s;
     try {
@@ -378,6 +515,8 @@ Status Session::changeCurrent(const std::string& description, const std::functio
     }
     return Status::Ok();
   });
+  if (s) noteChange(&before);
+  return s;
 }
 
 Response Session::applyHistory(bool is_undo, Command command) {
@@ -386,6 +525,9 @@ Response Session::applyHistory(bool is_undo, Command command) {
     return respond(command, Response::Outcome::kRefused, std::string("There is no action to ") + verb + ".",
                    GazeGesture::kShake);
   EditHistory& history = historyOfCurrent();
+  if (is_undo && !history.canUndo() && current_->id == created_action_ && current_->steps.empty())
+    return undoCreation();
+  const Action before = *current_;
   std::optional<std::string> what = is_undo ? history.undo(*current_) : history.redo(*current_);
   if (!what)
     return respond(command, Response::Outcome::kRefused, std::string("Nothing to ") + verb + ".", GazeGesture::kShake);
@@ -397,12 +539,93 @@ Response Session::applyHistory(bool is_undo, Command command) {
     return respond(command, Response::Outcome::kRefused,
                    std::string("Cannot ") + verb + ": the library could not store it: " + e.what(), GazeGesture::kShake);
   }
+  noteChange(&before);
   return respond(command, Response::Outcome::kDone,
                  std::string(is_undo ? "Undid: " : "Redid: ") + lowerFirst(withoutFinalPeriod(*what)) + ".",
                  GazeGesture::kNod);
 }
 
 Response Session::undo() { return applyHistory(true, Command::kUndo); }
+
+Response Session::undoCreation() {
+  // UNDO right after CREATE NEW ACTION (nothing saved to it since): the action goes and
+  // the one current before comes back.
+  const std::string name = current_->name;
+  if (Status s = removeAction(*created_action_, index_before_creation_); !s)
+    return respond(Command::kUndo, Response::Outcome::kRefused, "Cannot undo: " + s.message(), GazeGesture::kShake);
+  return respond(Command::kUndo, Response::Outcome::kDone, "Undid: created " + lowerFirst(name) + ".", GazeGesture::kNod);
+}
+
+Status Session::removeAction(std::int64_t id, std::optional<std::size_t> next_current) {
+  try {
+    if (!library_.remove(id)) return Status::Error("action id " + std::to_string(id) + " is not in the library");
+  } catch (const LibraryError& e) {
+    return Status::Error(std::string("the library could not delete it: ") + e.what());
+  }
+  auto it = std::find(action_ids_.begin(), action_ids_.end(), id);
+  const std::size_t removed = static_cast<std::size_t>(it - action_ids_.begin());
+  action_ids_.erase(it);
+  histories_.erase(id);
+  if (created_action_ == id) created_action_.reset();
+  if (action_ids_.empty()) {
+    current_index_.reset();
+    current_.reset();
+    step_ids_.clear();
+    landmark_ids_.clear();
+    revision_.clear();
+    ++version_;
+    return Status::Ok();
+  }
+  std::size_t index = next_current.value_or(removed > 0 ? removed - 1 : 0);
+  if (index > removed) --index;
+  current_index_ = std::min(index, action_ids_.size() - 1);
+  std::string error;
+  if (!loadCurrent(&error)) return Status::Error(error);
+  return Status::Ok();
+}
+
+Response Session::changeAction(std::int64_t id, const std::function<Response()>& change) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  Response r;
+  if (executing_)
+    r = respond(Command::kUndo, Response::Outcome::kRefused, kBusySentence, GazeGesture::kShake);
+  else if (std::find(action_ids_.begin(), action_ids_.end(), id) == action_ids_.end())
+    r = respond(Command::kUndo, Response::Outcome::kRefused, "There is no action with id " + std::to_string(id) + ".",
+                GazeGesture::kShake);
+  else
+    r = change();
+  emit({SessionEvent::Kind::kResponse, r});
+  return r;
+}
+
+Response Session::renameAction(std::int64_t id, const std::string& name) {
+  return changeAction(id, [&] {
+    try {
+      library_.rename(id, name);
+    } catch (const LibraryError& e) {
+      return respond(Command::kUndo, Response::Outcome::kRefused, std::string("Cannot rename the action: ") + e.what(),
+                     GazeGesture::kShake);
+    }
+    if (current_ && current_->id == id) current_->name = name;
+    ++version_;
+    return respond(Command::kUndo, Response::Outcome::kDone, "Renamed the action to " + name + ".", GazeGesture::kNod);
+  });
+}
+
+Response Session::deleteAction(std::int64_t id) {
+  return changeAction(id, [&] {
+    std::string name;
+    if (auto a = library_.load(id)) name = a->name;
+    // The current action stays current unless it is the one deleted.
+    std::optional<std::size_t> keep;
+    if (current_ && current_->id != id)
+      keep = static_cast<std::size_t>(std::find(action_ids_.begin(), action_ids_.end(), current_->id) - action_ids_.begin());
+    if (Status s = removeAction(id, keep); !s)
+      return respond(Command::kUndo, Response::Outcome::kRefused, "Cannot delete the action: " + s.message(),
+                     GazeGesture::kShake);
+    return respond(Command::kUndo, Response::Outcome::kDone, "Deleted " + name + ".", GazeGesture::kNod);
+  });
+}
 
 Response Session::redo() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
@@ -412,16 +635,22 @@ Response Session::redo() {
   return r;
 }
 
-Response Session::edit(const EditRequest& request) {
+Response Session::edit(const EditRequest& asked, const EditAddress& address) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   Response r;
+  EditRequest request = asked;
+  std::string stale;
   if (executing_) {
     r = respond(Command::kUndo, Response::Outcome::kRefused, kBusySentence, GazeGesture::kNone);
   } else if (!current_) {
     r = respond(Command::kUndo, Response::Outcome::kRefused, "There is no action to edit.", GazeGesture::kNone);
+  } else if (stale = resolve(address, &request); !stale.empty()) {
+    r = respond(Command::kUndo, Response::Outcome::kRefused, stale, GazeGesture::kNone);
+  } else if (request.kind == EditRequest::Kind::kDeleteLandmark) {
+    r = deleteLandmarkOfCurrent(request.landmark);
   } else {
     const std::string description = describeEdit(request);
-    Status s = changeCurrent(description, [&](Action& a) { return applyEdit(a, request, options_.frames); });
+    Status s = changeCurrent(description, [&](Action& a) { return applyEdit(a, request); });
     r = s ? respond(Command::kUndo, Response::Outcome::kDone, description, GazeGesture::kNone)
           : respond(Command::kUndo, Response::Outcome::kRefused, "Cannot " + std::string(toString(request.kind)) + ": " + s.message(),
                     GazeGesture::kNone);
@@ -430,7 +659,7 @@ Response Session::edit(const EditRequest& request) {
   return r;
 }
 
-Response Session::setPoseToCurrentArm(std::size_t step, Arm arm) {
+Response Session::setPoseToCurrentArm(std::size_t step, Arm arm, const EditAddress& address) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   EditRequest request;
   request.kind = EditRequest::Kind::kSetAbsolutePose;
@@ -438,7 +667,21 @@ Response Session::setPoseToCurrentArm(std::size_t step, Arm arm) {
   request.arm = arm;
   request.pose = robot_.endEffectorPose(arm);
   request.joints = robot_.armJointPositions(arm);
-  return edit(request);
+  return edit(request, address);
+}
+
+Response Session::deleteLandmarkOfCurrent(const std::string& name) {
+  std::vector<ArmStateRef> moved;
+  Status s = changeCurrent("Deleted landmark " + name + ".", [&](Action& a) {
+    moved.clear();
+    return deleteLandmark(a, name, &moved);
+  });
+  if (!s)
+    return respond(Command::kUndo, Response::Outcome::kRefused, "Cannot delete landmark: " + s.message(),
+                   GazeGesture::kNone);
+  std::string sentence = "Deleted landmark " + name + ".";
+  if (!moved.empty()) sentence += " " + describeReassigned(moved, kBaseLandmarkName);
+  return respond(Command::kUndo, Response::Outcome::kDone, sentence, GazeGesture::kNone);
 }
 
 SessionSnapshot Session::snapshot() const {
@@ -452,12 +695,17 @@ SessionSnapshot Session::snapshot() const {
   s.current_action = current_;
   s.world_landmarks = world_;
   s.executing = executing_;
+  s.version = version_;
+  s.step_ids = step_ids_;
+  s.landmark_ids = landmark_ids_;
   if (current_) {
     auto it = histories_.find(current_->id);
     if (it != histories_.end()) {
       s.can_undo = it->second.canUndo();
       s.can_redo = it->second.canRedo();
     }
+    // UNDO right after CREATE NEW ACTION takes the creation back (undoCreation).
+    s.can_undo = s.can_undo || (current_->id == created_action_ && current_->steps.empty());
   }
   return s;
 }

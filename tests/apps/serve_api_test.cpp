@@ -377,6 +377,7 @@ TEST_F(ServeApiTest, EditWithoutAnActionIsRefused) {
 
 TEST_F(ServeApiTest, SelectActionByLibraryId) {
   ASSERT_EQ(command("create_new_action").status, 200);
+  ASSERT_EQ(command("save_pose").status, 200);  // an empty new action is not created twice
   ASSERT_EQ(command("create_new_action").status, 200);
   json s = state();
   ASSERT_EQ(s["actions"].size(), 2u);
@@ -494,19 +495,180 @@ TEST_F(ServeApiTest, NothingButStopDuringExecution) {
 
 TEST_F(ServeApiTest, SeveralClientsEditsApplyInOrder) {
   ASSERT_EQ(command("create_new_action").status, 200);
+  ASSERT_EQ(command("release_right_arm").status, 200);
   constexpr int kClients = 4, kEach = 5;
   std::vector<std::thread> clients;
   std::vector<std::vector<std::string>> sentences(kClients);
   for (int c = 0; c < kClients; ++c)
     clients.emplace_back([&, c] {
-      for (int i = 0; i < kEach; ++i) sentences[c].push_back(command("save_pose").body["sentence"]);
+      for (int i = 0; i < kEach; ++i) {
+        // Each client moves the arm to a configuration of its own, then saves; another
+        // client's move may come between (its save then finds that pose saved already).
+        const double q0 = -0.6 + 0.02 * (c * kEach + i);
+        post("/api/arm/joints", {{"arm", "right"}, {"joints", {q0, 0.3, -1.0, -1.5, 0.0, -0.5, 0.0}}});
+        sentences[c].push_back(command("save_pose").body["sentence"]);
+      }
     });
   for (auto& t : clients) t.join();
-  std::set<std::string> all;
-  for (const auto& list : sentences) all.insert(list.begin(), list.end());
-  EXPECT_EQ(all.size(), static_cast<std::size_t>(kClients * kEach)) << "every save got its own number";
-  for (int n = 1; n <= kClients * kEach; ++n) EXPECT_TRUE(all.count("Saved pose " + std::to_string(n) + "."));
-  EXPECT_EQ(state()["current_action"]["steps"].size(), static_cast<std::size_t>(kClients * kEach));
+  std::set<std::string> saved;
+  std::size_t answers = 0;
+  for (const auto& list : sentences)
+    for (const std::string& sentence : list) {
+      ++answers;
+      if (sentence.rfind("Saved pose ", 0) == 0) EXPECT_TRUE(saved.insert(sentence).second) << sentence << " twice";
+      else EXPECT_THAT(sentence, ::testing::EndsWith("is this pose already."));
+    }
+  EXPECT_EQ(answers, static_cast<std::size_t>(kClients * kEach));
+  const std::size_t steps = state()["current_action"]["steps"].size();
+  EXPECT_EQ(saved.size(), steps) << "every save got its own number";
+  EXPECT_GE(steps, static_cast<std::size_t>(kEach));
+  for (std::size_t n = 1; n <= steps; ++n) EXPECT_TRUE(saved.count("Saved pose " + std::to_string(n) + "."));
+}
+
+// ---- A novice's GUI: stale views, idle arms, honest answers --------------------------------
+
+TEST_F(ServeApiTest, EditsNameStepsByIdAndAStaleViewIsRefused) {
+  demonstrate(4);
+  const json a = state();  // tab A's picture
+  const json& steps = a["current_action"]["steps"];
+  ASSERT_EQ(steps.size(), 4u);
+  std::set<std::uint64_t> ids;
+  for (const auto& st : steps) ids.insert(st["id"].get<std::uint64_t>());
+  EXPECT_EQ(ids.size(), 4u) << "every step has its own id";
+  const std::uint64_t version = a["version"];
+  // Tab B deletes step 3; A then deletes what it showed as step 4, by id: that one goes.
+  ASSERT_EQ(post("/api/edit", {{"kind", "delete_step"}, {"step", 2}}).status, 200);
+  Reply r = post("/api/edit", {{"kind", "delete_step"}, {"step_id", steps[3]["id"]}, {"version", version}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  json now = state()["current_action"]["steps"];
+  ASSERT_EQ(now.size(), 2u);
+  EXPECT_EQ(now[0]["id"], steps[0]["id"]);
+  EXPECT_EQ(now[1]["id"], steps[1]["id"]);
+  // A drags the step B deleted: refused, nothing changes.
+  const json before = stored();
+  r = post("/api/edit", {{"kind", "set_absolute_pose"}, {"step_id", steps[2]["id"]}, {"arm", "right"},
+                         {"pose", pose(0.6, -0.1, 1.05)}, {"version", version}});
+  EXPECT_EQ(r.status, 409);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("no longer in"));
+  // B changes step 2; A's menu on it (drawn before) is refused, a fresh view's is not.
+  ASSERT_EQ(post("/api/edit", {{"kind", "set_gripper"}, {"step", 1}, {"arm", "left"}, {"gripper", "closed"}}).status, 200);
+  const json changed = stored();
+  r = post("/api/edit", {{"kind", "change_reference_frame"}, {"step_id", steps[1]["id"]}, {"arm", "right"},
+                         {"frame", "base"}, {"version", version}});
+  EXPECT_EQ(r.status, 409);
+  EXPECT_EQ(r.body["error"], "Step 2 changed since this view was drawn; look again and repeat the edit.");
+  EXPECT_EQ(stored(), changed);
+  EXPECT_NE(stored(), before);
+  r = post("/api/edit", {{"kind", "change_reference_frame"}, {"step_id", steps[1]["id"]}, {"arm", "right"},
+                         {"frame", "base"}, {"version", state()["version"]}});
+  EXPECT_EQ(r.status, 200) << r.body.dump();
+  // Step index and id together are ambiguous.
+  EXPECT_EQ(post("/api/edit", {{"kind", "delete_step"}, {"step", 0}, {"step_id", steps[0]["id"]}}).status, 400);
+}
+
+TEST_F(ServeApiTest, DeletingALandmarkSaysWhatMovedToTheBaseAndUndoRestoresIt) {
+  demonstrate(2);
+  const json s = state();
+  const std::string box = landmarkOf("snack box");
+  ASSERT_EQ(s["current_action"]["steps"][0]["right"]["frame"], box);
+  std::uint64_t id = 0;
+  for (const auto& l : s["current_action"]["landmarks"])
+    if (l["name"] == box) id = l["id"];
+  ASSERT_NE(id, 0u);
+  const Reply r = post("/api/edit", {{"kind", "delete_landmark"}, {"landmark_id", id}, {"version", s["version"]}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["sentence"], "Deleted landmark " + box + ". Steps 1 and 2 (right arm) are now relative to base.");
+  const json after = state();
+  for (const auto& st : after["current_action"]["steps"]) EXPECT_EQ(st["right"]["frame"], "base");
+  ASSERT_EQ(command("undo").status, 200);
+  EXPECT_EQ(state()["current_action"]["steps"][1]["right"]["frame"], box);
+}
+
+TEST_F(ServeApiTest, TheArmNotDemonstratedStaysInTheBaseAsItWas) {
+  demonstrate(3);  // the right arm only
+  const json steps = state()["current_action"]["steps"];
+  for (const auto& st : steps) {
+    EXPECT_EQ(st["left"]["frame"], "base");
+    EXPECT_EQ(st["left"]["pose"], steps[0]["left"]["pose"]);
+  }
+}
+
+TEST_F(ServeApiTest, DoubleClicksMakeOneStepAndOneAction) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  Reply again = command("create_new_action");
+  EXPECT_EQ(again.status, 200);
+  EXPECT_EQ(again.body["outcome"], "no_change");
+  EXPECT_EQ(state()["actions"].size(), 1u);
+  ASSERT_EQ(command("save_pose").body["sentence"], "Saved pose 1.");
+  again = command("save_pose");
+  EXPECT_EQ(again.body["outcome"], "no_change");
+  EXPECT_EQ(state()["current_action"]["steps"].size(), 1u);
+}
+
+TEST_F(ServeApiTest, ActionsAreRenamedAndDeletedFromThePage) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  ASSERT_EQ(command("save_pose").status, 200);
+  ASSERT_EQ(command("create_new_action").status, 200);
+  const json s = state();
+  const std::int64_t first = s["actions"][0]["id"], second = s["actions"][1]["id"];
+  Reply r = post("/api/action/rename", {{"id", first}, {"name", "pick the box"}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(state()["actions"][0]["name"], "pick the box");
+  EXPECT_EQ(post("/api/action/rename", {{"id", second}, {"name", "pick the box"}}).status, 409);  // taken
+  EXPECT_EQ(post("/api/action/rename", {{"id", second}, {"name", "  "}}).status, 400);
+  EXPECT_EQ(post("/api/action/rename", {{"id", 999}, {"name", "x"}}).status, 404);
+  EXPECT_EQ(post("/api/action/delete", {{"id", first}, {"name", "x"}}).status, 400);
+  r = post("/api/action/delete", {{"id", first}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["sentence"], "Deleted pick the box.");
+  const json after = state();
+  ASSERT_EQ(after["actions"].size(), 1u);
+  EXPECT_EQ(after["current_action"]["id"], second);
+  // UNDO right after a creation takes the (empty) action back.
+  ASSERT_EQ(command("undo").status, 200);
+  EXPECT_TRUE(state()["actions"].empty());
+}
+
+TEST_F(ServeApiTest, TestMicrophoneWithoutSpeechSaysThereIsNone) {
+  const Reply r = command("test_microphone");
+  EXPECT_EQ(r.status, 409);
+  EXPECT_EQ(r.body["sentence"], "There is no microphone: speech is off.");
+}
+
+TEST_F(ServeApiTest, AnObjectCarriedInTheGripperIsPublishedAsItMoves) {
+  // Grasp the snack box from above (as the browser test's demonstration) and lift it.
+  const json down_across = {{"x", -0.5}, {"y", 0.5}, {"z", 0.5}, {"w", 0.5}};
+  auto moveTo = [&](double x, double y, double z) {
+    json p = pose(x, y, z);
+    p["orientation"] = down_across;
+    return post("/api/arm/pose", {{"arm", "right"}, {"pose", p}}).status;
+  };
+  ASSERT_EQ(command("release_right_arm").status, 200);
+  ASSERT_EQ(moveTo(0.62, -0.20, 1.04), 200);
+  ASSERT_EQ(moveTo(0.62, -0.20, 0.935), 200);
+  ASSERT_EQ(command("close_right_hand").status, 200);
+  json box;
+  for (int i = 0; i < 100 && (box.is_null() || box["held_by"].is_null()); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the fingers close in the simulation's time
+    const json now = state();
+    for (const auto& o : now["world"]["objects"])
+      if (o["name"] == "snack box") box = o;
+  }
+  ASSERT_EQ(box["held_by"], "right") << box.dump();
+  const double z0 = box["pose"]["position"][2];
+  const std::uint64_t after = stack->api().lastSeq();
+  ASSERT_EQ(moveTo(0.62, -0.20, 1.07), 200);
+  bool lifted = false;
+  std::uint64_t seq = after;
+  for (int i = 0; i < 20 && !lifted; ++i)
+    for (const auto& e : stack->api().nextEvents(seq, std::chrono::milliseconds(100))) {
+      seq = e.seq;
+      if (e.type != "world") continue;
+      const json world = json::parse(e.data);
+      for (const auto& o : world["objects"])
+        if (o["name"] == "snack box") lifted = lifted || o["pose"]["position"][2].get<double>() > z0 + 0.1;
+    }
+  EXPECT_TRUE(lifted) << "no \"world\" event with the box lifted 13.5 cm in the hand";
 }
 
 // ---- HTTP layer ------------------------------------------------------------------------------

@@ -105,10 +105,7 @@ TEST(Edits, DeleteStepRemovesBothArms) {
 TEST(Edits, DeleteLandmarkReExpressesDependantsWithoutMoving) {
   Action a = sampleAction();
   const auto before = allAbsolute(a);
-  FrameAssignmentOptions o;
-  // The cup's dependant (step 2, right) is at ~(0.62, 0.3, 0.85): the sponge is
-  // 0.5 m away, beyond d_max, so it becomes absolute.
-  ASSERT_THAT(deleteLandmark(a, "cup", o), IsOk());
+  ASSERT_THAT(deleteLandmark(a, "cup"), IsOk());
   EXPECT_EQ(a.landmarks.size(), 1u);
   EXPECT_EQ(a.steps[1].arm(Arm::kRight).frame, "base");
   const auto after = allAbsolute(a);
@@ -116,20 +113,31 @@ TEST(Edits, DeleteLandmarkReExpressesDependantsWithoutMoving) {
   EXPECT_THAT(validateAction(a), IsOk());
 }
 
-TEST(Edits, DeleteLandmarkMovesDependantsToNearestRemaining) {
+TEST(Edits, DeleteLandmarkPutsDependantsInTheBaseNotTheNearestOtherAndSaysWhich) {
+  // A plate 10 cm from the sponge's dependants: the nearest remaining landmark within
+  // d_max. They were demonstrated on the sponge, not the plate: they go to the base.
   Action a = sampleAction();
   a.landmarks.push_back(makeObjectLandmark("plate", makePose(0.6, -0.1, 0.74), {0.25, 0.25, 0.02}));
+  const std::vector<Landmark> others(a.landmarks.begin() + 1, a.landmarks.end());
+  ASSERT_EQ(assignFrame(absolutePose(a, a.steps[0].arm(Arm::kRight))->translation(), others, {}), "plate");
   const auto before = allAbsolute(a);
-  ASSERT_THAT(deleteLandmark(a, "sponge", FrameAssignmentOptions{}), IsOk());
-  EXPECT_EQ(a.steps[0].arm(Arm::kRight).frame, "plate");
+  std::vector<ArmStateRef> moved;
+  ASSERT_THAT(deleteLandmark(a, "sponge", &moved), IsOk());
+  EXPECT_EQ(a.steps[0].arm(Arm::kRight).frame, "base");
   const auto after = allAbsolute(a);
   for (std::size_t i = 0; i < before.size(); ++i) EXPECT_POSE_NEAR(before[i], after[i], 1e-12, 1e-12);
+  ASSERT_EQ(moved.size(), 1u);
+  EXPECT_EQ(moved[0].step, 0u);
+  EXPECT_EQ(moved[0].arm, Arm::kRight);
+  EXPECT_EQ(describeReassigned({{0, Arm::kRight}}, "base"), "Step 1 (right arm) is now relative to base.");
+  EXPECT_EQ(describeReassigned({{0, Arm::kRight}, {2, Arm::kRight}, {3, Arm::kLeft}, {4, Arm::kRight}}, "base"),
+            "Steps 1, 3 and 5 (right arm) are now relative to base. Step 4 (left arm) is now relative to base.");
 }
 
 TEST(Edits, BaseCanNeverBeDeleted) {
   Action a = sampleAction();
-  EXPECT_THAT(deleteLandmark(a, "base", FrameAssignmentOptions{}), IsErrorWith(HasSubstr("never be deleted")));
-  EXPECT_THAT(deleteLandmark(a, "bowl", FrameAssignmentOptions{}), IsErrorWith(HasSubstr("'bowl'")));
+  EXPECT_THAT(deleteLandmark(a, "base"), IsErrorWith(HasSubstr("never be deleted")));
+  EXPECT_THAT(deleteLandmark(a, "bowl"), IsErrorWith(HasSubstr("'bowl'")));
   EXPECT_EQ(a.landmarks.size(), 2u);
 }
 
@@ -159,12 +167,12 @@ TEST(Edits, ApplyEditDispatchesAndDescribes) {
   e.step = 2;
   e.arm = Arm::kLeft;
   e.frame = "cup";
-  ASSERT_THAT(applyEdit(a, e, FrameAssignmentOptions{}), IsOk());
+  ASSERT_THAT(applyEdit(a, e), IsOk());
   EXPECT_EQ(a.steps[2].arm(Arm::kLeft).frame, "cup");
   EXPECT_EQ(describeEdit(e), "Changed the reference frame of step 3, left arm, to cup.");
   e.kind = EditRequest::Kind::kSetGripper;
   e.gripper = GripperState::kClosed;
-  ASSERT_THAT(applyEdit(a, e, FrameAssignmentOptions{}), IsOk());
+  ASSERT_THAT(applyEdit(a, e), IsOk());
   EXPECT_EQ(a.steps[2].arm(Arm::kLeft).gripper, GripperState::kClosed);
 }
 

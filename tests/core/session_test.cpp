@@ -56,13 +56,19 @@ struct Row {
 
 void noAction(SessionTest&) {}
 void emptyAction(SessionTest& t) { t.session().handle(Command::kCreateNewAction); }
+// The right arm released and moved before each save (a pose saved twice is saved once),
+// and moved on after the second.
 void twoSteps(SessionTest& t) {
   emptyAction(t);
-  t.session().handle(Command::kSavePose);
-  t.session().handle(Command::kSavePose);
+  t.robot.stiff[0] = false;
+  for (double z : {0.95, 1.0, 1.05}) {
+    if (z != 0.95) t.session().handle(Command::kSavePose);
+    t.robot.ee_pose[0] = makePose(0.5, -0.3, z);
+  }
 }
 void twoActionsAtLast(SessionTest& t) {
   emptyAction(t);
+  t.session().handle(Command::kSavePose);  // a second CREATE on an empty new action creates none
   t.session().handle(Command::kCreateNewAction);
 }
 void twoActionsAtFirst(SessionTest& t) {
@@ -83,7 +89,8 @@ void objectsOnTable(SessionTest& t) {
 std::vector<Row> table() {
   const auto C = [](Command c) { return c; };
   return {
-      {"no action", noAction, C(Command::kTestMicrophone), Outcome::kDone, "Microphone working.", nullptr},
+      {"no microphone", noAction, C(Command::kTestMicrophone), Outcome::kRefused, "There is no microphone: speech is off.",
+       nullptr},
       {"right arm stiff", noAction, Command::kReleaseRightArm, Outcome::kDone, "Right arm released.",
        [](SessionTest& t) { EXPECT_FALSE(t.robot.stiff[0]); }},
       {"right arm released", rightReleased, Command::kReleaseRightArm, Outcome::kNoChange,
@@ -180,7 +187,10 @@ std::vector<Row> table() {
       {"at the last of two", twoActionsAtLast, Command::kPreviousAction, Outcome::kDone, "Switched to action 1.",
        [](SessionTest& t) { EXPECT_EQ(t.session().snapshot().current_index, 0u); }},
       {"no action", noAction, Command::kUndo, Outcome::kRefused, "There is no action to undo.", nullptr},
-      {"empty action", emptyAction, Command::kUndo, Outcome::kRefused, "Nothing to undo.", nullptr},
+      {"empty new action", emptyAction, Command::kUndo, Outcome::kDone, "Undid: created action 1.",
+       [](SessionTest& t) { EXPECT_TRUE(t.session().snapshot().actions.empty()); }},
+      {"empty action at the start", [](SessionTest& t) { t.library->insert(Action{0, "Action 1", {}, {}}); },
+       Command::kUndo, Outcome::kRefused, "Nothing to undo.", nullptr},
       {"action with 2 steps", twoSteps, Command::kUndo, Outcome::kDone, "Undid: saved pose 2.",
        [](SessionTest& t) { EXPECT_EQ(t.steps(), 1u); }},
   };
@@ -288,6 +298,7 @@ TEST_F(SessionTest, ExecutePerceivesWhenTheActionUsesLandmarks) {
   objectsOnTable(*this);
   emptyAction(*this);
   session().handle(Command::kRecordObjectPoses);
+  session().handle(Command::kReleaseRightArm);
   robot.ee_pose[0] = makePose(0.55, -0.3, 0.85);  // 10 cm above the sponge
   session().handle(Command::kSavePose);
   ASSERT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "sponge");
@@ -313,6 +324,7 @@ TEST_F(SessionTest, SavePoseAssignsFramesAndStoresLandmarks) {
   objectsOnTable(*this);
   emptyAction(*this);
   session().handle(Command::kRecordObjectPoses);
+  session().handle(Command::kReleaseRightArm);
   const Pose ee = makePose(0.57, -0.31, 0.80, 0, M_PI / 2, 0);
   robot.ee_pose[0] = ee;
   robot.gripper[0] = GripperState::kClosed;
@@ -362,10 +374,12 @@ TEST_F(SessionTest, UndoAndRedoReachTheLibrary) {
 
 TEST_F(SessionTest, UndoHistoryIsPerAction) {
   twoSteps(*this);                             // action 1: two saved poses
-  session().handle(Command::kCreateNewAction);  // action 2: nothing to undo
-  EXPECT_EQ(session().handle(Command::kUndo).sentence, "Nothing to undo.");
+  session().handle(Command::kCreateNewAction);  // action 2: one
+  session().handle(Command::kSavePose);
   session().handle(Command::kPreviousAction);
   EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: saved pose 2.");
+  session().handle(Command::kNextAction);
+  EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: saved pose 1.");
 }
 
 TEST_F(SessionTest, BadEditIsRefusedAndChangesNothing) {
@@ -396,7 +410,7 @@ TEST_F(SessionTest, MoveToCurrentArmConfiguration) {
 }
 
 TEST_F(SessionTest, PhrasesAndUnknownText) {
-  EXPECT_EQ(session().handle("  test   microphone ").sentence, "Microphone working.");
+  EXPECT_EQ(session().handle("  test   microphone ").sentence, "There is no microphone: speech is off.");
   EXPECT_EQ(session().handle("create_new_action").sentence, "Created action 1.");
   const Response r = session().handle("make me a sandwich");
   EXPECT_EQ(r.outcome, Outcome::kRefused);
@@ -409,6 +423,7 @@ TEST_F(SessionTest, CreatedNamesSkipTakenOnes) {
   library->insert(taken);
   EXPECT_EQ(session().handle(Command::kCreateNewAction).sentence, "Created action 2.");
   EXPECT_EQ(session().snapshot().current_action->name, "Action 2");
+  session().handle(Command::kSavePose);
   EXPECT_EQ(session().handle(Command::kCreateNewAction).sentence, "Created action 3.");
 }
 
@@ -419,6 +434,166 @@ TEST_F(SessionTest, ListenersHearEveryResponse) {
   session().handle(Command::kExecuteAction);
   executor.finish(ExecutionReport::Outcome::kCompleted);
   EXPECT_THAT(heard, ::testing::ElementsAre("Starting execution.", "Execution ended."));
+}
+
+// ---- What a person meant, not what the buttons literally did ----------------------
+
+TEST_F(SessionTest, TestMicrophoneSaysWorkingOnlyWithAMicrophone) {
+  SessionOptions o;
+  o.microphone = true;
+  Session with(robot, source, executor, &voice, *library, o);
+  EXPECT_EQ(with.handle(Command::kTestMicrophone).sentence, "Microphone working.");
+  EXPECT_EQ(session().handle(Command::kTestMicrophone).outcome, Outcome::kRefused);
+}
+
+TEST_F(SessionTest, AnArmNeverReleasedKeepsItsPreviousStateNotTheNearestObject) {
+  // A cup 5 cm from the idle left hand (within d_max); only the right arm is demonstrated.
+  source.landmarks = {makeObjectLandmark("cup", makePose(0.5, 0.3, 0.85), {0.08, 0.08, 0.1})};
+  emptyAction(*this);
+  session().handle(Command::kRecordObjectPoses);
+  session().handle(Command::kReleaseRightArm);
+  robot.ee_pose[0] = makePose(0.55, -0.2, 1.0);
+  ASSERT_EQ(session().handle(Command::kSavePose).outcome, Outcome::kDone);
+  robot.ee_pose[0] = makePose(0.6, -0.1, 1.0);
+  ASSERT_EQ(session().handle(Command::kSavePose).outcome, Outcome::kDone);
+  // The left arm was released now and moved next to the cup: that one is demonstrated.
+  session().handle(Command::kReleaseLeftArm);
+  session().handle(Command::kHoldLeftArm);
+  robot.ee_pose[1] = makePose(0.52, 0.3, 0.9);
+  ASSERT_EQ(session().handle(Command::kSavePose).outcome, Outcome::kDone);
+  const Action a = *session().snapshot().current_action;
+  ASSERT_EQ(a.steps.size(), 3u);
+  const ArmState& first = a.steps[0].arm(Arm::kLeft);
+  EXPECT_EQ(first.frame, "base");
+  EXPECT_POSE_NEAR(makePose(0.5, 0.3, 0.9), first.pose, 1e-12, 1e-12);
+  EXPECT_EQ(a.steps[1].arm(Arm::kLeft).frame, "base");
+  EXPECT_POSE_NEAR(first.pose, a.steps[1].arm(Arm::kLeft).pose, 1e-15, 1e-15);
+  EXPECT_EQ(a.steps[2].arm(Arm::kLeft).frame, "cup");
+  // The right arm, released throughout, is assigned as demonstrated (the cup is 50 cm away).
+  EXPECT_EQ(a.steps[0].arm(Arm::kRight).frame, "base");
+}
+
+TEST_F(SessionTest, AStiffArmsHandChangeIsKeptWithItsPreviousPose) {
+  twoSteps(*this);
+  robot.ee_pose[1] = makePose(0.45, 0.35, 0.9);  // not released: a drift, not a demonstration
+  ASSERT_EQ(session().handle(Command::kCloseLeftHand).outcome, Outcome::kDone);
+  const Action a = *session().snapshot().current_action;
+  ASSERT_EQ(a.steps.size(), 3u);
+  EXPECT_EQ(a.steps[2].arm(Arm::kLeft).gripper, GripperState::kClosed);
+  EXPECT_POSE_NEAR(a.steps[1].arm(Arm::kLeft).pose, a.steps[2].arm(Arm::kLeft).pose, 1e-15, 1e-15);
+}
+
+TEST_F(SessionTest, SavePoseTwiceWithoutMovingSavesOnce) {
+  twoSteps(*this);
+  ASSERT_EQ(session().handle(Command::kSavePose).sentence, "Saved pose 3.");
+  const Response again = session().handle(Command::kSavePose);
+  EXPECT_EQ(again.outcome, Outcome::kNoChange);
+  EXPECT_EQ(again.sentence, "Pose 3 is this pose already.");
+  EXPECT_EQ(steps(), 3u);
+}
+
+TEST_F(SessionTest, CreateTwiceCreatesOneActionAndUndoRemovesIt) {
+  twoSteps(*this);
+  ASSERT_EQ(session().handle(Command::kCreateNewAction).sentence, "Created action 2.");
+  const Response again = session().handle(Command::kCreateNewAction);
+  EXPECT_EQ(again.outcome, Outcome::kNoChange);
+  EXPECT_EQ(session().snapshot().actions.size(), 2u);
+  // UNDO right after the creation takes it back: action 1 is current again.
+  EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: created action 2.");
+  SessionSnapshot s = session().snapshot();
+  ASSERT_EQ(s.actions.size(), 1u);
+  EXPECT_EQ(s.current_index, 0u);
+  EXPECT_EQ(s.current_action->steps.size(), 2u);
+  EXPECT_EQ(library->list().size(), 1u);
+  // Once a pose is saved, UNDO undoes the pose, not the creation.
+  session().handle(Command::kCreateNewAction);
+  robot.ee_pose[0] = makePose(0.5, -0.25, 1.0);
+  session().handle(Command::kSavePose);
+  EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: saved pose 1.");
+  EXPECT_EQ(session().snapshot().actions.size(), 2u);
+}
+
+TEST_F(SessionTest, RenameAndDeleteActions) {
+  twoSteps(*this);
+  session().handle(Command::kCreateNewAction);
+  const std::int64_t first = session().snapshot().actions[0].id;
+  const std::int64_t second = session().snapshot().actions[1].id;
+  EXPECT_EQ(session().renameAction(first, "pick the box").sentence, "Renamed the action to pick the box.");
+  EXPECT_EQ(library->load(first)->name, "pick the box");
+  const Response taken = session().renameAction(second, "pick the box");
+  EXPECT_EQ(taken.outcome, Outcome::kRefused);
+  EXPECT_EQ(session().renameAction(99, "x").outcome, Outcome::kRefused);
+  // Deleting another action keeps the current one current.
+  EXPECT_EQ(session().deleteAction(first).sentence, "Deleted pick the box.");
+  SessionSnapshot s = session().snapshot();
+  ASSERT_EQ(s.actions.size(), 1u);
+  EXPECT_EQ(s.current_action->id, second);
+  EXPECT_FALSE(library->load(first).has_value());
+  EXPECT_EQ(session().deleteAction(second).outcome, Outcome::kDone);
+  EXPECT_FALSE(session().snapshot().current_action.has_value());
+}
+
+TEST_F(SessionTest, EditsByIdReachTheStepShownOrAreRefusedWhenItChanged) {
+  twoSteps(*this);
+  robot.ee_pose[0] = makePose(0.5, -0.3, 1.1);
+  session().handle(Command::kSavePose);  // 3 steps
+  const SessionSnapshot seen = session().snapshot();
+  ASSERT_EQ(seen.step_ids.size(), 3u);
+  const std::uint64_t third = seen.step_ids[2], second = seen.step_ids[1];
+  ASSERT_NE(third, 0u);
+  ASSERT_NE(third, second);
+  // Another client deletes step 1: the steps seen as 2 and 3 are now 1 and 2.
+  EditRequest del;
+  del.kind = EditRequest::Kind::kDeleteStep;
+  del.step = 0;
+  ASSERT_EQ(session().edit(del).outcome, Outcome::kDone);
+  // The stale client deletes the step it showed as 3, by id: the right one goes.
+  const Response r = session().edit(del, {third, std::nullopt, seen.version});
+  EXPECT_EQ(r.outcome, Outcome::kDone) << r.sentence;
+  ASSERT_EQ(steps(), 1u);
+  EXPECT_EQ(session().snapshot().step_ids, std::vector<std::uint64_t>{second});
+  // A step that changed after the version seen is refused, and nothing changes.
+  EditRequest frame;
+  frame.kind = EditRequest::Kind::kSetGripper;
+  frame.arm = Arm::kRight;
+  frame.gripper = GripperState::kClosed;
+  ASSERT_EQ(session().edit(frame, {second, std::nullopt, std::nullopt}).outcome, Outcome::kDone);
+  const Response stale = session().edit(del, {second, std::nullopt, seen.version});
+  EXPECT_EQ(stale.outcome, Outcome::kRefused);
+  EXPECT_EQ(stale.sentence, "Step 1 changed since this view was drawn; look again and repeat the edit.");
+  const Response gone = session().edit(del, {third, std::nullopt, seen.version});
+  EXPECT_THAT(gone.sentence, HasSubstr("no longer in Action 1"));
+  EXPECT_EQ(steps(), 1u);
+  // Undo keeps the ids of the steps it leaves in place; a step it brings back is new to
+  // every view (a stale one cannot edit it by its old id).
+  session().handle(Command::kUndo);
+  session().handle(Command::kUndo);
+  const SessionSnapshot now = session().snapshot();
+  ASSERT_EQ(now.step_ids.size(), 2u);
+  EXPECT_EQ(now.step_ids[0], second);
+  EXPECT_NE(now.step_ids[1], third);
+  EXPECT_GT(now.version, seen.version);
+  EXPECT_EQ(session().edit(del, {third, std::nullopt, now.version}).outcome, Outcome::kRefused);
+}
+
+TEST_F(SessionTest, DeletingALandmarkSaysWhatMovedToTheBase) {
+  source.landmarks = {makeObjectLandmark("sponge", makePose(0.55, -0.3, 0.75), {0.1, 0.07, 0.03}),
+                      makeObjectLandmark("plate", makePose(0.55, -0.15, 0.74), {0.25, 0.25, 0.02})};
+  emptyAction(*this);
+  session().handle(Command::kRecordObjectPoses);
+  session().handle(Command::kReleaseRightArm);
+  robot.ee_pose[0] = makePose(0.55, -0.3, 0.85);
+  session().handle(Command::kSavePose);
+  ASSERT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "sponge");
+  ASSERT_EQ(session().snapshot().landmark_ids.size(), 2u);
+  const std::uint64_t sponge = session().snapshot().landmark_ids[0];
+  EditRequest e;
+  e.kind = EditRequest::Kind::kDeleteLandmark;
+  const Response r = session().edit(e, {std::nullopt, sponge, session().snapshot().version});
+  EXPECT_EQ(r.sentence, "Deleted landmark sponge. Step 1 (right arm) is now relative to base.");
+  EXPECT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "base");
+  EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: deleted landmark sponge.");
+  EXPECT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "sponge");
 }
 
 TEST(SessionCommands, PhrasesParseBack) {

@@ -86,6 +86,7 @@ try {
   page.setDefaultTimeout(90000);
   const pageErrors = [];
   let staleReachability = 0;
+  let refusedCommands = 0;
   page.on('pageerror', (e) => pageErrors.push(String(e)));
   // A reachability request the page made for a state that has changed by the time it is
   // answered (execution starting, the action edited) can get a 409; the page drops such an
@@ -94,6 +95,8 @@ try {
     if (m.type() !== 'error') return;
     const url = (m.location() && m.location().url) || '';
     if (url.includes('/api/reachability') && m.text().includes('409')) { ++staleReachability; return; }
+    // A refused command (TEST MICROPHONE without speech) is an answer the page shows, not an error.
+    if (url.includes('/api/command') && m.text().includes('409')) { ++refusedCommands; return; }
     pageErrors.push(m.text() + (url ? ` (${url})` : ''));
   });
   await page.goto(url + '/', { timeout: 90000 });
@@ -177,9 +180,22 @@ try {
     { at: [0.68, 0.0, 0.9425], then: 'open_right_hand' },    // place and release
   ];
   let saved = 0;
+  const serverState = () => page.evaluate(async () => (await fetch('/api/state')).json());
   for (const d of demo) {
     const status = await moveRightHand(d.at, downAcross);
     check(status === 200, `arm moved to ${d.at} (HTTP ${status})`);
+    if (saved === 2) {
+      // The box is in the hand, lifted: the page draws it where the server has it (from the
+      // "world" events), not where it was grasped.
+      const drawnAt = () => page.evaluate(() => window.pbdScene.objectPosition('snack box'));
+      const server = (await serverState()).world.objects.find((o) => o.name === 'snack box');
+      const close = await page.waitForFunction((p) => {
+        const q = window.pbdScene.objectPosition('snack box');
+        return q && Math.hypot(q[0] - p[0], q[1] - p[1], q[2] - p[2]) < 0.005;
+      }, server.pose.position, { timeout: 10000 }).then(() => true, () => false);
+      check(server.held_by === 'right' && close,
+            `the carried box is drawn in the hand (drawn ${JSON.stringify(await drawnAt())}, server ${server.pose.position})`);
+    }
     await press(d.then);
     ++saved;
     await page.waitForFunction((n) => {
@@ -187,6 +203,18 @@ try {
       return s && s.current_action && s.current_action.steps.length === n;
     }, saved, { timeout: 10000 }).catch(() => {});
   }
+  // A double-click on SAVE POSE saves one step (the button waits for its answer, and the
+  // server does not save a pose twice); DELETE LAST POSE takes it back.
+  check(await moveRightHand([0.68, 0.0, 1.10], downAcross) === 200, 'arm lifted off the plate');
+  await page.dblclick('#commands button[data-command="save_pose"]');
+  await page.waitForTimeout(1500);
+  check((await state()).current_action.steps.length === saved + 1,
+        `a double-click on SAVE POSE made one step (${(await state()).current_action.steps.length - saved})`);
+  await press('delete_last_pose');
+  await page.waitForFunction((n) => window.pbdScene.state().current_action.steps.length === n, saved, { timeout: 10000 })
+    .catch(() => {});
+  await press('test_microphone');
+  check(await waitSaid('There is no microphone: speech is off.'), 'TEST MICROPHONE without speech says there is none');
   // The demonstration really put the box on the plate (simulated grasp and release):
   // a person sets the table again before the robot tries.
   let s = await state();
@@ -218,6 +246,11 @@ try {
   check(await rightClickStep(0), 'right-click on step 1 opens the pose menu');
   const title = await page.locator('#menu .title').first().textContent();
   check(title === 'Step 1, right arm', `menu is step 1's (${title})`);
+  await page.keyboard.press('Escape');
+  // Steps 1 and 3 (approach and lift) overlap on screen: the step list has the same menu.
+  await page.click('#steps li[data-step="0"] .arm[data-arm="right"]', { button: 'right' });
+  const listTitle = await page.locator('#menu .title').first().textContent();
+  check(listTitle === 'Step 1, right arm', `right-click in the step list: step 1's menu (${listTitle})`);
   const marked = await page.locator(`#menu [data-frame="${box}"]`).textContent();
   check(marked.startsWith('✓'), `current reference frame marked (${marked.trim()})`);
   await page.click('#menu [data-frame="base"]');
@@ -273,9 +306,10 @@ try {
     const a = (await state()).current_action.steps[kBox].right.absolute.position;
     console.log(`preview wrist ${(1000 * distance(gh.wrist, a)).toFixed(3)} mm from the step's absolute pose`);
   }
-  await press('undo');
+  await page.mouse.move(1270, 790);
+  await page.keyboard.press('Control+z');
   check(await page.waitForFunction(([k, f]) => window.pbdScene.state().current_action.steps[k].right.frame === f,
-                                   [kBox, box], { timeout: 10000 }).then(() => true, () => false), 'UNDO: relative to the box again');
+                                   [kBox, box], { timeout: 10000 }).then(() => true, () => false), 'Ctrl+Z: relative to the box again');
   // Hover previews too: another step in the list, then another step's gripper; leaving
   // them, the preview is the selected step's again.
   const kOther = kBox + 1 < s.current_action.steps.length ? kBox + 1 : kBox - 1;
@@ -374,6 +408,22 @@ try {
   check(seenByWatcher.counts.grippers === (await counts()).grippers &&
         seenByWatcher.counts.landmarks === (await counts()).landmarks,
         `the second browser shows the same action (${JSON.stringify(seenByWatcher.counts)})`);
+  // A menu open in the second browser on a step another client deletes closes.
+  const last = (await state()).current_action.steps.length - 1;
+  await watcher.waitForFunction((n) => window.pbdScene.state().current_action.steps.length === n + 1, last);
+  await watcher.click(`#steps li[data-step="${last}"] .arm[data-arm="right"]`, { button: 'right' });
+  const watcherMenu = await watcher.locator('#menu').isVisible();
+  await press('delete_last_pose');
+  const closed = await watcher.waitForFunction(() => document.getElementById('menu').hidden, null, { timeout: 10000 })
+    .then(() => true, () => false);
+  check(watcherMenu && closed, 'a menu open on a step another browser deleted closes');
+  // Rename the action in place (its pencil in the action list).
+  await page.click('#actions li .rename');
+  await page.fill('#actions li input', 'box onto plate');
+  await page.keyboard.press('Enter');
+  check(await page.waitForFunction(() => window.pbdScene.state().actions[0].name === 'box onto plate', null,
+                                   { timeout: 10000 }).then(() => true, () => false), 'action renamed from its pencil');
+  check(refusedCommands === 1, `one command refused, TEST MICROPHONE (${refusedCommands})`);
   if (staleReachability) console.log(`${staleReachability} stale reachability request(s) answered 409 (dropped by the page)`);
   check(pageErrors.length === 0, `no errors in the page (${pageErrors.join(' | ')})`);
   console.log(`screenshots: ${path.join(artifacts, 'serve_gui.png')}, serve_gui_executing.png, serve_gui_preview.png`);

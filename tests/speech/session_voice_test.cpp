@@ -64,7 +64,9 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   pbd::test::FakeLandmarkSource landmarks;
   pbd::test::FakeExecutor executor;  // keeps "moving" until stopped
   RecordingVoice voice(dir.file("answers.wav"));
-  Session session(robot, landmarks, executor, &voice, library);
+  SessionOptions speech_on;
+  speech_on.microphone = true;  // the session a recognizer feeds
+  Session session(robot, landmarks, executor, &voice, library, speech_on);
 
   std::unique_ptr<Recognizer> recognizer;
   ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());

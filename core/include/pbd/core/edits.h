@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pbd/core/action.h"
@@ -37,10 +38,21 @@ Status setGripper(Action& action, std::size_t step, Arm arm, GripperState grippe
 // Deletes a step (both arms).
 Status deleteStep(Action& action, std::size_t step);
 
-// Deletes a landmark (never the base). The arm states that used it keep their
-// absolute pose and are re-expressed in the nearest remaining landmark within
-// d_max, else in the base.
-Status deleteLandmark(Action& action, const std::string& name, const FrameAssignmentOptions& options);
+// One arm state of an action: steps[step].arm(arm).
+struct ArmStateRef {
+  std::size_t step = 0;
+  Arm arm = Arm::kRight;
+};
+
+// Deletes a landmark (never the base). The arm states that used it keep their absolute
+// pose and are re-expressed in the base: the landmark nearest them now is not the object
+// they were demonstrated on, and making them relative to it would invent a relation the
+// person never showed (they can choose a frame again in the pose's menu). `reassigned`
+// (may be null) receives the arm states that changed frame, in step order.
+Status deleteLandmark(Action& action, const std::string& name, std::vector<ArmStateRef>* reassigned = nullptr);
+
+// "Steps 1 and 3 (right arm) are now relative to base." for people (steps from 1).
+std::string describeReassigned(const std::vector<ArmStateRef>& states, std::string_view frame);
 
 // Appends a step; its arm states must reference landmarks of the action.
 Status appendStep(Action& action, Step step);
@@ -75,7 +87,7 @@ struct EditRequest {
 // "change reference frame", "set relative pose", ...
 const char* toString(EditRequest::Kind kind);
 
-Status applyEdit(Action& action, const EditRequest& edit, const FrameAssignmentOptions& options);
+Status applyEdit(Action& action, const EditRequest& edit);
 
 // A short sentence for people: "Changed the reference frame of step 2, right arm, to cup 1."
 std::string describeEdit(const EditRequest& edit);

@@ -20,6 +20,7 @@
 //   several front ends may drive one session; requests apply in arrival order.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -48,6 +49,9 @@ struct SessionOptions {
   // state), as the paper's own code did: the moment of grasping is then recorded
   // exactly where the person closed the hand. Default true.
   bool save_step_on_gripper_change = true;
+  // Whether a microphone listens to this session (a speech front end); TEST MICROPHONE
+  // answers by it rather than claim a microphone that is not there. Default false.
+  bool microphone = false;
 
   bool IsValid(std::string* error) const;
 };
@@ -82,6 +86,25 @@ struct SessionSnapshot {
   bool executing = false;
   bool can_undo = false;
   bool can_redo = false;
+  // Grows with every change of the actions, the current action or the landmarks
+  // perceived: what a front end drew, for EditAddress::seen_version.
+  std::uint64_t version = 0;
+  // Names of current_action's steps and landmarks (parallel to its `steps` and
+  // `landmarks`) that stay while others are added or deleted, for the life of the
+  // session (not stored in the library). A step or landmark whose content an edit or
+  // undo replaced may get a new one.
+  std::vector<std::uint64_t> step_ids;
+  std::vector<std::uint64_t> landmark_ids;
+};
+
+// How a front end that may hold an older picture names what an edit applies to: the step
+// and landmark it showed (SessionSnapshot::step_ids, landmark_ids), and the
+// SessionSnapshot::version it drew. The edit is refused when the step or landmark is gone or changed after that
+// version, so a stale view never edits another step than the one it showed.
+struct EditAddress {
+  std::optional<std::uint64_t> step_id;      // replaces EditRequest::step when given
+  std::optional<std::uint64_t> landmark_id;  // replaces EditRequest::landmark when given
+  std::optional<std::uint64_t> seen_version;
 };
 
 // What listeners hear: every response (to commands, edits and the end of an
@@ -109,12 +132,17 @@ class Session {
   Response handle(std::string_view text);
 
   // Applies a GUI edit to the current action (undoable with UNDO or undo()).
-  Response edit(const EditRequest& request);
+  Response edit(const EditRequest& request, const EditAddress& address = {});
   // "Move to current arm configuration": sets the pose of (step, arm) to the arm's
   // current end-effector pose and joints, in its current frame.
-  Response setPoseToCurrentArm(std::size_t step, Arm arm);
+  Response setPoseToCurrentArm(std::size_t step, Arm arm, const EditAddress& address = {});
   // Redo of the last undone change of the current action (the GUI's redo button).
   Response redo();
+  // Renames the action with library id `id` (names are unique and not empty).
+  Response renameAction(std::int64_t id, const std::string& name);
+  // Deletes the action with library id `id` from the library (not undoable); the current
+  // action stays current unless it is the one deleted (then the one before it is).
+  Response deleteAction(std::int64_t id);
 
   SessionSnapshot snapshot() const;
   bool executing() const;
@@ -136,11 +164,26 @@ class Session {
   Response deleteAllPoses();
   Response switchAction(Command command, int direction);
   Response undo();
+  Response undoCreation();
   Response applyHistory(bool undo, Command command);
+  Response deleteLandmarkOfCurrent(const std::string& name);
+  // Runs `change` on library action `id` under the lock unless executing or unknown; emits its answer.
+  Response changeAction(std::int64_t id, const std::function<Response()>& change);
+  // Removes action `id` from the library and the session; `next_current` (an index
+  // before the removal) becomes current, else the one before it.
+  Status removeAction(std::int64_t id, std::optional<std::size_t> next_current);
 
   // Applies `change` to the current action through its history and stores it.
   Status changeCurrent(const std::string& description, const std::function<Status(Action&)>& change);
   Step currentStep() const;
+  // Resolves `address` into `request` (step index, landmark name); a refusal sentence
+  // when what it names is gone or changed since the version it saw, else empty.
+  std::string resolve(const EditAddress& address, EditRequest* request) const;
+  // After a change of the current action from `before` (nullptr: a new one): keeps the
+  // ids of the steps that stayed (in place, or around one step added or deleted) and
+  // the landmarks by name, gives the others new ones, and records those whose content
+  // differs as changed at a new version.
+  void noteChange(const Action* before);
   EditHistory& historyOfCurrent();
   bool loadCurrent(std::string* error);
   void onExecutionFinished(const ExecutionReport& report);
@@ -162,6 +205,18 @@ class Session {
   std::vector<Landmark> world_;
   bool executing_ = false;
   bool stop_requested_ = false;
+  // Released since the last saved step: an arm that was not keeps its previous state.
+  std::array<bool, 2> released_since_step_ = {false, false};
+  std::uint64_t version_ = 0;
+  std::uint64_t next_id_ = 0;
+  // The action CREATE NEW ACTION made last and the index current before it (UNDO of a creation).
+  std::optional<std::int64_t> created_action_;
+  std::optional<std::size_t> index_before_creation_;
+  // The current action's step and landmark ids (SessionSnapshot::step_ids, landmark_ids)
+  // and the version each last changed at.
+  std::vector<std::uint64_t> step_ids_;
+  std::vector<std::uint64_t> landmark_ids_;
+  std::map<std::uint64_t, std::uint64_t> revision_;
   std::vector<std::function<void(const SessionEvent&)>> listeners_;
 };
 
