@@ -287,6 +287,41 @@ try {
   check(/reachable; the blue arm/.test(gh.info), `the panel says what the preview is ("${gh.info}")`);
   await page.mouse.move(1270, 790);  // off the 3D view: nothing there is hovered
   await page.screenshot({ path: path.join(artifacts, 'serve_gui_preview.png') });
+  // The same picture with callouts naming what is what (docs/img/gui.png is made from it).
+  await page.evaluate((k) => {
+    const S = window.pbdScene;
+    const notes = [
+      [S.screenPosition('step', k, 'right'), 'selected step: gizmo at the tool point, axis triad', 60, -150],
+      [S.screenPosition('step', k + 1, 'right'), 'step gripper (orange, darker later; red if unreachable)', 90, -60],
+      [S.screenPosition('landmark', S.state().current_action.landmarks[0].name), 'landmark (green box, named)', -40, 120],
+      [S.ghost().wrist && S.screenPosition('step', k, 'right'), 'blue arm: IK solution of the selected step', -260, 60],
+    ];
+    const panel = (sel, text, dx) => {
+      const r = document.querySelector(sel).getBoundingClientRect();
+      notes.push([{ x: r.left, y: r.top + 8 }, text, dx, 0]);
+    };
+    panel('#commands', 'commands by stage, greyed when refused', -300);
+    panel('#steps', 'step list: click, hover, right-click menu', -300);
+    const layer = document.createElement('div');
+    layer.id = 'callouts';
+    layer.style.cssText = 'position:fixed;inset:0;pointer-events:none;z-index:20;font:bold 13px sans-serif';
+    for (const [at, text, dx, dy] of notes) {
+      if (!at) continue;
+      const x = at.x + dx, y = at.y + dy;
+      const line = document.createElementNS('http://www.w3.org/2000/svg', 'svg');
+      line.style.cssText = 'position:fixed;left:0;top:0;width:100%;height:100%';
+      line.innerHTML = `<line x1="${at.x}" y1="${at.y}" x2="${x}" y2="${y}" stroke="#c00" stroke-width="2"/>` +
+                       `<circle cx="${at.x}" cy="${at.y}" r="4" fill="#c00"/>`;
+      const tag = document.createElement('div');
+      tag.textContent = text;
+      tag.style.cssText = `position:fixed;left:${x}px;top:${y - 10}px;background:#fff;border:2px solid #c00;` +
+                          'padding:2px 5px;border-radius:4px;color:#600;max-width:260px';
+      layer.append(line, tag);
+    }
+    document.body.appendChild(layer);
+  }, kBox);
+  await page.screenshot({ path: path.join(artifacts, 'serve_gui_labelled.png') });
+  await page.evaluate(() => document.getElementById('callouts').remove());
   // The same step made absolute (the menu's reference frame "base"): its wrist is then
   // exactly where the stored absolute pose is, whatever perception sees; UNDO restores it.
   // (Relative to the box the target moves with the box's perceived yaw, which flips by a
