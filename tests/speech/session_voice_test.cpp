@@ -102,7 +102,8 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   EXPECT_EQ(responses[1].sentence, "Created action 1.");
   EXPECT_EQ(responses[2].sentence, "Right arm released.");
   EXPECT_EQ(responses[3].sentence, "Saved pose 1.");
-  EXPECT_EQ(responses[4].sentence, "Saved pose 2.");
+  // The arm did not move between the two: the second SAVE POSE saves nothing.
+  EXPECT_EQ(responses[4].sentence, "Pose 1 is this pose already.");
   EXPECT_EQ(responses[5].sentence, "Right arm holding.");
   EXPECT_EQ(responses[6].sentence, "Starting execution.");
   EXPECT_EQ(responses[7].sentence, "Stopping execution.");
@@ -111,7 +112,7 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   // The state the voice commands left behind, in the session and in the library.
   const SessionSnapshot snapshot = session.snapshot();
   ASSERT_TRUE(snapshot.current_action.has_value());
-  EXPECT_EQ(snapshot.current_action->steps.size(), 2u);
+  EXPECT_EQ(snapshot.current_action->steps.size(), 1u);
   EXPECT_EQ(library.list().size(), 1u);
   EXPECT_TRUE(robot.stiff[0]);
   EXPECT_EQ(executor.starts, 1);
