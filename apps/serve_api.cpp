@@ -126,16 +126,40 @@ json armStateJson(const Action& action, const ArmState& s) {
   return j;
 }
 
-json actionJson(const Action& a) {
+// The current action with the session's step and landmark ids (SessionSnapshot).
+json actionJson(const SessionSnapshot& s) {
+  const Action& a = *s.current_action;
   json j = {{"id", a.id}, {"name", a.name}};
   j["landmarks"] = json::array();
-  for (const Landmark& l : a.landmarks) j["landmarks"].push_back(landmarkToJson(l));
+  for (std::size_t i = 0; i < a.landmarks.size(); ++i) {
+    json l = landmarkToJson(a.landmarks[i]);
+    l["id"] = s.landmark_ids.at(i);
+    j["landmarks"].push_back(std::move(l));
+  }
   j["steps"] = json::array();
   for (std::size_t k = 0; k < a.steps.size(); ++k)
     j["steps"].push_back({{"index", k},
+                          {"id", s.step_ids.at(k)},
                           {"right", armStateJson(a, a.steps[k].arm(Arm::kRight))},
                           {"left", armStateJson(a, a.steps[k].arm(Arm::kLeft))}});
   return j;
+}
+
+std::uint64_t unsignedField(const json& j, const std::string& name, const std::string& what) {
+  const json& v = field(j, name, what);
+  if (!v.is_number_unsigned()) throw RequestError(400, what + ": field '" + name + "' must be an integer >= 0");
+  return v.get<std::uint64_t>();
+}
+
+// The optional "step_id", "landmark_id" and "version" of an edit (a page's view: ids of
+// GET /api/state and the state "version" it drew), taken out of `body`.
+EditAddress editAddress(json* body, const std::string& what) {
+  EditAddress a;
+  if (body->contains("step_id")) a.step_id = unsignedField(*body, "step_id", what);
+  if (body->contains("landmark_id")) a.landmark_id = unsignedField(*body, "landmark_id", what);
+  if (body->contains("version")) a.seen_version = unsignedField(*body, "version", what);
+  for (const char* f : {"step_id", "landmark_id", "version"}) body->erase(f);
+  return a;
 }
 
 json shapeJson(const planning::CollisionShape& s, const Pose& origin) {
@@ -334,8 +358,10 @@ std::vector<ServeEvent> ServeApi::nextEvents(std::uint64_t after, std::chrono::m
 void ServeApi::watchRobot() {
   // Publishes the robot whenever its joints or grippers changed since the last look:
   // the execution plays live in every browser (paper Sec. III-D: the visualization
-  // shows the robot's current state).
+  // shows the robot's current state). The world too: an object carried in a gripper
+  // (during execution, or a released arm moved from the page) is drawn where it is.
   std::string last;
+  std::string last_world = world_.snapshotJson();
   const auto period = std::chrono::duration<double>(options_.robot_period);
   while (true) {
     {
@@ -346,6 +372,11 @@ void ServeApi::watchRobot() {
     if (now != last) {
       publish("robot", now);
       last = std::move(now);
+    }
+    std::string world = world_.snapshotJson();
+    if (world != last_world) {
+      publish("world", world);
+      last_world = std::move(world);
     }
   }
 }
@@ -407,9 +438,16 @@ std::string ServeApi::robotModelJson() const {
         const bool finger = joint.name == fingerJoint(arm) || (joint.mimic && joint.mimic->joint == fingerJoint(arm));
         return finger ? (joint.mimic ? joint.mimic->multiplier * angle + joint.mimic->offset : angle) : 0.0;
       };
+      const std::string tool = std::string(arm == Arm::kRight ? "r" : "l") + "_gripper_tool_frame";
       walkLinks(model_, tip, Pose::Identity(), value, [&](const planning::Link& link, const Pose& pose) {
+        // The GUI shades the fingers apart from the palm, and puts the gizmo at the tool point.
+        const bool finger = link.name.find("finger") != std::string::npos;
         for (const auto& s : link.collisions)
-          if (json sj = shapeJson(s, pose * s.origin); !sj.is_null()) shapes.push_back(sj);
+          if (json sj = shapeJson(s, pose * s.origin); !sj.is_null()) {
+            sj["finger"] = finger;
+            shapes.push_back(sj);
+          }
+        if (link.name == tool) j["tool_frames"][toString(arm)] = poseToJson(pose);
       });
       j["grippers"][toString(arm)][state] = shapes;
     }
@@ -461,18 +499,36 @@ std::string ServeApi::reachabilityJson() {
   return json{{"registration", plan.registration.briefReport()}, {"steps", steps}}.dump();
 }
 
+Response ServeApi::libraryEdit(const std::string& path, const json& body) {
+  const std::string what = path == "/api/action/rename" ? "rename action" : "delete action";
+  const std::int64_t id = integerField(body, "id", what);
+  bool known = false;
+  for (const auto& a : session_.snapshot().actions) known = known || a.id == id;
+  if (!known) throw RequestError(404, what + ": no action with id " + std::to_string(id));
+  if (path == "/api/action/rename") {
+    onlyFields(body, {"id", "name"}, "rename action");
+    const std::string name = stringField(body, "name", "rename action");
+    if (name.find_first_not_of(" \t") == std::string::npos)
+      throw RequestError(400, "rename action: the name is empty");
+    return session_.renameAction(id, name);
+  }
+  onlyFields(body, {"id"}, "delete action");
+  return session_.deleteAction(id);
+}
+
 std::string ServeApi::stateJson() const {
   const SessionSnapshot s = session_.snapshot();
   json j;
   j["actions"] = json::array();
   for (const auto& a : s.actions) j["actions"].push_back({{"id", a.id}, {"name", a.name}, {"num_steps", a.num_steps}});
   j["current_index"] = s.current_index ? json(*s.current_index) : json(nullptr);
-  j["current_action"] = s.current_action ? actionJson(*s.current_action) : json(nullptr);
+  j["current_action"] = s.current_action ? actionJson(s) : json(nullptr);
   j["world_landmarks"] = json::array();
   for (const Landmark& l : s.world_landmarks) j["world_landmarks"].push_back(landmarkToJson(l));
   j["executing"] = s.executing;
   j["can_undo"] = s.can_undo;
   j["can_redo"] = s.can_redo;
+  j["version"] = s.version;
   j["robot"] = json::parse(robotJson());
   j["world"] = json::parse(world_.snapshotJson());
   return j.dump();
@@ -487,7 +543,13 @@ ApiReply replyOf(const Response& r) {
 }
 
 // The "step" field of an edit: an index into `action`'s steps (404 when there is none).
-std::size_t stepField(const json& body, const std::string& what, const Action& action) {
+// An edit that names its step by "step_id" has no index: the session finds the step (or
+// refuses a stale view), and 0 stands in.
+std::size_t stepField(const json& body, const std::string& what, const Action& action, const EditAddress& address) {
+  if (address.step_id) {
+    if (body.contains("step")) throw RequestError(400, what + ": give 'step' or 'step_id', not both");
+    return 0;
+  }
   const std::int64_t k = integerField(body, "step", what);
   if (k < 0 || static_cast<std::size_t>(k) >= action.steps.size())
     throw RequestError(404, what + ": step " + std::to_string(k) + " does not exist (action '" + action.name +
@@ -497,9 +559,10 @@ std::size_t stepField(const json& body, const std::string& what, const Action& a
 
 // The session's edit for an /api/edit body of a kind other than move_to_current_arm,
 // checked against the current action (unknown step, frame or landmark is a 404).
-EditRequest editRequestOf(const json& body, const std::string& kind, const Action& action) {
+EditRequest editRequestOf(const json& body, const std::string& kind, const Action& action,
+                          const EditAddress& address) {
   const std::string what = "edit " + kind;
-  auto stepOf = [&] { return stepField(body, what, action); };
+  auto stepOf = [&] { return stepField(body, what, action, address); };
   EditRequest e;
   if (kind == "change_reference_frame") {
     onlyFields(body, {"kind", "step", "arm", "frame"}, what);
@@ -538,10 +601,10 @@ EditRequest editRequestOf(const json& body, const std::string& kind, const Actio
     e.kind = EditRequest::Kind::kDeleteStep;
     e.step = stepOf();
   } else if (kind == "delete_landmark") {
-    onlyFields(body, {"kind", "landmark"}, what);
+    onlyFields(body, {"kind", address.landmark_id ? "kind" : "landmark"}, what);
     e.kind = EditRequest::Kind::kDeleteLandmark;
-    e.landmark = stringField(body, "landmark", what);
-    if (e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
+    if (!address.landmark_id) e.landmark = stringField(body, "landmark", what);
+    if (!address.landmark_id && e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
       throw RequestError(404, what + ": '" + e.landmark + "' is not a landmark of action '" + action.name + "'");
   } else {
     throw RequestError(400, "edit: unknown kind '" + kind +
@@ -605,6 +668,12 @@ struct ServeApi::Routes {
   static ApiReply redo(ServeApi& api, const json& body);
   static ApiReply selectAction(ServeApi& api, const json& body);
   static ApiReply edit(ServeApi& api, const json& body);
+  static ApiReply renameAction(ServeApi& api, const json& body) {
+    return replyOf(api.libraryEdit("/api/action/rename", body));
+  }
+  static ApiReply deleteAction(ServeApi& api, const json& body) {
+    return replyOf(api.libraryEdit("/api/action/delete", body));
+  }
   static ApiReply armJoints(ServeApi& api, const json& body) { return moveArm(api, body, false); }
   static ApiReply armPose(ServeApi& api, const json& body) { return moveArm(api, body, true); }
   static ApiReply moveArm(ServeApi& api, const json& body, bool by_pose);
@@ -622,6 +691,8 @@ const std::vector<ServeApi::Routes::Route>& ServeApi::Routes::table() {
       {"POST", "/api/edit", true, &edit},
       {"POST", "/api/redo", true, &redo},
       {"POST", "/api/select_action", true, &selectAction},
+      {"POST", "/api/action/rename", true, &renameAction},
+      {"POST", "/api/action/delete", true, &deleteAction},
       {"POST", "/api/arm/joints", true, &armJoints},
       {"POST", "/api/arm/pose", true, &armPose},
       {"POST", "/api/world/move", true, &worldMove},
@@ -664,19 +735,21 @@ ApiReply ServeApi::Routes::selectAction(ServeApi& api, const json& body) {
   return replyOf(last);
 }
 
-ApiReply ServeApi::Routes::edit(ServeApi& api, const json& body) {
-  const std::string kind = stringField(body, "kind", "edit");
+ApiReply ServeApi::Routes::edit(ServeApi& api, const json& request_body) {
+  const std::string kind = stringField(request_body, "kind", "edit");
   const std::string what = "edit " + kind;
+  json body = request_body;  // without its address fields
+  const EditAddress address = editAddress(&body, what);
   const SessionSnapshot s = api.session_.snapshot();
   if (s.executing) throw RequestError(409, what + ": an action is executing; say stop execution first");
   if (!s.current_action) throw RequestError(409, what + ": there is no action to edit; create one first");
   const Action& action = *s.current_action;
   if (kind == "move_to_current_arm") {
     onlyFields(body, {"kind", "step", "arm"}, what);
-    const std::size_t step = stepField(body, what, action);
-    return replyOf(api.session_.setPoseToCurrentArm(step, armField(body, what)));
+    const std::size_t step = stepField(body, what, action, address);
+    return replyOf(api.session_.setPoseToCurrentArm(step, armField(body, what), address));
   }
-  return replyOf(api.session_.edit(editRequestOf(body, kind, action)));
+  return replyOf(api.session_.edit(editRequestOf(body, kind, action, address), address));
 }
 
 ApiReply ServeApi::Routes::moveArm(ServeApi& api, const json& body, bool by_pose) {
