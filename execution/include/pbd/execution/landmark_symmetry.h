@@ -11,7 +11,7 @@
 // turns with the sensor noise (the default scene's cup and plate anywhere from -88 to
 // +54 deg). A step demonstrated relative to such a landmark turned with its arbitrary
 // frame (task 2's failing side approach to a round bottle was put down to it; it still
-// fails with the resolution: README.md, the 12-task benchmark).
+// fails with the resolution: docs/results.md, the 12-task benchmark).
 //
 // Symmetry of a landmark (yawSymmetry):
 //   - kNone: the base, markers (a fiducial's id fixes its frame), anything not an object.
