@@ -524,8 +524,21 @@ struct ActionLibrary::Impl {
 
   sqlite3* db() const { return conn.db; }
 
+  // The file the connection opened (st_dev, st_ino), to notice it deleted or replaced.
+  dev_t device = 0;
+  ino_t inode = 0;
+
   void requireWritable() const {
     if (read_only) fail(path, "the library was opened read-only");
+    // SQLite keeps writing through its open descriptor to a file deleted or renamed away
+    // under it, and everything written then is lost when the program ends (unlink(2)):
+    // refuse instead, so no change is acknowledged that the library will not hold.
+    struct stat now {};
+    if (::stat(path.c_str(), &now) != 0)
+      fail(path, "the library file was deleted while open (" + std::string(std::strerror(errno)) +
+                     "); nothing was written: put it back or restart with another --db");
+    if (now.st_dev != device || now.st_ino != inode)
+      fail(path, "the library file was replaced by another file while open; nothing was written: restart to use it");
   }
 
   // Brings a file of an older schema to kSchemaVersion in one transaction.
@@ -763,6 +776,10 @@ ActionLibrary ActionLibrary::open(const std::string& path, const OpenOptions& op
   impl->opened_version = version;
   impl->read_only = options.read_only;
   openConnection(impl->conn, path, options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE);
+  struct stat opened {};
+  if (::stat(path.c_str(), &opened) != 0) fail(path, std::string("cannot stat the library: ") + std::strerror(errno));
+  impl->device = opened.st_dev;
+  impl->inode = opened.st_ino;
   exec(impl->db(), path, "PRAGMA foreign_keys = ON");
   if (options.read_only) {
     exec(impl->db(), path, "PRAGMA query_only = ON");

@@ -222,17 +222,22 @@ TEST_F(ServeGuardHttpTest, TheServersOwnPageAndScriptsWork) {
   EXPECT_EQ(res->body, "<html>pbd</html>");
 }
 
-// Sends `request` as it is on a new connection; returns what the server answered.
-std::string rawExchange(int port, const std::string& request) {
+// A TCP connection to 127.0.0.1:port; -1 when refused.
+int connectLoopback(int port) {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<uint16_t>(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) {
-    close(fd);
-    return "";
-  }
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0) return fd;
+  close(fd);
+  return -1;
+}
+
+// Sends `request` as it is on a new connection; returns what the server answered.
+std::string rawExchange(int port, const std::string& request) {
+  const int fd = connectLoopback(port);
+  if (fd < 0) return "";
   (void)!write(fd, request.data(), request.size());
   std::string out;
   char buf[4096];
@@ -255,15 +260,8 @@ TEST_F(ServeGuardHttpTest, RequestWithoutHostIsRefused) {
 // long as the server takes them; returns the server's answer, read until its JSON body
 // ends, for at most `wait_ms`.
 std::string announceLargeBody(int port, const std::string& headers, std::size_t send, int wait_ms) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) {
-    close(fd);
-    return "";
-  }
+  const int fd = connectLoopback(port);
+  if (fd < 0) return "";
   (void)!write(fd, headers.data(), headers.size());
   const std::string chunk(64 * 1024, '{');
   timeval tv{0, 200000};

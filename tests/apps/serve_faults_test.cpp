@@ -1,0 +1,195 @@
+// Faults under `pbd serve` (the JSON API on the real stack: simulated PR2, SQLite library):
+// the library's disk full, and its file deleted or made read-only, mid-session. SQLite's default VFS is wrapped (sqlite.org/vfs.html)
+// so that, while `g_disk_full` is set, every write fails with SQLITE_FULL, as on a full disk;
+// the session must refuse the edit with a message naming the cause, keep what the library
+// holds, and go on once space is back, the file passing `PRAGMA integrity_check`.
+#include <sqlite3.h>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "pbd/core/action_library.h"
+#include "serve_api.h"
+#include "serve_stack.h"
+#include "util/test_util.h"
+
+namespace pbd::serve {
+namespace {
+
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+std::atomic<bool> g_disk_full{false};
+sqlite3_vfs* g_real_vfs = nullptr;
+
+// A file of the wrapping VFS: the real file follows this struct in the same allocation.
+struct FullFile {
+  sqlite3_file base;
+  sqlite3_file* real;
+};
+sqlite3_io_methods g_methods;
+
+sqlite3_file* realOf(sqlite3_file* f) { return reinterpret_cast<FullFile*>(f)->real; }
+int fullWrite(sqlite3_file* f, const void* data, int n, sqlite3_int64 offset) {
+  if (g_disk_full) return SQLITE_FULL;
+  return realOf(f)->pMethods->xWrite(realOf(f), data, n, offset);
+}
+int fullTruncate(sqlite3_file* f, sqlite3_int64 size) {
+  if (g_disk_full) return SQLITE_FULL;
+  return realOf(f)->pMethods->xTruncate(realOf(f), size);
+}
+int fullOpen(sqlite3_vfs* vfs, const char* name, sqlite3_file* file, int flags, int* out_flags) {
+  auto* f = reinterpret_cast<FullFile*>(file);
+  f->real = reinterpret_cast<sqlite3_file*>(f + 1);
+  const int rc = g_real_vfs->xOpen(g_real_vfs, name, f->real, flags, out_flags);
+  (void)vfs;
+  if (rc != SQLITE_OK || !f->real->pMethods) {
+    f->base.pMethods = nullptr;
+    return rc;
+  }
+  // Every method passes through but the two that grow or shrink the file.
+  static const bool once = [&] {
+    const sqlite3_io_methods& r = *f->real->pMethods;
+    g_methods = r;
+    g_methods.xClose = [](sqlite3_file* x) { return realOf(x)->pMethods->xClose(realOf(x)); };
+    g_methods.xRead = [](sqlite3_file* x, void* d, int n, sqlite3_int64 o) { return realOf(x)->pMethods->xRead(realOf(x), d, n, o); };
+    g_methods.xWrite = fullWrite;
+    g_methods.xTruncate = fullTruncate;
+    g_methods.xSync = [](sqlite3_file* x, int fl) { return realOf(x)->pMethods->xSync(realOf(x), fl); };
+    g_methods.xFileSize = [](sqlite3_file* x, sqlite3_int64* s) { return realOf(x)->pMethods->xFileSize(realOf(x), s); };
+    g_methods.xLock = [](sqlite3_file* x, int l) { return realOf(x)->pMethods->xLock(realOf(x), l); };
+    g_methods.xUnlock = [](sqlite3_file* x, int l) { return realOf(x)->pMethods->xUnlock(realOf(x), l); };
+    g_methods.xCheckReservedLock = [](sqlite3_file* x, int* o) { return realOf(x)->pMethods->xCheckReservedLock(realOf(x), o); };
+    g_methods.xFileControl = [](sqlite3_file* x, int op, void* a) { return realOf(x)->pMethods->xFileControl(realOf(x), op, a); };
+    g_methods.xSectorSize = [](sqlite3_file* x) { return realOf(x)->pMethods->xSectorSize(realOf(x)); };
+    g_methods.xDeviceCharacteristics = [](sqlite3_file* x) { return realOf(x)->pMethods->xDeviceCharacteristics(realOf(x)); };
+    g_methods.xShmMap = [](sqlite3_file* x, int r, int s, int e, void volatile** p) { return realOf(x)->pMethods->xShmMap(realOf(x), r, s, e, p); };
+    g_methods.xShmLock = [](sqlite3_file* x, int o, int n, int fl) { return realOf(x)->pMethods->xShmLock(realOf(x), o, n, fl); };
+    g_methods.xShmBarrier = [](sqlite3_file* x) { realOf(x)->pMethods->xShmBarrier(realOf(x)); };
+    g_methods.xShmUnmap = [](sqlite3_file* x, int d) { return realOf(x)->pMethods->xShmUnmap(realOf(x), d); };
+    g_methods.xFetch = [](sqlite3_file* x, sqlite3_int64 o, int n, void** p) { return realOf(x)->pMethods->xFetch(realOf(x), o, n, p); };
+    g_methods.xUnfetch = [](sqlite3_file* x, sqlite3_int64 o, void* p) { return realOf(x)->pMethods->xUnfetch(realOf(x), o, p); };
+    return true;
+  }();
+  (void)once;
+  f->base.pMethods = &g_methods;
+  return rc;
+}
+
+// Makes the wrapper SQLite's default VFS (ActionLibrary opens with the default).
+void installFullDiskVfs() {
+  static sqlite3_vfs vfs;
+  static const bool done = [] {
+    g_real_vfs = sqlite3_vfs_find(nullptr);
+    vfs = *g_real_vfs;
+    vfs.zName = "pbd-test-full-disk";
+    vfs.szOsFile = static_cast<int>(sizeof(FullFile)) + g_real_vfs->szOsFile;
+    vfs.xOpen = fullOpen;
+    return sqlite3_vfs_register(&vfs, 1) == SQLITE_OK;
+  }();
+  ASSERT_TRUE(done);
+}
+
+std::string integrityOf(const std::string& path) {
+  sqlite3* db = nullptr;
+  std::string out = "cannot open";
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return out;
+}
+
+class ServeFaultsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    installFullDiskVfs();
+    ServeStackOptions o;
+    o.library_path = path;
+    o.real_time_factor = 0.0;
+    o.gripper_motion_time = 0.0;
+    ASSERT_THAT(ServeStack::create(o, &stack), IsOk());
+  }
+  void TearDown() override { g_disk_full = false; }
+  ApiReply post(const std::string& p, const json& body) { return stack->api().handle({"POST", p, body.dump()}); }
+  ApiReply command(const std::string& id) { return post("/api/command", {{"command", id}}); }
+
+  test::TempDir dir;
+  std::string path = dir.file("actions.db");
+  std::unique_ptr<ServeStack> stack;
+};
+
+TEST_F(ServeFaultsTest, DiskFullRefusesTheChangeAndKeepsTheLibrary) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  ASSERT_EQ(command("record_object_poses").status, 200);
+  ASSERT_EQ(command("save_pose").status, 200);
+  const json before = json::parse(stack->api().stateJson())["current_action"];
+  ASSERT_EQ(before["steps"].size(), 1u);
+
+  g_disk_full = true;
+  const ApiReply edit = post("/api/edit", {{"kind", "set_gripper"}, {"step", 0}, {"arm", "right"}, {"gripper", "closed"}});
+  EXPECT_EQ(edit.status, 409) << edit.body;
+  EXPECT_THAT(edit.body, HasSubstr("the library could not store it"));
+  EXPECT_THAT(edit.body, HasSubstr("full"));
+  const ApiReply save = command("save_pose");
+  EXPECT_EQ(save.status, 409) << save.body;
+  const ApiReply create = command("create_new_action");
+  EXPECT_EQ(create.status, 409) << create.body;
+  // Memory agrees with the library: the refused changes are not shown.
+  const json during = json::parse(stack->api().stateJson());
+  EXPECT_EQ(during["current_action"].dump(), before.dump());
+  EXPECT_EQ(during["actions"].size(), 1u);
+
+  g_disk_full = false;
+  const ApiReply again = post("/api/edit", {{"kind", "set_gripper"}, {"step", 0}, {"arm", "right"}, {"gripper", "closed"}});
+  EXPECT_EQ(again.status, 200) << again.body;
+  stack.reset();  // closes the library
+  EXPECT_EQ(integrityOf(path), "ok");
+  ActionLibrary library = ActionLibrary::open(path);
+  ASSERT_EQ(library.list().size(), 1u);
+  const auto stored = library.load(library.list()[0].id);
+  ASSERT_TRUE(stored);
+  ASSERT_EQ(stored->steps.size(), 1u);
+  EXPECT_EQ(stored->steps[0].arm(Arm::kRight).gripper, GripperState::kClosed);
+}
+
+TEST_F(ServeFaultsTest, DeletedLibraryRefusesChangesInsteadOfLosingThem) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  ASSERT_EQ(command("save_pose").status, 200);
+  const std::string moved = dir.file("moved.db");
+  // As `rm` would (a rename keeps the file to check afterwards; the path is gone either way).
+  for (const char* suffix : {"", "-wal", "-shm"})
+    std::filesystem::rename(path + suffix, moved + suffix);
+  const ApiReply save = command("save_pose");
+  EXPECT_EQ(save.status, 409) << save.body;
+  EXPECT_THAT(save.body, HasSubstr("deleted while open"));
+  EXPECT_EQ(json::parse(stack->api().stateJson())["current_action"]["steps"].size(), 1u);
+  stack.reset();
+  EXPECT_FALSE(std::filesystem::exists(path)) << "nothing may recreate the file behind the user's back";
+  EXPECT_EQ(integrityOf(moved), "ok");
+  ActionLibrary library = ActionLibrary::open(moved);
+  ASSERT_EQ(library.list().size(), 1u);
+  EXPECT_EQ(library.load(library.list()[0].id)->steps.size(), 1u);
+}
+
+TEST_F(ServeFaultsTest, LibraryMadeReadOnlyWhileServingKeepsStoring) {
+  // Permissions are checked when a file is opened (open(2)); the server's connection
+  // keeps its write access, so edits go on being stored, and are there afterwards.
+  ASSERT_EQ(command("create_new_action").status, 200);
+  std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::group_read);
+  EXPECT_EQ(command("save_pose").status, 200);
+  stack.reset();
+  EXPECT_EQ(integrityOf(path), "ok");
+  std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  ActionLibrary library = ActionLibrary::open(path);
+  ASSERT_EQ(library.list().size(), 1u);
+  EXPECT_EQ(library.load(library.list()[0].id)->steps.size(), 1u);
+}
+
+}  // namespace
+}  // namespace pbd::serve
