@@ -22,6 +22,26 @@ option(PBD_WITH_ROS "Build the ROS 1 bridge (ros/) when Debian's ROS 1 packages 
 set(PBD_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory with the shared recorded data (tests skip where it is absent)")
 
+# Sanitizers for the whole build (scripts/test.sh --sanitize): "address,undefined" (ASan +
+# UBSan) or "thread" (TSan; not together with address). Every finding aborts the test that
+# hit it (-fno-sanitize-recover), so a clean suite means no report.
+set(PBD_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined | thread | empty (none)")
+if(PBD_SANITIZE)
+  if(PBD_SANITIZE MATCHES "thread" AND PBD_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "PBD_SANITIZE=${PBD_SANITIZE}: thread and address sanitizers cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=${PBD_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PBD_SANITIZE})
+  message(STATUS "Sanitizers: ${PBD_SANITIZE}")
+endif()
+
+# libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh): clang only; every target is built with
+# coverage instrumentation so the fuzzers see into the parsers.
+option(PBD_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+if(PBD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # Warnings on, for our own targets only.
 add_library(pbd_warnings INTERFACE)
 target_compile_options(pbd_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -78,4 +98,7 @@ add_subdirectory(apps)
 if(PBD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(PBD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

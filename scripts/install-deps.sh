@@ -12,8 +12,8 @@ PACKAGES=(
   libcli11-dev libspdlog-dev libcpp-httplib-dev
   # gui: Node.js + npm build the GUI's vendored three.js; browser tests drive Debian's Chromium
   nodejs chromium
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; clang + its runtime for the libFuzzer harnesses (scripts/fuzz.sh)
+  libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
   # perception
   libpcl-dev libopencv-dev libapriltag-dev libceres-dev
   # planning

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace pbd::perception {
@@ -273,16 +274,34 @@ Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* c
   if (irgb >= 0) cloud->rgb.assign(n, 0);
   if (ilabel >= 0) cloud->labels.assign(n, 0);
 
-  // Field accessors over one of the two binary layouts.
-  auto extract = [&](auto&& address) {
+  // A label (or an integer colour) must be a whole number in 0..2^32-1: converting a NaN,
+  // a negative or a larger value to uint32 is undefined behaviour (C++17 [conv.fpint]).
+  auto asUint32 = [](double v) -> std::optional<std::uint32_t> {
+    if (!(v >= 0.0 && v <= 4294967295.0) || v != std::floor(v)) return std::nullopt;
+    return static_cast<std::uint32_t>(v);
+  };
+  auto badValue = [&](const char* field, std::size_t i, double v) {
+    return fail(std::string("corrupt data: ") + field + " of point " + std::to_string(i) + " is " + std::to_string(v) +
+                ", not a whole number in 0..4294967295");
+  };
+  // Field accessors over one of the two binary layouts; the index of the first point with
+  // a bad label, or n.
+  auto extract = [&](auto&& address) -> std::size_t {
     for (std::size_t i = 0; i < n; ++i) {
       cloud->points[i] = Eigen::Vector3f(static_cast<float>(readScalar(address(i, ix), 'F', fields[ix].size)),
                                          static_cast<float>(readScalar(address(i, iy), 'F', fields[iy].size)),
                                          static_cast<float>(readScalar(address(i, iz), 'F', fields[iz].size)));
       if (irgb >= 0) cloud->rgb[i] = readBits32(address(i, irgb)) & 0x00ffffffu;
-      if (ilabel >= 0)
-        cloud->labels[i] = static_cast<std::uint32_t>(readScalar(address(i, ilabel), fields[ilabel].type, fields[ilabel].size));
+      if (ilabel >= 0) {
+        const auto label = asUint32(readScalar(address(i, ilabel), fields[ilabel].type, fields[ilabel].size));
+        if (!label) return i;
+        cloud->labels[i] = *label;
+      }
     }
+    return n;
+  };
+  auto badLabel = [&](auto&& address, std::size_t i) {
+    return badValue("label", i, readScalar(address(i, ilabel), fields[ilabel].type, fields[ilabel].size));
   };
 
   if (data == "ascii") {
@@ -320,11 +339,17 @@ Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* c
           const float f = static_cast<float>(v);
           std::memcpy(&bits, &f, 4);
         } else {
-          bits = static_cast<std::uint32_t>(v);
+          const auto whole = asUint32(v);
+          if (!whole) return badValue("rgb", i, v);
+          bits = *whole;
         }
         cloud->rgb[i] = bits & 0x00ffffffu;
       }
-      if (ilabel >= 0) cloud->labels[i] = static_cast<std::uint32_t>(values[first[ilabel]]);
+      if (ilabel >= 0) {
+        const auto label = asUint32(values[first[ilabel]]);
+        if (!label) return badValue("label", i, values[first[ilabel]]);
+        cloud->labels[i] = *label;
+      }
     }
   } else if (data == "binary") {
     const std::size_t need = n * step;
@@ -332,7 +357,8 @@ Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* c
       return fail("truncated binary data: " + std::to_string(bytes.size() - std::min(pos, bytes.size())) +
                   " bytes after the header, " + std::to_string(need) + " needed");
     const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos;
-    extract([&](std::size_t i, int k) { return base + i * step + offset[k]; });
+    auto address = [&](std::size_t i, int k) { return base + i * step + offset[k]; };
+    if (const std::size_t bad = extract(address); bad < n) return badLabel(address, bad);
   } else if (data == "binary_compressed") {
     if (bytes.size() < pos || bytes.size() - pos < 8) return fail("truncated binary_compressed data (no size words)");
     const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos;
@@ -349,9 +375,10 @@ Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* c
     // Field-major: all values of field 0, then field 1, ...
     std::vector<std::size_t> field_start(fields.size());
     for (std::size_t k = 0; k < fields.size(); ++k) field_start[k] = offset[k] * n;
-    extract([&](std::size_t i, int k) {
+    auto address = [&](std::size_t i, int k) {
       return raw.data() + field_start[k] + i * static_cast<std::size_t>(fields[k].size) * fields[k].count;
-    });
+    };
+    if (const std::size_t bad = extract(address); bad < n) return badLabel(address, bad);
   } else {
     return fail("unsupported DATA encoding '" + data + "'");
   }

@@ -68,6 +68,30 @@ TEST(Pcd, ReadsHandWrittenAsciiWithRgbFloatAndNoCount) {
   EXPECT_EQ(c.rgb.size(), 2u);
 }
 
+// Found by tests/fuzz/fuzz_pcd (UBSan: a NaN label converted to uint32): a label or an
+// integer colour that is not a whole number in 0..2^32-1 is refused, naming the point.
+TEST(Pcd, RefusesLabelsAndColoursThatAreNotWholeNumbers) {
+  const std::string head = "VERSION .7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\n";
+  PointCloud c;
+  for (const char* label : {"nan", "-1", "1e10", "2.5"})
+    EXPECT_THAT(parsePcd(head + "DATA ascii\n1 2 3 " + label + "\n", "mem.pcd", &c),
+                IsErrorWith(HasSubstr("label of point 0 is"))) << label;
+  const float nan = std::numeric_limits<float>::quiet_NaN(), xyz[3] = {1, 2, 3};
+  std::string binary = head + "DATA binary\n";
+  binary.append(reinterpret_cast<const char*>(xyz), 12).append(reinterpret_cast<const char*>(&nan), 4);
+  EXPECT_THAT(parsePcd(binary, "mem.pcd", &c), IsErrorWith(HasSubstr("not a whole number in 0..4294967295")));
+  EXPECT_THAT(parsePcd("VERSION .7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nWIDTH 1\nHEIGHT 1\nPOINTS 1\n"
+                       "DATA ascii\n1 2 3 -7\n", "mem.pcd", &c),
+              IsErrorWith(HasSubstr("rgb of point 0 is")));
+  EXPECT_THAT(parsePcd(head + "DATA ascii\n1 2 3 7\n", "mem.pcd", &c), IsOk());
+  EXPECT_EQ(c.labels.at(0), 7u);
+  // The fuzzer's own input (binary, a float label field holding NaN).
+  std::ifstream in(std::string(PBD_SOURCE_DIR) + "/tests/perception/fixtures/fuzz_pcd_nan_label.pcd", std::ios::binary);
+  const std::string found((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(found.empty());
+  EXPECT_FALSE(parsePcd(found, "fuzz_pcd_nan_label.pcd", &c).ok());
+}
+
 TEST(Lzf, RoundTripsRepetitiveAndRandomData) {
   std::vector<std::uint8_t> data;
   for (int i = 0; i < 5000; ++i) data.push_back(static_cast<std::uint8_t>(i % 7 == 0 ? i : 42));

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses of tests/fuzz with clang-14 + ASan + UBSan into build-fuzz/
+# and runs each for SECONDS (default 600) from a seed corpus of the project's fixtures
+# (tests/fuzz/make_seeds.py). The corpus grows in build-fuzz/fuzz/corpus/<name>/; a crash,
+# hang (> 10 s per input), leak or sanitizer report is kept in build-fuzz/fuzz/findings/<name>/.
+# Prints one line per harness (executions, CPU seconds, findings) and a table at the end;
+# exits 1 when any harness found something.
+#
+#   scripts/fuzz.sh [SECONDS]            all harnesses
+#   PBD_FUZZ_ONLY="pcd wav" scripts/fuzz.sh 60
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
+  sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
+RUN_SECONDS=${1:-600}
+if ! [[ "$RUN_SECONDS" =~ ^[0-9]+$ ]] || [ "$RUN_SECONDS" -lt 1 ]; then
+  echo "fuzz.sh: SECONDS must be a positive whole number, got '$RUN_SECONDS'" >&2
+  exit 2
+fi
+BUILD_DIR=${PBD_FUZZ_BUILD_DIR:-build-fuzz}
+JOBS=${PBD_JOBS:-$(nproc)}
+ALL="pcd ply depth_png intrinsics scene action_json wav urdf"
+NAMES=${PBD_FUZZ_ONLY:-$ALL}
+for n in $NAMES; do
+  case " $ALL " in *" $n "*) ;; *) echo "fuzz.sh: unknown harness '$n' (harnesses: $ALL)" >&2; exit 2 ;; esac
+done
+if ! command -v clang++-14 >/dev/null; then
+  echo "fuzz.sh: clang++-14 not found (apt-get install clang-14 libclang-rt-14-dev; scripts/install-deps.sh does)" >&2
+  exit 2
+fi
+
+mkdir -p "$BUILD_DIR"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DPBD_FUZZ=ON -DPBD_SANITIZE=address,undefined -DPBD_BUILD_TESTS=OFF -DPBD_BUILD_BENCH=OFF -DPBD_WITH_ROS=OFF \
+  ${PBD_FUZZ_CMAKE_ARGS:-} >"$BUILD_DIR/configure.log" 2>&1 || { cat "$BUILD_DIR/configure.log" >&2; exit 1; }
+targets=()
+for n in $NAMES; do targets+=("fuzz_$n"); done
+cmake --build "$BUILD_DIR" -j "$JOBS" --target "${targets[@]}"
+
+work="$BUILD_DIR/fuzz"
+mkdir -p "$work"
+seeds=$(mktemp -d)
+trap 'rm -rf "$seeds"' EXIT
+python3 tests/fuzz/make_seeds.py . "$seeds" >&2
+summary=()
+found=0
+for n in $NAMES; do
+  corpus="$work/corpus/$n"
+  findings="$work/findings/$n"
+  mkdir -p "$corpus" "$findings"
+  cp -n "$seeds/$n"/* "$corpus/" 2>/dev/null || true
+  log="$work/$n.log"
+  echo "fuzz.sh: $n for ${RUN_SECONDS} s ..." >&2
+  rc=0
+  TIMEFORMAT='%U %S'
+  { time "$BUILD_DIR/bin/fuzz_$n" -max_total_time="$RUN_SECONDS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+      -artifact_prefix="$findings/" "$corpus" >"$log" 2>&1 || rc=$?; } 2>"$work/$n.time"
+  cpu=$(awk '{printf "%.0f", $1 + $2}' "$work/$n.time")
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  count=$(find "$findings" -type f | wc -l)
+  [ "$count" -gt 0 ] && found=1
+  [ "$rc" -ne 0 ] && [ "$count" -eq 0 ] && { echo "fuzz.sh: fuzz_$n exited $rc without a finding; see $log" >&2; found=1; }
+  line=$(printf '%-12s %12s %8s %8s %s' "$n" "${execs:-?}" "$cpu" "$count" "$(find "$corpus" -type f | wc -l)")
+  echo "$line" >&2
+  summary+=("$line")
+done
+printf '%-12s %12s %8s %8s %s\n' harness executions cpu_s findings corpus
+printf '%s\n' "${summary[@]}"
+[ "$found" -eq 0 ] || { echo "fuzz.sh: findings in $work/findings/ (reproduce: $BUILD_DIR/bin/fuzz_<name> <file>)" >&2; exit 1; }
