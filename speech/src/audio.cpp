@@ -14,6 +14,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kFullScale = 32768.0;
 constexpr int kMinSampleRate = 8000;
+// The highest PCM rate in use (DXD, 768 kHz); the header's 32-bit field allows any value,
+// and one above INT_MAX would turn negative as AudioBuffer::sample_rate.
+constexpr std::uint32_t kMaxSampleRate = 768000;
 
 std::uint32_t readLe32(const unsigned char* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
@@ -151,6 +154,9 @@ Status readWav(const std::string& path, AudioBuffer* out, WavInfo* info) {
   if (rate < static_cast<std::uint32_t>(kMinSampleRate))
     return Status::Error(where + "sample rate " + std::to_string(rate) +
                          " Hz is too low: the recognizer needs at least 8000 Hz (16000 Hz preferred)");
+  if (rate > kMaxSampleRate)
+    return Status::Error(where + "sample rate " + std::to_string(rate) + " Hz is not an audio rate (at most " +
+                         std::to_string(kMaxSampleRate) + " Hz)");
   const std::size_t frames = pcm_bytes / static_cast<std::size_t>(block_align);
   if (frames == 0) return Status::Error(where + "contains no samples");
 

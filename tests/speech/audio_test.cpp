@@ -149,6 +149,13 @@ TEST(Wav, RefusesWhatItCannotReadWithAClearMessage) {
   test::writeFile(dir.file("b12.wav"), wavBytes(1, 1, 16000, 12, std::string(100, '\0')));
   EXPECT_THAT(readWav(dir.file("b12.wav"), &a), IsErrorWith(HasSubstr("12 bits")));
 
+  // Found by tests/fuzz/fuzz_wav (UBSan): a rate field above INT_MAX turned negative and
+  // the resampler converted a negative length. The fuzzer's header: 0xffffe540 Hz.
+  test::writeFile(dir.file("huge_rate.wav"),
+                  wavBytes(1, 2, static_cast<int>(0xffffe540u), 16, std::string(256, '\x11')));
+  EXPECT_THAT(readWav(dir.file("huge_rate.wav"), &a), IsErrorWith(HasSubstr("is not an audio rate (at most 768000 Hz)")));
+  EXPECT_THAT(readWavForRecognition(dir.file("huge_rate.wav"), &a), IsErrorWith(HasSubstr("not an audio rate")));
+
   const std::string full = wavBytes(1, 1, 16000, 16, std::string(100, '\0'));
   test::writeFile(dir.file("cut.wav"), full.substr(0, 20));
   EXPECT_THAT(readWav(dir.file("cut.wav"), &a), IsErrorWith(HasSubstr("truncated")));
