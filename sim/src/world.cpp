@@ -328,7 +328,8 @@ Status parseWorld(const std::string& input, const std::string& name, World* worl
   json j;
   try {
     j = json::parse(input);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number too large for a double (1e777).
     return Status::Error(name + ": not valid JSON (" + e.what() + ")");
   }
   try {

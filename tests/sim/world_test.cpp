@@ -58,6 +58,10 @@ TEST(WorldTest, ErrorsNameTheFileAndTheField) {
   World w;
   EXPECT_THAT(loadWorld("/no/such/scene.json", &w), IsErrorWith(HasSubstr("'/no/such/scene.json': cannot be opened")));
   EXPECT_THAT(parse("{ not json", &w), IsErrorWith(HasSubstr("t.json: not valid JSON")));
+  // Found by tests/fuzz/fuzz_scene: a number too large for a double made the JSON parser
+  // throw out_of_range, which escaped parseWorld (the program ended).
+  EXPECT_THAT(parse(replaced(kMinimal, "[0.1, 0.05, 0.08]", "[1e777, 0.05, 0.08]"), &w),
+              IsErrorWith(::testing::AllOf(HasSubstr("t.json: not valid JSON"), HasSubstr("number overflow"))));
   EXPECT_THAT(parse(replaced(kMinimal, "[0.1, 0.05, 0.08]", "[0.1, -0.05, 0.08]"), &w),
               IsErrorWith(HasSubstr("t.json: objects[0].size: needs 3 positive numbers")));
   EXPECT_THAT(parse(replaced(kMinimal, "\"shape\": \"box\"", "\"shape\": \"banana\""), &w),
