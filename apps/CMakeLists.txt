@@ -9,6 +9,13 @@ add_executable(pbd
   cmd_speech.cpp
 )
 target_link_libraries(pbd PRIVATE pbd::core CLI11::CLI11 nlohmann_json::nlohmann_json pbd_warnings)
+
+# --shard I/N and `pbd merge-results` (shard.h, docs/cluster.md): a library of its own for its tests.
+add_library(pbd_shard STATIC shard.cpp)
+target_include_directories(pbd_shard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_shard PUBLIC pbd::core nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 pbd_warnings)
+target_sources(pbd PRIVATE cmd_merge_results.cpp)
+target_link_libraries(pbd PRIVATE pbd_shard pbd::datasets)
 # Benchmarks only when bench/ is built (PBD_BUILD_BENCH).
 if(TARGET pbd::bench_registration)
   target_sources(pbd PRIVATE cmd_bench_registration.cpp)

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "perception_cli.h"
+#include "shard.h"
 #include "pbd/datasets/localization_eval.h"
 #include "pbd/perception/cloud.h"
 #include "pbd/ros/config.h"
@@ -15,21 +16,6 @@
 #endif
 
 namespace pbd::cli {
-namespace {
-
-nlohmann::json statsJson(const datasets::ErrorStats& s, double detection_rate) {
-  return {{"count", s.count},
-          {"yaw_count", s.yaw_count},
-          {"median_position_error_m", s.median_position},
-          {"p90_position_error_m", s.p90_position},
-          {"max_position_error_m", s.max_position},
-          {"median_yaw_error_deg", s.median_yaw_deg},
-          {"p90_yaw_error_deg", s.p90_yaw_deg},
-          {"max_yaw_error_deg", s.max_yaw_deg},
-          {"detection_rate", detection_rate}};
-}
-
-}  // namespace
 
 void registerEvalLocalizationCommand(CLI::App& app) {
   struct Flags {
@@ -39,6 +25,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
     std::string split_method;
     double fine_model_grid = -1;
     perception::RefinementOptions icp;
+    Shard shard;
   };
   auto f = std::make_shared<Flags>();
   auto* cmd = app.add_subcommand("eval-localization",
@@ -65,7 +52,8 @@ void registerEvalLocalizationCommand(CLI::App& app) {
   cmd->add_flag("--no-icp", f->no_icp, "Segmentation and detection only (no ICP, no error statistics)");
   cmd->add_option("--topic", f->topic,
                   "PointCloud2 topic of views whose cloud is a rosbag (.bag); default: the bag's only one");
-  cmd->callback([f] {
+  addShardFlag(cmd, &f->shard);
+  cmd->callback([f, cmd] {
     datasets::LocalizationEvalOptions opt;
     opt.refinement = f->icp;
     opt.refinement.planar = !f->full;
@@ -83,6 +71,9 @@ void registerEvalLocalizationCommand(CLI::App& app) {
     applySplitMethod(f->split_method, &opt.segmentation);
     applyFineModel(f->fine_model_grid, &opt.segmentation);
     opt.refine = !f->no_icp;
+    int groups = 0;  // of the whole set, for a shard's partial
+    if (f->shard.sharded())
+      opt.keep_group = [f, &groups](int g, int n) { return groups = n, shardRange(n, f->shard).contains(g); };
     datasets::LocalizationReport r;
     const Status s = datasets::evaluateLocalization(f->dir, opt, &r, [](int d, int t, const std::string& w) {
       printProgress("pbd eval-localization", d, t, w);
@@ -91,7 +82,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
       std::cerr << "pbd eval-localization: error: " << s.message() << "\n";
       throw CLI::RuntimeError(kExitFailure);
     }
-    if (f->json) {
+    if (f->json || f->shard.sharded()) {
       nlohmann::json j;
       j["directory"] = f->dir;
       j["views"] = r.views;
@@ -103,15 +94,15 @@ void registerEvalLocalizationCommand(CLI::App& app) {
       j["tall_objects_present"] = r.tall_present;
       j["tall_objects_found"] = r.tall_found;
       j["tall_detection_rate"] = r.tallDetectionRate();
-      j["box_center"] = statsJson(r.box_center, r.detectionRate());
-      j["icp"] = statsJson(r.icp, r.detectionRate());
+      j["box_center"] = errorStatsJson(r.box_center, r.detectionRate());
+      j["icp"] = errorStatsJson(r.icp, r.detectionRate());
       j["icp"]["refinements"] = r.refinements;
       j["icp"]["rejected"] = r.refinements_rejected;
       j["icp"]["rejected_far"] = r.refinements_rejected_far;
       j["icp"]["mode"] = f->full ? "6dof" : "planar";
       j["median_icp_ms"] = r.median_icp_ms;
       j["median_segmentation_ms"] = r.median_segmentation_ms;
-      if (f->records) {
+      if (f->records || f->shard.sharded()) {
         nlohmann::json recs = nlohmann::json::array();
         for (const auto& x : r.records)
           recs.push_back({{"view", x.view}, {"object", x.object}, {"kind", x.kind},
@@ -127,6 +118,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
                           {"rejected_far", x.rejected_far}});
         j["records"] = recs;
       }
+      if (f->shard.sharded()) j = partialJson("eval-localization", f->shard, groups, shardConfig(*cmd), j);
       std::cout << j.dump(2) << "\n";
       return;
     }

@@ -21,6 +21,7 @@
 #include "commands.h"
 #include "pbd/core/action_library.h"
 #include "pbd/core/session.h"
+#include "shard.h"
 #include "sim_pipeline.h"
 
 namespace pbd::cli {
@@ -46,6 +47,8 @@ struct WorldFlags {
   bool refine = apps::SimRigOptions{}.refine_objects;
   bool collision_aware = apps::SimRigOptions{}.executor.collision_aware;
   std::string physics = "kinematic";
+  Shard shard;  // trial: run only part I of N of the variations (shard.h)
+  nlohmann::json shard_config;  // the options a partial records (shardConfig)
 };
 
 std::string libraryPath(const WorldFlags& f) { return f.db.empty() ? defaultLibraryPath() : f.db; }
@@ -222,16 +225,20 @@ int runTrialCommand(const WorldFlags& f) {
   const sim::World world = loadScene(f);
   const Action action = loadAction(f);
   apps::TrialSummary summary;
-  const Status s = apps::runTrials(action, world, f.variations, f.seed, rigOptions(f), [&](const apps::TrialOutcome& t) {
+  // Trial i depends on seed + i alone, so a shard runs its block of trials as a smaller run.
+  const UnitRange range = shardRange(f.variations, f.shard);
+  const Status s = apps::runTrials(action, world, range.end - range.begin, f.seed + range.begin, rigOptions(f),
+                                   [&](const apps::TrialOutcome& t) {
     if (f.quiet) return;
-    std::cerr << "[" << t.index + 1 << "/" << f.variations << "] seed " << t.seed << ": "
+    std::cerr << "[" << range.begin + t.index + 1 << "/" << f.variations << "] seed " << t.seed << ": "
               << (t.execution.reason == apps::FailureReason::kNone ? "success"
                                                                     : std::string("failed (") +
                                                                           apps::toString(t.execution.reason) + ")")
               << "\n";
   }, &summary);
   if (!s) throw std::runtime_error(s.message());
-  if (f.json) {
+  for (auto& t : summary.outcomes) t.index += range.begin;
+  if (f.json || f.shard.sharded()) {
     json failures = json::array();
     for (const auto& t : summary.outcomes)
       if (t.execution.reason != apps::FailureReason::kNone)
@@ -259,6 +266,7 @@ int runTrialCommand(const WorldFlags& f) {
     json j = {{"action", action.name},          {"scene", world.name},       {"seed", f.seed},
               {"successes", summary.successes}, {"trials", summary.trials},  {"failures", failures},
               {"outcomes", per_trial},          {"physics", f.physics},      {"wall_seconds", wall}};
+    if (f.shard.sharded()) j = partialJson("trial", f.shard, f.variations, f.shard_config, j);
     std::cout << j.dump(2) << "\n";
   } else {
     double wall = 0.0;
@@ -341,7 +349,11 @@ void registerWorldCommands(CLI::App& app) {
   trial->add_option("--seed", flags->seed, "Seed of the first variation; trial i uses seed + i (default 1)");
   trial->add_flag("--json", flags->json, "Print successes, trials and failures (with reasons) as JSON");
   trial->add_flag("--quiet", flags->quiet, "No per-trial progress on stderr");
-  trial->callback([flags] { runTrialCommand(*flags); });
+  addShardFlag(trial, &flags->shard);
+  trial->callback([flags, trial] {
+    flags->shard_config = shardConfig(*trial);
+    runTrialCommand(*flags);
+  });
 }
 
 }  // namespace pbd::cli

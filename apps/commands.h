@@ -46,4 +46,8 @@ void registerWorldCommands(CLI::App& app);
 // `pbd benchmark tasks` (issue 11): the 12-task benchmark of Table III (cmd_benchmark.cpp).
 void registerBenchmarkCommands(CLI::App& app);
 
+// `pbd merge-results` (cmd_merge_results.cpp): the partials of a run split with --shard I/N
+// (shard.h) combined into the one-run report.
+void registerMergeResultsCommand(CLI::App& app);
+
 }  // namespace pbd::cli

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   pbd::cli::registerEvalSegmentationCommand(app);
   pbd::cli::registerWorldCommands(app);
   pbd::cli::registerBenchmarkCommands(app);
+  pbd::cli::registerMergeResultsCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -176,6 +176,18 @@ Status markerOptionsFromFlags(const MarkerFlags& f, perception::MarkerDetectorOp
 
 nlohmann::json vecJson(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
+nlohmann::json errorStatsJson(const datasets::ErrorStats& s, double detection_rate) {
+  return {{"count", s.count},
+          {"yaw_count", s.yaw_count},
+          {"median_position_error_m", s.median_position},
+          {"p90_position_error_m", s.p90_position},
+          {"max_position_error_m", s.max_position},
+          {"median_yaw_error_deg", s.median_yaw_deg},
+          {"p90_yaw_error_deg", s.p90_yaw_deg},
+          {"max_yaw_error_deg", s.max_yaw_deg},
+          {"detection_rate", detection_rate}};
+}
+
 nlohmann::json poseJson(const Pose& pose) {
   const PositionQuaternion pq = toPositionQuaternion(pose);
   return {{"position", vecJson(pq.position)},

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pbd/core/se3.h"
+#include "pbd/datasets/localization_eval.h"
 #include "pbd/perception/cloud.h"
 #include "pbd/perception/markers.h"
 #include "pbd/perception/segmentation.h"
@@ -57,6 +58,9 @@ void addMarkerFlags(CLI::App* cmd, MarkerFlags* flags);
 Status markerOptionsFromFlags(const MarkerFlags& flags, perception::MarkerDetectorOptions* options);
 
 nlohmann::json poseJson(const Pose& pose);
+// A box-centre or ICP statistics block of `pbd eval-localization --json` (and of its merged
+// shards, cmd_merge_results.cpp).
+nlohmann::json errorStatsJson(const datasets::ErrorStats& stats, double detection_rate);
 nlohmann::json vecJson(const Eigen::Vector3d& v);
 
 }  // namespace pbd::cli

@@ -51,3 +51,11 @@ if(PCL_FOUND)
 else()
   message(STATUS "PCL not found: pbd_perception_bench is not built")
 endif()
+
+# Regression guards of `ctest -L bench` (bench/guarded.cmake, docs/bench-ci.md): baseline
+# files, their check, the CI report; pbd_bench_check runs them.
+add_library(pbd_bench_check_lib STATIC baseline_check.cpp bench_report.cpp)
+target_include_directories(pbd_bench_check_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_bench_check_lib PUBLIC pbd::core nlohmann_json::nlohmann_json PRIVATE pbd_warnings)
+add_executable(pbd_bench_check bench_check_main.cpp)
+target_link_libraries(pbd_bench_check PRIVATE pbd_bench_check_lib CLI11::CLI11 pbd_warnings)

@@ -301,3 +301,15 @@ if(PBD_HAVE_ROS)
   add_dependencies(ros_tests pbd_fake_pr2 pbd)
   gtest_discover_tests(ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 LABELS ros)
 endif()
+
+# Benchmark regression guards: the check itself, then the guarded runs (label bench).
+if(TARGET pbd_bench_check)
+  pbd_add_test(bench_check_tests SOURCES bench/baseline_check_test.cpp LIBS pbd_bench_check_lib)
+  include(${CMAKE_SOURCE_DIR}/bench/guarded.cmake)
+endif()
+
+# --shard I/N and `pbd merge-results`: the split, the checks, and per command the merged
+# partials against one run (the real binary).
+pbd_add_test(shard_tests SOURCES apps/shard_test.cpp LIBS pbd_shard nlohmann_json::nlohmann_json)
+target_compile_definitions(shard_tests PRIVATE PBD_CLI_PATH="$<TARGET_FILE:pbd>")
+add_dependencies(shard_tests pbd)

@@ -81,13 +81,14 @@ Errors landmarkError(const Pose& L, const GtObject& o, const Pose& X) {
   return e;
 }
 
-ErrorStats stats(const std::vector<double>& pos, const std::vector<double>& yaw) {
-  ErrorStats s;
-  s.count = static_cast<int>(pos.size());
-  s.yaw_count = static_cast<int>(yaw.size());
-  s.median_position = percentile(pos, 0.5), s.p90_position = percentile(pos, 0.9), s.max_position = percentile(pos, 1.0);
-  s.median_yaw_deg = percentile(yaw, 0.5), s.p90_yaw_deg = percentile(yaw, 0.9), s.max_yaw_deg = percentile(yaw, 1.0);
-  return s;
+// Keeps the views of the groups `keep` selects (groups numbered by their first view).
+void keepGroups(const std::function<bool(int, int)>& keep, std::vector<GtView>* views) {
+  std::map<std::string, int> group_of;
+  for (const GtView& v : *views) group_of.emplace(v.demonstration_view, static_cast<int>(group_of.size()));
+  const int groups = static_cast<int>(group_of.size());
+  views->erase(std::remove_if(views->begin(), views->end(),
+                              [&](const GtView& v) { return !keep(group_of.at(v.demonstration_view), groups); }),
+               views->end());
 }
 
 }  // namespace
@@ -96,6 +97,15 @@ void landmarkError(const Pose& L, const GtObject& o, const Pose& X, double* posi
   const Errors e = landmarkError(L, o, X);
   *position = e.position;
   *yaw_deg = e.yaw_deg;
+}
+
+ErrorStats errorStats(const std::vector<double>& pos, const std::vector<double>& yaw) {
+  ErrorStats s;
+  s.count = static_cast<int>(pos.size());
+  s.yaw_count = static_cast<int>(yaw.size());
+  s.median_position = percentile(pos, 0.5), s.p90_position = percentile(pos, 0.9), s.max_position = percentile(pos, 1.0);
+  s.median_yaw_deg = percentile(yaw, 0.5), s.p90_yaw_deg = percentile(yaw, 0.9), s.max_yaw_deg = percentile(yaw, 1.0);
+  return s;
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -114,6 +124,7 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
   std::vector<GtView> views;
   Status s = readGtViews(dir, &views);
   if (!s.ok()) return s;
+  if (opt.keep_group) keepGroups(opt.keep_group, &views);
   // Demonstration state per group: landmark per object id, its object-fixed offset X,
   // and its height above the table.
   struct Demo {
@@ -214,8 +225,8 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
   }
   if (progress) progress(static_cast<int>(views.size()), static_cast<int>(views.size()), "done");
   rep->groups = static_cast<int>(groups.size());
-  rep->box_center = stats(box_pos, box_yaw);
-  rep->icp = stats(icp_pos, icp_yaw);
+  rep->box_center = errorStats(box_pos, box_yaw);
+  rep->icp = errorStats(icp_pos, icp_yaw);
   rep->median_icp_ms = percentile(icp_ms, 0.5);
   rep->median_segmentation_ms = percentile(seg_ms, 0.5);
   return Status::Ok();

@@ -44,6 +44,10 @@ struct LocalizationEvalOptions {
   // False: segmentation and detection only (no ICP, no error statistics): a quick check
   // of a segmentation change.
   bool refine = true;
+  // Which groups (a demonstration view and its later views) are evaluated: group g of
+  // `groups`, numbered in the order of their first view. Default empty: all. A shard of
+  // `pbd eval-localization --shard I/N` keeps its block (apps/shard.h).
+  std::function<bool(int group, int groups)> keep_group;
 };
 
 struct ErrorStats {
@@ -97,6 +101,9 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
 // Error of landmark estimate L for object `o` whose object-fixed landmark is X
 // (see above): position (m) and yaw (deg; -1 for round objects).
 void landmarkError(const Pose& L, const GtObject& o, const Pose& X, double* position, double* yaw_deg);
+
+// The statistics of position errors (m) and yaw errors (deg) as the report gives them.
+ErrorStats errorStats(const std::vector<double>& position, const std::vector<double>& yaw_deg);
 
 // Nearest-rank percentile (q in [0, 1]) of `values` (copied, sorted); 0 if empty.
 double percentile(std::vector<double> values, double q);

@@ -1,0 +1,149 @@
+// `pbd merge-results A.json B.json ... [--json]`: the partials of one sharded run
+// (`--shard I/N`, apps/shard.h) combined into the report the unsharded run prints.
+// Each command's merge step rebuilds its report from what the partials carry: sums of
+// counts, the concatenated per-unit records (in unit order: shards are contiguous
+// blocks), and statistics recomputed from those records with the functions the command
+// uses. Timing fields are measured, so a merged report's times are those of the shards
+// (docs/cluster.md says which is which).
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <stdexcept>
+
+#include "commands.h"
+#include "pbd/datasets/localization_eval.h"
+#include "perception_cli.h"
+#include "shard.h"
+
+namespace pbd::cli {
+namespace {
+
+using nlohmann::json;
+
+// Sums the integer field `key` over the partials' data (at `path` inside each).
+long long sumOf(const std::vector<json>& data, const json::json_pointer& ptr) {
+  long long total = 0;
+  for (const json& d : data) total += d.at(ptr).get<long long>();
+  return total;
+}
+
+double sumOfDouble(const std::vector<json>& data, const json::json_pointer& ptr) {
+  double total = 0;
+  for (const json& d : data) total += d.at(ptr).get<double>();
+  return total;
+}
+
+json concatenated(const std::vector<json>& data, const std::string& key) {
+  json all = json::array();
+  for (const json& d : data)
+    for (const json& e : d.at(key)) all.push_back(e);
+  return all;
+}
+
+// `pbd trial`: trial i depends on its seed alone; counts add up, lists join in trial order.
+json mergeTrial(const std::vector<json>& data, const json&) {
+  json r = data.front();
+  r["successes"] = sumOf(data, json::json_pointer("/successes"));
+  r["trials"] = sumOf(data, json::json_pointer("/trials"));
+  r["failures"] = concatenated(data, "failures");
+  r["outcomes"] = concatenated(data, "outcomes");
+  r["wall_seconds"] = sumOfDouble(data, json::json_pointer("/wall_seconds"));
+  return r;
+}
+
+// The report's statistics block from the records.
+json localizationStats(const json& records, const std::string& prefix, double detection_rate) {
+  std::vector<double> pos, yaw;
+  for (const json& r : records) {
+    pos.push_back(r.at(prefix + "_position_error_m").get<double>());
+    const double y = r.at(prefix + "_yaw_error_deg").get<double>();
+    if (y >= 0) yaw.push_back(y);
+  }
+  return errorStatsJson(datasets::errorStats(pos, yaw), detection_rate);
+}
+
+// `pbd eval-localization`: a shard is a block of groups (a demonstration and its later
+// views); counts add up, and the error statistics are recomputed from every record.
+json mergeLocalization(const std::vector<json>& data, const json& config) {
+  json r = data.front();
+  for (const char* key : {"/views", "/groups", "/object_views_scored", "/objects_present", "/objects_found",
+                          "/false_landmarks", "/tall_objects_present", "/tall_objects_found", "/icp/refinements",
+                          "/icp/rejected", "/icp/rejected_far"})
+    r[json::json_pointer(key)] = sumOf(data, json::json_pointer(key));
+  const json records = concatenated(data, "records");
+  const double present = r["objects_present"].get<double>(), tall = r["tall_objects_present"].get<double>();
+  const double detection = present > 0 ? r["objects_found"].get<double>() / present : 0.0;
+  r["tall_detection_rate"] = tall > 0 ? r["tall_objects_found"].get<double>() / tall : 0.0;
+  const json icp_counts = {{"refinements", r["icp"]["refinements"]}, {"rejected", r["icp"]["rejected"]},
+                           {"rejected_far", r["icp"]["rejected_far"]}, {"mode", r["icp"]["mode"]}};
+  r["box_center"] = localizationStats(records, "box", detection);
+  r["icp"] = localizationStats(records, "icp", detection);
+  r["icp"].update(icp_counts);
+  std::vector<double> icp_ms, seg_ms;
+  for (const json& rec : records) icp_ms.push_back(rec.at("icp_ms").get<double>());
+  r["median_icp_ms"] = datasets::percentile(icp_ms, 0.5);
+  // Per-frame segmentation times are not in a partial: the median of the shards' medians.
+  for (const json& d : data) seg_ms.push_back(d.at("median_segmentation_ms").get<double>());
+  r["median_segmentation_ms"] = datasets::percentile(seg_ms, 0.5);
+  // The records were only carried for the merge unless the run asked for them.
+  if (config.contains("records")) r["records"] = records;
+  else r.erase("records");
+  return r;
+}
+
+const std::map<std::string, json (*)(const std::vector<json>&, const json&)>& mergeSteps() {
+  static const std::map<std::string, json (*)(const std::vector<json>&, const json&)> steps = {
+      {"trial", mergeTrial},
+      {"eval-localization", mergeLocalization},
+  };
+  return steps;
+}
+
+}  // namespace
+
+Status mergeResults(const std::vector<json>& partials, const std::vector<std::string>& names, json* report) {
+  PartialSet set;
+  if (Status s = checkPartials(partials, names, &set); !s) return s;
+  const auto step = mergeSteps().find(set.command);
+  if (step == mergeSteps().end()) return Status::Error("'" + names.front() + "': no merge step for command '" + set.command + "'");
+  try {
+    *report = step->second(set.data, set.config);
+  } catch (const json::exception& e) {
+    return Status::Error("partials of '" + set.command + "': a field the merge needs is missing or of another type (" +
+                         e.what() + ")");
+  }
+  return Status::Ok();
+}
+
+void registerMergeResultsCommand(CLI::App& app) {
+  struct Flags {
+    std::vector<std::string> files;
+    bool json = false;
+  };
+  auto f = std::make_shared<Flags>();
+  auto* cmd = app.add_subcommand("merge-results",
+                                 "Combine the partial JSONs of a run split with --shard I/N into the report one run "
+                                 "prints (eval-localization, trial; docs/cluster.md)");
+  cmd->add_option("PARTIAL", f->files, "The N partial JSON files of one run, in any order")->required();
+  cmd->add_flag("--json", f->json, "Print the report as JSON (the default and only form: the commands' JSON reports)");
+  cmd->callback([f] {
+    std::vector<json> partials;
+    for (const auto& path : f->files) {
+      std::ifstream in(path);
+      if (!in) throw std::runtime_error("partial '" + path + "': cannot be opened");
+      try {
+        partials.push_back(json::parse(in));
+      } catch (const json::exception& e) {
+        throw std::runtime_error("partial '" + path + "': not JSON (" + e.what() + ")");
+      }
+    }
+    json report;
+    if (Status s = mergeResults(partials, f->files, &report); !s) throw std::runtime_error(s.message());
+    std::cout << report.dump(2) << "\n";
+  });
+}
+
+}  // namespace pbd::cli
