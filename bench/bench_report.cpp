@@ -64,7 +64,7 @@ nlohmann::json benchReportJson(const std::vector<BaselineCheckSummary>& checks) 
 }
 
 std::string benchReportSvg(const std::vector<BaselineCheckSummary>& checks) {
-  const int row_h = 18, name_w = 330, gauge_w = 240, text_w = 300, left = 10, top = 40;
+  const int row_h = 18, name_w = 330, gauge_w = 240, text_w = 320, left = 10, top = 46;
   int rows = 0;
   for (const auto& c : checks) rows += 1 + static_cast<int>(c.figures.size());
   const int width = left + name_w + gauge_w + text_w, height = top + rows * row_h + 30;
@@ -76,8 +76,8 @@ std::string benchReportSvg(const std::vector<BaselineCheckSummary>& checks) {
   int total = 0, bad = 0;
   for (const auto& c : checks) total += static_cast<int>(c.figures.size()), bad += c.regressed + c.missing;
   s << "<text x=\"" << left << "\" y=\"20\" font-size=\"14\">Benchmark guards: " << total - bad << "/" << total
-    << " figures within their tolerance (gauge: baseline at the centre, shaded band = tolerance, worse to the right)"
-    << "</text>\n";
+    << " figures within their tolerance</text>\n<text x=\"" << left << "\" y=\"34\" fill=\"#555\">gauge: the baseline at "
+    << "the centre, green = within the tolerance, red = worse beyond it (to the right)</text>\n";
   int y = top;
   for (const auto& c : checks) {
     s << "<text x=\"" << left << "\" y=\"" << y + 12 << "\" font-weight=\"bold\">" << xmlEscape(c.bench)
