@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs the whole test suite (what CI runs).
+# Installs the dependencies, builds, and runs the whole test suite and the benchmark guards (what CI runs).
 #
 #   scripts/test.sh                     the suite, in build/
 #   scripts/test.sh --sanitize          ASan + UBSan build of the suite in build-asan/ (any report fails its test)
@@ -42,4 +42,14 @@ else
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
 fi
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 ${REGEX:+-R "$REGEX"}
+if [ -n "$SANITIZE" ] || [ -n "$REGEX" ]; then
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 ${REGEX:+-R "$REGEX"}
+  exit $?
+fi
+# The suite, then the benchmark regression guards (label bench, docs/bench-ci.md): their
+# report and SVG summary land in $BUILD_DIR/bench-report/ for CI artifacts.
+# Both run even when the first fails, so one CI log shows both.
+rc=0
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE '^bench$' || rc=1
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -L '^bench$' || rc=1
+exit $rc

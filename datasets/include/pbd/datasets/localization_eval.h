@@ -45,6 +45,10 @@ struct LocalizationEvalOptions {
   // False: segmentation and detection only (no ICP, no error statistics): a quick check
   // of a segmentation change.
   bool refine = true;
+  // Which groups (a demonstration view and its later views) are evaluated: group g of
+  // `groups`, numbered in the order of their first view. Default empty: all. A shard of
+  // `pbd eval-localization --shard I/N` keeps its block (apps/shard.h).
+  std::function<bool(int group, int groups)> keep_group;
 };
 
 struct ErrorStats {
@@ -102,5 +106,8 @@ void landmarkError(const Pose& L, const GtObject& o, const Pose& X, double* posi
 // The project's percentile (core/statistics.h: linear interpolation between the closest
 // ranks), which the benches reach through this namespace too.
 using ::pbd::percentile;
+
+// The statistics of position errors (m) and yaw errors (deg) as the report gives them.
+ErrorStats errorStats(const std::vector<double>& position, const std::vector<double>& yaw_deg);
 
 }  // namespace pbd::datasets
