@@ -57,6 +57,7 @@ struct ServeOptions {
   std::string speech_playback = "default";
   speech::SynthesizerOptions voice;
   speech::RecognizerOptions recognizer;
+  speech::VoiceDialogOptions speech_dialog;
 };
 
 // Everything --speech needs, checked before the library is opened or the port bound,
@@ -104,13 +105,20 @@ Status prepareSpeech(const ServeOptions& o, SpeechParts* parts) {
 }
 
 std::string jsonOutcome(const speech::VoiceEvent& e) {
-  nlohmann::json j = {{"outcome", speech::toString(e.utterance.recognition.outcome)},
-                      {"start_s", e.utterance.start_seconds},
-                      {"end_s", e.utterance.end_seconds},
-                      {"hypothesis", e.utterance.recognition.hypothesis}};
-  j["command"] = e.utterance.recognition.command
-                     ? nlohmann::json(std::string(commandInfo(*e.utterance.recognition.command).id))
-                     : nlohmann::json(nullptr);
+  const speech::Recognition& r = e.utterance.recognition;
+  nlohmann::json j;
+  if (e.expired) {
+    j = {{"outcome", "question_expired"}};
+  } else {
+    j = {{"outcome", speech::toString(r.outcome)},
+         {"start_s", e.utterance.start_seconds},
+         {"end_s", e.utterance.end_seconds},
+         {"hypothesis", r.hypothesis}};
+    j["command"] = r.command ? nlohmann::json(std::string(commandInfo(*r.command).id)) : nlohmann::json(nullptr);
+    j["answer"] = r.answer ? nlohmann::json(toString(*r.answer)) : nlohmann::json(nullptr);
+  }
+  // What the session did: "done", "no_change", "refused", or "asked" (the sentence is the question).
+  j["response"] = e.response ? nlohmann::json(toString(e.response->outcome)) : nlohmann::json(nullptr);
   j["sentence"] = e.response ? nlohmann::json(e.response->sentence) : nlohmann::json(nullptr);
   return nlohmann::json{{"speech", j}}.dump();
 }
@@ -118,14 +126,20 @@ std::string jsonOutcome(const speech::VoiceEvent& e) {
 // Feeds the chosen input to a VoiceSessionDriver over the server's session until the
 // input ends (a file) or `stop` (the microphone), reporting every utterance.
 void runSpeech(const ServeOptions& o, SpeechParts& parts, Session& session, const std::atomic<bool>& stop) {
-  speech::VoiceSessionDriver driver(session, *parts.recognizer, {}, [&o](const speech::VoiceEvent& e) {
+  speech::SessionDialog dialog(session);
+  speech::VoiceSessionDriver driver(dialog, *parts.recognizer, o.speech_dialog, [&o](const speech::VoiceEvent& e) {
     if (o.json) {
       std::cout << jsonOutcome(e) << std::endl;
       return;
     }
     const auto& r = e.utterance.recognition;
-    if (e.response)
-      std::cerr << "pbd serve: heard " << commandInfo(*r.command).phrase << " -> \"" << e.response->sentence << "\"\n";
+    if (e.expired)
+      std::cerr << "pbd serve: no answer to the question -> \"" << e.response->sentence << "\"\n";
+    else if (e.response)
+      std::cerr << "pbd serve: heard "
+                << (r.answer ? std::string(r.answer == Answer::kYes ? "YES" : "NO")
+                             : std::string(commandInfo(*r.command).phrase))
+                << " -> \"" << e.response->sentence << "\"\n";
     else
       std::cerr << "pbd serve: ignored an utterance (" << speech::toString(r.outcome)
                 << (r.hypothesis.empty() ? "" : ", closest command \"" + r.hypothesis + "\"") << ")\n";
@@ -276,6 +290,11 @@ void registerServeCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--speech-dict", o->recognizer.dictionary, "Pocketsphinx pronunciation dictionary")
       ->capture_default_str();
+  cmd->add_option("--answer-timeout", o->speech_dialog.answer_timeout_seconds,
+                  "With --speech: seconds after \"Did you say ...?\" within which YES or NO must begin (then the "
+                  "spoken command is cancelled)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->callback([o] { runServe(*o); });
 }
 

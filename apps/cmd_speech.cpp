@@ -14,8 +14,11 @@
 #include "pbd/speech/audio_device.h"
 #include "pbd/speech/listener.h"
 #include "pbd/speech/recognizer.h"
+#include "pbd/speech/session_voice.h"
 #include "pbd/speech/synthesizer.h"
 #ifdef PBD_HAVE_SPEECH_BENCH
+#include <nlohmann/json.hpp>
+
 #include "speech_bench.h"
 #endif
 
@@ -58,8 +61,67 @@ struct ListenArgs {
   bool json = false;
   std::string device = "default";
   speech::RecognizerOptions recognizer;
-  speech::ListenerOptions listener;
+  speech::VoiceDialogOptions dialog;
 };
+
+// What `pbd listen` prints for one turn of the dialog (ConfirmationDialog: what a
+// session would do, without one).
+struct ListenTurn {
+  speech::VoiceEvent event;
+  std::string decision;  // "carried_out", "asked", "cancelled", "no_question", "" (rejected)
+};
+
+std::string decisionOf(const speech::VoiceEvent& e) {
+  if (!e.response) return "";
+  switch (e.response->outcome) {
+    case Response::Outcome::kDone: return "carried_out";
+    case Response::Outcome::kAsked: return "asked";
+    case Response::Outcome::kNoChange: return "cancelled";
+    case Response::Outcome::kRefused: return "no_question";
+  }
+  return "";
+}
+
+void printTurn(const ListenTurn& t) {
+  const auto& u = t.event.utterance;
+  const auto& r = u.recognition;
+  const std::string when = num(u.start_seconds, 2) + "-" + num(u.end_seconds, 2) + " s: ";
+  const std::string phrase = t.event.response ? std::string(commandInfo(t.event.response->command).phrase) : "";
+  if (t.decision == "carried_out") {
+    std::cout << phrase << std::endl;
+  } else if (t.decision == "asked") {
+    std::cerr << "asked back " << when << t.event.response->sentence << " (YES or NO)\n";
+  } else if (t.decision == "cancelled") {
+    std::cerr << "cancelled " << phrase << (t.event.expired ? ": no answer" : ": NO") << "\n";
+  } else if (t.decision == "no_question") {
+    std::cerr << "ignored " << when << "an answer with no question\n";
+  } else {
+    std::cerr << "ignored " << when << speech::toString(r.outcome);
+    if (!r.hypothesis.empty()) std::cerr << " (closest command: \"" << r.hypothesis << "\")";
+    std::cerr << "\n";
+  }
+}
+
+std::string turnJson(const ListenTurn& t) {
+  const auto& u = t.event.utterance;
+  const auto& r = u.recognition;
+  std::ostringstream j;
+  if (t.event.expired) {
+    j << "{\"expired\": true, \"decision\": \"cancelled\", \"command\": "
+      << jsonString(std::string(commandInfo(t.event.response->command).id)) << "}";
+    return j.str();
+  }
+  j << "{\"start_s\": " << num(u.start_seconds, 2) << ", \"end_s\": " << num(u.end_seconds, 2)
+    << ", \"outcome\": " << jsonString(speech::toString(r.outcome)) << ", \"command\": "
+    << (r.command ? jsonString(std::string(commandInfo(*r.command).id)) : "null")
+    << ", \"answer\": " << (r.answer ? jsonString(toString(*r.answer)) : "null")
+    << ", \"decision\": " << (t.decision.empty() ? "null" : jsonString(t.decision))
+    << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
+    << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"worst_word\": " << jsonString(r.worst_word)
+    << ", \"silence_llr\": " << num(r.silence_llr) << ", \"margin\": " << num(r.margin)
+    << ", \"uncertain\": " << (r.uncertain ? "true" : "false") << ", \"frames\": " << r.frames << "}";
+  return j.str();
+}
 
 int runListen(const ListenArgs& args) {
   std::unique_ptr<speech::Recognizer> recognizer;
@@ -68,33 +130,25 @@ int runListen(const ListenArgs& args) {
     std::cerr << "pbd listen: " << status.message() << "\n";
     return kExitFailure;
   }
-  std::vector<speech::Utterance> utterances;
-  speech::SpeechListener listener(*recognizer, args.listener, [&](const speech::Utterance& u) {
-    utterances.push_back(u);
-    if (args.json) return;
-    const auto& r = u.recognition;
-    if (r.accepted()) {
-      std::cout << commandInfo(*r.command).phrase << std::endl;
-    } else {
-      std::cerr << "ignored " << num(u.start_seconds, 2) << "-" << num(u.end_seconds, 2)
-                << " s: " << speech::toString(r.outcome);
-      if (!r.hypothesis.empty()) std::cerr << " (closest command: \"" << r.hypothesis << "\")";
-      std::cerr << "\n";
-    }
+  std::vector<ListenTurn> turns;
+  speech::ConfirmationDialog dialog;
+  speech::VoiceSessionDriver driver(dialog, *recognizer, args.dialog, [&](const speech::VoiceEvent& e) {
+    turns.push_back({e, decisionOf(e)});
+    if (!args.json) printTurn(turns.back());
   });
   speech::WavInfo info;
   if (args.input.empty()) {
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     if (!args.json) std::cerr << "listening on ALSA device '" << args.device << "' (Ctrl-C stops)\n";
-    status = listener.listenMicrophone(args.device, g_stop);
+    status = driver.listenMicrophone(args.device, g_stop);
   } else if (args.raw) {
-    status = listener.listenRaw(args.input);
+    status = driver.listenRaw(args.input);
   } else {
     // Validate (and report the format) before listening.
     speech::AudioBuffer probe;
     status = speech::readWav(args.input, &probe, &info);
-    if (status.ok()) status = listener.listenWav(args.input);
+    if (status.ok()) status = driver.listenWav(args.input);
   }
   if (!status.ok()) {
     std::cerr << "pbd listen: " << status.message() << "\n";
@@ -107,25 +161,17 @@ int runListen(const ListenArgs& args) {
       j << ",\n  \"format\": {\"sample_rate\": " << info.sample_rate << ", \"channels\": " << info.channels
         << ", \"bits_per_sample\": " << info.bits_per_sample << ", \"float\": " << (info.is_float ? "true" : "false")
         << ", \"resampled\": " << (info.sample_rate != speech::kRecognizerSampleRate ? "true" : "false") << "}";
+    // The commands carried out (after any confirmation), in order.
     j << ",\n  \"commands\": [";
     bool first = true;
-    for (const auto& u : utterances)
-      if (u.recognition.accepted()) {
-        j << (first ? "" : ", ") << jsonString(std::string(commandInfo(*u.recognition.command).id));
+    for (const auto& t : turns)
+      if (t.decision == "carried_out") {
+        j << (first ? "" : ", ") << jsonString(std::string(commandInfo(t.event.response->command).id));
         first = false;
       }
     j << "],\n  \"utterances\": [";
-    for (std::size_t i = 0; i < utterances.size(); ++i) {
-      const auto& u = utterances[i];
-      const auto& r = u.recognition;
-      j << (i ? "," : "") << "\n    {\"start_s\": " << num(u.start_seconds, 2) << ", \"end_s\": " << num(u.end_seconds, 2)
-        << ", \"outcome\": " << jsonString(speech::toString(r.outcome)) << ", \"command\": "
-        << (r.command ? jsonString(std::string(commandInfo(*r.command).id)) : "null")
-        << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
-        << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"worst_word\": " << jsonString(r.worst_word)
-        << ", \"silence_llr\": " << num(r.silence_llr) << ", \"frames\": " << r.frames << "}";
-    }
-    j << (utterances.empty() ? "" : "\n  ") << "]\n}\n";
+    for (std::size_t i = 0; i < turns.size(); ++i) j << (i ? "," : "") << "\n    " << turnJson(turns[i]);
+    j << (turns.empty() ? "" : "\n  ") << "]\n}\n";
     std::cout << j.str();
   }
   return kExitOk;
@@ -165,6 +211,10 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--min-word-llr", r->min_word_llr, "Reject when a word is below this LLR")->capture_default_str();
   cmd->add_option("--min-silence-llr", r->min_silence_llr, "Reject when a silence is below this LLR")
       ->capture_default_str();
+  cmd->add_option("--min-certain-margin", r->min_certain_margin,
+                  "Ask a spoken command back when its margin above the thresholds is below this (0 = never)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
 }
 
 #ifdef PBD_HAVE_SPEECH_BENCH
@@ -173,34 +223,84 @@ struct BenchArgs {
   bool quick = false;
   bool verbose = false;
   bool oog_only = false;
+  std::vector<std::string> sources = {"espeak", "built_voices", "recordings"};
   bench::SpeechBenchOptions options;
 };
 
-std::string trialJson(const bench::SpeechTrial& t) {
-  std::ostringstream j;
-  j << "{\"text\": " << jsonString(t.text) << ", \"expected\": "
-    << (t.expected ? jsonString(std::string(commandInfo(*t.expected).id)) : "null")
-    << ", \"held_out\": " << (t.held_out ? "true" : "false") << ", \"third_list\": " << (t.third_list ? "true" : "false")
-    << ", \"voice\": " << jsonString(t.voice) << ", \"rate_wpm\": " << t.rate_wpm
-    << ", \"snr_db\": " << (t.snr_db < 0 ? std::string("null") : num(t.snr_db, 0)) << ", \"accepted\": "
-    << (t.accepted ? jsonString(std::string(commandInfo(*t.accepted).id)) : "null") << ", \"utterances\": [";
-  for (std::size_t i = 0; i < t.utterances.size(); ++i) {
-    const auto& r = t.utterances[i].recognition;
-    j << (i ? ", " : "") << "{\"outcome\": " << jsonString(speech::toString(r.outcome))
-      << ", \"hypothesis\": " << jsonString(r.hypothesis) << ", \"utterance_llr\": " << num(r.utterance_llr)
-      << ", \"worst_word_llr\": " << num(r.worst_word_llr) << ", \"silence_llr\": " << num(r.silence_llr) << "}";
+using ojson = nlohmann::ordered_json;
+
+ojson trialJson(const bench::SpeechTrial& t) {
+  auto id = [](const std::optional<Command>& c) { return c ? ojson(std::string(commandInfo(*c).id)) : ojson(nullptr); };
+  ojson j = {{"source", bench::toString(t.source)}, {"text", t.text}, {"expected", id(t.expected)},
+             {"held_out", t.held_out}, {"third_list", t.third_list}, {"voice", t.voice}, {"rate_wpm", t.rate_wpm},
+             {"snr_db", t.snr_db < 0 ? ojson(nullptr) : ojson(t.snr_db)}, {"accepted", id(t.accepted)},
+             {"asked", t.asked}, {"confirmed", t.confirmed}, {"carried_out", t.carried_out},
+             {"latency_ms", t.latency_ms}};
+  j["utterances"] = ojson::array();
+  for (const auto& u : t.utterances) {
+    const auto& r = u.recognition;
+    j["utterances"].push_back({{"outcome", speech::toString(r.outcome)}, {"hypothesis", r.hypothesis},
+                               {"utterance_llr", r.utterance_llr}, {"worst_word_llr", r.worst_word_llr},
+                               {"silence_llr", r.silence_llr}, {"margin", r.margin}, {"uncertain", r.uncertain}});
   }
-  j << "]}";
-  return j.str();
+  return j;
 }
 
 // One split of the trials (SpeechSplit) as JSON.
-std::string splitJson(const bench::SpeechSplit& s) {
-  std::ostringstream j;
-  j << "{\"command_trials\": " << s.command_trials << ", \"correct\": " << s.correct << ", \"accuracy\": "
-    << num(s.accuracy, 4) << ", \"out_of_grammar_trials\": " << s.oog_trials << ", \"false_accepts\": "
-    << s.false_accepts << "}";
-  return j.str();
+ojson splitJson(const bench::SpeechSplit& s) {
+  return {{"command_trials", s.command_trials}, {"correct", s.correct}, {"accuracy", s.accuracy},
+          {"asked_back", s.asked}, {"out_of_grammar_trials", s.oog_trials}, {"false_accepts", s.false_accepts},
+          {"carried_out", s.carried_out}, {"risky_carried_out", s.risky_carried_out}};
+}
+
+ojson sourceJson(const bench::SpeechSourceReport& r) {
+  return {{"all", splitJson(r.total)},          {"tuning", splitJson(r.tuning)},
+          {"held_out", splitJson(r.held_out)},  {"third", splitJson(r.third)},
+          {"median_latency_ms", r.median_latency_ms}, {"p90_latency_ms", r.p90_latency_ms},
+          {"max_latency_ms", r.max_latency_ms},       {"median_decide_ms", r.median_decide_ms}};
+}
+
+// The targets (speech/README.md), each with its value and whether it is met; a target
+// whose source was not run is left out.
+ojson targetsJson(const bench::SpeechBenchReport& rep) {
+  ojson t = ojson::object();
+  for (const auto& s : rep.sources) {
+    if (s.source == bench::SpeechSource::kRecordings)
+      t["recordings_commands_accepted"] = {{"value", s.total.false_accepts}, {"target", 0},
+                                           {"met", s.total.false_accepts == 0}};
+    if (s.source == bench::SpeechSource::kBuiltVoices && s.total.command_trials > 0)
+      t["built_voices_accuracy"] = {{"value", s.total.accuracy}, {"target", 0.98}, {"met", s.total.accuracy >= 0.98}};
+    if (s.source == bench::SpeechSource::kEspeak && s.total.oog_trials > 0) {
+      t["espeak_risky_carried_out"] = {{"value", s.total.risky_carried_out}, {"target", 0},
+                                       {"met", s.total.risky_carried_out == 0}};
+      t["espeak_other_carried_out_rate"] = {
+          {"value", static_cast<double>(s.total.carried_out) / s.total.oog_trials}, {"target", nullptr}};
+    }
+    if (s.total.command_trials > 0)
+      t[std::string(bench::toString(s.source)) + "_median_latency_ms"] = {
+          {"value", s.median_latency_ms}, {"target", 300}, {"met", s.median_latency_ms <= 300}};
+  }
+  bool all = true;
+  for (const auto& item : t.items())
+    if (item.value().contains("met")) all = all && item.value()["met"].get<bool>();
+  t["all_met"] = all;
+  return t;
+}
+
+void printSource(const bench::SpeechSourceReport& r) {
+  auto split = [](const char* name, const bench::SpeechSplit& s) {
+    std::cout << "    " << name << ": commands " << s.correct << " / " << s.command_trials << " (asked back "
+              << s.asked << "), non-commands accepted " << s.false_accepts << " / " << s.oog_trials << ", carried out "
+              << s.carried_out << " (moving or deleting " << s.risky_carried_out << ")\n";
+  };
+  std::cout << "  " << bench::toString(r.source) << "\n";
+  split("all       ", r.total);
+  split("tuning    ", r.tuning);
+  split("held out  ", r.held_out);
+  split("third list", r.third);
+  if (r.total.command_trials > 0)
+    std::cout << "    latency to the command or question: median " << num(r.median_latency_ms, 1) << " ms, p90 "
+              << num(r.p90_latency_ms, 1) << " ms, max " << num(r.max_latency_ms, 1) << " ms\n";
 }
 
 int runBench(BenchArgs args) {
@@ -208,11 +308,20 @@ int runBench(BenchArgs args) {
     args.options.voices = {"en-us"};
     args.options.rates_wpm = {175};
     args.options.oog_voices = {"en-us"};
+    args.options.built_voices = {"flite:slt"};
+    args.options.built_oog_voices = {"flite:slt"};
   }
-  if (args.oog_only) args.options.voices.clear();
+  if (args.oog_only) {
+    args.options.voices.clear();
+    args.options.built_voices.clear();
+  }
+  args.options.sources.clear();
+  for (const std::string& name : args.sources)  // checked by the option
+    for (auto s : {bench::SpeechSource::kEspeak, bench::SpeechSource::kBuiltVoices, bench::SpeechSource::kRecordings})
+      if (name == bench::toString(s)) args.options.sources.push_back(s);
   if (args.verbose)
     args.options.on_trial = [](const bench::SpeechTrial& t) {
-      std::cerr << (t.correct ? "ok   " : "FAIL ") << trialJson(t) << "\n";
+      std::cerr << (t.correct ? "ok   " : "FAIL ") << trialJson(t).dump() << "\n";
     };
   bench::SpeechBenchReport rep;
   Status status = bench::runSpeechBench(args.options, &rep);
@@ -220,71 +329,45 @@ int runBench(BenchArgs args) {
     std::cerr << "pbd bench speech: " << status.message() << "\n";
     return kExitFailure;
   }
-  const bench::SpeechSplit& all = rep.total;
-  // Non-command trials outside the tuning split: the held-out and the third split's.
-  const int held_out_trials = all.oog_trials - rep.tuning.oog_trials;
-  const int held_out_false_accepts = all.false_accepts - rep.tuning.false_accepts;
-  const bool meets = all.accuracy >= 0.98 && all.false_accepts == 0 && rep.median_latency_ms <= 300;
-  std::vector<const bench::SpeechTrial*> failures;
-  for (const auto& t : rep.trials)
-    if (!t.correct) failures.push_back(&t);
+  const ojson targets = targetsJson(rep);
   if (args.json) {
-    std::ostringstream j;
-    j << "{\n  \"accuracy\": " << num(all.accuracy, 4) << ",\n  \"false_accepts\": " << all.false_accepts
-      << ",\n  \"median_latency_ms\": " << num(rep.median_latency_ms, 1) << ",\n  \"p90_latency_ms\": "
-      << num(rep.p90_latency_ms, 1) << ",\n  \"max_latency_ms\": " << num(rep.max_latency_ms, 1)
-      << ",\n  \"median_decide_ms\": " << num(rep.median_decide_ms, 1) << ",\n  \"real_time_factor\": "
-      << num(rep.real_time_factor, 3) << ",\n  \"cpu_real_time_factor\": " << num(rep.cpu_real_time_factor, 3)
-      << ",\n  \"command_trials\": " << all.command_trials << ",\n  \"correct\": " << all.correct
-      << ",\n  \"out_of_grammar_trials\": " << all.oog_trials << ",\n  \"held_out_trials\": " << held_out_trials
-      << ",\n  \"held_out_false_accepts\": " << held_out_false_accepts << ",\n  \"tuning\": " << splitJson(rep.tuning)
-      << ",\n  \"held_out\": " << splitJson(rep.held_out) << ",\n  \"third\": " << splitJson(rep.third)
-      << ",\n  \"tuning_voices\": [";
-    for (std::size_t i = 0; i < args.options.tuning_voices.size(); ++i)
-      j << (i ? ", " : "") << jsonString(args.options.tuning_voices[i]);
-    j << "],\n  \"oog_voices\": [";
-    for (std::size_t i = 0; i < args.options.oog_voices.size(); ++i)
-      j << (i ? ", " : "") << jsonString(args.options.oog_voices[i]);
-    j << "],\n  \"voices\": [";
-    for (std::size_t i = 0; i < args.options.voices.size(); ++i)
-      j << (i ? ", " : "") << jsonString(args.options.voices[i]);
-    j << "],\n  \"rates_wpm\": [";
-    for (std::size_t i = 0; i < args.options.rates_wpm.size(); ++i) j << (i ? ", " : "") << args.options.rates_wpm[i];
-    j << "],\n  \"snr_db\": [";
-    for (std::size_t i = 0; i < args.options.snrs_db.size(); ++i)
-      j << (i ? ", " : "") << (args.options.snrs_db[i] < 0 ? std::string("null") : num(args.options.snrs_db[i], 0));
-    j << "],\n  \"thresholds\": {\"min_utterance_llr\": " << num(args.options.recognizer.min_utterance_llr, 2)
-      << ", \"min_single_word_llr\": " << num(args.options.recognizer.min_single_word_llr, 2)
-      << ", \"min_word_llr\": " << num(args.options.recognizer.min_word_llr, 2)
-      << ", \"min_silence_llr\": " << num(args.options.recognizer.min_silence_llr, 2) << "},\n  \"hangover_s\": " << num(args.options.listener.hangover_seconds, 2);
-    j << ",\n  \"targets\": {\"accuracy\": 0.98, \"false_accepts\": 0, \"median_latency_ms\": 300},\n  \"meets_targets\": "
-      << (meets ? "true" : "false") << ",\n  \"failures\": [";
-    for (std::size_t i = 0; i < failures.size(); ++i) j << (i ? "," : "") << "\n    " << trialJson(*failures[i]);
-    j << (failures.empty() ? "" : "\n  ") << "]\n}\n";
-    std::cout << j.str();
+    ojson j;
+    j["sources"] = ojson::object();
+    for (const auto& s : rep.sources) j["sources"][bench::toString(s.source)] = sourceJson(s);
+    j["targets"] = targets;
+    j["real_time_factor"] = rep.real_time_factor;
+    j["cpu_real_time_factor"] = rep.cpu_real_time_factor;
+    const auto& o = args.options;
+    j["espeak"] = {{"voices", o.voices}, {"oog_voices", o.oog_voices}, {"tuning_voices", o.tuning_voices}};
+    j["built_voices"] = {{"voices", o.built_voices}, {"oog_voices", o.built_oog_voices},
+                         {"tuning_voices", o.built_tuning_voices}};
+    j["recordings_dir"] = o.recordings_dir;
+    j["rates_wpm"] = o.rates_wpm;
+    j["built_rates_wpm"] = o.built_rates_wpm;
+    j["snr_db"] = ojson::array();
+    for (double snr : o.snrs_db) j["snr_db"].push_back(snr < 0 ? ojson(nullptr) : ojson(snr));
+    j["thresholds"] = {{"min_utterance_llr", o.recognizer.min_utterance_llr},
+                       {"min_single_word_llr", o.recognizer.min_single_word_llr},
+                       {"min_word_llr", o.recognizer.min_word_llr},
+                       {"min_silence_llr", o.recognizer.min_silence_llr},
+                       {"min_certain_margin", o.recognizer.min_certain_margin}};
+    j["hangover_s"] = o.listener.hangover_seconds;
+    j["failures"] = ojson::array();
+    for (const auto& t : rep.trials)
+      if (!t.correct) j["failures"].push_back(trialJson(t));
+    std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << "speech benchmark (eSpeak NG voices x rates x {clean, 20 dB SNR}, fed in 10 ms chunks)\n"
-              << "  command accuracy     " << all.correct << " / " << all.command_trials << " = "
-              << num(100 * all.accuracy, 2) << " %   (target >= 98 %)\n"
-              << "  false accepts        " << all.false_accepts << " / " << all.oog_trials
-              << " non-command sentences   (target 0); of them held out: " << held_out_false_accepts << " / "
-              << held_out_trials << "\n"
-              << "  tuned on (--tuning-voices, calibration sentences): accuracy " << rep.tuning.correct << " / "
-              << rep.tuning.command_trials << ", false accepts " << rep.tuning.false_accepts << " / "
-              << rep.tuning.oog_trials << "\n"
-              << "  held out (other voices, second sentence list):     accuracy " << rep.held_out.correct << " / "
-              << rep.held_out.command_trials << ", false accepts " << rep.held_out.false_accepts << " / "
-              << rep.held_out.oog_trials << "\n"
-              << "  third sentence list (written blind, all voices):   false accepts " << rep.third.false_accepts
-              << " / " << rep.third.oog_trials << "\n"
-              << "  latency, end of speech to command: median " << num(rep.median_latency_ms, 1) << " ms, p90 "
-              << num(rep.p90_latency_ms, 1) << " ms, max " << num(rep.max_latency_ms, 1)
-              << " ms   (target median <= 300 ms)\n"
-              << "  of which processing after the endpoint: median " << num(rep.median_decide_ms, 1) << " ms\n"
-              << "  real-time factor     " << num(rep.real_time_factor, 3) << " wall, " << num(rep.cpu_real_time_factor, 3)
-              << " CPU of the listening thread\n"
-              << "  targets " << (meets ? "met" : "NOT met") << "\n";
-    for (const auto* t : failures) std::cout << "  failed: " << trialJson(*t) << "\n";
+    std::cout << "speech benchmark (voices x rates x {clean, 20 dB SNR}, fed in 10 ms chunks; asked back: "
+                 "confirmed by a spoken yes for commands, cancelled for the rest)\n";
+    for (const auto& s : rep.sources) printSource(s);
+    std::cout << "  real-time factor " << num(rep.real_time_factor, 3) << " wall, " << num(rep.cpu_real_time_factor, 3)
+              << " CPU of the listening thread\n  targets:";
+    for (const auto& item : targets.items())
+      if (item.value().is_object() && item.value().contains("met"))
+        std::cout << " " << item.key() << (item.value()["met"].get<bool>() ? " met;" : " NOT met;");
+    std::cout << "\n";
+    for (const auto& t : rep.trials)
+      if (!t.correct) std::cout << "  failed: " << trialJson(t).dump() << "\n";
   }
   return kExitOk;
 }
@@ -301,8 +384,12 @@ void registerSpeechCommands(CLI::App& app) {
   listen->add_flag("--raw", listen_args->raw, "Input is raw 16 kHz mono 16-bit little-endian samples");
   listen->add_flag("--json", listen_args->json, "Print every utterance and decision as JSON");
   listen->add_option("--device", listen_args->device, "ALSA capture device when no input is given")->capture_default_str();
-  listen->add_option("--hangover", listen_args->listener.hangover_seconds, "Silence (s) that ends an utterance")
+  listen->add_option("--hangover", listen_args->dialog.listener.hangover_seconds, "Silence (s) that ends an utterance")
       ->capture_default_str();
+  listen->add_option("--answer-timeout", listen_args->dialog.answer_timeout_seconds,
+                     "Seconds after a question (\"Did you say execute action?\") within which YES or NO must begin")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   addRecognizerOptions(listen, &listen_args->recognizer);
   listen->callback([listen_args] {
     const int rc = runListen(*listen_args);
@@ -340,7 +427,30 @@ void registerSpeechBench(CLI::App& bench) {
   cmd->add_option("--oog-voices", args->options.oog_voices, "eSpeak NG voices of the non-command sentences")
       ->delimiter(',')
       ->capture_default_str();
-  cmd->add_flag("--oog-only", args->oog_only, "Only the non-command sentences");
+  cmd->add_flag("--oog-only", args->oog_only, "Only the non-command sentences (and the recordings)");
+  cmd->add_option("--sources", args->sources, "Which speech: espeak, built_voices (flite, festival), recordings")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"espeak", "built_voices", "recordings"}))
+      ->capture_default_str();
+  cmd->add_option("--built-voices", args->options.built_voices,
+                  "Voices built from real speakers for the command trials (flite:NAME, festival:NAME)")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--built-oog-voices", args->options.built_oog_voices,
+                  "Voices built from real speakers for the non-command sentences")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--built-rates", args->options.built_rates_wpm,
+                  "Speaking rates of the built voices' command trials (flite; festival speaks at its own)")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--built-tuning-voices", args->options.built_tuning_voices,
+                  "Built voices in the tuning split (the rest is held out)")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--recordings", args->options.recordings_dir,
+                  "Folder of real recordings (.wav, 16 kHz .raw), held out entirely (package pocketsphinx-testdata)")
+      ->capture_default_str();
   cmd->add_flag("--tuning-only", args->options.tuning_only,
                 "Only the tuning split (tuning voices, calibration sentences): for calibrating blind to the held-out one");
   cmd->add_option("--tuning-voices", args->options.tuning_voices,

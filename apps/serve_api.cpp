@@ -472,6 +472,9 @@ std::string ServeApi::stateJson() const {
   j["executing"] = s.executing;
   j["can_undo"] = s.can_undo;
   j["can_redo"] = s.can_redo;
+  // A spoken command asked back, waiting for YES or NO (POST /api/answer).
+  j["question"] = s.question ? json{{"command", commandInfo(*s.question).id}, {"sentence", questionFor(*s.question)}}
+                             : json(nullptr);
   j["robot"] = json::parse(robotJson());
   j["world"] = json::parse(world_.snapshotJson());
   return j.dump();
@@ -493,7 +496,7 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
         return ok(list);
       }
     }
-    static const std::set<std::string> kPosts = {"/api/command", "/api/edit", "/api/redo", "/api/select_action",
+    static const std::set<std::string> kPosts = {"/api/command", "/api/answer", "/api/edit", "/api/redo", "/api/select_action",
                                                  "/api/arm/joints", "/api/arm/pose", "/api/world/move",
                                                  "/api/world/shuffle"};
     const bool known_get =
@@ -517,6 +520,14 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
       auto command = parseCommand(text);
       if (!command) throw RequestError(404, "command: '" + text + "' is not a command (see GET /api/commands)");
       return fromResponse(session_.handle(*command));
+    }
+
+    if (path == "/api/answer") {
+      onlyFields(body, {"answer"}, "answer");
+      const std::string text = stringField(body, "answer", "answer");
+      const std::optional<Answer> answer = parseAnswer(text);
+      if (!answer) throw RequestError(400, "answer: '" + text + "' is not 'yes' or 'no'");
+      return fromResponse(session_.answer(*answer));
     }
 
     if (path == "/api/redo") {

@@ -19,7 +19,10 @@
 //                             IK solution) and "links" ({link: pose} in base_link, that arm's
 //                             links posed at those joints, fingers as the step has them: the
 //                             GUI's arm preview); unreachable: "reason" (why)
-//   POST /api/command         {"command": "<id or phrase>"}
+//   POST /api/command         {"command": "<id or phrase>"} (carried out at once: never asked back)
+//   POST /api/answer          {"answer": "yes" | "no"}: answers the pending question of a spoken
+//                             command (state "question": {"command", "sentence"}, null when
+//                             none; core/confirmation.h); 409 when nothing is asked
 //   POST /api/edit            {"kind": "<kind>", ...} on the current action; kinds and fields:
 //                               change_reference_frame: step, arm, frame
 //                               set_relative_pose:      step, arm, pose

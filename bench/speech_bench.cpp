@@ -5,8 +5,9 @@
 #include <cmath>
 #include <ctime>
 
+#include "pbd/core/confirmation.h"
 #include "pbd/speech/audio.h"
-#include "pbd/speech/synthesizer.h"
+#include "speech_voices.h"
 
 namespace pbd::bench {
 namespace {
@@ -46,7 +47,145 @@ std::uint32_t seedOf(const std::string& text, const std::string& voice, int rate
   return h;
 }
 
+bool contains(const std::vector<std::string>& list, const std::string& s) {
+  return std::find(list.begin(), list.end(), s) != list.end();
+}
+
+// What a trial feeds the listener: silence, the speech, silence, with noise.
+struct Stream {
+  AudioBuffer audio;
+  double speech_end = 0;  // s: the end of the speech in it
+};
+
+Stream makeStream(const AudioBuffer& spoken, double snr, std::uint32_t seed) {
+  Stream s;
+  const std::size_t lead = static_cast<std::size_t>(kLeadSeconds * speech::kRecognizerSampleRate);
+  s.audio.samples.assign(lead, 0);
+  s.audio.samples.insert(s.audio.samples.end(), spoken.samples.begin(), spoken.samples.end());
+  s.audio.samples.resize(s.audio.samples.size() + static_cast<std::size_t>(kTailSeconds * speech::kRecognizerSampleRate), 0);
+  s.speech_end = (lead + speech::speechEndSample(spoken)) / static_cast<double>(speech::kRecognizerSampleRate);
+  if (snr >= 0) speech::addNoiseAtSnr(&s.audio, snr, seed);
+  speech::addNoiseFloor(&s.audio, kNoiseFloorDbfs, seed + 1);
+  return s;
+}
+
+// The listening thread's time, over every stream fed.
+struct Meter {
+  double audio_seconds = 0, busy_seconds = 0, cpu_seconds = 0;
+};
+
+// One stream through a listener on the simulated real-time clock (see the header):
+// every utterance, and for each the simulated time its decision was done.
+struct Heard {
+  std::vector<speech::Utterance> utterances;
+  std::vector<double> done_at;   // per utterance, s
+  std::vector<double> arrived;   // per utterance: when the chunk it was decided in arrived, s
+};
+
+Heard listen(speech::Recognizer& recognizer, const speech::ListenerOptions& options, const AudioBuffer& stream,
+             Meter* meter) {
+  Heard heard;
+  std::vector<std::size_t> decided_in_chunk;
+  std::size_t chunk = 0;
+  speech::SpeechListener listener(recognizer, options, [&](const speech::Utterance& u) {
+    heard.utterances.push_back(u);
+    decided_in_chunk.push_back(chunk);
+  });
+  std::vector<double> done_at;
+  double clock = 0;
+  const double cpu0 = threadCpuSeconds();
+  auto timed = [&](const std::function<void()>& work) {
+    const auto t0 = std::chrono::steady_clock::now();
+    work();
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    meter->busy_seconds += took;
+    return took;
+  };
+  for (std::size_t i = 0; i < stream.samples.size(); i += kChunk, ++chunk) {
+    const std::size_t n = std::min(kChunk, stream.samples.size() - i);
+    const double arrives = static_cast<double>(i + n) / speech::kRecognizerSampleRate;
+    const double took = timed([&] { listener.feed(stream.samples.data() + i, n); });
+    clock = std::max(clock, arrives) + took;
+    done_at.push_back(clock);
+  }
+  const double took = timed([&] { listener.finish(); });
+  done_at.push_back(clock + took);
+  meter->audio_seconds += stream.durationSeconds();
+  meter->cpu_seconds += threadCpuSeconds() - cpu0;
+  for (std::size_t c : decided_in_chunk) {
+    c = std::min(c, done_at.size() - 1);
+    heard.done_at.push_back(done_at[c]);
+    heard.arrived.push_back(std::min(static_cast<double>((c + 1) * kChunk), static_cast<double>(stream.samples.size())) /
+                            speech::kRecognizerSampleRate);
+  }
+  return heard;
+}
+
+// Whether "yes" in the trial's voice, rate and noise is heard as YES with the answer
+// grammar (and nothing else is accepted).
+Status hearYes(speech::Recognizer& recognizer, const SpeechBenchOptions& options, const SpeechTrial& trial,
+               Meter* meter, bool* confirmed) {
+  AudioBuffer spoken;
+  if (Status s = speakWith(BenchVoice::parse(trial.voice), "yes", trial.rate_wpm, &spoken); !s.ok()) return s;
+  const Stream stream = makeStream(spoken, trial.snr_db, seedOf("yes " + trial.text, trial.voice, trial.rate_wpm, trial.snr_db));
+  recognizer.expectAnswer(true);
+  const Heard heard = listen(recognizer, options.listener, stream.audio, meter);
+  recognizer.expectAnswer(false);
+  int yes = 0, other = 0;
+  for (const auto& u : heard.utterances) {
+    const auto& r = u.recognition;
+    if (r.outcome == speech::Recognition::Outcome::kAnswer && r.answer == Answer::kYes)
+      ++yes;
+    else if (r.outcome == speech::Recognition::Outcome::kAnswer || r.accepted())
+      ++other;
+  }
+  *confirmed = yes == 1 && other == 0;
+  return Status::Ok();
+}
+
+// Fills the trial's decisions from what was heard: the accepted commands, which the
+// dialog asks back, the first one's latency, and (commands) the confirmation round.
+Status decide(speech::Recognizer& recognizer, const SpeechBenchOptions& options, const Heard& heard,
+              double speech_end, SpeechTrial* trial, Meter* meter) {
+  trial->utterances = heard.utterances;
+  bool first = true;
+  for (std::size_t k = 0; k < heard.utterances.size(); ++k) {
+    const auto& r = heard.utterances[k].recognition;
+    if (!r.accepted()) continue;
+    ++trial->accepted_count;
+    Confirmation dialog;
+    const bool asked = dialog.spoken(*r.command, r.uncertain).kind == Confirmation::Decision::Kind::kAsk;
+    const bool is_first = first;
+    first = false;
+    if (is_first) {
+      trial->accepted = r.command;
+      trial->asked = asked;
+      trial->latency_ms = 1000.0 * (heard.done_at[k] - speech_end);
+      trial->decide_ms = 1000.0 * (heard.done_at[k] - heard.arrived[k]);
+      if (asked && trial->expected) {
+        if (Status s = hearYes(recognizer, options, *trial, meter, &trial->confirmed); !s.ok()) return s;
+      }
+    }
+    // Asked back and not confirmed: cancelled (a non-command's speaker stays silent).
+    if (!asked || (is_first && trial->expected && trial->confirmed)) ++trial->carried_out;
+  }
+  if (trial->expected)
+    trial->correct = trial->accepted_count == 1 && trial->accepted == trial->expected && (!trial->asked || trial->confirmed);
+  else
+    trial->correct = trial->accepted_count == 0;
+  return Status::Ok();
+}
+
 }  // namespace
+
+const char* toString(SpeechSource source) {
+  switch (source) {
+    case SpeechSource::kEspeak: return "espeak";
+    case SpeechSource::kBuiltVoices: return "built_voices";
+    case SpeechSource::kRecordings: return "recordings";
+  }
+  return "unknown";
+}
 
 const std::vector<std::string>& outOfGrammarSentences() {
   // Everyday sentences a person might say near the robot, half of them sharing words
@@ -191,9 +330,12 @@ void SpeechSplit::add(const SpeechTrial& trial) {
   if (trial.expected) {
     ++command_trials;
     if (trial.correct) ++correct;
+    if (trial.asked) ++asked;
   } else {
     ++oog_trials;
-    if (!trial.correct) ++false_accepts;
+    if (trial.accepted_count > 0) ++false_accepts;
+    if (trial.carried_out > 0) ++carried_out;
+    if (trial.carried_out > 0 && trial.accepted && asksBack(*trial.accepted)) ++risky_carried_out;
   }
 }
 
@@ -201,142 +343,137 @@ void SpeechSplit::finish() {
   accuracy = command_trials ? static_cast<double>(correct) / command_trials : 0;
 }
 
-Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report) {
-  std::unique_ptr<speech::Recognizer> recognizer;
-  Status status = speech::Recognizer::create(options.recognizer, &recognizer);
-  if (!status.ok()) return status;
-  *report = SpeechBenchReport{};
-  double audio_seconds = 0, busy_seconds = 0, cpu_seconds = 0;
-  auto isTuningVoice = [&](const std::string& voice) {
-    return std::find(options.tuning_voices.begin(), options.tuning_voices.end(), voice) != options.tuning_voices.end();
-  };
+namespace {
 
-  auto runTrial = [&](const std::string& text, std::optional<Command> expected, const std::string& voice, int rate,
-                      double snr) -> Status {
-    speech::SynthesizerOptions synth;
-    synth.voice = voice;
-    synth.rate_wpm = rate;
+// Runs the trials of one source, in the order of the header, into `report`.
+class SourceRun {
+ public:
+  SourceRun(speech::Recognizer& recognizer, const SpeechBenchOptions& options, SpeechSource source,
+            SpeechBenchReport* report, Meter* meter)
+      : recognizer_(recognizer), options_(options), source_(source), report_(report), meter_(meter) {}
+
+  Status run() {
+    if (source_ == SpeechSource::kRecordings) return runRecordings();
+    const bool espeak = source_ == SpeechSource::kEspeak;
+    const auto& voices = espeak ? options_.voices : options_.built_voices;
+    const auto& oog_voices = espeak ? options_.oog_voices : options_.built_oog_voices;
+    for (const std::string& voice : voices) {
+      if (options_.tuning_only && !isTuningVoice(voice)) continue;
+      for (int rate : ratesOf(voice, espeak ? options_.rates_wpm : options_.built_rates_wpm))
+        for (double snr : options_.snrs_db)
+          for (const CommandInfo& info : allCommands()) {
+            // Say the phrase as written in the command list, in lower case.
+            std::string text(info.phrase);
+            std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+            if (Status s = spokenTrial(text, info.command, voice, rate, snr); !s.ok()) return s;
+          }
+    }
+    for (const std::string& voice : oog_voices) {
+      if (options_.tuning_only && !isTuningVoice(voice)) continue;
+      for (int rate : ratesOf(voice, options_.oog_rates_wpm))
+        for (double snr : options_.snrs_db)
+          for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences(), &thirdSentences()}) {
+            if (options_.tuning_only && list != &outOfGrammarSentences()) continue;
+            for (const std::string& sentence : *list)
+              if (Status s = spokenTrial(sentence, std::nullopt, voice, rate, snr); !s.ok()) return s;
+          }
+    }
+    return Status::Ok();
+  }
+
+ private:
+  bool isTuningVoice(const std::string& voice) const {
+    return contains(source_ == SpeechSource::kEspeak ? options_.tuning_voices : options_.built_tuning_voices, voice);
+  }
+  // festival speaks at its own rate: one "rate" (the nominal 175 wpm) for its voices.
+  static std::vector<int> ratesOf(const std::string& voice, const std::vector<int>& rates) {
+    if (BenchVoice::parse(voice).followsRate() || rates.empty()) return rates;
+    return {175};
+  }
+
+  Status spokenTrial(const std::string& text, std::optional<Command> expected, const std::string& voice, int rate,
+                     double snr) {
     AudioBuffer spoken;
-    Status s = speech::synthesize(text, synth, &spoken);
-    if (!s.ok()) return s;
-    spoken = speech::resample(spoken, speech::kRecognizerSampleRate);
-
-    AudioBuffer stream;
-    const std::size_t lead = static_cast<std::size_t>(kLeadSeconds * speech::kRecognizerSampleRate);
-    stream.samples.assign(lead, 0);
-    stream.samples.insert(stream.samples.end(), spoken.samples.begin(), spoken.samples.end());
-    stream.samples.resize(stream.samples.size() + static_cast<std::size_t>(kTailSeconds * speech::kRecognizerSampleRate), 0);
-    const double speech_end = (lead + speech::speechEndSample(spoken)) / static_cast<double>(speech::kRecognizerSampleRate);
-    const std::uint32_t seed = seedOf(text, voice, rate, snr);
-    if (snr >= 0) speech::addNoiseAtSnr(&stream, snr, seed);
-    speech::addNoiseFloor(&stream, kNoiseFloorDbfs, seed + 1);
-
+    if (Status s = speakWith(BenchVoice::parse(voice), text, rate, &spoken); !s.ok()) return s;
     SpeechTrial trial;
     trial.text = text;
     trial.expected = expected;
     trial.voice = voice;
     trial.rate_wpm = rate;
     trial.snr_db = snr;
-    std::vector<std::size_t> decided_in_chunk;
-    std::size_t chunk = 0;
-    speech::SpeechListener listener(*recognizer, options.listener, [&](const speech::Utterance& u) {
-      trial.utterances.push_back(u);
-      decided_in_chunk.push_back(chunk);
-    });
-    // Simulated real-time clock (see the header).
-    std::vector<double> done_at;
-    double clock = 0;
-    const double cpu0 = threadCpuSeconds();
-    for (std::size_t i = 0; i < stream.samples.size(); i += kChunk, ++chunk) {
-      const std::size_t n = std::min(kChunk, stream.samples.size() - i);
-      const double arrives = static_cast<double>(i + n) / speech::kRecognizerSampleRate;
-      const auto t0 = std::chrono::steady_clock::now();
-      listener.feed(stream.samples.data() + i, n);
-      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      busy_seconds += took;
-      clock = std::max(clock, arrives) + took;
-      done_at.push_back(clock);
-    }
-    {
-      const auto t0 = std::chrono::steady_clock::now();
-      listener.finish();
-      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      busy_seconds += took;
-      done_at.push_back(clock + took);
-    }
-    audio_seconds += stream.durationSeconds();
-    cpu_seconds += threadCpuSeconds() - cpu0;
+    trial.third_list = !expected && contains(thirdSentences(), text);
+    trial.held_out = !isTuningVoice(voice) || trial.third_list || (!expected && contains(heldOutSentences(), text));
+    return finishTrial(spoken, seedOf(text, voice, rate, snr), std::move(trial));
+  }
 
-    for (std::size_t k = 0; k < trial.utterances.size(); ++k) {
-      const auto& u = trial.utterances[k];
-      if (!u.recognition.accepted()) continue;
-      ++trial.accepted_count;
-      if (!trial.accepted) {
-        trial.accepted = u.recognition.command;
-        const std::size_t c = std::min(decided_in_chunk[k], done_at.size() - 1);
-        trial.latency_ms = 1000.0 * (done_at[c] - speech_end);
-        const double arrived = std::min(static_cast<double>((c + 1) * kChunk), static_cast<double>(stream.samples.size())) /
-                               speech::kRecognizerSampleRate;
-        trial.decide_ms = 1000.0 * (done_at[c] - arrived);
+  Status runRecordings() {
+    if (options_.tuning_only) return Status::Ok();  // held out entirely
+    std::vector<Recording> recordings;
+    if (Status s = readRecordings(options_.recordings_dir, &recordings); !s.ok()) return s;
+    for (const Recording& rec : recordings)
+      for (double snr : options_.snrs_db) {
+        SpeechTrial trial;
+        trial.text = rec.name;
+        trial.snr_db = snr;
+        trial.held_out = true;
+        if (Status s = finishTrial(rec.audio, seedOf(rec.name, "", 0, snr), std::move(trial)); !s.ok()) return s;
       }
-    }
-    const bool tuning_voice = isTuningVoice(voice);
-    auto inList = [&](const std::vector<std::string>& list) {
-      return std::find(list.begin(), list.end(), text) != list.end();
-    };
-    if (expected) {
-      trial.correct = trial.accepted_count == 1 && trial.accepted == expected;
-      trial.held_out = !tuning_voice;
-    } else {
-      trial.correct = trial.accepted_count == 0;
-      trial.third_list = inList(thirdSentences());
-      trial.held_out = !tuning_voice || trial.third_list || inList(heldOutSentences());
-    }
-    report->total.add(trial);
-    (trial.third_list ? report->third : trial.held_out ? report->held_out : report->tuning).add(trial);
-    if (options.on_trial) options.on_trial(trial);
-    report->trials.push_back(std::move(trial));
     return Status::Ok();
-  };
-
-  for (const std::string& voice : options.voices) {
-    if (options.tuning_only && !isTuningVoice(voice)) continue;
-    for (int rate : options.rates_wpm)
-      for (double snr : options.snrs_db)
-        for (const CommandInfo& info : allCommands()) {
-          // Say the phrase as written in the command list, in lower case.
-          std::string text(info.phrase);
-          std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
-          status = runTrial(text, info.command, voice, rate, snr);
-          if (!status.ok()) return status;
-        }
-  }
-  for (const std::string& voice : options.oog_voices) {
-    if (options.tuning_only && !isTuningVoice(voice)) continue;
-    for (int rate : options.oog_rates_wpm)
-      for (double snr : options.snrs_db)
-        for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences(), &thirdSentences()}) {
-          if (options.tuning_only && list != &outOfGrammarSentences()) continue;
-          for (const std::string& sentence : *list) {
-            status = runTrial(sentence, std::nullopt, voice, rate, snr);
-            if (!status.ok()) return status;
-          }
-        }
   }
 
+  Status finishTrial(const AudioBuffer& spoken, std::uint32_t seed, SpeechTrial trial) {
+    trial.source = source_;
+    const Stream stream = makeStream(spoken, trial.snr_db, seed);
+    const Heard heard = listen(recognizer_, options_.listener, stream.audio, meter_);
+    if (Status s = decide(recognizer_, options_, heard, stream.speech_end, &trial, meter_); !s.ok()) return s;
+    if (options_.on_trial) options_.on_trial(trial);
+    report_->trials.push_back(std::move(trial));
+    return Status::Ok();
+  }
+
+  speech::Recognizer& recognizer_;
+  const SpeechBenchOptions& options_;
+  SpeechSource source_;
+  SpeechBenchReport* report_;
+  Meter* meter_;
+};
+
+SpeechSourceReport summarize(SpeechSource source, const std::vector<SpeechTrial>& trials) {
+  SpeechSourceReport rep;
+  rep.source = source;
   std::vector<double> latencies, decides;
-  for (const SpeechTrial& t : report->trials)
+  for (const SpeechTrial& t : trials) {
+    if (t.source != source) continue;
+    rep.total.add(t);
+    (t.third_list ? rep.third : t.held_out ? rep.held_out : rep.tuning).add(t);
     if (t.expected && t.accepted) {
       latencies.push_back(t.latency_ms);
       decides.push_back(t.decide_ms);
     }
-  for (SpeechSplit* split : {&report->total, &report->tuning, &report->held_out, &report->third}) split->finish();
-  report->median_latency_ms = percentile(latencies, 0.5);
-  report->p90_latency_ms = percentile(latencies, 0.9);
-  report->max_latency_ms = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
-  report->median_decide_ms = percentile(decides, 0.5);
-  report->real_time_factor = audio_seconds > 0 ? busy_seconds / audio_seconds : 0;
-  report->cpu_real_time_factor = audio_seconds > 0 ? cpu_seconds / audio_seconds : 0;
+  }
+  for (SpeechSplit* split : {&rep.total, &rep.tuning, &rep.held_out, &rep.third}) split->finish();
+  rep.median_latency_ms = percentile(latencies, 0.5);
+  rep.p90_latency_ms = percentile(latencies, 0.9);
+  rep.max_latency_ms = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
+  rep.median_decide_ms = percentile(decides, 0.5);
+  return rep;
+}
+
+}  // namespace
+
+Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report) {
+  std::unique_ptr<speech::Recognizer> recognizer;
+  Status status = speech::Recognizer::create(options.recognizer, &recognizer);
+  if (!status.ok()) return status;
+  *report = SpeechBenchReport{};
+  Meter meter;
+  for (SpeechSource source : options.sources) {
+    status = SourceRun(*recognizer, options, source, report, &meter).run();
+    if (!status.ok()) return status;
+    report->sources.push_back(summarize(source, report->trials));
+  }
+  report->real_time_factor = meter.audio_seconds > 0 ? meter.busy_seconds / meter.audio_seconds : 0;
+  report->cpu_real_time_factor = meter.audio_seconds > 0 ? meter.cpu_seconds / meter.audio_seconds : 0;
   return Status::Ok();
 }
 

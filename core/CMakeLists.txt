@@ -13,6 +13,7 @@ add_library(pbd_core
   src/edits.cpp
   src/history.cpp
   src/commands.cpp
+  src/confirmation.cpp
   src/robot.cpp
   src/session.cpp
   src/action_library.cpp

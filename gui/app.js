@@ -21,6 +21,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/controls/OrbitControls.js';
 import { TransformControls } from 'three/controls/TransformControls.js';
+import { showQuestion } from './confirm.js';
 
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);  // the robot's frames are z-up (REP 103)
 
@@ -333,6 +334,7 @@ function applyState(s) {
   drawWorld(s.world);
   drawAction(s);
   drawPanel(s);
+  showQuestion(s.question, (answer) => api('POST', '/api/answer', { answer }));
   updateRobot(s.robot);
   if (gizmoOwner && !gizmo.dragging) placeGizmo();
   refreshReachability();

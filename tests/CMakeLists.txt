@@ -27,6 +27,7 @@ pbd_add_test(core_tests SOURCES
   core/edits_test.cpp
   core/history_test.cpp
   core/session_test.cpp
+  core/confirmation_test.cpp
 )
 
 pbd_add_test(execution_tests SOURCES

@@ -30,6 +30,7 @@ const char* toString(Response::Outcome outcome) {
     case Response::Outcome::kDone: return "done";
     case Response::Outcome::kNoChange: return "no_change";
     case Response::Outcome::kRefused: return "refused";
+    case Response::Outcome::kAsked: return "asked";
   }
   return "refused";
 }
@@ -94,6 +95,7 @@ Response Session::handle(std::string_view text) {
 
 Response Session::handle(Command command) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
+  confirmation_.clear();
   Response r = (executing_ && command != Command::kStopExecution)
                    ? respond(command, Response::Outcome::kRefused, kBusySentence, GazeGesture::kShake)
                    : dispatch(command);
@@ -452,6 +454,7 @@ SessionSnapshot Session::snapshot() const {
   s.current_action = current_;
   s.world_landmarks = world_;
   s.executing = executing_;
+  s.question = confirmation_.pending();
   if (current_) {
     auto it = histories_.find(current_->id);
     if (it != histories_.end()) {
@@ -465,6 +468,51 @@ SessionSnapshot Session::snapshot() const {
 bool Session::executing() const {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   return executing_;
+}
+
+// ---- Confirmation of spoken commands (confirmation.h) ----------------------------
+
+Response Session::deliver(Response r) {
+  robot_.gesture(r.gaze);
+  if (voice_ && !r.sentence.empty()) voice_->say(r.sentence);
+  emit({SessionEvent::Kind::kResponse, r});
+  return r;
+}
+
+Response Session::cancelled(Command command, const std::string& why) {
+  // "Execute action cancelled." / "No answer: execute action cancelled."
+  std::string phrase(commandInfo(command).phrase);
+  for (char& c : phrase) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (why.empty()) phrase[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(phrase[0])));
+  return deliver(respond(command, Response::Outcome::kNoChange, why + phrase + " cancelled.", GazeGesture::kShake));
+}
+
+Response Session::handleSpoken(Command command, bool uncertain) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  if (executing_) return handle(command);
+  const Confirmation::Decision d = confirmation_.spoken(command, uncertain);
+  if (d.kind != Confirmation::Decision::Kind::kAsk) return handle(command);
+  return deliver(respond(command, Response::Outcome::kAsked, questionFor(command), GazeGesture::kNone));
+}
+
+Response Session::answer(Answer answer) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  const Confirmation::Decision d = confirmation_.answer(answer);
+  switch (d.kind) {
+    case Confirmation::Decision::Kind::kCarryOut: return handle(d.command);
+    case Confirmation::Decision::Kind::kCancel: return cancelled(d.command, "");
+    default: break;
+  }
+  Response r = respond(Command::kTestMicrophone, Response::Outcome::kRefused,
+                       std::string("There is no question to answer ") + toString(answer) + " to.", GazeGesture::kShake);
+  return deliver(r);
+}
+
+Response Session::expireQuestion() {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  const Confirmation::Decision d = confirmation_.expire();
+  if (d.kind == Confirmation::Decision::Kind::kCancel) return cancelled(d.command, "No answer: ");
+  return respond(Command::kTestMicrophone, Response::Outcome::kNoChange, "", GazeGesture::kNone);
 }
 
 }  // namespace pbd

@@ -34,6 +34,16 @@ std::string commandGrammarJsgf() {
   return g.str();
 }
 
+std::string commandOrAnswerGrammarJsgf() {
+  std::ostringstream g;
+  g << "#JSGF V1.0;\n\ngrammar pbd_answers;\n\n";
+  writeCommandRule(g, false);
+  g << "\npublic <utterance> = <command>";
+  for (const char* w : kAnswerWords) g << " | " << w;
+  g << ";\n";
+  return g.str();
+}
+
 std::set<std::string> commandWords() {
   std::set<std::string> words;
   for (const CommandInfo& info : allCommands()) {

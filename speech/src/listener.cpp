@@ -53,11 +53,16 @@ void SpeechListener::feed(const std::int16_t* samples, std::size_t count) {
   if (!pending_.empty()) {
     while (i < count && pending_.size() < kFrame) pending_.push_back(samples[i++]);
     if (pending_.size() < kFrame) return;
-    processFrame(pending_.data());
+    step(pending_.data());
     pending_.clear();
   }
-  for (; i + kFrame <= count; i += kFrame) processFrame(samples + i);
+  for (; i + kFrame <= count; i += kFrame) step(samples + i);
   pending_.assign(samples + i, samples + count);
+}
+
+void SpeechListener::step(const std::int16_t* frame) {
+  processFrame(frame);
+  if (frame_callback_) frame_callback_(frames_seen_ / 100.0, in_speech_);
 }
 
 void SpeechListener::processFrame(const std::int16_t* frame) {
@@ -104,7 +109,7 @@ void SpeechListener::processFrame(const std::int16_t* frame) {
   bool end = length >= options_.max_utterance_seconds || quiet_run_ >= long_hangover;
   if (!end && quiet_run_ >= short_hangover && !complete_checked_) {
     complete_checked_ = true;
-    end = recognizer_.partialCommand().has_value();
+    end = recognizer_.partialComplete();
   }
   if (quiet_run_ == 0) complete_checked_ = false;
   if (end) endUtterance((index + 1) / 100.0);

@@ -16,8 +16,9 @@ namespace pbd::speech {
 namespace {
 
 constexpr const char* kModelPackage = "pocketsphinx-en-us";
-// The grammar decoder's search.
+// The grammar decoder's two searches: the commands, and the commands with YES and NO.
 constexpr const char* kCommandSearch = "commands";
+constexpr const char* kAnswerSearch = "answers";
 
 // A time-aligned segment of a decoder's best path.
 struct Segment {
@@ -82,7 +83,8 @@ std::string missingFileMessage(const std::string& what, const std::string& path,
 Status writeGrammarDictionary(const std::string& dictionary, const std::string& out_path) {
   std::ifstream in(dictionary);
   if (!in) return Status::Error("speech recognizer: cannot read dictionary '" + dictionary + "'");
-  const std::set<std::string> words = commandWords();
+  std::set<std::string> words = commandWords();
+  for (const char* w : kAnswerWords) words.insert(w);
   std::set<std::string> found;
   std::ofstream out(out_path);
   std::string line;
@@ -135,6 +137,7 @@ ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, b
     if (rc == 0) rc = ps_set_search(ps, "phones");
   } else {
     rc = ps_set_jsgf_string(ps, kCommandSearch, commandGrammarJsgf().c_str());
+    if (rc == 0) rc = ps_set_jsgf_string(ps, kAnswerSearch, commandOrAnswerGrammarJsgf().c_str());
     if (rc == 0) rc = ps_set_search(ps, kCommandSearch);
   }
   if (rc != 0) {
@@ -184,10 +187,11 @@ PathRatios pathRatios(const std::vector<Segment>& words, const std::vector<Segme
   return r;
 }
 
-// The rejection rule on the three ratios.
-void decideOutcome(const PathRatios& ratios, const RecognizerOptions& o, Recognition* r) {
+// The rejection rule on the three ratios, and the margin above it.
+void decideOutcome(const PathRatios& ratios, const RecognizerOptions& o, bool answer_expected, Recognition* r) {
   const std::optional<Command> command = parseCommand(r->hypothesis);
-  if (!command || ratios.word_count == 0) {
+  const std::optional<Answer> answer = answer_expected ? parseAnswer(r->hypothesis) : std::nullopt;
+  if ((!command && !answer) || ratios.word_count == 0) {
     // The grammar decoder reached no final state: nothing in the grammar fits.
     r->outcome = Recognition::Outcome::kOutOfGrammar;
     return;
@@ -198,8 +202,12 @@ void decideOutcome(const PathRatios& ratios, const RecognizerOptions& o, Recogni
   } else if (r->worst_word_llr < o.min_word_llr) {
     r->outcome = Recognition::Outcome::kLowConfidence;
   } else {
-    r->outcome = Recognition::Outcome::kCommand;
+    r->outcome = command ? Recognition::Outcome::kCommand : Recognition::Outcome::kAnswer;
     r->command = command;
+    r->answer = answer;
+    r->margin = std::min({r->utterance_llr - min_utterance, r->worst_word_llr - o.min_word_llr,
+                          r->silence_llr - o.min_silence_llr});
+    r->uncertain = r->margin < o.min_certain_margin;
   }
 }
 
@@ -211,6 +219,7 @@ const char* toString(Recognition::Outcome outcome) {
     case Recognition::Outcome::kOutOfGrammar: return "out_of_grammar";
     case Recognition::Outcome::kLowConfidence: return "low_confidence";
     case Recognition::Outcome::kNoSpeech: return "no_speech";
+    case Recognition::Outcome::kAnswer: return "answer";
   }
   return "unknown";
 }
@@ -227,6 +236,7 @@ bool RecognizerOptions::IsValid(std::string* error) const {
   if (!(min_word_llr <= 0)) return fail("RecognizerOptions::min_word_llr must be <= 0");
   if (!(min_single_word_llr <= 0)) return fail("RecognizerOptions::min_single_word_llr must be <= 0");
   if (!(min_silence_llr <= 0)) return fail("RecognizerOptions::min_silence_llr must be <= 0");
+  if (!(min_certain_margin >= 0)) return fail("RecognizerOptions::min_certain_margin must be >= 0");
   if (!(min_speech_seconds >= 0 && min_speech_seconds < 10))
     return fail("RecognizerOptions::min_speech_seconds must be in [0, 10)");
   return true;
@@ -237,6 +247,7 @@ struct Recognizer::Impl {
   ps_decoder_t* grammar = nullptr;
   ps_decoder_t* phones = nullptr;
   bool in_utterance = false;
+  bool answer_expected = false;
   // Until the first utterance with speech ended: its samples, to decode it again with
   // the cepstral mean it set (Recognizer::end()).
   bool cmn_warm = false;
@@ -308,12 +319,21 @@ void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
   ps_process_raw(impl_->phones, samples, count, FALSE, FALSE);
 }
 
-std::optional<Command> Recognizer::partialCommand() {
-  if (!impl_->in_utterance) return std::nullopt;
+bool Recognizer::partialComplete() {
+  if (!impl_->in_utterance) return false;
   int32 score = 0;
   const char* hyp = ps_get_hyp(impl_->grammar, &score);
-  return hyp ? parseCommand(hyp) : std::nullopt;
+  if (!hyp) return false;
+  return parseCommand(hyp).has_value() || (impl_->answer_expected && parseAnswer(hyp).has_value());
 }
+
+void Recognizer::expectAnswer(bool expect) {
+  if (expect == impl_->answer_expected || impl_->in_utterance) return;
+  // Both searches were built at create(): switching only selects one.
+  if (ps_set_search(impl_->grammar, expect ? kAnswerSearch : kCommandSearch) == 0) impl_->answer_expected = expect;
+}
+
+bool Recognizer::answerExpected() const { return impl_->answer_expected; }
 
 Recognition Recognizer::end() {
   Recognition r = decide();
@@ -364,7 +384,7 @@ Recognition Recognizer::decide() {
   r.worst_word_llr = ratios.worst_word_llr;
   r.worst_word = ratios.worst_word;
   r.silence_llr = ratios.silence_llr;
-  decideOutcome(ratios, impl_->options, &r);
+  decideOutcome(ratios, impl_->options, impl_->answer_expected, &r);
   return r;
 }
 

@@ -182,6 +182,44 @@ TEST_F(ServeApiTest, CommandAtTheWrongTimeIsRefusedWithTheSentence) {
   EXPECT_TRUE(state()["actions"].empty());
 }
 
+// A spoken command asked back (core/confirmation.h) shows in the state as "question";
+// POST /api/answer answers it as saying YES or NO would; the page's own commands are
+// never asked back.
+TEST_F(ServeApiTest, TheQuestionOfASpokenCommandIsAnsweredFromThePage) {
+  demonstrate(2);
+  EXPECT_TRUE(state()["question"].is_null());
+  ASSERT_EQ(stack->session().handleSpoken(Command::kDeleteLastPose, false).outcome, Response::Outcome::kAsked);
+  const json q = state()["question"];
+  EXPECT_EQ(q["command"], "delete_last_pose");
+  EXPECT_EQ(q["sentence"], "Did you say delete last pose?");
+  EXPECT_EQ(state()["current_action"]["steps"].size(), 2u);
+
+  Reply r = post("/api/answer", {{"answer", "maybe"}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("'maybe' is not 'yes' or 'no'"));
+  EXPECT_EQ(post("/api/answer", {{"answer", "yes"}, {"extra", 1}}).status, 400);
+  EXPECT_EQ(call("GET", "/api/answer").status, 405);
+  EXPECT_FALSE(state()["question"].is_null()) << "a bad request changes nothing";
+
+  r = post("/api/answer", {{"answer", "yes"}});
+  EXPECT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["sentence"], "Last pose deleted.");
+  EXPECT_EQ(state()["current_action"]["steps"].size(), 1u);
+  EXPECT_TRUE(state()["question"].is_null());
+
+  stack->session().handleSpoken(Command::kDeleteAllPoses, false);
+  r = post("/api/answer", {{"answer", "no"}});
+  EXPECT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["sentence"], "Delete all poses cancelled.");
+  EXPECT_EQ(state()["current_action"]["steps"].size(), 1u);
+  r = post("/api/answer", {{"answer", "yes"}});
+  EXPECT_EQ(r.status, 409) << "nothing is asked";
+
+  r = command("delete_last_pose");  // from the page: at once
+  EXPECT_EQ(r.body["outcome"], "done");
+  EXPECT_TRUE(state()["current_action"]["steps"].empty());
+}
+
 TEST_F(ServeApiTest, ArmMovesByJointsAndByIk) {
   // Stiff arm: refused.
   Reply r = post("/api/arm/joints", {{"arm", "right"}, {"joints", {-0.4, 0.3, -0.6, -1.3, 0.2, -0.9, 0.1}}});

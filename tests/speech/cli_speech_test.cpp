@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sys/wait.h>
 
+#include "pbd/speech/audio.h"
+#include "speech/speech_test_util.h"
 #include "util/test_util.h"
 
 namespace pbd {
@@ -53,6 +55,34 @@ TEST(PbdListen, IgnoresASentenceThatIsNotACommand) {
   CliRun listen = run("listen --json " + wav);
   EXPECT_EQ(listen.exit_code, 0) << listen.out;
   EXPECT_THAT(listen.out, HasSubstr("\"commands\": []"));
+}
+
+// Confirmation without a session: EXECUTE ACTION is asked back and confirmed by YES
+// (printed: carried out), DELETE ALL POSES is asked back and the file ends before an
+// answer (cancelled, not printed).
+TEST(PbdListen, AsksBackAndPrintsOnlyWhatWasConfirmed) {
+  test::TempDir dir;
+  const std::string wav = dir.file("confirm.wav");
+  ASSERT_THAT(speech::writeWav(wav, speech::fixture::concat({speech::fixture::spokenAudio("execute action", "en-us", 175, -1, 0.5, 0.8, 1),
+                                                             speech::fixture::spokenAudio("yes", "en-us", 175, -1, 0.0, 0.8, 2),
+                                                             speech::fixture::spokenAudio("delete all poses", "en-us", 175, -1, 0.0, 1.0, 3)})),
+              IsOk());
+  CliRun listen = run("listen " + wav);
+  EXPECT_EQ(listen.exit_code, 0) << listen.out;
+  EXPECT_THAT(listen.out, HasSubstr("Did you say execute action? (YES or NO)"));
+  EXPECT_THAT(listen.out, HasSubstr("EXECUTE ACTION\n"));
+  EXPECT_THAT(listen.out, HasSubstr("cancelled DELETE ALL POSES: no answer"));
+  EXPECT_THAT(listen.out, Not(HasSubstr("DELETE ALL POSES\n")));
+
+  CliRun json = run("listen --json " + wav);
+  EXPECT_EQ(json.exit_code, 0) << json.out;
+  EXPECT_THAT(json.out, HasSubstr("\"commands\": [\"execute_action\"]"));
+  EXPECT_THAT(json.out, HasSubstr("\"answer\": \"yes\""));
+  EXPECT_THAT(json.out, HasSubstr("\"expired\": true"));
+
+  CliRun bad = run("listen --answer-timeout 0 " + wav);
+  EXPECT_EQ(bad.exit_code, 1) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("--answer-timeout"));
 }
 
 TEST(PbdListen, BadInputAndMissingModelAreClearErrors) {

@@ -46,5 +46,13 @@ TEST(Grammar, WordsAreTheCommandsWords) {
   }
 }
 
+TEST(Grammar, TheAnswerGrammarHoldsEveryCommandAndYesAndNo) {
+  const std::string g = commandOrAnswerGrammarJsgf();
+  EXPECT_THAT(g, HasSubstr("public <utterance> = <command> | yes | no;"));
+  EXPECT_THAT(g, ::testing::Not(HasSubstr("public <command>")));
+  for (const CommandInfo& info : allCommands()) EXPECT_THAT(g, HasSubstr(lower(info.phrase)));
+  EXPECT_THAT(commandGrammarJsgf(), ::testing::Not(HasSubstr("yes")));
+}
+
 }  // namespace
 }  // namespace pbd::speech

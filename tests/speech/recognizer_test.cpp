@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "pbd/core/commands.h"
@@ -108,6 +109,55 @@ TEST_F(RecognizerTest, ResamplesInputAtAnotherRate) {
   EXPECT_EQ(*r.command, Command::kStopExecution);
 }
 
+// The answer grammar (core/confirmation.h): YES and NO are heard only while an answer
+// is expected; commands still are.
+TEST_F(RecognizerTest, HearsYesAndNoOnlyWhileAnAnswerIsExpected) {
+  for (double snr : {-1.0, 20.0}) {
+    recognizer_->expectAnswer(true);
+    ASSERT_TRUE(recognizer_->answerExpected());
+    for (const char* voice : {"en-us", "en-us+m3"}) {
+      const Recognition yes = hear(*recognizer_, fixture::spokenAudio("yes", voice, 175, snr, 0.5, 0.8, 11));
+      EXPECT_EQ(yes.outcome, Recognition::Outcome::kAnswer) << voice << " SNR " << snr << ": " << toString(yes.outcome)
+                                                            << " \"" << yes.hypothesis << "\" llr " << yes.utterance_llr;
+      EXPECT_EQ(yes.answer, Answer::kYes);
+      EXPECT_FALSE(yes.command.has_value());
+      const Recognition no = hear(*recognizer_, fixture::spokenAudio("no", voice, 175, snr, 0.5, 0.8, 12));
+      EXPECT_EQ(no.answer, Answer::kNo) << voice << " SNR " << snr << ": " << toString(no.outcome) << " \""
+                                        << no.hypothesis << "\" llr " << no.utterance_llr;
+    }
+    const Recognition command = hear(*recognizer_, fixture::spokenAudio("save pose", "en-us", 175, snr, 0.5, 0.8, 13));
+    EXPECT_EQ(command.command, Command::kSavePose);
+    EXPECT_GT(command.margin, 0.0);
+    recognizer_->expectAnswer(false);
+    const Recognition stray = hear(*recognizer_, fixture::spokenAudio("yes", "en-us", 175, snr, 0.5, 0.8, 14));
+    EXPECT_NE(stray.outcome, Recognition::Outcome::kAnswer) << "\"" << stray.hypothesis << "\"";
+    EXPECT_FALSE(stray.answer.has_value());
+  }
+}
+
+// The margin is the smallest slack above the thresholds: raising a threshold by the
+// margin of an accepted command makes it uncertain first, then (beyond) rejected.
+TEST(RecognizerMargin, IsTheSlackAboveTheThresholds) {
+  const AudioBuffer audio = fixture::spokenAudio("record object poses");
+  std::unique_ptr<Recognizer> plain;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &plain), IsOk());
+  const Recognition r = plain->recognize(audio);
+  ASSERT_TRUE(r.accepted()) << toString(r.outcome);
+  EXPECT_FALSE(r.uncertain);
+  const RecognizerOptions d;
+  EXPECT_NEAR(r.margin,
+              std::min({r.utterance_llr - d.min_utterance_llr, r.worst_word_llr - d.min_word_llr,
+                        r.silence_llr - d.min_silence_llr}),
+              1e-9);
+  RecognizerOptions unsure;
+  unsure.min_certain_margin = r.margin + 0.01;
+  std::unique_ptr<Recognizer> strict;
+  ASSERT_THAT(Recognizer::create(unsure, &strict), IsOk());
+  const Recognition u = strict->recognize(audio);
+  ASSERT_TRUE(u.accepted());
+  EXPECT_TRUE(u.uncertain) << "margin " << u.margin;
+}
+
 TEST(RecognizerCreate, MissingModelSaysWhichPackageInstallsIt) {
   std::unique_ptr<Recognizer> recognizer;
   RecognizerOptions options;
@@ -132,6 +182,8 @@ TEST(RecognizerCreate, RefusesInvalidOptions) {
                                  "min_word_llr");
   pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_silence_llr = 1; },
                                  "min_silence_llr");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_certain_margin = -1; },
+                                 "min_certain_margin");
   RecognizerOptions options;
   options.min_word_llr = 0.5;
   std::unique_ptr<Recognizer> recognizer;

@@ -49,7 +49,8 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
       {"what a nice day it is", "en-us", 175},  // not a command: ignored
       {"save pose", "en-us+f5", 175},
       {"hold right arm", "en-us", 160},
-      {"execute action", "en-us", 175},
+      {"execute action", "en-us", 175},  // asked back ...
+      {"yes", "en-us", 175},             // ... and confirmed
       {"stop execution", "en-us+m3", 190},
   };
   std::vector<AudioBuffer> parts;
@@ -81,7 +82,7 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
     if (e.response->command == Command::kStopExecution) executor.finish(ExecutionReport::Outcome::kStopped);
   });
   ASSERT_THAT(driver.listenWav(commands_wav), IsOk());
-  EXPECT_EQ(driver.commands(), 8);
+  EXPECT_EQ(driver.commands(), 9);
   EXPECT_EQ(driver.rejected(), ignored);
   // A file that is no WAV: an error naming it, and the session is untouched.
   test::writeFile(dir.file("not_audio.wav"), "hello");
@@ -93,17 +94,19 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   for (const Response& r : responses) heard.push_back(r.command);
   EXPECT_THAT(heard, ElementsAre(Command::kTestMicrophone, Command::kCreateNewAction, Command::kReleaseRightArm,
                                  Command::kSavePose, Command::kSavePose, Command::kHoldRightArm,
-                                 Command::kExecuteAction, Command::kStopExecution));
+                                 Command::kExecuteAction, Command::kExecuteAction, Command::kStopExecution));
   EXPECT_EQ(ignored, 1);
-  ASSERT_EQ(responses.size(), 8u);
+  ASSERT_EQ(responses.size(), 9u);
   EXPECT_EQ(responses[0].sentence, "Microphone working.");
   EXPECT_EQ(responses[1].sentence, "Created action 1.");
   EXPECT_EQ(responses[2].sentence, "Right arm released.");
   EXPECT_EQ(responses[3].sentence, "Saved pose 1.");
   EXPECT_EQ(responses[4].sentence, "Saved pose 2.");
   EXPECT_EQ(responses[5].sentence, "Right arm holding.");
-  EXPECT_EQ(responses[6].sentence, "Starting execution.");
-  EXPECT_EQ(responses[7].sentence, "Stopping execution.");
+  EXPECT_EQ(responses[6].sentence, "Did you say execute action?");
+  EXPECT_EQ(responses[6].outcome, Response::Outcome::kAsked);
+  EXPECT_EQ(responses[7].sentence, "Starting execution.");
+  EXPECT_EQ(responses[8].sentence, "Stopping execution.");
   for (const Response& r : responses) EXPECT_TRUE(r.accepted()) << r.sentence;
 
   // The state the voice commands left behind, in the session and in the library.
@@ -117,11 +120,68 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   EXPECT_FALSE(session.executing());
 
   // The robot answered aloud: every sentence went to the answers WAV.
-  EXPECT_GE(voice.said.size(), 8u);
+  EXPECT_GE(voice.said.size(), 9u);
   AudioBuffer answers;
   ASSERT_THAT(readWav(dir.file("answers.wav"), &answers), IsOk());
-  EXPECT_GT(answers.durationSeconds(), 8 * 0.6);
+  EXPECT_GT(answers.durationSeconds(), 9 * 0.6);
   EXPECT_EQ(voice.speaker_.lastError(), "");
+}
+
+// Confirmation by voice (core/confirmation.h): DELETE LAST POSE asked back and
+// confirmed with YES, DELETE ALL POSES cancelled with NO, EXECUTE ACTION cancelled by
+// silence longer than the answer timeout; a stray NO with no question pending is not
+// even in the grammar then: ignored.
+TEST(SessionByVoice, SpokenDeletesAndExecutionWaitForYes) {
+  pbd::test::TempDir dir;
+  struct Line {
+    const char* text;
+    double pause_after;  // s of silence after it
+  };
+  const std::vector<Line> script = {
+      {"create new action", 0.8}, {"release right arm", 0.8}, {"save pose", 0.8}, {"save pose", 0.8},
+      {"save pose", 0.8},         {"delete last pose", 0.8},  {"yes", 0.8},       {"delete all poses", 0.8},
+      {"no", 0.8},                {"hold right arm", 0.8},    {"execute action", 5.5}, {"no", 0.8},
+  };
+  std::vector<AudioBuffer> parts;
+  for (std::size_t i = 0; i < script.size(); ++i)
+    parts.push_back(fixture::spokenAudio(script[i].text, "en-us", 175, 20.0, i == 0 ? 0.5 : 0.0, script[i].pause_after,
+                                         static_cast<std::uint32_t>(200 + i)));
+  const std::string wav = dir.file("confirm.wav");
+  ASSERT_THAT(writeWav(wav, fixture::concat(parts)), IsOk());
+
+  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
+  pbd::test::FakeRobot robot;
+  pbd::test::FakeLandmarkSource landmarks;
+  pbd::test::FakeExecutor executor;
+  pbd::test::FakeVoice voice;
+  Session session(robot, landmarks, executor, &voice, library);
+  std::unique_ptr<Recognizer> recognizer;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
+  std::vector<std::string> said;
+  int expired = 0, ignored = 0;
+  SessionDialog dialog(session);
+  VoiceDialogOptions options;
+  options.answer_timeout_seconds = 4.0;
+  VoiceSessionDriver driver(dialog, *recognizer, options, [&](const VoiceEvent& e) {
+    if (e.expired) ++expired;
+    if (e.response)
+      said.push_back(e.response->sentence);
+    else
+      ++ignored;
+  });
+  ASSERT_THAT(driver.listenWav(wav), IsOk());
+
+  EXPECT_THAT(said, ElementsAre("Created action 1.", "Right arm released.", "Saved pose 1.", "Saved pose 2.",
+                                "Saved pose 3.", "Did you say delete last pose?", "Last pose deleted.",
+                                "Did you say delete all poses?", "Delete all poses cancelled.", "Right arm holding.",
+                                "Did you say execute action?", "No answer: execute action cancelled."));
+  EXPECT_EQ(expired, 1);
+  EXPECT_EQ(ignored, 1);  // the last "no"
+  ASSERT_TRUE(session.snapshot().current_action.has_value());
+  EXPECT_EQ(session.snapshot().current_action->steps.size(), 2u);  // three saved, one deleted
+  EXPECT_EQ(executor.starts, 0);
+  EXPECT_FALSE(session.snapshot().question);
+  EXPECT_FALSE(recognizer->answerExpected());
 }
 
 }  // namespace

@@ -16,6 +16,10 @@
 // - Every change to an action (saved pose, deleted pose, GUI edit, undo) is written
 //   to the library in one transaction before it is acknowledged; if the write fails
 //   the change is dropped and the answer says so.
+// - A spoken command that moves the robot or deletes, or that the recognizer was unsure
+//   of, is asked back (confirmation.h): handleSpoken() says "Did you say ...?" and
+//   keeps it pending until answer() or expireQuestion(); any other handle() drops the
+//   pending question. handle() itself (the GUI, the HTTP API, tests) never asks back.
 // - Thread-safe: one lock serializes commands, edits and execution callbacks, so
 //   several front ends may drive one session; requests apply in arrival order.
 #pragma once
@@ -33,6 +37,7 @@
 #include "pbd/core/action.h"
 #include "pbd/core/action_library.h"
 #include "pbd/core/commands.h"
+#include "pbd/core/confirmation.h"
 #include "pbd/core/edits.h"
 #include "pbd/core/frame_assignment.h"
 #include "pbd/core/history.h"
@@ -57,6 +62,8 @@ struct Response {
     kDone,     // carried out; the state changed as asked
     kNoChange, // nothing to do (the arm was already released, ...); not an error
     kRefused,  // makes no sense now, or failed; nothing changed; the sentence says why
+    kAsked,    // a spoken command asked back: nothing changed yet; the sentence is the
+               // question, `command` waits for Session::answer()
   };
   Command command = Command::kTestMicrophone;  // meaningless for edits
   Outcome outcome = Outcome::kDone;
@@ -82,6 +89,8 @@ struct SessionSnapshot {
   bool executing = false;
   bool can_undo = false;
   bool can_redo = false;
+  // The spoken command waiting for YES or NO (Session::handleSpoken), if any.
+  std::optional<Command> question;
 };
 
 // What listeners hear: every response (to commands, edits and the end of an
@@ -107,6 +116,18 @@ class Session {
   // A phrase or an id (see parseCommand); an unknown one is refused with a sentence
   // that quotes it.
   Response handle(std::string_view text);
+
+  // A command heard by speech; `uncertain`: the recognizer's margin was low. Carried out
+  // as handle() does, unless it must be asked back (asksBack(), or uncertain, and not
+  // while executing, where handle()'s rules apply at once): then the answer is the
+  // question (kAsked) and the command waits for answer().
+  Response handleSpoken(Command command, bool uncertain);
+  // The answer to the pending question: YES carries its command out (handle()), NO
+  // cancels it (kNoChange). Refused when no question is pending.
+  Response answer(Answer answer);
+  // No answer came in time: the pending question is cancelled (kNoChange; also when
+  // there is none, with an empty sentence and nothing said).
+  Response expireQuestion();
 
   // Applies a GUI edit to the current action (undoable with UNDO or undo()).
   Response edit(const EditRequest& request);
@@ -146,6 +167,9 @@ class Session {
   void onExecutionFinished(const ExecutionReport& report);
   Response respond(Command command, Response::Outcome outcome, std::string sentence, GazeGesture gaze);
   void emit(const SessionEvent& event);
+  // Gestures, says and emits `r` (what handle() does with every answer).
+  Response deliver(Response r);
+  Response cancelled(Command command, const std::string& why);
 
   Robot& robot_;
   LandmarkSource& landmarks_;
@@ -162,6 +186,7 @@ class Session {
   std::vector<Landmark> world_;
   bool executing_ = false;
   bool stop_requested_ = false;
+  Confirmation confirmation_;
   std::vector<std::function<void(const SessionEvent&)>> listeners_;
 };
 

@@ -16,7 +16,14 @@ namespace pbd::speech {
 //   public <command> = test microphone | release right arm | ... ;
 std::string commandGrammarJsgf();
 
-// Every word the grammar uses, lower case.
+// The grammar while the dialog waits for an answer (Recognizer::expectAnswer): the
+// commands and the two answers,
+//   public <utterance> = <command> | yes | no ;
+std::string commandOrAnswerGrammarJsgf();
+// The answers' words (core/confirmation.h), as the dictionary spells them.
+inline constexpr const char* kAnswerWords[] = {"yes", "no"};
+
+// Every command word, lower case.
 std::set<std::string> commandWords();
 
 }  // namespace pbd::speech

@@ -77,16 +77,25 @@ class SpeechListener {
   // Captures from the ALSA device until `stop` becomes true.
   Status listenMicrophone(const std::string& device, const std::atomic<bool>& stop);
 
+  // Called after every 10 ms frame with the stream time at its end and whether an
+  // utterance is in progress (between utterances the recognizer may be reconfigured:
+  // Recognizer::expectAnswer). VoiceSessionDriver times its questions out with it.
+  void setFrameCallback(std::function<void(double stream_seconds, bool in_utterance)> callback) {
+    frame_callback_ = std::move(callback);
+  }
+
   // Seconds of audio fed so far.
   double streamSeconds() const;
 
  private:
+  void step(const std::int16_t* frame);  // processFrame, then the frame callback
   void processFrame(const std::int16_t* frame);
   void endUtterance(double end_seconds);
 
   Recognizer& recognizer_;
   ListenerOptions options_;
   Callback callback_;
+  std::function<void(double, bool)> frame_callback_;
   std::vector<std::int16_t> pending_;         // samples of an incomplete frame
   std::deque<std::vector<std::int16_t>> preroll_;  // recent non-speech frames
   std::size_t frames_seen_ = 0;

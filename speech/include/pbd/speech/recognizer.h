@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "pbd/core/commands.h"
+#include "pbd/core/confirmation.h"
 #include "pbd/core/status.h"
 #include "pbd/speech/audio.h"
 
@@ -61,6 +62,12 @@ struct RecognizerOptions {
   double min_silence_llr = -3.6;
   // Utterances shorter than this (s) are "no speech" (a click, a cough). Default 0.2.
   double min_speech_seconds = 0.2;
+  // A command accepted with a margin (Recognition::margin) below this is uncertain: the
+  // dialog asks it back (core/confirmation.h). 0 = never uncertain. Chosen on the eSpeak
+  // tuning split of `pbd bench speech` at 175 wpm (speech/README.md): 7 of its 74
+  // accepted commands lie below 0.5 and are asked back. Default 0.5.
+  double min_certain_margin = 0.5;
+
   bool IsValid(std::string* error) const;
 };
 
@@ -70,9 +77,17 @@ struct Recognition {
     kOutOfGrammar,   // the grammar cannot explain the utterance
     kLowConfidence,  // it nearly can, but some word of the best command fits badly
     kNoSpeech,       // nothing (or too little) was heard
+    kAnswer,         // YES or NO (only while an answer is expected): `answer` is set
   };
   Outcome outcome = Outcome::kNoSpeech;
   std::optional<Command> command;  // only for kCommand
+  std::optional<Answer> answer;    // only for kAnswer
+  // For kCommand and kAnswer: how far the ratios lie above their rejection thresholds,
+  // the smallest of (utterance_llr - its threshold, worst_word_llr - min_word_llr,
+  // silence_llr - min_silence_llr), per frame (natural log); and whether it is below
+  // RecognizerOptions::min_certain_margin.
+  double margin = 0;
+  bool uncertain = false;
   // The grammar decoder's best phrase ("save pose"), also when rejected; may be empty.
   std::string hypothesis;
   // The phone loop's best phone sequence (diagnostics).
@@ -110,10 +125,17 @@ class Recognizer {
   void begin();
   void feed(const std::int16_t* samples, std::size_t count);
   Recognition end();
-  // During an utterance: the command the grammar decoder's best path so far spells
-  // out completely, if any (a prefix such as "release left" is none). Lets the
-  // endpointer end an utterance early only when it is already a whole command.
-  std::optional<Command> partialCommand();
+  // During an utterance: whether the grammar decoder's best path so far spells out a
+  // whole command (a prefix such as "release left" is none) or, while an answer is
+  // expected, YES or NO. Lets the endpointer end an utterance early only then.
+  bool partialComplete();
+
+  // Whether YES and NO are in the grammar (besides the commands): on while the dialog
+  // waits for the answer to a question (core/confirmation.h), off otherwise, so that
+  // a stray "no" is never heard when nothing was asked. Between utterances only (an
+  // utterance in progress is decoded with the grammar it began with). Default off.
+  void expectAnswer(bool expect);
+  bool answerExpected() const;
 
   // One whole utterance (resampled to 16 kHz when needed).
   Recognition recognize(const AudioBuffer& audio);
