@@ -208,6 +208,8 @@ void addRecognizerOptions(CLI::App* cmd, speech::RecognizerOptions* r) {
   cmd->add_option("--min-utterance-llr", r->min_utterance_llr, "Reject below this per-frame LLR")->capture_default_str();
   cmd->add_option("--min-single-word-llr", r->min_single_word_llr, "The same for a one-word command")
       ->capture_default_str();
+  cmd->add_option("--min-answer-llr", r->min_answer_llr, "The same for YES or NO after a question")
+      ->capture_default_str();
   cmd->add_option("--min-word-llr", r->min_word_llr, "Reject when a word is below this LLR")->capture_default_str();
   cmd->add_option("--min-silence-llr", r->min_silence_llr, "Reject when a silence is below this LLR")
       ->capture_default_str();
@@ -348,6 +350,7 @@ int runBench(BenchArgs args) {
     for (double snr : o.snrs_db) j["snr_db"].push_back(snr < 0 ? ojson(nullptr) : ojson(snr));
     j["thresholds"] = {{"min_utterance_llr", o.recognizer.min_utterance_llr},
                        {"min_single_word_llr", o.recognizer.min_single_word_llr},
+                       {"min_answer_llr", o.recognizer.min_answer_llr},
                        {"min_word_llr", o.recognizer.min_word_llr},
                        {"min_silence_llr", o.recognizer.min_silence_llr},
                        {"min_certain_margin", o.recognizer.min_certain_margin}};

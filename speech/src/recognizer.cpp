@@ -196,7 +196,8 @@ void decideOutcome(const PathRatios& ratios, const RecognizerOptions& o, bool an
     r->outcome = Recognition::Outcome::kOutOfGrammar;
     return;
   }
-  const double min_utterance = ratios.word_count == 1 ? o.min_single_word_llr : o.min_utterance_llr;
+  const double min_utterance =
+      !command ? o.min_answer_llr : ratios.word_count == 1 ? o.min_single_word_llr : o.min_utterance_llr;
   if (r->utterance_llr < min_utterance || r->silence_llr < o.min_silence_llr) {
     r->outcome = Recognition::Outcome::kOutOfGrammar;
   } else if (r->worst_word_llr < o.min_word_llr) {
@@ -235,6 +236,7 @@ bool RecognizerOptions::IsValid(std::string* error) const {
   if (!(min_utterance_llr <= 0)) return fail("RecognizerOptions::min_utterance_llr must be <= 0");
   if (!(min_word_llr <= 0)) return fail("RecognizerOptions::min_word_llr must be <= 0");
   if (!(min_single_word_llr <= 0)) return fail("RecognizerOptions::min_single_word_llr must be <= 0");
+  if (!(min_answer_llr <= 0)) return fail("RecognizerOptions::min_answer_llr must be <= 0");
   if (!(min_silence_llr <= 0)) return fail("RecognizerOptions::min_silence_llr must be <= 0");
   if (!(min_certain_margin >= 0)) return fail("RecognizerOptions::min_certain_margin must be >= 0");
   if (!(min_speech_seconds >= 0 && min_speech_seconds < 10))

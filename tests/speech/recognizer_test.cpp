@@ -184,6 +184,8 @@ TEST(RecognizerCreate, RefusesInvalidOptions) {
                                  "min_silence_llr");
   pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_certain_margin = -1; },
                                  "min_certain_margin");
+  pbd::test::expectOptionChecked(RecognizerOptions{}, [](RecognizerOptions& o) { o.min_answer_llr = 0.1; },
+                                 "min_answer_llr");
   RecognizerOptions options;
   options.min_word_llr = 0.5;
   std::unique_ptr<Recognizer> recognizer;

@@ -54,6 +54,13 @@ struct RecognizerOptions {
   // The same for a one-word command (UNDO): a single short word is the easiest for
   // other speech to match, so it must fit better. Default -1.8.
   double min_single_word_llr = -1.8;
+  // The same for YES or NO while a question is pending (Recognizer::expectAnswer). Not
+  // the one-word threshold: that one is strict so that other speech is not taken for UNDO
+  // at any time, while an answer is only heard in the seconds after a question about a
+  // command already heard. On the built voices' tuning speaker (flite slt) at 20 dB SNR,
+  // "yes" after "execute action" scored -0.5 to -2.5: the one-word -1.8 rejected 4 of 8
+  // (speech/README.md). Default -3.4 (min_utterance_llr's).
+  double min_answer_llr = -3.4;
   // Each word of the best command: below this the utterance is low confidence (one
   // word of it was not said). Default -5.2.
   double min_word_llr = -5.2;
