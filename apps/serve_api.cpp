@@ -529,6 +529,9 @@ std::string ServeApi::stateJson() const {
   j["can_undo"] = s.can_undo;
   j["can_redo"] = s.can_redo;
   j["version"] = s.version;
+  // A spoken command asked back, waiting for YES or NO (POST /api/answer).
+  j["question"] = s.question ? json{{"command", commandInfo(*s.question).id}, {"sentence", questionFor(*s.question)}}
+                             : json(nullptr);
   j["robot"] = json::parse(robotJson());
   j["world"] = json::parse(world_.snapshotJson());
   return j.dump();
@@ -665,6 +668,7 @@ struct ServeApi::Routes {
     return ok(list);
   }
   static ApiReply command(ServeApi& api, const json& body);
+  static ApiReply answer(ServeApi& api, const json& body);
   static ApiReply redo(ServeApi& api, const json& body);
   static ApiReply selectAction(ServeApi& api, const json& body);
   static ApiReply edit(ServeApi& api, const json& body);
@@ -688,6 +692,7 @@ const std::vector<ServeApi::Routes::Route>& ServeApi::Routes::table() {
       {"GET", "/api/commands", false, &commands},
       {"GET", "/api/reachability", true, &reachability},
       {"POST", "/api/command", true, &command},
+      {"POST", "/api/answer", true, &answer},
       {"POST", "/api/edit", true, &edit},
       {"POST", "/api/redo", true, &redo},
       {"POST", "/api/select_action", true, &selectAction},
@@ -707,6 +712,14 @@ ApiReply ServeApi::Routes::command(ServeApi& api, const json& body) {
   auto command = parseCommand(text);
   if (!command) throw RequestError(404, "command: '" + text + "' is not a command (see GET /api/commands)");
   return replyOf(api.session_.handle(*command));
+}
+
+ApiReply ServeApi::Routes::answer(ServeApi& api, const json& body) {
+  onlyFields(body, {"answer"}, "answer");
+  const std::string text = stringField(body, "answer", "answer");
+  const std::optional<Answer> a = parseAnswer(text);
+  if (!a) throw RequestError(400, "answer: '" + text + "' is not 'yes' or 'no'");
+  return replyOf(api.session_.answer(*a));
 }
 
 ApiReply ServeApi::Routes::redo(ServeApi& api, const json& body) {

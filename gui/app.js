@@ -4,6 +4,7 @@
 // The modules: api.js (requests, events, what the server said), scene.js (the 3D view),
 // panel.js (the side panel), edits.js (selection, gizmo, menus: what a person does).
 import { api, refreshReachability, server, setErrorReporter, subscribe } from './api.js';
+import { showQuestion } from './confirm.js';
 import * as edits from './edits.js';
 import * as panel from './panel.js';
 import * as scene from './scene.js';
@@ -23,6 +24,7 @@ function applyState(s) {
     rename: (id, name) => api('POST', '/api/action/rename', { id, name }),
     remove: (id) => api('POST', '/api/action/delete', { id }),
   });
+  showQuestion(s.question, (answer) => api('POST', '/api/answer', { answer }));
   scene.updateRobot(s.robot);
   edits.placeGizmo();
   edits.followExecution();

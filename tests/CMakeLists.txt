@@ -29,6 +29,7 @@ pbd_add_test(core_tests SOURCES
   core/session_test.cpp
   core/data_dir_test.cpp
   core/statistics_test.cpp
+  core/confirmation_test.cpp
 )
 
 pbd_add_test(execution_tests SOURCES
