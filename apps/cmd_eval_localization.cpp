@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <string>
 
 #include "commands.h"
 #include "perception_cli.h"
@@ -62,6 +64,15 @@ void registerEvalLocalizationCommand(CLI::App& app) {
   cmd->add_option("--icp-final-distance", f->icp.final_correspondence_distance,
                   "ICP: the last (smallest) correspondence distance, m")
       ->capture_default_str();
+  cmd->add_option("--icp-solver", f->icp.solver, "ICP: planar step solver")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, perception::RefinementOptions::Solver>{
+              {"gauss-newton", perception::RefinementOptions::Solver::kGaussNewton},
+              {"ceres", perception::RefinementOptions::Solver::kCeres}},
+          CLI::ignore_case))
+      ->default_str("gauss-newton");
+  cmd->add_flag("!--no-icp-coarse-subsample", f->icp.coarse_subsample,
+                "ICP: every model point at the coarse correspondence distances too (not only the subsample)");
   cmd->add_flag("--no-icp", f->no_icp, "Segmentation and detection only (no ICP, no error statistics)");
   cmd->add_option("--topic", f->topic,
                   "PointCloud2 topic of views whose cloud is a rosbag (.bag); default: the bag's only one");
@@ -110,6 +121,8 @@ void registerEvalLocalizationCommand(CLI::App& app) {
       j["icp"]["rejected_far"] = r.refinements_rejected_far;
       j["icp"]["mode"] = f->full ? "6dof" : "planar";
       j["median_icp_ms"] = r.median_icp_ms;
+      j["p90_icp_ms"] = r.p90_icp_ms;
+      j["max_icp_ms"] = r.max_icp_ms;
       j["median_segmentation_ms"] = r.median_segmentation_ms;
       if (f->records) {
         nlohmann::json recs = nlohmann::json::array();
@@ -146,8 +159,9 @@ void registerEvalLocalizationCommand(CLI::App& app) {
     std::printf("%-22s %12.2f %12.2f\n", "median yaw (deg)", r.box_center.median_yaw_deg, r.icp.median_yaw_deg);
     std::printf("%-22s %12.2f %12.2f\n", "p90 yaw (deg)", r.box_center.p90_yaw_deg, r.icp.p90_yaw_deg);
     std::printf("%-22s %12.2f %12.2f\n", "max yaw (deg)", r.box_center.max_yaw_deg, r.icp.max_yaw_deg);
-    std::printf("ICP: %d refinements, %d rejected (%d of them moved beyond max_offset); median %.1f ms per object; segmentation median %.1f ms per frame\n",
-                r.refinements, r.refinements_rejected, r.refinements_rejected_far, r.median_icp_ms, r.median_segmentation_ms);
+    std::printf("ICP: %d refinements, %d rejected (%d of them moved beyond max_offset); %.1f ms per object (median; p90 %.1f, max %.1f); segmentation median %.1f ms per frame\n",
+                r.refinements, r.refinements_rejected, r.refinements_rejected_far, r.median_icp_ms, r.p90_icp_ms,
+                r.max_icp_ms, r.median_segmentation_ms);
   });
 }
 

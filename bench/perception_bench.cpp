@@ -1,5 +1,6 @@
-// pbd_perception_bench: segmentation per 640x480 frame, ICP per object (pbd's Ceres
-// point-to-plane vs PCL's ICP and GICP), end to end per frame. CPU ms of one thread
+// pbd_perception_bench: segmentation per 640x480 frame, ICP per object (pbd's planar
+// point-to-plane, its steps in closed form and with Ceres, vs PCL's ICP and GICP), end to
+// end per frame (with pbd's default ICP). CPU ms of one thread
 // (one core), on a generated set (sim/, Kinect v1 noise). Not a test: it reports.
 //   pbd_perception_bench [--views N] [--seed S] [--reps R] [--fine-model-grid G] [--json]
 // --fine-model-grid G: SegmentationOptions::fine_model_grid (0: voxel models for every
@@ -42,7 +43,7 @@ struct Series {
   }
   nlohmann::json json() const {
     using pbd::datasets::percentile;
-    nlohmann::json j = {{"count", ms.size()}, {"median_ms", percentile(ms, 0.5)}, {"p90_ms", percentile(ms, 0.9)}};
+    nlohmann::json j = {{"count", ms.size()}, {"median_ms", percentile(ms, 0.5)}, {"p90_ms", percentile(ms, 0.9)}, {"max_ms", percentile(ms, 1.0)}};
     if (!pos.empty()) {
       j["median_position_error_m"] = percentile(pos, 0.5);
       j["p90_position_error_m"] = percentile(pos, 0.9);
@@ -112,7 +113,9 @@ int main(int argc, char** argv) {
     double height;
   };
   std::map<std::string, std::map<std::string, Demo>> demos;
-  Series seg, load, box, ours, icp, gicp, e2e;
+  Series seg, load, box, ours, ours_ceres, icp, gicp, e2e;
+  pbd::perception::RefinementOptions ceres_opt = opt.refinement;
+  ceres_opt.solver = pbd::perception::RefinementOptions::Solver::kCeres;
   const bool tty = isatty(fileno(stderr));
   for (const auto& v : gt) {
     // Progress: a rewritten line on a terminal, otherwise a line every 10 views.
@@ -166,6 +169,17 @@ int main(int argc, char** argv) {
       pbd::datasets::landmarkError(ref.pose, o, d.X, &pos, &yaw);
       ours.pos.push_back(pos);
       if (yaw >= 0) ours.yaw.push_back(yaw);
+      // The same ICP with Ceres solving each iteration's step (the solver before).
+      {
+        t0 = cpuMs();
+        const auto ref_ceres = pbd::perception::refineLandmark(d.c.landmark, c.landmark.pose, c.landmark.dimensions,
+                                                               c.points, r.table.normal, r.table.offset, d.height,
+                                                               ceres_opt);
+        ours_ceres.ms.push_back(cpuMs() - t0);
+        pbd::datasets::landmarkError(ref_ceres.pose, o, d.X, &pos, &yaw);
+        ours_ceres.pos.push_back(pos);
+        if (yaw >= 0) ours_ceres.yaw.push_back(yaw);
+      }
       // PCL, from the same starting guess (the box now at the demonstration height;
       // PCL has no yaw hypotheses).
       pbd::Pose guess = c.landmark.pose;
@@ -195,9 +209,9 @@ int main(int argc, char** argv) {
   fs::remove_all(dir, ec);
   const std::pair<const char*, const Series*> rows[] = {
       {"load PCD (compressed)", &load}, {"segmentation / frame", &seg},     {"box centre (paper)", &box},
-      {"pbd ICP (Ceres, planar)", &ours}, {"PCL ICP (point-to-point)", &icp}, {"PCL GICP", &gicp},
-      {"end to end / frame", &e2e}};
-  const char* keys[] = {"load", "segmentation", "box_center", "pbd_icp", "pcl_icp", "pcl_gicp", "end_to_end"};
+      {"pbd ICP (planar, GN)", &ours}, {"pbd ICP (planar, Ceres)", &ours_ceres}, {"PCL ICP (point-to-point)", &icp},
+      {"PCL GICP", &gicp}, {"end to end / frame", &e2e}};
+  const char* keys[] = {"load", "segmentation", "box_center", "pbd_icp", "pbd_icp_ceres", "pcl_icp", "pcl_gicp", "end_to_end"};
   if (json) {
     nlohmann::json j = {{"views", gt.size()},
                         {"seed", seed},

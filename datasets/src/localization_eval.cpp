@@ -217,6 +217,8 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
   rep->box_center = stats(box_pos, box_yaw);
   rep->icp = stats(icp_pos, icp_yaw);
   rep->median_icp_ms = percentile(icp_ms, 0.5);
+  rep->p90_icp_ms = percentile(icp_ms, 0.9);
+  rep->max_icp_ms = percentile(icp_ms, 1.0);
   rep->median_segmentation_ms = percentile(seg_ms, 0.5);
   return Status::Ok();
 }

@@ -1,9 +1,10 @@
-// Point-to-plane ICP with Ceres (see refinement.h).
+// Point-to-plane ICP, planar steps in closed form or with Ceres (see refinement.h).
 #include "pbd/perception/refinement.h"
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -14,17 +15,29 @@ namespace pbd::perception {
 namespace {
 
 // A static 3-d tree (median splits over an index array) for nearest-neighbour and
-// radius queries on a few thousand points.
+// radius queries on a few thousand points. The points are copied in tree order (node k
+// at position k), so a query reads memory near where it already is instead of through
+// the index array.
 class GridIndex {
  public:
-  GridIndex(const std::vector<Eigen::Vector3d>& pts, double /*unused*/ = 0) : pts_(pts), idx_(pts.size()) {
+  explicit GridIndex(const std::vector<Eigen::Vector3d>& pts) : pts_(pts), idx_(pts.size()), axis_(pts.size(), 0) {
     for (std::size_t i = 0; i < idx_.size(); ++i) idx_[i] = static_cast<int>(i);
-    build(0, static_cast<int>(idx_.size()), 0);
+    build(0, static_cast<int>(idx_.size()));
+    node_.resize(idx_.size());
+    for (std::size_t k = 0; k < idx_.size(); ++k) node_[k] = pts_[idx_[k]];
   }
   // Index of the nearest point within `radius`, or -1.
-  int nearest(const Eigen::Vector3d& q, double radius, double* dist2) const {
+  int nearest(const Eigen::Vector3d& q, double radius, double* dist2) const { return nearest(q, radius, -1, dist2); }
+  // The same, the search bounded from the start by the distance to point `hint` (when
+  // within the radius; -1: none): a point near the answer (last iteration's match) prunes
+  // most of the tree at once. The answer is the same nearest point.
+  int nearest(const Eigen::Vector3d& q, double radius, int hint, double* dist2) const {
     int best = -1;
     double bd = radius * radius;
+    if (hint >= 0) {
+      const double d = (pts_[hint] - q).squaredNorm();
+      if (d <= bd) bd = d, best = hint;
+    }
     search(0, static_cast<int>(idx_.size()), q, &best, &bd);
     if (dist2) *dist2 = bd;
     return best;
@@ -35,12 +48,9 @@ class GridIndex {
   }
 
  private:
-  // Node = the median element of [lo, hi); its split axis is stored per index.
-  void build(int lo, int hi, int depth) {
-    if (hi - lo <= 1) {
-      if (hi - lo == 1) axis_[idx_[lo]] = 0;
-      return;
-    }
+  // Node = the median element of [lo, hi); its split axis is stored per position.
+  void build(int lo, int hi) {
+    if (hi - lo <= 1) return;
     // Split on the axis of largest spread.
     Eigen::Vector3d mn = pts_[idx_[lo]], mx = mn;
     for (int i = lo; i < hi; ++i) mn = mn.cwiseMin(pts_[idx_[i]]), mx = mx.cwiseMax(pts_[idx_[i]]);
@@ -49,19 +59,19 @@ class GridIndex {
     const int mid = (lo + hi) / 2;
     std::nth_element(idx_.begin() + lo, idx_.begin() + mid, idx_.begin() + hi,
                      [&](int a, int b) { return pts_[a][axis] < pts_[b][axis]; });
-    axis_[idx_[mid]] = static_cast<std::int8_t>(axis);
-    build(lo, mid, depth + 1);
-    build(mid + 1, hi, depth + 1);
+    axis_[mid] = static_cast<std::int8_t>(axis);
+    build(lo, mid);
+    build(mid + 1, hi);
   }
   void search(int lo, int hi, const Eigen::Vector3d& q, int* best, double* bd) const {
     if (lo >= hi) return;
     const int mid = (lo + hi) / 2;
-    const int i = idx_[mid];
-    const double d = (pts_[i] - q).squaredNorm();
-    if (d < *bd) *bd = d, *best = i;
+    const Eigen::Vector3d& p = node_[mid];
+    const double d = (p - q).squaredNorm();
+    if (d < *bd) *bd = d, *best = idx_[mid];
     if (hi - lo == 1) return;
-    const int a = axis_[i];
-    const double diff = q[a] - pts_[i][a];
+    const int a = axis_[mid];
+    const double diff = q[a] - p[a];
     if (diff < 0) {
       search(lo, mid, q, best, bd);
       if (diff * diff < *bd) search(mid + 1, hi, q, best, bd);
@@ -74,55 +84,48 @@ class GridIndex {
   void range(int lo, int hi, const Eigen::Vector3d& q, double r2, F& f) const {
     if (lo >= hi) return;
     const int mid = (lo + hi) / 2;
-    const int i = idx_[mid];
-    if ((pts_[i] - q).squaredNorm() <= r2) f(i);
+    const Eigen::Vector3d& p = node_[mid];
+    if ((p - q).squaredNorm() <= r2) f(idx_[mid]);
     if (hi - lo == 1) return;
-    const int a = axis_[i];
-    const double diff = q[a] - pts_[i][a];
+    const int a = axis_[mid];
+    const double diff = q[a] - p[a];
     if (diff < 0 || diff * diff <= r2) range(lo, mid, q, r2, f);
     if (diff >= 0 || diff * diff <= r2) range(mid + 1, hi, q, r2, f);
   }
   const std::vector<Eigen::Vector3d>& pts_;
   std::vector<int> idx_;
-  std::vector<std::int8_t> axis_ = std::vector<std::int8_t>(pts_.size(), 0);
+  std::vector<std::int8_t> axis_;
+  std::vector<Eigen::Vector3d> node_;
 };
 
 // Residual of one correspondence, in the hypothesis frame (z = up): the point-to-plane
 // distance n . e, plus (weight w) the in-plane part of e = R(yaw) p + t - q, which
 // lets the edges of flat faces (a box's top) pull as well: in planar mode the top
 // face alone says nothing about x, y, yaw through its normal. Analytic Jacobian (3
-// parameters, 4 residuals): autodiff's jets cost about as much as the rest of an ICP
-// iteration here (profiled with perf on eval-localization, see perception/README.md).
-class PlanarResidual : public ceres::SizedCostFunction<4, 3> {
- public:
-  PlanarResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, double w)
-      : p_(p), q_(q), n_(n), w_(w) {}
-  bool Evaluate(double const* const* params, double* r, double** jac) const override {
-    const double* x = params[0];
-    const double c = std::cos(x[2]), s = std::sin(x[2]);
-    const Eigen::Vector3d e(c * p_.x() - s * p_.y() + x[0] - q_.x(), s * p_.x() + c * p_.y() + x[1] - q_.y(),
-                            p_.z() - q_.z());
-    const double en = n_.dot(e);
+// parameters x, y, yaw; 4 residuals, row-major): autodiff's jets cost about as much as
+// the rest of an ICP iteration here (profiled with perf on eval-localization, see
+// perception/README.md).
+struct PlanarTerm {
+  Eigen::Vector3d p, q, n;
+  double w;
+  static constexpr int kResiduals = 4;
+  // c, s: cos and sin of x[2] (the caller computes them once for all terms).
+  void evaluate(const double* x, double c, double s, double* r, double* J) const {
+    const Eigen::Vector3d e(c * p.x() - s * p.y() + x[0] - q.x(), s * p.x() + c * p.y() + x[1] - q.y(), p.z() - q.z());
+    const double en = n.dot(e);
     r[0] = en;
-    const Eigen::Vector3d t = w_ * (e - en * n_);
+    const Eigen::Vector3d t = w * (e - en * n);
     r[1] = t.x(), r[2] = t.y(), r[3] = t.z();
-    if (jac && jac[0]) {
-      // de/dx: columns (1,0,0), (0,1,0), (-s px - c py, c px - s py, 0).
-      Eigen::Matrix3d de;
-      de << 1, 0, -s * p_.x() - c * p_.y(), 0, 1, c * p_.x() - s * p_.y(), 0, 0, 0;
-      const Eigen::RowVector3d dn = n_.transpose() * de;
-      const Eigen::Matrix3d dt = w_ * (de - n_ * dn);
-      double* J = jac[0];  // row-major 4 x 3
-      for (int k = 0; k < 3; ++k) J[k] = dn[k];
-      for (int row = 0; row < 3; ++row)
-        for (int k = 0; k < 3; ++k) J[3 * (row + 1) + k] = dt(row, k);
-    }
-    return true;
+    if (!J) return;
+    // de/dx: columns (1,0,0), (0,1,0), (-s px - c py, c px - s py, 0).
+    Eigen::Matrix3d de;
+    de << 1, 0, -s * p.x() - c * p.y(), 0, 1, c * p.x() - s * p.y(), 0, 0, 0;
+    const Eigen::RowVector3d dn = n.transpose() * de;
+    const Eigen::Matrix3d dt = w * (de - n * dn);
+    for (int k = 0; k < 3; ++k) J[k] = dn[k];
+    for (int row = 0; row < 3; ++row)
+      for (int k = 0; k < 3; ++k) J[3 * (row + 1) + k] = dt(row, k);
   }
-
- private:
-  Eigen::Vector3d p_, q_, n_;
-  double w_;
 };
 
 // Planar, with the in-plane part taken across the target's face border only: w m . e,
@@ -130,31 +133,69 @@ class PlanarResidual : public ceres::SizedCostFunction<4, 3> {
 // pulls every point of a face to its nearest sample, so the two voxel lattices (the
 // demonstration's and today's, turned against each other by the object's motion)
 // lock onto each other; across borders only the outline pulls.
-class EdgeResidual : public ceres::SizedCostFunction<2, 3> {
+struct EdgeTerm {
+  Eigen::Vector3d p, q, n, m;
+  double w;
+  static constexpr int kResiduals = 2;
+  void evaluate(const double* x, double c, double s, double* r, double* J) const {
+    const Eigen::Vector3d e(c * p.x() - s * p.y() + x[0] - q.x(), s * p.x() + c * p.y() + x[1] - q.y(), p.z() - q.z());
+    r[0] = n.dot(e);
+    r[1] = w * m.dot(e);
+    if (!J) return;
+    const Eigen::Vector3d dyaw(-s * p.x() - c * p.y(), c * p.x() - s * p.y(), 0);
+    J[0] = n.x(), J[1] = n.y(), J[2] = n.dot(dyaw);
+    J[3] = w * m.x(), J[4] = w * m.y(), J[5] = w * m.dot(dyaw);
+  }
+};
+
+// A planar term as a Ceres cost function (RefinementOptions::Solver::kCeres).
+template <class Term>
+class CeresTerm : public ceres::SizedCostFunction<Term::kResiduals, 3> {
  public:
-  EdgeResidual(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& n, const Eigen::Vector3d& m,
-               double w)
-      : p_(p), q_(q), n_(n), m_(m), w_(w) {}
+  explicit CeresTerm(const Term& t) : t_(t) {}
   bool Evaluate(double const* const* params, double* r, double** jac) const override {
     const double* x = params[0];
-    const double c = std::cos(x[2]), s = std::sin(x[2]);
-    const Eigen::Vector3d e(c * p_.x() - s * p_.y() + x[0] - q_.x(), s * p_.x() + c * p_.y() + x[1] - q_.y(),
-                            p_.z() - q_.z());
-    r[0] = n_.dot(e);
-    r[1] = w_ * m_.dot(e);
-    if (jac && jac[0]) {
-      const Eigen::Vector3d dyaw(-s * p_.x() - c * p_.y(), c * p_.x() - s * p_.y(), 0);
-      double* J = jac[0];  // row-major 2 x 3
-      J[0] = n_.x(), J[1] = n_.y(), J[2] = n_.dot(dyaw);
-      J[3] = w_ * m_.x(), J[4] = w_ * m_.y(), J[5] = w_ * m_.dot(dyaw);
-    }
+    t_.evaluate(x, std::cos(x[2]), std::sin(x[2]), r, jac && jac[0] ? jac[0] : nullptr);
     return true;
   }
 
  private:
-  Eigen::Vector3d p_, q_, n_, m_;
-  double w_;
+  Term t_;
 };
+
+// The planar increment x (x, y, yaw) minimizing sum_i huber(|r_i(x)|^2) over the terms, by
+// Gauss-Newton with iteratively reweighted least squares: at most `iterations` steps of
+// the 3x3 normal equations (J^T W J) dx = -J^T W r, W = the Huber weight of each term's
+// squared norm s (1 up to scale^2, scale / sqrt(s) beyond: the derivative of Ceres'
+// HuberLoss, so both minimize the same robust cost). Stops early when a step moves by
+// less than 1e-12 (m or rad). False when the normal equations are singular at x = 0.
+template <class Term>
+bool solvePlanarGaussNewton(const std::vector<Term>& terms, double scale, int iterations, double* x) {
+  constexpr int R = Term::kResiduals;
+  const double scale2 = scale * scale;
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    double r[R], J[3 * R];
+    const double c = std::cos(x[2]), sn = std::sin(x[2]);
+    for (const Term& t : terms) {
+      t.evaluate(x, c, sn, r, J);
+      double s = 0;
+      for (int k = 0; k < R; ++k) s += r[k] * r[k];
+      const double w = s <= scale2 ? 1.0 : scale / std::sqrt(s);
+      const Eigen::Map<const Eigen::Matrix<double, R, 3, Eigen::RowMajor>> Jm(J);
+      const Eigen::Map<const Eigen::Matrix<double, R, 1>> rv(r);
+      H.noalias() += w * Jm.transpose() * Jm;
+      g.noalias() += w * Jm.transpose() * rv;
+    }
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(H);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 1e-18).all()) return it > 0;
+    const Eigen::Vector3d dx = ldlt.solve(-g);
+    x[0] += dx[0], x[1] += dx[1], x[2] += dx[2];
+    if (dx.cwiseAbs().maxCoeff() < 1e-12) break;
+  }
+  return true;
+}
 
 // Same with a full rotation (angle-axis x[0..2]) and translation x[3..5].
 struct FullResidual {
@@ -236,7 +277,7 @@ Fit evaluate(const std::vector<Eigen::Vector3d>& model, const std::vector<Eigen:
     double d2;
     if (index.nearest(moved.back(), inlier, &d2) >= 0) ++n, sum += d2;
   }
-  const GridIndex model_index(moved, inlier);
+  const GridIndex model_index(moved);
   int m = 0;
   for (const auto& q : target_sample)
     if (model_index.nearest(q, inlier, nullptr) >= 0) ++m;
@@ -252,6 +293,270 @@ bool better(const Fit& a, const Fit& b, double tol) {
   if (std::abs(a.agreement - b.agreement) > tol) return a.agreement > b.agreement;
   if (std::abs(a.fitness - b.fitness) > 1e-3) return a.fitness > b.fitness;
   return a.rmse < b.rmse;
+}
+
+// PCA normals (smallest-eigenvalue direction of the points within `radius`; the sign
+// is unknown and not needed: correspondences compare |n_model . n_target|) and, when
+// asked, edge directions, computed for a point the first time it is asked for: ICP
+// needs them only for the target points it matches, a fraction of a dense cluster.
+// Isolated points (fewer than 5 neighbours) get `up`.
+class NormalField {
+ public:
+  NormalField(const std::vector<Eigen::Vector3d>& pts, const GridIndex& index, const Eigen::Vector3d& up, double radius,
+              bool edges, double edge_threshold)
+      : pts_(pts), index_(index), up_(up), radius_(radius), edges_(edges), edge_threshold_(edge_threshold),
+        normal_(pts.size(), up), edge_(edges ? pts.size() : 0, Eigen::Vector3d::Zero()), done_(pts.size(), 0) {}
+  const Eigen::Vector3d& normal(int i) {
+    if (!done_[i]) compute(i);
+    return normal_[i];
+  }
+  const Eigen::Vector3d& edge(int i) {
+    if (!done_[i]) compute(i);
+    return edge_[i];
+  }
+
+ private:
+  void compute(int i) {
+    done_[i] = 1;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+    int n = 0;
+    index_.within(pts_[i], radius_, [&](int j) {
+      c += pts_[j];
+      s += pts_[j] * pts_[j].transpose();
+      ++n;
+    });
+    if (n < 5) return;
+    c /= n;
+    const Eigen::Matrix3d cov = s / n - c * c.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    normal_[i] = es.eigenvectors().col(0);
+    if (!edges_) return;
+    // Edge direction: the point's offset from its neighbourhood's centroid, in the
+    // surface's tangent plane. Inside a face it is ~0 (noise); on a face's border the
+    // neighbourhood is a half disc whose centroid lies 4r/(3 pi) ~ 0.42 r inside, so the
+    // offset points outward, across the border.
+    Eigen::Vector3d off = pts_[i] - c;
+    off -= off.dot(normal_[i]) * normal_[i];
+    if (off.norm() > edge_threshold_ * radius_) edge_[i] = off.normalized();
+  }
+  const std::vector<Eigen::Vector3d>& pts_;
+  const GridIndex& index_;
+  Eigen::Vector3d up_;
+  double radius_;
+  bool edges_;
+  double edge_threshold_;
+  std::vector<Eigen::Vector3d> normal_, edge_;
+  std::vector<char> done_;
+};
+
+// The demonstration model as ICP uses it (landmark frame, z = the table normal).
+struct IcpModel {
+  std::vector<Eigen::Vector3d> full;          // every model point (top views, normals)
+  std::vector<Eigen::Vector3d> fit;           // the fitness subsample (a deterministic stride)
+  std::vector<Eigen::Vector3d> fit_normals;   // their normals
+  std::vector<Eigen::Vector3d> icp, icp_normals;  // ICP's points at the final distance
+  double radius = 0;                          // the fitness subsample's reach from the origin
+};
+
+// ICP's own model points: the fitness subsample, or (planar, keep_constraining_points)
+// that subsample plus every point on a side face or a face border of the full model.
+IcpModel prepareModel(const Landmark& demo, const Eigen::Vector3d& up, const RefinementOptions& opt) {
+  IcpModel m;
+  const std::size_t stride = std::max<std::size_t>(1, demo.points.size() / static_cast<std::size_t>(opt.max_model_points));
+  for (std::size_t i = 0; i < demo.points.size(); i += stride) m.fit.push_back(demo.points[i].cast<double>());
+  m.full.reserve(demo.points.size());
+  for (const auto& p : demo.points) m.full.push_back(p.cast<double>());
+  for (const auto& p : m.fit) m.radius = std::max(m.radius, p.norm());
+  // Model normals from the full demonstration cloud (the subsample is too sparse).
+  const GridIndex full_index(m.full);
+  const bool keep = opt.planar && opt.keep_constraining_points && stride > 1;
+  NormalField normals(m.full, full_index, up, opt.normal_radius, keep, opt.edge_threshold);
+  m.fit_normals.reserve(m.fit.size());
+  for (std::size_t i = 0; i < m.fit.size(); ++i) m.fit_normals.push_back(normals.normal(static_cast<int>(i * stride)));
+  if (!keep) {
+    m.icp = m.fit, m.icp_normals = m.fit_normals;
+    return m;
+  }
+  // In planar mode the top face's interior constrains neither x, y nor yaw (its
+  // point-to-plane part is blind to them, its in-plane part only locks the two voxel
+  // lattices); side faces (normal within 45 deg of the table plane) and borders carry the yaw.
+  const double side = std::cos(M_PI / 4);
+  const auto constraining = [&](std::size_t i) {
+    const int k = static_cast<int>(i);
+    return i % stride != 0 && (std::abs(normals.normal(k).z()) < side || normals.edge(k).squaredNorm() > 0);
+  };
+  // Beyond max_constraining_points, a deterministic stride over them.
+  std::size_t n_constraining = 0;
+  for (std::size_t i = 0; i < m.full.size(); ++i) n_constraining += constraining(i);
+  const std::size_t cstride =
+      opt.max_constraining_points > 0
+          ? std::max<std::size_t>(1, (n_constraining + opt.max_constraining_points - 1) /
+                                         static_cast<std::size_t>(opt.max_constraining_points))
+          : 1;
+  for (std::size_t i = 0, c = 0; i < m.full.size(); ++i)
+    if (i % stride == 0 || (constraining(i) && c++ % cstride == 0))
+      m.icp.push_back(m.full[i]), m.icp_normals.push_back(normals.normal(static_cast<int>(i)));
+  return m;
+}
+
+// The cluster seen now.
+struct IcpTarget {
+  const std::vector<Eigen::Vector3d>& pts;
+  const GridIndex& index;
+  NormalField& normals;
+};
+
+// The increment D (on the right of P) that one ICP iteration solves, from its
+// correspondences (model point p, target point q and normal n, and the target's edge
+// direction m, all in P's frame). False: the solve failed.
+struct Correspondence {
+  Eigen::Vector3d p, q, n, m;
+  double w;
+};
+bool solveIncrement(const std::vector<Correspondence>& cs, const RefinementOptions& opt, Pose* D, double* dt, double* dr) {
+  double x[6] = {0, 0, 0, 0, 0, 0};
+  if (opt.planar && opt.solver == RefinementOptions::Solver::kGaussNewton) {
+    bool ok;
+    if (opt.edge_in_plane) {
+      std::vector<EdgeTerm> terms;
+      terms.reserve(cs.size());
+      for (const auto& c : cs) terms.push_back({c.p, c.q, c.n, c.m, c.w});
+      ok = solvePlanarGaussNewton(terms, opt.loss_scale, opt.solver_iterations, x);
+    } else {
+      std::vector<PlanarTerm> terms;
+      terms.reserve(cs.size());
+      for (const auto& c : cs) terms.push_back({c.p, c.q, c.n, c.w});
+      ok = solvePlanarGaussNewton(terms, opt.loss_scale, opt.solver_iterations, x);
+    }
+    if (!ok) return false;
+  } else {
+    // One loss object for every residual (owned here, not by the problem): allocating one
+    // per correspondence showed in the profile.
+    ceres::HuberLoss huber(opt.loss_scale);
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    for (const auto& c : cs) {
+      ceres::CostFunction* cost;
+      if (!opt.planar)
+        cost = new ceres::AutoDiffCostFunction<FullResidual, 1, 6>(new FullResidual(c.p, c.q, c.n));
+      else if (opt.edge_in_plane)
+        cost = new CeresTerm<EdgeTerm>(EdgeTerm{c.p, c.q, c.n, c.m, c.w});
+      else
+        cost = new CeresTerm<PlanarTerm>(PlanarTerm{c.p, c.q, c.n, c.w});
+      problem.AddResidualBlock(cost, &huber, x);
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = opt.solver_iterations;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+  }
+  *D = Pose::Identity();
+  if (opt.planar) {
+    *D = makePose(x[0], x[1], 0, 0, 0, x[2]);
+    *dt = std::hypot(x[0], x[1]);
+    *dr = std::abs(x[2]);
+  } else {
+    const Eigen::Vector3d aa(x[0], x[1], x[2]);
+    if (aa.norm() > 0) D->linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
+    D->translation() = Eigen::Vector3d(x[3], x[4], x[5]);
+    *dt = D->translation().norm();
+    *dr = aa.norm();
+  }
+  return true;
+}
+
+// ICP of one hypothesis from P0. Coarse to fine: the correspondence distance halves (down
+// to the final one) only once ICP has converged at the current distance. A fixed
+// schedule that shrinks with the iteration count cuts off the correspondences a
+// hypothesis still far off in a weakly constrained direction needs, and leaves it
+// stalled a few mm off (which is how a correct hypothesis once lost to a half-turned one
+// on an asymmetric object). With coarse_subsample the coarse distances use the fitness
+// subsample only (they only bring the pose into the final distance's basin).
+struct IcpRun {
+  Pose P;
+  int iterations = 0, correspondences = 0;
+};
+IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const RefinementOptions& opt) {
+  const double min_normal_dot = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
+  IcpRun run;
+  run.P = P0;
+  Pose& P = run.P;
+  int it = 0;
+  double maxd = opt.initial_correspondence_distance;
+  std::vector<Correspondence> cs;
+  // Each model point's last match (per point list): the next search starts bounded by it.
+  std::vector<int> hint_fit(model.fit.size(), -1), hint_icp(model.icp.size(), -1);
+  for (; it < opt.max_iterations; ++it) {
+    const bool final_distance = maxd <= opt.final_correspondence_distance;
+    const bool coarse = opt.coarse_subsample && !final_distance;
+    const std::vector<Eigen::Vector3d>& pts = coarse ? model.fit : model.icp;
+    const std::vector<Eigen::Vector3d>& pts_normals = coarse ? model.fit_normals : model.icp_normals;
+    std::vector<int>& hint = coarse ? hint_fit : hint_icp;
+    // Work in P's frame: the solved increment is applied on the right.
+    const Pose Pinv = P.inverse();
+    const double w = opt.final_point_to_point_weight >= 0 && final_distance ? opt.final_point_to_point_weight
+                                                                              : opt.point_to_point_weight;
+    cs.clear();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3d& p = pts[i];
+      double d2;
+      const int j = target.index.nearest(P * p, maxd, hint[i], &d2);
+      if (j < 0) continue;
+      hint[i] = j;
+      // A model point on a face the camera does not see now is matched to the nearest
+      // point of another face (a side to the top's edge): its normal tells.
+      const Eigen::Vector3d& nt = target.normals.normal(j);
+      if (std::abs((P.linear() * pts_normals[i]).dot(nt)) < min_normal_dot) continue;
+      Correspondence c;
+      c.p = p;
+      c.q = Pinv * target.pts[j];
+      c.n = Pinv.linear() * nt;
+      if (opt.symmetric_normals) {
+        // Model normal in P's frame is pts_normals[i] (the increment acts on the right).
+        const Eigen::Vector3d nm = c.n.dot(pts_normals[i]) < 0 ? Eigen::Vector3d(-pts_normals[i]) : pts_normals[i];
+        c.n = (c.n + nm).normalized();
+      }
+      c.m = opt.planar && opt.edge_in_plane ? Eigen::Vector3d(Pinv.linear() * target.normals.edge(j))
+                                            : Eigen::Vector3d::Zero();
+      c.w = w;
+      cs.push_back(c);
+    }
+    if (cs.size() < 10) break;
+    run.correspondences = static_cast<int>(cs.size());
+    Pose D;
+    double dt, dr;
+    if (!solveIncrement(cs, opt, &D, &dt, &dr)) break;
+    P = P * D;
+    const bool converged = opt.convergence_displacement > 0 ? dt + dr * model.radius < opt.convergence_displacement
+                                                            : dt < opt.convergence_translation && dr < opt.convergence_rotation;
+    if (converged) {
+      if (final_distance) {
+        ++it;
+        break;
+      }
+      maxd = std::max(opt.final_correspondence_distance, 0.5 * maxd);
+    }
+  }
+  run.iterations = it;
+  return run;
+}
+
+// The table frame of the top views: z = up, origin at the current box.
+Pose topViewFrame(const Pose& current_box, const Eigen::Vector3d& up) {
+  Pose table_frame = Pose::Identity();
+  Eigen::Vector3d x = current_box.linear().col(0) - current_box.linear().col(0).dot(up) * up;
+  if (x.norm() < 1e-6) x = up.unitOrthogonal();
+  x.normalize();
+  table_frame.linear().col(0) = x;
+  table_frame.linear().col(1) = up.cross(x);
+  table_frame.linear().col(2) = up;
+  table_frame.translation() = current_box.translation();
+  return table_frame;
 }
 
 }  // namespace
@@ -275,6 +580,7 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (!(convergence_displacement >= 0)) return fail("convergence_displacement must be >= 0");
   if (!(max_offset >= 0)) return fail("max_offset must be >= 0 (0: no guard)");
   if (!(point_to_point_weight >= 0)) return fail("point_to_point_weight must be >= 0");
+  if (solver_iterations < 1) return fail("solver_iterations must be >= 1");
   return true;
 }
 
@@ -294,110 +600,23 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     return res;
   }
   const Eigen::Vector3d up = up_in.normalized();
-  // Model subsample (deterministic stride).
-  std::vector<Eigen::Vector3d> model;
-  const std::size_t stride = std::max<std::size_t>(1, demo.points.size() / static_cast<std::size_t>(opt.max_model_points));
-  for (std::size_t i = 0; i < demo.points.size(); i += stride) model.push_back(demo.points[i].cast<double>());
+  const IcpModel model = prepareModel(demo, up, opt);
   std::vector<Eigen::Vector3d> target;
   target.reserve(target_f.size());
   for (const auto& q : target_f) target.push_back(q.cast<double>());
   std::vector<Eigen::Vector3d> target_sample;
   const std::size_t tstride = std::max<std::size_t>(1, target.size() / static_cast<std::size_t>(opt.max_model_points));
   for (std::size_t i = 0; i < target.size(); i += tstride) target_sample.push_back(target[i]);
-  const double cell = std::max({opt.initial_correspondence_distance, opt.normal_radius, opt.inlier_distance});
-  const GridIndex index(target, cell);
-  // Normals by PCA of each point's neighbourhood (smallest-eigenvalue direction; the
-  // sign is unknown and not needed: correspondences compare |n_model . n_target|).
-  // Isolated points get the table normal.
-  const auto pcaNormals = [&](const std::vector<Eigen::Vector3d>& pts, const GridIndex& idx,
-                              std::vector<Eigen::Vector3d>* edges) {
-    std::vector<Eigen::Vector3d> out(pts.size(), up);
-    if (edges) edges->assign(pts.size(), Eigen::Vector3d::Zero());
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
-      int n = 0;
-      idx.within(pts[i], opt.normal_radius, [&](int j) {
-        c += pts[j];
-        s += pts[j] * pts[j].transpose();
-        ++n;
-      });
-      if (n < 5) continue;
-      c /= n;
-      const Eigen::Matrix3d cov = s / n - c * c.transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-      out[i] = es.eigenvectors().col(0);
-      if (edges) {
-        // Edge direction: the point's offset from its neighbourhood's centroid, in the
-        // surface's tangent plane. Inside a face it is ~0 (noise); on a face's border
-        // the neighbourhood is a half disc whose centroid lies 4r/(3 pi) ~ 0.42 r
-        // inside, so the offset points outward, across the border.
-        Eigen::Vector3d off = pts[i] - c;
-        off -= off.dot(out[i]) * out[i];
-        if (off.norm() > opt.edge_threshold * opt.normal_radius) (*edges)[i] = off.normalized();
-      }
-    }
-    return out;
-  };
-  std::vector<Eigen::Vector3d> edges;
-  const std::vector<Eigen::Vector3d> normals =
-      pcaNormals(target, index, opt.planar && opt.edge_in_plane ? &edges : nullptr);
-  // Model normals from the full demonstration cloud (the subsample is too sparse).
-  std::vector<Eigen::Vector3d> full_model;
-  full_model.reserve(demo.points.size());
-  for (const auto& p : demo.points) full_model.push_back(p.cast<double>());
-  const GridIndex full_model_index(full_model);
-  std::vector<Eigen::Vector3d> model_normals(model.size(), Eigen::Vector3d::UnitZ());
-  // ICP's own model points: the fitness subsample, or (planar, keep_constraining_points)
-  // that subsample plus every point on a side face or a face border of the full model.
-  std::vector<Eigen::Vector3d> icp_model, icp_normals;
-  {
-    const bool keep = opt.planar && opt.keep_constraining_points && stride > 1;
-    std::vector<Eigen::Vector3d> model_edges;
-    std::vector<Eigen::Vector3d> all = pcaNormals(full_model, full_model_index, keep ? &model_edges : nullptr);
-    for (std::size_t i = 0; i < model.size(); ++i) model_normals[i] = all[i * stride];
-    if (keep) {
-      // The model is in the landmark frame (z = the table normal). In planar mode the
-      // top face's interior constrains neither x, y nor yaw (its point-to-plane part is
-      // blind to them, its in-plane part only locks the two voxel lattices); side faces
-      // (normal within 45 deg of the table plane) and borders carry the yaw.
-      const double side = std::cos(M_PI / 4);
-      const auto constraining = [&](std::size_t i) {
-        return i % stride != 0 && (std::abs(all[i].z()) < side || model_edges[i].squaredNorm() > 0);
-      };
-      // Beyond max_constraining_points, a deterministic stride over them.
-      std::size_t n_constraining = 0;
-      for (std::size_t i = 0; i < full_model.size(); ++i) n_constraining += constraining(i);
-      const std::size_t cstride =
-          opt.max_constraining_points > 0
-              ? std::max<std::size_t>(1, (n_constraining + opt.max_constraining_points - 1) /
-                                             static_cast<std::size_t>(opt.max_constraining_points))
-              : 1;
-      for (std::size_t i = 0, c = 0; i < full_model.size(); ++i)
-        if (i % stride == 0 || (constraining(i) && c++ % cstride == 0))
-          icp_model.push_back(full_model[i]), icp_normals.push_back(all[i]);
-    } else {
-      icp_model = model, icp_normals = model_normals;
-    }
-  }
-  const double min_normal_dot = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
+  const GridIndex index(target);
+  NormalField target_normals(target, index, up, opt.normal_radius, opt.planar && opt.edge_in_plane,
+                             opt.edge_threshold);
+  IcpTarget icp_target{target, index, target_normals};
 
-  // The table frame of the top views: z = up, origin at the current box.
-  Pose table_frame = Pose::Identity();
-  {
-    Eigen::Vector3d x = current_box.linear().col(0) - current_box.linear().col(0).dot(up) * up;
-    if (x.norm() < 1e-6) x = up.unitOrthogonal();
-    x.normalize();
-    table_frame.linear().col(0) = x;
-    table_frame.linear().col(1) = up.cross(x);
-    table_frame.linear().col(2) = up;
-    table_frame.translation() = current_box.translation();
-  }
-  const Pose table_from = table_frame.inverse();
+  const Pose table_from = topViewFrame(current_box, up).inverse();
   TopView target_top(table_from, opt.top_view_cell);
   for (const auto& q : target) target_top.add(q);
   const auto score = [&](const Pose& P) {
-    return evaluate(model, full_model, P, index, target_sample, opt.inlier_distance, target_top, table_from, opt);
+    return evaluate(model.fit, model.full, P, index, target_sample, opt.inlier_distance, target_top, table_from, opt);
   };
 
   // Hypotheses: the current box, at the demonstration's height above the table in
@@ -414,10 +633,6 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
   const int nyaw = !opt.yaw_hypotheses ? 1 : (nearSquare(demo.dimensions) || nearSquare(current_dims)) ? 4 : 2;
   res.hypotheses = nyaw;
 
-  ceres::HuberLoss huber(opt.loss_scale);
-  // The model's reach from its origin: a turn dr moves its farthest point by dr * this.
-  double model_radius = 0;
-  for (const auto& p : model) model_radius = std::max(model_radius, p.norm());
   // The box centre moves from the object-fixed place by up to half of what the view
   // hides, so a move that large is plausible: half the change of the footprint's extent
   // (demonstration box against the box now, per side), plus max_offset for noise.
@@ -430,89 +645,9 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     const Pose P0 = base * makePose(0, 0, 0, 0, 0, h * 2 * M_PI / nyaw);
     const Fit f0 = score(P0);
     if (h == 0 || better(f0, best_initial_fit, opt.agreement_tolerance)) best_initial_fit = f0, best_initial = P0;
-    Pose P = P0;
-    int it = 0, last_used = 0;
-    // Coarse to fine: the correspondence distance halves (down to the final one) only
-    // once ICP has converged at the current distance. A fixed schedule that shrinks with
-    // the iteration count cuts off the correspondences a hypothesis still far off in a
-    // weakly constrained direction needs, and leaves it stalled a few mm off (which is
-    // how a correct hypothesis once lost to a half-turned one on an asymmetric object).
-    double maxd = opt.initial_correspondence_distance;
-    for (; it < opt.max_iterations; ++it) {
-      // Work in P's frame: the solved increment is applied on the right.
-      const Pose Pinv = P.inverse();
-      // One loss object for every residual of every iteration (owned here, not by the
-      // problem): allocating one per correspondence showed in the profile.
-      ceres::Problem::Options po;
-      po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-      ceres::Problem problem(po);
-      double x[6] = {0, 0, 0, 0, 0, 0};
-      int used = 0;
-      for (std::size_t i = 0; i < icp_model.size(); ++i) {
-        const Eigen::Vector3d& p = icp_model[i];
-        double d2;
-        const int j = index.nearest(P * p, maxd, &d2);
-        if (j < 0) continue;
-        // A model point on a face the camera does not see now is matched to the
-        // nearest point of another face (a side to the top's edge): its normal tells.
-        if (std::abs((P.linear() * icp_normals[i]).dot(normals[j])) < min_normal_dot) continue;
-        const Eigen::Vector3d q = Pinv * target[j];
-        Eigen::Vector3d n = Pinv.linear() * normals[j];
-        if (opt.symmetric_normals) {
-          // Model normal in P's frame is icp_normals[i] (the increment acts on the right).
-          const Eigen::Vector3d nm = n.dot(icp_normals[i]) < 0 ? Eigen::Vector3d(-icp_normals[i]) : icp_normals[i];
-          n = (n + nm).normalized();
-        }
-        const double w = opt.final_point_to_point_weight >= 0 && maxd <= opt.final_correspondence_distance
-                             ? opt.final_point_to_point_weight
-                             : opt.point_to_point_weight;
-        ceres::LossFunction* loss = &huber;
-        if (opt.planar)
-          problem.AddResidualBlock(opt.edge_in_plane ? static_cast<ceres::CostFunction*>(new EdgeResidual(
-                                                          p, q, n, Pinv.linear() * edges[j], w))
-                                                    : new PlanarResidual(p, q, n, w),
-                                   loss, x);
-        else
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FullResidual, 1, 6>(new FullResidual(p, q, n)),
-                                   loss, x);
-        ++used;
-      }
-      if (used < 10) break;
-      last_used = used;
-      ceres::Solver::Options so;
-      so.linear_solver_type = ceres::DENSE_QR;
-      so.max_num_iterations = 4;
-      so.num_threads = 1;
-      so.logging_type = ceres::SILENT;
-      ceres::Solver::Summary summary;
-      ceres::Solve(so, &problem, &summary);
-      Pose D = Pose::Identity();
-      double dt, dr;
-      if (opt.planar) {
-        D = makePose(x[0], x[1], 0, 0, 0, x[2]);
-        dt = std::hypot(x[0], x[1]);
-        dr = std::abs(x[2]);
-      } else {
-        const Eigen::Vector3d aa(x[0], x[1], x[2]);
-        if (aa.norm() > 0) D.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
-        D.translation() = Eigen::Vector3d(x[3], x[4], x[5]);
-        dt = D.translation().norm();
-        dr = aa.norm();
-      }
-      P = P * D;
-      const bool converged = opt.convergence_displacement > 0
-                                 ? dt + dr * model_radius < opt.convergence_displacement
-                                 : dt < opt.convergence_translation && dr < opt.convergence_rotation;
-      if (converged) {
-        if (maxd <= opt.final_correspondence_distance) {
-          ++it;
-          break;
-        }
-        maxd = std::max(opt.final_correspondence_distance, 0.5 * maxd);
-      }
-    }
-    const Fit f = score(P);
-    const Eigen::Vector3d moved = P.translation() - current_box.translation();
+    const IcpRun run = runIcp(P0, model, icp_target, opt);
+    const Fit f = score(run.P);
+    const Eigen::Vector3d moved = run.P.translation() - current_box.translation();
     const double offset = (moved - moved.dot(up) * up).norm();
     if (opt.max_offset > 0 && offset > max_move) {
       ++res.far_hypotheses;
@@ -521,10 +656,10 @@ RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, c
     if (!have || better(f, best_fit, opt.agreement_tolerance)) {
       have = true;
       res.offset = offset;
-      best_fit = f, best_pose = P;
+      best_fit = f, best_pose = run.P;
       res.best_hypothesis = h;
-      res.iterations = it;
-      res.correspondences = last_used;
+      res.iterations = run.iterations;
+      res.correspondences = run.correspondences;
     }
   }
   res.initial_fitness = best_initial_fit.fitness;

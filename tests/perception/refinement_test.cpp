@@ -271,6 +271,29 @@ TEST(Refine, NewOptionsAreChecked) {
                             "convergence_displacement");
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.max_constraining_points = -1; },
                             "max_constraining_points");
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.solver_iterations = 0; },
+                            "solver_iterations");
+}
+
+// The closed-form Gauss-Newton step minimizes the same Huber cost as Ceres' solver: from
+// the same guesses both land on the same pose (to well under the Kinect's noise), for the
+// point-to-point and the edge in-plane residuals alike.
+TEST(Refine, GaussNewtonStepsAgreeWithCeres) {
+  const MovedLShape m = movedLShape(0.0015f);
+  for (bool edge : {false, true})
+    for (const Case& c : {Case{0.015, -0.01, 0.08}, Case{-0.02, 0.01, -0.1}}) {
+      RefinementOptions gn;
+      gn.max_offset = 0;  // the guesses are far off (see RefineFrom)
+      gn.edge_in_plane = edge;
+      RefinementOptions ceres = gn;
+      ceres.solver = RefinementOptions::Solver::kCeres;
+      const Pose guess = makePose(c.dx, c.dy, 0, 0, 0, c.dyaw);
+      const RefinementResult a = refineMoved(m, guess, gn), b = refineMoved(m, guess, ceres);
+      EXPECT_TRUE(a.refined) << a.message;
+      EXPECT_TRUE(b.refined) << b.message;
+      EXPECT_POSE_NEAR(b.pose, a.pose, 1e-4, 0.01 * M_PI / 180) << "edge_in_plane " << edge;
+      EXPECT_POSE_NEAR(m.truth, a.pose, 0.0015, 0.5 * M_PI / 180);
+    }
 }
 
 TEST(Refine, TooFewPointsIsReported) {

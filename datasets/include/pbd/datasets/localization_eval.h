@@ -85,7 +85,8 @@ struct LocalizationReport {
   int refinements = 0, refinements_rejected = 0;
   // Of the rejected, those the max_offset guard rejected (every hypothesis moved too far).
   int refinements_rejected_far = 0;
-  double median_icp_ms = 0, median_segmentation_ms = 0;
+  // ICP: CPU ms of one refineLandmark call (one object view), nearest-rank median, p90, max.
+  double median_icp_ms = 0, p90_icp_ms = 0, max_icp_ms = 0, median_segmentation_ms = 0;
   std::vector<ObjectViewRecord> records;
   double detectionRate() const { return objects_present ? double(objects_found) / objects_present : 0.0; }
   double tallDetectionRate() const { return tall_present ? double(tall_found) / tall_present : 0.0; }

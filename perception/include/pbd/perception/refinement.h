@@ -9,7 +9,7 @@
 // demonstration, whatever the viewpoint.
 //
 // Method: point-to-plane ICP (Chen & Medioni 1992) whose every step is a robust
-// non-linear least-squares problem solved with Ceres (Huber loss; correspondences by
+// non-linear least-squares problem (Huber loss, Gauss-Newton in closed form or Ceres; correspondences by
 // nearest neighbour within a distance that halves each time ICP has converged at it,
 // and whose model and target normals agree). Planar mode
 // (default): the object rests on the table, so only x, y and yaw change and the
@@ -139,6 +139,20 @@ struct RefinementOptions {
   // that moved farther than that without a change of extent were all wrong (quarter
   // turns 30-36 mm, a tray 15 mm, a sponge 10.5 mm; perception/README.md).
   double max_offset = 0.008;
+  // How each ICP iteration's planar problem is solved: kGaussNewton (default), the 3x3
+  // normal equations in closed form, reweighted for the Huber loss (the same robust cost
+  // as Ceres' HuberLoss: refinement.cpp solvePlanarGaussNewton); kCeres, Ceres'
+  // Levenberg-Marquardt with DENSE_QR (the solver before; a ceres::Problem built anew each
+  // iteration cost about a quarter of the ICP's time). The 6-DoF mode always uses Ceres.
+  // solver_iterations: steps per ICP iteration (default 4, as Ceres had).
+  enum class Solver { kGaussNewton, kCeres };
+  Solver solver = Solver::kGaussNewton;
+  int solver_iterations = 4;
+  // While the correspondence distance is above its final value, ICP uses the fitness
+  // subsample (max_model_points) only; the constraining points (keep_constraining_points)
+  // join at the final distance, where the pose is decided. The coarse distances only
+  // bring the pose into the final one's basin.
+  bool coarse_subsample = true;
   bool IsValid(std::string* why = nullptr) const;
 };
 
