@@ -71,8 +71,8 @@ void registerEvalLocalizationCommand(CLI::App& app) {
               {"ceres", perception::RefinementOptions::Solver::kCeres}},
           CLI::ignore_case))
       ->default_str("gauss-newton");
-  cmd->add_flag("!--no-icp-coarse-subsample", f->icp.coarse_subsample,
-                "ICP: every model point at the coarse correspondence distances too (not only the subsample)");
+  cmd->add_flag("--icp-coarse-subsample", f->icp.coarse_subsample,
+                "ICP: only the fitness subsample at the coarse correspondence distances (faster, less accurate)");
   cmd->add_flag("--no-icp", f->no_icp, "Segmentation and detection only (no ICP, no error statistics)");
   cmd->add_option("--topic", f->topic,
                   "PointCloud2 topic of views whose cloud is a rosbag (.bag); default: the bag's only one");

@@ -9,9 +9,9 @@
 // demonstration, whatever the viewpoint.
 //
 // Method: point-to-plane ICP (Chen & Medioni 1992) whose every step is a robust
-// non-linear least-squares problem (Huber loss, Gauss-Newton in closed form or Ceres; correspondences by
-// nearest neighbour within a distance that halves each time ICP has converged at it,
-// and whose model and target normals agree). Planar mode
+// non-linear least-squares problem (Huber loss; Gauss-Newton in closed form, or Ceres;
+// correspondences by nearest neighbour within a distance that halves each time ICP has
+// converged at it, and whose model and target normals agree). Planar mode
 // (default): the object rests on the table, so only x, y and yaw change and the
 // landmark keeps the height above the table it had at demonstration. Initial guesses:
 // the box found now, turned by every yaw the footprint cannot tell apart (a half turn
@@ -150,9 +150,11 @@ struct RefinementOptions {
   int solver_iterations = 4;
   // While the correspondence distance is above its final value, ICP uses the fitness
   // subsample (max_model_points) only; the constraining points (keep_constraining_points)
-  // join at the final distance, where the pose is decided. The coarse distances only
-  // bring the pose into the final one's basin.
-  bool coarse_subsample = true;
+  // join at the final distance. Default false: on seed 7 (the tuning set, 836 object
+  // views, docs/latency.md) it halved the median ICP time (78 -> 43 ms) but put the p90
+  // position error 5.9% and the rejections 25% above the solver before (28 -> 35), where
+  // off they stay within 3.2% (31 rejected).
+  bool coarse_subsample = false;
   bool IsValid(std::string* why = nullptr) const;
 };
 
