@@ -221,6 +221,8 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
   rep->box_center = errorStats(box_pos, box_yaw);
   rep->icp = errorStats(icp_pos, icp_yaw);
   rep->median_icp_ms = median(icp_ms);
+  rep->p90_icp_ms = percentile(icp_ms, 0.9);
+  rep->max_icp_ms = maxValue(icp_ms);
   rep->median_segmentation_ms = median(seg_ms);
   return Status::Ok();
 }
