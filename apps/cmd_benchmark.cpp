@@ -89,7 +89,7 @@ void registerBenchmarkCommands(CLI::App& app) {
   tasks->add_option("--situations", flags->situations, "Changed situations per task (default 5, as the paper)")
       ->check(CLI::Range(1, 1000));
   tasks->add_option("--physics", flags->physics, "World backend: mujoco (the default when built with MuJoCo) or kinematic (rules, no contacts)");
-  tasks->add_option("--tasks-dir", flags->tasks_dir, "Task directories (default: datasets/tasks of this checkout)");
+  tasks->add_option("--tasks-dir", flags->tasks_dir, "Task directories (default: <datasets>/tasks, where <datasets> is $PBD_DATASETS_DIR, an installed share/pbd/datasets or the source tree's)");
   tasks->add_option("--svg", flags->svg, "Also write a bar plot (successes per task and landmark mode) to FILE");
   tasks->add_flag("--json", flags->json, "Print total_successes, total_trials and tasks (per landmark mode) as JSON");
   tasks->add_flag("--quiet", flags->quiet, "No progress on stderr");
