@@ -37,6 +37,12 @@ set(PBD_BENCH_MOSD ${PBD_SHARED_DATA_DIR}/pcl_data/segmentation/mOSD)
 pbd_guarded_bench(segmentation REQUIRES ${PBD_BENCH_MOSD}
   COMMAND $<TARGET_FILE:pbd> eval-segmentation ${PBD_BENCH_MOSD} --json)
 
+# Real data: the 104 D435 views of ../shared/data/bop_tabletop_d435 (BOP layout), detection
+# and the tray's multi-view spread, box centre and ICP (docs/localization-real.md).
+set(PBD_BENCH_BOP_TABLETOP ${PBD_SHARED_DATA_DIR}/bop_tabletop_d435)
+pbd_guarded_bench(bop_tabletop REQUIRES ${PBD_BENCH_BOP_TABLETOP}
+  COMMAND $<TARGET_FILE:pbd> eval-localization --bop ${PBD_BENCH_BOP_TABLETOP} --json)
+
 # Registration: one seed, the three matchers' correct rates.
 pbd_guarded_bench(registration
   COMMAND $<TARGET_FILE:pbd> bench registration --seed 1 --scenes 1000 --robot-moved-scenes 150 --json --quiet)
