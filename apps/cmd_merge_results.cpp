@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "commands.h"
+#include "pbd/core/statistics.h"
 #include "pbd/datasets/localization_eval.h"
 #include "perception_cli.h"
 #include "shard.h"
@@ -84,10 +85,12 @@ json mergeLocalization(const std::vector<json>& data, const json& config) {
   r["icp"].update(icp_counts);
   std::vector<double> icp_ms, seg_ms;
   for (const json& rec : records) icp_ms.push_back(rec.at("icp_ms").get<double>());
-  r["median_icp_ms"] = datasets::percentile(icp_ms, 0.5);
+  r["median_icp_ms"] = median(icp_ms);
+  r["p90_icp_ms"] = percentile(icp_ms, 0.9);
+  r["max_icp_ms"] = maxValue(icp_ms);
   // Per-frame segmentation times are not in a partial: the median of the shards' medians.
   for (const json& d : data) seg_ms.push_back(d.at("median_segmentation_ms").get<double>());
-  r["median_segmentation_ms"] = datasets::percentile(seg_ms, 0.5);
+  r["median_segmentation_ms"] = median(seg_ms);
   // The records were only carried for the merge unless the run asked for them.
   if (config.contains("records")) r["records"] = records;
   else r.erase("records");

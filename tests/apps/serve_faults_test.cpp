@@ -118,6 +118,13 @@ class ServeFaultsTest : public ::testing::Test {
   void TearDown() override { g_disk_full = false; }
   ApiReply post(const std::string& p, const json& body) { return stack->api().handle({"POST", p, body.dump()}); }
   ApiReply command(const std::string& id) { return post("/api/command", {{"command", id}}); }
+  // SAVE POSE keeps no second copy of the last pose: move the released right arm to a new one.
+  void moveRightArm() {
+    ASSERT_EQ(command("release_right_arm").status, 200);
+    const ApiReply moved =
+        post("/api/arm/joints", {{"arm", "right"}, {"joints", {-0.5, 0.3, -1.0, -1.2, 0.5, -0.8, 0.2}}});
+    ASSERT_EQ(moved.status, 200) << moved.body;
+  }
 
   test::TempDir dir;
   std::string path = dir.file("actions.db");
@@ -130,6 +137,7 @@ TEST_F(ServeFaultsTest, DiskFullRefusesTheChangeAndKeepsTheLibrary) {
   ASSERT_EQ(command("save_pose").status, 200);
   const json before = json::parse(stack->api().stateJson())["current_action"];
   ASSERT_EQ(before["steps"].size(), 1u);
+  moveRightArm();
 
   g_disk_full = true;
   const ApiReply edit = post("/api/edit", {{"kind", "set_gripper"}, {"step", 0}, {"arm", "right"}, {"gripper", "closed"}});
@@ -165,6 +173,7 @@ TEST_F(ServeFaultsTest, DeletedLibraryRefusesChangesInsteadOfLosingThem) {
   // As `rm` would (a rename keeps the file to check afterwards; the path is gone either way).
   for (const char* suffix : {"", "-wal", "-shm"})
     std::filesystem::rename(path + suffix, moved + suffix);
+  moveRightArm();
   const ApiReply save = command("save_pose");
   EXPECT_EQ(save.status, 409) << save.body;
   EXPECT_THAT(save.body, HasSubstr("deleted while open"));

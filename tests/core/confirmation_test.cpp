@@ -73,10 +73,17 @@ class SessionConfirmationTest : public ::testing::Test {
     session = std::make_unique<Session>(robot, source, executor, &voice, *library);
     session->handle(Command::kCreateNewAction);
     session->handle(Command::kReleaseRightArm);
+    moveArm();
     session->handle(Command::kSavePose);
+    moveArm();
     session->handle(Command::kSavePose);
   }
   std::size_t steps() const { return session->snapshot().current_action->steps.size(); }
+  // SAVE POSE keeps no second copy of the last pose: each save here is of a new one.
+  void moveArm() {
+    robot.ee_pose[0].translation().z() += 0.05;
+    robot.joints[0][0] += 0.1;
+  }
 
   test::TempDir dir;
   std::unique_ptr<ActionLibrary> library;
@@ -144,8 +151,10 @@ TEST_F(SessionConfirmationTest, GuiCommandsAreNeverAskedBackAndDropTheQuestion) 
 }
 
 TEST_F(SessionConfirmationTest, UncertainCommandsAreAskedSafeOnesAreNot) {
+  moveArm();
   EXPECT_EQ(session->handleSpoken(Command::kSavePose, false).outcome, Outcome::kDone);
   EXPECT_EQ(steps(), 3u);
+  moveArm();
   const Response asked = session->handleSpoken(Command::kSavePose, true);
   EXPECT_EQ(asked.outcome, Outcome::kAsked);
   EXPECT_EQ(steps(), 3u);

@@ -24,7 +24,9 @@ TEST(PoseSpreadTest, DistancesToTheComponentWiseMedian) {
   const SpreadStats s = spreadStats(pos, yaw);
   EXPECT_EQ(s.count, 5);
   EXPECT_NEAR(s.median_position, 0.001, 1e-12);
-  EXPECT_NEAR(s.p90_position, 0.008, 1e-12);
+  // p90 as core/statistics.h defines it: sorted 0, 1, 1, 2, 8 mm, h = 0.9 * 4 = 3.6, so
+  // 2 + 0.6 * (8 - 2) = 5.6 mm.
+  EXPECT_NEAR(s.p90_position, 0.0056, 1e-12);
 }
 
 TEST(PoseSpreadTest, YawIsMeasuredModuloTheObjectsSymmetry) {

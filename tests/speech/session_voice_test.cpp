@@ -158,6 +158,12 @@ TEST(SessionByVoice, SpokenDeletesAndExecutionWaitForYes) {
   pbd::test::FakeExecutor executor;
   pbd::test::FakeVoice voice;
   Session session(robot, landmarks, executor, &voice, library);
+  // SAVE POSE keeps no second copy of the last pose: the hand moves after each save, as a
+  // person demonstrating would.
+  session.addListener([&](const SessionEvent& e) {
+    if (e.response.command == Command::kSavePose && e.response.outcome == Response::Outcome::kDone)
+      robot.ee_pose[0].translation().z() += 0.05;
+  });
   std::unique_ptr<Recognizer> recognizer;
   ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
   std::vector<std::string> said;
