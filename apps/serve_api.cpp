@@ -300,12 +300,23 @@ ServeApi::ServeApi(Session& session, ServeRobot robot, KeyframeExecutor& executo
     if (!*alive) return;
     publish("response", responseJson(e.response).dump());
     publish("state", stateJson());
+    if (e.kind == SessionEvent::Kind::kExecutionFinished) publishSuccessJudgement();
   });
   executor.setProgressListener([this](const ExecutionProgress& p) {
     publish("progress",
             json{{"step", p.step}, {"num_steps", p.num_steps}, {"phase", toString(p.phase)}, {"detail", p.detail}}.dump());
   });
   watcher_ = std::thread([this] { watchRobot(); });
+}
+
+// After an execution in a world that knows the scene's success criterion (simulation):
+// whether it holds, as a "note" the page shows (the robot does not say it).
+void ServeApi::publishSuccessJudgement() {
+  const std::optional<Status> judged = world_.judgeSuccessNow();
+  if (!judged) return;
+  const std::string sentence = judged->ok() ? "The scene's success criterion holds."
+                                            : "The scene's success criterion is not met: " + judged->message() + ".";
+  publish("note", json{{"sentence", sentence}, {"ok", judged->ok()}, {"about", "success"}}.dump());
 }
 
 ServeApi::~ServeApi() {
@@ -617,31 +628,6 @@ EditRequest editRequestOf(const json& body, const std::string& kind, const Actio
   return e;
 }
 
-using NamedPoses = std::vector<std::pair<std::string, Pose>>;
-
-// A new situation near the old one, as between the paper's demonstrations and test
-// executions (Sec. V): each object moves up to 6 cm and turns up to 25 degrees, keeping
-// 12 cm between object centres (50 draws per object, the last one kept).
-NamedPoses shuffledPoses(const NamedPoses& old_poses, std::int64_t seed) {
-  std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
-  std::uniform_real_distribution<double> shift(-0.06, 0.06), turn(-25.0 * M_PI / 180.0, 25.0 * M_PI / 180.0);
-  NamedPoses new_poses;
-  for (const auto& [name, p] : old_poses) {
-    Pose candidate = p;
-    for (int attempt = 0; attempt < 50; ++attempt) {
-      candidate = p;
-      candidate.translation() += Eigen::Vector3d(shift(rng), shift(rng), 0.0);
-      candidate.linear() = Eigen::AngleAxisd(turn(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() * p.linear();
-      bool clear = true;
-      for (const auto& placed : new_poses)
-        clear = clear && (placed.second.translation() - candidate.translation()).head<2>().norm() >= 0.12;
-      if (clear) break;
-    }
-    new_poses.push_back({name, candidate});
-  }
-  return new_poses;
-}
-
 }  // namespace
 
 // One handler per endpoint (the endpoint list is in serve_api.h). A handler gets the
@@ -814,27 +800,36 @@ ApiReply ServeApi::Routes::worldMove(ServeApi& api, const json& body) {
 ApiReply ServeApi::Routes::worldShuffle(ServeApi& api, const json& body) {
   onlyFields(body, {"seed"}, "world shuffle");
   const std::int64_t seed = body.contains("seed") ? integerField(body, "seed", "world shuffle") : 1;
+  if (seed < 0) throw RequestError(400, "world shuffle: \"seed\" must be >= 0");
   if (const std::string why = api.world_.rearrangeRefusal(); !why.empty())
     throw RequestError(409, "world shuffle: " + why);
   if (api.session_.executing()) throw RequestError(409, "world shuffle: an action is executing");
+  std::vector<std::pair<std::string, Pose>> poses;
+  std::string sentence;
+  if (Status s = api.world_.drawSituation(static_cast<std::uint64_t>(seed), &poses, &sentence); !s)
+    throw RequestError(409, "world shuffle: " + s.message());
   const json world = json::parse(api.world_.snapshotJson());
-  NamedPoses old_poses;
+  std::vector<std::pair<std::string, Pose>> old_poses;
   for (const auto& o : world["objects"]) {
     Pose p;
     std::string why;
     if (!poseFromJson(o["pose"], "world", &p, &why)) return error(500, "world snapshot: " + why);
     old_poses.push_back({o["name"].get<std::string>(), p});
   }
-  const NamedPoses new_poses = shuffledPoses(old_poses, seed);
-  for (std::size_t i = 0; i < new_poses.size(); ++i) {
-    if (Status st = api.world_.moveObject(new_poses[i].first, new_poses[i].second); !st) {
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (Status st = api.world_.moveObject(poses[i].first, poses[i].second); !st) {
       // All or nothing: the objects already moved go back.
-      for (std::size_t k = 0; k < i; ++k) (void)api.world_.moveObject(old_poses[k].first, old_poses[k].second);
+      for (std::size_t k = 0; k < i; ++k)
+        for (const auto& [name, p] : old_poses)
+          if (name == poses[k].first) (void)api.world_.moveObject(name, p);
       throw RequestError(409, "world shuffle: " + st.message());
     }
   }
   api.publish("state", api.stateJson());
-  return ok(json::parse(api.world_.snapshotJson()));
+  api.publish("note", json{{"sentence", sentence}, {"ok", true}, {"about", "shuffle"}}.dump());
+  json reply = json::parse(api.world_.snapshotJson());
+  reply["sentence"] = sentence;
+  return ok(reply);
 }
 
 ApiReply ServeApi::handle(const ApiRequest& request) {

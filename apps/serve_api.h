@@ -47,8 +47,11 @@
 //                             409 on a robot without ServeRobot::move_arm_by_hand (a real PR2)
 //   POST /api/arm/pose        {"arm", "pose"}: IK to that wrist pose (base_link), then as above
 //   POST /api/world/move      {"name", "pose"}: moves an object of the world
-//   POST /api/world/shuffle   {"seed": n (optional, default 1)}: moves every object to a
-//                             new place on the table (a new situation before EXECUTE ACTION)
+//   POST /api/world/shuffle   {"seed": n >= 0 (optional, default 1)}: a new situation before
+//                             EXECUTE ACTION, drawn from the scene's own variation ranges as
+//                             `pbd trial` draws them (WorldProvider::drawSituation); answers the
+//                             world and "sentence" (what moved), also sent as a "note" event;
+//                             409 when the scene has no ranges or an object is in a hand
 //                             Both 409 when the world cannot be rearranged from the page
 //                             (WorldProvider::rearrangeRefusal(): a real robot's world)
 // Status codes: 200 done; 400 malformed body (not JSON, missing or unknown field, wrong
@@ -61,7 +64,9 @@
 // robot said), "robot" (robotJson(), at most every robot_period while the joints change,
 // e.g. live during execution), "world" (the world snapshot, whenever an object moved:
 // carried in a gripper), "progress" (executor phases: {"step", "num_steps",
-// "phase", "detail"}).
+// "phase", "detail"}), "note" ({"sentence", "ok", "about": "shuffle" | "success"}: what a
+// shuffle did, and after an execution in simulation whether the scene's success criterion
+// holds; shown by the page, not said).
 #pragma once
 
 #include <array>
@@ -107,7 +112,7 @@ struct ApiReply {
 
 struct ServeEvent {
   std::uint64_t seq = 0;  // 1, 2, ... in publication order
-  std::string type;       // "state", "response", "robot", "progress"
+  std::string type;       // "state", "response", "robot", "world", "progress", "note"
   std::string data;       // one line of JSON
 };
 
@@ -175,6 +180,7 @@ class ServeApi {
   // state): what robotJson() and the arm previews are posed from.
   std::map<std::string, double> jointValues() const;
   void publish(const std::string& type, std::string data);
+  void publishSuccessJudgement();
   void watchRobot();
   // base_link <- torso_lift_link at the robot's torso height now.
   Pose torsoPose() const;

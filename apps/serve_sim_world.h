@@ -15,6 +15,7 @@
 
 #include <string>
 
+#include "pbd/sim/world.h"
 #include "serve_world.h"
 
 namespace pbd::apps {
@@ -26,16 +27,24 @@ namespace pbd::serve {
 class SimServeWorld : public WorldProvider {
  public:
   // `rig` must outlive this.
-  explicit SimServeWorld(apps::SimRig& rig) : rig_(rig) {}
+  // The rig's world as it is now is the nominal scene: shuffles draw about its poses.
+  explicit SimServeWorld(apps::SimRig& rig);
 
   std::string snapshotJson() const override;
   // Refused (nothing moves) for an unknown object, an object in a gripper, a
   // pose that is not rigid, not over the table top, or below it.
   Status moveObject(const std::string& name, const Pose& pose) override;
   LandmarkSource& landmarkSource() override;
+  // sim::varyWorld on the nominal scene: a new situation as `pbd trial` draws them. Held
+  // objects refuse (they are in a hand).
+  Status drawSituation(std::uint64_t seed, std::vector<std::pair<std::string, Pose>>* poses,
+                       std::string* sentence) const override;
+  // sim::judgeSuccess of the scene's "success" on the world now; nullopt without one.
+  std::optional<Status> judgeSuccessNow() const override;
 
  private:
   apps::SimRig& rig_;
+  sim::World nominal_;
 };
 
 }  // namespace pbd::serve

@@ -15,7 +15,11 @@
 // extent along the object's own axes (metres).
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pbd/core/robot.h"
 #include "pbd/core/se3.h"
@@ -38,6 +42,24 @@ class WorldProvider {
   // (a real robot's table: people move the objects), the message of the 409 that
   // /api/world/move and /api/world/shuffle answer.
   virtual std::string rearrangeRefusal() const { return {}; }
+  // A new situation drawn from the scene's own variation ranges (what `pbd trial` draws:
+  // each object's ranges about its pose in the scene file, no overlaps, on the table):
+  // the objects that move and their new poses, and a sentence saying what moved. Draws
+  // are deterministic in `seed`. Nothing moves here; the caller moves them. An error
+  // when the world has no ranges or no draw fits. Default: refused with
+  // rearrangeRefusal() (or "this world has no variation ranges").
+  virtual Status drawSituation(std::uint64_t seed, std::vector<std::pair<std::string, Pose>>* poses,
+                               std::string* sentence) const;
+  // Whether the scene's success criterion holds now, for a world that knows one (a
+  // simulated scene with "success"): OK, or an error saying by how much it is missed.
+  // nullopt when there is no criterion to judge (a real table). Default: nullopt.
+  virtual std::optional<Status> judgeSuccessNow() const { return std::nullopt; }
 };
+
+inline Status WorldProvider::drawSituation(std::uint64_t, std::vector<std::pair<std::string, Pose>>*,
+                                           std::string*) const {
+  const std::string why = rearrangeRefusal();
+  return Status::Error(why.empty() ? "this world has no variation ranges" : why);
+}
 
 }  // namespace pbd::serve

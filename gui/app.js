@@ -51,6 +51,8 @@ async function start() {
       edits.placeGizmo();
     },
     response: (r) => panel.sayLine(r.sentence, r.outcome === 'refused'),
+    // What a shuffle did; after an execution in simulation, whether the task succeeded.
+    note: (n) => panel.sayLine(n.sentence, !n.ok),
     progress: panel.showProgress,
   });
   window.pbdScene.ready = true;

@@ -22,6 +22,7 @@
 #include "pbd/planning/ik.h"
 #include "pbd/planning/kinematics.h"
 #include "pbd/planning/robot_model.h"
+#include "pbd/sim/world.h"
 #include "util/test_util.h"
 
 namespace pbd::serve {
@@ -466,14 +467,43 @@ TEST_F(ServeApiTest, WorldMoveAndShuffle) {
   EXPECT_EQ(post("/api/world/shuffle", {{"seed", "x"}}).status, 400);
   EXPECT_EQ(stored(), before);
 
+  EXPECT_EQ(post("/api/world/shuffle", {{"seed", -1}}).status, 400);
+  const json moved_by_hand = state()["world"]["objects"];
   r = post("/api/world/shuffle", {{"seed", 4}});
   ASSERT_EQ(r.status, 200) << r.body.dump();
+  // A situation from the scene's own ranges (datasets/scenes/tabletop.json): only the snack
+  // box varies, x and y within 4 and 5 cm of the file's pose, yaw within 40 deg; the cup
+  // and the plate stay where they are (the object moved by hand above included).
+  sim::World scene;
+  ASSERT_THAT(sim::loadWorld(sim::defaultScenePath(), &scene), IsOk());
   const json after = state()["world"]["objects"];
+  ASSERT_EQ(after.size(), scene.objects.size());
   for (std::size_t i = 0; i < after.size(); ++i) {
-    const PoseDistance d = poseDistance(toPose(before[2]["objects"][i]["pose"]), toPose(after[i]["pose"]));
-    EXPECT_GT(d.translation + d.rotation, 1e-6) << "object " << i << " did not move";
-    EXPECT_LE(d.translation, 0.06 * std::sqrt(2.0) + 1e-9);
+    const sim::WorldObject* file = scene.find(after[i]["name"]);
+    ASSERT_NE(file, nullptr);
+    const Pose now = toPose(after[i]["pose"]);
+    if (file->vary.none()) {
+      EXPECT_POSE_NEAR(now, toPose(moved_by_hand[i]["pose"]), 1e-9, 1e-9) << file->name() << " has no range";
+      continue;
+    }
+    const Eigen::Vector3d d = now.translation() - file->body.pose.translation();
+    EXPECT_GE(d.x(), file->vary.x[0] - 1e-9);
+    EXPECT_LE(d.x(), file->vary.x[1] + 1e-9);
+    EXPECT_GE(d.y(), file->vary.y[0] - 1e-9);
+    EXPECT_LE(d.y(), file->vary.y[1] + 1e-9);
+    const double yaw = std::remainder(std::atan2(now(1, 0), now(0, 0)) -
+                                          std::atan2(file->body.pose(1, 0), file->body.pose(0, 0)), 2 * M_PI);
+    EXPECT_GE(yaw, file->vary.yaw[0] - 1e-9);
+    EXPECT_LE(yaw, file->vary.yaw[1] + 1e-9);
+    EXPECT_THAT(r.body["sentence"].get<std::string>(), HasSubstr(file->name() + " "));
   }
+  EXPECT_THAT(r.body["sentence"].get<std::string>(), HasSubstr("Situation 4 from the scene's ranges: "));
+  EXPECT_THAT(r.body["sentence"].get<std::string>(), HasSubstr("Not varied: cup, plate."));
+  // The same seed draws the same situation; another seed another one.
+  ASSERT_EQ(post("/api/world/shuffle", {{"seed", 4}}).status, 200);
+  EXPECT_EQ(state()["world"]["objects"], after);
+  ASSERT_EQ(post("/api/world/shuffle", {{"seed", 5}}).status, 200);
+  EXPECT_NE(state()["world"]["objects"], after);
 }
 
 TEST_F(ServeApiTest, EventsCarrySentencesAndState) {
@@ -501,16 +531,24 @@ TEST_F(ServeApiTest, ExecutionEndsAndIsReportedWithProgress) {
   ASSERT_EQ(r.status, 200) << r.body.dump();
   EXPECT_EQ(r.body["sentence"], "Starting execution.");
   bool ended = false, progress = false;
+  json judged;
   std::uint64_t seq = after;
-  for (int i = 0; i < 100 && !ended; ++i) {
+  for (int i = 0; i < 100 && (!ended || judged.is_null()); ++i) {
     for (const auto& e : stack->api().nextEvents(seq, std::chrono::milliseconds(100))) {
       seq = e.seq;
       if (e.type == "progress") progress = true;
       if (e.type == "response" && json::parse(e.data)["sentence"] == "Execution ended.") ended = true;
+      if (e.type == "note") judged = json::parse(e.data);
     }
   }
   EXPECT_TRUE(ended);
   EXPECT_TRUE(progress);
+  // The scene's success criterion (the snack box on the plate) judged after the run: two
+  // poses above the box leave it where it was, so it is not met, and the note says by how much.
+  ASSERT_FALSE(judged.is_null()) << "no note after the execution";
+  EXPECT_EQ(judged["about"], "success");
+  EXPECT_EQ(judged["ok"], false);
+  EXPECT_THAT(judged["sentence"].get<std::string>(), HasSubstr("The scene's success criterion is not met: "));
 }
 
 TEST_F(ServeApiTest, NothingButStopDuringExecution) {

@@ -409,18 +409,26 @@ try {
   check(await page.evaluate(async (pose) => (await fetch('/api/world/move', {
     method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ name: 'cup', pose }) })).status,
   { position: [0.70, 0.40, cupNow.position[2]], orientation: cupNow.orientation }) === 200, 'cup moved clear of the plate');
+  // UNDO brings the deleted step 1 back (the approach 12 cm above the box: without it the
+  // hand comes down onto the box from wherever it is).
+  await press('undo');
+  await page.waitForFunction((n) => window.pbdScene.state().current_action.steps.length === n, steps,
+                             { timeout: 10000 }).catch(() => {});
+  check((await state()).current_action.steps.length === steps, 'UNDO restores the deleted step');
   // A new situation, then execute: the run plays live and ends with "Execution ended.".
   const before = JSON.stringify((await state()).world.objects);
   await page.click('#shuffle');
   await page.waitForFunction((b) => JSON.stringify(window.pbdScene.state().world.objects) !== b, before,
                              { timeout: 10000 }).catch(() => {});
   check(JSON.stringify((await state()).world.objects) !== before, 'objects shuffled');
+  check((await said()).some((l) => l.startsWith('Situation 1 from the scene\'s ranges: snack box ')),
+        'the shuffle says what it drew from the scene\'s ranges');
   await press('hold_right_arm');
   await press('record_object_poses');
   await page.waitForTimeout(500);  // the reachability request after the last state
   c = await counts();
   const reach = await page.evaluate(() => window.pbdScene.reachability());
-  check(reach && reach.steps.length === steps - 1 && c.unreachable === 0,
+  check(reach && reach.steps.length === steps && c.unreachable === 0,
         `every step reachable in the shuffled scene (${c.unreachable} red grippers)`);
   const joints0 = JSON.stringify((await state()).robot.joints.right);
   await press('execute_action');
@@ -438,6 +446,8 @@ try {
   const off = Math.hypot(snack[0] - plate[0], snack[1] - plate[1]);
   console.log(`snack box ends ${(100 * off).toFixed(1)} cm from the plate centre, ${(100 * (snack[2] - plate[2])).toFixed(1)} cm above it`);
   check(off < 0.05 && snack[2] > plate[2], 'the snack box ended on the plate');
+  check(await waitSaid('The scene\'s success criterion holds.', 10000),
+        'after the run the page says the scene\'s success criterion holds');
   const seenByWatcher = await watcher.evaluate(() => ({ said: window.pbdScene.said(), counts: window.pbdScene.counts() }));
   check(seenByWatcher.said.includes('Execution ended.'), 'the second browser heard "Execution ended." too');
   check(seenByWatcher.counts.grippers === (await counts()).grippers &&
