@@ -32,7 +32,18 @@ find_package(mujoco 2.2 QUIET)
 option(PBD_WITH_MUJOCO "Build the contact-physics world (MuJoCo)" ${mujoco_FOUND})
 if(PBD_WITH_MUJOCO)
   find_package(mujoco 2.2 REQUIRED)
-  target_sources(pbd_sim PRIVATE src/mujoco_world.cpp)
+  # The world's pieces (src/mujoco_world/): the model builder, the compiled physics and its
+  # contacts, the stepper, the grasp bookkeeping, the threads.
+  target_sources(pbd_sim PRIVATE
+    src/mujoco_world.cpp
+    src/mujoco_world/model.cpp
+    src/mujoco_world/physics.cpp
+    src/mujoco_world/contacts.cpp
+    src/mujoco_world/stepper.cpp
+    src/mujoco_world/grasps.cpp
+    src/mujoco_world/threads.cpp
+  )
+  target_include_directories(pbd_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(pbd_sim PRIVATE mujoco::mujoco)
   set(PBD_WITH_MUJOCO_VALUE 1)
   message(STATUS "MuJoCo world: on (MuJoCo ${mujoco_VERSION})")

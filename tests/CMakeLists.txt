@@ -82,6 +82,13 @@ if(PBD_WITH_MUJOCO)
   list(APPEND PBD_SIM_TEST_SOURCES sim/mujoco_world_test.cpp)
 endif()
 pbd_add_test(sim_tests SOURCES ${PBD_SIM_TEST_SOURCES} LIBS pbd::sim pbd::planning)
+if(PBD_WITH_MUJOCO)
+  # The MuJoCo model builder alone (sim/src/mujoco_world/model.h, private to pbd::sim), its
+  # text compiled by MuJoCo.
+  find_package(mujoco 2.2 REQUIRED)
+  pbd_add_test(mujoco_model_tests SOURCES sim/mujoco_model_test.cpp LIBS pbd::sim mujoco::mujoco)
+  target_include_directories(mujoco_model_tests PRIVATE ${CMAKE_SOURCE_DIR}/sim/src)
+endif()
 
 pbd_add_test(registration_tests SOURCES
   registration/similarity_test.cpp

@@ -49,14 +49,16 @@
 //
 // Round solids are 12-sided prisms of boxes and container bottoms hexagons (MuJoCo 2.2
 // gives a cylinder one contact point on a box, so cans topple); box-box contacts deeper
-// than 2 cm are dropped as MuJoCo's known phantom contacts (see mujoco_world.cpp).
+// than 2 cm are dropped as MuJoCo's known phantom contacts (see mujoco_world/physics.cpp).
 // Capacity: 40 contacts per body; beyond that MuJoCo drops contacts (its own warning).
 //
 // Debugging threads: with the environment variable PBD_MUJOCO_TRACE=<period s> set, every
 // threaded lid's state (on the thread or not, its angle, its pose and the right hand's in
 // the parent's frame, the parent's pose and contacts) goes to stderr every period of physics.
 //
-// MuJoCo's headers stay in mujoco_world.cpp. Built only with PBD_WITH_MUJOCO.
+// MuJoCo's headers stay in sim/src: mujoco_world.cpp ties together the pieces in
+// sim/src/mujoco_world/ (the model builder, world -> MJCF text; the stepper; the grasp
+// bookkeeping; the threads). Built only with PBD_WITH_MUJOCO.
 #pragma once
 
 #include "pbd/sim/config.h"
