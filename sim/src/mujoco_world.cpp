@@ -12,9 +12,10 @@
 #include "pbd/core/option_check.h"
 #include "pbd/planning/kinematics.h"
 
-// MujocoWorld ties the pieces under mujoco_world/ to the robot: the model builder (model.h), the
-// compiled physics (physics.h), the stepper (stepper.h), the grasp bookkeeping (grasps.h)
-// and the threads (threads.h). It owns the mutex every public call and robot hook holds.
+// MujocoWorld ties the pieces under mujoco_world/ to the robot: the model builder
+// (model.h), the compiled physics (physics.h), the stepper (stepper.h), the grasp
+// bookkeeping (grasps.h) and the threads (threads.h). It owns the mutex every public call
+// and robot hook holds.
 
 namespace pbd::sim {
 
@@ -43,9 +44,13 @@ bool MujocoWorldOptions::IsValid(std::string* error) const {
     return optionInvalid(error, "thread_capture must be in (0, 0.05) m");
   return true;
 }
+
 struct MujocoWorld::Impl {
   Impl(SimRobot& r, const MujocoWorldOptions& o, double trace_period)
-      : robot(r), options(o), grasps(o.drop_time), stepper(o, r.options().control_period, trace_period, physics, grasps) {}
+      : robot(r),
+        options(o),
+        grasps(o.drop_time),
+        stepper(o, r.options().control_period, trace_period, physics, grasps) {}
 
   SimRobot& robot;
   const MujocoWorldOptions options;
@@ -106,6 +111,7 @@ struct MujocoWorld::Impl {
     }
   }
 };
+
 MujocoWorld::MujocoWorld(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 Status MujocoWorld::create(SimRobot& robot, World world, const MujocoWorldOptions& options,
@@ -118,9 +124,8 @@ Status MujocoWorld::create(SimRobot& robot, World world, const MujocoWorldOption
   auto impl = std::make_unique<Impl>(robot, options, trace_period);
   for (Arm arm : kArms) {
     const std::vector<double> q = robot.armJointPositions(arm);
-    impl->stepper.setHand(static_cast<std::size_t>(arm),
-                          impl->tool(arm, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()))),
-                          robot.gripperState(arm));
+    const Eigen::Map<const Eigen::VectorXd> joints(q.data(), static_cast<Eigen::Index>(q.size()));
+    impl->stepper.setHand(static_cast<std::size_t>(arm), impl->tool(arm, joints), robot.gripperState(arm));
   }
   if (Status s = impl->load(world); !s) return s;
   impl->settleAndSync();

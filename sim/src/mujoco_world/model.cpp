@@ -47,8 +47,8 @@ Pose rotationAbout(const Eigen::Vector3d& point, const Eigen::Vector3d& axis, do
   return r;
 }
 
-// The MJCF text, section by section (buildModelXml). Each writer returns its elements,
-// one a line.
+// The MJCF text, section by section (buildModelXml). Each writer returns a section's
+// elements, one a line; `section` wraps them.
 struct Writer {
   const World& w;
   const MujocoWorldOptions& options;
@@ -263,11 +263,10 @@ struct Writer {
     return x.str();
   }
 
-  // The floor, the table, each free object (a jointed one inside its parent's body) and
-  // the hands.
+  // The worldbody's elements: the floor, the table, each free object (a jointed one
+  // inside its parent's body) and the hands.
   std::string worldBody() const {
     std::ostringstream x;
-    x << "<worldbody>\n";
     x << "<geom name=\"floor\" type=\"plane\" size=\"10 10 0.1\" pos=\"0 0 0\" friction=\"" << num(options.table_friction)
       << " 0.005 0.0001\"/>\n";
     const Pose table_centre = w.table.pose * Eigen::Translation3d(0, 0, -0.5 * w.table.thickness);
@@ -289,14 +288,12 @@ struct Writer {
       x << "</body>\n";
     }
     for (std::size_t a = 0; a < 2; ++a) x << handXml(a);
-    x << "</worldbody>\n";
     return x.str();
   }
 
   // The body pairs that do not collide.
   std::string contactExclusions() const {
     std::ostringstream x;
-    x << "<contact>\n";
     for (const char* t : kArmTag)
       x << "<exclude body1=\"lf_" << t << "\" body2=\"rf_" << t << "\"/>\n";
     // A threaded lid and its parent do not touch: the thread holds the lid (seated at its
@@ -311,7 +308,6 @@ struct Writer {
       x << "<exclude body1=\"" << objectName(objectIndex(w, j->parent)) << "\" body2=\"" << objectName(i)
         << "\"/>\n";
     }
-    x << "</contact>\n";
     return x.str();
   }
 
@@ -319,7 +315,6 @@ struct Writer {
   // their mocap bodies.
   std::string equalities() const {
     std::ostringstream x;
-    x << "<equality>\n";
     for (std::size_t i = 0; i < w.objects.size(); ++i) {
       const WorldObject& o = w.objects[i];
       if (!o.joint || o.joint->type != ObjectJoint::Type::kScrew) continue;
@@ -338,21 +333,18 @@ struct Writer {
     for (const char* t : kArmTag)
       x << "<weld body1=\"mocap_" << t << "\" body2=\"hand_" << t << "\" solref=\""
         << num(options.weld_time_constant) << " 1\"/>\n";
-    x << "</equality>\n";
     return x.str();
   }
 
   // The fingers' force-limited position actuators.
   std::string actuators() const {
     std::ostringstream x;
-    x << "<actuator>\n";
     for (const char* t : kArmTag)
       for (const char* f : {"lf_", "rf_"})
         x << "<position name=\"" << f << t << "\" joint=\"" << f << t << "\" kp=\"" << num(options.finger_gain)
           << "\" ctrllimited=\"true\" ctrlrange=\"-0.01 " << num(0.5 * options.max_opening)
           << "\" forcelimited=\"true\" forcerange=\"" << num(-options.grip_force) << " " << num(options.grip_force)
           << "\"/>\n";
-    x << "</actuator>\n";
     return x.str();
   }
 };
@@ -371,6 +363,11 @@ Status checkJoints(const World& w) {
                            o.joint->parent + "' has a joint itself (the MuJoCo world models one level)");
   }
   return Status::Ok();
+}
+
+// <tag>, the lines of `elements`, </tag>.
+std::string section(const std::string& tag, const std::string& elements) {
+  return "<" + tag + ">\n" + elements + "</" + tag + ">\n";
 }
 
 }  // namespace
@@ -392,8 +389,8 @@ Status buildModelXml(const World& world, const MujocoWorldOptions& options, cons
                      std::string* xml) {
   if (Status s = checkJoints(world); !s) return s;
   const Writer writer{world, options, hand_poses};
-  *xml = writer.header() + writer.worldBody() + writer.contactExclusions() + writer.equalities() + writer.actuators() +
-         "</mujoco>\n";
+  *xml = writer.header() + section("worldbody", writer.worldBody()) + section("contact", writer.contactExclusions()) +
+         section("equality", writer.equalities()) + section("actuator", writer.actuators()) + "</mujoco>\n";
   return Status::Ok();
 }
 
