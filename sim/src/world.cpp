@@ -494,7 +494,7 @@ bool restsOn(const SceneObject& body, const SceneObject& o) {
 // For a stack: `body` rests on (or in) `o` and is the upper of the two. Two nested cups
 // each stand within the other's footprint and height span, so restsOn() holds both ways
 // round; the one inside sits on the other's floor, its bottom higher by the floor's
-// thickness (at least the 2 mm the MuJoCo world gives any wall, mujoco_world.cpp), so
+// thickness (at least the 2 mm the MuJoCo world gives any wall, mujoco_world/model.cpp), so
 // half of that tells which is on top. Without it two nested cups counted as a stack on
 // nothing while a third cup stood beside them (issue 11, task 6, MuJoCo seed 1).
 bool stacksOn(const SceneObject& body, const SceneObject& o) {
