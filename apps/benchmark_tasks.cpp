@@ -265,12 +265,19 @@ Status runTaskBenchmark(const TaskBenchmarkOptions& options, const std::function
     mo.mode = m;
     out.modes.push_back(mo);
   }
+  const int units = static_cast<int>(tasks.size()) * options.situations;
   for (std::size_t ti = 0; ti < tasks.size(); ++ti) {
     const BenchmarkTask& task = tasks[ti];
     const bool kinematic = options.rig.physics == Physics::kKinematic;
+    std::vector<int> situations;  // 0-based, those kept
+    for (int i = 0; i < options.situations; ++i)
+      if (!options.keep_situation || options.keep_situation(static_cast<int>(ti) * options.situations + i, units))
+        situations.push_back(i);
     Demonstration demo;
     std::string not_runnable;
-    if (kinematic && !task.world.needs_physics.empty()) {
+    if (situations.empty()) {
+      // Nothing of this task is run here (another shard's): no demonstration either.
+    } else if (kinematic && !task.world.needs_physics.empty()) {
       not_runnable = task.world.needs_physics;
       say(task.name + ": needs physics, not run in the kinematic world (" + not_runnable + ")");
     } else {
@@ -291,12 +298,12 @@ Status runTaskBenchmark(const TaskBenchmarkOptions& options, const std::function
       TaskOutcome to;
       to.name = task.name;
       to.number = task.number;
-      to.trials = options.situations;
+      to.trials = static_cast<int>(situations.size());
       if (!not_runnable.empty()) {
         to.runnable = false;
         to.not_runnable = not_runnable;
         const bool physics = kinematic && !task.world.needs_physics.empty();
-        for (int i = 0; i < options.situations; ++i) {
+        for (int i : situations) {
           TaskFailure f;
           f.situation = i + 1;
           f.seed = options.seed + static_cast<std::uint64_t>(i);
@@ -309,7 +316,7 @@ Status runTaskBenchmark(const TaskBenchmarkOptions& options, const std::function
       } else {
         SimRigOptions rig = options.rig;
         rig.refine_objects = mode == LandmarkMode::kIcp;
-        for (int i = 0; i < options.situations; ++i) {
+        for (int i : situations) {
           const std::uint64_t seed = options.seed + static_cast<std::uint64_t>(i);
           sim::World varied;
           if (Status s = sim::varyWorld(task.world, seed, &varied); !s) {

@@ -58,6 +58,11 @@ struct TaskBenchmarkOptions {
   // demonstration is "offset" (at the object's extent). Default 0.01: the placing
   // tolerance of the tasks.
   double offset_tolerance = 0.01;
+  // Which situations are run: unit u of `units`, numbered task by task (u = t *
+  // situations + i for situation i + 1 of the t-th selected task). Default empty: all. A
+  // shard of `pbd benchmark tasks --shard I/N` keeps its block (apps/shard.h); a task
+  // none of whose situations is kept is not demonstrated and has 0 trials.
+  std::function<bool(int unit, int units)> keep_situation;
 
   bool IsValid(std::string* error) const;
 };
@@ -94,7 +99,7 @@ struct TaskOutcome {
   bool runnable = true;       // false: needs physics (or its demonstration failed)
   std::string not_runnable;   // why not
   int successes = 0;
-  int trials = 0;
+  int trials = 0;  // the situations run (all but those keep_situation left out)
   std::vector<TaskFailure> failures;
   // Per executed situation: the largest landmark offset (m), in situation order.
   std::vector<double> landmark_offsets;

@@ -1,5 +1,5 @@
-// `pbd bench registration [--seed S] [--json] [--scenes N]`: the three landmark
-// matchers side by side (issue 5; DESIGN.md, Execution step 2).
+// `pbd bench registration [--seed S] [--json] [--scenes N] [--shard I/N]`: the three
+// landmark matchers side by side (DESIGN.md, Execution step 2).
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "registration_bench.h"
+#include "shard.h"
 
 namespace pbd::cli {
 
@@ -22,6 +23,7 @@ void registerBenchRegistrationCommand(CLI::App& bench) {
     bool json = false;
     bool quiet = false;
     bool redraw_ill_posed = false;
+    Shard shard;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--seed", args->seed, "Seed of the generated scenes")->capture_default_str();
@@ -34,7 +36,8 @@ void registerBenchRegistrationCommand(CLI::App& bench) {
   cmd->add_flag("--redraw-ill-posed", args->redraw_ill_posed,
                 "Draw again the generated scenes no method could decide (a distractor the size of the object that "
                 "moved far) instead of keeping them and reporting them apart (the default)");
-  cmd->callback([args] {
+  addShardFlag(cmd, &args->shard, "scenes (correctness, then robot-moved; shard 1 also runs the timing)");
+  cmd->callback([args, cmd] {
     if (args->scenes < 1 || args->robot_moved_scenes < 0) {
       // main() prints "pbd: error: ..." and exits 1.
       throw std::runtime_error("--scenes must be >= 1 and --robot-moved-scenes >= 0");
@@ -49,7 +52,22 @@ void registerBenchRegistrationCommand(CLI::App& bench) {
     if (!options.matcher_options.IsValid(&error)) {
       throw std::runtime_error(error);
     }
+    // A shard runs its block of the scenes (correctness, then robot-moved); the timing
+    // scenes are one measurement, not a split of units: shard 1 takes them.
+    const int units = args->scenes + args->robot_moved_scenes;
+    if (args->shard.sharded()) {
+      const Shard shard = args->shard;
+      options.keep_scene = [shard](int unit, int n) { return shardRange(n, shard).contains(unit); };
+      if (shard.index != 1) options.timing_sizes.clear();
+    }
     const bench::RegistrationBenchReport report = bench::runRegistrationBench(options);
+    if (args->shard.sharded()) {
+      std::cout << partialJson("bench registration", args->shard, units, shardConfig(*cmd),
+                               {{"counts", bench::registrationBenchCountsJson(report)}})
+                       .dump(2)
+                << "\n";
+      return;
+    }
     std::cout << (args->json ? bench::formatRegistrationBenchJson(report) + "\n"
                              : bench::formatRegistrationBenchTable(report));
   });

@@ -10,6 +10,7 @@
 
 #include "benchmark_tasks.h"
 #include "commands.h"
+#include "shard.h"
 
 namespace pbd::cli {
 namespace {
@@ -25,6 +26,8 @@ struct BenchmarkFlags {
   bool json = false;
   bool quiet = false;
   bool no_noise = false;
+  Shard shard;                  // run only part I of N of the situations (shard.h)
+  nlohmann::json shard_config;  // the options a partial records (shardConfig)
 };
 
 std::vector<std::string> splitList(const std::string& text) {
@@ -52,6 +55,14 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
   if (Status s = apps::parsePhysics(f.physics, &o.rig.physics); !s) throw std::runtime_error("--physics: " + s.message());
   if (!f.tasks.empty()) o.tasks = splitList(f.tasks);
   o.rig.camera_noise = !f.no_noise;
+  int units = 0;  // tasks x situations of the whole run, for a shard's partial
+  if (f.shard.sharded()) {
+    if (!f.svg.empty())
+      throw std::runtime_error("--svg draws the whole run: give it to one unsharded run, not with --shard " +
+                               f.shard.text());
+    const Shard shard = f.shard;
+    o.keep_situation = [shard, &units](int unit, int n) { return units = n, shardRange(n, shard).contains(unit); };
+  }
   std::ofstream svg;
   if (!f.svg.empty()) {
     // Opened before the run: a bad path is reported before minutes of simulation.
@@ -63,6 +74,11 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
     if (!f.quiet) std::cerr << line << std::endl;
   }, &result);
   if (!s) throw std::runtime_error(s.message());
+  if (f.shard.sharded()) {
+    const nlohmann::json report = nlohmann::json::parse(apps::taskBenchmarkJson(result));
+    std::cout << partialJson("benchmark tasks", f.shard, units, f.shard_config, {{"report", report}}).dump(2) << "\n";
+    return;
+  }
   if (f.json) std::cout << apps::taskBenchmarkJson(result) << "\n";
   else std::cout << apps::formatTaskTable(result);
   if (svg.is_open()) {
@@ -94,7 +110,11 @@ void registerBenchmarkCommands(CLI::App& app) {
   tasks->add_flag("--json", flags->json, "Print total_successes, total_trials and tasks (per landmark mode) as JSON");
   tasks->add_flag("--quiet", flags->quiet, "No progress on stderr");
   tasks->add_flag("--no-noise", flags->no_noise, "Render the Kinect without its noise model");
-  tasks->callback([flags] { runBenchmarkTasks(*flags); });
+  addShardFlag(tasks, &flags->shard, "situations (task by task: all of task 1's, then task 2's, ...)");
+  tasks->callback([flags, tasks] {
+    flags->shard_config = shardConfig(*tasks);
+    runBenchmarkTasks(*flags);
+  });
 }
 
 }  // namespace pbd::cli

@@ -67,7 +67,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
   cmd->add_flag("--no-icp", f->no_icp, "Segmentation and detection only (no ICP, no error statistics)");
   cmd->add_option("--topic", f->topic,
                   "PointCloud2 topic of views whose cloud is a rosbag (.bag); default: the bag's only one");
-  addShardFlag(cmd, &f->shard);
+  addShardFlag(cmd, &f->shard, "groups (a demonstration view and its later views)");
   cmd->callback([f, cmd] {
     if (bopEvalRequested(f->recorded)) {
       if (!f->dir.empty()) {

@@ -1,19 +1,66 @@
-// `pbd eval-segmentation DIR [--json]`: tabletop segmentation scored against the mOSD labels.
+// `pbd eval-segmentation DIR [--json] [--shard I/N]`: tabletop segmentation scored against
+// the mOSD labels.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "commands.h"
-#include "perception_cli.h"
 #include "pbd/core/statistics.h"
+#include "perception_cli.h"
+#include "shard.h"
 #include "pbd/perception/segmentation_eval.h"
 
 namespace pbd::cli {
 
 namespace {
 
-void accumulate(const perception::SceneScore& sc, perception::SceneScore* total) {
+void finishTotals(perception::SceneScore* t) {
+  t->point_precision = t->cluster_points ? double(t->true_positive_points) / double(t->cluster_points) : 0.0;
+  t->point_recall = t->object_points ? double(t->true_positive_points) / double(t->object_points) : 0.0;
+}
+
+nlohmann::json scoreJson(const perception::SceneScore& s) {
+  return nlohmann::json{{"objects_present", s.objects_present}, {"objects_found", s.objects_found},
+                        {"objects_found_once", s.objects_found_once},
+                        {"over_segmented", s.over_segmented},   {"under_segmented", s.under_segmented},
+                        {"clusters", s.clusters},               {"false_clusters", s.false_clusters},
+                        {"short_object_clusters", s.short_object_clusters},
+                        {"point_precision", s.point_precision}, {"point_recall", s.point_recall}};
+}
+
+// A scene's block of the report: its scores, its objects and its clusters.
+nlohmann::json sceneJson(const perception::SceneScore& s) {
+  auto js = scoreJson(s);
+  js["name"] = s.name;
+  js["segmentation_ms"] = s.segmentation_ms;
+  js["objects"] = nlohmann::json::array();
+  for (const auto& o : s.objects) {
+    auto jo = nlohmann::json{{"label", o.label},         {"points", o.points},
+                             {"height_m", o.height},     {"scored", o.eligible},
+                             {"found", o.found},         {"over_segmented", o.over_segmented},
+                             {"precision", o.precision}, {"recall", o.recall}};
+    jo["clusters"] = nlohmann::json::array();
+    for (const auto& share : o.clusters)
+      jo["clusters"].push_back({{"landmark", "object" + std::to_string(share.cluster + 1)}, {"points", share.points}});
+    js["objects"].push_back(jo);
+  }
+  js["clusters"] = nlohmann::json::array();
+  for (const auto& c : s.cluster_scores)
+    js["clusters"].push_back({{"landmark", "object" + std::to_string(c.cluster + 1)},
+                              {"points", c.points},
+                              {"label", c.label},
+                              {"label_points", c.label_points},
+                              {"table_points", c.table_points},
+                              {"objects_covered", c.objects_covered},
+                              {"false", c.false_cluster},
+                              {"short_object", c.short_object}});
+  return js;
+}
+
+}  // namespace
+
+void addSegmentationCounts(const perception::SceneScore& sc, perception::SceneScore* total) {
   total->objects_present += sc.objects_present, total->objects_found += sc.objects_found;
   total->objects_found_once += sc.objects_found_once;
   total->over_segmented += sc.over_segmented, total->under_segmented += sc.under_segmented;
@@ -23,18 +70,55 @@ void accumulate(const perception::SceneScore& sc, perception::SceneScore* total)
   total->object_points += sc.object_points;
 }
 
-void finish(perception::SceneScore* t) {
-  t->point_precision = t->cluster_points ? double(t->true_positive_points) / double(t->cluster_points) : 0.0;
-  t->point_recall = t->object_points ? double(t->true_positive_points) / double(t->object_points) : 0.0;
+nlohmann::json segmentationCountsJson(const perception::SceneScore& t) {
+  nlohmann::json j = scoreJson(t);
+  j.erase("point_precision");
+  j.erase("point_recall");
+  j["true_positive_points"] = t.true_positive_points;
+  j["cluster_points"] = t.cluster_points;
+  j["object_points"] = t.object_points;
+  return j;
 }
 
-}  // namespace
+perception::SceneScore segmentationCountsFromJson(const nlohmann::json& j) {
+  perception::SceneScore t;
+  t.objects_present = j.at("objects_present").get<int>();
+  t.objects_found = j.at("objects_found").get<int>();
+  t.objects_found_once = j.at("objects_found_once").get<int>();
+  t.over_segmented = j.at("over_segmented").get<int>();
+  t.under_segmented = j.at("under_segmented").get<int>();
+  t.clusters = j.at("clusters").get<int>();
+  t.false_clusters = j.at("false_clusters").get<int>();
+  t.short_object_clusters = j.at("short_object_clusters").get<int>();
+  t.true_positive_points = j.at("true_positive_points").get<std::size_t>();
+  t.cluster_points = j.at("cluster_points").get<std::size_t>();
+  t.object_points = j.at("object_points").get<std::size_t>();
+  return t;
+}
+
+nlohmann::json segmentationReportJson(perception::SceneScore total, perception::SceneScore total_parts,
+                                      const nlohmann::json& scenes) {
+  finishTotals(&total);
+  finishTotals(&total_parts);
+  std::vector<double> ms;
+  for (const auto& s : scenes) ms.push_back(s.at("segmentation_ms").get<double>());
+  nlohmann::json j;
+  j["overall"] = scoreJson(total);
+  j["overall"]["ground_truth"] = "objects (mOSD labels merged by label / 10)";
+  j["overall"]["scenes"] = scenes.size();
+  j["overall"]["median_segmentation_ms"] = median(ms);
+  j["overall_parts"] = scoreJson(total_parts);
+  j["overall_parts"]["ground_truth"] = "parts (mOSD labels as stored)";
+  j["scenes"] = scenes;
+  return j;
+}
 
 void registerEvalSegmentationCommand(CLI::App& app) {
   struct Flags {
     std::string dir;
     bool json = false;
     CloudFrameFlags frame;
+    Shard shard;
   };
   auto f = std::make_shared<Flags>();
   auto* cmd = app.add_subcommand("eval-segmentation",
@@ -43,7 +127,8 @@ void registerEvalSegmentationCommand(CLI::App& app) {
   cmd->add_option("DIR", f->dir, "Directory of labelled .pcd files (searched recursively), or one file")->required();
   cmd->add_flag("--json", f->json, "Print JSON");
   addCloudFrameFlags(cmd, &f->frame);
-  cmd->callback([f] {
+  addShardFlag(cmd, &f->shard, "scenes (the .pcd files in path order)");
+  cmd->callback([f, cmd] {
     using namespace perception;
     namespace fs = std::filesystem;
     std::vector<std::string> files;
@@ -74,8 +159,10 @@ void registerEvalSegmentationCommand(CLI::App& app) {
     std::vector<SceneScore> scenes, scenes_parts;
     std::vector<double> ms;
     int failures = 0;
-    for (std::size_t k = 0; k < files.size(); ++k) {
-      printProgress("pbd eval-segmentation", static_cast<int>(k), static_cast<int>(files.size()), files[k]);
+    // A shard scores its block of the sorted files: the scenes of one smaller run.
+    const UnitRange range = shardRange(static_cast<int>(files.size()), f->shard);
+    for (int k = range.begin; k < range.end; ++k) {
+      printProgress("pbd eval-segmentation", k - range.begin, range.end - range.begin, files[k]);
       PointCloud cloud;
       Status s = loadCloud(files[k], &cloud);
       SceneScore sc, sc_parts;
@@ -93,62 +180,26 @@ void registerEvalSegmentationCommand(CLI::App& app) {
         continue;
       }
       ms.push_back(sc.segmentation_ms);
-      accumulate(sc, &total);
-      accumulate(sc_parts, &total_parts);
+      addSegmentationCounts(sc, &total);
+      addSegmentationCounts(sc_parts, &total_parts);
       scenes.push_back(sc);
       scenes_parts.push_back(sc_parts);
     }
-    printProgress("pbd eval-segmentation", static_cast<int>(files.size()), static_cast<int>(files.size()), "done");
-    finish(&total);
-    finish(&total_parts);
-    const double median_ms = median(ms);
-    if (f->json) {
-      nlohmann::json j;
-      auto sceneJson = [](const SceneScore& s) {
-        return nlohmann::json{{"objects_present", s.objects_present}, {"objects_found", s.objects_found},
-                              {"objects_found_once", s.objects_found_once},
-                              {"over_segmented", s.over_segmented},   {"under_segmented", s.under_segmented},
-                              {"clusters", s.clusters},               {"false_clusters", s.false_clusters},
-                              {"short_object_clusters", s.short_object_clusters},
-                              {"point_precision", s.point_precision}, {"point_recall", s.point_recall}};
-      };
-      j["overall"] = sceneJson(total);
-      j["overall"]["ground_truth"] = "objects (mOSD labels merged by label / 10)";
-      j["overall"]["scenes"] = scenes.size();
-      j["overall"]["median_segmentation_ms"] = median_ms;
-      j["overall_parts"] = sceneJson(total_parts);
-      j["overall_parts"]["ground_truth"] = "parts (mOSD labels as stored)";
-      j["scenes"] = nlohmann::json::array();
-      for (const auto& s : scenes) {
-        auto js = sceneJson(s);
-        js["name"] = s.name;
-        js["segmentation_ms"] = s.segmentation_ms;
-        js["objects"] = nlohmann::json::array();
-        for (const auto& o : s.objects) {
-          auto jo = nlohmann::json{{"label", o.label},         {"points", o.points},
-                                   {"height_m", o.height},     {"scored", o.eligible},
-                                   {"found", o.found},         {"over_segmented", o.over_segmented},
-                                   {"precision", o.precision}, {"recall", o.recall}};
-          jo["clusters"] = nlohmann::json::array();
-          for (const auto& share : o.clusters)
-            jo["clusters"].push_back({{"landmark", "object" + std::to_string(share.cluster + 1)},
-                                      {"points", share.points}});
-          js["objects"].push_back(jo);
-        }
-        js["clusters"] = nlohmann::json::array();
-        for (const auto& c : s.cluster_scores)
-          js["clusters"].push_back({{"landmark", "object" + std::to_string(c.cluster + 1)},
-                                    {"points", c.points},
-                                    {"label", c.label},
-                                    {"label_points", c.label_points},
-                                    {"table_points", c.table_points},
-                                    {"objects_covered", c.objects_covered},
-                                    {"false", c.false_cluster},
-                                    {"short_object", c.short_object}});
-        j["scenes"].push_back(js);
-      }
+    printProgress("pbd eval-segmentation", range.end - range.begin, range.end - range.begin, "done");
+    if (f->json || f->shard.sharded()) {
+      nlohmann::json scene_blocks = nlohmann::json::array();
+      for (const auto& s : scenes) scene_blocks.push_back(sceneJson(s));
+      nlohmann::json j = segmentationReportJson(total, total_parts, scene_blocks);
+      if (f->shard.sharded())
+        j = partialJson("eval-segmentation", f->shard, static_cast<int>(files.size()), shardConfig(*cmd),
+                        {{"report", j},
+                         {"counts", {{"overall", segmentationCountsJson(total)},
+                                     {"overall_parts", segmentationCountsJson(total_parts)}}}});
       std::cout << j.dump(2) << "\n";
     } else {
+      finishTotals(&total);
+      finishTotals(&total_parts);
+      const double median_ms = median(ms);
       std::printf("%-10s %8s %6s %5s %5s %6s %6s %6s %9s %7s %8s\n", "scene", "objects", "found", "once", "over",
                   "under", "false", "short", "precision", "recall", "ms");
       for (const auto& s : scenes)

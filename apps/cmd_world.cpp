@@ -351,7 +351,7 @@ void registerWorldCommands(CLI::App& app) {
   trial->add_option("--seed", flags->seed, "Seed of the first variation; trial i uses seed + i (default 1)");
   trial->add_flag("--json", flags->json, "Print successes, trials and failures (with reasons) as JSON");
   trial->add_flag("--quiet", flags->quiet, "No per-trial progress on stderr");
-  addShardFlag(trial, &flags->shard);
+  addShardFlag(trial, &flags->shard, "variations (trial i uses seed + i)");
   trial->callback([flags, trial] {
     flags->shard_config = shardConfig(*trial);
     runTrialCommand(*flags);

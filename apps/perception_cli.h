@@ -13,6 +13,7 @@
 #include "pbd/perception/cloud.h"
 #include "pbd/perception/markers.h"
 #include "pbd/perception/segmentation.h"
+#include "pbd/perception/segmentation_eval.h"
 
 namespace pbd::cli {
 
@@ -62,6 +63,20 @@ nlohmann::json poseJson(const Pose& pose);
 // shards, cmd_merge_results.cpp).
 nlohmann::json errorStatsJson(const datasets::ErrorStats& stats, double detection_rate);
 nlohmann::json vecJson(const Eigen::Vector3d& v);
+
+// `pbd eval-segmentation --json` (cmd_eval_segmentation.cpp), shared with the merge of its
+// shards (cmd_merge_results.cpp) so that a merged report is computed as one run's.
+// addSegmentationCounts adds a scene's counts to a total. segmentationReportJson is the
+// report: the totals at both ground-truth levels (their point precision and recall set
+// from their point counts), and `scenes`, the per-scene blocks in file order, whose
+// segmentation_ms give the median. segmentationCountsJson is what a shard carries of a
+// total (every summed field, point counts included); segmentationCountsFromJson reads it
+// back (throws nlohmann::json::exception on a missing or mistyped field).
+void addSegmentationCounts(const perception::SceneScore& scene, perception::SceneScore* total);
+nlohmann::json segmentationReportJson(perception::SceneScore total, perception::SceneScore total_parts,
+                                      const nlohmann::json& scenes);
+nlohmann::json segmentationCountsJson(const perception::SceneScore& total);
+perception::SceneScore segmentationCountsFromJson(const nlohmann::json& counts);
 
 }  // namespace pbd::cli
 

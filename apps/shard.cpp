@@ -30,14 +30,15 @@ Status parseShard(const std::string& text, Shard* shard) {
   return Status::Ok();
 }
 
-void addShardFlag(CLI::App* cmd, Shard* shard) {
+void addShardFlag(CLI::App* cmd, Shard* shard, const std::string& units) {
   cmd->add_option_function<std::string>(
          "--shard",
          [shard](const std::string& text) {
            if (Status s = parseShard(text, shard); !s) throw CLI::ValidationError(s.message());
          },
-         "Run only part I of N (a deterministic split of the units) and print a partial JSON for "
-         "`pbd merge-results` (docs/cluster.md)")
+         "Run only part I of N of the " + units +
+             " (contiguous blocks, a deterministic split) and print a partial JSON for `pbd merge-results` "
+             "(docs/cluster.md)")
       ->type_name("I/N");
 }
 
@@ -74,6 +75,25 @@ nlohmann::json partialJson(const std::string& command, const Shard& shard, int u
           {"data", data}};
 }
 
+namespace {
+
+// The settings in which `config` differs from `first`, e.g. "seed 2 (the first: 1)".
+std::string configDifference(const nlohmann::json& config, const nlohmann::json& first) {
+  std::string out;
+  auto add = [&](const std::string& key, const nlohmann::json* here, const nlohmann::json* there) {
+    out += (out.empty() ? "" : ", ") + key + " " + (here ? here->dump() : "not given") + " (the first: " +
+           (there ? there->dump() : "not given") + ")";
+  };
+  for (const auto& item : config.items())
+    if (!first.contains(item.key())) add(item.key(), &item.value(), nullptr);
+    else if (first.at(item.key()) != item.value()) add(item.key(), &item.value(), &first.at(item.key()));
+  for (const auto& item : first.items())
+    if (!config.contains(item.key())) add(item.key(), nullptr, &item.value());
+  return out;
+}
+
+}  // namespace
+
 Status checkPartials(const std::vector<nlohmann::json>& partials, const std::vector<std::string>& names,
                      PartialSet* set) {
   if (partials.empty()) return Status::Error("no partial results given");
@@ -99,8 +119,13 @@ Status checkPartials(const std::vector<nlohmann::json>& partials, const std::vec
         return Status::Error("'" + name + "': a partial of '" + command + "', the first is of '" + out.command + "'");
       if (shard.count != count)
         return Status::Error("'" + name + "': shard " + shard.text() + ", the first is one of " + std::to_string(count));
-      if (head.at("units").get<int>() != units || head.at("config") != out.config)
-        return Status::Error("'" + name + "': another run's partial (its units or settings differ from '" + names[0] + "')");
+      const std::string first = names.empty() ? "partial 1" : names.front();
+      if (head.at("units").get<int>() != units)
+        return Status::Error("'" + name + "': another run's partial (" + std::to_string(head.at("units").get<int>()) +
+                             " units, '" + first + "' has " + std::to_string(units) + ")");
+      if (head.at("config") != out.config)
+        return Status::Error("'" + name + "': another run's partial (settings differ from '" + first +
+                             "': " + configDifference(head.at("config"), out.config) + ")");
     } catch (const nlohmann::json::exception& e) {
       return Status::Error("'" + name + "': bad partial header (" + e.what() + ")");
     }
@@ -113,7 +138,10 @@ Status checkPartials(const std::vector<nlohmann::json>& partials, const std::vec
     if (seen[i] < 0)
       return Status::Error("shard " + std::to_string(i + 1) + "/" + std::to_string(count) + " is missing: give all " +
                            std::to_string(count) + " partials of the run");
-  for (int i = 0; i < count; ++i) out.data.push_back(partials[seen[i]]["data"]);
+  for (int i = 0; i < count; ++i) {
+    out.data.push_back(partials[seen[i]]["data"]);
+    out.files.push_back(seen[i] < static_cast<int>(names.size()) ? names[seen[i]] : "partial " + std::to_string(seen[i] + 1));
+  }
   *set = std::move(out);
   return Status::Ok();
 }

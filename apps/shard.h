@@ -34,7 +34,8 @@ struct Shard {
 // Parses "I/N" (1 <= I <= N); errors name the text and say the form.
 Status parseShard(const std::string& text, Shard* shard);
 // Adds `--shard I/N` to `cmd`, checked by parseShard; `*shard` stays 1/1 when not given.
-void addShardFlag(CLI::App* cmd, Shard* shard);
+// `units` names what is split, for the help text (e.g. "scenes (the .pcd files in path order)").
+void addShardFlag(CLI::App* cmd, Shard* shard, const std::string& units = "units");
 
 // The settings a partial's report depends on: every option given to `cmd` (as CLI11
 // parsed them) but --shard. Partials of one run have the same.
@@ -58,6 +59,7 @@ struct PartialSet {
   std::string command;
   nlohmann::json config;
   std::vector<nlohmann::json> data;  // shard 1..N
+  std::vector<std::string> files;    // their names, shard 1..N
 };
 Status checkPartials(const std::vector<nlohmann::json>& partials, const std::vector<std::string>& names,
                      PartialSet* set);

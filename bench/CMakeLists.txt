@@ -18,7 +18,7 @@ add_library(pbd_bench_registration
 )
 add_library(pbd::bench_registration ALIAS pbd_bench_registration)
 target_include_directories(pbd_bench_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pbd_bench_registration PUBLIC pbd::registration PRIVATE nlohmann_json::nlohmann_json pbd_warnings)
+target_link_libraries(pbd_bench_registration PUBLIC pbd::registration nlohmann_json::nlohmann_json PRIVATE pbd_warnings)
 
 
 # `pbd bench markers`: AprilTag detection time and pose error on simulated RGB-D frames.

@@ -72,10 +72,11 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
     if (options.progress) options.progress(line);
   };
 
-  std::vector<int> landmarks_correct(names.size(), 0);
-  int landmarks_total = 0;
+  const int units = options.scenes + options.robot_moved_scenes;
+  auto kept = [&](int unit) { return !options.keep_scene || options.keep_scene(unit, units); };
   for (int k = 0; k < options.scenes; ++k) {
     if (k % 500 == 0) say("correctness: scene " + std::to_string(k) + " / " + std::to_string(options.scenes));
+    if (!kept(k)) continue;
     const std::uint64_t scene_seed = mix(options.seed * 1000003ULL + static_cast<std::uint64_t>(k));
     SceneOptions so = sceneOptionsFor(scene_seed);
     so.unique_answer = options.unique_answer;
@@ -86,7 +87,7 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
     report.moved_far_scenes += scene.has_moved_far;
     report.ambiguous_scenes += scene.ambiguous;
     report.unambiguous_moved_far_scenes += scene.has_moved_far && !scene.ambiguous;
-    landmarks_total += static_cast<int>(scene.action.size());
+    report.landmarks_total += static_cast<int>(scene.action.size());
     for (std::size_t q = 0; q < names.size(); ++q) {
       MatcherOptions mo = options.matcher_options;
       mo.matcher = names[q];
@@ -94,12 +95,12 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
       MatcherBenchResult& m = report.matchers[q];
       checkInvariants(scene, r, &m.one_to_one_violations, &m.type_mixing_violations);
       const auto score = registration::scoreAssignment(scene, r);
-      landmarks_correct[q] += score.correct;
+      m.landmarks_correct += score.correct;
       const bool ok = score.all_correct();
       ++m.scenes;
       m.correct_scenes += ok;
       m.incomplete_scenes += !r.complete();
-      if (!ok && m.failures.size() < 12) {
+      if (!ok && m.failures.size() < kMaxFailuresKept) {
         std::ostringstream d;
         d << "scene " << k << ": " << scene.action.size() << " action landmarks (" << so.markers << " markers), "
           << scene.seen.size() << " seen" << (scene.has_lookalikes ? ", look-alikes" : "")
@@ -123,20 +124,10 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
       }
     }
   }
-  for (std::size_t q = 0; q < names.size(); ++q) {
-    MatcherBenchResult& m = report.matchers[q];
-    m.correct_rate = rate(m.correct_scenes, m.scenes);
-    m.correct_rate_lookalike = rate(m.lookalike_correct, m.lookalike_scenes);
-    m.correct_rate_moved_far = rate(m.moved_far_correct, m.moved_far_scenes);
-    m.landmark_correct_rate = rate(landmarks_correct[q], landmarks_total);
-    m.correct_rate_unambiguous = rate(m.unambiguous_correct, m.unambiguous_scenes);
-    m.correct_rate_lookalike_unambiguous = rate(m.lookalike_unambiguous_correct, m.lookalike_unambiguous_scenes);
-    m.correct_rate_ambiguous = rate(m.ambiguous_correct, report.ambiguous_scenes);
-  }
 
   // Stress: the robot stands elsewhere (whole scene turned and shifted).
-  std::vector<int> moved_correct(names.size(), 0);
   for (int k = 0; k < options.robot_moved_scenes; ++k) {
+    if (!kept(options.scenes + k)) continue;
     const std::uint64_t scene_seed = mix(options.seed * 7000003ULL + 0x5eedULL + static_cast<std::uint64_t>(k));
     SceneOptions so = sceneOptionsFor(scene_seed);
     so.robot_moved = true;
@@ -148,11 +139,9 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
       mo.matcher = names[q];
       const RegistrationResult r = registration::registerLandmarks(scene.action, scene.seen, mo);
       checkInvariants(scene, r, &report.matchers[q].one_to_one_violations, &report.matchers[q].type_mixing_violations);
-      moved_correct[q] += registration::scoreAssignment(scene, r).all_correct();
+      report.matchers[q].robot_moved_correct += registration::scoreAssignment(scene, r).all_correct();
     }
   }
-  for (std::size_t q = 0; q < names.size(); ++q)
-    report.matchers[q].correct_rate_robot_moved = rate(moved_correct[q], report.robot_moved_scenes);
 
   // Timing: one scene per size, the same for every matcher; mean over repeats.
   for (std::size_t t = 0; t < options.timing_sizes.size(); ++t) {
@@ -188,6 +177,22 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
     }
   }
 
+  finishRegistrationBench(&report);
+  return report;
+}
+
+void finishRegistrationBench(RegistrationBenchReport* out) {
+  RegistrationBenchReport& report = *out;
+  for (MatcherBenchResult& m : report.matchers) {
+    m.correct_rate = rate(m.correct_scenes, m.scenes);
+    m.correct_rate_lookalike = rate(m.lookalike_correct, m.lookalike_scenes);
+    m.correct_rate_moved_far = rate(m.moved_far_correct, m.moved_far_scenes);
+    m.landmark_correct_rate = rate(m.landmarks_correct, report.landmarks_total);
+    m.correct_rate_unambiguous = rate(m.unambiguous_correct, m.unambiguous_scenes);
+    m.correct_rate_lookalike_unambiguous = rate(m.lookalike_unambiguous_correct, m.lookalike_unambiguous_scenes);
+    m.correct_rate_ambiguous = rate(m.ambiguous_correct, report.ambiguous_scenes);
+    m.correct_rate_robot_moved = rate(m.robot_moved_correct, report.robot_moved_scenes);
+  }
   // Targets (issue 5).
   const MatcherBenchResult* greedy = nullptr;
   const MatcherBenchResult* hungarian = nullptr;
@@ -226,7 +231,126 @@ RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& opt
         (m.correct_rate == best->correct_rate && !m.ms_per_call.empty() && m.ms_per_call.back() < best->ms_per_call.back()))
       best = &m;
   if (best) report.best_matcher = best->matcher;
-  return report;
+}
+
+namespace {
+
+// The counts a report adds up over its scenes, by name: what a shard carries and a merge
+// sums (the rates are recomputed from them by finishRegistrationBench).
+struct ReportCount {
+  const char* name;
+  int RegistrationBenchReport::*field;
+};
+constexpr ReportCount kReportCounts[] = {
+    {"scenes", &RegistrationBenchReport::scenes},
+    {"lookalike_scenes", &RegistrationBenchReport::lookalike_scenes},
+    {"moved_far_scenes", &RegistrationBenchReport::moved_far_scenes},
+    {"ambiguous_scenes", &RegistrationBenchReport::ambiguous_scenes},
+    {"unambiguous_moved_far_scenes", &RegistrationBenchReport::unambiguous_moved_far_scenes},
+    {"rejected_draws", &RegistrationBenchReport::rejected_draws},
+    {"robot_moved_scenes", &RegistrationBenchReport::robot_moved_scenes},
+    {"landmarks_total", &RegistrationBenchReport::landmarks_total},
+};
+struct MatcherCount {
+  const char* name;
+  int MatcherBenchResult::*field;
+};
+constexpr MatcherCount kMatcherCounts[] = {
+    {"scenes", &MatcherBenchResult::scenes},
+    {"correct_scenes", &MatcherBenchResult::correct_scenes},
+    {"lookalike_scenes", &MatcherBenchResult::lookalike_scenes},
+    {"lookalike_correct", &MatcherBenchResult::lookalike_correct},
+    {"moved_far_scenes", &MatcherBenchResult::moved_far_scenes},
+    {"moved_far_correct", &MatcherBenchResult::moved_far_correct},
+    {"unambiguous_scenes", &MatcherBenchResult::unambiguous_scenes},
+    {"unambiguous_correct", &MatcherBenchResult::unambiguous_correct},
+    {"lookalike_unambiguous_scenes", &MatcherBenchResult::lookalike_unambiguous_scenes},
+    {"lookalike_unambiguous_correct", &MatcherBenchResult::lookalike_unambiguous_correct},
+    {"ambiguous_correct", &MatcherBenchResult::ambiguous_correct},
+    {"landmarks_correct", &MatcherBenchResult::landmarks_correct},
+    {"robot_moved_correct", &MatcherBenchResult::robot_moved_correct},
+    {"incomplete_scenes", &MatcherBenchResult::incomplete_scenes},
+    {"one_to_one_violations", &MatcherBenchResult::one_to_one_violations},
+    {"type_mixing_violations", &MatcherBenchResult::type_mixing_violations},
+};
+
+}  // namespace
+
+nlohmann::json registrationBenchCountsJson(const RegistrationBenchReport& r) {
+  nlohmann::json j = {{"seed", r.seed}, {"unique_answer", r.unique_answer}, {"timing_n", r.timing_sizes},
+                      {"timing_seen", r.timing_seen}};
+  for (const ReportCount& c : kReportCounts) j[c.name] = r.*c.field;
+  j["matchers"] = nlohmann::json::array();
+  for (const MatcherBenchResult& m : r.matchers) {
+    nlohmann::json e = {{"matcher", m.matcher},
+                        {"failures", m.failures},
+                        {"ms_per_call", m.ms_per_call},
+                        {"wall_ms_per_call", m.wall_ms_per_call},
+                        {"timing_landmark_correct_rate", m.timing_landmark_correct_rate}};
+    for (const MatcherCount& c : kMatcherCounts) e[c.name] = m.*c.field;
+    j["matchers"].push_back(e);
+  }
+  return j;
+}
+
+Status registrationBenchFromCountsJson(const nlohmann::json& j, RegistrationBenchReport* out) {
+  RegistrationBenchReport r;
+  try {
+    r.seed = j.at("seed").get<std::uint64_t>();
+    r.unique_answer = j.at("unique_answer").get<bool>();
+    r.timing_sizes = j.at("timing_n").get<std::vector<int>>();
+    r.timing_seen = j.at("timing_seen").get<std::vector<int>>();
+    for (const ReportCount& c : kReportCounts) r.*c.field = j.at(c.name).get<int>();
+    for (const nlohmann::json& e : j.at("matchers")) {
+      MatcherBenchResult m;
+      m.matcher = e.at("matcher").get<std::string>();
+      m.failures = e.at("failures").get<std::vector<std::string>>();
+      m.ms_per_call = e.at("ms_per_call").get<std::vector<double>>();
+      m.wall_ms_per_call = e.at("wall_ms_per_call").get<std::vector<double>>();
+      m.timing_landmark_correct_rate = e.at("timing_landmark_correct_rate").get<std::vector<double>>();
+      for (const MatcherCount& c : kMatcherCounts) m.*c.field = e.at(c.name).get<int>();
+      r.matchers.push_back(std::move(m));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    return Status::Error(std::string("registration bench counts: ") + e.what());
+  }
+  *out = std::move(r);
+  return Status::Ok();
+}
+
+Status mergeRegistrationBench(const std::vector<RegistrationBenchReport>& parts, RegistrationBenchReport* out) {
+  if (parts.empty()) return Status::Error("no registration bench parts to merge");
+  RegistrationBenchReport r = parts.front();
+  for (std::size_t p = 1; p < parts.size(); ++p) {
+    const RegistrationBenchReport& part = parts[p];
+    if (part.seed != r.seed || part.unique_answer != r.unique_answer || part.matchers.size() != r.matchers.size())
+      return Status::Error("registration bench part " + std::to_string(p + 1) +
+                           ": another seed, scene rule or matcher set than part 1");
+    for (const ReportCount& c : kReportCounts) r.*c.field += part.*c.field;
+    for (std::size_t q = 0; q < r.matchers.size(); ++q) {
+      MatcherBenchResult& m = r.matchers[q];
+      const MatcherBenchResult& add = part.matchers[q];
+      if (add.matcher != m.matcher)
+        return Status::Error("registration bench part " + std::to_string(p + 1) + ": matcher '" + add.matcher +
+                             "' where part 1 has '" + m.matcher + "'");
+      for (const MatcherCount& c : kMatcherCounts) m.*c.field += add.*c.field;
+      for (const std::string& f : add.failures)
+        if (m.failures.size() < kMaxFailuresKept) m.failures.push_back(f);
+    }
+    // The timings are measured by one part (the first shard); a part that has them too
+    // would be a second measurement of the same scenes, not more data.
+    if (r.timing_sizes.empty() && !part.timing_sizes.empty()) {
+      r.timing_sizes = part.timing_sizes, r.timing_seen = part.timing_seen;
+      for (std::size_t q = 0; q < r.matchers.size(); ++q) {
+        r.matchers[q].ms_per_call = part.matchers[q].ms_per_call;
+        r.matchers[q].wall_ms_per_call = part.matchers[q].wall_ms_per_call;
+        r.matchers[q].timing_landmark_correct_rate = part.matchers[q].timing_landmark_correct_rate;
+      }
+    }
+  }
+  finishRegistrationBench(&r);
+  *out = std::move(r);
+  return Status::Ok();
 }
 
 std::string formatRegistrationBenchTable(const RegistrationBenchReport& r) {

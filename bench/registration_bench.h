@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "pbd/core/status.h"
 #include "pbd/registration/registration.h"
 #include "pbd/registration/scene_generator.h"
 
@@ -36,6 +39,11 @@ struct RegistrationBenchOptions {
   registration::MatcherOptions matcher_options;
   // Called with a short progress line (for stderr); may be empty.
   std::function<void(const std::string&)> progress;
+  // Which scenes are run: scene u of `units`, numbered correctness scenes first (0 ..
+  // scenes - 1), then the robot-moved ones. Default empty: all. A shard of `pbd bench
+  // registration --shard I/N` keeps its block (apps/shard.h) and leaves the timing to
+  // shard 1 (timing_sizes empty in the others).
+  std::function<bool(int unit, int units)> keep_scene;
 };
 
 struct MatcherBenchResult {
@@ -61,6 +69,9 @@ struct MatcherBenchResult {
   int ambiguous_correct = 0;
   double correct_rate_ambiguous = 0.0;
   double correct_rate_robot_moved = 0.0;
+  // The counts behind landmark_correct_rate and correct_rate_robot_moved.
+  int landmarks_correct = 0;
+  int robot_moved_correct = 0;
   // The first few failed correctness scenes, described (index, size, what went wrong):
   // for studying failures, not part of the rates.
   std::vector<std::string> failures;
@@ -90,6 +101,7 @@ struct RegistrationBenchReport {
   bool unique_answer = true;
   int rejected_draws = 0;  // ill-posed draws rejected by the generator for the correctness scenes
   int robot_moved_scenes = 0;
+  int landmarks_total = 0;  // action landmarks over the correctness scenes
   std::vector<int> timing_sizes;
   std::vector<int> timing_seen;  // seen landmarks per timing scene
   std::vector<MatcherBenchResult> matchers;  // greedy, hungarian, geometric
@@ -106,6 +118,21 @@ void checkInvariants(const registration::Scene& scene, const registration::Regis
                      int* one_to_one_violations, int* type_mixing_violations);
 
 RegistrationBenchReport runRegistrationBench(const RegistrationBenchOptions& options);
+
+// The rates, targets and best matcher of a report from its counts and timings (the last
+// step of runRegistrationBench, and of a merge of shards).
+void finishRegistrationBench(RegistrationBenchReport* report);
+
+// A shard's report as counts (every field runRegistrationBench counts, the failures and
+// the timings; no rates), and back. Errors name the missing or mistyped field.
+nlohmann::json registrationBenchCountsJson(const RegistrationBenchReport& report);
+Status registrationBenchFromCountsJson(const nlohmann::json& counts, RegistrationBenchReport* report);
+
+// The report of one run from the reports of its shards, in shard order: counts added,
+// failures joined (the first kMaxFailuresKept), the timings of the part that measured
+// them, then finishRegistrationBench. Errors: parts of different seeds or matchers.
+inline constexpr std::size_t kMaxFailuresKept = 12;
+Status mergeRegistrationBench(const std::vector<RegistrationBenchReport>& parts, RegistrationBenchReport* report);
 
 std::string formatRegistrationBenchTable(const RegistrationBenchReport& report);
 std::string formatRegistrationBenchJson(const RegistrationBenchReport& report);
