@@ -37,7 +37,7 @@ void addShardFlag(CLI::App* cmd, Shard* shard, const std::string& units) {
            if (Status s = parseShard(text, shard); !s) throw CLI::ValidationError(s.message());
          },
          "Run only part I of N of the " + units +
-             " (contiguous blocks, a deterministic split) and print a partial JSON for `pbd merge-results` "
+             ", in contiguous blocks (a deterministic split), and print a partial JSON for `pbd merge-results` "
              "(docs/cluster.md)")
       ->type_name("I/N");
 }

@@ -80,5 +80,41 @@ TEST(RegistrationBench, SameSeedSameNumbers) {
     EXPECT_EQ(a.matchers[k].correct_scenes, b.matchers[k].correct_scenes);
 }
 
+// A run split into blocks of its scenes (correctness and robot-moved, the middle block
+// holding some of both), each part carried as counts JSON, merges into the whole run's
+// report: every rate, count, failure and target the same. No timing (it is measured).
+TEST(RegistrationBench, PartsOfTheScenesMergeToTheWholeRun) {
+  RegistrationBenchOptions o;
+  o.seed = 3;
+  o.scenes = 40;
+  o.robot_moved_scenes = 10;
+  o.timing_sizes = {};
+  const RegistrationBenchReport whole = runRegistrationBench(o);
+  std::vector<RegistrationBenchReport> parts;
+  for (const auto& [begin, end] : std::vector<std::pair<int, int>>{{0, 17}, {17, 45}, {45, 50}}) {
+    RegistrationBenchOptions part = o;
+    part.keep_scene = [begin = begin, end = end](int unit, int units) {
+      EXPECT_EQ(units, 50);
+      return unit >= begin && unit < end;
+    };
+    RegistrationBenchReport back;
+    ASSERT_THAT(registrationBenchFromCountsJson(registrationBenchCountsJson(runRegistrationBench(part)), &back),
+                IsOk());
+    parts.push_back(back);
+  }
+  EXPECT_EQ(parts[0].scenes + parts[1].scenes + parts[2].scenes, 40);
+  EXPECT_EQ(parts[1].robot_moved_scenes, 5);
+  RegistrationBenchReport merged;
+  ASSERT_THAT(mergeRegistrationBench(parts, &merged), IsOk());
+  EXPECT_EQ(formatRegistrationBenchJson(merged), formatRegistrationBenchJson(whole));
+  EXPECT_EQ(formatRegistrationBenchTable(merged), formatRegistrationBenchTable(whole));
+
+  parts[2].seed = 4;
+  EXPECT_THAT(mergeRegistrationBench(parts, &merged), IsErrorWith(::testing::HasSubstr("part 3: another seed")));
+  RegistrationBenchReport bad;
+  EXPECT_THAT(registrationBenchFromCountsJson(nlohmann::json{{"seed", 1}}, &bad),
+              IsErrorWith(::testing::HasSubstr("registration bench counts")));
+}
+
 }  // namespace
 }  // namespace pbd::bench
