@@ -133,17 +133,21 @@ TEST(ShardIdentity, Trial) {
       3, {"wall_seconds"});
 }
 
-// Three mOSD scenes (links to ../shared/data) in 3 shards of one scene each. The
-// segmentation times are measured, so segmentation_ms and its median are left out.
+// Three mOSD scenes (links to ../shared/data) in 2 shards (2 scenes and 1), and in 5,
+// two of them empty (more shards than scenes). The segmentation times are measured, so
+// segmentation_ms and its median are left out.
 TEST(ShardIdentity, EvalSegmentation) {
   PBD_REQUIRE_SHARED_DATA("pcl_data/segmentation/mOSD/test/test0.pcd");
-  test::TempDir dir;
   const std::string mosd = test::sharedDataDir() + "/pcl_data/segmentation/mOSD/";
-  std::filesystem::create_directories(dir.file("set"));
-  for (const char* scene : {"learn/learn0.pcd", "test/test0.pcd", "test/test16.pcd"})
-    std::filesystem::create_symlink(mosd + scene, dir.file("set/" + std::filesystem::path(scene).filename().string()));
-  expectShardsMergeToTheSingleRun(dir, "eval-segmentation " + dir.file("set"), 3,
-                                  {"segmentation_ms", "median_segmentation_ms"});
+  for (int shards : {2, 5}) {
+    test::TempDir dir;
+    std::filesystem::create_directories(dir.file("set"));
+    for (const char* scene : {"learn/learn0.pcd", "test/test0.pcd", "test/test16.pcd"})
+      std::filesystem::create_symlink(mosd + scene,
+                                      dir.file("set/" + std::filesystem::path(scene).filename().string()));
+    expectShardsMergeToTheSingleRun(dir, "eval-segmentation " + dir.file("set"), shards,
+                                    {"segmentation_ms", "median_segmentation_ms"});
+  }
 }
 
 // Tasks 1 and 3, two situations each, in the kinematic world: 4 (task, situation) units
