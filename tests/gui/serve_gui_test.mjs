@@ -425,7 +425,12 @@ try {
         'the shuffle says what it drew from the scene\'s ranges');
   await press('hold_right_arm');
   await press('record_object_poses');
-  await page.waitForTimeout(500);  // the reachability request after the last state
+  // The reachability request after the last state (under load it can take seconds): the
+  // page's answer for all the steps, every one reachable.
+  await page.waitForFunction((n) => {
+    const r = window.pbdScene.reachability();
+    return r && r.steps.length === n && window.pbdScene.counts().unreachable === 0;
+  }, steps, { timeout: 20000 }).catch(() => {});
   c = await counts();
   const reach = await page.evaluate(() => window.pbdScene.reachability());
   check(reach && reach.steps.length === steps && c.unreachable === 0,
