@@ -11,6 +11,7 @@ add_library(pbd_core
   src/action.cpp
   src/frame_assignment.cpp
   src/edits.cpp
+  src/frame_warnings.cpp
   src/history.cpp
   src/commands.cpp
   src/confirmation.cpp
