@@ -19,6 +19,8 @@
 #include <thread>
 
 #include "commands.h"
+#include "generalization.h"
+#include "pbd/core/format.h"
 #include "pbd/core/action_library.h"
 #include "pbd/core/session.h"
 #include "shard.h"
@@ -47,6 +49,10 @@ struct WorldFlags {
   bool refine = apps::SimRigOptions{}.refine_objects;
   bool collision_aware = apps::SimRigOptions{}.executor.collision_aware;
   std::string physics = "kinematic";
+  // check-generalization: the situations' ranges and d_max (GeneralizationOptions' defaults).
+  double max_shift = apps::GeneralizationOptions{}.max_shift;
+  double max_turn_deg = apps::GeneralizationOptions{}.max_turn_deg;
+  double d_max = FrameWarningOptions{}.d_max;
   Shard shard;  // trial: run only part I of N of the variations (shard.h)
   nlohmann::json shard_config;  // the options a partial records (shardConfig)
 };
@@ -286,6 +292,59 @@ int runTrialCommand(const WorldFlags& f) {
   return kExitOk;
 }
 
+std::string situationLine(const apps::SituationResult& r, const std::vector<FrameWarning>& warnings) {
+  std::string line = "situation " + std::to_string(r.index + 1) + " (seed " + std::to_string(r.seed) + "): ";
+  if (r.success) return line + "success";
+  line += std::string("FAILED (") + apps::toString(r.execution.reason) + ")";
+  if (r.failing_step) line += " at step " + std::to_string(*r.failing_step + 1);
+  line += ": " + r.execution.message;
+  if (!r.related_warnings.empty()) {
+    line += r.failing_step ? "; warned there:" : "; warned steps:";
+    for (std::size_t i : r.related_warnings) line += " " + std::to_string(warnings[i].step + 1);
+  }
+  return line;
+}
+
+int runCheckGeneralizationCommand(const WorldFlags& f) {
+  const sim::World world = loadScene(f);
+  const Action action = loadAction(f);
+  apps::GeneralizationOptions o;
+  o.situations = f.variations;
+  o.seed = f.seed;
+  o.max_shift = f.max_shift;
+  o.max_turn_deg = f.max_turn_deg;
+  o.warnings.d_max = f.d_max;
+  o.rig = rigOptions(f);
+  apps::GeneralizationReport report;
+  const Status s = apps::checkGeneralization(action, world, o, [&](const apps::SituationResult& r) {
+    if (!f.quiet) std::cerr << "[" << r.index + 1 << "/" << o.situations << "] " << (r.success ? "success" : "failed") << "\n";
+  }, &report);
+  if (!s) throw std::runtime_error(s.message());
+  if (f.json) {
+    json j = json::parse(apps::reportJson(report, o));
+    j["action"] = action.name;
+    j["scene"] = world.name;
+    j["physics"] = f.physics;
+    std::cout << j.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::cout << "action '" << action.name << "' in scene '" << world.name << "': " << report.successes << "/"
+            << report.situations.size() << " situations succeeded (objects moved up to " << fixed(o.max_shift, 3)
+            << " m, turned up to " << fixed(o.max_turn_deg, 0) << " deg; seeds " << o.seed << ".."
+            << o.seed + report.situations.size() - 1 << ", physics " << f.physics << ", "
+            << fixed(report.wall_seconds, 1) << " s wall)\n";
+  for (const auto& r : report.situations) std::cout << "  " << situationLine(r, report.warnings) << "\n";
+  if (report.warnings.empty()) {
+    std::cout << "no frame warnings\n";
+  } else {
+    std::cout << report.warnings.size() << " frame warning" << (report.warnings.size() == 1 ? "" : "s") << ":\n";
+    for (std::size_t i = 0; i < report.warnings.size(); ++i)
+      std::cout << "  [" << i << "] " << report.warnings[i].sentence << " Fix: " << report.warnings[i].fix_label
+                << ".\n";
+  }
+  return kExitOk;
+}
+
 void addCommon(CLI::App* c, WorldFlags& f) {
   c->add_option("--db", f.db, "Action library (default: " + defaultLibraryPath() + ")");
   c->add_option("--scene", f.scene, "Scene file (default: " + sim::defaultScenePath() + ")");
@@ -356,6 +415,29 @@ void registerWorldCommands(CLI::App& app) {
     flags->shard_config = shardConfig(*trial);
     runTrialCommand(*flags);
   });
+
+  auto* check = app.add_subcommand(
+      "check-generalization",
+      "Run an action in N situations made from the scene (every object moved and turned within ranges), judge each "
+      "by the scene's success criterion, and list the action's frame warnings (steps whose reference frame is "
+      "probably not the one meant)");
+  addCommon(check, *flags);
+  check->add_option("--action", flags->action, "Action name or id")->required();
+  check->add_option("--situations", flags->variations, "Number of situations (default 10)")
+      ->check(CLI::Range(1, 100000));
+  check->add_option("--seed", flags->seed, "Seed of the first situation; situation i uses seed + i (default 1)");
+  check->add_option("--max-shift", flags->max_shift,
+                    "Each object moves by up to this along x and along y, m (default " +
+                        fixed(apps::GeneralizationOptions{}.max_shift, 2) + ")");
+  check->add_option("--max-turn-deg", flags->max_turn_deg,
+                    "Each object turns about the vertical by up to this, degrees (default " +
+                        fixed(apps::GeneralizationOptions{}.max_turn_deg, 0) + ")");
+  check->add_option("--d-max", flags->d_max,
+                    "Frame warnings: a landmark within this of the gripper is near it, m (default " +
+                        fixed(FrameWarningOptions{}.d_max, 2) + ")");
+  check->add_flag("--json", flags->json, "Print the situations and warnings as JSON");
+  check->add_flag("--quiet", flags->quiet, "No per-situation progress on stderr");
+  check->callback([flags] { runCheckGeneralizationCommand(*flags); });
 }
 
 }  // namespace pbd::cli

@@ -24,6 +24,7 @@ endfunction()
 pbd_add_test(core_tests SOURCES
   core/se3_test.cpp
   core/frame_assignment_test.cpp
+  core/frame_warnings_test.cpp
   core/edits_test.cpp
   core/history_test.cpp
   core/session_test.cpp
@@ -241,6 +242,11 @@ pbd_add_test(world_tests SOURCES
 pbd_add_test(benchmark_tasks_tests SOURCES
   apps/benchmark_tasks_test.cpp
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning nlohmann_json::nlohmann_json
+)
+# Frame warnings on the shipped demonstrations and the generalization check (issue 26).
+pbd_add_test(generalization_tests SOURCES
+  apps/generalization_test.cpp
+  LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning
 )
 # `pbd benchmark tasks`: bad flags get clear errors before anything runs.
 add_test(NAME cli.benchmark.bad_landmarks COMMAND pbd benchmark tasks --landmarks boxes --tasks 1)

@@ -35,6 +35,17 @@ Status changeReferenceFrame(Action& action, std::size_t step, Arm arm, const std
   return Status::Ok();
 }
 
+Status changeReferenceFrames(Action& action, const std::vector<std::size_t>& steps, Arm arm,
+                             const std::string& frame) {
+  if (steps.empty()) return Status::Error("change reference frames: no step given");
+  for (std::size_t k : steps)
+    if (Status s = checkStep(action, k); !s) return s;
+  if (!findLandmark(action, frame))
+    return Status::Error("reference frame '" + frame + "' is not a landmark of the action '" + action.name + "'");
+  for (std::size_t k : steps) (void)changeReferenceFrame(action, k, arm, frame);  // checked above: cannot fail
+  return Status::Ok();
+}
+
 Status setRelativePose(Action& action, std::size_t step, Arm arm, const Pose& pose) {
   if (Status s = checkStep(action, step); !s) return s;
   std::string why;
@@ -140,6 +151,7 @@ Status mergeLandmarks(Action& action, const std::vector<Landmark>& recorded) {
 const char* toString(EditRequest::Kind kind) {
   switch (kind) {
     case EditRequest::Kind::kChangeReferenceFrame: return "change reference frame";
+    case EditRequest::Kind::kChangeReferenceFrames: return "change reference frames";
     case EditRequest::Kind::kSetRelativePose: return "set relative pose";
     case EditRequest::Kind::kSetAbsolutePose: return "set absolute pose";
     case EditRequest::Kind::kSetGripper: return "set gripper";
@@ -152,6 +164,8 @@ const char* toString(EditRequest::Kind kind) {
 Status applyEdit(Action& action, const EditRequest& edit) {
   switch (edit.kind) {
     case EditRequest::Kind::kChangeReferenceFrame: return changeReferenceFrame(action, edit.step, edit.arm, edit.frame);
+    case EditRequest::Kind::kChangeReferenceFrames:
+      return changeReferenceFrames(action, edit.steps, edit.arm, edit.frame);
     case EditRequest::Kind::kSetRelativePose: return setRelativePose(action, edit.step, edit.arm, edit.pose);
     case EditRequest::Kind::kSetAbsolutePose:
       return setAbsolutePose(action, edit.step, edit.arm, edit.pose, edit.joints);
@@ -167,6 +181,13 @@ std::string describeEdit(const EditRequest& edit) {
   switch (edit.kind) {
     case EditRequest::Kind::kChangeReferenceFrame:
       return "Changed the reference frame of " + state + ", to " + edit.frame + ".";
+    case EditRequest::Kind::kChangeReferenceFrames: {
+      std::string list;
+      for (std::size_t i = 0; i < edit.steps.size(); ++i)
+        list += (i == 0 ? "" : i + 1 == edit.steps.size() ? " and " : ", ") + std::to_string(edit.steps[i] + 1);
+      return "Changed the reference frame of step" + std::string(edit.steps.size() == 1 ? " " : "s ") + list + ", " +
+             toString(edit.arm) + " arm, to " + edit.frame + ".";
+    }
     case EditRequest::Kind::kSetRelativePose: return "Moved the pose of " + state + ".";
     case EditRequest::Kind::kSetAbsolutePose: return "Set the pose of " + state + " to the arm's configuration.";
     case EditRequest::Kind::kSetGripper:

@@ -92,6 +92,11 @@ struct Carry {
   std::string object;  // O; empty when kFree
   std::size_t grasp_step = 0;
   Eigen::Vector3d grasp_position = Eigen::Vector3d::Zero();
+  // The release is farther than motion_radius from the grasp: the object was taken
+  // somewhere. An object released where it was grasped (held in place, as a hand holds a
+  // jar while the other unscrews its lid) stays where it started: steps relative to it
+  // are then right.
+  bool moved = false;
 };
 
 std::vector<Carry> carriesOf(const Action& action, const ArmTrack& t, const FrameWarningOptions& o) {
@@ -116,27 +121,57 @@ std::vector<Carry> carriesOf(const Action& action, const ArmTrack& t, const Fram
     }
     out[k] = now;
   }
+  // Each carry learns whether its release moved the object (the release comes after the carry).
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    if (out[k].phase != Carry::Phase::kReleasing || !t.position[k]) continue;
+    const bool moved = (*t.position[k] - out[k].grasp_position).norm() > o.motion_radius;
+    for (auto& c : out)
+      if (c.phase != Carry::Phase::kFree && c.grasp_step == out[k].grasp_step) c.moved = moved;
+  }
   return out;
 }
 
-// kRelativeToCarried: a carry, release or retreat step relative to the carried object
-// and farther than motion_radius from where it was grasped.
+std::string stepList(const std::vector<std::size_t>& steps) {
+  std::string list;
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == steps.size() ? " and " : ", ") + std::to_string(steps[i] + 1);
+  return (steps.size() == 1 ? "step " : "steps ") + list;
+}
+
+// kRelativeToCarried: the steps relative to the carried object and farther than
+// motion_radius from where it was grasped: the release, and the carry before it and the
+// retreat after it when the release moved the object. One warning per grasp, on its
+// release when that is among them; its fix moves them all to one frame in one edit.
 void warnRelativeToCarried(const Action& action, Arm arm, const ArmTrack& t, const std::vector<Carry>& carries,
                            const FrameWarningOptions& o, std::vector<FrameWarning>* out) {
-  for (std::size_t k = 0; k < t.gripper.size(); ++k) {
-    const Carry& c = carries[k];
-    if (c.phase == Carry::Phase::kFree || !t.position[k] || t.frame[k] != c.object) continue;
-    const double from_grasp = (*t.position[k] - c.grasp_position).norm();
-    if (from_grasp <= o.motion_radius) continue;
-    const std::string what = c.phase == Carry::Phase::kCarrying    ? "the carry is"
-                             : c.phase == Carry::Phase::kReleasing ? "the release is"
-                                                                   : "the retreat after the release is";
-    out->push_back(makeWarning(k, arm, FrameWarningKind::kRelativeToCarried,
-                               what + " relative to " + c.object + ", the object this gripper " +
-                                   (c.phase == Carry::Phase::kCarrying ? "carries" : "carried") + " since step " +
-                                   std::to_string(c.grasp_step + 1) + ": it moves with where " + c.object +
-                                   " started (" + centimetres(from_grasp) + " from where it was grasped).",
-                               nearestFrame(action, *t.position[k], o.d_max, c.object)));
+  std::size_t k = 0;
+  while (k < t.gripper.size()) {
+    std::vector<std::size_t> wrong;
+    std::optional<std::size_t> release;
+    const std::size_t grasp = carries[k].grasp_step;
+    for (; k < t.gripper.size() && carries[k].phase != Carry::Phase::kFree && carries[k].grasp_step == grasp; ++k) {
+      const Carry& c = carries[k];
+      if (!t.position[k] || t.frame[k] != c.object || !c.moved) continue;
+      if ((*t.position[k] - c.grasp_position).norm() <= o.motion_radius) continue;
+      wrong.push_back(k);
+      if (c.phase == Carry::Phase::kReleasing) release = k;
+    }
+    if (wrong.empty()) {
+      ++k;
+      continue;
+    }
+    const std::size_t shown = release ? *release : wrong.front();
+    const Carry& c = carries[shown];
+    FrameWarning w = makeWarning(
+        shown, arm, FrameWarningKind::kRelativeToCarried,
+        std::string(release ? "the place (" : "the carry (") + stepList(wrong) + ") is relative to " + c.object +
+            ", the object this gripper carries from step " + std::to_string(c.grasp_step + 1) + ": it moves with where " +
+            c.object + " started (" + centimetres((*t.position[shown] - c.grasp_position).norm()) +
+            " from where it was grasped).",
+        nearestFrame(action, *t.position[shown], o.d_max, c.object));
+    w.fix.kind = EditRequest::Kind::kChangeReferenceFrames;
+    w.fix.steps = wrong;
+    out->push_back(std::move(w));
   }
 }
 
@@ -235,16 +270,23 @@ std::vector<FrameWarning> frameWarnings(const Action& action, const FrameWarning
     warnSplitMotion(action, arm, t, options, &all);
     warnAbsoluteNearObject(action, arm, t, options, &all);
   }
-  const auto key = [](const FrameWarning& w) { return std::make_tuple(w.step, static_cast<int>(w.arm), w.kind); };
-  std::stable_sort(all.begin(), all.end(), [&](const FrameWarning& a, const FrameWarning& b) { return key(a) < key(b); });
-  // One arm state, one suggestion: a later kind that proposes the same fix says less.
+  // One arm state, one suggestion: a warning is dropped when one kept before it (of an
+  // earlier kind, the more specific) already changes that arm state's frame.
+  std::stable_sort(all.begin(), all.end(), [](const FrameWarning& a, const FrameWarning& b) { return a.kind < b.kind; });
+  const auto fixes = [](const FrameWarning& x, std::size_t step, Arm arm) {
+    if (x.arm != arm) return false;
+    if (x.fix.kind == EditRequest::Kind::kChangeReferenceFrames)
+      return std::find(x.fix.steps.begin(), x.fix.steps.end(), step) != x.fix.steps.end();
+    return x.fix.step == step;
+  };
   std::vector<FrameWarning> out;
   for (auto& w : all) {
-    const bool said = std::any_of(out.begin(), out.end(), [&](const FrameWarning& x) {
-      return x.step == w.step && x.arm == w.arm && (x.fix.frame == w.fix.frame || x.kind == w.kind);
-    });
+    const bool said =
+        std::any_of(out.begin(), out.end(), [&](const FrameWarning& x) { return fixes(x, w.step, w.arm); });
     if (!said) out.push_back(std::move(w));
   }
+  const auto key = [](const FrameWarning& w) { return std::make_tuple(w.step, static_cast<int>(w.arm), w.kind); };
+  std::stable_sort(out.begin(), out.end(), [&](const FrameWarning& a, const FrameWarning& b) { return key(a) < key(b); });
   return out;
 }
 

@@ -55,6 +55,32 @@ TEST(Edits, ChangeReferenceFrameKeepsAbsolutePose) {
   EXPECT_THAT(validateAction(a), IsOk());
 }
 
+TEST(Edits, ChangeReferenceFramesMovesSeveralStepsOrNone) {
+  Action a = sampleAction();
+  const auto before = allAbsolute(a);
+  EditRequest e;
+  e.kind = EditRequest::Kind::kChangeReferenceFrames;
+  e.steps = {0, 2};
+  e.arm = Arm::kRight;
+  e.frame = "cup";
+  ASSERT_THAT(applyEdit(a, e), IsOk());
+  EXPECT_EQ(a.steps[0].arm(Arm::kRight).frame, "cup");
+  EXPECT_EQ(a.steps[2].arm(Arm::kRight).frame, "cup");
+  const auto after = allAbsolute(a);
+  for (std::size_t i = 0; i < before.size(); ++i) EXPECT_POSE_NEAR(before[i], after[i], 1e-12, 1e-12);
+  EXPECT_EQ(describeEdit(e), "Changed the reference frame of steps 1 and 3, right arm, to cup.");
+  const Action copy = a;
+  e.steps = {1, 7};
+  e.frame = "base";
+  EXPECT_THAT(applyEdit(a, e), IsErrorWith(HasSubstr("step 8 does not exist")));
+  e.steps = {};
+  EXPECT_THAT(applyEdit(a, e), IsErrorWith(HasSubstr("no step given")));
+  e.steps = {1};
+  e.frame = "banana";
+  EXPECT_THAT(applyEdit(a, e), IsErrorWith(HasSubstr("'banana' is not a landmark")));
+  EXPECT_EQ(a.steps[1].arm(Arm::kRight).frame, copy.steps[1].arm(Arm::kRight).frame);
+}
+
 TEST(Edits, ChangeReferenceFrameRefusesUnknownFrameAndStep) {
   Action a = sampleAction();
   const Action copy = a;

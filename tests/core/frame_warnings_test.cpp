@@ -65,23 +65,27 @@ TEST(FrameWarnings, PlaceRelativeToTheCarriedObjectIsWarnedAndFixedAbsolute) {
   Action a = pickAndPlace();
   reframe(a, {3, 4, 5}, "sponge");  // what demonstration assigns: the spot is within d_max of the sponge
   const auto ws = frameWarnings(a);
-  ASSERT_EQ(ws.size(), 3u);
-  for (std::size_t k : {3u, 4u, 5u}) {
-    const FrameWarning* w = warningAt(ws, k, FrameWarningKind::kRelativeToCarried);
-    ASSERT_NE(w, nullptr) << "step " << k + 1;
-    EXPECT_EQ(w->arm, Arm::kRight);
-    EXPECT_EQ(w->fix.kind, EditRequest::Kind::kChangeReferenceFrame);
-    EXPECT_EQ(w->fix.step, k);
-    EXPECT_EQ(w->fix.frame, "base");
-    EXPECT_EQ(w->fix_label, "make absolute");
-  }
-  const FrameWarning* release = warningAt(ws, 4, FrameWarningKind::kRelativeToCarried);
-  EXPECT_THAT(release->sentence, HasSubstr("Step 5, right arm: the release is relative to sponge"));
-  EXPECT_THAT(release->sentence, HasSubstr("since step 2"));
-  EXPECT_THAT(release->sentence, HasSubstr("35 cm from where it was grasped"));
-  // The fixes are ordinary edits: applied, they leave nothing to warn about.
-  for (const auto& w : ws) ASSERT_THAT(applyEdit(a, w.fix), IsOk());
+  ASSERT_EQ(ws.size(), 1u);
+  const FrameWarning& w = ws[0];
+  EXPECT_EQ(w.kind, FrameWarningKind::kRelativeToCarried);
+  EXPECT_EQ(w.step, 4u);  // shown on the release
+  EXPECT_EQ(w.arm, Arm::kRight);
+  EXPECT_EQ(w.fix.kind, EditRequest::Kind::kChangeReferenceFrames);
+  EXPECT_EQ(w.fix.steps, (std::vector<std::size_t>{3, 4, 5}));
+  EXPECT_EQ(w.fix.arm, Arm::kRight);
+  EXPECT_EQ(w.fix.frame, "base");
+  EXPECT_EQ(w.fix_label, "make absolute");
+  EXPECT_THAT(w.sentence, HasSubstr("Step 5, right arm: the place (steps 4, 5 and 6) is relative to sponge, the object "
+                                    "this gripper carries from step 2"));
+  EXPECT_THAT(w.sentence, HasSubstr("35 cm from where it was grasped"));
+  EXPECT_EQ(describeEdit(w.fix), "Changed the reference frame of steps 4, 5 and 6, right arm, to base.");
+  // The fix is an ordinary edit (one change, one undo): applied, nothing is left to warn about.
+  const auto before = a;
+  ASSERT_THAT(applyEdit(a, w.fix), IsOk());
   EXPECT_TRUE(frameWarnings(a).empty());
+  for (std::size_t k = 0; k < a.steps.size(); ++k)
+    EXPECT_POSE_NEAR(*absolutePose(before, before.steps[k].arm(Arm::kRight)),
+                     *absolutePose(a, a.steps[k].arm(Arm::kRight)), 1e-12, 1e-12);
 }
 
 TEST(FrameWarnings, LiftRelativeToTheGraspedObjectIsNotWarned) {
@@ -95,6 +99,22 @@ TEST(FrameWarnings, LiftRelativeToTheGraspedObjectIsNotWarned) {
   ASSERT_EQ(ws.size(), 1u);
   EXPECT_EQ(ws[0].step, 2u);
   EXPECT_EQ(ws[0].kind, FrameWarningKind::kRelativeToCarried);
+  EXPECT_THAT(ws[0].sentence, HasSubstr("the carry (step 3) is relative to sponge"));
+}
+
+TEST(FrameWarnings, StepsRelativeToAnObjectHeldInPlaceAreNotWarned) {
+  // A hand that holds the sponge where it lies (released where it grasped it), then
+  // moves 0.3 m away relative to it: the sponge never moved, so neither does that pose.
+  Action a = pickAndPlace();
+  a.steps.resize(2);
+  Step release = a.steps[1];
+  release.arm(Arm::kRight).gripper = GripperState::kOpen;
+  Step away = release;
+  away.arm(Arm::kRight).pose = makePose(0, 0.3, 0.1, 0, M_PI / 2, 0);
+  a.steps.push_back(release);
+  a.steps.push_back(away);
+  ASSERT_THAT(validateAction(a), IsOk());
+  EXPECT_TRUE(frameWarnings(a).empty()) << frameWarnings(a)[0].sentence;
 }
 
 TEST(FrameWarnings, FrameFartherThanDmaxIsWarnedWithTheNearestOtherFrame) {

@@ -22,6 +22,12 @@ namespace pbd {
 // absolute pose stays where it is, theta_new = T(phi_new)^-1 * T(phi_old) * theta_old.
 Status changeReferenceFrame(Action& action, std::size_t step, Arm arm, const std::string& frame);
 
+// Re-expresses several arm states of one arm in `frame` at once, as one change (one
+// undo): a whole motion moved to another frame, as a frame warning's fix does. `steps`
+// must not be empty; all or nothing (an unknown step or frame changes none).
+Status changeReferenceFrames(Action& action, const std::vector<std::size_t>& steps, Arm arm,
+                             const std::string& frame);
+
 // Sets theta_f (the pose relative to the arm state's current frame), e.g. after the
 // person dragged the gripper's 6-DoF handle. `pose` must be rigid and finite.
 Status setRelativePose(Action& action, std::size_t step, Arm arm, const Pose& pose);
@@ -68,6 +74,7 @@ Status mergeLandmarks(Action& action, const std::vector<Landmark>& recorded);
 struct EditRequest {
   enum class Kind {
     kChangeReferenceFrame,  // step, arm, frame
+    kChangeReferenceFrames, // steps (step: the one shown, e.g. the warned one), arm, frame
     kSetRelativePose,       // step, arm, pose
     kSetAbsolutePose,       // step, arm, pose (base frame), joints
     kSetGripper,            // step, arm, gripper
@@ -76,6 +83,7 @@ struct EditRequest {
   };
   Kind kind = Kind::kDeleteStep;
   std::size_t step = 0;
+  std::vector<std::size_t> steps;  // kChangeReferenceFrames only
   Arm arm = Arm::kRight;
   std::string frame;
   Pose pose = Pose::Identity();

@@ -66,7 +66,9 @@ struct FrameWarning {
   std::string fix_label;
 };
 
-// Every warning of `action`, in step order then arm (right first) then kind. An
+// Every warning of `action`, in step order then arm (right first) then kind; an arm state
+// whose frame one warning's fix already changes gets no second warning (the earlier kind
+// of the enum wins). An
 // action whose frames all resolve is expected (validateAction); arm states whose frame
 // does not resolve are skipped. Throws std::invalid_argument when options are invalid.
 std::vector<FrameWarning> frameWarnings(const Action& action, const FrameWarningOptions& options = {});
