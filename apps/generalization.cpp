@@ -89,13 +89,25 @@ Status checkGeneralization(const Action& action, const sim::World& scene, const 
   return Status::Ok();
 }
 
+namespace {
+// The steps a warning's fix changes, numbered from 1.
+std::vector<std::size_t> fixSteps(const FrameWarning& w) {
+  std::vector<std::size_t> out;
+  if (w.fix.kind == EditRequest::Kind::kChangeReferenceFrames)
+    for (std::size_t k : w.fix.steps) out.push_back(k + 1);
+  else
+    out.push_back(w.fix.step + 1);
+  return out;
+}
+}  // namespace
+
 std::string warningJson(const FrameWarning& w) {
   return json{{"step", w.step + 1},
               {"step_index", w.step},
               {"arm", toString(w.arm)},
               {"kind", toString(w.kind)},
               {"sentence", w.sentence},
-              {"fix", {{"label", w.fix_label}, {"frame", w.fix.frame}}}}
+              {"fix", {{"label", w.fix_label}, {"frame", w.fix.frame}, {"steps", fixSteps(w)}}}}
       .dump();
 }
 

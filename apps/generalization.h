@@ -81,7 +81,7 @@ Status checkGeneralization(const Action& action, const sim::World& scene, const 
 
 // JSON documents of the check (one line each), what `pbd check-generalization --json`
 // prints and `pbd serve` answers. A warning: {"step" (from 1), "step_index" (from 0),
-// "arm", "kind", "sentence", "fix": {"label", "frame"}}. A situation: {"situation" (from
+// "arm", "kind", "sentence", "fix": {"label", "frame", "steps" (from 1)}}. A situation: {"situation" (from
 // 1), "seed", "success", and on failure "reason", "message", "failing_step" (from 1, or
 // null), "related_warnings" (indices into the warnings); "objects": the final world,
 // [{"name", "position", "yaw_deg"}]}. The report: {"successes", "trials",

@@ -1,6 +1,7 @@
 // The JSON API of `pbd serve` (serve_api.h).
 #include "serve_api.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pbd/core/frame_warnings.h"
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/planning/ik.h"
 #include "pbd/planning/kinematics.h"
@@ -126,6 +128,32 @@ json armStateJson(const Action& action, const ArmState& s) {
   return j;
 }
 
+// The current action's frame warnings (core/frame_warnings.h). Each names its step by
+// index and id, and carries its fix as the body of a POST /api/edit that addresses the
+// step by id (with the state's version, so a stale page's click is refused).
+json warningsJson(const SessionSnapshot& s) {
+  json out = json::array();
+  for (const FrameWarning& w : frameWarnings(*s.current_action)) {
+    const std::uint64_t id = s.step_ids.at(w.step);
+    json fix = {{"step_id", id}, {"arm", toString(w.fix.arm)}, {"frame", w.fix.frame}, {"version", s.version}};
+    if (w.fix.kind == EditRequest::Kind::kChangeReferenceFrames) {
+      fix["kind"] = "change_reference_frames";
+      fix["step_ids"] = json::array();
+      for (std::size_t k : w.fix.steps) fix["step_ids"].push_back(s.step_ids.at(k));
+    } else {
+      fix["kind"] = "change_reference_frame";
+    }
+    out.push_back({{"step", w.step},
+                   {"step_id", id},
+                   {"arm", toString(w.arm)},
+                   {"kind", toString(w.kind)},
+                   {"sentence", w.sentence},
+                   {"fix_label", w.fix_label},
+                   {"fix", fix}});
+  }
+  return out;
+}
+
 // The current action with the session's step and landmark ids (SessionSnapshot).
 json actionJson(const SessionSnapshot& s) {
   const Action& a = *s.current_action;
@@ -142,6 +170,7 @@ json actionJson(const SessionSnapshot& s) {
                           {"id", s.step_ids.at(k)},
                           {"right", armStateJson(a, a.steps[k].arm(Arm::kRight))},
                           {"left", armStateJson(a, a.steps[k].arm(Arm::kLeft))}});
+  j["warnings"] = warningsJson(s);
   return j;
 }
 
@@ -265,6 +294,17 @@ struct ServeApi::Impl {
   planning::ChainModel torso_chain;
   std::array<std::unique_ptr<planning::IkSolver>, 2> ik;
 
+  // The generalization check (POST /api/generalization): one at a time, in `check_thread`.
+  GeneralizationRunner runner;
+  mutable std::mutex check_mutex;
+  std::thread check_thread;
+  bool check_running = false;
+  int check_done = 0, check_total = 0;
+  std::int64_t check_action = 0;
+  json check_situations = json::array();
+  json check_report = nullptr;
+  json check_error = nullptr;
+
   explicit Impl(KeyframeExecutor& e) : executor(e) {}
 };
 
@@ -312,6 +352,9 @@ ServeApi::~ServeApi() {
   *alive_ = false;
   close();
   if (watcher_.joinable()) watcher_.join();
+  // A check still running finishes its current situation's work first (it owns no
+  // session state: its rigs are its own).
+  if (impl_->check_thread.joinable()) impl_->check_thread.join();
   impl_->executor.setProgressListener(nullptr);
 }
 
@@ -562,15 +605,50 @@ std::size_t stepField(const json& body, const std::string& what, const Action& a
 
 // The session's edit for an /api/edit body of a kind other than move_to_current_arm,
 // checked against the current action (unknown step, frame or landmark is a 404).
+// The "steps" (indices) or "step_ids" (ids of GET /api/state) of a change_reference_frames
+// edit, as indices into `action` (404 for one that does not exist).
+std::vector<std::size_t> stepsField(const json& body, const std::string& what, const Action& action,
+                                    const std::vector<std::uint64_t>& step_ids) {
+  const bool by_id = body.contains("step_ids");
+  if (by_id == body.contains("steps")) throw RequestError(400, what + ": give 'steps' or 'step_ids' (one of them)");
+  const json& list = body[by_id ? "step_ids" : "steps"];
+  if (!list.is_array() || list.empty())
+    throw RequestError(400, what + ": '" + (by_id ? "step_ids" : "steps") + "' must be a non-empty array");
+  std::vector<std::size_t> out;
+  for (const json& v : list) {
+    if (!v.is_number_unsigned()) throw RequestError(400, what + ": every step must be an integer >= 0");
+    const std::uint64_t x = v.get<std::uint64_t>();
+    if (by_id) {
+      const auto it = std::find(step_ids.begin(), step_ids.end(), x);
+      if (it == step_ids.end()) throw RequestError(404, what + ": no step has id " + std::to_string(x));
+      out.push_back(static_cast<std::size_t>(it - step_ids.begin()));
+    } else {
+      if (x >= action.steps.size())
+        throw RequestError(404, what + ": step " + std::to_string(x) + " does not exist (action '" + action.name +
+                                    "' has " + std::to_string(action.steps.size()) + " steps, numbered from 0)");
+      out.push_back(static_cast<std::size_t>(x));
+    }
+  }
+  return out;
+}
+
 EditRequest editRequestOf(const json& body, const std::string& kind, const Action& action,
-                          const EditAddress& address) {
+                          const std::vector<std::uint64_t>& step_ids, const EditAddress& address) {
   const std::string what = "edit " + kind;
   auto stepOf = [&] { return stepField(body, what, action, address); };
   EditRequest e;
-  if (kind == "change_reference_frame") {
-    onlyFields(body, {"kind", "step", "arm", "frame"}, what);
-    e.kind = EditRequest::Kind::kChangeReferenceFrame;
-    e.step = stepOf();
+  if (kind == "change_reference_frame" || kind == "change_reference_frames") {
+    const bool several = kind == "change_reference_frames";
+    if (several) {
+      onlyFields(body, {"kind", "steps", "step_ids", "arm", "frame"}, what);
+      e.kind = EditRequest::Kind::kChangeReferenceFrames;
+      e.steps = stepsField(body, what, action, step_ids);
+      e.step = address.step_id ? 0 : e.steps.front();  // a step_id (the step shown) is resolved by the session
+    } else {
+      onlyFields(body, {"kind", "step", "arm", "frame"}, what);
+      e.kind = EditRequest::Kind::kChangeReferenceFrame;
+      e.step = stepOf();
+    }
     e.arm = armField(body, what);
     e.frame = stringField(body, "frame", what);
     if (!findLandmark(action, e.frame)) {
@@ -611,7 +689,7 @@ EditRequest editRequestOf(const json& body, const std::string& kind, const Actio
       throw RequestError(404, what + ": '" + e.landmark + "' is not a landmark of action '" + action.name + "'");
   } else {
     throw RequestError(400, "edit: unknown kind '" + kind +
-                                "' (expected change_reference_frame, set_relative_pose, set_absolute_pose, "
+                                "' (expected change_reference_frame, change_reference_frames, set_relative_pose, set_absolute_pose, "
                                 "set_gripper, move_to_current_arm, delete_step, delete_landmark)");
   }
   return e;
@@ -682,6 +760,8 @@ struct ServeApi::Routes {
   static ApiReply armPose(ServeApi& api, const json& body) { return moveArm(api, body, true); }
   static ApiReply moveArm(ServeApi& api, const json& body, bool by_pose);
   static ApiReply worldMove(ServeApi& api, const json& body);
+  static ApiReply startGeneralization(ServeApi& api, const json& body);
+  static ApiReply generalization(ServeApi& api, const json&) { return {200, api.generalizationJson()}; }
   static ApiReply worldShuffle(ServeApi& api, const json& body);
 };
 
@@ -702,6 +782,8 @@ const std::vector<ServeApi::Routes::Route>& ServeApi::Routes::table() {
       {"POST", "/api/arm/pose", true, &armPose},
       {"POST", "/api/world/move", true, &worldMove},
       {"POST", "/api/world/shuffle", true, &worldShuffle},
+      {"POST", "/api/generalization", true, &startGeneralization},
+      {"GET", "/api/generalization", false, &generalization},
   };
   return kTable;
 }
@@ -762,7 +844,7 @@ ApiReply ServeApi::Routes::edit(ServeApi& api, const json& request_body) {
     const std::size_t step = stepField(body, what, action, address);
     return replyOf(api.session_.setPoseToCurrentArm(step, armField(body, what), address));
   }
-  return replyOf(api.session_.edit(editRequestOf(body, kind, action, address), address));
+  return replyOf(api.session_.edit(editRequestOf(body, kind, action, s.step_ids, address), address));
 }
 
 ApiReply ServeApi::Routes::moveArm(ServeApi& api, const json& body, bool by_pose) {
@@ -835,6 +917,65 @@ ApiReply ServeApi::Routes::worldShuffle(ServeApi& api, const json& body) {
   }
   api.publish("state", api.stateJson());
   return ok(json::parse(api.world_.snapshotJson()));
+}
+
+void ServeApi::setGeneralizationRunner(GeneralizationRunner runner) {
+  std::lock_guard<std::mutex> lock(impl_->check_mutex);
+  impl_->runner = std::move(runner);
+}
+
+std::string ServeApi::generalizationJson() const {
+  std::lock_guard<std::mutex> lock(impl_->check_mutex);
+  return json{{"running", impl_->check_running},
+              {"done", impl_->check_done},
+              {"total", impl_->check_total},
+              {"action_id", impl_->check_action},
+              {"situations", impl_->check_situations},
+              {"report", impl_->check_report},
+              {"error", impl_->check_error}}
+      .dump();
+}
+
+ApiReply ServeApi::Routes::startGeneralization(ServeApi& api, const json& body) {
+  const std::string what = "generalization";
+  onlyFields(body, {"situations"}, what);
+  const std::int64_t n = body.contains("situations") ? integerField(body, "situations", what) : 10;
+  if (n < 1 || n > 100) throw RequestError(400, what + ": situations must be in 1..100 (got " + std::to_string(n) + ")");
+  const SessionSnapshot s = api.session_.snapshot();
+  if (s.executing) throw RequestError(409, what + ": an action is executing; say stop execution first");
+  if (!s.current_action || s.current_action->steps.empty())
+    throw RequestError(409, what + ": there is no action with steps to test; demonstrate one first");
+  Impl& impl = *api.impl_;
+  std::lock_guard<std::mutex> lock(impl.check_mutex);
+  if (!impl.runner) throw RequestError(409, what + ": this robot has no simulated world to test actions in");
+  if (impl.check_running) throw RequestError(409, what + ": a check is already running");
+  if (impl.check_thread.joinable()) impl.check_thread.join();  // the last one, finished
+  impl.check_running = true;
+  impl.check_done = 0;
+  impl.check_total = static_cast<int>(n);
+  impl.check_action = s.current_action->id;
+  impl.check_situations = json::array();
+  impl.check_report = nullptr;
+  impl.check_error = nullptr;
+  impl.check_thread = std::thread([&api, &impl, action = *s.current_action, n] {
+    std::string report;
+    const Status st = impl.runner(action, static_cast<int>(n), [&](const std::string& situation) {
+      {
+        std::lock_guard<std::mutex> l(impl.check_mutex);
+        impl.check_situations.push_back(json::parse(situation));
+        ++impl.check_done;
+      }
+      api.publish("generalization", api.generalizationJson());
+    }, &report);
+    {
+      std::lock_guard<std::mutex> l(impl.check_mutex);
+      impl.check_running = false;
+      if (st) impl.check_report = json::parse(report);
+      else impl.check_error = st.message();
+    }
+    api.publish("generalization", api.generalizationJson());
+  });
+  return ok({{"started", true}, {"situations", n}, {"action_id", s.current_action->id}});
 }
 
 ApiReply ServeApi::handle(const ApiRequest& request) {

@@ -7,7 +7,10 @@
 // publishes every state change as an event for the server-sent-event stream.
 //
 // Endpoints (bodies and answers are JSON; errors are {"error": "<message>"}):
-//   GET  /api/state           everything the GUI draws (see stateJson())
+//   GET  /api/state           everything the GUI draws (see stateJson()); the current action
+//                             has "warnings" (core/frame_warnings.h): [{"step", "step_id", "arm",
+//                             "kind", "sentence", "fix_label", "fix"}], "fix" the body of the
+//                             POST /api/edit that applies the suggested frame (undoable)
 //   GET  /api/robot/model     the robot's links and their primitive shapes (URDF collisions)
 //                             and per arm the gripper's shapes open and closed ("finger" marks
 //                             the fingers) and "tool_frames" (the tool point in the wrist frame)
@@ -27,6 +30,7 @@
 //                             none; core/confirmation.h); 409 when nothing is asked
 //   POST /api/edit            {"kind": "<kind>", ...} on the current action; kinds and fields:
 //                               change_reference_frame: step, arm, frame
+//                               change_reference_frames: steps (or step_ids), arm, frame (one undo)
 //                               set_relative_pose:      step, arm, pose
 //                               set_absolute_pose:      step, arm, pose[, joints]
 //                               set_gripper:            step, arm, gripper ("open" | "closed")
@@ -51,6 +55,14 @@
 //                             new place on the table (a new situation before EXECUTE ACTION)
 //                             Both 409 when the world cannot be rearranged from the page
 //                             (WorldProvider::rearrangeRefusal(): a real robot's world)
+//   POST /api/generalization  {"situations": n (optional, 1..100, default 10)}: starts the
+//                             generalization check of the current action (apps/generalization.h)
+//                             in the background, in situations made from the world as it is
+//                             now; 409 while one runs, while executing, without an action or
+//                             on a robot without a simulated world
+//   GET  /api/generalization  the check's progress and result: {"running", "done", "total",
+//                             "action_id", "situations" (so far, generalization.h's
+//                             documents), "report" (when finished, else null), "error"}
 // Status codes: 200 done; 400 malformed body (not JSON, missing or unknown field, wrong
 // type); 404 unknown path, action, step, arm, landmark or object; 405 wrong method; 409
 // refused by the session or the robot (wrong time: executing, arm stiff, no action;
@@ -61,7 +73,8 @@
 // robot said), "robot" (robotJson(), at most every robot_period while the joints change,
 // e.g. live during execution), "world" (the world snapshot, whenever an object moved:
 // carried in a gripper), "progress" (executor phases: {"step", "num_steps",
-// "phase", "detail"}).
+// "phase", "detail"}), "generalization" (GET /api/generalization's document after each
+// situation of a check and at its end).
 #pragma once
 
 #include <array>
@@ -125,6 +138,14 @@ struct ServeRobot {
   std::string no_move_by_hand_reason = "this robot's arms are moved by hand, not from the page";
 };
 
+// Runs the generalization check of `action` in `situations` situations made from the
+// world the server shows; the stack gives it (the API itself knows no simulator).
+// `on_situation` hears each situation's JSON as it finishes; *report receives the
+// report's JSON (apps/generalization.h documents both).
+using GeneralizationRunner =
+    std::function<Status(const Action& action, int situations,
+                         const std::function<void(const std::string& situation)>& on_situation, std::string* report)>;
+
 struct ServeApiOptions {
   // Period of the robot watcher that publishes "robot" events while joints change, s. Default 0.05.
   double robot_period = 0.05;
@@ -147,6 +168,8 @@ class ServeApi {
   ServeApi& operator=(const ServeApi&) = delete;
 
   ApiReply handle(const ApiRequest& request);
+  // Enables POST /api/generalization (without a runner it answers 409 saying why).
+  void setGeneralizationRunner(GeneralizationRunner runner);
 
   // JSON documents (one line).
   std::string stateJson() const;
@@ -175,6 +198,8 @@ class ServeApi {
   // state): what robotJson() and the arm previews are posed from.
   std::map<std::string, double> jointValues() const;
   void publish(const std::string& type, std::string data);
+  // GET /api/generalization's document.
+  std::string generalizationJson() const;
   void watchRobot();
   // base_link <- torso_lift_link at the robot's torso height now.
   Pose torsoPose() const;

@@ -9,6 +9,7 @@
 #include "pbd/planning/robot_model.h"
 #include "pbd/ros/config.h"
 #include "pbd/sim/world.h"
+#include "generalization.h"
 #include "serve_api.h"
 #include "serve_sim_world.h"
 #include "sim_pipeline.h"
@@ -219,6 +220,23 @@ Status ServeStack::create(const ServeStackOptions& options, std::unique_ptr<Serv
   robot.move_arm_by_hand = [sim_robot](Arm arm, const Eigen::VectorXd& q) { return sim_robot->moveArmByHand(arm, q); };
   impl->api = std::make_unique<ServeApi>(*impl->session, std::move(robot), impl->rig->executor(), *impl->world,
                                          impl->model);
+  // The check runs in rigs of its own, as fast as they go, from the world as it is now.
+  apps::SimRig* rig = impl->rig.get();
+  impl->api->setGeneralizationRunner([rig, ro](const Action& action, int situations,
+                                               const std::function<void(const std::string&)>& on_situation,
+                                               std::string* report) {
+    apps::GeneralizationOptions o;
+    o.situations = situations;
+    o.rig = ro;
+    o.rig.robot.real_time_factor = 0.0;
+    o.rig.robot.gripper_motion_time = 0.0;
+    apps::GeneralizationReport r;
+    const Status s = apps::checkGeneralization(action, rig->world().world(), o, [&](const apps::SituationResult& one) {
+      on_situation(apps::situationJson(one));
+    }, &r);
+    if (s) *report = apps::reportJson(r, o);
+    return s;
+  });
   out->reset(new ServeStack(std::move(impl)));
   return Status::Ok();
 }

@@ -36,6 +36,8 @@ async function start() {
   scene.buildRobot(server.model);
   panel.drawCommands((await api('GET', '/api/commands')).data, (command) => api('POST', '/api/command', { command }));
   applyState((await api('GET', '/api/state')).data);
+  document.getElementById('test-situations').onclick = () => api('POST', '/api/generalization', { situations: 10 });
+  panel.drawGeneralization((await api('GET', '/api/generalization')).data);
   subscribe({
     state: applyState,
     robot: (r) => {
@@ -52,6 +54,7 @@ async function start() {
     },
     response: (r) => panel.sayLine(r.sentence, r.outcome === 'refused'),
     progress: panel.showProgress,
+    generalization: panel.drawGeneralization,
   });
   window.pbdScene.ready = true;
 }
@@ -69,6 +72,12 @@ window.pbdScene = {
     return g ? { ...g, info } : { visible: false, info };
   },
   state: () => server.state,
+  // The generalization list as drawn: [{situation, success, text}].
+  generalization: () => [...document.querySelectorAll('#generalization li')].map((li) =>
+    ({ situation: Number(li.dataset.situation), success: li.className === 'success', text: li.textContent })),
+  // The frame warnings drawn in the step list: [{step, kind, text}].
+  warnings: () => [...document.querySelectorAll('#steps li .warning')].map((d) =>
+    ({ step: Number(d.closest('li').dataset.step), kind: d.dataset.kind, text: d.textContent })),
   // Where the page draws world object `name` (its centre in base_link), or null.
   objectPosition: scene.objectPosition,
   said: panel.said,

@@ -59,6 +59,8 @@ export function redrawAction() {
       const st = s.current_action.steps[k];
       openMenu({ kind: 'step', step: k, id: st.id, arm, frame: st[arm].frame }, e);
     },
+    // The warning's fix is an ordinary edit (undoable), addressed by step id and version.
+    fix: (w) => api('POST', '/api/edit', w.fix),
   });
 }
 // Redrawn with the selection marked, coloured by the reachability known.

@@ -129,7 +129,9 @@ export function drawActions(s, handlers) {
 
 // The step list of `action`: one entry per step, one span per arm. selected: {step, arm}
 // or null; handlers: select(step, arm), hover({step, arm} or null), menu(step, arm, event)
-// (right-click: the same menu as the step's gripper, for markers that overlap in the view).
+// (right-click: the same menu as the step's gripper, for markers that overlap in the view),
+// fix(warning) (a warning's one-click fix). A step with frame warnings (action.warnings)
+// shows each under it: an icon, the sentence and a button naming the fix.
 export function drawSteps(action, selected, handlers) {
   const list = $('steps');
   list.innerHTML = '';
@@ -152,8 +154,34 @@ export function drawSteps(action, selected, handlers) {
       span.oncontextmenu = (e) => { e.preventDefault(); e.stopPropagation(); handlers.menu(k, arm, e); };
       li.append(span, arm === 'right' ? '; ' : '');
     }
+    for (const w of (action.warnings || []).filter((x) => x.step === k)) li.appendChild(warningLine(w, handlers.fix));
     list.appendChild(li);
   });
+}
+
+function warningLine(w, fix) {
+  const div = document.createElement('div');
+  div.className = 'warning';
+  div.dataset.kind = w.kind;
+  div.dataset.arm = w.arm;
+  const icon = document.createElement('span');
+  icon.className = 'warning-icon';
+  icon.textContent = '⚠';
+  icon.title = 'Frame warning';
+  const text = document.createElement('span');
+  text.className = 'warning-sentence';
+  text.textContent = ' ' + w.sentence + ' ';
+  const button = document.createElement('button');
+  button.className = 'fix';
+  button.textContent = w.fix_label;
+  button.onclick = async (e) => {
+    e.stopPropagation();
+    button.disabled = true;
+    try { await fix(w); } finally { button.disabled = false; }
+  };
+  div.append(icon, text, button);
+  div.onclick = (e) => e.stopPropagation();
+  return div;
 }
 
 // Marks the steps that are not reachable now ([{step, arm, reason}]) in the step list.
@@ -177,4 +205,34 @@ export const previewWanted = () => $('preview-arm').checked;
 export function showProgress(p) {
   $('progress').textContent =
     p.phase === 'finished' ? '' : `step ${p.step} of ${p.num_steps}: ${p.phase}${p.detail ? ' (' + p.detail + ')' : ''}`;
+}
+
+// The generalization check (GET /api/generalization's document, or a "generalization"
+// event): one line per situation, success or the failing step and reason, the warned
+// steps the failure points at, and the objects' final places as the situation's picture.
+export function drawGeneralization(g) {
+  const summary = $('generalization-summary');
+  const list = $('generalization');
+  const button = $('test-situations');
+  button.disabled = !!(g && g.running);
+  list.innerHTML = '';
+  if (!g || !g.total) { summary.textContent = ''; return; }
+  const ok = g.situations.filter((x) => x.success).length;
+  summary.textContent = g.error ? `Check failed: ${g.error}`
+    : g.running ? `Testing: ${g.done} of ${g.total} situations (${ok} succeeded so far)`
+    : `${ok} of ${g.total} situations succeeded` + (g.report ? ` (${g.report.wall_seconds.toFixed(1)} s)` : '');
+  const warnings = g.report ? g.report.warnings : [];
+  for (const x of g.situations) {
+    const li = document.createElement('li');
+    li.className = x.success ? 'success' : 'failure';
+    li.dataset.situation = x.situation;
+    let text = x.success ? 'success' : `failed (${x.reason})` + (x.failing_step ? ` at step ${x.failing_step}` : '') +
+      (x.message ? `: ${x.message}` : '');
+    const steps = (x.related_warnings || []).map((i) => warnings[i]).filter((w) => w).map((w) => w.step);
+    if (steps.length) text += ` — warned step${steps.length > 1 ? 's' : ''} ${[...new Set(steps)].join(', ')}`;
+    li.textContent = text;
+    li.title = 'Final object positions:\n' + x.objects.map((o) =>
+      `${o.name}: (${o.position[0].toFixed(3)}, ${o.position[1].toFixed(3)}) yaw ${o.yaw_deg.toFixed(0)} deg`).join('\n');
+    list.appendChild(li);
+  }
 }

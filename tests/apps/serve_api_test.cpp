@@ -324,6 +324,80 @@ TEST_F(ServeApiTest, EditsApplyAndBadEditsChangeNothing) {
   EXPECT_EQ(post("/api/redo", json::object()).status, 409);  // nothing left to redo
 }
 
+// The state carries the frame warnings of the current action; a warning's fix is the
+// body of an ordinary edit, undoable like any.
+TEST_F(ServeApiTest, FrameWarningsAreInTheStateAndTheirFixIsAnUndoableEdit) {
+  demonstrate(3);
+  EXPECT_TRUE(state()["current_action"]["warnings"].empty()) << state()["current_action"]["warnings"].dump();
+  const std::string box = landmarkOf("snack box"), cup = landmarkOf("cup");
+  ASSERT_FALSE(box.empty());
+  ASSERT_FALSE(cup.empty());
+  // Step 1 (above the snack box) relative to the cup, 0.5 m away: only an edit does that.
+  ASSERT_EQ(post("/api/edit", {{"kind", "change_reference_frame"}, {"step", 0}, {"arm", "right"}, {"frame", cup}}).status,
+            200);
+  json s = state();
+  const json warnings = s["current_action"]["warnings"];
+  ASSERT_EQ(warnings.size(), 1u) << warnings.dump();
+  const json& w = warnings[0];
+  EXPECT_EQ(w["step"], 0);
+  EXPECT_EQ(w["step_id"], s["current_action"]["steps"][0]["id"]);
+  EXPECT_EQ(w["arm"], "right");
+  EXPECT_EQ(w["kind"], "far_from_frame");
+  EXPECT_THAT(w["sentence"].get<std::string>(), HasSubstr("Step 1, right arm: relative to " + cup));
+  EXPECT_EQ(w["fix_label"], "relative to " + box);
+  EXPECT_EQ(w["fix"]["version"], s["version"]);
+  const Reply r = post("/api/edit", w["fix"]);
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  s = state();
+  EXPECT_EQ(s["current_action"]["steps"][0]["right"]["frame"], box);
+  EXPECT_TRUE(s["current_action"]["warnings"].empty());
+  // A second click on the same (now stale) fix is refused, not applied twice.
+  EXPECT_EQ(post("/api/edit", w["fix"]).status, 409);
+  ASSERT_EQ(command("undo").status, 200);
+  EXPECT_EQ(state()["current_action"]["warnings"].size(), 1u);
+}
+
+// The generalization check runs in the background; its progress and result are polled
+// (and published as "generalization" events).
+TEST_F(ServeApiTest, GeneralizationCheckRunsInTheBackgroundWithProgress) {
+  EXPECT_EQ(post("/api/generalization", json::object()).status, 409);  // no action yet
+  demonstrate(2);
+  EXPECT_EQ(post("/api/generalization", {{"situations", 0}}).status, 400);
+  EXPECT_EQ(post("/api/generalization", {{"count", 2}}).status, 400);
+  const std::uint64_t seq = stack->api().lastSeq();
+  Reply r = post("/api/generalization", {{"situations", 2}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["situations"], 2);
+  json g;
+  for (int i = 0; i < 600; ++i) {
+    g = call("GET", "/api/generalization").body;
+    if (!g["running"].get<bool>()) break;
+    // A second check while one runs is refused.
+    if (i == 0) {
+      EXPECT_EQ(post("/api/generalization", json::object()).status, 409);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_FALSE(g["running"].get<bool>()) << g.dump();
+  EXPECT_TRUE(g["error"].is_null()) << g.dump();
+  EXPECT_EQ(g["done"], 2);
+  EXPECT_EQ(g["total"], 2);
+  ASSERT_EQ(g["situations"].size(), 2u);
+  ASSERT_TRUE(g["report"].is_object());
+  EXPECT_EQ(g["report"]["trials"], 2);
+  // Two poses above the snack box never put it on the plate (the scene's criterion).
+  EXPECT_EQ(g["report"]["successes"], 0);
+  for (const auto& x : g["situations"]) {
+    EXPECT_FALSE(x["success"].get<bool>());
+    EXPECT_TRUE(x.contains("reason"));
+    EXPECT_FALSE(x["objects"].empty());
+  }
+  int events = 0;
+  for (const auto& e : stack->api().nextEvents(seq, std::chrono::milliseconds(0)))
+    if (e.type == "generalization") ++events;
+  EXPECT_EQ(events, 3);  // after each situation and at the end
+}
+
 TEST_F(ServeApiTest, ReachabilityPerStepAgainstTheLandmarksSeenNow) {
   EXPECT_EQ(call("GET", "/api/reachability").status, 409);  // no action yet
   demonstrate(2);
