@@ -1,5 +1,6 @@
 #include "generalization.h"
 
+#include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <cmath>
@@ -15,12 +16,19 @@ using nlohmann::json;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The warnings a failure points at: those on its step, else (no step named) all of them.
+// Whether warning `w` is about step `step`: shown on it, or its fix changes it.
+bool concerns(const FrameWarning& w, std::size_t step) {
+  if (w.step == step) return true;
+  return w.fix.kind == EditRequest::Kind::kChangeReferenceFrames &&
+         std::find(w.fix.steps.begin(), w.fix.steps.end(), step) != w.fix.steps.end();
+}
+
+// The warnings a failure points at: those about its step, else (no step named) all of them.
 std::vector<std::size_t> relatedWarnings(const std::vector<FrameWarning>& warnings,
                                          const std::optional<std::size_t>& failing_step) {
   std::vector<std::size_t> out;
   for (std::size_t i = 0; i < warnings.size(); ++i)
-    if (!failing_step || warnings[i].step == *failing_step) out.push_back(i);
+    if (!failing_step || concerns(warnings[i], *failing_step)) out.push_back(i);
   return out;
 }
 

@@ -6,8 +6,8 @@
 // and the action runs in the simulated world with perception in the loop (runTrials,
 // sim_pipeline.h), judged by the scene's success criterion. Alongside, the action's
 // frame warnings (core/frame_warnings.h), computed from the action alone; a failing
-// situation points at the warnings on the step it failed at, or, when the failure
-// names no step (the object ended off target, a grasp missed), at every warning: the
+// situation points at the warnings about the step it failed at (shown on it, or whose
+// fix changes it), or, when the failure names no step (the object ended off target, a grasp missed), at every warning: the
 // likeliest causes.
 #pragma once
 

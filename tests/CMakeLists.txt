@@ -248,6 +248,11 @@ pbd_add_test(generalization_tests SOURCES
   apps/generalization_test.cpp
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning
 )
+# `pbd check-generalization`: a missing library is named, nothing runs.
+add_test(NAME cli.check_generalization.no_library
+         COMMAND pbd check-generalization --db ${CMAKE_BINARY_DIR}/no-such-library.db --action x)
+set_tests_properties(cli.check_generalization.no_library PROPERTIES
+  PASS_REGULAR_EXPRESSION "pbd: error: library .*no-such-library.db does not exist")
 # `pbd benchmark tasks`: bad flags get clear errors before anything runs.
 add_test(NAME cli.benchmark.bad_landmarks COMMAND pbd benchmark tasks --landmarks boxes --tasks 1)
 set_tests_properties(cli.benchmark.bad_landmarks PROPERTIES

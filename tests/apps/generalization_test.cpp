@@ -4,6 +4,7 @@
 // warned, fail in some of 10 situations, and pass after the warning's one-click fix.
 #include "generalization.h"
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
@@ -111,9 +112,13 @@ void expectCaughtAndFixed(const Misprogrammed& m) {
   // one that names a step points at the warnings on that step, if any.
   for (const auto& s : before.situations) {
     if (s.success) continue;
-    if (!s.failing_step) EXPECT_FALSE(s.related_warnings.empty()) << "situation " << s.index + 1;
-    for (std::size_t i : s.related_warnings)
-      if (s.failing_step) EXPECT_EQ(ws[i].step, *s.failing_step);
+    if (!s.failing_step) {
+      EXPECT_FALSE(s.related_warnings.empty()) << "situation " << s.index + 1;
+    } else if (std::find(m.reframed.begin(), m.reframed.end(), *s.failing_step) != m.reframed.end()) {
+      // A failure at a step of the mis-programmed place points at the warning that fixes it.
+      EXPECT_EQ(s.related_warnings, std::vector<std::size_t>{static_cast<std::size_t>(fix - ws.data())})
+          << s.execution.message;
+    }
     std::cout << "             mis-programmed, situation " << s.index + 1 << ": " << s.execution.message << "\n";
   }
 
