@@ -220,6 +220,11 @@ if(PBD_NODE)
   set_tests_properties(gui_browser_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
     SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Frame warnings and the generalization check on a mis-programmed Task 1, from the page.
+  add_test(NAME gui_generalization_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/generalization_gui_test.mjs)
+  set_tests_properties(gui_generalization_test PROPERTIES
+    ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_TASKS_DIR=${CMAKE_SOURCE_DIR}/datasets/tasks;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
+    SKIP_RETURN_CODE 77 TIMEOUT 300)
   # A stranger's page (another origin, then a DNS-rebinding name) tries to drive the robot.
   add_test(NAME gui_cross_site_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/serve_cross_site_test.mjs)
   set_tests_properties(gui_cross_site_test PROPERTIES
