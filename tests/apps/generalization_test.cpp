@@ -78,9 +78,17 @@ struct Misprogrammed {
   FrameWarningKind kind;
 };
 
+// `m.task`: a benchmark task's number, or "tabletop" for the default scene and its demonstration.
 void expectCaughtAndFixed(const Misprogrammed& m) {
   std::vector<BenchmarkTask> tasks;
-  ASSERT_THAT(loadBenchmarkTasks(kDatasets + "/tasks", {m.task}, &tasks), IsOk());
+  if (m.task == "tabletop") {
+    tasks.resize(1);
+    tasks[0].name = "tabletop";
+    ASSERT_THAT(sim::loadWorld(kDatasets + "/scenes/tabletop.json", &tasks[0].world), IsOk());
+    tasks[0].demo = test::readFile(kDatasets + "/scenes/tabletop_demo.txt");
+  } else {
+    ASSERT_THAT(loadBenchmarkTasks(kDatasets + "/tasks", {m.task}, &tasks), IsOk());
+  }
   ASSERT_EQ(tasks.size(), 1u);
   const BenchmarkTask& task = tasks[0];
   Action action;
@@ -145,6 +153,12 @@ TEST(GeneralizationCheck, Task1PlaceRelativeToTheSpongeIsCaughtAndFixed) {
 TEST(GeneralizationCheck, Task7DropRelativeToTheBlockIsCaughtAndFixed) {
   // The fix proposes the landmark demonstration would take without block 1: the box's.
   expectCaughtAndFixed({"7", 1, {3, 4, 5}, 4, FrameWarningKind::kRelativeToCarried});
+}
+
+// The default scene (the snack box onto the plate) with the place on the plate made relative
+// to the snack box it carries instead: the fix proposes the plate's landmark again.
+TEST(GeneralizationCheck, TabletopPlaceRelativeToTheCarriedBoxIsCaughtAndFixed) {
+  expectCaughtAndFixed({"tabletop", 1, {3, 4, 5}, 4, FrameWarningKind::kRelativeToCarried});
 }
 
 TEST(GeneralizationCheck, SituationRangesReplaceTheScenesButKeepRiders) {
