@@ -24,6 +24,7 @@ endfunction()
 pbd_add_test(core_tests SOURCES
   core/se3_test.cpp
   core/frame_assignment_test.cpp
+  core/frame_warnings_test.cpp
   core/edits_test.cpp
   core/history_test.cpp
   core/session_test.cpp
@@ -226,6 +227,11 @@ if(PBD_NODE)
   set_tests_properties(gui_browser_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
     SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Frame warnings and the generalization check on a mis-programmed Task 1, from the page.
+  add_test(NAME gui_generalization_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/generalization_gui_test.mjs)
+  set_tests_properties(gui_generalization_test PROPERTIES
+    ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_TASKS_DIR=${CMAKE_SOURCE_DIR}/datasets/tasks;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
+    SKIP_RETURN_CODE 77 TIMEOUT 300)
   # A stranger's page (another origin, then a DNS-rebinding name) tries to drive the robot.
   add_test(NAME gui_cross_site_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/serve_cross_site_test.mjs)
   set_tests_properties(gui_cross_site_test PROPERTIES
@@ -249,6 +255,16 @@ pbd_add_test(benchmark_tasks_tests SOURCES
   apps/benchmark_tasks_test.cpp
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning nlohmann_json::nlohmann_json
 )
+# Frame warnings on the shipped demonstrations and the generalization check (issue 26).
+pbd_add_test(generalization_tests SOURCES
+  apps/generalization_test.cpp
+  LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning
+)
+# `pbd check-generalization`: a missing library is named, nothing runs.
+add_test(NAME cli.check_generalization.no_library
+         COMMAND pbd check-generalization --db ${CMAKE_BINARY_DIR}/no-such-library.db --action x)
+set_tests_properties(cli.check_generalization.no_library PROPERTIES
+  PASS_REGULAR_EXPRESSION "pbd: error: library .*no-such-library.db does not exist")
 # `pbd benchmark tasks`: bad flags get clear errors before anything runs.
 add_test(NAME cli.benchmark.bad_landmarks COMMAND pbd benchmark tasks --landmarks boxes --tasks 1)
 set_tests_properties(cli.benchmark.bad_landmarks PROPERTIES
