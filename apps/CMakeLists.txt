@@ -51,6 +51,12 @@ if(TARGET pbd_bench_ik)
   target_link_libraries(pbd PRIVATE pbd_bench_ik)
   target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_IK)
 endif()
+# `pbd bench pipeline` (bench/pipeline_bench): only when the benchmarks are built.
+if(TARGET pbd_bench_pipeline)
+  target_sources(pbd PRIVATE cmd_bench_pipeline.cpp)
+  target_link_libraries(pbd PRIVATE pbd_bench_pipeline)
+  target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_PIPELINE)
+endif()
 # Marker landmarks (cmd_markers.cpp).
 find_package(nlohmann_json 3.10 REQUIRED)
 target_link_libraries(pbd PRIVATE pbd::perception pbd::sim nlohmann_json::nlohmann_json)

@@ -21,6 +21,8 @@ void registerSpeechBench(CLI::App& bench);
 
 // `pbd bench ik` (on the shared `bench` subcommand).
 void registerBenchIkCommand(CLI::App& bench);
+// `pbd bench pipeline`, on the shared `bench` subcommand (cmd_bench_pipeline.cpp).
+void registerBenchPipelineCommand(CLI::App& bench);
 // `pbd bench registration`, on the shared `bench` subcommand (cmd_bench_registration.cpp).
 void registerBenchRegistrationCommand(CLI::App& bench);
 // `pbd action list|show|export|import|rename|delete|duplicate` (cmd_action.cpp).

@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
 #ifdef PBD_HAVE_BENCH_REGISTRATION
   pbd::cli::registerBenchRegistrationCommand(*bench);
 #endif
+#ifdef PBD_HAVE_BENCH_PIPELINE
+  pbd::cli::registerBenchPipelineCommand(*bench);
+#endif
 
   pbd::cli::registerVersionCommand(app);
   pbd::cli::registerActionCommands(app);

@@ -60,3 +60,17 @@ target_include_directories(pbd_bench_check_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(pbd_bench_check_lib PUBLIC pbd::core nlohmann_json::nlohmann_json PRIVATE pbd_warnings)
 add_executable(pbd_bench_check bench_check_main.cpp)
 target_link_libraries(pbd_bench_check PRIVATE pbd_bench_check_lib CLI11::CLI11 pbd_warnings)
+
+# `pbd bench pipeline`: stage-by-stage latency of RECORD OBJECT POSES, the preview after an
+# edit and EXECUTE ACTION on the simulated PR2 (pipeline_bench.h), with PCL's GICP as the
+# ICP stage's peer when PCL is found.
+add_library(pbd_bench_pipeline STATIC pipeline_bench.cpp)
+target_include_directories(pbd_bench_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pbd_bench_pipeline PUBLIC pbd::core
+  PRIVATE pbd_app_sim pbd_serve pbd::execution pbd::perception pbd::planning pbd::sim nlohmann_json::nlohmann_json pbd_warnings)
+if(PCL_FOUND)
+  target_include_directories(pbd_bench_pipeline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(pbd_bench_pipeline PRIVATE ${PCL_DEFINITIONS} PBD_PIPELINE_BENCH_WITH_PCL=1)
+  target_compile_options(pbd_bench_pipeline PRIVATE -Wno-array-bounds)
+  target_link_libraries(pbd_bench_pipeline PRIVATE ${PCL_LIBRARIES})
+endif()

@@ -127,7 +127,10 @@ Status KeyframeExecutor::planFromHere(const Action& action, const std::vector<La
     world = world_;
   }
   if (world) context.world = &*world;
-  return planExecution(action, seen, start, arms_, refiner_, options_, context, plan, failure);
+  if (Status s = planExecution(action, seen, start, arms_, refiner_, options_, context, plan, failure); !s) return s;
+  std::lock_guard<std::mutex> lock(mutex_);
+  last_timings_ = plan->timings;
+  return Status::Ok();
 }
 
 Status KeyframeExecutor::plan(const Action& action, const std::vector<Landmark>& seen, ExecutionPlan* plan) {
@@ -172,6 +175,11 @@ ExecutionReport KeyframeExecutor::wait() {
 std::optional<ExecutionPlan> KeyframeExecutor::lastPlan() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return last_plan_;
+}
+
+std::optional<PlanTimings> KeyframeExecutor::lastPlanTimings() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_timings_;
 }
 
 bool KeyframeExecutor::sleepOrStop(std::unique_lock<std::mutex>& lock, double seconds) {

@@ -71,7 +71,9 @@ Status registerUsedLandmarks(const Action& action, const std::vector<Landmark>& 
                              bool partial, std::vector<Landmark>* used, ExecutionPlan* out,
                              std::map<std::string, std::string>* not_found, ExecutionFailure* failure) {
   for (const auto& name : usedLandmarks(action)) used->push_back(*findLandmark(action, name));
+  const Stopwatch watch;
   out->registration = registration::registerLandmarks(*used, seen, options.matching);
+  out->timings.registration = watch.elapsed();
   if (!out->registration.status.ok())
     return refuse(ExecutionFailure::kInvalidRequest, out->registration.toStatus().message(), failure);
   if (!out->registration.complete() && !partial)
@@ -128,8 +130,11 @@ void locateLandmark(const Landmark& demonstrated, const Landmark& seen, ObjectRe
 void locateLandmarks(const std::vector<Landmark>& used, const std::vector<Landmark>& seen, ObjectRefiner* refiner,
                      const ExecutorOptions& options, ExecutionPlan* out) {
   for (const auto& demonstrated : used)
-    if (const registration::LandmarkPair* pair = out->registration.pairFor(demonstrated.name))
+    if (const registration::LandmarkPair* pair = out->registration.pairFor(demonstrated.name)) {
+      const Stopwatch watch;
       locateLandmark(demonstrated, seen.at(pair->seen_index), refiner, options, out);
+      out->timings.refinement.push_back(watch.elapsed());
+    }
 }
 
 // Step 4, first half: absolute targets T(phi_e) * T(theta_f) per step and arm.
@@ -322,7 +327,15 @@ Status solveSteps(const Action& action, const std::array<Eigen::VectorXd, 2>& st
     std::array<bool, 2> from_cache = {false, false};
     std::array<std::string, 2> held_now;
     std::array<std::string, 2> unreachable;
+    std::array<StageTime, 2> times;
     for (Arm arm : kArms) {
+      const Stopwatch watch;
+      // Every way out of this arm's iteration records its time.
+      struct Record {
+        const Stopwatch& watch;
+        StageTime& time;
+        ~Record() { time = watch.elapsed(); }
+      } record{watch, times[idx(arm)]};
       const ArmState& state = action.steps[k].arm(arm);
       if (auto missing = not_found.find(state.frame); missing != not_found.end()) {
         unreachable[idx(arm)] = missing->second;  // no target: the configuration stays empty
@@ -338,8 +351,10 @@ Status solveSteps(const Action& action, const std::array<Eigen::VectorXd, 2>& st
       if (cached) {
         r = std::move(*cached);
         from_cache[idx(arm)] = true;
+        ++out->timings.ik_cached;
       } else {
         r = solveFromSeeds(query, seed[idx(arm)], state);
+        ++out->timings.ik_solved;
         if (!r.success) {
           const std::string why = "no IK solution (" + std::string(planning::toString(r.reason)) +
                                   (r.message.empty() ? "" : ": " + r.message) + ")";
@@ -359,6 +374,7 @@ Status solveSteps(const Action& action, const std::array<Eigen::VectorXd, 2>& st
     out->ik_from_cache.push_back(from_cache);
     out->held_objects.push_back(held_now);
     out->unreachable.push_back(unreachable);
+    out->timings.ik.push_back(times);
   }
   return Status::Ok();
 }
@@ -401,6 +417,7 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
 Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
                      const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
                      const PlanningContext& context, ExecutionPlan* plan, ExecutionFailure* failure) {
+  const Stopwatch total;
   if (failure) *failure = ExecutionFailure::kNone;
   if (Status s = checkInput(action, start, arms, options, context, failure); !s) return s;
   ExecutionPlan out;
@@ -414,8 +431,12 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
   if (Status s = buildCollisionScene(action, seen, arms, options, context, out, &scene, failure); !s) return s;
   if (Status s = solveSteps(action, start, arms, options, context, not_found, scene, &out, failure); !s) return s;
   // A partial plan with an unreachable step has nothing to time.
-  if (!hasUnreachableStep(out))
+  if (!hasUnreachableStep(out)) {
+    const Stopwatch watch;
     if (Status s = timeKeyframes(start, arms, options, &out, failure); !s) return s;
+    out.timings.trajectory = watch.elapsed();
+  }
+  out.timings.total = total.elapsed();
   *plan = std::move(out);
   return Status::Ok();
 }

@@ -44,6 +44,7 @@
 
 #include "pbd/core/action.h"
 #include "pbd/core/robot.h"
+#include "pbd/core/stopwatch.h"
 #include "pbd/execution/ik_cache.h"
 #include "pbd/execution/landmark_symmetry.h"
 #include "pbd/execution/trajectory.h"
@@ -136,6 +137,23 @@ struct ExecutorOptions {
   bool IsValid(std::string* error) const;
 };
 
+// What each part of planExecution cost (wall and the planning thread's CPU time), for
+// the latency benchmark (`pbd bench pipeline`, bench/pipeline_bench.h).
+struct PlanTimings {
+  StageTime registration;  // step 2
+  // Step 3 per located landmark (ExecutionPlan::located order): the symmetric-yaw
+  // resolution and the refiner (ICP) together.
+  std::vector<StageTime> refinement;
+  // Step 4 per step and arm (arm 0 = right): IK, or the cache look-up; zero when the
+  // arm's landmark was not found.
+  std::vector<std::array<StageTime, 2>> ik;
+  // Of those, the arms solved and the arms answered by the IK cache.
+  int ik_solved = 0;
+  int ik_cached = 0;
+  StageTime trajectory;  // step 5's timing (zero in a partial plan with an unreachable step)
+  StageTime total;       // the whole of planExecution
+};
+
 struct ExecutionPlan {
   registration::RegistrationResult registration;
   // The action's landmarks as found now (pose = refined where refined), by L_a order
@@ -163,6 +181,7 @@ struct ExecutionPlan {
   // Start (current configuration) then one keyframe per step; empty in a partial plan
   // with an unreachable step.
   SynchronizedTrajectory trajectory;
+  PlanTimings timings;
 };
 
 // Steps 2-4 (and the timing of step 5). `start` holds each arm's current joints.
@@ -232,6 +251,8 @@ class KeyframeExecutor : public Executor {
   bool running() const;
   // The plan of the last started execution.
   std::optional<ExecutionPlan> lastPlan() const;
+  // The stage times of the last planning that succeeded (start, plan or preview).
+  std::optional<PlanTimings> lastPlanTimings() const;
 
  private:
   void run(ExecutionPlan plan, Action action, FinishedCallback on_finished);
@@ -259,6 +280,7 @@ class KeyframeExecutor : public Executor {
   bool stop_requested_ = false;
   ExecutionReport last_report_;
   std::optional<ExecutionPlan> last_plan_;
+  std::optional<PlanTimings> last_timings_;
   std::function<void(const ExecutionProgress&)> listener_;
   std::thread thread_;
 };
