@@ -105,6 +105,12 @@ if(TARGET pbd::bench_registration)
   )
 endif()
 
+# `pbd bench pipeline`: every stage measured, the stages within the total (a 2-repetition run).
+if(TARGET pbd_bench_pipeline)
+  pbd_add_test(pipeline_bench_tests SOURCES bench/pipeline_bench_test.cpp LIBS pbd_bench_pipeline nlohmann_json::nlohmann_json)
+  add_test(NAME cli.bench.pipeline.bad_reps COMMAND pbd bench pipeline --reps 0)
+  set_tests_properties(cli.bench.pipeline.bad_reps PROPERTIES PASS_REGULAR_EXPRESSION "--reps")
+endif()
 # `pbd bench ik`: the tolerance both solvers are held to.
 if(TARGET pbd_bench_ik)
   pbd_add_test(ik_bench_tests SOURCES bench/ik_bench_test.cpp LIBS pbd_bench_ik pbd::planning nlohmann_json::nlohmann_json)
