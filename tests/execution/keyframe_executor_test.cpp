@@ -381,6 +381,36 @@ TEST_F(ExecutorTest, ShowingThenRunningSolvesIkOnceAndMovedLandmarksSolveAgain) 
   EXPECT_POSE_NEAR(moved.pose * action.steps[0].arm(Arm::kRight).pose, again.targets[0][0]);
 }
 
+TEST_F(ExecutorTest, APlanRecordsWhatEachStageCostAndTheStagesFitInItsTotal) {
+  const Action action = twoArmAction(*this);
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  EXPECT_FALSE(executor.lastPlanTimings().has_value());
+  ExecutionPlan plan;
+  ASSERT_THAT(executor.plan(action, {action.landmarks[0]}, &plan), IsOk());
+  const PlanTimings& t = plan.timings;
+  ASSERT_EQ(t.ik.size(), action.steps.size());
+  EXPECT_EQ(t.refinement.size(), plan.located.size());
+  EXPECT_EQ(t.ik_solved, static_cast<int>(2 * action.steps.size()));
+  EXPECT_EQ(t.ik_cached, 0);
+  StageTime sum = t.registration;
+  for (const auto& r : t.refinement) sum += r;
+  for (const auto& step : t.ik)
+    for (const auto& arm : step) {
+      EXPECT_GT(arm.wall_ms, 0.0);  // every arm was solved
+      sum += arm;
+    }
+  sum += t.trajectory;
+  EXPECT_GT(t.trajectory.wall_ms, 0.0);
+  EXPECT_LE(sum.wall_ms, t.total.wall_ms);
+  EXPECT_LE(sum.cpu_ms, t.total.cpu_ms);
+  // The executor keeps the last planning's times; the same plan again comes from the cache.
+  ASSERT_TRUE(executor.lastPlanTimings().has_value());
+  EXPECT_DOUBLE_EQ(executor.lastPlanTimings()->total.wall_ms, t.total.wall_ms);
+  ASSERT_THAT(executor.preview(action, {action.landmarks[0]}, &plan), IsOk());
+  EXPECT_EQ(plan.timings.ik_cached, static_cast<int>(2 * action.steps.size()));
+  EXPECT_EQ(executor.lastPlanTimings()->ik_cached, plan.timings.ik_cached);
+}
+
 TEST_F(ExecutorTest, PreviewPlansEveryStepAndSaysWhyAStepCannotRun) {
   const Action action = pickAction();  // right arm relative to the sponge, left arm absolute
   const std::size_t n = action.steps.size();
