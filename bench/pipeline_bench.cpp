@@ -198,12 +198,16 @@ PipelineBenchReport::RepSums& sumsOf(PipelineBenchReport* report, const std::str
 void addRepetition(PipelineBenchReport* report, const std::string& interaction, const StageTime& total,
                    const std::vector<std::pair<std::string, std::vector<StageTime>>>& stages) {
   series(report, interaction, "total", false).samples.push_back(total);
+  // What a real robot would wait for: the interaction without the simulated Kinect's render.
+  auto& without_render = series(report, interaction, "total_without_render", false);
+  without_render.samples.push_back(total);
   StageTime sum;
   for (const auto& [stage, samples] : stages) {
     auto& s = series(report, interaction, stage);
     for (const StageTime& t : samples) {
       s.samples.push_back(t);
       sum += t;
+      if (stage == "render") without_render.samples.back() = minus(without_render.samples.back(), t);
     }
   }
   auto& sums = sumsOf(report, interaction);

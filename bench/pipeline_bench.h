@@ -58,9 +58,12 @@ struct PipelineBenchOptions {
 // One stage of one interaction and its samples.
 struct StageSeries {
   std::string interaction;  // "record_object_poses", "preview_after_edit", "execute_action"
-  std::string stage;        // "total", "render", "segmentation", "registration", "icp", "ik", "trajectory_timing"
-  // Whether the stage is a part of its interaction's total (every one except the total
-  // itself and the GICP peer, which runs outside the interaction).
+  // "total", "total_without_render" (the total less the simulated render: what a real
+  // robot would wait for), "render", "segmentation", "registration", "icp", "ik",
+  // "trajectory_timing", "gicp_peer".
+  std::string stage;
+  // Whether the stage is a part of its interaction's total (every one except the totals
+  // themselves and the GICP peer, which runs outside the interaction).
   bool part_of_total = true;
   std::vector<StageTime> samples;
 };

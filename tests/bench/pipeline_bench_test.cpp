@@ -40,9 +40,9 @@ json* PipelineBenchTest::json_ = nullptr;
 
 TEST_F(PipelineBenchTest, EveryInteractionHasEveryStageMeasured) {
   const std::map<std::string, std::vector<std::string>> expected = {
-      {"record_object_poses", {"total", "render", "segmentation"}},
-      {"preview_after_edit", {"total", "render", "segmentation", "registration", "icp", "ik", "trajectory_timing"}},
-      {"execute_action", {"total", "render", "segmentation", "registration", "icp", "ik", "trajectory_timing"}},
+      {"record_object_poses", {"total", "total_without_render", "render", "segmentation"}},
+      {"preview_after_edit", {"total", "total_without_render", "render", "segmentation", "registration", "icp", "ik", "trajectory_timing"}},
+      {"execute_action", {"total", "total_without_render", "render", "segmentation", "registration", "icp", "ik", "trajectory_timing"}},
   };
   for (const auto& [interaction, stages] : expected) {
     ASSERT_TRUE(interactions().contains(interaction)) << interaction;
@@ -76,6 +76,10 @@ TEST_F(PipelineBenchTest, StagesOfARepetitionFitInItsTotal) {
       EXPECT_LE(r["stages_wall_ms"].get<double>(), r["total_wall_ms"].get<double>());
       EXPECT_LE(r["stages_cpu_ms"].get<double>(), r["total_cpu_ms"].get<double>());
     }
+    // Without the render the interaction is shorter, and still takes time.
+    const json& stages = body["stages"];
+    EXPECT_LT(stages["total_without_render"]["wall_median_ms"].get<double>(), stages["total"]["wall_median_ms"].get<double>());
+    EXPECT_GT(stages["total_without_render"]["wall_median_ms"].get<double>(), 0.0);
   }
 }
 
