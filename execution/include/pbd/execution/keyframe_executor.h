@@ -144,8 +144,8 @@ struct PlanTimings {
   // Step 3 per located landmark (ExecutionPlan::located order): the symmetric-yaw
   // resolution and the refiner (ICP) together.
   std::vector<StageTime> refinement;
-  // Step 4 per step and arm (arm 0 = right): IK, or the cache look-up; zero when the
-  // arm's landmark was not found.
+  // Step 4 per step and arm (arm 0 = right): IK, or the IK cache's answer (next to
+  // nothing when the arm's landmark was not found: nothing is solved).
   std::vector<std::array<StageTime, 2>> ik;
   // Of those, the arms solved and the arms answered by the IK cache.
   int ik_solved = 0;
