@@ -60,3 +60,12 @@ target_include_directories(pbd_bench_check_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(pbd_bench_check_lib PUBLIC pbd::core nlohmann_json::nlohmann_json PRIVATE pbd_warnings)
 add_executable(pbd_bench_check bench_check_main.cpp)
 target_link_libraries(pbd_bench_check PRIVATE pbd_bench_check_lib CLI11::CLI11 pbd_warnings)
+
+# pbd_serve_load: the load test of `pbd serve` on loopback (event streams, editors, an
+# executing action; scripts/load-test.sh; ctest serve_load_test, label "load").
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(SQLite3 REQUIRED)
+add_executable(pbd_serve_load serve_load.cpp)
+target_link_libraries(pbd_serve_load PRIVATE pbd::core nlohmann_json::nlohmann_json CLI11::CLI11
+  PkgConfig::CPP_HTTPLIB SQLite::SQLite3 pbd_warnings)

@@ -218,6 +218,15 @@ pbd_add_test(serve_speech_tests SOURCES speech/serve_speech_test.cpp
   LIBS pbd::speech nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
 add_dependencies(serve_speech_tests pbd)
 
+# The load test of `pbd serve` (bench/serve_load.cpp), short: 10 s at 20 requests/s, 20
+# event streams, 4 editors, EXECUTE ACTION every 2 s. Fails on any unexpected error or an
+# acknowledged edit missing from the library; the full run is scripts/load-test.sh.
+if(TARGET pbd_serve_load)
+  add_test(NAME serve_load_test COMMAND pbd_serve_load --pbd $<TARGET_FILE:pbd> --gui-dir ${CMAKE_SOURCE_DIR}/gui
+    --duration 10 --rate 20 --skip-without-gui)
+  set_tests_properties(serve_load_test PROPERTIES LABELS load SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()
+
 # The browser GUI in headless Chromium (playwright-core from gui/node_modules, installed by
 # scripts/build-gui.sh). Skipped (exit 77) when /usr/bin/chromium is absent.
 find_program(PBD_NODE node)
