@@ -6,10 +6,21 @@
 #include "serve_api.h"
 #include "serve_guard.h"
 
+#include <arpa/inet.h>
+#include <fcntl.h>
 #include <httplib.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -33,6 +44,8 @@ bool HttpServerOptions::IsValid(std::string* error) const {
   if (!fs::is_directory(gui_dir, ec)) return fail("GUI folder " + gui_dir + " does not exist");
   if (threads < 2) return fail("threads must be at least 2");
   if (max_body_bytes < 1024) return fail("max_body_bytes must be at least 1024");
+  if (!(idle_timeout >= 0.1 && idle_timeout <= 3600)) return fail("idle_timeout must be in [0.1, 3600] s");
+  if (max_idle_connections < 1) return fail("max_idle_connections must be at least 1");
   RequestGuardOptions guard;
   guard.bind = bind;
   guard.allowed_hosts = allowed_hosts;
@@ -95,18 +108,272 @@ std::string errorJson(const std::string& message) {
   return out + "\"}";
 }
 
+// A connected socket as httplib's request parser reads and writes it. It never reads
+// ahead (one recv per call, at most what was asked), so nothing of a following request
+// is consumed when the connection goes back to wait for it.
+class SocketStream final : public httplib::Stream {
+ public:
+  SocketStream(int fd, int read_timeout_ms, int write_timeout_ms)
+      : fd_(fd), read_timeout_ms_(read_timeout_ms), write_timeout_ms_(write_timeout_ms) {}
+  bool is_readable() const override { return wait(POLLIN, read_timeout_ms_); }
+  bool is_writable() const override { return wait(POLLOUT, write_timeout_ms_); }
+  ssize_t read(char* ptr, std::size_t size) override {
+    while (true) {
+      const ssize_t n = recv(fd_, ptr, size, MSG_DONTWAIT);
+      if (n >= 0) return n;
+      if (errno == EINTR) continue;
+      if ((errno != EAGAIN && errno != EWOULDBLOCK) || !is_readable()) return -1;
+    }
+  }
+  ssize_t write(const char* ptr, std::size_t size) override {
+    std::size_t done = 0;
+    while (done < size) {
+      const ssize_t n = send(fd_, ptr + done, size - done, MSG_DONTWAIT | MSG_NOSIGNAL);
+      if (n > 0) {
+        done += static_cast<std::size_t>(n);
+      } else if (n < 0 && errno == EINTR) {
+        continue;
+      } else if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+        if (!is_writable()) return -1;
+      } else {
+        return -1;
+      }
+    }
+    return static_cast<ssize_t>(done);
+  }
+  void get_remote_ip_and_port(std::string& ip, int& port) const override { address(true, ip, port); }
+  void get_local_ip_and_port(std::string& ip, int& port) const override { address(false, ip, port); }
+  int socket() const override { return fd_; }
+
+ private:
+  bool wait(short events, int timeout_ms) const {
+    pollfd p{fd_, events, 0};
+    int n;
+    do n = poll(&p, 1, timeout_ms);
+    while (n < 0 && errno == EINTR);
+    return n > 0 && (p.revents & events);
+  }
+  void address(bool remote, std::string& ip, int& port) const {
+    sockaddr_storage a{};
+    socklen_t len = sizeof a;
+    ip.clear();
+    port = -1;
+    if ((remote ? getpeername(fd_, reinterpret_cast<sockaddr*>(&a), &len)
+                : getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len)) != 0)
+      return;
+    char text[INET6_ADDRSTRLEN] = {};
+    if (a.ss_family == AF_INET) {
+      const auto* v4 = reinterpret_cast<const sockaddr_in*>(&a);
+      inet_ntop(AF_INET, &v4->sin_addr, text, sizeof text);
+      port = ntohs(v4->sin_port);
+    } else if (a.ss_family == AF_INET6) {
+      const auto* v6 = reinterpret_cast<const sockaddr_in6*>(&a);
+      inet_ntop(AF_INET6, &v6->sin6_addr, text, sizeof text);
+      port = ntohs(v6->sin6_port);
+    }
+    ip = text;
+  }
+  int fd_;
+  int read_timeout_ms_;
+  int write_timeout_ms_;
+};
+
+void closeConnection(int fd) {
+  shutdown(fd, SHUT_RDWR);
+  close(fd);
+}
+
+// Connections without a request to read: opened and silent, or idle between keep-alive
+// requests. One thread polls them all; one that becomes readable (a request, or the
+// peer closing) is handed to the workers, one idle for `idle_timeout` is closed, and
+// when `capacity` are waiting the one idle longest is closed to make room.
+class WaitingRoom {
+ public:
+  using Ready = std::function<void(int fd)>;
+  WaitingRoom(double idle_timeout, std::size_t capacity, Ready ready)
+      : idle_timeout_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(idle_timeout))),
+        capacity_(capacity),
+        ready_(std::move(ready)) {
+    // Non-blocking: a wake-up written while the pipe is full is not needed (one is pending).
+    if (pipe2(wake_, O_NONBLOCK | O_CLOEXEC) != 0) throw std::runtime_error("pbd serve: pipe: " + std::string(std::strerror(errno)));
+    thread_ = std::thread([this] { watch(); });
+  }
+  ~WaitingRoom() { stop(); }
+
+  // Takes `fd` over: it is handed to `ready` or closed.
+  void park(int fd) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!stopping_) {
+        if (waiting_.size() >= capacity_) {
+          closeConnection(waiting_.front().fd);
+          waiting_.erase(waiting_.begin());
+        }
+        waiting_.push_back({fd, Clock::now()});
+        fd = -1;
+        wake();
+      }
+    }
+    if (fd >= 0) closeConnection(fd);
+  }
+  // Closes every waiting connection (and, from then on, every parked one); idempotent.
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_ && !thread_.joinable()) return;
+      stopping_ = true;
+      wake();
+    }
+    if (thread_.joinable()) thread_.join();
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Waiting& w : waiting_) closeConnection(w.fd);
+    waiting_.clear();
+    if (wake_[0] >= 0) close(wake_[0]), close(wake_[1]);
+    wake_[0] = wake_[1] = -1;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Waiting {
+    int fd;
+    Clock::time_point since;
+  };
+  // With mutex_ held (stop() closes the pipe under it).
+  void wake() {
+    const char c = 0;
+    if (wake_[1] >= 0) (void)!::write(wake_[1], &c, 1);
+  }
+  void watch() {
+    std::vector<pollfd> polled;
+    while (true) {
+      polled.assign(1, pollfd{wake_[0], POLLIN, 0});
+      Clock::time_point first_expiry = Clock::time_point::max();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_) return;
+        for (const Waiting& w : waiting_) {
+          polled.push_back({w.fd, POLLIN, 0});
+          first_expiry = std::min(first_expiry, w.since + idle_timeout_);
+        }
+      }
+      int timeout_ms = 1000;
+      if (first_expiry != Clock::time_point::max())
+        timeout_ms = static_cast<int>(std::clamp<long long>(
+            std::chrono::duration_cast<std::chrono::milliseconds>(first_expiry - Clock::now()).count() + 1, 0, 1000));
+      if (poll(polled.data(), polled.size(), timeout_ms) < 0 && errno != EINTR) return;
+      if (polled[0].revents & POLLIN) {
+        char drain[256];
+        while (read(wake_[0], drain, sizeof drain) == static_cast<ssize_t>(sizeof drain)) {
+        }
+      }
+      std::vector<int> readable;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (std::size_t i = 1; i < polled.size(); ++i)
+          if (polled[i].revents) readable.push_back(polled[i].fd);
+        const Clock::time_point now = Clock::now();
+        // Each fd was still waiting when polled unless evicted since (then it is not in
+        // the list any more, and is not touched).
+        std::vector<Waiting> kept;
+        for (const Waiting& w : waiting_) {
+          if (std::find(readable.begin(), readable.end(), w.fd) != readable.end()) continue;
+          if (now - w.since >= idle_timeout_)
+            closeConnection(w.fd);
+          else
+            kept.push_back(w);
+        }
+        std::vector<int> still_ours;
+        for (int fd : readable)
+          if (std::any_of(waiting_.begin(), waiting_.end(), [fd](const Waiting& w) { return w.fd == fd; }))
+            still_ours.push_back(fd);
+        readable.swap(still_ours);
+        waiting_.swap(kept);
+      }
+      for (int fd : readable) ready_(fd);
+    }
+  }
+
+  const Clock::duration idle_timeout_;
+  const std::size_t capacity_;
+  const Ready ready_;
+  int wake_[2] = {-1, -1};
+  std::mutex mutex_;
+  std::vector<Waiting> waiting_;  // oldest first
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+// httplib's server, but a worker thread only ever serves a connection with a request to
+// read: httplib's own loop waits up to its keep-alive timeout on each connection in the
+// worker, so 32 connections opened and left silent would stall every other client.
+class ConnectionServer final : public httplib::Server {
+ public:
+  ConnectionServer(const HttpServerOptions& options)
+      : room_(options.idle_timeout, static_cast<std::size_t>(options.max_idle_connections),
+              [this](int fd) { serveWhenReady(fd); }) {
+    const auto threads = static_cast<std::size_t>(options.threads);
+    // What the Keep-Alive header of each answer announces.
+    set_keep_alive_timeout(static_cast<time_t>(std::ceil(options.idle_timeout)));
+    new_task_queue = [this, threads] {
+      auto* queue = new httplib::ThreadPool(threads);
+      queue_ = queue;
+      return queue;
+    };
+  }
+  // Once bound: a longer accept queue than httplib's 5, so a burst of connections waits
+  // in the kernel rather than in SYN retries (Linux takes a second listen() as an update).
+  void deepenBacklog() { ::listen(svr_sock_, 1024); }
+  // Before httplib's stop(): no connection is handed to the workers after this.
+  void stopWaiting() { room_.stop(); }
+
+ private:
+  bool process_and_close_socket(socket_t fd) override {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 0) <= 0) {
+      room_.park(fd);
+      return true;
+    }
+    return serve(fd);
+  }
+  void serveWhenReady(int fd) {
+    httplib::TaskQueue* queue = queue_.load();
+    if (!queue) return closeConnection(fd);
+    // Readable when polled; but the descriptor may have been closed (evicted) since and
+    // its number reused by a new, silent connection: check again rather than block on it.
+    queue->enqueue([this, fd] { process_and_close_socket(fd); });
+  }
+  // One request (the connection is readable), then back to the waiting room unless the
+  // request or the answer ends the connection.
+  bool serve(int fd) {
+    SocketStream stream(fd, 5000, 5000);
+    bool connection_closed = false;
+    const bool ok = process_request(stream, false, connection_closed, [&](httplib::Request& req) {
+      stream.get_remote_ip_and_port(req.remote_addr, req.remote_port);
+      stream.get_local_ip_and_port(req.local_addr, req.local_port);
+    });
+    if (ok && !connection_closed && svr_sock_ != INVALID_SOCKET)
+      room_.park(fd);
+    else
+      closeConnection(fd);
+    return ok;
+  }
+
+  WaitingRoom room_;
+  std::atomic<httplib::TaskQueue*> queue_{nullptr};
+};
+
 }  // namespace
 
 struct HttpServer::Impl {
   ServeApi& api;
   HttpServerOptions options;
-  httplib::Server server;
+  ConnectionServer server;
   std::thread thread;
   int port = 0;
 
   std::unique_ptr<RequestGuard> guard;
 
-  Impl(ServeApi& a, HttpServerOptions o) : api(a), options(std::move(o)) {}
+  Impl(ServeApi& a, HttpServerOptions o) : api(a), options(std::move(o)), server(options) {}
 
   bool authorized(const httplib::Request& req) const {
     if (options.token.empty()) return true;
@@ -155,8 +422,6 @@ struct HttpServer::Impl {
   }
 
   void routes() {
-    const int threads = options.threads;
-    server.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
     RequestGuardOptions go;
     go.bind = options.bind;
     go.allowed_hosts = options.allowed_hosts;
@@ -240,6 +505,7 @@ Status HttpServer::start() {
                            " (in use by another program, or not an address of this machine)");
     impl_->port = o.port;
   }
+  impl_->server.deepenBacklog();
   impl_->thread = std::thread([this] { impl_->server.listen_after_bind(); });
   return Status::Ok();
 }
@@ -249,6 +515,7 @@ int HttpServer::port() const { return impl_->port; }
 void HttpServer::stop() {
   if (!impl_) return;
   impl_->api.close();
+  impl_->server.stopWaiting();
   impl_->server.stop();
   if (impl_->thread.joinable()) impl_->thread.join();
 }

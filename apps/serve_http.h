@@ -2,7 +2,9 @@
 //
 // Routes: /api/events (server-sent events: "state" first, then every ServeApi event
 // in order), /api/* (ServeApi::handle), everything else a file of the GUI folder
-// ("/" is index.html). Every request passes the cross-site guard first (serve_guard.h:
+// ("/" is index.html). Connections wait for their next request in one watcher thread
+// (idle_timeout, max_idle_connections), so idle ones never hold the worker threads that
+// serve requests. Every request passes the cross-site guard first (serve_guard.h:
 // Host, Origin, Content-Type; 403 naming the reason), then the token. The HTTP library
 // (cpp-httplib) stays inside serve_http.cpp.
 #pragma once
@@ -36,6 +38,13 @@ struct HttpServerOptions {
   // Largest request body accepted, bytes; a larger one is refused with 413 and not
   // kept in memory. The API's bodies are a few hundred bytes. Default 1 MiB.
   std::size_t max_body_bytes = 1 << 20;
+  // A connection that has sent no request yet, or sits idle between keep-alive requests,
+  // waits in one watcher thread, not in a worker (a worker serves only connections with
+  // a request to read), and is closed after this many seconds. Default 10.
+  double idle_timeout = 10.0;
+  // Idle connections kept at most; when one more goes idle, the one idle longest is
+  // closed. Bounds the descriptors thousands of silent connections take. Default 1024.
+  int max_idle_connections = 1024;
   bool IsValid(std::string* error) const;
 };
 

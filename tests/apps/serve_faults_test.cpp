@@ -1,19 +1,31 @@
 // Faults under `pbd serve` (the JSON API on the real stack: simulated PR2, SQLite library):
-// the library's disk full, and its file deleted or made read-only, mid-session. SQLite's default VFS is wrapped (sqlite.org/vfs.html)
+// the library's disk full, and its file deleted or made read-only, mid-session; 10,000
+// connections opened and left idle (the HTTP server). SQLite's default VFS is wrapped (sqlite.org/vfs.html)
 // so that, while `g_disk_full` is set, every write fails with SQLITE_FULL, as on a full disk;
 // the session must refuse the edit with a message naming the cause, keep what the library
 // holds, and go on once space is back, the file passing `PRAGMA integrity_check`.
+#include <netinet/in.h>
+#include <poll.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "pbd/core/action_library.h"
 #include "serve_api.h"
+#include "serve_http.h"
 #include "serve_stack.h"
 #include "util/test_util.h"
+
+// After Eigen (through serve_api.h): httplib's <resolv.h> defines `_res`.
+#include <httplib.h>
 
 namespace pbd::serve {
 namespace {
@@ -198,6 +210,83 @@ TEST_F(ServeFaultsTest, LibraryMadeReadOnlyWhileServingKeepsStoring) {
   ActionLibrary library = ActionLibrary::open(path);
   ASSERT_EQ(library.list().size(), 1u);
   EXPECT_EQ(library.load(library.list()[0].id)->steps.size(), 1u);
+}
+
+// Descriptors open in this process now.
+std::size_t openDescriptors() {
+  std::size_t n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) (void)entry, ++n;
+  return n;
+}
+
+// 10,000 connections opened and never used must not keep the server from answering: they
+// wait in the server's watcher, not in its 32 workers (httplib alone gives each one a
+// worker for its 5 s keep-alive wait, in arrival order: a request behind 10,000 silent
+// connections would wait about 10,000 / 32 * 5 s = 26 minutes), and at most
+// max_idle_connections of them are kept open.
+TEST_F(ServeFaultsTest, TenThousandIdleConnectionsDoNotStarveARequest) {
+  constexpr int kIdle = 10000;
+  // Both ends live in this process: this test's 10,000 and the server's at most 1,024.
+  rlimit limit{};
+  ASSERT_EQ(getrlimit(RLIMIT_NOFILE, &limit), 0);
+  const rlim_t needed = kIdle + 2048;
+  if (limit.rlim_max != RLIM_INFINITY && limit.rlim_max < needed)
+    GTEST_SKIP() << "needs " << needed << " file descriptors, the hard limit is " << limit.rlim_max;
+  const rlimit before = limit;
+  if (limit.rlim_cur != RLIM_INFINITY && limit.rlim_cur < needed) limit.rlim_cur = needed;
+  ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &limit), 0);
+
+  std::filesystem::create_directories(dir.path() / "gui");
+  std::ofstream(dir.path() / "gui" / "index.html") << "<html>pbd</html>";
+  HttpServerOptions ho;
+  ho.port = 0;
+  ho.gui_dir = (dir.path() / "gui").string();
+  HttpServer server(stack->api(), ho);
+  ASSERT_THAT(server.start(), IsOk());
+  const std::size_t descriptors_before = openDescriptors();
+
+  std::vector<int> idle;
+  idle.reserve(kIdle);
+  for (int i = 0; i < kIdle; ++i) {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0) << "socket " << i << ": " << std::strerror(errno);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(server.port()));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0) << "connection " << i << ": " << std::strerror(errno);
+    idle.push_back(fd);
+  }
+
+  // A normal client, with every one of them still open on this side.
+  httplib::Client client("127.0.0.1", server.port());
+  client.set_connection_timeout(5, 0);
+  client.set_read_timeout(5, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const httplib::Result state = client.Get("/api/state");
+  const double state_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(state) << httplib::to_string(state.error());
+  EXPECT_EQ(state->status, 200);
+  EXPECT_LT(state_s, 2.0) << "GET /api/state behind 10,000 idle connections";
+  RecordProperty("state_seconds", std::to_string(state_s));
+  const httplib::Result created = client.Post("/api/command", R"({"command": "create_new_action"})", "application/json");
+  ASSERT_TRUE(created) << httplib::to_string(created.error());
+  EXPECT_EQ(created->status, 200) << created->body;
+
+  // The server closed the connections idle longest (the first ones) to stay within its cap.
+  const std::size_t server_side = openDescriptors() - descriptors_before - kIdle;
+  EXPECT_LE(server_side, static_cast<std::size_t>(ho.max_idle_connections) + 64);
+  pollfd first{idle.front(), POLLIN, 0};
+  ASSERT_EQ(poll(&first, 1, 2000), 1);
+  char byte = 0;
+  EXPECT_EQ(recv(idle.front(), &byte, 1, 0), 0) << "the oldest idle connection is still open";
+
+  for (int fd : idle) close(fd);
+  server.stop();
+  setrlimit(RLIMIT_NOFILE, &before);
+  stack.reset();
+  EXPECT_EQ(integrityOf(path), "ok");
+  EXPECT_EQ(ActionLibrary::open(path).list().size(), 1u);
 }
 
 }  // namespace
