@@ -212,7 +212,8 @@ pbd_add_test(datasets_tests SOURCES
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pbd_add_test(serve_tests SOURCES apps/serve_api_test.cpp apps/serve_guard_test.cpp apps/serve_faults_test.cpp
-  LIBS pbd_serve pbd::planning pbd::sim nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB SQLite::SQLite3)
+  apps/serve_backend_faults_test.cpp
+  LIBS pbd_serve pbd_app_sim pbd::execution pbd::planning pbd::sim nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB SQLite::SQLite3)
 # `pbd serve --speech` through the binary: a WAV of spoken commands in, the state over HTTP.
 pbd_add_test(serve_speech_tests SOURCES speech/serve_speech_test.cpp
   LIBS pbd::speech nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)

@@ -39,6 +39,7 @@ const char* toString(ExecutionFailure failure) {
     case ExecutionFailure::kArmNotHeld: return "arm_not_held";
     case ExecutionFailure::kStopped: return "stopped";
     case ExecutionFailure::kMotionRefused: return "motion_refused";
+    case ExecutionFailure::kMotionAborted: return "motion_aborted";
     case ExecutionFailure::kGripperFailed: return "gripper_failed";
     case ExecutionFailure::kGripperTimeout: return "gripper_timeout";
   }

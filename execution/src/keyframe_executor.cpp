@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "arm_steps.h"
+#include "pbd/core/format.h"
 #include "pbd/core/option_check.h"
 #include "pbd/planning/config.h"
 
@@ -34,6 +35,8 @@ bool ExecutorOptions::IsValid(std::string* error) const {
   if (!(control_period > 0.0 && control_period <= 0.1))
     return optionInvalid(error, "control_period must be in (0, 0.1] s");
   if (!(gripper_timeout > 0.0)) return optionInvalid(error, "gripper_timeout must be positive");
+  if (!(arrival_tolerance > 0.0) || !std::isfinite(arrival_tolerance))
+    return optionInvalid(error, "arrival_tolerance must be positive and finite");
   if (!(collision_margin >= 0.0 && collision_margin < 0.2))
     return optionInvalid(error, "collision_margin must be in [0, 0.2) m");
   if (collision_solutions_to_compare < 1)
@@ -178,6 +181,24 @@ bool KeyframeExecutor::sleepOrStop(std::unique_lock<std::mutex>& lock, double se
   return cv_.wait_for(lock, std::chrono::duration<double>(seconds), [&] { return stop_requested_; });
 }
 
+bool KeyframeExecutor::arrived(const std::array<Eigen::VectorXd, 2>& keyframe, std::string* why) const {
+  for (Arm arm : kArms) {
+    const Eigen::VectorXd& target = keyframe[static_cast<std::size_t>(arm)];
+    const std::vector<double> now = robot_.armJointPositions(arm);
+    if (now.size() != static_cast<std::size_t>(target.size())) continue;  // a robot that does not report them
+    Eigen::Index worst = 0;
+    double off = 0.0;
+    for (Eigen::Index j = 0; j < target.size(); ++j)
+      if (const double d = std::abs(now[static_cast<std::size_t>(j)] - target[j]); d > off) off = d, worst = j;
+    if (off > options_.arrival_tolerance) {
+      *why = std::string("the ") + toString(arm) + " arm's joint " + std::to_string(worst + 1) + " is " + fixed(off, 3) +
+             " rad from it (tolerance " + fixed(options_.arrival_tolerance, 3) + " rad)";
+      return false;
+    }
+  }
+  return true;
+}
+
 void KeyframeExecutor::run(ExecutionPlan plan, Action action, FinishedCallback on_finished) {
   ExecutionReport report;
   const int num_steps = static_cast<int>(action.steps.size());
@@ -220,6 +241,12 @@ void KeyframeExecutor::run(ExecutionPlan plan, Action action, FinishedCallback o
       }
     }
     if (done) break;
+    if (std::string why; !arrived(plan.trajectory.sample(t1).position, &why)) {
+      report = {ExecutionReport::Outcome::kFailed,
+                "step " + std::to_string(k) + ": the robot ended the motion before the keyframe: " + why,
+                ExecutionFailure::kMotionAborted};
+      break;
+    }
     // After reaching step k: change each gripper to g_k if it differs, and wait.
     for (Arm arm : kArms) {
       const GripperState g = action.steps[static_cast<std::size_t>(k - 1)].arm(arm).gripper;

@@ -111,12 +111,13 @@ enum class ExecutionFailure {
   kArmNotHeld,         // an arm could not be made stiff to follow the motion
   kStopped,            // STOP EXECUTION preempted the motion
   kMotionRefused,      // the robot (its backend) refused a trajectory
+  kMotionAborted,      // the robot said a motion ended with an arm short of its keyframe (backend died, aborted)
   kGripperFailed,      // the robot refused a gripper command
   kGripperTimeout,     // a gripper did not finish within the executor's timeout
 };
 // "none", "invalid_request", "busy", "not_registered", "ik_out_of_reach", "ik_joint_limits",
 // "ik_collision", "ik_budget_exhausted", "collision_scene", "timing", "arm_not_held",
-// "stopped", "motion_refused", "gripper_failed", "gripper_timeout".
+// "stopped", "motion_refused", "motion_aborted", "gripper_failed", "gripper_timeout".
 const char* toString(ExecutionFailure failure);
 // True for the four kIk* values.
 bool isIkFailure(ExecutionFailure failure);

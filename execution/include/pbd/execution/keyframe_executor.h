@@ -112,6 +112,12 @@ struct ExecutorOptions {
   double control_period = 0.01;
   // Longest wait for a gripper to finish, s. Default 5.
   double gripper_timeout = 5.0;
+  // Farthest a joint may be from a keyframe once the robot says its motion ended, rad;
+  // farther fails the execution (kMotionAborted): a backend whose controller died or
+  // aborted the trajectory stops moving without an error through Robot. Default 0.05
+  // (about 3 degrees; the simulated PR2 arrives exactly; not yet measured on the real
+  // PR2's arm controllers).
+  double arrival_tolerance = 0.05;
   // Collision-aware IK per step (see above); needs an ExecutionWorld. Default false.
   bool collision_aware = false;
   // Clearance the arms keep from everything else, m. Default 0.01.
@@ -241,6 +247,9 @@ class KeyframeExecutor : public Executor {
                       ExecutionFailure* failure = nullptr);
   // Waits up to `seconds` or until stop; true when stopped.
   bool sleepOrStop(std::unique_lock<std::mutex>& lock, double seconds);
+  // Whether both arms are within arrival_tolerance of `keyframe` (per arm, 0 = right);
+  // when not, which joint is how far.
+  bool arrived(const std::array<Eigen::VectorXd, 2>& keyframe, std::string* why) const;
   void progress(const ExecutionProgress& p);
 
   Robot& robot_;
