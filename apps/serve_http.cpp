@@ -314,6 +314,9 @@ class ConnectionServer final : public httplib::Server {
     const auto threads = static_cast<std::size_t>(options.threads);
     // What the Keep-Alive header of each answer announces.
     set_keep_alive_timeout(static_cast<time_t>(std::ceil(options.idle_timeout)));
+    // Answers are written in two sends (head, body): without TCP_NODELAY the body waits
+    // for the client to acknowledge the head, up to its delayed-ACK time (40 ms on Linux).
+    set_tcp_nodelay(true);
     new_task_queue = [this, threads] {
       auto* queue = new httplib::ThreadPool(threads);
       queue_ = queue;

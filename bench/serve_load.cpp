@@ -205,10 +205,13 @@ Answer call(httplib::Client& client, const std::string& method, const std::strin
   return a;
 }
 
-// The client every caller uses: keep-alive, as the page's fetch() does.
+// The client every editor uses: keep-alive, as the page's fetch() does.
 std::unique_ptr<httplib::Client> clientFor(int port) {
   auto c = std::make_unique<httplib::Client>("127.0.0.1", port);
   c->set_keep_alive(true);
+  // As browsers do: a POST's head and body are two sends, and with Nagle's algorithm the
+  // body waits for the server's delayed ACK of the head (40 ms on Linux).
+  c->set_tcp_nodelay(true);
   c->set_connection_timeout(5, 0);
   c->set_read_timeout(10, 0);
   c->set_write_timeout(5, 0);
