@@ -424,7 +424,9 @@ void printTable(const json& r) {
             << "event streams: " << r["streams_failed"] << " failed, events per stream " << r["events_min"] << ".."
             << r["events_max"] << "\n"
             << "server RSS: " << r["rss_start_kb"] << " kB at start, " << r["rss_end_kb"] << " kB at end (max "
-            << r["rss_max_kb"] << ")\n"
+            << r["rss_max_kb"] << "); every tenth of the run:";
+  for (const auto& kb : r["rss_curve_kb"]) std::cout << " " << kb;
+  std::cout << "\n"
             << "library: integrity_check " << r["integrity"] << ", acknowledged edits " << r["acked_edits"]
             << ", steps not holding their last acknowledged edit " << r["lost_edits"] << "\n"
             << "server exit status: " << r["server_exit"] << "\n";
@@ -472,9 +474,17 @@ int run(const LoadOptions& o) {
   const Clock::time_point end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s));
   std::vector<std::thread> editors;
   for (int e = 0; e < o.editors; ++e) editors.emplace_back(runEditor, e, std::cref(o), server.port, start, end, &logs[e], &shared);
+  // RSS every 0.2 s for the maximum, and every tenth of the run for the curve.
+  std::vector<long> rss_curve;
+  Clock::time_point next_curve = start;
   while (Clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    rss_max = std::max(rss_max, rssKb(server.pid));
+    const long rss = rssKb(server.pid);
+    rss_max = std::max(rss_max, rss);
+    if (Clock::now() >= next_curve) {
+      rss_curve.push_back(rss);
+      next_curve += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s / 10));
+    }
   }
   for (auto& t : editors) t.join();
   const long rss_end = rssKb(server.pid);
@@ -512,6 +522,7 @@ int run(const LoadOptions& o) {
             {"rss_start_kb", rss_start},
             {"rss_end_kb", rss_end},
             {"rss_max_kb", rss_max},
+            {"rss_curve_kb", rss_curve},
             {"integrity", v.integrity},
             {"acked_edits", v.acked},
             {"lost_edits", v.lost},
