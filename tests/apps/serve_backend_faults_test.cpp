@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <condition_variable>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -268,6 +270,17 @@ TEST_F(ServeBackendFaultsTest, RobotDyingOnTheLastStepIsNotReportedAsCompleted) 
   EXPECT_THAT(end, HasSubstr("Execution failed. step 3: the robot ended the motion before the keyframe: the right arm"));
   EXPECT_THAT(end, Not(HasSubstr("Execution ended.")));
   expectLibraryIntact();
+}
+
+TEST(ExecutorArrivalOption, MustBePositiveAndFinite) {
+  ExecutorOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  for (double bad : {0.0, -0.1, std::numeric_limits<double>::infinity(), std::nan("")}) {
+    o.arrival_tolerance = bad;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_THAT(why, HasSubstr("arrival_tolerance must be positive and finite"));
+  }
 }
 
 }  // namespace

@@ -289,5 +289,20 @@ TEST_F(ServeFaultsTest, TenThousandIdleConnectionsDoNotStarveARequest) {
   EXPECT_EQ(ActionLibrary::open(path).list().size(), 1u);
 }
 
+TEST(ServeHttpIdleOptions, BadIdleLimitsAreNamed) {
+  test::TempDir dir;
+  HttpServerOptions o;
+  o.gui_dir = dir.path().string();
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.idle_timeout = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("idle_timeout must be in [0.1, 3600] s"));
+  o.idle_timeout = 10.0;
+  o.max_idle_connections = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("max_idle_connections must be at least 1"));
+}
+
 }  // namespace
 }  // namespace pbd::serve
