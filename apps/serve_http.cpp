@@ -303,6 +303,12 @@ class WaitingRoom {
   std::thread thread_;
 };
 
+// Set by the logger (called on the worker after each answer is written): the connection
+// must not carry another request, because the answer said "Connection: close" or the
+// request's body was refused unread (the guard, the token, the size limit answer before
+// reading it) and would be parsed as the next request.
+thread_local bool t_close_after_answer = false;
+
 // httplib's server, but a worker thread only ever serves a connection with a request to
 // read: httplib's own loop waits up to its keep-alive timeout on each connection in the
 // worker, so 32 connections opened and left silent would stall every other client.
@@ -312,6 +318,11 @@ class ConnectionServer final : public httplib::Server {
       : room_(options.idle_timeout, static_cast<std::size_t>(options.max_idle_connections),
               [this](int fd) { serveWhenReady(fd); }) {
     const auto threads = static_cast<std::size_t>(options.threads);
+    set_logger([](const httplib::Request& req, const httplib::Response& res) {
+      const bool body_announced = !req.get_header_value("Content-Length").empty() &&
+                                  req.get_header_value("Content-Length") != "0";
+      t_close_after_answer = res.get_header_value("Connection") == "close" || (body_announced && req.body.empty());
+    });
     // What the Keep-Alive header of each answer announces.
     set_keep_alive_timeout(static_cast<time_t>(std::ceil(options.idle_timeout)));
     // Answers are written in two sends (head, body): without TCP_NODELAY the body waits
@@ -350,11 +361,12 @@ class ConnectionServer final : public httplib::Server {
   bool serve(int fd) {
     SocketStream stream(fd, 5000, 5000);
     bool connection_closed = false;
+    t_close_after_answer = false;
     const bool ok = process_request(stream, false, connection_closed, [&](httplib::Request& req) {
       stream.get_remote_ip_and_port(req.remote_addr, req.remote_port);
       stream.get_local_ip_and_port(req.local_addr, req.local_port);
     });
-    if (ok && !connection_closed && svr_sock_ != INVALID_SOCKET)
+    if (ok && !connection_closed && !t_close_after_answer && svr_sock_ != INVALID_SOCKET)
       room_.park(fd);
     else
       closeConnection(fd);

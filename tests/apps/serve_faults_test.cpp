@@ -32,6 +32,7 @@ namespace {
 
 using nlohmann::json;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::atomic<bool> g_disk_full{false};
 sqlite3_vfs* g_real_vfs = nullptr;
@@ -287,6 +288,43 @@ TEST_F(ServeFaultsTest, TenThousandIdleConnectionsDoNotStarveARequest) {
   stack.reset();
   EXPECT_EQ(integrityOf(path), "ok");
   EXPECT_EQ(ActionLibrary::open(path).list().size(), 1u);
+}
+
+// A request refused before its body is read (here by the Host check) leaves that body on
+// the connection; the server closes it rather than parse the body as the next request
+// (which answered the browser's next fetch on that connection with a 400).
+TEST_F(ServeFaultsTest, ConnectionOfARequestRefusedUnreadIsClosed) {
+  std::filesystem::create_directories(dir.path() / "gui");
+  std::ofstream(dir.path() / "gui" / "index.html") << "<html>pbd</html>";
+  HttpServerOptions ho;
+  ho.port = 0;
+  ho.gui_dir = (dir.path() / "gui").string();
+  HttpServer server(stack->api(), ho);
+  ASSERT_THAT(server.start(), IsOk());
+  const std::string port = std::to_string(server.port());
+  const std::string body = R"({"command": "create_new_action"})";
+  const std::string requests = "POST /api/command HTTP/1.1\r\nHost: evil.example:" + port +
+                               "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+                               "\r\n\r\n" + body + "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:" + port + "\r\n\r\n";
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(server.port()));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+  ASSERT_EQ(send(fd, requests.data(), requests.size(), MSG_NOSIGNAL), static_cast<ssize_t>(requests.size()));
+  std::string answers;
+  char buf[4096];
+  for (pollfd p{fd, POLLIN, 0}; poll(&p, 1, 3000) == 1;) {
+    const ssize_t n = recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    answers.append(buf, static_cast<std::size_t>(n));
+  }
+  close(fd);
+  EXPECT_EQ(answers.rfind("HTTP/1.1 403", 0), 0u) << answers.substr(0, 200);
+  EXPECT_THAT(answers, Not(HasSubstr("HTTP/1.1 400"))) << answers;
+  server.stop();
+  EXPECT_TRUE(json::parse(stack->api().stateJson())["actions"].empty());
 }
 
 TEST(ServeHttpIdleOptions, BadIdleLimitsAreNamed) {
