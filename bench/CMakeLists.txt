@@ -74,3 +74,12 @@ if(PCL_FOUND)
   target_compile_options(pbd_bench_pipeline PRIVATE -Wno-array-bounds)
   target_link_libraries(pbd_bench_pipeline PRIVATE ${PCL_LIBRARIES})
 endif()
+
+# pbd_serve_load: the load test of `pbd serve` on loopback (event streams, editors, an
+# executing action; scripts/load-test.sh; ctest serve_load_test, label "load").
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(SQLite3 REQUIRED)
+add_executable(pbd_serve_load serve_load.cpp)
+target_link_libraries(pbd_serve_load PRIVATE pbd::core nlohmann_json::nlohmann_json CLI11::CLI11
+  PkgConfig::CPP_HTTPLIB SQLite::SQLite3 pbd_warnings)

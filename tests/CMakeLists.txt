@@ -219,11 +219,21 @@ pbd_add_test(datasets_tests SOURCES
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pbd_add_test(serve_tests SOURCES apps/serve_api_test.cpp apps/serve_guard_test.cpp apps/serve_faults_test.cpp
-  LIBS pbd_serve pbd::planning pbd::sim nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB SQLite::SQLite3)
+  apps/serve_backend_faults_test.cpp
+  LIBS pbd_serve pbd_app_sim pbd::execution pbd::planning pbd::sim nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB SQLite::SQLite3)
 # `pbd serve --speech` through the binary: a WAV of spoken commands in, the state over HTTP.
 pbd_add_test(serve_speech_tests SOURCES speech/serve_speech_test.cpp
   LIBS pbd::speech nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
 add_dependencies(serve_speech_tests pbd)
+
+# The load test of `pbd serve` (bench/serve_load.cpp), short: 10 s at 20 requests/s, 20
+# event streams, 4 editors, EXECUTE ACTION every 2 s. Fails on any unexpected error or an
+# acknowledged edit missing from the library; the full run is scripts/load-test.sh.
+if(TARGET pbd_serve_load)
+  add_test(NAME serve_load_test COMMAND pbd_serve_load --pbd $<TARGET_FILE:pbd> --gui-dir ${CMAKE_SOURCE_DIR}/gui
+    --duration 10 --rate 20 --skip-without-gui)
+  set_tests_properties(serve_load_test PROPERTIES LABELS load SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()
 
 # The browser GUI in headless Chromium (playwright-core from gui/node_modules, installed by
 # scripts/build-gui.sh). Skipped (exit 77) when /usr/bin/chromium is absent.
