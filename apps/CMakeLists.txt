@@ -23,7 +23,7 @@ if(TARGET pbd::bench_registration)
   target_compile_definitions(pbd PRIVATE PBD_HAVE_BENCH_REGISTRATION=1)
 endif()
 
-# Perception subcommands (issue 3).
+# Perception subcommands.
 target_sources(pbd PRIVATE perception_cli.cpp cmd_perceive.cpp cmd_dataset_objects.cpp cmd_eval_localization.cpp
   cmd_eval_localization_bop.cpp cmd_eval_segmentation.cpp)
 target_link_libraries(pbd PRIVATE pbd::perception pbd::sim pbd::datasets nlohmann_json::nlohmann_json)
@@ -39,7 +39,7 @@ add_custom_target(pbd_version_source
   VERBATIM)
 target_sources(pbd PRIVATE ${PBD_VERSION_CPP})
 add_dependencies(pbd pbd_version_source)
-# The ROS bridge (issue 10) when built: rosbag input of `pbd perceive --bag`.
+# The ROS bridge when built: rosbag input of `pbd perceive --bag`.
 target_link_libraries(pbd PRIVATE pbd_ros_config)
 if(TARGET pbd::ros)
   target_link_libraries(pbd PRIVATE pbd::ros)
@@ -72,7 +72,7 @@ if(TARGET pbd_bench_speech)
   target_compile_definitions(pbd PRIVATE PBD_HAVE_SPEECH_BENCH=1)
 endif()
 
-# `pbd serve` (issue 8): the HTTP API, event stream and GUI files over one session.
+# `pbd serve`: the HTTP API, event stream and GUI files over one session.
 # A library of its own so tests/apps can drive the API without the binary.
 # libcpp-httplib-dev: Debian builds it as a shared library (libcpp-httplib.so), found by pkg-config.
 find_package(PkgConfig REQUIRED)
@@ -89,7 +89,7 @@ add_library(pbd_serve STATIC
 target_include_directories(pbd_serve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_serve PUBLIC pbd::core Eigen3::Eigen
   PRIVATE pbd_app_sim pbd::execution pbd::registration pbd::sim pbd::planning nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB Threads::Threads pbd_warnings)
-# `pbd serve --robot ros` (issue 10): the session over the ROS bridge when it is built.
+# `pbd serve --robot ros`: the session over the ROS bridge when it is built.
 target_link_libraries(pbd_serve PRIVATE pbd_ros_config)
 if(TARGET pbd::ros)
   target_link_libraries(pbd_serve PRIVATE pbd::ros)
@@ -97,9 +97,9 @@ endif()
 target_sources(pbd PRIVATE cmd_serve.cpp)
 target_link_libraries(pbd PRIVATE pbd_serve)
 
-# The simulated PR2 + world + real perception, wired (issue 7): `pbd demo-script`,
+# The simulated PR2 + world + real perception, wired: `pbd demo-script`,
 # `pbd execute`, `pbd trial`, and their tests.
-# The 12-task benchmark (issue 11, benchmark_tasks.cpp) lives here too: `pbd benchmark tasks`.
+# The 12-task benchmark (benchmark_tasks.cpp) lives here too: `pbd benchmark tasks`.
 add_library(pbd_app_sim STATIC sim_pipeline.cpp benchmark_tasks.cpp generalization.cpp)
 target_include_directories(pbd_app_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_app_sim PUBLIC pbd::core pbd::sim pbd::perception pbd::execution

@@ -464,7 +464,7 @@ std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
                 {"per_task", "n/a (not found in the sources searched)"}};
   j["modes"] = json::array();
   for (const auto& m : r.modes) j["modes"].push_back(modeJson(m));
-  // The fields (total_successes, total_trials, tasks) at the top level: of the one
+  // The documented fields (total_successes, total_trials, tasks) at the top level: of the one
   // mode run, or of the refined landmarks when both ran (the target is stated for ICP; the
   // box-centre ablation stays under "modes"), so a script reads them without a search.
   const ModeOutcome* primary = r.modes.size() == 1 ? &r.modes.front() : nullptr;

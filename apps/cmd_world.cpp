@@ -1,5 +1,5 @@
 // `pbd demo-script`, `pbd execute`, `pbd trial`: demonstrate, execute and test actions
-// in the simulated world (issue 7). The simulation runs as fast as possible unless
+// in the simulated world. The simulation runs as fast as possible unless
 // --real-time-factor says otherwise.
 //
 // Failures a user can cause (a bad scene or script, an unknown action) are exceptions

@@ -43,9 +43,9 @@ void registerEvalSegmentationCommand(CLI::App& app);
 // `pbd serve` (cmd_serve.cpp): the browser GUI and its JSON API over one session.
 void registerServeCommand(CLI::App& app);
 
-// Simulated world (issue 7): `pbd demo-script`, `pbd execute`, `pbd trial` (cmd_world.cpp).
+// Simulated world: `pbd demo-script`, `pbd execute`, `pbd trial` (cmd_world.cpp).
 void registerWorldCommands(CLI::App& app);
-// `pbd benchmark tasks` (issue 11): the 12-task benchmark of Table III (cmd_benchmark.cpp).
+// `pbd benchmark tasks`: the 12-task benchmark of Table III (cmd_benchmark.cpp).
 void registerBenchmarkCommands(CLI::App& app);
 
 // `pbd merge-results` (cmd_merge_results.cpp): the partials of a run split with --shard I/N

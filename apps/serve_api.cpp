@@ -511,7 +511,7 @@ std::string ServeApi::robotModelJson() const {
 }
 
 std::string ServeApi::reachabilityJson() {
-  // What later PbD systems added (issue 8): each step coloured by whether it is
+  // What later PbD systems added: each step coloured by whether it is
   // reachable now, and a preview of the arm at its IK solution. It is the executor's own
   // plan, partial (KeyframeExecutor::preview): the landmarks registered to what is
   // perceived now and refined as for execution, IK per step seeded by the previous step,

@@ -4,7 +4,7 @@
 // (apps::SimRig: SimRobot, SimWorld with grasping, the head-Kinect perception, the
 // KeyframeExecutor: the same set-up as `pbd demo-script/execute/trial`), the action
 // library, the world provider over the rig (serve_sim_world.h) and the ServeApi.
-// With robot "ros" (issue 10) the Session drives the PR2 over ROS 1 instead: RosRobot,
+// With robot "ros" the Session drives the PR2 over ROS 1 instead: RosRobot,
 // the head Kinect's cloud through RosCloudSource, speech through sound_play, and a
 // KeyframeExecutor over that robot; there is no simulated world to show or rearrange.
 #pragma once

@@ -47,7 +47,7 @@ const char* toString(Physics physics);
 // Parses "kinematic" / "mujoco"; an error naming the word otherwise.
 Status parsePhysics(const std::string& word, Physics* physics);
 // kMujoco when this pbd was built with MuJoCo (PBD_WITH_MUJOCO), else kKinematic: the
-// default world of `pbd benchmark tasks`, whose tasks need contacts (issue 11).
+// default world of `pbd benchmark tasks`, whose tasks need contacts.
 Physics contactPhysicsIfBuilt();
 
 struct SimRigOptions {
@@ -58,7 +58,7 @@ struct SimRigOptions {
     o.gripper_motion_time = 0.0;
     return o;
   }();
-  // The world simulation. Default kKinematic (what every measurement before issue 11
+  // The world simulation. Default kKinematic (what every measurement before the MuJoCo world
   // used); kMujoco is an error when pbd was built without MuJoCo.
   Physics physics = Physics::kKinematic;
   // Options of the kinematic world (physics kKinematic); its tool_offset is also the

@@ -32,12 +32,12 @@ add_library(pbd_bench_speech speech_bench.cpp speech_voices.cpp)
 target_include_directories(pbd_bench_speech PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_bench_speech PUBLIC pbd::speech PRIVATE pbd_warnings)
 
-# Perception (issue 3): CPU ms per segmentation stage on generated views or recorded .pcd.
+# Perception: CPU ms per segmentation stage on generated views or recorded .pcd.
 find_package(CLI11 REQUIRED)
 add_executable(pbd_segmentation_bench segmentation_bench.cpp)
 target_link_libraries(pbd_segmentation_bench PRIVATE pbd::datasets pbd::perception CLI11::CLI11 pbd_warnings)
 
-# Perception (issue 3): pbd_perception_bench compares pbd's ICP with PCL's ICP/GICP.
+# Perception: pbd_perception_bench compares pbd's ICP with PCL's ICP/GICP.
 # PCL's VTK dependency needs MPI::MPI_C first (../shared/NOTES.md).
 find_package(MPI COMPONENTS C)
 find_package(PCL 1.13 QUIET COMPONENTS common kdtree search registration)

@@ -193,7 +193,7 @@ void finishRegistrationBench(RegistrationBenchReport* out) {
     m.correct_rate_ambiguous = rate(m.ambiguous_correct, report.ambiguous_scenes);
     m.correct_rate_robot_moved = rate(m.robot_moved_correct, report.robot_moved_scenes);
   }
-  // Targets (issue 5).
+  // Targets.
   const MatcherBenchResult* greedy = nullptr;
   const MatcherBenchResult* hungarian = nullptr;
   const MatcherBenchResult* geometric = nullptr;

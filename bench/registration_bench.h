@@ -105,7 +105,7 @@ struct RegistrationBenchReport {
   std::vector<int> timing_sizes;
   std::vector<int> timing_seen;  // seen landmarks per timing scene
   std::vector<MatcherBenchResult> matchers;  // greedy, hungarian, geometric
-  // Targets of issue 5.
+  // Targets.
   bool target_geometric = false;  // geometric >= 99% where greedy < 90% (all, look-alike)
   // The same, on the scenes that are not ambiguous (informative; not the target).
   bool target_geometric_unambiguous = false;

@@ -1,5 +1,5 @@
 // pbd_segmentation_bench: CPU ms per stage of segmentTabletop on recorded or generated
-// 640x480 frames (issue 3: segmentation <= 30 ms per frame). Not a test: it reports.
+// 640x480 frames (segmentation <= 30 ms per frame). Not a test: it reports.
 //   pbd_segmentation_bench [--reps R] [--limit N] [--dump FILE] [--times FILE] [--fine-model-grid G]
 //                          [--no-occluded-insides] [--no-occluded-pieces] [--no-table-corners] PATH...
 // PATH: a directory written by `pbd dataset objects` (each view segmented in base_link

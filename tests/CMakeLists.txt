@@ -191,7 +191,7 @@ pbd_add_test(speech_tests SOURCES
 )
 add_dependencies(speech_tests pbd)
 
-# Perception (issue 3): cloud IO, segmentation, ICP refinement, real recorded clouds.
+# Perception: cloud IO, segmentation, ICP refinement, real recorded clouds.
 pbd_add_test(perception_tests SOURCES
   perception/cloud_io_test.cpp
   perception/segmentation_test.cpp
@@ -258,7 +258,7 @@ else()
 endif()
 
 # The simulated world, grasping and pushing, the head Kinect landmark source and the
-# pick-and-place example end to end (issue 7).
+# pick-and-place example end to end.
 pbd_add_test(world_tests SOURCES
   apps/pick_place_test.cpp
   apps/push_test.cpp
@@ -266,12 +266,12 @@ pbd_add_test(world_tests SOURCES
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning
 )
 
-# The 12-task benchmark of issue 11: task directories, demonstrations, a small run.
+# The 12-task benchmark: task directories, demonstrations, a small run.
 pbd_add_test(benchmark_tasks_tests SOURCES
   apps/benchmark_tasks_test.cpp
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning nlohmann_json::nlohmann_json
 )
-# Frame warnings on the shipped demonstrations and the generalization check (issue 26).
+# Frame warnings on the shipped demonstrations and the generalization check.
 pbd_add_test(generalization_tests SOURCES
   apps/generalization_test.cpp
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning

@@ -496,7 +496,7 @@ bool restsOn(const SceneObject& body, const SceneObject& o) {
 // round; the one inside sits on the other's floor, its bottom higher by the floor's
 // thickness (at least the 2 mm the MuJoCo world gives any wall, mujoco_world/model.cpp), so
 // half of that tells which is on top. Without it two nested cups counted as a stack on
-// nothing while a third cup stood beside them (issue 11, task 6, MuJoCo seed 1).
+// nothing while a third cup stood beside them (task 6, MuJoCo seed 1).
 bool stacksOn(const SceneObject& body, const SceneObject& o) {
   const double bottom = body.pose.translation().z() - halfHeight(body);
   const double other_bottom = o.pose.translation().z() - halfHeight(o);

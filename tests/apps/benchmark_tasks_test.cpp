@@ -1,4 +1,4 @@
-// The 12-task benchmark (issue 11): the shipped task directories, their demonstrations,
+// The 12-task benchmark: the shipped task directories, their demonstrations,
 // and the benchmark on a few tasks and situations.
 #include "benchmark_tasks.h"
 

@@ -1,4 +1,4 @@
-// End to end (issue 7 "Checks"): the shipped pick-and-place example demonstrated once
+// End to end: the shipped pick-and-place example demonstrated once
 // by its script in the simulated world (real perception on rendered Kinect frames),
 // then executed in moved and turned scenes.
 #include <fstream>
@@ -126,7 +126,7 @@ TEST_F(PickPlaceTest, TrialsCountSuccessesAndNameFailureReasons) {
 }
 
 #if PBD_WITH_MUJOCO
-// Issue 11: the same action, demonstrated in the kinematic world, executed with contact
+// The same action, demonstrated in the kinematic world, executed with contact
 // physics (sim/mujoco_world.h): the box is held by the fingers' friction only and put
 // down by letting go, so it ends where the contacts leave it.
 TEST_F(PickPlaceTest, TrialsWithMujocoPhysicsGraspByFrictionAndPutTheBoxDown) {

@@ -90,7 +90,7 @@ TEST_F(BopEvalTest, OptionsAreChecked) {
 namespace pbd::datasets {
 namespace {
 
-// The real recorded sets of ../shared/data (their SOURCE.md): the detection targets.
+// The real recorded sets of ../shared/data (their SOURCE.md): the detection targets.
 TEST(BopRealDataTest, YcbvEveryHalfVisibleObjectAtLeast4cmTallIsFound) {
   PBD_REQUIRE_SHARED_DATA("bop_ycbv_sample");
   BopDataset d;

@@ -104,7 +104,7 @@ Eigen::VectorXd chainPositions(const ChainModel& c, const std::map<std::string, 
   return q;
 }
 
-// The acceptance check: FK of pbd's model matches the official description's, to
+// The acceptance check: FK of pbd's model matches the official description's, to
 // 1e-6 m, on random configurations, for a chain from the root to every link pbd keeps.
 TEST(RobotModelTest, ForwardKinematicsMatchesOfficialDescription) {
   PBD_REQUIRE_SHARED_DATA(kOfficialUrdf);

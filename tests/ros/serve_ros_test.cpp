@@ -174,7 +174,7 @@ TEST_F(ServeRosTest, CommandsOverHttpDriveTheFakePr2) {
     EXPECT_NEAR(state["robot"]["joints"]["right"][j].get<double>(), step_joints[j].get<double>(), 0.02) << j;
 }
 
-// The end-to-end test: the pick-and-place of datasets/examples/pick_place, demonstrated
+// The end-to-end test: the pick-and-place of datasets/examples/pick_place, demonstrated
 // in simulation (`pbd demo-script`), executed on the fake PR2 through `pbd serve --robot ros`:
 // the objects are perceived in the fake's rendered cloud, the arms move through the trajectory
 // and gripper actions, and sim's judgeSuccess (printed by the fake on exit) finds the snack box

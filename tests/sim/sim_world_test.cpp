@@ -174,7 +174,7 @@ TEST(SimWorldOptionsTest, AreChecked) {
 }
 
 
-// Issue 11: an open box (bin) holds what is let go over its floor; a cup that fits into
+// An open box (bin) holds what is let go over its floor; a cup that fits into
 // another nests in it; a lid is taken by its knob.
 TEST_F(SimWorldTest, ObjectsLetGoOverABinFallOntoItsFloor) {
   WorldObject bin = object("bin", Shape::kBin, {0.22, 0.16, 0.10}, 0.62, 0.1);

@@ -140,7 +140,7 @@ TEST(WorldTest, JudgesOnTopOf) {
 }
 
 
-// Issue 11's schema: open boxes (bins), knobs, tilted objects, riders, joints, and the
+// The schema: open boxes (bins), knobs, tilted objects, riders, joints, and the
 // criteria of the 12 tasks (several objects inside, a stack, lifted, a turn).
 const char* kTasks = R"({
   "needs_physics": "a hinge",

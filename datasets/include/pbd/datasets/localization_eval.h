@@ -36,7 +36,7 @@ struct LocalizationEvalOptions {
   perception::RefinementOptions refinement;
   int min_visible_pixels = 200;
   double association_margin = 0.02;
-  // Detection rate is also reported for objects at least this tall (the target).
+  // Detection rate is also reported for objects at least this tall.
   double tall_height = 0.04;
   // Reads a view's cloud (the ground-truth JSON's "cloud" file, e.g. a rosbag the CLI reads
   // through the ROS bridge, which datasets/ does not depend on). Default empty:

@@ -1,5 +1,5 @@
 // pbd/execution/icp_refiner.h -- the executor's ObjectRefiner over ICP (DESIGN.md,
-// Execution step 3; issue 3 "ICP refinement").
+// Execution step 3, "ICP refinement").
 //
 // The paper re-detects an object landmark as the bounding box seen now; the box
 // centre of a partial view moves with the viewpoint. IcpObjectRefiner instead aligns

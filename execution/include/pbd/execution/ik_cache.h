@@ -1,5 +1,5 @@
 // pbd/execution/ik_cache.h -- IK solutions kept per step and landmark configuration
-// (issue 7: "showing and re-running an action does not solve again").
+// ("showing and re-running an action does not solve again").
 //
 // A key is everything a step's solution depends on: the action, the step, the arm,
 // the absolute target in the chain frame (which changes whenever a landmark the step

@@ -202,7 +202,7 @@ struct PlanningContext {
   IkCache* cache = nullptr;
   const ExecutionWorld* world = nullptr;
   // Plan every step even when some cannot run (the GUI's per-step reachability and arm
-  // preview, issue 8): an unmatched landmark, or a step and arm with no IK solution, is
+  // preview): an unmatched landmark, or a step and arm with no IK solution, is
   // noted in ExecutionPlan::unreachable instead of ending planning, and the arm's later
   // steps are seeded by its last solution. The Status is then OK unless the input is
   // invalid. Default false (what execution needs: every step or nothing).

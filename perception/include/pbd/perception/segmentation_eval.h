@@ -69,7 +69,7 @@ struct ClusterScore {
 struct SceneScore {
   std::string name;
   int objects_present = 0, objects_found = 0, over_segmented = 0, under_segmented = 0;
-  int objects_found_once = 0;  // found and not over-segmented (issue 3: "found once")
+  int objects_found_once = 0;  // found and not over-segmented ("found once")
   // false: clusters whose points are mostly no object's (table, background);
   // short_object_clusters: clusters whose majority object is shorter than min_height (a
   // real object, found, but not scored: neither a false cluster nor a found object).
