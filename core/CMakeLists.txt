@@ -21,6 +21,7 @@ add_library(pbd_core
   src/json_exchange.cpp
   src/data_dir.cpp
   src/statistics.cpp
+  src/stopwatch.cpp
   src/format.cpp
 )
 add_library(pbd::core ALIAS pbd_core)

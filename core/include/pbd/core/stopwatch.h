@@ -3,18 +3,13 @@
 // holds what it waited for: a core on a loaded machine, another thread, a lock).
 #pragma once
 
-#include <time.h>
-
 #include <chrono>
 
 namespace pbd {
 
-// CPU time of the calling thread, ms (CLOCK_THREAD_CPUTIME_ID).
-inline double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
+// CPU time of the calling thread, ms (POSIX CLOCK_THREAD_CPUTIME_ID; defined in
+// stopwatch.cpp so that the public header needs the standard library only).
+double threadCpuMs();
 
 // One stage's cost: wall-clock and calling-thread CPU milliseconds.
 struct StageTime {
