@@ -20,7 +20,6 @@
 // was acknowledged and the file is intact; 1 otherwise; 2 for bad options.
 #include <poll.h>
 #include <signal.h>
-#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -353,18 +352,6 @@ void runStream(int port, const std::atomic<bool>* stop, StreamLog* log) {
   log->why = r ? "stream ended with status " + std::to_string(r->status) : httplib::to_string(r.error());
 }
 
-std::string integrityOf(const std::string& path) {
-  sqlite3* db = nullptr;
-  std::string out = "cannot open";
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
-      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return out;
-}
 
 struct Verdict {
   std::string integrity;
@@ -376,7 +363,7 @@ struct Verdict {
 // Reads the library back (SQLite, read-only) and compares each step with its editor's log.
 Verdict checkLibrary(const std::string& path, std::int64_t id, const std::vector<EditorLog>& logs) {
   Verdict v;
-  v.integrity = integrityOf(path);
+  v.integrity = pbd::libraryIntegrity(path);
   pbd::ActionLibrary::OpenOptions ro;
   ro.read_only = true;
   const pbd::ActionLibrary library = pbd::ActionLibrary::open(path, ro);

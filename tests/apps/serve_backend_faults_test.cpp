@@ -10,7 +10,6 @@
 //     and refuses every later command.
 // Each must end with a clear answer and the library file intact (PRAGMA integrity_check
 // ok, the action with every step it had).
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <atomic>
@@ -106,18 +105,6 @@ class DyingRobot : public Robot {
   std::atomic<bool> dead_{false};
 };
 
-std::string integrityOf(const std::string& path) {
-  sqlite3* db = nullptr;
-  std::string out = "cannot open";
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
-      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return out;
-}
 
 class ServeBackendFaultsTest : public ::testing::Test {
  protected:
@@ -197,7 +184,7 @@ class ServeBackendFaultsTest : public ::testing::Test {
   // After everything is closed: the file is intact and holds the action of three steps.
   void expectLibraryIntact() {
     closeEverything();
-    EXPECT_EQ(integrityOf(path), "ok");
+    EXPECT_EQ(libraryIntegrity(path), "ok");
     ActionLibrary stored = ActionLibrary::open(path);
     ASSERT_EQ(stored.list().size(), 1u);
     const auto action = stored.load(stored.list()[0].id);

@@ -105,18 +105,6 @@ void installFullDiskVfs() {
   ASSERT_TRUE(done);
 }
 
-std::string integrityOf(const std::string& path) {
-  sqlite3* db = nullptr;
-  std::string out = "cannot open";
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
-      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return out;
-}
 
 class ServeFaultsTest : public ::testing::Test {
  protected:
@@ -170,7 +158,7 @@ TEST_F(ServeFaultsTest, DiskFullRefusesTheChangeAndKeepsTheLibrary) {
   const ApiReply again = post("/api/edit", {{"kind", "set_gripper"}, {"step", 0}, {"arm", "right"}, {"gripper", "closed"}});
   EXPECT_EQ(again.status, 200) << again.body;
   stack.reset();  // closes the library
-  EXPECT_EQ(integrityOf(path), "ok");
+  EXPECT_EQ(libraryIntegrity(path), "ok");
   ActionLibrary library = ActionLibrary::open(path);
   ASSERT_EQ(library.list().size(), 1u);
   const auto stored = library.load(library.list()[0].id);
@@ -193,7 +181,7 @@ TEST_F(ServeFaultsTest, DeletedLibraryRefusesChangesInsteadOfLosingThem) {
   EXPECT_EQ(json::parse(stack->api().stateJson())["current_action"]["steps"].size(), 1u);
   stack.reset();
   EXPECT_FALSE(std::filesystem::exists(path)) << "nothing may recreate the file behind the user's back";
-  EXPECT_EQ(integrityOf(moved), "ok");
+  EXPECT_EQ(libraryIntegrity(moved), "ok");
   ActionLibrary library = ActionLibrary::open(moved);
   ASSERT_EQ(library.list().size(), 1u);
   EXPECT_EQ(library.load(library.list()[0].id)->steps.size(), 1u);
@@ -206,7 +194,7 @@ TEST_F(ServeFaultsTest, LibraryMadeReadOnlyWhileServingKeepsStoring) {
   std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::group_read);
   EXPECT_EQ(command("save_pose").status, 200);
   stack.reset();
-  EXPECT_EQ(integrityOf(path), "ok");
+  EXPECT_EQ(libraryIntegrity(path), "ok");
   std::filesystem::permissions(path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   ActionLibrary library = ActionLibrary::open(path);
   ASSERT_EQ(library.list().size(), 1u);
@@ -286,7 +274,7 @@ TEST_F(ServeFaultsTest, TenThousandIdleConnectionsDoNotStarveARequest) {
   server.stop();
   setrlimit(RLIMIT_NOFILE, &before);
   stack.reset();
-  EXPECT_EQ(integrityOf(path), "ok");
+  EXPECT_EQ(libraryIntegrity(path), "ok");
   EXPECT_EQ(ActionLibrary::open(path).list().size(), 1u);
 }
 

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "core/library_test_support.h"
@@ -492,6 +493,28 @@ TEST(ActionLibrary, DefaultPathFollowsEnvironment) {
   restore("PBD_LIBRARY", keep_lib, lib_s);
   restore("XDG_DATA_HOME", keep_xdg, xdg_s);
   restore("HOME", keep_home, home_s);
+}
+
+TEST(ActionLibrary, IntegrityCheckSaysOkBrokenOrCannotOpen) {
+  TempDir dir;
+  const std::string path = dir.file("actions.db");
+  {
+    auto lib = ActionLibrary::open(path);
+    lib.insert(pickSponge());
+  }
+  EXPECT_EQ(libraryIntegrity(path), "ok");
+  EXPECT_EQ(libraryIntegrity(dir.file("absent.db")), "cannot open");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("absent.db"))) << "the check creates no file";
+  // Overwrite the middle of the file (past the header page) with garbage: not ok any more.
+  const auto size = std::filesystem::file_size(path);
+  ASSERT_GT(size, 8192u);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(4096);
+    const std::string junk(static_cast<std::size_t>(size) - 4096, '\x5a');
+    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  EXPECT_NE(libraryIntegrity(path), "ok");
 }
 
 }  // namespace

@@ -110,4 +110,9 @@ class ActionLibrary {
 // else ~/.local/share/pbd/actions.db.
 std::string defaultLibraryPath();
 
+// SQLite's `PRAGMA integrity_check` of the library file at `path`, opened read-only (no
+// write, no file created): "ok" when the file is sound, SQLite's first finding otherwise,
+// "cannot open" when it cannot be opened. For fault tests and a user's own checks.
+std::string libraryIntegrity(const std::string& path);
+
 }  // namespace pbd
