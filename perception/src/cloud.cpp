@@ -181,13 +181,25 @@ std::vector<std::uint8_t> lzfCompress(const std::uint8_t* in, std::size_t n) {
 }
 
 // ---------------------------------------------------------------------------- PCD
-Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* cloud) {
-  *cloud = PointCloud();
-  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
+// The header of a PCD file up to and including its DATA line, checked: one SIZE, TYPE
+// and COUNT per field, float fields of 4 or 8 bytes, POINTS = WIDTH * HEIGHT.
+namespace {
+
+struct PcdHeader {
   std::vector<PcdField> fields;
   long long width = -1, height = 1, points = -1;
-  std::string data;
-  std::size_t pos = 0;
+  std::string data;            // the DATA encoding, lower case
+  std::size_t data_start = 0;  // offset of the first byte after the DATA line
+};
+
+Status parsePcdHeader(const std::string& bytes, const std::string& name, PcdHeader* h) {
+  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
+  std::vector<PcdField>& fields = h->fields;
+  long long& width = h->width;
+  long long& height = h->height;
+  long long& points = h->points;
+  std::string& data = h->data;
+  std::size_t& pos = h->data_start;
   bool have_sizes = false, have_types = false;
   while (pos < bytes.size()) {
     std::size_t eol = bytes.find('\n', pos);
@@ -249,6 +261,20 @@ Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* c
   if (points < 0) points = width * height;
   if (points != width * height) return fail("POINTS (" + std::to_string(points) + ") != WIDTH*HEIGHT");
   if (points > 200'000'000) return fail("implausible point count " + std::to_string(points));
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* cloud) {
+  *cloud = PointCloud();
+  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
+  PcdHeader header;
+  if (Status s = parsePcdHeader(bytes, name, &header); !s) return s;
+  const std::vector<PcdField>& fields = header.fields;
+  const long long width = header.width, height = header.height, points = header.points;
+  const std::string& data = header.data;
+  const std::size_t pos = header.data_start;
   const std::size_t n = static_cast<std::size_t>(points);
 
   int ix = -1, iy = -1, iz = -1, irgb = -1, ilabel = -1;
