@@ -4,6 +4,7 @@
 // (.bag, a recorded sensor_msgs/PointCloud2, read through the ROS bridge when built).
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <string>
@@ -20,6 +21,115 @@
 #endif
 
 namespace pbd::cli {
+
+namespace {
+
+// The --icp-* options of the refinement (perception/refinement.h), defaults shown.
+void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
+  cmd->add_option("--icp-normal-radius", icp->normal_radius, "ICP: PCA radius of model and target normals, m")
+      ->capture_default_str();
+  cmd->add_option("--icp-max-model-points", icp->max_model_points,
+                  "ICP: model points used (a stride subsample above this; side-face and border points are kept too)")
+      ->capture_default_str();
+  cmd->add_option("--icp-max-constraining-points", icp->max_constraining_points,
+                  "ICP: at most this many of the kept side-face and border points (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--icp-final-distance", icp->final_correspondence_distance,
+                  "ICP: the last (smallest) correspondence distance, m")
+      ->capture_default_str();
+  cmd->add_option("--icp-solver", icp->solver, "ICP: planar step solver")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, perception::RefinementOptions::Solver>{
+              {"gauss-newton", perception::RefinementOptions::Solver::kGaussNewton},
+              {"ceres", perception::RefinementOptions::Solver::kCeres}},
+          CLI::ignore_case))
+      ->default_str("gauss-newton");
+  cmd->add_flag("--icp-coarse-subsample", icp->coarse_subsample,
+                "ICP: only the fitness subsample at the coarse correspondence distances (faster, less accurate)");
+}
+
+// Reads a view's cloud: a PCD, or a rosbag's PointCloud2 on `topic` (the bag's only one when
+// empty) through the ROS bridge when built.
+std::function<Status(const std::string&, perception::PointCloud*)> cloudLoader(const std::string& topic) {
+  return [topic](const std::string& path, perception::PointCloud* cloud) -> Status {
+    if (std::filesystem::path(path).extension() != ".bag") return perception::loadPcd(path, cloud);
+#if PBD_HAVE_ROS
+    ros::BagCloudOptions bo;
+    bo.topic = topic;
+    return ros::readBagCloud(path, bo, cloud);
+#else
+    (void)cloud;
+    return Status::Error(path + ": this pbd was built without ROS (PBD_WITH_ROS), so it cannot read rosbags");
+#endif
+  };
+}
+
+// The --json report of a generated set (and the data of a shard's partial).
+nlohmann::json reportJson(const std::string& dir, const datasets::LocalizationReport& r, bool full, bool with_records) {
+  nlohmann::json j;
+  j["directory"] = dir;
+  j["views"] = r.views;
+  j["groups"] = r.groups;
+  j["object_views_scored"] = r.icp.count;
+  j["objects_present"] = r.objects_present;
+  j["objects_found"] = r.objects_found;
+  j["false_landmarks"] = r.false_landmarks;
+  j["tall_objects_present"] = r.tall_present;
+  j["tall_objects_found"] = r.tall_found;
+  j["tall_detection_rate"] = r.tallDetectionRate();
+  j["box_center"] = errorStatsJson(r.box_center, r.detectionRate());
+  j["icp"] = errorStatsJson(r.icp, r.detectionRate());
+  j["icp"]["refinements"] = r.refinements;
+  j["icp"]["rejected"] = r.refinements_rejected;
+  j["icp"]["rejected_far"] = r.refinements_rejected_far;
+  j["icp"]["mode"] = full ? "6dof" : "planar";
+  j["median_icp_ms"] = r.median_icp_ms;
+  j["p90_icp_ms"] = r.p90_icp_ms;
+  j["max_icp_ms"] = r.max_icp_ms;
+  j["median_segmentation_ms"] = r.median_segmentation_ms;
+  if (with_records) {
+    nlohmann::json recs = nlohmann::json::array();
+    for (const auto& x : r.records)
+      recs.push_back({{"view", x.view}, {"object", x.object}, {"kind", x.kind},
+                      {"box_position_error_m", x.box_position_error}, {"icp_position_error_m", x.icp_position_error},
+                      {"box_yaw_error_deg", x.box_yaw_error_deg}, {"icp_yaw_error_deg", x.icp_yaw_error_deg},
+                      {"box_yaw_signed_deg", x.box_yaw_signed_deg}, {"icp_yaw_signed_deg", x.icp_yaw_signed_deg},
+                      {"refined", x.refined}, {"fitness", x.fitness}, {"initial_fitness", x.initial_fitness},
+                      {"icp_ms", x.icp_ms}, {"yaw_symmetry", x.yaw_symmetry},
+                      {"viewpoint_change_deg", x.viewpoint_change_deg}, {"object_turn_deg", x.object_turn_deg},
+                      {"iterations", x.iterations}, {"hypotheses", x.hypotheses},
+                      {"best_hypothesis", x.best_hypothesis}, {"correspondences", x.correspondences},
+                      {"icp_offset_m", x.icp_offset}, {"far_hypotheses", x.far_hypotheses},
+                      {"rejected_far", x.rejected_far}});
+    j["records"] = recs;
+  }
+  return j;
+}
+
+// The table printed without --json.
+void printReport(const std::string& dir, const datasets::LocalizationReport& r, bool full, bool no_icp) {
+  std::printf("%s: %d views in %d groups; %d object views scored (demonstration -> later views)\n", dir.c_str(),
+              r.views, r.groups, r.icp.count);
+  std::printf("detection: %d / %d objects found (%.1f%%), objects >= 4 cm tall %d / %d (%.1f%%), %d false landmarks\n",
+              r.objects_found, r.objects_present, 100 * r.detectionRate(), r.tall_found, r.tall_present,
+              100 * r.tallDetectionRate(), r.false_landmarks);
+  if (no_icp) {
+    std::printf("(--no-icp: no localization errors) segmentation median %.1f ms per frame\n", r.median_segmentation_ms);
+    return;
+  }
+  std::printf("%-22s %12s %12s\n", "", "box centre", full ? "ICP (6-DoF)" : "ICP (planar)");
+  std::printf("%-22s %12.2f %12.2f\n", "median position (mm)", 1000 * r.box_center.median_position, 1000 * r.icp.median_position);
+  std::printf("%-22s %12.2f %12.2f\n", "p90 position (mm)", 1000 * r.box_center.p90_position, 1000 * r.icp.p90_position);
+  std::printf("%-22s %12.2f %12.2f\n", "max position (mm)", 1000 * r.box_center.max_position, 1000 * r.icp.max_position);
+  std::printf("%-22s %12.2f %12.2f\n", "median yaw (deg)", r.box_center.median_yaw_deg, r.icp.median_yaw_deg);
+  std::printf("%-22s %12.2f %12.2f\n", "p90 yaw (deg)", r.box_center.p90_yaw_deg, r.icp.p90_yaw_deg);
+  std::printf("%-22s %12.2f %12.2f\n", "max yaw (deg)", r.box_center.max_yaw_deg, r.icp.max_yaw_deg);
+  std::printf("ICP: %d refinements, %d rejected (%d of them moved beyond max_offset); %.1f ms per object (median; p90 %.1f, max %.1f); segmentation median %.1f ms per frame\n",
+              r.refinements, r.refinements_rejected, r.refinements_rejected_far, r.median_icp_ms, r.p90_icp_ms,
+              r.max_icp_ms, r.median_segmentation_ms);
+}
+
+}  // namespace
 
 void registerEvalLocalizationCommand(CLI::App& app) {
   struct Flags {
@@ -44,26 +154,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
   cmd->add_flag("--records", f->records, "Include every object view's errors in the JSON");
   addSplitMethodFlag(cmd, &f->split_method);
   addFineModelFlag(cmd, &f->fine_model_grid);
-  cmd->add_option("--icp-normal-radius", f->icp.normal_radius, "ICP: PCA radius of model and target normals, m")
-      ->capture_default_str();
-  cmd->add_option("--icp-max-model-points", f->icp.max_model_points,
-                  "ICP: model points used (a stride subsample above this; side-face and border points are kept too)")
-      ->capture_default_str();
-  cmd->add_option("--icp-max-constraining-points", f->icp.max_constraining_points,
-                  "ICP: at most this many of the kept side-face and border points (0: all)")
-      ->capture_default_str();
-  cmd->add_option("--icp-final-distance", f->icp.final_correspondence_distance,
-                  "ICP: the last (smallest) correspondence distance, m")
-      ->capture_default_str();
-  cmd->add_option("--icp-solver", f->icp.solver, "ICP: planar step solver")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, perception::RefinementOptions::Solver>{
-              {"gauss-newton", perception::RefinementOptions::Solver::kGaussNewton},
-              {"ceres", perception::RefinementOptions::Solver::kCeres}},
-          CLI::ignore_case))
-      ->default_str("gauss-newton");
-  cmd->add_flag("--icp-coarse-subsample", f->icp.coarse_subsample,
-                "ICP: only the fitness subsample at the coarse correspondence distances (faster, less accurate)");
+  addIcpFlags(cmd, &f->icp);
   cmd->add_flag("--no-icp", f->no_icp, "Segmentation and detection only (no ICP, no error statistics)");
   cmd->add_option("--topic", f->topic,
                   "PointCloud2 topic of views whose cloud is a rosbag (.bag); default: the bag's only one");
@@ -94,17 +185,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
     datasets::LocalizationEvalOptions opt;
     opt.refinement = f->icp;
     opt.refinement.planar = !f->full;
-    opt.load_cloud = [f](const std::string& path, perception::PointCloud* cloud) -> Status {
-      if (std::filesystem::path(path).extension() != ".bag") return perception::loadPcd(path, cloud);
-#if PBD_HAVE_ROS
-      ros::BagCloudOptions bo;
-      bo.topic = f->topic;
-      return ros::readBagCloud(path, bo, cloud);
-#else
-      (void)cloud;
-      return Status::Error(path + ": this pbd was built without ROS (PBD_WITH_ROS), so it cannot read rosbags");
-#endif
-    };
+    opt.load_cloud = cloudLoader(f->topic);
     applySplitMethod(f->split_method, &opt.segmentation);
     applyFineModel(f->fine_model_grid, &opt.segmentation);
     opt.refine = !f->no_icp;
@@ -120,66 +201,12 @@ void registerEvalLocalizationCommand(CLI::App& app) {
       throw CLI::RuntimeError(kExitFailure);
     }
     if (f->json || f->shard.sharded()) {
-      nlohmann::json j;
-      j["directory"] = f->dir;
-      j["views"] = r.views;
-      j["groups"] = r.groups;
-      j["object_views_scored"] = r.icp.count;
-      j["objects_present"] = r.objects_present;
-      j["objects_found"] = r.objects_found;
-      j["false_landmarks"] = r.false_landmarks;
-      j["tall_objects_present"] = r.tall_present;
-      j["tall_objects_found"] = r.tall_found;
-      j["tall_detection_rate"] = r.tallDetectionRate();
-      j["box_center"] = errorStatsJson(r.box_center, r.detectionRate());
-      j["icp"] = errorStatsJson(r.icp, r.detectionRate());
-      j["icp"]["refinements"] = r.refinements;
-      j["icp"]["rejected"] = r.refinements_rejected;
-      j["icp"]["rejected_far"] = r.refinements_rejected_far;
-      j["icp"]["mode"] = f->full ? "6dof" : "planar";
-      j["median_icp_ms"] = r.median_icp_ms;
-      j["p90_icp_ms"] = r.p90_icp_ms;
-      j["max_icp_ms"] = r.max_icp_ms;
-      j["median_segmentation_ms"] = r.median_segmentation_ms;
-      if (f->records || f->shard.sharded()) {
-        nlohmann::json recs = nlohmann::json::array();
-        for (const auto& x : r.records)
-          recs.push_back({{"view", x.view}, {"object", x.object}, {"kind", x.kind},
-                          {"box_position_error_m", x.box_position_error}, {"icp_position_error_m", x.icp_position_error},
-                          {"box_yaw_error_deg", x.box_yaw_error_deg}, {"icp_yaw_error_deg", x.icp_yaw_error_deg},
-                          {"box_yaw_signed_deg", x.box_yaw_signed_deg}, {"icp_yaw_signed_deg", x.icp_yaw_signed_deg},
-                          {"refined", x.refined}, {"fitness", x.fitness}, {"initial_fitness", x.initial_fitness},
-                          {"icp_ms", x.icp_ms}, {"yaw_symmetry", x.yaw_symmetry},
-                          {"viewpoint_change_deg", x.viewpoint_change_deg}, {"object_turn_deg", x.object_turn_deg},
-                          {"iterations", x.iterations}, {"hypotheses", x.hypotheses},
-                          {"best_hypothesis", x.best_hypothesis}, {"correspondences", x.correspondences},
-                          {"icp_offset_m", x.icp_offset}, {"far_hypotheses", x.far_hypotheses},
-                          {"rejected_far", x.rejected_far}});
-        j["records"] = recs;
-      }
+      nlohmann::json j = reportJson(f->dir, r, f->full, f->records || f->shard.sharded());
       if (f->shard.sharded()) j = partialJson("eval-localization", f->shard, groups, shardConfig(*cmd), j);
       std::cout << j.dump(2) << "\n";
       return;
     }
-    std::printf("%s: %d views in %d groups; %d object views scored (demonstration -> later views)\n", f->dir.c_str(),
-                r.views, r.groups, r.icp.count);
-    std::printf("detection: %d / %d objects found (%.1f%%), objects >= 4 cm tall %d / %d (%.1f%%), %d false landmarks\n",
-                r.objects_found, r.objects_present, 100 * r.detectionRate(), r.tall_found, r.tall_present,
-                100 * r.tallDetectionRate(), r.false_landmarks);
-    if (f->no_icp) {
-      std::printf("(--no-icp: no localization errors) segmentation median %.1f ms per frame\n", r.median_segmentation_ms);
-      return;
-    }
-    std::printf("%-22s %12s %12s\n", "", "box centre", f->full ? "ICP (6-DoF)" : "ICP (planar)");
-    std::printf("%-22s %12.2f %12.2f\n", "median position (mm)", 1000 * r.box_center.median_position, 1000 * r.icp.median_position);
-    std::printf("%-22s %12.2f %12.2f\n", "p90 position (mm)", 1000 * r.box_center.p90_position, 1000 * r.icp.p90_position);
-    std::printf("%-22s %12.2f %12.2f\n", "max position (mm)", 1000 * r.box_center.max_position, 1000 * r.icp.max_position);
-    std::printf("%-22s %12.2f %12.2f\n", "median yaw (deg)", r.box_center.median_yaw_deg, r.icp.median_yaw_deg);
-    std::printf("%-22s %12.2f %12.2f\n", "p90 yaw (deg)", r.box_center.p90_yaw_deg, r.icp.p90_yaw_deg);
-    std::printf("%-22s %12.2f %12.2f\n", "max yaw (deg)", r.box_center.max_yaw_deg, r.icp.max_yaw_deg);
-    std::printf("ICP: %d refinements, %d rejected (%d of them moved beyond max_offset); %.1f ms per object (median; p90 %.1f, max %.1f); segmentation median %.1f ms per frame\n",
-                r.refinements, r.refinements_rejected, r.refinements_rejected_far, r.median_icp_ms, r.p90_icp_ms,
-                r.max_icp_ms, r.median_segmentation_ms);
+    printReport(f->dir, r, f->full, f->no_icp);
   });
 }
 
