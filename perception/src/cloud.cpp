@@ -437,24 +437,32 @@ struct PlyFaces {
 
 Status loadPly(const std::string& path, PointCloud* cloud) { return loadPlyMesh(path, cloud, nullptr); }
 
-Status loadPlyMesh(const std::string& path, PointCloud* cloud, std::vector<Eigen::Vector3i>* triangles) {
-  *cloud = PointCloud();
-  if (triangles) triangles->clear();
-  std::string bytes, why;
-  if (!readWholeFile(path, &bytes, &why)) return fileError(path, why);
-  auto fail = [&](const std::string& reason) { return fileError(path, reason); };
-  if (bytes.compare(0, 3, "ply") != 0) return fail("not a PLY file (no 'ply' magic)");
-  struct Prop {
-    std::string name, type;
-    bool list = false;
-  };
-  std::string format;
+namespace {
+
+// A vertex property of a PLY header.
+struct PlyProperty {
+  std::string name, type;
+  bool list = false;
+};
+
+// A PLY header up to end_header, checked: the vertex element first, its count plausible.
+struct PlyHeader {
+  std::string format;  // ascii, binary_little_endian, binary_big_endian
   long long nvertex = -1;
+  std::vector<PlyProperty> props;  // of the vertex element
+  PlyFaces faces;                  // the face element right after the vertices, if any
+  std::size_t data_start = 0;      // offset of the first byte after end_header
+};
+
+Status parsePlyHeader(const std::string& bytes, const std::string& path, PlyHeader* h) {
+  auto fail = [&](const std::string& reason) { return fileError(path, reason); };
+  std::string& format = h->format;
+  long long& nvertex = h->nvertex;
+  std::vector<PlyProperty>& props = h->props;
+  PlyFaces& faces = h->faces;
+  std::size_t& pos = h->data_start;
   bool in_vertex = false, vertex_first = true, seen_element = false, in_face = false;
   int elements = 0;
-  std::vector<Prop> props;
-  PlyFaces faces;
-  std::size_t pos = 0;
   bool header_done = false;
   while (pos < bytes.size()) {
     std::size_t eol = bytes.find('\n', pos);
@@ -493,6 +501,25 @@ Status loadPlyMesh(const std::string& path, PointCloud* cloud, std::vector<Eigen
   if (nvertex < 0) return fail("PLY has no vertex element");
   if (!vertex_first) return fail("unsupported PLY layout: the vertex element must come first");
   if (nvertex > 200'000'000) return fail("implausible vertex count");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status loadPlyMesh(const std::string& path, PointCloud* cloud, std::vector<Eigen::Vector3i>* triangles) {
+  *cloud = PointCloud();
+  if (triangles) triangles->clear();
+  std::string bytes, why;
+  if (!readWholeFile(path, &bytes, &why)) return fileError(path, why);
+  auto fail = [&](const std::string& reason) { return fileError(path, reason); };
+  if (bytes.compare(0, 3, "ply") != 0) return fail("not a PLY file (no 'ply' magic)");
+  PlyHeader header;
+  if (Status s = parsePlyHeader(bytes, path, &header); !s) return s;
+  const std::string& format = header.format;
+  const long long nvertex = header.nvertex;
+  const std::vector<PlyProperty>& props = header.props;
+  const PlyFaces& faces = header.faces;
+  const std::size_t pos = header.data_start;
   auto typeSize = [](const std::string& t) -> int {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
     if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
