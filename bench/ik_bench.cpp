@@ -1,4 +1,5 @@
 #include "ik_bench.h"
+#include "pbd/core/stopwatch.h"
 
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -42,12 +43,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
 
 SolverStats summarize(const std::vector<double>& times_ms, const std::vector<double>& cpu_ms, int successes, int unverified) {
   SolverStats s;

@@ -21,18 +21,13 @@
 #include <unistd.h>
 
 #include "pbd/datasets/localization_eval.h"
+#include "pbd/core/stopwatch.h"
 #include "pbd/datasets/object_views.h"
 #include "pbd/perception/cloud.h"
 #include "pbd/perception/refinement.h"
 #include "pbd/perception/segmentation.h"
 
 namespace {
-
-double cpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 struct Series {
   std::vector<double> ms, pos, yaw;
@@ -122,17 +117,17 @@ int main(int argc, char** argv) {
     const std::size_t done = static_cast<std::size_t>(&v - gt.data());
     if (tty) std::fprintf(stderr, "\r[%zu/%zu] %s", done + 1, gt.size(), v.name.c_str());
     else if (done % 10 == 0) std::fprintf(stderr, "pbd_perception_bench: [%zu/%zu] %s\n", done + 1, gt.size(), v.name.c_str());
-    double t0 = cpuMs();
+    double t0 = pbd::threadCpuMs();
     pbd::perception::PointCloud cloud;
     if (!pbd::perception::loadPcd(v.cloud_path, &cloud).ok()) return 1;
-    const double load_ms = cpuMs() - t0;
+    const double load_ms = pbd::threadCpuMs() - t0;
     load.ms.push_back(load_ms);
     pbd::perception::SegmentationResult r;
     std::vector<double> seg_ms;
     for (int k = 0; k < reps; ++k) {
-      t0 = cpuMs();
+      t0 = pbd::threadCpuMs();
       r = pbd::perception::segmentTabletop(cloud, v.T_base_camera, opt.segmentation, v.name);
-      seg_ms.push_back(cpuMs() - t0);
+      seg_ms.push_back(pbd::threadCpuMs() - t0);
     }
     seg.ms.push_back(pbd::datasets::percentile(seg_ms, 0.5));
     if (!r.status.ok()) continue;
@@ -161,21 +156,21 @@ int main(int argc, char** argv) {
       pbd::datasets::landmarkError(c.landmark.pose, o, d.X, &pos, &yaw);
       box.ms.push_back(0), box.pos.push_back(pos);
       if (yaw >= 0) box.yaw.push_back(yaw);
-      t0 = cpuMs();
+      t0 = pbd::threadCpuMs();
       const auto ref = pbd::perception::refineLandmark(d.c.landmark, c.landmark.pose, c.landmark.dimensions, c.points,
                                                        r.table.normal, r.table.offset, d.height, opt.refinement);
-      ours.ms.push_back(cpuMs() - t0);
+      ours.ms.push_back(pbd::threadCpuMs() - t0);
       frame_ms += ours.ms.back();
       pbd::datasets::landmarkError(ref.pose, o, d.X, &pos, &yaw);
       ours.pos.push_back(pos);
       if (yaw >= 0) ours.yaw.push_back(yaw);
       // The same ICP with Ceres solving each iteration's step (the solver before).
       {
-        t0 = cpuMs();
+        t0 = pbd::threadCpuMs();
         const auto ref_ceres = pbd::perception::refineLandmark(d.c.landmark, c.landmark.pose, c.landmark.dimensions,
                                                                c.points, r.table.normal, r.table.offset, d.height,
                                                                ceres_opt);
-        ours_ceres.ms.push_back(cpuMs() - t0);
+        ours_ceres.ms.push_back(pbd::threadCpuMs() - t0);
         pbd::datasets::landmarkError(ref_ceres.pose, o, d.X, &pos, &yaw);
         ours_ceres.pos.push_back(pos);
         if (yaw >= 0) ours_ceres.yaw.push_back(yaw);
@@ -186,18 +181,18 @@ int main(int argc, char** argv) {
       guess.translation() += (d.height - (r.table.normal.dot(guess.translation()) + r.table.offset)) * r.table.normal;
       {
         pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> reg;
-        t0 = cpuMs();
+        t0 = pbd::threadCpuMs();
         const pbd::Pose P = alignPcl(reg, d.c.landmark.points, c.points, guess);
-        icp.ms.push_back(cpuMs() - t0);
+        icp.ms.push_back(pbd::threadCpuMs() - t0);
         pbd::datasets::landmarkError(P, o, d.X, &pos, &yaw);
         icp.pos.push_back(pos);
         if (yaw >= 0) icp.yaw.push_back(yaw);
       }
       {
         pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> reg;
-        t0 = cpuMs();
+        t0 = pbd::threadCpuMs();
         const pbd::Pose P = alignPcl(reg, d.c.landmark.points, c.points, guess);
-        gicp.ms.push_back(cpuMs() - t0);
+        gicp.ms.push_back(pbd::threadCpuMs() - t0);
         pbd::datasets::landmarkError(P, o, d.X, &pos, &yaw);
         gicp.pos.push_back(pos);
         if (yaw >= 0) gicp.yaw.push_back(yaw);

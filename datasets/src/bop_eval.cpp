@@ -1,4 +1,5 @@
 #include "pbd/datasets/bop_eval.h"
+#include "pbd/core/stopwatch.h"
 
 #include <algorithm>
 #include <climits>
@@ -18,12 +19,6 @@ namespace {
 
 using perception::ObjectCluster;
 using perception::SegmentationResult;
-
-double threadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 // ---------------------------------------------------------------- visibility
 // A model's surface as points about kSampleSpacing apart (a mesh: its vertices and points

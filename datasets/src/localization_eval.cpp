@@ -1,4 +1,5 @@
 #include "pbd/datasets/localization_eval.h"
+#include "pbd/core/stopwatch.h"
 
 #include <algorithm>
 #include <ctime>
@@ -177,13 +178,11 @@ Status evaluateLocalization(const std::string& dir, const LocalizationEvalOption
       if (g == demo_of_group.end()) continue;
       auto d = g->second.find(o.id);
       if (d == g->second.end()) continue;  // not found at demonstration
-      timespec ts0, ts1;
-      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts0);
+      const double cpu0 = threadCpuMs();
       const perception::RefinementResult ref =
           perception::refineLandmark(d->second.cluster.landmark, c.landmark.pose, c.landmark.dimensions, c.points,
                                      r.table.normal, r.table.offset, d->second.height, opt.refinement);
-      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts1);
-      const double ms = (ts1.tv_sec - ts0.tv_sec) * 1e3 + (ts1.tv_nsec - ts0.tv_nsec) * 1e-6;  // CPU ms, one core
+      const double ms = threadCpuMs() - cpu0;  // CPU ms, one core
       ++rep->refinements;
       if (!ref.refined) ++rep->refinements_rejected;
       if (ref.rejected_far) ++rep->refinements_rejected_far;
