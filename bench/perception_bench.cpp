@@ -156,47 +156,32 @@ int main(int argc, char** argv) {
       pbd::datasets::landmarkError(c.landmark.pose, o, d.X, &pos, &yaw);
       box.ms.push_back(0), box.pos.push_back(pos);
       if (yaw >= 0) box.yaw.push_back(yaw);
-      t0 = pbd::threadCpuMs();
-      const auto ref = pbd::perception::refineLandmark(d.c.landmark, c.landmark.pose, c.landmark.dimensions, c.points,
-                                                       r.table.normal, r.table.offset, d.height, opt.refinement);
-      ours.ms.push_back(pbd::threadCpuMs() - t0);
+      // One aligner's run: its CPU time and its pose's error against the truth.
+      const auto timeAndScore = [&](Series* series, auto&& align) {
+        const double start = pbd::threadCpuMs();
+        const pbd::Pose P = align();
+        series->ms.push_back(pbd::threadCpuMs() - start);
+        pbd::datasets::landmarkError(P, o, d.X, &pos, &yaw);
+        series->pos.push_back(pos);
+        if (yaw >= 0) series->yaw.push_back(yaw);
+      };
+      const auto refineWith = [&](const pbd::perception::RefinementOptions& options) {
+        return pbd::perception::refineLandmark(d.c.landmark, c.landmark.pose, c.landmark.dimensions, c.points,
+                                               r.table.normal, r.table.offset, d.height, options)
+            .pose;
+      };
+      timeAndScore(&ours, [&] { return refineWith(opt.refinement); });
       frame_ms += ours.ms.back();
-      pbd::datasets::landmarkError(ref.pose, o, d.X, &pos, &yaw);
-      ours.pos.push_back(pos);
-      if (yaw >= 0) ours.yaw.push_back(yaw);
       // The same ICP with Ceres solving each iteration's step (the solver before).
-      {
-        t0 = pbd::threadCpuMs();
-        const auto ref_ceres = pbd::perception::refineLandmark(d.c.landmark, c.landmark.pose, c.landmark.dimensions,
-                                                               c.points, r.table.normal, r.table.offset, d.height,
-                                                               ceres_opt);
-        ours_ceres.ms.push_back(pbd::threadCpuMs() - t0);
-        pbd::datasets::landmarkError(ref_ceres.pose, o, d.X, &pos, &yaw);
-        ours_ceres.pos.push_back(pos);
-        if (yaw >= 0) ours_ceres.yaw.push_back(yaw);
-      }
+      timeAndScore(&ours_ceres, [&] { return refineWith(ceres_opt); });
       // PCL, from the same starting guess (the box now at the demonstration height;
       // PCL has no yaw hypotheses).
       pbd::Pose guess = c.landmark.pose;
       guess.translation() += (d.height - (r.table.normal.dot(guess.translation()) + r.table.offset)) * r.table.normal;
-      {
-        pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> reg;
-        t0 = pbd::threadCpuMs();
-        const pbd::Pose P = alignPcl(reg, d.c.landmark.points, c.points, guess);
-        icp.ms.push_back(pbd::threadCpuMs() - t0);
-        pbd::datasets::landmarkError(P, o, d.X, &pos, &yaw);
-        icp.pos.push_back(pos);
-        if (yaw >= 0) icp.yaw.push_back(yaw);
-      }
-      {
-        pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> reg;
-        t0 = pbd::threadCpuMs();
-        const pbd::Pose P = alignPcl(reg, d.c.landmark.points, c.points, guess);
-        gicp.ms.push_back(pbd::threadCpuMs() - t0);
-        pbd::datasets::landmarkError(P, o, d.X, &pos, &yaw);
-        gicp.pos.push_back(pos);
-        if (yaw >= 0) gicp.yaw.push_back(yaw);
-      }
+      pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> pcl_icp;
+      timeAndScore(&icp, [&] { return alignPcl(pcl_icp, d.c.landmark.points, c.points, guess); });
+      pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> pcl_gicp;
+      timeAndScore(&gicp, [&] { return alignPcl(pcl_gicp, d.c.landmark.points, c.points, guess); });
     }
     e2e.ms.push_back(frame_ms);
   }
