@@ -243,7 +243,8 @@ ojson trialJson(const bench::SpeechTrial& t) {
     const auto& r = u.recognition;
     j["utterances"].push_back({{"outcome", speech::toString(r.outcome)}, {"hypothesis", r.hypothesis},
                                {"utterance_llr", r.utterance_llr}, {"worst_word_llr", r.worst_word_llr},
-                               {"silence_llr", r.silence_llr}, {"margin", r.margin}, {"uncertain", r.uncertain}});
+                               {"silence_llr", r.silence_llr}, {"worst_word", r.worst_word},
+                               {"margin", r.margin}, {"uncertain", r.uncertain}});
   }
   return j;
 }

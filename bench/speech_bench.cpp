@@ -274,6 +274,65 @@ const std::vector<std::string>& heldOutSentences() {
   return kSentences;
 }
 
+std::vector<std::string> randomSentences(std::uint32_t seed, int count) {
+  // Everyday words, a few of them command words ("right", "open", "last", ...) as in
+  // real talk near the robot. Sentences of 3 to 6 of them drawn at random are not
+  // grammatical, which is the point: speech with no relation to the commands at all.
+  static const std::vector<std::string> kWords = {
+      "the",     "a",      "of",      "and",    "to",     "in",     "is",     "you",    "that",   "it",
+      "he",      "was",    "for",     "on",     "are",    "with",   "they",   "be",     "at",     "one",
+      "have",    "this",   "from",    "by",     "hot",    "word",   "but",    "what",   "some",   "we",
+      "can",     "out",    "other",   "were",   "all",    "there",  "when",   "up",     "use",    "your",
+      "how",     "said",   "an",      "each",   "she",    "which",  "do",     "their",  "time",   "if",
+      "will",    "way",    "about",   "many",   "then",   "them",   "write",  "would",  "like",   "so",
+      "these",   "her",    "long",    "make",   "thing",  "see",    "him",    "two",    "has",    "look",
+      "more",    "day",    "could",   "go",     "come",   "did",    "number", "sound",  "no",     "most",
+      "people",  "my",     "over",    "know",   "water",  "than",   "call",   "first",  "who",    "may",
+      "down",    "side",   "been",    "now",    "find",   "any",    "new",    "work",   "part",   "take",
+      "get",     "place",  "made",    "live",   "where",  "after",  "back",   "little", "only",   "round",
+      "man",     "year",   "came",    "show",   "every",  "good",   "me",     "give",   "our",    "under",
+      "name",    "very",   "through", "just",   "form",   "much",   "great",  "think",  "say",    "help",
+      "low",     "line",   "before",  "turn",   "cause",  "same",   "mean",   "differ", "move",   "right",
+      "boy",     "old",    "too",     "does",   "tell",   "sentence", "set",  "three",  "want",   "air",
+      "well",    "also",   "play",    "small",  "end",    "put",    "home",   "read",   "hand",   "port",
+      "large",   "spell",  "add",     "even",   "land",   "here",   "must",   "big",    "high",   "such",
+      "follow",  "act",    "why",     "ask",    "men",    "change", "went",   "light",  "kind",   "off",
+      "need",    "house",  "picture", "try",    "us",     "again",  "animal", "point",  "mother", "world",
+      "near",    "build",  "self",    "earth",  "father", "head",   "stand",  "own",    "page",   "should",
+      "country", "found",  "answer",  "school", "grow",   "study",  "still",  "learn",  "plant",  "cover",
+      "food",    "sun",    "four",    "thought", "let",   "keep",   "eye",    "never",  "last",   "door",
+      "between", "city",   "tree",    "cross",  "since",  "hard",   "start",  "might",  "story",  "saw",
+      "far",     "sea",    "draw",    "left",   "late",   "run",    "while",  "press",  "close",  "night",
+      "real",    "life",   "few",     "stop",   "open",   "seem",   "together", "next", "white",  "children",
+  };
+  // A small linear congruential generator (Numerical Recipes' constants) rather than a
+  // <random> distribution, whose output the standard leaves to the implementation: the
+  // lists must be the same on every build.
+  std::uint32_t state = seed;
+  auto next = [&state](std::uint32_t n) {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) % n;
+  };
+  std::vector<std::string> sentences;
+  while (static_cast<int>(sentences.size()) < count) {
+    const std::uint32_t length = 3 + next(4);
+    std::string sentence;
+    for (std::uint32_t i = 0; i < length; ++i) sentence += (i ? " " : "") + kWords[next(kWords.size())];
+    if (!parseCommand(sentence) && !contains(sentences, sentence)) sentences.push_back(sentence);
+  }
+  return sentences;
+}
+
+const std::vector<std::string>& randomTuningSentences() {
+  static const std::vector<std::string> kSentences = randomSentences(1, 30);
+  return kSentences;
+}
+
+const std::vector<std::string>& randomHeldOutSentences() {
+  static const std::vector<std::string> kSentences = randomSentences(2, 30);
+  return kSentences;
+}
+
 const std::vector<std::string>& thirdSentences() {
   // Written on 2026-12-18 (speech3) before any recognizer change was measured on them
   // and before they were run at all: everyday sentences and near-misses of the
@@ -375,8 +434,9 @@ class SourceRun {
       if (options_.tuning_only && !isTuningVoice(voice)) continue;
       for (int rate : ratesOf(voice, options_.oog_rates_wpm))
         for (double snr : options_.snrs_db)
-          for (const auto* list : {&outOfGrammarSentences(), &heldOutSentences(), &thirdSentences()}) {
-            if (options_.tuning_only && list != &outOfGrammarSentences()) continue;
+          for (const auto* list : {&outOfGrammarSentences(), &randomTuningSentences(), &heldOutSentences(),
+                                   &randomHeldOutSentences(), &thirdSentences()}) {
+            if (options_.tuning_only && list != &outOfGrammarSentences() && list != &randomTuningSentences()) continue;
             for (const std::string& sentence : *list)
               if (Status s = spokenTrial(sentence, std::nullopt, voice, rate, snr); !s.ok()) return s;
           }
@@ -405,7 +465,9 @@ class SourceRun {
     trial.rate_wpm = rate;
     trial.snr_db = snr;
     trial.third_list = !expected && contains(thirdSentences(), text);
-    trial.held_out = !isTuningVoice(voice) || trial.third_list || (!expected && contains(heldOutSentences(), text));
+    const bool held_out_sentence =
+        !expected && (contains(heldOutSentences(), text) || contains(randomHeldOutSentences(), text));
+    trial.held_out = !isTuningVoice(voice) || trial.third_list || held_out_sentence;
     return finishTrial(spoken, seedOf(text, voice, rate, snr), std::move(trial));
   }
 

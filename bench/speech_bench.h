@@ -30,6 +30,7 @@
 // holds the time the thread waited for a core; the own-core one does not.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -163,6 +164,12 @@ struct SpeechBenchReport {
 const std::vector<std::string>& outOfGrammarSentences();
 const std::vector<std::string>& heldOutSentences();
 const std::vector<std::string>& thirdSentences();
+// `count` sentences of 3 to 6 common English words drawn at random (none a command):
+// non-command speech with no relation to the commands. The same for a seed on every
+// build. Seed 1 (30 sentences) is in the tuning split, seed 2 (30) held out.
+std::vector<std::string> randomSentences(std::uint32_t seed, int count);
+const std::vector<std::string>& randomTuningSentences();
+const std::vector<std::string>& randomHeldOutSentences();
 
 Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report);
 

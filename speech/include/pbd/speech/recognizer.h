@@ -62,8 +62,16 @@ struct RecognizerOptions {
   // (speech/README.md). Default -3.4 (min_utterance_llr's).
   double min_answer_llr = -3.4;
   // Each word of the best command: below this the utterance is low confidence (one
-  // word of it was not said). Default -5.2.
-  double min_word_llr = -5.2;
+  // word of it was not said). Default -3.4: chosen on the tuning split of
+  // `pbd bench speech` (speech/README.md, "Rejection calibrated on voices built from
+  // real speakers"): of the thresholds that keep >= 98% of the built voices' tuning
+  // commands (flite slt, rms), the one with the fewest non-commands accepted over all
+  // tuning non-commands (eSpeak NG en-us, en-gb and flite slt, rms; the first list and
+  // the first random-word list), the most lenient among ties. The earlier -5.2, chosen
+  // on eSpeak commands, let 16 of those 480 non-commands through, -3.4 lets 2; eSpeak
+  // NG's formant speech fits the model worse than a person's and loses commands to it
+  // (en-gb most).
+  double min_word_llr = -3.4;
   // Each silence of the best path: below this the grammar path has explained speech
   // as silence (out of grammar). Default -3.6.
   double min_silence_llr = -3.6;
