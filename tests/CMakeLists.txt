@@ -197,7 +197,7 @@ pbd_add_test(speech_tests SOURCES
   speech/synthesizer_test.cpp
   speech/cli_speech_test.cpp
   speech/session_voice_test.cpp
-  LIBS pbd::speech
+  LIBS pbd::speech pbd_bench_speech
 )
 add_dependencies(speech_tests pbd)
 

@@ -12,6 +12,7 @@
 #include "pbd/speech/listener.h"
 #include "pbd/speech/recognizer.h"
 #include "speech/speech_test_util.h"
+#include "speech_voices.h"
 #include "util/test_util.h"
 
 namespace pbd::speech {
@@ -67,7 +68,18 @@ void expectEveryCommand(Recognizer& recognizer, double snr_db, std::size_t rotat
   }
 }
 
-TEST_F(RecognizerTest, RecognizesEveryCommandPhrase) { expectEveryCommand(*recognizer_, -1, 0); }
+// Clean eSpeak NG speech with the word threshold it was calibrated with before
+// (RecognizerOptions::min_word_llr): the default is calibrated on voices built from real
+// speakers, and clean eSpeak words fit the model worse (en-us+m3's "left" in HOLD LEFT ARM
+// scored -3.98 against the default -3.4). This checks that the grammar and the decoder
+// cover every phrase; the defaults on built voices are checked below and by the benchmark.
+TEST(RecognizerEspeak, RecognizesEveryCommandPhrase) {
+  RecognizerOptions espeak;
+  espeak.min_word_llr = -5.2;
+  std::unique_ptr<Recognizer> recognizer;
+  ASSERT_THAT(Recognizer::create(espeak, &recognizer), IsOk());
+  expectEveryCommand(*recognizer, -1, 0);
+}
 
 TEST_F(RecognizerTest, RecognizesEveryCommandPhraseAt20dBSnr) { expectEveryCommand(*recognizer_, 20.0, 1); }
 
@@ -88,6 +100,33 @@ TEST_F(RecognizerTest, IgnoresSentencesThatAreNotCommands) {
       EXPECT_FALSE(r.command.has_value());
     }
   }
+}
+
+// The rejection with the defaults on a voice built from a real speaker (flite rms,
+// bench/speech_voices.h) at 20 dB SNR: random words ("few off come", of the benchmark's
+// tuning list; in the tuning run the earlier word threshold -5.2 accepted them as OPEN
+// LEFT HAND, after other trials had set the cepstral mean) are no command; a command in
+// the same voice and noise is.
+TEST_F(RecognizerTest, RejectsRandomWordsFromABuiltVoiceAndAcceptsItsCommand) {
+  auto spoken = [](const std::string& text, std::uint32_t seed) {
+    AudioBuffer voice;
+    const Status status = bench::speakWith(bench::BenchVoice::parse("flite:rms"), text, 175, &voice);
+    EXPECT_TRUE(status.ok()) << status.message();
+    AudioBuffer out;
+    out.samples.assign(kRecognizerSampleRate / 2, 0);
+    out.samples.insert(out.samples.end(), voice.samples.begin(), voice.samples.end());
+    out.samples.resize(out.samples.size() + kRecognizerSampleRate * 8 / 10, 0);
+    addNoiseAtSnr(&out, 20.0, seed);
+    addNoiseFloor(&out, fixture::kNoiseFloorDbfs, seed + 1000);
+    return out;
+  };
+  const Recognition words = hear(*recognizer_, spoken("few off come", 21));
+  EXPECT_FALSE(words.accepted()) << "accepted as \"" << words.hypothesis << "\", llr " << words.utterance_llr
+                                 << ", worst word " << words.worst_word << " " << words.worst_word_llr;
+  const Recognition command = hear(*recognizer_, spoken("open left hand", 22));
+  EXPECT_EQ(command.command, Command::kOpenLeftHand)
+      << toString(command.outcome) << " \"" << command.hypothesis << "\", llr " << command.utterance_llr
+      << ", worst word " << command.worst_word << " " << command.worst_word_llr;
 }
 
 TEST_F(RecognizerTest, NoiseAloneIsNotACommand) {
