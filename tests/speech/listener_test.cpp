@@ -82,9 +82,11 @@ TEST_F(ListenerTest, FinishDecidesAnUtteranceCutOffByTheEndOfTheStream) {
 
 TEST_F(ListenerTest, ListensToAWavFileAtAnotherRate) {
   test::TempDir dir;
-  // 44.1 kHz: resampled on reading.
+  // 44.1 kHz: resampled on reading. Two voices (en-gb, used here before, lost its clean
+  // "close right hand" to the word threshold calibrated on built voices: -4.68 in
+  // `pbd bench speech`, speech/README.md).
   const AudioBuffer stream =
-      fixture::concat({fixture::spokenAudio("open left hand"), fixture::spokenAudio("close right hand", "en-gb")});
+      fixture::concat({fixture::spokenAudio("open left hand"), fixture::spokenAudio("close right hand", "en-us+m3")});
   ASSERT_THAT(writeWav(dir.file("cmds.wav"), resample(stream, 44100)), IsOk());
   Heard heard;
   SpeechListener listener(*recognizer_, ListenerOptions{}, collect(&heard));
