@@ -67,7 +67,8 @@ struct RecognizerOptions {
   // real speakers"): of the thresholds that keep >= 98% of the built voices' tuning
   // commands (flite slt, rms), the one with the fewest non-commands accepted over all
   // tuning non-commands (eSpeak NG en-us, en-gb and flite slt, rms; the first list and
-  // the first random-word list), the most lenient among ties. The earlier -5.2, chosen
+  // the first random-word list), then the most eSpeak tuning commands kept, then the
+  // most lenient. The earlier -5.2, chosen
   // on eSpeak commands, let 16 of those 480 non-commands through, -3.4 lets 2; eSpeak
   // NG's formant speech fits the model worse than a person's and loses commands to it
   // (en-gb most).
