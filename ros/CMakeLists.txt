@@ -95,15 +95,18 @@ find_library(PBD_ROS_CLASS_LOADER class_loader REQUIRED)
 find_library(PBD_AMENT_INDEX ament_index_cpp REQUIRED)
 find_library(PBD_ROSLZ4 roslz4 REQUIRED)
 find_library(PBD_CONSOLE_BRIDGE console_bridge REQUIRED)
+# bz2: src/bag_structure.cpp decompresses bz2 chunks itself to check them before rosbag reads them.
+find_library(PBD_BZ2 bz2 REQUIRED)
 add_library(pbd_rosbag INTERFACE)
 target_include_directories(pbd_rosbag SYSTEM INTERFACE /usr/include/pluginlib /usr/include/class_loader
                            /usr/include/rcpputils /usr/include/rcutils /usr/include/ament_index_cpp)
 target_link_libraries(pbd_rosbag INTERFACE ${PBD_ROSBAG_STORAGE} ${PBD_ROS_CLASS_LOADER} ${PBD_AMENT_INDEX}
-                      ${PBD_ROSLZ4} ${PBD_CONSOLE_BRIDGE} PkgConfig::PBD_ROS)
+                      ${PBD_ROSLZ4} ${PBD_BZ2} ${PBD_CONSOLE_BRIDGE} PkgConfig::PBD_ROS)
 
 add_library(pbd_ros
   src/ros_robot.cpp
   src/bag.cpp
+  src/bag_structure.cpp
   src/ros_cloud_source.cpp
   src/action_markers.cpp
 )

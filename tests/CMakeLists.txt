@@ -381,10 +381,13 @@ if(PBD_HAVE_ROS)
   target_link_libraries(pbd_fake_pr2 PRIVATE pbd_app_sim pbd::sim pbd::planning pbd::perception pbd_ros_msgs pbd_warnings)
   # The PointCloud2 conversion private to pbd::ros (ros/src/pointcloud2.h), and tests/ros/fake_scene.h.
   target_include_directories(pbd_fake_pr2 PRIVATE ${CMAKE_SOURCE_DIR}/ros/src ${CMAKE_CURRENT_SOURCE_DIR})
-  add_executable(ros_tests ros/ros_robot_test.cpp ros/bag_test.cpp ros/serve_ros_test.cpp)
+  add_executable(ros_tests ros/ros_robot_test.cpp ros/bag_test.cpp ros/bag_structure_test.cpp ros/serve_ros_test.cpp)
   target_include_directories(ros_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(ros_tests PRIVATE pbd_test_util GTest::gtest_main pbd::ros pbd_ros_msgs pbd::perception
                         pbd::sim nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB pbd_warnings)
+  # bag_test writes compressed bags with rosbag itself (ros/src/pointcloud2.h makes the message).
+  target_link_libraries(ros_tests PRIVATE pbd_rosbag)
+  target_include_directories(ros_tests PRIVATE ${CMAKE_SOURCE_DIR}/ros/src)
   target_compile_definitions(ros_tests PRIVATE PBD_FAKE_PR2_PATH="$<TARGET_FILE:pbd_fake_pr2>"
                              PBD_CLI_PATH="$<TARGET_FILE:pbd>" PBD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(ros_tests pbd_fake_pr2 pbd)

@@ -5,56 +5,16 @@
 #include <sensor_msgs/PointCloud2.h>
 
 #include <algorithm>
-#include <cstdint>
-#include <cstring>
-#include <fstream>
-#include <limits>
 #include <set>
 
+#include "bag_structure.h"
 #include "pointcloud2.h"
 
 namespace pbd::ros {
 
-namespace {
-
-// Debian's rosbag_storage allocates whatever length a record declares before reading it:
-// a 5 KB file declaring a 2.3 GB record header made it allocate 2.3 GB (fuzz_rosbag). A
-// bag of format 2.0 (wiki.ros.org/Bags/Format/2.0) is the line "#ROSBAG V2.0" and then
-// records, each <header_len u32 LE><header><data_len u32 LE><data>; here every top-level
-// length must fit in what the file has left. Other versions are left to rosbag.
-Status checkRecordLengths(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot be opened");
-  in.seekg(0, std::ios::end);
-  const std::uint64_t size = static_cast<std::uint64_t>(in.tellg());
-  in.seekg(0);
-  std::string line;
-  std::getline(in, line);
-  if (line != "#ROSBAG V2.0") return Status::Ok();
-  std::uint64_t pos = line.size() + 1;
-  while (pos < size) {
-    for (const char* part : {"header", "data"}) {
-      const std::string at = path + ": not a readable rosbag (the record at byte " + std::to_string(pos);
-      if (size - pos < 4) return Status::Error(at + " is cut short)");
-      unsigned char b[4];
-      in.seekg(static_cast<std::streamoff>(pos));
-      in.read(reinterpret_cast<char*>(b), 4);
-      const std::uint32_t length = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
-      pos += 4;
-      if (length > size - pos)
-        return Status::Error(at + " declares a " + part + " of " + std::to_string(length) + " bytes; the file has " +
-                             std::to_string(size - pos) + " left)");
-      pos += length;
-    }
-  }
-  return Status::Ok();
-}
-
-}  // namespace
-
 Status listBagCloudTopics(const std::string& path, std::vector<std::string>* topics) {
   topics->clear();
-  if (Status s = checkRecordLengths(path); !s) return s;
+  if (Status s = checkBagStructure(path); !s) return s;
   try {
     rosbag::Bag bag(path, rosbag::bagmode::Read);
     rosbag::View view(bag);

@@ -146,7 +146,7 @@ TEST(RosBag, RecordLongerThanTheFileIsRefused) {
   const pbd::Status s = pbd::ros::readBagCloud(bag, {}, &cloud);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("not a readable rosbag"), std::string::npos) << s.message();
-  EXPECT_NE(s.message().find("bytes; the file has"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("declares a header of 3145728 bytes; 919 are left"), std::string::npos) << s.message();
   EXPECT_TRUE(cloud.empty());
 }
 
