@@ -855,7 +855,7 @@ ApiReply ServeApi::Routes::selectAction(ServeApi& api, const json& body) {
   for (std::size_t i = 0; i < s.actions.size(); ++i)
     if (s.actions[i].id == id) target = i;
   if (!target) throw RequestError(404, "select action", "no action with id " + std::to_string(id));
-  if (s.executing) throw RequestError(409, "select action", "an action is executing", kStopExecutionFirst);
+  if (api.session_.executing()) throw RequestError(409, "select action", "an action is executing", kStopExecutionFirst);
   Response last;
   last.outcome = Response::Outcome::kNoChange;
   last.sentence = "Action " + std::to_string(id) + " is already the current action.";
@@ -874,7 +874,7 @@ ApiReply ServeApi::Routes::edit(ServeApi& api, const json& request_body) {
   json body = request_body;  // without its address fields
   const EditAddress address = editAddress(&body, what);
   const SessionSnapshot s = api.session_.snapshot();
-  if (s.executing) throw RequestError(409, what, "an action is executing", kStopExecutionFirst);
+  if (api.session_.executing()) throw RequestError(409, what, "an action is executing", kStopExecutionFirst);
   if (!s.current_action) throw RequestError(409, what, "there is no action to edit", "Create a new action first");
   const Action& action = *s.current_action;
   if (kind == "move_to_current_arm") {
@@ -989,7 +989,7 @@ ApiReply ServeApi::Routes::startGeneralization(ServeApi& api, const json& body) 
   const std::int64_t n = body.contains("situations") ? integerField(body, "situations", what) : 10;
   if (n < 1 || n > 100) throw RequestError(400, what, "situations must be in 1..100 (got " + std::to_string(n) + ")");
   const SessionSnapshot s = api.session_.snapshot();
-  if (s.executing) throw RequestError(409, what, "an action is executing", kStopExecutionFirst);
+  if (api.session_.executing()) throw RequestError(409, what, "an action is executing", kStopExecutionFirst);
   if (!s.current_action || s.current_action->steps.empty())
     throw RequestError(409, what, "there is no action with steps to test", "Demonstrate one first");
   Impl& impl = *api.impl_;

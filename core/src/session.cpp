@@ -328,14 +328,18 @@ std::optional<Response> Session::refuseExecution(Command c) {
 Response Session::executeAction() {
   const Command c = Command::kExecuteAction;
   if (auto refused = refuseExecution(c)) return *refused;
+  // Set before perceiving and planning (executing() reads it without the lock), and before
+  // start(): the executor may finish before start() returns.
+  executing_ = true;
   // DESIGN.md Execution step 1: perceive the landmarks now, when the action needs any.
   if (!usedLandmarks(*current_).empty()) {
     std::vector<Landmark> seen;
-    if (Status s = perceiveNamed(&seen); !s)
+    if (Status s = perceiveNamed(&seen); !s) {
+      executing_ = false;
       return refuse(c, s.message(), "Check the camera and execute again");
+    }
     world_ = std::move(seen);
   }
-  executing_ = true;  // before start(): the executor may finish before start() returns
   ++version_;
   stop_requested_ = false;
   Status started = executor_.start(*current_, world_, [this](const ExecutionReport& report) { onExecutionFinished(report); });
@@ -802,10 +806,7 @@ SessionSnapshot Session::buildSnapshot() const {
   return s;
 }
 
-bool Session::executing() const {
-  std::lock_guard<std::recursive_mutex> lock(mutex_);
-  return executing_;
-}
+bool Session::executing() const { return executing_.load(); }
 
 // ---- Confirmation of spoken commands (confirmation.h) ----------------------------
 

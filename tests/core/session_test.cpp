@@ -700,6 +700,28 @@ TEST_F(SessionTest, SnapshotDoesNotWaitForTheExecutionBeingPlanned) {
   EXPECT_FALSE(s.snapshot().executing);
 }
 
+// executing() answers at once while EXECUTE ACTION plans (the HTTP edit routes refuse with
+// it without waiting), and says what the session will answer: executing.
+TEST_F(SessionTest, ExecutingDoesNotWaitForTheExecutionBeingPlanned) {
+  PlanningExecutor planner;
+  Session s(robot, source, planner, nullptr, *library);
+  s.handle(Command::kCreateNewAction);
+  robot.stiff[0] = false;
+  s.handle(Command::kSavePose);
+  EXPECT_FALSE(s.executing());
+  std::future<Response> execute = std::async(std::launch::async, [&] { return s.handle(Command::kExecuteAction); });
+  planner.planning.get_future().wait();  // the session's lock is held from here on
+  std::future<bool> asked = std::async(std::launch::async, [&] { return s.executing(); });
+  const bool answered = asked.wait_for(std::chrono::seconds(5)) == std::future_status::ready;
+  planner.done.set_value();
+  ASSERT_TRUE(answered) << "executing() waited for the planning";
+  EXPECT_TRUE(asked.get());
+  EXPECT_EQ(execute.get().outcome, Outcome::kDone);
+  EXPECT_EQ(s.handle(Command::kSavePose).outcome, Outcome::kRefused);  // what executing() foretold
+  planner.callback(ExecutionReport{ExecutionReport::Outcome::kCompleted, ""});
+  EXPECT_FALSE(s.executing());
+}
+
 TEST(SessionCommands, PhrasesParseBack) {
   for (const auto& info : allCommands()) {
     EXPECT_EQ(parseCommand(info.phrase), info.command) << info.phrase;

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -179,6 +180,9 @@ class Session {
   // The state now; while another thread holds the session's lock (a command or edit in
   // progress), the state the last finished one left, without waiting.
   SessionSnapshot snapshot() const;
+  // Whether an action executes, without waiting for the lock: true from the moment EXECUTE
+  // ACTION (or REPEAT) is taken up, while it still perceives and plans, so that a request
+  // that would be refused as "executing" is refused at once rather than after the planning.
   bool executing() const;
 
   // Registers a listener, called (under the session's lock, so it must not call back
@@ -266,7 +270,8 @@ class Session {
   std::optional<Action> current_;
   std::map<std::int64_t, EditHistory> histories_;
   std::vector<Landmark> world_;
-  bool executing_ = false;
+  // Written under mutex_, read without it by executing().
+  std::atomic<bool> executing_{false};
   bool stop_requested_ = false;
   // Released since the last saved step: an arm that was not keeps its previous state.
   std::array<bool, 2> released_since_step_ = {false, false};
