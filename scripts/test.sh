@@ -2,10 +2,14 @@
 # Installs the dependencies, builds, and runs the whole test suite and the benchmark guards (what CI runs).
 #
 #   scripts/test.sh                     the suite, in build/
+#   PBD_CI_SANITIZE=1 scripts/test.sh   the suite, then the ASan + UBSan subset of the core in build-asan/
 #   scripts/test.sh --sanitize          ASan + UBSan build of the suite in build-asan/ (any report fails its test)
 #   scripts/test.sh --sanitize=thread   TSan build in build-tsan/, the threaded parts only (PBD_TEST_REGEX to change)
 # PBD_TEST_REGEX limits the tests run (ctest -R); PBD_BUILD_TARGETS limits what is built
-# (default: everything). PBD_JOBS sets the parallelism (default: all cores).
+# (default: everything); PBD_TEST_BINARIES runs only the tests of these gtest programs (after
+# building them). PBD_JOBS sets the parallelism (default: all cores). PBD_CI_SANITIZE=1
+# adds the sanitizer subset after the suite (off by default until its CI time is measured:
+# docs/reliability.md, "CI").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SANITIZE=""
@@ -14,7 +18,7 @@ for arg in "$@"; do
     --sanitize) SANITIZE=address,undefined ;;
     --sanitize=address,undefined|--sanitize=undefined,address) SANITIZE=address,undefined ;;
     --sanitize=thread) SANITIZE=thread ;;
-    -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "test.sh: unknown argument '$arg' (--sanitize, --sanitize=thread, --help)" >&2; exit 2 ;;
   esac
 done
@@ -32,11 +36,20 @@ else
   else
     BUILD_DIR=${PBD_BUILD_DIR:-build-asan}
   fi
-  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPBD_SANITIZE="$SANITIZE" -DPBD_BUILD_BENCH=OFF \
+  LAUNCHER=""
+  command -v ccache >/dev/null && LAUNCHER="-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache"
+  # shellcheck disable=SC2086
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPBD_SANITIZE="$SANITIZE" -DPBD_BUILD_BENCH=OFF $LAUNCHER \
     ${PBD_CMAKE_ARGS:-}
   # shellcheck disable=SC2086
   cmake --build "$BUILD_DIR" -j "$JOBS" ${PBD_BUILD_TARGETS:+--target $PBD_BUILD_TARGETS}
   ./scripts/build-gui.sh
+  if [ -n "${PBD_TEST_BINARIES:-}" ]; then
+    # Their test suites (ctest names each test <Suite>.<Test>, or <Prefix>/<Suite>.<Test>).
+    suites=$(for b in $PBD_TEST_BINARIES; do ASAN_OPTIONS=detect_leaks=0 "$BUILD_DIR/bin/$b" --gtest_list_tests; done |
+             sed -n 's/^\([A-Za-z0-9_/]*\)\.$/\1/p' | sort -u | paste -sd '|')
+    REGEX="^($suites)\\."
+  fi
   # Every report is fatal (the build also has -fno-sanitize-recover); leaks are reported at exit.
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
@@ -52,4 +65,10 @@ fi
 rc=0
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE '^bench$' || rc=1
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -L '^bench$' || rc=1
+# The ASan + UBSan subset that fits CI's budget beside the suite: the core (session, edits,
+# history, the action library and its crash test), all of whose code every other part uses.
+if [ "${PBD_CI_SANITIZE:-0}" = 1 ]; then
+  PBD_BUILD_TARGETS="core_tests library_tests pbd_library_writer" PBD_TEST_BINARIES="core_tests library_tests" \
+    "$0" --sanitize || rc=1
+fi
 exit $rc
