@@ -55,7 +55,7 @@ pbd_add_fuzzer(serve_api LIBS pbd_serve pbd_app_sim)
 # rosbag files: the bag reader from the ROS bridge's sources over Debian's rosbag_storage
 # (only when the bridge is configured: PBD_WITH_ROS and its packages found).
 if(TARGET pbd_rosbag)
-  add_library(pbd_fuzz_rosbag_io STATIC ${CMAKE_SOURCE_DIR}/ros/src/bag.cpp)
+  add_library(pbd_fuzz_rosbag_io STATIC ${CMAKE_SOURCE_DIR}/ros/src/bag.cpp ${CMAKE_SOURCE_DIR}/ros/src/bag_structure.cpp)
   target_include_directories(pbd_fuzz_rosbag_io PUBLIC ${CMAKE_SOURCE_DIR}/ros/include)
   target_link_libraries(pbd_fuzz_rosbag_io PUBLIC pbd_fuzz_perception_io PRIVATE pbd_rosbag)
   pbd_add_fuzzer(rosbag LIBS pbd_fuzz_rosbag_io)
