@@ -108,16 +108,35 @@ std::string errorJson(const std::string& message) {
   return out + "\"}";
 }
 
-// A connected socket as httplib's request parser reads and writes it. It never reads
-// ahead (one recv per call, at most what was asked), so nothing of a following request
-// is consumed when the connection goes back to wait for it.
+using Clock = std::chrono::steady_clock;
+
+// A connected socket as httplib's request parser reads and writes it: first the bytes the
+// watcher already read (`prefix`: the request's head, perhaps more), then the socket. It
+// never reads ahead (one recv per call, at most what was asked), so nothing of a following
+// request is consumed; unread() is what is left of the prefix when the request is done.
+// Reading stops at `deadline`: a body sent a byte at a time holds a worker that long at most.
 class SocketStream final : public httplib::Stream {
  public:
-  SocketStream(int fd, int read_timeout_ms, int write_timeout_ms)
-      : fd_(fd), read_timeout_ms_(read_timeout_ms), write_timeout_ms_(write_timeout_ms) {}
-  bool is_readable() const override { return wait(POLLIN, read_timeout_ms_); }
+  SocketStream(int fd, std::string prefix, Clock::time_point deadline, int read_timeout_ms, int write_timeout_ms)
+      : fd_(fd),
+        prefix_(std::move(prefix)),
+        deadline_(deadline),
+        read_timeout_ms_(read_timeout_ms),
+        write_timeout_ms_(write_timeout_ms) {}
+  bool is_readable() const override {
+    if (used_ < prefix_.size()) return true;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline_ - Clock::now()).count();
+    return left > 0 && wait(POLLIN, static_cast<int>(std::min<long long>(left, read_timeout_ms_)));
+  }
   bool is_writable() const override { return wait(POLLOUT, write_timeout_ms_); }
+  std::string unread() const { return prefix_.substr(used_); }
   ssize_t read(char* ptr, std::size_t size) override {
+    if (used_ < prefix_.size()) {
+      const std::size_t n = std::min(size, prefix_.size() - used_);
+      std::memcpy(ptr, prefix_.data() + used_, n);
+      used_ += n;
+      return static_cast<ssize_t>(n);
+    }
     while (true) {
       const ssize_t n = recv(fd_, ptr, size, MSG_DONTWAIT);
       if (n >= 0) return n;
@@ -174,6 +193,9 @@ class SocketStream final : public httplib::Stream {
     ip = text;
   }
   int fd_;
+  std::string prefix_;
+  std::size_t used_ = 0;
+  Clock::time_point deadline_;
   int read_timeout_ms_;
   int write_timeout_ms_;
 };
@@ -183,13 +205,22 @@ void closeConnection(int fd) {
   close(fd);
 }
 
-// Connections without a request to read: opened and silent, or idle between keep-alive
-// requests. One thread polls them all; one that becomes readable (a request, or the
-// peer closing) is handed to the workers, one idle for `idle_timeout` is closed, and
-// when `capacity` are waiting the one idle longest is closed to make room.
+// Longest request head (request line and headers) gathered; a longer one closes its
+// connection. httplib refuses lines over 8 KiB (CPPHTTPLIB_HEADER_MAX_LENGTH) anyway.
+constexpr std::size_t kMaxHeadBytes = 16 * 1024;
+
+bool headComplete(const std::string& bytes) { return bytes.find("\r\n\r\n") != std::string::npos; }
+
+// Connections without a whole request head to read: opened and silent, sending their head
+// a few bytes at a time (slowloris), or idle between keep-alive requests. One thread polls
+// them all and reads what arrives; a connection whose head is complete is handed to the
+// workers with it, so a worker never waits for a head. One that has waited `idle_timeout`
+// without completing a head is closed (trickled bytes do not extend the wait), as is one
+// whose peer closed or whose head exceeds kMaxHeadBytes; when `capacity` are waiting the
+// one waiting longest is closed to make room.
 class WaitingRoom {
  public:
-  using Ready = std::function<void(int fd)>;
+  using Ready = std::function<void(int fd, std::string head)>;
   WaitingRoom(double idle_timeout, std::size_t capacity, Ready ready)
       : idle_timeout_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(idle_timeout))),
         capacity_(capacity),
@@ -200,8 +231,10 @@ class WaitingRoom {
   }
   ~WaitingRoom() { stop(); }
 
-  // Takes `fd` over: it is handed to `ready` or closed.
-  void park(int fd) {
+  // Takes `fd` over, with what was already read of its next request: it is handed to
+  // `ready` or closed.
+  void park(int fd, std::string head = {}) {
+    if (headComplete(head)) return ready_(fd, std::move(head));  // a pipelined request
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!stopping_) {
@@ -209,7 +242,7 @@ class WaitingRoom {
           closeConnection(waiting_.front().fd);
           waiting_.erase(waiting_.begin());
         }
-        waiting_.push_back({fd, Clock::now()});
+        waiting_.push_back({fd, Clock::now(), std::move(head)});
         fd = -1;
         wake();
       }
@@ -233,11 +266,25 @@ class WaitingRoom {
   }
 
  private:
-  using Clock = std::chrono::steady_clock;
   struct Waiting {
     int fd;
     Clock::time_point since;
+    std::string head;  // read so far
   };
+  enum class Gathered { kComplete, kPartial, kGone };
+  // Reads what `w`'s socket has (it polled readable) onto its head.
+  static Gathered gather(Waiting& w) {
+    char buf[4096];
+    const std::size_t room = std::min(sizeof buf, kMaxHeadBytes + 1 - w.head.size());
+    ssize_t n;
+    do n = recv(w.fd, buf, room, MSG_DONTWAIT);
+    while (n < 0 && errno == EINTR);
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return Gathered::kPartial;
+    if (n <= 0) return Gathered::kGone;  // the peer closed, or the connection failed
+    w.head.append(buf, static_cast<std::size_t>(n));
+    if (headComplete(w.head)) return Gathered::kComplete;
+    return w.head.size() > kMaxHeadBytes ? Gathered::kGone : Gathered::kPartial;
+  }
   // With mutex_ held (stop() closes the pipe under it).
   void wake() {
     const char c = 0;
@@ -266,30 +313,29 @@ class WaitingRoom {
         while (read(wake_[0], drain, sizeof drain) == static_cast<ssize_t>(sizeof drain)) {
         }
       }
-      std::vector<int> readable;
+      std::vector<Waiting> complete;
       {
         std::lock_guard<std::mutex> lock(mutex_);
+        std::vector<int> readable;
         for (std::size_t i = 1; i < polled.size(); ++i)
           if (polled[i].revents) readable.push_back(polled[i].fd);
         const Clock::time_point now = Clock::now();
         // Each fd was still waiting when polled unless evicted since (then it is not in
         // the list any more, and is not touched).
         std::vector<Waiting> kept;
-        for (const Waiting& w : waiting_) {
-          if (std::find(readable.begin(), readable.end(), w.fd) != readable.end()) continue;
-          if (now - w.since >= idle_timeout_)
+        for (Waiting& w : waiting_) {
+          const bool polled_readable = std::find(readable.begin(), readable.end(), w.fd) != readable.end();
+          const Gathered g = polled_readable ? gather(w) : Gathered::kPartial;
+          if (g == Gathered::kComplete)
+            complete.push_back(std::move(w));
+          else if (g == Gathered::kGone || now - w.since >= idle_timeout_)
             closeConnection(w.fd);
           else
-            kept.push_back(w);
+            kept.push_back(std::move(w));
         }
-        std::vector<int> still_ours;
-        for (int fd : readable)
-          if (std::any_of(waiting_.begin(), waiting_.end(), [fd](const Waiting& w) { return w.fd == fd; }))
-            still_ours.push_back(fd);
-        readable.swap(still_ours);
         waiting_.swap(kept);
       }
-      for (int fd : readable) ready_(fd);
+      for (Waiting& w : complete) ready_(w.fd, std::move(w.head));
     }
   }
 
@@ -315,8 +361,9 @@ thread_local bool t_close_after_answer = false;
 class ConnectionServer final : public httplib::Server {
  public:
   ConnectionServer(const HttpServerOptions& options)
-      : room_(options.idle_timeout, static_cast<std::size_t>(options.max_idle_connections),
-              [this](int fd) { serveWhenReady(fd); }) {
+      : idle_timeout_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.idle_timeout))),
+        room_(options.idle_timeout, static_cast<std::size_t>(options.max_idle_connections),
+              [this](int fd, std::string head) { serveWhenReady(fd, std::move(head)); }) {
     const auto threads = static_cast<std::size_t>(options.threads);
     set_logger([](const httplib::Request& req, const httplib::Response& res) {
       const bool body_announced = !req.get_header_value("Content-Length").empty() &&
@@ -341,25 +388,21 @@ class ConnectionServer final : public httplib::Server {
   void stopWaiting() { room_.stop(); }
 
  private:
+  // A new connection waits for its request head in the waiting room, never in a worker.
   bool process_and_close_socket(socket_t fd) override {
-    pollfd p{fd, POLLIN, 0};
-    if (poll(&p, 1, 0) <= 0) {
-      room_.park(fd);
-      return true;
-    }
-    return serve(fd);
+    room_.park(fd);
+    return true;
   }
-  void serveWhenReady(int fd) {
+  void serveWhenReady(int fd, std::string head) {
     httplib::TaskQueue* queue = queue_.load();
     if (!queue) return closeConnection(fd);
-    // Readable when polled; but the descriptor may have been closed (evicted) since and
-    // its number reused by a new, silent connection: check again rather than block on it.
-    queue->enqueue([this, fd] { process_and_close_socket(fd); });
+    queue->enqueue([this, fd, head = std::move(head)]() mutable { serve(fd, std::move(head)); });
   }
-  // One request (the connection is readable), then back to the waiting room unless the
-  // request or the answer ends the connection.
-  bool serve(int fd) {
-    SocketStream stream(fd, 5000, 5000);
+  // One request (its head read by the waiting room; its body, if any, read here before
+  // the idle timeout), then back to the waiting room unless the request or the answer
+  // ends the connection.
+  bool serve(int fd, std::string head) {
+    SocketStream stream(fd, std::move(head), Clock::now() + idle_timeout_, 5000, 5000);
     bool connection_closed = false;
     t_close_after_answer = false;
     const bool ok = process_request(stream, false, connection_closed, [&](httplib::Request& req) {
@@ -367,12 +410,13 @@ class ConnectionServer final : public httplib::Server {
       stream.get_local_ip_and_port(req.local_addr, req.local_port);
     });
     if (ok && !connection_closed && !t_close_after_answer && svr_sock_ != INVALID_SOCKET)
-      room_.park(fd);
+      room_.park(fd, stream.unread());
     else
       closeConnection(fd);
     return ok;
   }
 
+  const Clock::duration idle_timeout_;
   WaitingRoom room_;
   std::atomic<httplib::TaskQueue*> queue_{nullptr};
 };

@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
 
 #include "pbd/core/action_library.h"
 #include "serve_api.h"
@@ -201,6 +203,21 @@ TEST_F(ServeFaultsTest, LibraryMadeReadOnlyWhileServingKeepsStoring) {
   EXPECT_EQ(library.load(library.list()[0].id)->steps.size(), 1u);
 }
 
+// A TCP connection to the server on loopback `port` (-1 when it fails).
+int connectLoopback(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
 // Descriptors open in this process now.
 std::size_t openDescriptors() {
   std::size_t n = 0;
@@ -237,13 +254,8 @@ TEST_F(ServeFaultsTest, TenThousandIdleConnectionsDoNotStarveARequest) {
   std::vector<int> idle;
   idle.reserve(kIdle);
   for (int i = 0; i < kIdle; ++i) {
-    const int fd = socket(AF_INET, SOCK_STREAM, 0);
-    ASSERT_GE(fd, 0) << "socket " << i << ": " << std::strerror(errno);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(server.port()));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0) << "connection " << i << ": " << std::strerror(errno);
+    const int fd = connectLoopback(server.port());
+    ASSERT_GE(fd, 0) << "connection " << i << ": " << std::strerror(errno);
     idle.push_back(fd);
   }
 
@@ -278,6 +290,75 @@ TEST_F(ServeFaultsTest, TenThousandIdleConnectionsDoNotStarveARequest) {
   EXPECT_EQ(ActionLibrary::open(path).list().size(), 1u);
 }
 
+// Slowloris: connections sending their request head a byte at a time, more of them than
+// the server has workers (httplib alone gives each a worker, whose 5 s read timeout every
+// byte restarts: 200 of them would hold all 32 workers for as long as they keep sending).
+// Their heads are gathered in the server's watcher, so a normal request is answered at
+// once; and each is closed idle_timeout after it connected, however it keeps trickling.
+TEST_F(ServeFaultsTest, ByteAtATimeConnectionsDoNotStarveARequestAndAreClosed) {
+  constexpr int kSlow = 200;
+  constexpr double kIdleTimeout = 2.0;
+  std::filesystem::create_directories(dir.path() / "gui");
+  std::ofstream(dir.path() / "gui" / "index.html") << "<html>pbd</html>";
+  HttpServerOptions ho;
+  ho.port = 0;
+  ho.gui_dir = (dir.path() / "gui").string();
+  ho.idle_timeout = kIdleTimeout;
+  HttpServer server(stack->api(), ho);
+  ASSERT_THAT(server.start(), IsOk());
+  const std::string head = "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(server.port()) +
+                           "\r\nX-Padding: " + std::string(200, 'x');  // never ends: no blank line
+  std::vector<int> slow;
+  const auto opened = std::chrono::steady_clock::now();
+  for (int i = 0; i < kSlow; ++i) {
+    const int fd = connectLoopback(server.port());
+    ASSERT_GE(fd, 0) << "connection " << i << ": " << std::strerror(errno);
+    slow.push_back(fd);
+  }
+  // One byte on each, every 50 ms, until every one is closed or 3 x idle_timeout passed.
+  std::vector<double> closed_after(kSlow, -1);
+  double state_s = -1;
+  int state_status = 0;
+  std::thread normal([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the trickle is under way
+    httplib::Client client("127.0.0.1", server.port());
+    client.set_read_timeout(5, 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    const httplib::Result state = client.Get("/api/state");
+    state_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    state_status = state ? state->status : -1;
+  });
+  for (std::size_t sent = 0; sent < head.size(); ++sent) {
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened).count();
+    if (now > 3 * kIdleTimeout) break;
+    int open = 0;
+    for (int i = 0; i < kSlow; ++i) {
+      if (closed_after[i] >= 0) continue;
+      char byte;
+      const bool gone = recv(slow[i], &byte, 1, MSG_DONTWAIT) == 0 ||
+                        send(slow[i], &head[sent], 1, MSG_NOSIGNAL | MSG_DONTWAIT) < 0;
+      if (gone) closed_after[i] = now;
+      open += gone ? 0 : 1;
+    }
+    if (open == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  normal.join();
+  for (int fd : slow) close(fd);
+  EXPECT_EQ(state_status, 200);
+  EXPECT_LT(state_s, 1.0) << "GET /api/state beside " << kSlow << " byte-at-a-time connections";
+  RecordProperty("state_seconds", std::to_string(state_s));
+  int closed = 0;
+  for (double t : closed_after) {
+    if (t < 0) continue;
+    ++closed;
+    EXPECT_GE(t, kIdleTimeout - 0.1) << "closed before its idle timeout";
+    EXPECT_LE(t, kIdleTimeout + 1.5) << "closed long after its idle timeout";
+  }
+  EXPECT_EQ(closed, kSlow) << "connections still open after " << 3 * kIdleTimeout << " s of trickling";
+  server.stop();
+}
+
 // A request refused before its body is read (here by the Host check) leaves that body on
 // the connection; the server closes it rather than parse the body as the next request
 // (which answered the browser's next fetch on that connection with a 400).
@@ -294,12 +375,8 @@ TEST_F(ServeFaultsTest, ConnectionOfARequestRefusedUnreadIsClosed) {
   const std::string requests = "POST /api/command HTTP/1.1\r\nHost: evil.example:" + port +
                                "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
                                "\r\n\r\n" + body + "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1:" + port + "\r\n\r\n";
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(server.port()));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+  const int fd = connectLoopback(server.port());
+  ASSERT_GE(fd, 0) << std::strerror(errno);
   ASSERT_EQ(send(fd, requests.data(), requests.size(), MSG_NOSIGNAL), static_cast<ssize_t>(requests.size()));
   std::string answers;
   char buf[4096];
