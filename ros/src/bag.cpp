@@ -16,7 +16,10 @@ Status listBagCloudTopics(const std::string& path, std::vector<std::string>* top
   topics->clear();
   if (Status s = checkBagStructure(path); !s) return s;
   try {
-    rosbag::Bag bag(path, rosbag::bagmode::Read);
+    // Constructed, then opened: when open() throws, the Bag's destructor still runs and
+    // frees the connections it read (the opening constructor leaked them: fuzz_rosbag).
+    rosbag::Bag bag;
+    bag.open(path, rosbag::bagmode::Read);
     rosbag::View view(bag);
     std::set<std::string> seen;
     for (const rosbag::ConnectionInfo* info : view.getConnections())
@@ -48,7 +51,8 @@ Status readBagCloud(const std::string& path, const BagCloudOptions& options, per
     return Status::Error(path + ": no PointCloud2 messages on " + topic + " (PointCloud2 topics: " + joined() + ")");
   }
   try {
-    rosbag::Bag bag(path, rosbag::bagmode::Read);
+    rosbag::Bag bag;  // as in listBagCloudTopics
+    bag.open(path, rosbag::bagmode::Read);
     rosbag::View view(bag, rosbag::TopicQuery(topic));
     int k = 0;
     for (const rosbag::MessageInstance& m : view) {

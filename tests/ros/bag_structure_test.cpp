@@ -82,6 +82,17 @@ TEST(RosBagStructure, ChunkMessageHeaderOverrunIsRefused) {
   EXPECT_TRUE(cloud.empty());
 }
 
+// A bag whose structure passes but which rosbag refuses while opening (found by
+// fuzz_rosbag): the opening constructor leaked the connections read before it threw
+// (LeakSanitizer); the bag is now constructed, then opened. Refused with rosbag's reason.
+TEST(RosBagStructure, BagRosbagRefusesWhileOpeningIsAClearError) {
+  PointCloud cloud;
+  const pbd::Status s = pbd::ros::readBagCloud(fixture("fuzz_bag_open_throws_leak.bag"), {}, &cloud);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("fuzz_bag_open_throws_leak.bag: "), std::string::npos) << s.message();
+  EXPECT_TRUE(cloud.empty());
+}
+
 TEST(RosBagStructure, BagsRosbagWritesPass) {
   pbd::test::TempDir tmp;
   const PointCloud want = pbd::rostest::fakeKinectCloud();
