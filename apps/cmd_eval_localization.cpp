@@ -44,8 +44,20 @@ void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
               {"ceres", perception::RefinementOptions::Solver::kCeres}},
           CLI::ignore_case))
       ->default_str("gauss-newton");
+  cmd->add_option("--icp-solver-iterations", icp->solver_iterations,
+                  "ICP: solver steps per ICP iteration (correspondences fixed)")
+      ->capture_default_str();
   cmd->add_flag("--icp-coarse-subsample", icp->coarse_subsample,
                 "ICP: only the fitness subsample at the coarse correspondence distances (faster, less accurate)");
+  cmd->add_option("--icp-coarse-convergence", icp->coarse_convergence_displacement,
+                  "ICP: convergence displacement above the final distance, m (0: as at the final one)")
+      ->capture_default_str();
+  cmd->add_option("--icp-coarse-max-iterations", icp->coarse_max_iterations,
+                  "ICP: at most this many iterations at each distance above the final one (0: no limit)")
+      ->capture_default_str();
+  cmd->add_option("--icp-prune-margin", icp->prune_fitness_margin,
+                  "ICP: hypotheses whose fit after the coarse distances is this far below the best's stop there (0: none)")
+      ->capture_default_str();
   cmd->add_option("--icp-screen-margin", icp->screen_fitness_margin,
                   "ICP: yaw hypotheses whose starting fitness is this far below the best start get no ICP (0: all do)")
       ->capture_default_str();

@@ -492,18 +492,23 @@ struct IcpRun {
   Pose P;
   int iterations = 0, correspondences = 0;
 };
-IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const RefinementOptions& opt) {
+enum class IcpStages { kAll, kCoarse, kFinal };
+IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const RefinementOptions& opt,
+              IcpStages stages = IcpStages::kAll, int max_iterations = -1) {
   const double min_normal_dot = std::cos(opt.max_normal_angle_deg * M_PI / 180.0);
   IcpRun run;
   run.P = P0;
   Pose& P = run.P;
   int it = 0;
-  double maxd = opt.initial_correspondence_distance;
+  double maxd = stages == IcpStages::kFinal ? opt.final_correspondence_distance : opt.initial_correspondence_distance;
+  if (max_iterations < 0) max_iterations = opt.max_iterations;
   std::vector<Correspondence> cs;
+  int at_distance = 0;
   // Each model point's last match (per point list): the next search starts bounded by it.
   std::vector<int> hint_fit(model.fit.size(), -1), hint_icp(model.icp.size(), -1);
-  for (; it < opt.max_iterations; ++it) {
+  for (; it < max_iterations; ++it) {
     const bool final_distance = maxd <= opt.final_correspondence_distance;
+    if (final_distance && stages == IcpStages::kCoarse) break;
     const bool coarse = opt.coarse_subsample && !final_distance;
     const std::vector<Eigen::Vector3d>& pts = coarse ? model.fit : model.icp;
     const std::vector<Eigen::Vector3d>& pts_normals = coarse ? model.fit_normals : model.icp_normals;
@@ -543,9 +548,14 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     double dt, dr;
     if (!solveIncrement(cs, opt, &D, &dt, &dr)) break;
     P = P * D;
-    const bool converged = opt.convergence_displacement > 0 ? dt + dr * model.radius < opt.convergence_displacement
-                                                            : dt < opt.convergence_translation && dr < opt.convergence_rotation;
+    ++at_distance;
+    const double limit = !final_distance && opt.coarse_convergence_displacement > 0 ? opt.coarse_convergence_displacement
+                                                                                   : opt.convergence_displacement;
+    const bool converged = (limit > 0 ? dt + dr * model.radius < limit
+                                      : dt < opt.convergence_translation && dr < opt.convergence_rotation) ||
+                           (!final_distance && opt.coarse_max_iterations > 0 && at_distance >= opt.coarse_max_iterations);
     if (converged) {
+      at_distance = 0;
       if (final_distance) {
         ++it;
         break;
@@ -593,6 +603,10 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (!(point_to_point_weight >= 0)) return fail("point_to_point_weight must be >= 0");
   if (solver_iterations < 1) return fail("solver_iterations must be >= 1");
   if (!std::isfinite(screen_fitness_margin)) return fail("screen_fitness_margin must be finite (<= 0: no screening)");
+  if (!std::isfinite(prune_fitness_margin)) return fail("prune_fitness_margin must be finite (<= 0: no pruning)");
+  if (!std::isfinite(coarse_convergence_displacement))
+    return fail("coarse_convergence_displacement must be finite (<= 0: convergence_displacement)");
+  if (coarse_max_iterations < 0) return fail("coarse_max_iterations must be >= 0 (0: no limit)");
   return true;
 }
 
@@ -636,6 +650,7 @@ struct Hypothesis {
   int index = 0;
   Pose start;
   Fit start_fit;
+  int iterations = 0;  // ICP iterations that led to `start` (0: the box found now, turned)
 };
 
 // The hypotheses worth the full solve (RefinementOptions::screen_fitness_margin): those
@@ -654,6 +669,43 @@ std::vector<Hypothesis> screenHypotheses(const std::vector<Hypothesis>& all, con
     // above than the fittest one by more than its noise is kept whatever its fitness.
     const bool agrees = h.start_fit.agreement > fittest.start_fit.agreement + opt.agreement_tolerance;
     (fits || agrees ? kept : *screened_out).push_back(h);
+  }
+  return kept;
+}
+
+// The hypotheses worth the final distance (RefinementOptions::prune_fitness_margin): each
+// is refined at the coarse distances; those that moved too far (max_offset; counted in
+// *far) or whose coarse fit is clearly worse than the best one's (a top-view agreement
+// lower by more than agreement_tolerance, which better() ranks below whatever the fitness,
+// or a fitness lower by more than the margin; counted in *pruned) stop there. The others
+// are returned starting at their coarse pose.
+template <class Score, class Eligible>
+std::vector<Hypothesis> prunedAtCoarse(const std::vector<Hypothesis>& hyps, const IcpModel& model, IcpTarget& target,
+                                       const Score& score, const Eligible& eligible, const RefinementOptions& opt,
+                                       int* far, int* pruned) {
+  std::vector<Hypothesis> coarse;
+  for (const Hypothesis& h : hyps) {
+    const IcpRun run = runIcp(h.start, model, target, opt, IcpStages::kCoarse);
+    if (!eligible(run.P)) {
+      ++*far;
+      continue;
+    }
+    Hypothesis c = h;
+    c.start = run.P, c.start_fit = score(run.P), c.iterations = run.iterations;
+    coarse.push_back(c);
+  }
+  if (coarse.empty()) return coarse;
+  const Hypothesis* best = &coarse[0];
+  for (const Hypothesis& c : coarse)
+    if (better(c.start_fit, best->start_fit, opt.agreement_tolerance)) best = &c;
+  std::vector<Hypothesis> kept;
+  for (const Hypothesis& c : coarse) {
+    const bool worse = c.start_fit.agreement < best->start_fit.agreement - opt.agreement_tolerance ||
+                       c.start_fit.fitness < best->start_fit.fitness - opt.prune_fitness_margin;
+    if (worse)
+      ++*pruned;
+    else
+      kept.push_back(c);
   }
   return kept;
 }
@@ -735,25 +787,40 @@ RefinementResult refineLandmark(const RefinementModel& prepared, const Landmark&
   Fit best_fit;
   Pose best_pose = base;
   // ICP of each hypothesis; the best eligible one (max_offset) is kept.
+  // A hypothesis's refined pose: eligible when it stays within max_move of the box found
+  // now; the best eligible one is kept.
+  const auto planarOffset = [&](const Pose& P) {
+    const Eigen::Vector3d moved = P.translation() - current_box.translation();
+    return (moved - moved.dot(up) * up).norm();
+  };
+  const auto eligible = [&](const Pose& P) { return opt.max_offset <= 0 || planarOffset(P) <= max_move; };
+  const auto consider = [&](const Hypothesis& hyp, const IcpRun& run) {
+    const Fit f = score(run.P);
+    if (!eligible(run.P)) {
+      ++res.far_hypotheses;
+      return;
+    }
+    if (!have || better(f, best_fit, opt.agreement_tolerance)) {
+      have = true;
+      res.offset = planarOffset(run.P);
+      best_fit = f, best_pose = run.P;
+      res.best_hypothesis = hyp.index;
+      res.iterations = run.iterations;
+      res.correspondences = run.correspondences;
+    }
+  };
+  int pruned = 0;
   const auto solve = [&](const std::vector<Hypothesis>& hyps) {
-    for (const Hypothesis& hyp : hyps) {
-      const IcpRun run = runIcp(hyp.start, model, icp_target, opt);
-      ++res.solved_hypotheses;
-      const Fit f = score(run.P);
-      const Eigen::Vector3d moved = run.P.translation() - current_box.translation();
-      const double offset = (moved - moved.dot(up) * up).norm();
-      if (opt.max_offset > 0 && offset > max_move) {
-        ++res.far_hypotheses;
-        continue;
-      }
-      if (!have || better(f, best_fit, opt.agreement_tolerance)) {
-        have = true;
-        res.offset = offset;
-        best_fit = f, best_pose = run.P;
-        res.best_hypothesis = hyp.index;
-        res.iterations = run.iterations;
-        res.correspondences = run.correspondences;
-      }
+    res.solved_hypotheses += static_cast<int>(hyps.size());
+    if (opt.prune_fitness_margin <= 0 || hyps.size() < 2) {
+      for (const Hypothesis& hyp : hyps) consider(hyp, runIcp(hyp.start, model, icp_target, opt));
+      return;
+    }
+    for (const Hypothesis& hyp : prunedAtCoarse(hyps, model, icp_target, score, eligible, opt, &res.far_hypotheses,
+                                                   &pruned)) {
+      IcpRun run = runIcp(hyp.start, model, icp_target, opt, IcpStages::kFinal, opt.max_iterations - hyp.iterations);
+      run.iterations += hyp.iterations;
+      consider(hyp, run);
     }
   };
   solve(screened_in);

@@ -276,6 +276,14 @@ TEST(Refine, NewOptionsAreChecked) {
   test::expectOptionChecked(RefinementOptions{},
                             [](RefinementOptions& o) { o.screen_fitness_margin = std::nan(""); },
                             "screen_fitness_margin");
+  test::expectOptionChecked(RefinementOptions{},
+                            [](RefinementOptions& o) { o.prune_fitness_margin = std::nan(""); },
+                            "prune_fitness_margin");
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.coarse_max_iterations = -1; },
+                            "coarse_max_iterations");
+  test::expectOptionChecked(RefinementOptions{},
+                            [](RefinementOptions& o) { o.coarse_convergence_displacement = INFINITY; },
+                            "coarse_convergence_displacement");
 }
 
 // A model prepared beforehand gives the pose the call that prepares its own gives; one
@@ -321,6 +329,27 @@ TEST(Refine, ScreeningSkipsAHypothesisThatStartsFarWorse) {
   EXPECT_TRUE(b.refined) << b.message;
   EXPECT_EQ(a.best_hypothesis, b.best_hypothesis);
   EXPECT_TRUE(a.pose.isApprox(b.pose, 1e-12));
+}
+
+// Pruning after the coarse distances: both turns of the L-shape are refined there (no
+// screening); the right turn goes on from where it was, to the pose (and iteration count)
+// ICP of both turns to the end finds.
+TEST(Refine, PruningKeepsTheRightTurnsPose) {
+  const MovedLShape m = movedLShape(0.0015f);
+  RefinementOptions all;
+  all.max_offset = 0;
+  all.screen_fitness_margin = 0;
+  all.prune_fitness_margin = 0;
+  RefinementOptions pruned = all;
+  pruned.prune_fitness_margin = 0.05;
+  const Pose guess = makePose(0.003, -0.002, 0, 0, 0, 0.03);
+  const RefinementResult a = refineMoved(m, guess, all), b = refineMoved(m, guess, pruned);
+  EXPECT_EQ(a.solved_hypotheses, 2);
+  EXPECT_EQ(b.solved_hypotheses, 2);
+  EXPECT_TRUE(b.refined) << b.message;
+  EXPECT_EQ(a.best_hypothesis, b.best_hypothesis);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_LT((a.pose.translation() - b.pose.translation()).norm(), 1e-9);
 }
 
 // The closed-form Gauss-Newton step minimizes the same Huber cost as Ceres' solver: from

@@ -156,6 +156,11 @@ struct RefinementOptions {
   // position error 5.9% and the rejections 25% above the solver before (28 -> 35), where
   // off they stay within 3.2% (31 rejected).
   bool coarse_subsample = false;
+  // The convergence test above the final distance (m, as convergence_displacement); <= 0:
+  // convergence_displacement. And at most coarse_max_iterations iterations at each
+  // distance above the final one (0: no limit).
+  double coarse_convergence_displacement = 0;
+  int coarse_max_iterations = 0;
   // Yaw hypotheses screened by a cheap score before the full solve: each hypothesis is
   // scored at its starting pose (the fitness and top-view agreement of the box now turned
   // by it, one pass over the fitness subsample), and only those whose starting fitness is
@@ -169,6 +174,14 @@ struct RefinementOptions {
   // too. screen_fitness_margin <= 0: every hypothesis gets ICP (the behaviour before).
   // Default 0.15, chosen on seed 7 (docs/latency.md).
   double screen_fitness_margin = 0.15;
+  // Hypotheses pruned between the coarse distances and the final one: every screened-in
+  // hypothesis is refined at the distances above final_correspondence_distance, then
+  // only those whose fit there is not clearly worse than the best one's (top-view
+  // agreement lower by more than agreement_tolerance, or fitness lower by more than this
+  // margin) go on to the final distance, from where the coarse passes left them. The
+  // final distance's passes over every ICP point are most of a hypothesis's cost.
+  // <= 0: every hypothesis runs to the end (the behaviour before). Default 0.
+  double prune_fitness_margin = 0;
   bool IsValid(std::string* why = nullptr) const;
 };
 
