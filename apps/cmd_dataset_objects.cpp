@@ -1,11 +1,53 @@
-// `pbd dataset objects --seed S --views N DIR`: a generated set of object views with ground truth.
+// `pbd dataset objects --seed S --views N DIR`: a generated set of object views with ground truth;
+// `pbd dataset segmentation --seed S --per-class N DIR`: generated labelled scenes for eval-segmentation.
 #include <iostream>
 
 #include "commands.h"
 #include "perception_cli.h"
 #include "pbd/datasets/object_views.h"
+#include "pbd/datasets/segmentation_scenes.h"
 
 namespace pbd::cli {
+
+namespace {
+
+// `pbd dataset`, made by whichever of its commands registers first.
+CLI::App* datasetGroup(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands([](CLI::App* a) { return a->get_name() == "dataset"; })) return sub;
+  CLI::App* dataset = app.add_subcommand("dataset", "Generate evaluation data sets");
+  dataset->require_subcommand(1);
+  return dataset;
+}
+
+void registerDatasetSegmentation(CLI::App* dataset) {
+  struct Flags {
+    std::uint64_t seed = 1;
+    int per_class = 10;
+    std::string dir;
+  };
+  auto f = std::make_shared<Flags>();
+  auto* cmd = dataset->add_subcommand(
+      "segmentation",
+      "Simulated Kinect scenes of stacked, touching, occluded and grazing-angle objects, each point labelled "
+      "(organized PCD in mOSD's label convention, scored by `pbd eval-segmentation`)");
+  cmd->add_option("--seed", f->seed, "Random seed (same seed: same files)")->capture_default_str();
+  cmd->add_option("--per-class", f->per_class, "Scenes of each of the 4 classes")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->add_option("DIR", f->dir, "Output directory")->required();
+  cmd->callback([f] {
+    const Status s = datasets::writeSegmentationScenes(f->seed, f->per_class, f->dir, [](int d, int t, const std::string& w) {
+      printProgress("pbd dataset segmentation", d, t, w);
+    });
+    if (!s.ok()) {
+      std::cerr << "pbd dataset segmentation: error: " << s.message() << "\n";
+      throw CLI::RuntimeError(kExitFailure);
+    }
+    std::cout << "wrote " << sim::kSegmentationClasses * f->per_class << " scenes to " << f->dir << "\n";
+  });
+}
+
+}  // namespace
 
 void registerDatasetObjectsCommand(CLI::App& app) {
   struct Flags {
@@ -14,13 +56,8 @@ void registerDatasetObjectsCommand(CLI::App& app) {
     std::string dir;
   };
   auto f = std::make_shared<Flags>();
-  // Another group may already have created `pbd dataset`.
-  CLI::App* dataset = nullptr;
-  for (CLI::App* sub : app.get_subcommands([](CLI::App* a) { return a->get_name() == "dataset"; })) dataset = sub;
-  if (!dataset) {
-    dataset = app.add_subcommand("dataset", "Generate evaluation data sets");
-    dataset->require_subcommand(1);
-  }
+  CLI::App* dataset = datasetGroup(app);
+  registerDatasetSegmentation(dataset);
   auto* cmd = dataset->add_subcommand(
       "objects", "Simulated PR2 head Kinect views of the paper's objects on a table (organized PCD + JSON ground truth)");
   cmd->add_option("--seed", f->seed, "Random seed (same seed: same files)");

@@ -4,6 +4,7 @@
 find_package(nlohmann_json 3.10 REQUIRED)
 add_library(pbd_datasets
   src/object_views.cpp
+  src/segmentation_scenes.cpp
   src/localization_eval.cpp
   src/bop.cpp
   src/ground_truth_box.cpp

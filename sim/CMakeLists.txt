@@ -18,6 +18,7 @@ add_library(pbd_sim
   src/pr2_camera.cpp
   src/depth_camera.cpp
   src/object_scenes.cpp
+  src/segmentation_scenes.cpp
   src/world.cpp
   src/clutter.cpp
   src/sim_world.cpp

@@ -307,16 +307,16 @@ double edgeNeighbour(const std::vector<double>& exact, const SimCamera& cam, con
 
 // The Kinect's measurement of the surface at pixel (u, v) whose exact incidence is
 // `incidence`: lateral jitter of the ray, dropout at grazing angles, axial noise and
-// disparity quantization (KinectNoise). False when the pixel reports no depth.
+// disparity quantization (KinectNoise). False when the pixel reports no depth. `what`:
+// the surface the jittered ray met (the one the reported depth is of).
 bool measureDepth(const RayCaster& caster, const SimCamera& cam, const KinectNoise& noise, int u, int v,
-                  double incidence, Rng* rng, double* z) {
+                  double incidence, Rng* rng, double* z, int* what) {
   const double max_inc = noise.max_incidence_deg * M_PI / 180, drop0 = noise.dropout_start_deg * M_PI / 180;
   const double th0 = std::min(incidence, 89.0 * M_PI / 180);
   const double sl = noise.lateral_px + noise.lateral_theta * th0 / (M_PI / 2 - th0);
   const double du = rng->normal(0, sl), dv = rng->normal(0, sl);
   double theta;
-  int what;
-  *z = caster.castPixel(cam, u + du, v + dv, &theta, &what);
+  *z = caster.castPixel(cam, u + du, v + dv, &theta, what);
   if (!std::isfinite(*z)) return false;
   if (theta > max_inc) return false;
   const double pdrop = theta > drop0 ? (theta - drop0) / (max_inc - drop0) : 0.0;
@@ -343,6 +343,7 @@ DepthFrame renderDepth(const Scene& scene, const Pose& T_base_camera, const SimC
   const float nan = std::numeric_limits<float>::quiet_NaN();
   f.points.assign(n, Eigen::Vector3f(nan, nan, nan));
   f.hit.assign(n, -3);
+  f.measured_hit.assign(n, -3);
   f.visible_pixels.assign(scene.objects.size(), 0);
   const RayCaster caster(scene, T_base_camera);
   const ExactView exact = castExactView(caster, cam, noise, &f);
@@ -354,8 +355,10 @@ DepthFrame renderDepth(const Scene& scene, const Pose& T_base_camera, const SimC
       const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
       double z = exact.depth[i];
       if (!std::isfinite(z)) continue;
-      if (noise.enabled && !measureDepth(caster, cam, noise, u, v, exact.incidence[i], &rng, &z)) continue;
+      int what = f.hit[i];
+      if (noise.enabled && !measureDepth(caster, cam, noise, u, v, exact.incidence[i], &rng, &z, &what)) continue;
       if (exact.shadowed[i]) continue;
+      f.measured_hit[i] = what;
       if (noise.mixed_pixels) {
         const double other = edgeNeighbour(exact.depth, cam, noise, u, v);
         // A correlation window across a depth edge matches part of each surface: the

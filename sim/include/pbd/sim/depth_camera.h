@@ -112,6 +112,11 @@ struct DepthFrame {
   std::vector<Eigen::Vector3f> points;
   // Index into scene.objects of the surface each pixel saw, -1 table, -2 floor, -3 none.
   std::vector<int> hit;
+  // The surface the reported depth is of, coded like `hit` (-3 where no depth is
+  // reported): with noise the depth is sampled along a jittered ray, which near an edge
+  // may meet another surface than the pixel's own. A generated cloud's exact per-point
+  // label (pbd dataset segmentation).
+  std::vector<int> measured_hit;
   // Pixels each object covers (before dropouts), the ground truth of visibility.
   std::vector<int> visible_pixels;
 };
