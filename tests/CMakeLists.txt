@@ -206,6 +206,7 @@ pbd_add_test(perception_tests SOURCES
   perception/cloud_io_test.cpp
   perception/segmentation_test.cpp
   perception/segmentation_eval_test.cpp
+  perception/segmentation_classes_test.cpp
   perception/refinement_test.cpp
   perception/real_clouds_test.cpp
   perception/localization_eval_test.cpp
