@@ -19,6 +19,16 @@ CLI::App* datasetGroup(CLI::App& app) {
   return dataset;
 }
 
+// Runs a set writer with progress on stderr; its error ends the command (exit status 1).
+template <class Write>
+void writeSet(const char* command, Write write) {
+  const Status s = write([command](int d, int t, const std::string& w) { printProgress(command, d, t, w); });
+  if (!s.ok()) {
+    std::cerr << command << ": error: " << s.message() << "\n";
+    throw CLI::RuntimeError(kExitFailure);
+  }
+}
+
 void registerDatasetSegmentation(CLI::App* dataset) {
   struct Flags {
     std::uint64_t seed = 1;
@@ -36,13 +46,9 @@ void registerDatasetSegmentation(CLI::App* dataset) {
       ->capture_default_str();
   cmd->add_option("DIR", f->dir, "Output directory")->required();
   cmd->callback([f] {
-    const Status s = datasets::writeSegmentationScenes(f->seed, f->per_class, f->dir, [](int d, int t, const std::string& w) {
-      printProgress("pbd dataset segmentation", d, t, w);
+    writeSet("pbd dataset segmentation", [&](const datasets::Progress& progress) {
+      return datasets::writeSegmentationScenes(f->seed, f->per_class, f->dir, progress);
     });
-    if (!s.ok()) {
-      std::cerr << "pbd dataset segmentation: error: " << s.message() << "\n";
-      throw CLI::RuntimeError(kExitFailure);
-    }
     std::cout << "wrote " << sim::kSegmentationClasses * f->per_class << " scenes to " << f->dir << "\n";
   });
 }
@@ -65,13 +71,9 @@ void registerDatasetObjectsCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100000));
   cmd->add_option("DIR", f->dir, "Output directory")->required();
   cmd->callback([f] {
-    const Status s = datasets::writeObjectViews(f->seed, f->views, f->dir, [](int d, int t, const std::string& w) {
-      printProgress("pbd dataset objects", d, t, w);
+    writeSet("pbd dataset objects", [&](const datasets::Progress& progress) {
+      return datasets::writeObjectViews(f->seed, f->views, f->dir, progress);
     });
-    if (!s.ok()) {
-      std::cerr << "pbd dataset objects: error: " << s.message() << "\n";
-      throw CLI::RuntimeError(kExitFailure);
-    }
     std::cout << "wrote " << f->views << " views to " << f->dir << "\n";
   });
 }
