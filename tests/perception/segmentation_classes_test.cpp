@@ -13,9 +13,9 @@
 namespace pbd::perception {
 namespace {
 
-// The first 8 scenes of each class of the development set.
+// The development set: 10 scenes of each class.
 const std::vector<sim::SegmentationScene>& developmentScenes() {
-  static const std::vector<sim::SegmentationScene> scenes = sim::planSegmentationScenes(1, 8);
+  static const std::vector<sim::SegmentationScene> scenes = sim::planSegmentationScenes(1, 10);
   return scenes;
 }
 
@@ -53,9 +53,9 @@ void expectEachObjectFoundOnce(const std::string& name) {
 }
 
 TEST(SegmentationScenes, SameSeedSameScenesAndEveryObjectLabelled) {
-  const auto again = sim::planSegmentationScenes(1, 8);
+  const auto again = sim::planSegmentationScenes(1, 10);
   ASSERT_EQ(again.size(), developmentScenes().size());
-  ASSERT_EQ(again.size(), 32u);
+  ASSERT_EQ(again.size(), 40u);
   for (std::size_t i = 0; i < again.size(); ++i) {
     EXPECT_EQ(again[i].name, developmentScenes()[i].name);
     EXPECT_TRUE(again[i].T_base_camera.isApprox(developmentScenes()[i].T_base_camera));
@@ -107,15 +107,14 @@ TEST(SegmentationScenes, GrazingSideIsSeenNearlyEdgeOn) {
 }
 
 // Each class: scenes whose every object must be found once. Stacked_001 (a cylinder on a
-// cylinder), touching_004 (four boxes in a row), touching_005 and touching_007 (a
-// cylinder and a box of about one height) were merged before the same-object and step
-// votes (stages.h).
+// cylinder) and touching_005 (a cylinder and boxes in a row) were merged before the
+// same-object and step votes (stages.h).
 TEST(SegmentationScenes, StackedObjectsAreFoundOnceEach) {
   for (const char* name : {"stacked_000", "stacked_001", "stacked_002"}) expectEachObjectFoundOnce(name);
 }
 
 TEST(SegmentationScenes, TouchingRowsAreFoundOnceEach) {
-  for (const char* name : {"touching_004", "touching_005", "touching_007"}) expectEachObjectFoundOnce(name);
+  for (const char* name : {"touching_001", "touching_005", "touching_008"}) expectEachObjectFoundOnce(name);
 }
 
 TEST(SegmentationScenes, ObjectsBehindObjectsAreFoundOnceEach) {

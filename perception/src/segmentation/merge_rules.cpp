@@ -219,9 +219,6 @@ void mergeRims(const VoxelGraph& g, const std::vector<int>& face, int faces, con
   for (int k = 0; k < n; ++k) face_top[face[k]] = std::max(face_top[face[k]], g.centroid[k].z());
   for (const auto& [ab, v] : joins) {
     const double ta = face_top[ab.first], tb = face_top[ab.second];
-    // Two touching objects of about one height also meet near their tops: a rim is an
-    // object's own edge (same-object votes), not the crevice between them.
-    if (v.same_object < kSameObjectFraction * (v.convex + v.concave)) continue;
     if (std::abs(ta - tb) <= kRimTops && v.high >= std::max(ta, tb) - kRimTops) uf->unite(ab.first, ab.second);
   }
 }

@@ -138,10 +138,12 @@ constexpr double kPieceOverlap = 0.8;
 constexpr double kStepVote = 0.005;
 // A ridge vote's centroids lie at least this far (m) behind each other's planes.
 constexpr double kRidgeTolerance = 0.002;
-// The share of a join's votes that must be same-object votes for mergeConvexJoins and
-// mergeRims to merge it: a convex-looking join where a box's top meets the side of a
-// cylinder touching it is not a ridge. Chosen on the same scenes (0.3 left two more
-// touching pairs merged, 0.7 split an mOSD object).
+// The share of a join's votes that must be same-object votes for mergeConvexJoins to
+// merge it: a convex-looking join where a box's top meets the side of a cylinder touching
+// it is not a ridge. Chosen on the same scenes (0.3 left more touching pairs merged, 0.7
+// split an mOSD object). Asking it of mergeRims too split 4 more touching pairs on the
+// development scenes but changed landmarks in the generated localization views
+// (seed 7: a false landmark, box-centre p90 2.3 -> 6.7 mm), so rims do not.
 constexpr double kSameObjectFraction = 0.5;
 
 // Where two faces (a < b) touch: the boundary votes of their voxels and the highest voxel
@@ -164,8 +166,7 @@ using Joins = std::map<std::pair<int, int>, Join>;
 // Faces whose boundary votes are at least convex_fraction convex and kSameObjectFraction
 // same-object votes.
 void mergeConvexJoins(const Joins& joins, const SegmentationOptions& opt, UnionFind* uf);
-// Faces of one height that meet at their common top (a rim: a cup's outside and inside),
-// along a join of at least kSameObjectFraction same-object votes.
+// Faces of one height that meet at their common top (a rim: a cup's outside and inside).
 void mergeRims(const VoxelGraph& g, const std::vector<int>& face, int faces, const Joins& joins, UnionFind* uf);
 // A segment seen inside a touching one from above and not rising above it.
 void mergeEnclosed(const VoxelGraph& g, const std::vector<int>& face, int faces, const Joins& joins,
