@@ -85,6 +85,9 @@ window.pbdScene = {
   said: panel.said,
   // Page coordinates of the centre of step `step`'s gripper of `arm` (or a landmark / object by name).
   screenPosition: scene.screenPosition,
+  // Page coordinates of a scene point, and the gizmo as drawn (pose, mode, handle under the pointer).
+  pageOf: scene.pageOf,
+  gizmo: scene.gizmoShown,
   // What a hovered menu entry or step-list item lights up in the view: {kind, name | step,
   // arm, meshes} or null.
   marked: scene.marked,

@@ -198,12 +198,18 @@ renderer.domElement.addEventListener('pointerleave', () => {
   sceneHover = null;
   updatePreview();
 });
-let downAt = null;
-renderer.domElement.addEventListener('pointerdown', (e) => { downAt = [e.clientX, e.clientY]; });
+// Where the press began, and whether it began on a gizmo handle: the gizmo's own listener
+// (added first, in scene.js) has started its drag by then, and clears its handle on release,
+// before the click arrives. A drag of a few pixels on a handle is a drag, not a click that
+// deselects.
+let downAt = null, downOnGizmo = false;
+renderer.domElement.addEventListener('pointerdown', (e) => {
+  downAt = [e.clientX, e.clientY];
+  downOnGizmo = gizmo.dragging || (gizmo.enabled && gizmo.axis !== null);
+});
 renderer.domElement.addEventListener('click', (e) => {
   if (!downAt || Math.hypot(e.clientX - downAt[0], e.clientY - downAt[1]) > 4) return;  // an orbit drag
-  // A press on the gizmo's handles is the gizmo's (its axis stays set after it is hidden: not then).
-  if (gizmo.dragging || (gizmo.enabled && gizmo.axis)) return;
+  if (downOnGizmo) return;
   const hit = scene.pick(e, ['step', 'object', 'hand']);
   hideMenu();
   if (!hit) { detachGizmo(); showSelection(); return; }

@@ -527,6 +527,14 @@ export function screenPosition(kind, key, arm = 'right') {
   else if (kind === 'gizmo' && gizmo.enabled) return toPage(gizmoTarget.getWorldPosition(new THREE.Vector3()));
   return target ? centreOnPage(target) : null;
 }
+// Page coordinates of a point of the scene ([x, y, z] in base_link).
+export const pageOf = (point) => toPage(new THREE.Vector3(...point));
+// The gizmo as drawn: its pose (base_link), its mode and the handle under the pointer, lit
+// ('X', 'Y', 'Z', 'XY', ..., 'E' or null); null when it is hidden.
+export function gizmoShown() {
+  if (!gizmo.enabled) return null;
+  return { pose: poseOf(gizmoTarget), mode: gizmo.getMode(), handle: gizmo.axis };
+}
 // Page coordinates of the centre of an object's meshes (a selected gripper's axis triad
 // does not move it).
 function centreOnPage(target) {
