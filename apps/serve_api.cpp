@@ -750,10 +750,16 @@ EditRequest editRequestOf(const json& body, const std::string& kind, const Actio
     if (!address.landmark_id) e.landmark = stringField(body, "landmark", what);
     if (!address.landmark_id && e.landmark != kBaseLandmarkName && !findLandmark(action, e.landmark))
       throw RequestError(404, what, "'" + e.landmark + "' is not a landmark of action '" + action.name + "'");
+  } else if (kind == "rename_landmark") {
+    onlyFields(body, {"kind", "name", address.landmark_id ? "kind" : "landmark"}, what);
+    e.kind = EditRequest::Kind::kRenameLandmark;
+    if (!address.landmark_id) e.landmark = stringField(body, "landmark", what);
+    e.name = stringField(body, "name", what);
   } else {
     throw RequestError(400, "edit", "unknown kind '" + kind +
                                 "' (expected change_reference_frame, change_reference_frames, set_relative_pose, set_absolute_pose, "
-                                "set_gripper, set_free_dimensions, move_to_current_arm, delete_step, delete_landmark)");
+                                "set_gripper, set_free_dimensions, move_to_current_arm, delete_step, delete_landmark, "
+                                "rename_landmark)");
   }
   return e;
 }

@@ -42,6 +42,8 @@
 //                               move_to_current_arm:    step, arm
 //                               delete_step:            step
 //                               delete_landmark:        landmark
+//                               rename_landmark:        landmark, name (the steps' frames follow; undoable;
+//                                                       409 when the name is empty, taken or unchanged)
 //                             steps are numbered from 0 (the GUI labels them from 1).
 //                             A page names what it showed instead: "step_id" for step and
 //                             "landmark_id" for landmark (the ids of GET /api/state), with

@@ -2,7 +2,8 @@
 // - click a pose, an object or the robot's hand: a 6-DoF gizmo (TransformControls) to
 //   drag and rotate it; its release sends the edit (or moves the object or the arm),
 // - right-click a pose: "Reference frame" (landmarks, current one marked), "Move to
-//   current arm configuration", "Delete", "Move arm here"; right-click a landmark: "Delete",
+//   current arm configuration", "Delete", "Move arm here"; right-click a landmark: "Rename",
+//   "Delete",
 // - hover or select a step (its gripper or its entry in the step list): the arm preview
 //   at that step's IK solution ("Preview arm" in the panel turns it off); an unreachable
 //   step shows none and the panel says why.
@@ -268,10 +269,26 @@ function stepMenu(p) {
     api('POST', '/api/arm/pose', { arm: p.arm, pose: (r && r.target) || a.absolute });
   });
 }
+// A landmark of the action: renamed (an input in the menu: Enter renames, Escape drops) or
+// deleted; both undoable edits by its id. One only perceived is not the action's yet.
 function landmarkMenu(p) {
   menuItem(`Landmark ${p.name}`, null, 'title', { kind: 'landmark', name: p.name });
-  if (p.deletable) menuItem('Delete', () => edit({ kind: 'delete_landmark', landmark_id: p.id }));
-  else menuItem('(perceived; not yet part of the action)', null, 'title');
+  if (!p.editable) { menuItem('(perceived; not yet part of the action)', null, 'title'); return; }
+  const rename = menuItem('Rename', null);
+  rename.onclick = () => {
+    const input = document.createElement('input');
+    input.className = 'rename';
+    input.value = p.name;
+    input.onkeydown = (e) => {
+      e.stopPropagation();  // typing is not a shortcut (Escape aside, handled here)
+      if (e.key === 'Enter') { hideMenu(); edit({ kind: 'rename_landmark', landmark_id: p.id, name: input.value }); }
+      else if (e.key === 'Escape') hideMenu();
+    };
+    rename.replaceWith(input);
+    input.focus();
+    input.select();
+  };
+  menuItem('Delete', () => edit({ kind: 'delete_landmark', landmark_id: p.id }));
 }
 // The menu of pick `p` (a step or a landmark) at the pointer of event `e`; none while an
 // action executes (every edit would be refused).

@@ -263,7 +263,7 @@ export function drawAction(s, selected = null) {
                              new THREE.MeshStandardMaterial({ color: 0x22cc44, transparent: true, opacity: 0.45,
                                                               emissive: 0x000000, depthWrite: false }));
     setPose(m, l.pose);
-    m.userData.pick = { kind: 'landmark', name: l.name, id: l.id, deletable: !!(action && action.landmarks.length) };
+    m.userData.pick = { kind: 'landmark', name: l.name, id: l.id, editable: !!(action && action.landmarks.length) };
     interactive.push(m);
     actionGroup.add(m);
     ++counts.landmarks;

@@ -108,6 +108,30 @@ Status deleteLandmark(Action& action, const std::string& name, std::vector<ArmSt
   return Status::Ok();
 }
 
+Status renameLandmark(Action& action, const std::string& name, const std::string& new_name) {
+  if (name == kBaseLandmarkName) return Status::Error("the robot base landmark 'base' keeps its name");
+  auto it = std::find_if(action.landmarks.begin(), action.landmarks.end(),
+                         [&](const Landmark& l) { return l.name == name; });
+  if (it == action.landmarks.end())
+    return Status::Error("landmark '" + name + "' is not a landmark of the action '" + action.name + "'");
+  if (new_name.find_first_not_of(" \t\r\n") == std::string::npos) return Status::Error("the new name is empty");
+  if (new_name == name) return Status::Error("landmark " + name + " has that name already");
+  // "table" is what a step's "may touch" list calls the table (action.h).
+  if (new_name == kBaseLandmarkName || new_name == "table")
+    return Status::Error("the name " + new_name + " is taken: it means the robot's " +
+                         (new_name == "table" ? "table" : "base"));
+  if (findLandmark(action, new_name)) return Status::Error("the name " + new_name + " is taken by another landmark");
+  it->name = new_name;
+  for (Step& step : action.steps) {
+    for (Arm arm : kArms) {
+      ArmState& state = step.arm(arm);
+      if (state.frame == name) state.frame = new_name;
+      if (state.contacts) std::replace(state.contacts->begin(), state.contacts->end(), name, new_name);
+    }
+  }
+  return Status::Ok();
+}
+
 std::string describeReassigned(const std::vector<ArmStateRef>& states, std::string_view frame) {
   std::string text;
   for (Arm arm : kArms) {
@@ -167,6 +191,7 @@ const char* toString(EditRequest::Kind kind) {
     case EditRequest::Kind::kDeleteStep: return "delete step";
     case EditRequest::Kind::kDeleteLandmark: return "delete landmark";
     case EditRequest::Kind::kSetFreeDimensions: return "set free dimensions";
+    case EditRequest::Kind::kRenameLandmark: return "rename landmark";
   }
   return "unknown edit";
 }
@@ -183,6 +208,7 @@ Status applyEdit(Action& action, const EditRequest& edit) {
     case EditRequest::Kind::kDeleteStep: return deleteStep(action, edit.step);
     case EditRequest::Kind::kDeleteLandmark: return deleteLandmark(action, edit.landmark);
     case EditRequest::Kind::kSetFreeDimensions: return setFreeDimensions(action, edit.step, edit.arm, edit.free);
+    case EditRequest::Kind::kRenameLandmark: return renameLandmark(action, edit.landmark, edit.name);
   }
   return Status::Error("unknown edit kind");
 }
@@ -207,6 +233,7 @@ std::string describeEdit(const EditRequest& edit) {
     case EditRequest::Kind::kDeleteLandmark: return "Deleted landmark " + edit.landmark + ".";
     case EditRequest::Kind::kSetFreeDimensions:
       return "Set the free dimensions of " + state + " to " + formatFreeDimensions(edit.free) + ".";
+    case EditRequest::Kind::kRenameLandmark: return "Renamed landmark " + edit.landmark + " to " + edit.name + ".";
   }
   return "Edited the action.";
 }

@@ -517,20 +517,25 @@ void Session::noteChange(const Action* before) {
   }
   std::vector<std::uint64_t> landmark_ids(current_->landmarks.size());
   for (std::size_t i = 0; i < landmark_ids.size(); ++i) {
-    const Landmark& l = current_->landmarks[i];
-    std::optional<std::uint64_t> id;
-    bool same = false;
-    if (before)
-      for (std::size_t j = 0; j < before->landmarks.size() && j < landmark_ids_.size(); ++j)
-        if (before->landmarks[j].name == l.name) {
-          id = landmark_ids_[j];
-          same = sameLandmark(before->landmarks[j], l);
-        }
-    landmark_ids[i] = keep(id, same);
+    const std::optional<std::size_t> j = before ? formerLandmark(*before, i) : std::nullopt;
+    const bool known = j && *j < landmark_ids_.size();
+    landmark_ids[i] = keep(known ? std::optional<std::uint64_t>(landmark_ids_[*j]) : std::nullopt,
+                           known && sameLandmark(before->landmarks[*j], current_->landmarks[i]));
   }
   step_ids_ = std::move(step_ids);
   landmark_ids_ = std::move(landmark_ids);
   revision_ = std::move(revision);
+}
+
+std::optional<std::size_t> Session::formerLandmark(const Action& before, std::size_t i) const {
+  const std::vector<Landmark>& now = current_->landmarks;
+  for (std::size_t j = 0; j < before.landmarks.size(); ++j)
+    if (before.landmarks[j].name == now[i].name) return j;
+  // Renamed (RENAME LANDMARK, or its undo): the same place in a list of the same length,
+  // under a name the other list does not have.
+  if (before.landmarks.size() != now.size() || findLandmark(*current_, before.landmarks[i].name)) return std::nullopt;
+  if (findLandmark(before, now[i].name)) return std::nullopt;
+  return i;
 }
 
 std::string Session::resolve(const EditAddress& address, EditRequest* request) const {
@@ -646,15 +651,14 @@ Status Session::removeAction(std::int64_t id, std::optional<std::size_t> next_cu
   return Status::Ok();
 }
 
-Response Session::changeAction(std::int64_t id, const std::function<Response()>& change) {
+Response Session::changeAction(std::int64_t id, const std::string& what, const std::function<Response()>& change) {
   Lock lock(*this);
   Response r;
-  // Renaming and deleting share these checks (and their WHAT).
+  // Renaming and deleting share these checks; each refusal names what was asked.
   if (executing_)
-    r = busy(Command::kUndo, "rename or delete action");
+    r = busy(Command::kUndo, what);
   else if (std::find(action_ids_.begin(), action_ids_.end(), id) == action_ids_.end())
-    r = refuse(Command::kUndo, "there is no action with id " + std::to_string(id), "", GazeGesture::kShake,
-               "rename or delete action");
+    r = refuse(Command::kUndo, "there is no action with id " + std::to_string(id), "", GazeGesture::kShake, what);
   else
     r = change();
   emit({SessionEvent::Kind::kResponse, r});
@@ -662,7 +666,7 @@ Response Session::changeAction(std::int64_t id, const std::function<Response()>&
 }
 
 Response Session::renameAction(std::int64_t id, const std::string& name) {
-  return changeAction(id, [&] {
+  return changeAction(id, "rename action", [&] {
     try {
       library_.rename(id, name);
     } catch (const LibraryError& e) {
@@ -675,7 +679,7 @@ Response Session::renameAction(std::int64_t id, const std::string& name) {
 }
 
 Response Session::deleteAction(std::int64_t id) {
-  return changeAction(id, [&] {
+  return changeAction(id, "delete action", [&] {
     std::string name;
     if (auto a = library_.load(id)) name = a->name;
     // The current action stays current unless it is the one deleted.

@@ -791,6 +791,40 @@ TEST_F(ServeApiTest, DeletingALandmarkSaysWhatMovedToTheBaseAndUndoRestoresIt) {
   EXPECT_EQ(state()["current_action"]["steps"][1]["right"]["frame"], box);
 }
 
+TEST_F(ServeApiTest, ALandmarkIsRenamedByIdKeepsTheNameAcrossReRecordsAndUndoRestoresIt) {
+  demonstrate(2);
+  json s = state();
+  const std::string box = landmarkOf("snack box");
+  std::uint64_t id = 0;
+  for (const auto& l : s["current_action"]["landmarks"])
+    if (l["name"] == box) id = l["id"];
+  ASSERT_NE(id, 0u);
+  auto rename = [&](const std::string& name, const json& version) {
+    return post("/api/edit", {{"kind", "rename_landmark"}, {"landmark_id", id}, {"name", name}, {"version", version}});
+  };
+  Reply r = rename("", s["version"]);
+  EXPECT_EQ(r.status, 409);
+  EXPECT_EQ(r.body["error"], "RENAME LANDMARK refused: the new name is empty.");
+  r = rename("plate", s["version"]);
+  EXPECT_EQ(r.status, 409);
+  EXPECT_EQ(r.body["error"], "RENAME LANDMARK refused: the name plate is taken by another landmark.");
+  EXPECT_EQ(state()["version"], s["version"]) << "a refused rename changes nothing";
+  r = rename("snack box", s["version"]);
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(r.body["sentence"], "Renamed landmark " + box + " to snack box.");
+  s = state();
+  for (const auto& st : s["current_action"]["steps"]) EXPECT_EQ(st["right"]["frame"], "snack box");
+  bool same_id = false;
+  for (const auto& l : s["current_action"]["landmarks"]) same_id = same_id || (l["name"] == "snack box" && l["id"] == id);
+  EXPECT_TRUE(same_id) << s["current_action"]["landmarks"].dump();
+  // Registration to the action's landmarks keeps the person's name in a new situation.
+  ASSERT_EQ(post("/api/world/shuffle", {{"seed", 1}}).status, 200);
+  ASSERT_EQ(command("record_object_poses").status, 200);
+  EXPECT_EQ(landmarkOf("snack box"), "snack box");
+  ASSERT_EQ(command("undo").status, 200);
+  EXPECT_EQ(state()["current_action"]["steps"][1]["right"]["frame"], box);
+}
+
 TEST_F(ServeApiTest, TheArmNotDemonstratedStaysInTheBaseAsItWas) {
   demonstrate(3);  // the right arm only
   const json steps = state()["current_action"]["steps"];

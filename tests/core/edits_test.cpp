@@ -128,6 +128,30 @@ TEST(Edits, DeleteStepRemovesBothArms) {
   EXPECT_THAT(deleteStep(a, 2), IsErrorWith(HasSubstr("step 3 does not exist")));
 }
 
+TEST(Edits, RenameLandmarkRenamesItsFramesAndContactsAndRefusesEmptyOrTakenNames) {
+  Action a = sampleAction();
+  a.steps[1].arm(Arm::kRight).contacts = std::vector<std::string>{"cup", "table"};
+  const auto before = allAbsolute(a);
+  ASSERT_THAT(renameLandmark(a, "cup", "blue mug"), IsOk());
+  EXPECT_EQ(a.landmarks[1].name, "blue mug");
+  EXPECT_EQ(a.steps[1].arm(Arm::kRight).frame, "blue mug");
+  EXPECT_EQ(*a.steps[1].arm(Arm::kRight).contacts, (std::vector<std::string>{"blue mug", "table"}));
+  const auto after = allAbsolute(a);
+  for (std::size_t i = 0; i < before.size(); ++i) EXPECT_POSE_NEAR(before[i], after[i], 1e-12, 1e-12);
+  EXPECT_THAT(validateAction(a), IsOk());
+  const Action kept = a;
+  EXPECT_THAT(renameLandmark(a, "blue mug", ""), IsErrorWith(HasSubstr("the new name is empty")));
+  EXPECT_THAT(renameLandmark(a, "blue mug", " \t"), IsErrorWith(HasSubstr("the new name is empty")));
+  EXPECT_THAT(renameLandmark(a, "blue mug", "sponge"), IsErrorWith(HasSubstr("the name sponge is taken")));
+  EXPECT_THAT(renameLandmark(a, "blue mug", "base"), IsErrorWith(HasSubstr("is taken")));
+  EXPECT_THAT(renameLandmark(a, "blue mug", "table"), IsErrorWith(HasSubstr("is taken")));
+  EXPECT_THAT(renameLandmark(a, "blue mug", "blue mug"), IsErrorWith(HasSubstr("has that name already")));
+  EXPECT_THAT(renameLandmark(a, "base", "robot"), IsErrorWith(HasSubstr("keeps its name")));
+  EXPECT_THAT(renameLandmark(a, "bowl", "x"), IsErrorWith(HasSubstr("'bowl'")));
+  EXPECT_EQ(a.landmarks[1].name, kept.landmarks[1].name);
+  EXPECT_EQ(a.steps[1].arm(Arm::kRight).frame, "blue mug");
+}
+
 TEST(Edits, DeleteLandmarkReExpressesDependantsWithoutMoving) {
   Action a = sampleAction();
   const auto before = allAbsolute(a);

@@ -285,6 +285,12 @@ TEST_F(SessionTest, WhileExecutingEverythingButStopIsRefused) {
   e.kind = EditRequest::Kind::kDeleteStep;
   EXPECT_EQ(session().edit(e).outcome, Outcome::kRefused);
   EXPECT_EQ(steps(), 2u);
+  // Renaming and deleting an action share their checks; each refusal names what was asked.
+  const std::int64_t id = session().snapshot().actions[0].id;
+  EXPECT_EQ(session().renameAction(id, "x").sentence,
+            "RENAME ACTION refused: an action is executing. Stop the execution first.");
+  EXPECT_EQ(session().deleteAction(id).sentence,
+            "DELETE ACTION refused: an action is executing. Stop the execution first.");
 }
 
 TEST_F(SessionTest, ExecutionEndsWithASentence) {
@@ -580,7 +586,8 @@ TEST_F(SessionTest, RenameAndDeleteActions) {
   EXPECT_EQ(library->load(first)->name, "pick the box");
   const Response taken = session().renameAction(second, "pick the box");
   EXPECT_EQ(taken.outcome, Outcome::kRefused);
-  EXPECT_EQ(session().renameAction(99, "x").outcome, Outcome::kRefused);
+  EXPECT_EQ(session().renameAction(99, "x").sentence, "RENAME ACTION refused: there is no action with id 99.");
+  EXPECT_EQ(session().deleteAction(99).sentence, "DELETE ACTION refused: there is no action with id 99.");
   // Deleting another action keeps the current one current.
   EXPECT_EQ(session().deleteAction(first).sentence, "Deleted pick the box.");
   SessionSnapshot s = session().snapshot();
@@ -653,6 +660,48 @@ TEST_F(SessionTest, DeletingALandmarkSaysWhatMovedToTheBase) {
   EXPECT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "base");
   EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: deleted landmark sponge.");
   EXPECT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "sponge");
+}
+
+TEST_F(SessionTest, RenamingALandmarkKeepsItsIdMovesItsStepsAndIsUndoable) {
+  source.landmarks = {makeObjectLandmark("box", makePose(0.55, -0.3, 0.75), {0.1, 0.07, 0.03}),
+                      makeObjectLandmark("plate", makePose(0.55, -0.15, 0.74), {0.25, 0.25, 0.02})};
+  emptyAction(*this);
+  session().handle(Command::kRecordObjectPoses);
+  session().handle(Command::kReleaseRightArm);
+  robot.ee_pose[0] = makePose(0.55, -0.3, 0.85);
+  session().handle(Command::kSavePose);
+  ASSERT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "box");
+  const SessionSnapshot seen = session().snapshot();
+  const std::uint64_t box = seen.landmark_ids[0];
+  const Pose absolute = *absolutePose(*seen.current_action, seen.current_action->steps[0].arm(Arm::kRight));
+  EditRequest e;
+  e.kind = EditRequest::Kind::kRenameLandmark;
+  e.name = "snack box";
+  EXPECT_EQ(session().edit(e, {std::nullopt, box, seen.version}).sentence, "Renamed landmark box to snack box.");
+  SessionSnapshot s = session().snapshot();
+  EXPECT_EQ(s.current_action->landmarks[0].name, "snack box");
+  EXPECT_EQ(s.landmark_ids[0], box) << "a renamed landmark keeps its id";
+  const ArmState& st = s.current_action->steps[0].arm(Arm::kRight);
+  EXPECT_EQ(st.frame, "snack box");
+  EXPECT_TRUE(absolutePose(*s.current_action, st)->isApprox(absolute, 1e-12)) << "the step did not move";
+  EXPECT_EQ(library->load(s.current_action->id)->landmarks[0].name, "snack box") << "stored";
+  // The view drawn before the rename is stale for that landmark.
+  e.name = "other";
+  EXPECT_EQ(session().edit(e, {std::nullopt, box, seen.version}).sentence,
+            "RENAME LANDMARK refused: landmark snack box changed since this view was drawn. Look at the view again "
+            "and repeat the edit.");
+  // Empty and taken names are refused and change nothing.
+  const std::uint64_t now = session().snapshot().version;
+  e.name = "  ";
+  EXPECT_EQ(session().edit(e, {std::nullopt, box, now}).sentence, "RENAME LANDMARK refused: the new name is empty.");
+  e.name = "plate";
+  EXPECT_EQ(session().edit(e, {std::nullopt, box, now}).sentence,
+            "RENAME LANDMARK refused: the name plate is taken by another landmark.");
+  EXPECT_EQ(session().snapshot().version, now);
+  EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: renamed landmark box to snack box.");
+  s = session().snapshot();
+  EXPECT_EQ(s.current_action->steps[0].arm(Arm::kRight).frame, "box");
+  EXPECT_EQ(s.landmark_ids[0], box);
 }
 
 // An executor whose start() plans until the test lets it go, as KeyframeExecutor plans

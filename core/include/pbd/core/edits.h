@@ -63,6 +63,13 @@ struct ArmStateRef {
 // (may be null) receives the arm states that changed frame, in step order.
 Status deleteLandmark(Action& action, const std::string& name, std::vector<ArmStateRef>* reassigned = nullptr);
 
+// Renames landmark `name` (never the base) to `new_name`, and with it every arm state's
+// frame and "may touch" entry that names it: a name is how a person tells landmarks apart
+// ("box" -> "snack box"), so nothing else changes. Refused when `new_name` is empty or
+// blank, "base" or "table" (names the action already gives a meaning), or another
+// landmark's name; renaming to the same name is a change of nothing and is refused too.
+Status renameLandmark(Action& action, const std::string& name, const std::string& new_name);
+
 // "Steps 1 and 3 (right arm) are now relative to base." for people (steps from 1).
 std::string describeReassigned(const std::vector<ArmStateRef>& states, std::string_view frame);
 
@@ -87,6 +94,7 @@ struct EditRequest {
     kDeleteStep,            // step
     kDeleteLandmark,        // landmark
     kSetFreeDimensions,     // step, arm, free
+    kRenameLandmark,        // landmark, name
   };
   Kind kind = Kind::kDeleteStep;
   std::size_t step = 0;
@@ -97,6 +105,7 @@ struct EditRequest {
   std::vector<double> joints;
   GripperState gripper = GripperState::kOpen;
   std::string landmark;
+  std::string name;     // kRenameLandmark only: the landmark's new name
   FreeDimensions free;  // kSetFreeDimensions only
 };
 

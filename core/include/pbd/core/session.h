@@ -207,8 +207,9 @@ class Session {
   Response undoCreation();
   Response applyHistory(bool undo, Command command);
   Response deleteLandmarkOfCurrent(const std::string& name);
-  // Runs `change` on library action `id` under the lock unless executing or unknown; emits its answer.
-  Response changeAction(std::int64_t id, const std::function<Response()>& change);
+  // Runs `change` on library action `id` under the lock unless executing or unknown (refused
+  // as `what`: "rename action", "delete action"); emits its answer.
+  Response changeAction(std::int64_t id, const std::string& what, const std::function<Response()>& change);
   // Removes action `id` from the library and the session; `next_current` (an index
   // before the removal) becomes current, else the one before it.
   Status removeAction(std::int64_t id, std::optional<std::size_t> next_current);
@@ -219,6 +220,9 @@ class Session {
   // Resolves `address` into `request` (step index, landmark name); the reason for a
   // refusal when what it names is gone or changed since the version it saw, else empty.
   std::string resolve(const EditAddress& address, EditRequest* request) const;
+  // Which landmark of `before` the current action's landmark `i` was: the one of its name,
+  // else (a rename) the one at the same place whose name is gone; none when it is new.
+  std::optional<std::size_t> formerLandmark(const Action& before, std::size_t i) const;
   // After a change of the current action from `before` (nullptr: a new one): keeps the
   // ids of the steps that stayed (in place, or around one step added or deleted) and
   // the landmarks by name, gives the others new ones, and records those whose content
