@@ -259,7 +259,7 @@ if(PBD_NODE)
   add_test(NAME gui_novice_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/novice_test.mjs)
   set_tests_properties(gui_novice_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
-    SKIP_RETURN_CODE 77 TIMEOUT 600)
+    SKIP_RETURN_CODE 77 TIMEOUT 900)
   # Frame warnings and the generalization check on a mis-programmed Task 1, from the page.
   add_test(NAME gui_generalization_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/generalization_gui_test.mjs)
   set_tests_properties(gui_generalization_test PROPERTIES

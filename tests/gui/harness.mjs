@@ -92,3 +92,37 @@ export async function openGui(browser, url, viewport = { width: 1280, height: 80
   await page.waitForFunction(() => window.pbdScene && window.pbdScene.ready, null, { timeout: 90000 });
   return page;
 }
+
+// Saves a screenshot of `page` to `file` with callouts: `notes` is [{at: {x, y} (page
+// coordinates; a null `at`, or one off the page, is left out), text, dx, dy}], each a red dot at `at` joined to a
+// boxed text (dx, dy) pixels away. The callouts are one SVG layer over the page, removed
+// again afterwards.
+export async function labelledScreenshot(page, notes, file) {
+  await page.evaluate((notes) => {
+    const ns = 'http://www.w3.org/2000/svg';
+    const svg = document.createElementNS(ns, 'svg');
+    svg.id = 'callouts';
+    svg.setAttribute('style', 'position:fixed;inset:0;width:100%;height:100%;pointer-events:none;z-index:20');
+    document.body.appendChild(svg);  // laid out: a text's extent is known once it is in the page
+    const shown = (at) => at && at.x >= 0 && at.y >= 0 && at.x <= innerWidth && at.y <= innerHeight;
+    for (const { at, text, dx, dy } of notes.filter((n) => shown(n.at))) {
+      const x = at.x + dx, y = at.y + dy;
+      svg.insertAdjacentHTML('beforeend',
+        `<line x1="${at.x}" y1="${at.y}" x2="${x}" y2="${y}" stroke="#c00" stroke-width="2"/>` +
+        `<circle cx="${at.x}" cy="${at.y}" r="4" fill="#c00"/>`);
+      const label = document.createElementNS(ns, 'text');
+      label.setAttribute('x', x + 6);
+      label.setAttribute('y', y + 5);
+      label.setAttribute('style', 'font:bold 13px sans-serif;fill:#600');
+      label.textContent = text;
+      svg.appendChild(label);
+      const box = label.getBBox();  // the text's extent, then a white box behind it
+      const back = document.createElementNS(ns, 'rect');
+      for (const [k, v] of Object.entries({ x: box.x - 5, y: box.y - 3, width: box.width + 10, height: box.height + 6,
+                                            rx: 4, fill: '#fff', stroke: '#c00', 'stroke-width': 2 })) back.setAttribute(k, v);
+      svg.insertBefore(back, label);
+    }
+  }, notes);
+  await page.screenshot({ path: file });
+  await page.evaluate(() => document.getElementById('callouts').remove());
+}

@@ -3,7 +3,8 @@
 //
 // Everything the robot is told goes through what a person uses: the command buttons, the
 // hand's gizmo dragged with the mouse (press on a rendered handle, move, release), the
-// gizmo's translate/rotate button, right-click menus and the Shuffle button. The test sends
+// gizmo's translate/rotate button, right-click menus (a step's reference frame; renaming
+// the plate, refused when empty or taken, Ctrl+Z and Ctrl+Shift+Z) and the Shuffle button. The test sends
 // no request of its own; it reads the page's test hook (window.pbdScene) only to know
 // where things are drawn, as a person sees them, and to check what the server answered.
 // The hand is brought to each pose as a person does it: drag a handle, look where the
@@ -12,9 +13,10 @@
 // say the scene's success criterion holds; the box's distance to the plate centre is read
 // from the state the page drew.
 //
-// Environment: see harness.mjs. Screenshots go to $PBD_ARTIFACT_DIR (novice_*.png).
+// Environment: see harness.mjs. Screenshots go to $PBD_ARTIFACT_DIR (novice_*.png;
+// novice_labelled.png, with callouts, is docs/img/gui.png).
 import path from 'node:path';
-import { checker, environment, launchBrowser, openGui, startServer } from './harness.mjs';
+import { checker, environment, labelledScreenshot, launchBrowser, openGui, startServer } from './harness.mjs';
 
 const env = environment();
 // --verbose: one line per drag (what was asked, what the hand did).
@@ -75,6 +77,7 @@ try {
   console.log(`page ready after ${seconds()} s`);
   const pageErrors = [];
   const refusedMoves = [];
+  let refusedEdits = 0;
   page.on('pageerror', (e) => pageErrors.push(String(e)));
   page.on('console', (m) => {
     if (m.type() !== 'error') return;
@@ -83,6 +86,8 @@ try {
     if (where.includes('/api/reachability') && m.text().includes('409')) return;
     // A hand dragged where IK finds no solution snaps back: the page shows the refusal.
     if (where.includes('/api/arm/pose')) { refusedMoves.push(m.text()); return; }
+    // The renames refused on purpose below (an empty name, a taken one): answers the page shows.
+    if (where.includes('/api/edit') && m.text().includes('409')) { ++refusedEdits; return; }
     pageErrors.push(m.text() + (where ? ` (${where})` : ''));
   });
   // The page's own requests, to show the test made none: every /api/ request the page sends
@@ -308,7 +313,67 @@ try {
     check((await frameOf(k)) === want, `step ${k + 1}'s menu: relative to ${want} (was ${ticked ? ticked.slice(1).trim() : 'unmarked'})`);
   }
 
-  // ---- 5. a new situation, then the robot does it --------------------------------------------
+  // ---- 5. the plate renamed from its menu: refused when empty, undone, redone -----------------
+  // Right-click the plate's green box (off its centre: the place step's gripper is over it).
+  async function landmarkMenu(name) {
+    const l = (await state()).current_action.landmarks.find((x) => x.name === name);
+    const [x, y, z] = l.pose.position, r = 0.35 * l.dimensions[0], top = z + l.dimensions[2] / 2;
+    for (const [dx, dy] of [[0, r], [-r, 0], [r, 0], [0, -r]]) {
+      const p = await pageOf([x + dx, y + dy, top]);
+      await page.mouse.click(p.x, p.y, { button: 'right' });
+      if (await page.locator('#menu').isVisible() &&
+          (await page.locator('#menu .title').first().textContent()) === `Landmark ${name}`) return true;
+      await page.keyboard.press('Escape');
+    }
+    return false;
+  }
+  async function renameLandmark(name, to) {
+    if (!(await landmarkMenu(name))) return false;
+    await page.click('#menu .item:has-text("Rename")');
+    await page.fill('#menu input.rename', to);
+    await page.keyboard.press('Enter');
+    return true;
+  }
+  const placeFrames = () => page.evaluate(() => window.pbdScene.state().current_action.steps.slice(3).map((st) => st.right.frame));
+  check(await renameLandmark('plate', ''), 'right-click on the plate: its menu, "Rename"');
+  check(await waitSaid('RENAME LANDMARK refused: the new name is empty.'), 'an empty name is refused in the one wording');
+  check(await renameLandmark('plate', 'cup'), 'the plate\'s menu again');
+  check(await waitSaid('RENAME LANDMARK refused: the name cup is taken by another landmark.'), 'a taken name is refused');
+  check(await renameLandmark('plate', 'dinner plate'), 'and again: "dinner plate"');
+  check(await until(() => window.pbdScene.state().current_action.landmarks.some((l) => l.name === 'dinner plate')),
+        'the plate is renamed');
+  check(JSON.stringify(await placeFrames()) === '["dinner plate","dinner plate"]', `steps 4 and 5 follow it (${await placeFrames()})`);
+  check(await until(() => window.pbdScene.screenPosition('landmark', 'dinner plate') !== null), 'the view labels the new name');
+  await page.mouse.move(1270, 790);
+  await page.keyboard.press('Control+z');
+  check(await until(() => window.pbdScene.state().current_action.steps[4].right.frame === 'plate'), 'Ctrl+Z: plate again');
+  await page.keyboard.press('Control+Shift+z');
+  check(await until(() => window.pbdScene.state().current_action.steps[4].right.frame === 'dinner plate'),
+        'Ctrl+Shift+Z: dinner plate again (kept for the run below)');
+
+  // The picture of docs/img/gui.png: step 2 (the grasp) selected, with callouts.
+  await page.click('#steps li[data-step="1"] .arm[data-arm="right"]');
+  await until(() => window.pbdScene.ghost().visible, null, 15000);
+  await page.mouse.move(1270, 790);
+  const at = (kind, key) => page.evaluate(([kind, key]) => window.pbdScene.screenPosition(kind, key, 'right'), [kind, key]);
+  const inPanel = (selector) => page.evaluate((sel) => {
+    const r = document.querySelector(sel).getBoundingClientRect();
+    return { x: r.left, y: r.top + 10 };
+  }, selector);
+  const wrist = (await page.evaluate(() => window.pbdScene.ghost())).wrist;
+  await labelledScreenshot(page, [
+    { at: await at('step', 1), text: 'selected step: its gizmo at the tool point, axis triad', dx: -420, dy: -260 },
+    { at: await at('step', 3), text: 'step grippers, numbered; red if unreachable', dx: 60, dy: -200 },
+    { at: await at('landmark', 'dinner plate'), text: 'landmark (green), renamed from its menu', dx: 20, dy: 150 },
+    { at: await at('landmark', 'cup'), text: 'landmark named by kind', dx: 40, dy: 90 },
+    { at: wrist && (await pageOf(wrist)), text: 'blue arm: IK solution of the selected step', dx: -300, dy: 110 },
+    { at: await inPanel('#said'), text: 'what the robot said (fixed height)', dx: -280, dy: 0 },
+    { at: await inPanel('#commands'), text: 'commands by stage; greyed when refused', dx: -330, dy: 30 },
+    { at: await inPanel('#steps'), text: 'step list: hover, click, right-click', dx: -300, dy: 0 },
+  ], path.join(env.artifacts, 'novice_labelled.png'));
+  await page.keyboard.press('Escape');
+
+  // ---- 6. a new situation, then the robot does it --------------------------------------------
   const before = JSON.stringify((await state()).world.objects);
   await page.click('#shuffle');
   check(await until((b) => JSON.stringify(window.pbdScene.state().world.objects) !== b, before), 'Shuffle objects drew a new situation');
@@ -322,6 +387,7 @@ try {
   check(await waitSaid('Execution ended.', 120000), `execution ended ("${(await said()).slice(-1)[0]}")`);
   check(await waitSaid('The scene\'s success criterion holds.'), 'the page says the scene\'s success criterion holds');
   s = await state();
+  check(s.world_landmarks.some((l) => l.name === 'dinner plate'), 'perception in the new situation kept the name "dinner plate"');
   const snack = s.world.objects.find((o) => o.name === 'snack box').pose.position;
   const plate = s.world.objects.find((o) => o.name === 'plate').pose.position;
   const miss = Math.hypot(snack[0] - plate[0], snack[1] - plate[1]);
@@ -330,6 +396,7 @@ try {
   await page.screenshot({ path: path.join(env.artifacts, 'novice_executed.png') });
 
   check(pageErrors.length === 0, `no errors in the page (${pageErrors.join(' | ')})`);
+  check(refusedEdits === 2, `two edits refused, the empty and the taken name (${refusedEdits})`);
   const moves = requests.filter((r) => r === 'POST /api/arm/pose').length;
   console.log(`${moves} hand moves from gizmo drags (${refusedMoves.length} refused by IK and snapped back); ` +
               `${requests.length} API requests, all from the page`);
