@@ -642,14 +642,19 @@ TEST_F(SessionTest, EditsByIdReachTheStepShownOrAreRefusedWhenItChanged) {
   EXPECT_EQ(session().edit(del, {third, std::nullopt, now.version}).outcome, Outcome::kRefused);
 }
 
+// One step of the right arm 10 cm above `object` (recorded with a plate beside it), relative to it.
+void oneStepAbove(SessionTest& t, const std::string& object) {
+  t.source.landmarks = {makeObjectLandmark(object, makePose(0.55, -0.3, 0.75), {0.1, 0.07, 0.03}),
+                        makeObjectLandmark("plate", makePose(0.55, -0.15, 0.74), {0.25, 0.25, 0.02})};
+  emptyAction(t);
+  t.session().handle(Command::kRecordObjectPoses);
+  t.session().handle(Command::kReleaseRightArm);
+  t.robot.ee_pose[0] = makePose(0.55, -0.3, 0.85);
+  t.session().handle(Command::kSavePose);
+}
+
 TEST_F(SessionTest, DeletingALandmarkSaysWhatMovedToTheBase) {
-  source.landmarks = {makeObjectLandmark("sponge", makePose(0.55, -0.3, 0.75), {0.1, 0.07, 0.03}),
-                      makeObjectLandmark("plate", makePose(0.55, -0.15, 0.74), {0.25, 0.25, 0.02})};
-  emptyAction(*this);
-  session().handle(Command::kRecordObjectPoses);
-  session().handle(Command::kReleaseRightArm);
-  robot.ee_pose[0] = makePose(0.55, -0.3, 0.85);
-  session().handle(Command::kSavePose);
+  oneStepAbove(*this, "sponge");
   ASSERT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "sponge");
   ASSERT_EQ(session().snapshot().landmark_ids.size(), 2u);
   const std::uint64_t sponge = session().snapshot().landmark_ids[0];
@@ -663,13 +668,7 @@ TEST_F(SessionTest, DeletingALandmarkSaysWhatMovedToTheBase) {
 }
 
 TEST_F(SessionTest, RenamingALandmarkKeepsItsIdMovesItsStepsAndIsUndoable) {
-  source.landmarks = {makeObjectLandmark("box", makePose(0.55, -0.3, 0.75), {0.1, 0.07, 0.03}),
-                      makeObjectLandmark("plate", makePose(0.55, -0.15, 0.74), {0.25, 0.25, 0.02})};
-  emptyAction(*this);
-  session().handle(Command::kRecordObjectPoses);
-  session().handle(Command::kReleaseRightArm);
-  robot.ee_pose[0] = makePose(0.55, -0.3, 0.85);
-  session().handle(Command::kSavePose);
+  oneStepAbove(*this, "box");
   ASSERT_EQ(session().snapshot().current_action->steps[0].arm(Arm::kRight).frame, "box");
   const SessionSnapshot seen = session().snapshot();
   const std::uint64_t box = seen.landmark_ids[0];
