@@ -250,10 +250,12 @@ endif()
 # scripts/build-gui.sh). Skipped (exit 77) when /usr/bin/chromium is absent.
 find_program(PBD_NODE node)
 if(PBD_NODE)
+  # 600 s: at load average 19 every check passed until REPEAT ACTION UNTIL DONE, which started
+  # at 250 s, and the run was cut at 300 s.
   add_test(NAME gui_browser_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/serve_gui_test.mjs)
   set_tests_properties(gui_browser_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
-    SKIP_RETURN_CODE 77 TIMEOUT 300)
+    SKIP_RETURN_CODE 77 TIMEOUT 600)
   # A novice programs the default pick-and-place by mouse alone (gizmo drags, menus,
   # buttons; no request of the test's own), shuffles, executes and reads the success.
   add_test(NAME gui_novice_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/novice_test.mjs)
