@@ -263,7 +263,7 @@ export function drawAction(s, selected = null) {
                              new THREE.MeshStandardMaterial({ color: 0x22cc44, transparent: true, opacity: 0.45,
                                                               emissive: 0x000000, depthWrite: false }));
     setPose(m, l.pose);
-    m.userData.pick = { kind: 'landmark', name: l.name, id: l.id, deletable: !!(action && action.landmarks.length) };
+    m.userData.pick = { kind: 'landmark', name: l.name, id: l.id, editable: !!(action && action.landmarks.length) };
     interactive.push(m);
     actionGroup.add(m);
     ++counts.landmarks;
@@ -526,6 +526,14 @@ export function screenPosition(kind, key, arm = 'right') {
   else if (kind === 'object') target = worldGroup.children.find((m) => m.userData.pick && m.userData.pick.name === key);
   else if (kind === 'gizmo' && gizmo.enabled) return toPage(gizmoTarget.getWorldPosition(new THREE.Vector3()));
   return target ? centreOnPage(target) : null;
+}
+// Page coordinates of a point of the scene ([x, y, z] in base_link).
+export const pageOf = (point) => toPage(new THREE.Vector3(...point));
+// The gizmo as drawn: its pose (base_link), its mode and the handle under the pointer, lit
+// ('X', 'Y', 'Z', 'XY', ..., 'E' or null); null when it is hidden.
+export function gizmoShown() {
+  if (!gizmo.enabled) return null;
+  return { pose: poseOf(gizmoTarget), mode: gizmo.getMode(), handle: gizmo.axis };
 }
 // Page coordinates of the centre of an object's meshes (a selected gripper's axis triad
 // does not move it).
