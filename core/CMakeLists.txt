@@ -15,6 +15,7 @@ add_library(pbd_core
   src/edits.cpp
   src/free_dimensions.cpp
   src/mirror.cpp
+  src/motion.cpp
   src/frame_warnings.cpp
   src/contact_intent.cpp
   src/history.cpp

@@ -35,6 +35,7 @@ pbd_add_test(core_tests SOURCES
   core/refusal_test.cpp
   core/free_dimensions_test.cpp
   core/mirror_test.cpp
+  core/motion_test.cpp
   core/contact_intent_test.cpp
 )
 

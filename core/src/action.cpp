@@ -69,6 +69,11 @@ Status validateAction(const Action& action) {
       if ((s.free.bits & ~kAllFreeDimensionBits) != 0)
         return Status::Error(where + "free dimensions mask " + std::to_string(s.free.bits) +
                              " has bits that name no dimension");
+      for (std::size_t m = 0; m < s.motion.size(); ++m)
+        if (!isRigidTransform(s.motion[m], 1e-6, &why))
+          return Status::Error(where + "recorded motion, sample " + std::to_string(m + 1) + ": " + why);
+      if (!s.motion.empty() && !s.free.none())
+        return Status::Error(where + "a recorded motion cannot leave dimensions free (the path fixes them all)");
       if (s.contacts)
         for (const auto& c : *s.contacts)
           if (c != "table" && (c == kBaseLandmarkName || !findLandmark(action, c)))

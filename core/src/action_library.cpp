@@ -1,8 +1,15 @@
 // The action library on SQLite (contract in pbd/core/action_library.h).
 //
-// Schema version 3 (what this build writes): version 2 and the columns and tables of
-// kMigrateV2ToV3 below (a new file is made as version 2 and migrated, so the two
-// cannot differ):
+// Schema version 4 (what this build writes): version 3 and the columns of kMigrateV3ToV4
+// below (a new file is made as version 2 and migrated, so they cannot differ):
+//
+//   arm_states.motion BLOB DEFAULT NULL                    -- recorded motion (core/motion.h):
+//                                                          --   float64 little-endian px py pz qx qy qz qw
+//                                                          --   per sample, relative to the arm state's
+//                                                          --   pose; NULL or empty: a keyframe
+//
+// Schema version 3 (migrated at open): version 2 and the columns and tables of
+// kMigrateV2ToV3 below:
 //
 //   programs(id INTEGER PRIMARY KEY AUTOINCREMENT, name TEXT NOT NULL UNIQUE,
 //            created_utc, modified_utc)                   -- core/program.h
@@ -320,6 +327,25 @@ ALTER TABLE arm_states ADD COLUMN free_dims INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE arm_states ADD COLUMN contacts TEXT DEFAULT NULL;
 )sql";
 
+// Version 3 -> 4, with the same rules as 2 -> 3.
+constexpr const char* kMigrateV3ToV4 = R"sql(
+-- Recorded motions: the samples of an arm state's path, relative to its pose (core/motion.h); NULL: a keyframe.
+ALTER TABLE arm_states ADD COLUMN motion BLOB DEFAULT NULL;
+)sql";
+
+// The motion samples as 7 float64 per pose (position, then the quaternion x y z w).
+std::vector<double> flattenMotion(const std::vector<Pose>& motion) {
+  std::vector<double> out;
+  out.reserve(motion.size() * 7);
+  for (const Pose& m : motion) {
+    const PositionQuaternion pq = toPositionQuaternion(m);  // as bindPose stores a pose
+    for (double v : {pq.position.x(), pq.position.y(), pq.position.z(), pq.orientation.x(), pq.orientation.y(),
+                     pq.orientation.z(), pq.orientation.w()})
+      out.push_back(v);
+  }
+  return out;
+}
+
 // "a\nb" for {"a", "b"} (landmark names hold no newline: validateAction).
 std::string encodeContacts(const std::vector<std::string>& names) {
   std::string out;
@@ -527,7 +553,8 @@ void createLibraryFile(const std::string& path) {
     Transaction tx(c.db, path);
     exec(c.db, path, kCreateSchemaV2);
     exec(c.db, path, kMigrateV2ToV3);
-    exec(c.db, path, "UPDATE schema_version SET version = 3");
+    exec(c.db, path, kMigrateV3ToV4);
+    exec(c.db, path, "UPDATE schema_version SET version = 4");
     tx.commit();
     // Fold the WAL into the main file so that the file linked into place is complete
     // on its own (closing the last connection would do the same; be explicit).
@@ -616,6 +643,15 @@ struct ActionLibrary::Impl {
       }
       version = 3;
     }
+    if (version == 3) {
+      try {
+        exec(db(), path, kMigrateV3ToV4);
+        exec(db(), path, "UPDATE schema_version SET version = 4");
+      } catch (const LibraryError& e) {
+        fail(path, std::string("migration from schema version 3 to 4 failed, file unchanged: ") + e.what());
+      }
+      version = 4;
+    }
     // The migrated actions must be exactly as sound as freshly written ones.
     Stmt ids(db(), path, "SELECT id FROM actions ORDER BY id");
     while (ids.step()) {
@@ -680,7 +716,7 @@ struct ActionLibrary::Impl {
     Stmt step_q(db(), path, "INSERT INTO steps (action_id, idx) VALUES (?, ?)");
     Stmt arm_q(db(), path,
                "INSERT INTO arm_states (action_id, step, arm, frame, px, py, pz, qx, qy, qz, qw, gripper, joints, "
-               "free_dims, contacts) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+               "free_dims, contacts, motion) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (std::size_t i = 0; i < action.steps.size(); ++i) {
       step_q.reset();
       step_q.bind(1, id).bind(2, static_cast<std::int64_t>(i));
@@ -694,6 +730,8 @@ struct ActionLibrary::Impl {
         arm_q.bind(14, static_cast<std::int64_t>(s.free.bits));
         if (s.contacts) arm_q.bind(15, encodeContacts(*s.contacts));
         else arm_q.bindNull(15);
+        if (!s.motion.empty()) arm_q.bindBlob(16, encodeJoints(flattenMotion(s.motion)));
+        else arm_q.bindNull(16);
         arm_q.run();
       }
     }
@@ -728,6 +766,23 @@ struct ActionLibrary::Impl {
     if (!p.allFinite() || !isValidQuaternion(o, 1e-6))
       fail(path, where + ": stored pose is not finite or its quaternion is not unit length");
     return poseFromPositionQuaternion(p, o);
+  }
+
+  // The motion BLOB (flattenMotion's layout) as poses.
+  std::vector<Pose> readMotion(const std::string& blob, const std::string& where) const {
+    std::vector<double> v;
+    if (!decodeJoints(blob, &v) || v.size() % 7 != 0)
+      fail(path, where + ": motion BLOB size is not a multiple of 56 (7 float64 per sample)");
+    std::vector<Pose> motion;
+    for (std::size_t i = 0; i < v.size(); i += 7) {
+      const Eigen::Vector3d p(v[i], v[i + 1], v[i + 2]);
+      const Eigen::Quaterniond o(v[i + 6], v[i + 3], v[i + 4], v[i + 5]);
+      if (!p.allFinite() || !isValidQuaternion(o, 1e-6))
+        fail(path, where + ": motion sample " + std::to_string(i / 7 + 1) +
+                       " is not finite or its quaternion is not unit length");
+      motion.push_back(poseFromPositionQuaternion(p, o));
+    }
+    return motion;
   }
 
   // Loads action `id` and checks it; nullopt when there is none; LibraryError when
@@ -774,7 +829,7 @@ struct ActionLibrary::Impl {
     std::vector<std::array<bool, 2>> seen(num_steps, {false, false});
     {
       Stmt q(db(), path,
-             "SELECT step, arm, frame, px, py, pz, qx, qy, qz, qw, gripper, joints, free_dims, contacts FROM arm_states "
+             "SELECT step, arm, frame, px, py, pz, qx, qy, qz, qw, gripper, joints, free_dims, contacts, motion FROM arm_states "
              "WHERE action_id = ? ORDER BY step");
       q.bind(1, id);
       while (q.step()) {
@@ -795,6 +850,7 @@ struct ActionLibrary::Impl {
           fail(path, sw + ": free_dims " + std::to_string(free) + " is not a mask of the six pose dimensions");
         s.free.bits = static_cast<std::uint8_t>(free);
         if (q.type(13) != SQLITE_NULL) s.contacts = decodeContacts(q.text(13));
+        if (q.type(14) != SQLITE_NULL) s.motion = readMotion(q.blob(14), sw);
       }
     }
     for (std::size_t k = 0; k < num_steps; ++k)

@@ -28,6 +28,8 @@ const std::vector<CommandInfo>& allCommands() {
       {Command::kPreviousAction, "PREVIOUS ACTION", "previous_action"},
       {Command::kUndo, "UNDO", "undo"},
       {Command::kRepeatActionUntilDone, "REPEAT ACTION UNTIL DONE", "repeat_action_until_done"},
+      {Command::kRecordMotion, "RECORD MOTION", "record_motion"},
+      {Command::kStopRecordingMotion, "STOP RECORDING MOTION", "stop_recording_motion"},
   };
   return kCommands;
 }

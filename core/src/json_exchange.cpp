@@ -74,6 +74,12 @@ Json armStateToJson(const ArmState& s) {
     j["free"] = std::move(free);
   }
   if (s.contacts) j["contacts"] = *s.contacts;  // absent: derived from the demonstration
+  // Recorded motion (core/motion.h): written only for a motion, samples relative to "pose".
+  if (!s.motion.empty()) {
+    Json motion = Json::array();
+    for (const Pose& m : s.motion) motion.push_back(poseToJson(m));
+    j["motion"] = std::move(motion);
+  }
   return j;
 }
 
@@ -220,7 +226,7 @@ class Reader {
   }
 
   ArmState armState(const Json& j, const std::string& path, const std::set<std::string>& landmark_names) const {
-    checkFields(j, path, {"frame", "pose", "gripper"}, {"joints", "free", "contacts"});
+    checkFields(j, path, {"frame", "pose", "gripper"}, {"joints", "free", "contacts", "motion"});
     ArmState s;
     s.frame = string(j["frame"], join(path, "frame"));
     if (s.frame != kBaseLandmarkName && !landmark_names.count(s.frame))
@@ -236,6 +242,13 @@ class Reader {
       for (std::size_t i = 0; i < joints.size(); ++i) s.joints.push_back(number(joints[i], index(jpath, i)));
     }
     if (j.contains("free")) s.free = freeDimensions(j["free"], join(path, "free"));
+    if (j.contains("motion")) {
+      const std::string mpath = join(path, "motion");
+      const Json& samples = array(j["motion"], mpath);
+      for (std::size_t i = 0; i < samples.size(); ++i) s.motion.push_back(pose(samples[i], index(mpath, i)));
+      if (!s.motion.empty() && !s.free.none())
+        error(mpath, "a recorded motion cannot leave dimensions free (the path fixes them all)");
+    }
     if (j.contains("contacts")) {
       const std::string cpath = join(path, "contacts");
       const Json& contacts = array(j["contacts"], cpath);

@@ -24,6 +24,9 @@ Landmark mirrorLandmark(Landmark landmark) {
 
 ArmState mirrorArmState(ArmState state, const MirrorOptions& options) {
   state.pose = mirrorPose(state.pose);
+  // The reflection is a homomorphism (S (A B) S = (S A S)(S B S)), so samples relative to
+  // the step's pose mirror on their own.
+  for (Pose& m : state.motion) m = mirrorPose(m);
   if (options.joint_signs.size() == state.joints.size()) {
     for (std::size_t j = 0; j < state.joints.size(); ++j) state.joints[j] *= options.joint_signs[j];
   } else {

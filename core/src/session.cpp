@@ -81,13 +81,17 @@ bool SessionOptions::IsValid(std::string* error) const {
     if (error) *error = "repeat: " + why;
     return false;
   }
+  if (std::string why; !motion.IsValid(&why)) {
+    if (error) *error = "motion: " + why;
+    return false;
+  }
   return true;
 }
 
 Session::Session(Robot& robot, LandmarkSource& landmarks, Executor& executor, Voice* voice, ActionLibrary& library,
                  SessionOptions options)
     : robot_(robot), landmarks_(landmarks), executor_(executor), voice_(voice), library_(library),
-      options_(std::move(options)) {
+      options_(std::move(options)), motion_(options_.motion) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("session options: " + error);
   for (const auto& entry : library_.list()) action_ids_.push_back(entry.id);
@@ -141,9 +145,10 @@ Response Session::handle(std::string_view text) {
 Response Session::handle(Command command) {
   Lock lock(*this);
   confirmation_.clear();
-  Response r = (executing_ && command != Command::kStopExecution)
-                   ? busy(command)
-                   : dispatch(command);
+  std::optional<Response> recording = refuseWhileRecording(command);
+  Response r = (executing_ && command != Command::kStopExecution) ? busy(command)
+               : recording                                        ? *recording
+                                                                  : dispatch(command);
   robot_.gesture(r.gaze);
   if (voice_) voice_->say(r.sentence);
   emit({SessionEvent::Kind::kResponse, r});
@@ -176,6 +181,8 @@ Response Session::dispatch(Command command) {
     case Command::kPreviousAction: return switchAction(command, -1);
     case Command::kUndo: return undo();
     case Command::kRepeatActionUntilDone: return repeatAction();
+    case Command::kRecordMotion: return recordMotion();
+    case Command::kStopRecordingMotion: return stopRecordingMotion();
   }
   return refuse(command, "unknown command");
 }
@@ -315,6 +322,79 @@ Response Session::savePose(Command command) {
     return refuse(command, s.message());
   released_since_step_ = {false, false};
   return respond(command, Response::Outcome::kDone, "Saved pose " + std::to_string(number) + ".", GazeGesture::kNod);
+}
+
+std::optional<Response> Session::refuseWhileRecording(Command command) const {
+  if (!motion_.recording()) return std::nullopt;
+  switch (command) {
+    case Command::kTestMicrophone:
+    case Command::kReleaseRightArm:
+    case Command::kReleaseLeftArm:
+    case Command::kHoldRightArm:
+    case Command::kHoldLeftArm:
+    case Command::kRecordMotion:
+    case Command::kStopRecordingMotion: return std::nullopt;
+    default: break;
+  }
+  return refuse(command, "a motion is being recorded", "Say STOP RECORDING MOTION first");
+}
+
+std::array<Pose, 2> Session::armPoses() const {
+  return {robot_.endEffectorPose(Arm::kRight), robot_.endEffectorPose(Arm::kLeft)};
+}
+
+Response Session::recordMotion() {
+  const Command c = Command::kRecordMotion;
+  if (!current_) return refuse(c, "there is no action to record the motion to", "Create a new action first");
+  if (motion_.recording())
+    return respond(c, Response::Outcome::kNoChange, "Already recording motion.", GazeGesture::kNod);
+  motion_.start(armPoses());
+  ++version_;
+  return respond(c, Response::Outcome::kDone, "Recording motion.", GazeGesture::kNod);
+}
+
+int Session::sampleMotion() {
+  Lock lock(*this);
+  if (!motion_.recording()) return 0;
+  const int kept = motion_.sample(armPoses());
+  if (kept > 0) ++version_;
+  return kept;
+}
+
+Response Session::stopRecordingMotion() {
+  const Command c = Command::kStopRecordingMotion;
+  if (!motion_.recording()) return refuse(c, "no motion is being recorded", "Say RECORD MOTION first");
+  const std::array<std::vector<Pose>, 2> paths = motion_.stop(armPoses());
+  ++version_;
+  if (!current_) return refuse(c, "the action the motion was recorded for is gone", "Create a new action first");
+  Step step = currentStep();
+  // The frames are those SAVE POSE gives the end; the path is expressed in them.
+  Action merged = *current_;
+  (void)mergeLandmarks(merged, world_);
+  std::size_t samples = 0;
+  for (Arm arm : kArms) {
+    const std::vector<Pose>& path = paths[static_cast<std::size_t>(arm)];
+    if (!MotionRecorder::moved(path, options_.motion)) continue;
+    ArmState& state = step.arm(arm);
+    const Pose frame = findLandmark(merged, state.frame)->pose;
+    std::vector<Pose> in_frame;
+    for (const Pose& p : path) in_frame.push_back(expressInFrame(p, frame));
+    setMotionPath(state, in_frame);
+    samples = std::max(samples, path.size());
+  }
+  if (samples == 0)
+    return respond(c, Response::Outcome::kNoChange, "No arm moved; no motion was saved.", GazeGesture::kShake);
+  const std::size_t number = current_->steps.size() + 1;
+  const std::string sentence = "Saved motion as pose " + std::to_string(number) + ".";
+  if (Status s = changeCurrent(sentence,
+                               [&](Action& a) {
+                                 if (Status m = mergeLandmarks(a, world_); !m) return m;
+                                 return appendStep(a, step);
+                               });
+      !s)
+    return refuse(c, s.message());
+  released_since_step_ = {false, false};
+  return respond(c, Response::Outcome::kDone, sentence, GazeGesture::kNod);
 }
 
 std::optional<Response> Session::refuseExecution(Command c) {
@@ -790,6 +870,8 @@ SessionSnapshot Session::buildSnapshot() const {
   s.step_ids = step_ids_;
   s.landmark_ids = landmark_ids_;
   s.question = confirmation_.pending();
+  s.recording_motion = motion_.recording();
+  s.motion_samples = motion_.sizes();
   if (current_) {
     auto it = histories_.find(current_->id);
     if (it != histories_.end()) {

@@ -682,17 +682,17 @@ TEST(ActionLibrary, MigratesVersion2ToVersion3WithProgramTables) {
     Program p{0, "stack all", {{5, true}}};
     EXPECT_GT(lib.insertProgram(p), 0);
   }
-  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), 3);
+  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), ActionLibrary::kSchemaVersion);
   EXPECT_EQ(rawInt(path, "SELECT repeat FROM program_items"), 1);
   auto again = ActionLibrary::open(path);
-  EXPECT_EQ(again.openedSchemaVersion(), 3);
+  EXPECT_EQ(again.openedSchemaVersion(), ActionLibrary::kSchemaVersion);
   EXPECT_EQ(again.findProgramByName("stack all")->items[0].action_id, 5);
   // A read-only open of a version-2 file is refused rather than migrated.
   const std::string other = dir.file("v2b.db");
   rawSql(other, kSchemaV2OneAction);
   ActionLibrary::OpenOptions ro;
   ro.read_only = true;
-  EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(other, ro), LibraryError, HasSubstr("schema version 2 needs migrating to 3"));
+  EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(other, ro), LibraryError, HasSubstr("schema version 2 needs migrating to 4"));
   EXPECT_EQ(rawInt(other, "SELECT version FROM schema_version"), 2);
 }
 
@@ -700,7 +700,8 @@ TEST(ActionLibrary, MigratesVersion2ToVersion3WithProgramTables) {
 // added dropped, the version row 2), as every build before version 3 wrote it.
 constexpr const char* kBackToVersion2 =
     "DROP TABLE program_items; DROP TABLE programs; ALTER TABLE arm_states DROP COLUMN contacts; "
-    "ALTER TABLE arm_states DROP COLUMN free_dims; UPDATE schema_version SET version = 2;";
+    "ALTER TABLE arm_states DROP COLUMN free_dims; ALTER TABLE arm_states DROP COLUMN motion; "
+    "UPDATE schema_version SET version = 2;";
 
 TEST(ActionLibrary, MigratesVersion2ToStoreContactsAndKeepsEveryAction) {
   TempDir dir;
@@ -712,7 +713,7 @@ TEST(ActionLibrary, MigratesVersion2ToStoreContactsAndKeepsEveryAction) {
   ASSERT_EQ(rawInt(path, "SELECT count(*) FROM pragma_table_info('arm_states') WHERE name = 'contacts'"), 0);
   auto lib = ActionLibrary::open(path);
   EXPECT_EQ(lib.openedSchemaVersion(), 2);
-  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), 3);
+  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), ActionLibrary::kSchemaVersion);
   EXPECT_EQ(lib.list().size(), before);
   const Action migrated = *lib.load(lib.list()[0].id);
   EXPECT_EQ(migrated.steps.size(), first.steps.size());
@@ -736,6 +737,49 @@ TEST(ActionLibrary, MigratesVersion2ToStoreContactsAndKeepsEveryAction) {
   wrong.steps[0].arm(Arm::kRight).contacts = std::vector<std::string>{"cup"};
   EXPECT_ANY_THROW(lib.insert(wrong));
   EXPECT_FALSE(lib.findByName("wrong contact"));
+}
+
+// A version-3 file: a new library taken back to the version-3 layout (the motion column
+// dropped, the version row 3), as every build before version 4 wrote it.
+constexpr const char* kBackToVersion3 =
+    "ALTER TABLE arm_states DROP COLUMN motion; UPDATE schema_version SET version = 3;";
+
+TEST(ActionLibrary, MigratesVersion3ToStoreRecordedMotions) {
+  TempDir dir;
+  const std::string path = dir.file("v3.db");
+  std::vector<Action> stored;
+  {
+    auto lib = ActionLibrary::open(path);
+    Action a = pickSponge();
+    a.name = "kept as keyframes";
+    a.steps[0].arm(Arm::kRight).free.bits = 1;  // a version-3 column keeps its value
+    stored.push_back(a);
+    lib.insert(a);
+  }
+  rawSql(path, kBackToVersion3);
+  ASSERT_EQ(rawInt(path, "SELECT count(*) FROM pragma_table_info('arm_states') WHERE name = 'motion'"), 0);
+  auto lib = ActionLibrary::open(path);
+  EXPECT_EQ(lib.openedSchemaVersion(), 3);
+  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), 4);
+  EXPECT_EQ(rawInt(path, "SELECT count(*) FROM arm_states WHERE motion IS NOT NULL"), 0);
+  const Action migrated = *lib.findByName("kept as keyframes");
+  EXPECT_EQ(test::differenceBetween(migrated, stored[0], 1e-12), "");
+  for (const auto& step : migrated.steps)
+    for (Arm arm : kArms) EXPECT_TRUE(step.arm(arm).motion.empty()) << "a migrated step is a keyframe";
+  // A motion is stored and read back sample by sample.
+  Action wipe = pickSponge();
+  wipe.name = "wipe";
+  for (int i = 0; i < 5; ++i)
+    wipe.steps[1].arm(Arm::kRight).motion.push_back(
+        makePose(-0.02 * i, 0.01 * (i % 2), 0.0, 0.0, 0.1 * i, 0.0));
+  const auto id = lib.insert(wipe);
+  const Action back = *ActionLibrary::open(path).load(id);
+  EXPECT_EQ(test::differenceBetween(back, wipe, 1e-12), "");
+  EXPECT_EQ(rawInt(path, "SELECT length(motion) FROM arm_states WHERE motion IS NOT NULL"), 5 * 7 * 8);
+  // A stored motion BLOB of the wrong size is refused with the step named.
+  rawSql(path, "UPDATE arm_states SET motion = X'00' WHERE motion IS NOT NULL");
+  EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(path).load(id), LibraryError,
+                            HasSubstr("step 2: motion BLOB size is not a multiple of 56"));
 }
 
 }  // namespace

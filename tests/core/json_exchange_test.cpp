@@ -115,6 +115,27 @@ TEST(JsonExchange, FreeDimensionsAreNamesWrittenOnlyWhenSome) {
   expectImportError(doc, "actions[0].steps[0].right.free", "");
 }
 
+TEST(JsonExchange, RecordedMotionRoundTripsRelativeToItsStep) {
+  Json doc = cupDocument();
+  EXPECT_FALSE(doc["actions"][0]["steps"][0]["right"].contains("motion")) << "a keyframe exports as before";
+  Action a = cupAction();
+  for (int i = 0; i < 3; ++i) a.steps[1].arm(Arm::kRight).motion.push_back(makePose(-0.03 * i, 0.02, 0.0, 0, 0, 0.2 * i));
+  doc = Json::parse(exportActionsJson({a}));
+  ASSERT_EQ(doc["actions"][0]["steps"][1]["right"]["motion"].size(), 3u);
+  EXPECT_NEAR(doc["actions"][0]["steps"][1]["right"]["motion"][2]["position"][0].get<double>(), -0.06, 1e-12);
+  const Action back = importActionsJson(doc.dump(), "x").at(0);
+  ASSERT_EQ(back.steps[1].arm(Arm::kRight).motion.size(), 3u);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_TRUE(back.steps[1].arm(Arm::kRight).motion[i].isApprox(a.steps[1].arm(Arm::kRight).motion[i], 1e-12));
+  EXPECT_TRUE(back.steps[0].arm(Arm::kRight).motion.empty());
+
+  doc["actions"][0]["steps"][1]["right"]["motion"][1]["orientation"]["w"] = 3.0;
+  expectImportError(doc, "actions[0].steps[1].right.motion[1].orientation", "not unit length");
+  doc = Json::parse(exportActionsJson({a}));
+  doc["actions"][0]["steps"][1]["right"]["free"] = Json::parse(R"(["x"])");
+  expectImportError(doc, "actions[0].steps[1].right.motion", "cannot leave dimensions free");
+}
+
 TEST(JsonExchange, ContactsRoundTripAndNameLandmarksOrTheTable) {
   Action a = cupAction();
   a.steps[0].arm(Arm::kRight).contacts = std::vector<std::string>{"cup", "table"};

@@ -27,6 +27,9 @@ ArmState randomArmState(std::mt19937& rng, const Action& action) {
     for (int j = 0; j < 7; ++j) s.joints.push_back(uniform(rng, -3.0, 3.0));
   // Relaxed relativity: a quarter of the arm states leave some coordinates free.
   if (uniformInt(rng, 0, 3) == 0) s.free.bits = static_cast<std::uint8_t>(uniformInt(rng, 1, kAllFreeDimensionBits));
+  // Recorded motions: a quarter of the others carry 1-8 samples (a path fixes every dimension).
+  else if (uniformInt(rng, 0, 3) == 0)
+    for (int m = uniformInt(rng, 1, 8); m > 0; --m) s.motion.push_back(randomPose(rng));
   return s;
 }
 
@@ -168,6 +171,10 @@ std::string differenceBetween(const Action& a, const Action& b, double tol, bool
       if (x.free != y.free) return w + "free dimensions";
       if (x.joints != y.joints) return w + "joints";
       if (x.contacts != y.contacts) return w + "contacts";
+      if (x.motion.size() != y.motion.size())
+        return w + "motion samples " + std::to_string(x.motion.size()) + " vs " + std::to_string(y.motion.size());
+      for (std::size_t m = 0; m < x.motion.size(); ++m)
+        if (poseDiffers(x.motion[m], y.motion[m])) return w + "motion sample " + std::to_string(m + 1);
     }
   return "";
 }

@@ -82,6 +82,21 @@ void executing(SessionTest& t) {
   ASSERT_EQ(t.session().handle(Command::kExecuteAction).outcome, Outcome::kDone);
 }
 void rightReleased(SessionTest& t) { t.robot.stiff[0] = false; }
+// RECORD MOTION in an empty action with the right arm released.
+void recording(SessionTest& t) {
+  emptyAction(t);
+  rightReleased(t);
+  t.robot.ee_pose[0] = makePose(0.5, -0.3, 0.9);
+  ASSERT_EQ(t.session().handle(Command::kRecordMotion).outcome, Outcome::kDone);
+}
+// The right arm moved 10 cm along y in 1 cm steps while recording, sampled at each.
+void recordedStroke(SessionTest& t) {
+  recording(t);
+  for (int i = 1; i <= 10; ++i) {
+    t.robot.ee_pose[0] = makePose(0.5, -0.3 + 0.01 * i, 0.9);
+    t.session().sampleMotion();
+  }
+}
 void leftReleased(SessionTest& t) { t.robot.stiff[1] = false; }
 void rightClosed(SessionTest& t) { t.robot.gripper[0] = GripperState::kClosed; }
 void objectsOnTable(SessionTest& t) {
@@ -173,6 +188,35 @@ std::vector<Row> table() {
        [](SessionTest& t) {
          EXPECT_FALSE(t.session().executing());
          EXPECT_EQ(t.executor.starts, 0);
+       }},
+      {"no action", noAction, Command::kRecordMotion, Outcome::kRefused,
+       "RECORD MOTION refused: there is no action to record the motion to. Create a new action first.", nullptr},
+      {"empty action", emptyAction, Command::kRecordMotion, Outcome::kDone, "Recording motion.",
+       [](SessionTest& t) { EXPECT_TRUE(t.session().snapshot().recording_motion); }},
+      {"recording", recording, Command::kRecordMotion, Outcome::kNoChange, "Already recording motion.", nullptr},
+      {"recording", recording, Command::kSavePose, Outcome::kRefused,
+       "SAVE POSE refused: a motion is being recorded. Say STOP RECORDING MOTION first.", nullptr},
+      {"not recording", twoSteps, Command::kStopRecordingMotion, Outcome::kRefused,
+       "STOP RECORDING MOTION refused: no motion is being recorded. Say RECORD MOTION first.", nullptr},
+      {"recording, no arm moved", recording, Command::kStopRecordingMotion, Outcome::kNoChange,
+       "No arm moved; no motion was saved.", [](SessionTest& t) {
+         EXPECT_EQ(t.steps(), 0u);
+         EXPECT_FALSE(t.session().snapshot().recording_motion);
+       }},
+      {"recording, right arm moved 10 cm", recordedStroke, Command::kStopRecordingMotion, Outcome::kDone,
+       "Saved motion as pose 1.", [](SessionTest& t) {
+         ASSERT_EQ(t.steps(), 1u);
+         const Action a = *t.session().snapshot().current_action;
+         const ArmState& right = a.steps[0].arm(Arm::kRight);
+         // The start and the ten samples; the end is the step's pose (the last sample).
+         EXPECT_EQ(right.motion.size(), 10u);
+         const std::vector<Pose> path = motionPathInFrame(right);
+         EXPECT_NEAR(pathLength(path), 0.10, 1e-9);
+         EXPECT_NEAR((*absolutePose(a, right)).translation().y(), -0.2, 1e-12);
+         EXPECT_TRUE(a.steps[0].arm(Arm::kLeft).motion.empty()) << "the left arm stayed put";
+         EXPECT_FALSE(t.session().snapshot().recording_motion);
+         // Stored: the library has the same path.
+         EXPECT_EQ(t.library->load(a.id)->steps[0].arm(Arm::kRight).motion.size(), 10u);
        }},
       {"not executing", twoSteps, Command::kStopExecution, Outcome::kNoChange, "There is no execution to stop.", nullptr},
       {"executing", executing, Command::kStopExecution, Outcome::kDone, "Stopping execution.",

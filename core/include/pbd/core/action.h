@@ -47,6 +47,11 @@ struct ArmState {
   // What the step may touch (action landmark names and "table", core/contact_intent.h),
   // when edited; unset: derived from the demonstration (deriveIntendedContacts).
   std::optional<std::vector<std::string>> contacts;
+  // Recorded motion (core/motion.h): the poses the arm passes through on its way into this
+  // step, in order, each relative to `pose` (a sample's pose in `frame` is pose * motion[i]);
+  // the end, `pose` itself, is not repeated. Default empty: a keyframe, reached by the
+  // straight joint-space move of the paper's representation.
+  std::vector<Pose> motion;
 };
 
 struct Step {
@@ -79,8 +84,9 @@ std::vector<std::string> usedLandmarks(const Action& action);
 
 // Checks every invariant: landmark names unique and valid (isValidLandmark), no
 // stored landmark named "base", every arm state's frame resolves, every pose rigid
-// and finite, joints finite. The message names the first offending element, e.g.
-// "step 3, right arm: frame 'cup 2' is not a landmark of the action".
+// and finite, joints finite, motion samples rigid and finite, and no arm state both
+// with a recorded motion and free dimensions (a path has no coordinates to choose).
+// The message names the first offending element, e.g. "step 3, right arm: frame 'cup 2' is not a landmark of the action".
 Status validateAction(const Action& action);
 
 }  // namespace pbd

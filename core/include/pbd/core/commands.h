@@ -35,6 +35,10 @@ enum class Command {
   // Beyond the paper (its Sec. VI-B2 names the limit): execute the current action, perceive
   // again and execute it again until it cannot run (core/repeat.h).
   kRepeatActionUntilDone,
+  // Beyond the paper (its Sec. VI-A names the limit; pr2_pbd had both): record the arms'
+  // path while the person moves them, and save it as one step (core/motion.h).
+  kRecordMotion,
+  kStopRecordingMotion,
 };
 
 struct CommandInfo {

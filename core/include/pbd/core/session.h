@@ -47,6 +47,7 @@
 #include "pbd/core/frame_assignment.h"
 #include "pbd/core/history.h"
 #include "pbd/core/landmark_naming.h"
+#include "pbd/core/motion.h"
 #include "pbd/core/repeat.h"
 #include "pbd/core/robot.h"
 
@@ -68,6 +69,8 @@ struct SessionOptions {
   LandmarkNamingOptions naming;
   // REPEAT ACTION UNTIL DONE: its bound and what counts as an object already used (its defaults).
   RepeatOptions repeat;
+  // RECORD MOTION: which samples of the arms' path are kept (its defaults).
+  MotionRecordingOptions motion;
 
   bool IsValid(std::string* error) const;
 };
@@ -115,6 +118,9 @@ struct SessionSnapshot {
   std::vector<std::uint64_t> landmark_ids;
   // The spoken command waiting for YES or NO (Session::handleSpoken), if any.
   std::optional<Command> question;
+  // RECORD MOTION is on (until STOP RECORDING MOTION), and the samples kept per arm so far.
+  bool recording_motion = false;
+  std::array<std::size_t, 2> motion_samples = {0, 0};
 };
 
 // How a front end that may hold an older picture names what an edit applies to: the step
@@ -176,6 +182,13 @@ class Session {
   // action stays current unless it is the one deleted (then the one before it is).
   Response deleteAction(std::int64_t id);
 
+  // While RECORD MOTION is on: adds the arms' end-effector poses now to the recording
+  // (MotionRecorder::sample: kept once an arm moved the spacing). Front ends call it at
+  // their own rate while the person moves the arms (pbd serve with every joint update,
+  // demo scripts along every scripted move). Returns the samples kept (0 when not
+  // recording); emits nothing (the snapshot counts the samples).
+  int sampleMotion();
+
   // The state now; while another thread holds the session's lock (a command or edit in
   // progress), the state the last finished one left, without waiting.
   SessionSnapshot snapshot() const;
@@ -197,6 +210,13 @@ class Session {
   Response savePose(Command command);
   Response executeAction();
   Response repeatAction();
+  Response recordMotion();
+  Response stopRecordingMotion();
+  // While a motion is recorded only the arm commands (release, hold), TEST MICROPHONE and
+  // the two motion commands are carried out: a refusal for any other, or nullopt.
+  std::optional<Response> refuseWhileRecording(Command command) const;
+  // Both arms' end-effector poses now (right, left).
+  std::array<Pose, 2> armPoses() const;
   // The checks EXECUTE ACTION and REPEAT ACTION UNTIL DONE share: a refusal, or nullopt.
   std::optional<Response> refuseExecution(Command command);
   Response stopExecution();
@@ -281,6 +301,7 @@ class Session {
   std::vector<std::uint64_t> landmark_ids_;
   std::map<std::uint64_t, std::uint64_t> revision_;
   Confirmation confirmation_;
+  MotionRecorder motion_;
   std::vector<std::function<void(const SessionEvent&)>> listeners_;
   // How many Locks the thread holding mutex_ holds (changed only under mutex_).
   mutable int lock_depth_ = 0;
