@@ -56,6 +56,7 @@ struct WorldFlags {
   int max_repetitions = RepeatOptions{}.max_repetitions;
   // The extensions beyond the paper's representation (ExecutorOptions' defaults).
   bool relax = apps::SimRigOptions{}.executor.relax_free_dimensions;
+  bool motion = apps::SimRigOptions{}.executor.follow_recorded_motions;
   std::string arm_switching = toString(apps::SimRigOptions{}.executor.arm_switching);
   // check-generalization: the situations' ranges and d_max (GeneralizationOptions' defaults).
   double max_shift = apps::GeneralizationOptions{}.max_shift;
@@ -85,6 +86,7 @@ apps::SimRigOptions rigOptions(const WorldFlags& f) {
   o.refine_objects = f.refine;
   o.executor.collision_aware = f.collision_check;
   o.executor.relax_free_dimensions = f.relax;
+  o.executor.follow_recorded_motions = f.motion;
   const auto switching = armSwitchingFromString(f.arm_switching);
   if (!switching)
     throw std::runtime_error("--arm-switching '" + f.arm_switching + "': expected never, when-unreachable or always");
@@ -449,6 +451,11 @@ void addCommon(CLI::App* c, WorldFlags& f) {
               std::string("Relaxed relativity: steps with free dimensions choose them by relaxed IK; --no-relax "
                           "executes every step at its demonstrated pose, the paper's representation (default ") +
                   (f.relax ? "on" : "off") + ")");
+  c->add_flag("--motion,!--no-motion", f.motion,
+              std::string("Recorded motions: steps recorded with RECORD MOTION follow their path; --no-motion "
+                          "reaches every step by the straight move between keyframes, the paper's representation "
+                          "(default ") +
+                  (f.motion ? "on" : "off") + ")");
   c->add_option("--arm-switching", f.arm_switching,
                 "Run the action mirrored, the arms' roles swapped: 'never' (the paper's behaviour), "
                 "'when-unreachable' (when the demonstrated arm cannot reach and the other can; the default) or "

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pbd/core/frame_warnings.h"
+#include "pbd/core/motion.h"
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/planning/ik.h"
 #include "pbd/planning/kinematics.h"
@@ -154,6 +155,13 @@ json armStateJson(const Action& action, const ArmState& s) {
   for (PoseDimension d : kPoseDimensions)
     if (s.free.has(d)) free.push_back(toString(d));
   j["free"] = std::move(free);
+  // Recorded motion: the path's positions in the step's frame (the end, `pose`, last), for
+  // the GUI's line; empty for a keyframe.
+  json motion = json::array();
+  if (!s.motion.empty())
+    for (const Pose& p : motionPathInFrame(s))
+      motion.push_back({p.translation().x(), p.translation().y(), p.translation().z()});
+  j["motion"] = std::move(motion);
   auto absolute = absolutePose(action, s);
   j["absolute"] = absolute ? poseToJson(*absolute) : json(nullptr);
   return j;
@@ -457,6 +465,9 @@ void ServeApi::watchRobot() {
     if (now != last) {
       publish("robot", now);
       last = std::move(now);
+      // RECORD MOTION: the arms' path is sampled with every joint update (Session::sampleMotion
+      // keeps the samples that moved far enough).
+      session_.sampleMotion();
     }
     std::string world = world_.snapshotJson();
     if (world != last_world) {
@@ -632,6 +643,9 @@ std::string ServeApi::stateJson() const {
   // A spoken command asked back, waiting for YES or NO (POST /api/answer).
   j["question"] = s.question ? json{{"command", commandInfo(*s.question).id}, {"sentence", questionFor(*s.question)}}
                              : json(nullptr);
+  // RECORD MOTION on, and the samples kept per arm so far.
+  j["recording_motion"] = s.recording_motion;
+  j["motion_samples"] = {{"right", s.motion_samples[0]}, {"left", s.motion_samples[1]}};
   j["robot"] = json::parse(robotJson());
   j["world"] = json::parse(world_.snapshotJson());
   return j.dump();

@@ -150,6 +150,10 @@ bool DemoScriptOptions::IsValid(std::string* error) const {
     if (error) *error = "max_joint_step must be in (0, 1] rad";
     return false;
   }
+  if (!(motion_step > 0.0 && motion_step <= 0.05)) {
+    if (error) *error = "motion_step must be in (0, 0.05] m";
+    return false;
+  }
   if (!(ik_time_budget > 0.0)) {
     if (error) *error = "ik_time_budget must be positive";
     return false;
@@ -244,6 +248,42 @@ Status SimRig::create(const sim::World& world, const SimRigOptions& options, std
   return Status::Ok();
 }
 
+namespace {
+
+// A "move ... gripper" while a motion is recorded: the tool point straight to `tool` (the
+// orientation slerped), IK every options.motion_step m from the sub-step before, the
+// session sampling the arms after each. The number of sub-steps in `steps`.
+Status moveGripperStraight(Arm arm, const Pose& tool, Session& session, SimRig& rig, const DemoScriptOptions& options,
+                           Eigen::VectorXd* q, int* steps) {
+  sim::SimRobot& robot = rig.robot();
+  const Pose from = rig.world().toolPose(arm, *q);
+  const double length = (tool.translation() - from.translation()).norm();
+  const double turn = Eigen::AngleAxisd(from.linear().transpose() * tool.linear()).angle();
+  // Turning: about 0.6 degrees per sub-step.
+  *steps = std::max(1, static_cast<int>(std::ceil(std::max(length / options.motion_step, turn / 0.01))));
+  const Eigen::Quaterniond qa(from.linear()), qb(tool.linear());
+  planning::IkOptions ik;
+  ik.time_budget = options.ik_time_budget;
+  planning::IkSolver solver(robot.armChain(arm), ik);
+  for (int s = 1; s <= *steps; ++s) {
+    const double f = static_cast<double>(s) / *steps;
+    Pose at = Pose::Identity();
+    at.linear() = qa.slerp(f, qb).toRotationMatrix();
+    at.translation() = from.translation() + f * (tool.translation() - from.translation());
+    const Pose wrist = at * Eigen::Translation3d(-rig.options().world.tool_offset, 0, 0);
+    const planning::IkResult r = solver.solve(robot.torsoPose().inverse() * wrist, *q);
+    if (!r.success)
+      return Status::Error("no IK solution on the straight stroke at " + formatPose(at) + " (" +
+                           planning::toString(r.reason) + ")");
+    if (Status st = robot.moveArmByHand(arm, r.q); !st) return st;
+    *q = r.q;
+    session.sampleMotion();
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status runDemoScript(const std::string& text, const std::string& name, Session& session, SimRig& rig,
                      const DemoScriptOptions& options, const std::function<void(const DemoScriptLine&)>& on_line) {
   std::string why;
@@ -308,6 +348,21 @@ Status runDemoScript(const std::string& text, const std::string& name, Session& 
                                  "' is neither 'base', a recorded landmark nor an object of the scene");
         }
         const Pose tool = T_base_frame * makePose(v[0], v[1], v[2], v[3] * kDeg, v[4] * kDeg, v[5] * kDeg);
+        if (session.snapshot().recording_motion) {
+          Eigen::VectorXd q = current;
+          int steps = 0;
+          if (Status st = moveGripperStraight(*arm, tool, session, rig, options, &q, &steps); !st)
+            return Status::Error(where + st.message());
+          std::ostringstream answer;
+          answer << "moved the " << words[1] << " gripper straight (" << steps << " sub-steps, recording); gripper at "
+                 << formatPose(rig.world().toolPose(*arm, q));
+          report.answer = answer.str();
+          if (const auto why = sim::firstInstability(rig.world().events()))
+            return Status::Error(where + "'" + joined + "': the physics went unstable (" + *why +
+                                 "); the demonstration stops here");
+          if (on_line) on_line(report);
+          continue;  // the arm is at the target: no joint-space move follows
+        }
         const Pose wrist = tool * Eigen::Translation3d(-rig.options().world.tool_offset, 0, 0);
         planning::IkOptions ik;
         ik.time_budget = options.ik_time_budget;
@@ -326,6 +381,7 @@ Status runDemoScript(const std::string& text, const std::string& name, Session& 
       for (int s = 1; s <= steps; ++s) {
         const Eigen::VectorXd q = current + (target - current) * (static_cast<double>(s) / steps);
         if (Status st = robot.moveArmByHand(*arm, q); !st) return Status::Error(where + st.message());
+        session.sampleMotion();
       }
       std::ostringstream answer;
       answer << "moved the " << words[1] << " arm (" << steps << " sub-steps); gripper at "

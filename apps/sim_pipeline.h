@@ -177,9 +177,16 @@ class SimRig {
 //     from x, y, z, roll, pitch, yaw, or "none".
 // Moves are interpolated in joint space (at most `max_joint_step` rad per sub-step) so
 // the hand sweeps through the world like a hand moved by a person (and pushes what it
-// meets). Errors name the script and the line: "demo.txt:12: ...".
+// meets). Between RECORD MOTION and STOP RECORDING MOTION a "move ... gripper" goes
+// straight instead: the tool point on the line to the target (orientation slerped), IK
+// every `motion_step` m, as a person guides the gripper along a stroke, and the session
+// samples the arms after every sub-step of any move (Session::sampleMotion), as pbd serve
+// does with every joint update. Errors name the script and the line: "demo.txt:12: ...".
 struct DemoScriptOptions {
   double max_joint_step = 0.02;  // rad per sub-step of a move. Default 0.02.
+  // m of the tool point's straight path per sub-step while a motion is recorded. Default
+  // 0.002, finer than the recorder's spacing (core/motion.h) so its samples fall as it keeps them.
+  double motion_step = 0.002;
   // IK for the moves: position and orientation tolerances as the planning defaults,
   // with a longer time budget (a script is not a benchmark). Default 0.5 s.
   double ik_time_budget = 0.5;

@@ -7,6 +7,7 @@ add_library(pbd_execution
   src/keyframe_executor.cpp
   src/plan_execution.cpp
   src/arm_switching.cpp
+  src/motion_ik.cpp
   src/icp_refiner.cpp
   src/ik_cache.cpp
   src/landmark_symmetry.cpp

@@ -157,7 +157,7 @@ let model = null;        // GET /api/robot/model
 const linkObjects = new Map();
 const interactive = [];  // meshes the pointer can hit: {userData.pick = {...}}
 // What the scene holds (the browser tests read it through window.pbdScene.counts()).
-export const counts = { landmarks: 0, objects: 0, grippers: 0, arrows: 0, lines: 0, numbers: 0, robotLinks: 0, unreachable: 0 };
+export const counts = { landmarks: 0, objects: 0, grippers: 0, arrows: 0, lines: 0, numbers: 0, motions: 0, robotLinks: 0, unreachable: 0 };
 
 function forgetInteractive(kinds) {
   for (let i = interactive.length - 1; i >= 0; --i)
@@ -251,7 +251,7 @@ export function drawWorld(world) {
 export function drawAction(s, selected = null) {
   forgetInteractive(['step', 'landmark']);
   disposeChildren(actionGroup);
-  counts.landmarks = counts.grippers = counts.arrows = counts.lines = counts.numbers = 0;
+  counts.landmarks = counts.grippers = counts.arrows = counts.lines = counts.numbers = counts.motions = 0;
   const action = s.current_action;
   const landmarks = action && action.landmarks.length ? action.landmarks : s.world_landmarks;
   const landmarkPose = {};
@@ -297,6 +297,10 @@ export function drawAction(s, selected = null) {
       g.userData.arm = arm;
       if (selected && selected.step === k && selected.arm === arm) g.add(new THREE.AxesHelper(0.1));
       if (a.free && a.free.length) actionGroup.add(freeDimensionsMarker(a));
+      if (a.motion && a.motion.length > 1) {
+        actionGroup.add(motionPath(a, color));
+        ++counts.motions;
+      }
       g.traverse((o) => { if (o.isMesh) { o.userData.pick = { kind: 'step', step: k, id: step.id, arm, frame: a.frame }; interactive.push(o); } });
       actionGroup.add(g);
       ++counts.grippers;
@@ -359,6 +363,21 @@ export function markNamed(m) {
 }
 // What is lit up now and how many meshes show it (the browser tests read it).
 export function marked() { return mark ? { ...mark, meshes: markedMeshes(mark).length } : null; }
+
+// Recorded motion: the path the gripper follows into its step, a line through the path's
+// positions (given in the step's reference frame) drawn in that frame, so it moves with the
+// frame as the step does. userData.motionPath: the step's points (the browser tests read it).
+function motionPath(a, color) {
+  const group = new THREE.Group();
+  // The frame's pose: absolute * pose^-1.
+  setPose(group, composePoses(a.absolute, inversePose(a.pose)));
+  const points = a.motion.map((p) => new THREE.Vector3(...p));
+  const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points),
+                              new THREE.LineBasicMaterial({ color: color.clone().offsetHSL(0.5, 0, 0) }));
+  group.add(line);
+  group.userData.motionPath = a.motion.length;
+  return group;
+}
 
 // Relaxed relativity: where a step's free coordinates let its gripper go, drawn at the
 // gripper in the axes of its reference frame: one free position axis a line, two a

@@ -43,6 +43,7 @@ const char* toString(ExecutionFailure failure) {
     case ExecutionFailure::kMotionAborted: return "motion_aborted";
     case ExecutionFailure::kGripperFailed: return "gripper_failed";
     case ExecutionFailure::kGripperTimeout: return "gripper_timeout";
+    case ExecutionFailure::kMotionDiscontinuous: return "motion_discontinuous";
   }
   return "none";
 }

@@ -59,6 +59,8 @@ bool ExecutorOptions::IsValid(std::string* error) const {
   if (!relaxed_ik.IsValid(&why)) return optionInvalid(error, "relaxed_ik: " + why);
   for (double sign : mirror_joint_signs)
     if (sign != 1.0 && sign != -1.0) return optionInvalid(error, "mirror_joint_signs must each be +1 or -1");
+  if (!(motion_max_joint_step > 0.0) || !std::isfinite(motion_max_joint_step))
+    return optionInvalid(error, "motion_max_joint_step must be a positive number of radians");
 #if !PBD_WITH_COLLISION
   if (collision_aware)
     return optionInvalid(error, "collision_aware: pbd was built without the collision world (PBD_WITH_COLLISION=OFF)");

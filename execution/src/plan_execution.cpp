@@ -9,6 +9,8 @@
 #include <utility>
 
 #include "arm_steps.h"
+#include "motion_ik.h"
+#include "pbd/core/motion.h"
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/planning/config.h"
 #include "pbd/planning/kinematics.h"
@@ -493,6 +495,93 @@ Status solveSteps(const Action& action, const std::array<Eigen::VectorXd, 2>& st
   return Status::Ok();
 }
 
+// Per joint of an arm chain: whether it wraps.
+std::vector<bool> continuousJoints(const planning::ChainModel& chain) {
+  std::vector<bool> c;
+  for (int j = 0; j < chain.numJoints(); ++j) c.push_back(chain.isContinuous(j));
+  return c;
+}
+
+// What a recorded path's failure says and its cause, for a refusal or a partial plan.
+std::string describeMotionFailure(const execution_detail::MotionIkResult& r, std::size_t points,
+                                  ExecutionFailure* cause) {
+  const std::string at = "recorded motion, point " + std::to_string(r.failed + 1) + " of " + std::to_string(points);
+  if (r.outcome == execution_detail::MotionIkResult::Outcome::kDiscontinuous) {
+    *cause = ExecutionFailure::kMotionDiscontinuous;
+    return at + ": the IK solution jumps " + std::to_string(r.jump) +
+           " rad from the point before (another configuration of the arm)";
+  }
+  *cause = fromIk(r.ik.reason);
+  return at + ": no IK solution (" + std::string(planning::toString(r.ik.reason)) +
+         (r.ik.message.empty() ? "" : ": " + r.ik.message) + ")";
+}
+
+// Step 4 for recorded motions (ExecutorOptions::follow_recorded_motions): per step and arm
+// with a motion, IK along its path from the arm's previous configuration; the step's
+// configuration becomes the path's last, so the arm arrives as it followed the path.
+Status solveMotions(const Action& action, const std::array<Eigen::VectorXd, 2>& start,
+                    const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options,
+                    const PlanningContext& context, CollisionScene& scene, ExecutionPlan* out,
+                    ExecutionFailure* failure) {
+  out->motion_configurations.assign(action.steps.size(), {});
+  if (!options.follow_recorded_motions) return Status::Ok();
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    for (Arm arm : kArms) {
+      const ArmState& state = action.steps[k].arm(arm);
+      if (state.motion.empty() || !out->unreachable[k][idx(arm)].empty()) continue;
+      const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
+      const Eigen::VectorXd& previous = k == 0 ? start[idx(arm)] : out->configurations[k - 1][idx(arm)];
+      std::array<Eigen::VectorXd, 2> seeds;
+      seeds[idx(arm)] = previous.size() > 0 ? previous : start[idx(arm)];
+      const Eigen::VectorXd& other_now = out->configurations[k][idx(other)];
+      seeds[idx(other)] = other_now.size() > 0 ? other_now : start[idx(other)];
+      planning::IkSolver solver(*arms[idx(arm)].chain, options.ik);
+      ArmQuery query;
+      if (Status s = prepareQuery(k, arm, seeds, arms, options, *out, solver, scene, &query, failure); !s) return s;
+      const Pose frame_in_chain = arms[idx(arm)].chain_base.inverse(Eigen::Isometry) * locatedFrame(*out, state.frame);
+      std::vector<Pose> targets;
+      for (const Pose& p : motionPathInFrame(state)) targets.push_back(frame_in_chain * p);
+      const auto r = execution_detail::solveMotionPath(targets, seeds[idx(arm)], query.solve_at,
+                                                       continuousJoints(*arms[idx(arm)].chain),
+                                                       options.motion_max_joint_step);
+      if (r.outcome != execution_detail::MotionIkResult::Outcome::kSolved) {
+        ExecutionFailure cause = ExecutionFailure::kNone;
+        const std::string why = describeMotionFailure(r, targets.size(), &cause);
+        if (!context.partial) return refuse(cause, where(k, arm) + ": " + why, failure);
+        out->unreachable[k][idx(arm)] = why;
+        continue;
+      }
+      out->configurations[k][idx(arm)] = r.configurations.back();
+      out->ik[k][idx(arm)].q = r.configurations.back();
+      out->motion_configurations[k][idx(arm)].assign(r.configurations.begin(), r.configurations.end() - 1);
+    }
+  }
+  return Status::Ok();
+}
+
+// The vias of the move into each step (trajectory.h): both arms' recorded-path
+// configurations, the shorter path (or the straight move of an arm without one)
+// resampled to the longer; empty when no step has a followed motion.
+std::vector<std::array<std::vector<Eigen::VectorXd>, 2>> motionVias(const std::array<Eigen::VectorXd, 2>& start,
+                                                                   const std::array<ArmKinematics, 2>& arms,
+                                                                   const ExecutionPlan& out) {
+  std::vector<std::array<std::vector<Eigen::VectorXd>, 2>> vias(out.configurations.size());
+  bool any = false;
+  for (std::size_t k = 0; k < out.configurations.size() && k < out.motion_configurations.size(); ++k) {
+    const auto& paths = out.motion_configurations[k];
+    const std::size_t count = std::max(paths[0].size(), paths[1].size());
+    if (count == 0) continue;
+    any = true;
+    for (Arm arm : kArms) {
+      const Eigen::VectorXd& from = k == 0 ? start[idx(arm)] : out.configurations[k - 1][idx(arm)];
+      vias[k][idx(arm)] = execution_detail::resampleConfigurations(
+          paths[idx(arm)], count, from, out.configurations[k][idx(arm)], continuousJoints(*arms[idx(arm)].chain));
+    }
+  }
+  if (!any) vias.clear();
+  return vias;
+}
+
 // Step 5's timing: rest-to-rest segments from the start through every keyframe, both
 // arms reaching each keyframe together, within the joint limits.
 Status timeKeyframes(const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
@@ -509,7 +598,7 @@ Status timeKeyframes(const std::array<Eigen::VectorXd, 2>& start, const std::arr
     for (int j = 0; j < chain.numJoints(); ++j) l.continuous.push_back(chain.isContinuous(j));
   }
   std::string why;
-  if (!timeTrajectory(keyframes, limits, options.timing, &out->trajectory, &why))
+  if (!timeTrajectory(keyframes, motionVias(start, arms, *out), limits, options.timing, &out->trajectory, &why))
     return refuse(ExecutionFailure::kTiming, "trajectory timing: " + why, failure);
   return Status::Ok();
 }
@@ -548,29 +637,31 @@ std::array<std::vector<std::string>, 2> allowedOnMove(const CollisionScene& scen
   return allowed;
 }
 
-// Checks the timed move into step k (trajectory keyframes k and k + 1).
+// Checks the timed move into step k (trajectory keyframes k and k + 1), piece by piece
+// through its vias (a recorded path).
 SegmentCheck checkMove(std::size_t k, const ExecutorOptions& options, const CollisionScene& scene, PathCheckers& p,
                        const SynchronizedTrajectory& trajectory) {
   SegmentCheck check;
   check.step = static_cast<int>(k);
   check.allowed = allowedOnMove(scene, k);
-  std::array<Eigen::VectorXd, 2> from, to;
-  for (int a = 0; a < 2; ++a) {
-    p.checkers[static_cast<std::size_t>(a)]->setIgnoredObjects(check.allowed[static_cast<std::size_t>(a)]);
-    from[static_cast<std::size_t>(a)] = trajectory.keyframe(a, static_cast<int>(k));
-    to[static_cast<std::size_t>(a)] = trajectory.keyframe(a, static_cast<int>(k) + 1);
-  }
+  for (int a = 0; a < 2; ++a) p.checkers[static_cast<std::size_t>(a)]->setIgnoredObjects(check.allowed[static_cast<std::size_t>(a)]);
+  const auto points = trajectory.segmentWaypoints(static_cast<int>(k));
   planning::PathCheckOptions po;
   po.max_point_step = options.path_step;
-  const planning::PathCheckResult r =
-      planning::checkTwoArmPath({p.checkers[0].get(), p.checkers[1].get()}, p.reach, from, to, po);
-  check.samples = r.samples;
-  check.outcome = r.clear() ? SegmentCheck::Outcome::kClear : SegmentCheck::Outcome::kCollides;
-  if (!r.clear()) {
+  check.outcome = SegmentCheck::Outcome::kClear;
+  const std::size_t pieces = points[0].size() - 1;
+  for (std::size_t i = 0; i < pieces; ++i) {
+    const std::array<Eigen::VectorXd, 2> from = {points[0][i], points[1][i]}, to = {points[0][i + 1], points[1][i + 1]};
+    const planning::PathCheckResult r =
+        planning::checkTwoArmPath({p.checkers[0].get(), p.checkers[1].get()}, p.reach, from, to, po);
+    check.samples += r.samples;
+    if (r.clear()) continue;
+    check.outcome = SegmentCheck::Outcome::kCollides;
     check.arm = std::max(r.arm, 0);
     check.link = r.pair.arm_link;
     check.obstacle = r.outcome == planning::PathOutcome::kTooLong ? "(too long to check)" : r.pair.other;
-    check.fraction = r.s;
+    check.fraction = (static_cast<double>(i) + r.s) / static_cast<double>(pieces);
+    break;
   }
   return check;
 }
@@ -611,6 +702,8 @@ bool replanStep(std::size_t k, int arm_index, const Action& action, const std::a
                 PathCheckers& p, ExecutionPlan* out) {
   const Arm arm = arm_index == 0 ? Arm::kRight : Arm::kLeft;
   const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
+  // A step that ends a followed path keeps the path's configuration: another would break it.
+  if (!out->motion_configurations.empty() && !out->motion_configurations[k][idx(arm)].empty()) return false;
   const planning::ChainModel& chain = *arms[idx(arm)].chain;
   // The other arm where it is at step k, for the step's own (keyframe) check.
   std::map<std::string, double> joints;
@@ -708,6 +801,7 @@ Status planAsGiven(const Action& action, const std::vector<Landmark>& seen, cons
   CollisionScene scene;
   if (Status s = buildCollisionScene(action, seen, arms, options, context, out, &scene, failure); !s) return s;
   if (Status s = solveSteps(action, start, arms, options, context, not_found, scene, &out, failure); !s) return s;
+  if (Status s = solveMotions(action, start, arms, options, context, scene, &out, failure); !s) return s;
   // A partial plan with an unreachable step has nothing to time.
   if (!hasUnreachableStep(out)) {
     const Stopwatch watch;

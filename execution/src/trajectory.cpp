@@ -37,6 +37,7 @@ bool TimingOptions::IsValid(std::string* error) const {
   if (!(acceleration_scale > 0.0 && acceleration_scale <= 1.0)) return fail(error, "acceleration_scale must be in (0, 1]");
   if (!(min_segment_duration >= 0.0) || !std::isfinite(min_segment_duration))
     return fail(error, "min_segment_duration must be >= 0 s");
+  if (!(via_stop_angle >= 0.0 && via_stop_angle <= M_PI)) return fail(error, "via_stop_angle must be in [0, pi] rad");
   return true;
 }
 
@@ -57,52 +58,116 @@ double minimalDuration(double distance, double max_velocity, double max_accelera
   return distance / max_velocity + max_velocity / max_acceleration;
 }
 
-bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>& configurations,
-                    const std::array<ArmJointLimits, 2>& limits, const TimingOptions& options,
-                    SynchronizedTrajectory* trajectory, std::string* error) {
-  if (!options.IsValid(error)) return false;
+namespace {
+
+using Points = std::array<std::vector<Eigen::VectorXd>, 2>;
+
+// q unwrapped to continue from `previous` the short way on continuous joints.
+Eigen::VectorXd unwrapFrom(const Eigen::VectorXd& previous, Eigen::VectorXd q, const ArmJointLimits& limits) {
+  for (int j = 0; j < q.size(); ++j)
+    if (limits.continuous[static_cast<std::size_t>(j)]) q[j] = previous[j] + shortestAngularDistance(previous[j], q[j]);
+  return q;
+}
+
+// A piece's move of both arms in units of full (scaled) speed: joint j's change over its
+// velocity limit, the arms one after the other. Its largest entry is the piece's duration
+// at full speed.
+Eigen::VectorXd scaledMove(const Points& points, std::size_t i, const std::array<ArmJointLimits, 2>& limits,
+                           const TimingOptions& options) {
+  const int n0 = limits[0].size(), n1 = limits[1].size();
+  Eigen::VectorXd d(n0 + n1);
+  for (int arm = 0; arm < 2; ++arm) {
+    const Eigen::VectorXd delta = points[arm][i + 1] - points[arm][i];
+    for (int j = 0; j < delta.size(); ++j)
+      d[(arm == 0 ? 0 : n0) + j] = delta[j] / (options.velocity_scale * limits[arm].max_velocity[j]);
+  }
+  return d;
+}
+
+bool checkKeyframes(const std::array<std::vector<Eigen::VectorXd>, 2>& configurations,
+                    const std::vector<Points>& vias, const std::array<ArmJointLimits, 2>& limits, std::string* error) {
   const std::size_t keyframes = configurations[0].size();
   if (keyframes == 0) return fail(error, "no start configuration given");
   if (configurations[1].size() != keyframes)
     return fail(error, "the right arm has " + std::to_string(keyframes) + " keyframes and the left arm " +
                            std::to_string(configurations[1].size()) + ": both arms need the same number");
+  if (!vias.empty() && vias.size() != keyframes - 1)
+    return fail(error, "vias for " + std::to_string(vias.size()) + " segments of " + std::to_string(keyframes - 1));
   for (int arm = 0; arm < 2; ++arm) {
     const char* name = arm == 0 ? "right" : "left";
     std::string why;
     if (!limits[arm].IsValid(&why)) return fail(error, std::string(name) + " arm " + why);
-    for (std::size_t k = 0; k < keyframes; ++k) {
-      const Eigen::VectorXd& q = configurations[arm][k];
+    auto check = [&](const Eigen::VectorXd& q, const std::string& what) {
       if (q.size() != limits[arm].size())
-        return fail(error, std::string(name) + " arm, keyframe " + std::to_string(k) + ": " + std::to_string(q.size()) +
+        return fail(error, std::string(name) + " arm, " + what + ": " + std::to_string(q.size()) +
                                " joint values for " + std::to_string(limits[arm].size()) + " joints");
-      if (!q.allFinite())
-        return fail(error, std::string(name) + " arm, keyframe " + std::to_string(k) + ": a joint value is not finite");
+      if (!q.allFinite()) return fail(error, std::string(name) + " arm, " + what + ": a joint value is not finite");
+      return true;
+    };
+    for (std::size_t k = 0; k < keyframes; ++k)
+      if (!check(configurations[arm][k], "keyframe " + std::to_string(k))) return false;
+    for (std::size_t k = 0; k < vias.size(); ++k) {
+      if (vias[k][arm].size() != vias[k][1 - arm].size())
+        return fail(error, "segment " + std::to_string(k + 1) + ": both arms need the same number of vias");
+      for (std::size_t v = 0; v < vias[k][arm].size(); ++v)
+        if (!check(vias[k][arm][v], "segment " + std::to_string(k + 1) + " via " + std::to_string(v + 1))) return false;
     }
   }
+  return true;
+}
+
+}  // namespace
+
+bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>& configurations,
+                    const std::array<ArmJointLimits, 2>& limits, const TimingOptions& options,
+                    SynchronizedTrajectory* trajectory, std::string* error) {
+  return timeTrajectory(configurations, {}, limits, options, trajectory, error);
+}
+
+bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>& configurations, const std::vector<Points>& vias,
+                    const std::array<ArmJointLimits, 2>& limits, const TimingOptions& options,
+                    SynchronizedTrajectory* trajectory, std::string* error) {
+  if (!options.IsValid(error)) return false;
+  if (!checkKeyframes(configurations, vias, limits, error)) return false;
+  const std::size_t keyframes = configurations[0].size();
 
   SynchronizedTrajectory out;
   out.profile_ = options.profile;
   out.times_.push_back(0.0);
   for (int arm = 0; arm < 2; ++arm) out.waypoints_[arm].push_back(configurations[arm][0]);
-  for (std::size_t k = 1; k < keyframes; ++k) {
-    // Path-parameter limits: the tightest joint of both arms.
+  // Times one leg through `points` (unwrapped), starting now.
+  auto addLeg = [&](int segment, Points points) {
+    SynchronizedTrajectory::Leg leg;
+    leg.segment = segment;
+    // Legs follow each other in time as they are added.
+    leg.start = out.legs_.empty() ? 0.0 : out.legs_.back().start + out.legs_.back().profile.duration;
+    const std::size_t pieces = points[0].size() - 1;
+    std::vector<double> tau(pieces, 0.0);
+    double length = 0.0;
+    for (std::size_t i = 0; i < pieces; ++i) length += tau[i] = scaledMove(points, i, limits, options).cwiseAbs().maxCoeff();
+    // Path-parameter limits (s in [0, 1] over the whole leg): ds/dt <= 1 / length keeps
+    // every piece's tightest joint at its limit; the acceleration bound of each joint on
+    // each piece is a_j tau_i / (|dq_ij| length).
     double s_velocity = std::numeric_limits<double>::infinity();
     double s_acceleration = std::numeric_limits<double>::infinity();
-    for (int arm = 0; arm < 2; ++arm) {
-      const Eigen::VectorXd& previous = out.waypoints_[arm].back();
-      Eigen::VectorXd next = configurations[arm][k];
-      for (int j = 0; j < next.size(); ++j) {
-        // Unwrapped: continue from where the joint is, the short way.
-        if (limits[arm].continuous[static_cast<std::size_t>(j)])
-          next[j] = previous[j] + shortestAngularDistance(previous[j], configurations[arm][k][j]);
-        const double d = std::abs(next[j] - previous[j]);
-        if (d == 0.0) continue;
-        s_velocity = std::min(s_velocity, options.velocity_scale * limits[arm].max_velocity[j] / d);
-        s_acceleration = std::min(s_acceleration, options.acceleration_scale * limits[arm].max_acceleration[j] / d);
+    leg.breaks.push_back(0.0);
+    double along = 0.0;
+    for (std::size_t i = 0; i < pieces; ++i) {
+      along += tau[i];
+      leg.breaks.push_back(length > 0.0 ? along / length : static_cast<double>(i + 1) / pieces);
+      if (tau[i] == 0.0) continue;
+      for (int arm = 0; arm < 2; ++arm) {
+        const Eigen::VectorXd delta = points[arm][i + 1] - points[arm][i];
+        for (int j = 0; j < delta.size(); ++j) {
+          const double d = std::abs(delta[j]);
+          if (d == 0.0) continue;
+          s_velocity = std::min(s_velocity, options.velocity_scale * limits[arm].max_velocity[j] * tau[i] / (d * length));
+          s_acceleration =
+              std::min(s_acceleration, options.acceleration_scale * limits[arm].max_acceleration[j] * tau[i] / (d * length));
+        }
       }
-      out.waypoints_[arm].push_back(next);
     }
-    SynchronizedTrajectory::PathProfile p;
+    SynchronizedTrajectory::PathProfile& p = leg.profile;
     const bool still = !std::isfinite(s_velocity);
     p.duration = std::max(options.min_segment_duration,
                           still ? 0.0 : minimalDuration(1.0, s_velocity, s_acceleration, options.profile));
@@ -114,8 +179,41 @@ bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>& configura
       p.acceleration = a;
       p.cruise_velocity = (a * p.duration - std::sqrt(disc)) / 2.0;
     }
-    out.segments_.push_back(p);
-    out.times_.push_back(out.times_.back() + p.duration);
+    leg.points = std::move(points);
+    out.legs_.push_back(std::move(leg));
+  };
+  for (std::size_t k = 1; k < keyframes; ++k) {
+    const int segment = static_cast<int>(k - 1);
+    // The segment's polyline, unwrapped point after point.
+    Points line;
+    for (int arm = 0; arm < 2; ++arm) line[arm].push_back(out.waypoints_[arm].back());
+    auto append = [&](const std::array<const Eigen::VectorXd*, 2>& q) {
+      for (int arm = 0; arm < 2; ++arm) line[arm].push_back(unwrapFrom(line[arm].back(), *q[arm], limits[arm]));
+    };
+    const std::size_t num_vias = vias.empty() ? 0 : vias[k - 1][0].size();
+    for (std::size_t v = 0; v < num_vias; ++v) append({&vias[k - 1][0][v], &vias[k - 1][1][v]});
+    append({&configurations[0][k], &configurations[1][k]});
+    // Legs: to the path's start, then the path, cut where it turns sharply.
+    std::size_t from = 0;
+    auto cut = [&](std::size_t to) {
+      Points leg;
+      for (int arm = 0; arm < 2; ++arm)
+        leg[arm].assign(line[arm].begin() + static_cast<std::ptrdiff_t>(from),
+                        line[arm].begin() + static_cast<std::ptrdiff_t>(to) + 1);
+      addLeg(segment, std::move(leg));
+      from = to;
+    };
+    const std::size_t last = line[0].size() - 1;
+    if (num_vias > 0) cut(1);
+    for (std::size_t i = from + 1; i < last; ++i) {
+      const Eigen::VectorXd in = scaledMove(line, i - 1, limits, options), onward = scaledMove(line, i, limits, options);
+      const double norms = in.norm() * onward.norm();
+      if (norms > 0.0 && std::acos(std::clamp(in.dot(onward) / norms, -1.0, 1.0)) > options.via_stop_angle) cut(i);
+    }
+    cut(last);
+    for (int arm = 0; arm < 2; ++arm) out.waypoints_[arm].push_back(line[arm].back());
+    const auto& final_leg = out.legs_.back();
+    out.times_.push_back(final_leg.start + final_leg.profile.duration);
   }
   *trajectory = std::move(out);
   return true;
@@ -157,24 +255,47 @@ SynchronizedTrajectory::Sample SynchronizedTrajectory::sample(double t) const {
   Sample out;
   if (times_.empty()) return out;
   t = std::clamp(t, 0.0, duration());
-  // The segment containing t (the last one at t = duration()).
-  std::size_t seg = 0;
-  while (seg + 1 < segments_.size() && t > times_[seg + 1]) ++seg;
-  for (int arm = 0; arm < 2; ++arm) {
-    const auto& w = waypoints_[static_cast<std::size_t>(arm)];
-    if (segments_.empty()) {
+  if (legs_.empty()) {
+    for (int arm = 0; arm < 2; ++arm) {
+      const auto& w = waypoints_[static_cast<std::size_t>(arm)];
       out.position[arm] = w[0];
       out.velocity[arm] = out.acceleration[arm] = Eigen::VectorXd::Zero(w[0].size());
-      continue;
     }
-    double s, ds, dds;
-    evaluatePath(segments_[seg], t - times_[seg], &s, &ds, &dds);
-    const Eigen::VectorXd delta = w[seg + 1] - w[seg];
-    out.position[arm] = w[seg] + s * delta;
-    out.velocity[arm] = ds * delta;
-    out.acceleration[arm] = dds * delta;
+    return out;
   }
-  out.segment = static_cast<int>(seg);
+  // The leg containing t (the last one at t = duration()).
+  std::size_t l = 0;
+  while (l + 1 < legs_.size() && t > legs_[l].start + legs_[l].profile.duration) ++l;
+  const Leg& leg = legs_[l];
+  double s, ds, dds;
+  evaluatePath(leg.profile, t - leg.start, &s, &ds, &dds);
+  // The piece containing s.
+  std::size_t i = 0;
+  while (i + 2 < leg.breaks.size() && s > leg.breaks[i + 1]) ++i;
+  const double width = leg.breaks[i + 1] - leg.breaks[i];
+  const double u = width > 0.0 ? std::clamp((s - leg.breaks[i]) / width, 0.0, 1.0) : 1.0;
+  for (int arm = 0; arm < 2; ++arm) {
+    const auto& pts = leg.points[static_cast<std::size_t>(arm)];
+    const Eigen::VectorXd delta = pts[i + 1] - pts[i];
+    const Eigen::VectorXd rate = width > 0.0 ? Eigen::VectorXd(delta / width) : Eigen::VectorXd::Zero(delta.size());
+    out.position[arm] = pts[i] + u * delta;
+    out.velocity[arm] = ds * rate;
+    out.acceleration[arm] = dds * rate;
+  }
+  out.segment = leg.segment;
+  return out;
+}
+
+std::array<std::vector<Eigen::VectorXd>, 2> SynchronizedTrajectory::segmentWaypoints(int segment) const {
+  std::array<std::vector<Eigen::VectorXd>, 2> out;
+  for (const Leg& leg : legs_) {
+    if (leg.segment != segment) continue;
+    for (int arm = 0; arm < 2; ++arm) {
+      auto& o = out[static_cast<std::size_t>(arm)];
+      const auto& pts = leg.points[static_cast<std::size_t>(arm)];
+      o.insert(o.end(), pts.begin() + (o.empty() ? 0 : 1), pts.end());
+    }
+  }
   return out;
 }
 

@@ -11,6 +11,7 @@
 
 #include "pbd/core/action_library.h"
 #include "pbd/core/frame_assignment.h"
+#include "pbd/core/motion.h"
 #include "pbd/core/session.h"
 #include "pbd/planning/collision.h"
 #include "pbd/planning/kinematics.h"
@@ -819,6 +820,62 @@ TEST_F(ExecutorTest, AnActionOutOfTheDemonstratedArmsReachRunsWithTheOtherArm) {
   EXPECT_TRUE(plan.arms_switched);
   EXPECT_EQ(armSwitchingFromString("when-unreachable"), ExecutorOptions::ArmSwitching::kWhenUnreachable);
   EXPECT_FALSE(armSwitchingFromString("sometimes"));
+}
+
+// Recorded motions: the pick's second step reached along a curved path (an S in joint
+// space between the demonstrated configurations, its poses by forward kinematics).
+TEST_F(ExecutorTest, ARecordedMotionIsFollowedThroughEverySampleRelativeToItsLandmark) {
+  Action action = pickAction();
+  action.steps.resize(2);
+  action.steps[1].arm(Arm::kRight).gripper = GripperState::kOpen;
+  const Landmark& sponge = action.landmarks[0];
+  const Eigen::VectorXd a = (Eigen::VectorXd(7) << -0.4, 0.3, -0.6, -1.3, 0.2, -0.9, 0.1).finished();
+  const Eigen::VectorXd b = (Eigen::VectorXd(7) << -0.35, 0.4, -0.6, -1.2, 0.2, -1.0, 0.1).finished();
+  std::vector<Pose> path;
+  for (int i = 0; i <= 20; ++i) {
+    const double f = i / 20.0;
+    Eigen::VectorXd q = a + f * (b - a);
+    q[2] += 0.15 * std::sin(2.0 * M_PI * f);  // the upper arm rolls out and back: a curve
+    path.push_back(expressInFrame(rightPoseAt(q), sponge.pose));
+  }
+  setMotionPath(action.steps[1].arm(Arm::kRight), path);
+  ASSERT_THAT(validateAction(action), IsOk());
+  Landmark now = sponge;
+  now.name = "object 1";
+  now.pose = makePose(0.63, -0.22, 0.72, 0, 0, 0.3 + 10.0 * M_PI / 180.0);
+  const std::array<Eigen::VectorXd, 2> start = {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)};
+  ExecutionPlan plan;
+  ASSERT_THAT(planExecution(action, {now}, start, kinematics, nullptr, ExecutorOptions{}, &plan), IsOk());
+  ASSERT_EQ(plan.motion_configurations.size(), 2u);
+  EXPECT_EQ(plan.motion_configurations[1][0].size(), 20u);
+  EXPECT_TRUE(plan.motion_configurations[1][1].empty());
+  // Run it: the arm's sent trajectory passes within 2 mm of every sample, as located now.
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  ASSERT_THAT(executor.start(action, {now}, nullptr), IsOk());
+  const ExecutionReport report = executor.wait();
+  ASSERT_EQ(report.outcome, ExecutionReport::Outcome::kCompleted) << report.message;
+  std::vector<double> nearest(path.size(), 1e9);
+  for (const auto& t : robot->sent)
+    for (const auto& q : t.positions[0]) {
+      const Eigen::Vector3d p = rightPoseAt(q).translation();
+      for (std::size_t i = 0; i < path.size(); ++i)
+        nearest[i] = std::min(nearest[i], (p - (now.pose * path[i]).translation()).norm());
+    }
+  for (std::size_t i = 0; i < path.size(); ++i) EXPECT_LT(nearest[i], 2e-3) << "sample " << i;
+  EXPECT_POSE_NEAR(now.pose * path.back(), robot->endEffectorPose(Arm::kRight), 2e-5, 2e-4);
+  // Keyframes only (the paper's representation): no path, the straight move.
+  ExecutorOptions keyframes;
+  keyframes.follow_recorded_motions = false;
+  ASSERT_THAT(planExecution(action, {now}, start, kinematics, nullptr, keyframes, &plan), IsOk());
+  EXPECT_TRUE(plan.motion_configurations[1][0].empty());
+  EXPECT_EQ(plan.trajectory.numLegs(), 2);
+  // A sample out of reach refuses the action naming the sample.
+  Action far = action;
+  far.steps[1].arm(Arm::kRight).motion[5].translation() += Eigen::Vector3d(0.0, 0.0, 1.5);
+  ExecutionFailure failure = ExecutionFailure::kNone;
+  EXPECT_THAT(planExecution(far, {now}, start, kinematics, nullptr, ExecutorOptions{}, PlanningContext{}, &plan, &failure),
+              IsErrorWith(HasSubstr("step 2, right arm: recorded motion, point 6 of 21: no IK solution")));
+  EXPECT_TRUE(isIkFailure(failure));
 }
 
 }  // namespace

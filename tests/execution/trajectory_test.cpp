@@ -151,5 +151,79 @@ TEST(Trajectory, InconsistentInputIsRefusedWithAReason) {
   EXPECT_THAT(error, HasSubstr("velocity_scale"));
 }
 
+// A recorded path as vias: an arc (gentle bends) then a reversal (a sharp corner).
+TEST(TrajectoryVias, PassThroughEveryViaWithinVelocityLimitsAndStopOnlyAtSharpCorners) {
+  const std::array<ArmJointLimits, 2> limits = {pr2LikeLimits(), pr2LikeLimits()};
+  TimingOptions o;
+  std::array<std::vector<Eigen::VectorXd>, 2> c;
+  for (int arm = 0; arm < 2; ++arm) c[arm] = {Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(7)};
+  std::vector<std::array<std::vector<Eigen::VectorXd>, 2>> vias(1);
+  // Right arm: joints 0 and 1 along a quarter circle of radius 0.5 (30 vias), then back
+  // along joint 0 (the reversal), ending at keyframe 1.
+  for (int i = 0; i <= 30; ++i) {
+    const double a = 0.5 * M_PI * i / 30.0;
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+    q[0] = 0.3 + 0.5 * std::sin(a);
+    q[1] = 0.5 - 0.5 * std::cos(a);
+    vias[0][0].push_back(q);
+    vias[0][1].push_back(Eigen::VectorXd::Zero(7));  // the left arm rests
+  }
+  c[0][1] = vias[0][0].back();
+  c[0][1][0] -= 0.4;  // from the arc's end straight back: a 90-degree turn
+  SynchronizedTrajectory traj;
+  std::string error;
+  ASSERT_TRUE(timeTrajectory(c, vias, limits, o, &traj, &error)) << error;
+  EXPECT_EQ(traj.numKeyframes(), 2);
+  // Legs: to the path's start, the arc, the last piece after the corner.
+  EXPECT_EQ(traj.numLegs(), 3);
+  const auto points = traj.segmentWaypoints(0);
+  ASSERT_EQ(points[0].size(), 33u);  // keyframe, 31 vias, keyframe
+  // Every via is passed: some sample comes within 2 mrad of it.
+  std::vector<double> nearest(31, 1e9);
+  double peak_ratio = 0.0, speed_mid_arc = 0.0;
+  const double dt = 0.001;
+  for (double t = 0.0; t <= traj.duration(); t += dt) {
+    const auto s = traj.sample(t);
+    for (int v = 0; v < 31; ++v) nearest[v] = std::min(nearest[v], (s.position[0] - vias[0][0][v]).norm());
+    for (int j = 0; j < 7; ++j)
+      peak_ratio = std::max(peak_ratio, std::abs(s.velocity[0][j]) / (o.velocity_scale * limits[0].max_velocity[j]));
+    if ((s.position[0] - vias[0][0][15]).norm() < 0.01) speed_mid_arc = std::max(speed_mid_arc, s.velocity[0].norm());
+    EXPECT_LE(s.velocity[1].norm(), 1e-12) << "the resting arm stays";
+  }
+  for (int v = 0; v < 31; ++v) EXPECT_LT(nearest[v], 2e-3) << "via " << v;
+  EXPECT_LE(peak_ratio, 1.0 + 1e-9) << "a joint exceeded its scaled velocity limit";
+  EXPECT_GT(peak_ratio, 0.5) << "the path should run near the limit, not crawl";
+  EXPECT_GT(speed_mid_arc, 0.1) << "no stop inside the arc";
+  // At the corner (the arc's last via) the arm is at rest.
+  double corner_speed = 1e9;
+  for (double t = 0.0; t <= traj.duration(); t += dt) {
+    const auto s = traj.sample(t);
+    if ((s.position[0] - vias[0][0].back()).norm() < 1e-6) corner_speed = std::min(corner_speed, s.velocity[0].norm());
+  }
+  EXPECT_LT(corner_speed, 1e-3);
+  // The end is keyframe 1 exactly, at rest.
+  const auto end = traj.sample(traj.duration());
+  EXPECT_LE((end.position[0] - c[0][1]).norm(), 1e-12);
+  EXPECT_LE(end.velocity[0].norm(), 1e-9);
+  // Vias for both arms must match in number.
+  vias[0][1].pop_back();
+  EXPECT_FALSE(timeTrajectory(c, vias, limits, o, &traj, &error));
+  EXPECT_THAT(error, HasSubstr("same number of vias"));
+}
+
+TEST(TrajectoryVias, WithoutViasTheTimingIsThePlainOne) {
+  std::mt19937 rng(5);
+  const auto c = randomKeyframes(rng, 5);
+  const std::array<ArmJointLimits, 2> limits = {pr2LikeLimits(), pr2LikeLimits()};
+  SynchronizedTrajectory plain, with_empty;
+  std::string error;
+  ASSERT_TRUE(timeTrajectory(c, limits, TimingOptions{}, &plain, &error)) << error;
+  ASSERT_TRUE(timeTrajectory(c, std::vector<std::array<std::vector<Eigen::VectorXd>, 2>>(4), limits, TimingOptions{},
+                             &with_empty, &error))
+      << error;
+  EXPECT_EQ(plain.numLegs(), 4);
+  for (int k = 0; k < plain.numKeyframes(); ++k) EXPECT_DOUBLE_EQ(plain.keyframeTime(k), with_empty.keyframeTime(k));
+}
+
 }  // namespace
 }  // namespace pbd

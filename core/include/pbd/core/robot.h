@@ -117,10 +117,12 @@ enum class ExecutionFailure {
   kMotionAborted,      // the robot said a motion ended with an arm short of its keyframe (backend died, aborted)
   kGripperFailed,      // the robot refused a gripper command
   kGripperTimeout,     // a gripper did not finish within the executor's timeout
+  kMotionDiscontinuous,  // a recorded motion's IK jumps between two samples (another arm configuration)
 };
 // "none", "invalid_request", "busy", "not_registered", "ik_out_of_reach", "ik_joint_limits",
 // "ik_collision", "ik_budget_exhausted", "collision_scene", "path_collision", "timing", "arm_not_held",
-// "stopped", "motion_refused", "motion_aborted", "gripper_failed", "gripper_timeout".
+// "stopped", "motion_refused", "motion_aborted", "gripper_failed", "gripper_timeout",
+// "motion_discontinuous".
 const char* toString(ExecutionFailure failure);
 // True for the four kIk* values.
 bool isIkFailure(ExecutionFailure failure);

@@ -43,6 +43,14 @@
 // of step k are both clear; otherwise the action is refused with kPathCollision, the
 // step, arm, link and obstacle named (ExecutionPlan::segments says it for each move).
 //
+// Recorded motions (core/motion.h, ExecutorOptions::follow_recorded_motions): a step and
+// arm with a motion is reached along its path: IK at every sample (its pose in the step's
+// frame as located now), the first from the previous step's solution and each next from
+// the one before, the step's own configuration the path's last; a sample with no solution
+// refuses the action with the IK cause, a jump between two samples larger than
+// motion_max_joint_step with kMotionDiscontinuous, the sample named. The path is timed as
+// vias of its segment (trajectory.h) and checked piece by piece with check_paths.
+//
 // IK cache (ik_cache.h): given one, a step whose key is stored is not solved again,
 // so showing an action (KeyframeExecutor::plan) and running it solve once.
 #pragma once
@@ -204,6 +212,16 @@ struct ExecutorOptions {
   // the right's negated in the PR2 URDF), lift and flex joints keep it.
   std::vector<double> mirror_joint_signs = {-1, 1, -1, 1, -1, 1, -1};
 
+  // Recorded motions: follow a step's recorded path (see above). false: every step is a
+  // keyframe reached by the straight joint-space move, its path ignored (the paper's
+  // representation of the same demonstration). Default true.
+  bool follow_recorded_motions = true;
+  // Largest change of any joint between two consecutive samples of a recorded path, rad.
+  // Default 0.35 (20 degrees): samples a few mm apart move the PR2's joints by hundredths
+  // of a radian; more means IK left for another configuration of the arm (an elbow or
+  // wrist flip), which would swing the arm between two samples.
+  double motion_max_joint_step = 0.35;
+
   bool IsValid(std::string* error) const;
 };
 
@@ -260,6 +278,9 @@ struct ExecutionPlan {
   // Per step: absolute end-effector targets and joint configurations (arm 0 = right).
   std::vector<std::array<Pose, 2>> targets;
   std::vector<std::array<Eigen::VectorXd, 2>> configurations;
+  // Per step and arm: the configurations along its recorded motion before the step's own
+  // (empty for a keyframe, and for every step when motions are not followed).
+  std::vector<std::array<std::vector<Eigen::VectorXd>, 2>> motion_configurations;
   std::vector<std::array<planning::IkResult, 2>> ik;
   // Per step and arm: whether the solution came from the IK cache.
   std::vector<std::array<bool, 2>> ik_from_cache;

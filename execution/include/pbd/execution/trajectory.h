@@ -12,6 +12,17 @@
 // arm exceeds its limits, the slowest joint of the slower arm sets the pace, and both
 // arms start and reach every keyframe at exactly the same instant. Continuous joints
 // (forearm and wrist roll) take the short way round.
+//
+// Recorded motions (core/motion.h): a segment may pass through via configurations (the
+// IK solutions along a recorded path). It is then rest to rest from keyframe k-1 to the
+// first via (the path's start), and the path itself is one profile along the polyline
+// through the vias to keyframe k: s runs over the pieces in proportion to each piece's
+// duration at full speed, so the tightest joint of every piece moves at the same fraction
+// of its velocity limit and no joint exceeds it anywhere. The path stops at a via where it
+// turns sharply (TimingOptions::via_stop_angle): there the direction of the joint velocity
+// jumps, which no bounded acceleration can do at speed (a zig-zag's corners). Between
+// stops the acceleration bound holds along each piece; at the small bends between pieces
+// the velocity turns without slowing (the path is followed as sampled, not smoothed).
 #pragma once
 
 #include <Eigen/Core>
@@ -52,6 +63,10 @@ struct TimingOptions {
   // No segment is shorter than this (s), so tiny corrections still look deliberate.
   // Default 0.2 s.
   double min_segment_duration = 0.2;
+  // A recorded path stops at a via where its direction in joint space (each joint scaled
+  // by its velocity limit) turns by more than this (rad). Default pi/3 (60 degrees): a
+  // recorded zig-zag stops at its corners, a smooth curve sampled every few mm never does.
+  double via_stop_angle = 1.0471975511965976;
 
   bool IsValid(std::string* error) const;
 };
@@ -77,10 +92,19 @@ class SynchronizedTrajectory {
   }
   // The state at time t (clamped to [0, duration()]).
   Sample sample(double t) const;
+  // The configurations segment `segment` (keyframe segment -> segment + 1) passes through,
+  // per arm, from keyframe to keyframe (vias in between; two for a plain segment), as
+  // reached (unwrapped).
+  std::array<std::vector<Eigen::VectorXd>, 2> segmentWaypoints(int segment) const;
+  // How many rest-to-rest profiles (legs) the trajectory has: one per plain segment, more
+  // where a segment follows a recorded path.
+  int numLegs() const { return static_cast<int>(legs_.size()); }
 
  private:
-  friend bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>&, const std::array<ArmJointLimits, 2>&,
-                             const TimingOptions&, SynchronizedTrajectory*, std::string*);
+  friend bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>&,
+                             const std::vector<std::array<std::vector<Eigen::VectorXd>, 2>>&,
+                             const std::array<ArmJointLimits, 2>&, const TimingOptions&, SynchronizedTrajectory*,
+                             std::string*);
   // Path parameter profile of one segment (s from 0 to 1 over `duration`).
   struct PathProfile {
     double duration = 0.0;
@@ -90,16 +114,33 @@ class SynchronizedTrajectory {
   // s, ds/dt, d2s/dt2 at time t within one segment.
   void evaluatePath(const PathProfile& p, double t, double* s, double* ds, double* dds) const;
 
+  // One rest-to-rest profile along a polyline of configurations (both arms).
+  struct Leg {
+    int segment = 0;
+    double start = 0.0;  // time it starts
+    PathProfile profile;
+    // s at each point (0 first, 1 last), in proportion to the pieces' durations at full speed.
+    std::vector<double> breaks;
+    std::array<std::vector<Eigen::VectorXd>, 2> points;
+  };
+
   TimingOptions::Profile profile_ = TimingOptions::Profile::kQuintic;
   std::vector<double> times_;
   std::array<std::vector<Eigen::VectorXd>, 2> waypoints_;
-  std::vector<PathProfile> segments_;
+  std::vector<Leg> legs_;
 };
 
 // Times the motion through `configurations[arm][k]` (k = 0 the start; both arms the
 // same number of keyframes). False with the reason in *error when the inputs are
 // inconsistent (sizes, non-finite values, invalid limits or options).
 bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>& configurations,
+                    const std::array<ArmJointLimits, 2>& limits, const TimingOptions& options,
+                    SynchronizedTrajectory* trajectory, std::string* error);
+// The same with via configurations: vias[k - 1][arm] are passed through on the way from
+// keyframe k-1 to keyframe k (see above), both arms the same number per segment. `vias`
+// is empty (no vias anywhere) or has one entry per segment (configurations' size - 1).
+bool timeTrajectory(const std::array<std::vector<Eigen::VectorXd>, 2>& configurations,
+                    const std::vector<std::array<std::vector<Eigen::VectorXd>, 2>>& vias,
                     const std::array<ArmJointLimits, 2>& limits, const TimingOptions& options,
                     SynchronizedTrajectory* trajectory, std::string* error);
 
