@@ -21,6 +21,7 @@ add_library(pbd_sim
   src/world.cpp
   src/clutter.cpp
   src/sim_world.cpp
+  src/wiping.cpp
   src/finger_span.cpp
 )
 add_library(pbd::sim ALIAS pbd_sim)

@@ -1,5 +1,7 @@
 #include "pbd/sim/sim_world.h"
 
+#include "pbd/sim/wiping.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -372,6 +374,8 @@ void SimWorld::onMotion(const std::array<Eigen::VectorXd, 2>& q) {
       if (WorldObject* o = world_.find(held_[i]->object)) o->body.pose = tool[i] * held_[i]->tool_T_object;
     }
     if (options_.pushing) push(wrist[i], tool[i], gripper_[i], i);
+    if (world_.success && world_.success->kind == SuccessCriterion::Kind::kWiped)
+      if (WorldObject* o = world_.find(world_.success->object)) markWiped(*o, tool[i].translation(), *world_.success);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "pbd/sim/world.h"
 
+#include "pbd/sim/wiping.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -233,7 +235,7 @@ SuccessCriterion parseSuccess(const json& j, const World& w) {
   const std::string p = "success";
   if (!j.is_object()) fail(p, "must be a JSON object");
   checkNoUnknownKeys(j, {"object", "objects", "target", "position_tolerance", "yaw_tolerance_deg", "relation", "other",
-                         "height", "min_turn_deg", "edge", "within"},
+                         "height", "min_turn_deg", "edge", "within", "radius", "above", "coverage"},
                      p);
   SuccessCriterion c;
   c.objects = criterionObjects(j, p, w);
@@ -248,6 +250,8 @@ SuccessCriterion parseSuccess(const json& j, const World& w) {
   if (rel != "on_top_of") only_for("min_turn_deg", "relation on_top_of");
   if (rel != "lifted") only_for("height", "relation lifted");
   if (rel != "at_edge") only_for("edge", "relation at_edge"), only_for("within", "relation at_edge");
+  if (rel != "wiped")
+    only_for("radius", "relation wiped"), only_for("above", "relation wiped"), only_for("coverage", "relation wiped");
   if (has_target && c.objects.size() > 1) fail(p + ".objects", "a target pose is for one object: use 'object'");
   if (has_target) {
     const json& t = j.at("target");
@@ -281,6 +285,16 @@ SuccessCriterion parseSuccess(const json& j, const World& w) {
       fail(p + ".edge", "'" + c.edge + "' is not one of +x, -x, +y, -y");
     c.within = optionalNumber(j, "within", p, 0.02);
     if (!(c.within > 0.0)) fail(p + ".within", "must be positive");
+  } else if (rel == "wiped") {
+    c.kind = SuccessCriterion::Kind::kWiped;
+    only_for("other", "relations on_top_of and inside");
+    if (c.objects.size() > 1) fail(p + ".objects", "wiped is for one object: use 'object'");
+    c.wipe_radius = optionalNumber(j, "radius", p, 0.03);
+    c.wipe_above = optionalNumber(j, "above", p, 0.04);
+    c.coverage = optionalNumber(j, "coverage", p, 0.9);
+    if (!(c.wipe_radius > 0.0)) fail(p + ".radius", "must be positive");
+    if (!(c.wipe_above > 0.0)) fail(p + ".above", "must be positive");
+    if (!(c.coverage > 0.0 && c.coverage <= 1.0)) fail(p + ".coverage", "must be in (0, 1]");
   } else if (rel == "lifted") {
     c.kind = SuccessCriterion::Kind::kLifted;
     only_for("other", "relations on_top_of and inside");
@@ -289,7 +303,7 @@ SuccessCriterion parseSuccess(const json& j, const World& w) {
   } else {
     if (rel == "on_top_of") c.kind = SuccessCriterion::Kind::kOnTopOf;
     else if (rel == "inside") c.kind = SuccessCriterion::Kind::kInside;
-    else fail(p + ".relation", "'" + rel + "' is not one of on_top_of, inside, stacked, lifted, at_edge");
+    else fail(p + ".relation", "'" + rel + "' is not one of on_top_of, inside, stacked, lifted, at_edge, wiped");
     if (c.kind == SuccessCriterion::Kind::kOnTopOf && c.objects.size() > 1)
       fail(p + ".objects", "on_top_of is for one object: use 'object' (or relation stacked)");
     c.other = text(required(j, "other", p), p + ".other");
@@ -599,6 +613,13 @@ Status judgeSuccess(const World& w, const SuccessCriterion& c) {
   }
   const double table_top = tableTop(w.table);
   if (c.kind == SuccessCriterion::Kind::kAtEdge) return judgeAtEdge(w, c, judged.front()->body);
+  if (c.kind == SuccessCriterion::Kind::kWiped) {
+    const double f = wipedFraction(*judged.front());
+    if (f >= c.coverage) return Status::Ok();
+    why.precision(0);
+    why << 100.0 * f << "% of the top of " << c.object << " was wiped, not " << 100.0 * c.coverage << "%";
+    return Status::Error(why.str());
+  }
   if (c.kind == SuccessCriterion::Kind::kLifted) {
     for (const WorldObject* o : judged) {
       const double bottom = o->body.pose.translation().z() - halfHeight(o->body);

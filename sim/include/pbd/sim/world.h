@@ -85,6 +85,10 @@
 //           the object resting on the table (bottom at the top, centre over it) with its
 //           footprint's extreme towards that edge of the table (base_link axes) within
 //           `within` m of the edge, inside or beyond it (a box pushed to the edge)
+//       "relation": "wiped", "radius": 0.03, "above": 0.04, "coverage": 0.9
+//           at least `coverage` of the object's top passed over by a tool point within
+//           `radius` (m, horizontally) and at most `above` (m) over the top (wiping.h;
+//           the kinematic world only)
 //       "relation": "lifted", "height": 0.1 ("object" or "objects")
 //           every object's bottom at least `height` (m) above the table top and upright
 //           (a tray lifted with both arms, a plate picked up)
@@ -156,11 +160,14 @@ struct WorldObject {
   std::optional<ObjectJoint> joint;
   // Set by a physics world for an object with a joint (see JointState).
   std::optional<JointState> joint_state;
+  // "wiped" scenes: the cells of its top the tool point passed over (wiping.h), empty
+  // before the first mark.
+  std::vector<std::uint8_t> wiped;
   const std::string& name() const { return body.id; }
 };
 
 struct SuccessCriterion {
-  enum class Kind { kPose, kOnTopOf, kInside, kStacked, kLifted, kAtEdge };
+  enum class Kind { kPose, kOnTopOf, kInside, kStacked, kLifted, kAtEdge, kWiped };
   Kind kind = Kind::kPose;
   // The object the task moves (the first of `objects` when several are given).
   std::string object;
@@ -171,6 +178,11 @@ struct SuccessCriterion {
   // kAtEdge: the table edge ("+x", "-x", "+y", "-y") and how near it, m.
   std::string edge;
   double within = 0.02;
+  // kWiped: the tool's reach across (m), how far above the top it wipes (m), and the
+  // fraction of the top to cover.
+  double wipe_radius = 0.03;
+  double wipe_above = 0.04;
+  double coverage = 0.9;
   // kOnTopOf: the turn about its z the object must have made since the start, rad
   // (0 = none asked). Only a physics world tracks a round lid's turn: judgeSuccess
   // judges it from the object's JointState (a screw's net turn onto its thread, the lid
