@@ -592,6 +592,7 @@ std::string ServeApi::reachabilityJson() {
         move["obstacle"] = c.obstacle;
         move["fraction"] = c.fraction;
       }
+      if (c.lift > 0.0) move["lift"] = c.lift;  // re-planned through a lifted keyframe
       step["move"] = std::move(move);
     }
     steps.push_back(std::move(step));

@@ -25,6 +25,13 @@ const char* toString(ExecutionProgress::Phase phase) {
   return "unknown";
 }
 
+int stepKeyframe(const ExecutionPlan& plan, int k) {
+  int keyframe = k + 1;
+  for (int i = 0; i <= k && i < static_cast<int>(plan.lifted.size()); ++i)
+    keyframe += static_cast<int>(plan.lifted[static_cast<std::size_t>(i)].size());
+  return keyframe;
+}
+
 const char* toString(SegmentCheck::Outcome outcome) {
   switch (outcome) {
     case SegmentCheck::Outcome::kNotChecked: return "not_checked";
@@ -54,6 +61,9 @@ bool ExecutorOptions::IsValid(std::string* error) const {
   if (!(path_step > 0.0) || !std::isfinite(path_step) || (collision_margin > 0 && path_step > 2.0 * collision_margin + 1e-12))
     return optionInvalid(error, "path_step must be positive and at most 2 collision_margin (m)");
   if (path_replan_attempts < 0) return optionInvalid(error, "path_replan_attempts must be >= 0");
+  for (std::size_t i = 0; i < path_lifts.size(); ++i)
+    if (!(path_lifts[i] > 0.0 && path_lifts[i] < 1.0) || (i > 0 && !(path_lifts[i] > path_lifts[i - 1])))
+      return optionInvalid(error, "path_lifts must be ascending, each in (0, 1) m");
   if (!contacts.IsValid(&why)) return optionInvalid(error, "contacts: " + why);
   if (!symmetry.IsValid(&why)) return optionInvalid(error, "symmetry: " + why);
   if (!relaxed_ik.IsValid(&why)) return optionInvalid(error, "relaxed_ik: " + why);
@@ -361,7 +371,9 @@ ExecutionReport KeyframeExecutor::move(const ExecutionPlan& plan, const Action& 
   for (int k = 1; k <= num_steps && !done; ++k) {
     progress({k, num_steps, ExecutionProgress::Phase::kMoving, ""});
     // The segment from keyframe k-1 to k, sampled at the control period.
-    const double t0 = plan.trajectory.keyframeTime(k - 1), t1 = plan.trajectory.keyframeTime(k);
+    // Through step k's lifted keyframe, if it has one (the arms stop there too).
+    const double t0 = plan.trajectory.keyframeTime(stepKeyframe(plan, k - 2));
+    const double t1 = plan.trajectory.keyframeTime(stepKeyframe(plan, k - 1));
     TwoArmTrajectory segment;
     for (double t = 0.0;; t += dt) {
       const bool last = t0 + t >= t1 - 1e-9;

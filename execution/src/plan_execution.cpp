@@ -502,7 +502,11 @@ Status timeKeyframes(const std::array<Eigen::VectorXd, 2>& start, const std::arr
   for (Arm arm : kArms) {
     const planning::ChainModel& chain = *arms[idx(arm)].chain;
     keyframes[idx(arm)].push_back(start[idx(arm)]);
-    for (const auto& c : out->configurations) keyframes[idx(arm)].push_back(c[idx(arm)]);
+    for (std::size_t k = 0; k < out->configurations.size(); ++k) {
+      if (k < out->lifted.size())
+        for (const auto& via : out->lifted[k]) keyframes[idx(arm)].push_back(via[idx(arm)]);
+      keyframes[idx(arm)].push_back(out->configurations[k][idx(arm)]);
+    }
     ArmJointLimits& l = limits[idx(arm)];
     l.max_velocity = chain.velocityLimits();
     l.max_acceleration = Eigen::VectorXd::Constant(chain.numJoints(), options.max_joint_acceleration);
@@ -548,39 +552,118 @@ std::array<std::vector<std::string>, 2> allowedOnMove(const CollisionScene& scen
   return allowed;
 }
 
-// Checks the timed move into step k (trajectory keyframes k and k + 1).
+// Both arms at trajectory keyframe `keyframe`.
+std::array<Eigen::VectorXd, 2> keyframeOf(const SynchronizedTrajectory& trajectory, int keyframe) {
+  return {trajectory.keyframe(0, keyframe), trajectory.keyframe(1, keyframe)};
+}
+
+// Checks the timed move into step k: from the previous step's keyframe through step k's
+// lifted keyframe, if any, to step k's. The first touching sample's fraction is of the
+// whole move (each half counted as half of it when lifted).
 SegmentCheck checkMove(std::size_t k, const ExecutorOptions& options, const CollisionScene& scene, PathCheckers& p,
-                       const SynchronizedTrajectory& trajectory) {
+                       const ExecutionPlan& plan) {
   SegmentCheck check;
   check.step = static_cast<int>(k);
   check.allowed = allowedOnMove(scene, k);
-  std::array<Eigen::VectorXd, 2> from, to;
-  for (int a = 0; a < 2; ++a) {
-    p.checkers[static_cast<std::size_t>(a)]->setIgnoredObjects(check.allowed[static_cast<std::size_t>(a)]);
-    from[static_cast<std::size_t>(a)] = trajectory.keyframe(a, static_cast<int>(k));
-    to[static_cast<std::size_t>(a)] = trajectory.keyframe(a, static_cast<int>(k) + 1);
-  }
+  for (int a = 0; a < 2; ++a) p.checkers[static_cast<std::size_t>(a)]->setIgnoredObjects(check.allowed[static_cast<std::size_t>(a)]);
+  const int first = stepKeyframe(plan, static_cast<int>(k) - 1), last = stepKeyframe(plan, static_cast<int>(k));
   planning::PathCheckOptions po;
   po.max_point_step = options.path_step;
-  const planning::PathCheckResult r =
-      planning::checkTwoArmPath({p.checkers[0].get(), p.checkers[1].get()}, p.reach, from, to, po);
-  check.samples = r.samples;
-  check.outcome = r.clear() ? SegmentCheck::Outcome::kClear : SegmentCheck::Outcome::kCollides;
-  if (!r.clear()) {
+  check.outcome = SegmentCheck::Outcome::kClear;
+  for (int kf = first; kf < last; ++kf) {
+    const planning::PathCheckResult r =
+        planning::checkTwoArmPath({p.checkers[0].get(), p.checkers[1].get()}, p.reach, keyframeOf(plan.trajectory, kf),
+                                  keyframeOf(plan.trajectory, kf + 1), po);
+    check.samples += r.samples;
+    if (r.clear()) continue;
+    check.outcome = SegmentCheck::Outcome::kCollides;
     check.arm = std::max(r.arm, 0);
     check.link = r.pair.arm_link;
     check.obstacle = r.outcome == planning::PathOutcome::kTooLong ? "(too long to check)" : r.pair.other;
-    check.fraction = r.s;
+    check.fraction = (kf - first + r.s) / (last - first);
+    break;
   }
   return check;
 }
 
-// "step 3, right arm: the move to it would sweep r_forearm_link into obstacle table (at
-// 40% of the move)".
+bool moveClear(std::size_t k, const ExecutorOptions& options, const CollisionScene& scene, PathCheckers& p,
+               const ExecutionPlan& plan) {
+  return checkMove(k, options, scene, p, plan).outcome == SegmentCheck::Outcome::kClear;
+}
+
+// Places the other arm (not `arm`) at configuration q in the scene's world, for the
+// keyframe checks of `arm`'s re-plans.
+bool placeOtherArm(Arm arm, const Eigen::VectorXd& q, const std::array<ArmKinematics, 2>& arms, CollisionScene& scene) {
+  const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
+  std::map<std::string, double> joints;
+  for (std::size_t j = 0; j < arms[idx(other)].chain->jointNames().size(); ++j)
+    joints[arms[idx(other)].chain->jointNames()[j]] = q[static_cast<Eigen::Index>(j)];
+  return static_cast<bool>(scene.world->setJointPositions(joints));
+}
+
+// One end of a colliding move, for its lifted keyframes: both arms' configurations there.
+using ArmPair = std::array<Eigen::VectorXd, 2>;
+
+// The lifted keyframes of one route over the obstacle, `lift` above the ends in `over`
+// (each the configurations of both arms at one end of the move): per end, the moving
+// arm at its pose there raised by `lift` along the base's z (a collision-free IK
+// solution seeded by its configuration there, so rising and descending are short), the
+// other arm at its configuration at that end. False when one has no solution.
+bool liftedRoute(Arm arm, double lift, const std::vector<ArmPair>& over, const std::array<ArmKinematics, 2>& arms,
+                 planning::IkSolver& solver, CollisionScene& scene, std::vector<ArmPair>* route) {
+  const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
+  const ArmKinematics& k = arms[idx(arm)];
+  planning::ChainData data(*k.chain);
+  route->clear();
+  for (const ArmPair& end : over) {
+    planning::forwardKinematics(*k.chain, data, end[idx(arm)]);
+    Pose raised = k.chain_base * data.tip;
+    raised.translation().z() += lift;
+    if (!placeOtherArm(arm, end[idx(other)], arms, scene)) return false;
+    const planning::IkResult r = planning::solveCollisionFree(solver, *scene.checkers[idx(arm)],
+                                                              k.chain_base.inverse(Eigen::Isometry) * raised, end[idx(arm)]);
+    if (!r.success) return false;
+    ArmPair via = end;
+    via[idx(arm)] = r.q;
+    route->push_back(std::move(via));
+  }
+  return true;
+}
+
+// Re-plans a colliding move into step k through lifted keyframes (see the header): for
+// each of options.path_lifts, smallest first, the route down onto step k from above its
+// target, then the route up from the previous keyframe, across above both, and down.
+// Keeps the first whose whole move is clear; returns its lift, else 0 (plan unchanged).
+double liftStep(std::size_t k, int arm_index, const std::array<Eigen::VectorXd, 2>& start,
+                const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options, CollisionScene& scene,
+                PathCheckers& p, ExecutionPlan* out) {
+  const Arm arm = arm_index == 0 ? Arm::kRight : Arm::kLeft;
+  if (options.path_lifts.empty()) return 0.0;
+  // The lifted keyframes lie on the move: they may touch what the move may.
+  scene.checkers[idx(arm)]->setIgnoredObjects(allowedOnMove(scene, k)[idx(arm)]);
+  planning::IkSolver solver(*arms[idx(arm)].chain, options.ik);
+  const ArmPair from = k == 0 ? start : out->configurations[k - 1], to = out->configurations[k];
+  const ExecutionPlan before = *out;
+  for (double lift : options.path_lifts) {
+    for (const std::vector<ArmPair>& over : {std::vector<ArmPair>{to}, std::vector<ArmPair>{from, to}}) {
+      std::vector<ArmPair> route;
+      if (!liftedRoute(arm, lift, over, arms, solver, scene, &route)) continue;
+      out->lifted[k] = std::move(route);
+      ExecutionFailure ignored;
+      if (timeKeyframes(start, arms, options, out, &ignored) && moveClear(k, options, scene, p, *out)) return lift;
+      *out = before;
+    }
+  }
+  return 0.0;
+}
+
+// "step 3, right arm: the move to it would bring r_forearm_link into obstacle table (at
+// 40% of the move), and neither ...".
 std::string describeCollision(const SegmentCheck& c) {
   return where(static_cast<std::size_t>(c.step), c.arm == 0 ? Arm::kRight : Arm::kLeft) + ": the move to it would bring " +
          (c.link.empty() ? std::string("the arm") : c.link) + " into " + c.obstacle + " (at " +
-         std::to_string(static_cast<int>(std::lround(100 * c.fraction))) + "% of the move), and no other IK solution cleared it";
+         std::to_string(static_cast<int>(std::lround(100 * c.fraction))) +
+         "% of the move), and neither lifted keyframes nor another IK solution cleared it";
 }
 
 // Seeds for other IK solutions of one step: the demonstration joints, then seeded
@@ -610,13 +693,10 @@ bool replanStep(std::size_t k, int arm_index, const Action& action, const std::a
                 const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options, CollisionScene& scene,
                 PathCheckers& p, ExecutionPlan* out) {
   const Arm arm = arm_index == 0 ? Arm::kRight : Arm::kLeft;
-  const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
   const planning::ChainModel& chain = *arms[idx(arm)].chain;
   // The other arm where it is at step k, for the step's own (keyframe) check.
-  std::map<std::string, double> joints;
-  for (std::size_t j = 0; j < arms[idx(other)].chain->jointNames().size(); ++j)
-    joints[arms[idx(other)].chain->jointNames()[j]] = out->configurations[k][idx(other)][static_cast<Eigen::Index>(j)];
-  if (!scene.world->setJointPositions(joints)) return false;
+  const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
+  if (!placeOtherArm(arm, out->configurations[k][idx(other)], arms, scene)) return false;
   planning::ArmCollisionChecker& checker = *scene.checkers[idx(arm)];
   checker.setIgnoredObjects(scene.allowed[idx(arm)][k]);
   planning::IkOptions ik = options.ik;
@@ -635,9 +715,8 @@ bool replanStep(std::size_t k, int arm_index, const Action& action, const std::a
       *out = before;
       continue;
     }
-    const bool into = checkMove(k, options, scene, p, out->trajectory).outcome == SegmentCheck::Outcome::kClear;
-    const bool onward = k + 1 >= action.steps.size() ||
-                        checkMove(k + 1, options, scene, p, out->trajectory).outcome == SegmentCheck::Outcome::kClear;
+    const bool into = moveClear(k, options, scene, p, *out);
+    const bool onward = k + 1 >= action.steps.size() || moveClear(k + 1, options, scene, p, *out);
     if (into && onward) return true;
     *out = before;
   }
@@ -652,16 +731,19 @@ Status checkPaths(const Action& action, const std::array<Eigen::VectorXd, 2>& st
                   const PlanningContext& context, CollisionScene& scene, ExecutionPlan* out, ExecutionFailure* failure) {
   out->segments.assign(action.steps.size(), SegmentCheck{});
   for (std::size_t k = 0; k < out->segments.size(); ++k) out->segments[k].step = static_cast<int>(k);
+  out->lifted.assign(action.steps.size(), {});
 #if PBD_WITH_COLLISION
   if (!options.collision_aware || !options.check_paths) return Status::Ok();
   PathCheckers p = makePathCheckers(arms, scene);
   for (std::size_t k = 0; k < action.steps.size(); ++k) {
-    SegmentCheck check = checkMove(k, options, scene, p, out->trajectory);
+    SegmentCheck check = checkMove(k, options, scene, p, *out);
     if (check.outcome == SegmentCheck::Outcome::kCollides) {
       const SegmentCheck first = check;
-      if (replanStep(k, check.arm, action, start, arms, options, scene, p, out)) {
-        check = checkMove(k, options, scene, p, out->trajectory);
+      const double lift = liftStep(k, check.arm, start, arms, options, scene, p, out);
+      if (lift > 0.0 || replanStep(k, check.arm, action, start, arms, options, scene, p, out)) {
+        check = checkMove(k, options, scene, p, *out);
         check.outcome = SegmentCheck::Outcome::kReplanned;
+        check.lift = lift;
         check.arm = first.arm, check.link = first.link, check.obstacle = first.obstacle, check.fraction = first.fraction;
       } else if (!context.partial) {
         return refuse(ExecutionFailure::kPathCollision, describeCollision(first), failure);

@@ -132,6 +132,64 @@ TEST_F(PathTrapTest, ATallBoxBetweenTwoKeyframes) {
   expectRefusedOrClear(action, {box}, "right arm", "tall box");
 }
 
+// A low box between two low keyframes: the straight move sweeps the fingers through it,
+// another IK solution of the second step cannot help (the hand must pass the box), a
+// keyframe lifted above the box can. Re-planned through a lifted keyframe, stated in the
+// plan, and the trajectory (with its extra rest) clear in the independent check.
+TEST_F(PathTrapTest, ALowBoxIsPassedOverThroughALiftedKeyframe) {
+  Action action;
+  action.name = "over";
+  action.steps = {rightAt(0.55, -0.40, 0.05), rightAt(0.55, -0.10, 0.05)};
+  // 8 cm tall, 15 cm from either keyframe's tool point.
+  const Landmark box = makeObjectLandmark("low box", makePose(0.55, -0.25, kTableTop + 0.04), {0.06, 0.06, 0.08});
+  ExecutionPlan blind;
+  ExecutorOptions unchecked = options;
+  unchecked.check_paths = false;
+  ASSERT_THAT(plan(action, {box}, unchecked, &blind), IsOk());
+  ASSERT_THAT(firstContact(blind, {box}), HasSubstr("low box")) << "not a trap: the blind move misses the box";
+  ExecutionPlan checked;
+  ASSERT_THAT(plan(action, {box}, options, &checked), IsOk());
+  ASSERT_EQ(checked.segments.size(), 2u);
+  EXPECT_EQ(checked.segments[1].outcome, SegmentCheck::Outcome::kReplanned);
+  EXPECT_GT(checked.segments[1].lift, 0.0);
+  EXPECT_THAT(checked.segments[1].obstacle, HasSubstr("low box"));
+  ASSERT_EQ(checked.lifted.size(), 2u);
+  ASSERT_FALSE(checked.lifted[1].empty());
+  // The lifted keyframes are more keyframes of the trajectory, before step 2's.
+  EXPECT_EQ(stepKeyframe(checked, 1), 2 + static_cast<int>(checked.lifted[0].size() + checked.lifted[1].size()));
+  EXPECT_EQ(checked.trajectory.numKeyframes(), stepKeyframe(checked, 1) + 1);
+  // The arm does stop above the box: the tool point at the last lifted keyframe is above
+  // step 2's by the lift.
+  planning::ChainData data(sim->armChain(Arm::kRight));
+  planning::forwardKinematics(sim->armChain(Arm::kRight), data, checked.lifted[1].back()[0]);
+  const Pose wrist = kinematics[0].chain_base * data.tip;
+  const double tool_z = (wrist * Eigen::Vector3d(kTool, 0, 0)).z();
+  EXPECT_NEAR(tool_z, kTableTop + 0.05 + checked.segments[1].lift, 0.01);
+  EXPECT_EQ(firstContact(checked, {box}), "");
+  // With no lifts allowed, the same action is refused, naming the box.
+  ExecutorOptions no_lift = options;
+  no_lift.path_lifts.clear();
+  ExecutionFailure failure = ExecutionFailure::kNone;
+  const Status s = plan(action, {box}, no_lift, &checked, &failure);
+  if (!s.ok()) {
+    EXPECT_EQ(failure, ExecutionFailure::kPathCollision);
+    EXPECT_THAT(s.message(), HasSubstr("low box"));
+  }
+}
+
+TEST(PathLiftOptionsTest, LiftsMustAscendAndBePositive) {
+  ExecutorOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.path_lifts = {0.1, 0.05};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("path_lifts"));
+  o.path_lifts = {0.0};
+  EXPECT_FALSE(o.IsValid(&why));
+  o.path_lifts = {};
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+}
+
 // A configuration of `chain` drawn uniformly within its limits (continuous joints: one turn).
 Eigen::VectorXd randomConfiguration(const planning::ChainModel& chain, std::mt19937_64& rng) {
   Eigen::VectorXd q(chain.numJoints());

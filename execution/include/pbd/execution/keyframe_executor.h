@@ -37,11 +37,22 @@
 // joint-space move into every step is checked, both arms at once, by dense samples
 // (planning/path_check.h states the resolution) against the same scene, the body and
 // the other arm; a move leaves out what the held object and the intended contacts of
-// the steps at its two ends allow. A colliding move into step k is re-planned by
-// another IK solution for step k of the arm that touches (seeded by its demonstration
-// joints, then by seeded random configurations), kept only when the moves into and out
-// of step k are both clear; otherwise the action is refused with kPathCollision, the
-// step, arm, link and obstacle named (ExecutionPlan::segments says it for each move).
+// the steps at its two ends allow. A colliding move into step k is re-planned, first
+// through lifted keyframes, for the smallest of path_lifts that clears: the arm that
+// touches goes to its step-k pose raised by the lift (the other arm already at its step-k
+// configuration) and descends onto step k; failing that, it first rises by the lift
+// above where it is (the other arm still), crosses above step k, and descends. Both arms
+// rest at each lifted keyframe; every part of the move must be clear. Then
+// by another IK solution for step k of that arm (seeded by its demonstration joints,
+// then by seeded random configurations), kept only when the moves into and out of
+// step k are both clear. Otherwise the action is refused with kPathCollision, the step,
+// arm, link and obstacle named (ExecutionPlan::segments says it for each move).
+//
+// The move from the previous keyframe to a pre-grasp (the step before a grasp) keeps the
+// margin from the object about to be grasped: only the moves into and out of the grasp
+// step itself may touch it. Letting the approach to a pre-grasp touch it is what swept
+// the open fingers through a box in earlier trials; a pre-grasp above the object is
+// reached by descending from a lifted keyframe instead.
 //
 // IK cache (ik_cache.h): given one, a step whose key is stored is not solved again,
 // so showing an action (KeyframeExecutor::plan) and running it solve once.
@@ -164,6 +175,11 @@ struct ExecutorOptions {
   // Other IK solutions tried for a step whose incoming move collides. Default 6 (the
   // demonstration joints, then five seeded random configurations).
   int path_replan_attempts = 6;
+  // Lifts (m, along the base frame's z, ascending, each > 0) tried for the lifted keyframe
+  // of a colliding move, smallest first; empty: no lifted keyframes. Default 5, 10, 15,
+  // 20 cm: the objects of the tabletop tasks stand 3-12 cm tall (datasets/tasks), and a
+  // pre-grasp stops a few cm above its object, so 20 cm clears any of them from above.
+  std::vector<double> path_lifts = {0.05, 0.10, 0.15, 0.20};
   // How the intended contacts are derived from the demonstration.
   ContactIntentOptions contacts;
 
@@ -240,6 +256,8 @@ struct SegmentCheck {
   std::string obstacle;   // what it touches: a seen landmark, "obstacle table", "octomap", a robot link
   double fraction = 0.0;  // where along the move (0..1) the first touching sample is
   int samples = 0;        // samples checked
+  // kReplanned through a lifted keyframe: the lift (m), else 0.
+  double lift = 0.0;
   // Per arm: what the move may touch (held object, intended contacts), seen names.
   std::array<std::vector<std::string>, 2> allowed;
 };
@@ -273,6 +291,9 @@ struct ExecutionPlan {
   // Start (current configuration) then one keyframe per step; empty in a partial plan
   // with an unreachable step.
   SynchronizedTrajectory trajectory;
+  // Per step: the lifted keyframes both arms stop at before it (a move re-planned over an
+  // obstacle), none for most. Each is a keyframe of `trajectory` too (stepKeyframe).
+  std::vector<std::vector<std::array<Eigen::VectorXd, 2>>> lifted;
   // Per move into step k (k = 0..steps-1): its path check.
   std::vector<SegmentCheck> segments;
   // Per step and arm: the intended contacts (action landmark names, "table").
@@ -288,6 +309,10 @@ struct ExecutionPlan {
   std::vector<std::array<double, 2>> relaxed_shift_m;
   std::vector<std::array<double, 2>> relaxed_turn_rad;
 };
+
+// The index of `trajectory`'s keyframe at which step k (0-based; -1: the start) is
+// reached: k + 1 plus the lifted keyframes up to and including step k's.
+int stepKeyframe(const ExecutionPlan& plan, int k);
 
 // ArmSwitching as text: "never", "when-unreachable", "always"; and back.
 const char* toString(ExecutorOptions::ArmSwitching mode);
