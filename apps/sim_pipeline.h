@@ -69,17 +69,17 @@ struct SimRigOptions {
   // Options of the MuJoCo world (physics kMujoco).
   sim::MujocoWorldOptions mujoco;
 #endif
-  // The executor. When executor.collision_aware is set (`--collision-check`: collision-aware
-  // IK and the checked moves between keyframes), SimRig gives it the collision scene
-  // (ExecutionWorld): the PR2 model of `robot.urdf_path` with the torso at
-  // robot.torso_height, and the table top as a box named "table" (the scene's table, its
-  // thickness); the executor adds every object landmark seen now. It stays off by default
-  // because with it tests/apps/pick_place_test.cpp's five scenes lose three: seeds 2 and 3
-  // are refused at step 1 (the move from the start to the pre-grasp brings the open
-  // fingers within the margin of the box, and no other IK solution of step 1 clears it:
-  // re-planning through a lifted keyframe is not built), seed 1 places 16 mm off
-  // (docs/safety.md).
-  ExecutorOptions executor;
+  // The executor. With executor.collision_aware (collision-aware IK and the checked moves
+  // between keyframes; on by default here, `--no-collision-check` turns it off), SimRig
+  // gives it the collision scene (ExecutionWorld): the PR2 model of `robot.urdf_path` with
+  // the torso at robot.torso_height, and the table top as a box named "table" (the
+  // scene's table, its thickness); the executor adds every object landmark seen now.
+  // docs/safety.md has the measurements with it on and off.
+  ExecutorOptions executor = [] {
+    ExecutorOptions o;
+    o.collision_aware = true;
+    return o;
+  }();
   // Refine matched object landmarks with ICP (execution/icp_refiner.h, DESIGN.md
   // Execution step 3). Default true, because it measured at least as well as the boxes
   // perception finds now (the paper's behaviour): `pbd trial` of

@@ -73,9 +73,14 @@ function showSelection() {
   colourReachability();
 }
 
+// The moves drawn red by the last colourReachability (scene.colourMoves), for the test hook.
+let collidingMoves = [];
+export function drawnCollisions() { return collidingMoves; }
+
 export function colourReachability() {
   const s = server.state;
   panel.markUnreachable(scene.colourGrippers(server.reach, s && s.current_action));
+  collidingMoves = scene.colourMoves(server.reach, s && s.current_action);
   updatePreview();
 }
 
@@ -100,7 +105,8 @@ export function updatePreview() {
   if (!r.reachable) { panel.setPreviewInfo(what + 'not reachable now: ' + r.reason + touch, true); return; }
   const move = reach.steps[target.step].move;
   const collides = move && move.outcome === 'collides' && move.arm === target.arm;
-  const moveText = collides ? `; the move to it would bring ${move.link} into ${move.obstacle}` : '';
+  const lifted = move && move.lift && move.arm === target.arm ? `; the move to it passes ${Math.round(move.lift * 100)} cm above ${move.obstacle}` : '';
+  const moveText = (collides ? `; the move to it would bring ${move.link} into ${move.obstacle} (drawn red)` : '') + lifted;
   if (!panel.previewWanted()) { panel.setPreviewInfo(what + 'reachable (preview off)' + moveText + touch, collides); return; }
   scene.showGhost(target.step, target.arm, r.links);
   panel.setPreviewInfo(what + 'reachable; the blue arm is its IK solution now' + moveText + touch, collides);

@@ -157,7 +157,8 @@ let model = null;        // GET /api/robot/model
 const linkObjects = new Map();
 const interactive = [];  // meshes the pointer can hit: {userData.pick = {...}}
 // What the scene holds (the browser tests read it through window.pbdScene.counts()).
-export const counts = { landmarks: 0, objects: 0, grippers: 0, arrows: 0, lines: 0, numbers: 0, robotLinks: 0, unreachable: 0 };
+export const counts = { landmarks: 0, objects: 0, grippers: 0, arrows: 0, lines: 0, numbers: 0, robotLinks: 0, unreachable: 0,
+                         colliding: 0 };
 
 function forgetInteractive(kinds) {
   for (let i = interactive.length - 1; i >= 0; --i)
@@ -317,6 +318,7 @@ export function drawAction(s, selected = null) {
       if (previous[arm]) {
         const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints([previous[arm], here]),
                                     new THREE.LineBasicMaterial({ color: 0x777777 }));
+        line.userData.move = { step: k, arm };  // the move into step k (colourMoves)
         actionGroup.add(line);
         ++counts.lines;
       }
@@ -409,6 +411,46 @@ export function colourGrippers(reach, action) {
     unreachable.push({ step: g.userData.step, arm: g.userData.arm, reason: r.reason });
   }
   return unreachable;
+}
+
+// The line into each step whose checked move collides (reach: GET /api/reachability's
+// `move` per step) red, and the obstacle it names lit red: a perceived object's outline
+// or the table. Returns them: [{step, arm, link, obstacle, drawn}] (drawn: the obstacle
+// was found in the view). The move from the start has no line; its obstacle is still lit.
+const COLLIDING = 0xd62020;
+export function colourMoves(reach, action) {
+  requestRender();
+  counts.colliding = 0;
+  const colliding = [];
+  // Back to the colours drawAction gives, and no table mark, before this answer's.
+  for (const o of actionGroup.children) {
+    if (o.userData.move) o.material.color.setHex(0x777777);
+    if (o.userData.perceived) o.material.color.setHex(0x0c8a2c);
+  }
+  for (const o of worldGroup.children.filter((c) => c.userData.collisionMark)) { worldGroup.remove(o); o.geometry.dispose(); }
+  if (!reach || !action || reach.steps.length !== action.steps.length) return colliding;
+  reach.steps.forEach((st, k) => {
+    const m = st.move;
+    if (!m || m.outcome !== 'collides') return;
+    ++counts.colliding;
+    for (const o of actionGroup.children)
+      if (o.userData.move && o.userData.move.step === k && o.userData.move.arm === m.arm) o.material.color.setHex(COLLIDING);
+    // "obstacle table": the scene's table gets a red outline; any other name is a perceived object's.
+    const hit = actionGroup.children.filter((o) => o.userData.perceived === m.obstacle);
+    for (const o of hit) o.material.color.setHex(COLLIDING);
+    const table = m.obstacle === 'obstacle table' && worldGroup.children.find((o) => o.name === 'table');
+    if (table) {
+      const top = table.children[0];
+      const mark = new THREE.LineSegments(new THREE.EdgesGeometry(top.geometry), new THREE.LineBasicMaterial({ color: COLLIDING }));
+      mark.position.copy(top.position).applyQuaternion(table.quaternion).add(table.position);
+      mark.quaternion.copy(table.quaternion);
+      mark.userData.collisionMark = true;
+      worldGroup.add(mark);
+      hit.push(mark);
+    }
+    colliding.push({ step: k, arm: m.arm, link: m.link, obstacle: m.obstacle, drawn: hit.length > 0 });
+  });
+  return colliding;
 }
 
 // ---- arm preview ------------------------------------------------------------------------------
