@@ -31,7 +31,7 @@ struct BenchmarkFlags {
   int clutter = 4;  // at most this many clutter objects (0: none)
   std::string artifacts = "all";
   double thread_capture = apps::TaskBenchmarkOptions{}.thread_capture;
-  bool collision_check = apps::SimRigOptions{}.executor.collision_aware;
+  bool collision_check = false;
   Shard shard;                  // run only part I of N of the situations (shard.h)
   nlohmann::json shard_config;  // the options a partial records (shardConfig)
 };
@@ -69,7 +69,6 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
     throw std::runtime_error("--artifacts: " + s.message());
   o.thread_capture = f.thread_capture;
   o.rig.executor.collision_aware = f.collision_check;
-  if (!f.collision_check) std::cerr << kNoCollisionCheckWarning;
   int units = 0;  // tasks x situations of the whole run, for a shard's partial
   if (f.shard.sharded()) {
     if (!f.svg.empty())
@@ -140,8 +139,7 @@ void registerBenchmarkCommands(CLI::App& app) {
                     "How far (m) off a thread's axis a lid still catches it, MuJoCo (default 0.0012: a 28 mm SPI "
                     "400 finish's thread depth; 0.004 as measured before)")
       ->check(CLI::Range(0.0001, 0.049));
-  tasks->add_flag("--collision-check,!--no-collision-check", flags->collision_check,
-                  std::string(kCollisionCheckHelp) + " (default on)");
+  tasks->add_flag("--collision-check", flags->collision_check, std::string(kCollisionCheckHelp) + " (default off)");
   addShardFlag(tasks, &flags->shard, "situations (task by task: all of task 1's, then task 2's, ...)");
   tasks->callback([flags, tasks] {
     flags->shard_config = shardConfig(*tasks);

@@ -46,7 +46,7 @@ struct WorldFlags {
   bool quiet = false;
   double grasp_align_deg = 20.0;
   bool no_grasp_centering = false;
-  // Defaults as SimRigOptions' (ICP refinement on, collision checking on).
+  // Defaults as SimRigOptions' (ICP refinement on, collision checking off).
   bool refine = apps::SimRigOptions{}.refine_objects;
   bool collision_check = apps::SimRigOptions{}.executor.collision_aware;
   std::string physics = "kinematic";
@@ -84,7 +84,6 @@ apps::SimRigOptions rigOptions(const WorldFlags& f) {
   o.world.center_on_grasp = !f.no_grasp_centering;
   o.refine_objects = f.refine;
   o.executor.collision_aware = f.collision_check;
-  if (!f.collision_check) std::cerr << kNoCollisionCheckWarning;
   o.executor.relax_free_dimensions = f.relax;
   const auto switching = armSwitchingFromString(f.arm_switching);
   if (!switching)

@@ -8,17 +8,12 @@ class App;
 
 namespace pbd::cli {
 
-// `--collision-check` / `--no-collision-check` on every command that moves an arm (execute,
-// trial, serve, benchmark tasks): collision-aware IK and the checked moves between
-// keyframes (execution/keyframe_executor.h); on by default, off with a warning on stderr.
-
+// `--collision-check` on every command that moves an arm (execute, trial, serve, benchmark
+// tasks): collision-aware IK and the checked moves between keyframes
+// (execution/keyframe_executor.h); off by default (apps/sim_pipeline.h says why).
 inline constexpr const char* kCollisionCheckHelp =
     "Check the motion: collision-aware IK per step and every move between keyframes against the table, the objects "
     "seen and the other arm; a colliding move is re-planned or refused naming step, arm, link and obstacle";
-// What --no-collision-check prints on stderr: the arms then move unchecked.
-inline constexpr const char* kNoCollisionCheckWarning =
-    "pbd: warning: collision checking is off (--no-collision-check): no step or move between keyframes is checked "
-    "against the table, the objects seen, the body or the other arm\n";
 
 // Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

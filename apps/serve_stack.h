@@ -55,10 +55,10 @@ struct ServeStackOptions {
   // so. Default false.
   bool microphone = false;
   // Collision checking of the executor (collision-aware IK and checked moves between
-  // keyframes, execution/keyframe_executor.h), for both robots. Default true, as
-  // apps::SimRigOptions; on "ros" the scene is the robot's own body and every object
-  // landmark seen now (no table box: the real table's extent is not known to pbd).
-  bool collision_check = true;
+  // keyframes, execution/keyframe_executor.h), for both robots. Default false, as
+  // apps::SimRigOptions (why: there); on "ros" the scene is the robot's own body and every
+  // object landmark seen now (no table box: the real table's extent is not known to pbd).
+  bool collision_check = false;
   bool IsValid(std::string* error) const;
 };
 

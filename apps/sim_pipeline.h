@@ -69,17 +69,16 @@ struct SimRigOptions {
   // Options of the MuJoCo world (physics kMujoco).
   sim::MujocoWorldOptions mujoco;
 #endif
-  // The executor. With executor.collision_aware (collision-aware IK and the checked moves
-  // between keyframes; on by default here, `--no-collision-check` turns it off), SimRig
-  // gives it the collision scene (ExecutionWorld): the PR2 model of `robot.urdf_path` with
-  // the torso at robot.torso_height, and the table top as a box named "table" (the
-  // scene's table, its thickness); the executor adds every object landmark seen now.
-  // docs/safety.md has the measurements with it on and off.
-  ExecutorOptions executor = [] {
-    ExecutorOptions o;
-    o.collision_aware = true;
-    return o;
-  }();
+  // The executor. When executor.collision_aware is set (`--collision-check`: collision-aware
+  // IK and the checked moves between keyframes), SimRig gives it the collision scene
+  // (ExecutionWorld): the PR2 model of `robot.urdf_path` with the torso at
+  // robot.torso_height, and the table top as a box named "table" (the scene's table, its
+  // thickness); the executor adds every object landmark seen now. It stays off by default
+  // because with it the push example is refused (datasets/examples/push, 0/5 checked
+  // against 5/5 unchecked: step 2's keyframe has the fingers within the margin of the
+  // sponge, which contact intent does not yet allow there); pick_place is 5/5 either way
+  // since the lifted keyframes (docs/safety.md).
+  ExecutorOptions executor;
   // Refine matched object landmarks with ICP (execution/icp_refiner.h, DESIGN.md
   // Execution step 3). Default true, because it measured at least as well as the boxes
   // perception finds now (the paper's behaviour): `pbd trial` of

@@ -353,10 +353,6 @@ pbd_world_cli_test(execute.unknown_action "error: no action 'nope' in"
   execute --db ${PBD_WORLD_DB} --action nope --scene ${PBD_PICK_PLACE}/scene.json)
 pbd_world_cli_test(trial.json "\"successes\": 3,.*\"trials\": 3"
   trial --json --quiet --db ${PBD_WORLD_DB} --action "pick place" --scene ${PBD_PICK_PLACE}/scene.json --variations 3 --seed 11)
-# Checking is on by default; turning it off says so on stderr, and the trial still runs.
-pbd_world_cli_test(trial.no_collision_check "warning: collision checking is off \\(--no-collision-check\\)"
-  trial --json --quiet --db ${PBD_WORLD_DB} --action "pick place" --scene ${PBD_PICK_PLACE}/scene.json --variations 1 --seed 11
-  --no-collision-check)
 pbd_world_cli_test(trial.bad_physics "error: --physics: physics 'bullet': expected 'kinematic' or 'mujoco'"
   trial --db ${PBD_WORLD_DB} --action "pick place" --scene ${PBD_PICK_PLACE}/scene.json --physics bullet)
 if(PBD_WITH_MUJOCO)
