@@ -74,11 +74,10 @@ struct SimRigOptions {
   // (ExecutionWorld): the PR2 model of `robot.urdf_path` with the torso at
   // robot.torso_height, and the table top as a box named "table" (the scene's table, its
   // thickness); the executor adds every object landmark seen now. It stays off by default
-  // because with it tests/apps/pick_place_test.cpp's five scenes lose three: seeds 2 and 3
-  // are refused at step 1 (the move from the start to the pre-grasp brings the open
-  // fingers within the margin of the box, and no other IK solution of step 1 clears it:
-  // re-planning through a lifted keyframe is not built), seed 1 places 16 mm off
-  // (docs/safety.md).
+  // because with it the push example is refused (datasets/examples/push, 0/5 checked
+  // against 5/5 unchecked: step 2's keyframe has the fingers within the margin of the
+  // sponge, which contact intent does not yet allow there); pick_place is 5/5 either way
+  // since the lifted keyframes (docs/safety.md).
   ExecutorOptions executor;
   // Refine matched object landmarks with ICP (execution/icp_refiner.h, DESIGN.md
   // Execution step 3). Default true, because it measured at least as well as the boxes
