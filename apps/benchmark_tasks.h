@@ -119,6 +119,9 @@ struct TaskBenchmarkOptions {
   // of the thread sits on the neck's thread crest instead of dropping over it. (The MuJoCo
   // world's own default, 4 mm, also counts a chamfer's centring.)
   double thread_capture = 0.0012;
+  // Whether the arm links touch the world (MuJoCo world, sim::MujocoWorldOptions::
+  // arm_contact): a forearm sweeping through an object knocks it over. Default true.
+  bool arm_contact = true;
   // A landmark farther than this (m) from where it sat on its object during the
   // demonstration is "offset" (at the object's extent). Default 0.01: the placing
   // tolerance of the tasks.

@@ -32,6 +32,7 @@ struct BenchmarkFlags {
   std::string artifacts = "all";
   double thread_capture = apps::TaskBenchmarkOptions{}.thread_capture;
   bool collision_check = false;
+  bool no_arm_contact = false;
   Shard shard;                  // run only part I of N of the situations (shard.h)
   nlohmann::json shard_config;  // the options a partial records (shardConfig)
 };
@@ -68,6 +69,7 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
   if (Status s = apps::parseArtifacts(f.artifacts, &o.artifacts); !s)
     throw std::runtime_error("--artifacts: " + s.message());
   o.thread_capture = f.thread_capture;
+  o.arm_contact = !f.no_arm_contact;
   o.rig.executor.collision_aware = f.collision_check;
   int units = 0;  // tasks x situations of the whole run, for a shard's partial
   if (f.shard.sharded()) {
@@ -139,6 +141,9 @@ void registerBenchmarkCommands(CLI::App& app) {
                     "How far (m) off a thread's axis a lid still catches it, MuJoCo (default 0.0012: a 28 mm SPI "
                     "400 finish's thread depth; 0.004 as measured before)")
       ->check(CLI::Range(0.0001, 0.049));
+  tasks->add_flag("--no-arm-contact", flags->no_arm_contact,
+                  "MuJoCo: only the grippers touch the world (the arm links pass through objects, as before "
+                  "whole-arm contact); default: every arm link touches objects");
   tasks->add_flag("--collision-check", flags->collision_check, std::string(kCollisionCheckHelp) + " (default off)");
   addShardFlag(tasks, &flags->shard, "situations (task by task: all of task 1's, then task 2's, ...)");
   tasks->callback([flags, tasks] {

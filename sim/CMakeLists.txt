@@ -34,11 +34,12 @@ find_package(mujoco 2.2 QUIET)
 option(PBD_WITH_MUJOCO "Build the contact-physics world (MuJoCo)" ${mujoco_FOUND})
 if(PBD_WITH_MUJOCO)
   find_package(mujoco 2.2 REQUIRED)
-  # The world's pieces (src/mujoco_world/): the model builder, the compiled physics and its
+  # The world's pieces (src/mujoco_world/): the model builder and the arm links in it, the compiled physics and its
   # contacts, the stepper, the grasp bookkeeping, the threads.
   target_sources(pbd_sim PRIVATE
     src/mujoco_world.cpp
     src/mujoco_world/model.cpp
+    src/mujoco_world/arm_links.cpp
     src/mujoco_world/physics.cpp
     src/mujoco_world/contacts.cpp
     src/mujoco_world/stepper.cpp

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <mutex>
 
+#include "mujoco_world/arm_links.h"
 #include "mujoco_world/grasps.h"
 #include "mujoco_world/model.h"
 #include "mujoco_world/physics.h"
@@ -58,6 +59,8 @@ struct MujocoWorld::Impl {
   mujoco::Physics physics;
   mujoco::Grasps grasps;
   mujoco::Stepper stepper;
+  // The arm link shapes in the model (none without options.arm_contact).
+  std::vector<mujoco::ArmLinkShape> arm_shapes;
 
   Pose tool(Arm arm, const Eigen::VectorXd& q) const {
     const planning::ChainModel& chain = robot.armChain(arm);
@@ -66,15 +69,28 @@ struct MujocoWorld::Impl {
     return robot.torsoPose() * data.tip * Eigen::Translation3d(options.tool_offset, 0, 0);
   }
 
-  std::array<Pose, 2> tools(const std::array<Eigen::VectorXd, 2>& q) const {
-    return {tool(Arm::kRight, q[0]), tool(Arm::kLeft, q[1])};
+  // The tools and arm links where both arms' joints `q` put them (one forward kinematics
+  // per arm).
+  mujoco::DrivenPoses driven(const std::array<Eigen::VectorXd, 2>& q) const {
+    mujoco::DrivenPoses out;
+    const Pose torso = robot.torsoPose();
+    for (Arm arm : kArms) {
+      const std::size_t a = static_cast<std::size_t>(arm);
+      const planning::ChainModel& chain = robot.armChain(arm);
+      planning::ChainData data(chain);
+      planning::forwardKinematics(chain, data, q[a]);
+      out.hands[a] = torso * data.tip * Eigen::Translation3d(options.tool_offset, 0, 0);
+      mujoco::appendArmLinkPoses(arm_shapes, a, torso, data, &out.arm_links);
+    }
+    return out;
   }
 
   // Builds and compiles `w`; on success replaces the model (hands where their targets
   // are, a lid given on its thread on it), with nothing held and no events.
   Status load(const World& w) {
     std::string text;
-    if (Status s = mujoco::buildModelXml(w, options, stepper.targets(), &text); !s) return s;
+    const mujoco::ArmLinks arm{arm_shapes, stepper.targets().arm_links};
+    if (Status s = mujoco::buildModelXml(w, options, stepper.targets().hands, arm, &text); !s) return s;
     if (Status s = physics.load(w, text); !s) return s;
     stepper.placeHands();
     // A lid given on its thread starts on it (at the angle its height says).
@@ -93,14 +109,14 @@ struct MujocoWorld::Impl {
 
   void onMotion(const std::array<Eigen::VectorXd, 2>& q) {
     std::lock_guard<std::mutex> lock(mutex);
-    stepper.followHands(tools(q));
+    stepper.followArms(driven(q));
   }
 
   void onGripper(Arm arm, GripperState state, const std::array<Eigen::VectorXd, 2>& q) {
     const std::size_t a = static_cast<std::size_t>(arm);
     std::lock_guard<std::mutex> lock(mutex);
     // Catch up with the hands first (a move by hand may not have been stepped long).
-    stepper.followHands(tools(q));
+    stepper.followArms(driven(q));
     if (state == GripperState::kClosed) {
       stepper.moveGripper(a, state, std::nullopt);
       grasps.closed(physics, arm);
@@ -122,11 +138,18 @@ Status MujocoWorld::create(SimRobot& robot, World world, const MujocoWorldOption
   double trace_period = 0.0;
   if (const char* trace = std::getenv("PBD_MUJOCO_TRACE")) trace_period = std::max(0.0, std::atof(trace));
   auto impl = std::make_unique<Impl>(robot, options, trace_period);
+  if (options.arm_contact) impl->arm_shapes = mujoco::armLinkShapes(robot);
+  std::array<Eigen::VectorXd, 2> q;
   for (Arm arm : kArms) {
-    const std::vector<double> q = robot.armJointPositions(arm);
-    const Eigen::Map<const Eigen::VectorXd> joints(q.data(), static_cast<Eigen::Index>(q.size()));
-    impl->stepper.setHand(static_cast<std::size_t>(arm), impl->tool(arm, joints), robot.gripperState(arm));
+    const std::vector<double> joints = robot.armJointPositions(arm);
+    q[static_cast<std::size_t>(arm)] = Eigen::Map<const Eigen::VectorXd>(joints.data(), static_cast<Eigen::Index>(joints.size()));
   }
+  const mujoco::DrivenPoses start = impl->driven(q);
+  for (Arm arm : kArms) {
+    const std::size_t a = static_cast<std::size_t>(arm);
+    impl->stepper.setHand(a, start.hands[a], robot.gripperState(arm));
+  }
+  impl->stepper.setArmLinks(start.arm_links);
   if (Status s = impl->load(world); !s) return s;
   impl->settleAndSync();
   Impl* raw = impl.get();

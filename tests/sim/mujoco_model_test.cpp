@@ -83,7 +83,7 @@ using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 class MujocoModelTest : public ::testing::Test {
  protected:
   void build(const World& w, const MujocoWorldOptions& options = {}) {
-    ASSERT_THAT(buildModelXml(w, options, kHands, &xml), IsOk());
+    ASSERT_THAT(buildModelXml(w, options, kHands, {}, &xml), IsOk());
     mjModel* compiled = nullptr;
     ASSERT_THAT(compileModel(w.name, xml, &compiled), IsOk());
     m.reset(compiled);
@@ -188,11 +188,11 @@ TEST_F(MujocoModelTest, MassesSizesAndPosesComeFromTheWorldAndTheOptions) {
 TEST_F(MujocoModelTest, TheTextIsTheSameForTheSameInput) {
   std::string again;
   build(knownWorld());
-  ASSERT_THAT(buildModelXml(knownWorld(), {}, kHands, &again), IsOk());
+  ASSERT_THAT(buildModelXml(knownWorld(), {}, kHands, {}, &again), IsOk());
   EXPECT_EQ(xml, again);
   World moved = knownWorld();
   moved.objects[0].body.pose.translation().x() += 0.01;
-  ASSERT_THAT(buildModelXml(moved, {}, kHands, &again), IsOk());
+  ASSERT_THAT(buildModelXml(moved, {}, kHands, {}, &again), IsOk());
   EXPECT_NE(xml, again);
 }
 
@@ -200,13 +200,13 @@ TEST(MujocoModelErrors, AJointWhoseParentIsMissingOrJointedIsNamed) {
   World w = knownWorld();
   w.objects[8].joint->parent = "no such box";
   std::string xml = "untouched";
-  EXPECT_THAT(buildModelXml(w, {}, kHands, &xml),
+  EXPECT_THAT(buildModelXml(w, {}, kHands, {}, &xml),
               IsErrorWith(HasSubstr("scene 'known': object 'lunchbox lid': its joint's parent 'no such box' is not an "
                                     "object of the scene")));
   EXPECT_EQ(xml, "untouched");
   w = knownWorld();
   w.objects[8].joint->parent = "jar lid";  // itself on the jar's thread
-  EXPECT_THAT(buildModelXml(w, {}, kHands, &xml),
+  EXPECT_THAT(buildModelXml(w, {}, kHands, {}, &xml),
               IsErrorWith(HasSubstr("its joint's parent 'jar lid' has a joint itself")));
   EXPECT_EQ(xml, "untouched");
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "pbd/planning/kinematics.h"
 #include "sim/hand_moves.h"
 #include "util/test_util.h"
 
@@ -525,6 +526,75 @@ TEST(MujocoWorldOptionsTest, AreChecked) {
   expectOptionChecked(MujocoWorldOptions{}, [](MujocoWorldOptions& o) { o.weld_time_constant = 0.001; },
                       "weld_time_constant");
 }
+
+// Whole-arm contact: the right arm held level (shoulder lift 0, elbow and wrist nearly
+// straight) pans 1 rad through a cup standing where the forearm's capsule passes at
+// mid-sweep (pan -0.3), on a table just below the arm. The hand passes 9 cm further out
+// than the cup's far side, so only the forearm can touch it. With arm contact the cup
+// is knocked over or carried off and the push names the forearm; without, the forearm
+// passes through and the cup stays.
+class MujocoArmSweep : public MujocoWorldTest, public ::testing::WithParamInterface<bool> {
+ protected:
+  static Eigen::VectorXd level(double pan) {
+    return (Eigen::VectorXd(7) << pan, 0.0, 0.0, -0.15, 0.0, -0.1, 0.0).finished();
+  }
+  // The centre of the r_forearm_link capsule at joints q, in base_link.
+  Eigen::Vector3d forearmAt(const Eigen::VectorXd& q) const {
+    const planning::ChainModel& chain = robot->armChain(Arm::kRight);
+    planning::ChainData data(chain);
+    planning::forwardKinematics(chain, data, q);
+    for (const auto& s : chain.attachedShapes())
+      if (s.link == "r_forearm_link") return robot->torsoPose() * data.frames[static_cast<std::size_t>(s.frame)] * s.offset.translation();
+    ADD_FAILURE() << "no r_forearm_link shape";
+    return Eigen::Vector3d::Zero();
+  }
+};
+
+TEST_P(MujocoArmSweep, AForearmSweepingThroughACupKnocksItOnlyWithArmContact) {
+  const bool arm_contact = GetParam();
+  const Eigen::VectorXd from = level(-0.8), to = level(0.2);
+  ASSERT_THAT(robot->moveArmByHand(Arm::kRight, from), IsOk());
+  const Eigen::Vector3d at = forearmAt(level(-0.3));
+  // A 14 cm cup centred at the forearm's height; the table top 9 cm below the forearm's
+  // axis (its capsule's radius is 6.2 cm, the upper arm's 8.5 cm).
+  const double top = at.z() - 0.09;
+  World w;
+  w.name = "sweep";
+  w.table.pose = makePose(at.x(), at.y(), top);
+  w.table.size = Eigen::Vector2d(0.3, 0.3);
+  WorldObject cup;
+  cup.body.id = "cup";
+  cup.body.kind = "cup";
+  cup.body.shape = Shape::kCup;
+  cup.body.size = Eigen::Vector3d(0.08, 0.08, 0.14);
+  cup.body.pose = makePose(at.x(), at.y(), top + 0.07);
+  w.objects = {cup};
+  MujocoWorldOptions o;
+  o.arm_contact = arm_contact;
+  make(w, o);
+  const Pose before = poseOf("cup");
+  for (int i = 1; i <= 200; ++i) ASSERT_THAT(robot->moveArmByHand(Arm::kRight, from + (to - from) * (i / 200.0)), IsOk());
+  mw->step(1.0);
+  const Pose after = poseOf("cup");
+  const double moved = (after.translation() - before.translation()).norm();
+  bool forearm_pushed = false, hand_pushed = false;
+  for (const WorldEvent& e : mw->events()) {
+    if (e.kind != WorldEvent::Kind::kPushed || e.object != "cup") continue;
+    forearm_pushed |= e.detail == "r_forearm_link";
+    hand_pushed |= e.detail.empty();
+  }
+  EXPECT_FALSE(hand_pushed);
+  if (arm_contact) {
+    EXPECT_TRUE(moved > 0.03 || tilt(after) > 30.0 * kDeg) << "moved " << moved << " m, tilt " << tilt(after) / kDeg;
+    EXPECT_TRUE(forearm_pushed);
+  } else {
+    EXPECT_LT(moved, 0.002);
+    EXPECT_LT(tilt(after), 1.0 * kDeg);
+    EXPECT_FALSE(forearm_pushed);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ArmContact, MujocoArmSweep, ::testing::Bool());
 
 // The timestep: the same grasp, lift and release at 1, 2 and 4 ms (the default is 2 ms).
 // Measured: at 8 ms the released box lands on its side (tilt 90 deg), so 2 ms leaves a

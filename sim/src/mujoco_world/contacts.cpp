@@ -26,6 +26,12 @@ std::optional<std::pair<std::size_t, int>> Physics::handPart(int body) const {
   return std::nullopt;
 }
 
+std::optional<Physics::ArmLink> Physics::armLinkOf(int body) const {
+  auto it = arm_link_of_body.find(body);
+  if (it == arm_link_of_body.end()) return std::nullopt;
+  return it->second;
+}
+
 std::optional<std::size_t> Physics::objectOf(int body) const {
   auto it = object_of_body.find(body);
   if (it == object_of_body.end()) return std::nullopt;
@@ -90,7 +96,7 @@ std::string Physics::restingOn(std::size_t object) const {
         if (within) what = "inside " + ob.id;
       }
     } else {
-      continue;  // a hand
+      continue;  // a hand or an arm link
     }
     best = std::abs(f[0]);
     on = what;

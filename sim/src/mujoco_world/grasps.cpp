@@ -69,12 +69,17 @@ void Grasps::afterSteps(const Physics& p, double dt, bool pushes) {
     const mjContact& c = p.d->contact[i];
     const int b1 = p.m->geom_bodyid[c.geom1], b2 = p.m->geom_bodyid[c.geom2];
     for (auto [hb, ob] : {std::make_pair(b1, b2), std::make_pair(b2, b1)}) {
-      const auto part = p.handPart(hb);
       const auto o = p.objectOf(ob);
-      if (!part || !o || isHeld(p, *o) || p.speed(*o) < 0.01) continue;
-      const std::string& name = p.world.objects[*o].name();
-      if (events_.empty() || events_.back().kind != WorldEvent::Kind::kPushed || events_.back().object != name)
-        events_.push_back({WorldEvent::Kind::kPushed, static_cast<Arm>(part->first), name, ""});
+      if (!o) continue;
+      // A hand part, or an arm link (the detail names it).
+      std::optional<WorldEvent> push;
+      if (const auto part = p.handPart(hb)) push = WorldEvent{WorldEvent::Kind::kPushed, static_cast<Arm>(part->first), "", ""};
+      else if (const auto link = p.armLinkOf(hb)) push = WorldEvent{WorldEvent::Kind::kPushed, static_cast<Arm>(link->arm), "", link->link};
+      if (!push || isHeld(p, *o) || p.speed(*o) < 0.01) continue;
+      push->object = p.world.objects[*o].name();
+      const WorldEvent* last = events_.empty() ? nullptr : &events_.back();
+      if (!last || last->kind != WorldEvent::Kind::kPushed || last->object != push->object || last->detail != push->detail)
+        events_.push_back(*push);
     }
   }
 }

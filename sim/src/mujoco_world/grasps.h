@@ -40,8 +40,9 @@ class Grasps {
   // (Physics::restingOn).
   void released(const Physics& p, Arm arm, std::size_t object);
   // After `dt` s of physics: drops (see the constructor; kDropped) and, when `pushes`,
-  // each hand part touching an object no hand holds that moves faster than 1 cm/s:
-  // kPushed, one event per run of pushes on the same object.
+  // each hand part or arm link touching an object no hand holds that moves faster than
+  // 1 cm/s: kPushed (an arm link's detail names the link), one event per run of pushes
+  // on the same object by the same hand or link.
   void afterSteps(const Physics& p, double dt, bool pushes);
   // MuJoCo reset the simulation: every hand lets go, and one kPhysicsUnstable event with
   // `detail` per run of unstable steps.

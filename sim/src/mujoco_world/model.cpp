@@ -40,6 +40,9 @@ constexpr double kPadHalfY = 0.0075;                   // 15 mm thick (y), our c
 // deg/s with d = 0.9999.
 const char* const kHardFriction = "solimpfriction=\"0.9999 0.9999 0.001\"";
 
+// The hands' contact bits (model.h: they touch objects, not the arm links).
+const char* const kHandContact = " contype=\"1\" conaffinity=\"1\"";
+
 Pose rotationAbout(const Eigen::Vector3d& point, const Eigen::Vector3d& axis, double angle) {
   Pose r = Pose::Identity();
   r.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
@@ -53,6 +56,7 @@ struct Writer {
   const World& w;
   const MujocoWorldOptions& options;
   const std::array<Pose, 2>& hand_poses;
+  const ArmLinks& arm;
 
   // A round solid (radius r, half height hz, centred at z) as a 2k-sided prism (k = 6: 12
   // sides): the union of k boxes turned by 180/k deg, each spanning two opposite sides
@@ -171,7 +175,7 @@ struct Writer {
     h << "  <inertial pos=\"" << num(kPalmCentreX) << " 0 0\" mass=\"" << num(options.hand_mass)
       << "\" diaginertia=\"0.001 0.001 0.001\"/>\n";
     h << "  <geom name=\"palm_" << t << "\" type=\"box\" size=\"" << vec(kPalmHalf) << "\" pos=\"" << num(kPalmCentreX)
-      << " 0 0\" friction=\"" << num(options.object_friction) << " 0.005 0.0001\"/>\n";
+      << " 0 0\" friction=\"" << num(options.object_friction) << " 0.005 0.0001\"" << kHandContact << "/>\n";
     for (int side = 0; side < 2; ++side) {
       const double sign = side == 0 ? 1.0 : -1.0;  // the l finger at +y
       const std::string f = std::string(side == 0 ? "lf_" : "rf_") + t;
@@ -189,7 +193,7 @@ struct Writer {
       // The pad's inner face is at the joint position (y = +-q).
       h << "    <geom name=\"" << f << "\" type=\"box\" size=\"" << num(fx_half) << " " << num(kPadHalfY) << " "
         << num(kFingerHalfZ) << "\" pos=\"" << num(fx_centre) << " " << num(sign * kPadHalfY) << " 0\""
-        << pad_friction << "/>\n";
+        << pad_friction << kHandContact << "/>\n";
       h << "  </body>\n";
     }
     h << "</body>\n";
@@ -254,12 +258,14 @@ struct Writer {
     // plus the welds. Not more: MuJoCo 2.2 sizes its stack with njmax squared (dense
     // solver), and a generous njmax 4000 made every mj_makeData touch 650 MB (measured:
     // 100k page faults per trial).
-    const int nconmax = 40 * (static_cast<int>(w.objects.size()) + 2) + 50;
+    // An arm link adds 10: a forearm sweeping through a cup meets a few of its walls.
+    const int nconmax = 40 * (static_cast<int>(w.objects.size()) + 2) + 10 * static_cast<int>(arm.shapes.size()) + 50;
     x << "<size nconmax=\"" << nconmax << "\" njmax=\"" << 3 * nconmax + 50 << "\"/>\n";
     // Stiffer contacts than MuJoCo's default (solref 0.02): a 30 N squeeze sinks the
     // fingers ~3 mm into a box with 0.02, a fraction of a mm with 0.005 (measured,
     // tests/sim/mujoco_world_test.cpp). MuJoCo raises a time constant below 2 steps.
-    x << "<default><geom solref=\"0.005 1\"/></default>\n";
+    // The contact bits (model.h): what does not say otherwise is an object's.
+    x << "<default><geom solref=\"0.005 1\" contype=\"1\" conaffinity=\"3\"/></default>\n";
     return x.str();
   }
 
@@ -288,7 +294,28 @@ struct Writer {
       x << "</body>\n";
     }
     for (std::size_t a = 0; a < 2; ++a) x << handXml(a);
+    for (std::size_t k = 0; k < arm.shapes.size(); ++k) x << armLinkXml(k);
     return x.str();
+  }
+
+  // Arm link shape k: a mocap body where the arm's joints put it, one geom (a URDF
+  // cylinder as MuJoCo's cylinder, a capsule as its capsule: both along z, MuJoCo's size
+  // being the radius and the half length).
+  std::string armLinkXml(std::size_t k) const {
+    const ArmLinkShape& s = arm.shapes[k];
+    const planning::CollisionShape& c = s.shape;
+    std::string type, size;
+    switch (c.type) {
+      case planning::ShapeType::kBox: type = "box", size = vec(0.5 * c.box_size); break;
+      case planning::ShapeType::kSphere: type = "sphere", size = num(c.radius); break;
+      case planning::ShapeType::kCylinder: type = "cylinder", size = num(c.radius) + " " + num(0.5 * c.length); break;
+      case planning::ShapeType::kCapsule: type = "capsule", size = num(c.radius) + " " + num(0.5 * c.length); break;
+      case planning::ShapeType::kMesh: return "";  // armLinkShapes never gives one
+    }
+    const std::string name = armLinkName(k);
+    return "<body name=\"" + name + "\" mocap=\"true\" " + frameAttrs(arm.poses[k]) + ">\n  <geom name=\"" + name +
+           ":" + kArmTag[s.arm] + ":" + s.link + "\" type=\"" + type + "\" size=\"" + size + "\" friction=\"" +
+           num(options.object_friction) + " 0.005 0.0001\" contype=\"2\" conaffinity=\"0\"/>\n</body>\n";
   }
 
   // The body pairs that do not collide.
@@ -373,6 +400,7 @@ std::string section(const std::string& tag, const std::string& elements) {
 }  // namespace
 
 std::string objectName(std::size_t index) { return "o" + std::to_string(index); }
+std::string armLinkName(std::size_t k) { return "arm" + std::to_string(k); }
 
 std::size_t objectIndex(const World& world, const std::string& name) {
   return static_cast<std::size_t>(world.find(name) - world.objects.data());
@@ -386,9 +414,9 @@ Pose threadStart(const ObjectJoint& j) {
 }
 
 Status buildModelXml(const World& world, const MujocoWorldOptions& options, const std::array<Pose, 2>& hand_poses,
-                     std::string* xml) {
+                     const ArmLinks& arm, std::string* xml) {
   if (Status s = checkJoints(world); !s) return s;
-  const Writer writer{world, options, hand_poses};
+  const Writer writer{world, options, hand_poses, arm};
   *xml = writer.header() + section("worldbody", writer.worldBody()) + section("contact", writer.contactExclusions()) +
          section("equality", writer.equalities()) + section("actuator", writer.actuators()) + "</mujoco>\n";
   return Status::Ok();

@@ -7,7 +7,9 @@
 #include <array>
 #include <cstddef>
 #include <string>
+#include <vector>
 
+#include "mujoco_world/arm_links.h"
 #include "pbd/core/se3.h"
 #include "pbd/core/status.h"
 #include "pbd/sim/mujoco_world.h"
@@ -28,7 +30,15 @@ namespace pbd::sim::mujoco {
 //     "mocap_t", the hand body and its free joint "hand_t", the palm geom "palm_t", the
 //     fingers "lf_t" (at +y) and "rf_t", each a body, a slide joint, a geom and a
 //     position actuator of that name;
+//   - arm link shape k (ArmLinks::shapes[k]): the mocap body "arm<k>" and its geom
+//     "arm<k>:<arm tag>:<link>" (e.g. "arm3:r:r_upper_arm_link");
 //   - the static geoms "floor" and "table".
+// Who touches whom (MuJoCo's contype/conaffinity bits, a contact when either geom's
+// contype shares a bit with the other's conaffinity): objects, the table and the floor
+// have contype 1, conaffinity 3; the hands 1 and 1; the arm links 2 and 0. So the arm
+// links touch objects, the table and the floor, but not the hands (the wrist's disc sits
+// inside the palm, the forearm meets the hand at the wrist) nor each other (neighbouring
+// links overlap at their joints by construction).
 inline constexpr const char* kArmTag[2] = {"r", "l"};
 inline constexpr std::size_t kLeftFinger = 0, kRightFinger = 1;
 std::string objectName(std::size_t index);
@@ -45,12 +55,21 @@ inline constexpr double kThreadRelease = 0.1;
 // along the axis: the pose of the nut body "o<i>:nut" in its parent.
 Pose threadStart(const ObjectJoint& joint);
 
+// The arm link shapes in the model and where they are (parallel vectors); empty when the
+// arms do not collide (MujocoWorldOptions::arm_contact off).
+struct ArmLinks {
+  std::vector<ArmLinkShape> shapes;
+  std::vector<Pose> poses;
+};
+
 // The MJCF text of `world` with the hands (mocap and hand bodies) at `hand_poses`
-// (indexed by Arm) and the fingers per `options`. Error (naming the scene and the
+// (indexed by Arm), the fingers per `options` and the arm links of `arm`. Error (naming the scene and the
 // object, *xml untouched) when a joint's parent is not an object of the scene or has a
 // joint itself (the model has one level of joints). The options are assumed valid
 // (MujocoWorldOptions::IsValid).
 Status buildModelXml(const World& world, const MujocoWorldOptions& options, const std::array<Pose, 2>& hand_poses,
-                     std::string* xml);
+                     const ArmLinks& arm, std::string* xml);
+// "arm<k>", the mocap body of arm link shape k.
+std::string armLinkName(std::size_t k);
 
 }  // namespace pbd::sim::mujoco

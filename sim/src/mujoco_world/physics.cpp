@@ -135,10 +135,26 @@ void Physics::lookUpIds() {
       h.actuator[f] = mj_name2id(m, mjOBJ_ACTUATOR, fname.c_str());
     }
   }
+  lookUpArmLinks();
 }
 
-void Physics::setMocap(std::size_t a, const Pose& p) {
-  const int k = hands[a].mocap;
+void Physics::lookUpArmLinks() {
+  arm_mocap.clear();
+  arm_link_of_body.clear();
+  for (std::size_t k = 0;; ++k) {
+    const int body = mj_name2id(m, mjOBJ_BODY, armLinkName(k).c_str());
+    if (body < 0) break;
+    arm_mocap.push_back(m->body_mocapid[body]);
+    // The geom "arm<k>:<arm tag>:<link>" (model.h).
+    const std::string geom = mj_id2name(m, mjOBJ_GEOM, m->body_geomadr[body]);
+    const std::size_t tag = geom.find(':') + 1, link = geom.find(':', tag) + 1;
+    arm_link_of_body[body] = {geom.compare(tag, link - 1 - tag, kArmTag[0]) == 0 ? 0u : 1u, geom.substr(link)};
+  }
+}
+
+namespace {
+
+void setMocapPose(mjData* d, int k, const Pose& p) {
   const Eigen::Vector3d t = p.translation();
   const Eigen::Quaterniond q(p.linear());
   for (int i = 0; i < 3; ++i) d->mocap_pos[3 * k + i] = t[i];
@@ -147,6 +163,11 @@ void Physics::setMocap(std::size_t a, const Pose& p) {
   d->mocap_quat[4 * k + 2] = q.y();
   d->mocap_quat[4 * k + 3] = q.z();
 }
+
+}  // namespace
+
+void Physics::setMocap(std::size_t a, const Pose& p) { setMocapPose(d, hands[a].mocap, p); }
+void Physics::setArmLinkMocap(std::size_t k, const Pose& p) { setMocapPose(d, arm_mocap[k], p); }
 
 Pose Physics::freePose(int qpos) const {
   const mjtNum* q = d->qpos + qpos;

@@ -81,12 +81,21 @@ struct Physics {
   Pose bodyPose(std::size_t i) const;
   // Hand a's mocap body to `p`.
   void setMocap(std::size_t a, const Pose& p);
+  // Arm link shape k's mocap body to `p`.
+  void setArmLinkMocap(std::size_t k, const Pose& p);
   // The world's poses and joint states from the physics (runs mj_kinematics).
   void syncPoses();
 
   // ---- contacts and motion (contacts.cpp) ----
   // Which hand part a body is: {arm, part} with part 0 = palm, 1 = l finger, 2 = r finger.
   std::optional<std::pair<std::size_t, int>> handPart(int body) const;
+  // The arm link whose shape's body `body` is: its arm and its URDF name
+  // ("r_forearm_link").
+  struct ArmLink {
+    std::size_t arm = 0;
+    std::string link;
+  };
+  std::optional<ArmLink> armLinkOf(int body) const;
   // The object whose body `body` is.
   std::optional<std::size_t> objectOf(int body) const;
   // The objects each finger of hand `a` touches (a contact each, so repeats).
@@ -110,9 +119,13 @@ struct Physics {
   std::map<int, std::size_t> object_of_body;
   int table_geom = -1, floor_geom = -1;
   std::array<HandIds, 2> hands;
+  // Arm link shape k ("arm<k>", model.h): its mocap index; and each such body's link name.
+  std::vector<int> arm_mocap;
+  std::map<int, ArmLink> arm_link_of_body;
 
  private:
   void lookUpIds();
+  void lookUpArmLinks();
   void freeModel();
 };
 

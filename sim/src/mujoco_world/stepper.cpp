@@ -10,7 +10,7 @@
 namespace pbd::sim::mujoco {
 
 void Stepper::setHand(std::size_t a, const Pose& target, GripperState gripper) {
-  target_[a] = target;
+  target_.hands[a] = target;
   gripper_[a] = gripper;
 }
 
@@ -29,24 +29,31 @@ void Stepper::placeHands() {
       p_.d->ctrl[h.actuator[f]] = fingerTarget(gripper_[a]);
     }
     finger_goal_[a] = fingerTarget(gripper_[a]);
-    p_.setMocap(a, target_[a]);
+    p_.setMocap(a, target_.hands[a]);
   }
+  for (std::size_t k = 0; k < target_.arm_links.size(); ++k) p_.setArmLinkMocap(k, target_.arm_links[k]);
 }
 
-void Stepper::advance(double seconds, const std::array<Pose, 2>& from) {
+namespace {
+
+// `from` moved a fraction u of the way to `to` (slerp for the rotation).
+Pose between(const Pose& from, const Pose& to, double u) {
+  Pose pose = Pose::Identity();
+  pose.translation() = (1.0 - u) * from.translation() + u * to.translation();
+  pose.linear() = Eigen::Quaterniond(from.linear()).slerp(u, Eigen::Quaterniond(to.linear())).toRotationMatrix();
+  return pose;
+}
+
+}  // namespace
+
+void Stepper::advance(double seconds, const DrivenPoses& from) {
   const int n = std::max(1, static_cast<int>(std::lround(seconds / options_.timestep)));
-  std::array<Eigen::Quaterniond, 2> q0, q1;
-  for (std::size_t a = 0; a < 2; ++a) {
-    q0[a] = Eigen::Quaterniond(from[a].linear());
-    q1[a] = Eigen::Quaterniond(target_[a].linear());
-  }
   for (int s = 1; s <= n; ++s) {
     const double u = static_cast<double>(s) / n;
+    for (std::size_t k = 0; k < target_.arm_links.size(); ++k)
+      p_.setArmLinkMocap(k, between(from.arm_links[k], target_.arm_links[k], u));
     for (std::size_t a = 0; a < 2; ++a) {
-      Pose pose = Pose::Identity();
-      pose.translation() = (1.0 - u) * from[a].translation() + u * target_[a].translation();
-      pose.linear() = q0[a].slerp(u, q1[a]).toRotationMatrix();
-      p_.setMocap(a, pose);
+      p_.setMocap(a, between(from.hands[a], target_.hands[a], u));
       const double max_change = options_.finger_speed * options_.timestep;
       for (int act : p_.hands[a].actuator)
         p_.d->ctrl[act] += std::clamp(finger_goal_[a] - p_.d->ctrl[act], -max_change, max_change);
@@ -86,7 +93,7 @@ void Stepper::checkStable() {
 
 template <typename Done>
 void Stepper::stepUntil(double min_time, double limit, Done done) {
-  const std::array<Pose, 2> still = target_;
+  const DrivenPoses still = target_;
   const double chunk = 0.02;
   for (double t = 0.0; t < limit;) {
     advance(chunk, still);
@@ -95,9 +102,9 @@ void Stepper::stepUntil(double min_time, double limit, Done done) {
   }
 }
 
-void Stepper::followHands(const std::array<Pose, 2>& tools) {
-  const std::array<Pose, 2> from = target_;
-  target_ = tools;
+void Stepper::followArms(const DrivenPoses& to) {
+  const DrivenPoses from = std::move(target_);
+  target_ = to;
   advance(control_period_, from);
 }
 

@@ -18,9 +18,16 @@
 //     the palm face; opening 0 .. 90 mm (the PR2 gripper's range, SimWorldOptions).
 //     The fingers are straight slides, not the PR2's four-bar linkage: the pads stay
 //     parallel, which is what the linkage is for.
-//   - The arm links other than the gripper do not collide: the arms are placed by
-//     their joints, not simulated (SimRobot is kinematic), so only the grippers touch
-//     the world. A forearm sweeping through an object passes through it.
+//   - each arm link's collision shapes (robots/pr2/pr2.urdf: boxes, cylinders and
+//     capsules from the shoulder to the wrist; the gripper's links are the hand above)
+//     as kinematic (mocap) bodies at the arm's forward kinematics, moved with the hands
+//     (arm_contact). They push and topple objects (a forearm sweeping through a cup
+//     knocks it over) and touch the table and floor; they do not touch the hands nor
+//     each other (MuJoCo's contype/conaffinity bits, mujoco_world/model.h), as the
+//     arm's neighbouring links overlap at their joints. Being kinematic, nothing
+//     stops an arm link: the physics reports what it hits (a "pushed" event naming the
+//     link), it does not hold the arm back. Without arm_contact only the grippers
+//     touch the world and a forearm passes through objects.
 // Driving the hands: every control step the hand's target is the tool pose the arm's
 // forward kinematics gives; a mocap body is put there (interpolated over the substeps)
 // and a weld equality constraint pulls the dynamic hand body onto it. Mocap + weld
@@ -36,7 +43,7 @@
 // closing), grasp missed (otherwise), released (detail: what it rests on by the largest
 // contact force: "table", "floor", an object's name or "inside <cup/bowl>"), dropped
 // (no finger touched a held object for `drop_time`), pushed (a hand touched a free
-// object that moved).
+// object that moved; an arm link did: the detail names the link, "r_forearm_link").
 //
 // Joints (the scene's "joint", world.h): a hinged object (a lunchbox lid) is a body
 // inside its parent's on a hinge joint (its range, joint_damping, hinge_friction); a
@@ -141,6 +148,11 @@ struct MujocoWorldOptions {
   // A free lid catches its thread within this distance of the thread's axis, m. Default
   // 0.004: a cap's chamfer and the neck's lead-in centre it by a few mm.
   double thread_capture = 0.004;
+  // Whether the arm links (shoulder to wrist) touch objects, the table and the floor
+  // (see the model above). Default true: the real arm's forearm knocks over what it
+  // sweeps through. Off, only the grippers touch the world (the model before whole-arm
+  // contact, for comparison).
+  bool arm_contact = true;
 
   bool IsValid(std::string* error) const;
 };
