@@ -146,11 +146,15 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
   if (e.plan) check = checkLandmarks(demo.action, task.world, e.plan->located, e.final_world);
   *offset = check.max_offset;
   f.landmark_offset = check.max_offset;
+  // A step out of reach because a landmark was paired with another object is the
+  // registration's fault, not the reach's.
+  const bool wrong_object = !check.wrong_object.empty();
+  if (wrong_object) f.message = check.wrong_object + "; " + e.message;
   switch (e.reason) {
     case FailureReason::kNone: f.cause = TaskFailureCause::kNone; return f;
     case FailureReason::kPerception: f.cause = TaskFailureCause::kPerception; return f;
     case FailureReason::kRegistration: f.cause = TaskFailureCause::kRegistration; return f;
-    case FailureReason::kIk: f.cause = TaskFailureCause::kIk; return f;
+    case FailureReason::kIk: f.cause = wrong_object ? TaskFailureCause::kRegistration : TaskFailureCause::kIk; return f;
     case FailureReason::kExecution: f.cause = TaskFailureCause::kExecution; return f;
     case FailureReason::kPhysicsUnstable: f.cause = TaskFailureCause::kPhysicsUnstable; return f;
     case FailureReason::kGraspMissed:
@@ -162,9 +166,8 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
     if (ev.kind == sim::WorldEvent::Kind::kGrasped && ev.object == goal_object) demo_grasped = true;
   for (const auto& ev : e.events)
     if (ev.kind == sim::WorldEvent::Kind::kGrasped && ev.object == goal_object) grasped = true;
-  if (!check.wrong_object.empty()) {
+  if (wrong_object) {
     f.cause = TaskFailureCause::kRegistration;
-    f.message = check.wrong_object + "; " + e.message;
   } else if (check.max_offset > tolerance) {
     f.cause = TaskFailureCause::kPerceptionOffset;
     f.message = "a landmark sat " + fixed(check.max_offset, 3) + " m off its place on its object; " + e.message;
@@ -305,6 +308,7 @@ SimRigOptions benchmarkRig(const TaskBenchmarkOptions& options) {
   if (options.artifacts.extrinsic_error) rig.camera_extrinsic_error = options.artifacts.extrinsic_error_pose;
 #if PBD_WITH_MUJOCO
   rig.mujoco.thread_capture = options.thread_capture;
+  rig.mujoco.arm_contact = options.arm_contact;
 #endif
   return rig;
 }

@@ -26,7 +26,9 @@
 //     - one per pair of anchor correspondences (a->ja, b->jb) whose pairwise distance
 //       agrees, |d(a,b) - d(ja,jb)| <= 2 * inlier_tolerance: the T aligning the two.
 //  2. Score each T by sum over action landmarks of rho(r), r = distance from T(p_a) to
-//     the nearest compatible seen landmark, rho(r) = 1 - (r/tol)^2 inside tol, else 0;
+//     the nearest seen landmark whose descriptor agrees (within descriptor_tolerance:
+//     the same object measured twice; merely compatible ones are no evidence),
+//     rho(r) = 1 - (r/tol)^2 inside tol, else 0;
 //     plus rho(r_base) for the base l0, r_base = RMS of |T(p_a) - p_a| (how far T moves
 //     the scene relative to the robot).
 //  3. The best few T are refined (least squares on their inliers) and each gets a full
@@ -36,7 +38,10 @@
 //     happens to stand 10 cm from the old spot is no more plausible than its twin 40 cm
 //     away, so the descriptor decides. The assignment pairing the most landmarks, then
 //     with the most placement-consistent landmarks (base included), then keeping the
-//     base relation, then with the lowest cost, wins.
+//     base relation, then with the lowest cost, wins; a placement-consistent landmark
+//     is one within tol whose descriptor agrees (as in 2), and the landmarks a
+//     hypothesis was made from (a marker, an anchor pair) do not count for it: they
+//     agree by construction.
 //
 // How the search is bounded (n action landmarks, m seen, k = max_candidates_per_anchor,
 // A = max_anchors, P = prescore_landmarks, R = rescored_hypotheses,
@@ -76,6 +81,10 @@ using internal::Candidate;
 struct PlanarMotion {
   double yaw = 0.0;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  // How many landmark pairs the hypothesis was made from (0 for the identity, 1 for a
+  // marker's, 2 for an anchor pair's): those agree with it by construction, so only the
+  // landmarks beyond them are evidence for it (RANSAC's minimal sample).
+  int sample = 0;
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const {
     const double c = std::cos(yaw), s = std::sin(yaw);
     return {c * p.x() - s * p.y() + t.x(), s * p.x() + c * p.y() + t.y(), p.z() + t.z()};
@@ -146,10 +155,17 @@ class GeometricMatcher final : public Matcher {
     std::vector<Eigen::Vector3d> pa(n), pe(m);
     for (std::size_t i = 0; i < n; ++i) pa[i] = action[i].pose.translation();
     for (std::size_t j = 0; j < m; ++j) pe[j] = seen[j].pose.translation();
-    // compatible[i * m + j]: constant-time descriptor check inside the grid lookups.
-    std::vector<char> compatible(n * m, 0);
+    // agrees[i * m + j]: constant-time descriptor check inside the grid lookups. Only a
+    // pair whose descriptors agree as one object measured twice does (within
+    // descriptor_tolerance; markers and the base by id) is evidence for a scene motion:
+    // merely compatible pairs (within the rejection threshold) let three cups of
+    // different sizes, moved apart, "keep their placement" under a half turn of the
+    // whole scene that put each landmark on another cup (task 6 of the benchmark).
+    std::vector<char> agrees(n * m, 0);
     for (std::size_t i = 0; i < n; ++i)
-      for (const Candidate& c : candidates[i]) compatible[i * m + static_cast<std::size_t>(c.seen)] = 1;
+      for (const Candidate& c : candidates[i])
+        if (!std::isfinite(c.distance) || c.distance <= g.descriptor_tolerance)
+          agrees[i * m + static_cast<std::size_t>(c.seen)] = 1;
 
     // 1. Hypotheses.
     std::vector<PlanarMotion> hypotheses;
@@ -161,6 +177,7 @@ class GeometricMatcher final : public Matcher {
         const Pose delta = seen[static_cast<std::size_t>(c.seen)].pose * action[i].pose.inverse();
         const Eigen::Matrix3d r = delta.linear();
         PlanarMotion h;
+        h.sample = 1;
         h.yaw = std::atan2(r(1, 0), r(0, 0));
         h.t = pe[static_cast<std::size_t>(c.seen)] - PlanarMotion{h.yaw, Eigen::Vector3d::Zero()}.apply(pa[i]);
         hypotheses.push_back(h);
@@ -191,7 +208,9 @@ class GeometricMatcher final : public Matcher {
             const auto jb = static_cast<std::size_t>(candidates[b][v].seen);
             if (ja == jb) continue;  // one-to-one already in the hypotheses
             if (std::abs((pe[ja] - pe[jb]).norm() - dab) > 2.0 * g.inlier_tolerance) continue;
-            hypotheses.push_back(fitPlanarMotion({pa[a], pa[b]}, {pe[ja], pe[jb]}));
+            PlanarMotion h = fitPlanarMotion({pa[a], pa[b]}, {pe[ja], pe[jb]});
+            h.sample = 2;
+            hypotheses.push_back(h);
           }
       }
 
@@ -226,7 +245,7 @@ class GeometricMatcher final : public Matcher {
         if (action[i].type == LandmarkType::kBase) continue;
         double best = tol;
         grid.forEachNear(h.apply(pa[i]), [&](int j, double r) {
-          if (r < best && compatible[i * m + static_cast<std::size_t>(j)]) best = r;
+          if (r < best && agrees[i * m + static_cast<std::size_t>(j)]) best = r;
         });
         if (best < tol) total += 1.0 - (best / tol) * (best / tol);
       }
@@ -245,7 +264,7 @@ class GeometricMatcher final : public Matcher {
     std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
     scored.resize(r_keep);
 
-    // Refinement: re-fit T on the landmarks it explains (nearest compatible within tol).
+    // Refinement: re-fit T on the landmarks it explains (nearest agreeing within tol).
     auto refine = [&](PlanarMotion h) {
       for (int iteration = 0; iteration < 3; ++iteration) {
         std::vector<Eigen::Vector3d> from, to;
@@ -254,12 +273,14 @@ class GeometricMatcher final : public Matcher {
           double best = tol;
           int best_j = -1;
           grid.forEachNear(h.apply(pa[i]), [&](int j, double r) {
-            if (r < best && compatible[i * m + static_cast<std::size_t>(j)]) best = r, best_j = j;
+            if (r < best && agrees[i * m + static_cast<std::size_t>(j)]) best = r, best_j = j;
           });
           if (best_j >= 0) from.push_back(pa[i]), to.push_back(pe[static_cast<std::size_t>(best_j)]);
         }
         if (from.size() < 2) break;  // too few to pin a rotation down: keep the hypothesis
+        const int sample = h.sample;
         h = fitPlanarMotion(from, to);
+        h.sample = sample;
       }
       return h;
     };
@@ -268,7 +289,20 @@ class GeometricMatcher final : public Matcher {
       s.score = score(s.motion, all);
     }
     std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
-    const std::size_t h_keep = std::min(scored.size(), static_cast<std::size_t>(g.assigned_hypotheses));
+    std::size_t h_keep = std::min(scored.size(), static_cast<std::size_t>(g.assigned_hypotheses));
+    // The identity (the scene where it stood) always gets its assignment: when every
+    // landmark moved it scores nothing in 2, yet it is the hypothesis that claims no
+    // motion, the one a pair hypothesis with no evidence beyond its pair must not beat.
+    if (g.use_base_relation) {
+      const auto is_identity = [](const Scored& x) {
+        return x.motion.sample == 0 && x.motion.yaw == 0.0 && x.motion.t.isZero();
+      };
+      const auto kept_end = scored.begin() + static_cast<std::ptrdiff_t>(h_keep);
+      if (std::none_of(scored.begin(), kept_end, is_identity)) {
+        scored.insert(kept_end, Scored{PlanarMotion{}, 0.0});
+        ++h_keep;
+      }
+    }
 
     // 3. One-to-one assignment per kept hypothesis, on the compatible pairs only. The
     // geometric term is truncated at 1 (beyond the tolerance a landmark has moved, and
@@ -292,6 +326,7 @@ class GeometricMatcher final : public Matcher {
     struct Outcome {
       std::vector<int> seen_of_action;
       int matched = -1, inliers = -1;
+      int evidence = -1;  // inliers beyond the hypothesis's own sample (see below)
       bool base_kept = false;
       double cost = 0.0;
     } best;
@@ -317,23 +352,31 @@ class GeometricMatcher final : public Matcher {
       o.seen_of_action = col;
       o.matched = 0;
       o.base_kept = base_counts && baseResidual(motion) < tol;
-      o.inliers = o.base_kept ? 1 : 0;
+      int landmark_inliers = 0;
       for (std::size_t i = 0; i < n; ++i) {
         if (col[i] < 0) continue;
         ++o.matched;
         // The chosen edge of row i (rows list each column once).
         for (std::size_t k = 0; k < rows[i].size(); ++k)
           if (rows[i][k].col == col[i]) {
-            if (action[i].type != LandmarkType::kBase && residuals[i][k] < tol) ++o.inliers;
+            if (action[i].type != LandmarkType::kBase && residuals[i][k] < tol &&
+                agrees[i * m + static_cast<std::size_t>(col[i])])
+              ++landmark_inliers;
             o.cost += rows[i][k].cost;
             break;
           }
       }
+      // The evidence: the landmarks beyond the hypothesis's own sample (two cups paired
+      // with two seen ones whose distance agrees within 2 tol always "keep their
+      // placement"; with three cups moved apart and a look-alike among the clutter such
+      // a pair outvoted the sizes: the benchmark's task 6), plus the base.
+      o.inliers = (o.base_kept ? 1 : 0) + landmark_inliers;
+      o.evidence = (o.base_kept ? 1 : 0) + std::max(0, landmark_inliers - motion.sample);
       // Lexicographic: pairs, placement-consistent landmarks, then -- when the evidence
       // ties (two landmarks, one moved: "the scene moved and both kept their relation"
       // explains as much as "one moved") -- the scene staying where it was relative to the
       // robot, as it normally does; then the cost.
-      const auto key = [](const Outcome& x) { return std::make_tuple(x.matched, x.inliers, x.base_kept ? 1 : 0); };
+      const auto key = [](const Outcome& x) { return std::make_tuple(x.matched, x.evidence, x.base_kept ? 1 : 0); };
       if (key(o) > key(best) || (key(o) == key(best) && o.cost < best.cost - 1e-12)) best = std::move(o);
     }
     result = internal::assembleResult(name(), action, seen, best.seen_of_action, options);

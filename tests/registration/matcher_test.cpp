@@ -371,5 +371,25 @@ TEST(GeometricMatcher, AMovedLandmarkIsTheRightSizeBoxNotTheWrongSizeBoxAtItsOld
   EXPECT_EQ(seenOf(r, "sponge"), "sponge now");
 }
 
+// Three nesting cups (9, 7.5 and 6 cm wide), each moved on its own across the table, and
+// a look-alike of the small one: the arrangement of the benchmark's task 6 (variation seed
+// 5). A half turn of the whole scene puts every demonstrated cup within a few cm of a seen
+// cup, but each on a cup of another size (1.5 to 3 cm off in width); that is no evidence
+// that the scene turned, and each cup is paired with the one of its size.
+TEST(GeometricMatcher, CupsOfOtherSizesWhereATurnedSceneWouldPutThemAreNotPlacementEvidence) {
+  const Eigen::Vector3d big(0.09, 0.09, 0.10), middle(0.075, 0.075, 0.095), small(0.06, 0.06, 0.09);
+  const std::vector<Landmark> action = {object("cup", 0.655, -0.169, big), object("cup 2", 0.729, 0.031, middle),
+                                        object("cup 3", 0.650, 0.252, small)};
+  const std::vector<Landmark> seen = {object("big now", 0.660, -0.228, big), object("middle now", 0.791, -0.128, middle),
+                                      object("small now", 0.801, 0.247, small),
+                                      object("look-alike small", 1.078, 0.020, small)};
+  const RegistrationResult r = run("geometric", action, seen);
+  ASSERT_TRUE(r.complete()) << r.status.message();
+  expectOneToOneSameType(r, action, seen);
+  EXPECT_EQ(seenOf(r, "cup"), "big now");
+  EXPECT_EQ(seenOf(r, "cup 2"), "middle now");
+  EXPECT_EQ(seenOf(r, "cup 3"), "small now");
+}
+
 }  // namespace
 }  // namespace pbd::registration

@@ -48,6 +48,9 @@ struct GeometricOptions {
   // descriptor_tolerance: the size disagreement expected for one object measured twice
   // by perception (metres, in the similarity norm; a few times its per-side noise) --
   // much tighter than the rejection threshold, which only says what can never match.
+  // It also bounds what counts as evidence of the scene's motion: only a pair whose
+  // descriptors agree within it is placement-consistent (a 9 cm cup seen where the
+  // demonstration's 6 cm cup stood is another object, not that cup kept in place).
   // Defaults 0.03 and 1.
   double descriptor_tolerance = 0.03;
   double descriptor_weight = 1.0;
