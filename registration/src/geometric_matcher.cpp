@@ -81,9 +81,10 @@ using internal::Candidate;
 struct PlanarMotion {
   double yaw = 0.0;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  // How many landmark pairs the hypothesis was made from (0 for the identity, 1 for a
-  // marker's, 2 for an anchor pair's): those agree with it by construction, so only the
-  // landmarks beyond them are evidence for it (RANSAC's minimal sample).
+  // How many landmark pairs the hypothesis was made from (1 for the identity: the base,
+  // which it keeps by construction; 1 for a marker's, 2 for an anchor pair's): those
+  // agree with it by construction, so only the landmarks beyond them are evidence for it
+  // (RANSAC's minimal sample).
   int sample = 0;
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const {
     const double c = std::cos(yaw), s = std::sin(yaw);
@@ -169,7 +170,9 @@ class GeometricMatcher final : public Matcher {
 
     // 1. Hypotheses.
     std::vector<PlanarMotion> hypotheses;
-    if (g.use_base_relation) hypotheses.push_back(PlanarMotion{});
+    PlanarMotion identity;
+    identity.sample = 1;
+    if (g.use_base_relation) hypotheses.push_back(identity);
     for (std::size_t i = 0; i < n; ++i) {
       if (action[i].type != LandmarkType::kMarker) continue;
       for (const Candidate& c : candidates[i]) {
@@ -294,12 +297,10 @@ class GeometricMatcher final : public Matcher {
     // landmark moved it scores nothing in 2, yet it is the hypothesis that claims no
     // motion, the one a pair hypothesis with no evidence beyond its pair must not beat.
     if (g.use_base_relation) {
-      const auto is_identity = [](const Scored& x) {
-        return x.motion.sample == 0 && x.motion.yaw == 0.0 && x.motion.t.isZero();
-      };
+      const auto is_identity = [](const Scored& x) { return x.motion.yaw == 0.0 && x.motion.t.isZero(); };
       const auto kept_end = scored.begin() + static_cast<std::ptrdiff_t>(h_keep);
       if (std::none_of(scored.begin(), kept_end, is_identity)) {
-        scored.insert(kept_end, Scored{PlanarMotion{}, 0.0});
+        scored.insert(kept_end, Scored{identity, 0.0});
         ++h_keep;
       }
     }
@@ -366,12 +367,13 @@ class GeometricMatcher final : public Matcher {
             break;
           }
       }
-      // The evidence: the landmarks beyond the hypothesis's own sample (two cups paired
-      // with two seen ones whose distance agrees within 2 tol always "keep their
-      // placement"; with three cups moved apart and a look-alike among the clutter such
-      // a pair outvoted the sizes: the benchmark's task 6), plus the base.
+      // The evidence: the landmarks (base included) beyond the hypothesis's own sample
+      // (two cups paired with two seen ones whose distance agrees within 2 tol always
+      // "keep their placement"; with three cups moved apart and a look-alike among the
+      // clutter such a pair outvoted the sizes: the benchmark's task 6). On a tie the
+      // base relation, then the cost, decide (below).
       o.inliers = (o.base_kept ? 1 : 0) + landmark_inliers;
-      o.evidence = (o.base_kept ? 1 : 0) + std::max(0, landmark_inliers - motion.sample);
+      o.evidence = std::max(0, (o.base_kept ? 1 : 0) + landmark_inliers - motion.sample);
       // Lexicographic: pairs, placement-consistent landmarks, then -- when the evidence
       // ties (two landmarks, one moved: "the scene moved and both kept their relation"
       // explains as much as "one moved") -- the scene staying where it was relative to the
