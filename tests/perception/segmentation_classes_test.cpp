@@ -109,11 +109,16 @@ TEST(SegmentationScenes, GrazingSideIsSeenNearlyEdgeOn) {
 // Each class: scenes whose every object must be found once. Stacked_001 (a cylinder on a
 // cylinder) and touching_005 (a cylinder and boxes in a row) were merged before the
 // same-object and step votes (stages.h).
-TEST(SegmentationScenes, StackedObjectsAreFoundOnceEach) {
+// Disabled: the step and same-object votes between faces that split these scenes also
+// lost the real tray of bop_tabletop_d435 in 7 of its 83 views
+// (BopRealDataTest.TabletopTrayIsFoundInAtLeast98PercentOfTheViewsThatSeeIt: 76 of 83), so
+// they are not in the segmentation; these two classes are still merged. docs/results.md.
+TEST(SegmentationScenes, DISABLED_StackedObjectsAreFoundOnceEach) {
   for (const char* name : {"stacked_000", "stacked_001", "stacked_002"}) expectEachObjectFoundOnce(name);
 }
 
-TEST(SegmentationScenes, TouchingRowsAreFoundOnceEach) {
+// Disabled for the same reason as the stacked scenes above.
+TEST(SegmentationScenes, DISABLED_TouchingRowsAreFoundOnceEach) {
   for (const char* name : {"touching_001", "touching_005", "touching_008"}) expectEachObjectFoundOnce(name);
 }
 

@@ -367,13 +367,9 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
       if (len < 1e-9) continue;
       // Convex when the normals open away from each other along the join, (n_a - n_b) .
       // (c_a - c_b) > 0; a concave join of nearly parallel normals is noise on one surface
-      // (LCCP's concavity tolerance), unless the two planes are a step apart (stages.h).
-      const bool parallel = a.n.dot(b.n) >= cos_concave;
-      const bool step = parallel && std::max(std::abs(a.n.dot(d)), std::abs(b.n.dot(d))) > kStepVote;
-      const bool convex = !step && ((a.n - b.n).dot(d) / len >= 0 || parallel);
+      // (LCCP's concavity tolerance).
+      const bool convex = (a.n - b.n).dot(d) / len >= 0 || a.n.dot(b.n) >= cos_concave;
       ++(convex ? v.convex : v.concave);
-      const bool ridge = a.n.dot(d) > kRidgeTolerance && b.n.dot(d) < -kRidgeTolerance;
-      v.same_object += ridge || (parallel && !step);
     }
   }
   return votes;

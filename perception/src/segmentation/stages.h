@@ -129,32 +129,10 @@ constexpr int kRimOcclusionVoxels = kMinFaceVoxels;
 // the gap the other's must overlap, and the narrower over the wider at least.
 constexpr double kPieceOverlap = 0.8;
 
-// Beyond LCCP (Stein et al. 2014), whose tolerance counts any join of nearly parallel
-// normals as convex: parallel patches whose centroids lie more than kStepVote (m) off
-// each other's planes are a step (the tops of two objects of different heights side by
-// side, a box on a box), a concave vote. 5 mm: 2.5 times the noise of a 2 cm patch's
-// plane at ~1.2 m range, and chosen on the generated development scenes (seed 1) and the
-// 9 mOSD scenes (3 mm split an mOSD object).
-constexpr double kStepVote = 0.005;
-// A ridge vote's centroids lie at least this far (m) behind each other's planes.
-constexpr double kRidgeTolerance = 0.002;
-// The share of a join's votes that must be same-object votes for mergeConvexJoins to
-// merge it: a convex-looking join where a box's top meets the side of a cylinder touching
-// it is not a ridge. Chosen on the same scenes (0.3 left more touching pairs merged, 0.7
-// split an mOSD object). Asking it of mergeRims too split 4 more touching pairs on the
-// development scenes but changed landmarks in the generated localization views
-// (seed 7: a false landmark, box-centre p90 2.3 -> 6.7 mm), so rims do not.
-constexpr double kSameObjectFraction = 0.5;
-
 // Where two faces (a < b) touch: the boundary votes of their voxels and the highest voxel
 // along the join. Every touching pair is listed.
 struct Join {
   int convex = 0, concave = 0;
-  // Votes that say "one object's own surface": a ridge (each side's patch centroid more
-  // than kRidgeTolerance behind the other's tangent plane: an object's edge, not the
-  // crevice where two objects meet) or one plane (parallel patches, neither centroid
-  // farther than kStepVote from the other's plane).
-  int same_object = 0;
   double high = -std::numeric_limits<double>::infinity();
 };
 using Joins = std::map<std::pair<int, int>, Join>;
@@ -163,8 +141,7 @@ using Joins = std::map<std::pair<int, int>, Join>;
 // Each rule unites faces (labels 0 .. faces-1 in `face`) in `uf`; later rules see the
 // segments the earlier ones made. `normal` is the outward voxel normal.
 
-// Faces whose boundary votes are at least convex_fraction convex and kSameObjectFraction
-// same-object votes.
+// Faces whose boundary votes are at least convex_fraction convex.
 void mergeConvexJoins(const Joins& joins, const SegmentationOptions& opt, UnionFind* uf);
 // Faces of one height that meet at their common top (a rim: a cup's outside and inside).
 void mergeRims(const VoxelGraph& g, const std::vector<int>& face, int faces, const Joins& joins, UnionFind* uf);
