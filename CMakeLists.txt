@@ -18,6 +18,13 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(PBD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PBD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(PBD_WITH_ROS "Build the ROS 1 bridge (ros/) when Debian's ROS 1 packages are installed" ON)
+# Debug information makes up most of a build's size (the whole build with it takes 4.8 GB);
+# scripts/test.sh turns it off so a CI run fits a small disk. gcc's
+# -g does not change the generated code, so the two builds compute the same numbers.
+option(PBD_DEBUG_INFO "Compile with debug information (-g) in RelWithDebInfo/Debug builds" ON)
+if(NOT PBD_DEBUG_INFO)
+  add_compile_options(-g0)
+endif()
 
 # Real recorded data from other projects, beside the checkout (never copied in).
 set(PBD_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH

@@ -6,7 +6,7 @@
 #   scripts/test.sh --sanitize          ASan + UBSan build of the suite in build-asan/ (any report fails its test)
 #   scripts/test.sh --sanitize=thread   TSan build in build-tsan/, the threaded parts only (PBD_TEST_REGEX to change)
 # PBD_TEST_REGEX limits the tests run (ctest -R); PBD_BUILD_TARGETS limits what is built
-# (default: everything); PBD_TEST_BINARIES runs only the tests of these gtest programs (after
+# (default: everything); PBD_DEBUG_INFO=ON keeps -g in the suite's build; PBD_TEST_BINARIES runs only the tests of these gtest programs (after
 # building them). PBD_JOBS sets the parallelism (default: all cores). PBD_CI_SANITIZE=1
 # adds the sanitizer subset after the suite (off by default until its CI time is measured:
 # docs/reliability.md, "CI").
@@ -27,7 +27,9 @@ JOBS=${PBD_JOBS:-$(nproc)}
 REGEX=${PBD_TEST_REGEX:-}
 if [ -z "$SANITIZE" ]; then
   BUILD_DIR=${PBD_BUILD_DIR:-build}
-  ./scripts/build.sh
+  # Without debug information unless PBD_DEBUG_INFO=ON, so the build fits a small disk
+  # (CMakeLists.txt, PBD_DEBUG_INFO).
+  ./scripts/build.sh -DPBD_DEBUG_INFO="${PBD_DEBUG_INFO:-OFF}"
 else
   if [ "$SANITIZE" = thread ]; then
     BUILD_DIR=${PBD_BUILD_DIR:-build-tsan}
