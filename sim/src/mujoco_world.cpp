@@ -109,7 +109,16 @@ struct MujocoWorld::Impl {
 
   void onMotion(const std::array<Eigen::VectorXd, 2>& q) {
     std::lock_guard<std::mutex> lock(mutex);
-    stepper.followArms(driven(q));
+    const mujoco::DrivenPoses poses = driven(q);
+    reportLinksInTable(poses);
+    stepper.followArms(poses);
+  }
+
+  // The arm links below the table's top at the arm's samples (see kArmInTable). 5 mm of
+  // depth is ignored: a shape resting on the top is not in it.
+  void reportLinksInTable(const mujoco::DrivenPoses& poses) {
+    for (std::size_t k : mujoco::shapesIntoTable(arm_shapes, poses.arm_links, physics.world.table, 0.005))
+      grasps.armInTable(static_cast<Arm>(arm_shapes[k].arm), arm_shapes[k].link);
   }
 
   void onGripper(Arm arm, GripperState state, const std::array<Eigen::VectorXd, 2>& q) {

@@ -91,6 +91,7 @@ const char* toString(WorldEvent::Kind kind) {
     case WorldEvent::Kind::kPushed: return "pushed";
     case WorldEvent::Kind::kDropped: return "dropped";
     case WorldEvent::Kind::kPhysicsUnstable: return "physics unstable";
+    case WorldEvent::Kind::kArmInTable: return "arm in table";
   }
   return "unknown";
 }

@@ -11,6 +11,7 @@
 #include "pbd/core/se3.h"
 #include "pbd/planning/kinematics.h"
 #include "pbd/planning/robot_model.h"
+#include "pbd/sim/depth_camera.h"
 
 namespace pbd::sim {
 class SimRobot;
@@ -39,5 +40,15 @@ std::vector<ArmLinkShape> armLinkShapes(const SimRobot& robot);
 // base), `data` the arm chain's forward kinematics at its joints now.
 void appendArmLinkPoses(const std::vector<ArmLinkShape>& shapes, std::size_t arm, const Pose& torso,
                         const planning::ChainData& data, std::vector<Pose>* out);
+
+// The lowest point (in base_link) of `shape` with its shape frame at `pose` (a cylinder's
+// or capsule's axis along the frame's z; a box's full extents about its centre). Meshes
+// count as their frame's origin.
+Eigen::Vector3d lowestPoint(const planning::CollisionShape& shape, const Pose& pose);
+
+// The indices into `shapes` of the shapes (at `poses`, in that order) whose lowest point
+// lies over the table top and more than `depth` m below it.
+std::vector<std::size_t> shapesIntoTable(const std::vector<ArmLinkShape>& shapes, const std::vector<Pose>& poses,
+                                         const Table& table, double depth);
 
 }  // namespace pbd::sim::mujoco

@@ -84,6 +84,12 @@ void Grasps::afterSteps(const Physics& p, double dt, bool pushes) {
   }
 }
 
+void Grasps::armInTable(Arm arm, const std::string& link) {
+  const WorldEvent* last = events_.empty() ? nullptr : &events_.back();
+  if (last && last->kind == WorldEvent::Kind::kArmInTable && last->arm == arm && last->detail == link) return;
+  events_.push_back({WorldEvent::Kind::kArmInTable, arm, "table", link});
+}
+
 void Grasps::unstable(const std::string& detail) {
   held_ = {};
   if (!events_.empty() && events_.back().kind == WorldEvent::Kind::kPhysicsUnstable) return;

@@ -44,6 +44,9 @@ class Grasps {
   // 1 cm/s: kPushed (an arm link's detail names the link), one event per run of pushes
   // on the same object by the same hand or link.
   void afterSteps(const Physics& p, double dt, bool pushes);
+  // Arm link `link` of `arm` reached into the table (shapesIntoTable): kArmInTable, one
+  // event per run of such samples of the same link.
+  void armInTable(Arm arm, const std::string& link);
   // MuJoCo reset the simulation: every hand lets go, and one kPhysicsUnstable event with
   // `detail` per run of unstable steps.
   void unstable(const std::string& detail);

@@ -22,7 +22,9 @@
 //     capsules from the shoulder to the wrist; the gripper's links are the hand above)
 //     as kinematic (mocap) bodies at the arm's forward kinematics, moved with the hands
 //     (arm_contact). They push and topple objects (a forearm sweeping through a cup
-//     knocks it over) and touch the table and floor; they do not touch the hands nor
+//     knocks it over); they do not touch the table or floor (MuJoCo computes no
+//     contact between mocap bodies and bodies welded to the world: a link reaching
+//     into the table top is a kArmInTable event, a geometric check), nor the hands nor
 //     each other (MuJoCo's contype/conaffinity bits, mujoco_world/model.h), as the
 //     arm's neighbouring links overlap at their joints. Being kinematic, nothing
 //     stops an arm link: the physics reports what it hits (a "pushed" event naming the
@@ -148,10 +150,11 @@ struct MujocoWorldOptions {
   // A free lid catches its thread within this distance of the thread's axis, m. Default
   // 0.004: a cap's chamfer and the neck's lead-in centre it by a few mm.
   double thread_capture = 0.004;
-  // Whether the arm links (shoulder to wrist) touch objects, the table and the floor
-  // (see the model above). Default true: the real arm's forearm knocks over what it
-  // sweeps through. Off, only the grippers touch the world (the model before whole-arm
-  // contact, for comparison).
+  // Whether the arm links (shoulder to wrist) touch objects (see the model above). Default
+  // true: the real arm's forearm knocks over what it sweeps through. MuJoCo makes no
+  // contact between these kinematic links and the fixed table, so a link reaching into
+  // the table top is reported as a kArmInTable event instead. Off, only the grippers
+  // touch the world (the model before whole-arm contact, for comparison).
   bool arm_contact = true;
 
   bool IsValid(std::string* error) const;

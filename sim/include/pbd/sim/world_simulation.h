@@ -41,7 +41,11 @@ struct WorldEvent {
   // kPhysicsUnstable: the physics engine met a NaN, Inf or huge value and reset its state
   // (physics only): what follows says nothing about the task. `arm` is meaningless, detail
   // says what went wrong where.
-  enum class Kind { kGrasped, kReleased, kGraspMissed, kPushed, kDropped, kPhysicsUnstable };
+  // kArmInTable: an arm link reached into the table top (MuJoCo with arm contact only):
+  // object "table", detail the link. MuJoCo computes no contact between the kinematic arm
+  // links and the table (both are welded to the world), so the arm passes through it and
+  // this is a geometric check of each link's shape against the top, not a contact.
+  enum class Kind { kGrasped, kReleased, kGraspMissed, kPushed, kDropped, kPhysicsUnstable, kArmInTable };
   Kind kind = Kind::kGrasped;
   Arm arm = Arm::kRight;
   std::string object;  // empty for kGraspMissed
