@@ -519,6 +519,22 @@ TEST_F(MujocoThreadTest, AFreeLidBroughtDownOntoTheThreadCatchesIt) {
   EXPECT_NEAR(jointOf(mw->world(), "lid").turned, 90.0 * kDeg, 10.0 * kDeg);
 }
 
+// The capture is a lead-in, not a funnel: the lid given on its thread but 2.5 mm off the
+// thread's axis is not caught with the benchmark's 1.2 mm (a 28 mm SPI 400 finish's thread
+// depth, apps/benchmark_tasks.h), and is with the 4 mm default.
+TEST_F(MujocoWorldTest, ALidOffTheThreadsAxisIsCaughtOnlyWithinTheCapture) {
+  for (const double capture : {0.0012, 0.004}) {
+    SCOPED_TRACE("thread capture " + std::to_string(capture) + " m");
+    World w = jarWithLid(M_PI);
+    w.find("lid")->body.pose.translation().x() += 0.0025;
+    MujocoWorldOptions o;
+    o.thread_capture = capture;
+    mw.reset();  // the old world's destructor would clear the new one's robot listeners
+    make(w, o);
+    EXPECT_EQ(jointOf(mw->world(), "lid").engaged, capture > 0.0025);
+  }
+}
+
 TEST(MujocoWorldOptionsTest, AreChecked) {
   using pbd::test::expectOptionChecked;
   expectOptionChecked(MujocoWorldOptions{}, [](MujocoWorldOptions& o) { o.grip_force = -1.0; }, "grip_force");
@@ -591,6 +607,43 @@ TEST_P(MujocoArmSweep, AForearmSweepingThroughACupKnocksItOnlyWithArmContact) {
     EXPECT_LT(moved, 0.002);
     EXPECT_LT(tilt(after), 1.0 * kDeg);
     EXPECT_FALSE(forearm_pushed);
+  }
+}
+
+// MuJoCo makes no contact between the kinematic arm links and the fixed table, so the
+// same sweep with the table top at the forearm's axis (the capsule 6.2 cm into it) is
+// reported by the geometric check, naming the forearm; with the top 15 cm below the axis
+// (every arm capsule clear of it) nothing is reported, and without arm contact there are
+// no arm links to check.
+TEST_P(MujocoArmSweep, AForearmGoingIntoTheTableIsReportedOnlyWithArmContact) {
+  const bool arm_contact = GetParam();
+  const Eigen::VectorXd from = level(-0.8), to = level(0.2);
+  ASSERT_THAT(robot->moveArmByHand(Arm::kRight, from), IsOk());
+  const Eigen::Vector3d at = forearmAt(level(-0.3));
+  for (const double below : {0.0, 0.15}) {
+    SCOPED_TRACE("table top " + std::to_string(below) + " m below the forearm's axis");
+    World w;
+    w.name = "sweep into the table";
+    w.table.pose = makePose(at.x(), at.y(), at.z() - below);
+    w.table.size = Eigen::Vector2d(0.3, 0.3);
+    MujocoWorldOptions o;
+    o.arm_contact = arm_contact;
+    ASSERT_THAT(robot->moveArmByHand(Arm::kRight, from), IsOk());
+    mw.reset();  // the old world's destructor would clear the new one's robot listeners
+    make(w, o);
+    for (int i = 1; i <= 100; ++i) ASSERT_THAT(robot->moveArmByHand(Arm::kRight, from + (to - from) * (i / 100.0)), IsOk());
+    std::vector<std::string> links;
+    for (const WorldEvent& e : mw->events())
+      if (e.kind == WorldEvent::Kind::kArmInTable) {
+        EXPECT_EQ(e.object, "table");
+        EXPECT_EQ(e.arm, Arm::kRight);
+        links.push_back(e.detail);
+      }
+    if (arm_contact && below == 0.0) {
+      EXPECT_NE(std::find(links.begin(), links.end(), "r_forearm_link"), links.end());
+    } else {
+      EXPECT_TRUE(links.empty()) << links.front();
+    }
   }
 }
 
