@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "pbd/core/action_library.h"
@@ -283,6 +285,45 @@ TEST(BenchmarkTasksTest, PushAndTwoArmTrayLiftSucceedWithContactPhysics) {
     std::string why;
     for (const auto& f : t.failures) why += "situation " + std::to_string(f.situation) + ": " + f.message + "\n";
     EXPECT_EQ(t.successes, 2) << why;
+  }
+}
+
+// The two demonstrations that met their container with the arm under whole-arm contact
+// (docs/results.md): task 7's elbow pushed the box 8 cm and then off the table, task 12's
+// forearm levered the lunchbox upside down and the script failed. Demonstrated in MuJoCo with
+// arm contact (the benchmark's world), each runs to its end with its container upright
+// (within 5 deg) and near where it stood: task 7's box within 1 cm (the forearm still grazes
+// its wall: 4 mm), task 12's lunchbox within 5 cm (the hand closing the hinged lid slides
+// the whole box 3.8 cm, with no arm link touching it).
+TEST(BenchmarkTasksTest, Tasks7And12AreDemonstratedWithoutTheArmMovingTheirContainer) {
+  struct Case {
+    std::string number, container;
+    double max_shift;  // m
+  };
+  for (const auto& [number, container, max_shift] : {Case{"7", "box", 0.01}, Case{"12", "lunchbox", 0.05}}) {
+    SCOPED_TRACE("task " + number);
+    std::vector<BenchmarkTask> tasks;
+    ASSERT_THAT(loadBenchmarkTasks(kTasks, {number}, &tasks), IsOk());
+    SimRigOptions o;
+    o.physics = Physics::kMujoco;
+    ASSERT_TRUE(o.mujoco.arm_contact);
+    std::unique_ptr<SimRig> rig;
+    ASSERT_THAT(SimRig::create(tasks[0].world, o, &rig), IsOk());
+    const sim::WorldObject* start = rig->world().world().find(container);
+    ASSERT_NE(start, nullptr);
+    const Pose before = start->body.pose;
+    test::TempDir dir;
+    ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
+    Session session(rig->robot(), rig->landmarks(), rig->executor(), nullptr, library);
+    ASSERT_THAT(runDemoScript(tasks[0].demo, tasks[0].name + "/demo.txt", session, *rig), IsOk());
+    const sim::World end = rig->world().world();
+    const Pose after = end.find(container)->body.pose;
+    std::string pushes;
+    for (const sim::WorldEvent& e : rig->world().events())
+      if (e.kind == sim::WorldEvent::Kind::kPushed && e.object == container) pushes += " " + e.detail;
+    EXPECT_LT((after.translation() - before.translation()).norm(), max_shift) << "pushed by" << pushes;
+    EXPECT_LT(std::acos(std::clamp(after.linear().col(2).dot(before.linear().col(2)), -1.0, 1.0)), 5.0 * M_PI / 180.0)
+        << "pushed by" << pushes;
   }
 }
 #endif
