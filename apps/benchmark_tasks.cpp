@@ -140,6 +140,7 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
   f.situation = situation;
   f.seed = seed;
   f.message = e.message;
+  f.pushes = pushesOf(e.events);
   f.execution_failure = e.execution_failure;
   LandmarkCheck check;
   // e.final_world: the situation's starting arrangement (the caller's copy).
@@ -182,6 +183,17 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
 }  // namespace
 
 const char* toString(LandmarkMode mode) { return mode == LandmarkMode::kBox ? "box" : "icp"; }
+
+std::vector<std::string> pushesOf(const std::vector<sim::WorldEvent>& events) {
+  std::vector<std::string> out;
+  for (const sim::WorldEvent& e : events) {
+    if (e.kind != sim::WorldEvent::Kind::kPushed) continue;
+    const std::string by = e.detail.empty() ? std::string("the ") + toString(e.arm) + " hand" : e.detail;
+    const std::string push = e.object + " by " + by;
+    if (std::find(out.begin(), out.end(), push) == out.end()) out.push_back(push);
+  }
+  return out;
+}
 
 const char* toString(TaskFailureCause cause) {
   switch (cause) {
@@ -388,7 +400,10 @@ void runMode(const TaskBenchmarkOptions& options, const BenchmarkTask& task, con
       say(tag + std::to_string(d.index + 1) + ": success" +
           (std::isfinite(offset) ? " (landmark offset " + fixed(offset, 3) + " m)" : ""));
     } else {
-      say(tag + std::to_string(d.index + 1) + ": failed (" + toString(f.cause) + "): " + f.message);
+      std::string pushed;
+      for (const std::string& p : f.pushes) pushed += (pushed.empty() ? " (pushed: " : ", ") + p;
+      say(tag + std::to_string(d.index + 1) + ": failed (" + toString(f.cause) + "): " + f.message +
+          (pushed.empty() ? "" : pushed + ")"));
       to->failures.push_back(f);
     }
   }
@@ -565,7 +580,8 @@ std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
                             {"reason", toString(f.cause)},
                             {"execution_failure", toString(f.execution_failure)},
                             {"message", f.message},
-                            {"landmark_offset_m", offset}});
+                            {"landmark_offset_m", offset},
+                            {"pushes", f.pushes}});
       }
       json offsets = json::array();
       for (double v : o.landmark_offsets) offsets.push_back(std::isfinite(v) ? json(v) : json());

@@ -159,7 +159,15 @@ struct TaskFailure {
   std::string message;  // what happened, in words
   // The largest landmark offset on its object (m); NaN when unknown (not executed).
   double landmark_offset = std::numeric_limits<double>::quiet_NaN();
+  // What the execution pushed (pushesOf): what knocked an object over, for the reader;
+  // the cause above does not use it.
+  std::vector<std::string> pushes;
 };
+
+// The objects moved by contact in `events` (WorldEvent::kPushed), as "OBJECT by LINK" for
+// an arm link (MuJoCo with arm contact) and "OBJECT by the right|left hand" for a hand, in
+// the order they first happened, each pair once.
+std::vector<std::string> pushesOf(const std::vector<sim::WorldEvent>& events);
 
 struct TaskOutcome {
   std::string name;

@@ -212,6 +212,21 @@ TEST(BenchmarkTasksTest, SmallRunGivesPlausibleJson) {
   EXPECT_EQ(one["tasks"][0]["name"], "04_lift_tray_two_arms");
 }
 
+// A failure lists what pushed what: an arm link by its name, a hand by its side, each
+// pair once in the order it first happened; grasps and releases are not pushes.
+TEST(BenchmarkTasksTest, PushesNameTheArmLinkOrTheHand) {
+  using K = sim::WorldEvent::Kind;
+  const std::vector<sim::WorldEvent> events = {{K::kGrasped, Arm::kRight, "block 1", ""},
+                                               {K::kPushed, Arm::kRight, "block 2", "r_forearm_link"},
+                                               {K::kPushed, Arm::kLeft, "box", ""},
+                                               {K::kPushed, Arm::kRight, "block 2", "r_forearm_link"},
+                                               {K::kReleased, Arm::kRight, "block 1", ""},
+                                               {K::kPushed, Arm::kRight, "block 2", "r_upper_arm_link"}};
+  EXPECT_EQ(pushesOf(events), (std::vector<std::string>{"block 2 by r_forearm_link", "box by the left hand",
+                                                        "block 2 by r_upper_arm_link"}));
+  EXPECT_TRUE(pushesOf({}).empty());
+}
+
 #if PBD_WITH_MUJOCO
 // An unstable physics world (an absurd finger gain, 1e12 N/m: see mujoco_world_test.cpp)
 // is named, not judged: an execution fails as "physics unstable" (not "placed off
