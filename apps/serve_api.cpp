@@ -370,6 +370,10 @@ ServeApi::ServeApi(Session& session, ServeRobot robot, KeyframeExecutor& executo
       throw std::invalid_argument("ServeApi: robot model: " + s.message());
     planning::IkOptions ik;
     ik.time_budget = 0.05;  // an interactive drag: a few restarts are fine, 50 ms is not felt
+    // On the thread's CPU time, so a drag gets the same answer on a loaded machine: on the
+    // wall clock, a solver preempted during its first attempt ran out of budget before any
+    // restart and refused a pose it reaches unloaded (seen at load average 20).
+    ik.budget_clock = planning::IkOptions::BudgetClock::kThreadCpuTime;
     impl_->ik[static_cast<std::size_t>(arm)] = std::make_unique<planning::IkSolver>(chain, ik);
   }
   // The session cannot remove listeners and may outlive this API: the listener checks
