@@ -41,21 +41,28 @@ bool parseNumber(const std::string& word, double* value) {
   }
 }
 
+// An edit line's "STEP ARM" (words 2 and 3; STEP counted from 1) into edit->step and
+// edit->arm, or the error naming the word that is neither.
+Status scriptStepAndArm(const std::vector<std::string>& words, const std::string& where, EditRequest* edit) {
+  double step_number = 0;
+  if (!parseNumber(words[2], &step_number) || step_number < 1 || step_number != std::floor(step_number))
+    return Status::Error(where + "step '" + words[2] + "' is not a step number (1, 2, ...)");
+  const std::optional<Arm> arm = armFromString(words[3]);
+  if (!arm) return Status::Error(where + "'" + words[3] + "' is not an arm (right, left)");
+  edit->step = static_cast<std::size_t>(step_number) - 1;
+  edit->arm = *arm;
+  return Status::Ok();
+}
+
 // "edit free STEP ARM DIMENSIONS": relaxed relativity, the GUI's toggles of a step's free
 // dimensions (DIMENSIONS: comma-separated x, y, z, roll, pitch, yaw, or none).
 Status editFreeDimensions(const std::vector<std::string>& words, const std::string& where, Session& session,
                           std::string* answer) {
   if (words.size() != 5)
     return Status::Error(where + "'edit free' needs 'STEP right|left DIMENSIONS' (e.g. 'edit free 3 right x,yaw')");
-  double step_number = 0;
-  if (!parseNumber(words[2], &step_number) || step_number < 1 || step_number != std::floor(step_number))
-    return Status::Error(where + "step '" + words[2] + "' is not a step number (1, 2, ...)");
-  const std::optional<Arm> arm = armFromString(words[3]);
-  if (!arm) return Status::Error(where + "'" + words[3] + "' is not an arm (right, left)");
   EditRequest edit;
   edit.kind = EditRequest::Kind::kSetFreeDimensions;
-  edit.step = static_cast<std::size_t>(step_number) - 1;
-  edit.arm = *arm;
+  if (Status st = scriptStepAndArm(words, where, &edit); !st) return st;
   if (Status st = parseFreeDimensions(words[4], &edit.free); !st) return Status::Error(where + st.message());
   const Response r = session.edit(edit);
   if (!r.accepted()) return Status::Error(where + "the free dimensions were refused: " + r.sentence);
@@ -282,6 +289,173 @@ Status moveGripperStraight(Arm arm, const Pose& tool, Session& session, SimRig& 
   return Status::Ok();
 }
 
+// The pose of a "move ... gripper" line's FRAME in base_link: "base", an object of the
+// scene by name (first: perception names landmarks by kind, "box", "cup", and a scene may
+// call another object "box", a bin, than perception does), else a landmark of the last
+// RECORD OBJECT POSES. An error naming the frame when it is none of these.
+Status scriptFramePose(const std::string& frame, const std::string& where, Session& session, SimRig& rig,
+                       Pose* T_base_frame) {
+  *T_base_frame = Pose::Identity();
+  if (frame == "base") return Status::Ok();
+  const sim::World w = rig.world().world();
+  if (const sim::WorldObject* o = w.find(frame)) {
+    *T_base_frame = o->body.pose;
+    return Status::Ok();
+  }
+  for (const Landmark& l : session.snapshot().world_landmarks)
+    if (l.name == frame) {
+      *T_base_frame = l.pose;
+      return Status::Ok();
+    }
+  return Status::Error(where + "frame '" + frame + "' is neither 'base', a recorded landmark nor an object of the scene");
+}
+
+// "move ARM joints Q1 .. Q7": the seven joint values, within the arm's limits, into `target`.
+Status scriptJointTarget(const std::vector<std::string>& words, const std::string& where, const sim::SimRobot& robot,
+                         Arm arm, Eigen::VectorXd* target) {
+  if (words.size() != 10) return Status::Error(where + "'move " + words[1] + " joints' needs 7 joint values (rad)");
+  target->resize(7);
+  for (int j = 0; j < 7; ++j)
+    if (!parseNumber(words[3 + j], &(*target)[j]))
+      return Status::Error(where + "joint " + std::to_string(j + 1) + ": '" + words[3 + j] + "' is not a number");
+  if (!robot.armChain(arm).withinLimits(*target))
+    return Status::Error(where + "the joint values are outside the " + words[1] + " arm's joint limits");
+  return Status::Ok();
+}
+
+// "move ARM gripper X Y Z ROLL PITCH YAW [FRAME]": the tool pose asked for, in base_link.
+Status scriptToolTarget(const std::vector<std::string>& words, const std::string& where, Session& session, SimRig& rig,
+                        Pose* tool) {
+  if (words.size() < 9)
+    return Status::Error(where + "'move " + words[1] + " gripper' needs X Y Z (m) ROLL PITCH YAW (deg) [FRAME]");
+  double v[6];
+  static const char* kNames[] = {"X", "Y", "Z", "ROLL", "PITCH", "YAW"};
+  for (int j = 0; j < 6; ++j)
+    if (!parseNumber(words[3 + j], &v[j])) return Status::Error(where + kNames[j] + ": '" + words[3 + j] + "' is not a number");
+  std::string frame = "base";
+  if (words.size() > 9) {
+    frame.clear();
+    for (std::size_t k = 9; k < words.size(); ++k) frame += (frame.empty() ? "" : " ") + words[k];
+  }
+  Pose T_base_frame;
+  if (Status st = scriptFramePose(frame, where, session, rig, &T_base_frame); !st) return st;
+  *tool = T_base_frame * makePose(v[0], v[1], v[2], v[3] * kDeg, v[4] * kDeg, v[5] * kDeg);
+  return Status::Ok();
+}
+
+// A "move" line: the arm moved as a hand moves it (interpolated in joint space, or straight
+// while a motion is recorded), the session sampling the arms; what it did into `answer`.
+Status scriptMove(const std::vector<std::string>& words, const std::string& where, Session& session, SimRig& rig,
+                  const DemoScriptOptions& options, std::string* answer) {
+  if (words.size() < 3) return Status::Error(where + "'move' needs an arm (right, left) and 'gripper' or 'joints'");
+  const std::optional<Arm> arm = armFromString(words[1]);
+  if (!arm) return Status::Error(where + "'" + words[1] + "' is not an arm (right, left)");
+  sim::SimRobot& robot = rig.robot();
+  Eigen::VectorXd target;
+  const Eigen::VectorXd current = jointsOf(robot, *arm);
+  std::ostringstream said;
+  if (words[2] == "joints") {
+    if (Status st = scriptJointTarget(words, where, robot, *arm, &target); !st) return st;
+  } else if (words[2] == "gripper") {
+    Pose tool;
+    if (Status st = scriptToolTarget(words, where, session, rig, &tool); !st) return st;
+    if (session.snapshot().recording_motion) {
+      Eigen::VectorXd q = current;
+      int steps = 0;
+      if (Status st = moveGripperStraight(*arm, tool, session, rig, options, &q, &steps); !st)
+        return Status::Error(where + st.message());
+      said << "moved the " << words[1] << " gripper straight (" << steps << " sub-steps, recording); gripper at "
+           << formatPose(rig.world().toolPose(*arm, q));
+      *answer = said.str();
+      return Status::Ok();  // the arm is at the target: no joint-space move follows
+    }
+    const Pose wrist = tool * Eigen::Translation3d(-rig.options().world.tool_offset, 0, 0);
+    planning::IkOptions ik;
+    ik.time_budget = options.ik_time_budget;
+    planning::IkSolver solver(robot.armChain(*arm), ik);
+    const planning::IkResult r = solver.solve(robot.torsoPose().inverse() * wrist, current);
+    if (!r.success)
+      return Status::Error(where + "no IK solution for the " + words[1] + " gripper at " + formatPose(tool) + " (" +
+                           planning::toString(r.reason) + (r.message.empty() ? "" : ": " + r.message) + ")");
+    target = r.q;
+  } else {
+    return Status::Error(where + "'move " + words[1] + " " + words[2] + "': expected 'gripper' or 'joints'");
+  }
+  // Interpolated, as a hand moves the arm through space.
+  const double span = (target - current).cwiseAbs().maxCoeff();
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / options.max_joint_step)));
+  for (int s = 1; s <= steps; ++s) {
+    const Eigen::VectorXd q = current + (target - current) * (static_cast<double>(s) / steps);
+    if (Status st = robot.moveArmByHand(*arm, q); !st) return Status::Error(where + st.message());
+    session.sampleMotion();
+  }
+  said << "moved the " << words[1] << " arm (" << steps << " sub-steps); gripper at "
+       << formatPose(rig.world().toolPose(*arm, target));
+  *answer = said.str();
+  return Status::Ok();
+}
+
+// "edit frame STEP ARM FRAME": the GUI's change of a step's reference frame, as a person
+// makes it after the demonstration; the session's sentence into `answer`.
+Status scriptFrameEdit(const std::vector<std::string>& words, const std::string& where, const std::string& joined,
+                       Session& session, SimRig& rig, std::string* answer) {
+  if (words.size() < 5 || words[1] != "frame")
+    return Status::Error(where + "'edit' needs 'frame STEP right|left FRAME' (STEP counted from 1)");
+  EditRequest edit;
+  edit.kind = EditRequest::Kind::kChangeReferenceFrame;
+  if (Status st = scriptStepAndArm(words, where, &edit); !st) return st;
+  std::string frame;
+  for (std::size_t k = 4; k < words.size(); ++k) frame += (frame.empty() ? "" : " ") + words[k];
+  const auto snap = session.snapshot();
+  if (!snap.current_action) return Status::Error(where + "there is no action to edit (CREATE NEW ACTION first)");
+  edit.frame = frame == "base" ? std::string(kBaseLandmarkName) : frame;
+  // A scene object's name (first: a scene may call another object "box" than
+  // perception does): the action's landmark a person sees on it (the one nearest
+  // its true position), as clicking that object in the GUI picks it.
+  const sim::World w = rig.world().world();
+  const sim::WorldObject* o = edit.frame == kBaseLandmarkName ? nullptr : w.find(frame);
+  bool is_landmark = edit.frame == kBaseLandmarkName;
+  for (const Landmark& l : snap.current_action->landmarks)
+    if (!o && l.name == frame) is_landmark = true;
+  if (!is_landmark) {
+    if (!o)
+      return Status::Error(where + "frame '" + frame +
+                           "' is neither 'base', a landmark of the action nor an object of the scene");
+    double best = std::numeric_limits<double>::infinity();
+    for (const Landmark& l : snap.current_action->landmarks) {
+      const double d = (l.pose.translation() - o->body.pose.translation()).norm();
+      if (d < best) best = d, edit.frame = l.name;
+    }
+    if (!std::isfinite(best))
+      return Status::Error(where + "the action has no landmark for '" + frame + "' (RECORD OBJECT POSES first)");
+  }
+  const Response r = session.edit(edit);
+  if (!r.accepted()) return Status::Error(where + "'" + joined + "' was refused: " + r.sentence);
+  *answer = r.sentence;
+  return Status::Ok();
+}
+
+// A dialog command line, handed to the session; waits for an execution it starts to end
+// (the session refuses everything else while it runs). The sentence into `answer`.
+Status scriptCommand(const std::string& joined, const std::string& where, Session& session, std::string* answer) {
+  if (!parseCommand(joined)) return Status::Error(where + "'" + joined + "' is neither a dialog command nor a move");
+  const Response r = session.handle(joined);
+  if (!r.accepted()) return Status::Error(where + "'" + joined + "' was refused: " + r.sentence);
+  *answer = r.sentence;
+  while (session.executing()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return Status::Ok();
+}
+
+// One instruction of a script (its words; `joined` them as one string), by its kind.
+Status scriptInstruction(const std::vector<std::string>& words, const std::string& joined, const std::string& where,
+                         Session& session, SimRig& rig, const DemoScriptOptions& options, std::string* answer) {
+  if (words[0] == "move") return scriptMove(words, where, session, rig, options, answer);
+  if (words[0] == "edit" && words.size() >= 2 && words[1] == "free")
+    return editFreeDimensions(words, where, session, answer);
+  if (words[0] == "edit") return scriptFrameEdit(words, where, joined, session, rig, answer);
+  return scriptCommand(joined, where, session, answer);
+}
+
 }  // namespace
 
 Status runDemoScript(const std::string& text, const std::string& name, Session& session, SimRig& rig,
@@ -291,158 +465,19 @@ Status runDemoScript(const std::string& text, const std::string& name, Session& 
   std::istringstream in(text);
   std::string raw;
   int number = 0;
-  sim::SimRobot& robot = rig.robot();
   while (std::getline(in, raw)) {
     ++number;
-    const std::string line = raw.substr(0, raw.find('#'));
-    const std::vector<std::string> words = split(line);
+    const std::vector<std::string> words = split(raw.substr(0, raw.find('#')));
     if (words.empty()) continue;
     const std::string where = name + ":" + std::to_string(number) + ": ";
     std::string joined;
     for (const auto& w : words) joined += (joined.empty() ? "" : " ") + w;
     DemoScriptLine report{number, joined, ""};
-    if (words[0] == "move") {
-      if (words.size() < 3) return Status::Error(where + "'move' needs an arm (right, left) and 'gripper' or 'joints'");
-      const std::optional<Arm> arm = armFromString(words[1]);
-      if (!arm) return Status::Error(where + "'" + words[1] + "' is not an arm (right, left)");
-      Eigen::VectorXd target;
-      const Eigen::VectorXd current = jointsOf(robot, *arm);
-      if (words[2] == "joints") {
-        if (words.size() != 10) return Status::Error(where + "'move " + words[1] + " joints' needs 7 joint values (rad)");
-        target.resize(7);
-        for (int j = 0; j < 7; ++j)
-          if (!parseNumber(words[3 + j], &target[j]))
-            return Status::Error(where + "joint " + std::to_string(j + 1) + ": '" + words[3 + j] + "' is not a number");
-        if (!robot.armChain(*arm).withinLimits(target))
-          return Status::Error(where + "the joint values are outside the " + words[1] + " arm's joint limits");
-      } else if (words[2] == "gripper") {
-        if (words.size() < 9)
-          return Status::Error(where + "'move " + words[1] + " gripper' needs X Y Z (m) ROLL PITCH YAW (deg) [FRAME]");
-        double v[6];
-        static const char* kNames[] = {"X", "Y", "Z", "ROLL", "PITCH", "YAW"};
-        for (int j = 0; j < 6; ++j)
-          if (!parseNumber(words[3 + j], &v[j]))
-            return Status::Error(where + kNames[j] + ": '" + words[3 + j] + "' is not a number");
-        std::string frame = "base";
-        if (words.size() > 9) {
-          frame.clear();
-          for (std::size_t k = 9; k < words.size(); ++k) frame += (frame.empty() ? "" : " ") + words[k];
-        }
-        Pose T_base_frame = Pose::Identity();
-        if (frame != "base") {
-          // The scene's name first: perception names landmarks by kind ("box", "cup"),
-          // and a scene may call another object "box" (a bin) than perception does.
-          bool found = false;
-          const sim::World w = rig.world().world();
-          if (const sim::WorldObject* o = w.find(frame)) {
-            T_base_frame = o->body.pose;
-            found = true;
-          }
-          for (const Landmark& l : session.snapshot().world_landmarks)
-            if (!found && l.name == frame) {
-              T_base_frame = l.pose;
-              found = true;
-            }
-          if (!found)
-            return Status::Error(where + "frame '" + frame +
-                                 "' is neither 'base', a recorded landmark nor an object of the scene");
-        }
-        const Pose tool = T_base_frame * makePose(v[0], v[1], v[2], v[3] * kDeg, v[4] * kDeg, v[5] * kDeg);
-        if (session.snapshot().recording_motion) {
-          Eigen::VectorXd q = current;
-          int steps = 0;
-          if (Status st = moveGripperStraight(*arm, tool, session, rig, options, &q, &steps); !st)
-            return Status::Error(where + st.message());
-          std::ostringstream answer;
-          answer << "moved the " << words[1] << " gripper straight (" << steps << " sub-steps, recording); gripper at "
-                 << formatPose(rig.world().toolPose(*arm, q));
-          report.answer = answer.str();
-          if (const auto why = sim::firstInstability(rig.world().events()))
-            return Status::Error(where + "'" + joined + "': the physics went unstable (" + *why +
-                                 "); the demonstration stops here");
-          if (on_line) on_line(report);
-          continue;  // the arm is at the target: no joint-space move follows
-        }
-        const Pose wrist = tool * Eigen::Translation3d(-rig.options().world.tool_offset, 0, 0);
-        planning::IkOptions ik;
-        ik.time_budget = options.ik_time_budget;
-        planning::IkSolver solver(robot.armChain(*arm), ik);
-        const planning::IkResult r = solver.solve(robot.torsoPose().inverse() * wrist, current);
-        if (!r.success)
-          return Status::Error(where + "no IK solution for the " + words[1] + " gripper at " + formatPose(tool) + " (" +
-                               planning::toString(r.reason) + (r.message.empty() ? "" : ": " + r.message) + ")");
-        target = r.q;
-      } else {
-        return Status::Error(where + "'move " + words[1] + " " + words[2] + "': expected 'gripper' or 'joints'");
-      }
-      // Interpolated, as a hand moves the arm through space.
-      const double span = (target - current).cwiseAbs().maxCoeff();
-      const int steps = std::max(1, static_cast<int>(std::ceil(span / options.max_joint_step)));
-      for (int s = 1; s <= steps; ++s) {
-        const Eigen::VectorXd q = current + (target - current) * (static_cast<double>(s) / steps);
-        if (Status st = robot.moveArmByHand(*arm, q); !st) return Status::Error(where + st.message());
-        session.sampleMotion();
-      }
-      std::ostringstream answer;
-      answer << "moved the " << words[1] << " arm (" << steps << " sub-steps); gripper at "
-             << formatPose(rig.world().toolPose(*arm, target));
-      report.answer = answer.str();
-    } else if (words[0] == "edit" && words.size() >= 2 && words[1] == "free") {
-      if (Status st = editFreeDimensions(words, where, session, &report.answer); !st) return st;
-    } else if (words[0] == "edit") {
-      // A GUI edit, as a person makes it after the demonstration: "edit frame STEP ARM FRAME".
-      if (words.size() < 5 || words[1] != "frame")
-        return Status::Error(where + "'edit' needs 'frame STEP right|left FRAME' (STEP counted from 1)");
-      double step_number = 0;
-      if (!parseNumber(words[2], &step_number) || step_number < 1 || step_number != std::floor(step_number))
-        return Status::Error(where + "step '" + words[2] + "' is not a step number (1, 2, ...)");
-      const std::optional<Arm> arm = armFromString(words[3]);
-      if (!arm) return Status::Error(where + "'" + words[3] + "' is not an arm (right, left)");
-      std::string frame;
-      for (std::size_t k = 4; k < words.size(); ++k) frame += (frame.empty() ? "" : " ") + words[k];
-      const auto snap = session.snapshot();
-      if (!snap.current_action) return Status::Error(where + "there is no action to edit (CREATE NEW ACTION first)");
-      EditRequest edit;
-      edit.kind = EditRequest::Kind::kChangeReferenceFrame;
-      edit.step = static_cast<std::size_t>(step_number) - 1;
-      edit.arm = *arm;
-      edit.frame = frame == "base" ? std::string(kBaseLandmarkName) : frame;
-      // A scene object's name (first: a scene may call another object "box" than
-      // perception does): the action's landmark a person sees on it (the one nearest
-      // its true position), as clicking that object in the GUI picks it.
-      const sim::World w = rig.world().world();
-      const sim::WorldObject* o = edit.frame == kBaseLandmarkName ? nullptr : w.find(frame);
-      bool is_landmark = edit.frame == kBaseLandmarkName;
-      for (const Landmark& l : snap.current_action->landmarks)
-        if (!o && l.name == frame) is_landmark = true;
-      if (!is_landmark) {
-        if (!o)
-          return Status::Error(where + "frame '" + frame +
-                               "' is neither 'base', a landmark of the action nor an object of the scene");
-        double best = std::numeric_limits<double>::infinity();
-        for (const Landmark& l : snap.current_action->landmarks) {
-          const double d = (l.pose.translation() - o->body.pose.translation()).norm();
-          if (d < best) best = d, edit.frame = l.name;
-        }
-        if (!std::isfinite(best))
-          return Status::Error(where + "the action has no landmark for '" + frame + "' (RECORD OBJECT POSES first)");
-      }
-      const Response r = session.edit(edit);
-      if (!r.accepted()) return Status::Error(where + "'" + joined + "' was refused: " + r.sentence);
-      report.answer = r.sentence;
-    } else {
-      if (!parseCommand(joined)) return Status::Error(where + "'" + joined + "' is neither a dialog command nor a move");
-      const Response r = session.handle(joined);
-      if (!r.accepted()) return Status::Error(where + "'" + joined + "' was refused: " + r.sentence);
-      report.answer = r.sentence;
-      // EXECUTE ACTION runs asynchronously; the next line waits for it to end (the
-      // session refuses everything else while it runs).
-      while (session.executing()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+    if (Status st = scriptInstruction(words, joined, where, session, rig, options, &report.answer); !st) return st;
     // After an unstable step the physics world has reset itself: the rest of the script
     // would demonstrate on a scrambled scene.
-    if (const auto why = sim::firstInstability(rig.world().events()))
-      return Status::Error(where + "'" + joined + "': the physics went unstable (" + *why +
+    if (const auto unstable = sim::firstInstability(rig.world().events()))
+      return Status::Error(where + "'" + joined + "': the physics went unstable (" + *unstable +
                            "); the demonstration stops here");
     if (on_line) on_line(report);
   }

@@ -30,6 +30,7 @@ const std::vector<CommandInfo>& allCommands() {
       {Command::kRepeatActionUntilDone, "REPEAT ACTION UNTIL DONE", "repeat_action_until_done"},
       {Command::kRecordMotion, "RECORD MOTION", "record_motion"},
       {Command::kStopRecordingMotion, "STOP RECORDING MOTION", "stop_recording_motion"},
+      {Command::kExecuteWithOtherArm, "EXECUTE WITH OTHER ARM", "execute_with_other_arm"},
   };
   return kCommands;
 }

@@ -18,6 +18,7 @@ std::optional<Answer> parseAnswer(std::string_view text) {
 
 bool asksBack(Command command) {
   return command == Command::kExecuteAction || command == Command::kRepeatActionUntilDone ||
+         command == Command::kExecuteWithOtherArm ||
          command == Command::kDeleteLastPose || command == Command::kDeleteAllPoses;
 }
 

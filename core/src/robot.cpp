@@ -57,4 +57,8 @@ Status Executor::startRepeated(const Action&, LandmarkSource&, const RepeatOptio
   return Status::Error("this executor cannot repeat an action");
 }
 
+Status Executor::startWithOtherArm(const Action&, const std::vector<Landmark>&, FinishedCallback) {
+  return Status::Error("this executor cannot switch arms");
+}
+
 }  // namespace pbd

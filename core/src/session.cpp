@@ -173,7 +173,8 @@ Response Session::dispatch(Command command) {
     case Command::kCreateNewAction: return createNewAction();
     case Command::kRecordObjectPoses: return recordObjectPoses();
     case Command::kSavePose: return savePose(command);
-    case Command::kExecuteAction: return executeAction();
+    case Command::kExecuteAction: return executeAction(false);
+    case Command::kExecuteWithOtherArm: return executeAction(true);
     case Command::kStopExecution: return stopExecution();
     case Command::kDeleteLastPose: return deleteLastPose();
     case Command::kDeleteAllPoses: return deleteAllPoses();
@@ -312,8 +313,11 @@ Response Session::savePose(Command command) {
   if (!current_->steps.empty() && sameArmStates(current_->steps.back(), step))
     return respond(command, Response::Outcome::kNoChange,
                    "Pose " + std::to_string(current_->steps.size()) + " is this pose already.", GazeGesture::kNod);
-  const std::size_t number = current_->steps.size() + 1;
-  if (Status s = changeCurrent("Saved pose " + std::to_string(number) + ".",
+  return appendCurrentStep(command, step, "Saved pose " + std::to_string(current_->steps.size() + 1) + ".");
+}
+
+Response Session::appendCurrentStep(Command command, const Step& step, const std::string& sentence) {
+  if (Status s = changeCurrent(sentence,
                                [&](Action& a) {
                                  if (Status m = mergeLandmarks(a, world_); !m) return m;
                                  return appendStep(a, step);
@@ -321,7 +325,7 @@ Response Session::savePose(Command command) {
       !s)
     return refuse(command, s.message());
   released_since_step_ = {false, false};
-  return respond(command, Response::Outcome::kDone, "Saved pose " + std::to_string(number) + ".", GazeGesture::kNod);
+  return respond(command, Response::Outcome::kDone, sentence, GazeGesture::kNod);
 }
 
 std::optional<Response> Session::refuseWhileRecording(Command command) const {
@@ -384,17 +388,7 @@ Response Session::stopRecordingMotion() {
   }
   if (samples == 0)
     return respond(c, Response::Outcome::kNoChange, "No arm moved; no motion was saved.", GazeGesture::kShake);
-  const std::size_t number = current_->steps.size() + 1;
-  const std::string sentence = "Saved motion as pose " + std::to_string(number) + ".";
-  if (Status s = changeCurrent(sentence,
-                               [&](Action& a) {
-                                 if (Status m = mergeLandmarks(a, world_); !m) return m;
-                                 return appendStep(a, step);
-                               });
-      !s)
-    return refuse(c, s.message());
-  released_since_step_ = {false, false};
-  return respond(c, Response::Outcome::kDone, sentence, GazeGesture::kNod);
+  return appendCurrentStep(c, step, "Saved motion as pose " + std::to_string(current_->steps.size() + 1) + ".");
 }
 
 std::optional<Response> Session::refuseExecution(Command c) {
@@ -405,8 +399,8 @@ std::optional<Response> Session::refuseExecution(Command c) {
   return std::nullopt;
 }
 
-Response Session::executeAction() {
-  const Command c = Command::kExecuteAction;
+Response Session::executeAction(bool other_arm) {
+  const Command c = other_arm ? Command::kExecuteWithOtherArm : Command::kExecuteAction;
   if (auto refused = refuseExecution(c)) return *refused;
   // Set before perceiving and planning (executing() reads it without the lock), and before
   // start(): the executor may finish before start() returns.
@@ -422,12 +416,16 @@ Response Session::executeAction() {
   }
   ++version_;
   stop_requested_ = false;
-  Status started = executor_.start(*current_, world_, [this](const ExecutionReport& report) { onExecutionFinished(report); });
+  auto finished = [this](const ExecutionReport& report) { onExecutionFinished(report); };
+  Status started = other_arm ? executor_.startWithOtherArm(*current_, world_, finished)
+                             : executor_.start(*current_, world_, finished);
   if (!started) {
     executing_ = false;
     return refuse(c, started.message());
   }
-  return respond(c, Response::Outcome::kDone, "Starting execution.", GazeGesture::kLookForward);
+  return respond(c, Response::Outcome::kDone,
+                 other_arm ? "Starting execution with the arms switched." : "Starting execution.",
+                 GazeGesture::kLookForward);
 }
 
 Response Session::repeatAction() {

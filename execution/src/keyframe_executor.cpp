@@ -113,8 +113,14 @@ Status KeyframeExecutor::start(const Action& action, const std::vector<Landmark>
   return s;
 }
 
+Status KeyframeExecutor::startWithOtherArm(const Action& action, const std::vector<Landmark>& seen,
+                                           FinishedCallback on_finished) {
+  ExecutionFailure failure = ExecutionFailure::kNone;
+  return startRun(action, seen, std::move(on_finished), &failure, ExecutorOptions::ArmSwitching::kAlways);
+}
+
 Status KeyframeExecutor::startRun(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished,
-                                  ExecutionFailure* failure) {
+                                  ExecutionFailure* failure, std::optional<ExecutorOptions::ArmSwitching> switching) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (running_) {
@@ -125,7 +131,7 @@ Status KeyframeExecutor::startRun(const Action& action, const std::vector<Landma
   if (thread_.joinable()) thread_.join();  // the previous run has ended
 
   ExecutionPlan plan;
-  if (Status s = planFromHere(action, seen, false, &plan, failure); !s) return s;
+  if (Status s = planFromHere(action, seen, false, &plan, failure, nullptr, switching); !s) return s;
   if (Status s = holdArms(failure); !s) return s;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -264,7 +270,8 @@ void KeyframeExecutor::runRepeated(ExecutionPlan first, Action action, LandmarkS
 }
 
 Status KeyframeExecutor::planFromHere(const Action& action, const std::vector<Landmark>& seen, bool partial,
-                                      ExecutionPlan* plan, ExecutionFailure* failure, const ConsumedObjects* consumed) {
+                                      ExecutionPlan* plan, ExecutionFailure* failure, const ConsumedObjects* consumed,
+                                      std::optional<ExecutorOptions::ArmSwitching> switching) {
   std::array<Eigen::VectorXd, 2> start;
   for (Arm arm : kArms) start[idx(arm)] = toVector(robot_.armJointPositions(arm));
   PlanningContext context;
@@ -277,7 +284,9 @@ Status KeyframeExecutor::planFromHere(const Action& action, const std::vector<La
     world = world_;
   }
   if (world) context.world = &*world;
-  if (Status s = planExecution(action, seen, start, arms_, refiner_, options_, context, plan, failure); !s) return s;
+  ExecutorOptions options = options_;
+  if (switching) options.arm_switching = *switching;
+  if (Status s = planExecution(action, seen, start, arms_, refiner_, options, context, plan, failure); !s) return s;
   std::lock_guard<std::mutex> lock(mutex_);
   last_timings_ = plan->timings;
   return Status::Ok();

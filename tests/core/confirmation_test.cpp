@@ -18,7 +18,7 @@ using Outcome = Response::Outcome;
 TEST(Confirmation, AsksBackWhatMovesOrDeletesAndWhatIsUncertain) {
   for (const CommandInfo& info : allCommands()) {
     const bool risky = info.command == Command::kExecuteAction || info.command == Command::kRepeatActionUntilDone ||
-                       info.command == Command::kDeleteLastPose ||
+                       info.command == Command::kExecuteWithOtherArm || info.command == Command::kDeleteLastPose ||
                        info.command == Command::kDeleteAllPoses;
     EXPECT_EQ(asksBack(info.command), risky) << info.phrase;
     Confirmation c;

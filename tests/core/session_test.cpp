@@ -189,6 +189,26 @@ std::vector<Row> table() {
          EXPECT_FALSE(t.session().executing());
          EXPECT_EQ(t.executor.starts, 0);
        }},
+      {"no action", noAction, Command::kExecuteWithOtherArm, Outcome::kRefused,
+       "EXECUTE WITH OTHER ARM refused: there is no action to execute. Create a new action first.", nullptr},
+      {"an executor that cannot switch arms", twoSteps, Command::kExecuteWithOtherArm, Outcome::kRefused,
+       "EXECUTE WITH OTHER ARM refused: this executor cannot switch arms.",
+       [](SessionTest& t) { EXPECT_FALSE(t.session().executing()); }},
+      {"action with 2 steps, an executor that switches arms",
+       [](SessionTest& t) {
+         twoSteps(t);
+         t.executor.switches_arms = true;
+       },
+       Command::kExecuteWithOtherArm, Outcome::kDone, "Starting execution with the arms switched.",
+       [](SessionTest& t) {
+         EXPECT_TRUE(t.session().executing());
+         EXPECT_EQ(t.executor.other_arm_starts, 1);
+         // The session hands the action as demonstrated: the executor mirrors it.
+         EXPECT_EQ(t.executor.last_action.steps.size(), 2u);
+         EXPECT_NEAR(t.executor.last_action.steps[1].arm(Arm::kRight).pose.translation().y(), -0.3, 1e-12);
+       }},
+      {"recording", recording, Command::kExecuteWithOtherArm, Outcome::kRefused,
+       "EXECUTE WITH OTHER ARM refused: a motion is being recorded. Say STOP RECORDING MOTION first.", nullptr},
       {"no action", noAction, Command::kRecordMotion, Outcome::kRefused,
        "RECORD MOTION refused: there is no action to record the motion to. Create a new action first.", nullptr},
       {"empty action", emptyAction, Command::kRecordMotion, Outcome::kDone, "Recording motion.",

@@ -11,6 +11,7 @@
 
 #include "pbd/core/action_library.h"
 #include "pbd/core/frame_assignment.h"
+#include "pbd/core/mirror.h"
 #include "pbd/core/motion.h"
 #include "pbd/core/session.h"
 #include "pbd/planning/collision.h"
@@ -820,6 +821,79 @@ TEST_F(ExecutorTest, AnActionOutOfTheDemonstratedArmsReachRunsWithTheOtherArm) {
   EXPECT_TRUE(plan.arms_switched);
   EXPECT_EQ(armSwitchingFromString("when-unreachable"), ExecutorOptions::ArmSwitching::kWhenUnreachable);
   EXPECT_FALSE(armSwitchingFromString("sometimes"));
+}
+
+// EXECUTE WITH OTHER ARM: the executor's default (switch only when unreachable) is
+// overridden for that run. The pick runs with the left arm, on the sponge mirrored into the
+// left arm's side, even though the right arm reaches it; on the sponge where it was
+// demonstrated (only the right arm's side) it is refused and nothing moves: a request for
+// the other arm never falls back to the demonstrated one.
+TEST_F(ExecutorTest, OnRequestTheOtherArmRunsTheMirroredActionOrNothing) {
+  const Action action = pickAction();
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  Landmark mirrored_place = now(action);
+  mirrored_place.pose = makePose(0.6, 0.25, 0.72, 0, 0, -0.3);
+  ASSERT_THAT(executor.startWithOtherArm(action, {mirrored_place}, nullptr), IsOk());
+  const ExecutionReport report = executor.wait();
+  EXPECT_EQ(report.outcome, ExecutionReport::Outcome::kCompleted) << report.message;
+  ASSERT_TRUE(executor.lastPlan().has_value());
+  EXPECT_TRUE(executor.lastPlan()->arms_switched);
+  const Action mirrored = mirrorAction(action);
+  const Pose expected = mirrored_place.pose * mirrored.steps.back().arm(Arm::kLeft).pose;
+  EXPECT_POSE_NEAR(expected, robot->endEffectorPose(Arm::kLeft), 2e-5, 2e-4);
+  EXPECT_EQ(robot->gripperState(Arm::kLeft), GripperState::kClosed);
+
+  const std::array<Eigen::VectorXd, 2> before = {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)};
+  Landmark far_right = now(action);
+  far_right.pose = makePose(0.6, -0.55, 0.72, 0, 0, 0.3);  // mirrored, beyond the left arm's reach
+  EXPECT_FALSE(executor.startWithOtherArm(action, {far_right}, nullptr).ok());
+  EXPECT_TRUE(joints(*robot, Arm::kRight).isApprox(before[0]) && joints(*robot, Arm::kLeft).isApprox(before[1]))
+      << "nothing moved";
+  // The plain start of the same would run it with the right arm.
+  ExecutionPlan plan;
+  EXPECT_THAT(executor.plan(action, {far_right}, &plan), IsOk());
+  EXPECT_FALSE(plan.arms_switched);
+}
+
+// EXECUTE WITH OTHER ARM on a bimanual action (both arms move, in the base frame, the
+// right one closing its gripper, the left one not): the arms' roles are exchanged, each
+// ending where the other one's demonstration ends, mirrored, with the other's gripper.
+TEST_F(ExecutorTest, OnRequestABimanualActionRunsWithTheArmsRolesSwapped) {
+  Action action;
+  action.name = "bimanual";
+  const std::vector<Eigen::VectorXd> right = {
+      (Eigen::VectorXd(7) << -0.4, 0.3, -0.6, -1.3, 0.2, -0.9, 0.1).finished(),
+      (Eigen::VectorXd(7) << -0.3, 0.4, -0.5, -1.1, 0.3, -1.0, 0.2).finished()};
+  const std::vector<Eigen::VectorXd> left = {
+      (Eigen::VectorXd(7) << 0.6, 0.1, 0.9, -1.0, -0.4, -0.6, 0.5).finished(),
+      (Eigen::VectorXd(7) << 0.7, 0.0, 1.0, -0.8, -0.5, -0.5, 0.6).finished()};
+  for (std::size_t k = 0; k < right.size(); ++k) {
+    Step s;
+    s.arm(Arm::kRight).pose = rightPoseAt(right[k]);
+    s.arm(Arm::kRight).gripper = k == 0 ? GripperState::kOpen : GripperState::kClosed;
+    s.arm(Arm::kLeft).pose = leftPoseAt(left[k]);
+    s.arm(Arm::kLeft).gripper = GripperState::kOpen;
+    action.steps.push_back(s);
+  }
+  KeyframeExecutor executor(*robot, kinematics, nullptr, ExecutorOptions{});
+  // As demonstrated it plans without switching: the request is what switches it.
+  ExecutionPlan plan;
+  ASSERT_THAT(executor.plan(action, {}, &plan), IsOk());
+  EXPECT_FALSE(plan.arms_switched);
+
+  ASSERT_THAT(executor.startWithOtherArm(action, {}, nullptr), IsOk());
+  const ExecutionReport report = executor.wait();
+  EXPECT_EQ(report.outcome, ExecutionReport::Outcome::kCompleted) << report.message;
+  ASSERT_TRUE(executor.lastPlan().has_value());
+  EXPECT_TRUE(executor.lastPlan()->arms_switched);
+  const Step& last = action.steps.back();
+  EXPECT_POSE_NEAR(mirrorPose(last.arm(Arm::kLeft).pose), robot->endEffectorPose(Arm::kRight), 2e-5, 2e-4);
+  EXPECT_POSE_NEAR(mirrorPose(last.arm(Arm::kRight).pose), robot->endEffectorPose(Arm::kLeft), 2e-5, 2e-4);
+  // The two arms' demonstrations are not each other's mirror images, so the poses above
+  // tell a swap from a run as demonstrated.
+  EXPECT_GT(poseDistance(mirrorPose(last.arm(Arm::kLeft).pose), last.arm(Arm::kRight).pose).translation, 0.05);
+  EXPECT_EQ(robot->gripperState(Arm::kLeft), GripperState::kClosed) << "the right arm's grasp, done by the left";
+  EXPECT_EQ(robot->gripperState(Arm::kRight), GripperState::kOpen);
 }
 
 // Recorded motions: the pick's second step reached along a curved path (an S in joint

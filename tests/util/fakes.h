@@ -69,6 +69,10 @@ class FakeExecutor : public Executor {
   bool finish_immediately = false;
   int starts = 0;
   int stops = 0;
+  // EXECUTE WITH OTHER ARM: false (default) refuses as an executor without arm switching
+  // does; true starts as start() does and counts it in other_arm_starts.
+  bool switches_arms = false;
+  int other_arm_starts = 0;
   Action last_action;
   std::vector<Landmark> last_seen;
 
@@ -80,6 +84,13 @@ class FakeExecutor : public Executor {
     callback_ = std::move(on_finished);
     if (finish_immediately) finish(ExecutionReport::Outcome::kCompleted);
     return Status::Ok();
+  }
+  Status startWithOtherArm(const Action& action, const std::vector<Landmark>& seen,
+                           FinishedCallback on_finished) override {
+    if (!switches_arms) return Executor::startWithOtherArm(action, seen, std::move(on_finished));
+    const Status s = start(action, seen, std::move(on_finished));
+    if (s) ++other_arm_starts;
+    return s;
   }
   void stop() override { ++stops; }
   void finish(ExecutionReport::Outcome outcome, std::string message = "") {

@@ -39,6 +39,9 @@ enum class Command {
   // path while the person moves them, and save it as one step (core/motion.h).
   kRecordMotion,
   kStopRecordingMotion,
+  // Beyond the paper (its Sec. VI-B4 names the limit): execute the current action with the
+  // arms switched, mirrored through the robot's sagittal plane (core/mirror.h), on request.
+  kExecuteWithOtherArm,
 };
 
 struct CommandInfo {

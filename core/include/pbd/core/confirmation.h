@@ -10,6 +10,7 @@
 //
 // Which commands ask back (asksBack):
 // - EXECUTE ACTION moves both arms through the whole action;
+// - so do REPEAT ACTION UNTIL DONE and EXECUTE WITH OTHER ARM (the latter mirrored);
 // - DELETE LAST POSE and DELETE ALL POSES remove demonstrated steps (undoable, but a
 //   person who did not notice the deletion has no reason to say UNDO);
 // - not RELEASE ARM: the person says it while holding the arm (paper Sec. III), the

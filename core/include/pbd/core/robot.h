@@ -166,6 +166,13 @@ class Executor {
   // the run. The default refuses: an executor that cannot repeat says so.
   virtual Status startRepeated(const Action& action, LandmarkSource& source, const RepeatOptions& options,
                                FinishedCallback on_finished);
+  // EXECUTE WITH OTHER ARM (mirror.h): start() of `action` mirrored through the robot's
+  // sagittal plane, the arms' roles swapped, whether or not the arms as demonstrated
+  // reach. When the mirrored action cannot run, returns the reason and nothing moves: it
+  // never falls back to the arms as demonstrated, which the person asked not to use. The
+  // default refuses: an executor that cannot switch arms says so.
+  virtual Status startWithOtherArm(const Action& action, const std::vector<Landmark>& seen,
+                                   FinishedCallback on_finished);
 };
 
 }  // namespace pbd

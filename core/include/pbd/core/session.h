@@ -212,7 +212,12 @@ class Session {
   // same objects (landmark_naming.h).
   Status perceiveNamed(std::vector<Landmark>* seen);
   Response savePose(Command command);
-  Response executeAction();
+  // SAVE POSE and STOP RECORDING MOTION's common end: merges the landmarks perceived into
+  // the current action and appends `step` in one stored change; answers `sentence` (nod),
+  // or the refusal when the change could not be stored.
+  Response appendCurrentStep(Command command, const Step& step, const std::string& sentence);
+  // EXECUTE ACTION, or with `other_arm` EXECUTE WITH OTHER ARM (Executor::startWithOtherArm).
+  Response executeAction(bool other_arm);
   Response repeatAction();
   Response recordMotion();
   Response stopRecordingMotion();

@@ -399,6 +399,10 @@ class KeyframeExecutor : public Executor {
   // and also when perception failed (the message says so).
   Status startRepeated(const Action& action, LandmarkSource& source, const RepeatOptions& options,
                        FinishedCallback on_finished, ExecutionFailure* refused);
+  // EXECUTE WITH OTHER ARM (core/robot.h Executor::startWithOtherArm): start() planned with
+  // ExecutorOptions::arm_switching kAlways, whatever the executor's own setting.
+  Status startWithOtherArm(const Action& action, const std::vector<Landmark>& seen,
+                           FinishedCallback on_finished) override;
 
   // Plans from the robot's current configuration without moving (to show the action):
   // the solutions go to the executor's IK cache, so start() right after does not
@@ -438,10 +442,12 @@ class KeyframeExecutor : public Executor {
   void finish(const ExecutionReport& report, const FinishedCallback& on_finished);
   // Holds both arms (they must be stiff to follow a trajectory).
   Status holdArms(ExecutionFailure* failure);
+  // `switching`: ExecutorOptions::arm_switching for this run (startWithOtherArm), else the options'.
   Status startRun(const Action& action, const std::vector<Landmark>& seen, FinishedCallback on_finished,
-                  ExecutionFailure* failure);
+                  ExecutionFailure* failure, std::optional<ExecutorOptions::ArmSwitching> switching = std::nullopt);
   Status planFromHere(const Action& action, const std::vector<Landmark>& seen, bool partial, ExecutionPlan* plan,
-                      ExecutionFailure* failure = nullptr, const ConsumedObjects* consumed = nullptr);
+                      ExecutionFailure* failure = nullptr, const ConsumedObjects* consumed = nullptr,
+                      std::optional<ExecutorOptions::ArmSwitching> switching = std::nullopt);
   // Waits up to `seconds` or until stop; true when stopped.
   bool sleepOrStop(std::unique_lock<std::mutex>& lock, double seconds);
   // Whether both arms are within arrival_tolerance of `keyframe` (per arm, 0 = right);
