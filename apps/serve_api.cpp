@@ -466,8 +466,9 @@ void ServeApi::watchRobot() {
       publish("robot", now);
       last = std::move(now);
       // RECORD MOTION: the arms' path is sampled with every joint update (Session::sampleMotion
-      // keeps the samples that moved far enough).
-      session_.sampleMotion();
+      // keeps the samples that moved far enough). A kept sample changes the state's
+      // motion_samples, which the page shows while recording: it is published.
+      if (session_.sampleMotion() > 0) publish("state", stateJson());
     }
     std::string world = world_.snapshotJson();
     if (world != last_world) {

@@ -68,6 +68,8 @@ window.pbdScene = {
   reachability: () => server.reach,
   // The checked moves drawn red with their obstacle: [{step, arm, link, obstacle, drawn}].
   collisions: () => edits.drawnCollisions(),
+  // The free-dimension markers and recorded motion lines drawn: {free: [...], motions: [...]}.
+  extensions: scene.drawnExtensions,
   // The arm preview: which step and arm it shows and where its wrist link (the frame arm
   // states are recorded in) is in the scene, or only the panel's sentence when hidden.
   ghost() {

@@ -21,11 +21,12 @@ export function showError(message, spoken) {
 
 // The dialog's commands grouped by the stage of programming they belong to.
 const kGroups = [
-  ['Action', ['create_new_action', 'next_action', 'previous_action', 'save_pose', 'delete_last_pose', 'delete_all_poses']],
+  ['Action', ['create_new_action', 'next_action', 'previous_action', 'save_pose', 'delete_last_pose', 'delete_all_poses',
+              'record_motion', 'stop_recording_motion']],
   ['Arms and hands', ['release_right_arm', 'hold_right_arm', 'open_right_hand', 'close_right_hand',
                       'release_left_arm', 'hold_left_arm', 'open_left_hand', 'close_left_hand']],
   ['Perception', ['record_object_poses']],
-  ['Execution', ['execute_action', 'repeat_action_until_done', 'stop_execution']],
+  ['Execution', ['execute_action', 'execute_with_other_arm', 'repeat_action_until_done', 'stop_execution']],
   ['Undo', ['undo']],
   ['Speech', ['test_microphone']],
 ];
@@ -72,16 +73,30 @@ export function updateButtons(s) {
     save_pose: !!action, delete_last_pose: !!(action && action.steps.length),
     delete_all_poses: !!(action && action.steps.length), execute_action: !!(action && action.steps.length),
     repeat_action_until_done: !!(action && action.steps.length),
+    execute_with_other_arm: !!(action && action.steps.length),
+    record_motion: !!action && !s.recording_motion, stop_recording_motion: !!s.recording_motion,
     stop_execution: busy, undo: s.can_undo,
     next_action: s.current_index !== null && s.current_index + 1 < s.actions.length,
     previous_action: s.current_index !== null && s.current_index > 0,
   };
   for (const b of document.querySelectorAll('#commands button[data-command]')) {
     const id = b.dataset.command;
-    const ok = busy ? id === 'stop_execution' : (allowed[id] === undefined ? true : allowed[id]);
+    // While a motion is recorded the session takes only the arm and motion commands.
+    const recordingRefuses = s.recording_motion && !/^(release|hold)_|_motion$|^test_microphone$/.test(id);
+    const ok = busy ? id === 'stop_execution' : !recordingRefuses && (allowed[id] === undefined ? true : allowed[id]);
     b.disabled = !!b.dataset.busy || !ok;
   }
   $('redo').disabled = busy || !s.can_redo;
+  showRecording(s);
+}
+
+// RECORD MOTION on: the panel says so, with the samples kept per arm so far (the state's
+// recording_motion and motion_samples), until STOP RECORDING MOTION.
+function showRecording(s) {
+  const line = $('recording');
+  line.hidden = !s.recording_motion;
+  const n = s.motion_samples || { right: 0, left: 0 };
+  line.textContent = s.recording_motion ? `● Recording motion: ${n.right} right, ${n.left} left samples` : '';
 }
 
 // The library's actions; handlers: select(id), rename(id, name), remove(id). Click a name

@@ -297,9 +297,9 @@ export function drawAction(s, selected = null) {
       g.userData.step = k;
       g.userData.arm = arm;
       if (selected && selected.step === k && selected.arm === arm) g.add(new THREE.AxesHelper(0.1));
-      if (a.free && a.free.length) actionGroup.add(freeDimensionsMarker(a));
+      if (a.free && a.free.length) actionGroup.add(freeDimensionsMarker(a, k, arm));
       if (a.motion && a.motion.length > 1) {
-        actionGroup.add(motionPath(a, color));
+        actionGroup.add(motionPath(a, color, k, arm));
         ++counts.motions;
       }
       g.traverse((o) => { if (o.isMesh) { o.userData.pick = { kind: 'step', step: k, id: step.id, arm, frame: a.frame }; interactive.push(o); } });
@@ -369,7 +369,7 @@ export function marked() { return mark ? { ...mark, meshes: markedMeshes(mark).l
 // Recorded motion: the path the gripper follows into its step, a line through the path's
 // positions (given in the step's reference frame) drawn in that frame, so it moves with the
 // frame as the step does. userData.motionPath: the step's points (the browser tests read it).
-function motionPath(a, color) {
+function motionPath(a, color, step, arm) {
   const group = new THREE.Group();
   // The frame's pose: absolute * pose^-1.
   setPose(group, composePoses(a.absolute, inversePose(a.pose)));
@@ -378,7 +378,25 @@ function motionPath(a, color) {
                               new THREE.LineBasicMaterial({ color: color.clone().offsetHSL(0.5, 0, 0) }));
   group.add(line);
   group.userData.motionPath = a.motion.length;
+  group.userData.of = { step, arm };
   return group;
+}
+
+// The extensions as drawn (the browser tests read them): each free-dimension marker
+// {step, arm, free} and each recorded motion's line {step, arm, points (base_link, as
+// drawn), onPage (their page coordinates)}.
+export function drawnExtensions() {
+  const free = [], motions = [];
+  for (const o of actionGroup.children) {
+    if (o.userData.free) free.push({ ...o.userData.of, free: o.userData.free });
+    if (!o.userData.motionPath) continue;
+    o.updateMatrixWorld();
+    const line = o.children[0], at = line.geometry.getAttribute('position');
+    const points = [];
+    for (let i = 0; i < at.count; ++i) points.push(new THREE.Vector3().fromBufferAttribute(at, i).applyMatrix4(line.matrixWorld));
+    motions.push({ ...o.userData.of, points: points.map((v) => v.toArray()), onPage: points.map(toPage) });
+  }
+  return { free, motions };
 }
 
 // Relaxed relativity: where a step's free coordinates let its gripper go, drawn at the
@@ -386,9 +404,10 @@ function motionPath(a, color) {
 // plane, three a box (each 30 cm across, an indication: the executor stays nearest the
 // demonstration), and each free angle a ring about its axis. userData.free lists them.
 const FREE_SPAN = 0.3;
-function freeDimensionsMarker(a) {
+function freeDimensionsMarker(a, step, arm) {
   const group = new THREE.Group();
   group.userData.free = a.free.slice();
+  group.userData.of = { step, arm };
   // The frame's orientation at the gripper's absolute position: absolute * pose^-1.
   const frame = composePoses(a.absolute, inversePose(a.pose));
   setPose(group, { position: a.absolute.position, orientation: frame.orientation });

@@ -274,6 +274,12 @@ if(PBD_NODE)
   set_tests_properties(gui_generalization_task5_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_TASKS_DIR=${CMAKE_SOURCE_DIR}/datasets/tasks;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
     SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # The extensions' controls: free-dimension toggles, RECORD MOTION by gizmo drags and its
+  # line, EXECUTE WITH OTHER ARM, REPEAT ACTION UNTIL DONE (docs/extensions.md).
+  add_test(NAME gui_extensions_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/extensions_test.mjs)
+  set_tests_properties(gui_extensions_test PROPERTIES
+    ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
+    SKIP_RETURN_CODE 77 TIMEOUT 600)
   # A stranger's page (another origin, then a DNS-rebinding name) tries to drive the robot.
   add_test(NAME gui_cross_site_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/serve_cross_site_test.mjs)
   set_tests_properties(gui_cross_site_test PROPERTIES
