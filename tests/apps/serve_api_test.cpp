@@ -653,6 +653,27 @@ TEST_F(ServeApiTest, EventsCarrySentencesAndState) {
   EXPECT_TRUE(got_state);
 }
 
+// RECORD MOTION: the page shows the samples kept so far, so a kept sample is published as
+// a state event without any command (a hand moved by /api/arm/pose, sampled by the
+// server's robot watcher).
+TEST_F(ServeApiTest, AMotionSampleKeptWhileRecordingIsPublishedInTheState) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  ASSERT_EQ(command("release_right_arm").status, 200);
+  ASSERT_EQ(command("record_motion").body["sentence"], "Recording motion.");
+  const int before = state()["motion_samples"]["right"].get<int>();
+  const std::uint64_t after = stack->api().lastSeq();
+  ASSERT_EQ(post("/api/arm/pose", {{"arm", "right"}, {"pose", pose(0.60, -0.25, 1.0)}}).status, 200);
+  int published = -1;
+  std::uint64_t seq = after;
+  for (int i = 0; i < 50 && published <= before; ++i)
+    for (const auto& e : stack->api().nextEvents(seq, std::chrono::milliseconds(100))) {
+      seq = e.seq;
+      if (e.type == "state") published = json::parse(e.data)["motion_samples"]["right"].get<int>();
+    }
+  EXPECT_GT(published, before) << "no state event counted the new sample (before: " << before << ")";
+  EXPECT_EQ(published, state()["motion_samples"]["right"].get<int>());
+}
+
 TEST_F(ServeApiTest, ExecutionEndsAndIsReportedWithProgress) {
   demonstrate(2);
   const std::uint64_t after = stack->api().lastSeq();
