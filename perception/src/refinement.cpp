@@ -710,6 +710,199 @@ std::vector<Hypothesis> prunedAtCoarse(const std::vector<Hypothesis>& hyps, cons
   return kept;
 }
 
+// What is seen now, as every hypothesis's ICP and score use it: the cluster's points (in
+// double), a stride subsample for the fitness (max_model_points), the k-d tree, the
+// normals (computed once per point when first matched, shared by all hypotheses), the
+// top view in the table frame at the box found now. Built once per call.
+class CurrentView {
+ public:
+  CurrentView(const std::vector<Eigen::Vector3f>& target_f, const Pose& current_box, const Eigen::Vector3d& up,
+              const RefinementOptions& opt)
+      : pts_(toDouble(target_f)), sample_(strideSample(pts_, opt.max_model_points)), index_(pts_),
+        normals_(pts_, index_, up, opt.normal_radius, opt.planar && opt.edge_in_plane, opt.edge_threshold),
+        icp_{pts_, index_, normals_}, table_from_(topViewFrame(current_box, up).inverse()),
+        top_(table_from_, opt.top_view_cell), opt_(opt) {
+    for (const auto& q : pts_) top_.add(q);
+  }
+  CurrentView(const CurrentView&) = delete;
+  CurrentView& operator=(const CurrentView&) = delete;
+  IcpTarget& icpTarget() { return icp_; }
+  // The fit of the model placed at P (see evaluate()).
+  Fit score(const IcpModel& model, const Pose& P) const {
+    return evaluate(model.fit, model.full, P, index_, sample_, opt_.inlier_distance, top_, table_from_, opt_);
+  }
+
+ private:
+  static std::vector<Eigen::Vector3d> toDouble(const std::vector<Eigen::Vector3f>& v) {
+    std::vector<Eigen::Vector3d> out;
+    out.reserve(v.size());
+    for (const auto& q : v) out.push_back(q.cast<double>());
+    return out;
+  }
+  static std::vector<Eigen::Vector3d> strideSample(const std::vector<Eigen::Vector3d>& v, int n) {
+    std::vector<Eigen::Vector3d> out;
+    const std::size_t stride = std::max<std::size_t>(1, v.size() / static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < v.size(); i += stride) out.push_back(v[i]);
+    return out;
+  }
+  const std::vector<Eigen::Vector3d> pts_;
+  const std::vector<Eigen::Vector3d> sample_;
+  const GridIndex index_;
+  NormalField normals_;
+  IcpTarget icp_;
+  const Pose table_from_;
+  TopView top_;
+  const RefinementOptions& opt_;
+};
+
+// Where the hypotheses start: the box found now, at the demonstration's height above the
+// table in planar mode, turned by every yaw its footprint cannot tell apart (a half turn,
+// quarter turns when the demonstration's or today's footprint is near square), each
+// scored at its start. Hypothesis 0 is the box itself.
+std::vector<Hypothesis> startingHypotheses(const Landmark& demo, const Pose& current_box,
+                                           const Eigen::Vector3d& current_dims, const Eigen::Vector3d& up,
+                                           double table_offset, double demo_height, const IcpModel& model,
+                                           const CurrentView& view, const RefinementOptions& opt) {
+  Pose base = current_box;
+  if (opt.planar) {
+    const Eigen::Vector3d p = current_box.translation();
+    const double h = up.dot(p) + table_offset;
+    base.translation() = p + (demo_height - h) * up;
+  }
+  const auto nearSquare = [&](const Eigen::Vector3d& d) {
+    return std::abs(d.x() - d.y()) < opt.square_tolerance * std::max(d.x(), d.y());
+  };
+  const int nyaw = !opt.yaw_hypotheses ? 1 : (nearSquare(demo.dimensions) || nearSquare(current_dims)) ? 4 : 2;
+  std::vector<Hypothesis> all;
+  for (int h = 0; h < nyaw; ++h) {
+    Hypothesis hyp;
+    hyp.index = h;
+    hyp.start = base * makePose(0, 0, 0, 0, 0, h * 2 * M_PI / nyaw);
+    hyp.start_fit = view.score(model, hyp.start);
+    all.push_back(hyp);
+  }
+  return all;
+}
+
+// The best start by better(); the first on ties. `all` is not empty.
+const Hypothesis& bestStart(const std::vector<Hypothesis>& all, double tol) {
+  const Hypothesis* best = &all[0];
+  for (const Hypothesis& h : all)
+    if (better(h.start_fit, best->start_fit, tol)) best = &h;
+  return *best;
+}
+
+// The best eligible refined hypothesis (none: have = false).
+struct BestFit {
+  bool have = false;
+  Fit fit;
+  Pose pose = Pose::Identity();
+  int hypothesis = 0, iterations = 0, correspondences = 0;
+  double offset = 0;
+};
+
+// Where a refined pose may end (RefinementOptions::max_offset): within max_move of the box
+// found now, in the table plane. The box centre moves from the object-fixed place by up to
+// half of what the view hides, so a move that large is plausible: half the change of the
+// footprint's extent (demonstration box against the box now, per side), plus max_offset
+// for noise.
+struct Eligibility {
+  Eligibility(const Landmark& demo, const Pose& current_box, const Eigen::Vector3d& current_dims,
+              const Eigen::Vector3d& up, const RefinementOptions& opt)
+      : origin(current_box.translation()), up(up), guard(opt.max_offset > 0),
+        max_move(opt.max_offset + 0.5 * std::hypot(demo.dimensions.x() - current_dims.x(),
+                                                   demo.dimensions.y() - current_dims.y())) {}
+  double offset(const Pose& P) const {
+    const Eigen::Vector3d moved = P.translation() - origin;
+    return (moved - moved.dot(up) * up).norm();
+  }
+  bool operator()(const Pose& P) const { return !guard || offset(P) <= max_move; }
+  Eigen::Vector3d origin, up;
+  bool guard;
+  double max_move;
+};
+
+// ICP of each hypothesis, screened in first (screen_fitness_margin); when none of them
+// ends eligible, the screened-out ones too. With prune_fitness_margin, the hypotheses run
+// the coarse distances first and only the unpruned go on (prunedAtCoarse). Counts the
+// solved and far hypotheses into *res.
+BestFit solveHypotheses(const std::vector<Hypothesis>& all, const IcpModel& model, CurrentView& view,
+                        const Eligibility& eligible, const RefinementOptions& opt, RefinementResult* res) {
+  BestFit best;
+  const auto consider = [&](const Hypothesis& hyp, const IcpRun& run) {
+    const Fit f = view.score(model, run.P);
+    if (!eligible(run.P)) {
+      ++res->far_hypotheses;
+      return;
+    }
+    if (!best.have || better(f, best.fit, opt.agreement_tolerance)) {
+      best.have = true;
+      best.offset = eligible.offset(run.P);
+      best.fit = f, best.pose = run.P;
+      best.hypothesis = hyp.index, best.iterations = run.iterations, best.correspondences = run.correspondences;
+    }
+  };
+  const auto score = [&](const Pose& P) { return view.score(model, P); };
+  int pruned = 0;
+  const auto solve = [&](const std::vector<Hypothesis>& hyps) {
+    res->solved_hypotheses += static_cast<int>(hyps.size());
+    if (opt.prune_fitness_margin <= 0 || hyps.size() < 2) {
+      for (const Hypothesis& hyp : hyps) consider(hyp, runIcp(hyp.start, model, view.icpTarget(), opt));
+      return;
+    }
+    for (const Hypothesis& hyp :
+         prunedAtCoarse(hyps, model, view.icpTarget(), score, eligible, opt, &res->far_hypotheses, &pruned)) {
+      IcpRun run = runIcp(hyp.start, model, view.icpTarget(), opt, IcpStages::kFinal, opt.max_iterations - hyp.iterations);
+      run.iterations += hyp.iterations;
+      consider(hyp, run);
+    }
+  };
+  std::vector<Hypothesis> screened_out;
+  solve(screenHypotheses(all, opt, &screened_out));
+  if (!best.have) solve(screened_out);
+  return best;
+}
+
+// The outcome: the best refined pose unless it scores worse than the best start (less
+// top-view agreement beyond its tolerance, or no gain in agreement and a fitness lower by
+// more than reject_tolerance), or no hypothesis was eligible; then the best start.
+void decide(const BestFit& best, const Hypothesis& start, const Eligibility& eligible, const std::string& name,
+            const RefinementOptions& opt, RefinementResult* res) {
+  res->initial_fitness = start.start_fit.fitness;
+  res->initial_rmse = start.start_fit.rmse;
+  res->initial_agreement = start.start_fit.agreement;
+  res->fitness = best.fit.fitness;
+  res->rmse = best.fit.rmse;
+  res->agreement = best.fit.agreement;
+  res->pose = start.start;
+  res->refined = false;
+  char buf[200];
+  if (!best.have) {
+    res->rejected_far = true;
+    std::snprintf(buf, sizeof buf,
+                  "refinement rejected: every hypothesis moved the landmark more than %.1f mm from the box found now "
+                  "(max_offset %.1f mm + half the change of the box's extent)",
+                  1000 * eligible.max_move, 1000 * opt.max_offset);
+    res->message = "landmark '" + name + "': " + buf;
+    return;
+  }
+  res->best_hypothesis = best.hypothesis;
+  res->iterations = best.iterations;
+  res->correspondences = best.correspondences;
+  const Fit& initial = start.start_fit;
+  const bool less_agreement = best.fit.agreement < initial.agreement - opt.agreement_tolerance;
+  const bool no_gain = best.fit.agreement <= initial.agreement;
+  if (less_agreement || (no_gain && best.fit.fitness < initial.fitness - opt.reject_tolerance)) {
+    std::snprintf(buf, sizeof buf, "refinement rejected: top-view agreement %.3f, fitness %.3f < initial %.3f, %.3f",
+                  best.fit.agreement, best.fit.fitness, initial.agreement, initial.fitness);
+    res->message = "landmark '" + name + "': " + buf;
+    return;
+  }
+  res->pose = best.pose;
+  res->refined = true;
+  res->offset = best.offset;
+}
+
 }  // namespace
 
 RefinementResult refineLandmark(const RefinementModel& prepared, const Landmark& demo, const Pose& current_box,
@@ -731,136 +924,13 @@ RefinementResult refineLandmark(const RefinementModel& prepared, const Landmark&
   const Eigen::Vector3d up = up_in.normalized();
   const RefinementModel own = prepared.preparedFor(opt) ? RefinementModel() : RefinementModel::prepare(demo, opt);
   const IcpModel& model = (own.empty() ? prepared : own).data();
-  std::vector<Eigen::Vector3d> target;
-  target.reserve(target_f.size());
-  for (const auto& q : target_f) target.push_back(q.cast<double>());
-  std::vector<Eigen::Vector3d> target_sample;
-  const std::size_t tstride = std::max<std::size_t>(1, target.size() / static_cast<std::size_t>(opt.max_model_points));
-  for (std::size_t i = 0; i < target.size(); i += tstride) target_sample.push_back(target[i]);
-  const GridIndex index(target);
-  NormalField target_normals(target, index, up, opt.normal_radius, opt.planar && opt.edge_in_plane,
-                             opt.edge_threshold);
-  IcpTarget icp_target{target, index, target_normals};
-
-  const Pose table_from = topViewFrame(current_box, up).inverse();
-  TopView target_top(table_from, opt.top_view_cell);
-  for (const auto& q : target) target_top.add(q);
-  const auto score = [&](const Pose& P) {
-    return evaluate(model.fit, model.full, P, index, target_sample, opt.inlier_distance, target_top, table_from, opt);
-  };
-
-  // Hypotheses: the current box, at the demonstration's height above the table in
-  // planar mode, turned by the yaws the footprint cannot tell apart.
-  Pose base = current_box;
-  if (opt.planar) {
-    const Eigen::Vector3d p = current_box.translation();
-    const double h = up.dot(p) + table_offset;
-    base.translation() = p + (demo_height - h) * up;
-  }
-  const auto nearSquare = [&](const Eigen::Vector3d& d) {
-    return std::abs(d.x() - d.y()) < opt.square_tolerance * std::max(d.x(), d.y());
-  };
-  const int nyaw = !opt.yaw_hypotheses ? 1 : (nearSquare(demo.dimensions) || nearSquare(current_dims)) ? 4 : 2;
-  res.hypotheses = nyaw;
-
-  // The box centre moves from the object-fixed place by up to half of what the view
-  // hides, so a move that large is plausible: half the change of the footprint's extent
-  // (demonstration box against the box now, per side), plus max_offset for noise.
-  const double max_move = opt.max_offset + 0.5 * std::hypot(demo.dimensions.x() - current_dims.x(),
-                                                             demo.dimensions.y() - current_dims.y());
-  std::vector<Hypothesis> all;
-  Fit best_initial_fit;
-  Pose best_initial = base;
-  for (int h = 0; h < nyaw; ++h) {
-    Hypothesis hyp;
-    hyp.index = h;
-    hyp.start = base * makePose(0, 0, 0, 0, 0, h * 2 * M_PI / nyaw);
-    hyp.start_fit = score(hyp.start);
-    if (h == 0 || better(hyp.start_fit, best_initial_fit, opt.agreement_tolerance))
-      best_initial_fit = hyp.start_fit, best_initial = hyp.start;
-    all.push_back(hyp);
-  }
-  std::vector<Hypothesis> screened_out;
-  const std::vector<Hypothesis> screened_in = screenHypotheses(all, opt, &screened_out);
-
-  bool have = false;
-  Fit best_fit;
-  Pose best_pose = base;
-  // ICP of each hypothesis; the best eligible one (max_offset) is kept.
-  // A hypothesis's refined pose: eligible when it stays within max_move of the box found
-  // now; the best eligible one is kept.
-  const auto planarOffset = [&](const Pose& P) {
-    const Eigen::Vector3d moved = P.translation() - current_box.translation();
-    return (moved - moved.dot(up) * up).norm();
-  };
-  const auto eligible = [&](const Pose& P) { return opt.max_offset <= 0 || planarOffset(P) <= max_move; };
-  const auto consider = [&](const Hypothesis& hyp, const IcpRun& run) {
-    const Fit f = score(run.P);
-    if (!eligible(run.P)) {
-      ++res.far_hypotheses;
-      return;
-    }
-    if (!have || better(f, best_fit, opt.agreement_tolerance)) {
-      have = true;
-      res.offset = planarOffset(run.P);
-      best_fit = f, best_pose = run.P;
-      res.best_hypothesis = hyp.index;
-      res.iterations = run.iterations;
-      res.correspondences = run.correspondences;
-    }
-  };
-  int pruned = 0;
-  const auto solve = [&](const std::vector<Hypothesis>& hyps) {
-    res.solved_hypotheses += static_cast<int>(hyps.size());
-    if (opt.prune_fitness_margin <= 0 || hyps.size() < 2) {
-      for (const Hypothesis& hyp : hyps) consider(hyp, runIcp(hyp.start, model, icp_target, opt));
-      return;
-    }
-    for (const Hypothesis& hyp : prunedAtCoarse(hyps, model, icp_target, score, eligible, opt, &res.far_hypotheses,
-                                                   &pruned)) {
-      IcpRun run = runIcp(hyp.start, model, icp_target, opt, IcpStages::kFinal, opt.max_iterations - hyp.iterations);
-      run.iterations += hyp.iterations;
-      consider(hyp, run);
-    }
-  };
-  solve(screened_in);
-  if (!have) solve(screened_out);
-  res.initial_fitness = best_initial_fit.fitness;
-  res.initial_rmse = best_initial_fit.rmse;
-  res.fitness = best_fit.fitness;
-  res.rmse = best_fit.rmse;
-  res.initial_agreement = best_initial_fit.agreement;
-  res.agreement = best_fit.agreement;
-  // Worse: less top-view agreement (beyond its tolerance), or no gain in agreement and
-  // a lower fitness.
-  if (!have) {
-    res.pose = best_initial;
-    res.refined = false;
-    res.rejected_far = true;
-    res.initial_fitness = best_initial_fit.fitness, res.initial_rmse = best_initial_fit.rmse;
-    res.initial_agreement = best_initial_fit.agreement;
-    char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "refinement rejected: every hypothesis moved the landmark more than %.1f mm from the box found now "
-                  "(max_offset %.1f mm + half the change of the box's extent)",
-                  1000 * max_move, 1000 * opt.max_offset);
-    res.message = "landmark '" + demo.name + "': " + buf;
-    return res;
-  }
-  const bool less_agreement = best_fit.agreement < best_initial_fit.agreement - opt.agreement_tolerance;
-  const bool no_gain = best_fit.agreement <= best_initial_fit.agreement;
-  if (less_agreement || (no_gain && best_fit.fitness < best_initial_fit.fitness - opt.reject_tolerance)) {
-    res.pose = best_initial;
-    res.refined = false;
-    res.offset = 0;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "refinement rejected: top-view agreement %.3f, fitness %.3f < initial %.3f, %.3f",
-                  best_fit.agreement, best_fit.fitness, best_initial_fit.agreement, best_initial_fit.fitness);
-    res.message = "landmark '" + demo.name + "': " + buf;
-  } else {
-    res.pose = best_pose;
-    res.refined = true;
-  }
+  CurrentView view(target_f, current_box, up, opt);
+  const std::vector<Hypothesis> all =
+      startingHypotheses(demo, current_box, current_dims, up, table_offset, demo_height, model, view, opt);
+  res.hypotheses = static_cast<int>(all.size());
+  const Eligibility eligible(demo, current_box, current_dims, up, opt);
+  const BestFit best = solveHypotheses(all, model, view, eligible, opt, &res);
+  decide(best, bestStart(all, opt.agreement_tolerance), eligible, demo.name, opt, &res);
   return res;
 }
 
