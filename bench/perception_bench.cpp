@@ -2,9 +2,12 @@
 // point-to-plane, its steps in closed form and with Ceres, vs PCL's ICP and GICP), end to
 // end per frame (with pbd's default ICP). CPU ms of one thread
 // (one core), on a generated set (sim/, Kinect v1 noise). Not a test: it reports.
-//   pbd_perception_bench [--views N] [--seed S] [--reps R] [--fine-model-grid G] [--json]
+//   pbd_perception_bench [--views N] [--seed S] [--reps R] [--fine-model-grid G] [--no-ceres] [--json]
 // --fine-model-grid G: SegmentationOptions::fine_model_grid (0: voxel models for every
-// object, as before fine models); --json: the table as JSON on stdout.
+// object, as before fine models); --no-ceres: skip pbd's ICP with Ceres steps (the slow
+// row); --json: the table as JSON on stdout. pbd's ICP is timed as the executor runs it:
+// each demonstrated object's model prepared once (perception::RefinementModel, its time
+// the "model_preparation" row), then one refineLandmark call per object view.
 #include <CLI/CLI.hpp>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -73,7 +76,7 @@ pbd::Pose alignPcl(pcl::Registration<pcl::PointXYZ, pcl::PointXYZ>& reg, const s
 int main(int argc, char** argv) {
   int views = 24, reps = 5;
   std::uint64_t seed = 99;
-  bool json = false;
+  bool json = false, no_ceres = false;
   pbd::datasets::LocalizationEvalOptions opt;
   CLI::App app{"Segmentation, pbd's ICP against PCL's ICP and GICP, end to end, on a generated set",
                "pbd_perception_bench"};
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
   app.add_option("--fine-model-grid", opt.segmentation.fine_model_grid,
                  "SegmentationOptions::fine_model_grid, m (0: voxel models)")
       ->capture_default_str();
+  app.add_flag("--no-ceres", no_ceres, "Skip pbd's ICP with Ceres steps");
   app.add_flag("--json", json, "The table as JSON on stdout");
   CLI11_PARSE(app, argc, argv);
   if (std::string why; !opt.segmentation.IsValid(&why)) {
@@ -106,9 +110,10 @@ int main(int argc, char** argv) {
     pbd::perception::ObjectCluster c;
     pbd::Pose X;
     double height;
+    pbd::perception::RefinementModel model;  // prepared once, as the executor caches it
   };
   std::map<std::string, std::map<std::string, Demo>> demos;
-  Series seg, load, box, ours, ours_ceres, icp, gicp, e2e;
+  Series seg, load, prep, box, ours, ours_ceres, icp, gicp, e2e;
   pbd::perception::RefinementOptions ceres_opt = opt.refinement;
   ceres_opt.solver = pbd::perception::RefinementOptions::Solver::kCeres;
   const bool tty = isatty(fileno(stderr));
@@ -146,7 +151,10 @@ int main(int argc, char** argv) {
       const auto& c = r.objects[best];
       const double height = r.table.normal.dot(c.landmark.pose.translation()) + r.table.offset;
       if (is_demo) {
-        demos[v.name][o.id] = Demo{c, o.pose.inverse() * c.landmark.pose, height};
+        t0 = pbd::threadCpuMs();
+        pbd::perception::RefinementModel model = pbd::perception::RefinementModel::prepare(c.landmark, opt.refinement);
+        prep.ms.push_back(pbd::threadCpuMs() - t0);
+        demos[v.name][o.id] = Demo{c, o.pose.inverse() * c.landmark.pose, height, model};
         continue;
       }
       auto g = demos.find(v.demonstration_view);
@@ -166,14 +174,16 @@ int main(int argc, char** argv) {
         if (yaw >= 0) series->yaw.push_back(yaw);
       };
       const auto refineWith = [&](const pbd::perception::RefinementOptions& options) {
-        return pbd::perception::refineLandmark(d.c.landmark, c.landmark.pose, c.landmark.dimensions, c.points,
+        return pbd::perception::refineLandmark(d.model, d.c.landmark, c.landmark.pose, c.landmark.dimensions, c.points,
                                                r.table.normal, r.table.offset, d.height, options)
             .pose;
       };
       timeAndScore(&ours, [&] { return refineWith(opt.refinement); });
       frame_ms += ours.ms.back();
       // The same ICP with Ceres solving each iteration's step (the solver before).
-      timeAndScore(&ours_ceres, [&] { return refineWith(ceres_opt); });
+      // (The model prepared for opt.refinement is shaped as ceres_opt would shape it: only
+      // the solver differs.)
+      if (!no_ceres) timeAndScore(&ours_ceres, [&] { return refineWith(ceres_opt); });
       // PCL, from the same starting guess (the box now at the demonstration height;
       // PCL has no yaw hypotheses).
       pbd::Pose guess = c.landmark.pose;
@@ -188,10 +198,11 @@ int main(int argc, char** argv) {
   if (tty) std::fprintf(stderr, "\n");
   fs::remove_all(dir, ec);
   const std::pair<const char*, const Series*> rows[] = {
-      {"load PCD (compressed)", &load}, {"segmentation / frame", &seg},     {"box centre (paper)", &box},
+      {"load PCD (compressed)", &load}, {"segmentation / frame", &seg}, {"pbd ICP model preparation", &prep},
+      {"box centre (paper)", &box},
       {"pbd ICP (planar, GN)", &ours}, {"pbd ICP (planar, Ceres)", &ours_ceres}, {"PCL ICP (point-to-point)", &icp},
       {"PCL GICP", &gicp}, {"end to end / frame", &e2e}};
-  const char* keys[] = {"load", "segmentation", "box_center", "pbd_icp", "pbd_icp_ceres", "pcl_icp", "pcl_gicp", "end_to_end"};
+  const char* keys[] = {"load", "segmentation", "model_preparation", "box_center", "pbd_icp", "pbd_icp_ceres", "pcl_icp", "pcl_gicp", "end_to_end"};
   if (json) {
     nlohmann::json j = {{"views", gt.size()},
                         {"seed", seed},
