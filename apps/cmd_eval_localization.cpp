@@ -47,9 +47,8 @@ void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
   cmd->add_option("--icp-solver-iterations", icp->solver_iterations,
                   "ICP: solver steps per ICP iteration (correspondences fixed)")
       ->capture_default_str();
-  cmd->add_flag("--icp-coarse-subsample,!--no-icp-coarse-subsample", icp->coarse_subsample,
-                "ICP: only the fitness subsample at the coarse correspondence distances (default on; "
-                "--no-icp-coarse-subsample: every ICP point at every distance)");
+  cmd->add_flag("--icp-coarse-subsample", icp->coarse_subsample,
+                "ICP: only the fitness subsample at the coarse correspondence distances (faster, less accurate)");
   cmd->add_option("--icp-coarse-convergence", icp->coarse_convergence_displacement,
                   "ICP: convergence displacement above the final distance, m (0: as at the final one)")
       ->capture_default_str();

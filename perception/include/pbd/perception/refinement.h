@@ -145,28 +145,21 @@ struct RefinementOptions {
   // as Ceres' HuberLoss: refinement.cpp solvePlanarGaussNewton); kCeres, Ceres'
   // Levenberg-Marquardt with DENSE_QR (the solver before; a ceres::Problem built anew each
   // iteration cost about a quarter of the ICP's time). The 6-DoF mode always uses Ceres.
-  // solver_iterations: steps per ICP iteration. Default 1: ICP re-linearizes at every
-  // iteration anyway, and with 1 (and the two coarse options below, chosen together on
-  // the first 24 views of seed 7, the tuning set) the ICP time per object halved at
-  // medians and p90s within 5% of 4 steps (docs/latency.md, 2026-12-25). 4 is what
-  // Ceres had.
+  // solver_iterations: steps per ICP iteration (default 4, as Ceres had).
   enum class Solver { kGaussNewton, kCeres };
   Solver solver = Solver::kGaussNewton;
-  int solver_iterations = 1;
+  int solver_iterations = 4;
   // While the correspondence distance is above its final value, ICP uses the fitness
   // subsample (max_model_points) only; the constraining points (keep_constraining_points)
-  // join at the final distance: the coarse distances only bring the pose into the final
-  // distance's basin. Default true, with coarse_convergence_displacement 5e-4: alone
-  // (with the convergence test of the final distance at every distance) it put seed 7's
-  // p90 position error 5.9% above the defaults before; with the looser coarse test it is
-  // within 1.3% (docs/latency.md).
-  bool coarse_subsample = true;
+  // join at the final distance. Default false: on seed 7 (the tuning set, 836 object
+  // views, docs/latency.md) it halved the median ICP time (78 -> 43 ms) but put the p90
+  // position error 5.9% and the rejections 25% above the solver before (28 -> 35), where
+  // off they stay within 3.2% (31 rejected).
+  bool coarse_subsample = false;
   // The convergence test above the final distance (m, as convergence_displacement); <= 0:
-  // convergence_displacement. Default 5e-4 m (5x the final test, the one value tried on
-  // seed 7: the coarse pose need only be inside the final distance's basin, and under
-  // 1e-4 the round objects' free turn crept there for 36-60 iterations). And at most coarse_max_iterations
-  // iterations at each distance above the final one (0: no limit; default 0).
-  double coarse_convergence_displacement = 5e-4;
+  // convergence_displacement. And at most coarse_max_iterations iterations at each
+  // distance above the final one (0: no limit).
+  double coarse_convergence_displacement = 0;
   int coarse_max_iterations = 0;
   // Yaw hypotheses screened by a cheap score before the full solve: each hypothesis is
   // scored at its starting pose (the fitness and top-view agreement of the box now turned
