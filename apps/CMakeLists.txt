@@ -83,6 +83,7 @@ add_library(pbd_serve STATIC
   serve_json.cpp
   serve_sim_world.cpp
   serve_api.cpp
+  serve_preview.cpp
   serve_http.cpp
   serve_guard.cpp
   serve_stack.cpp

@@ -16,6 +16,7 @@ void registerBenchPipelineCommand(CLI::App& bench) {
   struct Args {
     bool json = false;
     bool no_gicp = false;
+    bool no_reuse = false;
     pbd::bench::PipelineBenchOptions options;
   };
   auto args = std::make_shared<Args>();
@@ -26,8 +27,15 @@ void registerBenchPipelineCommand(CLI::App& bench) {
   cmd->add_option("--reps", args->options.reps, "Repetitions of the three interactions (default 20)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-gicp", args->no_gicp, "Skip PCL's GICP on ICP's views");
+  cmd->add_flag("--no-reuse", args->no_reuse,
+                "Run ICP at every refinement (default: a view refined before is answered from the kept refinement, "
+                "as pbd serve)");
+  cmd->add_flag("--reuse-new-views", args->options.reuse.reuse_new_views,
+                "Also answer a new view of an object that moved less than 3 mm, 2 deg, 6 mm per side from the kept "
+                "refinement (execution/refinement_reuse.h; not what pbd serve does)");
   cmd->callback([args] {
     args->options.run_gicp = !args->no_gicp;
+    args->options.reuse_refinements = !args->no_reuse;
     pbd::bench::PipelineBenchReport report;
     Status st = pbd::bench::runPipelineBench(args->options, &report, &std::cerr);
     if (!st.ok()) {

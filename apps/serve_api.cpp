@@ -22,6 +22,7 @@
 #include "pbd/planning/robot_model.h"
 #include "pbd/registration/registration.h"
 #include "serve_json.h"
+#include "serve_preview.h"
 
 namespace pbd::serve {
 
@@ -51,6 +52,10 @@ struct RequestError : std::runtime_error {
       : std::runtime_error(refusal(what, reason, advice)), status(s) {}
   int status;
 };
+
+// Thrown by a reachability request that a newer one overtook: answered 409 with
+// "superseded": true (the page that asked has asked again and drops this answer).
+struct Superseded {};
 
 // The name of an edit in refusals, as the session words it: "change reference frame" for
 // "change_reference_frame".
@@ -323,6 +328,12 @@ json armPreviewLinksJson(const planning::RobotModel& model, std::map<std::string
 
 struct ServeApi::Impl {
   std::mutex request_mutex;  // one API request at a time: a check and its change are atomic
+  // GET /api/reachability: the landmarks its previews plan against (perceived again only
+  // when the world or the recorded landmarks changed), and its requests by arrival, so an
+  // older one waiting for its turn gives up (apps/serve_preview.h).
+  PreviewLandmarks preview_landmarks;
+  SupersededRequests reachability_requests;
+  std::uint64_t reachability_ticket = 0;  // of the request running (under request_mutex)
   KeyframeExecutor& executor;
   // IK of a hand dragged in the page (/api/arm/pose); the steps' reachability and arm
   // previews are the executor's (KeyframeExecutor::preview).
@@ -562,10 +573,17 @@ std::string ServeApi::reachabilityJson() {
   const SessionSnapshot s = session_.snapshot();
   if (!s.current_action) throw RequestError(409, "reachability", "there is no current action");
   const Action& action = *s.current_action;
-  if (action.steps.empty()) return json{{"registration", ""}, {"steps", json::array()}}.dump();
+  if (action.steps.empty())
+    return json{{"version", s.version}, {"registration", ""}, {"steps", json::array()}}.dump();
+  // The landmarks of the last preview while the world and the recorded landmarks are
+  // unchanged (an edit changes neither): no new perception, and the executor's refiner
+  // answers their refinements from the ones it kept (execution/refinement_reuse.h).
   std::vector<Landmark> seen;
-  if (Status st = world_.landmarkSource().perceive(&seen); !st)
+  if (Status st = impl_->preview_landmarks.landmarks(world_.snapshotJson(), s.world_landmarks, world_.landmarkSource(),
+                                                      &seen);
+      !st)
     throw RequestError(409, "reachability", "perception failed: " + st.message());
+  if (impl_->reachability_requests.superseded(impl_->reachability_ticket)) throw Superseded{};
   ExecutionPlan plan;
   if (Status st = impl_->executor.preview(action, seen, &plan); !st) throw RequestError(409, "reachability", st.message());
   const std::map<std::string, double> now = jointValues();
@@ -608,7 +626,7 @@ std::string ServeApi::reachabilityJson() {
     }
     steps.push_back(std::move(step));
   }
-  return json{{"registration", plan.registration.briefReport()}, {"steps", steps}}.dump();
+  return json{{"version", s.version}, {"registration", plan.registration.briefReport()}, {"steps", steps}}.dump();
 }
 
 Response ServeApi::libraryEdit(const std::string& path, const json& body) {
@@ -1058,9 +1076,21 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
   if (!route) return error(405, request.method + " " + request.path + ": method not allowed (use " + allowed + ")");
   try {
     const json body = request.method == "POST" ? parseBody(request.body) : json::object();
+    // A reachability request counts its arrival before it waits for its turn: one that a
+    // newer one overtook while it waited is not computed (apps/serve_preview.h).
+    const bool supersedable = route->run == &Routes::reachability;
+    const std::uint64_t ticket = supersedable ? impl_->reachability_requests.arrive() : 0;
     std::unique_lock<std::mutex> lock(impl_->request_mutex, std::defer_lock);
     if (route->serialized) lock.lock();
+    if (supersedable) {
+      if (impl_->reachability_requests.superseded(ticket)) throw Superseded{};
+      impl_->reachability_ticket = ticket;
+    }
     return route->run(*this, body);
+  } catch (const Superseded&) {
+    return {409, json{{"error", refusal("reachability", "a newer reachability request has arrived", {})},
+                      {"superseded", true}}
+                     .dump()};
   } catch (const RequestError& e) {
     return error(e.status, e.what());
   } catch (const json::exception& e) {

@@ -15,8 +15,12 @@
 //                             and per arm the gripper's shapes open and closed ("finger" marks
 //                             the fingers) and "tool_frames" (the tool point in the wrist frame)
 //   GET  /api/commands        [{"id", "phrase"}] in the order of core/commands.h
-//   GET  /api/reachability    {"registration": <report>, "steps": [{"right": R, "left": R}, ...]}
-//                             for the current action against the landmarks perceived now: the
+//   GET  /api/reachability    {"version", "registration": <report>, "steps": [{"right": R, "left": R}, ...]}
+//                             for the current action ("version": the state's version it was
+//                             planned for) against the landmarks perceived for the previews (again
+//                             only when the world or the recorded landmarks changed:
+//                             apps/serve_preview.h; a request overtaken by a newer one while it
+//                             waited answers 409 with "superseded": true): the
 //                             executor's partial plan (KeyframeExecutor::preview: registration,
 //                             refinement, IK, IK cache, as EXECUTE ACTION would run it). R is
 //                             {"reachable", "target" (absolute wrist pose now; absent when the

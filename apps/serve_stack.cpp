@@ -210,6 +210,9 @@ Status ServeStack::create(const ServeStackOptions& options, std::unique_ptr<Serv
   ro.robot.gripper_motion_time = options.gripper_motion_time;
   ro.camera_noise = options.camera_noise;
   ro.executor.collision_aware = options.collision_check;
+  // The previews after each edit refine the same views again (apps/serve_preview.h): they
+  // are answered from the kept refinements (execution/refinement_reuse.h).
+  ro.reuse_refinements = true;
   if (Status s = apps::SimRig::create(world, ro, &impl->rig); !s) return Status::Error("simulated PR2: " + s.message());
   if (Status s = planning::RobotModel::fromUrdfFile(ro.robot.urdf_path, &impl->model); !s)
     return Status::Error("robot description " + ro.robot.urdf_path + ": " + s.message());

@@ -122,6 +122,10 @@ bool SimRigOptions::IsValid(std::string* error) const {
     if (error) *error = "refiner: " + why;
     return false;
   }
+  if (!reuse.IsValid(&why)) {
+    if (error) *error = "reuse: " + why;
+    return false;
+  }
   if (!(kinect.mixed_pixel_probability >= 0.0 && kinect.mixed_pixel_probability <= 1.0)) {
     if (error) *error = "kinect.mixed_pixel_probability must be in [0, 1]";
     return false;
@@ -197,6 +201,7 @@ SimRig::~SimRig() {
   // The executor first (it drives the robot), then the world (it hooks the robot).
   executor_.reset();
   collision_model_.reset();
+  reuse_.reset();
   refiner_.reset();
   landmarks_.reset();
   world_.reset();
@@ -228,8 +233,16 @@ Status SimRig::create(const sim::World& world, const SimRigOptions& options, std
       lo);
   std::array<ArmKinematics, 2> arms;
   for (Arm arm : kArms) arms[static_cast<std::size_t>(arm)] = {&rig->robot_->armChain(arm), rig->robot_->torsoPose()};
-  if (options.refine_objects) rig->refiner_ = std::make_unique<IcpObjectRefiner>(options.refiner);
-  rig->executor_ = std::make_unique<KeyframeExecutor>(*rig->robot_, arms, rig->refiner_.get(), options.executor);
+  ObjectRefiner* refiner = nullptr;
+  if (options.refine_objects) {
+    rig->refiner_ = std::make_unique<IcpObjectRefiner>(options.refiner);
+    refiner = rig->refiner_.get();
+    if (options.reuse_refinements) {
+      rig->reuse_ = std::make_unique<ReusingRefiner>(*rig->refiner_, options.reuse);
+      refiner = rig->reuse_.get();
+    }
+  }
+  rig->executor_ = std::make_unique<KeyframeExecutor>(*rig->robot_, arms, refiner, options.executor);
   if (options.executor.collision_aware) {
     rig->collision_model_ = std::make_unique<planning::RobotModel>();
     if (Status s = planning::RobotModel::fromUrdfFile(options.robot.urdf_path, rig->collision_model_.get()); !s)

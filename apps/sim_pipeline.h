@@ -21,6 +21,7 @@
 #include "pbd/core/repeat.h"
 #include "pbd/core/session.h"
 #include "pbd/execution/icp_refiner.h"
+#include "pbd/execution/refinement_reuse.h"
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/perception/frame_landmark_source.h"
 #include "pbd/sim/config.h"
@@ -90,6 +91,13 @@ struct SimRigOptions {
   // of those 40: it took the plain box's half turn.)
   bool refine_objects = true;
   IcpRefinerOptions refiner;
+  // Answer a refinement of a view refined before from the kept answer
+  // (execution/refinement_reuse.h; `reuse` says whether a new view of an unmoved object
+  // counts too, by default not): what `pbd serve` does, whose previews refine the same
+  // views again and again (apps/serve_preview.h). Default false: every refinement runs ICP,
+  // as the task benchmarks and trials always did.
+  bool reuse_refinements = false;
+  RefinementReuseOptions reuse;
   perception::SegmentationOptions segmentation;
   // Kinect noise on (default) and the seed of the first rendered frame; each later
   // frame uses the next seed, so two perceptions are two different noisy frames.
@@ -152,6 +160,7 @@ class SimRig {
   std::unique_ptr<planning::RobotModel> collision_model_;
   std::unique_ptr<perception::FrameLandmarkSource> landmarks_;
   std::unique_ptr<IcpObjectRefiner> refiner_;
+  std::unique_ptr<ReusingRefiner> reuse_;  // over refiner_ (reuse_refinements only)
   std::unique_ptr<KeyframeExecutor> executor_;
 };
 

@@ -21,6 +21,7 @@
 #include "pbd/core/statistics.h"
 #include "pbd/execution/icp_refiner.h"
 #include "pbd/execution/keyframe_executor.h"
+#include "pbd/execution/refinement_reuse.h"
 #include "pbd/perception/frame_landmark_source.h"
 #include "pbd/planning/robot_model.h"
 #include "pbd/sim/world.h"
@@ -41,6 +42,7 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kRecord = "record_object_poses";
+constexpr const char* kReachAfterRecord = "reachability_after_record";
 constexpr const char* kPreview = "preview_after_edit";
 constexpr const char* kExecute = "execute_action";
 
@@ -239,6 +241,7 @@ void planningStages(const PlanTimings& t, bool with_trajectory,
   }
   stages->push_back({"ik", ik});
   if (with_trajectory) stages->push_back({"trajectory_timing", {t.trajectory}});
+  stages->push_back({"paths", {t.paths}});
 }
 
 void countIk(PipelineBenchReport* report, const std::string& interaction, const PlanTimings& t) {
@@ -246,6 +249,13 @@ void countIk(PipelineBenchReport* report, const std::string& interaction, const 
   counts[0] += t.ik_solved;
   counts[1] += t.ik_cached;
 }
+
+// The refinements of one interaction: those ICP ran (the views the view keeper saw since
+// `views_before`) and those answered from a kept refinement.
+struct RefinementCount {
+  std::size_t views_before = 0;
+  int reused_before = 0;
+};
 
 std::string readText(const std::string& path, const std::string& what, Status* status) {
   std::ifstream in(path);
@@ -268,6 +278,7 @@ struct Bench {
   std::unique_ptr<FirstPointRobot> robot;
   std::unique_ptr<IcpObjectRefiner> icp;
   std::unique_ptr<ViewKeepingRefiner> refiner;
+  std::unique_ptr<ReusingRefiner> reuse;  // over `refiner` (reuse_refinements only)
   std::unique_ptr<KeyframeExecutor> executor;
   std::string library_path;
   std::unique_ptr<ActionLibrary> library;
@@ -286,7 +297,19 @@ struct Bench {
   }
 };
 
-Status buildBench(const sim::World& scene, Bench* b) {
+RefinementCount refinementsSoFar(const Bench& b) {
+  return {b.refiner->views.size(), b.reuse ? b.reuse->stats().reused : 0};
+}
+
+void countRefinements(const Bench& b, const RefinementCount& before, PipelineBenchReport* report,
+                      const std::string& interaction) {
+  const RefinementCount now = refinementsSoFar(b);
+  auto& counts = report->icp_refined_reused[interaction];
+  counts[0] += static_cast<int>(now.views_before - before.views_before);
+  counts[1] += now.reused_before - before.reused_before;
+}
+
+Status buildBench(const sim::World& scene, const PipelineBenchOptions& options, Bench* b) {
   apps::SimRigOptions ro;
   // Real time, so that the motion stopped after its first point has hardly begun.
   ro.robot.real_time_factor = 1.0;
@@ -302,9 +325,14 @@ Status buildBench(const sim::World& scene, Bench* b) {
   b->robot = std::make_unique<FirstPointRobot>(rig.robot());
   b->icp = std::make_unique<IcpObjectRefiner>(ro.refiner);
   b->refiner = std::make_unique<ViewKeepingRefiner>(*b->icp);
+  ObjectRefiner* refiner = b->refiner.get();
+  if (options.reuse_refinements) {
+    b->reuse = std::make_unique<ReusingRefiner>(*b->refiner, options.reuse);
+    refiner = b->reuse.get();
+  }
   std::array<ArmKinematics, 2> arms;
   for (Arm arm : kArms) arms[static_cast<std::size_t>(arm)] = {&rig.robot().armChain(arm), rig.robot().torsoPose()};
-  b->executor = std::make_unique<KeyframeExecutor>(*b->robot, arms, b->refiner.get(), ro.executor);
+  b->executor = std::make_unique<KeyframeExecutor>(*b->robot, arms, refiner, ro.executor);
   b->library_path =
       (std::filesystem::temp_directory_path() / ("pbd-bench-pipeline-" + std::to_string(::getpid()) + ".db")).string();
   std::filesystem::remove(b->library_path);
@@ -326,6 +354,35 @@ Status buildBench(const sim::World& scene, Bench* b) {
   return Status::Ok();
 }
 
+// API requests `calls` answered in turn (each must answer 200; the last one is GET
+// /api/reachability), timed together as one repetition of `interaction` with the
+// perception and the executor's planning stages they caused.
+Status timedApiCalls(Bench& b, const std::vector<serve::ApiRequest>& calls, const std::string& interaction,
+                     PipelineBenchReport* report) {
+  b.renders.clear();
+  b.landmarks->times.clear();
+  const RefinementCount before = refinementsSoFar(b);
+  std::vector<serve::ApiReply> replies;
+  const Stopwatch watch;
+  for (const serve::ApiRequest& call : calls) replies.push_back(b.api->handle(call));
+  const StageTime total = watch.elapsed();
+  for (std::size_t i = 0; i < calls.size(); ++i)
+    if (replies[i].status != 200)
+      return Status::Error(interaction + ": " + calls[i].method + " " + calls[i].path + " answered " +
+                           std::to_string(replies[i].status) + ": " + replies[i].body);
+  const std::optional<PlanTimings> t = b.executor->lastPlanTimings();
+  if (!t) return Status::Error(interaction + ": the executor planned nothing");
+  std::vector<std::pair<std::string, std::vector<StageTime>>> stages;
+  perceptionStages(b.renders, b.landmarks->times, &stages);
+  planningStages(*t, true, &stages);
+  addRepetition(report, interaction, total, stages);
+  countIk(report, interaction, *t);
+  countRefinements(b, before, report, interaction);
+  return Status::Ok();
+}
+
+// RECORD OBJECT POSES, then the reachability the page asks for when the new state
+// arrives (timed apart).
 Status recordObjectPoses(Bench& b, PipelineBenchReport* report) {
   b.renders.clear();
   b.landmarks->times.clear();
@@ -337,7 +394,7 @@ Status recordObjectPoses(Bench& b, PipelineBenchReport* report) {
   std::vector<std::pair<std::string, std::vector<StageTime>>> stages;
   perceptionStages(b.renders, b.landmarks->times, &stages);
   addRepetition(report, kRecord, total, stages);
-  return Status::Ok();
+  return timedApiCalls(b, {{"GET", "/api/reachability", ""}}, kReachAfterRecord, report);
 }
 
 // Moves the right arm's pose of step 1 by `dz` (m) in its frame, as a drag in the page
@@ -348,23 +405,7 @@ Status previewAfterEdit(Bench& b, double dz, PipelineBenchReport* report) {
   Pose pose = s.current_action->steps[0].arm(Arm::kRight).pose;
   pose.translation().z() += dz;
   const json edit = {{"kind", "set_relative_pose"}, {"step", 0}, {"arm", "right"}, {"pose", serve::poseToJson(pose)}};
-  b.renders.clear();
-  b.landmarks->times.clear();
-  const Stopwatch watch;
-  const serve::ApiReply edited = b.api->handle({"POST", "/api/edit", edit.dump()});
-  const serve::ApiReply reach = b.api->handle({"GET", "/api/reachability", ""});
-  const StageTime total = watch.elapsed();
-  if (edited.status != 200) return Status::Error("preview: POST /api/edit answered " + std::to_string(edited.status) + ": " + edited.body);
-  if (reach.status != 200)
-    return Status::Error("preview: GET /api/reachability answered " + std::to_string(reach.status) + ": " + reach.body);
-  const std::optional<PlanTimings> t = b.executor->lastPlanTimings();
-  if (!t) return Status::Error("preview: the executor planned nothing");
-  std::vector<std::pair<std::string, std::vector<StageTime>>> stages;
-  perceptionStages(b.renders, b.landmarks->times, &stages);
-  planningStages(*t, true, &stages);
-  addRepetition(report, kPreview, total, stages);
-  countIk(report, kPreview, *t);
-  return Status::Ok();
+  return timedApiCalls(b, {{"POST", "/api/edit", edit.dump()}, {"GET", "/api/reachability", ""}}, kPreview, report);
 }
 
 // Stops the motion and puts both arms back at their start (released, moved, held).
@@ -385,6 +426,7 @@ Status executeAction(Bench& b, const PipelineBenchOptions& options, PipelineBenc
   b.renders.clear();
   b.landmarks->times.clear();
   b.refiner->views.clear();
+  const RefinementCount before = refinementsSoFar(b);
   b.robot->arm();
   const auto wall_start = std::chrono::steady_clock::now();
   const Stopwatch watch;
@@ -407,6 +449,7 @@ Status executeAction(Bench& b, const PipelineBenchOptions& options, PipelineBenc
   planningStages(plan->timings, true, &stages);
   addRepetition(report, kExecute, total, stages);
   countIk(report, kExecute, plan->timings);
+  countRefinements(b, before, report, kExecute);
 #if PBD_PIPELINE_BENCH_WITH_PCL
   if (options.run_gicp) {
     auto& peer = series(report, kExecute, "gicp_peer", false);
@@ -423,6 +466,11 @@ Status executeAction(Bench& b, const PipelineBenchOptions& options, PipelineBenc
 bool PipelineBenchOptions::IsValid(std::string* error) const {
   if (reps < 1) {
     if (error) *error = "reps must be at least 1 (got " + std::to_string(reps) + ")";
+    return false;
+  }
+  std::string why;
+  if (!reuse.IsValid(&why)) {
+    if (error) *error = "reuse: " + why;
     return false;
   }
   return true;
@@ -443,6 +491,8 @@ Status runPipelineBench(const PipelineBenchOptions& options_in, PipelineBenchRep
 #if PBD_PIPELINE_BENCH_WITH_PCL
   report->has_gicp = options.run_gicp;
 #endif
+  report->reuse_refinements = options.reuse_refinements;
+  report->reuse_new_views = options.reuse_refinements && options.reuse.reuse_new_views;
   Status read = Status::Ok();
   const std::string demo = readText(options.demo_path, "demo script", &read);
   if (!read) return read;
@@ -450,7 +500,7 @@ Status runPipelineBench(const PipelineBenchOptions& options_in, PipelineBenchRep
   if (Status s = sim::loadWorld(options.scene_path, &scene); !s) return Status::Error("scene: " + s.message());
 
   Bench b;
-  if (Status s = buildBench(scene, &b); !s) return s;
+  if (Status s = buildBench(scene, options, &b); !s) return s;
   if (progress) *progress << "pipeline bench: demonstrating " << options.demo_path << "\n";
   const std::string name = std::filesystem::path(options.demo_path).filename().string();
   if (Status s = apps::runDemoScript(demo, name, *b.session, *b.rig); !s) return Status::Error("demo script: " + s.message());
@@ -511,6 +561,8 @@ std::string formatJson(const PipelineBenchReport& report) {
   j["load_average_before"] = report.load_before;
   j["load_average_after"] = report.load_after;
   j["has_gicp_peer"] = report.has_gicp;
+  j["reuse_refinements"] = report.reuse_refinements;
+  j["reuse_new_views"] = report.reuse_new_views;
   j["interactions"] = json::object();
   for (const auto& s : report.stages) {
     json stage = timeJson(s.samples);
@@ -528,6 +580,8 @@ std::string formatJson(const PipelineBenchReport& report) {
   }
   for (const auto& [interaction, counts] : report.ik_solved_cached)
     j["interactions"][interaction]["ik_arms"] = {{"solved", counts[0]}, {"from_cache", counts[1]}};
+  for (const auto& [interaction, counts] : report.icp_refined_reused)
+    j["interactions"][interaction]["refinements"] = {{"icp_ran", counts[0]}, {"reused", counts[1]}};
   return j.dump(2);
 }
 
@@ -537,6 +591,7 @@ std::string formatTable(const PipelineBenchReport& report) {
       << " steps), " << report.reps << " repetitions, " << report.cpus << " cpus\n";
   out << "load average (1, 5, 15 min): " << loadText(report.load_before) << " before, " << loadText(report.load_after)
       << " after\n";
+  out << "refinements reused: " << (!report.reuse_refinements ? "no" : report.reuse_new_views ? "same views and new views of unmoved objects" : "same views") << "\n";
   out << "times in ms; wall clock and CPU time of the working thread; render is the simulated Kinect (simulation only)\n\n";
   char line[256];
   std::snprintf(line, sizeof line, "%-20s %-18s %6s %10s %10s %10s %10s\n", "interaction", "stage", "n", "wall med",
@@ -556,6 +611,8 @@ std::string formatTable(const PipelineBenchReport& report) {
   }
   for (const auto& [interaction, counts] : report.ik_solved_cached)
     out << interaction << ": IK arms solved " << counts[0] << ", from the IK cache " << counts[1] << "\n";
+  for (const auto& [interaction, counts] : report.icp_refined_reused)
+    out << interaction << ": refinements ICP ran " << counts[0] << ", answered from a kept one " << counts[1] << "\n";
   return out.str();
 }
 

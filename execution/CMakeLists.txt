@@ -9,6 +9,7 @@ add_library(pbd_execution
   src/arm_switching.cpp
   src/motion_ik.cpp
   src/icp_refiner.cpp
+  src/refinement_reuse.cpp
   src/ik_cache.cpp
   src/landmark_symmetry.cpp
   src/consumed_objects.cpp

@@ -31,18 +31,39 @@ export function subscribe(handlers) {
 }
 
 // GET /api/reachability for the current state into server.reach; resolves to false when a
-// newer call was made meanwhile (its answer is then the one that counts). A request for a
-// state that changed before it was answered gets a 409; the newer call asks again.
+// newer call was made meanwhile (its answer is then the one that counts). The older call's
+// request is aborted, and the server does not compute one that a newer one overtook
+// (apps/serve_preview.h). An answer planned for another state version than the one drawn
+// is not kept: the state it belongs to brings its own call.
 let reachRequest = 0;
+let reachAbort = null;
+// Called when a new state is drawn: the reachability of an older state is not drawn with
+// it (its grippers, red moves and arm preview are of the action before the change); the
+// panel says it is not known until the new state's own answer arrives.
+export function forgetStaleReachability() {
+  if (server.reach && server.state && server.reach.version !== server.state.version) server.reach = null;
+}
 export async function refreshReachability() {
   const mine = ++reachRequest;
+  if (reachAbort) reachAbort.abort();
+  reachAbort = null;
   const s = server.state;
   if (!s || !s.current_action || !s.current_action.steps.length || s.executing) {
     server.reach = null;
     return true;
   }
-  const res = await fetch(withToken('/api/reachability'));
+  const abort = new AbortController();
+  reachAbort = abort;
+  let res = null, reach = null;
+  try {
+    res = await fetch(withToken('/api/reachability'), { signal: abort.signal });
+    reach = res.ok ? await res.json() : null;
+  } catch (e) {
+    if (e.name === 'AbortError') return false;
+    throw e;
+  }
   if (mine !== reachRequest) return false;
-  server.reach = res.ok ? await res.json() : null;
+  reachAbort = null;
+  server.reach = reach && reach.version === server.state.version ? reach : null;
   return true;
 }

@@ -3,7 +3,7 @@
 // server publishes (GET /api/state, then the event stream /api/events).
 // The modules: api.js (requests, events, what the server said), scene.js (the 3D view),
 // panel.js (the side panel), edits.js (selection, gizmo, menus: what a person does).
-import { api, refreshReachability, server, setErrorReporter, subscribe } from './api.js';
+import { api, forgetStaleReachability, refreshReachability, server, setErrorReporter, subscribe } from './api.js';
 import { showQuestion } from './confirm.js';
 import * as edits from './edits.js';
 import * as panel from './panel.js';
@@ -15,6 +15,7 @@ edits.setStaleHandler((s) => applyState(s));
 function applyState(s) {
   const previous = server.state;
   server.state = s;
+  forgetStaleReachability();
   edits.closeStale(previous);
   scene.requestRender();
   scene.drawWorld(s.world);
@@ -28,6 +29,9 @@ function applyState(s) {
   scene.updateRobot(s.robot);
   edits.placeGizmo();
   edits.followExecution();
+  // The reachability known (that of this state, or none while its answer is on its way:
+  // no arm preview or red gripper of the action before the change is left drawn).
+  edits.colourReachability();
   refreshReachability().then((current) => { if (current) edits.colourReachability(); });
 }
 

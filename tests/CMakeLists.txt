@@ -43,6 +43,7 @@ pbd_add_test(execution_tests SOURCES
   execution/trajectory_test.cpp
   execution/keyframe_executor_test.cpp
   execution/icp_refiner_test.cpp
+  execution/refinement_reuse_test.cpp
   execution/landmark_symmetry_test.cpp
   execution/repeat_test.cpp
   execution/path_traps_test.cpp
@@ -232,6 +233,7 @@ pbd_add_test(datasets_tests SOURCES
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pbd_add_test(serve_tests SOURCES apps/serve_api_test.cpp apps/serve_guard_test.cpp apps/serve_faults_test.cpp
+  apps/serve_preview_test.cpp
   apps/serve_backend_faults_test.cpp
   LIBS pbd_serve pbd_app_sim pbd::execution pbd::planning pbd::sim nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB SQLite::SQLite3)
 # `pbd serve --speech` through the binary: a WAV of spoken commands in, the state over HTTP.
@@ -264,6 +266,11 @@ if(PBD_NODE)
   set_tests_properties(gui_novice_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
     SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # Drags of a pose in a row: each preview drawn before the next edit, none stale, no 409.
+  add_test(NAME gui_preview_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/preview_test.mjs)
+  set_tests_properties(gui_preview_test PROPERTIES
+    ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
+    SKIP_RETURN_CODE 77 TIMEOUT 600)
   # Frame warnings and the generalization check on a mis-programmed Task 1, from the page.
   add_test(NAME gui_generalization_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/generalization_gui_test.mjs)
   set_tests_properties(gui_generalization_test PROPERTIES

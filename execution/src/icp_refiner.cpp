@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <utility>
 
+#include "points_fingerprint.h"
+
 namespace pbd {
 namespace {
 
@@ -11,17 +13,6 @@ std::string fixed3(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", v);
   return buf;
-}
-
-// FNV-1a over the points' bytes: a landmark demonstrated anew under the same name has
-// other points, and its model must be prepared anew.
-std::uint64_t fingerprint(const std::vector<Eigen::Vector3f>& points) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (const auto& p : points) {
-    const auto* bytes = reinterpret_cast<const unsigned char*>(p.data());
-    for (std::size_t k = 0; k < sizeof(float) * 3; ++k) h = (h ^ bytes[k]) * 1099511628211ull;
-  }
-  return h;
 }
 
 }  // namespace
@@ -43,7 +34,7 @@ std::size_t IcpObjectRefiner::preparedModels() const {
 }
 
 perception::RefinementModel IcpObjectRefiner::modelOf(const Landmark& demonstrated) {
-  const std::uint64_t f = fingerprint(demonstrated.points);
+  const std::uint64_t f = execution_detail::pointsFingerprint(demonstrated.points);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = models_.find(demonstrated.name);

@@ -11,6 +11,7 @@
 
 #include <httplib.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -470,6 +471,69 @@ TEST_F(ServeApiTest, ReachabilityPerStepAgainstTheLandmarksSeenNow) {
   EXPECT_FALSE(r.body["steps"][0]["right"]["reachable"].get<bool>());
   EXPECT_FALSE(r.body["steps"][0]["right"]["reason"].get<std::string>().empty());
   EXPECT_EQ(call("POST", "/api/reachability", "{}").status, 405);
+}
+
+TEST_F(ServeApiTest, AnEditsPreviewPlansAgainstTheSameLandmarksAndSaysItsVersion) {
+  demonstrate(2);
+  Reply before = call("GET", "/api/reachability");
+  ASSERT_EQ(before.status, 200) << before.body.dump();
+  EXPECT_EQ(before.body["version"], state()["version"]);
+  ASSERT_EQ(state()["current_action"]["steps"][0]["right"]["frame"], landmarkOf("snack box"));
+  // Step 2 moved 1 cm up in its frame, as a drag in the page does.
+  json moved = state()["current_action"]["steps"][1]["right"]["pose"];
+  moved["position"][2] = moved["position"][2].get<double>() + 0.01;
+  ASSERT_EQ(post("/api/edit", {{"kind", "set_relative_pose"}, {"step", 1}, {"arm", "right"}, {"pose", moved}}).status, 200);
+  Reply after = call("GET", "/api/reachability");
+  ASSERT_EQ(after.status, 200) << after.body.dump();
+  EXPECT_EQ(after.body["version"], state()["version"]);
+  EXPECT_NE(after.body["version"], before.body["version"]);
+  // Step 1, relative to the snack box and not edited, has bit for bit the same target and
+  // IK solution: the landmarks were not perceived again (a new noisy frame would move it).
+  EXPECT_EQ(after.body["steps"][0]["right"]["target"], before.body["steps"][0]["right"]["target"]);
+  EXPECT_EQ(after.body["steps"][0]["right"]["joints"], before.body["steps"][0]["right"]["joints"]);
+  // Step 2 moved with its edit.
+  const Pose t0 = toPose(before.body["steps"][1]["right"]["target"]);
+  const Pose t1 = toPose(after.body["steps"][1]["right"]["target"]);
+  EXPECT_NEAR((t1.translation() - t0.translation()).norm(), 0.01, 1e-6);
+  EXPECT_NE(after.body["steps"][1]["right"]["joints"], before.body["steps"][1]["right"]["joints"]);
+}
+
+// Requests for the reachability that arrive together while one is being computed: the
+// ones a newer request overtook while they waited are answered at once as superseded
+// (409, "superseded": true), not computed in turn (apps/serve_preview.h).
+TEST_F(ServeApiTest, ReachabilityRequestsOvertakenWhileWaitingAreSuperseded) {
+  demonstrate(2);
+  // A new world: the first request perceives and refines anew (hundreds of ms), so the
+  // others arrive while it runs.
+  ASSERT_EQ(post("/api/world/move", {{"name", "cup"}, {"pose", pose(0.72, 0.30, 0.75, 0, 0, 0, 1)}}).status, 200);
+  constexpr int kRequests = 6;
+  std::vector<Reply> replies(kRequests);
+  std::vector<std::thread> threads;
+  std::atomic<int> ready{0};
+  for (int i = 0; i < kRequests; ++i)
+    threads.emplace_back([&, i] {
+      ++ready;
+      while (ready.load() < kRequests) std::this_thread::yield();
+      replies[i] = call("GET", "/api/reachability");
+    });
+  for (auto& t : threads) t.join();
+  int computed = 0, superseded = 0;
+  for (const Reply& r : replies) {
+    if (r.status == 200) {
+      ++computed;
+      EXPECT_EQ(r.body["version"], state()["version"]);
+    } else {
+      ASSERT_EQ(r.status, 409) << r.body.dump();
+      EXPECT_EQ(r.body["superseded"], true) << r.body.dump();
+      EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("a newer reachability request has arrived"));
+      ++superseded;
+    }
+  }
+  EXPECT_GE(computed, 1);
+  EXPECT_GE(superseded, 1);
+  EXPECT_EQ(computed + superseded, kRequests);
+  // A request on its own is computed.
+  EXPECT_EQ(call("GET", "/api/reachability").status, 200);
 }
 
 TEST_F(ServeApiTest, ReachableStepsCarryTheirIkSolutionAndTheArmPosedThere) {
