@@ -3,18 +3,27 @@
 //
 // An action of three poses above the snack box is demonstrated through the API (the arm
 // moved by IK, SAVE POSE). Then step 2's right gripper is selected in the step list and
-// dragged with the gizmo's centre handle several times in a row, by mouse, as a person
-// adjusts a pose. After each release the test waits until the page shows the preview of
-// the state that edit made (the blue arm's wrist on the step's new target, the
-// reachability drawn for that state version) and only then drags again. It fails when
-// - a preview does not arrive (15 s) or shows another step,
+// dragged with the gizmo's centre handle, by mouse, as a person adjusts a pose:
+// - paced drags: after each release the preview of the state that edit made (the blue
+//   arm's wrist on the step's new target, the reachability drawn for that state version)
+//   must be drawn within PBD_PREVIEW_PACE_MS (default 3000 ms: a person letting go and
+//   taking the gizmo again, with room for the software-rendered headless browser on a
+//   loaded machine), and the next drag starts only after it was;
+// - a burst of edits sent through the API as fast as they are answered: a new state may
+//   reach the page before the reachability of the one before has come back (the page then
+//   aborts that request, and the server answers it as superseded if it still waits there:
+//   apps/serve_preview.h); the preview of the last state must follow within the pace.
+// It fails when
+// - a preview does not arrive within the pace or shows another step,
 // - the reachability drawn, at any animation frame, belongs to another state version than
 //   the one drawn (a stale answer drawn),
 // - the preview did not follow the edit (its target moved otherwise than the step's pose),
-// - any request is answered 409 (a stale edit, or a reachability superseded: the page asks
-//   again only after a new state, so neither may happen here), or the page logs an error.
-// It prints the time from each release to the preview drawn (the median and max; the
-// server's own share is measured by `pbd bench pipeline`, docs/latency.md).
+// - any response that reaches the page is a 409 (a stale edit, or a superseded
+//   reachability: the page aborts a request before it asks again, so neither may reach
+//   it), or the page logs an error.
+// It prints, per paced drag, when the edit and the reachability were sent and answered and
+// when the preview was drawn (page clock, after the release); the server's own share is
+// measured by `pbd bench pipeline` (docs/latency.md).
 //
 // Environment: see harness.mjs. Screenshot: $PBD_ARTIFACT_DIR/preview_after_drags.png.
 import path from 'node:path';
@@ -22,7 +31,8 @@ import { checker, environment, launchBrowser, openGui, startServer } from './har
 
 const env = environment();
 const { check, fail, summary, seconds } = checker();
-const DRAGS = 5;
+const DRAGS = 5, BURST = 4;
+const PACE_MS = Number(process.env.PBD_PREVIEW_PACE_MS || 3000);
 const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 const sub = (a, b) => a.map((v, i) => v - b[i]);
 
@@ -39,12 +49,13 @@ try {
   page.on('response', (r) => {
     if (r.status() === 409) conflicts.push(`${r.request().method()} ${new URL(r.url()).pathname}`);
   });
-  let edits = 0, reachabilityRequests = 0;
+  let edits = 0, reachabilityRequests = 0, reachabilityAborted = 0;
   page.on('request', (r) => {
     const p = new URL(r.url()).pathname;
     if (p === '/api/edit') ++edits;
     if (p === '/api/reachability') ++reachabilityRequests;
   });
+  page.on('requestfailed', (r) => { if (new URL(r.url()).pathname === '/api/reachability') ++reachabilityAborted; });
 
   const state = () => page.evaluate(() => window.pbdScene.state());
   const call = (method, url, body) => page.evaluate(async ({ method, url, body }) => {
@@ -92,39 +103,60 @@ try {
 
   // The preview of step K drawn for state version `version` or later: the blue arm shown
   // on step K, its wrist on the step's target of that answer. Resolves to the answer's
-  // target and version, or null after 15 s.
-  const previewOf = (version) => page.waitForFunction(({ k, version }) => {
+  // target and version, or null after `timeout` ms.
+  const previewOf = (version, timeout = 15000) => page.waitForFunction(({ k, version }) => {
     const s = window.pbdScene.state(), r = window.pbdScene.reachability(), g = window.pbdScene.ghost();
     if (!s || !r || s.version < version || r.version !== s.version || !g.visible || g.step !== k || g.arm !== 'right') return null;
     const e = r.steps[k].right;
     if (!e.reachable || !g.wrist) return null;
     const t = e.target.position;
     if (Math.hypot(g.wrist[0] - t[0], g.wrist[1] - t[1], g.wrist[2] - t[2]) > 0.001) return null;
-    return { version: r.version, target: t, absolute: s.current_action.steps[k].right.absolute.position };
-  }, { k: K, version }, { timeout: 15000 }).then((h) => h.jsonValue(), () => null);
+    return { version: r.version, target: t, absolute: s.current_action.steps[k].right.absolute.position,
+             drawnAt: performance.now() };
+  }, { k: K, version }, { timeout }).then((h) => h.jsonValue(), () => null);
 
   await page.click(`#steps li[data-step="${K}"] .arm[data-arm="right"]`);
   let shown = await previewOf((await state()).version);
   check(shown !== null, 'selecting step 2 shows its arm preview');
 
-  // ---- drags in a row ---------------------------------------------------------------------------
-  const latencies = [];
-  for (let d = 1; d <= DRAGS && shown; ++d) {
+  // One drag of the gizmo's centre handle, alternating directions so that the pose stays in
+  // reach (the centre handle moves in the view plane). Resolves to the state before it and
+  // the release time (page clock), or null when the gizmo is not on step 2.
+  const drag = async (d) => {
     const before = await state();
-    const editsBefore = edits;
     const g = await page.evaluate(() => window.pbdScene.screenPosition('gizmo'));
-    if (!check(g !== null, `drag ${d}: the gizmo is on step 2`)) break;
-    // Alternating directions, so the pose stays in reach: the centre handle moves in the view plane.
+    if (!check(g !== null, `drag ${d}: the gizmo is on step 2`)) return null;
     const dir = d % 2 ? 1 : -1;
     await page.mouse.move(g.x, g.y);
     await page.mouse.down();
     for (let i = 1; i <= 8; ++i) await page.mouse.move(g.x + dir * 3 * i, g.y - dir * 2 * i);
-    const released = Date.now();
+    const releasedAt = await page.evaluate(() => performance.now());
     await page.mouse.up();
-    const next = await previewOf(before.version + 1);
-    const ms = Date.now() - released;
-    if (!check(next !== null, `drag ${d}: the preview of the edited state arrives (${ms} ms after the release)`)) break;
-    latencies.push(ms);
+    return { before, releasedAt };
+  };
+  const sincePage = async (t) => Math.round((await page.evaluate(() => performance.now())) - t);
+
+  // ---- paced drags ------------------------------------------------------------------------------
+  const latencies = [];
+  for (let d = 1; d <= DRAGS && shown; ++d) {
+    const editsBefore = edits;
+    const dragged = await drag(d);
+    if (!dragged) break;
+    const next = await previewOf(dragged.before.version + 1, PACE_MS);
+    const ms = await sincePage(dragged.releasedAt);
+    if (!check(next !== null, `drag ${d}: the preview of the edited state is drawn before the next drag (within ${PACE_MS} ms: ${next ? Math.round(next.drawnAt - dragged.releasedAt) : ms} ms)`)) break;
+    latencies.push(Math.round(next.drawnAt - dragged.releasedAt));
+    // Where the time went (page clock, ms after the release): the edit's request sent and
+    // answered, the reachability's request sent and answered, the preview drawn.
+    const parts = await page.evaluate(({ from }) => {
+      const last = (p) => performance.getEntriesByType('resource').filter((e) => e.name.includes(p) && e.startTime >= from).pop();
+      const at = (v) => (v === undefined ? null : Math.round(v - from));
+      const e = last('/api/edit'), r = last('/api/reachability');
+      return { edit: e && [at(e.startTime), at(e.responseEnd)], reachability: r && [at(r.startTime), at(r.responseEnd)] };
+    }, { from: dragged.releasedAt });
+    console.log(`drag ${d}: edit sent ${parts.edit && parts.edit[0]} ms, answered ${parts.edit && parts.edit[1]} ms; ` +
+                `reachability sent ${parts.reachability && parts.reachability[0]} ms, answered ` +
+                `${parts.reachability && parts.reachability[1]} ms; preview drawn ${latencies[latencies.length - 1]} ms after the release`);
     check(edits === editsBefore + 1, `drag ${d}: one edit sent (${edits - editsBefore})`);
     // The edit moved the step, and the preview's target moved with it.
     const moved = distance(next.absolute, shown.absolute);
@@ -133,6 +165,32 @@ try {
     check(followed < 0.001, `drag ${d}: the preview's target moved with the step (off by ${(followed * 1000).toFixed(2)} mm)`);
     shown = next;
   }
+
+  // ---- a burst of edits ---------------------------------------------------------------------------
+  // Edits sent one after another as fast as the server answers them (through the API, in
+  // the page): each new state reaches the page while the reachability of the one before may
+  // still be on its way, which the page then aborts. The preview of the last state must be
+  // drawn within the pace.
+  const s0 = await state();
+  const relative = s0.current_action.steps[K].right.pose;
+  const statuses = await page.evaluate(async ({ k, pose, n }) => {
+    const out = [];
+    for (let i = 1; i <= n; ++i) {
+      const p = JSON.parse(JSON.stringify(pose));
+      if (i % 2) p.position[2] += 0.005;  // 5 mm up, then back: the pose stays in reach
+      const r = await fetch('/api/edit', { method: 'POST', headers: { 'Content-Type': 'application/json' },
+                                          body: JSON.stringify({ kind: 'set_relative_pose', step: k, arm: 'right', pose: p }) });
+      out.push(r.status);
+    }
+    return out;
+  }, { k: K, pose: relative, n: BURST });
+  check(statuses.every((c) => c === 200), `a burst of ${BURST} edits is accepted (${statuses.join(', ')})`);
+  const burstSent = await page.evaluate(() => performance.now());
+  const final = await previewOf(s0.version + BURST, PACE_MS);
+  check(final !== null && final.version === s0.version + BURST,
+        `after the burst the preview of the last state (version ${s0.version + BURST}) is drawn within ${PACE_MS} ms` +
+        (final ? ` (${Math.round(final.drawnAt - burstSent)} ms after the last edit was answered)` : ''));
+  console.log(`reachability requests aborted by the page (a newer state came first): ${reachabilityAborted}`);
 
   const watch = await page.evaluate(() => window.previewWatch);
   check(watch.stale.length === 0, `no stale reachability drawn in ${watch.frames} animation frames (${JSON.stringify(watch.stale.slice(0, 3))})`);
@@ -145,8 +203,8 @@ try {
   console.log(`reachability requests, send to last byte (ms): ${fetches.join(', ')}`);
   const sorted = [...latencies].sort((a, b) => a - b);
   if (sorted.length)
-    console.log(`release to preview drawn: median ${sorted[Math.floor((sorted.length - 1) / 2)]} ms, max ${sorted[sorted.length - 1]} ms ` +
-                `over ${sorted.length} drags; ${reachabilityRequests} reachability requests in all`);
+    console.log(`release to preview drawn (paced drags): median ${sorted[Math.floor((sorted.length - 1) / 2)]} ms, ` +
+                `max ${sorted[sorted.length - 1]} ms over ${sorted.length} drags; ${reachabilityRequests} reachability requests in all`);
   await page.screenshot({ path: path.join(env.artifacts, 'preview_after_drags.png') });
 } catch (e) {
   fail(e);
