@@ -53,8 +53,8 @@ struct RequestError : std::runtime_error {
   int status;
 };
 
-// Thrown by a reachability request that a newer one overtook: answered 409 with
-// "superseded": true (the page that asked has asked again and drops this answer).
+// Thrown by a reachability request that a newer one of the same page overtook: answered 409
+// with "superseded": true (the page that asked has asked again and drops this answer).
 struct Superseded {};
 
 // The name of an edit in refusals, as the session words it: "change reference frame" for
@@ -328,12 +328,12 @@ json armPreviewLinksJson(const planning::RobotModel& model, std::map<std::string
 
 struct ServeApi::Impl {
   std::mutex request_mutex;  // one API request at a time: a check and its change are atomic
-  // GET /api/reachability: the landmarks its previews plan against (perceived again only
-  // when the world or the recorded landmarks changed), and its requests by arrival, so an
-  // older one waiting for its turn gives up (apps/serve_preview.h).
+  // GET /api/reachability: the landmarks its previews plan against, and its requests by
+  // arrival, so an older one waiting for its turn gives up (apps/serve_preview.h).
   PreviewLandmarks preview_landmarks;
   SupersededRequests reachability_requests;
   std::uint64_t reachability_ticket = 0;  // of the request running (under request_mutex)
+  std::string reachability_client;        // and its client
   KeyframeExecutor& executor;
   // IK of a hand dragged in the page (/api/arm/pose); the steps' reachability and arm
   // previews are the executor's (KeyframeExecutor::preview).
@@ -576,14 +576,16 @@ std::string ServeApi::reachabilityJson() {
   if (action.steps.empty())
     return json{{"version", s.version}, {"registration", ""}, {"steps", json::array()}}.dump();
   // The landmarks of the last preview while the world and the recorded landmarks are
-  // unchanged (an edit changes neither): no new perception, and the executor's refiner
-  // answers their refinements from the ones it kept (execution/refinement_reuse.h).
+  // unchanged (an edit changes neither), those of a record of the unchanged world, else
+  // perceived now (apps/serve_preview.h); the executor's refiner answers refinements of
+  // views it refined before from the ones it kept (execution/refinement_reuse.h).
   std::vector<Landmark> seen;
   if (Status st = impl_->preview_landmarks.landmarks(world_.snapshotJson(), s.world_landmarks, world_.landmarkSource(),
                                                       &seen);
       !st)
     throw RequestError(409, "reachability", "perception failed: " + st.message());
-  if (impl_->reachability_requests.superseded(impl_->reachability_ticket)) throw Superseded{};
+  if (impl_->reachability_requests.superseded(impl_->reachability_client, impl_->reachability_ticket))
+    throw Superseded{};
   ExecutionPlan plan;
   if (Status st = impl_->executor.preview(action, seen, &plan); !st) throw RequestError(409, "reachability", st.message());
   const std::map<std::string, double> now = jointValues();
@@ -1077,14 +1079,18 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
   try {
     const json body = request.method == "POST" ? parseBody(request.body) : json::object();
     // A reachability request counts its arrival before it waits for its turn: one that a
-    // newer one overtook while it waited is not computed (apps/serve_preview.h).
+    // newer one of the same page overtook while it waited is not computed
+    // (apps/serve_preview.h).
     const bool supersedable = route->run == &Routes::reachability;
-    const std::uint64_t ticket = supersedable ? impl_->reachability_requests.arrive() : 0;
+    if (supersedable && request.client.size() > 64)
+      return error(400, "client: an id of at most 64 characters (got " + std::to_string(request.client.size()) + ")");
+    const std::uint64_t ticket = supersedable ? impl_->reachability_requests.arrive(request.client) : 0;
     std::unique_lock<std::mutex> lock(impl_->request_mutex, std::defer_lock);
     if (route->serialized) lock.lock();
     if (supersedable) {
-      if (impl_->reachability_requests.superseded(ticket)) throw Superseded{};
+      if (impl_->reachability_requests.superseded(request.client, ticket)) throw Superseded{};
       impl_->reachability_ticket = ticket;
+      impl_->reachability_client = request.client;
     }
     return route->run(*this, body);
   } catch (const Superseded&) {

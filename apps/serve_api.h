@@ -17,10 +17,11 @@
 //   GET  /api/commands        [{"id", "phrase"}] in the order of core/commands.h
 //   GET  /api/reachability    {"version", "registration": <report>, "steps": [{"right": R, "left": R}, ...]}
 //                             for the current action ("version": the state's version it was
-//                             planned for) against the landmarks perceived for the previews (again
-//                             only when the world or the recorded landmarks changed:
-//                             apps/serve_preview.h; a request overtaken by a newer one while it
-//                             waited answers 409 with "superseded": true): the
+//                             planned for) against the landmarks of the previews (kept while
+//                             nothing changed, a record's of the unchanged world, else perceived
+//                             now: apps/serve_preview.h; a request overtaken while it waited by
+//                             a newer one of the same page, ?client=ID, answers 409 with
+//                             "superseded": true): the
 //                             executor's partial plan (KeyframeExecutor::preview: registration,
 //                             refinement, IK, IK cache, as EXECUTE ACTION would run it). R is
 //                             {"reachable", "target" (absolute wrist pose now; absent when the
@@ -104,6 +105,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -124,9 +126,15 @@ class RobotModel;
 namespace pbd::serve {
 
 struct ApiRequest {
+  ApiRequest() = default;
+  ApiRequest(std::string method_in, std::string path_in, std::string body_in = "", std::string client_in = "")
+      : method(std::move(method_in)), path(std::move(path_in)), body(std::move(body_in)), client(std::move(client_in)) {}
   std::string method;  // "GET", "POST"
   std::string path;    // "/api/state" (no query string)
   std::string body;
+  // The page that asks (the query's "client": an id each page makes for itself), or "" when
+  // not given. GET /api/reachability supersedes only the same client's older requests.
+  std::string client;
 };
 
 struct ApiReply {

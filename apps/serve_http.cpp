@@ -522,7 +522,8 @@ struct HttpServer::Impl {
                         "application/json");
         return;
       }
-      const ApiReply reply = api.handle({req.method, req.path, req.body});
+      const ApiReply reply =
+          api.handle({req.method, req.path, req.body, req.has_param("client") ? req.get_param_value("client") : ""});
       res.status = reply.status;
       res.set_content(reply.body, "application/json");
     };

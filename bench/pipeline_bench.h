@@ -7,7 +7,11 @@
 // apps::runDemoScript, as `pbd demo-script` does. Then, `reps` times:
 //   1. RECORD OBJECT POSES: the session command, from the call to its answer. Then the
 //      reachability the page asks for when the record's new state arrives (gui/app.js
-//      applyState), GET /api/reachability, timed apart ("reachability_after_record").
+//      applyState), GET /api/reachability, timed apart ("reachability_after_record"). The
+//      previews plan against the landmarks serve::ServeApi keeps for them
+//      (apps/serve_preview.h): from the second repetition on the world has not changed since
+//      the last preview, so these are the record's own landmarks (no render or segmentation;
+//      ICP on the record's views); the first repetition perceives.
 //   2. The preview after one edit: POST /api/edit (step 1 of the right arm moved 1 cm up,
 //      the next repetition back down) then GET /api/reachability, both through
 //      serve::ServeApi::handle, the code `pbd serve` answers with; from the edit's call

@@ -32,11 +32,14 @@ export function subscribe(handlers) {
 
 // GET /api/reachability for the current state into server.reach; resolves to false when a
 // newer call was made meanwhile (its answer is then the one that counts). The older call's
-// request is aborted, and the server does not compute one that a newer one overtook
-// (apps/serve_preview.h). An answer planned for another state version than the one drawn
+// request is aborted, and the server does not compute one that a newer one of this page
+// overtook (apps/serve_preview.h). An answer planned for another state version than the one drawn
 // is not kept: the state it belongs to brings its own call.
 let reachRequest = 0;
 let reachAbort = null;
+// This page's id for the server: its newer request supersedes only this page's older ones,
+// never another browser's.
+const clientId = (crypto.randomUUID ? crypto.randomUUID() : Math.random().toString(36).slice(2)).slice(0, 64);
 // Called when a new state is drawn: the reachability of an older state is not drawn with
 // it (its grippers, red moves and arm preview are of the action before the change); the
 // panel says it is not known until the new state's own answer arrives.
@@ -56,7 +59,7 @@ export async function refreshReachability() {
   reachAbort = abort;
   let res = null, reach = null;
   try {
-    res = await fetch(withToken('/api/reachability'), { signal: abort.signal });
+    res = await fetch(withToken('/api/reachability?client=' + encodeURIComponent(clientId)), { signal: abort.signal });
     reach = res.ok ? await res.json() : null;
   } catch (e) {
     if (e.name === 'AbortError') return false;

@@ -51,8 +51,9 @@ class ServeApiTest : public ::testing::Test {
     ASSERT_THAT(ServeStack::create(o, &stack), IsOk());
   }
 
-  Reply call(const std::string& method, const std::string& path, const std::string& body = "") {
-    const ApiReply r = stack->api().handle({method, path, body});
+  Reply call(const std::string& method, const std::string& path, const std::string& body = "",
+             const std::string& client = "") {
+    const ApiReply r = stack->api().handle({method, path, body, client});
     Reply out;
     out.status = r.status;
     out.body = json::parse(r.body);
@@ -498,27 +499,31 @@ TEST_F(ServeApiTest, AnEditsPreviewPlansAgainstTheSameLandmarksAndSaysItsVersion
   EXPECT_NE(after.body["steps"][1]["right"]["joints"], before.body["steps"][1]["right"]["joints"]);
 }
 
-// Requests for the reachability that arrive together while one is being computed: the
-// ones a newer request overtook while they waited are answered at once as superseded
-// (409, "superseded": true), not computed in turn (apps/serve_preview.h).
+// Requests for the reachability of one page that arrive together while one is being
+// computed: the ones a newer request of the same page overtook while they waited are
+// answered at once as superseded (409, "superseded": true), not computed in turn
+// (apps/serve_preview.h); another page's request (and one without a page) is answered.
 TEST_F(ServeApiTest, ReachabilityRequestsOvertakenWhileWaitingAreSuperseded) {
   demonstrate(2);
   // A new world: the first request perceives and refines anew (hundreds of ms), so the
   // others arrive while it runs.
   ASSERT_EQ(post("/api/world/move", {{"name", "cup"}, {"pose", pose(0.72, 0.30, 0.75, 0, 0, 0, 1)}}).status, 200);
-  constexpr int kRequests = 6;
-  std::vector<Reply> replies(kRequests);
+  constexpr int kSamePage = 6;
+  const std::vector<std::string> clients = {"page-1", "page-1", "page-1", "page-1", "page-1", "page-1", "page-2", ""};
+  std::vector<Reply> replies(clients.size());
   std::vector<std::thread> threads;
   std::atomic<int> ready{0};
-  for (int i = 0; i < kRequests; ++i)
+  const int n = static_cast<int>(clients.size());
+  for (int i = 0; i < n; ++i)
     threads.emplace_back([&, i] {
       ++ready;
-      while (ready.load() < kRequests) std::this_thread::yield();
-      replies[i] = call("GET", "/api/reachability");
+      while (ready.load() < n) std::this_thread::yield();
+      replies[i] = call("GET", "/api/reachability", "", clients[i]);
     });
   for (auto& t : threads) t.join();
   int computed = 0, superseded = 0;
-  for (const Reply& r : replies) {
+  for (int i = 0; i < kSamePage; ++i) {
+    const Reply& r = replies[i];
     if (r.status == 200) {
       ++computed;
       EXPECT_EQ(r.body["version"], state()["version"]);
@@ -531,9 +536,15 @@ TEST_F(ServeApiTest, ReachabilityRequestsOvertakenWhileWaitingAreSuperseded) {
   }
   EXPECT_GE(computed, 1);
   EXPECT_GE(superseded, 1);
-  EXPECT_EQ(computed + superseded, kRequests);
-  // A request on its own is computed.
-  EXPECT_EQ(call("GET", "/api/reachability").status, 200);
+  EXPECT_EQ(computed + superseded, kSamePage);
+  // The other page's request and the one without a page are answered, whatever came after.
+  EXPECT_EQ(replies[6].status, 200) << replies[6].body.dump();
+  EXPECT_EQ(replies[7].status, 200) << replies[7].body.dump();
+  // A request on its own is computed; an overlong page id is refused by name.
+  EXPECT_EQ(call("GET", "/api/reachability", "", "page-1").status, 200);
+  const Reply overlong = call("GET", "/api/reachability", "", std::string(65, 'x'));
+  EXPECT_EQ(overlong.status, 400);
+  EXPECT_THAT(overlong.body["error"].get<std::string>(), HasSubstr("client"));
 }
 
 TEST_F(ServeApiTest, ReachableStepsCarryTheirIkSolutionAndTheArmPosedThere) {
