@@ -199,8 +199,9 @@ try {
   // The server's share: each reachability request's time from sending to its last byte
   // (the browser's resource timing), against the whole release-to-drawn time above.
   const fetches = await page.evaluate(() => performance.getEntriesByType('resource')
-    .filter((e) => e.name.includes('/api/reachability')).map((e) => Math.round(e.responseEnd - e.requestStart)));
-  console.log(`reachability requests, send to last byte (ms): ${fetches.join(', ')}`);
+    .filter((e) => e.name.includes('/api/reachability') && e.requestStart > 0)  // aborted ones have no requestStart
+    .map((e) => Math.round(e.responseEnd - e.requestStart)));
+  console.log(`reachability requests answered, send to last byte (ms): ${fetches.join(', ')}`);
   const sorted = [...latencies].sort((a, b) => a - b);
   if (sorted.length)
     console.log(`release to preview drawn (paced drags): median ${sorted[Math.floor((sorted.length - 1) / 2)]} ms, ` +
