@@ -66,8 +66,9 @@ target_link_libraries(pbd_bench_check PRIVATE pbd_bench_check_lib CLI11::CLI11 p
 # ICP stage's peer when PCL is found.
 add_library(pbd_bench_pipeline STATIC pipeline_bench.cpp)
 target_include_directories(pbd_bench_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pbd_bench_pipeline PUBLIC pbd::core
-  PRIVATE pbd_app_sim pbd_serve pbd::execution pbd::perception pbd::planning pbd::sim nlohmann_json::nlohmann_json pbd_warnings)
+# pbd::execution public: PipelineBenchOptions holds the refinement reuse options.
+target_link_libraries(pbd_bench_pipeline PUBLIC pbd::core pbd::execution
+  PRIVATE pbd_app_sim pbd_serve pbd::perception pbd::planning pbd::sim nlohmann_json::nlohmann_json pbd_warnings)
 if(PCL_FOUND)
   target_include_directories(pbd_bench_pipeline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(pbd_bench_pipeline PRIVATE ${PCL_DEFINITIONS} PBD_PIPELINE_BENCH_WITH_PCL=1)

@@ -39,9 +39,12 @@ Status* PipelineBenchTest::status_ = nullptr;
 json* PipelineBenchTest::json_ = nullptr;
 
 TEST_F(PipelineBenchTest, EveryInteractionHasEveryStageMeasured) {
+  // The previews perceive nothing of their own after the first one (apps/serve_preview.h):
+  // their render and segmentation are checked apart below.
   const std::map<std::string, std::vector<std::string>> expected = {
       {"record_object_poses", {"total", "total_without_render", "render", "segmentation"}},
-      {"preview_after_edit", {"total", "total_without_render", "render", "segmentation", "registration", "icp", "ik", "trajectory_timing"}},
+      {"reachability_after_record", {"total", "total_without_render", "registration", "icp", "ik", "trajectory_timing"}},
+      {"preview_after_edit", {"total", "total_without_render", "registration", "icp", "ik", "trajectory_timing"}},
       {"execute_action", {"total", "total_without_render", "render", "segmentation", "registration", "icp", "ik", "trajectory_timing"}},
   };
   for (const auto& [interaction, stages] : expected) {
@@ -66,6 +69,27 @@ TEST_F(PipelineBenchTest, EveryInteractionHasEveryStageMeasured) {
   EXPECT_EQ((*json_)["steps"].get<int>(), 6);
 }
 
+// What the previews reuse (as `pbd serve`): the reachability after a record perceives only
+// in the first repetition (later ones take the record's landmarks, the world unchanged);
+// the preview after an edit perceives nothing, answers both refinements from the kept ones
+// and solves the IK of the edited step's arm only.
+TEST_F(PipelineBenchTest, ThePreviewsReuseWhatDidNotChange) {
+  ASSERT_TRUE((*json_)["reuse_refinements"].get<bool>());
+  const json& after_record = interactions()["reachability_after_record"];
+  EXPECT_EQ(after_record["stages"]["render"]["count"].get<int>(), 1);
+  EXPECT_EQ(after_record["stages"]["segmentation"]["count"].get<int>(), 1);
+  EXPECT_EQ(after_record["refinements"]["icp_ran"].get<int>(), 4);  // the record's new views
+  const json& preview = interactions()["preview_after_edit"];
+  EXPECT_EQ(preview["stages"]["render"]["count"].get<int>(), 0);
+  EXPECT_EQ(preview["stages"]["segmentation"]["count"].get<int>(), 0);
+  EXPECT_EQ(preview["refinements"]["icp_ran"].get<int>(), 0);
+  EXPECT_EQ(preview["refinements"]["reused"].get<int>(), 4);
+  EXPECT_EQ(preview["ik_arms"]["solved"].get<int>(), 2);  // one arm of one step per repetition
+  // EXECUTE ACTION sees a new frame: ICP runs.
+  EXPECT_EQ(interactions()["execute_action"]["refinements"]["icp_ran"].get<int>(), 4);
+  EXPECT_EQ(interactions()["execute_action"]["refinements"]["reused"].get<int>(), 0);
+}
+
 TEST_F(PipelineBenchTest, StagesOfARepetitionFitInItsTotal) {
   for (const auto& [interaction, body] : interactions().items()) {
     const json& reps = body["repetitions"];
@@ -76,9 +100,12 @@ TEST_F(PipelineBenchTest, StagesOfARepetitionFitInItsTotal) {
       EXPECT_LE(r["stages_wall_ms"].get<double>(), r["total_wall_ms"].get<double>());
       EXPECT_LE(r["stages_cpu_ms"].get<double>(), r["total_cpu_ms"].get<double>());
     }
-    // Without the render the interaction is shorter, and still takes time.
+    // Without the render the interaction is shorter (when it rendered), and still takes time.
     const json& stages = body["stages"];
-    EXPECT_LT(stages["total_without_render"]["wall_median_ms"].get<double>(), stages["total"]["wall_median_ms"].get<double>());
+    if (stages["render"]["count"].get<int>() > 0)
+      EXPECT_LT(stages["total_without_render"]["wall_median_ms"].get<double>(), stages["total"]["wall_median_ms"].get<double>());
+    else
+      EXPECT_EQ(stages["total_without_render"]["wall_median_ms"].get<double>(), stages["total"]["wall_median_ms"].get<double>());
     EXPECT_GT(stages["total_without_render"]["wall_median_ms"].get<double>(), 0.0);
   }
 }
@@ -109,6 +136,9 @@ TEST(PipelineBenchInput, BadInputIsNamed) {
   o.scene_path.clear();
   o.demo_path = "/no/such/demo.txt";
   EXPECT_THAT(runPipelineBench(o, &report, nullptr).message(), HasSubstr("demo script '/no/such/demo.txt'"));
+  o.demo_path.clear();
+  o.reuse.position_tolerance = -0.001;
+  EXPECT_THAT(runPipelineBench(o, &report, nullptr).message(), HasSubstr("reuse: position_tolerance"));
 }
 
 }  // namespace
