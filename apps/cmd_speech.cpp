@@ -1,8 +1,10 @@
 // `pbd listen`, `pbd say` and `pbd bench speech`.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -19,6 +21,7 @@
 #ifdef PBD_HAVE_SPEECH_BENCH
 #include <nlohmann/json.hpp>
 
+#include "pbd/core/stopwatch.h"
 #include "speech_bench.h"
 #endif
 
@@ -225,6 +228,7 @@ struct BenchArgs {
   bool quick = false;
   bool verbose = false;
   bool oog_only = false;
+  int progress_every = 0;  // trials between progress lines on stderr; 0: none
   std::vector<std::string> sources = {"espeak", "built_voices", "recordings"};
   bench::SpeechBenchOptions options;
 };
@@ -315,6 +319,25 @@ void printSource(const bench::SpeechSourceReport& r) {
               << " ms on a core of its own\n";
 }
 
+// A line on stderr every N trials: how far a long run is, how fast, under what load.
+class Progress {
+ public:
+  void count(const bench::SpeechTrial& t, int every) {
+    ++trials_;
+    if (trials_ % every != 0) return;
+    double load[1] = {-1};
+    getloadavg(load, 1);
+    const double minutes = clock_.elapsed().wall_ms / 60000.0;
+    std::cerr << "progress: " << trials_ << " trials, now " << bench::toString(t.source) << " " << t.voice << ", "
+              << num(minutes, 1) << " min, " << num(trials_ / std::max(minutes, 1e-9), 1)
+              << " trials/min, load average " << num(load[0], 2) << "\n";
+  }
+
+ private:
+  Stopwatch clock_;
+  int trials_ = 0;
+};
+
 int runBench(BenchArgs args) {
   if (args.quick) {
     args.options.voices = {"en-us"};
@@ -331,10 +354,11 @@ int runBench(BenchArgs args) {
   for (const std::string& name : args.sources)  // checked by the option
     for (auto s : {bench::SpeechSource::kEspeak, bench::SpeechSource::kBuiltVoices, bench::SpeechSource::kRecordings})
       if (name == bench::toString(s)) args.options.sources.push_back(s);
-  if (args.verbose)
-    args.options.on_trial = [](const bench::SpeechTrial& t) {
-      std::cerr << (t.correct ? "ok   " : "FAIL ") << trialJson(t).dump() << "\n";
-    };
+  auto progress = std::make_shared<Progress>();
+  args.options.on_trial = [verbose = args.verbose, every = args.progress_every, progress](const bench::SpeechTrial& t) {
+    if (verbose) std::cerr << (t.correct ? "ok   " : "FAIL ") << trialJson(t).dump() << "\n";
+    if (every > 0) progress->count(t, every);
+  };
   bench::SpeechBenchReport rep;
   Status status = bench::runSpeechBench(args.options, &rep);
   if (!status.ok()) {
@@ -431,6 +455,10 @@ void registerSpeechBench(CLI::App& bench) {
   cmd->add_flag("--json", args->json, "Print JSON (accuracy, false_accepts, median_latency_ms, ...)");
   cmd->add_flag("--quick", args->quick, "One voice and rate only");
   cmd->add_flag("--verbose", args->verbose, "Print every trial to stderr");
+  cmd->add_option("--progress", args->progress_every,
+                  "Print a progress line (trials, minutes, load average) to stderr every N trials; 0: none")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--voices", args->options.voices, "eSpeak NG voices of the command trials")
       ->delimiter(',')
       ->capture_default_str();
