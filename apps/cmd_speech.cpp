@@ -389,6 +389,7 @@ int runBench(BenchArgs args) {
                        {"min_silence_llr", o.recognizer.min_silence_llr},
                        {"min_certain_margin", o.recognizer.min_certain_margin}};
     j["hangover_s"] = o.listener.hangover_seconds;
+    j["jobs"] = o.jobs;
     j["failures"] = ojson::array();
     for (const auto& t : rep.trials)
       if (!t.correct) j["failures"].push_back(trialJson(t));
@@ -458,6 +459,10 @@ void registerSpeechBench(CLI::App& bench) {
   cmd->add_option("--progress", args->progress_every,
                   "Print a progress line (trials, minutes, load average) to stderr every N trials; 0: none")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--jobs", args->options.jobs,
+                  "Listening threads, each with its own recognizer (trials dealt out in turn)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--voices", args->options.voices, "eSpeak NG voices of the command trials")
       ->delimiter(',')

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
+#include <memory>
+#include <mutex>
+#include <thread>
 
 #include "pbd/core/statistics.h"
 #include "pbd/core/stopwatch.h"
@@ -407,15 +411,28 @@ void SpeechSplit::finish() {
 
 namespace {
 
-// Runs the trials of one source, in the order of the header, into `report`.
-class SourceRun {
- public:
-  SourceRun(speech::Recognizer& recognizer, const SpeechBenchOptions& options, SpeechSource source,
-            SpeechBenchReport* report, Meter* meter)
-      : recognizer_(recognizer), options_(options), source_(source), report_(report), meter_(meter) {}
+// One trial to run: what is said (or the recording), by whom, in which condition, and
+// its split; the rest of the SpeechTrial is filled when it has run.
+struct TrialPlan {
+  SpeechTrial trial;
+  const AudioBuffer* recording = nullptr;  // a real recording; else `trial.voice` speaks `trial.text`
+};
 
-  Status run() {
-    if (source_ == SpeechSource::kRecordings) return runRecordings();
+// A listening thread of the run: its own recognizer (whose state carries over from
+// trial to trial, as a microphone's would) and time meter.
+struct Worker {
+  std::unique_ptr<speech::Recognizer> recognizer;
+  Meter meter;
+};
+
+// The trials of one source, in the order of the header.
+class SourcePlan {
+ public:
+  SourcePlan(const SpeechBenchOptions& options, SpeechSource source) : options_(options), source_(source) {}
+
+  Status make(std::vector<TrialPlan>* plans) {
+    plans_ = plans;
+    if (source_ == SpeechSource::kRecordings) return planRecordings();
     const bool espeak = source_ == SpeechSource::kEspeak;
     const auto& voices = espeak ? options_.voices : options_.built_voices;
     const auto& oog_voices = espeak ? options_.oog_voices : options_.built_oog_voices;
@@ -427,7 +444,7 @@ class SourceRun {
             // Say the phrase as written in the command list, in lower case.
             std::string text(info.phrase);
             std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
-            if (Status s = spokenTrial(text, info.command, voice, rate, snr); !s.ok()) return s;
+            planSpoken(text, info.command, voice, rate, snr);
           }
     }
     for (const std::string& voice : oog_voices) {
@@ -437,12 +454,14 @@ class SourceRun {
           for (const auto* list : {&outOfGrammarSentences(), &randomTuningSentences(), &heldOutSentences(),
                                    &randomHeldOutSentences(), &thirdSentences()}) {
             if (options_.tuning_only && list != &outOfGrammarSentences() && list != &randomTuningSentences()) continue;
-            for (const std::string& sentence : *list)
-              if (Status s = spokenTrial(sentence, std::nullopt, voice, rate, snr); !s.ok()) return s;
+            for (const std::string& sentence : *list) planSpoken(sentence, std::nullopt, voice, rate, snr);
           }
     }
     return Status::Ok();
   }
+
+  // The recordings the plans point to (kept alive with this object).
+  std::vector<Recording> recordings;
 
  private:
   bool isTuningVoice(const std::string& voice) const {
@@ -454,11 +473,11 @@ class SourceRun {
     return {175};
   }
 
-  Status spokenTrial(const std::string& text, std::optional<Command> expected, const std::string& voice, int rate,
-                     double snr) {
-    AudioBuffer spoken;
-    if (Status s = speakWith(BenchVoice::parse(voice), text, rate, &spoken); !s.ok()) return s;
-    SpeechTrial trial;
+  void planSpoken(const std::string& text, std::optional<Command> expected, const std::string& voice, int rate,
+                  double snr) {
+    TrialPlan plan;
+    SpeechTrial& trial = plan.trial;
+    trial.source = source_;
     trial.text = text;
     trial.expected = expected;
     trial.voice = voice;
@@ -468,12 +487,11 @@ class SourceRun {
     const bool held_out_sentence =
         !expected && (contains(heldOutSentences(), text) || contains(randomHeldOutSentences(), text));
     trial.held_out = !isTuningVoice(voice) || trial.third_list || held_out_sentence;
-    return finishTrial(spoken, seedOf(text, voice, rate, snr), std::move(trial));
+    plans_->push_back(std::move(plan));
   }
 
-  Status runRecordings() {
+  Status planRecordings() {
     if (options_.tuning_only) return Status::Ok();  // held out entirely
-    std::vector<Recording> recordings;
     for (const std::string& dir : options_.recordings_dirs) {
       std::vector<Recording> in_dir;
       if (Status s = readRecordings(dir, &in_dir); !s.ok()) return s;
@@ -481,31 +499,62 @@ class SourceRun {
     }
     for (const Recording& rec : recordings)
       for (double snr : options_.snrs_db) {
-        SpeechTrial trial;
-        trial.text = rec.name;
-        trial.snr_db = snr;
-        trial.held_out = true;
-        if (Status s = finishTrial(rec.audio, seedOf(rec.name, "", 0, snr), std::move(trial)); !s.ok()) return s;
+        TrialPlan plan;
+        plan.trial.source = source_;
+        plan.trial.text = rec.name;
+        plan.trial.snr_db = snr;
+        plan.trial.held_out = true;
+        plan.recording = &rec.audio;
+        plans_->push_back(std::move(plan));
       }
     return Status::Ok();
   }
 
-  Status finishTrial(const AudioBuffer& spoken, std::uint32_t seed, SpeechTrial trial) {
-    trial.source = source_;
-    const Stream stream = makeStream(spoken, trial.snr_db, seed);
-    const Heard heard = listen(recognizer_, options_.listener, stream.audio, meter_);
-    if (Status s = decide(recognizer_, options_, heard, stream.speech_end, &trial, meter_); !s.ok()) return s;
-    if (options_.on_trial) options_.on_trial(trial);
-    report_->trials.push_back(std::move(trial));
-    return Status::Ok();
-  }
-
-  speech::Recognizer& recognizer_;
   const SpeechBenchOptions& options_;
   SpeechSource source_;
-  SpeechBenchReport* report_;
-  Meter* meter_;
+  std::vector<TrialPlan>* plans_ = nullptr;
 };
+
+// Speaks (or takes the recording of) one planned trial and hears it.
+Status runTrial(const SpeechBenchOptions& options, const TrialPlan& plan, Worker* worker, SpeechTrial* out) {
+  SpeechTrial trial = plan.trial;
+  AudioBuffer spoken;
+  if (!plan.recording) {
+    if (Status s = speakWith(BenchVoice::parse(trial.voice), trial.text, trial.rate_wpm, &spoken); !s.ok()) return s;
+  }
+  const AudioBuffer& audio = plan.recording ? *plan.recording : spoken;
+  const Stream stream = makeStream(audio, trial.snr_db, seedOf(trial.text, trial.voice, trial.rate_wpm, trial.snr_db));
+  const Heard heard = listen(*worker->recognizer, options.listener, stream.audio, &worker->meter);
+  if (Status s = decide(*worker->recognizer, options, heard, stream.speech_end, &trial, &worker->meter); !s.ok())
+    return s;
+  *out = std::move(trial);
+  return Status::Ok();
+}
+
+// Runs `plans` on the workers: plan i on worker i mod workers.size(), each worker's in
+// order; `on_trial` (serialized) after each. The trials come out in the plans' order.
+Status runPlans(const SpeechBenchOptions& options, const std::vector<TrialPlan>& plans,
+                std::vector<std::unique_ptr<Worker>>& workers, std::vector<SpeechTrial>* trials) {
+  std::vector<SpeechTrial> done(plans.size());
+  std::vector<Status> status(workers.size(), Status::Ok());
+  std::mutex report_mutex;
+  auto work = [&](std::size_t w) {
+    for (std::size_t i = w; i < plans.size(); i += workers.size()) {
+      status[w] = runTrial(options, plans[i], workers[w].get(), &done[i]);
+      if (!status[w].ok()) return;
+      std::lock_guard<std::mutex> lock(report_mutex);
+      if (options.on_trial) options.on_trial(done[i]);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < workers.size(); ++w) threads.emplace_back(work, w);
+  work(0);
+  for (std::thread& t : threads) t.join();
+  for (const Status& s : status)
+    if (!s.ok()) return s;
+  trials->insert(trials->end(), std::make_move_iterator(done.begin()), std::make_move_iterator(done.end()));
+  return Status::Ok();
+}
 
 SpeechSourceReport summarize(SpeechSource source, const std::vector<SpeechTrial>& trials) {
   SpeechSourceReport rep;
@@ -534,15 +583,25 @@ SpeechSourceReport summarize(SpeechSource source, const std::vector<SpeechTrial>
 }  // namespace
 
 Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report) {
-  std::unique_ptr<speech::Recognizer> recognizer;
-  Status status = speech::Recognizer::create(options.recognizer, &recognizer);
-  if (!status.ok()) return status;
+  if (options.jobs < 1) return Status::Error("speech bench: jobs must be >= 1 (got " + std::to_string(options.jobs) + ")");
+  std::vector<std::unique_ptr<Worker>> workers;
+  for (int w = 0; w < options.jobs; ++w) {
+    workers.push_back(std::make_unique<Worker>());
+    if (Status s = speech::Recognizer::create(options.recognizer, &workers.back()->recognizer); !s.ok()) return s;
+  }
   *report = SpeechBenchReport{};
-  Meter meter;
   for (SpeechSource source : options.sources) {
-    status = SourceRun(*recognizer, options, source, report, &meter).run();
-    if (!status.ok()) return status;
+    SourcePlan source_plan(options, source);
+    std::vector<TrialPlan> plans;
+    if (Status s = source_plan.make(&plans); !s.ok()) return s;
+    if (Status s = runPlans(options, plans, workers, &report->trials); !s.ok()) return s;
     report->sources.push_back(summarize(source, report->trials));
+  }
+  Meter meter;
+  for (const auto& w : workers) {
+    meter.audio_seconds += w->meter.audio_seconds;
+    meter.busy_seconds += w->meter.busy_seconds;
+    meter.cpu_seconds += w->meter.cpu_seconds;
   }
   report->real_time_factor = meter.audio_seconds > 0 ? meter.busy_seconds / meter.audio_seconds : 0;
   report->cpu_real_time_factor = meter.audio_seconds > 0 ? meter.cpu_seconds / meter.audio_seconds : 0;

@@ -111,9 +111,15 @@ struct SpeechBenchOptions {
   // Run the tuning split only (tuning voices, calibration sentences; no recordings): for
   // calibrating without running, let alone seeing, the held-out trials. Default false.
   bool tuning_only = false;
+  // Listening threads, each with its own Recognizer: trial i of a source runs on thread
+  // i mod jobs, each thread's trials in order, and the report lists them in the order
+  // of one thread. A trial's decision can depend on the recognizer's state left by the
+  // trials before it on its thread (the live cepstral mean, speech/README.md), so jobs
+  // > 1 may change single decisions against jobs = 1. Default 1.
+  int jobs = 1;
   speech::RecognizerOptions recognizer;
   speech::ListenerOptions listener;
-  // Called after each trial (progress, --verbose).
+  // Called after each trial (progress, --verbose); never from two threads at once.
   std::function<void(const SpeechTrial&)> on_trial;
 };
 
