@@ -112,13 +112,7 @@ TEST_F(RecognizerTest, RejectsRandomWordsFromABuiltVoiceAndAcceptsItsCommand) {
     AudioBuffer voice;
     const Status status = bench::speakWith(bench::BenchVoice::parse("flite:rms"), text, 175, &voice);
     EXPECT_TRUE(status.ok()) << status.message();
-    AudioBuffer out;
-    out.samples.assign(kRecognizerSampleRate / 2, 0);
-    out.samples.insert(out.samples.end(), voice.samples.begin(), voice.samples.end());
-    out.samples.resize(out.samples.size() + kRecognizerSampleRate * 8 / 10, 0);
-    addNoiseAtSnr(&out, 20.0, seed);
-    addNoiseFloor(&out, fixture::kNoiseFloorDbfs, seed + 1000);
-    return out;
+    return fixture::padded(voice, 20.0, 0.5, 0.8, seed);
   };
   const Recognition words = hear(*recognizer_, spoken("few off come", 21));
   EXPECT_FALSE(words.accepted()) << "accepted as \"" << words.hypothesis << "\", llr " << words.utterance_llr

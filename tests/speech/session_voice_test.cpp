@@ -1,5 +1,6 @@
 // A session driven by voice: a WAV of spoken commands (eSpeak NG, several voices, at
-// 20 dB SNR, with a non-command sentence among them) is played into the
+// 20 dB SNR, with a non-command sentence among them; and a voice built from a real
+// speaker's recordings, flite's slt) is played into the
 // VoiceSessionDriver (speech/session_voice.h), the hook `pbd serve --speech` wires; the session answers
 // through a SpeakerVoice writing a WAV file. Fakes for the robot, perception and the
 // executor; a real action library in a temporary directory.
@@ -13,6 +14,7 @@
 #include "pbd/speech/session_voice.h"
 #include "pbd/speech/synthesizer.h"
 #include "speech/speech_test_util.h"
+#include "speech_voices.h"
 #include "util/fakes.h"
 #include "util/test_util.h"
 
@@ -189,6 +191,76 @@ TEST(SessionByVoice, SpokenDeletesAndExecutionWaitForYes) {
   ASSERT_TRUE(session.snapshot().current_action.has_value());
   EXPECT_EQ(session.snapshot().current_action->steps.size(), 2u);  // three saved, one deleted
   EXPECT_EQ(executor.starts, 0);
+  EXPECT_FALSE(session.snapshot().question);
+  EXPECT_FALSE(recognizer->answerExpected());
+}
+
+// Confirmation end to end with a voice built from a real speaker's recordings (flite's
+// slt, CMU ARCTIC; bench/speech_voices.h), the closest to a person the machine has for
+// commands: EXECUTE ACTION asked back and started by a spoken YES, DELETE LAST POSE
+// cancelled by a spoken NO, DELETE ALL POSES followed by speech that is no answer (not
+// heard as one) and then silence past the timeout: cancelled, nothing deleted.
+TEST(SessionByVoice, ABuiltVoiceAnswersYesNoAndSomethingElse) {
+  pbd::test::TempDir dir;
+  struct Line {
+    const char* text;
+    double pause_after;  // s of silence after it
+  };
+  const std::vector<Line> script = {
+      {"create new action", 0.8}, {"release right arm", 0.8},   {"save pose", 0.8},        {"save pose", 0.8},
+      {"hold right arm", 0.8},    {"execute action", 0.8},      {"yes", 0.8},              {"stop execution", 0.8},
+      {"delete last pose", 0.8},  {"no", 0.8},                  {"delete all poses", 0.8}, {"good morning to you", 5.5},
+  };
+  std::vector<AudioBuffer> parts;
+  for (std::size_t i = 0; i < script.size(); ++i) {
+    AudioBuffer spoken;
+    const Status status = bench::speakWith(bench::BenchVoice::parse("flite:slt"), script[i].text, 175, &spoken);
+    ASSERT_TRUE(status.ok()) << status.message();
+    parts.push_back(fixture::padded(spoken, -1, i == 0 ? 0.5 : 0.0, script[i].pause_after,
+                                    static_cast<std::uint32_t>(300 + i)));
+  }
+  const std::string wav = dir.file("built_voice.wav");
+  ASSERT_THAT(writeWav(wav, fixture::concat(parts)), IsOk());
+
+  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
+  pbd::test::FakeRobot robot;
+  pbd::test::FakeLandmarkSource landmarks;
+  pbd::test::FakeExecutor executor;  // keeps "moving" until stopped
+  pbd::test::FakeVoice voice;
+  Session session(robot, landmarks, executor, &voice, library);
+  session.addListener([&](const SessionEvent& e) {
+    if (e.response.command == Command::kSavePose && e.response.outcome == Response::Outcome::kDone)
+      robot.ee_pose[0].translation().z() += 0.05;
+  });
+  std::unique_ptr<Recognizer> recognizer;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
+  std::vector<std::string> said;
+  std::vector<std::string> rejected;  // hypotheses of the utterances not handed to the session
+  int expired = 0;
+  SessionDialog dialog(session);
+  VoiceDialogOptions options;
+  options.answer_timeout_seconds = 4.0;
+  VoiceSessionDriver driver(dialog, *recognizer, options, [&](const VoiceEvent& e) {
+    if (e.expired) ++expired;
+    if (e.response) {
+      said.push_back(e.response->sentence);
+      if (e.response->command == Command::kStopExecution) executor.finish(ExecutionReport::Outcome::kStopped);
+    } else if (!e.expired) {
+      rejected.push_back(e.utterance.recognition.hypothesis);
+    }
+  });
+  ASSERT_THAT(driver.listenWav(wav), IsOk());
+
+  EXPECT_THAT(said, ElementsAre("Created action 1.", "Right arm released.", "Saved pose 1.", "Saved pose 2.",
+                                "Right arm holding.", "Did you say execute action?", "Starting execution.",
+                                "Stopping execution.", "Did you say delete last pose?", "Delete last pose cancelled.",
+                                "Did you say delete all poses?", "No answer: delete all poses cancelled."));
+  EXPECT_EQ(rejected.size(), 1u) << "the sentence that is no answer";
+  EXPECT_EQ(expired, 1);
+  EXPECT_EQ(executor.starts, 1);
+  EXPECT_EQ(executor.stops, 1);
+  ASSERT_TRUE(session.snapshot().current_action.has_value());
+  EXPECT_EQ(session.snapshot().current_action->steps.size(), 2u);  // both saved poses kept
   EXPECT_FALSE(session.snapshot().question);
   EXPECT_FALSE(recognizer->answerExpected());
 }

@@ -25,9 +25,20 @@ inline std::string lower(std::string_view s) {
 
 inline constexpr double kNoiseFloorDbfs = -66.0;
 
-// `text` spoken with `voice` at `rate_wpm`, resampled to 16 kHz, `lead`/`tail` seconds
-// of silence around it, optional white noise at `snr_db` (negative: none), and the
-// noise floor. Fails the test (and returns empty audio) when synthesis fails.
+// 16 kHz `spoken` audio with `lead`/`tail` seconds of silence around it, optional white
+// noise at `snr_db` (negative: none), and the noise floor.
+inline AudioBuffer padded(const AudioBuffer& spoken, double snr_db, double lead, double tail, std::uint32_t seed) {
+  AudioBuffer out;
+  out.samples.assign(static_cast<std::size_t>(lead * kRecognizerSampleRate), 0);
+  out.samples.insert(out.samples.end(), spoken.samples.begin(), spoken.samples.end());
+  out.samples.resize(out.samples.size() + static_cast<std::size_t>(tail * kRecognizerSampleRate), 0);
+  if (snr_db >= 0) addNoiseAtSnr(&out, snr_db, seed);
+  addNoiseFloor(&out, kNoiseFloorDbfs, seed + 1000);
+  return out;
+}
+
+// `text` spoken with eSpeak NG `voice` at `rate_wpm`, resampled to 16 kHz, then
+// padded() as above. Fails the test (and returns empty audio) when synthesis fails.
 inline AudioBuffer spokenAudio(const std::string& text, const std::string& voice = "en-us", int rate_wpm = 175,
                                double snr_db = -1, double lead = 0.4, double tail = 0.6, std::uint32_t seed = 1) {
   SynthesizerOptions options;
@@ -37,14 +48,7 @@ inline AudioBuffer spokenAudio(const std::string& text, const std::string& voice
   const Status status = synthesize(text, options, &raw);
   EXPECT_TRUE(status.ok()) << status.message();
   if (!status.ok()) return {};
-  const AudioBuffer spoken = resample(raw, kRecognizerSampleRate);
-  AudioBuffer out;
-  out.samples.assign(static_cast<std::size_t>(lead * kRecognizerSampleRate), 0);
-  out.samples.insert(out.samples.end(), spoken.samples.begin(), spoken.samples.end());
-  out.samples.resize(out.samples.size() + static_cast<std::size_t>(tail * kRecognizerSampleRate), 0);
-  if (snr_db >= 0) addNoiseAtSnr(&out, snr_db, seed);
-  addNoiseFloor(&out, kNoiseFloorDbfs, seed + 1000);
-  return out;
+  return padded(resample(raw, kRecognizerSampleRate), snr_db, lead, tail, seed);
 }
 
 // Concatenates utterances (16 kHz).
