@@ -9,6 +9,10 @@ keep >= 98% of the built voices' tuning commands, then the fewest tuning non-com
 accepted, then the most eSpeak tuning commands kept, then the most lenient thresholds.
 The confirmation round (YES) is not recomputed: a command counts when it alone is heard.
 
+It then tries, under the same rule, one combined score in place of the word threshold:
+worst word + a * utterance ratio - b * the phone loop's own score per frame (how well the
+model fits the audio at all), over a grid of a, b and its threshold.
+
 Usage: scripts/speech_word_threshold.py TRIALS [TRIALS ...]
 """
 import json
@@ -29,7 +33,7 @@ def load(paths):
 
 
 def utterances(rows):
-    """(trial index, utterance, one word, words, silence, right command) per decoded utterance."""
+    """(trial index, utterance, one word, words, silence, right command, reference) per decoded utterance."""
     out = []
     for i, r in enumerate(rows):
         for u in r["utterances"]:
@@ -39,15 +43,16 @@ def utterances(rows):
                 continue  # no final state: out of grammar whatever the thresholds
             right = bool(r["expected"]) and u["hypothesis"].replace(" ", "_").startswith(r["expected"][:8])
             out.append((i, u["utterance_llr"], len(u["hypothesis"].split()) == 1, u["worst_word_llr"],
-                        u["silence_llr"], right))
+                        u["silence_llr"], right, u["reference_score"]))
     return out
 
 
-def evaluate(rows, utts, utt, single, word, sil):
+def evaluate(rows, utts, utt, single, word, sil, score=lambda u, w, ref: w):
+    """(built commands, eSpeak commands, non-commands accepted) with `score` >= `word`."""
     accepted = [0] * len(rows)
     right = [0] * len(rows)
-    for i, u, one, w, s, ok in utts:
-        if u >= (single if one else utt) and w >= word and s >= sil:
+    for i, u, one, w, s, ok, ref in utts:
+        if u >= (single if one else utt) and score(u, w, ref) >= word and s >= sil:
             accepted[i] += 1
             right[i] += ok
     built = espeak = false_accepts = 0
@@ -89,6 +94,17 @@ def main():
     print("(false accepts, -eSpeak commands, -built commands, utt, one word, word, silence), best first:")
     for b in best[:5]:
         print(b)
+    combined = []
+    for a in (0, 0.25, 0.5, 1.0, 2.0):
+        for b in (0, 0.5, 1.0):
+            for t in grid(-8.0, 0.0, 0.1):
+                built, espeak, fa = evaluate(rows, utts, -3.4, -1.8, t, -3.6, lambda u, w, ref: w + a * u - b * ref)
+                if built >= need:
+                    combined.append((fa, -espeak, -built, a, b, t))
+    combined.sort()
+    print("combined score w + a*u - b*ref: (false accepts, -eSpeak commands, -built commands, a, b, threshold):")
+    for c in combined[:5]:
+        print(c)
 
 
 if __name__ == "__main__":
