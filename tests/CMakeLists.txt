@@ -198,6 +198,7 @@ pbd_add_test(speech_tests SOURCES
   speech/synthesizer_test.cpp
   speech/cli_speech_test.cpp
   speech/session_voice_test.cpp
+  speech/speech_bench_test.cpp
   LIBS pbd::speech pbd_bench_speech
 )
 add_dependencies(speech_tests pbd)
