@@ -132,16 +132,63 @@ TEST(SessionByVoice, SpokenCommandsInAWavFileDriveTheSession) {
   EXPECT_EQ(voice.speaker_.lastError(), "");
 }
 
+// One line of what the person says in a confirmation dialog, and the silence after it.
+struct Line {
+  const char* text;
+  double pause_after;  // s
+};
+
+// A session (fakes for the robot, perception and the executor; a real action library
+// in a temporary directory) with the spoken dialog over it (answer timeout 4 s), which
+// hears one WAV and keeps what the session said.
+struct SpokenDialogRig {
+  SpokenDialogRig() : library(ActionLibrary::open(dir.file("actions.db"))) {
+    // SAVE POSE keeps no second copy of the last pose: the hand moves after each save, as
+    // a person demonstrating would.
+    session.addListener([this](const SessionEvent& e) {
+      if (e.response.command == Command::kSavePose && e.response.outcome == Response::Outcome::kDone)
+        robot.ee_pose[0].translation().z() += 0.05;
+    });
+  }
+  // Plays `parts` (16 kHz, in order) as one WAV file through the recognizer into the dialog.
+  void listen(const std::vector<AudioBuffer>& parts) {
+    const std::string wav = dir.file("dialog.wav");
+    ASSERT_THAT(writeWav(wav, fixture::concat(parts)), IsOk());
+    ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
+    SessionDialog dialog(session);
+    VoiceDialogOptions options;
+    options.answer_timeout_seconds = 4.0;
+    VoiceSessionDriver driver(dialog, *recognizer, options, [this](const VoiceEvent& e) {
+      if (e.expired) ++expired;
+      if (e.response) {
+        said.push_back(e.response->sentence);
+        // The fake executor reports a stop as soon as it is asked for one.
+        if (e.response->command == Command::kStopExecution) executor.finish(ExecutionReport::Outcome::kStopped);
+      } else if (!e.expired) {
+        rejected.push_back(e.utterance.recognition.hypothesis);
+      }
+    });
+    ASSERT_THAT(driver.listenWav(wav), IsOk());
+  }
+
+  pbd::test::TempDir dir;
+  ActionLibrary library;
+  pbd::test::FakeRobot robot;
+  pbd::test::FakeLandmarkSource landmarks;
+  pbd::test::FakeExecutor executor;  // keeps "moving" until stopped
+  pbd::test::FakeVoice voice;
+  Session session{robot, landmarks, executor, &voice, library};
+  std::unique_ptr<Recognizer> recognizer;
+  std::vector<std::string> said;      // the session's sentences, in order
+  std::vector<std::string> rejected;  // hypotheses of the utterances not handed to the session
+  int expired = 0;                    // questions that timed out
+};
+
 // Confirmation by voice (core/confirmation.h): DELETE LAST POSE asked back and
 // confirmed with YES, DELETE ALL POSES cancelled with NO, EXECUTE ACTION cancelled by
 // silence longer than the answer timeout; a stray NO with no question pending is not
 // even in the grammar then: ignored.
 TEST(SessionByVoice, SpokenDeletesAndExecutionWaitForYes) {
-  pbd::test::TempDir dir;
-  struct Line {
-    const char* text;
-    double pause_after;  // s of silence after it
-  };
   const std::vector<Line> script = {
       {"create new action", 0.8}, {"release right arm", 0.8}, {"save pose", 0.8}, {"save pose", 0.8},
       {"save pose", 0.8},         {"delete last pose", 0.8},  {"yes", 0.8},       {"delete all poses", 0.8},
@@ -151,36 +198,14 @@ TEST(SessionByVoice, SpokenDeletesAndExecutionWaitForYes) {
   for (std::size_t i = 0; i < script.size(); ++i)
     parts.push_back(fixture::spokenAudio(script[i].text, "en-us", 175, 20.0, i == 0 ? 0.5 : 0.0, script[i].pause_after,
                                          static_cast<std::uint32_t>(200 + i)));
-  const std::string wav = dir.file("confirm.wav");
-  ASSERT_THAT(writeWav(wav, fixture::concat(parts)), IsOk());
-
-  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
-  pbd::test::FakeRobot robot;
-  pbd::test::FakeLandmarkSource landmarks;
-  pbd::test::FakeExecutor executor;
-  pbd::test::FakeVoice voice;
-  Session session(robot, landmarks, executor, &voice, library);
-  // SAVE POSE keeps no second copy of the last pose: the hand moves after each save, as a
-  // person demonstrating would.
-  session.addListener([&](const SessionEvent& e) {
-    if (e.response.command == Command::kSavePose && e.response.outcome == Response::Outcome::kDone)
-      robot.ee_pose[0].translation().z() += 0.05;
-  });
-  std::unique_ptr<Recognizer> recognizer;
-  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
-  std::vector<std::string> said;
-  int expired = 0, ignored = 0;
-  SessionDialog dialog(session);
-  VoiceDialogOptions options;
-  options.answer_timeout_seconds = 4.0;
-  VoiceSessionDriver driver(dialog, *recognizer, options, [&](const VoiceEvent& e) {
-    if (e.expired) ++expired;
-    if (e.response)
-      said.push_back(e.response->sentence);
-    else
-      ++ignored;
-  });
-  ASSERT_THAT(driver.listenWav(wav), IsOk());
+  SpokenDialogRig rig;
+  rig.listen(parts);
+  const auto& said = rig.said;
+  const auto& session = rig.session;
+  const auto& executor = rig.executor;
+  const auto& recognizer = rig.recognizer;
+  const int expired = rig.expired;
+  const int ignored = static_cast<int>(rig.rejected.size());
 
   EXPECT_THAT(said, ElementsAre("Created action 1.", "Right arm released.", "Saved pose 1.", "Saved pose 2.",
                                 "Saved pose 3.", "Did you say delete last pose?", "Last pose deleted.",
@@ -201,11 +226,6 @@ TEST(SessionByVoice, SpokenDeletesAndExecutionWaitForYes) {
 // cancelled by a spoken NO, DELETE ALL POSES followed by speech that is no answer (not
 // heard as one) and then silence past the timeout: cancelled, nothing deleted.
 TEST(SessionByVoice, ABuiltVoiceAnswersYesNoAndSomethingElse) {
-  pbd::test::TempDir dir;
-  struct Line {
-    const char* text;
-    double pause_after;  // s of silence after it
-  };
   const std::vector<Line> script = {
       {"create new action", 0.8}, {"release right arm", 0.8},   {"save pose", 0.8},        {"save pose", 0.8},
       {"hold right arm", 0.8},    {"execute action", 0.8},      {"yes", 0.8},              {"stop execution", 0.8},
@@ -219,37 +239,14 @@ TEST(SessionByVoice, ABuiltVoiceAnswersYesNoAndSomethingElse) {
     parts.push_back(fixture::padded(spoken, -1, i == 0 ? 0.5 : 0.0, script[i].pause_after,
                                     static_cast<std::uint32_t>(300 + i)));
   }
-  const std::string wav = dir.file("built_voice.wav");
-  ASSERT_THAT(writeWav(wav, fixture::concat(parts)), IsOk());
-
-  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
-  pbd::test::FakeRobot robot;
-  pbd::test::FakeLandmarkSource landmarks;
-  pbd::test::FakeExecutor executor;  // keeps "moving" until stopped
-  pbd::test::FakeVoice voice;
-  Session session(robot, landmarks, executor, &voice, library);
-  session.addListener([&](const SessionEvent& e) {
-    if (e.response.command == Command::kSavePose && e.response.outcome == Response::Outcome::kDone)
-      robot.ee_pose[0].translation().z() += 0.05;
-  });
-  std::unique_ptr<Recognizer> recognizer;
-  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
-  std::vector<std::string> said;
-  std::vector<std::string> rejected;  // hypotheses of the utterances not handed to the session
-  int expired = 0;
-  SessionDialog dialog(session);
-  VoiceDialogOptions options;
-  options.answer_timeout_seconds = 4.0;
-  VoiceSessionDriver driver(dialog, *recognizer, options, [&](const VoiceEvent& e) {
-    if (e.expired) ++expired;
-    if (e.response) {
-      said.push_back(e.response->sentence);
-      if (e.response->command == Command::kStopExecution) executor.finish(ExecutionReport::Outcome::kStopped);
-    } else if (!e.expired) {
-      rejected.push_back(e.utterance.recognition.hypothesis);
-    }
-  });
-  ASSERT_THAT(driver.listenWav(wav), IsOk());
+  SpokenDialogRig rig;
+  rig.listen(parts);
+  const auto& said = rig.said;
+  const auto& session = rig.session;
+  const auto& executor = rig.executor;
+  const auto& recognizer = rig.recognizer;
+  const auto& rejected = rig.rejected;
+  const int expired = rig.expired;
 
   EXPECT_THAT(said, ElementsAre("Created action 1.", "Right arm released.", "Saved pose 1.", "Saved pose 2.",
                                 "Right arm holding.", "Did you say execute action?", "Starting execution.",
