@@ -11,7 +11,10 @@ The confirmation round (YES) is not recomputed: a command counts when it alone i
 
 It then tries, under the same rule, one combined score in place of the word threshold:
 worst word + a * utterance ratio - b * the phone loop's own score per frame (how well the
-model fits the audio at all), over a grid of a, b and its threshold.
+model fits the audio at all), over a grid of a, b and its threshold. Last, two extra
+rejections on top of the four thresholds: duration sanity (the command's frames per phone
+of its pronunciation inside [lo, hi]: speech far faster or slower than a speaker says the
+command) and a floor on the n-best margin (the best command's lead over the next one).
 
 Usage: scripts/speech_word_threshold.py TRIALS [TRIALS ...]
 """
@@ -33,7 +36,8 @@ def load(paths):
 
 
 def utterances(rows):
-    """(trial index, utterance, one word, words, silence, right command, reference) per decoded utterance."""
+    """(trial index, utterance, one word, words, silence, right command, reference, extras) per decoded
+    utterance; extras holds the frames per phone and the n-best margin."""
     out = []
     for i, r in enumerate(rows):
         for u in r["utterances"]:
@@ -43,16 +47,18 @@ def utterances(rows):
                 continue  # no final state: out of grammar whatever the thresholds
             right = bool(r["expected"]) and u["hypothesis"].replace(" ", "_").startswith(r["expected"][:8])
             out.append((i, u["utterance_llr"], len(u["hypothesis"].split()) == 1, u["worst_word_llr"],
-                        u["silence_llr"], right, u["reference_score"]))
+                        u["silence_llr"], right, u["reference_score"],
+                        {"frames_per_phone": u["frames_per_phone"], "margin": u["margin"]}))
     return out
 
 
-def evaluate(rows, utts, utt, single, word, sil, score=lambda u, w, ref: w):
-    """(built commands, eSpeak commands, non-commands accepted) with `score` >= `word`."""
+def evaluate(rows, utts, utt, single, word, sil, score=lambda u, w, ref: w, extra=lambda x: True):
+    """(built commands, eSpeak commands, non-commands accepted) with `score` >= `word` and `extra`
+    true of the utterance's extras."""
     accepted = [0] * len(rows)
     right = [0] * len(rows)
-    for i, u, one, w, s, ok, ref in utts:
-        if u >= (single if one else utt) and score(u, w, ref) >= word and s >= sil:
+    for i, u, one, w, s, ok, ref, extras in utts:
+        if u >= (single if one else utt) and score(u, w, ref) >= word and s >= sil and extra(extras):
             accepted[i] += 1
             right[i] += ok
     built = espeak = false_accepts = 0
@@ -105,6 +111,24 @@ def main():
     print("combined score w + a*u - b*ref: (false accepts, -eSpeak commands, -built commands, a, b, threshold):")
     for c in combined[:5]:
         print(c)
+    extras = []
+    for utt in grid(-3.4, -2.2, 0.2):
+        for single in grid(-1.8, -1.0, 0.2):
+            for word in grid(-4.4, -2.8, 0.2):
+                for lo in [0] + grid(6.0, 8.0, 0.2):
+                    for hi in (16, 18, 20, math.inf):
+                        for margin in (-math.inf, 0.5, 1.0, 1.5):
+                            keep = lambda x: lo <= x["frames_per_phone"] <= hi and x["margin"] >= margin
+                            b, e, fa = evaluate(rows, utts, utt, single, word, -3.6, extra=keep)
+                            if b >= need:
+                                extras.append((fa, -e, -b, utt, single, word, lo, hi, margin))
+    extras.sort()
+    print("frames per phone in [lo, hi] and margin >= m: (false accepts, -eSpeak commands, -built commands,"
+          " utt, one word, word, lo, hi, m), best first:")
+    for x in extras[:5]:
+        print(x)
+    every = [x for x in extras if -x[2] == built_total]
+    print("the same keeping every built-voice command:", every[0] if every else None)
 
 
 if __name__ == "__main__":
