@@ -95,7 +95,7 @@ target_link_libraries(pbd_serve PRIVATE pbd_ros_config)
 if(TARGET pbd::ros)
   target_link_libraries(pbd_serve PRIVATE pbd::ros)
 endif()
-target_sources(pbd PRIVATE cmd_serve.cpp)
+target_sources(pbd PRIVATE cmd_serve.cpp collision_check_flag.cpp)
 target_link_libraries(pbd PRIVATE pbd_serve)
 
 # The simulated PR2 + world + real perception, wired: `pbd demo-script`,

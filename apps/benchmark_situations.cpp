@@ -94,7 +94,12 @@ Status SituationMaker::create(const SimRigOptions& rig, const SituationOptions& 
   if (!options.IsValid(&why)) return Status::Error("situation options: " + why);
   std::unique_ptr<SituationMaker> m(new SituationMaker());
   m->impl_->options = options;
+  // Reach alone decides a draw, whatever the rig's collision checking: the draws are planned
+  // without a collision scene (none exists before the situation does), so a checked rig
+  // would be refused for that on every draw and keep the first, and checked and unchecked
+  // runs of one seed would draw different situations.
   m->impl_->executor = rig.executor;
+  m->impl_->executor.collision_aware = false;
   m->impl_->tool_offset = rig.world.tool_offset;
   if (Status s = sim::SimRobot::create(rig.robot, &m->impl_->robot); !s) return s;
   for (Arm arm : kArms) {

@@ -31,7 +31,7 @@ struct BenchmarkFlags {
   int clutter = 4;  // at most this many clutter objects (0: none)
   std::string artifacts = "all";
   double thread_capture = apps::TaskBenchmarkOptions{}.thread_capture;
-  bool collision_check = false;
+  bool collision_check = apps::TaskBenchmarkOptions{}.rig.executor.collision_aware;
   bool no_arm_contact = false;
   Shard shard;                  // run only part I of N of the situations (shard.h)
   nlohmann::json shard_config;  // the options a partial records (shardConfig)
@@ -71,6 +71,7 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
   o.thread_capture = f.thread_capture;
   o.arm_contact = !f.no_arm_contact;
   o.rig.executor.collision_aware = f.collision_check;
+  warnIfUnchecked(f.collision_check);
   int units = 0;  // tasks x situations of the whole run, for a shard's partial
   if (f.shard.sharded()) {
     if (!f.svg.empty())
@@ -144,7 +145,7 @@ void registerBenchmarkCommands(CLI::App& app) {
   tasks->add_flag("--no-arm-contact", flags->no_arm_contact,
                   "MuJoCo: only the grippers touch the world (the arm links pass through objects, as before "
                   "whole-arm contact); default: every arm link touches objects");
-  tasks->add_flag("--collision-check", flags->collision_check, std::string(kCollisionCheckHelp) + " (default off)");
+  addCollisionCheckFlag(tasks, &flags->collision_check);
   addShardFlag(tasks, &flags->shard, "situations (task by task: all of task 1's, then task 2's, ...)");
   tasks->callback([flags, tasks] {
     flags->shard_config = shardConfig(*tasks);

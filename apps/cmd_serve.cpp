@@ -46,7 +46,7 @@ struct ServeOptions {
   std::vector<std::string> allow_hosts;
   std::string gui_dir = dataDir(DataKind::kGui);
   bool json = false;
-  bool collision_check = false;
+  bool collision_check = serve::ServeStackOptions{}.collision_check;
 
   // --speech: listen and speak.
   bool speech = false;
@@ -199,6 +199,7 @@ void runServe(const ServeOptions& o) {
   so.voice = speech_parts.voice.get();
   so.microphone = o.speech;
   so.collision_check = o.collision_check;
+  warnIfUnchecked(o.collision_check);
   std::unique_ptr<serve::ServeStack> stack;
   if (Status s = serve::ServeStack::create(so, &stack); !s) throw std::runtime_error(s.message());
   serve::HttpServer server(stack->api(), ho);
@@ -268,7 +269,7 @@ void registerServeCommand(CLI::App& app) {
                   "--robot ros: seconds to wait for the master and each of the robot's topics, actions and services")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--collision-check", o->collision_check, std::string(kCollisionCheckHelp) + " (default off)");
+  addCollisionCheckFlag(cmd, &o->collision_check);
   cmd->add_option("--port", o->port, "TCP port (0 picks a free one)")->capture_default_str()->check(CLI::Range(0, 65535));
   cmd->add_option("--bind", o->bind, "Address to listen on; anything but loopback needs --token")->capture_default_str();
   cmd->add_option("--token", o->token, "Secret every API request must carry (Bearer header or ?token=)");

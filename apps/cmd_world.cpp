@@ -46,7 +46,7 @@ struct WorldFlags {
   bool quiet = false;
   double grasp_align_deg = 20.0;
   bool no_grasp_centering = false;
-  // Defaults as SimRigOptions' (ICP refinement on, collision checking off).
+  // Defaults as SimRigOptions' (ICP refinement on, collision checking on).
   bool refine = apps::SimRigOptions{}.refine_objects;
   bool collision_check = apps::SimRigOptions{}.executor.collision_aware;
   std::string physics = "kinematic";
@@ -85,6 +85,7 @@ apps::SimRigOptions rigOptions(const WorldFlags& f) {
   o.world.center_on_grasp = !f.no_grasp_centering;
   o.refine_objects = f.refine;
   o.executor.collision_aware = f.collision_check;
+  warnIfUnchecked(f.collision_check);
   o.executor.relax_free_dimensions = f.relax;
   o.executor.follow_recorded_motions = f.motion;
   const auto switching = armSwitchingFromString(f.arm_switching);
@@ -445,8 +446,7 @@ void addCommon(CLI::App* c, WorldFlags& f) {
               std::string("Refine the matched object landmarks with ICP; --no-refine uses the boxes seen now, the "
                           "paper's behaviour (default ") +
                   (f.refine ? "on" : "off") + ")");
-  c->add_flag("--collision-check,!--no-collision-check", f.collision_check,
-              std::string(kCollisionCheckHelp) + " (default " + (f.collision_check ? "on" : "off") + ")");
+  addCollisionCheckFlag(c, &f.collision_check);
   c->add_flag("--relax,!--no-relax", f.relax,
               std::string("Relaxed relativity: steps with free dimensions choose them by relaxed IK; --no-relax "
                           "executes every step at its demonstrated pose, the paper's representation (default ") +

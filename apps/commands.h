@@ -4,16 +4,22 @@
 
 namespace CLI {
 class App;
+class Option;
 }
 
 namespace pbd::cli {
 
 // `--collision-check` on every command that moves an arm (execute, trial, serve, benchmark
 // tasks): collision-aware IK and the checked moves between keyframes
-// (execution/keyframe_executor.h); off by default (apps/sim_pipeline.h says why).
+// (execution/keyframe_executor.h); on by default, `--no-collision-check` turns it off.
 inline constexpr const char* kCollisionCheckHelp =
     "Check the motion: collision-aware IK per step and every move between keyframes against the table, the objects "
     "seen and the other arm; a colliding move is re-planned or refused naming step, arm, link and obstacle";
+// Adds `--collision-check,!--no-collision-check` to `cmd`, bound to *on (its value now is
+// the default the help shows). apps/collision_check_flag.cpp.
+CLI::Option* addCollisionCheckFlag(CLI::App* cmd, bool* on);
+// With checking off, a warning on stderr that the motion is not checked.
+void warnIfUnchecked(bool on);
 
 // Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;

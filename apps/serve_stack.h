@@ -13,6 +13,7 @@
 #include <string>
 
 #include "pbd/core/status.h"
+#include "pbd/planning/config.h"
 
 namespace pbd {
 class Session;
@@ -55,10 +56,11 @@ struct ServeStackOptions {
   // so. Default false.
   bool microphone = false;
   // Collision checking of the executor (collision-aware IK and checked moves between
-  // keyframes, execution/keyframe_executor.h), for both robots. Default false, as
-  // apps::SimRigOptions (why: there); on "ros" the scene is the robot's own body and every
-  // object landmark seen now (no table box: the real table's extent is not known to pbd).
-  bool collision_check = false;
+  // keyframes, execution/keyframe_executor.h), for both robots. Default on whenever the
+  // collision world is built, as apps::SimRigOptions; on "ros" the scene is the robot's
+  // own body and every object landmark seen now (no table box: the real table's extent
+  // is not known to pbd).
+  bool collision_check = PBD_WITH_COLLISION != 0;
   bool IsValid(std::string* error) const;
 };
 

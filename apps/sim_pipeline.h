@@ -23,6 +23,7 @@
 #include "pbd/execution/icp_refiner.h"
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/perception/frame_landmark_source.h"
+#include "pbd/planning/config.h"
 #include "pbd/sim/config.h"
 #include "pbd/sim/sim_robot.h"
 #include "pbd/sim/sim_world.h"
@@ -73,12 +74,15 @@ struct SimRigOptions {
   // IK and the checked moves between keyframes), SimRig gives it the collision scene
   // (ExecutionWorld): the PR2 model of `robot.urdf_path` with the torso at
   // robot.torso_height, and the table top as a box named "table" (the scene's table, its
-  // thickness); the executor adds every object landmark seen now. It stays off by default
-  // because with it the push example is refused (datasets/examples/push, 0/5 checked
-  // against 5/5 unchecked: step 2's keyframe has the fingers within the margin of the
-  // sponge, which contact intent does not yet allow there); pick_place is 5/5 either way
-  // since the lifted keyframes (docs/safety.md).
-  ExecutorOptions executor;
+  // thickness); the executor adds every object landmark seen now. On by default here
+  // whenever the collision world is built (ExecutorOptions' own default is off, for
+  // callers without a scene): docs/safety.md has the examples and the 12 tasks with it
+  // on against off.
+  ExecutorOptions executor = [] {
+    ExecutorOptions e;
+    e.collision_aware = PBD_WITH_COLLISION != 0;
+    return e;
+  }();
   // Refine matched object landmarks with ICP (execution/icp_refiner.h, DESIGN.md
   // Execution step 3). Default true, because it measured at least as well as the boxes
   // perception finds now (the paper's behaviour): `pbd trial` of

@@ -47,7 +47,7 @@ void add(std::vector<std::string>* names, const std::string& name) {
   if (std::find(names->begin(), names->end(), name) == names->end()) names->push_back(name);
 }
 
-// One arm's contacts, step by step.
+// One arm's derived contacts, step by step (edits not applied).
 void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& options, StepContacts* out) {
   const std::size_t a = static_cast<std::size_t>(arm);
   bool holding = false;
@@ -70,17 +70,31 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
     } else if (!holding) {
       const bool goes_on = !pushing.empty() && std::abs(tool.z() - from.z()) <= options.contact_distance;
       if (!goes_on) pushing.clear();
-      if (pushing.empty())
-        if (const Landmark* object = nearestObject(action, from, tool, options.contact_distance)) pushing = object->name;
+      if (pushing.empty()) {
+        if (const Landmark* object = nearestObject(action, from, tool, options.contact_distance)) {
+          pushing = object->name;
+          // The push starts at the previous keyframe: the hand stands against the object
+          // there (and the move to it arrives there), so that step may touch it too.
+          if (k > 0) add(&(*out)[k - 1][a], pushing);
+        }
+      }
       if (!pushing.empty()) {
         add(&names, pushing);
         add(&names, kTableContact);
       }
     }
-    if (state.contacts) names = *state.contacts;  // edited: the person's list wins
-    std::sort(names.begin(), names.end());
-    names.erase(std::unique(names.begin(), names.end()), names.end());
   }
+}
+
+// The person's edited lists win; every list sorted, without repeats.
+void applyEdits(const Action& action, StepContacts* out) {
+  for (std::size_t k = 0; k < action.steps.size(); ++k)
+    for (Arm arm : kArms) {
+      std::vector<std::string>& names = (*out)[k][static_cast<std::size_t>(arm)];
+      if (const auto& edited = action.steps[k].arm(arm).contacts) names = *edited;
+      std::sort(names.begin(), names.end());
+      names.erase(std::unique(names.begin(), names.end()), names.end());
+    }
 }
 
 }  // namespace
@@ -95,6 +109,7 @@ bool ContactIntentOptions::IsValid(std::string* error) const {
 StepContacts deriveIntendedContacts(const Action& action, const ContactIntentOptions& options) {
   StepContacts out(action.steps.size());
   for (Arm arm : kArms) deriveArm(action, arm, options, &out);
+  applyEdits(action, &out);
   return out;
 }
 

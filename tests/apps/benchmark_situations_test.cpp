@@ -73,7 +73,7 @@ TEST(BenchmarkSituations, ProtocolWordsAndWideRangesOfEveryTask) {
 // situation in both calls (so both landmark modes see one arrangement).
 TEST(BenchmarkSituations, WideDrawsAreReachableAndFartherThanNarrow) {
   const BenchmarkTask task = loadTask("1");
-  SimRigOptions rig;
+  SimRigOptions rig = TaskBenchmarkOptions{}.rig;  // as the benchmark runs (checking off)
   const Action action = demonstrateIn(task, rig);
   ASSERT_FALSE(action.steps.empty());
   SituationOptions wide, narrow;
@@ -118,7 +118,7 @@ TEST(BenchmarkSituations, WideDrawsAreReachableAndFartherThanNarrow) {
 // reachable and the situation is refused with the reason.
 TEST(BenchmarkSituations, UnreachableDrawsAreExcludedAndCounted) {
   BenchmarkTask task = loadTask("1");
-  SimRigOptions rig;
+  SimRigOptions rig = TaskBenchmarkOptions{}.rig;  // as the benchmark runs (checking off)
   const Action action = demonstrateIn(task, rig);
   ASSERT_FALSE(action.steps.empty());
   sim::World far = task.world;
@@ -131,6 +131,11 @@ TEST(BenchmarkSituations, UnreachableDrawsAreExcludedAndCounted) {
   std::unique_ptr<SituationMaker> maker;
   ASSERT_THAT(SituationMaker::create(rig, o, &maker), IsOk());
   Situation s;
+  EXPECT_THAT(maker->make(far, action, 1000, &s), IsErrorWith(HasSubstr("none of 5 draws is reachable")));
+  // A collision-checked rig draws by reach alone too: the same draws are refused.
+  SimRigOptions checked = rig;
+  checked.executor.collision_aware = true;
+  ASSERT_THAT(SituationMaker::create(checked, o, &maker), IsOk());
   EXPECT_THAT(maker->make(far, action, 1000, &s), IsErrorWith(HasSubstr("none of 5 draws is reachable")));
   // The narrow ranges of the same scene are reachable on the first draw.
   o.protocol = Protocol::kNarrow;
@@ -208,7 +213,9 @@ TEST(BenchmarkSituations, HeadTargetChangesTheViewpoint) {
 // disabled and the limitation stated in docs/results.md rather than the test weakened.
 void runPartialView(bool check_icp) {
   const BenchmarkTask task = loadTask("1");
-  SimRigOptions rig;  // the kinematic world: grasp and place by rule, fast
+  // The benchmark's rig (checking off, as the benchmark runs); the kinematic world: grasp
+  // and place by rule, fast.
+  SimRigOptions rig = TaskBenchmarkOptions{}.rig;
   rig.camera_noise = false;
   rig.world.center_on_grasp = false;
   rig.world.max_align_deg = 0.0;

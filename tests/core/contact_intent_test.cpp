@@ -49,6 +49,7 @@ TEST(ContactIntent, APushMayTouchItsObjectAndTheTableUntilTheHandLeaves) {
                               down({0.6, -0.22, 0.745}), down({0.6, -0.12, 0.745}), down({0.6, -0.12, 0.9})});
   const StepContacts c = deriveIntendedContacts(a);
   EXPECT_EQ(c[0][0], Names{});
+  EXPECT_EQ(c[1][0], Names{"sponge"});  // where the push starts: beside the sponge, not the table
   EXPECT_EQ(c[2][0], (Names{"sponge", "table"}));  // the hand's line meets the sponge's box
   EXPECT_EQ(c[3][0], (Names{"sponge", "table"}));  // the push goes on at its height
   EXPECT_EQ(c[4][0], (Names{"sponge", "table"}));
@@ -65,6 +66,11 @@ TEST(ContactIntent, AnEditedListWinsAndDescribesItself) {
   const StepContacts c = deriveIntendedContacts(a);
   EXPECT_EQ(c[0][0], Names{"table"});
   EXPECT_EQ(c[1][0], Names{});
+  // An edited push start keeps its list: the push's own derivation does not add to it.
+  Action push = withSteps({down({0.6, -0.42, 0.745}), down({0.6, -0.32, 0.745})});
+  push.steps[0].arm(Arm::kRight).contacts = Names{};
+  EXPECT_EQ(deriveIntendedContacts(push)[0][0], Names{});
+  EXPECT_EQ(deriveIntendedContacts(push)[1][0], (Names{"sponge", "table"}));
   EXPECT_EQ(describeContacts({"sponge", "table"}), "sponge, table");
   EXPECT_EQ(describeContacts({}), "nothing");
   ContactIntentOptions o;

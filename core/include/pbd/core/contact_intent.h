@@ -10,7 +10,10 @@
 //   object's recorded box: that object and the table. A push goes on through the next
 //   steps that keep the gripper and stay at the push's height (the tool point within
 //   contact_distance of the previous step's height): the object moves with the hand, so
-//   its recorded box says nothing about them.
+//   its recorded box says nothing about them. The step where a push starts (the previous
+//   one) may touch its object too: the hand stands against it there, and the move to it
+//   (the approach) ends there; the table is not added there, so the approach keeps the
+//   margin from the table.
 // Names are the action's landmark names and kTableContact. An arm state whose contacts
 // were edited (ArmState::contacts set) keeps its list.
 #pragma once
