@@ -74,8 +74,12 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
         if (const Landmark* object = nearestObject(action, from, tool, options.contact_distance)) {
           pushing = object->name;
           // The push starts at the previous keyframe: the hand stands against the object
-          // there (and the move to it arrives there), so that step may touch it too.
-          if (k > 0) add(&(*out)[k - 1][a], pushing);
+          // there, at the push's height just above the table (the push example's fingertips
+          // within the 1 cm margin of the table top there), so that step may touch both.
+          if (k > 0) {
+            add(&(*out)[k - 1][a], pushing);
+            add(&(*out)[k - 1][a], kTableContact);
+          }
         }
       }
       if (!pushing.empty()) {

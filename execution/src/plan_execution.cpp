@@ -213,12 +213,6 @@ struct CollisionScene {
 #if PBD_WITH_COLLISION
   std::unique_ptr<planning::CollisionWorld> world;
   std::array<std::unique_ptr<planning::ArmCollisionChecker>, 2> checkers;
-  // Per arm: the chain with its fingers open (the same kinematics, the open gripper's
-  // shapes) and its checker; null when ExecutorOptions::model_open_fingers is off.
-  std::array<std::unique_ptr<planning::ChainModel>, 2> open_chains;
-  std::array<std::unique_ptr<planning::ArmCollisionChecker>, 2> open_checkers;
-  // Per arm, per step: the fingers are open at the keyframe or on the move into it.
-  std::array<std::vector<bool>, 2> open;
   std::array<std::vector<std::string>, 2> held;  // per arm, per step
   // Per arm, per step: what the step may touch, seen names (held object, intended contacts).
   std::array<std::vector<std::vector<std::string>>, 2> allowed;
@@ -226,42 +220,6 @@ struct CollisionScene {
   std::vector<double> values;
 #endif
 };
-
-// Per step: whether the arm's gripper is open at step k or at the step before (the
-// gripper moves at a keyframe, so both states occur there; step 0's start is taken to
-// be step 0's state, as heldObjects does).
-std::vector<bool> openAtSteps(const Action& action, Arm arm) {
-  std::vector<bool> open(action.steps.size());
-  for (std::size_t k = 0; k < action.steps.size(); ++k)
-    open[k] = action.steps[k].arm(arm).gripper == GripperState::kOpen ||
-              action.steps[k == 0 ? 0 : k - 1].arm(arm).gripper == GripperState::kOpen;
-  return open;
-}
-
-// The open-finger chain and checker of one arm (ChainModel::OffPath::kUpper), extracted
-// from the scene's robot between the arm chain's own base and tip links.
-Status addOpenFingerModel(Arm arm, const planning::ChainModel& chain, const planning::RobotModel& robot,
-                          CollisionScene* scene) {
-  auto open = std::make_unique<planning::ChainModel>();
-  if (Status s = planning::ChainModel::extract(robot, chain.baseLink(), chain.tipLink(), open.get(),
-                                               planning::ChainModel::Limits::kHard,
-                                               planning::ChainModel::OffPath::kUpper);
-      !s)
-    return Status::Error("the open-finger model: " + s.message());
-  if (open->numJoints() != chain.numJoints() || open->attachedShapes().size() != chain.attachedShapes().size())
-    return Status::Error("the open-finger model: the scene's robot has another chain from '" + chain.baseLink() +
-                         "' to '" + chain.tipLink() + "' than the arm's");
-  scene->open_checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*scene->world, *open);
-  scene->open_chains[idx(arm)] = std::move(open);
-  return Status::Ok();
-}
-
-// The checker of `arm` for step k and the move into it: the open-finger one where the
-// fingers are open, else the arm's own.
-planning::ArmCollisionChecker& stepChecker(CollisionScene& scene, Arm arm, std::size_t k) {
-  const std::size_t a = idx(arm);
-  return scene.open_checkers[a] && scene.open[a][k] ? *scene.open_checkers[a] : *scene.checkers[a];
-}
 
 Status buildCollisionScene(const Action& action, const std::vector<Landmark>& seen,
                            const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options,
@@ -300,10 +258,6 @@ Status buildCollisionScene(const Action& action, const std::vector<Landmark>& se
                                      [](const ObstacleBox& o) { return o.name == kTableContact; });
   for (Arm arm : kArms) {
     scene->checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*scene->world, *arms[idx(arm)].chain);
-    scene->open[idx(arm)] = openAtSteps(action, arm);
-    if (options.model_open_fingers)
-      if (Status s = addOpenFingerModel(arm, *arms[idx(arm)].chain, *w.robot, scene); !s)
-        return refuse(bad_scene, "collision scene: " + s.message(), failure);
     // The gripper is taken to start open unless the first step's arm state says it
     // already holds something (closed before and at step 1).
     scene->held[idx(arm)] = heldObjects(action, arm, seen, matched, out.targets, action.steps.front().arm(arm).gripper);
@@ -359,14 +313,13 @@ Status prepareQuery(std::size_t k, Arm arm, const std::array<Eigen::VectorXd, 2>
     if (Status s = scene.world->setJointPositions(joints); !s)
       return refuse(ExecutionFailure::kCollisionScene, "collision scene: " + s.message(), failure);
     query->held = scene.held[idx(arm)][k];
-    planning::ArmCollisionChecker& checker = stepChecker(scene, arm, k);
+    planning::ArmCollisionChecker& checker = *scene.checkers[idx(arm)];
     const std::vector<std::string>& allowed = scene.allowed[idx(arm)][k];
     checker.setIgnoredObjects(allowed);
     std::vector<double> v = scene.values;
     for (int j = 0; j < seed[idx(other)].size(); ++j) v.push_back(seed[idx(other)][j]);
     std::string allowed_text;
     for (const auto& a : allowed) allowed_text += a + '\n';
-    if (scene.open_checkers[idx(arm)] && scene.open[idx(arm)][k]) allowed_text += "(fingers open)";
     query->signature = roundedSignature(v) ^ std::hash<std::string>{}(allowed_text);
     query->solve = [&solver, &checker, target = query->in_chain](const Eigen::VectorXd& s) {
       return planning::solveCollisionFree(solver, checker, target, s);
@@ -662,7 +615,6 @@ Status timeKeyframes(const std::array<Eigen::VectorXd, 2>& start, const std::arr
 // body (checkTwoArmPath places both arms), and each chain's joint reach.
 struct PathCheckers {
   std::array<std::unique_ptr<planning::ArmCollisionChecker>, 2> checkers;
-  std::array<std::unique_ptr<planning::ArmCollisionChecker>, 2> open_checkers;  // null without the open model
   std::array<Eigen::VectorXd, 2> reach;
 };
 
@@ -675,12 +627,6 @@ PathCheckers makePathCheckers(const std::array<ArmKinematics, 2>& arms, const Co
     p.checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*scene.world, *arms[idx(arm)].chain);
     p.checkers[idx(arm)]->setExcludedLinks(other_links);
     p.reach[idx(arm)] = planning::jointReach(*arms[idx(arm)].chain);
-    if (const auto& open = scene.open_chains[idx(arm)]) {
-      p.open_checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*scene.world, *open);
-      p.open_checkers[idx(arm)]->setExcludedLinks(other_links);
-      // The open fingers reach farther from the wrist: the larger reach bounds both models.
-      p.reach[idx(arm)] = p.reach[idx(arm)].cwiseMax(planning::jointReach(*open));
-    }
   }
   return p;
 }
@@ -707,11 +653,7 @@ SegmentCheck checkMove(std::size_t k, const ExecutorOptions& options, const Coll
   SegmentCheck check;
   check.step = static_cast<int>(k);
   check.allowed = allowedOnMove(scene, k);
-  std::array<planning::ArmCollisionChecker*, 2> checkers{};
-  for (std::size_t a = 0; a < 2; ++a) {
-    checkers[a] = p.open_checkers[a] && scene.open[a][k] ? p.open_checkers[a].get() : p.checkers[a].get();
-    checkers[a]->setIgnoredObjects(check.allowed[a]);
-  }
+  for (int a = 0; a < 2; ++a) p.checkers[static_cast<std::size_t>(a)]->setIgnoredObjects(check.allowed[static_cast<std::size_t>(a)]);
   const int first = stepKeyframe(plan, static_cast<int>(k) - 1), last = stepKeyframe(plan, static_cast<int>(k));
   planning::PathCheckOptions po;
   po.max_point_step = options.path_step;
@@ -722,7 +664,7 @@ SegmentCheck checkMove(std::size_t k, const ExecutorOptions& options, const Coll
     for (std::size_t i = 0; i < pieces; ++i) {
       const std::array<Eigen::VectorXd, 2> from = {points[0][i], points[1][i]}, to = {points[0][i + 1], points[1][i + 1]};
       const planning::PathCheckResult r =
-          planning::checkTwoArmPath(checkers, p.reach, from, to, po);
+          planning::checkTwoArmPath({p.checkers[0].get(), p.checkers[1].get()}, p.reach, from, to, po);
       check.samples += r.samples;
       if (r.clear()) continue;
       check.outcome = SegmentCheck::Outcome::kCollides;
@@ -760,8 +702,7 @@ using ArmPair = std::array<Eigen::VectorXd, 2>;
 // solution seeded by its configuration there, so rising and descending are short), the
 // other arm at its configuration at that end. False when one has no solution.
 bool liftedRoute(Arm arm, double lift, const std::vector<ArmPair>& over, const std::array<ArmKinematics, 2>& arms,
-                 planning::IkSolver& solver, planning::ArmCollisionChecker& checker, CollisionScene& scene,
-                 std::vector<ArmPair>* route) {
+                 planning::IkSolver& solver, CollisionScene& scene, std::vector<ArmPair>* route) {
   const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
   const ArmKinematics& k = arms[idx(arm)];
   planning::ChainData data(*k.chain);
@@ -771,7 +712,7 @@ bool liftedRoute(Arm arm, double lift, const std::vector<ArmPair>& over, const s
     Pose raised = k.chain_base * data.tip;
     raised.translation().z() += lift;
     if (!placeOtherArm(arm, end[idx(other)], arms, scene)) return false;
-    const planning::IkResult r = planning::solveCollisionFree(solver, checker,
+    const planning::IkResult r = planning::solveCollisionFree(solver, *scene.checkers[idx(arm)],
                                                               k.chain_base.inverse(Eigen::Isometry) * raised, end[idx(arm)]);
     if (!r.success) return false;
     ArmPair via = end;
@@ -798,15 +739,14 @@ double liftStep(std::size_t k, int arm_index, const std::array<Eigen::VectorXd, 
   const Arm arm = arm_index == 0 ? Arm::kRight : Arm::kLeft;
   if (options.path_lifts.empty() || followsMotion(*out, k)) return 0.0;
   // The lifted keyframes lie on the move: they may touch what the move may.
-  planning::ArmCollisionChecker& checker = stepChecker(scene, arm, k);
-  checker.setIgnoredObjects(allowedOnMove(scene, k)[idx(arm)]);
+  scene.checkers[idx(arm)]->setIgnoredObjects(allowedOnMove(scene, k)[idx(arm)]);
   planning::IkSolver solver(*arms[idx(arm)].chain, options.ik);
   const ArmPair from = k == 0 ? start : out->configurations[k - 1], to = out->configurations[k];
   const ExecutionPlan before = *out;
   for (double lift : options.path_lifts) {
     for (const std::vector<ArmPair>& over : {std::vector<ArmPair>{to}, std::vector<ArmPair>{from, to}}) {
       std::vector<ArmPair> route;
-      if (!liftedRoute(arm, lift, over, arms, solver, checker, scene, &route)) continue;
+      if (!liftedRoute(arm, lift, over, arms, solver, scene, &route)) continue;
       out->lifted[k] = std::move(route);
       ExecutionFailure ignored;
       if (timeKeyframes(start, arms, options, out, &ignored) && moveClear(k, options, scene, p, *out)) return lift;
@@ -858,7 +798,7 @@ bool replanStep(std::size_t k, int arm_index, const Action& action, const std::a
   // The other arm where it is at step k, for the step's own (keyframe) check.
   const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
   if (!placeOtherArm(arm, out->configurations[k][idx(other)], arms, scene)) return false;
-  planning::ArmCollisionChecker& checker = stepChecker(scene, arm, k);
+  planning::ArmCollisionChecker& checker = *scene.checkers[idx(arm)];
   checker.setIgnoredObjects(scene.allowed[idx(arm)][k]);
   planning::IkOptions ik = options.ik;
   ik.solutions_to_compare = std::max(ik.solutions_to_compare, options.collision_solutions_to_compare);

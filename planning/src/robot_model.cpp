@@ -232,23 +232,8 @@ Pose RobotModel::jointMotion(const Joint& joint, double q) {
   return m;
 }
 
-namespace {
-
-// The position an off-path joint holds (ChainModel::OffPath); 0 for a fixed joint.
-double offPathPosition(const RobotModel& robot, const Joint& j, ChainModel::OffPath off_path) {
-  if (!j.movable()) return 0.0;
-  const Joint* driver = j.mimic ? robot.findJoint(j.mimic->joint) : nullptr;
-  const Joint& d = driver ? *driver : j;
-  double q = std::clamp(0.0, d.limits.lower, d.limits.upper);
-  if (off_path == ChainModel::OffPath::kUpper && std::isfinite(d.limits.upper)) q = d.limits.upper;
-  if (driver) q = j.mimic->multiplier * q + j.mimic->offset;
-  return std::clamp(q, j.limits.lower, j.limits.upper);
-}
-
-}  // namespace
-
 Status ChainModel::extract(const RobotModel& robot, const std::string& base_link, const std::string& tip_link,
-                           ChainModel* out, Limits limits, OffPath off_path) {
+                           ChainModel* out, Limits limits) {
   if (!robot.findLink(base_link))
     return Status::Error("chain: base link '" + base_link + "' is not a link of robot '" + robot.name() + "'");
   if (!robot.findLink(tip_link))
@@ -319,8 +304,9 @@ Status ChainModel::extract(const RobotModel& robot, const std::string& base_link
     for (const auto& jn : l->child_joints) {
       const Joint* j = robot.findJoint(jn);
       if (path_links.count(j->child_link)) continue;  // on the path: visited in its own right
-      const double q = offPathPosition(robot, *j, off_path);
-      attach(j->child_link, frame, T * j->origin * RobotModel::jointMotion(*j, q));
+      // Off-path movable joints (fingers) are held at the position nearest 0 within limits.
+      const double q = std::clamp(0.0, j->limits.lower, j->limits.upper);
+      attach(j->child_link, frame, T * j->origin * RobotModel::jointMotion(*j, j->movable() ? q : 0.0));
     }
   };
   for (const Joint* j : path) {

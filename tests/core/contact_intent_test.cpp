@@ -49,7 +49,7 @@ TEST(ContactIntent, APushMayTouchItsObjectAndTheTableUntilTheHandLeaves) {
                               down({0.6, -0.22, 0.745}), down({0.6, -0.12, 0.745}), down({0.6, -0.12, 0.9})});
   const StepContacts c = deriveIntendedContacts(a);
   EXPECT_EQ(c[0][0], Names{});
-  EXPECT_EQ(c[1][0], Names{"sponge"});  // where the push starts: beside the sponge, not the table
+  EXPECT_EQ(c[1][0], (Names{"sponge", "table"}));  // where the push starts: against the sponge, at the table
   EXPECT_EQ(c[2][0], (Names{"sponge", "table"}));  // the hand's line meets the sponge's box
   EXPECT_EQ(c[3][0], (Names{"sponge", "table"}));  // the push goes on at its height
   EXPECT_EQ(c[4][0], (Names{"sponge", "table"}));

@@ -675,38 +675,6 @@ TEST_F(CollisionAwareExecutorTest, AnApproachThroughTheTableIsRefusedAndOneAbove
   EXPECT_FALSE(checker.inCollision(plan.configurations[0][0], /*with_margin=*/true, &what)) << what;
 }
 
-// An open gripper is checked with its fingers open (ExecutorOptions::model_open_fingers).
-// The hand points down with its tool point 5 cm above the table; a crate stands beside it
-// on the side its l finger opens to (base +y: the wrist pitched down keeps palm y along
-// base y), its near face 7 cm from the tool axis and its top 4 cm above the tool point.
-// Closed, the nearest shapes (the finger links' outer faces, 5.56 cm from the axis,
-// URDF) keep 1.4 cm, more than the 1 cm margin; open (0.548 rad) the fingertips' outer
-// faces are 9.1 cm from the axis, inside the crate.
-TEST_F(CollisionAwareExecutorTest, AnOpenGripperIsCheckedWithItsFingersOpen) {
-  const std::array<Eigen::VectorXd, 2> start = {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)};
-  Action open_hand = reachDownAction(*sim, 0.05);
-  open_hand.steps[0].arm(Arm::kRight).gripper = GripperState::kOpen;
-  const double top = 0.6775, y0 = -0.25 + 0.07, depth = 0.06, height = 0.09;
-  world.obstacles.push_back({"crate", makePose(0.6, y0 + depth / 2, top + height / 2), Eigen::Vector3d(0.06, depth, height)});
-  ExecutionPlan plan;
-  ExecutionFailure failure = ExecutionFailure::kNone;
-  const Status open = planExecution(open_hand, {}, start, kinematics, nullptr, options,
-                                    PlanningContext{nullptr, &world}, &plan, &failure);
-  EXPECT_THAT(open, IsErrorWith(AllOf(HasSubstr("step 1, right arm"), HasSubstr("finger"), HasSubstr("crate"))));
-  EXPECT_EQ(failure, ExecutionFailure::kIkCollision) << toString(failure);
-  // The closed-finger model (what every gripper was checked with before) finds it clear.
-  ExecutorOptions closed_model = options;
-  closed_model.model_open_fingers = false;
-  EXPECT_THAT(planExecution(open_hand, {}, start, kinematics, nullptr, closed_model,
-                            PlanningContext{nullptr, &world}, &plan),
-              IsOk());
-  // A gripper closed there and before keeps the closed model, and is planned.
-  Action closed_hand = open_hand;
-  closed_hand.steps[0].arm(Arm::kRight).gripper = GripperState::kClosed;
-  EXPECT_THAT(planExecution(closed_hand, {}, start, kinematics, nullptr, options, PlanningContext{nullptr, &world}, &plan),
-              IsOk());
-}
-
 TEST_F(CollisionAwareExecutorTest, WithoutAWorldItIsRefusedWithAReason) {
   const Action action = pickAction();
   KeyframeExecutor executor(*robot, kinematics, nullptr, options);

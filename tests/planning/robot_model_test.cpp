@@ -61,30 +61,6 @@ TEST(RobotModelTest, ArmChainHasSevenJointsAndContinuousRolls) {
   EXPECT_GE(gripper_shapes, 5);
 }
 
-// Distance of the r fingertip box's centre from the tool axis (the wrist frame's x).
-double fingertipFromAxis(const ChainModel& c) {
-  for (const auto& s : c.attachedShapes())
-    if (s.link == "r_gripper_l_finger_tip_link") return (s.offset * s.shape.origin).translation().tail<2>().norm();
-  return -1.0;
-}
-
-TEST(RobotModelTest, TheOpenFingerModelHoldsTheFingersAtTheirUpperLimit) {
-  RobotModel m = loadPbd();
-  ChainModel closed, open;
-  ASSERT_THAT(ChainModel::extract(m, "torso_lift_link", "r_wrist_roll_link", &closed), IsOk());
-  ASSERT_THAT(ChainModel::extract(m, "torso_lift_link", "r_wrist_roll_link", &open, ChainModel::Limits::kHard,
-                                  ChainModel::OffPath::kUpper),
-              IsOk());
-  ASSERT_EQ(open.attachedShapes().size(), closed.attachedShapes().size());
-  // URDF: finger joint at y 0.01, tip joint 0.09137 / 0.00495 further, tip box centre 0.00655
-  // outward. Closed (0 rad): 0.0215 m from the axis; open (0.548 rad, the tip joint turning
-  // back by the same angle): 0.01 + 0.09137 sin 0.548 + 0.00495 cos 0.548 + 0.00655 = 0.0685.
-  EXPECT_NEAR(fingertipFromAxis(closed), 0.0215, 1e-3);
-  EXPECT_NEAR(fingertipFromAxis(open), 0.0685, 1e-3);
-  // The arm itself is the same chain.
-  EXPECT_EQ(open.jointNames(), closed.jointNames());
-}
-
 TEST(RobotModelTest, SoftLimitsNarrowTheChain) {
   RobotModel m = loadPbd();
   ChainModel hard, soft;

@@ -11,9 +11,9 @@
 //   steps that keep the gripper and stay at the push's height (the tool point within
 //   contact_distance of the previous step's height): the object moves with the hand, so
 //   its recorded box says nothing about them. The step where a push starts (the previous
-//   one) may touch its object too: the hand stands against it there, and the move to it
-//   (the approach) ends there; the table is not added there, so the approach keeps the
-//   margin from the table.
+//   one) may touch its object and the table too: the hand stands against the object
+//   there, at the push's height just above the table (so the approach to it, which
+//   ends there, may touch them as well).
 // Names are the action's landmark names and kTableContact. An arm state whose contacts
 // were edited (ArmState::contacts set) keeps its list.
 #pragma once

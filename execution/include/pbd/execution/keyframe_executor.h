@@ -29,7 +29,7 @@
 //
 // Intended contact (core/contact_intent.h): per step and arm, what the step may touch,
 // derived from the demonstration (a grasp or release: its object; a push: the object and
-// the table; the step where a push starts: the object). With collision-aware IK those are left out of the step's check too, as the
+// the table). With collision-aware IK those are left out of the step's check too, as the
 // held object is, mapped to the seen landmarks registered to them ("table": the
 // ExecutionWorld obstacle named "table").
 //
@@ -47,10 +47,6 @@
 // then by seeded random configurations), kept only when the moves into and out of
 // step k are both clear. Otherwise the action is refused with kPathCollision, the step,
 // arm, link and obstacle named (ExecutionPlan::segments says it for each move).
-//
-// The fingers (ExecutorOptions::model_open_fingers): checked open as wide as they go at a
-// step whose gripper is open there or at the step before, and on the move into it; closed
-// elsewhere.
 //
 // The move from the previous keyframe to a pre-grasp (the step before a grasp) keeps the
 // margin from the object about to be grasped: only the moves into and out of the grasp
@@ -194,12 +190,6 @@ struct ExecutorOptions {
   std::vector<double> path_lifts = {0.05, 0.10, 0.15, 0.20};
   // How the intended contacts are derived from the demonstration.
   ContactIntentOptions contacts;
-  // Collision-aware only: where a gripper is open (at a step, or at the step before it,
-  // and on the move between them) its fingers are checked open as wide as they go
-  // (planning::ChainModel::OffPath::kUpper: the PR2's outer fingertip faces 9 cm from the
-  // tool axis), elsewhere closed (4.4 cm). Off: closed everywhere, which the kinematic
-  // world's open fingertip spheres (5.7 cm, sim/sim_world.h) stick out of. Default true.
-  bool model_open_fingers = true;
 
   // Resolve each matched object landmark's yaw to the symmetry-equivalent nearest its
   // demonstration yaw before refinement (landmark_symmetry.h). Default true: without it

@@ -131,16 +131,11 @@ class ChainModel {
   // Which position limits the chain's joints get: the hard <limit>s, or where a joint has a
   // <safety_controller>, its soft limits intersected with them (what TRAC-IK and MoveIt use).
   enum class Limits { kHard, kSoft };
-  // Where the movable joints off the path (the PR2's fingers) hold the attached shapes:
-  // at the position nearest 0 within limits (the PR2 gripper closed), or their driving
-  // joint at its upper limit (the PR2 gripper open as wide as it goes, 0.548 rad: the
-  // fingertips' inner faces 9.2 cm apart); mimic joints follow their driver.
-  enum class OffPath { kNearestZero, kUpper };
 
   // Errors name the missing link, or say why the two links do not form a chain (tip not a
   // descendant of base, a mimic joint inside the chain).
   static Status extract(const RobotModel& robot, const std::string& base_link, const std::string& tip_link,
-                        ChainModel* out, Limits limits = Limits::kHard, OffPath off_path = OffPath::kNearestZero);
+                        ChainModel* out, Limits limits = Limits::kHard);
 
   const std::string& baseLink() const { return base_link_; }
   const std::string& tipLink() const { return tip_link_; }
@@ -156,8 +151,8 @@ class ChainModel {
   const Eigen::VectorXd& velocityLimits() const { return velocity_; }
   bool isContinuous(int i) const { return segments_[static_cast<std::size_t>(i)].type == JointType::kContinuous; }
   // Every collision shape of the chain's links and of the links rigidly (or through
-  // joints that are not part of the chain, e.g. fingers, held as extract's off_path
-  // says) attached to them, beyond the base.
+  // joints that are not part of the chain, e.g. fingers, held at their position nearest
+  // 0 within limits) attached to them, beyond the base.
   const std::vector<AttachedShape>& attachedShapes() const { return attached_; }
 
   // True when q has numJoints() entries, all finite and within limits (+- tolerance).
