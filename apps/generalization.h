@@ -38,8 +38,15 @@ struct GeneralizationOptions {
   double max_shift = 0.05;
   // Each object turns about the vertical by up to this, degrees. Default 30.
   double max_turn_deg = 30.0;
-  // The simulated rig (physics, noise, executor). Default SimRigOptions' (kinematic).
-  SimRigOptions rig;
+  // The simulated rig (physics, noise, executor). Default SimRigOptions' (kinematic) with
+  // collision checking off: checked, the fixed Tasks 1 and 7 are refused at their grasps
+  // (the fingertips within the margin of the table, the two grippers within the margin of
+  // each other: docs/safety.md), which would hide the frame mistakes this check is for.
+  SimRigOptions rig = [] {
+    SimRigOptions r;
+    r.executor.collision_aware = false;
+    return r;
+  }();
   FrameWarningOptions warnings;
   // Each situation's final state is drawn as a top view (situation_thumbnail.h) with these.
   ThumbnailOptions thumbnail;
