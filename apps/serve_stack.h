@@ -55,9 +55,12 @@ struct ServeStackOptions {
   // so. Default false.
   bool microphone = false;
   // Collision checking of the executor (collision-aware IK and checked moves between
-  // keyframes, execution/keyframe_executor.h), for both robots. Default false, as
-  // apps::SimRigOptions (why: there); on "ros" the scene is the robot's own body and every
-  // object landmark seen now (no table box: the real table's extent is not known to pbd).
+  // keyframes, execution/keyframe_executor.h), for both robots; on "ros" the scene is the
+  // robot's own body and every object landmark seen now (no table box: the real table's
+  // extent is not known to pbd). Default false, unlike apps::SimRigOptions: checked, the
+  // serve tests' demonstrated approach to a box is refused at step 1 (the fingertips
+  // within the margin of the box, docs/safety.md), as every grasp close to its object
+  // before the grasp step would be from the GUI.
   bool collision_check = false;
   bool IsValid(std::string* error) const;
 };
