@@ -4,6 +4,7 @@
 #include "pbd/core/refusal.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -322,7 +323,9 @@ json armPreviewLinksJson(const planning::RobotModel& model, std::map<std::string
 }  // namespace
 
 struct ServeApi::Impl {
-  std::mutex request_mutex;  // one API request at a time: a check and its change are atomic
+  // One API request at a time: a check and its change are atomic. Timed, so a request
+  // waiting for it can give up when an action starts executing (lockRequest).
+  std::timed_mutex request_mutex;
   KeyframeExecutor& executor;
   // IK of a hand dragged in the page (/api/arm/pose); the steps' reachability and arm
   // previews are the executor's (KeyframeExecutor::preview).
@@ -352,6 +355,30 @@ Robot& requireRobot(const ServeRobot& r) {
   if (!r.robot) throw std::invalid_argument("ServeApi: no robot given");
   if (!r.torso_height) throw std::invalid_argument("ServeApi: the robot's torso_height is not given");
   return *r.robot;
+}
+
+// How often a request waiting for the request lock looks whether an action started
+// executing: the most an edit refused during EXECUTE ACTION's planning waits for its answer.
+constexpr std::chrono::milliseconds kBusyPoll{2};
+
+// The name a request of `path` is refused as while an action executes, when its handler
+// refuses it for that before changing anything; nullopt for the others (commands, which
+// the session answers itself, and requests the handlers check differently).
+std::optional<std::string> refusedWhileExecutingAs(const std::string& path, const json& body) {
+  if (path == "/api/select_action") return std::string("select action");
+  if (path == "/api/edit") return editName(stringField(body, "kind", "edit"));
+  return std::nullopt;
+}
+
+// Takes the request lock. EXECUTE ACTION holds it while it perceives and plans (seconds
+// under load: docs/reliability.md, "Edits during an execution"), so a request its handler
+// would refuse as executing once it got the lock (`busy_what`) is refused as soon as the
+// session says an action executes, rather than after that planning.
+void lockRequest(std::unique_lock<std::timed_mutex>& lock, const Session& session,
+                 const std::optional<std::string>& busy_what) {
+  if (!busy_what) return lock.lock();
+  while (!lock.try_lock_for(kBusyPoll))
+    if (session.executing()) throw RequestError(409, *busy_what, "an action is executing", kStopExecutionFirst);
 }
 }  // namespace
 
@@ -1058,8 +1085,8 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
   if (!route) return error(405, request.method + " " + request.path + ": method not allowed (use " + allowed + ")");
   try {
     const json body = request.method == "POST" ? parseBody(request.body) : json::object();
-    std::unique_lock<std::mutex> lock(impl_->request_mutex, std::defer_lock);
-    if (route->serialized) lock.lock();
+    std::unique_lock<std::timed_mutex> lock(impl_->request_mutex, std::defer_lock);
+    if (route->serialized) lockRequest(lock, session_, refusedWhileExecutingAs(request.path, body));
     return route->run(*this, body);
   } catch (const RequestError& e) {
     return error(e.status, e.what());

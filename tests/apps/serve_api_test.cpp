@@ -14,6 +14,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <regex>
@@ -696,6 +697,33 @@ TEST_F(ServeApiTest, NothingButStopDuringExecution) {
   EXPECT_EQ(command("stop_execution").status, 200);
   for (int i = 0; i < 200 && state()["executing"].get<bool>(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_FALSE(state()["executing"].get<bool>());
+}
+
+// EXECUTE ACTION holds the request lock while it perceives and plans; an edit sent then is
+// refused at once. Shown by the published state: it still says "not executing" until that
+// command lets go of the session, so a refusal seen while it says so came during the
+// planning (before the fix such an edit waited for the lock and was refused after it).
+TEST_F(ServeApiTest, AnEditDuringThePlanningOfAnExecutionIsRefusedAtOnce) {
+  start(1.0);  // real time: the motion lasts seconds, so "executing" stays true once published
+  demonstrate(2);
+  const json edit = {{"kind", "set_gripper"}, {"step", 0}, {"arm", "right"}, {"gripper", "closed"}};
+  int refused_during_planning = 0;
+  for (int attempt = 0; attempt < 10 && refused_during_planning == 0; ++attempt) {
+    ASSERT_FALSE(state()["executing"].get<bool>());
+    std::future<Reply> execute = std::async(std::launch::async, [&] { return command("execute_action"); });
+    while (execute.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+      const Reply r = post("/api/edit", edit);
+      if (r.status == 200) continue;  // before EXECUTE ACTION took the lock
+      ASSERT_EQ(r.status, 409) << r.body.dump();
+      EXPECT_THAT(r.body["error"].get<std::string>(), HasSubstr("an action is executing"));
+      if (!state()["executing"].get<bool>()) ++refused_during_planning;
+    }
+    ASSERT_EQ(execute.get().status, 200);
+    EXPECT_EQ(command("stop_execution").status, 200);
+    for (int i = 0; i < 500 && state()["executing"].get<bool>(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GT(refused_during_planning, 0) << "every edit sent while EXECUTE ACTION planned waited for its planning";
 }
 
 TEST_F(ServeApiTest, SeveralClientsEditsApplyInOrder) {
