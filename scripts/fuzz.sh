@@ -46,8 +46,14 @@ if ! command -v clang++-14 >/dev/null; then
 fi
 
 mkdir -p "$BUILD_DIR"
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+LAUNCHER=()
+command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+# Line tables only (-gline-tables-only): a report names file and line, and the whole stack
+# (fuzz_serve_api, fuzz_demo_script) compiles faster than with full -g.
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${LAUNCHER[@]}" \
   -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
   -DPBD_FUZZ=ON -DPBD_SANITIZE=address,undefined -DPBD_BUILD_TESTS=OFF -DPBD_BUILD_BENCH=OFF -DPBD_WITH_ROS=ON \
   ${PBD_FUZZ_CMAKE_ARGS:-} >"$BUILD_DIR/configure.log" 2>&1 || { cat "$BUILD_DIR/configure.log" >&2; exit 1; }
 # fuzz_rosbag exists only when the ROS bridge's packages are installed.

@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the whole test suite and the benchmark guards (what CI runs).
 #
-#   scripts/test.sh                     the suite, in build/
-#   PBD_CI_SANITIZE=1 scripts/test.sh   the suite, then the ASan + UBSan subset of the core in build-asan/
+#   scripts/test.sh                     the suite in build/, then the ASan + UBSan subset of the core in build-asan/
+#   PBD_CI_SANITIZE=0 scripts/test.sh   the suite alone
 #   scripts/test.sh --sanitize          ASan + UBSan build of the suite in build-asan/ (any report fails its test)
 #   scripts/test.sh --sanitize=thread   TSan build in build-tsan/, the threaded parts only (PBD_TEST_REGEX to change)
 # PBD_TEST_REGEX limits the tests run (ctest -R); PBD_BUILD_TARGETS limits what is built
 # (default: everything); PBD_DEBUG_INFO=ON keeps -g in the suite's build; PBD_TEST_BINARIES runs only the tests of these gtest programs (after
-# building them). PBD_JOBS sets the parallelism (default: all cores). PBD_CI_SANITIZE=1
-# adds the sanitizer subset after the suite (off by default until its CI time is measured:
-# docs/reliability.md, "CI").
+# building them). PBD_JOBS sets the parallelism (default: all cores). The sanitizer subset
+# after the suite (PBD_CI_SANITIZE, default 1) took 550 CPU s to build and 52 CPU s to run
+# (docs/reliability.md, "CI"), so CI runs it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SANITIZE=""
@@ -23,6 +23,14 @@ for arg in "$@"; do
   esac
 done
 ./scripts/install-deps.sh
+# children_cpu: CPU seconds (user + sys) used so far by the processes this script waited for
+# (cutime + cstime, fields 16 and 17 of /proc/$$/stat; after the parenthesised name they are
+# 14 and 15); phase_done NAME START_WALL START_CPU prints a phase's cost, so a CI log shows
+# what the build and the tests took (docs/reliability.md, "CI").
+children_cpu() { sed 's/.*) //' "/proc/$$/stat" | awk -v hz="$(getconf CLK_TCK)" '{ printf "%.0f", ($14 + $15) / hz }'; }
+phase_done() {
+  echo "test.sh: $1 took $((SECONDS - $2)) s wall, $(( $(children_cpu) - $3 )) s CPU (load average $(cut -d' ' -f1-3 /proc/loadavg))" >&2
+}
 JOBS=${PBD_JOBS:-$(nproc)}
 REGEX=${PBD_TEST_REGEX:-}
 if [ -z "$SANITIZE" ]; then
@@ -43,8 +51,10 @@ else
   # shellcheck disable=SC2086
   cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPBD_SANITIZE="$SANITIZE" -DPBD_BUILD_BENCH=OFF $LAUNCHER \
     ${PBD_CMAKE_ARGS:-}
+  build_wall=$SECONDS build_cpu=$(children_cpu)
   # shellcheck disable=SC2086
   cmake --build "$BUILD_DIR" -j "$JOBS" ${PBD_BUILD_TARGETS:+--target $PBD_BUILD_TARGETS}
+  phase_done "the $SANITIZE build" "$build_wall" "$build_cpu"
   ./scripts/build-gui.sh
   if [ -n "${PBD_TEST_BINARIES:-}" ]; then
     # Their test suites (ctest names each test <Suite>.<Test>, or <Prefix>/<Suite>.<Test>).
@@ -58,8 +68,10 @@ else
   export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
 fi
 if [ -n "$SANITIZE" ] || [ -n "$REGEX" ]; then
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 ${REGEX:+-R "$REGEX"}
-  exit $?
+  test_wall=$SECONDS test_cpu=$(children_cpu) rc=0
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 ${REGEX:+-R "$REGEX"} || rc=$?
+  phase_done "the ${SANITIZE:-selected} tests" "$test_wall" "$test_cpu"
+  exit $rc
 fi
 # The suite, then the benchmark regression guards (label bench, docs/bench-ci.md): their
 # report and SVG summary land in $BUILD_DIR/bench-report/ for CI artifacts.
@@ -69,7 +81,7 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE '
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -L '^bench$' || rc=1
 # The ASan + UBSan subset that fits CI's budget beside the suite: the core (session, edits,
 # history, the action library and its crash test), all of whose code every other part uses.
-if [ "${PBD_CI_SANITIZE:-0}" = 1 ]; then
+if [ "${PBD_CI_SANITIZE:-1}" = 1 ]; then
   PBD_BUILD_TARGETS="core_tests library_tests pbd_library_writer" PBD_TEST_BINARIES="core_tests library_tests" \
     "$0" --sanitize || rc=1
 fi
