@@ -21,6 +21,21 @@ std::optional<GripperState> gripperStateFromString(std::string_view text) {
   return std::nullopt;
 }
 
+const char* toString(ArmSwitchingSetting setting) {
+  switch (setting) {
+    case ArmSwitchingSetting::kAuto: return "auto";
+    case ArmSwitchingSetting::kNever: return "never";
+    case ArmSwitchingSetting::kAlways: return "always";
+  }
+  return "?";
+}
+
+std::optional<ArmSwitchingSetting> armSwitchingSettingFromString(std::string_view text) {
+  for (auto setting : {ArmSwitchingSetting::kAuto, ArmSwitchingSetting::kNever, ArmSwitchingSetting::kAlways})
+    if (text == toString(setting)) return setting;
+  return std::nullopt;
+}
+
 const Landmark* findLandmark(const Action& action, std::string_view name) {
   static const Landmark kBase = baseLandmark();
   if (name == kBaseLandmarkName) return &kBase;

@@ -1,7 +1,12 @@
 // The action library on SQLite (contract in pbd/core/action_library.h).
 //
-// Schema version 4 (what this build writes): version 3 and the columns of kMigrateV3ToV4
+// Schema version 5 (what this build writes): version 4 and the column of kMigrateV4ToV5
 // below (a new file is made as version 2 and migrated, so they cannot differ):
+//
+//   actions.arm_switching TEXT NOT NULL DEFAULT 'auto'     -- 'auto'|'never'|'always'
+//                                                          --   (Action::arm_switching)
+//
+// Schema version 4: version 3 and the columns of kMigrateV3ToV4 below:
 //
 //   arm_states.motion BLOB DEFAULT NULL                    -- recorded motion (core/motion.h):
 //                                                          --   float64 little-endian px py pz qx qy qz qw
@@ -333,6 +338,13 @@ constexpr const char* kMigrateV3ToV4 = R"sql(
 ALTER TABLE arm_states ADD COLUMN motion BLOB DEFAULT NULL;
 )sql";
 
+// Version 4 -> 5, with the same rules as 2 -> 3. The default is the executor's behaviour
+// before the setting existed, so an old file's actions run as they did.
+constexpr const char* kMigrateV4ToV5 = R"sql(
+-- Arm switching per action (Action::arm_switching): when the executor may run it with the other arm.
+ALTER TABLE actions ADD COLUMN arm_switching TEXT NOT NULL DEFAULT 'auto' CHECK (arm_switching IN ('auto', 'never', 'always'));
+)sql";
+
 // The motion samples as 7 float64 per pose (position, then the quaternion x y z w).
 std::vector<double> flattenMotion(const std::vector<Pose>& motion) {
   std::vector<double> out;
@@ -554,7 +566,8 @@ void createLibraryFile(const std::string& path) {
     exec(c.db, path, kCreateSchemaV2);
     exec(c.db, path, kMigrateV2ToV3);
     exec(c.db, path, kMigrateV3ToV4);
-    exec(c.db, path, "UPDATE schema_version SET version = 4");
+    exec(c.db, path, kMigrateV4ToV5);
+    exec(c.db, path, "UPDATE schema_version SET version = 5");
     tx.commit();
     // Fold the WAL into the main file so that the file linked into place is complete
     // on its own (closing the last connection would do the same; be explicit).
@@ -651,6 +664,15 @@ struct ActionLibrary::Impl {
         fail(path, std::string("migration from schema version 3 to 4 failed, file unchanged: ") + e.what());
       }
       version = 4;
+    }
+    if (version == 4) {
+      try {
+        exec(db(), path, kMigrateV4ToV5);
+        exec(db(), path, "UPDATE schema_version SET version = 5");
+      } catch (const LibraryError& e) {
+        fail(path, std::string("migration from schema version 4 to 5 failed, file unchanged: ") + e.what());
+      }
+      version = 5;
     }
     // The migrated actions must be exactly as sound as freshly written ones.
     Stmt ids(db(), path, "SELECT id FROM actions ORDER BY id");
@@ -752,8 +774,8 @@ struct ActionLibrary::Impl {
     checkValid(action);
     checkNewName(action.name, 0);
     const std::string now = nowUtc();
-    Stmt q(db(), path, "INSERT INTO actions (name, created_utc, modified_utc) VALUES (?, ?, ?)");
-    q.bind(1, action.name).bind(2, now).bind(3, now);
+    Stmt q(db(), path, "INSERT INTO actions (name, created_utc, modified_utc, arm_switching) VALUES (?, ?, ?, ?)");
+    q.bind(1, action.name).bind(2, now).bind(3, now).bind(4, std::string(toString(action.arm_switching)));
     q.run();
     const std::int64_t id = sqlite3_last_insert_rowid(db());
     writeContents(id, action);
@@ -790,11 +812,17 @@ struct ActionLibrary::Impl {
   std::optional<Action> loadChecked(std::int64_t id) const {
     Action a;
     {
-      Stmt q(db(), path, "SELECT id, name FROM actions WHERE id = ?");
+      Stmt q(db(), path, "SELECT id, name, arm_switching FROM actions WHERE id = ?");
       q.bind(1, id);
       if (!q.step()) return std::nullopt;
       a.id = q.i64(0);
       a.name = q.text(1);
+      // The column's CHECK keeps other text out; this guards a file written by other tools.
+      const auto setting = armSwitchingSettingFromString(q.text(2));
+      if (!setting)
+        fail(path, "stored action " + std::to_string(id) + ": arm_switching '" + q.text(2) +
+                       "' is not auto, never or always");
+      a.arm_switching = *setting;
     }
     const std::string where = "stored action " + std::to_string(id);
     {
@@ -1049,8 +1077,9 @@ void ActionLibrary::save(const Action& action) {
   impl_->checkNewName(action.name, action.id);
   impl_->deleteContents(action.id);
   {
-    Stmt q(impl_->db(), impl_->path, "UPDATE actions SET name = ?, modified_utc = ? WHERE id = ?");
-    q.bind(1, action.name).bind(2, nowUtc()).bind(3, action.id);
+    Stmt q(impl_->db(), impl_->path,
+           "UPDATE actions SET name = ?, modified_utc = ?, arm_switching = ? WHERE id = ?");
+    q.bind(1, action.name).bind(2, nowUtc()).bind(3, std::string(toString(action.arm_switching))).bind(4, action.id);
     q.run();
   }
   impl_->writeContents(action.id, action);

@@ -278,10 +278,17 @@ class Reader {
   }
 
   Action action(const Json& j, const std::string& path) const {
-    checkFields(j, path, {"name", "steps"}, {"landmarks"});
+    checkFields(j, path, {"name", "steps"}, {"landmarks", "arm_switching"});
     Action a;
     a.name = string(j["name"], join(path, "name"));
     if (a.name.empty()) error(join(path, "name"), "must not be empty");
+    if (j.contains("arm_switching")) {
+      const std::string apath = join(path, "arm_switching");
+      const std::string text = string(j["arm_switching"], apath);
+      const auto setting = armSwitchingSettingFromString(text);
+      if (!setting) error(apath, "'" + text + "' is not one of auto, never, always");
+      a.arm_switching = *setting;
+    }
     std::map<std::string, std::size_t> names;
     if (j.contains("landmarks")) {
       const std::string lpath = join(path, "landmarks");
@@ -479,6 +486,9 @@ std::string exportDocumentJson(const ExchangeDocument& document, int indent) {
   for (const Action& a : actions) {
     Json j;
     j["name"] = a.name;
+    // Written only when not the default, as "free" is: an action of the paper's
+    // representation exports as it did before the setting existed.
+    if (a.arm_switching != ArmSwitchingSetting::kAuto) j["arm_switching"] = toString(a.arm_switching);
     Json landmarks = Json::array();
     for (const auto& l : a.landmarks) landmarks.push_back(landmarkToJson(l));
     j["landmarks"] = std::move(landmarks);

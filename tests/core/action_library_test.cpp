@@ -692,7 +692,7 @@ TEST(ActionLibrary, MigratesVersion2ToVersion3WithProgramTables) {
   rawSql(other, kSchemaV2OneAction);
   ActionLibrary::OpenOptions ro;
   ro.read_only = true;
-  EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(other, ro), LibraryError, HasSubstr("schema version 2 needs migrating to 4"));
+  EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(other, ro), LibraryError, HasSubstr("schema version 2 needs migrating to 5"));
   EXPECT_EQ(rawInt(other, "SELECT version FROM schema_version"), 2);
 }
 
@@ -701,7 +701,7 @@ TEST(ActionLibrary, MigratesVersion2ToVersion3WithProgramTables) {
 constexpr const char* kBackToVersion2 =
     "DROP TABLE program_items; DROP TABLE programs; ALTER TABLE arm_states DROP COLUMN contacts; "
     "ALTER TABLE arm_states DROP COLUMN free_dims; ALTER TABLE arm_states DROP COLUMN motion; "
-    "UPDATE schema_version SET version = 2;";
+    "ALTER TABLE actions DROP COLUMN arm_switching; UPDATE schema_version SET version = 2;";
 
 TEST(ActionLibrary, MigratesVersion2ToStoreContactsAndKeepsEveryAction) {
   TempDir dir;
@@ -742,7 +742,8 @@ TEST(ActionLibrary, MigratesVersion2ToStoreContactsAndKeepsEveryAction) {
 // A version-3 file: a new library taken back to the version-3 layout (the motion column
 // dropped, the version row 3), as every build before version 4 wrote it.
 constexpr const char* kBackToVersion3 =
-    "ALTER TABLE arm_states DROP COLUMN motion; UPDATE schema_version SET version = 3;";
+    "ALTER TABLE arm_states DROP COLUMN motion; ALTER TABLE actions DROP COLUMN arm_switching; "
+    "UPDATE schema_version SET version = 3;";
 
 TEST(ActionLibrary, MigratesVersion3ToStoreRecordedMotions) {
   TempDir dir;
@@ -760,7 +761,7 @@ TEST(ActionLibrary, MigratesVersion3ToStoreRecordedMotions) {
   ASSERT_EQ(rawInt(path, "SELECT count(*) FROM pragma_table_info('arm_states') WHERE name = 'motion'"), 0);
   auto lib = ActionLibrary::open(path);
   EXPECT_EQ(lib.openedSchemaVersion(), 3);
-  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), 4);
+  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), ActionLibrary::kSchemaVersion);
   EXPECT_EQ(rawInt(path, "SELECT count(*) FROM arm_states WHERE motion IS NOT NULL"), 0);
   const Action migrated = *lib.findByName("kept as keyframes");
   EXPECT_EQ(test::differenceBetween(migrated, stored[0], 1e-12), "");
@@ -780,6 +781,62 @@ TEST(ActionLibrary, MigratesVersion3ToStoreRecordedMotions) {
   rawSql(path, "UPDATE arm_states SET motion = X'00' WHERE motion IS NOT NULL");
   EXPECT_THROW_WITH_MESSAGE(ActionLibrary::open(path).load(id), LibraryError,
                             HasSubstr("step 2: motion BLOB size is not a multiple of 56"));
+}
+
+// A version-4 file: a new library taken back to the version-4 layout (the actions'
+// arm_switching column dropped, the version row 4), as every build before version 5 wrote it.
+constexpr const char* kBackToVersion4 =
+    "ALTER TABLE actions DROP COLUMN arm_switching; UPDATE schema_version SET version = 4;";
+
+TEST(ActionLibrary, MigratesVersion4ToStoreArmSwitchingAndKeepsEveryAction) {
+  TempDir dir;
+  const std::string path = dir.file("v4.db");
+  Action wipe = pickSponge();
+  wipe.name = "wipe with a path";
+  wipe.steps[1].arm(Arm::kRight).motion = {makePose(-0.02, 0.01, 0.0, 0.0, 0.0, 0.0)};  // a version-4 column
+  Action pushed = pickSponge();
+  pushed.name = "free x";
+  pushed.steps[0].arm(Arm::kRight).free.bits = 1;  // a version-3 column
+  {
+    auto lib = ActionLibrary::open(path);
+    lib.insert(wipe);
+    lib.insert(pushed);
+  }
+  rawSql(path, kBackToVersion4);
+  ASSERT_EQ(rawInt(path, "SELECT count(*) FROM pragma_table_info('actions') WHERE name = 'arm_switching'"), 0);
+  auto lib = ActionLibrary::open(path);
+  EXPECT_EQ(lib.openedSchemaVersion(), 4);
+  EXPECT_EQ(rawInt(path, "SELECT version FROM schema_version"), 5);
+  ASSERT_EQ(lib.list().size(), 2u);
+  // Everything kept, and the setting is the behaviour those actions had: auto.
+  for (const Action& before : {wipe, pushed}) {
+    const Action migrated = *lib.findByName(before.name);
+    EXPECT_EQ(migrated.arm_switching, ArmSwitchingSetting::kAuto) << before.name;
+    EXPECT_EQ(test::differenceBetween(migrated, before, 1e-12), "") << before.name;
+  }
+  // Each setting is stored by insert and by save, and read back.
+  Action never = pickSponge();
+  never.name = "never switch";
+  never.arm_switching = ArmSwitchingSetting::kNever;
+  const auto id = lib.insert(never);
+  EXPECT_EQ(ActionLibrary::open(path).load(id)->arm_switching, ArmSwitchingSetting::kNever);
+  never.id = id;
+  never.arm_switching = ArmSwitchingSetting::kAlways;
+  lib.save(never);
+  EXPECT_EQ(ActionLibrary::open(path).load(id)->arm_switching, ArmSwitchingSetting::kAlways);
+  // Text the schema does not know is refused by the column's CHECK.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    char* err = nullptr;
+    const int rc = sqlite3_exec(db, "UPDATE actions SET arm_switching = 'sometimes'", nullptr, nullptr, &err);
+    const std::string msg = err ? err : "";
+    sqlite3_free(err);
+    sqlite3_close(db);
+    EXPECT_NE(rc, SQLITE_OK);
+    EXPECT_THAT(msg, HasSubstr("CHECK constraint failed"));
+  }
+  EXPECT_EQ(ActionLibrary::open(path).load(id)->arm_switching, ArmSwitchingSetting::kAlways);
 }
 
 }  // namespace

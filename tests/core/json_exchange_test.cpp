@@ -115,6 +115,23 @@ TEST(JsonExchange, FreeDimensionsAreNamesWrittenOnlyWhenSome) {
   expectImportError(doc, "actions[0].steps[0].right.free", "");
 }
 
+TEST(JsonExchange, ArmSwitchingRoundTripsWrittenOnlyWhenNotAuto) {
+  Json doc = cupDocument();
+  EXPECT_FALSE(doc["actions"][0].contains("arm_switching")) << "an action set to auto exports as before";
+  EXPECT_EQ(importActionsJson(doc.dump(), "x").at(0).arm_switching, ArmSwitchingSetting::kAuto);
+  for (ArmSwitchingSetting setting : {ArmSwitchingSetting::kNever, ArmSwitchingSetting::kAlways}) {
+    Action a = cupAction();
+    a.arm_switching = setting;
+    doc = Json::parse(exportActionsJson({a}));
+    EXPECT_EQ(doc["actions"][0]["arm_switching"], toString(setting));
+    EXPECT_EQ(importActionsJson(doc.dump(), "x").at(0).arm_switching, setting);
+  }
+  doc["actions"][0]["arm_switching"] = "sometimes";
+  expectImportError(doc, "actions[0].arm_switching", "'sometimes' is not one of auto, never, always");
+  doc["actions"][0]["arm_switching"] = true;
+  expectImportError(doc, "actions[0].arm_switching", "");
+}
+
 TEST(JsonExchange, RecordedMotionRoundTripsRelativeToItsStep) {
   Json doc = cupDocument();
   EXPECT_FALSE(doc["actions"][0]["steps"][0]["right"].contains("motion")) << "a keyframe exports as before";

@@ -143,6 +143,8 @@ std::string differenceBetween(const Action& a, const Action& b, double tol, bool
   };
   if (compare_ids && a.id != b.id) return "id " + std::to_string(a.id) + " vs " + std::to_string(b.id);
   if (a.name != b.name) return "name '" + a.name + "' vs '" + b.name + "'";
+  if (a.arm_switching != b.arm_switching)
+    return std::string("arm switching ") + toString(a.arm_switching) + " vs " + toString(b.arm_switching);
   if (a.landmarks.size() != b.landmarks.size())
     return "number of landmarks " + std::to_string(a.landmarks.size()) + " vs " + std::to_string(b.landmarks.size());
   for (std::size_t i = 0; i < a.landmarks.size(); ++i) {

@@ -61,6 +61,17 @@ struct Step {
   const ArmState& arm(Arm a) const { return arms[static_cast<std::size_t>(a)]; }
 };
 
+// Automatic arm switching for one action (core/mirror.h; the executor's
+// ExecutorOptions::arm_switching). kAuto (default): run the action mirrored, the arms'
+// roles swapped, when the demonstrated arm cannot reach and the other can. kNever: only
+// as demonstrated, the paper's behaviour (e.g. the left arm holds something the right
+// arm's side of the table must not see moved). kAlways: always mirrored (a demonstration
+// made with the wrong arm).
+enum class ArmSwitchingSetting { kAuto, kNever, kAlways };
+// "auto", "never", "always".
+const char* toString(ArmSwitchingSetting setting);
+std::optional<ArmSwitchingSetting> armSwitchingSettingFromString(std::string_view text);
+
 struct Action {
   // Library id (0 until stored).
   std::int64_t id = 0;
@@ -68,6 +79,8 @@ struct Action {
   std::vector<Step> steps;
   // L_d: the landmarks recorded for this action (never the base, which is implied).
   std::vector<Landmark> landmarks;
+  // When the executor may run this action with the other arm (see above).
+  ArmSwitchingSetting arm_switching = ArmSwitchingSetting::kAuto;
 };
 
 // The landmark called `name`: the base for kBaseLandmarkName, else one of

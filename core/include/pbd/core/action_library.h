@@ -58,7 +58,7 @@ struct LibraryEntry {
 class ActionLibrary {
  public:
   // The schema version this build writes.
-  static constexpr int kSchemaVersion = 4;
+  static constexpr int kSchemaVersion = 5;
 
   struct OpenOptions {
     // Create the file (and its parent directories) when it does not exist. When
