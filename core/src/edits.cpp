@@ -82,6 +82,15 @@ Status setFreeDimensions(Action& action, std::size_t step, Arm arm, FreeDimensio
   return Status::Ok();
 }
 
+Status setArmSwitching(Action& action, ArmSwitchingSetting setting) {
+  // An enum cast from a number (the HTTP API parses text, but not every caller does).
+  if (!armSwitchingSettingFromString(toString(setting)))
+    return Status::Error("arm switching " + std::to_string(static_cast<int>(setting)) +
+                         " is not one of auto, never, always");
+  action.arm_switching = setting;
+  return Status::Ok();
+}
+
 Status deleteStep(Action& action, std::size_t step) {
   if (Status s = checkStep(action, step); !s) return s;
   action.steps.erase(action.steps.begin() + static_cast<std::ptrdiff_t>(step));
@@ -192,6 +201,7 @@ const char* toString(EditRequest::Kind kind) {
     case EditRequest::Kind::kDeleteLandmark: return "delete landmark";
     case EditRequest::Kind::kSetFreeDimensions: return "set free dimensions";
     case EditRequest::Kind::kRenameLandmark: return "rename landmark";
+    case EditRequest::Kind::kSetArmSwitching: return "set arm switching";
   }
   return "unknown edit";
 }
@@ -209,6 +219,7 @@ Status applyEdit(Action& action, const EditRequest& edit) {
     case EditRequest::Kind::kDeleteLandmark: return deleteLandmark(action, edit.landmark);
     case EditRequest::Kind::kSetFreeDimensions: return setFreeDimensions(action, edit.step, edit.arm, edit.free);
     case EditRequest::Kind::kRenameLandmark: return renameLandmark(action, edit.landmark, edit.name);
+    case EditRequest::Kind::kSetArmSwitching: return setArmSwitching(action, edit.arm_switching);
   }
   return Status::Error("unknown edit kind");
 }
@@ -234,6 +245,8 @@ std::string describeEdit(const EditRequest& edit) {
     case EditRequest::Kind::kSetFreeDimensions:
       return "Set the free dimensions of " + state + " to " + formatFreeDimensions(edit.free) + ".";
     case EditRequest::Kind::kRenameLandmark: return "Renamed landmark " + edit.landmark + " to " + edit.name + ".";
+    case EditRequest::Kind::kSetArmSwitching:
+      return std::string("Set the arm switching of the action to ") + toString(edit.arm_switching) + ".";
   }
   return "Edited the action.";
 }

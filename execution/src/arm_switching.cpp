@@ -1,4 +1,5 @@
-// Arm switching (ExecutorOptions::arm_switching): planExecution plans the action as
+// Arm switching (ExecutorOptions::arm_switching, the action's Action::arm_switching and
+// the override: effectiveArmSwitching): planExecution plans the action as
 // demonstrated and, when that fails for IK and switching is allowed, the action mirrored
 // through the sagittal plane (core/mirror.h), keeping the first plan that works.
 #include <utility>
@@ -43,6 +44,16 @@ std::optional<ExecutorOptions::ArmSwitching> armSwitchingFromString(std::string_
   return std::nullopt;
 }
 
+ExecutorOptions::ArmSwitching effectiveArmSwitching(const Action& action, const ExecutorOptions& options) {
+  if (options.arm_switching_override) return *options.arm_switching_override;
+  switch (action.arm_switching) {
+    case ArmSwitchingSetting::kNever: return ExecutorOptions::ArmSwitching::kNever;
+    case ArmSwitchingSetting::kAlways: return ExecutorOptions::ArmSwitching::kAlways;
+    case ArmSwitchingSetting::kAuto: break;
+  }
+  return options.arm_switching;
+}
+
 Action executedAction(const Action& action, const ExecutionPlan& plan, const ExecutorOptions& options) {
   return plan.arms_switched ? mirrorAction(action, mirrorOptions(options)) : action;
 }
@@ -55,7 +66,8 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
     return planAsGiven(mirrorAction(action, mirrorOptions(options)), seen, start, arms, refiner, options, context, out,
                        why);
   };
-  if (options.arm_switching == Mode::kAlways) {
+  const Mode mode = effectiveArmSwitching(action, options);
+  if (mode == Mode::kAlways) {
     ExecutionPlan mirrored;
     if (Status s = planMirrored(&mirrored, failure); !s) return s;
     mirrored.arms_switched = true;
@@ -69,7 +81,7 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
   // A partial plan (the GUI's per-step view) shows the action as demonstrated: what is
   // unreachable there is what a person may want to fix; execution switches on its own.
   const bool failed = !context.partial && !s.ok() && isIkFailure(first);
-  if (options.arm_switching == Mode::kNever || !failed) {
+  if (mode == Mode::kNever || !failed) {
     if (failure) *failure = first;
     if (s.ok()) *plan = std::move(given);
     return s;

@@ -285,7 +285,8 @@ Status KeyframeExecutor::planFromHere(const Action& action, const std::vector<La
   }
   if (world) context.world = &*world;
   ExecutorOptions options = options_;
-  if (switching) options.arm_switching = *switching;
+  // A run's own setting (EXECUTE WITH OTHER ARM) wins over the action's stored one too.
+  if (switching) options.arm_switching_override = *switching;
   if (Status s = planExecution(action, seen, start, arms_, refiner_, options, context, plan, failure); !s) return s;
   std::lock_guard<std::mutex> lock(mutex_);
   last_timings_ = plan->timings;

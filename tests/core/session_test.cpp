@@ -497,6 +497,30 @@ TEST_F(SessionTest, UndoAndRedoReachTheLibrary) {
   EXPECT_EQ(steps(), 2u);
 }
 
+TEST_F(SessionTest, ArmSwitchingEditReachesTheLibraryAndIsUndone) {
+  twoSteps(*this);
+  EXPECT_EQ(session().snapshot().current_action->arm_switching, ArmSwitchingSetting::kAuto);
+  EditRequest e;
+  e.kind = EditRequest::Kind::kSetArmSwitching;
+  e.arm_switching = ArmSwitchingSetting::kNever;
+  ASSERT_EQ(session().edit(e).sentence, "Set the arm switching of the action to never.");
+  reopen();
+  EXPECT_EQ(session().snapshot().current_action->arm_switching, ArmSwitchingSetting::kNever);
+  e.arm_switching = ArmSwitchingSetting::kAlways;
+  ASSERT_EQ(session().edit(e).outcome, Outcome::kDone);
+  EXPECT_EQ(session().handle(Command::kUndo).sentence, "Undid: set the arm switching of the action to always.");
+  EXPECT_EQ(session().snapshot().current_action->arm_switching, ArmSwitchingSetting::kNever);
+  EXPECT_EQ(steps(), 2u) << "undoing the setting leaves the steps";
+  reopen();
+  EXPECT_EQ(session().snapshot().current_action->arm_switching, ArmSwitchingSetting::kNever);
+  // A value that is none of the settings is refused and changes nothing.
+  e.arm_switching = static_cast<ArmSwitchingSetting>(7);
+  const Response bad = session().edit(e);
+  EXPECT_EQ(bad.outcome, Outcome::kRefused);
+  EXPECT_THAT(bad.sentence, HasSubstr("arm switching 7 is not one of auto, never, always"));
+  EXPECT_EQ(session().snapshot().current_action->arm_switching, ArmSwitchingSetting::kNever);
+}
+
 TEST_F(SessionTest, UndoHistoryIsPerAction) {
   twoSteps(*this);                             // action 1: two saved poses
   session().handle(Command::kCreateNewAction);  // action 2: one

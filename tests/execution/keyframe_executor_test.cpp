@@ -823,6 +823,45 @@ TEST_F(ExecutorTest, AnActionOutOfTheDemonstratedArmsReachRunsWithTheOtherArm) {
   EXPECT_FALSE(armSwitchingFromString("sometimes"));
 }
 
+// The action's stored setting (Action::arm_switching) decides under the executor's default
+// options: never refuses the pick out of the right arm's reach that auto runs mirrored,
+// always runs it mirrored where the right arm reaches too; an override (the command line's
+// --arm-switching) wins over what the action stores.
+TEST_F(ExecutorTest, TheActionsArmSwitchingSettingIsHonouredAndAnOverrideWins) {
+  Action action = pickAction();
+  Landmark left_side = now(action);
+  left_side.pose = makePose(0.6, 0.55, 0.72, 0, 0, -0.3);  // as in the test above: only the left arm reaches
+  const std::array<Eigen::VectorXd, 2> start = {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)};
+  const ExecutorOptions defaults;
+  ExecutionPlan plan;
+  ExecutionFailure failure = ExecutionFailure::kNone;
+  ASSERT_EQ(action.arm_switching, ArmSwitchingSetting::kAuto);
+  ASSERT_THAT(planExecution(action, {left_side}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan), IsOk());
+  ASSERT_TRUE(plan.arms_switched) << "auto mirrors here";
+
+  action.arm_switching = ArmSwitchingSetting::kNever;
+  EXPECT_EQ(effectiveArmSwitching(action, defaults), ExecutorOptions::ArmSwitching::kNever);
+  EXPECT_FALSE(planExecution(action, {left_side}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan, &failure).ok());
+  EXPECT_TRUE(isIkFailure(failure)) << toString(failure);
+  ExecutorOptions overridden;
+  overridden.arm_switching_override = ExecutorOptions::ArmSwitching::kWhenUnreachable;
+  ASSERT_THAT(planExecution(action, {left_side}, start, kinematics, nullptr, overridden, PlanningContext{}, &plan),
+              IsOk());
+  EXPECT_TRUE(plan.arms_switched) << "the override wins over the stored never";
+
+  action.arm_switching = ArmSwitchingSetting::kAlways;
+  Landmark mirrored_place = now(action);
+  mirrored_place.pose = makePose(0.6, 0.25, 0.72, 0, 0, -0.3);  // the right arm's place mirrored
+  ASSERT_THAT(planExecution(action, {mirrored_place}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan),
+              IsOk());
+  EXPECT_TRUE(plan.arms_switched) << "always runs mirrored though the right arm could run it";
+  overridden.arm_switching_override = ExecutorOptions::ArmSwitching::kNever;
+  EXPECT_FALSE(planExecution(action, {left_side}, start, kinematics, nullptr, overridden, PlanningContext{}, &plan).ok())
+      << "never overrides the stored always: as demonstrated, the right arm cannot reach the left side";
+  ASSERT_THAT(planExecution(action, {left_side}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan), IsOk());
+  EXPECT_TRUE(plan.arms_switched) << "without the override the stored always runs it mirrored";
+}
+
 // EXECUTE WITH OTHER ARM: the executor's default (switch only when unreachable) is
 // overridden for that run. The pick runs with the left arm, on the sponge mirrored into the
 // left arm's side, even though the right arm reaches it; on the sponge where it was

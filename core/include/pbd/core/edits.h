@@ -47,6 +47,10 @@ Status setGripper(Action& action, std::size_t step, Arm arm, GripperState grippe
 // set, which then names that frame's coordinates.
 Status setFreeDimensions(Action& action, std::size_t step, Arm arm, FreeDimensions free);
 
+// Arm switching: sets when the executor may run the action with the other arm
+// (Action::arm_switching). Refused for a value that is none of the settings.
+Status setArmSwitching(Action& action, ArmSwitchingSetting setting);
+
 // Deletes a step (both arms).
 Status deleteStep(Action& action, std::size_t step);
 
@@ -95,6 +99,7 @@ struct EditRequest {
     kDeleteLandmark,        // landmark
     kSetFreeDimensions,     // step, arm, free
     kRenameLandmark,        // landmark, name
+    kSetArmSwitching,       // arm_switching (the whole action: no step)
   };
   Kind kind = Kind::kDeleteStep;
   std::size_t step = 0;
@@ -107,6 +112,7 @@ struct EditRequest {
   std::string landmark;
   std::string name;     // kRenameLandmark only: the landmark's new name
   FreeDimensions free;  // kSetFreeDimensions only
+  ArmSwitchingSetting arm_switching = ArmSwitchingSetting::kAuto;  // kSetArmSwitching only
 };
 
 // "change reference frame", "set relative pose", ...

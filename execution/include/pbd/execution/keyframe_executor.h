@@ -220,8 +220,14 @@ struct ExecutorOptions {
   // (default): when planning the action as demonstrated fails for IK (out of reach, joint
   // limits, collision, budget) and the mirrored action plans, the mirrored one runs.
   // kAlways: the mirrored action only (on request).
+  //
+  // Each action stores its own setting (Action::arm_switching): one set to never or always
+  // runs so; arm_switching is what an action set to auto does.
+  // arm_switching_override, when set, applies to every action whatever it stores: an
+  // explicit `--arm-switching` on the command line, or EXECUTE WITH OTHER ARM (kAlways).
   enum class ArmSwitching { kNever, kWhenUnreachable, kAlways };
   ArmSwitching arm_switching = ArmSwitching::kWhenUnreachable;
+  std::optional<ArmSwitching> arm_switching_override;
   // Per arm joint, the factor mapping one arm's demonstrated joints to the mirrored
   // other arm's (they only seed IK). Default the PR2's: shoulder pan, upper-arm roll,
   // forearm roll and wrist roll change sign (the left arm's limits of those joints are
@@ -338,6 +344,9 @@ int stepKeyframe(const ExecutionPlan& plan, int k);
 // ArmSwitching as text: "never", "when-unreachable", "always"; and back.
 const char* toString(ExecutorOptions::ArmSwitching mode);
 std::optional<ExecutorOptions::ArmSwitching> armSwitchingFromString(std::string_view text);
+// The arm switching `action` runs with under `options`: the override when set, else the
+// action's own never or always, else (auto) options.arm_switching.
+ExecutorOptions::ArmSwitching effectiveArmSwitching(const Action& action, const ExecutorOptions& options);
 // The action a plan runs: `action`, or its mirror when plan.arms_switched.
 Action executedAction(const Action& action, const ExecutionPlan& plan, const ExecutorOptions& options);
 
