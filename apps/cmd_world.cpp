@@ -57,7 +57,8 @@ struct WorldFlags {
   // The extensions beyond the paper's representation (ExecutorOptions' defaults).
   bool relax = apps::SimRigOptions{}.executor.relax_free_dimensions;
   bool motion = apps::SimRigOptions{}.executor.follow_recorded_motions;
-  std::string arm_switching = toString(apps::SimRigOptions{}.executor.arm_switching);
+  // Empty: not given, each action runs with its stored setting (Action::arm_switching).
+  std::string arm_switching;
   // check-generalization: the situations' ranges and d_max (GeneralizationOptions' defaults).
   double max_shift = apps::GeneralizationOptions{}.max_shift;
   double max_turn_deg = apps::GeneralizationOptions{}.max_turn_deg;
@@ -87,10 +88,14 @@ apps::SimRigOptions rigOptions(const WorldFlags& f) {
   o.executor.collision_aware = f.collision_check;
   o.executor.relax_free_dimensions = f.relax;
   o.executor.follow_recorded_motions = f.motion;
-  const auto switching = armSwitchingFromString(f.arm_switching);
-  if (!switching)
-    throw std::runtime_error("--arm-switching '" + f.arm_switching + "': expected never, when-unreachable or always");
-  o.executor.arm_switching = *switching;
+  if (!f.arm_switching.empty()) {
+    // Given on the command line: it overrides every action's stored setting, so that a
+    // trial can run a demonstration without (never) or with (always) the extension.
+    const auto switching = armSwitchingFromString(f.arm_switching);
+    if (!switching)
+      throw std::runtime_error("--arm-switching '" + f.arm_switching + "': expected never, when-unreachable or always");
+    o.executor.arm_switching_override = *switching;
+  }
   o.camera_seed = f.seed;
   o.repeat.max_repetitions = f.max_repetitions;
   if (Status s = apps::parsePhysics(f.physics, &o.physics); !s) throw std::runtime_error("--physics: " + s.message());
@@ -458,8 +463,9 @@ void addCommon(CLI::App* c, WorldFlags& f) {
                   (f.motion ? "on" : "off") + ")");
   c->add_option("--arm-switching", f.arm_switching,
                 "Run the action mirrored, the arms' roles swapped: 'never' (the paper's behaviour), "
-                "'when-unreachable' (when the demonstrated arm cannot reach and the other can; the default) or "
-                "'always'");
+                "'when-unreachable' (when the demonstrated arm cannot reach and the other can) or 'always'. "
+                "Given, it overrides the action's stored setting (auto, never or always; set in the GUI); "
+                "not given, each action runs with its own (auto: when-unreachable)");
   c->add_option("--physics", f.physics,
                 "World simulation: 'kinematic' (rules, the default) or 'mujoco' (contact physics: grasps hold by "
                 "friction, released objects fall)");

@@ -196,7 +196,7 @@ json warningsJson(const SessionSnapshot& s) {
 // The current action with the session's step and landmark ids (SessionSnapshot).
 json actionJson(const SessionSnapshot& s) {
   const Action& a = *s.current_action;
-  json j = {{"id", a.id}, {"name", a.name}};
+  json j = {{"id", a.id}, {"name", a.name}, {"arm_switching", toString(a.arm_switching)}};
   j["landmarks"] = json::array();
   for (std::size_t i = 0; i < a.landmarks.size(); ++i) {
     json l = landmarkToJson(a.landmarks[i]);
@@ -756,6 +756,14 @@ EditRequest editRequestOf(const json& body, const std::string& kind, const Actio
     e.step = stepOf();
     e.arm = armField(body, what);
     e.free = freeField(body, what);
+  } else if (kind == "set_arm_switching") {
+    onlyFields(body, {"kind", "arm_switching"}, what);
+    e.kind = EditRequest::Kind::kSetArmSwitching;
+    const std::string text = stringField(body, "arm_switching", what);
+    const auto setting = armSwitchingSettingFromString(text);
+    if (!setting)
+      throw RequestError(400, what, "arm_switching '" + text + "' is not one of auto, never, always");
+    e.arm_switching = *setting;
   } else if (kind == "delete_step") {
     onlyFields(body, {"kind", "step"}, what);
     e.kind = EditRequest::Kind::kDeleteStep;
@@ -774,8 +782,8 @@ EditRequest editRequestOf(const json& body, const std::string& kind, const Actio
   } else {
     throw RequestError(400, "edit", "unknown kind '" + kind +
                                 "' (expected change_reference_frame, change_reference_frames, set_relative_pose, set_absolute_pose, "
-                                "set_gripper, set_free_dimensions, move_to_current_arm, delete_step, delete_landmark, "
-                                "rename_landmark)");
+                                "set_gripper, set_free_dimensions, set_arm_switching, move_to_current_arm, delete_step, "
+                                "delete_landmark, rename_landmark)");
   }
   return e;
 }

@@ -39,6 +39,7 @@
 //                               set_absolute_pose:      step, arm, pose[, joints]
 //                               set_gripper:            step, arm, gripper ("open" | "closed")
 //                               set_free_dimensions:    step, arm, free (names of x, y, z, roll, pitch, yaw)
+//                               set_arm_switching:      arm_switching ("auto" | "never" | "always"; the action's)
 //                               move_to_current_arm:    step, arm
 //                               delete_step:            step
 //                               delete_landmark:        landmark

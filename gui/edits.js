@@ -66,6 +66,8 @@ export function redrawAction() {
     // Relaxed relativity: the step's free dimensions, an ordinary (undoable) edit.
     free: (k, arm, names) =>
       edit({ kind: 'set_free_dimensions', step_id: s.current_action.steps[k].id, arm, free: names }),
+    // Arm switching: the action's stored setting, an ordinary (undoable) edit.
+    armSwitching: (value) => edit({ kind: 'set_arm_switching', arm_switching: value }),
   });
 }
 // Redrawn with the selection marked, coloured by the reachability known.

@@ -146,11 +146,16 @@ export function drawActions(s, handlers) {
 // The step list of `action`: one entry per step, one span per arm. selected: {step, arm}
 // or null; handlers: select(step, arm), hover({step, arm} or null), menu(step, arm, event)
 // (right-click: the same menu as the step's gripper, for markers that overlap in the view),
-// fix(warning) (a warning's one-click fix). A step with frame warnings (action.warnings)
+// fix(warning) (a warning's one-click fix), armSwitching(value) (the action's setting). A step with frame warnings (action.warnings)
 // shows each under it: an icon, the sentence and a button naming the fix.
 export function drawSteps(action, selected, handlers) {
   const list = $('steps');
   list.innerHTML = '';
+  // The action's stored arm switching (set_arm_switching, undoable): shown as stored.
+  const switching = $('arm-switching');
+  switching.disabled = !action || !handlers.armSwitching;
+  switching.value = action ? action.arm_switching || 'auto' : 'auto';
+  switching.onchange = () => handlers.armSwitching(switching.value);
   if (!action) return;
   action.steps.forEach((step, k) => {
     const li = document.createElement('li');

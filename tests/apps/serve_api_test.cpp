@@ -352,6 +352,15 @@ TEST_F(ServeApiTest, EditsApplyAndBadEditsChangeNothing) {
   EXPECT_EQ(post("/api/edit", {{"kind", "set_free_dimensions"}, {"step", 2}, {"arm", "left"}, {"free", {"twist"}}}).status,
             400);
   EXPECT_EQ(state()["current_action"]["steps"][2]["left"]["free"], json({"x", "yaw"})) << "a refused edit changes nothing";
+  // Arm switching: the action's stored setting, by name; a bad name refused naming the field.
+  EXPECT_EQ(state()["current_action"]["arm_switching"], "auto");
+  r = post("/api/edit", {{"kind", "set_arm_switching"}, {"arm_switching", "never"}});
+  ASSERT_EQ(r.status, 200) << r.body.dump();
+  EXPECT_EQ(state()["current_action"]["arm_switching"], "never");
+  r = post("/api/edit", {{"kind", "set_arm_switching"}, {"arm_switching", "sometimes"}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_THAT(r.body.dump(), HasSubstr("arm_switching 'sometimes' is not one of auto, never, always"));
+  EXPECT_EQ(state()["current_action"]["arm_switching"], "never") << "a refused edit changes nothing";
   r = post("/api/edit", {{"kind", "move_to_current_arm"}, {"step", 2}, {"arm", "right"}});
   ASSERT_EQ(r.status, 200) << r.body.dump();
   s = state();

@@ -2,6 +2,8 @@
 // headless Debian Chromium, driven with the mouse as a person does:
 // - a step's free-dimension toggles (relaxed relativity): ticked and unticked, and the
 //   stored action follows; the marker is drawn on the gripper,
+// - the action's arm-switching setting: chosen in the panel, stored, shown by a page
+//   loaded afresh,
 // - RECORD MOTION, the hand dragged by its gizmo, STOP RECORDING MOTION: the panel says a
 //   recording is in progress, the other commands are greyed, and the saved step's path is
 //   drawn as a line from the previous step's gripper to its own,
@@ -110,6 +112,22 @@ try {
   check(await until(() => (window.pbdScene.state().current_action.steps[0].right.free || []).length === 0),
         'unticking both leaves the step fixed again');
   check(await until(() => window.pbdScene.extensions().free.length === 0), 'and its marker is gone');
+  await page.keyboard.press('Escape');
+
+  // ---- 2b. arm switching: the action's stored setting, chosen in the panel, kept over a reload --
+  // (selectOption picks from the native list, which headless Chromium does not draw to click.)
+  const switching = page.locator('#arm-switching');
+  check(await switching.isEnabled() && await switching.inputValue() === 'auto', 'the arm-switching control shows auto');
+  await switching.click();
+  await switching.selectOption('never');
+  check(await until(() => window.pbdScene.state().current_action.arm_switching === 'never'),
+        `choosing never stores it (${(await state()).current_action.arm_switching})`);
+  const reloaded = await openGui(browser, server.url);
+  const shown = await reloaded.locator('#arm-switching').inputValue();
+  await reloaded.close();
+  check(shown === 'never', `a page loaded afresh shows the stored never (${shown})`);
+  await switching.selectOption('auto');  // the rest runs as a demonstration does by default
+  check(await until(() => window.pbdScene.state().current_action.arm_switching === 'auto'), 'and back to auto');
   await page.keyboard.press('Escape');
 
   // ---- 3. a recorded motion: RECORD MOTION, a zig-zag by the gizmo, STOP RECORDING MOTION -----
