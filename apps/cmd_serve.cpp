@@ -199,11 +199,12 @@ void runServe(const ServeOptions& o) {
   so.voice = speech_parts.voice.get();
   so.microphone = o.speech;
   so.collision_check = o.collision_check;
-  warnIfUnchecked(o.collision_check);
   std::unique_ptr<serve::ServeStack> stack;
   if (Status s = serve::ServeStack::create(so, &stack); !s) throw std::runtime_error(s.message());
   serve::HttpServer server(stack->api(), ho);
   if (Status s = server.start(); !s) throw std::runtime_error(s.message());
+  // After the start: a start refused for its input says only why.
+  warnIfUnchecked(o.collision_check);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   const std::string host = o.bind.find(':') != std::string::npos ? "[" + o.bind + "]" : o.bind;

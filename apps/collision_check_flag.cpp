@@ -14,8 +14,9 @@ CLI::Option* addCollisionCheckFlag(CLI::App* cmd, bool* on) {
 
 void warnIfUnchecked(bool on) {
   if (on) return;
-  std::cerr << "warning: --no-collision-check: the motion is not checked; an arm may sweep through the table, an "
-               "object or the other arm\n";
+  // Worded for both ways of getting here: --no-collision-check, or a command whose default is off.
+  std::cerr << "warning: collision checking is off: the motion between keyframes is not checked, so an arm may "
+               "sweep through the table, an object or the other arm (--collision-check turns it on)\n";
 }
 
 }  // namespace pbd::cli
