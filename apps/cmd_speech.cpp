@@ -461,7 +461,10 @@ void registerSpeechBench(CLI::App& bench) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--jobs", args->options.jobs,
-                  "Listening threads, each with its own recognizer (trials dealt out in turn)")
+                  "Listening threads, each with its own recognizer (trials dealt out in turn). Above 1 the decisions "
+                  "are not yet those of one thread: eSpeak en-us saying every command once, clean, 2 threads "
+                  "recognized 19 of 23 where 1 thread recognized 21 (SpeechBenchJobs, disabled until found); report "
+                  "figures from --jobs 1")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--voices", args->options.voices, "eSpeak NG voices of the command trials")
