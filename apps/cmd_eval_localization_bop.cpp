@@ -26,6 +26,7 @@ nlohmann::json spreadJson(const datasets::SpreadStats& s) {
 nlohmann::json reportJson(const BopEvalFlags& f, const datasets::BopEvalOptions& opt, const datasets::BopEvalReport& r) {
   nlohmann::json j;
   j["dataset"] = f.bop.empty() ? f.views : f.bop;
+  j["images"] = f.images;
   j["views"] = r.views;
   j["views_without_table"] = r.views_without_table;
   j["instances_present"] = r.present;
@@ -75,6 +76,19 @@ nlohmann::json reportJson(const BopEvalFlags& f, const datasets::BopEvalOptions&
                       {"across_ray_m", x.across_ray}, {"vertical_m", x.vertical},
                       {"yaw_error_deg", x.yaw_error_deg}});
     j["records"] = recs;
+    nlohmann::json pairs = nlohmann::json::array();
+    auto mm = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+    for (const auto& p : r.icp_pairs)
+      pairs.push_back({{"scene", p.scene_id}, {"landmark", p.group}, {"demonstration_image", p.demo_im_id},
+                       {"image", p.im_id}, {"refined", p.refined}, {"rejected_far", p.rejected_far},
+                       {"fitness", p.fitness}, {"agreement", p.agreement}, {"rmse_m", p.rmse},
+                       {"box_error_object_m", mm(p.box_error)}, {"icp_error_object_m", mm(p.icp_error)},
+                       {"box_yaw_error_deg", p.box_yaw_deg}, {"icp_yaw_error_deg", p.icp_yaw_deg},
+                       {"demonstration_dimensions_m", mm(p.demo_dimensions)}, {"dimensions_m", mm(p.dimensions)},
+                       {"demonstration_points", p.demo_points}, {"points", p.points},
+                       {"icp_turn_error_deg", p.icp_turn_deg}, {"hypotheses", p.hypotheses},
+                       {"best_hypothesis", p.best_hypothesis}});
+    j["icp_pairs"] = pairs;
   }
   return j;
 }
@@ -119,6 +133,12 @@ void addBopEvalFlags(CLI::App* cmd, BopEvalFlags* f) {
                   "A recorded-views file: PCD/PLY clouds with ground-truth poses (docs/own-recordings.md)");
   cmd->add_option("--scenes", f->scenes, "BOP scene ids to evaluate (default: all)");
   cmd->add_option("--split", f->split, "BOP split folder")->capture_default_str();
+  cmd->add_option("--images", f->images,
+                  "BOP image ids to read: all, even or odd (one half of each scene's views, to tune on one half and report the other)")
+      ->capture_default_str();
+  cmd->add_option("--min-height", f->min_height,
+                  "Recorded views: min object point height above the table, m (default: the segmentation's, 0.01)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--svg", f->svg, "Write a plot of the box-centre and ICP spread per landmark (SVG)");
   cmd->add_option("--demo-every", f->demo_every,
                   "Multi-view consistency: every K-th view a landmark is found in is a demonstration; the other views are aligned to them in turn")
@@ -144,13 +164,17 @@ void runBopEval(const BopEvalFlags& f, bool json, bool no_icp, const perception:
     datasets::BopReadOptions ro;
     ro.split = f.split;
     ro.scenes = f.scenes;
+    if (!datasets::parseImages(f.images, &ro.images))
+      fail("--images must be all, even or odd, not '" + f.images + "'");
     if (Status s = datasets::readBopDataset(f.bop, ro, &d); !s.ok()) fail(s.message());
   } else {
     if (!f.scenes.empty()) fail("--scenes applies to --bop only");
+    if (f.images != "all") fail("--images applies to --bop only");
     if (Status s = datasets::readRecordedViews(f.views, &d); !s.ok()) fail(s.message());
     opt.load_cloud = datasets::loadRecordedCloud;
   }
   opt.segmentation = seg;
+  if (f.min_height > 0) opt.segmentation.min_object_height = f.min_height;
   opt.refinement = icp;
   opt.refine = !no_icp;
   opt.demonstration_every = f.demo_every;

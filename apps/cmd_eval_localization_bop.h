@@ -11,10 +11,11 @@
 namespace pbd::cli {
 
 struct BopEvalFlags {
-  std::string bop, views, split = "test", svg;
+  std::string bop, views, split = "test", svg, images = "all";
   std::vector<int> scenes;
   int demo_every = datasets::BopEvalOptions{}.demonstration_every;
   double min_visible = datasets::BopEvalOptions{}.min_visible_fraction;
+  double min_height = -1;  // < 0: the segmentation's default
   bool records = false;
 };
 

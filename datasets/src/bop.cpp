@@ -102,7 +102,17 @@ Status readInstances(const json& list, const std::string& where, const std::stri
   return Status::Ok();
 }
 
-Status readScene(const std::string& root, const fs::path& dir, int scene_id, BopDataset* d) {
+bool wantedImage(int im_id, BopReadOptions::Images images) {
+  switch (images) {
+    case BopReadOptions::Images::kAll: return true;
+    case BopReadOptions::Images::kEven: return im_id % 2 == 0;
+    case BopReadOptions::Images::kOdd: return im_id % 2 == 1;
+  }
+  return true;
+}
+
+Status readScene(const std::string& root, const fs::path& dir, int scene_id, BopReadOptions::Images images,
+                 BopDataset* d) {
   const std::string cam_path = (dir / "scene_camera.json").string(), gt_path = (dir / "scene_gt.json").string();
   json cams, gts;
   if (Status s = readJson(cam_path, &cams); !s.ok()) return s;
@@ -120,6 +130,7 @@ Status readScene(const std::string& root, const fs::path& dir, int scene_id, Bop
     } catch (const std::exception&) {
       return Status::Error(gt_path + ": '" + key + "' is not an image id (a whole number)");
     }
+    if (!wantedImage(v.im_id, images)) continue;
     if (!cams.contains(key)) return Status::Error(cam_path + ": missing image " + key + " (scene_gt.json has it)");
     v.scene_id = scene_id;
     v.intrinsics = size;
@@ -144,6 +155,14 @@ bool BopReadOptions::IsValid(std::string* error) const {
     return optionInvalid(error, "split must name a folder of the dataset (e.g. \"test\")");
   for (int s : scenes)
     if (s < 0) return optionInvalid(error, "scenes must be scene ids >= 0");
+  return true;
+}
+
+bool parseImages(const std::string& word, BopReadOptions::Images* images) {
+  if (word == "all") *images = BopReadOptions::Images::kAll;
+  else if (word == "even") *images = BopReadOptions::Images::kEven;
+  else if (word == "odd") *images = BopReadOptions::Images::kOdd;
+  else return false;
   return true;
 }
 
@@ -187,7 +206,7 @@ Status readBopDataset(const std::string& dir, const BopReadOptions& options, Bop
   if (scenes.empty()) return Status::Error(split.string() + ": no scene folders");
   std::sort(scenes.begin(), scenes.end());
   for (const auto& [id, path] : scenes)
-    if (Status s = readScene(dir, path, id, &d); !s.ok()) return s;
+    if (Status s = readScene(dir, path, id, options.images, &d); !s.ok()) return s;
   *dataset = std::move(d);
   return Status::Ok();
 }

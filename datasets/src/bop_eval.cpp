@@ -301,12 +301,50 @@ SpreadStats boxSpread(const std::vector<GroupSighting>& s, double period) {
   return spreadStats(pos, yaw);
 }
 
+// Yaw of `a` against `b` about `up` (deg, wrapped into a half turn when `half_turn`).
+double yawAbout(const Pose& a, const Pose& b, const Eigen::Vector3d& up, bool half_turn) {
+  const Eigen::Matrix3d r = b.linear().transpose() * a.linear();
+  const Eigen::AngleAxisd aa(r);
+  double y = aa.angle() * aa.axis().dot(b.linear().transpose() * up);
+  y = half_turn ? std::remainder(y, M_PI) : std::remainder(y, 2 * M_PI);
+  return std::abs(y) * 180 / M_PI;
+}
+
+// The alignment's error against the demonstration's landmark carried by the ground truth,
+// and the box found now against the same.
+BopIcpPairRecord pairRecord(const GroupSighting& demo, const GroupSighting& now, const perception::RefinementResult& ref,
+                            const BopEvalOptions& opt, const BopGroupSummary* sum, bool yaw,
+                            const std::vector<BopView>& views) {
+  (void)opt;
+  BopIcpPairRecord r;
+  r.scene_id = sum->scene_id, r.group = sum->group;
+  r.demo_im_id = views[demo.view].im_id, r.im_id = views[now.view].im_id;
+  r.refined = ref.refined, r.rejected_far = ref.rejected_far;
+  r.fitness = ref.fitness, r.agreement = ref.agreement, r.rmse = ref.rmse;
+  r.demo_dimensions = demo.cluster.landmark.dimensions, r.dimensions = now.cluster.landmark.dimensions;
+  r.demo_points = static_cast<int>(demo.cluster.points.size()), r.points = static_cast<int>(now.cluster.points.size());
+  const Pose truth = demo.T_camera_object.inverse() * demo.cluster.landmark.pose;  // in the object's frame
+  const Pose icp = now.T_camera_object.inverse() * ref.pose;
+  const Pose box = now.T_camera_object.inverse() * now.cluster.landmark.pose;
+  r.icp_error = icp.translation() - truth.translation();
+  r.box_error = box.translation() - truth.translation();
+  if (yaw) {
+    const Eigen::Vector3d up = now.T_camera_object.linear().transpose() * now.normal;
+    r.icp_yaw_deg = yawAbout(icp, truth, up, true);
+    r.box_yaw_deg = yawAbout(box, truth, up, true);
+  }
+  r.icp_turn_deg = yawAbout(icp, truth, now.T_camera_object.linear().transpose() * now.normal, false);
+  r.hypotheses = ref.hypotheses, r.best_hypothesis = ref.best_hypothesis;
+  return r;
+}
+
 // ICP: every demonstration_every-th sighting is a demonstration; every other sighting is
 // aligned to one of them, taken in turn (the j-th other sighting to demonstration j mod M),
 // so each demonstration meets viewpoints from all over the scene and the cost is one
 // alignment per view. The spread is taken per demonstration and pooled.
 SpreadStats icpSpread(const std::vector<GroupSighting>& s, double period, const BopEvalOptions& opt,
-                      BopGroupSummary* sum, std::vector<double>* icp_ms) {
+                      const std::vector<BopView>& views, BopGroupSummary* sum, std::vector<double>* icp_ms,
+                      std::vector<BopIcpPairRecord>* pairs) {
   const std::size_t every = static_cast<std::size_t>(opt.demonstration_every);
   std::vector<std::size_t> demos;
   for (std::size_t i = 0; i < s.size(); i += every) demos.push_back(i);
@@ -326,6 +364,7 @@ SpreadStats icpSpread(const std::vector<GroupSighting>& s, double period, const 
     ++sum->icp_pairs;
     if (!ref.refined) ++sum->icp_rejected;
     poses[di].push_back(now.T_camera_object.inverse() * ref.pose);
+    pairs->push_back(pairRecord(demo, now, ref, opt, sum, period > 0, views));
   }
   sum->demonstration_views = static_cast<int>(demos.size());
   std::vector<double> pos, yaw;
@@ -364,7 +403,7 @@ void summarizeGroups(const BopDataset& d, const std::vector<BopInstanceRecord>& 
     if (posed && s.size() >= 2) {
       const double period = g.yaw_scored ? M_PI : 0.0;
       g.box_spread = boxSpread(s, period);
-      if (opt.refine) g.icp_spread = icpSpread(s, period, opt, &g, icp_ms);
+      if (opt.refine) g.icp_spread = icpSpread(s, period, opt, d.views, &g, icp_ms, &rep->icp_pairs);
     }
     rep->groups.push_back(g);
   }

@@ -61,8 +61,16 @@ struct BopReadOptions {
   std::string split = "test";
   // Scene ids to read; empty: every scene folder of the split.
   std::vector<int> scenes;
+  // Which image ids of each scene to read: every one, or only the even or the odd ones. A
+  // split of one scene's views into two halves that interleave over the camera path, so
+  // that parameters chosen on one half can be reported on the other (docs/localization-real.md).
+  enum class Images { kAll, kEven, kOdd };
+  Images images = Images::kAll;
   bool IsValid(std::string* error) const;
 };
+
+// "all", "even", "odd"; false for any other word.
+bool parseImages(const std::string& word, BopReadOptions::Images* images);
 
 Status readBopDataset(const std::string& dir, const BopReadOptions& options, BopDataset* dataset);
 

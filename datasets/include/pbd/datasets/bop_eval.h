@@ -75,6 +75,25 @@ struct BopInstanceRecord {
   double position_error = 0, along_ray = 0, across_ray = 0, vertical = 0, yaw_error_deg = -1;
 };
 
+// One ICP alignment of the consistency score: the demonstration view's landmark aligned to
+// the landmark of another view. Its error is exact where the ground truth is consistent: the
+// demonstration's landmark carried to the other view by the two ground-truth poses is where
+// a perfect alignment puts it. Errors in the object's frame (x, y, z of the first instance's
+// model), m; yaw about the table normal, deg (-1 where yaw is not scored).
+struct BopIcpPairRecord {
+  int scene_id = 0, demo_im_id = 0, im_id = 0;
+  std::string group;
+  bool refined = false, rejected_far = false;
+  double fitness = 0, agreement = 0, rmse = 0;
+  Eigen::Vector3d box_error = Eigen::Vector3d::Zero(), icp_error = Eigen::Vector3d::Zero();
+  double box_yaw_deg = -1, icp_yaw_deg = -1;
+  // The ICP yaw error over a whole turn (a half-turned fit of a box shows as ~180), deg.
+  double icp_turn_deg = 0;
+  int hypotheses = 0, best_hypothesis = 0;
+  Eigen::Vector3d demo_dimensions = Eigen::Vector3d::Zero(), dimensions = Eigen::Vector3d::Zero();  // the boxes, m
+  int demo_points = 0, points = 0;  // the clusters' points
+};
+
 struct BopGroupSummary {
   int scene_id = 0;
   std::string group;
@@ -93,6 +112,7 @@ struct BopEvalReport {
   int tall_present = 0, tall_found = 0;
   std::vector<BopInstanceRecord> records;  // every instance of every view
   std::vector<BopGroupSummary> groups;     // per scene and landmark group seen
+  std::vector<BopIcpPairRecord> icp_pairs; // every ICP alignment of the consistency score
   double median_segmentation_ms = 0, median_icp_ms = 0;  // CPU of the working thread
   double cpu_seconds = 0;                                 // the whole evaluation's CPU time
 };
