@@ -61,6 +61,12 @@ void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
   cmd->add_option("--icp-screen-margin", icp->screen_fitness_margin,
                   "ICP: yaw hypotheses whose starting fitness is this far below the best start get no ICP (0: all do)")
       ->capture_default_str();
+  cmd->add_option("--icp-top-view-tolerance", icp->top_view_tolerance,
+                  "ICP: height difference up to which the model's and the cluster's top views agree in a cell, m")
+      ->capture_default_str();
+  cmd->add_option("--icp-agreement-tolerance", icp->agreement_tolerance,
+                  "ICP: top-view agreements closer than this count as equal (then the fitness decides)")
+      ->capture_default_str();
 }
 
 // Reads a view's cloud: a PCD, or a rosbag's PointCloud2 on `topic` (the bag's only one when
@@ -186,7 +192,7 @@ void registerEvalLocalizationCommand(CLI::App& app) {
         std::cerr << "pbd eval-localization: error: --shard splits a generated set (DIR); --bop/--views runs whole\n";
         throw CLI::RuntimeError(kExitFailure);
       }
-      perception::SegmentationOptions seg;
+      perception::SegmentationOptions seg = datasets::recordedViewSegmentation();
       applySplitMethod(f->split_method, &seg);
       applyFineModel(f->fine_model_grid, &seg);
       perception::RefinementOptions icp = f->icp;

@@ -87,7 +87,7 @@ nlohmann::json reportJson(const BopEvalFlags& f, const datasets::BopEvalOptions&
                        {"demonstration_dimensions_m", mm(p.demo_dimensions)}, {"dimensions_m", mm(p.dimensions)},
                        {"demonstration_points", p.demo_points}, {"points", p.points},
                        {"icp_turn_error_deg", p.icp_turn_deg}, {"hypotheses", p.hypotheses},
-                       {"best_hypothesis", p.best_hypothesis}});
+                       {"best_hypothesis", p.best_hypothesis}, {"view_azimuth_deg", p.view_azimuth_deg}});
     j["icp_pairs"] = pairs;
   }
   return j;

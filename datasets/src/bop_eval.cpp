@@ -310,6 +310,19 @@ double yawAbout(const Pose& a, const Pose& b, const Eigen::Vector3d& up, bool ha
   return std::abs(y) * 180 / M_PI;
 }
 
+// The angle about the table normal (the object's frame) between the two cameras' directions
+// from the object's origin, deg.
+double viewAzimuth(const GroupSighting& a, const GroupSighting& b) {
+  const Eigen::Vector3d up = (a.T_camera_object.linear().transpose() * a.normal).normalized();
+  auto flat = [&](const GroupSighting& s) {
+    const Eigen::Vector3d c = s.T_camera_object.inverse().translation();  // the camera in the object's frame
+    return Eigen::Vector3d(c - c.dot(up) * up);
+  };
+  const Eigen::Vector3d u = flat(a), v = flat(b);
+  if (u.norm() < 1e-9 || v.norm() < 1e-9) return 0.0;
+  return std::atan2(u.cross(v).norm(), u.dot(v)) * 180 / M_PI;
+}
+
 // The alignment's error against the demonstration's landmark carried by the ground truth,
 // and the box found now against the same.
 BopIcpPairRecord pairRecord(const GroupSighting& demo, const GroupSighting& now, const perception::RefinementResult& ref,
@@ -335,6 +348,7 @@ BopIcpPairRecord pairRecord(const GroupSighting& demo, const GroupSighting& now,
   }
   r.icp_turn_deg = yawAbout(icp, truth, now.T_camera_object.linear().transpose() * now.normal, false);
   r.hypotheses = ref.hypotheses, r.best_hypothesis = ref.best_hypothesis;
+  r.view_azimuth_deg = viewAzimuth(demo, now);
   return r;
 }
 
@@ -419,6 +433,12 @@ const char* toString(InstanceOutcome o) {
     case InstanceOutcome::kMissed: return "missed";
   }
   return "?";
+}
+
+perception::SegmentationOptions recordedViewSegmentation() {
+  perception::SegmentationOptions o;
+  o.fine_model_grid = 0;
+  return o;
 }
 
 bool BopEvalOptions::IsValid(std::string* error) const {

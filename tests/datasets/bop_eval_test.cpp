@@ -57,6 +57,23 @@ TEST_F(BopEvalTest, FindsTheBoxAndScoresItAgainstItsGroundTruthBox) {
   EXPECT_EQ(g.icp_spread.count, 4);
   EXPECT_LT(g.box_spread.p90_position, 0.004);
   EXPECT_LT(g.icp_spread.p90_position, 0.003);
+  // One record per alignment, each against the demonstration's landmark carried by the
+  // ground truth: noise-free views of a box that does not move put ICP within a few mm.
+  ASSERT_EQ(r.icp_pairs.size(), 4u);
+  const int demo_of[] = {0, 0, 1, 4, 0, 1, 4};  // by image id, see above
+  for (const auto& p : r.icp_pairs) {
+    EXPECT_EQ(p.group, "1#0");
+    EXPECT_EQ(p.demo_im_id, demo_of[p.im_id]) << "image " << p.im_id;
+    EXPECT_TRUE(p.refined) << "image " << p.im_id;
+    EXPECT_LT(p.icp_error.norm(), 0.003) << "image " << p.im_id;
+    EXPECT_GE(p.icp_yaw_deg, 0.0);
+    EXPECT_LT(p.icp_yaw_deg, 1.0) << "image " << p.im_id;
+    EXPECT_LT(p.icp_turn_deg, 1.0) << "image " << p.im_id;  // not the half turn
+    EXPECT_GT(p.points, 10);
+    // The cameras stand on an arc about the box, 1.2 rad over the 6 views (synthetic_bop.cpp).
+    EXPECT_NEAR(p.view_azimuth_deg, std::abs(p.im_id - p.demo_im_id) * 1.2 / 5 * 180 / M_PI, 0.5);
+    EXPECT_GT(p.dimensions.x(), 0.0);
+  }
   const std::string svg = spreadSvg(r, "synthetic");
   EXPECT_THAT(svg, ::testing::HasSubstr("scene 1: 1#0"));
   EXPECT_THAT(svg, ::testing::HasSubstr("yaw spread"));

@@ -52,6 +52,28 @@ TEST_F(BopReaderTest, ReadsWhatWasWrittenInMetres) {
   EXPECT_GT(cloud.countFinite(), 100000u);
 }
 
+// The two halves of a scene's views (tuning and held out) interleave over its image ids and
+// together are every view.
+TEST_F(BopReaderTest, ReadsTheEvenOrTheOddImagesOfEachScene) {
+  auto ids = [&](BopReadOptions::Images images) {
+    BopReadOptions o;
+    o.images = images;
+    BopDataset d;
+    EXPECT_THAT(readBopDataset(dir_.path().string(), o, &d), IsOk());
+    std::vector<int> out;
+    for (const auto& v : d.views) out.push_back(v.im_id);
+    return out;
+  };
+  EXPECT_EQ(ids(BopReadOptions::Images::kEven), std::vector<int>({2}));
+  EXPECT_EQ(ids(BopReadOptions::Images::kOdd), std::vector<int>({1, 3}));
+  EXPECT_EQ(ids(BopReadOptions::Images::kAll), std::vector<int>({1, 2, 3}));
+  BopReadOptions::Images images = BopReadOptions::Images::kAll;
+  EXPECT_TRUE(parseImages("odd", &images));
+  EXPECT_EQ(images, BopReadOptions::Images::kOdd);
+  EXPECT_FALSE(parseImages("half", &images));
+  EXPECT_EQ(images, BopReadOptions::Images::kOdd);
+}
+
 TEST_F(BopReaderTest, RefusesAMissingField) {
   nlohmann::json cam = load(scenePath("scene_camera.json"));
   cam["2"].erase("cam_K");

@@ -44,8 +44,18 @@
 
 namespace pbd::datasets {
 
+// The segmentation of recorded views: the defaults, but every object's model (what ICP
+// aligns) its 4 mm voxel centroids (fine_model_grid 0). A close-range sensor (a D435 at
+// 0.3-0.6 m) puts 5-10x the voxels' points into the 1 mm fine model of objects up to 15 cm
+// long, and an object near that length (the tray of bop_tabletop_d435 with what stands in it,
+// 135-156 mm from view to view) gets a fine model in some views and voxels in others. On the
+// tuning half of bop_tabletop_d435 (even image ids) voxel models took the evaluation's CPU
+// from 23.5 to 7.3 s and the tray's ICP spread median from 12.8 to 12.3 mm
+// (docs/localization-real.md).
+perception::SegmentationOptions recordedViewSegmentation();
+
 struct BopEvalOptions {
-  perception::SegmentationOptions segmentation;
+  perception::SegmentationOptions segmentation = recordedViewSegmentation();
   perception::RefinementOptions refinement;
   double min_visible_fraction = 0.5;
   double min_box_overlap = 0.5;
@@ -90,6 +100,10 @@ struct BopIcpPairRecord {
   // The ICP yaw error over a whole turn (a half-turned fit of a box shows as ~180), deg.
   double icp_turn_deg = 0;
   int hypotheses = 0, best_hypothesis = 0;
+  // How far apart the two cameras look at the object: the angle about the table normal
+  // between the directions from the object's origin to the demonstration's camera and to
+  // this view's, deg in [0, 180].
+  double view_azimuth_deg = 0;
   Eigen::Vector3d demo_dimensions = Eigen::Vector3d::Zero(), dimensions = Eigen::Vector3d::Zero();  // the boxes, m
   int demo_points = 0, points = 0;  // the clusters' points
 };
