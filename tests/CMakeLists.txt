@@ -394,6 +394,14 @@ pbd_world_cli_test(demo_script.missing_script "error: demo script '.*no_such.txt
 add_test(NAME cli.fine_model_grid.negative COMMAND pbd eval-localization ${CMAKE_CURRENT_BINARY_DIR} --fine-model-grid -1)
 set_tests_properties(cli.fine_model_grid.negative PROPERTIES PASS_REGULAR_EXPRESSION
   "error: --fine-model-grid: must be >= 0 m \\(0: voxel models\\), got -1")
+# --images (the halves of a BOP scene's views): an unknown word, or given with --views, is a
+# usage error naming the flag, before any file is read.
+add_test(NAME cli.bop_images.unknown COMMAND pbd eval-localization --bop ${CMAKE_CURRENT_BINARY_DIR} --images half)
+set_tests_properties(cli.bop_images.unknown PROPERTIES PASS_REGULAR_EXPRESSION
+  "error: --images must be all, even or odd, not 'half'")
+add_test(NAME cli.bop_images.with_views COMMAND pbd eval-localization --views no_such.json --images odd)
+set_tests_properties(cli.bop_images.with_views PROPERTIES PASS_REGULAR_EXPRESSION
+  "error: --images applies to --bop only")
 add_test(NAME cli.fine_model_grid.not_a_number COMMAND pbd perceive no_such.pcd --fine-model-grid abc)
 set_tests_properties(cli.fine_model_grid.not_a_number PROPERTIES PASS_REGULAR_EXPRESSION
   "error: --fine-model-grid: 'abc' is not a number")
