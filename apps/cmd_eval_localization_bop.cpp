@@ -62,6 +62,7 @@ nlohmann::json reportJson(const BopEvalFlags& f, const datasets::BopEvalOptions&
       o["demonstration_views"] = g.demonstration_views;
       o["icp_pairs"] = g.icp_pairs;
       o["icp_rejected"] = g.icp_rejected;
+      o["icp_half_turned"] = g.icp_half_turned;
     }
     groups.push_back(o);
   }
@@ -119,7 +120,8 @@ void printTable(const BopEvalFlags& f, const datasets::BopEvalReport& r) {
     };
     spread(g.box_spread);
     spread(g.icp_spread);
-    std::printf(" %d (%d demos, %d rejected)\n", g.icp_pairs, g.demonstration_views, g.icp_rejected);
+    std::printf(" %d (%d demos, %d rejected, %d half-turned)\n", g.icp_pairs, g.demonstration_views, g.icp_rejected,
+                g.icp_half_turned);
   }
   std::printf("segmentation median %.1f ms per view, ICP median %.1f ms per pair; %.1f s CPU in all\n",
               r.median_segmentation_ms, r.median_icp_ms, r.cpu_seconds);

@@ -379,6 +379,7 @@ SpreadStats icpSpread(const std::vector<GroupSighting>& s, double period, const 
     if (!ref.refined) ++sum->icp_rejected;
     poses[di].push_back(now.T_camera_object.inverse() * ref.pose);
     pairs->push_back(pairRecord(demo, now, ref, opt, sum, period > 0, views));
+    if (period > 0 && pairs->back().icp_turn_deg > 90) ++sum->icp_half_turned;
   }
   sum->demonstration_views = static_cast<int>(demos.size());
   std::vector<double> pos, yaw;

@@ -53,6 +53,7 @@ TEST_F(BopEvalTest, FindsTheBoxAndScoresItAgainstItsGroundTruthBox) {
   EXPECT_EQ(g.demonstration_views, 2);
   // Images 2, 3, 5, 6 aligned to the demonstrations in turn: 2 and 5 to 1, 3 and 6 to 4.
   EXPECT_EQ(g.icp_pairs, 4);
+  EXPECT_EQ(g.icp_half_turned, 0);
   EXPECT_EQ(g.box_spread.count, 6);
   EXPECT_EQ(g.icp_spread.count, 4);
   EXPECT_LT(g.box_spread.p90_position, 0.004);
@@ -77,6 +78,28 @@ TEST_F(BopEvalTest, FindsTheBoxAndScoresItAgainstItsGroundTruthBox) {
   const std::string svg = spreadSvg(r, "synthetic");
   EXPECT_THAT(svg, ::testing::HasSubstr("scene 1: 1#0"));
   EXPECT_THAT(svg, ::testing::HasSubstr("yaw spread"));
+}
+
+// A box looks the same turned by half a turn about its vertical axis: ground truth given so
+// in two views (not demonstrations) leaves every landmark where it was, and the alignments
+// to those views end a half turn from that truth, which the yaw spread (modulo a half turn)
+// does not show and the half-turn count does.
+TEST_F(BopEvalTest, AlignmentsEndingAHalfTurnFromTheTruthAreCounted) {
+  for (auto& v : data_.views)
+    if (v.im_id == 5 || v.im_id == 6) v.instances[0].T_camera_model = v.instances[0].T_camera_model * makePose(0, 0, 0, 0, 0, M_PI);
+  BopEvalOptions opt;
+  opt.demonstration_every = 3;
+  BopEvalReport r;
+  ASSERT_THAT(evaluateBop(data_, opt, &r), IsOk());
+  ASSERT_EQ(r.groups.size(), 1u);
+  EXPECT_EQ(r.groups[0].icp_pairs, 4);
+  EXPECT_EQ(r.groups[0].icp_half_turned, 2);
+  for (const auto& p : r.icp_pairs) {
+    const bool turned = p.im_id == 5 || p.im_id == 6;
+    EXPECT_NEAR(p.icp_turn_deg, turned ? 180.0 : 0.0, 1.0) << "image " << p.im_id;
+    EXPECT_LT(p.icp_yaw_deg, 1.0) << "image " << p.im_id;
+    EXPECT_LT(p.icp_error.norm(), 0.003) << "image " << p.im_id;  // the box's centre: a half turn does not move it
+  }
 }
 
 // A ground-truth pose moved off the object: the instance's box no longer overlaps the

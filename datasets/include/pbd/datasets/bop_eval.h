@@ -118,6 +118,10 @@ struct BopGroupSummary {
   // Consistency (0 counts when the scene has no camera poses or one view).
   SpreadStats box_spread, icp_spread;
   int demonstration_views = 0, icp_pairs = 0, icp_rejected = 0;
+  // Alignments that end more than a quarter turn from the truth about the table normal (a
+  // box's half turn, which the yaw spread, taken modulo a half turn, does not show); 0 where
+  // yaw is not scored.
+  int icp_half_turned = 0;
 };
 
 struct BopEvalReport {
