@@ -326,11 +326,9 @@ double viewAzimuth(const GroupSighting& a, const GroupSighting& b) {
 // The alignment's error against the demonstration's landmark carried by the ground truth,
 // and the box found now against the same.
 BopIcpPairRecord pairRecord(const GroupSighting& demo, const GroupSighting& now, const perception::RefinementResult& ref,
-                            const BopEvalOptions& opt, const BopGroupSummary* sum, bool yaw,
-                            const std::vector<BopView>& views) {
-  (void)opt;
+                            const BopGroupSummary& sum, bool yaw, const std::vector<BopView>& views) {
   BopIcpPairRecord r;
-  r.scene_id = sum->scene_id, r.group = sum->group;
+  r.scene_id = sum.scene_id, r.group = sum.group;
   r.demo_im_id = views[demo.view].im_id, r.im_id = views[now.view].im_id;
   r.refined = ref.refined, r.rejected_far = ref.rejected_far;
   r.fitness = ref.fitness, r.agreement = ref.agreement, r.rmse = ref.rmse;
@@ -378,7 +376,7 @@ SpreadStats icpSpread(const std::vector<GroupSighting>& s, double period, const 
     ++sum->icp_pairs;
     if (!ref.refined) ++sum->icp_rejected;
     poses[di].push_back(now.T_camera_object.inverse() * ref.pose);
-    pairs->push_back(pairRecord(demo, now, ref, opt, sum, period > 0, views));
+    pairs->push_back(pairRecord(demo, now, ref, *sum, period > 0, views));
     if (period > 0 && pairs->back().icp_turn_deg > 90) ++sum->icp_half_turned;
   }
   sum->demonstration_views = static_cast<int>(demos.size());
