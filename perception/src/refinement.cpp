@@ -42,6 +42,22 @@ class GridIndex {
     if (dist2) *dist2 = bd;
     return best;
   }
+  // The nearest point within `radius` (or -1) and a lower bound on the distance to every
+  // other point: the second nearest's, or `radius` when there is none within it. The
+  // search starts bounded by `hint` as nearest() does.
+  int nearestTwo(const Eigen::Vector3d& q, double radius, int hint, double* dist2, double* second2) const {
+    int best = -1;
+    double bd = radius * radius, bd2 = bd;
+    if (hint >= 0) {
+      const double d = (pts_[hint] - q).squaredNorm();
+      if (d <= bd) bd = d, best = hint;
+    }
+    search2(0, static_cast<int>(idx_.size()), q, &best, &bd, &bd2);
+    *dist2 = bd;
+    *second2 = bd2;
+    return best;
+  }
+  const Eigen::Vector3d& point(int i) const { return pts_[i]; }
   template <class F>
   void within(const Eigen::Vector3d& q, double radius, F f) const {
     range(0, static_cast<int>(idx_.size()), q, radius * radius, f);
@@ -78,6 +94,32 @@ class GridIndex {
     } else {
       search(mid + 1, hi, q, best, bd);
       if (diff * diff < *bd) search(lo, mid, q, best, bd);
+    }
+  }
+  // search() keeping the second nearest distance too; pruned by it (a subtree that cannot
+  // hold a point nearer than the second nearest can change neither).
+  void search2(int lo, int hi, const Eigen::Vector3d& q, int* best, double* bd, double* bd2) const {
+    if (lo >= hi) return;
+    const int mid = (lo + hi) / 2;
+    const Eigen::Vector3d& p = node_[mid];
+    const double d = (p - q).squaredNorm();
+    if (idx_[mid] != *best) {
+      if (d < *bd) {
+        if (*best >= 0) *bd2 = *bd;
+        *bd = d, *best = idx_[mid];
+      } else if (d < *bd2) {
+        *bd2 = d;
+      }
+    }
+    if (hi - lo == 1) return;
+    const int a = axis_[mid];
+    const double diff = q[a] - p[a];
+    if (diff < 0) {
+      search2(lo, mid, q, best, bd, bd2);
+      if (diff * diff < *bd2) search2(mid + 1, hi, q, best, bd, bd2);
+    } else {
+      search2(mid + 1, hi, q, best, bd, bd2);
+      if (diff * diff < *bd2) search2(lo, mid, q, best, bd, bd2);
     }
   }
   template <class F>
@@ -126,6 +168,30 @@ struct PlanarTerm {
     for (int row = 0; row < 3; ++row)
       for (int k = 0; k < 3; ++k) J[3 * (row + 1) + k] = dt(row, k);
   }
+  // This term's part of the Gauss-Newton normal equations, H += W J^T J, g += W J^T r, with
+  // W the Huber weight of its squared norm (weight()), without forming r and J. With
+  // |n| = 1 and u = the yaw column of de/dx: J^T J = (1 - w^2) dn^T dn + w^2 de^T de and
+  // J^T r = (1 - w^2) (n . e) dn^T + w^2 de^T e, |r|^2 = (n . e)^2 + w^2 (|e|^2 - (n . e)^2),
+  // since (I - n n^T) is a projection; the same sums as from evaluate() (to rounding),
+  // for about a third of the arithmetic.
+  template <class Weight>
+  void accumulate(const double* x, double c, double s, const Weight& weight, Eigen::Matrix3d& H,
+                  Eigen::Vector3d& g) const {
+    const double ex = c * p.x() - s * p.y() + x[0] - q.x(), ey = s * p.x() + c * p.y() + x[1] - q.y(), ez = p.z() - q.z();
+    const double ux = -s * p.x() - c * p.y(), uy = c * p.x() - s * p.y();
+    const double en = n.x() * ex + n.y() * ey + n.z() * ez;
+    const double w2 = w * w;
+    const double W = weight(en * en + w2 * (ex * ex + ey * ey + ez * ez - en * en));
+    const Eigen::Vector3d dn(n.x(), n.y(), n.x() * ux + n.y() * uy);
+    const double a = W * (1 - w2), b = W * w2;
+    H.noalias() += a * dn * dn.transpose();
+    H(0, 0) += b, H(1, 1) += b;
+    H(0, 2) += b * ux, H(2, 0) += b * ux;
+    H(1, 2) += b * uy, H(2, 1) += b * uy;
+    H(2, 2) += b * (ux * ux + uy * uy);
+    g += a * en * dn;
+    g += b * Eigen::Vector3d(ex, ey, ux * ex + uy * ey);
+  }
 };
 
 // Planar, with the in-plane part taken across the target's face border only: w m . e,
@@ -145,6 +211,18 @@ struct EdgeTerm {
     const Eigen::Vector3d dyaw(-s * p.x() - c * p.y(), c * p.x() - s * p.y(), 0);
     J[0] = n.x(), J[1] = n.y(), J[2] = n.dot(dyaw);
     J[3] = w * m.x(), J[4] = w * m.y(), J[5] = w * m.dot(dyaw);
+  }
+  // This term's part of the normal equations (see PlanarTerm::accumulate), from r and J.
+  template <class Weight>
+  void accumulate(const double* x, double c, double s, const Weight& weight, Eigen::Matrix3d& H,
+                  Eigen::Vector3d& g) const {
+    double r[kResiduals], J[3 * kResiduals];
+    evaluate(x, c, s, r, J);
+    const Eigen::Map<const Eigen::Matrix<double, kResiduals, 3, Eigen::RowMajor>> Jm(J);
+    const Eigen::Map<const Eigen::Matrix<double, kResiduals, 1>> rv(r);
+    const double W = weight(rv.squaredNorm());
+    H.noalias() += W * Jm.transpose() * Jm;
+    g.noalias() += W * Jm.transpose() * rv;
   }
 };
 
@@ -171,23 +249,13 @@ class CeresTerm : public ceres::SizedCostFunction<Term::kResiduals, 3> {
 // less than 1e-12 (m or rad). False when the normal equations are singular at x = 0.
 template <class Term>
 bool solvePlanarGaussNewton(const std::vector<Term>& terms, double scale, int iterations, double* x) {
-  constexpr int R = Term::kResiduals;
   const double scale2 = scale * scale;
+  const auto huberWeight = [&](double s) { return s <= scale2 ? 1.0 : scale / std::sqrt(s); };
   for (int it = 0; it < iterations; ++it) {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    double r[R], J[3 * R];
     const double c = std::cos(x[2]), sn = std::sin(x[2]);
-    for (const Term& t : terms) {
-      t.evaluate(x, c, sn, r, J);
-      double s = 0;
-      for (int k = 0; k < R; ++k) s += r[k] * r[k];
-      const double w = s <= scale2 ? 1.0 : scale / std::sqrt(s);
-      const Eigen::Map<const Eigen::Matrix<double, R, 3, Eigen::RowMajor>> Jm(J);
-      const Eigen::Map<const Eigen::Matrix<double, R, 1>> rv(r);
-      H.noalias() += w * Jm.transpose() * Jm;
-      g.noalias() += w * Jm.transpose() * rv;
-    }
+    for (const Term& t : terms) t.accumulate(x, c, sn, huberWeight, H, g);
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(H);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 1e-18).all()) return it > 0;
     const Eigen::Vector3d dx = ldlt.solve(-g);
@@ -411,6 +479,50 @@ IcpModel prepareModel(const Landmark& demo, const RefinementOptions& opt) {
   return m;
 }
 
+// Each model point's nearest target point, found again only when the answer can have
+// changed. A search at q0 gives the nearest point j at distance d1 and a lower bound d2 on
+// every other point's distance; at q, by the triangle inequality, j is still at most
+// d1 + |q - q0| away and every other point at least d2 - |q - q0|, so while
+// |q - q0| < (d2 - d1) / 2 the nearest is j without a search. With no point within the
+// search radius R of q0, none is within R - |q - q0| of q. The answer is the search's
+// (the same point, the same radius test): only the searches are fewer. ICP's late
+// iterations move each model point by far less than the spacing of the cluster's points.
+class NearestMemo {
+ public:
+  explicit NearestMemo(std::size_t n) : memo_(n) {}
+  // Index of the target point nearest to q within `radius` (-1: none), for model point i.
+  int nearest(const GridIndex& index, std::size_t i, const Eigen::Vector3d& q, double radius, double* dist2) {
+    Entry& e = memo_[i];
+    if (e.searched) {
+      const double moved = (q - e.at).norm();
+      if (e.j >= 0 && 2 * moved < e.second - e.first) {
+        *dist2 = (index.point(e.j) - q).squaredNorm();
+        return *dist2 <= radius * radius ? e.j : -1;
+      }
+      if (e.j < 0 && moved + radius < e.second) return -1;
+    }
+    double d1, d2;
+    const int j = index.nearestTwo(q, radius, e.hint, &d1, &d2);
+    e.searched = true;
+    e.at = q;
+    e.j = j;
+    e.first = std::sqrt(d1);
+    e.second = std::sqrt(d2);
+    if (j >= 0) e.hint = j;
+    *dist2 = d1;
+    return j;
+  }
+
+ private:
+  struct Entry {
+    bool searched = false;
+    int j = -1, hint = -1;  // the nearest at the last search; the last point found (bounds a search)
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    double first = 0, second = 0;  // d1 and the bound d2 of that search (d2 = R when j < 0)
+  };
+  std::vector<Entry> memo_;
+};
+
 // The cluster seen now.
 struct IcpTarget {
   const std::vector<Eigen::Vector3d>& pts;
@@ -504,15 +616,16 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
   if (max_iterations < 0) max_iterations = opt.max_iterations;
   std::vector<Correspondence> cs;
   int at_distance = 0;
-  // Each model point's last match (per point list): the next search starts bounded by it.
-  std::vector<int> hint_fit(model.fit.size(), -1), hint_icp(model.icp.size(), -1);
+  // Each model point's last match (per point list): reused while it must still be the
+  // nearest, else the next search starts bounded by it.
+  NearestMemo memo_fit(model.fit.size()), memo_icp(model.icp.size());
   for (; it < max_iterations; ++it) {
     const bool final_distance = maxd <= opt.final_correspondence_distance;
     if (final_distance && stages == IcpStages::kCoarse) break;
     const bool coarse = opt.coarse_subsample && !final_distance;
     const std::vector<Eigen::Vector3d>& pts = coarse ? model.fit : model.icp;
     const std::vector<Eigen::Vector3d>& pts_normals = coarse ? model.fit_normals : model.icp_normals;
-    std::vector<int>& hint = coarse ? hint_fit : hint_icp;
+    NearestMemo& memo = coarse ? memo_fit : memo_icp;
     // Work in P's frame: the solved increment is applied on the right.
     const Pose Pinv = P.inverse();
     const double w = opt.final_point_to_point_weight >= 0 && final_distance ? opt.final_point_to_point_weight
@@ -521,9 +634,8 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const Eigen::Vector3d& p = pts[i];
       double d2;
-      const int j = target.index.nearest(P * p, maxd, hint[i], &d2);
+      const int j = memo.nearest(target.index, i, P * p, maxd, &d2);
       if (j < 0) continue;
-      hint[i] = j;
       // A model point on a face the camera does not see now is matched to the nearest
       // point of another face (a side to the top's edge): its normal tells.
       const Eigen::Vector3d& nt = target.normals.normal(j);
