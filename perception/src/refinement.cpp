@@ -42,20 +42,20 @@ class GridIndex {
     if (dist2) *dist2 = bd;
     return best;
   }
-  // The nearest point within `radius` (or -1) and a lower bound on the distance to every
-  // other point: the second nearest's, or `radius` when there is none within it. The
-  // search starts bounded by `hint` as nearest() does.
-  int nearestTwo(const Eigen::Vector3d& q, double radius, int hint, double* dist2, double* second2) const {
-    int best = -1;
-    double bd = radius * radius, bd2 = bd;
+  // The k points nearest to q within `radius`, nearest first, into `out` (at most k:
+  // squared distance, index). The search starts bounded by `hint` as nearest() does (when
+  // it is within the radius, it is one of them until k nearer ones are found).
+  struct Neighbour {
+    double d2;
+    int i;
+  };
+  void nearestK(const Eigen::Vector3d& q, double radius, int hint, int k, std::vector<Neighbour>* out) const {
+    out->clear();
     if (hint >= 0) {
       const double d = (pts_[hint] - q).squaredNorm();
-      if (d <= bd) bd = d, best = hint;
+      if (d <= radius * radius) out->push_back({d, hint});
     }
-    search2(0, static_cast<int>(idx_.size()), q, &best, &bd, &bd2);
-    *dist2 = bd;
-    *second2 = bd2;
-    return best;
+    searchK(0, static_cast<int>(idx_.size()), q, radius * radius, hint, static_cast<std::size_t>(k), out);
   }
   const Eigen::Vector3d& point(int i) const { return pts_[i]; }
   template <class F>
@@ -96,30 +96,30 @@ class GridIndex {
       if (diff * diff < *bd) search(lo, mid, q, best, bd);
     }
   }
-  // search() keeping the second nearest distance too; pruned by it (a subtree that cannot
-  // hold a point nearer than the second nearest can change neither).
-  void search2(int lo, int hi, const Eigen::Vector3d& q, int* best, double* bd, double* bd2) const {
+  // search() for the k nearest: `out` sorted, pruned by the k-th distance once k are
+  // found (by r2 before). `skip`: a point already in `out` (the hint).
+  void searchK(int lo, int hi, const Eigen::Vector3d& q, double r2, int skip, std::size_t k,
+               std::vector<Neighbour>* out) const {
     if (lo >= hi) return;
     const int mid = (lo + hi) / 2;
     const Eigen::Vector3d& p = node_[mid];
     const double d = (p - q).squaredNorm();
-    if (idx_[mid] != *best) {
-      if (d < *bd) {
-        if (*best >= 0) *bd2 = *bd;
-        *bd = d, *best = idx_[mid];
-      } else if (d < *bd2) {
-        *bd2 = d;
-      }
+    const auto bound = [&] { return out->size() < k ? r2 : out->back().d2; };
+    if (idx_[mid] != skip && d < bound()) {
+      // Insert after the points as near (the first found of equals stays first, as in search()).
+      auto at = std::upper_bound(out->begin(), out->end(), d, [](double v, const Neighbour& n) { return v < n.d2; });
+      out->insert(at, {d, idx_[mid]});
+      if (out->size() > k) out->pop_back();
     }
     if (hi - lo == 1) return;
     const int a = axis_[mid];
     const double diff = q[a] - p[a];
     if (diff < 0) {
-      search2(lo, mid, q, best, bd, bd2);
-      if (diff * diff < *bd2) search2(mid + 1, hi, q, best, bd, bd2);
+      searchK(lo, mid, q, r2, skip, k, out);
+      if (diff * diff < bound()) searchK(mid + 1, hi, q, r2, skip, k, out);
     } else {
-      search2(mid + 1, hi, q, best, bd, bd2);
-      if (diff * diff < *bd2) search2(lo, mid, q, best, bd, bd2);
+      searchK(mid + 1, hi, q, r2, skip, k, out);
+      if (diff * diff < bound()) searchK(lo, mid, q, r2, skip, k, out);
     }
   }
   template <class F>
@@ -479,48 +479,65 @@ IcpModel prepareModel(const Landmark& demo, const RefinementOptions& opt) {
   return m;
 }
 
-// Each model point's nearest target point, found again only when the answer can have
-// changed. A search at q0 gives the nearest point j at distance d1 and a lower bound d2 on
-// every other point's distance; at q, by the triangle inequality, j is still at most
-// d1 + |q - q0| away and every other point at least d2 - |q - q0|, so while
-// |q - q0| < (d2 - d1) / 2 the nearest is j without a search. With no point within the
-// search radius R of q0, none is within R - |q - q0| of q. The answer is the search's
-// (the same point, the same radius test): only the searches are fewer. ICP's late
-// iterations move each model point by far less than the spacing of the cluster's points.
+// Each model point's nearest target point, searched for in the tree only when the answer
+// can be outside the few candidates of the last search. A search at q0 keeps the k nearest
+// points (nearest at d1) and a lower bound D on the distance of every other point (the
+// (k+1)-th nearest's, or the search radius when there are fewer). At q, by the triangle
+// inequality, the nearest candidate is at most d1 + |q - q0| away and every other point at
+// least D - |q - q0|, so while |q - q0| < (D - d1) / 2 the nearest point is the nearest of
+// the candidates. With no point within the search radius R of q0, none is within
+// R - |q - q0| of q. The answer is the search's (the same point, the same radius test):
+// only the searches are fewer. ICP's late iterations move each model point by far less
+// than the spacing of the cluster's points.
 class NearestMemo {
  public:
-  explicit NearestMemo(std::size_t n) : memo_(n) {}
+  static constexpr int kCandidates = 6;
+  explicit NearestMemo(std::size_t n) : memo_(n), candidates_(n * kCandidates) {}
   // Index of the target point nearest to q within `radius` (-1: none), for model point i.
   int nearest(const GridIndex& index, std::size_t i, const Eigen::Vector3d& q, double radius, double* dist2) {
     Entry& e = memo_[i];
     if (e.searched) {
       const double moved = (q - e.at).norm();
-      if (e.j >= 0 && 2 * moved < e.second - e.first) {
-        *dist2 = (index.point(e.j) - q).squaredNorm();
-        return *dist2 <= radius * radius ? e.j : -1;
+      if (e.count > 0 && 2 * moved < e.bound - e.first) {
+        const int* c = &candidates_[i * kCandidates];
+        int best = c[0];
+        double bd = (index.point(best) - q).squaredNorm();
+        for (int k = 1; k < e.count; ++k) {
+          const double d = (index.point(c[k]) - q).squaredNorm();
+          if (d < bd) bd = d, best = c[k];
+        }
+        *dist2 = bd;
+        return bd <= radius * radius ? best : -1;
       }
-      if (e.j < 0 && moved + radius < e.second) return -1;
+      if (e.count == 0 && moved + radius < e.bound) return -1;
     }
-    double d1, d2;
-    const int j = index.nearestTwo(q, radius, e.hint, &d1, &d2);
+    index.nearestK(q, radius, e.hint, kCandidates + 1, &found_);
     e.searched = true;
     e.at = q;
-    e.j = j;
-    e.first = std::sqrt(d1);
-    e.second = std::sqrt(d2);
-    if (j >= 0) e.hint = j;
-    *dist2 = d1;
-    return j;
+    e.count = static_cast<int>(std::min<std::size_t>(found_.size(), kCandidates));
+    for (int k = 0; k < e.count; ++k) candidates_[i * kCandidates + k] = found_[k].i;
+    e.bound = found_.size() > static_cast<std::size_t>(kCandidates) ? std::sqrt(found_[kCandidates].d2) : radius;
+    if (found_.empty()) {
+      *dist2 = radius * radius;
+      return -1;
+    }
+    e.first = std::sqrt(found_[0].d2);
+    e.hint = found_[0].i;
+    *dist2 = found_[0].d2;
+    return found_[0].i;
   }
 
  private:
   struct Entry {
     bool searched = false;
-    int j = -1, hint = -1;  // the nearest at the last search; the last point found (bounds a search)
+    int count = 0;  // candidates kept at the last search
+    int hint = -1;  // the last nearest point found (bounds the next search)
     Eigen::Vector3d at = Eigen::Vector3d::Zero();
-    double first = 0, second = 0;  // d1 and the bound d2 of that search (d2 = R when j < 0)
+    double first = 0, bound = 0;  // d1 and D of that search
   };
   std::vector<Entry> memo_;
+  std::vector<int> candidates_;
+  std::vector<GridIndex::Neighbour> found_;
 };
 
 // The cluster seen now.
