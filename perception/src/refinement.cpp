@@ -454,6 +454,13 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
   // Each model point's last match (per point list): reused while it must still be the
   // nearest, else the next search starts bounded by it.
   NearestMemo memo_fit(model.fit.size()), memo_icp(model.icp.size());
+  // The candidates of NearestMemo pay only once the steps are small: a model point keeps
+  // its nearest target point while it has moved less than about half the spacing of the
+  // cluster's points (1-2 mm at the 4 mm voxels); while the last step moved the model by
+  // more than kCandidateStep, each point is searched for plainly. On the real D435 views
+  // (docs/latency.md) k-nearest searches at every step made the ICP slower.
+  constexpr double kCandidateStep = 0.5e-3;
+  bool keep_candidates = false;
   for (; it < max_iterations; ++it) {
     const bool final_distance = maxd <= opt.final_correspondence_distance;
     if (final_distance && stages == IcpStages::kCoarse) break;
@@ -469,7 +476,8 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const Eigen::Vector3d& p = pts[i];
       double d2;
-      const int j = memo.nearest(target.index, i, P * p, maxd, &d2);
+      const int j = keep_candidates ? memo.nearest(target.index, i, P * p, maxd, &d2)
+                                    : memo.nearestOnce(target.index, i, P * p, maxd, &d2);
       if (j < 0) continue;
       // A model point on a face the camera does not see now is matched to the nearest
       // point of another face (a side to the top's edge): its normal tells.
@@ -495,6 +503,7 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     double dt, dr;
     if (!solveIncrement(cs, opt, &D, &dt, &dr)) break;
     P = P * D;
+    keep_candidates = dt + dr * model.radius < kCandidateStep;
     ++at_distance;
     const double limit = !final_distance && opt.coarse_convergence_displacement > 0 ? opt.coarse_convergence_displacement
                                                                                    : opt.convergence_displacement;

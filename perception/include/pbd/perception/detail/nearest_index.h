@@ -154,6 +154,18 @@ class NearestMemo {
   explicit NearestMemo(std::size_t n) : memo_(n), candidates_(n * kCandidates) {}
   // Tree searches made so far (the other queries were answered from the candidates).
   std::size_t searches() const { return searches_; }
+  // The same answer by a plain search bounded by the last match, keeping no candidates:
+  // for a point that moves more per query than the candidates would cover (a k-nearest
+  // search costs several times a bounded 1-nearest one, and its candidates would not be
+  // used). The next nearest() call searches.
+  int nearestOnce(const GridIndex& index, std::size_t i, const Eigen::Vector3d& q, double radius, double* dist2) {
+    Entry& e = memo_[i];
+    ++searches_;
+    e.searched = false;
+    const int j = index.nearest(q, radius, e.hint, dist2);
+    if (j >= 0) e.hint = j;
+    return j;
+  }
   // Index of the target point nearest to q within `radius` (-1: none), for model point i.
   int nearest(const GridIndex& index, std::size_t i, const Eigen::Vector3d& q, double radius, double* dist2) {
     Entry& e = memo_[i];
