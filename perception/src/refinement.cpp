@@ -456,9 +456,10 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
   NearestMemo memo_fit(model.fit.size()), memo_icp(model.icp.size());
   // The candidates of NearestMemo pay only once the steps are small: a model point keeps
   // its nearest target point while it has moved less than about half the spacing of the
-  // cluster's points (1-2 mm at the 4 mm voxels); while the last step moved the model by
-  // more than kCandidateStep, each point is searched for plainly. On the real D435 views
-  // (docs/latency.md) k-nearest searches at every step made the ICP slower.
+  // cluster's points; while the last step moved the model by more than kCandidateStep, each
+  // point is searched for plainly. On the real D435 views (docs/latency.md, 2026-12-25)
+  // k-nearest searches at every step made the ICP 20% slower; 0.5 mm was the one value
+  // tried. Either search gives the same answer.
   constexpr double kCandidateStep = 0.5e-3;
   bool keep_candidates = false;
   for (; it < max_iterations; ++it) {
