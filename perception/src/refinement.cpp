@@ -1,6 +1,8 @@
 // Point-to-plane ICP, planar steps in closed form or with Ceres (see refinement.h).
 #include "pbd/perception/refinement.h"
 
+#include "pbd/perception/detail/nearest_index.h"
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -14,89 +16,8 @@
 namespace pbd::perception {
 namespace {
 
-// A static 3-d tree (median splits over an index array) for nearest-neighbour and
-// radius queries on a few thousand points. The points are copied in tree order (node k
-// at position k), so a query reads memory near where it already is instead of through
-// the index array.
-class GridIndex {
- public:
-  explicit GridIndex(const std::vector<Eigen::Vector3d>& pts) : pts_(pts), idx_(pts.size()), axis_(pts.size(), 0) {
-    for (std::size_t i = 0; i < idx_.size(); ++i) idx_[i] = static_cast<int>(i);
-    build(0, static_cast<int>(idx_.size()));
-    node_.resize(idx_.size());
-    for (std::size_t k = 0; k < idx_.size(); ++k) node_[k] = pts_[idx_[k]];
-  }
-  // Index of the nearest point within `radius`, or -1.
-  int nearest(const Eigen::Vector3d& q, double radius, double* dist2) const { return nearest(q, radius, -1, dist2); }
-  // The same, the search bounded from the start by the distance to point `hint` (when
-  // within the radius; -1: none): a point near the answer (last iteration's match) prunes
-  // most of the tree at once. The answer is the same nearest point.
-  int nearest(const Eigen::Vector3d& q, double radius, int hint, double* dist2) const {
-    int best = -1;
-    double bd = radius * radius;
-    if (hint >= 0) {
-      const double d = (pts_[hint] - q).squaredNorm();
-      if (d <= bd) bd = d, best = hint;
-    }
-    search(0, static_cast<int>(idx_.size()), q, &best, &bd);
-    if (dist2) *dist2 = bd;
-    return best;
-  }
-  template <class F>
-  void within(const Eigen::Vector3d& q, double radius, F f) const {
-    range(0, static_cast<int>(idx_.size()), q, radius * radius, f);
-  }
-
- private:
-  // Node = the median element of [lo, hi); its split axis is stored per position.
-  void build(int lo, int hi) {
-    if (hi - lo <= 1) return;
-    // Split on the axis of largest spread.
-    Eigen::Vector3d mn = pts_[idx_[lo]], mx = mn;
-    for (int i = lo; i < hi; ++i) mn = mn.cwiseMin(pts_[idx_[i]]), mx = mx.cwiseMax(pts_[idx_[i]]);
-    int axis;
-    (mx - mn).maxCoeff(&axis);
-    const int mid = (lo + hi) / 2;
-    std::nth_element(idx_.begin() + lo, idx_.begin() + mid, idx_.begin() + hi,
-                     [&](int a, int b) { return pts_[a][axis] < pts_[b][axis]; });
-    axis_[mid] = static_cast<std::int8_t>(axis);
-    build(lo, mid);
-    build(mid + 1, hi);
-  }
-  void search(int lo, int hi, const Eigen::Vector3d& q, int* best, double* bd) const {
-    if (lo >= hi) return;
-    const int mid = (lo + hi) / 2;
-    const Eigen::Vector3d& p = node_[mid];
-    const double d = (p - q).squaredNorm();
-    if (d < *bd) *bd = d, *best = idx_[mid];
-    if (hi - lo == 1) return;
-    const int a = axis_[mid];
-    const double diff = q[a] - p[a];
-    if (diff < 0) {
-      search(lo, mid, q, best, bd);
-      if (diff * diff < *bd) search(mid + 1, hi, q, best, bd);
-    } else {
-      search(mid + 1, hi, q, best, bd);
-      if (diff * diff < *bd) search(lo, mid, q, best, bd);
-    }
-  }
-  template <class F>
-  void range(int lo, int hi, const Eigen::Vector3d& q, double r2, F& f) const {
-    if (lo >= hi) return;
-    const int mid = (lo + hi) / 2;
-    const Eigen::Vector3d& p = node_[mid];
-    if ((p - q).squaredNorm() <= r2) f(idx_[mid]);
-    if (hi - lo == 1) return;
-    const int a = axis_[mid];
-    const double diff = q[a] - p[a];
-    if (diff < 0 || diff * diff <= r2) range(lo, mid, q, r2, f);
-    if (diff >= 0 || diff * diff <= r2) range(mid + 1, hi, q, r2, f);
-  }
-  const std::vector<Eigen::Vector3d>& pts_;
-  std::vector<int> idx_;
-  std::vector<std::int8_t> axis_;
-  std::vector<Eigen::Vector3d> node_;
-};
+using detail::GridIndex;
+using detail::NearestMemo;
 
 // Residual of one correspondence, in the hypothesis frame (z = up): the point-to-plane
 // distance n . e, plus (weight w) the in-plane part of e = R(yaw) p + t - q, which
@@ -126,6 +47,30 @@ struct PlanarTerm {
     for (int row = 0; row < 3; ++row)
       for (int k = 0; k < 3; ++k) J[3 * (row + 1) + k] = dt(row, k);
   }
+  // This term's part of the Gauss-Newton normal equations, H += W J^T J, g += W J^T r, with
+  // W the Huber weight of its squared norm (weight()), without forming r and J. With
+  // |n| = 1 and u = the yaw column of de/dx: J^T J = (1 - w^2) dn^T dn + w^2 de^T de and
+  // J^T r = (1 - w^2) (n . e) dn^T + w^2 de^T e, |r|^2 = (n . e)^2 + w^2 (|e|^2 - (n . e)^2),
+  // since (I - n n^T) is a projection; the same sums as from evaluate() (to rounding),
+  // for about a third of the arithmetic.
+  template <class Weight>
+  void accumulate(const double* x, double c, double s, const Weight& weight, Eigen::Matrix3d& H,
+                  Eigen::Vector3d& g) const {
+    const double ex = c * p.x() - s * p.y() + x[0] - q.x(), ey = s * p.x() + c * p.y() + x[1] - q.y(), ez = p.z() - q.z();
+    const double ux = -s * p.x() - c * p.y(), uy = c * p.x() - s * p.y();
+    const double en = n.x() * ex + n.y() * ey + n.z() * ez;
+    const double w2 = w * w;
+    const double W = weight(en * en + w2 * (ex * ex + ey * ey + ez * ez - en * en));
+    const Eigen::Vector3d dn(n.x(), n.y(), n.x() * ux + n.y() * uy);
+    const double a = W * (1 - w2), b = W * w2;
+    H.noalias() += a * dn * dn.transpose();
+    H(0, 0) += b, H(1, 1) += b;
+    H(0, 2) += b * ux, H(2, 0) += b * ux;
+    H(1, 2) += b * uy, H(2, 1) += b * uy;
+    H(2, 2) += b * (ux * ux + uy * uy);
+    g += a * en * dn;
+    g += b * Eigen::Vector3d(ex, ey, ux * ex + uy * ey);
+  }
 };
 
 // Planar, with the in-plane part taken across the target's face border only: w m . e,
@@ -145,6 +90,18 @@ struct EdgeTerm {
     const Eigen::Vector3d dyaw(-s * p.x() - c * p.y(), c * p.x() - s * p.y(), 0);
     J[0] = n.x(), J[1] = n.y(), J[2] = n.dot(dyaw);
     J[3] = w * m.x(), J[4] = w * m.y(), J[5] = w * m.dot(dyaw);
+  }
+  // This term's part of the normal equations (see PlanarTerm::accumulate), from r and J.
+  template <class Weight>
+  void accumulate(const double* x, double c, double s, const Weight& weight, Eigen::Matrix3d& H,
+                  Eigen::Vector3d& g) const {
+    double r[kResiduals], J[3 * kResiduals];
+    evaluate(x, c, s, r, J);
+    const Eigen::Map<const Eigen::Matrix<double, kResiduals, 3, Eigen::RowMajor>> Jm(J);
+    const Eigen::Map<const Eigen::Matrix<double, kResiduals, 1>> rv(r);
+    const double W = weight(rv.squaredNorm());
+    H.noalias() += W * Jm.transpose() * Jm;
+    g.noalias() += W * Jm.transpose() * rv;
   }
 };
 
@@ -171,23 +128,13 @@ class CeresTerm : public ceres::SizedCostFunction<Term::kResiduals, 3> {
 // less than 1e-12 (m or rad). False when the normal equations are singular at x = 0.
 template <class Term>
 bool solvePlanarGaussNewton(const std::vector<Term>& terms, double scale, int iterations, double* x) {
-  constexpr int R = Term::kResiduals;
   const double scale2 = scale * scale;
+  const auto huberWeight = [&](double s) { return s <= scale2 ? 1.0 : scale / std::sqrt(s); };
   for (int it = 0; it < iterations; ++it) {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    double r[R], J[3 * R];
     const double c = std::cos(x[2]), sn = std::sin(x[2]);
-    for (const Term& t : terms) {
-      t.evaluate(x, c, sn, r, J);
-      double s = 0;
-      for (int k = 0; k < R; ++k) s += r[k] * r[k];
-      const double w = s <= scale2 ? 1.0 : scale / std::sqrt(s);
-      const Eigen::Map<const Eigen::Matrix<double, R, 3, Eigen::RowMajor>> Jm(J);
-      const Eigen::Map<const Eigen::Matrix<double, R, 1>> rv(r);
-      H.noalias() += w * Jm.transpose() * Jm;
-      g.noalias() += w * Jm.transpose() * rv;
-    }
+    for (const Term& t : terms) t.accumulate(x, c, sn, huberWeight, H, g);
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(H);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 1e-18).all()) return it > 0;
     const Eigen::Vector3d dx = ldlt.solve(-g);
@@ -504,15 +451,24 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
   if (max_iterations < 0) max_iterations = opt.max_iterations;
   std::vector<Correspondence> cs;
   int at_distance = 0;
-  // Each model point's last match (per point list): the next search starts bounded by it.
-  std::vector<int> hint_fit(model.fit.size(), -1), hint_icp(model.icp.size(), -1);
+  // Each model point's last match (per point list): reused while it must still be the
+  // nearest, else the next search starts bounded by it.
+  NearestMemo memo_fit(model.fit.size()), memo_icp(model.icp.size());
+  // The candidates of NearestMemo pay only once the steps are small: a model point keeps
+  // its nearest target point while it has moved less than about half the spacing of the
+  // cluster's points; while the last step moved the model by more than kCandidateStep, each
+  // point is searched for plainly. On the real D435 views (docs/latency.md, 2026-12-25)
+  // k-nearest searches at every step made the ICP 20% slower; 0.5 mm was the one value
+  // tried. Either search gives the same answer.
+  constexpr double kCandidateStep = 0.5e-3;
+  bool keep_candidates = false;
   for (; it < max_iterations; ++it) {
     const bool final_distance = maxd <= opt.final_correspondence_distance;
     if (final_distance && stages == IcpStages::kCoarse) break;
     const bool coarse = opt.coarse_subsample && !final_distance;
     const std::vector<Eigen::Vector3d>& pts = coarse ? model.fit : model.icp;
     const std::vector<Eigen::Vector3d>& pts_normals = coarse ? model.fit_normals : model.icp_normals;
-    std::vector<int>& hint = coarse ? hint_fit : hint_icp;
+    NearestMemo& memo = coarse ? memo_fit : memo_icp;
     // Work in P's frame: the solved increment is applied on the right.
     const Pose Pinv = P.inverse();
     const double w = opt.final_point_to_point_weight >= 0 && final_distance ? opt.final_point_to_point_weight
@@ -521,9 +477,9 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const Eigen::Vector3d& p = pts[i];
       double d2;
-      const int j = target.index.nearest(P * p, maxd, hint[i], &d2);
+      const int j = keep_candidates ? memo.nearest(target.index, i, P * p, maxd, &d2)
+                                    : memo.nearestOnce(target.index, i, P * p, maxd, &d2);
       if (j < 0) continue;
-      hint[i] = j;
       // A model point on a face the camera does not see now is matched to the nearest
       // point of another face (a side to the top's edge): its normal tells.
       const Eigen::Vector3d& nt = target.normals.normal(j);
@@ -548,6 +504,7 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     double dt, dr;
     if (!solveIncrement(cs, opt, &D, &dt, &dr)) break;
     P = P * D;
+    keep_candidates = dt + dr * model.radius < kCandidateStep;
     ++at_distance;
     const double limit = !final_distance && opt.coarse_convergence_displacement > 0 ? opt.coarse_convergence_displacement
                                                                                    : opt.convergence_displacement;
