@@ -13,6 +13,7 @@ add_library(pbd_execution
   src/ik_cache.cpp
   src/landmark_symmetry.cpp
   src/consumed_objects.cpp
+  src/look_alikes.cpp
 )
 add_library(pbd::execution ALIAS pbd_execution)
 target_include_directories(pbd_execution PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,21 @@ inline std::string where(std::size_t step, Arm arm) {
 inline Eigen::VectorXd toVector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
+
+// The registration of planning: of the used landmarks to `seen`, excluding what earlier
+// repetitions put down (context.consumed) and pairing none of context.unpairable; the
+// pairs' seen indices refer to `seen`.
+registration::RegistrationResult registerForPlan(const std::vector<Landmark>& used, const std::vector<Landmark>& seen,
+                                                 const ExecutorOptions& options, const PlanningContext& context);
+
+// One planning attempt of the look-alike retry (look_alikes.h): plans under `context`.
+using PlanFunction = std::function<Status(const PlanningContext& context, ExecutionPlan* plan, ExecutionFailure* failure)>;
+
+// plan_once under `context`, and when it fails for IK the look-alike retry
+// (look_alikes.cpp; ExecutorOptions::try_look_alikes).
+Status planWithLookAlikes(const Action& action, const std::vector<Landmark>& seen, const ExecutorOptions& options,
+                          const PlanningContext& context, const PlanFunction& plan_once, ExecutionPlan* plan,
+                          ExecutionFailure* failure);
 
 // planExecution of the action exactly as given (plan_execution.cpp); planExecution
 // adds arm switching around it (arm_switching.cpp).

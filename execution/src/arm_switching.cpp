@@ -58,9 +58,13 @@ Action executedAction(const Action& action, const ExecutionPlan& plan, const Exe
   return plan.arms_switched ? mirrorAction(action, mirrorOptions(options)) : action;
 }
 
-Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
-                     const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
-                     const PlanningContext& context, ExecutionPlan* plan, ExecutionFailure* failure) {
+namespace {
+
+// The action as demonstrated, else (arm switching allowed, IK failed) mirrored.
+Status planSwitchingArms(const Action& action, const std::vector<Landmark>& seen,
+                         const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
+                         ObjectRefiner* refiner, const ExecutorOptions& options, const PlanningContext& context,
+                         ExecutionPlan* plan, ExecutionFailure* failure) {
   using Mode = ExecutorOptions::ArmSwitching;
   auto planMirrored = [&](ExecutionPlan* out, ExecutionFailure* why) {
     return planAsGiven(mirrorAction(action, mirrorOptions(options)), seen, start, arms, refiner, options, context, out,
@@ -101,6 +105,17 @@ Status planExecution(const Action& action, const std::vector<Landmark>& seen, co
   if (failure) *failure = first;
   if (s.ok()) *plan = std::move(given);
   return s;
+}
+
+}  // namespace
+
+Status planExecution(const Action& action, const std::vector<Landmark>& seen, const std::array<Eigen::VectorXd, 2>& start,
+                     const std::array<ArmKinematics, 2>& arms, ObjectRefiner* refiner, const ExecutorOptions& options,
+                     const PlanningContext& context, ExecutionPlan* plan, ExecutionFailure* failure) {
+  const auto plan_once = [&](const PlanningContext& c, ExecutionPlan* out, ExecutionFailure* why) {
+    return planSwitchingArms(action, seen, start, arms, refiner, options, c, out, why);
+  };
+  return execution_detail::planWithLookAlikes(action, seen, options, context, plan_once, plan, failure);
 }
 
 }  // namespace pbd

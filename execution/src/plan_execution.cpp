@@ -74,14 +74,41 @@ Status checkInput(const Action& action, const std::array<Eigen::VectorXd, 2>& st
 
 // Step 2: registers L_a (the landmarks some step uses, returned in `used`) to L_e. A
 // partial plan goes on without the unmatched landmarks: `not_found` maps each to why.
+}  // namespace
+
+registration::RegistrationResult execution_detail::registerForPlan(const std::vector<Landmark>& used,
+                                                                   const std::vector<Landmark>& seen,
+                                                                   const ExecutorOptions& options,
+                                                                   const PlanningContext& context) {
+  auto registerAmong = [&](const std::vector<Landmark>& candidates) {
+    return context.consumed ? registerExcludingConsumed(used, candidates, *context.consumed, options.matching)
+                            : registration::registerLandmarks(used, candidates, options.matching);
+  };
+  if (context.unpairable.empty()) return registerAmong(seen);
+  // Registered among the others; the pairs' indices then refer to `seen` again.
+  std::vector<Landmark> candidates;
+  std::vector<std::size_t> index_in_seen;
+  for (std::size_t j = 0; j < seen.size(); ++j) {
+    if (std::find(context.unpairable.begin(), context.unpairable.end(), seen[j].name) != context.unpairable.end())
+      continue;
+    candidates.push_back(seen[j]);
+    index_in_seen.push_back(j);
+  }
+  registration::RegistrationResult out = registerAmong(candidates);
+  for (auto& pair : out.pairs)
+    if (pair.seen_index < index_in_seen.size()) pair.seen_index = index_in_seen[pair.seen_index];
+  return out;
+}
+
+namespace {
+
 Status registerUsedLandmarks(const Action& action, const std::vector<Landmark>& seen, const ExecutorOptions& options,
                              const PlanningContext& context, std::vector<Landmark>* used, ExecutionPlan* out,
                              std::map<std::string, std::string>* not_found, ExecutionFailure* failure) {
   for (const auto& name : usedLandmarks(action)) used->push_back(*findLandmark(action, name));
   const Stopwatch watch;
   const bool partial = context.partial;
-  out->registration = context.consumed ? registerExcludingConsumed(*used, seen, *context.consumed, options.matching)
-                                       : registration::registerLandmarks(*used, seen, options.matching);
+  out->registration = execution_detail::registerForPlan(*used, seen, options, context);
   out->timings.registration = watch.elapsed();
   if (!out->registration.status.ok())
     return refuse(ExecutionFailure::kInvalidRequest, out->registration.toStatus().message(), failure);

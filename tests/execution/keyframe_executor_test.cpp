@@ -3,6 +3,7 @@
 #include "pbd/execution/keyframe_executor.h"
 
 #include "pbd/execution/icp_refiner.h"
+#include "pbd/execution/look_alikes.h"
 
 #include <chrono>
 #include <mutex>
@@ -989,6 +990,65 @@ TEST_F(ExecutorTest, ARecordedMotionIsFollowedThroughEverySampleRelativeToItsLan
   EXPECT_THAT(planExecution(far, {now}, start, kinematics, nullptr, ExecutorOptions{}, PlanningContext{}, &plan, &failure),
               IsErrorWith(HasSubstr("step 2, right arm: recorded motion, point 6 of 21: no IK solution")));
   EXPECT_TRUE(isIkFailure(failure));
+}
+
+}  // namespace
+}  // namespace pbd
+
+namespace pbd {
+namespace {
+
+// Look-alikes (look_alikes.h): two sponges of one make are in view, the one whose size
+// matches the demonstration's best out of either arm's reach (70 cm beyond it), the other
+// 9 cm from the demonstrated place with its size 8 mm off. Registration pairs the far one
+// (neither kept its placement; the size decides) and the plan fails for IK; the retry pairs
+// the reachable look-alike. An object of another size (5 cm off, past perception's size
+// noise) is not a look-alike: with only that one reachable the action is refused.
+TEST_F(ExecutorTest, AnUnreachablePairingIsRetriedWithAReachableLookAlikeOnly) {
+  const Action action = pickAction();
+  const Landmark& demo = action.landmarks[0];
+  Landmark far = now(action);
+  far.name = "object 1";
+  far.pose.translation() += Eigen::Vector3d(0.7, 0.0, 0.0);
+  Landmark alike = now(action);
+  alike.name = "object 2";
+  alike.pose.translation() += Eigen::Vector3d(0.0, 0.09, 0.0);
+  alike.dimensions = demo.dimensions + Eigen::Vector3d(0.008, 0.0, 0.0);
+  Landmark other = alike;
+  other.name = "object 3";
+  other.dimensions = demo.dimensions + Eigen::Vector3d(0.05, 0.0, 0.0);
+  const std::array<Eigen::VectorXd, 2> start = {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)};
+
+  ExecutorOptions first_only;
+  first_only.try_look_alikes = false;
+  ExecutionPlan plan;
+  ExecutionFailure failure = ExecutionFailure::kNone;
+  EXPECT_FALSE(planExecution(action, {far, alike}, start, kinematics, nullptr, first_only, PlanningContext{}, &plan,
+                             &failure)
+                   .ok());
+  EXPECT_TRUE(isIkFailure(failure)) << toString(failure);
+
+  ExecutorOptions defaults;
+  ASSERT_TRUE(defaults.try_look_alikes);
+  ASSERT_THAT(planExecution(action, {far, alike}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan, &failure),
+              IsOk());
+  EXPECT_EQ(failure, ExecutionFailure::kNone);
+  ASSERT_NE(plan.registration.pairFor("sponge"), nullptr);
+  EXPECT_EQ(plan.registration.pairFor("sponge")->seen_name, "object 2");
+  EXPECT_THAT(plan.look_alike_note, AllOf(HasSubstr("'object 1' was paired first"), HasSubstr("'object 2' is used")));
+  EXPECT_LE((plan.located.at(0).pose.translation() - alike.pose.translation()).norm(), 1e-9);
+
+  // Not a look-alike: refused as before, with the first failure's message.
+  EXPECT_FALSE(planExecution(action, {far, other}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan,
+                             &failure)
+                   .ok());
+  EXPECT_TRUE(isIkFailure(failure)) << toString(failure);
+  EXPECT_TRUE(lookAlikes(demo, {far, other}, 0, defaults.matching.similarity,
+                         defaults.matching.geometric.descriptor_tolerance)
+                  .empty());
+  EXPECT_EQ(lookAlikes(demo, {far, alike, other}, 0, defaults.matching.similarity,
+                       defaults.matching.geometric.descriptor_tolerance),
+            std::vector<std::size_t>{1});
 }
 
 }  // namespace

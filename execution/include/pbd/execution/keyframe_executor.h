@@ -234,6 +234,13 @@ struct ExecutorOptions {
   // the right's negated in the PR2 URDF), lift and flex joints keep it.
   std::vector<double> mirror_joint_signs = {-1, 1, -1, 1, -1, 1, -1};
 
+  // Look-alikes (look_alikes.h): when the plan fails for IK and a matched object's seen
+  // landmark has look-alikes in view (as similar to the demonstrated object within
+  // matching.geometric.descriptor_tolerance, perception's size noise), plan again pairing
+  // the landmark among the others, and keep the first plan that pairs it with a look-alike.
+  // false: the first pairing only (the paper's). Default true.
+  bool try_look_alikes = true;
+
   // Recorded motions: follow a step's recorded path (see above). false: every step is a
   // keyframe reached by the straight joint-space move, its path ignored (the paper's
   // representation of the same demonstration). Default true.
@@ -330,6 +337,9 @@ struct ExecutionPlan {
   // ExecutorOptions::mirror_joint_signs), so its steps' arms are swapped; why in the note.
   bool arms_switched = false;
   std::string arm_switch_note;
+  // Look-alikes (ExecutorOptions::try_look_alikes): which landmark's first pairing was out
+  // of reach and which look-alike this plan uses; "" when the first pairing planned.
+  std::string look_alike_note;
   // Relaxed relativity, per step and arm: whether the target is a relaxed choice (free
   // dimensions solved away from the demonstrated values), and how far it moved (m, rad).
   std::vector<std::array<bool, 2>> relaxed;
@@ -371,6 +381,10 @@ struct PlanningContext {
   // which the action's grasped landmarks may not be registered to
   // (registerExcludingConsumed). Default null: plain registration.
   const ConsumedObjects* consumed = nullptr;
+  // Seen landmarks (by name) registration may pair with no action landmark; they are
+  // still seen (and obstacles when collision_aware). The look-alike retry sets it
+  // (look_alikes.h). Default none.
+  std::vector<std::string> unpairable;
 };
 // `failure` (optional) is set to kNone when OK, else to the cause of the refusal.
 Status planExecution(const Action& action, const std::vector<Landmark>& seen,
