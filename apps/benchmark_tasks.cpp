@@ -16,6 +16,7 @@
 #include "pbd/core/format.h"
 #include "pbd/core/option_check.h"
 #include "pbd/core/session.h"
+#include "pbd/registration/registration.h"
 
 namespace pbd::apps {
 namespace {
@@ -134,8 +135,25 @@ Demonstration demonstrate(const BenchmarkTask& task, const SimRigOptions& rig_op
   return out;
 }
 
+}  // namespace
+
+std::vector<Landmark> pairedSeen(const Action& action, const std::vector<Landmark>& seen,
+                                 const registration::MatcherOptions& matching) {
+  std::vector<Landmark> out;
+  const registration::RegistrationResult reg = registration::registerAction(action, seen, matching);
+  for (const auto& pair : reg.pairs) {
+    if (pair.seen_index >= seen.size()) continue;
+    Landmark l = seen[pair.seen_index];
+    l.name = pair.action_name;
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+namespace {
+
 TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Demonstration& demo, double tolerance,
-                     int situation, std::uint64_t seed, double* offset) {
+                     const registration::MatcherOptions& matching, int situation, std::uint64_t seed, double* offset) {
   TaskFailure f;
   f.situation = situation;
   f.seed = seed;
@@ -145,6 +163,8 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
   LandmarkCheck check;
   // e.final_world: the situation's starting arrangement (the caller's copy).
   if (e.plan) check = checkLandmarks(demo.action, task.world, e.plan->located, e.final_world);
+  else if (e.reason == FailureReason::kIk)
+    check = checkLandmarks(demo.action, task.world, pairedSeen(demo.action, e.seen, matching), e.final_world);
   *offset = check.max_offset;
   f.landmark_offset = check.max_offset;
   // A step out of reach because a landmark was paired with another object is the
@@ -392,7 +412,8 @@ void runMode(const TaskBenchmarkOptions& options, const BenchmarkTask& task, con
     // Landmark placement is judged against the situation's starting arrangement.
     SimExecution judged_against_start = e;
     judged_against_start.final_world = varied;
-    TaskFailure f = classify(judged_against_start, task, demo, options.offset_tolerance, d.index + 1, d.seed, &offset);
+    TaskFailure f = classify(judged_against_start, task, demo, options.offset_tolerance, rig.executor.matching,
+                             d.index + 1, d.seed, &offset);
     f.seed = d.situation.variation_seed;
     to->landmark_offsets.push_back(offset);
     if (e.reason == FailureReason::kNone) {

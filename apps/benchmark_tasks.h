@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "pbd/core/status.h"
+#include "pbd/registration/registration.h"
 #include "benchmark_situations.h"
 #include "pbd/sim/world.h"
 #include "sim_pipeline.h"
@@ -171,6 +172,14 @@ struct TaskFailure {
   // the cause above does not use it.
   std::vector<std::string> pushes;
 };
+
+// The seen landmarks `action`'s landmarks are paired with by `matching` (the benchmark
+// runs no repetitions, so no consumed objects are excluded), each renamed to its action
+// landmark, unrefined. A plan refused for IK keeps no located landmarks: the judge then
+// checks these for a landmark paired with another object than at the demonstration
+// (a look-alike), which is the registration's failure, not the reach's.
+std::vector<Landmark> pairedSeen(const Action& action, const std::vector<Landmark>& seen,
+                                 const registration::MatcherOptions& matching);
 
 // The objects moved by contact in `events` (WorldEvent::kPushed), as "OBJECT by LINK" for
 // an arm link (MuJoCo with arm contact) and "OBJECT by the right|left hand" for a hand, in

@@ -227,6 +227,25 @@ TEST(BenchmarkTasksTest, PushesNameTheArmLinkOrTheHand) {
   EXPECT_TRUE(pushesOf({}).empty());
 }
 
+// A plan refused for IK keeps no landmarks; the judge reads the pairing from pairedSeen:
+// each of the action's landmarks under its own name at the seen object it was paired
+// with (the 9 cm cup, not the 6 cm one), the base left out.
+TEST(BenchmarkTasksTest, ThePairedSeenLandmarksOfARefusedPlanAreNamedAsTheAction) {
+  Action action;
+  action.landmarks = {makeObjectLandmark("big cup", makePose(0.6, -0.2, 0.75, 0, 0, 0), {0.09, 0.09, 0.10}, {})};
+  Step step;
+  step.arm(Arm::kRight).frame = "big cup";
+  action.steps = {step};
+  const std::vector<Landmark> seen = {
+      makeObjectLandmark("cup 1", makePose(0.9, 0.3, 0.75, 0, 0, 0), {0.06, 0.06, 0.09}, {}),
+      makeObjectLandmark("cup 2", makePose(1.1, -0.3, 0.75, 0, 0, 0), {0.09, 0.09, 0.10}, {})};
+  const std::vector<Landmark> paired = pairedSeen(action, seen, registration::MatcherOptions{});
+  ASSERT_EQ(paired.size(), 1u);
+  EXPECT_EQ(paired[0].name, "big cup");
+  EXPECT_LE((paired[0].pose.translation() - seen[1].pose.translation()).norm(), 1e-12);
+  EXPECT_TRUE(pairedSeen(action, {}, registration::MatcherOptions{}).empty()) << "nothing seen, nothing paired";
+}
+
 #if PBD_WITH_MUJOCO
 // An unstable physics world (an absurd finger gain, 1e12 N/m: see mujoco_world_test.cpp)
 // is named, not judged: an execution fails as "physics unstable" (not "placed off
