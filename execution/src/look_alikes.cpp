@@ -40,20 +40,36 @@ Status planWithLookAlikes(const Action& action, const std::vector<Landmark>& see
         lookAlikes(used[pair.action_index], seen, pair.seen_index, options.matching.similarity,
                    options.matching.geometric.descriptor_tolerance);
     if (alike.empty()) continue;
-    // The seen object stays in view (and in a collision scene); only its pairing is refused.
+    const auto isAlike = [&](const std::string& name) {
+      return std::any_of(alike.begin(), alike.end(), [&](std::size_t j) { return seen[j].name == name; });
+    };
+    // Each look-alike in turn, in the registration's order of preference: the seen objects
+    // tried stay in view (and in a collision scene); only their pairing is refused.
     PlanningContext without = context;
     without.unpairable.push_back(pair.seen_name);
-    ExecutionPlan retry;
-    ExecutionFailure why = ExecutionFailure::kNone;
-    if (!plan_once(without, &retry, &why).ok()) continue;
-    const registration::LandmarkPair* now = retry.registration.pairFor(pair.action_name);
-    if (!now || std::none_of(alike.begin(), alike.end(), [&](std::size_t j) { return seen[j].name == now->seen_name; }))
-      continue;
-    retry.look_alike_note = "landmark '" + pair.action_name + "': '" + pair.seen_name + "' was paired first and " +
-                            s.message() + "; its look-alike '" + now->seen_name + "' is used";
-    *plan = std::move(retry);
-    if (failure) *failure = ExecutionFailure::kNone;
-    return Status::Ok();
+    std::string tried = "'" + pair.seen_name + "'";
+    for (std::size_t attempt = 0; attempt < alike.size(); ++attempt) {
+      ExecutionPlan retry;
+      ExecutionFailure why = ExecutionFailure::kNone;
+      const Status r = plan_once(without, &retry, &why);
+      if (r.ok()) {
+        const registration::LandmarkPair* now = retry.registration.pairFor(pair.action_name);
+        if (!now || !isAlike(now->seen_name)) break;
+        retry.look_alike_note = "landmark '" + pair.action_name + "': " + tried + " paired first, out of reach (" +
+                                s.message() + "); its look-alike '" + now->seen_name + "' is used";
+        *plan = std::move(retry);
+        if (failure) *failure = ExecutionFailure::kNone;
+        return Status::Ok();
+      }
+      if (!isIkFailure(why)) break;
+      // Out of reach again: if this landmark's new pairing is another look-alike, it is
+      // left out too and the next one tried.
+      const registration::RegistrationResult again = registerForPlan(used, seen, options, without);
+      const registration::LandmarkPair* now = again.pairFor(pair.action_name);
+      if (!now || !isAlike(now->seen_name)) break;
+      without.unpairable.push_back(now->seen_name);
+      tried += ", '" + now->seen_name + "'";
+    }
   }
   return s;
 }

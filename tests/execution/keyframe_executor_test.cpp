@@ -1035,8 +1035,20 @@ TEST_F(ExecutorTest, AnUnreachablePairingIsRetriedWithAReachableLookAlikeOnly) {
   EXPECT_EQ(failure, ExecutionFailure::kNone);
   ASSERT_NE(plan.registration.pairFor("sponge"), nullptr);
   EXPECT_EQ(plan.registration.pairFor("sponge")->seen_name, "object 2");
-  EXPECT_THAT(plan.look_alike_note, AllOf(HasSubstr("'object 1' was paired first"), HasSubstr("'object 2' is used")));
+  EXPECT_THAT(plan.look_alike_note, AllOf(HasSubstr("'object 1' paired first"), HasSubstr("'object 2' is used")));
   EXPECT_LE((plan.located.at(0).pose.translation() - alike.pose.translation()).norm(), 1e-9);
+
+  // Two look-alikes out of reach (the second 4 mm off, preferred to the reachable one):
+  // both are passed over in turn.
+  Landmark far_too = far;
+  far_too.name = "object 4";
+  far_too.pose.translation() += Eigen::Vector3d(0.0, -0.3, 0.0);
+  far_too.dimensions = demo.dimensions + Eigen::Vector3d(0.004, 0.0, 0.0);
+  ASSERT_THAT(planExecution(action, {far, far_too, alike}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan,
+                            &failure),
+              IsOk());
+  EXPECT_EQ(plan.registration.pairFor("sponge")->seen_name, "object 2");
+  EXPECT_THAT(plan.look_alike_note, HasSubstr("'object 1', 'object 4' paired first"));
 
   // Not a look-alike: refused as before, with the first failure's message.
   EXPECT_FALSE(planExecution(action, {far, other}, start, kinematics, nullptr, defaults, PlanningContext{}, &plan,
