@@ -4,6 +4,7 @@
 #include "pbd/perception/segmentation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -58,7 +59,49 @@ bool SegmentationOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// Akl-Toussaint (1978) heuristic: the points strictly inside the octagon of the extreme
+// points in 8 directions (x, y, x + y, x - y, each way) cannot be vertices of the hull,
+// so they are dropped before the sort. A table's inliers (8000) and an object's
+// footprint (thousands of voxels) keep a few hundred: the sort was the hull's cost.
+void dropInsideExtremeOctagon(std::vector<Eigen::Vector2d>* pts) {
+  std::vector<Eigen::Vector2d>& p = *pts;
+  if (p.size() < 16) return;
+  // Extreme points in the directions -90, -45, 0, 45, 90, 135, 180, 225 deg: in that
+  // order they go counter-clockwise round the hull.
+  std::array<std::size_t, 8> e{};
+  std::array<double, 8> best;
+  auto scores = [](const Eigen::Vector2d& q) {
+    return std::array<double, 8>{-q.y(), q.x() - q.y(), q.x(), q.x() + q.y(),
+                                 q.y(), q.y() - q.x(), -q.x(), -q.x() - q.y()};
+  };
+  best = scores(p[0]);
+  for (std::size_t k = 1; k < p.size(); ++k) {
+    const std::array<double, 8> sc = scores(p[k]);
+    for (int d = 0; d < 8; ++d)
+      if (sc[d] > best[d]) best[d] = sc[d], e[d] = k;
+  }
+  std::vector<Eigen::Vector3d> edges;  // (a, b, c): inside when a x + b y + c > 0
+  for (int d = 0; d < 8; ++d) {
+    const Eigen::Vector2d& u = p[e[d]];
+    const Eigen::Vector2d& v = p[e[(d + 1) % 8]];
+    if (u == v) continue;
+    edges.emplace_back(-(v.y() - u.y()), v.x() - u.x(), (v.y() - u.y()) * u.x() - (v.x() - u.x()) * u.y());
+  }
+  if (edges.size() < 3) return;
+  auto strictlyInside = [&](const Eigen::Vector2d& q) {
+    for (const auto& l : edges)
+      if (!(l.x() * q.x() + l.y() * q.y() + l.z() > 0)) return false;
+    return true;
+  };
+  p.erase(std::remove_if(p.begin(), p.end(), strictlyInside), p.end());
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> p) {
+  dropInsideExtremeOctagon(&p);
   std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });

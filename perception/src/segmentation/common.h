@@ -16,6 +16,18 @@ namespace pbd::perception::segmentation {
 inline double cpuNowMs() { return threadCpuMs(); }
 inline double msSince(double t0) { return cpuNowMs() - t0; }
 
+// R p + t for a float point, written out: the per-point loops of the crop and the table
+// split ran Eigen's product through an out-of-line call per point (a fifth of the
+// segmentation's instructions in a callgrind profile of generated frames). The sums are
+// in Eigen's order for a 3-term dot product, a0 b0 + (a1 b1 + a2 b2), then + t, so the
+// result is the same float, bit for bit.
+inline Eigen::Vector3f rigidMap(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, const Eigen::Vector3f& p) {
+  const float x = p.x(), y = p.y(), z = p.z();
+  return Eigen::Vector3f(R(0, 0) * x + (R(0, 1) * y + R(0, 2) * z) + t.x(),
+                         R(1, 0) * x + (R(1, 1) * y + R(1, 2) * z) + t.y(),
+                         R(2, 0) * x + (R(2, 1) * y + R(2, 2) * z) + t.z());
+}
+
 // Packs three signed 21-bit cell coordinates into one key.
 inline std::uint64_t cellKey(int x, int y, int z) {
   constexpr std::uint64_t m = (1u << 21) - 1;

@@ -1,6 +1,7 @@
 // Segmentation stages crop and plane (stages.h): the workspace points, the table plane,
 // the working frame, and the table / above / near-table split of the points.
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -42,20 +43,25 @@ Status cropWorkspace(const PointCloud& cloud, const Pose& T, bool has_extrinsics
   std::vector<Eigen::Vector3f>& pts = s->pts;
   pts.clear();
   pts.reserve(cloud.size());
+  // The workspace test compares each coordinate as a double, as the box is given.
+  const Eigen::Vector3d& lo = opt.workspace_min;
+  const Eigen::Vector3d& hi = opt.workspace_max;
+  auto inside = [&](const Eigen::Vector3f& q) {
+    const double x = q.x(), y = q.y(), z = q.z();
+    return !(x < lo.x() || y < lo.y() || z < lo.z() || x > hi.x() || y > hi.y() || z > hi.z());
+  };
+  std::size_t finite = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!finite3(p)) continue;
-    ++r->finite_points;
+    ++finite;
     if (p.squaredNorm() > range2) continue;
-    const Eigen::Vector3f q = R * p + t;
-    if (has_extrinsics) {
-      if ((q.cast<double>().array() < opt.workspace_min.array()).any() ||
-          (q.cast<double>().array() > opt.workspace_max.array()).any())
-        continue;
-    }
+    const Eigen::Vector3f q = rigidMap(R, t, p);
+    if (has_extrinsics && !inside(q)) continue;
     pts.push_back(q);
     idx.push_back(static_cast<std::uint32_t>(i));
   }
+  r->finite_points += finite;
   r->workspace_points = idx.size();
   if (r->finite_points == 0) return Status::Error("the cloud has no finite points (all NaN)");
   if (idx.size() < 3)
@@ -70,6 +76,8 @@ Status fitTablePlane(const std::vector<Eigen::Vector3f>& pts, bool has_extrinsic
   std::vector<Eigen::Vector3d> sample;
   for (std::size_t k = 0; k < pts.size(); k += stride) sample.push_back(pts[k].cast<double>());
   const std::size_t eval_stride = std::max<std::size_t>(1, sample.size() / 4000);
+  const std::size_t evals = (sample.size() + eval_stride - 1) / eval_stride;
+  constexpr std::size_t kBlock = 256;
   std::mt19937 rng(opt.seed);
   std::uniform_int_distribution<std::size_t> pick(0, sample.size() - 1);
   const double cos_tilt = std::cos(opt.max_plane_tilt_deg * M_PI / 180.0);
@@ -85,9 +93,14 @@ Status fitTablePlane(const std::vector<Eigen::Vector3f>& pts, bool has_extrinsic
     n.normalize();
     if (has_extrinsics && std::abs(n.z()) < cos_tilt) continue;
     const double d = -n.dot(a);
-    std::size_t count = 0;
-    for (std::size_t k = 0; k < sample.size(); k += eval_stride)
-      if (std::abs(n.dot(sample[k]) + d) < opt.plane_distance) ++count;
+    // Counted in blocks; a hypothesis whose count cannot exceed the best one's even if
+    // every point left were an inlier stops there (it could not have been chosen).
+    std::size_t count = 0, left = evals;
+    for (std::size_t k = 0; k < sample.size() && count + left > best_count;) {
+      const std::size_t block_end = std::min(sample.size(), k + kBlock * eval_stride);
+      for (; k < block_end; k += eval_stride, --left)
+        count += static_cast<std::size_t>(std::abs(n.dot(sample[k]) + d) < opt.plane_distance);
+    }
     if (count > best_count) best_count = count, best_n = n, best_d = d;
   }
   if (best_count < 3)
@@ -150,7 +163,7 @@ Status classifyPoints(const PointCloud& cloud, const PlaneFit& plane, const Pose
   const float low_floor = static_cast<float>(2 * kinectAxialSigma(0.4));
   // Points in W (z = height above the plane).
   for (std::size_t k = 0; k < idx.size(); ++k) {
-    const Eigen::Vector3f w = Rw * pts[k] + tw;
+    const Eigen::Vector3f w = rigidMap(Rw, tw, pts[k]);
     pts[k] = w;
     if (std::abs(w.z()) < pd) {
       r->point_class[idx[k]] = SegmentationResult::kTablePoint;
