@@ -5,10 +5,49 @@
 #include <array>
 #include <cmath>
 #include <unordered_map>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "stages.h"
 
 namespace pbd::perception::segmentation {
+namespace {
+
+// Appends to out[used..] the ids of the grid entries f in [begin, end), f != self, whose
+// squared distance to entry `self` is at most tol2; returns the new count. Branch-free
+// (about a third of the candidates are neighbours, a branch on it is mispredicted often).
+// With SSE2 (every x86-64) two candidates are tested at once: the same IEEE operations
+// in the same order per lane ((ex^2 + ey^2) + ez^2, no fused multiply-add), so the same
+// neighbours, in the same order; this loop was two thirds of the neighbour lists'
+// instructions (callgrind, generated frames).
+std::size_t appendWithin(const double* gx, const double* gy, const double* gz, const int* gid, int begin, int end,
+                         int self, double tol2, int* out, std::size_t used) {
+  const double px = gx[self], py = gy[self], pz = gz[self];
+  int f = begin;
+#ifdef __SSE2__
+  const __m128d vx = _mm_set1_pd(px), vy = _mm_set1_pd(py), vz = _mm_set1_pd(pz), vt = _mm_set1_pd(tol2);
+  for (; f + 1 < end; f += 2) {
+    const __m128d ex = _mm_sub_pd(_mm_loadu_pd(gx + f), vx);
+    const __m128d ey = _mm_sub_pd(_mm_loadu_pd(gy + f), vy);
+    const __m128d ez = _mm_sub_pd(_mm_loadu_pd(gz + f), vz);
+    const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey)), _mm_mul_pd(ez, ez));
+    const int within = _mm_movemask_pd(_mm_cmple_pd(d2, vt));
+    out[used] = gid[f];
+    used += static_cast<std::size_t>((within & 1) & (f != self));
+    out[used] = gid[f + 1];
+    used += static_cast<std::size_t>((within >> 1) & (f + 1 != self));
+  }
+#endif
+  for (; f < end; ++f) {
+    const double ex = gx[f] - px, ey = gy[f] - py, ez = gz[f] - pz;
+    out[used] = gid[f];
+    used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez <= tol2) & (f != self));
+  }
+  return used;
+}
+
+}  // namespace
 
 void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Scratch* s, std::vector<int>* start_out) {
   const double tol2 = tol * tol;
@@ -56,8 +95,7 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
   // cells around it looked up once per cell). A cell whose centroids' bounding box is
   // farther than the tolerance from the voxel is skipped whole (the box distance is a
   // lower bound of every distance to its voxels, so nothing within the tolerance is
-  // lost); the test of the others is branch-free (about a third of the candidates are
-  // neighbours, a branch on it is mispredicted often).
+  // lost); the others are tested by appendWithin.
   std::vector<int>& nbr = s->nbr;
   std::vector<int>& start = *start_out;
   start.assign(nvox + 1, 0);
@@ -88,12 +126,8 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
         if (bx * bx + by * by + bz * bz > tol2) continue;
         if (by_voxel.size() < used + static_cast<std::size_t>(B.end - B.begin))
           by_voxel.resize(2 * by_voxel.size() + static_cast<std::size_t>(B.end - B.begin));
-        int* out = by_voxel.data();
-        for (int f = B.begin; f < B.end; ++f) {
-          const double ex = gx[f] - px, ey = gy[f] - py, ez = gz[f] - pz;
-          out[used] = gid[f];
-          used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez <= tol2) & (f != e));
-        }
+        used = appendWithin(gx.data(), gy.data(), gz.data(), gid.data(), B.begin, B.end, e, tol2,
+                            by_voxel.data(), used);
       }
       count[k] = static_cast<int>(used) - first[k];
     }

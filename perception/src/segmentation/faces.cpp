@@ -324,14 +324,19 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
     if (P.done) return P;
     P.done = true;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    // The 6 distinct sums of q q^T (the other 3 are the same products in the other order).
+    double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
     int m = 0;
-    grid.forEachNear(g.centroid[k], R, face[k], [&](int q) {
-      sum += g.centroid[q];
-      sq += g.centroid[q] * g.centroid[q].transpose();
+    grid.forEachNear(g.centroid[k], R, face[k], [&](int i) {
+      const Eigen::Vector3d& q = g.centroid[i];
+      sum += q;
+      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
+      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
       ++m;
     });
     if (m < 5) return P;
+    Eigen::Matrix3d sq;
+    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     P.c = sum / m;
     // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
     // than the iterative solver, and exact enough for a normal of a patch of ~30 voxels.
