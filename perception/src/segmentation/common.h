@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include "pbd/core/stopwatch.h"
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <utility>
@@ -37,12 +38,17 @@ inline std::uint64_t cellKey(int x, int y, int z) {
 
 // A convex polygon as half-planes (unit inward normal n, offset c: n . p + c >= 0 inside),
 // so a point test is two multiply-adds per edge (no square root or division per edge).
+// With an inside grid (addInsideGrid), a point in a grid cell whose four corners pass the
+// test for that margin passes it too (each half-plane's n . p + c is affine, so its
+// minimum over a cell is at a corner): it is answered without its edges' tests.
 class ConvexRegion {
  public:
   explicit ConvexRegion(const std::vector<Eigen::Vector2d>& hull) {
     if (hull.size() < 3) return;
+    lo_ = hi_ = hull[0];
     for (std::size_t i = 0; i < hull.size(); ++i) {
       const Eigen::Vector2d& a = hull[i];
+      lo_ = lo_.cwiseMin(a), hi_ = hi_.cwiseMax(a);
       const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - a;
       const double len = e.norm();
       if (len < 1e-12) continue;
@@ -51,14 +57,51 @@ class ConvexRegion {
     }
   }
   bool contains(const Eigen::Vector2d& p, double margin) const {
+    if (margin == grid_margin_ && !inside_.empty()) {
+      const double u = (p.x() - grid_lo_.x()) / cell_, v = (p.y() - grid_lo_.y()) / cell_;
+      if (u >= 0 && v >= 0 && u < cols_ && v < rows_ &&
+          inside_[static_cast<std::size_t>(v) * static_cast<std::size_t>(cols_) + static_cast<std::size_t>(u)])
+        return true;
+    }
+    return test(p, margin);
+  }
+  // Marks the cells (side `cell`, over the polygon's box grown by `margin`) inside the
+  // polygon grown by `margin`, for contains(p, margin). No grid beyond kMaxGridCells.
+  void addInsideGrid(double margin, double cell) {
+    if (lines_.empty() || !(cell > 0)) return;
+    const Eigen::Vector2d lo = lo_ - Eigen::Vector2d::Constant(margin), hi = hi_ + Eigen::Vector2d::Constant(margin);
+    const double cols = std::ceil((hi.x() - lo.x()) / cell), rows = std::ceil((hi.y() - lo.y()) / cell);
+    if (!(cols >= 1 && rows >= 1 && cols * rows <= kMaxGridCells)) return;
+    const int w = static_cast<int>(cols), h = static_cast<int>(rows);
+    std::vector<char> corner_in(static_cast<std::size_t>(w + 1) * (h + 1));
+    for (int y = 0; y <= h; ++y)
+      for (int x = 0; x <= w; ++x)
+        corner_in[static_cast<std::size_t>(y) * (w + 1) + x] = test(lo + cell * Eigen::Vector2d(x, y), margin);
+    inside_.assign(static_cast<std::size_t>(w) * h, 0);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::size_t c = static_cast<std::size_t>(y) * (w + 1) + x;
+        inside_[static_cast<std::size_t>(y) * w + x] =
+            corner_in[c] && corner_in[c + 1] && corner_in[c + w + 1] && corner_in[c + w + 2];
+      }
+    grid_lo_ = lo, cell_ = cell, cols_ = w, rows_ = h, grid_margin_ = margin;
+  }
+
+ private:
+  static constexpr double kMaxGridCells = 1 << 20;
+  bool test(const Eigen::Vector2d& p, double margin) const {
     if (lines_.empty()) return false;
     for (const auto& l : lines_)
       if (l.x() * p.x() + l.y() * p.y() + l.z() < -margin) return false;
     return true;
   }
-
- private:
   std::vector<Eigen::Vector3d> lines_;
+  Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
+  // The inside grid, when built.
+  std::vector<char> inside_;
+  Eigen::Vector2d grid_lo_ = Eigen::Vector2d::Zero();
+  double cell_ = 0, grid_margin_ = -1;
+  int cols_ = 0, rows_ = 0;
 };
 
 // Kinect v1 axial (depth) noise sigma at depth z, m: 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
@@ -86,7 +129,7 @@ struct UnionFind {
 // 4 KiB at a time on first touch: in a profile of generated frames (perf record), page
 // faults and zero-filling were ~20% of the segmentation's CPU time.
 struct Scratch {
-  std::vector<std::uint32_t> idx, above, kept, kept_pts;
+  std::vector<std::uint32_t> idx, above, table, kept, kept_pts;
   std::vector<Eigen::Vector3f> pts;
   // (fineKey, point in W) of the points of objects with a fine model.
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fine_cells;

@@ -156,6 +156,8 @@ Status classifyPoints(const PointCloud& cloud, const PlaneFit& plane, const Pose
   std::vector<Eigen::Vector2d> table2d;
   std::vector<std::uint32_t>& above = s->above;
   above.clear();
+  std::vector<std::uint32_t>& table = s->table;  // the inliers, indices into pts
+  table.clear();
   std::size_t table_count = 0;
   const float pd = static_cast<float>(opt.plane_distance);
   const float hmin = static_cast<float>(opt.min_object_height), hmax = static_cast<float>(opt.max_object_height);
@@ -167,6 +169,7 @@ Status classifyPoints(const PointCloud& cloud, const PlaneFit& plane, const Pose
     pts[k] = w;
     if (std::abs(w.z()) < pd) {
       r->point_class[idx[k]] = SegmentationResult::kTablePoint;
+      table.push_back(static_cast<std::uint32_t>(k));
       ++table_count;
     }
     if (w.z() > hmin && w.z() <= hmax) {
@@ -185,12 +188,11 @@ Status classifyPoints(const PointCloud& cloud, const PlaneFit& plane, const Pose
     // Hull from a bounded subsample of the inliers (the hull of a dense sample is the
     // hull of the set to within the sampling gap).
     const std::size_t step = std::max<std::size_t>(1, table_count / 8000);
-    std::size_t n = 0;
-    for (std::size_t k = 0; k < idx.size(); ++k)
-      if (r->point_class[idx[k]] == SegmentationResult::kTablePoint && (n++ % step) == 0) {
-        table2d.emplace_back(pts[k].x(), pts[k].y());
-        split->table_cloud.push_back(idx[k]);
-      }
+    for (std::size_t n = 0; n < table.size(); n += step) {
+      const std::uint32_t k = table[n];
+      table2d.emplace_back(pts[k].x(), pts[k].y());
+      split->table_cloud.push_back(idx[k]);
+    }
   }
   split->hull = convexHull(table2d);
   r->table.normal = plane.normal;

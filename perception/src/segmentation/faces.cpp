@@ -27,7 +27,8 @@ class PointGrid {
     range_.reserve(n / 8 + 16);
     std::vector<int> cell_of(n), offset;
     for (std::size_t k = 0; k < n; ++k) {
-      const auto [it, inserted] = range_.try_emplace(key(cellOf(pts[k])), static_cast<int>(offset.size()), 0);
+      const int next = static_cast<int>(offset.size());
+      const auto [it, inserted] = range_.try_emplace(key(cellOf(pts[k])), CellRuns{next, 0, next});
       if (inserted) offset.push_back(0);
       cell_of[k] = it->second.first;
       ++offset[cell_of[k]];
@@ -57,7 +58,8 @@ class PointGrid {
       }
     }
     cell_runs[offset.size()] = static_cast<int>(runs_.size());
-    for (auto& [k, r] : range_) r = {cell_runs[r.first], cell_runs[r.first + 1]};
+    for (auto& [k, r] : range_) r = {cell_runs[r.first], cell_runs[r.first + 1], r.id};
+    around_.resize(offset.size());
   }
   // Calls f(index) for every point of `group` within `radius` of p, in (cell, index) order.
   // A run whose bounding box is farther than the radius is skipped (its box distance is a
@@ -66,33 +68,49 @@ class PointGrid {
   template <class F>
   void forEachNear(const Eigen::Vector3d& p, double radius, int group, F&& f) const {
     const double r2 = radius * radius;
-    const Eigen::Vector3i c = cellOf(p);
     hits_.clear();
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == range_.end()) continue;
-          const auto run = std::lower_bound(runs_.begin() + it->second.first, runs_.begin() + it->second.second, group,
-                                            [](const Run& r, int g) { return r.group < g; });
-          if (run == runs_.begin() + it->second.second || run->group != group) continue;
-          const double bx = std::max({0.0, run->lo.x() - p.x(), p.x() - run->hi.x()});
-          const double by = std::max({0.0, run->lo.y() - p.y(), p.y() - run->hi.y()});
-          const double bz = std::max({0.0, run->lo.z() - p.z(), p.z() - run->hi.z()});
-          if (bx * bx + by * by + bz * bz > r2) continue;
-          const std::size_t used = hits_.size();
-          hits_.resize(used + static_cast<std::size_t>(run->end - run->begin));
-          std::size_t n = used;
-          for (int e = run->begin; e < run->end; ++e) {
-            hits_[n] = items_[e];
-            n += static_cast<std::size_t>((pos_[e] - p).squaredNorm() <= r2);
-          }
-          hits_.resize(n);
-        }
+    for (const auto& [first, last] : cellsAround(cellOf(p))) {
+      const auto run = std::lower_bound(runs_.begin() + first, runs_.begin() + last, group,
+                                        [](const Run& r, int g) { return r.group < g; });
+      if (run == runs_.begin() + last || run->group != group) continue;
+      const double bx = std::max({0.0, run->lo.x() - p.x(), p.x() - run->hi.x()});
+      const double by = std::max({0.0, run->lo.y() - p.y(), p.y() - run->hi.y()});
+      const double bz = std::max({0.0, run->lo.z() - p.z(), p.z() - run->hi.z()});
+      if (bx * bx + by * by + bz * bz > r2) continue;
+      const std::size_t used = hits_.size();
+      hits_.resize(used + static_cast<std::size_t>(run->end - run->begin));
+      std::size_t n = used;
+      for (int e = run->begin; e < run->end; ++e) {
+        hits_[n] = items_[e];
+        n += static_cast<std::size_t>((pos_[e] - p).squaredNorm() <= r2);
+      }
+      hits_.resize(n);
+    }
     for (int q : hits_) f(q);
   }
 
  private:
+  // The runs of the occupied cells among the 27 around cell c, in (dx, dy, dz) order:
+  // looked up once per occupied cell c (the patches of a boundary are queried from the
+  // same few cells again and again), at every query from a cell holding no point.
+  const std::vector<std::pair<int, int>>& cellsAround(const Eigen::Vector3i& c) const {
+    const auto own = range_.find(key(c));
+    std::vector<std::pair<int, int>>* out = &scratch_around_;
+    if (own != range_.end()) {
+      Around& a = around_[own->second.id];
+      if (a.done) return a.runs;
+      a.done = true;
+      out = &a.runs;
+    }
+    out->clear();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it != range_.end()) out->emplace_back(it->second.first, it->second.second);
+        }
+    return *out;
+  }
   Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
     return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
                            static_cast<int>(std::floor(p.z() / cell_)));
@@ -106,7 +124,17 @@ class PointGrid {
   std::vector<int> items_;
   std::vector<Eigen::Vector3d> pos_;
   std::vector<Run> runs_;
-  std::unordered_map<std::uint64_t, std::pair<int, int>> range_;  // cell -> its runs
+  struct CellRuns {
+    int first = 0, second = 0;  // its runs
+    int id = 0;                 // the cell's number
+  };
+  std::unordered_map<std::uint64_t, CellRuns> range_;
+  struct Around {
+    bool done = false;
+    std::vector<std::pair<int, int>> runs;
+  };
+  mutable std::vector<Around> around_;  // per cell number
+  mutable std::vector<std::pair<int, int>> scratch_around_;
   mutable std::vector<int> hits_;
 };
 

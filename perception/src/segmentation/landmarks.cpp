@@ -63,6 +63,58 @@ Candidate boxOfCluster(const std::vector<int>& m, int cluster, const std::vector
   return cand;
 }
 
+using Feet = std::vector<std::pair<std::uint64_t, int>>;  // (cell key, voxel), sorted
+
+// Where each cell's feet are in `feet` (sorted by cell key, then voxel): a dense grid of
+// the cells between the feet's lowest and highest cell coordinates, or (when that would
+// exceed kMaxCells) a binary search of the keys.
+class FeetGrid {
+ public:
+  FeetGrid(const Feet& feet, const std::vector<Eigen::Vector3d>& centroid, double rad) {
+    if (feet.empty()) return;
+    int x0 = INT_MAX, y0 = INT_MAX, x1 = INT_MIN, y1 = INT_MIN;
+    for (const auto& f : feet) {
+      const int x = static_cast<int>(std::floor(centroid[f.second].x() / rad));
+      const int y = static_cast<int>(std::floor(centroid[f.second].y() / rad));
+      x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+    }
+    const std::int64_t cells = (static_cast<std::int64_t>(x1) - x0 + 1) * (static_cast<std::int64_t>(y1) - y0 + 1);
+    if (cells > kMaxCells) return;
+    x0_ = x0, y0_ = y0, w_ = x1 - x0 + 1, h_ = y1 - y0 + 1;
+    begin_.assign(static_cast<std::size_t>(cells), 0);
+    end_.assign(static_cast<std::size_t>(cells), 0);
+    for (std::size_t a = 0; a < feet.size();) {
+      std::size_t b = a;
+      while (b < feet.size() && feet[b].first == feet[a].first) ++b;
+      const int x = static_cast<int>(std::floor(centroid[feet[a].second].x() / rad));
+      const int y = static_cast<int>(std::floor(centroid[feet[a].second].y() / rad));
+      const std::size_t c = static_cast<std::size_t>(y - y0_) * w_ + (x - x0_);
+      begin_[c] = static_cast<int>(a), end_[c] = static_cast<int>(b);
+      a = b;
+    }
+    dense_ = true;
+  }
+  // The feet of cell (cx, cy).
+  std::pair<Feet::const_iterator, Feet::const_iterator> run(int cx, int cy, const Feet& feet) const {
+    if (!dense_) {
+      const std::uint64_t key = cellKey(cx, cy, 0);
+      auto it = std::lower_bound(feet.begin(), feet.end(), std::make_pair(key, INT_MIN));
+      auto end = it;
+      while (end != feet.end() && end->first == key) ++end;
+      return {it, end};
+    }
+    if (cx < x0_ || cy < y0_ || cx >= x0_ + w_ || cy >= y0_ + h_) return {feet.end(), feet.end()};
+    const std::size_t c = static_cast<std::size_t>(cy - y0_) * w_ + (cx - x0_);
+    return {feet.begin() + begin_[c], feet.begin() + end_[c]};
+  }
+
+ private:
+  static constexpr std::int64_t kMaxCells = 1 << 22;
+  bool dense_ = false;
+  int x0_ = 0, y0_ = 0, w_ = 0, h_ = 0;
+  std::vector<int> begin_, end_;
+};
+
 }  // namespace
 
 std::vector<Candidate> boxLandmarks(const Clusters& clusters, const std::vector<Eigen::Vector3d>& centroid,
@@ -157,9 +209,12 @@ void recoverNearTable(const std::vector<std::uint32_t>& low, const Clusters& clu
     for (int k : clusters.members[cand.cluster])
       if (centroid[k].z() <= foot_top) feet.emplace_back(cell2(centroid[k].x(), centroid[k].y()), k);
   std::sort(feet.begin(), feet.end());
-  auto first = [&](std::uint64_t key) {
-    return std::lower_bound(feet.begin(), feet.end(), std::make_pair(key, INT_MIN));
-  };
+  // The feet of each cell, found through a dense grid over the cells that hold feet (a
+  // cell's run of `feet`, in the sorted order): one read per cell instead of a binary
+  // search of all the feet. Where that grid would be large (feet spread over metres), the
+  // binary search.
+  const FeetGrid grid(feet, centroid, rad);
+  auto run = [&](int cx, int cy) { return grid.run(cx, cy, feet); };
   // The feet's top-view bounding box, grown by the radius: most low points (table noise
   // far from any object) are rejected by it before any cell is looked up.
   Eigen::Vector2f box_lo(std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
@@ -177,8 +232,8 @@ void recoverNearTable(const std::vector<std::uint32_t>& low, const Clusters& clu
     int best_obj = -1;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy) {
-        const std::uint64_t key = cellKey(cx + dx, cy + dy, 0);
-        for (auto it = first(key); it != feet.end() && it->first == key; ++it) {
+        const auto [begin, end] = run(cx + dx, cy + dy);
+        for (auto it = begin; it != end; ++it) {
           const Eigen::Vector3d& c = centroid[it->second];
           const double d2 = (c.x() - w.x()) * (c.x() - w.x()) + (c.y() - w.y()) * (c.y() - w.y());
           if (d2 <= best) best = d2, best_obj = object_of_cluster[clusters.cluster_of[it->second]];

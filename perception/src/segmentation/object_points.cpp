@@ -80,7 +80,12 @@ ConvexRegion tableRegion(const PointCloud& cloud, const Pose& T, const Pose& W, 
       }
     }
   }
-  return ConvexRegion(region.size() > hull.size() ? convexHull(region) : hull);
+  // Every point above the table is tested against this region (straight down, then
+  // along its ray): the inside grid answers most of them without the 20-30 edges' tests.
+  constexpr double kInsideGridCell = 0.02;
+  ConvexRegion out(region.size() > hull.size() ? convexHull(region) : hull);
+  out.addInsideGrid(opt.table_margin, kInsideGridCell);
+  return out;
 }
 
 ObjectVoxels voxelizeObjectPoints(const PointCloud& cloud, const Eigen::Vector3d& sensor_w, const ConvexRegion& region,
