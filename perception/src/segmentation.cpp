@@ -20,6 +20,46 @@ double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::V
 }  // namespace
 
 namespace segmentation {
+
+SmallestEigen smallestEigen(const Eigen::Matrix3d& A) {
+  SmallestEigen out;
+  out.sum = A.trace();
+  // Scaled to entries of at most 1 and shifted by the mean eigenvalue, so the cubic's
+  // coefficients are well conditioned whatever the units and the patch's offset.
+  const double scale = A.cwiseAbs().maxCoeff();
+  if (!(scale > 0)) return out;
+  const double q = A.trace() / (3 * scale);
+  Eigen::Matrix3d C = A / scale;
+  C.diagonal().array() -= q;
+  const double p2 = C.squaredNorm() / 6;
+  if (!(p2 > 0)) {  // a multiple of the identity: every direction is an eigenvector
+    out.value = q * scale;
+    return out;
+  }
+  const double pp = std::sqrt(p2);
+  const double r = std::clamp((C / pp).determinant() / 2, -1.0, 1.0);
+  const double phi = std::acos(r) / 3;
+  // The smallest of the three roots q + 2 p cos(phi + 2 pi k / 3), k = 0, 1, 2.
+  const double lambda = q + 2 * pp * std::cos(phi + 2 * M_PI / 3);
+  out.value = lambda * scale;
+  Eigen::Matrix3d M = A / scale;
+  M.diagonal().array() -= lambda;
+  const Eigen::Vector3d c01 = M.row(0).cross(M.row(1)), c02 = M.row(0).cross(M.row(2)),
+                        c12 = M.row(1).cross(M.row(2));
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  const double best = std::max({n01, n02, n12});
+  if (best > 1e-24) {
+    out.vector = (best == n01 ? c01 : best == n02 ? c02 : c12) / std::sqrt(best);
+    return out;
+  }
+  // Rank 1 (the two smallest equal): any direction across the longest row.
+  int row = 0;
+  M.rowwise().squaredNorm().maxCoeff(&row);
+  const Eigen::Vector3d u = M.row(row).transpose();
+  if (u.squaredNorm() > 0) out.vector = u.unitOrthogonal();
+  return out;
+}
+
 Scratch& threadScratch() {
   thread_local Scratch s;
   return s;

@@ -1,6 +1,5 @@
 // Segmentation stage clusters (stages.h): the voxels' neighbour lists and normals, and
 // the clusters made of them.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -161,15 +160,11 @@ void voxelNormals(const std::vector<Eigen::Vector3d>& centroid, const std::vecto
     Eigen::Matrix3d sq;
     sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     const Eigen::Vector3d mean = sum / n;
-    // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
-    // than the iterative solver, and exact enough for a normal of a voxel neighbourhood.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(sq / n - mean * mean.transpose());
-    Eigen::Vector3d nk = es.eigenvectors().col(0);
+    const SmallestEigen es = smallestEigen(sq / n - mean * mean.transpose());
+    Eigen::Vector3d nk = es.vector;
     if (nk.dot(sensor_w - p) < 0) nk = -nk;
     (*normal)[k] = nk;
-    const double total = es.eigenvalues().sum();
-    (*curvature)[k] = total > 0 ? std::max(0.0, es.eigenvalues()(0)) / total : 1.0;
+    (*curvature)[k] = es.sum > 0 ? std::max(0.0, es.value) / es.sum : 1.0;
   }
 }
 

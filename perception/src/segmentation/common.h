@@ -104,6 +104,20 @@ class ConvexRegion {
   int cols_ = 0, rows_ = 0;
 };
 
+// The smallest eigenvalue of a symmetric 3x3 matrix (a covariance), a unit eigenvector of
+// it and the sum of the three (the trace): what a PCA normal and its surface variation
+// need. Closed form (Smith 1961, "Eigenvalues of a symmetric 3 x 3 matrix", CACM 4(4)):
+// the roots of the characteristic cubic of the shifted, scaled matrix by its
+// trigonometric solution, then the eigenvector as the longest cross product of two rows
+// of A - lambda I. Eigen's SelfAdjointEigenSolver::computeDirect finds all three
+// eigenvectors; the normals of every voxel and of every convexity patch need one, and the
+// solver was a tenth of the segmentation's instructions (callgrind, generated frames).
+struct SmallestEigen {
+  double value = 0, sum = 0;
+  Eigen::Vector3d vector = Eigen::Vector3d::UnitX();
+};
+SmallestEigen smallestEigen(const Eigen::Matrix3d& A);
+
 // Kinect v1 axial (depth) noise sigma at depth z, m: 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
 // Izadi, Lovell 2012, fitted over 0.4-3 m).
 inline double kinectAxialSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }

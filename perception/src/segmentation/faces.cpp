@@ -1,7 +1,6 @@
 // Segmentation stage faces (stages.h, SplitMethod::kConvexFaces): smooth faces grown over
 // flat voxels, the other voxels given to the nearest face, the boundary votes between
 // faces; then the merge rules (merge_rules.cpp) make segments of them.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -366,11 +365,7 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
     Eigen::Matrix3d sq;
     sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     P.c = sum / m;
-    // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
-    // than the iterative solver, and exact enough for a normal of a patch of ~30 voxels.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(sq / m - P.c * P.c.transpose());
-    P.n = es.eigenvectors().col(0);
+    P.n = smallestEigen(sq / m - P.c * P.c.transpose()).vector;
     if (P.n.dot(outward(k, P.c)) < 0) P.n = -P.n;
     P.ok = true;
     return P;
