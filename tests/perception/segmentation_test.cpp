@@ -66,6 +66,50 @@ TEST(MinAreaRectangle, FindsARotatedRectangle) {
   EXPECT_LE(r.yaw, M_PI / 2);
 }
 
+// The hull of point sets with many points on or near their hull (a disc's rim, a
+// rectangle's sides with collinear points, duplicates): every point lies inside or on it,
+// and it turns left at every vertex. A hull vertex wrongly dropped before the sort (the
+// points inside the extreme octagon are) leaves some point outside.
+TEST(ConvexHull, EveryPointIsInsideAndEveryVertexTurnsLeft) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::vector<Eigen::Vector2d>> sets;
+  for (int n : {20, 200, 5000}) {
+    std::vector<Eigen::Vector2d> disc;
+    for (int k = 0; k < n; ++k) {
+      const double a = 2 * M_PI * k / n;
+      disc.emplace_back(0.3 + std::cos(a), -0.2 + 0.5 * std::sin(a));  // on the rim
+      disc.emplace_back(0.3 + 0.9 * u(rng), -0.2 + 0.3 * u(rng));      // inside
+    }
+    sets.push_back(disc);
+  }
+  std::vector<Eigen::Vector2d> rect;
+  for (int i = 0; i <= 100; ++i)
+    for (int j = 0; j <= 40; ++j) rect.emplace_back(0.01 * i, 0.01 * j), rect.emplace_back(0.01 * i, 0.01 * j);
+  sets.push_back(rect);
+  for (const auto& pts : sets) {
+    const std::vector<Eigen::Vector2d> h = convexHull(pts);
+    ASSERT_GE(h.size(), 3u);
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      const Eigen::Vector2d& a = h[i];
+      const Eigen::Vector2d& b = h[(i + 1) % h.size()];
+      const Eigen::Vector2d& c = h[(i + 2) % h.size()];
+      const Eigen::Vector2d e = b - a;
+      EXPECT_GT(e.x() * (c - b).y() - e.y() * (c - b).x(), 0.0) << "vertex " << (i + 1) % h.size();
+      double worst = 0;
+      for (const auto& p : pts) worst = std::min(worst, e.x() * (p - a).y() - e.y() * (p - a).x());
+      EXPECT_GE(worst, -1e-12) << "a point outside edge " << i << " of " << h.size();
+    }
+  }
+  // The rectangle's hull is its 4 corners, from the lowest-leftmost, counter-clockwise.
+  const std::vector<Eigen::Vector2d> h = convexHull(rect);
+  ASSERT_EQ(h.size(), 4u);
+  EXPECT_NEAR((h[0] - Eigen::Vector2d(0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((h[1] - Eigen::Vector2d(1, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((h[2] - Eigen::Vector2d(1, 0.4)).norm(), 0, 1e-12);
+  EXPECT_NEAR((h[3] - Eigen::Vector2d(0, 0.4)).norm(), 0, 1e-12);
+}
+
 TEST(Segmentation, BoxesOnATableBecomeLandmarksInADeterministicOrder) {
   const std::vector<BoxSpec> boxes = {{0.7, -0.3, 0.3, 0.20, 0.10, 0.08}, {0.9, 0.25, -1.0, 0.06, 0.06, 0.15}};
   const PointCloud cloud = tableScene(boxes);
