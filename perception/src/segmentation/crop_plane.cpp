@@ -5,6 +5,9 @@
 #include <cmath>
 #include <random>
 #include <string>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "stages.h"
 
@@ -25,6 +28,35 @@ bool fitPlane(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* n, doubl
   *n = es.eigenvectors().col(0).normalized();
   *d = -n->dot(c);
   return true;
+}
+
+// The points (x[k], y[k], z[k]) within `dist` of the plane n . p + d = 0, counted in
+// blocks; a hypothesis whose count cannot exceed `to_beat` even if every point left were
+// an inlier stops there (its count is then at most to_beat: it could not have been
+// chosen). With SSE2 (every x86-64) two points at once, with the IEEE operations of
+// Eigen's n.dot(p) + d for a Vector3d in their order, ((nx x + ny y) + nz z) + d, so the
+// same points count.
+std::size_t countPlaneInliers(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
+                              const Eigen::Vector3d& n, double d, double dist, std::size_t to_beat) {
+  constexpr std::size_t kBlock = 256;
+  const std::size_t size = x.size();
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < size && count + (size - k) > to_beat;) {
+    const std::size_t block_end = std::min(size, k + kBlock);
+#ifdef __SSE2__
+    const __m128d nx = _mm_set1_pd(n.x()), ny = _mm_set1_pd(n.y()), nz = _mm_set1_pd(n.z()), vd = _mm_set1_pd(d);
+    const __m128d vdist = _mm_set1_pd(dist), sign = _mm_set1_pd(-0.0);
+    for (; k + 1 < block_end; k += 2) {
+      const __m128d xy = _mm_add_pd(_mm_mul_pd(nx, _mm_loadu_pd(&x[k])), _mm_mul_pd(ny, _mm_loadu_pd(&y[k])));
+      const __m128d v = _mm_add_pd(_mm_add_pd(xy, _mm_mul_pd(nz, _mm_loadu_pd(&z[k]))), vd);
+      const int in = _mm_movemask_pd(_mm_cmplt_pd(_mm_andnot_pd(sign, v), vdist));
+      count += static_cast<std::size_t>((in & 1) + (in >> 1));
+    }
+#endif
+    for (; k < block_end; ++k)
+      count += static_cast<std::size_t>(std::abs(n.x() * x[k] + n.y() * y[k] + n.z() * z[k] + d) < dist);
+  }
+  return count;
 }
 
 std::string degrees(double deg) { return std::to_string(static_cast<int>(std::lround(deg))); }
@@ -76,8 +108,10 @@ Status fitTablePlane(const std::vector<Eigen::Vector3f>& pts, bool has_extrinsic
   std::vector<Eigen::Vector3d> sample;
   for (std::size_t k = 0; k < pts.size(); k += stride) sample.push_back(pts[k].cast<double>());
   const std::size_t eval_stride = std::max<std::size_t>(1, sample.size() / 4000);
-  const std::size_t evals = (sample.size() + eval_stride - 1) / eval_stride;
-  constexpr std::size_t kBlock = 256;
+  // The points a hypothesis is scored on, coordinate by coordinate.
+  std::vector<double> ex, ey, ez;
+  for (std::size_t k = 0; k < sample.size(); k += eval_stride)
+    ex.push_back(sample[k].x()), ey.push_back(sample[k].y()), ez.push_back(sample[k].z());
   std::mt19937 rng(opt.seed);
   std::uniform_int_distribution<std::size_t> pick(0, sample.size() - 1);
   const double cos_tilt = std::cos(opt.max_plane_tilt_deg * M_PI / 180.0);
@@ -93,14 +127,7 @@ Status fitTablePlane(const std::vector<Eigen::Vector3f>& pts, bool has_extrinsic
     n.normalize();
     if (has_extrinsics && std::abs(n.z()) < cos_tilt) continue;
     const double d = -n.dot(a);
-    // Counted in blocks; a hypothesis whose count cannot exceed the best one's even if
-    // every point left were an inlier stops there (it could not have been chosen).
-    std::size_t count = 0, left = evals;
-    for (std::size_t k = 0; k < sample.size() && count + left > best_count;) {
-      const std::size_t block_end = std::min(sample.size(), k + kBlock * eval_stride);
-      for (; k < block_end; k += eval_stride, --left)
-        count += static_cast<std::size_t>(std::abs(n.dot(sample[k]) + d) < opt.plane_distance);
-    }
+    const std::size_t count = countPlaneInliers(ex, ey, ez, n, d, opt.plane_distance, best_count);
     if (count > best_count) best_count = count, best_n = n, best_d = d;
   }
   if (best_count < 3)
