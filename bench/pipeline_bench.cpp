@@ -451,6 +451,7 @@ Status executeAction(Bench& b, const PipelineBenchOptions& options, PipelineBenc
   perceptionStages(b.renders, b.landmarks->times, &stages);
   planningStages(plan->timings, true, &stages);
   addRepetition(report, kExecute, total, stages);
+  series(report, kExecute, "command", false).samples.push_back(command_time);
   countIk(report, kExecute, plan->timings);
   countRefinements(b, before, report, kExecute);
 #if PBD_PIPELINE_BENCH_WITH_PCL

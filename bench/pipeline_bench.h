@@ -42,6 +42,10 @@
 // Times: wall clock, and the CPU time of the thread doing the work (CLOCK_THREAD_CPUTIME_ID;
 // for EXECUTE ACTION's total the calling thread's, which perceives and plans; the
 // executor thread's few samples until the first point are in the wall time only).
+// EXECUTE ACTION's "command" (not part of the total, reported beside it) is the session
+// command alone, until it returns with the plan handed to the executor thread: its wall
+// less its CPU is the calling thread's wait for a core, and the total's wall less the
+// command's is the hand-off to the executor thread and its first samples.
 // Median and p90 are core/statistics.h's.
 #pragma once
 

@@ -69,6 +69,20 @@ TEST_F(PipelineBenchTest, EveryInteractionHasEveryStageMeasured) {
   EXPECT_EQ((*json_)["steps"].get<int>(), 6);
 }
 
+// EXECUTE ACTION's command alone (perceive, plan, hand the plan over) is reported beside
+// the total, not in it, and ends before the first trajectory point does.
+TEST_F(PipelineBenchTest, TheExecuteCommandIsReportedBesideTheTotal) {
+  const json& stages = interactions()["execute_action"]["stages"];
+  ASSERT_TRUE(stages.contains("command"));
+  const json& command = stages["command"];
+  EXPECT_FALSE(command["part_of_total"].get<bool>());
+  EXPECT_EQ(command["count"], stages["total"]["count"]);
+  EXPECT_GT(command["cpu_median_ms"].get<double>(), 0.0);
+  EXPECT_LE(command["wall_max_ms"].get<double>(), stages["total"]["wall_max_ms"].get<double>());
+  // The total's CPU time is the calling thread's, which is the command's.
+  EXPECT_DOUBLE_EQ(command["cpu_median_ms"].get<double>(), stages["total"]["cpu_median_ms"].get<double>());
+}
+
 // What the previews reuse (as `pbd serve`): the reachability after a record perceives only
 // in the first repetition (later ones take the record's landmarks, the world unchanged);
 // the preview after an edit perceives nothing, answers both refinements from the kept ones
