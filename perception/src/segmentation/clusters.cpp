@@ -46,6 +46,27 @@ std::size_t appendWithin(const double* gx, const double* gy, const double* gz, c
   return used;
 }
 
+// Whether the box [lo, hi] comes within tol of p (squared: tol2): per coordinate
+// max(0, lo - p, p - hi), squared and summed as (x^2 + y^2) + z^2, a lower bound of the
+// distance to every point in the box. With SSE2, x and y in one step (the same values).
+// Every voxel makes this test for each of the up to 27 cells around its own: it was a
+// third of the neighbour lists' cycles (perf annotate, generated frames).
+bool boxWithin(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& p, double tol2) {
+  const double bz = std::max({0.0, lo.z() - p.z(), p.z() - hi.z()});
+#ifdef __SSE2__
+  const __m128d pxy = _mm_loadu_pd(p.data());
+  const __m128d b = _mm_max_pd(_mm_max_pd(_mm_setzero_pd(), _mm_sub_pd(_mm_loadu_pd(lo.data()), pxy)),
+                               _mm_sub_pd(pxy, _mm_loadu_pd(hi.data())));
+  const __m128d sq = _mm_mul_pd(b, b);
+  const double xy = _mm_cvtsd_f64(sq) + _mm_cvtsd_f64(_mm_unpackhi_pd(sq, sq));
+  return !(xy + bz * bz > tol2);
+#else
+  const double bx = std::max({0.0, lo.x() - p.x(), p.x() - hi.x()});
+  const double by = std::max({0.0, lo.y() - p.y(), p.y() - hi.y()});
+  return !(bx * bx + by * by + bz * bz > tol2);
+#endif
+}
+
 }  // namespace
 
 void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Scratch* s, std::vector<int>* start_out) {
@@ -114,15 +135,12 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
           if (it != cell_index.end()) around[m++] = it->second;
         }
     for (int e = A.begin; e < A.end; ++e) {
-      const double px = gx[e], py = gy[e], pz = gz[e];
+      const Eigen::Vector3d p(gx[e], gy[e], gz[e]);
       const int k = gid[e];
       first[k] = static_cast<int>(used);
       for (int j = 0; j < m; ++j) {
         const Cell& B = cells[around[j]];
-        const double bx = std::max({0.0, B.lo.x() - px, px - B.hi.x()});
-        const double by = std::max({0.0, B.lo.y() - py, py - B.hi.y()});
-        const double bz = std::max({0.0, B.lo.z() - pz, pz - B.hi.z()});
-        if (bx * bx + by * by + bz * bz > tol2) continue;
+        if (!boxWithin(B.lo, B.hi, p, tol2)) continue;
         if (by_voxel.size() < used + static_cast<std::size_t>(B.end - B.begin))
           by_voxel.resize(2 * by_voxel.size() + static_cast<std::size_t>(B.end - B.begin));
         used = appendWithin(gx.data(), gy.data(), gz.data(), gid.data(), B.begin, B.end, e, tol2,
