@@ -4,6 +4,7 @@
 #include "pbd/perception/segmentation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -19,6 +20,46 @@ double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::V
 }  // namespace
 
 namespace segmentation {
+
+SmallestEigen smallestEigen(const Eigen::Matrix3d& A) {
+  SmallestEigen out;
+  out.sum = A.trace();
+  // Scaled to entries of at most 1 and shifted by the mean eigenvalue, so the cubic's
+  // coefficients are well conditioned whatever the units and the patch's offset.
+  const double scale = A.cwiseAbs().maxCoeff();
+  if (!(scale > 0)) return out;
+  const double q = A.trace() / (3 * scale);
+  Eigen::Matrix3d C = A / scale;
+  C.diagonal().array() -= q;
+  const double p2 = C.squaredNorm() / 6;
+  if (!(p2 > 0)) {  // a multiple of the identity: every direction is an eigenvector
+    out.value = q * scale;
+    return out;
+  }
+  const double pp = std::sqrt(p2);
+  const double r = std::clamp((C / pp).determinant() / 2, -1.0, 1.0);
+  const double phi = std::acos(r) / 3;
+  // The smallest of the three roots q + 2 p cos(phi + 2 pi k / 3), k = 0, 1, 2.
+  const double lambda = q + 2 * pp * std::cos(phi + 2 * M_PI / 3);
+  out.value = lambda * scale;
+  Eigen::Matrix3d M = A / scale;
+  M.diagonal().array() -= lambda;
+  const Eigen::Vector3d c01 = M.row(0).cross(M.row(1)), c02 = M.row(0).cross(M.row(2)),
+                        c12 = M.row(1).cross(M.row(2));
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  const double best = std::max({n01, n02, n12});
+  if (best > 1e-24) {
+    out.vector = (best == n01 ? c01 : best == n02 ? c02 : c12) / std::sqrt(best);
+    return out;
+  }
+  // Rank 1 (the two smallest equal): any direction across the longest row.
+  int row = 0;
+  M.rowwise().squaredNorm().maxCoeff(&row);
+  const Eigen::Vector3d u = M.row(row).transpose();
+  if (u.squaredNorm() > 0) out.vector = u.unitOrthogonal();
+  return out;
+}
+
 Scratch& threadScratch() {
   thread_local Scratch s;
   return s;
@@ -58,7 +99,49 @@ bool SegmentationOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// Akl-Toussaint (1978) heuristic: the points strictly inside the octagon of the extreme
+// points in 8 directions (x, y, x + y, x - y, each way) cannot be vertices of the hull,
+// so they are dropped before the sort. A table's inliers (8000) and an object's
+// footprint (thousands of voxels) keep a few hundred: the sort was the hull's cost.
+void dropInsideExtremeOctagon(std::vector<Eigen::Vector2d>* pts) {
+  std::vector<Eigen::Vector2d>& p = *pts;
+  if (p.size() < 16) return;
+  // Extreme points in the directions -90, -45, 0, 45, 90, 135, 180, 225 deg: in that
+  // order they go counter-clockwise round the hull.
+  std::array<std::size_t, 8> e{};
+  std::array<double, 8> best;
+  auto scores = [](const Eigen::Vector2d& q) {
+    return std::array<double, 8>{-q.y(), q.x() - q.y(), q.x(), q.x() + q.y(),
+                                 q.y(), q.y() - q.x(), -q.x(), -q.x() - q.y()};
+  };
+  best = scores(p[0]);
+  for (std::size_t k = 1; k < p.size(); ++k) {
+    const std::array<double, 8> sc = scores(p[k]);
+    for (int d = 0; d < 8; ++d)
+      if (sc[d] > best[d]) best[d] = sc[d], e[d] = k;
+  }
+  std::vector<Eigen::Vector3d> edges;  // (a, b, c): inside when a x + b y + c > 0
+  for (int d = 0; d < 8; ++d) {
+    const Eigen::Vector2d& u = p[e[d]];
+    const Eigen::Vector2d& v = p[e[(d + 1) % 8]];
+    if (u == v) continue;
+    edges.emplace_back(-(v.y() - u.y()), v.x() - u.x(), (v.y() - u.y()) * u.x() - (v.x() - u.x()) * u.y());
+  }
+  if (edges.size() < 3) return;
+  auto strictlyInside = [&](const Eigen::Vector2d& q) {
+    for (const auto& l : edges)
+      if (!(l.x() * q.x() + l.y() * q.y() + l.z() > 0)) return false;
+    return true;
+  };
+  p.erase(std::remove_if(p.begin(), p.end(), strictlyInside), p.end());
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> p) {
+  dropInsideExtremeOctagon(&p);
   std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });

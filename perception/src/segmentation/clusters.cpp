@@ -1,14 +1,73 @@
 // Segmentation stage clusters (stages.h): the voxels' neighbour lists and normals, and
 // the clusters made of them.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <unordered_map>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "stages.h"
 
 namespace pbd::perception::segmentation {
+namespace {
+
+// Appends to out[used..] the ids of the grid entries f in [begin, end), f != self, whose
+// squared distance to entry `self` is at most tol2; returns the new count. Branch-free
+// (about a third of the candidates are neighbours, a branch on it is mispredicted often).
+// With SSE2 (every x86-64) two candidates are tested at once: the same IEEE operations
+// in the same order per lane ((ex^2 + ey^2) + ez^2, no fused multiply-add), so the same
+// neighbours, in the same order; this loop was two thirds of the neighbour lists'
+// instructions (callgrind, generated frames).
+std::size_t appendWithin(const double* gx, const double* gy, const double* gz, const int* gid, int begin, int end,
+                         int self, double tol2, int* out, std::size_t used) {
+  const double px = gx[self], py = gy[self], pz = gz[self];
+  int f = begin;
+#ifdef __SSE2__
+  const __m128d vx = _mm_set1_pd(px), vy = _mm_set1_pd(py), vz = _mm_set1_pd(pz), vt = _mm_set1_pd(tol2);
+  for (; f + 1 < end; f += 2) {
+    const __m128d ex = _mm_sub_pd(_mm_loadu_pd(gx + f), vx);
+    const __m128d ey = _mm_sub_pd(_mm_loadu_pd(gy + f), vy);
+    const __m128d ez = _mm_sub_pd(_mm_loadu_pd(gz + f), vz);
+    const __m128d d2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey)), _mm_mul_pd(ez, ez));
+    const int within = _mm_movemask_pd(_mm_cmple_pd(d2, vt));
+    out[used] = gid[f];
+    used += static_cast<std::size_t>((within & 1) & (f != self));
+    out[used] = gid[f + 1];
+    used += static_cast<std::size_t>((within >> 1) & (f + 1 != self));
+  }
+#endif
+  for (; f < end; ++f) {
+    const double ex = gx[f] - px, ey = gy[f] - py, ez = gz[f] - pz;
+    out[used] = gid[f];
+    used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez <= tol2) & (f != self));
+  }
+  return used;
+}
+
+// Whether the box [lo, hi] comes within tol of p (squared: tol2): per coordinate
+// max(0, lo - p, p - hi), squared and summed as (x^2 + y^2) + z^2, a lower bound of the
+// distance to every point in the box. With SSE2, x and y in one step (the same values).
+// Every voxel makes this test for each of the up to 27 cells around its own: it was a
+// third of the neighbour lists' cycles (perf annotate, generated frames).
+bool boxWithin(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& p, double tol2) {
+  const double bz = std::max({0.0, lo.z() - p.z(), p.z() - hi.z()});
+#ifdef __SSE2__
+  const __m128d pxy = _mm_loadu_pd(p.data());
+  const __m128d b = _mm_max_pd(_mm_max_pd(_mm_setzero_pd(), _mm_sub_pd(_mm_loadu_pd(lo.data()), pxy)),
+                               _mm_sub_pd(pxy, _mm_loadu_pd(hi.data())));
+  const __m128d sq = _mm_mul_pd(b, b);
+  const double xy = _mm_cvtsd_f64(sq) + _mm_cvtsd_f64(_mm_unpackhi_pd(sq, sq));
+  return !(xy + bz * bz > tol2);
+#else
+  const double bx = std::max({0.0, lo.x() - p.x(), p.x() - hi.x()});
+  const double by = std::max({0.0, lo.y() - p.y(), p.y() - hi.y()});
+  return !(bx * bx + by * by + bz * bz > tol2);
+#endif
+}
+
+}  // namespace
 
 void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Scratch* s, std::vector<int>* start_out) {
   const double tol2 = tol * tol;
@@ -56,8 +115,7 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
   // cells around it looked up once per cell). A cell whose centroids' bounding box is
   // farther than the tolerance from the voxel is skipped whole (the box distance is a
   // lower bound of every distance to its voxels, so nothing within the tolerance is
-  // lost); the test of the others is branch-free (about a third of the candidates are
-  // neighbours, a branch on it is mispredicted often).
+  // lost); the others are tested by appendWithin.
   std::vector<int>& nbr = s->nbr;
   std::vector<int>& start = *start_out;
   start.assign(nvox + 1, 0);
@@ -77,23 +135,16 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
           if (it != cell_index.end()) around[m++] = it->second;
         }
     for (int e = A.begin; e < A.end; ++e) {
-      const double px = gx[e], py = gy[e], pz = gz[e];
+      const Eigen::Vector3d p(gx[e], gy[e], gz[e]);
       const int k = gid[e];
       first[k] = static_cast<int>(used);
       for (int j = 0; j < m; ++j) {
         const Cell& B = cells[around[j]];
-        const double bx = std::max({0.0, B.lo.x() - px, px - B.hi.x()});
-        const double by = std::max({0.0, B.lo.y() - py, py - B.hi.y()});
-        const double bz = std::max({0.0, B.lo.z() - pz, pz - B.hi.z()});
-        if (bx * bx + by * by + bz * bz > tol2) continue;
+        if (!boxWithin(B.lo, B.hi, p, tol2)) continue;
         if (by_voxel.size() < used + static_cast<std::size_t>(B.end - B.begin))
           by_voxel.resize(2 * by_voxel.size() + static_cast<std::size_t>(B.end - B.begin));
-        int* out = by_voxel.data();
-        for (int f = B.begin; f < B.end; ++f) {
-          const double ex = gx[f] - px, ey = gy[f] - py, ez = gz[f] - pz;
-          out[used] = gid[f];
-          used += static_cast<std::size_t>((ex * ex + ey * ey + ez * ez <= tol2) & (f != e));
-        }
+        used = appendWithin(gx.data(), gy.data(), gz.data(), gid.data(), B.begin, B.end, e, tol2,
+                            by_voxel.data(), used);
       }
       count[k] = static_cast<int>(used) - first[k];
     }
@@ -127,15 +178,11 @@ void voxelNormals(const std::vector<Eigen::Vector3d>& centroid, const std::vecto
     Eigen::Matrix3d sq;
     sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     const Eigen::Vector3d mean = sum / n;
-    // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
-    // than the iterative solver, and exact enough for a normal of a voxel neighbourhood.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(sq / n - mean * mean.transpose());
-    Eigen::Vector3d nk = es.eigenvectors().col(0);
+    const SmallestEigen es = smallestEigen(sq / n - mean * mean.transpose());
+    Eigen::Vector3d nk = es.vector;
     if (nk.dot(sensor_w - p) < 0) nk = -nk;
     (*normal)[k] = nk;
-    const double total = es.eigenvalues().sum();
-    (*curvature)[k] = total > 0 ? std::max(0.0, es.eigenvalues()(0)) / total : 1.0;
+    (*curvature)[k] = es.sum > 0 ? std::max(0.0, es.value) / es.sum : 1.0;
   }
 }
 

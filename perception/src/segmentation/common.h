@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include "pbd/core/stopwatch.h"
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <utility>
@@ -16,6 +17,18 @@ namespace pbd::perception::segmentation {
 inline double cpuNowMs() { return threadCpuMs(); }
 inline double msSince(double t0) { return cpuNowMs() - t0; }
 
+// R p + t for a float point, written out: the per-point loops of the crop and the table
+// split ran Eigen's product through an out-of-line call per point (a fifth of the
+// segmentation's instructions in a callgrind profile of generated frames). The sums are
+// in Eigen's order for a 3-term dot product, a0 b0 + (a1 b1 + a2 b2), then + t, so the
+// result is the same float, bit for bit.
+inline Eigen::Vector3f rigidMap(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, const Eigen::Vector3f& p) {
+  const float x = p.x(), y = p.y(), z = p.z();
+  return Eigen::Vector3f(R(0, 0) * x + (R(0, 1) * y + R(0, 2) * z) + t.x(),
+                         R(1, 0) * x + (R(1, 1) * y + R(1, 2) * z) + t.y(),
+                         R(2, 0) * x + (R(2, 1) * y + R(2, 2) * z) + t.z());
+}
+
 // Packs three signed 21-bit cell coordinates into one key.
 inline std::uint64_t cellKey(int x, int y, int z) {
   constexpr std::uint64_t m = (1u << 21) - 1;
@@ -25,12 +38,17 @@ inline std::uint64_t cellKey(int x, int y, int z) {
 
 // A convex polygon as half-planes (unit inward normal n, offset c: n . p + c >= 0 inside),
 // so a point test is two multiply-adds per edge (no square root or division per edge).
+// With an inside grid (addInsideGrid), a point in a grid cell whose four corners pass the
+// test for that margin passes it too (each half-plane's n . p + c is affine, so its
+// minimum over a cell is at a corner): it is answered without its edges' tests.
 class ConvexRegion {
  public:
   explicit ConvexRegion(const std::vector<Eigen::Vector2d>& hull) {
     if (hull.size() < 3) return;
+    lo_ = hi_ = hull[0];
     for (std::size_t i = 0; i < hull.size(); ++i) {
       const Eigen::Vector2d& a = hull[i];
+      lo_ = lo_.cwiseMin(a), hi_ = hi_.cwiseMax(a);
       const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - a;
       const double len = e.norm();
       if (len < 1e-12) continue;
@@ -39,15 +57,66 @@ class ConvexRegion {
     }
   }
   bool contains(const Eigen::Vector2d& p, double margin) const {
+    if (margin == grid_margin_ && !inside_.empty()) {
+      const double u = (p.x() - grid_lo_.x()) / cell_, v = (p.y() - grid_lo_.y()) / cell_;
+      if (u >= 0 && v >= 0 && u < cols_ && v < rows_ &&
+          inside_[static_cast<std::size_t>(v) * static_cast<std::size_t>(cols_) + static_cast<std::size_t>(u)])
+        return true;
+    }
+    return test(p, margin);
+  }
+  // Marks the cells (side `cell`, over the polygon's box grown by `margin`) inside the
+  // polygon grown by `margin`, for contains(p, margin). No grid beyond kMaxGridCells.
+  void addInsideGrid(double margin, double cell) {
+    if (lines_.empty() || !(cell > 0)) return;
+    const Eigen::Vector2d lo = lo_ - Eigen::Vector2d::Constant(margin), hi = hi_ + Eigen::Vector2d::Constant(margin);
+    const double cols = std::ceil((hi.x() - lo.x()) / cell), rows = std::ceil((hi.y() - lo.y()) / cell);
+    if (!(cols >= 1 && rows >= 1 && cols * rows <= kMaxGridCells)) return;
+    const int w = static_cast<int>(cols), h = static_cast<int>(rows);
+    std::vector<char> corner_in(static_cast<std::size_t>(w + 1) * (h + 1));
+    for (int y = 0; y <= h; ++y)
+      for (int x = 0; x <= w; ++x)
+        corner_in[static_cast<std::size_t>(y) * (w + 1) + x] = test(lo + cell * Eigen::Vector2d(x, y), margin);
+    inside_.assign(static_cast<std::size_t>(w) * h, 0);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::size_t c = static_cast<std::size_t>(y) * (w + 1) + x;
+        inside_[static_cast<std::size_t>(y) * w + x] =
+            corner_in[c] && corner_in[c + 1] && corner_in[c + w + 1] && corner_in[c + w + 2];
+      }
+    grid_lo_ = lo, cell_ = cell, cols_ = w, rows_ = h, grid_margin_ = margin;
+  }
+
+ private:
+  static constexpr double kMaxGridCells = 1 << 20;
+  bool test(const Eigen::Vector2d& p, double margin) const {
     if (lines_.empty()) return false;
     for (const auto& l : lines_)
       if (l.x() * p.x() + l.y() * p.y() + l.z() < -margin) return false;
     return true;
   }
-
- private:
   std::vector<Eigen::Vector3d> lines_;
+  Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
+  // The inside grid, when built.
+  std::vector<char> inside_;
+  Eigen::Vector2d grid_lo_ = Eigen::Vector2d::Zero();
+  double cell_ = 0, grid_margin_ = -1;
+  int cols_ = 0, rows_ = 0;
 };
+
+// The smallest eigenvalue of a symmetric 3x3 matrix (a covariance), a unit eigenvector of
+// it and the sum of the three (the trace): what a PCA normal and its surface variation
+// need. Closed form (Smith 1961, "Eigenvalues of a symmetric 3 x 3 matrix", CACM 4(4)):
+// the roots of the characteristic cubic of the shifted, scaled matrix by its
+// trigonometric solution, then the eigenvector as the longest cross product of two rows
+// of A - lambda I. Eigen's SelfAdjointEigenSolver::computeDirect finds all three
+// eigenvectors; the normals of every voxel and of every convexity patch need one, and the
+// solver was a tenth of the segmentation's instructions (callgrind, generated frames).
+struct SmallestEigen {
+  double value = 0, sum = 0;
+  Eigen::Vector3d vector = Eigen::Vector3d::UnitX();
+};
+SmallestEigen smallestEigen(const Eigen::Matrix3d& A);
 
 // Kinect v1 axial (depth) noise sigma at depth z, m: 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
 // Izadi, Lovell 2012, fitted over 0.4-3 m).
@@ -74,7 +143,7 @@ struct UnionFind {
 // 4 KiB at a time on first touch: in a profile of generated frames (perf record), page
 // faults and zero-filling were ~20% of the segmentation's CPU time.
 struct Scratch {
-  std::vector<std::uint32_t> idx, above, kept, kept_pts;
+  std::vector<std::uint32_t> idx, above, table, kept, kept_pts;
   std::vector<Eigen::Vector3f> pts;
   // (fineKey, point in W) of the points of objects with a fine model.
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fine_cells;

@@ -1,9 +1,13 @@
 // Segmentation stages crop and plane (stages.h): the workspace points, the table plane,
 // the working frame, and the table / above / near-table split of the points.
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "stages.h"
 
@@ -26,6 +30,35 @@ bool fitPlane(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* n, doubl
   return true;
 }
 
+// The points (x[k], y[k], z[k]) within `dist` of the plane n . p + d = 0, counted in
+// blocks; a hypothesis whose count cannot exceed `to_beat` even if every point left were
+// an inlier stops there (its count is then at most to_beat: it could not have been
+// chosen). With SSE2 (every x86-64) two points at once, with the IEEE operations of
+// Eigen's n.dot(p) + d for a Vector3d in their order, ((nx x + ny y) + nz z) + d, so the
+// same points count.
+std::size_t countPlaneInliers(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
+                              const Eigen::Vector3d& n, double d, double dist, std::size_t to_beat) {
+  constexpr std::size_t kBlock = 256;
+  const std::size_t size = x.size();
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < size && count + (size - k) > to_beat;) {
+    const std::size_t block_end = std::min(size, k + kBlock);
+#ifdef __SSE2__
+    const __m128d nx = _mm_set1_pd(n.x()), ny = _mm_set1_pd(n.y()), nz = _mm_set1_pd(n.z()), vd = _mm_set1_pd(d);
+    const __m128d vdist = _mm_set1_pd(dist), sign = _mm_set1_pd(-0.0);
+    for (; k + 1 < block_end; k += 2) {
+      const __m128d xy = _mm_add_pd(_mm_mul_pd(nx, _mm_loadu_pd(&x[k])), _mm_mul_pd(ny, _mm_loadu_pd(&y[k])));
+      const __m128d v = _mm_add_pd(_mm_add_pd(xy, _mm_mul_pd(nz, _mm_loadu_pd(&z[k]))), vd);
+      const int in = _mm_movemask_pd(_mm_cmplt_pd(_mm_andnot_pd(sign, v), vdist));
+      count += static_cast<std::size_t>((in & 1) + (in >> 1));
+    }
+#endif
+    for (; k < block_end; ++k)
+      count += static_cast<std::size_t>(std::abs(n.x() * x[k] + n.y() * y[k] + n.z() * z[k] + d) < dist);
+  }
+  return count;
+}
+
 std::string degrees(double deg) { return std::to_string(static_cast<int>(std::lround(deg))); }
 
 }  // namespace
@@ -42,20 +75,25 @@ Status cropWorkspace(const PointCloud& cloud, const Pose& T, bool has_extrinsics
   std::vector<Eigen::Vector3f>& pts = s->pts;
   pts.clear();
   pts.reserve(cloud.size());
+  // The workspace test compares each coordinate as a double, as the box is given.
+  const Eigen::Vector3d& lo = opt.workspace_min;
+  const Eigen::Vector3d& hi = opt.workspace_max;
+  auto inside = [&](const Eigen::Vector3f& q) {
+    const double x = q.x(), y = q.y(), z = q.z();
+    return !(x < lo.x() || y < lo.y() || z < lo.z() || x > hi.x() || y > hi.y() || z > hi.z());
+  };
+  std::size_t finite = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!finite3(p)) continue;
-    ++r->finite_points;
+    ++finite;
     if (p.squaredNorm() > range2) continue;
-    const Eigen::Vector3f q = R * p + t;
-    if (has_extrinsics) {
-      if ((q.cast<double>().array() < opt.workspace_min.array()).any() ||
-          (q.cast<double>().array() > opt.workspace_max.array()).any())
-        continue;
-    }
+    const Eigen::Vector3f q = rigidMap(R, t, p);
+    if (has_extrinsics && !inside(q)) continue;
     pts.push_back(q);
     idx.push_back(static_cast<std::uint32_t>(i));
   }
+  r->finite_points += finite;
   r->workspace_points = idx.size();
   if (r->finite_points == 0) return Status::Error("the cloud has no finite points (all NaN)");
   if (idx.size() < 3)
@@ -70,6 +108,10 @@ Status fitTablePlane(const std::vector<Eigen::Vector3f>& pts, bool has_extrinsic
   std::vector<Eigen::Vector3d> sample;
   for (std::size_t k = 0; k < pts.size(); k += stride) sample.push_back(pts[k].cast<double>());
   const std::size_t eval_stride = std::max<std::size_t>(1, sample.size() / 4000);
+  // The points a hypothesis is scored on, coordinate by coordinate.
+  std::vector<double> ex, ey, ez;
+  for (std::size_t k = 0; k < sample.size(); k += eval_stride)
+    ex.push_back(sample[k].x()), ey.push_back(sample[k].y()), ez.push_back(sample[k].z());
   std::mt19937 rng(opt.seed);
   std::uniform_int_distribution<std::size_t> pick(0, sample.size() - 1);
   const double cos_tilt = std::cos(opt.max_plane_tilt_deg * M_PI / 180.0);
@@ -85,9 +127,7 @@ Status fitTablePlane(const std::vector<Eigen::Vector3f>& pts, bool has_extrinsic
     n.normalize();
     if (has_extrinsics && std::abs(n.z()) < cos_tilt) continue;
     const double d = -n.dot(a);
-    std::size_t count = 0;
-    for (std::size_t k = 0; k < sample.size(); k += eval_stride)
-      if (std::abs(n.dot(sample[k]) + d) < opt.plane_distance) ++count;
+    const std::size_t count = countPlaneInliers(ex, ey, ez, n, d, opt.plane_distance, best_count);
     if (count > best_count) best_count = count, best_n = n, best_d = d;
   }
   if (best_count < 3)
@@ -143,6 +183,8 @@ Status classifyPoints(const PointCloud& cloud, const PlaneFit& plane, const Pose
   std::vector<Eigen::Vector2d> table2d;
   std::vector<std::uint32_t>& above = s->above;
   above.clear();
+  std::vector<std::uint32_t>& table = s->table;  // the inliers, indices into pts
+  table.clear();
   std::size_t table_count = 0;
   const float pd = static_cast<float>(opt.plane_distance);
   const float hmin = static_cast<float>(opt.min_object_height), hmax = static_cast<float>(opt.max_object_height);
@@ -150,10 +192,11 @@ Status classifyPoints(const PointCloud& cloud, const PlaneFit& plane, const Pose
   const float low_floor = static_cast<float>(2 * kinectAxialSigma(0.4));
   // Points in W (z = height above the plane).
   for (std::size_t k = 0; k < idx.size(); ++k) {
-    const Eigen::Vector3f w = Rw * pts[k] + tw;
+    const Eigen::Vector3f w = rigidMap(Rw, tw, pts[k]);
     pts[k] = w;
     if (std::abs(w.z()) < pd) {
       r->point_class[idx[k]] = SegmentationResult::kTablePoint;
+      table.push_back(static_cast<std::uint32_t>(k));
       ++table_count;
     }
     if (w.z() > hmin && w.z() <= hmax) {
@@ -172,12 +215,11 @@ Status classifyPoints(const PointCloud& cloud, const PlaneFit& plane, const Pose
     // Hull from a bounded subsample of the inliers (the hull of a dense sample is the
     // hull of the set to within the sampling gap).
     const std::size_t step = std::max<std::size_t>(1, table_count / 8000);
-    std::size_t n = 0;
-    for (std::size_t k = 0; k < idx.size(); ++k)
-      if (r->point_class[idx[k]] == SegmentationResult::kTablePoint && (n++ % step) == 0) {
-        table2d.emplace_back(pts[k].x(), pts[k].y());
-        split->table_cloud.push_back(idx[k]);
-      }
+    for (std::size_t n = 0; n < table.size(); n += step) {
+      const std::uint32_t k = table[n];
+      table2d.emplace_back(pts[k].x(), pts[k].y());
+      split->table_cloud.push_back(idx[k]);
+    }
   }
   split->hull = convexHull(table2d);
   r->table.normal = plane.normal;

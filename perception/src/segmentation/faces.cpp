@@ -1,7 +1,6 @@
 // Segmentation stage faces (stages.h, SplitMethod::kConvexFaces): smooth faces grown over
 // flat voxels, the other voxels given to the nearest face, the boundary votes between
 // faces; then the merge rules (merge_rules.cpp) make segments of them.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -27,7 +26,8 @@ class PointGrid {
     range_.reserve(n / 8 + 16);
     std::vector<int> cell_of(n), offset;
     for (std::size_t k = 0; k < n; ++k) {
-      const auto [it, inserted] = range_.try_emplace(key(cellOf(pts[k])), static_cast<int>(offset.size()), 0);
+      const int next = static_cast<int>(offset.size());
+      const auto [it, inserted] = range_.try_emplace(key(cellOf(pts[k])), CellRuns{next, 0, next});
       if (inserted) offset.push_back(0);
       cell_of[k] = it->second.first;
       ++offset[cell_of[k]];
@@ -57,7 +57,8 @@ class PointGrid {
       }
     }
     cell_runs[offset.size()] = static_cast<int>(runs_.size());
-    for (auto& [k, r] : range_) r = {cell_runs[r.first], cell_runs[r.first + 1]};
+    for (auto& [k, r] : range_) r = {cell_runs[r.first], cell_runs[r.first + 1], r.id};
+    around_.resize(offset.size());
   }
   // Calls f(index) for every point of `group` within `radius` of p, in (cell, index) order.
   // A run whose bounding box is farther than the radius is skipped (its box distance is a
@@ -66,33 +67,49 @@ class PointGrid {
   template <class F>
   void forEachNear(const Eigen::Vector3d& p, double radius, int group, F&& f) const {
     const double r2 = radius * radius;
-    const Eigen::Vector3i c = cellOf(p);
     hits_.clear();
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == range_.end()) continue;
-          const auto run = std::lower_bound(runs_.begin() + it->second.first, runs_.begin() + it->second.second, group,
-                                            [](const Run& r, int g) { return r.group < g; });
-          if (run == runs_.begin() + it->second.second || run->group != group) continue;
-          const double bx = std::max({0.0, run->lo.x() - p.x(), p.x() - run->hi.x()});
-          const double by = std::max({0.0, run->lo.y() - p.y(), p.y() - run->hi.y()});
-          const double bz = std::max({0.0, run->lo.z() - p.z(), p.z() - run->hi.z()});
-          if (bx * bx + by * by + bz * bz > r2) continue;
-          const std::size_t used = hits_.size();
-          hits_.resize(used + static_cast<std::size_t>(run->end - run->begin));
-          std::size_t n = used;
-          for (int e = run->begin; e < run->end; ++e) {
-            hits_[n] = items_[e];
-            n += static_cast<std::size_t>((pos_[e] - p).squaredNorm() <= r2);
-          }
-          hits_.resize(n);
-        }
+    for (const auto& [first, last] : cellsAround(cellOf(p))) {
+      const auto run = std::lower_bound(runs_.begin() + first, runs_.begin() + last, group,
+                                        [](const Run& r, int g) { return r.group < g; });
+      if (run == runs_.begin() + last || run->group != group) continue;
+      const double bx = std::max({0.0, run->lo.x() - p.x(), p.x() - run->hi.x()});
+      const double by = std::max({0.0, run->lo.y() - p.y(), p.y() - run->hi.y()});
+      const double bz = std::max({0.0, run->lo.z() - p.z(), p.z() - run->hi.z()});
+      if (bx * bx + by * by + bz * bz > r2) continue;
+      const std::size_t used = hits_.size();
+      hits_.resize(used + static_cast<std::size_t>(run->end - run->begin));
+      std::size_t n = used;
+      for (int e = run->begin; e < run->end; ++e) {
+        hits_[n] = items_[e];
+        n += static_cast<std::size_t>((pos_[e] - p).squaredNorm() <= r2);
+      }
+      hits_.resize(n);
+    }
     for (int q : hits_) f(q);
   }
 
  private:
+  // The runs of the occupied cells among the 27 around cell c, in (dx, dy, dz) order:
+  // looked up once per occupied cell c (the patches of a boundary are queried from the
+  // same few cells again and again), at every query from a cell holding no point.
+  const std::vector<std::pair<int, int>>& cellsAround(const Eigen::Vector3i& c) const {
+    const auto own = range_.find(key(c));
+    std::vector<std::pair<int, int>>* out = &scratch_around_;
+    if (own != range_.end()) {
+      Around& a = around_[own->second.id];
+      if (a.done) return a.runs;
+      a.done = true;
+      out = &a.runs;
+    }
+    out->clear();
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it != range_.end()) out->emplace_back(it->second.first, it->second.second);
+        }
+    return *out;
+  }
   Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
     return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
                            static_cast<int>(std::floor(p.z() / cell_)));
@@ -106,7 +123,17 @@ class PointGrid {
   std::vector<int> items_;
   std::vector<Eigen::Vector3d> pos_;
   std::vector<Run> runs_;
-  std::unordered_map<std::uint64_t, std::pair<int, int>> range_;  // cell -> its runs
+  struct CellRuns {
+    int first = 0, second = 0;  // its runs
+    int id = 0;                 // the cell's number
+  };
+  std::unordered_map<std::uint64_t, CellRuns> range_;
+  struct Around {
+    bool done = false;
+    std::vector<std::pair<int, int>> runs;
+  };
+  mutable std::vector<Around> around_;  // per cell number
+  mutable std::vector<std::pair<int, int>> scratch_around_;
   mutable std::vector<int> hits_;
 };
 
@@ -324,20 +351,21 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
     if (P.done) return P;
     P.done = true;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    // The 6 distinct sums of q q^T (the other 3 are the same products in the other order).
+    double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
     int m = 0;
-    grid.forEachNear(g.centroid[k], R, face[k], [&](int q) {
-      sum += g.centroid[q];
-      sq += g.centroid[q] * g.centroid[q].transpose();
+    grid.forEachNear(g.centroid[k], R, face[k], [&](int i) {
+      const Eigen::Vector3d& q = g.centroid[i];
+      sum += q;
+      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
+      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
       ++m;
     });
     if (m < 5) return P;
+    Eigen::Matrix3d sq;
+    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     P.c = sum / m;
-    // Closed-form 3x3 eigen decomposition (Eigen's computeDirect): several times faster
-    // than the iterative solver, and exact enough for a normal of a patch of ~30 voxels.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(sq / m - P.c * P.c.transpose());
-    P.n = es.eigenvectors().col(0);
+    P.n = smallestEigen(sq / m - P.c * P.c.transpose()).vector;
     if (P.n.dot(outward(k, P.c)) < 0) P.n = -P.n;
     P.ok = true;
     return P;
