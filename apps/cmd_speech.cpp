@@ -261,7 +261,10 @@ ojson splitJson(const bench::SpeechSplit& s) {
 }
 
 ojson sourceJson(const bench::SpeechSourceReport& r) {
-  return {{"all", splitJson(r.total)},          {"tuning", splitJson(r.tuning)},
+  return {{"trials", r.total.command_trials + r.total.oog_trials},
+          {"command_trials", r.total.command_trials},
+          {"non_command_trials", r.total.oog_trials},
+          {"all", splitJson(r.total)},          {"tuning", splitJson(r.tuning)},
           {"held_out", splitJson(r.held_out)},  {"third", splitJson(r.third)},
           {"median_latency_ms", r.median_latency_ms}, {"p90_latency_ms", r.p90_latency_ms},
           {"max_latency_ms", r.max_latency_ms},       {"median_decide_ms", r.median_decide_ms},
@@ -350,6 +353,10 @@ int runBench(BenchArgs args) {
     args.options.voices.clear();
     args.options.built_voices.clear();
   }
+  // An empty name (`--oog-voices ""`) leaves that list empty: no such trials.
+  for (auto* list : {&args.options.voices, &args.options.oog_voices, &args.options.built_voices,
+                     &args.options.built_oog_voices})
+    list->erase(std::remove(list->begin(), list->end(), std::string()), list->end());
   args.options.sources.clear();
   for (const std::string& name : args.sources)  // checked by the option
     for (auto s : {bench::SpeechSource::kEspeak, bench::SpeechSource::kBuiltVoices, bench::SpeechSource::kRecordings})
@@ -373,6 +380,9 @@ int runBench(BenchArgs args) {
     j["targets"] = targets;
     j["real_time_factor"] = rep.real_time_factor;
     j["cpu_real_time_factor"] = rep.cpu_real_time_factor;
+    j["trials"] = rep.trials.size();
+    j["time"] = {{"speak_wall_s", rep.speak_seconds}, {"listen_wall_s", rep.listen_seconds},
+                 {"syntheses", rep.syntheses}, {"syntheses_reused", rep.syntheses_reused}};
     const auto& o = args.options;
     j["espeak"] = {{"voices", o.voices}, {"oog_voices", o.oog_voices}, {"tuning_voices", o.tuning_voices}};
     j["built_voices"] = {{"voices", o.built_voices}, {"oog_voices", o.built_oog_voices},
@@ -461,10 +471,8 @@ void registerSpeechBench(CLI::App& bench) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--jobs", args->options.jobs,
-                  "Listening threads, each with its own recognizer (trials dealt out in turn). Above 1 the decisions "
-                  "are not yet those of one thread: eSpeak en-us saying every command once, clean, 2 threads "
-                  "recognized 19 of 23 where 1 thread recognized 21 (SpeechBenchJobs, disabled until found); report "
-                  "figures from --jobs 1")
+                  "Listening threads, each with its own recognizer (trials dealt out in turn; every trial starts on a "
+                  "reset recognizer, so the decisions are those of --jobs 1)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--voices", args->options.voices, "eSpeak NG voices of the command trials")

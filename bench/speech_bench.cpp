@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -130,10 +131,8 @@ Heard listen(speech::Recognizer& recognizer, const speech::ListenerOptions& opti
 // Whether "yes" in the trial's voice, rate and noise is heard as YES with the answer
 // grammar (and nothing else is accepted).
 Status hearYes(speech::Recognizer& recognizer, const SpeechBenchOptions& options, const SpeechTrial& trial,
-               Meter* meter, bool* confirmed) {
-  AudioBuffer spoken;
-  if (Status s = speakWith(BenchVoice::parse(trial.voice), "yes", trial.rate_wpm, &spoken); !s.ok()) return s;
-  const Stream stream = makeStream(spoken, trial.snr_db, seedOf("yes " + trial.text, trial.voice, trial.rate_wpm, trial.snr_db));
+               const AudioBuffer& yes_audio, Meter* meter, bool* confirmed) {
+  const Stream stream = makeStream(yes_audio, trial.snr_db, seedOf("yes " + trial.text, trial.voice, trial.rate_wpm, trial.snr_db));
   recognizer.expectAnswer(true);
   const Heard heard = listen(recognizer, options.listener, stream.audio, meter);
   recognizer.expectAnswer(false);
@@ -152,7 +151,7 @@ Status hearYes(speech::Recognizer& recognizer, const SpeechBenchOptions& options
 // Fills the trial's decisions from what was heard: the accepted commands, which the
 // dialog asks back, the first one's latency, and (commands) the confirmation round.
 Status decide(speech::Recognizer& recognizer, const SpeechBenchOptions& options, const Heard& heard,
-              double speech_end, SpeechTrial* trial, Meter* meter) {
+              double speech_end, const AudioBuffer* yes_audio, SpeechTrial* trial, Meter* meter) {
   trial->utterances = heard.utterances;
   bool first = true;
   for (std::size_t k = 0; k < heard.utterances.size(); ++k) {
@@ -170,7 +169,8 @@ Status decide(speech::Recognizer& recognizer, const SpeechBenchOptions& options,
       trial->latency_own_core_ms = 1000.0 * (heard.done_at_own_core[k] - speech_end);
       trial->decide_ms = 1000.0 * (heard.done_at[k] - heard.arrived[k]);
       if (asked && trial->expected) {
-        if (Status s = hearYes(recognizer, options, *trial, meter, &trial->confirmed); !s.ok()) return s;
+        if (!yes_audio) return Status::Error("speech bench: no \"yes\" was synthesized for " + trial->voice);
+        if (Status s = hearYes(recognizer, options, *trial, *yes_audio, meter, &trial->confirmed); !s.ok()) return s;
       }
     }
     // Asked back and not confirmed: cancelled (a non-command's speaker stays silent).
@@ -416,13 +416,78 @@ namespace {
 struct TrialPlan {
   SpeechTrial trial;
   const AudioBuffer* recording = nullptr;  // a real recording; else `trial.voice` speaks `trial.text`
+  // Filled by speakPlans(): what `trial.voice` said, and its "yes" (command trials).
+  std::shared_ptr<const AudioBuffer> spoken, yes;
+  // The trial's channel (source, voice, rate, noise) and the first planned trial of it,
+  // whose audio sets the recognizer state every trial of the channel starts from
+  // (runTrial()).
+  std::string channel;
+  std::size_t channel_first = 0;
 };
 
-// A listening thread of the run: its own recognizer (whose state carries over from
-// trial to trial, as a microphone's would) and time meter.
+// Sets each plan's channel and the first plan of it, in the plans' order.
+void assignChannels(std::vector<TrialPlan>* plans) {
+  std::map<std::string, std::size_t> first;
+  for (std::size_t i = 0; i < plans->size(); ++i) {
+    TrialPlan& p = (*plans)[i];
+    p.channel = std::string(toString(p.trial.source)) + '|' + p.trial.voice + '|' + std::to_string(p.trial.rate_wpm) +
+                '|' + std::to_string(p.trial.snr_db);
+    p.channel_first = first.emplace(p.channel, i).first->second;
+  }
+}
+
+// Synthesizes the speech of every planned trial, in the plans' order, on the calling
+// thread, before any trial is heard. One synthesis per (voice, rate, text): the clean and
+// the noisy trials of a sentence share it (the noise goes on a copy, makeStream()), and a
+// voice's "yes" at a rate is synthesized once, just before its first command. Why before
+// and in this order: eSpeak NG carries state from one sentence to the next (the same
+// phrase right after another comes out with other samples, even another length: 22066
+// against 22502 samples for "release left arm", 2026-12-25), so a sentence's audio
+// depends on what was synthesized before it; synthesized by the listening threads as they
+// took their turns, it depended on the threads' timing, and two threads heard other audio
+// than one (speech/README.md, "Two listening threads"). flite and festival run as
+// programs (festival loads its voice at every call, ~0.5 s of CPU): the sharing also
+// halves the run's synthesis. Returns the wall seconds it took and the counts.
+struct SpeakCount {
+  double seconds = 0;
+  int syntheses = 0, reused = 0;
+};
+
+Status speakPlans(std::vector<TrialPlan>* plans, SpeakCount* count) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::map<std::string, std::shared_ptr<const AudioBuffer>> spoken;
+  auto speak = [&](const std::string& voice, const std::string& text, int rate,
+                   std::shared_ptr<const AudioBuffer>* out) {
+    const std::string key = voice + '\n' + std::to_string(rate) + '\n' + text;
+    if (auto it = spoken.find(key); it != spoken.end()) {
+      *out = it->second;
+      ++count->reused;
+      return Status::Ok();
+    }
+    auto audio = std::make_shared<AudioBuffer>();
+    if (Status s = speakWith(BenchVoice::parse(voice), text, rate, audio.get()); !s.ok()) return s;
+    ++count->syntheses;
+    *out = spoken.emplace(key, std::move(audio)).first->second;
+    return Status::Ok();
+  };
+  for (TrialPlan& plan : *plans) {
+    if (plan.recording) continue;
+    const SpeechTrial& t = plan.trial;
+    if (t.expected) {
+      if (Status s = speak(t.voice, "yes", t.rate_wpm, &plan.yes); !s.ok()) return s;
+    }
+    if (Status s = speak(t.voice, t.text, t.rate_wpm, &plan.spoken); !s.ok()) return s;
+  }
+  count->seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return Status::Ok();
+}
+
+// A listening thread of the run: its own recognizer and time meter, and the recognizer
+// state each channel's trials start from (runTrial()).
 struct Worker {
   std::unique_ptr<speech::Recognizer> recognizer;
   Meter meter;
+  std::map<std::string, std::shared_ptr<const speech::Recognizer::Channel>> channels;
 };
 
 // The trials of one source, in the order of the header.
@@ -515,17 +580,48 @@ class SourcePlan {
   std::vector<TrialPlan>* plans_ = nullptr;
 };
 
-// Speaks (or takes the recording of) one planned trial and hears it.
-Status runTrial(const SpeechBenchOptions& options, const TrialPlan& plan, Worker* worker, SpeechTrial* out) {
-  SpeechTrial trial = plan.trial;
-  AudioBuffer spoken;
-  if (!plan.recording) {
-    if (Status s = speakWith(BenchVoice::parse(trial.voice), trial.text, trial.rate_wpm, &spoken); !s.ok()) return s;
+// The stream a planned trial feeds the listener.
+Status trialStream(const TrialPlan& plan, Stream* out) {
+  const SpeechTrial& t = plan.trial;
+  const AudioBuffer* audio = plan.recording ? plan.recording : plan.spoken.get();
+  if (!audio) return Status::Error("speech bench: nothing was synthesized for \"" + t.text + "\"");
+  *out = makeStream(*audio, t.snr_db, seedOf(t.text, t.voice, t.rate_wpm, t.snr_db));
+  return Status::Ok();
+}
+
+// The recognizer state the trials of `plan`'s channel start from: a reset recognizer
+// after hearing the channel's first planned trial once (as a person's second utterance
+// at a microphone: the cepstral mean set by the first, speech/README.md). The same on
+// every thread, so a trial's decision depends neither on the trials before it nor on
+// the thread it runs on (SpeechBenchJobs); one extra hearing per channel and thread.
+Status channelState(const SpeechBenchOptions& options, const std::vector<TrialPlan>& plans, const TrialPlan& plan,
+                    Worker* worker, std::shared_ptr<const speech::Recognizer::Channel>* out) {
+  if (auto it = worker->channels.find(plan.channel); it != worker->channels.end()) {
+    *out = it->second;
+    return Status::Ok();
   }
-  const AudioBuffer& audio = plan.recording ? *plan.recording : spoken;
-  const Stream stream = makeStream(audio, trial.snr_db, seedOf(trial.text, trial.voice, trial.rate_wpm, trial.snr_db));
+  Stream first;
+  if (Status s = trialStream(plans[plan.channel_first], &first); !s.ok()) return s;
+  worker->recognizer->reset();
+  Meter unmetered;
+  listen(*worker->recognizer, options.listener, first.audio, &unmetered);
+  *out = worker->channels[plan.channel] = worker->recognizer->channel();
+  return Status::Ok();
+}
+
+// Hears one planned trial, from its channel's state.
+Status runTrial(const SpeechBenchOptions& options, const std::vector<TrialPlan>& plans, const TrialPlan& plan,
+                Worker* worker, SpeechTrial* out) {
+  SpeechTrial trial = plan.trial;
+  Stream stream;
+  if (Status s = trialStream(plan, &stream); !s.ok()) return s;
+  std::shared_ptr<const speech::Recognizer::Channel> channel;
+  if (Status s = channelState(options, plans, plan, worker, &channel); !s.ok()) return s;
+  worker->recognizer->setChannel(*channel);
   const Heard heard = listen(*worker->recognizer, options.listener, stream.audio, &worker->meter);
-  if (Status s = decide(*worker->recognizer, options, heard, stream.speech_end, &trial, &worker->meter); !s.ok())
+  if (Status s = decide(*worker->recognizer, options, heard, stream.speech_end, plan.yes.get(), &trial,
+                        &worker->meter);
+      !s.ok())
     return s;
   *out = std::move(trial);
   return Status::Ok();
@@ -540,7 +636,7 @@ Status runPlans(const SpeechBenchOptions& options, const std::vector<TrialPlan>&
   std::mutex report_mutex;
   auto work = [&](std::size_t w) {
     for (std::size_t i = w; i < plans.size(); i += workers.size()) {
-      status[w] = runTrial(options, plans[i], workers[w].get(), &done[i]);
+      status[w] = runTrial(options, plans, plans[i], workers[w].get(), &done[i]);
       if (!status[w].ok()) return;
       std::lock_guard<std::mutex> lock(report_mutex);
       if (options.on_trial) options.on_trial(done[i]);
@@ -590,10 +686,13 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     if (Status s = speech::Recognizer::create(options.recognizer, &workers.back()->recognizer); !s.ok()) return s;
   }
   *report = SpeechBenchReport{};
+  SpeakCount spoken;
   for (SpeechSource source : options.sources) {
     SourcePlan source_plan(options, source);
     std::vector<TrialPlan> plans;
     if (Status s = source_plan.make(&plans); !s.ok()) return s;
+    if (Status s = speakPlans(&plans, &spoken); !s.ok()) return s;
+    assignChannels(&plans);
     if (Status s = runPlans(options, plans, workers, &report->trials); !s.ok()) return s;
     report->sources.push_back(summarize(source, report->trials));
   }
@@ -603,6 +702,10 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     meter.busy_seconds += w->meter.busy_seconds;
     meter.cpu_seconds += w->meter.cpu_seconds;
   }
+  report->speak_seconds = spoken.seconds;
+  report->listen_seconds = meter.busy_seconds;
+  report->syntheses = spoken.syntheses;
+  report->syntheses_reused = spoken.reused;
   report->real_time_factor = meter.audio_seconds > 0 ? meter.busy_seconds / meter.audio_seconds : 0;
   report->cpu_real_time_factor = meter.audio_seconds > 0 ? meter.cpu_seconds / meter.audio_seconds : 0;
   return Status::Ok();

@@ -113,9 +113,11 @@ struct SpeechBenchOptions {
   bool tuning_only = false;
   // Listening threads, each with its own Recognizer: trial i of a source runs on thread
   // i mod jobs, each thread's trials in order, and the report lists them in the order
-  // of one thread. A trial's decision can depend on the recognizer's state left by the
-  // trials before it on its thread (the live cepstral mean, speech/README.md), so jobs
-  // > 1 may change single decisions against jobs = 1. Default 1.
+  // of one thread. Every trial starts from the same recognizer state, that of its
+  // channel (source, voice, rate, noise) after the channel's first trial was heard once
+  // (Recognizer::setChannel()); the dither is each recognizer's own; each sentence is
+  // synthesized in a process of its own. So a trial's decision depends neither on the
+  // trials before it nor on `jobs` (SpeechBenchJobs). Default 1.
   int jobs = 1;
   speech::RecognizerOptions recognizer;
   speech::ListenerOptions listener;
@@ -161,6 +163,15 @@ struct SpeechBenchReport {
   // CPU time / audio time of the listening thread (grammar and phone-loop decoders,
   // endpointer).
   double cpu_real_time_factor = 0;
+  // Where the run's time went (wall seconds): synthesizing the speech, before each
+  // source's trials (speech_bench.cpp, speakPlans()), and listening, summed over the
+  // listening threads (both decoders, the endpointer, the confirmation round); how many
+  // utterances were synthesized, and how many trials used one already synthesized (a
+  // sentence's clean and noisy trials; a voice's "yes" at a rate).
+  double speak_seconds = 0;
+  double listen_seconds = 0;
+  int syntheses = 0;
+  int syntheses_reused = 0;
   std::vector<SpeechTrial> trials;
 };
 

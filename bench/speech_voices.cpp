@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -95,6 +98,93 @@ Status speakExternal(const BenchVoice& voice, const std::string& text, int rate_
   return speech::readWavForRecognition(wav.path(), out);
 }
 
+// Writes all of `data` to `fd`; false on an error.
+bool writeAll(int fd, const void* data, std::size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::write(fd, p, size);
+    if (n <= 0) return false;
+    p += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// eSpeak NG in a child process of its own: the same text, voice and rate give the same
+// samples whatever was synthesized before. In one process they do not: eSpeak keeps state
+// from sentence to sentence (the same "release left arm", en-us, 175 wpm, came out as
+// 22066 samples first and 22502, 22503, 22504 after other sentences, differing from the
+// 65th sample on, 2026-12-25; reseeding the C library's rand() changed nothing), so a
+// trial's audio depended on the trials synthesized before it, and on the order two
+// listening threads took turns. The child inherits this process's eSpeak state, which
+// this file never advances, and reports the samples (or the error) through a pipe.
+// Fork cost: a few ms per sentence; the bench synthesizes each sentence once per run.
+Status speakEspeakIsolated(const std::string& voice, const std::string& text, int rate_wpm,
+                           speech::AudioBuffer* out) {
+  int fds[2];
+  if (::pipe(fds) != 0) return Status::Error("speech bench: cannot create a pipe for eSpeak NG");
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return Status::Error("speech bench: cannot start a process for eSpeak NG");
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    speech::SynthesizerOptions synth;
+    synth.voice = voice;
+    synth.rate_wpm = rate_wpm;
+    speech::AudioBuffer spoken;
+    const Status s = speech::synthesize(text, synth, &spoken);
+    // The reply: status (0 ok), then the message or the rate and the samples.
+    const std::int32_t ok = s.ok() ? 0 : 1;
+    const std::string& payload = s.ok() ? std::string() : s.message();
+    bool written = writeAll(fds[1], &ok, sizeof ok);
+    if (s.ok()) {
+      const std::int32_t rate = spoken.sample_rate;
+      const std::uint64_t n = spoken.samples.size();
+      written = written && writeAll(fds[1], &rate, sizeof rate) && writeAll(fds[1], &n, sizeof n) &&
+                writeAll(fds[1], spoken.samples.data(), n * sizeof(std::int16_t));
+    } else {
+      written = written && writeAll(fds[1], payload.data(), payload.size());
+    }
+    ::close(fds[1]);
+    ::_exit(written ? 0 : 1);
+  }
+  ::close(fds[1]);
+  std::string reply;
+  char buf[1 << 16];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    reply.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  std::int32_t ok = 1;
+  if (reply.size() < sizeof ok || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return Status::Error("speech bench: the eSpeak NG process for \"" + text + "\" (voice " + voice + ") failed");
+  std::memcpy(&ok, reply.data(), sizeof ok);
+  if (ok != 0) return Status::Error(reply.substr(sizeof ok));
+  std::int32_t rate = 0;
+  std::uint64_t n = 0;
+  const std::size_t header = sizeof ok + sizeof rate + sizeof n;
+  if (reply.size() < header) return Status::Error("speech bench: a short reply from the eSpeak NG process");
+  std::memcpy(&rate, reply.data() + sizeof ok, sizeof rate);
+  std::memcpy(&n, reply.data() + sizeof ok + sizeof rate, sizeof n);
+  if (reply.size() != header + n * sizeof(std::int16_t))
+    return Status::Error("speech bench: a short reply from the eSpeak NG process");
+  speech::AudioBuffer spoken;
+  spoken.sample_rate = rate;
+  spoken.samples.resize(n);
+  std::memcpy(spoken.samples.data(), reply.data() + header, n * sizeof(std::int16_t));
+  *out = speech::resample(spoken, speech::kRecognizerSampleRate);
+  return Status::Ok();
+}
+
 }  // namespace
 
 BenchVoice BenchVoice::parse(const std::string& label) {
@@ -121,13 +211,7 @@ std::string BenchVoice::label() const {
 
 Status speakWith(const BenchVoice& voice, const std::string& text, int rate_wpm, speech::AudioBuffer* out) {
   if (voice.engine != BenchVoice::Engine::kEspeak) return speakExternal(voice, text, rate_wpm, out);
-  speech::SynthesizerOptions synth;
-  synth.voice = voice.name;
-  synth.rate_wpm = rate_wpm;
-  speech::AudioBuffer spoken;
-  if (Status s = speech::synthesize(text, synth, &spoken); !s.ok()) return s;
-  *out = speech::resample(spoken, speech::kRecognizerSampleRate);
-  return Status::Ok();
+  return speakEspeakIsolated(voice.name, text, rate_wpm, out);
 }
 
 Status readRecordings(const std::string& dir, std::vector<Recording>* out) {

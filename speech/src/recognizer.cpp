@@ -1,7 +1,10 @@
 #include "pbd/speech/recognizer.h"
 
 #include <pocketsphinx.h>
+#include <sphinxbase/cmn.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/fe.h>
+#include <sphinxbase/feat.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -112,8 +115,11 @@ ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, b
   // -compallsen yes: Pocketsphinx normalizes senone scores per frame by the best
   //   *computed* one; computing all senones in both decoders gives them the same
   //   normalization, so their acoustic scores are comparable.
-  // -dither yes (fixed seed): eSpeak and some capture paths produce exact digital
-  //   zeros, whose log spectrum is -inf; half-bit noise keeps the features finite.
+  // -dither no: the Recognizer dithers the samples itself (addDither()). Sphinxbase's
+  //   dither draws from one Mersenne twister for the whole process (genrand.c; every
+  //   fe_init reseeds it), so with it every decoder's input depended on the draws of
+  //   all the others, those of other threads included (a data race): two listening
+  //   threads decided otherwise than one (speech/README.md, "Two listening threads").
   // The phone loop uses context-independent phones (-allphone_ci): with triphones
   //   Pocketsphinx's allphone search ran about 8 CPU seconds per second of audio here
   //   (speech/README.md); CI it runs at ~0.1x. Its language weight is lowered from the
@@ -122,10 +128,10 @@ ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, b
   cmd_ln_t* config =
       phone_loop
           ? cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict", dict.c_str(),
-                        "-remove_silence", "no", "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn",
+                        "-remove_silence", "no", "-compallsen", "yes", "-dither", "no", "-logfn",
                         "/dev/null", "-allphone_ci", "yes", "-lw", "2.0", nullptr)
           : cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", o.acoustic_model.c_str(), "-dict", dict.c_str(),
-                        "-remove_silence", "no", "-compallsen", "yes", "-dither", "yes", "-seed", "7", "-logfn",
+                        "-remove_silence", "no", "-compallsen", "yes", "-dither", "no", "-logfn",
                         "/dev/null", nullptr);
   if (!config) return nullptr;
   ps_decoder_t* ps = ps_init(config);
@@ -145,6 +151,50 @@ ps_decoder_t* makeDecoder(const RecognizerOptions& o, const std::string& dict, b
     return nullptr;
   }
   return ps;
+}
+
+// The live cepstral mean of a decoder (sphinxbase cmn_t): the state that carries from
+// one utterance to the next (Recognizer::reset()).
+struct CmnState {
+  std::vector<mfcc_t> mean, sum;
+  int32 nframe = 0;
+};
+
+CmnState saveCmn(ps_decoder_t* ps) {
+  const cmn_t* cmn = ps_get_feat(ps)->cmn_struct;
+  CmnState s;
+  s.mean.assign(cmn->cmn_mean, cmn->cmn_mean + cmn->veclen);
+  s.sum.assign(cmn->sum, cmn->sum + cmn->veclen);
+  s.nframe = cmn->nframe;
+  return s;
+}
+
+void restoreCmn(ps_decoder_t* ps, const CmnState& s) {
+  cmn_t* cmn = ps_get_feat(ps)->cmn_struct;
+  std::copy(s.mean.begin(), s.mean.end(), cmn->cmn_mean);
+  std::copy(s.sum.begin(), s.sum.end(), cmn->sum);
+  cmn->nframe = s.nframe;
+}
+
+// Dither: +1 on about a quarter of the samples, as sphinxbase's own -dither (fe_sigproc.c),
+// so that exact digital zeros (eSpeak's silence, some capture paths), whose log spectrum
+// is -inf, give finite features. The generator is the Recognizer's own and restarts at
+// every utterance: the same samples are always decoded the same way, whatever was
+// decoded before or on another thread, and both decoders get the same input.
+constexpr std::uint32_t kDitherSeed = 7;
+
+void addDither(const std::int16_t* in, std::size_t count, std::uint32_t* state, std::vector<std::int16_t>* out) {
+  out->resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    // xorshift32 (Marsaglia, "Xorshift RNGs", J. Stat. Softw. 8(14), 2003).
+    std::uint32_t x = *state;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    *state = x;
+    const bool bump = (x >> 30) == 0 && in[i] < INT16_MAX;  // top two bits zero: p = 1/4
+    (*out)[i] = static_cast<std::int16_t>(in[i] + (bump ? 1 : 0));
+  }
 }
 
 // The three ratios of a grammar path against the phone loop (see Recognition). The
@@ -254,6 +304,10 @@ struct Recognizer::Impl {
   // the cepstral mean it set (Recognizer::end()).
   bool cmn_warm = false;
   std::vector<std::int16_t> first_audio;
+  // Both decoders' cepstral means as create() left them (reset()).
+  CmnState grammar_cmn0, phones_cmn0;
+  std::uint32_t dither_state = kDitherSeed;
+  std::vector<std::int16_t> dithered;  // feed()'s buffer
   ~Impl() {
     if (grammar) ps_free(grammar);
     if (phones) ps_free(phones);
@@ -294,6 +348,8 @@ Status Recognizer::create(const RecognizerOptions& options, std::unique_ptr<Reco
   }
   std::remove(dict_path.c_str());
   if (!status.ok()) return status;
+  impl->grammar_cmn0 = saveCmn(impl->grammar);
+  impl->phones_cmn0 = saveCmn(impl->phones);
   out->reset(new Recognizer(std::move(impl)));
   return Status::Ok();
 }
@@ -312,13 +368,48 @@ void Recognizer::begin() {
   ps_start_utt(impl_->phones);
   impl_->in_utterance = true;
   impl_->first_audio.clear();
+  impl_->dither_state = kDitherSeed;
 }
 
 void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
   if (!impl_->in_utterance) begin();
   if (!impl_->cmn_warm) impl_->first_audio.insert(impl_->first_audio.end(), samples, samples + count);
-  ps_process_raw(impl_->grammar, samples, count, FALSE, FALSE);
-  ps_process_raw(impl_->phones, samples, count, FALSE, FALSE);
+  addDither(samples, count, &impl_->dither_state, &impl_->dithered);
+  ps_process_raw(impl_->grammar, impl_->dithered.data(), count, FALSE, FALSE);
+  ps_process_raw(impl_->phones, impl_->dithered.data(), count, FALSE, FALSE);
+}
+
+struct Recognizer::Channel {
+  CmnState grammar, phones;
+  bool warm = false;
+};
+
+std::shared_ptr<const Recognizer::Channel> Recognizer::channel() const {
+  auto c = std::make_shared<Channel>();
+  c->grammar = saveCmn(impl_->grammar);
+  c->phones = saveCmn(impl_->phones);
+  c->warm = impl_->cmn_warm;
+  return c;
+}
+
+void Recognizer::setChannel(const Channel& channel) {
+  reset();
+  restoreCmn(impl_->grammar, channel.grammar);
+  restoreCmn(impl_->phones, channel.phones);
+  impl_->cmn_warm = channel.warm;
+}
+
+void Recognizer::reset() {
+  if (impl_->in_utterance) {
+    ps_end_utt(impl_->grammar);
+    ps_end_utt(impl_->phones);
+    impl_->in_utterance = false;
+  }
+  for (ps_decoder_t* ps : {impl_->grammar, impl_->phones}) fe_start_stream(ps_get_fe(ps));
+  restoreCmn(impl_->grammar, impl_->grammar_cmn0);
+  restoreCmn(impl_->phones, impl_->phones_cmn0);
+  impl_->cmn_warm = false;
+  impl_->first_audio.clear();
 }
 
 bool Recognizer::partialComplete() {

@@ -168,6 +168,75 @@ TEST_F(RecognizerTest, HearsYesAndNoOnlyWhileAnAnswerIsExpected) {
   }
 }
 
+// reset() forgets the channel: an utterance decided after other speech and a reset()
+// gets exactly the ratios it gets on a recognizer just created; without the reset the
+// cepstral mean left by the other speech changes them. And a second recognizer in the
+// process (its own decoders, created later) decides the same audio identically: nothing
+// is shared between recognizers (the dither is each recognizer's own).
+TEST(RecognizerReset, DecidesAsANewRecognizerWhateverCameBefore) {
+  const AudioBuffer command = fixture::spokenAudio("release left arm", "en-us", 175, 20.0, 0.5, 0.8, 21);
+  const AudioBuffer other = fixture::spokenAudio("the weather is nice today", "en-gb", 140, -1.0, 0.5, 0.8, 22);
+  std::unique_ptr<Recognizer> fresh, used, second;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &fresh), IsOk());
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &used), IsOk());
+  const Recognition first = hear(*fresh, command);
+  ASSERT_EQ(first.command, Command::kReleaseLeftArm) << toString(first.outcome) << " "" << first.hypothesis << """;
+
+  hear(*used, other);
+  hear(*used, other);
+  const Recognition carried = hear(*used, command);
+  used->reset();
+  const Recognition after_reset = hear(*used, command);
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &second), IsOk());
+  const Recognition on_second = hear(*second, command);
+
+  for (const Recognition* r : {&after_reset, &on_second}) {
+    EXPECT_EQ(r->hypothesis, first.hypothesis);
+    EXPECT_EQ(r->frames, first.frames);
+    EXPECT_DOUBLE_EQ(r->utterance_llr, first.utterance_llr);
+    EXPECT_DOUBLE_EQ(r->worst_word_llr, first.worst_word_llr);
+    EXPECT_DOUBLE_EQ(r->silence_llr, first.silence_llr);
+  }
+  // The state reset() clears is real: without it the same audio scores otherwise.
+  EXPECT_NE(carried.utterance_llr, first.utterance_llr);
+}
+
+// A saved channel (Recognizer::channel()) restored before an utterance gives it the same
+// hypothesis and nearly the same ratios whatever the recognizer heard in between, and on
+// another recognizer: nearly, because some decoder state besides the cepstral mean lasts
+// into the next utterance (not pinned down; Pocketsphinx's frame-to-frame top-N Gaussian
+// lists are a candidate). Measured here: 0.002 and 0.048 on the utterance ratio.
+TEST(RecognizerReset, SetChannelDecidesTheSameWhateverCameBefore) {
+  const AudioBuffer warm = fixture::spokenAudio("test microphone", "en-us", 175, -1.0, 0.5, 0.8, 31);
+  const AudioBuffer command = fixture::spokenAudio("release right arm", "en-us", 175, -1.0, 0.5, 0.8, 32);
+  const AudioBuffer other = fixture::spokenAudio("hold your horses", "en-us", 175, -1.0, 0.5, 0.8, 33);
+  std::unique_ptr<Recognizer> a, b;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &a), IsOk());
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &b), IsOk());
+  hear(*a, warm);
+  const auto channel = a->channel();
+  a->setChannel(*channel);
+  const Recognition first = hear(*a, command);
+  a->setChannel(*channel);
+  hear(*a, other);
+  a->setChannel(*channel);
+  const Recognition after_other = hear(*a, command);
+  b->setChannel(*channel);
+  const Recognition on_b = hear(*b, command);
+  // Without the channel restored, the cepstral mean left by "hold your horses" moves it
+  // further (checked below as the contrast).
+  hear(*a, other);
+  const Recognition carried = hear(*a, command);
+  for (const Recognition* r : {&after_other, &on_b}) {
+    EXPECT_EQ(r->hypothesis, first.hypothesis);
+    EXPECT_EQ(r->outcome, first.outcome);
+    EXPECT_NEAR(r->utterance_llr, first.utterance_llr, 0.15);
+    EXPECT_NEAR(r->worst_word_llr, first.worst_word_llr, 0.15);
+    EXPECT_NEAR(r->silence_llr, first.silence_llr, 0.15);
+  }
+  EXPECT_NE(carried.utterance_llr, first.utterance_llr);
+}
+
 // The margin is the smallest slack above the thresholds: raising a threshold by the
 // margin of an accepted command makes it uncertain first, then (beyond) rejected.
 TEST(RecognizerMargin, IsTheSlackAboveTheThresholds) {

@@ -1,6 +1,6 @@
 // `pbd bench speech` on several listening threads (bench/speech_bench.h, jobs): every
 // planned trial runs once, the report lists them in one thread's order, and the
-// decisions are those of one thread but for the recognizer state a trial inherits.
+// decisions are exactly those of one thread; synthesized speech is reused within a run.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -24,13 +24,14 @@ SpeechBenchOptions everyCommandOnce(int jobs) {
   return options;
 }
 
-// Disabled: on an idle machine (load average ~1, 2026-12-25) two threads recognized 19 of
-// the 23 commands where one thread recognized 21, in four runs out of four, while the same
-// binary passed under the suite's load. More than the one cold start of the second
-// recognizer can explain, so the threads may disturb each other (eSpeak synthesis is already
-// serialized, speech/src/synthesizer.cpp); not found yet. `pbd bench speech --help` tells
-// users to report figures from --jobs 1.
-TEST(SpeechBenchJobs, DISABLED_TwoThreadsRunEveryTrialOnceInTheOrderOfOne) {
+// Two threads give every trial the decision of one thread and nearly its ratios: each
+// trial starts from its channel's saved recognizer state, the dither is each recognizer's
+// own, and each sentence is synthesized in a process of its own. (Before, two threads recognized 19
+// of 23 commands where one recognized 21: eSpeak NG's output depends on the sentences
+// synthesized before, and the threads synthesized in turns of no fixed order;
+// sphinxbase's dither generator is one for the process, drawn from by the four decoders
+// of both threads at once; and each thread's cepstral mean came from other trials.)
+TEST(SpeechBenchJobs, TwoThreadsRunEveryTrialOnceInTheOrderOfOne) {
   SpeechBenchReport one, two;
   ASSERT_THAT(runSpeechBench(everyCommandOnce(1), &one), IsOk());
   SpeechBenchOptions options = everyCommandOnce(2);
@@ -43,15 +44,51 @@ TEST(SpeechBenchJobs, DISABLED_TwoThreadsRunEveryTrialOnceInTheOrderOfOne) {
   ASSERT_EQ(two.trials.size(), commands);
   EXPECT_EQ(reported, static_cast<int>(commands));
   for (std::size_t i = 0; i < commands; ++i) {
-    EXPECT_EQ(two.trials[i].expected, allCommands()[i].command) << i;
-    EXPECT_EQ(two.trials[i].text, one.trials[i].text) << i;
+    const SpeechTrial& a = one.trials[i];
+    const SpeechTrial& b = two.trials[i];
+    EXPECT_EQ(b.expected, allCommands()[i].command) << i;
+    EXPECT_EQ(b.text, a.text) << i;
+    EXPECT_EQ(b.accepted, a.accepted) << a.text;
+    EXPECT_EQ(b.asked, a.asked) << a.text;
+    EXPECT_EQ(b.confirmed, a.confirmed) << a.text;
+    EXPECT_EQ(b.correct, a.correct) << a.text;
+    ASSERT_EQ(b.utterances.size(), a.utterances.size()) << a.text;
+    for (std::size_t k = 0; k < a.utterances.size(); ++k) {
+      const auto& ra = a.utterances[k].recognition;
+      const auto& rb = b.utterances[k].recognition;
+      EXPECT_EQ(rb.hypothesis, ra.hypothesis) << a.text;
+      EXPECT_EQ(rb.outcome, ra.outcome) << a.text;
+      // Nearly equal: see RecognizerReset.SetChannelDecidesTheSameWhateverCameBefore.
+      EXPECT_NEAR(rb.utterance_llr, ra.utterance_llr, 0.15) << a.text;
+      EXPECT_NEAR(rb.worst_word_llr, ra.worst_word_llr, 0.15) << a.text;
+      EXPECT_NEAR(rb.silence_llr, ra.silence_llr, 0.15) << a.text;
+    }
   }
-  // Each thread's recognizer starts cold and carries its own cepstral mean, so single
-  // decisions may differ; more than one would mean the threads disturb each other.
   ASSERT_EQ(two.sources.size(), 1u);
-  EXPECT_NEAR(two.sources[0].total.correct, one.sources[0].total.correct, 1);
+  EXPECT_EQ(two.sources[0].total.correct, one.sources[0].total.correct);
   EXPECT_GE(two.sources[0].total.correct, static_cast<int>(commands) - 3);
   EXPECT_GT(two.cpu_real_time_factor, 0);
+  // Every phrase is synthesized once, and "yes" once.
+  EXPECT_EQ(two.syntheses, static_cast<int>(commands) + 1);
+}
+
+// The clean and the noisy trial of a sentence are one synthesis, and the "yes" of a voice
+// at a rate is synthesized once, whatever the number of questions.
+TEST(SpeechBenchCache, SpeaksEachSentenceOncePerVoiceAndRate) {
+  SpeechBenchOptions options = everyCommandOnce(1);
+  options.snrs_db = {-1.0, 20.0};
+  SpeechBenchReport report;
+  ASSERT_THAT(runSpeechBench(options, &report), IsOk());
+  const int commands = static_cast<int>(allCommands().size());
+  ASSERT_EQ(report.trials.size(), 2u * commands);
+  int asked = 0;
+  for (const SpeechTrial& t : report.trials) asked += t.asked ? 1 : 0;
+  EXPECT_GT(asked, 0);
+  // Each command once and "yes" once; the noisy trials, and the "yes" of every command
+  // trial but the first, reuse them.
+  EXPECT_EQ(report.syntheses, commands + 1);
+  EXPECT_EQ(report.syntheses_reused, commands + 2 * commands - 1);
+  EXPECT_GT(report.listen_seconds, 0);
 }
 
 TEST(SpeechBenchJobs, NoThreadIsRefused) {

@@ -153,6 +153,23 @@ class Recognizer {
   void expectAnswer(bool expect);
   bool answerExpected() const;
 
+  // Forgets the channel: the cepstral mean and the front end's noise estimate go back to
+  // what create() left, and the next utterance with speech is decoded twice again (see
+  // end()), as on a new recognizer. Between utterances those carry over (a person at one
+  // microphone); a caller that wants each recording decided on its own, whatever was
+  // heard before, calls this first. Ends an utterance in progress without a decision.
+  // The grammar (expectAnswer()) is kept.
+  void reset();
+
+  // What the channel carries from utterance to utterance (both decoders' cepstral means,
+  // and whether the first utterance was heard), to start later utterances from the same
+  // point: setChannel() is reset() and then the saved means. `pbd bench speech` saves it
+  // after one utterance of a voice and condition and starts each of their trials from
+  // it, so no trial depends on which trials ran before it or on which thread.
+  struct Channel;
+  std::shared_ptr<const Channel> channel() const;
+  void setChannel(const Channel& channel);
+
   // One whole utterance (resampled to 16 kHz when needed).
   Recognition recognize(const AudioBuffer& audio);
 
