@@ -471,8 +471,9 @@ void registerSpeechBench(CLI::App& bench) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--jobs", args->options.jobs,
-                  "Listening threads, each with its own recognizer (trials dealt out in turn; every trial starts on a "
-                  "reset recognizer, so the decisions are those of --jobs 1)")
+                  "Listening threads, each with its own recognizer (trials dealt out in turn; every trial starts from its "
+                  "channel's saved recognizer state: the decisions are those of --jobs 1, the ratios within ~0.12; "
+                  "speech/README.md, \"Two listening threads\")")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--voices", args->options.voices, "eSpeak NG voices of the command trials")

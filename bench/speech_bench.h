@@ -117,7 +117,8 @@ struct SpeechBenchOptions {
   // channel (source, voice, rate, noise) after the channel's first trial was heard once
   // (Recognizer::setChannel()); the dither is each recognizer's own; each sentence is
   // synthesized in a process of its own. So a trial's decision depends neither on the
-  // trials before it nor on `jobs` (SpeechBenchJobs). Default 1.
+  // trials before it nor on `jobs` (SpeechBenchJobs; its ratios may move by ~0.1, a
+  // decoder state not restored: speech/README.md, "Two listening threads"). Default 1.
   int jobs = 1;
   speech::RecognizerOptions recognizer;
   speech::ListenerOptions listener;
