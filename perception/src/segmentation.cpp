@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
+#include <vector>
 
 #include "segmentation/stages.h"
 
@@ -19,10 +22,38 @@ double cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::V
 }  // namespace
 
 namespace segmentation {
-Scratch& threadScratch() {
-  thread_local Scratch s;
-  return s;
+namespace {
+
+// The scratches no call holds now (ScratchLease).
+struct KeptScratches {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<Scratch>> free;
+};
+KeptScratches& keptScratches() {
+  static KeptScratches* kept = new KeptScratches();  // never destroyed: leases may end during exit
+  return *kept;
 }
+
+}  // namespace
+
+ScratchLease::ScratchLease() {
+  KeptScratches& kept = keptScratches();
+  {
+    std::lock_guard<std::mutex> lock(kept.mutex);
+    if (!kept.free.empty()) {
+      scratch_ = std::move(kept.free.back());
+      kept.free.pop_back();
+    }
+  }
+  if (!scratch_) scratch_ = std::make_unique<Scratch>();
+}
+
+ScratchLease::~ScratchLease() {
+  KeptScratches& kept = keptScratches();
+  std::lock_guard<std::mutex> lock(kept.mutex);
+  kept.free.push_back(std::move(scratch_));
+}
+
 }  // namespace segmentation
 
 bool SegmentationOptions::IsValid(std::string* why) const {
@@ -141,7 +172,8 @@ SegmentationResult segmentTabletop(const PointCloud& cloud, const std::optional<
   if (cloud.empty()) return fail("the cloud has no points");
   const bool extrinsics = T_base_cloud.has_value();
   const Pose T = T_base_cloud.value_or(Pose::Identity());
-  Scratch& scratch = threadScratch();
+  ScratchLease lease;
+  Scratch& scratch = lease.scratch();
 
   // 1. Crop.
   double t0 = cpuNowMs();

@@ -1,8 +1,12 @@
 // Tabletop segmentation on small synthetic clouds the test builds, and on the shared
 // recorded clouds (what a person sees: the supporting plane, the objects on it).
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -132,6 +136,53 @@ TEST(Segmentation, ReusedBuffersDoNotLeakIntoTheNextCall) {
       EXPECT_EQ(r->objects[k].source_points, first.objects[k].source_points);
     }
   }
+}
+
+// The buffers segmentTabletop keeps between calls must not grow with the number of threads
+// that ever segmented: `pbd serve` runs each command on whichever of its HTTP workers took
+// the request, and those threads live as long as the server (docs/reliability.md, "Memory
+// during executions": kept per thread, they grew the server by a frame's buffers for each
+// new worker that ran EXECUTE ACTION). Eight threads, all alive to the end, segment one
+// after another; the heap in use after the eighth call is what it was after the first.
+TEST(Segmentation, KeptBuffersDoNotGrowWithTheThreadsThatSegmented) {
+  const auto heapInUse = [] { return static_cast<double>(mallinfo2().uordblks); };
+  if (heapInUse() == 0) GTEST_SKIP() << "mallinfo2 reports no heap here (a sanitizer's allocator)";
+  const PointCloud cloud = tableScene({{0.6, 0.3, 0.0, 0.12, 0.12, 0.20}, {0.9, -0.2, 0.8, 0.30, 0.15, 0.06}});
+  ASSERT_THAT(segmentTabletop(cloud, Pose::Identity()).status, IsOk());  // the buffers of one call exist
+  constexpr int kThreads = 8;
+  std::mutex m;
+  std::condition_variable cv;
+  int turn = 0;  // the thread whose call is next; kThreads: all done
+  bool release = false;
+  std::vector<double> heap_after(kThreads, 0.0);
+  std::vector<bool> ok(kThreads, false);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      std::unique_lock<std::mutex> lock(m);
+      cv.wait(lock, [&] { return turn == t; });
+      ok[t] = segmentTabletop(cloud, Pose::Identity()).status.ok();
+      heap_after[t] = heapInUse();
+      ++turn;
+      cv.notify_all();
+      cv.wait(lock, [&] { return release; });  // stays alive, as a server's worker does
+    });
+  {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [&] { return turn == kThreads; });
+    release = true;
+  }
+  cv.notify_all();
+  for (std::thread& th : threads) th.join();
+  for (int t = 0; t < kThreads; ++t) EXPECT_TRUE(ok[t]) << "call on thread " << t;
+  // The cloud has ~60,000 points: a call's buffers are megabytes (pts alone 12 bytes a point).
+  const double one_call = 12.0 * static_cast<double>(cloud.size());
+  EXPECT_LT(heap_after[kThreads - 1] - heap_after[0], one_call)
+      << "heap in use after each thread's call (MB):" << [&] {
+           std::string s;
+           for (double h : heap_after) s += " " + std::to_string(h / 1e6);
+           return s;
+         }();
 }
 
 TEST(Segmentation, CameraFrameCloudUsesThePlaneNormalAsUp) {

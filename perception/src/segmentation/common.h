@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <numeric>
 #include <utility>
+#include <memory>
 #include <vector>
 
 namespace pbd::perception::segmentation {
@@ -69,10 +70,10 @@ struct UnionFind {
   }
 };
 
-// Buffers of segmentTabletop kept from one call to the next on the same thread (cleared,
-// not freed). A 640x480 frame's buffers are megabytes, and fresh ones are page-faulted in
-// 4 KiB at a time on first touch: in a profile of generated frames (perf record), page
-// faults and zero-filling were ~20% of the segmentation's CPU time.
+// Buffers of segmentTabletop kept from one call to the next (cleared, not freed). A
+// 640x480 frame's buffers are megabytes, and fresh ones are page-faulted in 4 KiB at a
+// time on first touch: in a profile of generated frames (perf record), page faults and
+// zero-filling were ~20% of the segmentation's CPU time.
 struct Scratch {
   std::vector<std::uint32_t> idx, above, kept, kept_pts;
   std::vector<Eigen::Vector3f> pts;
@@ -80,6 +81,23 @@ struct Scratch {
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fine_cells;
   std::vector<int> point_voxel, by_voxel, nbr;
 };
-Scratch& threadScratch();
+
+// One Scratch lent to one segmentTabletop call: a kept one when there is one, else a new
+// one; given back to the kept ones when the lease ends. So as many are kept as calls ever
+// ran at the same time, whatever the thread. (They were thread_local: `pbd serve` runs each
+// command on whichever of its HTTP workers took the request, threads that live as long as
+// the server, and every worker that ran EXECUTE ACTION kept a frame's buffers: the server
+// grew by megabytes per execution; docs/reliability.md, "Memory during executions".)
+class ScratchLease {
+ public:
+  ScratchLease();
+  ~ScratchLease();
+  ScratchLease(const ScratchLease&) = delete;
+  ScratchLease& operator=(const ScratchLease&) = delete;
+  Scratch& scratch() { return *scratch_; }
+
+ private:
+  std::unique_ptr<Scratch> scratch_;
+};
 
 }  // namespace pbd::perception::segmentation
