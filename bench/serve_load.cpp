@@ -14,10 +14,13 @@
 // read back with SQLite: PRAGMA integrity_check must say ok and every step must hold the
 // value of its editor's last acknowledged edit (an acknowledged edit lost, or one stored
 // out of order, shows as a different value). The server's RSS (VmRSS of
-// /proc/PID/status) is sampled every second.
+// /proc/PID/status) is sampled every 0.2 s; its growth over the second half of the loaded
+// phase is reported, and with --max-late-growth-mb checked (memory that keeps growing once
+// the server's caches and histories have filled is held by something unbounded).
 //
 // Exit status: 0 when there was no unexpected error, no lost edit, at least one edit
-// was acknowledged and the file is intact; 1 otherwise; 2 for bad options.
+// was acknowledged, the file is intact and the late growth within its bound (when
+// given); 1 otherwise; 2 for bad options.
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -71,6 +74,9 @@ struct LoadOptions {
   double execute_every_s = 2.0;
   // How long the server may take to start and to stop, s. Default 60.
   double start_timeout_s = 60.0;
+  // When > 0, the run fails if the server's RSS grew by more than this over the second
+  // half of the loaded phase, MB (1,000 kB). Default 0: reported, not checked.
+  double max_late_growth_mb = 0.0;
   // Print one JSON object instead of the table. Default false.
   bool json = false;
   // Exit 77 (ctest's skip) when the GUI folder is not built (pbd serve refuses to start
@@ -89,6 +95,7 @@ struct LoadOptions {
     if (editors < 1) return pbd::optionInvalid(error, "--editors must be at least 1");
     if (!(execute_every_s > 0)) return pbd::optionInvalid(error, "--execute-every must be positive");
     if (!(start_timeout_s > 0)) return pbd::optionInvalid(error, "--start-timeout must be positive");
+    if (!(max_late_growth_mb >= 0)) return pbd::optionInvalid(error, "--max-late-growth-mb must be >= 0");
     return true;
   }
 };
@@ -413,6 +420,8 @@ void printTable(const json& r) {
             << "server RSS: " << r["rss_start_kb"] << " kB at start, " << r["rss_end_kb"] << " kB at end (max "
             << r["rss_max_kb"] << "); every tenth of the run:";
   for (const auto& kb : r["rss_curve_kb"]) std::cout << " " << kb;
+  std::cout << "; over the second half " << r["rss_late_growth_kb"] << " kB";
+  if (r.contains("max_late_growth_kb")) std::cout << " (bound " << r["max_late_growth_kb"] << ")";
   std::cout << "\n"
             << "library: integrity_check " << r["integrity"] << ", acknowledged edits " << r["acked_edits"]
             << ", steps not holding their last acknowledged edit " << r["lost_edits"] << "\n"
@@ -461,13 +470,17 @@ int run(const LoadOptions& o) {
   const Clock::time_point end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s));
   std::vector<std::thread> editors;
   for (int e = 0; e < o.editors; ++e) editors.emplace_back(runEditor, e, std::cref(o), server.port, start, end, &logs[e], &shared);
-  // RSS every 0.2 s for the maximum, and every tenth of the run for the curve.
+  // RSS every 0.2 s for the maximum, and every tenth of the run for the curve; the
+  // first sample past half the run for the late growth.
   std::vector<long> rss_curve;
+  long rss_half = -1;
+  const Clock::time_point half = start + (end - start) / 2;
   Clock::time_point next_curve = start;
   while (Clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     const long rss = rssKb(server.pid);
     rss_max = std::max(rss_max, rss);
+    if (rss_half < 0 && Clock::now() >= half) rss_half = rss;
     if (Clock::now() >= next_curve) {
       rss_curve.push_back(rss);
       next_curve += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s / 10));
@@ -476,6 +489,7 @@ int run(const LoadOptions& o) {
   for (auto& t : editors) t.join();
   const long rss_end = rssKb(server.pid);
   rss_max = std::max(rss_max, rss_end);
+  const long rss_late_growth = rss_end - (rss_half < 0 ? rss_start : rss_half);
   stop = true;
   for (auto& t : stream_threads) t.join();
   call(*setup, "POST", "/api/command", {{"command", "stop_execution"}});
@@ -510,12 +524,23 @@ int run(const LoadOptions& o) {
             {"rss_end_kb", rss_end},
             {"rss_max_kb", rss_max},
             {"rss_curve_kb", rss_curve},
+            {"rss_late_growth_kb", rss_late_growth},
             {"integrity", v.integrity},
             {"acked_edits", v.acked},
             {"lost_edits", v.lost},
             {"lost_examples", v.lost_examples},
             {"server_exit", exit_status}};
-  const bool passed = unexpected == 0 && v.lost == 0 && v.acked > 0 && v.integrity == "ok" && exit_status == 0;
+  bool late_growth_ok = true;
+  if (o.max_late_growth_mb > 0) {
+    const long bound_kb = std::lround(o.max_late_growth_mb * 1000.0);
+    r["max_late_growth_kb"] = bound_kb;
+    late_growth_ok = rss_late_growth <= bound_kb;
+    if (!late_growth_ok)
+      std::cerr << "pbd_serve_load: the server's RSS grew by " << rss_late_growth << " kB over the second half of the run, "
+                << "more than --max-late-growth-mb " << o.max_late_growth_mb << "\n";
+  }
+  const bool passed =
+      unexpected == 0 && v.lost == 0 && v.acked > 0 && v.integrity == "ok" && exit_status == 0 && late_growth_ok;
   r["passed"] = passed;
   if (o.json)
     std::cout << r.dump(2) << "\n";
@@ -540,6 +565,9 @@ int main(int argc, char** argv) {
   app.add_option("--editors", o.editors, "Editors (one step each)")->capture_default_str();
   app.add_option("--execute-every", o.execute_every_s, "Seconds between EXECUTE ACTION requests")->capture_default_str();
   app.add_option("--start-timeout", o.start_timeout_s, "Seconds the server may take to start or stop")->capture_default_str();
+  app.add_option("--max-late-growth-mb", o.max_late_growth_mb,
+                 "Fail when the server's RSS grows by more than this over the second half of the run, MB (0: not checked)")
+      ->capture_default_str();
   app.add_flag("--json", o.json, "Print the results as JSON");
   app.add_flag("--skip-without-gui", o.skip_without_gui, "Exit 77 when the GUI folder is not built");
   CLI11_PARSE(app, argc, argv);
