@@ -571,8 +571,10 @@ std::string ServeApi::robotModelJson() const {
   // (the end-effector frame arm states are recorded in), open and closed.
   for (Arm arm : kArms) {
     const std::string tip = impl_->chains[static_cast<std::size_t>(arm)].tipLink();
-    for (const auto& [state, angle] : {std::pair<const char*, double>{"open", kFingerOpen}, {"closed", 0.0}}) {
+    for (const auto& [state, binding] : {std::pair<const char*, double>{"open", kFingerOpen}, {"closed", 0.0}}) {
       json shapes = json::array();
+      // A copy: C++17 lambdas cannot capture a structured binding (clang refuses it).
+      const double angle = binding;
       auto value = [&](const planning::Joint& joint) {
         const bool finger = joint.name == fingerJoint(arm) || (joint.mimic && joint.mimic->joint == fingerJoint(arm));
         return finger ? (joint.mimic ? joint.mimic->multiplier * angle + joint.mimic->offset : angle) : 0.0;
