@@ -41,9 +41,15 @@ bool ServeApiOptions::IsValid(std::string* error) const {
 
 namespace {
 
+// A reply's body. Bytes that are not UTF-8 are written as U+FFFD instead of throwing:
+// a message can quote the request, and the JSON parser's own message quotes the bytes it
+// stopped at, so a body with a byte such as 0x93 made dump() throw type_error 316 out of
+// the error path (a crash found by fuzz_serve_api).
+std::string replyBody(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 // A reply with an error message; every failure of the API goes through here.
-ApiReply error(int status, const std::string& message) { return {status, json{{"error", message}}.dump()}; }
-ApiReply ok(json body = json::object()) { return {200, body.dump()}; }
+ApiReply error(int status, const std::string& message) { return {status, replyBody(json{{"error", message}})}; }
+ApiReply ok(json body = json::object()) { return {200, replyBody(body)}; }
 
 // Thrown inside request parsing only; turned into a 4xx reply at the boundary. Its
 // message is a refusal in the one wording (core/refusal.h): "<WHAT> refused: <reason>.
@@ -1136,9 +1142,8 @@ ApiReply ServeApi::handle(const ApiRequest& request) {
     }
     return route->run(*this, body);
   } catch (const Superseded&) {
-    return {409, json{{"error", refusal("reachability", "a newer reachability request has arrived", {})},
-                      {"superseded", true}}
-                     .dump()};
+    return {409, replyBody(json{{"error", refusal("reachability", "a newer reachability request has arrived", {})},
+                                {"superseded", true}})};
   } catch (const RequestError& e) {
     return error(e.status, e.what());
   } catch (const json::exception& e) {

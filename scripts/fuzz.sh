@@ -2,7 +2,8 @@
 # Builds the libFuzzer harnesses of tests/fuzz with clang-14 + ASan + UBSan into build-fuzz/
 # and runs each, one after another, for SECONDS (default 600) from a seed corpus of the
 # project's fixtures (tests/fuzz/make_seeds.py). The corpus grows in build-fuzz/fuzz/corpus/<name>/;
-# a crash, hang (> 10 s per input), leak or sanitizer report is kept in build-fuzz/fuzz/findings/<name>/.
+# a crash, hang (> 10 s per input; 60 s for demo_script and serve_api; PBD_FUZZ_TIMEOUT sets
+# both), leak or sanitizer report is kept in build-fuzz/fuzz/findings/<name>/.
 # Prints one line per harness (executions, CPU seconds, findings) and a table at the end;
 # exits 1 when any harness found something.
 #
@@ -12,7 +13,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
-  sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
   exit 0
 fi
 # libFuzzer's -max_total_time is wall time; with --cpu-seconds the run is bounded by the
@@ -73,7 +74,13 @@ python3 tests/fuzz/make_seeds.py . "$seeds" >&2
 # run_harness NAME CORPUS FINDINGS LOG: one libFuzzer run; with CPU_LIMIT, watched every
 # second and interrupted once its CPU time reaches the limit (its exit code then 0).
 run_harness() {
-  "$BUILD_DIR/bin/fuzz_$1" -max_total_time="$RUN_SECONDS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  # libFuzzer's -timeout is wall time. The whole-stack harnesses render and segment a frame
+  # for each RECORD OBJECT POSES: a seed script of 8 lines took 5.8 CPU s and 21 s wall
+  # under ASan at load average 12 (nice 10), which a 10 s limit reported as a hang.
+  local timeout=10
+  case "$1" in demo_script | serve_api) timeout=60 ;; esac
+  timeout=${PBD_FUZZ_TIMEOUT:-$timeout}
+  "$BUILD_DIR/bin/fuzz_$1" -max_total_time="$RUN_SECONDS" -timeout="$timeout" -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$3/" "$2" >"$4" 2>&1 &
   local pid=$! ticks hz
   hz=$(getconf CLK_TCK)

@@ -197,6 +197,25 @@ TEST_F(ServeApiTest, BadCommandRequestsChangeNothing) {
   EXPECT_EQ(stored(), before);
 }
 
+// A body with bytes that are not UTF-8 is a 400 whose message is JSON (the bytes written
+// as U+FFFD), not an exception out of the error path. The first body is the input
+// fuzz_serve_api found (its first byte chose /api/answer): a key broken by 0x93 0x92 0x92 0x88.
+TEST_F(ServeApiTest, ABodyThatIsNotUtf8IsRefusedWithAReadableMessage) {
+  ASSERT_EQ(command("create_new_action").status, 200);
+  const json before = stored();
+  const std::string found = "{\"answerobjecmmmmmmmmmmmmmmmmmmmmmmmmmmmmmmmmmm\x93\x92\x92\x88\"yes\"}";
+  for (const auto& [path, body] : {std::pair<std::string, std::string>{"/api/answer", found},
+                                   {"/api/command", "{\"command\": \"save\xff_pose\"}"},
+                                   {"/api/edit", "{\"\xc3\": 1}"}}) {
+    const ApiReply r = stack->api().handle({"POST", path, body, ""});
+    EXPECT_EQ(r.status, 400) << path;
+    json j;
+    ASSERT_NO_THROW(j = json::parse(r.body)) << path;
+    EXPECT_THAT(j["error"].get<std::string>(), HasSubstr("the body is not JSON")) << path;
+  }
+  EXPECT_EQ(stored(), before);
+}
+
 TEST_F(ServeApiTest, CommandAtTheWrongTimeIsRefusedWithTheSentence) {
   const Reply r = command("save_pose");
   EXPECT_EQ(r.status, 409);

@@ -5,8 +5,9 @@
 // the actions of one input do not reach the next (the arms stay where the last one left them).
 //
 // Inputs of more than 8 lines or 2 KB are skipped: every RECORD OBJECT POSES renders and
-// segments a frame (about a second under ASan), and a long script would pass the 10 s
-// hang limit without any hang.
+// segments a frame (about a second under ASan), and a long script would pass the hang
+// limit without any hang (scripts/fuzz.sh gives this harness 60 s: an 8-line seed took
+// 5.8 CPU s, 21 s wall on a loaded machine).
 #include <algorithm>
 #include <cstdio>
 #include <memory>
