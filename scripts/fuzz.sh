@@ -112,7 +112,9 @@ for n in $NAMES; do
   { time run_harness "$n" "$corpus" "$findings" "$log" || rc=$?; } 2>"$work/$n.time"
   cpu=$(awk '{printf "%.0f", $1 + $2}' "$work/$n.time")
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-  count=$(find "$findings" -type f | wc -l)
+  # libFuzzer also keeps there the inputs slower than its -report_slow_units (10 s),
+  # slow-unit-*: reported in the log, not findings (a hang is a timeout-* file).
+  count=$(find "$findings" -type f ! -name 'slow-unit-*' | wc -l)
   [ "$count" -gt 0 ] && found=1
   [ "$rc" -ne 0 ] && [ "$count" -eq 0 ] && { echo "fuzz.sh: fuzz_$n exited $rc without a finding; see $log" >&2; found=1; }
   line=$(printf '%-12s %12s %8s %8s %s' "$n" "${execs:-?}" "$cpu" "$count" "$(find "$corpus" -type f | wc -l)")
