@@ -178,8 +178,12 @@ class TopView {
   TopView(const Pose& table_from, double cell) : from_(table_from), inv_cell_(1.0 / cell) {}
   void add(const Eigen::Vector3d& p) {
     const Eigen::Vector3d l = from_ * p;
-    const std::int64_t key = (static_cast<std::int64_t>(std::floor(l.x() * inv_cell_)) << 32) ^
-                             static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(l.y() * inv_cell_)));
+    // The shift is done unsigned: a cell left of the table frame's origin has a negative
+    // index, and shifting a negative value is undefined before C++20 (UBSan reported it
+    // under fuzz_serve_api). The bits are the same as the signed shift gave.
+    const std::uint64_t ix = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(l.x() * inv_cell_)));
+    const std::uint32_t iy = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(l.y() * inv_cell_)));
+    const std::int64_t key = static_cast<std::int64_t>((ix << 32) ^ iy);
     auto [it, inserted] = top_.emplace(key, l.z());
     if (!inserted) it->second = std::max(it->second, l.z());
   }
