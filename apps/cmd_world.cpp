@@ -46,7 +46,7 @@ struct WorldFlags {
   bool quiet = false;
   double grasp_align_deg = 20.0;
   bool no_grasp_centering = false;
-  // Defaults as SimRigOptions' (ICP refinement on, collision checking off).
+  // Defaults as SimRigOptions' (ICP refinement on, collision checking on).
   bool refine = apps::SimRigOptions{}.refine_objects;
   bool collision_check = apps::SimRigOptions{}.executor.collision_aware;
   std::string physics = "kinematic";
@@ -86,6 +86,7 @@ apps::SimRigOptions rigOptions(const WorldFlags& f) {
   o.world.center_on_grasp = !f.no_grasp_centering;
   o.refine_objects = f.refine;
   o.executor.collision_aware = f.collision_check;
+  warnIfUnchecked(f.collision_check);
   o.executor.relax_free_dimensions = f.relax;
   o.executor.follow_recorded_motions = f.motion;
   if (!f.arm_switching.empty()) {

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "pbd/core/status.h"
+#include "pbd/planning/config.h"
 
 namespace pbd {
 class Session;
@@ -57,11 +58,10 @@ struct ServeStackOptions {
   // Collision checking of the executor (collision-aware IK and checked moves between
   // keyframes, execution/keyframe_executor.h), for both robots; on "ros" the scene is the
   // robot's own body and every object landmark seen now (no table box: the real table's
-  // extent is not known to pbd). Default false, unlike apps::SimRigOptions: checked, the
-  // serve tests' demonstrated approach to a box is refused at step 1 (the fingertips
-  // within the margin of the box, docs/safety.md), as every grasp close to its object
-  // before the grasp step would be from the GUI.
-  bool collision_check = false;
+  // extent is not known to pbd). Default on whenever pbd is built with the collision
+  // world, as in apps::SimRigOptions (docs/safety.md); `pbd serve --no-collision-check`
+  // turns it off, with a warning.
+  bool collision_check = PBD_WITH_COLLISION != 0;
   bool IsValid(std::string* error) const;
 };
 

@@ -75,12 +75,15 @@ struct SimRigOptions {
   // IK and the checked moves between keyframes), SimRig gives it the collision scene
   // (ExecutionWorld): the PR2 model of `robot.urdf_path` with the torso at
   // robot.torso_height, and the table top as a box named "table" (the scene's table, its
-  // thickness); the executor adds every object landmark seen now. Off by default: checked,
-  // a scripted demonstration's EXECUTE ACTION (SimSessionTest) and REPEAT of the stack_cups
-  // example (StackCupsTest) were refused at step 1 (r_upper_arm_link within the margin of
-  // the table at the start of the move), and 6 of 12 benchmark tasks: docs/safety.md has
-  // the examples and the 12 tasks with it on against off.
-  ExecutorOptions executor;
+  // thickness); the executor adds every object landmark seen now. On by default here
+  // whenever the collision world is built (ExecutorOptions' own default is off, for
+  // callers without a scene): docs/safety.md has the examples and the 12 tasks with it
+  // on against off.
+  ExecutorOptions executor = [] {
+    ExecutorOptions e;
+    e.collision_aware = PBD_WITH_COLLISION != 0;
+    return e;
+  }();
   // Refine matched object landmarks with ICP (execution/icp_refiner.h, DESIGN.md
   // Execution step 3). Default true, because it measured at least as well as the boxes
   // perception finds now (the paper's behaviour): `pbd trial` of

@@ -314,8 +314,8 @@ Status buildBench(const sim::World& scene, const PipelineBenchOptions& options, 
   // Real time, so that the motion stopped after its first point has hardly begun.
   ro.robot.real_time_factor = 1.0;
   ro.robot.gripper_motion_time = 0.0;
-  // The executor below is the bench's own, without a collision scene: unchecked, as `pbd serve`
-  // plans by default (ServeStackOptions::collision_check), which is what this bench times.
+  // The executor below is the bench's own, without a collision scene (the checked planning's
+  // cost is bench/safety_bench.cpp's to measure): unchecked.
   ro.executor.collision_aware = false;
   if (Status s = apps::SimRig::create(scene, ro, &b->rig); !s) return Status::Error("simulated PR2: " + s.message());
   apps::SimRig& rig = *b->rig;

@@ -14,10 +14,11 @@
 // median of `checked` less the median of `off`.
 //
 // --tasks N: the 12 tasks of the paper (apps/benchmark_tasks.h, its default physics,
-// box landmarks), N situations each from seed 1, with checking on and then off, the
+// box landmarks), N situations each from --seed (default 1), with checking on and then off, the
 // same options otherwise, in one run: successes per task side by side.
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -132,11 +133,12 @@ int run(int reps, bool json_out) {
   return 0;
 }
 
-int runTasks(int situations, bool json_out) {
+int runTasks(int situations, std::uint64_t seed, bool json_out) {
   std::array<apps::TaskBenchmarkResult, 2> results;  // 0: checking on, 1: off
   for (int c = 0; c < 2; ++c) {
     apps::TaskBenchmarkOptions o;
     o.situations = situations;
+    o.seed = seed;
     o.modes = {apps::LandmarkMode::kBox};
     o.rig.physics = apps::contactPhysicsIfBuilt();
     o.rig.executor.collision_aware = c == 0;
@@ -150,6 +152,7 @@ int runTasks(int situations, bool json_out) {
   if (json_out) {
     nlohmann::json j;
     j["situations"] = situations;
+    j["seed"] = seed;
     j["physics"] = results[0].physics;
     j["checked_successes"] = on.total_successes;
     j["unchecked_successes"] = off.total_successes;
@@ -185,6 +188,8 @@ int main(int argc, char** argv) {
   app.add_option("--reps", reps, "Repetitions per configuration (default 20)")->check(CLI::Range(1, 10000));
   app.add_option("--tasks", tasks, "Instead: the 12 tasks with checking on and off, this many situations each");
   app.add_flag("--json", json, "JSON report");
+  std::uint64_t seed = 1;
+  app.add_option("--seed", seed, "With --tasks: the variation seed of the first situation (default 1, development)");
   CLI11_PARSE(app, argc, argv);
-  return tasks > 0 ? pbd::runTasks(tasks, json) : pbd::run(reps, json);
+  return tasks > 0 ? pbd::runTasks(tasks, seed, json) : pbd::run(reps, json);
 }

@@ -25,11 +25,28 @@ double segmentBoxDistance(const Landmark& l, const Eigen::Vector3d& a, const Eig
   return best;
 }
 
-// The tool point of an arm state at demonstration, in the base frame.
+// A point of the hand, tool_offset along the wrist frame's x axis (0: the wrist itself),
+// of an arm state at demonstration, in the base frame.
 Eigen::Vector3d toolPoint(const Action& action, const ArmState& state, double tool_offset) {
   const Landmark* frame = findLandmark(action, state.frame);
   const Pose absolute = (frame ? frame->pose : Pose::Identity()) * state.pose;
   return absolute * Eigen::Vector3d(tool_offset, 0, 0);
+}
+
+// Whether the move of the tool point from `from` to `tool` (wrist at `wrist` at its end)
+// pushes `object`: it ends at the object's face (within `within` of its recorded box,
+// or inside it, where the pushed object no longer is), coming from farther away, with
+// the fingertips leading: the hand's axis (wrist to tool point) not turned back against
+// the motion (cosine >= -0.25, about 104 degrees: a hand pointing down and moving
+// sideways, the shipped pushes, is at 90). A hand sweeping on past an object, or the
+// wrist and forearm dragged into it behind the fingertips, is not a push.
+bool pushes(const Landmark& object, const Eigen::Vector3d& from, const Eigen::Vector3d& tool, const Eigen::Vector3d& wrist,
+            double within) {
+  const double end = boxDistance(object, tool);
+  const Eigen::Vector3d motion = tool - from, hand = tool - wrist;
+  if (motion.norm() < 1e-9 || hand.norm() < 1e-9) return false;
+  const bool leading = motion.normalized().dot(hand.normalized()) >= -0.25;
+  return end <= within && boxDistance(object, from) > end && leading;
 }
 
 // The object landmark nearest the segment a-b within `within`, or nullptr.
@@ -41,6 +58,22 @@ const Landmark* nearestObject(const Action& action, const Eigen::Vector3d& a, co
     if (const double d = segmentBoxDistance(l, a, b); d <= best_d) best_d = d, best = &l;
   }
   return best;
+}
+
+// Height of the lowest point of the landmark's recorded box, in the base frame.
+double boxBottom(const Landmark& l) {
+  const Eigen::Matrix3d R = l.pose.linear();
+  return l.pose.translation().z() - 0.5 * R.row(2).cwiseAbs().dot(l.dimensions);
+}
+
+// Whether the object stands on the table: its box's bottom within `within` of the lowest
+// bottom of the action's objects (the table top as the demonstration saw it; an object
+// standing on another one is higher by the other's height).
+bool standsOnTable(const Action& action, const Landmark& object, double within) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const auto& l : action.landmarks)
+    if (l.type == LandmarkType::kObject) lowest = std::min(lowest, boxBottom(l));
+  return boxBottom(object) <= lowest + within;
 }
 
 void add(std::vector<std::string>* names, const std::string& name) {
@@ -65,13 +98,17 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
                                    ? frame
                                    : nearestObject(action, tool, tool, options.contact_distance);
       if (object) add(&names, object->name);
+      // A grasp or release low on an object standing on the table brings the fingertips
+      // to the table top (task 01's sponge from the top: within the 1 cm margin of it).
+      if (object && standsOnTable(action, *object, options.contact_distance)) add(&names, kTableContact);
       holding = state.gripper == GripperState::kClosed && object;
       pushing.clear();
     } else if (!holding) {
       const bool goes_on = !pushing.empty() && std::abs(tool.z() - from.z()) <= options.contact_distance;
       if (!goes_on) pushing.clear();
       if (pushing.empty()) {
-        if (const Landmark* object = nearestObject(action, from, tool, options.contact_distance)) {
+        const Landmark* object = nearestObject(action, from, tool, options.contact_distance);
+        if (object && pushes(*object, from, tool, toolPoint(action, state, 0.0), options.contact_distance)) {
           pushing = object->name;
           // The push starts at the previous keyframe: the hand stands against the object
           // there, at the push's height just above the table (the push example's fingertips

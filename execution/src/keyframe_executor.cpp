@@ -56,6 +56,8 @@ bool ExecutorOptions::IsValid(std::string* error) const {
     return optionInvalid(error, "arrival_tolerance must be positive and finite");
   if (!(collision_margin >= 0.0 && collision_margin < 0.2))
     return optionInvalid(error, "collision_margin must be in [0, 0.2) m");
+  if (!(collision_arm_margin >= 0.0 && collision_arm_margin < 0.2))
+    return optionInvalid(error, "collision_arm_margin must be in [0, 0.2) m");
   if (collision_solutions_to_compare < 1)
     return optionInvalid(error, "collision_solutions_to_compare must be at least 1");
   if (!(path_step > 0.0) || !std::isfinite(path_step) || (collision_margin > 0 && path_step > 2.0 * collision_margin + 1e-12))

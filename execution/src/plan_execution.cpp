@@ -221,7 +221,37 @@ struct CollisionScene {
 #endif
 };
 
+#if PBD_WITH_COLLISION
+// The joints of an arm chain at q, by name (for CollisionWorld::setJointPositions).
+std::map<std::string, double> armJoints(const ArmKinematics& arm, const Eigen::VectorXd& q) {
+  std::map<std::string, double> joints;
+  const auto& names = arm.chain->jointNames();
+  for (std::size_t j = 0; j < names.size() && static_cast<Eigen::Index>(j) < q.size(); ++j)
+    joints[names[j]] = q[static_cast<Eigen::Index>(j)];
+  return joints;
+}
+
+// The start is where the robot stands: what each arm is within the margin of there (an
+// elbow resting near the table edge, docs/safety.md) needs only the clearance it has
+// there, for the whole action; anything nearer or new keeps the margin.
+Status keepStartContacts(const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
+                         CollisionScene* scene) {
+  for (Arm arm : kArms)
+    if (Status s = scene->world->setJointPositions(armJoints(arms[idx(arm)], start[idx(arm)])); !s)
+      return Status::Error("collision scene: " + s.message());
+  for (Arm arm : kArms) {
+    planning::ArmCollisionChecker& checker = *scene->checkers[idx(arm)];
+    std::vector<planning::StartContact> kept = checker.marginContacts(start[idx(arm)]);
+    // A cached IK solution holds only for the same kept pairs (the IK cache key).
+    for (const auto& c : kept) scene->values.push_back(c.distance + static_cast<double>(std::hash<std::string>{}(c.arm_link + c.other) % 1000));
+    checker.setKeptContacts(std::move(kept));
+  }
+  return Status::Ok();
+}
+#endif
+
 Status buildCollisionScene(const Action& action, const std::vector<Landmark>& seen,
+                           const std::array<Eigen::VectorXd, 2>& start,
                            const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options,
                            const PlanningContext& context, const ExecutionPlan& out, CollisionScene* scene,
                            ExecutionFailure* failure) {
@@ -231,6 +261,7 @@ Status buildCollisionScene(const Action& action, const std::vector<Landmark>& se
   const ExecutionWorld& w = *context.world;
   planning::CollisionOptions co;
   co.margin = options.collision_margin;
+  co.arm_margin = std::min(options.collision_arm_margin, options.collision_margin);
   scene->world = std::make_unique<planning::CollisionWorld>(*w.robot, co);
   if (Status s = scene->world->setJointPositions(w.joint_positions); !s)
     return refuse(bad_scene, "collision scene: " + s.message(), failure);
@@ -252,12 +283,17 @@ Status buildCollisionScene(const Action& action, const std::vector<Landmark>& se
     for (int i = 0; i < 3; ++i) scene->values.push_back(l.dimensions[i]);
   }
   scene->values.push_back(options.collision_margin);
+  scene->values.push_back(co.arm_margin);
   std::map<std::string, std::string> matched;  // action landmark -> seen landmark
   for (const auto& p : out.registration.pairs) matched[p.action_name] = p.seen_name;
   const bool has_table = std::any_of(w.obstacles.begin(), w.obstacles.end(),
                                      [](const ObstacleBox& o) { return o.name == kTableContact; });
   for (Arm arm : kArms) {
     scene->checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*scene->world, *arms[idx(arm)].chain);
+    std::vector<std::string> other_links;
+    for (const auto& shape : arms[idx(arm == Arm::kRight ? Arm::kLeft : Arm::kRight)].chain->attachedShapes())
+      other_links.push_back(shape.link);
+    scene->checkers[idx(arm)]->setOtherArmLinks(other_links);
     // The gripper is taken to start open unless the first step's arm state says it
     // already holds something (closed before and at step 1).
     scene->held[idx(arm)] = heldObjects(action, arm, seen, matched, out.targets, action.steps.front().arm(arm).gripper);
@@ -276,11 +312,25 @@ Status buildCollisionScene(const Action& action, const std::vector<Landmark>& se
       scene->allowed[idx(arm)].push_back(std::move(allowed));
     }
   }
+  if (Status s = keepStartContacts(start, arms, scene); !s) return refuse(bad_scene, s.message(), failure);
 #else
-  (void)action, (void)seen, (void)arms, (void)options, (void)context, (void)out, (void)scene, (void)failure;
+  (void)start, (void)action, (void)seen, (void)arms, (void)options, (void)context, (void)out, (void)scene, (void)failure;
 #endif
   return Status::Ok();
 }
+
+#if PBD_WITH_COLLISION
+// What a step or move may touch, given to a checker: the table by the hand only (a grasp
+// low on an object standing on it, or a push, brings the fingertips to the table top,
+// never the forearm or the elbow), every other allowed name by the whole arm.
+void allowContacts(planning::ArmCollisionChecker& checker, const std::vector<std::string>& allowed) {
+  const std::string table = std::string("obstacle ") + kTableContact;
+  std::vector<std::string> whole_arm, hand;
+  for (const auto& name : allowed) (name == table ? hand : whole_arm).push_back(name);
+  checker.setIgnoredObjects(whole_arm);
+  checker.setHandOnlyObjects(hand);
+}
+#endif
 
 // One step and arm of step 4: its target in the chain frame, the IK call (collision-free
 // when the scene is), and the cache key's scene signature.
@@ -315,7 +365,7 @@ Status prepareQuery(std::size_t k, Arm arm, const std::array<Eigen::VectorXd, 2>
     query->held = scene.held[idx(arm)][k];
     planning::ArmCollisionChecker& checker = *scene.checkers[idx(arm)];
     const std::vector<std::string>& allowed = scene.allowed[idx(arm)][k];
-    checker.setIgnoredObjects(allowed);
+    allowContacts(checker, allowed);
     std::vector<double> v = scene.values;
     for (int j = 0; j < seed[idx(other)].size(); ++j) v.push_back(seed[idx(other)][j]);
     std::string allowed_text;
@@ -618,7 +668,8 @@ struct PathCheckers {
   std::array<Eigen::VectorXd, 2> reach;
 };
 
-PathCheckers makePathCheckers(const std::array<ArmKinematics, 2>& arms, const CollisionScene& scene) {
+PathCheckers makePathCheckers(const std::array<Eigen::VectorXd, 2>& start, const std::array<ArmKinematics, 2>& arms,
+                              const CollisionScene& scene) {
   PathCheckers p;
   for (Arm arm : kArms) {
     const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
@@ -627,6 +678,12 @@ PathCheckers makePathCheckers(const std::array<ArmKinematics, 2>& arms, const Co
     p.checkers[idx(arm)] = std::make_unique<planning::ArmCollisionChecker>(*scene.world, *arms[idx(arm)].chain);
     p.checkers[idx(arm)]->setExcludedLinks(other_links);
     p.reach[idx(arm)] = planning::jointReach(*arms[idx(arm)].chain);
+  }
+  // The pairs of the start (keepStartContacts), the arms' own pair included.
+  for (int a = 0; a < 2; ++a) {
+    auto& checker = *p.checkers[static_cast<std::size_t>(a)];
+    checker.setKeptContacts(checker.marginContacts(start[static_cast<std::size_t>(a)], a == 0 ? p.checkers[1].get() : nullptr,
+                                                   a == 0 ? &start[1] : nullptr));
   }
   return p;
 }
@@ -653,7 +710,7 @@ SegmentCheck checkMove(std::size_t k, const ExecutorOptions& options, const Coll
   SegmentCheck check;
   check.step = static_cast<int>(k);
   check.allowed = allowedOnMove(scene, k);
-  for (int a = 0; a < 2; ++a) p.checkers[static_cast<std::size_t>(a)]->setIgnoredObjects(check.allowed[static_cast<std::size_t>(a)]);
+  for (int a = 0; a < 2; ++a) allowContacts(*p.checkers[static_cast<std::size_t>(a)], check.allowed[static_cast<std::size_t>(a)]);
   const int first = stepKeyframe(plan, static_cast<int>(k) - 1), last = stepKeyframe(plan, static_cast<int>(k));
   planning::PathCheckOptions po;
   po.max_point_step = options.path_step;
@@ -739,7 +796,7 @@ double liftStep(std::size_t k, int arm_index, const std::array<Eigen::VectorXd, 
   const Arm arm = arm_index == 0 ? Arm::kRight : Arm::kLeft;
   if (options.path_lifts.empty() || followsMotion(*out, k)) return 0.0;
   // The lifted keyframes lie on the move: they may touch what the move may.
-  scene.checkers[idx(arm)]->setIgnoredObjects(allowedOnMove(scene, k)[idx(arm)]);
+  allowContacts(*scene.checkers[idx(arm)], allowedOnMove(scene, k)[idx(arm)]);
   planning::IkSolver solver(*arms[idx(arm)].chain, options.ik);
   const ArmPair from = k == 0 ? start : out->configurations[k - 1], to = out->configurations[k];
   const ExecutionPlan before = *out;
@@ -799,7 +856,7 @@ bool replanStep(std::size_t k, int arm_index, const Action& action, const std::a
   const Arm other = arm == Arm::kRight ? Arm::kLeft : Arm::kRight;
   if (!placeOtherArm(arm, out->configurations[k][idx(other)], arms, scene)) return false;
   planning::ArmCollisionChecker& checker = *scene.checkers[idx(arm)];
-  checker.setIgnoredObjects(scene.allowed[idx(arm)][k]);
+  allowContacts(checker, scene.allowed[idx(arm)][k]);
   planning::IkOptions ik = options.ik;
   ik.solutions_to_compare = std::max(ik.solutions_to_compare, options.collision_solutions_to_compare);
   planning::IkSolver solver(chain, ik);
@@ -835,7 +892,7 @@ Status checkPaths(const Action& action, const std::array<Eigen::VectorXd, 2>& st
   out->lifted.assign(action.steps.size(), {});
 #if PBD_WITH_COLLISION
   if (!options.collision_aware || !options.check_paths) return Status::Ok();
-  PathCheckers p = makePathCheckers(arms, scene);
+  PathCheckers p = makePathCheckers(start, arms, scene);
   for (std::size_t k = 0; k < action.steps.size(); ++k) {
     SegmentCheck check = checkMove(k, options, scene, p, *out);
     if (check.outcome == SegmentCheck::Outcome::kCollides) {
@@ -889,7 +946,7 @@ Status planAsGiven(const Action& action, const std::vector<Landmark>& seen, cons
   absoluteTargets(action, &out);
   out.contacts = deriveIntendedContacts(action, options.contacts);
   CollisionScene scene;
-  if (Status s = buildCollisionScene(action, seen, arms, options, context, out, &scene, failure); !s) return s;
+  if (Status s = buildCollisionScene(action, seen, start, arms, options, context, out, &scene, failure); !s) return s;
   if (Status s = solveSteps(action, start, arms, options, context, not_found, scene, &out, failure); !s) return s;
   if (Status s = solveMotions(action, start, arms, options, context, scene, &out, failure); !s) return s;
   // A partial plan with an unreachable step has nothing to time.

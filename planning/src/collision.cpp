@@ -35,6 +35,7 @@ bool CollisionOptions::IsValid(std::string* error) const {
   if (!(activation_distance > 0) || !std::isfinite(activation_distance))
     return fail("activation_distance must be positive and finite");
   if (!(push >= 0) || !std::isfinite(push)) return fail("push must be >= 0 and finite");
+  if (!(arm_margin >= 0 && arm_margin <= margin)) return fail("arm_margin must be in [0, margin]");
   return true;
 }
 
@@ -64,6 +65,8 @@ struct Item {
   ItemKind kind;
   std::string name;  // object name, "octomap", or the robot link
   std::unique_ptr<fcl::CollisionObjectd> object;
+  bool hand_may_touch = false;  // setHandOnlyObjects: the hand's shapes ignore it
+  bool other_arm = false;       // a link of the other arm (setOtherArmLinks): arm_margin
 };
 
 // Distance between two AABBs (0 when they overlap).
@@ -71,6 +74,22 @@ double aabbDistance(const fcl::AABBd& a, const fcl::AABBd& b) {
   Eigen::Vector3d gap = Eigen::Vector3d::Zero();
   for (int i = 0; i < 3; ++i) gap[i] = std::max({0.0, a.min_[i] - b.max_[i], b.min_[i] - a.max_[i]});
   return gap.norm();
+}
+
+// Signed distance between two placed objects (m; negative: the deepest penetration of
+// their contacts, as FCL's signed distance is not exact once they intersect).
+double pairSignedDistance(fcl::CollisionObjectd& a, fcl::CollisionObjectd& b) {
+  fcl::DistanceRequestd dreq;
+  dreq.enable_signed_distance = true;
+  fcl::DistanceResultd dres;
+  const double d = fcl::distance(&a, &b, dreq, dres);
+  if (d > 0.0) return d;
+  fcl::CollisionRequestd creq(8, true);
+  fcl::CollisionResultd cres;
+  fcl::collide(&a, &b, creq, cres);
+  double depth = 0.0;
+  for (std::size_t i = 0; i < cres.numContacts(); ++i) depth = std::max(depth, cres.getContact(i).penetration_depth);
+  return -depth;
 }
 
 // Signed distance from point c (world frame) to primitive s placed at T (world frame),
@@ -322,6 +341,7 @@ struct ArmCollisionChecker::Impl {
     Pose offset;
     std::string link;
     bool skip_body;  // mounted on the body: not checked against it
+    bool hand;       // after the chain's last joint (setHandOnlyObjects)
     CollisionShape shape;
     std::unique_ptr<fcl::CollisionObjectd> real, with_margin;
   };
@@ -334,8 +354,27 @@ struct ArmCollisionChecker::Impl {
   std::vector<Item> items;
   unsigned long built_version = 0;
   std::vector<std::string> ignored;
+  std::vector<std::string> hand_only;
+  std::vector<std::string> other_arm_links;
   std::vector<std::string> excluded_links;
   Pose root_base = Pose::Identity();
+  // setStartContacts: the tolerated pairs, whether each was met by the current call.
+  mutable std::vector<StartContact> start_contacts;
+  mutable std::vector<bool> start_met;
+  double depth_tolerance = 1e-3;
+  // setKeptContacts: the pairs of the action's start, each with its least distance.
+  std::vector<StartContact> kept_contacts;
+  double kept_tolerance = 1e-3;
+  const StartContact* findKept(const std::string& link, const std::string& other, bool other_arm) const {
+    for (const auto& c : kept_contacts)
+      if (c.other_arm == other_arm && c.arm_link == link && c.other == other) return &c;
+    return nullptr;
+  }
+  // How much nearer than the margin a kept pair may come (0 for every other pair).
+  double keptCredit(const std::string& link, const std::string& other, double margin) const {
+    const StartContact* c = findKept(link, other, false);
+    return c ? std::max(0.0, margin - (c->distance - kept_tolerance)) : 0.0;
+  }
 
   void build() {
     if (built_version == world.version()) return;
@@ -353,14 +392,17 @@ struct ArmCollisionChecker::Impl {
         if (!g) continue;
         auto obj = std::make_unique<fcl::CollisionObjectd>(g, T * shape.origin);
         obj->computeAABB();
-        items.push_back({ItemKind::kBody, link.name, std::move(obj)});
+        const bool other_arm =
+            std::find(other_arm_links.begin(), other_arm_links.end(), link.name) != other_arm_links.end();
+        items.push_back({ItemKind::kBody, link.name, std::move(obj), false, other_arm});
       }
     }
     for (const auto& o : world.impl_->objects) {
       if (std::find(ignored.begin(), ignored.end(), o.name) != ignored.end()) continue;
       auto obj = std::make_unique<fcl::CollisionObjectd>(makeGeometry(o.shape, 0.0), o.shape.origin);
       obj->computeAABB();
-      items.push_back({ItemKind::kObject, o.name, std::move(obj)});
+      const bool hand_may_touch = std::find(hand_only.begin(), hand_only.end(), o.name) != hand_only.end();
+      items.push_back({ItemKind::kObject, o.name, std::move(obj), hand_may_touch});
     }
     if (world.impl_->octree) {
       auto g = std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(world.impl_->octree));
@@ -407,7 +449,9 @@ struct ArmCollisionChecker::Impl {
     obj.computeAABB();
   }
 
-  bool relevant(const ArmShape& s, const Item& item) const { return !(s.skip_body && item.kind == ItemKind::kBody); }
+  bool relevant(const ArmShape& s, const Item& item) const {
+    return !(s.skip_body && item.kind == ItemKind::kBody) && !(s.hand && item.hand_may_touch);
+  }
 
   // Whether anything's bounding box comes within `horizon` of the placed shape's: only
   // then is the exact distance worth computing (a cheap, conservative activation test).
@@ -417,7 +461,50 @@ struct ArmCollisionChecker::Impl {
     return false;
   }
 
-  // Does shape geometry `obj` (placed) touch anything?
+  // Signed distance of arm shape s (its real shape placed) to one item of the world.
+  double itemDistance(const ArmShape& s, const Item& item) const {
+    if (item.kind != ItemKind::kOctree) return pairSignedDistance(*s.real, *item.object);
+    Eigen::Vector3d p, n;
+    return voxelDistance(s, s.real->getTransform(), 1.0, &p, &n);
+  }
+
+  // Whether a pair found within the margin is a start contact that has not gone deeper
+  // (setStartContacts); `distance` computes its signed distance now, when listed.
+  template <typename Distance>
+  bool tolerated(const std::string& link, const std::string& other, bool other_arm, Distance distance) const {
+    if (const StartContact* kept = findKept(link, other, other_arm))
+      if (distance() >= kept->distance - kept_tolerance) return true;
+    for (std::size_t i = 0; i < start_contacts.size(); ++i) {
+      StartContact& c = start_contacts[i];
+      if (c.other_arm != other_arm || c.arm_link != link || c.other != other) continue;
+      start_met[i] = true;
+      const double d = distance();
+      if (d < c.distance - depth_tolerance) return false;
+      c.distance = std::max(c.distance, d);
+      return true;
+    }
+    return false;
+  }
+
+  // Whether a pair of this arm's shape and the other arm's found within the margin keeps
+  // the arms' own clearance (CollisionOptions::arm_margin).
+  bool armsClear(const ArmShape& s, const Item& item) const {
+    place(s, *s.real);
+    return pairSignedDistance(*s.real, *item.object) >= world.options().arm_margin;
+  }
+
+  // Before a call that checks one kind of pair (world or arms): no listed pair met yet.
+  void beginStartContacts() const { start_met.assign(start_contacts.size(), false); }
+  // After such a call found no hit: the pairs of that kind not met have left the margin.
+  void dropLeftStartContacts(bool other_arm) const {
+    std::vector<StartContact> kept;
+    for (std::size_t i = 0; i < start_contacts.size(); ++i)
+      if (start_contacts[i].other_arm != other_arm || start_met[i]) kept.push_back(start_contacts[i]);
+    start_contacts = std::move(kept);
+  }
+
+  // Does shape geometry `obj` (placed) touch anything? Start contacts that keep their
+  // depth do not count (setStartContacts).
   bool touches(const ArmShape& s, fcl::CollisionObjectd& obj, CollisionPair* pair) const {
     fcl::CollisionRequestd req;
     for (const auto& item : items) {
@@ -425,6 +512,13 @@ struct ArmCollisionChecker::Impl {
       if (!obj.getAABB().overlap(item.object->getAABB())) continue;
       fcl::CollisionResultd res;
       if (fcl::collide(&obj, item.object.get(), req, res) > 0) {
+        if (&obj == s.with_margin.get() && item.other_arm && armsClear(s, item)) continue;
+        if (&obj == s.with_margin.get() && !(start_contacts.empty() && kept_contacts.empty()) &&
+            tolerated(s.link, item.name, false, [&] {
+              place(s, *s.real);
+              return itemDistance(s, item);
+            }))
+          continue;
         if (pair) *pair = {s.link, item.name};
         return true;
       }
@@ -453,11 +547,18 @@ struct ArmCollisionChecker::Impl {
       if (!relevant(s, item) || item.kind == ItemKind::kOctree) continue;
       if (aabbDistance(obj.getAABB(), item.object->getAABB()) >= best) continue;
       fcl::DistanceResultd dres;
-      const double d = fcl::distance(&obj, item.object.get(), dreq, dres);
-      if (d <= 0.0) {
+      // The other arm needs only arm_margin; a kept pair of the action's start only what
+      // it had there: each counts as farther by what it may come nearer than the margin.
+      const double margin = world.options().margin;
+      const double credit = (item.other_arm ? margin - world.options().arm_margin : 0.0) +
+                            (kept_contacts.empty() ? 0.0 : keptCredit(s.link, item.name, margin));
+      const double raw = fcl::distance(&obj, item.object.get(), dreq, dres);
+      if (raw <= 0.0 && credit == 0.0) {
         penetrating = true;
         break;
       }
+      // A kept pair of the action's start counts as farther by what it may come nearer.
+      const double d = raw + credit;  // credit >= 0
       if (d < best) {
         best = d;
         *point = dres.nearest_points[0];
@@ -502,6 +603,7 @@ ArmCollisionChecker::ArmCollisionChecker(const CollisionWorld& world, const Chai
     shape.link = s.link;
     // The two links nearest the base (on the PR2: shoulder pan and lift) sit on the body.
     shape.skip_body = s.frame <= 1;
+    shape.hand = s.frame == chain.numJoints() - 1;
     shape.shape = s.shape;
     shape.real = std::make_unique<fcl::CollisionObjectd>(g);
     shape.with_margin = std::make_unique<fcl::CollisionObjectd>(makeGeometry(s.shape, m));
@@ -518,6 +620,18 @@ void ArmCollisionChecker::setIgnoredObject(const std::string& name) {
 void ArmCollisionChecker::setIgnoredObjects(const std::vector<std::string>& names) {
   if (names == impl_->ignored) return;  // the view stays valid
   impl_->ignored = names;
+  impl_->built_version = 0;
+}
+
+void ArmCollisionChecker::setHandOnlyObjects(const std::vector<std::string>& names) {
+  if (names == impl_->hand_only) return;
+  impl_->hand_only = names;
+  impl_->built_version = 0;
+}
+
+void ArmCollisionChecker::setOtherArmLinks(const std::vector<std::string>& links) {
+  if (links == impl_->other_arm_links) return;
+  impl_->other_arm_links = links;
   impl_->built_version = 0;
 }
 
@@ -583,13 +697,62 @@ bool ArmCollisionChecker::inCollision(const Eigen::VectorXd& q, bool with_margin
   Impl& s = *impl_;
   s.build();
   forwardKinematics(s.chain, s.data, q);
+  s.beginStartContacts();
   for (auto& shape : s.shapes) {
     fcl::CollisionObjectd& obj = with_margin ? *shape.with_margin : *shape.real;
     s.place(shape, obj);
     if (s.touches(shape, obj, pair)) return true;
   }
+  if (with_margin) s.dropLeftStartContacts(/*other_arm=*/false);
   return false;
 }
+
+std::vector<StartContact> ArmCollisionChecker::marginContacts(const Eigen::VectorXd& q, ArmCollisionChecker* other,
+                                                              const Eigen::VectorXd* q_other) {
+  Impl& s = *impl_;
+  s.build();
+  forwardKinematics(s.chain, s.data, q);
+  std::vector<StartContact> found;
+  fcl::CollisionRequestd req;
+  for (auto& shape : s.shapes) {
+    s.place(shape, *shape.with_margin);
+    s.place(shape, *shape.real);
+    for (const auto& item : s.items) {
+      if (!s.relevant(shape, item) || !shape.with_margin->getAABB().overlap(item.object->getAABB())) continue;
+      fcl::CollisionResultd res;
+      if (fcl::collide(shape.with_margin.get(), item.object.get(), req, res) == 0) continue;
+      const double d = s.itemDistance(shape, item);
+      if (!item.other_arm || d < s.world.options().arm_margin) found.push_back({shape.link, item.name, false, d});
+    }
+  }
+  if (!other || !q_other) return found;
+  Impl& b = *other->impl_;
+  b.build();
+  forwardKinematics(b.chain, b.data, *q_other);
+  for (auto& theirs : b.shapes) b.place(theirs, *theirs.real);
+  for (auto& shape : s.shapes)
+    for (auto& theirs : b.shapes) {
+      if (!shape.with_margin->getAABB().overlap(theirs.real->getAABB())) continue;
+      fcl::CollisionResultd res;
+      if (fcl::collide(shape.with_margin.get(), theirs.real.get(), req, res) == 0) continue;
+      const double d = pairSignedDistance(*shape.real, *theirs.real);
+      if (d < s.world.options().arm_margin) found.push_back({shape.link, theirs.link, true, d});
+    }
+  return found;
+}
+
+void ArmCollisionChecker::setKeptContacts(std::vector<StartContact> contacts, double depth_tolerance) {
+  impl_->kept_contacts = std::move(contacts);
+  impl_->kept_tolerance = depth_tolerance;
+}
+
+void ArmCollisionChecker::setStartContacts(std::vector<StartContact> contacts, double depth_tolerance) {
+  impl_->start_contacts = std::move(contacts);
+  impl_->start_met.assign(impl_->start_contacts.size(), false);
+  impl_->depth_tolerance = depth_tolerance;
+}
+
+const std::vector<StartContact>& ArmCollisionChecker::startContacts() const { return impl_->start_contacts; }
 
 bool ArmCollisionChecker::armsTouch(const Eigen::VectorXd& q, ArmCollisionChecker& other,
                                     const Eigen::VectorXd& q_other, bool with_margin, CollisionPair* pair) {
@@ -601,6 +764,7 @@ bool ArmCollisionChecker::armsTouch(const Eigen::VectorXd& q, ArmCollisionChecke
   forwardKinematics(b.chain, b.data, q_other);
   for (auto& shape : b.shapes) b.place(shape, *shape.real);
   fcl::CollisionRequestd req;
+  a.beginStartContacts();
   for (auto& shape : a.shapes) {
     fcl::CollisionObjectd& obj = with_margin ? *shape.with_margin : *shape.real;
     a.place(shape, obj);
@@ -608,11 +772,20 @@ bool ArmCollisionChecker::armsTouch(const Eigen::VectorXd& q, ArmCollisionChecke
       if (!obj.getAABB().overlap(theirs.real->getAABB())) continue;
       fcl::CollisionResultd res;
       if (fcl::collide(&obj, theirs.real.get(), req, res) > 0) {
+        if (with_margin) a.place(shape, *shape.real);
+        if (with_margin && pairSignedDistance(*shape.real, *theirs.real) >= a.world.options().arm_margin) continue;
+        if (with_margin && !(a.start_contacts.empty() && a.kept_contacts.empty()) &&
+            a.tolerated(shape.link, theirs.link, true, [&] {
+              a.place(shape, *shape.real);
+              return pairSignedDistance(*shape.real, *theirs.real);
+            }))
+          continue;
         if (pair) *pair = {shape.link, theirs.link};
         return true;
       }
     }
   }
+  if (with_margin) a.dropLeftStartContacts(/*other_arm=*/true);
   return false;
 }
 
@@ -635,6 +808,25 @@ double ArmCollisionChecker::minimumDistance(const Eigen::VectorXd& q, std::strin
   return best;
 }
 
+// The first pair within the margin at q and how near, for a refusal: "r_forearm_link and
+// cup 4, 6.2 mm apart" (negative: "intersecting by").
+void nearestPair(ArmCollisionChecker& checker, const Eigen::VectorXd& q, std::string* what) {
+  CollisionPair pair;
+  if (!checker.inCollision(q, /*with_margin=*/true, &pair)) return;
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& c : checker.marginContacts(q))
+    if (c.arm_link == pair.arm_link && c.other == pair.other) d = std::min(d, c.distance);
+  std::ostringstream text;
+  text << pair.text();
+  if (std::isfinite(d)) {
+    text.setf(std::ios::fixed);
+    text.precision(1);
+    if (d >= 0) text << ", " << 1000 * d << " mm apart";
+    else text << ", intersecting by " << -1000 * d << " mm";
+  }
+  *what = text.str();
+}
+
 // Share of the budget for phase 1 of solveCollisionFree.
 constexpr double kAcceptancePhaseShare = 0.2;
 
@@ -652,7 +844,7 @@ IkResult solveCollisionFree(IkSolver& solver, ArmCollisionChecker& checker, cons
   if (plain.reason == IkFailure::kOutOfReach || plain.reason == IkFailure::kInvalidInput) return plain;
   // Otherwise phase 1 either reached the pose only in collision, or ran out of its share.
   std::string what;
-  if (plain.reason == IkFailure::kCollision) checker.inCollision(plain.q, /*with_margin=*/true, &what);
+  if (plain.reason == IkFailure::kCollision) nearestPair(checker, plain.q, &what);
 
   // Phase 2: the clearance kept inside the optimization (SLSQP), from the pose-reaching
   // configuration phase 1 found (the optimizer then moves along the arm's redundancy to
@@ -670,7 +862,7 @@ IkResult solveCollisionFree(IkSolver& solver, ArmCollisionChecker& checker, cons
   }
   if (r.reason == IkFailure::kCollision || plain.reason == IkFailure::kCollision) {
     r.reason = IkFailure::kCollision;
-    if (what.empty()) checker.inCollision(r.q, /*with_margin=*/true, &what);
+    if (what.empty()) nearestPair(checker, r.q, &what);
     r.message = "every configuration found for the pose is closer than the margin to something (first: " +
                 (what.empty() ? std::string("?") : what) + "); " + r.message;
   }

@@ -19,6 +19,11 @@ double boundingRadius(const CollisionShape& s) {
   return 0.0;
 }
 
+// How much deeper a contact of the start may get along the move (m): FCL's distances of
+// boxes carry about a tenth of a millimetre of numerical noise, and a hand sliding along
+// the table at the start's height must not be refused for it.
+constexpr double kStartDepthTolerance = 1e-3;
+
 }  // namespace
 
 bool PathCheckOptions::IsValid(std::string* error) const {
@@ -79,12 +84,28 @@ PathCheckResult checkTwoArmPath(std::array<ArmCollisionChecker*, 2> checkers,
     result.outcome = PathOutcome::kTooLong;
     return result;
   }
+  // The start is where the arms are: what is within the margin there may stay, not go deeper.
+  struct StartContactsScope {
+    std::array<ArmCollisionChecker*, 2> checkers;
+    ~StartContactsScope() {
+      for (auto* c : checkers) c->setStartContacts({});
+    }
+  } scope{checkers};
+  for (int a = 0; a < 2; ++a) {
+    std::vector<StartContact> at_start =
+        checkers[a]->marginContacts(from[a], a == 0 ? checkers[1] : nullptr, a == 0 ? &from[1] : nullptr);
+    result.start_contacts += static_cast<int>(at_start.size());
+    checkers[a]->setStartContacts(std::move(at_start), kStartDepthTolerance);
+  }
+  // The arms' own pair at half the step (CollisionOptions::arm_margin: both arms move, so
+  // one's points move relative to the other's by up to twice a single arm's step).
   std::array<Eigen::VectorXd, 2> q;
-  for (int i = 1; i <= n; ++i) {
-    const double s = static_cast<double>(i) / n;
+  for (int half = 1; half <= 2 * n; ++half) {
+    const double s = static_cast<double>(half) / (2 * n);
     for (int a = 0; a < 2; ++a) q[a] = from[a] + s * delta[a];
-    ++result.samples;
-    for (int a = 0; a < 2; ++a)
+    const bool world_sample = half % 2 == 0;
+    if (world_sample) ++result.samples;
+    for (int a = 0; a < 2 && world_sample; ++a)
       if (checkers[a]->inCollision(q[a], /*with_margin=*/true, &result.pair)) {
         result.outcome = PathOutcome::kWorld;
         result.arm = a;

@@ -37,10 +37,23 @@ TEST(ContactIntent, AGraspMayTouchItsObjectAndNothingElseDoes) {
   const StepContacts c = deriveIntendedContacts(a);
   ASSERT_EQ(c.size(), 6u);
   EXPECT_EQ(c[0][0], Names{});          // the approach keeps the margin
-  EXPECT_EQ(c[1][0], Names{"sponge"});  // the grasp: the object under the fingers
+  // The grasp: the object under the fingers, and the table it stands on (the fingertips
+  // of a grasp low on it reach the table top).
+  EXPECT_EQ(c[1][0], (Names{"sponge", "table"}));
   EXPECT_EQ(c[2][0], Names{});          // carrying: the held object is the executor's to ignore
   EXPECT_EQ(c[4][0], Names{});          // a release far from every recorded object
   EXPECT_EQ(c[1][1], Names{});          // the left arm does nothing
+}
+
+TEST(ContactIntent, AGraspOfAnObjectStandingOnAnotherMayNotTouchTheTable) {
+  const GripperState closed = GripperState::kClosed;
+  Action a = withSteps({down({0.6, -0.3, 0.86}), down({0.6, -0.3, 0.80}, closed), down({0.6, -0.3, 0.95}, closed)});
+  // A 5 cm block on top of the sponge (its bottom at the sponge's top, 0.7675 m).
+  a.landmarks.push_back(makeObjectLandmark("block", makePose(0.6, -0.3, 0.7925), {0.05, 0.05, 0.05}));
+  a.steps[1].arm(Arm::kRight).frame = "block";
+  const StepContacts c = deriveIntendedContacts(a);
+  EXPECT_EQ(c[1][0], Names{"block"});
+  EXPECT_EQ(c[0][0], Names{});
 }
 
 TEST(ContactIntent, APushMayTouchItsObjectAndTheTableUntilTheHandLeaves) {
@@ -57,6 +70,21 @@ TEST(ContactIntent, APushMayTouchItsObjectAndTheTableUntilTheHandLeaves) {
   // The same moves 20 cm above the sponge touch nothing.
   const Action above = withSteps({down({0.6, -0.42, 0.95}), down({0.6, -0.32, 0.95}), down({0.6, -0.22, 0.95})});
   for (const auto& step : deriveIntendedContacts(above)) EXPECT_EQ(step[0], Names{});
+}
+
+TEST(ContactIntent, ALowSweepThroughAnObjectIsNotAPush) {
+  // Across the cup at its mid-height, on past it by 11 cm: a sweep, not a push.
+  const Action sweep = withSteps({down({0.6, 0.15, 0.77}), down({0.6, 0.45, 0.77})});
+  for (const auto& step : deriveIntendedContacts(sweep)) EXPECT_EQ(step[0], Names{});
+  // The same line stopping at the cup's near face is a push of it.
+  const Action push = withSteps({down({0.6, 0.15, 0.77}), down({0.6, 0.255, 0.77})});
+  EXPECT_EQ(deriveIntendedContacts(push)[1][0], (Names{"cup", "table"}));
+  // The same move with the hand pointing back against it (wrist x along -y, the wrist
+  // and forearm leading into the cup): not a push.
+  ArmState back_a = down({0.6, 0.15, 0.77}), back_b = down({0.6, 0.255, 0.77});
+  back_a.pose = makePose(0.6, 0.15 + 0.18, 0.77, 0, 0, -M_PI / 2);
+  back_b.pose = makePose(0.6, 0.255 + 0.18, 0.77, 0, 0, -M_PI / 2);
+  EXPECT_EQ(deriveIntendedContacts(withSteps({back_a, back_b}))[1][0], Names{});
 }
 
 TEST(ContactIntent, AnEditedListWinsAndDescribesItself) {

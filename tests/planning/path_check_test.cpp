@@ -91,5 +91,73 @@ TEST_F(PathCheckTest, AMoveThroughABoxIsFoundAndNamedAndAClearOneIsNot) {
   EXPECT_GE(clear.samples, pathSamples(reach[0], to - from, 0.01));
 }
 
+// The start is where the arm is: a hand resting 5 mm above a slab (within the 1 cm
+// margin) may rise from it, not go deeper; once it has left, coming back is refused.
+TEST_F(PathCheckTest, AStartWithinTheMarginMayBeLeftButNotDeepened) {
+  CollisionWorld world(robot_);
+  ASSERT_THAT(world.setJointPositions({{"l_shoulder_pan_joint", 1.4}}), IsOk());
+  Eigen::VectorXd from = Eigen::VectorXd::Zero(7);
+  from[1] = 0.3;  // the hand a little below the shoulder
+  ChainData at(right_);
+  forwardKinematics(right_, at, from);
+  const Pose tip = world.linkPose("torso_lift_link") * at.tip;
+  Pose slab = Pose::Identity();
+  slab.translation() = tip.translation() - Eigen::Vector3d(0, 0, 0.5);
+  ASSERT_THAT(world.addBox("slab", slab, Eigen::Vector3d(0.6, 0.6, 0.1)), IsOk());
+  ArmCollisionChecker r(world, right_), l(world, left_);
+  std::vector<std::string> left_links, right_links;
+  for (const auto& s : left_.attachedShapes()) left_links.push_back(s.link);
+  for (const auto& s : right_.attachedShapes()) right_links.push_back(s.link);
+  r.setExcludedLinks(left_links);
+  l.setExcludedLinks(right_links);
+  // Raise the slab until the arm is 5 mm above it, measured against the slab alone.
+  ArmCollisionChecker slab_only(world, right_);
+  std::vector<std::string> body;
+  for (const auto& link : robot_.links()) body.push_back(link.name);
+  slab_only.setExcludedLinks(body);
+  ASSERT_TRUE(r.marginContacts(from).empty());
+  for (int i = 0; i < 4 && std::abs(slab_only.minimumDistance(from) - 0.005) > 2e-4; ++i) {
+    std::string what;
+    const double gap = slab_only.minimumDistance(from, &what);
+    ASSERT_THAT(what, ::testing::HasSubstr("slab"));
+    slab.translation().z() += gap - 0.005;
+    ASSERT_THAT(world.addBox("slab", slab, Eigen::Vector3d(0.6, 0.6, 0.1)), IsOk());
+  }
+  ASSERT_NEAR(slab_only.minimumDistance(from), 0.005, 1e-3);
+  ASSERT_TRUE(r.inCollision(from, true));
+  ASSERT_FALSE(r.inCollision(from, false));
+  Eigen::VectorXd lq = Eigen::VectorXd::Zero(7);
+  lq[0] = 1.4;
+  const std::array<Eigen::VectorXd, 2> reach = {jointReach(right_), jointReach(left_)};
+  Eigen::VectorXd up = from, down = from;
+  up[1] -= 0.3;    // shoulder lift: the hand rises
+  down[1] += 0.2;  // and sinks into the slab
+  const PathCheckResult rise = checkTwoArmPath({&r, &l}, reach, {from, lq}, {up, lq}, PathCheckOptions{});
+  EXPECT_TRUE(rise.clear()) << rise.pair.text() << " at " << rise.s;
+  EXPECT_GE(rise.start_contacts, 1);
+  const PathCheckResult sink = checkTwoArmPath({&r, &l}, reach, {from, lq}, {down, lq}, PathCheckOptions{});
+  EXPECT_EQ(sink.outcome, PathOutcome::kWorld);
+  EXPECT_EQ(sink.pair.other, "slab");
+  // The tolerance is for the move's own start only: afterwards it is cleared.
+  EXPECT_TRUE(r.startContacts().empty());
+  EXPECT_TRUE(r.inCollision(from, true));
+  // Checker level: a start contact that was left is dropped, so coming back is a hit.
+  r.setStartContacts(r.marginContacts(from));
+  ASSERT_FALSE(r.startContacts().empty());
+  EXPECT_FALSE(r.inCollision(from, true));  // still the start contact, no deeper
+  EXPECT_FALSE(r.inCollision(up, true));    // left it
+  EXPECT_TRUE(r.startContacts().empty());
+  EXPECT_TRUE(r.inCollision(from, true));  // back: a new contact
+  // Kept contacts (the action's start): never dropped, and never deeper.
+  r.setKeptContacts(r.marginContacts(from));
+  EXPECT_FALSE(r.inCollision(from, true));
+  EXPECT_FALSE(r.inCollision(up, true));
+  EXPECT_FALSE(r.inCollision(from, true));  // back at the start's depth: still kept
+  Eigen::VectorXd lower = from;
+  lower[1] += 0.02;
+  EXPECT_TRUE(r.inCollision(lower, true));  // deeper than at the start
+  EXPECT_LT(slab_only.minimumDistance(lower), 0.004);
+}
+
 }  // namespace
 }  // namespace pbd::planning

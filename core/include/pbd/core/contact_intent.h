@@ -4,17 +4,22 @@
 // intends, derived from the demonstration:
 // - a grasp (the gripper closes at the step) or a release (it opens): the object of the
 //   step's frame, or when the frame is not an object, the object whose recorded box is
-//   within contact_distance of the tool point;
+//   within contact_distance of the tool point; and the table, when that object stands on
+//   it (its recorded box's bottom within contact_distance of the lowest bottom of the
+//   action's objects): the fingertips of a grasp low on it reach the table top;
 // - a push: the gripper does not change, holds nothing, and its tool point moves from the
-//   previous step's to this one on a line that passes within contact_distance of an
-//   object's recorded box: that object and the table. A push goes on through the next
+//   previous step's to this one toward an object's recorded box, ending at its face
+//   (within contact_distance, or inside it) with the fingertips leading (the tool point
+//   nearer the box than the wrist there): that object and the table. A line that passes
+//   the box and ends beyond it is a sweep, not a push, and keeps the margin. A push goes on through the next
 //   steps that keep the gripper and stay at the push's height (the tool point within
 //   contact_distance of the previous step's height): the object moves with the hand, so
 //   its recorded box says nothing about them. The step where a push starts (the previous
 //   one) may touch its object and the table too: the hand stands against the object
 //   there, at the push's height just above the table (so the approach to it, which
 //   ends there, may touch them as well).
-// Names are the action's landmark names and kTableContact. An arm state whose contacts
+// Names are the action's landmark names and kTableContact. The executor lets only the
+// hand (the links after the wrist's last joint) touch the table, never the rest of the arm. An arm state whose contacts
 // were edited (ArmState::contacts set) keeps its list.
 #pragma once
 

@@ -165,6 +165,10 @@ struct ExecutorOptions {
   bool collision_aware = false;
   // Clearance the arms keep from everything else, m. Default 0.01.
   double collision_margin = 0.01;
+  // Clearance the two arms keep from each other, m (at most collision_margin is used).
+  // Default 0.005: the arms are placed by the same encoders and model, with no perception
+  // between them (planning::CollisionOptions::arm_margin says why this figure).
+  double collision_arm_margin = 0.005;
   // Collision-aware only: clear IK solutions compared per step, the one nearest the
   // previous step's kept (IkOptions::solutions_to_compare, at least ik's own). Only the
   // keyframes are checked, not the joint-space move between them, so a clear solution

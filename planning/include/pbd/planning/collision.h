@@ -34,6 +34,14 @@ struct CollisionOptions {
   double octomap_resolution = 0.015;
   // Required clearance (m) between the arm and everything else.
   double margin = 0.01;
+  // Clearance (m) between the two arms, at most `margin`. Default 0.005: the margin covers
+  // the error of the objects' boxes as the Kinect sees them (several mm) and the path
+  // check's sampling; the two arms are placed by the same joint encoders and kinematic
+  // model, with no perception between them, so between the arms only the sampling is
+  // left, and path_check.h samples the arms' own pair at half the step, which moves a
+  // point of one arm relative to the other by at most 2 x 5 mm between samples: 5 mm
+  // keeps the fitted link primitives of pr2.urdf from intersecting between samples.
+  double arm_margin = 0.005;
   // Shapes farther than margin + activation_distance from everything make inactive
   // constraints (their exact distance is not computed: it would not change the step).
   double activation_distance = 0.05;
@@ -104,6 +112,17 @@ struct CollisionPair {
   std::string text() const { return arm_link + " and " + other; }
 };
 
+// A pair already within the margin where a move starts (the arm's link and what it is
+// near: an object, "octomap", a body link, or a link of the other arm), with its signed
+// distance there (m; negative: penetration depth). The start is where the robot is: a
+// move may keep such a contact while it does not go deeper (setStartContacts).
+struct StartContact {
+  std::string arm_link;
+  std::string other;
+  bool other_arm = false;  // `other` is a link of the other arm (armsTouch), not the world
+  double distance = 0.0;
+};
+
 // One arm chain of the world's robot against the world.
 class ArmCollisionChecker : public IkConstraint {
  public:
@@ -120,6 +139,14 @@ class ArmCollisionChecker : public IkConstraint {
   void setIgnoredObject(const std::string& name);
   // Several objects ignored at once (a step that may touch an object and the table).
   void setIgnoredObjects(const std::vector<std::string>& names);
+  // Objects only the hand may touch: the shapes after the chain's last joint (on the PR2
+  // the wrist roll link, the palm and the fingers) ignore them, every other link keeps the
+  // margin from them (a grasp low on an object standing on the table may bring the
+  // fingertips to the table top, never the forearm). Empty: none.
+  void setHandOnlyObjects(const std::vector<std::string>& names);
+  // Links of the other arm, where the world places it: kept arm_margin clear of, not the
+  // margin (CollisionOptions::arm_margin). Empty: every body link keeps the margin.
+  void setOtherArmLinks(const std::vector<std::string>& links);
   // Robot links left out of the body this arm is checked against: the other arm's links
   // when a caller places that arm itself (armsTouch, path_check.h). Empty: none.
   void setExcludedLinks(const std::vector<std::string>& links);
@@ -135,10 +162,27 @@ class ArmCollisionChecker : public IkConstraint {
   bool inCollision(const Eigen::VectorXd& q, bool with_margin, std::string* what = nullptr);
   // The same, naming the pair as link and obstacle.
   bool inCollision(const Eigen::VectorXd& q, bool with_margin, CollisionPair* pair);
-  // Whether this arm at q (grown by the margin when with_margin) touches `other`'s arm at
-  // q_other (its real shapes). Both checkers must be of the same world.
+  // Whether this arm at q touches `other`'s arm at q_other (their real shapes; with_margin:
+  // closer than CollisionOptions::arm_margin). Both checkers must be of the same world.
   bool armsTouch(const Eigen::VectorXd& q, ArmCollisionChecker& other, const Eigen::VectorXd& q_other, bool with_margin,
                  CollisionPair* pair);
+  // Every pair of this arm at q within the margin of the world (the arm's shape grown by
+  // the margin touching it), each with its signed distance; with `other` (placed at
+  // q_other) also the pairs within the margin of the other arm.
+  std::vector<StartContact> marginContacts(const Eigen::VectorXd& q, ArmCollisionChecker* other = nullptr,
+                                           const Eigen::VectorXd* q_other = nullptr);
+  // Contacts tolerated by inCollision and armsTouch with the margin: a listed pair within
+  // the margin is not a hit while its signed distance stays at least its listed distance
+  // less depth_tolerance (it does not go deeper). A listed pair found beyond the margin by
+  // a call of inCollision (world pairs) or armsTouch (arm pairs) that found no hit has
+  // left the contact and is dropped: coming back is a new contact. Each distance rises to
+  // the largest seen, so a move that backs off may not come back in. Empty: none.
+  void setStartContacts(std::vector<StartContact> contacts, double depth_tolerance = 1e-3);
+  const std::vector<StartContact>& startContacts() const;
+  // Pairs within the margin where the robot stands before an action: for the whole action
+  // (every keyframe, in collision-aware IK too, and every move) each such pair needs only
+  // its listed distance less depth_tolerance, not the margin. Never dropped. Empty: none.
+  void setKeptContacts(std::vector<StartContact> contacts, double depth_tolerance = 1e-3);
   // Smallest signed distance (m; negative: penetration depth) of the arm at q to the world.
   double minimumDistance(const Eigen::VectorXd& q, std::string* what = nullptr);
 

@@ -17,6 +17,12 @@
 // shapes sweep lies inside a checked grown shape: a segment found clear does not
 // intersect anything, at any instant (it keeps margin - max_point_step / 2 clearance).
 // The other arm is placed at the same s, and the two arms are checked against each other.
+//
+// The start (s = 0) is where the arms already are: a pair already within the margin
+// there (an arm resting near the table, two hands together) is not a reason to refuse the
+// move. Such a pair is kept (ArmCollisionChecker::setStartContacts) while its signed
+// distance does not fall below its start value by more than 1 mm (the move does not go
+// deeper); once it is beyond the margin it has been left, and coming back is a new contact.
 #pragma once
 
 #include "pbd/planning/collision.h"
@@ -62,12 +68,14 @@ struct PathCheckResult {
   double s = 0.0;        // path parameter of the first touching sample, in (0, 1]
   CollisionPair pair;    // what touches what
   int samples = 0;       // samples checked
+  int start_contacts = 0;  // pairs within the margin at s = 0 (tolerated while not deeper)
   bool clear() const { return outcome == PathOutcome::kClear; }
 };
 
 // Checks the two-arm move from `from` to `to` (per arm, joint vectors of each checker's
 // chain; continuous joints already unwrapped: the line between them is the motion).
-// The samples after s = 0 (the start is where the arms already are), through s = 1. The
+// The samples after s = 0 (the start is where the arms already are), through s = 1; pairs
+// within the margin at s = 0 are tolerated while they do not go deeper (above). The
 // checkers must belong to one world and have the other arm's links excluded
 // (setExcludedLinks), since the arms are placed here; each checker's ignored objects apply.
 // `reach` per arm: jointReach of its chain (computed once by the caller).
