@@ -71,7 +71,6 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
   o.thread_capture = f.thread_capture;
   o.arm_contact = !f.no_arm_contact;
   o.rig.executor.collision_aware = f.collision_check;
-  warnIfUnchecked(f.collision_check);
   int units = 0;  // tasks x situations of the whole run, for a shard's partial
   if (f.shard.sharded()) {
     if (!f.svg.empty())

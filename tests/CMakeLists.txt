@@ -267,6 +267,12 @@ if(PBD_NODE)
   set_tests_properties(gui_novice_test PROPERTIES
     ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
     SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # The checked preview: a step edited so its move sweeps through a tall box shows the move
+  # red and the box lit; a grasp step says what it may touch.
+  add_test(NAME gui_safety_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/safety_test.mjs)
+  set_tests_properties(gui_safety_test PROPERTIES
+    ENVIRONMENT "PBD_CLI=$<TARGET_FILE:pbd>;PBD_GUI_DIR=${CMAKE_SOURCE_DIR}/gui;PBD_ARTIFACT_DIR=${CMAKE_BINARY_DIR}/test-artifacts"
+    SKIP_RETURN_CODE 77 TIMEOUT 600)
   # Drags of a pose in a row: each preview drawn before the next edit, none stale, no 409.
   add_test(NAME gui_preview_test COMMAND ${PBD_NODE} ${CMAKE_SOURCE_DIR}/tests/gui/preview_test.mjs)
   set_tests_properties(gui_preview_test PROPERTIES

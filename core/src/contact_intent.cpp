@@ -69,11 +69,22 @@ double boxBottom(const Landmark& l) {
 // Whether the object stands on the table: its box's bottom within `within` of the lowest
 // bottom of the action's objects (the table top as the demonstration saw it; an object
 // standing on another one is higher by the other's height).
-bool standsOnTable(const Action& action, const Landmark& object, double within) {
+double tableHeight(const Action& action) {
   double lowest = std::numeric_limits<double>::infinity();
   for (const auto& l : action.landmarks)
     if (l.type == LandmarkType::kObject) lowest = std::min(lowest, boxBottom(l));
-  return boxBottom(object) <= lowest + within;
+  return lowest;
+}
+
+bool standsOnTable(const Action& action, const Landmark& object, double within) {
+  return boxBottom(object) <= tableHeight(action) + within;
+}
+
+// Whether a release of `held` at tool point `tool` puts it down on the table: the tool
+// point no higher above the table than the object is tall (the object's recorded box is
+// where it stood before, not where it is put down).
+bool putsDownOnTable(const Action& action, const Landmark& held, const Eigen::Vector3d& tool, double within) {
+  return tool.z() <= tableHeight(action) + held.dimensions.z() + within;
 }
 
 void add(std::vector<std::string>* names, const std::string& name) {
@@ -84,6 +95,7 @@ void add(std::vector<std::string>* names, const std::string& name) {
 void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& options, StepContacts* out) {
   const std::size_t a = static_cast<std::size_t>(arm);
   bool holding = false;
+  const Landmark* held = nullptr;  // the object grasped, while holding
   std::string pushing;  // the object pushed by the previous step, "" none
   for (std::size_t k = 0; k < action.steps.size(); ++k) {
     const ArmState& state = action.steps[k].arm(arm);
@@ -101,7 +113,13 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
       // A grasp or release low on an object standing on the table brings the fingertips
       // to the table top (task 01's sponge from the top: within the 1 cm margin of it).
       if (object && standsOnTable(action, *object, options.contact_distance)) add(&names, kTableContact);
+      // A release of the held object onto the table (task 01's sponge put down).
+      if (state.gripper == GripperState::kOpen && held) {
+        add(&names, held->name);
+        if (putsDownOnTable(action, *held, tool, options.contact_distance)) add(&names, kTableContact);
+      }
       holding = state.gripper == GripperState::kClosed && object;
+      held = holding ? object : nullptr;
       pushing.clear();
     } else if (!holding) {
       const bool goes_on = !pushing.empty() && std::abs(tool.z() - from.z()) <= options.contact_distance;

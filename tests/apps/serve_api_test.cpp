@@ -793,7 +793,8 @@ TEST_F(ServeApiTest, NothingButStopDuringExecution) {
   ASSERT_EQ(command("release_right_arm").status, 200);
   ASSERT_EQ(post("/api/arm/joints", {{"arm", "right"}, {"joints", {-1.0, 0.4, -1.2, -1.6, 0.0, -0.8, 0.0}}}).status, 200);
   ASSERT_EQ(command("hold_right_arm").status, 200);
-  ASSERT_EQ(command("execute_action").status, 200);
+  const Reply started = command("execute_action");
+  ASSERT_EQ(started.status, 200) << started.body.dump();
   const json before = state()["current_action"];
   EXPECT_EQ(post("/api/edit", {{"kind", "delete_step"}, {"step", 0}}).status, 409);
   EXPECT_EQ(command("save_pose").status, 409);

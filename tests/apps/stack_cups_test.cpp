@@ -40,13 +40,13 @@ Action StackCupsTest::action_;
 sim::World StackCupsTest::demo_world_;
 test::TempDir* StackCupsTest::dir_ = nullptr;
 
-// The rig of the REPEAT runs: collision checking off. Checked (2026-12-25), a later
-// repetition's pre-grasp (step 2, 6 cm over the next cup) of scene_4 was reachable only with
-// r_forearm_link 22.7 mm into the seen box of cup 4 (no clear configuration in 114 IK
-// attempts with a 0.5 s budget of thread CPU time), and the first item of the program's
-// test only with r_upper_arm_link 4 mm into the table: real collisions of the arm's model
-// with the scene, which checking is right to refuse. These tests are of REPEAT's
-// registration and stopping, not of the arm's clearance, so they run unchecked.
+// The rig of the REPEAT runs: collision checking off. Checked (2026-12-25), collision-aware
+// IK found no configuration clear by the margin for a later repetition's pre-grasp (step 2,
+// 6 cm over the next cup) of scene_4 in 114 attempts with a 0.5 s budget of thread CPU time
+// (the last one found: r_forearm_link 22.7 mm into the seen box of cup 4), nor for the
+// program's first item (r_upper_arm_link 4 mm into the table). Whether a clear one exists
+// was not settled. These tests are of REPEAT's registration and stopping, not of the arm's
+// clearance, so they run unchecked.
 SimRigOptions repeatRig() {
   SimRigOptions o;
   o.executor.collision_aware = false;

@@ -41,7 +41,9 @@ TEST(ContactIntent, AGraspMayTouchItsObjectAndNothingElseDoes) {
   // of a grasp low on it reach the table top).
   EXPECT_EQ(c[1][0], (Names{"sponge", "table"}));
   EXPECT_EQ(c[2][0], Names{});          // carrying: the held object is the executor's to ignore
-  EXPECT_EQ(c[4][0], Names{});          // a release far from every recorded object
+  // The release: the sponge put down (tool point 4 cm above the table, the sponge
+  // 4.5 cm tall), where no object was recorded: the sponge and the table.
+  EXPECT_EQ(c[4][0], (Names{"sponge", "table"}));
   EXPECT_EQ(c[1][1], Names{});          // the left arm does nothing
 }
 

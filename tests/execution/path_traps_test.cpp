@@ -248,7 +248,11 @@ TEST_F(PathTrapTest, TheOtherArmParkedInTheWay) {
     unchecked.check_paths = false;
     if (!plan(action, {}, unchecked, &blind).ok()) continue;
     const std::string contact = firstContact(blind, {});
-    if (contact.find("and l_") == std::string::npos && contact.find("l_") != 0) continue;
+    // A contact of the two arms with each other; not the parked left arm in the table (a
+    // park found in it is where the robot stands, not a move the executor could avoid).
+    const bool arms = contact.find("and l_") != std::string::npos ||
+                      (contact.find("l_") == 0 && contact.find("and r_") != std::string::npos);
+    if (!arms) continue;
     trapped = true;
     SCOPED_TRACE("search attempt " + std::to_string(attempt) + ": blind contact " + contact);
     expectRefusedOrClear(action, {}, "right arm", "l_");

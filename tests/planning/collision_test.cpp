@@ -2,6 +2,7 @@
 // clearance constraint's gradient, and collision-aware IK.
 #include "pbd/planning/collision.h"
 
+#include <algorithm>
 #include <random>
 
 #include "util/test_util.h"
@@ -115,6 +116,63 @@ TEST_F(CollisionTest, OtherArmIsAnObstacle) {
   q[0] = 0.6;
   std::string what;
   EXPECT_TRUE(checker_->inCollision(q, false, &what));
+  EXPECT_THAT(what, HasSubstr(" and l_"));
+}
+
+TEST_F(CollisionTest, AHandOnlyObjectIsIgnoredByTheHandAloneNotByTheForearm) {
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  ChainData data(chain_);
+  forwardKinematics(chain_, data, q);
+  // A slab under the fingertips (the tool point 0.18 m along the wrist roll link's x).
+  Pose under_tips = world_->linkPose("torso_lift_link") * data.tip;
+  under_tips.translation() += under_tips.linear() * Eigen::Vector3d(0.17, 0, 0);
+  under_tips.linear().setIdentity();
+  ASSERT_THAT(world_->addBox("table", under_tips, Eigen::Vector3d(0.04, 0.04, 0.04)), IsOk());
+  std::string what;
+  ASSERT_TRUE(checker_->inCollision(q, true, &what));
+  EXPECT_THAT(what, HasSubstr("finger"));
+  checker_->setHandOnlyObjects({"table"});
+  EXPECT_FALSE(checker_->inCollision(q, true, &what)) << what;
+  // Under the forearm, the same object is an obstacle whatever the hand may touch.
+  ASSERT_THAT(world_->addBox("table", boxPose({0.65, -0.188, 0.0}), Eigen::Vector3d(0.05, 0.05, 0.05)), IsOk());
+  EXPECT_TRUE(checker_->inCollision(q, true, &what));
+  EXPECT_THAT(what, HasSubstr("r_forearm"));
+}
+
+TEST_F(CollisionTest, TheOtherArmNeedsOnlyTheArmMargin) {
+  // The left arm turned towards the right one until its nearest link is 7 mm away:
+  // within the 1 cm margin, beyond the arms' 5 mm.
+  std::vector<std::string> left_links, not_left;
+  ChainModel left;
+  ASSERT_THAT(ChainModel::extract(robot_, "torso_lift_link", "l_wrist_roll_link", &left), IsOk());
+  for (const auto& s : left.attachedShapes()) left_links.push_back(s.link);
+  for (const auto& l : robot_.links())
+    if (std::find(left_links.begin(), left_links.end(), l.name) == left_links.end()) not_left.push_back(l.name);
+  ArmCollisionChecker to_left(*world_, chain_);
+  to_left.setExcludedLinks(not_left);
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  double crossing = -0.6, apart = 1.4;  // shoulder pan: arms crossing / apart
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (crossing + apart);
+    ASSERT_THAT(world_->setJointPositions({{"l_shoulder_pan_joint", mid}, {"l_shoulder_lift_joint", 0.0}}), IsOk());
+    (to_left.minimumDistance(q) < 0.007 ? crossing : apart) = mid;
+  }
+  ASSERT_THAT(world_->setJointPositions({{"l_shoulder_pan_joint", apart}, {"l_shoulder_lift_joint", 0.0}}), IsOk());
+  ASSERT_NEAR(to_left.minimumDistance(q), 0.007, 5e-4);
+  std::string what;
+  EXPECT_TRUE(checker_->inCollision(q, true, &what));
+  EXPECT_THAT(what, HasSubstr(" and l_"));
+  checker_->setOtherArmLinks(left_links);
+  EXPECT_FALSE(checker_->inCollision(q, true, &what)) << what;
+  // 3 mm is nearer than the arms' margin.
+  crossing = -0.6;
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (crossing + apart);
+    ASSERT_THAT(world_->setJointPositions({{"l_shoulder_pan_joint", mid}, {"l_shoulder_lift_joint", 0.0}}), IsOk());
+    (to_left.minimumDistance(q) < 0.003 ? crossing : apart) = mid;
+  }
+  ASSERT_THAT(world_->setJointPositions({{"l_shoulder_pan_joint", apart}, {"l_shoulder_lift_joint", 0.0}}), IsOk());
+  EXPECT_TRUE(checker_->inCollision(q, true, &what));
   EXPECT_THAT(what, HasSubstr(" and l_"));
 }
 
