@@ -4,7 +4,10 @@
 // says so in the preview line ("may touch: <landmark>").
 //
 // The scene (written here): a 30 cm tall, 6 cm wide box standing 20 cm from either end of a
-// low move across it. Lifted keyframes rise at most 20 cm (ExecutorOptions::path_lifts), so
+// low move across it, 62 cm in front of the robot (at 55 cm the forearm of the edited step's
+// own keyframe came within the margin of the box, 2026-12-25, so the keyframe was refused
+// before its move could be drawn). The move is a sweep, not a push: it ends 17 cm past the
+// box (core/contact_intent.h), so the box keeps the margin. Lifted keyframes rise at most 20 cm (ExecutorOptions::path_lifts), so
 // the hand 8 cm above the table cannot pass over a 30 cm box, and the box stands in the way of
 // the hand however the arm is folded: checked, the move is neither lifted nor re-planned, and
 // the preview (a partial plan) keeps it marked as colliding. A snack box to grasp stands apart.
@@ -29,7 +32,7 @@ writeFileSync(scenePath, JSON.stringify({
   name: 'tall box in the way',
   table: { center: [0.80, 0.0, TABLE_TOP], size: [0.70, 1.20] },
   objects: [
-    { name: 'tall box', shape: 'box', size: [0.06, 0.06, 0.30], position: [0.55, -0.25] },
+    { name: 'tall box', shape: 'box', size: [0.06, 0.06, 0.30], position: [0.62, -0.25] },
     { name: 'snack box', shape: 'box', size: [0.10, 0.045, 0.08], position: [0.62, 0.15], yaw_deg: 90 },
   ],
 }));
@@ -41,12 +44,12 @@ const DOWN_ACROSS = { x: -0.5, y: 0.5, z: 0.5, w: 0.5 };
 // Wrist positions for tool points (x, y, height above the table).
 const wrist = (x, y, h) => [x, y, TABLE_TOP + h + TOOL];
 const DEMO = [
-  { at: wrist(0.55, -0.45, 0.08), orientation: DOWN, then: 'save_pose', what: 'low, beside the tall box' },
-  { at: wrist(0.55, -0.42, 0.16), orientation: DOWN, then: 'save_pose', what: 'a little higher, same side' },
+  { at: wrist(0.62, -0.45, 0.08), orientation: DOWN, then: 'save_pose', what: 'low, beside the tall box' },
+  { at: wrist(0.62, -0.42, 0.16), orientation: DOWN, then: 'save_pose', what: 'a little higher, same side' },
   { at: wrist(0.62, 0.15, 0.055), orientation: DOWN_ACROSS, then: 'close_right_hand', what: 'grasp the snack box' },
 ];
 // Where step 2 is edited to: low on the far side of the tall box.
-const ACROSS = wrist(0.55, -0.05, 0.08);
+const ACROSS = wrist(0.62, -0.05, 0.08);
 
 const server = await startServer(env, ['--scene', scenePath]);
 let browser = null;
