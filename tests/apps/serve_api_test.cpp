@@ -75,12 +75,14 @@ class ServeApiTest : public ::testing::Test {
   }
 
   // Create, record, release the right arm and save `n` poses above the snack box (moved by IK).
-  void demonstrate(int n) {
+  // n poses of the right wrist, 3 cm apart, `height` m above the base (the fingertips about
+  // 9 mm above the box at the default 1.0 m).
+  void demonstrate(int n, double height = 1.0) {
     ASSERT_EQ(command("create_new_action").status, 200);
     ASSERT_EQ(command("record_object_poses").body["sentence"], "Object poses recorded.");
     ASSERT_EQ(command("release_right_arm").status, 200);
     for (int k = 0; k < n; ++k) {
-      Reply r = post("/api/arm/pose", {{"arm", "right"}, {"pose", pose(0.60, -0.22 + 0.03 * k, 1.0)}});
+      Reply r = post("/api/arm/pose", {{"arm", "right"}, {"pose", pose(0.60, -0.22 + 0.03 * k, height)}});
       ASSERT_EQ(r.status, 200) << r.body.dump();
       ASSERT_EQ(command("save_pose").status, 200);
     }
@@ -788,7 +790,10 @@ TEST_F(ServeApiTest, ExecutionEndsAndIsReportedWithProgress) {
 
 TEST_F(ServeApiTest, NothingButStopDuringExecution) {
   start(1.0);  // real time: the motion takes seconds
-  demonstrate(2);
+  // 3 cm higher than the other tests' poses: checked (the default), the first pose's
+  // fingertips 8.8 mm above the box are within the 1 cm margin of it, which a start next to
+  // it keeps (it is where the robot stands) but the far start below does not.
+  demonstrate(2, 1.03);
   // Start far from the first step so the motion lasts.
   ASSERT_EQ(command("release_right_arm").status, 200);
   ASSERT_EQ(post("/api/arm/joints", {{"arm", "right"}, {"joints", {-1.0, 0.4, -1.2, -1.6, 0.0, -0.8, 0.0}}}).status, 200);
