@@ -118,6 +118,11 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
         add(&names, held->name);
         if (putsDownOnTable(action, *held, tool, options.contact_distance)) add(&names, kTableContact);
       }
+      // The step before a grasp whose hand already stands at the object (a GUI demonstration
+      // saves the pose around the object, then closes): that step may touch it too.
+      if (state.gripper == GripperState::kClosed && object &&
+          boxDistance(*object, from) <= options.contact_distance)
+        add(&(*out)[k - 1][a], object->name);
       holding = state.gripper == GripperState::kClosed && object;
       held = holding ? object : nullptr;
       pushing.clear();

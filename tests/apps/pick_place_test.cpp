@@ -154,6 +154,11 @@ TEST_F(PickPlaceTest, TrialsWithMujocoPhysicsGraspByFrictionAndPutTheBoxDown) {
   EXPECT_EQ(summary.successes, 3);
 }
 
+// pbd execute and pbd trial check their motion unless told not to (docs/safety.md).
+TEST(SimRigOptionsTest, CollisionCheckingIsOnByDefaultWhenBuilt) {
+  EXPECT_EQ(SimRigOptions{}.executor.collision_aware, PBD_WITH_COLLISION != 0);
+}
+
 TEST(SimRigOptionsTest, MujocoPhysicsNeedsOneToolOffset) {
   SimRigOptions o;
   o.physics = Physics::kMujoco;

@@ -1055,6 +1055,11 @@ TEST_F(ServeApiTest, AnObjectCarriedInTheGripperIsPublishedAsItMoves) {
 
 // ---- HTTP layer ------------------------------------------------------------------------------
 
+// pbd serve (both robots) checks its motion unless told not to (docs/safety.md).
+TEST(ServeStackOptionsTest, CollisionCheckingIsOnByDefaultWhenBuilt) {
+  EXPECT_EQ(ServeStackOptions{}.collision_check, PBD_WITH_COLLISION != 0);
+}
+
 TEST(ServeStackOptionsTest, RobotIsSimOrRos) {
   ServeStackOptions o;
   o.library_path = "actions.db";

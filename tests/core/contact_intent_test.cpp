@@ -47,6 +47,18 @@ TEST(ContactIntent, AGraspMayTouchItsObjectAndNothingElseDoes) {
   EXPECT_EQ(c[1][1], Names{});          // the left arm does nothing
 }
 
+TEST(ContactIntent, TheStepBeforeAGraspAtTheObjectMayTouchIt) {
+  // The hand saved around the sponge, then closed there (as a GUI demonstration does).
+  const GripperState closed = GripperState::kClosed;
+  const Action a = withSteps({down({0.6, -0.3, 0.75}), down({0.6, -0.3, 0.75}, closed)});
+  const StepContacts c = deriveIntendedContacts(a);
+  EXPECT_EQ(c[0][0], Names{"sponge"});  // at it, before closing
+  EXPECT_EQ(c[1][0], (Names{"sponge", "table"}));
+  // Closed 12 cm above the sponge: the step before keeps the margin.
+  const Action high = withSteps({down({0.6, -0.3, 0.9}), down({0.6, -0.3, 0.9}, closed)});
+  EXPECT_EQ(deriveIntendedContacts(high)[0][0], Names{});
+}
+
 TEST(ContactIntent, AGraspOfAnObjectStandingOnAnotherMayNotTouchTheTable) {
   const GripperState closed = GripperState::kClosed;
   Action a = withSteps({down({0.6, -0.3, 0.86}), down({0.6, -0.3, 0.80}, closed), down({0.6, -0.3, 0.95}, closed)});

@@ -6,7 +6,9 @@
 //   step's frame, or when the frame is not an object, the object whose recorded box is
 //   within contact_distance of the tool point; and the table, when that object stands on
 //   it (its recorded box's bottom within contact_distance of the lowest bottom of the
-//   action's objects): the fingertips of a grasp low on it reach the table top;
+//   action's objects): the fingertips of a grasp low on it reach the table top; the step
+//   before a grasp may touch the object too when its tool point is already within
+//   contact_distance of the object's box (the hand placed around it, then closed);
 // - a push: the gripper does not change, holds nothing, and its tool point moves from the
 //   previous step's to this one toward an object's recorded box, ending at its face
 //   (within contact_distance, or inside it) with the fingertips leading (the tool point
