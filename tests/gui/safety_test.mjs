@@ -11,7 +11,7 @@
 // the hand 8 cm above the table cannot pass over a 30 cm box, and the box stands in the way of
 // the hand however the arm is folded: checked, the move is neither lifted nor re-planned, and
 // the preview (a partial plan) keeps it marked as colliding. A snack box to grasp stands apart.
-// `pbd serve` runs with its defaults (collision checking on). The test drives the demonstration
+// `pbd serve` runs with --collision-check (its default is off: docs/safety.md). The test drives the demonstration
 // through the API (the hand moves and the buttons), edits the pose as the gizmo does
 // (POST /api/edit set_absolute_pose) and reads what the page drew.
 //
@@ -51,7 +51,7 @@ const DEMO = [
 // Where step 2 is edited to: low on the far side of the tall box.
 const ACROSS = wrist(0.62, -0.05, 0.08);
 
-const server = await startServer(env, ['--scene', scenePath]);
+const server = await startServer(env, ['--scene', scenePath, '--collision-check']);
 let browser = null;
 try {
   browser = await launchBrowser(env);
