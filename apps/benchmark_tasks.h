@@ -109,9 +109,9 @@ struct TaskBenchmarkOptions {
   // The simulated rig (physics backend, noise, executor); refine_objects is set per mode,
   // the Kinect artifacts, head target and extrinsic error from `artifacts`. Collision
   // checking (rig.executor.collision_aware) is off here, unlike SimRigOptions' default:
-  // with it tasks 01, 03 and 04 are refused before they move (docs/safety.md, "The 12
-  // tasks"), so the benchmark would lose them; `pbd benchmark tasks --collision-check`
-  // runs it checked.
+  // checked, the 12 tasks of variation seed 1 gave 3/12 against 9/12 unchecked in one run
+  // (docs/safety.md, "The 12 tasks"), so the benchmark would lose them;
+  // `pbd benchmark tasks --collision-check` runs it checked.
   SimRigOptions rig = [] {
     SimRigOptions r;
     r.executor.collision_aware = false;
