@@ -70,7 +70,9 @@ TEST_F(PipelineBenchTest, EveryInteractionHasEveryStageMeasured) {
 }
 
 // EXECUTE ACTION's command alone (perceive, plan, hand the plan over) is reported beside
-// the total, not in it, and ends before the first trajectory point does.
+// the total, not in it. Its wall time is not compared with the total's: the executor
+// thread may send the first trajectory point before the command's call has returned
+// (seen in a suite run: command 160.4 ms, first point 159.8 ms).
 TEST_F(PipelineBenchTest, TheExecuteCommandIsReportedBesideTheTotal) {
   const json& stages = interactions()["execute_action"]["stages"];
   ASSERT_TRUE(stages.contains("command"));
@@ -78,7 +80,7 @@ TEST_F(PipelineBenchTest, TheExecuteCommandIsReportedBesideTheTotal) {
   EXPECT_FALSE(command["part_of_total"].get<bool>());
   EXPECT_EQ(command["count"], stages["total"]["count"]);
   EXPECT_GT(command["cpu_median_ms"].get<double>(), 0.0);
-  EXPECT_LE(command["wall_max_ms"].get<double>(), stages["total"]["wall_max_ms"].get<double>());
+  EXPECT_GT(command["wall_median_ms"].get<double>(), 0.0);
   // The total's CPU time is the calling thread's, which is the command's.
   EXPECT_DOUBLE_EQ(command["cpu_median_ms"].get<double>(), stages["total"]["cpu_median_ms"].get<double>());
 }
