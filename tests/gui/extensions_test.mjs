@@ -16,7 +16,7 @@
 //
 // Environment: see harness.mjs. Screenshot: $PBD_ARTIFACT_DIR/extensions_motion.png.
 import path from 'node:path';
-import { checker, environment, launchBrowser, openGui, startServer } from './harness.mjs';
+import { checker, collectPageErrors, environment, launchBrowser, openGui, startServer } from './harness.mjs';
 
 const env = environment();
 const { check, fail, summary, seconds } = checker();
@@ -30,14 +30,7 @@ try {
   browser = await launchBrowser(env);
   const page = await openGui(browser, server.url);
   console.log(`page ready after ${seconds()} s`);
-  const pageErrors = [];
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => {
-    if (m.type() !== 'error') return;
-    const where = (m.location() && m.location().url) || '';
-    if (where.includes('/api/reachability') && m.text().includes('409')) return;  // a stale answer, dropped
-    pageErrors.push(m.text() + (where ? ` (${where})` : ''));
-  });
+  const pageErrors = collectPageErrors(page);
 
   const state = () => page.evaluate(() => window.pbdScene.state());
   const gizmo = () => page.evaluate(() => window.pbdScene.gizmo());

@@ -93,6 +93,21 @@ export async function openGui(browser, url, viewport = { width: 1280, height: 80
   return page;
 }
 
+// The page's uncaught errors and console errors, collected into the returned array. A
+// console error of a reachability answer refused with 409 is left out: it is the answer
+// for a state that changed meanwhile, which the page drops (app.js).
+export function collectPageErrors(page) {
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    const where = (m.location() && m.location().url) || '';
+    if (where.includes('/api/reachability') && m.text().includes('409')) return;
+    errors.push(m.text() + (where ? ` (${where})` : ''));
+  });
+  return errors;
+}
+
 // Saves a screenshot of `page` to `file` with callouts: `notes` is [{at: {x, y} (page
 // coordinates; a null `at`, or one off the page, is left out), text, dx, dy}], each a red dot at `at` joined to a
 // boxed text (dx, dy) pixels away. The callouts are one SVG layer over the page, removed

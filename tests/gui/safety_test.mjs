@@ -19,7 +19,7 @@
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
-import { checker, environment, launchBrowser, openGui, startServer } from './harness.mjs';
+import { checker, collectPageErrors, environment, launchBrowser, openGui, startServer } from './harness.mjs';
 
 const env = environment();
 const { check, fail, summary, seconds } = checker();
@@ -57,15 +57,7 @@ try {
   browser = await launchBrowser(env);
   const page = await openGui(browser, server.url);
   console.log(`page ready after ${seconds()} s`);
-  const pageErrors = [];
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => {
-    if (m.type() !== 'error') return;
-    const where = (m.location() && m.location().url) || '';
-    // A reachability answer for a state that changed meanwhile is dropped by the page (app.js).
-    if (where.includes('/api/reachability') && m.text().includes('409')) return;
-    pageErrors.push(m.text() + (where ? ` (${where})` : ''));
-  });
+  const pageErrors = collectPageErrors(page);
   const state = () => page.evaluate(() => window.pbdScene.state());
   const until = (test, arg, timeout = 60000) => page.waitForFunction(test, arg, { timeout }).then(() => true, () => false);
   const waitSaid = (sentence) => until((s) => window.pbdScene.said().includes(s), sentence, 10000);
