@@ -70,6 +70,11 @@ class Child {
     ::kill(-pid_, SIGKILL);
     ::waitpid(pid_, nullptr, 0);
   }
+  // Sends `sig` to the whole process group (roscore's rosmaster and rosout with it): SIGKILL
+  // is a backend that dies with no chance to clean up.
+  void signal(int sig) const {
+    if (pid_ > 0) ::kill(-pid_, sig);
+  }
   // True while the process runs.
   bool running() const { return pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
   Child(const Child&) = delete;

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <mutex>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "pbd/core/action_library.h"
 #include "pbd/sim/world.h"
 #include "ros/fake_scene.h"
 #include "ros/ros_test_util.h"
@@ -38,6 +42,71 @@ bool waitUntil(double timeout, F done) {
   return true;
 }
 
+// The pick-and-place of datasets/examples/pick_place, demonstrated in simulation
+// (`pbd demo-script`) into the library at `db`. Returns the scene file; fails the test when
+// the demonstration does not run.
+std::string demonstratePickPlace(const std::string& db) {
+  const std::string example = std::string(PBD_SOURCE_DIR) + "/datasets/examples/pick_place";
+  const std::string scene = example + "/scene.json";
+  const std::string demo = std::string(PBD_CLI_PATH) + " demo-script " + example + "/demo.txt --scene " + scene +
+                           " --db " + db + " --name 'pick place' --quiet 2>&1";
+  std::string out;
+  FILE* p = ::popen(demo.c_str(), "r");
+  if (p == nullptr) {
+    ADD_FAILURE() << "cannot run " << demo;
+    return scene;
+  }
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  EXPECT_EQ(::pclose(p), 0) << out;
+  return scene;
+}
+
+// The server's event stream (GET /api/events) read on a thread of its own, kept whole, so a
+// test can wait for the session's answer to a command that ends later (EXECUTE ACTION).
+class EventStream {
+ public:
+  explicit EventStream(int port) : client_("127.0.0.1", port) {
+    client_.set_read_timeout(5, 0);
+    reader_ = std::thread([this] {
+      while (!stop_) {
+        client_.Get("/api/events", [this](const char* data, std::size_t n) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          text_.append(data, n);
+          return !stop_.load();
+        });
+      }
+    });
+  }
+  ~EventStream() {
+    stop_ = true;
+    reader_.join();
+  }
+  // The `response` events' data since the stream opened, in order.
+  std::vector<json> responses() const {
+    std::string text;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      text = text_;
+    }
+    std::vector<json> out;
+    std::istringstream lines(text);
+    bool response = false;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("event: ", 0) == 0) response = line == "event: response";
+      if (response && line.rfind("data: ", 0) == 0) out.push_back(json::parse(line.substr(6), nullptr, false));
+    }
+    return out;
+  }
+
+ private:
+  httplib::Client client_;
+  std::atomic<bool> stop_{false};
+  mutable std::mutex mutex_;
+  std::string text_;
+  std::thread reader_;
+};
+
 class ServeRosTest : public ::testing::Test {
  protected:
   // roscore, the fake PR2 (its stdout in fake_log_), then `pbd serve --robot ros` on a free
@@ -58,7 +127,7 @@ class ServeRosTest : public ::testing::Test {
                                      "--ros-timeout", "30", "--port", "0", "--json", "--db", tmp_.file("actions.db"),
                                      "--gui-dir", gui.string()};
     serve_ = std::make_unique<Child>(args, serve_log_);
-    int http_port = 0;
+    int& http_port = http_port_;
     const bool up = waitUntil(90.0, [&] {
       std::istringstream lines(readFile(serve_log_));
       for (std::string line; std::getline(lines, line);) {
@@ -94,14 +163,18 @@ class ServeRosTest : public ::testing::Test {
       ADD_FAILURE() << "POST " << path << ": no answer";
       return json();
     }
-    EXPECT_EQ(res->status, expect_status) << "POST " << path << " " << body.dump() << ": " << res->body;
+    if (expect_status >= 0) {
+      EXPECT_EQ(res->status, expect_status) << "POST " << path << " " << body.dump() << ": " << res->body;
+    }
     return json::parse(res->body, nullptr, false);
   }
+  // A negative `expect_status` takes any status.
   json command(const std::string& phrase, int expect_status = 200) {
     return post("/api/command", {{"command", phrase}}, expect_status);
   }
 
   pbd::test::TempDir tmp_;
+  int http_port_ = 0;
   std::string master_, fake_log_, serve_log_;
   std::unique_ptr<Child> core_, fake_, serve_;
   std::unique_ptr<httplib::Client> client_;
@@ -180,17 +253,8 @@ TEST_F(ServeRosTest, CommandsOverHttpDriveTheFakePr2) {
 // and gripper actions, and sim's judgeSuccess (printed by the fake on exit) finds the snack box
 // at its target.
 TEST_F(ServeRosTest, PickAndPlaceThroughTheBridge) {
-  const std::string example = std::string(PBD_SOURCE_DIR) + "/datasets/examples/pick_place";
-  const std::string scene = example + "/scene.json";
-  const std::string demo = std::string(PBD_CLI_PATH) + " demo-script " + example + "/demo.txt --scene " + scene +
-                           " --db " + tmp_.file("actions.db") + " --name 'pick place' --quiet 2>&1";
-  std::string out;
-  FILE* p = ::popen(demo.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  ASSERT_EQ(::pclose(p), 0) << out;
-
+  const std::string scene = demonstratePickPlace(tmp_.file("actions.db"));
+  ASSERT_FALSE(HasFailure());
   ASSERT_NO_FATAL_FAILURE(start({"--scene", scene}));
   json state = get("/api/state");
   ASSERT_FALSE(state["current_action"].is_null()) << state.dump();
@@ -211,6 +275,103 @@ TEST_F(ServeRosTest, PickAndPlaceThroughTheBridge) {
   fake_.reset();
   const std::string log = readFile(fake_log_);
   EXPECT_THAT(log, HasSubstr("pbd_fake_pr2: success criterion met")) << log;
+}
+
+// Faults of the ROS backend mid-execution: the controller process (the fake PR2) or the
+// master killed with SIGKILL while the arms follow the pick-and-place. The execution must
+// end, within the bridge's timeouts, with an answer naming the backend and the reason, and
+// the library must keep the action whole.
+class ServeRosFaultTest : public ServeRosTest {
+ protected:
+  // Demonstrates the pick-and-place, serves it on the fake PR2, perceives the objects and
+  // starts EXECUTE ACTION; returns once the arms move (the step count in *steps).
+  void startExecuting(std::size_t* steps) {
+    scene_ = demonstratePickPlace(tmp_.file("actions.db"));
+    ASSERT_FALSE(HasFailure());
+    ASSERT_NO_FATAL_FAILURE(start({"--scene", scene_}));
+    events_ = std::make_unique<EventStream>(http_port_);
+    json state = get("/api/state");
+    ASSERT_FALSE(state["current_action"].is_null()) << state.dump();
+    *steps = state["current_action"]["steps"].size();
+    ASSERT_GT(*steps, 1u);
+    ASSERT_EQ(command("record object poses")["sentence"], "Object poses recorded.");
+    ASSERT_EQ(command("execute action")["outcome"], "done");
+    ASSERT_TRUE(waitUntil(60.0, [&] { return get("/api/state")["robot"]["moving"].get<bool>(); }))
+        << "the arms never moved:\n" << readFile(serve_log_);
+  }
+  // The session's answer to EXECUTE ACTION ending: the last response whose sentence starts
+  // with "Execution" (null when none came within `timeout` s).
+  json executionAnswer(double timeout) {
+    json answer;
+    waitUntil(timeout, [&] {
+      for (const json& r : events_->responses())
+        if (r.is_object() && r["sentence"].get<std::string>().rfind("Execution", 0) == 0) answer = r;
+      return !answer.is_null();
+    });
+    return answer;
+  }
+  // After the server stopped: the library file passes PRAGMA integrity_check and holds the
+  // demonstrated action with all its `steps`.
+  void expectLibraryIntact(std::size_t steps) {
+    events_.reset();
+    client_.reset();
+    serve_.reset();
+    const std::string db = tmp_.file("actions.db");
+    EXPECT_EQ(pbd::libraryIntegrity(db), "ok");
+    pbd::ActionLibrary library = pbd::ActionLibrary::open(db);
+    ASSERT_EQ(library.list().size(), 1u);
+    const auto action = library.load(library.list()[0].id);
+    ASSERT_TRUE(action);
+    EXPECT_EQ(action->name, "pick place");
+    EXPECT_EQ(action->steps.size(), steps);
+  }
+
+  std::string scene_;
+  std::unique_ptr<EventStream> events_;
+};
+
+TEST_F(ServeRosFaultTest, ControllerKilledMidExecutionIsAClearErrorAndLosesNothing) {
+  std::size_t steps = 0;
+  ASSERT_NO_FATAL_FAILURE(startExecuting(&steps));
+  fake_->signal(SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  // Bounded by the bridge: /joint_states silent for joint_state_timeout (1 s) ends the motion.
+  const json answer = executionAnswer(20.0);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  ASSERT_FALSE(answer.is_null()) << "no answer 20 s after the kill:\n" << readFile(serve_log_);
+  const std::string sentence = answer["sentence"].get<std::string>();
+  EXPECT_THAT(sentence, HasSubstr("Execution failed")) << sentence;
+  EXPECT_THAT(sentence, HasSubstr("ROS")) << sentence;
+  EXPECT_THAT(sentence, HasSubstr("/joint_states")) << sentence;
+  EXPECT_LT(took, 10.0) << sentence;
+  EXPECT_FALSE(get("/api/state")["executing"].get<bool>());
+  EXPECT_EQ(get("/api/state")["current_action"]["steps"].size(), steps);
+
+  // With the controller gone (its camera with it), EXECUTE ACTION is refused, saying why.
+  json r = command("execute action", 409);
+  EXPECT_EQ(r["outcome"], "refused") << r.dump();
+  EXPECT_THAT(r["sentence"].get<std::string>(), HasSubstr("no point cloud on /head_mount_kinect")) << r.dump();
+
+  // The controller back: EXECUTE ACTION runs again and ends.
+  fake_ = std::make_unique<Child>(std::vector<std::string>{PBD_FAKE_PR2_PATH, "--scene", scene_}, fake_log_);
+  EXPECT_TRUE(waitUntil(60.0, [&] { return command("execute action", -1)["outcome"] == "done"; }))
+      << readFile(serve_log_);
+  EXPECT_TRUE(waitUntil(100.0, [&] { return !get("/api/state")["executing"].get<bool>(); }));
+  expectLibraryIntact(steps);
+}
+
+TEST_F(ServeRosFaultTest, MasterKilledMidExecutionEndsClearlyAndLosesNothing) {
+  std::size_t steps = 0;
+  ASSERT_NO_FATAL_FAILURE(startExecuting(&steps));
+  core_->signal(SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  const json answer = executionAnswer(120.0);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  ASSERT_FALSE(answer.is_null()) << "no answer 120 s after the kill:\n" << readFile(serve_log_);
+  const std::string sentence = answer["sentence"].get<std::string>();
+  std::cerr << "master killed: answer after " << took << " s: " << sentence << "\n";
+  EXPECT_FALSE(get("/api/state")["executing"].get<bool>());
+  expectLibraryIntact(steps);
 }
 
 TEST(ServeRosCli, NoMasterIsAClearError) {
