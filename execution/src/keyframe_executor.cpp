@@ -346,6 +346,16 @@ bool KeyframeExecutor::sleepOrStop(std::unique_lock<std::mutex>& lock, double se
   return cv_.wait_for(lock, std::chrono::duration<double>(seconds), [&] { return stop_requested_; });
 }
 
+namespace {
+
+// "; <backend's reason>" when the robot knows why its motion ended short (Robot::motionError).
+std::string backendSays(const Robot& robot) {
+  const std::string why = robot.motionError();
+  return why.empty() ? why : "; " + why;
+}
+
+}  // namespace
+
 bool KeyframeExecutor::arrived(const std::array<Eigen::VectorXd, 2>& keyframe, std::string* why) const {
   for (Arm arm : kArms) {
     const Eigen::VectorXd& target = keyframe[static_cast<std::size_t>(arm)];
@@ -417,7 +427,8 @@ ExecutionReport KeyframeExecutor::move(const ExecutionPlan& plan, const Action& 
     if (done) break;
     if (std::string why; !arrived(plan.trajectory.sample(t1).position, &why)) {
       report = {ExecutionReport::Outcome::kFailed,
-                "step " + std::to_string(k) + ": the robot ended the motion before the keyframe: " + why,
+                "step " + std::to_string(k) + ": the robot ended the motion before the keyframe: " + why +
+                    backendSays(robot_),
                 ExecutionFailure::kMotionAborted, std::nullopt};
       break;
     }

@@ -582,6 +582,11 @@ std::string RosRobot::lastError() const {
   return impl_->last_error;
 }
 
+std::string RosRobot::motionError() const {
+  const std::string why = lastError();
+  return why.empty() ? why : "ROS bridge (master " + ::ros::master::getURI() + "): " + why;
+}
+
 double RosRobot::torsoHeight() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->torso_height;

@@ -74,6 +74,11 @@ class Robot {
   virtual void stopMotion() = 0;
   // True while a trajectory is being followed.
   virtual bool isMoving() const = 0;
+  // Why the last trajectory ended short, as the backend knows it (its controller gone, the
+  // state topic silent, a goal aborted), naming the backend; empty when it knows of nothing.
+  // The executor adds it to its own finding (an arm short of its keyframe), which alone
+  // would not tell a dead backend from a blocked arm.
+  virtual std::string motionError() const { return ""; }
 
   // Performs a head gesture; returns at once.
   virtual void gesture(GazeGesture gesture) = 0;

@@ -113,6 +113,8 @@ class RosRobot : public Robot {
   // Why the last trajectory, gripper or head goal failed after it was accepted (aborted by
   // the controller, timed out); empty when none did. Cleared by the next command.
   std::string lastError() const;
+  // lastError() as the executor reports it: "ROS bridge (master URI): <why>"; empty when none.
+  std::string motionError() const override;
   // Seconds since the last /joint_states message.
   double jointStateAge() const;
   // torso_lift_joint from the last joint state (default_torso_height when it carries none), m.
