@@ -344,6 +344,7 @@ TEST_F(ServeRosFaultTest, ControllerKilledMidExecutionIsAClearErrorAndLosesNothi
   EXPECT_THAT(sentence, HasSubstr("ROS")) << sentence;
   EXPECT_THAT(sentence, HasSubstr("/joint_states")) << sentence;
   EXPECT_LT(took, 10.0) << sentence;
+  std::cerr << "controller killed: answer after " << took << " s: " << sentence << "\n";
   EXPECT_FALSE(get("/api/state")["executing"].get<bool>());
   EXPECT_EQ(get("/api/state")["current_action"]["steps"].size(), steps);
 
@@ -370,7 +371,34 @@ TEST_F(ServeRosFaultTest, MasterKilledMidExecutionEndsClearlyAndLosesNothing) {
   ASSERT_FALSE(answer.is_null()) << "no answer 120 s after the kill:\n" << readFile(serve_log_);
   const std::string sentence = answer["sentence"].get<std::string>();
   std::cerr << "master killed: answer after " << took << " s: " << sentence << "\n";
+  // ROS 1 nodes talk to each other directly once connected: without the master the topics and
+  // actions already joined go on, so the motion may end as planned; if it does not, the
+  // answer names the bridge.
+  if (sentence != "Execution ended.") {
+    EXPECT_THAT(sentence, HasSubstr("Execution failed")) << sentence;
+    EXPECT_THAT(sentence, HasSubstr("ROS bridge")) << sentence;
+  }
   EXPECT_FALSE(get("/api/state")["executing"].get<bool>());
+  // A later command with the master still gone works or is refused with the reason.
+  const std::size_t answers = events_->responses().size();
+  json r = command("execute action", -1);
+  std::cerr << "master gone, EXECUTE ACTION: " << r.dump() << "\n";
+  if (r["outcome"] == "done") {
+    json later;
+    EXPECT_TRUE(waitUntil(120.0, [&] {
+      const auto all = events_->responses();
+      for (std::size_t i = answers; i < all.size(); ++i)
+        if (all[i]["sentence"].get<std::string>().rfind("Execution", 0) == 0) later = all[i];
+      return !later.is_null();
+    })) << readFile(serve_log_);
+    std::cerr << "master gone, its answer: " << later.dump() << "\n";
+    if (later["sentence"] != "Execution ended.") {
+      EXPECT_THAT(later["sentence"].get<std::string>(), HasSubstr("ROS"));
+    }
+  } else {
+    EXPECT_EQ(r["outcome"], "refused") << r.dump();
+    EXPECT_FALSE(r["sentence"].get<std::string>().empty()) << r.dump();
+  }
   expectLibraryIntact(steps);
 }
 
