@@ -70,7 +70,7 @@ class Child {
     ::kill(-pid_, SIGKILL);
     ::waitpid(pid_, nullptr, 0);
   }
-  // Sends `sig` to the whole process group (roscore's rosmaster and rosout with it): SIGKILL
+  // Sends `sig` to the whole process group: SIGKILL
   // is a backend that dies with no chance to clean up.
   void signal(int sig) const {
     if (pid_ > 0) ::kill(-pid_, sig);
@@ -85,8 +85,10 @@ class Child {
 };
 
 // Starts roscore on a free loopback port (in *core) and points this process and the children
-// it starts at it, with ROS's home and logs in `dir`. Returns the master URI.
-inline std::string startRoscore(const std::string& dir, std::unique_ptr<Child>* core) {
+// it starts at it, with ROS's home and logs in `dir`. Returns the master URI. With
+// `master_only`, rosmaster alone in *core's process group (roscore's roslaunch puts rosmaster
+// and rosout in groups of their own, so a signal to roscore's group does not reach them).
+inline std::string startRoscore(const std::string& dir, std::unique_ptr<Child>* core, bool master_only = false) {
   const int port = freePort();
   const std::string master = "http://127.0.0.1:" + std::to_string(port);
   ::setenv("ROS_MASTER_URI", master.c_str(), 1);
@@ -94,7 +96,9 @@ inline std::string startRoscore(const std::string& dir, std::unique_ptr<Child>* 
   ::unsetenv("ROS_HOSTNAME");
   ::setenv("ROS_HOME", dir.c_str(), 1);
   ::setenv("ROS_LOG_DIR", dir.c_str(), 1);
-  *core = std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(port)});
+  *core = master_only ? std::make_unique<Child>(std::vector<std::string>{"rosmaster", "--core", "-p",
+                                                                         std::to_string(port)})
+                      : std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(port)});
   return master;
 }
 

@@ -112,7 +112,7 @@ class ServeRosTest : public ::testing::Test {
   // roscore, the fake PR2 (its stdout in fake_log_), then `pbd serve --robot ros` on a free
   // HTTP port; connects `client_` to it.
   void start(const std::vector<std::string>& fake_args = {}) {
-    master_ = pbd::rostest::startRoscore(tmp_.path().string(), &core_);
+    master_ = pbd::rostest::startRoscore(tmp_.path().string(), &core_, master_only_);
     fake_log_ = tmp_.file("fake.log");
     std::vector<std::string> fake = {PBD_FAKE_PR2_PATH};
     fake.insert(fake.end(), fake_args.begin(), fake_args.end());
@@ -175,6 +175,7 @@ class ServeRosTest : public ::testing::Test {
 
   pbd::test::TempDir tmp_;
   int http_port_ = 0;
+  bool master_only_ = false;  // rosmaster without roscore's roslaunch, to be killed for real
   std::string master_, fake_log_, serve_log_;
   std::unique_ptr<Child> core_, fake_, serve_;
   std::unique_ptr<httplib::Client> client_;
@@ -362,6 +363,7 @@ TEST_F(ServeRosFaultTest, ControllerKilledMidExecutionIsAClearErrorAndLosesNothi
 }
 
 TEST_F(ServeRosFaultTest, MasterKilledMidExecutionEndsClearlyAndLosesNothing) {
+  master_only_ = true;
   std::size_t steps = 0;
   ASSERT_NO_FATAL_FAILURE(startExecuting(&steps));
   core_->signal(SIGKILL);
