@@ -26,11 +26,7 @@ add_library(pbd_bench_markers STATIC markers_bench.cpp)
 target_include_directories(pbd_bench_markers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pbd_bench_markers PUBLIC pbd::core PRIVATE pbd::perception pbd::sim nlohmann_json::nlohmann_json pbd_warnings)
 
-# `pbd bench speech`: spoken command accuracy, false accepts, confirmation, latency, over eSpeak NG,
-# voices built from real speakers (flite, festival: run as programs) and real recordings.
-add_library(pbd_bench_speech speech_bench.cpp speech_voices.cpp)
-target_include_directories(pbd_bench_speech PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pbd_bench_speech PUBLIC pbd::speech PRIVATE pbd_warnings)
+include(speech_library.cmake)
 
 # Perception: CPU ms per segmentation stage on generated views or recorded .pcd.
 find_package(CLI11 REQUIRED)

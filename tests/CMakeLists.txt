@@ -191,6 +191,7 @@ pbd_markers_cli_test(eval_markers.json "\"detection_rate\": 1.0"
 
 # Speech: recognition (Pocketsphinx), synthesis (eSpeak NG), WAV input, the listener,
 # and `pbd listen` / `pbd say` through the binary.
+include(${PROJECT_SOURCE_DIR}/bench/speech_library.cmake)
 pbd_add_test(speech_tests SOURCES
   speech/audio_test.cpp
   speech/grammar_test.cpp
