@@ -394,7 +394,12 @@ std::optional<std::string> refusedWhileExecutingAs(const std::string& path, cons
 void lockRequest(std::unique_lock<std::timed_mutex>& lock, const Session& session,
                  const std::optional<std::string>& busy_what) {
   if (!busy_what) return lock.lock();
-  while (!lock.try_lock_for(kBusyPoll))
+  // try_lock_until on the system clock, not try_lock_for: libstdc++ 12 implements the
+  // steady-clock wait with pthread_mutex_clocklock, which GCC 12's ThreadSanitizer does not
+  // intercept (libtsan.so.2 has pthread_mutex_timedlock only), so under TSan every unlock of
+  // this mutex was reported as the unlock of an unlocked mutex. A jump of the system clock
+  // changes only how long one poll waits, and the lock is taken as soon as it is free.
+  while (!lock.try_lock_until(std::chrono::system_clock::now() + kBusyPoll))
     if (session.executing()) throw RequestError(409, *busy_what, "an action is executing", kStopExecutionFirst);
 }
 }  // namespace

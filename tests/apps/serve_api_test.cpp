@@ -686,7 +686,10 @@ TEST_F(ServeApiTest, WorldMoveAndShuffle) {
   // (its centre within 2 cm across the table; the landmark's height depends on what is seen).
   const std::string seen = landmarkOf(name);
   ASSERT_FALSE(seen.empty()) << "no landmark within 5 cm of '" << name << "'";
-  for (const auto& l : state()["world_landmarks"]) {
+  // The state is kept in a variable: a range-for over a member of a temporary reads it after
+  // the temporary is destroyed (C++17; ThreadSanitizer reported the heap-use-after-free).
+  const json now = state();
+  for (const auto& l : now["world_landmarks"]) {
     if (l["name"] == seen) {
       EXPECT_LT((toPose(l["pose"]).translation() - t).head<2>().norm(), 0.02);
     }
