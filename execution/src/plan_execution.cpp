@@ -72,8 +72,6 @@ Status checkInput(const Action& action, const std::array<Eigen::VectorXd, 2>& st
   return Status::Ok();
 }
 
-// Step 2: registers L_a (the landmarks some step uses, returned in `used`) to L_e. A
-// partial plan goes on without the unmatched landmarks: `not_found` maps each to why.
 }  // namespace
 
 registration::RegistrationResult execution_detail::registerForPlan(const std::vector<Landmark>& used,
@@ -102,6 +100,8 @@ registration::RegistrationResult execution_detail::registerForPlan(const std::ve
 
 namespace {
 
+// Step 2: registers L_a (the landmarks some step uses, returned in `used`) to L_e. A
+// partial plan goes on without the unmatched landmarks: `not_found` maps each to why.
 Status registerUsedLandmarks(const Action& action, const std::vector<Landmark>& seen, const ExecutorOptions& options,
                              const PlanningContext& context, std::vector<Landmark>* used, ExecutionPlan* out,
                              std::map<std::string, std::string>* not_found, ExecutionFailure* failure) {
