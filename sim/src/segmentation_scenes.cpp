@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <utility>
 
 namespace pbd::sim {
 
@@ -17,6 +19,7 @@ const char* toString(SegmentationClass c) {
     case SegmentationClass::kTouching: return "touching";
     case SegmentationClass::kOccluded: return "occluded";
     case SegmentationClass::kGrazing: return "grazing";
+    case SegmentationClass::kCluttered: return "cluttered";
   }
   return "?";
 }
@@ -39,6 +42,22 @@ SceneObject makeObject(Shape shape, const Eigen::Vector3d& size) {
   o.kind = shape == Shape::kBox ? "box" : "cylinder";
   o.size = size;
   return o;
+}
+
+// An item of the catalogue that fits in a hand (object_scenes.h), scaled by 0.8-1.2.
+SceneObject randomEverydayObject(Rng& rng) {
+  static const char* const kinds[] = {"sponge", "bottle", "cup", "block", "jar", "bowl"};
+  const std::string kind = kinds[rng.integer(0, 5)];
+  for (const CatalogueItem& item : objectCatalogue()) {
+    if (item.kind != kind) continue;
+    SceneObject o;
+    o.shape = item.shape;
+    o.kind = item.kind;
+    o.size = item.size * rng.uniform(0.8, 1.2);
+    o.wall = item.wall;
+    return o;
+  }
+  return makeObject(Shape::kBox, {0.05, 0.05, 0.05});  // not reached: every kind is in the catalogue
 }
 
 // A box or cylinder sized like a household item (m).
@@ -227,6 +246,87 @@ std::vector<SceneObject> grazingObjects(Rng& rng, double table_z, const Pose& T_
   return {box};
 }
 
+// The footprint on the table as a convex polygon, counter-clockwise (round shapes as 24-gons).
+std::vector<Eigen::Vector2d> footprintPolygon(const SceneObject& o) {
+  const Eigen::Vector2d c = footOf(o);
+  const Eigen::Matrix3d R = o.pose.rotation();
+  const Eigen::Vector2d ax = R.col(0).head<2>().normalized(), ay(-ax.y(), ax.x());
+  std::vector<Eigen::Vector2d> poly;
+  if (o.shape == Shape::kBox || o.shape == Shape::kBin) {
+    const double hx = 0.5 * o.size.x(), hy = 0.5 * o.size.y();
+    for (const auto& [sx, sy] : {std::pair{1, 1}, {-1, 1}, {-1, -1}, {1, -1}}) poly.push_back(c + sx * hx * ax + sy * hy * ay);
+  } else {
+    for (int k = 0; k < 24; ++k) {
+      const double a = 2 * M_PI * k / 24;
+      poly.push_back(c + 0.5 * o.size.x() * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+  }
+  return poly;
+}
+
+double pointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+// True when some edge of `a` separates it from `b` (separating axis theorem, convex polygons).
+bool separatedByAnEdgeOf(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Eigen::Vector2d e = a[(i + 1) % a.size()] - a[i], outward(e.y(), -e.x());
+    bool all_outside = true;
+    for (const auto& q : b) all_outside = all_outside && outward.dot(q - a[i]) > 0;
+    if (all_outside) return true;
+  }
+  return false;
+}
+
+// The gap between two footprints on the table (m); negative when they overlap.
+double footprintGap(const SceneObject& p, const SceneObject& q) {
+  const auto a = footprintPolygon(p), b = footprintPolygon(q);
+  if (!separatedByAnEdgeOf(a, b) && !separatedByAnEdgeOf(b, a)) return -1.0;
+  double d = 1e9;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (const auto& v : b) d = std::min(d, pointSegmentDistance(v, a[i], a[(i + 1) % a.size()]));
+  for (std::size_t i = 0; i < b.size(); ++i)
+    for (const auto& v : a) d = std::min(d, pointSegmentDistance(v, b[i], b[(i + 1) % b.size()]));
+  return d;
+}
+
+// 9 objects packed close together: each new object is slid toward one placed before it
+// along a random direction, in 2 mm steps, and kept where its nearest neighbour first
+// comes within a gap drawn in 0.5-3 cm (footprints, exact; dropped if it would come
+// closer than 5 mm to any object first).
+std::vector<SceneObject> clutteredObjects(Rng& rng, double table_z) {
+  constexpr int kObjects = 9;
+  constexpr double kMinGap = 0.005, kMaxGap = 0.03;
+  for (;;) {
+    std::vector<SceneObject> objs;
+    SceneObject first = rng.uniform() < 0.7 ? randomEverydayObject(rng) : randomObject(rng);
+    standAt(&first, rng.uniform(0.66, 0.78), rng.uniform(-0.10, 0.10), table_z, rng.uniform(-M_PI, M_PI));
+    objs.push_back(first);
+    for (int attempt = 0; attempt < 400 && static_cast<int>(objs.size()) < kObjects; ++attempt) {
+      SceneObject o = rng.uniform() < 0.7 ? randomEverydayObject(rng) : randomObject(rng);
+      if (o.size.x() > 0.16 || o.size.y() > 0.16) continue;  // hand-sized: a long box would leave no cluster
+      const SceneObject& anchor = objs[rng.integer(0, static_cast<int>(objs.size()) - 1)];
+      const double dir = rng.uniform(-M_PI, M_PI), yaw = rng.uniform(-M_PI, M_PI);
+      const Eigen::Vector2d u(std::cos(dir), std::sin(dir));
+      const double gap = rng.uniform(kMinGap, kMaxGap);
+      std::optional<SceneObject> kept;
+      for (double t = footprintRadius(anchor) + footprintRadius(o) + kMaxGap; t > 0 && !kept; t -= 0.002) {
+        const Eigen::Vector2d p = footOf(anchor) + t * u;
+        standAt(&o, p.x(), p.y(), table_z, yaw);
+        double nearest = 1e9;
+        for (const auto& q : objs) nearest = std::min(nearest, footprintGap(o, q));
+        if (nearest < kMinGap) break;
+        if (nearest <= gap && freeOnTable(o, {}, 0)) kept = o;
+      }
+      if (kept) objs.push_back(*kept);
+    }
+    if (static_cast<int>(objs.size()) == kObjects) return objs;
+  }
+}
+
 Eigen::Vector3d centroidOf(const std::vector<SceneObject>& objs) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& o : objs) c += o.pose.translation();
@@ -255,6 +355,7 @@ SegmentationScene planOne(Rng& rng, SegmentationClass kind, int index) {
         out.scene.objects = occludedObjects(rng, table_z, T_nominal.translation().head<2>());
         break;
       case SegmentationClass::kGrazing: out.scene.objects = grazingObjects(rng, table_z, T_nominal); break;
+      case SegmentationClass::kCluttered: out.scene.objects = clutteredObjects(rng, table_z); break;
     }
     // Grazing keeps the nominal head (the incidence was set for it); the others look at
     // their objects.
@@ -274,7 +375,12 @@ std::vector<SegmentationScene> planSegmentationScenes(std::uint64_t seed, int pe
   std::vector<SegmentationScene> out;
   Rng rng(seed);
   for (int i = 0; i < per_class; ++i)
-    for (int c = 0; c < kSegmentationClasses; ++c) out.push_back(planOne(rng, static_cast<SegmentationClass>(c), i));
+    for (int c = 0; c < kSegmentationClasses; ++c)
+      if (static_cast<SegmentationClass>(c) != SegmentationClass::kCluttered)
+        out.push_back(planOne(rng, static_cast<SegmentationClass>(c), i));
+  // Its own stream (a fixed offset of the seed): the other classes' scenes stay as they were.
+  Rng cluttered_rng(seed ^ 0x9e3779b97f4a7c15ull);
+  for (int i = 0; i < per_class; ++i) out.push_back(planOne(cluttered_rng, SegmentationClass::kCluttered, i));
   return out;
 }
 
