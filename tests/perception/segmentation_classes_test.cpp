@@ -1,9 +1,13 @@
 // The segmentation on generated scenes of each failure class of a tabletop segmentation
-// (sim/segmentation_scenes.h: stacked, touching, occluded, grazing), scored against the
+// (sim/segmentation_scenes.h: stacked, touching, occluded, grazing, cluttered), scored against the
 // scenes' exact per-point labels as `pbd eval-segmentation` scores them. The scenes are
 // from the development set (seed 1, the set the segmentation's rules were chosen on);
 // the held-out set (seed 2) is scored in docs/results.md, not here.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
 #include <set>
+#include <utility>
 
 #include "pbd/datasets/segmentation_scenes.h"
 #include "pbd/perception/segmentation.h"
@@ -55,13 +59,13 @@ void expectEachObjectFoundOnce(const std::string& name) {
 TEST(SegmentationScenes, SameSeedSameScenesAndEveryObjectLabelled) {
   const auto again = sim::planSegmentationScenes(1, 10);
   ASSERT_EQ(again.size(), developmentScenes().size());
-  ASSERT_EQ(again.size(), 40u);
+  ASSERT_EQ(again.size(), 50u);
   for (std::size_t i = 0; i < again.size(); ++i) {
     EXPECT_EQ(again[i].name, developmentScenes()[i].name);
     EXPECT_TRUE(again[i].T_base_camera.isApprox(developmentScenes()[i].T_base_camera));
   }
   // Every object of a scene is seen and carries its own label; the table is label 1.
-  for (const char* name : {"stacked_000", "touching_000", "occluded_000", "grazing_000"}) {
+  for (const char* name : {"stacked_000", "touching_000", "occluded_000", "grazing_000", "cluttered_000"}) {
     SCOPED_TRACE(name);
     const sim::SegmentationScene& s = scene(name);
     std::vector<int> visible;
@@ -86,6 +90,92 @@ TEST(SegmentationScenes, StackedObjectsRestOnEachOther) {
     const double top0 = o[0].pose.translation().z() + 0.5 * o[0].size.z();
     EXPECT_NEAR(o[1].pose.translation().z() - 0.5 * o[1].size.z(), top0, 1e-9);
   }
+}
+
+// The cluttered scenes come after the four other classes' (interleaved as before), so a
+// seed's scenes of those classes keep their names and places in the set.
+TEST(SegmentationScenes, ClutteredScenesComeAfterTheOtherClasses) {
+  const auto& dev = developmentScenes();
+  ASSERT_EQ(dev.size(), 50u);
+  const char* order[] = {"stacked", "touching", "occluded", "grazing"};
+  for (int i = 0; i < 40; ++i) EXPECT_STREQ(sim::toString(dev[i].kind), order[i % 4]) << dev[i].name;
+  for (int i = 40; i < 50; ++i) EXPECT_EQ(dev[i].kind, sim::SegmentationClass::kCluttered) << dev[i].name;
+}
+
+// The footprint of an object on the table as a polygon (boxes: 4 corners, round shapes:
+// 64 points on the circle), for the gap test below, written apart from the generator's.
+std::vector<Eigen::Vector2d> outline(const sim::SceneObject& o) {
+  std::vector<Eigen::Vector2d> pts;
+  const Eigen::Vector2d c = o.pose.translation().head<2>();
+  const Eigen::Vector2d ax = o.pose.rotation().col(0).head<2>().normalized(), ay(-ax.y(), ax.x());
+  if (o.shape == sim::Shape::kBox) {
+    for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})  // in turn around the box
+      pts.push_back(c + 0.5 * sx * o.size.x() * ax + 0.5 * sy * o.size.y() * ay);
+  } else {
+    for (int k = 0; k < 64; ++k)
+      pts.push_back(c + 0.5 * o.size.x() * Eigen::Vector2d(std::cos(k * M_PI / 32), std::sin(k * M_PI / 32)));
+  }
+  return pts;
+}
+
+double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+  return (a + t * (b - a) - p).norm();
+}
+
+// The gap between two convex footprints: 0 when a vertex of one is inside the other or
+// edges cross (not possible for separated outlines), else the least vertex-edge distance.
+double separation(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+  auto inside = [](const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& P) {
+    const Eigen::Vector2d c = std::accumulate(P.begin(), P.end(), Eigen::Vector2d(0, 0)) / double(P.size());
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const Eigen::Vector2d e = P[(i + 1) % P.size()] - P[i], nrm(e.y(), -e.x());
+      if (nrm.dot(p - P[i]) * nrm.dot(c - P[i]) < 0) return false;
+    }
+    return true;
+  };
+  double d = 1e9;
+  for (const auto* p : {&a, &b}) {
+    const auto& P = *p;
+    const auto& Q = p == &a ? b : a;
+    for (const auto& q : Q) {
+      if (inside(q, P)) return 0.0;
+      for (std::size_t i = 0; i < P.size(); ++i) d = std::min(d, segmentDistance(q, P[i], P[(i + 1) % P.size()]));
+    }
+  }
+  return d;
+}
+
+TEST(SegmentationScenes, ClutteredScenesPackNineObjectsCloseTogether) {
+  int scenes = 0;
+  for (const auto& s : developmentScenes()) {
+    if (s.kind != sim::SegmentationClass::kCluttered) continue;
+    SCOPED_TRACE(s.name);
+    ++scenes;
+    const auto& o = s.scene.objects;
+    ASSERT_EQ(o.size(), 9u);
+    const double table_top = s.scene.table.pose.translation().z();
+    for (std::size_t k = 0; k < o.size(); ++k) {
+      EXPECT_NEAR(o[k].pose.translation().z() - 0.5 * o[k].size.z(), table_top, 1e-9) << "object " << k;
+      EXPECT_LE(std::max(o[k].size.x(), o[k].size.y()), 0.16 + 1e-9) << "object " << k;
+      // No two closer than 5 mm, and every object after the first within 3 cm of one placed
+      // before it. The generator measures round footprints as inscribed 24-gons, up to
+      // 0.86% of the radius inside the circle (0.7 mm at the largest, 8 cm): the true gap
+      // may be that much less than the 5 mm it kept.
+      // Round footprints are 64-gons here (within 0.1 mm of the circle).
+      double nearest_before = 1e9;
+      for (std::size_t q = 0; q < o.size(); ++q) {
+        if (q == k) continue;
+        const double gap = separation(outline(o[k]), outline(o[q]));
+        EXPECT_GE(gap, 0.005 - 0.0008) << "objects " << k << " and " << q;
+        if (q < k) nearest_before = std::min(nearest_before, gap);
+      }
+      if (k > 0) {
+        EXPECT_LE(nearest_before, 0.03 + 0.0002) << "object " << k;
+      }
+    }
+  }
+  EXPECT_EQ(scenes, 10);
 }
 
 TEST(SegmentationScenes, GrazingSideIsSeenNearlyEdgeOn) {
