@@ -23,12 +23,20 @@ const std::vector<sim::SegmentationScene>& developmentScenes() {
   return scenes;
 }
 
-const sim::SegmentationScene& scene(const std::string& name) {
-  for (const auto& s : developmentScenes())
+// The development set of the vote minimum (stages.h, kMinConvexJoinVotes): seed 5, 10
+// scenes of each class.
+const std::vector<sim::SegmentationScene>& voteDevelopmentScenes() {
+  static const std::vector<sim::SegmentationScene> scenes = sim::planSegmentationScenes(5, 10);
+  return scenes;
+}
+
+const sim::SegmentationScene& scene(const std::string& name, const std::vector<sim::SegmentationScene>& set) {
+  for (const auto& s : set)
     if (s.name == name) return s;
   ADD_FAILURE() << "no scene " << name;
-  return developmentScenes().front();
+  return set.front();
 }
+const sim::SegmentationScene& scene(const std::string& name) { return scene(name, developmentScenes()); }
 
 // Segments the scene's cloud in its camera frame (no robot: the table is the dominant
 // plane, as for recorded mOSD clouds) and scores it by whole objects.
@@ -43,9 +51,10 @@ SceneScore segmentAndScore(const sim::SegmentationScene& s) {
   return score;
 }
 
-void expectEachObjectFoundOnce(const std::string& name) {
+void expectEachObjectFoundOnce(const std::string& name,
+                               const std::vector<sim::SegmentationScene>& set = developmentScenes()) {
   SCOPED_TRACE(name);
-  const sim::SegmentationScene& s = scene(name);
+  const sim::SegmentationScene& s = scene(name, set);
   const SceneScore score = segmentAndScore(s);
   EXPECT_EQ(score.objects_present, static_cast<int>(s.scene.objects.size()));
   EXPECT_EQ(score.objects_found_once, score.objects_present);
@@ -210,6 +219,14 @@ TEST(SegmentationScenes, DISABLED_StackedObjectsAreFoundOnceEach) {
 // Disabled for the same reason as the stacked scenes above.
 TEST(SegmentationScenes, DISABLED_TouchingRowsAreFoundOnceEach) {
   for (const char* name : {"touching_001", "touching_005", "touching_008"}) expectEachObjectFoundOnce(name);
+}
+
+// Objects a few mm apart (a pile, a row, a cluttered table) that touch in the voxel graph
+// along a short stretch: their faces' few boundary votes no longer merge them
+// (kMinConvexJoinVotes; each of these scenes had one cluster of two objects without it).
+TEST(SegmentationScenes, ObjectsTouchingAlongAShortStretchAreFoundOnceEach) {
+  for (const char* name : {"cluttered_009", "stacked_005", "stacked_008", "touching_006"})
+    expectEachObjectFoundOnce(name, voteDevelopmentScenes());
 }
 
 TEST(SegmentationScenes, ObjectsBehindObjectsAreFoundOnceEach) {

@@ -203,7 +203,7 @@ std::vector<Piece> topPieces(const VoxelGraph& g, const std::vector<int>& seg, c
 
 void mergeConvexJoins(const Joins& joins, const SegmentationOptions& opt, UnionFind* uf) {
   for (const auto& [ab, v] : joins)
-    if (v.convex + v.concave > 0 && v.convex >= opt.convex_fraction * (v.convex + v.concave))
+    if (v.convex + v.concave >= kMinConvexJoinVotes && v.convex >= opt.convex_fraction * (v.convex + v.concave))
       uf->unite(ab.first, ab.second);
 }
 

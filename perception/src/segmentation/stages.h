@@ -120,6 +120,15 @@ constexpr int kMinFaceVoxels = 25;
 // A rim (mergeRims): both faces' tops, and the join's highest point, within kRimTops of
 // the higher top (m): a cup's lip plus Kinect noise.
 constexpr double kRimTops = 0.015;
+// Boundary votes two faces need before their convexity can merge them (mergeConvexJoins):
+// objects standing a few mm apart touch in the voxel graph (cluster_tolerance 12 mm) along
+// a short stretch only, where a few votes decide; an edge of one object gives dozens.
+// Generated development scenes (pbd dataset segmentation --seed 5): of the joins the
+// convexity merged, 3 of 242 within one object and 7 of 31 between two objects had fewer
+// than 10 votes; found once 166 (no minimum) -> 169 / 173 / 174 / 174 of 194 at 8 / 16 /
+// 24 / 32, the 9 mOSD scenes unchanged at each. 16: within one object of the best, and
+// the least of those, for small objects whose edges give fewer votes.
+constexpr int kMinConvexJoinVotes = 16;
 // A frame's flat limit: at least its median curvature times this (convexFaceSegments).
 constexpr double kNoisyFlatFactor = 1.25;
 // Rim voxels that must occlude a concave inside for it to join (joinOccludedInsides):
@@ -141,7 +150,8 @@ using Joins = std::map<std::pair<int, int>, Join>;
 // Each rule unites faces (labels 0 .. faces-1 in `face`) in `uf`; later rules see the
 // segments the earlier ones made. `normal` is the outward voxel normal.
 
-// Faces whose boundary votes are at least convex_fraction convex.
+// Faces whose boundary votes, at least kMinConvexJoinVotes of them, are at least
+// convex_fraction convex.
 void mergeConvexJoins(const Joins& joins, const SegmentationOptions& opt, UnionFind* uf);
 // Faces of one height that meet at their common top (a rim: a cup's outside and inside).
 void mergeRims(const VoxelGraph& g, const std::vector<int>& face, int faces, const Joins& joins, UnionFind* uf);
