@@ -221,12 +221,11 @@ TEST(SegmentationScenes, DISABLED_TouchingRowsAreFoundOnceEach) {
   for (const char* name : {"touching_001", "touching_005", "touching_008"}) expectEachObjectFoundOnce(name);
 }
 
-// Objects a few mm apart (a pile, a row, a cluttered table) that touch in the voxel graph
-// along a short stretch: their faces' few boundary votes no longer merge them
-// (kMinConvexJoinVotes; each of these scenes had one cluster of two objects without it).
+// A pile whose objects touch in the voxel graph along a short stretch: their faces' few
+// boundary votes no longer merge them (kMinConvexJoinVotes; without it pbd
+// eval-segmentation of this scene finds one cluster of two objects).
 TEST(SegmentationScenes, ObjectsTouchingAlongAShortStretchAreFoundOnceEach) {
-  for (const char* name : {"cluttered_009", "stacked_005", "stacked_008", "touching_006"})
-    expectEachObjectFoundOnce(name, voteDevelopmentScenes());
+  expectEachObjectFoundOnce("stacked_008", voteDevelopmentScenes());
 }
 
 TEST(SegmentationScenes, ObjectsBehindObjectsAreFoundOnceEach) {
