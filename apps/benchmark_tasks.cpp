@@ -215,6 +215,17 @@ std::vector<std::string> pushesOf(const std::vector<sim::WorldEvent>& events) {
   return out;
 }
 
+std::vector<std::string> armContactsOf(const std::vector<sim::WorldEvent>& events) {
+  std::vector<std::string> out;
+  for (const sim::WorldEvent& e : events) {
+    std::string contact;
+    if (e.kind == sim::WorldEvent::Kind::kArmInTable) contact = "table by " + e.detail;
+    else if (e.kind == sim::WorldEvent::Kind::kPushed && !e.detail.empty()) contact = e.object + " by " + e.detail;
+    if (!contact.empty() && std::find(out.begin(), out.end(), contact) == out.end()) out.push_back(contact);
+  }
+  return out;
+}
+
 const char* toString(TaskFailureCause cause) {
   switch (cause) {
     case TaskFailureCause::kNone: return "";
@@ -354,6 +365,16 @@ Eigen::Vector3d taskObjectsCentre(const sim::World& nominal, const sim::World& s
   return n ? Eigen::Vector3d(sum / n) : situation.table.pose.translation();
 }
 
+// The arm links' contacts of one executed situation, into the task's count and list.
+void recordArmContacts(const std::vector<sim::WorldEvent>& events, TaskOutcome* to) {
+  const std::vector<std::string> contacts = armContactsOf(events);
+  if (contacts.empty()) return;
+  ++to->arm_contact_trials;
+  for (const std::string& c : contacts)
+    if (std::find(to->arm_contacts.begin(), to->arm_contacts.end(), c) == to->arm_contacts.end())
+      to->arm_contacts.push_back(c);
+}
+
 TaskFailure notRunFailure(TaskFailureCause cause, int situation, std::uint64_t seed, const std::string& message) {
   TaskFailure f;
   f.situation = situation;
@@ -416,6 +437,7 @@ void runMode(const TaskBenchmarkOptions& options, const BenchmarkTask& task, con
                              d.index + 1, d.seed, &offset);
     f.seed = d.situation.variation_seed;
     to->landmark_offsets.push_back(offset);
+    recordArmContacts(e.events, to);
     if (e.reason == FailureReason::kNone) {
       ++to->successes;
       say(tag + std::to_string(d.index + 1) + ": success" +
@@ -617,6 +639,8 @@ std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
                        {"unreachable_draws", o.unreachable_draws},
                        {"clutter_objects", o.clutter_objects},
                        {"paper_successes", o.paper_successes},
+                       {"arm_contact_trials", o.arm_contact_trials},
+                       {"arm_contacts", o.arm_contacts},
                        {"wall_seconds", o.wall_seconds}});
     }
     json by_reason = json::object();

@@ -186,6 +186,13 @@ std::vector<Landmark> pairedSeen(const Action& action, const std::vector<Landmar
 // the order they first happened, each pair once.
 std::vector<std::string> pushesOf(const std::vector<sim::WorldEvent>& events);
 
+// What an arm link (shoulder to wrist, not the hand) touched in `events` (MuJoCo with arm
+// contact): "table by LINK" for a link that reached into the table top (kArmInTable),
+// "OBJECT by LINK" for an object a link pushed, each pair once in the order it first
+// happened. The hand's contacts are left out: a grasp or a push intends them. This is
+// what checked motion is to prevent (docs/safety.md), counted in successes too.
+std::vector<std::string> armContactsOf(const std::vector<sim::WorldEvent>& events);
+
 struct TaskOutcome {
   std::string name;
   int number = 0;
@@ -202,6 +209,10 @@ struct TaskOutcome {
   int unreachable_draws = 0;
   int clutter_objects = 0;
   int paper_successes = 0;  // Table III's count for the task (of 5); -1 unknown
+  // Executed situations in which an arm link touched the table or an object
+  // (armContactsOf), successes included, and those contacts, each once per task.
+  int arm_contact_trials = 0;
+  std::vector<std::string> arm_contacts;
 };
 
 struct ModeOutcome {

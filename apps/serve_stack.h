@@ -62,7 +62,7 @@ struct ServeStackOptions {
   // default tried 2026-12-25), gui_browser_test's demonstration was refused at step 1, the
   // fingers 22.8 mm into the box at a step that intends no contact (docs/safety.md);
   // `pbd serve --collision-check` turns it on. `pbd serve` warns when it runs unchecked.
-  bool collision_check = false;
+  bool collision_check = true;
   bool IsValid(std::string* error) const;
 };
 

@@ -133,7 +133,14 @@ int run(int reps, bool json_out) {
   return 0;
 }
 
-int runTasks(int situations, std::uint64_t seed, bool json_out) {
+// IK of the task runs, both configurations alike: the executor's budget unless given
+// (`budget` > 0, s), on the wall clock unless `cpu_clock`.
+struct TaskIk {
+  double budget = 0.0;
+  bool cpu_clock = false;
+};
+
+int runTasks(int situations, std::uint64_t seed, const TaskIk& task_ik, bool json_out) {
   std::array<apps::TaskBenchmarkResult, 2> results;  // 0: checking on, 1: off
   for (int c = 0; c < 2; ++c) {
     apps::TaskBenchmarkOptions o;
@@ -142,6 +149,8 @@ int runTasks(int situations, std::uint64_t seed, bool json_out) {
     o.modes = {apps::LandmarkMode::kBox};
     o.rig.physics = apps::contactPhysicsIfBuilt();
     o.rig.executor.collision_aware = c == 0;
+    if (task_ik.budget > 0.0) o.rig.executor.ik.time_budget = task_ik.budget;
+    if (task_ik.cpu_clock) o.rig.executor.ik.budget_clock = planning::IkOptions::BudgetClock::kThreadCpuTime;
     if (Status s = apps::runTaskBenchmark(o, {}, &results[static_cast<std::size_t>(c)]); !s) {
       std::cerr << "pbd_safety_bench: error: " << s.message() << "\n";
       return 1;
@@ -162,7 +171,11 @@ int runTasks(int situations, std::uint64_t seed, bool json_out) {
       for (const auto& f : on.tasks[t].failures) failures.push_back(std::string(apps::toString(f.cause)) + ": " + f.message);
       j["tasks"].push_back({{"name", on.tasks[t].name}, {"checked", on.tasks[t].successes},
                             {"unchecked", off.tasks[t].successes}, {"trials", on.tasks[t].trials},
-                            {"checked_failures", failures}});
+                            {"checked_failures", failures},
+                            {"checked_arm_contact_trials", on.tasks[t].arm_contact_trials},
+                            {"checked_arm_contacts", on.tasks[t].arm_contacts},
+                            {"unchecked_arm_contact_trials", off.tasks[t].arm_contact_trials},
+                            {"unchecked_arm_contacts", off.tasks[t].arm_contacts}});
     }
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -190,6 +203,10 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "JSON report");
   std::uint64_t seed = 1;
   app.add_option("--seed", seed, "With --tasks: the variation seed of the first situation (default 1, development)");
+  pbd::TaskIk task_ik;
+  app.add_option("--ik-budget", task_ik.budget, "With --tasks: the executor's IK budget per solve, s (default its own)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--ik-cpu-clock", task_ik.cpu_clock, "With --tasks: the IK budget on the planning thread's CPU time");
   CLI11_PARSE(app, argc, argv);
-  return tasks > 0 ? pbd::runTasks(tasks, seed, json) : pbd::run(reps, json);
+  return tasks > 0 ? pbd::runTasks(tasks, seed, task_ik, json) : pbd::run(reps, json);
 }

@@ -312,6 +312,7 @@ pbd_add_test(world_tests SOURCES
   apps/push_test.cpp
   apps/sim_session_test.cpp
   apps/stack_cups_test.cpp
+  apps/safety_traps_mujoco_test.cpp
   LIBS pbd_app_sim pbd::sim pbd::perception pbd::execution pbd::planning
 )
 

@@ -103,12 +103,16 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
     const Eigen::Vector3d tool = toolPoint(action, state, options.tool_offset);
     const Eigen::Vector3d from = toolPoint(action, before, options.tool_offset);
     std::vector<std::string>& names = (*out)[k][a];
-    const bool changes = k > 0 && state.gripper != before.gripper;
+    const Landmark* frame = findLandmark(action, state.frame);
+    const Landmark* at = frame && frame->type == LandmarkType::kObject
+                             ? frame
+                             : nearestObject(action, tool, tool, options.contact_distance);
+    // The first step closed at an object is its grasp: the robot starts with the gripper
+    // open (a GUI demonstration whose approach step was deleted closes at step 1).
+    const bool first_grasp = k == 0 && state.gripper == GripperState::kClosed && at;
+    const bool changes = (k > 0 && state.gripper != before.gripper) || first_grasp;
     if (changes) {  // a grasp or a release
-      const Landmark* frame = findLandmark(action, state.frame);
-      const Landmark* object = frame && frame->type == LandmarkType::kObject
-                                   ? frame
-                                   : nearestObject(action, tool, tool, options.contact_distance);
+      const Landmark* object = at;
       if (object) add(&names, object->name);
       // A grasp or release low on an object standing on the table brings the fingertips
       // to the table top (task 01's sponge from the top: within the 1 cm margin of it).
@@ -120,7 +124,7 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
       }
       // The step before a grasp whose hand already stands at the object (a GUI demonstration
       // saves the pose around the object, then closes): that step may touch it too.
-      if (state.gripper == GripperState::kClosed && object &&
+      if (k > 0 && state.gripper == GripperState::kClosed && object &&
           boxDistance(*object, from) <= options.contact_distance)
         add(&(*out)[k - 1][a], object->name);
       holding = state.gripper == GripperState::kClosed && object;
@@ -150,6 +154,34 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
   }
 }
 
+// Whether the arm's hand at step k stands where step k-1 left it: the tool point within
+// 5 mm and the hand turned by less than 3 degrees (a person holding an arm still while
+// the other hand closes, or a script saving the same pose twice, moves it less).
+bool staysPut(const Action& action, Arm arm, std::size_t k, double tool_offset) {
+  const ArmState& now = action.steps[k].arm(arm);
+  const ArmState& before = action.steps[k - 1].arm(arm);
+  const Landmark* frame_now = findLandmark(action, now.frame);
+  const Landmark* frame_before = findLandmark(action, before.frame);
+  const Pose a = (frame_before ? frame_before->pose : Pose::Identity()) * before.pose;
+  const Pose b = (frame_now ? frame_now->pose : Pose::Identity()) * now.pose;
+  const double moved = (b * Eigen::Vector3d(tool_offset, 0, 0) - a * Eigen::Vector3d(tool_offset, 0, 0)).norm();
+  const double turned = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+  return moved <= 0.005 && turned <= 3.0 * M_PI / 180.0;
+}
+
+// A step whose hand stays put keeps what the step before may touch (task 04: the right
+// hand holds the tray's rim, fingertips 9 mm above the table, while the left closes on
+// the other rim; without this that step of the right arm kept the full margin from the
+// table it was allowed to touch one step earlier, at the same place).
+void keepWhileStill(const Action& action, const ContactIntentOptions& options, StepContacts* out) {
+  for (std::size_t k = 1; k < action.steps.size(); ++k)
+    for (Arm arm : kArms) {
+      if (!staysPut(action, arm, k, options.tool_offset)) continue;
+      const std::size_t a = static_cast<std::size_t>(arm);
+      for (const std::string& name : (*out)[k - 1][a]) add(&(*out)[k][a], name);
+    }
+}
+
 // The person's edited lists win; every list sorted, without repeats.
 void applyEdits(const Action& action, StepContacts* out) {
   for (std::size_t k = 0; k < action.steps.size(); ++k)
@@ -173,6 +205,7 @@ bool ContactIntentOptions::IsValid(std::string* error) const {
 StepContacts deriveIntendedContacts(const Action& action, const ContactIntentOptions& options) {
   StepContacts out(action.steps.size());
   for (Arm arm : kArms) deriveArm(action, arm, options, &out);
+  keepWhileStill(action, options, &out);
   applyEdits(action, &out);
   return out;
 }

@@ -277,6 +277,35 @@ Status keepStartContacts(const std::array<Eigen::VectorXd, 2>& start, const std:
 }
 #endif
 
+#if PBD_WITH_COLLISION
+// Marks a name in an allowed list as the hand's only (allowContacts), like the table.
+const std::string kHandOnly = "hand only: ";
+
+// Vertical extent of a landmark's box in the base frame: its lowest and highest points.
+std::pair<double, double> heightRange(const Landmark& l) {
+  const double half = 0.5 * l.pose.linear().row(2).cwiseAbs().dot(l.dimensions);
+  return {l.pose.translation().z() - half, l.pose.translation().z() + half};
+}
+
+// The seen objects `name` stands on now: a box whose top is within `within` of its bottom
+// and whose footprint holds its centre (the snack box put on the plate by one repetition
+// and grasped from it by the next: a grasp low on it brings the fingertips to the plate as
+// to the table at the demonstration).
+std::vector<std::string> supportsOf(const std::string& name, const std::vector<Landmark>& seen, double within) {
+  std::vector<std::string> out;
+  const auto object = std::find_if(seen.begin(), seen.end(), [&](const Landmark& l) { return l.name == name; });
+  if (object == seen.end()) return out;
+  const double bottom = heightRange(*object).first;
+  for (const auto& l : seen) {
+    if (l.type != LandmarkType::kObject || l.name == name) continue;
+    const Eigen::Vector3d local = l.pose.inverse(Eigen::Isometry) * object->pose.translation();
+    const bool over = std::abs(local.x()) <= 0.5 * l.dimensions.x() && std::abs(local.y()) <= 0.5 * l.dimensions.y();
+    if (over && std::abs(heightRange(l).second - bottom) <= within) out.push_back(l.name);
+  }
+  return out;
+}
+#endif
+
 Status buildCollisionScene(const Action& action, const std::vector<Landmark>& seen,
                            const std::array<Eigen::VectorXd, 2>& start,
                            const std::array<ArmKinematics, 2>& arms, const ExecutorOptions& options,
@@ -327,11 +356,17 @@ Status buildCollisionScene(const Action& action, const std::vector<Landmark>& se
     for (std::size_t k = 0; k < action.steps.size(); ++k) {
       std::vector<std::string> allowed;
       if (!scene->held[idx(arm)][k].empty()) allowed.push_back(scene->held[idx(arm)][k]);
-      for (const auto& name : out.contacts[k][idx(arm)]) {
+      const std::vector<std::string>& intended = out.contacts[k][idx(arm)];
+      const bool table = std::find(intended.begin(), intended.end(), kTableContact) != intended.end();
+      for (const auto& name : intended) {
         if (name == kTableContact) {
           if (has_table) allowed.push_back(std::string("obstacle ") + kTableContact);
         } else if (auto m = matched.find(name); m != matched.end()) {
           allowed.push_back(m->second);
+          // The table the object stood on at the demonstration may be another object now.
+          if (table)
+            for (const std::string& under : supportsOf(m->second, seen, options.contacts.contact_distance))
+              allowed.push_back(kHandOnly + under);
         }
       }
       std::sort(allowed.begin(), allowed.end());
@@ -347,13 +382,18 @@ Status buildCollisionScene(const Action& action, const std::vector<Landmark>& se
 }
 
 #if PBD_WITH_COLLISION
-// What a step or move may touch, given to a checker: the table by the hand only (a grasp
-// low on an object standing on it, or a push, brings the fingertips to the table top,
-// never the forearm or the elbow), every other allowed name by the whole arm.
+// What a step or move may touch, given to a checker: the table, and what the grasped
+// object stands on now (kHandOnly), by the hand only (a grasp low on an object standing
+// on it, or a push, brings the fingertips to the table top, never the forearm or the
+// elbow), every other allowed name by the whole arm.
 void allowContacts(planning::ArmCollisionChecker& checker, const std::vector<std::string>& allowed) {
   const std::string table = std::string("obstacle ") + kTableContact;
   std::vector<std::string> whole_arm, hand;
-  for (const auto& name : allowed) (name == table ? hand : whole_arm).push_back(name);
+  for (const auto& name : allowed) {
+    if (name == table) hand.push_back(name);
+    else if (name.rfind(kHandOnly, 0) == 0) hand.push_back(name.substr(kHandOnly.size()));
+    else whole_arm.push_back(name);
+  }
   checker.setIgnoredObjects(whole_arm);
   checker.setHandOnlyObjects(hand);
 }

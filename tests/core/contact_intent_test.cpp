@@ -59,6 +59,34 @@ TEST(ContactIntent, TheStepBeforeAGraspAtTheObjectMayTouchIt) {
   EXPECT_EQ(deriveIntendedContacts(high)[0][0], Names{});
 }
 
+TEST(ContactIntent, AHandHeldStillKeepsWhatTheStepBeforeMayTouch) {
+  // Task 04's right hand: it closes on the sponge low on the table, then stays (3 mm
+  // lower, as a person's hand drifts) while the other hand closes, then lifts.
+  const GripperState closed = GripperState::kClosed;
+  const Action a = withSteps({down({0.6, -0.3, 0.88}), down({0.6, -0.3, 0.75}, closed),
+                              down({0.6, -0.3, 0.747}, closed), down({0.6, -0.3, 0.9}, closed)});
+  const StepContacts c = deriveIntendedContacts(a);
+  EXPECT_EQ(c[1][0], (Names{"sponge", "table"}));
+  EXPECT_EQ(c[2][0], (Names{"sponge", "table"}));  // still: as the grasp
+  EXPECT_EQ(c[3][0], Names{});                     // lifted 15 cm: the margin again
+  // Moved 2 cm along the table instead of staying: not still, the margin.
+  const Action moved = withSteps({down({0.6, -0.3, 0.88}), down({0.6, -0.3, 0.75}, closed),
+                                  down({0.6, -0.28, 0.75}, closed)});
+  EXPECT_EQ(deriveIntendedContacts(moved)[2][0], Names{});
+}
+
+TEST(ContactIntent, AFirstStepClosedAtAnObjectIsItsGrasp) {
+  // The approach deleted (gui_browser_test deletes step 1): the action starts by closing
+  // at the sponge, low on the table.
+  const GripperState closed = GripperState::kClosed;
+  const Action a = withSteps({down({0.6, -0.3, 0.75}, closed), down({0.6, -0.3, 0.9}, closed)});
+  const StepContacts c = deriveIntendedContacts(a);
+  EXPECT_EQ(c[0][0], (Names{"sponge", "table"}));
+  EXPECT_EQ(c[1][0], Names{});
+  // Closed at the first step far from every object: nothing.
+  EXPECT_EQ(deriveIntendedContacts(withSteps({down({0.6, 0.0, 0.9}, closed)}))[0][0], Names{});
+}
+
 TEST(ContactIntent, AGraspOfAnObjectStandingOnAnotherMayNotTouchTheTable) {
   const GripperState closed = GripperState::kClosed;
   Action a = withSteps({down({0.6, -0.3, 0.86}), down({0.6, -0.3, 0.80}, closed), down({0.6, -0.3, 0.95}, closed)});

@@ -677,6 +677,51 @@ TEST_F(CollisionAwareExecutorTest, AnApproachThroughTheTableIsRefusedAndOneAbove
   EXPECT_FALSE(checker.inCollision(plan.configurations[0][0], /*with_margin=*/true, &what)) << what;
 }
 
+// A box demonstrated on the table and grasped low, seen now standing on a plate (one
+// repetition put it there, the next takes it again): the grasp's fingertips come within
+// the margin of the plate as they came to the table, and the hand may touch the plate
+// there as it may the table; the rest of the arm keeps the margin.
+TEST_F(CollisionAwareExecutorTest, AGraspLowOnAnObjectMayTouchWhatItStandsOnNowByTheHand) {
+  const double top = 0.6775;  // the fixture's table top
+  Action action;
+  action.name = "pick box";
+  const Landmark box = makeObjectLandmark("box", makePose(0.6, -0.25, top + 0.04), {0.05, 0.05, 0.08});
+  action.landmarks = {box};
+  const Pose left = sim->endEffectorPose(Arm::kLeft);
+  for (const auto& [tool_z, grip] : {std::pair{top + 0.16, GripperState::kOpen}, std::pair{top + 0.025, GripperState::kClosed},
+                                     std::pair{top + 0.16, GripperState::kClosed}}) {
+    Step s;
+    s.arm(Arm::kRight).frame = "box";
+    s.arm(Arm::kRight).pose = expressInFrame(makePose(0.6, -0.25, tool_z + 0.18, 0, M_PI / 2, 0), box.pose);
+    s.arm(Arm::kRight).gripper = grip;
+    s.arm(Arm::kLeft).pose = left;
+    action.steps.push_back(s);
+  }
+  Landmark box_now = box;
+  box_now.name = "object 1";
+  box_now.pose = makePose(0.62, -0.22, top + 0.02 + 0.04);
+  const Landmark plate = makeObjectLandmark("object 2", makePose(0.62, -0.22, top + 0.01), {0.22, 0.22, 0.02});
+  const std::array<Eigen::VectorXd, 2> start = {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)};
+  ExecutionPlan plan;
+  ASSERT_THAT(planExecution(action, {box_now, plate}, start, kinematics, nullptr, options,
+                            PlanningContext{nullptr, &world}, &plan),
+              IsOk());
+  // The grasp does bring the hand within the margin of the plate (so only the rule let it
+  // through), and the arm's links before the hand keep the margin.
+  planning::CollisionWorld cw(model);
+  ASSERT_THAT(cw.setJointPositions(world.joint_positions), IsOk());
+  ASSERT_THAT(cw.addBox("plate", cw.linkPose("base_link") * plate.pose, plate.dimensions), IsOk());
+  std::map<std::string, double> left_joints;
+  const auto& names = sim->armChain(Arm::kLeft).jointNames();
+  for (std::size_t j = 0; j < names.size(); ++j) left_joints[names[j]] = start[1][static_cast<Eigen::Index>(j)];
+  ASSERT_THAT(cw.setJointPositions(left_joints), IsOk());
+  planning::ArmCollisionChecker checker(cw, sim->armChain(Arm::kRight));
+  std::string what;
+  EXPECT_LT(checker.minimumDistance(plan.configurations[1][0], &what), options.collision_margin) << what;
+  checker.setHandOnlyObjects({"plate"});
+  EXPECT_FALSE(checker.inCollision(plan.configurations[1][0], /*with_margin=*/true, &what)) << what;
+}
+
 TEST_F(CollisionAwareExecutorTest, WithoutAWorldItIsRefusedWithAReason) {
   const Action action = pickAction();
   KeyframeExecutor executor(*robot, kinematics, nullptr, options);

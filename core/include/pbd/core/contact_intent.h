@@ -2,7 +2,8 @@
 //
 // Every motion keeps the collision margin from everything, except the contact a step
 // intends, derived from the demonstration:
-// - a grasp (the gripper closes at the step) or a release (it opens): the object of the
+// - a grasp (the gripper closes at the step, or is closed at the first step with the tool
+//   point at an object: the robot starts open) or a release (it opens): the object of the
 //   step's frame, or when the frame is not an object, the object whose recorded box is
 //   within contact_distance of the tool point; and the table, when that object stands on
 //   it (its recorded box's bottom within contact_distance of the lowest bottom of the
@@ -19,7 +20,10 @@
 //   its recorded box says nothing about them. The step where a push starts (the previous
 //   one) may touch its object and the table too: the hand stands against the object
 //   there, at the push's height just above the table (so the approach to it, which
-//   ends there, may touch them as well).
+//   ends there, may touch them as well);
+// - a step at which the hand stays where the step before left it (tool point within 5 mm,
+//   turned less than 3 degrees; the other hand closing, a pose saved twice): whatever the
+//   step before may touch.
 // Names are the action's landmark names and kTableContact. The executor lets only the
 // hand (the links after the wrist's last joint) touch the table, never the rest of the arm. An arm state whose contacts
 // were edited (ArmState::contacts set) keeps its list.
