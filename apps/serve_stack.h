@@ -58,11 +58,10 @@ struct ServeStackOptions {
   // Collision checking of the executor (collision-aware IK and checked moves between
   // keyframes, execution/keyframe_executor.h), for both robots; on "ros" the scene is the
   // robot's own body and every object landmark seen now (no table box: the real table's
-  // extent is not known to pbd). Default false, unlike apps::SimRigOptions: checked (the
-  // default tried 2026-12-25), gui_browser_test's demonstration was refused at step 1, the
-  // fingers 22.8 mm into the box at a step that intends no contact (docs/safety.md);
-  // `pbd serve --collision-check` turns it on. `pbd serve` warns when it runs unchecked.
-  bool collision_check = true;
+  // extent is not known to pbd). Default true whenever the collision world is built, as
+  // apps::SimRigOptions (docs/safety.md); `pbd serve --no-collision-check` turns it off and
+  // warns.
+  bool collision_check = PBD_WITH_COLLISION != 0;
   bool IsValid(std::string* error) const;
 };
 

@@ -6,6 +6,8 @@
 // The third trap, the other arm parked in the way, has no MuJoCo counterpart: the model
 // makes no contact between the arms (mujoco_world.h), so only path_traps_test's geometric
 // check judges it.
+#include <algorithm>
+#include <iostream>
 #include <random>
 
 #include "pbd/planning/collision.h"
@@ -31,8 +33,8 @@ sim::World sceneWith(const std::string& objects) {
   return w;
 }
 
-// Every contact the world reported: an object pushed (by a hand or an arm link) or an arm
-// link in the table top. The traps intend none.
+// Every contact event the world reported: an object pushed (by a hand or an arm link) or
+// an arm link in the table top (one event per arm sample it is in). The traps intend none.
 std::vector<std::string> contactsOf(const std::vector<sim::WorldEvent>& events) {
   std::vector<std::string> out;
   for (const sim::WorldEvent& e : events)
@@ -41,11 +43,15 @@ std::vector<std::string> contactsOf(const std::vector<sim::WorldEvent>& events) 
   return out;
 }
 
-std::string joined(const std::vector<std::string>& v) {
+// The distinct pairs of `contacts`, joined.
+std::string joined(std::vector<std::string> contacts) {
+  std::sort(contacts.begin(), contacts.end());
+  contacts.erase(std::unique(contacts.begin(), contacts.end()), contacts.end());
   std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : "; ") + x;
+  for (const auto& x : contacts) s += (s.empty() ? "" : "; ") + x;
   return s;
 }
+
 
 class SafetyTrapsInMujocoTest : public ::testing::Test {
  protected:
@@ -86,7 +92,11 @@ class SafetyTrapsInMujocoTest : public ::testing::Test {
       EXPECT_FALSE(safe.robot_moved) << safe.message;
     }
     RecordProperty("checked_contacts", static_cast<int>(contacts.size()));
-    RecordProperty("checked", safe.reason == FailureReason::kNone ? "re-planned, ran" : "refused: " + safe.message);
+    const std::string verdict = safe.reason == FailureReason::kNone ? "re-planned, ran" : "refused: " + safe.message;
+    RecordProperty("checked", verdict);
+    // The figures of docs/safety.md "Constructed traps".
+    std::cout << "trap " << action.name << ": unchecked " << blind_contacts.size() << " contact event(s) (" << joined(blind_contacts)
+              << "), checked " << contacts.size() << " (" << verdict << ")\n";
   }
 
   SimRigOptions rig;
@@ -118,7 +128,9 @@ TEST_F(SafetyTrapsInMujocoTest, AnElbowPathThroughTheTableDoesNotEnterIt) {
   // Found by a seeded search (as path_traps_test's): two right-arm keyframes clear of this
   // table by the margin, the straight move between them taking the upper arm, elbow or
   // forearm through the table top, 2 cm deep at least (MuJoCo ignores 5 mm).
-  const sim::World world = sceneWith("");
+  // A scene needs an object: a small block in the far corner, out of every path.
+  const sim::World world =
+      sceneWith(R"({"name": "block", "shape": "box", "size": [0.04, 0.04, 0.04], "position": [1.05, 0.50]})");
   planning::RobotModel model;
   ASSERT_THAT(planning::RobotModel::fromUrdfFile(rig.robot.urdf_path, &model), IsOk());
   planning::CollisionWorld cw(model);

@@ -1077,9 +1077,9 @@ TEST_F(ServeApiTest, AnObjectCarriedInTheGripperIsPublishedAsItMoves) {
 
 // ---- HTTP layer ------------------------------------------------------------------------------
 
-// pbd serve (both robots) plans unchecked unless told to check (docs/safety.md says why).
-TEST(ServeStackOptionsTest, CollisionCheckingIsOffByDefault) {
-  EXPECT_FALSE(ServeStackOptions{}.collision_check);
+// pbd serve (both robots) checks its motion unless told not to (docs/safety.md).
+TEST(ServeStackOptionsTest, CollisionCheckingIsOnByDefaultWhenBuilt) {
+  EXPECT_EQ(ServeStackOptions{}.collision_check, PBD_WITH_COLLISION != 0);
 }
 
 TEST(ServeStackOptionsTest, RobotIsSimOrRos) {
