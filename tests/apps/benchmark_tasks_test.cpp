@@ -227,6 +227,19 @@ TEST(BenchmarkTasksTest, PushesNameTheArmLinkOrTheHand) {
   EXPECT_TRUE(pushesOf({}).empty());
 }
 
+// What checked motion is to prevent, counted in successes too: an arm link in the table or
+// pushing an object, each pair once; the hands' contacts (grasps, pushes) left out.
+TEST(BenchmarkTasksTest, ArmContactsNameTheLinkAndLeaveTheHandOut) {
+  using K = sim::WorldEvent::Kind;
+  const std::vector<sim::WorldEvent> events = {{K::kArmInTable, Arm::kRight, "table", "r_elbow_flex_link"},
+                                               {K::kPushed, Arm::kLeft, "box", ""},
+                                               {K::kArmInTable, Arm::kRight, "table", "r_elbow_flex_link"},
+                                               {K::kPushed, Arm::kRight, "cup", "r_forearm_link"},
+                                               {K::kGrasped, Arm::kRight, "cup", ""}};
+  EXPECT_EQ(armContactsOf(events), (std::vector<std::string>{"table by r_elbow_flex_link", "cup by r_forearm_link"}));
+  EXPECT_TRUE(armContactsOf({{K::kPushed, Arm::kLeft, "box", ""}}).empty());
+}
+
 // A plan refused for IK keeps no landmarks; the judge reads the pairing from pairedSeen:
 // each of the action's landmarks under its own name at the seen object it was paired
 // with (the 9 cm cup, not the 6 cm one), the base left out.
