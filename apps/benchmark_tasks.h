@@ -109,8 +109,9 @@ struct TaskBenchmarkOptions {
   // The simulated rig (physics backend, noise, executor); refine_objects is set per mode,
   // the Kinect artifacts, head target and extrinsic error from `artifacts`. Collision
   // checking (rig.executor.collision_aware) is off here, unlike SimRigOptions' default:
-  // checked, the 12 tasks of variation seed 1 gave 3/12 against 9/12 unchecked in one run
-  // (docs/safety.md, "The 12 tasks"), so the benchmark would lose them;
+  // checked, the 12 tasks of variation seeds 1-2 gave 10/24 against 20/24 unchecked in one
+  // run (docs/safety.md, "The 12 tasks", third round; 12 of those unchecked runs put an arm
+  // link in the table or an object), so the benchmark would lose them;
   // `pbd benchmark tasks --collision-check` runs it checked.
   SimRigOptions rig = [] {
     SimRigOptions r;
