@@ -109,8 +109,9 @@ struct TaskBenchmarkOptions {
   // The simulated rig (physics backend, noise, executor); refine_objects is set per mode,
   // the Kinect artifacts, head target and extrinsic error from `artifacts`. Collision
   // checking (rig.executor.collision_aware) is off here, unlike SimRigOptions' default:
-  // checked, the 12 tasks of variation seed 1 gave 3/12 against 9/12 unchecked in one run
-  // (docs/safety.md, "The 12 tasks"), so the benchmark would lose them;
+  // checked, the 12 tasks of variation seeds 1-2 gave 10/24 against 20/24 unchecked in one
+  // run (docs/safety.md, "The 12 tasks", third round; 12 of those unchecked runs put an arm
+  // link in the table or an object), so the benchmark would lose them;
   // `pbd benchmark tasks --collision-check` runs it checked.
   SimRigOptions rig = [] {
     SimRigOptions r;
@@ -186,6 +187,13 @@ std::vector<Landmark> pairedSeen(const Action& action, const std::vector<Landmar
 // the order they first happened, each pair once.
 std::vector<std::string> pushesOf(const std::vector<sim::WorldEvent>& events);
 
+// What an arm link (shoulder to wrist, not the hand) touched in `events` (MuJoCo with arm
+// contact): "table by LINK" for a link that reached into the table top (kArmInTable),
+// "OBJECT by LINK" for an object a link pushed, each pair once in the order it first
+// happened. The hand's contacts are left out: a grasp or a push intends them. This is
+// what checked motion is to prevent (docs/safety.md), counted in successes too.
+std::vector<std::string> armContactsOf(const std::vector<sim::WorldEvent>& events);
+
 struct TaskOutcome {
   std::string name;
   int number = 0;
@@ -202,6 +210,10 @@ struct TaskOutcome {
   int unreachable_draws = 0;
   int clutter_objects = 0;
   int paper_successes = 0;  // Table III's count for the task (of 5); -1 unknown
+  // Executed situations in which an arm link touched the table or an object
+  // (armContactsOf), successes included, and those contacts, each once per task.
+  int arm_contact_trials = 0;
+  std::vector<std::string> arm_contacts;
 };
 
 struct ModeOutcome {
