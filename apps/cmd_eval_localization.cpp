@@ -58,6 +58,10 @@ void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
   cmd->add_option("--icp-prune-margin", icp->prune_fitness_margin,
                   "ICP: hypotheses whose fit after the coarse distances is this far below the best's stop there (0: none)")
       ->capture_default_str();
+  cmd->add_option("--icp-round-tolerance", icp->round_axis_tolerance,
+                  "ICP: a model is round (one yaw hypothesis solved, the turn about its axis free) when its side "
+                  "normals meet one vertical axis within this fraction of their distance from it (0: none is)")
+      ->capture_default_str();
   cmd->add_option("--icp-screen-margin", icp->screen_fitness_margin,
                   "ICP: yaw hypotheses whose starting fitness is this far below the best start get no ICP (0: all do)")
       ->capture_default_str();

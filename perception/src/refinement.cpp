@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <unordered_map>
+#include <limits>
 
 namespace pbd::perception {
 namespace {
@@ -175,63 +175,85 @@ struct Fit {
 // the wrong end and shows as a height conflict here).
 class TopView {
  public:
-  TopView(const Pose& table_from, double cell) : from_(table_from), inv_cell_(1.0 / cell) {}
+  // The cluster's top view: a grid over the cells its points `pts` fall in.
+  TopView(const Pose& table_from, double cell, const std::vector<Eigen::Vector3d>& pts)
+      : from_(table_from), inv_cell_(1.0 / cell) {
+    std::int64_t x1 = 0, y1 = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3d l = from_ * pts[i];
+      const std::int64_t ix = cellOf(l, 0), iy = cellOf(l, 1);
+      if (i == 0) x0_ = x1 = ix, y0_ = y1 = iy;
+      x0_ = std::min(x0_, ix), x1 = std::max(x1, ix), y0_ = std::min(y0_, iy), y1 = std::max(y1, iy);
+    }
+    if (!pts.empty()) nx_ = x1 - x0_ + 1, ny_ = y1 - y0_ + 1;
+    top_.assign(static_cast<std::size_t>(nx_ * ny_), kEmpty);
+    for (const auto& p : pts) add(p);
+  }
+  // An empty view on `grid`'s cells (a model placed on the cluster's grid: its cells outside
+  // the cluster's have no common cell with it and are not kept).
+  static TopView emptyLike(const TopView& grid) {
+    TopView v = grid;
+    std::fill(v.top_.begin(), v.top_.end(), kEmpty);
+    return v;
+  }
   void add(const Eigen::Vector3d& p) {
     const Eigen::Vector3d l = from_ * p;
-    // The shift is done unsigned: a cell left of the table frame's origin has a negative
-    // index, and shifting a negative value is undefined before C++20 (UBSan reported it
-    // under fuzz_serve_api). The bits are the same as the signed shift gave.
-    const std::uint64_t ix = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(l.x() * inv_cell_)));
-    const std::uint32_t iy = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(l.y() * inv_cell_)));
-    const std::int64_t key = static_cast<std::int64_t>((ix << 32) ^ iy);
-    auto [it, inserted] = top_.emplace(key, l.z());
-    if (!inserted) it->second = std::max(it->second, l.z());
+    const std::int64_t ix = cellOf(l, 0) - x0_, iy = cellOf(l, 1) - y0_;
+    if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) return;
+    double& z = top_[static_cast<std::size_t>(iy * nx_ + ix)];
+    z = std::max(z, l.z());
   }
-  // Cells both views have, and the fraction of them whose heights agree within `tol`.
+  // Cells both views (on one grid) have, and the fraction of them whose heights agree
+  // within `tol`.
   static void compare(const TopView& a, const TopView& b, double tol, int* common, double* agreement) {
     int n = 0, agree = 0;
-    for (const auto& [key, z] : a.top_) {
-      auto it = b.top_.find(key);
-      if (it == b.top_.end()) continue;
+    for (std::size_t k = 0; k < a.top_.size(); ++k) {
+      if (a.top_[k] == kEmpty || b.top_[k] == kEmpty) continue;
       ++n;
-      if (std::abs(it->second - z) <= tol) ++agree;
+      if (std::abs(b.top_[k] - a.top_[k]) <= tol) ++agree;
     }
     *common = n;
     *agreement = n ? static_cast<double>(agree) / n : 0.0;
   }
 
  private:
+  static constexpr double kEmpty = -std::numeric_limits<double>::infinity();
+  std::int64_t cellOf(const Eigen::Vector3d& l, int axis) const {
+    return static_cast<std::int64_t>(std::floor(l[axis] * inv_cell_));
+  }
   Pose from_;
   double inv_cell_;
-  std::unordered_map<std::int64_t, double> top_;
+  // Cells [x0_, x0_ + nx_) x [y0_, y0_ + ny_), row-major; the highest point's height or kEmpty.
+  std::int64_t x0_ = 0, y0_ = 0, nx_ = 0, ny_ = 0;
+  std::vector<double> top_;
 };
 
 // Fitness of model pose P: the mean of the two inlier fractions, model points near
 // the cluster and cluster points near the model, so that a pose that covers only part
 // of what is seen, or overhangs it, scores lower. The RMSE is of the model's inliers.
-Fit evaluate(const std::vector<Eigen::Vector3d>& model, const std::vector<Eigen::Vector3d>& full_model, const Pose& P,
-             const GridIndex& index, const std::vector<Eigen::Vector3d>& target_sample, double inlier,
-             const TopView& target_top, const Pose& table_from, const RefinementOptions& opt) {
+// `model_index`: the tree of `model` (in the model's frame), which the cluster's points
+// are looked up in brought into that frame (P^-1 q: distances are the same).
+Fit evaluate(const std::vector<Eigen::Vector3d>& model, const GridIndex& model_index,
+             const std::vector<Eigen::Vector3d>& full_model, const Pose& P, const GridIndex& index,
+             const std::vector<Eigen::Vector3d>& target_sample, double inlier, const TopView& target_top,
+             const RefinementOptions& opt) {
   Fit f;
   if (model.empty() || target_sample.empty()) return f;
   // The top view from every model point: a subsample's highest point per cell is not
   // the surface's.
-  TopView model_top(table_from, opt.top_view_cell);
+  TopView model_top = TopView::emptyLike(target_top);
   for (const auto& p : full_model) model_top.add(P * p);
   TopView::compare(model_top, target_top, opt.top_view_tolerance, &f.common_cells, &f.agreement);
   int n = 0;
   double sum = 0;
-  std::vector<Eigen::Vector3d> moved;
-  moved.reserve(model.size());
   for (const auto& p : model) {
-    moved.push_back(P * p);
     double d2;
-    if (index.nearest(moved.back(), inlier, &d2) >= 0) ++n, sum += d2;
+    if (index.nearest(P * p, inlier, &d2) >= 0) ++n, sum += d2;
   }
-  const GridIndex model_index(moved);
+  const Pose Pinv = P.inverse();
   int m = 0;
   for (const auto& q : target_sample)
-    if (model_index.nearest(q, inlier, nullptr) >= 0) ++m;
+    if (model_index.nearest(Pinv * q, inlier, nullptr) >= 0) ++m;
   f.fitness = 0.5 * (static_cast<double>(n) / static_cast<double>(model.size()) +
                      static_cast<double>(m) / static_cast<double>(target_sample.size()));
   f.rmse = n ? std::sqrt(sum / n) : 0.0;
@@ -308,14 +330,63 @@ struct detail::IcpModel {
   std::vector<Eigen::Vector3d> full;          // every model point (top views, normals)
   std::vector<Eigen::Vector3d> fit;           // the fitness subsample (a deterministic stride)
   std::vector<Eigen::Vector3d> fit_normals;   // their normals
+  std::unique_ptr<const GridIndex> fit_index;  // a tree of `fit` (set once the model is in place)
   std::vector<Eigen::Vector3d> icp, icp_normals;  // ICP's points at the final distance
   double radius = 0;                          // the fitness subsample's reach from the origin
+  bool round = false;                         // a surface of revolution (roundAxis)
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();  // then a point of its axis (z = 0)
   RefinementOptions shaped_by;                // the options it was prepared with
 };
 
 namespace {
 
 using detail::IcpModel;
+
+// Whether the model is round about a vertical axis (RefinementOptions::round_axis_tolerance),
+// and where that axis is (*axis, z = 0). On a surface of revolution every normal meets the
+// axis, so seen from above the normal lines of the side points (normal within 45 deg of the
+// table plane) pass through one point: the c minimizing sum_i |Q_i (c - p_i)|^2, Q_i = I -
+// h_i h_i^T with h_i the normal's horizontal direction, solves (sum Q_i) c = sum Q_i p_i.
+// On a box they do not: the lines of one face are parallel and a face's width apart, so
+// their RMS distance from c is about width / sqrt(12), a third of the distance to the
+// face, against the normals' noise on a round object. The smaller eigenvalue of sum Q_i
+// over n is the spread of the normal directions (0 for one flat face, whose lines fix no
+// point; 0.18 for a quarter of a circle seen): at least kMinSpread.
+bool roundAxis(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector3d>& normals, double tolerance,
+               Eigen::Vector3d* axis) {
+  constexpr int kMinSidePoints = 20;
+  constexpr double kMinSpread = 0.05;
+  if (!(tolerance > 0)) return false;
+  const double side = std::sin(M_PI / 4);
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> lines;  // point, horizontal normal direction
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector2d h = normals[i].head<2>();
+    if (h.norm() < side) continue;
+    const Eigen::Vector2d u = h.normalized();
+    const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity() - u * u.transpose();
+    A += Q, b += Q * pts[i].head<2>();
+    lines.emplace_back(pts[i].head<2>(), u);
+  }
+  const int n = static_cast<int>(lines.size());
+  if (n < kMinSidePoints) return false;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(A);
+  if (es.eigenvalues()[0] < kMinSpread * n) return false;
+  const Eigen::Vector2d c = A.ldlt().solve(b);
+  double off2 = 0, reach = 0;
+  for (const auto& [p, u] : lines) {
+    const Eigen::Vector2d d = c - p;
+    const double along = d.dot(u);
+    off2 += d.squaredNorm() - along * along;
+    reach += d.norm();
+  }
+  const double rms = std::sqrt(off2 / n);
+  reach /= n;
+  if (!(reach > 0) || rms > tolerance * reach) return false;
+  *axis = Eigen::Vector3d(c.x(), c.y(), 0);
+  return true;
+}
 
 // ICP's own model points: the fitness subsample, or (planar, keep_constraining_points)
 // that subsample plus every point on a side face or a face border of the full model.
@@ -338,6 +409,7 @@ IcpModel prepareModel(const Landmark& demo, const RefinementOptions& opt) {
   for (std::size_t i = 0; i < m.fit.size(); ++i) m.fit_normals.push_back(normals.normal(static_cast<int>(i * stride)));
   if (!keep) {
     m.icp = m.fit, m.icp_normals = m.fit_normals;
+    m.round = opt.planar && roundAxis(m.icp, m.icp_normals, opt.round_axis_tolerance, &m.axis);
     return m;
   }
   // In planar mode the top face's interior constrains neither x, y nor yaw (its
@@ -359,6 +431,7 @@ IcpModel prepareModel(const Landmark& demo, const RefinementOptions& opt) {
   for (std::size_t i = 0, c = 0; i < m.full.size(); ++i)
     if (i % stride == 0 || (constraining(i) && c++ % cstride == 0))
       m.icp.push_back(m.full[i]), m.icp_normals.push_back(normals.normal(static_cast<int>(i)));
+  m.round = roundAxis(m.icp, m.icp_normals, opt.round_axis_tolerance, &m.axis);
   return m;
 }
 
@@ -439,6 +512,19 @@ bool solveIncrement(const std::vector<Correspondence>& cs, const RefinementOptio
 // stalled a few mm off (which is how a correct hypothesis once lost to a half-turned one
 // on an asymmetric object). With coarse_subsample the coarse distances use the fitness
 // subsample only (they only bring the pose into the final distance's basin).
+// How far one increment D (translation dt, turn dr) moved the model, for the convergence
+// test (RefinementOptions::convergence_displacement): translation + turn x the model's
+// radius; for a round model, how far it moved the model's axis (the turn about the axis
+// leaves a surface of revolution where it is), over kRoundAxisShare: the axis is held to a
+// tenth of the limit. On seed 7 (the tuning set, 836 object views; docs/latency.md) the
+// axis held to the limit itself stopped round objects after a median 7 iterations and put
+// their position errors up (cups' median 0.157 -> 0.185 mm); held to a tenth, 0.144 mm.
+constexpr double kRoundAxisShare = 0.1;
+double stepDisplacement(const IcpModel& model, const Pose& D, double dt, double dr) {
+  if (!model.round) return dt + dr * model.radius;
+  return (D * model.axis - model.axis).head<2>().norm() / kRoundAxisShare;
+}
+
 struct IcpRun {
   Pose P;
   int iterations = 0, correspondences = 0;
@@ -512,7 +598,7 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     ++at_distance;
     const double limit = !final_distance && opt.coarse_convergence_displacement > 0 ? opt.coarse_convergence_displacement
                                                                                    : opt.convergence_displacement;
-    const bool converged = (limit > 0 ? dt + dr * model.radius < limit
+    const bool converged = (limit > 0 ? stepDisplacement(model, D, dt, dr) < limit
                                       : dt < opt.convergence_translation && dr < opt.convergence_rotation) ||
                            (!final_distance && opt.coarse_max_iterations > 0 && at_distance >= opt.coarse_max_iterations);
     if (converged) {
@@ -568,6 +654,7 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (!std::isfinite(coarse_convergence_displacement))
     return fail("coarse_convergence_displacement must be finite (<= 0: convergence_displacement)");
   if (coarse_max_iterations < 0) return fail("coarse_max_iterations must be >= 0 (0: no limit)");
+  if (!std::isfinite(round_axis_tolerance)) return fail("round_axis_tolerance must be finite (<= 0: no round models)");
   return true;
 }
 
@@ -583,7 +670,10 @@ RefinementModel RefinementModel::prepare(const Landmark& demo, const RefinementO
       *why = "too few points to refine landmark '" + demo.name + "' (model " + std::to_string(demo.points.size()) + ")";
     return m;
   }
-  m.model_ = std::make_shared<const IcpModel>(prepareModel(demo, options));
+  auto model = std::make_shared<IcpModel>(prepareModel(demo, options));
+  // The tree refers to the points it indexes: built where they stay.
+  model->fit_index = std::make_unique<const GridIndex>(model->fit);
+  m.model_ = std::move(model);
   return m;
 }
 
@@ -592,11 +682,13 @@ bool RefinementModel::preparedFor(const RefinementOptions& o) const {
   const RefinementOptions& s = model_->shaped_by;
   return s.planar == o.planar && s.max_model_points == o.max_model_points && s.normal_radius == o.normal_radius &&
          s.keep_constraining_points == o.keep_constraining_points &&
-         s.max_constraining_points == o.max_constraining_points && s.edge_threshold == o.edge_threshold;
+         s.max_constraining_points == o.max_constraining_points && s.edge_threshold == o.edge_threshold &&
+         s.round_axis_tolerance == o.round_axis_tolerance;
 }
 
 std::size_t RefinementModel::points() const { return model_ ? model_->full.size() : 0; }
 std::size_t RefinementModel::icpPoints() const { return model_ ? model_->icp.size() : 0; }
+bool RefinementModel::round() const { return model_ && model_->round; }
 
 RefinementResult refineLandmark(const Landmark& demo, const Pose& current_box, const Eigen::Vector3d& current_dims,
                                 const std::vector<Eigen::Vector3f>& target, const Eigen::Vector3d& up,
@@ -682,15 +774,13 @@ class CurrentView {
       : pts_(toDouble(target_f)), sample_(strideSample(pts_, opt.max_model_points)), index_(pts_),
         normals_(pts_, index_, up, opt.normal_radius, opt.planar && opt.edge_in_plane, opt.edge_threshold),
         icp_{pts_, index_, normals_}, table_from_(topViewFrame(current_box, up).inverse()),
-        top_(table_from_, opt.top_view_cell), opt_(opt) {
-    for (const auto& q : pts_) top_.add(q);
-  }
+        top_(table_from_, opt.top_view_cell, pts_), opt_(opt) {}
   CurrentView(const CurrentView&) = delete;
   CurrentView& operator=(const CurrentView&) = delete;
   IcpTarget& icpTarget() { return icp_; }
   // The fit of the model placed at P (see evaluate()).
   Fit score(const IcpModel& model, const Pose& P) const {
-    return evaluate(model.fit, model.full, P, index_, sample_, opt_.inlier_distance, top_, table_from_, opt_);
+    return evaluate(model.fit, *model.fit_index, model.full, P, index_, sample_, opt_.inlier_distance, top_, opt_);
   }
 
  private:
@@ -751,6 +841,20 @@ const Hypothesis& bestStart(const std::vector<Hypothesis>& all, double tol) {
   for (const Hypothesis& h : all)
     if (better(h.start_fit, best->start_fit, tol)) best = &h;
   return *best;
+}
+
+// A round model's yaw hypotheses (RefinementOptions::round_axis_tolerance) are the same
+// object turned about its axis: of `hyps` (not empty), the best start (bestStart) alone;
+// the others go to the front of *rest, tried only when that one moves too far.
+std::vector<Hypothesis> oneOfEquivalent(const std::vector<Hypothesis>& hyps, const RefinementOptions& opt,
+                                        std::vector<Hypothesis>* rest) {
+  if (hyps.size() < 2) return hyps;
+  const Hypothesis& chosen = bestStart(hyps, opt.agreement_tolerance);
+  std::vector<Hypothesis> others;
+  for (const Hypothesis& h : hyps)
+    if (&h != &chosen) others.push_back(h);
+  rest->insert(rest->begin(), others.begin(), others.end());
+  return {chosen};
 }
 
 // The best eligible refined hypothesis (none: have = false).
@@ -819,7 +923,9 @@ BestFit solveHypotheses(const std::vector<Hypothesis>& all, const IcpModel& mode
     }
   };
   std::vector<Hypothesis> screened_out;
-  solve(screenHypotheses(all, opt, &screened_out));
+  std::vector<Hypothesis> first = screenHypotheses(all, opt, &screened_out);
+  if (model.round) first = oneOfEquivalent(first, opt, &screened_out);
+  solve(first);
   if (!best.have) solve(screened_out);
   return best;
 }
@@ -889,6 +995,7 @@ RefinementResult refineLandmark(const RefinementModel& prepared, const Landmark&
   const std::vector<Hypothesis> all =
       startingHypotheses(demo, current_box, current_dims, up, table_offset, demo_height, model, view, opt);
   res.hypotheses = static_cast<int>(all.size());
+  res.round_model = model.round;
   const Eligibility eligible(demo, current_box, current_dims, up, opt);
   const BestFit best = solveHypotheses(all, model, view, eligible, opt, &res);
   decide(best, bestStart(all, opt.agreement_tolerance), eligible, demo.name, opt, &res);

@@ -133,35 +133,40 @@ TEST(Refine, NeverReturnsAWorseFitThanItsStart) {
   }
 }
 
+// A jar (radius 4 cm, 12 cm high) as a camera sees it: the half of its side facing -x
+// (from `phase` rad on) and its top disc, 4 mm samples placed at `pose` (axis at mid
+// height), with 1 mm noise per axis when `rng` is given.
+std::vector<Eigen::Vector3f> seenCylinder(const Pose& pose, double phase, std::mt19937* rng) {
+  const double radius = 0.04, height = 0.12;
+  std::normal_distribution<float> n(0.f, rng ? 0.001f : 0.f);
+  std::vector<Eigen::Vector3f> pts;
+  for (double a = M_PI / 2 + phase; a < 1.5 * M_PI + phase; a += 0.004 / radius)
+    for (double z = -height / 2; z <= height / 2; z += 0.004)
+      pts.push_back((pose * Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), z)).cast<float>());
+  for (double x = -radius; x <= radius; x += 0.004)
+    for (double y = -radius; y <= radius; y += 0.004)
+      if (x * x + y * y <= radius * radius) pts.push_back((pose * Eigen::Vector3d(x, y, height / 2)).cast<float>());
+  if (rng)
+    for (auto& p : pts) p += Eigen::Vector3f(n(*rng), n(*rng), n(*rng));
+  return pts;
+}
+
+// The jar's demonstration landmark (at its axis, mid height, 6 cm above the table).
+Landmark demoJar() {
+  return makeObjectLandmark("jar", makePose(0.7, 0.0, 0.81), Eigen::Vector3d(0.08, 0.08, 0.12),
+                            seenCylinder(Pose::Identity(), 0, nullptr));
+}
+
 // A round object (an upright cylinder's side and top, as a head camera sees them) leaves
 // the turn about its axis free: the point-displacement convergence test must still end
 // ICP before the iteration cap (the turn-only test crept on for all 60 iterations on
 // every round object of the generated sets) and find the axis.
 TEST(Refine, RoundObjectConvergesBeforeTheIterationCap) {
-  const double radius = 0.04, height = 0.12;
-  auto cylinder = [&](const Pose& pose, double phase, std::mt19937* rng) {
-    std::normal_distribution<float> n(0.f, rng ? 0.001f : 0.f);
-    std::vector<Eigen::Vector3f> pts;
-    // The half facing the camera (-x) and the top disc.
-    for (double a = M_PI / 2 + phase; a < 1.5 * M_PI; a += 0.004 / radius)
-      for (double z = -height / 2; z <= height / 2; z += 0.004)
-        pts.push_back((pose * Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), z)).cast<float>());
-    for (double x = -radius; x <= radius; x += 0.004)
-      for (double y = -radius; y <= radius; y += 0.004)
-        if (x * x + y * y <= radius * radius)
-          pts.push_back((pose * Eigen::Vector3d(x, y, height / 2)).cast<float>());
-    if (rng)
-      for (auto& p : pts) p += Eigen::Vector3f(n(*rng), n(*rng), n(*rng));
-    return pts;
-  };
-  // Model in the landmark frame (landmark at the axis, mid height).
-  const Pose demo_pose = makePose(0.7, 0.0, 0.81);
-  Landmark demo = makeObjectLandmark("jar", demo_pose, Eigen::Vector3d(2 * radius, 2 * radius, height),
-                                     cylinder(Pose::Identity(), 0, nullptr));
+  const Landmark demo = demoJar();
   const Pose truth = makePose(0.75, 0.06, 0.81, 0, 0, 0.4);
   std::mt19937 rng(3);
   // Seen now from a direction turned by 0.4 rad with the object: the same half.
-  const auto target = cylinder(truth, 0.0, &rng);
+  const auto target = seenCylinder(truth, 0.0, &rng);
   RefinementOptions o;
   o.max_offset = 0;  // the guess is 10 mm off (see RefineFrom)
   o.convergence_displacement = 1e-4;
@@ -172,6 +177,50 @@ TEST(Refine, RoundObjectConvergesBeforeTheIterationCap) {
   const Eigen::Vector3d axis_error = r.pose.translation() - truth.translation();
   EXPECT_LT(std::hypot(axis_error.x(), axis_error.y()), 0.0015);
   EXPECT_NEAR(r.pose.translation().z(), truth.translation().z(), 1e-6);  // planar: the demo height
+}
+
+// A round model's yaw hypotheses are one: the jar's model is round and the L-shape's and a
+// cube's are not (RefinementModel::round); the jar, seen now from another side (the
+// visible half turned by 1 rad against the demonstration's), is refined from its best
+// start alone and its axis found as well as with all four hypotheses solved.
+TEST(Refine, RoundModelSolvesOneOfItsEquivalentHypotheses) {
+  RefinementOptions o;
+  o.max_offset = 0;  // the guess is 10 mm off (see RefineFrom)
+  const Landmark demo = demoJar();
+  EXPECT_TRUE(RefinementModel::prepare(demo, o).round());
+  const MovedLShape l = movedLShape(0.0005f);
+  EXPECT_FALSE(RefinementModel::prepare(l.demo, o).round());
+  std::vector<Eigen::Vector3f> cube;
+  for (const auto& p : lShape(0.004, 0))
+    if (p.x() > 0.05 && p.y() > 0.05) cube.push_back(p);  // the 5 cm cube alone
+  EXPECT_FALSE(RefinementModel::prepare(makeObjectLandmark("cube", makePose(0.7, 0, 0.8),
+                                                           Eigen::Vector3d(0.05, 0.05, 0.05), cube),
+                                        o)
+                   .round());
+
+  const Pose truth = makePose(0.72, -0.03, 0.81, 0, 0, 0.3);
+  std::mt19937 rng(11);
+  const auto target = seenCylinder(truth, 1.0, &rng);
+  const Pose guess = truth * makePose(0.006, 0.008, 0, 0, 0, 0.2);
+  const RefinementResult one =
+      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.06, o);
+  RefinementOptions all = o;
+  all.round_axis_tolerance = 0;
+  const RefinementResult four =
+      refineLandmark(demo, guess, demo.dimensions, target, Eigen::Vector3d::UnitZ(), -0.75, 0.06, all);
+  EXPECT_TRUE(one.round_model);
+  EXPECT_FALSE(four.round_model);
+  EXPECT_EQ(one.hypotheses, 4);
+  EXPECT_EQ(one.solved_hypotheses, 1);
+  EXPECT_GT(four.solved_hypotheses, 1);
+  ASSERT_TRUE(one.refined) << one.message;
+  ASSERT_TRUE(four.refined) << four.message;
+  const auto axisError = [&](const RefinementResult& r) {
+    return (r.pose.translation() - truth.translation()).head<2>().norm();
+  };
+  EXPECT_LT(axisError(one), 0.0015);
+  EXPECT_LT(axisError(one), axisError(four) + 0.0005);
+  EXPECT_LT(one.iterations, o.max_iterations);
 }
 
 // The optional objectives recover the same motion from an offset, turned start: the

@@ -182,6 +182,19 @@ struct RefinementOptions {
   // final distance's passes over every ICP point are most of a hypothesis's cost.
   // <= 0: every hypothesis runs to the end (the behaviour before). Default 0.
   double prune_fitness_margin = 0;
+  // Planar mode, round models: a model whose side points' normals, seen from above, all
+  // point at one vertical axis (a cup, bowl, jar, bottle, plate: a surface of revolution)
+  // is the same object under any turn about that axis, so its yaw hypotheses are
+  // equivalent and only the best start among the screened-in ones gets ICP (the others
+  // only when it moves too far, max_offset); and its ICP counts as converged when the
+  // axis stops moving (convergence_displacement), whatever the turn about it does: the
+  // turn is free, and the in-plane term made it creep for up to max_iterations
+  // iterations on each of 4 hypotheses (docs/latency.md). Round: the RMS distance of the
+  // side points' normal lines (in the table plane) from their least-squares common point
+  // is below round_axis_tolerance times their mean distance from that point, and the
+  // normals span enough directions to fix the point (a single flat face does not).
+  // <= 0: no model counts as round (the behaviour before).
+  double round_axis_tolerance = 0.1;
   bool IsValid(std::string* why = nullptr) const;
 };
 
@@ -192,7 +205,8 @@ struct IcpModel;
 // The demonstration model as ICP uses it: the landmark's points, their fitness
 // subsample, PCA normals and the side-face and border points ICP keeps. It depends on
 // the landmark's points and on the options that shape it (planar, max_model_points,
-// normal_radius, keep_constraining_points, max_constraining_points, edge_threshold), not
+// normal_radius, keep_constraining_points, max_constraining_points, edge_threshold,
+// round_axis_tolerance), not
 // on what is seen now, so a caller refining the same landmark in many frames prepares it
 // once (at demonstration) and passes it to every refineLandmark call. Copies share the
 // prepared data (immutable, safe to read from several threads).
@@ -208,6 +222,8 @@ class RefinementModel {
   // Model points (all, and those ICP matches).
   std::size_t points() const;
   std::size_t icpPoints() const;
+  // True when the model is round (RefinementOptions::round_axis_tolerance).
+  bool round() const;
   const detail::IcpModel& data() const { return *model_; }
 
  private:
@@ -225,6 +241,8 @@ struct RefinementResult {
   int hypotheses = 0, best_hypothesis = 0, iterations = 0;
   // Hypotheses that got ICP (the others were screened out, screen_fitness_margin).
   int solved_hypotheses = 0;
+  // The model is round (RefinementOptions::round_axis_tolerance).
+  bool round_model = false;
   // Correspondences used in the best hypothesis's last ICP iteration.
   int correspondences = 0;
   // The kept pose's distance from the box found now, in the table plane (m).
