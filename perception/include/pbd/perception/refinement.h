@@ -184,16 +184,16 @@ struct RefinementOptions {
   double prune_fitness_margin = 0;
   // Planar mode, round models: a model whose side points' normals, seen from above, all
   // point at one vertical axis (a cup, bowl, jar, bottle, plate: a surface of revolution)
-  // is the same object under any turn about that axis, so its yaw hypotheses are
-  // equivalent and only the best start among the screened-in ones gets ICP (the others
-  // only when it moves too far, max_offset); and its ICP counts as converged when the
-  // axis stops moving (convergence_displacement), whatever the turn about it does: the
-  // turn is free, and the in-plane term made it creep for up to max_iterations
-  // iterations on each of 4 hypotheses (docs/latency.md). Round: the RMS distance of the
-  // side points' normal lines (in the table plane) from their least-squares common point
-  // is below round_axis_tolerance times their mean distance from that point, and the
-  // normals span enough directions to fix the point (a single flat face does not).
-  // <= 0: no model counts as round (the behaviour before).
+  // is the same object under any turn about it, so its yaw hypotheses are equivalent: only
+  // the best start among the screened-in ones gets ICP (the others only when it moves too
+  // far, max_offset); its ICP converges when a step moves the axis by less than a tenth of
+  // convergence_displacement, whatever the turn about it does (free: the in-plane term made it
+  // creep for up to max_iterations iterations on each of 4 hypotheses; docs/latency.md).
+  // Round: the RMS distance of the side points' normal lines (table plane) from their least-
+  // squares common point is below round_axis_tolerance times their mean distance from it, and
+  // the normals span enough directions to fix the point (one flat face does not). <= 0: none
+  // is round (the behaviour before). Default 0.1: on seed 7 (the tuning set) the ratio was
+  // 0.042-0.088 for the 42 round demonstrated models, 0.38-0.53 for the 11 others.
   double round_axis_tolerance = 0.1;
   bool IsValid(std::string* why = nullptr) const;
 };
