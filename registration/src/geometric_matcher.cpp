@@ -33,10 +33,12 @@
 //     the scene relative to the robot).
 //  3. The best few T are refined (least squares on their inliers) and each gets a full
 //     one-to-one Kuhn-Munkres assignment on cost = min(1, (r/tol)^2) +
-//     (d/descriptor_tolerance)^2, r the residual under T, d the descriptor
-//     distance. Truncating at tol matters: for a landmark that moved, a look-alike that
-//     happens to stand 10 cm from the old spot is no more plausible than its twin 40 cm
-//     away, so the descriptor decides. The assignment pairing the most landmarks, then
+//     (d/descriptor_tolerance)^2 + r/displacement_scale, r the residual under T, d
+//     the descriptor distance. Truncating the first term at tol matters: for a landmark
+//     that moved, a box of the wrong size at the old spot is no better than any other
+//     place, so the descriptor decides; the last, linear term (1 m for a whole
+//     descriptor tolerance) decides only where the descriptors cannot: between identical objects and
+//     look-alikes each moved on its own, the nearer is the likelier. The assignment pairing the most landmarks, then
 //     with the most placement-consistent landmarks (base included), then keeping the
 //     base relation, then with the lowest cost, wins; a placement-consistent landmark
 //     is one within tol whose descriptor agrees (as in 2), and the landmarks a
@@ -376,22 +378,16 @@ class MotionAssigner {
   MotionAssigner(const MatchProblem& p, const MotionScorer& scorer)
       : p_(p), scorer_(scorer), tol_(p.g.inlier_tolerance), rows_(p.n), residuals_(p.n) {
     // The geometric term is truncated at 1 (beyond the tolerance a landmark has moved,
-    // and every place is as unlikely as any other); the descriptor term is not: a box
+    // and its old spot is no better evidence than any other place: only the broad
+    // displacement term prefers nearer places); the descriptor term is not: a box
     // whose size is off by four times the expected disagreement is four times less
     // plausible as the same object (squared: sixteen), not "as implausible as any
     // other". A cap there let a box of the wrong size standing near the old spot of a
     // landmark that moved win against the right-size box elsewhere (bench registration:
     // every geometric failure on well-posed scenes was such a moved landmark). The
     // compatibility threshold already bounds d, so the largest pair cost is finite;
-    // leaving a landmark unmatched costs more than n of the largest, so the most
-    // landmarks are paired first.
-    double max_descriptor_term = 0.0;
-    for (std::size_t i = 0; i < p.n; ++i)
-      for (const Candidate& c : p.candidates[i]) {
-        const double d = static_cast<double>(c.distance) / p.g.descriptor_tolerance;
-        if (std::isfinite(d)) max_descriptor_term = std::max(max_descriptor_term, d * d);
-      }
-    unmatched_ = static_cast<double>(p.n) * (1.0 + p.g.descriptor_weight * max_descriptor_term) + 1.0;
+    // leaving a landmark unmatched costs more than n of the largest (under each motion,
+    // the displacement term included: buildRows), so the most landmarks are paired first.
   }
 
   // The best outcome over `motions`: lexicographic on pairs, placement-consistent
@@ -411,22 +407,30 @@ class MotionAssigner {
 
  private:
   // The pair costs under `motion`: (r / tol)^2 with r truncated at tol, plus the weighted
-  // squared descriptor distance.
+  // squared descriptor distance, plus r / displacement_scale with r untruncated (the
+  // nearer of two candidates whose sizes agree is the likelier). Sets unmatched_ above the
+  // n largest of them.
   void buildRows(const PlanarMotion& motion) {
     const double cap = tol_;
+    double largest = 0.0;
     for (std::size_t i = 0; i < p_.n; ++i) {
       rows_[i].clear();
       residuals_[i].clear();
       const bool is_base = p_.isBase(i);
       const Eigen::Vector3d q = is_base ? p_.pa[i] : motion.apply(p_.pa[i]);
       for (const Candidate& c : p_.candidates[i]) {
-        const double r = is_base ? 0.0 : std::min(cap, (q - p_.pe[static_cast<std::size_t>(c.seen)]).norm());
+        const double moved = is_base ? 0.0 : (q - p_.pe[static_cast<std::size_t>(c.seen)]).norm();
+        const double r = std::min(cap, moved);
         double d = static_cast<double>(c.distance) / p_.g.descriptor_tolerance;
         if (!std::isfinite(d)) d = 0.0;  // markers and the base: same id is all there is
-        rows_[i].push_back({c.seen, (r / cap) * (r / cap) + p_.g.descriptor_weight * d * d});
+        const double displacement = moved / p_.g.displacement_scale;  // 0 for an infinite scale
+        const double cost = (r / cap) * (r / cap) + p_.g.descriptor_weight * d * d + displacement;
+        rows_[i].push_back({c.seen, cost});
         residuals_[i].push_back(r);
+        largest = std::max(largest, cost);
       }
     }
+    unmatched_ = static_cast<double>(p_.n) * largest + 1.0;
   }
 
   Outcome assignUnder(const PlanarMotion& motion) {

@@ -73,6 +73,8 @@ bool GeometricOptions::IsValid(std::string* error) const {
     return fail("descriptor_tolerance must be positive and finite");
   if (!std::isfinite(descriptor_weight) || descriptor_weight < 0.0)
     return fail("descriptor_weight must be >= 0 and finite");
+  if (std::isnan(displacement_scale) || displacement_scale <= 0.0)
+    return fail("displacement_scale must be positive (infinity: no displacement term)");
   if (max_anchors < 2) return fail("max_anchors must be >= 2");
   if (max_candidates_per_anchor < 1) return fail("max_candidates_per_anchor must be >= 1");
   if (prescore_landmarks < 1) return fail("prescore_landmarks must be >= 1");

@@ -1,4 +1,5 @@
 // Hand-made registration cases (DESIGN.md, Execution step 2).
+#include <limits>
 #include <set>
 
 #include "pbd/registration/registration.h"
@@ -389,6 +390,61 @@ TEST(GeometricMatcher, CupsOfOtherSizesWhereATurnedSceneWouldPutThemAreNotPlacem
   EXPECT_EQ(seenOf(r, "cup"), "big now");
   EXPECT_EQ(seenOf(r, "cup 2"), "middle now");
   EXPECT_EQ(seenOf(r, "cup 3"), "small now");
+}
+
+RegistrationResult runGeometric(const std::vector<Landmark>& action, const std::vector<Landmark>& seen,
+                                double displacement_scale) {
+  MatcherOptions o;
+  o.matcher = "geometric";
+  o.geometric.displacement_scale = displacement_scale;
+  return registerLandmarks(action, seen, o);
+}
+
+// Three identical 5 cm blocks, each put back by hand 6-11 cm from where it stood, in
+// directions of their own (no one motion of the scene keeps two of them within the
+// inlier tolerance), so placement gives no consensus and every size agrees within
+// perception's noise. Each block is paired with the block nearest where it stood; the
+// sizes alone (a millimetre nearer the demonstrated size for the wrong block) would swap
+// them. The arrangement of the task benchmark's task 7 (blocks into a box).
+TEST(GeometricMatcher, IdenticalBlocksEachMovedOnItsOwnArePairedWithTheNearest) {
+  const std::vector<Landmark> action = {object("block 1", 0.56, 0.02, cube(0.05)), object("block 2", 0.66, 0.10, cube(0.05)),
+                                        object("block 3", 0.56, 0.20, cube(0.05))};
+  const std::vector<Landmark> seen = {object("near 1", 0.50, -0.06, cube(0.053), 0.4),
+                                      object("near 2", 0.77, 0.13, cube(0.052), -0.3),
+                                      object("near 3", 0.52, 0.29, cube(0.051), 0.7)};
+  const RegistrationResult r = runGeometric(action, seen, GeometricOptions{}.displacement_scale);
+  ASSERT_TRUE(r.complete()) << r.status.message();
+  expectOneToOneSameType(r, action, seen);
+  EXPECT_EQ(seenOf(r, "block 1"), "near 1");
+  EXPECT_EQ(seenOf(r, "block 2"), "near 2");
+  EXPECT_EQ(seenOf(r, "block 3"), "near 3");
+  // Without the displacement term the millimetres of size decide, and they swap blocks.
+  const RegistrationResult sizes_only = runGeometric(action, seen, std::numeric_limits<double>::infinity());
+  ASSERT_TRUE(sizes_only.complete());
+  EXPECT_NE(seenOf(sizes_only, "block 1"), "near 1");
+}
+
+// A cup moved 12 cm, and a look-alike a person left at the far end of the table whose
+// measured size happens to be a millimetre nearer the demonstrated one: the nearer cup is
+// paired (the benchmark's clutter look-alikes of tasks 6, 8 and 12).
+TEST(GeometricMatcher, ALookAlikeFarAwayLosesToTheObjectMovedNearby) {
+  const std::vector<Landmark> action = {object("cup", 0.60, -0.10, {0.08, 0.08, 0.10})};
+  const std::vector<Landmark> seen = {object("cup moved", 0.68, -0.19, {0.083, 0.082, 0.102}),
+                                      object("look-alike", 0.95, 0.35, {0.081, 0.081, 0.100})};
+  const RegistrationResult r = runGeometric(action, seen, GeometricOptions{}.displacement_scale);
+  ASSERT_TRUE(r.complete()) << r.status.message();
+  EXPECT_EQ(seenOf(r, "cup"), "cup moved");
+  const RegistrationResult sizes_only = runGeometric(action, seen, std::numeric_limits<double>::infinity());
+  ASSERT_TRUE(sizes_only.complete());
+  EXPECT_EQ(seenOf(sizes_only, "cup"), "look-alike");
+}
+
+TEST(GeometricMatcher, ANonPositiveDisplacementScaleIsRefusedByName) {
+  MatcherOptions o;
+  o.geometric.displacement_scale = 0.0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("displacement_scale"));
 }
 
 }  // namespace

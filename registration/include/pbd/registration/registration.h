@@ -54,6 +54,26 @@ struct GeometricOptions {
   // Defaults 0.03 and 1.
   double descriptor_tolerance = 0.03;
   double descriptor_weight = 1.0;
+  // How far objects are expected to move between the demonstration and an execution
+  // (metres): the assignment's cost of a pair also has r / displacement_scale, r the
+  // untruncated residual under the scene hypothesis. The truncated term above says a
+  // landmark beyond inlier_tolerance has moved, and leaves the choice among the places it
+  // could have moved to to the descriptor; but between candidates whose sizes agree within
+  // perception's noise (identical blocks, a look-alike on the table) the descriptor is a
+  // coin toss. A person rearranging a table moves each thing some way from where it
+  // stood, not to a uniformly random place, so the nearer of two such candidates is the
+  // likelier one. The term is linear in r (an exponential fall-off of the displacement's
+  // likelihood), so the assignment minimises the total displacement: a squared term
+  // would rather move two landmarks half way than one all the way, and paired a cup that
+  // stayed with the spot of one carried off (GeometricMatcher.RobustToOneLandmarkMovedFar).
+  // The scale, 1 m, is about the table a person rearranges in front of the robot (the
+  // benchmark's is 1.2 m wide): moving an object across it costs as much as a size off by
+  // descriptor_tolerance. It then decides between candidates whose sizes agree and not
+  // against a size that is clearly off: a box 4 cm too long at the old spot still loses
+  // to the right-size box 38 cm away
+  // (GeometricMatcher.AMovedLandmarkIsTheRightSizeBoxNotTheWrongSizeBoxAtItsOldSpot).
+  // Infinity: no displacement term (the assignment before it). Default 1.0.
+  double displacement_scale = 1.0;
   // The robot base l0 is a landmark too: its relation to the scene is preserved when the
   // scene did not move relative to the robot. When true, the identity is a hypothesis
   // and the base counts as one more placement-consistent landmark for every hypothesis
