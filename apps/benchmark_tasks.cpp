@@ -160,6 +160,7 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
   f.message = e.message;
   f.pushes = pushesOf(e.events);
   f.execution_failure = e.execution_failure;
+  if (e.plan) f.arms_switched = e.plan->arms_switched;
   LandmarkCheck check;
   // e.final_world: the situation's starting arrangement (the caller's copy).
   if (e.plan) check = checkLandmarks(demo.action, task.world, e.plan->located, e.final_world);
@@ -416,15 +417,17 @@ void runMode(const TaskBenchmarkOptions& options, const BenchmarkTask& task, con
                              d.index + 1, d.seed, &offset);
     f.seed = d.situation.variation_seed;
     to->landmark_offsets.push_back(offset);
+    to->arms_switched.push_back(f.arms_switched);
+    const std::string mirrored = f.arms_switched.value_or(false) ? " [arms switched]" : "";
     if (e.reason == FailureReason::kNone) {
       ++to->successes;
       say(tag + std::to_string(d.index + 1) + ": success" +
-          (std::isfinite(offset) ? " (landmark offset " + fixed(offset, 3) + " m)" : ""));
+          (std::isfinite(offset) ? " (landmark offset " + fixed(offset, 3) + " m)" : "") + mirrored);
     } else {
       std::string pushed;
       for (const std::string& p : f.pushes) pushed += (pushed.empty() ? " (pushed: " : ", ") + p;
       say(tag + std::to_string(d.index + 1) + ": failed (" + toString(f.cause) + "): " + f.message +
-          (pushed.empty() ? "" : pushed + ")"));
+          (pushed.empty() ? "" : pushed + ")") + mirrored);
       to->failures.push_back(f);
     }
   }
@@ -581,13 +584,19 @@ std::string formatTaskTable(const TaskBenchmarkResult& r) {
       }
       for (const auto& f : o.failures)
         out << "  " << o.name << " situation " << f.situation << " (variation seed " << f.seed
-            << "): " << toString(f.cause) << ": " << f.message << "\n";
+            << "): " << toString(f.cause) << ": " << f.message
+            << (f.arms_switched.value_or(false) ? " [arms switched]" : "") << "\n";
     }
   }
   std::snprintf(buf, sizeof buf, "\nwall time %.1f s\n", r.wall_seconds);
   out << buf;
   return out.str();
 }
+
+namespace {
+// true / false, or null when unknown (no plan was made).
+json optionalJson(const std::optional<bool>& v) { return v ? json(*v) : json(); }
+}  // namespace
 
 std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
   auto modeJson = [](const ModeOutcome& m) {
@@ -602,10 +611,13 @@ std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
                             {"execution_failure", toString(f.execution_failure)},
                             {"message", f.message},
                             {"landmark_offset_m", offset},
-                            {"pushes", f.pushes}});
+                            {"pushes", f.pushes},
+                            {"arms_switched", optionalJson(f.arms_switched)}});
       }
       json offsets = json::array();
       for (double v : o.landmark_offsets) offsets.push_back(std::isfinite(v) ? json(v) : json());
+      json switched = json::array();
+      for (const std::optional<bool>& v : o.arms_switched) switched.push_back(optionalJson(v));
       tasks.push_back({{"name", o.name},
                        {"number", o.number},
                        {"successes", o.successes},
@@ -614,6 +626,7 @@ std::string taskBenchmarkJson(const TaskBenchmarkResult& r) {
                        {"not_runnable", o.not_runnable},
                        {"failures", failures},
                        {"landmark_offsets_m", offsets},
+                       {"arms_switched", switched},
                        {"unreachable_draws", o.unreachable_draws},
                        {"clutter_objects", o.clutter_objects},
                        {"paper_successes", o.paper_successes},

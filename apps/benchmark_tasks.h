@@ -37,6 +37,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -171,6 +172,11 @@ struct TaskFailure {
   // What the execution pushed (pushesOf): what knocked an object over, for the reader;
   // the cause above does not use it.
   std::vector<std::string> pushes;
+  // Whether the plan that ran was the action mirrored (ExecutionPlan::arms_switched: the
+  // left arm did the right arm's part, ExecutorOptions::arm_switching); unset when no plan
+  // was made (refused before or at planning). A push "by the left hand" in a one-arm task
+  // is the working hand when this is true.
+  std::optional<bool> arms_switched;
 };
 
 // The seen landmarks `action`'s landmarks are paired with by `matching` (the benchmark
@@ -196,6 +202,9 @@ struct TaskOutcome {
   std::vector<TaskFailure> failures;
   // Per executed situation: the largest landmark offset (m), in situation order.
   std::vector<double> landmark_offsets;
+  // Per executed situation, in the same order: whether it ran mirrored (TaskFailure::
+  // arms_switched; unset: no plan).
+  std::vector<std::optional<bool>> arms_switched;
   double wall_seconds = 0.0;
   // Draws excluded as unreachable by the action before the situations kept (the same in
   // every mode), and the clutter objects added over all situations.
@@ -239,7 +248,8 @@ inline constexpr int kPaperTrialsPerTask = 5;
 std::string formatTaskTable(const TaskBenchmarkResult& result);
 // JSON: {seed, situations, physics, wall_seconds, paper: {...}, modes: [{landmarks,
 // total_successes, total_trials, failures_by_reason: {reason: count}, tasks: [{name, successes, trials, runnable, failures:
-// [{situation, seed, reason, message, landmark_offset_m}]}]}]}; the fields of the refined
+// [{situation, seed, reason, message, landmark_offset_m, pushes, arms_switched}],
+// landmark_offsets_m, arms_switched (per executed situation; null: no plan)}]}]}; the fields of the refined
 // (icp) mode, or of the only mode run, are also at the top level.
 std::string taskBenchmarkJson(const TaskBenchmarkResult& result);
 // A bar plot: successes per task, one bar per mode.

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "pbd/core/action_library.h"
@@ -17,6 +18,7 @@ namespace pbd::apps {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using nlohmann::json;
 
 const std::string kTasks = std::string(PBD_SOURCE_DIR) + "/datasets/tasks";
@@ -170,6 +172,8 @@ TEST(BenchmarkTasksTest, SmallRunGivesPlausibleJson) {
     for (const auto& t : m["tasks"]) {
       EXPECT_LE(t["successes"].get<int>(), t["trials"].get<int>());
       EXPECT_EQ(t["successes"].get<int>() + static_cast<int>(t["failures"].size()), t["trials"].get<int>());
+      // One entry per executed situation, like the offsets.
+      EXPECT_EQ(t["arms_switched"].size(), t["landmark_offsets_m"].size());
       for (const auto& f : t["failures"]) {
         EXPECT_TRUE(reasons.count(f["reason"].get<std::string>())) << f.dump();
         EXPECT_FALSE(f["message"].get<std::string>().empty());
@@ -210,6 +214,47 @@ TEST(BenchmarkTasksTest, SmallRunGivesPlausibleJson) {
   EXPECT_EQ(one["total_trials"], 2);
   EXPECT_EQ(one["total_successes"], 0);
   EXPECT_EQ(one["tasks"][0]["name"], "04_lift_tray_two_arms");
+}
+
+// Whether a run was mirrored (arm switching: the left arm did the right arm's part) is in
+// the JSON per failure and per executed situation, null where no plan was made, and in
+// the table's failure lines: a push "by the left hand" in a one-arm task reads differently
+// when the left hand was the one working.
+TEST(BenchmarkTasksTest, TheJsonAndTableSayWhichRunsRanWithTheArmsSwitched) {
+  TaskBenchmarkResult r;
+  r.seed = 1;
+  r.situations = 3;
+  ModeOutcome m;
+  m.mode = LandmarkMode::kIcp;
+  TaskOutcome t;
+  t.name = "07_blocks_into_box";
+  t.number = 7;
+  t.trials = 3;
+  t.successes = 1;
+  t.landmark_offsets = {0.002, 0.003, std::numeric_limits<double>::quiet_NaN()};
+  t.arms_switched = {false, true, std::nullopt};
+  TaskFailure mirrored;
+  mirrored.situation = 2;
+  mirrored.cause = TaskFailureCause::kPlacedOffTarget;
+  mirrored.message = "block 2 is not upright";
+  mirrored.arms_switched = true;
+  TaskFailure refused;
+  refused.situation = 3;
+  refused.cause = TaskFailureCause::kRegistration;
+  refused.message = "cannot register landmark 'box 1'";
+  t.failures = {mirrored, refused};
+  m.tasks = {t};
+  m.total_successes = 1;
+  m.total_trials = 3;
+  r.modes = {m};
+  const json j = json::parse(taskBenchmarkJson(r));
+  const json& task = j["modes"][0]["tasks"][0];
+  EXPECT_EQ(task["arms_switched"], json::parse("[false, true, null]"));
+  EXPECT_EQ(task["failures"][0]["arms_switched"], true);
+  EXPECT_TRUE(task["failures"][1]["arms_switched"].is_null());
+  const std::string table = formatTaskTable(r);
+  EXPECT_THAT(table, HasSubstr("block 2 is not upright [arms switched]"));
+  EXPECT_THAT(table, Not(HasSubstr("'box 1' [arms switched]")));
 }
 
 // A failure lists what pushed what: an arm link by its name, a hand by its side, each
