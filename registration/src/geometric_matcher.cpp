@@ -36,7 +36,7 @@
 //     (d/descriptor_tolerance)^2 + r/displacement_scale, r the residual under T, d
 //     the descriptor distance. Truncating the first term at tol matters: for a landmark
 //     that moved, a box of the wrong size at the old spot is no better than any other
-//     place, so the descriptor decides; the last, linear term (1 m for a whole
+//     place, so the descriptor decides; the last, linear term (3 m for a whole
 //     descriptor tolerance) decides only where the descriptors cannot: between identical objects and
 //     look-alikes each moved on its own, the nearer is the likelier. The assignment pairing the most landmarks, then
 //     with the most placement-consistent landmarks (base included), then keeping the

@@ -66,14 +66,19 @@ struct GeometricOptions {
   // likelihood), so the assignment minimises the total displacement: a squared term
   // would rather move two landmarks half way than one all the way, and paired a cup that
   // stayed with the spot of one carried off (GeometricMatcher.RobustToOneLandmarkMovedFar).
-  // The scale, 1 m, is about the table a person rearranges in front of the robot (the
-  // benchmark's is 1.2 m wide): moving an object across it costs as much as a size off by
-  // descriptor_tolerance. It then decides between candidates whose sizes agree and not
-  // against a size that is clearly off: a box 4 cm too long at the old spot still loses
-  // to the right-size box 38 cm away
+  // The scale keeps the term below what perception's sizes can tell apart: 3 m, so that
+  // moving an object across the whole 1.2 m table costs 0.4, as much as a size off by
+  // 1.9 cm, less than three standard deviations of the difference of two measurements of
+  // one box (21 mm at 5 mm noise per edge, the registration bench's distinct-size margin).
+  // Between two blocks measured a few mm apart it still decides by 10 cm of displacement.
+  // With 1 m, the registration bench (seed 1, 1000 scenes) lost pairings on its
+  // unambiguous scenes too (correct rate 0.9989 -> 0.9966); with 3 m those are unchanged,
+  // and only its ill-posed scenes (a distractor the size of the object that was carried
+  // far, where the generator's truth is the far one) go more often to the nearer one.
+  // A box 4 cm too long at the old spot still loses to the right-size box 38 cm away
   // (GeometricMatcher.AMovedLandmarkIsTheRightSizeBoxNotTheWrongSizeBoxAtItsOldSpot).
-  // Infinity: no displacement term (the assignment before it). Default 1.0.
-  double displacement_scale = 1.0;
+  // Infinity: no displacement term (the assignment before it). Default 3.0.
+  double displacement_scale = 3.0;
   // The robot base l0 is a landmark too: its relation to the scene is preserved when the
   // scene did not move relative to the robot. When true, the identity is a hypothesis
   // and the base counts as one more placement-consistent landmark for every hypothesis
