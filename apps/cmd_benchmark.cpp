@@ -23,6 +23,7 @@ struct BenchmarkFlags {
   std::string tasks_dir;
   std::string physics = apps::toString(apps::contactPhysicsIfBuilt());
   std::string svg;
+  std::string table;  // also write the text table here (with --json: both from one run)
   int situations = 5;
   bool json = false;
   bool quiet = false;
@@ -76,6 +77,9 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
     if (!f.svg.empty())
       throw std::runtime_error("--svg draws the whole run: give it to one unsharded run, not with --shard " +
                                f.shard.text());
+    if (!f.table.empty())
+      throw std::runtime_error("--table prints the whole run: give it to one unsharded run, not with --shard " +
+                               f.shard.text());
     const Shard shard = f.shard;
     o.keep_situation = [shard, &units](int unit, int n) { return units = n, shardRange(n, shard).contains(unit); };
   }
@@ -84,6 +88,11 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
     // Opened before the run: a bad path is reported before minutes of simulation.
     svg.open(f.svg);
     if (!svg) throw std::runtime_error("--svg '" + f.svg + "': cannot be written");
+  }
+  std::ofstream table;
+  if (!f.table.empty()) {
+    table.open(f.table);
+    if (!table) throw std::runtime_error("--table '" + f.table + "': cannot be written");
   }
   apps::TaskBenchmarkResult result;
   const Status s = apps::runTaskBenchmark(o, [&](const std::string& line) {
@@ -100,6 +109,10 @@ void runBenchmarkTasks(const BenchmarkFlags& f) {
   if (svg.is_open()) {
     svg << apps::taskBenchmarkSvg(result);
     if (!svg) throw std::runtime_error("--svg '" + f.svg + "': write failed");
+  }
+  if (table.is_open()) {
+    table << apps::formatTaskTable(result);
+    if (!table) throw std::runtime_error("--table '" + f.table + "': write failed");
   }
 }
 
@@ -123,6 +136,9 @@ void registerBenchmarkCommands(CLI::App& app) {
   tasks->add_option("--physics", flags->physics, "World backend: mujoco (the default when built with MuJoCo) or kinematic (rules, no contacts)");
   tasks->add_option("--tasks-dir", flags->tasks_dir, "Task directories (default: <datasets>/tasks, where <datasets> is $PBD_DATASETS_DIR, an installed share/pbd/datasets or the source tree's)");
   tasks->add_option("--svg", flags->svg, "Also write a bar plot (successes per task and landmark mode) to FILE");
+  tasks->add_option("--table", flags->table,
+                    "Also write the table (box / ICP / paper per task, failure causes) to FILE: with --json, one run "
+                    "gives the JSON, the table and (--svg) the plot");
   tasks->add_flag("--json", flags->json, "Print total_successes, total_trials and tasks (per landmark mode) as JSON");
   tasks->add_flag("--quiet", flags->quiet, "No progress on stderr");
   tasks->add_flag("--no-noise", flags->no_noise, "Render the Kinect without its noise model");

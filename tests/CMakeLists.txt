@@ -352,6 +352,11 @@ set_tests_properties(cli.benchmark.bad_artifacts PROPERTIES
   PASS_REGULAR_EXPRESSION "pbd: error: --artifacts: artifacts 'shadow,glare': unknown 'glare'")
 add_test(NAME cli.benchmark.bad_svg COMMAND pbd benchmark tasks --tasks 4 --svg /no/such/dir/plot.svg)
 set_tests_properties(cli.benchmark.bad_svg PROPERTIES PASS_REGULAR_EXPRESSION "pbd: error: --svg '/no/such/dir/plot.svg': cannot be written")
+add_test(NAME cli.benchmark.bad_table COMMAND pbd benchmark tasks --tasks 4 --table /no/such/dir/table.txt)
+set_tests_properties(cli.benchmark.bad_table PROPERTIES PASS_REGULAR_EXPRESSION "pbd: error: --table '/no/such/dir/table.txt': cannot be written")
+# --json with --table: the JSON on stdout and the same run's table in the file (checked by cmake -P).
+add_test(NAME cli.benchmark.json_and_table COMMAND ${CMAKE_COMMAND} -DPBD=$<TARGET_FILE:pbd>
+  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/benchmark_table.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/benchmark_json_and_table.cmake)
 add_test(NAME cli.benchmark.physics_task_json COMMAND pbd benchmark tasks --tasks 4 --situations 2 --landmarks box --json --quiet
   --physics kinematic)
 set_tests_properties(cli.benchmark.physics_task_json PROPERTIES
