@@ -1000,8 +1000,10 @@ namespace {
 
 // Look-alikes (look_alikes.h): two sponges of one make are in view, the one whose size
 // matches the demonstration's best out of either arm's reach (70 cm beyond it), the other
-// 9 cm from the demonstrated place with its size 8 mm off. Registration pairs the far one
-// (neither kept its placement; the size decides) and the plan fails for IK; the retry pairs
+// 9 cm from the demonstrated place with its size 2 cm off (within the 3 cm look-alike
+// tolerance). Registration pairs the far one (neither kept its placement; the size
+// outweighs the 61 cm of extra displacement, GeometricOptions::displacement_scale) and the
+// plan fails for IK; the retry pairs
 // the reachable look-alike. An object of another size (5 cm off, past perception's size
 // noise) is not a look-alike: with only that one reachable the action is refused.
 TEST_F(ExecutorTest, AnUnreachablePairingIsRetriedWithAReachableLookAlikeOnly) {
@@ -1013,7 +1015,7 @@ TEST_F(ExecutorTest, AnUnreachablePairingIsRetriedWithAReachableLookAlikeOnly) {
   Landmark alike = now(action);
   alike.name = "object 2";
   alike.pose.translation() += Eigen::Vector3d(0.0, 0.09, 0.0);
-  alike.dimensions = demo.dimensions + Eigen::Vector3d(0.008, 0.0, 0.0);
+  alike.dimensions = demo.dimensions + Eigen::Vector3d(0.02, 0.0, 0.0);
   Landmark other = alike;
   other.name = "object 3";
   other.dimensions = demo.dimensions + Eigen::Vector3d(0.05, 0.0, 0.0);
