@@ -399,6 +399,9 @@ int runBench(BenchArgs args) {
                        {"min_silence_llr", o.recognizer.min_silence_llr},
                        {"min_certain_margin", o.recognizer.min_certain_margin}};
     j["hangover_s"] = o.listener.hangover_seconds;
+    j["lead_s"] = o.lead_seconds;
+    j["warm_utterances"] = o.warm_utterances;
+    j["hear_background"] = o.listener.hear_background;
     j["jobs"] = o.jobs;
     j["failures"] = ojson::array();
     for (const auto& t : rep.trials)
@@ -521,6 +524,18 @@ void registerSpeechBench(CLI::App& bench) {
   addRecognizerOptions(cmd, &args->options.recognizer);
   cmd->add_option("--hangover", args->options.listener.hangover_seconds, "Silence (s) that ends an utterance")
       ->capture_default_str();
+  cmd->add_option("--warm-utterances", args->options.warm_utterances,
+                  "Utterances each voice and noise condition is heard before its trials (its first trials, one "
+                  "after the other); every trial starts from the recognizer state they leave")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--lead", args->options.lead_seconds,
+                  "Seconds of the room's noise before the speech of every trial (what the listener hears first)")
+      ->check(CLI::Range(0.0, 30.0))
+      ->capture_default_str();
+  cmd->add_flag("--no-background{false}", args->options.listener.hear_background,
+                "The recognizer's front end does not hear the audio between utterances (its noise estimate then "
+                "learns only from the pre-roll of each utterance)");
   cmd->callback([args] {
     const int rc = runBench(*args);
     if (rc != kExitOk) throw CLI::RuntimeError(rc);

@@ -21,7 +21,6 @@ namespace {
 using speech::AudioBuffer;
 
 constexpr std::size_t kChunk = speech::kRecognizerSampleRate / 100;  // 10 ms, as a sound card period
-constexpr double kLeadSeconds = 0.5;
 constexpr double kTailSeconds = 0.8;
 constexpr double kNoiseFloorDbfs = -66.0;  // ~16 LSB RMS: a quiet microphone's floor
 
@@ -50,9 +49,9 @@ struct Stream {
   double speech_end = 0;  // s: the end of the speech in it
 };
 
-Stream makeStream(const AudioBuffer& spoken, double snr, std::uint32_t seed) {
+Stream makeStream(const AudioBuffer& spoken, double lead_seconds, double snr, std::uint32_t seed) {
   Stream s;
-  const std::size_t lead = static_cast<std::size_t>(kLeadSeconds * speech::kRecognizerSampleRate);
+  const std::size_t lead = static_cast<std::size_t>(lead_seconds * speech::kRecognizerSampleRate);
   s.audio.samples.assign(lead, 0);
   s.audio.samples.insert(s.audio.samples.end(), spoken.samples.begin(), spoken.samples.end());
   s.audio.samples.resize(s.audio.samples.size() + static_cast<std::size_t>(kTailSeconds * speech::kRecognizerSampleRate), 0);
@@ -132,7 +131,7 @@ Heard listen(speech::Recognizer& recognizer, const speech::ListenerOptions& opti
 // grammar (and nothing else is accepted).
 Status hearYes(speech::Recognizer& recognizer, const SpeechBenchOptions& options, const SpeechTrial& trial,
                const AudioBuffer& yes_audio, Meter* meter, bool* confirmed) {
-  const Stream stream = makeStream(yes_audio, trial.snr_db, seedOf("yes " + trial.text, trial.voice, trial.rate_wpm, trial.snr_db));
+  const Stream stream = makeStream(yes_audio, options.lead_seconds, trial.snr_db, seedOf("yes " + trial.text, trial.voice, trial.rate_wpm, trial.snr_db));
   recognizer.expectAnswer(true);
   const Heard heard = listen(recognizer, options.listener, stream.audio, meter);
   recognizer.expectAnswer(false);
@@ -418,22 +417,25 @@ struct TrialPlan {
   const AudioBuffer* recording = nullptr;  // a real recording; else `trial.voice` speaks `trial.text`
   // Filled by speakPlans(): what `trial.voice` said, and its "yes" (command trials).
   std::shared_ptr<const AudioBuffer> spoken, yes;
-  // The trial's channel (source, voice, rate, noise) and the first planned trial of it,
+  // The trial's channel (source, voice, rate, noise), and the first planned trials of it,
   // whose audio sets the recognizer state every trial of the channel starts from
-  // (runTrial()).
+  // (channelStates()).
   std::string channel;
-  std::size_t channel_first = 0;
+  std::vector<std::size_t> channel_warmup;
 };
 
-// Sets each plan's channel and the first plan of it, in the plans' order.
-void assignChannels(std::vector<TrialPlan>* plans) {
-  std::map<std::string, std::size_t> first;
+// Sets each plan's channel and the first `warm_utterances` plans of it, in the plans'
+// order.
+void assignChannels(std::vector<TrialPlan>* plans, int warm_utterances) {
+  std::map<std::string, std::vector<std::size_t>> first;
   for (std::size_t i = 0; i < plans->size(); ++i) {
     TrialPlan& p = (*plans)[i];
     p.channel = std::string(toString(p.trial.source)) + '|' + p.trial.voice + '|' + std::to_string(p.trial.rate_wpm) +
                 '|' + std::to_string(p.trial.snr_db);
-    p.channel_first = first.emplace(p.channel, i).first->second;
+    std::vector<std::size_t>& warmup = first[p.channel];
+    if (static_cast<int>(warmup.size()) < warm_utterances) warmup.push_back(i);
   }
+  for (TrialPlan& p : *plans) p.channel_warmup = first[p.channel];
 }
 
 // Synthesizes the speech of every planned trial, in the plans' order, on the calling
@@ -482,13 +484,14 @@ Status speakPlans(std::vector<TrialPlan>* plans, SpeakCount* count) {
   return Status::Ok();
 }
 
-// A listening thread of the run: its own recognizer and time meter, and the recognizer
-// state each channel's trials start from (runTrial()).
+// A listening thread of the run: its own recognizer and time meter.
 struct Worker {
   std::unique_ptr<speech::Recognizer> recognizer;
   Meter meter;
-  std::map<std::string, std::shared_ptr<const speech::Recognizer::Channel>> channels;
 };
+
+// The recognizer state each channel's trials start from (channelStates()).
+using ChannelStates = std::map<std::string, std::shared_ptr<const speech::Recognizer::Channel>>;
 
 // The trials of one source, in the order of the header.
 class SourcePlan {
@@ -581,43 +584,66 @@ class SourcePlan {
 };
 
 // The stream a planned trial feeds the listener.
-Status trialStream(const TrialPlan& plan, Stream* out) {
+Status trialStream(const SpeechBenchOptions& options, const TrialPlan& plan, Stream* out) {
   const SpeechTrial& t = plan.trial;
   const AudioBuffer* audio = plan.recording ? plan.recording : plan.spoken.get();
   if (!audio) return Status::Error("speech bench: nothing was synthesized for \"" + t.text + "\"");
-  *out = makeStream(*audio, t.snr_db, seedOf(t.text, t.voice, t.rate_wpm, t.snr_db));
+  *out = makeStream(*audio, options.lead_seconds, t.snr_db, seedOf(t.text, t.voice, t.rate_wpm, t.snr_db));
   return Status::Ok();
 }
 
-// The recognizer state the trials of `plan`'s channel start from: a reset recognizer
-// after hearing the channel's first planned trial once (as a person's second utterance
-// at a microphone: the cepstral mean set by the first, speech/README.md). The same on
-// every thread, so a trial's decision depends neither on the trials before it nor on
-// the thread it runs on (SpeechBenchJobs); one extra hearing per channel and thread.
-Status channelState(const SpeechBenchOptions& options, const std::vector<TrialPlan>& plans, const TrialPlan& plan,
-                    Worker* worker, std::shared_ptr<const speech::Recognizer::Channel>* out) {
-  if (auto it = worker->channels.find(plan.channel); it != worker->channels.end()) {
-    *out = it->second;
-    return Status::Ok();
+// The recognizer state the trials of a channel start from: a reset recognizer after
+// hearing the channel's first planned trials (TrialPlan::channel_warmup), one after the
+// other, as a listener that a person has already spoken to a few times. Pocketsphinx's
+// live cepstral mean starts from the model's -cmninit with the weight of 500 frames
+// (sphinxbase cmn_prior.c, CMN_WIN) and each utterance adds its ~150-250 frames: after
+// one utterance the mean is still ~70% the model's, so at 20 dB SNR, whose mean lies far
+// from it, the first trials of a channel heard with it fared worse than after a few
+// (speech/README.md, "Warming a channel"). The state is the front end's alone (the
+// cepstral means), the same whichever recognizer computed it, so the channels are dealt
+// out to the workers; every trial of the channel then starts from it (runTrial()),
+// whichever thread runs it.
+Status channelStates(const SpeechBenchOptions& options, const std::vector<TrialPlan>& plans,
+                     std::vector<std::unique_ptr<Worker>>& workers, ChannelStates* out) {
+  std::vector<const TrialPlan*> firsts;  // one plan per channel, in the order of first use
+  for (const TrialPlan& p : plans)
+    if (p.channel_warmup.empty() || &plans[p.channel_warmup.front()] == &p) firsts.push_back(&p);
+  std::vector<ChannelStates> found(workers.size());
+  std::vector<Status> status(workers.size(), Status::Ok());
+  auto work = [&](std::size_t w) {
+    for (std::size_t c = w; c < firsts.size(); c += workers.size()) {
+      speech::Recognizer& recognizer = *workers[w]->recognizer;
+      recognizer.reset();
+      Meter unmetered;
+      for (std::size_t i : firsts[c]->channel_warmup) {
+        Stream stream;
+        if (status[w] = trialStream(options, plans[i], &stream); !status[w].ok()) return;
+        listen(recognizer, options.listener, stream.audio, &unmetered);
+      }
+      found[w][firsts[c]->channel] = recognizer.channel();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < workers.size(); ++w) threads.emplace_back(work, w);
+  work(0);
+  for (std::thread& t : threads) t.join();
+  for (std::size_t w = 0; w < workers.size(); ++w) {
+    if (!status[w].ok()) return status[w];
+    out->insert(found[w].begin(), found[w].end());
   }
-  Stream first;
-  if (Status s = trialStream(plans[plan.channel_first], &first); !s.ok()) return s;
-  worker->recognizer->reset();
-  Meter unmetered;
-  listen(*worker->recognizer, options.listener, first.audio, &unmetered);
-  *out = worker->channels[plan.channel] = worker->recognizer->channel();
   return Status::Ok();
 }
 
 // Hears one planned trial, from its channel's state.
-Status runTrial(const SpeechBenchOptions& options, const std::vector<TrialPlan>& plans, const TrialPlan& plan,
+Status runTrial(const SpeechBenchOptions& options, const ChannelStates& channels, const TrialPlan& plan,
                 Worker* worker, SpeechTrial* out) {
   SpeechTrial trial = plan.trial;
   Stream stream;
-  if (Status s = trialStream(plan, &stream); !s.ok()) return s;
-  std::shared_ptr<const speech::Recognizer::Channel> channel;
-  if (Status s = channelState(options, plans, plan, worker, &channel); !s.ok()) return s;
-  worker->recognizer->setChannel(*channel);
+  if (Status s = trialStream(options, plan, &stream); !s.ok()) return s;
+  const auto channel = channels.find(plan.channel);
+  if (channel == channels.end())
+    return Status::Error("speech bench: no recognizer state for the channel '" + plan.channel + "'");
+  worker->recognizer->setChannel(*channel->second);
   const Heard heard = listen(*worker->recognizer, options.listener, stream.audio, &worker->meter);
   if (Status s = decide(*worker->recognizer, options, heard, stream.speech_end, plan.yes.get(), &trial,
                         &worker->meter);
@@ -631,12 +657,14 @@ Status runTrial(const SpeechBenchOptions& options, const std::vector<TrialPlan>&
 // order; `on_trial` (serialized) after each. The trials come out in the plans' order.
 Status runPlans(const SpeechBenchOptions& options, const std::vector<TrialPlan>& plans,
                 std::vector<std::unique_ptr<Worker>>& workers, std::vector<SpeechTrial>* trials) {
+  ChannelStates channels;
+  if (Status s = channelStates(options, plans, workers, &channels); !s.ok()) return s;
   std::vector<SpeechTrial> done(plans.size());
   std::vector<Status> status(workers.size(), Status::Ok());
   std::mutex report_mutex;
   auto work = [&](std::size_t w) {
     for (std::size_t i = w; i < plans.size(); i += workers.size()) {
-      status[w] = runTrial(options, plans, plans[i], workers[w].get(), &done[i]);
+      status[w] = runTrial(options, channels, plans[i], workers[w].get(), &done[i]);
       if (!status[w].ok()) return;
       std::lock_guard<std::mutex> lock(report_mutex);
       if (options.on_trial) options.on_trial(done[i]);
@@ -680,6 +708,11 @@ SpeechSourceReport summarize(SpeechSource source, const std::vector<SpeechTrial>
 
 Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* report) {
   if (options.jobs < 1) return Status::Error("speech bench: jobs must be >= 1 (got " + std::to_string(options.jobs) + ")");
+  if (options.warm_utterances < 1)
+    return Status::Error("speech bench: warm_utterances must be >= 1 (got " + std::to_string(options.warm_utterances) +
+                         ")");
+  if (!(options.lead_seconds >= 0))
+    return Status::Error("speech bench: lead_seconds must be >= 0 (got " + std::to_string(options.lead_seconds) + ")");
   std::vector<std::unique_ptr<Worker>> workers;
   for (int w = 0; w < options.jobs; ++w) {
     workers.push_back(std::make_unique<Worker>());
@@ -692,7 +725,7 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     std::vector<TrialPlan> plans;
     if (Status s = source_plan.make(&plans); !s.ok()) return s;
     if (Status s = speakPlans(&plans, &spoken); !s.ok()) return s;
-    assignChannels(&plans);
+    assignChannels(&plans, options.warm_utterances);
     if (Status s = runPlans(options, plans, workers, &report->trials); !s.ok()) return s;
     report->sources.push_back(summarize(source, report->trials));
   }

@@ -111,6 +111,16 @@ struct SpeechBenchOptions {
   // Run the tuning split only (tuning voices, calibration sentences; no recordings): for
   // calibrating without running, let alone seeing, the held-out trials. Default false.
   bool tuning_only = false;
+  // Utterances a channel (source, voice, rate, noise) is warmed with before its trials:
+  // its first planned trials, heard one after the other by a reset recognizer; every
+  // trial of the channel starts from the state they leave (speech/README.md, "Warming a
+  // channel"). Default 8.
+  int warm_utterances = 8;
+  // Seconds of the room (the trial's noise) before the speech of every stream: what the
+  // listener hears before the person speaks. Its endpointer's noise floor and, with
+  // ListenerOptions::hear_background, the recognizer front end's noise estimate learn
+  // the room from it (speech/README.md, "The room before the first word"). Default 2.
+  double lead_seconds = 2.0;
   // Listening threads, each with its own Recognizer: trial i of a source runs on thread
   // i mod jobs, each thread's trials in order, and the report lists them in the order
   // of one thread. Every trial starts from the same recognizer state, that of its

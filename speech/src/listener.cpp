@@ -80,7 +80,10 @@ void SpeechListener::processFrame(const std::int16_t* frame) {
     preroll_.emplace_back(frame, frame + kFrame);
     const std::size_t max_preroll =
         static_cast<std::size_t>(std::lround(options_.preroll_seconds * 100)) + static_cast<std::size_t>(options_.onset_frames);
-    while (preroll_.size() > max_preroll) preroll_.pop_front();
+    while (preroll_.size() > max_preroll) {
+      if (options_.hear_background) recognizer_.hearBackground(preroll_.front().data(), kFrame);
+      preroll_.pop_front();
+    }
     loud_run_ = db > noise_db_ + options_.onset_db ? loud_run_ + 1 : 0;
     if (loud_run_ >= options_.onset_frames) {
       in_speech_ = true;

@@ -197,6 +197,28 @@ void addDither(const std::int16_t* in, std::size_t count, std::uint32_t* state, 
   }
 }
 
+// Runs `samples` through a decoder's front end alone, for what it learns on the way
+// (the noise estimate, fe_noise.c, which fe_start_utt() keeps and only fe_start_stream()
+// resets); the cepstra are dropped. Samples short of a whole frame wait in the front
+// end's overflow for the next call; the decoder's next ps_start_utt() drops them
+// (fe_start_utt()). No fe_end_utt(): it would pad that remainder with zeros into a frame
+// whose low power the noise estimate, which falls fast, would follow.
+void runFrontEnd(fe_t* fe, const std::vector<std::int16_t>& samples, std::vector<mfcc_t>* buffer) {
+  constexpr int kFramesPerCall = 64;
+  const int dim = fe_get_output_size(fe);
+  buffer->resize(static_cast<std::size_t>(kFramesPerCall) * dim);
+  std::vector<mfcc_t*> rows(kFramesPerCall);
+  for (int i = 0; i < kFramesPerCall; ++i) rows[i] = buffer->data() + static_cast<std::size_t>(i) * dim;
+  const std::int16_t* in = samples.data();
+  std::size_t left = samples.size();
+  while (left > 0) {
+    int32 nframes = kFramesPerCall;
+    const std::size_t before = left;
+    fe_process_frames(fe, &in, &left, rows.data(), &nframes, nullptr);
+    if (left == before) break;  // nothing consumed: never loop forever
+  }
+}
+
 // The three ratios of a grammar path against the phone loop (see Recognition). The
 // LLRs are taken over the frames of the hypothesis' words only: silence around an
 // utterance (the endpointer's pre-roll and hangover, which differ between utterances)
@@ -307,7 +329,12 @@ struct Recognizer::Impl {
   // Both decoders' cepstral means as create() left them (reset()).
   CmnState grammar_cmn0, phones_cmn0;
   std::uint32_t dither_state = kDitherSeed;
-  std::vector<std::int16_t> dithered;  // feed()'s buffer
+  std::vector<std::int16_t> dithered;  // feed()'s and hearBackground()'s buffer
+  std::vector<mfcc_t> cepstra;         // hearBackground()'s discarded output
+  // Between begin()s: whether the front ends are in a stretch of background
+  // (hearBackground()), and its dither.
+  bool background_open = false;
+  std::uint32_t background_dither_state = kDitherSeed;
   ~Impl() {
     if (grammar) ps_free(grammar);
     if (phones) ps_free(phones);
@@ -367,6 +394,7 @@ void Recognizer::begin() {
   ps_start_utt(impl_->grammar);
   ps_start_utt(impl_->phones);
   impl_->in_utterance = true;
+  impl_->background_open = false;  // ps_start_utt() restarted the front ends' framing
   impl_->first_audio.clear();
   impl_->dither_state = kDitherSeed;
 }
@@ -377,6 +405,19 @@ void Recognizer::feed(const std::int16_t* samples, std::size_t count) {
   addDither(samples, count, &impl_->dither_state, &impl_->dithered);
   ps_process_raw(impl_->grammar, impl_->dithered.data(), count, FALSE, FALSE);
   ps_process_raw(impl_->phones, impl_->dithered.data(), count, FALSE, FALSE);
+}
+
+void Recognizer::hearBackground(const std::int16_t* samples, std::size_t count) {
+  if (impl_->in_utterance || count == 0) return;
+  for (ps_decoder_t* ps : {impl_->grammar, impl_->phones}) {
+    if (!impl_->background_open) fe_start_utt(ps_get_fe(ps));
+  }
+  if (!impl_->background_open) impl_->background_dither_state = kDitherSeed;
+  impl_->background_open = true;
+  // The same dither as feed() (exact zeros have no finite log spectrum), restarted with
+  // each stretch of background: the same background always leaves the same estimate.
+  addDither(samples, count, &impl_->background_dither_state, &impl_->dithered);
+  for (ps_decoder_t* ps : {impl_->grammar, impl_->phones}) runFrontEnd(ps_get_fe(ps), impl_->dithered, &impl_->cepstra);
 }
 
 struct Recognizer::Channel {
@@ -409,6 +450,7 @@ void Recognizer::reset() {
   restoreCmn(impl_->grammar, impl_->grammar_cmn0);
   restoreCmn(impl_->phones, impl_->phones_cmn0);
   impl_->cmn_warm = false;
+  impl_->background_open = false;
   impl_->first_audio.clear();
 }
 

@@ -237,6 +237,92 @@ TEST(RecognizerReset, SetChannelDecidesTheSameWhateverCameBefore) {
   EXPECT_NE(carried.utterance_llr, first.utterance_llr);
 }
 
+// What the listener hands the recognizer between utterances (Recognizer::hearBackground(),
+// ListenerOptions::hear_background) reaches the front end's noise estimate: a noisy
+// command after two seconds of the room scores otherwise than with the room unheard,
+// the same way every time from the same channel.
+Recognition hearWith(Recognizer& recognizer, const AudioBuffer& audio, bool hear_background) {
+  ListenerOptions options;
+  options.hear_background = hear_background;
+  std::vector<Recognition> decided;
+  SpeechListener listener(recognizer, options, [&](const Utterance& u) { decided.push_back(u.recognition); });
+  listener.feed(audio.samples.data(), audio.samples.size());
+  listener.finish();
+  EXPECT_EQ(decided.size(), 1u) << "utterances heard";
+  return decided.size() == 1 ? decided[0] : Recognition{};
+}
+
+TEST(RecognizerBackground, TheRoomBeforeTheCommandReachesTheNoiseEstimate) {
+  const AudioBuffer warm = fixture::spokenAudio("test microphone", "en-us", 175, 20.0, 0.5, 0.8, 40);
+  const AudioBuffer command = fixture::spokenAudio("close left hand", "en-us", 175, 20.0, 2.0, 0.8, 41);
+  std::unique_ptr<Recognizer> recognizer;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &recognizer), IsOk());
+  hearWith(*recognizer, warm, true);
+  const auto channel = recognizer->channel();
+  std::vector<Recognition> unheard, heard;
+  for (int i = 0; i < 2; ++i) {
+    recognizer->setChannel(*channel);
+    unheard.push_back(hearWith(*recognizer, command, false));
+    recognizer->setChannel(*channel);
+    heard.push_back(hearWith(*recognizer, command, true));
+  }
+  ASSERT_NE(heard[0].frames, 0) << toString(heard[0].outcome);
+  EXPECT_EQ(heard[0].frames, unheard[0].frames);  // the same utterance was cut
+  EXPECT_NE(heard[0].utterance_llr, unheard[0].utterance_llr);
+  for (const auto* runs : {&unheard, &heard}) {
+    const Recognition& a = (*runs)[0];
+    const Recognition& b = (*runs)[1];
+    EXPECT_EQ(b.hypothesis, a.hypothesis);
+    EXPECT_DOUBLE_EQ(b.utterance_llr, a.utterance_llr);
+    EXPECT_DOUBLE_EQ(b.worst_word_llr, a.worst_word_llr);
+    EXPECT_DOUBLE_EQ(b.silence_llr, a.silence_llr);
+  }
+}
+
+// A channel warmed with several utterances (what `pbd bench speech` starts each trial
+// from, --warm-utterances) is the front end's state alone: warmed the same way on a
+// reset recognizer that heard other speech before, it decides a later command exactly
+// as the one warmed on a new recognizer, so the bench may warm each channel on any
+// listening thread.
+TEST(RecognizerReset, AChannelWarmedOnAnyRecognizerIsTheSame) {
+  std::vector<AudioBuffer> warmup;
+  for (const char* text : {"test microphone", "release left arm", "create new action"})
+    warmup.push_back(fixture::spokenAudio(text, "en-us", 175, 20.0, 0.5, 0.8, 50 + static_cast<int>(warmup.size())));
+  const AudioBuffer other = fixture::spokenAudio("the weather is nice today", "en-gb", 140, -1.0, 0.5, 0.8, 55);
+  const AudioBuffer command = fixture::spokenAudio("hold right arm", "en-us", 175, 20.0, 0.5, 0.8, 56);
+  std::unique_ptr<Recognizer> fresh, used;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &fresh), IsOk());
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &used), IsOk());
+  for (const AudioBuffer& w : warmup) hear(*fresh, w);
+  const auto on_fresh = fresh->channel();
+  hear(*used, other);
+  hear(*used, other);
+  used->reset();
+  for (const AudioBuffer& w : warmup) hear(*used, w);
+  const auto on_used = used->channel();
+  // One warm utterance leaves another state (the contrast: the warm-up counts).
+  used->reset();
+  hear(*used, warmup[0]);
+  const auto after_one = used->channel();
+
+  // Each judged by a new recognizer: some decoder state besides the channel lasts into
+  // the next utterance (RecognizerReset.SetChannelDecidesTheSameWhateverCameBefore).
+  std::unique_ptr<Recognizer> judge_a, judge_b;
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &judge_a), IsOk());
+  ASSERT_THAT(Recognizer::create(RecognizerOptions{}, &judge_b), IsOk());
+  judge_a->setChannel(*on_fresh);
+  const Recognition a = hear(*judge_a, command);
+  judge_b->setChannel(*on_used);
+  const Recognition b = hear(*judge_b, command);
+  used->setChannel(*after_one);
+  const Recognition one = hear(*used, command);
+  EXPECT_EQ(b.hypothesis, a.hypothesis);
+  EXPECT_DOUBLE_EQ(b.utterance_llr, a.utterance_llr);
+  EXPECT_DOUBLE_EQ(b.worst_word_llr, a.worst_word_llr);
+  EXPECT_DOUBLE_EQ(b.silence_llr, a.silence_llr);
+  EXPECT_NE(one.utterance_llr, a.utterance_llr);
+}
+
 // The margin is the smallest slack above the thresholds: raising a threshold by the
 // margin of an accepted command makes it uncertain first, then (beyond) rejected.
 TEST(RecognizerMargin, IsTheSlackAboveTheThresholds) {
@@ -293,6 +379,7 @@ TEST(RecognizerCreate, RefusesInvalidOptions) {
   std::unique_ptr<Recognizer> recognizer;
   EXPECT_THAT(Recognizer::create(options, &recognizer), IsErrorWith(HasSubstr("min_word_llr")));
 }
+
 
 }  // namespace
 }  // namespace pbd::speech

@@ -96,5 +96,12 @@ TEST(SpeechBenchJobs, NoThreadIsRefused) {
   EXPECT_THAT(runSpeechBench(everyCommandOnce(0), &report), IsErrorWith(::testing::HasSubstr("jobs must be >= 1")));
 }
 
+TEST(SpeechBenchWarmup, AChannelIsWarmedWithOneUtteranceAtLeast) {
+  SpeechBenchOptions options = everyCommandOnce(1);
+  options.warm_utterances = 0;
+  SpeechBenchReport report;
+  EXPECT_THAT(runSpeechBench(options, &report), IsErrorWith(::testing::HasSubstr("warm_utterances must be >= 1")));
+}
+
 }  // namespace
 }  // namespace pbd::bench

@@ -40,6 +40,11 @@ struct ListenerOptions {
   double preroll_seconds = 0.25;
   // An utterance is ended (and decided) after this long in any case. Default 6 s.
   double max_utterance_seconds = 6.0;
+  // Hand the audio between utterances (what leaves the pre-roll unheard) to the
+  // recognizer's front end (Recognizer::hearBackground()), so that its noise estimate
+  // follows the room while nobody speaks, as a microphone that has been open for a while.
+  // Default on (speech/README.md, "The room before the first word").
+  bool hear_background = true;
 
   bool IsValid(std::string* error) const;
 };

@@ -141,6 +141,13 @@ class Recognizer {
   void begin();
   void feed(const std::int16_t* samples, std::size_t count);
   Recognition end();
+  // Between utterances: audio the endpointer took for no speech (the room). Only the
+  // front ends hear it: their noise estimate (sphinxbase's spectral subtraction,
+  // -remove_noise, fe_noise.c) follows the room as a microphone that has been open for
+  // a while would, instead of learning it from the few frames of pre-roll before each
+  // utterance. Nothing is decoded and the cepstral mean is not touched. Ignored during
+  // an utterance.
+  void hearBackground(const std::int16_t* samples, std::size_t count);
   // During an utterance: whether the grammar decoder's best path so far spells out a
   // whole command (a prefix such as "release left" is none) or, while an answer is
   // expected, YES or NO. Lets the endpointer end an utterance early only then.
