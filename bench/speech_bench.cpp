@@ -438,8 +438,9 @@ void assignChannels(std::vector<TrialPlan>* plans, int warm_utterances) {
   for (TrialPlan& p : *plans) p.channel_warmup = first[p.channel];
 }
 
-// Synthesizes the speech of every planned trial, in the plans' order, on the calling
-// thread, before any trial is heard. One synthesis per (voice, rate, text): the clean and
+// Synthesizes the speech of every planned trial before any trial is heard (eSpeak NG's
+// in the plans' order on the calling thread, the external voices' on `jobs` threads:
+// synthesizeAll()). One synthesis per (voice, rate, text): the clean and
 // the noisy trials of a sentence share it (the noise goes on a copy, makeStream()), and a
 // voice's "yes" at a rate is synthesized once, just before its first command. Why before
 // and in this order: eSpeak NG carries state from one sentence to the next (the same
@@ -455,31 +456,77 @@ struct SpeakCount {
   int syntheses = 0, reused = 0;
 };
 
-Status speakPlans(std::vector<TrialPlan>* plans, SpeakCount* count) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::map<std::string, std::shared_ptr<const AudioBuffer>> spoken;
-  auto speak = [&](const std::string& voice, const std::string& text, int rate,
-                   std::shared_ptr<const AudioBuffer>* out) {
-    const std::string key = voice + '\n' + std::to_string(rate) + '\n' + text;
-    if (auto it = spoken.find(key); it != spoken.end()) {
-      *out = it->second;
-      ++count->reused;
-      return Status::Ok();
+// One synthesis the plans need: who says what at which rate, and its audio.
+struct Sentence {
+  std::string voice, text;
+  int rate = 0;
+  std::shared_ptr<AudioBuffer> audio = std::make_shared<AudioBuffer>();
+  Status status = Status::Ok();
+};
+
+// Synthesizes `sentences`: eSpeak NG's one after the other on this thread (each in a
+// child process forked from here, speech_voices.cpp), flite's and festival's, separate
+// programs with nothing shared, on `jobs` threads at once (festival was 1147 s of the
+// 40 min of the first complete run, one sentence after the other). Each sentence's audio
+// depends only on its voice, rate and text, not on which thread or when.
+Status synthesizeAll(std::vector<Sentence>* sentences, int jobs) {
+  std::vector<Sentence*> external;
+  for (Sentence& s : *sentences) {
+    if (BenchVoice::parse(s.voice).engine != BenchVoice::Engine::kEspeak) {
+      external.push_back(&s);
+      continue;
     }
-    auto audio = std::make_shared<AudioBuffer>();
-    if (Status s = speakWith(BenchVoice::parse(voice), text, rate, audio.get()); !s.ok()) return s;
-    ++count->syntheses;
-    *out = spoken.emplace(key, std::move(audio)).first->second;
-    return Status::Ok();
+    s.status = speakWith(BenchVoice::parse(s.voice), s.text, s.rate, s.audio.get());
+    if (!s.status.ok()) return s.status;
+  }
+  const std::size_t threads_n = std::max<std::size_t>(1, std::min<std::size_t>(jobs, external.size()));
+  auto work = [&](std::size_t w) {
+    for (std::size_t i = w; i < external.size(); i += threads_n) {
+      Sentence& s = *external[i];
+      s.status = speakWith(BenchVoice::parse(s.voice), s.text, s.rate, s.audio.get());
+      if (!s.status.ok()) return;
+    }
   };
-  for (TrialPlan& plan : *plans) {
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < threads_n; ++w) threads.emplace_back(work, w);
+  work(0);
+  for (std::thread& t : threads) t.join();
+  for (const Sentence* s : external)
+    if (!s->status.ok()) return s->status;
+  return Status::Ok();
+}
+
+Status speakPlans(std::vector<TrialPlan>* plans, int jobs, SpeakCount* count) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // What every plan needs, once per (voice, rate, text), in the plans' order.
+  std::vector<Sentence> sentences;
+  std::map<std::string, std::size_t> index;
+  std::vector<std::pair<std::size_t, std::size_t>> uses;  // (plan, sentence) for the spoken text
+  std::vector<std::pair<std::size_t, std::size_t>> yes_uses;
+  auto need = [&](const std::string& voice, const std::string& text, int rate) {
+    const std::string key = voice + '\n' + std::to_string(rate) + '\n' + text;
+    auto [it, added] = index.emplace(key, sentences.size());
+    if (added) {
+      sentences.emplace_back();
+      sentences.back().voice = voice;
+      sentences.back().text = text;
+      sentences.back().rate = rate;
+    } else {
+      ++count->reused;
+    }
+    return it->second;
+  };
+  for (std::size_t p = 0; p < plans->size(); ++p) {
+    const TrialPlan& plan = (*plans)[p];
     if (plan.recording) continue;
     const SpeechTrial& t = plan.trial;
-    if (t.expected) {
-      if (Status s = speak(t.voice, "yes", t.rate_wpm, &plan.yes); !s.ok()) return s;
-    }
-    if (Status s = speak(t.voice, t.text, t.rate_wpm, &plan.spoken); !s.ok()) return s;
+    if (t.expected) yes_uses.emplace_back(p, need(t.voice, "yes", t.rate_wpm));
+    uses.emplace_back(p, need(t.voice, t.text, t.rate_wpm));
   }
+  if (Status s = synthesizeAll(&sentences, jobs); !s.ok()) return s;
+  count->syntheses += static_cast<int>(sentences.size());
+  for (auto [p, k] : uses) (*plans)[p].spoken = sentences[k].audio;
+  for (auto [p, k] : yes_uses) (*plans)[p].yes = sentences[k].audio;
   count->seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return Status::Ok();
 }
@@ -724,7 +771,7 @@ Status runSpeechBench(const SpeechBenchOptions& options, SpeechBenchReport* repo
     SourcePlan source_plan(options, source);
     std::vector<TrialPlan> plans;
     if (Status s = source_plan.make(&plans); !s.ok()) return s;
-    if (Status s = speakPlans(&plans, &spoken); !s.ok()) return s;
+    if (Status s = speakPlans(&plans, options.jobs, &spoken); !s.ok()) return s;
     assignChannels(&plans, options.warm_utterances);
     if (Status s = runPlans(options, plans, workers, &report->trials); !s.ok()) return s;
     report->sources.push_back(summarize(source, report->trials));
