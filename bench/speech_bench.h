@@ -124,8 +124,8 @@ struct SpeechBenchOptions {
   // Listening threads, each with its own Recognizer: trial i of a source runs on thread
   // i mod jobs, each thread's trials in order, and the report lists them in the order
   // of one thread. Every trial starts from the same recognizer state, that of its
-  // channel (source, voice, rate, noise) after the channel's first trial was heard once
-  // (Recognizer::setChannel()); the dither is each recognizer's own; each sentence is
+  // channel (source, voice, rate, noise) after the channel's first `warm_utterances`
+  // trials were heard (Recognizer::setChannel()); the dither is each recognizer's own; each sentence is
   // synthesized in a process of its own. So a trial's decision depends neither on the
   // trials before it nor on `jobs` (SpeechBenchJobs; its ratios may move by ~0.1, a
   // decoder state not restored: speech/README.md, "Two listening threads"). Default 1.
