@@ -23,6 +23,7 @@
 #include <mutex>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <thread>
 
@@ -349,6 +350,23 @@ class WaitingRoom {
   std::thread thread_;
 };
 
+// httplib's accept loop hands each accepted connection to the task queue it makes with
+// `new_task_queue`, and shuts that queue down and deletes it when the loop ends. The workers
+// must outlive the loop: the waiting room's thread hands connections to them until
+// HttpServer::stop() has stopped it, and the loop can also end by itself (an accept error).
+// So the queue httplib gets is this handle on the workers, which ConnectionServer owns and
+// stops (stopWorkers()), after the loop and the waiting room. Before, the workers were
+// httplib's own pool and the waiting room kept a pointer to it that outlived the loop
+// (docs/reliability.md, "Sanitizers": ThreadSanitizer's report of the pool's destruction).
+class WorkersHandle final : public httplib::TaskQueue {
+ public:
+  explicit WorkersHandle(httplib::ThreadPool& workers) : workers_(workers) {}
+  void enqueue(std::function<void()> fn) override { workers_.enqueue(std::move(fn)); }
+  void shutdown() override {}  // ConnectionServer::stopWorkers() does it, after the loop
+ private:
+  httplib::ThreadPool& workers_;
+};
+
 // Set by the logger (called on the worker after each answer is written): the connection
 // must not carry another request, because the answer said "Connection: close" or the
 // request's body was refused unread (the guard, the token, the size limit answer before
@@ -362,9 +380,9 @@ class ConnectionServer final : public httplib::Server {
  public:
   ConnectionServer(const HttpServerOptions& options)
       : idle_timeout_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.idle_timeout))),
+        workers_(static_cast<std::size_t>(options.threads)),
         room_(options.idle_timeout, static_cast<std::size_t>(options.max_idle_connections),
               [this](int fd, std::string head) { serveWhenReady(fd, std::move(head)); }) {
-    const auto threads = static_cast<std::size_t>(options.threads);
     set_logger([](const httplib::Request& req, const httplib::Response& res) {
       const bool body_announced = !req.get_header_value("Content-Length").empty() &&
                                   req.get_header_value("Content-Length") != "0";
@@ -375,17 +393,22 @@ class ConnectionServer final : public httplib::Server {
     // Answers are written in two sends (head, body): without TCP_NODELAY the body waits
     // for the client to acknowledge the head, up to its delayed-ACK time (40 ms on Linux).
     set_tcp_nodelay(true);
-    new_task_queue = [this, threads] {
-      auto* queue = new httplib::ThreadPool(threads);
-      queue_ = queue;
-      return queue;
-    };
+    new_task_queue = [this] { return new WorkersHandle(workers_); };
+  }
+  ~ConnectionServer() override {
+    room_.stop();
+    stopWorkers();
   }
   // Once bound: a longer accept queue than httplib's 5, so a burst of connections waits
   // in the kernel rather than in SYN retries (Linux takes a second listen() as an update).
   void deepenBacklog() { ::listen(svr_sock_, 1024); }
   // Before httplib's stop(): no connection is handed to the workers after this.
   void stopWaiting() { room_.stop(); }
+  // After httplib's accept loop has ended (and stopWaiting()): lets the workers finish the
+  // requests they serve and joins them; idempotent. Not from a worker.
+  void stopWorkers() {
+    std::call_once(workers_stopped_, [this] { workers_.shutdown(); });
+  }
 
  private:
   // A new connection waits for its request head in the waiting room, never in a worker.
@@ -394,9 +417,7 @@ class ConnectionServer final : public httplib::Server {
     return true;
   }
   void serveWhenReady(int fd, std::string head) {
-    httplib::TaskQueue* queue = queue_.load();
-    if (!queue) return closeConnection(fd);
-    queue->enqueue([this, fd, head = std::move(head)]() mutable { serve(fd, std::move(head)); });
+    workers_.enqueue([this, fd, head = std::move(head)]() mutable { serve(fd, std::move(head)); });
   }
   // One request (its head read by the waiting room; its body, if any, read here before
   // the idle timeout), then back to the waiting room unless the request or the answer
@@ -417,8 +438,10 @@ class ConnectionServer final : public httplib::Server {
   }
 
   const Clock::duration idle_timeout_;
+  // Before room_, whose thread hands connections to them from its start.
+  httplib::ThreadPool workers_;
+  std::once_flag workers_stopped_;
   WaitingRoom room_;
-  std::atomic<httplib::TaskQueue*> queue_{nullptr};
 };
 
 }  // namespace
@@ -578,6 +601,7 @@ void HttpServer::stop() {
   impl_->server.stopWaiting();
   impl_->server.stop();
   if (impl_->thread.joinable()) impl_->thread.join();
+  impl_->server.stopWorkers();
 }
 
 }  // namespace pbd::serve
