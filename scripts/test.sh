@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the whole test suite and the benchmark guards (what CI runs).
 #
-#   scripts/test.sh                     the suite in build/, then the ASan + UBSan subset of the core in build-asan/
+#   scripts/test.sh                     the suite in build/, then the ASan + UBSan subset (core, registration, planning) in build-asan/
 #   PBD_CI_SANITIZE=0 scripts/test.sh   the suite alone
 #   scripts/test.sh --sanitize          ASan + UBSan build of the suite in build-asan/ (any report fails its test)
 #   scripts/test.sh --sanitize=thread   TSan build in build-tsan/, the threaded parts only (PBD_TEST_REGEX to change)
 # PBD_TEST_REGEX limits the tests run (ctest -R); PBD_BUILD_TARGETS limits what is built
 # (default: everything); PBD_DEBUG_INFO=ON keeps -g in the suite's build; PBD_TEST_BINARIES runs only the tests of these gtest programs (after
 # building them). PBD_JOBS sets the parallelism (default: all cores). The sanitizer subset
-# after the suite (PBD_CI_SANITIZE, default 1) took 550 CPU s to build and 52 CPU s to run
-# (docs/reliability.md, "CI"), so CI runs it.
+# after the suite (PBD_CI_SANITIZE, default 1): the core took 550 CPU s to build and 52 CPU s
+# to run; registration and planning at most 364 more to build and 14 to run (docs/reliability.md, "CI"), so CI runs it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SANITIZE=""
@@ -79,10 +79,12 @@ fi
 rc=0
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE '^bench$' || rc=1
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -L '^bench$' || rc=1
-# The ASan + UBSan subset that fits CI's budget beside the suite: the core (session, edits,
-# history, the action library and its crash test), all of whose code every other part uses.
+# The ASan + UBSan subset measured to fit CI's budget beside the suite: the core (session,
+# edits, history, the action library and its crash test), all of whose code every other part
+# uses, and the landmark registration and the planning (IK, collision, path checks) on top of it.
+# The rest (perception, sim, execution, serve, speech, ROS) was not measured whole: docs/reliability.md, "CI".
 if [ "${PBD_CI_SANITIZE:-1}" = 1 ]; then
-  PBD_BUILD_TARGETS="core_tests library_tests pbd_library_writer" PBD_TEST_BINARIES="core_tests library_tests" \
-    "$0" --sanitize || rc=1
+  PBD_BUILD_TARGETS="core_tests library_tests pbd_library_writer registration_tests planning_tests" \
+    PBD_TEST_BINARIES="core_tests library_tests registration_tests planning_tests" "$0" --sanitize || rc=1
 fi
 exit $rc

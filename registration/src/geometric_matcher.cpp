@@ -133,7 +133,13 @@ class SeenGrid {
 
  private:
   long cellOf(double x) const { return static_cast<long>(std::floor(x / cell_)); }
-  static long long key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (static_cast<long long>(y) & 0xffffffffLL); }
+  // Shifted unsigned: a cell left of the origin has a negative x index, and
+  // shifting a negative value is undefined before C++20 (UBSan: "left shift of negative
+  // value", MarkerRelationDisambiguates under scripts/test.sh --sanitize). Same bits.
+  static long long key(long x, long y) {
+    const auto high = static_cast<unsigned long long>(static_cast<long long>(x)) << 32;
+    return static_cast<long long>(high ^ (static_cast<unsigned long long>(y) & 0xffffffffULL));
+  }
   const std::vector<Eigen::Vector3d>& points_;
   double cell_;
   std::unordered_map<long long, std::vector<int>> cells_;
