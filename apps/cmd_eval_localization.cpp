@@ -64,6 +64,18 @@ void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
   cmd->add_option("--icp-top-view-tolerance", icp->top_view_tolerance,
                   "ICP: height difference up to which the model's and the cluster's top views agree in a cell, m")
       ->capture_default_str();
+  cmd->add_flag("--icp-turn-cue", icp->turn_cue.enabled,
+                "ICP: a second look at fits a half turn apart by a finer top view (perception/turn_cue.h; "
+                "on for recorded views unless --no-turn-cue)");
+  cmd->add_option("--icp-turn-cue-tolerance", icp->turn_cue.height_tolerance,
+                  "ICP turn cue: height difference up to which two top views agree in a cell, m")
+      ->capture_default_str();
+  cmd->add_option("--icp-turn-cue-margin", icp->turn_cue.margin,
+                  "ICP turn cue: a fit a half turn away replaces the best when it agrees better by more than this")
+      ->capture_default_str();
+  cmd->add_option("--icp-turn-cue-offset-factor", icp->turn_cue.max_offset_factor,
+                  "ICP turn cue: also fits up to this times the max_offset guard from the box found now")
+      ->capture_default_str();
   cmd->add_option("--icp-agreement-tolerance", icp->agreement_tolerance,
                   "ICP: top-view agreements closer than this count as equal (then the fitness decides)")
       ->capture_default_str();

@@ -27,6 +27,7 @@ add_library(pbd_perception
   src/object_kind.cpp
   src/svg.cpp
   src/refinement.cpp
+  src/turn_cue.cpp
   src/segmentation_eval.cpp
   src/image_io.cpp
   src/camera_model.cpp

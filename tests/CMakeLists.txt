@@ -212,6 +212,7 @@ pbd_add_test(perception_tests SOURCES
   perception/segmentation_eval_test.cpp
   perception/segmentation_classes_test.cpp
   perception/refinement_test.cpp
+  perception/turn_cue_test.cpp
   perception/nearest_index_test.cpp
   perception/real_clouds_test.cpp
   perception/localization_eval_test.cpp

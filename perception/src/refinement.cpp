@@ -568,6 +568,7 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (!std::isfinite(coarse_convergence_displacement))
     return fail("coarse_convergence_displacement must be finite (<= 0: convergence_displacement)");
   if (coarse_max_iterations < 0) return fail("coarse_max_iterations must be >= 0 (0: no limit)");
+  if (std::string turn_why; !turn_cue.IsValid(&turn_why)) return fail(turn_why.c_str());
   return true;
 }
 
@@ -692,6 +693,16 @@ class CurrentView {
   Fit score(const IcpModel& model, const Pose& P) const {
     return evaluate(model.fit, model.full, P, index_, sample_, opt_.inlier_distance, top_, table_from_, opt_);
   }
+  // The top-view agreement of the model placed at P at another height tolerance (the turn
+  // cue's, turn_cue.h).
+  double agreementAt(const IcpModel& model, const Pose& P, double tolerance) const {
+    TopView model_top(table_from_, opt_.top_view_cell);
+    for (const auto& p : model.full) model_top.add(P * p);
+    int common = 0;
+    double agreement = 0;
+    TopView::compare(model_top, top_, tolerance, &common, &agreement);
+    return agreement;
+  }
 
  private:
   static std::vector<Eigen::Vector3d> toDouble(const std::vector<Eigen::Vector3f>& v) {
@@ -783,6 +794,20 @@ struct Eligibility {
   double max_move;
 };
 
+// The hook of the turn cue (turn_cue.h): among the eligible refined hypotheses, one about a
+// half turn from *best that the fine top view prefers replaces it.
+void preferTurn(const std::vector<BestFit>& fits, const IcpModel& model, const CurrentView& view,
+                const Eigen::Vector3d& up, const RefinementOptions& opt, BestFit* best) {
+  std::vector<TurnCandidate> candidates;
+  int at = -1;
+  for (const BestFit& f : fits) {
+    if (f.hypothesis == best->hypothesis) at = static_cast<int>(candidates.size());
+    candidates.push_back({f.pose, view.agreementAt(model, f.pose, opt.turn_cue.height_tolerance)});
+  }
+  const int chosen = preferByTurnCue(candidates, at, up, opt.turn_cue);
+  if (chosen != at) *best = fits[static_cast<std::size_t>(chosen)];
+}
+
 // ICP of each hypothesis, screened in first (screen_fitness_margin); when none of them
 // ends eligible, the screened-out ones too. With prune_fitness_margin, the hypotheses run
 // the coarse distances first and only the unpruned go on (prunedAtCoarse). Counts the
@@ -790,18 +815,22 @@ struct Eligibility {
 BestFit solveHypotheses(const std::vector<Hypothesis>& all, const IcpModel& model, CurrentView& view,
                         const Eligibility& eligible, const RefinementOptions& opt, RefinementResult* res) {
   BestFit best;
+  std::vector<BestFit> fits;  // every eligible refined hypothesis, for the turn cue
   const auto consider = [&](const Hypothesis& hyp, const IcpRun& run) {
     const Fit f = view.score(model, run.P);
+    BestFit candidate;
+    candidate.have = true;
+    candidate.offset = eligible.offset(run.P);
+    candidate.fit = f, candidate.pose = run.P;
+    candidate.hypothesis = hyp.index, candidate.iterations = run.iterations, candidate.correspondences = run.correspondences;
+    // The turn cue may look farther than the guard (TurnCueOptions::max_offset_factor).
+    if (opt.turn_cue.enabled && (!eligible.guard || candidate.offset <= opt.turn_cue.max_offset_factor * eligible.max_move))
+      fits.push_back(candidate);
     if (!eligible(run.P)) {
       ++res->far_hypotheses;
       return;
     }
-    if (!best.have || better(f, best.fit, opt.agreement_tolerance)) {
-      best.have = true;
-      best.offset = eligible.offset(run.P);
-      best.fit = f, best.pose = run.P;
-      best.hypothesis = hyp.index, best.iterations = run.iterations, best.correspondences = run.correspondences;
-    }
+    if (!best.have || better(f, best.fit, opt.agreement_tolerance)) best = candidate;
   };
   const auto score = [&](const Pose& P) { return view.score(model, P); };
   int pruned = 0;
@@ -819,8 +848,10 @@ BestFit solveHypotheses(const std::vector<Hypothesis>& all, const IcpModel& mode
     }
   };
   std::vector<Hypothesis> screened_out;
-  solve(screenHypotheses(all, opt, &screened_out));
+  // The turn cue compares refined turns, so with it every hypothesis is refined.
+  solve(opt.turn_cue.enabled ? all : screenHypotheses(all, opt, &screened_out));
   if (!best.have) solve(screened_out);
+  if (best.have && opt.turn_cue.enabled) preferTurn(fits, model, view, eligible.up, opt, &best);
   return best;
 }
 

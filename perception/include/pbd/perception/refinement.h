@@ -39,6 +39,7 @@
 
 #include "pbd/core/landmark.h"
 #include "pbd/core/se3.h"
+#include "pbd/perception/turn_cue.h"
 
 namespace pbd::perception {
 
@@ -182,6 +183,9 @@ struct RefinementOptions {
   // final distance's passes over every ICP point are most of a hypothesis's cost.
   // <= 0: every hypothesis runs to the end (the behaviour before). Default 0.
   double prune_fitness_margin = 0;
+  // A second look at the refined hypotheses a half turn apart by a finer top view
+  // (turn_cue.h); off by default. On: every yaw hypothesis is refined (no screening).
+  TurnCueOptions turn_cue;
   bool IsValid(std::string* why = nullptr) const;
 };
 
