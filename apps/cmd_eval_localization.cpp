@@ -65,8 +65,7 @@ void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
                   "ICP: height difference up to which the model's and the cluster's top views agree in a cell, m")
       ->capture_default_str();
   cmd->add_flag("--icp-turn-cue", icp->turn_cue.enabled,
-                "ICP: a second look at fits a half turn apart by a finer top view (perception/turn_cue.h; "
-                "on for recorded views unless --no-turn-cue)");
+                "ICP: a second look at fits a half turn apart by a finer top view (perception/turn_cue.h; off by default)");
   cmd->add_option("--icp-turn-cue-tolerance", icp->turn_cue.height_tolerance,
                   "ICP turn cue: height difference up to which two top views agree in a cell, m")
       ->capture_default_str();

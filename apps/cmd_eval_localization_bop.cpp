@@ -141,8 +141,6 @@ void addBopEvalFlags(CLI::App* cmd, BopEvalFlags* f) {
   cmd->add_option("--min-height", f->min_height,
                   "Recorded views: min object point height above the table, m (default: the segmentation's, 0.01)")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--no-turn-cue", f->no_turn_cue,
-                "Recorded views: no second look at fits a half turn apart (perception/turn_cue.h; on by default)");
   cmd->add_option("--svg", f->svg, "Write a plot of the box-centre and ICP spread per landmark (SVG)");
   cmd->add_option("--demo-every", f->demo_every,
                   "Multi-view consistency: every K-th view a landmark is found in is a demonstration; the other views are aligned to them in turn")
@@ -180,7 +178,6 @@ void runBopEval(const BopEvalFlags& f, bool json, bool no_icp, const perception:
   opt.segmentation = seg;
   if (f.min_height > 0) opt.segmentation.min_object_height = f.min_height;
   opt.refinement = icp;
-  opt.refinement.turn_cue.enabled = !f.no_turn_cue;
   opt.refine = !no_icp;
   opt.demonstration_every = f.demo_every;
   opt.min_visible_fraction = f.min_visible;

@@ -17,7 +17,6 @@ struct BopEvalFlags {
   double min_visible = datasets::BopEvalOptions{}.min_visible_fraction;
   double min_height = -1;  // < 0: the segmentation's default
   bool records = false;
-  bool no_turn_cue = false;  // recorded views: the turn cue (perception/turn_cue.h) off
 };
 
 void addBopEvalFlags(CLI::App* cmd, BopEvalFlags* flags);

@@ -440,12 +440,6 @@ perception::SegmentationOptions recordedViewSegmentation() {
   return o;
 }
 
-perception::RefinementOptions recordedViewRefinement() {
-  perception::RefinementOptions o;
-  o.turn_cue.enabled = true;
-  return o;
-}
-
 bool BopEvalOptions::IsValid(std::string* error) const {
   if (!(min_visible_fraction >= 0 && min_visible_fraction <= 1))
     return optionInvalid(error, "min_visible_fraction must be in [0, 1]");

@@ -771,6 +771,7 @@ struct BestFit {
   Pose pose = Pose::Identity();
   int hypothesis = 0, iterations = 0, correspondences = 0;
   double offset = 0;
+  bool turned = false;  // chosen by the turn cue over the fit better() preferred
 };
 
 // Where a refined pose may end (RefinementOptions::max_offset): within max_move of the box
@@ -805,7 +806,7 @@ void preferTurn(const std::vector<BestFit>& fits, const IcpModel& model, const C
     candidates.push_back({f.pose, view.agreementAt(model, f.pose, opt.turn_cue.height_tolerance)});
   }
   const int chosen = preferByTurnCue(candidates, at, up, opt.turn_cue);
-  if (chosen != at) *best = fits[static_cast<std::size_t>(chosen)];
+  if (chosen != at) *best = fits[static_cast<std::size_t>(chosen)], best->turned = true;
 }
 
 // ICP of each hypothesis, screened in first (screen_fitness_margin); when none of them
@@ -922,7 +923,11 @@ RefinementResult refineLandmark(const RefinementModel& prepared, const Landmark&
   res.hypotheses = static_cast<int>(all.size());
   const Eligibility eligible(demo, current_box, current_dims, up, opt);
   const BestFit best = solveHypotheses(all, model, view, eligible, opt, &res);
-  decide(best, bestStart(all, opt.agreement_tolerance), eligible, demo.name, opt, &res);
+  // A fit the turn cue chose is weighed against its own turn's start: the best start by
+  // better() is the turn the cue overruled.
+  const Hypothesis& start = best.turned ? all[static_cast<std::size_t>(best.hypothesis)]
+                                        : bestStart(all, opt.agreement_tolerance);
+  decide(best, start, eligible, demo.name, opt, &res);
   return res;
 }
 

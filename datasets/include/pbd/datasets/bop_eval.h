@@ -54,14 +54,9 @@ namespace pbd::datasets {
 // (docs/localization-real.md).
 perception::SegmentationOptions recordedViewSegmentation();
 
-// The refinement of recorded views: the defaults with the turn cue on (perception/turn_cue.h):
-// on the tuning half of bop_tabletop_d435 it took the tray's half-turned alignments from 16
-// to 6 of 36 and its ICP spread median from 12.3 to 8.0 mm (docs/localization-real.md).
-perception::RefinementOptions recordedViewRefinement();
-
 struct BopEvalOptions {
   perception::SegmentationOptions segmentation = recordedViewSegmentation();
-  perception::RefinementOptions refinement = recordedViewRefinement();
+  perception::RefinementOptions refinement;
   double min_visible_fraction = 0.5;
   double min_box_overlap = 0.5;
   // Detection is also reported for instances whose ground-truth box is at least this tall.

@@ -17,7 +17,9 @@
 // Measured on the tuning half of bop_tabletop_d435 (docs/localization-real.md): with both
 // turns of the tray refined, the fine top view (3 mm) agreed better in the right turn in 28
 // of 34 alignments by more than 0.03, in the wrong one in 2; in the evaluation it took the
-// tray's half-turned alignments from 16 to 6 of 36.
+// tray's half-turned alignments from 16 to 6 of 36 (ICP spread median 12.3 -> 8.0 mm). It did
+// not carry over: on the held-out half 12 -> 11 of 27 (10.1 -> 10.0 mm), on all 104 views
+// 24 -> 24 of 63 (9.6 -> 11.4 mm). So it stays off by default (--icp-turn-cue turns it on).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,8 +31,7 @@
 namespace pbd::perception {
 
 struct TurnCueOptions {
-  // Off by default: the simulated head Kinect's sets were tuned without it. The recorded-view
-  // evaluation (datasets/bop_eval.h) turns it on.
+  // Off by default (see above; the simulated head Kinect's sets were tuned without it).
   bool enabled = false;
   // Height difference up to which two top views agree in a cell, m. Default 0.003 m: the
   // tray's rim is 4 mm above its top; chosen on the tuning half of bop_tabletop_d435 from
