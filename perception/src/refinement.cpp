@@ -795,8 +795,9 @@ struct Eligibility {
   double max_move;
 };
 
-// The hook of the turn cue (turn_cue.h): among the eligible refined hypotheses, one about a
-// half turn from *best that the fine top view prefers replaces it.
+// The hook of the turn cue (turn_cue.h): among the refined hypotheses within its reach
+// (TurnCueOptions::max_offset_factor times the guard), one about a half turn from *best that
+// the fine top view prefers replaces it.
 void preferTurn(const std::vector<BestFit>& fits, const IcpModel& model, const CurrentView& view,
                 const Eigen::Vector3d& up, const RefinementOptions& opt, BestFit* best) {
   std::vector<TurnCandidate> candidates;
@@ -816,7 +817,7 @@ void preferTurn(const std::vector<BestFit>& fits, const IcpModel& model, const C
 BestFit solveHypotheses(const std::vector<Hypothesis>& all, const IcpModel& model, CurrentView& view,
                         const Eligibility& eligible, const RefinementOptions& opt, RefinementResult* res) {
   BestFit best;
-  std::vector<BestFit> fits;  // every eligible refined hypothesis, for the turn cue
+  std::vector<BestFit> fits;  // the refined hypotheses within the turn cue's reach
   const auto consider = [&](const Hypothesis& hyp, const IcpRun& run) {
     const Fit f = view.score(model, run.P);
     BestFit candidate;
