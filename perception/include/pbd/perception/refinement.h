@@ -39,6 +39,7 @@
 
 #include "pbd/core/landmark.h"
 #include "pbd/core/se3.h"
+#include "pbd/perception/turn_cue.h"
 
 namespace pbd::perception {
 
@@ -195,6 +196,9 @@ struct RefinementOptions {
   // is round (the behaviour before). Default 0.1: on seed 7 (the tuning set) the ratio was
   // 0.042-0.088 for the 42 round demonstrated models, 0.38-0.53 for the 11 others.
   double round_axis_tolerance = 0.1;
+  // A second look at the refined hypotheses a half turn apart by a finer top view
+  // (turn_cue.h); off by default. On: every yaw hypothesis is refined (no screening).
+  TurnCueOptions turn_cue;
   bool IsValid(std::string* why = nullptr) const;
 };
 
