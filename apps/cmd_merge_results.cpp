@@ -5,6 +5,7 @@
 // blocks), and statistics recomputed from those records with the functions the command
 // uses. Timing fields are measured, so a merged report's times are those of the shards
 // (docs/cluster.md says which is which).
+#include <algorithm>
 #include <CLI/CLI.hpp>
 
 #include <fstream>
@@ -159,8 +160,11 @@ json mergeTaskBenchmark(const std::vector<json>& data, const json&) {
       out["wall_seconds"] = sumOfDouble(reports, task / "wall_seconds");
       out["unreachable_draws"] = sumOf(reports, task / "unreachable_draws");
       out["clutter_objects"] = sumOf(reports, task / "clutter_objects");
+      out["arm_contact_trials"] = sumOf(reports, task / "arm_contact_trials");
       out["failures"] = json::array();
       out["landmark_offsets_m"] = json::array();
+      out["arms_switched"] = json::array();
+      out["arm_contacts"] = json::array();
       bool told = false;
       for (std::size_t k = 0; k < reports.size(); ++k) {
         const json& part = reports[k].at(task);
@@ -169,6 +173,11 @@ json mergeTaskBenchmark(const std::vector<json>& data, const json&) {
                                       out.at("name").dump() + " (another task set)");
         for (const json& f : part.at("failures")) out["failures"].push_back(f);
         for (const json& v : part.at("landmark_offsets_m")) out["landmark_offsets_m"].push_back(v);
+        for (const json& v : part.at("arms_switched")) out["arms_switched"].push_back(v);
+        // Each contact named once, in the order the shards first met it (as one run lists them).
+        for (const json& c : part.at("arm_contacts"))
+          if (std::find(out["arm_contacts"].begin(), out["arm_contacts"].end(), c) == out["arm_contacts"].end())
+            out["arm_contacts"].push_back(c);
         if (!told && part.at("trials").get<int>() > 0) {
           out["runnable"] = part.at("runnable"), out["not_runnable"] = part.at("not_runnable");
           told = true;

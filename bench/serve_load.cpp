@@ -229,7 +229,9 @@ json pose(double x, double y, double z) {
 }
 
 // Creates an action of `steps` steps above the snack box (the right arm moved by IK, as
-// a demonstrator would), then holds the arm. The action's library id.
+// a demonstrator would), then holds the arm. The action's library id. The wrist at 1.05 m
+// keeps the fingertips about 6 cm over the box's top (0.78 m): `pbd serve` checks motion
+// against a 1 cm clearance, and at 1.0 m step 1's fingertips were 8.8 mm from the box.
 bool demonstrate(httplib::Client& c, int steps, std::int64_t* id, std::string* why) {
   auto must = [&](const Answer& a, const std::string& what) {
     if (a.status == 200) return true;
@@ -241,7 +243,7 @@ bool demonstrate(httplib::Client& c, int steps, std::int64_t* id, std::string* w
   if (!must(command("record_object_poses"), "RECORD OBJECT POSES")) return false;
   if (!must(command("release_right_arm"), "RELEASE RIGHT ARM")) return false;
   for (int k = 0; k < steps; ++k) {
-    const json target = pose(0.60, -0.22 + 0.03 * (k % 4), 1.0 + 0.02 * (k / 4));
+    const json target = pose(0.60, -0.22 + 0.03 * (k % 4), 1.05 + 0.02 * (k / 4));
     if (!must(call(c, "POST", "/api/arm/pose", {{"arm", "right"}, {"pose", target}}), "arm pose " + std::to_string(k)))
       return false;
     if (!must(command("save_pose"), "SAVE POSE " + std::to_string(k))) return false;

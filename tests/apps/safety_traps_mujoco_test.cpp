@@ -14,6 +14,7 @@
 #include "pbd/planning/kinematics.h"
 #include "pbd/sim/sim_robot.h"
 #include "sim_pipeline.h"
+#include "util/arm_traps.h"
 #include "util/test_util.h"
 
 namespace pbd::apps {
@@ -114,16 +115,6 @@ TEST_F(SafetyTrapsInMujocoTest, ATallBoxBetweenTwoKeyframesIsNotKnockedOver) {
   expectTrapAvoided(action, world);
 }
 
-// A configuration of `chain` drawn uniformly within its limits (continuous joints: one turn).
-Eigen::VectorXd randomConfiguration(const planning::ChainModel& chain, std::mt19937_64& rng) {
-  Eigen::VectorXd q(chain.numJoints());
-  for (int j = 0; j < chain.numJoints(); ++j) {
-    const double lo = std::max(chain.lowerLimits()[j], -M_PI), hi = std::min(chain.upperLimits()[j], M_PI);
-    q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
-  }
-  return q;
-}
-
 TEST_F(SafetyTrapsInMujocoTest, AnElbowPathThroughTheTableDoesNotEnterIt) {
   // Found by a seeded search (as path_traps_test's): two right-arm keyframes clear of this
   // table by the margin, the straight move between them taking the upper arm, elbow or
@@ -156,21 +147,12 @@ TEST_F(SafetyTrapsInMujocoTest, AnElbowPathThroughTheTableDoesNotEnterIt) {
   std::mt19937_64 rng(11);
   Action action;
   for (int attempt = 0; attempt < 5000 && action.steps.empty(); ++attempt) {
-    const Eigen::VectorXd qa = randomConfiguration(right, rng), qb = randomConfiguration(right, rng);
+    const Eigen::VectorXd qa = test::randomConfiguration(right, rng), qb = test::randomConfiguration(right, rng);
     if (checker.inCollision(qa, true) || checker.inCollision(qb, true)) continue;
     bool through = false;
     for (int i = 1; i < 50 && !through; ++i) through = deepInTable(qa + (qb - qa) * (i / 50.0));
     if (!through) continue;
-    action.name = "elbow";
-    for (const Eigen::VectorXd* q : {&qa, &qb}) {
-      planning::ChainData data(right);
-      planning::forwardKinematics(right, data, *q);
-      Step s;
-      s.arm(Arm::kRight).pose = robot->torsoPose() * data.tip;
-      s.arm(Arm::kRight).joints.assign(q->data(), q->data() + q->size());
-      s.arm(Arm::kLeft).pose = robot->endEffectorPose(Arm::kLeft);
-      action.steps.push_back(s);
-    }
+    action = test::rightArmMoveBetween("elbow", right, robot->torsoPose(), robot->endEffectorPose(Arm::kLeft), qa, qb);
   }
   ASSERT_FALSE(action.steps.empty()) << "no elbow trap found";
   expectTrapAvoided(action, world);

@@ -12,6 +12,7 @@
 #include "pbd/planning/ik.h"
 #include "pbd/planning/kinematics.h"
 #include "pbd/sim/sim_robot.h"
+#include "util/arm_traps.h"
 #include "util/test_util.h"
 
 namespace pbd {
@@ -190,16 +191,6 @@ TEST(PathLiftOptionsTest, LiftsMustAscendAndBePositive) {
   EXPECT_TRUE(o.IsValid(&why)) << why;
 }
 
-// A configuration of `chain` drawn uniformly within its limits (continuous joints: one turn).
-Eigen::VectorXd randomConfiguration(const planning::ChainModel& chain, std::mt19937_64& rng) {
-  Eigen::VectorXd q(chain.numJoints());
-  for (int j = 0; j < chain.numJoints(); ++j) {
-    const double lo = std::max(chain.lowerLimits()[j], -M_PI), hi = std::min(chain.upperLimits()[j], M_PI);
-    q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
-  }
-  return q;
-}
-
 TEST_F(PathTrapTest, TheOtherArmParkedInTheWay) {
   // Found by a seeded search: the left arm parked at a random configuration, two random
   // right-arm keyframes clear of everything by the margin, the straight joint-space move
@@ -214,12 +205,12 @@ TEST_F(PathTrapTest, TheOtherArmParkedInTheWay) {
   int candidates = 0;
   bool trapped = false;
   for (int attempt = 0; attempt < 3000 && !trapped; ++attempt) {
-    const Eigen::VectorXd parked = randomConfiguration(left, rng);
+    const Eigen::VectorXd parked = test::randomConfiguration(left, rng);
     std::map<std::string, double> lq;
     for (std::size_t j = 0; j < left.jointNames().size(); ++j) lq[left.jointNames()[j]] = parked[static_cast<Eigen::Index>(j)];
     ASSERT_THAT(cw.setJointPositions(lq), IsOk());
     planning::ArmCollisionChecker checker(cw, right);
-    const Eigen::VectorXd qa = randomConfiguration(right, rng), qb = randomConfiguration(right, rng);
+    const Eigen::VectorXd qa = test::randomConfiguration(right, rng), qb = test::randomConfiguration(right, rng);
     if (checker.inCollision(qa, true) || checker.inCollision(qb, true)) continue;
     bool through_left = false;
     for (int i = 1; i < 50 && !through_left; ++i) {
@@ -232,17 +223,8 @@ TEST_F(PathTrapTest, TheOtherArmParkedInTheWay) {
     ASSERT_THAT(sim->setArmStiff(Arm::kLeft, false), IsOk());
     ASSERT_THAT(sim->moveArmByHand(Arm::kLeft, parked), IsOk());
     ASSERT_THAT(sim->setArmStiff(Arm::kLeft, true), IsOk());
-    Action action;
-    action.name = "pass";
-    for (const Eigen::VectorXd* q : {&qa, &qb}) {
-      planning::ChainData data(right);
-      planning::forwardKinematics(right, data, *q);
-      Step s;
-      s.arm(Arm::kRight).pose = sim->torsoPose() * data.tip;
-      s.arm(Arm::kRight).joints.assign(q->data(), q->data() + q->size());
-      s.arm(Arm::kLeft).pose = sim->endEffectorPose(Arm::kLeft);
-      action.steps.push_back(s);
-    }
+    const Action action =
+        test::rightArmMoveBetween("pass", right, sim->torsoPose(), sim->endEffectorPose(Arm::kLeft), qa, qb);
     ExecutionPlan blind;
     ExecutorOptions unchecked = options;
     unchecked.check_paths = false;
@@ -280,7 +262,7 @@ TEST_F(PathTrapTest, AnElbowPathThroughTheTable) {
   std::mt19937_64 rng(7);
   bool trapped = false;
   for (int attempt = 0; attempt < 5000 && !trapped; ++attempt) {
-    const Eigen::VectorXd qa = randomConfiguration(right, rng), qb = randomConfiguration(right, rng);
+    const Eigen::VectorXd qa = test::randomConfiguration(right, rng), qb = test::randomConfiguration(right, rng);
     if (checker.inCollision(qa, true) || checker.inCollision(qb, true)) continue;
     bool through = false;
     for (int i = 1; i < 50 && !through; ++i) {
@@ -288,17 +270,8 @@ TEST_F(PathTrapTest, AnElbowPathThroughTheTable) {
       through = checker.inCollision(Eigen::VectorXd(qa + (qb - qa) * (i / 50.0)), false, &what) && elbowInTable(what);
     }
     if (!through) continue;
-    Action action;
-    action.name = "elbow";
-    for (const Eigen::VectorXd* q : {&qa, &qb}) {
-      planning::ChainData data(right);
-      planning::forwardKinematics(right, data, *q);
-      Step s;
-      s.arm(Arm::kRight).pose = sim->torsoPose() * data.tip;
-      s.arm(Arm::kRight).joints.assign(q->data(), q->data() + q->size());
-      s.arm(Arm::kLeft).pose = sim->endEffectorPose(Arm::kLeft);
-      action.steps.push_back(s);
-    }
+    const Action action =
+        test::rightArmMoveBetween("elbow", right, sim->torsoPose(), sim->endEffectorPose(Arm::kLeft), qa, qb);
     ExecutionPlan blind;
     ExecutorOptions unchecked = options;
     unchecked.check_paths = false;
