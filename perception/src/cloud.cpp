@@ -258,9 +258,14 @@ Status parsePcdHeader(const std::string& bytes, const std::string& name, PcdHead
   for (const auto& f : fields)
     if (f.type == 'F' && f.size != 4 && f.size != 8) return fail("float field '" + f.name + "' must have SIZE 4 or 8");
   if (width < 0 || height < 1) return fail("bad WIDTH/HEIGHT");
+  // Bounded before the product: WIDTH 8888888888888888888 with HEIGHT 2 overflowed it
+  // (libFuzzer, fuzz_pcd under UBSan).
+  constexpr long long kMaxPoints = 200'000'000;
+  if (width > kMaxPoints / height)
+    return fail("implausible point count (WIDTH " + std::to_string(width) + " x HEIGHT " + std::to_string(height) + ")");
   if (points < 0) points = width * height;
   if (points != width * height) return fail("POINTS (" + std::to_string(points) + ") != WIDTH*HEIGHT");
-  if (points > 200'000'000) return fail("implausible point count " + std::to_string(points));
+  if (points > kMaxPoints) return fail("implausible point count " + std::to_string(points));
   return Status::Ok();
 }
 

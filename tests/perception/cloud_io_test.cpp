@@ -92,6 +92,17 @@ TEST(Pcd, RefusesLabelsAndColoursThatAreNotWholeNumbers) {
   EXPECT_FALSE(parsePcd(found, "fuzz_pcd_nan_label.pcd", &c).ok());
 }
 
+TEST(Pcd, AWidthTimesHeightBeyondAnyCloudIsRefusedBeforeItIsMultiplied) {
+  // From fuzz_pcd (UBSan: signed overflow of WIDTH * HEIGHT in the header check).
+  PointCloud c;
+  const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 8888888888888888888\nHEIGHT 2\n";
+  EXPECT_THAT(parsePcd(head + "DATA ascii\n", "huge.pcd", &c),
+              IsErrorWith(AllOf(HasSubstr("huge.pcd"), HasSubstr("implausible point count (WIDTH 8888888888888888888"))));
+  EXPECT_THAT(parsePcd("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 20000\nHEIGHT 20000\nDATA ascii\n", "big.pcd", &c),
+              IsErrorWith(HasSubstr("implausible point count")));
+  EXPECT_TRUE(c.empty());
+}
+
 TEST(Lzf, RoundTripsRepetitiveAndRandomData) {
   std::vector<std::uint8_t> data;
   for (int i = 0; i < 5000; ++i) data.push_back(static_cast<std::uint8_t>(i % 7 == 0 ? i : 42));
