@@ -300,6 +300,19 @@ Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* c
   for (int k : {ix, iy, iz})
     if (fields[k].type != 'F') return fail("x/y/z must be float fields");
 
+  // Before anything is allocated for the header's point count: data that cannot hold it
+  // is truncated (a 100-byte ascii file saying 72 x 2033333 points made the reader take
+  // 2 GB; fuzz_pcd). An ascii value takes a character and a separator at least.
+  const std::size_t have = bytes.size() - std::min(pos, bytes.size());
+  std::size_t values = 0;
+  for (const auto& f : fields) values += static_cast<std::size_t>(f.count);
+  if (data == "ascii" && n > 0 && have < 2 * values * n - 1)
+    return fail("truncated ascii data: the header says " + std::to_string(n) + " points of " + std::to_string(values) +
+                " values, " + std::to_string(have) + " bytes cannot hold them");
+  if (data == "binary" && have < n * step)
+    return fail("truncated binary data: " + std::to_string(have) + " bytes, " + std::to_string(n) + " points need " +
+                std::to_string(n * step));
+
   cloud->width = static_cast<int>(width);
   cloud->height = static_cast<int>(height);
   cloud->points.assign(n, Eigen::Vector3f(kNaN, kNaN, kNaN));

@@ -103,6 +103,21 @@ TEST(Pcd, AWidthTimesHeightBeyondAnyCloudIsRefusedBeforeItIsMultiplied) {
   EXPECT_TRUE(c.empty());
 }
 
+TEST(Pcd, DataThatCannotHoldTheHeadersPointsIsRefusedBeforeTheyAreAllocated) {
+  // From fuzz_pcd (out of memory: 100 bytes saying 72 x 2033333 points took 2 GB).
+  PointCloud c;
+  const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 72\nHEIGHT 2033333\n";
+  EXPECT_THAT(parsePcd(head + "DATA ascii\n1\n", "tall.pcd", &c),
+              IsErrorWith(AllOf(HasSubstr("tall.pcd"), HasSubstr("truncated ascii data: the header says 146399976 points"))));
+  EXPECT_THAT(parsePcd(head + "DATA binary\n0123", "tall.pcd", &c),
+              IsErrorWith(HasSubstr("truncated binary data: 4 bytes, 146399976 points need 1756799712")));
+  EXPECT_TRUE(c.empty());
+  // The smallest ascii data that holds the points is read.
+  EXPECT_THAT(parsePcd("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nDATA ascii\n1 2 3\n4 5 6", "min.pcd", &c),
+              IsOk());
+  EXPECT_EQ(c.size(), 2u);
+}
+
 TEST(Lzf, RoundTripsRepetitiveAndRandomData) {
   std::vector<std::uint8_t> data;
   for (int i = 0; i < 5000; ++i) data.push_back(static_cast<std::uint8_t>(i % 7 == 0 ? i : 42));
