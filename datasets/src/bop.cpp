@@ -85,8 +85,11 @@ Status readInstances(const json& list, const std::string& where, const std::stri
     std::vector<double> id;
     if (Status s = numbers(list[i], "obj_id", 1, at, &id); !s.ok()) return s;
     BopInstance inst;
+    // Checked before the conversion, which is undefined for a double outside int's range
+    // (obj_id 1e19: fuzz_bop under UBSan). BOP names models obj_NNNNNN.ply: six digits.
+    if (!(id[0] >= 0 && id[0] <= 999999) || id[0] != std::floor(id[0]))
+      return Status::Error(at + ": field 'obj_id' must be a whole number in 0..999999");
     inst.obj_id = static_cast<int>(id[0]);
-    if (inst.obj_id != id[0] || inst.obj_id < 0) return Status::Error(at + ": field 'obj_id' must be a whole number >= 0");
     if (Status s = poseField(list[i], "cam_R_m2c", "cam_t_m2c", at, &inst.T_camera_model); !s.ok()) return s;
     if (!d->models.count(inst.obj_id)) {
       char name[32];

@@ -102,6 +102,20 @@ TEST_F(BopReaderTest, RefusesAnUnknownObjectId) {
                                 HasSubstr("obj_000007.ply"))));
 }
 
+TEST_F(BopReaderTest, RefusesAnObjectIdBeyondSixDigits) {
+  // From fuzz_bop (UBSan: 1e19 converted to int before it was checked).
+  for (double bad : {1e19, -3.0, 2.5, 1e6}) {
+    nlohmann::json gt = load(scenePath("scene_gt.json"));
+    gt["3"][0]["obj_id"] = bad;
+    save(scenePath("scene_gt.json"), gt);
+    BopDataset d;
+    EXPECT_THAT(readBopDataset(dir_.path().string(), {}, &d),
+                IsErrorWith(AllOf(HasSubstr("scene_gt.json: image 3 instance 0"),
+                                  HasSubstr("field 'obj_id' must be a whole number in 0..999999"))))
+        << bad;
+  }
+}
+
 TEST_F(BopReaderTest, RefusesARotationThatIsNotOne) {
   nlohmann::json gt = load(scenePath("scene_gt.json"));
   gt["1"][0]["cam_R_m2c"][0] = 2.0;
