@@ -309,6 +309,13 @@ Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* c
   if (data == "ascii" && n > 0 && have < 2 * values * n - 1)
     return fail("truncated ascii data: the header says " + std::to_string(n) + " points of " + std::to_string(values) +
                 " values, " + std::to_string(have) + " bytes cannot hold them");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    return fail("unsupported DATA encoding '" + data + "'");
+  // LZF expands at most 88 times (its longest back-reference, 3 bytes, copies 264), so a
+  // compressed size word too small for the points is corrupt whatever follows.
+  if (data == "binary_compressed" && have >= 8 &&
+      n * step > 88 * static_cast<std::size_t>(readBits32(reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos)) + 64)
+    return fail("corrupt binary_compressed data: its compressed size cannot hold " + std::to_string(n) + " points");
   if (data == "binary" && have < n * step)
     return fail("truncated binary data: " + std::to_string(have) + " bytes, " + std::to_string(n) + " points need " +
                 std::to_string(n * step));

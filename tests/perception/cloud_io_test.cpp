@@ -111,6 +111,9 @@ TEST(Pcd, DataThatCannotHoldTheHeadersPointsIsRefusedBeforeTheyAreAllocated) {
               IsErrorWith(AllOf(HasSubstr("tall.pcd"), HasSubstr("truncated ascii data: the header says 146399976 points"))));
   EXPECT_THAT(parsePcd(head + "DATA binary\n0123", "tall.pcd", &c),
               IsErrorWith(HasSubstr("truncated binary data: 4 bytes, 146399976 points need 1756799712")));
+  EXPECT_THAT(parsePcd(head + "DATA DS\n y V 4", "tall.pcd", &c), IsErrorWith(HasSubstr("unsupported DATA encoding 'ds'")));
+  EXPECT_THAT(parsePcd(head + "DATA binary_compressed\n" + std::string("\x10\0\0\0\0\0\0\0", 8), "tall.pcd", &c),
+              IsErrorWith(HasSubstr("its compressed size cannot hold 146399976 points")));
   EXPECT_TRUE(c.empty());
   // The smallest ascii data that holds the points is read.
   EXPECT_THAT(parsePcd("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nDATA ascii\n1 2 3\n4 5 6", "min.pcd", &c),
