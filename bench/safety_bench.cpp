@@ -20,6 +20,8 @@
 
 #include <cstdint>
 #include <iostream>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "benchmark_tasks.h"
@@ -138,6 +140,7 @@ int run(int reps, bool json_out) {
 struct TaskIk {
   double budget = 0.0;
   bool cpu_clock = false;
+  std::vector<std::string> only;  // --task: the tasks run (all when empty)
 };
 
 int runTasks(int situations, std::uint64_t seed, const TaskIk& task_ik, bool json_out) {
@@ -147,6 +150,7 @@ int runTasks(int situations, std::uint64_t seed, const TaskIk& task_ik, bool jso
     o.situations = situations;
     o.seed = seed;
     o.modes = {apps::LandmarkMode::kBox};
+    o.tasks = task_ik.only;
     o.rig.physics = apps::contactPhysicsIfBuilt();
     o.rig.executor.collision_aware = c == 0;
     if (task_ik.budget > 0.0) o.rig.executor.ik.time_budget = task_ik.budget;
@@ -207,6 +211,8 @@ int main(int argc, char** argv) {
   app.add_option("--ik-budget", task_ik.budget, "With --tasks: the executor's IK budget per solve, s (default its own)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--ik-cpu-clock", task_ik.cpu_clock, "With --tasks: the IK budget on the planning thread's CPU time");
+  app.add_option("--task", task_ik.only,
+                 "With --tasks: run only this task (a number, \"4\", or a directory name); repeatable");
   CLI11_PARSE(app, argc, argv);
   return tasks > 0 ? pbd::runTasks(tasks, seed, task_ik, json) : pbd::run(reps, json);
 }

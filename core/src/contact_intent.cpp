@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pbd/core/landmark_extent.h"
 #include "pbd/core/option_check.h"
 
 namespace pbd {
@@ -60,24 +61,18 @@ const Landmark* nearestObject(const Action& action, const Eigen::Vector3d& a, co
   return best;
 }
 
-// Height of the lowest point of the landmark's recorded box, in the base frame.
-double boxBottom(const Landmark& l) {
-  const Eigen::Matrix3d R = l.pose.linear();
-  return l.pose.translation().z() - 0.5 * R.row(2).cwiseAbs().dot(l.dimensions);
-}
-
 // Whether the object stands on the table: its box's bottom within `within` of the lowest
 // bottom of the action's objects (the table top as the demonstration saw it; an object
 // standing on another one is higher by the other's height).
 double tableHeight(const Action& action) {
   double lowest = std::numeric_limits<double>::infinity();
   for (const auto& l : action.landmarks)
-    if (l.type == LandmarkType::kObject) lowest = std::min(lowest, boxBottom(l));
+    if (l.type == LandmarkType::kObject) lowest = std::min(lowest, verticalExtent(l).bottom);
   return lowest;
 }
 
 bool standsOnTable(const Action& action, const Landmark& object, double within) {
-  return boxBottom(object) <= tableHeight(action) + within;
+  return verticalExtent(object).bottom <= tableHeight(action) + within;
 }
 
 // Whether a release of `held` at tool point `tool` puts it down on the table: the tool

@@ -1,5 +1,7 @@
 #include "pbd/core/landmark.h"
 
+#include "pbd/core/landmark_extent.h"
+
 #include <cmath>
 #include <utility>
 
@@ -19,6 +21,12 @@ std::optional<LandmarkType> landmarkTypeFromString(std::string_view text) {
   if (text == "object") return LandmarkType::kObject;
   if (text == "marker") return LandmarkType::kMarker;
   return std::nullopt;
+}
+
+VerticalExtent verticalExtent(const Landmark& l) {
+  const double half = 0.5 * l.pose.linear().row(2).cwiseAbs().dot(l.dimensions);
+  const double z = l.pose.translation().z();
+  return {z - half, z + half};
 }
 
 Landmark baseLandmark() {

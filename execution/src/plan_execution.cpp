@@ -10,6 +10,7 @@
 
 #include "arm_steps.h"
 #include "motion_ik.h"
+#include "pbd/core/landmark_extent.h"
 #include "pbd/core/motion.h"
 #include "pbd/execution/keyframe_executor.h"
 #include "pbd/planning/config.h"
@@ -281,12 +282,6 @@ Status keepStartContacts(const std::array<Eigen::VectorXd, 2>& start, const std:
 // Marks a name in an allowed list as the hand's only (allowContacts), like the table.
 const std::string kHandOnly = "hand only: ";
 
-// Vertical extent of a landmark's box in the base frame: its lowest and highest points.
-std::pair<double, double> heightRange(const Landmark& l) {
-  const double half = 0.5 * l.pose.linear().row(2).cwiseAbs().dot(l.dimensions);
-  return {l.pose.translation().z() - half, l.pose.translation().z() + half};
-}
-
 // The seen objects `name` stands on now: a box whose top is within `within` of its bottom
 // and whose footprint holds its centre (the snack box put on the plate by one repetition
 // and grasped from it by the next: a grasp low on it brings the fingertips to the plate as
@@ -295,12 +290,12 @@ std::vector<std::string> supportsOf(const std::string& name, const std::vector<L
   std::vector<std::string> out;
   const auto object = std::find_if(seen.begin(), seen.end(), [&](const Landmark& l) { return l.name == name; });
   if (object == seen.end()) return out;
-  const double bottom = heightRange(*object).first;
+  const double bottom = verticalExtent(*object).bottom;
   for (const auto& l : seen) {
     if (l.type != LandmarkType::kObject || l.name == name) continue;
     const Eigen::Vector3d local = l.pose.inverse(Eigen::Isometry) * object->pose.translation();
     const bool over = std::abs(local.x()) <= 0.5 * l.dimensions.x() && std::abs(local.y()) <= 0.5 * l.dimensions.y();
-    if (over && std::abs(heightRange(l).second - bottom) <= within) out.push_back(l.name);
+    if (over && std::abs(verticalExtent(l).top - bottom) <= within) out.push_back(l.name);
   }
   return out;
 }

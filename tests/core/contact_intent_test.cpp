@@ -1,6 +1,7 @@
 // Contact intent from the demonstration (core/contact_intent.h).
 #include "pbd/core/contact_intent.h"
 
+#include "pbd/core/landmark_extent.h"
 #include "util/test_util.h"
 
 namespace pbd {
@@ -28,6 +29,26 @@ Action withSteps(const std::vector<ArmState>& right) {
     a.steps.push_back(s);
   }
   return a;
+}
+
+// The box's vertical extent, which decides what stands on the table (contact intent) and
+// what a grasped object stands on now (the executor), turns with the box: a 20 x 10 x 5 cm
+// box tipped 90 degrees about x stands 10 cm tall; tipped 30 degrees about y it reaches
+// 0.5 (0.2 sin 30 + 0.05 cos 30) = 7.165 cm above and below its centre.
+TEST(ContactIntent, ABoxsVerticalExtentTurnsWithTheBox) {
+  const Eigen::Vector3d size(0.2, 0.1, 0.05);
+  const VerticalExtent upright = verticalExtent(makeObjectLandmark("b", makePose(0.5, 0.0, 0.8), size));
+  EXPECT_NEAR(upright.bottom, 0.775, 1e-12);
+  EXPECT_NEAR(upright.top, 0.825, 1e-12);
+  const VerticalExtent on_side = verticalExtent(makeObjectLandmark("b", makePose(0.5, 0.0, 0.8, M_PI / 2, 0, 0), size));
+  EXPECT_NEAR(on_side.bottom, 0.75, 1e-12);
+  EXPECT_NEAR(on_side.top, 0.85, 1e-12);
+  const double half = 0.5 * (0.2 * std::sin(M_PI / 6) + 0.05 * std::cos(M_PI / 6));
+  const VerticalExtent tipped = verticalExtent(makeObjectLandmark("b", makePose(0.5, 0.0, 0.8, 0, M_PI / 6, 0), size));
+  EXPECT_NEAR(tipped.bottom, 0.8 - half, 1e-12);
+  EXPECT_NEAR(tipped.top, 0.8 + half, 1e-12);
+  Landmark marker = makeMarkerLandmark("m", makePose(0.5, 0.0, 0.8), 3);
+  EXPECT_DOUBLE_EQ(verticalExtent(marker).bottom, verticalExtent(marker).top);
 }
 
 TEST(ContactIntent, AGraspMayTouchItsObjectAndNothingElseDoes) {
