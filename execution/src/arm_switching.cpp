@@ -101,10 +101,14 @@ Status planSwitchingArms(const Action& action, const std::vector<Landmark>& seen
     *plan = std::move(mirrored);
     return Status::Ok();
   }
-  // Neither works: report the action as demonstrated.
+  // Neither works: refused as demonstrated (its cause), saying why the mirrored action was
+  // no better. Checked, the mirrored action may reach every step and still be refused for
+  // a move (task 04 of the benchmark: as demonstrated the right arm's pre-grasp is 0.822 m
+  // out, 1 mm beyond its reach; mirrored, the forearm's first move runs into a clutter box
+  // placed clear of the demonstrated arms' paths), and naming only the first refusal hid it.
   if (failure) *failure = first;
-  if (s.ok()) *plan = std::move(given);
-  return s;
+  return Status::Error(s.message() + "; with the arms switched: " +
+                       (m.ok() ? std::string("a step is unreachable") : m.message()));
 }
 
 }  // namespace

@@ -869,6 +869,25 @@ TEST_F(ExecutorTest, AnActionOutOfTheDemonstratedArmsReachRunsWithTheOtherArm) {
   EXPECT_FALSE(armSwitchingFromString("sometimes"));
 }
 
+// When neither the action as demonstrated nor mirrored can be planned, the refusal keeps
+// the demonstrated plan's cause and says why the mirrored one failed too: an object 1.6 m
+// out is beyond the right arm's reach as demonstrated and the left arm's mirrored.
+TEST_F(ExecutorTest, ARefusalWithTheArmsSwitchedSaysWhyTheMirroredActionFailedToo) {
+  const Action action = pickAction();
+  Landmark far = now(action);
+  far.pose = makePose(1.6, 0.0, 0.72, 0, 0, -0.3);
+  const std::array<Eigen::VectorXd, 2> start = {joints(*robot, Arm::kRight), joints(*robot, Arm::kLeft)};
+  ExecutorOptions automatic;
+  ASSERT_EQ(automatic.arm_switching, ExecutorOptions::ArmSwitching::kWhenUnreachable);
+  ExecutionPlan plan;
+  ExecutionFailure failure = ExecutionFailure::kNone;
+  const Status s = planExecution(action, {far}, start, kinematics, nullptr, automatic, PlanningContext{}, &plan, &failure);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(failure, ExecutionFailure::kIkOutOfReach) << toString(failure);
+  EXPECT_THAT(s.message(), HasSubstr("right arm: no IK solution (out of reach"));
+  EXPECT_THAT(s.message(), HasSubstr("; with the arms switched: step 1, left arm: no IK solution (out of reach"));
+}
+
 // The action's stored setting (Action::arm_switching) decides under the executor's default
 // options: never refuses the pick out of the right arm's reach that auto runs mirrored,
 // always runs it mirrored where the right arm reaches too; an override (the command line's
