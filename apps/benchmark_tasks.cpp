@@ -13,6 +13,11 @@
 #include <unistd.h>
 
 #include "pbd/core/action_library.h"
+#include "pbd/planning/config.h"
+#include "pbd/planning/robot_model.h"
+#if PBD_WITH_COLLISION
+#include "pbd/planning/collision.h"
+#endif
 #include "pbd/core/format.h"
 #include "pbd/core/option_check.h"
 #include "pbd/core/session.h"
@@ -227,6 +232,31 @@ std::vector<std::string> armContactsOf(const std::vector<sim::WorldEvent>& event
   return out;
 }
 
+std::string armsIntersectionOf(const ExecutionPlan& plan, const planning::RobotModel& model,
+                               const std::array<const planning::ChainModel*, 2>& chains, double step) {
+#if PBD_WITH_COLLISION
+  if (!chains[0] || !chains[1] || !(step > 0.0)) return "";
+  planning::CollisionWorld world(model);
+  planning::ArmCollisionChecker right(world, *chains[0]), left(world, *chains[1]);
+  const double end = plan.trajectory.duration();
+  for (double t = 0.0;; t = std::min(t + step, end)) {
+    const auto sample = plan.trajectory.sample(t);
+    planning::CollisionPair pair;
+    if (right.armsTouch(sample.position[0], left, sample.position[1], /*with_margin=*/false, &pair)) {
+      std::ostringstream at;
+      at.setf(std::ios::fixed);
+      at.precision(2);
+      at << pair.arm_link << " and " << pair.other << " at " << t << " s";
+      return at.str();
+    }
+    if (t >= end) return "";
+  }
+#else
+  (void)plan, (void)model, (void)chains, (void)step;
+  return "";
+#endif
+}
+
 const char* toString(TaskFailureCause cause) {
   switch (cause) {
     case TaskFailureCause::kNone: return "";
@@ -412,12 +442,42 @@ std::vector<DrawnSituation> drawSituations(const BenchmarkTask& task, const Acti
   return out;
 }
 
+// The robot's collision model and arm chains for armsIntersectionOf (none when pbd is
+// built without the collision world or the model does not load: then not counted).
+struct ArmsModel {
+  std::unique_ptr<sim::SimRobot> robot;
+  planning::RobotModel model;
+  bool loaded = false;
+};
+
+ArmsModel loadArmsModel(const SimRigOptions& rig) {
+  ArmsModel m;
+#if PBD_WITH_COLLISION
+  m.loaded = sim::SimRobot::create(rig.robot, &m.robot).ok() &&
+             planning::RobotModel::fromUrdfFile(rig.robot.urdf_path, &m.model).ok();
+#else
+  (void)rig;
+#endif
+  return m;
+}
+
+// The executed situation's arm-into-arm instant (armsIntersectionOf), into the task's count.
+void recordArmsIntersection(const SimExecution& e, const ArmsModel& arms, TaskOutcome* to) {
+  if (!arms.loaded || !e.plan || !e.robot_moved) return;
+  const std::string at = armsIntersectionOf(
+      *e.plan, arms.model, {&arms.robot->armChain(Arm::kRight), &arms.robot->armChain(Arm::kLeft)});
+  if (at.empty()) return;
+  ++to->arms_intersect_trials;
+  to->arms_intersections.push_back(at);
+}
+
 // Runs one landmark mode on a task's drawn situations.
 void runMode(const TaskBenchmarkOptions& options, const BenchmarkTask& task, const Demonstration& demo,
              const std::vector<DrawnSituation>& drawn, LandmarkMode mode,
              const std::function<void(const std::string&)>& say, TaskOutcome* to) {
   SimRigOptions rig = benchmarkRig(options);
   rig.refine_objects = mode == LandmarkMode::kIcp;
+  const ArmsModel arms = loadArmsModel(rig);
   const std::string tag = task.name + " [" + toString(mode) + "] situation ";
   for (const DrawnSituation& d : drawn) {
     to->unreachable_draws += d.situation.unreachable_draws;
@@ -439,6 +499,7 @@ void runMode(const TaskBenchmarkOptions& options, const BenchmarkTask& task, con
     f.seed = d.situation.variation_seed;
     to->landmark_offsets.push_back(offset);
     recordArmContacts(e.events, to);
+    recordArmsIntersection(e, arms, to);
     to->arms_switched.push_back(f.arms_switched);
     const std::string mirrored = f.arms_switched.value_or(false) ? " [arms switched]" : "";
     if (e.reason == FailureReason::kNone) {

@@ -34,6 +34,7 @@
 //   kExecution         "execution": anything else that stopped the motion.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -46,6 +47,10 @@
 #include "benchmark_situations.h"
 #include "pbd/sim/world.h"
 #include "sim_pipeline.h"
+
+namespace pbd::planning {
+class ChainModel;
+}
 
 namespace pbd::apps {
 
@@ -200,6 +205,15 @@ std::vector<std::string> pushesOf(const std::vector<sim::WorldEvent>& events);
 // what checked motion is to prevent (docs/safety.md), counted in successes too.
 std::vector<std::string> armContactsOf(const std::vector<sim::WorldEvent>& events);
 
+// The first instant at which the two arms' real collision shapes (robots/pr2/pr2.urdf's
+// capsules and boxes, no margin) intersect along `plan`'s timed trajectory, sampled every
+// `step` s: "r_forearm_link and l_gripper_palm_link at 12.34 s", or "" when they never do
+// (or pbd is built without the collision world). MuJoCo makes no contact between the arms
+// (sim/mujoco_world.h), so a run whose arms pass through each other can still succeed
+// there; this says which did, for an unchecked run, where nothing kept the arms apart.
+std::string armsIntersectionOf(const ExecutionPlan& plan, const planning::RobotModel& model,
+                               const std::array<const planning::ChainModel*, 2>& chains, double step = 0.002);
+
 struct TaskOutcome {
   std::string name;
   int number = 0;
@@ -223,6 +237,10 @@ struct TaskOutcome {
   // (armContactsOf), successes included, and those contacts, each once per task.
   int arm_contact_trials = 0;
   std::vector<std::string> arm_contacts;
+  // Executed situations whose trajectory put one arm into the other (armsIntersectionOf),
+  // successes included, and the first such instant of each.
+  int arms_intersect_trials = 0;
+  std::vector<std::string> arms_intersections;
 };
 
 struct ModeOutcome {

@@ -170,6 +170,11 @@ int runTasks(int situations, std::uint64_t seed, const TaskIk& task_ik, bool jso
     j["checked_successes"] = on.total_successes;
     j["unchecked_successes"] = off.total_successes;
     j["trials"] = on.total_trials;
+    int arms_on = 0, arms_off = 0;
+    for (std::size_t t = 0; t < on.tasks.size(); ++t) arms_on += on.tasks[t].arms_intersect_trials;
+    for (std::size_t t = 0; t < off.tasks.size(); ++t) arms_off += off.tasks[t].arms_intersect_trials;
+    j["checked_arms_intersect_trials"] = arms_on;
+    j["unchecked_arms_intersect_trials"] = arms_off;
     for (std::size_t t = 0; t < on.tasks.size(); ++t) {
       nlohmann::json failures = nlohmann::json::array();
       for (const auto& f : on.tasks[t].failures) failures.push_back(std::string(apps::toString(f.cause)) + ": " + f.message);
@@ -179,7 +184,10 @@ int runTasks(int situations, std::uint64_t seed, const TaskIk& task_ik, bool jso
                             {"checked_arm_contact_trials", on.tasks[t].arm_contact_trials},
                             {"checked_arm_contacts", on.tasks[t].arm_contacts},
                             {"unchecked_arm_contact_trials", off.tasks[t].arm_contact_trials},
-                            {"unchecked_arm_contacts", off.tasks[t].arm_contacts}});
+                            {"unchecked_arm_contacts", off.tasks[t].arm_contacts},
+                            {"checked_arms_intersect_trials", on.tasks[t].arms_intersect_trials},
+                            {"unchecked_arms_intersect_trials", off.tasks[t].arms_intersect_trials},
+                            {"unchecked_arms_intersections", off.tasks[t].arms_intersections}});
     }
     std::cout << j.dump(2) << "\n";
     return 0;

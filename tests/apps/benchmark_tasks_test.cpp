@@ -11,6 +11,13 @@
 
 #include "pbd/core/action_library.h"
 #include "pbd/core/session.h"
+#include "pbd/planning/config.h"
+#include "pbd/planning/robot_model.h"
+#if PBD_WITH_COLLISION
+#include <random>
+
+#include "pbd/planning/collision.h"
+#endif
 #include "util/fakes.h"
 #include "util/test_util.h"
 
@@ -284,6 +291,69 @@ TEST(BenchmarkTasksTest, ArmContactsNameTheLinkAndLeaveTheHandOut) {
   EXPECT_EQ(armContactsOf(events), (std::vector<std::string>{"table by r_elbow_flex_link", "cup by r_forearm_link"}));
   EXPECT_TRUE(armContactsOf({{K::kPushed, Arm::kLeft, "box", ""}}).empty());
 }
+
+#if PBD_WITH_COLLISION
+// MuJoCo makes no contact between the arms, so the benchmark finds arms passing through
+// each other on the executed trajectory itself: from the robot's start (arms apart) to a
+// configuration whose arms intersect (found by a seeded search) and back, the first
+// instant is named with the pair, within the first move; standing still at the start, none.
+TEST(BenchmarkTasksTest, ArmsIntersectionNamesThePairAndTheFirstInstant) {
+  const SimRigOptions rig;
+  std::unique_ptr<sim::SimRobot> robot;
+  ASSERT_THAT(sim::SimRobot::create(rig.robot, &robot), IsOk());
+  planning::RobotModel model;
+  ASSERT_THAT(planning::RobotModel::fromUrdfFile(rig.robot.urdf_path, &model), IsOk());
+  const std::array<const planning::ChainModel*, 2> chains = {&robot->armChain(Arm::kRight),
+                                                             &robot->armChain(Arm::kLeft)};
+  std::array<Eigen::VectorXd, 2> start;
+  for (Arm arm : kArms) {
+    const auto q = robot->armJointPositions(arm);
+    start[static_cast<std::size_t>(arm)] = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+  }
+  planning::CollisionWorld world(model);
+  planning::ArmCollisionChecker right(world, *chains[0]), left(world, *chains[1]);
+  planning::CollisionPair pair;
+  ASSERT_FALSE(right.armsTouch(start[0], left, start[1], false, &pair)) << pair.text();
+  std::mt19937 rng(7);
+  auto draw = [&](const planning::ChainModel& c) {
+    Eigen::VectorXd q(c.numJoints());
+    for (int j = 0; j < c.numJoints(); ++j) {
+      const double lo = std::max(c.lowerLimits()[j], -M_PI), hi = std::min(c.upperLimits()[j], M_PI);
+      q[j] = std::uniform_real_distribution<double>(lo, hi)(rng);
+    }
+    return q;
+  };
+  std::array<Eigen::VectorXd, 2> crossed;
+  bool found = false;
+  for (int i = 0; i < 20000 && !found; ++i) {
+    crossed = {draw(*chains[0]), draw(*chains[1])};
+    found = right.armsTouch(crossed[0], left, crossed[1], false, &pair);
+  }
+  ASSERT_TRUE(found) << "no configuration with the arms in each other in 20000 draws";
+  ArmJointLimits limits;
+  limits.max_velocity = Eigen::VectorXd::Constant(7, 1.0);
+  limits.max_acceleration = Eigen::VectorXd::Constant(7, 2.0);
+  limits.continuous.assign(7, false);
+  std::string error;
+  ExecutionPlan plan;
+  ASSERT_TRUE(timeTrajectory({std::vector<Eigen::VectorXd>{start[0], crossed[0], start[0]},
+                              std::vector<Eigen::VectorXd>{start[1], crossed[1], start[1]}},
+                             {limits, limits}, TimingOptions{}, &plan.trajectory, &error))
+      << error;
+  const std::string at = armsIntersectionOf(plan, model, chains);
+  ASSERT_FALSE(at.empty());
+  EXPECT_THAT(at, testing::MatchesRegex("[rl]_[a-z_]+_link and [rl]_[a-z_]+_link at [0-9]+\\.[0-9]{2} s"));
+  const double t = std::stod(at.substr(at.rfind(" at ") + 4));
+  EXPECT_GT(t, 0.0);
+  EXPECT_LE(t, plan.trajectory.keyframeTime(1) + 0.01) << "the first instant is on the way there";
+
+  ExecutionPlan still;
+  ASSERT_TRUE(timeTrajectory({std::vector<Eigen::VectorXd>{start[0], start[0]}, std::vector<Eigen::VectorXd>{start[1], start[1]}},
+                             {limits, limits}, TimingOptions{}, &still.trajectory, &error))
+      << error;
+  EXPECT_EQ(armsIntersectionOf(still, model, chains), "");
+}
+#endif
 
 // A plan refused for IK keeps no landmarks; the judge reads the pairing from pairedSeen:
 // each of the action's landmarks under its own name at the seen object it was paired
