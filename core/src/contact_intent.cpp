@@ -103,8 +103,12 @@ void deriveArm(const Action& action, Arm arm, const ContactIntentOptions& option
                              ? frame
                              : nearestObject(action, tool, tool, options.contact_distance);
     // The first step closed at an object is its grasp: the robot starts with the gripper
-    // open (a GUI demonstration whose approach step was deleted closes at step 1).
-    const bool first_grasp = k == 0 && state.gripper == GripperState::kClosed && at;
+    // open (a GUI demonstration whose approach step was deleted closes at step 1). At the
+    // object means the tool point within the contact distance of its box, not merely a
+    // step stored relative to it: task 12 closes the hand at the start pose, 30 cm from the
+    // lunchbox its step is relative to, before pushing the lid.
+    const bool first_grasp = k == 0 && state.gripper == GripperState::kClosed && at &&
+                             boxDistance(*at, tool) <= options.contact_distance;
     const bool changes = (k > 0 && state.gripper != before.gripper) || first_grasp;
     if (changes) {  // a grasp or a release
       const Landmark* object = at;

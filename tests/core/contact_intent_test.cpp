@@ -108,6 +108,24 @@ TEST(ContactIntent, AFirstStepClosedAtAnObjectIsItsGrasp) {
   EXPECT_EQ(deriveIntendedContacts(withSteps({down({0.6, 0.0, 0.9}, closed)}))[0][0], Names{});
 }
 
+// Task 12 closes the hand before its first move, at the start pose, far from the
+// lunchbox its step is stored relative to: that is no grasp of the lunchbox (it was taken
+// for one, the hand then counted as holding it, and the lid push that follows was never
+// found: refused at the push, fingers 15.8 mm into the lid's box).
+TEST(ContactIntent, AFirstStepClosedAwayFromItsFrameObjectGraspsNothing) {
+  const GripperState closed = GripperState::kClosed;
+  Action a = withSteps({down({0.6, -0.3, 1.05}, closed), down({0.6, 0.15, 0.77}, closed),
+                        down({0.6, 0.27, 0.77}, closed)});
+  const Landmark& sponge = a.landmarks[0];
+  ArmState& first = a.steps[0].arm(Arm::kRight);
+  first.pose = sponge.pose.inverse(Eigen::Isometry) * first.pose;  // stored relative to the sponge, 30 cm above it
+  first.frame = sponge.name;
+  const StepContacts c = deriveIntendedContacts(a);
+  EXPECT_EQ(c[0][0], Names{});
+  EXPECT_EQ(c[1][0], (Names{"cup", "table"}));  // where the push of the cup starts
+  EXPECT_EQ(c[2][0], (Names{"cup", "table"}));  // the closed hand pushes the cup
+}
+
 TEST(ContactIntent, AGraspOfAnObjectStandingOnAnotherMayNotTouchTheTable) {
   const GripperState closed = GripperState::kClosed;
   Action a = withSteps({down({0.6, -0.3, 0.86}), down({0.6, -0.3, 0.80}, closed), down({0.6, -0.3, 0.95}, closed)});
