@@ -397,13 +397,15 @@ Eigen::Vector3d taskObjectsCentre(const sim::World& nominal, const sim::World& s
 }
 
 // The arm links' contacts of one executed situation, into the task's count and list.
-void recordArmContacts(const std::vector<sim::WorldEvent>& events, TaskOutcome* to) {
+// Whether there was one.
+bool recordArmContacts(const std::vector<sim::WorldEvent>& events, TaskOutcome* to) {
   const std::vector<std::string> contacts = armContactsOf(events);
-  if (contacts.empty()) return;
+  if (contacts.empty()) return false;
   ++to->arm_contact_trials;
   for (const std::string& c : contacts)
     if (std::find(to->arm_contacts.begin(), to->arm_contacts.end(), c) == to->arm_contacts.end())
       to->arm_contacts.push_back(c);
+  return true;
 }
 
 TaskFailure notRunFailure(TaskFailureCause cause, int situation, std::uint64_t seed, const std::string& message) {
@@ -462,13 +464,15 @@ ArmsModel loadArmsModel(const SimRigOptions& rig) {
 }
 
 // The executed situation's arm-into-arm instant (armsIntersectionOf), into the task's count.
-void recordArmsIntersection(const SimExecution& e, const ArmsModel& arms, TaskOutcome* to) {
-  if (!arms.loaded || !e.plan || !e.robot_moved) return;
+// Whether there was one.
+bool recordArmsIntersection(const SimExecution& e, const ArmsModel& arms, TaskOutcome* to) {
+  if (!arms.loaded || !e.plan || !e.robot_moved) return false;
   const std::string at = armsIntersectionOf(
       *e.plan, arms.model, {&arms.robot->armChain(Arm::kRight), &arms.robot->armChain(Arm::kLeft)});
-  if (at.empty()) return;
+  if (at.empty()) return false;
   ++to->arms_intersect_trials;
   to->arms_intersections.push_back(at);
+  return true;
 }
 
 // Runs one landmark mode on a task's drawn situations.
@@ -498,12 +502,13 @@ void runMode(const TaskBenchmarkOptions& options, const BenchmarkTask& task, con
                              d.index + 1, d.seed, &offset);
     f.seed = d.situation.variation_seed;
     to->landmark_offsets.push_back(offset);
-    recordArmContacts(e.events, to);
-    recordArmsIntersection(e, arms, to);
+    const bool arm_contact = recordArmContacts(e.events, to);
+    const bool arms_intersect = recordArmsIntersection(e, arms, to);
     to->arms_switched.push_back(f.arms_switched);
     const std::string mirrored = f.arms_switched.value_or(false) ? " [arms switched]" : "";
     if (e.reason == FailureReason::kNone) {
       ++to->successes;
+      if (!arm_contact && !arms_intersect) ++to->clean_successes;
       say(tag + std::to_string(d.index + 1) + ": success" +
           (std::isfinite(offset) ? " (landmark offset " + fixed(offset, 3) + " m)" : "") + mirrored);
     } else {

@@ -241,6 +241,9 @@ struct TaskOutcome {
   // successes included, and the first such instant of each.
   int arms_intersect_trials = 0;
   std::vector<std::string> arms_intersections;
+  // Successes in which no arm link touched the table or an object and the arms did not
+  // pass through each other: what a real PR2 could have done without a collision.
+  int clean_successes = 0;
 };
 
 struct ModeOutcome {

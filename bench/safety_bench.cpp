@@ -170,9 +170,13 @@ int runTasks(int situations, std::uint64_t seed, const TaskIk& task_ik, bool jso
     j["checked_successes"] = on.total_successes;
     j["unchecked_successes"] = off.total_successes;
     j["trials"] = on.total_trials;
-    int arms_on = 0, arms_off = 0;
-    for (std::size_t t = 0; t < on.tasks.size(); ++t) arms_on += on.tasks[t].arms_intersect_trials;
-    for (std::size_t t = 0; t < off.tasks.size(); ++t) arms_off += off.tasks[t].arms_intersect_trials;
+    int arms_on = 0, arms_off = 0, clean_on = 0, clean_off = 0;
+    for (std::size_t t = 0; t < on.tasks.size(); ++t)
+      arms_on += on.tasks[t].arms_intersect_trials, clean_on += on.tasks[t].clean_successes;
+    for (std::size_t t = 0; t < off.tasks.size(); ++t)
+      arms_off += off.tasks[t].arms_intersect_trials, clean_off += off.tasks[t].clean_successes;
+    j["checked_clean_successes"] = clean_on;
+    j["unchecked_clean_successes"] = clean_off;
     j["checked_arms_intersect_trials"] = arms_on;
     j["unchecked_arms_intersect_trials"] = arms_off;
     for (std::size_t t = 0; t < on.tasks.size(); ++t) {
@@ -185,6 +189,8 @@ int runTasks(int situations, std::uint64_t seed, const TaskIk& task_ik, bool jso
                             {"checked_arm_contacts", on.tasks[t].arm_contacts},
                             {"unchecked_arm_contact_trials", off.tasks[t].arm_contact_trials},
                             {"unchecked_arm_contacts", off.tasks[t].arm_contacts},
+                            {"checked_clean", on.tasks[t].clean_successes},
+                            {"unchecked_clean", off.tasks[t].clean_successes},
                             {"checked_arms_intersect_trials", on.tasks[t].arms_intersect_trials},
                             {"unchecked_arms_intersect_trials", off.tasks[t].arms_intersect_trials},
                             {"unchecked_arms_intersections", off.tasks[t].arms_intersections}});
