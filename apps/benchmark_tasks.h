@@ -115,9 +115,10 @@ struct TaskBenchmarkOptions {
   // The simulated rig (physics backend, noise, executor); refine_objects is set per mode,
   // the Kinect artifacts, head target and extrinsic error from `artifacts`. Collision
   // checking (rig.executor.collision_aware) is off here, unlike SimRigOptions' default:
-  // checked, the 12 tasks of variation seeds 1-2 gave 10/24 against 20/24 unchecked in one
-  // run (docs/safety.md, "The 12 tasks", third round; 12 of those unchecked runs put an arm
-  // link in the table or an object), so the benchmark would lose them;
+  // checked, the 12 tasks of variation seeds 1-2 gave 11/24 against 20/24 unchecked in one
+  // run (docs/safety.md, "The 12 tasks", fourth round; only 8 of those unchecked successes
+  // kept the arm links off the table and the objects and the arms out of each other, 10 of
+  // the checked), so the benchmark would lose them;
   // `pbd benchmark tasks --collision-check` runs it checked.
   SimRigOptions rig = [] {
     SimRigOptions r;
