@@ -14,6 +14,7 @@
 
 #include "pbd/core/action_library.h"
 #include "pbd/core/format.h"
+#include "pbd/core/mirror.h"
 #include "pbd/core/option_check.h"
 #include "pbd/core/session.h"
 #include "pbd/registration/registration.h"
@@ -38,22 +39,46 @@ Status readText(const std::string& path, const std::string& what, std::string* t
   return Status::Ok();
 }
 
+}  // namespace
+
+namespace {
+
+// The turns about the world's vertical through the centre of a box-like `body` that map it
+// onto itself, each as a rotation in the body's frame: the yaw a seen box's landmark is
+// known by only up to (the camera cannot tell a box from itself turned a half turn, or a
+// quarter turn when its two horizontal sides are equal). The vertical is the body axis
+// nearest the world's z: the z axis of a box resting on its bottom, but the x axis of a
+// lid standing on its edge (task 12's lunchbox lid, pitched 90 deg), whose half turn about
+// its own z axis would lay it on its other face. A body tilted more than 20 deg off every
+// axis has no such turn (only the identity).
+std::vector<Pose> turnsAboutVertical(const sim::SceneObject& body) {
+  const Eigen::Vector3d up = body.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+  int axis = 0;
+  up.cwiseAbs().maxCoeff(&axis);
+  std::vector<Pose> out{Pose::Identity()};
+  if (std::abs(up[axis]) < std::cos(20.0 * M_PI / 180.0)) return out;
+  const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+  const int order = std::abs(body.size[a] - body.size[b]) < 1e-3 ? 4 : 2;
+  const Eigen::Vector3d about = Eigen::Vector3d::Unit(axis);
+  for (int k = 1; k < order; ++k) out.push_back(Pose(Eigen::AngleAxisd(2.0 * M_PI * k / order, about)));
+  return out;
+}
+
+}  // namespace
 
 // How far a landmark's placement on its object moved between the demonstration
 // (rel_d = T_object^-1 T_landmark then) and now (rel_e): the largest displacement of
 // the object's bounding-box corners under rel_e rel_d^-1, minimised over the object's
-// yaw symmetry (a box's half turn is the same box). A round object's landmark may turn
-// freely about the object's axis: there the offset is the change of the landmark
-// origin's distance from the axis and of its height.
+// turns about the vertical that map it onto itself (turnsAboutVertical). A round object's
+// landmark may turn freely about the object's axis: there the offset is the change of the
+// landmark origin's distance from the axis and of its height.
 double placementOffset(const sim::SceneObject& body, const Pose& rel_d, const Pose& rel_e) {
-  const int sym = body.yawSymmetry();
-  if (sym == 0) {
+  if (body.yawSymmetry() == 0) {
     const Eigen::Vector3d a = rel_d.translation(), b = rel_e.translation();
     return std::hypot(std::hypot(a.x(), a.y()) - std::hypot(b.x(), b.y()), a.z() - b.z());
   }
   double best = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < sym; ++k) {
-    const Pose turn(Eigen::AngleAxisd(2.0 * M_PI * k / sym, Eigen::Vector3d::UnitZ()));
+  for (const Pose& turn : turnsAboutVertical(body)) {
     const Pose change = turn * rel_e * rel_d.inverse();
     double worst = 0.0;
     for (int c = 0; c < 8; ++c) {
@@ -66,14 +91,8 @@ double placementOffset(const sim::SceneObject& body, const Pose& rel_d, const Po
   return best;
 }
 
-struct LandmarkCheck {
-  double max_offset = std::numeric_limits<double>::quiet_NaN();
-  std::string wrong_object;  // a located landmark lies on another object than at the demonstration
-};
-
-// Compares the located landmarks of an execution with the demonstration's.
 LandmarkCheck checkLandmarks(const Action& action, const sim::World& demo_world, const std::vector<Landmark>& located,
-                             const sim::World& situation) {
+                             const sim::World& situation, bool mirrored) {
   LandmarkCheck out;
   for (const Landmark& now : located) {
     if (now.type != LandmarkType::kObject) continue;
@@ -88,13 +107,19 @@ LandmarkCheck checkLandmarks(const Action& action, const sim::World& demo_world,
                          seen_object->name();
       continue;
     }
-    const Pose rel_d = demo_object->body.pose.inverse() * then->pose;
+    // A mirrored plan's landmarks are the mirrored demonstration's: its placement on the
+    // (mirrored) object is S rel_d S (core/mirror.h), and every object shape here is
+    // symmetric under that reflection.
+    const Pose demonstrated = demo_object->body.pose.inverse() * then->pose;
+    const Pose rel_d = mirrored ? mirrorPose(demonstrated) : demonstrated;
     const Pose rel_e = seen_object->body.pose.inverse() * now.pose;
     const double offset = placementOffset(seen_object->body, rel_d, rel_e);
     if (!(out.max_offset >= offset)) out.max_offset = offset;
   }
   return out;
 }
+
+namespace {
 
 struct Demonstration {
   Status status = Status::Ok();
@@ -163,9 +188,9 @@ TaskFailure classify(const SimExecution& e, const BenchmarkTask& task, const Dem
   if (e.plan) f.arms_switched = e.plan->arms_switched;
   LandmarkCheck check;
   // e.final_world: the situation's starting arrangement (the caller's copy).
-  if (e.plan) check = checkLandmarks(demo.action, task.world, e.plan->located, e.final_world);
+  if (e.plan) check = checkLandmarks(demo.action, task.world, e.plan->located, e.final_world, e.plan->arms_switched);
   else if (e.reason == FailureReason::kIk)
-    check = checkLandmarks(demo.action, task.world, pairedSeen(demo.action, e.seen, matching), e.final_world);
+    check = checkLandmarks(demo.action, task.world, pairedSeen(demo.action, e.seen, matching), e.final_world, false);
   *offset = check.max_offset;
   f.landmark_offset = check.max_offset;
   // A step out of reach because a landmark was paired with another object is the

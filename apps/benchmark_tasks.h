@@ -180,6 +180,25 @@ struct TaskFailure {
   std::optional<bool> arms_switched;
 };
 
+// How far a landmark's placement on its object moved between the demonstration (rel_d,
+// the landmark in the object's frame then) and now (rel_e): the largest displacement of
+// the object's bounding-box corners, minimised over the turns about the vertical that map
+// the object onto itself; for a round object the change of the landmark's distance from
+// its axis and of its height. The benchmark's "landmark offset" (perception offset cause).
+double placementOffset(const sim::SceneObject& body, const Pose& rel_d, const Pose& rel_e);
+
+struct LandmarkCheck {
+  double max_offset = std::numeric_limits<double>::quiet_NaN();  // the largest placementOffset
+  std::string wrong_object;  // a located landmark lies on another object than at the demonstration
+};
+
+// Compares the located landmarks of an execution in `situation` with the demonstration's
+// in `demo_world` (each landmark judged on the object nearest it). `mirrored`: the plan
+// ran the action mirrored (ExecutionPlan::arms_switched), so its landmarks are to sit
+// where the mirrored demonstration's sit on their objects.
+LandmarkCheck checkLandmarks(const Action& action, const sim::World& demo_world, const std::vector<Landmark>& located,
+                             const sim::World& situation, bool mirrored);
+
 // The seen landmarks `action`'s landmarks are paired with by `matching` (the benchmark
 // runs no repetitions, so no consumed objects are excluded), each renamed to its action
 // landmark, unrefined. A plan refused for IK keeps no located landmarks: the judge then

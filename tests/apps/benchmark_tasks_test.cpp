@@ -304,6 +304,66 @@ TEST(BenchmarkTasksTest, ThePairedSeenLandmarksOfARefusedPlanAreNamedAsTheAction
   EXPECT_TRUE(pairedSeen(action, {}, registration::MatcherOptions{}).empty()) << "nothing seen, nothing paired";
 }
 
+// Task 12's lid stands on its edge (pitched 90 deg): a seen box landmark on it is known
+// only up to a half turn about the vertical, which for the lid is a turn about its own x
+// axis, not its z axis. The same landmark turned so is on the same place of the lid
+// (before, the judge tried only the lid's z axis and called it 0.18 m off: the 17.5 cm
+// "offsets" of task 12's mirrored runs). A real shift is still measured, and a flat box's
+// landmark turned upside down is still off.
+TEST(BenchmarkTasksTest, ALandmarkTurnedAboutTheVerticalOnALidStandingOnItsEdgeIsInPlace) {
+  sim::SceneObject lid;
+  lid.shape = sim::Shape::kBox;
+  lid.size = {0.17, 0.24, 0.015};
+  lid.pose = makePose(0.69, -0.1, 0.845, 0, M_PI / 2, 0);
+  const Pose then = makePose(0.69, -0.1, 0.845, 0, 0, M_PI / 2);
+  const Pose turned = makePose(0.69, -0.1, 0.845, 0, 0, -M_PI / 2);
+  const Pose shifted = makePose(0.69, -0.08, 0.845, 0, 0, -M_PI / 2);
+  const Pose rel_d = lid.pose.inverse() * then;
+  EXPECT_LT(placementOffset(lid, rel_d, lid.pose.inverse() * turned), 1e-9);
+  EXPECT_NEAR(placementOffset(lid, rel_d, lid.pose.inverse() * shifted), 0.02, 1e-9);
+
+  sim::SceneObject box;
+  box.shape = sim::Shape::kBox;
+  box.size = {0.17, 0.24, 0.06};
+  box.pose = makePose(0.6, -0.1, 0.73, 0, 0, 0.3);
+  const Pose on_box = makePose(0.6, -0.1, 0.73, 0, 0, 0.3 + M_PI / 2);
+  const Pose rel_box = box.pose.inverse() * on_box;
+  EXPECT_LT(placementOffset(box, rel_box, box.pose.inverse() * makePose(0.6, -0.1, 0.73, 0, 0, 0.3 - M_PI / 2)), 1e-9)
+      << "a half turn about the vertical is the same box";
+  EXPECT_GT(placementOffset(box, rel_box, box.pose.inverse() * (on_box * makePose(0, 0, 0, M_PI, 0, 0))), 0.05)
+      << "upside down is not the same placement";
+}
+
+// A plan run mirrored (arms switched) locates the mirrored demonstration's landmarks: one
+// 2 cm to the left of its box's centre at the demonstration is to be 2 cm to the right of
+// it now. Judged against the unmirrored demonstration it would look 4 cm off.
+TEST(BenchmarkTasksTest, AMirroredPlansLandmarksAreJudgedAgainstTheMirroredDemonstration) {
+  auto worldWithBox = [](const Pose& pose) {
+    sim::World w;
+    sim::WorldObject o;
+    o.body.id = "lunchbox";
+    o.body.shape = sim::Shape::kBox;
+    o.body.size = {0.17, 0.24, 0.06};
+    o.body.pose = pose;
+    w.objects.push_back(o);
+    return w;
+  };
+  const sim::World demo = worldWithBox(makePose(0.6, -0.1, 0.73, 0, 0, 0.2));
+  const sim::World now = worldWithBox(makePose(0.65, 0.1, 0.73, 0, 0, -0.2));
+  Action action;
+  action.landmarks = {makeObjectLandmark("box", makePose(0.6, -0.1, 0.73, 0, 0, 0.2) * makePose(0, 0.02, 0), {0.17, 0.24, 0.06}, {})};
+  Landmark mirrored_place = action.landmarks[0];
+  mirrored_place.pose = makePose(0.65, 0.1, 0.73, 0, 0, -0.2) * makePose(0, -0.02, 0);
+  const LandmarkCheck as_mirrored = checkLandmarks(action, demo, {mirrored_place}, now, true);
+  EXPECT_LT(as_mirrored.max_offset, 1e-9);
+  EXPECT_TRUE(as_mirrored.wrong_object.empty());
+  EXPECT_NEAR(checkLandmarks(action, demo, {mirrored_place}, now, false).max_offset, 0.04, 1e-9)
+      << "the same landmark is 4 cm off the unmirrored demonstration's place";
+  Landmark unmirrored_place = mirrored_place;
+  unmirrored_place.pose = makePose(0.65, 0.1, 0.73, 0, 0, -0.2) * makePose(0, 0.02, 0);
+  EXPECT_NEAR(checkLandmarks(action, demo, {unmirrored_place}, now, true).max_offset, 0.04, 1e-9);
+}
+
 #if PBD_WITH_MUJOCO
 // An unstable physics world (an absurd finger gain, 1e12 N/m: see mujoco_world_test.cpp)
 // is named, not judged: an execution fails as "physics unstable" (not "placed off
