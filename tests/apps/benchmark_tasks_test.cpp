@@ -113,6 +113,26 @@ TEST(BenchmarkTasksTest, FrameEditsOfTheScriptAreApplied) {
   EXPECT_THAT(runDemoScript("edit pose 1\n", "x.txt", session, *rig), IsErrorWith(HasSubstr("'edit' needs 'frame")));
 }
 
+// Task 12's step 1 is the arm's pose before the demonstration began (saved when the hand
+// closed), 0.37 m from the lunchbox: within the 0.4 m frame radius, so demonstration ties it
+// to the box and it would swing with the box's yaw. Its script makes it absolute, as the
+// approach point of step 2; the push steps stay on the lid.
+TEST(BenchmarkTasksTest, TheLunchboxActionsStartPoseIsAbsolute) {
+  std::vector<BenchmarkTask> tasks;
+  ASSERT_THAT(loadBenchmarkTasks(kTasks, {"12"}, &tasks), IsOk());
+  std::unique_ptr<SimRig> rig;
+  ASSERT_THAT(SimRig::create(tasks[0].world, SimRigOptions{}, &rig), IsOk());
+  test::TempDir dir;
+  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
+  Session session(rig->robot(), rig->landmarks(), rig->executor(), nullptr, library);
+  ASSERT_THAT(runDemoScript(tasks[0].demo, "demo.txt", session, *rig), IsOk());
+  const Action a = *session.snapshot().current_action;
+  ASSERT_EQ(a.steps.size(), 8u);
+  EXPECT_EQ(a.steps[0].arm(Arm::kRight).frame, kBaseLandmarkName);
+  EXPECT_EQ(a.steps[1].arm(Arm::kRight).frame, kBaseLandmarkName);
+  for (std::size_t s = 2; s < 8; ++s) EXPECT_NE(a.steps[s].arm(Arm::kRight).frame, kBaseLandmarkName) << s;
+}
+
 TEST(BenchmarkTasksTest, OptionsAreChecked) {
   TaskBenchmarkOptions o;
   std::string why;
