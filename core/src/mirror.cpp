@@ -1,6 +1,8 @@
 #include "pbd/core/mirror.h"
 
+#include <array>
 #include <utility>
+#include <vector>
 
 namespace pbd {
 
@@ -22,6 +24,33 @@ Landmark mirrorLandmark(Landmark landmark) {
   return landmark;
 }
 
+// Whether `frame` names one of the action's landmarks other than the base.
+bool onLandmark(const Action& action, const std::string& frame) {
+  for (const Landmark& l : action.landmarks)
+    if (l.name == frame) return l.type != LandmarkType::kBase;
+  return false;
+}
+
+// Per step, whether `arm`'s state there is a place in the world for what it grasped: a
+// base-frame step after the arm closed its gripper at a landmark (a grasp), up to its next
+// step at a landmark with the gripper open (the carry, the put-down and the way off it).
+std::vector<bool> placesAfterGrasp(const Action& action, Arm arm) {
+  std::vector<bool> out(action.steps.size(), false);
+  bool grasped = false;
+  for (std::size_t k = 0; k < action.steps.size(); ++k) {
+    const ArmState& s = action.steps[k].arm(arm);
+    if (onLandmark(action, s.frame)) {
+      const bool closes =
+          s.gripper == GripperState::kClosed && (k == 0 || action.steps[k - 1].arm(arm).gripper == GripperState::kOpen);
+      if (closes) grasped = true;
+      else if (s.gripper == GripperState::kOpen) grasped = false;
+    } else if (s.frame == kBaseLandmarkName) {
+      out[k] = grasped;
+    }
+  }
+  return out;
+}
+
 ArmState mirrorArmState(ArmState state, const MirrorOptions& options) {
   state.pose = mirrorPose(state.pose);
   // The reflection is a homomorphism (S (A B) S = (S A S)(S B S)), so samples relative to
@@ -40,10 +69,22 @@ ArmState mirrorArmState(ArmState state, const MirrorOptions& options) {
 Action mirrorAction(const Action& action, const MirrorOptions& options) {
   Action out = action;
   for (auto& l : out.landmarks) l = mirrorLandmark(std::move(l));
-  for (auto& step : out.steps) {
-    const ArmState right = step.arm(Arm::kRight);
-    step.arm(Arm::kRight) = mirrorArmState(step.arm(Arm::kLeft), options);
-    step.arm(Arm::kLeft) = mirrorArmState(right, options);
+  const std::array<std::vector<bool>, 2> places = {placesAfterGrasp(action, Arm::kRight),
+                                                   placesAfterGrasp(action, Arm::kLeft)};
+  for (std::size_t k = 0; k < out.steps.size(); ++k) {
+    Step& step = out.steps[k];
+    const Step& given = action.steps[k];
+    for (Arm from : {Arm::kRight, Arm::kLeft}) {
+      ArmState& to = step.arm(otherArm(from));
+      if (places[static_cast<std::size_t>(from)][k]) {
+        // Where the object goes stays where it was shown: the other arm puts it there. Its
+        // joints were the demonstrated arm's for this pose, no seed for the other one.
+        to = given.arm(from);
+        to.joints.clear();
+      } else {
+        to = mirrorArmState(given.arm(from), options);
+      }
+    }
   }
   return out;
 }

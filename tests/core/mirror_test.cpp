@@ -71,5 +71,57 @@ TEST(Mirror, AnActionMirroredSwapsTheArmsAndMirrorsTheAbsoluteDemonstration) {
   EXPECT_TRUE(mirrorAction(a).steps[0].arm(Arm::kLeft).joints.empty());
 }
 
+
+// Task 11's shape: the right arm starts at a pose of its own (base), grasps a lid at its
+// landmark, then carries it to a place on the table, lets go and lifts off (base). Run by
+// the left arm, the start is mirrored (the left arm's own side) and the grasp is mirrored
+// on the lid, but the lid still goes where it was shown, not to the mirror of that place.
+TEST(Mirror, TheOtherArmPutsAGraspedObjectWhereItWasShownNotAtTheMirrorOfThatPlace) {
+  Action a;
+  a.name = "remove lid";
+  a.landmarks = {makeObjectLandmark("lid", makePose(0.6, 0.12, 0.77, 0, 0, 0.3), {0.23, 0.23, 0.02}, {})};
+  auto state = [](const std::string& frame, const Pose& pose, GripperState g) {
+    ArmState s;
+    s.frame = frame;
+    s.pose = pose;
+    s.gripper = g;
+    s.joints = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};
+    return s;
+  };
+  const Pose down(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  const std::vector<ArmState> right = {
+      state("base", makePose(0.4, -0.5, 0.9), GripperState::kOpen),                      // its start
+      state("lid", makePose(0.0, 0.01, 0.08) * down, GripperState::kOpen),               // above the knob
+      state("lid", makePose(0.0, 0.01, 0.03) * down, GripperState::kClosed),             // the grasp
+      state("base", makePose(0.6, -0.26, 0.82) * down, GripperState::kClosed),           // carried
+      state("base", makePose(0.6, -0.26, 0.74) * down, GripperState::kOpen),             // put down
+      state("base", makePose(0.6, -0.26, 0.82) * down, GripperState::kOpen)};            // lifted off
+  for (const ArmState& r : right) {
+    Step s;
+    s.arm(Arm::kRight) = r;
+    s.arm(Arm::kLeft) = state("base", makePose(0.1, 0.7, 1.0), GripperState::kOpen);
+    a.steps.push_back(s);
+  }
+  MirrorOptions options;
+  options.joint_signs = {-1, 1, -1, 1, -1, 1, -1};
+  const Action m = mirrorAction(a, options);
+  ASSERT_TRUE(validateAction(m).ok()) << validateAction(m).message();
+  for (std::size_t k = 0; k < right.size(); ++k) {
+    const ArmState& left = m.steps[k].arm(Arm::kLeft);
+    const Pose shown = *absolutePose(a, right[k]);
+    const Pose now = *absolutePose(m, left);
+    const Pose expected = k >= 3 ? shown : mirrorPose(shown);
+    EXPECT_LE(poseDistance(now, expected).translation, 1e-12) << "step " << k + 1;
+    EXPECT_LE(poseDistance(now, expected).rotation, 1e-12) << "step " << k + 1;
+    EXPECT_EQ(left.gripper, right[k].gripper) << "step " << k + 1;
+    EXPECT_EQ(left.joints.empty(), k >= 3) << "step " << k + 1;
+    // The idle left arm's parked pose is no place: it is mirrored to the right's side.
+    EXPECT_LE((m.steps[k].arm(Arm::kRight).pose.translation() - Eigen::Vector3d(0.1, -0.7, 1.0)).norm(), 1e-12);
+  }
+  const Action back = mirrorAction(m, options);
+  for (std::size_t k = 0; k < right.size(); ++k)
+    EXPECT_LE(poseDistance(back.steps[k].arm(Arm::kRight).pose, right[k].pose).translation, 1e-12) << "step " << k + 1;
+}
+
 }  // namespace
 }  // namespace pbd

@@ -40,8 +40,13 @@ struct MirrorOptions {
 // points, in their own frame, reflected in y) and the joints mapped by joint_signs
 // (or dropped). Free dimensions keep their names: the reflection maps each coordinate
 // axis onto itself. A one-arm action becomes the same task done by the other arm; a
-// bimanual one, the task with the arms' roles exchanged. mirrorAction(mirrorAction(a))
-// equals a (joints too when every sign is +-1).
+// bimanual one, the task with the arms' roles exchanged. One exception keeps what the
+// action does to the world: a base-frame step after the arm grasped something (closed its
+// gripper at a landmark), up to its next step at a landmark with the gripper open, is a
+// place in the world for the object (where task 11 puts the pan's lid), not a posture of
+// the arm: the other arm takes that step's pose as demonstrated (its joints dropped), so the
+// object goes where it was shown, not to the mirror of that place. mirrorAction(mirrorAction(a))
+// equals a (joints too when every sign is +-1 and no step is such a place).
 Action mirrorAction(const Action& action, const MirrorOptions& options = {});
 
 }  // namespace pbd
