@@ -1,6 +1,7 @@
 #include "pbd/core/mirror.h"
 
 #include <array>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -31,22 +32,29 @@ bool onLandmark(const Action& action, const std::string& frame) {
   return false;
 }
 
-// Per step, whether `arm`'s state there is a place in the world for what it grasped: a
-// base-frame step after the arm closed its gripper at a landmark (a grasp), up to its next
-// step at a landmark with the gripper open (the carry, the put-down and the way off it).
-std::vector<bool> placesAfterGrasp(const Action& action, Arm arm) {
-  std::vector<bool> out(action.steps.size(), false);
-  bool grasped = false;
+// Per step, what `arm` does with a grasp: the landmark it holds (it closed its gripper there
+// and has not yet come back to a landmark with the gripper open; empty: none) and whether its
+// state is then a place in the world for it (in the base frame): the carry, the put-down and
+// the way off it.
+struct GraspSpan {
+  std::vector<std::string> held;
+  std::vector<bool> place;
+};
+
+GraspSpan graspSpan(const Action& action, Arm arm) {
+  GraspSpan out{std::vector<std::string>(action.steps.size()), std::vector<bool>(action.steps.size(), false)};
+  std::string grasped;
   for (std::size_t k = 0; k < action.steps.size(); ++k) {
     const ArmState& s = action.steps[k].arm(arm);
     if (onLandmark(action, s.frame)) {
       const bool closes =
           s.gripper == GripperState::kClosed && (k == 0 || action.steps[k - 1].arm(arm).gripper == GripperState::kOpen);
-      if (closes) grasped = true;
-      else if (s.gripper == GripperState::kOpen) grasped = false;
+      if (closes) grasped = s.frame;
+      else if (s.gripper == GripperState::kOpen) grasped.clear();
     } else if (s.frame == kBaseLandmarkName) {
-      out[k] = grasped;
+      out.place[k] = !grasped.empty();
     }
+    out.held[k] = grasped;
   }
   return out;
 }
@@ -69,16 +77,19 @@ ArmState mirrorArmState(ArmState state, const MirrorOptions& options) {
 Action mirrorAction(const Action& action, const MirrorOptions& options) {
   Action out = action;
   for (auto& l : out.landmarks) l = mirrorLandmark(std::move(l));
-  const std::array<std::vector<bool>, 2> places = {placesAfterGrasp(action, Arm::kRight),
-                                                   placesAfterGrasp(action, Arm::kLeft)};
+  const std::array<GraspSpan, 2> spans = {graspSpan(action, Arm::kRight), graspSpan(action, Arm::kLeft)};
   for (std::size_t k = 0; k < out.steps.size(); ++k) {
     Step& step = out.steps[k];
     const Step& given = action.steps[k];
     for (Arm from : {Arm::kRight, Arm::kLeft}) {
       ArmState& to = step.arm(otherArm(from));
-      if (places[static_cast<std::size_t>(from)][k]) {
-        // Where the object goes stays where it was shown: the other arm puts it there. Its
-        // joints were the demonstrated arm's for this pose, no seed for the other one.
+      const GraspSpan& mine = spans[static_cast<std::size_t>(from)];
+      const GraspSpan& other = spans[static_cast<std::size_t>(otherArm(from))];
+      // Where the object goes stays where it was shown: the other arm puts it there (its
+      // joints were the demonstrated arm's for this pose, no seed for the other one). Not
+      // while the other arm holds the same object: two hands on one object (a tray) keep
+      // their grip only if both are mirrored; kept places would put each hand at the other's.
+      if (mine.place[k] && mine.held[k] != other.held[k]) {
         to = given.arm(from);
         to.joints.clear();
       } else {

@@ -123,5 +123,41 @@ TEST(Mirror, TheOtherArmPutsAGraspedObjectWhereItWasShownNotAtTheMirrorOfThatPla
     EXPECT_LE(poseDistance(back.steps[k].arm(Arm::kRight).pose, right[k].pose).translation, 1e-12) << "step " << k + 1;
 }
 
+
+// Two hands on one tray, both grasped at its landmark, lifted in the base frame: the lift is
+// mirrored (each hand keeps its mirrored grip's side of the tray), not kept as a place. With
+// the hands on two objects (a jar held, its lid carried off) the lid's place is kept.
+TEST(Mirror, ALiftWithBothHandsOnOneObjectStaysMirrored) {
+  Action a;
+  a.landmarks = {makeObjectLandmark("tray", makePose(0.6, 0.0, 0.75), {0.4, 0.3, 0.03}, {})};
+  const Pose down(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  Step grasp;
+  grasp.arm(Arm::kRight).frame = "tray";
+  grasp.arm(Arm::kRight).pose = makePose(0.0, -0.18, 0.03) * down;
+  grasp.arm(Arm::kRight).gripper = GripperState::kClosed;
+  grasp.arm(Arm::kLeft) = grasp.arm(Arm::kRight);
+  grasp.arm(Arm::kLeft).pose = makePose(0.0, 0.18, 0.03) * down;
+  Step lift;
+  lift.arm(Arm::kRight).pose = makePose(0.6, -0.18, 0.95) * down;
+  lift.arm(Arm::kRight).gripper = GripperState::kClosed;
+  lift.arm(Arm::kLeft) = lift.arm(Arm::kRight);
+  lift.arm(Arm::kLeft).pose = makePose(0.6, 0.18, 0.95) * down;
+  a.steps = {grasp, lift};
+  const Action m = mirrorAction(a);
+  for (Arm arm : {Arm::kRight, Arm::kLeft}) {
+    const Pose shown = *absolutePose(a, a.steps[1].arm(otherArm(arm)));
+    EXPECT_LE(poseDistance(*absolutePose(m, m.steps[1].arm(arm)), mirrorPose(shown)).translation, 1e-12);
+  }
+  // The left hand (the right one's role, mirrored) lifts at y = +0.18, above its own grip.
+  EXPECT_NEAR(m.steps[1].arm(Arm::kLeft).pose.translation().y(), 0.18, 1e-12);
+  // One hand holding a jar, the other carrying the jar's lid to a place: that place is kept.
+  Action jar = a;
+  jar.landmarks.push_back(makeObjectLandmark("lid", makePose(0.6, 0.0, 0.85), {0.08, 0.08, 0.02}, {}));
+  jar.steps[0].arm(Arm::kRight).frame = "lid";
+  const Action mj = mirrorAction(jar);
+  EXPECT_LE(poseDistance(*absolutePose(mj, mj.steps[1].arm(Arm::kLeft)), *absolutePose(jar, jar.steps[1].arm(Arm::kRight)))
+                .translation, 1e-12);
+}
+
 }  // namespace
 }  // namespace pbd

@@ -45,7 +45,8 @@ struct MirrorOptions {
 // gripper at a landmark), up to its next step at a landmark with the gripper open, is a
 // place in the world for the object (where task 11 puts the pan's lid), not a posture of
 // the arm: the other arm takes that step's pose as demonstrated (its joints dropped), so the
-// object goes where it was shown, not to the mirror of that place. mirrorAction(mirrorAction(a))
+// object goes where it was shown, not to the mirror of that place (not while the other arm
+// holds the same object: two hands on one object stay mirrored). mirrorAction(mirrorAction(a))
 // equals a (joints too when every sign is +-1 and no step is such a place).
 Action mirrorAction(const Action& action, const MirrorOptions& options = {});
 
