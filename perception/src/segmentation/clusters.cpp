@@ -75,85 +75,92 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
     return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tol)), static_cast<int>(std::floor(p.y() / tol)),
                            static_cast<int>(std::floor(p.z() / tol)));
   };
-  // Grid: voxel indices sorted by cell (then by index), each occupied cell's range in that
-  // order and the bounding box of its voxels' centroids; the centroids are copied in that
-  // order coordinate by coordinate, so the distance tests read memory in order.
+  // Grid: the voxels bucketed by cell (cells numbered as first met in voxel order, each
+  // cell's voxels in index order: a counting sort, no comparison sort), each cell's range
+  // in that order and the bounding box of its voxels' centroids; the centroids are copied
+  // in that order coordinate by coordinate, so the distance tests read memory in order.
+  // Voxels come in key order (x, y, z of the voxel grid), so the next voxel is mostly in
+  // the cell of the one before: that cell is checked before the hash map.
   const std::size_t nvox = centroid.size();
-  std::vector<std::pair<std::uint64_t, int>> by_cell(nvox);
+  NeighbourScratch& ns = s->neighbours;
+  ns.cell_of.resize(nvox);
+  ns.cell_coord.clear();
+  ns.cell_index.clear();
+  ns.cell_index.reserve(nvox / 4 + 16);
+  std::uint64_t last_key = 0;
+  int last_cell = -1;
   for (std::size_t k = 0; k < nvox; ++k) {
     const Eigen::Vector3i c = cellOf(centroid[k]);
-    by_cell[k] = {cellKey(c.x(), c.y(), c.z()), static_cast<int>(k)};
-  }
-  std::sort(by_cell.begin(), by_cell.end());
-  std::vector<double> gx(nvox), gy(nvox), gz(nvox);
-  std::vector<int> gid(nvox);
-  for (std::size_t e = 0; e < nvox; ++e) {
-    const Eigen::Vector3d& p = centroid[by_cell[e].second];
-    gx[e] = p.x(), gy[e] = p.y(), gz[e] = p.z(), gid[e] = by_cell[e].second;
-  }
-  struct Cell {
-    int begin = 0, end = 0;
-    Eigen::Vector3d lo, hi;
-  };
-  std::vector<Cell> cells;
-  std::unordered_map<std::uint64_t, int> cell_index;
-  cell_index.reserve(nvox / 4 + 16);
-  for (std::size_t a = 0; a < nvox;) {
-    std::size_t b = a;
-    Cell c;
-    c.lo = c.hi = centroid[by_cell[a].second];
-    while (b < nvox && by_cell[b].first == by_cell[a].first) {
-      c.lo = c.lo.cwiseMin(centroid[by_cell[b].second]), c.hi = c.hi.cwiseMax(centroid[by_cell[b].second]);
-      ++b;
+    const std::uint64_t key = cellKey(c.x(), c.y(), c.z());
+    if (last_cell < 0 || key != last_key) {
+      const auto [it, inserted] = ns.cell_index.try_emplace(key, static_cast<int>(ns.cell_coord.size()));
+      if (inserted) ns.cell_coord.push_back(c);
+      last_key = key, last_cell = it->second;
     }
-    c.begin = static_cast<int>(a), c.end = static_cast<int>(b);
-    cell_index.emplace(by_cell[a].first, static_cast<int>(cells.size()));
-    cells.push_back(c);
-    a = b;
+    ns.cell_of[k] = last_cell;
   }
-  // Neighbour lists in one flat array (CSR). The voxels are visited cell by cell (the 27
-  // cells around it looked up once per cell). A cell whose centroids' bounding box is
-  // farther than the tolerance from the voxel is skipped whole (the box distance is a
-  // lower bound of every distance to its voxels, so nothing within the tolerance is
-  // lost); the others are tested by appendWithin.
-  std::vector<int>& nbr = s->nbr;
-  std::vector<int>& start = *start_out;
-  start.assign(nvox + 1, 0);
-  std::vector<int>& by_voxel = s->by_voxel;
-  if (by_voxel.size() < nvox * 48 + 64) by_voxel.resize(nvox * 48 + 64);
-  std::size_t used = 0;
-  std::vector<int> first(nvox, 0), count(nvox, 0);
-  std::array<int, 27> around{};
-  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
-    const Cell& A = cells[ci];
-    const Eigen::Vector3i c = cellOf(centroid[by_cell[A.begin].second]);
-    int m = 0;
+  const std::size_t ncell = ns.cell_coord.size();
+  std::vector<int>& cell_begin = ns.cell_begin;
+  cell_begin.assign(ncell + 1, 0);
+  for (std::size_t k = 0; k < nvox; ++k) ++cell_begin[ns.cell_of[k] + 1];
+  for (std::size_t c = 0; c < ncell; ++c) cell_begin[c + 1] += cell_begin[c];
+  ns.fill.assign(cell_begin.begin(), cell_begin.end() - 1);
+  ns.pos.resize(nvox);
+  ns.gx.resize(nvox), ns.gy.resize(nvox), ns.gz.resize(nvox), ns.gid.resize(nvox);
+  for (std::size_t k = 0; k < nvox; ++k) {
+    const int e = ns.fill[ns.cell_of[k]]++;
+    const Eigen::Vector3d& p = centroid[k];
+    ns.pos[k] = e;
+    ns.gx[e] = p.x(), ns.gy[e] = p.y(), ns.gz[e] = p.z(), ns.gid[e] = static_cast<int>(k);
+  }
+  ns.lo.resize(ncell), ns.hi.resize(ncell);
+  for (std::size_t c = 0; c < ncell; ++c) {
+    Eigen::Vector3d lo = centroid[ns.gid[cell_begin[c]]], hi = lo;
+    for (int e = cell_begin[c] + 1; e < cell_begin[c + 1]; ++e) {
+      const Eigen::Vector3d p(ns.gx[e], ns.gy[e], ns.gz[e]);
+      lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    }
+    ns.lo[c] = lo, ns.hi[c] = hi;
+  }
+  // The occupied cells among the 27 around each cell, in (dx, dy, dz) order, looked up once per cell.
+  ns.around_begin.assign(ncell + 1, 0);
+  ns.around.clear();
+  for (std::size_t c = 0; c < ncell; ++c) {
+    const Eigen::Vector3i& cc = ns.cell_coord[c];
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cell_index.find(cellKey(c.x() + dx, c.y() + dy, c.z() + dz));
-          if (it != cell_index.end()) around[m++] = it->second;
+          const auto it = ns.cell_index.find(cellKey(cc.x() + dx, cc.y() + dy, cc.z() + dz));
+          if (it != ns.cell_index.end()) ns.around.push_back(it->second);
         }
-    for (int e = A.begin; e < A.end; ++e) {
-      const Eigen::Vector3d p(gx[e], gy[e], gz[e]);
-      const int k = gid[e];
-      first[k] = static_cast<int>(used);
-      for (int j = 0; j < m; ++j) {
-        const Cell& B = cells[around[j]];
-        if (!boxWithin(B.lo, B.hi, p, tol2)) continue;
-        if (by_voxel.size() < used + static_cast<std::size_t>(B.end - B.begin))
-          by_voxel.resize(2 * by_voxel.size() + static_cast<std::size_t>(B.end - B.begin));
-        used = appendWithin(gx.data(), gy.data(), gz.data(), gid.data(), B.begin, B.end, e, tol2,
-                            by_voxel.data(), used);
-      }
-      count[k] = static_cast<int>(used) - first[k];
+    ns.around_begin[c + 1] = static_cast<int>(ns.around.size());
+  }
+  // Neighbour lists in one flat array (CSR), written in voxel order (no copy). A cell
+  // whose centroids' bounding box is farther than the tolerance from the voxel is skipped
+  // whole (the box distance is a lower bound of every distance to its voxels, so nothing
+  // within the tolerance is lost); the others are tested by appendWithin. s->nbr keeps its
+  // size from call to call (entries from start[nvox] on are not used): resizing it to each
+  // frame's count zero-filled what the next larger frame wrote over anyway.
+  std::vector<int>& nbr = s->nbr;
+  std::vector<int>& start = *start_out;
+  start.resize(nvox + 1);
+  if (nbr.size() < nvox * 48 + 64) nbr.resize(nvox * 48 + 64);
+  std::size_t used = 0;
+  for (std::size_t k = 0; k < nvox; ++k) {
+    const int e = ns.pos[k];
+    const Eigen::Vector3d p(ns.gx[e], ns.gy[e], ns.gz[e]);
+    const int c = ns.cell_of[k];
+    start[k] = static_cast<int>(used);
+    for (int a = ns.around_begin[c]; a < ns.around_begin[c + 1]; ++a) {
+      const int b = ns.around[a];
+      if (!boxWithin(ns.lo[b], ns.hi[b], p, tol2)) continue;
+      const std::size_t size = static_cast<std::size_t>(cell_begin[b + 1] - cell_begin[b]);
+      if (nbr.size() < used + size) nbr.resize(2 * nbr.size() + size);
+      used = appendWithin(ns.gx.data(), ns.gy.data(), ns.gz.data(), ns.gid.data(), cell_begin[b], cell_begin[b + 1], e,
+                          tol2, nbr.data(), used);
     }
   }
-  nbr.resize(used);
-  for (std::size_t k = 0; k < nvox; ++k) {
-    start[k + 1] = start[k] + count[k];
-    std::copy_n(by_voxel.begin() + first[k], count[k], nbr.begin() + start[k]);
-  }
+  start[nvox] = static_cast<int>(used);
 }
 
 void voxelNormals(const std::vector<Eigen::Vector3d>& centroid, const std::vector<int>& nbr,

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <unordered_map>
 #include <utility>
 #include <memory>
 #include <vector>
@@ -139,6 +140,15 @@ struct UnionFind {
   }
 };
 
+// The grid neighbourLists (stages.h) builds its lists from: cells of the tolerance's size.
+struct NeighbourScratch {
+  std::vector<int> cell_of, cell_begin, fill, pos, gid, around_begin, around;
+  std::vector<double> gx, gy, gz;
+  std::vector<Eigen::Vector3i> cell_coord;
+  std::vector<Eigen::Vector3d> lo, hi;  // each cell's centroids' bounding box
+  std::unordered_map<std::uint64_t, int> cell_index;
+};
+
 // Buffers of segmentTabletop kept from one call to the next (cleared, not freed). A
 // 640x480 frame's buffers are megabytes, and fresh ones are page-faulted in 4 KiB at a
 // time on first touch: in a profile of generated frames (perf record), page faults and
@@ -148,7 +158,8 @@ struct Scratch {
   std::vector<Eigen::Vector3f> pts;
   // (fineKey, point in W) of the points of objects with a fine model.
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fine_cells;
-  std::vector<int> point_voxel, by_voxel, nbr;
+  std::vector<int> point_voxel, nbr;
+  NeighbourScratch neighbours;
 };
 
 // One Scratch lent to one segmentTabletop call: a kept one when there is one, else a new

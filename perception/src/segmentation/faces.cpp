@@ -2,6 +2,7 @@
 // flat voxels, the other voxels given to the nearest face, the boundary votes between
 // faces; then the merge rules (merge_rules.cpp) make segments of them.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -343,13 +344,16 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
   const PointGrid grid(g.centroid, face, R);
   struct Patch {
     Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::UnitZ();
-    bool done = false, ok = false;
+    bool ok = false;
   };
-  std::vector<Patch> patch(n);
-  auto patchOf = [&](int k) -> const Patch& {
-    Patch& P = patch[k];
-    if (P.done) return P;
-    P.done = true;
+  // Patches only for the voxels next to another face (a fraction of all), made the first
+  // time one is asked for: patch_of[k] indexes `patches`, -1 until then.
+  std::vector<int> patch_of(n, -1);
+  std::vector<Patch> patches;
+  auto patchOf = [&](int k) -> int {
+    if (patch_of[k] >= 0) return patch_of[k];
+    patch_of[k] = static_cast<int>(patches.size());
+    Patch& P = patches.emplace_back();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     // The 6 distinct sums of q q^T (the other 3 are the same products in the other order).
     double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
@@ -361,17 +365,30 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
       yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
       ++m;
     });
-    if (m < 5) return P;
+    if (m < 5) return patch_of[k];
     Eigen::Matrix3d sq;
     sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     P.c = sum / m;
     P.n = smallestEigen(sq / m - P.c * P.c.transpose()).vector;
     if (P.n.dot(outward(k, P.c)) < 0) P.n = -P.n;
     P.ok = true;
-    return P;
+    return patch_of[k];
   };
   const double cos_concave = std::cos(opt.concave_angle_deg * M_PI / 180.0);
   Joins votes;
+  // The joins looked up last, by a hash of their pair of faces: neighbouring voxels (close
+  // in index order) mostly lie along the same join, and a map lookup per vote was a third
+  // of this pass (callgrind, mOSD test58). Map nodes do not move, so the pointers stay good.
+  struct Recent {
+    std::pair<int, int> ab{-1, -1};
+    Join* join = nullptr;
+  };
+  std::array<Recent, 64> recent{};
+  auto joinOf = [&](int a, int b) -> Join& {
+    Recent& r = recent[static_cast<std::size_t>(a * 31 + b) & 63];
+    if (r.ab != std::pair<int, int>(a, b)) r.ab = {a, b}, r.join = &votes[{a, b}];
+    return *r.join;
+  };
   std::vector<std::pair<int, int>> nearest;  // (face, voxel) of the current voxel's other faces
   for (int i = 0; i < n; ++i) {
     nearest.clear();
@@ -385,10 +402,11 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
         it->second = j;
     }
     for (const auto& [fj, j] : nearest) {
-      Join& v = votes[{std::min(face[i], fj), std::max(face[i], fj)}];
+      Join& v = joinOf(std::min(face[i], fj), std::max(face[i], fj));
       v.high = std::max({v.high, g.centroid[i].z(), g.centroid[j].z()});
-      const Patch& a = patchOf(i);
-      const Patch& b = patchOf(j);
+      const int pa = patchOf(i), pb = patchOf(j);  // both made before either is read
+      const Patch& a = patches[pa];
+      const Patch& b = patches[pb];
       if (!a.ok || !b.ok) continue;
       const Eigen::Vector3d d = a.c - b.c;
       const double len = d.norm();
