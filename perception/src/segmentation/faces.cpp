@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <unordered_map>
 
 #include "stages.h"
@@ -244,32 +245,30 @@ void unflagHidden(const VoxelGraph& g, const SegmentationOptions& opt, std::vect
 
 // Smooth faces: region growing over flat voxels, flattest seeds first (PCL's
 // RegionGrowing order), a neighbour joining when its normal is within smooth_angle_deg.
-// Only flat voxels seed faces, so only they are ordered: by curvature, ties by index
-// (the order a stable sort of all the voxels gives them). Returns the number of faces;
-// face[k] = -1 for the voxels no face took.
+// Returns the number of faces; face[k] = -1 for the voxels no face took.
+// A neighbour's joining depends on the pair alone (the normals' angle, the colours), and
+// neighbourhood is mutual, so each face is a whole connected component of the flat voxels
+// under that relation, whichever seed grows it first: the seed order only numbers the
+// faces. So the components are grown from seeds in index order, and then numbered by
+// their flattest voxel (curvature, ties by index: the order a stable sort of all the
+// voxels gives the seeds), as growing from the flattest seed first numbers them. Sorting
+// the faces instead of every flat voxel by curvature.
 int growSmoothFaces(const VoxelGraph& g, const std::vector<Eigen::Vector3d>& normal, const std::vector<char>& flat,
                     const SegmentationOptions& opt, std::vector<int>* face_out) {
   const int n = static_cast<int>(g.centroid.size());
-  std::vector<std::pair<double, int>> by_curvature;
-  by_curvature.reserve(n);
-  for (int k = 0; k < n; ++k)
-    if (flat[k]) by_curvature.emplace_back(g.curvature[k], k);
-  std::sort(by_curvature.begin(), by_curvature.end());
-  std::vector<int> order(by_curvature.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = by_curvature[k].second;
   const double cos_smooth = std::cos(opt.smooth_angle_deg * M_PI / 180.0);
   std::vector<int>& face = *face_out;
   face.assign(n, -1);
-  int faces = 0;
+  std::vector<std::pair<double, int>> flattest;  // per component: its first voxel by (curvature, index)
   std::vector<int> queue;
   queue.reserve(n);
-  for (int s : order) {
+  for (int s = 0; s < n; ++s) {
     if (!flat[s] || face[s] >= 0) continue;
-    const int f = faces++;
+    const int f = static_cast<int>(flattest.size());
     face[s] = f;
-    std::size_t head = queue.size();
-    queue.push_back(s);
-    for (; head < queue.size(); ++head) {
+    std::pair<double, int> first{g.curvature[s], s};
+    queue.assign(1, s);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
       const int p = queue[head];
       for (int e = g.start[p]; e < g.start[p + 1]; ++e) {
         const int q = g.nbr[e];
@@ -277,9 +276,19 @@ int growSmoothFaces(const VoxelGraph& g, const std::vector<Eigen::Vector3d>& nor
         if (g.color && ((*g.color)[p] - (*g.color)[q]).norm() > opt.color_threshold) continue;
         face[q] = f;
         queue.push_back(q);
+        first = std::min(first, std::pair<double, int>(g.curvature[q], q));
       }
     }
+    flattest.push_back(first);
   }
+  const int faces = static_cast<int>(flattest.size());
+  std::vector<int> by_seed(faces);
+  std::iota(by_seed.begin(), by_seed.end(), 0);
+  std::sort(by_seed.begin(), by_seed.end(), [&](int a, int b) { return flattest[a] < flattest[b]; });
+  std::vector<int> number(faces);
+  for (int r = 0; r < faces; ++r) number[by_seed[r]] = r;
+  for (int k = 0; k < n; ++k)
+    if (face[k] >= 0) face[k] = number[face[k]];
   return faces;
 }
 
@@ -305,10 +314,14 @@ int dropSmallFaces(int faces, std::vector<int>* face, std::vector<char>* flat) {
 
 // Voxels that are not flat (edges, corners, noise) take the nearest face in hops (a
 // breadth-first search from every face at once); components with no flat voxel at all
-// (thin parts) become faces of their own. Returns the number of faces.
-int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io) {
+// (thin parts) become faces of their own. Returns the number of faces. boundary[k]: voxel
+// k has a neighbour of another face. The search reads every voxel's neighbours once, each
+// of them with its face final or given now, so every pair of neighbours in two faces is
+// seen from the one read second: the votes then read only these voxels' neighbours.
+int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io, std::vector<char>* boundary) {
   const int n = static_cast<int>(g.centroid.size());
   std::vector<int>& face = *face_io;
+  boundary->assign(n, 0);
   std::vector<int> frontier;
   frontier.reserve(n);
   for (int k = 0; k < n; ++k)
@@ -329,6 +342,8 @@ int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io)
       if (const int q = g.nbr[e]; face[q] < 0) {
         face[q] = face[p];
         frontier.push_back(q);
+      } else if (face[q] != face[p]) {
+        (*boundary)[p] = (*boundary)[q] = 1;
       }
   }
   return faces;
@@ -337,8 +352,8 @@ int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io)
 // Boundary votes. Each voxel next to another face votes once per such face, with its
 // nearest voxel there: the LCCP convexity of the two sides' patches, each patch the
 // voxels of its own face within convex_patch_radius (centroid + PCA normal).
-Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Outward& outward,
-                    const SegmentationOptions& opt) {
+Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const std::vector<char>& boundary,
+                    const Outward& outward, const SegmentationOptions& opt) {
   const int n = static_cast<int>(g.centroid.size());
   const double R = opt.convex_patch_radius;
   const PointGrid grid(g.centroid, face, R);
@@ -391,6 +406,7 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
   };
   std::vector<std::pair<int, int>> nearest;  // (face, voxel) of the current voxel's other faces
   for (int i = 0; i < n; ++i) {
+    if (!boundary[i]) continue;  // no neighbour in another face: no vote
     nearest.clear();
     for (int e = g.start[i]; e < g.start[i + 1]; ++e) {
       const int j = g.nbr[e];
@@ -436,8 +452,9 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   std::vector<int> face;
   int faces = growSmoothFaces(g, normal, flat, opt, &face);
   faces = dropSmallFaces(faces, &face, &flat);
-  faces = assignNearestFace(g, faces, &face);
-  const Joins joins = boundaryVotes(g, face, outward, opt);
+  std::vector<char> boundary;
+  faces = assignNearestFace(g, faces, &face, &boundary);
+  const Joins joins = boundaryVotes(g, face, boundary, outward, opt);
 
   UnionFind uf(faces);
   mergeConvexJoins(joins, opt, &uf);
