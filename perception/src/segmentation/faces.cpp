@@ -8,6 +8,10 @@
 #include <numeric>
 #include <unordered_map>
 
+#ifdef __SSE2__
+#include <xmmintrin.h>
+#endif
+
 #include "stages.h"
 
 namespace pbd::perception::segmentation {
@@ -196,6 +200,18 @@ class Outward {
   std::vector<Eigen::Vector3d> foot_of_;
 };
 
+// row[x] = min(row[x], z) for x in [begin, end): a voxel's square in the depth buffer,
+// four at a time with SSE (a minimum is exact: the same values as one at a time; no NaN
+// is written to the buffer, which starts at +infinity).
+void minInto(float* row, int begin, int end, float z) {
+  int x = begin;
+#ifdef __SSE2__
+  const __m128 vz = _mm_set1_ps(z);
+  for (; x + 3 < end; x += 4) _mm_storeu_ps(row + x, _mm_min_ps(_mm_loadu_ps(row + x), vz));
+#endif
+  for (; x < end; ++x) row[x] = std::min(row[x], z);
+}
+
 // With a sensor, surfaces it cannot have seen (hidden behind nearer voxels along the
 // same ray: the far faces of a box in a cloud sampled all round) have no outward normal
 // toward it; they are not flat here, so they take the nearest face instead of voting. A
@@ -231,11 +247,10 @@ void unflagHidden(const VoxelGraph& g, const SegmentationOptions& opt, std::vect
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector2i q = cell(k);
     const int r = static_cast<int>(std::ceil(0.6 * opt.voxel_size / uvz[k].z() / bin));
+    const float zk = static_cast<float>(uvz[k].z());
+    const int x0 = std::max(0, q.x() - r), x1 = std::min(w - 1, q.x() + r);
     for (int y = std::max(0, q.y() - r); y <= std::min(h - 1, q.y() + r); ++y)
-      for (int x = std::max(0, q.x() - r); x <= std::min(w - 1, q.x() + r); ++x) {
-        float& z = depth[static_cast<std::size_t>(y) * w + x];
-        z = std::min(z, static_cast<float>(uvz[k].z()));
-      }
+      minInto(depth.data() + static_cast<std::size_t>(y) * w, x0, x1 + 1, zk);
   }
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector2i q = cell(k);
@@ -443,10 +458,15 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   const int n = static_cast<int>(g.centroid.size());
   std::vector<char> flat = flatVoxels(g, opt);
   const Outward outward(g);
-  std::vector<Eigen::Vector3d> normal = g.normal;
-  if (!outward.fromSensor())
+  // The voxel normals point toward the sensor, so with one they are outward already; a
+  // flipped copy only for a cloud whose origin is not the sensor.
+  std::vector<Eigen::Vector3d> flipped;
+  if (!outward.fromSensor()) {
+    flipped = g.normal;
     for (int k = 0; k < n; ++k)
-      if (normal[k].dot(outward(k, g.centroid[k])) < 0) normal[k] = -normal[k];
+      if (flipped[k].dot(outward(k, g.centroid[k])) < 0) flipped[k] = -flipped[k];
+  }
+  const std::vector<Eigen::Vector3d>& normal = outward.fromSensor() ? g.normal : flipped;
   if (outward.fromSensor() && n > 0) unflagHidden(g, opt, &flat);
 
   std::vector<int> face;
