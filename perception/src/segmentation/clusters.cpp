@@ -85,17 +85,17 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
   NeighbourScratch& ns = s->neighbours;
   ns.cell_of.resize(nvox);
   ns.cell_coord.clear();
-  ns.cell_index.clear();
-  ns.cell_index.reserve(nvox / 4 + 16);
+  ns.cell_index.clear(nvox / 4 + 16);
   std::uint64_t last_key = 0;
   int last_cell = -1;
   for (std::size_t k = 0; k < nvox; ++k) {
     const Eigen::Vector3i c = cellOf(centroid[k]);
     const std::uint64_t key = cellKey(c.x(), c.y(), c.z());
     if (last_cell < 0 || key != last_key) {
-      const auto [it, inserted] = ns.cell_index.try_emplace(key, static_cast<int>(ns.cell_coord.size()));
+      bool inserted = false;
+      last_cell = ns.cell_index.findOrInsert(key, static_cast<int>(ns.cell_coord.size()), &inserted);
       if (inserted) ns.cell_coord.push_back(c);
-      last_key = key, last_cell = it->second;
+      last_key = key;
     }
     ns.cell_of[k] = last_cell;
   }
@@ -130,8 +130,8 @@ void neighbourLists(const std::vector<Eigen::Vector3d>& centroid, double tol, Sc
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = ns.cell_index.find(cellKey(cc.x() + dx, cc.y() + dy, cc.z() + dz));
-          if (it != ns.cell_index.end()) ns.around.push_back(it->second);
+          const int b = ns.cell_index.find(cellKey(cc.x() + dx, cc.y() + dy, cc.z() + dz));
+          if (b != CellIndex::kAbsent) ns.around.push_back(b);
         }
     ns.around_begin[c + 1] = static_cast<int>(ns.around.size());
   }

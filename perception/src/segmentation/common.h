@@ -6,8 +6,8 @@
 #include "pbd/core/stopwatch.h"
 #include <cmath>
 #include <cstdint>
+#include <algorithm>
 #include <numeric>
-#include <unordered_map>
 #include <utility>
 #include <memory>
 #include <vector>
@@ -37,6 +37,74 @@ inline std::uint64_t cellKey(int x, int y, int z) {
   return ((static_cast<std::uint64_t>(x) & m) << 42) | ((static_cast<std::uint64_t>(y) & m) << 21) |
          (static_cast<std::uint64_t>(z) & m);
 }
+
+// A map from cell keys (cellKey) to non-negative ints in one flat table (open addressing,
+// linear probing; Knuth, TAOCP vol. 3, 6.4): no allocation per key, and clear() keeps the
+// table for the next frame. std::unordered_map allocated a node per key: in the voxel
+// filter of mOSD test58 its 28,888 allocations and frees were a quarter of the stage's
+// instructions (callgrind). cellKey fills 63 bits, so the top bit marks an empty slot.
+class CellIndex {
+ public:
+  static constexpr int kAbsent = -1;
+  // Empties the map, with a table for at least `expected` keys (kept from the last frame
+  // unless it is more than 4 times that).
+  void clear(std::size_t expected = 0) {
+    std::size_t cap = 16;
+    while (cap < 2 * expected) cap *= 2;
+    if (slots_.size() < cap || slots_.size() > 4 * cap)
+      slots_.assign(cap, Slot{});
+    else if (used_ > 0)
+      std::fill(slots_.begin(), slots_.end(), Slot{});
+    mask_ = slots_.size() - 1;
+    used_ = 0;
+  }
+  // The value of `key`; absent, it is inserted with `value` (*inserted says which).
+  int findOrInsert(std::uint64_t key, int value, bool* inserted) {
+    if (2 * (used_ + 1) > slots_.size()) grow();
+    std::size_t i = slot(key);
+    while (slots_[i].key != key) {
+      if (slots_[i].key == kEmpty) {
+        slots_[i] = Slot{key, value};
+        ++used_;
+        *inserted = true;
+        return value;
+      }
+      i = (i + 1) & mask_;
+    }
+    *inserted = false;
+    return slots_[i].value;
+  }
+  int find(std::uint64_t key) const {
+    if (slots_.empty()) return kAbsent;
+    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
+      if (slots_[i].key == key) return slots_[i].value;
+      if (slots_[i].key == kEmpty) return kAbsent;
+    }
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  struct Slot {
+    std::uint64_t key = kEmpty;
+    int value = kAbsent;
+  };
+  // Fibonacci hashing: the high bits of key times 2^64 / golden ratio.
+  std::size_t slot(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 32) & mask_;
+  }
+  void grow() {
+    std::vector<Slot> old;
+    old.swap(slots_);
+    slots_.assign(std::max<std::size_t>(16, 2 * old.size()), Slot{});
+    mask_ = slots_.size() - 1;
+    used_ = 0;
+    bool inserted = false;
+    for (const Slot& e : old)
+      if (e.key != kEmpty) findOrInsert(e.key, e.value, &inserted);
+  }
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0, used_ = 0;
+};
 
 // A convex polygon as half-planes (unit inward normal n, offset c: n . p + c >= 0 inside),
 // so a point test is two multiply-adds per edge (no square root or division per edge).
@@ -146,7 +214,7 @@ struct NeighbourScratch {
   std::vector<double> gx, gy, gz;
   std::vector<Eigen::Vector3i> cell_coord;
   std::vector<Eigen::Vector3d> lo, hi;  // each cell's centroids' bounding box
-  std::unordered_map<std::uint64_t, int> cell_index;
+  CellIndex cell_index;
 };
 
 // Buffers of segmentTabletop kept from one call to the next (cleared, not freed). A
@@ -160,6 +228,7 @@ struct Scratch {
   std::vector<std::pair<std::uint64_t, std::uint32_t>> fine_cells;
   std::vector<int> point_voxel, nbr;
   NeighbourScratch neighbours;
+  CellIndex voxel_of;  // the voxel filter's voxel per key
 };
 
 // One Scratch lent to one segmentTabletop call: a kept one when there is one, else a new

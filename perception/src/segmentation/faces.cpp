@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
 
 #ifdef __SSE2__
 #include <xmmintrin.h>
@@ -29,13 +28,12 @@ class PointGrid {
     // Bucketed by cell in index order (a counting sort: no comparison sort of all the
     // points), then each cell's points stably sorted by group: (cell, group, index).
     const std::size_t n = pts.size();
-    range_.reserve(n / 8 + 16);
+    cell_id_.clear(n / 8 + 16);
     std::vector<int> cell_of(n), offset;
     for (std::size_t k = 0; k < n; ++k) {
-      const int next = static_cast<int>(offset.size());
-      const auto [it, inserted] = range_.try_emplace(key(cellOf(pts[k])), CellRuns{next, 0, next});
+      bool inserted = false;
+      cell_of[k] = cell_id_.findOrInsert(key(cellOf(pts[k])), static_cast<int>(offset.size()), &inserted);
       if (inserted) offset.push_back(0);
-      cell_of[k] = it->second.first;
       ++offset[cell_of[k]];
     }
     std::vector<int> cell_start(offset.size() + 1, 0);
@@ -63,7 +61,8 @@ class PointGrid {
       }
     }
     cell_runs[offset.size()] = static_cast<int>(runs_.size());
-    for (auto& [k, r] : range_) r = {cell_runs[r.first], cell_runs[r.first + 1], r.id};
+    runs_of_.resize(offset.size());
+    for (std::size_t c = 0; c < offset.size(); ++c) runs_of_[c] = {cell_runs[c], cell_runs[c + 1]};
     around_.resize(offset.size());
   }
   // Calls f(index) for every point of `group` within `radius` of p, in (cell, index) order.
@@ -99,10 +98,10 @@ class PointGrid {
   // looked up once per occupied cell c (the patches of a boundary are queried from the
   // same few cells again and again), at every query from a cell holding no point.
   const std::vector<std::pair<int, int>>& cellsAround(const Eigen::Vector3i& c) const {
-    const auto own = range_.find(key(c));
+    const int own = cell_id_.find(key(c));
     std::vector<std::pair<int, int>>* out = &scratch_around_;
-    if (own != range_.end()) {
-      Around& a = around_[own->second.id];
+    if (own != CellIndex::kAbsent) {
+      Around& a = around_[own];
       if (a.done) return a.runs;
       a.done = true;
       out = &a.runs;
@@ -111,8 +110,8 @@ class PointGrid {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it != range_.end()) out->emplace_back(it->second.first, it->second.second);
+          const int b = cell_id_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (b != CellIndex::kAbsent) out->push_back(runs_of_[b]);
         }
     return *out;
   }
@@ -129,11 +128,8 @@ class PointGrid {
   std::vector<int> items_;
   std::vector<Eigen::Vector3d> pos_;
   std::vector<Run> runs_;
-  struct CellRuns {
-    int first = 0, second = 0;  // its runs
-    int id = 0;                 // the cell's number
-  };
-  std::unordered_map<std::uint64_t, CellRuns> range_;
+  CellIndex cell_id_;                          // a cell's number by its key
+  std::vector<std::pair<int, int>> runs_of_;  // a cell's runs, by its number
   struct Around {
     bool done = false;
     std::vector<std::pair<int, int>> runs;

@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 
 #include "stages.h"
 
@@ -105,8 +104,8 @@ ObjectVoxels voxelizeObjectPoints(const PointCloud& cloud, const Eigen::Vector3d
     return region.contains(hit, opt.table_margin);
   };
   const double inv_voxel = 1.0 / opt.voxel_size;
-  std::unordered_map<std::uint64_t, int> voxel_of;
-  voxel_of.reserve(s->above.size() / 2 + 16);
+  CellIndex& voxel_of = s->voxel_of;
+  voxel_of.clear(s->above.size() / 4 + 16);
   struct Voxel {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int count = 0;
@@ -135,9 +134,10 @@ ObjectVoxels voxelizeObjectPoints(const PointCloud& cloud, const Eigen::Vector3d
                                       static_cast<int>(std::floor(w.y() * inv_voxel)),
                                       static_cast<int>(std::floor(w.z() * inv_voxel)));
     if (last_voxel < 0 || key != last_key) {
-      auto [it, inserted] = voxel_of.try_emplace(key, static_cast<int>(voxels.size()));
+      bool inserted = false;
+      last_voxel = voxel_of.findOrInsert(key, static_cast<int>(voxels.size()), &inserted);
       if (inserted) voxels.push_back(Voxel{Eigen::Vector3d::Zero(), 0, key, Eigen::Vector3d::Zero()});
-      last_key = key, last_voxel = it->second;
+      last_key = key;
     }
     Voxel& v = voxels[last_voxel];
     v.sum += w.cast<double>();
