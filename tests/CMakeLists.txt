@@ -218,8 +218,11 @@ pbd_add_test(perception_tests SOURCES
   perception/localization_eval_test.cpp
   perception/frame_landmark_source_test.cpp
   perception/object_kind_test.cpp
+  perception/segmentation_cell_index_test.cpp
   LIBS pbd::perception pbd::datasets
 )
+# The segmentation's internal helpers (perception/src/segmentation/common.h).
+target_include_directories(perception_tests PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
 
 # Recorded views with ground truth (BOP layout, own recordings) and their evaluation.
 pbd_add_test(datasets_tests SOURCES
