@@ -172,18 +172,10 @@ void voxelNormals(const std::vector<Eigen::Vector3d>& centroid, const std::vecto
     const Eigen::Vector3d& p = centroid[k];
     const int n = start[k + 1] - start[k] + 1;
     if (n < 4) continue;
-    // Sums of the coordinates and of their products (the 6 distinct ones of q q^T).
-    Eigen::Vector3d sum = p;
-    double xx = p.x() * p.x(), xy = p.x() * p.y(), xz = p.x() * p.z(), yy = p.y() * p.y(), yz = p.y() * p.z(),
-           zz = p.z() * p.z();
-    for (int e = start[k]; e < start[k + 1]; ++e) {
-      const Eigen::Vector3d& q = centroid[nbr[e]];
-      sum += q;
-      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
-      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
-    }
-    Eigen::Matrix3d sq;
-    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    MomentSums sums(p);
+    for (int e = start[k]; e < start[k + 1]; ++e) sums.add(centroid[nbr[e]]);
+    const Eigen::Matrix3d sq = sums.products();
+    const Eigen::Vector3d sum = sums.sum();
     const Eigen::Vector3d mean = sum / n;
     const SmallestEigen es = smallestEigen(sq / n - mean * mean.transpose());
     Eigen::Vector3d nk = es.vector;

@@ -380,20 +380,15 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const std
     if (patch_of[k] >= 0) return patch_of[k];
     patch_of[k] = static_cast<int>(patches.size());
     Patch& P = patches.emplace_back();
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    // The 6 distinct sums of q q^T (the other 3 are the same products in the other order).
-    double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+    MomentSums sums;
     int m = 0;
     grid.forEachNear(g.centroid[k], R, face[k], [&](int i) {
-      const Eigen::Vector3d& q = g.centroid[i];
-      sum += q;
-      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
-      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
+      sums.add(g.centroid[i]);
       ++m;
     });
     if (m < 5) return patch_of[k];
-    Eigen::Matrix3d sq;
-    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    const Eigen::Matrix3d sq = sums.products();
+    const Eigen::Vector3d sum = sums.sum();
     P.c = sum / m;
     P.n = smallestEigen(sq / m - P.c * P.c.transpose()).vector;
     if (P.n.dot(outward(k, P.c)) < 0) P.n = -P.n;
