@@ -398,8 +398,8 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const std
   const double cos_concave = std::cos(opt.concave_angle_deg * M_PI / 180.0);
   Joins votes;
   // The joins looked up last, by a hash of their pair of faces: neighbouring voxels (close
-  // in index order) mostly lie along the same join, and a map lookup per vote was a third
-  // of this pass (callgrind, mOSD test58). Map nodes do not move, so the pointers stay good.
+  // in index order) mostly lie along the same join, so most votes need no map lookup. Map
+  // nodes do not move, so the pointers stay good.
   struct Recent {
     std::pair<int, int> ab{-1, -1};
     Join* join = nullptr;
