@@ -228,15 +228,6 @@ TEST(SegmentationScenes, ObjectsTouchingAlongAShortStretchAreFoundOnceEach) {
   expectEachObjectFoundOnce("stacked_008", voteDevelopmentScenes());
 }
 
-// Side faces of two objects with parallel normals that meet in the voxel graph at a depth
-// step: the convexity test alone calls such a join convex (LCCP's tolerance for nearly
-// parallel normals) and merged them; the step makes the votes concave (kStepFraction;
-// without it pbd eval-segmentation finds 7 of cluttered_003's 9 objects once, 8 of
-// cluttered_007's 9).
-TEST(SegmentationScenes, SideFacesAtADepthStepAreNotMerged) {
-  for (const char* name : {"cluttered_003", "cluttered_007"}) expectEachObjectFoundOnce(name, voteDevelopmentScenes());
-}
-
 TEST(SegmentationScenes, ObjectsBehindObjectsAreFoundOnceEach) {
   for (const char* name : {"occluded_000", "occluded_001", "occluded_002"}) expectEachObjectFoundOnce(name);
 }

@@ -360,16 +360,6 @@ int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io,
   return faces;
 }
 
-// Whether two patches of nearly parallel normals n_a, n_b, facing sideways
-// (kStepMaxNormalZ), lie at a step: the line between their centres (d, of length len)
-// leaves their common plane by more than kStepFraction of its length. On one surface d
-// runs along it (noise tilts it a little).
-bool atStep(const Eigen::Vector3d& n_a, const Eigen::Vector3d& n_b, const Eigen::Vector3d& d, double len) {
-  const Eigen::Vector3d n = n_a + n_b;
-  const double norm = n.norm();
-  return norm > 0 && std::abs(n.z()) < kStepMaxNormalZ * norm && std::abs(d.dot(n)) > kStepFraction * len * norm;
-}
-
 // Boundary votes. Each voxel next to another face votes once per such face, with its
 // nearest voxel there: the LCCP convexity of the two sides' patches, each patch the
 // voxels of its own face within convex_patch_radius (centroid + PCA normal).
@@ -445,10 +435,8 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const std
       if (len < 1e-9) continue;
       // Convex when the normals open away from each other along the join, (n_a - n_b) .
       // (c_a - c_b) > 0; a concave join of nearly parallel normals is noise on one surface
-      // (LCCP's concavity tolerance), unless the patches lie at a step (kStepFraction):
-      // then they are two surfaces one behind or above the other, and the vote is concave.
-      const bool parallel = a.n.dot(b.n) >= cos_concave;
-      const bool convex = ((a.n - b.n).dot(d) / len >= 0 || parallel) && !(parallel && atStep(a.n, b.n, d, len));
+      // (LCCP's concavity tolerance).
+      const bool convex = (a.n - b.n).dot(d) / len >= 0 || a.n.dot(b.n) >= cos_concave;
       ++(convex ? v.convex : v.concave);
     }
   }

@@ -129,20 +129,6 @@ constexpr double kRimTops = 0.015;
 // 24 / 32, the 9 mOSD scenes unchanged at each. 16 lost the real tray of bop_tabletop_d435
 // in one more view (81 of 83, under BopRealDataTest's 98%); 8 keeps it.
 constexpr int kMinConvexJoinVotes = 8;
-// A boundary vote between patches of nearly parallel normals (within concave_angle_deg,
-// which the convexity test would call convex) facing sideways is concave when the line
-// between the patches' centres leaves their common plane by more than kStepFraction of its
-// length (sin 30 deg): the two are surfaces at a depth step, the side of an object seen
-// behind another's (touching rows, clutter), not one surface. Sideways: the normals'
-// vertical component below kStepMaxNormalZ (more than ~45 deg from vertical); the tops and
-// floors of one object (a tray's rim and wells) meet at steps too.
-// Chosen on the development scenes (pbd dataset segmentation --seed 5 --per-class 10),
-// found once of 194: 169 without the step; for every side 174 at fractions 0.12 - 0.5,
-// 173 at 0.7; sideways only (0.5 or 0.7): 173. The 9 mOSD scenes unchanged (52 of 52,
-// P 0.9922, R 0.9863) at each. For every side the real tray of bop_tabletop_d435 was found
-// in 81 of 83 views (BopRealDataTest needs 98%); sideways only keeps it.
-constexpr double kStepFraction = 0.5;
-constexpr double kStepMaxNormalZ = 0.7;
 // A frame's flat limit: at least its median curvature times this (convexFaceSegments).
 constexpr double kNoisyFlatFactor = 1.25;
 // Rim voxels that must occlude a concave inside for it to join (joinOccludedInsides):
