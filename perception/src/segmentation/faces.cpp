@@ -2,9 +2,14 @@
 // flat voxels, the other voxels given to the nearest face, the boundary votes between
 // faces; then the merge rules (merge_rules.cpp) make segments of them.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
+#include <numeric>
+
+#ifdef __SSE2__
+#include <xmmintrin.h>
+#endif
 
 #include "stages.h"
 
@@ -23,13 +28,12 @@ class PointGrid {
     // Bucketed by cell in index order (a counting sort: no comparison sort of all the
     // points), then each cell's points stably sorted by group: (cell, group, index).
     const std::size_t n = pts.size();
-    range_.reserve(n / 8 + 16);
+    cell_id_.clear(n / 8 + 16);
     std::vector<int> cell_of(n), offset;
     for (std::size_t k = 0; k < n; ++k) {
-      const int next = static_cast<int>(offset.size());
-      const auto [it, inserted] = range_.try_emplace(key(cellOf(pts[k])), CellRuns{next, 0, next});
+      bool inserted = false;
+      cell_of[k] = cell_id_.findOrInsert(key(cellOf(pts[k])), static_cast<int>(offset.size()), &inserted);
       if (inserted) offset.push_back(0);
-      cell_of[k] = it->second.first;
       ++offset[cell_of[k]];
     }
     std::vector<int> cell_start(offset.size() + 1, 0);
@@ -57,7 +61,8 @@ class PointGrid {
       }
     }
     cell_runs[offset.size()] = static_cast<int>(runs_.size());
-    for (auto& [k, r] : range_) r = {cell_runs[r.first], cell_runs[r.first + 1], r.id};
+    runs_of_.resize(offset.size());
+    for (std::size_t c = 0; c < offset.size(); ++c) runs_of_[c] = {cell_runs[c], cell_runs[c + 1]};
     around_.resize(offset.size());
   }
   // Calls f(index) for every point of `group` within `radius` of p, in (cell, index) order.
@@ -93,10 +98,10 @@ class PointGrid {
   // looked up once per occupied cell c (the patches of a boundary are queried from the
   // same few cells again and again), at every query from a cell holding no point.
   const std::vector<std::pair<int, int>>& cellsAround(const Eigen::Vector3i& c) const {
-    const auto own = range_.find(key(c));
+    const int own = cell_id_.find(key(c));
     std::vector<std::pair<int, int>>* out = &scratch_around_;
-    if (own != range_.end()) {
-      Around& a = around_[own->second.id];
+    if (own != CellIndex::kAbsent) {
+      Around& a = around_[own];
       if (a.done) return a.runs;
       a.done = true;
       out = &a.runs;
@@ -105,8 +110,8 @@ class PointGrid {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = range_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it != range_.end()) out->emplace_back(it->second.first, it->second.second);
+          const int b = cell_id_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (b != CellIndex::kAbsent) out->push_back(runs_of_[b]);
         }
     return *out;
   }
@@ -123,11 +128,8 @@ class PointGrid {
   std::vector<int> items_;
   std::vector<Eigen::Vector3d> pos_;
   std::vector<Run> runs_;
-  struct CellRuns {
-    int first = 0, second = 0;  // its runs
-    int id = 0;                 // the cell's number
-  };
-  std::unordered_map<std::uint64_t, CellRuns> range_;
+  CellIndex cell_id_;                          // a cell's number by its key
+  std::vector<std::pair<int, int>> runs_of_;  // a cell's runs, by its number
   struct Around {
     bool done = false;
     std::vector<std::pair<int, int>> runs;
@@ -194,6 +196,18 @@ class Outward {
   std::vector<Eigen::Vector3d> foot_of_;
 };
 
+// row[x] = min(row[x], z) for x in [begin, end): a voxel's square in the depth buffer,
+// four at a time with SSE (a minimum is exact: the same values as one at a time; no NaN
+// is written to the buffer, which starts at +infinity).
+void minInto(float* row, int begin, int end, float z) {
+  int x = begin;
+#ifdef __SSE2__
+  const __m128 vz = _mm_set1_ps(z);
+  for (; x + 3 < end; x += 4) _mm_storeu_ps(row + x, _mm_min_ps(_mm_loadu_ps(row + x), vz));
+#endif
+  for (; x < end; ++x) row[x] = std::min(row[x], z);
+}
+
 // With a sensor, surfaces it cannot have seen (hidden behind nearer voxels along the
 // same ray: the far faces of a box in a cloud sampled all round) have no outward normal
 // toward it; they are not flat here, so they take the nearest face instead of voting. A
@@ -229,11 +243,10 @@ void unflagHidden(const VoxelGraph& g, const SegmentationOptions& opt, std::vect
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector2i q = cell(k);
     const int r = static_cast<int>(std::ceil(0.6 * opt.voxel_size / uvz[k].z() / bin));
+    const float zk = static_cast<float>(uvz[k].z());
+    const int x0 = std::max(0, q.x() - r), x1 = std::min(w - 1, q.x() + r);
     for (int y = std::max(0, q.y() - r); y <= std::min(h - 1, q.y() + r); ++y)
-      for (int x = std::max(0, q.x() - r); x <= std::min(w - 1, q.x() + r); ++x) {
-        float& z = depth[static_cast<std::size_t>(y) * w + x];
-        z = std::min(z, static_cast<float>(uvz[k].z()));
-      }
+      minInto(depth.data() + static_cast<std::size_t>(y) * w, x0, x1 + 1, zk);
   }
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector2i q = cell(k);
@@ -243,32 +256,30 @@ void unflagHidden(const VoxelGraph& g, const SegmentationOptions& opt, std::vect
 
 // Smooth faces: region growing over flat voxels, flattest seeds first (PCL's
 // RegionGrowing order), a neighbour joining when its normal is within smooth_angle_deg.
-// Only flat voxels seed faces, so only they are ordered: by curvature, ties by index
-// (the order a stable sort of all the voxels gives them). Returns the number of faces;
-// face[k] = -1 for the voxels no face took.
+// Returns the number of faces; face[k] = -1 for the voxels no face took.
+// A neighbour's joining depends on the pair alone (the normals' angle, the colours), and
+// neighbourhood is mutual, so each face is a whole connected component of the flat voxels
+// under that relation, whichever seed grows it first: the seed order only numbers the
+// faces. So the components are grown from seeds in index order, and then numbered by
+// their flattest voxel (curvature, ties by index: the order a stable sort of all the
+// voxels gives the seeds), as growing from the flattest seed first numbers them. Sorting
+// the faces instead of every flat voxel by curvature.
 int growSmoothFaces(const VoxelGraph& g, const std::vector<Eigen::Vector3d>& normal, const std::vector<char>& flat,
                     const SegmentationOptions& opt, std::vector<int>* face_out) {
   const int n = static_cast<int>(g.centroid.size());
-  std::vector<std::pair<double, int>> by_curvature;
-  by_curvature.reserve(n);
-  for (int k = 0; k < n; ++k)
-    if (flat[k]) by_curvature.emplace_back(g.curvature[k], k);
-  std::sort(by_curvature.begin(), by_curvature.end());
-  std::vector<int> order(by_curvature.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = by_curvature[k].second;
   const double cos_smooth = std::cos(opt.smooth_angle_deg * M_PI / 180.0);
   std::vector<int>& face = *face_out;
   face.assign(n, -1);
-  int faces = 0;
+  std::vector<std::pair<double, int>> flattest;  // per component: its first voxel by (curvature, index)
   std::vector<int> queue;
   queue.reserve(n);
-  for (int s : order) {
+  for (int s = 0; s < n; ++s) {
     if (!flat[s] || face[s] >= 0) continue;
-    const int f = faces++;
+    const int f = static_cast<int>(flattest.size());
     face[s] = f;
-    std::size_t head = queue.size();
-    queue.push_back(s);
-    for (; head < queue.size(); ++head) {
+    std::pair<double, int> first{g.curvature[s], s};
+    queue.assign(1, s);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
       const int p = queue[head];
       for (int e = g.start[p]; e < g.start[p + 1]; ++e) {
         const int q = g.nbr[e];
@@ -276,9 +287,19 @@ int growSmoothFaces(const VoxelGraph& g, const std::vector<Eigen::Vector3d>& nor
         if (g.color && ((*g.color)[p] - (*g.color)[q]).norm() > opt.color_threshold) continue;
         face[q] = f;
         queue.push_back(q);
+        first = std::min(first, std::pair<double, int>(g.curvature[q], q));
       }
     }
+    flattest.push_back(first);
   }
+  const int faces = static_cast<int>(flattest.size());
+  std::vector<int> by_seed(faces);
+  std::iota(by_seed.begin(), by_seed.end(), 0);
+  std::sort(by_seed.begin(), by_seed.end(), [&](int a, int b) { return flattest[a] < flattest[b]; });
+  std::vector<int> number(faces);
+  for (int r = 0; r < faces; ++r) number[by_seed[r]] = r;
+  for (int k = 0; k < n; ++k)
+    if (face[k] >= 0) face[k] = number[face[k]];
   return faces;
 }
 
@@ -304,10 +325,14 @@ int dropSmallFaces(int faces, std::vector<int>* face, std::vector<char>* flat) {
 
 // Voxels that are not flat (edges, corners, noise) take the nearest face in hops (a
 // breadth-first search from every face at once); components with no flat voxel at all
-// (thin parts) become faces of their own. Returns the number of faces.
-int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io) {
+// (thin parts) become faces of their own. Returns the number of faces. boundary[k]: voxel
+// k has a neighbour of another face. The search reads every voxel's neighbours once, each
+// of them with its face final or given now, so every pair of neighbours in two faces is
+// seen from the one read second: the votes then read only these voxels' neighbours.
+int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io, std::vector<char>* boundary) {
   const int n = static_cast<int>(g.centroid.size());
   std::vector<int>& face = *face_io;
+  boundary->assign(n, 0);
   std::vector<int> frontier;
   frontier.reserve(n);
   for (int k = 0; k < n; ++k)
@@ -328,6 +353,8 @@ int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io)
       if (const int q = g.nbr[e]; face[q] < 0) {
         face[q] = face[p];
         frontier.push_back(q);
+      } else if (face[q] != face[p]) {
+        (*boundary)[p] = (*boundary)[q] = 1;
       }
   }
   return faces;
@@ -336,44 +363,56 @@ int assignNearestFace(const VoxelGraph& g, int faces, std::vector<int>* face_io)
 // Boundary votes. Each voxel next to another face votes once per such face, with its
 // nearest voxel there: the LCCP convexity of the two sides' patches, each patch the
 // voxels of its own face within convex_patch_radius (centroid + PCA normal).
-Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Outward& outward,
-                    const SegmentationOptions& opt) {
+Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const std::vector<char>& boundary,
+                    const Outward& outward, const SegmentationOptions& opt) {
   const int n = static_cast<int>(g.centroid.size());
   const double R = opt.convex_patch_radius;
   const PointGrid grid(g.centroid, face, R);
   struct Patch {
     Eigen::Vector3d c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::UnitZ();
-    bool done = false, ok = false;
+    bool ok = false;
   };
-  std::vector<Patch> patch(n);
-  auto patchOf = [&](int k) -> const Patch& {
-    Patch& P = patch[k];
-    if (P.done) return P;
-    P.done = true;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    // The 6 distinct sums of q q^T (the other 3 are the same products in the other order).
-    double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  // Patches only for the voxels next to another face (a fraction of all), made the first
+  // time one is asked for: patch_of[k] indexes `patches`, -1 until then.
+  std::vector<int> patch_of(n, -1);
+  std::vector<Patch> patches;
+  auto patchOf = [&](int k) -> int {
+    if (patch_of[k] >= 0) return patch_of[k];
+    patch_of[k] = static_cast<int>(patches.size());
+    Patch& P = patches.emplace_back();
+    MomentSums sums;
     int m = 0;
     grid.forEachNear(g.centroid[k], R, face[k], [&](int i) {
-      const Eigen::Vector3d& q = g.centroid[i];
-      sum += q;
-      xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
-      yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
+      sums.add(g.centroid[i]);
       ++m;
     });
-    if (m < 5) return P;
-    Eigen::Matrix3d sq;
-    sq << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    if (m < 5) return patch_of[k];
+    const Eigen::Matrix3d sq = sums.products();
+    const Eigen::Vector3d sum = sums.sum();
     P.c = sum / m;
     P.n = smallestEigen(sq / m - P.c * P.c.transpose()).vector;
     if (P.n.dot(outward(k, P.c)) < 0) P.n = -P.n;
     P.ok = true;
-    return P;
+    return patch_of[k];
   };
   const double cos_concave = std::cos(opt.concave_angle_deg * M_PI / 180.0);
   Joins votes;
+  // The joins looked up last, by a hash of their pair of faces: neighbouring voxels (close
+  // in index order) mostly lie along the same join, so most votes need no map lookup. Map
+  // nodes do not move, so the pointers stay good.
+  struct Recent {
+    std::pair<int, int> ab{-1, -1};
+    Join* join = nullptr;
+  };
+  std::array<Recent, 64> recent{};
+  auto joinOf = [&](int a, int b) -> Join& {
+    Recent& r = recent[static_cast<std::size_t>(a * 31 + b) & 63];
+    if (r.ab != std::pair<int, int>(a, b)) r.ab = {a, b}, r.join = &votes[{a, b}];
+    return *r.join;
+  };
   std::vector<std::pair<int, int>> nearest;  // (face, voxel) of the current voxel's other faces
   for (int i = 0; i < n; ++i) {
+    if (!boundary[i]) continue;  // no neighbour in another face: no vote
     nearest.clear();
     for (int e = g.start[i]; e < g.start[i + 1]; ++e) {
       const int j = g.nbr[e];
@@ -385,10 +424,11 @@ Joins boundaryVotes(const VoxelGraph& g, const std::vector<int>& face, const Out
         it->second = j;
     }
     for (const auto& [fj, j] : nearest) {
-      Join& v = votes[{std::min(face[i], fj), std::max(face[i], fj)}];
+      Join& v = joinOf(std::min(face[i], fj), std::max(face[i], fj));
       v.high = std::max({v.high, g.centroid[i].z(), g.centroid[j].z()});
-      const Patch& a = patchOf(i);
-      const Patch& b = patchOf(j);
+      const int pa = patchOf(i), pb = patchOf(j);  // both made before either is read
+      const Patch& a = patches[pa];
+      const Patch& b = patches[pb];
       if (!a.ok || !b.ok) continue;
       const Eigen::Vector3d d = a.c - b.c;
       const double len = d.norm();
@@ -409,17 +449,23 @@ std::vector<int> convexFaceSegments(const VoxelGraph& g, const SegmentationOptio
   const int n = static_cast<int>(g.centroid.size());
   std::vector<char> flat = flatVoxels(g, opt);
   const Outward outward(g);
-  std::vector<Eigen::Vector3d> normal = g.normal;
-  if (!outward.fromSensor())
+  // The voxel normals point toward the sensor, so with one they are outward already; a
+  // flipped copy only for a cloud whose origin is not the sensor.
+  std::vector<Eigen::Vector3d> flipped;
+  if (!outward.fromSensor()) {
+    flipped = g.normal;
     for (int k = 0; k < n; ++k)
-      if (normal[k].dot(outward(k, g.centroid[k])) < 0) normal[k] = -normal[k];
+      if (flipped[k].dot(outward(k, g.centroid[k])) < 0) flipped[k] = -flipped[k];
+  }
+  const std::vector<Eigen::Vector3d>& normal = outward.fromSensor() ? g.normal : flipped;
   if (outward.fromSensor() && n > 0) unflagHidden(g, opt, &flat);
 
   std::vector<int> face;
   int faces = growSmoothFaces(g, normal, flat, opt, &face);
   faces = dropSmallFaces(faces, &face, &flat);
-  faces = assignNearestFace(g, faces, &face);
-  const Joins joins = boundaryVotes(g, face, outward, opt);
+  std::vector<char> boundary;
+  faces = assignNearestFace(g, faces, &face, &boundary);
+  const Joins joins = boundaryVotes(g, face, boundary, outward, opt);
 
   UnionFind uf(faces);
   mergeConvexJoins(joins, opt, &uf);
