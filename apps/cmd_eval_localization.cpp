@@ -47,6 +47,9 @@ void addIcpFlags(CLI::App* cmd, perception::RefinementOptions* icp) {
   cmd->add_option("--icp-solver-iterations", icp->solver_iterations,
                   "ICP: solver steps per ICP iteration (correspondences fixed)")
       ->capture_default_str();
+  cmd->add_option("--icp-solver-step-tolerance", icp->solver_step_tolerance,
+                  "ICP: solver steps of one iteration stop once a step moves the model by less than this, m (0: all steps)")
+      ->capture_default_str();
   cmd->add_flag("--icp-coarse-subsample", icp->coarse_subsample,
                 "ICP: only the fitness subsample at the coarse correspondence distances (faster, less accurate)");
   cmd->add_option("--icp-coarse-convergence", icp->coarse_convergence_displacement,

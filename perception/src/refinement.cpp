@@ -125,9 +125,12 @@ class CeresTerm : public ceres::SizedCostFunction<Term::kResiduals, 3> {
 // the 3x3 normal equations (J^T W J) dx = -J^T W r, W = the Huber weight of each term's
 // squared norm s (1 up to scale^2, scale / sqrt(s) beyond: the derivative of Ceres'
 // HuberLoss, so both minimize the same robust cost). Stops early when a step moves by
-// less than 1e-12 (m or rad). False when the normal equations are singular at x = 0.
+// less than 1e-12 (m or rad), or moves a model of radius `radius` by less than
+// `step_tolerance` (translation + turn x radius; RefinementOptions::solver_step_tolerance,
+// 0: never). False when the normal equations are singular at x = 0.
 template <class Term>
-bool solvePlanarGaussNewton(const std::vector<Term>& terms, double scale, int iterations, double* x) {
+bool solvePlanarGaussNewton(const std::vector<Term>& terms, double scale, int iterations, double step_tolerance,
+                            double radius, double* x) {
   const double scale2 = scale * scale;
   const auto huberWeight = [&](double s) { return s <= scale2 ? 1.0 : scale / std::sqrt(s); };
   for (int it = 0; it < iterations; ++it) {
@@ -140,6 +143,7 @@ bool solvePlanarGaussNewton(const std::vector<Term>& terms, double scale, int it
     const Eigen::Vector3d dx = ldlt.solve(-g);
     x[0] += dx[0], x[1] += dx[1], x[2] += dx[2];
     if (dx.cwiseAbs().maxCoeff() < 1e-12) break;
+    if (std::hypot(dx[0], dx[1]) + std::abs(dx[2]) * radius < step_tolerance) break;
   }
   return true;
 }
@@ -253,7 +257,7 @@ Fit evaluate(const std::vector<Eigen::Vector3d>& model, const GridIndex& model_i
   const Pose Pinv = P.inverse();
   int m = 0;
   for (const auto& q : target_sample)
-    if (model_index.nearest(Pinv * q, inlier, nullptr) >= 0) ++m;
+    if (model_index.anyWithin(Pinv * q, inlier)) ++m;
   f.fitness = 0.5 * (static_cast<double>(n) / static_cast<double>(model.size()) +
                      static_cast<double>(m) / static_cast<double>(target_sample.size()));
   f.rmse = n ? std::sqrt(sum / n) : 0.0;
@@ -444,12 +448,14 @@ struct IcpTarget {
 
 // The increment D (on the right of P) that one ICP iteration solves, from its
 // correspondences (model point p, target point q and normal n, and the target's edge
-// direction m, all in P's frame). False: the solve failed.
+// direction m, all in P's frame). `radius`: the model's (IcpModel::radius). False: the
+// solve failed.
 struct Correspondence {
   Eigen::Vector3d p, q, n, m;
   double w;
 };
-bool solveIncrement(const std::vector<Correspondence>& cs, const RefinementOptions& opt, Pose* D, double* dt, double* dr) {
+bool solveIncrement(const std::vector<Correspondence>& cs, const RefinementOptions& opt, double radius, Pose* D,
+                    double* dt, double* dr) {
   double x[6] = {0, 0, 0, 0, 0, 0};
   if (opt.planar && opt.solver == RefinementOptions::Solver::kGaussNewton) {
     bool ok;
@@ -457,12 +463,12 @@ bool solveIncrement(const std::vector<Correspondence>& cs, const RefinementOptio
       std::vector<EdgeTerm> terms;
       terms.reserve(cs.size());
       for (const auto& c : cs) terms.push_back({c.p, c.q, c.n, c.m, c.w});
-      ok = solvePlanarGaussNewton(terms, opt.loss_scale, opt.solver_iterations, x);
+      ok = solvePlanarGaussNewton(terms, opt.loss_scale, opt.solver_iterations, opt.solver_step_tolerance, radius, x);
     } else {
       std::vector<PlanarTerm> terms;
       terms.reserve(cs.size());
       for (const auto& c : cs) terms.push_back({c.p, c.q, c.n, c.w});
-      ok = solvePlanarGaussNewton(terms, opt.loss_scale, opt.solver_iterations, x);
+      ok = solvePlanarGaussNewton(terms, opt.loss_scale, opt.solver_iterations, opt.solver_step_tolerance, radius, x);
     }
     if (!ok) return false;
   } else {
@@ -592,7 +598,7 @@ IcpRun runIcp(const Pose& P0, const IcpModel& model, IcpTarget& target, const Re
     run.correspondences = static_cast<int>(cs.size());
     Pose D;
     double dt, dr;
-    if (!solveIncrement(cs, opt, &D, &dt, &dr)) break;
+    if (!solveIncrement(cs, opt, model.radius, &D, &dt, &dr)) break;
     P = P * D;
     keep_candidates = dt + dr * model.radius < kCandidateStep;
     ++at_distance;
@@ -649,6 +655,7 @@ bool RefinementOptions::IsValid(std::string* why) const {
   if (!(max_offset >= 0)) return fail("max_offset must be >= 0 (0: no guard)");
   if (!(point_to_point_weight >= 0)) return fail("point_to_point_weight must be >= 0");
   if (solver_iterations < 1) return fail("solver_iterations must be >= 1");
+  if (!(solver_step_tolerance >= 0)) return fail("solver_step_tolerance must be >= 0 (0: every solver step)");
   if (!std::isfinite(screen_fitness_margin)) return fail("screen_fitness_margin must be finite (<= 0: no screening)");
   if (!std::isfinite(prune_fitness_margin)) return fail("prune_fitness_margin must be finite (<= 0: no pruning)");
   if (!std::isfinite(coarse_convergence_displacement))

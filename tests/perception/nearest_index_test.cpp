@@ -56,6 +56,34 @@ TEST(NearestIndex, KNearestAreTheNearestInOrder) {
   }
 }
 
+// The fitness's inlier test: a point within the radius exists exactly when the nearest
+// search finds one, for queries near the surface, off it and at the radius's edge.
+TEST(NearestIndex, AnyWithinAnswersWhetherTheNearestSearchFindsAPoint) {
+  std::mt19937 rng(5);
+  const std::vector<Eigen::Vector3d> pts = boxCorner(&rng);
+  const GridIndex index(pts);
+  std::uniform_real_distribution<double> at(-0.02, 0.08), off(-0.008, 0.008);
+  std::uniform_int_distribution<std::size_t> pick(0, pts.size() - 1);
+  int found = 0, missed = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    // Every other query a few mm from a cluster point (near the radius), the others anywhere.
+    const Eigen::Vector3d q = trial % 4 < 2 ? Eigen::Vector3d(pts[pick(rng)] + Eigen::Vector3d(off(rng), off(rng), off(rng)))
+                                            : Eigen::Vector3d(at(rng), at(rng), at(rng));
+    const double radius = trial % 2 ? 0.006 : 0.003;
+    const bool brute = bruteNearest(pts, q, radius) >= 0;
+    EXPECT_EQ(index.anyWithin(q, radius), brute) << "trial " << trial;
+    EXPECT_EQ(index.anyWithin(q, radius), index.nearest(q, radius, nullptr) >= 0) << "trial " << trial;
+    (brute ? found : missed)++;
+  }
+  // Both answers were asked for often enough to mean something.
+  EXPECT_GT(found, 40);
+  EXPECT_GT(missed, 40);
+  // A point exactly at the radius is not within it (the nearest search's strict test).
+  const Eigen::Vector3d edge = pts[0] + Eigen::Vector3d(0, 0, 0.5);
+  const double exact = (pts[0] - edge).norm();
+  EXPECT_EQ(index.anyWithin(edge, exact), bruteNearest(pts, edge, exact) >= 0);
+}
+
 // Model points drifting as ICP moves them (small steps, a few larger jumps, the radius
 // halving as ICP's correspondence distance does): every answer is the brute-force nearest,
 // and most answers need no tree search.

@@ -322,6 +322,11 @@ TEST(Refine, NewOptionsAreChecked) {
                             "max_constraining_points");
   test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.solver_iterations = 0; },
                             "solver_iterations");
+  test::expectOptionChecked(RefinementOptions{}, [](RefinementOptions& o) { o.solver_step_tolerance = -1e-6; },
+                            "solver_step_tolerance");
+  test::expectOptionChecked(RefinementOptions{},
+                            [](RefinementOptions& o) { o.solver_step_tolerance = std::nan(""); },
+                            "solver_step_tolerance");
   test::expectOptionChecked(RefinementOptions{},
                             [](RefinementOptions& o) { o.screen_fitness_margin = std::nan(""); },
                             "screen_fitness_margin");

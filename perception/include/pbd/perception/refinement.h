@@ -150,6 +150,15 @@ struct RefinementOptions {
   enum class Solver { kGaussNewton, kCeres };
   Solver solver = Solver::kGaussNewton;
   int solver_iterations = 4;
+  // The Gauss-Newton steps of one ICP iteration stop early once a step moves the model
+  // by less than this (m; translation + turn x the model's radius): the later steps only
+  // re-weight the Huber loss and correct the turn's linearisation, by less than the
+  // convergence test (convergence_displacement) resolves. 0: the solver_iterations steps
+  // (the behaviour before; a step below 1e-12 still stops). Default 1e-5 m, a tenth of
+  // convergence_displacement: on seed 7 (the tuning set, 836 object views; docs/latency.md)
+  // 8.8% fewer instructions in refineLandmark, position and yaw medians and p90s within 1%
+  // of every step's; 1e-6 m saved 3.8%.
+  double solver_step_tolerance = 1e-5;
   // While the correspondence distance is above its final value, ICP uses the fitness
   // subsample (max_model_points) only; the constraining points (keep_constraining_points)
   // join at the final distance. Default false: on seed 7 (the tuning set, 836 object

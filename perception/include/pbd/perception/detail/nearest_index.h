@@ -56,6 +56,12 @@ class GridIndex {
     searchK(0, static_cast<int>(idx_.size()), q, radius * radius, hint, static_cast<std::size_t>(k), out);
   }
   const Eigen::Vector3d& point(int i) const { return pts_[i]; }
+  // Whether nearest(q, radius, ...) would find a point (one strictly nearer than
+  // `radius`), by a search that stops at the first such point instead of looking on for
+  // the nearest: for counts of inliers, which need no distance.
+  bool anyWithin(const Eigen::Vector3d& q, double radius) const {
+    return any(0, static_cast<int>(idx_.size()), q, radius * radius);
+  }
   template <class F>
   void within(const Eigen::Vector3d& q, double radius, F f) const {
     range(0, static_cast<int>(idx_.size()), q, radius * radius, f);
@@ -119,6 +125,17 @@ class GridIndex {
       searchK(mid + 1, hi, q, r2, skip, k, out);
       if (diff * diff < bound()) searchK(lo, mid, q, r2, skip, k, out);
     }
+  }
+  bool any(int lo, int hi, const Eigen::Vector3d& q, double r2) const {
+    if (lo >= hi) return false;
+    const int mid = (lo + hi) / 2;
+    const Eigen::Vector3d& p = node_[mid];
+    if ((p - q).squaredNorm() < r2) return true;
+    if (hi - lo == 1) return false;
+    const int a = axis_[mid];
+    const double diff = q[a] - p[a];
+    if (diff < 0) return any(lo, mid, q, r2) || (diff * diff < r2 && any(mid + 1, hi, q, r2));
+    return any(mid + 1, hi, q, r2) || (diff * diff < r2 && any(lo, mid, q, r2));
   }
   template <class F>
   void range(int lo, int hi, const Eigen::Vector3d& q, double r2, F& f) const {
