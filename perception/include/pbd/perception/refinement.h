@@ -154,11 +154,12 @@ struct RefinementOptions {
   // by less than this (m; translation + turn x the model's radius): the later steps only
   // re-weight the Huber loss and correct the turn's linearisation, by less than the
   // convergence test (convergence_displacement) resolves. 0: the solver_iterations steps
-  // (the behaviour before; a step below 1e-12 still stops). Default 1e-5 m, a tenth of
-  // convergence_displacement: on seed 7 (the tuning set, 836 object views; docs/latency.md)
-  // 8.8% fewer instructions in refineLandmark, position and yaw medians and p90s within 1%
-  // of every step's; 1e-6 m saved 3.8%.
-  double solver_step_tolerance = 1e-5;
+  // (a step below 1e-12 still stops). Default 0: 1e-5 m (a tenth of
+  // convergence_displacement) took 8.8% of refineLandmark's instructions off on seed 7 (the
+  // tuning set, 836 object views) with its medians and p90s within 1%, but moved the real
+  // D435 tray's multi-view ICP spread median 9.61 -> 10.45 mm (+8.7%), outside the 5% the
+  // ICP's accuracy is held to (docs/latency.md); 1e-6 m saved 3.8% on seed 7.
+  double solver_step_tolerance = 0.0;
   // While the correspondence distance is above its final value, ICP uses the fitness
   // subsample (max_model_points) only; the constraining points (keep_constraining_points)
   // join at the final distance. Default false: on seed 7 (the tuning set, 836 object
