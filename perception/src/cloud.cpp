@@ -269,172 +269,196 @@ Status parsePcdHeader(const std::string& bytes, const std::string& name, PcdHead
   return Status::Ok();
 }
 
+// Where the values of one point are: the fields that are x, y, z, the colour and the
+// label, each field's byte offset in a binary point and its first value in an ascii line.
+struct PcdLayout {
+  int ix = -1, iy = -1, iz = -1, irgb = -1, ilabel = -1;
+  std::vector<std::size_t> offset;       // byte offset of each field in a binary point
+  std::size_t point_bytes = 0;           // bytes of one binary point
+  std::vector<std::size_t> first_value;  // index of each field's first value in an ascii point
+  std::size_t values = 0;                // values of one ascii point (the sum of COUNT)
+};
+
+Status pcdLayout(const PcdHeader& h, const std::string& name, PcdLayout* l) {
+  for (std::size_t k = 0; k < h.fields.size(); ++k) {
+    const PcdField& f = h.fields[k];
+    l->offset.push_back(l->point_bytes);
+    l->point_bytes += static_cast<std::size_t>(f.size) * f.count;
+    l->first_value.push_back(l->values);
+    l->values += static_cast<std::size_t>(f.count);
+    const std::string fname = lower(f.name);
+    const int ki = static_cast<int>(k);
+    if (fname == "x") l->ix = ki;
+    if (fname == "y") l->iy = ki;
+    if (fname == "z") l->iz = ki;
+    if ((fname == "rgb" || fname == "rgba") && f.size == 4) l->irgb = ki;
+    if (fname == "label") l->ilabel = ki;
+  }
+  if (l->ix < 0 || l->iy < 0 || l->iz < 0) return fileError(name, "cloud has no x y z fields");
+  for (int k : {l->ix, l->iy, l->iz})
+    if (h.fields[k].type != 'F') return fileError(name, "x/y/z must be float fields");
+  return Status::Ok();
+}
+
+// Run before anything is allocated for the header's point count: data that cannot hold it
+// is truncated or corrupt (a 100-byte ascii file saying 72 x 2033333 points made the
+// reader take 2 GB; fuzz_pcd), and so is an encoding no reader knows.
+Status checkPcdDataCanHoldPoints(const std::string& bytes, const PcdHeader& h, const PcdLayout& l,
+                                 const std::string& name) {
+  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
+  const std::size_t n = static_cast<std::size_t>(h.points);
+  const std::size_t have = bytes.size() - std::min(h.data_start, bytes.size());
+  // An ascii value takes a character and a separator at least.
+  if (h.data == "ascii" && n > 0 && have < 2 * l.values * n - 1)
+    return fail("truncated ascii data: the header says " + std::to_string(n) + " points of " + std::to_string(l.values) +
+                " values, " + std::to_string(have) + " bytes cannot hold them");
+  if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed")
+    return fail("unsupported DATA encoding '" + h.data + "'");
+  // LZF expands at most 88 times (its longest back-reference, 3 bytes, copies 264), so a
+  // compressed size word too small for the points is corrupt whatever follows.
+  if (h.data == "binary_compressed" && have >= 8 &&
+      n * l.point_bytes >
+          88 * static_cast<std::size_t>(readBits32(reinterpret_cast<const std::uint8_t*>(bytes.data()) + h.data_start)) +
+              64)
+    return fail("corrupt binary_compressed data: its compressed size cannot hold " + std::to_string(n) + " points");
+  // A DATA line without its newline at the very end leaves data_start one past the bytes.
+  if (h.data == "binary" && (h.data_start > bytes.size() || have < n * l.point_bytes))
+    return fail("truncated binary data: " + std::to_string(have) + " bytes, " + std::to_string(n) + " points need " +
+                std::to_string(n * l.point_bytes));
+  return Status::Ok();
+}
+
+// A label (or an integer colour) must be a whole number in 0..2^32-1: converting a NaN,
+// a negative or a larger value to uint32 is undefined behaviour (C++17 [conv.fpint]).
+std::optional<std::uint32_t> wholeUint32(double v) {
+  if (!(v >= 0.0 && v <= 4294967295.0) || v != std::floor(v)) return std::nullopt;
+  return static_cast<std::uint32_t>(v);
+}
+
+Status notAWholeNumber(const std::string& name, const char* field, std::size_t point, double v) {
+  return fileError(name, std::string("corrupt data: ") + field + " of point " + std::to_string(point) + " is " +
+                             std::to_string(v) + ", not a whole number in 0..4294967295");
+}
+
+Status readPcdAscii(const std::string& bytes, const PcdHeader& h, const PcdLayout& l, const std::string& name,
+                    PointCloud* cloud) {
+  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
+  const std::size_t n = cloud->points.size();
+  const char* p = bytes.data() + std::min(h.data_start, bytes.size());
+  const char* end = bytes.data() + bytes.size();
+  std::vector<double> values(l.values);
+  std::string token;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t v = 0; v < l.values; ++v) {
+      while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+      if (p >= end) return fail("truncated ascii data: point " + std::to_string(i) + " of " + std::to_string(n) + " is missing");
+      const char* s = p;
+      while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
+      token.assign(s, p);
+      char* stop = nullptr;
+      const double d = std::strtod(token.c_str(), &stop);
+      if (stop == token.c_str() || *stop != '\0')
+        return fail("corrupt ascii data: '" + token.substr(0, 20) + "' at point " + std::to_string(i) + " is not a number");
+      values[v] = d;
+    }
+    auto value = [&](int field) { return values[l.first_value[field]]; };
+    cloud->points[i] = Eigen::Vector3f(static_cast<float>(value(l.ix)), static_cast<float>(value(l.iy)),
+                                       static_cast<float>(value(l.iz)));
+    if (l.irgb >= 0) {
+      const double v = value(l.irgb);
+      std::uint32_t bits;
+      if (h.fields[l.irgb].type == 'F') {
+        const float f = static_cast<float>(v);
+        std::memcpy(&bits, &f, 4);
+      } else {
+        const auto whole = wholeUint32(v);
+        if (!whole) return notAWholeNumber(name, "rgb", i, v);
+        bits = *whole;
+      }
+      cloud->rgb[i] = bits & 0x00ffffffu;
+    }
+    if (l.ilabel >= 0) {
+      const auto label = wholeUint32(value(l.ilabel));
+      if (!label) return notAWholeNumber(name, "label", i, value(l.ilabel));
+      cloud->labels[i] = *label;
+    }
+  }
+  return Status::Ok();
+}
+
+// The points of either binary layout, through address(point, field), the first byte of a
+// field's value.
+template <typename Address>
+Status readPcdBinaryPoints(const PcdHeader& h, const PcdLayout& l, const std::string& name, const Address& address,
+                           PointCloud* cloud) {
+  auto scalar = [&](std::size_t i, int k) { return readScalar(address(i, k), h.fields[k].type, h.fields[k].size); };
+  for (std::size_t i = 0; i < cloud->points.size(); ++i) {
+    cloud->points[i] = Eigen::Vector3f(static_cast<float>(scalar(i, l.ix)), static_cast<float>(scalar(i, l.iy)),
+                                       static_cast<float>(scalar(i, l.iz)));
+    if (l.irgb >= 0) cloud->rgb[i] = readBits32(address(i, l.irgb)) & 0x00ffffffu;
+    if (l.ilabel >= 0) {
+      const double v = scalar(i, l.ilabel);
+      const auto label = wholeUint32(v);
+      if (!label) return notAWholeNumber(name, "label", i, v);
+      cloud->labels[i] = *label;
+    }
+  }
+  return Status::Ok();
+}
+
+// Point-major: each point's fields one after another (checkPcdDataCanHoldPoints has made
+// sure the bytes hold them).
+Status readPcdBinary(const std::string& bytes, const PcdHeader& h, const PcdLayout& l, const std::string& name,
+                     PointCloud* cloud) {
+  const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + h.data_start;
+  auto address = [&](std::size_t i, int k) { return base + i * l.point_bytes + l.offset[k]; };
+  return readPcdBinaryPoints(h, l, name, address, cloud);
+}
+
+// Two size words (compressed, uncompressed), then LZF of the field-major data: all values
+// of field 0, then of field 1, ...
+Status readPcdBinaryCompressed(const std::string& bytes, const PcdHeader& h, const PcdLayout& l,
+                               const std::string& name, PointCloud* cloud) {
+  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
+  const std::size_t n = cloud->points.size();
+  if (bytes.size() < h.data_start || bytes.size() - h.data_start < 8)
+    return fail("truncated binary_compressed data (no size words)");
+  const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + h.data_start;
+  const std::uint32_t csize = readBits32(base), usize = readBits32(base + 4);
+  if (usize != n * l.point_bytes)
+    return fail("corrupt binary_compressed data: uncompressed size " + std::to_string(usize) + " != " +
+                std::to_string(n * l.point_bytes) + " expected from the header");
+  if (bytes.size() - h.data_start - 8 < csize)
+    return fail("truncated binary_compressed data: " + std::to_string(bytes.size() - h.data_start - 8) + " of " +
+                std::to_string(csize) + " compressed bytes present");
+  std::vector<std::uint8_t> raw(usize);
+  if (n > 0 && !lzfDecompress(base + 8, csize, raw.data(), raw.size()))
+    return fail("corrupt binary_compressed data (LZF stream does not decode)");
+  auto address = [&](std::size_t i, int k) {
+    return raw.data() + l.offset[k] * n + i * static_cast<std::size_t>(h.fields[k].size) * h.fields[k].count;
+  };
+  return readPcdBinaryPoints(h, l, name, address, cloud);
+}
+
 }  // namespace
 
 Status parsePcd(const std::string& bytes, const std::string& name, PointCloud* cloud) {
   *cloud = PointCloud();
-  auto fail = [&](const std::string& reason) { return fileError(name, reason); };
   PcdHeader header;
   if (Status s = parsePcdHeader(bytes, name, &header); !s) return s;
-  const std::vector<PcdField>& fields = header.fields;
-  const long long width = header.width, height = header.height, points = header.points;
-  const std::string& data = header.data;
-  const std::size_t pos = header.data_start;
-  const std::size_t n = static_cast<std::size_t>(points);
+  PcdLayout layout;
+  if (Status s = pcdLayout(header, name, &layout); !s) return s;
+  if (Status s = checkPcdDataCanHoldPoints(bytes, header, layout, name); !s) return s;
 
-  int ix = -1, iy = -1, iz = -1, irgb = -1, ilabel = -1;
-  std::vector<std::size_t> offset(fields.size());
-  std::size_t step = 0;
-  for (std::size_t k = 0; k < fields.size(); ++k) {
-    offset[k] = step;
-    step += static_cast<std::size_t>(fields[k].size) * fields[k].count;
-    const std::string fname = lower(fields[k].name);
-    const int ki = static_cast<int>(k);
-    if (fname == "x") ix = ki;
-    if (fname == "y") iy = ki;
-    if (fname == "z") iz = ki;
-    if ((fname == "rgb" || fname == "rgba") && fields[k].size == 4) irgb = ki;
-    if (fname == "label") ilabel = ki;
-  }
-  if (ix < 0 || iy < 0 || iz < 0) return fail("cloud has no x y z fields");
-  for (int k : {ix, iy, iz})
-    if (fields[k].type != 'F') return fail("x/y/z must be float fields");
-
-  // Before anything is allocated for the header's point count: data that cannot hold it
-  // is truncated (a 100-byte ascii file saying 72 x 2033333 points made the reader take
-  // 2 GB; fuzz_pcd). An ascii value takes a character and a separator at least.
-  const std::size_t have = bytes.size() - std::min(pos, bytes.size());
-  std::size_t values = 0;
-  for (const auto& f : fields) values += static_cast<std::size_t>(f.count);
-  if (data == "ascii" && n > 0 && have < 2 * values * n - 1)
-    return fail("truncated ascii data: the header says " + std::to_string(n) + " points of " + std::to_string(values) +
-                " values, " + std::to_string(have) + " bytes cannot hold them");
-  if (data != "ascii" && data != "binary" && data != "binary_compressed")
-    return fail("unsupported DATA encoding '" + data + "'");
-  // LZF expands at most 88 times (its longest back-reference, 3 bytes, copies 264), so a
-  // compressed size word too small for the points is corrupt whatever follows.
-  if (data == "binary_compressed" && have >= 8 &&
-      n * step > 88 * static_cast<std::size_t>(readBits32(reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos)) + 64)
-    return fail("corrupt binary_compressed data: its compressed size cannot hold " + std::to_string(n) + " points");
-  if (data == "binary" && have < n * step)
-    return fail("truncated binary data: " + std::to_string(have) + " bytes, " + std::to_string(n) + " points need " +
-                std::to_string(n * step));
-
-  cloud->width = static_cast<int>(width);
-  cloud->height = static_cast<int>(height);
+  const std::size_t n = static_cast<std::size_t>(header.points);
+  cloud->width = static_cast<int>(header.width);
+  cloud->height = static_cast<int>(header.height);
   cloud->points.assign(n, Eigen::Vector3f(kNaN, kNaN, kNaN));
-  if (irgb >= 0) cloud->rgb.assign(n, 0);
-  if (ilabel >= 0) cloud->labels.assign(n, 0);
-
-  // A label (or an integer colour) must be a whole number in 0..2^32-1: converting a NaN,
-  // a negative or a larger value to uint32 is undefined behaviour (C++17 [conv.fpint]).
-  auto asUint32 = [](double v) -> std::optional<std::uint32_t> {
-    if (!(v >= 0.0 && v <= 4294967295.0) || v != std::floor(v)) return std::nullopt;
-    return static_cast<std::uint32_t>(v);
-  };
-  auto badValue = [&](const char* field, std::size_t i, double v) {
-    return fail(std::string("corrupt data: ") + field + " of point " + std::to_string(i) + " is " + std::to_string(v) +
-                ", not a whole number in 0..4294967295");
-  };
-  // Field accessors over one of the two binary layouts; the index of the first point with
-  // a bad label, or n.
-  auto extract = [&](auto&& address) -> std::size_t {
-    for (std::size_t i = 0; i < n; ++i) {
-      cloud->points[i] = Eigen::Vector3f(static_cast<float>(readScalar(address(i, ix), 'F', fields[ix].size)),
-                                         static_cast<float>(readScalar(address(i, iy), 'F', fields[iy].size)),
-                                         static_cast<float>(readScalar(address(i, iz), 'F', fields[iz].size)));
-      if (irgb >= 0) cloud->rgb[i] = readBits32(address(i, irgb)) & 0x00ffffffu;
-      if (ilabel >= 0) {
-        const auto label = asUint32(readScalar(address(i, ilabel), fields[ilabel].type, fields[ilabel].size));
-        if (!label) return i;
-        cloud->labels[i] = *label;
-      }
-    }
-    return n;
-  };
-  auto badLabel = [&](auto&& address, std::size_t i) {
-    return badValue("label", i, readScalar(address(i, ilabel), fields[ilabel].type, fields[ilabel].size));
-  };
-
-  if (data == "ascii") {
-    const char* p = bytes.data() + std::min(pos, bytes.size());
-    const char* end = bytes.data() + bytes.size();
-    std::size_t values_per_point = 0;
-    for (const auto& f : fields) values_per_point += f.count;
-    std::vector<double> values(values_per_point);
-    std::vector<std::size_t> first(fields.size());
-    {
-      std::size_t v = 0;
-      for (std::size_t k = 0; k < fields.size(); ++k) { first[k] = v; v += fields[k].count; }
-    }
-    std::string token;
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t v = 0; v < values_per_point; ++v) {
-        while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
-        if (p >= end)
-          return fail("truncated ascii data: point " + std::to_string(i) + " of " + std::to_string(n) + " is missing");
-        const char* s = p;
-        while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
-        token.assign(s, p);
-        char* stop = nullptr;
-        const double d = std::strtod(token.c_str(), &stop);
-        if (stop == token.c_str() || *stop != '\0')
-          return fail("corrupt ascii data: '" + token.substr(0, 20) + "' at point " + std::to_string(i) + " is not a number");
-        values[v] = d;
-      }
-      cloud->points[i] = Eigen::Vector3f(static_cast<float>(values[first[ix]]), static_cast<float>(values[first[iy]]),
-                                         static_cast<float>(values[first[iz]]));
-      if (irgb >= 0) {
-        const double v = values[first[irgb]];
-        std::uint32_t bits;
-        if (fields[irgb].type == 'F') {
-          const float f = static_cast<float>(v);
-          std::memcpy(&bits, &f, 4);
-        } else {
-          const auto whole = asUint32(v);
-          if (!whole) return badValue("rgb", i, v);
-          bits = *whole;
-        }
-        cloud->rgb[i] = bits & 0x00ffffffu;
-      }
-      if (ilabel >= 0) {
-        const auto label = asUint32(values[first[ilabel]]);
-        if (!label) return badValue("label", i, values[first[ilabel]]);
-        cloud->labels[i] = *label;
-      }
-    }
-  } else if (data == "binary") {
-    const std::size_t need = n * step;
-    if (bytes.size() < pos || bytes.size() - pos < need)
-      return fail("truncated binary data: " + std::to_string(bytes.size() - std::min(pos, bytes.size())) +
-                  " bytes after the header, " + std::to_string(need) + " needed");
-    const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos;
-    auto address = [&](std::size_t i, int k) { return base + i * step + offset[k]; };
-    if (const std::size_t bad = extract(address); bad < n) return badLabel(address, bad);
-  } else if (data == "binary_compressed") {
-    if (bytes.size() < pos || bytes.size() - pos < 8) return fail("truncated binary_compressed data (no size words)");
-    const auto* base = reinterpret_cast<const std::uint8_t*>(bytes.data()) + pos;
-    const std::uint32_t csize = readBits32(base), usize = readBits32(base + 4);
-    if (usize != n * step)
-      return fail("corrupt binary_compressed data: uncompressed size " + std::to_string(usize) + " != " +
-                  std::to_string(n * step) + " expected from the header");
-    if (bytes.size() - pos - 8 < csize)
-      return fail("truncated binary_compressed data: " + std::to_string(bytes.size() - pos - 8) + " of " +
-                  std::to_string(csize) + " compressed bytes present");
-    std::vector<std::uint8_t> raw(usize);
-    if (n > 0 && !lzfDecompress(base + 8, csize, raw.data(), raw.size()))
-      return fail("corrupt binary_compressed data (LZF stream does not decode)");
-    // Field-major: all values of field 0, then field 1, ...
-    std::vector<std::size_t> field_start(fields.size());
-    for (std::size_t k = 0; k < fields.size(); ++k) field_start[k] = offset[k] * n;
-    auto address = [&](std::size_t i, int k) {
-      return raw.data() + field_start[k] + i * static_cast<std::size_t>(fields[k].size) * fields[k].count;
-    };
-    if (const std::size_t bad = extract(address); bad < n) return badLabel(address, bad);
-  } else {
-    return fail("unsupported DATA encoding '" + data + "'");
-  }
-  return Status::Ok();
+  if (layout.irgb >= 0) cloud->rgb.assign(n, 0);
+  if (layout.ilabel >= 0) cloud->labels.assign(n, 0);
+  if (header.data == "ascii") return readPcdAscii(bytes, header, layout, name, cloud);
+  if (header.data == "binary") return readPcdBinary(bytes, header, layout, name, cloud);
+  return readPcdBinaryCompressed(bytes, header, layout, name, cloud);
 }
 
 Status loadPcd(const std::string& path, PointCloud* cloud) {
