@@ -19,6 +19,23 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
+// An image side as a whole number of pixels in 1..kMaxImageSide, checked before it is
+// converted to int: a YAML image_height of 4e84 made the cast undefined (fuzz_intrinsics
+// under UBSan), and a JSON integer beyond int's range would wrap. The bound keeps
+// width x height within an int.
+constexpr int kMaxImageSide = 32768;
+
+Status imageSide(const std::string& path, const std::string& key, double value, int* side) {
+  if (!(value >= 1.0 && value <= kMaxImageSide) || value != std::floor(value)) {
+    std::ostringstream v;
+    v << value;
+    return Status::Error("intrinsics file '" + path + "': " + key + " " + v.str() +
+                         " is not a whole number of pixels in 1.." + std::to_string(kMaxImageSide));
+  }
+  *side = static_cast<int>(value);
+  return Status::Ok();
+}
+
 Status parseJson(const std::string& path, const std::string& text, CameraIntrinsics* k) {
   nlohmann::json j;
   try {
@@ -34,8 +51,8 @@ Status parseJson(const std::string& path, const std::string& text, CameraIntrins
         return Status::Error("intrinsics file '" + path + "': missing or non-numeric \"" + key + "\"");
     if (!j["width"].is_number_integer() || !j["height"].is_number_integer())
       return Status::Error("intrinsics file '" + path + "': \"width\" and \"height\" must be integers");
-    out.width = j["width"].get<int>();
-    out.height = j["height"].get<int>();
+    if (Status s = imageSide(path, "width", j["width"].get<double>(), &out.width); !s) return s;
+    if (Status s = imageSide(path, "height", j["height"].get<double>(), &out.height); !s) return s;
     out.fx = j["fx"].get<double>();
     out.fy = j["fy"].get<double>();
     out.cx = j["cx"].get<double>();
@@ -133,8 +150,8 @@ Status parseRosYaml(const std::string& path, const std::string& text, CameraIntr
   if (!data.count("camera_matrix") || data["camera_matrix"].size() != 9)
     return Status::Error("intrinsics file '" + path + "': camera_matrix.data must hold 9 numbers");
   CameraIntrinsics out;
-  out.width = static_cast<int>(scalars["image_width"]);
-  out.height = static_cast<int>(scalars["image_height"]);
+  if (Status s = imageSide(path, "image_width", scalars["image_width"], &out.width); !s) return s;
+  if (Status s = imageSide(path, "image_height", scalars["image_height"], &out.height); !s) return s;
   const auto& K = data["camera_matrix"];
   out.fx = K[0];
   out.cx = K[2];

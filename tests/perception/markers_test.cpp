@@ -15,6 +15,7 @@
 namespace pbd::perception {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 // A frame with one tag from the simulated camera (lower supersampling: fast tests).
@@ -413,6 +414,32 @@ TEST(Intrinsics, JsonRoundTripAndErrors) {
   EXPECT_THAT(loadIntrinsics(dir.file("nope.json"), &back), IsErrorWith(HasSubstr("cannot be opened")));
   test::writeFile(dir.file("k.txt"), "525 525");
   EXPECT_THAT(loadIntrinsics(dir.file("k.txt"), &back), IsErrorWith(HasSubstr("unknown format")));
+}
+
+// fuzz_intrinsics (UBSan): its input, an image_height of 4e84, was converted to int before
+// any check. Every side must be a whole number of pixels in 1..32768 in either format.
+TEST(Intrinsics, AnImageSideThatIsNotAWholeNumberOfPixelsIsRefusedBeforeItIsConverted) {
+  test::TempDir dir;
+  CameraIntrinsics k;
+  test::writeFile(dir.file("fuzz.yaml"),
+                  "image_width: 109\nimage_height: 4e84\ncamera_namead\ncamera_matrix:\n  rows: ima\n"
+                  "  data: [1, 0, 0,, 5\t\t\t[0, 0, 0, 0, 0]\n");
+  EXPECT_THAT(loadIntrinsics(dir.file("fuzz.yaml"), &k),
+              IsErrorWith(AllOf(HasSubstr("fuzz.yaml"), HasSubstr("image_height 4e+84 is not a whole number of pixels"))));
+  const std::string matrix = "camera_matrix:\n  data: [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1]\n";
+  test::writeFile(dir.file("half.yaml"), "image_width: 640.5\nimage_height: 480\n" + matrix);
+  EXPECT_THAT(loadIntrinsics(dir.file("half.yaml"), &k), IsErrorWith(HasSubstr("image_width 640.5")));
+  test::writeFile(dir.file("edge.yaml"), "image_width: 32768\nimage_height: 1\n" + matrix);
+  ASSERT_THAT(loadIntrinsics(dir.file("edge.yaml"), &k), IsOk());
+  EXPECT_EQ(k.width, 32768);
+  EXPECT_EQ(k.height, 1);
+  // 2^32 + 1 would wrap to a width of 1 in an int.
+  test::writeFile(dir.file("wide.json"),
+                  R"({"width": 4294967297, "height": 480, "fx": 525, "fy": 525, "cx": 319.5, "cy": 239.5})");
+  EXPECT_THAT(loadIntrinsics(dir.file("wide.json"), &k),
+              IsErrorWith(AllOf(HasSubstr("wide.json"), HasSubstr("width 4.29497e+09 is not a whole number"))));
+  test::writeFile(dir.file("zero.json"), R"({"width": 640, "height": 0, "fx": 525, "fy": 525, "cx": 319.5, "cy": 239.5})");
+  EXPECT_THAT(loadIntrinsics(dir.file("zero.json"), &k), IsErrorWith(HasSubstr("height 0 is not")));
 }
 
 TEST(Intrinsics, ReadsRosCameraInfoYaml) {
