@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the whole test suite and the benchmark guards (what CI runs).
 #
-#   scripts/test.sh                     the suite in build/, then the ASan + UBSan subset (core, registration, planning) in build-asan/
+#   scripts/test.sh                     the suite in build/, then the ASan + UBSan subset (core, registration, planning, perception) in build-asan/
 #   PBD_CI_SANITIZE=0 scripts/test.sh   the suite alone
 #   scripts/test.sh --sanitize          ASan + UBSan build of the suite in build-asan/ (any report fails its test)
 #   scripts/test.sh --sanitize=thread   TSan build in build-tsan/, the threaded parts only (PBD_TEST_REGEX to change)
@@ -9,7 +9,9 @@
 # (default: everything); PBD_DEBUG_INFO=ON keeps -g in the suite's build; PBD_TEST_BINARIES runs only the tests of these gtest programs (after
 # building them). PBD_JOBS sets the parallelism (default: all cores). The sanitizer subset
 # after the suite (PBD_CI_SANITIZE, default 1): the core took 550 CPU s to build and 52 CPU s
-# to run; registration and planning at most 364 more to build and 14 to run (docs/reliability.md, "CI"), so CI runs it.
+# to run; registration and planning at most 364 more to build and 14 to run; perception at most
+# 1,172 more to build and 277 to run (docs/reliability.md, "CI"), so CI runs it. The whole suite
+# under the sanitizers is estimated not to fit CI's budget with 25 minutes to spare (same section).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SANITIZE=""
@@ -81,10 +83,11 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE '
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -L '^bench$' || rc=1
 # The ASan + UBSan subset measured to fit CI's budget beside the suite: the core (session,
 # edits, history, the action library and its crash test), all of whose code every other part
-# uses, and the landmark registration and the planning (IK, collision, path checks) on top of it.
-# The rest (perception, sim, execution, serve, speech, ROS) was not measured whole: docs/reliability.md, "CI".
+# uses, the landmark registration and the planning (IK, collision, path checks) on top of it, and
+# the perception (the PCD and PLY readers the fuzzers found bugs in, segmentation, refinement).
+# The rest (sim, execution, serve, speech, ROS, the browser tests) does not fit: docs/reliability.md, "CI".
 if [ "${PBD_CI_SANITIZE:-1}" = 1 ]; then
-  PBD_BUILD_TARGETS="core_tests library_tests pbd_library_writer registration_tests planning_tests" \
-    PBD_TEST_BINARIES="core_tests library_tests registration_tests planning_tests" "$0" --sanitize || rc=1
+  PBD_BUILD_TARGETS="core_tests library_tests pbd_library_writer registration_tests planning_tests perception_tests" \
+    PBD_TEST_BINARIES="core_tests library_tests registration_tests planning_tests perception_tests" "$0" --sanitize || rc=1
 fi
 exit $rc
