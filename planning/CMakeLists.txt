@@ -1,6 +1,10 @@
 # pbd::planning -- robot model from URDF, FK and Jacobians, IK (NLopt), collision world (FCL + OctoMap).
 find_package(urdfdom REQUIRED)
 find_package(NLopt REQUIRED)
+# TinyXML (libtinyxml-dev, which liburdfdom-dev depends on): the joint-tree check made before a
+# document reaches urdfdom (src/robot_model.cpp).
+find_path(PBD_TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
+find_library(PBD_TINYXML_LIBRARY NAMES tinyxml REQUIRED)
 
 option(PBD_WITH_COLLISION "Build the collision world and collision-aware IK (FCL + OctoMap)" ON)
 
@@ -29,7 +33,8 @@ configure_file(config.h.in ${PBD_PLANNING_GENERATED_DIR}/pbd/planning/config.h @
 target_include_directories(pbd_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PBD_PLANNING_GENERATED_DIR})
 target_link_libraries(pbd_planning
   PUBLIC pbd::core Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model NLopt::nlopt pbd_warnings)
+  PRIVATE urdfdom::urdfdom_model ${PBD_TINYXML_LIBRARY} NLopt::nlopt pbd_warnings)
+target_include_directories(pbd_planning PRIVATE ${PBD_TINYXML_INCLUDE_DIR})
 
 # Installed as pbd::planning (cmake/PbdInstall.cmake).
 pbd_install_library(pbd_planning)

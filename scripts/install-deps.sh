@@ -17,7 +17,7 @@ PACKAGES=(
   # perception
   libpcl-dev libopencv-dev libapriltag-dev libceres-dev
   # planning
-  libnlopt-cxx-dev libfcl-dev liboctomap-dev liburdfdom-dev
+  libnlopt-cxx-dev libfcl-dev liboctomap-dev liburdfdom-dev libtinyxml-dev
   # sim: contact physics for the simulated world (optional, PBD_WITH_MUJOCO)
   libmujoco-dev
   # speech: recognition (Pocketsphinx + its US English model), synthesis (eSpeak NG), ALSA

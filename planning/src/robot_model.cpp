@@ -2,6 +2,7 @@
 #include "pbd/planning/robot_model.h"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -105,9 +106,55 @@ std::string joinMessages(const std::vector<std::string>& messages) {
   return out;
 }
 
+// Refuses a document whose joints do not make the links a tree: a link that is the child of
+// two joints, or joints that lead from a link back to itself. urdfdom (3.0.1, Debian 12) links
+// each parent to its children by shared_ptr while building the tree, so a loop is a reference
+// cycle it never frees, even when it then rejects the document (fuzz_urdf's LeakSanitizer
+// finding); this check runs before urdfdom sees such a document. A document this cannot read
+// (not XML, no <robot>, a joint without parent or child) is left to urdfdom's own messages.
+Status checkJointsFormATree(const std::string& xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) return Status::Ok();
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return Status::Ok();
+  struct Parent {
+    std::string link, joint;
+  };
+  std::map<std::string, Parent> parent_of;  // child link -> its parent link and joint
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* parent = j->FirstChildElement("parent");
+    const TiXmlElement* child = j->FirstChildElement("child");
+    const char* name = j->Attribute("name");
+    const char* parent_link = parent != nullptr ? parent->Attribute("link") : nullptr;
+    const char* child_link = child != nullptr ? child->Attribute("link") : nullptr;
+    if (parent_link == nullptr || child_link == nullptr) continue;
+    const std::string joint = name != nullptr ? name : "";
+    const auto [it, inserted] = parent_of.emplace(child_link, Parent{parent_link, joint});
+    if (!inserted) {
+      return Status::Error("URDF: link '" + std::string(child_link) + "' is the child of two joints, '" +
+                           it->second.joint + "' and '" + joint + "' (a robot's links must form a tree)");
+    }
+  }
+  for (const auto& [start, first] : parent_of) {
+    std::string link = first.link;
+    for (std::size_t hops = 0; hops <= parent_of.size(); ++hops) {
+      if (link == start) {
+        return Status::Error("URDF: the joints lead from link '" + start + "' back to itself (joint '" + first.joint +
+                             "' is on the loop; a robot's links must form a tree)");
+      }
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second.link;
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status RobotModel::fromUrdfString(const std::string& xml, RobotModel* out) {
+  if (Status tree = checkJointsFormATree(xml); !tree.ok()) return tree;
   urdf::ModelInterfaceSharedPtr parsed;
   std::vector<std::string> messages;
   {

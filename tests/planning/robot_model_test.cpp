@@ -183,6 +183,37 @@ TEST(RobotModelTest, WellFormedSmallUrdfParses) {
   EXPECT_EQ(m.rootLink(), "a");
 }
 
+// Joints that do not make the links a tree are refused before urdfdom reads them: urdfdom
+// never frees the links of a loop (fuzz_urdf's LeakSanitizer finding).
+TEST(RobotModelTest, RefusesJointsThatLeadALinkBackToItself) {
+  const std::string loop = replaced(kTwoLinks, "</robot>", R"(<joint name="back" type="fixed">
+    <parent link="b"/><child link="a"/>
+  </joint>
+</robot>)");
+  RobotModel m;
+  EXPECT_THAT(RobotModel::fromUrdfString(loop, &m), IsErrorWith(AllOf(HasSubstr("back to itself"), HasSubstr("tree"))));
+}
+
+TEST(RobotModelTest, RefusesALinkThatIsTheChildOfTwoJoints) {
+  const std::string two = replaced(kTwoLinks, "</robot>", R"(<link name="c"/>
+  <joint name="second" type="fixed">
+    <parent link="c"/><child link="b"/>
+  </joint>
+</robot>)");
+  RobotModel m;
+  EXPECT_THAT(RobotModel::fromUrdfString(two, &m),
+              IsErrorWith(AllOf(HasSubstr("'b'"), HasSubstr("'j'"), HasSubstr("'second'"))));
+}
+
+// fuzz_urdf's input as found (the PR2 description mutated by libFuzzer): refused, and under
+// LeakSanitizer nothing of it is left allocated.
+TEST(RobotModelTest, RefusesTheFuzzersJointLoopInput) {
+  const std::string xml = test::readFile(PBD_SOURCE_DIR "/tests/planning/fixtures/fuzz_urdf_joint_loop.urdf");
+  ASSERT_FALSE(xml.empty());
+  RobotModel m;
+  EXPECT_THAT(RobotModel::fromUrdfString(xml, &m), IsErrorWith(HasSubstr("tree")));
+}
+
 TEST(RobotModelTest, RefusesJointWithMissingParentLink) {
   RobotModel m;
   EXPECT_THAT(RobotModel::fromUrdfString(replaced(kTwoLinks, "<parent link=\"a\"/>", "<parent link=\"zz\"/>"), &m),
