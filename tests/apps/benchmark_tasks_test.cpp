@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <set>
 
 #include "pbd/core/action_library.h"
@@ -97,27 +98,43 @@ TEST(BenchmarkTasksTest, EveryDemonstrationRuns) {
   }
 }
 
-TEST(BenchmarkTasksTest, FrameEditsOfTheScriptAreApplied) {
-  std::vector<BenchmarkTask> tasks;
-  ASSERT_THAT(loadBenchmarkTasks(kTasks, {"1"}, &tasks), IsOk());
-  std::unique_ptr<SimRig> rig;
-  ASSERT_THAT(SimRig::create(tasks[0].world, SimRigOptions{}, &rig), IsOk());
+// One task demonstrated by its script in a simulated rig, with the session kept for more lines.
+class DemonstratedTask {
+ public:
+  void demonstrate(const std::string& number) {
+    std::vector<BenchmarkTask> tasks;
+    ASSERT_THAT(loadBenchmarkTasks(kTasks, {number}, &tasks), IsOk());
+    ASSERT_THAT(SimRig::create(tasks[0].world, SimRigOptions{}, &rig), IsOk());
+    library = std::make_unique<ActionLibrary>(ActionLibrary::open(dir.file("actions.db")));
+    session = std::make_unique<Session>(rig->robot(), rig->landmarks(), rig->executor(), nullptr, *library);
+    ASSERT_THAT(runDemoScript(tasks[0].demo, "demo.txt", *session, *rig), IsOk());
+    action = *session->snapshot().current_action;
+  }
+
   test::TempDir dir;
-  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
-  Session session(rig->robot(), rig->landmarks(), rig->executor(), nullptr, library);
-  ASSERT_THAT(runDemoScript(tasks[0].demo, "demo.txt", session, *rig), IsOk());
-  const Action a = *session.snapshot().current_action;
+  std::unique_ptr<SimRig> rig;
+  std::unique_ptr<ActionLibrary> library;
+  std::unique_ptr<Session> session;
+  Action action;
+};
+
+TEST(BenchmarkTasksTest, FrameEditsOfTheScriptAreApplied) {
+  DemonstratedTask t;
+  ASSERT_NO_FATAL_FAILURE(t.demonstrate("1"));
+  Session& session = *t.session;
+  SimRig& rig = *t.rig;
+  const Action& a = t.action;
   ASSERT_EQ(a.steps.size(), 6u);
   EXPECT_NE(a.steps[1].arm(Arm::kRight).frame, kBaseLandmarkName);  // the grasp: on the sponge
   for (std::size_t s = 3; s < 6; ++s) EXPECT_EQ(a.steps[s].arm(Arm::kRight).frame, kBaseLandmarkName) << s;
   // Bad edit lines name the line and the reason.
-  EXPECT_THAT(runDemoScript("edit frame 99 right base\n", "x.txt", session, *rig),
+  EXPECT_THAT(runDemoScript("edit frame 99 right base\n", "x.txt", session, rig),
               IsErrorWith(HasSubstr("x.txt:1: 'edit frame 99 right base' was refused")));
-  EXPECT_THAT(runDemoScript("edit frame two right base\n", "x.txt", session, *rig),
+  EXPECT_THAT(runDemoScript("edit frame two right base\n", "x.txt", session, rig),
               IsErrorWith(HasSubstr("x.txt:1: step 'two' is not a step number")));
-  EXPECT_THAT(runDemoScript("edit frame 1 right banana\n", "x.txt", session, *rig),
+  EXPECT_THAT(runDemoScript("edit frame 1 right banana\n", "x.txt", session, rig),
               IsErrorWith(HasSubstr("frame 'banana' is neither 'base', a landmark of the action nor an object")));
-  EXPECT_THAT(runDemoScript("edit pose 1\n", "x.txt", session, *rig), IsErrorWith(HasSubstr("'edit' needs 'frame")));
+  EXPECT_THAT(runDemoScript("edit pose 1\n", "x.txt", session, rig), IsErrorWith(HasSubstr("'edit' needs 'frame")));
 }
 
 // Task 12's step 1 is the arm's pose before the demonstration began (saved when the hand
@@ -125,15 +142,9 @@ TEST(BenchmarkTasksTest, FrameEditsOfTheScriptAreApplied) {
 // to the box and it would swing with the box's yaw. Its script makes it absolute, as the
 // approach point of step 2; the push steps stay on the lid.
 TEST(BenchmarkTasksTest, TheLunchboxActionsStartPoseIsAbsolute) {
-  std::vector<BenchmarkTask> tasks;
-  ASSERT_THAT(loadBenchmarkTasks(kTasks, {"12"}, &tasks), IsOk());
-  std::unique_ptr<SimRig> rig;
-  ASSERT_THAT(SimRig::create(tasks[0].world, SimRigOptions{}, &rig), IsOk());
-  test::TempDir dir;
-  ActionLibrary library = ActionLibrary::open(dir.file("actions.db"));
-  Session session(rig->robot(), rig->landmarks(), rig->executor(), nullptr, library);
-  ASSERT_THAT(runDemoScript(tasks[0].demo, "demo.txt", session, *rig), IsOk());
-  const Action a = *session.snapshot().current_action;
+  DemonstratedTask t;
+  ASSERT_NO_FATAL_FAILURE(t.demonstrate("12"));
+  const Action& a = t.action;
   ASSERT_EQ(a.steps.size(), 8u);
   EXPECT_EQ(a.steps[0].arm(Arm::kRight).frame, kBaseLandmarkName);
   EXPECT_EQ(a.steps[1].arm(Arm::kRight).frame, kBaseLandmarkName);
